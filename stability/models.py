@@ -1,0 +1,282 @@
+"""The two mechanical models with the wear feedback (MODEL.md sections 5-6).
+
+Models are immutable; :meth:`replace` gives a variant for a design study.  Any
+numeric parameter may be a numpy array; it broadcasts against speed and against
+the other parameters.
+
+Sign convention (MODEL.md section 5, "What U is"): the wear state U enters the
+contact force like a bump (Fn rises with U) while the wear law adds to U where
+the force is low.  Read literally as "material removed" the feedback sign would
+flip.  The equations as written are the definition; they are mathematically the
+same as Sueoka's global law (more force, more wear) with U as material removed,
+which is why the thesis finds both laws give the same relative trends (App. C).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field, fields, replace as _dc_replace
+from functools import cached_property
+import math
+
+import numpy as np
+
+from .magic_formula import MF_KEYS, MagicFormula
+from .parameters import (MODEL_KEYS, ParameterError, check_key, validate_cwear,
+                         validate_value)
+from .wear import wear_coefficient
+
+KMH = 1.0 / 3.6
+
+
+def rotation_speed(speed, r):
+    """Omega = v / r [rad/s] for speed [km/h] and radius r [m] (MODEL.md section 2)."""
+    speed = np.asarray(speed, dtype=float)
+    return speed * KMH / r
+
+
+def spots_eq28(speed, r, fn):
+    """Spot-number shortcut, eq. 2.8 / 5.1: 7.2*pi*r*fn/V.
+
+    Parameters
+    ----------
+    speed : array_like
+        Forward speed V [km/h].
+    r : array_like
+        Wheel (effective) radius [m].
+    fn : array_like
+        Belt natural frequency [Hz] (eq. 4.4).
+
+    Returns
+    -------
+    Number of belt periods per revolution [-], the expected spot number.
+    """
+    return 7.2 * math.pi * np.asarray(r) * np.asarray(fn) / np.asarray(speed, dtype=float)
+
+
+class _Model:
+    """Behaviour shared by both models (parameters, replace, Magic Formula)."""
+
+    kind: str = ""
+
+    def __post_init__(self):
+        for name in MODEL_KEYS[self.kind]:
+            object.__setattr__(self, name, validate_value(name, getattr(self, name)))
+        object.__setattr__(self, "Cwear", validate_cwear(self.Cwear))
+        if not isinstance(self.mf, MagicFormula):
+            raise ParameterError("mf must be a MagicFormula")
+        for k in MF_KEYS:
+            validate_value(k, getattr(self.mf, k))
+
+    # ---------------------------------------------------------------- API
+    def replace(self, **changes):
+        """Return a copy with parameters changed (thesis symbols, angles in degrees).
+
+        Magic Formula coefficients (``pDy1``, ..., ``Fzn``) and ``mf_variant``
+        may be given directly; they go to the Magic Formula object.
+        """
+        mf_changes = {}
+        own = {}
+        for key, value in changes.items():
+            if key == "name":
+                own[key] = value
+                continue
+            check_key(key, self.kind)
+            if key in MF_KEYS:
+                mf_changes[key] = value
+            elif key == "mf_variant":
+                mf_changes["variant"] = value
+            else:
+                own[key] = value
+        if mf_changes:
+            own["mf"] = self.mf.replace(**mf_changes)
+        own.setdefault("name", self.name + "*" if not self.name.endswith("*") else self.name)
+        return _dc_replace(self, **own)
+
+    def parameters(self) -> dict:
+        """All parameters as a flat dict keyed by thesis symbol (angles in degrees)."""
+        out = {k: _plain(getattr(self, k)) for k in MODEL_KEYS[self.kind]}
+        out.update({k: _plain(v) for k, v in self.mf.coefficients().items()})
+        out["mf_variant"] = self.mf.variant
+        if self.Cwear is not None:
+            out["Cwear"] = _plain(self.Cwear)
+        return out
+
+    @property
+    def shape(self) -> tuple:
+        """Broadcast shape of the array-valued parameters (() for scalars)."""
+        return np.broadcast_shapes(*(np.shape(getattr(self, k)) for k in MODEL_KEYS[self.kind]),
+                                   np.shape(self.Cwear) if self.Cwear is not None else ())
+
+    @property
+    def alpha_rad(self):
+        return np.deg2rad(self.alpha)
+
+    @property
+    def gamma_rad(self):
+        return np.deg2rad(self.gamma)
+
+    @cached_property
+    def cwear(self):
+        """Linearised wear coefficient Cwear [-] (eq. 3.22 / 3.51), or the pinned ``Cwear``."""
+        if self.Cwear is not None:
+            return self.Cwear
+        return wear_coefficient(self.nu, self.cr, self.Fn0, self.n, self.mf, self.alpha, self.gamma)
+
+    @property
+    def fn(self):
+        """Belt natural frequency fn = sqrt((cb + cr)/mb)/(2*pi) [Hz] (eq. 4.4)."""
+        return np.sqrt((self.cb + self.cr) / self.mb) / (2.0 * math.pi)
+
+    def Omega(self, speed):
+        """Rotation speed Omega [rad/s] at forward speed ``speed`` [km/h]."""
+        return rotation_speed(speed, self.r)
+
+    def spots_eq28(self, speed):
+        """Expected spot number at ``speed`` [km/h], eq. 2.8 / 5.1."""
+        return spots_eq28(speed, self.r, self.fn)
+
+
+def _plain(v):
+    return float(v) if np.ndim(v) == 0 else np.asarray(v).tolist()
+
+
+@dataclass(frozen=True, eq=False)
+class TyreModel(_Model):
+    """Rigid-ring tyre, one degree of freedom (thesis Fig 3.1, eqs. 3.1-3.14).
+
+    Belt mass ``mb`` between the fixed axle (sidewall stiffness ``cb``, damping
+    ``kb``) and the road (residual stiffness ``cr``), point contact.  Defaults are
+    thesis Table 3.1 (``Fl0`` is the axle load; Fn0 = Fl0 + mb*g = 4000.1 N).
+
+    Attributes (units)
+    ------------------
+    mb [kg], cb [N/m], cr [N/m], kb [Ns/m], nu [m/N], n [-], r [m], Fl0 [N],
+    alpha [deg] (toe), gamma [deg] (camber), g [m/s^2], mf (Magic Formula),
+    Cwear [-] (optional: pins the wear coefficient instead of eq. 3.22).
+    """
+
+    mb: float = 4.6
+    cb: float = 0.941e6
+    cr: float = 0.299e6
+    kb: float = 147.0
+    nu: float = 1.09e-13
+    n: float = 1.0
+    r: float = 0.300
+    Fl0: float = 3955.0
+    alpha: float = -1.0
+    gamma: float = 0.0
+    g: float = 9.81
+    mf: MagicFormula = field(default_factory=MagicFormula)
+    Cwear: float | None = None
+    name: str = "thesis-tyre"
+    kind = "tyre"
+
+    @property
+    def Fn0(self):
+        """Static normal force Fn0 = Fl0 + mb*g [N] (eq. 3.4)."""
+        return self.Fl0 + self.mb * self.g
+
+    def equilibrium(self) -> dict:
+        """Static equilibrium (eqs. 3.4-3.6): Fn0 [N], Zb0 [m], Za0 [m]."""
+        Fn0 = self.Fn0
+        Zb0 = -Fn0 / self.cr
+        Za0 = -self.Fl0 / self.cb - Fn0 / self.cr
+        return {"Fn0": Fn0, "Zb0": Zb0, "Za0": Za0}
+
+    def modal_frequencies(self):
+        """Undamped natural frequency of the belt [Hz], shape ``shape + (1,)``."""
+        return np.asarray(self.fn)[..., None]
+
+
+@dataclass(frozen=True, eq=False)
+class QuarterCarModel(_Model):
+    """Quarter car with the rigid-ring tyre (thesis Fig 3.18, eqs. 3.37-3.58).
+
+    Belt ``mb``, unsprung mass ``ma``, sprung mass ``ms``; sidewall ``cb``, ``kb``
+    between belt and unsprung mass; suspension ``cs``, ``ks`` between unsprung and
+    sprung mass; residual stiffness ``cr`` to the road.  Defaults are thesis
+    Table 3.2.  The static load follows from the masses: Fn0 = (ma + ms + mb)*g
+    (eq. 3.43).
+
+    Attributes (units)
+    ------------------
+    mb, ma, ms [kg], cb, cr, cs [N/m], kb, ks [Ns/m], nu [m/N], n [-], r [m],
+    alpha, gamma [deg], g [m/s^2], mf (Magic Formula), Cwear [-] (optional pin).
+    """
+
+    mb: float = 4.6
+    ma: float = 20.0
+    ms: float = 383.0
+    cb: float = 0.941e6
+    cr: float = 0.299e6
+    cs: float = 19.6e3
+    kb: float = 147.0
+    ks: float = 490.0
+    nu: float = 1.09e-13
+    n: float = 1.0
+    r: float = 0.300
+    alpha: float = -1.0
+    gamma: float = 0.0
+    g: float = 9.81
+    mf: MagicFormula = field(default_factory=MagicFormula)
+    Cwear: float | None = None
+    name: str = "thesis-quarter-car"
+    kind = "quarter-car"
+
+    @property
+    def Fn0(self):
+        """Static normal force Fn0 = (ma + ms + mb)*g [N] (eq. 3.43)."""
+        return (self.ma + self.ms + self.mb) * self.g
+
+    def equilibrium(self) -> dict:
+        """Static equilibrium (eqs. 3.43-3.46): Fn0 [N], Zb0, Za0, Zs0 [m]."""
+        Fn0 = self.Fn0
+        Zb0 = -Fn0 / self.cr
+        Za0 = Zb0 - (self.ma + self.ms) * self.g / self.cb
+        Zs0 = Za0 - self.ms * self.g / self.cs
+        return {"Fn0": Fn0, "Zb0": Zb0, "Za0": Za0, "Zs0": Zs0}
+
+    def mass_stiffness(self):
+        """Mass and stiffness matrices [kg], [N/m] of X = [zb, za, zs], shape ``shape + (3, 3)``."""
+        sh = self.shape
+        b = lambda v: np.broadcast_to(np.asarray(v, dtype=float), sh)
+        mb, ma, ms, cb, cr, cs = (b(getattr(self, k)) for k in ("mb", "ma", "ms", "cb", "cr", "cs"))
+        z = np.zeros(sh)
+        M = np.stack([np.stack([mb, z, z], -1), np.stack([z, ma, z], -1),
+                      np.stack([z, z, ms], -1)], -2)
+        K = np.stack([np.stack([cb + cr, -cb, z], -1), np.stack([-cb, cb + cs, -cs], -1),
+                      np.stack([z, -cs, cs], -1)], -2)
+        return M, K
+
+    def modal_frequencies(self):
+        """True undamped modal frequencies of the 3-mass system [Hz], ascending."""
+        M, K = self.mass_stiffness()
+        w2 = np.linalg.eigvals(np.linalg.solve(M, K)).real
+        return np.sqrt(np.sort(w2, axis=-1)) / (2.0 * math.pi)
+
+    def single_mass_estimates(self) -> dict:
+        """Single-mass frequency estimates [Hz] of MODEL.md section 6.
+
+        fn_mb = sqrt((cb + cr)/mb)/(2*pi), fn_ma = sqrt((ctot + cs)/ma)/(2*pi),
+        fn_ms = sqrt(1/(1/cs + 1/cb + 1/cr)/ms)/(2*pi), ctot = cb*cr/(cb + cr).
+        """
+        ctot = self.cb * self.cr / (self.cb + self.cr)
+        two_pi = 2.0 * math.pi
+        return {
+            "mb": np.sqrt((self.cb + self.cr) / self.mb) / two_pi,
+            "ma": np.sqrt((ctot + self.cs) / self.ma) / two_pi,
+            "ms": np.sqrt(1.0 / (1.0 / self.cs + 1.0 / self.cb + 1.0 / self.cr) / self.ms) / two_pi,
+        }
+
+    def periods_per_revolution(self, speed) -> dict:
+        """Natural periods per revolution of each mass at ``speed`` [km/h] (Tables 5.12-5.14).
+
+        Returns the single-mass estimates (keys ``mb``, ``ma``, ``ms``) and the
+        true modal values (key ``modal``, ascending).
+        """
+        T = 2.0 * math.pi / self.Omega(speed)
+        out = {k: v * T for k, v in self.single_mass_estimates().items()}
+        out["modal"] = self.modal_frequencies() * np.asarray(T)[..., None]
+        return out
+
+
+MODELS = {"tyre": TyreModel, "quarter-car": QuarterCarModel}

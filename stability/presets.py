@@ -1,0 +1,153 @@
+"""Parameter sets: the shipped presets and users' TOML files.
+
+A parameter file looks like::
+
+    model = "tyre"            # or "quarter-car"; implied by base if omitted
+    base = "thesis-tyre"      # any key omitted below is taken from this set
+    [parameters]
+    kb = 200.0                # sidewall damping [Ns/m]
+    alpha = -2.5              # toe [deg]
+
+Keys are the thesis symbols of MODEL.md section 0 (SI units, angles in degrees);
+Magic Formula coefficients (``pDy1``, ...) and ``mf_variant`` ("thesis" or
+"pacejka2002") may be set in the same table.  A file without ``base`` takes
+omitted keys from ``thesis-tyre`` or ``thesis-quarter-car``.
+"""
+from __future__ import annotations
+
+import difflib
+import tomllib
+from importlib import resources
+from pathlib import Path
+
+from .magic_formula import MF_KEYS, MagicFormula
+from .models import MODELS
+from .parameters import MODEL_KEYS, ParameterError, check_key, stiffness_from_load_curve
+
+_TOP_KEYS = {"name", "model", "source", "description", "base", "magic_formula", "parameters", "derive"}
+_DERIVE_KEYS = ("Fn0", "fn", "speed", "qFz1", "qFz2", "qV1", "qV2")
+DEFAULT_BASE = {"tyre": "thesis-tyre", "quarter-car": "thesis-quarter-car"}
+
+
+def list_presets() -> list[str]:
+    """Names of the shipped parameter sets."""
+    files = resources.files("stability").joinpath("presets").iterdir()
+    return sorted(p.name[:-5] for p in files if p.name.endswith(".toml"))
+
+
+def _read_preset(name: str) -> dict:
+    names = list_presets()
+    if name not in names:
+        near = difflib.get_close_matches(name, names, n=1)
+        hint = f"; did you mean '{near[0]}'?" if near else ""
+        raise ParameterError(f"unknown preset '{name}'{hint} (available: {', '.join(names)})")
+    text = resources.files("stability").joinpath("presets", name + ".toml").read_text()
+    return tomllib.loads(text)
+
+
+def _resolve(doc: dict, where: str, depth: int = 0) -> tuple[str, dict, dict]:
+    """Return (model kind, flat parameter dict, metadata) for a parsed set."""
+    if depth > 8:
+        raise ParameterError(f"{where}: 'base' chain is too deep (circular?)")
+    unknown = set(doc) - _TOP_KEYS
+    if unknown:
+        key = sorted(unknown)[0]
+        near = difflib.get_close_matches(key, sorted(_TOP_KEYS), n=1)
+        hint = f"; did you mean '{near[0]}'?" if near else ""
+        raise ParameterError(f"{where}: unknown top-level key '{key}'{hint} "
+                             "(parameters go in the [parameters] table)")
+    model = doc.get("model")
+    base = doc.get("base")
+    values: dict = {}
+    if base is not None:
+        if not isinstance(base, str):
+            raise ParameterError(f"{where}: 'base' must be a preset name")
+        base_kind, values, _ = _resolve(_read_preset(base), f"preset '{base}'", depth + 1)
+        if model is not None and model != base_kind:
+            raise ParameterError(f"{where}: model = '{model}' but base '{base}' is a {base_kind} set")
+        model = base_kind
+    if model not in ("tyre", "quarter-car", "magic-formula"):
+        raise ParameterError(
+            f"{where}: model must be 'tyre' or 'quarter-car' (or give a base set), got {model!r}")
+    if base is None and model in DEFAULT_BASE and depth == 0:
+        _, values, _ = _resolve(_read_preset(DEFAULT_BASE[model]), DEFAULT_BASE[model], depth + 1)
+    mf_name = doc.get("magic_formula")
+    if mf_name is not None:
+        mf_kind, mf_values, _ = _resolve(_read_preset(mf_name), f"preset '{mf_name}'", depth + 1)
+        if mf_kind != "magic-formula":
+            raise ParameterError(f"{where}: magic_formula = '{mf_name}' is not a Magic Formula set")
+        values.update(mf_values)
+    params = doc.get("parameters", {})
+    if not isinstance(params, dict):
+        raise ParameterError(f"{where}: [parameters] must be a table")
+    for key, value in params.items():
+        if model == "magic-formula":
+            if key not in MF_KEYS:
+                near = difflib.get_close_matches(key, MF_KEYS, n=1)
+                hint = f"; did you mean '{near[0]}'?" if near else ""
+                raise ParameterError(f"{where}: unknown Magic Formula coefficient '{key}'{hint}")
+        else:
+            try:
+                check_key(key, model)
+            except ParameterError as exc:
+                raise ParameterError(f"{where}: {exc}") from None
+        values[key] = value
+    derive = doc.get("derive")
+    if derive is not None:
+        missing = [k for k in _DERIVE_KEYS if k not in derive]
+        extra = [k for k in derive if k not in _DERIVE_KEYS]
+        if missing or extra or model != "tyre":
+            raise ParameterError(f"{where}: [derive] needs exactly {', '.join(_DERIVE_KEYS)} "
+                                 "(tyre sets only)")
+        cb, cr, _ = stiffness_from_load_curve(
+            values["mb"], derive["fn"], derive["Fn0"], derive["speed"], values["r"],
+            derive["qFz1"], derive["qFz2"], derive["qV1"], derive["qV2"])
+        values.update(cb=cb, cr=cr, Fl0=derive["Fn0"] - values["mb"] * values["g"])
+    meta = {k: doc[k] for k in ("name", "source", "description") if k in doc}
+    return model, values, meta
+
+
+def model_from_values(kind: str, values: dict, name: str = "custom"):
+    """Build a model of ``kind`` ("tyre" or "quarter-car") from a flat parameter dict."""
+    if kind not in MODELS:
+        raise ParameterError(f"model must be 'tyre' or 'quarter-car', got {kind!r}")
+    for key in values:
+        check_key(key, kind)
+    missing = [k for k in MODEL_KEYS[kind] if k not in values]
+    if missing:
+        raise ParameterError(f"parameter set '{name}' lacks {', '.join(missing)}")
+    mf_kw = {k: values[k] for k in MF_KEYS if k in values}
+    if "mf_variant" in values:
+        mf_kw["variant"] = values["mf_variant"]
+    mf = MagicFormula(**mf_kw)
+    own = {k: values[k] for k in MODEL_KEYS[kind]}
+    return MODELS[kind](**own, mf=mf, Cwear=values.get("Cwear"), name=name)
+
+
+def load_preset(name: str):
+    """Load a shipped parameter set by name (see :func:`list_presets`).
+
+    Tyre and quarter-car sets return a model; the Magic Formula set returns a
+    :class:`~stability.magic_formula.MagicFormula`.
+    """
+    kind, values, meta = _resolve(_read_preset(name), f"preset '{name}'")
+    if kind == "magic-formula":
+        return MagicFormula(**values)
+    return model_from_values(kind, values, name=meta.get("name", name))
+
+
+def load_params(path) -> object:
+    """Load a user's TOML parameter file; omitted keys come from its base set."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise ParameterError(f"cannot read parameter file '{path}': {exc.strerror}") from None
+    try:
+        doc = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ParameterError(f"parameter file '{path}' is not valid TOML: {exc}") from None
+    kind, values, meta = _resolve(doc, f"parameter file '{path}'")
+    if kind == "magic-formula":
+        raise ParameterError(f"parameter file '{path}' is a Magic Formula set, not a model")
+    return model_from_values(kind, values, name=meta.get("name", path.stem))
