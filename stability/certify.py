@@ -1,0 +1,177 @@
+"""Proofs that a disc around a computed root holds exactly one root.
+
+A root s0 is **certified** when a disc |s - s0| <= rho with rho < |Re s0| is
+shown to contain exactly one zero of the characteristic function; then the sign
+of Re s is settled.  The function used is the entire quasi-polynomial
+
+    F(s) = D(s) - e^(-2*pi*(s - j*k)) * N(s)      (= -e^(2*pi*j*k)... * det A)
+
+with k the root's spot number (the shift by j*k is exact for integer k and
+keeps the exponential accurate at large Im s).
+
+Two tests:
+
+* :func:`rouche_double` (vectorised, double precision).  Rouche's theorem with
+  the linear Taylor polynomial: if |F(s0)| + e0 + rho^2*M2/2 < rho*(|F'(s0)| - e1),
+  where M2 bounds |F''| on the disc (a Taylor series bound from the exact
+  derivatives at s0) and e0, e1 bound the rounding errors of the evaluation
+  (a priori bounds with a safety factor of 64), then F has exactly one zero in
+  the disc.
+* :func:`krawczyk_mp` (mpmath interval arithmetic ``mpmath.iv``).  The root is
+  polished with ``mpmath.findroot`` at ``dps`` digits, and the Krawczyk operator
+  K(X) = z - y*F(z) + (1 - y*F'(X))*(X - z), y = 1/F'(z), is evaluated over a
+  complex box X; K(X) strictly inside X proves a unique zero in X.  Used where
+  double precision cannot decide (|Re s| too small) or on request.
+"""
+from __future__ import annotations
+
+import math
+
+import mpmath
+import numpy as np
+
+from .characteristic import TWO_PI, polyder, polyval
+
+U = np.finfo(float).eps / 2
+SAFETY = 64.0
+
+
+def _taylor_bound(coefs, s0, rho, start):
+    """Bound of |p^(start)(s)| on |s - s0| <= rho from the exact Taylor series at s0."""
+    c = coefs
+    for _ in range(start):
+        c = polyder(c)
+    total = np.zeros(np.shape(s0))
+    j = 0
+    while True:
+        total = total + np.abs(polyval(c, s0)) * rho ** j / math.factorial(j)
+        if c.shape[-1] == 1:
+            return total
+        c = polyder(c)
+        j += 1
+
+
+def _abs_eval(coefs, s0):
+    """sum |c_i| |s0|^i: the scale that bounds rounding in Horner's rule."""
+    return polyval(np.abs(coefs), np.abs(s0))
+
+
+def rouche_double(sysm, rows, s0, k, rho):
+    """Vectorised Rouche test; returns a bool array (certified) and |F(s0)|.
+
+    Parameters
+    ----------
+    sysm : DelaySystem
+    rows : int array, the batch row of each root
+    s0 : complex array, the roots (normalised s)
+    k : int array, spot number used for the exact shift of the exponential
+    rho : float array, disc radii (must be < |Re s0| for a sign certificate)
+    """
+    Dc, Ac = sysm.D[rows], sysm.A[rows]
+    C = sysm.C[rows]
+    Cc = C * sysm.cr[rows]
+    Nc = (1.0 - C)[:, None] * Dc + Cc[:, None] * _pad_to(Ac, Dc.shape[-1])
+    t = s0 - 1j * k
+    E = np.exp(-TWO_PI * t)
+    D0, N0 = polyval(Dc, s0), polyval(Nc, s0)
+    dD0, dN0 = polyval(polyder(Dc), s0), polyval(polyder(Nc), s0)
+    F0 = D0 - E * N0
+    F1 = dD0 - E * (dN0 - TWO_PI * N0)
+    aE = np.abs(E)
+    scale0 = _abs_eval(Dc, s0) + aE * _abs_eval(Nc, s0)
+    deg = Dc.shape[-1]
+    e0 = SAFETY * U * (deg + 4 + TWO_PI * np.abs(t)) * scale0
+    scale1 = _abs_eval(polyder(Dc), s0) + aE * (_abs_eval(polyder(Nc), s0) + TWO_PI * _abs_eval(Nc, s0))
+    e1 = SAFETY * U * (deg + 4 + TWO_PI * np.abs(t)) * scale1
+    Emax = np.exp(-TWO_PI * (t.real - rho))
+    M2 = (_taylor_bound(Dc, s0, rho, 2)
+          + Emax * (_taylor_bound(Nc, s0, rho, 2) + 2 * TWO_PI * _taylor_bound(Nc, s0, rho, 1)
+                    + TWO_PI ** 2 * _taylor_bound(Nc, s0, rho, 0)))
+    ok = (np.abs(F0) + e0 + 0.5 * rho ** 2 * M2 < rho * (np.abs(F1) - e1)) & (rho > 0)
+    return ok, np.abs(F0)
+
+
+def _pad_to(c, n):
+    out = np.zeros(c.shape[:-1] + (n,))
+    out[..., :c.shape[-1]] = c
+    return out
+
+
+class _MpFunction:
+    """F, F' for one batch row in mpmath (point or interval context)."""
+
+    def __init__(self, sysm, row, k, ctx):
+        C = float(sysm.C[row])
+        Cc = C * float(sysm.cr[row])
+        Dc = sysm.D[row]
+        Ac = _pad_to(sysm.A[row][None, :], Dc.shape[-1])[0]
+        self.ctx = ctx
+        m = ctx.mpf
+        # coefficients from the double-precision model, exactly
+        self.D = [m(float(x)) for x in Dc]
+        self.N = [(1 - m(C)) * m(float(d)) + m(Cc) * m(float(a)) for d, a in zip(Dc, Ac)]
+        self.dD = [i * self.D[i] for i in range(1, len(self.D))]
+        self.dN = [i * self.N[i] for i in range(1, len(self.N))]
+        self.jk = ctx.mpc(0, k)
+
+    @staticmethod
+    def _horner(c, s):
+        out = c[-1] * 1
+        for x in reversed(c[:-1]):
+            out = out * s + x
+        return out
+
+    def F(self, s):
+        E = self.ctx.exp(-2 * self.ctx.pi * (s - self.jk))
+        return self._horner(self.D, s) - E * self._horner(self.N, s)
+
+    def dF(self, s):
+        E = self.ctx.exp(-2 * self.ctx.pi * (s - self.jk))
+        N = self._horner(self.N, s)
+        return self._horner(self.dD, s) - E * (self._horner(self.dN, s) - 2 * self.ctx.pi * N)
+
+
+def polish_mp(sysm, row, s0, k, dps):
+    """Polish one root with ``mpmath.findroot`` (Newton) at ``dps`` digits.
+
+    Returns (root as mpc, |F(root)|).
+    """
+    with mpmath.workdps(dps):
+        f = _MpFunction(sysm, row, k, mpmath.mp)
+        z = mpmath.findroot(f.F, mpmath.mpc(s0), df=f.dF, solver="newton",
+                            tol=mpmath.mpf(10) ** (-2 * dps + 4), maxsteps=60)
+        return z, abs(f.F(z))
+
+
+def krawczyk_mp(sysm, row, z, k, dps):
+    """Prove a unique root in a box around ``z``; return (certified, radius).
+
+    The box half-width starts at |Re z|/2 and shrinks (down to |Re z|/1e6)
+    until the Krawczyk test succeeds.
+    """
+    iv = mpmath.iv
+    with mpmath.workdps(dps):
+        re = abs(mpmath.mpf(z.real))
+        if re == 0 or re < mpmath.mpf(10) ** (-dps + 6):
+            return False, 0.0
+        fp = _MpFunction(sysm, row, k, mpmath.mp)
+        y = 1 / fp.dF(z)
+    old = iv.dps
+    iv.dps = dps
+    try:
+        fi = _MpFunction(sysm, row, k, iv)
+        zr, zi = iv.mpf(z.real), iv.mpf(z.imag)
+        zc = iv.mpc(zr, zi)
+        yi = iv.mpc(iv.mpf(y.real), iv.mpf(y.imag))
+        Fz = fi.F(zc)
+        for shrink in (2, 10, 100, 10 ** 4, 10 ** 6):
+            r = re / shrink
+            X = iv.mpc(iv.mpf([z.real - r, z.real + r]), iv.mpf([z.imag - r, z.imag + r]))
+            K = zc - yi * Fz + (1 - yi * fi.dF(X)) * (X - zc)
+            if (K.real.a > X.real.a and K.real.b < X.real.b
+                    and K.imag.a > X.imag.a and K.imag.b < X.imag.b):
+                # the box lies inside the disc of radius r*sqrt(2) < |Re z|
+                return True, float(r * math.sqrt(2))
+        return False, 0.0
+    finally:
+        iv.dps = old
