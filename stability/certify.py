@@ -134,13 +134,20 @@ class _MpFunction:
 def polish_mp(sysm, row, s0, k, dps):
     """Polish one root with ``mpmath.findroot`` (Newton) at ``dps`` digits.
 
-    Returns (root as mpc, |F(root)|).
+    Returns (root as mpc, |F(root)| relative to the size of F's two terms).
+    Raises ``ArithmeticError`` if the relative residual is not below 10^(-dps/2).
     """
     with mpmath.workdps(dps):
         f = _MpFunction(sysm, row, k, mpmath.mp)
         z = mpmath.findroot(f.F, mpmath.mpc(s0), df=f.dF, solver="newton",
-                            tol=mpmath.mpf(10) ** (-2 * dps + 4), maxsteps=60)
-        return z, abs(f.F(z))
+                            tol=mpmath.mpf(10) ** (-2 * dps), maxsteps=50, verify=False)
+        E = mpmath.exp(-2 * mpmath.pi * (z - f.jk))
+        scale = abs(f._horner(f.D, z)) + abs(E * f._horner(f.N, z))
+        rel = abs(f.F(z)) / scale
+        if rel > mpmath.mpf(10) ** (-dps // 2):
+            raise ArithmeticError(f"mpmath.findroot did not converge near {s0} "
+                                  f"(relative residual {mpmath.nstr(rel, 3)})")
+        return z, float(rel)
 
 
 def krawczyk_mp(sysm, row, z, k, dps):
@@ -156,22 +163,21 @@ def krawczyk_mp(sysm, row, z, k, dps):
             return False, 0.0
         fp = _MpFunction(sysm, row, k, mpmath.mp)
         y = 1 / fp.dF(z)
-    old = iv.dps
-    iv.dps = dps
-    try:
-        fi = _MpFunction(sysm, row, k, iv)
-        zr, zi = iv.mpf(z.real), iv.mpf(z.imag)
-        zc = iv.mpc(zr, zi)
-        yi = iv.mpc(iv.mpf(y.real), iv.mpf(y.imag))
-        Fz = fi.F(zc)
-        for shrink in (2, 10, 100, 10 ** 4, 10 ** 6):
-            r = re / shrink
-            X = iv.mpc(iv.mpf([z.real - r, z.real + r]), iv.mpf([z.imag - r, z.imag + r]))
-            K = zc - yi * Fz + (1 - yi * fi.dF(X)) * (X - zc)
-            if (K.real.a > X.real.a and K.real.b < X.real.b
-                    and K.imag.a > X.imag.a and K.imag.b < X.imag.b):
-                # the box lies inside the disc of radius r*sqrt(2) < |Re z|
-                return True, float(r * math.sqrt(2))
-        return False, 0.0
-    finally:
-        iv.dps = old
+        old = iv.dps
+        iv.dps = dps
+        try:
+            fi = _MpFunction(sysm, row, k, iv)
+            zc = iv.mpc(iv.mpf(z.real), iv.mpf(z.imag))
+            yi = iv.mpc(iv.mpf(y.real), iv.mpf(y.imag))
+            Fz = fi.F(zc)
+            for shrink in (2, 10, 100, 10 ** 4, 10 ** 6):
+                r = re / shrink
+                X = iv.mpc(iv.mpf([z.real - r, z.real + r]), iv.mpf([z.imag - r, z.imag + r]))
+                K = zc - yi * Fz + (1 - yi * fi.dF(X)) * (X - zc)
+                if (K.real.a > X.real.a and K.real.b < X.real.b
+                        and K.imag.a > X.imag.a and K.imag.b < X.imag.b):
+                    # the box lies inside the disc of radius r*sqrt(2) < |Re z|
+                    return True, float(r * mpmath.sqrt(2))
+            return False, 0.0
+        finally:
+            iv.dps = old

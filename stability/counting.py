@@ -112,13 +112,15 @@ def count_zeros(sysm, sigma_left, sigma_right, K, seeds_imag=None, seed_scale=No
     acc = np.zeros(n)
     min_abs = np.min(np.abs(g), axis=1)
     points = np.full(n, Z.shape[1])
-    bad_row = ~np.all(np.isfinite(g), axis=1)
+    bad_row = ~np.all(np.isfinite(g), axis=1) | np.any(g == 0, axis=1)
     message = [""] * n
     for i in np.flatnonzero(bad_row):
-        message[i] = "det M vanishes on the contour (a mechanical pole on the boundary)"
+        message[i] = ("a root lies on the contour (g = 0)" if np.any(g[i] == 0) else
+                      "det M vanishes on the contour (a mechanical pole on the boundary)")
 
     for _level in range(MAX_LEVELS):
-        ratio = gr / gl
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = gr / gl
         d = np.angle(ratio)
         bad = (np.abs(d) > MAX_PHASE_STEP) | (np.abs(gr - gl) > 4 * np.minimum(np.abs(gl), np.abs(gr)))
         bad &= np.isfinite(ratio)
@@ -134,6 +136,9 @@ def count_zeros(sysm, sigma_left, sigma_right, K, seeds_imag=None, seed_scale=No
             zl, zr, gl, gr, rid = zl[~tiny], zr[~tiny], gl[~tiny], gr[~tiny], rid[~tiny]
         zm = 0.5 * (zl + zr)
         gm = sysm.return_difference(zm, rows[rid])
+        for i in np.unique(rid[gm == 0]):
+            bad_row[i] = True
+            message[i] = "a root lies on the contour (g = 0)"
         order = np.lexsort((np.abs(gm), rid))
         first = np.ones(order.size, bool)
         first[1:] = rid[order][1:] != rid[order][:-1]
@@ -149,7 +154,7 @@ def count_zeros(sysm, sigma_left, sigma_right, K, seeds_imag=None, seed_scale=No
             message[i] = "contour refinement did not converge"
 
     winding_raw = 2.0 * acc / (2.0 * np.pi)
-    winding = np.rint(winding_raw).astype(int)
+    winding = np.rint(np.nan_to_num(winding_raw)).astype(int)
     off = np.abs(winding_raw - winding) > 1e-6
     for i in np.flatnonzero(off & ~bad_row):
         bad_row[i] = True

@@ -50,5 +50,5 @@ def wear_coefficient(nu, cr, Fn0, n, mf: MagicFormula, alpha_deg, gamma_deg, war
         warnings.warn(
             "Cwear <= 0: the lateral force capacity falls with load at this operating point, "
             "so in the linear model low normal force no longer causes wear", CwearWarning,
-            stacklevel=3)
+            stacklevel=2)
     return float(c) if np.ndim(c) == 0 else c

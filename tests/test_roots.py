@@ -1,0 +1,200 @@
+"""Characteristic roots: analytic cases, independent mpmath solves, counts, certification."""
+import math
+
+import mpmath
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+from stability import load_preset
+from stability.characteristic import (characteristic_matrix, det_A, det_A_and_derivative,
+                                      wear_multiplier)
+from stability.roots import find_roots
+
+TYRE = load_preset("thesis-tyre")
+QCAR = load_preset("thesis-quarter-car")
+
+
+def mp_det_tyre(m, V, s):
+    """det A of the 2x2 tyre matrix, written out independently from MODEL.md section 5."""
+    Om = mpmath.mpf(V) / mpmath.mpf("3.6") / mpmath.mpf(m.r)
+    C = mpmath.mpf(m.cwear)
+    P = m.mb * Om ** 2 * s ** 2 + m.kb * Om * s + m.cb + m.cr
+    E = mpmath.exp(-2 * mpmath.pi * s)
+    return P * (-1 + E * (1 - C)) + C * m.cr * E
+
+
+def mp_det_qcar(m, V, s):
+    """det A of the 4x4 quarter-car matrix (MODEL.md section 6), by mpmath's det."""
+    Om = mpmath.mpf(V) / mpmath.mpf("3.6") / mpmath.mpf(m.r)
+    C = mpmath.mpf(m.cwear)
+    x = s * Om
+    E = mpmath.exp(-2 * mpmath.pi * s)
+    a11 = m.mb * x ** 2 + m.kb * x + m.cb + m.cr
+    a12 = -(m.kb * x + m.cb)
+    a22 = m.ma * x ** 2 + (m.ks + m.kb) * x + m.cs + m.cb
+    a23 = -(m.ks * x + m.cs)
+    a33 = m.ms * x ** 2 + m.ks * x + m.cs
+    A = mpmath.matrix([[a11, a12, 0, -m.cr * E], [a12, a22, a23, 0], [0, a23, a33, 0],
+                       [C, 0, 0, -1 + E * (1 - C)]])
+    return mpmath.det(A)
+
+
+def test_cwear_zero_gives_exact_integers():
+    r = find_roots(TYRE, 112.0, kmax=10, cwear=0.0)
+    np.testing.assert_array_equal(r.chain, 1j * np.arange(11))
+    # roots on the imaginary axis: neutral, neither certified nor silently counted
+    assert not r.chain_certified[1:].any()
+    assert r.failed
+
+
+def test_mechanics_removed_closed_form():
+    # cr -> 0 with a pinned Cwear makes H = cr*adj11/det M vanish: mu = 1 - Cwear
+    C = 1e-3
+    m = TYRE.replace(cr=1e-30, Cwear=C)
+    r = find_roots(m, 80.0, kmax=12)
+    expected = 1j * np.arange(13) + math.log(1 - C) / (2 * math.pi)
+    np.testing.assert_allclose(r.chain, expected, rtol=0, atol=1e-15)
+    assert r.rhp_total == 0 and not r.failed
+
+
+def test_matrix_determinant_and_conjugate_symmetry():
+    s = np.array([0.01 + 3.2j, -0.02 + 7.7j])
+    for m in (TYRE, QCAR):
+        A = characteristic_matrix(m, s, 95.0)
+        np.testing.assert_allclose(np.linalg.det(A), det_A(m, s, 95.0), rtol=1e-12)
+        np.testing.assert_allclose(det_A(m, np.conj(s), 95.0), np.conj(det_A(m, s, 95.0)), rtol=1e-14)
+        f, df = det_A_and_derivative(m, s, 95.0)
+        h = 1e-6
+        fd = (det_A(m, s + h, 95.0) - det_A(m, s - h, 95.0)) / (2 * h)
+        np.testing.assert_allclose(df, fd, rtol=1e-7)
+
+
+def test_printed_sign_variant_is_different():
+    s = np.array([0.3 + 2.1j])
+    a = det_A(TYRE, s, 112.0)
+    b = det_A(TYRE, s, 112.0, sign="printed")
+    C, cr = TYRE.cwear, TYRE.cr
+    E = np.exp(-2 * np.pi * s)
+    np.testing.assert_allclose(a - b, 2 * C * cr * E, rtol=1e-9)
+
+
+@pytest.mark.parametrize("model, mp_det", [(TYRE, mp_det_tyre), (QCAR, mp_det_qcar)])
+@pytest.mark.parametrize("V", [23.0, 64.5, 112.0, 129.9])
+def test_roots_agree_with_independent_mpmath_solve(model, mp_det, V):
+    r = find_roots(model, V, kmax=20)
+    assert not r.failed, r.messages
+    assert r.region_count == r.roots_found
+    assert np.all(r.chain_residual < 1e-13)
+    assert r.chain_certified.all()
+    mpmath.mp.dps = 40
+    for k in (1, 4, 5, 9, 20):
+        s0 = complex(r.chain[k])
+        f = lambda s: mp_det(model, V, s)
+        ref = mpmath.findroot(f, mpmath.mpc(s0), verify=False)
+        assert abs(f(ref)) < 1e-30 * abs(f(ref + 1e-3))     # a converged 40-digit root
+        assert abs(complex(ref) - s0) < 1e-12
+    mpmath.mp.dps = 15
+
+
+def test_mechanical_roots_when_region_moved_left():
+    r = find_roots(TYRE, 112.0, kmax=15, sigma_min=-0.5)
+    mech = r.mechanical[np.isfinite(r.mechanical)]
+    assert mech.size == 1           # the belt mode, Re s = -kb/(2*mb*Omega) approximately
+    Om = 112 / 3.6 / 0.3
+    assert mech[0].real == pytest.approx(-TYRE.kb / (2 * TYRE.mb * Om), rel=1e-3)
+    assert abs(det_A(TYRE, mech[0], 112.0)) < 1e-9 * abs(det_A(TYRE, mech[0] + 0.01, 112.0))
+    assert r.region_count == r.roots_found == 33 and not r.failed
+
+
+def test_sign_matches_first_order_multiplier_test():
+    V = np.arange(10, 130.01, 0.5)
+    for m in (TYRE, QCAR):
+        r = find_roots(m, V, kmax=15)
+        k = np.arange(16)
+        mu = wear_multiplier(m, 1j * k[None, :], V[:, None])
+        first = np.log(np.abs(mu)) / (2 * np.pi)
+        valid = np.abs(first) > 1e-8          # far enough from a band edge for first order
+        valid[:, 0] &= not r.structural_zero
+        assert np.all(np.sign(r.chain.real[valid]) == np.sign(first[valid]))
+        assert np.all(r.rhp_upper == r.unstable_found())
+
+
+def test_velocity_sweep_counts_and_completeness():
+    V = np.arange(10, 130.01, 0.1)
+    for m in (TYRE, QCAR):
+        r = find_roots(m, V, kmax=30)
+        assert not r.failed.any()
+        assert np.all(r.region_count == r.roots_found)
+        assert np.all(r.rhp_upper == r.unstable_found())
+        assert np.all(r.rhp_real == 0)
+        assert r.uncertified == 0
+
+
+def test_quarter_car_structural_root():
+    r = find_roots(QCAR, 112.0, kmax=10)
+    assert r.structural_zero and r.chain[0] == 0 and r.chain_certified[0]
+    assert not r.unstable[0]
+    assert r.rhp_real == 0
+    assert wear_multiplier(QCAR, 0.0, 112.0) == 1.0
+
+
+def test_mpmath_fallback_certifies_a_root_at_the_band_edge():
+    # the 5-spot quarter-car root crosses Re s = 0 just below 112 km/h
+    re5 = lambda V: find_roots(QCAR, V, kmax=5, check=False).chain[5].real
+    Vc = brentq(re5, 105.0, 112.0, xtol=1e-13)
+    r = find_roots(QCAR, Vc, kmax=5)
+    s5 = r.chain[5]
+    assert abs(s5.real) < 1e-12
+    assert r.chain_dps[5] == 40        # double precision could not decide: mpmath did
+    assert r.chain_certified[5]
+    assert 0 < r.chain_radius[5] < abs(s5.real)
+    # the double-precision contour cannot pass between this root and the axis: it
+    # says so instead of counting silently
+    assert r.failed and any("contour" in m for m in r.messages[()])
+    # whichever path, the sign agrees with a 50-digit independent solve
+    mpmath.mp.dps = 50
+    f = lambda s: mp_det_qcar(QCAR, Vc, s)
+    ref = mpmath.findroot(f, mpmath.mpc(complex(s5)), verify=False)
+    assert abs(f(ref)) < 1e-40 * abs(f(ref + 1e-3))
+    mpmath.mp.dps = 15
+    assert np.sign(float(ref.real)) == np.sign(s5.real)
+
+
+def test_mpmath_method_gives_same_roots():
+    a = find_roots(TYRE, np.array([50.0, 112.0]), kmax=8)
+    b = find_roots(TYRE, np.array([50.0, 112.0]), kmax=8, method="mpmath", dps=50)
+    assert b.method == "mpmath" and b.dps == 50 and b.chain_certified.all()
+    np.testing.assert_allclose(a.chain, b.chain, rtol=0, atol=1e-15)
+    np.testing.assert_array_equal(a.rhp_total, b.rhp_total)
+
+
+def test_parameter_arrays_broadcast_against_speed():
+    kb = np.array([100.0, 147.0, 300.0])
+    m = TYRE.replace(kb=kb)
+    V = np.array([[90.0], [112.0]])
+    r = find_roots(m, V, kmax=8)
+    assert r.chain.shape == (2, 3, 9)
+    single = find_roots(TYRE.replace(kb=300.0), 90.0, kmax=8)
+    np.testing.assert_allclose(r.chain[0, 2], single.chain, atol=1e-15)
+
+
+def test_thesis_reference_case_112kmh():
+    """What the roots say at 112 km/h (the thesis reads 'unstable' from Figs 3.16/3.17, 3.22/3.23)."""
+    t = find_roots(TYRE, 112.0, kmax=15)
+    assert t.rhp_total == 0                     # tyre model: every root stable
+    assert t.chain[5].real == pytest.approx(-2.4005e-6, rel=1e-3)
+    q = find_roots(QCAR, 112.0, kmax=15)
+    assert q.rhp_total == 2 and q.rhp_upper == 1  # quarter car: the 5-spot root grows
+    assert q.unstable[5] and q.chain[5].real == pytest.approx(2.475e-7, rel=1e-3)
+
+
+def test_bad_arguments():
+    with pytest.raises(ValueError, match="kmax"):
+        find_roots(TYRE, 100.0, kmax=0)
+    with pytest.raises(ValueError, match="speed"):
+        find_roots(TYRE, -5.0)
+    with pytest.raises(ValueError, match="sigma_max"):
+        find_roots(TYRE, 100.0, sigma_max=1e-9)
+    with pytest.raises(ValueError, match="method"):
+        find_roots(TYRE, 100.0, method="fast")
