@@ -232,33 +232,53 @@ def _sup_H(sysm):
     return sup[inv], (lam.real >= 0).any(axis=1)[inv]
 
 
-def _newton_chain(sysm, kmax):
-    """Wear-chain roots t_k (s = j*k + t_k) for every row, k = 0..kmax."""
-    B = sysm.size
-    k = np.arange(kmax + 1)
-    rows = np.repeat(np.arange(B), kmax + 1)
-    kk = np.tile(k, B).astype(float)
+def _newton_chain_pairs(sysm, rows, k):
+    """Wear-chain roots t (s = j*k + t) for arbitrary (row, k) pairs; returns (t, converged)."""
+    kk = np.asarray(k, dtype=float)
     jk = 1j * kk
     mu0 = sysm.mu(jk, rows)
     t = np.log(mu0) / TWO_PI
-    if sysm.structural_zero:
-        t[kk == 0] = 0.0
-    done = np.zeros(t.shape, bool)
+    fixed = (kk == 0) & sysm.structural_zero      # s = 0 exactly (H(0) = 1)
+    t[fixed] = 0.0
+    done = fixed.copy()
     for _ in range(NEWTON_STEPS):
         s = jk + t
         mu, dmu = sysm.mu_and_derivative(s, rows)
         E = np.exp(-TWO_PI * t)
-        g = 1.0 - E * mu
-        dg = E * (TWO_PI * mu - dmu)
-        step = g / dg
+        step = (1.0 - E * mu) / (E * (TWO_PI * mu - dmu))
         step[done] = 0.0
-        if sysm.structural_zero:
-            step[kk == 0] = 0.0
         t = t - step
         done |= np.abs(step) <= 1e-15 * (1 + np.abs(t))
     t[kk == 0] = t[kk == 0].real         # k = 0: real by symmetry
-    conv = done | (kk == 0) & sysm.structural_zero
+    return t, done
+
+
+def _newton_chain(sysm, kmax):
+    """Wear-chain roots t_k (s = j*k + t_k) for every row, k = 0..kmax."""
+    B = sysm.size
+    rows = np.repeat(np.arange(B), kmax + 1)
+    k = np.tile(np.arange(kmax + 1), B)
+    t, conv = _newton_chain_pairs(sysm, rows, k)
     return t.reshape(B, kmax + 1), conv.reshape(B, kmax + 1)
+
+
+def chain_root(model, speed, k, cwear=None):
+    """The k-spot wear-chain root s_k at ``speed`` [km/h] (arrays broadcast).
+
+    Newton's method from the first-order estimate, double precision, no counts
+    or certification (use :func:`find_roots` for those).  Returns s_k (normalised).
+    """
+    sysm = DelaySystem(model, speed, cwear)
+    k = np.asarray(k)
+    shape = np.broadcast_shapes(sysm.shape, k.shape)
+    rows = np.broadcast_to(np.arange(sysm.size).reshape(sysm.shape), shape).ravel()
+    kf = np.broadcast_to(k, shape).ravel()
+    t, conv = _newton_chain_pairs(sysm, rows, kf)
+    if not conv.all():
+        raise RootCountError("Newton did not converge for a wear-chain root")
+    s = 1j * kf + t
+    s.real = t.real
+    return s.reshape(shape)
 
 
 def _newton_mechanical(sysm, sigma_min, K):

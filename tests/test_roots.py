@@ -9,6 +9,7 @@ from scipy.optimize import brentq
 from stability import load_preset
 from stability.characteristic import (characteristic_matrix, det_A, det_A_and_derivative,
                                       wear_multiplier)
+from stability.reference import det_A_mp
 from stability.roots import find_roots
 
 TYRE = load_preset("thesis-tyre")
@@ -16,28 +17,10 @@ QCAR = load_preset("thesis-quarter-car")
 
 
 def mp_det_tyre(m, V, s):
-    """det A of the 2x2 tyre matrix, written out independently from MODEL.md section 5."""
-    Om = mpmath.mpf(V) / mpmath.mpf("3.6") / mpmath.mpf(m.r)
-    C = mpmath.mpf(m.cwear)
-    P = m.mb * Om ** 2 * s ** 2 + m.kb * Om * s + m.cb + m.cr
-    E = mpmath.exp(-2 * mpmath.pi * s)
-    return P * (-1 + E * (1 - C)) + C * m.cr * E
+    return det_A_mp(m, V, s)
 
 
-def mp_det_qcar(m, V, s):
-    """det A of the 4x4 quarter-car matrix (MODEL.md section 6), by mpmath's det."""
-    Om = mpmath.mpf(V) / mpmath.mpf("3.6") / mpmath.mpf(m.r)
-    C = mpmath.mpf(m.cwear)
-    x = s * Om
-    E = mpmath.exp(-2 * mpmath.pi * s)
-    a11 = m.mb * x ** 2 + m.kb * x + m.cb + m.cr
-    a12 = -(m.kb * x + m.cb)
-    a22 = m.ma * x ** 2 + (m.ks + m.kb) * x + m.cs + m.cb
-    a23 = -(m.ks * x + m.cs)
-    a33 = m.ms * x ** 2 + m.ks * x + m.cs
-    A = mpmath.matrix([[a11, a12, 0, -m.cr * E], [a12, a22, a23, 0], [0, a23, a33, 0],
-                       [C, 0, 0, -1 + E * (1 - C)]])
-    return mpmath.det(A)
+mp_det_qcar = mp_det_tyre
 
 
 def test_cwear_zero_gives_exact_integers():

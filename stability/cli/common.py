@@ -1,0 +1,77 @@
+"""Argument handling shared by the commands: model selection and error reporting.
+
+The commands add no logic of their own: they parse, call the public API, and
+turn a ValueError into one line on stderr with exit status 2.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+
+from ..parameters import ParameterError
+from ..presets import DEFAULT_BASE, load_params, load_preset
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """ArgumentParser whose errors are one line on stderr, exit status 2."""
+
+    def error(self, message):
+        sys.stderr.write(f"{self.prog}: error: {message}\n")
+        raise SystemExit(2)
+
+
+def add_model_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--model", choices=["tyre", "quarter-car"], default=None,
+                   help="model (default tyre; implied by --preset/--params)")
+    src = p.add_mutually_exclusive_group()
+    src.add_argument("--params", metavar="FILE.toml", help="parameter file (TOML)")
+    src.add_argument("--preset", metavar="NAME", help="shipped parameter set, e.g. thesis-tyre")
+    p.add_argument("--set", metavar="NAME=VALUE", action="append", default=[],
+                   help="override one parameter (thesis symbol, SI units, angles in deg); repeatable")
+
+
+def _parse_value(text: str):
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
+def model_from_arguments(args):
+    """Build the model the arguments describe; raises ParameterError/ValueError."""
+    if args.params:
+        model = load_params(args.params)
+    elif args.preset:
+        model = load_preset(args.preset)
+        if not hasattr(model, "kind"):
+            raise ParameterError(f"preset '{args.preset}' is a Magic Formula set, not a model")
+    else:
+        model = load_preset(DEFAULT_BASE[args.model or "tyre"])
+    if args.model and args.model != model.kind:
+        raise ParameterError(f"--model {args.model} disagrees with the parameter set "
+                             f"'{model.name}', which is a {model.kind} set")
+    changes = {}
+    for item in args.set:
+        if "=" not in item:
+            raise ParameterError(f"--set needs NAME=VALUE, got '{item}'")
+        name, value = item.split("=", 1)
+        changes[name.strip()] = _parse_value(value.strip())
+    if changes:
+        model = model.replace(**changes)
+    _ = model.cwear        # evaluate now so a bad parameter fails before any work
+    return model
+
+
+def run(main_body, prog: str, argv=None) -> int:
+    """Run a command body; ValueError (ParameterError included) -> one line, exit 2."""
+    try:
+        return main_body(argv)
+    except SystemExit as exc:          # argparse: --help (0) or a usage error (2)
+        return exc.code if isinstance(exc.code, int) else 2
+    except (ValueError, OSError) as exc:
+        msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        sys.stderr.write(f"{prog}: error: {msg}\n")
+        return 2
+    except KeyboardInterrupt:
+        sys.stderr.write(f"{prog}: interrupted\n")
+        return 130

@@ -1,0 +1,65 @@
+"""``stability-map``: the velocity sweep, the unstable bands and Sueoka's chart."""
+from __future__ import annotations
+
+import sys
+
+from ..output import FIGURE_FORMATS, check_output_path, save_figure, write_json
+from ..sweep import check_sweep_arguments, stability_map
+from .common import OneLineParser, add_model_arguments, model_from_arguments, run
+
+PROG = "stability-map"
+
+
+def build_parser() -> OneLineParser:
+    p = OneLineParser(prog=PROG, description=(
+        "Sweep the speed, find the certified characteristic roots and the exact speed bands "
+        "in which a k-spot polygonal wear pattern grows; draw Sueoka's chart."))
+    p.add_argument("--vmin", type=float, default=10.0, help="lowest speed [km/h] (default 10)")
+    p.add_argument("--vmax", type=float, default=130.0, help="highest speed [km/h] (default 130)")
+    p.add_argument("--dv", type=float, default=0.1, help="grid step [km/h] (default 0.1)")
+    p.add_argument("--kmax", type=int, default=15, help="highest spot number (default 15)")
+    add_model_arguments(p)
+    p.add_argument("--out", default="stability-map.png",
+                   help="chart file: .png, .svg or .pdf (default stability-map.png)")
+    p.add_argument("--json", metavar="FILE", help="write the results as JSON (- for stdout)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar, no table")
+    return p
+
+
+def _main(argv) -> int:
+    args = build_parser().parse_args(argv)
+    check_sweep_arguments(args.vmin, args.vmax, args.dv, args.kmax)
+    model = model_from_arguments(args)
+    check_output_path(args.out, FIGURE_FORMATS, "--out")
+    if args.json and args.json != "-":
+        check_output_path(args.json, (".json",), "--json")
+    result = stability_map(model, args.vmin, args.vmax, dv=args.dv, kmax=args.kmax,
+                           progress=None if not args.quiet else False)
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    ax = result.plot()
+    save_figure(ax.figure, args.out)
+    plt.close(ax.figure)
+    if args.json:
+        write_json(result.to_json(), args.json)
+    elif not args.quiet:
+        print(f"{model.kind} model '{model.name}', Cwear = {float(model.cwear):.6g}, "
+              f"{result.velocities.size} speeds {args.vmin:g}..{args.vmax:g} km/h, "
+              f"k = 1..{args.kmax}")
+        print(result.bands_table())
+        print(f"chart: {args.out}")
+    if not result.converged:
+        sys.stderr.write(f"{PROG}: warning: {len(result.failed_velocities)} speed(s) failed the "
+                         f"completeness check, {result.uncertified} root(s) uncertified "
+                         "(see failed_velocities/failures in --json)\n")
+        return 3
+    return 0
+
+
+def main(argv=None) -> int:
+    return run(_main, PROG, argv)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,55 @@
+"""Output files written whole or not at all (temporary name, then rename)."""
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from contextlib import contextmanager
+from pathlib import Path
+
+FIGURE_FORMATS = (".png", ".svg", ".pdf")
+
+
+def check_output_path(path, allowed=None, what: str = "output file") -> Path:
+    """Raise ValueError if the folder does not exist or the extension is not allowed."""
+    p = Path(path)
+    if allowed is not None and p.suffix.lower() not in allowed:
+        raise ValueError(f"{what} '{path}' has an unknown extension; use one of "
+                         + ", ".join(allowed))
+    folder = p.parent if str(p.parent) else Path(".")
+    if not folder.is_dir():
+        raise ValueError(f"{what} '{path}': folder '{folder}' does not exist")
+    return p
+
+
+@contextmanager
+def atomic_path(path):
+    """Yield a temporary path beside ``path``; rename it to ``path`` only on success."""
+    p = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=p.suffix, dir=p.parent or ".")
+    os.close(fd)
+    try:
+        yield tmp
+        os.replace(tmp, p)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def save_figure(fig, path) -> None:
+    """Save a matplotlib figure atomically (format from the extension)."""
+    p = Path(path)
+    with atomic_path(p) as tmp:
+        fig.savefig(tmp, format=p.suffix.lstrip(".").lower(), dpi=150)
+
+
+def write_json(data, path) -> None:
+    """Write JSON atomically; ``-`` writes to stdout."""
+    text = json.dumps(data, indent=1, allow_nan=False)
+    if str(path) == "-":
+        import sys
+        sys.stdout.write(text + "\n")
+        return
+    with atomic_path(path) as tmp:
+        Path(tmp).write_text(text + "\n")

@@ -1,0 +1,38 @@
+"""Independent mpmath statements of det A, written out from the matrices.
+
+These do not use the factorisation of :mod:`stability.characteristic`: the tyre
+determinant is the 2x2 of eqs. 3.29/3.31 expanded by hand, the quarter car's is
+``mpmath.det`` of the 4x4 matrix of eq. 3.58 (MODEL.md section 6).  Tests and
+benchmarks use them as the reference the fast path is compared with.
+"""
+from __future__ import annotations
+
+import mpmath
+
+
+def det_A_mp(model, speed, s):
+    """det A(s) at ``speed`` [km/h] in the current mpmath precision."""
+    Om = mpmath.mpf(speed) / mpmath.mpf("3.6") / mpmath.mpf(model.r)
+    C = mpmath.mpf(model.cwear)
+    E = mpmath.exp(-2 * mpmath.pi * s)
+    m = model
+    if m.kind == "tyre":
+        P = m.mb * Om ** 2 * s ** 2 + m.kb * Om * s + m.cb + m.cr
+        return P * (-1 + E * (1 - C)) + C * m.cr * E
+    x = s * Om
+    a11 = m.mb * x ** 2 + m.kb * x + m.cb + m.cr
+    a12 = -(m.kb * x + m.cb)
+    a22 = m.ma * x ** 2 + (m.ks + m.kb) * x + m.cs + m.cb
+    a23 = -(m.ks * x + m.cs)
+    a33 = m.ms * x ** 2 + m.ks * x + m.cs
+    A = mpmath.matrix([[a11, a12, 0, -m.cr * E], [a12, a22, a23, 0], [0, a23, a33, 0],
+                       [C, 0, 0, -1 + E * (1 - C)]])
+    return mpmath.det(A)
+
+
+def reference_root(model, speed, s0, dps=40):
+    """Root of :func:`det_A_mp` near ``s0`` at ``dps`` digits (mpmath.findroot, secant)."""
+    with mpmath.workdps(dps):
+        f = lambda s: det_A_mp(model, speed, s)
+        z = mpmath.findroot(f, mpmath.mpc(s0), verify=False)
+        return z, abs(f(z)) / abs(f(z + mpmath.mpf("1e-3")))

@@ -1,0 +1,172 @@
+"""stability-map: exact bands, counts, JSON contract, chart data, bad input."""
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from stability import load_preset
+from stability.cli.map import main
+from stability.roots import find_roots
+from stability.sweep import stability_map
+
+TYRE = load_preset("thesis-tyre")
+QCAR = load_preset("thesis-quarter-car")
+
+
+@pytest.fixture(scope="module")
+def maps():
+    return {m.kind: stability_map(m, 10, 130, dv=0.1, kmax=15, progress=False) for m in (TYRE, QCAR)}
+
+
+@pytest.mark.parametrize("kind", ["tyre", "quarter-car"])
+def test_band_edges_agree_with_independent_root_solves(maps, kind):
+    mp = maps[kind]
+    assert mp.bands
+    h = 1e-5       # km/h, well above the 1e-7 km/h edge tolerance
+    for b in mp.bands:
+        probes = []
+        if not b.open_from:
+            probes += [(b.v_from + h, True), (b.v_from - h, False)]
+        if not b.open_to:
+            probes += [(b.v_to - h, True), (b.v_to + h, False)]
+        for V, unstable in probes:
+            r = find_roots(mp.model, V, kmax=b.k)
+            assert r.chain_certified[b.k]
+            assert (r.chain[b.k].real > 0) == unstable, (b, V)
+
+
+def test_tyre_bands_are_below_the_eq28_speeds(maps):
+    # each k is unstable just below the speed at which k equals the belt cycles per revolution
+    for b in maps["tyre"].bands:
+        if b.open_to:
+            continue
+        v_eq = 7.2 * np.pi * TYRE.r * TYRE.fn / b.k
+        assert b.v_from < b.v_to < v_eq * 1.001
+    ks = [b.k for b in maps["tyre"].bands]
+    assert ks == list(range(4, 16))
+    b5 = [b for b in maps["tyre"].bands if b.k == 5][0]
+    assert b5.v_from == pytest.approx(98.515, abs=1e-3) and b5.v_to == pytest.approx(111.213, abs=1e-3)
+
+
+def test_quarter_car_wide_unsprung_band(maps):
+    b1 = [b for b in maps["quarter-car"].bands if b.k == 1]
+    assert len(b1) == 1 and b1[0].v_from < 35 and b1[0].v_to > 105
+
+
+@pytest.mark.parametrize("kind", ["tyre", "quarter-car"])
+def test_rhp_count_equals_unstable_roots_listed(maps, kind):
+    mp = maps[kind]
+    assert not mp.failed_velocities and mp.uncertified == 0
+    np.testing.assert_array_equal(mp.rhp_upper, (mp.roots.real > 0).sum(axis=1))
+    # and each grid speed inside a band has that k unstable
+    for b in mp.bands:
+        inside = (mp.velocities > b.v_from) & (mp.velocities < b.v_to)
+        assert np.all(mp.roots[inside, b.k - 1].real > 0)
+
+
+def test_coarse_grid_misses_no_band(maps):
+    for m in (TYRE, QCAR):
+        fine = maps[m.kind]
+        coarse = stability_map(m, 10, 130, dv=40.0, kmax=15, progress=False)
+        key = lambda b: (b.k, round(b.v_from, 5))
+        assert sorted(map(key, coarse.bands)) == sorted(map(key, fine.bands))
+        for bc, bf in zip(sorted(coarse.bands, key=key), sorted(fine.bands, key=key)):
+            assert abs(bc.v_to - bf.v_to) < 1e-6 and abs(bc.v_from - bf.v_from) < 1e-6
+            assert bc.max_growth_per_rev >= bf.max_growth_per_rev * (1 - 1e-9)
+
+
+def test_band_peak_growth_is_the_maximum(maps):
+    mp = maps["tyre"]
+    for b in mp.bands:
+        inside = (mp.velocities >= b.v_from) & (mp.velocities <= b.v_to)
+        grid_max = np.expm1(2 * np.pi * mp.roots[inside, b.k - 1].real).max()
+        assert b.max_growth_per_rev >= grid_max * (1 - 1e-12)
+        assert b.v_from <= b.v_max_growth <= b.v_to
+
+
+def test_json_contract(tmp_path):
+    out = tmp_path / "m.json"
+    png = tmp_path / "m.png"
+    assert main(["--vmin", "60", "--vmax", "120", "--dv", "1", "--kmax", "8", "--json", str(out),
+                 "--out", str(png), "--quiet"]) == 0
+    d = json.loads(out.read_text())
+    assert set(d) >= {"model", "parameters", "cwear", "velocities_kmh", "k", "roots", "real_root",
+                      "rhp_upper", "rhp_real", "failed_velocities", "uncertified", "bands"}
+    nV, nk = len(d["velocities_kmh"]), len(d["k"])
+    assert d["model"] == "tyre" and d["k"] == list(range(1, 9)) and nV == 61
+    for key in ("real", "imag", "certified"):
+        assert len(d["roots"][key]) == nV and all(len(r) == nk for r in d["roots"][key])
+    assert len(d["real_root"]) == len(d["rhp_upper"]) == len(d["rhp_real"]) == nV
+    assert d["parameters"]["kb"] == 147.0 and d["cwear"] == pytest.approx(TYRE.cwear)
+    assert d["failed_velocities"] == [] and d["uncertified"] == 0
+    for b in d["bands"]:
+        assert set(b) == {"k", "v_from", "v_to", "open_from", "open_to", "max_growth_per_rev",
+                          "v_max_growth"}
+    # rhp_upper counts the listed unstable roots
+    re = np.array(d["roots"]["real"])
+    assert d["rhp_upper"] == list((re > 0).sum(1))
+    # roots["real"][i][j] belongs to velocities_kmh[i], k[j]
+    r = find_roots(TYRE, d["velocities_kmh"][7], kmax=8)
+    assert re[7, 4] == r.chain[5].real
+    assert png.stat().st_size > 0
+
+
+def test_chart_shows_the_bands(maps):
+    import matplotlib
+    matplotlib.use("Agg")
+    from matplotlib.collections import LineCollection
+    mp = maps["quarter-car"]
+    ax = mp.plot()
+    assert "km/h" in ax.get_xlabel() and "spots" in ax.get_ylabel()
+    lcs = [c for c in ax.collections if isinstance(c, LineCollection)]
+    assert len(lcs) == len(mp.bands)
+    spans = sorted((round(float(c.get_segments()[0][0, 0]), 6), round(float(c.get_segments()[-1][1, 0]), 6))
+                   for c in lcs)
+    assert spans == sorted((round(b.v_from, 6), round(b.v_to, 6)) for b in mp.bands)
+    cbar_label = ax.figure.axes[-1].get_ylabel()
+    assert "growth per revolution" in cbar_label
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert any("eq. 2.8" in t for t in labels) and any("unstable" in t for t in labels)
+    # eq. 2.8 curve values
+    line = [l for l in ax.get_lines() if "eq. 2.8" in l.get_label()][0]
+    x, y = line.get_data()
+    np.testing.assert_allclose(y, 7.2 * np.pi * QCAR.r * QCAR.fn / x)
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["--vmin", "0"], "vmin"),
+    (["--vmin", "-5"], "vmin"),
+    (["--vmin", "50", "--vmax", "40"], "vmax"),
+    (["--dv", "0"], "dv"),
+    (["--dv", "500"], "dv"),
+    (["--kmax", "0"], "kmax"),
+    (["--kmax", "100000"], "kmax"),
+    (["--params", "/nonexistent/p.toml"], "cannot read"),
+    (["--preset", "thesis-tyres"], "unknown preset"),
+    (["--set", "kbb=3"], "did you mean 'kb'"),
+    (["--set", "kb=-3"], "kb"),
+    (["--set", "kb"], "NAME=VALUE"),
+    (["--model", "tyre", "--preset", "thesis-quarter-car"], "disagrees"),
+    (["--out", "/nonexistent/dir/m.png"], "does not exist"),
+    (["--out", "map.jpeg"], "unknown extension"),
+    (["--vmin", "abc"], "vmin"),
+])
+def test_bad_input(argv, words, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    code = main(argv + ["--quiet"])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert err.count("\n") == 1 and words in err and "Traceback" not in err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_bad_params_file_leaves_no_output(tmp_path):
+    p = tmp_path / "p.toml"
+    p.write_text('base = "thesis-tyre"\n[parameters]\nmb = -1\n')
+    out = tmp_path / "x.png"
+    r = subprocess.run([sys.executable, "-m", "stability.cli.map", "--params", str(p),
+                        "--out", str(out)], capture_output=True, text=True)
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "mb" in r.stderr
+    assert not out.exists()
