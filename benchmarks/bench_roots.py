@@ -7,6 +7,8 @@ of speeds: mpmath.findroot on det A per root, and cxroots (if installed).
 
 Run:  python benchmarks/bench_roots.py
 """
+import contextlib
+import io
 import time
 
 import mpmath
@@ -52,26 +54,41 @@ def main():
         print(f"accuracy: max |s_double - s_mpmath40| over {sub.size} speeds x {KMAX} roots = {worst:.2e}")
         print(f"subset of {sub.size} speeds: this package {t_sub:.4f} s; mpmath.findroot per root "
               f"{t_mp:.2f} s  (ratio {t_mp / t_sub:,.0f}x)")
-        try:
-            import cxroots
-        except ImportError:
-            print("cxroots not installed (pip install '.[bench]'): baseline skipped")
-            continue
-        few = sub[:3]
-        t0 = time.perf_counter()
-        found = 0
-        for v in few:
-            f = lambda s: complex(det_A_mp(m, v, mpmath.mpc(s)))
-            rect = cxroots.Rectangle([-0.05, 0.2], [0.5, KMAX + 0.5])
-            try:
-                res = rect.roots(f, guess_roots_symmetry=None, int_abs_tol=0.1)
-                found += len(res.roots)
-            except Exception as exc:                # cxroots may give up on this function
-                print(f"cxroots at {v} km/h: {type(exc).__name__}: {exc}")
-        t_cx = time.perf_counter() - t0
-        t_few = t_sub * few.size / sub.size
-        print(f"cxroots on {few.size} speeds: {t_cx:.1f} s, {found} roots "
-              f"(ratio {t_cx / t_few:,.0f}x to this package on the same speeds)")
+        cxroots_baseline(m, sub[0], t_sub / sub.size)
+
+
+def _cxroots_worker(name, v, kmax, queue):
+    import cxroots
+    m = load_preset(name) if isinstance(name, str) else name
+    f = lambda s: complex(det_A_mp(m, v, mpmath.mpc(s)))
+    rect = cxroots.Rectangle([-0.05, 0.2], [0.5, kmax + 0.5])
+    t0 = time.perf_counter()
+    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+        res = rect.roots(f, int_abs_tol=0.1)
+    queue.put((time.perf_counter() - t0, len(res.roots)))
+
+
+def cxroots_baseline(model, v, t_ours_per_speed, kmax=5, limit=300.0):
+    """cxroots on the rectangle holding the roots k = 1..kmax at one speed, in a subprocess."""
+    try:
+        import cxroots  # noqa: F401
+    except ImportError:
+        print("cxroots not installed (pip install '.[bench]'): baseline skipped")
+        return
+    import multiprocessing as mproc
+    q = mproc.Queue()
+    p = mproc.Process(target=_cxroots_worker, args=(model.name, v, kmax, q))
+    t0 = time.perf_counter()
+    p.start()
+    p.join(limit)
+    if p.is_alive():
+        p.terminate()
+        print(f"cxroots, k = 1..{kmax} at {v} km/h: no answer within {limit:.0f} s "
+              f"(ratio > {limit / t_ours_per_speed:,.0f}x to this package's time per speed for k = 1..30)")
+        return
+    t_cx, n = q.get()
+    print(f"cxroots, k = 1..{kmax} at {v} km/h: {t_cx:.1f} s, {n} roots "
+          f"(ratio {t_cx / t_ours_per_speed:,.0f}x to this package's time per speed for k = 1..30)")
 
 
 if __name__ == "__main__":

@@ -53,6 +53,7 @@ class CountResult:
     points: np.ndarray         # evaluations used per row
     ok: np.ndarray             # bool
     message: list              # per row: "" or the reason for failure
+    path: list = None          # per row (keep_points=True): (s, g) along the upper half, in order
 
 
 def _linspace(a, b, n):
@@ -61,7 +62,7 @@ def _linspace(a, b, n):
 
 
 def count_zeros(sysm, sigma_left, sigma_right, K, seeds_imag=None, seed_scale=None,
-                indent=None, rows=None) -> CountResult:
+                indent=None, rows=None, keep_points: bool = False) -> CountResult:
     """Count zeros of det A inside the rectangle for each batch row.
 
     Parameters
@@ -77,6 +78,8 @@ def count_zeros(sysm, sigma_left, sigma_right, K, seeds_imag=None, seed_scale=No
         Where > 0, indent around s = 0 with this radius (left edge must be 0).
     rows : int array (nrows,), optional
         Batch rows (default: all).
+    keep_points : bool
+        Also return the sampled upper-half path (s and g, in path order) per row.
     """
     if rows is None:
         rows = np.arange(sysm.size)
@@ -109,6 +112,9 @@ def count_zeros(sysm, sigma_left, sigma_right, K, seeds_imag=None, seed_scale=No
     row_id = np.repeat(np.arange(n), Z.shape[1] - 1)
     zl, zr = Z[:, :-1].ravel(), Z[:, 1:].ravel()
     gl, gr = g[:, :-1].ravel(), g[:, 1:].ravel()
+    tau = np.broadcast_to(np.arange(Z.shape[1], dtype=float), Z.shape)
+    tl, tr = tau[:, :-1].ravel(), tau[:, 1:].ravel()
+    kept = []                  # accepted intervals: (row, tau_left, s_left, g_left)
     acc = np.zeros(n)
     min_abs = np.min(np.abs(g), axis=1)
     points = np.full(n, Z.shape[1])
@@ -125,16 +131,21 @@ def count_zeros(sysm, sigma_left, sigma_right, K, seeds_imag=None, seed_scale=No
         bad = (np.abs(d) > MAX_PHASE_STEP) | (np.abs(gr - gl) > 4 * np.minimum(np.abs(gl), np.abs(gr)))
         bad &= np.isfinite(ratio)
         acc += np.bincount(row_id, weights=np.where(bad, 0.0, d), minlength=n)
+        if keep_points:
+            kept.append((row_id[~bad], tl[~bad], zl[~bad], gl[~bad]))
         if not bad.any():
             break
         zl, zr, gl, gr, rid = zl[bad], zr[bad], gl[bad], gr[bad], row_id[bad]
+        tl, tr = tl[bad], tr[bad]
         tiny = np.abs(zr - zl) <= 1e-15 * (1 + np.abs(zl))
         if tiny.any():
             for i in np.unique(rid[tiny]):
                 bad_row[i] = True
                 message[i] = "a root lies on the contour (|g| ~ 0 cannot be resolved)"
-            zl, zr, gl, gr, rid = zl[~tiny], zr[~tiny], gl[~tiny], gr[~tiny], rid[~tiny]
+            keep = ~tiny
+            zl, zr, gl, gr, rid, tl, tr = (a[keep] for a in (zl, zr, gl, gr, rid, tl, tr))
         zm = 0.5 * (zl + zr)
+        tm = 0.5 * (tl + tr)
         gm = sysm.return_difference(zm, rows[rid])
         for i in np.unique(rid[gm == 0]):
             bad_row[i] = True
@@ -147,6 +158,7 @@ def count_zeros(sysm, sigma_left, sigma_right, K, seeds_imag=None, seed_scale=No
         points += np.bincount(rid, minlength=n)
         zl, zr = np.concatenate([zl, zm]), np.concatenate([zm, zr])
         gl, gr = np.concatenate([gl, gm]), np.concatenate([gm, gr])
+        tl, tr = np.concatenate([tl, tm]), np.concatenate([tm, tr])
         row_id = np.concatenate([rid, rid])
     else:
         for i in np.unique(row_id):
@@ -164,9 +176,21 @@ def count_zeros(sysm, sigma_left, sigma_right, K, seeds_imag=None, seed_scale=No
     inside = ((poles.real > sL[:, None]) & (poles.real < sR[:, None])
               & (np.abs(poles.imag) < K))
     poles_inside = inside.sum(axis=1)
+    path = None
+    if keep_points:
+        r_all = np.concatenate([k[0] for k in kept])
+        t_all = np.concatenate([k[1] for k in kept])
+        z_all = np.concatenate([k[2] for k in kept])
+        g_all = np.concatenate([k[3] for k in kept])
+        order = np.lexsort((t_all, r_all))
+        r_all, z_all, g_all = r_all[order], z_all[order], g_all[order]
+        path = []
+        for i in range(n):
+            sel = r_all == i
+            path.append((np.append(z_all[sel], Z[i, -1]), np.append(g_all[sel], g[i, -1])))
     return CountResult(count=winding + poles_inside, winding=winding, winding_raw=winding_raw,
                        poles_inside=poles_inside, min_abs_g=min_abs, points=points,
-                       ok=~bad_row, message=message)
+                       ok=~bad_row, message=message, path=path)
 
 
 def count_positive_real_roots(sysm, start, sigma_right, rows=None, n=200):

@@ -1,0 +1,282 @@
+"""Nyquist-style encirclement loci with rigorous winding counts.
+
+The thesis decides stability from plots of det A(j*omega) (Figs 3.16-3.17 for
+the tyre, 3.22-3.23 for the quarter car), read by eye.  Here the count is taken
+on a closed contour: the imaginary axis from -j*W to j*W (W = omega_max, a
+half-integer), the edges Im s = +-W, and a right edge beyond the proven bound on
+Re s.  Counted counter-clockwise, the winding of det A equals the number of
+zeros inside, ``rhp_total``.
+
+Why the raw plot misleads: det A = -det M * g with g = 1 - e^(-2*pi*s)*mu(s).
+On the imaginary axis |e^(-2*pi*j*omega)| = 1 and mu ~ 1, so det A passes within
+about Cwear*|det M| of the origin near every integer omega, while its size
+elsewhere is |det M| ~ 1e6..1e22.  Whether each pass goes left or right of the
+origin is invisible at any scale that shows the whole curve.  The normalised
+view plots g on a logarithmic radius (distance from the origin in decades above
+the closest approach, phase kept), a map that preserves the winding about the
+origin and makes every pass visible.
+
+The frequency grid is adaptive (:mod:`stability.counting`): bisection until the
+phase step of g is below pi/4; ``min_distance_to_origin`` (of g along the
+contour) says how close the count came to being ambiguous.  The quarter car's
+structural root s = 0 is excluded by an indentation from j*eps to eps.
+
+python-control: its Nyquist tools assume a rational L(s) whose contour at
+infinity maps to a point.  With the delay, |L(j*omega)| = |mu| ~ 1 for all
+omega, so the curve circles forever and the classical Nyquist count over the
+whole axis is undefined: that is where the delay term takes us beyond it.  On
+our finite closed contour, though, the sampled return difference is ordinary
+frequency-response data: ``control.frd`` of L = g - 1 along the contour and
+``control.nyquist_response`` count the encirclements of -1, an independent
+cross-check of the winding (``control_count``).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+import warnings
+
+import numpy as np
+
+from .characteristic import DelaySystem, polyval
+from .counting import count_positive_real_roots, count_zeros
+from .roots import find_roots
+
+DEFAULT_OMEGA_MAX = {"tyre": 10.5, "quarter-car": 15.5}
+THESIS_RANGE = {"tyre": 10.0, "quarter-car": 15.0}
+
+
+@dataclass
+class Locus:
+    """Result of :func:`encirclement_locus`.
+
+    Attributes
+    ----------
+    speed : float [km/h]
+    omega_max : float
+        Half-height W of the contour (normalised; Im s = spots).
+    contour : ndarray complex
+        The closed contour, counter-clockwise, both halves.
+    g : ndarray complex
+        Return difference 1 - e^(-2*pi*s)*mu(s) on the contour.
+    det_A : ndarray complex
+        det A on the contour [N/m for the tyre, (N/m)^3 for the quarter car].
+    winding : int
+        Counter-clockwise winding of det A about the origin = zeros inside.
+    rhp_total, rhp_upper, rhp_real : int
+        Counts of MODEL.md section 0 for K = omega_max.
+    min_distance_to_origin : float
+        Smallest |g| on the contour (outside the indentation around s = 0, where
+        |g| ~ |g'(0)|*eps by construction).
+    points : int
+        Evaluations used.
+    indented : bool
+        True where the contour was indented around s = 0 (quarter car).
+    control_count : int or None
+        Encirclements counted by python-control on the same data.
+    converged : bool, message : str
+    """
+
+    model: object
+    speed: float
+    omega_max: float
+    contour: np.ndarray
+    g: np.ndarray
+    det_A: np.ndarray
+    winding: int
+    winding_raw: float
+    rhp_total: int
+    rhp_upper: int
+    rhp_real: int
+    min_distance_to_origin: float
+    points: int
+    indented: bool
+    control_count: int | None
+    converged: bool
+    message: str
+    axis_omega: np.ndarray       # imaginary-axis samples (both signs), sorted
+    axis_det_A: np.ndarray
+    integer_passes: np.ndarray   # g at s = j*k, k = 1..floor(W)
+    integer_det_A: np.ndarray    # det A at s = j*k
+    unstable_k: np.ndarray       # bool per k = 1..floor(W): the k-spot root has Re s > 0
+
+    def to_json(self) -> dict:
+        return {"model": self.model.kind, "speed_kmh": float(self.speed),
+                "omega_max": float(self.omega_max), "winding": int(self.winding),
+                "rhp_total": int(self.rhp_total), "rhp_upper": int(self.rhp_upper),
+                "rhp_real": int(self.rhp_real),
+                "min_distance_to_origin": float(self.min_distance_to_origin),
+                "points": int(self.points), "indented": bool(self.indented),
+                "control_count": None if self.control_count is None else int(self.control_count),
+                "converged": bool(self.converged), "message": self.message}
+
+    def plot(self, fig=None, thesis_range: float | None = None):
+        """Thesis view (raw det A and zoom) beside the normalised view and the phase count."""
+        import matplotlib.pyplot as plt
+
+        if fig is None:
+            fig = plt.figure(figsize=(12, 9), constrained_layout=True)
+        axs = fig.subplots(2, 2)
+        W = THESIS_RANGE[self.model.kind] if thesis_range is None else thesis_range
+        sel = np.abs(self.axis_omega) <= W
+        d = self.axis_det_A[sel]
+        unit = "N/m" if self.model.kind == "tyre" else "(N/m)$^3$"
+        ax = axs[0, 0]
+        ax.plot(d.real, d.imag, lw=0.8)
+        ax.plot(0, 0, "k+", ms=10)
+        ax.set_title(f"thesis view: det A(j$\\omega$), $|\\omega|$ <= {W:g}")
+        ax.set_xlabel(f"Re det A [{unit}]")
+        ax.set_ylabel(f"Im det A [{unit}]")
+        ax.grid(alpha=0.3)
+        ax = axs[0, 1]
+        kk = np.arange(1, self.integer_det_A.size + 1)
+        near = np.abs(self.integer_det_A[kk <= W])
+        zoom = 3 * near.max() if near.size and near.max() > 0 else 1.0
+        ax.plot(d.real, d.imag, ".-", lw=0.6, ms=2)
+        ax.plot(0, 0, "k+", ms=12)
+        ax.set_xlim(-zoom, zoom)
+        ax.set_ylim(-zoom, zoom)
+        ax.set_title("thesis view, zoomed at the origin (the passes cannot be read here)")
+        ax.set_xlabel(f"Re det A [{unit}]")
+        ax.set_ylabel(f"Im det A [{unit}]")
+        ax.grid(alpha=0.3)
+
+        ax = axs[1, 0]
+        r0 = self.min_distance_to_origin / 3.0
+        rho = np.log10(np.abs(self.g) / r0)
+        ph = np.angle(self.g)
+        ax.plot(rho * np.cos(ph), rho * np.sin(ph), lw=0.8, color="tab:purple")
+        ax.plot(0, 0, "ko", ms=5, label="origin (g = 0)")
+        gp = self.integer_passes
+        unstable = self.unstable_k
+        for sgn in (1, -1):
+            gk = gp if sgn == 1 else np.conj(gp)
+            rk = np.log10(np.abs(gk) / r0)
+            xk, yk = rk * np.cos(np.angle(gk)), rk * np.sin(np.angle(gk))
+            ax.scatter(xk[~unstable], yk[~unstable], s=14, c="tab:blue", zorder=3,
+                       label="g(jk), k-spot root stable" if sgn == 1 else None)
+            ax.scatter(xk[unstable], yk[unstable], s=24, c="tab:red", marker="D", zorder=3,
+                       label="g(jk), k-spot root unstable" if sgn == 1 else None)
+        c = np.log10(1.0 / r0)
+        t = np.linspace(0, 2 * np.pi, 200)
+        ax.plot(c * np.cos(t), c * np.sin(t), ":", color="0.5", lw=0.8, label="|g| = 1")
+        ax.set_aspect("equal")
+        ax.set_title(f"normalised view: g = 1 - e$^{{-2\\pi s}}\\mu(s)$ on a log radius; "
+                     f"winding {self.winding}")
+        ax.set_xlabel(r"$\log_{10}(|g|/r_0)\,\cos\arg g$ [decades], $r_0$ = min|g|/3")
+        ax.set_ylabel(r"$\log_{10}(|g|/r_0)\,\sin\arg g$ [decades]")
+        ax.legend(loc="upper right", fontsize=8)
+        ax.grid(alpha=0.3)
+
+        ax = axs[1, 1]
+        steps = np.angle(self.g[1:] / self.g[:-1])
+        turns = np.concatenate([[0.0], np.cumsum(steps)]) / (2 * np.pi)
+        pos = np.linspace(0, 1, self.g.size)
+        ax.plot(pos, turns, lw=1.2)
+        ax.set_xlabel("position along the closed contour (counter-clockwise) [fraction]")
+        ax.set_ylabel("accumulated arg g / 2$\\pi$ [turns]")
+        ax.set_title(f"winding of g = {self.winding - 0:d}: rhp_total = {self.rhp_total} "
+                     f"(rhp_upper {self.rhp_upper}, rhp_real {self.rhp_real})")
+        ax.grid(alpha=0.3)
+        fig.suptitle(f"Encirclement locus, {self.model.kind} model, {self.speed:g} km/h, "
+                     f"contour |Im s| < {self.omega_max:g}, min |g| = {self.min_distance_to_origin:.2e}"
+                     + (", indented around s = 0" if self.indented else ""))
+        return fig
+
+
+def encirclement_locus(model, speed: float, omega_max: float | None = None,
+                       cwear=None) -> Locus:
+    """Winding count of det A on the closed right-half contour at one speed [km/h].
+
+    Parameters
+    ----------
+    model : TyreModel or QuarterCarModel (scalar parameters)
+    speed : float
+        Forward speed [km/h].
+    omega_max : float, optional
+        Half-height of the contour, a half-integer (default 10.5 tyre, 15.5 quarter car).
+    cwear : float, optional
+        Pin the wear coefficient [-].
+    """
+    if omega_max is None:
+        omega_max = DEFAULT_OMEGA_MAX[model.kind]
+    if not (math.isfinite(omega_max) and omega_max >= 1.5 and
+            abs(2 * omega_max - round(2 * omega_max)) < 1e-12 and round(2 * omega_max) % 2 == 1):
+        raise ValueError(f"omega_max = {omega_max} must be a half-integer >= 1.5 (e.g. 10.5)")
+    if not (math.isfinite(speed) and speed > 0):
+        raise ValueError(f"speed = {speed} km/h is outside the allowed range: speed > 0")
+    if model.shape != ():
+        raise ValueError("encirclement_locus needs scalar parameters")
+    kmax = int(omega_max - 0.5)
+    rs = find_roots(model, float(speed), kmax=kmax, cwear=cwear)
+    sysm = DelaySystem(model, float(speed), cwear)
+    sR = np.atleast_1d(rs.sigma_max).astype(float)
+    scale = np.abs(np.atleast_2d(rs.chain.real))
+    eps = None
+    if sysm.structural_zero:
+        eps = np.maximum(np.atleast_1d(rs.sigma_bound) * 1e-3, 1e-12)
+        scale = scale.copy()
+        scale[:, 0] = np.nan
+    res = count_zeros(sysm, np.zeros(1), sR, omega_max, seeds_imag=np.atleast_2d(rs.chain.imag),
+                      seed_scale=scale, indent=eps, keep_points=True)
+    rr = int(count_positive_real_roots(sysm, 0.0 if eps is None else eps, sR)[0])
+    s_up, g_up = res.path[0]
+    # full contour, counter-clockwise: upper half then the mirrored lower half
+    contour = np.concatenate([s_up, np.conj(s_up[::-1])[1:]])
+    g = np.concatenate([g_up, np.conj(g_up[::-1])[1:]])
+    D = polyval(sysm.D[0], contour)
+    det = -D * g
+    on_axis = np.abs(s_up.real) < 1e-300
+    w_up = s_up.imag[on_axis]
+    wa = np.concatenate([-w_up[::-1], w_up])
+    ga = np.concatenate([np.conj(g_up[on_axis][::-1]), g_up[on_axis]])
+    # the thesis view also gets a dense uniform grid (the adaptive one is sparse between passes)
+    wu = np.linspace(-omega_max, omega_max, 8001)
+    gu = sysm.return_difference(1j * wu, np.zeros(wu.size, int))
+    wa = np.concatenate([wa, wu])
+    ga = np.concatenate([ga, gu])
+    order = np.argsort(wa)
+    wa = wa[order]
+    da = (-polyval(sysm.D[0], 1j * wa) * ga[order])
+    kk = np.arange(1, kmax + 1)
+    passes = sysm.return_difference(1j * kk.astype(float), np.zeros(kk.size, int))
+    det_int = -polyval(sysm.D[0], 1j * kk.astype(float)) * passes
+    # closest approach of g to the origin, the deliberate indentation around s = 0 aside
+    away = np.abs(s_up) > 2 * (eps[0] if eps is not None else 0.0)
+    min_dist = float(np.min(np.abs(g_up[away])))
+    winding = int(res.count[0])
+    rhp_total = winding
+    ok = bool(res.ok[0])
+    message = res.message[0]
+    if (rhp_total - rr) % 2:
+        ok = False
+        message = (message + "; " if message else "") + "rhp_total and rhp_real differ by an odd number"
+    return Locus(model=model, speed=float(speed), omega_max=float(omega_max), contour=contour,
+                 g=g, det_A=det, winding=winding, winding_raw=float(res.winding_raw[0]),
+                 rhp_total=rhp_total, rhp_upper=(rhp_total - rr) // 2, rhp_real=rr,
+                 min_distance_to_origin=min_dist, points=int(res.points[0]),
+                 indented=eps is not None, control_count=_control_count(g_up), converged=ok,
+                 message=message, axis_omega=wa, axis_det_A=da, integer_passes=passes,
+                 integer_det_A=det_int, unstable_k=np.atleast_2d(rs.unstable)[0, 1:kmax + 1])
+
+
+def _control_count(g_up):
+    """python-control's encirclement count of -1 by L = g - 1 on the same contour.
+
+    The upper half of the contour is fed as frequency-response data, traversed
+    clockwise (the orientation of a Nyquist D-contour), and python-control adds
+    the mirror image; its count of clockwise encirclements of -1 is then the
+    number of zeros of g inside (no poles of L inside the right-half contour).
+    """
+    try:
+        import control
+    except ImportError:      # pragma: no cover - control is a core dependency
+        return None
+    L = (g_up - 1.0)[::-1]
+    omega = np.arange(1, L.size + 1, dtype=float)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        sys_frd = control.frd(L, omega)
+        resp = control.nyquist_response(sys_frd, omega=omega, warn_encirclements=False,
+                                        warn_nyquist=False)
+    return int(resp.count)

@@ -1,0 +1,81 @@
+"""Encirclement loci: winding = rhp_total from the roots, known answers, thesis case, CLI."""
+import json
+
+import numpy as np
+import pytest
+
+from stability import load_preset
+from stability.characteristic import wear_multiplier
+from stability.cli.locus import main
+from stability.locus import encirclement_locus
+from stability.roots import find_roots
+
+TYRE = load_preset("thesis-tyre")
+QCAR = load_preset("thesis-quarter-car")
+
+
+@pytest.mark.parametrize("model", [TYRE, QCAR], ids=["tyre", "quarter-car"])
+def test_winding_equals_root_counts_over_a_sweep(model):
+    W = 10.5 if model.kind == "tyre" else 15.5
+    V = np.arange(10, 130.01, 2.5)
+    roots = find_roots(model, V, kmax=int(W - 0.5))
+    for i, v in enumerate(V):
+        loc = encirclement_locus(model, v, omega_max=W)
+        assert loc.converged, loc.message
+        listed = 2 * roots.unstable_found()[i] + int(np.sum(roots.chain[i, 0].real > 0 and not roots.structural_zero))
+        assert loc.winding == loc.rhp_total == roots.rhp_total[i] == listed
+        assert loc.control_count == loc.winding          # python-control on the same data
+        assert loc.min_distance_to_origin > 0
+
+
+def test_known_answer_single_unstable_k():
+    # with Cwear pinned, the first-order criterion |mu(jk)| > 1 picks the unstable k;
+    # choose a speed where only k = 7 has Re H(j7) > 1 for the tyre
+    V = 77.0
+    C = 1e-4
+    mu = np.abs(wear_multiplier(TYRE, 1j * np.arange(1, 11), V, cwear=C))
+    assert list(np.flatnonzero(mu > 1) + 1) == [7]
+    loc = encirclement_locus(TYRE, V, cwear=C)
+    assert loc.winding == 2 and loc.rhp_upper == 1 and loc.rhp_real == 0
+
+
+def test_purely_stable_case_counts_zero():
+    loc = encirclement_locus(TYRE, 20.0, omega_max=10.5)    # all tyre bands lie above 32 km/h for k <= 15
+    assert loc.winding == 0 and loc.rhp_total == 0 and loc.control_count == 0
+
+
+def test_thesis_reference_case():
+    """112 km/h: the thesis reads an encirclement (unstable) in Figs 3.16-3.17 and 3.22-3.23."""
+    t = encirclement_locus(TYRE, 112.0)
+    assert t.winding == 0            # tyre model: no encirclement, stable
+    q = encirclement_locus(QCAR, 112.0)
+    assert q.winding == 2 and q.rhp_upper == 1 and q.indented   # quarter car: the 5-spot pair
+    assert q.unstable_k[4] and q.unstable_k.sum() == 1
+    # the raw det A passes within ~Cwear*|det M| of the origin at the integers
+    ratio = np.abs(q.integer_det_A) / np.max(np.abs(q.axis_det_A))
+    assert ratio.max() < 1e-3
+
+
+def test_figure_axes_have_units():
+    import matplotlib
+    matplotlib.use("Agg")
+    fig = encirclement_locus(TYRE, 100.0).plot()
+    for ax in fig.axes:
+        assert "[" in ax.get_xlabel() and "[" in ax.get_ylabel()
+
+
+def test_cli_json_and_bad_input(tmp_path, capsys):
+    out = tmp_path / "l.json"
+    assert main(["--speed", "100", "--json", str(out), "--out", str(tmp_path / "l.png")]) == 0
+    d = json.loads(out.read_text())
+    assert set(d) >= {"model", "speed_kmh", "omega_max", "winding", "rhp_total", "rhp_upper",
+                      "rhp_real", "min_distance_to_origin", "points"}
+    assert d["winding"] == d["rhp_total"] == 2 and d["omega_max"] == 10.5
+    capsys.readouterr()
+    for argv in (["--speed", "0"], ["--speed", "100", "--omega-max", "10"],
+                 ["--speed", "100", "--out", str(tmp_path / "no" / "x.png")],
+                 ["--speed", "100", "--set", "cbx=1"], []):
+        assert main(argv) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "Traceback" not in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["l.json", "l.png"]
