@@ -63,9 +63,12 @@ def _cxroots_worker(name, v, kmax, queue):
     f = lambda s: complex(det_A_mp(m, v, mpmath.mpc(s)))
     rect = cxroots.Rectangle([-0.05, 0.2], [0.5, kmax + 0.5])
     t0 = time.perf_counter()
-    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
-        res = rect.roots(f, int_abs_tol=0.1)
-    queue.put((time.perf_counter() - t0, len(res.roots)))
+    try:
+        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+            res = rect.roots(f, int_abs_tol=0.1)
+        queue.put((time.perf_counter() - t0, len(res.roots), ""))
+    except Exception as exc:       # cxroots gives up on roots this close to its subdivisions
+        queue.put((time.perf_counter() - t0, 0, f"{type(exc).__name__}: {str(exc).splitlines()[0]}"))
 
 
 def cxroots_baseline(model, v, t_ours_per_speed, kmax=5, limit=300.0):
@@ -86,7 +89,11 @@ def cxroots_baseline(model, v, t_ours_per_speed, kmax=5, limit=300.0):
         print(f"cxroots, k = 1..{kmax} at {v} km/h: no answer within {limit:.0f} s "
               f"(ratio > {limit / t_ours_per_speed:,.0f}x to this package's time per speed for k = 1..30)")
         return
-    t_cx, n = q.get()
+    t_cx, n, err = q.get()
+    if err:
+        print(f"cxroots, k = 1..{kmax} at {v} km/h: failed after {t_cx:.1f} s ({err}); "
+              f"ratio > {t_cx / t_ours_per_speed:,.0f}x to this package's time per speed for k = 1..30")
+        return
     print(f"cxroots, k = 1..{kmax} at {v} km/h: {t_cx:.1f} s, {n} roots "
           f"(ratio {t_cx / t_ours_per_speed:,.0f}x to this package's time per speed for k = 1..30)")
 

@@ -85,7 +85,39 @@ class MagicFormula:
         gamma : array_like
             Camber angle [rad].
         """
-        return self.lateral_force_and_derivative(Fz, alpha, gamma)[0]
+        return self.load_curve(alpha, gamma)(Fz)
+
+    def load_curve(self, alpha, gamma=0.0):
+        """Fy0 as a function of Fz [N] alone, for fixed alpha, gamma [rad].
+
+        The terms that do not depend on Fz are computed once; the simulator calls
+        the returned function on every revolution.
+        """
+        alpha = np.asarray(alpha, dtype=float)
+        gamma = np.asarray(gamma, dtype=float)
+        Fzn = self.Fzn
+        thesis = self.variant == "thesis"
+        camber_D = 1.0 - self.pDy3 * gamma ** 2
+        camber_K = (1.0 - self.pKy3 * gamma ** 2) if thesis else (1.0 - self.pKy3 * np.abs(gamma))
+        Cy = self.pCy1
+        p = self
+
+        def Fy0(Fz):
+            Fz = np.asarray(Fz, dtype=float)
+            dfz = (Fz - Fzn) / Fzn
+            ay = alpha + (p.pHy1 + p.pHy2 * dfz + p.pHy3 * gamma)
+            Dy = Fz * (p.pDy1 + p.pDy2 * dfz) * camber_D
+            Ey = (p.pEy1 + p.pEy2 * dfz) * (1.0 - (p.pEy3 + p.pEy4 * gamma) * np.sign(ay))
+            Ky = p.pKy1 * Fzn * np.sin(2.0 * np.arctan(Fz / (p.pKy2 * Fzn))) * camber_K
+            By = Ky / (Cy * Dy)
+            if thesis:
+                SVy = Fz * (p.pVy1 + p.pVy2 * dfz) + (p.pVy3 + p.pVy4 * dfz) * gamma
+            else:
+                SVy = Fz * ((p.pVy1 + p.pVy2 * dfz) + (p.pVy3 + p.pVy4 * dfz) * gamma)
+            Bx = By * ay
+            return Dy * np.sin(Cy * np.arctan((1.0 - Ey) * Bx + Ey * np.arctan(Bx))) + SVy
+
+        return Fy0
 
     def lateral_force_and_derivative(self, Fz, alpha, gamma=0.0):
         """Fy0 [N] and its analytic derivative dFy0/dFz [-] (App. F).

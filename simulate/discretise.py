@@ -1,0 +1,120 @@
+"""Exact sampled-data form of the linear mechanical block (first-order hold, modal form).
+
+The mechanics from the contact height w(t) to the displacements is linear and
+time invariant (eq. 3.14 tyre, eqs. 3.47-3.49 quarter car).  In state space
+x' = A x + B w, diagonalised A = V diag(lambda) V^-1, each mode obeys
+xi' = lambda*xi + b*w.  With w linear between samples (first-order hold) the
+exact update over one step h is
+
+    xi[n+1] = E*xi[n] + b*h*((phi1 - phi2)*w[n] + phi2*w[n+1]),   E = e^(lambda*h)
+    phi1 = (E - 1)/(lambda*h),   phi2 = (E - 1 - lambda*h)/(lambda*h)^2
+
+(series for small |lambda*h|).  Each mode is a first-order complex recursion,
+run by ``scipy.signal.lfilter`` over a whole revolution at a time: no loss of
+accuracy from clustering poles near z = 1, as a high-order transfer function
+would suffer.  Modes come in conjugate pairs for real inputs; only those with
+Im lambda >= 0 are run and real outputs are 2*Re (1*Re for real modes).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.signal import lfilter
+
+
+def state_space(model):
+    """Continuous state space (A, B, Cout, names) of the mechanics; input w [m].
+
+    Outputs: belt displacement zb [m] first; for the quarter car also za, zs [m].
+    """
+    if model.kind == "tyre":
+        mb, kb, cb, cr = (float(getattr(model, k)) for k in ("mb", "kb", "cb", "cr"))
+        A = np.array([[0.0, 1.0], [-(cb + cr) / mb, -kb / mb]])
+        B = np.array([0.0, cr / mb])
+        C = np.array([[1.0, 0.0]])
+        return A, B, C, ("zb",)
+    M, K = model.mass_stiffness()
+    kb, ks = float(model.kb), float(model.ks)
+    Kd = np.array([[kb, -kb, 0.0], [-kb, kb + ks, -ks], [0.0, -ks, ks]])
+    Minv = np.linalg.inv(M)
+    A = np.block([[np.zeros((3, 3)), np.eye(3)], [-Minv @ K, -Minv @ Kd]])
+    B = np.concatenate([np.zeros(3), Minv @ np.array([float(model.cr), 0.0, 0.0])])
+    C = np.hstack([np.eye(3), np.zeros((3, 3))])
+    return A, B, C, ("zb", "za", "zs")
+
+
+def _phi(x):
+    """phi1, phi2 of the first-order hold for x = lambda*h (complex array)."""
+    small = np.abs(x) < 1e-2
+    xs = np.where(small, 0.0, x)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        E = np.exp(xs)
+        p1 = np.where(small, 0, (E - 1) / xs)
+        p2 = np.where(small, 0, (E - 1 - xs) / xs ** 2)
+    ser1 = 1 + x / 2 + x ** 2 / 6 + x ** 3 / 24 + x ** 4 / 120 + x ** 5 / 720
+    ser2 = 0.5 + x / 6 + x ** 2 / 24 + x ** 3 / 120 + x ** 4 / 720 + x ** 5 / 5040
+    return np.where(small, ser1, p1), np.where(small, ser2, p2)
+
+
+@dataclass
+class ModalFilter:
+    """Sampled mechanics for step h [s]: per mode E, input weights, output weights."""
+
+    h: float
+    lam: np.ndarray          # continuous eigenvalues [1/s] (Im >= 0 kept)
+    E: np.ndarray
+    g0: np.ndarray           # weight of w[n]
+    g1: np.ndarray           # weight of w[n+1]
+    Cm: np.ndarray           # (n_outputs, n_modes) output weights incl. the factor 2 / 1
+    names: tuple
+
+    @classmethod
+    def from_model(cls, model, h: float) -> "ModalFilter":
+        A, B, C, names = state_space(model)
+        lam, V = np.linalg.eig(A)
+        b = np.linalg.solve(V, B.astype(complex))
+        c = C @ V
+        keep = lam.imag >= -1e-12 * np.abs(lam)
+        # drop one of each conjugate pair; keep real modes once
+        idx = [i for i in range(lam.size) if keep[i]]
+        reals = [i for i in idx if abs(lam[i].imag) <= 1e-12 * abs(lam[i])]
+        pairs = [i for i in idx if i not in reals]
+        sel = np.array(pairs + reals, dtype=int)
+        factor = np.array([2.0] * len(pairs) + [1.0] * len(reals))
+        lam_s, b_s, c_s = lam[sel], b[sel], c[:, sel]
+        x = lam_s * h
+        p1, p2 = _phi(x)
+        E = np.exp(x)
+        g0 = b_s * h * (p1 - p2)
+        g1 = b_s * h * p2
+        return cls(h=h, lam=lam_s, E=E, g0=g0, g1=g1, Cm=c_s * factor, names=names)
+
+    def run(self, xi0, w_ext):
+        """Advance over len(w_ext) - 1 samples.
+
+        Parameters
+        ----------
+        xi0 : complex array (n_modes,)
+            Modal state at sample 0.
+        w_ext : float array (N + 1,)
+            Input at samples 0..N (sample N is the first of the next stretch).
+
+        Returns
+        -------
+        y : (n_outputs, N) outputs at samples 0..N-1; xi_N : modal state at sample N.
+        """
+        N = w_ext.size - 1
+        xi_seq = np.empty((self.lam.size, N), dtype=complex)
+        xi_next = np.empty(self.lam.size, dtype=complex)
+        for i in range(self.lam.size):
+            v = self.g0[i] * w_ext[:-1] + self.g1[i] * w_ext[1:]
+            y, _ = lfilter([1.0], [1.0, -self.E[i]], v, zi=[self.E[i] * xi0[i]])
+            xi_seq[i, 0] = xi0[i]
+            xi_seq[i, 1:] = y[:-1]
+            xi_next[i] = y[-1]
+        return (self.Cm @ xi_seq).real, xi_next
+
+    def output_now(self, xi):
+        """Outputs for modal state xi (no feedthrough: d = 0)."""
+        return (self.Cm @ xi).real

@@ -1,0 +1,388 @@
+"""Time-domain simulation of the tyre and quarter-car models with the wear feedback.
+
+Four models (MODEL.md sections 4-6): linear or nonlinear wear law, on the tyre
+or the quarter car.  The mechanics are linear in both; only the wear law (and
+contact loss, Fn <= 0) is nonlinear.
+
+* The circumference is sampled at N points (``samples_per_rev``): the delay of
+  one revolution is exactly N samples and the wear is stored per position.
+* Contact input w = u(t - T) + i(t) (eq. 3.21): the stored wear of the previous
+  revolution plus the initiation.  Over one revolution w is known in advance, so
+  the mechanics are advanced a revolution at a time by the exact first-order
+  hold recursion of each mode (:mod:`simulate.discretise`).
+* Wear per revolution at each position (eqs. 3.9-3.10, 3.21):
+  linear     W = Cwear*(zb - w), clipped to W >= 0 by default (thesis Fig 3.13);
+  nonlinear  W = nu*max(0, |FyMF(Fn0)| - |FyMF(Fn)|)*Fn0^n,  Fn = Fn0 + cr*(w - zb)
+  (``clip=False`` drops the max, making the linear model exactly linear).
+* Initiations (Figs 3.4-3.5): from the tyre (repeats every revolution at the same
+  place) or from the road (once, in the first revolution); a rectangular step of
+  given length along the circumference and height, or any height profile against
+  angle.  Each sample takes the average of the profile over its cell, so results
+  converge smoothly with N.
+
+``wear_m`` is the stored wear u after the last revolution, per position (the
+sign convention of MODEL.md section 5: u enters the contact force like a bump).
+The polar contour draws the tread at r = R - u(theta) on an imaginary radius
+R = 1.5 x max|u| (thesis Fig 3.10) so the spots show.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+import math
+
+import numpy as np
+
+from .discretise import ModalFilter
+
+
+class ContactLossError(RuntimeError):
+    """The normal force reached zero: the model's contact assumption no longer holds."""
+
+
+# ------------------------------------------------------------------ initiations
+@dataclass(frozen=True)
+class Initiation:
+    """Contact-height disturbance [m] against angle on the tread.
+
+    Parameters
+    ----------
+    source : {"tyre", "road"}
+        "tyre": the profile repeats every revolution at the same place;
+        "road": it acts once, during the first revolution.
+    length : float
+        Length of the rectangular step along the circumference [m] (default 1 cm).
+    height : float
+        Height of the step [m] (default 1 mm).
+    profile : (angle_deg, height_m) arrays, optional
+        A measured height profile (e.g. a tread scan line) instead of the step;
+        linear between points, periodic over 360 deg.
+    """
+
+    source: str = "tyre"
+    length: float = 0.01
+    height: float = 0.001
+    profile: tuple | None = None
+
+    def __post_init__(self):
+        if self.source not in ("tyre", "road"):
+            raise ValueError(f"init_source = {self.source!r}: allowed 'tyre' or 'road'")
+        if self.profile is None:
+            if not (math.isfinite(self.length) and self.length >= 0):
+                raise ValueError(f"init_length = {self.length} m is outside the allowed range >= 0")
+            if not math.isfinite(self.height):
+                raise ValueError(f"init_height = {self.height} m must be finite")
+
+    def cell_averages(self, N: int, r: float) -> np.ndarray:
+        """Average height over each of the N sample cells of one revolution [m]."""
+        edges = np.linspace(0.0, 2 * math.pi, N + 1)
+        if self.profile is None:
+            span = self.length / r                 # angular extent [rad]
+            if span >= 2 * math.pi:
+                return np.full(N, self.height)
+            a, b = 0.0, span
+            overlap = np.clip(np.minimum(edges[1:], b) - np.maximum(edges[:-1], a), 0, None)
+            return self.height * overlap / np.diff(edges)
+        ang = np.deg2rad(np.asarray(self.profile[0], float)) % (2 * math.pi)
+        hgt = np.asarray(self.profile[1], float)
+        order = np.argsort(ang)
+        ang, hgt = ang[order], hgt[order]
+        # periodic piecewise-linear profile: exact cell averages via the cumulative integral
+        a_ext = np.concatenate([ang - 2 * math.pi, ang, ang + 2 * math.pi])
+        h_ext = np.concatenate([hgt, hgt, hgt])
+        cum = np.concatenate([[0.0], np.cumsum(0.5 * (h_ext[1:] + h_ext[:-1]) * np.diff(a_ext))])
+
+        def integral(x):
+            j = np.clip(np.searchsorted(a_ext, x) - 1, 0, a_ext.size - 2)
+            dx = x - a_ext[j]
+            slope = (h_ext[j + 1] - h_ext[j]) / np.maximum(a_ext[j + 1] - a_ext[j], 1e-300)
+            return cum[j] + h_ext[j] * dx + 0.5 * slope * dx ** 2
+
+        return (integral(edges[1:]) - integral(edges[:-1])) / np.diff(edges)
+
+
+def read_profile_csv(path) -> tuple:
+    """Read a tread scan line: two columns, angle [deg] and height [m] (header optional)."""
+    try:
+        data = np.genfromtxt(path, delimiter=",", comments="#", dtype=float)
+    except OSError as exc:
+        raise ValueError(f"cannot read profile '{path}': {exc}") from None
+    if data.ndim != 2 or data.shape[1] < 2:
+        raise ValueError(f"profile '{path}' needs two columns: angle [deg], height [m]")
+    data = data[np.all(np.isfinite(data[:, :2]), axis=1)]
+    if data.shape[0] < 2:
+        raise ValueError(f"profile '{path}' has fewer than two valid rows")
+    return (data[:, 0], data[:, 1])
+
+
+# ------------------------------------------------------------------ result
+@dataclass
+class SimulationResult:
+    """Outcome of :func:`simulate`.
+
+    Attributes
+    ----------
+    angle_deg : (N,) positions on the circumference [deg]
+    wear_m : (N,) stored wear u after the last revolution [m]
+    revolutions : int, duration_s : float (simulated) [s], speed_kmh : float
+    history_time_s, history_mean_wear_m, history_max_wear_m : per revolution
+    harmonics : (revolutions, kmax + 1) complex Fourier coefficients of u per revolution [m]
+    force_N : (N,) normal force over the last revolution [N]
+    displacements_m : dict name -> (N,) displacements over the last revolution [m]
+    contact_loss : dict or None (time_s, angle_deg, force_N) where Fn <= 0 was met
+    """
+
+    model: object
+    nonlinear: bool
+    clip: bool
+    speed_kmh: float
+    samples_per_rev: int
+    revolutions: int
+    duration_s: float
+    angle_deg: np.ndarray
+    wear_m: np.ndarray
+    history_time_s: np.ndarray
+    history_mean_wear_m: np.ndarray
+    history_max_wear_m: np.ndarray
+    harmonics: np.ndarray
+    force_N: np.ndarray
+    displacements_m: dict
+    initiation: Initiation
+    contact_loss: dict | None = None
+    requested_duration_s: float = field(default=None)
+
+    @property
+    def mean_wear_m(self) -> float:
+        return float(np.mean(self.wear_m))
+
+    @property
+    def max_wear_m(self) -> float:
+        return float(np.max(self.wear_m))
+
+    @property
+    def spots(self) -> int:
+        """Dominant harmonic (k >= 1) of the last revolution's wear: the spot number."""
+        return int(np.argmax(np.abs(self.harmonics[-1, 1:])) + 1)
+
+    def harmonic_growth(self, k=None, last_fraction: float = 0.5):
+        """Growth per revolution of harmonic k, |a_k| ratio fitted over the last revolutions.
+
+        A least-squares line through log|a_k(rev)| over the last ``last_fraction`` of the
+        revolutions; returns e^slope - 1 (per revolution) for each k (or the one asked).
+        """
+        n = self.harmonics.shape[0]
+        start = int(n * (1 - last_fraction))
+        if n - start < 3:
+            raise ValueError("too few revolutions to fit a growth rate (need >= 3)")
+        a = np.abs(self.harmonics[start:])
+        x = np.arange(start, n, dtype=float)
+        with np.errstate(divide="ignore"):
+            y = np.log(a)
+        xm = x - x.mean()
+        slope = (xm @ (y - y.mean(axis=0))) / (xm @ xm)
+        g = np.expm1(slope)
+        return g if k is None else float(g[k])
+
+    def to_json(self) -> dict:
+        return {"model": self.model.kind, "speed_kmh": self.speed_kmh,
+                "duration_s": self.requested_duration_s, "simulated_s": self.duration_s,
+                "revolutions": self.revolutions, "nonlinear": self.nonlinear, "clip": self.clip,
+                "samples_per_rev": self.samples_per_rev,
+                "angle_deg": self.angle_deg.tolist(), "wear_m": self.wear_m.tolist(),
+                "mean_wear_m": self.mean_wear_m, "max_wear_m": self.max_wear_m,
+                "spots": self.spots,
+                "history": {"time_s": self.history_time_s.tolist(),
+                            "mean_wear_m": self.history_mean_wear_m.tolist(),
+                            "max_wear_m": self.history_max_wear_m.tolist()},
+                "contact_loss": self.contact_loss}
+
+    # ------------------------------------------------------------- figures
+    def plot(self, fig=None):
+        """Four panels: wear against angle, polar contour, wear against time, normal force."""
+        import matplotlib.pyplot as plt
+
+        if fig is None:
+            fig = plt.figure(figsize=(12, 9), constrained_layout=True)
+        ax1 = fig.add_subplot(2, 2, 1)
+        self.plot_wear(ax1)
+        ax2 = fig.add_subplot(2, 2, 2, projection="polar")
+        self.plot_contour(ax2)
+        ax3 = fig.add_subplot(2, 2, 3)
+        self.plot_history(ax3)
+        ax4 = fig.add_subplot(2, 2, 4)
+        if self.model.kind == "quarter-car":
+            self.plot_displacements(ax4)
+        else:
+            self.plot_force(ax4)
+        kind = "nonlinear" if self.nonlinear else "linear"
+        fig.suptitle(f"{kind} {self.model.kind} model, {self.speed_kmh:g} km/h, "
+                     f"{self.duration_s:.1f} s ({self.revolutions} revolutions), "
+                     f"{self.initiation.source} initiation; dominant harmonic: {self.spots} spots")
+        return fig
+
+    def plot_wear(self, ax):
+        ax.plot(self.angle_deg, self.wear_m * 1e6)
+        ax.set_xlabel("position on the circumference [deg]")
+        ax.set_ylabel("wear u after the last revolution [µm]")
+        ax.set_xlim(0, 360)
+        ax.grid(alpha=0.3)
+        ax.set_title("wear over the last revolution")
+        return ax
+
+    def plot_contour(self, ax):
+        R = 1.5 * max(np.max(np.abs(self.wear_m)), 1e-30)
+        th = np.deg2rad(np.append(self.angle_deg, 360.0))
+        u = np.append(self.wear_m, self.wear_m[0])
+        ax.plot(th, (R - u) * 1e6, color="tab:red", label="worn tread, R - u")
+        ax.plot(th, np.full(th.size, R * 1e6), ":", color="0.5", label=f"R = 1.5 max|u|")
+        ax.set_ylim(0, 1.05 * (R + np.max(np.abs(u))) * 1e6)
+        ax.set_title(f"wear contour (radius in µm), {self.spots} spots", pad=14)
+        ax.legend(loc="lower left", fontsize=8, bbox_to_anchor=(-0.15, -0.12))
+        return ax
+
+    def plot_history(self, ax):
+        ax.plot(self.history_time_s, self.history_mean_wear_m * 1e6, label="mean")
+        ax.plot(self.history_time_s, self.history_max_wear_m * 1e6, label="maximum")
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel("wear [µm]")
+        ax.legend()
+        ax.grid(alpha=0.3)
+        ax.set_title("wear against time")
+        return ax
+
+    def plot_force(self, ax):
+        ax.plot(self.angle_deg, self.force_N)
+        ax.set_xlabel("position on the circumference [deg]")
+        ax.set_ylabel("normal force Fn [N]")
+        ax.set_xlim(0, 360)
+        ax.grid(alpha=0.3)
+        ax.set_title("normal force over the last revolution")
+        return ax
+
+    def plot_displacements(self, ax):
+        for name, z in self.displacements_m.items():
+            ax.plot(self.angle_deg, z * 1e6, label=name)
+        ax.set_xlabel("position on the circumference [deg]")
+        ax.set_ylabel("displacement from equilibrium [µm]")
+        ax.set_xlim(0, 360)
+        ax2 = ax.twinx()
+        ax2.plot(self.angle_deg, self.force_N, color="k", lw=0.8, label="Fn")
+        ax2.set_ylabel("normal force Fn [N]")
+        h1, l1 = ax.get_legend_handles_labels()
+        h2, l2 = ax2.get_legend_handles_labels()
+        ax.legend(h1 + h2, l1 + l2, fontsize=8, loc="upper right")
+        ax.grid(alpha=0.3)
+        ax.set_title("displacements and force over the last revolution")
+        return ax
+
+
+# ------------------------------------------------------------------ simulator
+def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = False,
+             clip: bool = True, initiation: Initiation | None = None, samples_per_rev: int = 4096,
+             seed_wear=None, kmax: int = 30, stop_on_contact_loss: bool = True) -> SimulationResult:
+    """Simulate the wear feedback (MODEL.md sections 4-6) at constant speed.
+
+    Parameters
+    ----------
+    model : TyreModel or QuarterCarModel (scalar parameters)
+    speed : float
+        Forward speed [km/h].
+    duration : float
+        Time [s]; a whole number of revolutions is simulated (at least one).
+    nonlinear : bool
+        Magic Formula wear law (eq. 3.7) instead of the linear Cwear law (eq. 3.21).
+    clip : bool
+        One-sided wear (no negative increments), as the thesis' Simulink model.
+    initiation : Initiation, optional
+        Default: the tyre initiation 1 cm long and 1 mm high.
+    samples_per_rev : int
+        Samples per revolution N (the delay is exactly N samples).
+    seed_wear : array (N,), optional
+        Initial stored wear u [m] (for eigen-growth checks with a zero initiation).
+    kmax : int
+        Harmonics recorded per revolution.
+    stop_on_contact_loss : bool
+        Raise :class:`ContactLossError` where Fn <= 0 (else stop and report it).
+    """
+    if model.shape != ():
+        raise ValueError("simulate needs scalar parameters")
+    if not (math.isfinite(speed) and speed > 0):
+        raise ValueError(f"speed = {speed} km/h is outside the allowed range: speed > 0")
+    if not (math.isfinite(duration) and duration > 0):
+        raise ValueError(f"duration = {duration} s is outside the allowed range: duration > 0")
+    N = int(samples_per_rev)
+    if N != samples_per_rev or not 16 <= N <= 2 ** 20:
+        raise ValueError(f"samples_per_rev = {samples_per_rev} is outside the allowed range 16..1048576")
+    init = Initiation() if initiation is None else initiation
+    r = float(model.r)
+    Om = float(model.Omega(speed))
+    T = 2 * math.pi / Om
+    revs = max(1, int(math.floor(duration / T + 1e-9)))
+    h = T / N
+    filt = ModalFilter.from_model(model, h)
+    i_cells = init.cell_averages(N, r)
+    zeros = np.zeros(N)
+    C = float(model.cwear)
+    cr = float(model.cr)
+    Fn0 = float(model.Fn0)
+    if nonlinear:
+        a0, g0 = math.radians(float(model.alpha)), math.radians(float(model.gamma))
+        load_curve = model.mf.load_curve(a0, g0)
+        Fy_static = abs(float(load_curve(Fn0)))
+        wear_scale = float(model.nu) * Fn0 ** float(model.n)
+
+    def wear_increment(zb, w):
+        if nonlinear:
+            Fn = Fn0 + cr * (w - zb)
+            Fy = np.abs(load_curve(Fn))
+            dW = wear_scale * (Fy_static - Fy)
+        else:
+            dW = C * (zb - w)
+        return np.maximum(dW, 0.0) if clip else dW
+
+    u = np.zeros(N) if seed_wear is None else np.array(seed_wear, dtype=float)
+    if u.shape != (N,):
+        raise ValueError(f"seed_wear must have samples_per_rev = {N} entries")
+    xi = np.zeros(filt.lam.size, dtype=complex)
+    hist_mean = np.empty(revs)
+    hist_max = np.empty(revs)
+    harm = np.empty((revs, kmax + 1), dtype=complex)
+    contact = None
+    done = revs
+    for rev in range(revs):
+        i_now = i_cells if (init.source == "tyre" or rev == 0) else zeros
+        i_next0 = i_cells[0] if init.source == "tyre" else 0.0
+        w = u + i_now
+        zb0 = filt.output_now(xi)[0]
+        u0_new = u[0] + wear_increment(np.array([zb0]), np.array([w[0]]))[0]
+        w_ext = np.append(w, u0_new + i_next0)
+        y, xi_next = filt.run(xi, w_ext)
+        zb = y[0]
+        Fn = Fn0 + cr * (w - zb)
+        if np.any(Fn <= 0):
+            j = int(np.argmax(Fn <= 0))
+            contact = {"time_s": (rev + j / N) * T, "angle_deg": 360.0 * j / N,
+                       "force_N": float(Fn[j]), "revolution": rev}
+            if stop_on_contact_loss:
+                raise ContactLossError(
+                    f"contact lost (Fn = {Fn[j]:.1f} N <= 0) at t = {contact['time_s']:.4f} s, "
+                    f"{contact['angle_deg']:.1f} deg; the model does not hold past this point")
+            done = rev + 1
+            last = (w, y, Fn)
+            u = u + wear_increment(zb, w)
+            hist_mean[rev], hist_max[rev] = u.mean(), u.max()
+            harm[rev] = np.fft.rfft(u)[:kmax + 1] / N
+            break
+        u = u + wear_increment(zb, w)
+        xi = xi_next
+        hist_mean[rev], hist_max[rev] = u.mean(), u.max()
+        harm[rev] = np.fft.rfft(u)[:kmax + 1] / N
+        last = (w, y, Fn)
+    w, y, Fn = last
+    disp = {name: y[j] for j, name in enumerate(filt.names)}
+    return SimulationResult(
+        model=model, nonlinear=nonlinear, clip=clip, speed_kmh=float(speed), samples_per_rev=N,
+        revolutions=done, duration_s=done * T, angle_deg=360.0 * np.arange(N) / N, wear_m=u,
+        history_time_s=T * np.arange(1, done + 1), history_mean_wear_m=hist_mean[:done],
+        history_max_wear_m=hist_max[:done], harmonics=harm[:done], force_N=Fn,
+        displacements_m=disp, initiation=init, contact_loss=contact,
+        requested_duration_s=float(duration))

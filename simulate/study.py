@@ -1,0 +1,160 @@
+"""Parameter study of thesis chapter 5: each parameter at 0.8x and 1.2x its reference.
+
+For every value: the mean wear over the last revolution relative to the
+reference run, the spot number of eq. 5.1 (= eq. 2.8), the dominant harmonic of
+the simulated wear, and for the quarter car the natural periods per revolution
+of each mass (MODEL.md section 6).  Any model parameter (thesis symbols) or run
+setting (``speed`` [km/h], ``duration`` [s], ``init_length`` [m], ``init_height`` [m])
+can be varied.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, replace as dc_replace
+
+import numpy as np
+
+from stability.parameters import check_key
+from .simulator import Initiation, simulate
+
+RUN_SETTINGS = ("speed", "duration", "init_length", "init_height")
+
+
+@dataclass
+class StudyRow:
+    value: float
+    factor: float | None
+    relative_mean_wear: float
+    mean_wear_m: float
+    spots_eq51: float
+    dominant_harmonic: int
+    periods_per_rev: dict
+
+
+@dataclass
+class ParameterStudy:
+    """Result of :func:`parameter_study`: ``rows`` and the ``reference`` run."""
+
+    model: object
+    parameter: str
+    reference: dict
+    rows: list
+
+    def to_json(self) -> dict:
+        return {"model": self.model.kind, "parameter": self.parameter, "reference": self.reference,
+                "rows": [{"value": r.value, "factor": r.factor,
+                          "relative_mean_wear": r.relative_mean_wear, "mean_wear_m": r.mean_wear_m,
+                          "spots_eq51": r.spots_eq51, "dominant_harmonic": r.dominant_harmonic,
+                          "periods_per_rev": r.periods_per_rev} for r in self.rows]}
+
+    def table(self) -> str:
+        head = f"{'value':>12} {'factor':>7} {'rel. mean wear':>15} {'spots eq5.1':>12} {'dominant':>9}"
+        lines = [f"parameter study of '{self.parameter}' ({self.model.kind} model)", head]
+        for r in self.rows:
+            f = "" if r.factor is None else f"{r.factor:.3g}"
+            lines.append(f"{r.value:12.6g} {f:>7} {r.relative_mean_wear:15.4f} {r.spots_eq51:12.3f} "
+                         f"{r.dominant_harmonic:9d}")
+        return "\n".join(lines)
+
+    def plot(self, ax=None):
+        import matplotlib.pyplot as plt
+        if ax is None:
+            _, ax = plt.subplots(figsize=(7, 4.5), constrained_layout=True)
+        x = [r.value for r in self.rows]
+        ax.plot(x, [r.relative_mean_wear for r in self.rows], "o-")
+        ax.axhline(1.0, color="0.5", lw=0.8)
+        ax.set_xlabel(f"{self.parameter} [{_unit(self.parameter)}]")
+        ax.set_ylabel("mean wear relative to the reference [-]")
+        ax.grid(alpha=0.3)
+        return ax
+
+
+def _unit(name):
+    from stability.parameters import SPECS
+    return {"speed": "km/h", "duration": "s", "init_length": "m", "init_height": "m"}.get(
+        name, SPECS[name].unit if name in SPECS else "-")
+
+
+def _periods(model, speed):
+    if model.kind != "quarter-car":
+        return {"mb": float(model.spots_eq28(speed))}
+    p = model.periods_per_revolution(speed)
+    out = {k: float(v) for k, v in p.items() if k != "modal"}
+    out["modal"] = [float(x) for x in np.ravel(p["modal"])]
+    return out
+
+
+def parameter_study(model, vary: str, factors=None, values=None, speed: float = 112.0,
+                    duration: float = 100.0, initiation: Initiation | None = None,
+                    **sim_options) -> ParameterStudy:
+    """Simulate ``model`` with one parameter or run setting varied.
+
+    Parameters
+    ----------
+    model : TyreModel or QuarterCarModel
+    vary : str
+        Thesis symbol (``kb``, ``alpha``, ...) or run setting (``speed``, ``duration``,
+        ``init_length``, ``init_height``).
+    factors : sequence of float, optional
+        Multiples of the reference value (default 0.8, 1.0, 1.2).
+    values : sequence of float, optional
+        Absolute values instead of factors (e.g. toe 0, -1, -2.5 deg).
+    speed, duration : float
+        Reference run settings [km/h], [s].
+    initiation : Initiation, optional
+        Reference initiation (default 1 cm x 1 mm from the tyre).
+    sim_options
+        Passed to :func:`simulate` (nonlinear, clip, samples_per_rev, ...).
+    """
+    if factors is not None and values is not None:
+        raise ValueError("give factors or values, not both")
+    if vary not in RUN_SETTINGS:
+        check_key(vary, model.kind)
+        if vary in ("mf_variant", "Cwear"):
+            raise ValueError(f"'{vary}' cannot be varied in a study")
+    init = Initiation() if initiation is None else initiation
+    base = {"speed": speed, "duration": duration, "init_length": init.length,
+            "init_height": init.height}
+    if vary in RUN_SETTINGS:
+        ref_value = float(base[vary])
+    elif vary in model.parameters():
+        ref_value = float(model.parameters()[vary])
+    else:
+        raise ValueError(f"cannot vary '{vary}'")
+    if values is None:
+        factors = [0.8, 1.0, 1.2] if factors is None else list(factors)
+        if not factors:
+            raise ValueError("factors must not be empty")
+        vals = [ref_value * f for f in factors]
+    else:
+        vals = [float(v) for v in values]
+        if not vals:
+            raise ValueError("values must not be empty")
+        factors = [None] * len(vals)
+
+    def run(value):
+        settings = dict(base)
+        m = model
+        if vary in RUN_SETTINGS:
+            settings[vary] = value
+        else:
+            m = model.replace(**{vary: value})
+        ini = dc_replace(init, length=settings["init_length"], height=settings["init_height"])
+        res = simulate(m, settings["speed"], settings["duration"], initiation=ini, **sim_options)
+        return m, settings, res
+
+    m0, s0, ref = run(ref_value)
+    ref_mean = ref.mean_wear_m
+    reference = {"value": ref_value, "speed_kmh": s0["speed"], "duration_s": s0["duration"],
+                 "mean_wear_m": ref_mean, "spots_eq51": float(m0.spots_eq28(s0["speed"])),
+                 "dominant_harmonic": ref.spots, "periods_per_rev": _periods(m0, s0["speed"])}
+    rows = []
+    for value, factor in zip(vals, factors):
+        if value == ref_value:
+            m, s, res = m0, s0, ref
+        else:
+            m, s, res = run(value)
+        rows.append(StudyRow(value=float(value), factor=factor,
+                             relative_mean_wear=res.mean_wear_m / ref_mean if ref_mean else float("nan"),
+                             mean_wear_m=res.mean_wear_m, spots_eq51=float(m.spots_eq28(s["speed"])),
+                             dominant_harmonic=res.spots, periods_per_rev=_periods(m, s["speed"])))
+    return ParameterStudy(model=model, parameter=vary, reference=reference, rows=rows)
