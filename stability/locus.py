@@ -117,18 +117,35 @@ class Locus:
         if fig is None:
             fig = plt.figure(figsize=(12, 9), constrained_layout=True)
         axs = fig.subplots(2, 2)
+        self.plot_thesis(axs[0, 0], thesis_range)
+        self.plot_zoom(axs[0, 1], thesis_range)
+        self.plot_normalised(axs[1, 0])
+        self.plot_phase(axs[1, 1])
+        fig.suptitle(f"Encirclement locus, {self.model.kind} model, {self.speed:g} km/h, "
+                     f"contour |Im s| < {self.omega_max:g}, min |g| = {self.min_distance_to_origin:.2e}"
+                     + (", indented around s = 0" if self.indented else ""))
+        return fig
+
+    def _thesis_data(self, thesis_range):
         W = THESIS_RANGE[self.model.kind] if thesis_range is None else thesis_range
         sel = np.abs(self.axis_omega) <= W
-        d = self.axis_det_A[sel]
         unit = "N/m" if self.model.kind == "tyre" else "(N/m)$^3$"
-        ax = axs[0, 0]
+        return W, self.axis_det_A[sel], unit
+
+    def plot_thesis(self, ax, thesis_range=None):
+        """det A(j*omega) over the thesis' range (Figs 3.16, 3.22)."""
+        W, d, unit = self._thesis_data(thesis_range)
         ax.plot(d.real, d.imag, lw=0.8)
         ax.plot(0, 0, "k+", ms=10)
         ax.set_title(f"thesis view: det A(j$\\omega$), $|\\omega|$ <= {W:g}")
         ax.set_xlabel(f"Re det A [{unit}]")
         ax.set_ylabel(f"Im det A [{unit}]")
         ax.grid(alpha=0.3)
-        ax = axs[0, 1]
+        return ax
+
+    def plot_zoom(self, ax, thesis_range=None):
+        """The thesis view zoomed at the origin (Figs 3.17, 3.23)."""
+        W, d, unit = self._thesis_data(thesis_range)
         kk = np.arange(1, self.integer_det_A.size + 1)
         near = np.abs(self.integer_det_A[kk <= W])
         zoom = 3 * near.max() if near.size and near.max() > 0 else 1.0
@@ -136,12 +153,14 @@ class Locus:
         ax.plot(0, 0, "k+", ms=12)
         ax.set_xlim(-zoom, zoom)
         ax.set_ylim(-zoom, zoom)
-        ax.set_title("thesis view, zoomed at the origin (the passes cannot be read here)")
+        ax.set_title("thesis view at the origin (the passes cannot be read)")
         ax.set_xlabel(f"Re det A [{unit}]")
         ax.set_ylabel(f"Im det A [{unit}]")
         ax.grid(alpha=0.3)
+        return ax
 
-        ax = axs[1, 0]
+    def plot_normalised(self, ax):
+        """g on a logarithmic radius: every pass near the origin visible, winding preserved."""
         r0 = self.min_distance_to_origin / 3.0
         rho = np.log10(np.abs(self.g) / r0)
         ph = np.angle(self.g)
@@ -161,27 +180,26 @@ class Locus:
         t = np.linspace(0, 2 * np.pi, 200)
         ax.plot(c * np.cos(t), c * np.sin(t), ":", color="0.5", lw=0.8, label="|g| = 1")
         ax.set_aspect("equal")
-        ax.set_title(f"normalised view: g = 1 - e$^{{-2\\pi s}}\\mu(s)$ on a log radius; "
+        ax.set_title(f"normalised view: g = 1 - e$^{{-2\\pi s}}\\mu(s)$, log radius; "
                      f"winding {self.winding}")
         ax.set_xlabel(r"$\log_{10}(|g|/r_0)\,\cos\arg g$ [decades], $r_0$ = min|g|/3")
         ax.set_ylabel(r"$\log_{10}(|g|/r_0)\,\sin\arg g$ [decades]")
-        ax.legend(loc="upper right", fontsize=8)
+        ax.legend(loc="upper right", fontsize=7)
         ax.grid(alpha=0.3)
+        return ax
 
-        ax = axs[1, 1]
+    def plot_phase(self, ax):
+        """Accumulated arg g / 2*pi along the contour: the winding as a staircase."""
         steps = np.angle(self.g[1:] / self.g[:-1])
         turns = np.concatenate([[0.0], np.cumsum(steps)]) / (2 * np.pi)
         pos = np.linspace(0, 1, self.g.size)
         ax.plot(pos, turns, lw=1.2)
-        ax.set_xlabel("position along the closed contour (counter-clockwise) [fraction]")
+        ax.set_xlabel("position along the closed contour [fraction]")
         ax.set_ylabel("accumulated arg g / 2$\\pi$ [turns]")
-        ax.set_title(f"winding of g = {self.winding - 0:d}: rhp_total = {self.rhp_total} "
-                     f"(rhp_upper {self.rhp_upper}, rhp_real {self.rhp_real})")
+        ax.set_title(f"rhp_total = {self.rhp_total} (rhp_upper {self.rhp_upper}, "
+                     f"rhp_real {self.rhp_real})")
         ax.grid(alpha=0.3)
-        fig.suptitle(f"Encirclement locus, {self.model.kind} model, {self.speed:g} km/h, "
-                     f"contour |Im s| < {self.omega_max:g}, min |g| = {self.min_distance_to_origin:.2e}"
-                     + (", indented around s = 0" if self.indented else ""))
-        return fig
+        return ax
 
 
 def encirclement_locus(model, speed: float, omega_max: float | None = None,

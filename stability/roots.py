@@ -201,7 +201,7 @@ class RootSet:
         ax.set_title(f"Characteristic roots at {float(self.speeds[index]):.1f} km/h "
                      f"(rhp_total = {int(self.rhp_total[index])})")
         ax.grid(alpha=0.3)
-        ax.legend(loc="upper right", fontsize=8)
+        ax.legend(loc="best", fontsize=8)
         return ax
 
 

@@ -1,0 +1,337 @@
+"""The PDF stability report: which spot numbers grow at which speeds, how fast, how sure.
+
+Pages (A4 portrait, one topic each), for every model in the report:
+
+1. title: model, parameter table with units and source, Cwear, natural frequencies,
+   package version, date;
+2. the stability chart (Sueoka's chart regenerated) and the table of unstable bands
+   (exact edges, peak growth per revolution and per 1000 km);
+3. for each requested speed: the roots in the s-plane, the encirclement locus
+   (thesis view and normalised view) with its count, the simulated wear contour and
+   wear against time;
+4. the cross-check: for each speed, the unstable k from the roots, from the
+   encirclement count and from the simulated harmonic growth, side by side, with
+   a verdict;
+5. (``study=True``) the parameter study table in the form of thesis chapter 5.
+
+The file is written whole or not at all (temporary name, then rename).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+import datetime as _dt
+import math
+import textwrap
+
+import numpy as np
+
+from simulate import Initiation, simulate
+from simulate.study import parameter_study
+from stability import __version__
+from stability.locus import encirclement_locus
+from stability.output import atomic_path, check_output_path
+from stability.parameters import MODEL_KEYS, SPECS
+from stability.progress import Progress
+from stability.roots import find_roots
+from stability.sweep import check_sweep_arguments, stability_map
+
+A4 = (8.27, 11.69)
+CROSS_CHECK_DURATION = 30.0      # s of exactly linear simulation per speed
+STUDY_PARAMETERS = {
+    "tyre": ["mb", "cb", "cr", "kb"],
+    "quarter-car": ["mb", "ma", "ms", "cb", "cr", "cs", "kb", "ks"],
+}
+STUDY_ANGLES = {"alpha": [0.0, -2.5], "gamma": [-1.0, -2.5]}
+
+
+@dataclass
+class CrossCheck:
+    """Unstable spot numbers at one speed by three independent methods."""
+
+    speed: float
+    from_roots: list
+    winding: int
+    rhp_upper: int
+    from_simulation: list
+    simulated_growth: dict = field(default_factory=dict)   # k -> growth per revolution
+
+    @property
+    def agree(self) -> bool:
+        return (self.from_roots == self.from_simulation
+                and self.winding == 2 * len(self.from_roots) and self.rhp_upper == len(self.from_roots))
+
+    @property
+    def verdict(self) -> str:
+        if self.agree:
+            return "agree"
+        why = []
+        if self.winding != 2 * len(self.from_roots):
+            why.append(f"winding {self.winding} != 2 x {len(self.from_roots)} unstable roots")
+        if self.from_simulation != self.from_roots:
+            why.append(f"simulation {self.from_simulation} != roots {self.from_roots}")
+        return "DISAGREE: " + "; ".join(why)
+
+
+@dataclass
+class ReportData:
+    """Everything a report shows, computed before anything is drawn."""
+
+    model: object
+    map: object
+    speeds: list
+    roots: dict
+    loci: dict
+    sims: dict
+    cross: list
+    study: list | None
+
+
+def cross_check(model, speed: float, kmax: int = 15, duration: float = CROSS_CHECK_DURATION):
+    """Roots, winding and simulated harmonic growth at one speed (MODEL.md sections 7-8).
+
+    The simulation is the exactly linear model (no clipping, no initiation) started
+    from a small seed in every harmonic 1..kmax; a harmonic is unstable where its
+    fitted growth per revolution is positive.
+    """
+    r = find_roots(model, speed, kmax=kmax)
+    loc = encirclement_locus(model, speed, omega_max=kmax + 0.5)
+    N = 4096
+    th = 2 * math.pi * np.arange(N) / N
+    seed = 1e-6 * sum(np.cos(k * th + 0.7 * k) for k in range(1, kmax + 1))
+    sim = simulate(model, speed, duration, clip=False, initiation=Initiation(height=0.0),
+                   seed_wear=seed, kmax=kmax, samples_per_rev=N)
+    g = sim.harmonic_growth()
+    roots_k = [int(k) for k in range(1, kmax + 1) if r.unstable[k]]
+    sim_k = [int(k) for k in range(1, kmax + 1) if g[k] > 0]
+    return CrossCheck(speed=float(speed), from_roots=roots_k, winding=loc.winding,
+                      rhp_upper=loc.rhp_upper, from_simulation=sim_k,
+                      simulated_growth={int(k): float(g[k]) for k in range(1, kmax + 1)})
+
+
+def compute_report(model, vmin, vmax, speeds=(112.0,), study=False, dv=0.1, kmax=15,
+                   study_duration=100.0, progress=None, bar=None) -> ReportData:
+    """All numbers of one model's report (compute first, draw second)."""
+    own_bar = bar is None
+    if own_bar:
+        bar = Progress(_steps(1, speeds, study, model.kind), "report", enabled=progress)
+    mp = stability_map(model, vmin, vmax, dv=dv, kmax=kmax, progress=False)
+    bar.update(1)
+    roots, loci, sims, cross = {}, {}, {}, []
+    for v in speeds:
+        roots[v] = find_roots(model, v, kmax=kmax)
+        loci[v] = encirclement_locus(model, v)
+        sims[v] = simulate(model, v, 100.0)
+        cross.append(cross_check(model, v, kmax=kmax))
+        bar.update(1)
+    rows = None
+    if study:
+        rows = []
+        for name in STUDY_PARAMETERS[model.kind]:
+            rows.append(parameter_study(model, name, factors=[0.8, 1.2], duration=study_duration))
+            bar.update(1)
+        for name, vals in STUDY_ANGLES.items():
+            rows.append(parameter_study(model, name, values=vals, duration=study_duration))
+            bar.update(1)
+    if own_bar:
+        bar.close()
+    return ReportData(model=model, map=mp, speeds=list(speeds), roots=roots, loci=loci, sims=sims,
+                      cross=cross, study=rows)
+
+
+def _steps(nmodels, speeds, study, kind="quarter-car"):
+    per = 1 + len(speeds) + (len(STUDY_PARAMETERS[kind]) + len(STUDY_ANGLES) if study else 0)
+    return nmodels * per
+
+
+# ------------------------------------------------------------------ drawing
+def _text_page(fig, lines, top=0.93, size=9, family="monospace"):
+    y = top
+    for line in lines:
+        fig.text(0.07, y, line, family=family, size=size, va="top")
+        y -= size * 1.55 / 72 / A4[1]
+    return y
+
+
+def _title_page(fig, data: ReportData):
+    m = data.model
+    fig.text(0.07, 0.95, "Polygonal tyre wear: stability report", size=18, weight="bold", va="top")
+    fig.text(0.07, 0.915, f"{m.kind} model, parameter set '{m.name}'", size=12, va="top")
+    lines = [f"package polywear {__version__}, {_dt.date.today().isoformat()}",
+             f"speed range {data.map.velocities[0]:g}..{data.map.velocities[-1]:g} km/h, "
+             f"spot numbers 1..{int(data.map.k[-1])}",
+             f"Cwear = {float(m.cwear):.6g} (eq. 3.22), Fn0 = {float(m.Fn0):.1f} N",
+             f"belt frequency fn = {float(m.fn):.3f} Hz (eq. 4.4)"]
+    if m.kind == "quarter-car":
+        f = m.modal_frequencies()
+        est = m.single_mass_estimates()
+        lines.append("modal frequencies of the 3-mass system: " + ", ".join(f"{x:.3f}" for x in f) + " Hz")
+        lines.append("single-mass estimates: " + ", ".join(f"{k} {float(v):.3f} Hz" for k, v in est.items()))
+    lines += ["", "parameters (source: Veen 2007, Tables 3.1/3.2 and App. E unless changed):", ""]
+    lines.append(f"  {'symbol':<8} {'value':>14}  {'unit':<6} meaning")
+    params = m.parameters()
+    for k in MODEL_KEYS[m.kind]:
+        sp = SPECS[k]
+        lines.append(f"  {k:<8} {params[k]:>14.6g}  {sp.unit:<6} {sp.description}")
+    mf = ", ".join(f"{k} {v:g}" for k, v in m.mf.coefficients().items())
+    lines += ["", f"Magic Formula ({m.mf.variant} form):"]
+    lines += ["  " + mf[i:i + 92] for i in range(0, len(mf), 92)]
+    lines += ["", "Reading: Im s of a root = number of spots; growth per revolution = e^(2 pi Re s) - 1.",
+              "Roots are certified (a disc of radius < |Re s| proven to hold exactly one root);",
+              "counts come from the argument principle on a closed contour, independently of the roots."]
+    _text_page(fig, lines, top=0.88)
+
+
+def _bands_lines(mp):
+    r = float(mp.model.r)
+    out = [f"{'k':>3} {'from km/h':>12} {'to km/h':>12} {'peak growth/rev':>16} {'at km/h':>9} "
+           f"{'growth/1000 km':>15}"]
+    for b in mp.bands:
+        lo = ("<" if b.open_from else " ") + f"{b.v_from:.6f}"
+        hi = (">" if b.open_to else " ") + f"{b.v_to:.6f}"
+        out.append(f"{b.k:>3} {lo:>12} {hi:>12} {b.max_growth_per_rev:>16.4e} {b.v_max_growth:>9.3f} "
+                   f"{b.growth_per_1000km(r):>15.4g}")
+    if not mp.bands:
+        out.append("no unstable band in this speed range")
+    return out
+
+
+def _map_page(fig, data: ReportData):
+    ax = fig.add_axes([0.1, 0.55, 0.85, 0.4])
+    data.map.plot(ax=ax)
+    ax.set_title(f"Stability map ({data.model.kind}), Cwear = {float(data.model.cwear):.4g}", size=10)
+    lines = ["Unstable bands (edges located to 1e-7 km/h; < or >: continues past the range)", ""]
+    lines += _bands_lines(data.map)
+    fails = data.map.failed_velocities
+    lines += ["", f"speeds failing the completeness check: {len(fails)}; uncertified roots: "
+                  f"{data.map.uncertified}"]
+    _text_page(fig, lines, top=0.47, size=8)
+
+
+def _speed_page(fig, data: ReportData, v):
+    gs = fig.add_gridspec(3, 2, left=0.1, right=0.96, top=0.93, bottom=0.05, hspace=0.45, wspace=0.35)
+    data.roots[v].plot(ax=fig.add_subplot(gs[0, 0]))
+    loc = data.loci[v]
+    loc.plot_thesis(fig.add_subplot(gs[0, 1]))
+    loc.plot_normalised(fig.add_subplot(gs[1, 0]))
+    loc.plot_phase(fig.add_subplot(gs[1, 1]))
+    sim = data.sims[v]
+    sim.plot_contour(fig.add_subplot(gs[2, 0], projection="polar"))
+    sim.plot_history(fig.add_subplot(gs[2, 1]))
+    for ax in fig.axes:
+        ax.title.set_size(8)
+        ax.xaxis.label.set_size(7)
+        ax.yaxis.label.set_size(7)
+        ax.tick_params(labelsize=7)
+    fig.suptitle(f"{data.model.kind} model at {v:g} km/h: roots, encirclement (winding {loc.winding}), "
+                 f"simulated wear (linear, clipped, tyre initiation 1 cm x 1 mm, 100 s)", size=9)
+
+
+def _cross_lines(data: ReportData):
+    out = [f"{'speed km/h':>10}  {'unstable k (roots)':<20} {'winding':>7}  "
+           f"{'unstable k (simulation)':<24} verdict"]
+    for c in data.cross:
+        out.append(f"{c.speed:>10.3f}  {str(c.from_roots):<20} {c.winding:>7}  "
+                   f"{str(c.from_simulation):<24} {c.verdict}")
+    return out
+
+
+def _cross_page(fig, data: ReportData):
+    lines = ["Cross-check: unstable spot numbers by three independent methods", "",
+             "roots: certified characteristic roots with Re s > 0 (k = 1..kmax);",
+             "winding: counter-clockwise winding of det A on the closed right-half contour",
+             "         (= number of unstable roots, conjugates counted: 2 per unstable k);",
+             f"simulation: exactly linear model (no clipping, no initiation), {CROSS_CHECK_DURATION:g} s, "
+             "seeded in every harmonic;",
+             "            harmonics whose fitted growth per revolution is positive.", ""]
+    lines += _cross_lines(data)
+    lines += ["", "simulated growth per revolution of each harmonic [1e-6]:"]
+    for c in data.cross:
+        g = ", ".join(f"{k}:{1e6 * v:+.2f}" for k, v in c.simulated_growth.items())
+        wrapped = textwrap.wrap(g, 90)
+        lines.append(f"  {c.speed:g} km/h:")
+        lines += ["      " + w for w in wrapped]
+    _text_page(fig, lines, top=0.93, size=8)
+
+
+def _study_lines(data: ReportData):
+    out = [f"{'parameter':<10} {'value':>12} {'rel. mean wear':>15} {'spots eq.5.1':>13} {'dominant':>9}"]
+    for st in data.study:
+        unit = SPECS[st.parameter].unit
+        out.append(f"{st.parameter:<10} {st.reference['value']:>12.5g} {1.0:>15.4f} "
+                   f"{st.reference['spots_eq51']:>13.3f} {st.reference['dominant_harmonic']:>9d}   reference [{unit}]")
+        for r in st.rows:
+            out.append(f"{'':<10} {r.value:>12.5g} {r.relative_mean_wear:>15.4f} {r.spots_eq51:>13.3f} "
+                       f"{r.dominant_harmonic:>9d}")
+    return out
+
+
+def _study_page(fig, data: ReportData):
+    lines = ["Parameter study (thesis chapter 5): 112 km/h, tyre initiation 1 cm x 1 mm,",
+             "each parameter at 0.8x and 1.2x its reference (toe 0 and -2.5 deg, camber -1 and -2.5 deg);",
+             "result: mean wear over the last revolution relative to the reference run.", ""]
+    lines += _study_lines(data)
+    _text_page(fig, lines, top=0.93, size=8)
+
+
+def build_report(models, path, vmin: float = 10.0, vmax: float = 130.0, speeds=(112.0,),
+                 study: bool = False, dv: float = 0.1, kmax: int = 15, study_duration: float = 100.0,
+                 progress: bool | None = None) -> list:
+    """Write the PDF report for one model or a list of models; return the ReportData list.
+
+    Parameters
+    ----------
+    models : model or list of models
+    path : str or Path
+        Output file (.pdf); its folder must exist.
+    vmin, vmax, dv : float
+        Speed range and grid of the stability map [km/h].
+    speeds : sequence of float
+        Speeds [km/h] for the roots, loci, simulations and cross-check pages.
+    study : bool
+        Add the parameter-study page.
+    kmax : int
+        Highest spot number.
+    study_duration : float
+        Simulated time per study run [s] (the thesis uses 100 s).
+    progress : bool, optional
+        Progress on stderr (default: when stderr is a terminal).
+    """
+    if not isinstance(models, (list, tuple)):
+        models = [models]
+    check_output_path(path, (".pdf",), "report")
+    check_sweep_arguments(vmin, vmax, dv, kmax)
+    speeds = [float(v) for v in speeds]
+    if not speeds:
+        raise ValueError("speeds must name at least one speed [km/h]")
+    for v in speeds:
+        if not (math.isfinite(v) and v > 0):
+            raise ValueError(f"speed {v} km/h is outside the allowed range: speed > 0")
+    bar = Progress(sum(_steps(1, speeds, study, m.kind) for m in models) + len(models),
+                   "report", enabled=progress)
+    data = [compute_report(m, vmin, vmax, speeds, study, dv, kmax, study_duration, bar=bar)
+            for m in models]
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.backends.backend_pdf import PdfPages
+
+    with atomic_path(path) as tmp, matplotlib.rc_context({"pdf.fonttype": 42}):
+        with PdfPages(tmp) as pdf:
+            info = pdf.infodict()
+            info["Title"] = "Polygonal tyre wear: stability report"
+            info["Subject"] = ", ".join(f"{d.model.kind} model '{d.model.name}'" for d in data) + \
+                f"; {vmin:g}-{vmax:g} km/h; speeds {', '.join(f'{v:g}' for v in speeds)} km/h"
+            info["Author"] = f"polywear {__version__}"
+            info["CreationDate"] = _dt.datetime.now(_dt.timezone.utc)
+            for d in data:
+                pages = [_title_page, _map_page]
+                pages += [lambda f, d, v=v: _speed_page(f, d, v) for v in speeds]
+                pages += [_cross_page] + ([_study_page] if study else [])
+                for draw in pages:
+                    fig = plt.figure(figsize=A4)
+                    draw(fig, d)
+                    pdf.savefig(fig)
+                    plt.close(fig)
+                bar.update(1)
+    bar.close()
+    return data
