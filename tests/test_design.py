@@ -1,0 +1,176 @@
+"""Design studies: boundary curves, sensitivities, parallel and resumable sweeps, chart CLI."""
+import json
+import os
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+from stability import load_preset
+from stability.cli.chart import main as chart_main
+from stability.design import (band_sensitivities, design_sweep, root_sensitivity,
+                              stability_chart)
+from stability.roots import chain_root, find_roots
+from stability.sweep import stability_map
+
+TYRE = load_preset("thesis-tyre")
+
+
+@pytest.fixture(scope="module")
+def chart():
+    return stability_chart(TYRE, "kb", (50, 400), 40, 130, kmax=6, slices=5, progress=False)
+
+
+def test_boundary_curves_agree_with_root_solves_on_both_sides(chart):
+    assert {c.k for c in chart.curves} == {4, 5, 6}
+    for c in chart.curves:
+        pts = c.points
+        for i in range(2, len(pts) - 2, max(1, len(pts) // 6)):
+            p, v = pts[i]
+            if not (50 < p < 400 and 40 < v < 130):
+                continue
+            m = TYRE.replace(kb=p)
+            # on the curve Re s_k = 0 to the continuation tolerance
+            assert abs(chain_root(m, v, c.k).real) < 1e-12
+            # either side in speed (the curve is never vertical here), independently solved
+            _, dsv, _ = root_sensitivity(m, v, c.k)
+            for dv in (+0.05, -0.05):
+                r = find_roots(m, v + dv, kmax=c.k)
+                assert r.chain_certified[c.k] and not r.failed
+                assert np.sign(r.chain[c.k].real) == np.sign(dsv.real * dv)
+
+
+def test_band_5_closes_at_high_damping(chart):
+    c5 = [c for c in chart.curves if c.k == 5]
+    assert len(c5) == 1 and not c5[0].closed
+    p_tip = c5[0].points[:, 0].max()
+    assert 290 < p_tip < 320         # no 5-spot band above ~306 Ns/m
+    assert not [b for b in stability_map(TYRE.replace(kb=p_tip + 5), 90, 120, dv=0.5,
+                                         progress=False).bands if b.k == 5]
+
+
+def test_root_sensitivity_matches_finite_difference():
+    for name, p, h in (("kb", 147.0, 1e-2), ("cb", 0.941e6, 10.0), ("alpha", -1.0, 1e-4),
+                       ("nu", 1.09e-13, 1e-17)):
+        s, dsv, dsp = root_sensitivity(TYRE, 105.0, 5, name)
+        fd = (chain_root(TYRE.replace(**{name: p + h}), 105.0, 5)
+              - chain_root(TYRE.replace(**{name: p - h}), 105.0, 5)) / (2 * h)
+        assert abs(dsp - fd) < 1e-4 * abs(fd)
+    fdv = (chain_root(TYRE, 105.01, 5) - chain_root(TYRE, 104.99, 5)) / 0.02
+    assert abs(dsv - fdv) < 1e-4 * abs(fdv)
+
+
+def test_band_sensitivities_match_finite_differences():
+    h = 0.5
+    base = stability_map(TYRE, 90, 120, dv=0.5, kmax=6, progress=False)
+    up = stability_map(TYRE.replace(kb=147 + h), 90, 120, dv=0.5, kmax=6, progress=False)
+    dn = stability_map(TYRE.replace(kb=147 - h), 90, 120, dv=0.5, kmax=6, progress=False)
+    sens = {s.k: s for s in band_sensitivities(base, "kb")}
+    for bu, bd in zip(up.bands, dn.bands):
+        s = sens[bu.k]
+        if s.dv_from is not None:
+            assert s.dv_from == pytest.approx((bu.v_from - bd.v_from) / (2 * h), rel=1e-3)
+        if s.dv_to is not None:
+            assert s.dv_to == pytest.approx((bu.v_to - bd.v_to) / (2 * h), rel=1e-3)
+        fd = (bu.max_growth_per_rev - bd.max_growth_per_rev) / (2 * h)
+        assert s.dgrowth == pytest.approx(fd, rel=1e-3)
+
+
+SAMPLES = {"kb": np.linspace(100, 300, 12), "cb": np.linspace(0.85e6, 1.05e6, 12)}
+GRID = dict(vmin=40, vmax=130, dv=3.0, kmax=8, chunk_size=3)
+
+
+@pytest.fixture(scope="module")
+def serial():
+    return design_sweep(TYRE, SAMPLES, executor="serial", **GRID)
+
+
+def test_sweep_matches_single_maps(serial):
+    i = 5
+    m = TYRE.replace(kb=SAMPLES["kb"][i], cb=SAMPLES["cb"][i])
+    mp = stability_map(m, 40, 130, dv=3.0, kmax=8, progress=False)
+    got = serial.bands_of(i)
+    assert [(b.k, round(b.v_from, 6), round(b.v_to, 6)) for b in mp.bands] == \
+        [(int(r["k"]), round(float(r["v_from"]), 6), round(float(r["v_to"]), 6)) for r in got]
+    assert not serial.failed.any()
+
+
+def test_process_pool_and_dask_give_identical_results(serial):
+    pool = design_sweep(TYRE, SAMPLES, max_workers=2, **GRID)
+    np.testing.assert_array_equal(pool.max_re, serial.max_re)
+    np.testing.assert_array_equal(pool.bands, serial.bands)
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=":0") as cluster, \
+            distributed.Client(cluster) as client:
+        dk = design_sweep(TYRE, SAMPLES, executor=client.get_executor(), **GRID)
+    np.testing.assert_array_equal(dk.max_re, serial.max_re)
+    np.testing.assert_array_equal(dk.bands, serial.bands)
+
+
+def test_killed_sweep_resumes_without_recomputing(serial, tmp_path):
+    store = tmp_path / "sweep"
+    script = textwrap.dedent(f"""
+        import os, signal
+        import numpy as np
+        from stability import load_preset
+        from stability.design import design_sweep
+        def hook(ci):
+            if len(os.listdir({str(store)!r})) >= 3:     # manifest + 2 chunks written
+                os.kill(os.getpid(), signal.SIGKILL)
+        design_sweep(load_preset("thesis-tyre"),
+                     {{"kb": np.linspace(100, 300, 12), "cb": np.linspace(0.85e6, 1.05e6, 12)}},
+                     vmin=40, vmax=130, dv=3.0, kmax=8, chunk_size=3, executor="serial",
+                     store={str(store)!r}, on_chunk=hook)
+    """)
+    r = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
+    assert r.returncode == -9                        # killed midway
+    kept = sorted(p.name for p in store.iterdir())
+    assert kept == ["chunk_000000.npz", "chunk_000001.npz", "manifest.json"]
+    resumed = design_sweep(TYRE, SAMPLES, executor="serial", store=store, **GRID)
+    assert resumed.loaded_chunks == 2 and resumed.computed_chunks == 2
+    np.testing.assert_array_equal(resumed.max_re, serial.max_re)
+    np.testing.assert_array_equal(resumed.bands, serial.bands)
+    again = design_sweep(TYRE, SAMPLES, executor="serial", store=store, **GRID)
+    assert again.computed_chunks == 0
+    with pytest.raises(ValueError, match="different sweep"):
+        design_sweep(TYRE, {"kb": SAMPLES["kb"] + 1, "cb": SAMPLES["cb"]}, executor="serial",
+                     store=store, **GRID)
+
+
+def test_sweep_bad_input():
+    with pytest.raises(ValueError, match="kbb"):
+        design_sweep(TYRE, {"kbb": [1.0]}, 10, 130)
+    with pytest.raises(ValueError, match="kb"):
+        design_sweep(TYRE, {"kb": [100.0, -1.0]}, 10, 130)
+    with pytest.raises(ValueError, match="same"):
+        design_sweep(TYRE, {"kb": [100.0], "cb": [1e6, 2e6]}, 10, 130)
+
+
+def test_chart_json_contract(tmp_path):
+    out = tmp_path / "c.json"
+    assert chart_main(["--vary", "kb", "--range", "100", "350", "--vmin", "90", "--vmax", "120",
+                       "--kmax", "5", "--slices", "3", "--json", str(out),
+                       "--out", str(tmp_path / "c.png"), "--quiet"]) == 0
+    d = json.loads(out.read_text())
+    assert d["model"] == "tyre" and d["parameter"] == "kb"
+    assert d["range"] == [100.0, 350.0] and d["velocities_kmh"] == [90.0, 120.0]
+    assert [c["k"] for c in d["curves"]] == [5]
+    pts = np.array(d["curves"][0]["points"])
+    assert pts.shape[1] == 2 and isinstance(d["curves"][0]["closed"], bool)
+    assert np.all((pts[:, 0] >= 100) & (pts[:, 0] <= 350) & (pts[:, 1] >= 90) & (pts[:, 1] <= 120))
+
+
+@pytest.mark.parametrize("argv", [["--vary", "kbb", "--range", "1", "2"],
+                                  ["--vary", "kb", "--range", "300", "100"],
+                                  ["--vary", "kb", "--range", "-5", "100"],
+                                  ["--vary", "kb", "--range", "100", "300", "--vmin", "0"],
+                                  ["--vary", "kb"]])
+def test_chart_bad_input(argv, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert chart_main(argv + ["--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert list(tmp_path.iterdir()) == []
