@@ -95,6 +95,16 @@ def scale_to_rotation(c, Omega):
     return c * Omega ** np.arange(c.shape[-1])
 
 
+def _horner_rows(c, S):
+    """Evaluate row polynomials c (n, deg+1) on S (n, m), in place."""
+    out = np.empty_like(S)
+    out[...] = c[:, None, -1]
+    for i in range(c.shape[-1] - 2, -1, -1):
+        out *= S
+        out += c[:, None, i]
+    return out
+
+
 # ----------------------------------------------------------------- batches
 class DelaySystem:
     """A flat batch of characteristic quasi-polynomials e^(-2*pi*s)*N(s) - D(s).
@@ -162,12 +172,25 @@ class DelaySystem:
         return 1.0 - np.exp(-TWO_PI * s) * self.mu(s, rows)
 
     def return_difference_grid(self, S, rows):
-        """g on a grid S of shape (len(rows), m): row i of S belongs to batch row rows[i]."""
-        D = polyval(self.D[rows][:, None, :], S)
-        A = polyval(self.A[rows][:, None, :], S)
-        C = self.C[rows][:, None]
-        mu = 1.0 - C + C * self.cr[rows][:, None] * A / D
-        return 1.0 - np.exp(-TWO_PI * S) * mu
+        """g on a grid S of shape (len(rows), m): row i of S belongs to batch row rows[i].
+
+        Same values as :meth:`return_difference`, with in-place Horner steps (this is
+        the hot path of the argument-principle counts).
+        """
+        D = _horner_rows(self.D[rows], S)
+        Ac = self.A[rows]
+        Cc = (self.C[rows] * self.cr[rows])[:, None]
+        if Ac.shape[-1] == 1:
+            q = (Cc * Ac[:, None, 0]) / D
+        else:
+            q = _horner_rows(Ac, S)
+            q *= Cc
+            q /= D
+        q += (1.0 - self.C[rows])[:, None]
+        E = np.exp(-TWO_PI * S)
+        E *= q
+        np.subtract(1.0, E, out=E)
+        return E
 
     def numerator(self, s, rows):
         """N(s) = (1 - Cwear)*D(s) + Cwear*cr*adj11(s) and N'(s)."""

@@ -112,11 +112,13 @@ def count_zeros(sysm, sigma_left, sigma_right, K, seeds_imag=None, seed_scale=No
     row_id = np.repeat(np.arange(n), Z.shape[1] - 1)
     zl, zr = Z[:, :-1].ravel(), Z[:, 1:].ravel()
     gl, gr = g[:, :-1].ravel(), g[:, 1:].ravel()
+    ag = np.abs(g)
+    al, ar = ag[:, :-1].ravel(), ag[:, 1:].ravel()
     tau = np.broadcast_to(np.arange(Z.shape[1], dtype=float), Z.shape)
     tl, tr = tau[:, :-1].ravel(), tau[:, 1:].ravel()
     kept = []                  # accepted intervals: (row, tau_left, s_left, g_left)
     acc = np.zeros(n)
-    min_abs = np.min(np.abs(g), axis=1)
+    min_abs = np.min(ag, axis=1)
     points = np.full(n, Z.shape[1])
     bad_row = ~np.all(np.isfinite(g), axis=1) | np.any(g == 0, axis=1)
     message = [""] * n
@@ -128,7 +130,7 @@ def count_zeros(sysm, sigma_left, sigma_right, K, seeds_imag=None, seed_scale=No
         with np.errstate(divide="ignore", invalid="ignore"):
             ratio = gr / gl
         d = np.angle(ratio)
-        bad = (np.abs(d) > MAX_PHASE_STEP) | (np.abs(gr - gl) > 4 * np.minimum(np.abs(gl), np.abs(gr)))
+        bad = (np.abs(d) > MAX_PHASE_STEP) | (np.abs(gr - gl) > 4 * np.minimum(al, ar))
         bad &= np.isfinite(ratio)
         acc += np.bincount(row_id, weights=np.where(bad, 0.0, d), minlength=n)
         if keep_points:
@@ -136,28 +138,30 @@ def count_zeros(sysm, sigma_left, sigma_right, K, seeds_imag=None, seed_scale=No
         if not bad.any():
             break
         zl, zr, gl, gr, rid = zl[bad], zr[bad], gl[bad], gr[bad], row_id[bad]
-        tl, tr = tl[bad], tr[bad]
+        tl, tr, al, ar = tl[bad], tr[bad], al[bad], ar[bad]
         tiny = np.abs(zr - zl) <= 1e-15 * (1 + np.abs(zl))
         if tiny.any():
             for i in np.unique(rid[tiny]):
                 bad_row[i] = True
                 message[i] = "a root lies on the contour (|g| ~ 0 cannot be resolved)"
             keep = ~tiny
-            zl, zr, gl, gr, rid, tl, tr = (a[keep] for a in (zl, zr, gl, gr, rid, tl, tr))
+            zl, zr, gl, gr, rid, tl, tr, al, ar = (a[keep] for a in (zl, zr, gl, gr, rid, tl, tr, al, ar))
         zm = 0.5 * (zl + zr)
         tm = 0.5 * (tl + tr)
         gm = sysm.return_difference(zm, rows[rid])
+        am = np.abs(gm)
         for i in np.unique(rid[gm == 0]):
             bad_row[i] = True
             message[i] = "a root lies on the contour (g = 0)"
-        order = np.lexsort((np.abs(gm), rid))
+        order = np.lexsort((am, rid))
         first = np.ones(order.size, bool)
         first[1:] = rid[order][1:] != rid[order][:-1]
         idx = order[first]
-        min_abs[rid[idx]] = np.minimum(min_abs[rid[idx]], np.abs(gm[idx]))
+        min_abs[rid[idx]] = np.minimum(min_abs[rid[idx]], am[idx])
         points += np.bincount(rid, minlength=n)
         zl, zr = np.concatenate([zl, zm]), np.concatenate([zm, zr])
         gl, gr = np.concatenate([gl, gm]), np.concatenate([gm, gr])
+        al, ar = np.concatenate([al, am]), np.concatenate([am, ar])
         tl, tr = np.concatenate([tl, tm]), np.concatenate([tm, tr])
         row_id = np.concatenate([rid, rid])
     else:
