@@ -22,6 +22,12 @@ def check_output_path(path, allowed=None, what: str = "output file") -> Path:
     return p
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 @contextmanager
 def atomic_path(path):
     """Yield a temporary path beside ``path``; rename it to ``path`` only on success."""
@@ -30,6 +36,7 @@ def atomic_path(path):
     os.close(fd)
     try:
         yield tmp
+        os.chmod(tmp, 0o666 & ~_umask())       # mkstemp makes 0600; give the usual mode
         os.replace(tmp, p)
     except BaseException:
         if os.path.exists(tmp):

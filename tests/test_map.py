@@ -170,3 +170,14 @@ def test_bad_params_file_leaves_no_output(tmp_path):
                         "--out", str(out)], capture_output=True, text=True)
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "mb" in r.stderr
     assert not out.exists()
+
+
+def test_output_files_get_the_usual_permissions(tmp_path):
+    import os
+    from stability.output import write_json
+    p = tmp_path / "x.json"
+    write_json({"a": 1}, p)
+    mask = os.umask(0)
+    os.umask(mask)
+    assert (p.stat().st_mode & 0o777) == (0o666 & ~mask)
+    assert [q.name for q in tmp_path.iterdir()] == ["x.json"]     # no temporary left behind
