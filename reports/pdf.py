@@ -182,17 +182,8 @@ def _title_page(fig, data: ReportData):
 
 
 def _bands_lines(mp):
-    r = float(mp.model.r)
-    out = [f"{'k':>3} {'from km/h':>12} {'to km/h':>12} {'peak growth/rev':>16} {'at km/h':>9} "
-           f"{'growth/1000 km':>15}"]
-    for b in mp.bands:
-        lo = ("<" if b.open_from else " ") + f"{b.v_from:.6f}"
-        hi = (">" if b.open_to else " ") + f"{b.v_to:.6f}"
-        out.append(f"{b.k:>3} {lo:>12} {hi:>12} {b.max_growth_per_rev:>16.4e} {b.v_max_growth:>9.3f} "
-                   f"{b.growth_per_1000km(r):>15.4g}")
-    if not mp.bands:
-        out.append("no unstable band in this speed range")
-    return out
+    """The band table of :meth:`StabilityMap.bands_table`, as lines."""
+    return mp.bands_table().splitlines()
 
 
 def _map_page(fig, data: ReportData):

@@ -4,7 +4,7 @@ from __future__ import annotations
 import sys
 
 from stability.cli.common import OneLineParser, add_model_arguments, model_from_arguments, run
-from stability.output import FIGURE_FORMATS, check_output_path, save_figure, write_json
+from stability.output import check_outputs, write_figure, write_json
 from .simulator import ContactLossError, Initiation, read_profile_csv, simulate
 from .study import parameter_study
 
@@ -31,11 +31,6 @@ def _initiation(args):
                       profile=profile)
 
 
-def _check_json(path):
-    if path and path != "-":
-        check_output_path(path, (".json",), "--json")
-
-
 def _sim_main(argv) -> int:
     p = OneLineParser(prog="wear-sim", description="Simulate the wear feedback at one speed.")
     _add_run_arguments(p)
@@ -44,8 +39,7 @@ def _sim_main(argv) -> int:
     args = p.parse_args(argv)
     model = model_from_arguments(args)
     init = _initiation(args)
-    check_output_path(args.out, FIGURE_FORMATS, "--out")
-    _check_json(args.json)
+    check_outputs(args.out, args.json)
     try:
         res = simulate(model, args.speed, args.duration, nonlinear=args.nonlinear,
                        clip=not args.no_clip, initiation=init, samples_per_rev=args.samples_per_rev)
@@ -54,10 +48,8 @@ def _sim_main(argv) -> int:
         return 3
     import matplotlib
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     fig = res.plot()
-    save_figure(fig, args.out)
-    plt.close(fig)
+    write_figure(fig, args.out)
     if args.json:
         write_json(res.to_json(), args.json)
     else:
@@ -79,7 +71,7 @@ def _study_main(argv) -> int:
     args = p.parse_args(argv)
     model = model_from_arguments(args)
     init = _initiation(args)
-    _check_json(args.json)
+    check_outputs(json_path=args.json)
     try:
         st = parameter_study(model, args.vary, factors=args.factors, values=args.values,
                              speed=args.speed, duration=args.duration, initiation=init,

@@ -219,14 +219,19 @@ class SimulationResult:
                      f"{self.initiation.source} initiation; dominant harmonic: {self.spots} spots")
         return fig
 
-    def plot_wear(self, ax):
-        ax.plot(self.angle_deg, self.wear_m * 1e6)
+    @staticmethod
+    def _around(ax, ylabel, title):
+        """Axes against the position on the circumference."""
         ax.set_xlabel("position on the circumference [deg]")
-        ax.set_ylabel("wear u after the last revolution [µm]")
+        ax.set_ylabel(ylabel)
         ax.set_xlim(0, 360)
         ax.grid(alpha=0.3)
-        ax.set_title("wear over the last revolution")
+        ax.set_title(title)
         return ax
+
+    def plot_wear(self, ax):
+        ax.plot(self.angle_deg, self.wear_m * 1e6)
+        return self._around(ax, "wear u after the last revolution [µm]", "wear over the last revolution")
 
     def plot_contour(self, ax):
         R = 1.5 * max(np.max(np.abs(self.wear_m)), 1e-30)
@@ -251,27 +256,19 @@ class SimulationResult:
 
     def plot_force(self, ax):
         ax.plot(self.angle_deg, self.force_N)
-        ax.set_xlabel("position on the circumference [deg]")
-        ax.set_ylabel("normal force Fn [N]")
-        ax.set_xlim(0, 360)
-        ax.grid(alpha=0.3)
-        ax.set_title("normal force over the last revolution")
-        return ax
+        return self._around(ax, "normal force Fn [N]", "normal force over the last revolution")
 
     def plot_displacements(self, ax):
         for name, z in self.displacements_m.items():
             ax.plot(self.angle_deg, z * 1e6, label=name)
-        ax.set_xlabel("position on the circumference [deg]")
-        ax.set_ylabel("displacement from equilibrium [µm]")
-        ax.set_xlim(0, 360)
+        self._around(ax, "displacement from equilibrium [µm]",
+                     "displacements and force over the last revolution")
         ax2 = ax.twinx()
         ax2.plot(self.angle_deg, self.force_N, color="k", lw=0.8, label="Fn")
         ax2.set_ylabel("normal force Fn [N]")
         h1, l1 = ax.get_legend_handles_labels()
         h2, l2 = ax2.get_legend_handles_labels()
         ax.legend(h1 + h2, l1 + l2, fontsize=8, loc="upper right")
-        ax.grid(alpha=0.3)
-        ax.set_title("displacements and force over the last revolution")
         return ax
 
 
@@ -347,7 +344,7 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
     hist_max = np.empty(revs)
     harm = np.empty((revs, kmax + 1), dtype=complex)
     contact = None
-    done = revs
+    done = 0
     for rev in range(revs):
         i_now = i_cells if (init.source == "tyre" or rev == 0) else zeros
         i_next0 = i_cells[0] if init.source == "tyre" else 0.0
@@ -355,10 +352,11 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
         zb0 = filt.output_now(xi)[0]
         u0_new = u[0] + wear_increment(np.array([zb0]), np.array([w[0]]))[0]
         w_ext = np.append(w, u0_new + i_next0)
-        y, xi_next = filt.run(xi, w_ext)
+        y, xi = filt.run(xi, w_ext)
         zb = y[0]
         Fn = Fn0 + cr * (w - zb)
-        if np.any(Fn <= 0):
+        lost = bool(np.any(Fn <= 0))
+        if lost:
             j = int(np.argmax(Fn <= 0))
             contact = {"time_s": (rev + j / N) * T, "angle_deg": 360.0 * j / N,
                        "force_N": float(Fn[j]), "revolution": rev}
@@ -366,17 +364,13 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
                 raise ContactLossError(
                     f"contact lost (Fn = {Fn[j]:.1f} N <= 0) at t = {contact['time_s']:.4f} s, "
                     f"{contact['angle_deg']:.1f} deg; the model does not hold past this point")
-            done = rev + 1
-            last = (w, y, Fn)
-            u = u + wear_increment(zb, w)
-            hist_mean[rev], hist_max[rev] = u.mean(), u.max()
-            harm[rev] = np.fft.rfft(u)[:kmax + 1] / N
-            break
         u = u + wear_increment(zb, w)
-        xi = xi_next
         hist_mean[rev], hist_max[rev] = u.mean(), u.max()
         harm[rev] = np.fft.rfft(u)[:kmax + 1] / N
         last = (w, y, Fn)
+        done = rev + 1
+        if lost:                       # reported, not integrated through
+            break
     w, y, Fn = last
     disp = {name: y[j] for j, name in enumerate(filt.names)}
     return SimulationResult(

@@ -60,3 +60,20 @@ def write_json(data, path) -> None:
         return
     with atomic_path(path) as tmp:
         Path(tmp).write_text(text + "\n")
+
+
+def write_figure(fig, path) -> None:
+    """Save a figure atomically and close it (the commands' last step)."""
+    import matplotlib.pyplot as plt
+    try:
+        save_figure(fig, path)
+    finally:
+        plt.close(fig)
+
+
+def check_outputs(figure=None, json_path=None) -> None:
+    """Check a figure path (.png/.svg/.pdf) and a JSON path (or '-') before any work."""
+    if figure is not None:
+        check_output_path(figure, FIGURE_FORMATS, "--out")
+    if json_path and json_path != "-":
+        check_output_path(json_path, (".json",), "--json")

@@ -4,7 +4,7 @@ from __future__ import annotations
 import sys
 
 from ..design import stability_chart
-from ..output import FIGURE_FORMATS, check_output_path, save_figure, write_json
+from ..output import check_outputs, write_figure, write_json
 from .common import OneLineParser, add_model_arguments, model_from_arguments, run
 
 PROG = "stability-chart"
@@ -29,17 +29,13 @@ def _main(argv) -> int:
     if args.slices < 2:
         raise ValueError(f"--slices {args.slices} is outside the allowed range >= 2")
     model = model_from_arguments(args)
-    check_output_path(args.out, FIGURE_FORMATS, "--out")
-    if args.json and args.json != "-":
-        check_output_path(args.json, (".json",), "--json")
+    check_outputs(args.out, args.json)
     ch = stability_chart(model, args.vary, args.range, args.vmin, args.vmax, kmax=args.kmax,
                          slices=args.slices, progress=False if args.quiet else None)
     import matplotlib
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     ax = ch.plot()
-    save_figure(ax.figure, args.out)
-    plt.close(ax.figure)
+    write_figure(ax.figure, args.out)
     if args.json:
         write_json(ch.to_json(), args.json)
     else:

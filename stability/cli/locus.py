@@ -4,7 +4,7 @@ from __future__ import annotations
 import sys
 
 from ..locus import encirclement_locus
-from ..output import FIGURE_FORMATS, check_output_path, save_figure, write_json
+from ..output import check_outputs, write_figure, write_json
 from .common import OneLineParser, add_model_arguments, model_from_arguments, run
 
 PROG = "stability-locus"
@@ -28,16 +28,12 @@ def _main(argv) -> int:
     if not args.speed > 0:
         raise ValueError(f"--speed {args.speed:g} km/h is outside the allowed range: speed > 0")
     model = model_from_arguments(args)
-    check_output_path(args.out, FIGURE_FORMATS, "--out")
-    if args.json and args.json != "-":
-        check_output_path(args.json, (".json",), "--json")
+    check_outputs(args.out, args.json)
     loc = encirclement_locus(model, args.speed, omega_max=args.omega_max)
     import matplotlib
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     fig = loc.plot()
-    save_figure(fig, args.out)
-    plt.close(fig)
+    write_figure(fig, args.out)
     if args.json:
         write_json(loc.to_json(), args.json)
     else:

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import sys
 
-from ..output import FIGURE_FORMATS, check_output_path, save_figure, write_json
+from ..output import check_outputs, write_figure, write_json
 from ..sweep import check_sweep_arguments, stability_map
 from .common import OneLineParser, add_model_arguments, model_from_arguments, run
 
@@ -30,17 +30,13 @@ def _main(argv) -> int:
     args = build_parser().parse_args(argv)
     check_sweep_arguments(args.vmin, args.vmax, args.dv, args.kmax)
     model = model_from_arguments(args)
-    check_output_path(args.out, FIGURE_FORMATS, "--out")
-    if args.json and args.json != "-":
-        check_output_path(args.json, (".json",), "--json")
+    check_outputs(args.out, args.json)
     result = stability_map(model, args.vmin, args.vmax, dv=args.dv, kmax=args.kmax,
                            progress=None if not args.quiet else False)
     import matplotlib
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     ax = result.plot()
-    save_figure(ax.figure, args.out)
-    plt.close(ax.figure)
+    write_figure(ax.figure, args.out)
     if args.json:
         write_json(result.to_json(), args.json)
     elif not args.quiet:
