@@ -40,7 +40,7 @@ import numpy as np
 
 from .characteristic import DelaySystem, polyval
 from .counting import count_positive_real_roots, count_zeros
-from .roots import find_roots
+from .roots import axis_setup, find_roots
 
 DEFAULT_OMEGA_MAX = {"tyre": 10.5, "quarter-car": 15.5}
 THESIS_RANGE = {"tyre": 10.0, "quarter-car": 15.0}
@@ -62,7 +62,10 @@ class Locus:
     det_A : ndarray complex
         det A on the contour [N/m for the tyre, (N/m)^3 for the quarter car].
     winding : int
-        Counter-clockwise winding of det A about the origin = zeros inside.
+        Counter-clockwise winding of det A about the origin = zeros inside.  (At a
+        speed on a band edge a root may lie within 1e-11 of the axis; the contour then
+        runs along Re s = rho > 0 and that certified root is added to rhp_total, as
+        ``message`` says.)
     rhp_total, rhp_upper, rhp_real : int
         Counts of MODEL.md section 0 for K = omega_max.
     min_distance_to_origin : float
@@ -229,22 +232,21 @@ def encirclement_locus(model, speed: float, omega_max: float | None = None,
     rs = find_roots(model, float(speed), kmax=kmax, cwear=cwear)
     sysm = DelaySystem(model, float(speed), cwear)
     sR = np.atleast_1d(rs.sigma_max).astype(float)
-    scale = np.abs(np.atleast_2d(rs.chain.real))
-    eps = None
-    if sysm.structural_zero:
-        eps = np.maximum(np.atleast_1d(rs.sigma_bound) * 1e-3, 1e-12)
-        scale = scale.copy()
-        scale[:, 0] = np.nan
-    res = count_zeros(sysm, np.zeros(1), sR, omega_max, seeds_imag=np.atleast_2d(rs.chain.imag),
-                      seed_scale=scale, indent=eps, keep_points=True)
-    rr = int(count_positive_real_roots(sysm, 0.0 if eps is None else eps, sR)[0])
+    ax = axis_setup(sysm, np.atleast_2d(rs.chain), np.atleast_2d(rs.chain_certified),
+                    np.atleast_2d(rs.mechanical), np.atleast_2d(rs.mechanical_certified),
+                    np.atleast_1d(rs.sigma_bound), rs.dps if rs.method == "mpmath" else 40)
+    eps = ax.eps if (sysm.structural_zero and ax.eps[0] > 0) else None
+    res = count_zeros(sysm, ax.sigma_left, sR, omega_max, seeds_imag=np.atleast_2d(rs.chain.imag),
+                      seed_scale=ax.seed_scale, indent=eps, keep_points=True)
+    rr = int(count_positive_real_roots(sysm, max(float(ax.eps[0]), float(ax.sigma_left[0])), sR)[0]
+             + ax.near_real[0])
     s_up, g_up = res.path[0]
     # full contour, counter-clockwise: upper half then the mirrored lower half
     contour = np.concatenate([s_up, np.conj(s_up[::-1])[1:]])
     g = np.concatenate([g_up, np.conj(g_up[::-1])[1:]])
     D = polyval(sysm.D[0], contour)
     det = -D * g
-    on_axis = np.abs(s_up.real) < 1e-300
+    on_axis = np.abs(s_up.real - ax.sigma_left[0]) < 1e-300
     w_up = s_up.imag[on_axis]
     wa = np.concatenate([-w_up[::-1], w_up])
     ga = np.concatenate([np.conj(g_up[on_axis][::-1]), g_up[on_axis]])
@@ -263,9 +265,9 @@ def encirclement_locus(model, speed: float, omega_max: float | None = None,
     away = np.abs(s_up) > 2 * (eps[0] if eps is not None else 0.0)
     min_dist = float(np.min(np.abs(g_up[away])))
     winding = int(res.count[0])
-    rhp_total = winding
-    ok = bool(res.ok[0])
-    message = res.message[0]
+    rhp_total = winding + int(ax.near_total[0])
+    ok = bool(res.ok[0]) and not ax.unresolvable[0]
+    message = "; ".join(m for m in (res.message[0], ax.notes.get(0, "")) if m)
     if (rhp_total - rr) % 2:
         ok = False
         message = (message + "; " if message else "") + "rhp_total and rhp_real differ by an odd number"

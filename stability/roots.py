@@ -74,7 +74,9 @@ class RootSet:
         Argument-principle count in the whole region and the number of listed roots
         in it (conjugates included).
     failed : ndarray bool, shape
-        Rows where the check failed; ``messages`` says why.
+        Rows where the check failed; ``messages`` says why.  ``notes`` holds remarks
+        that are not failures (a root within 1e-11 of the imaginary axis, counted from
+        the certified list while the contour passes clear of it).
     sigma_min, sigma_max, sigma_bound : float / ndarray
         Region edges and the proven bound on Re s.
     method : str
@@ -108,6 +110,7 @@ class RootSet:
     cwear: np.ndarray
     model_kind: str
     contour_points: np.ndarray = field(default=None)
+    notes: dict = field(default_factory=dict)   # per row: remarks that are not failures
 
     # ------------------------------------------------------------ derived
     @property
@@ -311,6 +314,81 @@ def _newton_mechanical(sysm, sigma_min, K):
     return out[:, :width], conv_out[:, :width]
 
 
+AXIS_CLEARANCE = 1e-11     # |Re s| below which the double-precision contour cannot pass a root
+
+
+@dataclass
+class AxisSetup:
+    """Where the right-half-plane contour runs, per row."""
+
+    sigma_left: np.ndarray     # 0, or rho > 0 to pass clear of near-axis roots
+    eps: np.ndarray            # indentation radius around the structural root s = 0
+    seed_scale: np.ndarray     # distance of each chain root from the contour line
+    near_total: np.ndarray     # listed roots with 0 < Re s <= rho (conjugates counted)
+    near_real: np.ndarray      # of which real
+    unresolvable: np.ndarray   # bool: a near-axis root whose sign is not proven
+    notes: dict
+
+
+def axis_setup(sysm, chain, cert, mech, mcert, sigma_bound, dps) -> AxisSetup:
+    """Choose the left edge of the right-half-plane contour for every row.
+
+    Normally the imaginary axis (indented around the quarter car's structural root
+    s = 0).  Where a root lies within AXIS_CLEARANCE of the axis (a speed on a band
+    edge), no double-precision contour can pass between it and the axis.  Since the
+    completeness check proves the root list complete in the region, every root with
+    0 < Re s <= rho is a listed, certified root: the contour then runs along
+    Re s = rho (clear of every listed root) and those roots are counted from the list,
+    with a note.  An uncertified near-axis root leaves the row unresolvable.
+    """
+    B = sysm.size
+    sl = np.zeros(B)
+    eps = np.zeros(B)
+    if sysm.structural_zero:
+        eps = np.maximum(sigma_bound * 1e-3, 1e-12)
+    re = chain.real.copy()
+    if sysm.structural_zero:
+        re[:, 0] = np.nan
+    mre = np.where(np.isfinite(mech), mech.real, np.nan)
+    allre = np.concatenate([re, mre], axis=1)
+    allim = np.concatenate([chain.imag, np.where(np.isfinite(mech), mech.imag, np.nan)], axis=1)
+    allcert = np.concatenate([cert, mcert], axis=1)
+    near_total = np.zeros(B, int)
+    near_real = np.zeros(B, int)
+    unresolvable = np.zeros(B, bool)
+    notes = {}
+    with np.errstate(invalid="ignore"):
+        close = np.abs(allre) < AXIS_CLEARANCE
+    for b in np.flatnonzero(close.any(axis=1)):
+        idx = np.flatnonzero(close[b])
+        if not allcert[b, idx].all():
+            unresolvable[b] = True
+            notes[b] = (f"a root at Re s = {allre[b, idx[0]]:.3e} lies on the imaginary axis to within "
+                        f"what {dps} digits can certify; its sign is not proven")
+            continue
+        for rho in (1e-9, 3e-9, 1e-10, 3e-10, 1e-8):
+            with np.errstate(invalid="ignore"):
+                if not np.any(np.abs(allre[b] - rho) < 0.5 * rho):
+                    break
+        sl[b] = rho
+        eps[b] = 0.0
+        with np.errstate(invalid="ignore"):
+            pos = (allre[b] > 0) & (allre[b] <= rho)
+        real = pos & (np.abs(allim[b]) == 0)
+        near_total[b] = int(2 * np.sum(pos & ~real) + np.sum(real))
+        near_real[b] = int(np.sum(real))
+        desc = ", ".join(f"s = {allre[b, j]:+.3e} {allim[b, j]:+.6f}j "
+                         f"(certified {'unstable' if allre[b, j] > 0 else 'stable'})" for j in idx)
+        notes[b] = (f"root(s) within {AXIS_CLEARANCE:g} of the imaginary axis: {desc}; the "
+                    f"right-half-plane contour runs along Re s = {rho:g} and they are counted "
+                    "from the certified list")
+    scale = np.abs(chain.real - sl[:, None])
+    if sysm.structural_zero:
+        scale[:, 0] = np.where(sl > 0, scale[:, 0], np.nan)
+    return AxisSetup(sigma_left=sl, eps=eps, seed_scale=scale, near_total=near_total,
+                     near_real=near_real, unresolvable=unresolvable, notes=notes)
+
+
 def _residual(sysm, s, rows):
     """|det A(s)| relative to the size of its two terms."""
     N, _, D, _ = sysm.numerator(s, rows)
@@ -387,6 +465,7 @@ def find_roots(model, speed, kmax: int = 15, sigma_min: float = -0.05, sigma_max
     mech, mconv = _newton_mechanical(sysm, sigma_min, K)
 
     messages: dict = {}
+    notes: dict = {}
     chain_dps = np.full((B, kmax + 1), 16)
     if method == "mpmath":
         chain, mech, cert, radius, mcert, chain_dps = _mpmath_all(sysm, chain, mech, kmax, dps)
@@ -453,22 +532,20 @@ def find_roots(model, speed, kmax: int = 15, sigma_min: float = -0.05, sigma_max
     rhp_upper = np.full(B, -1)
     points = np.zeros(B, int)
     if check:
-        scale = np.abs(chain.real)
-        seeds_im = chain.imag
         reg = count_zeros(sysm, np.full(B, sigma_min), sR, K)
-        eps = np.full(B, 0.0)
-        if sysm.structural_zero:
-            eps = np.maximum(sigma_bound * 1e-3, 1e-12)
-            scale = scale.copy()
-            scale[:, 0] = np.nan
-        rhp = count_zeros(sysm, np.zeros(B), sR, K, seeds_imag=seeds_im, seed_scale=scale,
-                          indent=eps if sysm.structural_zero else None)
-        rr = count_positive_real_roots(sysm, eps, sR)
-        region, rhp_total, rhp_real = reg.count, rhp.count, rr
+        ax = axis_setup(sysm, chain, cert, mech, mcert, sigma_bound, dps if method == "mpmath" else 40)
+        rhp = count_zeros(sysm, ax.sigma_left, sR, K, seeds_imag=chain.imag, seed_scale=ax.seed_scale,
+                          indent=ax.eps if sysm.structural_zero else None)
+        rr = count_positive_real_roots(sysm, np.maximum(ax.eps, ax.sigma_left), sR) + ax.near_real
+        region, rhp_total, rhp_real = reg.count, rhp.count + ax.near_total, rr
         rhp_upper = (rhp_total - rhp_real) // 2
+        for b, note in ax.notes.items():
+            notes.setdefault(b, []).append(note)
         points = reg.points + rhp.points
         for b in range(B):
             why = []
+            if ax.unresolvable[b]:
+                why.append(ax.notes.get(b, "a root on the imaginary axis could not be certified"))
             if not reg.ok[b]:
                 why.append("region contour: " + reg.message[b])
             if not rhp.ok[b]:
@@ -492,6 +569,7 @@ def find_roots(model, speed, kmax: int = 15, sigma_min: float = -0.05, sigma_max
         rhp_upper=rs(rhp_upper), rhp_real=rs(rhp_real), rhp_total=rs(rhp_total),
         region_count=rs(region), roots_found=rs(found), failed=rs(failed),
         messages={np.unravel_index(b, shape) if shape else (): v for b, v in messages.items()},
+        notes={np.unravel_index(b, shape) if shape else (): v for b, v in notes.items()},
         sigma_min=float(sigma_min), sigma_max=rs(sR), sigma_bound=rs(sigma_bound), kmax=kmax,
         method=method, dps=dps if method == "mpmath" else 16, cwear=rs(sysm.C),
         model_kind=model.kind, contour_points=rs(points))

@@ -141,6 +141,8 @@ class StabilityMap:
             "failures": [{"speed_kmh": float(v), "reasons": self.failures[v]}
                          for v in self.failed_velocities],
             "uncertified": int(self.uncertified),
+            "notes": [{"speed_kmh": float(self.velocities[i[0]]), "notes": v}
+                      for i, v in sorted(self.rootset.notes.items())],
             "bands": [b.as_dict() for b in self.bands],
         }
 
@@ -375,6 +377,12 @@ def _concat(parts) -> RootSet:
         out[..., :a.shape[-1]] = a
         return out
 
+    notes = {}
+    offset = 0
+    for p in parts:
+        for key, v in p.notes.items():
+            notes[(key[0] + offset,)] = v
+        offset += p.speeds.shape[0]
     for name in ("speeds", "chain", "chain_certified", "chain_radius", "chain_residual",
                  "chain_dps", "rhp_upper", "rhp_real", "rhp_total", "region_count",
                  "roots_found", "failed", "sigma_max", "sigma_bound", "cwear", "contour_points"):
@@ -384,6 +392,6 @@ def _concat(parts) -> RootSet:
                                                  for p in parts])
     kw["mechanical_residual"] = np.concatenate([padded(p, "mechanical_residual", np.nan)
                                                 for p in parts])
-    return RootSet(k=first.k, structural_zero=first.structural_zero, messages=messages,
+    return RootSet(k=first.k, structural_zero=first.structural_zero, messages=messages, notes=notes,
                    sigma_min=first.sigma_min, kmax=first.kmax, method=first.method,
                    dps=first.dps, model_kind=first.model_kind, **kw)

@@ -132,9 +132,15 @@ def test_mpmath_fallback_certifies_a_root_at_the_band_edge():
     assert r.chain_dps[5] == 40        # double precision could not decide: mpmath did
     assert r.chain_certified[5]
     assert 0 < r.chain_radius[5] < abs(s5.real)
-    # the double-precision contour cannot pass between this root and the axis: it
-    # says so instead of counting silently
-    assert r.failed and any("contour" in m for m in r.messages[()])
+    # no double-precision contour can pass between this root and the axis: the
+    # right-half-plane contour runs along Re s = rho instead and the certified root is
+    # counted from the list, with a note saying so
+    assert not r.failed, r.messages
+    assert any("certified list" in n for n in r.notes[()])
+    assert r.rhp_upper == r.unstable_found() == int(s5.real > 0)
+    from stability.locus import encirclement_locus
+    loc = encirclement_locus(QCAR, Vc, omega_max=5.5)
+    assert loc.converged and loc.rhp_total == r.rhp_total and "certified list" in loc.message
     # whichever path, the sign agrees with a 50-digit independent solve
     mpmath.mp.dps = 50
     f = lambda s: mp_det_qcar(QCAR, Vc, s)
