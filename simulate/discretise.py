@@ -9,18 +9,20 @@ exact update over one step h is
     xi[n+1] = E*xi[n] + b*h*((phi1 - phi2)*w[n] + phi2*w[n+1]),   E = e^(lambda*h)
     phi1 = (E - 1)/(lambda*h),   phi2 = (E - 1 - lambda*h)/(lambda*h)^2
 
-(series for small |lambda*h|).  Each mode is a first-order complex recursion,
-run by ``scipy.signal.lfilter`` over a whole revolution at a time: no loss of
-accuracy from clustering poles near z = 1, as a high-order transfer function
-would suffer.  Modes come in conjugate pairs for real inputs; only those with
+(series for small |lambda*h|).  Each mode is a first-order complex recursion, run over a whole revolution at
+a time in closed form, xi[n0 + j] = E^j*(xi[n0] + sum_{m<j} E^-(m+1)*v[n0 + m]),
+with precomputed powers of E and a cumulative sum (blocks short enough that
+|E|^-L <= 1e3, so rounding is not amplified): no loss of accuracy from poles
+clustering near z = 1, as a high-order transfer function would suffer, and no
+per-sample Python loop.  Modes come in conjugate pairs for real inputs; only those with
 Im lambda >= 0 are run and real outputs are 2*Re (1*Re for real modes).
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
+import math
 
 import numpy as np
-from scipy.signal import lfilter
 
 
 def state_space(model):
@@ -68,6 +70,20 @@ class ModalFilter:
     g1: np.ndarray           # weight of w[n+1]
     Cm: np.ndarray           # (n_outputs, n_modes) output weights incl. the factor 2 / 1
     names: tuple
+    _powers: dict = None     # block length -> (E^j, E^-(j+1)) per mode
+
+    def _block_powers(self, N):
+        """Block length L and the powers E^j (j = 0..L) and E^-(j+1) (j < L), per mode."""
+        if self._powers is None:
+            self._powers = {}
+        if N not in self._powers:
+            decay = np.max(-np.log(np.abs(self.E)))          # per sample, >= 0 for stable modes
+            L = N if decay <= 0 else int(max(1, min(N, math.log(1e3) / decay)))
+            j = np.arange(L + 1)
+            P = self.E[:, None] ** j[None, :]
+            Q = self.E[:, None] ** (-(j[None, :L] + 1.0))
+            self._powers[N] = (L, P, Q)
+        return self._powers[N]
 
     @classmethod
     def from_model(cls, model, h: float) -> "ModalFilter":
@@ -90,30 +106,29 @@ class ModalFilter:
         g1 = b_s * h * p2
         return cls(h=h, lam=lam_s, E=E, g0=g0, g1=g1, Cm=c_s * factor, names=names)
 
-    def run(self, xi0, w_ext):
-        """Advance over len(w_ext) - 1 samples.
+    def run(self, xi0, w):
+        """Outputs at samples 0..N-1 for inputs w[0..N-1]; returns (y, xi[N-1]).
 
-        Parameters
-        ----------
-        xi0 : complex array (n_modes,)
-            Modal state at sample 0.
-        w_ext : float array (N + 1,)
-            Input at samples 0..N (sample N is the first of the next stretch).
-
-        Returns
-        -------
-        y : (n_outputs, N) outputs at samples 0..N-1; xi_N : modal state at sample N.
+        Sample n needs only w[0..n], so a whole stretch is computed before the input
+        of the next sample is known; :meth:`finish` then takes the last step.
         """
-        N = w_ext.size - 1
+        N = w.size
+        L, P, Q = self._block_powers(N)
+        v = self.g0[:, None] * w[None, :-1] + self.g1[:, None] * w[None, 1:]     # steps 0..N-2
         xi_seq = np.empty((self.lam.size, N), dtype=complex)
-        xi_next = np.empty(self.lam.size, dtype=complex)
-        for i in range(self.lam.size):
-            v = self.g0[i] * w_ext[:-1] + self.g1[i] * w_ext[1:]
-            y, _ = lfilter([1.0], [1.0, -self.E[i]], v, zi=[self.E[i] * xi0[i]])
-            xi_seq[i, 0] = xi0[i]
-            xi_seq[i, 1:] = y[:-1]
-            xi_next[i] = y[-1]
-        return (self.Cm @ xi_seq).real, xi_next
+        xi = xi0.astype(complex)
+        xi_seq[:, 0] = xi
+        for n0 in range(0, N - 1, L):
+            n1 = min(n0 + L, N - 1)
+            m = n1 - n0
+            c = np.cumsum(Q[:, :m] * v[:, n0:n1], axis=1)
+            xi_seq[:, n0 + 1:n1 + 1] = P[:, 1:m + 1] * (xi[:, None] + c)
+            xi = xi_seq[:, n1]
+        return (self.Cm @ xi_seq).real, xi
+
+    def finish(self, xi_last, w_last, w_next):
+        """The step from the last sample of a stretch to the first of the next."""
+        return self.E * xi_last + self.g0 * w_last + self.g1 * w_next
 
     def output_now(self, xi):
         """Outputs for modal state xi (no feedthrough: d = 0)."""

@@ -31,6 +31,7 @@ from dataclasses import dataclass, field
 import math
 
 import numpy as np
+import scipy.fft
 
 from .discretise import ModalFilter
 
@@ -327,14 +328,15 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
         Fy_static = abs(float(load_curve(Fn0)))
         wear_scale = float(model.nu) * Fn0 ** float(model.n)
 
-    def wear_increment(zb, w):
+    def wear_increment(zb, w, Fn):
+        """Wear per revolution at each position (eq. 3.7 or its linearisation 3.21)."""
         if nonlinear:
-            Fn = Fn0 + cr * (w - zb)
-            Fy = np.abs(load_curve(Fn))
-            dW = wear_scale * (Fy_static - Fy)
+            dW = np.abs(load_curve(Fn))
+            np.subtract(Fy_static, dW, out=dW)
+            dW *= wear_scale
         else:
             dW = C * (zb - w)
-        return np.maximum(dW, 0.0) if clip else dW
+        return np.maximum(dW, 0.0, out=dW) if clip else dW
 
     u = np.zeros(N) if seed_wear is None else np.array(seed_wear, dtype=float)
     if u.shape != (N,):
@@ -349,10 +351,7 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
         i_now = i_cells if (init.source == "tyre" or rev == 0) else zeros
         i_next0 = i_cells[0] if init.source == "tyre" else 0.0
         w = u + i_now
-        zb0 = filt.output_now(xi)[0]
-        u0_new = u[0] + wear_increment(np.array([zb0]), np.array([w[0]]))[0]
-        w_ext = np.append(w, u0_new + i_next0)
-        y, xi = filt.run(xi, w_ext)
+        y, xi_last = filt.run(xi, w)
         zb = y[0]
         Fn = Fn0 + cr * (w - zb)
         lost = bool(np.any(Fn <= 0))
@@ -364,9 +363,10 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
                 raise ContactLossError(
                     f"contact lost (Fn = {Fn[j]:.1f} N <= 0) at t = {contact['time_s']:.4f} s, "
                     f"{contact['angle_deg']:.1f} deg; the model does not hold past this point")
-        u = u + wear_increment(zb, w)
+        u = u + wear_increment(zb, w, Fn)
+        xi = filt.finish(xi_last, w[-1], u[0] + i_next0)     # first-order hold to the next sample
         hist_mean[rev], hist_max[rev] = u.mean(), u.max()
-        harm[rev] = np.fft.rfft(u)[:kmax + 1] / N
+        harm[rev] = scipy.fft.rfft(u)[:kmax + 1] / N
         last = (w, y, Fn)
         done = rev + 1
         if lost:                       # reported, not integrated through

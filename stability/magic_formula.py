@@ -90,32 +90,60 @@ class MagicFormula:
     def load_curve(self, alpha, gamma=0.0):
         """Fy0 as a function of Fz [N] alone, for fixed alpha, gamma [rad].
 
-        The terms that do not depend on Fz are computed once; the simulator calls
-        the returned function on every revolution.
+        The terms that do not depend on Fz are folded into constants once (the
+        simulator calls the returned function on every revolution); each term is
+        the App. B formula written as a polynomial in Fz, e.g.
+        Dy = Fz*(pDy1 + pDy2*dfz)*(1 - pDy3*gamma^2) = Fz*(d0 + d1*Fz), and
+        sin(2*atan(q)) = 2q/(1 + q^2).
         """
+        p = self
         alpha = np.asarray(alpha, dtype=float)
         gamma = np.asarray(gamma, dtype=float)
-        Fzn = self.Fzn
-        thesis = self.variant == "thesis"
-        camber_D = 1.0 - self.pDy3 * gamma ** 2
-        camber_K = (1.0 - self.pKy3 * gamma ** 2) if thesis else (1.0 - self.pKy3 * np.abs(gamma))
-        Cy = self.pCy1
-        p = self
+        Fzn, Cy = p.Fzn, p.pCy1
+        thesis = p.variant == "thesis"
+        cD = 1.0 - p.pDy3 * gamma ** 2
+        cK = (1.0 - p.pKy3 * gamma ** 2) if thesis else (1.0 - p.pKy3 * np.abs(gamma))
+        aH = alpha + p.pHy1 + p.pHy3 * gamma - p.pHy2          # alpha_y = aH + hH*Fz
+        hH = p.pHy2 / Fzn
+        d0, d1 = (p.pDy1 - p.pDy2) * cD, p.pDy2 * cD / Fzn
+        e0, e1 = p.pEy1 - p.pEy2, p.pEy2 / Fzn
+        eS = p.pEy3 + p.pEy4 * gamma
+        kq, kK = 1.0 / (p.pKy2 * Fzn), 2.0 * p.pKy1 * Fzn * cK / Cy
+        if thesis:      # SVy = Fz*(v0 + v1*Fz) + (g0 + g1*Fz)
+            v0, v1 = p.pVy1 - p.pVy2, p.pVy2 / Fzn
+            g0, g1 = (p.pVy3 - p.pVy4) * gamma, p.pVy4 * gamma / Fzn
+        else:           # SVy = Fz*(v0 + v1*Fz), camber term inside the bracket
+            v0 = p.pVy1 - p.pVy2 + (p.pVy3 - p.pVy4) * gamma
+            v1 = (p.pVy2 + p.pVy4 * gamma) / Fzn
+            g0 = g1 = 0.0
+        shape = np.broadcast_shapes(alpha.shape, gamma.shape)
 
         def Fy0(Fz):
-            Fz = np.asarray(Fz, dtype=float)
-            dfz = (Fz - Fzn) / Fzn
-            ay = alpha + (p.pHy1 + p.pHy2 * dfz + p.pHy3 * gamma)
-            Dy = Fz * (p.pDy1 + p.pDy2 * dfz) * camber_D
-            Ey = (p.pEy1 + p.pEy2 * dfz) * (1.0 - (p.pEy3 + p.pEy4 * gamma) * np.sign(ay))
-            Ky = p.pKy1 * Fzn * np.sin(2.0 * np.arctan(Fz / (p.pKy2 * Fzn))) * camber_K
-            By = Ky / (Cy * Dy)
-            if thesis:
-                SVy = Fz * (p.pVy1 + p.pVy2 * dfz) + (p.pVy3 + p.pVy4 * dfz) * gamma
-            else:
-                SVy = Fz * ((p.pVy1 + p.pVy2 * dfz) + (p.pVy3 + p.pVy4 * dfz) * gamma)
-            Bx = By * ay
-            return Dy * np.sin(Cy * np.arctan((1.0 - Ey) * Bx + Ey * np.arctan(Bx))) + SVy
+            full = np.broadcast_shapes(np.shape(Fz), shape)
+            Fz = np.array(np.broadcast_to(Fz, full), dtype=float, ndmin=1)
+            ay = hH * Fz
+            ay += aH
+            Dy = d1 * Fz
+            Dy += d0
+            Dy *= Fz
+            Ey = e1 * Fz
+            Ey += e0
+            Ey *= 1.0 - eS * np.sign(ay)
+            q = kq * Fz
+            Bx = kK * q                      # Ky/Cy
+            Bx /= 1.0 + q * q
+            Bx /= Dy                         # By = Ky/(Cy*Dy)
+            Bx *= ay                         # By*alpha_y
+            inner = np.arctan(Bx)
+            inner -= Bx
+            inner *= Ey
+            inner += Bx                      # (1 - Ey)*Bx + Ey*atan(Bx)
+            out = np.arctan(inner)
+            out *= Cy
+            np.sin(out, out=out)
+            out *= Dy
+            out += Fz * (v0 + v1 * Fz) + (g0 + g1 * Fz)
+            return out.reshape(full) if full else out[0]
 
         return Fy0
 
@@ -152,8 +180,9 @@ class MagicFormula:
         camber_K = (1.0 - self.pKy3 * gamma ** 2) if thesis else (1.0 - self.pKy3 * np.abs(gamma))
         q = Fz / (self.pKy2 * Fzn)
         dq = 1.0 / (self.pKy2 * Fzn)
-        Ky = self.pKy1 * Fzn * np.sin(2.0 * np.arctan(q)) * camber_K
-        dKy = self.pKy1 * Fzn * np.cos(2.0 * np.arctan(q)) * 2.0 * dq / (1.0 + q ** 2) * camber_K
+        # sin(2 atan q) = 2q/(1 + q^2), cos(2 atan q) = (1 - q^2)/(1 + q^2)
+        Ky = self.pKy1 * Fzn * (2.0 * q / (1.0 + q ** 2)) * camber_K
+        dKy = self.pKy1 * Fzn * ((1.0 - q ** 2) / (1.0 + q ** 2)) * 2.0 * dq / (1.0 + q ** 2) * camber_K
 
         By = Ky / (Cy * Dy)
         dBy = (dKy * Dy - Ky * dDy) / (Cy * Dy ** 2)
