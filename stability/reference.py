@@ -31,8 +31,17 @@ def det_A_mp(model, speed, s):
 
 
 def reference_root(model, speed, s0, dps=40):
-    """Root of :func:`det_A_mp` near ``s0`` at ``dps`` digits (mpmath.findroot, secant)."""
-    with mpmath.workdps(dps):
+    """Root of :func:`det_A_mp` near ``s0`` at ``dps`` digits (mpmath.findroot, Newton).
+
+    The determinant is evaluated with 30 guard digits: the quarter car's det A is
+    of order 1e22 with entries up to 1e12, so mpmath.det cancels about 21 digits
+    near a root.  Newton's derivative is mpmath's own numerical one (``mpmath.diff``),
+    independent of the package's analytic derivative; a secant started a hair away
+    from s0 can jump to a neighbouring root on such a steep function.
+    Returns (root, |det A(root)| / |det A(root + 1e-3)|).
+    """
+    with mpmath.workdps(dps + 30):
         f = lambda s: det_A_mp(model, speed, s)
-        z = mpmath.findroot(f, mpmath.mpc(s0), verify=False)
+        z0 = mpmath.mpc(s0)
+        z = mpmath.findroot(f, z0, solver="newton", df=lambda s: mpmath.diff(f, s), verify=False)
         return z, abs(f(z)) / abs(f(z + mpmath.mpf("1e-3")))

@@ -9,7 +9,7 @@ from scipy.optimize import brentq
 from stability import load_preset
 from stability.characteristic import (characteristic_matrix, det_A, det_A_and_derivative,
                                       wear_multiplier)
-from stability.reference import det_A_mp
+from stability.reference import det_A_mp, reference_root
 from stability.roots import find_roots
 
 TYRE = load_preset("thesis-tyre")
@@ -70,14 +70,11 @@ def test_roots_agree_with_independent_mpmath_solve(model, mp_det, V):
     assert r.region_count == r.roots_found
     assert np.all(r.chain_residual < 1e-13)
     assert r.chain_certified.all()
-    mpmath.mp.dps = 40
-    for k in (1, 4, 5, 9, 20):
+    for k in range(1, 21):
         s0 = complex(r.chain[k])
-        f = lambda s: mp_det(model, V, s)
-        ref = mpmath.findroot(f, mpmath.mpc(s0), verify=False)
-        assert abs(f(ref)) < 1e-30 * abs(f(ref + 1e-3))     # a converged 40-digit root
+        ref, rel = reference_root(model, V, s0, dps=40)
+        assert rel < 1e-30                      # a converged 40-digit root
         assert abs(complex(ref) - s0) < 1e-12
-    mpmath.mp.dps = 15
 
 
 def test_mechanical_roots_when_region_moved_left():
