@@ -56,13 +56,20 @@ class CountResult:
     path: list = None          # per row (keep_points=True): (s, g) along the upper half, in order
 
 
+def _ladder(centre, scale):
+    """Seed points centre +- scale*4^j (j = -1..LADDER-2) and centre, flattened per row."""
+    offs = scale[..., None] * 4.0 ** np.arange(-1, LADDER - 1)
+    pts = np.concatenate([centre[..., None] - offs, centre[..., None], centre[..., None] + offs], -1)
+    return pts.reshape(centre.shape[0], -1)
+
+
 def _linspace(a, b, n):
     t = np.linspace(0.0, 1.0, n)
     return a[:, None] + (b - a)[:, None] * t
 
 
 def count_zeros(sysm, sigma_left, sigma_right, K, seeds_imag=None, seed_scale=None,
-                indent=None, rows=None, keep_points: bool = False) -> CountResult:
+                indent=None, rows=None, keep_points: bool = False, top_seeds=None) -> CountResult:
     """Count zeros of det A inside the rectangle for each batch row.
 
     Parameters
@@ -80,6 +87,13 @@ def count_zeros(sysm, sigma_left, sigma_right, K, seeds_imag=None, seed_scale=No
         Batch rows (default: all).
     keep_points : bool
         Also return the sampled upper-half path (s and g, in path order) per row.
+    top_seeds : (re, scale) arrays (nrows, m), optional
+        Re s of poles or roots near the top edge and their distance to it.
+
+    Seeds should include the mechanical poles (known exactly) and roots near an
+    edge: a zero and a pole straddling an edge change arg g by 2*pi within a
+    window as narrow as their distance, which samples far apart cannot see; a
+    seed ladder there makes the bisection resolve it.
     """
     if rows is None:
         rows = np.arange(sysm.size)
@@ -90,17 +104,19 @@ def count_zeros(sysm, sigma_left, sigma_right, K, seeds_imag=None, seed_scale=No
     Kv = np.full(n, float(K))
 
     right = sR[:, None] + 1j * _linspace(np.zeros(n), Kv, int(np.ceil(RIGHT_DENSITY * K)) + 2)
-    top = _linspace(sR, sL, 9)[:, 1:] + 1j * Kv[:, None]
-    density = LEFT_DENSITY_AXIS if seeds_imag is not None else LEFT_DENSITY
+    top_re = _linspace(sR, sL, 9)[:, 1:]
+    if top_seeds is not None:
+        tr_ = _ladder(np.asarray(top_seeds[0], float), np.asarray(top_seeds[1], float))
+        ok = np.isfinite(tr_) & (tr_ > sL[:, None]) & (tr_ < sR[:, None])
+        tr_ = np.where(ok, tr_, sL[:, None])
+        top_re = np.sort(np.concatenate([top_re, tr_], 1), axis=1)[:, ::-1]
+    top = top_re + 1j * Kv[:, None]
+    on_axis = np.all(np.abs(sL) < 1e-6)     # the imaginary axis (or a line within 1e-6 of it)
+    density = LEFT_DENSITY_AXIS if (seeds_imag is not None and on_axis) else LEFT_DENSITY
     nb = int(np.ceil(density * K)) + 2
     left_im = _linspace(Kv, eps, nb)[:, 1:]
     if seeds_imag is not None:
-        ladder = 4.0 ** np.arange(LADDER)
-        si = np.asarray(seeds_imag, float)
-        sc = np.asarray(seed_scale, float)
-        offs = sc[..., None] * ladder                      # (n, m, L)
-        pts = np.concatenate([si[..., None] - offs, si[..., None], si[..., None] + offs], -1)
-        pts = pts.reshape(n, -1)
+        pts = _ladder(np.asarray(seeds_imag, float), np.asarray(seed_scale, float))
         good = np.isfinite(pts) & (pts > eps[:, None]) & (pts < Kv[:, None])
         pts = np.where(good, pts, Kv[:, None])
         left_im = np.sort(np.concatenate([left_im, pts], 1), axis=1)[:, ::-1]

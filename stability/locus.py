@@ -39,8 +39,8 @@ import warnings
 import numpy as np
 
 from .characteristic import DelaySystem, polyval
-from .counting import count_positive_real_roots, count_zeros
-from .roots import axis_setup, find_roots
+from .counting import count_positive_real_roots
+from .roots import _features, axis_setup, find_roots, rhp_count
 
 DEFAULT_OMEGA_MAX = {"tyre": 10.5, "quarter-car": 15.5}
 THESIS_RANGE = {"tyre": 10.0, "quarter-car": 15.0}
@@ -236,8 +236,8 @@ def encirclement_locus(model, speed: float, omega_max: float | None = None,
                     np.atleast_2d(rs.mechanical), np.atleast_2d(rs.mechanical_certified),
                     np.atleast_1d(rs.sigma_bound), rs.dps if rs.method == "mpmath" else 40)
     eps = ax.eps if (sysm.structural_zero and ax.eps[0] > 0) else None
-    res = count_zeros(sysm, ax.sigma_left, sR, omega_max, seeds_imag=np.atleast_2d(rs.chain.imag),
-                      seed_scale=ax.seed_scale, indent=eps, keep_points=True)
+    res = rhp_count(sysm, ax, np.atleast_2d(rs.chain), _features(sysm, np.atleast_2d(rs.mechanical)),
+                    sR, omega_max, keep_points=True)
     rr = int(count_positive_real_roots(sysm, max(float(ax.eps[0]), float(ax.sigma_left[0])), sR)[0]
              + ax.near_real[0])
     s_up, g_up = res.path[0]

@@ -314,6 +314,48 @@ def _newton_mechanical(sysm, sigma_min, K):
     return out[:, :width], conv_out[:, :width]
 
 
+def _features(sysm, mech):
+    """Mechanical poles (exact) and mechanical roots, mirrored to Im >= 0: contour seeds."""
+    feats = np.concatenate([sysm.mechanical_poles(), np.where(np.isfinite(mech), mech, np.nan)], axis=1)
+    return np.where(feats.imag >= 0, feats, np.conj(feats))
+
+
+SEED_RANGE = 0.1     # features farther than this from an edge need no seeds (the base grid resolves them)
+
+
+def _near(centre, scale):
+    """Keep the seeds with scale < SEED_RANGE, compacted to the widest row (NaN padded)."""
+    keep = np.isfinite(centre) & np.isfinite(scale) & (scale < SEED_RANGE)
+    width = int(keep.sum(axis=1).max(initial=0))
+    order = np.argsort(~keep, axis=1, kind="stable")[:, :width]
+    c = np.take_along_axis(np.where(keep, centre, np.nan), order, axis=1)
+    sc = np.take_along_axis(np.where(keep, scale, np.nan), order, axis=1)
+    return c, sc
+
+
+def rhp_count(sysm, ax, chain, feats, sR, K, keep_points=False):
+    """Argument-principle count on the right-half contour of :func:`axis_setup`."""
+    fi, fs = _near(feats.imag, np.abs(feats.real - ax.sigma_left[:, None]))
+    return count_zeros(sysm, ax.sigma_left, sR, K,
+                       seeds_imag=np.concatenate([chain.imag, fi], axis=1),
+                       seed_scale=np.concatenate([ax.seed_scale, fs], axis=1),
+                       indent=ax.eps if sysm.structural_zero else None,
+                       top_seeds=_top_seeds(feats, K), keep_points=keep_points)
+
+
+def _top_seeds(feats, K):
+    tr, ts = _near(feats.real, np.abs(feats.imag - K))
+    return (tr, ts) if tr.shape[1] else None
+
+
+def region_count(sysm, feats, sigma_min, sR, K):
+    """Argument-principle count on the whole region (completeness check)."""
+    fi, fs = _near(feats.imag, np.abs(feats.real - sigma_min))
+    return count_zeros(sysm, np.full(sysm.size, sigma_min), sR, K,
+                       seeds_imag=fi if fi.shape[1] else None, seed_scale=fs if fi.shape[1] else None,
+                       top_seeds=_top_seeds(feats, K))
+
+
 AXIS_CLEARANCE = 1e-11     # |Re s| below which the double-precision contour cannot pass a root
 
 
@@ -532,10 +574,10 @@ def find_roots(model, speed, kmax: int = 15, sigma_min: float = -0.05, sigma_max
     rhp_upper = np.full(B, -1)
     points = np.zeros(B, int)
     if check:
-        reg = count_zeros(sysm, np.full(B, sigma_min), sR, K)
+        feats = _features(sysm, mech)
+        reg = region_count(sysm, feats, sigma_min, sR, K)
         ax = axis_setup(sysm, chain, cert, mech, mcert, sigma_bound, dps if method == "mpmath" else 40)
-        rhp = count_zeros(sysm, ax.sigma_left, sR, K, seeds_imag=chain.imag, seed_scale=ax.seed_scale,
-                          indent=ax.eps if sysm.structural_zero else None)
+        rhp = rhp_count(sysm, ax, chain, feats, sR, K)
         rr = count_positive_real_roots(sysm, np.maximum(ax.eps, ax.sigma_left), sR) + ax.near_real
         region, rhp_total, rhp_real = reg.count, rhp.count + ax.near_total, rr
         rhp_upper = (rhp_total - rhp_real) // 2

@@ -184,3 +184,16 @@ def test_bad_arguments():
         find_roots(TYRE, 100.0, sigma_max=1e-9)
     with pytest.raises(ValueError, match="method"):
         find_roots(TYRE, 100.0, method="fast")
+
+
+def test_pole_and_root_straddling_the_region_edge_are_counted():
+    """A lightly damped belt: pole at Re s = -0.05006, its root at -0.04988, on either side
+    of the region's left edge -0.05.  Their 2*pi of phase lies within ~1e-4 of the edge; the
+    contour is seeded at the (exactly known) pole so the count sees it."""
+    m = TYRE.replace(kb=16.74775800761634, mb=2.7373340367571113, cb=1393843.5769396836,
+                     nu=9.527852662747431e-13, alpha=1.1538511148125385)
+    r = find_roots(m, 66.0, kmax=20)
+    mech = r.mechanical[np.isfinite(r.mechanical)]
+    assert mech.size == 1 and -0.05 < mech[0].real < -0.0498
+    assert not r.failed, r.messages
+    assert r.region_count == r.roots_found == 43
