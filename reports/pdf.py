@@ -174,7 +174,7 @@ def _title_page(fig, data: ReportData):
         lines.append(f"  {k:<8} {params[k]:>14.6g}  {sp.unit:<6} {sp.description}")
     mf = ", ".join(f"{k} {v:g}" for k, v in m.mf.coefficients().items())
     lines += ["", f"Magic Formula ({m.mf.variant} form):"]
-    lines += ["  " + mf[i:i + 92] for i in range(0, len(mf), 92)]
+    lines += ["  " + part for part in textwrap.wrap(mf, 92)]
     lines += ["", "Reading: Im s of a root = number of spots; growth per revolution = e^(2 pi Re s) - 1.",
               "Roots are certified (a disc of radius < |Re s| proven to hold exactly one root);",
               "counts come from the argument principle on a closed contour, independently of the roots."]
