@@ -103,7 +103,7 @@ def test_process_pool_and_dask_give_identical_results(serial):
     np.testing.assert_array_equal(pool.bands, serial.bands)
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  dashboard_address=":0") as cluster, \
+                                  host="127.0.0.1", dashboard_address="127.0.0.1:0") as cluster, \
             distributed.Client(cluster) as client:
         dk = design_sweep(TYRE, SAMPLES, executor=client.get_executor(), **GRID)
     np.testing.assert_array_equal(dk.max_re, serial.max_re)
