@@ -463,7 +463,8 @@ def find_roots(model, speed, kmax: int = 15, sigma_min: float = -0.05, sigma_max
     cwear : array_like, optional
         Pin the wear coefficient [-].
     check : bool
-        Run the argument-principle counts (completeness and RHP counts).
+        Run the argument-principle counts (completeness and RHP counts).  Without
+        them the count fields are -1 and nothing checks that the list is complete.
 
     Returns
     -------
