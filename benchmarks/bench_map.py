@@ -34,13 +34,19 @@ def main():
         t0 = time.perf_counter()
         mp = stability_map(m, 10, 130, progress=False)
         t_map = time.perf_counter() - t0
+        import matplotlib.pyplot as plt
+        t0 = time.perf_counter()
+        ax = mp.plot()
+        ax.figure.savefig(out, dpi=150)
+        plt.close(ax.figure)
+        t_plot = time.perf_counter() - t0
         V = np.arange(10, 16, 0.002)          # 1/20 of the range
         t0 = time.perf_counter()
         re = chain_root(m, V[:, None], np.arange(1, 16)[None, :]).real
         edges = int(np.sum(np.diff(np.sign(re), axis=0) != 0))
         t_base = (time.perf_counter() - t0) * 20
         print(f"{kind:12s} command {t_cmd:.2f} s warm, {t_cold:.2f} s cold (exit {code}; sweep {t_map:.2f} s, chart "
-              f"{t_cmd - t_map:.2f} s), {len(mp.bands)} bands, edges to 1e-7 km/h; "
+              f"{t_plot:.2f} s), {len(mp.bands)} bands, edges to 1e-7 km/h; "
               f"dense-grid baseline {t_base:.2f} s for edges to 1e-3 km/h "
               f"(ratio {t_base / t_cmd:.1f}x)")
 

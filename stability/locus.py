@@ -110,6 +110,7 @@ class Locus:
                 "rhp_real": int(self.rhp_real),
                 "min_distance_to_origin": float(self.min_distance_to_origin),
                 "points": int(self.points), "indented": bool(self.indented),
+                "winding_offset": float(abs(self.winding_raw - round(self.winding_raw))),
                 "control_count": None if self.control_count is None else int(self.control_count),
                 "converged": bool(self.converged), "message": self.message}
 

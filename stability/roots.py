@@ -482,6 +482,11 @@ def find_roots(model, speed, kmax: int = 15, sigma_min: float = -0.05, sigma_max
     speed_arr = np.asarray(speed, dtype=float)
     if np.any(~np.isfinite(speed_arr)) or np.any(speed_arr <= 0):
         raise ValueError("speed must be finite and > 0 km/h")
+    C_all = model.cwear if cwear is None else np.asarray(cwear, dtype=float)
+    shape = np.broadcast_shapes(speed_arr.shape, model.shape, np.shape(C_all))
+    if int(np.prod(shape)) > BLOCK:
+        return _blocked(model, speed_arr, C_all, shape, kmax=kmax, sigma_min=sigma_min,
+                        sigma_max=sigma_max, method=method, dps=dps, check=check)
     sysm = DelaySystem(model, speed_arr, cwear)
     B = sysm.size
     K = kmax + 0.5
@@ -618,6 +623,34 @@ def find_roots(model, speed, kmax: int = 15, sigma_min: float = -0.05, sigma_max
         model_kind=model.kind, contour_points=rs(points))
 
 
+BLOCK = 1024        # batch rows per block: keeps the contour arrays in memory and cache
+
+
+def _blocked(model, speed, C, shape, **kw) -> RootSet:
+    """find_roots on blocks of at most BLOCK rows of the flattened batch, joined and reshaped."""
+    from .parameters import MODEL_KEYS
+    B = int(np.prod(shape))
+    flat = lambda a: np.broadcast_to(np.asarray(a, dtype=float), shape).ravel()
+    arrays = {k: flat(getattr(model, k)) for k in MODEL_KEYS[model.kind] if np.ndim(getattr(model, k))}
+    v, c = flat(speed), flat(C)
+    parts = []
+    for i in range(0, B, BLOCK):
+        sl = slice(i, min(i + BLOCK, B))
+        m = model.replace(**{k: a[sl] for k, a in arrays.items()}) if arrays else model
+        parts.append(find_roots(m, v[sl], cwear=c[sl], **kw))
+    rs = concat_rootsets(parts)
+    for name in ("speeds", "chain", "chain_certified", "chain_radius", "chain_residual", "chain_dps",
+                 "rhp_upper", "rhp_real", "rhp_total", "region_count", "roots_found", "failed",
+                 "sigma_max", "sigma_bound", "cwear", "contour_points", "mechanical",
+                 "mechanical_certified", "mechanical_residual"):
+        a = getattr(rs, name)
+        setattr(rs, name, a.reshape(shape + a.shape[1:]))
+    unravel = lambda key: tuple(int(x) for x in np.unravel_index(key[0], shape))
+    rs.messages = {unravel(k): v for k, v in rs.messages.items()}
+    rs.notes = {unravel(k): v for k, v in rs.notes.items()}
+    return rs
+
+
 def _mpmath_all(sysm, chain, mech, kmax, dps):
     """Every root polished by mpmath.findroot at dps digits and proven by Krawczyk."""
     B = sysm.size
@@ -642,3 +675,45 @@ def _mpmath_all(sysm, chain, mech, kmax, dps):
         mout[b, j] = complex(z)
         mcert[b, j] = ok
     return out, mout, cert, radius, mcert, cdps
+
+
+def concat_rootsets(parts) -> RootSet:
+    """Join RootSets of consecutive 1-D batches (speed chunks or blocks) along axis 0."""
+    if len(parts) == 1:
+        return parts[0]
+    first = parts[0]
+    kw = {}
+    offset = 0
+    messages = {}
+    for p in parts:
+        for key, v in p.messages.items():
+            messages[(key[0] + offset,)] = v
+        offset += p.speeds.shape[0]
+    width = max(p.mechanical.shape[-1] for p in parts)
+
+    def padded(p, name, fill):
+        a = getattr(p, name)
+        if a.shape[-1] == width:
+            return a
+        out = np.full(a.shape[:-1] + (width,), fill, dtype=a.dtype)
+        out[..., :a.shape[-1]] = a
+        return out
+
+    notes = {}
+    offset = 0
+    for p in parts:
+        for key, v in p.notes.items():
+            notes[(key[0] + offset,)] = v
+        offset += p.speeds.shape[0]
+    for name in ("speeds", "chain", "chain_certified", "chain_radius", "chain_residual",
+                 "chain_dps", "rhp_upper", "rhp_real", "rhp_total", "region_count",
+                 "roots_found", "failed", "sigma_max", "sigma_bound", "cwear", "contour_points"):
+        kw[name] = np.concatenate([getattr(p, name) for p in parts])
+    kw["mechanical"] = np.concatenate([padded(p, "mechanical", np.nan + 0j) for p in parts])
+    kw["mechanical_certified"] = np.concatenate([padded(p, "mechanical_certified", False)
+                                                 for p in parts])
+    kw["mechanical_residual"] = np.concatenate([padded(p, "mechanical_residual", np.nan)
+                                                for p in parts])
+    return RootSet(k=first.k, structural_zero=first.structural_zero, messages=messages, notes=notes,
+                   sigma_min=first.sigma_min, kmax=first.kmax, method=first.method,
+                   dps=first.dps, model_kind=first.model_kind, **kw)

@@ -27,7 +27,7 @@ from scipy.optimize import brentq, minimize_scalar
 
 from .characteristic import TWO_PI, DelaySystem, polyval
 from .progress import Progress
-from .roots import RootSet, chain_root, find_roots
+from .roots import chain_root, concat_rootsets, find_roots
 
 KMAX_LIMIT = 100
 EDGE_XTOL = 1e-7      # km/h
@@ -270,7 +270,7 @@ def stability_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 
     for i in range(0, V.size, chunk):
         parts.append(find_roots(model, V[i:i + chunk], kmax=kmax, sigma_min=sigma_min))
         bar.update(min(chunk, V.size - i))
-    rs = _concat(parts)
+    rs = concat_rootsets(parts)
     failed = [float(V[i]) for i in np.flatnonzero(rs.failed)]
     failures = {float(V[i[0]]): msgs for i, msgs in rs.messages.items() if rs.failed[i[0]]}
 
@@ -353,45 +353,3 @@ def _make_band(model, k, start, stop, Vs, Rs):
     return Band(k=k, v_from=float(v0), v_to=float(v1), open_from=open0, open_to=open1,
                 max_growth_per_rev=float(np.expm1(TWO_PI * re_max)), v_max_growth=v_max,
                 max_re=re_max)
-
-
-def _concat(parts) -> RootSet:
-    """Join RootSets computed on consecutive speed chunks."""
-    if len(parts) == 1:
-        return parts[0]
-    first = parts[0]
-    kw = {}
-    offset = 0
-    messages = {}
-    for p in parts:
-        for key, v in p.messages.items():
-            messages[(key[0] + offset,)] = v
-        offset += p.speeds.shape[0]
-    width = max(p.mechanical.shape[-1] for p in parts)
-
-    def padded(p, name, fill):
-        a = getattr(p, name)
-        if a.shape[-1] == width:
-            return a
-        out = np.full(a.shape[:-1] + (width,), fill, dtype=a.dtype)
-        out[..., :a.shape[-1]] = a
-        return out
-
-    notes = {}
-    offset = 0
-    for p in parts:
-        for key, v in p.notes.items():
-            notes[(key[0] + offset,)] = v
-        offset += p.speeds.shape[0]
-    for name in ("speeds", "chain", "chain_certified", "chain_radius", "chain_residual",
-                 "chain_dps", "rhp_upper", "rhp_real", "rhp_total", "region_count",
-                 "roots_found", "failed", "sigma_max", "sigma_bound", "cwear", "contour_points"):
-        kw[name] = np.concatenate([getattr(p, name) for p in parts])
-    kw["mechanical"] = np.concatenate([padded(p, "mechanical", np.nan + 0j) for p in parts])
-    kw["mechanical_certified"] = np.concatenate([padded(p, "mechanical_certified", False)
-                                                 for p in parts])
-    kw["mechanical_residual"] = np.concatenate([padded(p, "mechanical_residual", np.nan)
-                                                for p in parts])
-    return RootSet(k=first.k, structural_zero=first.structural_zero, messages=messages, notes=notes,
-                   sigma_min=first.sigma_min, kmax=first.kmax, method=first.method,
-                   dps=first.dps, model_kind=first.model_kind, **kw)

@@ -71,6 +71,7 @@ def test_cli_json_and_bad_input(tmp_path, capsys):
     assert set(d) >= {"model", "speed_kmh", "omega_max", "winding", "rhp_total", "rhp_upper",
                       "rhp_real", "min_distance_to_origin", "points"}
     assert d["winding"] == d["rhp_total"] == 2 and d["omega_max"] == 10.5
+    assert 0 <= d["winding_offset"] < 1e-9     # how far the phase sum was from an integer
     capsys.readouterr()
     for argv in (["--speed", "0"], ["--speed", "100", "--omega-max", "10"],
                  ["--speed", "100", "--out", str(tmp_path / "no" / "x.png")],

@@ -197,3 +197,17 @@ def test_pole_and_root_straddling_the_region_edge_are_counted():
     assert mech.size == 1 and -0.05 < mech[0].real < -0.0498
     assert not r.failed, r.messages
     assert r.region_count == r.roots_found == 43
+
+
+def test_large_batches_are_blocked_with_identical_results(monkeypatch):
+    import stability.roots as R
+    kb = np.array([100.0, 147.0, 250.0])
+    m = TYRE.replace(kb=kb[:, None])
+    V = np.linspace(60, 120, 7)[None, :]
+    whole = find_roots(m, V, kmax=8)
+    monkeypatch.setattr(R, "BLOCK", 4)          # 21 rows in 6 blocks
+    blocked = find_roots(m, V, kmax=8)
+    assert blocked.chain.shape == whole.chain.shape == (3, 7, 9)
+    np.testing.assert_array_equal(blocked.chain, whole.chain)
+    np.testing.assert_array_equal(blocked.rhp_total, whole.rhp_total)
+    np.testing.assert_array_equal(blocked.chain_certified, whole.chain_certified)
