@@ -4,7 +4,8 @@ from __future__ import annotations
 import argparse
 import sys
 
-from stability.cli.common import OneLineParser, add_model_arguments, model_from_arguments, run
+from stability.cli.common import (OneLineParser, add_model_arguments, add_progress_arguments,
+                                  model_from_arguments, progress_choice, run)
 from stability.parameters import ParameterError
 from .pdf import build_report
 
@@ -26,7 +27,7 @@ def _main(argv) -> int:
         if a.dest == "model":
             a.choices = ["tyre", "quarter-car", "both"]
     p.add_argument("--out", default="report.pdf", help="report file (.pdf)")
-    p.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    add_progress_arguments(p)
     args = p.parse_args(argv)
     if args.model == "both":
         if args.params or args.preset:
@@ -37,7 +38,7 @@ def _main(argv) -> int:
     else:
         models = [model_from_arguments(args)]
     build_report(models, args.out, args.vmin, args.vmax, speeds=args.speeds, study=args.study,
-                 dv=args.dv, kmax=args.kmax, progress=False if args.quiet else None)
+                 dv=args.dv, kmax=args.kmax, progress=progress_choice(args))
     print(f"report: {args.out}")
     return 0
 

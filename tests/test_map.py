@@ -181,3 +181,16 @@ def test_output_files_get_the_usual_permissions(tmp_path):
     os.umask(mask)
     assert (p.stat().st_mode & 0o777) == (0o666 & ~mask)
     assert [q.name for q in tmp_path.iterdir()] == ["x.json"]     # no temporary left behind
+
+
+def test_cli_warning_is_one_line_and_progress_on_request(tmp_path, capsys):
+    # Cwear <= 0 far past the peak of the load curve: a one-line warning, the map still runs
+    code = main(["--set", "Fl0=10000", "--vmin", "100", "--vmax", "110", "--dv", "5", "--kmax", "3",
+                 "--out", str(tmp_path / "m.png"), "--quiet"])
+    err = capsys.readouterr().err
+    assert code == 0
+    assert err.count("\n") == 1 and err.startswith("stability-map: warning: Cwear <= 0")
+    # --progress shows the bar even though stderr is not a terminal here
+    main(["--vmin", "100", "--vmax", "110", "--dv", "5", "--kmax", "3",
+          "--out", str(tmp_path / "m.png"), "--progress"])
+    assert "stability map [" in capsys.readouterr().err

@@ -5,7 +5,8 @@ import sys
 
 from ..design import stability_chart
 from ..output import check_outputs, write_figure, write_json
-from .common import OneLineParser, add_model_arguments, model_from_arguments, run
+from .common import (OneLineParser, add_model_arguments, add_progress_arguments,
+                     model_from_arguments, progress_choice, run)
 
 PROG = "stability-chart"
 
@@ -24,14 +25,14 @@ def _main(argv) -> int:
     add_model_arguments(p)
     p.add_argument("--out", default="stability-chart.png", help="figure: .png, .svg or .pdf")
     p.add_argument("--json", metavar="FILE", help="curves as JSON (- for stdout)")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_progress_arguments(p)
     args = p.parse_args(argv)
     if args.slices < 2:
         raise ValueError(f"--slices {args.slices} is outside the allowed range >= 2")
     model = model_from_arguments(args)
     check_outputs(args.out, args.json)
     ch = stability_chart(model, args.vary, args.range, args.vmin, args.vmax, kmax=args.kmax,
-                         slices=args.slices, progress=False if args.quiet else None)
+                         slices=args.slices, progress=progress_choice(args))
     import matplotlib
     matplotlib.use("Agg")
     ax = ch.plot()

@@ -62,8 +62,32 @@ def model_from_arguments(args):
     return model
 
 
+def add_progress_arguments(p: argparse.ArgumentParser) -> None:
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--quiet", action="store_true", help="no progress bar and no table")
+    g.add_argument("--progress", action="store_true",
+                   help="show the progress bar even when stderr is not a terminal")
+
+
+def progress_choice(args):
+    """None (only on a terminal), True (--progress) or False (--quiet)."""
+    if getattr(args, "progress", False):
+        return True
+    return False if getattr(args, "quiet", False) else None
+
+
 def run(main_body, prog: str, argv=None) -> int:
-    """Run a command body; ValueError (ParameterError included) -> one line, exit 2."""
+    """Run a command body; ValueError (ParameterError included) -> one line, exit 2.
+
+    Warnings (e.g. Cwear <= 0) are printed as one line each: ``prog: warning: ...``.
+    """
+    import warnings
+
+    def one_line(message, category, filename, lineno, file=None, line=None):
+        sys.stderr.write(f"{prog}: warning: {str(message).splitlines()[0]}\n")
+
+    old = warnings.showwarning
+    warnings.showwarning = one_line
     try:
         return main_body(argv)
     except SystemExit as exc:          # argparse: --help (0) or a usage error (2)
@@ -75,3 +99,5 @@ def run(main_body, prog: str, argv=None) -> int:
     except KeyboardInterrupt:
         sys.stderr.write(f"{prog}: interrupted\n")
         return 130
+    finally:
+        warnings.showwarning = old

@@ -5,7 +5,8 @@ import sys
 
 from ..output import check_outputs, write_figure, write_json
 from ..sweep import check_sweep_arguments, stability_map
-from .common import OneLineParser, add_model_arguments, model_from_arguments, run
+from .common import (OneLineParser, add_model_arguments, add_progress_arguments,
+                     model_from_arguments, progress_choice, run)
 
 PROG = "stability-map"
 
@@ -22,7 +23,7 @@ def build_parser() -> OneLineParser:
     p.add_argument("--out", default="stability-map.png",
                    help="chart file: .png, .svg or .pdf (default stability-map.png)")
     p.add_argument("--json", metavar="FILE", help="write the results as JSON (- for stdout)")
-    p.add_argument("--quiet", action="store_true", help="no progress bar, no table")
+    add_progress_arguments(p)
     return p
 
 
@@ -32,7 +33,7 @@ def _main(argv) -> int:
     model = model_from_arguments(args)
     check_outputs(args.out, args.json)
     result = stability_map(model, args.vmin, args.vmax, dv=args.dv, kmax=args.kmax,
-                           progress=None if not args.quiet else False)
+                           progress=progress_choice(args))
     import matplotlib
     matplotlib.use("Agg")
     ax = result.plot()
