@@ -64,6 +64,9 @@ class ParameterStudy:
         ax.axhline(1.0, color="0.5", lw=0.8)
         ax.set_xlabel(f"{self.parameter} [{_unit(self.parameter)}]")
         ax.set_ylabel("mean wear relative to the reference [-]")
+        ref = self.reference
+        ax.set_title(f"Parameter study of {self.parameter} ({self.model.kind} model), "
+                     f"{ref['speed_kmh']:g} km/h, {ref['duration_s']:g} s")
         ax.grid(alpha=0.3)
         return ax
 

@@ -34,6 +34,8 @@ from .characteristic import TWO_PI, DelaySystem
 from .output import atomic_path
 from .parameters import ParameterError, check_key
 from .progress import Progress
+from scipy.optimize import brentq
+
 from .roots import chain_root, find_roots
 from .sweep import (_bands_for_k, _first_order_candidates, check_sweep_arguments, speed_grid,
                     stability_map)
@@ -293,12 +295,14 @@ def stability_chart(model, parameter: str, prange, vmin: float, vmax: float, kma
     kmax : int
         Highest spot number.
     slices : int
-        Parameter values at which the exact band edges seed the continuation.
+        Parameter values at which the exact band edges seed the continuation; a
+        61 x 241 grid of Re s_k adds seeds wherever a sign change lies away from
+        every traced curve (unstable islands between slices).
     dv : float
         Speed grid of the seeding slices [km/h] (bands are exact whatever the grid).
     shade : bool
-        Also evaluate Re s_k on a grid to shade the unstable regions in the plot
-        (the boundaries drawn are the traced curves).
+        Keep that grid to shade the unstable regions in the plot (the boundaries
+        drawn are the traced curves).
     """
     check_key(parameter, model.kind)
     if parameter in ("mf_variant", "Cwear"):
@@ -318,40 +322,61 @@ def stability_chart(model, parameter: str, prange, vmin: float, vmax: float, kma
         slice_bands.append(mp.bands)
         bar.update(1)
     curves = []
+    done_by_k = {k: [] for k in range(1, kmax + 1)}
+
+    def trace_from(k, surf, p, v):
+        z0 = np.array([(p - lo) / (hi - lo), (v - vmin) / (vmax - vmin)])
+        if _near_curve(z0, done_by_k[k], 3e-3):
+            return
+        fwd, closed = _trace(surf, z0, +1, z0)
+        if closed:
+            pts = fwd
+        else:
+            bwd, _ = _trace(surf, z0, -1, z0)
+            pts = np.concatenate([bwd[::-1], fwd[1:]])
+        done_by_k[k].append(pts)
+        phys = np.column_stack([lo + pts[:, 0] * (hi - lo), vmin + pts[:, 1] * (vmax - vmin)])
+        curves.append(BoundaryCurve(k=k, points=phys, closed=closed))
+
+    surfaces = {k: _Surface(model, parameter, k, (lo, hi), (vmin, vmax)) for k in range(1, kmax + 1)}
+    # 1. seeds: the exact band edges on the parameter slices
     for k in range(1, kmax + 1):
-        surf = _Surface(model, parameter, k, (lo, hi), (vmin, vmax))
-        done = []
         for p, bands in zip(P, slice_bands):
             for b in bands:
                 if b.k != k:
                     continue
                 for v, is_open in ((b.v_from, b.open_from), (b.v_to, b.open_to)):
-                    if is_open:
-                        continue
-                    z0 = np.array([(p - lo) / (hi - lo), (v - vmin) / (vmax - vmin)])
-                    if _near_curve(z0, done, 3e-3):
-                        continue
-                    fwd, closed = _trace(surf, z0, +1, z0)
-                    if closed:
-                        pts = fwd
-                    else:
-                        bwd, _ = _trace(surf, z0, -1, z0)
-                        pts = np.concatenate([bwd[::-1], fwd[1:]])
-                    done.append(pts)
-                    phys = np.column_stack([lo + pts[:, 0] * (hi - lo), vmin + pts[:, 1] * (vmax - vmin)])
-                    curves.append(BoundaryCurve(k=k, points=phys, closed=closed))
+                    if not is_open:
+                        trace_from(k, surfaces[k], p, v)
         bar.update(1)
-    bar.close()
+    # 2. seeds from a (parameter, speed) grid: any sign change of Re s_k that no traced
+    #    curve passes near (an unstable island between two slices) starts a new trace
+    Pg = np.linspace(lo, hi, 61)
+    Vg = np.linspace(vmin, vmax, 241)
+    mg = model.replace(**{parameter: Pg[:, None]})
     shading = {}
-    if shade:
-        ks = sorted({c.k for c in curves})
-        if ks:
-            Pg = np.linspace(lo, hi, 61)
-            Vg = np.linspace(vmin, vmax, 241)
-            mg = model.replace(**{parameter: Pg[:, None]})
-            for k in ks:
-                R = chain_root(mg, Vg[None, :], k).real
-                shading[k] = (np.broadcast_to(Pg[:, None], R.shape), np.broadcast_to(Vg[None, :], R.shape), R)
+    for k in range(1, kmax + 1):
+        R = chain_root(mg, Vg[None, :], k).real
+        if not np.any(R > 0):
+            continue
+        if shade:
+            shading[k] = (np.broadcast_to(Pg[:, None], R.shape), np.broadcast_to(Vg[None, :], R.shape), R)
+        surf = surfaces[k]
+        col = np.argwhere(np.sign(R[:, 1:]) != np.sign(R[:, :-1]))     # along V at fixed p
+        for j, i in col:
+            zmid = np.array([(Pg[j] - lo) / (hi - lo), (0.5 * (Vg[i] + Vg[i + 1]) - vmin) / (vmax - vmin)])
+            if _near_curve(zmid, done_by_k[k], 1e-2):
+                continue
+            f = lambda v: float(chain_root(model.replace(**{parameter: Pg[j]}), v, k).real)
+            trace_from(k, surf, Pg[j], brentq(f, Vg[i], Vg[i + 1], xtol=1e-10))
+        row = np.argwhere(np.sign(R[1:, :]) != np.sign(R[:-1, :]))     # along p at fixed V
+        for j, i in row:
+            zmid = np.array([(0.5 * (Pg[j] + Pg[j + 1]) - lo) / (hi - lo), (Vg[i] - vmin) / (vmax - vmin)])
+            if _near_curve(zmid, done_by_k[k], 1e-2):
+                continue
+            g = lambda p: float(chain_root(model.replace(**{parameter: p}), Vg[i], k).real)
+            trace_from(k, surf, brentq(g, Pg[j], Pg[j + 1], xtol=1e-12 * max(1.0, abs(hi))), Vg[i])
+    bar.close()
     return StabilityChart(model=model, parameter=parameter, range=(lo, hi), velocities=(vmin, vmax),
                           curves=curves, slices=P, slice_bands=slice_bands, shading=shading)
 

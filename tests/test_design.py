@@ -174,3 +174,15 @@ def test_chart_bad_input(argv, tmp_path, capsys, monkeypatch):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "Traceback" not in err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_regions_between_the_slices_are_found():
+    """With only two slices (mb = 3 and 12 kg) no slice crosses the k = 5, 6, 7 strips in
+    75-85 km/h; the grid seeding must still trace both edges of each."""
+    ch = stability_chart(TYRE, "mb", (3, 12), 75, 85, kmax=8, slices=2, progress=False)
+    for k in (5, 6, 7):
+        cs = [c for c in ch.curves if c.k == k]
+        assert len(cs) == 2
+        for c in cs:
+            p, v = c.points[len(c.points) // 2]
+            assert abs(chain_root(TYRE.replace(mb=p), v, k).real) < 1e-12
