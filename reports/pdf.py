@@ -302,9 +302,8 @@ def build_report(models, path, vmin: float = 10.0, vmax: float = 130.0, speeds=(
     data = [compute_report(m, vmin, vmax, speeds, study, dv, kmax, study_duration, bar=bar)
             for m in models]
     import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     from matplotlib.backends.backend_pdf import PdfPages
+    from matplotlib.figure import Figure      # no pyplot: the caller's backend is left alone
 
     with atomic_path(path) as tmp, matplotlib.rc_context({"pdf.fonttype": 42}):
         with PdfPages(tmp) as pdf:
@@ -319,10 +318,9 @@ def build_report(models, path, vmin: float = 10.0, vmax: float = 130.0, speeds=(
                 pages += [lambda f, d, v=v: _speed_page(f, d, v) for v in speeds]
                 pages += [_cross_page] + ([_study_page] if study else [])
                 for draw in pages:
-                    fig = plt.figure(figsize=A4)
+                    fig = Figure(figsize=A4)
                     draw(fig, d)
                     pdf.savefig(fig)
-                    plt.close(fig)
                 bar.update(1)
     bar.close()
     return data

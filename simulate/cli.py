@@ -4,7 +4,7 @@ from __future__ import annotations
 import sys
 
 from stability.cli.common import OneLineParser, add_model_arguments, model_from_arguments, run
-from stability.output import check_outputs, write_figure, write_json
+from stability.output import check_outputs, write_plot, write_json
 from .simulator import ContactLossError, Initiation, read_profile_csv, simulate
 from .study import parameter_study
 
@@ -46,10 +46,7 @@ def _sim_main(argv) -> int:
     except ContactLossError as exc:
         sys.stderr.write(f"wear-sim: error: {exc}\n")
         return 3
-    import matplotlib
-    matplotlib.use("Agg")
-    fig = res.plot()
-    write_figure(fig, args.out)
+    write_plot(res, args.out)
     if args.json:
         write_json(res.to_json(), args.json)
     else:

@@ -30,7 +30,7 @@ import math
 import mpmath
 import numpy as np
 
-from .characteristic import TWO_PI, polyder, polyval
+from .characteristic import TWO_PI, pad, polyder, polyval
 
 U = np.finfo(float).eps / 2
 SAFETY = 64.0
@@ -70,7 +70,7 @@ def rouche_double(sysm, rows, s0, k, rho):
     Dc, Ac = sysm.D[rows], sysm.A[rows]
     C = sysm.C[rows]
     Cc = C * sysm.cr[rows]
-    Nc = (1.0 - C)[:, None] * Dc + Cc[:, None] * _pad_to(Ac, Dc.shape[-1])
+    Nc = (1.0 - C)[:, None] * Dc + Cc[:, None] * pad(Ac, Dc.shape[-1])
     t = s0 - 1j * k
     E = np.exp(-TWO_PI * t)
     D0, N0 = polyval(Dc, s0), polyval(Nc, s0)
@@ -91,12 +91,6 @@ def rouche_double(sysm, rows, s0, k, rho):
     return ok, np.abs(F0)
 
 
-def _pad_to(c, n):
-    out = np.zeros(c.shape[:-1] + (n,))
-    out[..., :c.shape[-1]] = c
-    return out
-
-
 class _MpFunction:
     """F, F' for one batch row in mpmath (point or interval context)."""
 
@@ -104,7 +98,7 @@ class _MpFunction:
         C = float(sysm.C[row])
         Cc = C * float(sysm.cr[row])
         Dc = sysm.D[row]
-        Ac = _pad_to(sysm.A[row][None, :], Dc.shape[-1])[0]
+        Ac = pad(sysm.A[row][None, :], Dc.shape[-1])[0]
         self.ctx = ctx
         m = ctx.mpf
         # coefficients from the double-precision model, exactly

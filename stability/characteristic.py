@@ -78,15 +78,26 @@ def mechanical_polynomials(model):
     a22 = _stack(model.cs + model.cb, model.ks + model.kb, model.ma)
     a23 = _stack(-model.cs, -model.ks)                       # = a32
     a33 = _stack(model.cs, model.ks, model.ms)
-    adj = polymul(a22, a33) - _pad(polymul(a23, a23), 5)
-    D = polymul(a11, adj) - _pad(polymul(polymul(a12, a12), a33), 7)
+    adj = polymul(a22, a33) - pad(polymul(a23, a23), 5)
+    D = polymul(a11, adj) - pad(polymul(polymul(a12, a12), a33), 7)
     return D, adj
 
 
-def _pad(c, n):
+def pad(c, n):
+    """Ascending coefficients padded with zeros to length n along the last axis."""
     out = np.zeros(c.shape[:-1] + (n,))
     out[..., :c.shape[-1]] = c
     return out
+
+
+def polyroots_rows(c):
+    """Roots of each row polynomial (ascending coefficients, shape (n, deg+1)): (n, deg)."""
+    lead = c[:, -1:]
+    deg = c.shape[-1] - 1
+    comp = np.zeros((c.shape[0], deg, deg))
+    comp[:, 0, :] = -(c[:, :-1] / lead)[:, ::-1]
+    comp[:, np.arange(1, deg), np.arange(deg - 1)] = 1.0
+    return np.linalg.eigvals(comp)
 
 
 def scale_to_rotation(c, Omega):
@@ -134,18 +145,17 @@ class DelaySystem:
         self.dA = polyder(self.A)
         self.structural_zero = model.kind == "quarter-car"
         self.size = self.Omega.size
+        self._poles = None
 
-    # physical poles (zeros of det M), speed-independent, per row
     def mechanical_poles(self):
-        """Zeros of det M in normalised s, shape (size, deg)."""
-        lead = self.Dphys[:, -1:]
-        comp_c = self.Dphys[:, :-1] / lead
-        n = comp_c.shape[-1]
-        comp = np.zeros((self.size, n, n))
-        comp[:, 0, :] = -comp_c[:, ::-1]
-        comp[:, np.arange(1, n), np.arange(n - 1)] = 1.0
-        lam = np.linalg.eigvals(comp)
-        return lam / self.Omega[:, None]
+        """Zeros of det M in normalised s, shape (size, deg).
+
+        The physical poles (rad/s) do not depend on speed; they are found once per
+        batch and scaled by 1/Omega.
+        """
+        if self._poles is None:
+            self._poles = polyroots_rows(self.Dphys) / self.Omega[:, None]
+        return self._poles
 
     def H(self, s, rows):
         """Belt response to a unit contact-height input, cr*adj11/det M [-]."""

@@ -62,9 +62,13 @@ def write_json(data, path) -> None:
         Path(tmp).write_text(text + "\n")
 
 
-def write_figure(fig, path) -> None:
-    """Save a figure atomically and close it (the commands' last step)."""
+def write_plot(result, path, **plot_options) -> None:
+    """Draw ``result.plot()`` off-screen (Agg), save it atomically, close it (the commands' step)."""
+    import matplotlib
+    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    drawn = result.plot(**plot_options)
+    fig = getattr(drawn, "figure", drawn)       # plot() returns Axes or a Figure
     try:
         save_figure(fig, path)
     finally:

@@ -34,7 +34,7 @@ import mpmath
 import numpy as np
 
 from .certify import krawczyk_mp, polish_mp, rouche_double
-from .characteristic import TWO_PI, DelaySystem
+from .characteristic import TWO_PI, DelaySystem, polyroots_rows, polyval
 from .counting import count_positive_real_roots, count_zeros
 
 NEWTON_STEPS = 8
@@ -216,14 +216,7 @@ def _sup_H(sysm):
     nd = sysm.Dphys.shape[1]
     na = sysm.Aphys.shape[1]
     Dp, Ap, cr = uniq[:, :nd], uniq[:, nd:nd + na], uniq[:, -1]
-    from .characteristic import polyval
-    # poles in physical frequency set the grid
-    lead = Dp[:, -1:]
-    n = nd - 1
-    comp = np.zeros((len(uniq), n, n))
-    comp[:, 0, :] = -(Dp[:, :-1] / lead)[:, ::-1]
-    comp[:, np.arange(1, n), np.arange(n - 1)] = 1.0
-    lam = np.linalg.eigvals(comp)
+    lam = polyroots_rows(Dp)          # poles in physical frequency set the grid
     wmax = np.abs(lam).max(axis=1)
     wmin = np.abs(lam).min(axis=1)
     t = np.logspace(-3, 1.5, 4000)
@@ -303,15 +296,15 @@ def _newton_mechanical(sysm, sigma_min, K):
     real_like = np.abs(s.imag) < 1e-14 * (1 + np.abs(s))
     s = np.where(real_like, s.real + 0j, s)
     inregion = (s.real >= sigma_min) & (s.imag >= 0) & (s.imag < K)
-    out = np.full((B, m), np.nan + 0j)
-    conv_out = np.ones((B, m), bool)
-    col = np.zeros(B, int)
-    for r, z, c in zip(rows_c[inregion], s[inregion], conv[inregion]):
-        out[r, col[r]] = z
-        conv_out[r, col[r]] = c
-        col[r] += 1
-    width = max(1, col.max(initial=0))
-    return out[:, :width], conv_out[:, :width]
+    roots = np.full(B * m, np.nan + 0j)
+    ok = np.ones(B * m, bool)
+    keep = np.zeros(B * m, bool)
+    idx = np.flatnonzero(cand)
+    roots[idx], ok[idx], keep[idx] = s, conv, inregion
+    keep = keep.reshape(B, m)
+    out, conv_out = _compact(keep, roots.reshape(B, m), ok.reshape(B, m), fills=(np.nan + 0j, True),
+                             min_width=1)
+    return out, conv_out
 
 
 def _features(sysm, mech):
@@ -323,14 +316,18 @@ def _features(sysm, mech):
 SEED_RANGE = 0.1     # features farther than this from an edge need no seeds (the base grid resolves them)
 
 
+def _compact(keep, *arrays, fills, min_width=0):
+    """Per row, move the kept entries to the front (in order) and cut to the widest row."""
+    width = max(min_width, int(keep.sum(axis=1).max(initial=0)))
+    order = np.argsort(~keep, axis=1, kind="stable")[:, :width]
+    kept = np.take_along_axis(keep, order, axis=1)
+    return tuple(np.where(kept, np.take_along_axis(a, order, axis=1), f) for a, f in zip(arrays, fills))
+
+
 def _near(centre, scale):
     """Keep the seeds with scale < SEED_RANGE, compacted to the widest row (NaN padded)."""
     keep = np.isfinite(centre) & np.isfinite(scale) & (scale < SEED_RANGE)
-    width = int(keep.sum(axis=1).max(initial=0))
-    order = np.argsort(~keep, axis=1, kind="stable")[:, :width]
-    c = np.take_along_axis(np.where(keep, centre, np.nan), order, axis=1)
-    sc = np.take_along_axis(np.where(keep, scale, np.nan), order, axis=1)
-    return c, sc
+    return _compact(keep, centre, scale, fills=(np.nan, np.nan))
 
 
 def rhp_count(sysm, ax, chain, feats, sR, K, keep_points=False):

@@ -4,7 +4,7 @@ from __future__ import annotations
 import sys
 
 from ..design import stability_chart
-from ..output import check_outputs, write_figure, write_json
+from ..output import check_outputs, write_plot, write_json
 from .common import (OneLineParser, add_model_arguments, add_progress_arguments,
                      model_from_arguments, progress_choice, run)
 
@@ -33,10 +33,7 @@ def _main(argv) -> int:
     check_outputs(args.out, args.json)
     ch = stability_chart(model, args.vary, args.range, args.vmin, args.vmax, kmax=args.kmax,
                          slices=args.slices, progress=progress_choice(args))
-    import matplotlib
-    matplotlib.use("Agg")
-    ax = ch.plot()
-    write_figure(ax.figure, args.out)
+    write_plot(ch, args.out)
     if args.json:
         write_json(ch.to_json(), args.json)
     else:

@@ -4,7 +4,7 @@ from __future__ import annotations
 import sys
 
 from ..locus import encirclement_locus
-from ..output import check_outputs, write_figure, write_json
+from ..output import check_outputs, write_plot, write_json
 from .common import OneLineParser, add_model_arguments, model_from_arguments, run
 
 PROG = "stability-locus"
@@ -30,10 +30,7 @@ def _main(argv) -> int:
     model = model_from_arguments(args)
     check_outputs(args.out, args.json)
     loc = encirclement_locus(model, args.speed, omega_max=args.omega_max)
-    import matplotlib
-    matplotlib.use("Agg")
-    fig = loc.plot()
-    write_figure(fig, args.out)
+    write_plot(loc, args.out)
     if args.json:
         write_json(loc.to_json(), args.json)
     else:

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import sys
 
-from ..output import check_outputs, write_figure, write_json
+from ..output import check_outputs, write_plot, write_json
 from ..sweep import check_sweep_arguments, stability_map
 from .common import (OneLineParser, add_model_arguments, add_progress_arguments,
                      model_from_arguments, progress_choice, run)
@@ -34,10 +34,7 @@ def _main(argv) -> int:
     check_outputs(args.out, args.json)
     result = stability_map(model, args.vmin, args.vmax, dv=args.dv, kmax=args.kmax,
                            progress=progress_choice(args))
-    import matplotlib
-    matplotlib.use("Agg")
-    ax = result.plot()
-    write_figure(ax.figure, args.out)
+    write_plot(result, args.out)
     if args.json:
         write_json(result.to_json(), args.json)
     elif not args.quiet:
