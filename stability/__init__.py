@@ -6,7 +6,9 @@ Main entry points::
 """
 from .magic_formula import MagicFormula
 from .models import QuarterCarModel, TyreModel, spots_eq28
-from .parameters import ParameterError, stiffness_from_load_curve
+from .errors import (CertificationError, ConvergenceError, NumericalError, ParameterError,
+                     PolywearError, WorkBudgetError)
+from .parameters import stiffness_from_load_curve
 from .presets import list_presets, load_params, load_preset, model_from_values
 from .wear import CwearWarning, wear_coefficient
 from .characteristic import characteristic_matrix, det_A, wear_multiplier

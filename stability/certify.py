@@ -30,6 +30,7 @@ import math
 import mpmath
 import numpy as np
 
+from .errors import ConvergenceError
 from .characteristic import TWO_PI, pad, polyder, polyval
 
 U = np.finfo(float).eps / 2
@@ -129,7 +130,7 @@ def polish_mp(sysm, row, s0, k, dps):
     """Polish one root with ``mpmath.findroot`` (Newton) at ``dps`` digits.
 
     Returns (root as mpc, |F(root)| relative to the size of F's two terms).
-    Raises ``ArithmeticError`` if the relative residual is not below 10^(-dps/2).
+    Raises :class:`~stability.errors.ConvergenceError` if the relative residual is not below 10^(-dps/2).
     """
     with mpmath.workdps(dps):
         f = _MpFunction(sysm, row, k, mpmath.mp)
@@ -139,7 +140,7 @@ def polish_mp(sysm, row, s0, k, dps):
         scale = abs(f._horner(f.D, z)) + abs(E * f._horner(f.N, z))
         rel = abs(f.F(z)) / scale
         if rel > mpmath.mpf(10) ** (-dps // 2):
-            raise ArithmeticError(f"mpmath.findroot did not converge near {s0} "
+            raise ConvergenceError(f"mpmath.findroot did not converge near {s0} "
                                   f"(relative residual {mpmath.nstr(rel, 3)})")
         return z, float(rel)
 

@@ -13,11 +13,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .errors import ParameterError
 from .magic_formula import MF_KEYS
 
 
-class ParameterError(ValueError):
-    """A parameter is unknown, of the wrong type, or outside its allowed range."""
 
 
 @dataclass(frozen=True)

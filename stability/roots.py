@@ -33,6 +33,7 @@ import math
 import mpmath
 import numpy as np
 
+from .errors import ConvergenceError
 from .certify import krawczyk_mp, polish_mp, rouche_double
 from .characteristic import TWO_PI, DelaySystem, polyroots_rows, polyval
 from .counting import count_positive_real_roots, count_zeros
@@ -40,8 +41,7 @@ from .counting import count_positive_real_roots, count_zeros
 NEWTON_STEPS = 8
 
 
-class RootCountError(RuntimeError):
-    """The roots found do not match the argument-principle count."""
+RootCountError = ConvergenceError      # former name of the wear-chain Newton failure
 
 
 @dataclass

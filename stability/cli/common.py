@@ -8,7 +8,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..parameters import ParameterError
+from ..errors import NumericalError, ParameterError
 from ..presets import DEFAULT_BASE, load_params, load_preset
 
 
@@ -77,7 +77,11 @@ def progress_choice(args):
 
 
 def run(main_body, prog: str, argv=None) -> int:
-    """Run a command body; ValueError (ParameterError included) -> one line, exit 2.
+    """Run a command body: bad input -> one line, exit 2; numerical trouble -> exit 3.
+
+    :class:`~stability.errors.NumericalError` (a non-converged iteration, an
+    uncertifiable root) is not bad input: one line saying what failed, exit 3.
+    ValueError (ParameterError included) and OSError are bad input: exit 2.
 
     Warnings (e.g. Cwear <= 0) are printed as one line each: ``prog: warning: ...``.
     """
@@ -92,6 +96,10 @@ def run(main_body, prog: str, argv=None) -> int:
         return main_body(argv)
     except SystemExit as exc:          # argparse: --help (0) or a usage error (2)
         return exc.code if isinstance(exc.code, int) else 2
+    except NumericalError as exc:
+        msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        sys.stderr.write(f"{prog}: numerical failure: {msg}\n")
+        return 3
     except (ValueError, OSError) as exc:
         msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         sys.stderr.write(f"{prog}: error: {msg}\n")

@@ -1,0 +1,42 @@
+"""The package's exceptions: bad input versus numerical trouble.
+
+* :class:`PolywearError` is the base of everything the package raises on purpose.
+* :class:`ParameterError` (also a :class:`ValueError`) is **bad input**: a parameter,
+  argument or file outside its allowed range.  The commands print one line and exit 2;
+  nothing is written.
+* :class:`NumericalError` is **numerical trouble** on valid input: a Newton iteration
+  that did not converge (:class:`ConvergenceError`) or a root whose sign could not be
+  proven (:class:`CertificationError`).  It is *not* a ValueError: the commands mark
+  the result failed, write what they have, say what failed, and exit 3.
+* :class:`WorkBudgetError` (a :class:`ParameterError`) refuses, before any work
+  starts, a request that would run far longer than the commands allow (``--force``
+  goes on anyway).
+"""
+from __future__ import annotations
+
+__all__ = ["PolywearError", "ParameterError", "WorkBudgetError", "NumericalError",
+           "ConvergenceError", "CertificationError"]
+
+
+class PolywearError(Exception):
+    """Base class of the exceptions raised by this package."""
+
+
+class ParameterError(PolywearError, ValueError):
+    """Bad input: a parameter or argument is unknown, of the wrong type, or out of range."""
+
+
+class WorkBudgetError(ParameterError):
+    """The requested work (speeds x roots, contour points, samples) exceeds the budget."""
+
+
+class NumericalError(PolywearError, ArithmeticError):
+    """Numerical trouble on valid input (not bad input): the result is marked failed."""
+
+
+class ConvergenceError(NumericalError):
+    """An iteration (Newton, mpmath.findroot, continuation) did not converge."""
+
+
+class CertificationError(NumericalError):
+    """A root could not be certified, or a root count does not match the roots found."""
