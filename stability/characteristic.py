@@ -27,6 +27,7 @@ import math
 import numpy as np
 
 TWO_PI = 2.0 * math.pi
+KMH = 1.0 / 3.6          # (km/h) -> (m/s)
 
 
 # ----------------------------------------------------------------- polynomials
@@ -90,6 +91,14 @@ def pad(c, n):
     return out
 
 
+def compact_rows(keep, *arrays, fills, min_width=0):
+    """Per row, move the kept entries to the front (in order) and cut to the widest row."""
+    width = max(min_width, int(keep.sum(axis=1).max(initial=0)))
+    order = np.argsort(~keep, axis=1, kind="stable")[:, :width]
+    kept = np.take_along_axis(keep, order, axis=1)
+    return tuple(np.where(kept, np.take_along_axis(a, order, axis=1), f) for a, f in zip(arrays, fills))
+
+
 def polyroots_rows(c):
     """Roots of each row polynomial (ascending coefficients, shape (n, deg+1)): (n, deg)."""
     lead = c[:, -1:]
@@ -120,32 +129,95 @@ def _horner_rows(c, S):
 class DelaySystem:
     """A flat batch of characteristic quasi-polynomials e^(-2*pi*s)*N(s) - D(s).
 
-    Built from a model and speeds [km/h] (broadcast together); all arrays are
+    Built once from a model and speeds [km/h] (broadcast together); all arrays are
     flattened to length ``size`` and ``shape`` remembers the broadcast shape.
     Evaluation methods take flat ``s`` and the batch ``rows`` each value belongs to.
+
+    The physical-frequency polynomials (lambda = Omega*s [rad/s]), the wear
+    coefficient and the mechanical poles do not depend on speed: they are computed
+    once, and :meth:`at_speeds` gives the same system at other speeds by rescaling
+    them (coefficient i times Omega**i), without touching the model again.
+
+    Parameters
+    ----------
+    model : TyreModel or QuarterCarModel
+    speed : array_like
+        Forward speed [km/h].
+    cwear : array_like, optional
+        Pin the wear coefficient [-] instead of eq. 3.22.
     """
 
     def __init__(self, model, speed, cwear=None):
-        speed = np.asarray(speed, dtype=float)
         C = model.cwear if cwear is None else cwear
         Dp, Ap = mechanical_polynomials(model)
-        shape = np.broadcast_shapes(speed.shape, Dp.shape[:-1], np.shape(C), np.shape(model.r),
-                                    np.shape(model.cr))
-        self.shape = shape
+        pshape = np.broadcast_shapes(Dp.shape[:-1], np.shape(C), np.shape(model.r), np.shape(model.cr))
         self.model = model
-        self.speed = np.broadcast_to(speed, shape).ravel()
-        self.Omega = np.broadcast_to(model.Omega(speed), shape).ravel()
-        self.C = np.broadcast_to(np.asarray(C, dtype=float), shape).ravel()
-        self.cr = np.broadcast_to(np.asarray(model.cr, dtype=float), shape).ravel()
-        self.Dphys = np.broadcast_to(Dp, shape + Dp.shape[-1:]).reshape(-1, Dp.shape[-1])
-        self.Aphys = np.broadcast_to(Ap, shape + Ap.shape[-1:]).reshape(-1, Ap.shape[-1])
+        self.kind = model.kind
+        self.structural_zero = model.kind == "quarter-car"
+        self._pshape = pshape
+        self._Dp = np.broadcast_to(Dp, pshape + Dp.shape[-1:])
+        self._Ap = np.broadcast_to(Ap, pshape + Ap.shape[-1:])
+        self._C = np.broadcast_to(np.asarray(C, dtype=float), pshape)
+        self._cr = np.broadcast_to(np.asarray(model.cr, dtype=float), pshape)
+        self._r = np.broadcast_to(np.asarray(model.r, dtype=float), pshape)
+        self._phys_poles = None
+        self._set_speed(speed)
+
+    def at_speeds(self, speed) -> "DelaySystem":
+        """The same system at other speeds [km/h], from the cached physical coefficients."""
+        if getattr(self, "_subset", False):
+            raise ValueError("at_speeds needs the whole system, not a subset of its rows")
+        new = object.__new__(DelaySystem)
+        new.__dict__.update({k: v for k, v in self.__dict__.items()
+                             if k in ("model", "kind", "structural_zero", "_pshape", "_Dp", "_Ap",
+                                      "_C", "_cr", "_r")})
+        new._phys_poles = self._phys_poles
+        new._set_speed(speed)
+        return new
+
+    def _set_speed(self, speed):
+        speed = np.asarray(speed, dtype=float)
+        shape = np.broadcast_shapes(speed.shape, self._pshape)
+        flat = lambda a: np.broadcast_to(a, shape).ravel()
+        rows_of = lambda a: np.broadcast_to(a, shape + a.shape[-1:]).reshape(-1, a.shape[-1])
+        self.shape = shape
+        self.speed = flat(speed)
+        self.Omega = flat(speed * KMH / self._r)
+        self.C = flat(self._C)
+        self.cr = flat(self._cr)
+        self.Dphys = rows_of(self._Dp)
+        self.Aphys = rows_of(self._Ap)
         self.D = scale_to_rotation(self.Dphys, self.Omega)
         self.A = scale_to_rotation(self.Aphys, self.Omega)
         self.dD = polyder(self.D)
         self.dA = polyder(self.A)
-        self.structural_zero = model.kind == "quarter-car"
         self.size = self.Omega.size
         self._poles = None
+
+    _FLAT = ("speed", "Omega", "C", "cr", "Dphys", "Aphys", "D", "A", "dD", "dA")
+
+    def subset(self, rows) -> "DelaySystem":
+        """The batch rows ``rows`` (int array) as a flat system of their own."""
+        rows = np.asarray(rows, dtype=int)
+        poles = self.mechanical_poles()[rows]
+        new = object.__new__(DelaySystem)
+        new.__dict__.update(self.__dict__)
+        for name in self._FLAT:
+            setattr(new, name, getattr(self, name)[rows])
+        new.shape = (rows.size,)
+        new.size = rows.size
+        new._poles = poles
+        new._subset = True
+        return new
+
+    def physical_poles(self):
+        """Zeros of det M(lambda) [rad/s], shape ``param_shape + (deg,)`` (speed-independent)."""
+        if self._phys_poles is None:
+            flatD = self._Dp.reshape(-1, self._Dp.shape[-1])
+            uniq, inv = np.unique(flatD, axis=0, return_inverse=True)
+            roots = polyroots_rows(uniq)[np.ravel(inv)]
+            self._phys_poles = roots.reshape(self._pshape + roots.shape[-1:])
+        return self._phys_poles
 
     def mechanical_poles(self):
         """Zeros of det M in normalised s, shape (size, deg).
@@ -154,7 +226,9 @@ class DelaySystem:
         batch and scaled by 1/Omega.
         """
         if self._poles is None:
-            self._poles = polyroots_rows(self.Dphys) / self.Omega[:, None]
+            P = self.physical_poles()
+            P = np.broadcast_to(P, self.shape + P.shape[-1:]).reshape(-1, P.shape[-1])
+            self._poles = P / self.Omega[:, None]
         return self._poles
 
     def H(self, s, rows):

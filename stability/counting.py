@@ -33,6 +33,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .characteristic import TWO_PI, compact_rows
+
 MAX_PHASE_STEP = np.pi / 4
 MAX_LEVELS = 64
 RIGHT_DENSITY = 4        # samples per unit of Im s on the right edge (|e^(-2 pi s) mu| < 0.3 there)
@@ -232,3 +234,236 @@ def count_positive_real_roots(sysm, start, sigma_right, rows=None, n=200):
     g = sysm.return_difference(sig.ravel().astype(complex), np.repeat(rows, n)).real.reshape(m, n)
     sgn = np.sign(g)
     return np.sum(sgn[:, 1:] * sgn[:, :-1] < 0, axis=1)
+
+
+# ------------------------------------------------------------------ contours of the region
+def contour_features(sysm, mech):
+    """Seeds for the contour: the mechanical poles (exact) and roots, mirrored to Im >= 0.
+
+    A zero and a pole close to an edge change arg g by 2*pi within a window as narrow
+    as their distance to it; seeds there let the bisection resolve it.
+    """
+    feats = np.concatenate([sysm.mechanical_poles(), np.where(np.isfinite(mech), mech, np.nan)], axis=1)
+    return np.where(feats.imag >= 0, feats, np.conj(feats))
+
+
+SEED_RANGE = 0.1     # features farther than this from an edge need no seeds (the base grid resolves them)
+
+
+def _near(centre, scale):
+    """Keep the seeds with scale < SEED_RANGE, compacted to the widest row (NaN padded)."""
+    keep = np.isfinite(centre) & np.isfinite(scale) & (scale < SEED_RANGE)
+    return compact_rows(keep, centre, scale, fills=(np.nan, np.nan))
+
+
+def rhp_count(sysm, ax, chain, feats, sR, K, keep_points=False):
+    """Argument-principle count on the right-half contour of :func:`axis_setup`."""
+    fi, fs = _near(feats.imag, np.abs(feats.real - ax.sigma_left[:, None]))
+    return count_zeros(sysm, ax.sigma_left, sR, K,
+                       seeds_imag=np.concatenate([chain.imag, fi], axis=1),
+                       seed_scale=np.concatenate([ax.seed_scale, fs], axis=1),
+                       indent=ax.eps if sysm.structural_zero else None,
+                       top_seeds=_top_seeds(feats, K), keep_points=keep_points)
+
+
+def _top_seeds(feats, K):
+    tr, ts = _near(feats.real, np.abs(feats.imag - K))
+    return (tr, ts) if tr.shape[1] else None
+
+
+def region_count(sysm, feats, sigma_min, sR, K):
+    """Argument-principle count on the whole region (completeness check)."""
+    fi, fs = _near(feats.imag, np.abs(feats.real - sigma_min))
+    return count_zeros(sysm, np.full(sysm.size, sigma_min), sR, K,
+                       seeds_imag=fi if fi.shape[1] else None, seed_scale=fs if fi.shape[1] else None,
+                       top_seeds=_top_seeds(feats, K))
+
+
+AXIS_CLEARANCE = 1e-11     # |Re s| below which the double-precision contour cannot pass a root
+
+
+@dataclass
+class AxisSetup:
+    """Where the right-half-plane contour runs, per row."""
+
+    sigma_left: np.ndarray     # 0, or rho > 0 to pass clear of near-axis roots
+    eps: np.ndarray            # indentation radius around the structural root s = 0
+    seed_scale: np.ndarray     # distance of each chain root from the contour line
+    near_total: np.ndarray     # listed roots with 0 < Re s <= rho (conjugates counted)
+    near_real: np.ndarray      # of which real
+    unresolvable: np.ndarray   # bool: a near-axis root whose sign is not proven
+    notes: dict
+
+
+def axis_setup(sysm, chain, cert, mech, mcert, sigma_bound, dps) -> AxisSetup:
+    """Choose the left edge of the right-half-plane contour for every row.
+
+    Normally the imaginary axis (indented around the quarter car's structural root
+    s = 0).  Where a root lies within AXIS_CLEARANCE of the axis (a speed on a band
+    edge), no double-precision contour can pass between it and the axis.  Since the
+    completeness check proves the root list complete in the region, every root with
+    0 < Re s <= rho is a listed, certified root: the contour then runs along
+    Re s = rho (clear of every listed root) and those roots are counted from the list,
+    with a note.  An uncertified near-axis root leaves the row unresolvable.
+    """
+    B = sysm.size
+    sl = np.zeros(B)
+    eps = np.zeros(B)
+    if sysm.structural_zero:
+        eps = np.maximum(sigma_bound * 1e-3, 1e-12)
+    re = chain.real.copy()
+    if sysm.structural_zero:
+        re[:, 0] = np.nan
+    mre = np.where(np.isfinite(mech), mech.real, np.nan)
+    allre = np.concatenate([re, mre], axis=1)
+    allim = np.concatenate([chain.imag, np.where(np.isfinite(mech), mech.imag, np.nan)], axis=1)
+    allcert = np.concatenate([cert, mcert], axis=1)
+    near_total = np.zeros(B, int)
+    near_real = np.zeros(B, int)
+    unresolvable = np.zeros(B, bool)
+    notes = {}
+    with np.errstate(invalid="ignore"):
+        close = np.abs(allre) < AXIS_CLEARANCE
+    for b in np.flatnonzero(close.any(axis=1)):
+        idx = np.flatnonzero(close[b])
+        if not allcert[b, idx].all():
+            unresolvable[b] = True
+            notes[b] = (f"a root at Re s = {allre[b, idx[0]]:.3e} lies on the imaginary axis to within "
+                        f"what {dps} digits can certify; its sign is not proven")
+            continue
+        for rho in (1e-9, 3e-9, 1e-10, 3e-10, 1e-8):
+            with np.errstate(invalid="ignore"):
+                if not np.any(np.abs(allre[b] - rho) < 0.5 * rho):
+                    break
+        sl[b] = rho
+        eps[b] = 0.0
+        with np.errstate(invalid="ignore"):
+            pos = (allre[b] > 0) & (allre[b] <= rho)
+        real = pos & (np.abs(allim[b]) == 0)
+        near_total[b] = int(2 * np.sum(pos & ~real) + np.sum(real))
+        near_real[b] = int(np.sum(real))
+        desc = ", ".join(f"s = {allre[b, j]:+.3e} {allim[b, j]:+.6f}j "
+                         f"(certified {'unstable' if allre[b, j] > 0 else 'stable'})" for j in idx)
+        notes[b] = (f"root(s) within {AXIS_CLEARANCE:g} of the imaginary axis: {desc}; the "
+                    f"right-half-plane contour runs along Re s = {rho:g} and they are counted "
+                    "from the certified list")
+    scale = np.abs(chain.real - sl[:, None])
+    if sysm.structural_zero:
+        scale[:, 0] = np.where(sl > 0, scale[:, 0], np.nan)
+    return AxisSetup(sigma_left=sl, eps=eps, seed_scale=scale, near_total=near_total,
+                     near_real=near_real, unresolvable=unresolvable, notes=notes)
+
+
+# ------------------------------------------------------------------ strip-by-strip Rouche
+ROUCHE_MARGIN = 0.5     # the perturbation bound must stay below half of min|g0|: room for rounding
+POLE_DISTANCE_SAFETY = 0.99   # computed poles are exact to ~1e-13 relative; shrink their distances
+
+
+@dataclass
+class StripCount:
+    """Zeros of det A in each unit strip, proven by Rouche's theorem.
+
+    ``count[b, k]`` is the number of zeros in the rectangle sigma_left <= Re s <=
+    sigma_right, k - 1/2 < Im s < k + 1/2 (for k = 0 the whole strip |Im s| < 1/2,
+    both halves), valid where ``ok[b, k]``; ``margin[b, k]`` is the smallest ratio
+    min|g0| / (bound of |g - g0|) met on the strip's boundary (> 1/ROUCHE_MARGIN
+    where the proof holds).
+    """
+
+    count: np.ndarray
+    ok: np.ndarray
+    margin: np.ndarray
+
+
+def _segment_distances(P, x0, x1, y0, y1):
+    """Distance from each pole P (B, 1, m) to the axis-parallel segment [x0, x1] x [y0, y1]."""
+    px, py = P.real, P.imag
+    dx = np.maximum(np.maximum(x0 - px, 0.0), px - x1)
+    dy = np.maximum(np.maximum(y0 - py, 0.0), py - y1)
+    return np.hypot(dx, dy)
+
+
+def strip_counts(sysm, mu_centre, sigma_left, sigma_right, kmax: int) -> StripCount:
+    """Count the zeros of det A in every unit strip by Rouche's theorem (vectorised).
+
+    In the strip around Im s = k, compare g(s) = 1 - e^(-2*pi*s)*mu(s) with
+    g0(s) = 1 - c*e^(-2*pi*s), c = mu(j*k): g0 has exactly one zero per unit strip,
+    s = (Log c + 2*pi*j*k)/(2*pi), and g - g0 = -e^(-2*pi*s)*Cwear*(H(s) - H(j*k)).
+    If |g - g0| < |g0| on the strip's boundary, Rouche's theorem for meromorphic
+    functions gives zeros(g) - poles(g) = zeros(g0) inside; the poles of g are the
+    zeros of det M (known exactly as polynomial roots) and the zeros of det A are
+    those of g (det A = -det M * g).  So the strip holds zeros(g0) + poles inside.
+
+    Bounds on each of the four edges (all rigorous, no sampling):
+
+    * |g0| from below in closed form: on Im s = k +- 1/2, e^(-2*pi*s) = -e^(-2*pi*Re s)
+      and |1 + c*x| is minimised over x = e^(-2*pi*sigma) exactly; on Re s = sigma,
+      |g0| >= | |c|*e^(-2*pi*sigma) - 1 |;
+    * |H(s)| = cr*|adj11(s)|/|det M(s)| from above: |adj11(s)| <= sum |a_i|*R^i with
+      R the largest |s| on the edge, and |det M(s)| >= |d_n|*prod_i dist(p_i, edge)
+      (the factorised polynomial, poles p_i);
+    * |e^(-2*pi*s)| <= e^(-2*pi*min Re s) on the edge.
+
+    Parameters
+    ----------
+    sysm : DelaySystem
+    mu_centre : complex array (B, kmax + 1)
+        mu(j*k) for k = 0..kmax.
+    sigma_left, sigma_right : array (B,)
+        Region edges [1/rad].
+    kmax : int
+
+    Returns
+    -------
+    StripCount
+    """
+    B = sysm.size
+    k = np.arange(kmax + 1, dtype=float)
+    sL = np.broadcast_to(np.asarray(sigma_left, float), (B,))[:, None]
+    sR = np.broadcast_to(np.asarray(sigma_right, float), (B,))[:, None]
+    y0 = np.where(k == 0, -0.5, k - 0.5)[None, :]
+    y1 = (k + 0.5)[None, :]
+    c = mu_centre
+    C = np.abs(sysm.C)[:, None]
+    rows = np.repeat(np.arange(B), kmax + 1)
+    H0 = np.abs(sysm.H((1j * np.broadcast_to(k, (B, kmax + 1))).ravel(), rows)).reshape(B, kmax + 1)
+    P = sysm.mechanical_poles()[:, None, :]
+    lead = np.abs(sysm.D[:, -1])[:, None]
+    absA = np.abs(sysm.A)
+    xL, xR = np.exp(-TWO_PI * sL), np.exp(-TWO_PI * sR)
+    # |g0| from below on each edge
+    ac = np.abs(c)
+    re_c = c.real
+    xstar = np.clip(-re_c / np.maximum(ac ** 2, 1e-300), xR, xL)
+    g_horiz = np.sqrt(np.maximum(1.0 + 2.0 * re_c * xstar + ac ** 2 * xstar ** 2, 0.0))
+    g_left = np.abs(ac * xL - 1.0)
+    g_right = np.abs(ac * xR - 1.0)
+    # edges: (x0, x1, y0, y1, min Re s, lower bound of |g0|)
+    edges = ((sL, sR, y0, y0, sL, g_horiz), (sL, sR, y1, y1, sL, g_horiz),
+             (sL, sL, y0, y1, sL, g_left), (sR, sR, y0, y1, sR, g_right))
+    margin = np.full((B, kmax + 1), np.inf)
+    for x0, x1, ya, yb, smin, g0 in edges:
+        R = np.maximum.reduce([np.hypot(x0, ya), np.hypot(x0, yb), np.hypot(x1, ya), np.hypot(x1, yb)])
+        Abound = _poly_abs_bound(absA, R)
+        dist = _segment_distances(P, x0[..., None], x1[..., None], ya[..., None], yb[..., None])
+        Dlow = lead * np.prod(POLE_DISTANCE_SAFETY * dist, axis=-1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            Hb = sysm.cr[:, None] * Abound / Dlow
+            E = np.exp(-TWO_PI * smin) * C * (Hb + H0)
+            ratio = np.where(E > 0, g0 / E, np.where(g0 > 0, np.inf, 0.0))
+        margin = np.minimum(margin, np.nan_to_num(ratio, nan=0.0))
+    ok = margin > 1.0 / ROUCHE_MARGIN
+    with np.errstate(divide="ignore"):
+        sig0 = np.log(ac) / TWO_PI
+    zeros_g0 = ((sig0 > sL) & (sig0 < sR)).astype(int)
+    Pr, Pi = sysm.mechanical_poles().real[:, None, :], sysm.mechanical_poles().imag[:, None, :]
+    inside = (Pr > sL[..., None]) & (Pr < sR[..., None]) & (Pi > y0[..., None]) & (Pi < y1[..., None])
+    return StripCount(count=zeros_g0 + inside.sum(-1), ok=ok, margin=margin)
+
+
+def _poly_abs_bound(absc, R):
+    """sum_i |c_i| * R^i for rows of coefficients (B, n) and radii R (B, m): (B, m)."""
+    out = np.zeros(R.shape)
+    for i in range(absc.shape[-1] - 1, -1, -1):
+        out = out * R + absc[:, i:i + 1]
+    return out

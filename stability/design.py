@@ -142,36 +142,8 @@ class StabilityChart:
 
     def plot(self, ax=None):
         """Speed against the parameter; unstable regions shaded, exact boundaries drawn."""
-        import matplotlib.pyplot as plt
-        if ax is None:
-            _, ax = plt.subplots(figsize=(9, 6), constrained_layout=True)
-        cmap = plt.get_cmap("tab20")
-        ks = sorted({c.k for c in self.curves} | set(self.shading))
-        for k in ks:
-            color = cmap((k - 1) % 20)
-            if k in self.shading:
-                P, V, R = self.shading[k]
-                ax.contourf(P, V, R, levels=[0, np.inf], colors=[color], alpha=0.25)
-            first = True
-            for c in self.curves:
-                if c.k != k:
-                    continue
-                ax.plot(c.points[:, 0], c.points[:, 1], color=color, lw=1.8,
-                        label=f"k = {k} boundary" if first else None)
-                first = False
-                mid = c.points[len(c.points) // 2]
-                ax.annotate(str(k), mid, fontsize=8, color="k", ha="center", va="center",
-                            bbox=dict(boxstyle="round,pad=0.15", fc="white", ec=color, lw=0.8))
-        from .parameters import SPECS
-        unit = SPECS[self.parameter].unit
-        ax.set_xlim(*self.range)
-        ax.set_ylim(*self.velocities)
-        ax.set_xlabel(f"{self.parameter} [{unit}]")
-        ax.set_ylabel("speed V [km/h]")
-        ax.set_title(f"Unstable regions (shaded) and exact boundaries Re s_k = 0, {self.model.kind} model")
-        ax.grid(alpha=0.3)
-        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
-        return ax
+        from .plotting import plot_chart
+        return plot_chart(self, ax=ax)
 
 
 class _Surface:

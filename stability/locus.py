@@ -39,11 +39,10 @@ import warnings
 import numpy as np
 
 from .characteristic import DelaySystem, polyval
-from .counting import count_positive_real_roots
-from .roots import _features, axis_setup, find_roots, rhp_count
+from .counting import axis_setup, contour_features, count_positive_real_roots, rhp_count
+from .roots import find_roots
 
 DEFAULT_OMEGA_MAX = {"tyre": 10.5, "quarter-car": 15.5}
-THESIS_RANGE = {"tyre": 10.0, "quarter-car": 15.0}
 
 
 @dataclass
@@ -116,94 +115,29 @@ class Locus:
 
     def plot(self, fig=None, thesis_range: float | None = None):
         """Thesis view (raw det A and zoom) beside the normalised view and the phase count."""
-        import matplotlib.pyplot as plt
+        from .plotting import plot_locus
+        return plot_locus(self, fig=fig, thesis_range=thesis_range)
 
-        if fig is None:
-            fig = plt.figure(figsize=(12, 9), constrained_layout=True)
-        axs = fig.subplots(2, 2)
-        self.plot_thesis(axs[0, 0], thesis_range)
-        self.plot_zoom(axs[0, 1], thesis_range)
-        self.plot_normalised(axs[1, 0])
-        self.plot_phase(axs[1, 1])
-        fig.suptitle(f"Encirclement locus, {self.model.kind} model, {self.speed:g} km/h, "
-                     f"contour |Im s| < {self.omega_max:g}, min |g| = {self.min_distance_to_origin:.2e}"
-                     + (", indented around s = 0" if self.indented else ""))
-        return fig
-
-    def _thesis_data(self, thesis_range):
-        W = THESIS_RANGE[self.model.kind] if thesis_range is None else thesis_range
-        sel = np.abs(self.axis_omega) <= W
-        unit = "N/m" if self.model.kind == "tyre" else "(N/m)$^3$"
-        return W, self.axis_det_A[sel], unit
 
     def plot_thesis(self, ax, thesis_range=None):
         """det A(j*omega) over the thesis' range (Figs 3.16, 3.22)."""
-        W, d, unit = self._thesis_data(thesis_range)
-        ax.plot(d.real, d.imag, lw=0.8)
-        ax.plot(0, 0, "k+", ms=10)
-        ax.set_title(f"thesis view: det A(j$\\omega$), $|\\omega|$ <= {W:g}")
-        ax.set_xlabel(f"Re det A [{unit}]")
-        ax.set_ylabel(f"Im det A [{unit}]")
-        ax.grid(alpha=0.3)
-        return ax
+        from .plotting import plot_locus_thesis
+        return plot_locus_thesis(self, ax=ax, thesis_range=thesis_range)
 
     def plot_zoom(self, ax, thesis_range=None):
         """The thesis view zoomed at the origin (Figs 3.17, 3.23)."""
-        W, d, unit = self._thesis_data(thesis_range)
-        kk = np.arange(1, self.integer_det_A.size + 1)
-        near = np.abs(self.integer_det_A[kk <= W])
-        zoom = 3 * near.max() if near.size and near.max() > 0 else 1.0
-        ax.plot(d.real, d.imag, ".-", lw=0.6, ms=2)
-        ax.plot(0, 0, "k+", ms=12)
-        ax.set_xlim(-zoom, zoom)
-        ax.set_ylim(-zoom, zoom)
-        ax.set_title("thesis view at the origin (the passes cannot be read)")
-        ax.set_xlabel(f"Re det A [{unit}]")
-        ax.set_ylabel(f"Im det A [{unit}]")
-        ax.grid(alpha=0.3)
-        return ax
+        from .plotting import plot_locus_zoom
+        return plot_locus_zoom(self, ax=ax, thesis_range=thesis_range)
 
     def plot_normalised(self, ax):
         """g on a logarithmic radius: every pass near the origin visible, winding preserved."""
-        r0 = self.min_distance_to_origin / 3.0
-        rho = np.log10(np.abs(self.g) / r0)
-        ph = np.angle(self.g)
-        ax.plot(rho * np.cos(ph), rho * np.sin(ph), lw=0.8, color="tab:purple")
-        ax.plot(0, 0, "ko", ms=5, label="origin (g = 0)")
-        gp = self.integer_passes
-        unstable = self.unstable_k
-        for sgn in (1, -1):
-            gk = gp if sgn == 1 else np.conj(gp)
-            rk = np.log10(np.abs(gk) / r0)
-            xk, yk = rk * np.cos(np.angle(gk)), rk * np.sin(np.angle(gk))
-            ax.scatter(xk[~unstable], yk[~unstable], s=14, c="tab:blue", zorder=3,
-                       label="g(jk), k-spot root stable" if sgn == 1 else None)
-            ax.scatter(xk[unstable], yk[unstable], s=24, c="tab:red", marker="D", zorder=3,
-                       label="g(jk), k-spot root unstable" if sgn == 1 else None)
-        c = np.log10(1.0 / r0)
-        t = np.linspace(0, 2 * np.pi, 200)
-        ax.plot(c * np.cos(t), c * np.sin(t), ":", color="0.5", lw=0.8, label="|g| = 1")
-        ax.set_aspect("equal")
-        ax.set_title(f"normalised view: g = 1 - e$^{{-2\\pi s}}\\mu(s)$, log radius; "
-                     f"winding {self.winding}")
-        ax.set_xlabel(r"$\log_{10}(|g|/r_0)\,\cos\arg g$ [decades], $r_0$ = min|g|/3")
-        ax.set_ylabel(r"$\log_{10}(|g|/r_0)\,\sin\arg g$ [decades]")
-        ax.legend(loc="upper right", fontsize=7)
-        ax.grid(alpha=0.3)
-        return ax
+        from .plotting import plot_locus_normalised
+        return plot_locus_normalised(self, ax=ax)
 
     def plot_phase(self, ax):
         """Accumulated arg g / 2*pi along the contour: the winding as a staircase."""
-        steps = np.angle(self.g[1:] / self.g[:-1])
-        turns = np.concatenate([[0.0], np.cumsum(steps)]) / (2 * np.pi)
-        pos = np.linspace(0, 1, self.g.size)
-        ax.plot(pos, turns, lw=1.2)
-        ax.set_xlabel("position along the closed contour [fraction]")
-        ax.set_ylabel("accumulated arg g / 2$\\pi$ [turns]")
-        ax.set_title(f"rhp_total = {self.rhp_total} (rhp_upper {self.rhp_upper}, "
-                     f"rhp_real {self.rhp_real})")
-        ax.grid(alpha=0.3)
-        return ax
+        from .plotting import plot_locus_phase
+        return plot_locus_phase(self, ax=ax)
 
 
 def encirclement_locus(model, speed: float, omega_max: float | None = None,
@@ -237,7 +171,7 @@ def encirclement_locus(model, speed: float, omega_max: float | None = None,
                     np.atleast_2d(rs.mechanical), np.atleast_2d(rs.mechanical_certified),
                     np.atleast_1d(rs.sigma_bound), rs.dps if rs.method == "mpmath" else 40)
     eps = ax.eps if (sysm.structural_zero and ax.eps[0] > 0) else None
-    res = rhp_count(sysm, ax, np.atleast_2d(rs.chain), _features(sysm, np.atleast_2d(rs.mechanical)),
+    res = rhp_count(sysm, ax, np.atleast_2d(rs.chain), contour_features(sysm, np.atleast_2d(rs.mechanical)),
                     sR, omega_max, keep_points=True)
     rr = int(count_positive_real_roots(sysm, max(float(ax.eps[0]), float(ax.sigma_left[0])), sR)[0]
              + ax.near_real[0])

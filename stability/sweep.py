@@ -27,7 +27,8 @@ from scipy.optimize import brentq, minimize_scalar
 
 from .characteristic import TWO_PI, DelaySystem, polyval
 from .progress import Progress
-from .roots import chain_root, concat_rootsets, find_roots
+from .roots import chain_root, find_roots
+from .rootset import RootSet, concat_rootsets
 
 KMAX_LIMIT = 100
 EDGE_XTOL = 1e-7      # km/h
@@ -149,49 +150,8 @@ class StabilityMap:
     # ------------------------------------------------------------------ chart
     def plot(self, ax=None, show_stable: bool = True):
         """Sueoka's chart (thesis Fig 2.8): speed against spot number, bands coloured by growth."""
-        import matplotlib.pyplot as plt
-        from matplotlib.collections import LineCollection
-        from matplotlib.colors import Normalize
-
-        if ax is None:
-            _, ax = plt.subplots(figsize=(9, 6), constrained_layout=True)
-        V = self.velocities
-        if show_stable:
-            stable = self.roots.real <= 0
-            VV = np.broadcast_to(V[:, None], self.roots.shape)
-            ax.scatter(VV[stable], self.roots.imag[stable], s=1.5, c="0.75", marker=".",
-                       rasterized=True, label="stable root (grid)")
-        peak = max([b.max_growth_per_rev for b in self.bands], default=0.0)
-        norm = Normalize(0.0, peak * 1e6 if peak > 0 else 1.0)
-        cmap = plt.get_cmap("plasma_r")
-        for k, pieces in self.band_curves.items():
-            for Vb, gb, yb in pieces:
-                pts = np.column_stack([Vb, yb])
-                segs = np.stack([pts[:-1], pts[1:]], axis=1)
-                lc = LineCollection(segs, cmap=cmap, norm=norm, linewidths=6, capstyle="butt")
-                lc.set_array(0.5 * (gb[:-1] + gb[1:]) * 1e6)
-                ax.add_collection(lc)
-        for b in self.bands:      # exact edges; none where the band runs past the range
-            ends = [v for v, o in ((b.v_from, b.open_from), (b.v_to, b.open_to)) if not o]
-            ax.plot(ends, [b.k] * len(ends), "|", color="k", ms=12, mew=1.2)
-        sm = plt.cm.ScalarMappable(norm=norm, cmap=cmap)
-        cb = ax.figure.colorbar(sm, ax=ax, pad=0.01)
-        cb.set_label(r"growth per revolution $e^{2\pi\,\mathrm{Re}\,s}-1$ [$10^{-6}$]")
-        Vc = np.linspace(V[0], V[-1], 400)
-        fn = float(self.model.fn)
-        ax.plot(Vc, self.model.spots_eq28(Vc), "--", color="tab:green", lw=1.5,
-                label=f"eq. 2.8: 7.2$\\pi$ r fn / V (fn = {fn:.1f} Hz)")
-        ax.plot([], [], color=cmap(0.6), lw=6, label="unstable band (exact edges |)")
-        ax.set_xlim(V[0], V[-1])
-        ax.set_ylim(0, int(self.k[-1]) + 0.5)
-        ax.set_xlabel("speed V [km/h]")
-        ax.set_ylabel("Im s = number of spots [-]")
-        name = getattr(self.model, "name", self.model.kind)
-        ax.set_title(f"Stability map, {self.model.kind} model ({name}), "
-                     f"Cwear = {float(self.model.cwear):.4g}")
-        ax.grid(alpha=0.3)
-        ax.legend(loc="upper right", fontsize=9, framealpha=0.9, markerscale=6)
-        return ax
+        from .plotting import plot_map
+        return plot_map(self, ax=ax, show_stable=show_stable)
 
 
 # ---------------------------------------------------------------- the sweep

@@ -26,9 +26,10 @@ mp_det_qcar = mp_det_tyre
 def test_cwear_zero_gives_exact_integers():
     r = find_roots(TYRE, 112.0, kmax=10, cwear=0.0)
     np.testing.assert_array_equal(r.chain, 1j * np.arange(11))
-    # roots on the imaginary axis: neutral, neither certified nor silently counted
-    assert not r.chain_certified[1:].any()
-    assert r.failed
+    # Cwear = 0 is answered directly: every root exactly on the axis, neutral, never unstable
+    assert r.chain_neutral.all() and not r.unstable.any()
+    assert r.rhp_total == 0 and not r.failed
+    assert any("neutral" in n for n in r.notes[()])
 
 
 def test_mechanics_removed_closed_form():
@@ -129,11 +130,16 @@ def test_mpmath_fallback_certifies_a_root_at_the_band_edge():
     assert r.chain_dps[5] == 40        # double precision could not decide: mpmath did
     assert r.chain_certified[5]
     assert 0 < r.chain_radius[5] < abs(s5.real)
-    # no double-precision contour can pass between this root and the axis: the
-    # right-half-plane contour runs along Re s = rho instead and the certified root is
-    # counted from the list, with a note saying so
+    # the strip proof (default) counts it from the certified list
     assert not r.failed, r.messages
-    assert any("certified list" in n for n in r.notes[()])
+    assert r.row_count_method == "strips"
+    # no double-precision contour can pass between this root and the axis: with
+    # count="contour" the right-half-plane contour runs along Re s = rho instead and the
+    # certified root is counted from the list, with a note saying so
+    rc = find_roots(QCAR, Vc, kmax=5, count="contour")
+    assert not rc.failed, rc.messages
+    assert any("certified list" in n for n in rc.notes[()])
+    assert rc.rhp_total == r.rhp_total
     assert r.rhp_upper == r.unstable_found() == int(s5.real > 0)
     from stability.locus import encirclement_locus
     loc = encirclement_locus(QCAR, Vc, omega_max=5.5)

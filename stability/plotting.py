@@ -1,0 +1,239 @@
+"""Drawing the results: every ``.plot()`` of the package's result objects hands over here.
+
+Compute first, draw second (as in python-control): the result objects hold the
+numbers, these functions only draw them and never change them.  matplotlib is
+imported inside each function, so importing the package does not import it.
+
+* :func:`plot_roots` - a :class:`~stability.rootset.RootSet` row in the s-plane;
+* :func:`plot_map` - Sueoka's chart of a :class:`~stability.sweep.StabilityMap`;
+* :func:`plot_locus` and its panels - a :class:`~stability.locus.Locus`;
+* :func:`plot_chart` - a :class:`~stability.design.StabilityChart`.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["plot_roots", "plot_map", "plot_locus", "plot_locus_thesis", "plot_locus_zoom",
+           "plot_locus_normalised", "plot_locus_phase", "plot_chart"]
+
+THESIS_RANGE = {"tyre": 10.0, "quarter-car": 15.0}   # |omega| of thesis Figs 3.16 and 3.22
+
+
+def plot_roots(rootset, ax=None, index=()):
+    """Roots of one row of a RootSet in the s-plane (Re s in 1e-6 units).
+
+    Stable and unstable wear-chain roots, uncertified ones ringed, the structural
+    root s = 0 of the quarter car, and a note on the mechanical roots off scale.
+    Returns the Axes.
+    """
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 5), constrained_layout=True)
+    c = np.atleast_1d(rootset.chain[index])
+    scale = 1e6
+    unst = np.atleast_1d(rootset.unstable[index])
+    cert = np.atleast_1d(rootset.chain_certified[index])
+    for sign in (1, -1):
+        lab = sign == 1
+        ax.scatter(c.real[~unst] * scale, sign * c.imag[~unst], s=22, c="tab:blue",
+                   label="stable wear-chain root" if lab else None)
+        ax.scatter(c.real[unst] * scale, sign * c.imag[unst], s=40, c="tab:red", marker="D",
+                   label="unstable wear-chain root" if lab else None)
+        bad = ~cert
+        if bad.any():
+            ax.scatter(c.real[bad] * scale, sign * c.imag[bad], s=90, facecolors="none",
+                       edgecolors="k", label="not certified" if lab else None)
+    if rootset.structural_zero:
+        ax.scatter([0], [0], marker="s", s=50, c="tab:green", label="structural root s = 0")
+    m = np.atleast_1d(rootset.mechanical[index])
+    m = m[np.isfinite(m)]
+    if m.size:
+        ax.annotate(f"{m.size} mechanical root(s) at Re s < {m.real.max():.3g} (off scale)",
+                    xy=(0.02, 0.02), xycoords="axes fraction", fontsize=8)
+    ax.axvline(0, color="k", lw=0.8)
+    ax.set_xlabel(r"Re $s$ [$10^{-6}$ per radian of rotation]")
+    ax.set_ylabel(r"Im $s$ = number of spots [-]")
+    ax.set_title(f"Characteristic roots at {float(rootset.speeds[index]):.1f} km/h "
+                 f"(rhp_total = {int(rootset.rhp_total[index])})")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="best", fontsize=8)
+    return ax
+
+
+def plot_map(stab_map, ax=None, show_stable: bool = True):
+    """Sueoka's chart (thesis Fig 2.8): speed against spot number, bands coloured by growth."""
+    import matplotlib.pyplot as plt
+    from matplotlib.collections import LineCollection
+    from matplotlib.colors import Normalize
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(9, 6), constrained_layout=True)
+    V = stab_map.velocities
+    if show_stable:
+        stable = stab_map.roots.real <= 0
+        VV = np.broadcast_to(V[:, None], stab_map.roots.shape)
+        ax.scatter(VV[stable], stab_map.roots.imag[stable], s=1.5, c="0.75", marker=".",
+                   rasterized=True, label="stable root (grid)")
+    peak = max([b.max_growth_per_rev for b in stab_map.bands], default=0.0)
+    norm = Normalize(0.0, peak * 1e6 if peak > 0 else 1.0)
+    cmap = plt.get_cmap("plasma_r")
+    for k, pieces in stab_map.band_curves.items():
+        for Vb, gb, yb in pieces:
+            pts = np.column_stack([Vb, yb])
+            segs = np.stack([pts[:-1], pts[1:]], axis=1)
+            lc = LineCollection(segs, cmap=cmap, norm=norm, linewidths=6, capstyle="butt")
+            lc.set_array(0.5 * (gb[:-1] + gb[1:]) * 1e6)
+            ax.add_collection(lc)
+    for b in stab_map.bands:      # exact edges; none where the band runs past the range
+        ends = [v for v, o in ((b.v_from, b.open_from), (b.v_to, b.open_to)) if not o]
+        ax.plot(ends, [b.k] * len(ends), "|", color="k", ms=12, mew=1.2)
+    sm = plt.cm.ScalarMappable(norm=norm, cmap=cmap)
+    cb = ax.figure.colorbar(sm, ax=ax, pad=0.01)
+    cb.set_label(r"growth per revolution $e^{2\pi\,\mathrm{Re}\,s}-1$ [$10^{-6}$]")
+    Vc = np.linspace(V[0], V[-1], 400)
+    fn = float(stab_map.model.fn)
+    ax.plot(Vc, stab_map.model.spots_eq28(Vc), "--", color="tab:green", lw=1.5,
+            label=f"eq. 2.8: 7.2$\\pi$ r fn / V (fn = {fn:.1f} Hz)")
+    ax.plot([], [], color=cmap(0.6), lw=6, label="unstable band (exact edges |)")
+    ax.set_xlim(V[0], V[-1])
+    ax.set_ylim(0, int(stab_map.k[-1]) + 0.5)
+    ax.set_xlabel("speed V [km/h]")
+    ax.set_ylabel("Im s = number of spots [-]")
+    name = getattr(stab_map.model, "name", stab_map.model.kind)
+    ax.set_title(f"Stability map, {stab_map.model.kind} model ({name}), "
+                 f"Cwear = {float(stab_map.model.cwear):.4g}")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="upper right", fontsize=9, framealpha=0.9, markerscale=6)
+    return ax
+
+
+def plot_locus(locus, fig=None, thesis_range: float | None = None):
+    """Thesis view (raw det A and zoom) beside the normalised view and the phase count."""
+    import matplotlib.pyplot as plt
+
+    if fig is None:
+        fig = plt.figure(figsize=(12, 9), constrained_layout=True)
+    axs = fig.subplots(2, 2)
+    plot_locus_thesis(locus, axs[0, 0], thesis_range)
+    plot_locus_zoom(locus, axs[0, 1], thesis_range)
+    plot_locus_normalised(locus, axs[1, 0])
+    plot_locus_phase(locus, axs[1, 1])
+    fig.suptitle(f"Encirclement locus, {locus.model.kind} model, {locus.speed:g} km/h, "
+                 f"contour |Im s| < {locus.omega_max:g}, min |g| = {locus.min_distance_to_origin:.2e}"
+                 + (", indented around s = 0" if locus.indented else ""))
+    return fig
+
+
+def _thesis_data(locus, thesis_range):
+    W = THESIS_RANGE[locus.model.kind] if thesis_range is None else thesis_range
+    sel = np.abs(locus.axis_omega) <= W
+    unit = "N/m" if locus.model.kind == "tyre" else "(N/m)$^3$"
+    return W, locus.axis_det_A[sel], unit
+
+
+def plot_locus_thesis(locus, ax, thesis_range=None):
+    """det A(j*omega) over the thesis' range (Figs 3.16, 3.22)."""
+    W, d, unit = _thesis_data(locus, thesis_range)
+    ax.plot(d.real, d.imag, lw=0.8)
+    ax.plot(0, 0, "k+", ms=10)
+    ax.set_title(f"thesis view: det A(j$\\omega$), $|\\omega|$ <= {W:g}")
+    ax.set_xlabel(f"Re det A [{unit}]")
+    ax.set_ylabel(f"Im det A [{unit}]")
+    ax.grid(alpha=0.3)
+    return ax
+
+
+def plot_locus_zoom(locus, ax, thesis_range=None):
+    """The thesis view zoomed at the origin (Figs 3.17, 3.23)."""
+    W, d, unit = _thesis_data(locus, thesis_range)
+    kk = np.arange(1, locus.integer_det_A.size + 1)
+    near = np.abs(locus.integer_det_A[kk <= W])
+    zoom = 3 * near.max() if near.size and near.max() > 0 else 1.0
+    ax.plot(d.real, d.imag, ".-", lw=0.6, ms=2)
+    ax.plot(0, 0, "k+", ms=12)
+    ax.set_xlim(-zoom, zoom)
+    ax.set_ylim(-zoom, zoom)
+    ax.set_title("thesis view at the origin (the passes cannot be read)")
+    ax.set_xlabel(f"Re det A [{unit}]")
+    ax.set_ylabel(f"Im det A [{unit}]")
+    ax.grid(alpha=0.3)
+    return ax
+
+
+def plot_locus_normalised(locus, ax):
+    """g on a logarithmic radius: every pass near the origin visible, winding preserved."""
+    r0 = locus.min_distance_to_origin / 3.0
+    rho = np.log10(np.abs(locus.g) / r0)
+    ph = np.angle(locus.g)
+    ax.plot(rho * np.cos(ph), rho * np.sin(ph), lw=0.8, color="tab:purple")
+    ax.plot(0, 0, "ko", ms=5, label="origin (g = 0)")
+    gp = locus.integer_passes
+    unstable = locus.unstable_k
+    for sgn in (1, -1):
+        gk = gp if sgn == 1 else np.conj(gp)
+        rk = np.log10(np.abs(gk) / r0)
+        xk, yk = rk * np.cos(np.angle(gk)), rk * np.sin(np.angle(gk))
+        ax.scatter(xk[~unstable], yk[~unstable], s=14, c="tab:blue", zorder=3,
+                   label="g(jk), k-spot root stable" if sgn == 1 else None)
+        ax.scatter(xk[unstable], yk[unstable], s=24, c="tab:red", marker="D", zorder=3,
+                   label="g(jk), k-spot root unstable" if sgn == 1 else None)
+    c = np.log10(1.0 / r0)
+    t = np.linspace(0, 2 * np.pi, 200)
+    ax.plot(c * np.cos(t), c * np.sin(t), ":", color="0.5", lw=0.8, label="|g| = 1")
+    ax.set_aspect("equal")
+    ax.set_title(f"normalised view: g = 1 - e$^{{-2\\pi s}}\\mu(s)$, log radius; "
+                 f"winding {locus.winding}")
+    ax.set_xlabel(r"$\log_{10}(|g|/r_0)\,\cos\arg g$ [decades], $r_0$ = min|g|/3")
+    ax.set_ylabel(r"$\log_{10}(|g|/r_0)\,\sin\arg g$ [decades]")
+    ax.legend(loc="upper right", fontsize=7)
+    ax.grid(alpha=0.3)
+    return ax
+
+
+def plot_locus_phase(locus, ax):
+    """Accumulated arg g / 2*pi along the contour: the winding as a staircase."""
+    steps = np.angle(locus.g[1:] / locus.g[:-1])
+    turns = np.concatenate([[0.0], np.cumsum(steps)]) / (2 * np.pi)
+    pos = np.linspace(0, 1, locus.g.size)
+    ax.plot(pos, turns, lw=1.2)
+    ax.set_xlabel("position along the closed contour [fraction]")
+    ax.set_ylabel("accumulated arg g / 2$\\pi$ [turns]")
+    ax.set_title(f"rhp_total = {locus.rhp_total} (rhp_upper {locus.rhp_upper}, "
+                 f"rhp_real {locus.rhp_real})")
+    ax.grid(alpha=0.3)
+    return ax
+
+
+def plot_chart(chart, ax=None):
+    """Speed against the parameter; unstable regions shaded, exact boundaries drawn."""
+    import matplotlib.pyplot as plt
+    if ax is None:
+        _, ax = plt.subplots(figsize=(9, 6), constrained_layout=True)
+    cmap = plt.get_cmap("tab20")
+    ks = sorted({c.k for c in chart.curves} | set(chart.shading))
+    for k in ks:
+        color = cmap((k - 1) % 20)
+        if k in chart.shading:
+            P, V, R = chart.shading[k]
+            ax.contourf(P, V, R, levels=[0, np.inf], colors=[color], alpha=0.25)
+        first = True
+        for c in chart.curves:
+            if c.k != k:
+                continue
+            ax.plot(c.points[:, 0], c.points[:, 1], color=color, lw=1.8,
+                    label=f"k = {k} boundary" if first else None)
+            first = False
+            mid = c.points[len(c.points) // 2]
+            ax.annotate(str(k), mid, fontsize=8, color="k", ha="center", va="center",
+                        bbox=dict(boxstyle="round,pad=0.15", fc="white", ec=color, lw=0.8))
+    from .parameters import SPECS
+    unit = SPECS[chart.parameter].unit
+    ax.set_xlim(*chart.range)
+    ax.set_ylim(*chart.velocities)
+    ax.set_xlabel(f"{chart.parameter} [{unit}]")
+    ax.set_ylabel("speed V [km/h]")
+    ax.set_title(f"Unstable regions (shaded) and exact boundaries Re s_k = 0, {chart.model.kind} model")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+    return ax
