@@ -32,7 +32,6 @@ from stability.locus import encirclement_locus
 from stability.output import atomic_path, check_output_path
 from stability.parameters import MODEL_KEYS, SPECS
 from stability.progress import Progress
-from stability.roots import find_roots
 from stability.sweep import check_sweep_arguments, stability_map
 
 A4 = (8.27, 11.69)
@@ -86,15 +85,17 @@ class ReportData:
     study: list | None
 
 
-def cross_check(model, speed: float, kmax: int = 15, duration: float = CROSS_CHECK_DURATION):
+def cross_check(model, speed: float, kmax: int = 15, duration: float = CROSS_CHECK_DURATION,
+                locus=None):
     """Roots, winding and simulated harmonic growth at one speed (MODEL.md sections 7-8).
 
     The simulation is the exactly linear model (no clipping, no initiation) started
     from a small seed in every harmonic 1..kmax; a harmonic is unstable where its
-    fitted growth per revolution is positive.
+    fitted growth per revolution is positive.  ``locus`` (an encirclement locus at
+    this speed with omega_max = kmax + 0.5, carrying its roots) is reused if given.
     """
-    r = find_roots(model, speed, kmax=kmax)
-    loc = encirclement_locus(model, speed, omega_max=kmax + 0.5)
+    loc = locus if locus is not None else encirclement_locus(model, speed, omega_max=kmax + 0.5)
+    r = loc.roots
     N = 4096
     th = 2 * math.pi * np.arange(N) / N
     seed = 1e-6 * sum(np.cos(k * th + 0.7 * k) for k in range(1, kmax + 1))
@@ -118,10 +119,10 @@ def compute_report(model, vmin, vmax, speeds=(112.0,), study=False, dv=0.1, kmax
     bar.update(1)
     roots, loci, sims, cross = {}, {}, {}, []
     for v in speeds:
-        roots[v] = find_roots(model, v, kmax=kmax)
-        loci[v] = encirclement_locus(model, v)
+        loci[v] = encirclement_locus(model, v, omega_max=kmax + 0.5)   # roots and contour, once
+        roots[v] = loci[v].roots
         sims[v] = simulate(model, v, 100.0)
-        cross.append(cross_check(model, v, kmax=kmax))
+        cross.append(cross_check(model, v, kmax=kmax, locus=loci[v]))
         bar.update(1)
     rows = None
     if study:

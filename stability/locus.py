@@ -101,6 +101,7 @@ class Locus:
     integer_passes: np.ndarray   # g at s = j*k, k = 1..floor(W)
     integer_det_A: np.ndarray    # det A at s = j*k
     unstable_k: np.ndarray       # bool per k = 1..floor(W): the k-spot root has Re s > 0
+    roots: object = None         # the RootSet of the same system (strip-proven counts)
 
     def to_json(self) -> dict:
         return {"model": self.model.kind, "speed_kmh": float(self.speed),
@@ -164,8 +165,8 @@ def encirclement_locus(model, speed: float, omega_max: float | None = None,
     if model.shape != ():
         raise ValueError("encirclement_locus needs scalar parameters")
     kmax = int(omega_max - 0.5)
-    rs = find_roots(model, float(speed), kmax=kmax, cwear=cwear)
-    sysm = DelaySystem(model, float(speed), cwear)
+    sysm = DelaySystem(model, float(speed), cwear)          # one system for roots and contour
+    rs = find_roots(sysm, float(speed), kmax=kmax)
     sR = np.atleast_1d(rs.sigma_max).astype(float)
     ax = axis_setup(sysm, np.atleast_2d(rs.chain), np.atleast_2d(rs.chain_certified),
                     np.atleast_2d(rs.mechanical), np.atleast_2d(rs.mechanical_certified),
@@ -203,6 +204,13 @@ def encirclement_locus(model, speed: float, omega_max: float | None = None,
     rhp_total = winding + int(ax.near_total[0])
     ok = bool(res.ok[0]) and not ax.unresolvable[0]
     message = "; ".join(m for m in (res.message[0], ax.notes.get(0, "")) if m)
+    if rs.failed:
+        ok = False
+        message = "; ".join([message] * bool(message) + ["roots: " + "; ".join(rs.messages.get((), []))])
+    elif rhp_total != int(rs.rhp_total):       # two independent proofs must agree
+        ok = False
+        message = "; ".join([message] * bool(message) + [
+            f"the contour counts {rhp_total} unstable roots, the certified roots {int(rs.rhp_total)}"])
     if (rhp_total - rr) % 2:
         ok = False
         message = (message + "; " if message else "") + "rhp_total and rhp_real differ by an odd number"
@@ -212,7 +220,8 @@ def encirclement_locus(model, speed: float, omega_max: float | None = None,
                  min_distance_to_origin=min_dist, points=int(res.points[0]),
                  indented=eps is not None, control_count=_control_count(g_up), converged=ok,
                  message=message, axis_omega=wa, axis_det_A=da, integer_passes=passes,
-                 integer_det_A=det_int, unstable_k=np.atleast_2d(rs.unstable)[0, 1:kmax + 1])
+                 integer_det_A=det_int, unstable_k=np.atleast_2d(rs.unstable)[0, 1:kmax + 1],
+                 roots=rs)
 
 
 def _control_count(g_up):

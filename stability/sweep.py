@@ -1,18 +1,12 @@
 """Velocity sweeps: the stability map, exact unstable bands, and Sueoka's chart.
 
 For every speed of the grid the roots come from :func:`stability.roots.find_roots`
-(certified, with argument-principle counts).  The **unstable bands** are then
-located exactly along each wear-chain branch s_k(V):
-
-* candidate speeds are added where the first-order theory puts a maximum of
-  Re s_k or a crossing of Re s_k = 0: the per-revolution multiplier in physical
-  frequency, |mu(j*w)|, does not depend on speed, so its maxima and its unit
-  crossings w* map to V = 3.6*r*w*/k for every k.  This is what makes the map
-  independent of the grid: no band is missed however coarse ``dv`` is;
-* every local maximum of Re s_k(V) on the merged grid is refined by bounded
-  scalar maximisation (exact roots, Newton's method at each trial speed);
-* every sign change of Re s_k(V) is located by Brent's method on the exact root
-  to 1e-7 km/h.
+(certified, with proven counts), all from one
+:class:`~stability.characteristic.DelaySystem` built once and rescaled to each
+speed chunk.  The **unstable bands** are located exactly by
+:func:`stability.bands.chain_bands`: band edges solved for (omega, V) directly from
+the speed-independent unit crossings of |mu(j*W)|, so no band is missed however
+coarse ``dv`` is, and the peak growth by golden-section search on the exact roots.
 
 Growth per revolution is e^(2*pi*Re s) - 1; per 1000 km it is
 (1 + growth)^(1e6/(2*pi*r)).
@@ -23,39 +17,14 @@ from dataclasses import dataclass, field
 import math
 
 import numpy as np
-from scipy.optimize import brentq, minimize_scalar
 
-from .characteristic import TWO_PI, DelaySystem, polyval
+from .bands import Band, chain_bands
+from .characteristic import TWO_PI, DelaySystem
 from .progress import Progress
-from .roots import chain_root, find_roots
+from .roots import KMAX_LIMIT, find_roots
 from .rootset import RootSet, concat_rootsets
 
-KMAX_LIMIT = 100
-EDGE_XTOL = 1e-7      # km/h
-
-
-@dataclass
-class Band:
-    """Speed interval where the k-spot root is unstable (Re s_k > 0)."""
-
-    k: int
-    v_from: float            # km/h
-    v_to: float              # km/h
-    open_from: bool          # the band continues below vmin
-    open_to: bool            # the band continues above vmax
-    max_growth_per_rev: float
-    v_max_growth: float      # km/h
-    max_re: float            # Re s_k at the peak [per radian]
-
-    def growth_per_1000km(self, r: float) -> float:
-        """Amplitude factor gained over 1000 km at the peak, minus 1 [-]."""
-        revs = 1e6 / (2 * math.pi * r)
-        return math.expm1(revs * math.log1p(self.max_growth_per_rev))
-
-    def as_dict(self) -> dict:
-        return {"k": self.k, "v_from": self.v_from, "v_to": self.v_to,
-                "open_from": self.open_from, "open_to": self.open_to,
-                "max_growth_per_rev": self.max_growth_per_rev, "v_max_growth": self.v_max_growth}
+__all__ = ["Band", "StabilityMap", "stability_map", "speed_grid", "check_sweep_arguments"]
 
 
 @dataclass
@@ -182,24 +151,6 @@ def check_sweep_arguments(vmin, vmax, dv, kmax) -> None:
         raise ValueError(f"kmax = {kmax} is outside the allowed range 1..{KMAX_LIMIT}")
 
 
-def _first_order_candidates(model, vmin, vmax, kmax):
-    """Physical frequencies [rad/s] of maxima of |mu(j*w)| and of |mu(j*w)| = 1 crossings."""
-    sysm = DelaySystem(model, 1.0)            # Omega irrelevant: use physical coefficients
-    lo = model.Omega(vmin) * 0.5
-    hi = model.Omega(vmax) * (kmax + 0.5)
-    w = np.geomspace(lo, hi, 40000)
-    s = 1j * w
-    H = sysm.cr[0] * polyval(sysm.Aphys[0], s) / polyval(sysm.Dphys[0], s)
-    C = sysm.C[0]
-    a = np.abs(1 - C + C * H)
-    i = np.arange(1, w.size - 1)
-    peaks = w[i[(a[i] >= a[i - 1]) & (a[i] >= a[i + 1])]]
-    sgn = np.sign(a - 1.0)
-    cross = np.flatnonzero(sgn[1:] * sgn[:-1] < 0)
-    crossings = 0.5 * (w[cross] + w[cross + 1])
-    return np.concatenate([peaks, crossings])
-
-
 def stability_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 15,
                   sigma_min: float = -0.05, progress: bool | None = None,
                   chunk: int = 200) -> StabilityMap:
@@ -225,91 +176,24 @@ def stability_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 
                          "for parameter arrays")
     kmax = int(kmax)
     V = speed_grid(float(vmin), float(vmax), float(dv))
-    bar = Progress(V.size + kmax, "stability map", enabled=progress)
+    bar = Progress(V.size + 1, "stability map", enabled=progress)
+    sysm = DelaySystem(model, V)            # built once: every later evaluation rescales it
     parts = []
-    for i in range(0, V.size, chunk):
-        parts.append(find_roots(model, V[i:i + chunk], kmax=kmax, sigma_min=sigma_min))
-        bar.update(min(chunk, V.size - i))
-    rs = concat_rootsets(parts)
-    failed = [float(V[i]) for i in np.flatnonzero(rs.failed)]
-    failures = {float(V[i[0]]): msgs for i, msgs in rs.messages.items() if rs.failed[i[0]]}
-
-    cand_w = _first_order_candidates(model, vmin, vmax, kmax)
-    bands, curves = [], {}
-    for k in range(1, kmax + 1):
-        kb, cb = _bands_for_k(model, k, V, rs.chain[:, k].real, cand_w, vmin, vmax)
-        bands += kb
-        if cb:
-            curves[k] = cb
+    try:
+        for i in range(0, V.size, chunk):
+            parts.append(find_roots(sysm, V[i:i + chunk], kmax=kmax, sigma_min=sigma_min))
+            bar.update(min(chunk, V.size - i))
+        rs = concat_rootsets(parts)
+        failed = [float(V[i]) for i in np.flatnonzero(rs.failed)]
+        failures = {float(V[i[0]]): msgs for i, msgs in rs.messages.items() if rs.failed[i[0]]}
+        found = chain_bands(sysm, float(vmin), float(vmax), kmax, grid=V, re_grid=rs.chain[:, 1:].real)
+        bands, curves = found.bands, found.curves
         bar.update(1)
-    bar.close()
+    finally:
+        bar.close()
     real_root = rs.chain[:, 0].real.copy()
     return StabilityMap(model=model, velocities=V, k=np.arange(1, kmax + 1),
                         roots=rs.chain[:, 1:], certified=rs.chain_certified[:, 1:],
                         real_root=real_root, rhp_upper=rs.rhp_upper, rhp_real=rs.rhp_real,
                         failed_velocities=failed, failures=failures, bands=bands, rootset=rs,
                         band_curves=curves)
-
-
-def _bands_for_k(model, k, V, re_grid, cand_w, vmin, vmax):
-    re_k = lambda v: float(chain_root(model, v, k).real)
-    extra = 3.6 * float(model.r) * cand_w / k
-    extra = extra[(extra > vmin) & (extra < vmax)]
-    if extra.size:
-        re_extra = chain_root(model, extra, k).real
-        Vs = np.concatenate([V, extra])
-        Rs = np.concatenate([re_grid, re_extra])
-        order = np.argsort(Vs, kind="stable")
-        Vs, Rs = Vs[order], Rs[order]
-    else:
-        Vs, Rs = V.copy(), re_grid.copy()
-    # refine every interior local maximum
-    i = np.arange(1, Vs.size - 1)
-    locmax = i[(Rs[i] >= Rs[i - 1]) & (Rs[i] >= Rs[i + 1])]
-    add_V, add_R = [], []
-    for j in locmax:
-        a, b = Vs[j - 1], Vs[j + 1]
-        res = minimize_scalar(lambda v: -re_k(v), bounds=(a, b), method="bounded",
-                              options={"xatol": 1e-7})
-        if -res.fun > Rs[j]:
-            add_V.append(res.x)
-            add_R.append(-res.fun)
-    if add_V:
-        Vs = np.concatenate([Vs, add_V])
-        Rs = np.concatenate([Rs, add_R])
-        order = np.argsort(Vs, kind="stable")
-        Vs, Rs = Vs[order], Rs[order]
-    pos = Rs > 0
-    if not pos.any():
-        return [], []
-    # crossings
-    edges = []
-    for j in np.flatnonzero(pos[1:] != pos[:-1]):
-        vc = brentq(re_k, Vs[j], Vs[j + 1], xtol=EDGE_XTOL, rtol=4 * np.finfo(float).eps)
-        edges.append((j, vc, bool(pos[j + 1])))      # rising edge if the right side is unstable
-    bands, curves = [], []
-    start = (0, float(Vs[0]), True) if pos[0] else None
-    for j, vc, rising in edges:
-        if rising:
-            start = (j + 1, vc, False)
-        else:
-            bands.append(_make_band(model, k, start, (j, vc, False), Vs, Rs))
-            start = None
-    if start is not None:
-        bands.append(_make_band(model, k, start, (Vs.size - 1, float(Vs[-1]), True), Vs, Rs))
-    for b in bands:
-        vb = np.linspace(b.v_from, b.v_to, 60)
-        sb = chain_root(model, vb, k)
-        curves.append((vb, np.expm1(TWO_PI * np.maximum(sb.real, 0.0)), sb.imag))
-    return bands, curves
-
-
-def _make_band(model, k, start, stop, Vs, Rs):
-    j0, v0, open0 = start
-    j1, v1, open1 = stop
-    inside = slice(j0, j1 + 1)
-    jm = j0 + int(np.argmax(Rs[inside]))
-    re_max, v_max = float(Rs[jm]), float(Vs[jm])
-    return Band(k=k, v_from=float(v0), v_to=float(v1), open_from=open0, open_to=open1,
-                max_growth_per_rev=float(np.expm1(TWO_PI * re_max)), v_max_growth=v_max,
-                max_re=re_max)

@@ -1,0 +1,257 @@
+"""Exact unstable speed bands of the wear chain, solved for (omega, V) directly.
+
+A band edge is a speed V at which the k-spot root crosses the imaginary axis:
+s_k = j*omega with e^(2*pi*j*omega) = mu(j*omega).  The multiplier in physical
+frequency, mu(lambda) = 1 - Cwear + Cwear*H(lambda) (lambda = Omega*s [rad/s],
+MODEL.md section 7), does not depend on speed, so the edge conditions separate:
+
+* modulus: |mu(j*W)| = 1 at the physical frequency W = Omega*omega [rad/s]: a
+  speed-independent scalar equation, solved once for all its roots W* (the unit
+  crossings) by Brent's method on ln|mu(j*W)|;
+* phase: 2*pi*omega = arg mu(j*W*) + 2*pi*k, so for every k the edge lies at
+  Omega = 2*pi*W*/(2*pi*k + arg mu(j*W*)), i.e. V = 3.6*r*Omega [km/h].
+
+Every crossing of Re s_k(V) = 0 is one of these (W*, k) pairs, so the edges of
+all spot numbers come from a handful of scalar solves, exact to rounding, and no
+band is missed however coarse the speed grid is.  Which intervals between edges
+are unstable is decided by the exact root at each interval's midpoint.  The peak
+growth in a band is found by golden-section search on the exact root Re s_k(V),
+bracketed by a sampling of the band (and the first-order peaks of |mu(j*W)|).
+
+Growth per revolution is e^(2*pi*Re s) - 1; per 1000 km it is
+(1 + growth)^(1e6/(2*pi*r)).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+
+import numpy as np
+from scipy.optimize import brentq
+
+from .characteristic import KMH, TWO_PI, DelaySystem, polyval
+from .roots import chain_root
+
+__all__ = ["Band", "unit_crossings", "chain_bands", "BandSearch"]
+
+CROSSING_GRID = 40000     # log-spaced samples of |mu(j*W)| between the lowest and highest frequency
+LADDER_STEPS = 10         # samples each side of a resonance, spacing x2 from |Re pole|/16
+PEAK_SAMPLES = 33         # exact roots sampled in each band to bracket its maxima
+PEAK_XTOL = 1e-7          # km/h: golden-section tolerance of the peak speed
+INV_PHI = (math.sqrt(5.0) - 1.0) / 2.0
+
+
+@dataclass
+class Band:
+    """Speed interval where the k-spot root is unstable (Re s_k > 0).
+
+    Attributes
+    ----------
+    k : int
+        Spot number.
+    v_from, v_to : float
+        Edges [km/h] (exact crossings of Re s_k = 0, or the range ends if open).
+    open_from, open_to : bool
+        The band continues below vmin / above vmax.
+    max_growth_per_rev : float
+        Peak growth per revolution e^(2*pi*Re s_k) - 1 [-] in the band.
+    v_max_growth : float
+        Speed of the peak [km/h].
+    max_re : float
+        Re s_k at the peak [1/rad].
+    """
+
+    k: int
+    v_from: float
+    v_to: float
+    open_from: bool
+    open_to: bool
+    max_growth_per_rev: float
+    v_max_growth: float
+    max_re: float
+
+    def growth_per_1000km(self, r: float) -> float:
+        """Amplitude factor gained over 1000 km at the peak, minus 1 [-], for radius r [m]."""
+        revs = 1e6 / (2 * math.pi * r)
+        return math.expm1(revs * math.log1p(self.max_growth_per_rev))
+
+    def as_dict(self) -> dict:
+        """The band as JSON-ready numbers."""
+        return {"k": self.k, "v_from": self.v_from, "v_to": self.v_to,
+                "open_from": self.open_from, "open_to": self.open_to,
+                "max_growth_per_rev": self.max_growth_per_rev, "v_max_growth": self.v_max_growth}
+
+
+def _log_mu_modulus(sysm: DelaySystem, W):
+    """ln|mu(j*W)| in physical frequency W [rad/s] (row 0 of the system)."""
+    s = 1j * np.asarray(W, dtype=float)
+    H = sysm.cr[0] * polyval(sysm.Aphys[0], s) / polyval(sysm.Dphys[0], s)
+    C = sysm.C[0]
+    return np.log(np.abs(1.0 - C + C * H))
+
+
+def unit_crossings(sysm: DelaySystem, w_lo: float, w_hi: float):
+    """All W in (w_lo, w_hi) [rad/s] with |mu(j*W)| = 1, and the local maxima of |mu(j*W)|.
+
+    The grid is log-spaced, refined around every resonance (the imaginary parts of
+    the mechanical poles, with spacing down to their damping |Re p|/16), so narrow
+    peaks of lightly damped modes are not stepped over; each sign change of
+    ln|mu(j*W)| is then solved by Brent's method to rounding.
+
+    Returns
+    -------
+    crossings, peaks : ndarray [rad/s]
+    """
+    grid = [np.geomspace(w_lo, w_hi, CROSSING_GRID)]
+    poles = np.ravel(sysm.physical_poles())
+    for p in poles[poles.imag > 0]:
+        offs = abs(p.real) / 16.0 * 2.0 ** np.arange(LADDER_STEPS)
+        grid.append(np.concatenate([p.imag - offs, [p.imag], p.imag + offs]))
+    W = np.unique(np.concatenate(grid))
+    W = W[(W > w_lo) & (W < w_hi)]
+    f = _log_mu_modulus(sysm, W)
+    i = np.arange(1, W.size - 1)
+    peaks = W[i[(f[i] >= f[i - 1]) & (f[i] >= f[i + 1]) & (f[i] > f[i - 1] + f[i + 1] - f[i])]]
+    sgn = np.sign(f)
+    cross = np.flatnonzero(sgn[1:] * sgn[:-1] < 0)
+    g = lambda w: float(_log_mu_modulus(sysm, w))
+    roots = [brentq(g, W[j], W[j + 1], xtol=1e-300, rtol=4 * np.finfo(float).eps) for j in cross]
+    roots += list(W[sgn == 0])
+    return np.sort(np.asarray(roots, dtype=float)), peaks
+
+
+@dataclass
+class BandSearch:
+    """All bands of one parameter set, with the curves drawn in the chart."""
+
+    bands: list
+    curves: dict         # k -> list of (V, growth per revolution, Im s) arrays along each band
+    edges: dict          # k -> exact edge speeds [km/h] in the range
+
+
+def _edge_speeds(sysm, Wc, r, kmax, vmin, vmax):
+    """k -> sorted edge speeds [km/h] in (vmin, vmax) from the unit crossings Wc."""
+    s = 1j * Wc
+    H = sysm.cr[0] * polyval(sysm.Aphys[0], s) / polyval(sysm.Dphys[0], s)
+    C = sysm.C[0]
+    arg = np.angle(1.0 - C + C * H)
+    out = {}
+    for k in range(1, kmax + 1):
+        Om = TWO_PI * Wc / (TWO_PI * k + arg)
+        V = Om * r / KMH
+        out[k] = np.sort(V[(V > vmin) & (V < vmax)])
+    return out
+
+
+def _golden_max(sysm, ks, a, b):
+    """Maximise Re s_k(V) on [a, b] for many (k, a, b) at once (golden-section search)."""
+    a, b = a.astype(float).copy(), b.astype(float).copy()
+    f = lambda V: chain_root(sysm, V, ks).real
+    c = b - INV_PHI * (b - a)
+    d = a + INV_PHI * (b - a)
+    fc, fd = f(c), f(d)
+    while np.any(b - a > PEAK_XTOL):
+        left = fc > fd                   # the maximum lies in [a, d]
+        b = np.where(left, d, b)
+        a = np.where(left, a, c)
+        c_new = np.where(left, b - INV_PHI * (b - a), d)
+        d_new = np.where(left, c, a + INV_PHI * (b - a))
+        need = np.where(left, c_new, d_new)
+        fn = f(need)
+        fc, fd = np.where(left, fn, fd), np.where(left, fc, fn)
+        c, d = c_new, d_new
+    x = np.where(fc > fd, c, d)
+    return x, np.maximum(fc, fd)
+
+
+def chain_bands(sysm: DelaySystem, vmin: float, vmax: float, kmax: int, curve_points: int = 60,
+                grid=None, re_grid=None) -> BandSearch:
+    """Exact unstable bands of every spot number k = 1..kmax in (vmin, vmax) [km/h].
+
+    Parameters
+    ----------
+    sysm : DelaySystem
+        The model's system (scalar parameters; its speeds do not matter).
+    vmin, vmax : float
+        Speed range [km/h].
+    kmax : int
+        Highest spot number.
+    curve_points : int
+        Points per band of the growth curve drawn in the chart.
+    grid, re_grid : arrays, optional
+        Speeds [km/h] and Re s_k on them (nV, kmax) already computed: they seed the
+        peak search (the exact peaks are found either way).
+
+    Returns
+    -------
+    BandSearch
+    """
+    r = float(np.ravel(sysm._r)[0])
+    if float(sysm.C[0]) == 0.0:        # mu = 1: every root neutral, no band
+        return BandSearch(bands=[], curves={}, edges={k: np.array([]) for k in range(1, kmax + 1)})
+    w_lo = 0.5 * vmin * KMH / r
+    w_hi = (kmax + 0.5) * vmax * KMH / r
+    Wc, Wp = unit_crossings(sysm, w_lo, w_hi)
+    edges = _edge_speeds(sysm, Wc, r, kmax, vmin, vmax)
+    # intervals between consecutive edges, one exact root at each midpoint decides its sign
+    ks, lo, hi = [], [], []
+    for k in range(1, kmax + 1):
+        pts = np.concatenate([[vmin], edges[k], [vmax]])
+        ks += [k] * (pts.size - 1)
+        lo += list(pts[:-1])
+        hi += list(pts[1:])
+    ks, lo, hi = np.array(ks), np.array(lo), np.array(hi)
+    unstable = chain_root(sysm, 0.5 * (lo + hi), ks).real > 0
+    # merge unstable runs into bands
+    runs = []
+    for k in range(1, kmax + 1):
+        sel = np.flatnonzero(ks == k)
+        u = unstable[sel]
+        j = 0
+        while j < u.size:
+            if u[j]:
+                j0 = j
+                while j + 1 < u.size and u[j + 1]:
+                    j += 1
+                runs.append((k, lo[sel[j0]], hi[sel[j]], j0 == 0, j == u.size - 1))
+            j += 1
+    if not runs:
+        return BandSearch(bands=[], curves={}, edges=edges)
+    bk = np.array([b[0] for b in runs])
+    ba = np.array([b[1] for b in runs])
+    bb = np.array([b[2] for b in runs])
+    # bracket the maxima: samples of each band plus the first-order peaks of |mu|
+    t = np.linspace(0.0, 1.0, PEAK_SAMPLES)
+    samp = ba[:, None] + (bb - ba)[:, None] * t[None, :]
+    fo = 3.6 * r * Wp[None, :] / bk[:, None]          # V = 3.6*r*W/k (km/h), Im s ~ k
+    fo = np.where((fo > ba[:, None]) & (fo < bb[:, None]), fo, np.nan)
+    samp = np.sort(np.concatenate([samp, fo], axis=1), axis=1)
+    samp = np.where(np.isnan(samp), bb[:, None], samp)
+    Rs = chain_root(sysm, samp, bk[:, None]).real
+    j = np.argmax(Rs, axis=1)
+    jl = np.maximum(j - 1, 0)
+    jr = np.minimum(j + 1, samp.shape[1] - 1)
+    rows = np.arange(len(runs))
+    vpk, repk = _golden_max(sysm, bk, samp[rows, jl], samp[rows, jr])
+    better = Rs[rows, j] > repk
+    vpk = np.where(better, samp[rows, j], vpk)
+    repk = np.where(better, Rs[rows, j], repk)
+    if grid is not None and re_grid is not None:     # a grid speed can only confirm the maximum
+        for i, (k, a, b, _, _) in enumerate(runs):
+            inside = (grid >= a) & (grid <= b)
+            if inside.any():
+                jj = np.argmax(np.where(inside, re_grid[:, k - 1], -np.inf))
+                if re_grid[jj, k - 1] > repk[i]:
+                    vpk[i], repk[i] = grid[jj], re_grid[jj, k - 1]
+    bands = [Band(k=int(k), v_from=float(a), v_to=float(b), open_from=bool(of), open_to=bool(ot),
+                  max_growth_per_rev=float(np.expm1(TWO_PI * rp)), v_max_growth=float(vp),
+                  max_re=float(rp))
+             for (k, a, b, of, ot), vp, rp in zip(runs, vpk, repk)]
+    tc = np.linspace(0.0, 1.0, curve_points)
+    Vc = ba[:, None] + (bb - ba)[:, None] * tc[None, :]
+    sc = chain_root(sysm, Vc, bk[:, None])
+    curves: dict = {}
+    for i, b in enumerate(bands):
+        curves.setdefault(b.k, []).append((Vc[i], np.expm1(TWO_PI * np.maximum(sc[i].real, 0.0)),
+                                           sc[i].imag))
+    return BandSearch(bands=bands, curves=curves, edges=edges)

@@ -1,0 +1,271 @@
+"""Two-parameter stability charts: exact boundaries Re s_k(p, V) = 0 by continuation.
+
+:func:`stability_chart` traces the boundary curves of the unstable regions in the
+(parameter, speed) plane by pseudo-arclength continuation (the curves, not a
+thresholded grid), seeded from the exact band edges of a few parameter slices and
+from a (parameter, speed) grid of exact roots wherever a sign change lies away
+from every traced curve.  Each continuation step evaluates the root and both
+directional derivatives (implicit-function theorem,
+:func:`stability.sensitivity.root_sensitivity`) from one system.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+import math
+
+import numpy as np
+from scipy.optimize import brentq
+
+from .characteristic import DelaySystem
+from .errors import ParameterError
+from .parameters import check_key
+from .progress import Progress
+from .roots import chain_root
+from .sensitivity import root_sensitivity
+from .sweep import check_sweep_arguments, stability_map
+
+__all__ = ["BoundaryCurve", "StabilityChart", "stability_chart"]
+
+GRID_P, GRID_V = 61, 241     # seeding grid of the chart (parameter x speed)
+
+
+@dataclass
+class BoundaryCurve:
+    """A traced curve Re s_k(p, V) = 0: points [[p, V], ...] and whether it closes."""
+
+    k: int
+    points: np.ndarray
+    closed: bool
+
+
+@dataclass
+class StabilityChart:
+    """Result of :func:`stability_chart`."""
+
+    model: object
+    parameter: str
+    range: tuple
+    velocities: tuple
+    curves: list
+    slices: np.ndarray          # parameter values where the exact bands were seeded
+    slice_bands: list           # per slice: list of Band
+    shading: dict = field(default_factory=dict)   # k -> (P, V, Re s) grid for the fill only
+
+    def to_json(self) -> dict:
+        return {"model": self.model.kind, "parameter": self.parameter,
+                "range": [float(self.range[0]), float(self.range[1])],
+                "velocities_kmh": [float(self.velocities[0]), float(self.velocities[1])],
+                "curves": [{"k": c.k, "points": c.points.tolist(), "closed": bool(c.closed)}
+                           for c in self.curves]}
+
+    def plot(self, ax=None):
+        """Speed against the parameter; unstable regions shaded, exact boundaries drawn."""
+        from .plotting import plot_chart
+        return plot_chart(self, ax=ax)
+
+
+class _Surface:
+    """F(x, y) = Re s_k at normalised (x, y) in the chart box, with its IFT gradient."""
+
+    def __init__(self, model, name, k, prange, vrange):
+        self.model, self.name, self.k = model, name, k
+        self.p0, self.dp = prange[0], prange[1] - prange[0]
+        self.v0, self.dv = vrange[0], vrange[1] - vrange[0]
+
+    def point(self, z):
+        return self.p0 + z[0] * self.dp, self.v0 + z[1] * self.dv
+
+    def value_grad(self, z):
+        p, v = self.point(z)
+        m = self.model.replace(**{self.name: p})
+        s, sv, sp = root_sensitivity(m, v, self.k, self.name)   # one system for all three values
+        return s.real, np.array([sp.real * self.dp, sv.real * self.dv])
+
+    def value(self, z):
+        p, v = self.point(z)
+        return float(chain_root(self.model.replace(**{self.name: p}), v, self.k).real)
+
+
+def _trace(surf, z0, direction, start, max_steps=3000):
+    """Pseudo-arclength continuation from z0 inside the unit box; returns (points, closed)."""
+    pts = [z0]
+    z = z0.copy()
+    _, g = surf.value_grad(z)
+    t = np.array([-g[1], g[0]])
+    t = direction * t / np.linalg.norm(t)
+    h = 0.01
+    at_edge = False
+    for _ in range(max_steps):
+        # predictor, shortened so that it ends on the box edge at the latest
+        with np.errstate(divide="ignore", invalid="ignore"):
+            lim = np.where(t > 0, (1 - z) / t, np.where(t < 0, -z / t, np.inf))
+        h_box = float(np.min(lim))
+        step = min(h, h_box)
+        if step < 1e-9:
+            return np.array(pts), False          # on the edge, heading out
+        at_edge = h_box <= h
+        zp = z + step * t
+        zc = zp.copy()
+        ok = False
+        for _ in range(8):
+            F, g = surf.value_grad(zc)
+            J = np.array([g, t])
+            rhs = np.array([-F, -t @ (zc - zp)])
+            try:
+                dz = np.linalg.solve(J, rhs)
+            except np.linalg.LinAlgError:
+                break
+            zc = zc + dz
+            if np.any(zc < -1e-9) or np.any(zc > 1 + 1e-9):
+                break
+            if np.linalg.norm(dz) < 1e-10:
+                ok = True
+                break
+        if not ok or np.linalg.norm(zc - z) > 2 * step:
+            if at_edge and step < 1e-6:
+                return np.array(pts), False
+            h = step * 0.5
+            if h < 1e-9:
+                break
+            continue
+        tn = np.array([-g[1], g[0]])
+        tn /= np.linalg.norm(tn)
+        if tn @ t < 0:
+            tn = -tn
+        if tn @ t < math.cos(0.3):           # turning too fast: smaller step
+            h = step * 0.5
+            continue
+        pts.append(np.clip(zc, 0, 1))
+        # closed: the new chord passes through the start (the curve is the same zero set)
+        if len(pts) > 10 and _segment_distance(start, z, zc) < 1e-3:
+            pts.append(start)
+            return np.array(pts), True
+        if at_edge:
+            return np.array(pts), False           # reached the box edge
+        z, t = zc, tn
+        h = min(h * 1.3, 0.03)
+    return np.array(pts), False
+
+
+def _segment_distance(p, a, b):
+    """Distance from point p to the segment a-b (normalised chart coordinates)."""
+    ab = b - a
+    L2 = float(ab @ ab)
+    t = 0.0 if L2 == 0 else min(max(float((p - a) @ ab) / L2, 0.0), 1.0)
+    return float(np.linalg.norm(a + t * ab - p))
+
+
+def _near_curve(z, curves, tol):
+    """Does z lie within tol of one of the traced polylines (distance to segments)?"""
+    for c in curves:
+        a, b = c[:-1], c[1:]
+        ab = b - a
+        L2 = np.einsum("ij,ij->i", ab, ab)
+        t = np.clip(np.einsum("ij,ij->i", z - a, ab) / np.where(L2 > 0, L2, 1.0), 0, 1)
+        d = np.linalg.norm(a + t[:, None] * ab - z, axis=1)
+        if d.size and d.min() < tol:
+            return True
+    return False
+
+
+def stability_chart(model, parameter: str, prange, vmin: float, vmax: float, kmax: int = 15,
+                    slices: int = 13, dv: float = 1.0, shade: bool = True,
+                    progress: bool | None = None) -> StabilityChart:
+    """Exact boundary curves of the unstable regions in the (parameter, speed) plane.
+
+    Parameters
+    ----------
+    model : TyreModel or QuarterCarModel
+    parameter : str
+        Thesis symbol to vary (kb, cb, cr, alpha, gamma, ms, ...).
+    prange : (lo, hi)
+        Parameter range [unit of the parameter].
+    vmin, vmax : float
+        Speed range [km/h].
+    kmax : int
+        Highest spot number.
+    slices : int
+        Parameter values at which the exact band edges seed the continuation; a
+        GRID_P x GRID_V (61 x 241) grid of Re s_k adds seeds wherever a sign change lies away from
+        every traced curve (unstable islands between slices).
+    dv : float
+        Speed grid of the seeding slices [km/h] (bands are exact whatever the grid).
+    shade : bool
+        Keep that grid to shade the unstable regions in the plot (the boundaries
+        drawn are the traced curves).
+    """
+    check_key(parameter, model.kind)
+    if parameter in ("mf_variant", "Cwear"):
+        raise ParameterError(f"'{parameter}' cannot be charted")
+    lo, hi = (float(x) for x in prange)
+    if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+        raise ValueError(f"range = {prange} must be two finite numbers, low < high")
+    model.replace(**{parameter: lo})   # validates both ends (raises ParameterError)
+    model.replace(**{parameter: hi})
+    check_sweep_arguments(vmin, vmax, dv, kmax)
+    P = np.linspace(lo, hi, slices)
+    bar = Progress(slices + kmax, f"chart {parameter}", enabled=progress)
+    slice_bands = []
+    for p in P:
+        mp = stability_map(model.replace(**{parameter: p}), vmin, vmax, dv=dv, kmax=kmax,
+                           progress=False)
+        slice_bands.append(mp.bands)
+        bar.update(1)
+    curves = []
+    done_by_k = {k: [] for k in range(1, kmax + 1)}
+
+    def trace_from(k, surf, p, v):
+        z0 = np.array([(p - lo) / (hi - lo), (v - vmin) / (vmax - vmin)])
+        if _near_curve(z0, done_by_k[k], 3e-3):
+            return
+        fwd, closed = _trace(surf, z0, +1, z0)
+        if closed:
+            pts = fwd
+        else:
+            bwd, _ = _trace(surf, z0, -1, z0)
+            pts = np.concatenate([bwd[::-1], fwd[1:]])
+        done_by_k[k].append(pts)
+        phys = np.column_stack([lo + pts[:, 0] * (hi - lo), vmin + pts[:, 1] * (vmax - vmin)])
+        curves.append(BoundaryCurve(k=k, points=phys, closed=closed))
+
+    surfaces = {k: _Surface(model, parameter, k, (lo, hi), (vmin, vmax)) for k in range(1, kmax + 1)}
+    # 1. seeds: the exact band edges on the parameter slices
+    for k in range(1, kmax + 1):
+        for p, bands in zip(P, slice_bands):
+            for b in bands:
+                if b.k != k:
+                    continue
+                for v, is_open in ((b.v_from, b.open_from), (b.v_to, b.open_to)):
+                    if not is_open:
+                        trace_from(k, surfaces[k], p, v)
+        bar.update(1)
+    # 2. seeds from a (parameter, speed) grid: any sign change of Re s_k that no traced
+    #    curve passes near (an unstable island between two slices) starts a new trace
+    Pg = np.linspace(lo, hi, GRID_P)
+    Vg = np.linspace(vmin, vmax, GRID_V)
+    grid_sys = DelaySystem(model.replace(**{parameter: Pg[:, None]}), Vg[None, :])   # built once
+    shading = {}
+    for k in range(1, kmax + 1):
+        R = chain_root(grid_sys, Vg[None, :], k).real
+        if not np.any(R > 0):
+            continue
+        if shade:
+            shading[k] = (np.broadcast_to(Pg[:, None], R.shape), np.broadcast_to(Vg[None, :], R.shape), R)
+        surf = surfaces[k]
+        col = np.argwhere(np.sign(R[:, 1:]) != np.sign(R[:, :-1]))     # along V at fixed p
+        for j, i in col:
+            zmid = np.array([(Pg[j] - lo) / (hi - lo), (0.5 * (Vg[i] + Vg[i + 1]) - vmin) / (vmax - vmin)])
+            if _near_curve(zmid, done_by_k[k], 1e-2):
+                continue
+            f = lambda v: float(chain_root(model.replace(**{parameter: Pg[j]}), v, k).real)
+            trace_from(k, surf, Pg[j], brentq(f, Vg[i], Vg[i + 1], xtol=1e-10))
+        row = np.argwhere(np.sign(R[1:, :]) != np.sign(R[:-1, :]))     # along p at fixed V
+        for j, i in row:
+            zmid = np.array([(0.5 * (Pg[j] + Pg[j + 1]) - lo) / (hi - lo), (Vg[i] - vmin) / (vmax - vmin)])
+            if _near_curve(zmid, done_by_k[k], 1e-2):
+                continue
+            g = lambda p: float(chain_root(model.replace(**{parameter: p}), Vg[i], k).real)
+            trace_from(k, surf, brentq(g, Pg[j], Pg[j + 1], xtol=1e-12 * max(1.0, abs(hi))), Vg[i])
+    bar.close()
+    return StabilityChart(model=model, parameter=parameter, range=(lo, hi), velocities=(vmin, vmax),
+                          curves=curves, slices=P, slice_bands=slice_bands, shading=shading)

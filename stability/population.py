@@ -1,0 +1,218 @@
+"""Large parameter populations: bands and peak growth for many parameter sets.
+
+:func:`design_sweep` evaluates e.g. 10^5 sampled tyres in chunks on any
+``concurrent.futures.Executor`` (a process pool by default;
+``dask.distributed``'s ``Client.get_executor()`` for a cluster).  Within a chunk
+the roots of all parameter sets and speeds come from one vectorised
+:func:`~stability.roots.find_roots` call; the exact bands of each set from
+:func:`~stability.bands.chain_bands`.  With ``store=DIR`` every finished chunk is
+written to disk at once (atomically); an interrupted sweep resumes where it
+stopped without recomputing finished chunks.
+"""
+from __future__ import annotations
+
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+import hashlib
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+
+from .bands import chain_bands
+from .characteristic import TWO_PI, DelaySystem
+from .output import atomic_path
+from .parameters import check_key
+from .progress import Progress
+from .roots import find_roots
+from .sweep import check_sweep_arguments, speed_grid
+
+__all__ = ["DesignSweep", "design_sweep", "evaluate_chunk", "BAND_DTYPE"]
+
+
+@dataclass
+class DesignSweep:
+    """Result of :func:`design_sweep` for n parameter sets.
+
+    Attributes
+    ----------
+    names : tuple of the varied parameters;  values : (n, len(names)) their values
+    max_re : (n, kmax) largest Re s_k on the speed grid and refined maxima
+    peak_growth : (n, kmax) e^(2*pi*max_re) - 1 [-] per revolution
+    bands : structured array, one row per band: point, k, v_from, v_to, open_from,
+        open_to, max_growth_per_rev, v_max_growth
+    failed : (n,) bool, some speed failed the completeness check
+    computed_chunks, loaded_chunks : how the chunks were obtained
+    """
+
+    names: tuple
+    values: np.ndarray
+    speeds: np.ndarray
+    max_re: np.ndarray
+    peak_growth: np.ndarray
+    bands: np.ndarray
+    failed: np.ndarray
+    computed_chunks: int = 0
+    loaded_chunks: int = 0
+
+    def bands_of(self, i: int) -> np.ndarray:
+        return self.bands[self.bands["point"] == i]
+
+    @property
+    def unstable(self) -> np.ndarray:
+        """(n,) some k has a band in the speed range."""
+        return np.isin(np.arange(self.values.shape[0]), self.bands["point"])
+
+
+BAND_DTYPE = np.dtype([("point", "i8"), ("k", "i4"), ("v_from", "f8"), ("v_to", "f8"),
+                       ("open_from", "?"), ("open_to", "?"), ("max_growth_per_rev", "f8"),
+                       ("v_max_growth", "f8")])
+
+
+def evaluate_chunk(model, names, values, vmin, vmax, dv, kmax, check=True, offset=0):
+    """Bands and peak growth for a block of parameter sets (runs in a worker).
+
+    Roots for the whole block come from one vectorised :func:`find_roots` call
+    (parameter arrays broadcast against the speed grid); the band edges are then
+    located exactly per parameter set.
+    """
+    values = np.asarray(values, dtype=float)
+    V = speed_grid(vmin, vmax, dv)
+    n = values.shape[0]
+    block = model.replace(**{nm: values[:, j][:, None] for j, nm in enumerate(names)})
+    rs = find_roots(block, V[None, :], kmax=kmax, check=check)
+    re = rs.chain[..., 1:].real                        # (n, nV, kmax)
+    max_re = re.max(axis=1)
+    rows = []
+    for i in range(n):
+        mi = model.replace(**{nm: float(values[i, j]) for j, nm in enumerate(names)})
+        found = chain_bands(DelaySystem(mi, V), vmin, vmax, kmax, curve_points=2, grid=V,
+                            re_grid=re[i])
+        for b in found.bands:
+            rows.append((offset + i, b.k, b.v_from, b.v_to, b.open_from, b.open_to,
+                         b.max_growth_per_rev, b.v_max_growth))
+            max_re[i, b.k - 1] = max(max_re[i, b.k - 1], b.max_re)
+    return {"max_re": max_re, "bands": np.array(rows, dtype=BAND_DTYPE),
+            "failed": rs.failed.any(axis=1) if check else np.zeros(n, bool)}
+
+
+def _job(args):
+    return evaluate_chunk(*args)
+
+
+def _fingerprint(model, names, values, vmin, vmax, dv, kmax, check, chunk_size):
+    h = hashlib.sha256()
+    h.update(json.dumps({"kind": model.kind, "params": model.parameters(), "names": list(names),
+                         "grid": [vmin, vmax, dv, kmax], "check": check, "chunk": chunk_size},
+                        sort_keys=True).encode())
+    h.update(np.ascontiguousarray(values, dtype=float).tobytes())
+    return h.hexdigest()
+
+
+def design_sweep(model, samples: dict, vmin: float, vmax: float, dv: float = 1.0, kmax: int = 15,
+                 executor: Executor | None = None, chunk_size: int = 50, store=None,
+                 check: bool = True, progress: bool | None = None, max_workers: int | None = None,
+                 on_chunk=None) -> DesignSweep:
+    """Bands and peak growth for many parameter sets, in parallel, resumable.
+
+    Parameters
+    ----------
+    model : the reference model (parameters not in ``samples`` come from it)
+    samples : dict name -> array (n,)
+        The parameter sets (thesis symbols; e.g. 10^5 sampled tyres).
+    vmin, vmax, dv : float
+        Speed grid [km/h]; bands are located exactly whatever the grid.
+    kmax : int
+        Highest spot number.
+    executor : concurrent.futures.Executor, optional
+        Where chunks run.  Default: a ProcessPoolExecutor on all cores.  For a
+        cluster, pass ``dask.distributed.Client(...).get_executor()``.  Pass
+        ``"serial"`` to run in this process.
+    chunk_size : int
+        Parameter sets per chunk.
+    store : path, optional
+        Folder for the chunk files; finished chunks are kept and reused when the
+        same sweep is started again (resume).
+    check : bool
+        Run the argument-principle completeness check at every speed.
+    on_chunk : callable(index), optional
+        Called after each chunk is stored (progress hooks, tests).
+    """
+    check_sweep_arguments(vmin, vmax, dv, kmax)
+    if not samples:
+        raise ValueError("samples must name at least one parameter")
+    names = tuple(samples)
+    for nm in names:
+        check_key(nm, model.kind)
+    cols = [np.asarray(samples[nm], dtype=float).ravel() for nm in names]
+    n = cols[0].size
+    if any(c.size != n for c in cols) or n == 0:
+        raise ValueError("every sample array must have the same, non-zero length")
+    values = np.column_stack(cols)
+    for j, nm in enumerate(names):          # validate every value before any work
+        model.replace(**{nm: values[:, j]})
+    chunk_size = int(chunk_size)
+    if chunk_size < 1:
+        raise ValueError(f"chunk_size = {chunk_size} is outside the allowed range >= 1")
+    starts = list(range(0, n, chunk_size))
+    folder = None
+    if store is not None:
+        folder = Path(store)
+        folder.mkdir(parents=True, exist_ok=True)
+        fp = _fingerprint(model, names, values, vmin, vmax, dv, kmax, check, chunk_size)
+        manifest = folder / "manifest.json"
+        if manifest.exists():
+            old = json.loads(manifest.read_text())
+            if old.get("fingerprint") != fp:
+                raise ValueError(f"store '{folder}' holds a different sweep; use another folder")
+        else:
+            with atomic_path(manifest) as tmp:
+                Path(tmp).write_text(json.dumps({"fingerprint": fp, "n": n, "names": list(names),
+                                                 "chunk_size": chunk_size}))
+    results = {}
+    loaded = 0
+    if folder is not None:
+        for ci, s0 in enumerate(starts):
+            f = folder / f"chunk_{ci:06d}.npz"
+            if f.exists():
+                with np.load(f) as z:
+                    results[ci] = {"max_re": z["max_re"], "bands": z["bands"], "failed": z["failed"]}
+                loaded += 1
+    todo = [ci for ci in range(len(starts)) if ci not in results]
+    bar = Progress(len(starts), "design sweep", enabled=progress)
+    bar.update(loaded)
+
+    def store_chunk(ci, res):
+        results[ci] = res
+        if folder is not None:
+            with atomic_path(folder / f"chunk_{ci:06d}.npz") as tmp:
+                with open(tmp, "wb") as fh:
+                    np.savez(fh, **res)
+        bar.update(1)
+        if on_chunk is not None:
+            on_chunk(ci)
+
+    args = [(model, names, values[starts[ci]:starts[ci] + chunk_size], vmin, vmax, dv, kmax,
+             check, starts[ci]) for ci in todo]
+    if executor == "serial" or (executor is None and len(todo) <= 1):
+        for ci, a in zip(todo, args):
+            store_chunk(ci, _job(a))
+    else:
+        own = executor is None
+        ex = ProcessPoolExecutor(max_workers=max_workers or os.cpu_count()) if own else executor
+        try:
+            futures = {ex.submit(_job, a): ci for ci, a in zip(todo, args)}
+            for fut in as_completed(futures):
+                store_chunk(futures[fut], fut.result())
+        finally:
+            if own:
+                ex.shutdown(wait=True, cancel_futures=True)
+    bar.close()
+    order = range(len(starts))
+    max_re = np.concatenate([results[ci]["max_re"] for ci in order])
+    bands = np.concatenate([results[ci]["bands"] for ci in order])
+    failed = np.concatenate([results[ci]["failed"] for ci in order])
+    return DesignSweep(names=names, values=values, speeds=speed_grid(vmin, vmax, dv),
+                       max_re=max_re, peak_growth=np.expm1(TWO_PI * max_re), bands=bands,
+                       failed=failed, computed_chunks=len(todo), loaded_chunks=loaded)
