@@ -33,8 +33,11 @@ KMH = 1.0 / 3.6          # (km/h) -> (m/s)
 # ----------------------------------------------------------------- polynomials
 def polyval(c, s):
     """Evaluate polynomials with ascending coefficients ``c[..., i]`` at ``s`` (Horner)."""
-    out = c[..., -1] * np.ones_like(s)
-    for i in range(c.shape[-1] - 2, -1, -1):
+    n = c.shape[-1]
+    if n == 1:
+        return c[..., 0] * np.ones_like(s)
+    out = c[..., -1] * s + c[..., -2]
+    for i in range(n - 3, -1, -1):
         out = out * s + c[..., i]
     return out
 

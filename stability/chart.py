@@ -77,13 +77,13 @@ class _Surface:
 
     def value_grad(self, z):
         p, v = self.point(z)
-        m = self.model.replace(**{self.name: p})
+        m = self.model._variant(**{self.name: p})      # inside the validated range [lo, hi]
         s, sv, sp = root_sensitivity(m, v, self.k, self.name)   # one system for all three values
         return s.real, np.array([sp.real * self.dp, sv.real * self.dv])
 
     def value(self, z):
         p, v = self.point(z)
-        return float(chain_root(self.model.replace(**{self.name: p}), v, self.k).real)
+        return float(chain_root(self.model._variant(**{self.name: p}), v, self.k).real)
 
 
 def _trace(surf, z0, direction, start, max_steps=3000):
@@ -257,14 +257,14 @@ def stability_chart(model, parameter: str, prange, vmin: float, vmax: float, kma
             zmid = np.array([(Pg[j] - lo) / (hi - lo), (0.5 * (Vg[i] + Vg[i + 1]) - vmin) / (vmax - vmin)])
             if _near_curve(zmid, done_by_k[k], 1e-2):
                 continue
-            f = lambda v: float(chain_root(model.replace(**{parameter: Pg[j]}), v, k).real)
+            f = lambda v: float(chain_root(model._variant(**{parameter: Pg[j]}), v, k).real)
             trace_from(k, surf, Pg[j], brentq(f, Vg[i], Vg[i + 1], xtol=1e-10))
         row = np.argwhere(np.sign(R[1:, :]) != np.sign(R[:-1, :]))     # along p at fixed V
         for j, i in row:
             zmid = np.array([(0.5 * (Pg[j] + Pg[j + 1]) - lo) / (hi - lo), (Vg[i] - vmin) / (vmax - vmin)])
             if _near_curve(zmid, done_by_k[k], 1e-2):
                 continue
-            g = lambda p: float(chain_root(model.replace(**{parameter: p}), Vg[i], k).real)
+            g = lambda p: float(chain_root(model._variant(**{parameter: p}), Vg[i], k).real)
             trace_from(k, surf, brentq(g, Pg[j], Pg[j + 1], xtol=1e-12 * max(1.0, abs(hi))), Vg[i])
     bar.close()
     return StabilityChart(model=model, parameter=parameter, range=(lo, hi), velocities=(vmin, vmax),

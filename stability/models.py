@@ -13,7 +13,7 @@ which is why the thesis finds both laws give the same relative trends (App. C).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields, replace as _dc_replace
+from dataclasses import dataclass, field, replace as _dc_replace
 from functools import cached_property
 import math
 
@@ -90,6 +90,24 @@ class _Model:
             own["mf"] = self.mf.replace(**mf_changes)
         own.setdefault("name", self.name + "*" if not self.name.endswith("*") else self.name)
         return _dc_replace(self, **own)
+
+    def _variant(self, **changes):
+        """:meth:`replace` for numeric values that need no new validation (engine hot paths).
+
+        For values inside a range whose ends were validated by :meth:`replace` (chart
+        continuation) or within a difference step of a valid value (sensitivities).
+        Names must be model parameters or Magic Formula coefficients.
+        """
+        new = object.__new__(type(self))
+        new.__dict__.update(self.__dict__)
+        new.__dict__.pop("cwear", None)           # the cached wear coefficient depends on them
+        mf_changes = {k: v for k, v in changes.items() if k in MF_KEYS}
+        for k, v in changes.items():
+            if k not in mf_changes:
+                new.__dict__[k] = v if np.ndim(v) else float(v)
+        if mf_changes:
+            new.__dict__["mf"] = self.mf.replace(**mf_changes)
+        return new
 
     def parameters(self) -> dict:
         """All parameters as a flat dict keyed by thesis symbol (angles in degrees)."""

@@ -112,6 +112,8 @@ def _newton_chain_pairs(sysm, rows, k):
     done = fixed.copy()
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         for _ in range(NEWTON_STEPS):
+            if done.all():
+                break
             s = jk + t
             mu, dmu = sysm.mu_and_derivative(s, rows)
             E = np.exp(-TWO_PI * t)

@@ -26,6 +26,7 @@ import math
 import numpy as np
 
 from .characteristic import TWO_PI, DelaySystem
+from .magic_formula import MF_KEYS
 from .parameters import check_key
 from .roots import chain_root
 
@@ -73,10 +74,11 @@ def root_sensitivities(model, speed, k, parameter: str | None = None):
         ds_dV = (s.ravel() / V) * dmu / (TWO_PI * mu - dmu)
         return s, ds_dV.reshape(shape), None
     check_key(parameter, model.kind)
-    p = np.asarray(model.parameters()[parameter], dtype=float)
+    owner = model.mf if parameter in MF_KEYS else model
+    p = np.asarray(model.cwear if parameter == "Cwear" else getattr(owner, parameter), dtype=float)
     h = _step(parameter, p)
     stacked = np.stack(np.broadcast_arrays(p, p - h, p + h))        # (3,) + pshape
-    trio = model.replace(**{parameter: stacked.reshape(stacked.shape + (1,) * speed.ndim)})
+    trio = model._variant(**{parameter: stacked.reshape(stacked.shape + (1,) * speed.ndim)})
     sysm = DelaySystem(trio, speed)               # one system: the value and both difference points
     s0 = chain_root(sysm, speed, k)[0]
     shape = s0.shape
