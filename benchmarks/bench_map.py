@@ -1,54 +1,82 @@
-"""stability-map benchmark: the full command for 10-130 km/h with the plot, both models.
+"""stability-map benchmark against QPmR, both models, k = 1..30, 1201 speeds (10-130 km/h).
 
-Prints the wall time of the command (in this process, PNG written), split into the
-sweep and the drawing, and the ratio to a baseline run here: the plain way to get
-band edges, a dense speed grid (0.002 km/h) of Newton roots thresholded at Re s = 0
-(edges to 1e-3 km/h only, no completeness check), timed on a twentieth of the range
-and scaled.
+Prints, per model:
+
+* the library map: :func:`stability.sweep.stability_map` (certified roots, proven
+  counts at every speed, exact band edges and peaks), warm;
+* the whole command ``stability-map --kmax 30 --json F --out F.png`` start to finish
+  (a fresh interpreter: imports, map, chart and JSON);
+* the baseline run here in the same script: QPmR (``qpmr`` from PyPI, the
+  mapping-based quasi-polynomial root finder of Vyhlidal and Zitek) on the same
+  quasi-polynomial det A(s) = e^(-2*pi*s)*N(s) - D(s) at every speed, region
+  Re -0.05..0.01, Im 0.5..30.5 (roots only: no certificate, no count, no edges);
+
+and the ratios QPmR / library and QPmR / command.  Without qpmr installed
+(``pip install '.[bench]'``) the baseline is reported as skipped.
 
 Run:  python benchmarks/bench_map.py
 """
+import math
 import os
+import subprocess
+import sys
 import tempfile
 import time
 
 import numpy as np
 
 from stability import load_preset
-from stability.cli.map import main as map_main
-from stability.roots import chain_root
-from stability.sweep import stability_map
+from stability.characteristic import DelaySystem, pad
+from stability.sweep import speed_grid, stability_map
+
+REGION = (-0.05, 0.01, 0.5, 30.5)
+KMAX = 30
+
+
+def qpmr_map(model, V):
+    """QPmR roots at every speed; returns (seconds, roots found per speed)."""
+    import warnings
+    import qpmr
+    sysm = DelaySystem(model, V)
+    C = sysm.C[:, None]
+    N = (1 - C) * sysm.D + C * sysm.cr[:, None] * pad(sysm.A, sysm.D.shape[1])
+    delays = np.array([0.0, 2 * math.pi])
+    counts = []
+    t0 = time.perf_counter()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for i in range(V.size):
+            roots, _ = qpmr.qpmr(np.array([-sysm.D[i], N[i]]), delays, region=REGION)
+            counts.append(len(roots))
+    return time.perf_counter() - t0, np.array(counts)
 
 
 def main():
-    out = os.path.join(tempfile.mkdtemp(), "map.png")
-    for kind, preset in (("tyre", "thesis-tyre"), ("quarter-car", "thesis-quarter-car")):
+    V = speed_grid(10.0, 130.0, 0.1)
+    tmp = tempfile.mkdtemp()
+    for preset in ("thesis-tyre", "thesis-quarter-car"):
         m = load_preset(preset)
-        argv = ["--vmin", "10", "--vmax", "130", "--model", kind, "--out", out, "--quiet"]
+        stability_map(m, 10, 130, kmax=KMAX, progress=False)          # warm-up
         t0 = time.perf_counter()
-        code = map_main(argv)
-        t_cold = time.perf_counter() - t0            # includes importing matplotlib the first time
+        reps = 5
+        for _ in range(reps):
+            mp = stability_map(m, 10, 130, kmax=KMAX, progress=False)
+        t_lib = (time.perf_counter() - t0) / reps
+        cmd = [sys.executable, "-m", "stability.cli.map", "--preset", preset, "--kmax", str(KMAX),
+               "--json", os.path.join(tmp, "m.json"), "--out", os.path.join(tmp, "m.png"), "--quiet"]
         t0 = time.perf_counter()
-        code = map_main(argv)
+        code = subprocess.run(cmd, env={**os.environ, "MPLBACKEND": "Agg"}).returncode
         t_cmd = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        mp = stability_map(m, 10, 130, progress=False)
-        t_map = time.perf_counter() - t0
-        import matplotlib.pyplot as plt
-        t0 = time.perf_counter()
-        ax = mp.plot()
-        ax.figure.savefig(out, dpi=150)
-        plt.close(ax.figure)
-        t_plot = time.perf_counter() - t0
-        V = np.arange(10, 16, 0.002)          # 1/20 of the range
-        t0 = time.perf_counter()
-        re = chain_root(m, V[:, None], np.arange(1, 16)[None, :]).real
-        edges = int(np.sum(np.diff(np.sign(re), axis=0) != 0))
-        t_base = (time.perf_counter() - t0) * 20
-        print(f"{kind:12s} command {t_cmd:.2f} s warm, {t_cold:.2f} s cold (exit {code}; sweep {t_map:.2f} s, chart "
-              f"{t_plot:.2f} s), {len(mp.bands)} bands, edges to 1e-7 km/h; "
-              f"dense-grid baseline {t_base:.2f} s for edges to 1e-3 km/h "
-              f"(ratio {t_base / t_cmd:.1f}x)")
+        line = (f"{preset:20s} library map {t_lib:.3f} s ({V.size} speeds x k = 1..{KMAX}, "
+                f"{len(mp.bands)} bands, failed {len(mp.failed_velocities)}, uncertified "
+                f"{mp.uncertified}); command {t_cmd:.2f} s (exit {code})")
+        try:
+            t_q, counts = qpmr_map(m, V)
+        except ImportError:
+            print(line + "; QPmR: skipped (pip install '.[bench]')")
+            continue
+        print(line + f"; QPmR {t_q:.2f} s (roots per speed {counts.min()}..{counts.max()}): "
+              f"library {t_q / t_lib:.0f}x, command {t_q / t_cmd:.1f}x faster")
 
 
 if __name__ == "__main__":

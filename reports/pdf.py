@@ -306,7 +306,7 @@ def build_report(models, path, vmin: float = 10.0, vmax: float = 130.0, speeds=(
     from matplotlib.backends.backend_pdf import PdfPages
     from matplotlib.figure import Figure      # no pyplot: the caller's backend is left alone
 
-    with atomic_path(path) as tmp, matplotlib.rc_context({"pdf.fonttype": 42}):
+    with atomic_path(path) as tmp, matplotlib.rc_context({"pdf.fonttype": 3}):
         with PdfPages(tmp) as pdf:
             info = pdf.infodict()
             info["Title"] = "Polygonal tyre wear: stability report"

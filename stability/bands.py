@@ -27,7 +27,6 @@ from dataclasses import dataclass
 import math
 
 import numpy as np
-from scipy.optimize import brentq
 
 from .characteristic import KMH, TWO_PI, DelaySystem, polyval
 from .roots import chain_root
@@ -114,10 +113,50 @@ def unit_crossings(sysm: DelaySystem, w_lo: float, w_hi: float):
     peaks = W[i[(f[i] >= f[i - 1]) & (f[i] >= f[i + 1]) & (f[i] > f[i - 1] + f[i + 1] - f[i])]]
     sgn = np.sign(f)
     cross = np.flatnonzero(sgn[1:] * sgn[:-1] < 0)
-    g = lambda w: float(_log_mu_modulus(sysm, w))
-    roots = [brentq(g, W[j], W[j + 1], xtol=1e-300, rtol=4 * np.finfo(float).eps) for j in cross]
-    roots += list(W[sgn == 0])
-    return np.sort(np.asarray(roots, dtype=float)), peaks
+    roots = _bracketed_roots(lambda w: _log_mu_modulus(sysm, w), W[cross], W[cross + 1],
+                             f[cross], f[cross + 1])
+    return np.sort(np.concatenate([roots, W[sgn == 0]])), peaks
+
+
+def _bracketed_roots(f, a, b, fa, fb, iterations: int = 200):
+    """Roots of f in the brackets [a, b] (f(a)*f(b) < 0), all at once, to rounding.
+
+    Regula falsi with the Illinois modification (superlinear), with a bisection
+    step whenever the bracket does not shrink by half: always converges.
+    """
+    a, b, fa, fb = (np.array(x, dtype=float) for x in (a, b, fa, fb))
+    side = np.zeros(a.size, int)
+    for _ in range(iterations):
+        width = b - a
+        active = width > 4 * np.finfo(float).eps * np.maximum(np.abs(a), np.abs(b))
+        if not active.any():
+            break
+        with np.errstate(divide="ignore", invalid="ignore"):
+            x = b - fb * (b - a) / (fb - fa)
+        bad = ~np.isfinite(x) | (x <= a) | (x >= b)
+        x = np.where(bad, 0.5 * (a + b), x)
+        fx = f(x)
+        left = np.sign(fx) == np.sign(fa)         # the root lies in [x, b]
+        zero = fx == 0
+        a_new = np.where(left, x, a)
+        b_new = np.where(left, b, x)
+        fa_new = np.where(left, fx, np.where(side == -1, 0.5 * fa, fa))
+        fb_new = np.where(left, np.where(side == 1, 0.5 * fb, fb), fx)
+        side = np.where(left, 1, -1)
+        slow = (b_new - a_new) > 0.5 * width      # force a bisection next time
+        mid = 0.5 * (a_new + b_new)
+        if slow.any():
+            fm = f(mid)
+            lm = np.sign(fm) == np.sign(fa_new)
+            a_new = np.where(slow & lm, mid, a_new)
+            fa_new = np.where(slow & lm, fm, fa_new)
+            b_new = np.where(slow & ~lm, mid, b_new)
+            fb_new = np.where(slow & ~lm, fm, fb_new)
+        a, b, fa, fb = (np.where(active & ~zero, n, o) for n, o in
+                        ((a_new, a), (b_new, b), (fa_new, fa), (fb_new, fb)))
+        a = np.where(zero, x, a)
+        b = np.where(zero, x, b)
+    return np.where(np.abs(fa) < np.abs(fb), a, b)
 
 
 @dataclass

@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import math
 
-import mpmath
 import numpy as np
 
 from .errors import ConvergenceError
@@ -132,6 +131,7 @@ def polish_mp(sysm, row, s0, k, dps):
     Returns (root as mpc, |F(root)| relative to the size of F's two terms).
     Raises :class:`~stability.errors.ConvergenceError` if the relative residual is not below 10^(-dps/2).
     """
+    import mpmath            # imported where precision decides, not with the package
     with mpmath.workdps(dps):
         f = _MpFunction(sysm, row, k, mpmath.mp)
         z = mpmath.findroot(f.F, mpmath.mpc(s0), df=f.dF, solver="newton",
@@ -151,6 +151,7 @@ def krawczyk_mp(sysm, row, z, k, dps):
     The box half-width starts at |Re z|/2 and shrinks (down to |Re z|/1e6)
     until the Krawczyk test succeeds.
     """
+    import mpmath
     iv = mpmath.iv
     with mpmath.workdps(dps):
         re = abs(mpmath.mpf(z.real))

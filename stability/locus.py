@@ -93,7 +93,6 @@ class Locus:
     min_distance_to_origin: float
     points: int
     indented: bool
-    control_count: int | None
     converged: bool
     message: str
     axis_omega: np.ndarray       # imaginary-axis samples (both signs), sorted
@@ -102,6 +101,18 @@ class Locus:
     integer_det_A: np.ndarray    # det A at s = j*k
     unstable_k: np.ndarray       # bool per k = 1..floor(W): the k-spot root has Re s > 0
     roots: object = None         # the RootSet of the same system (strip-proven counts)
+
+    @property
+    def control_count(self) -> int | None:
+        """Encirclements counted by python-control on the same contour data (computed on use).
+
+        Importing python-control takes a second or more, so it is done only when the
+        cross-check is asked for.
+        """
+        if "_control" not in self.__dict__:
+            n_up = (self.g.size + 1) // 2
+            self.__dict__["_control"] = _control_count(self.g[:n_up])
+        return self.__dict__["_control"]
 
     def to_json(self) -> dict:
         return {"model": self.model.kind, "speed_kmh": float(self.speed),
@@ -218,7 +229,7 @@ def encirclement_locus(model, speed: float, omega_max: float | None = None,
                  g=g, det_A=det, winding=winding, winding_raw=float(res.winding_raw[0]),
                  rhp_total=rhp_total, rhp_upper=(rhp_total - rr) // 2, rhp_real=rr,
                  min_distance_to_origin=min_dist, points=int(res.points[0]),
-                 indented=eps is not None, control_count=_control_count(g_up), converged=ok,
+                 indented=eps is not None, converged=ok,
                  message=message, axis_omega=wa, axis_det_A=da, integer_passes=passes,
                  integer_det_A=det_int, unstable_k=np.atleast_2d(rs.unstable)[0, 1:kmax + 1],
                  roots=rs)

@@ -52,8 +52,12 @@ def save_figure(fig, path) -> None:
 
 
 def write_json(data, path) -> None:
-    """Write JSON atomically; ``-`` writes to stdout."""
-    text = json.dumps(data, indent=1, allow_nan=False)
+    """Write JSON atomically; ``-`` writes to stdout.
+
+    Compact (no indentation): the C encoder is used, an order of magnitude faster on
+    the maps' root arrays; any JSON viewer indents it.
+    """
+    text = json.dumps(data, allow_nan=False, separators=(",", ":"))
     if str(path) == "-":
         import sys
         sys.stdout.write(text + "\n")

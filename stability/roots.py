@@ -41,7 +41,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import mpmath
 import numpy as np
 
 from .certify import krawczyk_mp, polish_mp, rouche_double
@@ -270,7 +269,7 @@ def _mp_certify(sysm, b, s0, k, dps):
     except ConvergenceError as exc:
         return complex(s0), False, 0.0, f"k={k}: {exc}"
     ok, r = krawczyk_mp(sysm, b, z, int(k), dps)
-    msg = "" if ok else f"k={k}: Re s = {mpmath.nstr(z.real, 5)} could not be certified at {dps} digits"
+    msg = "" if ok else f"k={k}: Re s = {float(z.real):.5g} could not be certified at {dps} digits"
     return complex(z), ok, r, msg
 
 
