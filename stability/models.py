@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 
-from .magic_formula import MF_KEYS, MagicFormula
+from .magic_formula import MF_CLASSES, MF_KEYS, TIR_KEYS, MagicFormula
 from .parameters import (MODEL_KEYS, ParameterError, check_key, validate_cwear,
                          validate_value)
 from .wear import wear_coefficient
@@ -61,10 +61,10 @@ class _Model:
         for name in MODEL_KEYS[self.kind]:
             object.__setattr__(self, name, validate_value(name, getattr(self, name)))
         object.__setattr__(self, "Cwear", validate_cwear(self.Cwear))
-        if not isinstance(self.mf, MagicFormula):
-            raise ParameterError("mf must be a MagicFormula")
-        for k in MF_KEYS:
-            validate_value(k, getattr(self.mf, k))
+        if not isinstance(self.mf, MF_CLASSES):
+            raise ParameterError("mf must be a MagicFormula, MagicFormula52 or MagicFormula6")
+        for k, v in self.mf.coefficients().items():
+            validate_value(k, v)
 
     # ---------------------------------------------------------------- API
     def replace(self, **changes):
@@ -79,10 +79,15 @@ class _Model:
             if key == "name":
                 own[key] = value
                 continue
-            check_key(key, self.kind)
-            if key in MF_KEYS:
+            if key in self.mf.coefficients():      # any coefficient of this form (MF 5.2/6.x too)
                 mf_changes[key] = value
-            elif key == "mf_variant":
+                continue
+            if key in MF_KEYS or key in TIR_KEYS:
+                raise ParameterError(f"'{key}' is not a coefficient of the {self.mf.variant} "
+                                     f"Magic Formula of '{self.name}'; its coefficients are: "
+                                     + ", ".join(self.mf.coefficients()))
+            check_key(key, self.kind)
+            if key == "mf_variant":
                 mf_changes["variant"] = value
             else:
                 own[key] = value

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import ParameterError
-from .magic_formula import MF_KEYS
+from .magic_formula import MF_KEYS, TIR_SPECS
 
 
 
@@ -55,7 +55,7 @@ _SPECS = [
     ParameterSpec("g", "m/s^2", "gravitational acceleration", "positive"),
     ParameterSpec("Fzn", "N", "Magic Formula nominal load", "positive"),
 ] + [ParameterSpec(k, "-", f"Magic Formula coefficient {k} (App. B)", "finite")
-     for k in MF_KEYS if k != "Fzn"]
+     for k in MF_KEYS if k != "Fzn"] + [ParameterSpec(*s) for s in TIR_SPECS]
 
 SPECS: dict[str, ParameterSpec] = {s.name: s for s in _SPECS}
 
