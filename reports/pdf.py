@@ -174,6 +174,9 @@ def _title_page(fig, data: ReportData):
         lines.append(f"  {k:<8} {params[k]:>14.6g}  {sp.unit:<6} {sp.description}")
     mf = ", ".join(f"{k} {v:g}" for k, v in m.mf.coefficients().items())
     lines += ["", f"Magic Formula ({m.mf.variant} form):"]
+    if getattr(m.mf, "source", ""):
+        lines[-1] = (f"Magic Formula from the property file '{m.mf.source}', FITTYP {m.mf.fittyp} "
+                     f"({m.mf.variant} form), coefficients used:")
     lines += ["  " + part for part in textwrap.wrap(mf, 92)]
     lines += ["", "Reading: Im s of a root = number of spots; growth per revolution = e^(2 pi Re s) - 1.",
               "Roots are certified (a disc of radius < |Re s| proven to hold exactly one root);",

@@ -26,6 +26,15 @@ def add_model_arguments(p: argparse.ArgumentParser) -> None:
     src = p.add_mutually_exclusive_group()
     src.add_argument("--params", metavar="FILE.toml", help="parameter file (TOML)")
     src.add_argument("--preset", metavar="NAME", help="shipped parameter set, e.g. thesis-tyre")
+    p.add_argument("--tir", metavar="FILE.tir",
+                   help="MF-Tyre property file (FITTYP 6/21/52, 61, 62): Magic Formula, belt mass, "
+                        "radius; applied on top of --preset/--params, --set on top of it")
+    p.add_argument("--tir-fn", metavar="HZ", type=float,
+                   help="measured belt frequency [Hz]: with the file's load curve gives cb and cr "
+                        "(eqs. 4.4-4.5); without it cb, cr stay the base set's")
+    p.add_argument("--tir-speed", metavar="KMH", type=float,
+                   help="speed [km/h] at which the file's rolling radius and load curve are "
+                        "evaluated (default the file's LONGVL)")
     p.add_argument("--set", metavar="NAME=VALUE", action="append", default=[],
                    help="override one parameter (thesis symbol, SI units, angles in deg); repeatable")
 
@@ -50,6 +59,12 @@ def model_from_arguments(args):
     if args.model and args.model != model.kind:
         raise ParameterError(f"--model {args.model} disagrees with the parameter set "
                              f"'{model.name}', which is a {model.kind} set")
+    tir = getattr(args, "tir", None)
+    if tir:
+        from ..tir import load_tir
+        model = load_tir(tir, base=model, fn=args.tir_fn, speed=args.tir_speed).model
+    elif getattr(args, "tir_fn", None) is not None or getattr(args, "tir_speed", None) is not None:
+        raise ParameterError("--tir-fn and --tir-speed need --tir FILE")
     changes = {}
     for item in args.set:
         if "=" not in item:
