@@ -341,6 +341,28 @@ class TirResult:
     contact_length: float | None = None
     notes: tuple = field(default_factory=tuple)
 
+    def plot(self, ax=None):
+        """Fy0 against slip [deg] at 0.5, 1 and 1.5 times FNOMIN, the model's camber, and Fn0."""
+        import matplotlib.pyplot as plt
+        if ax is None:
+            ax = plt.figure(figsize=(6, 4), layout="constrained").add_subplot()
+        alpha = np.linspace(-12.0, 12.0, 241)
+        gamma = float(np.deg2rad(self.model.gamma))
+        for f, style in ((0.5, ":"), (1.0, "-"), (1.5, "--")):
+            Fz = f * self.mf.Fzn
+            ax.plot(alpha, self.mf.lateral_force(Fz, np.deg2rad(alpha), gamma), style,
+                    label=f"Fz = {Fz:.0f} N")
+        ax.plot(alpha, self.mf.lateral_force(self.Fn0, np.deg2rad(alpha), gamma), "k-", lw=0.8,
+                label=f"Fn0 = {self.Fn0:.0f} N")
+        ax.axvline(float(self.model.alpha), color="grey", lw=0.8, label="toe of the model")
+        ax.set_xlabel("slip angle alpha [deg]")
+        ax.set_ylabel("pure lateral force Fy0 [N]")
+        ax.set_title(f"{Path(self.path).name}: FITTYP {self.fittyp} ({self.version}), "
+                     f"camber {float(self.model.gamma):g} deg", size=9)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+        return ax
+
     def summary(self) -> str:
         """A few lines saying what came from the file."""
         lines = [f"{self.path}: FITTYP {self.fittyp} ({self.version})",

@@ -585,3 +585,15 @@ def test_report_title_page_lists_the_file(mf61_file):
     text = "\n".join(t.get_text() for t in fig.texts)
     assert "property file 'tyre.tir', FITTYP 61" in text
     assert "pKy4 1.9" in text and "pPy5 0.4" in text and "LKYC 0.9" in text
+
+
+def test_result_plot_draws_the_force_of_the_file(mf61_file):
+    import matplotlib
+    matplotlib.use("Agg")
+    res = quiet_load(mf61_file)
+    ax = res.plot()
+    assert "[deg]" in ax.get_xlabel() and "[N]" in ax.get_ylabel()
+    line = next(ln for ln in ax.get_lines() if ln.get_label().startswith("Fn0"))
+    a, F = line.get_xdata(), line.get_ydata()
+    for i in (10, 120, 200):
+        assert F[i] == pytest.approx(fy_mf61(MF61, MF61_SCALING, res.Fn0, a[i] * DEG, 0.0, 2.2e5, 2.0e5), rel=1e-12)
