@@ -265,6 +265,14 @@ def _atan(x):
     return _Dual(np.arctan(x.v), x.d / (1.0 + x.v ** 2)) if isinstance(x, _Dual) else np.arctan(x)
 
 
+def _at_most_one(x):
+    """min(x, 1), with derivative 0 where the limit acts."""
+    if isinstance(x, _Dual):
+        over = x.v > 1.0
+        return _Dual(np.where(over, 1.0, x.v), np.where(over, 0.0, x.d))
+    return np.minimum(x, 1.0)
+
+
 def _value(x):
     return x.v if isinstance(x, _Dual) else x
 
@@ -449,8 +457,10 @@ class MagicFormula6(_PropertyFileMF):
     alpha* = tan(alpha) and gamma* = sin(gamma) (4.E3, 4.E4); no turn slip
     (zeta_i = 1); LMUY* = LMUY (LMUV, the slip-speed decay of 4.E7, is not in
     this steady model) and LMUY' = LMUY* (4.E8 with A_mu = 1, as TNO evaluates
-    it); the small epsilons that guard 4.E26 and 4.E27 against Fz = 0 are left
-    out (Fz > 0 here), and so is any clipping of Ey.  MF 6.2's pure lateral
+    it); Ey is limited to 1 as 4.E24 states (MF 5.2 and the thesis form are
+    not: App. E never reaches it); the small epsilons that guard 4.E26 and
+    4.E27 against Fz = 0 are left out (Fz > 0 here; they change Fy by ~1e-7
+    relative in implementations that keep them).  MF 6.2's pure lateral
     force differs from 6.1's only in the sign of that epsilon, so the two
     variants ``"mf61"`` and ``"mf62"`` give the same numbers.
     """
@@ -521,6 +531,7 @@ class MagicFormula6(_PropertyFileMF):
         Dy = mu_y * Fz                                                # (4.E22)
         Ey = ((p.pEy1 + p.pEy2 * dfz)                                 # (4.E24)
               * (1.0 + p.pEy5 * g ** 2 - (p.pEy3 + p.pEy4 * g) * np.sign(_value(alpha_y))) * p.LEY)
+        Ey = _at_most_one(Ey)                                         # (4.E24): Ey <= 1
         By = Kya / (Cy * Dy)                                          # (4.E26)
         x = By * alpha_y
         return Dy * _sin(Cy * _atan(x - Ey * (x - _atan(x)))) + SVy   # (4.E19)

@@ -98,7 +98,7 @@ def fy_mf52(c, s, Fz, alpha, gamma, Fz0=4000.0):
     return dy * math.sin(cy * math.atan(by * ay - ey * (by * ay - math.atan(by * ay)))) + svy
 
 
-def fy_mf61(c, s, Fz, alpha, gamma, p, p0, Fz0=4000.0):
+def fy_mf61(c, s, Fz, alpha, gamma, p, p0, Fz0=4000.0, raw_ey=None):
     """MF 6.1 pure lateral force, Pacejka (2012) 4.E19-4.E30, no turn slip, scalar."""
     L = {k: s.get(k, 1.0) for k in ("LFZO", "LCY", "LMUY", "LEY", "LKY", "LKYC", "LHY", "LVY")}
     ta, sg = math.tan(alpha), math.sin(gamma)
@@ -118,6 +118,9 @@ def fy_mf61(c, s, Fz, alpha, gamma, p, p0, Fz0=4000.0):
     dy = muy * Fz
     sgn = 1.0 if ay > 0 else (-1.0 if ay < 0 else 0.0)
     ey = (c["PEY1"] + c["PEY2"] * d) * (1 + c["PEY5"] * sg ** 2 - (c["PEY3"] + c["PEY4"] * sg) * sgn) * L["LEY"]
+    if raw_ey is not None:
+        raw_ey.append(ey)
+    ey = min(ey, 1.0)                                   # "Ey <= 1" (4.E24)
     by = kya / (cy * dy)
     return dy * math.sin(cy * math.atan(by * ay - ey * (by * ay - math.atan(by * ay)))) + svy
 
@@ -208,12 +211,26 @@ def test_mf61_pressure_set_and_mf62(mf61_file, tmp_path):
     assert r62.mf.lateral_force(4500.0, 1.5 * DEG, 1.0 * DEG) == pytest.approx(ref, rel=1e-12)
 
 
-@pytest.mark.parametrize("which", ["mf52", "mf61"])
+def test_mf61_curvature_limited_to_one(tmp_path):
+    c = {**MF61, "PEY1": 0.9, "PEY2": 0.5, "PEY3": -0.3}      # Ey > 1 at high load
+    mf = quiet_load(write(tmp_path, tir_lines(61, c, MF61_SCALING))).mf
+    raw = []
+    for Fz in LOADS:
+        for a in SLIPS:
+            ref = fy_mf61(c, MF61_SCALING, Fz, a * DEG, 1.0 * DEG, 2.2e5, 2.0e5, raw_ey=raw)
+            assert mf.lateral_force(Fz, a * DEG, 1.0 * DEG) == pytest.approx(ref, rel=1e-12)
+    assert sum(e > 1 for e in raw) >= 3 and sum(e < 1 for e in raw) >= 3   # both sides exercised
+
+
+@pytest.mark.parametrize("which", ["mf52", "mf61", "mf61-limited"])
 def test_analytic_dFy_dFz_against_central_difference(which, tmp_path):
     if which == "mf52":
         mf = quiet_load(write(tmp_path, tir_lines(52, APP_E, MF52_SCALING))).mf
-    else:
+    elif which == "mf61":
         mf = quiet_load(write(tmp_path, tir_lines(61, MF61, MF61_SCALING))).mf
+    else:
+        c = {**MF61, "PEY1": 0.9, "PEY2": 0.5, "PEY3": -0.3}
+        mf = quiet_load(write(tmp_path, tir_lines(61, c, MF61_SCALING))).mf
     for Fz in LOADS:
         for a in SLIPS:
             for g in CAMBERS:
