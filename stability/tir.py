@@ -404,9 +404,9 @@ def _read_mf(tf: TirFile, fittyp: int, pressure, notes: list):
             used["pi"] = tf.find("INFLPRES", "OPERATING_CONDITIONS").line
         else:
             kw["pi"] = float(pressure)
-        phy3 = tf.find("PHY3", "LATERAL_COEFFICIENTS")
-        if phy3 is not None and phy3.value != 0:
-            _warn(notes, f"{tf.path}:{phy3.line}: PHY3 = {phy3.value:g} is not part of the "
+        phy3 = tf.number("PHY3", "LATERAL_COEFFICIENTS")
+        if phy3:
+            _warn(notes, f"{tf.path}:{tf.find('PHY3').line}: PHY3 = {phy3:g} is not part of the "
                   f"{version} lateral force (the camber stiffness PKY6, PKY7 is); ignored")
     elif pressure is not None:
         raise ParameterError(f"{tf.path}: pressure: MF 5.2 (FITTYP {fittyp}) has no pressure "
@@ -712,6 +712,9 @@ def write_tir(obj, path, *, radius: float | None = None) -> None:
         warnings.warn("write_tir: the thesis form of pKy3, pVy3, pVy4 (MODEL.md section 3) is "
                       "written as MF 5.2, whose camber terms differ; the two agree at zero camber",
                       TirWarning, stacklevel=2)
+    if model is not None and model.cb < model.cr:
+        warnings.warn("write_tir: cb < cr; reading the file back with fn gives them swapped "
+                      "(eqs. 4.4-4.5 take the larger root as cb)", TirWarning, stacklevel=2)
     src = f"parameter set '{model.name}'" if model is not None else "a Magic Formula set"
     out = ["[MDI_HEADER]",
            "FILE_TYPE                = 'tir'",
@@ -731,7 +734,7 @@ def write_tir(obj, path, *, radius: float | None = None) -> None:
         out.append("PROPERTY_FILE_FORMAT     = 'PAC2002'")
     out += [f"FITTYP                   = {fittyp:<24d} $ {FITTYP_VERSIONS[fittyp]}",
             "TYRESIDE                 = 'LEFT'",
-            f"LONGVL                   = {16.7!r:<24} $ reference speed [m/s]",
+            f"LONGVL                   = {16.7!r:<24} $ reference speed [m/s] (no speed terms below)",
             "$------------------------------------------------------------dimension",
             "[DIMENSION]",
             f"UNLOADED_RADIUS          = {_fmt(R0):<24} $ free radius [m]"]

@@ -387,6 +387,8 @@ def test_writer_round_trip_mf61_quarter_car(mf61_file, tmp_path):
         write_tir(qc.mf, tmp_path / "bare.tir")
     write_tir(qc.mf, tmp_path / "bare.tir", radius=0.3)
     assert quiet_load(tmp_path / "bare.tir").mf.coefficients() == qc.mf.coefficients()
+    with pytest.warns(TirWarning, match="swapped"):
+        write_tir(qc.replace(cb=2e5, cr=3e5), tmp_path / "swap.tir")
     # one tyre per file; nothing written on refusal
     with pytest.raises(ParameterError, match="array"):
         write_tir(load_preset("thesis-tyre").replace(kb=np.array([100.0, 200.0])), tmp_path / "arr.tir")
