@@ -20,6 +20,8 @@ from typing import Literal
 
 import numpy as np
 
+from .errors import ParameterError
+
 Variant = Literal["thesis", "pacejka2002"]
 
 #: Coefficient names of the pure lateral force, in the order of App. E.
@@ -319,7 +321,6 @@ class _PropertyFileMF:
     _variants: tuple = ()
 
     def __post_init__(self):
-        from .errors import ParameterError
         if self.variant not in self._variants:
             raise ParameterError(
                 f"mf_variant = {self.variant!r} is not allowed for {type(self).__name__}; "
@@ -332,7 +333,6 @@ class _PropertyFileMF:
 
     def replace(self, **changes):
         """Return a copy with the given coefficients changed."""
-        from .errors import ParameterError
         unknown = [k for k in changes if k not in self.coefficients() and k not in _META]
         if unknown:
             raise ParameterError(
