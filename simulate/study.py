@@ -13,7 +13,6 @@ from dataclasses import dataclass, replace as dc_replace
 
 import numpy as np
 
-from stability.parameters import check_key
 from .simulator import Initiation, simulate
 
 RUN_SETTINGS = ("speed", "duration", "init_length", "init_height")
@@ -111,7 +110,7 @@ def parameter_study(model, vary: str, factors=None, values=None, speed: float = 
     if factors is not None and values is not None:
         raise ValueError("give factors or values, not both")
     if vary not in RUN_SETTINGS:
-        check_key(vary, model.kind)
+        model.check_parameter(vary)
         if vary in ("mf_variant", "Cwear"):
             raise ValueError(f"'{vary}' cannot be varied in a study")
     init = Initiation() if initiation is None else initiation

@@ -18,7 +18,6 @@ from scipy.optimize import brentq
 
 from .characteristic import DelaySystem
 from .errors import ParameterError
-from .parameters import check_key
 from .progress import Progress
 from .roots import chain_root
 from .sensitivity import root_sensitivity
@@ -194,7 +193,7 @@ def stability_chart(model, parameter: str, prange, vmin: float, vmax: float, kma
         Keep that grid to shade the unstable regions in the plot (the boundaries
         drawn are the traced curves).
     """
-    check_key(parameter, model.kind)
+    model.check_parameter(parameter)
     if parameter in ("mf_variant", "Cwear"):
         raise ParameterError(f"'{parameter}' cannot be charted")
     lo, hi = (float(x) for x in prange)

@@ -96,6 +96,15 @@ class _Model:
         own.setdefault("name", self.name + "*" if not self.name.endswith("*") else self.name)
         return _dc_replace(self, **own)
 
+    def check_parameter(self, name: str) -> None:
+        """Raise :class:`ParameterError` unless ``name`` is a parameter of this model.
+
+        Model parameters, ``Cwear``, ``mf_variant`` and every coefficient of the
+        model's own Magic Formula form (MF 5.2 / 6.x coefficients included).
+        """
+        if name not in self.mf.coefficients():
+            check_key(name, self.kind)
+
     def _variant(self, **changes):
         """:meth:`replace` for numeric values that need no new validation (engine hot paths).
 
@@ -106,7 +115,8 @@ class _Model:
         new = object.__new__(type(self))
         new.__dict__.update(self.__dict__)
         new.__dict__.pop("cwear", None)           # the cached wear coefficient depends on them
-        mf_changes = {k: v for k, v in changes.items() if k in MF_KEYS}
+        coefficients = self.mf.coefficients()
+        mf_changes = {k: v for k, v in changes.items() if k in coefficients}
         for k, v in changes.items():
             if k not in mf_changes:
                 new.__dict__[k] = v if np.ndim(v) else float(v)

@@ -23,7 +23,6 @@ import numpy as np
 from .bands import chain_bands
 from .characteristic import TWO_PI, DelaySystem
 from .output import atomic_path
-from .parameters import check_key
 from .progress import Progress
 from .roots import find_roots
 from .sweep import check_sweep_arguments, speed_grid
@@ -144,7 +143,7 @@ def design_sweep(model, samples: dict, vmin: float, vmax: float, dv: float = 1.0
         raise ValueError("samples must name at least one parameter")
     names = tuple(samples)
     for nm in names:
-        check_key(nm, model.kind)
+        model.check_parameter(nm)
     cols = [np.asarray(samples[nm], dtype=float).ravel() for nm in names]
     n = cols[0].size
     if any(c.size != n for c in cols) or n == 0:

@@ -26,8 +26,6 @@ import math
 import numpy as np
 
 from .characteristic import TWO_PI, DelaySystem
-from .magic_formula import MF_KEYS
-from .parameters import check_key
 from .roots import chain_root
 
 __all__ = ["root_sensitivity", "root_sensitivities", "BandSensitivity", "band_sensitivities",
@@ -73,8 +71,8 @@ def root_sensitivities(model, speed, k, parameter: str | None = None):
         V = np.broadcast_to(speed, shape).ravel()
         ds_dV = (s.ravel() / V) * dmu / (TWO_PI * mu - dmu)
         return s, ds_dV.reshape(shape), None
-    check_key(parameter, model.kind)
-    owner = model.mf if parameter in MF_KEYS else model
+    model.check_parameter(parameter)
+    owner = model.mf if parameter in model.mf.coefficients() else model
     p = np.asarray(model.cwear if parameter == "Cwear" else getattr(owner, parameter), dtype=float)
     h = _step(parameter, p)
     stacked = np.stack(np.broadcast_arrays(p, p - h, p + h))        # (3,) + pshape
@@ -160,7 +158,7 @@ def band_sensitivities(stab_map, parameter: str) -> list:
     list of BandSensitivity, one per band (all evaluated in one batch).
     """
     model = stab_map.model
-    check_key(parameter, model.kind)
+    model.check_parameter(parameter)
     bands = stab_map.bands
     if not bands:
         return []
