@@ -81,7 +81,6 @@ def cxroots_baseline(model, v, t_ours_per_speed, kmax=5, limit=300.0):
     import multiprocessing as mproc
     q = mproc.Queue()
     p = mproc.Process(target=_cxroots_worker, args=(model.name, v, kmax, q))
-    t0 = time.perf_counter()
     p.start()
     p.join(limit)
     if p.is_alive():

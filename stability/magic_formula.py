@@ -418,7 +418,10 @@ class MagicFormula52(_PropertyFileMF):
     _variants = ("mf52",)
 
     def _fy0(self, Fz, alpha, gamma):
-        """Equations of Pacejka (2002) / MF-Tyre 5.2, pure side slip (numbers: Pacejka 2012's 4.E*, 5.2 form)."""
+        """Equations of Pacejka (2002) / MF-Tyre 5.2, pure side slip.
+
+        Equation numbers: Pacejka (2012)'s 4.E*, in the 5.2 form.
+        """
         p = self
         alpha = np.asarray(alpha, dtype=float)
         gamma_y = np.asarray(gamma, dtype=float) * p.LGAY             # gamma_y = gamma*LGAY

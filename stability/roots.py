@@ -566,7 +566,8 @@ def _solve(sysm, kmax, sigma_min, sR, bound, method, dps, check, count) -> RootS
             notes.setdefault(b, []).extend(v)
     else:
         m1 = np.full(B, -1)
-        comp = CompletenessStage(region_count=m1, roots_found=_roots_found(proofs, sigma_min, sR), rhp_upper=m1.copy(),
+        comp = CompletenessStage(region_count=m1, roots_found=_roots_found(proofs, sigma_min, sR),
+                                 rhp_upper=m1.copy(),
                                  rhp_real=m1.copy(), rhp_total=m1.copy(), contour_points=np.zeros(B, int),
                                  row_method=np.full(B, "none", dtype=object), messages={}, notes={})
     neutral_rows = np.flatnonzero(sysm.C == 0)

@@ -615,7 +615,8 @@ def load_tir(path, base=None, *, fn: float | None = None, speed: float | None = 
         else:
             cb, cr = _split_linear(ctot, mb, fn)
         changes.update(cb=cb, cr=cr)
-        src = "Q_FZ1, Q_FZ2, Q_V1, Q_V2" if "Q_FZ1" not in curve_used else "VERTICAL_STIFFNESS, Q_FZ2, Q_V1, Q_V2"
+        src = ("Q_FZ1, Q_FZ2, Q_V1, Q_V2" if "Q_FZ1" not in curve_used
+               else "VERTICAL_STIFFNESS, Q_FZ2, Q_V1, Q_V2")
         from_file["cb"] = from_file["cr"] = f"{src} with fn = {fn:g} Hz (eqs. 4.4-4.5)"
 
     contact = _contact_length(tf, six, R0, Fz0, Cz, Fn0)
