@@ -1,4 +1,9 @@
-"""Characteristic roots: analytic cases, independent mpmath solves, counts, certification."""
+"""Characteristic roots: analytic cases, independent mpmath solves, counts, certification.
+
+The references are written in the tests (tests/independent.py, from MODEL.md): the
+tyre's 2x2 determinant expanded by hand, the quarter car's 4x4 by mpmath.det, Cwear
+from an mpmath Magic Formula; nothing here calls stability.reference.
+"""
 import math
 
 import mpmath
@@ -9,18 +14,38 @@ from scipy.optimize import brentq
 from stability import load_preset
 from stability.characteristic import (characteristic_matrix, det_A, det_A_and_derivative,
                                       wear_multiplier)
-from stability.reference import det_A_mp, reference_root
 from stability.roots import find_roots
+
+import independent as ind
+from failures import force_krawczyk_failure
 
 TYRE = load_preset("thesis-tyre")
 QCAR = load_preset("thesis-quarter-car")
 
+mp_det_tyre = ind.det_tyre          # 2x2 of eqs. 3.29/3.31, expanded by hand
+mp_det_qcar = ind.det_qcar          # mpmath.det of the 4x4 of MODEL.md section 6
 
-def mp_det_tyre(m, V, s):
-    return det_A_mp(m, V, s)
+# package roots against the 40-digit solves below: |Re s| differs by at most 4.8e-17
+# (measured over the 160 roots of test_roots_agree_with_independent_mpmath_solve; Re s is
+# ~1e-6, so ~5e-11 relative); tolerance ~4x that.  Im s (up to 20) to a few ulps.
+RE_AGREEMENT = 2e-16
+IM_AGREEMENT = 1e-14
+CWEAR_AGREEMENT = 1e-12  # relative; package (analytic App. F chain rule) vs mpmath.diff: 2e-15
 
 
-mp_det_qcar = mp_det_tyre
+def mp_root(mp_det, model, V, s0, dps=40, C=None):
+    """Root of the test's own determinant near s0 at dps digits, and |det(z)|/|det(z + 1e-3)|.
+
+    30 guard digits: the quarter car's det A is of order 1e22 with entries up to 1e12
+    (mpmath.det cancels ~21 digits near a root).  Newton with mpmath's numerical
+    derivative, independent of the package's analytic one.
+    """
+    with mpmath.workdps(dps + 30):
+        C = ind.cwear(model) if C is None else mpmath.mpf(C)
+        f = lambda s: mp_det(model, V, s, C)
+        z = mpmath.findroot(f, mpmath.mpc(s0), solver="newton", df=lambda s: mpmath.diff(f, s),
+                            verify=False)
+        return z, abs(f(z)) / abs(f(z + mpmath.mpf("1e-3")))
 
 
 def test_cwear_zero_gives_exact_integers():
@@ -70,11 +95,14 @@ def test_roots_agree_with_independent_mpmath_solve(model, mp_det, V):
     assert r.region_count == r.roots_found
     assert np.all(r.chain_residual < 1e-13)
     assert r.chain_certified.all()
+    assert float(ind.cwear(model)) == pytest.approx(float(model.cwear), rel=CWEAR_AGREEMENT)
     for k in range(1, 21):
         s0 = complex(r.chain[k])
-        ref, rel = reference_root(model, V, s0, dps=40)
+        ref, rel = mp_root(mp_det, model, V, s0, dps=40)
         assert rel < 1e-30                      # a converged 40-digit root
-        assert abs(complex(ref) - s0) < 1e-12
+        assert abs(float(ref.real) - s0.real) < RE_AGREEMENT
+        assert abs(float(ref.imag) - s0.imag) < IM_AGREEMENT
+        assert abs(float(ref.imag) - k) < 0.5   # the k-spot root, not a neighbour
 
 
 def test_mechanical_roots_when_region_moved_left():
@@ -139,11 +167,9 @@ def test_mpmath_fallback_certifies_a_root_at_the_band_edge():
     loc = encirclement_locus(QCAR, Vc, omega_max=5.5)
     assert loc.converged and loc.rhp_total == r.rhp_total and "certified list" in loc.message
     # whichever path, the sign agrees with a 50-digit independent solve
-    mpmath.mp.dps = 50
-    f = lambda s: mp_det_qcar(QCAR, Vc, s)
-    ref = mpmath.findroot(f, mpmath.mpc(complex(s5)), verify=False)
-    assert abs(f(ref)) < 1e-40 * abs(f(ref + 1e-3))
-    mpmath.mp.dps = 15
+    # the same Cwear as the package: at |Re s| ~ 1e-21 the sign is a property of this function
+    ref, rel = mp_root(mp_det_qcar, QCAR, Vc, complex(s5), dps=50, C=float(QCAR.cwear))
+    assert rel < 1e-40
     assert np.sign(float(ref.real)) == np.sign(s5.real)
 
 
@@ -211,3 +237,48 @@ def test_large_batches_are_blocked_with_identical_results(monkeypatch):
     np.testing.assert_array_equal(blocked.chain, whole.chain)
     np.testing.assert_array_equal(blocked.rhp_total, whole.rhp_total)
     np.testing.assert_array_equal(blocked.chain_certified, whole.chain_certified)
+
+
+def _near_axis_speed():
+    """A speed where the quarter car's 5-spot root is within ~1e-20 of the axis (independent solve)."""
+    return ind.band_edge(QCAR, 5, 105.0, 112.0, xtol=1e-13)
+
+
+def test_failed_krawczyk_marks_the_root_uncertified_and_the_row_failed(monkeypatch):
+    Vc = _near_axis_speed()
+    honest = find_roots(QCAR, Vc, kmax=5)
+    assert honest.chain_dps[5] == 40 and honest.chain_certified[5] and not honest.failed
+    force_krawczyk_failure(monkeypatch)
+    r = find_roots(QCAR, Vc, kmax=5)
+    assert not r.chain_certified[5] and r.chain_radius[5] == 0.0
+    assert r.uncertified >= 1
+    # never silently stable: the row is failed and says which root and why
+    assert r.failed and not r.converged
+    msgs = " ".join(r.messages[()])
+    assert "k=5" in msgs and "could not be certified" in msgs
+    # the roots that double precision certified on its own are untouched
+    assert r.chain_certified[1:5].all()
+
+
+def test_real_unstable_root_with_negative_cwear():
+    """Cwear pinned at -0.5 (capacity falling with load): e^(2 pi s) = mu(s) has a real root
+    s > 0.  For real s, mu(s) = 1 - C + C*cr/P(s) is real (eqs. 3.29/3.31, MODEL.md 7)."""
+    C, V = -0.5, 50.0
+    m = TYRE
+    Om = V / 3.6 / m.r
+
+    def f(s):           # the real characteristic equation, written from MODEL.md
+        P = m.mb * Om ** 2 * s ** 2 + m.kb * Om * s + m.cb + m.cr
+        return math.exp(2 * math.pi * s) - (1 - C + C * m.cr / P)
+
+    assert f(0.0) < 0 < f(1.0)
+    s_real = brentq(f, 0.0, 1.0, xtol=1e-16)
+    r = find_roots(m, V, kmax=10, cwear=C)
+    assert not r.failed, r.messages
+    assert r.rhp_real == 1
+    assert r.chain[0].imag == 0 and r.chain_certified[0]
+    assert r.chain[0].real == pytest.approx(s_real, rel=1e-15)   # measured 2e-16
+    # the complex chain: rhp_upper equals the independently solved unstable k
+    unstable_k = [k for k in range(1, 11) if ind.re_chain(m, V, k, C=C) > 0]
+    assert r.rhp_upper == len(unstable_k) == r.unstable_found()
+    assert r.rhp_total == 2 * r.rhp_upper + 1

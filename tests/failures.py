@@ -1,0 +1,49 @@
+"""Forcing numerical failures in tests, at one clearly named place each.
+
+The failure paths (an uncertifiable root, a completeness count that disagrees) cannot
+be reached with honest input on demand, so the tests replace one function of the
+package for the duration of one test.  ``replace_everywhere`` rebinds every
+module-level name in the ``stability`` package that refers to the function, so that
+the forcing holds wherever the internals import it from.
+"""
+from __future__ import annotations
+
+import sys
+
+
+def replace_everywhere(monkeypatch, original, replacement) -> int:
+    """Rebind every ``stability.*`` module attribute that is ``original``; return how many."""
+    n = 0
+    for name, mod in list(sys.modules.items()):
+        if mod is None or not (name == "stability" or name.startswith("stability.")):
+            continue
+        for attr, value in list(vars(mod).items()):
+            if value is original:
+                monkeypatch.setattr(mod, attr, replacement)
+                n += 1
+    assert n, f"{original!r} is bound nowhere in the stability package"
+    return n
+
+
+def force_krawczyk_failure(monkeypatch) -> None:
+    """FORCES THE FAILURE: the interval Krawczyk test (stability.certify.krawczyk_mp)
+    answers 'not proven' (False, radius 0.0) for every root it is asked about."""
+    import stability.certify as certify
+
+    replace_everywhere(monkeypatch, certify.krawczyk_mp, lambda *args, **kw: (False, 0.0))
+
+
+def force_completeness_miscount(monkeypatch, extra: int = 2) -> None:
+    """FORCES THE FAILURE: every argument-principle count (stability.counting.count_zeros)
+    reports ``extra`` more zeros than it found, so the region count cannot equal the
+    number of roots listed."""
+    import stability.counting as counting
+
+    original = counting.count_zeros
+
+    def miscount(*args, **kw):
+        res = original(*args, **kw)
+        res.count = res.count + extra
+        return res
+
+    replace_everywhere(monkeypatch, original, miscount)
