@@ -10,6 +10,9 @@ from stability.cli.locus import main
 from stability.locus import encirclement_locus
 from stability.roots import find_roots
 
+import independent as ind
+from failures import force_krawczyk_failure
+
 TYRE = load_preset("thesis-tyre")
 QCAR = load_preset("thesis-quarter-car")
 
@@ -80,3 +83,23 @@ def test_cli_json_and_bad_input(tmp_path, capsys):
         err = capsys.readouterr().err
         assert err.count("\n") == 1 and "Traceback" not in err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["l.json", "l.png"]
+
+
+def test_cli_exit_3_when_a_near_axis_root_cannot_be_certified(tmp_path, capsys, monkeypatch):
+    # 1e-6 km/h above the quarter car's 5-spot band edge (the test's own mpmath solve):
+    # Re s_5 ~ 1.8e-13, so no double-precision contour passes between the root and the
+    # axis and the count rests on the root's certificate
+    V = ind.band_edge(QCAR, 5, 105.0, 112.0, xtol=1e-13) + 1e-6
+    assert 0 < ind.re_chain(QCAR, V, 5) < 1e-12
+    argv = ["--model", "quarter-car", "--speed", repr(V), "--omega-max", "5.5"]
+    out, js = tmp_path / "l.png", tmp_path / "l.json"
+    assert main(argv + ["--json", str(js), "--out", str(out)]) == 0     # honest: certified
+    assert json.loads(js.read_text())["rhp_total"] == 2
+    capsys.readouterr()
+    force_krawczyk_failure(monkeypatch)
+    assert main(argv + ["--json", str(js), "--out", str(out)]) == 3
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err and "not proven" in err
+    d = json.loads(js.read_text())                    # results written, saying what failed
+    assert d["converged"] is False and "sign is not proven" in d["message"]
+    assert out.stat().st_size > 0

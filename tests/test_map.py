@@ -11,6 +11,9 @@ from stability.cli.map import main
 from stability.roots import find_roots
 from stability.sweep import stability_map
 
+import independent as ind
+from failures import force_completeness_miscount, force_krawczyk_failure
+
 TYRE = load_preset("thesis-tyre")
 QCAR = load_preset("thesis-quarter-car")
 
@@ -25,16 +28,16 @@ def test_band_edges_agree_with_independent_root_solves(maps, kind):
     mp = maps[kind]
     assert mp.bands
     h = 1e-5       # km/h, well above the 1e-7 km/h edge tolerance
+    C = float(ind.cwear(mp.model))         # the test's own Magic Formula Cwear (eq. 3.22)
     for b in mp.bands:
         probes = []
         if not b.open_from:
             probes += [(b.v_from + h, True), (b.v_from - h, False)]
         if not b.open_to:
             probes += [(b.v_to - h, True), (b.v_to + h, False)]
+        # the sign of Re s_k from the test's own 30-digit solve of e^(2 pi s) = mu(s)
         for V, unstable in probes:
-            r = find_roots(mp.model, V, kmax=b.k)
-            assert r.chain_certified[b.k]
-            assert (r.chain[b.k].real > 0) == unstable, (b, V)
+            assert (ind.re_chain(mp.model, V, b.k, C=C) > 0) == unstable, (b, V)
 
 
 def test_tyre_bands_are_below_the_eq28_speeds(maps):
@@ -48,6 +51,9 @@ def test_tyre_bands_are_below_the_eq28_speeds(maps):
     assert ks == list(range(4, 16))
     b5 = [b for b in maps["tyre"].bands if b.k == 5][0]
     assert b5.v_from == pytest.approx(98.515, abs=1e-3) and b5.v_to == pytest.approx(111.213, abs=1e-3)
+    # the edges against the test's own Brent solve on its mpmath root (98.515104, 111.212591)
+    assert b5.v_from == pytest.approx(ind.band_edge(TYRE, 5, 98.4, 98.6), abs=1e-7)
+    assert b5.v_to == pytest.approx(ind.band_edge(TYRE, 5, 111.1, 111.3), abs=1e-7)
 
 
 def test_quarter_car_wide_unsprung_band(maps):
@@ -194,3 +200,59 @@ def test_cli_warning_is_one_line_and_progress_on_request(tmp_path, capsys):
     main(["--vmin", "100", "--vmax", "110", "--dv", "5", "--kmax", "3",
           "--out", str(tmp_path / "m.png"), "--progress"])
     assert "stability map [" in capsys.readouterr().err
+
+
+# ------------------------------------------------------------ exit status 3
+def _run_map(tmp_path, capsys, argv):
+    out, js = tmp_path / "m.png", tmp_path / "m.json"
+    code = main(argv + ["--out", str(out), "--json", str(js), "--quiet"])
+    err = capsys.readouterr().err
+    return code, err, out, js
+
+
+def test_exit_3_when_a_root_cannot_be_certified(tmp_path, capsys, monkeypatch):
+    # 1e-6 km/h above the quarter car's 5-spot band edge (the test's own solve) Re s_5 is
+    # ~1.8e-13: too close to the axis for double precision, so mpmath/Krawczyk must decide
+    Vc = ind.band_edge(QCAR, 5, 105.0, 112.0, xtol=1e-13) + 1e-6
+    assert 0 < ind.re_chain(QCAR, Vc, 5) < 1e-12
+    force_krawczyk_failure(monkeypatch)
+    code, err, out, js = _run_map(tmp_path, capsys, [
+        "--model", "quarter-car", "--vmin", repr(Vc - 1.0), "--vmax", repr(Vc), "--dv", "0.5",
+        "--kmax", "5"])
+    assert code == 3
+    assert err.count("\n") == 1 and "Traceback" not in err and "uncertified" in err
+    d = json.loads(js.read_text())        # results written; the JSON says what failed
+    assert out.stat().st_size > 0
+    assert d["velocities_kmh"][-1] == Vc
+    assert d["uncertified"] >= 1 and d["roots"]["certified"][-1][4] is False
+    assert d["failed_velocities"] == [Vc]
+    reasons = " ".join(d["failures"][0]["reasons"])
+    assert d["failures"][0]["speed_kmh"] == Vc and "k=5" in reasons and "certified" in reasons
+
+
+def test_exit_3_when_the_completeness_check_fails(tmp_path, capsys, monkeypatch):
+    force_completeness_miscount(monkeypatch)
+    code, err, out, js = _run_map(tmp_path, capsys, ["--vmin", "100", "--vmax", "110", "--dv", "5",
+                                                      "--kmax", "6"])
+    assert code == 3
+    assert err.count("\n") == 1 and "completeness" in err
+    d = json.loads(js.read_text())
+    assert d["failed_velocities"] == [100.0, 105.0, 110.0]
+    for f in d["failures"]:
+        assert any("argument principle counts" in r and "were found" in r for r in f["reasons"])
+
+
+def test_numerical_error_inside_a_command_exits_3(tmp_path, capsys, monkeypatch):
+    import stability.cli.map as cli_map
+    from stability.errors import ConvergenceError
+
+    def diverging(*args, **kw):      # FORCES THE FAILURE: the sweep raises numerical trouble
+        raise ConvergenceError("Newton did not converge for the k=3 root at 101 km/h")
+
+    monkeypatch.setattr(cli_map, "stability_map", diverging)
+    monkeypatch.chdir(tmp_path)
+    code = main(["--vmin", "100", "--vmax", "110", "--quiet"])
+    err = capsys.readouterr().err
+    assert code == 3
+    assert err == "stability-map: numerical failure: Newton did not converge for the k=3 root at 101 km/h\n"
+    assert list(tmp_path.iterdir()) == []          # nothing computed, nothing written

@@ -15,6 +15,11 @@ from stability.roots import find_roots
 TYRE = load_preset("thesis-tyre")
 QCAR = load_preset("thesis-quarter-car")
 
+# simulated growth per revolution against the roots' e^(2 pi Re s) - 1: measured relative
+# differences 8.2e-4 (tyre k=5), 2.7e-4 (tyre k=3), 8.8e-4 (quarter car k=1), 3.3e-4
+# (quarter car k=3) at 4096 samples per revolution; tolerance ~3x the worst case
+GROWTH_AGREEMENT = 3e-3
+
 
 @pytest.mark.parametrize("model, V, ks", [(TYRE, 105.0, (5, 3)), (QCAR, 80.0, (1, 3))],
                          ids=["tyre", "quarter-car"])
@@ -31,7 +36,7 @@ def test_harmonic_growth_matches_roots(model, V, ks):
     unstable, stable = ks
     assert r.growth_per_rev[unstable] > 0 > r.growth_per_rev[stable]
     for k in ks:
-        assert g[k] == pytest.approx(r.growth_per_rev[k], rel=0.02)
+        assert g[k] == pytest.approx(r.growth_per_rev[k], rel=GROWTH_AGREEMENT)
 
 
 @pytest.mark.parametrize("model", [TYRE, QCAR], ids=["tyre", "quarter-car"])
@@ -100,6 +105,17 @@ def test_contact_loss_is_reported():
     res = simulate(TYRE, 112.0, 1.0, nonlinear=True, initiation=Initiation(height=-0.02),
                    stop_on_contact_loss=False)
     assert res.contact_loss is not None and res.contact_loss["force_N"] <= 0
+
+
+def test_wear_sim_exit_3_on_contact_loss(tmp_path, capsys, monkeypatch):
+    # a 2 cm dip lifts the belt off the road (Fn <= 0): numerical trouble, not bad input
+    monkeypatch.chdir(tmp_path)
+    code = sim_main(["--nonlinear", "--init-height", "-0.02", "--duration", "1",
+                     "--samples-per-rev", "1024", "--json", "s.json", "--out", "s.png"])
+    err = capsys.readouterr().err
+    assert code == 3
+    assert err.count("\n") == 1 and err.startswith("wear-sim: ") and "contact lost" in err
+    assert "Traceback" not in err
 
 
 def test_parameter_study():
