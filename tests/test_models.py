@@ -1,6 +1,5 @@
 """Foundation: Magic Formula, Cwear, equilibrium, frequencies, parameter sets (MODEL.md 3-6, 9)."""
 import math
-import warnings
 
 import numpy as np
 import pytest
@@ -8,12 +7,76 @@ import pytest
 from stability import (CwearWarning, MagicFormula, ParameterError, QuarterCarModel, TyreModel,
                        list_presets, load_params, load_preset)
 
+import independent as ind
+
 DEG = math.pi / 180
+# package (float, Fz-polynomial form with the App. F chain rule) against the test's own
+# mpmath Magic Formula written from MODEL.md section 3: measured worst relative
+# differences 1.1e-15 (Fy0, 96 points, both forms) and 6.7e-16 (Cwear, 12 cases); the
+# tolerances allow a few ulps more for other libm implementations of sin/atan
+FY_AGREEMENT = 1e-14
+CWEAR_AGREEMENT = 1e-14
 
 
 def test_fy0_reference_value():
     # MODEL.md section 3: Fy0(4000 N, -1 deg, 0) is about 841 N
     assert MagicFormula().lateral_force(4000.0, -1 * DEG, 0.0) == pytest.approx(841.4, abs=0.5)
+
+
+def test_shipped_coefficients_are_the_swift_set_of_model_md():
+    coeffs = MagicFormula().coefficients()
+    assert coeffs == {k: float(v) for k, v in ind.SWIFT.items()}
+    assert load_preset("thesis-tyre").mf.coefficients() == coeffs
+
+
+@pytest.mark.parametrize("variant", ["thesis", "pacejka2002"])
+def test_fy0_against_independent_mpmath_magic_formula(variant):
+    mf = MagicFormula(variant=variant)
+    for Fz in (2000.0, 4000.0, 6000.0):
+        for a in (-5.0, -1.0, 1.0, 5.0):
+            for g in (-5.0, -2.5, 0.0, 2.5):
+                ref = float(ind.fy0(Fz, a * DEG, g * DEG, variant))
+                assert mf.lateral_force(Fz, a * DEG, g * DEG) == pytest.approx(ref, rel=FY_AGREEMENT)
+
+
+def test_pacejka2002_reference_values():
+    """The 2002 form at camber: (1 - pKy3*|gamma|) in Ky, the whole SVy bracket times Fz."""
+    a = -1 * DEG
+    p2002 = MagicFormula(variant="pacejka2002")
+    thesis = MagicFormula()
+    for g in (-2.5, 2.5):
+        ref = float(ind.fy0(4000.0, a, g * DEG, "pacejka2002"))
+        assert p2002.lateral_force(4000.0, a, g * DEG) == pytest.approx(ref, rel=FY_AGREEMENT)
+    # the values themselves (mpmath, MODEL.md section 3), and how far they are from the thesis form
+    assert float(ind.fy0(4000.0, a, -2.5 * DEG, "pacejka2002")) == pytest.approx(1084.5926, abs=1e-4)
+    assert float(ind.fy0(4000.0, a, +2.5 * DEG, "pacejka2002")) == pytest.approx(600.2313, abs=1e-4)
+    assert thesis.lateral_force(4000.0, a, -2.5 * DEG) == pytest.approx(990.8288, abs=1e-4)
+    # at gamma = 0 both forms are the same function
+    assert p2002.lateral_force(4000.0, a, 0.0) == thesis.lateral_force(4000.0, a, 0.0)
+    # Cwear at camber -2.5 deg: the 2002 form on the thesis tyre and on the test tyre
+    for m in (load_preset("thesis-tyre").replace(gamma=-2.5, mf_variant="pacejka2002"),
+              load_preset("test-tyre").replace(mf_variant="pacejka2002")):
+        assert m.mf.variant == "pacejka2002" and m.gamma == -2.5
+        assert m.cwear == pytest.approx(float(ind.cwear(m)), rel=CWEAR_AGREEMENT)
+    two = load_preset("thesis-tyre").replace(gamma=-2.5, mf_variant="pacejka2002").cwear
+    one = load_preset("thesis-tyre").replace(gamma=-2.5).cwear
+    assert two == pytest.approx(2.41296e-5, rel=1e-5) and one == pytest.approx(2.13033e-5, rel=1e-5)
+
+
+def test_cwear_at_positive_toe_uses_the_magnitude():
+    """alpha = +1 deg: Fy < 0, and Cwear = nu*cr*d|Fy|/dFz*Fn0^n = -nu*cr*dFy/dFz*Fn0^n (eq. 3.22)."""
+    m = load_preset("thesis-tyre").replace(alpha=1.0)
+    Fn0 = 3955.0 + 4.6 * 9.81
+    fy = lambda Fz: float(ind.fy0(Fz, 1 * DEG, 0.0))
+    assert fy(Fn0) == pytest.approx(-752.744, abs=1e-3)        # Fy < 0 at positive toe
+    h = 0.01                                       # [N]
+    dfy = (fy(Fn0 + h) - fy(Fn0 - h)) / (2 * h)    # central difference of the signed force
+    fd = m.nu * m.cr * (-dfy) * Fn0 ** m.n
+    assert m.cwear == pytest.approx(fd, rel=1e-9)  # central difference: measured 8e-11 (h^2, rounding)
+    assert m.cwear == pytest.approx(float(ind.cwear(m)), rel=CWEAR_AGREEMENT)
+    assert m.cwear == pytest.approx(1.55605e-5, rel=1e-5)      # > 0: wear where force is low
+    # not the mirror image of -1 deg: the shifts SHy, SVy break the symmetry
+    assert m.cwear < load_preset("thesis-tyre").cwear
 
 
 @pytest.mark.parametrize("variant", ["thesis", "pacejka2002"])
@@ -47,6 +110,8 @@ def test_cwear_two_ways(name):
     fd = m.nu * m.cr * dabs * m.Fn0 ** m.n
     assert m.cwear == pytest.approx(fd, rel=1e-7)
     assert m.cwear == pytest.approx(1.81e-5, rel=0.01)   # MODEL.md section 7: "about 1.8e-5"
+    # the test's own mpmath Magic Formula and eq. 3.22 (mpmath.diff of |Fy|)
+    assert m.cwear == pytest.approx(float(ind.cwear(m)), rel=CWEAR_AGREEMENT)
 
 
 def test_static_loads():
