@@ -1,6 +1,6 @@
 """Design studies: boundary curves, sensitivities, parallel and resumable sweeps, chart CLI."""
 import json
-import os
+import math
 import subprocess
 import sys
 import textwrap
@@ -12,10 +12,21 @@ from stability import load_preset
 from stability.cli.chart import main as chart_main
 from stability.design import (band_sensitivities, design_sweep, root_sensitivity,
                               stability_chart)
-from stability.roots import chain_root, find_roots
 from stability.sweep import stability_map
 
+import independent as ind
+
 TYRE = load_preset("thesis-tyre")
+
+# Tolerances, from measurements against the test's own mpmath solves (tests/independent.py):
+# curve points lie within 7.7e-10 km/h of the independently located band edge (18 points)
+CURVE_ON_EDGE = 3e-9
+# root_sensitivity d s/dp: worst 5.5e-6 relative (kb; the package differentiates with a
+# relative step of 1e-6, the test's differences are exact to ~1e-9); d s/dV: 4.5e-8
+ROOT_SENS_AGREEMENT = 2e-5
+SPEED_SENS_AGREEMENT = 2e-7
+# band_sensitivities: worst 1.2e-5 relative (dv_from of the 5-spot band)
+BAND_SENS_AGREEMENT = 4e-5
 
 
 @pytest.fixture(scope="module")
@@ -24,7 +35,11 @@ def chart():
 
 
 def test_boundary_curves_agree_with_root_solves_on_both_sides(chart):
+    """Each sampled curve point (kb, V) is a band edge of the test's own mpmath root:
+    Re s_k changes sign across it in speed, and Brent on that root finds the edge there."""
     assert {c.k for c in chart.curves} == {4, 5, 6}
+    C = float(ind.cwear(TYRE))          # kb does not enter Cwear (eq. 3.22)
+    checked = 0
     for c in chart.curves:
         pts = c.points
         for i in range(2, len(pts) - 2, max(1, len(pts) // 6)):
@@ -32,14 +47,12 @@ def test_boundary_curves_agree_with_root_solves_on_both_sides(chart):
             if not (50 < p < 400 and 40 < v < 130):
                 continue
             m = TYRE.replace(kb=p)
-            # on the curve Re s_k = 0 to the continuation tolerance
-            assert abs(chain_root(m, v, c.k).real) < 1e-12
-            # either side in speed (the curve is never vertical here), independently solved
-            _, dsv, _ = root_sensitivity(m, v, c.k)
-            for dv in (+0.05, -0.05):
-                r = find_roots(m, v + dv, kmax=c.k)
-                assert r.chain_certified[c.k] and not r.failed
-                assert np.sign(r.chain[c.k].real) == np.sign(dsv.real * dv)
+            lo, hi = (ind.re_chain(m, v + dv, c.k, C=C) for dv in (-0.05, +0.05))
+            assert lo * hi < 0, (c.k, p, v)
+            edge = ind.band_edge(m, c.k, v - 0.05, v + 0.05, C=C, xtol=1e-12)
+            assert abs(edge - v) < CURVE_ON_EDGE, (c.k, p, v, edge)
+            checked += 1
+    assert checked >= 15
 
 
 def test_band_5_closes_at_high_damping(chart):
@@ -49,33 +62,54 @@ def test_band_5_closes_at_high_damping(chart):
     assert 290 < p_tip < 320         # no 5-spot band above ~306 Ns/m
     assert not [b for b in stability_map(TYRE.replace(kb=p_tip + 5), 90, 120, dv=0.5,
                                          progress=False).bands if b.k == 5]
+    # the test's own mpmath root: the 5-spot peak Re s is positive 5 Ns/m below the tip
+    # and negative 5 Ns/m above it
+    C = float(ind.cwear(TYRE))
+    assert ind.max_re(TYRE.replace(kb=p_tip - 5), 5, 95, 115, C=C)[0] > 0
+    assert ind.max_re(TYRE.replace(kb=p_tip + 5), 5, 95, 115, C=C)[0] < 0
 
 
 def test_root_sensitivity_matches_finite_difference():
+    """d s_5/dp against central differences of the test's own mpmath root (alpha: Cwear
+    recomputed by the test's own Magic Formula)."""
     for name, p, h in (("kb", 147.0, 1e-2), ("cb", 0.941e6, 10.0), ("alpha", -1.0, 1e-4),
-                       ("nu", 1.09e-13, 1e-17)):
+                       ("nu", 1.09e-13, 1e-17), ("mb", 4.6, 1e-4)):
         s, dsv, dsp = root_sensitivity(TYRE, 105.0, 5, name)
-        fd = (chain_root(TYRE.replace(**{name: p + h}), 105.0, 5)
-              - chain_root(TYRE.replace(**{name: p - h}), 105.0, 5)) / (2 * h)
-        assert abs(dsp - fd) < 1e-4 * abs(fd)
-    fdv = (chain_root(TYRE, 105.01, 5) - chain_root(TYRE, 104.99, 5)) / 0.02
-    assert abs(dsv - fdv) < 1e-4 * abs(fdv)
+        fd = complex(ind.chain_root(TYRE.replace(**{name: p + h}), 105.0, 5)
+                     - ind.chain_root(TYRE.replace(**{name: p - h}), 105.0, 5)) / (2 * h)
+        assert abs(dsp - fd) < ROOT_SENS_AGREEMENT * abs(fd), name
+    assert abs(s - complex(ind.chain_root(TYRE, 105.0, 5))) < 1e-16
+    h = 1e-3        # km/h; the central difference's own error is ~5e-8 relative here
+    fdv = complex(ind.chain_root(TYRE, 105.0 + h, 5) - ind.chain_root(TYRE, 105.0 - h, 5)) / (2 * h)
+    assert abs(dsv - fdv) < SPEED_SENS_AGREEMENT * abs(fdv)
 
 
 def test_band_sensitivities_match_finite_differences():
-    h = 0.5
+    """dV_edge/dkb and d(peak growth)/dkb against central differences of band edges and
+    peaks located by Brent / bounded search on the test's own mpmath root."""
+    h = 0.05        # Ns/m; the differences change by < 3e-6 relative from h = 0.5 to 0.05
+    C = float(ind.cwear(TYRE))
     base = stability_map(TYRE, 90, 120, dv=0.5, kmax=6, progress=False)
-    up = stability_map(TYRE.replace(kb=147 + h), 90, 120, dv=0.5, kmax=6, progress=False)
-    dn = stability_map(TYRE.replace(kb=147 - h), 90, 120, dv=0.5, kmax=6, progress=False)
     sens = {s.k: s for s in band_sensitivities(base, "kb")}
-    for bu, bd in zip(up.bands, dn.bands):
-        s = sens[bu.k]
+    up, dn = TYRE.replace(kb=147 + h), TYRE.replace(kb=147 - h)
+    assert sorted(sens) == [b.k for b in base.bands] == [5, 6]
+    edge = lambda m, k, v: ind.band_edge(m, k, v - 0.3, v + 0.3, C=C, xtol=1e-12)
+    peak = lambda m, b: math.expm1(2 * math.pi * ind.max_re(m, b.k, b.v_from, b.v_to, C=C)[0])
+    checked = 0
+    for b in base.bands:
+        s = sens[b.k]
+        assert (s.dv_from is None) == b.open_from and (s.dv_to is None) == b.open_to
         if s.dv_from is not None:
-            assert s.dv_from == pytest.approx((bu.v_from - bd.v_from) / (2 * h), rel=1e-3)
+            fd = (edge(up, b.k, b.v_from) - edge(dn, b.k, b.v_from)) / (2 * h)
+            assert s.dv_from == pytest.approx(fd, rel=BAND_SENS_AGREEMENT)
+            checked += 1
         if s.dv_to is not None:
-            assert s.dv_to == pytest.approx((bu.v_to - bd.v_to) / (2 * h), rel=1e-3)
-        fd = (bu.max_growth_per_rev - bd.max_growth_per_rev) / (2 * h)
-        assert s.dgrowth == pytest.approx(fd, rel=1e-3)
+            fd = (edge(up, b.k, b.v_to) - edge(dn, b.k, b.v_to)) / (2 * h)
+            assert s.dv_to == pytest.approx(fd, rel=BAND_SENS_AGREEMENT)
+            checked += 1
+        fd = (peak(up, b) - peak(dn, b)) / (2 * h)
+        assert s.dgrowth == pytest.approx(fd, rel=BAND_SENS_AGREEMENT)
+    assert checked == 3
 
 
 SAMPLES = {"kb": np.linspace(100, 300, 12), "cb": np.linspace(0.85e6, 1.05e6, 12)}
@@ -185,4 +219,8 @@ def test_regions_between_the_slices_are_found():
         assert len(cs) == 2
         for c in cs:
             p, v = c.points[len(c.points) // 2]
-            assert abs(chain_root(TYRE.replace(mb=p), v, k).real) < 1e-12
+            # a band edge of the test's own mpmath root (mb enters Cwear only via Fn0:
+            # ind.cwear recomputes it)
+            m = TYRE.replace(mb=p)
+            edge = ind.band_edge(m, k, v - 0.05, v + 0.05, xtol=1e-12)
+            assert abs(edge - v) < CURVE_ON_EDGE
