@@ -144,12 +144,62 @@ def _steps(nmodels, speeds, study, kind="quarter-car"):
 
 
 # ------------------------------------------------------------------ drawing
-def _text_page(fig, lines, top=0.93, size=9, family="monospace"):
+PAGE_TOP = 0.93          # figure fraction of the first text line on a text page
+PAGE_BOTTOM = 0.04       # figure fraction: bottom margin, no text line reaches below it
+LINE_PITCH = 1.55        # line spacing in units of the font size
+
+
+def _line_height(size: float) -> float:
+    """Height of one text line of ``size`` points as a fraction of the A4 page height."""
+    return size * LINE_PITCH / 72 / A4[1]
+
+
+def _text_page(fig, lines, top=PAGE_TOP, size=9, family="monospace", repeat=(),
+               continued="(continued)"):
+    """Draw ``lines`` from ``top`` down; continue on new pages where the page ends.
+
+    A line is drawn only where its whole height lies above the bottom margin
+    PAGE_BOTTOM.  The remaining lines go on fresh figures of the same size, each
+    starting at PAGE_TOP with the ``continued`` line and the ``repeat`` lines (a
+    table's header).
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The first page.
+    lines : sequence of str
+    top : float
+        Figure fraction of the first line on ``fig``.
+    size : float
+        Font size [pt].
+    family : str
+        Font family.
+    repeat : sequence of str
+        Lines repeated at the top of every continuation page.
+    continued : str
+        First line of every continuation page.
+
+    Returns
+    -------
+    list of Figure
+        The continuation pages (empty when everything fitted on ``fig``), to be
+        saved after ``fig`` in this order.
+    """
+    more = []
+    h = _line_height(size)
     y = top
+    page = fig
     for line in lines:
-        fig.text(0.07, y, line, family=family, size=size, va="top")
-        y -= size * 1.55 / 72 / A4[1]
-    return y
+        if y - h < PAGE_BOTTOM:
+            page = fig.__class__(figsize=fig.get_size_inches())
+            more.append(page)
+            y = PAGE_TOP
+            for head in [continued, *repeat]:
+                page.text(0.07, y, head, family=family, size=size, va="top")
+                y -= h
+        page.text(0.07, y, line, family=family, size=size, va="top")
+        y -= h
+    return more
 
 
 def _title_page(fig, data: ReportData):
@@ -187,15 +237,18 @@ def _bands_lines(mp):
 
 
 def _map_page(fig, data: ReportData):
+    """The stability chart and the band table; returns the table's continuation pages."""
     ax = fig.add_axes([0.1, 0.55, 0.85, 0.4])
     data.map.plot(ax=ax)
     ax.set_title(f"Stability map ({data.model.kind}), Cwear = {float(data.model.cwear):.4g}", size=10)
+    bands = _bands_lines(data.map)
     lines = ["Unstable bands (edges located to 1e-7 km/h; < or >: continues past the range)", ""]
-    lines += _bands_lines(data.map)
+    lines += bands
     fails = data.map.failed_velocities
     lines += ["", f"speeds failing the completeness check: {len(fails)}; uncertified roots: "
                   f"{data.map.uncertified}"]
-    _text_page(fig, lines, top=0.47, size=8)
+    return _text_page(fig, lines, top=0.47, size=8, repeat=bands[:2],
+                      continued=f"Unstable bands ({data.model.kind} model, continued)")
 
 
 def _speed_page(fig, data: ReportData, v):
@@ -241,7 +294,8 @@ def _cross_page(fig, data: ReportData):
         wrapped = textwrap.wrap(g, 90)
         lines.append(f"  {c.speed:g} km/h:")
         lines += ["      " + w for w in wrapped]
-    _text_page(fig, lines, top=0.93, size=8)
+    return _text_page(fig, lines, top=PAGE_TOP, size=8,
+                      continued=f"Cross-check ({data.model.kind} model, continued)")
 
 
 def _study_lines(data: ReportData):
@@ -260,8 +314,10 @@ def _study_page(fig, data: ReportData):
     lines = ["Parameter study (thesis chapter 5): 112 km/h, tyre initiation 1 cm x 1 mm,",
              "each parameter at 0.8x and 1.2x its reference (toe 0 and -2.5 deg, camber -1 and -2.5 deg);",
              "result: mean wear over the last revolution relative to the reference run.", ""]
-    lines += _study_lines(data)
-    _text_page(fig, lines, top=0.93, size=8)
+    table = _study_lines(data)
+    lines += table
+    return _text_page(fig, lines, top=PAGE_TOP, size=8, repeat=table[:1],
+                      continued=f"Parameter study ({data.model.kind} model, continued)")
 
 
 def build_report(models, path, vmin: float = 10.0, vmax: float = 130.0, speeds=(112.0,),
@@ -319,8 +375,9 @@ def build_report(models, path, vmin: float = 10.0, vmax: float = 130.0, speeds=(
                 pages += [_cross_page] + ([_study_page] if study else [])
                 for draw in pages:
                     fig = Figure(figsize=A4)
-                    draw(fig, d)
-                    pdf.savefig(fig)
+                    more = draw(fig, d) or []       # continuation pages of long tables
+                    for page in [fig, *more]:
+                        pdf.savefig(page)
                 bar.update(1)
     bar.close()
     return data

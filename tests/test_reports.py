@@ -1,4 +1,13 @@
-"""PDF report: page count, extracted tables equal the library's numbers, labelled axes, atomic write."""
+"""PDF report: the numbers extracted from the PDF (pypdf) against independent computations.
+
+The references are the test's own: band edges and peaks by Brent / bounded search on an
+mpmath root of e^(2 pi s) = mu(s), Cwear from an mpmath Magic Formula (eq. 3.22), the
+unstable spot numbers from the same independent roots, spots by eq. 5.1 in closed form
+(tests/independent.py, written from MODEL.md).  Long tables continue on further pages.
+"""
+import math
+import re
+
 import matplotlib
 
 matplotlib.use("Agg")
@@ -6,12 +15,39 @@ import matplotlib.pyplot as plt
 import pypdf
 import pytest
 
-from reports import build_report, compute_report
+from reports import build_report
 from reports import pdf as rpdf
 from reports.cli import main
 from stability import load_preset
 
+import independent as ind
+
 TYRE = load_preset("thesis-tyre")
+QCAR = load_preset("thesis-quarter-car")
+
+NUM = r"[-+]?\d+(?:\.\d*)?(?:e[-+]?\d+)?"
+# a band row of the table: k, [<] from, [>] to, peak growth/rev, at, growth/1000 km
+BAND_ROW = re.compile(r"^(\d+) (<)? ?(\d+\.\d{6}) (>)? ?(\d+\.\d{6}) (\d\.\d{4}e[-+]\d+) "
+                      rf"(\d+\.\d{{3}}) ({NUM})$")
+
+
+def _band_rows(lines):
+    """The band rows among extracted text lines, as dicts, in order."""
+    rows = []
+    for line in lines:
+        m = BAND_ROW.match(line)
+        if m:
+            rows.append(dict(k=int(m.group(1)), open_from=bool(m.group(2)), v_from=float(m.group(3)),
+                             open_to=bool(m.group(4)), v_to=float(m.group(5)),
+                             growth=float(m.group(6)), at=float(m.group(7)), line=line))
+    return rows
+
+
+def _printed_half_unit(text):
+    """Half a unit in the last printed digit of a number written as ``text``."""
+    mant, _, exp = text.lower().partition("e")
+    decimals = len(mant.partition(".")[2])
+    return 0.5 * 10.0 ** (-decimals + (int(exp) if exp else 0))
 
 
 @pytest.fixture(scope="module")
@@ -27,41 +63,143 @@ def _norm(text):
 
 
 def test_page_count_and_metadata(report):
-    path, data = report
+    path, _ = report
     r = pypdf.PdfReader(path)
     assert len(r.pages) == 2 + 2 + 1 + 1        # title, map, two speeds, cross-check, study
     assert r.metadata["/Title"] == "Polygonal tyre wear: stability report"
     assert "thesis-tyre" in r.metadata["/Subject"] and "/CreationDate" in r.metadata
 
 
-def test_band_table_text_matches_library(report):
+def test_band_table_numbers_match_independent_solves(report):
+    """Every band row of the PDF: edges to the printed 1e-6 km/h and peak growth to its
+    4 printed digits, against the test's own mpmath roots."""
     path, data = report
-    text = _norm(pypdf.PdfReader(path).pages[1].extract_text())
-    expected = _norm("\n".join(rpdf._bands_lines(data.map)))
-    for line in expected:
-        assert line in text
-    # and the library's numbers are in those lines
-    for b in data.map.bands:
-        assert any(f"{b.v_from:.6f}" in t and f"{b.max_growth_per_rev:.4e}" in t for t in text)
+    rows = {r["k"]: r for r in _band_rows(_norm(pypdf.PdfReader(path).pages[1].extract_text()))}
+    assert sorted(rows) == list(range(4, 10))
+    C = float(ind.cwear(TYRE))
+    for k, row in rows.items():
+        for which, v, is_open, end in (("from", row["v_from"], row["open_from"], 60.0),
+                                       ("to", row["v_to"], row["open_to"], 130.0)):
+            if is_open:            # the band runs past the range: unstable at the range end
+                assert v == end and ind.re_chain(TYRE, end, k, C=C) > 0, (k, which)
+                continue
+            ref = ind.band_edge(TYRE, k, v - 0.01, v + 0.01, C=C)
+            assert abs(v - ref) <= 5e-7 + 1e-9, (k, which, v, ref)
+        re_max, v_max = ind.max_re(TYRE, k, row["v_from"], row["v_to"], C=C)
+        assert row["growth"] == pytest.approx(math.expm1(2 * math.pi * re_max), rel=1e-4)
+        assert abs(row["at"] - v_max) < 2e-3
+    # the thesis tyre's 5-spot band, MODEL.md-derived: 98.515104 .. 111.212591 km/h
+    assert (rows[5]["v_from"], rows[5]["v_to"]) == (98.515104, 111.212591)
 
 
-def test_cross_check_table_text_matches_library(report):
-    path, data = report
+def test_cwear_printed_in_the_report_is_eq_3_22(report):
+    path, _ = report
     pages = pypdf.PdfReader(path).pages
-    text = _norm(pages[4].extract_text())
-    for line in _norm("\n".join(rpdf._cross_lines(data))):
-        assert line in text
-    by_speed = {c.speed: c for c in data.cross}
-    assert by_speed[100.0].from_roots == [5] and by_speed[100.0].agree
-    assert by_speed[112.0].from_roots == [] and by_speed[112.0].winding == 0
-    assert all(c.verdict == "agree" for c in data.cross)
+    text = pages[0].extract_text() + "\n" + pages[1].extract_text()
+    printed = re.findall(rf"Cwear = ({NUM})", text)
+    assert printed
+    ref = float(ind.cwear(TYRE))                 # 1.81009e-5 (thesis tyre)
+    for p in printed:
+        assert abs(float(p) - ref) <= _printed_half_unit(p) * (1 + 1e-9), (p, ref)
 
 
-def test_study_table_text(report):
+def test_cross_check_rows_match_independent_roots(report):
+    path, _ = report
+    text = _norm(pypdf.PdfReader(path).pages[4].extract_text())
+    C = float(ind.cwear(TYRE))
+    for V in (100.0, 112.0):
+        row = [t for t in text if t.startswith(f"{V:.3f} ")]
+        assert len(row) == 1, text
+        m = re.match(rf"^{V:.3f} \[([\d, ]*)\] (\d+) \[([\d, ]*)\] (.*)$", row[0])
+        assert m, row[0]
+        from_roots = [int(x) for x in m.group(1).split(",") if x.strip()]
+        winding = int(m.group(2))
+        from_sim = [int(x) for x in m.group(3).split(",") if x.strip()]
+        unstable = [k for k in range(1, 16) if ind.re_chain(TYRE, V, k, C=C) > 0]
+        assert from_roots == unstable == from_sim
+        assert winding == 2 * len(unstable)
+        assert m.group(4) == "agree"
+    # 100 km/h lies inside the 5-spot band, 112 km/h above it: the tyre is stable there
+    assert [t for t in text if t.startswith("100.000 [5] 2 [5]")]
+    assert [t for t in text if t.startswith("112.000 [] 0 []")]
+
+
+def test_study_table_spots_follow_eq_5_1(report):
+    """The spots column is eq. 5.1 (= 2.8), 7.2*pi*r*fn/V with fn = sqrt((cb + cr)/mb)/(2*pi),
+    evaluated here for every printed row; the reference rows print a relative wear of 1."""
     path, data = report
     text = _norm(pypdf.PdfReader(path).pages[5].extract_text())
-    for line in _norm("\n".join(rpdf._study_lines(data))):
-        assert line in text
+    base = {"mb": 4.6, "cb": 0.941e6, "cr": 0.299e6, "kb": 147.0, "alpha": -1.0, "gamma": 0.0}
+    row = re.compile(rf"^(?:(\w+) )?({NUM}) ({NUM}) ({NUM}) (\d+)(?: reference \[.*\])?$")
+    current, seen = None, {}
+    for line in text:
+        m = row.match(line)
+        if not m:
+            continue
+        if m.group(1):
+            current = m.group(1)
+            assert float(m.group(3)) == 1.0            # the reference row
+        value = float(m.group(2))
+        p = dict(base)
+        if current in ("mb", "cb", "cr"):
+            p[current] = value
+        fn = math.sqrt((p["cb"] + p["cr"]) / p["mb"]) / (2 * math.pi)
+        spots = 7.2 * math.pi * 0.300 * fn / 112.0
+        assert float(m.group(4)) == pytest.approx(spots, abs=5e-4 + 1e-9), line
+        seen.setdefault(current, []).append(value)
+    assert seen["mb"] == pytest.approx([4.6, 0.8 * 4.6, 1.2 * 4.6], rel=1e-4)
+    assert seen["kb"] == pytest.approx([147.0, 0.8 * 147.0, 1.2 * 147.0], rel=1e-4)
+    assert seen["alpha"] == [-1.0, 0.0, -2.5] and seen["gamma"] == [0.0, -1.0, -2.5]
+
+
+MARGIN = 0.03     # bottom margin of a printed page, as a fraction of its height (~25 pt)
+
+
+def _text_baselines(page):
+    """y [pt] of every non-blank text drawn on a PDF page (pypdf's text visitor)."""
+    ys = []
+    page.extract_text(visitor_text=lambda text, cm, tm, font, size:
+                      ys.append(cm[5] + tm[5] * cm[3]) if text.strip() else None)
+    return ys
+
+
+def test_long_band_table_continues_on_further_pages(tmp_path):
+    """The quarter car at kmax 30: 36 band rows do not fit under the chart; every row must
+    be printed (on the map page or its continuation) and nothing drawn below the margin."""
+    path = tmp_path / "q.pdf"
+    (data,) = build_report(QCAR, path, 10, 130, speeds=[112.0], dv=5.0, kmax=30, progress=False)
+    bands = data.map.bands
+    assert len(bands) == 36
+    pages = pypdf.PdfReader(path).pages
+    assert len(pages) == 1 + 2 + 1 + 1          # title, map + continuation, speed, cross-check
+    first = _band_rows(_norm(pages[1].extract_text()))
+    cont = _band_rows(_norm(pages[2].extract_text()))
+    assert first and cont
+    printed = [(r["k"], r["v_from"], r["v_to"]) for r in first + cont]
+    assert printed == [(b.k, round(b.v_from, 6), round(b.v_to, 6)) for b in bands]
+    assert "continued" in pages[2].extract_text()
+    assert "k from [km/h] to [km/h]" in " ".join(_norm(pages[2].extract_text()))   # header repeated
+    # the rows on the continuation page against the test's own mpmath band edges
+    C = float(ind.cwear(QCAR))
+    for r in cont:
+        for v in (r["v_from"], r["v_to"]):
+            assert abs(v - ind.band_edge(QCAR, r["k"], v - 0.01, v + 0.01, C=C)) <= 5e-7 + 1e-9
+    # nothing below the margin, in the PDF ...
+    for i in (1, 2, 4):
+        height = float(pages[i].mediabox.height)
+        assert min(_text_baselines(pages[i])) >= MARGIN * height, i
+    # ... and in every figure the page functions draw, before saving (whole text extents)
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    for draw in (rpdf._map_page, rpdf._cross_page):
+        fig = Figure(figsize=rpdf.A4)
+        figs = [fig, *draw(fig, data)]
+        for f in figs:
+            renderer = FigureCanvasAgg(f).get_renderer()
+            for t in f.texts:
+                bb = t.get_window_extent(renderer)
+                assert bb.y0 >= MARGIN * f.bbox.height and bb.x1 <= f.bbox.width, t.get_text()
+        assert len(figs) == (2 if draw is rpdf._map_page else 1)
 
 
 def test_every_figure_axis_has_units(report):
