@@ -22,6 +22,8 @@ def test_winding_equals_root_counts_over_a_sweep(model):
     W = 10.5 if model.kind == "tyre" else 15.5
     V = np.arange(10, 130.01, 2.5)
     roots = find_roots(model, V, kmax=int(W - 0.5))
+    C = float(ind.cwear(model))
+    independent_counts = []
     for i, v in enumerate(V):
         loc = encirclement_locus(model, v, omega_max=W)
         assert loc.converged, loc.message
@@ -29,6 +31,16 @@ def test_winding_equals_root_counts_over_a_sweep(model):
         assert loc.winding == loc.rhp_total == roots.rhp_total[i] == listed
         assert loc.control_count == loc.winding          # python-control on the same data
         assert loc.min_distance_to_origin > 0
+        if i % 3:
+            continue
+        # and (every third speed, for time) the count the test's own mpmath roots give: no
+        # mechanical root is unstable (det M has damped zeros only) and the quarter car's
+        # s = 0 is structural, not counted
+        unstable = sum(ind.re_chain(model, v, k, C=C) > 0 for k in range(1, int(W - 0.5) + 1))
+        real = model.kind == "tyre" and ind.re_chain(model, v, 0, C=C) > 0
+        assert loc.winding == 2 * unstable + real
+        independent_counts.append(loc.winding)
+    assert max(independent_counts) >= 2       # the sweep does cross unstable bands
 
 
 def test_known_answer_single_unstable_k():
