@@ -199,6 +199,9 @@ def test_thesis_reference_case_112kmh():
     q = find_roots(QCAR, 112.0, kmax=15)
     assert q.rhp_total == 2 and q.rhp_upper == 1  # quarter car: the 5-spot root grows
     assert q.unstable[5] and q.chain[5].real == pytest.approx(2.475e-7, rel=1e-3)
+    # both against the test's own 30-digit roots of e^(2 pi s) = mu(s)
+    assert abs(t.chain[5].real - float(ind.chain_root(TYRE, 112.0, 5).real)) < RE_AGREEMENT
+    assert abs(q.chain[5].real - float(ind.chain_root(QCAR, 112.0, 5).real)) < RE_AGREEMENT
 
 
 def test_bad_arguments():

@@ -43,7 +43,8 @@ def test_harmonic_growth_matches_roots(model, V, ks):
 def test_linear_and_nonlinear_agree_for_small_initiation(model):
     lin = simulate(model, 112.0, 20.0)
     non = simulate(model, 112.0, 20.0, nonlinear=True)
-    assert non.mean_wear_m == pytest.approx(lin.mean_wear_m, rel=0.02)
+    # measured: nonlinear / linear mean wear - 1 = 1.65e-3 (tyre), 1.79e-3 (quarter car)
+    assert non.mean_wear_m == pytest.approx(lin.mean_wear_m, rel=5e-3)
     dF = lin.force_N[lin.initiation.cell_averages(4096, 0.3) == 0] - model.Fn0
     assert 5 < np.max(np.abs(dF)) < 60          # force variations of about 20 N (thesis 3.1.6)
 
@@ -64,12 +65,14 @@ def test_reference_case_gives_five_spots():
 
 
 def test_halving_the_samples_changes_mean_wear_below_one_percent():
+    # required: below 1 %; measured 7.9e-5 (tyre) and 7.3e-5 (quarter car); asserted ~3x that
+    tol = 2.5e-4
     a = simulate(TYRE, 112.0, 20.0, samples_per_rev=4096)
     b = simulate(TYRE, 112.0, 20.0, samples_per_rev=2048)
-    assert abs(b.mean_wear_m / a.mean_wear_m - 1) < 0.01
+    assert abs(b.mean_wear_m / a.mean_wear_m - 1) < tol
     q1 = simulate(QCAR, 112.0, 20.0, samples_per_rev=4096)
     q2 = simulate(QCAR, 112.0, 20.0, samples_per_rev=2048)
-    assert abs(q2.mean_wear_m / q1.mean_wear_m - 1) < 0.01
+    assert abs(q2.mean_wear_m / q1.mean_wear_m - 1) < tol
 
 
 def test_without_clipping_the_linear_model_is_linear():
@@ -116,6 +119,15 @@ def test_wear_sim_exit_3_on_contact_loss(tmp_path, capsys, monkeypatch):
     assert code == 3
     assert err.count("\n") == 1 and err.startswith("wear-sim: ") and "contact lost" in err
     assert "Traceback" not in err
+
+
+def test_wear_study_exit_3_on_contact_loss(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    code = study_main(["--vary", "kb", "--factors", "1.0", "--nonlinear", "--init-height", "-0.02",
+                       "--duration", "1", "--samples-per-rev", "1024"])
+    err = capsys.readouterr().err
+    assert code == 3
+    assert err.count("\n") == 1 and err.startswith("wear-study: ") and "contact lost" in err
 
 
 def test_parameter_study():
