@@ -167,7 +167,8 @@ def test_long_band_table_continues_on_further_pages(tmp_path):
     """The quarter car at kmax 30: 36 band rows do not fit under the chart; every row must
     be printed (on the map page or its continuation) and nothing drawn below the margin."""
     path = tmp_path / "q.pdf"
-    (data,) = build_report(QCAR, path, 10, 130, speeds=[112.0], dv=5.0, kmax=30, progress=False)
+    # one speed page at 30 km/h: the simulations cover fewer revolutions than at 112 km/h
+    (data,) = build_report(QCAR, path, 10, 130, speeds=[30.0], dv=5.0, kmax=30, progress=False)
     bands = data.map.bands
     assert len(bands) == 36
     pages = pypdf.PdfReader(path).pages
