@@ -28,22 +28,35 @@ def replace_everywhere(monkeypatch, original, replacement) -> int:
 def force_krawczyk_failure(monkeypatch) -> None:
     """FORCES THE FAILURE: the interval Krawczyk test (stability.certify.krawczyk_mp)
     answers 'not proven' (False, radius 0.0) for every root it is asked about."""
-    import stability.certify as certify
+    from stability import certify
 
     replace_everywhere(monkeypatch, certify.krawczyk_mp, lambda *args, **kw: (False, 0.0))
 
 
 def force_completeness_miscount(monkeypatch, extra: int = 2) -> None:
-    """FORCES THE FAILURE: every argument-principle count (stability.counting.count_zeros)
-    reports ``extra`` more zeros than it found, so the region count cannot equal the
-    number of roots listed."""
-    import stability.counting as counting
+    """FORCES THE FAILURE: both completeness proofs claim more zeros than there are roots.
 
-    original = counting.count_zeros
+    The strip proof (stability.counting.strip_counts) reports one extra zero in the
+    strip around Im s = 1, and every argument-principle count (its contour fallback,
+    stability.counting.count_zeros) ``extra`` more zeros, so that neither can equal
+    the number of roots listed.
+    """
+    from stability import counting
 
-    def miscount(*args, **kw):
-        res = original(*args, **kw)
+    original_contour = counting.count_zeros
+
+    def contour_miscount(*args, **kw):
+        res = original_contour(*args, **kw)
         res.count = res.count + extra
         return res
 
-    replace_everywhere(monkeypatch, original, miscount)
+    replace_everywhere(monkeypatch, original_contour, contour_miscount)
+    original_strips = getattr(counting, "strip_counts", None)
+    if original_strips is not None:
+        def strip_miscount(*args, **kw):
+            res = original_strips(*args, **kw)
+            res.count = res.count.copy()
+            res.count[:, 1] += 1
+            return res
+
+        replace_everywhere(monkeypatch, original_strips, strip_miscount)

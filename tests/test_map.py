@@ -238,8 +238,9 @@ def test_exit_3_when_the_completeness_check_fails(tmp_path, capsys, monkeypatch)
     assert err.count("\n") == 1 and "completeness" in err
     d = json.loads(js.read_text())
     assert d["failed_velocities"] == [100.0, 105.0, 110.0]
-    for f in d["failures"]:
-        assert any("argument principle counts" in r and "were found" in r for r in f["reasons"])
+    for f in d["failures"]:       # the strip proof (Rouche) or its contour fallback says so
+        assert any("were found" in r and ("Rouche" in r or "argument principle" in r)
+                   for r in f["reasons"]), f
 
 
 def test_numerical_error_inside_a_command_exits_3(tmp_path, capsys, monkeypatch):

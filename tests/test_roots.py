@@ -17,7 +17,7 @@ from stability.characteristic import (characteristic_matrix, det_A, det_A_and_de
 from stability.roots import find_roots
 
 import independent as ind
-from failures import force_krawczyk_failure
+from failures import force_completeness_miscount, force_krawczyk_failure
 
 TYRE = load_preset("thesis-tyre")
 QCAR = load_preset("thesis-quarter-car")
@@ -291,3 +291,13 @@ def test_real_unstable_root_with_negative_cwear():
     unstable_k = [k for k in range(1, 11) if ind.re_chain(m, V, k, C=C) > 0]
     assert r.rhp_upper == len(unstable_k) == r.unstable_found()
     assert r.rhp_total == 2 * r.rhp_upper + 1
+
+
+@pytest.mark.parametrize("count, words", [("strips", "(Rouche)"), ("contour", "argument principle")])
+def test_a_completeness_proof_that_disagrees_fails_the_row(monkeypatch, count, words):
+    force_completeness_miscount(monkeypatch)
+    r = find_roots(TYRE, np.array([100.0, 105.0]), kmax=6, count=count)
+    assert r.failed.all() and not r.converged
+    for b in range(2):
+        msgs = " ".join(r.messages[(b,)])
+        assert words in msgs and "were found" in msgs
