@@ -172,8 +172,8 @@ def test_mpmath_fallback_certifies_a_root_at_the_band_edge():
     from stability.locus import encirclement_locus
     loc = encirclement_locus(QCAR, Vc, omega_max=5.5)
     assert loc.converged and loc.rhp_total == r.rhp_total and "certified list" in loc.message
-    # whichever path, the sign agrees with a 50-digit independent solve
-    # the same Cwear as the package: at |Re s| ~ 1e-21 the sign is a property of this function
+    # whichever path, the sign agrees with a 50-digit independent solve, with the same
+    # Cwear as the package: at |Re s| ~ 1e-21 the sign is a property of this function
     ref, rel = mp_root(mp_det_qcar, QCAR, Vc, complex(s5), dps=50, C=float(QCAR.cwear))
     assert rel < 1e-40
     assert np.sign(float(ref.real)) == np.sign(s5.real)
