@@ -70,6 +70,12 @@ def test_rhp_count_equals_unstable_roots_listed(maps, kind):
     for b in mp.bands:
         inside = (mp.velocities > b.v_from) & (mp.velocities < b.v_to)
         assert np.all(mp.roots[inside, b.k - 1].real > 0)
+    # the count itself at every 5 km/h, against the test's own mpmath roots (the strip proof
+    # takes its signs from the package's certified list, so this is the independent check)
+    C = float(ind.cwear(mp.model))
+    for i in range(0, mp.velocities.size, 50):
+        V = float(mp.velocities[i])
+        assert mp.rhp_upper[i] == sum(ind.re_chain(mp.model, V, k, C=C) > 0 for k in range(1, 16)), V
 
 
 def test_coarse_grid_misses_no_band(maps):
