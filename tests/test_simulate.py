@@ -15,6 +15,11 @@ from stability.roots import find_roots
 TYRE = load_preset("thesis-tyre")
 QCAR = load_preset("thesis-quarter-car")
 
+# simulated growth per revolution against the roots' e^(2 pi Re s) - 1: measured relative
+# differences 8.2e-4 (tyre k=5), 2.7e-4 (tyre k=3), 8.8e-4 (quarter car k=1), 3.3e-4
+# (quarter car k=3) at 4096 samples per revolution; tolerance ~3x the worst case
+GROWTH_AGREEMENT = 3e-3
+
 
 @pytest.mark.parametrize("model, V, ks", [(TYRE, 105.0, (5, 3)), (QCAR, 80.0, (1, 3))],
                          ids=["tyre", "quarter-car"])
@@ -31,14 +36,15 @@ def test_harmonic_growth_matches_roots(model, V, ks):
     unstable, stable = ks
     assert r.growth_per_rev[unstable] > 0 > r.growth_per_rev[stable]
     for k in ks:
-        assert g[k] == pytest.approx(r.growth_per_rev[k], rel=0.02)
+        assert g[k] == pytest.approx(r.growth_per_rev[k], rel=GROWTH_AGREEMENT)
 
 
 @pytest.mark.parametrize("model", [TYRE, QCAR], ids=["tyre", "quarter-car"])
 def test_linear_and_nonlinear_agree_for_small_initiation(model):
     lin = simulate(model, 112.0, 20.0)
     non = simulate(model, 112.0, 20.0, nonlinear=True)
-    assert non.mean_wear_m == pytest.approx(lin.mean_wear_m, rel=0.02)
+    # measured: nonlinear / linear mean wear - 1 = 1.65e-3 (tyre), 1.79e-3 (quarter car)
+    assert non.mean_wear_m == pytest.approx(lin.mean_wear_m, rel=5e-3)
     dF = lin.force_N[lin.initiation.cell_averages(4096, 0.3) == 0] - model.Fn0
     assert 5 < np.max(np.abs(dF)) < 60          # force variations of about 20 N (thesis 3.1.6)
 
@@ -59,12 +65,14 @@ def test_reference_case_gives_five_spots():
 
 
 def test_halving_the_samples_changes_mean_wear_below_one_percent():
+    # required: below 1 %; measured 7.9e-5 (tyre) and 7.3e-5 (quarter car); asserted ~3x that
+    tol = 2.5e-4
     a = simulate(TYRE, 112.0, 20.0, samples_per_rev=4096)
     b = simulate(TYRE, 112.0, 20.0, samples_per_rev=2048)
-    assert abs(b.mean_wear_m / a.mean_wear_m - 1) < 0.01
+    assert abs(b.mean_wear_m / a.mean_wear_m - 1) < tol
     q1 = simulate(QCAR, 112.0, 20.0, samples_per_rev=4096)
     q2 = simulate(QCAR, 112.0, 20.0, samples_per_rev=2048)
-    assert abs(q2.mean_wear_m / q1.mean_wear_m - 1) < 0.01
+    assert abs(q2.mean_wear_m / q1.mean_wear_m - 1) < tol
 
 
 def test_without_clipping_the_linear_model_is_linear():
@@ -100,6 +108,26 @@ def test_contact_loss_is_reported():
     res = simulate(TYRE, 112.0, 1.0, nonlinear=True, initiation=Initiation(height=-0.02),
                    stop_on_contact_loss=False)
     assert res.contact_loss is not None and res.contact_loss["force_N"] <= 0
+
+
+def test_wear_sim_exit_3_on_contact_loss(tmp_path, capsys, monkeypatch):
+    # a 2 cm dip lifts the belt off the road (Fn <= 0): numerical trouble, not bad input
+    monkeypatch.chdir(tmp_path)
+    code = sim_main(["--nonlinear", "--init-height", "-0.02", "--duration", "1",
+                     "--samples-per-rev", "1024", "--json", "s.json", "--out", "s.png"])
+    err = capsys.readouterr().err
+    assert code == 3
+    assert err.count("\n") == 1 and err.startswith("wear-sim: ") and "contact lost" in err
+    assert "Traceback" not in err
+
+
+def test_wear_study_exit_3_on_contact_loss(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    code = study_main(["--vary", "kb", "--factors", "1.0", "--nonlinear", "--init-height", "-0.02",
+                       "--duration", "1", "--samples-per-rev", "1024"])
+    err = capsys.readouterr().err
+    assert code == 3
+    assert err.count("\n") == 1 and err.startswith("wear-study: ") and "contact lost" in err
 
 
 def test_parameter_study():
