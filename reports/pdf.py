@@ -230,9 +230,10 @@ def _title_page(fig, data: ReportData):
                      f"({m.mf.variant} form), coefficients used:")
     lines += ["  " + part for part in textwrap.wrap(mf, 92)]
     lines += ["", "Reading: Im s of a root = number of spots; growth per revolution = e^(2 pi Re s) - 1.",
-              "Roots are certified (a disc of radius < |Re s| proven to hold exactly one root);",
-              "counts come from the argument principle on a closed contour, independently of the roots."]
-    _text_page(fig, lines, top=0.88)
+              "Roots are certified (a disc of radius < |Re s| proven to hold exactly one root); the",
+              "list is proven complete (Rouche's theorem on every unit strip); the encirclement count",
+              "comes from the argument principle on a closed contour, independently of the roots."]
+    return _text_page(fig, lines, top=0.88)
 
 
 def _bands_lines(mp):
@@ -307,7 +308,8 @@ def _study_lines(data: ReportData):
     for st in data.study:
         unit = SPECS[st.parameter].unit
         out.append(f"{st.parameter:<10} {st.reference['value']:>12.5g} {1.0:>15.4f} "
-                   f"{st.reference['spots_eq51']:>13.3f} {st.reference['dominant_harmonic']:>9d}   reference [{unit}]")
+                   f"{st.reference['spots_eq51']:>13.3f} {st.reference['dominant_harmonic']:>9d}"
+                   f"   reference [{unit}]")
         for r in st.rows:
             out.append(f"{'':<10} {r.value:>12.5g} {r.relative_mean_wear:>15.4f} {r.spots_eq51:>13.3f} "
                        f"{r.dominant_harmonic:>9d}")

@@ -142,7 +142,7 @@ def test_chart_shows_the_bands(maps):
     labels = [t.get_text() for t in ax.get_legend().get_texts()]
     assert any("eq. 2.8" in t for t in labels) and any("unstable" in t for t in labels)
     # eq. 2.8 curve values
-    line = [l for l in ax.get_lines() if "eq. 2.8" in l.get_label()][0]
+    line = [ln for ln in ax.get_lines() if "eq. 2.8" in ln.get_label()][0]
     x, y = line.get_data()
     np.testing.assert_allclose(y, 7.2 * np.pi * QCAR.r * QCAR.fn / x)
 
