@@ -24,15 +24,35 @@ from __future__ import annotations
 
 import math
 
+from typing import TYPE_CHECKING
+
 import numpy as np
+from numpy.typing import ArrayLike
+
+if TYPE_CHECKING:
+    from .models import QuarterCarModel, TyreModel
 
 TWO_PI = 2.0 * math.pi
 KMH = 1.0 / 3.6          # (km/h) -> (m/s)
 
 
 # ----------------------------------------------------------------- polynomials
-def polyval(c, s):
-    """Evaluate polynomials with ascending coefficients ``c[..., i]`` at ``s`` (Horner)."""
+def polyval(c: np.ndarray, s: ArrayLike) -> np.ndarray:
+    """Evaluate polynomials with ascending coefficients ``c[..., i]`` at ``s`` (Horner).
+
+    Parameters
+    ----------
+    c : np.ndarray
+        Ascending coefficients along the last axis (units of the polynomial per unit
+        of ``s`` to the power i); leading axes broadcast against ``s``.
+    s : array_like
+        Evaluation points, real or complex (any unit consistent with ``c``).
+
+    Returns
+    -------
+    np.ndarray
+        sum_i c[..., i] * s**i, shape ``broadcast(c.shape[:-1], s.shape)``.
+    """
     n = c.shape[-1]
     if n == 1:
         return c[..., 0] * np.ones_like(s)
@@ -42,16 +62,39 @@ def polyval(c, s):
     return out
 
 
-def polyder(c):
-    """Derivative of ascending-coefficient polynomials along the last axis."""
+def polyder(c: np.ndarray) -> np.ndarray:
+    """Derivative of ascending-coefficient polynomials along the last axis.
+
+    Parameters
+    ----------
+    c : np.ndarray
+        Ascending coefficients along the last axis, length n.
+
+    Returns
+    -------
+    np.ndarray
+        Ascending coefficients of the derivative, length n - 1 (zeros of length 1 for a
+        constant).
+    """
     n = c.shape[-1]
     if n == 1:
         return np.zeros_like(c)
     return c[..., 1:] * np.arange(1, n)
 
 
-def polymul(a, b):
-    """Product of ascending-coefficient polynomials (broadcast over leading axes)."""
+def polymul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Product of ascending-coefficient polynomials (broadcast over leading axes).
+
+    Parameters
+    ----------
+    a, b : np.ndarray
+        Ascending real coefficients along the last axis, lengths na and nb.
+
+    Returns
+    -------
+    np.ndarray
+        Ascending coefficients of a*b, length na + nb - 1.
+    """
     na, nb = a.shape[-1], b.shape[-1]
     shape = np.broadcast_shapes(a.shape[:-1], b.shape[:-1]) + (na + nb - 1,)
     out = np.zeros(shape)
@@ -65,13 +108,27 @@ def _stack(*cs):
     return np.stack([np.broadcast_to(np.asarray(c, dtype=float), sh) for c in cs], axis=-1)
 
 
-def mechanical_polynomials(model):
-    """Physical-frequency polynomials of the mechanical block.
+def mechanical_polynomials(model: TyreModel | QuarterCarModel) -> tuple[np.ndarray, np.ndarray]:
+    """Physical-frequency polynomials of the mechanical block (MODEL.md section 7).
 
-    Returns ``(D, adj11)``: ascending coefficients in lambda [rad/s] of
-    det M(lambda) and of the cofactor [adj M]_11, shape ``model.shape + (n,)``.
     Tyre: D = P = mb*l^2 + kb*l + cb + cr (eq. 3.29), adj11 = 1.
     Quarter car: the 3x3 block a11..a33 of eq. 3.58.
+
+    Parameters
+    ----------
+    model : TyreModel or QuarterCarModel
+        The model (masses [kg], stiffnesses [N/m], dampings [Ns/m]); array-valued
+        parameters give a batch.
+
+    Returns
+    -------
+    D : np.ndarray
+        Ascending coefficients in lambda [rad/s] of det M(lambda), shape
+        ``model.shape + (n,)``; coefficient i in [N/m * (s/rad)^i] (tyre) or
+        [(N/m)^3 * (s/rad)^i] (quarter car).
+    adj11 : np.ndarray
+        Ascending coefficients in lambda of the cofactor [adj M]_11 (1 for the tyre;
+        [(N/m)^2 * (s/rad)^i] for the quarter car).
     """
     if model.kind == "tyre":
         D = _stack(model.cb + model.cr, model.kb, model.mb)
@@ -87,23 +144,64 @@ def mechanical_polynomials(model):
     return D, adj
 
 
-def pad(c, n):
-    """Ascending coefficients padded with zeros to length n along the last axis."""
+def pad(c: np.ndarray, n: int) -> np.ndarray:
+    """Ascending coefficients padded with zeros to length n along the last axis.
+
+    Parameters
+    ----------
+    c : np.ndarray
+        Ascending coefficients along the last axis, length <= n.
+    n : int
+        Target length.
+
+    Returns
+    -------
+    np.ndarray
+        ``c`` followed by zeros, length n along the last axis.
+    """
     out = np.zeros(c.shape[:-1] + (n,))
     out[..., :c.shape[-1]] = c
     return out
 
 
-def compact_rows(keep, *arrays, fills, min_width=0):
-    """Per row, move the kept entries to the front (in order) and cut to the widest row."""
+def compact_rows(keep: np.ndarray, *arrays: np.ndarray, fills, min_width: int = 0) -> tuple:
+    """Per row, move the kept entries to the front (in order) and cut to the widest row.
+
+    Parameters
+    ----------
+    keep : np.ndarray of bool, shape (n, m)
+        Which entries of each row to keep.
+    *arrays : np.ndarray, shape (n, m)
+        Arrays compacted alike (e.g. roots and their residuals).
+    fills : sequence
+        One fill value per array for the slots of rows shorter than the widest.
+    min_width : int, optional
+        Keep at least this many columns.
+
+    Returns
+    -------
+    tuple of np.ndarray
+        One array per input, shape (n, width), width = max(min_width, most kept in a row).
+    """
     width = max(min_width, int(keep.sum(axis=1).max(initial=0)))
     order = np.argsort(~keep, axis=1, kind="stable")[:, :width]
     kept = np.take_along_axis(keep, order, axis=1)
     return tuple(np.where(kept, np.take_along_axis(a, order, axis=1), f) for a, f in zip(arrays, fills))
 
 
-def polyroots_rows(c):
-    """Roots of each row polynomial (ascending coefficients, shape (n, deg+1)): (n, deg)."""
+def polyroots_rows(c: np.ndarray) -> np.ndarray:
+    """Roots of each row polynomial, from the eigenvalues of its companion matrix.
+
+    Parameters
+    ----------
+    c : np.ndarray, shape (n, deg + 1)
+        Ascending coefficients, one polynomial per row; the leading one must be nonzero.
+
+    Returns
+    -------
+    np.ndarray, complex, shape (n, deg)
+        The roots of each row (units of the polynomial's variable).
+    """
     lead = c[:, -1:]
     deg = c.shape[-1] - 1
     comp = np.zeros((c.shape[0], deg, deg))
@@ -112,8 +210,21 @@ def polyroots_rows(c):
     return np.linalg.eigvals(comp)
 
 
-def scale_to_rotation(c, Omega):
-    """Coefficients in normalised s from physical ones: c_i * Omega**i."""
+def scale_to_rotation(c: np.ndarray, Omega: ArrayLike) -> np.ndarray:
+    """Coefficients in normalised s from physical ones: c_i * Omega**i (eqs. 3.23-3.27).
+
+    Parameters
+    ----------
+    c : np.ndarray
+        Ascending coefficients in lambda [rad/s] along the last axis.
+    Omega : array_like
+        Rotation speed [rad/s]; broadcasts against ``c.shape[:-1]``.
+
+    Returns
+    -------
+    np.ndarray
+        Ascending coefficients in s [1/rad] (lambda = Omega*s).
+    """
     Omega = np.asarray(Omega, dtype=float)[..., None]
     return c * Omega ** np.arange(c.shape[-1])
 
@@ -144,13 +255,36 @@ class DelaySystem:
     Parameters
     ----------
     model : TyreModel or QuarterCarModel
+        The model; array-valued parameters give a batch.
     speed : array_like
         Forward speed [km/h].
     cwear : array_like, optional
         Pin the wear coefficient [-] instead of eq. 3.22.
+
+    Attributes
+    ----------
+    shape : tuple of int
+        Broadcast shape of (speed, model parameters).
+    size : int
+        Number of flat rows.
+    speed : np.ndarray
+        Forward speed per row [km/h].
+    Omega : np.ndarray
+        Rotation speed per row, v/r [rad/s].
+    C : np.ndarray
+        Wear coefficient Cwear per row [-] (eq. 3.22).
+    cr : np.ndarray
+        Residual stiffness per row [N/m].
+    Dphys, Aphys : np.ndarray
+        Ascending coefficients in lambda [rad/s] of det M and adj11, one row each.
+    D, A, dD, dA : np.ndarray
+        The same in normalised s [1/rad], and their s-derivatives.
+    structural_zero : bool
+        True for the quarter car, whose s = 0 root is structural (MODEL.md section 7).
     """
 
-    def __init__(self, model, speed, cwear=None):
+    def __init__(self, model: TyreModel | QuarterCarModel, speed: ArrayLike,
+                 cwear: ArrayLike | None = None):
         C = model.cwear if cwear is None else cwear
         Dp, Ap = mechanical_polynomials(model)
         pshape = np.broadcast_shapes(Dp.shape[:-1], np.shape(C), np.shape(model.r), np.shape(model.cr))
@@ -166,8 +300,24 @@ class DelaySystem:
         self._phys_poles = None
         self._set_speed(speed)
 
-    def at_speeds(self, speed) -> "DelaySystem":
-        """The same system at other speeds [km/h], from the cached physical coefficients."""
+    def at_speeds(self, speed: ArrayLike) -> DelaySystem:
+        """The same system at other speeds, from the cached physical coefficients.
+
+        Parameters
+        ----------
+        speed : array_like
+            Forward speed [km/h]; broadcasts against the model's parameter shape.
+
+        Returns
+        -------
+        DelaySystem
+            A new batch; the speed-independent physical poles are shared.
+
+        Raises
+        ------
+        ValueError
+            If this system is a :meth:`subset` (its rows no longer match the model).
+        """
         if getattr(self, "_subset", False):
             raise ValueError("at_speeds needs the whole system, not a subset of its rows")
         new = object.__new__(DelaySystem)
@@ -199,8 +349,19 @@ class DelaySystem:
 
     _FLAT = ("speed", "Omega", "C", "cr", "Dphys", "Aphys", "D", "A", "dD", "dA")
 
-    def subset(self, rows) -> "DelaySystem":
-        """The batch rows ``rows`` (int array) as a flat system of their own."""
+    def subset(self, rows: ArrayLike) -> DelaySystem:
+        """The batch rows ``rows`` as a flat system of their own.
+
+        Parameters
+        ----------
+        rows : array_like of int
+            Flat row indices into this batch.
+
+        Returns
+        -------
+        DelaySystem
+            A flat system of ``len(rows)`` rows (cannot be re-sped with :meth:`at_speeds`).
+        """
         rows = np.asarray(rows, dtype=int)
         poles = self.mechanical_poles()[rows]
         new = object.__new__(DelaySystem)
@@ -213,8 +374,14 @@ class DelaySystem:
         new._subset = True
         return new
 
-    def physical_poles(self):
-        """Zeros of det M(lambda) [rad/s], shape ``param_shape + (deg,)`` (speed-independent)."""
+    def physical_poles(self) -> np.ndarray:
+        """Zeros of det M(lambda) [rad/s], shape ``param_shape + (deg,)`` (speed-independent).
+
+        Returns
+        -------
+        np.ndarray, complex
+            The mechanical poles in physical frequency lambda [rad/s], cached.
+        """
         if self._phys_poles is None:
             flatD = self._Dp.reshape(-1, self._Dp.shape[-1])
             uniq, inv = np.unique(flatD, axis=0, return_inverse=True)
@@ -222,11 +389,16 @@ class DelaySystem:
             self._phys_poles = roots.reshape(self._pshape + roots.shape[-1:])
         return self._phys_poles
 
-    def mechanical_poles(self):
+    def mechanical_poles(self) -> np.ndarray:
         """Zeros of det M in normalised s, shape (size, deg).
 
         The physical poles (rad/s) do not depend on speed; they are found once per
         batch and scaled by 1/Omega.
+
+        Returns
+        -------
+        np.ndarray, complex, shape (size, deg)
+            The poles in s [1/rad], cached.
         """
         if self._poles is None:
             P = self.physical_poles()
@@ -234,12 +406,40 @@ class DelaySystem:
             self._poles = P / self.Omega[:, None]
         return self._poles
 
-    def H(self, s, rows):
-        """Belt response to a unit contact-height input, cr*adj11/det M [-]."""
+    def H(self, s: ArrayLike, rows: ArrayLike) -> np.ndarray:
+        """Belt response to a unit contact-height input, cr*adj11/det M (MODEL.md section 7).
+
+        Parameters
+        ----------
+        s : array_like, complex
+            Normalised Laplace variable [1/rad], flat.
+        rows : array_like of int
+            Batch row of each entry of ``s``.
+
+        Returns
+        -------
+        np.ndarray, complex
+            H(s) [-].
+        """
         return self.cr[rows] * polyval(self.A[rows], s) / polyval(self.D[rows], s)
 
-    def mu_and_derivative(self, s, rows):
-        """Per-revolution wear multiplier mu(s) and d mu/ds (normalised s)."""
+    def mu_and_derivative(self, s: ArrayLike, rows: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        """Per-revolution wear multiplier mu(s) and d mu/ds (MODEL.md section 7).
+
+        Parameters
+        ----------
+        s : array_like, complex
+            Normalised Laplace variable [1/rad], flat.
+        rows : array_like of int
+            Batch row of each entry of ``s``.
+
+        Returns
+        -------
+        mu : np.ndarray, complex
+            mu(s) = 1 - Cwear + Cwear*H(s) [-].
+        dmu : np.ndarray, complex
+            d mu/ds [rad].
+        """
         D = polyval(self.D[rows], s)
         A = polyval(self.A[rows], s)
         dD = polyval(self.dD[rows], s)
@@ -249,20 +449,59 @@ class DelaySystem:
         dmu = Cc * (dA * D - A * dD) / (D * D)
         return mu, dmu
 
-    def mu(self, s, rows):
+    def mu(self, s: ArrayLike, rows: ArrayLike) -> np.ndarray:
+        """Per-revolution wear multiplier mu(s) = 1 - Cwear + Cwear*H(s) (MODEL.md section 7).
+
+        Parameters
+        ----------
+        s : array_like, complex
+            Normalised Laplace variable [1/rad], flat.
+        rows : array_like of int
+            Batch row of each entry of ``s``.
+
+        Returns
+        -------
+        np.ndarray, complex
+            mu(s) [-].
+        """
         D = polyval(self.D[rows], s)
         A = polyval(self.A[rows], s)
         return 1.0 - self.C[rows] + self.C[rows] * self.cr[rows] * A / D
 
-    def return_difference(self, s, rows):
-        """g(s) = 1 - e^(-2*pi*s)*mu(s); det A = -det M * g."""
+    def return_difference(self, s: ArrayLike, rows: ArrayLike) -> np.ndarray:
+        """Return difference g(s) = 1 - e^(-2*pi*s)*mu(s); det A = -det M * g (MODEL.md section 7).
+
+        Parameters
+        ----------
+        s : array_like, complex
+            Normalised Laplace variable [1/rad], flat.
+        rows : array_like of int
+            Batch row of each entry of ``s``.
+
+        Returns
+        -------
+        np.ndarray, complex
+            g(s) [-].
+        """
         return 1.0 - np.exp(-TWO_PI * s) * self.mu(s, rows)
 
-    def return_difference_grid(self, S, rows):
+    def return_difference_grid(self, S: np.ndarray, rows: ArrayLike) -> np.ndarray:
         """g on a grid S of shape (len(rows), m): row i of S belongs to batch row rows[i].
 
         Same values as :meth:`return_difference`, with in-place Horner steps (this is
         the hot path of the argument-principle counts).
+
+        Parameters
+        ----------
+        S : np.ndarray, complex, shape (len(rows), m)
+            Normalised Laplace variable [1/rad].
+        rows : array_like of int
+            Batch row of each row of ``S``.
+
+        Returns
+        -------
+        np.ndarray, complex, shape (len(rows), m)
+            g(S) [-].
         """
         D = _horner_rows(self.D[rows], S)
         Ac = self.A[rows]
@@ -279,8 +518,22 @@ class DelaySystem:
         np.subtract(1.0, E, out=E)
         return E
 
-    def numerator(self, s, rows):
-        """N(s) = (1 - Cwear)*D(s) + Cwear*cr*adj11(s) and N'(s)."""
+    def numerator(self, s: ArrayLike, rows: ArrayLike) -> tuple:
+        """N(s) = (1 - Cwear)*D(s) + Cwear*cr*adj11(s) and N'(s) (MODEL.md section 7).
+
+        Parameters
+        ----------
+        s : array_like, complex
+            Normalised Laplace variable [1/rad], flat.
+        rows : array_like of int
+            Batch row of each entry of ``s``.
+
+        Returns
+        -------
+        N, dN, D, dD : np.ndarray, complex
+            N(s), dN/ds, D(s) = det M(s) and dD/ds, in the units of det M
+            ([N/m] tyre, [(N/m)^3] quarter car; derivatives per 1/rad).
+        """
         Cr = self.C[rows]
         Cc = Cr * self.cr[rows]
         D = polyval(self.D[rows], s)
@@ -289,8 +542,21 @@ class DelaySystem:
         dA = polyval(self.dA[rows], s)
         return (1.0 - Cr) * D + Cc * A, (1.0 - Cr) * dD + Cc * dA, D, dD
 
-    def det_A(self, s, rows):
-        """det A(s) = e^(-2*pi*s)*N(s) - D(s) and its analytic derivative."""
+    def det_A(self, s: ArrayLike, rows: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        """det A(s) = e^(-2*pi*s)*N(s) - D(s) and its analytic derivative (MODEL.md section 7).
+
+        Parameters
+        ----------
+        s : array_like, complex
+            Normalised Laplace variable [1/rad], flat.
+        rows : array_like of int
+            Batch row of each entry of ``s``.
+
+        Returns
+        -------
+        f, df : np.ndarray, complex
+            det A(s) and d det A/ds ([N/m] tyre, [(N/m)^3] quarter car).
+        """
         N, dN, D, dD = self.numerator(s, rows)
         E = np.exp(-TWO_PI * s)
         return E * N - D, E * (dN - TWO_PI * N) - dD
@@ -305,7 +571,8 @@ def _grid(model, s, speed, cwear):
     return sysm, np.broadcast_to(s, shape).ravel(), rows, shape
 
 
-def det_A(model, s, speed, cwear=None, sign: str = "model"):
+def det_A(model: TyreModel | QuarterCarModel, s: ArrayLike, speed: ArrayLike,
+          cwear: ArrayLike | None = None, sign: str = "model") -> np.ndarray:
     """det A(s) of the tyre (2x2) or quarter-car (4x4) model.
 
     Parameters
@@ -323,13 +590,46 @@ def det_A(model, s, speed, cwear=None, sign: str = "model"):
 
     Returns
     -------
-    det A(s) [N/m for the tyre; (N/m)^3 for the quarter car].
+    np.ndarray, complex
+        det A(s) [N/m for the tyre; (N/m)^3 for the quarter car] (eqs. 3.29-3.31,
+        3.57-3.58 with the sign of MODEL.md section 5).
+
+    Raises
+    ------
+    ValueError
+        If ``sign`` is unknown, or ``"printed"`` is asked of the quarter car.
     """
     return det_A_and_derivative(model, s, speed, cwear, sign)[0]
 
 
-def det_A_and_derivative(model, s, speed, cwear=None, sign: str = "model"):
-    """det A(s) and d det A/ds, both analytic (no finite differences)."""
+def det_A_and_derivative(model: TyreModel | QuarterCarModel, s: ArrayLike, speed: ArrayLike,
+                         cwear: ArrayLike | None = None,
+                         sign: str = "model") -> tuple[np.ndarray, np.ndarray]:
+    """det A(s) and d det A/ds, both analytic (no finite differences).
+
+    Parameters
+    ----------
+    model : TyreModel or QuarterCarModel
+        The model; array-valued parameters broadcast.
+    s : array_like, complex
+        Normalised Laplace variable [1/rad].
+    speed : array_like
+        Forward speed [km/h]; broadcasts against ``s`` and the model's parameters.
+    cwear : array_like, optional
+        Pin the wear coefficient [-] instead of eq. 3.22.
+    sign : {"model", "printed"}
+        ``"printed"``: the thesis' printed determinant (eq. 3.35, tyre only).
+
+    Returns
+    -------
+    f, df : np.ndarray, complex
+        det A(s) and d det A/ds ([N/m] tyre, [(N/m)^3] quarter car; df per 1/rad).
+
+    Raises
+    ------
+    ValueError
+        If ``sign`` is unknown, or ``"printed"`` is asked of the quarter car.
+    """
     sysm, sf, rows, shape = _grid(model, s, speed, cwear)
     if sign == "model":
         f, df = sysm.det_A(sf, rows)
@@ -347,28 +647,76 @@ def det_A_and_derivative(model, s, speed, cwear=None, sign: str = "model"):
     return f.reshape(shape), df.reshape(shape)
 
 
-def wear_multiplier(model, s, speed, cwear=None):
+def wear_multiplier(model: TyreModel | QuarterCarModel, s: ArrayLike, speed: ArrayLike,
+                    cwear: ArrayLike | None = None) -> np.ndarray:
     """Per-revolution wear multiplier mu(s) = 1 - Cwear + Cwear*H(s) (MODEL.md section 7).
 
     Roots off the mechanical poles satisfy e^(2*pi*s) = mu(s).
+
+    Parameters
+    ----------
+    model : TyreModel or QuarterCarModel
+        The model; array-valued parameters broadcast.
+    s : array_like, complex
+        Normalised Laplace variable [1/rad].
+    speed : array_like
+        Forward speed [km/h]; broadcasts against ``s`` and the model's parameters.
+    cwear : array_like, optional
+        Pin the wear coefficient [-] instead of eq. 3.22.
+
+    Returns
+    -------
+    np.ndarray, complex
+        mu(s) [-].
     """
     sysm, sf, rows, shape = _grid(model, s, speed, cwear)
     return sysm.mu(sf, rows).reshape(shape)
 
 
-def belt_response(model, s, speed):
-    """H(s) = cr*[M(s)^-1]_11: belt displacement per unit contact height [-]."""
+def belt_response(model: TyreModel | QuarterCarModel, s: ArrayLike, speed: ArrayLike) -> np.ndarray:
+    """H(s) = cr*[M(s)^-1]_11: belt displacement per unit contact height (MODEL.md section 7).
+
+    Parameters
+    ----------
+    model : TyreModel or QuarterCarModel
+        The model; array-valued parameters broadcast.
+    s : array_like, complex
+        Normalised Laplace variable [1/rad].
+    speed : array_like
+        Forward speed [km/h]; broadcasts against ``s`` and the model's parameters.
+
+    Returns
+    -------
+    np.ndarray, complex
+        H(s) [-] (m of belt displacement per m of contact height).
+    """
     sysm, sf, rows, shape = _grid(model, s, speed, None)
     return sysm.H(sf, rows).reshape(shape)
 
 
-def det_M(model, s, speed):
-    """det M(s), the mechanical block (P(s) for the tyre)."""
+def det_M(model: TyreModel | QuarterCarModel, s: ArrayLike, speed: ArrayLike) -> np.ndarray:
+    """det M(s), the mechanical block (P(s) of eq. 3.29 for the tyre; MODEL.md section 7).
+
+    Parameters
+    ----------
+    model : TyreModel or QuarterCarModel
+        The model; array-valued parameters broadcast.
+    s : array_like, complex
+        Normalised Laplace variable [1/rad].
+    speed : array_like
+        Forward speed [km/h]; broadcasts against ``s`` and the model's parameters.
+
+    Returns
+    -------
+    np.ndarray, complex
+        det M(s) [N/m for the tyre; (N/m)^3 for the quarter car].
+    """
     sysm, sf, rows, shape = _grid(model, s, speed, None)
     return polyval(sysm.D[rows], sf).reshape(shape)
 
 
-def characteristic_matrix(model, s, speed, cwear=None):
+def characteristic_matrix(model: TyreModel | QuarterCarModel, s: ArrayLike, speed: ArrayLike,
+                          cwear: ArrayLike | None = None) -> np.ndarray:
     """A(s) itself: shape ``broadcast(s, speed, params) + (n, n)``, n = 2 or 4.
 
     Tyre, X = [Zb, U] (from eqs. 3.29, 3.31)::
@@ -377,6 +725,22 @@ def characteristic_matrix(model, s, speed, cwear=None):
 
     Quarter car, X = [Zb, Za, Zs, U] (eqs. 3.57-3.58 with the typos of
     MODEL.md section 6 corrected).
+
+    Parameters
+    ----------
+    model : TyreModel or QuarterCarModel
+        The model; array-valued parameters broadcast.
+    s : array_like, complex
+        Normalised Laplace variable [1/rad].
+    speed : array_like
+        Forward speed [km/h]; broadcasts against ``s`` and the model's parameters.
+    cwear : array_like, optional
+        Pin the wear coefficient [-] instead of eq. 3.22.
+
+    Returns
+    -------
+    np.ndarray, complex, shape ``broadcast + (n, n)``
+        A(s); mechanical rows in [N/m], the wear row [-].
     """
     s = np.asarray(s, dtype=complex)
     Om = model.Omega(speed)
