@@ -18,22 +18,36 @@ from functools import cached_property
 import math
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .magic_formula import MF_CLASSES, MF_KEYS, TIR_KEYS, MagicFormula
 from .parameters import (MODEL_KEYS, ParameterError, check_key, validate_cwear,
                          validate_value)
 from .wear import wear_coefficient
 
-KMH = 1.0 / 3.6
+KMH = 1.0 / 3.6          # (km/h) -> (m/s)
 
 
-def rotation_speed(speed, r):
-    """Omega = v / r [rad/s] for speed [km/h] and radius r [m] (MODEL.md section 2)."""
+def rotation_speed(speed: ArrayLike, r: ArrayLike) -> np.ndarray:
+    """Omega = v / r [rad/s] for speed [km/h] and radius r [m] (MODEL.md section 2).
+
+    Parameters
+    ----------
+    speed : array_like
+        Forward speed V [km/h].
+    r : array_like
+        Wheel radius [m].
+
+    Returns
+    -------
+    np.ndarray
+        Rotation speed Omega = V/(3.6*r) [rad/s].
+    """
     speed = np.asarray(speed, dtype=float)
     return speed * KMH / r
 
 
-def spots_eq28(speed, r, fn):
+def spots_eq28(speed: ArrayLike, r: ArrayLike, fn: ArrayLike) -> np.ndarray:
     """Spot-number shortcut, eq. 2.8 / 5.1: 7.2*pi*r*fn/V.
 
     Parameters
@@ -47,7 +61,8 @@ def spots_eq28(speed, r, fn):
 
     Returns
     -------
-    Number of belt periods per revolution [-], the expected spot number.
+    np.ndarray
+        Number of belt periods per revolution [-], the expected spot number.
     """
     return 7.2 * math.pi * np.asarray(r) * np.asarray(fn) / np.asarray(speed, dtype=float)
 
@@ -67,11 +82,30 @@ class _Model:
             validate_value(k, v)
 
     # ---------------------------------------------------------------- API
-    def replace(self, **changes):
+    def replace(self, **changes) -> _Model:
         """Return a copy with parameters changed (thesis symbols, angles in degrees).
 
         Magic Formula coefficients (``pDy1``, ..., ``Fzn``) and ``mf_variant``
         may be given directly; they go to the Magic Formula object.
+
+        Parameters
+        ----------
+        **changes
+            New values keyed by thesis symbol (MODEL.md section 0): masses [kg],
+            stiffnesses [N/m], dampings [Ns/m], ``nu`` [m/N], ``n`` [-], ``r`` [m],
+            ``Fl0`` [N], ``alpha``/``gamma`` [deg], ``g`` [m/s^2], ``Cwear`` [-],
+            Magic Formula coefficients [-] (``Fzn`` [N]), ``mf_variant``, ``name``.
+
+        Returns
+        -------
+        TyreModel or QuarterCarModel
+            A validated copy (name suffixed with ``*`` unless given).
+
+        Raises
+        ------
+        ParameterError
+            For an unknown name, a coefficient of another Magic Formula form, or a
+            value out of its allowed range.
         """
         mf_changes = {}
         own = {}
@@ -101,6 +135,16 @@ class _Model:
 
         Model parameters, ``Cwear``, ``mf_variant`` and every coefficient of the
         model's own Magic Formula form (MF 5.2 / 6.x coefficients included).
+
+        Parameters
+        ----------
+        name : str
+            Thesis symbol or Magic Formula coefficient name.
+
+        Raises
+        ------
+        ParameterError
+            If ``name`` is not a parameter of this model.
         """
         if name not in self.mf.coefficients():
             check_key(name, self.kind)
@@ -141,10 +185,12 @@ class _Model:
 
     @property
     def alpha_rad(self):
+        """Toe angle alpha in radians [rad] (the model stores degrees)."""
         return np.deg2rad(self.alpha)
 
     @property
     def gamma_rad(self):
+        """Camber angle gamma in radians [rad] (the model stores degrees)."""
         return np.deg2rad(self.gamma)
 
     @cached_property
@@ -159,12 +205,34 @@ class _Model:
         """Belt natural frequency fn = sqrt((cb + cr)/mb)/(2*pi) [Hz] (eq. 4.4)."""
         return np.sqrt((self.cb + self.cr) / self.mb) / (2.0 * math.pi)
 
-    def Omega(self, speed):
-        """Rotation speed Omega [rad/s] at forward speed ``speed`` [km/h]."""
+    def Omega(self, speed: ArrayLike) -> np.ndarray:
+        """Rotation speed Omega = v/r [rad/s] at a forward speed (MODEL.md section 2).
+
+        Parameters
+        ----------
+        speed : array_like
+            Forward speed [km/h].
+
+        Returns
+        -------
+        np.ndarray
+            Omega [rad/s].
+        """
         return rotation_speed(speed, self.r)
 
-    def spots_eq28(self, speed):
-        """Expected spot number at ``speed`` [km/h], eq. 2.8 / 5.1."""
+    def spots_eq28(self, speed: ArrayLike) -> np.ndarray:
+        """Expected spot number at a forward speed, eq. 2.8 / 5.1.
+
+        Parameters
+        ----------
+        speed : array_like
+            Forward speed [km/h].
+
+        Returns
+        -------
+        np.ndarray
+            7.2*pi*r*fn/V [-], belt periods per revolution.
+        """
         return spots_eq28(speed, self.r, self.fn)
 
 
@@ -180,11 +248,36 @@ class TyreModel(_Model):
     ``kb``) and the road (residual stiffness ``cr``), point contact.  Defaults are
     thesis Table 3.1 (``Fl0`` is the axle load; Fn0 = Fl0 + mb*g = 4000.1 N).
 
-    Attributes (units)
-    ------------------
-    mb [kg], cb [N/m], cr [N/m], kb [Ns/m], nu [m/N], n [-], r [m], Fl0 [N],
-    alpha [deg] (toe), gamma [deg] (camber), g [m/s^2], mf (Magic Formula),
-    Cwear [-] (optional: pins the wear coefficient instead of eq. 3.22).
+    Attributes
+    ----------
+    mb : float
+        Belt mass [kg].
+    cb : float
+        Sidewall stiffness [N/m].
+    cr : float
+        Residual (contact) stiffness [N/m].
+    kb : float
+        Sidewall damping [Ns/m].
+    nu : float
+        Wear coefficient of the abrasive law [m/N] (eq. 3.9).
+    n : float
+        Load exponent of the wear law [-].
+    r : float
+        Wheel radius [m].
+    Fl0 : float
+        Constant axle load [N].
+    alpha : float
+        Toe angle [deg].
+    gamma : float
+        Camber angle [deg].
+    g : float
+        Gravitational acceleration [m/s^2].
+    mf : MagicFormula
+        The lateral-force Magic Formula (MODEL.md section 3).
+    Cwear : float or None
+        Optional pinned wear coefficient [-] instead of eq. 3.22.
+    name : str
+        Label used in outputs.
     """
 
     mb: float = 4.6
@@ -215,8 +308,8 @@ class TyreModel(_Model):
         Za0 = -self.Fl0 / self.cb - Fn0 / self.cr
         return {"Fn0": Fn0, "Zb0": Zb0, "Za0": Za0}
 
-    def modal_frequencies(self):
-        """Undamped natural frequency of the belt [Hz], shape ``shape + (1,)``."""
+    def modal_frequencies(self) -> np.ndarray:
+        """Undamped natural frequency of the belt [Hz], shape ``shape + (1,)`` (eq. 4.4)."""
         return np.asarray(self.fn)[..., None]
 
 
@@ -230,10 +323,30 @@ class QuarterCarModel(_Model):
     Table 3.2.  The static load follows from the masses: Fn0 = (ma + ms + mb)*g
     (eq. 3.43).
 
-    Attributes (units)
-    ------------------
-    mb, ma, ms [kg], cb, cr, cs [N/m], kb, ks [Ns/m], nu [m/N], n [-], r [m],
-    alpha, gamma [deg], g [m/s^2], mf (Magic Formula), Cwear [-] (optional pin).
+    Attributes
+    ----------
+    mb, ma, ms : float
+        Belt, unsprung and sprung mass [kg].
+    cb, cr, cs : float
+        Sidewall, residual (contact) and suspension stiffness [N/m].
+    kb, ks : float
+        Sidewall and suspension damping [Ns/m].
+    nu : float
+        Wear coefficient of the abrasive law [m/N] (eq. 3.9).
+    n : float
+        Load exponent of the wear law [-].
+    r : float
+        Wheel radius [m].
+    alpha, gamma : float
+        Toe and camber angle [deg].
+    g : float
+        Gravitational acceleration [m/s^2].
+    mf : MagicFormula
+        The lateral-force Magic Formula (MODEL.md section 3).
+    Cwear : float or None
+        Optional pinned wear coefficient [-] instead of eq. 3.22 / 3.51.
+    name : str
+        Label used in outputs.
     """
 
     mb: float = 4.6
@@ -268,7 +381,7 @@ class QuarterCarModel(_Model):
         Zs0 = Za0 - self.ms * self.g / self.cs
         return {"Fn0": Fn0, "Zb0": Zb0, "Za0": Za0, "Zs0": Zs0}
 
-    def mass_stiffness(self):
+    def mass_stiffness(self) -> tuple[np.ndarray, np.ndarray]:
         """Mass and stiffness matrices [kg], [N/m] of X = [zb, za, zs], shape ``shape + (3, 3)``."""
         sh = self.shape
         b = lambda v: np.broadcast_to(np.asarray(v, dtype=float), sh)
@@ -280,8 +393,8 @@ class QuarterCarModel(_Model):
                       np.stack([z, -cs, cs], -1)], -2)
         return M, K
 
-    def modal_frequencies(self):
-        """True undamped modal frequencies of the 3-mass system [Hz], ascending."""
+    def modal_frequencies(self) -> np.ndarray:
+        """True undamped modal frequencies of the 3-mass system [Hz], ascending (MODEL.md section 6)."""
         M, K = self.mass_stiffness()
         w2 = np.linalg.eigvals(np.linalg.solve(M, K)).real
         return np.sqrt(np.sort(w2, axis=-1)) / (2.0 * math.pi)
@@ -300,11 +413,19 @@ class QuarterCarModel(_Model):
             "ms": np.sqrt(1.0 / (1.0 / self.cs + 1.0 / self.cb + 1.0 / self.cr) / self.ms) / two_pi,
         }
 
-    def periods_per_revolution(self, speed) -> dict:
-        """Natural periods per revolution of each mass at ``speed`` [km/h] (Tables 5.12-5.14).
+    def periods_per_revolution(self, speed: ArrayLike) -> dict:
+        """Natural periods per revolution of each mass (thesis Tables 5.12-5.14, MODEL.md section 6).
 
-        Returns the single-mass estimates (keys ``mb``, ``ma``, ``ms``) and the
-        true modal values (key ``modal``, ascending).
+        Parameters
+        ----------
+        speed : array_like
+            Forward speed [km/h].
+
+        Returns
+        -------
+        dict
+            The single-mass estimates (keys ``mb``, ``ma``, ``ms``) and the true
+            modal values (key ``modal``, ascending), all in periods per revolution [-].
         """
         T = 2.0 * math.pi / self.Omega(speed)
         out = {k: v * T for k, v in self.single_mass_estimates().items()}
