@@ -19,6 +19,7 @@ from dataclasses import dataclass, fields, replace as _dc_replace
 from typing import Literal
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .errors import ParameterError
 
@@ -38,6 +39,21 @@ class MagicFormula:
     Defaults are the SWIFT set of the 205/60R15 91V tyre at 2.2 bar
     (thesis App. E).  ``variant`` selects the thesis form (default) or the
     Pacejka 2002 form, see the module docstring.
+
+    Attributes
+    ----------
+    Fzn : float
+        Nominal load [N].
+    pCy1, pDy1, pDy2, ..., pVy4 : float
+        Pure lateral force coefficients [-] (MODEL.md section 3; the camber terms
+        pDy3, pEy4, pHy3, pKy3, pVy3, pVy4 multiply gamma in rad or rad^2).
+    variant : {"thesis", "pacejka2002"}
+        Which of the two forms of MODEL.md section 3.
+
+    Raises
+    ------
+    ValueError
+        On construction, for an unknown ``variant``.
     """
 
     Fzn: float = 4000.0
@@ -66,8 +82,24 @@ class MagicFormula:
             raise ValueError(
                 f"mf_variant = {self.variant!r} is not allowed; use 'thesis' or 'pacejka2002'")
 
-    def replace(self, **changes) -> "MagicFormula":
-        """Return a copy with the given coefficients changed."""
+    def replace(self, **changes) -> MagicFormula:
+        """Return a copy with the given coefficients changed.
+
+        Parameters
+        ----------
+        **changes
+            New coefficient values keyed by name ([-], ``Fzn`` [N]) or ``variant``.
+
+        Returns
+        -------
+        MagicFormula
+            The changed copy.
+
+        Raises
+        ------
+        ValueError
+            For an unknown ``variant``; TypeError for an unknown coefficient name.
+        """
         return _dc_replace(self, **changes)
 
     def coefficients(self) -> dict:
@@ -75,8 +107,8 @@ class MagicFormula:
         return {f.name: getattr(self, f.name) for f in fields(self) if f.name != "variant"}
 
     # ------------------------------------------------------------------
-    def lateral_force(self, Fz, alpha, gamma=0.0):
-        """Pure lateral force Fy0 [N] (App. B).
+    def lateral_force(self, Fz: ArrayLike, alpha: ArrayLike, gamma: ArrayLike = 0.0):
+        """Pure lateral force Fy0 [N] (App. B, MODEL.md section 3).
 
         Parameters
         ----------
@@ -86,10 +118,15 @@ class MagicFormula:
             Slip (toe) angle [rad].
         gamma : array_like
             Camber angle [rad].
+
+        Returns
+        -------
+        float or np.ndarray
+            Fy0 [N], shape ``broadcast(Fz, alpha, gamma)``.
         """
         return self.load_curve(alpha, gamma)(Fz)
 
-    def load_curve(self, alpha, gamma=0.0):
+    def load_curve(self, alpha: ArrayLike, gamma: ArrayLike = 0.0):
         """Fy0 as a function of Fz [N] alone, for fixed alpha, gamma [rad].
 
         The terms that do not depend on Fz are folded into constants once (the
@@ -97,6 +134,18 @@ class MagicFormula:
         the App. B formula written as a polynomial in Fz, e.g.
         Dy = Fz*(pDy1 + pDy2*dfz)*(1 - pDy3*gamma^2) = Fz*(d0 + d1*Fz), and
         sin(2*atan(q)) = 2q/(1 + q^2).
+
+        Parameters
+        ----------
+        alpha : array_like
+            Slip (toe) angle [rad].
+        gamma : array_like
+            Camber angle [rad].
+
+        Returns
+        -------
+        callable
+            ``Fy0(Fz)``: the lateral force [N] at normal load ``Fz`` [N].
         """
         p = self
         alpha = np.asarray(alpha, dtype=float)
@@ -121,6 +170,7 @@ class MagicFormula:
         shape = np.broadcast_shapes(alpha.shape, gamma.shape)
 
         def Fy0(Fz):
+            """Pure lateral force [N] at normal load ``Fz`` [N] (see :func:`load_curve`)."""
             full = np.broadcast_shapes(np.shape(Fz), shape)
             Fz = np.array(np.broadcast_to(Fz, full), dtype=float, ndmin=1)
             ay = hH * Fz
@@ -149,10 +199,24 @@ class MagicFormula:
 
         return Fy0
 
-    def lateral_force_and_derivative(self, Fz, alpha, gamma=0.0):
+    def lateral_force_and_derivative(self, Fz: ArrayLike, alpha: ArrayLike, gamma: ArrayLike = 0.0):
         """Fy0 [N] and its analytic derivative dFy0/dFz [-] (App. F).
 
-        Parameters as in :meth:`lateral_force`.  Returns a tuple ``(Fy0, dFy0_dFz)``.
+        Parameters
+        ----------
+        Fz : array_like
+            Normal load [N].
+        alpha : array_like
+            Slip (toe) angle [rad].
+        gamma : array_like
+            Camber angle [rad].
+
+        Returns
+        -------
+        Fy0 : np.ndarray
+            Lateral force [N].
+        dFy0_dFz : np.ndarray
+            Its derivative with respect to the load [N/N = -].
         """
         Fz = np.asarray(Fz, dtype=float)
         alpha = np.asarray(alpha, dtype=float)
@@ -332,7 +396,23 @@ class _PropertyFileMF:
                                      "must be finite and > 0")
 
     def replace(self, **changes):
-        """Return a copy with the given coefficients changed."""
+        """Return a copy with the given coefficients changed.
+
+        Parameters
+        ----------
+        **changes
+            New coefficient values keyed by name (units as in ``TIR_SPECS``).
+
+        Returns
+        -------
+        MagicFormula52 or MagicFormula6
+            The changed, validated copy.
+
+        Raises
+        ------
+        ParameterError
+            For a name that is not a coefficient of this form, or a value out of range.
+        """
         unknown = [k for k in changes if k not in self.coefficients() and k not in _META]
         if unknown:
             raise ParameterError(
@@ -344,13 +424,45 @@ class _PropertyFileMF:
         """The coefficients as a plain dict (variant, source and FITTYP excluded)."""
         return {f.name: getattr(self, f.name) for f in fields(self) if f.name not in _META}
 
-    def lateral_force(self, Fz, alpha, gamma=0.0):
-        """Pure lateral force Fy0 [N] at load Fz [N], slip alpha [rad], camber gamma [rad]."""
+    def lateral_force(self, Fz: ArrayLike, alpha: ArrayLike, gamma: ArrayLike = 0.0):
+        """Pure lateral force Fy0 [N] at load Fz [N], slip alpha [rad], camber gamma [rad].
+
+        Parameters
+        ----------
+        Fz : array_like
+            Normal load [N].
+        alpha : array_like
+            Slip (toe) angle [rad].
+        gamma : array_like
+            Camber angle [rad].
+
+        Returns
+        -------
+        float or np.ndarray
+            Fy0 [N].
+        """
         Fz = np.asarray(Fz, dtype=float)
         return _plain_float(self._fy0(Fz, alpha, gamma))
 
-    def lateral_force_and_derivative(self, Fz, alpha, gamma=0.0):
-        """Fy0 [N] and its analytic derivative dFy0/dFz [-] (forward-mode chain rule)."""
+    def lateral_force_and_derivative(self, Fz: ArrayLike, alpha: ArrayLike, gamma: ArrayLike = 0.0):
+        """Fy0 [N] and its analytic derivative dFy0/dFz [-] (forward-mode chain rule).
+
+        Parameters
+        ----------
+        Fz : array_like
+            Normal load [N].
+        alpha : array_like
+            Slip (toe) angle [rad].
+        gamma : array_like
+            Camber angle [rad].
+
+        Returns
+        -------
+        Fy0 : float or np.ndarray
+            Lateral force [N].
+        dFy0_dFz : float or np.ndarray
+            Its derivative with respect to the load [-].
+        """
         Fz = np.asarray(Fz, dtype=float)
         shape = np.broadcast_shapes(Fz.shape, np.shape(alpha), np.shape(gamma))
         out = self._fy0(_Dual(Fz, np.ones_like(Fz)), alpha, gamma)
@@ -358,12 +470,26 @@ class _PropertyFileMF:
         dFy = np.array(np.broadcast_to(out.d, shape), dtype=float)
         return _plain_float(Fy), _plain_float(dFy)
 
-    def load_curve(self, alpha, gamma=0.0):
-        """Fy0 as a function of Fz [N] alone, for fixed alpha, gamma [rad]."""
+    def load_curve(self, alpha: ArrayLike, gamma: ArrayLike = 0.0):
+        """Fy0 as a function of Fz [N] alone, for fixed alpha, gamma [rad].
+
+        Parameters
+        ----------
+        alpha : array_like
+            Slip (toe) angle [rad].
+        gamma : array_like
+            Camber angle [rad].
+
+        Returns
+        -------
+        callable
+            ``Fy0(Fz)``: the lateral force [N] at normal load ``Fz`` [N].
+        """
         alpha = np.asarray(alpha, dtype=float)
         gamma = np.asarray(gamma, dtype=float)
 
         def Fy0(Fz):
+            """Pure lateral force [N] at normal load ``Fz`` [N] (see :func:`load_curve`)."""
             return self._fy0(np.asarray(Fz, dtype=float), alpha, gamma)
 
         return Fy0
