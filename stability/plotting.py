@@ -11,7 +11,18 @@ imported inside each function, so importing the package does not import it.
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
+    from .chart import StabilityChart
+    from .locus import Locus
+    from .rootset import RootSet
+    from .sweep import StabilityMap
 
 __all__ = ["plot_roots", "plot_map", "plot_locus", "plot_locus_thesis", "plot_locus_zoom",
            "plot_locus_normalised", "plot_locus_phase", "plot_chart"]
@@ -19,12 +30,25 @@ __all__ = ["plot_roots", "plot_map", "plot_locus", "plot_locus_thesis", "plot_lo
 THESIS_RANGE = {"tyre": 10.0, "quarter-car": 15.0}   # |omega| of thesis Figs 3.16 and 3.22
 
 
-def plot_roots(rootset, ax=None, index=()):
+def plot_roots(rootset: RootSet, ax: Axes | None = None, index: int | tuple = ()) -> Axes:
     """Roots of one row of a RootSet in the s-plane (Re s in 1e-6 units).
 
     Stable and unstable wear-chain roots, uncertified ones ringed, the structural
     root s = 0 of the quarter car, and a note on the mechanical roots off scale.
-    Returns the Axes.
+
+    Parameters
+    ----------
+    rootset : RootSet
+        The roots (normalised s [1/rad]; Im s = spots per revolution).
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; a new figure when None.
+    index : int or tuple, optional
+        The row (speed) of the RootSet to draw; ``()`` for a scalar RootSet.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The Axes drawn on.
     """
     import matplotlib.pyplot as plt
 
@@ -61,8 +85,25 @@ def plot_roots(rootset, ax=None, index=()):
     return ax
 
 
-def plot_map(stab_map, ax=None, show_stable: bool = True):
-    """Sueoka's chart (thesis Fig 2.8): speed against spot number, bands coloured by growth."""
+def plot_map(stab_map: StabilityMap, ax: Axes | None = None, show_stable: bool = True) -> Axes:
+    """Sueoka's chart (thesis Fig 2.8): speed against spot number, bands coloured by growth.
+
+    MODEL.md section 8; the dashed line is the shortcut eq. 2.8.
+
+    Parameters
+    ----------
+    stab_map : StabilityMap
+        The map (speeds [km/h], roots in normalised s [1/rad], bands).
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; a new figure when None.
+    show_stable : bool, optional
+        Also scatter the stable roots of the speed grid (grey).
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The Axes drawn on (growth per revolution [1e-6] on the colour bar).
+    """
     import matplotlib.pyplot as plt
     from matplotlib.collections import LineCollection
     from matplotlib.colors import Normalize
@@ -108,8 +149,26 @@ def plot_map(stab_map, ax=None, show_stable: bool = True):
     return ax
 
 
-def plot_locus(locus, fig=None, thesis_range: float | None = None):
-    """Thesis view (raw det A and zoom) beside the normalised view and the phase count."""
+def plot_locus(locus: Locus, fig: Figure | None = None, thesis_range: float | None = None) -> Figure:
+    """Thesis view (raw det A and zoom) beside the normalised view and the phase count.
+
+    MODEL.md section 8 (encirclement plots, thesis Figs 3.16, 3.17, 3.22, 3.23).
+
+    Parameters
+    ----------
+    locus : Locus
+        The computed locus.
+    fig : matplotlib.figure.Figure, optional
+        Figure to fill with 2x2 panels; a new one when None.
+    thesis_range : float, optional
+        Half-width of the thesis view in omega = Im s [1/rad]; default 10 for the
+        tyre, 15 for the quarter car (``THESIS_RANGE``).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure drawn on.
+    """
     import matplotlib.pyplot as plt
 
     if fig is None:
@@ -132,8 +191,23 @@ def _thesis_data(locus, thesis_range):
     return W, locus.axis_det_A[sel], unit
 
 
-def plot_locus_thesis(locus, ax, thesis_range=None):
-    """det A(j*omega) over the thesis' range (Figs 3.16, 3.22)."""
+def plot_locus_thesis(locus: Locus, ax: Axes, thesis_range: float | None = None) -> Axes:
+    """det A(j*omega) over the thesis' range (Figs 3.16, 3.22).
+
+    Parameters
+    ----------
+    locus : Locus
+        The computed locus.
+    ax : matplotlib.axes.Axes
+        Where to draw.
+    thesis_range : float, optional
+        Half-width in omega = Im s [1/rad]; default from ``THESIS_RANGE``.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        ``ax`` (det A in N/m for the tyre, (N/m)^3 for the quarter car).
+    """
     W, d, unit = _thesis_data(locus, thesis_range)
     ax.plot(d.real, d.imag, lw=0.8)
     ax.plot(0, 0, "k+", ms=10)
@@ -144,8 +218,23 @@ def plot_locus_thesis(locus, ax, thesis_range=None):
     return ax
 
 
-def plot_locus_zoom(locus, ax, thesis_range=None):
-    """The thesis view zoomed at the origin (Figs 3.17, 3.23)."""
+def plot_locus_zoom(locus: Locus, ax: Axes, thesis_range: float | None = None) -> Axes:
+    """The thesis view zoomed at the origin (Figs 3.17, 3.23).
+
+    Parameters
+    ----------
+    locus : Locus
+        The computed locus.
+    ax : matplotlib.axes.Axes
+        Where to draw.
+    thesis_range : float, optional
+        Half-width in omega = Im s [1/rad]; default from ``THESIS_RANGE``.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        ``ax`` (det A in N/m for the tyre, (N/m)^3 for the quarter car).
+    """
     W, d, unit = _thesis_data(locus, thesis_range)
     kk = np.arange(1, locus.integer_det_A.size + 1)
     near = np.abs(locus.integer_det_A[kk <= W])
@@ -161,8 +250,24 @@ def plot_locus_zoom(locus, ax, thesis_range=None):
     return ax
 
 
-def plot_locus_normalised(locus, ax):
-    """g on a logarithmic radius: every pass near the origin visible, winding preserved."""
+def plot_locus_normalised(locus: Locus, ax: Axes) -> Axes:
+    """g on a logarithmic radius: every pass near the origin visible, winding preserved.
+
+    g(s) = 1 - e^(-2*pi*s)*mu(s) [-] (MODEL.md section 7); radius log10(|g|/r0) in
+    decades with r0 = min|g|/3.
+
+    Parameters
+    ----------
+    locus : Locus
+        The computed locus.
+    ax : matplotlib.axes.Axes
+        Where to draw.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        ``ax``.
+    """
     r0 = locus.min_distance_to_origin / 3.0
     rho = np.log10(np.abs(locus.g) / r0)
     ph = np.angle(locus.g)
@@ -191,8 +296,21 @@ def plot_locus_normalised(locus, ax):
     return ax
 
 
-def plot_locus_phase(locus, ax):
-    """Accumulated arg g / 2*pi along the contour: the winding as a staircase."""
+def plot_locus_phase(locus: Locus, ax: Axes) -> Axes:
+    """Accumulated arg g / 2*pi along the contour: the winding as a staircase.
+
+    Parameters
+    ----------
+    locus : Locus
+        The computed locus.
+    ax : matplotlib.axes.Axes
+        Where to draw.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        ``ax``.
+    """
     steps = np.angle(locus.g[1:] / locus.g[:-1])
     turns = np.concatenate([[0.0], np.cumsum(steps)]) / (2 * np.pi)
     pos = np.linspace(0, 1, locus.g.size)
@@ -205,8 +323,21 @@ def plot_locus_phase(locus, ax):
     return ax
 
 
-def plot_chart(chart, ax=None):
-    """Speed against the parameter; unstable regions shaded, exact boundaries drawn."""
+def plot_chart(chart: StabilityChart, ax: Axes | None = None) -> Axes:
+    """Speed against the parameter; unstable regions shaded, exact boundaries drawn.
+
+    Parameters
+    ----------
+    chart : StabilityChart
+        The two-parameter chart (parameter in its own unit, speed [km/h]).
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; a new figure when None.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The Axes drawn on.
+    """
     import matplotlib.pyplot as plt
     if ax is None:
         _, ax = plt.subplots(figsize=(9, 6), constrained_layout=True)
