@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.optimize import brentq
@@ -23,14 +24,36 @@ from .roots import chain_root
 from .sensitivity import root_sensitivity
 from .sweep import check_sweep_arguments, stability_map
 
+if TYPE_CHECKING:
+    from .models import QuarterCarModel, TyreModel
+
 __all__ = ["BoundaryCurve", "StabilityChart", "stability_chart"]
 
 GRID_P, GRID_V = 61, 241     # seeding grid of the chart (parameter x speed)
 
+# Continuation in the unit box (both axes normalised to [0, 1]):
+STEP_START = 0.01            # first arclength step: 1 % of the box
+STEP_MAX = 0.03              # longest step: 3 % of the box, so the polyline stays smooth
+CORRECTOR_TOL = 1e-10        # Newton corrector converged when |dz| < this (box units)
+CORRECTOR_ITERATIONS = 8     # corrector Newton steps before the step is halved
+CLOSE_TOL = 1e-3             # a chord passing this near the start closes the curve
+SEED_NEAR_TOL = 3e-3         # an edge seed this near a traced curve lies on it already
+GRID_NEAR_TOL = 1e-2         # a grid sign change this near a traced curve is explained by it
+
 
 @dataclass
 class BoundaryCurve:
-    """A traced curve Re s_k(p, V) = 0: points [[p, V], ...] and whether it closes."""
+    """A traced curve Re s_k(p, V) = 0: points [[p, V], ...] and whether it closes.
+
+    Attributes
+    ----------
+    k : int
+        Spot number of the wear-chain root (Im s_k near k) [-].
+    points : np.ndarray, shape (n, 2)
+        Points on the curve: parameter [unit of the parameter], speed [km/h].
+    closed : bool
+        True when the curve closes on itself inside the chart box.
+    """
 
     k: int
     points: np.ndarray
@@ -39,7 +62,27 @@ class BoundaryCurve:
 
 @dataclass
 class StabilityChart:
-    """Result of :func:`stability_chart`."""
+    """Result of :func:`stability_chart`.
+
+    Attributes
+    ----------
+    model : TyreModel or QuarterCarModel
+        The reference model.
+    parameter : str
+        Thesis symbol that was varied.
+    range : tuple of float
+        (lo, hi) of the parameter [unit of the parameter; deg for alpha, gamma].
+    velocities : tuple of float
+        (vmin, vmax) [km/h].
+    curves : list of BoundaryCurve
+        The traced boundaries Re s_k = 0.
+    slices : np.ndarray
+        Parameter values where the exact bands were seeded [unit of the parameter].
+    slice_bands : list of list of Band
+        Per slice, the exact unstable bands (speeds in km/h).
+    shading : dict
+        k -> (P, V, Re s) grids [unit, km/h, 1/rad], for the fill of the plot only.
+    """
 
     model: object
     parameter: str
@@ -51,6 +94,7 @@ class StabilityChart:
     shading: dict = field(default_factory=dict)   # k -> (P, V, Re s) grid for the fill only
 
     def to_json(self) -> dict:
+        """The chart as plain JSON data (range in the parameter's unit, speeds in km/h)."""
         return {"model": self.model.kind, "parameter": self.parameter,
                 "range": [float(self.range[0]), float(self.range[1])],
                 "velocities_kmh": [float(self.velocities[0]), float(self.velocities[1])],
@@ -58,7 +102,17 @@ class StabilityChart:
                            for c in self.curves]}
 
     def plot(self, ax=None):
-        """Speed against the parameter; unstable regions shaded, exact boundaries drawn."""
+        """Speed against the parameter; unstable regions shaded, exact boundaries drawn.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Where to draw; a new figure when None (see :func:`stability.plotting.plot_chart`).
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+        """
         from .plotting import plot_chart
         return plot_chart(self, ax=ax)
 
@@ -72,15 +126,18 @@ class _Surface:
         self.v0, self.dv = vrange[0], vrange[1] - vrange[0]
 
     def point(self, z):
+        """Chart point (parameter [its unit], speed [km/h]) of box coordinates z [-]."""
         return self.p0 + z[0] * self.dp, self.v0 + z[1] * self.dv
 
     def value_grad(self, z):
+        """Re s_k [1/rad] at box coordinates z [-] and its gradient in box units (IFT)."""
         p, v = self.point(z)
         m = self.model._variant(**{self.name: p})      # inside the validated range [lo, hi]
         s, sv, sp = root_sensitivity(m, v, self.k, self.name)   # one system for all three values
         return s.real, np.array([sp.real * self.dp, sv.real * self.dv])
 
     def value(self, z):
+        """Re s_k [1/rad] at box coordinates z [-]."""
         p, v = self.point(z)
         return float(chain_root(self.model._variant(**{self.name: p}), v, self.k).real)
 
@@ -92,7 +149,7 @@ def _trace(surf, z0, direction, start, max_steps=3000):
     _, g = surf.value_grad(z)
     t = np.array([-g[1], g[0]])
     t = direction * t / np.linalg.norm(t)
-    h = 0.01
+    h = STEP_START
     at_edge = False
     for _ in range(max_steps):
         # predictor, shortened so that it ends on the box edge at the latest
@@ -106,7 +163,7 @@ def _trace(surf, z0, direction, start, max_steps=3000):
         zp = z + step * t
         zc = zp.copy()
         ok = False
-        for _ in range(8):
+        for _ in range(CORRECTOR_ITERATIONS):
             F, g = surf.value_grad(zc)
             J = np.array([g, t])
             rhs = np.array([-F, -t @ (zc - zp)])
@@ -117,7 +174,7 @@ def _trace(surf, z0, direction, start, max_steps=3000):
             zc = zc + dz
             if np.any(zc < -1e-9) or np.any(zc > 1 + 1e-9):
                 break
-            if np.linalg.norm(dz) < 1e-10:
+            if np.linalg.norm(dz) < CORRECTOR_TOL:
                 ok = True
                 break
         if not ok or np.linalg.norm(zc - z) > 2 * step:
@@ -136,13 +193,13 @@ def _trace(surf, z0, direction, start, max_steps=3000):
             continue
         pts.append(np.clip(zc, 0, 1))
         # closed: the new chord passes through the start (the curve is the same zero set)
-        if len(pts) > 10 and _segment_distance(start, z, zc) < 1e-3:
+        if len(pts) > 10 and _segment_distance(start, z, zc) < CLOSE_TOL:
             pts.append(start)
             return np.array(pts), True
         if at_edge:
             return np.array(pts), False           # reached the box edge
         z, t = zc, tn
-        h = min(h * 1.3, 0.03)
+        h = min(h * 1.3, STEP_MAX)
     return np.array(pts), False
 
 
@@ -167,14 +224,19 @@ def _near_curve(z, curves, tol):
     return False
 
 
-def stability_chart(model, parameter: str, prange, vmin: float, vmax: float, kmax: int = 15,
+def stability_chart(model: TyreModel | QuarterCarModel, parameter: str, prange: tuple,
+                    vmin: float, vmax: float, kmax: int = 15,
                     slices: int = 13, dv: float = 1.0, shade: bool = True,
                     progress: bool | None = None) -> StabilityChart:
     """Exact boundary curves of the unstable regions in the (parameter, speed) plane.
 
+    Pseudo-arclength continuation of Re s_k = 0, with s_k the wear-chain root near
+    j*k (MODEL.md section 7) and its derivatives from the implicit-function theorem.
+
     Parameters
     ----------
     model : TyreModel or QuarterCarModel
+        The reference model.
     parameter : str
         Thesis symbol to vary (kb, cb, cr, alpha, gamma, ms, ...).
     prange : (lo, hi)
@@ -192,6 +254,21 @@ def stability_chart(model, parameter: str, prange, vmin: float, vmax: float, kma
     shade : bool
         Keep that grid to shade the unstable regions in the plot (the boundaries
         drawn are the traced curves).
+    progress : bool or None
+        Show a progress bar (None: only on a terminal).
+
+    Returns
+    -------
+    StabilityChart
+        The traced curves and the seeding slices.
+
+    Raises
+    ------
+    ParameterError
+        For an unknown or uncharted parameter (``mf_variant``, ``Cwear``), a range end
+        outside the parameter's allowed range, or bad speed arguments.
+    ValueError
+        If ``prange`` is not two finite numbers with lo < hi.
     """
     model.check_parameter(parameter)
     if parameter in ("mf_variant", "Cwear"):
@@ -214,8 +291,9 @@ def stability_chart(model, parameter: str, prange, vmin: float, vmax: float, kma
     done_by_k = {k: [] for k in range(1, kmax + 1)}
 
     def trace_from(k, surf, p, v):
+        """Trace the k-curve through (p, v) both ways unless a traced curve passes near."""
         z0 = np.array([(p - lo) / (hi - lo), (v - vmin) / (vmax - vmin)])
-        if _near_curve(z0, done_by_k[k], 3e-3):
+        if _near_curve(z0, done_by_k[k], SEED_NEAR_TOL):
             return
         fwd, closed = _trace(surf, z0, +1, z0)
         if closed:
@@ -254,14 +332,14 @@ def stability_chart(model, parameter: str, prange, vmin: float, vmax: float, kma
         col = np.argwhere(np.sign(R[:, 1:]) != np.sign(R[:, :-1]))     # along V at fixed p
         for j, i in col:
             zmid = np.array([(Pg[j] - lo) / (hi - lo), (0.5 * (Vg[i] + Vg[i + 1]) - vmin) / (vmax - vmin)])
-            if _near_curve(zmid, done_by_k[k], 1e-2):
+            if _near_curve(zmid, done_by_k[k], GRID_NEAR_TOL):
                 continue
             f = lambda v: float(chain_root(model._variant(**{parameter: Pg[j]}), v, k).real)
             trace_from(k, surf, Pg[j], brentq(f, Vg[i], Vg[i + 1], xtol=1e-10))
         row = np.argwhere(np.sign(R[1:, :]) != np.sign(R[:-1, :]))     # along p at fixed V
         for j, i in row:
             zmid = np.array([(0.5 * (Pg[j] + Pg[j + 1]) - lo) / (hi - lo), (Vg[i] - vmin) / (vmax - vmin)])
-            if _near_curve(zmid, done_by_k[k], 1e-2):
+            if _near_curve(zmid, done_by_k[k], GRID_NEAR_TOL):
                 continue
             g = lambda p: float(chain_root(model._variant(**{parameter: p}), Vg[i], k).real)
             trace_from(k, surf, brentq(g, Pg[j], Pg[j + 1], xtol=1e-12 * max(1.0, abs(hi))), Vg[i])
