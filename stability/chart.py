@@ -126,18 +126,53 @@ class _Surface:
         self.v0, self.dv = vrange[0], vrange[1] - vrange[0]
 
     def point(self, z):
-        """Chart point (parameter [its unit], speed [km/h]) of box coordinates z [-]."""
+        """Chart point (parameter [its unit], speed [km/h]) of box coordinates z.
+
+        Parameters
+        ----------
+        z : np.ndarray, shape (2,)
+            Box coordinates (parameter, speed), each normalised to [0, 1] [-].
+
+        Returns
+        -------
+        tuple of float
+            (parameter [its unit], speed [km/h]).
+        """
         return self.p0 + z[0] * self.dp, self.v0 + z[1] * self.dv
 
     def value_grad(self, z):
-        """Re s_k [1/rad] at box coordinates z [-] and its gradient in box units (IFT)."""
+        """Re s_k at box coordinates z and its gradient in box units (implicit-function theorem).
+
+        Parameters
+        ----------
+        z : np.ndarray, shape (2,)
+            Box coordinates (parameter, speed), each normalised to [0, 1] [-].
+
+        Returns
+        -------
+        value : float
+            Re s_k [1/rad].
+        grad : np.ndarray, shape (2,)
+            d Re s_k / dz [1/rad per box unit].
+        """
         p, v = self.point(z)
         m = self.model._variant(**{self.name: p})      # inside the validated range [lo, hi]
         s, sv, sp = root_sensitivity(m, v, self.k, self.name)   # one system for all three values
         return s.real, np.array([sp.real * self.dp, sv.real * self.dv])
 
     def value(self, z):
-        """Re s_k [1/rad] at box coordinates z [-]."""
+        """Re s_k at box coordinates z.
+
+        Parameters
+        ----------
+        z : np.ndarray, shape (2,)
+            Box coordinates (parameter, speed), each normalised to [0, 1] [-].
+
+        Returns
+        -------
+        float
+            Re s_k [1/rad].
+        """
         p, v = self.point(z)
         return float(chain_root(self.model._variant(**{self.name: p}), v, self.k).real)
 
@@ -291,7 +326,19 @@ def stability_chart(model: TyreModel | QuarterCarModel, parameter: str, prange: 
     done_by_k = {k: [] for k in range(1, kmax + 1)}
 
     def trace_from(k, surf, p, v):
-        """Trace the k-curve through (p, v) both ways unless a traced curve passes near."""
+        """Trace the k-curve through (p, v) both ways unless a traced curve passes near.
+
+        Parameters
+        ----------
+        k : int
+            Spot number [-].
+        surf : _Surface
+            Re s_k over the chart box.
+        p : float
+            Parameter value on the curve [unit of the parameter].
+        v : float
+            Speed on the curve [km/h].
+        """
         z0 = np.array([(p - lo) / (hi - lo), (v - vmin) / (vmax - vmin)])
         if _near_curve(z0, done_by_k[k], SEED_NEAR_TOL):
             return
