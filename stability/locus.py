@@ -34,6 +34,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import math
+from typing import TYPE_CHECKING
 import warnings
 
 import numpy as np
@@ -42,7 +43,17 @@ from .characteristic import DelaySystem, polyval
 from .counting import axis_setup, contour_features, count_positive_real_roots, rhp_count
 from .roots import find_roots
 
-DEFAULT_OMEGA_MAX = {"tyre": 10.5, "quarter-car": 15.5}
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
+    from .models import QuarterCarModel, TyreModel
+
+DEFAULT_OMEGA_MAX = {"tyre": 10.5, "quarter-car": 15.5}   # just above the thesis' plot ranges 10, 15
+THESIS_VIEW_POINTS = 8001    # uniform samples of the thesis view (about 400 per unit of omega)
+AXIS_TOL = 1e-300            # a contour point is on the left edge when its Re s equals sigma_left
+HALF_INTEGER_TOL = 1e-12     # omega_max must be a half-integer to this tolerance
+CONTOUR_DPS = 40             # mpmath digits for the contour set-up when the roots used float
 
 
 @dataclass
@@ -51,13 +62,16 @@ class Locus:
 
     Attributes
     ----------
-    speed : float [km/h]
+    model : TyreModel or QuarterCarModel
+        The model.
+    speed : float
+        Forward speed [km/h].
     omega_max : float
-        Half-height W of the contour (normalised; Im s = spots).
+        Half-height W of the contour [1/rad] (normalised; Im s = spots).
     contour : ndarray complex
-        The closed contour, counter-clockwise, both halves.
+        The closed contour in normalised s [1/rad], counter-clockwise, both halves.
     g : ndarray complex
-        Return difference 1 - e^(-2*pi*s)*mu(s) on the contour.
+        Return difference 1 - e^(-2*pi*s)*mu(s) on the contour [-] (MODEL.md section 7).
     det_A : ndarray complex
         det A on the contour [N/m for the tyre, (N/m)^3 for the quarter car].
     winding : int
@@ -65,6 +79,8 @@ class Locus:
         speed on a band edge a root may lie within 1e-11 of the axis; the contour then
         runs along Re s = rho > 0 and that certified root is added to rhp_total, as
         ``message`` says.)
+    winding_raw : float
+        The accumulated phase / 2*pi before rounding [turns].
     rhp_total, rhp_upper, rhp_real : int
         Counts of MODEL.md section 0 for K = omega_max.
     min_distance_to_origin : float
@@ -76,7 +92,22 @@ class Locus:
         True where the contour was indented around s = 0 (quarter car).
     control_count : int or None
         Encirclements counted by python-control on the same data.
-    converged : bool, message : str
+    converged : bool
+        True when the count is proven and agrees with the certified roots.
+    message : str
+        What went wrong or was noted ("" if nothing).
+    axis_omega : ndarray
+        Imaginary-axis samples omega = Im s [1/rad], both signs, sorted.
+    axis_det_A : ndarray complex
+        det A(j*omega) there [N/m tyre, (N/m)^3 quarter car].
+    integer_passes : ndarray complex
+        g(j*k) [-], k = 1..floor(W).
+    integer_det_A : ndarray complex
+        det A(j*k) [N/m tyre, (N/m)^3 quarter car].
+    unstable_k : ndarray of bool
+        Per k = 1..floor(W): the k-spot root has Re s > 0.
+    roots : RootSet
+        The certified roots of the same system (strip-proven counts).
     """
 
     model: object
@@ -115,6 +146,7 @@ class Locus:
         return self.__dict__["_control"]
 
     def to_json(self) -> dict:
+        """Counts and diagnostics as plain JSON data (speed in km/h)."""
         return {"model": self.model.kind, "speed_kmh": float(self.speed),
                 "omega_max": float(self.omega_max), "winding": int(self.winding),
                 "rhp_total": int(self.rhp_total), "rhp_upper": int(self.rhp_upper),
@@ -125,51 +157,128 @@ class Locus:
                 "control_count": None if self.control_count is None else int(self.control_count),
                 "converged": bool(self.converged), "message": self.message}
 
-    def plot(self, fig=None, thesis_range: float | None = None):
-        """Thesis view (raw det A and zoom) beside the normalised view and the phase count."""
+    def plot(self, fig: Figure | None = None, thesis_range: float | None = None) -> Figure:
+        """Thesis view (raw det A and zoom) beside the normalised view and the phase count.
+
+        Parameters
+        ----------
+        fig : matplotlib.figure.Figure, optional
+            Figure to fill; a new one when None.
+        thesis_range : float, optional
+            Half-width of the thesis view in omega [1/rad] (default 10 tyre, 15 quarter car).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            See :func:`stability.plotting.plot_locus`.
+        """
         from .plotting import plot_locus
         return plot_locus(self, fig=fig, thesis_range=thesis_range)
 
 
-    def plot_thesis(self, ax, thesis_range=None):
-        """det A(j*omega) over the thesis' range (Figs 3.16, 3.22)."""
+    def plot_thesis(self, ax: Axes, thesis_range: float | None = None) -> Axes:
+        """det A(j*omega) over the thesis' range (Figs 3.16, 3.22).
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes
+            Where to draw.
+        thesis_range : float, optional
+            Half-width in omega [1/rad] (default 10 tyre, 15 quarter car).
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            ``ax``.
+        """
         from .plotting import plot_locus_thesis
         return plot_locus_thesis(self, ax=ax, thesis_range=thesis_range)
 
-    def plot_zoom(self, ax, thesis_range=None):
-        """The thesis view zoomed at the origin (Figs 3.17, 3.23)."""
+    def plot_zoom(self, ax: Axes, thesis_range: float | None = None) -> Axes:
+        """The thesis view zoomed at the origin (Figs 3.17, 3.23).
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes
+            Where to draw.
+        thesis_range : float, optional
+            Half-width in omega [1/rad] (default 10 tyre, 15 quarter car).
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            ``ax``.
+        """
         from .plotting import plot_locus_zoom
         return plot_locus_zoom(self, ax=ax, thesis_range=thesis_range)
 
-    def plot_normalised(self, ax):
-        """g on a logarithmic radius: every pass near the origin visible, winding preserved."""
+    def plot_normalised(self, ax: Axes) -> Axes:
+        """g on a logarithmic radius: every pass near the origin visible, winding preserved.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes
+            Where to draw.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            ``ax``.
+        """
         from .plotting import plot_locus_normalised
         return plot_locus_normalised(self, ax=ax)
 
-    def plot_phase(self, ax):
-        """Accumulated arg g / 2*pi along the contour: the winding as a staircase."""
+    def plot_phase(self, ax: Axes) -> Axes:
+        """Accumulated arg g / 2*pi along the contour: the winding as a staircase.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes
+            Where to draw.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            ``ax``.
+        """
         from .plotting import plot_locus_phase
         return plot_locus_phase(self, ax=ax)
 
 
-def encirclement_locus(model, speed: float, omega_max: float | None = None,
-                       cwear=None) -> Locus:
+def encirclement_locus(model: TyreModel | QuarterCarModel, speed: float,
+                       omega_max: float | None = None, cwear: float | None = None) -> Locus:
     """Winding count of det A on the closed right-half contour at one speed [km/h].
+
+    The argument principle on the contour of the module docstring (MODEL.md
+    sections 7-8): counted counter-clockwise, the winding of det A is ``rhp_total``.
 
     Parameters
     ----------
-    model : TyreModel or QuarterCarModel (scalar parameters)
+    model : TyreModel or QuarterCarModel
+        The model, scalar parameters.
     speed : float
         Forward speed [km/h].
     omega_max : float, optional
-        Half-height of the contour, a half-integer (default 10.5 tyre, 15.5 quarter car).
+        Half-height of the contour [1/rad], a half-integer >= 1.5 (default 10.5 tyre,
+        15.5 quarter car).
     cwear : float, optional
         Pin the wear coefficient [-].
+
+    Returns
+    -------
+    Locus
+        Contour, g and det A on it, the counts and whether they are proven.
+
+    Raises
+    ------
+    ValueError
+        If ``omega_max`` is not a half-integer >= 1.5, ``speed`` is not > 0, or the
+        model has array-valued parameters.
     """
     if omega_max is None:
         omega_max = DEFAULT_OMEGA_MAX[model.kind]
     if not (math.isfinite(omega_max) and omega_max >= 1.5 and
-            abs(2 * omega_max - round(2 * omega_max)) < 1e-12 and round(2 * omega_max) % 2 == 1):
+            abs(2 * omega_max - round(2 * omega_max)) < HALF_INTEGER_TOL and round(2 * omega_max) % 2 == 1):
         raise ValueError(f"omega_max = {omega_max} must be a half-integer >= 1.5 (e.g. 10.5)")
     if not (math.isfinite(speed) and speed > 0):
         raise ValueError(f"speed = {speed} km/h is outside the allowed range: speed > 0")
@@ -181,7 +290,7 @@ def encirclement_locus(model, speed: float, omega_max: float | None = None,
     sR = np.atleast_1d(rs.sigma_max).astype(float)
     ax = axis_setup(sysm, np.atleast_2d(rs.chain), np.atleast_2d(rs.chain_certified),
                     np.atleast_2d(rs.mechanical), np.atleast_2d(rs.mechanical_certified),
-                    np.atleast_1d(rs.sigma_bound), rs.dps if rs.method == "mpmath" else 40)
+                    np.atleast_1d(rs.sigma_bound), rs.dps if rs.method == "mpmath" else CONTOUR_DPS)
     eps = ax.eps if (sysm.structural_zero and ax.eps[0] > 0) else None
     res = rhp_count(sysm, ax, np.atleast_2d(rs.chain), contour_features(sysm, np.atleast_2d(rs.mechanical)),
                     sR, omega_max, keep_points=True)
@@ -193,12 +302,12 @@ def encirclement_locus(model, speed: float, omega_max: float | None = None,
     g = np.concatenate([g_up, np.conj(g_up[::-1])[1:]])
     D = polyval(sysm.D[0], contour)
     det = -D * g
-    on_axis = np.abs(s_up.real - ax.sigma_left[0]) < 1e-300
+    on_axis = np.abs(s_up.real - ax.sigma_left[0]) < AXIS_TOL
     w_up = s_up.imag[on_axis]
     wa = np.concatenate([-w_up[::-1], w_up])
     ga = np.concatenate([np.conj(g_up[on_axis][::-1]), g_up[on_axis]])
     # the thesis view also gets a dense uniform grid (the adaptive one is sparse between passes)
-    wu = np.linspace(-omega_max, omega_max, 8001)
+    wu = np.linspace(-omega_max, omega_max, THESIS_VIEW_POINTS)
     gu = sysm.return_difference(1j * wu, np.zeros(wu.size, int))
     wa = np.concatenate([wa, wu])
     ga = np.concatenate([ga, gu])
