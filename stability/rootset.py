@@ -53,8 +53,11 @@ class RootSet:
         Exact roots on the imaginary axis (the quarter car's structural s = 0; every
         s = j*k when Cwear = 0): neutral, never counted as unstable.
     mechanical : ndarray complex, shape + (m,)
-        Mechanical roots in the region with Im >= 0 (NaN where absent), with the
-        same ``mechanical_*`` companions.
+        Mechanical roots in the region with Im >= 0 [1/rad] (NaN where absent).
+    mechanical_certified : ndarray bool, shape + (m,)
+        The sign of Re s of each mechanical root is proven (False where absent).
+    mechanical_residual : ndarray, shape + (m,)
+        Relative residual |det A| of each mechanical root [-] (NaN where absent).
     structural_zero : bool
         True for the quarter car: s = 0 is an exact neutral root (chain[..., 0]).
     rhp_upper, rhp_real, rhp_total : ndarray int, shape
@@ -64,12 +67,27 @@ class RootSet:
         number of listed roots in it (conjugates included).
     failed : ndarray bool, shape
         Rows where a root did not converge, could not be certified, or the count does
-        not match the roots found; ``messages`` says why.  ``notes`` holds remarks
-        that are not failures.
+        not match the roots found; ``messages`` says why.
+    messages : dict
+        Row index (tuple) -> list of str: why the row failed.
+    notes : dict
+        Row index (tuple) -> str: remarks that are not failures.
     sigma_min, sigma_max, sigma_bound : float / ndarray
         Region edges and the proven bound on Re s [1/rad].
+    kmax : int
+        Highest spot number of the chain [-].
     method : str
         "numpy" (double precision, mpmath where needed) or "mpmath".
+    dps : int
+        Decimal digits of the mpmath work (certificates, polishing) [-].
+    cwear : ndarray, shape
+        Wear coefficient Cwear of each row [-] (eq. 3.22).
+    model_kind : str
+        "tyre" or "quarter-car".
+    contour_points : ndarray int, shape
+        Evaluations of the argument-principle contour per row (0 where the strips proved it).
+    row_count_method : ndarray str, shape
+        Per row, "strips" or "contour" (see ``count_method``).
     count_method : str
         How completeness and the counts were proven: "strips" (Rouche's theorem on
         every unit strip |Im s - k| < 1/2, with the certified signs) or "contour"
@@ -154,8 +172,19 @@ class RootSet:
         chain[..., 0] = False
         return chain.sum(-1) + mech.sum(-1)
 
-    def all_roots(self, index=()) -> np.ndarray:
-        """All roots of one row, conjugates included, as a 1-D complex array."""
+    def all_roots(self, index: int | tuple = ()) -> np.ndarray:
+        """All roots of one row, conjugates included, as a 1-D complex array.
+
+        Parameters
+        ----------
+        index : int or tuple, optional
+            The row; ``()`` for a scalar RootSet.
+
+        Returns
+        -------
+        np.ndarray, complex
+            Chain and mechanical roots and their conjugates, normalised s [1/rad].
+        """
         c = np.atleast_1d(self.chain[index])
         m = np.atleast_1d(self.mechanical[index])
         m = m[np.isfinite(m)]
@@ -163,8 +192,20 @@ class RootSet:
         low = np.conj(up[up.imag > 0])
         return np.concatenate([up, low])
 
-    def summary(self, index=()) -> str:
-        """A few lines per row: speed, counts, each chain root with its growth and proof."""
+    def summary(self, index: int | tuple = ()) -> str:
+        """A few lines per row: speed, counts, each chain root with its growth and proof.
+
+        Parameters
+        ----------
+        index : int or tuple, optional
+            The row; ``()`` for a scalar RootSet.
+
+        Returns
+        -------
+        str
+            Speed [km/h], Cwear [-], rhp_total, and per k: s [1/rad], growth per
+            revolution [-] and how its sign is proven.
+        """
         lines = [f"speed {float(self.speeds[index]):.3f} km/h, Cwear {float(self.cwear[index]):.6g}, "
                  f"rhp_total {int(self.rhp_total[index])}, method {self.method}"]
         for kk, s, cert, neutral, g in zip(self.k, self.chain[index], self.chain_certified[index],
@@ -173,7 +214,7 @@ class RootSet:
             lines.append(f"  k={kk:2d}  s = {s.real:+.6e} {s.imag:+.9f}j  growth/rev {g:+.3e}  {proof}")
         return "\n".join(lines)
 
-    def plot(self, ax=None, index=()):
+    def plot(self, ax=None, index: int | tuple = ()):
         """Roots of one row in the s-plane (see :func:`stability.plotting.plot_roots`)."""
         from .plotting import plot_roots
         return plot_roots(self, ax=ax, index=index)
@@ -184,8 +225,19 @@ class RootSet:
         """Names of the fields whose arrays carry the batch shape in front."""
         return tuple(f.name for f in fields(cls) if f.metadata.get("batch"))
 
-    def reshaped(self, shape: tuple) -> "RootSet":
-        """The same roots with the flat batch axis reshaped to ``shape`` (in place)."""
+    def reshaped(self, shape: tuple) -> RootSet:
+        """The same roots with the flat batch axis reshaped to ``shape`` (in place).
+
+        Parameters
+        ----------
+        shape : tuple of int
+            The new batch shape (its product equals the flat length).
+
+        Returns
+        -------
+        RootSet
+            ``self``, reshaped; message and note keys become multi-indices.
+        """
         for name in self.batch_fields():
             a = getattr(self, name)
             setattr(self, name, a.reshape(shape + a.shape[1:]))
@@ -198,8 +250,19 @@ class RootSet:
 _FILL = {"mechanical": np.nan + 0j, "mechanical_certified": False, "mechanical_residual": np.nan}
 
 
-def concat_rootsets(parts) -> RootSet:
-    """Join RootSets of consecutive 1-D batches (speed chunks or blocks) along axis 0."""
+def concat_rootsets(parts: list[RootSet]) -> RootSet:
+    """Join RootSets of consecutive 1-D batches (speed chunks or blocks) along axis 0.
+
+    Parameters
+    ----------
+    parts : list of RootSet
+        Flat RootSets with the same kmax, method and model kind.
+
+    Returns
+    -------
+    RootSet
+        One flat RootSet; mechanical columns padded with NaN to the widest part.
+    """
     if len(parts) == 1:
         return parts[0]
     first = parts[0]
@@ -214,6 +277,15 @@ def concat_rootsets(parts) -> RootSet:
     width = max(p.mechanical.shape[-1] for p in parts)
 
     def padded(p, name):
+        """Field ``name`` of part ``p``, mechanical columns padded to ``width``.
+
+        Parameters
+        ----------
+        p : RootSet
+            One part.
+        name : str
+            A batch field of RootSet.
+        """
         a = getattr(p, name)
         if name not in _FILL or a.shape[-1] == width:
             return a
