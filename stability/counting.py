@@ -30,10 +30,15 @@ eps (eps far below the proven root bound), and reported separately.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .characteristic import TWO_PI, compact_rows
+
+if TYPE_CHECKING:
+    from .characteristic import DelaySystem
 
 MAX_PHASE_STEP = np.pi / 4
 MAX_LEVELS = 64
@@ -41,11 +46,40 @@ RIGHT_DENSITY = 4        # samples per unit of Im s on the right edge (|e^(-2 pi
 LEFT_DENSITY = 12        # on a left edge off the axis (|e^(-2 pi s) mu| ~ e^(-2 pi sigma_min))
 LEFT_DENSITY_AXIS = 6    # on the imaginary axis, between the seed ladders
 LADDER = 8               # seed points each side of a near-axis root, spacing x4
+ON_AXIS_TOL = 1e-6       # a left edge with |Re s| below this is treated as the imaginary axis
+MAX_JUMP = 4.0           # an interval is resolved only if |g_r - g_l| <= MAX_JUMP*min(|g_l|, |g_r|)
+TINY_INTERVAL = 1e-15    # relative interval length below which bisection gives up (double precision)
+WINDING_TOL = 1e-6       # accumulated winding must be this close to an integer
+REAL_GRID_FLOOR = 1e-12  # the geometric real-axis grid starts no lower than this times sigma_right
+INDENT_FRACTION = 1e-3   # indentation radius around s = 0: this fraction of the root bound ...
+INDENT_MIN = 1e-12       # ... but at least this [1/rad]
 
 
 @dataclass
 class CountResult:
-    """Argument-principle count for each batch row."""
+    """Argument-principle count for each batch row.
+
+    Attributes
+    ----------
+    count : np.ndarray of int
+        Zeros of det A inside the rectangle [-].
+    winding : np.ndarray of int
+        Winding number of g about the origin [turns].
+    winding_raw : np.ndarray
+        The winding before rounding [turns].
+    poles_inside : np.ndarray of int
+        Zeros of det M inside (poles of g) [-].
+    min_abs_g : np.ndarray
+        Smallest |g| met on the contour [-].
+    points : np.ndarray of int
+        Evaluations of g used per row.
+    ok : np.ndarray of bool
+        The count is proven (contour resolved, winding an integer).
+    message : list of str
+        Per row: "" or the reason for failure.
+    path : list or None
+        Per row (``keep_points=True``): (s [1/rad], g [-]) along the upper half, in order.
+    """
 
     count: np.ndarray          # zeros of det A inside (int)
     winding: np.ndarray        # winding number of g (int)
@@ -66,21 +100,27 @@ def _ladder(centre, scale):
 
 
 def _linspace(a, b, n):
+    """n points from a to b for each row (a, b of shape (rows,))."""
     t = np.linspace(0.0, 1.0, n)
     return a[:, None] + (b - a)[:, None] * t
 
 
-def count_zeros(sysm, sigma_left, sigma_right, K, seeds_imag=None, seed_scale=None,
-                indent=None, rows=None, keep_points: bool = False, top_seeds=None) -> CountResult:
-    """Count zeros of det A inside the rectangle for each batch row.
+def count_zeros(sysm: DelaySystem, sigma_left: ArrayLike, sigma_right: ArrayLike, K: float,
+                seeds_imag: np.ndarray | None = None, seed_scale: np.ndarray | None = None,
+                indent: ArrayLike | None = None, rows: np.ndarray | None = None,
+                keep_points: bool = False, top_seeds: tuple | None = None) -> CountResult:
+    """Count zeros of det A inside the rectangle for each batch row (argument principle).
+
+    zeros(det A) = winding(g) + zeros(det M) (MODEL.md section 7; module docstring).
 
     Parameters
     ----------
     sysm : DelaySystem
+        The batch of characteristic functions.
     sigma_left, sigma_right : array (nrows,)
-        Left and right edges (normalised s).
+        Left and right edges [1/rad] (normalised s).
     K : float
-        Half-height of the rectangle (a half-integer).
+        Half-height of the rectangle [1/rad] (a half-integer).
     seeds_imag, seed_scale : arrays (nrows, m), optional
         Im s of known near-axis roots and their |Re s|: seed ladders on the left edge.
     indent : array (nrows,) of float, optional
@@ -92,6 +132,13 @@ def count_zeros(sysm, sigma_left, sigma_right, K, seeds_imag=None, seed_scale=No
     top_seeds : (re, scale) arrays (nrows, m), optional
         Re s of poles or roots near the top edge and their distance to it.
 
+    Returns
+    -------
+    CountResult
+        Counts per row; rows whose contour could not be resolved have ``ok`` False.
+
+    Notes
+    -----
     Seeds should include the mechanical poles (known exactly) and roots near an
     edge: a zero and a pole straddling an edge change arg g by 2*pi within a
     window as narrow as their distance, which samples far apart cannot see; a
@@ -113,7 +160,7 @@ def count_zeros(sysm, sigma_left, sigma_right, K, seeds_imag=None, seed_scale=No
         tr_ = np.where(ok, tr_, sL[:, None])
         top_re = np.sort(np.concatenate([top_re, tr_], 1), axis=1)[:, ::-1]
     top = top_re + 1j * Kv[:, None]
-    on_axis = np.all(np.abs(sL) < 1e-6)     # the imaginary axis (or a line within 1e-6 of it)
+    on_axis = np.all(np.abs(sL) < ON_AXIS_TOL)     # the imaginary axis (or a line very near it)
     density = LEFT_DENSITY_AXIS if (seeds_imag is not None and on_axis) else LEFT_DENSITY
     nb = int(np.ceil(density * K)) + 2
     left_im = _linspace(Kv, eps, nb)[:, 1:]
@@ -148,7 +195,7 @@ def count_zeros(sysm, sigma_left, sigma_right, K, seeds_imag=None, seed_scale=No
         with np.errstate(divide="ignore", invalid="ignore"):
             ratio = gr / gl
         d = np.angle(ratio)
-        bad = (np.abs(d) > MAX_PHASE_STEP) | (np.abs(gr - gl) > 4 * np.minimum(al, ar))
+        bad = (np.abs(d) > MAX_PHASE_STEP) | (np.abs(gr - gl) > MAX_JUMP * np.minimum(al, ar))
         bad &= np.isfinite(ratio)
         acc += np.bincount(row_id, weights=np.where(bad, 0.0, d), minlength=n)
         if keep_points:
@@ -157,7 +204,7 @@ def count_zeros(sysm, sigma_left, sigma_right, K, seeds_imag=None, seed_scale=No
             break
         zl, zr, gl, gr, rid = zl[bad], zr[bad], gl[bad], gr[bad], row_id[bad]
         tl, tr, al, ar = tl[bad], tr[bad], al[bad], ar[bad]
-        tiny = np.abs(zr - zl) <= 1e-15 * (1 + np.abs(zl))
+        tiny = np.abs(zr - zl) <= TINY_INTERVAL * (1 + np.abs(zl))
         if tiny.any():
             for i in np.unique(rid[tiny]):
                 bad_row[i] = True
@@ -189,7 +236,7 @@ def count_zeros(sysm, sigma_left, sigma_right, K, seeds_imag=None, seed_scale=No
 
     winding_raw = 2.0 * acc / (2.0 * np.pi)
     winding = np.rint(np.nan_to_num(winding_raw)).astype(int)
-    off = np.abs(winding_raw - winding) > 1e-6
+    off = np.abs(winding_raw - winding) > WINDING_TOL
     for i in np.flatnonzero(off & ~bad_row):
         bad_row[i] = True
         message[i] = f"winding {winding_raw[i]:.6f} is not an integer"
@@ -215,19 +262,38 @@ def count_zeros(sysm, sigma_left, sigma_right, K, seeds_imag=None, seed_scale=No
                        ok=~bad_row, message=message, path=path)
 
 
-def count_positive_real_roots(sysm, start, sigma_right, rows=None, n=200):
+def count_positive_real_roots(sysm: DelaySystem, start: ArrayLike, sigma_right: ArrayLike,
+                              rows: np.ndarray | None = None, n: int = 200) -> np.ndarray:
     """Real roots of det A in (start, sigma_right]: sign changes of the real g(sigma).
 
     ``start`` is 0 (or the indentation radius for the quarter car).  The grid is
     geometric from start to sigma_right; a simple real root always changes the
     sign of g.
+
+    Parameters
+    ----------
+    sysm : DelaySystem
+        The batch.
+    start : array_like (nrows,)
+        Lower end of the interval [1/rad] (0, or the indentation radius).
+    sigma_right : array_like (nrows,)
+        Upper end [1/rad], beyond the proven root bound.
+    rows : int array (nrows,), optional
+        Batch rows (default: all).
+    n : int
+        Grid points per row.
+
+    Returns
+    -------
+    np.ndarray of int, shape (nrows,)
+        Sign changes of g on the grid (the real roots ``rhp_real``, MODEL.md section 0).
     """
     if rows is None:
         rows = np.arange(sysm.size)
     m = rows.size
     start = np.broadcast_to(np.asarray(start, float), (m,))
     sR = np.broadcast_to(np.asarray(sigma_right, float), (m,))
-    lo = np.maximum(start, sR * 1e-12)
+    lo = np.maximum(start, sR * REAL_GRID_FLOOR)
     t = np.linspace(0.0, 1.0, n)
     sig = np.exp(np.log(lo)[:, None] + (np.log(sR) - np.log(lo))[:, None] * t)
     sig[:, 0] = np.where(start > 0, start, 0.0)
@@ -237,11 +303,23 @@ def count_positive_real_roots(sysm, start, sigma_right, rows=None, n=200):
 
 
 # ------------------------------------------------------------------ contours of the region
-def contour_features(sysm, mech):
+def contour_features(sysm: DelaySystem, mech: np.ndarray) -> np.ndarray:
     """Seeds for the contour: the mechanical poles (exact) and roots, mirrored to Im >= 0.
 
     A zero and a pole close to an edge change arg g by 2*pi within a window as narrow
     as their distance to it; seeds there let the bisection resolve it.
+
+    Parameters
+    ----------
+    sysm : DelaySystem
+        The batch.
+    mech : np.ndarray complex, shape (size, m)
+        Mechanical roots of det A [1/rad] (NaN where absent).
+
+    Returns
+    -------
+    np.ndarray complex, shape (size, deg + m)
+        Poles of g and mechanical roots [1/rad], with Im >= 0 (NaN where absent).
     """
     feats = np.concatenate([sysm.mechanical_poles(), np.where(np.isfinite(mech), mech, np.nan)], axis=1)
     return np.where(feats.imag >= 0, feats, np.conj(feats))
@@ -256,8 +334,32 @@ def _near(centre, scale):
     return compact_rows(keep, centre, scale, fills=(np.nan, np.nan))
 
 
-def rhp_count(sysm, ax, chain, feats, sR, K, keep_points=False):
-    """Argument-principle count on the right-half contour of :func:`axis_setup`."""
+def rhp_count(sysm: DelaySystem, ax: AxisSetup, chain: np.ndarray, feats: np.ndarray,
+              sR: np.ndarray, K: float, keep_points: bool = False) -> CountResult:
+    """Argument-principle count on the right-half contour of :func:`axis_setup`.
+
+    Parameters
+    ----------
+    sysm : DelaySystem
+        The batch.
+    ax : AxisSetup
+        Left edge and indentation per row.
+    chain : np.ndarray complex, shape (size, kmax + 1)
+        Wear-chain roots [1/rad] (seed ladders on the left edge).
+    feats : np.ndarray complex
+        Output of :func:`contour_features`.
+    sR : np.ndarray (size,)
+        Right edge [1/rad], beyond the proven bound on Re s.
+    K : float
+        Half-height [1/rad], a half-integer.
+    keep_points : bool
+        Also return the sampled path.
+
+    Returns
+    -------
+    CountResult
+        Zeros in the right-half rectangle (``rhp_total`` of the contour).
+    """
     fi, fs = _near(feats.imag, np.abs(feats.real - ax.sigma_left[:, None]))
     return count_zeros(sysm, ax.sigma_left, sR, K,
                        seeds_imag=np.concatenate([chain.imag, fi], axis=1),
@@ -267,12 +369,33 @@ def rhp_count(sysm, ax, chain, feats, sR, K, keep_points=False):
 
 
 def _top_seeds(feats, K):
+    """Seeds on the top edge Im s = K from the features near it (None if none)."""
     tr, ts = _near(feats.real, np.abs(feats.imag - K))
     return (tr, ts) if tr.shape[1] else None
 
 
-def region_count(sysm, feats, sigma_min, sR, K):
-    """Argument-principle count on the whole region (completeness check)."""
+def region_count(sysm: DelaySystem, feats: np.ndarray, sigma_min: float, sR: np.ndarray,
+                 K: float) -> CountResult:
+    """Argument-principle count on the whole region (completeness check).
+
+    Parameters
+    ----------
+    sysm : DelaySystem
+        The batch.
+    feats : np.ndarray complex
+        Output of :func:`contour_features`.
+    sigma_min : float
+        Left edge of the region [1/rad].
+    sR : np.ndarray (size,)
+        Right edge [1/rad], beyond the proven bound on Re s.
+    K : float
+        Half-height [1/rad], a half-integer.
+
+    Returns
+    -------
+    CountResult
+        All zeros of det A in sigma_min <= Re s <= sR, |Im s| < K.
+    """
     fi, fs = _near(feats.imag, np.abs(feats.real - sigma_min))
     return count_zeros(sysm, np.full(sysm.size, sigma_min), sR, K,
                        seeds_imag=fi if fi.shape[1] else None, seed_scale=fs if fi.shape[1] else None,
@@ -280,11 +403,30 @@ def region_count(sysm, feats, sigma_min, sR, K):
 
 
 AXIS_CLEARANCE = 1e-11     # |Re s| below which the double-precision contour cannot pass a root
+AXIS_OFFSETS = (1e-9, 3e-9, 1e-10, 3e-10, 1e-8)   # candidate rho [1/rad], tried in order: first clear one
 
 
 @dataclass
 class AxisSetup:
-    """Where the right-half-plane contour runs, per row."""
+    """Where the right-half-plane contour runs, per row.
+
+    Attributes
+    ----------
+    sigma_left : np.ndarray
+        Left edge [1/rad]: 0, or rho > 0 to pass clear of near-axis roots.
+    eps : np.ndarray
+        Indentation radius around the structural root s = 0 [1/rad] (0: none).
+    seed_scale : np.ndarray
+        Distance of each chain root from the contour line [1/rad].
+    near_total : np.ndarray of int
+        Listed roots with 0 < Re s <= rho (conjugates counted).
+    near_real : np.ndarray of int
+        Of which real.
+    unresolvable : np.ndarray of bool
+        A near-axis root whose sign is not proven.
+    notes : dict
+        Row -> str, what was done near the axis.
+    """
 
     sigma_left: np.ndarray     # 0, or rho > 0 to pass clear of near-axis roots
     eps: np.ndarray            # indentation radius around the structural root s = 0
@@ -295,7 +437,8 @@ class AxisSetup:
     notes: dict
 
 
-def axis_setup(sysm, chain, cert, mech, mcert, sigma_bound, dps) -> AxisSetup:
+def axis_setup(sysm: DelaySystem, chain: np.ndarray, cert: np.ndarray, mech: np.ndarray,
+               mcert: np.ndarray, sigma_bound: np.ndarray, dps: int) -> AxisSetup:
     """Choose the left edge of the right-half-plane contour for every row.
 
     Normally the imaginary axis (indented around the quarter car's structural root
@@ -305,12 +448,30 @@ def axis_setup(sysm, chain, cert, mech, mcert, sigma_bound, dps) -> AxisSetup:
     0 < Re s <= rho is a listed, certified root: the contour then runs along
     Re s = rho (clear of every listed root) and those roots are counted from the list,
     with a note.  An uncertified near-axis root leaves the row unresolvable.
+
+    Parameters
+    ----------
+    sysm : DelaySystem
+        The batch.
+    chain, cert : np.ndarray, shape (size, kmax + 1)
+        Wear-chain roots [1/rad] and whether their sign is certified.
+    mech, mcert : np.ndarray, shape (size, m)
+        Mechanical roots [1/rad] (NaN where absent) and their certificates.
+    sigma_bound : np.ndarray (size,)
+        Proven bound on Re s [1/rad] (MODEL.md section 7).
+    dps : int
+        Decimal digits of the certificates (named in the notes).
+
+    Returns
+    -------
+    AxisSetup
+        The left edge, indentation and near-axis counts per row.
     """
     B = sysm.size
     sl = np.zeros(B)
     eps = np.zeros(B)
     if sysm.structural_zero:
-        eps = np.maximum(sigma_bound * 1e-3, 1e-12)
+        eps = np.maximum(sigma_bound * INDENT_FRACTION, INDENT_MIN)
     re = chain.real.copy()
     if sysm.structural_zero:
         re[:, 0] = np.nan
@@ -331,7 +492,7 @@ def axis_setup(sysm, chain, cert, mech, mcert, sigma_bound, dps) -> AxisSetup:
             notes[b] = (f"a root at Re s = {allre[b, idx[0]]:.3e} lies on the imaginary axis to within "
                         f"what {dps} digits can certify; its sign is not proven")
             continue
-        for rho in (1e-9, 3e-9, 1e-10, 3e-10, 1e-8):
+        for rho in AXIS_OFFSETS:
             with np.errstate(invalid="ignore"):
                 if not np.any(np.abs(allre[b] - rho) < 0.5 * rho):
                     break
@@ -363,11 +524,16 @@ POLE_DISTANCE_SAFETY = 0.99   # computed poles are exact to ~1e-13 relative; shr
 class StripCount:
     """Zeros of det A in each unit strip, proven by Rouche's theorem.
 
-    ``count[b, k]`` is the number of zeros in the rectangle sigma_left <= Re s <=
-    sigma_right, k - 1/2 < Im s < k + 1/2 (for k = 0 the whole strip |Im s| < 1/2,
-    both halves), valid where ``ok[b, k]``; ``margin[b, k]`` is the smallest ratio
-    min|g0| / (bound of |g - g0|) met on the strip's boundary (> 1/ROUCHE_MARGIN
-    where the proof holds).
+    Attributes
+    ----------
+    count : np.ndarray of int, shape (B, kmax + 1)
+        ``count[b, k]``: zeros in the rectangle sigma_left <= Re s <= sigma_right,
+        k - 1/2 < Im s < k + 1/2 (for k = 0 the whole strip |Im s| < 1/2, both halves).
+    ok : np.ndarray of bool, shape (B, kmax + 1)
+        Where the count is proven.
+    margin : np.ndarray, shape (B, kmax + 1)
+        Smallest ratio min|g0| / (bound of |g - g0|) met on the strip's boundary [-]
+        (> 1/ROUCHE_MARGIN where the proof holds).
     """
 
     count: np.ndarray
@@ -383,7 +549,8 @@ def _segment_distances(P, x0, x1, y0, y1):
     return np.hypot(dx, dy)
 
 
-def strip_counts(sysm, mu_centre, sigma_left, sigma_right, kmax: int) -> StripCount:
+def strip_counts(sysm: DelaySystem, mu_centre: np.ndarray, sigma_left: ArrayLike,
+                 sigma_right: ArrayLike, kmax: int) -> StripCount:
     """Count the zeros of det A in every unit strip by Rouche's theorem (vectorised).
 
     In the strip around Im s = k, compare g(s) = 1 - e^(-2*pi*s)*mu(s) with
@@ -407,15 +574,18 @@ def strip_counts(sysm, mu_centre, sigma_left, sigma_right, kmax: int) -> StripCo
     Parameters
     ----------
     sysm : DelaySystem
+        The batch.
     mu_centre : complex array (B, kmax + 1)
-        mu(j*k) for k = 0..kmax.
+        mu(j*k) [-] for k = 0..kmax (MODEL.md section 7).
     sigma_left, sigma_right : array (B,)
         Region edges [1/rad].
     kmax : int
+        Highest strip index (spot number) [-].
 
     Returns
     -------
     StripCount
+        Zeros per strip, where proven.
     """
     B = sysm.size
     k = np.arange(kmax + 1, dtype=float)
