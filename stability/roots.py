@@ -40,8 +40,10 @@ the poles themselves.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .certify import krawczyk_mp, polish_mp, rouche_double
 from .characteristic import TWO_PI, DelaySystem, compact_rows, polyval
@@ -49,6 +51,9 @@ from .counting import (axis_setup, contour_features, count_positive_real_roots, 
                        rhp_count, strip_counts)
 from .errors import ConvergenceError, ParameterError
 from .rootset import RootSet, concat_rootsets
+
+if TYPE_CHECKING:
+    from .models import QuarterCarModel, TyreModel
 
 __all__ = ["find_roots", "chain_root", "RootSet", "KMAX_LIMIT", "BLOCK"]
 
@@ -60,6 +65,12 @@ DUPLICATE_DISTANCE = 1e-9  # two listed roots closer than this are one root foun
 BLOCK = 1024              # batch rows per block: keeps the work arrays in memory and cache
 CERT_RADIUS_MAX = 1e-3    # Rouche discs: radius min(|Re s|/2, this)
 SIGMA_RIGHT_MIN = 0.2     # right edge of the region at least this far right [1/rad]
+DPS_MIN = 30              # mpmath digits below which a certificate near Re s ~ 1e-6 is not trusted
+DEFAULT_DPS = 40          # mpmath digits of the contour set-up when the roots were found in double
+REAL_LIKE_TOL = 1e-14     # a mechanical root with |Im s| below this (relative) is real
+START_MARGIN = 0.5        # mechanical starts taken up to this far [1/rad] outside the region
+SUP_H_GRID = 4000         # log-spaced w/|pole|min samples in 1e-3..10^1.5 for sup|H(jw)|
+SUP_H_TAIL = 200          # further samples above the largest pole, up to 10^1.5 times it
 
 RootCountError = ConvergenceError      # former name of the wear-chain Newton failure
 
@@ -80,9 +91,9 @@ def _sup_H(sysm):
     Dq, Aq, crq = Dp[first], Ap[first], cr[first]
     wmax = np.abs(lam).max(axis=1)
     wmin = np.abs(lam).min(axis=1)
-    t = np.logspace(-3, 1.5, 4000)
+    t = np.logspace(-3, 1.5, SUP_H_GRID)
     w = np.concatenate([wmin[:, None] * t, np.abs(lam.imag), np.abs(lam)], axis=1)
-    w = np.concatenate([w, wmax[:, None] * np.logspace(0, 1.5, 200)], axis=1)
+    w = np.concatenate([w, wmax[:, None] * np.logspace(0, 1.5, SUP_H_TAIL)], axis=1)
     s = 1j * w
     with np.errstate(divide="ignore", invalid="ignore"):
         H = crq[:, None] * polyval(Aq[:, None, :], s) / polyval(Dq[:, None, :], s)
@@ -127,7 +138,19 @@ def _newton_chain_pairs(sysm, rows, k):
 
 @dataclass
 class ChainStage:
-    """Stage 1: wear-chain roots s_k = j*k + t_k, (B, kmax + 1)."""
+    """Stage 1: wear-chain roots s_k = j*k + t_k, (B, kmax + 1).
+
+    Attributes
+    ----------
+    roots : np.ndarray complex, shape (B, kmax + 1)
+        s_k in normalised s [1/rad].
+    converged : np.ndarray of bool
+        Newton converged.
+    mu_centre : np.ndarray complex
+        mu(j*k) [-], the Rouche comparison constant of each strip.
+    neutral : np.ndarray of bool
+        Exact roots on the imaginary axis (structural s = 0, or Cwear = 0).
+    """
 
     roots: np.ndarray
     converged: np.ndarray
@@ -135,8 +158,24 @@ class ChainStage:
     neutral: np.ndarray        # exact roots on the imaginary axis
 
 
-def chain_stage(sysm, kmax: int) -> ChainStage:
-    """Wear-chain roots for every row, k = 0..kmax (Newton from the first-order estimate)."""
+def chain_stage(sysm: DelaySystem, kmax: int) -> ChainStage:
+    """Wear-chain roots for every row, k = 0..kmax (Newton from the first-order estimate).
+
+    s_k ~ j*k + Log(mu(j*k))/(2*pi) (MODEL.md section 7), refined by Newton on
+    g(t) = 1 - e^(-2*pi*t)*mu(j*k + t).
+
+    Parameters
+    ----------
+    sysm : DelaySystem
+        The batch.
+    kmax : int
+        Highest spot number [-].
+
+    Returns
+    -------
+    ChainStage
+        Roots [1/rad], convergence, mu(j*k) and the exactly neutral roots.
+    """
     B = sysm.size
     rows = np.repeat(np.arange(B), kmax + 1)
     k = np.tile(np.arange(kmax + 1), B)
@@ -150,11 +189,12 @@ def chain_stage(sysm, kmax: int) -> ChainStage:
     return ChainStage(roots=chain, converged=conv, mu_centre=mu0, neutral=neutral)
 
 
-def chain_root(model, speed, k, cwear=None):
+def chain_root(model: TyreModel | QuarterCarModel | DelaySystem, speed: ArrayLike, k: ArrayLike,
+               cwear: ArrayLike | None = None) -> np.ndarray:
     """The k-spot wear-chain root s_k at ``speed`` [km/h] (arrays broadcast).
 
-    Newton's method from the first-order estimate, double precision, no counts
-    or certification (use :func:`find_roots` for those).
+    Newton's method from the first-order estimate (MODEL.md section 7), double
+    precision, no counts or certification (use :func:`find_roots` for those).
 
     Parameters
     ----------
@@ -196,20 +236,43 @@ def chain_root(model, speed, k, cwear=None):
 # --------------------------------------------------------------------- stage 2: mechanics
 @dataclass
 class MechanicalStage:
-    """Stage 2: mechanical roots (Im >= 0) in the region, NaN padded, (B, m)."""
+    """Stage 2: mechanical roots (Im >= 0) in the region, NaN padded, (B, m).
+
+    Attributes
+    ----------
+    roots : np.ndarray complex, shape (B, m)
+        Roots near the zeros of det M [1/rad] (NaN where absent).
+    converged : np.ndarray of bool
+        Newton converged (True where absent).
+    """
 
     roots: np.ndarray
     converged: np.ndarray
 
 
-def mechanical_stage(sysm, sigma_min: float, K: float) -> MechanicalStage:
-    """Mechanical roots near the zeros of det M, Newton on det A from the exact poles."""
+def mechanical_stage(sysm: DelaySystem, sigma_min: float, K: float) -> MechanicalStage:
+    """Mechanical roots near the zeros of det M, Newton on det A from the exact poles.
+
+    Parameters
+    ----------
+    sysm : DelaySystem
+        The batch.
+    sigma_min : float
+        Left edge of the region [1/rad].
+    K : float
+        Half-height of the region [1/rad] (kmax + 0.5).
+
+    Returns
+    -------
+    MechanicalStage
+        Roots with Im s >= 0 inside the region [1/rad].
+    """
     poles = sysm.mechanical_poles()
     B, m = poles.shape
     rows = np.repeat(np.arange(B), m)
     s = poles.ravel().copy()
     s.imag = np.where(np.abs(s.imag) < 1e-300, 0.0, s.imag)
-    cand = (s.imag >= 0) & (s.real > sigma_min - 0.5) & (s.imag < K + 0.5)
+    cand = (s.imag >= 0) & (s.real > sigma_min - START_MARGIN) & (s.imag < K + START_MARGIN)
     s, rows_c = s[cand], rows[cand]
     conv = np.zeros(s.shape, bool)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
@@ -220,7 +283,7 @@ def mechanical_stage(sysm, sigma_min: float, K: float) -> MechanicalStage:
             s = s - step
             conv |= np.abs(step) <= MECH_TOL * (1 + np.abs(s))
     conv &= np.isfinite(s)
-    real_like = np.abs(s.imag) < 1e-14 * (1 + np.abs(s))
+    real_like = np.abs(s.imag) < REAL_LIKE_TOL * (1 + np.abs(s))
     s = np.where(real_like, s.real + 0j, s)
     inregion = (s.real >= sigma_min) & (s.imag >= 0) & (s.imag < K)
     roots = np.full(B * m, np.nan + 0j)
@@ -237,7 +300,25 @@ def mechanical_stage(sysm, sigma_min: float, K: float) -> MechanicalStage:
 # --------------------------------------------------------------------- stage 3: proofs
 @dataclass
 class CertifyStage:
-    """Stage 3: per-root proofs (chain and mechanical) and the digits used."""
+    """Stage 3: per-root proofs (chain and mechanical) and the digits used.
+
+    Attributes
+    ----------
+    chain : np.ndarray complex, shape (B, kmax + 1)
+        Chain roots [1/rad], polished by mpmath where that was needed.
+    chain_certified : np.ndarray of bool
+        Sign of Re s proven.
+    chain_radius : np.ndarray
+        Radius of the proven disc [1/rad].
+    chain_dps : np.ndarray of int
+        Digits used (16: double precision).
+    mechanical : np.ndarray complex, shape (B, m)
+        Mechanical roots [1/rad] (NaN where absent).
+    mechanical_certified : np.ndarray of bool
+        Sign of Re s proven.
+    messages : dict
+        Row -> list of str, certificates that failed.
+    """
 
     chain: np.ndarray              # roots, polished by mpmath where that was needed
     chain_certified: np.ndarray
@@ -273,8 +354,31 @@ def _mp_certify(sysm, b, s0, k, dps):
     return complex(z), ok, r, msg
 
 
-def certify_stage(sysm, chain: ChainStage, mech: MechanicalStage, method: str, dps: int) -> CertifyStage:
-    """Prove each root's sign: Rouche in double precision, mpmath where it cannot decide."""
+def certify_stage(sysm: DelaySystem, chain: ChainStage, mech: MechanicalStage, method: str,
+                  dps: int) -> CertifyStage:
+    """Prove each root's sign: Rouche in double precision, mpmath where it cannot decide.
+
+    MODEL.md section 7: Re s_k ~ 1e-6 against Im s_k ~ 1..30, so the sign of every
+    root is proven, not just computed.
+
+    Parameters
+    ----------
+    sysm : DelaySystem
+        The batch.
+    chain : ChainStage
+        Stage 1.
+    mech : MechanicalStage
+        Stage 2.
+    method : {"numpy", "mpmath"}
+        "mpmath": every root polished and proven at ``dps`` digits.
+    dps : int
+        mpmath decimal digits.
+
+    Returns
+    -------
+    CertifyStage
+        Polished roots and their proofs; a failed polish is a message, not an exception.
+    """
     roots = chain.roots.copy()
     B, n = roots.shape
     kgrid = np.broadcast_to(np.arange(n), roots.shape)
@@ -313,7 +417,25 @@ def certify_stage(sysm, chain: ChainStage, mech: MechanicalStage, method: str, d
 # --------------------------------------------------------------------- stage 4: completeness
 @dataclass
 class CompletenessStage:
-    """Stage 4: proven zero counts and the RHP counts, per row."""
+    """Stage 4: proven zero counts and the RHP counts, per row.
+
+    Attributes
+    ----------
+    region_count : np.ndarray of int
+        Zeros of det A proven in the region (-1: not proven).
+    roots_found : np.ndarray of int
+        Listed roots in the region, conjugates included.
+    rhp_upper, rhp_real, rhp_total : np.ndarray of int
+        Counts of MODEL.md section 0 (-1: not proven).
+    contour_points : np.ndarray of int
+        Contour evaluations used (0 for rows proven by strips).
+    row_method : np.ndarray of str
+        "strips" or "contour" per row.
+    messages : dict
+        Row -> list of str, why the proof failed.
+    notes : dict
+        Row -> list of str, remarks.
+    """
 
     region_count: np.ndarray
     roots_found: np.ndarray
@@ -347,10 +469,40 @@ def _found_per_strip(chain, chain_in, mech, kmax):
     return found
 
 
-def completeness_stage(sysm, chain: ChainStage, mech_in: MechanicalStage, proofs: CertifyStage,
-                       sigma_min: float, sR, sigma_bound, kmax: int, count: str,
+def completeness_stage(sysm: DelaySystem, chain: ChainStage, mech_in: MechanicalStage,
+                       proofs: CertifyStage, sigma_min: float, sR: np.ndarray,
+                       sigma_bound: np.ndarray, kmax: int, count: str,
                        dps: int) -> CompletenessStage:
-    """Prove the region holds exactly the roots found; derive the RHP counts."""
+    """Prove the region holds exactly the roots found; derive the RHP counts.
+
+    Parameters
+    ----------
+    sysm : DelaySystem
+        The batch.
+    chain : ChainStage
+        Stage 1 (mu(j*k) and the neutral roots).
+    mech_in : MechanicalStage
+        Stage 2 (not used: the polished mechanical roots come from ``proofs``).
+    proofs : CertifyStage
+        Stage 3.
+    sigma_min : float
+        Left edge of the region [1/rad].
+    sR : np.ndarray (B,)
+        Right edge per row [1/rad].
+    sigma_bound : np.ndarray (B,)
+        Proven bound on Re s per row [1/rad] (MODEL.md section 7).
+    kmax : int
+        Highest spot number; the region is |Im s| < kmax + 0.5.
+    count : {"strips", "contour"}
+        Rouche per unit strip (contour fallback), or the argument principle throughout.
+    dps : int
+        Digits named in the notes of near-axis roots.
+
+    Returns
+    -------
+    CompletenessStage
+        Proven counts per row; disagreements are messages (the row fails).
+    """
     B = sysm.size
     K = kmax + 0.5
     roots, mech = proofs.chain, proofs.mechanical
@@ -442,8 +594,8 @@ def _check_arguments(speed, kmax, sigma_min, method, dps, count):
         raise ParameterError(f"count must be 'strips' or 'contour', got {count!r}")
     if isinstance(kmax, bool) or int(kmax) != kmax or not 1 <= kmax <= KMAX_LIMIT:
         raise ParameterError(f"kmax = {kmax} is outside the allowed range 1..{KMAX_LIMIT}")
-    if not dps >= 30:
-        raise ParameterError(f"dps = {dps} is outside the allowed range >= 30")
+    if not dps >= DPS_MIN:
+        raise ParameterError(f"dps = {dps} is outside the allowed range >= {DPS_MIN}")
     if not (np.isfinite(sigma_min) and sigma_min < 0):
         raise ParameterError(f"sigma_min = {sigma_min} must be a finite negative number")
     speed_arr = np.asarray(speed, dtype=float)
@@ -452,10 +604,13 @@ def _check_arguments(speed, kmax, sigma_min, method, dps, count):
     return speed_arr
 
 
-def find_roots(model, speed, kmax: int = 15, sigma_min: float = -0.05, sigma_max=None,
-               method: str = "numpy", dps: int = 40, cwear=None, check: bool = True,
-               count: str = "strips") -> RootSet:
+def find_roots(model: TyreModel | QuarterCarModel | DelaySystem, speed: ArrayLike, kmax: int = 15,
+               sigma_min: float = -0.05, sigma_max: float | None = None,
+               method: str = "numpy", dps: int = 40, cwear: ArrayLike | None = None,
+               check: bool = True, count: str = "strips") -> RootSet:
     """Characteristic roots in the region, certified, with proven counts.
+
+    The four stages of the module docstring (MODEL.md sections 0 and 7).
 
     Parameters
     ----------
@@ -491,12 +646,15 @@ def find_roots(model, speed, kmax: int = 15, sigma_min: float = -0.05, sigma_max
     Returns
     -------
     RootSet
+        Roots [1/rad], certificates and counts; rows with numerical trouble are
+        marked ``failed`` with ``messages`` (no exception).
 
     Raises
     ------
     ParameterError
-        For arguments outside their ranges, or mechanics with poles in the closed
-        right half plane (zero damping) where the counts cannot be proven.
+        For arguments outside their ranges, ``cwear`` given with a DelaySystem, or
+        mechanics with poles in the closed right half plane (zero damping) where the
+        counts cannot be proven.
     """
     speed_arr = _check_arguments(speed, kmax, sigma_min, method, dps, count)
     kmax = int(kmax)
@@ -558,7 +716,7 @@ def _solve(sysm, kmax, sigma_min, sR, bound, method, dps, check, count) -> RootS
         messages.setdefault(b, []).append("two root starts converged to the same root")
     if check:
         comp = completeness_stage(sysm, chain, mech, proofs, sigma_min, sR, bound, kmax, count,
-                                  dps if method == "mpmath" else 40)
+                                  dps if method == "mpmath" else DEFAULT_DPS)
         for b, v in comp.messages.items():
             failed[b] = True
             messages.setdefault(b, []).extend(v)
