@@ -26,14 +26,21 @@ Two tests:
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .errors import ConvergenceError
 from .characteristic import TWO_PI, pad, polyder, polyval
 
-U = np.finfo(float).eps / 2
-SAFETY = 64.0
+if TYPE_CHECKING:
+    from .characteristic import DelaySystem
+
+U = np.finfo(float).eps / 2   # unit roundoff of double precision
+SAFETY = 64.0                 # factor on the a-priori rounding-error bounds of the Rouche test
+MP_MAXSTEPS = 50              # Newton steps of mpmath.findroot (quadratic: a handful suffice)
+KRAWCZYK_SHRINKS = (2, 10, 100, 10 ** 4, 10 ** 6)   # box half-width |Re z|/shrink, tried in order
+KRAWCZYK_GUARD = 6            # |Re z| below 10^(-dps + this) is too close to 0 to prove a sign
 
 
 def _taylor_bound(coefs, s0, rho, start):
@@ -56,16 +63,29 @@ def _abs_eval(coefs, s0):
     return polyval(np.abs(coefs), np.abs(s0))
 
 
-def rouche_double(sysm, rows, s0, k, rho):
-    """Vectorised Rouche test; returns a bool array (certified) and |F(s0)|.
+def rouche_double(sysm: DelaySystem, rows: np.ndarray, s0: np.ndarray, k: np.ndarray,
+                  rho: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Vectorised Rouche test: does the disc |s - s0| <= rho hold exactly one zero of F?
 
     Parameters
     ----------
     sysm : DelaySystem
-    rows : int array, the batch row of each root
-    s0 : complex array, the roots (normalised s)
-    k : int array, spot number used for the exact shift of the exponential
-    rho : float array, disc radii (must be < |Re s0| for a sign certificate)
+        The batch.
+    rows : np.ndarray of int
+        The batch row of each root.
+    s0 : np.ndarray complex
+        The roots, normalised s [1/rad].
+    k : np.ndarray of int
+        Spot number used for the exact shift of the exponential [-].
+    rho : np.ndarray
+        Disc radii [1/rad] (must be < |Re s0| for a sign certificate).
+
+    Returns
+    -------
+    certified : np.ndarray of bool
+        The disc provably holds exactly one zero.
+    abs_F : np.ndarray
+        |F(s0)| [units of det M: N/m tyre, (N/m)^3 quarter car].
     """
     Dc, Ac = sysm.D[rows], sysm.A[rows]
     C = sysm.C[rows]
@@ -116,26 +136,72 @@ class _MpFunction:
         return out
 
     def F(self, s):
+        """F(s) = D(s) - e^(-2*pi*(s - j*k))*N(s) in the context's arithmetic.
+
+        Parameters
+        ----------
+        s : mpc or interval mpc
+            Normalised Laplace variable [1/rad].
+
+        Returns
+        -------
+        mpc or interval mpc
+            F(s) [units of det M].
+        """
         E = self.ctx.exp(-2 * self.ctx.pi * (s - self.jk))
         return self._horner(self.D, s) - E * self._horner(self.N, s)
 
     def dF(self, s):
+        """dF/ds in the context's arithmetic.
+
+        Parameters
+        ----------
+        s : mpc or interval mpc
+            Normalised Laplace variable [1/rad].
+
+        Returns
+        -------
+        mpc or interval mpc
+            F'(s) [units of det M per 1/rad].
+        """
         E = self.ctx.exp(-2 * self.ctx.pi * (s - self.jk))
         N = self._horner(self.N, s)
         return self._horner(self.dD, s) - E * (self._horner(self.dN, s) - 2 * self.ctx.pi * N)
 
 
-def polish_mp(sysm, row, s0, k, dps):
+def polish_mp(sysm: DelaySystem, row: int, s0: complex, k: int, dps: int) -> tuple:
     """Polish one root with ``mpmath.findroot`` (Newton) at ``dps`` digits.
 
-    Returns (root as mpc, |F(root)| relative to the size of F's two terms).
-    Raises :class:`~stability.errors.ConvergenceError` if the relative residual is not below 10^(-dps/2).
+    Parameters
+    ----------
+    sysm : DelaySystem
+        The batch.
+    row : int
+        Batch row of the root.
+    s0 : complex
+        Start, normalised s [1/rad].
+    k : int
+        Spot number for the exact shift of the exponential [-].
+    dps : int
+        mpmath decimal digits.
+
+    Returns
+    -------
+    root : mpmath.mpc
+        The polished root [1/rad].
+    residual : float
+        |F(root)| relative to the size of F's two terms [-].
+
+    Raises
+    ------
+    ConvergenceError
+        If the relative residual is not below 10^(-dps/2).
     """
     import mpmath            # imported where precision decides, not with the package
     with mpmath.workdps(dps):
         f = _MpFunction(sysm, row, k, mpmath.mp)
         z = mpmath.findroot(f.F, mpmath.mpc(s0), df=f.dF, solver="newton",
-                            tol=mpmath.mpf(10) ** (-2 * dps), maxsteps=50, verify=False)
+                            tol=mpmath.mpf(10) ** (-2 * dps), maxsteps=MP_MAXSTEPS, verify=False)
         E = mpmath.exp(-2 * mpmath.pi * (z - f.jk))
         scale = abs(f._horner(f.D, z)) + abs(E * f._horner(f.N, z))
         rel = abs(f.F(z)) / scale
@@ -145,17 +211,37 @@ def polish_mp(sysm, row, s0, k, dps):
         return z, float(rel)
 
 
-def krawczyk_mp(sysm, row, z, k, dps):
-    """Prove a unique root in a box around ``z``; return (certified, radius).
+def krawczyk_mp(sysm: DelaySystem, row: int, z, k: int, dps: int) -> tuple[bool, float]:
+    """Prove a unique root in a box around ``z`` (interval Krawczyk test).
 
     The box half-width starts at |Re z|/2 and shrinks (down to |Re z|/1e6)
     until the Krawczyk test succeeds.
+
+    Parameters
+    ----------
+    sysm : DelaySystem
+        The batch.
+    row : int
+        Batch row of the root.
+    z : mpmath.mpc
+        The polished root [1/rad] (from :func:`polish_mp`).
+    k : int
+        Spot number for the exact shift of the exponential [-].
+    dps : int
+        mpmath decimal digits of the interval arithmetic.
+
+    Returns
+    -------
+    certified : bool
+        A unique zero lies in a disc of radius < |Re z| around ``z``: its sign is proven.
+    radius : float
+        Radius of that disc [1/rad] (0 when not certified).
     """
     import mpmath
     iv = mpmath.iv
     with mpmath.workdps(dps):
         re = abs(mpmath.mpf(z.real))
-        if re == 0 or re < mpmath.mpf(10) ** (-dps + 6):
+        if re == 0 or re < mpmath.mpf(10) ** (-dps + KRAWCZYK_GUARD):
             return False, 0.0
         fp = _MpFunction(sysm, row, k, mpmath.mp)
         y = 1 / fp.dF(z)
@@ -166,7 +252,7 @@ def krawczyk_mp(sysm, row, z, k, dps):
             zc = iv.mpc(iv.mpf(z.real), iv.mpf(z.imag))
             yi = iv.mpc(iv.mpf(y.real), iv.mpf(y.imag))
             Fz = fi.F(zc)
-            for shrink in (2, 10, 100, 10 ** 4, 10 ** 6):
+            for shrink in KRAWCZYK_SHRINKS:
                 r = re / shrink
                 X = iv.mpc(iv.mpf([z.real - r, z.real + r]), iv.mpf([z.imag - r, z.imag + r]))
                 K = zc - yi * Fz + (1 - yi * fi.dF(X)) * (X - zc)

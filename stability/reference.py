@@ -7,11 +7,36 @@ benchmarks use them as the reference the fast path is compared with.
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import mpmath
 
+if TYPE_CHECKING:
+    from .models import QuarterCarModel, TyreModel
 
-def det_A_mp(model, speed, s):
-    """det A(s) at ``speed`` [km/h] in the current mpmath precision."""
+GUARD_DIGITS = 30   # extra digits: mpmath.det cancels about 21 digits near a quarter-car root
+
+
+def det_A_mp(model: TyreModel | QuarterCarModel, speed: float, s):
+    """det A(s) at a forward speed in the current mpmath precision.
+
+    Tyre: the 2x2 of eqs. 3.29/3.31 (sign of MODEL.md section 5); quarter car:
+    ``mpmath.det`` of eq. 3.58 with the corrections of MODEL.md section 6.
+
+    Parameters
+    ----------
+    model : TyreModel or QuarterCarModel
+        Scalar parameters.
+    speed : float
+        Forward speed [km/h].
+    s : mpmath.mpc or complex
+        Normalised Laplace variable [1/rad].
+
+    Returns
+    -------
+    mpmath.mpc
+        det A(s) [N/m tyre, (N/m)^3 quarter car].
+    """
     Om = mpmath.mpf(speed) / mpmath.mpf("3.6") / mpmath.mpf(model.r)
     C = mpmath.mpf(model.cwear)
     E = mpmath.exp(-2 * mpmath.pi * s)
@@ -30,7 +55,8 @@ def det_A_mp(model, speed, s):
     return mpmath.det(A)
 
 
-def reference_root(model, speed, s0, dps=40):
+def reference_root(model: TyreModel | QuarterCarModel, speed: float, s0: complex,
+                   dps: int = 40) -> tuple:
     """Root of :func:`det_A_mp` near ``s0`` at ``dps`` digits (mpmath.findroot, Newton).
 
     The determinant is evaluated with 30 guard digits: the quarter car's det A is
@@ -38,9 +64,26 @@ def reference_root(model, speed, s0, dps=40):
     near a root.  Newton's derivative is mpmath's own numerical one (``mpmath.diff``),
     independent of the package's analytic derivative; a secant started a hair away
     from s0 can jump to a neighbouring root on such a steep function.
-    Returns (root, |det A(root)| / |det A(root + 1e-3)|).
+
+    Parameters
+    ----------
+    model : TyreModel or QuarterCarModel
+        Scalar parameters.
+    speed : float
+        Forward speed [km/h].
+    s0 : complex
+        Start [1/rad].
+    dps : int
+        Decimal digits of the result.
+
+    Returns
+    -------
+    root : mpmath.mpc
+        The root [1/rad].
+    ratio : mpmath.mpf
+        |det A(root)| / |det A(root + 1e-3)| [-], a scale-free residual.
     """
-    with mpmath.workdps(dps + 30):
+    with mpmath.workdps(dps + GUARD_DIGITS):
         f = lambda s: det_A_mp(model, speed, s)
         z0 = mpmath.mpc(s0)
         z = mpmath.findroot(f, z0, solver="newton", df=lambda s: mpmath.diff(f, s), verify=False)
