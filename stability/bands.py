@@ -37,7 +37,8 @@ CROSSING_GRID = 40000     # log-spaced samples of |mu(j*W)| between the lowest a
 LADDER_STEPS = 10         # samples each side of a resonance, spacing x2 from |Re pole|/16
 PEAK_SAMPLES = 33         # exact roots sampled in each band to bracket its maxima
 PEAK_XTOL = 1e-7          # km/h: golden-section tolerance of the peak speed
-INV_PHI = (math.sqrt(5.0) - 1.0) / 2.0
+INV_PHI = (math.sqrt(5.0) - 1.0) / 2.0   # golden-section ratio 1/phi
+BRACKET_ITERATIONS = 200  # regula-falsi/bisection steps: bisection alone halves 2^-200, far past rounding
 
 
 @dataclass
@@ -70,12 +71,25 @@ class Band:
     max_re: float
 
     def growth_per_1000km(self, r: float) -> float:
-        """Amplitude factor gained over 1000 km at the peak, minus 1 [-], for radius r [m]."""
+        """Amplitude factor gained over 1000 km at the peak, minus 1 [-] (MODEL.md section 2).
+
+        (1 + growth per revolution)^(1e6/(2*pi*r)) - 1.
+
+        Parameters
+        ----------
+        r : float
+            Wheel radius [m].
+
+        Returns
+        -------
+        float
+            Growth over 1000 km [-].
+        """
         revs = 1e6 / (2 * math.pi * r)
         return math.expm1(revs * math.log1p(self.max_growth_per_rev))
 
     def as_dict(self) -> dict:
-        """The band as JSON-ready numbers."""
+        """The band as JSON-ready numbers (speeds in km/h, growth per revolution [-])."""
         return {"k": self.k, "v_from": self.v_from, "v_to": self.v_to,
                 "open_from": self.open_from, "open_to": self.open_to,
                 "max_growth_per_rev": self.max_growth_per_rev, "v_max_growth": self.v_max_growth}
@@ -89,7 +103,7 @@ def _log_mu_modulus(sysm: DelaySystem, W):
     return np.log(np.abs(1.0 - C + C * H))
 
 
-def unit_crossings(sysm: DelaySystem, w_lo: float, w_hi: float):
+def unit_crossings(sysm: DelaySystem, w_lo: float, w_hi: float) -> tuple[np.ndarray, np.ndarray]:
     """All W in (w_lo, w_hi) [rad/s] with |mu(j*W)| = 1, and the local maxima of |mu(j*W)|.
 
     The grid is log-spaced, refined around every resonance (the imaginary parts of
@@ -97,9 +111,19 @@ def unit_crossings(sysm: DelaySystem, w_lo: float, w_hi: float):
     peaks of lightly damped modes are not stepped over; each sign change of
     ln|mu(j*W)| is then solved by Brent's method to rounding.
 
+    Parameters
+    ----------
+    sysm : DelaySystem
+        The system (row 0 is used: scalar parameters).
+    w_lo, w_hi : float
+        Physical frequency range [rad/s].
+
     Returns
     -------
-    crossings, peaks : ndarray [rad/s]
+    crossings : ndarray
+        W with |mu(j*W)| = 1 [rad/s], sorted (MODEL.md section 7).
+    peaks : ndarray
+        Grid local maxima of |mu(j*W)| [rad/s].
     """
     grid = [np.geomspace(w_lo, w_hi, CROSSING_GRID)]
     poles = np.ravel(sysm.physical_poles())
@@ -118,7 +142,7 @@ def unit_crossings(sysm: DelaySystem, w_lo: float, w_hi: float):
     return np.sort(np.concatenate([roots, W[sgn == 0]])), peaks
 
 
-def _bracketed_roots(f, a, b, fa, fb, iterations: int = 200):
+def _bracketed_roots(f, a, b, fa, fb, iterations: int = BRACKET_ITERATIONS):
     """Roots of f in the brackets [a, b] (f(a)*f(b) < 0), all at once, to rounding.
 
     Regula falsi with the Illinois modification (superlinear), with a bisection
@@ -161,7 +185,17 @@ def _bracketed_roots(f, a, b, fa, fb, iterations: int = 200):
 
 @dataclass
 class BandSearch:
-    """All bands of one parameter set, with the curves drawn in the chart."""
+    """All bands of one parameter set, with the curves drawn in the chart.
+
+    Attributes
+    ----------
+    bands : list of Band
+        The unstable bands, speeds in km/h.
+    curves : dict
+        k -> list of (V [km/h], growth per revolution [-], Im s [1/rad]) arrays along each band.
+    edges : dict
+        k -> exact edge speeds [km/h] in the range.
+    """
 
     bands: list
     curves: dict         # k -> list of (V, growth per revolution, Im s) arrays along each band
@@ -207,6 +241,9 @@ def chain_bands(sysm: DelaySystem, vmin: float, vmax: float, kmax: int, curve_po
                 grid=None, re_grid=None) -> BandSearch:
     """Exact unstable bands of every spot number k = 1..kmax in (vmin, vmax) [km/h].
 
+    The edge conditions |mu(j*W)| = 1 and 2*pi*omega = arg mu(j*W) + 2*pi*k of the
+    module docstring (MODEL.md section 7).
+
     Parameters
     ----------
     sysm : DelaySystem
@@ -224,6 +261,12 @@ def chain_bands(sysm: DelaySystem, vmin: float, vmax: float, kmax: int, curve_po
     Returns
     -------
     BandSearch
+        Bands, their growth curves and the exact edges.
+
+    Raises
+    ------
+    ConvergenceError
+        If the wear-chain Newton does not converge at a speed the search needs.
     """
     r = float(np.ravel(sysm._r)[0])
     if float(sysm.C[0]) == 0.0:        # mu = 1: every root neutral, no band
