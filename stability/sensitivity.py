@@ -22,24 +22,33 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .characteristic import TWO_PI, DelaySystem
 from .roots import chain_root
+
+if TYPE_CHECKING:
+    from .models import QuarterCarModel, TyreModel
+    from .sweep import StabilityMap
 
 __all__ = ["root_sensitivity", "root_sensitivities", "BandSensitivity", "band_sensitivities",
            "REL_STEP"]
 
 REL_STEP = 1e-6        # relative step of the central difference in a parameter
 ANGLE_STEP_MIN = 1e-3  # deg: smallest absolute step for toe and camber (their reference may be 0)
+STEP_FLOOR = 1e-12     # smallest |p| the relative step is taken of, for other parameters at 0
 
 
 def _step(name: str, p: np.ndarray) -> np.ndarray:
-    return REL_STEP * np.maximum(np.abs(p), ANGLE_STEP_MIN if name in ("alpha", "gamma") else 1e-12)
+    """Central-difference step for parameter ``name`` at value(s) ``p`` (its own unit)."""
+    return REL_STEP * np.maximum(np.abs(p), ANGLE_STEP_MIN if name in ("alpha", "gamma") else STEP_FLOOR)
 
 
-def root_sensitivities(model, speed, k, parameter: str | None = None):
+def root_sensitivities(model: TyreModel | QuarterCarModel, speed: ArrayLike, k: ArrayLike,
+                       parameter: str | None = None) -> tuple:
     """Roots s_k and their derivatives for arrays of (speed, k) [and parameter values].
 
     Parameters
@@ -58,7 +67,15 @@ def root_sensitivities(model, speed, k, parameter: str | None = None):
     -------
     s, ds_dV, ds_dp : complex ndarrays
         The roots [1/rad], ds/dV [1/rad per km/h] and ds/dp [1/rad per unit of the
-        parameter] (None without ``parameter``), shape broadcast(parameter, speed, k).
+        parameter; per deg for alpha, gamma] (None without ``parameter``), shape
+        broadcast(parameter, speed, k).
+
+    Raises
+    ------
+    ParameterError
+        If ``parameter`` is not a parameter of the model.
+    ConvergenceError
+        If the wear-chain Newton does not converge.
     """
     speed = np.asarray(speed, dtype=float)
     k = np.asarray(k)
@@ -94,12 +111,16 @@ def root_sensitivities(model, speed, k, parameter: str | None = None):
     return s0, ds_dV.reshape(shape), ds_dp.reshape(shape)
 
 
-def root_sensitivity(model, speed: float, k: int, parameter: str | None = None):
+def root_sensitivity(model: TyreModel | QuarterCarModel, speed: float, k: int,
+                     parameter: str | None = None) -> tuple:
     """The k-spot root and its derivatives by the implicit-function theorem.
+
+    ds/dtheta = mu_theta / (2*pi*mu - mu_s) (module docstring; MODEL.md section 7).
 
     Parameters
     ----------
-    model : TyreModel or QuarterCarModel (scalar parameters)
+    model : TyreModel or QuarterCarModel
+        Scalar parameters.
     speed : float
         Forward speed [km/h].
     k : int
@@ -112,6 +133,13 @@ def root_sensitivity(model, speed: float, k: int, parameter: str | None = None):
     (s, ds_dV, ds_dp) : complex
         s [1/rad], ds/dV [1/rad per km/h] and ds/dp [1/rad per unit of the parameter;
         None if no parameter is given].
+
+    Raises
+    ------
+    ParameterError
+        If ``parameter`` is not a parameter of the model.
+    ConvergenceError
+        If the wear-chain Newton does not converge.
     """
     s, dv, dp = root_sensitivities(model, float(speed), int(k), parameter)
     return complex(s), complex(dv), (None if dp is None else complex(dp))
@@ -144,18 +172,28 @@ class BandSensitivity:
     dgrowth: float
 
 
-def band_sensitivities(stab_map, parameter: str) -> list:
+def band_sensitivities(stab_map: StabilityMap, parameter: str) -> list[BandSensitivity]:
     """d(edge speed)/dp and d(peak growth)/dp for every band of a stability map.
 
     Parameters
     ----------
     stab_map : StabilityMap
+        The map whose bands are differentiated (speeds in km/h).
     parameter : str
         Thesis symbol of a model parameter.
 
     Returns
     -------
-    list of BandSensitivity, one per band (all evaluated in one batch).
+    list of BandSensitivity
+        One per band (all evaluated in one batch); edge derivatives in km/h per unit
+        of the parameter, growth derivatives in [-] per unit.
+
+    Raises
+    ------
+    ParameterError
+        If ``parameter`` is not a parameter of the model.
+    ConvergenceError
+        If the wear-chain Newton does not converge.
     """
     model = stab_map.model
     model.check_parameter(parameter)
