@@ -17,6 +17,7 @@ import hashlib
 import json
 import os
 from pathlib import Path
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
@@ -27,6 +28,9 @@ from .progress import Progress
 from .roots import find_roots
 from .sweep import check_sweep_arguments, speed_grid
 
+if TYPE_CHECKING:
+    from .models import QuarterCarModel, TyreModel
+
 __all__ = ["DesignSweep", "design_sweep", "evaluate_chunk", "BAND_DTYPE"]
 
 
@@ -36,13 +40,23 @@ class DesignSweep:
 
     Attributes
     ----------
-    names : tuple of the varied parameters;  values : (n, len(names)) their values
-    max_re : (n, kmax) largest Re s_k on the speed grid and refined maxima
-    peak_growth : (n, kmax) e^(2*pi*max_re) - 1 [-] per revolution
-    bands : structured array, one row per band: point, k, v_from, v_to, open_from,
-        open_to, max_growth_per_rev, v_max_growth
-    failed : (n,) bool, some speed failed the completeness check
-    computed_chunks, loaded_chunks : how the chunks were obtained
+    names : tuple of str
+        The varied parameters (thesis symbols).
+    values : np.ndarray, shape (n, len(names))
+        Their values [unit of each parameter; deg for alpha, gamma].
+    speeds : np.ndarray
+        The speed grid [km/h].
+    max_re : np.ndarray, shape (n, kmax)
+        Largest Re s_k on the speed grid and at the refined band peaks [1/rad].
+    peak_growth : np.ndarray, shape (n, kmax)
+        e^(2*pi*max_re) - 1, growth per revolution [-].
+    bands : np.ndarray (structured, ``BAND_DTYPE``)
+        One row per band: point (index of the set), k, v_from, v_to [km/h],
+        open_from, open_to, max_growth_per_rev [-], v_max_growth [km/h].
+    failed : np.ndarray of bool, shape (n,)
+        Some speed failed the completeness check.
+    computed_chunks, loaded_chunks : int
+        How many chunks were computed now, and how many loaded from the store.
     """
 
     names: tuple
@@ -56,6 +70,18 @@ class DesignSweep:
     loaded_chunks: int = 0
 
     def bands_of(self, i: int) -> np.ndarray:
+        """The bands of parameter set ``i``.
+
+        Parameters
+        ----------
+        i : int
+            Index of the parameter set (row of ``values``).
+
+        Returns
+        -------
+        np.ndarray (structured, ``BAND_DTYPE``)
+            Its rows of ``bands`` (speeds in km/h).
+        """
         return self.bands[self.bands["point"] == i]
 
     @property
@@ -69,12 +95,41 @@ BAND_DTYPE = np.dtype([("point", "i8"), ("k", "i4"), ("v_from", "f8"), ("v_to", 
                        ("v_max_growth", "f8")])
 
 
-def evaluate_chunk(model, names, values, vmin, vmax, dv, kmax, check=True, offset=0):
+def evaluate_chunk(model: TyreModel | QuarterCarModel, names: tuple, values: np.ndarray,
+                   vmin: float, vmax: float, dv: float, kmax: int, check: bool = True,
+                   offset: int = 0) -> dict:
     """Bands and peak growth for a block of parameter sets (runs in a worker).
 
     Roots for the whole block come from one vectorised :func:`find_roots` call
     (parameter arrays broadcast against the speed grid); the band edges are then
     located exactly per parameter set.
+
+    Parameters
+    ----------
+    model : TyreModel or QuarterCarModel
+        The reference model.
+    names : tuple of str
+        The varied parameters (thesis symbols).
+    values : np.ndarray, shape (m, len(names))
+        Their values [unit of each parameter; deg for alpha, gamma].
+    vmin, vmax, dv : float
+        Speed grid [km/h].
+    kmax : int
+        Highest spot number.
+    check : bool
+        Prove completeness and counts at every speed.
+    offset : int
+        Index of the block's first set in the whole sweep (stored in ``bands["point"]``).
+
+    Returns
+    -------
+    dict
+        ``max_re`` (m, kmax) [1/rad], ``bands`` (``BAND_DTYPE``), ``failed`` (m,) bool.
+
+    Raises
+    ------
+    ParameterError
+        For a value outside its parameter's allowed range.
     """
     values = np.asarray(values, dtype=float)
     V = speed_grid(vmin, vmax, dv)
@@ -109,15 +164,17 @@ def _fingerprint(model, names, values, vmin, vmax, dv, kmax, check, chunk_size):
     return h.hexdigest()
 
 
-def design_sweep(model, samples: dict, vmin: float, vmax: float, dv: float = 1.0, kmax: int = 15,
-                 executor: Executor | None = None, chunk_size: int = 50, store=None,
+def design_sweep(model: TyreModel | QuarterCarModel, samples: dict, vmin: float, vmax: float,
+                 dv: float = 1.0, kmax: int = 15, executor: Executor | str | None = None,
+                 chunk_size: int = 50, store: str | os.PathLike | None = None,
                  check: bool = True, progress: bool | None = None, max_workers: int | None = None,
-                 on_chunk=None) -> DesignSweep:
+                 on_chunk: Callable[[int], None] | None = None) -> DesignSweep:
     """Bands and peak growth for many parameter sets, in parallel, resumable.
 
     Parameters
     ----------
-    model : the reference model (parameters not in ``samples`` come from it)
+    model : TyreModel or QuarterCarModel
+        The reference model (parameters not in ``samples`` come from it).
     samples : dict name -> array (n,)
         The parameter sets (thesis symbols; e.g. 10^5 sampled tyres).
     vmin, vmax, dv : float
@@ -135,8 +192,25 @@ def design_sweep(model, samples: dict, vmin: float, vmax: float, dv: float = 1.0
         same sweep is started again (resume).
     check : bool
         Run the argument-principle completeness check at every speed.
+    progress : bool or None
+        Show a progress bar (None: only on a terminal).
+    max_workers : int, optional
+        Processes of the default pool (default: all cores).
     on_chunk : callable(index), optional
         Called after each chunk is stored (progress hooks, tests).
+
+    Returns
+    -------
+    DesignSweep
+        Peak growth and bands of every parameter set.
+
+    Raises
+    ------
+    ParameterError
+        For an unknown parameter, a value outside its range, or bad speed arguments.
+    ValueError
+        For empty or unequal sample arrays, ``chunk_size`` < 1, or a store folder
+        that holds a different sweep.
     """
     check_sweep_arguments(vmin, vmax, dv, kmax)
     if not samples:
@@ -183,6 +257,15 @@ def design_sweep(model, samples: dict, vmin: float, vmax: float, dv: float = 1.0
     bar.update(loaded)
 
     def store_chunk(ci, res):
+        """Keep a chunk's result (and write it to the store, atomically).
+
+        Parameters
+        ----------
+        ci : int
+            Chunk index.
+        res : dict
+            Output of :func:`evaluate_chunk`.
+        """
         results[ci] = res
         if folder is not None:
             with atomic_path(folder / f"chunk_{ci:06d}.npz") as tmp:
