@@ -60,10 +60,12 @@ non-finite value, a string where a number belongs, units other than SI in
 from __future__ import annotations
 
 import math
+import os
 import re
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -71,6 +73,9 @@ from .errors import ConvergenceError, ParameterError
 from .magic_formula import MagicFormula, MagicFormula6, MagicFormula52
 from .output import atomic_path
 from .parameters import MODEL_KEYS, stiffness_from_load_curve
+
+if TYPE_CHECKING:
+    from .models import QuarterCarModel, TyreModel
 
 __all__ = ["FITTYP_VERSIONS", "TirFile", "TirResult", "TirWarning", "load_tir", "read_tir",
            "write_tir"]
@@ -133,7 +138,19 @@ def _file_key(name: str) -> str:
 # ---------------------------------------------------------------- reading
 @dataclass(frozen=True)
 class TirEntry:
-    """One ``KEY = value`` line: value is a float or a string."""
+    """One ``KEY = value`` line: value is a float or a string.
+
+    Attributes
+    ----------
+    section : str
+        Section name, upper case ("" before the first section).
+    key : str
+        Key, upper case.
+    value : float or str
+        The value, in the file's (SI) unit.
+    line : int
+        Line number in the file (1-based).
+    """
 
     section: str
     key: str
@@ -147,6 +164,17 @@ class TirFile:
 
     Use :meth:`find` / :meth:`number`; they report errors as
     ``FILE:LINE: KEY: reason``.
+
+    Attributes
+    ----------
+    path : str
+        The file.
+    entries : dict
+        (SECTION, KEY) -> TirEntry.
+    sections : dict
+        SECTION -> line of its first header.
+    nlines : int
+        Number of lines in the file.
     """
 
     path: str
@@ -155,10 +183,39 @@ class TirFile:
     nlines: int
 
     def error(self, line: int, key: str, reason: str) -> ParameterError:
+        """A ParameterError reading ``FILE:LINE: KEY: reason`` (returned, not raised).
+
+        Parameters
+        ----------
+        line : int
+            Line number in the file.
+        key : str
+            The key concerned.
+        reason : str
+            What is wrong.
+
+        Returns
+        -------
+        ParameterError
+            The exception, for the caller to raise.
+        """
         return ParameterError(f"{self.path}:{line}: {key}: {reason}")
 
     def find(self, key: str, *sections: str) -> TirEntry | None:
-        """The entry ``key``: first in ``sections`` (in order), else in any section but [UNITS]."""
+        """The entry ``key``: first in ``sections`` (in order), else in any section but [UNITS].
+
+        Parameters
+        ----------
+        key : str
+            Key, any case.
+        *sections : str
+            Sections to look in first, upper case, in order.
+
+        Returns
+        -------
+        TirEntry or None
+            The entry (the earliest line if found elsewhere), or None.
+        """
         key = key.upper()
         for s in sections:
             e = self.entries.get((s, key))
@@ -169,7 +226,29 @@ class TirFile:
 
     def number(self, key: str, *sections: str, required_by: str | None = None,
                default: float | None = None) -> float | None:
-        """The numeric value of ``key``; missing: ``default``, or refused if ``required_by``."""
+        """The numeric value of ``key``; missing: ``default``, or refused if ``required_by``.
+
+        Parameters
+        ----------
+        key : str
+            Key, any case.
+        *sections : str
+            Sections to look in first (see :meth:`find`).
+        required_by : str, optional
+            What needs the key; if given, a missing key is refused.
+        default : float, optional
+            Value when missing and not required.
+
+        Returns
+        -------
+        float or None
+            The value in the file's SI unit, or ``default``.
+
+        Raises
+        ------
+        ParameterError
+            The key is missing but required, or its value is a string.
+        """
         e = self.find(key, *sections)
         if e is None:
             if required_by is not None:
@@ -197,8 +276,18 @@ def _strip_comment(text: str) -> str:
     return text
 
 
-def read_tir(path) -> TirFile:
+def read_tir(path: str | os.PathLike) -> TirFile:
     """Parse a property file (no interpretation yet; see :func:`load_tir`).
+
+    Parameters
+    ----------
+    path : str or Path
+        The .tir file.
+
+    Returns
+    -------
+    TirFile
+        Its entries by (SECTION, KEY).
 
     Raises
     ------
@@ -295,7 +384,9 @@ class TirResult:
     path : str
         The file.
     fittyp : int
-        Its FITTYP; ``version`` is the Magic Formula version it selects.
+        Its FITTYP.
+    version : str
+        The Magic Formula version it selects.
     mf : MagicFormula52 or MagicFormula6
         The pure lateral force read from the file.
     model : TyreModel or QuarterCarModel
@@ -342,7 +433,18 @@ class TirResult:
     notes: tuple = field(default_factory=tuple)
 
     def plot(self, ax=None):
-        """Fy0 against slip [deg] at 0.5, 1 and 1.5 times FNOMIN, the model's camber, and Fn0."""
+        """Fy0 against slip [deg] at 0.5, 1 and 1.5 times FNOMIN, the model's camber, and Fn0.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Where to draw; a new figure when None.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            Slip angle [deg] against Fy0 [N].
+        """
         import matplotlib.pyplot as plt
         if ax is None:
             ax = plt.figure(figsize=(6, 4), layout="constrained").add_subplot()
@@ -508,7 +610,8 @@ def _effective_radius(tf, R0, Fz0, V0, Cz, Fn0, v):
                            f"{RE_MAX_ITER} steps (last step {abs(new - Re):.3g} m)")
 
 
-def load_tir(path, base=None, *, fn: float | None = None, speed: float | None = None,
+def load_tir(path: str | os.PathLike, base: TyreModel | QuarterCarModel | None = None, *,
+             fn: float | None = None, speed: float | None = None,
              pressure: float | None = None) -> TirResult:
     """Read an MF-Tyre property file onto a base parameter set.
 
@@ -531,6 +634,7 @@ def load_tir(path, base=None, *, fn: float | None = None, speed: float | None = 
     Returns
     -------
     TirResult
+        The applied model and where each parameter came from.
 
     Raises
     ------
@@ -656,7 +760,7 @@ def _fmt(v) -> str:
     return repr(float(v))           # shortest text that reads back to the same float
 
 
-def write_tir(obj, path, *, radius: float | None = None) -> None:
+def write_tir(obj, path: str | os.PathLike, *, radius: float | None = None) -> None:
     """Write a parameter set as an MF-Tyre property file (SI units).
 
     Parameters
