@@ -238,7 +238,7 @@ def _golden_max(sysm, ks, a, b):
 
 
 def chain_bands(sysm: DelaySystem, vmin: float, vmax: float, kmax: int, curve_points: int = 60,
-                grid=None, re_grid=None) -> BandSearch:
+                grid: np.ndarray | None = None, re_grid: np.ndarray | None = None) -> BandSearch:
     """Exact unstable bands of every spot number k = 1..kmax in (vmin, vmax) [km/h].
 
     The edge conditions |mu(j*W)| = 1 and 2*pi*omega = arg mu(j*W) + 2*pi*k of the

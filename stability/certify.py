@@ -34,6 +34,8 @@ from .errors import ConvergenceError
 from .characteristic import TWO_PI, pad, polyder, polyval
 
 if TYPE_CHECKING:
+    import mpmath
+
     from .characteristic import DelaySystem
 
 U = np.finfo(float).eps / 2   # unit roundoff of double precision
@@ -211,7 +213,7 @@ def polish_mp(sysm: DelaySystem, row: int, s0: complex, k: int, dps: int) -> tup
         return z, float(rel)
 
 
-def krawczyk_mp(sysm: DelaySystem, row: int, z, k: int, dps: int) -> tuple[bool, float]:
+def krawczyk_mp(sysm: DelaySystem, row: int, z: mpmath.mpc, k: int, dps: int) -> tuple[bool, float]:
     """Prove a unique root in a box around ``z`` (interval Krawczyk test).
 
     The box half-width starts at |Re z|/2 and shrinks (down to |Re z|/1e6)

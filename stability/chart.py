@@ -25,6 +25,8 @@ from .sensitivity import root_sensitivity
 from .sweep import check_sweep_arguments, stability_map
 
 if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+
     from .models import QuarterCarModel, TyreModel
 
 __all__ = ["BoundaryCurve", "StabilityChart", "stability_chart"]
@@ -101,7 +103,7 @@ class StabilityChart:
                 "curves": [{"k": c.k, "points": c.points.tolist(), "closed": bool(c.closed)}
                            for c in self.curves]}
 
-    def plot(self, ax=None):
+    def plot(self, ax: Axes | None = None) -> Axes:
         """Speed against the parameter; unstable regions shaded, exact boundaries drawn.
 
         Parameters
@@ -125,7 +127,7 @@ class _Surface:
         self.p0, self.dp = prange[0], prange[1] - prange[0]
         self.v0, self.dv = vrange[0], vrange[1] - vrange[0]
 
-    def point(self, z):
+    def point(self, z: np.ndarray) -> tuple[float, float]:
         """Chart point (parameter [its unit], speed [km/h]) of box coordinates z.
 
         Parameters
@@ -140,7 +142,7 @@ class _Surface:
         """
         return self.p0 + z[0] * self.dp, self.v0 + z[1] * self.dv
 
-    def value_grad(self, z):
+    def value_grad(self, z: np.ndarray) -> tuple[float, np.ndarray]:
         """Re s_k at box coordinates z and its gradient in box units (implicit-function theorem).
 
         Parameters
@@ -160,7 +162,7 @@ class _Surface:
         s, sv, sp = root_sensitivity(m, v, self.k, self.name)   # one system for all three values
         return s.real, np.array([sp.real * self.dp, sv.real * self.dv])
 
-    def value(self, z):
+    def value(self, z: np.ndarray) -> float:
         """Re s_k at box coordinates z.
 
         Parameters

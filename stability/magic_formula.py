@@ -16,7 +16,7 @@ intermediate quantity carries its derivative with respect to Fz.
 from __future__ import annotations
 
 from dataclasses import dataclass, fields, replace as _dc_replace
-from typing import Literal
+from typing import Callable, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -107,7 +107,7 @@ class MagicFormula:
         return {f.name: getattr(self, f.name) for f in fields(self) if f.name != "variant"}
 
     # ------------------------------------------------------------------
-    def lateral_force(self, Fz: ArrayLike, alpha: ArrayLike, gamma: ArrayLike = 0.0):
+    def lateral_force(self, Fz: ArrayLike, alpha: ArrayLike, gamma: ArrayLike = 0.0) -> np.ndarray:
         """Pure lateral force Fy0 [N] (App. B, MODEL.md section 3).
 
         Parameters
@@ -126,7 +126,7 @@ class MagicFormula:
         """
         return self.load_curve(alpha, gamma)(Fz)
 
-    def load_curve(self, alpha: ArrayLike, gamma: ArrayLike = 0.0):
+    def load_curve(self, alpha: ArrayLike, gamma: ArrayLike = 0.0) -> Callable[[ArrayLike], np.ndarray]:
         """Fy0 as a function of Fz [N] alone, for fixed alpha, gamma [rad].
 
         The terms that do not depend on Fz are folded into constants once (the
@@ -199,7 +199,8 @@ class MagicFormula:
 
         return Fy0
 
-    def lateral_force_and_derivative(self, Fz: ArrayLike, alpha: ArrayLike, gamma: ArrayLike = 0.0):
+    def lateral_force_and_derivative(self, Fz: ArrayLike, alpha: ArrayLike,
+                                     gamma: ArrayLike = 0.0) -> tuple[np.ndarray, np.ndarray]:
         """Fy0 [N] and its analytic derivative dFy0/dFz [-] (App. F).
 
         Parameters
@@ -424,7 +425,7 @@ class _PropertyFileMF:
         """The coefficients as a plain dict (variant, source and FITTYP excluded)."""
         return {f.name: getattr(self, f.name) for f in fields(self) if f.name not in _META}
 
-    def lateral_force(self, Fz: ArrayLike, alpha: ArrayLike, gamma: ArrayLike = 0.0):
+    def lateral_force(self, Fz: ArrayLike, alpha: ArrayLike, gamma: ArrayLike = 0.0) -> np.ndarray:
         """Pure lateral force Fy0 [N] at load Fz [N], slip alpha [rad], camber gamma [rad].
 
         Parameters
@@ -444,7 +445,8 @@ class _PropertyFileMF:
         Fz = np.asarray(Fz, dtype=float)
         return _plain_float(self._fy0(Fz, alpha, gamma))
 
-    def lateral_force_and_derivative(self, Fz: ArrayLike, alpha: ArrayLike, gamma: ArrayLike = 0.0):
+    def lateral_force_and_derivative(self, Fz: ArrayLike, alpha: ArrayLike,
+                                     gamma: ArrayLike = 0.0) -> tuple[np.ndarray, np.ndarray]:
         """Fy0 [N] and its analytic derivative dFy0/dFz [-] (forward-mode chain rule).
 
         Parameters
@@ -470,7 +472,7 @@ class _PropertyFileMF:
         dFy = np.array(np.broadcast_to(out.d, shape), dtype=float)
         return _plain_float(Fy), _plain_float(dFy)
 
-    def load_curve(self, alpha: ArrayLike, gamma: ArrayLike = 0.0):
+    def load_curve(self, alpha: ArrayLike, gamma: ArrayLike = 0.0) -> Callable[[ArrayLike], np.ndarray]:
         """Fy0 as a function of Fz [N] alone, for fixed alpha, gamma [rad].
 
         Parameters

@@ -169,7 +169,14 @@ class _Model:
         return new
 
     def parameters(self) -> dict:
-        """All parameters as a flat dict keyed by thesis symbol (angles in degrees)."""
+        """All parameters as a flat dict keyed by thesis symbol (angles in degrees).
+
+        Returns
+        -------
+        dict
+            Thesis symbol -> float or list (units of MODEL.md section 0), Magic
+            Formula coefficients, ``mf_variant`` and, if pinned, ``Cwear``.
+        """
         out = {k: _plain(getattr(self, k)) for k in MODEL_KEYS[self.kind]}
         out.update({k: _plain(v) for k, v in self.mf.coefficients().items()})
         out["mf_variant"] = self.mf.variant
@@ -302,14 +309,26 @@ class TyreModel(_Model):
         return self.Fl0 + self.mb * self.g
 
     def equilibrium(self) -> dict:
-        """Static equilibrium (eqs. 3.4-3.6): Fn0 [N], Zb0 [m], Za0 [m]."""
+        """Static equilibrium (eqs. 3.4-3.6).
+
+        Returns
+        -------
+        dict
+            ``Fn0`` [N], belt position ``Zb0`` [m], axle position ``Za0`` [m].
+        """
         Fn0 = self.Fn0
         Zb0 = -Fn0 / self.cr
         Za0 = -self.Fl0 / self.cb - Fn0 / self.cr
         return {"Fn0": Fn0, "Zb0": Zb0, "Za0": Za0}
 
     def modal_frequencies(self) -> np.ndarray:
-        """Undamped natural frequency of the belt [Hz], shape ``shape + (1,)`` (eq. 4.4)."""
+        """Undamped natural frequency of the belt (eq. 4.4).
+
+        Returns
+        -------
+        np.ndarray, shape ``shape + (1,)``
+            fn = sqrt((cb + cr)/mb)/(2*pi) [Hz].
+        """
         return np.asarray(self.fn)[..., None]
 
 
@@ -374,7 +393,14 @@ class QuarterCarModel(_Model):
         return (self.ma + self.ms + self.mb) * self.g
 
     def equilibrium(self) -> dict:
-        """Static equilibrium (eqs. 3.43-3.46): Fn0 [N], Zb0, Za0, Zs0 [m]."""
+        """Static equilibrium (eqs. 3.43-3.46).
+
+        Returns
+        -------
+        dict
+            ``Fn0`` [N]; belt, unsprung and sprung mass positions ``Zb0``, ``Za0``,
+            ``Zs0`` [m].
+        """
         Fn0 = self.Fn0
         Zb0 = -Fn0 / self.cr
         Za0 = Zb0 - (self.ma + self.ms) * self.g / self.cb
@@ -382,7 +408,15 @@ class QuarterCarModel(_Model):
         return {"Fn0": Fn0, "Zb0": Zb0, "Za0": Za0, "Zs0": Zs0}
 
     def mass_stiffness(self) -> tuple[np.ndarray, np.ndarray]:
-        """Mass and stiffness matrices [kg], [N/m] of X = [zb, za, zs], shape ``shape + (3, 3)``."""
+        """Mass and stiffness matrices of X = [zb, za, zs] (eqs. 3.47-3.49, no damping).
+
+        Returns
+        -------
+        M : np.ndarray, shape ``shape + (3, 3)``
+            Mass matrix [kg].
+        K : np.ndarray, shape ``shape + (3, 3)``
+            Stiffness matrix [N/m].
+        """
         sh = self.shape
         b = lambda v: np.broadcast_to(np.asarray(v, dtype=float), sh)
         mb, ma, ms, cb, cr, cs = (b(getattr(self, k)) for k in ("mb", "ma", "ms", "cb", "cr", "cs"))
@@ -394,7 +428,13 @@ class QuarterCarModel(_Model):
         return M, K
 
     def modal_frequencies(self) -> np.ndarray:
-        """True undamped modal frequencies of the 3-mass system [Hz], ascending (MODEL.md section 6)."""
+        """True undamped modal frequencies of the 3-mass system (MODEL.md section 6).
+
+        Returns
+        -------
+        np.ndarray, shape ``shape + (3,)``
+            Frequencies [Hz], ascending.
+        """
         M, K = self.mass_stiffness()
         w2 = np.linalg.eigvals(np.linalg.solve(M, K)).real
         return np.sqrt(np.sort(w2, axis=-1)) / (2.0 * math.pi)
@@ -404,6 +444,11 @@ class QuarterCarModel(_Model):
 
         fn_mb = sqrt((cb + cr)/mb)/(2*pi), fn_ma = sqrt((ctot + cs)/ma)/(2*pi),
         fn_ms = sqrt(1/(1/cs + 1/cb + 1/cr)/ms)/(2*pi), ctot = cb*cr/(cb + cr).
+
+        Returns
+        -------
+        dict
+            ``mb``, ``ma``, ``ms`` -> frequency estimate [Hz].
         """
         ctot = self.cb * self.cr / (self.cb + self.cr)
         two_pi = 2.0 * math.pi

@@ -17,7 +17,7 @@ if TYPE_CHECKING:
 GUARD_DIGITS = 30   # extra digits: mpmath.det cancels about 21 digits near a quarter-car root
 
 
-def det_A_mp(model: TyreModel | QuarterCarModel, speed: float, s):
+def det_A_mp(model: TyreModel | QuarterCarModel, speed: float, s: mpmath.mpc) -> mpmath.mpc:
     """det A(s) at a forward speed in the current mpmath precision.
 
     Tyre: the 2x2 of eqs. 3.29/3.31 (sign of MODEL.md section 5); quarter car:

@@ -9,10 +9,14 @@ manner of scipy's ``RootResults``.
 from __future__ import annotations
 
 from dataclasses import dataclass, field, fields
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .characteristic import TWO_PI
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
 
 __all__ = ["RootSet", "concat_rootsets"]
 
@@ -214,8 +218,21 @@ class RootSet:
             lines.append(f"  k={kk:2d}  s = {s.real:+.6e} {s.imag:+.9f}j  growth/rev {g:+.3e}  {proof}")
         return "\n".join(lines)
 
-    def plot(self, ax=None, index: int | tuple = ()):
-        """Roots of one row in the s-plane (see :func:`stability.plotting.plot_roots`)."""
+    def plot(self, ax: Axes | None = None, index: int | tuple = ()) -> Axes:
+        """Roots of one row in the s-plane (see :func:`stability.plotting.plot_roots`).
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Where to draw; a new figure when None.
+        index : int or tuple, optional
+            The row; ``()`` for a scalar RootSet.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            Re s [1e-6 /rad] against Im s (spots).
+        """
         from .plotting import plot_roots
         return plot_roots(self, ax=ax, index=index)
 

@@ -75,6 +75,8 @@ from .output import atomic_path
 from .parameters import MODEL_KEYS, stiffness_from_load_curve
 
 if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+
     from .models import QuarterCarModel, TyreModel
 
 __all__ = ["FITTYP_VERSIONS", "TirFile", "TirResult", "TirWarning", "load_tir", "read_tir",
@@ -432,7 +434,7 @@ class TirResult:
     contact_length: float | None = None
     notes: tuple = field(default_factory=tuple)
 
-    def plot(self, ax=None):
+    def plot(self, ax: Axes | None = None) -> Axes:
         """Fy0 against slip [deg] at 0.5, 1 and 1.5 times FNOMIN, the model's camber, and Fn0.
 
         Parameters
