@@ -375,8 +375,6 @@ TIR_SPECS = (
 )
 TIR_KEYS = tuple(s[0] for s in TIR_SPECS)
 
-_MF52_SCALING = ("LFZO", "LCY", "LMUY", "LEY", "LKY", "LHY", "LVY", "LGAY")
-_MF6_SCALING = ("LFZO", "LCY", "LMUY", "LEY", "LKY", "LKYC", "LHY", "LVY")
 _META = ("variant", "source", "fittyp")
 
 
