@@ -47,7 +47,7 @@ LEFT_DENSITY = 12        # on a left edge off the axis (|e^(-2 pi s) mu| ~ e^(-2
 LEFT_DENSITY_AXIS = 6    # on the imaginary axis, between the seed ladders
 LADDER = 8               # seed points each side of a near-axis root, spacing x4
 ON_AXIS_TOL = 1e-6       # a left edge with |Re s| below this is treated as the imaginary axis
-MAX_JUMP = 4.0           # an interval is resolved only if |g_r - g_l| <= MAX_JUMP*min(|g_l|, |g_r|)
+MAX_JUMP = 4             # an interval is resolved only if |g_r - g_l| <= MAX_JUMP*min(|g_l|, |g_r|)
 TINY_INTERVAL = 1e-15    # relative interval length below which bisection gives up (double precision)
 WINDING_TOL = 1e-6       # accumulated winding must be this close to an integer
 REAL_GRID_FLOOR = 1e-12  # the geometric real-axis grid starts no lower than this times sigma_right
