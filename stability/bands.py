@@ -23,7 +23,7 @@ Growth per revolution is e^(2*pi*Re s) - 1; per 1000 km it is
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 import math
 
 import numpy as np
@@ -195,11 +195,16 @@ class BandSearch:
         k -> list of (V [km/h], growth per revolution [-], Im s [1/rad]) arrays along each band.
     edges : dict
         k -> exact edge speeds [km/h] in the range.
+    unresolved : list of (k, from, to)
+        Intervals [km/h] between edges where Newton's method lost the k-spot root
+        (e.g. an undamped mode exactly at resonance with it): their stability is not
+        decided here, and the map reports them as failures.
     """
 
     bands: list
     curves: dict         # k -> list of (V, growth per revolution, Im s) arrays along each band
     edges: dict          # k -> exact edge speeds [km/h] in the range
+    unresolved: list = field(default_factory=list)   # (k, from, to [km/h]) where the root was lost
 
 
 def _edge_speeds(sysm, Wc, r, kmax, vmin, vmax):
@@ -219,7 +224,7 @@ def _edge_speeds(sysm, Wc, r, kmax, vmin, vmax):
 def _golden_max(sysm, ks, a, b):
     """Maximise Re s_k(V) on [a, b] for many (k, a, b) at once (golden-section search)."""
     a, b = a.astype(float).copy(), b.astype(float).copy()
-    f = lambda V: chain_root(sysm, V, ks).real
+    f = lambda V: np.nan_to_num(chain_root(sysm, V, ks, strict=False).real, nan=-np.inf)
     c = b - INV_PHI * (b - a)
     d = a + INV_PHI * (b - a)
     fc, fd = f(c), f(d)
@@ -268,7 +273,7 @@ def chain_bands(sysm: DelaySystem, vmin: float, vmax: float, kmax: int, curve_po
     ConvergenceError
         If the wear-chain Newton does not converge at a speed the search needs.
     """
-    r = float(np.ravel(sysm._r)[0])
+    r = float(np.ravel(sysm.radius)[0])
     if float(sysm.C[0]) == 0.0:        # mu = 1: every root neutral, no band
         return BandSearch(bands=[], curves={}, edges={k: np.array([]) for k in range(1, kmax + 1)})
     w_lo = 0.5 * vmin * KMH / r
@@ -283,7 +288,9 @@ def chain_bands(sysm: DelaySystem, vmin: float, vmax: float, kmax: int, curve_po
         lo += list(pts[:-1])
         hi += list(pts[1:])
     ks, lo, hi = np.array(ks), np.array(lo), np.array(hi)
-    unstable = chain_root(sysm, 0.5 * (lo + hi), ks).real > 0
+    mid_re = chain_root(sysm, 0.5 * (lo + hi), ks, strict=False).real
+    unresolved = [(int(k), float(a), float(b)) for k, a, b, r in zip(ks, lo, hi, mid_re) if np.isnan(r)]
+    unstable = mid_re > 0
     # merge unstable runs into bands
     runs = []
     for k in range(1, kmax + 1):
@@ -298,7 +305,7 @@ def chain_bands(sysm: DelaySystem, vmin: float, vmax: float, kmax: int, curve_po
                 runs.append((k, lo[sel[j0]], hi[sel[j]], j0 == 0, j == u.size - 1))
             j += 1
     if not runs:
-        return BandSearch(bands=[], curves={}, edges=edges)
+        return BandSearch(bands=[], curves={}, edges=edges, unresolved=unresolved)
     bk = np.array([b[0] for b in runs])
     ba = np.array([b[1] for b in runs])
     bb = np.array([b[2] for b in runs])
@@ -309,7 +316,7 @@ def chain_bands(sysm: DelaySystem, vmin: float, vmax: float, kmax: int, curve_po
     fo = np.where((fo > ba[:, None]) & (fo < bb[:, None]), fo, np.nan)
     samp = np.sort(np.concatenate([samp, fo], axis=1), axis=1)
     samp = np.where(np.isnan(samp), bb[:, None], samp)
-    Rs = chain_root(sysm, samp, bk[:, None]).real
+    Rs = np.nan_to_num(chain_root(sysm, samp, bk[:, None], strict=False).real, nan=-np.inf)
     j = np.argmax(Rs, axis=1)
     jl = np.maximum(j - 1, 0)
     jr = np.minimum(j + 1, samp.shape[1] - 1)
@@ -331,9 +338,9 @@ def chain_bands(sysm: DelaySystem, vmin: float, vmax: float, kmax: int, curve_po
              for (k, a, b, of, ot), vp, rp in zip(runs, vpk, repk)]
     tc = np.linspace(0.0, 1.0, curve_points)
     Vc = ba[:, None] + (bb - ba)[:, None] * tc[None, :]
-    sc = chain_root(sysm, Vc, bk[:, None])
+    sc = chain_root(sysm, Vc, bk[:, None], strict=False)
     curves: dict = {}
     for i, b in enumerate(bands):
         curves.setdefault(b.k, []).append((Vc[i], np.expm1(TWO_PI * np.maximum(sc[i].real, 0.0)),
                                            sc[i].imag))
-    return BandSearch(bands=bands, curves=curves, edges=edges)
+    return BandSearch(bands=bands, curves=curves, edges=edges, unresolved=unresolved)

@@ -29,6 +29,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .errors import ParameterError
+
 if TYPE_CHECKING:
     from .models import QuarterCarModel, TyreModel
 
@@ -406,6 +408,47 @@ class DelaySystem:
             self._poles = P / self.Omega[:, None]
         return self._poles
 
+    @property
+    def param_shape(self) -> tuple:
+        """Broadcast shape of the parameters (without the speeds)."""
+        return self._pshape
+
+    @property
+    def radius(self) -> np.ndarray:
+        """Wheel radius r [m], shape ``param_shape``."""
+        return self._r
+
+    def physical_coefficients(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(det M, adj11, cr) in physical frequency, shape ``param_shape (+ (n,))``.
+
+        Ascending coefficients in lambda [rad/s] of det M(lambda) and of the cofactor
+        [adj M]_11, and the residual stiffness cr [N/m]: speed-independent.
+        """
+        return self._Dp, self._Ap, self._cr
+
+    def wear_term(self, s: ArrayLike, rows: ArrayLike) -> np.ndarray:
+        """mu(s) - 1 = Cwear*(cr*adj11(s) - det M(s))/det M(s), without cancellation [-].
+
+        The numerator polynomial cr*adj11 - det M is formed from the coefficients, so
+        the small difference mu - 1 (of order Cwear) keeps its relative accuracy:
+        differences of mu in a parameter (sensitivities) are taken from it.
+
+        Parameters
+        ----------
+        s : array_like, complex
+            Normalised Laplace variable [1/rad], flat.
+        rows : array_like of int
+            Batch row of each entry of ``s``.
+
+        Returns
+        -------
+        np.ndarray, complex
+            mu(s) - 1 [-] (MODEL.md section 7).
+        """
+        D = self.D[rows]
+        W = self.cr[rows][:, None] * pad(self.A[rows], D.shape[-1]) - D
+        return self.C[rows] * polyval(W, s) / polyval(D, s)
+
     def H(self, s: ArrayLike, rows: ArrayLike) -> np.ndarray:
         """Belt response to a unit contact-height input, cr*adj11/det M (MODEL.md section 7).
 
@@ -635,7 +678,7 @@ def det_A_and_derivative(model: TyreModel | QuarterCarModel, s: ArrayLike, speed
         f, df = sysm.det_A(sf, rows)
     elif sign == "printed":
         if model.kind != "tyre":
-            raise ValueError("sign='printed' exists for the tyre model only (eq. 3.35)")
+            raise ParameterError("sign='printed' exists for the tyre model only (eq. 3.35)")
         P = polyval(sysm.D[rows], sf)
         dP = polyval(sysm.dD[rows], sf)
         E = np.exp(-TWO_PI * sf)
@@ -643,7 +686,7 @@ def det_A_and_derivative(model: TyreModel | QuarterCarModel, s: ArrayLike, speed
         f = P * (-1.0 + E * (1.0 - C)) - C * cr * E
         df = dP * (-1.0 + E * (1.0 - C)) + P * (-TWO_PI * E * (1.0 - C)) + TWO_PI * C * cr * E
     else:
-        raise ValueError(f"sign must be 'model' or 'printed', got {sign!r}")
+        raise ParameterError(f"sign must be 'model' or 'printed', got {sign!r}")
     return f.reshape(shape), df.reshape(shape)
 
 
@@ -692,27 +735,6 @@ def belt_response(model: TyreModel | QuarterCarModel, s: ArrayLike, speed: Array
     """
     sysm, sf, rows, shape = _grid(model, s, speed, None)
     return sysm.H(sf, rows).reshape(shape)
-
-
-def det_M(model: TyreModel | QuarterCarModel, s: ArrayLike, speed: ArrayLike) -> np.ndarray:
-    """det M(s), the mechanical block (P(s) of eq. 3.29 for the tyre; MODEL.md section 7).
-
-    Parameters
-    ----------
-    model : TyreModel or QuarterCarModel
-        The model; array-valued parameters broadcast.
-    s : array_like, complex
-        Normalised Laplace variable [1/rad].
-    speed : array_like
-        Forward speed [km/h]; broadcasts against ``s`` and the model's parameters.
-
-    Returns
-    -------
-    np.ndarray, complex
-        det M(s) [N/m for the tyre; (N/m)^3 for the quarter car].
-    """
-    sysm, sf, rows, shape = _grid(model, s, speed, None)
-    return polyval(sysm.D[rows], sf).reshape(shape)
 
 
 def characteristic_matrix(model: TyreModel | QuarterCarModel, s: ArrayLike, speed: ArrayLike,

@@ -158,7 +158,7 @@ class _Surface:
             d Re s_k / dz [1/rad per box unit].
         """
         p, v = self.point(z)
-        m = self.model._variant(**{self.name: p})      # inside the validated range [lo, hi]
+        m = self.model.replace_unchecked(**{self.name: p})      # inside the validated range [lo, hi]
         s, sv, sp = root_sensitivity(m, v, self.k, self.name)   # one system for all three values
         return s.real, np.array([sp.real * self.dp, sv.real * self.dv])
 
@@ -176,7 +176,7 @@ class _Surface:
             Re s_k [1/rad].
         """
         p, v = self.point(z)
-        return float(chain_root(self.model._variant(**{self.name: p}), v, self.k).real)
+        return float(chain_root(self.model.replace_unchecked(**{self.name: p}), v, self.k).real)
 
 
 def _trace(surf, z0, direction, start, max_steps=3000):
@@ -312,7 +312,7 @@ def stability_chart(model: TyreModel | QuarterCarModel, parameter: str, prange: 
         raise ParameterError(f"'{parameter}' cannot be charted")
     lo, hi = (float(x) for x in prange)
     if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
-        raise ValueError(f"range = {prange} must be two finite numbers, low < high")
+        raise ParameterError(f"range = {prange} must be two finite numbers, low < high")
     model.replace(**{parameter: lo})   # validates both ends (raises ParameterError)
     model.replace(**{parameter: hi})
     check_sweep_arguments(vmin, vmax, dv, kmax)
@@ -383,14 +383,14 @@ def stability_chart(model: TyreModel | QuarterCarModel, parameter: str, prange: 
             zmid = np.array([(Pg[j] - lo) / (hi - lo), (0.5 * (Vg[i] + Vg[i + 1]) - vmin) / (vmax - vmin)])
             if _near_curve(zmid, done_by_k[k], GRID_NEAR_TOL):
                 continue
-            f = lambda v: float(chain_root(model._variant(**{parameter: Pg[j]}), v, k).real)
+            f = lambda v: float(chain_root(model.replace_unchecked(**{parameter: Pg[j]}), v, k).real)
             trace_from(k, surf, Pg[j], brentq(f, Vg[i], Vg[i + 1], xtol=1e-10))
         row = np.argwhere(np.sign(R[1:, :]) != np.sign(R[:-1, :]))     # along p at fixed V
         for j, i in row:
             zmid = np.array([(0.5 * (Pg[j] + Pg[j + 1]) - lo) / (hi - lo), (Vg[i] - vmin) / (vmax - vmin)])
             if _near_curve(zmid, done_by_k[k], GRID_NEAR_TOL):
                 continue
-            g = lambda p: float(chain_root(model._variant(**{parameter: p}), Vg[i], k).real)
+            g = lambda p: float(chain_root(model.replace_unchecked(**{parameter: p}), Vg[i], k).real)
             trace_from(k, surf, brentq(g, Pg[j], Pg[j + 1], xtol=1e-12 * max(1.0, abs(hi))), Vg[i])
     bar.close()
     return StabilityChart(model=model, parameter=parameter, range=(lo, hi), velocities=(vmin, vmax),

@@ -42,6 +42,7 @@ import numpy as np
 from .characteristic import DelaySystem, polyval
 from .counting import axis_setup, contour_features, count_positive_real_roots, rhp_count
 from .roots import find_roots
+from .errors import ParameterError
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -279,11 +280,11 @@ def encirclement_locus(model: TyreModel | QuarterCarModel, speed: float,
         omega_max = DEFAULT_OMEGA_MAX[model.kind]
     if not (math.isfinite(omega_max) and omega_max >= 1.5 and
             abs(2 * omega_max - round(2 * omega_max)) < HALF_INTEGER_TOL and round(2 * omega_max) % 2 == 1):
-        raise ValueError(f"omega_max = {omega_max} must be a half-integer >= 1.5 (e.g. 10.5)")
+        raise ParameterError(f"omega_max = {omega_max} must be a half-integer >= 1.5 (e.g. 10.5)")
     if not (math.isfinite(speed) and speed > 0):
-        raise ValueError(f"speed = {speed} km/h is outside the allowed range: speed > 0")
+        raise ParameterError(f"speed = {speed} km/h is outside the allowed range: speed > 0")
     if model.shape != ():
-        raise ValueError("encirclement_locus needs scalar parameters")
+        raise ParameterError("encirclement_locus needs scalar parameters")
     kmax = int(omega_max - 0.5)
     sysm = DelaySystem(model, float(speed), cwear)          # one system for roots and contour
     rs = find_roots(sysm, float(speed), kmax=kmax)

@@ -79,7 +79,7 @@ class MagicFormula:
 
     def __post_init__(self):
         if self.variant not in ("thesis", "pacejka2002"):
-            raise ValueError(
+            raise ParameterError(
                 f"mf_variant = {self.variant!r} is not allowed; use 'thesis' or 'pacejka2002'")
 
     def replace(self, **changes) -> MagicFormula:

@@ -149,7 +149,7 @@ class _Model:
         if name not in self.mf.coefficients():
             check_key(name, self.kind)
 
-    def _variant(self, **changes):
+    def replace_unchecked(self, **changes):
         """:meth:`replace` for numeric values that need no new validation (engine hot paths).
 
         For values inside a range whose ends were validated by :meth:`replace` (chart
@@ -189,16 +189,6 @@ class _Model:
         """Broadcast shape of the array-valued parameters (() for scalars)."""
         return np.broadcast_shapes(*(np.shape(getattr(self, k)) for k in MODEL_KEYS[self.kind]),
                                    np.shape(self.Cwear) if self.Cwear is not None else ())
-
-    @property
-    def alpha_rad(self):
-        """Toe angle alpha in radians [rad] (the model stores degrees)."""
-        return np.deg2rad(self.alpha)
-
-    @property
-    def gamma_rad(self):
-        """Camber angle gamma in radians [rad] (the model stores degrees)."""
-        return np.deg2rad(self.gamma)
 
     @cached_property
     def cwear(self):

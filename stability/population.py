@@ -27,6 +27,7 @@ from .output import atomic_path
 from .progress import Progress
 from .roots import find_roots
 from .sweep import check_sweep_arguments, speed_grid
+from .errors import ParameterError
 
 if TYPE_CHECKING:
     from .models import QuarterCarModel, TyreModel
@@ -214,20 +215,20 @@ def design_sweep(model: TyreModel | QuarterCarModel, samples: dict, vmin: float,
     """
     check_sweep_arguments(vmin, vmax, dv, kmax)
     if not samples:
-        raise ValueError("samples must name at least one parameter")
+        raise ParameterError("samples must name at least one parameter")
     names = tuple(samples)
     for nm in names:
         model.check_parameter(nm)
     cols = [np.asarray(samples[nm], dtype=float).ravel() for nm in names]
     n = cols[0].size
     if any(c.size != n for c in cols) or n == 0:
-        raise ValueError("every sample array must have the same, non-zero length")
+        raise ParameterError("every sample array must have the same, non-zero length")
     values = np.column_stack(cols)
     for j, nm in enumerate(names):          # validate every value before any work
         model.replace(**{nm: values[:, j]})
     chunk_size = int(chunk_size)
     if chunk_size < 1:
-        raise ValueError(f"chunk_size = {chunk_size} is outside the allowed range >= 1")
+        raise ParameterError(f"chunk_size = {chunk_size} is outside the allowed range >= 1")
     starts = list(range(0, n, chunk_size))
     folder = None
     if store is not None:
@@ -238,7 +239,7 @@ def design_sweep(model: TyreModel | QuarterCarModel, samples: dict, vmin: float,
         if manifest.exists():
             old = json.loads(manifest.read_text())
             if old.get("fingerprint") != fp:
-                raise ValueError(f"store '{folder}' holds a different sweep; use another folder")
+                raise ParameterError(f"store '{folder}' holds a different sweep; use another folder")
         else:
             with atomic_path(manifest) as tmp:
                 Path(tmp).write_text(json.dumps({"fingerprint": fp, "n": n, "names": list(names),

@@ -72,19 +72,35 @@ START_MARGIN = 0.5        # mechanical starts taken up to this far [1/rad] outsi
 SUP_H_GRID = 4000         # log-spaced w/|pole|min samples in 1e-3..10^1.5 for sup|H(jw)|
 SUP_H_TAIL = 200          # further samples above the largest pole, up to 10^1.5 times it
 
-RootCountError = ConvergenceError      # former name of the wear-chain Newton failure
 
 
 # --------------------------------------------------------------------- bounds
-def _sup_H(sysm):
-    """sup over real w of |H(j*w)| per row, and whether the mechanics has poles with Re >= 0.
+UNDAMPED_TOL = 1e-12       # |Re p| <= this * |p|: an undamped mode, its pole on the imaginary axis
+UNDAMPED_SIGMA = 1e-3      # [1/rad] line Re s = sigma0 right of the axis used to bound |H| then
 
-    Speed-independent: evaluated once per distinct parameter row in physical frequency
-    on a grid set by the poles (their moduli and imaginary parts: the resonances).
+
+def _sup_H(sysm):
+    """A proven bound on Re s of every root, and whether the mechanics is unstable.
+
+    |e^(2*pi*s)| = |mu(s)| <= 1 + |Cwear|*(1 + |H(s)|) and, with every pole of H in
+    Re s <= 0, the maximum modulus principle bounds |H| on a half plane by its sup on
+    the boundary line.  Damped mechanics: the imaginary axis, speed-independent,
+    evaluated once per distinct parameter row in physical frequency on a grid set by
+    the poles (their moduli and imaginary parts: the resonances).  Undamped modes
+    (poles on the axis, damping 0): the line Re s = UNDAMPED_SIGMA, per row (it
+    depends on the speed), and the bound is at least UNDAMPED_SIGMA.
+
+    Returns
+    -------
+    bound : np.ndarray (size,)
+        Re s <= bound for every root [1/rad].
+    unstable : np.ndarray bool (size,)
+        The mechanics has a pole with Re > 0.
     """
-    Dp = sysm._Dp.reshape(-1, sysm._Dp.shape[-1])
-    Ap = sysm._Ap.reshape(-1, sysm._Ap.shape[-1])
-    cr = sysm._cr.reshape(-1)
+    Dp_all, Ap_all, cr_all = sysm.physical_coefficients()
+    Dp = Dp_all.reshape(-1, Dp_all.shape[-1])
+    Ap = Ap_all.reshape(-1, Ap_all.shape[-1])
+    cr = cr_all.reshape(-1)
     key = np.concatenate([Dp, Ap, cr[:, None]], axis=1)
     uniq, first, inv = np.unique(key, axis=0, return_index=True, return_inverse=True)
     lam = sysm.physical_poles().reshape(-1, Dp.shape[-1] - 1)[first]
@@ -94,16 +110,25 @@ def _sup_H(sysm):
     t = np.logspace(-3, 1.5, SUP_H_GRID)
     w = np.concatenate([wmin[:, None] * t, np.abs(lam.imag), np.abs(lam)], axis=1)
     w = np.concatenate([w, wmax[:, None] * np.logspace(0, 1.5, SUP_H_TAIL)], axis=1)
+    undamped = (np.abs(lam.real) <= UNDAMPED_TOL * np.abs(lam)).any(axis=1)
+    unstable = (lam.real > UNDAMPED_TOL * np.abs(lam)).any(axis=1)
     s = 1j * w
     with np.errstate(divide="ignore", invalid="ignore"):
         H = crq[:, None] * polyval(Aq[:, None, :], s) / polyval(Dq[:, None, :], s)
     sup = np.abs(H).max(axis=1)
-    unstable = (lam.real >= 0).any(axis=1)
     inv = np.ravel(inv)
-    sup_p = sup[inv].reshape(sysm._pshape)
-    uns_p = unstable[inv].reshape(sysm._pshape)
-    flat = lambda a: np.broadcast_to(a, sysm.shape).ravel()
-    return flat(sup_p), flat(uns_p)
+    flat = lambda a: np.broadcast_to(a[inv].reshape(sysm.param_shape), sysm.shape).ravel()
+    sup_rows, und_rows = flat(sup), flat(undamped)
+    bound = np.log1p(np.abs(sysm.C) * (1.0 + sup_rows)) / TWO_PI
+    if und_rows.any():
+        idx = np.flatnonzero(und_rows)
+        q = flat(np.arange(len(first)))[idx]
+        lam_line = (sysm.Omega[idx] * UNDAMPED_SIGMA)[:, None] + 1j * w[q]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            Hl = crq[q][:, None] * polyval(Aq[q][:, None, :], lam_line) / polyval(Dq[q][:, None, :], lam_line)
+        b_line = np.log1p(np.abs(sysm.C[idx]) * (1.0 + np.abs(Hl).max(axis=1))) / TWO_PI
+        bound[idx] = np.maximum(UNDAMPED_SIGMA, b_line)
+    return bound, flat(unstable)
 
 
 # --------------------------------------------------------------------- stage 1: the chain
@@ -190,7 +215,7 @@ def chain_stage(sysm: DelaySystem, kmax: int) -> ChainStage:
 
 
 def chain_root(model: TyreModel | QuarterCarModel | DelaySystem, speed: ArrayLike, k: ArrayLike,
-               cwear: ArrayLike | None = None) -> np.ndarray:
+               cwear: ArrayLike | None = None, strict: bool = True) -> np.ndarray:
     """The k-spot wear-chain root s_k at ``speed`` [km/h] (arrays broadcast).
 
     Newton's method from the first-order estimate (MODEL.md section 7), double
@@ -207,6 +232,9 @@ def chain_root(model: TyreModel | QuarterCarModel | DelaySystem, speed: ArrayLik
         Spot numbers (0 = the real root).
     cwear : array_like, optional
         Pin the wear coefficient [-] (models only).
+    strict : bool
+        Raise where Newton's method did not converge (default); with False those
+        roots are NaN (the band search marks them as not followed).
 
     Returns
     -------
@@ -216,7 +244,7 @@ def chain_root(model: TyreModel | QuarterCarModel | DelaySystem, speed: ArrayLik
     Raises
     ------
     ConvergenceError
-        Where Newton's method did not converge.
+        Where Newton's method did not converge (``strict``).
     """
     sysm = model.at_speeds(speed) if isinstance(model, DelaySystem) else DelaySystem(model, speed, cwear)
     k = np.asarray(k)
@@ -224,7 +252,9 @@ def chain_root(model: TyreModel | QuarterCarModel | DelaySystem, speed: ArrayLik
     rows = np.broadcast_to(np.arange(sysm.size).reshape(sysm.shape), shape).ravel()
     kf = np.broadcast_to(k, shape).ravel()
     t, conv, _ = _newton_chain_pairs(sysm, rows, kf)
-    if not conv.all():
+    if not strict:
+        t = np.where(conv, t, np.nan + 0j)
+    elif not conv.all():
         bad = np.flatnonzero(~conv)[0]
         raise ConvergenceError(f"Newton did not converge for the k = {int(kf[bad])} wear-chain root "
                                f"at {float(sysm.speed[rows[bad]]):g} km/h")
@@ -666,11 +696,10 @@ def find_roots(model: TyreModel | QuarterCarModel | DelaySystem, speed: ArrayLik
         whole = DelaySystem(model, speed_arr, cwear)
     if sigma_max is not None and not (np.isfinite(sigma_max) and sigma_max > 0):
         raise ParameterError(f"sigma_max = {sigma_max} must be a finite positive number")
-    supH, unstable_mech = _sup_H(whole)
+    bound, unstable_mech = _sup_H(whole)
     if np.any(unstable_mech):
         raise ParameterError("the mechanical block has poles with Re s >= 0 (zero damping?); "
                              "kb (and ks) must be > 0 for root counting")
-    bound = np.log1p(np.abs(whole.C) * (1.0 + supH)) / TWO_PI
     if sigma_max is not None and np.any(sigma_max <= bound):
         raise ParameterError(f"sigma_max = {sigma_max} must exceed the proven bound "
                              f"{bound.max():.3g} on Re s")

@@ -93,7 +93,7 @@ def root_sensitivities(model: TyreModel | QuarterCarModel, speed: ArrayLike, k: 
     p = np.asarray(model.cwear if parameter == "Cwear" else getattr(owner, parameter), dtype=float)
     h = _step(parameter, p)
     stacked = np.stack(np.broadcast_arrays(p, p - h, p + h))        # (3,) + pshape
-    trio = model._variant(**{parameter: stacked.reshape(stacked.shape + (1,) * speed.ndim)})
+    trio = model.replace_unchecked(**{parameter: stacked.reshape(stacked.shape + (1,) * speed.ndim)})
     sysm = DelaySystem(trio, speed)               # one system: the value and both difference points
     s0 = chain_root(sysm, speed, k)[0]
     shape = s0.shape
@@ -101,8 +101,8 @@ def root_sensitivities(model: TyreModel | QuarterCarModel, speed: ArrayLike, k: 
     base = sysm.size // 3
     rows0 = np.broadcast_to(np.arange(base).reshape(sysm.shape[1:]), shape).ravel()
     mu, dmu = sysm.mu_and_derivative(s, rows0)
-    mu_m = sysm.mu(s, rows0 + base)
-    mu_p = sysm.mu(s, rows0 + 2 * base)
+    mu_m = sysm.wear_term(s, rows0 + base)          # mu - 1: no cancellation against the 1
+    mu_p = sysm.wear_term(s, rows0 + 2 * base)
     hh = np.broadcast_to(h.reshape(h.shape + (1,) * speed.ndim), shape).ravel()
     Gs = TWO_PI * mu - dmu
     ds_dp = (mu_p - mu_m) / (2.0 * hh) / Gs

@@ -188,6 +188,14 @@ def stability_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 
         failures = {float(V[i[0]]): msgs for i, msgs in rs.messages.items() if rs.failed[i[0]]}
         found = chain_bands(sysm, float(vmin), float(vmax), kmax, grid=V, re_grid=rs.chain[:, 1:].real)
         bands, curves = found.bands, found.curves
+        for k, a, b in found.unresolved:      # never silent: the interval is a failure
+            v = float(V[np.argmin(np.abs(V - 0.5 * (a + b)))])
+            failures.setdefault(v, []).append(
+                f"band search: Newton's method lost the k = {k} root between {a:.6f} and "
+                f"{b:.6f} km/h (a mode at resonance?); its stability there is not decided")
+            if v not in failed:
+                failed.append(v)
+        failed.sort()
         bar.update(1)
     finally:
         bar.close()
