@@ -361,29 +361,31 @@ def build_report(models, path, vmin: float = 10.0, vmax: float = 130.0, speeds=(
             raise ValueError(f"speed {v} km/h is outside the allowed range: speed > 0")
     bar = Progress(sum(_steps(1, speeds, study, m.kind) for m in models) + len(models),
                    "report", enabled=progress)
-    data = [compute_report(m, vmin, vmax, speeds, study, dv, kmax, study_duration, bar=bar)
-            for m in models]
-    import matplotlib
-    from matplotlib.backends.backend_pdf import PdfPages
-    from matplotlib.figure import Figure      # no pyplot: the caller's backend is left alone
+    try:
+        data = [compute_report(m, vmin, vmax, speeds, study, dv, kmax, study_duration, bar=bar)
+                for m in models]
+        import matplotlib
+        from matplotlib.backends.backend_pdf import PdfPages
+        from matplotlib.figure import Figure      # no pyplot: the caller's backend is left alone
 
-    with atomic_path(path) as tmp, matplotlib.rc_context({"pdf.fonttype": 3}):
-        with PdfPages(tmp) as pdf:
-            info = pdf.infodict()
-            info["Title"] = "Polygonal tyre wear: stability report"
-            info["Subject"] = ", ".join(f"{d.model.kind} model '{d.model.name}'" for d in data) + \
-                f"; {vmin:g}-{vmax:g} km/h; speeds {', '.join(f'{v:g}' for v in speeds)} km/h"
-            info["Author"] = f"polywear {__version__}"
-            info["CreationDate"] = _dt.datetime.now(_dt.timezone.utc)
-            for d in data:
-                pages = [_title_page, _map_page]
-                pages += [lambda f, d, v=v: _speed_page(f, d, v) for v in speeds]
-                pages += [_cross_page] + ([_study_page] if study else [])
-                for draw in pages:
-                    fig = Figure(figsize=A4)
-                    more = draw(fig, d) or []       # continuation pages of long tables
-                    for page in [fig, *more]:
-                        pdf.savefig(page)
-                bar.update(1)
-    bar.close()
+        with atomic_path(path) as tmp, matplotlib.rc_context({"pdf.fonttype": 3}):
+            with PdfPages(tmp) as pdf:
+                info = pdf.infodict()
+                info["Title"] = "Polygonal tyre wear: stability report"
+                info["Subject"] = ", ".join(f"{d.model.kind} model '{d.model.name}'" for d in data) + \
+                    f"; {vmin:g}-{vmax:g} km/h; speeds {', '.join(f'{v:g}' for v in speeds)} km/h"
+                info["Author"] = f"polywear {__version__}"
+                info["CreationDate"] = _dt.datetime.now(_dt.timezone.utc)
+                for d in data:
+                    pages = [_title_page, _map_page]
+                    pages += [lambda f, d, v=v: _speed_page(f, d, v) for v in speeds]
+                    pages += [_cross_page] + ([_study_page] if study else [])
+                    for draw in pages:
+                        fig = Figure(figsize=A4)
+                        more = draw(fig, d) or []       # continuation pages of long tables
+                        for page in [fig, *more]:
+                            pdf.savefig(page)
+                    bar.update(1)
+    finally:
+        bar.close()
     return data

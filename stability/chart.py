@@ -318,80 +318,84 @@ def stability_chart(model: TyreModel | QuarterCarModel, parameter: str, prange: 
     check_sweep_arguments(vmin, vmax, dv, kmax)
     P = np.linspace(lo, hi, slices)
     bar = Progress(slices + kmax, f"chart {parameter}", enabled=progress)
-    slice_bands = []
-    for p in P:
-        mp = stability_map(model.replace(**{parameter: p}), vmin, vmax, dv=dv, kmax=kmax,
-                           progress=False)
-        slice_bands.append(mp.bands)
-        bar.update(1)
-    curves = []
-    done_by_k = {k: [] for k in range(1, kmax + 1)}
+    try:
+        slice_bands = []
+        for p in P:
+            mp = stability_map(model.replace(**{parameter: p}), vmin, vmax, dv=dv, kmax=kmax,
+                               progress=False)
+            slice_bands.append(mp.bands)
+            bar.update(1)
+        curves = []
+        done_by_k = {k: [] for k in range(1, kmax + 1)}
 
-    def trace_from(k, surf, p, v):
-        """Trace the k-curve through (p, v) both ways unless a traced curve passes near.
+        def trace_from(k, surf, p, v):
+            """Trace the k-curve through (p, v) both ways unless a traced curve passes near.
 
-        Parameters
-        ----------
-        k : int
-            Spot number [-].
-        surf : _Surface
-            Re s_k over the chart box.
-        p : float
-            Parameter value on the curve [unit of the parameter].
-        v : float
-            Speed on the curve [km/h].
-        """
-        z0 = np.array([(p - lo) / (hi - lo), (v - vmin) / (vmax - vmin)])
-        if _near_curve(z0, done_by_k[k], SEED_NEAR_TOL):
-            return
-        fwd, closed = _trace(surf, z0, +1, z0)
-        if closed:
-            pts = fwd
-        else:
-            bwd, _ = _trace(surf, z0, -1, z0)
-            pts = np.concatenate([bwd[::-1], fwd[1:]])
-        done_by_k[k].append(pts)
-        phys = np.column_stack([lo + pts[:, 0] * (hi - lo), vmin + pts[:, 1] * (vmax - vmin)])
-        curves.append(BoundaryCurve(k=k, points=phys, closed=closed))
+            Parameters
+            ----------
+            k : int
+                Spot number [-].
+            surf : _Surface
+                Re s_k over the chart box.
+            p : float
+                Parameter value on the curve [unit of the parameter].
+            v : float
+                Speed on the curve [km/h].
+            """
+            z0 = np.array([(p - lo) / (hi - lo), (v - vmin) / (vmax - vmin)])
+            if _near_curve(z0, done_by_k[k], SEED_NEAR_TOL):
+                return
+            fwd, closed = _trace(surf, z0, +1, z0)
+            if closed:
+                pts = fwd
+            else:
+                bwd, _ = _trace(surf, z0, -1, z0)
+                pts = np.concatenate([bwd[::-1], fwd[1:]])
+            done_by_k[k].append(pts)
+            phys = np.column_stack([lo + pts[:, 0] * (hi - lo), vmin + pts[:, 1] * (vmax - vmin)])
+            curves.append(BoundaryCurve(k=k, points=phys, closed=closed))
 
-    surfaces = {k: _Surface(model, parameter, k, (lo, hi), (vmin, vmax)) for k in range(1, kmax + 1)}
-    # 1. seeds: the exact band edges on the parameter slices
-    for k in range(1, kmax + 1):
-        for p, bands in zip(P, slice_bands):
-            for b in bands:
-                if b.k != k:
+        surfaces = {k: _Surface(model, parameter, k, (lo, hi), (vmin, vmax)) for k in range(1, kmax + 1)}
+        # 1. seeds: the exact band edges on the parameter slices
+        for k in range(1, kmax + 1):
+            for p, bands in zip(P, slice_bands):
+                for b in bands:
+                    if b.k != k:
+                        continue
+                    for v, is_open in ((b.v_from, b.open_from), (b.v_to, b.open_to)):
+                        if not is_open:
+                            trace_from(k, surfaces[k], p, v)
+            bar.update(1)
+        # 2. seeds from a (parameter, speed) grid: any sign change of Re s_k that no traced
+        #    curve passes near (an unstable island between two slices) starts a new trace
+        Pg = np.linspace(lo, hi, GRID_P)
+        Vg = np.linspace(vmin, vmax, GRID_V)
+        grid_sys = DelaySystem(model.replace(**{parameter: Pg[:, None]}), Vg[None, :])   # built once
+        shading = {}
+        for k in range(1, kmax + 1):
+            R = chain_root(grid_sys, Vg[None, :], k).real
+            if not np.any(R > 0):
+                continue
+            if shade:
+                shading[k] = (np.broadcast_to(Pg[:, None], R.shape), np.broadcast_to(Vg[None, :], R.shape), R)
+            surf = surfaces[k]
+            col = np.argwhere(np.sign(R[:, 1:]) != np.sign(R[:, :-1]))     # along V at fixed p
+            for j, i in col:
+                zmid = np.array([(Pg[j] - lo) / (hi - lo),
+                                 (0.5 * (Vg[i] + Vg[i + 1]) - vmin) / (vmax - vmin)])
+                if _near_curve(zmid, done_by_k[k], GRID_NEAR_TOL):
                     continue
-                for v, is_open in ((b.v_from, b.open_from), (b.v_to, b.open_to)):
-                    if not is_open:
-                        trace_from(k, surfaces[k], p, v)
-        bar.update(1)
-    # 2. seeds from a (parameter, speed) grid: any sign change of Re s_k that no traced
-    #    curve passes near (an unstable island between two slices) starts a new trace
-    Pg = np.linspace(lo, hi, GRID_P)
-    Vg = np.linspace(vmin, vmax, GRID_V)
-    grid_sys = DelaySystem(model.replace(**{parameter: Pg[:, None]}), Vg[None, :])   # built once
-    shading = {}
-    for k in range(1, kmax + 1):
-        R = chain_root(grid_sys, Vg[None, :], k).real
-        if not np.any(R > 0):
-            continue
-        if shade:
-            shading[k] = (np.broadcast_to(Pg[:, None], R.shape), np.broadcast_to(Vg[None, :], R.shape), R)
-        surf = surfaces[k]
-        col = np.argwhere(np.sign(R[:, 1:]) != np.sign(R[:, :-1]))     # along V at fixed p
-        for j, i in col:
-            zmid = np.array([(Pg[j] - lo) / (hi - lo), (0.5 * (Vg[i] + Vg[i + 1]) - vmin) / (vmax - vmin)])
-            if _near_curve(zmid, done_by_k[k], GRID_NEAR_TOL):
-                continue
-            f = lambda v: float(chain_root(model.replace_unchecked(**{parameter: Pg[j]}), v, k).real)
-            trace_from(k, surf, Pg[j], brentq(f, Vg[i], Vg[i + 1], xtol=1e-10))
-        row = np.argwhere(np.sign(R[1:, :]) != np.sign(R[:-1, :]))     # along p at fixed V
-        for j, i in row:
-            zmid = np.array([(0.5 * (Pg[j] + Pg[j + 1]) - lo) / (hi - lo), (Vg[i] - vmin) / (vmax - vmin)])
-            if _near_curve(zmid, done_by_k[k], GRID_NEAR_TOL):
-                continue
-            g = lambda p: float(chain_root(model.replace_unchecked(**{parameter: p}), Vg[i], k).real)
-            trace_from(k, surf, brentq(g, Pg[j], Pg[j + 1], xtol=1e-12 * max(1.0, abs(hi))), Vg[i])
-    bar.close()
+                f = lambda v: float(chain_root(model.replace_unchecked(**{parameter: Pg[j]}), v, k).real)
+                trace_from(k, surf, Pg[j], brentq(f, Vg[i], Vg[i + 1], xtol=1e-10))
+            row = np.argwhere(np.sign(R[1:, :]) != np.sign(R[:-1, :]))     # along p at fixed V
+            for j, i in row:
+                zmid = np.array([(0.5 * (Pg[j] + Pg[j + 1]) - lo) / (hi - lo),
+                                 (Vg[i] - vmin) / (vmax - vmin)])
+                if _near_curve(zmid, done_by_k[k], GRID_NEAR_TOL):
+                    continue
+                g = lambda p: float(chain_root(model.replace_unchecked(**{parameter: p}), Vg[i], k).real)
+                trace_from(k, surf, brentq(g, Pg[j], Pg[j + 1], xtol=1e-12 * max(1.0, abs(hi))), Vg[i])
+    finally:
+        bar.close()
     return StabilityChart(model=model, parameter=parameter, range=(lo, hi), velocities=(vmin, vmax),
                           curves=curves, slices=P, slice_bands=slice_bands, shading=shading)

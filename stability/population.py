@@ -255,43 +255,45 @@ def design_sweep(model: TyreModel | QuarterCarModel, samples: dict, vmin: float,
                 loaded += 1
     todo = [ci for ci in range(len(starts)) if ci not in results]
     bar = Progress(len(starts), "design sweep", enabled=progress)
-    bar.update(loaded)
+    try:
+        bar.update(loaded)
 
-    def store_chunk(ci, res):
-        """Keep a chunk's result (and write it to the store, atomically).
+        def store_chunk(ci, res):
+            """Keep a chunk's result (and write it to the store, atomically).
 
-        Parameters
-        ----------
-        ci : int
-            Chunk index.
-        res : dict
-            Output of :func:`evaluate_chunk`.
-        """
-        results[ci] = res
-        if folder is not None:
-            with atomic_path(folder / f"chunk_{ci:06d}.npz") as tmp:
-                with open(tmp, "wb") as fh:
-                    np.savez(fh, **res)
-        bar.update(1)
-        if on_chunk is not None:
-            on_chunk(ci)
+            Parameters
+            ----------
+            ci : int
+                Chunk index.
+            res : dict
+                Output of :func:`evaluate_chunk`.
+            """
+            results[ci] = res
+            if folder is not None:
+                with atomic_path(folder / f"chunk_{ci:06d}.npz") as tmp:
+                    with open(tmp, "wb") as fh:
+                        np.savez(fh, **res)
+            bar.update(1)
+            if on_chunk is not None:
+                on_chunk(ci)
 
-    args = [(model, names, values[starts[ci]:starts[ci] + chunk_size], vmin, vmax, dv, kmax,
-             check, starts[ci]) for ci in todo]
-    if executor == "serial" or (executor is None and len(todo) <= 1):
-        for ci, a in zip(todo, args):
-            store_chunk(ci, _job(a))
-    else:
-        own = executor is None
-        ex = ProcessPoolExecutor(max_workers=max_workers or os.cpu_count()) if own else executor
-        try:
-            futures = {ex.submit(_job, a): ci for ci, a in zip(todo, args)}
-            for fut in as_completed(futures):
-                store_chunk(futures[fut], fut.result())
-        finally:
-            if own:
-                ex.shutdown(wait=True, cancel_futures=True)
-    bar.close()
+        args = [(model, names, values[starts[ci]:starts[ci] + chunk_size], vmin, vmax, dv, kmax,
+                 check, starts[ci]) for ci in todo]
+        if executor == "serial" or (executor is None and len(todo) <= 1):
+            for ci, a in zip(todo, args):
+                store_chunk(ci, _job(a))
+        else:
+            own = executor is None
+            ex = ProcessPoolExecutor(max_workers=max_workers or os.cpu_count()) if own else executor
+            try:
+                futures = {ex.submit(_job, a): ci for ci, a in zip(todo, args)}
+                for fut in as_completed(futures):
+                    store_chunk(futures[fut], fut.result())
+            finally:
+                if own:
+                    ex.shutdown(wait=True, cancel_futures=True)
+    finally:
+        bar.close()
     order = range(len(starts))
     max_re = np.concatenate([results[ci]["max_re"] for ci in order])
     bands = np.concatenate([results[ci]["bands"] for ci in order])
