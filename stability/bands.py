@@ -98,9 +98,7 @@ class Band:
 def _log_mu_modulus(sysm: DelaySystem, W):
     """ln|mu(j*W)| in physical frequency W [rad/s] (row 0 of the system)."""
     s = 1j * np.asarray(W, dtype=float)
-    H = sysm.cr[0] * polyval(sysm.Aphys[0], s) / polyval(sysm.Dphys[0], s)
-    C = sysm.C[0]
-    return np.log(np.abs(1.0 - C + C * H))
+    return np.log(np.abs(1.0 + polyval(sysm.Qphys[0], s) / polyval(sysm.Dphys[0], s)))
 
 
 def unit_crossings(sysm: DelaySystem, w_lo: float, w_hi: float) -> tuple[np.ndarray, np.ndarray]:
@@ -210,9 +208,7 @@ class BandSearch:
 def _edge_speeds(sysm, Wc, r, kmax, vmin, vmax):
     """k -> sorted edge speeds [km/h] in (vmin, vmax) from the unit crossings Wc."""
     s = 1j * Wc
-    H = sysm.cr[0] * polyval(sysm.Aphys[0], s) / polyval(sysm.Dphys[0], s)
-    C = sysm.C[0]
-    arg = np.angle(1.0 - C + C * H)
+    arg = np.angle(1.0 + polyval(sysm.Qphys[0], s) / polyval(sysm.Dphys[0], s))
     out = {}
     for k in range(1, kmax + 1):
         Om = TWO_PI * Wc / (TWO_PI * k + arg)
@@ -274,7 +270,7 @@ def chain_bands(sysm: DelaySystem, vmin: float, vmax: float, kmax: int, curve_po
         If the wear-chain Newton does not converge at a speed the search needs.
     """
     r = float(np.ravel(sysm.radius)[0])
-    if float(sysm.C[0]) == 0.0:        # mu = 1: every root neutral, no band
+    if sysm.wear_free[0]:              # mu = 1: every root neutral, no band
         return BandSearch(bands=[], curves={}, edges={k: np.array([]) for k in range(1, kmax + 1)})
     w_lo = 0.5 * vmin * KMH / r
     w_hi = (kmax + 0.5) * vmax * KMH / r

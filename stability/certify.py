@@ -31,7 +31,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .errors import ConvergenceError
-from .characteristic import TWO_PI, pad, polyder, polyval
+from .characteristic import TWO_PI, polyder, polyval
 
 if TYPE_CHECKING:
     import mpmath
@@ -89,10 +89,8 @@ def rouche_double(sysm: DelaySystem, rows: np.ndarray, s0: np.ndarray, k: np.nda
     abs_F : np.ndarray
         |F(s0)| [units of det M: N/m tyre, (N/m)^3 quarter car].
     """
-    Dc, Ac = sysm.D[rows], sysm.A[rows]
-    C = sysm.C[rows]
-    Cc = C * sysm.cr[rows]
-    Nc = (1.0 - C)[:, None] * Dc + Cc[:, None] * pad(Ac, Dc.shape[-1])
+    Dc = sysm.D[rows]
+    Nc = Dc + sysm.Q[rows]                       # N = D + Q (the wear loop, MODEL.md section 10)
     t = s0 - 1j * k
     E = np.exp(-TWO_PI * t)
     D0, N0 = polyval(Dc, s0), polyval(Nc, s0)
@@ -117,15 +115,13 @@ class _MpFunction:
     """F, F' for one batch row in mpmath (point or interval context)."""
 
     def __init__(self, sysm, row, k, ctx):
-        C = float(sysm.C[row])
-        Cc = C * float(sysm.cr[row])
         Dc = sysm.D[row]
-        Ac = pad(sysm.A[row][None, :], Dc.shape[-1])[0]
+        Qc = sysm.Q[row]
         self.ctx = ctx
         m = ctx.mpf
-        # coefficients from the double-precision model, exactly
+        # coefficients from the double-precision model, exactly; N = D + Q
         self.D = [m(float(x)) for x in Dc]
-        self.N = [(1 - m(C)) * m(float(d)) + m(Cc) * m(float(a)) for d, a in zip(Dc, Ac)]
+        self.N = [m(float(d)) + m(float(q)) for d, q in zip(Dc, Qc)]
         self.dD = [i * self.D[i] for i in range(1, len(self.D))]
         self.dN = [i * self.N[i] for i in range(1, len(self.N))]
         self.jk = ctx.mpc(0, k)

@@ -146,6 +146,47 @@ def mechanical_polynomials(model: TyreModel | QuarterCarModel) -> tuple[np.ndarr
     return D, adj
 
 
+STRUCTURAL_ZERO_RTOL = 64 * np.finfo(float).eps   # |K(0)| below rounding of K's scale is K(0) = 0
+
+
+def wear_loop_polynomials(model, cwear: ArrayLike | None = None) -> tuple:
+    """The wear loop mu(lambda) = 1 + Q(lambda)/D(lambda) in physical frequency (MODEL.md 7, 10).
+
+    mu = 1 - kappa*K(lambda) with the vehicle's dynamic contact stiffness
+    K = n/d [N/m] and the wear law's kappa [m/N]: D = d (the mechanical poles) and
+    Q = -kappa*n.  The shipped models: D = det M and Q = Cwear*(cr*adj11 - det M)
+    (K = cr*(1 - cr*adj11/det M), kappa = Cwear/cr), so that
+    mu = 1 - Cwear + Cwear*cr*adj11/det M exactly as in section 7.  A Q(0) below
+    the rounding of its terms is set to 0: the structural root s = 0 (K(0) = 0).
+
+    Parameters
+    ----------
+    model : TyreModel or QuarterCarModel
+        The model; array-valued parameters give arrays of polynomials.
+    cwear : array_like, optional
+        Pin the wear coefficient [-] instead of the model's.
+
+    Returns
+    -------
+    D, Q : np.ndarray
+        Ascending coefficients in lambda [rad/s], shape ``model.shape + (n,)``
+        (Q padded to the length of D).
+    C : np.ndarray or float
+        The wear coefficient Cwear = kappa*K(inf) [-] (reported; eq. 3.22).
+    """
+    C = model.cwear if cwear is None else np.asarray(cwear, dtype=float)
+    Dp, Ap = mechanical_polynomials(model)
+    cr = np.asarray(model.cr, dtype=float)[..., None]
+    Cc = np.asarray(C, dtype=float)[..., None]
+    Ap = pad(Ap, Dp.shape[-1])
+    Qp = Cc * (cr * Ap - Dp)
+    scale0 = np.abs(Cc[..., 0]) * (np.abs(cr[..., 0] * Ap[..., 0]) + np.abs(Dp[..., 0]))
+    Qp = np.array(np.broadcast_to(Qp, np.broadcast_shapes(Qp.shape, Dp.shape)))
+    tiny = np.abs(Qp[..., 0]) <= STRUCTURAL_ZERO_RTOL * np.broadcast_to(scale0, Qp.shape[:-1])
+    Qp[..., 0] = np.where(tiny, 0.0, Qp[..., 0])
+    return Dp, Qp, C
+
+
 def pad(c: np.ndarray, n: int) -> np.ndarray:
     """Ascending coefficients padded with zeros to length n along the last axis.
 
@@ -287,18 +328,17 @@ class DelaySystem:
 
     def __init__(self, model: TyreModel | QuarterCarModel, speed: ArrayLike,
                  cwear: ArrayLike | None = None):
-        C = model.cwear if cwear is None else cwear
-        Dp, Ap = mechanical_polynomials(model)
-        pshape = np.broadcast_shapes(Dp.shape[:-1], np.shape(C), np.shape(model.r), np.shape(model.cr))
+        Dp, Qp, C = wear_loop_polynomials(model, cwear)
+        pshape = np.broadcast_shapes(Dp.shape[:-1], Qp.shape[:-1], np.shape(C), np.shape(model.r))
         self.model = model
         self.kind = model.kind
-        self.structural_zero = model.kind == "quarter-car"
         self._pshape = pshape
         self._Dp = np.broadcast_to(Dp, pshape + Dp.shape[-1:])
-        self._Ap = np.broadcast_to(Ap, pshape + Ap.shape[-1:])
+        self._Qp = np.broadcast_to(Qp, pshape + Qp.shape[-1:])
         self._C = np.broadcast_to(np.asarray(C, dtype=float), pshape)
-        self._cr = np.broadcast_to(np.asarray(model.cr, dtype=float), pshape)
         self._r = np.broadcast_to(np.asarray(model.r, dtype=float), pshape)
+        # s = 0 is an exact root where the wear term vanishes at zero frequency (K(0) = 0)
+        self.structural_zero = bool(np.all(self._Qp[..., 0] == 0)) and bool(np.any(self._Qp != 0))
         self._phys_poles = None
         self._set_speed(speed)
 
@@ -324,8 +364,8 @@ class DelaySystem:
             raise ValueError("at_speeds needs the whole system, not a subset of its rows")
         new = object.__new__(DelaySystem)
         new.__dict__.update({k: v for k, v in self.__dict__.items()
-                             if k in ("model", "kind", "structural_zero", "_pshape", "_Dp", "_Ap",
-                                      "_C", "_cr", "_r")})
+                             if k in ("model", "kind", "structural_zero", "_pshape", "_Dp", "_Qp",
+                                      "_C", "_r")})
         new._phys_poles = self._phys_poles
         new._set_speed(speed)
         return new
@@ -339,17 +379,17 @@ class DelaySystem:
         self.speed = flat(speed)
         self.Omega = flat(speed * KMH / self._r)
         self.C = flat(self._C)
-        self.cr = flat(self._cr)
         self.Dphys = rows_of(self._Dp)
-        self.Aphys = rows_of(self._Ap)
+        self.Qphys = rows_of(self._Qp)
         self.D = scale_to_rotation(self.Dphys, self.Omega)
-        self.A = scale_to_rotation(self.Aphys, self.Omega)
+        self.Q = scale_to_rotation(self.Qphys, self.Omega)
         self.dD = polyder(self.D)
-        self.dA = polyder(self.A)
+        self.dQ = polyder(self.Q)
+        self.wear_free = ~np.any(self.Q != 0, axis=1)      # kappa = 0: mu = 1 exactly
         self.size = self.Omega.size
         self._poles = None
 
-    _FLAT = ("speed", "Omega", "C", "cr", "Dphys", "Aphys", "D", "A", "dD", "dA")
+    _FLAT = ("speed", "Omega", "C", "Dphys", "Qphys", "D", "Q", "dD", "dQ", "wear_free")
 
     def subset(self, rows: ArrayLike) -> DelaySystem:
         """The batch rows ``rows`` as a flat system of their own.
@@ -418,19 +458,20 @@ class DelaySystem:
         """Wheel radius r [m], shape ``param_shape``."""
         return self._r
 
-    def physical_coefficients(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(det M, adj11, cr) in physical frequency, shape ``param_shape (+ (n,))``.
+    def physical_coefficients(self) -> tuple[np.ndarray, np.ndarray]:
+        """(D, Q) in physical frequency, shape ``param_shape + (n,)``.
 
-        Ascending coefficients in lambda [rad/s] of det M(lambda) and of the cofactor
-        [adj M]_11, and the residual stiffness cr [N/m]: speed-independent.
+        Ascending coefficients in lambda [rad/s] of the mechanical denominator D
+        (det M, the poles of K) and of the wear numerator Q, mu - 1 = Q/D:
+        speed-independent (see :func:`wear_loop_polynomials`).
         """
-        return self._Dp, self._Ap, self._cr
+        return self._Dp, self._Qp
 
     def wear_term(self, s: ArrayLike, rows: ArrayLike) -> np.ndarray:
-        """mu(s) - 1 = Cwear*(cr*adj11(s) - det M(s))/det M(s), without cancellation [-].
+        """mu(s) - 1 = Q(s)/D(s) [-] (MODEL.md sections 7, 10), without cancellation.
 
-        The numerator polynomial cr*adj11 - det M is formed from the coefficients, so
-        the small difference mu - 1 (of order Cwear) keeps its relative accuracy:
+        The numerator polynomial Q = -kappa*K*D is formed from the coefficients, so the
+        small difference mu - 1 (of order Cwear) keeps its relative accuracy:
         differences of mu in a parameter (sensitivities) are taken from it.
 
         Parameters
@@ -443,28 +484,9 @@ class DelaySystem:
         Returns
         -------
         np.ndarray, complex
-            mu(s) - 1 [-] (MODEL.md section 7).
+            mu(s) - 1 [-].
         """
-        D = self.D[rows]
-        W = self.cr[rows][:, None] * pad(self.A[rows], D.shape[-1]) - D
-        return self.C[rows] * polyval(W, s) / polyval(D, s)
-
-    def H(self, s: ArrayLike, rows: ArrayLike) -> np.ndarray:
-        """Belt response to a unit contact-height input, cr*adj11/det M (MODEL.md section 7).
-
-        Parameters
-        ----------
-        s : array_like, complex
-            Normalised Laplace variable [1/rad], flat.
-        rows : array_like of int
-            Batch row of each entry of ``s``.
-
-        Returns
-        -------
-        np.ndarray, complex
-            H(s) [-].
-        """
-        return self.cr[rows] * polyval(self.A[rows], s) / polyval(self.D[rows], s)
+        return polyval(self.Q[rows], s) / polyval(self.D[rows], s)
 
     def mu_and_derivative(self, s: ArrayLike, rows: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """Per-revolution wear multiplier mu(s) and d mu/ds (MODEL.md section 7).
@@ -484,12 +506,11 @@ class DelaySystem:
             d mu/ds [rad].
         """
         D = polyval(self.D[rows], s)
-        A = polyval(self.A[rows], s)
+        Q = polyval(self.Q[rows], s)
         dD = polyval(self.dD[rows], s)
-        dA = polyval(self.dA[rows], s)
-        Cc = self.C[rows] * self.cr[rows]
-        mu = 1.0 - self.C[rows] + Cc * A / D
-        dmu = Cc * (dA * D - A * dD) / (D * D)
+        dQ = polyval(self.dQ[rows], s)
+        mu = 1.0 + Q / D
+        dmu = (dQ * D - Q * dD) / (D * D)
         return mu, dmu
 
     def mu(self, s: ArrayLike, rows: ArrayLike) -> np.ndarray:
@@ -507,9 +528,7 @@ class DelaySystem:
         np.ndarray, complex
             mu(s) [-].
         """
-        D = polyval(self.D[rows], s)
-        A = polyval(self.A[rows], s)
-        return 1.0 - self.C[rows] + self.C[rows] * self.cr[rows] * A / D
+        return 1.0 + polyval(self.Q[rows], s) / polyval(self.D[rows], s)
 
     def return_difference(self, s: ArrayLike, rows: ArrayLike) -> np.ndarray:
         """Return difference g(s) = 1 - e^(-2*pi*s)*mu(s); det A = -det M * g (MODEL.md section 7).
@@ -547,22 +566,19 @@ class DelaySystem:
             g(S) [-].
         """
         D = _horner_rows(self.D[rows], S)
-        Ac = self.A[rows]
-        Cc = (self.C[rows] * self.cr[rows])[:, None]
-        if Ac.shape[-1] == 1:
-            q = (Cc * Ac[:, None, 0]) / D
-        else:
-            q = _horner_rows(Ac, S)
-            q *= Cc
-            q /= D
-        q += (1.0 - self.C[rows])[:, None]
+        q = _horner_rows(self.Q[rows], S)
+        q /= D
+        q += 1.0
         E = np.exp(-TWO_PI * S)
         E *= q
         np.subtract(1.0, E, out=E)
         return E
 
     def numerator(self, s: ArrayLike, rows: ArrayLike) -> tuple:
-        """N(s) = (1 - Cwear)*D(s) + Cwear*cr*adj11(s) and N'(s) (MODEL.md section 7).
+        """N(s) = D(s) + Q(s) and N'(s), with D and D' (MODEL.md sections 7, 10).
+
+        det A(s) = e^(-2*pi*s)*N(s) - D(s); for the shipped models
+        N = (1 - Cwear)*det M + Cwear*cr*adj11.
 
         Parameters
         ----------
@@ -574,16 +590,12 @@ class DelaySystem:
         Returns
         -------
         N, dN, D, dD : np.ndarray, complex
-            N(s), dN/ds, D(s) = det M(s) and dD/ds, in the units of det M
-            ([N/m] tyre, [(N/m)^3] quarter car; derivatives per 1/rad).
+            N(s), dN/ds, D(s) and dD/ds, in the units of D (det M: [N/m] tyre,
+            [(N/m)^3] quarter car; derivatives per 1/rad).
         """
-        Cr = self.C[rows]
-        Cc = Cr * self.cr[rows]
         D = polyval(self.D[rows], s)
-        A = polyval(self.A[rows], s)
         dD = polyval(self.dD[rows], s)
-        dA = polyval(self.dA[rows], s)
-        return (1.0 - Cr) * D + Cc * A, (1.0 - Cr) * dD + Cc * dA, D, dD
+        return D + polyval(self.Q[rows], s), dD + polyval(self.dQ[rows], s), D, dD
 
     def det_A(self, s: ArrayLike, rows: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """det A(s) = e^(-2*pi*s)*N(s) - D(s) and its analytic derivative (MODEL.md section 7).
@@ -682,7 +694,9 @@ def det_A_and_derivative(model: TyreModel | QuarterCarModel, s: ArrayLike, speed
         P = polyval(sysm.D[rows], sf)
         dP = polyval(sysm.dD[rows], sf)
         E = np.exp(-TWO_PI * sf)
-        C, cr = sysm.C[rows], sysm.cr[rows]
+        C = sysm.C[rows]
+        cr = np.broadcast_to(np.asarray(model.cr, dtype=float), sysm.param_shape)
+        cr = np.broadcast_to(cr, sysm.shape).ravel()[rows]
         f = P * (-1.0 + E * (1.0 - C)) - C * cr * E
         df = dP * (-1.0 + E * (1.0 - C)) + P * (-TWO_PI * E * (1.0 - C)) + TWO_PI * C * cr * E
     else:
@@ -733,8 +747,12 @@ def belt_response(model: TyreModel | QuarterCarModel, s: ArrayLike, speed: Array
     np.ndarray, complex
         H(s) [-] (m of belt displacement per m of contact height).
     """
-    sysm, sf, rows, shape = _grid(model, s, speed, None)
-    return sysm.H(sf, rows).reshape(shape)
+    s = np.asarray(s, dtype=complex)
+    Dp, Ap = mechanical_polynomials(model)
+    lam = s * model.Omega(speed)
+    Dp = np.broadcast_to(Dp, np.broadcast_shapes(lam.shape, Dp.shape[:-1]) + Dp.shape[-1:])
+    Ap = np.broadcast_to(Ap, Dp.shape[:-1] + Ap.shape[-1:])
+    return np.asarray(model.cr) * polyval(Ap, lam) / polyval(Dp, lam)
 
 
 def characteristic_matrix(model: TyreModel | QuarterCarModel, s: ArrayLike, speed: ArrayLike,

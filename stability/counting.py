@@ -555,7 +555,8 @@ def strip_counts(sysm: DelaySystem, mu_centre: np.ndarray, sigma_left: ArrayLike
 
     In the strip around Im s = k, compare g(s) = 1 - e^(-2*pi*s)*mu(s) with
     g0(s) = 1 - c*e^(-2*pi*s), c = mu(j*k): g0 has exactly one zero per unit strip,
-    s = (Log c + 2*pi*j*k)/(2*pi), and g - g0 = -e^(-2*pi*s)*Cwear*(H(s) - H(j*k)).
+    s = (Log c + 2*pi*j*k)/(2*pi), and g - g0 = -e^(-2*pi*s)*(R(s)/D(s) - R(j*k)/D(j*k))
+    with mu - 1 = q_inf + R/D (deg R < deg D; the shipped models: R/D = Cwear*H).
     If |g - g0| < |g0| on the strip's boundary, Rouche's theorem for meromorphic
     functions gives zeros(g) - poles(g) = zeros(g0) inside; the poles of g are the
     zeros of det M (known exactly as polynomial roots) and the zeros of det A are
@@ -566,9 +567,9 @@ def strip_counts(sysm: DelaySystem, mu_centre: np.ndarray, sigma_left: ArrayLike
     * |g0| from below in closed form: on Im s = k +- 1/2, e^(-2*pi*s) = -e^(-2*pi*Re s)
       and |1 + c*x| is minimised over x = e^(-2*pi*sigma) exactly; on Re s = sigma,
       |g0| >= | |c|*e^(-2*pi*sigma) - 1 |;
-    * |H(s)| = cr*|adj11(s)|/|det M(s)| from above: |adj11(s)| <= sum |a_i|*R^i with
-      R the largest |s| on the edge, and |det M(s)| >= |d_n|*prod_i dist(p_i, edge)
-      (the factorised polynomial, poles p_i);
+    * |R(s)/D(s)| from above: |R(s)| <= sum |r_i|*rho^i with rho the largest |s| on the
+      edge, and |D(s)| >= |d_n|*prod_i dist(p_i, edge) (the factorised polynomial,
+      poles p_i);
     * |e^(-2*pi*s)| <= e^(-2*pi*min Re s) on the edge.
 
     Parameters
@@ -594,12 +595,15 @@ def strip_counts(sysm: DelaySystem, mu_centre: np.ndarray, sigma_left: ArrayLike
     y0 = np.where(k == 0, -0.5, k - 0.5)[None, :]
     y1 = (k + 0.5)[None, :]
     c = mu_centre
-    C = np.abs(sysm.C)[:, None]
-    rows = np.repeat(np.arange(B), kmax + 1)
-    H0 = np.abs(sysm.H((1j * np.broadcast_to(k, (B, kmax + 1))).ravel(), rows)).reshape(B, kmax + 1)
+    # mu - 1 = Q/D = q_inf + R/D with q_inf = Q/D at infinity and deg R < deg D (for the
+    # shipped models q_inf = -Cwear and R = Cwear*cr*adj11): only R/D varies, bound it
+    q_inf = (sysm.Q[:, -1] / sysm.D[:, -1])[:, None]
+    Rc = sysm.Q - q_inf * sysm.D
+    Rc[:, -1] = 0.0
+    H0 = np.abs(c - 1.0 - q_inf)                       # |R/D| at the strip's centre j*k
     P = sysm.mechanical_poles()[:, None, :]
     lead = np.abs(sysm.D[:, -1])[:, None]
-    absA = np.abs(sysm.A)
+    absA = np.abs(Rc)
     xL, xR = np.exp(-TWO_PI * sL), np.exp(-TWO_PI * sR)
     # |g0| from below on each edge
     ac = np.abs(c)
@@ -618,8 +622,8 @@ def strip_counts(sysm: DelaySystem, mu_centre: np.ndarray, sigma_left: ArrayLike
         dist = _segment_distances(P, x0[..., None], x1[..., None], ya[..., None], yb[..., None])
         Dlow = lead * np.prod(POLE_DISTANCE_SAFETY * dist, axis=-1)
         with np.errstate(divide="ignore", invalid="ignore"):
-            Hb = sysm.cr[:, None] * Abound / Dlow
-            E = np.exp(-TWO_PI * smin) * C * (Hb + H0)
+            Hb = Abound / Dlow                          # |R/D| on the edge
+            E = np.exp(-TWO_PI * smin) * (Hb + H0)
             ratio = np.where(E > 0, g0 / E, np.where(g0 > 0, np.inf, 0.0))
         margin = np.minimum(margin, np.nan_to_num(ratio, nan=0.0))
     ok = margin > 1.0 / ROUCHE_MARGIN

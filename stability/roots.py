@@ -82,9 +82,9 @@ UNDAMPED_SIGMA = 1e-3      # [1/rad] line Re s = sigma0 right of the axis used t
 def _sup_H(sysm):
     """A proven bound on Re s of every root, and whether the mechanics is unstable.
 
-    |e^(2*pi*s)| = |mu(s)| <= 1 + |Cwear|*(1 + |H(s)|) and, with every pole of H in
-    Re s <= 0, the maximum modulus principle bounds |H| on a half plane by its sup on
-    the boundary line.  Damped mechanics: the imaginary axis, speed-independent,
+    |e^(2*pi*s)| = |mu(s)| = |1 + Q(s)/D(s)| and, with every pole (zero of D) in
+    Re s <= 0, the maximum modulus principle bounds |Q/D| on a half plane by its sup
+    on the boundary line.  Damped mechanics: the imaginary axis, speed-independent,
     evaluated once per distinct parameter row in physical frequency on a grid set by
     the poles (their moduli and imaginary parts: the resonances).  Undamped modes
     (poles on the axis, damping 0): the line Re s = UNDAMPED_SIGMA, per row (it
@@ -97,14 +97,13 @@ def _sup_H(sysm):
     unstable : np.ndarray bool (size,)
         The mechanics has a pole with Re > 0.
     """
-    Dp_all, Ap_all, cr_all = sysm.physical_coefficients()
+    Dp_all, Qp_all = sysm.physical_coefficients()
     Dp = Dp_all.reshape(-1, Dp_all.shape[-1])
-    Ap = Ap_all.reshape(-1, Ap_all.shape[-1])
-    cr = cr_all.reshape(-1)
-    key = np.concatenate([Dp, Ap, cr[:, None]], axis=1)
+    Qp = Qp_all.reshape(-1, Qp_all.shape[-1])
+    key = np.concatenate([Dp, Qp], axis=1)
     uniq, first, inv = np.unique(key, axis=0, return_index=True, return_inverse=True)
     lam = sysm.physical_poles().reshape(-1, Dp.shape[-1] - 1)[first]
-    Dq, Aq, crq = Dp[first], Ap[first], cr[first]
+    Dq, Qq = Dp[first], Qp[first]
     wmax = np.abs(lam).max(axis=1)
     wmin = np.abs(lam).min(axis=1)
     t = np.logspace(-3, 1.5, SUP_H_GRID)
@@ -114,20 +113,19 @@ def _sup_H(sysm):
     unstable = (lam.real > UNDAMPED_TOL * np.abs(lam)).any(axis=1)
     s = 1j * w
     with np.errstate(divide="ignore", invalid="ignore"):
-        H = crq[:, None] * polyval(Aq[:, None, :], s) / polyval(Dq[:, None, :], s)
-    sup = np.abs(H).max(axis=1)
+        W = polyval(Qq[:, None, :], s) / polyval(Dq[:, None, :], s)
+    sup = np.abs(W).max(axis=1)
     inv = np.ravel(inv)
     flat = lambda a: np.broadcast_to(a[inv].reshape(sysm.param_shape), sysm.shape).ravel()
     sup_rows, und_rows = flat(sup), flat(undamped)
-    bound = np.log1p(np.abs(sysm.C) * (1.0 + sup_rows)) / TWO_PI
+    bound = np.log1p(sup_rows) / TWO_PI
     if und_rows.any():
         idx = np.flatnonzero(und_rows)
         q = flat(np.arange(len(first)))[idx]
         lam_line = (sysm.Omega[idx] * UNDAMPED_SIGMA)[:, None] + 1j * w[q]
         with np.errstate(divide="ignore", invalid="ignore"):
-            Hl = crq[q][:, None] * polyval(Aq[q][:, None, :], lam_line) / polyval(Dq[q][:, None, :], lam_line)
-        b_line = np.log1p(np.abs(sysm.C[idx]) * (1.0 + np.abs(Hl).max(axis=1))) / TWO_PI
-        bound[idx] = np.maximum(UNDAMPED_SIGMA, b_line)
+            Wl = polyval(Qq[q][:, None, :], lam_line) / polyval(Dq[q][:, None, :], lam_line)
+        bound[idx] = np.maximum(UNDAMPED_SIGMA, np.log1p(np.abs(Wl).max(axis=1)) / TWO_PI)
     return bound, flat(unstable)
 
 
@@ -142,7 +140,7 @@ def _newton_chain_pairs(sysm, rows, k):
     mu0 = sysm.mu(jk, rows)
     with np.errstate(divide="ignore", invalid="ignore"):
         t = np.log(mu0) / TWO_PI
-    fixed = ((kk == 0) & sysm.structural_zero) | (sysm.C[rows] == 0)   # exact: s = j*k
+    fixed = ((kk == 0) & sysm.structural_zero) | sysm.wear_free[rows]   # exact: s = j*k
     t[fixed] = 0.0
     done = fixed.copy()
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
@@ -208,7 +206,7 @@ def chain_stage(sysm: DelaySystem, kmax: int) -> ChainStage:
     t, conv, mu0 = (a.reshape(B, kmax + 1) for a in (t, conv, mu0))
     chain = 1j * np.arange(kmax + 1)[None, :] + t
     chain.real = t.real            # exact: j*k has no real part
-    neutral = np.broadcast_to(sysm.C[:, None] == 0, chain.shape).copy()
+    neutral = np.broadcast_to(sysm.wear_free[:, None], chain.shape).copy()
     if sysm.structural_zero:
         neutral[:, 0] = True
     return ChainStage(roots=chain, converged=conv, mu_centre=mu0, neutral=neutral)
@@ -757,7 +755,7 @@ def _solve(sysm, kmax, sigma_min, sR, bound, method, dps, check, count) -> RootS
                                  rhp_upper=m1.copy(),
                                  rhp_real=m1.copy(), rhp_total=m1.copy(), contour_points=np.zeros(B, int),
                                  row_method=np.full(B, "none", dtype=object), messages={}, notes={})
-    neutral_rows = np.flatnonzero(sysm.C == 0)
+    neutral_rows = np.flatnonzero(sysm.wear_free)
     for b in neutral_rows:
         notes.setdefault(b, []).append("Cwear = 0: every wear-chain root is exactly s = j*k "
                                        "(neutral: no harmonic grows or decays)")
