@@ -5,11 +5,31 @@ import argparse
 import sys
 
 from stability.cli.common import (OneLineParser, add_model_arguments, add_progress_arguments,
+                                  check_speed, check_sweep, check_work, map_seconds,
                                   model_from_arguments, progress_choice, run)
-from stability.parameters import ParameterError
-from .pdf import build_report
 
 PROG = "stability-report"
+#: Samples per revolution of the report's simulations (simulate's default).
+REPORT_SAMPLES = 4096
+
+
+def report_seconds(models, args) -> float:
+    """Estimated time [s] of the report: maps, and per speed roots, locus and two simulations."""
+    from simulate.cli import simulation_cost
+    from .pdf import CROSS_CHECK_DURATION, STUDY_ANGLES, STUDY_PARAMETERS
+
+    one_map, _ = map_seconds(args.vmin, args.vmax, args.dv, args.kmax)
+    seconds = 0.0
+    for m in models:
+        seconds += one_map + 2.0                    # + drawing the pages
+        for v in args.speeds:
+            for duration in (100.0, CROSS_CHECK_DURATION):
+                seconds += simulation_cost(m, v, duration, REPORT_SAMPLES)[0]
+            seconds += 0.5                          # roots and locus at one speed
+        if args.study:
+            runs = 2 * len(STUDY_PARAMETERS[m.kind]) + sum(len(v) for v in STUDY_ANGLES.values())
+            seconds += 2 * runs * simulation_cost(m, 112.0, 100.0, REPORT_SAMPLES)[0]
+    return seconds
 
 
 def _main(argv) -> int:
@@ -29,6 +49,12 @@ def _main(argv) -> int:
     p.add_argument("--out", default="report.pdf", help="report file (.pdf)")
     add_progress_arguments(p)
     args = p.parse_args(argv)
+    check_sweep(args, args.force, work_flag="report")
+    for v in args.speeds:
+        check_speed("--speeds", v)
+    from stability.errors import ParameterError
+    from stability.output import check_output_path
+
     if args.model == "both":
         if args.params or args.preset:
             raise ParameterError("--model both uses the thesis sets; drop --params/--preset")
@@ -37,8 +63,19 @@ def _main(argv) -> int:
             models.append(model_from_arguments(argparse.Namespace(**{**vars(args), "model": kind})))
     else:
         models = [model_from_arguments(args)]
-    build_report(models, args.out, args.vmin, args.vmax, speeds=args.speeds, study=args.study,
-                 dv=args.dv, kmax=args.kmax, progress=progress_choice(args))
+    check_output_path(args.out, (".pdf",), "--out")
+    check_work(report_seconds(models, args), f"--dv {args.dv:g}, --kmax {args.kmax}, "
+               f"{len(args.speeds)} --speeds" + (" and --study" if args.study else ""),
+               f"the report of {len(models)} model(s)", args.force)
+    from simulate.simulator import ContactLossError
+    from .pdf import build_report
+    try:
+        build_report(models, args.out, args.vmin, args.vmax, speeds=args.speeds, study=args.study,
+                     dv=args.dv, kmax=args.kmax, progress=progress_choice(args))
+    except ContactLossError as exc:
+        sys.stderr.write(f"{PROG}: error: a simulation of the report lost contact: {exc}; "
+                         "nothing written\n")
+        return 3
     print(f"report: {args.out}")
     return 0
 

@@ -3,10 +3,12 @@ from __future__ import annotations
 
 import sys
 
-from stability.cli.common import OneLineParser, add_model_arguments, model_from_arguments, run
-from stability.output import check_outputs, write_plot, write_json
-from .simulator import ContactLossError, Initiation, read_profile_csv, simulate
-from .study import parameter_study
+from stability.cli.common import (COST_PER_REVOLUTION_S, COST_PER_SAMPLE_S, OneLineParser,
+                                  add_model_arguments, check_speed, check_work,
+                                  model_from_arguments, run)
+
+#: Harmonics each revolution records (simulate's default kmax) and their bytes.
+BYTES_PER_REVOLUTION = (30 + 1) * 16 + 2 * 8
 
 
 def _add_run_arguments(p):
@@ -21,14 +23,46 @@ def _add_run_arguments(p):
     p.add_argument("--init-height", type=float, default=0.001, help="step height [m] (default 0.001)")
     p.add_argument("--init-profile", metavar="FILE.csv",
                    help="height profile instead of the step: angle [deg], height [m] per row")
-    p.add_argument("--samples-per-rev", type=int, default=4096, help="samples per revolution (default 4096)")
+    p.add_argument("--samples-per-rev", type=int, default=4096,
+                   help="samples per revolution, 16..1048576 (default 4096)")
     add_model_arguments(p)
 
 
+def _check_run_flags(args) -> None:
+    """Range checks of the run flags, each message naming its flag."""
+    import math
+    from stability.errors import ParameterError
+    from .simulator import SAMPLES_RANGE
+
+    check_speed("--speed", args.speed)
+    if not (math.isfinite(args.duration) and args.duration > 0):
+        raise ParameterError(f"--duration {args.duration:g} s is outside the allowed range: "
+                             "a finite duration > 0")
+    lo, hi = SAMPLES_RANGE
+    if not lo <= args.samples_per_rev <= hi:
+        raise ParameterError(f"--samples-per-rev {args.samples_per_rev} is outside the allowed "
+                             f"range {lo}..{hi}")
+    for flag, v in (("--init-length", args.init_length), ("--init-height", args.init_height)):
+        if not math.isfinite(v):
+            raise ParameterError(f"{flag} {v:g} m must be a finite number")
+    if args.init_length < 0:
+        raise ParameterError(f"--init-length {args.init_length:g} m is outside the allowed range >= 0")
+
+
 def _initiation(args):
+    from .simulator import Initiation, read_profile_csv
     profile = read_profile_csv(args.init_profile) if args.init_profile else None
     return Initiation(source=args.init_source, length=args.init_length, height=args.init_height,
                       profile=profile)
+
+
+def simulation_cost(model, speed, duration, samples_per_rev) -> tuple[float, float, int]:
+    """Estimated time [s], memory [bytes] and revolutions of one simulation."""
+    from .simulator import revolutions_for
+    revs = revolutions_for(model, speed, duration)
+    seconds = revs * (samples_per_rev * COST_PER_SAMPLE_S + COST_PER_REVOLUTION_S)
+    memory = revs * BYTES_PER_REVOLUTION + 8 * 8 * samples_per_rev
+    return seconds, memory, revs
 
 
 def _sim_main(argv) -> int:
@@ -37,22 +71,32 @@ def _sim_main(argv) -> int:
     p.add_argument("--out", default="wear-sim.png", help="figure: .png, .svg or .pdf")
     p.add_argument("--json", metavar="FILE", help="results as JSON (- for stdout)")
     args = p.parse_args(argv)
+    _check_run_flags(args)
+    from stability.output import OutputSet, check_outputs
+    from .simulator import ContactLossError, simulate
+
     model = model_from_arguments(args)
     init = _initiation(args)
     check_outputs(args.out, args.json)
+    seconds, memory, revs = simulation_cost(model, args.speed, args.duration, args.samples_per_rev)
+    check_work(seconds, f"--duration {args.duration:g} at --speed {args.speed:g} with "
+               f"--samples-per-rev {args.samples_per_rev}",
+               f"{revs:.3g} revolutions x {args.samples_per_rev} samples", args.force, memory)
     try:
         res = simulate(model, args.speed, args.duration, nonlinear=args.nonlinear,
                        clip=not args.no_clip, initiation=init, samples_per_rev=args.samples_per_rev)
     except ContactLossError as exc:
-        sys.stderr.write(f"wear-sim: error: {exc}\n")
+        sys.stderr.write(f"wear-sim: error: {exc}; nothing written\n")
         return 3
-    write_plot(res, args.out)
-    if args.json:
-        write_json(res.to_json(), args.json)
-    else:
+    out = OutputSet()
+    out.plot(res, args.out)
+    if args.json is not None:
+        out.json(res.to_json(), args.json)
+    out.commit()
+    if args.json is None:
         print(f"{'nonlinear' if args.nonlinear else 'linear'} {model.kind} model, {args.speed:g} km/h, "
               f"{res.duration_s:.2f} s ({res.revolutions} revolutions): mean wear "
-              f"{res.mean_wear_m:.4e} m, max {res.max_wear_m:.4e} m, dominant harmonic {res.spots} spots")
+              f"{res.mean_wear_m:.4e} m, max {res.max_wear_m:.4e} m, {res.spots_text()}")
         print(f"figure: {args.out}")
     return 0
 
@@ -66,19 +110,54 @@ def _study_main(argv) -> int:
     _add_run_arguments(p)
     p.add_argument("--json", metavar="FILE", help="results as JSON (- for stdout)")
     args = p.parse_args(argv)
+    _check_run_flags(args)
+    import math
+    from stability.errors import ParameterError
+    from stability.output import OutputSet, check_outputs
+    from .simulator import ContactLossError
+    from .study import RUN_SETTINGS, parameter_study
+
     model = model_from_arguments(args)
     init = _initiation(args)
     check_outputs(json_path=args.json)
+    numbers = args.factors if args.factors is not None else args.values
+    flag = "--factors" if args.factors is not None else "--values"
+    for v in numbers or []:
+        if not math.isfinite(v):
+            raise ParameterError(f"{flag} {v:g} must be a finite number")
+    # the work: one run per value (and the reference), each as long as its settings say
+    if args.vary in RUN_SETTINGS and args.vary in ("speed", "duration"):
+        ref = args.speed if args.vary == "speed" else args.duration
+        vals = [ref * f for f in (args.factors or [0.8, 1.0, 1.2])] if args.values is None \
+            else list(args.values)
+        runs = [(v, args.duration) if args.vary == "speed" else (args.speed, v) for v in vals]
+        runs.append((args.speed, args.duration))
+    else:
+        runs = [(args.speed, args.duration)] * (len(numbers or [0.8, 1.0, 1.2]) + 1)
+    seconds = memory = 0.0
+    for speed, duration in runs:
+        if args.vary == "speed":
+            check_speed("--values/--factors: speed", speed)
+        if not (math.isfinite(duration) and duration > 0):
+            raise ParameterError(f"{flag}: duration {duration:g} s is outside the allowed range > 0")
+        t, m, _ = simulation_cost(model, speed, duration, args.samples_per_rev)
+        seconds += t
+        memory = max(memory, m)
+    check_work(seconds, f"--duration {args.duration:g} with {len(runs)} runs of "
+               f"--samples-per-rev {args.samples_per_rev}", f"{len(runs)} simulations",
+               args.force, memory)
     try:
         st = parameter_study(model, args.vary, factors=args.factors, values=args.values,
                              speed=args.speed, duration=args.duration, initiation=init,
                              nonlinear=args.nonlinear, clip=not args.no_clip,
                              samples_per_rev=args.samples_per_rev)
     except ContactLossError as exc:
-        sys.stderr.write(f"wear-study: error: {exc}\n")
+        sys.stderr.write(f"wear-study: error: {exc}; nothing written\n")
         return 3
-    if args.json:
-        write_json(st.to_json(), args.json)
+    if args.json is not None:
+        out = OutputSet()
+        out.json(st.to_json(), args.json)
+        out.commit()
     else:
         print(st.table())
     return 0

@@ -33,11 +33,40 @@ import math
 import numpy as np
 import scipy.fft
 
+from stability.errors import ParameterError
+from stability.parameters import SPEED_MAX, SPEED_MIN
 from .discretise import ModalFilter
+
+#: Below this fraction of the largest |wear| the harmonics 1..kmax are rounding
+#: noise: the wear has no spot pattern (e.g. Cwear = 0, or a uniform wear only).
+NO_PATTERN = 1e-12
+SAMPLES_RANGE = (16, 2 ** 20)
 
 
 class ContactLossError(RuntimeError):
     """The normal force reached zero: the model's contact assumption no longer holds."""
+
+
+def revolutions_for(model, speed: float, duration: float) -> int:
+    """Whole revolutions simulated for ``duration`` [s] at ``speed`` [km/h] (at least one)."""
+    T = 2 * math.pi / float(model.Omega(speed))
+    return max(1, int(math.floor(duration / T + 1e-9)))
+
+
+def check_run(speed, duration, samples_per_rev) -> None:
+    """Raise :class:`ParameterError` for a speed, duration or sample count out of range."""
+    if isinstance(speed, bool) or not isinstance(speed, (int, float, np.number)) \
+            or not (math.isfinite(speed) and SPEED_MIN <= speed <= SPEED_MAX):
+        raise ParameterError(f"speed = {speed!r} km/h is outside the allowed range "
+                             f"{SPEED_MIN:g} .. {SPEED_MAX:g} km/h")
+    if isinstance(duration, bool) or not isinstance(duration, (int, float, np.number)) \
+            or not (math.isfinite(duration) and duration > 0):
+        raise ParameterError(f"duration = {duration!r} s is outside the allowed range: duration > 0")
+    N = samples_per_rev
+    if isinstance(N, bool) or not isinstance(N, (int, np.integer)) \
+            or not SAMPLES_RANGE[0] <= N <= SAMPLES_RANGE[1]:
+        raise ParameterError(f"samples_per_rev = {samples_per_rev!r} is outside the allowed range "
+                             f"{SAMPLES_RANGE[0]}..{SAMPLES_RANGE[1]} (an integer)")
 
 
 # ------------------------------------------------------------------ initiations
@@ -66,12 +95,14 @@ class Initiation:
 
     def __post_init__(self):
         if self.source not in ("tyre", "road"):
-            raise ValueError(f"init_source = {self.source!r}: allowed 'tyre' or 'road'")
+            raise ParameterError(f"init_source = {self.source!r}: allowed 'tyre' or 'road'")
         if self.profile is None:
             if not (math.isfinite(self.length) and self.length >= 0):
-                raise ValueError(f"init_length = {self.length} m is outside the allowed range >= 0")
+                raise ParameterError(f"init_length = {self.length} m is outside the allowed range >= 0")
             if not math.isfinite(self.height):
-                raise ValueError(f"init_height = {self.height} m must be finite")
+                raise ParameterError(f"init_height = {self.height} m must be finite")
+        else:
+            object.__setattr__(self, "profile", check_profile(self.profile))
 
     def cell_averages(self, N: int, r: float) -> np.ndarray:
         """Average height over each of the N sample cells of one revolution [m]."""
@@ -101,18 +132,69 @@ class Initiation:
         return (integral(edges[1:]) - integral(edges[:-1])) / np.diff(edges)
 
 
-def read_profile_csv(path) -> tuple:
-    """Read a tread scan line: two columns, angle [deg] and height [m] (header optional)."""
+def check_profile(profile, where: str = "profile") -> tuple:
+    """Validate a height profile (angle [deg], height [m]); return it as two float arrays.
+
+    At least two rows, every value finite, and at least two different angles
+    (modulo 360 deg); the profile is periodic, piecewise linear between the points.
+    """
     try:
-        data = np.genfromtxt(path, delimiter=",", comments="#", dtype=float)
+        ang, hgt = profile
+        ang = np.asarray(ang, dtype=float).ravel()
+        hgt = np.asarray(hgt, dtype=float).ravel()
+    except (TypeError, ValueError):
+        raise ParameterError(f"{where} must be two equal-length arrays: angle [deg], "
+                             "height [m]") from None
+    if ang.size != hgt.size:
+        raise ParameterError(f"{where}: {ang.size} angles but {hgt.size} heights")
+    if ang.size < 2:
+        raise ParameterError(f"{where} needs at least two points, got {ang.size}")
+    bad = ~(np.isfinite(ang) & np.isfinite(hgt))
+    if bad.any():
+        j = int(np.argmax(bad))
+        raise ParameterError(f"{where}: point {j + 1} ({ang[j]:g} deg, {hgt[j]:g} m) is not finite")
+    if np.unique(np.round(ang % 360.0, 12)).size < 2:
+        raise ParameterError(f"{where}: all angles are equal ({ang[0]:g} deg mod 360); "
+                             "a profile needs at least two different angles")
+    return (ang, hgt)
+
+
+def read_profile_csv(path) -> tuple:
+    """Read a tread scan line: two columns, angle [deg] and height [m] (header optional).
+
+    Every row must have exactly two numbers (a header line of text and # comments
+    are allowed); a missing, non-numeric or non-finite value is refused with its
+    line number.
+    """
+    try:
+        text = open(path, encoding="utf-8", errors="replace").read()
     except OSError as exc:
-        raise ValueError(f"cannot read profile '{path}': {exc}") from None
-    if data.ndim != 2 or data.shape[1] < 2:
-        raise ValueError(f"profile '{path}' needs two columns: angle [deg], height [m]")
-    data = data[np.all(np.isfinite(data[:, :2]), axis=1)]
-    if data.shape[0] < 2:
-        raise ValueError(f"profile '{path}' has fewer than two valid rows")
-    return (data[:, 0], data[:, 1])
+        raise ParameterError(f"cannot read profile '{path}': {exc.strerror}") from None
+    ang, hgt = [], []
+    first = True
+    for lineno, raw in enumerate(text.splitlines(), start=1):
+        line = raw.split("#", 1)[0].strip()
+        if not line:
+            continue
+        cells = [c.strip() for c in line.split(",")]
+        try:
+            values = [float(c) for c in cells]
+        except ValueError:
+            if first and ang == []:     # a header line
+                first = False
+                continue
+            raise ParameterError(f"profile '{path}' line {lineno}: '{raw.strip()[:40]}' is not "
+                                 "two numbers (angle [deg], height [m])") from None
+        first = False
+        if len(values) != 2:
+            raise ParameterError(f"profile '{path}' line {lineno}: {len(values)} columns; "
+                                 "a profile has exactly two: angle [deg], height [m]")
+        if not all(math.isfinite(v) for v in values):
+            raise ParameterError(f"profile '{path}' line {lineno}: '{raw.strip()[:40]}' is not "
+                                 "finite")
+        ang.append(values[0])
+        hgt.append(values[1])
+    return check_profile((np.array(ang), np.array(hgt)), f"profile '{path}'")
 
 
 # ------------------------------------------------------------------ result
@@ -160,9 +242,29 @@ class SimulationResult:
         return float(np.max(self.wear_m))
 
     @property
+    def has_pattern(self) -> bool:
+        """False when the wear has no spots: zero, or only uniform (harmonics at rounding level)."""
+        a = np.abs(self.harmonics[-1, 1:])
+        scale = float(np.max(np.abs(self.wear_m))) if self.wear_m.size else 0.0
+        return a.size > 0 and scale > 0 and float(a.max()) > NO_PATTERN * scale
+
+    @property
     def spots(self) -> int:
-        """Dominant harmonic (k >= 1) of the last revolution's wear: the spot number."""
+        """Dominant harmonic (k >= 1) of the last revolution's wear: the spot number.
+
+        0 when the wear has no spot pattern (:attr:`has_pattern` False), e.g. no wear.
+        """
+        if not self.has_pattern:
+            return 0
         return int(np.argmax(np.abs(self.harmonics[-1, 1:])) + 1)
+
+    def spots_text(self) -> str:
+        """The spot number in words, for tables and titles."""
+        if self.has_pattern:
+            return f"dominant harmonic {self.spots} spots"
+        if not np.any(self.wear_m):
+            return "no wear"
+        return "no spot pattern (uniform wear)"
 
     def harmonic_growth(self, k=None, last_fraction: float = 0.5):
         """Growth per revolution of harmonic k, |a_k| ratio fitted over the last revolutions.
@@ -217,7 +319,7 @@ class SimulationResult:
         kind = "nonlinear" if self.nonlinear else "linear"
         fig.suptitle(f"{kind} {self.model.kind} model, {self.speed_kmh:g} km/h, "
                      f"{self.duration_s:.1f} s ({self.revolutions} revolutions), "
-                     f"{self.initiation.source} initiation; dominant harmonic: {self.spots} spots")
+                     f"{self.initiation.source} initiation; {self.spots_text()}")
         return fig
 
     @staticmethod
@@ -239,9 +341,10 @@ class SimulationResult:
         th = np.deg2rad(np.append(self.angle_deg, 360.0))
         u = np.append(self.wear_m, self.wear_m[0])
         ax.plot(th, (R - u) * 1e6, color="tab:red", label="worn tread, R - u")
-        ax.plot(th, np.full(th.size, R * 1e6), ":", color="0.5", label=f"R = 1.5 max|u|")
+        ax.plot(th, np.full(th.size, R * 1e6), ":", color="0.5", label="R = 1.5 max|u|")
         ax.set_ylim(0, 1.05 * (R + np.max(np.abs(u))) * 1e6)
-        ax.set_title(f"wear contour (radius in µm), {self.spots} spots", pad=14)
+        ax.set_title("wear contour (radius in µm), "
+                     + (f"{self.spots} spots" if self.has_pattern else "no spots"), pad=14)
         ax.legend(loc="lower left", fontsize=8, bbox_to_anchor=(-0.15, -0.12))
         return ax
 
@@ -302,14 +405,11 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
         Raise :class:`ContactLossError` where Fn <= 0 (else stop and report it).
     """
     if model.shape != ():
-        raise ValueError("simulate needs scalar parameters")
-    if not (math.isfinite(speed) and speed > 0):
-        raise ValueError(f"speed = {speed} km/h is outside the allowed range: speed > 0")
-    if not (math.isfinite(duration) and duration > 0):
-        raise ValueError(f"duration = {duration} s is outside the allowed range: duration > 0")
+        raise ParameterError("simulate needs scalar parameters")
+    check_run(speed, duration, samples_per_rev)
     N = int(samples_per_rev)
-    if N != samples_per_rev or not 16 <= N <= 2 ** 20:
-        raise ValueError(f"samples_per_rev = {samples_per_rev} is outside the allowed range 16..1048576")
+    # harmonics recorded: no more than a revolution of N samples holds (rfft: N//2 + 1)
+    kmax = min(int(kmax), N // 2)
     init = Initiation() if initiation is None else initiation
     r = float(model.r)
     Om = float(model.Omega(speed))

@@ -14,7 +14,8 @@ from dataclasses import dataclass, replace as dc_replace
 import numpy as np
 
 from stability.parameters import check_key
-from .simulator import Initiation, simulate
+from stability.errors import ParameterError
+from .simulator import Initiation, check_run, simulate
 
 RUN_SETTINGS = ("speed", "duration", "init_length", "init_height")
 
@@ -42,7 +43,8 @@ class ParameterStudy:
     def to_json(self) -> dict:
         return {"model": self.model.kind, "parameter": self.parameter, "reference": self.reference,
                 "rows": [{"value": r.value, "factor": r.factor,
-                          "relative_mean_wear": r.relative_mean_wear, "mean_wear_m": r.mean_wear_m,
+                          "relative_mean_wear": _finite_or_none(r.relative_mean_wear),
+                          "mean_wear_m": r.mean_wear_m,
                           "spots_eq51": r.spots_eq51, "dominant_harmonic": r.dominant_harmonic,
                           "periods_per_rev": r.periods_per_rev} for r in self.rows]}
 
@@ -51,8 +53,9 @@ class ParameterStudy:
         lines = [f"parameter study of '{self.parameter}' ({self.model.kind} model)", head]
         for r in self.rows:
             f = "" if r.factor is None else f"{r.factor:.3g}"
+            dom = f"{r.dominant_harmonic:9d}" if r.dominant_harmonic else f"{'none':>9}"
             lines.append(f"{r.value:12.6g} {f:>7} {r.relative_mean_wear:15.4f} {r.spots_eq51:12.3f} "
-                         f"{r.dominant_harmonic:9d}")
+                         f"{dom}")
         return "\n".join(lines)
 
     def plot(self, ax=None):
@@ -69,6 +72,11 @@ class ParameterStudy:
                      f"{ref['speed_kmh']:g} km/h, {ref['duration_s']:g} s")
         ax.grid(alpha=0.3)
         return ax
+
+
+def _finite_or_none(x):
+    """JSON has no NaN: a relative wear against a zero reference is null."""
+    return float(x) if np.isfinite(x) else None
 
 
 def _unit(name):
@@ -133,6 +141,26 @@ def parameter_study(model, vary: str, factors=None, values=None, speed: float = 
         if not vals:
             raise ValueError("values must not be empty")
         factors = [None] * len(vals)
+
+    def settings_of(value):
+        settings = dict(base)
+        m = model
+        if vary in RUN_SETTINGS:
+            settings[vary] = value
+        else:
+            m = model.replace(**{vary: value})
+        return m, settings
+
+    # every value is checked before any simulation starts
+    for value in [ref_value] + vals:
+        try:
+            m, settings = settings_of(value)
+            _ = m.cwear
+            check_run(settings["speed"], settings["duration"],
+                      sim_options.get("samples_per_rev", 4096))
+            dc_replace(init, length=settings["init_length"], height=settings["init_height"])
+        except ParameterError as exc:
+            raise ParameterError(f"{vary} = {value:g}: {exc}") from None
 
     def run(value):
         settings = dict(base)

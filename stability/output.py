@@ -1,25 +1,83 @@
-"""Output files written whole or not at all (temporary name, then rename)."""
+"""Output files written whole or not at all, and all of a command's files as one transaction.
+
+* :func:`check_output_path` checks a target **before any work**: a name is given,
+  the extension is allowed, the folder exists and a file can be created in it,
+  the target is not a folder, not a device or other special file, and not on a
+  pseudo file system (``/proc``, ``/sys``, ``/dev``).
+* :func:`atomic_path` writes one file under a temporary name beside the target
+  and renames it over the target only on success.
+* :class:`OutputSet` is the commands' transaction: every file is first written to
+  its temporary name, then all are renamed together with SIGINT and SIGTERM
+  held back, so an interruption at any moment leaves either all the old files
+  or all the new ones, and never a temporary file (the commands' ``run`` turns
+  SIGTERM into an exception, so the clean-up below runs for it too).
+"""
 from __future__ import annotations
 
 import json
 import os
+import signal
 import tempfile
+import threading
 from contextlib import contextmanager
 from pathlib import Path
 
+from .errors import ParameterError
+
+__all__ = ["FIGURE_FORMATS", "check_output_path", "check_outputs", "atomic_path", "save_figure",
+           "write_json", "write_plot", "OutputSet", "remove_temporaries"]
+
 FIGURE_FORMATS = (".png", ".svg", ".pdf")
+#: Pseudo file systems: writing a result file there makes no sense (and /proc/x.json
+#: fails only after the work, with the temporary name in the message).
+SPECIAL_ROOTS = (Path("/proc"), Path("/sys"), Path("/dev"))
+#: The signals held back while the targets are renamed (the commit point).
+_HELD = {signal.SIGINT, signal.SIGTERM}
+
+_pending: set[str] = set()        # temporary files not yet renamed or removed
+written: list[str] = []           # targets this process has replaced (for the commands' messages)
 
 
-def check_output_path(path, allowed=None, what: str = "output file") -> Path:
-    """Raise ValueError if the folder does not exist or the extension is not allowed."""
-    p = Path(path)
-    if allowed is not None and p.suffix.lower() not in allowed:
-        raise ValueError(f"{what} '{path}' has an unknown extension; use one of "
-                         + ", ".join(allowed))
-    folder = p.parent if str(p.parent) else Path(".")
-    if not folder.is_dir():
-        raise ValueError(f"{what} '{path}': folder '{folder}' does not exist")
-    return p
+@contextmanager
+def _signals_held():
+    """Hold back SIGINT/SIGTERM (delivered on exit) so the enclosed steps are not cut."""
+    can = hasattr(signal, "pthread_sigmask") and threading.current_thread() is threading.main_thread()
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, _HELD) if can else None
+    try:
+        yield
+    finally:
+        if can:
+            signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+def remove_temporaries() -> None:
+    """Remove every temporary file this process created and has not renamed yet."""
+    with _signals_held():
+        for tmp in list(_pending):
+            try:
+                os.unlink(tmp)
+            except FileNotFoundError:
+                pass
+            _pending.discard(tmp)
+
+
+def _new_temporary(target: Path) -> str:
+    """Create an empty temporary file beside ``target``, registered for clean-up."""
+    with _signals_held():        # created and registered together
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=target.suffix,
+                                   dir=str(target.parent))
+        _pending.add(tmp)
+    os.close(fd)
+    return tmp
+
+
+def _discard(tmp: str) -> None:
+    with _signals_held():
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        _pending.discard(tmp)
 
 
 def _umask() -> int:
@@ -28,20 +86,92 @@ def _umask() -> int:
     return mask
 
 
+def _under_special(p: Path) -> bool:
+    try:
+        resolved = p.resolve()
+    except (OSError, RuntimeError):
+        return False
+    return any(resolved == root or root in resolved.parents for root in SPECIAL_ROOTS)
+
+
+def check_output_path(path, allowed=None, what: str = "output file") -> Path:
+    """Check an output target before any work; raise :class:`ParameterError` if unusable.
+
+    Parameters
+    ----------
+    path : str or Path
+        The target file.
+    allowed : sequence of str, optional
+        Allowed extensions (lower case, with the dot).
+    what : str
+        The flag or role named in the message (e.g. ``"--json"``).
+
+    Returns
+    -------
+    Path
+
+    Raises
+    ------
+    ParameterError
+        Empty name, unknown extension, missing folder, a folder or special file as
+        the target, a pseudo file system, or a folder where no file can be created.
+    """
+    if path is None or str(path).strip() == "":
+        raise ParameterError(f"{what} needs a file name, got an empty one")
+    p = Path(path)
+    if allowed is not None and p.suffix.lower() not in allowed:
+        raise ParameterError(f"{what} '{path}' has an unknown extension; use one of "
+                             + ", ".join(allowed))
+    folder = p.parent
+    if _under_special(p):
+        raise ParameterError(f"{what} '{path}' is on a system pseudo file system "
+                             f"({', '.join(str(r) for r in SPECIAL_ROOTS)}); choose a normal folder")
+    if not folder.is_dir():
+        raise ParameterError(f"{what} '{path}': folder '{folder}' does not exist")
+    if p.is_dir():
+        raise ParameterError(f"{what} '{path}' is a folder, not a file")
+    if p.exists() and not p.is_file():
+        raise ParameterError(f"{what} '{path}' exists and is not a regular file")
+    try:                          # the real test of "writable": create a file there
+        tmp = _new_temporary(p)
+    except OSError as exc:
+        raise ParameterError(f"{what} '{path}': cannot create a file in folder '{folder}' "
+                             f"({exc.strerror})") from None
+    _discard(tmp)
+    return p
+
+
+def check_outputs(figure=None, json_path=None, figure_formats=FIGURE_FORMATS,
+                  figure_flag: str = "--out") -> None:
+    """Check a figure path and a JSON path (or '-') before any work.
+
+    ``json_path`` None means no JSON was asked for; an empty string is refused.
+    The two must not name the same file.
+    """
+    targets = []
+    if figure is not None:
+        targets.append(check_output_path(figure, figure_formats, figure_flag))
+    if json_path is not None and json_path != "-":
+        targets.append(check_output_path(json_path, (".json",), "--json"))
+    if len(targets) == 2 and os.path.abspath(targets[0]) == os.path.abspath(targets[1]):
+        raise ParameterError(f"{figure_flag} and --json name the same file '{figure}'")
+
+
 @contextmanager
 def atomic_path(path):
     """Yield a temporary path beside ``path``; rename it to ``path`` only on success."""
     p = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=p.suffix, dir=p.parent or ".")
-    os.close(fd)
+    tmp = _new_temporary(p)
     try:
         yield tmp
         os.chmod(tmp, 0o666 & ~_umask())       # mkstemp makes 0600; give the usual mode
-        os.replace(tmp, p)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+        with _signals_held():
+            os.replace(tmp, p)
+            _pending.discard(tmp)
+            written.append(str(p))
+    finally:
+        if tmp in _pending:
+            _discard(tmp)
 
 
 def save_figure(fig, path) -> None:
@@ -51,33 +181,111 @@ def save_figure(fig, path) -> None:
         fig.savefig(tmp, format=p.suffix.lstrip(".").lower(), dpi=150)
 
 
+def _json_text(data) -> str:
+    return json.dumps(data, indent=1, allow_nan=False) + "\n"
+
+
 def write_json(data, path) -> None:
     """Write JSON atomically; ``-`` writes to stdout."""
-    text = json.dumps(data, indent=1, allow_nan=False)
+    text = _json_text(data)
     if str(path) == "-":
         import sys
-        sys.stdout.write(text + "\n")
+        sys.stdout.write(text)
         return
     with atomic_path(path) as tmp:
-        Path(tmp).write_text(text + "\n")
+        Path(tmp).write_text(text)
 
 
-def write_plot(result, path, **plot_options) -> None:
-    """Draw ``result.plot()`` off-screen (Agg), save it atomically, close it (the commands' step)."""
+def _draw(result, tmp, fmt, plot_options):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     drawn = result.plot(**plot_options)
     fig = getattr(drawn, "figure", drawn)       # plot() returns Axes or a Figure
     try:
-        save_figure(fig, path)
+        fig.savefig(tmp, format=fmt, dpi=150)
     finally:
         plt.close(fig)
 
 
-def check_outputs(figure=None, json_path=None) -> None:
-    """Check a figure path (.png/.svg/.pdf) and a JSON path (or '-') before any work."""
-    if figure is not None:
-        check_output_path(figure, FIGURE_FORMATS, "--out")
-    if json_path and json_path != "-":
-        check_output_path(json_path, (".json",), "--json")
+def write_plot(result, path, **plot_options) -> None:
+    """Draw ``result.plot()`` off-screen (Agg), save it atomically, close it."""
+    p = Path(path)
+    with atomic_path(p) as tmp:
+        _draw(result, tmp, p.suffix.lstrip(".").lower(), plot_options)
+
+
+class OutputSet:
+    """All files of one command, written as one transaction.
+
+    Add the files with :meth:`plot`, :meth:`json` (``-`` goes to stdout after the
+    files) or :meth:`file`; :meth:`commit` writes each to a temporary name beside
+    its target, then renames them all with SIGINT/SIGTERM held back.  If anything
+    fails or is interrupted before that point, every temporary file is removed and
+    the old files are untouched; if a rename itself fails, the targets already
+    renamed are restored from hard-linked copies of the old files.
+    """
+
+    def __init__(self):
+        self._items = []          # (target Path, writer(tmp path))
+        self._stdout = []
+
+    def plot(self, result, path, **plot_options) -> None:
+        p = Path(path)
+        fmt = p.suffix.lstrip(".").lower()
+        self._items.append((p, lambda tmp: _draw(result, tmp, fmt, plot_options)))
+
+    def json(self, data, path) -> None:
+        if str(path) == "-":
+            self._stdout.append(_json_text(data))
+        else:
+            self._items.append((Path(path), lambda tmp, d=data: Path(tmp).write_text(_json_text(d))))
+
+    def file(self, path, writer) -> None:
+        """Add a file written by ``writer(temporary_path)``."""
+        self._items.append((Path(path), writer))
+
+    def commit(self) -> None:
+        """Write every file to its temporary name, then rename them all together."""
+        temps = []
+        backups = []
+        try:
+            for target, writer in self._items:
+                tmp = _new_temporary(target)
+                temps.append((tmp, target))
+                writer(tmp)
+                os.chmod(tmp, 0o666 & ~_umask())
+            with _signals_held():                # the commit point
+                for _, target in temps:          # keep the old files until all are renamed
+                    if target.is_file():
+                        bak = _new_temporary(target)
+                        os.unlink(bak)
+                        try:
+                            os.link(target, bak)
+                        except OSError:          # no hard links here: no rollback copy
+                            _pending.discard(bak)
+                            continue
+                        backups.append((bak, target))
+                done = []
+                try:
+                    for tmp, target in temps:
+                        os.replace(tmp, target)
+                        _pending.discard(tmp)
+                        done.append(target)
+                    written.extend(str(t) for t in done)
+                except BaseException:
+                    restored = {t: b for b, t in backups}
+                    for target in done:
+                        if target in restored:
+                            os.replace(restored[target], target)
+                            _pending.discard(restored[target])
+                        else:
+                            os.unlink(target)
+                    raise
+        finally:
+            for tmp, _ in temps + backups:
+                if tmp in _pending:
+                    _discard(tmp)
+        import sys
+        for text in self._stdout:
+            sys.stdout.write(text)

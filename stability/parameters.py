@@ -19,42 +19,78 @@ from .magic_formula import MF_KEYS
 
 
 
+#: Speeds the models are meant for [km/h].  Below 1 m/h a revolution takes hours and
+#: the belt resonance sits at spot numbers beyond any map; above 1000 km/h (past the
+#: land speed record of a wheeled car) no tyre rolls.
+SPEED_MIN = 1e-3
+SPEED_MAX = 1000.0
+
+#: Physical ranges of the parameters.  They are wide (decades around any road
+#: vehicle) and exist because outside them the numbers stop meaning anything in
+#: double precision: a belt of 1e-300 kg, a sidewall of 1e300 N/m.
+MASS_RANGE = (1e-3, 1e5)            # kg: from a toy wheel to a mining truck's corner
+STIFFNESS_MAX = 1e10                # N/m (0 < c: a vanishing cr is the analytic no-mechanics limit)
+DAMPING_MAX = 1e7                   # Ns/m
+RADIUS_RANGE = (0.01, 5.0)          # m
+LOAD_MAX = 1e7                      # N
+G_RANGE = (0.01, 100.0)             # m/s^2: the Moon is 1.62, a centrifuge rig ~50
+MF_COEFFICIENT_MAX = 1e6            # |p..| of the Magic Formula (App. E values are O(1..10))
+
+
 @dataclass(frozen=True)
 class ParameterSpec:
+    """Name, unit, meaning and allowed range of one parameter.
+
+    ``rule`` is "range" (lo < x <= hi, or lo <= x <= hi when ``closed``), "angle",
+    "exponent" or "finite" (|x| <= ``hi``; "nonzero" also excludes 0: the Magic
+    Formula divides by it).
+    """
+
     name: str
     unit: str
     description: str
-    rule: str          # "positive", "nonnegative", "angle", "exponent", "finite"
+    rule: str
+    lo: float = 0.0
+    hi: float = math.inf
+    closed: bool = False
 
     @property
     def allowed(self) -> str:
+        if self.rule == "range":
+            op = ">=" if self.closed else ">"
+            unit = "" if self.unit == "-" else " " + self.unit
+            return f"{op} {self.lo:g} and <= {self.hi:g}{unit}"
         return {
-            "positive": "> 0",
-            "nonnegative": ">= 0",
             "angle": "-15 .. 15 deg",
             "exponent": "0 < n <= 5",
-            "finite": "any finite number",
+            "finite": f"a number with |{self.name}| <= {self.hi:g}",
+            "nonzero": f"a non-zero number with |{self.name}| <= {self.hi:g}",
         }[self.rule]
 
 
+def _range(name, unit, description, lo, hi, closed=False):
+    return ParameterSpec(name, unit, description, "range", lo, hi, closed)
+
+
 _SPECS = [
-    ParameterSpec("mb", "kg", "belt mass", "positive"),
-    ParameterSpec("ma", "kg", "unsprung (axle) mass", "positive"),
-    ParameterSpec("ms", "kg", "sprung (body) mass", "positive"),
-    ParameterSpec("cb", "N/m", "sidewall stiffness, belt to axle", "positive"),
-    ParameterSpec("cr", "N/m", "residual (contact) stiffness, belt to road", "positive"),
-    ParameterSpec("cs", "N/m", "suspension stiffness", "positive"),
-    ParameterSpec("kb", "Ns/m", "sidewall damping", "nonnegative"),
-    ParameterSpec("ks", "Ns/m", "suspension damping", "nonnegative"),
-    ParameterSpec("nu", "m/N", "wear coefficient of the local abrasive wear law (eq. 3.7)", "positive"),
+    _range("mb", "kg", "belt mass", *MASS_RANGE, closed=True),
+    _range("ma", "kg", "unsprung (axle) mass", *MASS_RANGE, closed=True),
+    _range("ms", "kg", "sprung (body) mass", *MASS_RANGE, closed=True),
+    _range("cb", "N/m", "sidewall stiffness, belt to axle", 0.0, STIFFNESS_MAX),
+    _range("cr", "N/m", "residual (contact) stiffness, belt to road", 0.0, STIFFNESS_MAX),
+    _range("cs", "N/m", "suspension stiffness", 0.0, STIFFNESS_MAX),
+    _range("kb", "Ns/m", "sidewall damping", 0.0, DAMPING_MAX, closed=True),
+    _range("ks", "Ns/m", "suspension damping", 0.0, DAMPING_MAX, closed=True),
+    _range("nu", "m/N", "wear coefficient of the local abrasive wear law (eq. 3.7)", 0.0, 1.0),
     ParameterSpec("n", "-", "normal-force exponent of the wear law (eq. 3.7)", "exponent"),
-    ParameterSpec("r", "m", "wheel radius", "positive"),
-    ParameterSpec("Fl0", "N", "constant axle load of the tyre model (eq. 3.4)", "nonnegative"),
+    _range("r", "m", "wheel radius", *RADIUS_RANGE, closed=True),
+    _range("Fl0", "N", "constant axle load of the tyre model (eq. 3.4)", 0.0, LOAD_MAX, closed=True),
     ParameterSpec("alpha", "deg", "toe (slip) angle", "angle"),
     ParameterSpec("gamma", "deg", "camber angle", "angle"),
-    ParameterSpec("g", "m/s^2", "gravitational acceleration", "positive"),
-    ParameterSpec("Fzn", "N", "Magic Formula nominal load", "positive"),
-] + [ParameterSpec(k, "-", f"Magic Formula coefficient {k} (App. B)", "finite")
+    _range("g", "m/s^2", "gravitational acceleration", *G_RANGE, closed=True),
+    _range("Fzn", "N", "Magic Formula nominal load", 1.0, LOAD_MAX, closed=True),
+] + [ParameterSpec(k, "-", f"Magic Formula coefficient {k} (App. B)",
+                   "nonzero" if k in ("pCy1", "pKy2") else "finite", hi=MF_COEFFICIENT_MAX)
      for k in MF_KEYS if k != "Fzn"]
 
 SPECS: dict[str, ParameterSpec] = {s.name: s for s in _SPECS}
@@ -121,30 +157,44 @@ def validate_value(name: str, value):
         raise ParameterError(
             f"parameter '{name}' = {v} is not finite; allowed: {spec.allowed} [{spec.unit}]")
     checks = {
-        "positive": lambda a: a > 0,
-        "nonnegative": lambda a: a >= 0,
+        "range": lambda a: ((a >= spec.lo) if spec.closed else (a > spec.lo)) & (a <= spec.hi),
         "angle": lambda a: np.abs(a) <= 15.0,
         "exponent": lambda a: (a > 0) & (a <= 5),
-        "finite": lambda a: np.ones_like(a, dtype=bool),
+        "finite": lambda a: np.abs(a) <= spec.hi,
+        "nonzero": lambda a: (a != 0) & (np.abs(a) <= spec.hi),
     }
     ok = checks[spec.rule](arr)
     if not np.all(ok):
         v = arr[~ok].flat[0] if arr.ndim else float(arr)
         raise ParameterError(
-            f"parameter '{name}' = {v:g} {spec.unit} is outside the allowed range "
+            f"parameter '{name}' = {v:g}{'' if spec.unit == '-' else ' ' + spec.unit} is "
+            "outside the allowed range: "
             f"{spec.allowed} ({spec.description})")
     return float(arr) if arr.ndim == 0 else arr
 
 
-def validate_cwear(value):
-    """An explicit Cwear [-] pins the wear coefficient; it must be finite and |Cwear| < 1."""
+def validate_cwear(value, warn: bool = True):
+    """An explicit Cwear [-] pins the wear coefficient; it must be finite and |Cwear| < 1.
+
+    |Cwear| < 1: the per-revolution multiplier mu = 1 - Cwear + Cwear*H keeps the
+    static wear feedback 1 - Cwear inside (0, 2) (MODEL.md section 7).  A pinned
+    Cwear <= 0 is accepted with a :class:`~stability.wear.CwearWarning` (low force
+    then no longer causes wear), as for a computed one.
+    """
     if value is None:
         return None
-    if isinstance(value, (bool, str)):
+    if isinstance(value, (bool, str, bytes)):
         raise ParameterError(f"parameter 'Cwear' must be a number, got {value!r}")
-    arr = np.asarray(value, dtype=float)
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ParameterError(f"parameter 'Cwear' must be a number, got {value!r}") from None
     if not np.all(np.isfinite(arr)) or np.any(np.abs(arr) >= 1):
-        raise ParameterError(f"parameter 'Cwear' = {_describe(value)} must be finite with |Cwear| < 1")
+        raise ParameterError(f"parameter 'Cwear' = {_describe(value)} is outside the allowed "
+                             "range: finite with |Cwear| < 1")
+    if warn and np.any(arr <= 0):
+        from .wear import warn_cwear
+        warn_cwear(pinned=True)
     return float(arr) if arr.ndim == 0 else arr
 
 
@@ -178,6 +228,23 @@ def stiffness_from_load_curve(mb, fn, Fz, speed, re, qFz1, qFz2, qV1, qV2):
     ctot = dFz/drho at the static load (the derivative of 4.1; the printed 4.3 is
     garbled); cb + cr = mb*(2*pi*fn)^2 (4.4) and cb*cr/(cb + cr) = ctot (4.5).
     """
+    given = {"mb": mb, "fn": fn, "Fz": Fz, "speed": speed, "re": re, "qFz1": qFz1,
+             "qFz2": qFz2, "qV1": qV1, "qV2": qV2}
+    units = {"mb": "kg", "fn": "Hz", "Fz": "N", "speed": "km/h", "re": "m", "qFz1": "N/m",
+             "qFz2": "N/m^2", "qV1": "s^2", "qV2": "s"}
+    for key, v in given.items():
+        if isinstance(v, (bool, str, bytes)) or not isinstance(v, (int, float, np.number)) \
+                or not math.isfinite(v):
+            raise ParameterError(f"load curve: '{key}' must be a finite number [{units[key]}], "
+                                 f"got {v!r}")
+    for key in ("mb", "fn", "Fz", "re", "qFz1", "qFz2"):
+        if not given[key] > 0:
+            raise ParameterError(f"load curve: '{key}' = {given[key]:g} {units[key]} is outside "
+                                 "the allowed range > 0 (eqs. 4.1-4.5)")
+    if not given["speed"] >= 0 or not given["qV2"] >= 0:
+        key = "speed" if not given["speed"] >= 0 else "qV2"
+        raise ParameterError(f"load curve: '{key}' = {given[key]:g} {units[key]} is outside "
+                             "the allowed range >= 0 (eqs. 4.1-4.5)")
     Omega = speed / (3.6 * re)
     gain = 1.0 + qV2 * abs(Omega)
     x = (-qFz1 + math.sqrt(qFz1 ** 2 + 4.0 * qFz2 * Fz / gain)) / (2.0 * qFz2)

@@ -27,15 +27,27 @@ from scipy.optimize import brentq, minimize_scalar
 
 from .characteristic import TWO_PI, DelaySystem, polyval
 from .progress import Progress
-from .roots import chain_root, concat_rootsets, find_roots
+from .roots import RootSet, chain_root, concat_rootsets, find_roots
 
 KMAX_LIMIT = 100
 EDGE_XTOL = 1e-7      # km/h
 
 
+#: Branches a band can lie on: the wear chain s_k ~ j*k, a root off the chain
+#: (RootSet.mechanical: a lightly damped mechanical mode driven unstable), or a
+#: real root (k = 0).
+BRANCHES = ("chain", "off-chain", "real")
+
+
 @dataclass
 class Band:
-    """Speed interval where the k-spot root is unstable (Re s_k > 0)."""
+    """Speed interval where a root with about k spots is unstable (Re s > 0).
+
+    ``branch`` says which root: "chain" (the wear-chain root s_k), "off-chain"
+    (a root of ``RootSet.mechanical``; k is its nearest spot number round(Im s) >= 1)
+    or "real" (a real root, k = 0).  Bands with k >= 1 at a speed number
+    ``rhp_upper`` there, real bands ``rhp_real``.
+    """
 
     k: int
     v_from: float            # km/h
@@ -45,14 +57,16 @@ class Band:
     max_growth_per_rev: float
     v_max_growth: float      # km/h
     max_re: float            # Re s_k at the peak [per radian]
+    branch: str = "chain"
 
     def growth_per_1000km(self, r: float) -> float:
-        """Amplitude factor gained over 1000 km at the peak, minus 1 [-]."""
+        """Amplitude factor gained over 1000 km at the peak, minus 1 [-] (inf past 1e308)."""
         revs = 1e6 / (2 * math.pi * r)
-        return math.expm1(revs * math.log1p(self.max_growth_per_rev))
+        exponent = revs * math.log1p(self.max_growth_per_rev)
+        return math.expm1(exponent) if exponent < 709.0 else math.inf
 
     def as_dict(self) -> dict:
-        return {"k": self.k, "v_from": self.v_from, "v_to": self.v_to,
+        return {"k": self.k, "branch": self.branch, "v_from": self.v_from, "v_to": self.v_to,
                 "open_from": self.open_from, "open_to": self.open_to,
                 "max_growth_per_rev": self.max_growth_per_rev, "v_max_growth": self.v_max_growth}
 
@@ -100,6 +114,25 @@ class StabilityMap:
     def converged(self) -> bool:
         return not self.failed_velocities and self.uncertified == 0
 
+    def bands_at(self, v: float, real: bool = False) -> int:
+        """Number of bands covering speed ``v`` [km/h]: k >= 1 (or the real ones)."""
+        return sum(1 for b in self.bands if (b.k == 0) == real and b.v_from <= v <= b.v_to)
+
+    def band_mismatches(self) -> list:
+        """Grid speeds [km/h] where the bands and the argument-principle counts disagree.
+
+        At every speed the bands with k >= 1 must number rhp_upper and the real bands
+        rhp_real (MODEL.md section 0); rows that failed their own check are left out.
+        """
+        bad = []
+        for i, v in enumerate(self.velocities):
+            if self.rootset.failed[i] or self.rhp_upper[i] < 0:
+                continue
+            if (self.bands_at(v) != self.rhp_upper[i]
+                    or self.bands_at(v, real=True) != self.rhp_real[i]):
+                bad.append(float(v))
+        return bad
+
     @property
     def uncertified(self) -> int:
         return self.rootset.uncertified
@@ -113,12 +146,16 @@ class StabilityMap:
         r = float(self.model.r)
         head = (f"{'k':>3}  {'from [km/h]':>14}  {'to [km/h]':>14}  {'peak growth/rev':>16}  "
                 f"{'at [km/h]':>10}  {'growth/1000 km':>14}")
+        off = any(b.branch != "chain" for b in self.bands)
+        if off:
+            head += "  root"
         lines = [head, "-" * len(head)]
         for b in self.bands:
             lo = ("<" if b.open_from else " ") + f"{b.v_from:13.6f}"
             hi = (">" if b.open_to else " ") + f"{b.v_to:13.6f}"
             lines.append(f"{b.k:3d}  {lo}  {hi}  {b.max_growth_per_rev:16.4e}  "
-                         f"{b.v_max_growth:10.3f}  {b.growth_per_1000km(r):14.4g}")
+                         f"{b.v_max_growth:10.3f}  {b.growth_per_1000km(r):14.4g}"
+                         + (f"  {b.branch}" if off else ""))
         if not self.bands:
             lines.append("no unstable band in this speed range")
         return "\n".join(lines)
@@ -283,12 +320,144 @@ def stability_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 
             curves[k] = cb
         bar.update(1)
     bar.close()
+    more, more_curves = _off_chain_bands(model, rs, V, kmax, sigma_min)
+    bands = sorted(bands + more, key=lambda b: (b.k, b.v_from))
+    for k, pieces in more_curves.items():
+        curves.setdefault(k, []).extend(pieces)
     real_root = rs.chain[:, 0].real.copy()
-    return StabilityMap(model=model, velocities=V, k=np.arange(1, kmax + 1),
-                        roots=rs.chain[:, 1:], certified=rs.chain_certified[:, 1:],
-                        real_root=real_root, rhp_upper=rs.rhp_upper, rhp_real=rs.rhp_real,
-                        failed_velocities=failed, failures=failures, bands=bands, rootset=rs,
-                        band_curves=curves)
+    result = StabilityMap(model=model, velocities=V, k=np.arange(1, kmax + 1),
+                          roots=rs.chain[:, 1:], certified=rs.chain_certified[:, 1:],
+                          real_root=real_root, rhp_upper=rs.rhp_upper, rhp_real=rs.rhp_real,
+                          failed_velocities=failed, failures=failures, bands=bands, rootset=rs,
+                          band_curves=curves)
+    # one rule for the whole table: a disagreement with the counts is a failure, never silent
+    for v in result.band_mismatches():
+        failures.setdefault(v, []).append(
+            "the unstable bands and the argument-principle counts disagree at this speed")
+        if v not in failed:
+            failed.append(v)
+    failed.sort()
+    return result
+
+
+def _unstable_off_chain(rs, i):
+    """(label k, branch, root) of every unstable root at grid row i that is not on the chain.
+
+    Off-chain: roots of ``RootSet.mechanical`` with Re s > 0 and Im s > 0, labelled with
+    their nearest spot number max(1, round(Im s)).  Real: the real chain root (k = 0;
+    never the quarter car's structural s = 0) and real mechanical roots with Re s > 0.
+    """
+    out = []
+    if rs.unstable[i, 0]:
+        out.append((0, "real", complex(rs.chain[i, 0])))
+    for z in np.atleast_1d(rs.mechanical[i]):
+        if not np.isfinite(z) or not z.real > 0:
+            continue
+        if z.imag > 0:
+            out.append((max(1, int(round(z.imag))), "off-chain", complex(z)))
+        else:
+            out.append((0, "real", complex(z)))
+    return out
+
+
+def _off_chain_bands(model, rs, V, kmax, sigma_min):
+    """Bands of the unstable roots the wear chain does not hold (off-chain and real).
+
+    Every unstable root that the argument-principle count sees becomes part of a
+    band, so that at every speed the bands with k >= 1 number ``rhp_upper``.  A
+    band is a run of grid speeds with an unstable root of the same label (k,
+    branch); where two such roots share a label the second forms a second layer.
+    Each edge between a grid speed with and one without the root is refined by
+    bisection on certified roots (:func:`find_roots` at the trial speed) to
+    ``EDGE_XTOL``; the peak growth is the largest on the grid and trial speeds
+    (not refined by maximisation as the chain bands are: off-chain roots have
+    no first-order theory to seed it).
+
+    Returns
+    -------
+    bands : list of Band
+    curves : dict k -> list of (V, growth per revolution, Im s) for the chart
+    """
+    rows = [_unstable_off_chain(rs, i) for i in range(V.size)]
+    labels = sorted({(k, br) for r in rows for k, br, _ in r})
+    bands, curves = [], {}
+    if not labels:
+        return bands, curves
+
+    def count_at(v, label):
+        """Unstable roots with this label at speed v, and their largest Re, from certified roots."""
+        trial = find_roots(model, float(v), kmax=kmax, sigma_min=sigma_min)
+        here = [z for k, br, z in _unstable_off_chain(_row0(trial), 0) if (k, br) == label]
+        return len(here), max((z.real for z in here), default=-math.inf), here
+
+    for label in labels:
+        k, branch = label
+        per = [[z for kk, br, z in r if (kk, br) == label] for r in rows]
+        n = np.array([len(p) for p in per])
+        for layer in range(1, int(n.max()) + 1):
+            present = n >= layer
+            j = 0
+            while j < V.size:
+                if not present[j]:
+                    j += 1
+                    continue
+                j0 = j
+                while j + 1 < V.size and present[j + 1]:
+                    j += 1
+                j1 = j
+                j += 1
+                pts = [(float(V[i]), sorted(per[i], key=lambda z: -z.real)[layer - 1])
+                       for i in range(j0, j1 + 1)]
+                v_from, open_from = float(V[0]), True
+                if j0 > 0:
+                    v_from, extra = _bisect_edge(lambda v: count_at(v, label), layer,
+                                                 float(V[j0 - 1]), float(V[j0]))
+                    pts += extra
+                    open_from = False
+                v_to, open_to = float(V[-1]), True
+                if j1 < V.size - 1:
+                    v_to, extra = _bisect_edge(lambda v: count_at(v, label), layer,
+                                               float(V[j1 + 1]), float(V[j1]))
+                    pts += extra
+                    open_to = False
+                pts.sort(key=lambda t: t[0])
+                vm, zm = max(pts, key=lambda t: t[1].real)
+                bands.append(Band(k=k, v_from=v_from, v_to=v_to, open_from=open_from,
+                                  open_to=open_to, max_growth_per_rev=float(np.expm1(TWO_PI * zm.real)),
+                                  v_max_growth=vm, max_re=float(zm.real), branch=branch))
+                if k >= 1:
+                    vb = np.array([t[0] for t in pts])
+                    zb = np.array([t[1] for t in pts])
+                    curves.setdefault(k, []).append(
+                        (vb, np.expm1(TWO_PI * np.maximum(zb.real, 0.0)), zb.imag))
+    return bands, curves
+
+
+def _row0(rs):
+    """A one-speed RootSet viewed as a batch of one row (for _unstable_off_chain)."""
+    if rs.chain.ndim == 2:
+        return rs
+    from dataclasses import replace
+    return replace(rs, chain=rs.chain[None], mechanical=rs.mechanical[None],
+                   speeds=np.atleast_1d(rs.speeds))
+
+
+def _bisect_edge(count_at, layer, v_out, v_in):
+    """Speed [km/h] between v_out (root absent) and v_in (present) where the root appears.
+
+    Bisection on the certified roots to ``EDGE_XTOL``; returns the edge and the
+    (speed, root) pairs met inside the band on the way.
+    """
+    inside = []
+    while abs(v_in - v_out) > EDGE_XTOL:
+        mid = 0.5 * (v_in + v_out)
+        n, _, here = count_at(mid)
+        if n >= layer:
+            v_in = mid
+            inside.append((mid, sorted(here, key=lambda z: -z.real)[layer - 1]))
+        else:
+            v_out = mid
+    return 0.5 * (v_in + v_out), inside
 
 
 def _bands_for_k(model, k, V, re_grid, cand_w, vmin, vmax):

@@ -14,11 +14,27 @@ import warnings
 
 import numpy as np
 
+from .errors import ParameterError
 from .magic_formula import MagicFormula
+
+#: A computed Cwear must satisfy |Cwear| < 1 like a pinned one (the static wear
+#: feedback 1 - Cwear of mu = 1 - Cwear + Cwear*H stays in (0, 2)).
+CWEAR_LIMIT = 1.0
 
 
 class CwearWarning(UserWarning):
     """Cwear <= 0: capacity falls with load, so low force no longer causes wear."""
+
+
+def warn_cwear(pinned: bool = False) -> None:
+    """Issue the one-line :class:`CwearWarning` (the README's promise for Cwear <= 0)."""
+    if pinned:
+        text = ("Cwear <= 0 (pinned): in the linear model low normal force no longer causes "
+                "wear (the wear feedback has the opposite sign)")
+    else:
+        text = ("Cwear <= 0: the lateral force capacity falls with load at this operating point, "
+                "so in the linear model low normal force no longer causes wear")
+    warnings.warn(text, CwearWarning, stacklevel=3)
 
 
 def wear_coefficient(nu, cr, Fn0, n, mf: MagicFormula, alpha_deg, gamma_deg, warn: bool = True):
@@ -40,15 +56,43 @@ def wear_coefficient(nu, cr, Fn0, n, mf: MagicFormula, alpha_deg, gamma_deg, war
         Toe and camber [deg].
     warn : bool
         Issue a :class:`CwearWarning` where Cwear <= 0.
+
+    Returns
+    -------
+    Cwear [-], float or array of the broadcast shape.
+
+    Raises
+    ------
+    ParameterError
+        The Magic Formula cannot be evaluated at Fn0 (a division by zero), or the
+        computed Cwear is not finite or has |Cwear| >= 1; the message names the
+        parameters that produce it.
     """
     alpha = np.deg2rad(alpha_deg)
     gamma = np.deg2rad(gamma_deg)
-    Fy, dFy = mf.lateral_force_and_derivative(Fn0, alpha, gamma)
-    dabs = np.sign(Fy) * dFy          # d|Fy|/dFz
-    c = nu * cr * dabs * np.asarray(Fn0, dtype=float) ** n
+    Fn0 = np.asarray(Fn0, dtype=float)
+    try:
+        with np.errstate(all="raise"):
+            Fy, dFy = mf.lateral_force_and_derivative(Fn0, alpha, gamma)
+            dabs = np.sign(Fy) * dFy          # d|Fy|/dFz
+            c = nu * cr * dabs * Fn0 ** n
+    except (ArithmeticError, FloatingPointError) as exc:
+        raise ParameterError(
+            f"Cwear (eq. 3.22) cannot be computed at Fn0 = {_first(Fn0):.6g} N: the Magic Formula "
+            f"fails there ({exc}); check pCy1, pKy2, Fzn and pDy1, pDy2 (Dy = 0 at Fn0?)") from None
+    bad = ~np.isfinite(c) | (np.abs(c) >= CWEAR_LIMIT)
+    if np.any(bad):
+        j = np.argmax(np.ravel(bad)) if np.ndim(bad) else 0
+        pick = lambda a: float(np.ravel(np.broadcast_to(a, np.shape(bad)))[j])
+        raise ParameterError(
+            f"computed Cwear = {pick(c):.4g} is outside the allowed range |Cwear| < 1: "
+            f"Cwear = nu*cr*d|Fy|/dFz*Fn0^n (eq. 3.22) with nu = {pick(nu):.4g} m/N, "
+            f"cr = {pick(cr):.4g} N/m, d|Fy|/dFz = {pick(dabs):.4g}, Fn0 = {pick(Fn0):.6g} N, "
+            f"n = {pick(n):g}; reduce nu, cr or n (or pin Cwear)")
     if warn and np.any(c <= 0):
-        warnings.warn(
-            "Cwear <= 0: the lateral force capacity falls with load at this operating point, "
-            "so in the linear model low normal force no longer causes wear", CwearWarning,
-            stacklevel=2)
+        warn_cwear()
     return float(c) if np.ndim(c) == 0 else c
+
+
+def _first(a) -> float:
+    return float(np.ravel(a)[0])

@@ -102,7 +102,7 @@ def test_json_contract(tmp_path):
     assert d["parameters"]["kb"] == 147.0 and d["cwear"] == pytest.approx(TYRE.cwear)
     assert d["failed_velocities"] == [] and d["uncertified"] == 0
     for b in d["bands"]:
-        assert set(b) == {"k", "v_from", "v_to", "open_from", "open_to", "max_growth_per_rev",
+        assert set(b) == {"k", "branch", "v_from", "v_to", "open_from", "open_to", "max_growth_per_rev",
                           "v_max_growth"}
     # rhp_upper counts the listed unstable roots
     re = np.array(d["roots"]["real"])

@@ -1,14 +1,16 @@
 """``stability-chart``: speed against one parameter, exact boundaries of the unstable regions."""
 from __future__ import annotations
 
+import math
 import sys
 
-from ..design import stability_chart
-from ..output import check_outputs, write_plot, write_json
-from .common import (OneLineParser, add_model_arguments, add_progress_arguments,
-                     model_from_arguments, progress_choice, run)
+from .common import (COST_PER_SPEED_ROOT_S, COST_PER_TRACED_K_S, OneLineParser,
+                     add_model_arguments, add_progress_arguments, check_sweep, check_work,
+                     map_seconds, model_from_arguments, progress_choice, run)
 
 PROG = "stability-chart"
+#: Grid of Re s_k that seeds the continuation between the slices (design.py: 61 x 241).
+SEED_GRID = 61 * 241
 
 
 def _main(argv) -> int:
@@ -27,16 +29,42 @@ def _main(argv) -> int:
     p.add_argument("--json", metavar="FILE", help="curves as JSON (- for stdout)")
     add_progress_arguments(p)
     args = p.parse_args(argv)
+    from ..errors import ParameterError
     if args.slices < 2:
-        raise ValueError(f"--slices {args.slices} is outside the allowed range >= 2")
+        raise ParameterError(f"--slices {args.slices} is outside the allowed range >= 2")
+    lo, hi = args.range
+    if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+        raise ParameterError(f"--range {lo:g} {hi:g} must be two finite numbers, LO < HI")
+    # the slices' speed grid: 1 km/h, finer for a narrow speed range
+    dv = min(1.0, (args.vmax - args.vmin) / 10) if args.vmax > args.vmin else 1.0
+    check_sweep(args, args.force, dv=dv, work_flag="chart")
     model = model_from_arguments(args)
+    from ..parameters import check_key
+    check_key(args.vary, model.kind)
+    if args.vary in ("mf_variant", "Cwear"):
+        raise ParameterError(f"--vary {args.vary} cannot be charted")
+    for end in (lo, hi):                 # both ends are valid parameter sets (named if not)
+        try:
+            _ = model.replace(**{args.vary: end}).cwear
+        except ParameterError as exc:
+            raise ParameterError(f"--range end {args.vary} = {end:g}: {exc}") from None
+    from ..output import OutputSet, check_outputs
     check_outputs(args.out, args.json)
-    ch = stability_chart(model, args.vary, args.range, args.vmin, args.vmax, kmax=args.kmax,
-                         slices=args.slices, progress=progress_choice(args))
-    write_plot(ch, args.out)
-    if args.json:
-        write_json(ch.to_json(), args.json)
-    else:
+    one_map, _ = map_seconds(args.vmin, args.vmax, dv, args.kmax)
+    seconds = (args.slices * one_map + SEED_GRID * args.kmax * COST_PER_SPEED_ROOT_S / 10
+               + args.kmax * COST_PER_TRACED_K_S)
+    check_work(seconds, f"--slices {args.slices} with --kmax {args.kmax}",
+               f"{args.slices} slices x {math.floor((args.vmax - args.vmin) / dv) + 1} speeds "
+               f"x {args.kmax + 1} roots", args.force)
+    from ..design import stability_chart
+    ch = stability_chart(model, args.vary, (lo, hi), args.vmin, args.vmax, kmax=args.kmax,
+                         slices=args.slices, dv=dv, progress=progress_choice(args))
+    out = OutputSet()
+    out.plot(ch, args.out)
+    if args.json is not None:
+        out.json(ch.to_json(), args.json)
+    out.commit()
+    if args.json is None:
         print(f"{len(ch.curves)} boundary curve(s) for k = "
               f"{sorted({c.k for c in ch.curves})}; figure: {args.out}")
     return 0

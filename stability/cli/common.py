@@ -1,22 +1,66 @@
-"""Argument handling shared by the commands: model selection and error reporting.
+"""Argument handling shared by the commands: model selection, work budget, error reporting.
 
-The commands add no logic of their own: they parse, call the public API, and
-turn a ValueError into one line on stderr with exit status 2.
+The commands add no logic of their own: they parse, check every input and
+output target and the size of the work, call the public API, and write their
+files as one transaction (:class:`stability.output.OutputSet`).  :func:`run`
+turns every outcome into one line on stderr and an exit status:
+
+* 0 success; 2 bad input (a ValueError: ParameterError, WorkBudgetError; an
+  unusable file; not enough memory), nothing written or changed;
+* 3 numerical trouble (:class:`~stability.errors.NumericalError`, any
+  ArithmeticError): the line says what failed;
+* 130 interrupted (SIGINT), 143 terminated (SIGTERM): the old files stay as they
+  were and no temporary file is left.
+
+This module imports only the standard library at load time, so a Ctrl-C in
+the first moments of a command is already handled.
 """
 from __future__ import annotations
 
 import argparse
+import math
+import re
+import signal
 import sys
+import threading
 
-from ..errors import NumericalError, ParameterError
-from ..presets import DEFAULT_BASE, load_params, load_preset
+#: Work a command may start without --force [s].  The estimates below are
+#: measured on a 2-core machine shared with other jobs (see each constant).
+WORK_BUDGET_S = 60.0
+#: Cost of one wear-chain root at one speed inside find_roots, counts and
+#: certification included [s]: measured 1.4e-5 (kmax 15) to 1.9e-5 (kmax 50) on this
+#: machine; x1.6 for a busy machine.
+COST_PER_SPEED_ROOT_S = 3e-5
+#: Cost of one sample of one revolution of the simulator [s]: measured 3e-8 (tyre)
+#: and 0.7e-7 to 0.9e-7 (quarter car), plus the per-revolution harmonics.
+COST_PER_SAMPLE_S = 1.5e-7
+COST_PER_REVOLUTION_S = 2e-5
+#: Continuation of one spot number's boundary curves in a chart [s] (measured
+#: about 0.45 s per k for the thesis tyre's kb chart).
+COST_PER_TRACED_K_S = 0.8
+#: Memory a command may allocate for its result arrays without --force [bytes].
+MEMORY_BUDGET_BYTES = 2e9
+
+# a float in any notation (argparse alone takes "-1e-5" for an option)
+_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|infinity|nan)$", re.IGNORECASE)
+
+
+class Terminated(BaseException):
+    """SIGTERM, raised in the main thread so every clean-up (temporary files) runs."""
 
 
 class OneLineParser(argparse.ArgumentParser):
-    """ArgumentParser whose errors are one line on stderr, exit status 2."""
+    """ArgumentParser whose errors are one line on stderr, exit status 2.
+
+    Negative numbers in any notation (``--range -1e-5 1e-4``) are values, not options.
+    """
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = _NUMBER
 
     def error(self, message):
-        sys.stderr.write(f"{self.prog}: error: {message}\n")
+        sys.stderr.write(f"{self.prog}: error: {message.splitlines()[0]}\n")
         raise SystemExit(2)
 
 
@@ -28,6 +72,8 @@ def add_model_arguments(p: argparse.ArgumentParser) -> None:
     src.add_argument("--preset", metavar="NAME", help="shipped parameter set, e.g. thesis-tyre")
     p.add_argument("--set", metavar="NAME=VALUE", action="append", default=[],
                    help="override one parameter (thesis symbol, SI units, angles in deg); repeatable")
+    p.add_argument("--force", action="store_true",
+                   help=f"start even when the estimated work exceeds about {WORK_BUDGET_S:g} s")
 
 
 def _parse_value(text: str):
@@ -38,7 +84,10 @@ def _parse_value(text: str):
 
 
 def model_from_arguments(args):
-    """Build the model the arguments describe; raises ParameterError/ValueError."""
+    """Build the model the arguments describe; raises ParameterError."""
+    from ..errors import ParameterError
+    from ..presets import DEFAULT_BASE, load_params, load_preset
+
     if args.params:
         model = load_params(args.params)
     elif args.preset:
@@ -76,36 +125,199 @@ def progress_choice(args):
     return False if getattr(args, "quiet", False) else None
 
 
+# ------------------------------------------------------------------ work budget
+def _duration(seconds: float) -> str:
+    if not math.isfinite(seconds) or seconds > 3.15e9:
+        return "more than a century"
+    for unit, size in (("days", 86400.0), ("h", 3600.0), ("min", 60.0)):
+        if seconds >= 2 * size:
+            return f"about {seconds / size:.3g} {unit}"
+    return f"about {seconds:.2g} s"
+
+
+def check_work(seconds: float, flag: str, what: str, force: bool = False,
+               memory_bytes: float = 0.0) -> None:
+    """Refuse, before it starts, work estimated to exceed the budget.
+
+    Parameters
+    ----------
+    seconds : float
+        Estimated run time [s] on this kind of machine.
+    flag : str
+        The flag(s) that set the size, named in the message (e.g. ``"--dv 1e-09"``).
+    what : str
+        The estimate in words (e.g. ``"1.2e+11 speeds x 16 roots"``).
+    force : bool
+        ``--force``: go on anyway (the memory bound still applies when the
+        allocation cannot succeed: it is refused as MemoryError by run()).
+    memory_bytes : float
+        Estimated memory of the result arrays [bytes].
+
+    Raises
+    ------
+    WorkBudgetError
+        One line naming the flag and the estimate.
+    """
+    from ..errors import WorkBudgetError
+
+    if force:
+        return
+    if not seconds <= WORK_BUDGET_S:
+        raise WorkBudgetError(f"{flag}: {what} would take {_duration(seconds)}, more than the "
+                              f"{WORK_BUDGET_S:g} s budget; reduce it or add --force")
+    if not memory_bytes <= MEMORY_BUDGET_BYTES:
+        raise WorkBudgetError(f"{flag}: {what} would need {memory_bytes / 1e9:.3g} GB of memory, "
+                              f"more than {MEMORY_BUDGET_BYTES / 1e9:g} GB; reduce it or add --force")
+
+
+def sweep_speeds(vmin: float, vmax: float, dv: float) -> float:
+    """Number of grid speeds of a sweep, computed without building the grid."""
+    return math.floor((vmax - vmin) / dv + 1e-9) + 2.0
+
+
+def map_seconds(vmin: float, vmax: float, dv: float, kmax: int) -> tuple[float, str]:
+    """Estimated time [s] of one stability map, and the estimate in words."""
+    n = sweep_speeds(vmin, vmax, dv)
+    roots = n * (kmax + 1)
+    # the band search adds a few chain roots per k and candidate speed: ~ (kmax + 1) * 300
+    seconds = (roots + (kmax + 1) * 300) * COST_PER_SPEED_ROOT_S
+    return seconds, f"{n:.3g} speeds x {kmax + 1} roots"
+
+
+def check_sweep(args, force: bool, dv=None, work_flag=None) -> None:
+    """Validate --vmin/--vmax/--dv/--kmax (flags named) and the size of the sweep.
+
+    ``dv`` overrides ``args.dv`` for commands that choose the grid themselves.
+    """
+    from ..errors import ParameterError
+    from ..parameters import SPEED_MAX, SPEED_MIN
+
+    dv = args.dv if dv is None else dv
+    for flag, v in (("--vmin", args.vmin), ("--vmax", args.vmax), ("--dv", dv)):
+        if not math.isfinite(v):
+            raise ParameterError(f"{flag} {v:g} km/h must be a finite number")
+    if not SPEED_MIN <= args.vmin <= SPEED_MAX:
+        raise ParameterError(f"--vmin {args.vmin:g} km/h is outside the allowed range "
+                             f"{SPEED_MIN:g} .. {SPEED_MAX:g} km/h")
+    if not args.vmin < args.vmax <= SPEED_MAX:
+        raise ParameterError(f"--vmax {args.vmax:g} km/h is outside the allowed range "
+                             f"--vmin {args.vmin:g} < vmax <= {SPEED_MAX:g} km/h")
+    if not 0 < dv <= args.vmax - args.vmin:
+        raise ParameterError(f"--dv {dv:g} km/h is outside the allowed range "
+                             f"0 < dv <= vmax - vmin = {args.vmax - args.vmin:g} km/h")
+    if not 1 <= args.kmax <= 100:
+        raise ParameterError(f"--kmax {args.kmax} is outside the allowed range 1..100")
+    if work_flag is None:
+        seconds, what = map_seconds(args.vmin, args.vmax, dv, args.kmax)
+        n = sweep_speeds(args.vmin, args.vmax, dv)
+        check_work(seconds, f"--dv {dv:g} over {args.vmin:g}..{args.vmax:g} km/h with --kmax "
+                   f"{args.kmax}", what, force, memory_bytes=n * (args.kmax + 1) * 80)
+
+
+def check_speed(flag: str, v: float) -> None:
+    """A single speed [km/h] within the models' range, the flag named."""
+    from ..errors import ParameterError
+    from ..parameters import SPEED_MAX, SPEED_MIN
+
+    if not (math.isfinite(v) and SPEED_MIN <= v <= SPEED_MAX):
+        raise ParameterError(f"{flag} {v:g} km/h is outside the allowed range "
+                             f"{SPEED_MIN:g} .. {SPEED_MAX:g} km/h")
+
+
+# ------------------------------------------------------------------ running
+def _one_line(exc) -> str:
+    text = str(exc).strip()
+    return text.splitlines()[0] if text else type(exc).__name__
+
+
+class _Warnings:
+    """One line per distinct warning.
+
+    The package's own warnings (e.g. Cwear <= 0) are shown at once.  Floating-point
+    RuntimeWarnings from numpy are held back and shown once each at the end, and
+    only when the command did not refuse its input (an error comes alone).
+    """
+
+    def __init__(self, prog):
+        self.prog = prog
+        self.seen = set()
+        self.held = []
+
+    def show(self, message, category, filename, lineno, file=None, line=None):
+        text = str(message).strip().splitlines()[0] if str(message).strip() else category.__name__
+        if text in self.seen:
+            return
+        self.seen.add(text)
+        if issubclass(category, RuntimeWarning):
+            self.held.append(text)
+        else:
+            sys.stderr.write(f"{self.prog}: warning: {text}\n")
+
+    def flush(self, status):
+        if status != 2 and self.held:
+            sys.stderr.write(f"{self.prog}: warning: floating-point trouble in the computation "
+                             f"({'; '.join(self.held[:3])}"
+                             f"{'; ...' if len(self.held) > 3 else ''})\n")
+
+
+def _raise_terminated(signum, frame):
+    raise Terminated()
+
+
 def run(main_body, prog: str, argv=None) -> int:
-    """Run a command body: bad input -> one line, exit 2; numerical trouble -> exit 3.
+    """Run a command body and map every outcome to one line and an exit status.
 
-    :class:`~stability.errors.NumericalError` (a non-converged iteration, an
-    uncertifiable root) is not bad input: one line saying what failed, exit 3.
-    ValueError (ParameterError included) and OSError are bad input: exit 2.
-
-    Warnings (e.g. Cwear <= 0) are printed as one line each: ``prog: warning: ...``.
+    NumericalError (and any ArithmeticError: overflow, division by zero) is numerical
+    trouble: exit 3.  ValueError (ParameterError, WorkBudgetError included), OSError
+    and MemoryError are bad input: exit 2.  SIGINT exits 130 and SIGTERM 143, after
+    removing every temporary file (the targets are untouched).
     """
     import warnings
 
-    def one_line(message, category, filename, lineno, file=None, line=None):
-        sys.stderr.write(f"{prog}: warning: {str(message).splitlines()[0]}\n")
-
-    old = warnings.showwarning
-    warnings.showwarning = one_line
+    main_thread = threading.current_thread() is threading.main_thread()
+    old_term = signal.signal(signal.SIGTERM, _raise_terminated) if main_thread else None
+    shown = _Warnings(prog)
+    status = 1
     try:
-        return main_body(argv)
+        with warnings.catch_warnings():
+            warnings.simplefilter("always")
+            warnings.showwarning = shown.show
+            try:
+                status = main_body(argv)
+            finally:
+                _cleanup()
     except SystemExit as exc:          # argparse: --help (0) or a usage error (2)
-        return exc.code if isinstance(exc.code, int) else 2
-    except NumericalError as exc:
-        msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        sys.stderr.write(f"{prog}: numerical failure: {msg}\n")
-        return 3
+        status = exc.code if isinstance(exc.code, int) else 2
+    except ArithmeticError as exc:     # NumericalError is one
+        from ..errors import NumericalError
+        kind = "numerical failure" if isinstance(exc, NumericalError) else \
+            f"numerical failure ({type(exc).__name__})"
+        sys.stderr.write(f"{prog}: {kind}: {_one_line(exc)}\n")
+        status = 3
+    except MemoryError:
+        sys.stderr.write(f"{prog}: error: not enough memory for this request; reduce its size\n")
+        status = 2
     except (ValueError, OSError) as exc:
-        msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        sys.stderr.write(f"{prog}: error: {msg}\n")
-        return 2
+        sys.stderr.write(f"{prog}: error: {_one_line(exc)}\n")
+        status = 2
     except KeyboardInterrupt:
-        sys.stderr.write(f"{prog}: interrupted\n")
-        return 130
+        sys.stderr.write(f"{prog}: interrupted{_files_note()}\n")
+        status = 130
+    except Terminated:
+        sys.stderr.write(f"{prog}: terminated{_files_note()}\n")
+        status = 143
     finally:
-        warnings.showwarning = old
+        if main_thread:
+            signal.signal(signal.SIGTERM, old_term if old_term is not None else signal.SIG_DFL)
+    shown.flush(status)
+    return status
+
+
+def _files_note() -> str:
+    from ..output import written
+    return "; no file was changed" if not written else f"; written before: {', '.join(written)}"
+
+
+def _cleanup() -> None:
+    from ..output import remove_temporaries
+    remove_temporaries()

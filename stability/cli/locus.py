@@ -1,13 +1,17 @@
 """``stability-locus``: the encirclement locus and its winding count at one speed."""
 from __future__ import annotations
 
+import math
 import sys
 
-from ..locus import encirclement_locus
-from ..output import check_outputs, write_plot, write_json
-from .common import OneLineParser, add_model_arguments, model_from_arguments, run
+from .common import (COST_PER_SPEED_ROOT_S, OneLineParser, add_model_arguments, check_speed,
+                     check_work, model_from_arguments, run)
 
 PROG = "stability-locus"
+#: Largest contour half-height: the root finder's kmax limit (200) + 0.5.
+OMEGA_MAX_LIMIT = 200.5
+#: Contour points per unit of Im s of the adaptive count plus the 8001-point thesis view.
+POINTS_PER_SPOT = 400
 
 
 def build_parser() -> OneLineParser:
@@ -23,17 +27,37 @@ def build_parser() -> OneLineParser:
     return p
 
 
+def check_omega_max(w) -> None:
+    """--omega-max: a half-integer 1.5 .. 200.5 (the contour passes between two spot numbers)."""
+    from ..errors import ParameterError
+    if w is None:
+        return
+    if not (math.isfinite(w) and 1.5 <= w <= OMEGA_MAX_LIMIT and (2 * w) % 2 == 1):
+        raise ParameterError(f"--omega-max {w:g} is outside the allowed range: a half-integer "
+                             f"1.5, 2.5, .. {OMEGA_MAX_LIMIT:g} (the contour runs between two "
+                             "spot numbers)")
+
+
 def _main(argv) -> int:
     args = build_parser().parse_args(argv)
-    if not args.speed > 0:
-        raise ValueError(f"--speed {args.speed:g} km/h is outside the allowed range: speed > 0")
+    check_speed("--speed", args.speed)
+    check_omega_max(args.omega_max)
+    from ..locus import DEFAULT_OMEGA_MAX, encirclement_locus
+    from ..output import OutputSet, check_outputs
+
     model = model_from_arguments(args)
     check_outputs(args.out, args.json)
+    w = args.omega_max if args.omega_max is not None else DEFAULT_OMEGA_MAX[model.kind]
+    points = 8001 + POINTS_PER_SPOT * w
+    check_work((w + 0.5) * COST_PER_SPEED_ROOT_S * 50 + points * 2e-5,
+               f"--omega-max {w:g}", f"{points:.3g} contour points", args.force)
     loc = encirclement_locus(model, args.speed, omega_max=args.omega_max)
-    write_plot(loc, args.out)
-    if args.json:
-        write_json(loc.to_json(), args.json)
-    else:
+    out = OutputSet()
+    out.plot(loc, args.out)
+    if args.json is not None:
+        out.json(loc.to_json(), args.json)
+    out.commit()
+    if args.json is None:
         print(f"{model.kind} model '{model.name}' at {args.speed:g} km/h, contour |Im s| < "
               f"{loc.omega_max:g}: winding {loc.winding} -> rhp_total {loc.rhp_total} "
               f"(rhp_upper {loc.rhp_upper}, rhp_real {loc.rhp_real}); python-control counts "
@@ -41,7 +65,7 @@ def _main(argv) -> int:
               f"{loc.points} points" + ("; indented around s = 0" if loc.indented else ""))
         print(f"figure: {args.out}")
     if not loc.converged:
-        sys.stderr.write(f"{PROG}: warning: {loc.message}\n")
+        sys.stderr.write(f"{PROG}: warning: {loc.message.splitlines()[0] if loc.message else 'not converged'}\n")
         return 3
     return 0
 

@@ -3,9 +3,7 @@ from __future__ import annotations
 
 import sys
 
-from ..output import check_outputs, write_plot, write_json
-from ..sweep import check_sweep_arguments, stability_map
-from .common import (OneLineParser, add_model_arguments, add_progress_arguments,
+from .common import (OneLineParser, add_model_arguments, add_progress_arguments, check_sweep,
                      model_from_arguments, progress_choice, run)
 
 PROG = "stability-map"
@@ -29,15 +27,20 @@ def build_parser() -> OneLineParser:
 
 def _main(argv) -> int:
     args = build_parser().parse_args(argv)
-    check_sweep_arguments(args.vmin, args.vmax, args.dv, args.kmax)
+    check_sweep(args, args.force)
+    from ..output import OutputSet, check_outputs
+    from ..sweep import stability_map
+
     model = model_from_arguments(args)
     check_outputs(args.out, args.json)
     result = stability_map(model, args.vmin, args.vmax, dv=args.dv, kmax=args.kmax,
                            progress=progress_choice(args))
-    write_plot(result, args.out)
-    if args.json:
-        write_json(result.to_json(), args.json)
-    elif not args.quiet:
+    out = OutputSet()
+    out.plot(result, args.out)
+    if args.json is not None:
+        out.json(result.to_json(), args.json)
+    out.commit()
+    if args.json is None and not args.quiet:
         print(f"{model.kind} model '{model.name}', Cwear = {float(model.cwear):.6g}, "
               f"{result.velocities.size} speeds {args.vmin:g}..{args.vmax:g} km/h, "
               f"k = 1..{args.kmax}")
