@@ -167,7 +167,8 @@ def read_profile_csv(path) -> tuple:
     line number.
     """
     try:
-        text = open(path, encoding="utf-8", errors="replace").read()
+        with open(path, encoding="utf-8", errors="replace") as f:
+            text = f.read()
     except OSError as exc:
         raise ParameterError(f"cannot read profile '{path}': {exc.strerror}") from None
     ang, hgt = [], []

@@ -40,14 +40,25 @@ written: list[str] = []           # targets this process has replaced (for the c
 
 @contextmanager
 def _signals_held():
-    """Hold back SIGINT/SIGTERM (delivered on exit) so the enclosed steps are not cut."""
-    can = hasattr(signal, "pthread_sigmask") and threading.current_thread() is threading.main_thread()
-    old = signal.pthread_sigmask(signal.SIG_BLOCK, _HELD) if can else None
+    """Hold back SIGINT/SIGTERM until the enclosed steps are done, then deliver them.
+
+    The Python-level handlers are swapped for one that only records the signal
+    (Python runs signal handlers in the main thread whichever thread the kernel
+    picked, so a signal mask would not do: numpy's BLAS threads would take it).
+    Outside the main thread nothing can be held and nothing is done.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    caught = []
+    old = {sig: signal.signal(sig, lambda signum, frame: caught.append(signum)) for sig in _HELD}
     try:
         yield
     finally:
-        if can:
-            signal.pthread_sigmask(signal.SIG_SETMASK, old)
+        for sig, handler in old.items():
+            signal.signal(sig, handler if handler is not None else signal.SIG_DFL)
+        if caught:
+            signal.raise_signal(caught[0])      # now: the usual handler (KeyboardInterrupt, ...)
 
 
 def remove_temporaries() -> None:

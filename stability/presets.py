@@ -37,6 +37,8 @@ def list_presets() -> list[str]:
 
 def _read_preset(name: str) -> dict:
     names = list_presets()
+    if not isinstance(name, str):
+        raise ParameterError(f"a preset name must be a string, got {name!r}")
     if name not in names:
         near = difflib.get_close_matches(name, names, n=1)
         hint = f"; did you mean '{near[0]}'?" if near else ""
@@ -72,6 +74,8 @@ def _resolve(doc: dict, where: str, depth: int = 0) -> tuple[str, dict, dict]:
     if base is None and model in DEFAULT_BASE and depth == 0:
         _, values, _ = _resolve(_read_preset(DEFAULT_BASE[model]), DEFAULT_BASE[model], depth + 1)
     mf_name = doc.get("magic_formula")
+    if mf_name is not None and not isinstance(mf_name, str):
+        raise ParameterError(f"{where}: 'magic_formula' must be a preset name, got {mf_name!r}")
     if mf_name is not None:
         mf_kind, mf_values, _ = _resolve(_read_preset(mf_name), f"preset '{mf_name}'", depth + 1)
         if mf_kind != "magic-formula":
@@ -93,15 +97,20 @@ def _resolve(doc: dict, where: str, depth: int = 0) -> tuple[str, dict, dict]:
                 raise ParameterError(f"{where}: {exc}") from None
         values[key] = value
     derive = doc.get("derive")
+    if derive is not None and not isinstance(derive, dict):
+        raise ParameterError(f"{where}: [derive] must be a table of {', '.join(_DERIVE_KEYS)}")
     if derive is not None:
         missing = [k for k in _DERIVE_KEYS if k not in derive]
         extra = [k for k in derive if k not in _DERIVE_KEYS]
         if missing or extra or model != "tyre":
             raise ParameterError(f"{where}: [derive] needs exactly {', '.join(_DERIVE_KEYS)} "
                                  "(tyre sets only)")
-        cb, cr, _ = stiffness_from_load_curve(
-            values["mb"], derive["fn"], derive["Fn0"], derive["speed"], values["r"],
-            derive["qFz1"], derive["qFz2"], derive["qV1"], derive["qV2"])
+        try:
+            cb, cr, _ = stiffness_from_load_curve(
+                values["mb"], derive["fn"], derive["Fn0"], derive["speed"], values["r"],
+                derive["qFz1"], derive["qFz2"], derive["qV1"], derive["qV2"])
+        except ParameterError as exc:
+            raise ParameterError(f"{where}: [derive] {exc}") from None
         values.update(cb=cb, cr=cr, Fl0=derive["Fn0"] - values["mb"] * values["g"])
     meta = {k: doc[k] for k in ("name", "source", "description") if k in doc}
     return model, values, meta

@@ -1,0 +1,390 @@
+"""Issue 15: every accepted input ends in an answer or a clear refusal.
+
+One regression test per item of the issue; the issue's command lines are the
+test cases.  Numbers are checked against independent evaluations (mpmath roots
+of det A written out from the matrices, numpy's FFT, closed forms of eq. 3.22).
+Items the lead takes in the root engine (Cwear = 0, kb = 0, --vmin 0.001, the
+mpmath-fallback failure) are not here.
+"""
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+import warnings
+
+import mpmath
+import numpy as np
+import pytest
+
+from reports.cli import main as report_main
+from simulate.cli import sim_main, study_main
+from simulate.simulator import Initiation, read_profile_csv, simulate
+from stability import load_preset
+from stability import output
+from stability.cli.chart import main as chart_main
+from stability.cli.common import OneLineParser, check_work, run
+from stability.cli.locus import main as locus_main
+from stability.cli.map import main as map_main
+from stability.errors import ParameterError, WorkBudgetError
+from stability.reference import reference_root
+
+TYRE = load_preset("thesis-tyre")
+QCAR = load_preset("thesis-quarter-car")
+FAST = ["--vmin", "100", "--vmax", "101", "--kmax", "5"]
+
+
+def _cli(main, argv, capsys):
+    code = main(argv)
+    cap = capsys.readouterr()
+    return code, cap.out, cap.err
+
+
+def _one_line_messages(err, prog):
+    """Every stderr line is one message of the command, and there is no traceback."""
+    assert "Traceback" not in err
+    for line in err.splitlines():
+        assert line.startswith(prog + ": "), line
+
+
+def _snapshot(folder):
+    return {p.name: p.read_bytes() for p in folder.iterdir() if p.is_file()}
+
+
+# ------------------------------------------------------------------ item 1
+def test_off_chain_unstable_root_is_a_band_and_counts_agree(tmp_path, capsys, monkeypatch):
+    """stability-map --set kb=30 --set Cwear=0.02 --vmin 94.4 --vmax 94.6 --dv 0.1 --json out.json"""
+    monkeypatch.chdir(tmp_path)
+    code, out, err = _cli(map_main, ["--set", "kb=30", "--set", "Cwear=0.02", "--vmin", "94.4",
+                                     "--vmax", "94.6", "--dv", "0.1", "--json", "out.json"], capsys)
+    assert code == 0, err
+    d = json.loads((tmp_path / "out.json").read_text())
+    assert d["rhp_upper"] == [1, 1, 0]
+    # at every velocity: bands with k >= 1 covering it = rhp_upper, real bands = rhp_real
+    for v, up, re_ in zip(d["velocities_kmh"], d["rhp_upper"], d["rhp_real"]):
+        cover = [b for b in d["bands"] if b["v_from"] <= v <= b["v_to"]]
+        assert sum(b["k"] >= 1 for b in cover) == up
+        assert sum(b["k"] == 0 for b in cover) == re_
+    (band,) = d["bands"]
+    assert band["k"] == 6 and band["branch"] == "off-chain" and band["open_from"]
+    # the edge, checked by independent mpmath roots of det A (written out from the matrices)
+    m = TYRE.replace(kb=30.0, Cwear=0.02)
+    s0 = 1.3186e-4 + 5.93887j                   # the root of the issue, at 94.5 km/h
+    z, rel = reference_root(m, 94.5, s0)
+    assert rel < 1e-20 and float(z.real) == pytest.approx(1.3186e-4, rel=1e-3)
+    h = 1e-5
+    inside, _ = reference_root(m, band["v_to"] - h, complex(z))
+    outside, _ = reference_root(m, band["v_to"] + h, complex(inside))
+    assert float(inside.real) > 0 > float(outside.real)
+    assert abs(float(inside.imag) - 5.939) < 0.01        # the same branch, nearest spot number 6
+    # the peak growth is that of the root at the peak speed
+    zp, _ = reference_root(m, band["v_max_growth"], complex(z))
+    assert band["max_growth_per_rev"] == pytest.approx(math.expm1(2 * math.pi * float(zp.real)),
+                                                       rel=1e-8)
+    # no "no unstable band" in the table of the same run
+    code, out, _ = _cli(map_main, ["--set", "kb=30", "--set", "Cwear=0.02", "--vmin", "94.4",
+                                   "--vmax", "94.6", "--dv", "0.1"], capsys)
+    assert "no unstable band" not in out and "off-chain" in out
+
+
+# ------------------------------------------------------------------ item 2
+@pytest.mark.parametrize("argv", [
+    ["--set", "Cwear=0.2"], ["--set", "Cwear=-0.99"], ["--set", "kb=1"],
+    ["--set", "kb=20", "--set", "Cwear=0.01"], ["--preset", "thesis-quarter-car", "--set", "Cwear=0.1"],
+])
+def test_no_traceback_on_accepted_input(argv, tmp_path, capsys):
+    code, out, err = _cli(map_main, argv + FAST + ["--out", str(tmp_path / "m.png")], capsys)
+    assert code in (0, 3)
+    _one_line_messages(err, "stability-map")
+    assert (tmp_path / "m.png").exists()
+    if "Cwear=0.2" in argv:
+        # growth over 1000 km overflows a float: the table says inf, it does not crash
+        assert code == 0 and " inf" in out
+
+
+def test_computed_cwear_is_checked_like_a_pinned_one(capsys):
+    """stability-map --set n=3: the computed Cwear is about 290."""
+    code, _, err = _cli(map_main, ["--set", "n=3"] + FAST, capsys)
+    assert code == 2 and err.count("\n") == 1
+    # eq. 3.22: Cwear is proportional to Fn0^n, so Cwear(n=3) = Cwear(n=1)*Fn0^2
+    expected = TYRE.cwear * float(TYRE.Fn0) ** 2
+    assert expected == pytest.approx(289.6, abs=0.1)
+    assert f"{expected:.4g}" in err and "|Cwear| < 1" in err and "n = 3" in err
+    code, _, err = _cli(chart_main, ["--vary", "n", "--range", "0.5", "3"], capsys)
+    assert code == 2 and err.count("\n") == 1 and "n = 3" in err
+
+
+@pytest.mark.parametrize("main, argv, words", [
+    (map_main, ["--set", "mb=1e-300"], ["'mb' = 1e-300", ">= 0.001"]),
+    (map_main, ["--set", "pKy2=0"], ["'pKy2' = 0", "non-zero"]),
+    (map_main, ["--dv", "1e-9"], ["--dv 1e-09", "1.2e+11 speeds", "--force"]),
+    (map_main, ["--dv", "1e-20"], ["--dv 1e-20", "--force"]),            # was "Maximum allowed size"
+    (locus_main, ["--speed", "100", "--omega-max", "1e308"], ["--omega-max", "half-integer"]),
+    (locus_main, ["--speed", "100", "--omega-max", "1000.5"], ["--omega-max", "200.5"]),
+    (sim_main, ["--speed", "1e308"], ["--speed 1e+308", "1000 km/h"]),
+    (sim_main, ["--speed", "1e-300"], ["--speed 1e-300", "0.001"]),
+    (sim_main, ["--duration", "1e9"], ["--duration 1e+09", "1.65e+10 revolutions"]),
+    (sim_main, ["--duration", "1e6"], ["--duration 1e+06", "1.65e+07 revolutions"]),
+    (report_main, ["--vmax", "1e308"], ["--vmax 1e+308"]),
+    (map_main, ["--set", "cb=1e300"], ["'cb' = 1e+300", "<= 1e+10"]),
+    (map_main, ["--vmin", "100", "--vmax", "1e6", "--dv", "1e5"], ["--vmax 1e+06", "1000 km/h"]),
+    (chart_main, ["--vary", "cb", "--range", "1e5", "1e300"], ["cb = 1e+300"]),
+    (chart_main, ["--vary", "kb", "--range", "50", "400", "--slices", "100000"],
+     ["--slices 100000", "100000 slices", "--force"]),
+    (sim_main, ["--set", "cb=1e300"], ["'cb' = 1e+300"]),
+    (map_main, ["--json", ""], ["--json", "empty"]),
+    (chart_main, ["--vary", "Cwear", "--range", "-1e-5", "1e-4"], ["Cwear cannot be charted"]),
+])
+def test_refused_in_one_line_before_any_work(main, argv, words, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "old.txt").write_text("old")
+    t0 = time.perf_counter()
+    code, _, err = _cli(main, argv, capsys)
+    assert code == 2 and err.count("\n") == 1, err
+    assert time.perf_counter() - t0 < 30          # refused, not started (a hang would be minutes)
+    for w in words:
+        assert w in err, (w, err)
+    assert [p.name for p in tmp_path.iterdir()] == ["old.txt"]
+
+
+def test_duration_estimate_is_the_revolution_count():
+    # revolutions = duration / (2*pi*r/v): 1e9 s at 112 km/h on r = 0.3 m
+    from simulate.simulator import revolutions_for
+    assert revolutions_for(TYRE, 112.0, 1e9) == math.floor(1e9 * (112 / 3.6) / (2 * math.pi * 0.3))
+    with pytest.raises(WorkBudgetError):
+        check_work(1e6, "--duration", "x")
+    check_work(1e6, "--duration", "x", force=True)          # --force goes on
+
+
+@pytest.mark.parametrize("body, tail", [
+    ('[derive]\nFn0 = 3500.0\nfn = "abc"\n', "'fn' must be a finite number"),
+    ('[derive]\nFn0 = 3500.0\nfn = 0\n', "'fn' = 0 Hz is outside the allowed range > 0"),
+    ('derive = 5\n', "[derive] must be a table"),
+])
+def test_toml_derive_values_checked(body, tail, tmp_path, capsys):
+    rest = "speed = 125.0\nqFz1 = 2.0e5\nqFz2 = 5.5e5\nqV1 = 1.1e-7\nqV2 = 8.0e-4\n"
+    p = tmp_path / "p.toml"
+    p.write_text('base = "test-tyre"\n' + body + (rest if body.startswith("[") else ""))
+    code, _, err = _cli(map_main, ["--params", str(p), "--out", str(tmp_path / "m.png")], capsys)
+    assert code == 2 and err.count("\n") == 1 and tail in err
+    assert not (tmp_path / "m.png").exists()
+
+
+def test_report_contact_loss_is_exit_3_and_nothing_written(tmp_path, capsys):
+    """stability-report --set Cwear=0.2 (a ContactLossError used to escape)."""
+    out = tmp_path / "r.pdf"
+    code, _, err = _cli(report_main, ["--set", "Cwear=0.2", "--vmin", "100", "--vmax", "101",
+                                      "--kmax", "5", "--out", str(out)], capsys)
+    assert code == 3 and err.count("\n") == 1 and "contact lost" in err
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("delay", [0.15, 0.4])
+def test_ctrl_c_in_the_first_half_second(delay, tmp_path):
+    script = "import sys; from stability.cli.map import main; sys.exit(main())"
+    p = subprocess.Popen([sys.executable, "-c", script, "--quiet", "--out", "m.png"], cwd=tmp_path,
+                         stderr=subprocess.PIPE, text=True)
+    time.sleep(delay)
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=60)
+    assert "Traceback" not in err and p.returncode == 130, err
+    assert err.strip() == "stability-map: interrupted; no file was changed"
+    assert list(tmp_path.iterdir()) == []
+
+
+# ------------------------------------------------------------------ item 4
+@pytest.mark.parametrize("main, argv, figure", [
+    (map_main, FAST, "out.png"),
+    (sim_main, ["--duration", "1"], "out.png"),
+    (locus_main, ["--speed", "100"], "out.png"),
+])
+@pytest.mark.parametrize("json_target", ["/proc/x.json", "folder.json", "missing/x.json"])
+def test_bad_json_target_changes_no_file(main, argv, figure, json_target, tmp_path, capsys,
+                                         monkeypatch):
+    """stability-map --out out.png --json /proc/x.json used to overwrite out.png, then exit 2."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / figure).write_bytes(b"old figure")
+    (tmp_path / "folder.json").mkdir()
+    before = _snapshot(tmp_path)
+    code, _, err = _cli(main, argv + ["--out", figure, "--json", json_target], capsys)
+    assert code == 2 and err.count("\n") == 1
+    assert json_target in err and ".x.json." not in err        # the target, not a temporary
+    assert _snapshot(tmp_path) == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(["folder.json", figure])
+
+
+def test_signals_are_held_during_the_commit():
+    reached = []
+    with pytest.raises(KeyboardInterrupt):
+        with output._signals_held():
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.05)
+            reached.append(True)           # the interrupt waits for the renames to finish
+    assert reached == [True]
+
+
+def test_failed_rename_restores_the_files_already_renamed(tmp_path, monkeypatch):
+    a, b = tmp_path / "a.json", tmp_path / "b.json"
+    a.write_text("old a")
+    b.write_text("old b")
+    real = os.replace
+    calls = []
+
+    def flaky(src, dst):
+        calls.append(dst)
+        if len(calls) == 2:                   # the second target's rename fails
+            raise OSError(28, "No space left on device")
+        return real(src, dst)
+
+    out = output.OutputSet()
+    out.json({"new": 1}, a)
+    out.json({"new": 2}, b)
+    monkeypatch.setattr(output.os, "replace", flaky)
+    with pytest.raises(OSError):
+        out.commit()
+    monkeypatch.setattr(output.os, "replace", real)
+    assert a.read_text() == "old a" and b.read_text() == "old b"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.json", "b.json"]
+
+
+SLOW_SECOND_WRITE = textwrap.dedent("""
+    import sys, time
+    import stability.output as o
+    real = o._json_text
+    def slow(data):
+        sys.stderr.write("WRITING\\n"); sys.stderr.flush()
+        time.sleep(60)
+        return real(data)
+    o._json_text = slow
+    from stability.cli.map import main
+    sys.exit(main(["--vmin", "100", "--vmax", "101", "--kmax", "3", "--out", "m.png",
+                   "--json", "m.json"]))
+""")
+
+
+@pytest.mark.parametrize("sig, code, word", [(signal.SIGINT, 130, "interrupted"),
+                                             (signal.SIGTERM, 143, "terminated")])
+def test_interrupted_between_the_two_writes_keeps_the_old_files(sig, code, word, tmp_path):
+    (tmp_path / "m.png").write_bytes(b"old png")
+    (tmp_path / "m.json").write_text("old json")
+    p = subprocess.Popen([sys.executable, "-c", SLOW_SECOND_WRITE], cwd=tmp_path,
+                         stderr=subprocess.PIPE, text=True)
+    line = p.stderr.readline()        # the PNG temporary is written, the JSON is being written
+    assert line == "WRITING\n"
+    p.send_signal(sig)
+    err = p.stderr.read()
+    p.wait(timeout=60)
+    assert p.returncode == code and "Traceback" not in err
+    assert err.strip() == f"stability-map: {word}; no file was changed"
+    assert (tmp_path / "m.png").read_bytes() == b"old png"
+    assert (tmp_path / "m.json").read_text() == "old json"
+    assert sorted(q.name for q in tmp_path.iterdir()) == ["m.json", "m.png"]   # no temporary
+
+
+# ------------------------------------------------------------------ item 5
+def test_warnings_deduplicated_and_never_before_an_error(capsys):
+    def body(argv):
+        for _ in range(12):
+            warnings.warn("overflow encountered in multiply", RuntimeWarning)
+        raise ParameterError("speed out of range")
+    assert run(body, "prog") == 2
+    assert capsys.readouterr().err == "prog: error: speed out of range\n"
+
+    def body2(argv):
+        for _ in range(12):
+            warnings.warn("overflow encountered in multiply", RuntimeWarning)
+            warnings.warn("Cwear <= 0 (pinned)", UserWarning)
+        return 0
+    assert run(body2, "prog") == 0
+    err = capsys.readouterr().err
+    assert err.count("\n") == 2 and err.count("Cwear") == 1 and err.count("overflow") == 1
+
+
+def test_negative_numbers_in_exponent_notation_are_values():
+    """--range -1e-5 1e-4 could not be parsed."""
+    p = OneLineParser(prog="x")
+    p.add_argument("--range", type=float, nargs=2)
+    assert p.parse_args(["--range", "-1e-5", "1e-4"]).range == [-1e-5, 1e-4]
+    assert p.parse_args(["--range", "-.5", "-2E+3"]).range == [-0.5, -2000.0]
+
+
+@pytest.mark.parametrize("N", [16, 37, 59])
+def test_samples_per_rev_16_to_59(N, tmp_path, capsys):
+    """wear-sim --samples-per-rev 16 .. 59 failed with a numpy broadcast message."""
+    code, _, err = _cli(sim_main, ["--samples-per-rev", str(N), "--duration", "2",
+                                   "--json", str(tmp_path / "s.json"), "--out", str(tmp_path / "s.png")],
+                        capsys)
+    assert code == 0 and err == ""
+    res = simulate(TYRE, 112.0, 2.0, samples_per_rev=N)
+    # the recorded harmonics are numpy's FFT of the stored wear, as many as N samples hold
+    assert res.harmonics.shape[1] == N // 2 + 1
+    np.testing.assert_allclose(res.harmonics[-1], np.fft.rfft(res.wear_m) / N, rtol=1e-12, atol=0)
+
+
+@pytest.mark.parametrize("text, words", [
+    ("0,0.001\n90,inf\n180,0\n", ["line 2", "not finite"]),
+    ("0,0.001\n0,0.002\n360,0\n", ["all angles are equal"]),
+    ("0,0.001,5\n90,0,5\n", ["line 1", "3 columns"]),
+    ("\x00\x01garbage;;\nmore garbage\n", ["line 2", "not two numbers"]),
+    ("0,0.001\n", ["at least two points"]),
+])
+def test_init_profile_checked(text, words, tmp_path, capsys):
+    p = tmp_path / "scan.csv"
+    p.write_text(text)
+    code, _, err = _cli(sim_main, ["--init-profile", str(p), "--out", str(tmp_path / "s.png")], capsys)
+    assert code == 2 and err.count("\n") == 1, err
+    for w in words:
+        assert w in err
+    assert "Some errors were detected" not in err
+    assert not (tmp_path / "s.png").exists()
+
+
+def test_init_profile_header_and_comments_accepted(tmp_path):
+    p = tmp_path / "scan.csv"
+    p.write_text("angle_deg,height_m\n# a scan\n0,0.001\n180,0.0\n")
+    ang, hgt = read_profile_csv(p)
+    assert list(ang) == [0.0, 180.0] and list(hgt) == [0.001, 0.0]
+    with pytest.raises(ParameterError, match="not finite"):
+        Initiation(profile=([0.0, 90.0], [0.0, math.nan]))
+
+
+# ------------------------------------------------------------------ item 6
+def test_zero_wear_has_no_dominant_harmonic(tmp_path, capsys):
+    """wear-sim --set Cwear=0 called zero wear "dominant harmonic 1 spots"."""
+    js = tmp_path / "s.json"
+    code, out, err = _cli(sim_main, ["--set", "Cwear=0", "--duration", "2", "--json", str(js),
+                                     "--out", str(tmp_path / "s.png")], capsys)
+    assert code == 0
+    d = json.loads(js.read_text())
+    assert d["max_wear_m"] == 0.0 and d["spots"] == 0
+    code, out, _ = _cli(sim_main, ["--set", "Cwear=0", "--duration", "2",
+                                   "--out", str(tmp_path / "s.png")], capsys)
+    assert "no wear" in out and "dominant harmonic" not in out
+
+
+def test_pinned_nonpositive_cwear_warns_once(tmp_path, capsys):
+    code, _, err = _cli(map_main, ["--set", "Cwear=-0.001", "--out", str(tmp_path / "m.png")] + FAST,
+                        capsys)
+    assert code in (0, 3)
+    assert err.count("Cwear <= 0 (pinned)") == 1 and err.startswith("stability-map: warning: ")
+
+
+def test_study_values_checked_before_any_run(capsys):
+    code, _, err = _cli(study_main, ["--vary", "speed", "--values", "100", "1e308"], capsys)
+    assert code == 2 and err.count("\n") == 1 and "1e+308" in err
+
+
+def test_growth_per_1000km_overflow_is_inf():
+    from stability.sweep import Band
+    b = Band(k=5, v_from=1, v_to=2, open_from=False, open_to=False, max_growth_per_rev=0.1,
+             v_max_growth=1.5, max_re=math.log1p(0.1) / (2 * math.pi))
+    assert b.growth_per_1000km(0.3) == math.inf
+    small = Band(k=5, v_from=1, v_to=2, open_from=False, open_to=False, max_growth_per_rev=1e-6,
+                 v_max_growth=1.5, max_re=0.0)
+    revs = 1e6 / (2 * math.pi * 0.3)
+    with mpmath.workdps(40):
+        exact = float(mpmath.power(1 + mpmath.mpf("1e-6"), revs) - 1)
+    assert small.growth_per_1000km(0.3) == pytest.approx(exact, rel=1e-13)
