@@ -109,6 +109,7 @@ class StabilityMap:
     bands: list
     rootset: RootSet
     band_curves: dict = field(default_factory=dict)   # k -> list of (V array, growth array)
+    off_chain_curves: dict = field(default_factory=dict)   # the same for roots off the chain
 
     @property
     def converged(self) -> bool:
@@ -201,13 +202,16 @@ class StabilityMap:
         peak = max([b.max_growth_per_rev for b in self.bands], default=0.0)
         norm = Normalize(0.0, peak * 1e6 if peak > 0 else 1.0)
         cmap = plt.get_cmap("plasma_r")
-        for k, pieces in self.band_curves.items():
-            for Vb, gb, yb in pieces:
-                pts = np.column_stack([Vb, yb])
-                segs = np.stack([pts[:-1], pts[1:]], axis=1)
-                lc = LineCollection(segs, cmap=cmap, norm=norm, linewidths=6, capstyle="butt")
-                lc.set_array(0.5 * (gb[:-1] + gb[1:]) * 1e6)
-                ax.add_collection(lc)
+        for curves, off in ((self.band_curves, False), (self.off_chain_curves, True)):
+            for k, pieces in curves.items():
+                for Vb, gb, yb in pieces:
+                    pts = np.column_stack([Vb, yb])
+                    segs = np.stack([pts[:-1], pts[1:]], axis=1)
+                    lc = LineCollection(segs, cmap=cmap, norm=norm, linewidths=6, capstyle="butt")
+                    lc.set_array(0.5 * (gb[:-1] + gb[1:]) * 1e6)
+                    ax.add_collection(lc)
+                    if off:              # marked: a root off the wear chain
+                        ax.plot(Vb, yb, ":", color="k", lw=1.2)
         for b in self.bands:      # exact edges; none where the band runs past the range
             ends = [v for v, o in ((b.v_from, b.open_from), (b.v_to, b.open_to)) if not o]
             ax.plot(ends, [b.k] * len(ends), "|", color="k", ms=12, mew=1.2)
@@ -219,6 +223,8 @@ class StabilityMap:
         ax.plot(Vc, self.model.spots_eq28(Vc), "--", color="tab:green", lw=1.5,
                 label=f"eq. 2.8: 7.2$\\pi$ r fn / V (fn = {fn:.1f} Hz)")
         ax.plot([], [], color=cmap(0.6), lw=6, label="unstable band (exact edges |)")
+        if self.off_chain_curves:
+            ax.plot([], [], ":", color="k", lw=1.2, label="band of a root off the wear chain")
         ax.set_xlim(V[0], V[-1])
         ax.set_ylim(0, int(self.k[-1]) + 0.5)
         ax.set_xlabel("speed V [km/h]")
@@ -322,14 +328,12 @@ def stability_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 
     bar.close()
     more, more_curves = _off_chain_bands(model, rs, V, kmax, sigma_min)
     bands = sorted(bands + more, key=lambda b: (b.k, b.v_from))
-    for k, pieces in more_curves.items():
-        curves.setdefault(k, []).extend(pieces)
     real_root = rs.chain[:, 0].real.copy()
     result = StabilityMap(model=model, velocities=V, k=np.arange(1, kmax + 1),
                           roots=rs.chain[:, 1:], certified=rs.chain_certified[:, 1:],
                           real_root=real_root, rhp_upper=rs.rhp_upper, rhp_real=rs.rhp_real,
                           failed_velocities=failed, failures=failures, bands=bands, rootset=rs,
-                          band_curves=curves)
+                          band_curves=curves, off_chain_curves=more_curves)
     # one rule for the whole table: a disagreement with the counts is a failure, never silent
     for v in result.band_mismatches():
         failures.setdefault(v, []).append(

@@ -84,6 +84,17 @@ def test_off_chain_unstable_root_is_a_band_and_counts_agree(tmp_path, capsys, mo
     zp, _ = reference_root(m, band["v_max_growth"], complex(z))
     assert band["max_growth_per_rev"] == pytest.approx(math.expm1(2 * math.pi * float(zp.real)),
                                                        rel=1e-8)
+    # the chart draws it, marked as a root off the chain, at the root's Im s
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from stability.sweep import stability_map
+    mp = stability_map(m, 94.4, 94.6, dv=0.1)
+    ax = mp.plot()
+    assert any("off the wear chain" in t.get_text() for t in ax.get_legend().get_texts())
+    (Vb, gb, yb), = mp.off_chain_curves[6]
+    assert Vb[0] == 94.4 and Vb[-1] <= band["v_to"] and np.all(np.abs(yb - 5.94) < 0.01)
+    plt.close(ax.figure)
     # no "no unstable band" in the table of the same run
     code, out, _ = _cli(map_main, ["--set", "kb=30", "--set", "Cwear=0.02", "--vmin", "94.4",
                                    "--vmax", "94.6", "--dv", "0.1"], capsys)

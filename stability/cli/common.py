@@ -148,8 +148,8 @@ def check_work(seconds: float, flag: str, what: str, force: bool = False,
     what : str
         The estimate in words (e.g. ``"1.2e+11 speeds x 16 roots"``).
     force : bool
-        ``--force``: go on anyway (the memory bound still applies when the
-        allocation cannot succeed: it is refused as MemoryError by run()).
+        ``--force``: go on anyway, unless the memory needed exceeds the
+        machine's physical memory (that cannot succeed).
     memory_bytes : float
         Estimated memory of the result arrays [bytes].
 
@@ -160,6 +160,10 @@ def check_work(seconds: float, flag: str, what: str, force: bool = False,
     """
     from ..errors import WorkBudgetError
 
+    ram = _physical_memory()
+    if ram and not memory_bytes <= ram:
+        raise WorkBudgetError(f"{flag}: {what} would need {memory_bytes / 1e9:.3g} GB of memory, "
+                              f"more than this machine has ({ram / 1e9:.3g} GB), even with --force")
     if force:
         return
     if not seconds <= WORK_BUDGET_S:
@@ -168,6 +172,15 @@ def check_work(seconds: float, flag: str, what: str, force: bool = False,
     if not memory_bytes <= MEMORY_BUDGET_BYTES:
         raise WorkBudgetError(f"{flag}: {what} would need {memory_bytes / 1e9:.3g} GB of memory, "
                               f"more than {MEMORY_BUDGET_BYTES / 1e9:g} GB; reduce it or add --force")
+
+
+def _physical_memory() -> float:
+    """Physical memory of this machine [bytes], 0 where unknown."""
+    import os
+    try:
+        return float(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+    except (AttributeError, ValueError, OSError):
+        return 0.0
 
 
 def sweep_speeds(vmin: float, vmax: float, dv: float) -> float:
