@@ -287,6 +287,8 @@ def run(main_body, prog: str, argv=None) -> int:
     """
     import warnings
 
+    from .. import output
+    output.written.clear()             # this run's files, for the interruption message
     main_thread = threading.current_thread() is threading.main_thread()
     old_term = signal.signal(signal.SIGTERM, _raise_terminated) if main_thread else None
     shown = _Warnings(prog)
