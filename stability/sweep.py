@@ -373,9 +373,10 @@ def _off_chain_bands(model, rs, V, kmax, sigma_min):
     branch); where two such roots share a label the second forms a second layer.
     Each edge between a grid speed with and one without the root is refined by
     bisection on certified roots (:func:`find_roots` at the trial speed) to
-    ``EDGE_XTOL``; the peak growth is the largest on the grid and trial speeds
-    (not refined by maximisation as the chain bands are: off-chain roots have
-    no first-order theory to seed it).
+    ``EDGE_XTOL``; the peak growth is refined by bounded maximisation around the
+    largest sample (as for the chain bands, but without the first-order seeds the
+    chain has: a peak narrower than the grid step can be missed there, never its
+    band).
 
     Returns
     -------
@@ -425,6 +426,9 @@ def _off_chain_bands(model, rs, V, kmax, sigma_min):
                     pts += extra
                     open_to = False
                 pts.sort(key=lambda t: t[0])
+                if layer == 1:
+                    pts += _refine_peak(lambda v: count_at(v, label), pts)
+                    pts.sort(key=lambda t: t[0])
                 vm, zm = max(pts, key=lambda t: t[1].real)
                 bands.append(Band(k=k, v_from=v_from, v_to=v_to, open_from=open_from,
                                   open_to=open_to, max_growth_per_rev=float(np.expm1(TWO_PI * zm.real)),
@@ -435,6 +439,30 @@ def _off_chain_bands(model, rs, V, kmax, sigma_min):
                     curves.setdefault(k, []).append(
                         (vb, np.expm1(TWO_PI * np.maximum(zb.real, 0.0)), zb.imag))
     return bands, curves
+
+
+def _refine_peak(count_at, pts):
+    """Bounded maximisation of Re s of the band's root around its largest sample.
+
+    Returns the (speed, root) found if it is larger than every sample (an interior
+    maximum), else nothing.  Trial speeds use certified roots (:func:`find_roots`).
+    """
+    j = max(range(len(pts)), key=lambda i: pts[i][1].real)
+    if j == 0 or j == len(pts) - 1:
+        return []                   # the largest value is at an end: no interior peak known
+    best = {}
+
+    def minus_re(v):
+        n, re, here = count_at(v)
+        if n:
+            best[v] = max(here, key=lambda z: z.real)
+        return -re if n else math.inf
+
+    res = minimize_scalar(minus_re, bounds=(pts[j - 1][0], pts[j + 1][0]), method="bounded",
+                          options={"xatol": EDGE_XTOL})
+    if res.x in best and best[res.x].real > pts[j][1].real:
+        return [(float(res.x), best[res.x])]
+    return []
 
 
 def _row0(rs):

@@ -101,6 +101,27 @@ def test_off_chain_unstable_root_is_a_band_and_counts_agree(tmp_path, capsys, mo
     assert "no unstable band" not in out and "off-chain" in out
 
 
+def test_off_chain_peak_is_refined_to_a_maximum_of_the_independent_root():
+    # a quarter car at 2.4 % of the thesis damping with a large pinned Cwear: the unsprung
+    # mode (Im s ~ 0.91) is unstable off the chain with an interior peak near 115.94 km/h.
+    # (The k = 1 chain Newton fails at these speeds, so the rows are flagged failed: the
+    # lead's engine item; the off-chain root itself is certified.)
+    d = 3.5709896148523033 / 147.0
+    m = QCAR.replace(kb=147.0 * d, ks=490.0 * d, Cwear=0.28909447348503475)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        from stability.sweep import stability_map
+        mp = stability_map(m, 113.59143910632139, 117.59143910632139, dv=0.5, kmax=10)
+    (b,) = [b for b in mp.bands if b.k == 1]
+    assert b.branch == "off-chain" and b.v_from < b.v_max_growth < b.v_to
+    assert np.min(np.abs(mp.velocities - b.v_max_growth)) > 0.1      # refined, not a grid speed
+    z, rel = reference_root(m, b.v_max_growth, 0.0805 + 0.9128j)
+    assert rel < 1e-20 and float(z.real) == pytest.approx(b.max_re, rel=1e-10)
+    for h in (-1e-3, 1e-3):                 # a maximum: Re s is lower on both sides
+        zz, _ = reference_root(m, b.v_max_growth + h, complex(z))
+        assert float(zz.real) < float(z.real)
+
+
 # ------------------------------------------------------------------ item 2
 @pytest.mark.parametrize("argv", [
     ["--set", "Cwear=0.2"], ["--set", "Cwear=-0.99"], ["--set", "kb=1"],
