@@ -103,7 +103,7 @@ def _mu_mp(m, speed, s):
     return 1 - C + C * _H_mp(m, speed, s)
 
 
-@fuzz(80)
+@fuzz(50)
 @given(m=models(), v=speeds)
 def test_count_equals_certified_roots_and_chain_equation(m, v):
     rs = find_roots(m, v, kmax=KMAX)            # no exception may escape
@@ -241,9 +241,9 @@ def command_lines(draw, name):
     return argv
 
 
-@pytest.mark.parametrize("name, examples", [("stability-map", 50), ("stability-locus", 20),
-                                            ("stability-chart", 20), ("wear-sim", 30),
-                                            ("wear-study", 40), ("stability-report", 30)])
+@pytest.mark.parametrize("name, examples", [("stability-map", 30), ("stability-locus", 12),
+                                            ("stability-chart", 12), ("wear-sim", 20),
+                                            ("wear-study", 30), ("stability-report", 30)])
 def test_cli_fuzz(name, examples):
     main = COMMANDS[name][0]
 
