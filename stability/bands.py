@@ -59,6 +59,11 @@ class Band:
         Speed of the peak [km/h].
     max_re : float
         Re s_k at the peak [1/rad].
+    branch : str
+        Which root: "chain" (the wear-chain root s_k), "off-chain" (a root of
+        ``RootSet.mechanical``; k is its nearest spot number round(Im s) >= 1) or
+        "real" (a real root, k = 0).  Bands with k >= 1 at a speed number
+        ``rhp_upper`` there, real bands ``rhp_real``.
     """
 
     k: int
@@ -69,6 +74,7 @@ class Band:
     max_growth_per_rev: float
     v_max_growth: float
     max_re: float
+    branch: str = "chain"
 
     def growth_per_1000km(self, r: float) -> float:
         """Amplitude factor gained over 1000 km at the peak, minus 1 [-] (MODEL.md section 2).
@@ -86,11 +92,12 @@ class Band:
             Growth over 1000 km [-].
         """
         revs = 1e6 / (2 * math.pi * r)
-        return math.expm1(revs * math.log1p(self.max_growth_per_rev))
+        exponent = revs * math.log1p(self.max_growth_per_rev)
+        return math.expm1(exponent) if exponent < 709.0 else math.inf      # inf past 1e308
 
     def as_dict(self) -> dict:
         """The band as JSON-ready numbers (speeds in km/h, growth per revolution [-])."""
-        return {"k": self.k, "v_from": self.v_from, "v_to": self.v_to,
+        return {"k": self.k, "branch": self.branch, "v_from": self.v_from, "v_to": self.v_to,
                 "open_from": self.open_from, "open_to": self.open_to,
                 "max_growth_per_rev": self.max_growth_per_rev, "v_max_growth": self.v_max_growth}
 

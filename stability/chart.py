@@ -360,7 +360,7 @@ def stability_chart(model: TyreModel | QuarterCarModel, parameter: str, prange: 
         for k in range(1, kmax + 1):
             for p, bands in zip(P, slice_bands):
                 for b in bands:
-                    if b.k != k:
+                    if b.k != k or b.branch != "chain":    # the chart traces the wear chain
                         continue
                     for v, is_open in ((b.v_from, b.open_from), (b.v_to, b.open_to)):
                         if not is_open:

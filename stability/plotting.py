@@ -119,13 +119,16 @@ def plot_map(stab_map: StabilityMap, ax: Axes | None = None, show_stable: bool =
     peak = max([b.max_growth_per_rev for b in stab_map.bands], default=0.0)
     norm = Normalize(0.0, peak * 1e6 if peak > 0 else 1.0)
     cmap = plt.get_cmap("plasma_r")
-    for k, pieces in stab_map.band_curves.items():
-        for Vb, gb, yb in pieces:
-            pts = np.column_stack([Vb, yb])
-            segs = np.stack([pts[:-1], pts[1:]], axis=1)
-            lc = LineCollection(segs, cmap=cmap, norm=norm, linewidths=6, capstyle="butt")
-            lc.set_array(0.5 * (gb[:-1] + gb[1:]) * 1e6)
-            ax.add_collection(lc)
+    for curves, off in ((stab_map.band_curves, False), (stab_map.off_chain_curves, True)):
+        for k, pieces in curves.items():
+            for Vb, gb, yb in pieces:
+                pts = np.column_stack([Vb, yb])
+                segs = np.stack([pts[:-1], pts[1:]], axis=1)
+                lc = LineCollection(segs, cmap=cmap, norm=norm, linewidths=6, capstyle="butt")
+                lc.set_array(0.5 * (gb[:-1] + gb[1:]) * 1e6)
+                ax.add_collection(lc)
+                if off:              # marked: a root off the wear chain
+                    ax.plot(Vb, yb, ":", color="k", lw=1.2)
     for b in stab_map.bands:      # exact edges; none where the band runs past the range
         ends = [v for v, o in ((b.v_from, b.open_from), (b.v_to, b.open_to)) if not o]
         ax.plot(ends, [b.k] * len(ends), "|", color="k", ms=12, mew=1.2)
@@ -137,6 +140,8 @@ def plot_map(stab_map: StabilityMap, ax: Axes | None = None, show_stable: bool =
     ax.plot(Vc, stab_map.model.spots_eq28(Vc), "--", color="tab:green", lw=1.5,
             label=f"eq. 2.8: 7.2$\\pi$ r fn / V (fn = {fn:.1f} Hz)")
     ax.plot([], [], color=cmap(0.6), lw=6, label="unstable band (exact edges |)")
+    if stab_map.off_chain_curves:
+        ax.plot([], [], ":", color="k", lw=1.2, label="band of a root off the wear chain")
     ax.set_xlim(V[0], V[-1])
     ax.set_ylim(0, int(stab_map.k[-1]) + 0.5)
     ax.set_xlabel("speed V [km/h]")

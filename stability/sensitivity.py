@@ -197,7 +197,8 @@ def band_sensitivities(stab_map: StabilityMap, parameter: str) -> list[BandSensi
     """
     model = stab_map.model
     model.check_parameter(parameter)
-    bands = stab_map.bands
+    bands = [b for b in stab_map.bands if b.branch == "chain"]     # the implicit-function theorem
+    # here differentiates the wear-chain root; off-chain bands have no s_k to differentiate
     if not bands:
         return []
     V = np.array([[b.v_from, b.v_to, b.v_max_growth] for b in bands])

@@ -114,7 +114,7 @@ def test_json_contract(tmp_path):
     assert d["parameters"]["kb"] == 147.0 and d["cwear"] == pytest.approx(TYRE.cwear)
     assert d["failed_velocities"] == [] and d["uncertified"] == 0
     for b in d["bands"]:
-        assert set(b) == {"k", "v_from", "v_to", "open_from", "open_to", "max_growth_per_rev",
+        assert set(b) == {"k", "branch", "v_from", "v_to", "open_from", "open_to", "max_growth_per_rev",
                           "v_max_growth"}
     # rhp_upper counts the listed unstable roots
     re = np.array(d["roots"]["real"])
@@ -250,13 +250,13 @@ def test_exit_3_when_the_completeness_check_fails(tmp_path, capsys, monkeypatch)
 
 
 def test_numerical_error_inside_a_command_exits_3(tmp_path, capsys, monkeypatch):
-    import stability.cli.map as cli_map
+    import stability.sweep as sweep
     from stability.errors import ConvergenceError
 
     def diverging(*args, **kw):      # FORCES THE FAILURE: the sweep raises numerical trouble
         raise ConvergenceError("Newton did not converge for the k=3 root at 101 km/h")
 
-    monkeypatch.setattr(cli_map, "stability_map", diverging)
+    monkeypatch.setattr(sweep, "stability_map", diverging)     # the command imports it on use
     monkeypatch.chdir(tmp_path)
     code = main(["--vmin", "100", "--vmax", "110", "--quiet"])
     err = capsys.readouterr().err
