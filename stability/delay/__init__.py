@@ -1,0 +1,20 @@
+"""Certified roots of any linear delay system (issue 14).
+
+    from stability.delay import DelayProblem, delay_roots
+    p = DelayProblem.from_quasipolynomial([[0, 1], [1, 0]], [0, 1])     # s + e^(-s)
+    r = delay_roots(p, (-10, 2, -50, 50))
+    r.roots, r.multiplicities, r.certified, r.count, r.complete, r.is_stable
+
+Modules: :mod:`.problem` (input forms), :mod:`.evaluate` (f, f'/f, rounding bounds),
+:mod:`.spectrum` (retarded / neutral, asymptotes), :mod:`.certify` (argument-principle
+counts), :mod:`.roots` (the solver), :mod:`.result` (:class:`DelayRoots`).
+"""
+from .problem import DelayProblem, check_region
+from .evaluate import evaluate, evaluate_mp
+from .spectrum import Spectrum, analyse
+from .certify import count_discs, count_rectangles
+from .result import DelayRoots
+from .roots import delay_roots, estimate_work
+
+__all__ = ["DelayProblem", "DelayRoots", "Spectrum", "analyse", "check_region", "count_discs",
+           "count_rectangles", "delay_roots", "estimate_work", "evaluate", "evaluate_mp"]

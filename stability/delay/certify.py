@@ -1,0 +1,293 @@
+"""Zero counts by the argument principle on rectangles and discs, for many contours at once.
+
+The number of zeros of f inside a closed contour is its winding number: the change of
+arg f along the contour over 2*pi.  The contour is sampled adaptively, all contours of
+a batch together (numpy): a segment between two samples is accepted only when
+
+* the phase step |arg f_r - arg f_l| (wrapped) is at most pi/4,
+* the increment of log f predicted from the derivatives at both ends,
+  (f'/f(s_l) + f'/f(s_r))/2 * (s_r - s_l), is at most PREDICT_MAX in modulus, and
+* that prediction agrees with the measured increment log|f_r/f_l| + j*(arg step)
+  to within AGREE (so no 2*pi can hide between the samples);
+
+otherwise the segment is bisected.  A zero at distance d from the contour makes
+|f'/f| ~ 1/d nearby, so the test forces samples closer than ~d there: zeros near
+the contour are resolved, not skipped.  The phase at every sample comes with an
+a-priori rounding bound (:mod:`stability.delay.evaluate`); where double precision
+cannot decide (bound > RESOLVE), the point is evaluated in mpmath at MP_DPS digits
+(more if needed).  A contour through a zero, or one whose refinement cannot finish,
+is **failed** with the place where it failed: it is never counted silently.
+
+The same samples give the first moments (1/(2*pi*j)) * contour integral of
+((s - c)/h)^p f'/f ds (the power sums of the zeros inside, about c, scaled by h), which
+seed Newton's method in the root finder.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .evaluate import MpFunction, evaluate, evaluate_mp
+
+__all__ = ["ContourCount", "count_contours", "count_rectangles", "count_discs"]
+
+MAX_PHASE_STEP = np.pi / 4      # largest accepted phase step between neighbouring samples
+PREDICT_MAX = 0.75              # largest accepted |predicted increment of log f| per segment
+AGREE = 0.25                    # largest accepted |measured - predicted| increment of log f
+RESOLVE = 1e-3                  # a value whose relative rounding bound exceeds this is redone in mpmath
+MP_DPS = (30, 60, 120)          # mpmath precisions tried where double precision cannot decide
+MIN_SEGMENT = 1e-15             # segments shorter than this (relative to 1 + |s|) cannot be resolved
+INTEGER_TOL = 1e-6              # |winding - nearest integer| allowed (rounding of the phase sum)
+MAX_LEVELS = 80                 # bisection levels
+N_MOMENTS = 8                   # power sums p = 0..N_MOMENTS-1 accumulated per contour
+
+
+@dataclass
+class ContourCount:
+    """Argument-principle counts of a batch of contours.
+
+    Attributes
+    ----------
+    count : ndarray int
+        Zeros inside (with multiplicity), -1 where failed.
+    winding_raw : ndarray float
+        Winding number before rounding.
+    ok : ndarray bool
+    message : list of str
+        "" or where and why the contour failed.
+    points : ndarray int
+        Evaluations spent per contour (mpmath ones included).
+    mp_points : ndarray int
+        Of which in mpmath.
+    moments : ndarray complex (ncontours, N_MOMENTS)
+        Power sums of the zeros inside, in the scaled variable (s - centre)/scale.
+    centre, scale : ndarray
+    """
+
+    count: np.ndarray
+    winding_raw: np.ndarray
+    ok: np.ndarray
+    message: list
+    points: np.ndarray
+    mp_points: np.ndarray
+    moments: np.ndarray
+    centre: np.ndarray
+    scale: np.ndarray
+
+
+class _Geometry:
+    """Contours parametrised by t in [0, 1): rectangles (kind 0) and circles (kind 1)."""
+
+    def __init__(self, kind, p):
+        self.kind = np.asarray(kind, int)
+        self.p = np.asarray(p, float)             # (nc, 4)
+
+    def point(self, cid, t):
+        k = self.kind[cid]
+        p = self.p[cid]
+        out = np.empty(cid.size, complex)
+        rect = k == 0
+        if np.any(rect):
+            x0, x1, y0, y1 = (p[rect, i] for i in range(4))
+            tt = t[rect] * 4.0
+            e = np.minimum(np.floor(tt), 3).astype(int)
+            u = tt - e
+            re = np.choose(e, [x0 + (x1 - x0) * u, x1, x1 + (x0 - x1) * u, x0])
+            im = np.choose(e, [y0, y0 + (y1 - y0) * u, y1, y1 + (y0 - y1) * u])
+            out[rect] = re + 1j * im
+        circ = ~rect
+        if np.any(circ):
+            c = p[circ, 0] + 1j * p[circ, 1]
+            out[circ] = c + p[circ, 2] * np.exp(2j * np.pi * t[circ])
+        return out
+
+    def centre_scale(self):
+        rect = self.kind == 0
+        c = np.where(rect, 0.5 * (self.p[:, 0] + self.p[:, 1]) + 0.5j * (self.p[:, 2] + self.p[:, 3]),
+                     self.p[:, 0] + 1j * self.p[:, 1])
+        h = np.where(rect, 0.5 * np.hypot(self.p[:, 1] - self.p[:, 0], self.p[:, 3] - self.p[:, 2]),
+                     self.p[:, 2])
+        return c, h
+
+    def initial(self, samples):
+        """Initial parameter grid: per contour an array of t (corners of rectangles included)."""
+        cid, t = [], []
+        for i in range(self.kind.size):
+            n = int(samples[i])
+            if self.kind[i] == 0:
+                tt = (np.arange(4 * n) / (4.0 * n))
+            else:
+                tt = np.arange(n) / float(n)
+            cid.append(np.full(tt.size, i))
+            t.append(tt)
+        return np.concatenate(cid), np.concatenate(t)
+
+
+class _Evaluator:
+    """Double precision first; mpmath where the rounding bound says double cannot decide."""
+
+    def __init__(self, problem):
+        self.problem = problem
+        self.mp = {}
+        self.mp_count = 0
+
+    def __call__(self, s):
+        v = evaluate(self.problem, s)
+        bad = ~(v.relerr <= RESOLVE)
+        for dps in MP_DPS:
+            if not np.any(bad):
+                break
+            idx = np.flatnonzero(bad)
+            fun = self.mp.setdefault(dps, MpFunction(self.problem, dps))
+            w = evaluate_mp(self.problem, s[idx], dps, fun)
+            self.mp_count += idx.size
+            v.logabs[idx], v.phase[idx], v.dlog[idx], v.relerr[idx] = (
+                w.logabs, w.phase, w.dlog, w.relerr)
+            bad[idx] = ~(w.relerr <= RESOLVE)
+        return v, bad
+
+
+def count_contours(problem, kind, params, samples=None, max_points: int = 20_000_000,
+                   evaluator=None) -> ContourCount:
+    """Winding numbers of f for a batch of contours (rectangles and circles).
+
+    Parameters
+    ----------
+    problem : DelayProblem
+    kind : array_like int (nc,)
+        0 = rectangle (params x0, x1, y0, y1), 1 = circle (params re c, im c, radius, 0).
+    params : array_like (nc, 4)
+    samples : array_like int (nc,), optional
+        Initial samples per rectangle edge or per circle (default from the delays).
+    max_points : int
+        Evaluation budget of the whole batch; contours still refining when it is spent fail.
+
+    Returns
+    -------
+    ContourCount
+    """
+    geo = _Geometry(kind, params)
+    nc = geo.kind.size
+    ev = evaluator if evaluator is not None else _Evaluator(problem)
+    mp_before = ev.mp_count
+    if samples is None:
+        samples = default_samples(problem, geo.kind, geo.p)
+    centre, scale = geo.centre_scale()
+    cid, t = geo.initial(samples)
+    s = geo.point(cid, t)
+    v, unres = ev(s)
+    points = np.bincount(cid, minlength=nc).astype(int)
+    message = [""] * nc
+    failed = np.zeros(nc, bool)
+
+    def fail(idx, text_for):
+        for i in np.unique(idx):
+            if not failed[i]:
+                failed[i] = True
+                message[i] = text_for(i)
+
+    # segments: consecutive samples of each contour (closing the loop)
+    first = np.r_[True, cid[1:] != cid[:-1]]
+    start_idx = np.flatnonzero(first)
+    nxt = np.arange(1, cid.size + 1)
+    nxt[np.r_[start_idx[1:] - 1, cid.size - 1]] = start_idx
+    L = np.arange(cid.size)
+    R = nxt
+    seg = dict(cid=cid[L], tl=t[L], tr=np.where(R == start_idx[cid[L]], t[R] + 1.0, t[R]),
+               sl=s[L], sr=s[R], ll=v.logabs[L], lr=v.logabs[R], pl=v.phase[L], pr=v.phase[R],
+               dl=v.dlog[L], dr=v.dlog[R], ul=unres[L], ur=unres[R])
+    if np.any(unres):
+        bad_pts = np.flatnonzero(unres)
+        fail(cid[bad_pts], lambda i: _where_msg(s[bad_pts[cid[bad_pts] == i][0]]))
+    wind = np.zeros(nc)
+    moments = np.zeros((nc, N_MOMENTS), complex)
+    total = int(points.sum())
+    for _level in range(MAX_LEVELS):
+        c = seg["cid"]
+        alive = ~failed[c]
+        dphi = np.angle(np.exp(1j * (seg["pr"] - seg["pl"])))
+        inc = (seg["lr"] - seg["ll"]) + 1j * dphi
+        ds = seg["sr"] - seg["sl"]
+        with np.errstate(invalid="ignore", over="ignore"):
+            pred = 0.5 * (seg["dl"] + seg["dr"]) * ds
+            good = ((np.abs(dphi) <= MAX_PHASE_STEP) & (np.abs(pred) <= PREDICT_MAX)
+                    & (np.abs(inc - pred) <= AGREE) & ~seg["ul"] & ~seg["ur"])
+        acc = good & alive
+        wind += np.bincount(c[acc], weights=dphi[acc], minlength=nc)
+        u = (0.5 * (seg["sl"] + seg["sr"])[acc] - centre[c[acc]]) / scale[c[acc]]
+        up = np.ones_like(u)
+        for p in range(N_MOMENTS):
+            moments[:, p] += (np.bincount(c[acc], weights=(up * inc[acc]).real, minlength=nc)
+                              + 1j * np.bincount(c[acc], weights=(up * inc[acc]).imag, minlength=nc))
+            up = up * u
+        rej = ~good & alive
+        if not np.any(rej):
+            break
+        seg = {k: a[rej] for k, a in seg.items()}
+        c = seg["cid"]
+        tiny = np.abs(seg["sr"] - seg["sl"]) <= MIN_SEGMENT * (1 + np.abs(seg["sl"]))
+        if np.any(tiny):
+            ti = np.flatnonzero(tiny)
+            fail(c[ti], lambda i: _where_msg(seg["sl"][ti[c[ti] == i][0]]))
+            keep = ~tiny
+            seg = {k: a[keep] for k, a in seg.items()}
+            c = seg["cid"]
+        if total + c.size > max_points:
+            fail(c, lambda i: f"evaluation budget ({max_points} points) spent before the phase "
+                              "was resolved")
+            break
+        tm = 0.5 * (seg["tl"] + seg["tr"])
+        sm = geo.point(c, tm % 1.0)
+        vm, um = ev(sm)
+        total += c.size
+        points += np.bincount(c, minlength=nc)
+        if np.any(um):
+            bi = np.flatnonzero(um)
+            fail(c[bi], lambda i: _where_msg(sm[bi[c[bi] == i][0]]))
+        left = dict(seg, tr=tm, sr=sm, lr=vm.logabs, pr=vm.phase, dr=vm.dlog, ur=um)
+        right = dict(seg, tl=tm, sl=sm, ll=vm.logabs, pl=vm.phase, dl=vm.dlog, ul=um)
+        seg = {k: np.concatenate([left[k], right[k]]) for k in seg}
+    else:
+        fail(seg["cid"], lambda i: "phase refinement did not finish")
+    raw = wind / (2 * np.pi)
+    cnt = np.rint(raw).astype(int)
+    off = np.abs(raw - cnt) > INTEGER_TOL
+    for i in np.flatnonzero(off & ~failed):
+        failed[i] = True
+        message[i] = f"winding {raw[i]:.6f} is not an integer"
+    cnt = np.where(failed, -1, cnt)
+    mp_points = np.full(nc, 0)
+    if ev.mp_count > mp_before:
+        mp_points[:] = -1      # not tracked per contour: -1 means "some"
+    return ContourCount(count=cnt, winding_raw=raw, ok=~failed, message=message, points=points,
+                        mp_points=mp_points, moments=moments / (2j * np.pi), centre=centre,
+                        scale=scale)
+
+
+def _where_msg(s):
+    return (f"a zero lies on or within rounding of the contour near s = {s.real:.12g}"
+            f"{s.imag:+.12g}j")
+
+
+def default_samples(problem, kind, p) -> np.ndarray:
+    """Initial samples per rectangle edge / per circle: enough for the delays' phase rotation."""
+    span = problem.n * float(problem.delays.max() - problem.delays.min())
+    rect = kind == 0
+    L = np.where(rect, np.maximum(p[:, 1] - p[:, 0], p[:, 3] - p[:, 2]), 2 * np.pi * p[:, 2])
+    n = 4 + np.ceil(1.2 * span * L / np.pi)
+    return np.where(rect, n, np.maximum(4 * n, 16)).astype(int)
+
+
+def count_rectangles(problem, rects, **kw) -> ContourCount:
+    """Zeros of f in each rectangle (x0, x1, y0, y1) (array (nr, 4))."""
+    rects = np.atleast_2d(np.asarray(rects, float))
+    return count_contours(problem, np.zeros(rects.shape[0], int), rects, **kw)
+
+
+def count_discs(problem, centres, radii, **kw) -> ContourCount:
+    """Zeros of f in each disc |s - centre| < radius."""
+    c = np.atleast_1d(np.asarray(centres, complex))
+    r = np.broadcast_to(np.asarray(radii, float), c.shape)
+    p = np.stack([c.real, c.imag, r, np.zeros_like(r)], axis=1)
+    return count_contours(problem, np.ones(c.size, int), p, **kw)

@@ -1,0 +1,463 @@
+"""All roots of f(s) = det(sum_i A_i(s) e^(-tau_i s)) in a rectangle, counted and certified.
+
+The solver (:func:`delay_roots`) never returns a silent partial list:
+
+1. **Count.**  N = zeros in the rectangle, by the argument principle on its boundary
+   (:mod:`stability.delay.certify`; adaptive phase steps, mpmath where double
+   precision cannot decide).
+2. **Subdivide.**  A cell holding two or more zeros is cut in two across its longer
+   side (off-centre, so the cut does not fall on a symmetry line such as Im s = 0);
+   both halves are counted and must add up to the parent, else the cut passed
+   through a zero and is moved.  Cells with no zero are dropped.
+3. **Newton.**  A cell holding one zero starts Newton's method (s <- s - f/f', f'/f from
+   :mod:`stability.delay.evaluate`) at the zero's position estimated from the
+   boundary samples (the first power sum); the iterate must stay in the cell, else the
+   cell is cut in four.  Where the double-precision root is limited by rounding (error
+   bound relerr/|f'/f| above ROOT_TOL), it is polished in mpmath.
+4. **Clusters.**  A cell smaller than CLUSTER_SIZE that still holds k >= 2 zeros is
+   solved in mpmath at 16k + 40 digits: power sums of the zeros from the trapezoidal
+   rule of f'/f on a circle around the cell (doubling the nodes until they agree),
+   Newton's identities, the roots of the resulting degree-k polynomial, and Newton
+   (with the group's multiplicity) on each.  Roots closer than COINCIDE (relative)
+   at that precision are one root of that multiplicity; all others are reported one
+   by one, however close (a cluster of six simple roots is six roots).
+5. **Certify.**  Every root gets a disc, disjoint from the others' (radius below
+   DISC_FRACTION of the distance to the nearest root), inside the region, and, when
+   the root is near the imaginary axis, clear of it (radius < |Re s|/2); the
+   argument principle proves that the disc holds exactly the root's multiplicity of
+   zeros.  The sum of the multiplicities must equal N; otherwise ``complete`` is False
+   and ``failures`` names each sub-rectangle whose count and roots disagree.
+"""
+from __future__ import annotations
+
+import math
+import time
+
+import mpmath
+import numpy as np
+
+from ..errors import ParameterError, WorkBudgetError
+from .certify import _Evaluator, count_discs, count_rectangles
+from .evaluate import EPS, MpFunction, evaluate, residual
+from .problem import DelayProblem, check_region
+from .result import DelayRoots
+from .spectrum import analyse
+
+__all__ = ["delay_roots", "estimate_work"]
+
+CUT = (0.5 + 0.0137, 0.5 - 0.0731, 0.5 + 0.1713, 0.5 - 0.2219)   # cut positions tried in turn
+CLUSTER_SIZE = 3e-3        # cells below this diagonal (relative to 1 + |s|) go to the cluster solver
+MIN_CELL = 1e-11           # a one-zero cell below this size where Newton still fails: failure
+NEWTON_STEPS = 60
+ROOT_TOL = 1e-13           # relative accuracy a double-precision root must reach, else mpmath
+POLISH_DPS = 40            # digits of the mpmath polish of ill-conditioned simple roots
+COINCIDE = 1e-12           # roots closer than this (relative) at cluster precision are one root
+DISC_FRACTION = 0.4        # disc radius at most this fraction of the distance to the nearest root
+DISC_MAX = 1e-3            # and at most this (relative to 1 + |s|)
+DISC_MIN = 1e-15           # radii below this (relative) are not attempted
+AXIS_ROUNDING = 1e-13      # |Re s| below this (relative to 1 + |s|): on the axis within rounding
+WORK_SECONDS = 60.0        # refuse (WorkBudgetError) estimates above this unless force=True
+POINTS_PER_ROOT = 500      # evaluations per root (subdivision, Newton, disc) in the estimate
+MAX_QUAD = 1024            # trapezoidal nodes of the cluster solver at most
+
+
+def estimate_work(problem: DelayProblem, region, spectrum=None) -> dict:
+    """Expected roots in the rectangle, evaluations and seconds, before any work.
+
+    The vertical density of the roots of a quasi-polynomial with exponent span L is
+    about L / (2*pi) per unit of Im s (over all chains), plus at most ``degree`` roots
+    of the polynomial part: roots ~ L * (im_max - im_min) / (2*pi) + degree.
+    """
+    re0, re1, im0, im1 = check_region(region)
+    sp = spectrum if spectrum is not None else analyse(problem)
+    span = sp.exponent_span if sp.kind != "unknown" else problem.n * problem.tau_max
+    roots = span * (im1 - im0) / (2 * np.pi) + max(sp.degree, problem.degree_bound())
+    pts = 4000 + POINTS_PER_ROOT * roots
+    n = problem.n
+    per_point = (1.5e-6 * (1 + problem.delays.size * (problem.degree + 1) / 8) if n == 1
+                 else 3e-6 + 1.2e-8 * n ** 3 * (1 + problem.delays.size / 4))
+    return {"roots": float(roots), "points": float(pts), "seconds": float(pts * per_point)}
+
+
+def delay_roots(problem: DelayProblem, region, *, force: bool = False) -> DelayRoots:
+    """All zeros of f(s) = det(sum_i A_i(s) e^(-tau_i s)) in a rectangle, certified.
+
+    Parameters
+    ----------
+    problem : DelayProblem
+        From :meth:`DelayProblem.from_matrices`, ``from_state_space`` or
+        ``from_quasipolynomial``.
+    region : sequence of 4 float
+        (re_min, re_max, im_min, im_max) [1/time unit].
+    force : bool
+        Go on even when :func:`estimate_work` expects more than WORK_SECONDS.
+
+    Returns
+    -------
+    DelayRoots
+        ``complete`` says whether the argument-principle count equals the roots found;
+        ``certified`` per root whether its disc was proven to hold exactly its
+        multiplicity of zeros; ``failures`` where anything failed.
+
+    Raises
+    ------
+    ParameterError
+        Empty, inverted or non-finite region.
+    WorkBudgetError
+        The estimate exceeds the budget and ``force`` is False.
+    """
+    if not isinstance(problem, DelayProblem):
+        raise ParameterError("problem must be a DelayProblem (see DelayProblem.from_matrices)")
+    t0 = time.perf_counter()
+    region = check_region(region)
+    spec = analyse(problem)
+    est = estimate_work(problem, region, spec)
+    if est["seconds"] > WORK_SECONDS and not force:
+        raise WorkBudgetError(
+            f"about {est['roots']:.0f} roots and {est['points']:.2g} evaluations expected "
+            f"(~{est['seconds']:.0f} s, budget {WORK_SECONDS:.0f} s); use --force (force=True) "
+            "to go on or shrink the region")
+    solver = _Solver(problem, region)
+    solver.run()
+    roots, mult = solver.roots_array()
+    cert = _certify(problem, region, roots, mult, solver.ev)
+    inside = _inside(roots, region)
+    found = int(mult[inside].sum()) if roots.size else 0
+    failures = list(solver.failures)
+    complete = solver.count >= 0 and found == solver.count and not failures
+    if solver.count >= 0 and found != solver.count and not failures:
+        failures.append({"rectangle": list(region), "count": solver.count, "found": found,
+                         "message": "the roots found do not add up to the count"})
+    res = residual(problem, roots) if roots.size else np.zeros(0)
+    return DelayRoots(
+        problem=problem, region=region, roots=roots, multiplicities=mult,
+        certified=cert["certified"], radii=cert["radius"], sign=cert["sign"],
+        residuals=res, count=solver.count, complete=bool(complete), failures=failures,
+        method=solver.method(), spectrum=spec, evaluations=solver.ev_points(),
+        seconds=time.perf_counter() - t0, estimate=est)
+
+
+def _inside(z, region):
+    return (z.real > region[0]) & (z.real < region[1]) & (z.imag > region[2]) & (z.imag < region[3])
+
+
+class _Solver:
+    """The subdivision tree, Newton in the one-zero cells, mpmath for clusters."""
+
+    def __init__(self, problem, region):
+        self.p = problem
+        self.region = region
+        self.ev = _Evaluator(problem)
+        self.points = 0
+        self.failures = []
+        self.found = []            # (root, multiplicity)
+        self.count = -1
+        self.used_mp_polish = 0
+        self.used_cluster = 0
+
+    def method(self) -> str:
+        m = "argument principle + subdivision + Newton (numpy)"
+        if self.ev.mp_count or self.used_mp_polish or self.used_cluster:
+            m += f"; mpmath: {self.ev.mp_count} contour points, {self.used_mp_polish} polished roots, " \
+                 f"{self.used_cluster} clusters"
+        return m
+
+    def ev_points(self) -> int:
+        return int(self.points)
+
+    def _count(self, rects):
+        c = count_rectangles(self.p, rects, evaluator=self.ev)
+        self.points += int(c.points.sum())
+        return c
+
+    def run(self):
+        top = self._count(np.array([self.region]))
+        if not top.ok[0]:
+            self.failures.append({"rectangle": list(self.region), "count": None, "found": None,
+                                  "message": "count on the region's boundary failed: "
+                                             + top.message[0]})
+            return
+        self.count = int(top.count[0])
+        cells = np.array([self.region], float)
+        counts = top.count.copy()
+        moments = top.moments.copy()
+        centres, scales = top.centre.copy(), top.scale.copy()
+        while cells.shape[0]:
+            nz = counts > 0
+            cells, counts, moments, centres, scales = (cells[nz], counts[nz], moments[nz],
+                                                       centres[nz], scales[nz])
+            if not cells.shape[0]:
+                break
+            diag = np.hypot(cells[:, 1] - cells[:, 0], cells[:, 3] - cells[:, 2])
+            size_rel = diag / (1 + np.abs(centres))
+            one = counts == 1
+            clus = (counts >= 2) & (size_rel <= CLUSTER_SIZE)
+            split2 = (counts >= 2) & ~clus
+            new = []
+            if np.any(one):
+                ok = self._newton_cells(cells[one], centres[one] + scales[one] * moments[one, 1])
+                retry = cells[one][~ok]
+                tiny = np.hypot(retry[:, 1] - retry[:, 0], retry[:, 3] - retry[:, 2]) <= \
+                    MIN_CELL * (1 + np.abs(0.5 * (retry[:, 0] + retry[:, 1])
+                                           + 0.5j * (retry[:, 2] + retry[:, 3])))
+                for r in retry[tiny]:
+                    self.failures.append({"rectangle": r.tolist(), "count": 1, "found": 0,
+                                          "message": "Newton's method did not converge in this cell"})
+                if np.any(~tiny):
+                    new.append((_quarter(retry[~tiny]), None))
+            for i in np.flatnonzero(clus):
+                if not self._cluster(cells[i], int(counts[i])):
+                    # split further unless hopeless
+                    if size_rel[i] > MIN_CELL:
+                        new.append((_halves(cells[i:i + 1], CUT[0]), int(counts[i])))
+                    else:
+                        self.failures.append({"rectangle": cells[i].tolist(), "count": int(counts[i]),
+                                              "found": 0, "message": "cluster solver failed"})
+            if np.any(split2):
+                new.append((_halves(cells[split2], CUT[0]), counts[split2], cells[split2]))
+            cells, counts, moments, centres, scales = self._count_children(new)
+
+    def _count_children(self, new):
+        """Count the children of this level's cuts; cuts through a zero are moved."""
+        out = []
+        for item in new:
+            kids = item[0]
+            parents = item[2] if len(item) > 2 else None
+            pc = item[1]
+            c = self._count(kids)
+            if parents is None or pc is None:
+                # quarters of one-zero cells or halves of a cluster cell: accept counts; a
+                # failed child is reported
+                for j in np.flatnonzero(~c.ok):
+                    self.failures.append({"rectangle": kids[j].tolist(), "count": None, "found": None,
+                                          "message": "count failed: " + c.message[j]})
+                okk = c.ok
+                out.append((kids[okk], c.count[okk], c.moments[okk], c.centre[okk], c.scale[okk]))
+                continue
+            npar = parents.shape[0]
+            kc = c.count.reshape(npar, 2)
+            kok = c.ok.reshape(npar, 2).all(axis=1)
+            good = kok & (kc.sum(axis=1) == pc)
+            idx = np.repeat(good, 2)
+            out.append((kids[idx], c.count[idx], c.moments[idx], c.centre[idx], c.scale[idx]))
+            bad = np.flatnonzero(~good)
+            for b in bad:
+                done = False
+                for frac in CUT[1:]:
+                    k2 = _halves(parents[b:b + 1], frac)
+                    c2 = self._count(k2)
+                    if c2.ok.all() and c2.count.sum() == pc[b]:
+                        out.append((k2, c2.count, c2.moments, c2.centre, c2.scale))
+                        done = True
+                        break
+                if not done:
+                    msg = next((m for m in c.message[2 * b:2 * b + 2] if m), "")
+                    self.failures.append({"rectangle": parents[b].tolist(), "count": int(pc[b]),
+                                          "found": None, "message": "no cut of this rectangle could be "
+                                          "counted: " + (msg or "halves do not add up")})
+        if not out:
+            return (np.zeros((0, 4)), np.zeros(0, int), np.zeros((0, 8), complex), np.zeros(0, complex),
+                    np.zeros(0))
+        return tuple(np.concatenate([o[k] for o in out]) for k in range(5))
+
+    def _newton_cells(self, cells, start):
+        """Newton in each one-zero cell; returns bool (root found inside the cell)."""
+        cx = 0.5 * (cells[:, 0] + cells[:, 1]) + 0.5j * (cells[:, 2] + cells[:, 3])
+        diag = np.hypot(cells[:, 1] - cells[:, 0], cells[:, 3] - cells[:, 2])
+        s = np.where(np.isfinite(start), start, cx)
+        s = np.clip(s.real, cells[:, 0], cells[:, 1]) + 1j * np.clip(s.imag, cells[:, 2], cells[:, 3])
+        active = np.ones(s.size, bool)
+        conv = np.zeros(s.size, bool)
+        errb = np.full(s.size, np.inf)
+        for _ in range(NEWTON_STEPS):
+            idx = np.flatnonzero(active)
+            if not idx.size:
+                break
+            v = evaluate(self.p, s[idx])
+            self.points += idx.size
+            with np.errstate(divide="ignore", invalid="ignore"):
+                step = 1.0 / v.dlog
+                eb = v.relerr / np.abs(v.dlog)        # rounding-limited accuracy of the root
+            step = np.where(np.isfinite(step), step, 0.0)
+            big = np.abs(step) > 0.5 * diag[idx]
+            step = np.where(big, step * 0.5 * diag[idx] / np.maximum(np.abs(step), 1e-300), step)
+            s[idx] = s[idx] - step
+            done = (np.abs(step) <= 4 * EPS * (1 + np.abs(s[idx]))) | \
+                   ((np.abs(step) <= 1e-3 * eb) & ~big) | (v.logabs == -np.inf)
+            errb[idx] = np.where(np.isfinite(eb), eb, 0.0)
+            outside = ((s[idx].real < cells[idx, 0] - diag[idx]) | (s[idx].real > cells[idx, 1] + diag[idx])
+                       | (s[idx].imag < cells[idx, 2] - diag[idx]) | (s[idx].imag > cells[idx, 3] + diag[idx]))
+            conv[idx[done]] = True
+            active[idx[done | outside]] = False
+        # one more Newton step's worth: accept only roots in the cell
+        inside = ((s.real >= cells[:, 0]) & (s.real <= cells[:, 1]) & (s.imag >= cells[:, 2])
+                  & (s.imag <= cells[:, 3]))
+        ok = conv & inside
+        for j in np.flatnonzero(ok):
+            z = s[j]
+            if errb[j] > ROOT_TOL * (1 + abs(z)):
+                z2 = self._polish(z, 1)
+                if z2 is None or not (cells[j, 0] <= z2.real <= cells[j, 1]
+                                      and cells[j, 2] <= z2.imag <= cells[j, 3]):
+                    ok[j] = False
+                    continue
+                z = z2
+            self.found.append((complex(z), 1))
+        return ok
+
+    def _polish(self, z, m, dps=POLISH_DPS):
+        self.used_mp_polish += 1
+        fun = MpFunction(self.p, dps)
+        r, step = fun.newton(z, m)
+        if not (step <= 10.0 ** (-dps // 2) * (1 + abs(complex(r)))):
+            return None
+        return complex(r)
+
+    def _cluster(self, cell, k) -> bool:
+        """Solve a small cell holding k >= 2 zeros in mpmath; True when all k were found."""
+        self.used_cluster += 1
+        c = 0.5 * (cell[0] + cell[1]) + 0.5j * (cell[2] + cell[3])
+        R = 0.6 * math.hypot(cell[1] - cell[0], cell[3] - cell[2])
+        disc = count_discs(self.p, [c], [R], evaluator=self.ev)
+        self.points += int(disc.points.sum())
+        if not disc.ok[0]:
+            return False
+        kc = int(disc.count[0])
+        dps = min(16 * kc + 40, 240)
+        fun = MpFunction(self.p, dps)
+        with mpmath.workdps(dps):
+            cm = mpmath.mpc(c)
+            Rm = mpmath.mpf(R)
+            prev = None
+            nq = 64
+            sums = None
+            while nq <= MAX_QUAD:
+                w = [mpmath.expjpi(mpmath.mpf(2 * j) / nq) for j in range(nq)]
+                vals = []
+                for wj in w:
+                    _, dl, _ = fun.f_dlog(cm + Rm * wj)
+                    vals.append(dl)
+                self.points += nq
+                sums = [mpmath.fsum(Rm * vals[j] * w[j] ** (p + 1) for j in range(nq)) / nq
+                        for p in range(kc + 1)]
+                if prev is not None and max(abs(a - b) for a, b in zip(sums, prev)) < \
+                        mpmath.mpf(10) ** (-(dps - 12)):
+                    break
+                prev = sums
+                nq *= 2
+            else:
+                return False
+            if abs(sums[0] - kc) > 1e-6:
+                return False
+            # Newton's identities: e_1..e_k from the power sums p_1..p_k
+            e = [mpmath.mpf(1)]
+            for m in range(1, kc + 1):
+                e.append(mpmath.fsum((-1) ** (i - 1) * e[m - i] * sums[i] for i in range(1, m + 1)) / m)
+            coeffs = [(-1) ** i * e[i] for i in range(kc + 1)]      # u^k - e1 u^(k-1) + ...
+            try:
+                u = mpmath.polyroots(coeffs, maxsteps=400, extraprec=4 * dps)
+            except mpmath.libmp.libhyper.NoConvergence:
+                return False
+            z = [cm + Rm * ui for ui in u]
+            # group coinciding roots
+            groups = []
+            for zi in z:
+                for g in groups:
+                    if abs(zi - g[0]) <= COINCIDE * (1 + abs(g[0])) * 1e2:
+                        g.append(zi)
+                        break
+                else:
+                    groups.append([zi])
+            out = []
+            for g in groups:
+                m = len(g)
+                z0 = mpmath.fsum(g) / m
+                r, step = fun.newton(z0, m, steps=40)
+                if not (step <= 10.0 ** (-dps // 2) * (1 + abs(complex(r)))):
+                    r = z0
+                out.append((r, m))
+            # merge again after polishing
+            final = []
+            for r, m in out:
+                for f in final:
+                    if abs(r - f[0]) <= COINCIDE * (1 + abs(f[0])):
+                        f[1] += m
+                        break
+                else:
+                    final.append([r, m])
+        kept = [(complex(r), m) for r, m in final
+                if cell[0] <= complex(r).real <= cell[1] and cell[2] <= complex(r).imag <= cell[3]]
+        if sum(m for _, m in kept) != k:
+            return False
+        self.found.extend(kept)
+        return True
+
+    def roots_array(self):
+        if not self.found:
+            return np.zeros(0, complex), np.zeros(0, int)
+        z = np.array([r for r, _ in self.found])
+        m = np.array([k for _, k in self.found])
+        order = np.lexsort((z.imag, -z.real))
+        return z[order], m[order]
+
+
+def _halves(cells, frac):
+    """Cut each cell across its longer side at ``frac`` of that side."""
+    out = []
+    for x0, x1, y0, y1 in cells:
+        if (x1 - x0) >= (y1 - y0):
+            xm = x0 + frac * (x1 - x0)
+            out += [(x0, xm, y0, y1), (xm, x1, y0, y1)]
+        else:
+            ym = y0 + frac * (y1 - y0)
+            out += [(x0, x1, y0, ym), (x0, x1, ym, y1)]
+    return np.array(out, float).reshape(-1, 4)
+
+
+def _quarter(cells):
+    out = []
+    for x0, x1, y0, y1 in cells:
+        xm = x0 + CUT[0] * (x1 - x0)
+        ym = y0 + CUT[0] * (y1 - y0)
+        out += [(x0, xm, y0, ym), (xm, x1, y0, ym), (x0, xm, ym, y1), (xm, x1, ym, y1)]
+    return np.array(out, float).reshape(-1, 4)
+
+
+def _certify(problem, region, roots, mult, ev):
+    """Per-root discs proven (argument principle) to hold exactly the multiplicity."""
+    nr = roots.size
+    out = {"certified": np.zeros(nr, bool), "radius": np.full(nr, np.nan), "sign": np.zeros(nr, int)}
+    if nr == 0:
+        return out
+    scale = 1 + np.abs(roots)
+    if nr > 1:
+        from scipy.spatial import cKDTree
+        tree = cKDTree(np.c_[roots.real, roots.imag])
+        d, _ = tree.query(np.c_[roots.real, roots.imag], k=2)
+        near = d[:, 1]
+    else:
+        near = np.full(1, np.inf)
+    edge = np.min(np.abs(np.c_[roots.real - region[0], region[1] - roots.real,
+                               roots.imag - region[2], region[3] - roots.imag]), axis=1)
+    rho = np.minimum.reduce([DISC_FRACTION * near, 0.5 * edge, DISC_MAX * scale])
+    on_axis = np.abs(roots.real) <= AXIS_ROUNDING * scale
+    near_axis = (np.abs(roots.real) < rho / 0.5) & ~on_axis
+    rho = np.where(near_axis, np.minimum(rho, 0.5 * np.abs(roots.real)), rho)
+    ok = rho > DISC_MIN * scale
+    idx = np.flatnonzero(ok)
+    cert = np.zeros(nr, bool)
+    for attempt in range(2):
+        if not idx.size:
+            break
+        c = count_discs(problem, roots[idx], rho[idx], evaluator=ev)
+        good = c.ok & (c.count == mult[idx])
+        cert[idx[good]] = True
+        idx = idx[~good]
+        rho[idx] *= 0.1
+        idx = idx[rho[idx] > DISC_MIN * scale[idx]]
+    out["certified"] = cert
+    out["radius"] = np.where(cert, rho, np.nan)
+    sign = np.sign(roots.real).astype(int)
+    sign = np.where(on_axis | ~cert | (np.abs(roots.real) <= np.where(cert, rho, np.inf)), 0, sign)
+    out["sign"] = sign
+    return out
