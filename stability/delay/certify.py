@@ -39,7 +39,7 @@ RESOLVE = 1e-3                  # a value whose relative rounding bound exceeds 
 MP_DPS = (30, 60, 120)          # mpmath precisions tried where double precision cannot decide
 MIN_SEGMENT = 1e-15             # segments shorter than this (relative to 1 + |s|) cannot be resolved
 INTEGER_TOL = 1e-6              # |winding - nearest integer| allowed (rounding of the phase sum)
-MAX_LEVELS = 80                 # bisection levels
+MAX_LEVELS = 120                # bisection levels
 N_MOMENTS = 8                   # power sums p = 0..N_MOMENTS-1 accumulated per contour
 
 
@@ -63,6 +63,8 @@ class ContourCount:
     moments : ndarray complex (ncontours, N_MOMENTS)
         Power sums of the zeros inside, in the scaled variable (s - centre)/scale.
     centre, scale : ndarray
+    where : ndarray complex
+        Where a failed contour failed (NaN elsewhere).
     """
 
     count: np.ndarray
@@ -74,6 +76,7 @@ class ContourCount:
     moments: np.ndarray
     centre: np.ndarray
     scale: np.ndarray
+    where: np.ndarray = None
 
 
 class _Geometry:
@@ -181,11 +184,15 @@ def count_contours(problem, kind, params, samples=None, max_points: int = 20_000
     message = [""] * nc
     failed = np.zeros(nc, bool)
 
-    def fail(idx, text_for):
+    where = np.full(nc, np.nan + 0j)
+
+    def fail(idx, text_for, loc=None):
         for i in np.unique(idx):
             if not failed[i]:
                 failed[i] = True
                 message[i] = text_for(i)
+                if loc is not None:
+                    where[i] = loc(i)
 
     # segments: consecutive samples of each contour (closing the loop)
     first = np.r_[True, cid[1:] != cid[:-1]]
@@ -199,7 +206,8 @@ def count_contours(problem, kind, params, samples=None, max_points: int = 20_000
                dl=v.dlog[L], dr=v.dlog[R], ul=unres[L], ur=unres[R])
     if np.any(unres):
         bad_pts = np.flatnonzero(unres)
-        fail(cid[bad_pts], lambda i: _where_msg(s[bad_pts[cid[bad_pts] == i][0]]))
+        fail(cid[bad_pts], lambda i: _where_msg(s[bad_pts[cid[bad_pts] == i][0]]),
+             lambda i: s[bad_pts[cid[bad_pts] == i][0]])
     wind = np.zeros(nc)
     moments = np.zeros((nc, N_MOMENTS), complex)
     total = int(points.sum())
@@ -229,7 +237,8 @@ def count_contours(problem, kind, params, samples=None, max_points: int = 20_000
         tiny = np.abs(seg["sr"] - seg["sl"]) <= MIN_SEGMENT * (1 + np.abs(seg["sl"]))
         if np.any(tiny):
             ti = np.flatnonzero(tiny)
-            fail(c[ti], lambda i: _where_msg(seg["sl"][ti[c[ti] == i][0]]))
+            fail(c[ti], lambda i: _where_msg(seg["sl"][ti[c[ti] == i][0]]),
+                 lambda i: seg["sl"][ti[c[ti] == i][0]])
             keep = ~tiny
             seg = {k: a[keep] for k, a in seg.items()}
             c = seg["cid"]
@@ -244,12 +253,13 @@ def count_contours(problem, kind, params, samples=None, max_points: int = 20_000
         points += np.bincount(c, minlength=nc)
         if np.any(um):
             bi = np.flatnonzero(um)
-            fail(c[bi], lambda i: _where_msg(sm[bi[c[bi] == i][0]]))
+            fail(c[bi], lambda i: _where_msg(sm[bi[c[bi] == i][0]]), lambda i: sm[bi[c[bi] == i][0]])
         left = dict(seg, tr=tm, sr=sm, lr=vm.logabs, pr=vm.phase, dr=vm.dlog, ur=um)
         right = dict(seg, tl=tm, sl=sm, ll=vm.logabs, pl=vm.phase, dl=vm.dlog, ul=um)
         seg = {k: np.concatenate([left[k], right[k]]) for k in seg}
     else:
-        fail(seg["cid"], lambda i: "phase refinement did not finish")
+        fail(seg["cid"], lambda i: "phase refinement did not finish near s = "
+             + _fmt(seg["sl"][seg["cid"] == i][0]), lambda i: seg["sl"][seg["cid"] == i][0])
     raw = wind / (2 * np.pi)
     cnt = np.rint(raw).astype(int)
     off = np.abs(raw - cnt) > INTEGER_TOL
@@ -262,12 +272,15 @@ def count_contours(problem, kind, params, samples=None, max_points: int = 20_000
         mp_points[:] = -1      # not tracked per contour: -1 means "some"
     return ContourCount(count=cnt, winding_raw=raw, ok=~failed, message=message, points=points,
                         mp_points=mp_points, moments=moments / (2j * np.pi), centre=centre,
-                        scale=scale)
+                        scale=scale, where=where)
+
+
+def _fmt(s):
+    return f"{s.real:.12g}{s.imag:+.12g}j"
 
 
 def _where_msg(s):
-    return (f"a zero lies on or within rounding of the contour near s = {s.real:.12g}"
-            f"{s.imag:+.12g}j")
+    return "a zero lies on or within rounding of the contour near s = " + _fmt(s)
 
 
 def default_samples(problem, kind, p) -> np.ndarray:

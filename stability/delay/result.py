@@ -41,6 +41,9 @@ class DelayRoots:
     failures : list of dict
         Each failed (sub-)rectangle: "rectangle", "count", "found", "message".
     method : str
+    notes : list of str
+        Remarks that are not failures (e.g. an edge through a zero moved outward;
+        ``region`` is then the rectangle actually used).
     spectrum : Spectrum
         Kind (retarded / neutral / advanced), chain asymptotes, essential spectrum.
     evaluations, seconds, estimate
@@ -60,6 +63,7 @@ class DelayRoots:
     failures: list
     method: str
     spectrum: object
+    notes: list = field(default_factory=list)
     evaluations: int = 0
     seconds: float = 0.0
     estimate: dict = field(default_factory=dict)
@@ -159,6 +163,7 @@ class DelayRoots:
                                                       self.rightmost["root"].imag],
                            "radius": fnum(self.rightmost["radius"])}),
             "failures": self.failures,
+            "notes": self.notes,
             "region": list(self.region),
             "method": self.method,
             "evaluations": int(self.evaluations),

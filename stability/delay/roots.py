@@ -50,6 +50,7 @@ CLUSTER_SIZE = 3e-3        # cells below this diagonal (relative to 1 + |s|) go 
 MIN_CELL = 1e-11           # a one-zero cell below this size where Newton still fails: failure
 NEWTON_STEPS = 60
 ROOT_TOL = 1e-13           # relative accuracy a double-precision root must reach, else mpmath
+MP_NEWTON_SIZE = 1e-7     # one-zero cells below this size (relative) where double Newton fails: mpmath
 POLISH_DPS = 40            # digits of the mpmath polish of ill-conditioned simple roots
 COINCIDE = 1e-12           # roots closer than this (relative) at cluster precision are one root
 DISC_FRACTION = 0.4        # disc radius at most this fraction of the distance to the nearest root
@@ -58,6 +59,7 @@ DISC_MIN = 1e-15           # radii below this (relative) are not attempted
 AXIS_ROUNDING = 1e-13      # |Re s| below this (relative to 1 + |s|): on the axis within rounding
 WORK_SECONDS = 60.0        # refuse (WorkBudgetError) estimates above this unless force=True
 POINTS_PER_ROOT = 500      # evaluations per root (subdivision, Newton, disc) in the estimate
+EDGE_MOVES = (1e-7, 1e-5, 1e-3)   # outward moves (relative to the region size) of an edge through a zero
 MAX_QUAD = 1024            # trapezoidal nodes of the cluster solver at most
 
 
@@ -119,6 +121,7 @@ def delay_roots(problem: DelayProblem, region, *, force: bool = False) -> DelayR
             "to go on or shrink the region")
     solver = _Solver(problem, region)
     solver.run()
+    region = solver.region              # edges moved outward where one passed through a zero
     roots, mult = solver.roots_array()
     cert = _certify(problem, region, roots, mult, solver.ev)
     inside = _inside(roots, region)
@@ -133,7 +136,7 @@ def delay_roots(problem: DelayProblem, region, *, force: bool = False) -> DelayR
         problem=problem, region=region, roots=roots, multiplicities=mult,
         certified=cert["certified"], radii=cert["radius"], sign=cert["sign"],
         residuals=res, count=solver.count, complete=bool(complete), failures=failures,
-        method=solver.method(), spectrum=spec, evaluations=solver.ev_points(),
+        method=solver.method(), spectrum=spec, notes=solver.notes, evaluations=solver.ev_points(),
         seconds=time.perf_counter() - t0, estimate=est)
 
 
@@ -154,6 +157,7 @@ class _Solver:
         self.count = -1
         self.used_mp_polish = 0
         self.used_cluster = 0
+        self.notes = []
 
     def method(self) -> str:
         m = "argument principle + subdivision + Newton (numpy)"
@@ -171,7 +175,23 @@ class _Solver:
         return c
 
     def run(self):
-        top = self._count(np.array([self.region]))
+        region = list(self.region)
+        size = max(region[1] - region[0], region[3] - region[2])
+        for attempt in range(len(EDGE_MOVES) + 1):
+            top = self._count(np.array([region]))
+            if top.ok[0] or attempt == len(EDGE_MOVES) or not np.isfinite(top.where[0]):
+                break
+            # a zero on (or within rounding of) an edge: move that edge outward, say so
+            w = top.where[0]
+            dist = [abs(w.real - region[0]), abs(w.real - region[1]),
+                    abs(w.imag - region[2]), abs(w.imag - region[3])]
+            e = int(np.argmin(dist))
+            delta = EDGE_MOVES[attempt] * size
+            region[e] += -delta if e in (0, 2) else delta
+            self.notes.append(f"a zero lies on or within rounding of the region's edge near "
+                              f"s = {w.real:.10g}{w.imag:+.10g}j; that edge was moved outward "
+                              f"by {delta:.3g}")
+        self.region = tuple(region)
         if not top.ok[0]:
             self.failures.append({"rectangle": list(self.region), "count": None, "found": None,
                                   "message": "count on the region's boundary failed: "
@@ -303,6 +323,16 @@ class _Solver:
                     continue
                 z = z2
             self.found.append((complex(z), 1))
+        # small cells where double precision cannot settle the iterate: Newton in mpmath
+        small = ~ok & (diag <= MP_NEWTON_SIZE * (1 + np.abs(cx)))
+        for j in np.flatnonzero(small):
+            for dps in (POLISH_DPS, 2 * POLISH_DPS):
+                z2 = self._polish(cx[j], 1, dps)
+                if z2 is not None and (cells[j, 0] <= z2.real <= cells[j, 1]
+                                       and cells[j, 2] <= z2.imag <= cells[j, 3]):
+                    self.found.append((z2, 1))
+                    ok[j] = True
+                    break
         return ok
 
     def _polish(self, z, m, dps=POLISH_DPS):
@@ -396,6 +426,8 @@ class _Solver:
         if not self.found:
             return np.zeros(0, complex), np.zeros(0, int)
         z = np.array([r for r, _ in self.found])
+        if self.p.is_real:      # mpmath leaves |Im| ~ 1e-30 on real roots: they are real
+            z = np.where(np.abs(z.imag) <= 1e-20 * (1 + np.abs(z)), z.real + 0j, z)
         m = np.array([k for _, k in self.found])
         order = np.lexsort((z.imag, -z.real))
         return z[order], m[order]
