@@ -167,8 +167,8 @@ def test_root_1e9_from_the_axis_sign_certified():
         r = delay_roots(p, (-8, 1, 0.2, 30))
         # independent: mpmath.findroot at 50 digits on the same (double) coefficients
         with mpmath.workdps(50):
-            z = mpmath.findroot(lambda s: s + mpmath.mpf(a) + mpmath.mpf(b) * mpmath.exp(-s),
-                                mpmath.mpc(s0))
+            am, bm = mpmath.mpf(a), mpmath.mpf(b)
+            z = mpmath.findroot(lambda s, am=am, bm=bm: s + am + bm * mpmath.exp(-s), mpmath.mpc(s0))
         i = np.argmin(np.abs(r.roots - s0))
         assert abs(r.roots[i] - complex(z)) < 1e-15
         assert r.certified[i] and r.sign[i] == np.sign(float(z.real)) and r.radii[i] < 1e-9
@@ -270,14 +270,16 @@ def test_ten_by_ten_state_space():
     A1 = rng.normal(scale=0.3, size=(10, 10))
     r = delay_roots(DelayProblem.from_state_space(A0, [A1], [1.0]), (-3, 1, -15, 15))
     assert r.complete and r.certified.all() and r.count >= 30
+    def det_mp(s):
+        M = mpmath.matrix(10, 10)
+        e = mpmath.exp(-s)
+        for i in range(10):
+            for j in range(10):
+                M[i, j] = (s if i == j else 0) - A0[i, j] - A1[i, j] * e
+        return mpmath.det(M)
     with mpmath.workdps(30):
         for z in r.roots[::8]:
-            s = mpmath.mpc(z)
-            M = mpmath.matrix(10, 10)
-            for i in range(10):
-                for j in range(10):
-                    M[i, j] = (s if i == j else 0) - A0[i, j] - A1[i, j] * mpmath.exp(-s)
-            zz = mpmath.findroot(lambda x: mpmath.det(M + (x - s) * mpmath.eye(10)), s)
+            zz = mpmath.findroot(det_mp, mpmath.mpc(z))
             assert abs(complex(zz) - z) < 1e-9 * (1 + abs(z))
 
 

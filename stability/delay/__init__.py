@@ -9,12 +9,12 @@ Modules: :mod:`.problem` (input forms), :mod:`.evaluate` (f, f'/f, rounding boun
 :mod:`.spectrum` (retarded / neutral, asymptotes), :mod:`.certify` (argument-principle
 counts), :mod:`.roots` (the solver), :mod:`.result` (:class:`DelayRoots`).
 """
-from .problem import DelayProblem, check_region
-from .evaluate import evaluate, evaluate_mp
-from .spectrum import Spectrum, analyse
 from .certify import count_discs, count_rectangles
+from .evaluate import evaluate, evaluate_mp
+from .problem import DelayProblem, check_region
 from .result import DelayRoots
 from .roots import delay_roots, estimate_work
+from .spectrum import Spectrum, analyse
 
 __all__ = ["DelayProblem", "DelayRoots", "Spectrum", "analyse", "check_region", "count_discs",
            "count_rectangles", "delay_roots", "estimate_work", "evaluate", "evaluate_mp"]

@@ -30,7 +30,7 @@ import numpy as np
 
 from .evaluate import MpFunction, evaluate, evaluate_mp
 
-__all__ = ["ContourCount", "count_contours", "count_rectangles", "count_discs"]
+__all__ = ["ContourCount", "count_contours", "count_discs", "count_rectangles"]
 
 MAX_PHASE_STEP = np.pi / 4      # largest accepted phase step between neighbouring samples
 PREDICT_MAX = 0.75              # largest accepted |predicted increment of log f| per segment
@@ -201,9 +201,9 @@ def count_contours(problem, kind, params, samples=None, max_points: int = 20_000
     nxt[np.r_[start_idx[1:] - 1, cid.size - 1]] = start_idx
     L = np.arange(cid.size)
     R = nxt
-    seg = dict(cid=cid[L], tl=t[L], tr=np.where(R == start_idx[cid[L]], t[R] + 1.0, t[R]),
-               sl=s[L], sr=s[R], ll=v.logabs[L], lr=v.logabs[R], pl=v.phase[L], pr=v.phase[R],
-               dl=v.dlog[L], dr=v.dlog[R], ul=unres[L], ur=unres[R])
+    seg = {"cid": cid[L], "tl": t[L], "tr": np.where(R == start_idx[cid[L]], t[R] + 1.0, t[R]),
+           "sl": s[L], "sr": s[R], "ll": v.logabs[L], "lr": v.logabs[R], "pl": v.phase[L],
+           "pr": v.phase[R], "dl": v.dlog[L], "dr": v.dlog[R], "ul": unres[L], "ur": unres[R]}
     if np.any(unres):
         bad_pts = np.flatnonzero(unres)
         fail(cid[bad_pts], lambda i: _where_msg(s[bad_pts[cid[bad_pts] == i][0]]),
@@ -237,8 +237,9 @@ def count_contours(problem, kind, params, samples=None, max_points: int = 20_000
         tiny = np.abs(seg["sr"] - seg["sl"]) <= MIN_SEGMENT * (1 + np.abs(seg["sl"]))
         if np.any(tiny):
             ti = np.flatnonzero(tiny)
-            fail(c[ti], lambda i: _where_msg(seg["sl"][ti[c[ti] == i][0]]),
-                 lambda i: seg["sl"][ti[c[ti] == i][0]])
+            bad_s, bad_c = seg["sl"][ti], c[ti]
+            fail(bad_c, lambda i, bs=bad_s, bc=bad_c: _where_msg(bs[bc == i][0]),
+                 lambda i, bs=bad_s, bc=bad_c: bs[bc == i][0])
             keep = ~tiny
             seg = {k: a[keep] for k, a in seg.items()}
             c = seg["cid"]
@@ -253,13 +254,16 @@ def count_contours(problem, kind, params, samples=None, max_points: int = 20_000
         points += np.bincount(c, minlength=nc)
         if np.any(um):
             bi = np.flatnonzero(um)
-            fail(c[bi], lambda i: _where_msg(sm[bi[c[bi] == i][0]]), lambda i: sm[bi[c[bi] == i][0]])
+            bad_s, bad_c = sm[bi], c[bi]
+            fail(bad_c, lambda i, bs=bad_s, bc=bad_c: _where_msg(bs[bc == i][0]),
+                 lambda i, bs=bad_s, bc=bad_c: bs[bc == i][0])
         left = dict(seg, tr=tm, sr=sm, lr=vm.logabs, pr=vm.phase, dr=vm.dlog, ur=um)
         right = dict(seg, tl=tm, sl=sm, ll=vm.logabs, pl=vm.phase, dl=vm.dlog, ul=um)
         seg = {k: np.concatenate([left[k], right[k]]) for k in seg}
     else:
-        fail(seg["cid"], lambda i: "phase refinement did not finish near s = "
-             + _fmt(seg["sl"][seg["cid"] == i][0]), lambda i: seg["sl"][seg["cid"] == i][0])
+        bad_s, bad_c = seg["sl"], seg["cid"]
+        fail(bad_c, lambda i, bs=bad_s, bc=bad_c: "phase refinement did not finish near s = "
+             + _fmt(bs[bc == i][0]), lambda i, bs=bad_s, bc=bad_c: bs[bc == i][0])
     raw = wind / (2 * np.pi)
     cnt = np.rint(raw).astype(int)
     off = np.abs(raw - cnt) > INTEGER_TOL

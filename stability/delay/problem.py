@@ -20,15 +20,15 @@ and sorted ascending.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
 import math
-from typing import Sequence
+from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
 from ..errors import ParameterError
 
-__all__ = ["DelayProblem", "MAX_DIMENSION"]
+__all__ = ["MAX_DIMENSION", "DelayProblem"]
 
 MAX_DIMENSION = 60      # n x n matrices beyond this are refused (the engine targets n <= ~20)
 MAX_DEGREE = 200        # polynomial degree of one entry
@@ -143,7 +143,7 @@ class DelayProblem:
 
     # ----- constructors -----------------------------------------------------------------
     @classmethod
-    def from_matrices(cls, delays: Sequence[float], matrices) -> "DelayProblem":
+    def from_matrices(cls, delays: Sequence[float], matrices) -> DelayProblem:
         """Build from delays and matrices A_i(s) (entries: ascending coefficient lists).
 
         Parameters
@@ -168,7 +168,7 @@ class DelayProblem:
         return cls(coefs, d, "matrices")
 
     @classmethod
-    def from_state_space(cls, A0, delayed: Sequence, delays: Sequence[float]) -> "DelayProblem":
+    def from_state_space(cls, A0, delayed: Sequence, delays: Sequence[float]) -> DelayProblem:
         """x'(t) = A0 x(t) + sum_i A_i x(t - tau_i): f(s) = det(s I - A0 - sum_i A_i e^(-tau_i s)).
 
         Parameters
@@ -201,7 +201,7 @@ class DelayProblem:
         return cls(coefs, np.concatenate([[0.0], d]), "state-space")
 
     @classmethod
-    def from_quasipolynomial(cls, coefs, delays: Sequence[float]) -> "DelayProblem":
+    def from_quasipolynomial(cls, coefs, delays: Sequence[float]) -> DelayProblem:
         """QPmR's form: h(s) = sum_i (sum_k coefs[i][k] s^k) e^(-delays[i] s).
 
         Parameters
@@ -223,7 +223,7 @@ class DelayProblem:
         return cls(c[:, None, None, :], d, "quasi-polynomial")
 
     @classmethod
-    def from_json(cls, data: dict) -> "DelayProblem":
+    def from_json(cls, data: dict) -> DelayProblem:
         """The ``delay-roots`` input: ``{"delays": [...], "matrices": [...]}`` (other keys ignored)."""
         if not isinstance(data, dict):
             raise ParameterError("the problem must be a JSON object with 'delays' and 'matrices'")

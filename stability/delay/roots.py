@@ -70,7 +70,7 @@ def estimate_work(problem: DelayProblem, region, spectrum=None) -> dict:
     about L / (2*pi) per unit of Im s (over all chains), plus at most ``degree`` roots
     of the polynomial part: roots ~ L * (im_max - im_min) / (2*pi) + degree.
     """
-    re0, re1, im0, im1 = check_region(region)
+    _, _, im0, im1 = check_region(region)
     sp = spectrum if spectrum is not None else analyse(problem)
     span = sp.exponent_span if sp.kind != "unknown" else problem.n * problem.tau_max
     roots = span * (im1 - im0) / (2 * np.pi) + max(sp.degree, problem.degree_bound())

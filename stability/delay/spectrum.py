@@ -32,9 +32,9 @@ discrete Fourier interpolation of det(sum_i A_i(s) z_i) in s and in the z_i
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from fractions import Fraction
-import math
 
 import numpy as np
 
