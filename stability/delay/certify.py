@@ -38,6 +38,8 @@ AGREE = 0.25                    # largest accepted |measured - predicted| increm
 RESOLVE = 1e-3                  # a value whose relative rounding bound exceeds this is redone in mpmath
 MP_DPS = (30, 60, 120)          # mpmath precisions tried where double precision cannot decide
 MIN_SEGMENT = 1e-15             # segments shorter than this (relative to 1 + |s|) cannot be resolved
+MIN_FRACTION = 1e-8             # ... or than this fraction of the contour's size (a zero that close
+                                # to the contour: move the contour rather than resolve it)
 INTEGER_TOL = 1e-6              # |winding - nearest integer| allowed (rounding of the phase sum)
 MAX_LEVELS = 120                # bisection levels
 N_MOMENTS = 8                   # power sums p = 0..N_MOMENTS-1 accumulated per contour
@@ -234,7 +236,8 @@ def count_contours(problem, kind, params, samples=None, max_points: int = 20_000
             break
         seg = {k: a[rej] for k, a in seg.items()}
         c = seg["cid"]
-        tiny = np.abs(seg["sr"] - seg["sl"]) <= MIN_SEGMENT * (1 + np.abs(seg["sl"]))
+        seglen = np.abs(seg["sr"] - seg["sl"])
+        tiny = (seglen <= MIN_SEGMENT * (1 + np.abs(seg["sl"]))) | (seglen <= MIN_FRACTION * scale[c])
         if np.any(tiny):
             ti = np.flatnonzero(tiny)
             bad_s, bad_c = seg["sl"][ti], c[ti]

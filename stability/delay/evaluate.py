@@ -14,8 +14,9 @@ nothing overflows for any Re s.
 
 Every value comes with ``relerr``, an a-priori bound of its relative rounding error
 (safety factor SAFETY): for a scalar, eps * sum_i (deg + 2 + tau_i |s|) |p_i|(|s|) |e^(-tau_i s)|
-over |f|; for a matrix, the same entrywise bound E propagated through the determinant,
-|d det / det| <= ||M^-1||_F (||E||_F + n eps ||M||_F).  Where relerr is not small, double
+over |f|; for a matrix, the same entrywise bound E propagated through the determinant to
+first order, |d det / det| = |trace(M^-1 dM)| <= sum_ij |M^-1_ji| (E_ij + n eps |M_ij|)
+(the second term is LU's backward error with partial pivoting).  Where relerr is not small, double
 precision cannot decide and :func:`evaluate_mp` (mpmath) is used instead.
 """
 from __future__ import annotations
@@ -110,10 +111,9 @@ def _matrix_block(problem, s):
                 except np.linalg.LinAlgError:
                     inv[j] = np.inf
         dlog[ok] = np.einsum("Nij,Nji->N", inv, dM[ok])
-        ninv = np.sqrt(np.sum(np.abs(inv) ** 2, axis=(1, 2)))
-        nE = np.sqrt(np.sum(Eabs[ok] ** 2, axis=(1, 2)))
-        nM = np.sqrt(np.sum(np.abs(Mi) ** 2, axis=(1, 2)))
-        relerr[ok] = SAFETY * EPS * ninv * (nE + n * nM)
+        # first order: d(det)/det = trace(M^-1 dM) <= sum_ij |M^-1_ji| |dM_ij|, with dM the
+        # entries' rounding bound plus LU's backward error (n eps |M|, partial pivoting)
+        relerr[ok] = SAFETY * EPS * np.einsum("Nji,Nij->N", np.abs(inv), Eabs[ok] + n * np.abs(Mi))
         logabs[ok] = n * shift[ok] + ld[ok]
         phase[ok] = np.angle(sign[ok])
     relerr = np.where(np.isfinite(relerr), relerr, np.inf)

@@ -47,9 +47,10 @@ __all__ = ["delay_roots", "estimate_work"]
 
 CUT = (0.5 + 0.0137, 0.5 - 0.0731, 0.5 + 0.1713, 0.5 - 0.2219)   # cut positions tried in turn
 CLUSTER_SIZE = 3e-3        # cells below this diagonal (relative to 1 + |s|) go to the cluster solver
+CLUSTER_ABS = 1e-2         # ... and below this diagonal in absolute terms (far from the origin)
 MIN_CELL = 1e-11           # a one-zero cell below this size where Newton still fails: failure
 NEWTON_STEPS = 60
-ROOT_TOL = 1e-13           # relative accuracy a double-precision root must reach, else mpmath
+ROOT_TOL = 1e-12           # relative accuracy a double-precision root must reach, else mpmath
 MP_NEWTON_SIZE = 1e-7     # one-zero cells below this size (relative) where double Newton fails: mpmath
 POLISH_DPS = 40            # digits of the mpmath polish of ill-conditioned simple roots
 COINCIDE = 1e-12           # roots closer than this (relative) at cluster precision are one root
@@ -177,6 +178,13 @@ class _Solver:
     def run(self):
         region = list(self.region)
         size = max(region[1] - region[0], region[3] - region[2])
+        if self.p.is_real:
+            # real coefficients: real roots lie on an edge along Im s = 0; move it out now
+            for e in (2, 3):
+                if region[e] == 0.0:
+                    region[e] = -EDGE_MOVES[0] * size if e == 2 else EDGE_MOVES[0] * size
+                    self.notes.append(f"the edge Im s = 0 holds the real roots (real coefficients); "
+                                      f"it was moved outward by {EDGE_MOVES[0] * size:.3g}")
         for attempt in range(len(EDGE_MOVES) + 1):
             top = self._count(np.array([region]))
             if top.ok[0] or attempt == len(EDGE_MOVES) or not np.isfinite(top.where[0]):
@@ -209,7 +217,7 @@ class _Solver:
             if not cells.shape[0]:
                 break
             diag = np.hypot(cells[:, 1] - cells[:, 0], cells[:, 3] - cells[:, 2])
-            size_rel = diag / (1 + np.abs(centres))
+            size_rel = diag / np.minimum(1 + np.abs(centres), CLUSTER_ABS / CLUSTER_SIZE)
             one = counts == 1
             clus = (counts >= 2) & (size_rel <= CLUSTER_SIZE)
             split2 = (counts >= 2) & ~clus
