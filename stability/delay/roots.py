@@ -234,7 +234,8 @@ class _Solver:
                 if np.any(~tiny):
                     new.append((_quarter(retry[~tiny]), None))
             for i in np.flatnonzero(clus):
-                if not self._cluster(cells[i], int(counts[i])):
+                mean = centres[i] + scales[i] * moments[i, 1] / counts[i]
+                if not self._cluster(cells[i], int(counts[i]), mean):
                     # split further unless hopeless
                     if size_rel[i] > MIN_CELL:
                         new.append((_halves(cells[i:i + 1], CUT[0]), int(counts[i])))
@@ -351,10 +352,17 @@ class _Solver:
             return None
         return complex(r)
 
-    def _cluster(self, cell, k) -> bool:
-        """Solve a small cell holding k >= 2 zeros in mpmath; True when all k were found."""
+    def _cluster(self, cell, k, mean=None) -> bool:
+        """Solve a small cell holding k >= 2 zeros in mpmath; True when all k were found.
+
+        The circle is centred on the zeros' mean (from the cell's boundary samples) when
+        that lies in the cell: the trapezoidal rule then converges fastest.
+        """
         self.used_cluster += 1
         c = 0.5 * (cell[0] + cell[1]) + 0.5j * (cell[2] + cell[3])
+        if mean is not None and np.isfinite(mean) and (cell[0] < mean.real < cell[1]
+                                                       and cell[2] < mean.imag < cell[3]):
+            c = complex(mean)
         R = 0.6 * math.hypot(cell[1] - cell[0], cell[3] - cell[2])
         disc = count_discs(self.p, [c], [R], evaluator=self.ev)
         self.points += int(disc.points.sum())
@@ -367,8 +375,9 @@ class _Solver:
             cm = mpmath.mpc(c)
             Rm = mpmath.mpf(R)
             prev = None
-            nq = 64
+            nq = 32
             sums = None
+            tol = mpmath.mpf(10) ** (-(dps - 12))
             while nq <= MAX_QUAD:
                 w = [mpmath.expjpi(mpmath.mpf(2 * j) / nq) for j in range(nq)]
                 vals = []
@@ -378,8 +387,8 @@ class _Solver:
                 self.points += nq
                 sums = [mpmath.fsum(Rm * vals[j] * w[j] ** (p + 1) for j in range(nq)) / nq
                         for p in range(kc + 1)]
-                if prev is not None and max(abs(a - b) for a, b in zip(sums, prev)) < \
-                        mpmath.mpf(10) ** (-(dps - 12)):
+                # geometric convergence: the error at nq is about (difference to nq/2)^2
+                if prev is not None and max(abs(a - b) for a, b in zip(sums, prev)) ** 2 < tol:
                     break
                 prev = sums
                 nq *= 2
