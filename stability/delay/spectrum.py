@@ -261,7 +261,8 @@ def _essential(diff):
     pos = e[e > 0]
     X = 10.0 * (1 + np.max(np.abs(np.log(t / t.max()))) + math.log(t.size)) / pos.min()
     sig = np.linspace(-X, X, 20001)
-    T = t[:, None] * np.exp(-e[:, None] * sig[None, :])
+    with np.errstate(over="ignore"):
+        T = t[:, None] * np.exp(-e[:, None] * sig[None, :])
     inside = 2 * T.max(axis=0) <= T.sum(axis=0)
     intervals = []
     if inside.any():
