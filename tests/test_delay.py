@@ -18,7 +18,7 @@ from scipy.special import lambertw
 
 import stability
 from stability.cli.delay import main as delay_main
-from stability.delay import DelayProblem, delay_roots, estimate_work
+from stability.delay import DelayProblem, delay_roots, estimate_work, stability_region
 from stability.errors import ParameterError, WorkBudgetError
 
 
@@ -283,6 +283,30 @@ def test_ten_by_ten_state_space():
             assert abs(complex(zz) - z) < 1e-9 * (1 + abs(z))
 
 
+def test_neutral_matrix_asymptotes_from_the_difference_operator():
+    # (I - B e^(-s)) s - A0 - A1 e^(-2s): chains approach Re s = ln|eig(B)| (det(I - B z) = 0)
+    B = np.array([[0.3, 0.1, 0], [0, 0.2, 0.1], [0.1, 0, -0.4]])
+    A0 = np.array([[-1, 0.5, 0], [0, -2, 1], [0.3, 0, -1]])
+    M0 = [[[-A0[i, j], 1.0 if i == j else 0.0] for j in range(3)] for i in range(3)]
+    M1 = [[[0, -B[i, j]] for j in range(3)] for i in range(3)]
+    M2 = [[[-0.2] for j in range(3)] for i in range(3)]
+    r = delay_roots(DelayProblem.from_matrices([0, 1, 2], [M0, M1, M2]), (-5, 1, -100, 100))
+    assert r.kind == "neutral" and r.complete and r.certified.all()
+    expected = np.sort(np.log(np.abs(np.linalg.eigvals(B))))[::-1]
+    assert np.allclose(r.asymptotes, expected, atol=1e-9)
+
+
+def test_stability_verdict_needs_the_whole_right_half_plane():
+    # x' = -x - 0.5 x(t - 1): |b| < a, stable for every delay (Hayes); x' = -x - 3 x(t - 1): not
+    for b, stable in ((-0.5, True), (-3.0, False)):
+        p = DelayProblem.from_state_space([[-1.0]], [[[b]]], [1.0])
+        region = stability_region(p)
+        r = delay_roots(p, region)
+        ref = lambert_roots(-1.0, b, 1.0, 3)
+        assert r.is_stable is stable and (ref.real.max() < 0) == stable
+        assert delay_roots(p, (-1, 0.5, -1, 1)).is_stable in (None, False)   # too small to say "stable"
+
+
 # ----- the wear loop (item 5) ---------------------------------------------------------------
 @pytest.mark.parametrize("V", [100.0, 112.0])
 def test_wear_loop_same_roots_as_find_roots(V):
@@ -340,6 +364,16 @@ def test_cli_bad_input_one_line_exit_2(tmp_path, capsys, problem, region, needle
     err = capsys.readouterr().err
     assert code == 2 and len(err.strip().splitlines()) == 1 and needle in err
     assert not out.exists() and not (tmp_path / "r.png").exists()
+
+
+def test_cli_refuses_large_work_naming_force(tmp_path, capsys):
+    f = tmp_path / "p.json"
+    f.write_text(json.dumps({"delays": [0, 50], "matrices": [[[[0, 1]]], [[[1]]]],
+                             "region": [-10, 1, -1e5, 1e5]}))
+    out = tmp_path / "r.json"
+    assert delay_main([str(f), "--json", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "--force" in err and len(err.strip().splitlines()) == 1 and not out.exists()
 
 
 def test_cli_json_output(tmp_path):

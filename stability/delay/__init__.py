@@ -13,8 +13,9 @@ from .certify import count_discs, count_rectangles
 from .evaluate import evaluate, evaluate_mp
 from .problem import DelayProblem, check_region
 from .result import DelayRoots
-from .roots import delay_roots, estimate_work
+from .roots import delay_roots, estimate_work, stability_region
 from .spectrum import Spectrum, analyse
 
 __all__ = ["DelayProblem", "DelayRoots", "Spectrum", "analyse", "check_region", "count_discs",
-           "count_rectangles", "delay_roots", "estimate_work", "evaluate", "evaluate_mp"]
+           "count_rectangles", "delay_roots", "estimate_work", "evaluate", "evaluate_mp",
+           "stability_region"]

@@ -60,8 +60,6 @@ class ContourCount:
         "" or where and why the contour failed.
     points : ndarray int
         Evaluations spent per contour (mpmath ones included).
-    mp_points : ndarray int
-        Of which in mpmath.
     moments : ndarray complex (ncontours, N_MOMENTS)
         Power sums of the zeros inside, in the scaled variable (s - centre)/scale.
     centre, scale : ndarray
@@ -74,7 +72,6 @@ class ContourCount:
     ok: np.ndarray
     message: list
     points: np.ndarray
-    mp_points: np.ndarray
     moments: np.ndarray
     centre: np.ndarray
     scale: np.ndarray
@@ -175,7 +172,6 @@ def count_contours(problem, kind, params, samples=None, max_points: int = 20_000
     geo = _Geometry(kind, params)
     nc = geo.kind.size
     ev = evaluator if evaluator is not None else _Evaluator(problem)
-    mp_before = ev.mp_count
     if samples is None:
         samples = default_samples(problem, geo.kind, geo.p)
     centre, scale = geo.centre_scale()
@@ -274,11 +270,8 @@ def count_contours(problem, kind, params, samples=None, max_points: int = 20_000
         failed[i] = True
         message[i] = f"winding {raw[i]:.6f} is not an integer"
     cnt = np.where(failed, -1, cnt)
-    mp_points = np.full(nc, 0)
-    if ev.mp_count > mp_before:
-        mp_points[:] = -1      # not tracked per contour: -1 means "some"
     return ContourCount(count=cnt, winding_raw=raw, ok=~failed, message=message, points=points,
-                        mp_points=mp_points, moments=moments / (2j * np.pi), centre=centre,
+                        moments=moments / (2j * np.pi), centre=centre,
                         scale=scale, where=where)
 
 

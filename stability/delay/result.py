@@ -152,6 +152,7 @@ class DelayRoots:
             "certified": [bool(c) for c in self.certified],
             "radii": [fnum(r) for r in self.radii],
             "sign": [int(x) for x in self.sign],
+            "on_axis": [bool(x) for x in self.on_axis],
             "residuals": [fnum(r) for r in self.residuals],
             "kind": self.kind,
             "asymptotes": [float(a) for a in self.asymptotes],

@@ -12,7 +12,7 @@ The solver (:func:`delay_roots`) never returns a silent partial list:
 3. **Newton.**  A cell holding one zero starts Newton's method (s <- s - f/f', f'/f from
    :mod:`stability.delay.evaluate`) at the zero's position estimated from the
    boundary samples (the first power sum); the iterate must stay in the cell, else the
-   cell is cut in four.  Where the double-precision root is limited by rounding (error
+   cell is cut in two (and counted) again.  Where the double-precision root is limited by rounding (error
    bound relerr/|f'/f| above ROOT_TOL), it is polished in mpmath.
 4. **Clusters.**  A cell smaller than CLUSTER_SIZE that still holds k >= 2 zeros is
    solved in mpmath at 16k + 40 digits: power sums of the zeros from the trapezoidal
@@ -43,7 +43,7 @@ from .problem import DelayProblem, check_region
 from .result import DelayRoots
 from .spectrum import analyse
 
-__all__ = ["delay_roots", "estimate_work"]
+__all__ = ["delay_roots", "estimate_work", "stability_region"]
 
 CUT = (0.5 + 0.0137, 0.5 - 0.0731, 0.5 + 0.1713, 0.5 - 0.2219)   # cut positions tried in turn
 CLUSTER_SIZE = 3e-3        # cells below this diagonal (relative to 1 + |s|) go to the cluster solver
@@ -80,6 +80,29 @@ def estimate_work(problem: DelayProblem, region, spectrum=None) -> dict:
     per_point = (1.5e-6 * (1 + problem.delays.size * (problem.degree + 1) / 8) if n == 1
                  else 3e-6 + 1.2e-8 * n ** 3 * (1 + problem.delays.size / 4))
     return {"roots": float(roots), "points": float(pts), "seconds": float(pts * per_point)}
+
+
+def stability_region(problem: DelayProblem, re_min: float = -0.1) -> tuple:
+    """A rectangle that holds every root with Re s >= 0 (for a stability verdict).
+
+    From the proven bound R of :attr:`Spectrum.root_bound` (no root with Re s >= 0 and
+    |s| > R): (re_min, 1.01 R, -1.01 R, 1.01 R), or from Im s = -1e-3 R up for real
+    coefficients (the roots come in conjugate pairs).
+
+    Raises
+    ------
+    ParameterError
+        No bound is available (advanced type, a neutral difference operator that is not
+        stable, or a spectrum that could not be analysed): the verdict needs no roots.
+    """
+    sp = analyse(problem)
+    if sp.root_bound is None:
+        raise ParameterError(f"no right half-plane root bound for this {sp.kind} system "
+                             f"(essential spectrum sup {sp.essential_sup}); see analyse(problem)")
+    if not re_min < 0:
+        raise ParameterError(f"re_min {re_min:g} must be < 0")
+    R = max(1.01 * sp.root_bound, 1e-3)
+    return (float(re_min), R, -1e-3 * R if problem.is_real else -R, R)
 
 
 def delay_roots(problem: DelayProblem, region, *, force: bool = False) -> DelayRoots:
@@ -232,13 +255,14 @@ class _Solver:
                     self.failures.append({"rectangle": r.tolist(), "count": 1, "found": 0,
                                           "message": "Newton's method did not converge in this cell"})
                 if np.any(~tiny):
-                    new.append((_quarter(retry[~tiny]), None))
+                    r2 = retry[~tiny]
+                    new.append((_halves(r2, CUT[0]), np.ones(r2.shape[0], int), r2))
             for i in np.flatnonzero(clus):
                 mean = centres[i] + scales[i] * moments[i, 1] / counts[i]
                 if not self._cluster(cells[i], int(counts[i]), mean):
                     # split further unless hopeless
                     if size_rel[i] > MIN_CELL:
-                        new.append((_halves(cells[i:i + 1], CUT[0]), int(counts[i])))
+                        new.append((_halves(cells[i:i + 1], CUT[0]), counts[i:i + 1], cells[i:i + 1]))
                     else:
                         self.failures.append({"rectangle": cells[i].tolist(), "count": int(counts[i]),
                                               "found": 0, "message": "cluster solver failed"})
@@ -250,19 +274,8 @@ class _Solver:
         """Count the children of this level's cuts; cuts through a zero are moved."""
         out = []
         for item in new:
-            kids = item[0]
-            parents = item[2] if len(item) > 2 else None
-            pc = item[1]
+            kids, pc, parents = item
             c = self._count(kids)
-            if parents is None or pc is None:
-                # quarters of one-zero cells or halves of a cluster cell: accept counts; a
-                # failed child is reported
-                for j in np.flatnonzero(~c.ok):
-                    self.failures.append({"rectangle": kids[j].tolist(), "count": None, "found": None,
-                                          "message": "count failed: " + c.message[j]})
-                okk = c.ok
-                out.append((kids[okk], c.count[okk], c.moments[okk], c.centre[okk], c.scale[okk]))
-                continue
             npar = parents.shape[0]
             kc = c.count.reshape(npar, 2)
             kok = c.ok.reshape(npar, 2).all(axis=1)
@@ -460,15 +473,6 @@ def _halves(cells, frac):
         else:
             ym = y0 + frac * (y1 - y0)
             out += [(x0, x1, y0, ym), (x0, x1, ym, y1)]
-    return np.array(out, float).reshape(-1, 4)
-
-
-def _quarter(cells):
-    out = []
-    for x0, x1, y0, y1 in cells:
-        xm = x0 + CUT[0] * (x1 - x0)
-        ym = y0 + CUT[0] * (y1 - y0)
-        out += [(x0, xm, y0, ym), (xm, x1, y0, ym), (x0, xm, ym, y1), (xm, x1, ym, y1)]
     return np.array(out, float).reshape(-1, 4)
 
 
