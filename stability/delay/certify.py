@@ -24,13 +24,14 @@ seed Newton's method in the root finder.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from .evaluate import MpFunction, evaluate, evaluate_mp
 
-__all__ = ["ContourCount", "count_contours", "count_discs", "count_rectangles"]
+__all__ = ["ContourCount", "count_contours", "count_discs", "count_rectangles", "rouche_scalar"]
 
 MAX_PHASE_STEP = np.pi / 4      # largest accepted phase step between neighbouring samples
 PREDICT_MAX = 0.75              # largest accepted |predicted increment of log f| per segment
@@ -304,3 +305,66 @@ def count_discs(problem, centres, radii, **kw) -> ContourCount:
     r = np.broadcast_to(np.asarray(radii, float), c.shape)
     p = np.stack([c.real, c.imag, r, np.zeros_like(r)], axis=1)
     return count_contours(problem, np.ones(c.size, int), p, **kw)
+
+
+def _taylor(c, s0):
+    """Taylor coefficients t[..., m] = p^(m)(s0)/m! of p (ascending c, (m_delays, d+1)) at s0 (N,)."""
+    d = c.shape[-1] - 1
+    t = np.broadcast_to(c[None, :, :], (s0.size,) + c.shape).astype(complex).copy()
+    z = s0[:, None]
+    for m in range(d):                         # repeated synthetic division (Horner shift)
+        for k in range(d - 1, m - 1, -1):
+            t[:, :, k] = t[:, :, k] + z * t[:, :, k + 1]
+    return t                                    # (N, m_delays, d+1)
+
+
+def rouche_scalar(problem, s0, rho) -> np.ndarray:
+    """Rouche's theorem with the linear Taylor polynomial: True where exactly one zero is proven.
+
+    For f = sum_i p_i(s) e^(-tau_i s) (n = 1) and the disc |s - s0| <= rho: if
+    |f(s0)| + e0 + rho^2 M2 / 2 < rho (|f'(s0)| - e1), with M2 a bound of |f''| on the disc
+    (from the exact Taylor coefficients of p_i at s0 and |e^(-tau s)| <= e^(-tau (Re s0 - rho)))
+    and e0, e1 a-priori rounding bounds (SAFETY * eps * the sum of the terms' moduli), f and
+    its linear part have the same number of zeros in the disc: one.
+    """
+    from .evaluate import EPS, SAFETY
+    s0 = np.atleast_1d(np.asarray(s0, complex))
+    rho = np.broadcast_to(np.asarray(rho, float), s0.shape)
+    c = problem.coefs[:, 0, 0, :]
+    tau = problem.delays[None, :]
+    d = c.shape[-1] - 1
+    t = _taylor(c, s0)                                        # (N, m, d+1)
+    fact = np.array([math.factorial(k) for k in range(d + 1)], float)
+    p0, p1 = t[:, :, 0], (t[:, :, 1] if d >= 1 else np.zeros_like(t[:, :, 0]))
+    ex = -tau * s0[:, None]
+    shift = ex.real.max(axis=1, keepdims=True)
+    E = np.exp(ex - shift)
+    F0 = np.sum(p0 * E, axis=1)
+    F1 = np.sum((p1 - tau * p0) * E, axis=1)
+    aE = np.abs(E)
+    absval = _horner_abs(c, s0)                               # (N, m): sum |c_k| |s0|^k
+    dabs = _horner_abs(c[:, 1:] * np.arange(1, d + 1), s0) if d >= 1 else np.zeros_like(absval)
+    g = d + 4 + tau * np.abs(s0)[:, None]
+    e0 = SAFETY * EPS * np.sum(g * absval * aE, axis=1)
+    e1 = SAFETY * EPS * np.sum(g * (dabs + tau * absval) * aE, axis=1)
+    at = np.abs(t)
+    r = rho[:, None]
+
+    def bound(l):                                             # max over the disc of |p^(l)|
+        if l > d:
+            return np.zeros(at.shape[:2])
+        j = np.arange(d + 1 - l)
+        w = fact[l + j] / fact[j] * r[..., None] ** j         # (N, 1, d+1-l)
+        return np.sum(at[:, :, l:] * w, axis=2) * (1 + 1e-12)
+    Emax = np.exp(-tau * (s0.real[:, None] - r) - shift)
+    M2 = np.sum(Emax * (bound(2) + 2 * tau * bound(1) + tau ** 2 * bound(0)), axis=1)
+    return (np.abs(F0) + e0 + 0.5 * rho ** 2 * M2 < rho * (np.abs(F1) - e1)) & (rho > 0)
+
+
+def _horner_abs(c, s0):
+    a = np.abs(c)
+    x = np.abs(s0)[:, None]
+    out = np.broadcast_to(a[:, -1], (s0.size, a.shape[0])).copy()
+    for k in range(a.shape[-1] - 2, -1, -1):
+        out = out * x + a[:, k]
+    return out

@@ -41,6 +41,9 @@ class DelayRoots:
     failures : list of dict
         Each failed (sub-)rectangle: "rectangle", "count", "found", "message".
     method : str
+    certificates : ndarray of str
+        Per root: "rouche" (Rouche's theorem with rounding bounds, scalar simple roots),
+        "argument principle" (the count on the disc's boundary), or "" (not certified).
     notes : list of str
         Remarks that are not failures (e.g. an edge through a zero moved outward;
         ``region`` is then the rectangle actually used).
@@ -64,6 +67,7 @@ class DelayRoots:
     method: str
     spectrum: object
     notes: list = field(default_factory=list)
+    certificates: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=object))
     evaluations: int = 0
     seconds: float = 0.0
     estimate: dict = field(default_factory=dict)
@@ -151,6 +155,7 @@ class DelayRoots:
             "complete": bool(self.complete),
             "certified": [bool(c) for c in self.certified],
             "radii": [fnum(r) for r in self.radii],
+            "certificates": [str(c) for c in self.certificates],
             "sign": [int(x) for x in self.sign],
             "on_axis": [bool(x) for x in self.on_axis],
             "residuals": [fnum(r) for r in self.residuals],

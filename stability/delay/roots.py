@@ -23,9 +23,12 @@ The solver (:func:`delay_roots`) never returns a silent partial list:
    by one, however close (a cluster of six simple roots is six roots).
 5. **Certify.**  Every root gets a disc, disjoint from the others' (radius below
    DISC_FRACTION of the distance to the nearest root), inside the region, and, when
-   the root is near the imaginary axis, clear of it (radius < |Re s|/2); the
-   argument principle proves that the disc holds exactly the root's multiplicity of
-   zeros.  The sum of the multiplicities must equal N; otherwise ``complete`` is False
+   the root is near the imaginary axis, clear of it (radius < |Re s|/2).  For a simple
+   root of a scalar problem Rouche's theorem proves one zero in the disc (linear Taylor
+   part against a bound of |f''| and the rounding bounds:
+   :func:`stability.delay.certify.rouche_scalar`); otherwise, or where that test is not
+   conclusive, the argument principle on the disc's boundary must count exactly the
+   root's multiplicity.  The sum of the multiplicities must equal N; otherwise ``complete`` is False
    and ``failures`` names each sub-rectangle whose count and roots disagree.
 """
 from __future__ import annotations
@@ -37,7 +40,7 @@ import mpmath
 import numpy as np
 
 from ..errors import ParameterError, WorkBudgetError
-from .certify import _Evaluator, count_discs, count_rectangles
+from .certify import _Evaluator, count_discs, count_rectangles, rouche_scalar
 from .evaluate import EPS, MpFunction, evaluate, residual
 from .problem import DelayProblem, check_region
 from .result import DelayRoots
@@ -56,6 +59,7 @@ POLISH_DPS = 40            # digits of the mpmath polish of ill-conditioned simp
 COINCIDE = 1e-12           # roots closer than this (relative) at cluster precision are one root
 DISC_FRACTION = 0.4        # disc radius at most this fraction of the distance to the nearest root
 DISC_MAX = 1e-3            # and at most this (relative to 1 + |s|)
+ROUCHE_SHRINK = (1.0, 1e-2, 1e-4)   # disc radii tried (times the chosen radius) for Rouche's test
 DISC_MIN = 1e-15           # radii below this (relative) are not attempted
 AXIS_ROUNDING = 1e-13      # |Re s| below this (relative to 1 + |s|): on the axis within rounding
 WORK_SECONDS = 60.0        # refuse (WorkBudgetError) estimates above this unless force=True
@@ -159,6 +163,7 @@ def delay_roots(problem: DelayProblem, region, *, force: bool = False) -> DelayR
     return DelayRoots(
         problem=problem, region=region, roots=roots, multiplicities=mult,
         certified=cert["certified"], radii=cert["radius"], sign=cert["sign"],
+        certificates=cert["certificate"],
         residuals=res, count=solver.count, complete=bool(complete), failures=failures,
         method=solver.method(), spectrum=spec, notes=solver.notes, evaluations=solver.ev_points(),
         seconds=time.perf_counter() - t0, estimate=est)
@@ -479,7 +484,8 @@ def _halves(cells, frac):
 def _certify(problem, region, roots, mult, ev):
     """Per-root discs proven (argument principle) to hold exactly the multiplicity."""
     nr = roots.size
-    out = {"certified": np.zeros(nr, bool), "radius": np.full(nr, np.nan), "sign": np.zeros(nr, int)}
+    out = {"certified": np.zeros(nr, bool), "radius": np.full(nr, np.nan), "sign": np.zeros(nr, int),
+           "certificate": np.zeros(0, dtype=object)}
     if nr == 0:
         return out
     scale = 1 + np.abs(roots)
@@ -497,18 +503,33 @@ def _certify(problem, region, roots, mult, ev):
     near_axis = (np.abs(roots.real) < rho / 0.5) & ~on_axis
     rho = np.where(near_axis, np.minimum(rho, 0.5 * np.abs(roots.real)), rho)
     ok = rho > DISC_MIN * scale
-    idx = np.flatnonzero(ok)
     cert = np.zeros(nr, bool)
+    how = np.array([""] * nr, dtype=object)
+    if problem.n == 1:
+        # scalar, simple roots: Rouche's theorem (a proof with rounding bounds) first
+        simple = np.flatnonzero(ok & (mult == 1))
+        for shrink in ROUCHE_SHRINK:         # a smaller disc makes the f'' term smaller
+            if not simple.size:
+                break
+            r_try = rho[simple] * shrink
+            proven = rouche_scalar(problem, roots[simple], r_try) & (r_try > DISC_MIN * scale[simple])
+            rho[simple[proven]] = r_try[proven]
+            cert[simple[proven]] = True
+            how[simple[proven]] = "rouche"
+            simple = simple[~proven]
+    idx = np.flatnonzero(ok & ~cert)
     for attempt in range(2):
         if not idx.size:
             break
         c = count_discs(problem, roots[idx], rho[idx], evaluator=ev)
         good = c.ok & (c.count == mult[idx])
         cert[idx[good]] = True
+        how[idx[good]] = "argument principle"
         idx = idx[~good]
         rho[idx] *= 0.1
         idx = idx[rho[idx] > DISC_MIN * scale[idx]]
     out["certified"] = cert
+    out["certificate"] = how
     out["radius"] = np.where(cert, rho, np.nan)
     sign = np.sign(roots.real).astype(int)
     sign = np.where(on_axis | ~cert | (np.abs(roots.real) <= np.where(cert, rho, np.inf)), 0, sign)
