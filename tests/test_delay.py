@@ -174,6 +174,18 @@ def test_root_1e9_from_the_axis_sign_certified():
         assert r.certified[i] and r.sign[i] == np.sign(float(z.real)) and r.radii[i] < 1e-9
 
 
+def test_rouche_proof_accepts_only_discs_with_one_zero():
+    from stability.delay.certify import rouche_scalar
+    p = DelayProblem.from_quasipolynomial([[0, 1], [1, 0]], [0, 1])
+    w = lambert_roots(0.0, -1.0, 1.0, 5)                 # zeros of s + e^(-s)
+    assert rouche_scalar(p, w, 1e-3).all()
+    assert not rouche_scalar(p, w + 1e-5, 1e-6).any()    # disc misses the zero
+    assert not rouche_scalar(p, w, 50.0).any()           # disc holds several zeros
+    Q = P.polyfromroots([-0.5, -0.5 + 1e-4])              # two zeros 1e-4 apart
+    q = DelayProblem.from_quasipolynomial([np.r_[0, Q], np.r_[Q, 0]], [0, 1])
+    assert not rouche_scalar(q, [-0.5 + 5e-5], [1e-4]).any()
+
+
 # ----- published examples ---------------------------------------------------------------
 def test_mazanti_multiplicity_six_cluster_published():
     """Mazanti, Boussaada, Niculescu (2021) Prop. 6.1, as shipped in qpmr.examples.
@@ -228,6 +240,29 @@ def test_qpmr_neutral_benchmark_against_independent_mpmath():
         for z in r.roots[::7]:
             zz = mpmath.findroot(h, mpmath.mpc(z))
             assert abs(complex(zz) - z) < 1e-10 * (1 + abs(z))
+
+
+def test_nlevp_time_delay_double_root_on_the_axis():
+    """NLEVP 'time_delay' (Jarlebring & Michiels 2010): a double non-semisimple root 3*pi*j.
+
+    With the coefficients rounded to double the double root splits into two simple roots
+    about 3e-8 apart (sqrt of the rounding), one either side of the axis: both are within
+    1e-8 relative of 3*pi*j, and a disc of radius 1e-6 around 3*pi*j holds exactly two zeros.
+    """
+    from stability.delay import count_discs
+    pi = math.pi
+    a = [2 * (65 * pi + 32) / (5 * (8 + 5 * pi)), 9 * pi ** 2 * (13 + 5 * pi) / (8 + 5 * pi),
+         324 * pi ** 2 * (5 * pi + 4) / (5 * (8 + 5 * pi))]
+    b = [(260 * pi + 128 + 225 * pi ** 2) / (10 * (8 + 5 * pi)), 45 * pi ** 2 / (8 + 5 * pi),
+         81 * pi ** 2 * (40 * pi + 32 + 25 * pi ** 2) / (10 * (8 + 5 * pi))]
+    A0 = np.array([[0, 1, 0], [0, 0, 1], [-a[2], -a[1], -a[0]]])
+    A1 = np.array([[0, 0, 0], [0, 0, 0], [-b[2], -b[1], -b[0]]])
+    p = DelayProblem.from_state_space(A0, [A1], [1.0])
+    r = delay_roots(p, (-8, 2, 0.5, 30))
+    assert r.complete and r.certified.all()
+    near = np.abs(r.roots - 3j * pi) < 1e-8 * 3 * pi
+    assert near.sum() == 2 and r.multiplicities[near].sum() == 2
+    assert count_discs(p, [3j * pi], [1e-6]).count[0] == 2
 
 
 # ----- matrices ---------------------------------------------------------------------------
@@ -415,3 +450,6 @@ def test_library_bad_input_raises_parameter_error():
         DelayProblem.from_matrices([0], [[[[1]]], [[[1]]]])
     with pytest.raises(ParameterError, match="region"):
         delay_roots(DelayProblem.from_quasipolynomial([[0, 1], [1, 0]], [0, 1]), (0, 1, 0))
+    singular = [[[[0, 1], [1]], [[0, 1], [1]]], [[[1], [0]], [[1], [0]]]]     # two equal rows
+    with pytest.raises(ParameterError, match="identically zero"):
+        delay_roots(DelayProblem.from_matrices([0, 1], singular), (-3, 1, -10, 10))

@@ -147,6 +147,7 @@ def delay_roots(problem: DelayProblem, region, *, force: bool = False) -> DelayR
             f"about {est['roots']:.0f} roots and {est['points']:.2g} evaluations expected "
             f"(~{est['seconds']:.0f} s, budget {WORK_SECONDS:.0f} s); use --force (force=True) "
             "to go on or shrink the region")
+    _check_not_identically_zero(problem, region)
     solver = _Solver(problem, region)
     solver.run()
     region = solver.region              # edges moved outward where one passed through a zero
@@ -167,6 +168,21 @@ def delay_roots(problem: DelayProblem, region, *, force: bool = False) -> DelayR
         residuals=res, count=solver.count, complete=bool(complete), failures=failures,
         method=solver.method(), spectrum=spec, notes=solver.notes, evaluations=solver.ev_points(),
         seconds=time.perf_counter() - t0, estimate=est)
+
+
+def _check_not_identically_zero(problem, region):
+    """f = 0 at scattered points of the region, even in mpmath: det is identically zero."""
+    rng = np.random.default_rng(12345)
+    z = (region[0] + (region[1] - region[0]) * rng.random(5)
+         + 1j * (region[2] + (region[3] - region[2]) * rng.random(5)))
+    v = evaluate(problem, z)
+    if np.any(v.relerr < 1.0):
+        return
+    from .evaluate import evaluate_mp
+    w = evaluate_mp(problem, z, 60)
+    if not np.any(w.relerr < 1.0):
+        raise ParameterError("f(s) = det(sum_i A_i(s) e^(-tau_i s)) is identically zero (a singular "
+                             "matrix): it has no isolated roots")
 
 
 def _inside(z, region):
