@@ -265,6 +265,24 @@ def test_nlevp_time_delay_double_root_on_the_axis():
     assert count_discs(p, [3j * pi], [1e-6]).count[0] == 2
 
 
+def test_noncommensurate_difference_equation_roots_in_essential_intervals():
+    """qpmr.examples.ndiff_01: 6 rationally independent delays, a pure difference equation.
+
+    Every zero's real part must satisfy the polygon inequality (no term outweighs the sum
+    of the others), i.e. lie in the reported intervals; residuals checked in mpmath.
+    """
+    delays = [0.0, 1, math.sqrt(5), math.pi * 3, math.e * 6, 10]
+    coefs = [[-0.2], [0.998], [0.5], [1.0], [-0.3], [0.1]]
+    r = delay_roots(DelayProblem.from_quasipolynomial(coefs, delays), (-3, 3, 0.01, 100))
+    assert r.kind == "neutral" and not r.spectrum.commensurate and r.complete
+    iv = r.spectrum.essential_intervals
+    assert all(any(lo - 1e-9 <= x <= hi + 1e-9 for lo, hi in iv) for x in r.roots.real)
+    with mpmath.workdps(30):
+        for z in r.roots[::10]:
+            val = sum(c[0] * mpmath.exp(-d * mpmath.mpc(z)) for c, d in zip(coefs, delays))
+            assert abs(val) < 1e-12 * sum(abs(c[0]) * math.exp(-d * z.real) for c, d in zip(coefs, delays))
+
+
 # ----- matrices ---------------------------------------------------------------------------
 def test_matrix_against_independent_mpmath_determinant():
     A0 = np.array([[-1.0, 0.5, 0.0], [0.2, -2.0, 1.0], [0.0, -1.0, -0.5]])

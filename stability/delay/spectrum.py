@@ -261,16 +261,31 @@ def _essential(diff):
     pos = e[e > 0]
     X = 10.0 * (1 + np.max(np.abs(np.log(t / t.max()))) + math.log(t.size)) / pos.min()
     sig = np.linspace(-X, X, 20001)
-    with np.errstate(over="ignore"):
-        T = t[:, None] * np.exp(-e[:, None] * sig[None, :])
+    logT = np.log(t)[:, None] - e[:, None] * sig[None, :]
+    T = np.exp(logT - logT.max(axis=0))          # scaled per sigma: no overflow
     inside = 2 * T.max(axis=0) <= T.sum(axis=0)
+
+    def is_in(x):
+        lt = np.log(t) - e * x
+        tt = np.exp(lt - lt.max())
+        return 2 * tt.max() <= tt.sum()
+
+    def edge(lo, hi):               # bisection between a point outside and one inside
+        inside_lo = is_in(lo)
+        for _ in range(60):
+            mid = 0.5 * (lo + hi)
+            if is_in(mid) == inside_lo:
+                lo = mid
+            else:
+                hi = mid
+        return hi if not inside_lo else lo     # the inside end of the final bracket
     intervals = []
     if inside.any():
         edges = np.flatnonzero(np.diff(inside.astype(int)))
         starts = [sig[0]] if inside[0] else []
         ends = []
         for j in edges:
-            (ends if inside[j] else starts).append(0.5 * (sig[j] + sig[j + 1]))
+            (ends if inside[j] else starts).append(edge(sig[j], sig[j + 1]))
         if inside[-1]:
             ends.append(sig[-1])
         intervals = [(float(lo), float(hi)) for lo, hi in zip(starts, ends)]
