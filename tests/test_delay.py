@@ -454,6 +454,11 @@ def test_cli_count_mismatch_exit_3(tmp_path, capsys, monkeypatch):
                                    failures=[{"rectangle": list(region), "count": r.count + 1,
                                               "found": r.found, "message": "mismatch"}])
     monkeypatch.setattr(cli, "delay_roots", broken)
+    from stability.errors import CertificationError
+    p = DelayProblem.from_quasipolynomial([[0, 1], [1, 0]], [0, 1])
+    with pytest.raises(CertificationError, match="mismatch"):
+        broken(p, (-5, 1, -20, 20)).check()
+    assert delay_roots(p, (-5, 1, -20, 20)).check().complete
     f = tmp_path / "p.json"
     f.write_text(json.dumps({"delays": [0, 1], "matrices": [[[[0, 1]]], [[[1]]]]}))
     out = tmp_path / "r.json"

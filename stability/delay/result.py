@@ -141,6 +141,24 @@ class DelayRoots:
         """True / False / None (undecided): see :meth:`stability` for the reason."""
         return self.stability()[0]
 
+    def check(self) -> DelayRoots:
+        """Return self if complete and every root certified; else raise CertificationError.
+
+        Raises
+        ------
+        CertificationError
+            Naming the first failed sub-rectangle (or the uncertified roots).
+        """
+        from ..errors import CertificationError
+        if not self.complete:
+            f = self.failures[0] if self.failures else {"rectangle": list(self.region), "message": ""}
+            raise CertificationError(f"count {self.count} != roots found {self.found}: "
+                                     f"{f['message']} (rectangle {f['rectangle']})")
+        if not self.certified.all():
+            z = self.roots[~self.certified]
+            raise CertificationError(f"{z.size} roots not certified, e.g. {z[0]:.12g}")
+        return self
+
     # ----- output -----------------------------------------------------------------------
     def to_json(self) -> dict:
         verdict, reason = self.stability()
