@@ -132,7 +132,7 @@ def delay_roots(problem: DelayProblem, region, *, force: bool = False) -> DelayR
     Raises
     ------
     ParameterError
-        Empty, inverted or non-finite region.
+        Empty, inverted or non-finite region; f identically zero (a singular matrix).
     WorkBudgetError
         The estimate exceeds the budget and ``force`` is False.
     """
@@ -479,6 +479,8 @@ class _Solver:
         z = np.array([r for r, _ in self.found])
         if self.p.is_real:      # mpmath leaves |Im| ~ 1e-30 on real roots: they are real
             z = np.where(np.abs(z.imag) <= 1e-20 * (1 + np.abs(z)), z.real + 0j, z)
+        # |Re s| ~ 1e-70 from a polish at 100+ digits is Re s = 0 as far as a double can say
+        z = np.where(np.abs(z.real) <= 1e-30 * (1 + np.abs(z)), 1j * z.imag, z)
         m = np.array([k for _, k in self.found])
         order = np.lexsort((z.imag, -z.real))
         return z[order], m[order]
