@@ -440,6 +440,7 @@ def test_cli_json_output(tmp_path):
     match(np.array([complex(*z) for z in d["roots"]]), ref, 1e-12)
     assert d["count"] == ref.size and d["complete"] is True and all(d["certified"])
     assert d["kind"] == "retarded" and d["multiplicities"] == [1] * ref.size
+    assert d["in_requested_region"] == [True] * ref.size and d["requested_region"] == [-5, 1, -20, 20]
 
 
 def test_cli_count_mismatch_exit_3(tmp_path, capsys, monkeypatch):

@@ -47,6 +47,8 @@ class DelayRoots:
     notes : list of str
         Remarks that are not failures (e.g. an edge through a zero moved outward;
         ``region`` is then the rectangle actually used).
+    requested_region : tuple
+        The rectangle asked for (``region`` differs only where an edge was moved).
     spectrum : Spectrum
         Kind (retarded / neutral / advanced), chain asymptotes, essential spectrum.
     evaluations, seconds, estimate
@@ -67,6 +69,7 @@ class DelayRoots:
     method: str
     spectrum: object
     notes: list = field(default_factory=list)
+    requested_region: tuple = None
     certificates: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=object))
     evaluations: int = 0
     seconds: float = 0.0
@@ -89,6 +92,13 @@ class DelayRoots:
         ins = ((r.real > self.region[0]) & (r.real < self.region[1])
                & (r.imag > self.region[2]) & (r.imag < self.region[3]))
         return int(self.multiplicities[ins].sum())
+
+    @property
+    def in_requested_region(self) -> np.ndarray:
+        """Roots inside the closed rectangle asked for (an edge moved outward adds a thin band)."""
+        re0, re1, im0, im1 = self.requested_region or self.region
+        r = self.roots
+        return (r.real >= re0) & (r.real <= re1) & (r.imag >= im0) & (r.imag <= im1)
 
     @property
     def on_axis(self) -> np.ndarray:
@@ -189,6 +199,8 @@ class DelayRoots:
             "failures": self.failures,
             "notes": self.notes,
             "region": list(self.region),
+            "requested_region": list(self.requested_region or self.region),
+            "in_requested_region": [bool(x) for x in self.in_requested_region],
             "method": self.method,
             "evaluations": int(self.evaluations),
             "seconds": float(self.seconds),

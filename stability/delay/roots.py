@@ -140,6 +140,7 @@ def delay_roots(problem: DelayProblem, region, *, force: bool = False) -> DelayR
         raise ParameterError("problem must be a DelayProblem (see DelayProblem.from_matrices)")
     t0 = time.perf_counter()
     region = check_region(region)
+    requested = region
     spec = analyse(problem)
     est = estimate_work(problem, region, spec)
     if est["seconds"] > WORK_SECONDS and not force:
@@ -166,7 +167,7 @@ def delay_roots(problem: DelayProblem, region, *, force: bool = False) -> DelayR
         certified=cert["certified"], radii=cert["radius"], sign=cert["sign"],
         certificates=cert["certificate"],
         residuals=res, count=solver.count, complete=bool(complete), failures=failures,
-        method=solver.method(), spectrum=spec, notes=solver.notes, evaluations=solver.ev_points(),
+        method=solver.method(), spectrum=spec, notes=solver.notes, requested_region=requested, evaluations=solver.ev_points(),
         seconds=time.perf_counter() - t0, estimate=est)
 
 
