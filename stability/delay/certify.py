@@ -43,6 +43,7 @@ MIN_FRACTION = 1e-8             # ... or than this fraction of the contour's siz
                                 # to the contour: move the contour rather than resolve it)
 INTEGER_TOL = 1e-6              # |winding - nearest integer| allowed (rounding of the phase sum)
 MAX_LEVELS = 120                # bisection levels
+MAX_POINTS = 4_000_000         # evaluations per batch of contours (memory: ~100 bytes per point)
 N_MOMENTS = 8                   # power sums p = 0..N_MOMENTS-1 accumulated per contour
 
 
@@ -151,7 +152,7 @@ class _Evaluator:
         return v, bad
 
 
-def count_contours(problem, kind, params, samples=None, max_points: int = 20_000_000,
+def count_contours(problem, kind, params, samples=None, max_points: int = MAX_POINTS,
                    evaluator=None) -> ContourCount:
     """Winding numbers of f for a batch of contours (rectangles and circles).
 

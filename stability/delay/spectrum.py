@@ -243,7 +243,7 @@ def _essential(diff):
             poly[mi] += ai
         z = np.polynomial.polynomial.polyroots(poly) if poly.size > 1 else np.zeros(0)
         z = z[np.abs(z) > 0]
-        re = np.sort(-np.log(np.abs(z)) / h)[::-1]
+        re = np.sort(-np.log(np.abs(z)) / h)[::-1] + 0.0      # + 0.0: no "-0" asymptote
         distinct = []
         for r in re:
             if not distinct or abs(r - distinct[-1]) > 1e-9 * (1 + abs(r)):
