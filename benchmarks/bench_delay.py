@@ -140,7 +140,7 @@ def main():
         r = delay_roots(prob, region, force=True)
         dt = time.perf_counter() - t
         q, dq = _qpmr(cd, r.region)
-        line = (f"{name:42s} {r.kind:8s} {r.found:6d} {r.count:6d} {str(r.complete):>5s} "
+        line = (f"{name:42s} {r.kind:8s} {r.found:6d} {r.count:6d} {r.complete!s:>5s} "
                 f"{int(r.certified.sum()):4d}/{r.roots.size:<4d} {dt:7.2f} | ")
         tot_ours += dt
         if q is None:
