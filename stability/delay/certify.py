@@ -36,7 +36,8 @@ __all__ = ["ContourCount", "count_contours", "count_discs", "count_rectangles", 
 MAX_PHASE_STEP = np.pi / 4      # largest accepted phase step between neighbouring samples
 PREDICT_MAX = 0.75              # largest accepted |predicted increment of log f| per segment
 AGREE = 0.25                    # largest accepted |measured - predicted| increment of log f
-RESOLVE = 1e-3                  # a value whose relative rounding bound exceeds this is redone in mpmath
+RESOLVE = 2e-2                  # a value whose relative rounding bound exceeds this is redone in mpmath
+                                # (a phase error of 0.02 rad is far inside the pi/4 and AGREE tests)
 MP_DPS = (30, 60, 120)          # mpmath precisions tried where double precision cannot decide
 MIN_SEGMENT = 1e-15             # segments shorter than this (relative to 1 + |s|) cannot be resolved
 MIN_FRACTION = 1e-8             # ... or than this fraction of the contour's size (a zero that close

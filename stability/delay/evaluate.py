@@ -187,10 +187,17 @@ class MpFunction:
 
     def f_dlog(self, s):
         """(f(s), f'(s)/f(s), ||M^-1||_F) at one mpc point s (inside workdps)."""
+        if self.problem.n == 1:                # scalar: no matrix objects
+            f = df = mpmath.mpc(0)
+            for i, tau in enumerate(self.tau):
+                e = mpmath.exp(-tau * s) if tau else 1
+                p, dp = self._horner2(self.c[i][0][0], s)
+                f += p * e
+                df += (dp - tau * p) * e
+            if f == 0:
+                return f, mpmath.inf, mpmath.inf
+            return f, df / f, 1 / abs(f)
         M, dM = self.matrices(s)
-        if self.problem.n == 1:
-            f = M[0, 0]
-            return f, (dM[0, 0] / f if f != 0 else mpmath.inf), (1 / abs(f) if f != 0 else mpmath.inf)
         f = mpmath.det(M)
         if f == 0:
             return f, mpmath.inf, mpmath.inf
