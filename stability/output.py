@@ -15,6 +15,7 @@
 from __future__ import annotations
 
 import json
+import math
 import os
 import signal
 import tempfile
@@ -192,9 +193,27 @@ def save_figure(fig, path) -> None:
         fig.savefig(tmp, format=p.suffix.lstrip(".").lower(), dpi=150)
 
 
+def _finite_or_null(obj):
+    """The same data with every non-finite float as None (JSON null: not computed)."""
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: _finite_or_null(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_finite_or_null(v) for v in obj]
+    return obj
+
+
 def _json_text(data) -> str:
-    """Compact JSON (the C encoder: an order of magnitude faster on the maps' root arrays)."""
-    return json.dumps(data, allow_nan=False, separators=(",", ":")) + "\n"
+    """Compact JSON (the C encoder: an order of magnitude faster on the maps' root arrays).
+
+    A non-finite number (a root Newton's method did not find, an overflowing growth
+    over 1000 km) is written as null; JSON has no NaN or infinity.
+    """
+    try:
+        return json.dumps(data, allow_nan=False, separators=(",", ":")) + "\n"
+    except ValueError:              # a NaN or inf somewhere: the slower, careful path
+        return json.dumps(_finite_or_null(data), allow_nan=False, separators=(",", ":")) + "\n"
 
 
 def write_json(data, path) -> None:

@@ -155,8 +155,60 @@ def _newton_chain_pairs(sysm, rows, k):
             t = t - step
             done |= np.abs(step) <= NEWTON_TOL * (1 + np.abs(t))
     done &= np.isfinite(t)
+    if not done.all():                   # far from first order (large Cwear near a resonance)
+        bad = np.flatnonzero(~done)
+        t0 = np.where(np.isfinite(t[bad]), t[bad], 0.0)
+        start = np.where(np.isfinite(np.log(mu0[bad]) / TWO_PI), np.log(mu0[bad]) / TWO_PI, 0.0)
+        tb, ok = _damped_newton_chain(sysm, rows[bad], jk[bad], start)
+        tb2, ok2 = _damped_newton_chain(sysm, rows[bad], jk[bad], t0)
+        tb = np.where(ok, tb, tb2)
+        t[bad] = tb
+        done[bad] = ok | ok2
     t[kk == 0] = t[kk == 0].real         # k = 0: real by symmetry
     return t, done, mu0
+
+
+DAMPED_STEPS = 60          # iterations of the damped chain Newton (only where plain Newton failed)
+DAMPED_HALVINGS = 12       # step halvings per iteration until |g| decreases
+
+
+def _damped_newton_chain(sysm, rows, jk, t):
+    """Newton with backtracking on |g(t)|, g = 1 - e^(-2*pi*t)*mu(j*k + t), for hard starts.
+
+    Returns (t, converged); the root keeps its strip: |Im t| < 1/2 is required.
+    """
+    t = t.astype(complex).copy()
+
+    def g_and_step(t):
+        mu, dmu = sysm.mu_and_derivative(jk + t, rows)
+        E = np.exp(-TWO_PI * t)
+        g = 1.0 - E * mu
+        return g, g / (E * (TWO_PI * mu - dmu))
+
+    done = np.zeros(t.size, bool)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        g, step = g_and_step(t)
+        for _ in range(DAMPED_STEPS):
+            if done.all():
+                break
+            lam = np.ones(t.size)
+            trial = t - step
+            gt, st = g_and_step(trial)
+            for _ in range(DAMPED_HALVINGS):
+                worse = ~(np.abs(gt) < np.abs(g)) & ~done
+                if not worse.any():
+                    break
+                lam = np.where(worse, lam / 2, lam)
+                trial = np.where(worse, t - lam * step, trial)
+                gt2, st2 = g_and_step(trial)
+                gt, st = np.where(worse, gt2, gt), np.where(worse, st2, st)
+            moved = np.abs(trial - t)
+            t = np.where(done, t, trial)
+            g = np.where(done, g, gt)
+            step = np.where(done, step, st)
+            done |= (moved <= NEWTON_TOL * (1 + np.abs(t))) & (lam == 1)
+    ok = done & np.isfinite(t) & (np.abs(t.imag) < 0.5)
+    return t, ok
 
 
 @dataclass
@@ -278,8 +330,15 @@ class MechanicalStage:
     converged: np.ndarray
 
 
-def mechanical_stage(sysm: DelaySystem, sigma_min: float, K: float) -> MechanicalStage:
+def mechanical_stage(sysm: DelaySystem, sigma_min: float, K: float,
+                     chain: np.ndarray | None = None) -> MechanicalStage:
     """Mechanical roots near the zeros of det M, Newton on det A from the exact poles.
+
+    A start that converges onto a wear-chain root (a lightly damped mode merged with
+    the chain when Cwear is large) or onto a root another start found is run again
+    from its pole with those roots deflated, Newton on det A(s)/prod(s - r_i), which
+    finds the distinct root next to the pole (the completeness proof decides whether
+    any is still missing).
 
     Parameters
     ----------
@@ -289,6 +348,8 @@ def mechanical_stage(sysm: DelaySystem, sigma_min: float, K: float) -> Mechanica
         Left edge of the region [1/rad].
     K : float
         Half-height of the region [1/rad] (kmax + 0.5).
+    chain : np.ndarray complex (B, kmax + 1), optional
+        The wear-chain roots already found, to deflate.
 
     Returns
     -------
@@ -311,6 +372,8 @@ def mechanical_stage(sysm: DelaySystem, sigma_min: float, K: float) -> Mechanica
             s = s - step
             conv |= np.abs(step) <= MECH_TOL * (1 + np.abs(s))
     conv &= np.isfinite(s)
+    if chain is not None and s.size:
+        s, conv = _deflate_duplicates(sysm, poles.ravel()[cand], s, conv, rows_c, chain)
     real_like = np.abs(s.imag) < REAL_LIKE_TOL * (1 + np.abs(s))
     s = np.where(real_like, s.real + 0j, s)
     inregion = (s.real >= sigma_min) & (s.imag >= 0) & (s.imag < K)
@@ -606,6 +669,54 @@ def completeness_stage(sysm: DelaySystem, chain: ChainStage, mech_in: Mechanical
                              row_method=method, messages=messages, notes=notes)
 
 
+def _deflate_duplicates(sysm, starts, s, conv, rows, chain):
+    """Rerun the mechanical starts that found a chain root or a root found before, deflated."""
+    known = [chain[rows]]                         # (n, kmax + 1) per start
+    dup = np.zeros(s.size, bool)
+    with np.errstate(invalid="ignore"):
+        dup |= (np.abs(s[:, None] - chain[rows]) < DUPLICATE_DISTANCE).any(axis=1)
+        same_row = rows[:, None] == rows[None, :]
+        earlier = np.tril(np.ones((s.size, s.size), bool), k=-1)
+        close = np.abs(s[:, None] - s[None, :]) < DUPLICATE_DISTANCE
+        dup |= (same_row & earlier & close).any(axis=1)
+    if not dup.any():
+        return s, conv
+    j = np.flatnonzero(dup)
+    others = np.where(same_row[j] & ~np.eye(s.size, dtype=bool)[j], s[None, :], np.nan)
+    R = np.concatenate([known[0][j], others, np.conj(known[0][j])], axis=1)   # deflated roots
+    z = starts[j].copy()
+    ok = np.zeros(j.size, bool)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        for _ in range(3 * NEWTON_STEPS):
+            f, df = sysm.det_A(z, rows[j])
+            corr = np.nansum(1.0 / (z[:, None] - R), axis=1)
+            step = 1.0 / (df / f - corr)
+            step = np.where(ok | (f == 0), 0.0, step)
+            z = z - step
+            ok |= np.abs(step) <= MECH_TOL * (1 + np.abs(z))
+    ok &= np.isfinite(z) & (np.nanmin(np.abs(z[:, None] - R), axis=1) > DUPLICATE_DISTANCE)
+    s = s.copy()
+    conv = conv.copy()
+    s[j] = np.where(ok, z, s[j])
+    conv[j] = conv[j] | ok
+    return s, conv
+
+
+def _duplicate_mechanical(chain: np.ndarray, mech: np.ndarray) -> np.ndarray:
+    """Mask (B, m) of mechanical roots equal (to DUPLICATE_DISTANCE) to a chain root or an
+    earlier mechanical root of the same row."""
+    dup = np.zeros(mech.shape, bool)
+    if mech.shape[1] == 0:
+        return dup
+    with np.errstate(invalid="ignore"):
+        near_chain = np.abs(mech[:, :, None] - chain[:, None, :]) < DUPLICATE_DISTANCE
+        dup |= near_chain.any(axis=2)
+        d = np.abs(mech[:, :, None] - mech[:, None, :]) < DUPLICATE_DISTANCE
+    earlier = np.tril(np.ones((mech.shape[1], mech.shape[1]), bool), k=-1)
+    dup |= (d & earlier[None]).any(axis=2)
+    return dup & np.isfinite(mech)
+
+
 # --------------------------------------------------------------------- the entry point
 def _residual(sysm, s, rows):
     """|det A(s)| relative to the size of its two terms."""
@@ -717,7 +828,7 @@ def _solve(sysm, kmax, sigma_min, sR, bound, method, dps, check, count) -> RootS
     B = sysm.size
     K = kmax + 0.5
     chain = chain_stage(sysm, kmax)
-    mech = mechanical_stage(sysm, sigma_min, K)
+    mech = mechanical_stage(sysm, sigma_min, K, chain.roots)
     proofs = certify_stage(sysm, chain, mech, method, dps)
     messages = {b: list(v) for b, v in proofs.messages.items()}
     notes: dict = {}
@@ -733,14 +844,27 @@ def _solve(sysm, kmax, sigma_min, sR, bound, method, dps, check, count) -> RootS
     for b in np.flatnonzero(~(mech.converged | ~fin).all(axis=1)):
         failed[b] = True
         messages.setdefault(b, []).append("Newton did not converge for a mechanical root")
-    allr = np.concatenate([proofs.chain, np.where(fin, proofs.mechanical, np.nan)], axis=1)
-    dist = np.abs(allr[:, :, None] - allr[:, None, :])
-    idx = np.arange(allr.shape[1])
+    # Two starts may converge to one root: a lightly damped mode and the wear chain merge
+    # near j*k when Cwear is large.  A mechanical start that found a chain root (or a root
+    # another mechanical start found) is dropped; the completeness proof then decides
+    # whether a root is missing.  Two chain roots on one root leave a branch without
+    # its root: a failure.
+    dup_mech = _duplicate_mechanical(proofs.chain, np.where(fin, proofs.mechanical, np.nan))
+    if dup_mech.any():
+        proofs.mechanical[dup_mech] = np.nan
+        proofs.mechanical_certified[dup_mech] = False
+        fin = np.isfinite(proofs.mechanical)
+        for b in np.flatnonzero(dup_mech.any(axis=1)):
+            notes.setdefault(b, []).append("a mechanical start converged to a root found already "
+                                           "(a mode merged with the wear chain); counted once")
+    ch = proofs.chain
+    dist = np.abs(ch[:, :, None] - ch[:, None, :])
+    idx = np.arange(ch.shape[1])
     dist[:, idx, idx] = np.inf
     dup = np.nanmin(np.where(np.isnan(dist), np.inf, dist), axis=(1, 2)) < DUPLICATE_DISTANCE
     for b in np.flatnonzero(dup):
         failed[b] = True
-        messages.setdefault(b, []).append("two root starts converged to the same root")
+        messages.setdefault(b, []).append("two wear-chain starts converged to the same root")
     if check:
         comp = completeness_stage(sysm, chain, mech, proofs, sigma_min, sR, bound, kmax, count,
                                   dps if method == "mpmath" else DEFAULT_DPS)
