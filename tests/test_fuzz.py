@@ -15,12 +15,9 @@ A CLI fuzz test runs every command on random, mostly hostile, arguments: exit
 0, 2 or 3 only, one line per message, no traceback, no file changed on exit 2
 and no temporary file left behind.
 
-Restrictions for the current engine (the lead widens them once the root-engine
-part of issue 15 is merged): the band property uses damping >= 20 % of the thesis
-value, 1e-6 <= Cwear <= 0.05 (a chain_root Newton failure escapes the band search
-at lower damping, and Cwear -> 0 makes the band search refine a flat curve for
-minutes); the fuzzed command lines avoid Cwear = 0 and tiny Cwear for the same
-reason, and kb = 0 is only seen refused.
+Every property runs over the full ranges: damping down to 1 % of the thesis value,
+Cwear from 1e-10 to 0.5; the command lines include Cwear = 0, tiny Cwear and kb = 0
+(undamped mechanics).
 """
 import contextlib
 import io
@@ -144,7 +141,7 @@ def test_count_equals_certified_roots_and_chain_equation(m, v):
 
 
 @fuzz(50)
-@given(m=models(damping_min=0.2, cwear=(1e-6, 0.05)), v=st.floats(20.0, 150.0))
+@given(m=models(), v=st.floats(20.0, 150.0))
 def test_every_counted_unstable_root_is_in_the_bands(m, v):
     mp = stability_map(m, v, v + 2.0, dv=0.5, kmax=KMAX, progress=False)
     rs = mp.rootset
@@ -167,6 +164,7 @@ def test_every_counted_unstable_root_is_in_the_bands(m, v):
 # ------------------------------------------------------------------ CLI fuzz
 NUM = ["0", "-1", "1e308", "-1e-5", "nan", "inf", "abc", "", "1e-300", "1e6"]
 SETS = ["kb=30", "kb=0", "kb=1", "Cwear=0.2", "Cwear=-0.5", "Cwear=1", "Cwear=0.01", "n=3",
+        "Cwear=0", "Cwear=1e-10",
         "mb=1e-300", "pKy2=0", "cb=1e300", "foo=1", "kb", "kb=abc", "alpha=20", "Fl0=10000",
         "ks=10", "ma=1e9"]
 FILES = ["out.png", "out.json", "folder.json", "/proc/x.json", "missing/x.png", "x.jpeg", "",
@@ -176,6 +174,7 @@ MODEL_FLAGS = {"--set": SETS, "--preset": ["thesis-tyre", "thesis-quarter-car", 
 #: Values a command should accept (each flag draws from these half of the time).
 BENIGN = {"95", "10", "110", "130", "0.5", "3", "112", "50", "2.5", "1.5", "100", "105",
           "16", "59", "scan.csv", "tyre", "road", "kb=30", "kb=1", "Cwear=0.01", "Cwear=0.2",
+          "Cwear=0", "Cwear=1e-10", "kb=0",
           "Cwear=-0.5", "Fl0=10000", "ks=10", "out.png", "out.json", "old.png", "old.json", "-",
           "thesis-tyre", "thesis-quarter-car", "quarter-car", "p.toml", "50 60", "100 120",
           "1 2", "0.5 1", "100 112", "r.pdf", "alpha", "speed", "init_height", "2"}
