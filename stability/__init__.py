@@ -23,7 +23,7 @@ _EXPORTS = {
     "DelaySystem": "characteristic", "characteristic_matrix": "characteristic",
     "det_A": "characteristic", "wear_multiplier": "characteristic",
     "RootSet": "rootset", "chain_root": "roots", "find_roots": "roots",
-    "StabilityMap": "sweep", "stability_map": "sweep",
+    "StabilityMap": "sweep", "stability_map": "sweep", "VehicleModel": "vehicle",
     "Locus": "locus", "encirclement_locus": "locus",
 }
 __all__ = sorted(_EXPORTS)

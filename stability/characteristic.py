@@ -175,6 +175,10 @@ def wear_loop_polynomials(model, cwear: ArrayLike | None = None) -> tuple:
         The wear coefficient Cwear = kappa*K(inf) [-] (reported; eq. 3.22).
     """
     C = model.cwear if cwear is None else np.asarray(cwear, dtype=float)
+    if model.kind == "vehicle":                     # any K = num/den: D = den, Q = -kappa*num
+        num, den = model.polynomials()
+        kappa = model.kappa if cwear is None else C / model.K_inf
+        return den, -np.asarray(kappa, dtype=float)[..., None] * num, C
     Dp, Ap = mechanical_polynomials(model)
     cr = np.asarray(model.cr, dtype=float)[..., None]
     Cc = np.asarray(C, dtype=float)[..., None]
@@ -427,7 +431,7 @@ class DelaySystem:
         if self._phys_poles is None:
             flatD = self._Dp.reshape(-1, self._Dp.shape[-1])
             uniq, inv = np.unique(flatD, axis=0, return_inverse=True)
-            roots = polyroots_rows(uniq)[np.ravel(inv)]
+            roots = polyroots_rows(uniq).astype(complex)[np.ravel(inv)]
             self._phys_poles = roots.reshape(self._pshape + roots.shape[-1:])
         return self._phys_poles
 

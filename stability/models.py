@@ -198,6 +198,11 @@ class _Model:
         return wear_coefficient(self.nu, self.cr, self.Fn0, self.n, self.mf, self.alpha, self.gamma)
 
     @property
+    def kappa(self):
+        """Wear-law coefficient kappa = Cwear/cr [m/N] (MODEL.md section 10)."""
+        return self.cwear / self.cr
+
+    @property
     def fn(self):
         """Belt natural frequency fn = sqrt((cb + cr)/mb)/(2*pi) [Hz] (eq. 4.4)."""
         return np.sqrt((self.cb + self.cr) / self.mb) / (2.0 * math.pi)
@@ -469,3 +474,4 @@ class QuarterCarModel(_Model):
 
 
 MODELS = {"tyre": TyreModel, "quarter-car": QuarterCarModel}
+"""Model classes by kind; :class:`stability.vehicle.VehicleModel` registers "vehicle"."""

@@ -94,6 +94,7 @@ _SPECS = [
     ParameterSpec("n", "-", "normal-force exponent of the wear law (eq. 3.7)", "exponent"),
     _range("r", "m", "wheel radius", *RADIUS_RANGE, closed=True),
     _range("Fl0", "N", "constant axle load of the tyre model (eq. 3.4)", 0.0, LOAD_MAX, closed=True),
+    _range("Fn0", "N", "static normal force of a vehicle model (MODEL.md section 10)", 0.0, LOAD_MAX),
     ParameterSpec("alpha", "deg", "toe (slip) angle", "angle"),
     ParameterSpec("gamma", "deg", "camber angle", "angle"),
     _range("g", "m/s^2", "gravitational acceleration", *G_RANGE, closed=True),
@@ -109,6 +110,7 @@ MODEL_KEYS = {
     "tyre": ("mb", "cb", "cr", "kb", "nu", "n", "r", "Fl0", "alpha", "gamma", "g"),
     "quarter-car": ("mb", "ma", "ms", "cb", "cr", "cs", "kb", "ks", "nu", "n", "r",
                     "alpha", "gamma", "g"),
+    "vehicle": ("Fn0", "nu", "n", "r", "alpha", "gamma", "g"),
 }
 #: Keys that are not numbers checked by a rule.
 EXTRA_KEYS = ("mf_variant", "Cwear")

@@ -24,7 +24,10 @@ from .magic_formula import MF_KEYS, MagicFormula
 from .models import MODELS
 from .parameters import MODEL_KEYS, ParameterError, check_key, stiffness_from_load_curve
 
-_TOP_KEYS = {"name", "model", "source", "description", "base", "magic_formula", "parameters", "derive"}
+_TOP_KEYS = {"name", "model", "source", "description", "base", "magic_formula", "parameters", "derive",
+             "vehicle"}
+#: Keys of a [vehicle] table: K's coefficients (descending powers of lambda) or its matrices.
+_VEHICLE_FORMS = (("num", "den"), ("A", "B", "C", "D"))
 _DERIVE_KEYS = ("Fn0", "fn", "speed", "qFz1", "qFz2", "qV1", "qV2")
 DEFAULT_BASE = {"tyre": "thesis-tyre", "quarter-car": "thesis-quarter-car"}
 
@@ -68,9 +71,21 @@ def _resolve(doc: dict, where: str, depth: int = 0) -> tuple[str, dict, dict]:
         if model is not None and model != base_kind:
             raise ParameterError(f"{where}: model = '{model}' but base '{base}' is a {base_kind} set")
         model = base_kind
-    if model not in ("tyre", "quarter-car", "magic-formula"):
-        raise ParameterError(
-            f"{where}: model must be 'tyre' or 'quarter-car' (or give a base set), got {model!r}")
+    if model not in ("tyre", "quarter-car", "vehicle", "magic-formula"):
+        raise ParameterError(f"{where}: model must be 'tyre', 'quarter-car' or 'vehicle' (or give "
+                             f"a base set), got {model!r}")
+    vehicle = doc.get("vehicle")
+    if (vehicle is None) != (model != "vehicle"):
+        raise ParameterError(f"{where}: a [vehicle] table (num, den or A, B, C, D) goes with "
+                             "model = 'vehicle', and only with it")
+    if vehicle is not None:
+        if not isinstance(vehicle, dict):
+            raise ParameterError(f"{where}: [vehicle] must be a table")
+        form = [f for f in _VEHICLE_FORMS if set(f) == set(vehicle)]
+        if not form:
+            raise ParameterError(f"{where}: [vehicle] needs exactly num and den, or A, B, C and D; "
+                                 f"got {', '.join(sorted(vehicle)) or 'nothing'}")
+        values["_vehicle"] = dict(vehicle)
     if base is None and model in DEFAULT_BASE and depth == 0:
         _, values, _ = _resolve(_read_preset(DEFAULT_BASE[model]), DEFAULT_BASE[model], depth + 1)
     mf_name = doc.get("magic_formula")
@@ -117,9 +132,27 @@ def _resolve(doc: dict, where: str, depth: int = 0) -> tuple[str, dict, dict]:
 
 
 def model_from_values(kind: str, values: dict, name: str = "custom"):
-    """Build a model of ``kind`` ("tyre" or "quarter-car") from a flat parameter dict."""
+    """Build a model of ``kind`` ("tyre", "quarter-car" or "vehicle") from a flat parameter dict.
+
+    A vehicle's K comes in ``values["_vehicle"]``: {"num", "den"} (descending powers of
+    lambda) or {"A", "B", "C", "D"}; Fn0 is required, the other keys default to the
+    thesis tyre's (nu, n, alpha, gamma, g, the Magic Formula of App. E).
+    """
+    if kind == "vehicle":
+        from .vehicle import VehicleModel
+        values = dict(values)
+        form = values.pop("_vehicle")
+        for key in values:
+            check_key(key, kind)
+        mf_kw = {k: values.pop(k) for k in list(values) if k in MF_KEYS}
+        if "mf_variant" in values:
+            mf_kw["variant"] = values.pop("mf_variant")
+        extra = dict(mf=MagicFormula(**mf_kw), name=name, **values)
+        if "num" in form:
+            return VehicleModel.from_coefficients(form["num"], form["den"], **extra)
+        return VehicleModel.from_state_space(form["A"], form["B"], form["C"], form["D"], **extra)
     if kind not in MODELS:
-        raise ParameterError(f"model must be 'tyre' or 'quarter-car', got {kind!r}")
+        raise ParameterError(f"model must be 'tyre', 'quarter-car' or 'vehicle', got {kind!r}")
     for key in values:
         check_key(key, kind)
     missing = [k for k in MODEL_KEYS[kind] if k not in values]

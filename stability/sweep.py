@@ -126,6 +126,7 @@ class StabilityMap:
             "model": self.model.kind,
             "parameters": self.model.parameters(),
             "cwear": float(self.model.cwear),
+            "kappa": float(self.model.kappa),
             "velocities_kmh": [float(v) for v in self.velocities],
             "k": [int(x) for x in self.k],
             "roots": {"real": fin(self.roots.real), "imag": fin(self.roots.imag),

@@ -336,6 +336,10 @@ def run(main_body, prog: str, argv=None) -> int:
     except Terminated:
         sys.stderr.write(f"{prog}: terminated{_files_note()}\n")
         status = 143
+    except Exception as exc:           # a defect, not the input: one line all the same
+        sys.stderr.write(f"{prog}: internal error ({type(exc).__name__}): {_one_line(exc)}; "
+                         "no result was written; please report this command line\n")
+        status = 3
     finally:
         if main_thread:
             signal.signal(signal.SIGTERM, old_term if old_term is not None else signal.SIG_DFL)

@@ -1,0 +1,311 @@
+"""Any linear vehicle in the wear loop: a model given by its dynamic contact stiffness K.
+
+MODEL.md section 10: the contact force of any linear, time-invariant vehicle with
+one contact point is dFn(lambda) = K(lambda)*w(lambda) (lambda the physical Laplace
+variable [rad/s], w the contact height [m], K [N/m]); with the linear wear law of
+section 4, u(t) = u(t - T) - kappa*dFn(t), the per-revolution multiplier is
+
+    mu(s) = 1 - kappa*K(Omega*s),    e^(2*pi*s) = mu(s),
+    kappa = nu * d|FyMF|/dFz(alpha0, gamma0, Fn0) * Fn0^n   [m/N]   (eq. 3.22 without cr)
+
+and the thesis-visible wear coefficient is Cwear = kappa*K(inf).  The shipped tyre
+and quarter car are two instances (K = cr*(1 - cr*adj11/det M)); a
+:class:`VehicleModel` holds any other K, entered as a python-control
+``TransferFunction`` or ``StateSpace`` (SISO, continuous time, input w [m], output
+dFn [N], proper), as numerator and denominator coefficients (descending powers of
+lambda, python-control's order) or as state-space matrices A, B, C, D.
+
+Refused, with a clear error: an improper K (the force would respond to the height's
+derivatives without limit), discrete-time or MIMO systems, non-finite coefficients,
+and poles in the open right half plane (an unstable vehicle).  Poles on the
+imaginary axis (undamped modes) are legal.  |K(0)| below ``STRUCTURAL_ZERO_RTOL``
+of K's scale is the structural zero K(0) = 0 (the vehicle floats on the road: s = 0
+is an exact, neutral root).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace as _dc_replace
+from functools import cached_property
+import math
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .errors import ParameterError
+from .magic_formula import MagicFormula
+from .models import MODELS, _Model
+from .wear import wear_coefficient
+
+__all__ = ["VehicleModel", "STRUCTURAL_ZERO_RTOL", "POLE_RHP_TOL"]
+
+STRUCTURAL_ZERO_RTOL = 1e-9   # |K(0)| <= this * max|K(j*w)|: K(0) = 0 (user coefficients are noisy)
+POLE_RHP_TOL = 1e-9           # Re p > this * |p|: a pole in the open right half plane (unstable)
+
+
+def _as_coefficients(c, what: str) -> tuple:
+    try:
+        a = np.atleast_1d(np.asarray(c, dtype=float))
+    except (TypeError, ValueError):
+        raise ParameterError(f"vehicle {what} must be a list of numbers, got {c!r}") from None
+    if a.ndim != 1 or a.size == 0:
+        raise ParameterError(f"vehicle {what} must be a non-empty list of numbers")
+    if not np.all(np.isfinite(a)):
+        raise ParameterError(f"vehicle {what} has non-finite coefficients: {a.tolist()}")
+    nz = np.flatnonzero(a)
+    if nz.size == 0:
+        return (0.0,) if what == "numerator" else ()
+    return tuple(float(x) for x in a[nz[0]:])          # leading zeros dropped
+
+
+@dataclass(frozen=True, eq=False)
+class VehicleModel(_Model):
+    """A vehicle given by its dynamic contact stiffness K(lambda) = num/den [N/m].
+
+    Attributes
+    ----------
+    num, den : tuple of float
+        Coefficients of K's numerator and denominator in **descending** powers of
+        the physical Laplace variable lambda [rad/s] (python-control's order);
+        num in N/m times den's units.
+    Fn0 : float
+        Static normal force [N] (no masses are known, so it is a parameter).
+    nu : float
+        Wear coefficient of the local abrasive wear law [m/N] (eq. 3.7).
+    n : float
+        Normal-force exponent of the wear law [-].
+    r : float
+        Wheel (effective rolling) radius [m].
+    alpha, gamma : float
+        Toe and camber [deg].
+    g : float
+        Gravitational acceleration [m/s^2] (kept for the Magic Formula sets; unused).
+    mf : MagicFormula
+        Lateral force characteristic (App. B / E by default).
+    Cwear : float, optional
+        Pin the thesis-visible wear coefficient Cwear = kappa*K(inf) [-].
+    name : str
+        Label of the parameter set.
+    """
+
+    num: tuple = ()
+    den: tuple = ()
+    Fn0: float = 4000.0
+    nu: float = 1.09e-13
+    n: float = 1.0
+    r: float = 0.300
+    alpha: float = -1.0
+    gamma: float = 0.0
+    g: float = 9.81
+    mf: MagicFormula = field(default_factory=MagicFormula)
+    Cwear: float | None = None
+    name: str = "vehicle"
+    kind = "vehicle"
+
+    def __post_init__(self):
+        num = _as_coefficients(self.num, "numerator")
+        den = _as_coefficients(self.den, "denominator")
+        if not den:
+            raise ParameterError("vehicle denominator must not be zero")
+        if len(num) > len(den):
+            raise ParameterError(
+                f"vehicle K is improper (numerator degree {len(num) - 1} > denominator degree "
+                f"{len(den) - 1}): the contact force would respond to the height's derivatives "
+                "without limit; give a proper K(lambda) [N/m]")
+        object.__setattr__(self, "num", num)
+        object.__setattr__(self, "den", den)
+        super().__post_init__()
+        poles = self.poles()
+        bad = poles[poles.real > POLE_RHP_TOL * np.maximum(np.abs(poles), 1.0)]
+        if bad.size:
+            raise ParameterError(
+                f"the vehicle is unstable: K has poles in the open right half plane "
+                f"({', '.join(f'{p:.4g}' for p in bad[:3])} rad/s); its wear loop has no stable "
+                "reference to grow from")
+
+    # ------------------------------------------------------------ construction
+    @classmethod
+    def from_coefficients(cls, num: ArrayLike, den: ArrayLike, **parameters) -> VehicleModel:
+        """A vehicle from K's numerator and denominator (descending powers of lambda).
+
+        Parameters
+        ----------
+        num, den : array_like
+            Coefficients, highest power first (python-control's order) [N/m].
+        **parameters
+            Fn0 [N] (required), and optionally r [m], nu [m/N], n, alpha, gamma [deg],
+            mf, Cwear, name.
+
+        Returns
+        -------
+        VehicleModel
+
+        Raises
+        ------
+        ParameterError
+            For an improper, unstable or non-finite K, or a missing Fn0.
+        """
+        if "Fn0" not in parameters:
+            raise ParameterError("a vehicle needs its static normal force Fn0 [N]")
+        return cls(num=tuple(np.atleast_1d(num)), den=tuple(np.atleast_1d(den)), **parameters)
+
+    @classmethod
+    def from_state_space(cls, A: ArrayLike, B: ArrayLike, C: ArrayLike, D: ArrayLike,
+                         **parameters) -> VehicleModel:
+        """A vehicle from x' = A x + B w, dFn = C x + D w (w [m], dFn [N]).
+
+        Parameters
+        ----------
+        A, B, C, D : array_like
+            State-space matrices (n x n, n x 1, 1 x n, 1 x 1), SI units.
+        **parameters
+            As :meth:`from_coefficients`.
+
+        Returns
+        -------
+        VehicleModel
+
+        Raises
+        ------
+        ParameterError
+            For mismatched or non-finite matrices, MIMO systems, or as
+            :meth:`from_coefficients`.
+        """
+        try:
+            A = np.atleast_2d(np.asarray(A, dtype=float))
+            B = np.atleast_2d(np.asarray(B, dtype=float))
+            C = np.atleast_2d(np.asarray(C, dtype=float))
+            D = np.atleast_2d(np.asarray(D, dtype=float))
+        except (TypeError, ValueError):
+            raise ParameterError("vehicle A, B, C, D must be matrices of numbers") from None
+        for name, M in (("A", A), ("B", B), ("C", C), ("D", D)):
+            if not np.all(np.isfinite(M)):
+                raise ParameterError(f"vehicle matrix {name} has non-finite entries")
+        n = A.shape[0]
+        if A.shape != (n, n):
+            raise ParameterError(f"vehicle matrix A must be square, got shape {A.shape}")
+        if B.shape == (1, n) and n != 1:
+            B = B.T
+        if B.shape != (n, 1) or C.shape != (1, n) or D.shape != (1, 1):
+            raise ParameterError(
+                f"vehicle K must be SISO (input w, output dFn): got B {B.shape}, C {C.shape}, "
+                f"D {D.shape} for {n} states (need {n}x1, 1x{n}, 1x1)")
+        den = np.poly(A)                                   # det(lambda*I - A), monic
+        num = np.poly(A - B @ C) - den + D[0, 0] * den     # C adj(lambda I - A) B + D det
+        return cls.from_coefficients(num, den, **parameters)
+
+    @classmethod
+    def from_control(cls, system, **parameters) -> VehicleModel:
+        """A vehicle from a python-control ``TransferFunction`` or ``StateSpace``.
+
+        Parameters
+        ----------
+        system : control.TransferFunction or control.StateSpace
+            SISO, continuous time; input the contact height w [m], output dFn [N].
+        **parameters
+            As :meth:`from_coefficients`.
+
+        Returns
+        -------
+        VehicleModel
+
+        Raises
+        ------
+        ParameterError
+            For a discrete-time or MIMO system, or as :meth:`from_coefficients`.
+        """
+        import control
+
+        if getattr(system, "ninputs", 1) != 1 or getattr(system, "noutputs", 1) != 1:
+            raise ParameterError(f"vehicle K must be SISO (input w, output dFn), got "
+                                 f"{system.ninputs} inputs and {system.noutputs} outputs")
+        dt = getattr(system, "dt", 0)
+        if dt not in (0, None):
+            raise ParameterError(f"vehicle K must be continuous-time, got a discrete-time "
+                                 f"system (dt = {dt})")
+        if isinstance(system, control.StateSpace):
+            return cls.from_state_space(system.A, system.B, system.C, system.D, **parameters)
+        if isinstance(system, control.TransferFunction):
+            num = np.asarray(system.num[0][0], dtype=float)
+            den = np.asarray(system.den[0][0], dtype=float)
+            return cls.from_coefficients(num, den, **parameters)
+        raise ParameterError(f"vehicle K must be a control.TransferFunction or StateSpace, "
+                             f"got {type(system).__name__}")
+
+    def replace(self, **changes) -> VehicleModel:
+        """A copy with parameters changed (``num``, ``den``, Fn0, r, nu, ... as attributes)."""
+        own = {k: changes.pop(k) for k in ("num", "den") if k in changes}
+        base = _dc_replace(self, **own) if own else self
+        return _Model.replace(base, **changes) if changes else base
+
+    def parameters(self) -> dict:
+        """All parameters as a flat dict (angles in degrees), K's coefficients included."""
+        out = _Model.parameters(self)
+        out["num"] = list(self.num)
+        out["den"] = list(self.den)
+        return out
+
+    # ------------------------------------------------------------ K and the wear law
+    def polynomials(self) -> tuple[np.ndarray, np.ndarray]:
+        """K's numerator and denominator in **ascending** powers of lambda [rad/s].
+
+        The numerator is padded to the denominator's length; a K(0) below
+        STRUCTURAL_ZERO_RTOL of K's scale is set to exactly 0.
+
+        Returns
+        -------
+        num, den : np.ndarray
+        """
+        den = np.array(self.den[::-1], dtype=float)
+        num = np.zeros(den.size)
+        num[:len(self.num)] = self.num[::-1]
+        if den[0] != 0 and num[0] != 0:
+            w = np.abs(self.poles())
+            w = np.concatenate([w[w > 0], [1.0]])
+            lam = 1j * np.geomspace(w.min() * 1e-2, w.max() * 1e2, 200)
+            scale = np.max(np.abs(np.polyval(num[::-1], lam) / np.polyval(den[::-1], lam)))
+            if abs(num[0] / den[0]) <= STRUCTURAL_ZERO_RTOL * scale:
+                num[0] = 0.0
+        return num, den
+
+    def poles(self) -> np.ndarray:
+        """Poles of K [rad/s] (the vehicle's modes)."""
+        return np.roots(np.array(self.den, dtype=float))
+
+    def K(self, lam: ArrayLike) -> np.ndarray:
+        """Dynamic contact stiffness K(lambda) [N/m] at physical lambda [rad/s]."""
+        num, den = self.polynomials()
+        lam = np.asarray(lam, dtype=complex)
+        return np.polyval(num[::-1], lam) / np.polyval(den[::-1], lam)
+
+    @property
+    def K_inf(self) -> float:
+        """K at infinite frequency [N/m] (0 for a strictly proper K)."""
+        return self.num[0] / self.den[0] if len(self.num) == len(self.den) else 0.0
+
+    @cached_property
+    def kappa(self):
+        """Wear-law coefficient kappa [m/N]: eq. 3.22 without cr, or Cwear/K(inf) if pinned."""
+        if self.Cwear is not None:
+            if self.K_inf == 0:
+                raise ParameterError("Cwear = kappa*K(inf) cannot be pinned for a strictly proper "
+                                     "K (K(inf) = 0); pin kappa instead")
+            return self.Cwear / self.K_inf
+        return wear_coefficient(self.nu, 1.0, self.Fn0, self.n, self.mf, self.alpha, self.gamma)
+
+    @cached_property
+    def cwear(self):
+        """Thesis-visible wear coefficient Cwear = kappa*K(inf) [-] (MODEL.md section 10)."""
+        return self.Cwear if self.Cwear is not None else self.kappa * self.K_inf
+
+    @property
+    def fn(self) -> float:
+        """Highest undamped natural frequency of the vehicle's modes, |pole|/(2*pi) [Hz].
+
+        For a tyre on a vehicle this is the belt mode, the one eq. 2.8 uses.
+        """
+        p = self.poles()
+        p = p[np.abs(p) > 0]
+        return float(np.max(np.abs(p)) / (2 * math.pi)) if p.size else math.nan
+
+
+MODELS["vehicle"] = VehicleModel

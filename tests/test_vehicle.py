@@ -1,0 +1,194 @@
+"""Any linear vehicle in the wear loop (MODEL.md section 10): K from python-control,
+coefficients or matrices gives the shipped models' roots, a four-mass vehicle against an
+mpmath determinant written here, and the refusals."""
+import math
+
+import control
+import mpmath
+import numpy as np
+import pytest
+
+from stability import ParameterError, find_roots, load_preset
+from stability.sweep import stability_map
+from stability.vehicle import VehicleModel
+
+TYRE = load_preset("thesis-tyre")
+QCAR = load_preset("thesis-quarter-car")
+
+
+def quarter_car_ss(m, cab=None):
+    """State space of the quarter car (optionally with a cab on a mount), input w, output dFn.
+
+    Written from MODEL.md section 6: M z'' + Kd z' + Ks z = [cr*w, 0, ...], dFn = cr*(w - zb).
+    ``cab`` = (mc, cc, kc): a fourth mass on the sprung mass through a spring cc and damper kc.
+    """
+    mb, ma, ms, cb, cr, cs, kb, ks = (float(getattr(m, k)) for k in ("mb", "ma", "ms", "cb", "cr", "cs", "kb", "ks"))
+    masses = [mb, ma, ms]
+    Ks = np.array([[cb + cr, -cb, 0], [-cb, cb + cs, -cs], [0, -cs, cs]], float)
+    Kd = np.array([[kb, -kb, 0], [-kb, kb + ks, -ks], [0, -ks, ks]], float)
+    if cab is not None:
+        mc, cc, kc = cab
+        masses.append(mc)
+        Ks = np.pad(Ks, (0, 1))
+        Kd = np.pad(Kd, (0, 1))
+        Ks[2, 2] += cc
+        Ks[2, 3] = Ks[3, 2] = -cc
+        Ks[3, 3] = cc
+        Kd[2, 2] += kc
+        Kd[2, 3] = Kd[3, 2] = -kc
+        Kd[3, 3] = kc
+    n = len(masses)
+    Mi = np.diag(1.0 / np.array(masses))
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Mi @ Ks, -Mi @ Kd]])
+    B = np.zeros((2 * n, 1))
+    B[n, 0] = cr / mb
+    C = np.zeros((1, 2 * n))
+    C[0, 0] = -cr
+    return control.ss(A, B, C, [[cr]])
+
+
+def vehicle_like(m, system, **extra):
+    return VehicleModel.from_control(system, Fn0=float(m.Fn0), r=m.r, nu=m.nu, n=m.n,
+                                     alpha=m.alpha, gamma=m.gamma, **extra)
+
+
+def test_quarter_car_entered_as_K_gives_the_shipped_roots_and_bands():
+    v = vehicle_like(QCAR, quarter_car_ss(QCAR))
+    assert v.cwear == pytest.approx(QCAR.cwear, rel=1e-13)      # Cwear = kappa*K(inf), K(inf) = cr
+    assert v.kappa == pytest.approx(QCAR.cwear / QCAR.cr, rel=1e-13)
+    tf = control.ss2tf(quarter_car_ss(QCAR))
+    v_tf = vehicle_like(QCAR, tf)
+    v_coef = VehicleModel.from_coefficients(tf.num[0][0], tf.den[0][0], Fn0=float(QCAR.Fn0), r=QCAR.r)
+    V = np.array([30.0, 75.0, 112.0, 129.0])
+    ref = find_roots(QCAR, V, kmax=20)
+    for model in (v, v_tf, v_coef):
+        got = find_roots(model, V, kmax=20)
+        assert got.structural_zero and not got.failed.any()       # K(0) = 0: s = 0 exact, neutral
+        np.testing.assert_allclose(got.chain, ref.chain, rtol=0, atol=1e-12)
+        np.testing.assert_array_equal(got.rhp_total, ref.rhp_total)
+    a = stability_map(QCAR, 10, 130, dv=1.0, kmax=15, progress=False)
+    b = stability_map(v, 10, 130, dv=1.0, kmax=15, progress=False)
+    assert [x.k for x in a.bands] == [x.k for x in b.bands]
+    for x, y in zip(a.bands, b.bands):
+        assert abs(x.v_from - y.v_from) < 1e-7 and abs(x.v_to - y.v_to) < 1e-7
+
+
+def test_tyre_entered_as_K():
+    # K = cr*(mb l^2 + kb l + cb)/(mb l^2 + kb l + cb + cr)  (MODEL.md section 10)
+    mb, kb, cb, cr = (float(getattr(TYRE, k)) for k in ("mb", "kb", "cb", "cr"))
+    v = VehicleModel.from_coefficients([cr * mb, cr * kb, cr * cb], [mb, kb, cb + cr],
+                                       Fn0=float(TYRE.Fn0), r=TYRE.r)
+    assert not v.polynomials()[0][0] == 0                      # K(0) = cr*cb/(cb + cr) != 0
+    ref = find_roots(TYRE, [60.0, 105.0], kmax=15)
+    got = find_roots(v, [60.0, 105.0], kmax=15)
+    np.testing.assert_allclose(got.chain, ref.chain, rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(got.rhp_total, ref.rhp_total)
+
+
+CAB = (30.0, 8.0e3, 400.0)      # cab mass [kg], mount stiffness [N/m], mount damping [Ns/m]
+
+
+def det_A_four_mass_mp(m, cab, Cwear, speed, s):
+    """det A(s) of the quarter car with a cab, 5 x 5 (X = [zb, za, zs, zc, U]), in mpmath.
+
+    Rows: the mechanics of MODEL.md section 6 with the cab mass on its mount, and the
+    wear equation Cwear*zb + (-1 + e^(-2 pi s)*(1 - Cwear))*U = 0 (eq. 3.31 / 3.58).
+    """
+    p = {k: mpmath.mpf(float(getattr(m, k))) for k in ("mb", "ma", "ms", "cb", "cr", "cs", "kb", "ks")}
+    mc, cc, kc = (mpmath.mpf(x) for x in cab)
+    Om = mpmath.mpf(speed) / mpmath.mpf("3.6") / mpmath.mpf(float(m.r))
+    x = s * Om
+    E = mpmath.exp(-2 * mpmath.pi * s)
+    C = mpmath.mpf(Cwear)
+    z = mpmath.mpf(0)
+    rows = [
+        [p["mb"] * x ** 2 + p["kb"] * x + p["cb"] + p["cr"], -(p["kb"] * x + p["cb"]), z, z, -p["cr"] * E],
+        [-(p["kb"] * x + p["cb"]), p["ma"] * x ** 2 + (p["kb"] + p["ks"]) * x + p["cb"] + p["cs"],
+         -(p["ks"] * x + p["cs"]), z, z],
+        [z, -(p["ks"] * x + p["cs"]), p["ms"] * x ** 2 + (p["ks"] + kc) * x + p["cs"] + cc,
+         -(kc * x + cc), z],
+        [z, z, -(kc * x + cc), mc * x ** 2 + kc * x + cc, z],
+        [C, z, z, z, -1 + E * (1 - C)],
+    ]
+    return mpmath.det(mpmath.matrix(rows))
+
+
+@pytest.mark.parametrize("V", [40.0, 112.0])
+def test_four_mass_vehicle_against_an_independent_determinant(V):
+    v = vehicle_like(QCAR, quarter_car_ss(QCAR, CAB), name="cab")
+    r = find_roots(v, V, kmax=12)
+    assert not r.failed, r.messages
+    assert r.region_count == r.roots_found                      # the count equals the roots
+    assert r.rhp_upper == r.unstable_found()
+    with mpmath.workdps(60):
+        f = lambda s: det_A_four_mass_mp(QCAR, CAB, v.cwear, V, s)
+        for k in range(1, 13):
+            s0 = complex(r.chain[k])
+            ref = mpmath.findroot(f, mpmath.mpc(s0), solver="newton", df=lambda s: mpmath.diff(f, s))
+            assert abs(f(ref)) < mpmath.mpf(10) ** -30 * abs(f(ref + mpmath.mpf("1e-3")))
+            assert abs(complex(ref) - s0) < 1e-12
+            assert np.sign(float(ref.real)) == np.sign(s0.real)
+
+
+def test_undamped_modes_are_legal():
+    mb, cb, cr = (float(getattr(TYRE, k)) for k in ("mb", "cb", "cr"))
+    v = VehicleModel.from_coefficients([cr * mb, 0.0, cr * cb], [mb, 0.0, cb + cr], Fn0=4000.0)
+    r = find_roots(v, 80.0, kmax=10)
+    assert not r.failed, r.messages
+    # the undamped belt pole +-j*sqrt((cb+cr)/mb) sits on the axis; its root is certified
+    assert r.mechanical_certified[np.isfinite(r.mechanical)].all()
+
+
+@pytest.mark.parametrize("make, words", [
+    (lambda: VehicleModel.from_coefficients([1.0, 0, 0], [1.0, 1.0], Fn0=4000.0), "improper"),
+    (lambda: VehicleModel.from_coefficients([1.0], [1.0, -2.0], Fn0=4000.0), "unstable"),
+    (lambda: VehicleModel.from_coefficients([1.0, math.nan], [1.0, 1.0], Fn0=4000.0), "non-finite"),
+    (lambda: VehicleModel.from_coefficients([1.0], [1.0, 1.0]), "Fn0"),
+    (lambda: VehicleModel.from_coefficients([1.0], [1.0, 1.0], Fn0=-5.0), "Fn0"),
+    (lambda: VehicleModel.from_control(control.tf([1.0], [1.0, 1.0], 0.01), Fn0=4000.0), "discrete"),
+    (lambda: VehicleModel.from_control(control.ss(-np.eye(2), np.eye(2), np.eye(2), np.zeros((2, 2))),
+                                       Fn0=4000.0), "SISO"),
+    (lambda: VehicleModel.from_state_space([[-1.0, 0], [0, -2]], [[1.0], [1.0]], [[1.0, 1.0, 1.0]], [[0.0]],
+                                           Fn0=4000.0), "SISO"),
+])
+def test_bad_vehicles_are_refused_by_name(make, words):
+    with pytest.raises(ParameterError, match=words):
+        make()
+
+
+def test_vehicle_parameter_file_and_command(tmp_path):
+    import json
+    from stability.cli.map import main as map_main
+    tf = control.ss2tf(quarter_car_ss(QCAR))
+    num = ", ".join(repr(float(x)) for x in tf.num[0][0])
+    den = ", ".join(repr(float(x)) for x in tf.den[0][0])
+    p = tmp_path / "v.toml"
+    p.write_text(f'model = "vehicle"\nname = "qcar-K"\n[vehicle]\nnum = [{num}]\nden = [{den}]\n'
+                 f'[parameters]\nFn0 = {float(QCAR.Fn0)!r}\n')
+    out = tmp_path / "m.json"
+    assert map_main(["--params", str(p), "--vmin", "100", "--vmax", "120", "--dv", "1", "--kmax", "6",
+                     "--json", str(out), "--out", str(tmp_path / "m.png"), "--quiet"]) == 0
+    d = json.loads(out.read_text())
+    assert d["model"] == "vehicle"
+    assert d["kappa"] == pytest.approx(QCAR.cwear / QCAR.cr, rel=1e-12)
+    assert d["cwear"] == pytest.approx(QCAR.cwear, rel=1e-12)
+    ref = stability_map(QCAR, 100, 120, dv=1.0, kmax=6, progress=False)
+    assert [(b["k"], round(b["v_from"], 6), round(b["v_to"], 6)) for b in d["bands"]] == \
+        [(b.k, round(b.v_from, 6), round(b.v_to, 6)) for b in ref.bands]
+
+
+@pytest.mark.parametrize("body, words", [
+    ('model = "vehicle"\n[vehicle]\nnum = [1.0, 2.0, 3.0]\nden = [1.0, 1.0]\n[parameters]\nFn0 = 4000.0\n',
+     "improper"),
+    ('model = "vehicle"\n[vehicle]\nnum = [1.0]\nden = [1.0, 1.0]\n', "Fn0"),
+    ('model = "vehicle"\n[vehicle]\nnum = [1.0]\n[parameters]\nFn0 = 4000.0\n', "num and den"),
+    ('model = "tyre"\n[vehicle]\nnum = [1.0]\nden = [1.0, 1.0]\n', "vehicle"),
+])
+def test_bad_vehicle_files_exit_2(tmp_path, capsys, body, words):
+    from stability.cli.map import main as map_main
+    p = tmp_path / "v.toml"
+    p.write_text(body)
+    code = map_main(["--params", str(p), "--quiet", "--out", str(tmp_path / "m.png")])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and words in err
+    assert not (tmp_path / "m.png").exists()
