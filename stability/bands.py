@@ -105,7 +105,8 @@ class Band:
 def _log_mu_modulus(sysm: DelaySystem, W):
     """ln|mu(j*W)| in physical frequency W [rad/s] (row 0 of the system)."""
     s = 1j * np.asarray(W, dtype=float)
-    return np.log(np.abs(1.0 + polyval(sysm.Qphys[0], s) / polyval(sysm.Dphys[0], s)))
+    with np.errstate(divide="ignore", invalid="ignore"):     # W on an undamped pole: |mu| = inf
+        return np.log(np.abs(1.0 + polyval(sysm.Qphys[0], s) / polyval(sysm.Dphys[0], s)))
 
 
 def unit_crossings(sysm: DelaySystem, w_lo: float, w_hi: float) -> tuple[np.ndarray, np.ndarray]:
@@ -215,7 +216,8 @@ class BandSearch:
 def _edge_speeds(sysm, Wc, r, kmax, vmin, vmax):
     """k -> sorted edge speeds [km/h] in (vmin, vmax) from the unit crossings Wc."""
     s = 1j * Wc
-    arg = np.angle(1.0 + polyval(sysm.Qphys[0], s) / polyval(sysm.Dphys[0], s))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        arg = np.angle(1.0 + polyval(sysm.Qphys[0], s) / polyval(sysm.Dphys[0], s))
     out = {}
     for k in range(1, kmax + 1):
         Om = TWO_PI * Wc / (TWO_PI * k + arg)

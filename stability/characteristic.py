@@ -571,7 +571,8 @@ class DelaySystem:
         """
         D = _horner_rows(self.D[rows], S)
         q = _horner_rows(self.Q[rows], S)
-        q /= D
+        with np.errstate(divide="ignore", invalid="ignore"):    # on a pole: the count says so
+            q /= D
         q += 1.0
         E = np.exp(-TWO_PI * S)
         E *= q

@@ -205,7 +205,7 @@ def validate_cwear(value, warn: bool = True):
                              "range: finite with |Cwear| < 1")
     if warn and np.any(arr <= 0):
         from .wear import warn_cwear
-        warn_cwear(pinned=True)
+        warn_cwear(pinned=True, zero=bool(np.all(arr == 0)))
     return float(arr) if arr.ndim == 0 else arr
 
 

@@ -26,9 +26,20 @@ class CwearWarning(UserWarning):
     """Cwear <= 0: capacity falls with load, so low force no longer causes wear."""
 
 
-def warn_cwear(pinned: bool = False) -> None:
-    """Issue the one-line :class:`CwearWarning` (the README's promise for Cwear <= 0)."""
-    if pinned:
+def warn_cwear(pinned: bool = False, zero: bool = False) -> None:
+    """Issue the one-line :class:`CwearWarning` (the README's promise for Cwear <= 0).
+
+    Parameters
+    ----------
+    pinned : bool
+        The value was given (``Cwear``), not computed from eq. 3.22.
+    zero : bool
+        Cwear = 0 exactly: no wear feedback at all (every root neutral).
+    """
+    if zero:
+        text = ("Cwear = 0: there is no wear feedback; every harmonic is exactly neutral "
+                "(the roots sit on the imaginary axis at s = j*k)")
+    elif pinned:
         text = ("Cwear <= 0 (pinned): in the linear model low normal force no longer causes "
                 "wear (the wear feedback has the opposite sign)")
     else:
