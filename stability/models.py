@@ -23,7 +23,7 @@ from numpy.typing import ArrayLike
 from .magic_formula import MF_CLASSES, MF_KEYS, TIR_KEYS, MagicFormula
 from .parameters import (MODEL_KEYS, ParameterError, check_key, validate_cwear,
                          validate_value)
-from .wear import wear_coefficient
+from .wear import check_wear_law, sueoka_kappa, wear_coefficient
 
 KMH = 1.0 / 3.6          # (km/h) -> (m/s)
 
@@ -76,6 +76,7 @@ class _Model:
         for name in MODEL_KEYS[self.kind]:
             object.__setattr__(self, name, validate_value(name, getattr(self, name)))
         object.__setattr__(self, "Cwear", validate_cwear(self.Cwear))
+        check_wear_law(self.wear_law, self.uniform_wear, self.a_s, self.a_c)
         if not isinstance(self.mf, MF_CLASSES):
             raise ParameterError("mf must be a MagicFormula, MagicFormula52 or MagicFormula6")
         for k, v in self.mf.coefficients().items():
@@ -180,6 +181,10 @@ class _Model:
         out = {k: _plain(getattr(self, k)) for k in MODEL_KEYS[self.kind]}
         out.update({k: _plain(v) for k, v in self.mf.coefficients().items()})
         out["mf_variant"] = self.mf.variant
+        out["wear_law"] = self.wear_law
+        for k in ("uniform_wear", "a_s", "a_c"):
+            if getattr(self, k) is not None:
+                out[k] = _plain(getattr(self, k))
         if self.Cwear is not None:
             out["Cwear"] = _plain(self.Cwear)
         return out
@@ -195,6 +200,9 @@ class _Model:
         """Linearised wear coefficient Cwear [-] (eq. 3.22 / 3.51), or the pinned ``Cwear``."""
         if self.Cwear is not None:
             return self.Cwear
+        if self.wear_law == "sueoka":          # Cwear = kappa_s*K(inf), K(inf) = cr (section 12)
+            return self.cr * sueoka_kappa(self.n, self.nu, self.Fn0, self.r, self.alpha, self.gamma,
+                                          self.uniform_wear, self.a_s, self.a_c)
         return wear_coefficient(self.nu, self.cr, self.Fn0, self.n, self.mf, self.alpha, self.gamma)
 
     @property
@@ -278,6 +286,13 @@ class TyreModel(_Model):
         The lateral-force Magic Formula (MODEL.md section 3).
     Cwear : float or None
         Optional pinned wear coefficient [-] instead of eq. 3.22.
+    wear_law : str
+        "veen" (the local abrasive law, section 4; default) or "sueoka" (the global law,
+        section 12: Cwear = kappa_s*cr).
+    uniform_wear : float or None
+        Sueoka: the uniform wear rate h [mm per 1000 km] (tread life).
+    a_s, a_c : float or None
+        Sueoka: beta = |a_s*alpha + a_c*gamma| factors [per rad].
     name : str
         Label used in outputs.
     """
@@ -295,6 +310,10 @@ class TyreModel(_Model):
     g: float = 9.81
     mf: MagicFormula = field(default_factory=MagicFormula)
     Cwear: float | None = None
+    wear_law: str = "veen"
+    uniform_wear: float | None = None
+    a_s: float | None = None
+    a_c: float | None = None
     name: str = "thesis-tyre"
     kind = "tyre"
 
@@ -359,6 +378,13 @@ class QuarterCarModel(_Model):
         The lateral-force Magic Formula (MODEL.md section 3).
     Cwear : float or None
         Optional pinned wear coefficient [-] instead of eq. 3.22 / 3.51.
+    wear_law : str
+        "veen" (the local abrasive law, section 4; default) or "sueoka" (the global law,
+        section 12: Cwear = kappa_s*cr).
+    uniform_wear : float or None
+        Sueoka: the uniform wear rate h [mm per 1000 km] (tread life).
+    a_s, a_c : float or None
+        Sueoka: beta = |a_s*alpha + a_c*gamma| factors [per rad].
     name : str
         Label used in outputs.
     """
@@ -379,6 +405,10 @@ class QuarterCarModel(_Model):
     g: float = 9.81
     mf: MagicFormula = field(default_factory=MagicFormula)
     Cwear: float | None = None
+    wear_law: str = "veen"
+    uniform_wear: float | None = None
+    a_s: float | None = None
+    a_c: float | None = None
     name: str = "thesis-quarter-car"
     kind = "quarter-car"
 

@@ -113,7 +113,7 @@ MODEL_KEYS = {
     "vehicle": ("Fn0", "nu", "n", "r", "alpha", "gamma", "g"),
 }
 #: Keys that are not numbers checked by a rule.
-EXTRA_KEYS = ("mf_variant", "Cwear")
+EXTRA_KEYS = ("mf_variant", "Cwear", "wear_law", "uniform_wear", "a_s", "a_c")
 
 
 def valid_keys(model: str) -> tuple[str, ...]:

@@ -34,7 +34,7 @@ from numpy.typing import ArrayLike
 from .errors import ParameterError
 from .magic_formula import MagicFormula
 from .models import MODELS, _Model
-from .wear import wear_coefficient
+from .wear import sueoka_kappa, wear_coefficient
 
 __all__ = ["VehicleModel", "STRUCTURAL_ZERO_RTOL", "POLE_RHP_TOL"]
 
@@ -83,6 +83,12 @@ class VehicleModel(_Model):
         Lateral force characteristic (App. B / E by default).
     Cwear : float, optional
         Pin the thesis-visible wear coefficient Cwear = kappa*K(inf) [-].
+    wear_law : str
+        "veen" (the local law, section 4) or "sueoka" (the global law, section 12).
+    uniform_wear : float, optional
+        Sueoka: the uniform wear rate h [mm per 1000 km] (tread life).
+    a_s, a_c : float, optional
+        Sueoka: beta = |a_s*alpha + a_c*gamma| factors [per rad].
     name : str
         Label of the parameter set.
     """
@@ -98,6 +104,10 @@ class VehicleModel(_Model):
     g: float = 9.81
     mf: MagicFormula = field(default_factory=MagicFormula)
     Cwear: float | None = None
+    wear_law: str = "veen"
+    uniform_wear: float | None = None
+    a_s: float | None = None
+    a_c: float | None = None
     name: str = "vehicle"
     kind = "vehicle"
 
@@ -290,6 +300,9 @@ class VehicleModel(_Model):
                 raise ParameterError("Cwear = kappa*K(inf) cannot be pinned for a strictly proper "
                                      "K (K(inf) = 0); pin kappa instead")
             return self.Cwear / self.K_inf
+        if self.wear_law == "sueoka":
+            return sueoka_kappa(self.n, self.nu, self.Fn0, self.r, self.alpha, self.gamma,
+                                self.uniform_wear, self.a_s, self.a_c)
         return wear_coefficient(self.nu, 1.0, self.Fn0, self.n, self.mf, self.alpha, self.gamma)
 
     @cached_property

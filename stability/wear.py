@@ -10,6 +10,7 @@ writes Fy; for its toe of -1 deg Fy > 0 and the two agree)::
 """
 from __future__ import annotations
 
+import math
 import warnings
 
 import numpy as np
@@ -107,3 +108,90 @@ def wear_coefficient(nu, cr, Fn0, n, mf: MagicFormula, alpha_deg, gamma_deg, war
 
 def _first(a) -> float:
     return float(np.ravel(a)[0])
+
+
+WEAR_LAWS = ("veen", "sueoka")
+UNIFORM_WEAR_MAX = 1e3        # mm per 1000 km: a tread gone in a few km is outside any law's reach
+
+
+def sueoka_kappa(n, nu, Fn0, r, alpha_deg, gamma_deg, uniform_wear=None, a_s=None, a_c=None):
+    """Linearised coefficient kappa_s [m/N] of Sueoka's global wear law (MODEL.md section 12).
+
+    U(t) = U(t - T) + nu*beta^n*Fn(t)^n with beta = |a_s*alpha + a_c*gamma| (C.1-C.2):
+    every revolution removes U0 = nu*beta^n*Fn0^n and its variation about U0 is linear,
+    kappa_s = n*nu*beta^n*Fn0^(n-1) = n*U0/Fn0.  Either the tread life gives U0 (a
+    uniform wear rate of h mm per 1000 km: U0 = h*1e-3*(2*pi*r)/1e6 m per revolution)
+    or a_s and a_c do (toe and camber in radians, so a_s, a_c are per radian).
+
+    Parameters
+    ----------
+    n : array_like
+        Normal-force exponent [-].
+    nu : array_like
+        Wear coefficient [m/N] (the local law's; App. C uses Table 3.1's).
+    Fn0 : array_like
+        Static normal force [N].
+    r : array_like
+        Wheel radius [m].
+    alpha_deg, gamma_deg : array_like
+        Toe and camber [deg].
+    uniform_wear : float, optional
+        Uniform wear rate h [mm per 1000 km].
+    a_s, a_c : float, optional
+        Slip and camber factors of beta [per rad].
+
+    Returns
+    -------
+    kappa_s : float or np.ndarray
+        [m/N].
+    """
+    n = np.asarray(n, dtype=float)
+    Fn0 = np.asarray(Fn0, dtype=float)
+    if uniform_wear is not None:
+        U0 = uniform_wear * 1e-3 * (2.0 * math.pi * np.asarray(r, dtype=float)) / 1e6
+        k = n * U0 / Fn0
+    else:
+        beta = np.abs((a_s or 0.0) * np.deg2rad(alpha_deg) + (a_c or 0.0) * np.deg2rad(gamma_deg))
+        k = n * np.asarray(nu, dtype=float) * beta ** n * Fn0 ** (n - 1.0)
+    return float(k) if np.ndim(k) == 0 else k
+
+
+def check_wear_law(wear_law, uniform_wear, a_s, a_c) -> None:
+    """Raise ParameterError unless the wear-law parameters are consistent (MODEL.md section 12).
+
+    Parameters
+    ----------
+    wear_law : str
+        "veen" (the local law, section 4) or "sueoka" (the global law, section 12).
+    uniform_wear, a_s, a_c : float or None
+        Sueoka's parameters: the tread life h [mm per 1000 km], or a_s and a_c [per rad].
+
+    Raises
+    ------
+    ParameterError
+        For an unknown law, Sueoka's parameters with Veen's law, both ways of giving
+        U0 at once, or neither.
+    """
+    from .errors import ParameterError
+    if wear_law not in WEAR_LAWS:
+        raise ParameterError(f"wear_law = {wear_law!r} is not allowed; use 'veen' (local law, "
+                             "eq. 3.7) or 'sueoka' (global law, App. C)")
+    given = {k: v for k, v in (("uniform_wear", uniform_wear), ("a_s", a_s), ("a_c", a_c))
+             if v is not None}
+    for k, v in given.items():
+        if isinstance(v, (bool, str)) or not np.all(np.isfinite(np.asarray(v, dtype=float))):
+            raise ParameterError(f"parameter '{k}' = {v!r} must be a finite number")
+    if wear_law == "veen":
+        if given:
+            raise ParameterError(f"{', '.join(given)} belong to wear_law = 'sueoka'; set it too, "
+                                 "or drop them for Veen's law")
+        return
+    if "uniform_wear" in given and ("a_s" in given or "a_c" in given):
+        raise ParameterError("Sueoka's law takes uniform_wear (the tread life) or a_s and a_c, "
+                             "not both: they set the same uniform wear U0")
+    if not given:
+        raise ParameterError("wear_law = 'sueoka' needs uniform_wear [mm per 1000 km] or a_s, a_c "
+                             "[per rad] (App. C publishes neither)")
+    if "uniform_wear" in given and not 0 < float(uniform_wear) <= UNIFORM_WEAR_MAX:
+        raise ParameterError(f"parameter 'uniform_wear' = {uniform_wear:g} mm/1000 km is outside "
+                             f"the allowed range > 0 and <= {UNIFORM_WEAR_MAX:g}")
