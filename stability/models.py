@@ -67,8 +67,12 @@ def spots_eq28(speed: ArrayLike, r: ArrayLike, fn: ArrayLike) -> np.ndarray:
     return 7.2 * math.pi * np.asarray(r) * np.asarray(fn) / np.asarray(speed, dtype=float)
 
 
-class _Model:
-    """Behaviour shared by both models (parameters, replace, Magic Formula)."""
+class ModelBase:
+    """Behaviour shared by every model (parameters, replace, the wear law, Magic Formula).
+
+    The tyre, the quarter car and any :class:`~stability.vehicle.VehicleModel` derive
+    from it; its parameters are those of ``MODEL_KEYS[kind]``.
+    """
 
     kind: str = ""
 
@@ -83,7 +87,7 @@ class _Model:
             validate_value(k, v)
 
     # ---------------------------------------------------------------- API
-    def replace(self, **changes) -> _Model:
+    def replace(self, **changes) -> ModelBase:
         """Return a copy with parameters changed (thesis symbols, angles in degrees).
 
         Magic Formula coefficients (``pDy1``, ..., ``Fzn``) and ``mf_variant``
@@ -251,7 +255,7 @@ def _plain(v):
 
 
 @dataclass(frozen=True, eq=False)
-class TyreModel(_Model):
+class TyreModel(ModelBase):
     """Rigid-ring tyre, one degree of freedom (thesis Fig 3.1, eqs. 3.1-3.14).
 
     Belt mass ``mb`` between the fixed axle (sidewall stiffness ``cb``, damping
@@ -347,7 +351,7 @@ class TyreModel(_Model):
 
 
 @dataclass(frozen=True, eq=False)
-class QuarterCarModel(_Model):
+class QuarterCarModel(ModelBase):
     """Quarter car with the rigid-ring tyre (thesis Fig 3.18, eqs. 3.37-3.58).
 
     Belt ``mb``, unsprung mass ``ma``, sprung mass ``ms``; sidewall ``cb``, ``kb``

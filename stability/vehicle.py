@@ -33,7 +33,7 @@ from numpy.typing import ArrayLike
 
 from .errors import ParameterError
 from .magic_formula import MagicFormula
-from .models import MODELS, _Model
+from .models import MODELS, ModelBase
 from .wear import sueoka_kappa, wear_coefficient
 
 __all__ = ["VehicleModel", "STRUCTURAL_ZERO_RTOL", "POLE_RHP_TOL"]
@@ -58,7 +58,7 @@ def _as_coefficients(c, what: str) -> tuple:
 
 
 @dataclass(frozen=True, eq=False)
-class VehicleModel(_Model):
+class VehicleModel(ModelBase):
     """A vehicle given by its dynamic contact stiffness K(lambda) = num/den [N/m].
 
     Attributes
@@ -245,11 +245,11 @@ class VehicleModel(_Model):
         """A copy with parameters changed (``num``, ``den``, Fn0, r, nu, ... as attributes)."""
         own = {k: changes.pop(k) for k in ("num", "den") if k in changes}
         base = _dc_replace(self, **own) if own else self
-        return _Model.replace(base, **changes) if changes else base
+        return ModelBase.replace(base, **changes) if changes else base
 
     def parameters(self) -> dict:
         """All parameters as a flat dict (angles in degrees), K's coefficients included."""
-        out = _Model.parameters(self)
+        out = ModelBase.parameters(self)
         out["num"] = list(self.num)
         out["den"] = list(self.den)
         return out
