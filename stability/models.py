@@ -23,9 +23,11 @@ from numpy.typing import ArrayLike
 from .magic_formula import MF_CLASSES, MF_KEYS, TIR_KEYS, MagicFormula
 from .parameters import (MODEL_KEYS, ParameterError, check_key, validate_cwear,
                          validate_value)
+from .patch import PATCH_PRESSURES, patch_angle
 from .wear import check_wear_law, sueoka_kappa, wear_coefficient
 
 KMH = 1.0 / 3.6          # (km/h) -> (m/s)
+PATCH_ANGLE_MAX = math.pi / 4   # phi = a/r: a patch beyond a quarter of the wheel is not a patch
 
 
 def rotation_speed(speed: ArrayLike, r: ArrayLike) -> np.ndarray:
@@ -81,6 +83,13 @@ class ModelBase:
             object.__setattr__(self, name, validate_value(name, getattr(self, name)))
         object.__setattr__(self, "Cwear", validate_cwear(self.Cwear))
         check_wear_law(self.wear_law, self.uniform_wear, self.a_s, self.a_c)
+        object.__setattr__(self, "patch_length", validate_value("patch_length", self.patch_length))
+        if self.patch_pressure not in PATCH_PRESSURES:
+            raise ParameterError(f"patch_pressure = {self.patch_pressure!r} is not allowed; use "
+                                 + " or ".join(repr(p) for p in PATCH_PRESSURES))
+        if np.any(patch_angle(self.patch_length, self.r) >= PATCH_ANGLE_MAX):
+            raise ParameterError(f"patch_length = {self.patch_length} m covers more than a quarter "
+                                 f"of the circumference of r = {self.r} m (phi = a/r < pi/4)")
         if not isinstance(self.mf, MF_CLASSES):
             raise ParameterError("mf must be a MagicFormula, MagicFormula52 or MagicFormula6")
         for k, v in self.mf.coefficients().items():
@@ -186,6 +195,8 @@ class ModelBase:
         out.update({k: _plain(v) for k, v in self.mf.coefficients().items()})
         out["mf_variant"] = self.mf.variant
         out["wear_law"] = self.wear_law
+        out["patch_length"] = _plain(self.patch_length)
+        out["patch_pressure"] = self.patch_pressure
         for k in ("uniform_wear", "a_s", "a_c"):
             if getattr(self, k) is not None:
                 out[k] = _plain(getattr(self, k))
@@ -297,6 +308,10 @@ class TyreModel(ModelBase):
         Sueoka: the uniform wear rate h [mm per 1000 km] (tread life).
     a_s, a_c : float or None
         Sueoka: beta = |a_s*alpha + a_c*gamma| factors [per rad].
+    patch_length : float
+        Contact patch length 2a [m] (0: point contact; MODEL.md section 11).
+    patch_pressure : str
+        "uniform" or "parabolic" pressure over the patch.
     name : str
         Label used in outputs.
     """
@@ -318,6 +333,8 @@ class TyreModel(ModelBase):
     uniform_wear: float | None = None
     a_s: float | None = None
     a_c: float | None = None
+    patch_length: float = 0.0
+    patch_pressure: str = "uniform"
     name: str = "thesis-tyre"
     kind = "tyre"
 
@@ -389,6 +406,10 @@ class QuarterCarModel(ModelBase):
         Sueoka: the uniform wear rate h [mm per 1000 km] (tread life).
     a_s, a_c : float or None
         Sueoka: beta = |a_s*alpha + a_c*gamma| factors [per rad].
+    patch_length : float
+        Contact patch length 2a [m] (0: point contact; MODEL.md section 11).
+    patch_pressure : str
+        "uniform" or "parabolic" pressure over the patch.
     name : str
         Label used in outputs.
     """
@@ -413,6 +434,8 @@ class QuarterCarModel(ModelBase):
     uniform_wear: float | None = None
     a_s: float | None = None
     a_c: float | None = None
+    patch_length: float = 0.0
+    patch_pressure: str = "uniform"
     name: str = "thesis-quarter-car"
     kind = "quarter-car"
 

@@ -35,6 +35,7 @@ RADIUS_RANGE = (0.01, 5.0)          # m
 LOAD_MAX = 1e7                      # N
 G_RANGE = (0.01, 100.0)             # m/s^2: the Moon is 1.62, a centrifuge rig ~50
 MF_COEFFICIENT_MAX = 1e6            # |p..| of the Magic Formula (App. E values are O(1..10))
+PATCH_LENGTH_MAX = 1.0              # m: a patch of 2a = 1 m would cover a third of a 0.5 m wheel
 
 
 @dataclass(frozen=True)
@@ -95,6 +96,8 @@ _SPECS = [
     _range("r", "m", "wheel radius", *RADIUS_RANGE, closed=True),
     _range("Fl0", "N", "constant axle load of the tyre model (eq. 3.4)", 0.0, LOAD_MAX, closed=True),
     _range("Fn0", "N", "static normal force of a vehicle model (MODEL.md section 10)", 0.0, LOAD_MAX),
+    _range("patch_length", "m", "contact patch length 2a (0: point contact; MODEL.md section 11)",
+           0.0, PATCH_LENGTH_MAX, closed=True),
     ParameterSpec("alpha", "deg", "toe (slip) angle", "angle"),
     ParameterSpec("gamma", "deg", "camber angle", "angle"),
     _range("g", "m/s^2", "gravitational acceleration", *G_RANGE, closed=True),
@@ -113,7 +116,8 @@ MODEL_KEYS = {
     "vehicle": ("Fn0", "nu", "n", "r", "alpha", "gamma", "g"),
 }
 #: Keys that are not numbers checked by a rule.
-EXTRA_KEYS = ("mf_variant", "Cwear", "wear_law", "uniform_wear", "a_s", "a_c")
+EXTRA_KEYS = ("mf_variant", "Cwear", "wear_law", "uniform_wear", "a_s", "a_c", "patch_length",
+              "patch_pressure")
 
 
 def valid_keys(model: str) -> tuple[str, ...]:

@@ -89,6 +89,10 @@ class VehicleModel(ModelBase):
         Sueoka: the uniform wear rate h [mm per 1000 km] (tread life).
     a_s, a_c : float, optional
         Sueoka: beta = |a_s*alpha + a_c*gamma| factors [per rad].
+    patch_length : float
+        Contact patch length 2a [m] (0: point contact; MODEL.md section 11).
+    patch_pressure : str
+        "uniform" or "parabolic" pressure over the patch.
     name : str
         Label of the parameter set.
     """
@@ -108,6 +112,8 @@ class VehicleModel(ModelBase):
     uniform_wear: float | None = None
     a_s: float | None = None
     a_c: float | None = None
+    patch_length: float = 0.0
+    patch_pressure: str = "uniform"
     name: str = "vehicle"
     kind = "vehicle"
 
