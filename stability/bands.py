@@ -102,14 +102,15 @@ class Band:
                 "max_growth_per_rev": self.max_growth_per_rev, "v_max_growth": self.v_max_growth}
 
 
-def _log_mu_modulus(sysm: DelaySystem, W):
+def _log_mu_modulus(sysm: DelaySystem, W, P=1.0):
     """ln|mu(j*W)| in physical frequency W [rad/s] (row 0 of the system)."""
     s = 1j * np.asarray(W, dtype=float)
     with np.errstate(divide="ignore", invalid="ignore"):     # W on an undamped pole: |mu| = inf
-        return np.log(np.abs(1.0 + polyval(sysm.Qphys[0], s) / polyval(sysm.Dphys[0], s)))
+        return np.log(np.abs(1.0 + P * polyval(sysm.Qphys[0], s) / polyval(sysm.Dphys[0], s)))
 
 
-def unit_crossings(sysm: DelaySystem, w_lo: float, w_hi: float) -> tuple[np.ndarray, np.ndarray]:
+def unit_crossings(sysm: DelaySystem, w_lo: float, w_hi: float,
+                   P: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
     """All W in (w_lo, w_hi) [rad/s] with |mu(j*W)| = 1, and the local maxima of |mu(j*W)|.
 
     The grid is log-spaced, refined around every resonance (the imaginary parts of
@@ -123,6 +124,9 @@ def unit_crossings(sysm: DelaySystem, w_lo: float, w_hi: float) -> tuple[np.ndar
         The system (row 0 is used: scalar parameters).
     w_lo, w_hi : float
         Physical frequency range [rad/s].
+    P : float
+        Factor of the wear term, mu = 1 + P*Q/D: 1 for a point contact, F(j*k)^2 of the
+        contact patch for the k-spot branch (MODEL.md section 11).
 
     Returns
     -------
@@ -138,12 +142,12 @@ def unit_crossings(sysm: DelaySystem, w_lo: float, w_hi: float) -> tuple[np.ndar
         grid.append(np.concatenate([p.imag - offs, [p.imag], p.imag + offs]))
     W = np.unique(np.concatenate(grid))
     W = W[(W > w_lo) & (W < w_hi)]
-    f = _log_mu_modulus(sysm, W)
+    f = _log_mu_modulus(sysm, W, P)
     i = np.arange(1, W.size - 1)
     peaks = W[i[(f[i] >= f[i - 1]) & (f[i] >= f[i + 1]) & (f[i] > f[i - 1] + f[i + 1] - f[i])]]
     sgn = np.sign(f)
     cross = np.flatnonzero(sgn[1:] * sgn[:-1] < 0)
-    roots = _bracketed_roots(lambda w: _log_mu_modulus(sysm, w), W[cross], W[cross + 1],
+    roots = _bracketed_roots(lambda w: _log_mu_modulus(sysm, w, P), W[cross], W[cross + 1],
                              f[cross], f[cross + 1])
     return np.sort(np.concatenate([roots, W[sgn == 0]])), peaks
 
@@ -211,6 +215,63 @@ class BandSearch:
     curves: dict         # k -> list of (V, growth per revolution, Im s) arrays along each band
     edges: dict          # k -> exact edge speeds [km/h] in the range
     unresolved: list = field(default_factory=list)   # (k, from, to [km/h]) where the root was lost
+
+
+def _patch_edges(sysm, r, kmax, vmin, vmax, w_lo, w_hi):
+    """k -> edge speeds [km/h] with a contact patch, and the first-order peaks [rad/s].
+
+    With the patch, mu(j*omega) = 1 + F(j*omega)^2*Q(j*W)/D(j*W) depends on omega itself,
+    not only on W = Omega*omega, so the edge conditions no longer separate.  Seeds come
+    from the point-contact construction with F frozen at F(j*k) (the patch moves band
+    edges only at second order, MODEL.md section 11); each is refined by Newton's method
+    in (omega, V) on log mu(j*omega; V) = 2*pi*j*(omega - k) to rounding.
+    """
+    from .patch import patch_filter
+    phi = float(sysm.phi[0])
+    out, peaks = {}, []
+    Qp, Dp = sysm.Qphys[0], sysm.Dphys[0]
+
+    def resid(om, V, k):
+        lam = 1j * om * V * KMH / r
+        F, _ = patch_filter(1j * om, phi, sysm.pressure)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            mu = 1.0 + F * F * polyval(Qp, lam) / polyval(Dp, lam)
+        return np.log(mu) - TWO_PI * 1j * (om - k)
+
+    for k in range(1, kmax + 1):
+        Fk, _ = patch_filter(np.array([1j * k]), phi, sysm.pressure)
+        Pk = float(np.real(Fk[0]) ** 2)
+        if Pk <= PATCH_NEUTRAL ** 2:                   # phi*k = m*pi: the branch is neutral
+            out[k] = np.array([])
+            continue
+        Wc, Wp = unit_crossings(sysm, w_lo, w_hi, Pk)
+        peaks.append(Wp)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            arg = np.angle(1.0 + Pk * polyval(Qp, 1j * Wc) / polyval(Dp, 1j * Wc))
+        Om = TWO_PI * Wc / (TWO_PI * k + arg)
+        V = Om * r / KMH
+        om = Wc / Om
+        keep = (V > vmin * (1 - 1e-3)) & (V < vmax * (1 + 1e-3))
+        V, om = V[keep], om[keep]
+        for _ in range(PATCH_NEWTON_STEPS):            # Newton in (omega, V), both real
+            if V.size == 0:
+                break
+            r0 = resid(om, V, k)
+            hw, hv = 1e-7, 1e-7 * V
+            jw = (resid(om + hw, V, k) - r0) / hw
+            jv = (resid(om, V + hv, k) - r0) / hv
+            det = jw.real * jv.imag - jv.real * jw.imag
+            d_om = (r0.real * jv.imag - jv.real * r0.imag) / det
+            d_v = (jw.real * r0.imag - r0.real * jw.imag) / det
+            om, V = om - d_om, V - d_v
+            if np.all(np.abs(d_v) <= 1e-12 * V):
+                break
+        out[k] = np.sort(V[(V > vmin) & (V < vmax) & np.isfinite(V)])
+    return out, (np.concatenate(peaks) if peaks else np.array([]))
+
+
+PATCH_NEUTRAL = 1e-8        # |F(j*k)| below this: phi*k = m*pi, the k-spot root is neutral
+PATCH_NEWTON_STEPS = 12     # Newton steps of a patch band edge in (omega, V) from its seed
 
 
 def _edge_speeds(sysm, Wc, r, kmax, vmin, vmax):
@@ -283,8 +344,11 @@ def chain_bands(sysm: DelaySystem, vmin: float, vmax: float, kmax: int, curve_po
         return BandSearch(bands=[], curves={}, edges={k: np.array([]) for k in range(1, kmax + 1)})
     w_lo = 0.5 * vmin * KMH / r
     w_hi = (kmax + 0.5) * vmax * KMH / r
-    Wc, Wp = unit_crossings(sysm, w_lo, w_hi)
-    edges = _edge_speeds(sysm, Wc, r, kmax, vmin, vmax)
+    if sysm.has_patch:
+        edges, Wp = _patch_edges(sysm, r, kmax, vmin, vmax, w_lo, w_hi)
+    else:
+        Wc, Wp = unit_crossings(sysm, w_lo, w_hi)
+        edges = _edge_speeds(sysm, Wc, r, kmax, vmin, vmax)
     # intervals between consecutive edges, one exact root at each midpoint decides its sign
     ks, lo, hi = [], [], []
     for k in range(1, kmax + 1):

@@ -89,6 +89,8 @@ def rouche_double(sysm: DelaySystem, rows: np.ndarray, s0: np.ndarray, k: np.nda
     abs_F : np.ndarray
         |F(s0)| [units of det M: N/m tyre, (N/m)^3 quarter car].
     """
+    if sysm.has_patch:
+        return _rouche_patch(sysm, rows, s0, k, rho)
     Dc = sysm.D[rows]
     Nc = Dc + sysm.Q[rows]                       # N = D + Q (the wear loop, MODEL.md section 10)
     t = s0 - 1j * k
@@ -111,6 +113,45 @@ def rouche_double(sysm: DelaySystem, rows: np.ndarray, s0: np.ndarray, k: np.nda
     return ok, np.abs(F0)
 
 
+PATCH_ROUNDING = 64.0       # relative rounding of F(s)^2 in units of U (closed forms, series)
+
+
+def _rouche_patch(sysm, rows, s0, k, rho):
+    """:func:`rouche_double` with a contact patch: N = D + P*Q, P = F^2 (MODEL.md section 11).
+
+    The polynomials get their Taylor bounds as without a patch; the filter gets
+    |d^j F/ds^j| <= phi^j*cosh(phi*|Re s|) on the disc (:mod:`stability.patch`), so
+    |P| <= c^2, |P'| <= 2*phi*c^2, |P''| <= 4*phi^2*c^2 with c = cosh(phi*(|Re s0| + rho)).
+    """
+    Dc, Qc = sysm.D[rows], sysm.Q[rows]
+    t = s0 - 1j * k
+    E = np.exp(-TWO_PI * t)
+    N0, dN0, D0, dD0 = sysm.numerator(s0, rows)
+    F0 = D0 - E * N0
+    F1 = dD0 - E * (dN0 - TWO_PI * N0)
+    aE = np.abs(E)
+    phi = sysm.phi[rows]
+    c2 = np.cosh(phi * (np.abs(s0.real) + rho)) ** 2
+    P0, _ = sysm.filter2(s0, rows)
+    deg = Dc.shape[-1]
+    grow = SAFETY * U * (deg + 4 + TWO_PI * np.abs(t) + PATCH_ROUNDING)
+    scale0 = _abs_eval(Dc, s0) + aE * (_abs_eval(Dc, s0) + np.abs(P0) * _abs_eval(Qc, s0))
+    scale1 = (_abs_eval(polyder(Dc), s0)
+              + aE * ((1 + TWO_PI) * (_abs_eval(Dc, s0) + _abs_eval(polyder(Dc), s0))
+                      + c2 * (1 + 2 * phi + TWO_PI) * (_abs_eval(Qc, s0) + _abs_eval(polyder(Qc), s0))))
+    e0, e1 = grow * scale0, grow * scale1
+    TD = [_taylor_bound(Dc, s0, rho, j) for j in range(3)]
+    TQ = [_taylor_bound(Qc, s0, rho, j) for j in range(3)]
+    Pb = [c2, 2 * phi * c2, 4 * phi ** 2 * c2]
+    Nb0 = TD[0] + Pb[0] * TQ[0]
+    Nb1 = TD[1] + Pb[1] * TQ[0] + Pb[0] * TQ[1]
+    Nb2 = TD[2] + Pb[2] * TQ[0] + 2 * Pb[1] * TQ[1] + Pb[0] * TQ[2]
+    Emax = np.exp(-TWO_PI * (t.real - rho))
+    M2 = TD[2] + Emax * (Nb2 + 2 * TWO_PI * Nb1 + TWO_PI ** 2 * Nb0)
+    ok = (np.abs(F0) + e0 + 0.5 * rho ** 2 * M2 < rho * (np.abs(F1) - e1)) & (rho > 0)
+    return ok, np.abs(F0)
+
+
 class _MpFunction:
     """F, F' for one batch row in mpmath (point or interval context)."""
 
@@ -125,6 +166,32 @@ class _MpFunction:
         self.dD = [i * self.D[i] for i in range(1, len(self.D))]
         self.dN = [i * self.N[i] for i in range(1, len(self.N))]
         self.jk = ctx.mpc(0, k)
+        # with a contact patch N = D + F^2*Q (MODEL.md section 11), F through exp only (the
+        # interval context has exp, not sinh/cosh)
+        self.phi = m(float(sysm.phi[row])) if sysm.has_patch else None
+        self.pressure = sysm.pressure
+        if self.phi is not None:
+            self.Q = [m(float(q)) for q in Qc]
+            self.dQ = [i * self.Q[i] for i in range(1, len(self.Q))]
+
+    def _filter(self, s):
+        """F(s) and F'(s) of the patch, from exp (valid in point and interval arithmetic)."""
+        z = self.phi * s
+        ez, emz = self.ctx.exp(z), self.ctx.exp(-z)
+        sh, ch = (ez - emz) / 2, (ez + emz) / 2
+        if self.pressure == "uniform":
+            return sh / z, self.phi * (z * ch - sh) / z ** 2
+        F = 3 * (z * ch - sh) / z ** 3
+        return F, self.phi * 3 * (sh / z ** 2 - 3 * (z * ch - sh) / z ** 4)
+
+    def _N(self, s):
+        """N(s) and N'(s)."""
+        if self.phi is None:
+            return self._horner(self.N, s), self._horner(self.dN, s)
+        F, dF = self._filter(s)
+        Q, dQ = self._horner(self.Q, s), self._horner(self.dQ, s)
+        D, dD = self._horner(self.D, s), self._horner(self.dD, s)
+        return D + F * F * Q, dD + F * F * dQ + 2 * F * dF * Q
 
     @staticmethod
     def _horner(c, s):
@@ -147,7 +214,7 @@ class _MpFunction:
             F(s) [units of det M].
         """
         E = self.ctx.exp(-2 * self.ctx.pi * (s - self.jk))
-        return self._horner(self.D, s) - E * self._horner(self.N, s)
+        return self._horner(self.D, s) - E * self._N(s)[0]
 
     def dF(self, s):
         """dF/ds in the context's arithmetic.
@@ -163,8 +230,8 @@ class _MpFunction:
             F'(s) [units of det M per 1/rad].
         """
         E = self.ctx.exp(-2 * self.ctx.pi * (s - self.jk))
-        N = self._horner(self.N, s)
-        return self._horner(self.dD, s) - E * (self._horner(self.dN, s) - 2 * self.ctx.pi * N)
+        N, dN = self._N(s)
+        return self._horner(self.dD, s) - E * (dN - 2 * self.ctx.pi * N)
 
 
 def polish_mp(sysm: DelaySystem, row: int, s0: complex, k: int, dps: int) -> tuple:
@@ -201,7 +268,7 @@ def polish_mp(sysm: DelaySystem, row: int, s0: complex, k: int, dps: int) -> tup
         z = mpmath.findroot(f.F, mpmath.mpc(s0), df=f.dF, solver="newton",
                             tol=mpmath.mpf(10) ** (-2 * dps), maxsteps=MP_MAXSTEPS, verify=False)
         E = mpmath.exp(-2 * mpmath.pi * (z - f.jk))
-        scale = abs(f._horner(f.D, z)) + abs(E * f._horner(f.N, z))
+        scale = abs(f._horner(f.D, z)) + abs(E * f._N(z)[0])
         rel = abs(f.F(z)) / scale
         if rel > mpmath.mpf(10) ** (-dps // 2):
             raise ConvergenceError(f"mpmath.findroot did not converge near {s0} "

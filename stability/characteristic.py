@@ -30,6 +30,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .errors import ParameterError
+from .patch import patch_angle, patch_filter
 
 if TYPE_CHECKING:
     from .models import QuarterCarModel, TyreModel
@@ -341,6 +342,16 @@ class DelaySystem:
         self._Qp = np.broadcast_to(Qp, pshape + Qp.shape[-1:])
         self._C = np.broadcast_to(np.asarray(C, dtype=float), pshape)
         self._r = np.broadcast_to(np.asarray(model.r, dtype=float), pshape)
+        phi = patch_angle(getattr(model, "patch_length", 0.0), model.r)
+        pshape = np.broadcast_shapes(pshape, np.shape(phi))
+        self._pshape = pshape
+        self._Dp = np.broadcast_to(Dp, pshape + Dp.shape[-1:])
+        self._Qp = np.broadcast_to(Qp, pshape + Qp.shape[-1:])
+        self._C = np.broadcast_to(self._C, pshape)
+        self._r = np.broadcast_to(self._r, pshape)
+        self._phi = np.broadcast_to(phi, pshape)
+        self.pressure = getattr(model, "patch_pressure", "uniform")
+        self.has_patch = bool(np.any(self._phi > 0))
         # s = 0 is an exact root where the wear term vanishes at zero frequency (K(0) = 0)
         self.structural_zero = bool(np.all(self._Qp[..., 0] == 0)) and bool(np.any(self._Qp != 0))
         self._phys_poles = None
@@ -369,7 +380,7 @@ class DelaySystem:
         new = object.__new__(DelaySystem)
         new.__dict__.update({k: v for k, v in self.__dict__.items()
                              if k in ("model", "kind", "structural_zero", "_pshape", "_Dp", "_Qp",
-                                      "_C", "_r")})
+                                      "_C", "_r", "_phi", "pressure", "has_patch")})
         new._phys_poles = self._phys_poles
         new._set_speed(speed)
         return new
@@ -390,10 +401,31 @@ class DelaySystem:
         self.dD = polyder(self.D)
         self.dQ = polyder(self.Q)
         self.wear_free = ~np.any(self.Q != 0, axis=1)      # kappa = 0: mu = 1 exactly
+        self.phi = flat(self._phi)
         self.size = self.Omega.size
         self._poles = None
 
-    _FLAT = ("speed", "Omega", "C", "Dphys", "Qphys", "D", "Q", "dD", "dQ", "wear_free")
+    _FLAT = ("speed", "Omega", "C", "Dphys", "Qphys", "D", "Q", "dD", "dQ", "wear_free", "phi")
+
+    def filter2(self, s: ArrayLike, rows: ArrayLike) -> tuple:
+        """The contact patch's P(s) = F(s)^2 and P'(s) (MODEL.md section 11); (1, 0) without one.
+
+        Parameters
+        ----------
+        s : array_like, complex
+            Normalised Laplace variable [1/rad], flat.
+        rows : array_like of int
+            Batch row of each entry of ``s``.
+
+        Returns
+        -------
+        P, dP : np.ndarray or float
+            F^2 [-] and d(F^2)/ds [rad].
+        """
+        if not self.has_patch:
+            return 1.0, 0.0
+        F, dF = patch_filter(s, self.phi[rows], self.pressure)
+        return F * F, 2.0 * F * dF
 
     def subset(self, rows: ArrayLike) -> DelaySystem:
         """The batch rows ``rows`` as a flat system of their own.
@@ -490,7 +522,8 @@ class DelaySystem:
         np.ndarray, complex
             mu(s) - 1 [-].
         """
-        return polyval(self.Q[rows], s) / polyval(self.D[rows], s)
+        P, _ = self.filter2(s, rows)
+        return P * polyval(self.Q[rows], s) / polyval(self.D[rows], s)
 
     def mu_and_derivative(self, s: ArrayLike, rows: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """Per-revolution wear multiplier mu(s) and d mu/ds (MODEL.md section 7).
@@ -513,8 +546,9 @@ class DelaySystem:
         Q = polyval(self.Q[rows], s)
         dD = polyval(self.dD[rows], s)
         dQ = polyval(self.dQ[rows], s)
-        mu = 1.0 + Q / D
-        dmu = (dQ * D - Q * dD) / (D * D)
+        P, dP = self.filter2(s, rows)
+        mu = 1.0 + P * Q / D
+        dmu = P * (dQ * D - Q * dD) / (D * D) + dP * Q / D
         return mu, dmu
 
     def mu(self, s: ArrayLike, rows: ArrayLike) -> np.ndarray:
@@ -532,7 +566,8 @@ class DelaySystem:
         np.ndarray, complex
             mu(s) [-].
         """
-        return 1.0 + polyval(self.Q[rows], s) / polyval(self.D[rows], s)
+        P, _ = self.filter2(s, rows)
+        return 1.0 + P * polyval(self.Q[rows], s) / polyval(self.D[rows], s)
 
     def return_difference(self, s: ArrayLike, rows: ArrayLike) -> np.ndarray:
         """Return difference g(s) = 1 - e^(-2*pi*s)*mu(s); det A = -det M * g (MODEL.md section 7).
@@ -573,6 +608,9 @@ class DelaySystem:
         q = _horner_rows(self.Q[rows], S)
         with np.errstate(divide="ignore", invalid="ignore"):    # on a pole: the count says so
             q /= D
+        if self.has_patch:
+            F, _ = patch_filter(S, self.phi[rows][:, None], self.pressure)
+            q *= F * F
         q += 1.0
         E = np.exp(-TWO_PI * S)
         E *= q
@@ -600,7 +638,10 @@ class DelaySystem:
         """
         D = polyval(self.D[rows], s)
         dD = polyval(self.dD[rows], s)
-        return D + polyval(self.Q[rows], s), dD + polyval(self.dQ[rows], s), D, dD
+        Q = polyval(self.Q[rows], s)
+        dQ = polyval(self.dQ[rows], s)
+        P, dP = self.filter2(s, rows)
+        return D + P * Q, dD + P * dQ + dP * Q, D, dD
 
     def det_A(self, s: ArrayLike, rows: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """det A(s) = e^(-2*pi*s)*N(s) - D(s) and its analytic derivative (MODEL.md section 7).

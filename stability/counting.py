@@ -600,7 +600,15 @@ def strip_counts(sysm: DelaySystem, mu_centre: np.ndarray, sigma_left: ArrayLike
     q_inf = (sysm.Q[:, -1] / sysm.D[:, -1])[:, None]
     Rc = sysm.Q - q_inf * sysm.D
     Rc[:, -1] = 0.0
-    H0 = np.abs(c - 1.0 - q_inf)                       # |R/D| at the strip's centre j*k
+    # with a contact patch mu - 1 = F^2*(q_inf + R/D) (MODEL.md section 11): P = F^2 varies
+    # too; |P| <= cosh(phi*|Re s|)^2 and |P'| <= 2*phi*cosh(phi*|Re s|)^2 (stability.patch)
+    phi = sysm.phi[:, None]
+    if sysm.has_patch:
+        rows = np.repeat(np.arange(B), kmax + 1)
+        P0 = sysm.filter2((1j * np.broadcast_to(k, (B, kmax + 1))).ravel(), rows)[0].reshape(B, kmax + 1)
+    else:
+        P0 = np.ones((B, kmax + 1))
+    H0 = np.abs(c - 1.0 - P0 * q_inf)                  # |P0*R/D| at the strip's centre j*k
     P = sysm.mechanical_poles()[:, None, :]
     lead = np.abs(sysm.D[:, -1])[:, None]
     absA = np.abs(Rc)
@@ -623,7 +631,14 @@ def strip_counts(sysm: DelaySystem, mu_centre: np.ndarray, sigma_left: ArrayLike
         Dlow = lead * np.prod(POLE_DISTANCE_SAFETY * dist, axis=-1)
         with np.errstate(divide="ignore", invalid="ignore"):
             Hb = Abound / Dlow                          # |R/D| on the edge
-            E = np.exp(-TWO_PI * smin) * (Hb + H0)
+            if sysm.has_patch:
+                cmax = np.cosh(phi * np.maximum(np.abs(x0), np.abs(x1))) ** 2
+                dist_c = np.maximum.reduce([np.hypot(x0, ya - k), np.hypot(x0, yb - k),
+                                            np.hypot(x1, ya - k), np.hypot(x1, yb - k)])
+                dP = np.minimum(cmax + np.abs(P0), 2 * phi * cmax * dist_c)
+                E = np.exp(-TWO_PI * smin) * (np.abs(q_inf) * dP + cmax * Hb + H0)
+            else:
+                E = np.exp(-TWO_PI * smin) * (Hb + H0)
             ratio = np.where(E > 0, g0 / E, np.where(g0 > 0, np.inf, 0.0))
         margin = np.minimum(margin, np.nan_to_num(ratio, nan=0.0))
     ok = margin > 1.0 / ROUCHE_MARGIN

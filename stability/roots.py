@@ -119,17 +119,52 @@ def _sup_H(sysm):
     flat = lambda a: np.broadcast_to(a[inv].reshape(sysm.param_shape), sysm.shape).ravel()
     sup_rows, und_rows = flat(sup), flat(undamped)
     bound = np.log1p(sup_rows) / TWO_PI
+    if sysm.has_patch:
+        bound = _patch_bound(sup_rows, sysm.phi)
     if und_rows.any():
         idx = np.flatnonzero(und_rows)
         q = flat(np.arange(len(first)))[idx]
         lam_line = (sysm.Omega[idx] * UNDAMPED_SIGMA)[:, None] + 1j * w[q]
         with np.errstate(divide="ignore", invalid="ignore"):
             Wl = polyval(Qq[q][:, None, :], lam_line) / polyval(Dq[q][:, None, :], lam_line)
-        bound[idx] = np.maximum(UNDAMPED_SIGMA, np.log1p(np.abs(Wl).max(axis=1)) / TWO_PI)
+        line = np.log1p(np.abs(Wl).max(axis=1)) / TWO_PI
+        if sysm.has_patch:
+            line = _patch_bound(np.abs(Wl).max(axis=1), sysm.phi[idx])
+        bound[idx] = np.maximum(UNDAMPED_SIGMA, line)
     return bound, flat(unstable)
 
 
+def _patch_bound(S, phi):
+    """Largest sigma with e^(2*pi*sigma) <= 1 + S*cosh(phi*sigma)^2 (bisection, vectorised).
+
+    With a contact patch |mu| <= 1 + |F|^2*|Q/D| and |F(s)| <= cosh(phi*Re s); since
+    phi < pi/4 < pi, 2*pi*sigma - ln(1 + S*cosh^2) increases: the root is unique.
+    """
+    lo = np.zeros(np.shape(S))
+    hi = np.full(np.shape(S), 10.0)
+    h = lambda sig: TWO_PI * sig - np.log1p(S * np.cosh(phi * sig) ** 2)
+    for _ in range(80):
+        mid = 0.5 * (lo + hi)
+        neg = h(mid) < 0
+        lo = np.where(neg, mid, lo)
+        hi = np.where(neg, hi, mid)
+    return hi
+
+
 # --------------------------------------------------------------------- stage 1: the chain
+PATCH_NOTCH = 1e-8           # |F(j*k)| below this: phi*k = m*pi, s = j*k is an exact root
+
+
+def _patch_notch(sysm, rows, kk):
+    """Where the contact patch's F(j*k) vanishes (phi*k = m*pi): s = j*k is an exact root
+    at every speed, neutral (MODEL.md section 11)."""
+    if not sysm.has_patch:
+        return np.zeros(np.shape(kk), bool)
+    from .patch import patch_filter
+    F, _ = patch_filter(1j * np.asarray(kk, dtype=float), sysm.phi[rows], sysm.pressure)
+    return (np.abs(F) < PATCH_NOTCH) & (np.asarray(kk) > 0)
+
+
 def _newton_chain_pairs(sysm, rows, k):
     """Wear-chain roots t (s = j*k + t) for arbitrary (row, k) pairs.
 
@@ -141,6 +176,7 @@ def _newton_chain_pairs(sysm, rows, k):
     with np.errstate(divide="ignore", invalid="ignore"):
         t = np.log(mu0) / TWO_PI
     fixed = ((kk == 0) & sysm.structural_zero) | sysm.wear_free[rows]   # exact: s = j*k
+    fixed |= _patch_notch(sysm, rows, kk)
     t[fixed] = 0.0
     done = fixed.copy()
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
@@ -259,6 +295,8 @@ def chain_stage(sysm: DelaySystem, kmax: int) -> ChainStage:
     chain = 1j * np.arange(kmax + 1)[None, :] + t
     chain.real = t.real            # exact: j*k has no real part
     neutral = np.broadcast_to(sysm.wear_free[:, None], chain.shape).copy()
+    neutral |= _patch_notch(sysm, np.repeat(np.arange(B), kmax + 1),
+                            np.tile(np.arange(kmax + 1), B)).reshape(B, kmax + 1)
     if sysm.structural_zero:
         neutral[:, 0] = True
     return ChainStage(roots=chain, converged=conv, mu_centre=mu0, neutral=neutral)
