@@ -34,8 +34,8 @@ from numpy.typing import ArrayLike
 __all__ = ["PATCH_PRESSURES", "patch_angle", "patch_filter", "patch_filter_bound"]
 
 PATCH_PRESSURES = ("uniform", "parabolic")
-SERIES_RADIUS = 0.5        # |z| below which the Taylor series is used (no cancellation)
-SERIES_TERMS = 12          # terms of the series in z^2: error < 0.5^24/25! at |z| = 0.5
+SERIES_RADIUS = 2.0        # |z| below which the Taylor series is used (no cancellation)
+SERIES_TERMS = 20          # terms of the series in z^2: error < 2^40/41! ~ 3e-38 at |z| = 2
 
 
 def patch_angle(patch_length, r):
