@@ -23,6 +23,7 @@ import re
 import signal
 import sys
 import threading
+from typing import Callable
 
 #: Work a command may start without --force [s].  The estimates below are
 #: measured on a 2-core machine shared with other jobs (see each constant).
@@ -40,6 +41,9 @@ COST_PER_REVOLUTION_S = 2e-5
 COST_PER_TRACED_K_S = 0.8
 #: Memory a command may allocate for its result arrays without --force [bytes].
 MEMORY_BUDGET_BYTES = 2e9
+#: Highest spot number a sweep command accepts [-] (--kmax): the commands' limit,
+#: below the library's ``roots.KMAX_LIMIT`` (200), as the thesis' charts need at most ~30.
+CLI_KMAX_LIMIT = 100
 
 # a float in any notation (argparse alone takes "-1e-5" for an option)
 _NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|infinity|nan)$", re.IGNORECASE)
@@ -59,12 +63,31 @@ class OneLineParser(argparse.ArgumentParser):
         super().__init__(*args, **kwargs)
         self._negative_number_matcher = _NUMBER
 
-    def error(self, message):
+    def error(self, message: str):
+        """Report a usage error as one line on stderr and exit with status 2.
+
+        Parameters
+        ----------
+        message : str
+            argparse's message; only its first line is printed.
+
+        Raises
+        ------
+        SystemExit
+            Always, with code 2 (bad input).
+        """
         sys.stderr.write(f"{self.prog}: error: {message.splitlines()[0]}\n")
         raise SystemExit(2)
 
 
 def add_model_arguments(p: argparse.ArgumentParser) -> None:
+    """Add the model-selection flags (--model, --params/--preset, --tir, --set, --force).
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The command's parser; changed in place.
+    """
     p.add_argument("--model", choices=["tyre", "quarter-car"], default=None,
                    help="model (default tyre; implied by --preset/--params)")
     src = p.add_mutually_exclusive_group()
@@ -92,8 +115,31 @@ def _parse_value(text: str):
         return text
 
 
-def model_from_arguments(args):
-    """Build the model the arguments describe; raises ParameterError."""
+def model_from_arguments(args: argparse.Namespace):
+    """Build the model the parsed arguments describe (MODEL.md section 0 names).
+
+    The base set is --params, --preset or the default preset of --model; a .tir
+    file (MODEL.md section 13) is applied on top of it, then each --set
+    ``NAME=VALUE`` (thesis symbol, SI units, angles in deg).  ``Cwear`` (eq. 3.22)
+    is evaluated at once so a bad parameter fails before any work.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments of :func:`add_model_arguments`.
+
+    Returns
+    -------
+    TyreModel or QuarterCarModel or VehicleModel
+        The frozen model.
+
+    Raises
+    ------
+    ParameterError
+        A preset that is not a model, --model disagreeing with the set, --tir-fn or
+        --tir-speed without --tir, a --set item without ``=``, or any parameter out
+        of its range.
+    """
     from ..errors import ParameterError
     from ..presets import DEFAULT_BASE, load_params, load_preset
 
@@ -127,14 +173,32 @@ def model_from_arguments(args):
 
 
 def add_progress_arguments(p: argparse.ArgumentParser) -> None:
+    """Add the mutually exclusive --quiet and --progress flags.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The command's parser; changed in place.
+    """
     g = p.add_mutually_exclusive_group()
     g.add_argument("--quiet", action="store_true", help="no progress bar and no table")
     g.add_argument("--progress", action="store_true",
                    help="show the progress bar even when stderr is not a terminal")
 
 
-def progress_choice(args):
-    """None (only on a terminal), True (--progress) or False (--quiet)."""
+def progress_choice(args: argparse.Namespace) -> bool | None:
+    """The progress-bar choice of the parsed arguments.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments of :func:`add_progress_arguments` (missing flags count as unset).
+
+    Returns
+    -------
+    bool or None
+        True (--progress), False (--quiet) or None (show the bar only on a terminal).
+    """
     if getattr(args, "progress", False):
         return True
     return False if getattr(args, "quiet", False) else None
@@ -199,12 +263,46 @@ def _physical_memory() -> float:
 
 
 def sweep_speeds(vmin: float, vmax: float, dv: float) -> float:
-    """Number of grid speeds of a sweep, computed without building the grid."""
+    """Number of grid speeds of a sweep, computed without building the grid.
+
+    Parameters
+    ----------
+    vmin, vmax : float
+        First and last speed of the sweep [km/h].
+    dv : float
+        Grid step [km/h], > 0.
+
+    Returns
+    -------
+    float
+        ``floor((vmax - vmin)/dv) + 2`` [-] (the grid plus the end point; a float so that
+        absurd steps do not overflow an int).
+    """
     return math.floor((vmax - vmin) / dv + 1e-9) + 2.0
 
 
 def map_seconds(vmin: float, vmax: float, dv: float, kmax: int) -> tuple[float, str]:
-    """Estimated time [s] of one stability map, and the estimate in words."""
+    """Estimated run time of one stability map, and the estimate in words.
+
+    Uses :data:`COST_PER_SPEED_ROOT_S` per (speed, root) plus about 300 extra chain
+    roots per spot number for the band-edge search.
+
+    Parameters
+    ----------
+    vmin, vmax : float
+        Speed range of the map [km/h].
+    dv : float
+        Grid step [km/h], > 0.
+    kmax : int
+        Highest spot number [-].
+
+    Returns
+    -------
+    seconds : float
+        Estimated time [s].
+    what : str
+        The size in words, e.g. ``"1.2e+03 speeds x 31 roots"``.
+    """
     n = sweep_speeds(vmin, vmax, dv)
     roots = n * (kmax + 1)
     # the band search adds a few chain roots per k and candidate speed: ~ (kmax + 1) * 300
@@ -212,10 +310,29 @@ def map_seconds(vmin: float, vmax: float, dv: float, kmax: int) -> tuple[float, 
     return seconds, f"{n:.3g} speeds x {kmax + 1} roots"
 
 
-def check_sweep(args, force: bool, dv=None, work_flag=None) -> None:
+def check_sweep(args: argparse.Namespace, force: bool, dv: float | None = None,
+                work_flag: str | None = None) -> None:
     """Validate --vmin/--vmax/--dv/--kmax (flags named) and the size of the sweep.
 
-    ``dv`` overrides ``args.dv`` for commands that choose the grid themselves.
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments with ``vmin``, ``vmax`` [km/h], ``dv`` [km/h] and ``kmax`` [-].
+    force : bool
+        ``--force``: skip the time and memory budget (not the physical-memory limit).
+    dv : float, optional
+        Grid step [km/h] overriding ``args.dv``, for commands that choose the grid themselves.
+    work_flag : str, optional
+        When given, the caller checks the work itself and no map budget is applied here.
+
+    Raises
+    ------
+    ParameterError
+        A non-finite value, a speed outside ``SPEED_MIN .. SPEED_MAX`` km/h,
+        ``vmax <= vmin``, ``dv`` outside ``0 < dv <= vmax - vmin`` or ``kmax`` outside 1..100.
+    WorkBudgetError
+        The map would exceed :data:`WORK_BUDGET_S` or :data:`MEMORY_BUDGET_BYTES`
+        (see :func:`check_work`).
     """
     from ..errors import ParameterError
     from ..parameters import SPEED_MAX, SPEED_MIN
@@ -233,8 +350,8 @@ def check_sweep(args, force: bool, dv=None, work_flag=None) -> None:
     if not 0 < dv <= args.vmax - args.vmin:
         raise ParameterError(f"--dv {dv:g} km/h is outside the allowed range "
                              f"0 < dv <= vmax - vmin = {args.vmax - args.vmin:g} km/h")
-    if not 1 <= args.kmax <= 100:
-        raise ParameterError(f"--kmax {args.kmax} is outside the allowed range 1..100")
+    if not 1 <= args.kmax <= CLI_KMAX_LIMIT:
+        raise ParameterError(f"--kmax {args.kmax} is outside the allowed range 1..{CLI_KMAX_LIMIT}")
     if work_flag is None:
         seconds, what = map_seconds(args.vmin, args.vmax, dv, args.kmax)
         n = sweep_speeds(args.vmin, args.vmax, dv)
@@ -243,7 +360,20 @@ def check_sweep(args, force: bool, dv=None, work_flag=None) -> None:
 
 
 def check_speed(flag: str, v: float) -> None:
-    """A single speed [km/h] within the models' range, the flag named."""
+    """Check a single speed against the models' speed range, the flag named.
+
+    Parameters
+    ----------
+    flag : str
+        The command-line flag, named in the message (e.g. ``"--speed"``).
+    v : float
+        Speed [km/h].
+
+    Raises
+    ------
+    ParameterError
+        ``v`` not finite or outside ``SPEED_MIN .. SPEED_MAX`` km/h.
+    """
     from ..errors import ParameterError
     from ..parameters import SPEED_MAX, SPEED_MIN
 
@@ -272,6 +402,17 @@ class _Warnings:
         self.held = []
 
     def show(self, message, category, filename, lineno, file=None, line=None):
+        """Replacement for :func:`warnings.showwarning`: print or hold one warning.
+
+        Parameters
+        ----------
+        message : Warning or str
+            The warning; only its first line is used.
+        category : type
+            Warning class; RuntimeWarnings are held for :meth:`flush`.
+        filename, lineno, file, line
+            As in :func:`warnings.showwarning`; unused.
+        """
         text = str(message).strip().splitlines()[0] if str(message).strip() else category.__name__
         if text in self.seen:
             return
@@ -282,6 +423,13 @@ class _Warnings:
             sys.stderr.write(f"{self.prog}: warning: {text}\n")
 
     def flush(self, status):
+        """Print the held floating-point warnings as one line, unless the input was refused.
+
+        Parameters
+        ----------
+        status : int
+            Exit status of the command; nothing is printed for 2 (bad input).
+        """
         if status != 2 and self.held:
             sys.stderr.write(f"{self.prog}: warning: floating-point trouble in the computation "
                              f"({'; '.join(self.held[:3])}"
@@ -292,13 +440,29 @@ def _raise_terminated(signum, frame):
     raise Terminated()
 
 
-def run(main_body, prog: str, argv=None) -> int:
+def run(main_body: Callable[[list[str] | None], int], prog: str,
+        argv: list[str] | None = None) -> int:
     """Run a command body and map every outcome to one line and an exit status.
 
     NumericalError (and any ArithmeticError: overflow, division by zero) is numerical
     trouble: exit 3.  ValueError (ParameterError, WorkBudgetError included), OSError
     and MemoryError are bad input: exit 2.  SIGINT exits 130 and SIGTERM 143, after
-    removing every temporary file (the targets are untouched).
+    removing every temporary file (the targets are untouched).  Any other exception
+    is a defect: one line, exit 3.
+
+    Parameters
+    ----------
+    main_body : callable
+        ``main_body(argv) -> int``: parses, checks and runs the command.
+    prog : str
+        Command name, the prefix of every line on stderr.
+    argv : list of str, optional
+        Arguments (default ``sys.argv[1:]``, as argparse takes ``None``).
+
+    Returns
+    -------
+    int
+        Exit status: 0, 2, 3, 130 or 143 (or the body's own status).
     """
     import warnings
 

@@ -24,6 +24,14 @@ PROG = "delay-roots"
 
 
 def build_parser() -> OneLineParser:
+    """The argument parser of ``delay-roots``.
+
+    Returns
+    -------
+    OneLineParser
+        Parser with the problem file, --region (Re and Im bounds of s [-], in the
+        problem's own time unit), --json, --out and --force.
+    """
     p = OneLineParser(prog=PROG, description=(
         "All zeros of det(sum_i A_i(s) e^(-tau_i s)) in a rectangle: argument-principle count, "
         "every root with a disc proven to hold exactly its multiplicity of zeros, retarded or "
@@ -83,7 +91,20 @@ def _main(argv) -> int:
     return 0
 
 
-def main(argv=None) -> int:
+def main(argv: list[str] | None = None) -> int:
+    """Console entry point; see the module docstring and ``--help``.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        Command-line arguments (default ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        Exit status: 0 success, 2 bad input, 3 numerical trouble (see
+        :func:`stability.cli.common.run`).
+    """
     return run(_main, PROG, argv)
 
 

@@ -15,6 +15,14 @@ POINTS_PER_SPOT = 400
 
 
 def build_parser() -> OneLineParser:
+    """The argument parser of ``stability-locus``.
+
+    Returns
+    -------
+    OneLineParser
+        Parser with --speed [km/h], the model flags, --omega-max [-] (Im s, spots per
+        revolution), --out and --json.
+    """
     p = OneLineParser(prog=PROG, description=(
         "det A(j*omega) as the thesis plots it, a normalised view in which every pass near the "
         "origin is visible, and the exact winding count (= roots with Re s > 0)."))
@@ -27,8 +35,21 @@ def build_parser() -> OneLineParser:
     return p
 
 
-def check_omega_max(w) -> None:
-    """--omega-max: a half-integer 1.5 .. 200.5 (the contour passes between two spot numbers)."""
+def check_omega_max(w: float | None) -> None:
+    """Check --omega-max: a half-integer 1.5 .. :data:`OMEGA_MAX_LIMIT`.
+
+    The contour must pass between two spot numbers (MODEL.md section 8).
+
+    Parameters
+    ----------
+    w : float or None
+        Contour half-height, Im s [1/rad] (spots per revolution); None means the model's default.
+
+    Raises
+    ------
+    ParameterError
+        ``w`` not finite, outside 1.5 .. 200.5 or not a half-integer.
+    """
     from ..errors import ParameterError
     if w is None:
         return
@@ -71,7 +92,20 @@ def _main(argv) -> int:
     return 0
 
 
-def main(argv=None) -> int:
+def main(argv: list[str] | None = None) -> int:
+    """Console entry point; see the module docstring and ``--help``.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        Command-line arguments (default ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        Exit status: 0 success, 2 bad input, 3 numerical trouble (see
+        :func:`stability.cli.common.run`).
+    """
     return run(_main, PROG, argv)
 
 

@@ -10,6 +10,14 @@ PROG = "stability-map"
 
 
 def build_parser() -> OneLineParser:
+    """The argument parser of ``stability-map``.
+
+    Returns
+    -------
+    OneLineParser
+        Parser with --vmin, --vmax, --dv [km/h], --kmax [-], the model flags, --out,
+        --json and the progress flags.
+    """
     p = OneLineParser(prog=PROG, description=(
         "Sweep the speed, find the certified characteristic roots and the exact speed bands "
         "in which a k-spot polygonal wear pattern grows; draw Sueoka's chart."))
@@ -54,7 +62,20 @@ def _main(argv) -> int:
     return 0
 
 
-def main(argv=None) -> int:
+def main(argv: list[str] | None = None) -> int:
+    """Console entry point; see the module docstring and ``--help``.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        Command-line arguments (default ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        Exit status: 0 success, 2 bad input, 3 numerical trouble (see
+        :func:`stability.cli.common.run`).
+    """
     return run(_main, PROG, argv)
 
 
