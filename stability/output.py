@@ -22,6 +22,7 @@ import tempfile
 import threading
 from contextlib import contextmanager
 from pathlib import Path
+from typing import Callable, Iterator, Sequence
 
 from .errors import ParameterError
 
@@ -29,6 +30,8 @@ __all__ = ["FIGURE_FORMATS", "check_output_path", "check_outputs", "atomic_path"
            "write_json", "write_plot", "OutputSet", "remove_temporaries"]
 
 FIGURE_FORMATS = (".png", ".svg", ".pdf")
+#: Resolution of raster figures [dots per inch]: sharp on screen and in print, files small.
+FIGURE_DPI = 150
 #: Pseudo file systems: writing a result file there makes no sense (and /proc/x.json
 #: fails only after the work, with the temporary name in the message).
 SPECIAL_ROOTS = (Path("/proc"), Path("/sys"), Path("/dev"))
@@ -106,7 +109,8 @@ def _under_special(p: Path) -> bool:
     return any(resolved == root or root in resolved.parents for root in SPECIAL_ROOTS)
 
 
-def check_output_path(path, allowed=None, what: str = "output file") -> Path:
+def check_output_path(path: str | os.PathLike, allowed: Sequence[str] | None = None,
+                      what: str = "output file") -> Path:
     """Check an output target before any work; raise :class:`ParameterError` if unusable.
 
     Parameters
@@ -153,12 +157,28 @@ def check_output_path(path, allowed=None, what: str = "output file") -> Path:
     return p
 
 
-def check_outputs(figure=None, json_path=None, figure_formats=FIGURE_FORMATS,
+def check_outputs(figure: str | os.PathLike | None = None,
+                  json_path: str | os.PathLike | None = None,
+                  figure_formats: Sequence[str] = FIGURE_FORMATS,
                   figure_flag: str = "--out") -> None:
-    """Check a figure path and a JSON path (or '-') before any work.
+    """Check a figure path and a JSON path (or ``-``) before any work.
 
-    ``json_path`` None means no JSON was asked for; an empty string is refused.
-    The two must not name the same file.
+    Parameters
+    ----------
+    figure : str or Path, optional
+        Figure target; None means no figure.
+    json_path : str or Path, optional
+        JSON target, ``"-"`` for stdout; None means no JSON was asked for (an empty
+        string is refused).
+    figure_formats : sequence of str
+        Allowed figure extensions (default :data:`FIGURE_FORMATS`).
+    figure_flag : str
+        The figure's flag, named in messages.
+
+    Raises
+    ------
+    ParameterError
+        Either target is unusable (see :func:`check_output_path`), or both name the same file.
     """
     targets = []
     if figure is not None:
@@ -170,8 +190,20 @@ def check_outputs(figure=None, json_path=None, figure_formats=FIGURE_FORMATS,
 
 
 @contextmanager
-def atomic_path(path):
-    """Yield a temporary path beside ``path``; rename it to ``path`` only on success."""
+def atomic_path(path: str | os.PathLike) -> Iterator[str]:
+    """Context manager: a temporary path beside ``path``, renamed to ``path`` only on success.
+
+    Parameters
+    ----------
+    path : str or Path
+        The target file.
+
+    Yields
+    ------
+    str
+        The temporary file's path; write the content there.  On an exception the
+        temporary file is removed and the target is untouched.
+    """
     p = Path(path)
     tmp = _new_temporary(p)
     try:
@@ -186,11 +218,19 @@ def atomic_path(path):
             _discard(tmp)
 
 
-def save_figure(fig, path) -> None:
-    """Save a matplotlib figure atomically (format from the extension)."""
+def save_figure(fig, path: str | os.PathLike) -> None:
+    """Save a matplotlib figure atomically (format from the extension, 150 dpi).
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure.
+    path : str or Path
+        Target file: ``.png``, ``.svg`` or ``.pdf``.
+    """
     p = Path(path)
     with atomic_path(p) as tmp:
-        fig.savefig(tmp, format=p.suffix.lstrip(".").lower(), dpi=150)
+        fig.savefig(tmp, format=p.suffix.lstrip(".").lower(), dpi=FIGURE_DPI)
 
 
 def _finite_or_null(obj):
@@ -216,8 +256,16 @@ def _json_text(data) -> str:
         return json.dumps(_finite_or_null(data), allow_nan=False, separators=(",", ":")) + "\n"
 
 
-def write_json(data, path) -> None:
-    """Write JSON atomically; ``-`` writes to stdout (compact, see :func:`_json_text`)."""
+def write_json(data, path: str | os.PathLike) -> None:
+    """Write JSON atomically, compact, non-finite numbers as null (see :func:`_json_text`).
+
+    Parameters
+    ----------
+    data : dict or list
+        JSON-serialisable data.
+    path : str or Path
+        Target file, or ``"-"`` for stdout.
+    """
     text = _json_text(data)
     if str(path) == "-":
         import sys
@@ -234,13 +282,23 @@ def _draw(result, tmp, fmt, plot_options):
     drawn = result.plot(**plot_options)
     fig = getattr(drawn, "figure", drawn)       # plot() returns Axes or a Figure
     try:
-        fig.savefig(tmp, format=fmt, dpi=150)
+        fig.savefig(tmp, format=fmt, dpi=FIGURE_DPI)
     finally:
         plt.close(fig)
 
 
-def write_plot(result, path, **plot_options) -> None:
-    """Draw ``result.plot()`` off-screen (Agg), save it atomically, close it."""
+def write_plot(result, path: str | os.PathLike, **plot_options) -> None:
+    """Draw ``result.plot()`` off-screen (Agg), save it atomically, close it.
+
+    Parameters
+    ----------
+    result : object
+        Any result with a ``plot(**plot_options)`` method returning Axes or a Figure.
+    path : str or Path
+        Target file: ``.png``, ``.svg`` or ``.pdf``.
+    **plot_options
+        Passed to ``result.plot``.
+    """
     p = Path(path)
     with atomic_path(p) as tmp:
         _draw(result, tmp, p.suffix.lstrip(".").lower(), plot_options)
@@ -261,19 +319,47 @@ class OutputSet:
         self._items = []          # (target Path, writer(tmp path))
         self._stdout = []
 
-    def plot(self, result, path, **plot_options) -> None:
+    def plot(self, result, path: str | os.PathLike, **plot_options) -> None:
+        """Add a figure of ``result.plot(**plot_options)``, drawn at :meth:`commit`.
+
+        Parameters
+        ----------
+        result : object
+            Any result with a ``plot`` method returning Axes or a Figure.
+        path : str or Path
+            Target file: ``.png``, ``.svg`` or ``.pdf``.
+        **plot_options
+            Passed to ``result.plot``.
+        """
         p = Path(path)
         fmt = p.suffix.lstrip(".").lower()
         self._items.append((p, lambda tmp: _draw(result, tmp, fmt, plot_options)))
 
-    def json(self, data, path) -> None:
+    def json(self, data, path: str | os.PathLike) -> None:
+        """Add a JSON file (``"-"``: printed to stdout after the files are renamed).
+
+        Parameters
+        ----------
+        data : dict or list
+            JSON-serialisable data; non-finite numbers are written as null.
+        path : str or Path
+            Target file or ``"-"``.
+        """
         if str(path) == "-":
             self._stdout.append(_json_text(data))
         else:
             self._items.append((Path(path), lambda tmp, d=data: Path(tmp).write_text(_json_text(d))))
 
-    def file(self, path, writer) -> None:
-        """Add a file written by ``writer(temporary_path)``."""
+    def file(self, path: str | os.PathLike, writer: Callable[[str], None]) -> None:
+        """Add a file written by ``writer(temporary_path)`` at :meth:`commit`.
+
+        Parameters
+        ----------
+        path : str or Path
+            Target file.
+        writer : callable
+            ``writer(tmp: str) -> None`` writes the whole content to ``tmp``.
+        """
         self._items.append((Path(path), writer))
 
     def commit(self) -> None:

@@ -13,6 +13,7 @@ from __future__ import annotations
 import warnings
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .errors import ParameterError
 from .magic_formula import MagicFormula
@@ -27,7 +28,18 @@ class CwearWarning(UserWarning):
 
 
 def warn_cwear(pinned: bool = False) -> None:
-    """Issue the one-line :class:`CwearWarning` (the README's promise for Cwear <= 0)."""
+    """Issue the one-line :class:`CwearWarning` for Cwear <= 0 (MODEL.md section 4).
+
+    Parameters
+    ----------
+    pinned : bool
+        The user pinned Cwear (the message then does not blame the Magic Formula).
+
+    Warns
+    -----
+    CwearWarning
+        Always.
+    """
     if pinned:
         text = ("Cwear <= 0 (pinned): in the linear model low normal force no longer causes "
                 "wear (the wear feedback has the opposite sign)")
@@ -37,8 +49,12 @@ def warn_cwear(pinned: bool = False) -> None:
     warnings.warn(text, CwearWarning, stacklevel=3)
 
 
-def wear_coefficient(nu, cr, Fn0, n, mf: MagicFormula, alpha_deg, gamma_deg, warn: bool = True):
+def wear_coefficient(nu: ArrayLike, cr: ArrayLike, Fn0: ArrayLike, n: ArrayLike,
+                     mf: MagicFormula, alpha_deg: ArrayLike, gamma_deg: ArrayLike,
+                     warn: bool = True) -> float | np.ndarray:
     """Linearised wear coefficient Cwear [-] (eq. 3.22; eq. 3.51 for the quarter car).
+
+    ``Cwear = nu * cr * d|FyMF|/dFz(alpha0, gamma0, Fn0) * Fn0**n`` (MODEL.md section 4).
 
     Parameters
     ----------
@@ -51,7 +67,7 @@ def wear_coefficient(nu, cr, Fn0, n, mf: MagicFormula, alpha_deg, gamma_deg, war
     n : array_like
         Normal-force exponent [-].
     mf : MagicFormula
-        Lateral force characteristic.
+        Lateral force characteristic (MODEL.md section 3).
     alpha_deg, gamma_deg : array_like
         Toe and camber [deg].
     warn : bool
@@ -59,14 +75,15 @@ def wear_coefficient(nu, cr, Fn0, n, mf: MagicFormula, alpha_deg, gamma_deg, war
 
     Returns
     -------
-    Cwear [-], float or array of the broadcast shape.
+    float or ndarray
+        Cwear [-], of the broadcast shape of the inputs.
 
     Raises
     ------
     ParameterError
         The Magic Formula cannot be evaluated at Fn0 (a division by zero), or the
-        computed Cwear is not finite or has |Cwear| >= 1; the message names the
-        parameters that produce it.
+        computed Cwear is not finite or has ``|Cwear| >= CWEAR_LIMIT`` (1); the message
+        names the parameters that produce it.
     """
     alpha = np.deg2rad(alpha_deg)
     gamma = np.deg2rad(gamma_deg)
