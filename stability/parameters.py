@@ -12,6 +12,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .errors import ParameterError
 from .magic_formula import MF_KEYS, TIR_SPECS
@@ -35,6 +36,8 @@ RADIUS_RANGE = (0.01, 5.0)          # m
 LOAD_MAX = 1e7                      # N
 G_RANGE = (0.01, 100.0)             # m/s^2: the Moon is 1.62, a centrifuge rig ~50
 MF_COEFFICIENT_MAX = 1e6            # |p..| of the Magic Formula (App. E values are O(1..10))
+ANGLE_MAX_DEG = 15.0                # deg: |toe|, |camber|; road wheels stay within a few deg
+EXPONENT_MAX = 5.0                  # wear-law exponent n (the thesis uses n = 1)
 
 
 @dataclass(frozen=True)
@@ -56,13 +59,14 @@ class ParameterSpec:
 
     @property
     def allowed(self) -> str:
+        """The allowed range in words, with the unit (used in every ParameterError message)."""
         if self.rule == "range":
             op = ">=" if self.closed else ">"
             unit = "" if self.unit == "-" else " " + self.unit
             return f"{op} {self.lo:g} and <= {self.hi:g}{unit}"
         return {
-            "angle": "-15 .. 15 deg",
-            "exponent": "0 < n <= 5",
+            "angle": f"-{ANGLE_MAX_DEG:g} .. {ANGLE_MAX_DEG:g} deg",
+            "exponent": f"0 < n <= {EXPONENT_MAX:g}",
             "finite": f"a number with |{self.name}| <= {self.hi:g}",
             "nonzero": f"a non-zero number with |{self.name}| <= {self.hi:g}",
         }[self.rule]
@@ -117,12 +121,41 @@ EXTRA_KEYS = ("mf_variant", "Cwear")
 
 
 def valid_keys(model: str) -> tuple[str, ...]:
-    """All keys a parameter set of ``model`` may contain."""
+    """All keys a parameter set of ``model`` may contain (MODEL.md section 0).
+
+    Parameters
+    ----------
+    model : str
+        ``"tyre"``, ``"quarter-car"`` or ``"vehicle"``.
+
+    Returns
+    -------
+    tuple of str
+        The model's physical keys, the Magic Formula keys, ``mf_variant`` and ``Cwear``.
+
+    Raises
+    ------
+    KeyError
+        ``model`` is not one of the three kinds (callers check it first).
+    """
     return MODEL_KEYS[model] + MF_KEYS + EXTRA_KEYS
 
 
 def check_key(name: str, model: str) -> None:
-    """Raise :class:`ParameterError` if ``name`` is not a parameter of ``model``."""
+    """Check that ``name`` is a parameter of ``model``; suggest the nearest name if not.
+
+    Parameters
+    ----------
+    name : str
+        Parameter name (thesis symbol, case-sensitive).
+    model : str
+        ``"tyre"``, ``"quarter-car"`` or ``"vehicle"``.
+
+    Raises
+    ------
+    ParameterError
+        ``name`` belongs to another model or to none (with a "did you mean" hint).
+    """
     keys = valid_keys(model)
     if name in keys:
         return
@@ -143,11 +176,28 @@ def _describe(value) -> str:
     return f"array of shape {np.shape(value)}"
 
 
-def validate_value(name: str, value):
-    """Check one numeric parameter and return it as float or float array.
+def validate_value(name: str, value: ArrayLike) -> float | np.ndarray:
+    """Check one numeric parameter against its :class:`ParameterSpec` and return it as float.
 
-    Raises :class:`ParameterError` naming the parameter, the offending value and
-    the allowed range.
+    Parameters
+    ----------
+    name : str
+        Parameter name, a key of :data:`SPECS`.
+    value : float or array_like
+        Value in the parameter's unit (kg, N/m, Ns/m, m/N, m, N, m/s^2; deg for
+        ``alpha`` and ``gamma``; [-] for ``n`` and the Magic Formula coefficients);
+        arrays are checked element by element.
+
+    Returns
+    -------
+    float or ndarray
+        The value as float (scalar input) or float array.
+
+    Raises
+    ------
+    ParameterError
+        Not a real number, not finite, or outside the allowed range; the message
+        names the parameter, the offending value and the range.
     """
     spec = SPECS[name]
     if isinstance(value, (bool, np.bool_)) or isinstance(value, (str, bytes)) or value is None:
@@ -169,8 +219,8 @@ def validate_value(name: str, value):
             f"parameter '{name}' = {v} is not finite; allowed: {spec.allowed} [{spec.unit}]")
     checks = {
         "range": lambda a: ((a >= spec.lo) if spec.closed else (a > spec.lo)) & (a <= spec.hi),
-        "angle": lambda a: np.abs(a) <= 15.0,
-        "exponent": lambda a: (a > 0) & (a <= 5),
+        "angle": lambda a: np.abs(a) <= ANGLE_MAX_DEG,
+        "exponent": lambda a: (a > 0) & (a <= EXPONENT_MAX),
         "finite": lambda a: np.abs(a) <= spec.hi,
         "nonzero": lambda a: (a != 0) & (np.abs(a) <= spec.hi),
     }
@@ -184,13 +234,30 @@ def validate_value(name: str, value):
     return float(arr) if arr.ndim == 0 else arr
 
 
-def validate_cwear(value, warn: bool = True):
-    """An explicit Cwear [-] pins the wear coefficient; it must be finite and |Cwear| < 1.
+def validate_cwear(value: ArrayLike | None, warn: bool = True) -> float | np.ndarray | None:
+    """Check a pinned wear coefficient Cwear [-]: finite and ``|Cwear| < 1``.
 
-    |Cwear| < 1: the per-revolution multiplier mu = 1 - Cwear + Cwear*H keeps the
+    ``|Cwear| < 1``: the per-revolution multiplier mu = 1 - Cwear + Cwear*H keeps the
     static wear feedback 1 - Cwear inside (0, 2) (MODEL.md section 7).  A pinned
     Cwear <= 0 is accepted with a :class:`~stability.wear.CwearWarning` (low force
-    then no longer causes wear), as for a computed one.
+    then no longer causes wear, MODEL.md section 4), as for a computed one.
+
+    Parameters
+    ----------
+    value : float or array_like or None
+        Cwear [-] (eq. 3.22); None means "compute it from the Magic Formula".
+    warn : bool
+        Issue the CwearWarning where Cwear <= 0.
+
+    Returns
+    -------
+    float or ndarray or None
+        The value as float (or float array), None for None.
+
+    Raises
+    ------
+    ParameterError
+        Not a number, not finite, or ``|Cwear| >= 1``.
     """
     if value is None:
         return None
@@ -209,8 +276,10 @@ def validate_cwear(value, warn: bool = True):
     return float(arr) if arr.ndim == 0 else arr
 
 
-def stiffness_from_load_curve(mb, fn, Fz, speed, re, qFz1, qFz2, qV1, qV2):
-    """Sidewall and residual stiffness of the chapter-4 test tyre (eqs. 4.1-4.5).
+def stiffness_from_load_curve(mb: float, fn: float, Fz: float, speed: float, re: float,
+                              qFz1: float, qFz2: float, qV1: float,
+                              qV2: float) -> tuple[float, float, float]:
+    """Sidewall and residual stiffness of the chapter-4 test tyre (eqs. 4.1-4.5, MODEL.md section 9).
 
     Parameters
     ----------
@@ -232,6 +301,12 @@ def stiffness_from_load_curve(mb, fn, Fz, speed, re, qFz1, qFz2, qV1, qV2):
     cb, cr, ctot : float
         Sidewall stiffness (the larger root), residual stiffness and overall
         stiffness, all [N/m].
+
+    Raises
+    ------
+    ParameterError
+        An input not a finite number, ``mb, fn, Fz, re, qFz1, qFz2 <= 0``,
+        ``speed < 0`` or ``qV2 < 0``, or no real (cb, cr) pair for this ``fn``.
 
     Notes
     -----

@@ -16,6 +16,7 @@ omitted keys from ``thesis-tyre`` or ``thesis-quarter-car``.
 from __future__ import annotations
 
 import difflib
+import os
 import tomllib
 from importlib import resources
 from pathlib import Path
@@ -132,11 +133,32 @@ def _resolve(doc: dict, where: str, depth: int = 0) -> tuple[str, dict, dict]:
 
 
 def model_from_values(kind: str, values: dict, name: str = "custom"):
-    """Build a model of ``kind`` ("tyre", "quarter-car" or "vehicle") from a flat parameter dict.
+    """Build a model of ``kind`` from a flat parameter dict (MODEL.md sections 0, 5, 6, 10).
 
-    A vehicle's K comes in ``values["_vehicle"]``: {"num", "den"} (descending powers of
-    lambda) or {"A", "B", "C", "D"}; Fn0 is required, the other keys default to the
-    thesis tyre's (nu, n, alpha, gamma, g, the Magic Formula of App. E).
+    Parameters
+    ----------
+    kind : str
+        ``"tyre"``, ``"quarter-car"`` or ``"vehicle"``.
+    values : dict
+        Parameters by thesis symbol, SI units, angles in deg (MODEL.md section 0); Magic
+        Formula coefficients, ``mf_variant`` and ``Cwear`` [-] may be included.  A
+        vehicle's K comes in ``values["_vehicle"]``: {"num", "den"} (descending powers
+        of lambda [rad/s]) or {"A", "B", "C", "D"}; its Fn0 [N] is required, the other
+        keys default to the thesis tyre's (nu, n, alpha, gamma, g, the Magic Formula
+        of App. E).
+    name : str
+        Name of the parameter set, kept in the model.
+
+    Returns
+    -------
+    TyreModel or QuarterCarModel or VehicleModel
+        The frozen model.
+
+    Raises
+    ------
+    ParameterError
+        Unknown ``kind``, a key that is not a parameter of ``kind``, a missing
+        parameter, or a value outside its range.
     """
     if kind == "vehicle":
         from .vehicle import VehicleModel
@@ -169,8 +191,21 @@ def model_from_values(kind: str, values: dict, name: str = "custom"):
 def load_preset(name: str):
     """Load a shipped parameter set by name (see :func:`list_presets`).
 
-    Tyre and quarter-car sets return a model; the Magic Formula set returns a
-    :class:`~stability.magic_formula.MagicFormula`.
+    Parameters
+    ----------
+    name : str
+        Preset name, e.g. ``"thesis-tyre"``.
+
+    Returns
+    -------
+    TyreModel or QuarterCarModel or VehicleModel or MagicFormula
+        A model for model sets; a :class:`~stability.magic_formula.MagicFormula` for the
+        Magic Formula set.
+
+    Raises
+    ------
+    ParameterError
+        Unknown preset or an invalid set.
     """
     kind, values, meta = _resolve(_read_preset(name), f"preset '{name}'")
     if kind == "magic-formula":
@@ -178,8 +213,26 @@ def load_preset(name: str):
     return model_from_values(kind, values, name=meta.get("name", name))
 
 
-def load_params(path) -> object:
-    """Load a user's TOML parameter file; omitted keys come from its base set."""
+def load_params(path: str | os.PathLike) -> object:
+    """Load a user's TOML parameter file; omitted keys come from its base set.
+
+    Parameters
+    ----------
+    path : str or Path
+        The TOML file (tables [parameters], optionally [magic_formula], [derive],
+        [vehicle]; a ``base`` preset).
+
+    Returns
+    -------
+    TyreModel or QuarterCarModel or VehicleModel
+        The frozen model, named by the file's ``name`` or its stem.
+
+    Raises
+    ------
+    ParameterError
+        Unreadable file, invalid TOML, a Magic Formula set instead of a model, or an
+        invalid parameter.
+    """
     path = Path(path)
     try:
         text = path.read_text()
