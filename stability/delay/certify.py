@@ -28,8 +28,10 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .evaluate import MpFunction, evaluate, evaluate_mp
+from .problem import DelayProblem
 
 __all__ = ["ContourCount", "count_contours", "count_discs", "count_rectangles", "rouche_scalar"]
 
@@ -46,6 +48,7 @@ INTEGER_TOL = 1e-6              # |winding - nearest integer| allowed (rounding 
 MAX_LEVELS = 120                # bisection levels
 MAX_POINTS = 4_000_000         # evaluations per batch of contours (memory: ~100 bytes per point)
 N_MOMENTS = 8                   # power sums p = 0..N_MOMENTS-1 accumulated per contour
+TAYLOR_BOUND_MARGIN = 1e-12     # relative margin on Rouche's Taylor majorant, for its own rounding
 
 
 @dataclass
@@ -55,19 +58,24 @@ class ContourCount:
     Attributes
     ----------
     count : ndarray int
-        Zeros inside (with multiplicity), -1 where failed.
+        Zeros inside (with multiplicity) [-], -1 where failed.
     winding_raw : ndarray float
-        Winding number before rounding.
+        Winding number before rounding [-].
     ok : ndarray bool
+        True where the count is proven (every segment resolved, winding an integer to
+        within INTEGER_TOL).
     message : list of str
         "" or where and why the contour failed.
     points : ndarray int
-        Evaluations spent per contour (mpmath ones included).
+        Evaluations spent per contour (mpmath ones included) [-].
     moments : ndarray complex (ncontours, N_MOMENTS)
-        Power sums of the zeros inside, in the scaled variable (s - centre)/scale.
-    centre, scale : ndarray
+        Power sums of the zeros inside, in the scaled variable (s - centre)/scale [-].
+    centre : ndarray complex
+        Centre of each contour [1/time unit of the delays].
+    scale : ndarray float
+        Half-diagonal of a rectangle or radius of a circle [1/time unit].
     where : ndarray complex
-        Where a failed contour failed (NaN elsewhere).
+        Where a failed contour failed (NaN elsewhere) [1/time unit].
     """
 
     count: np.ndarray
@@ -89,6 +97,21 @@ class _Geometry:
         self.p = np.asarray(p, float)             # (nc, 4)
 
     def point(self, cid, t):
+        """Points of the contours ``cid`` at parameters ``t``.
+
+        Parameters
+        ----------
+        cid : ndarray int
+            Contour index of each point.
+        t : ndarray float
+            Curve parameter in [0, 1) [-] (rectangles: edges in the order bottom, right,
+            top, left, counter-clockwise).
+
+        Returns
+        -------
+        ndarray complex
+            The points s [1/time unit of the delays].
+        """
         k = self.kind[cid]
         p = self.p[cid]
         out = np.empty(cid.size, complex)
@@ -108,6 +131,15 @@ class _Geometry:
         return out
 
     def centre_scale(self):
+        """Centre and scale of every contour (the moments' variable is (s - centre)/scale).
+
+        Returns
+        -------
+        centre : ndarray complex
+            Rectangle centre or circle centre [1/time unit].
+        scale : ndarray float
+            Half-diagonal or radius [1/time unit].
+        """
         rect = self.kind == 0
         c = np.where(rect, 0.5 * (self.p[:, 0] + self.p[:, 1]) + 0.5j * (self.p[:, 2] + self.p[:, 3]),
                      self.p[:, 0] + 1j * self.p[:, 1])
@@ -116,7 +148,20 @@ class _Geometry:
         return c, h
 
     def initial(self, samples):
-        """Initial parameter grid: per contour an array of t (corners of rectangles included)."""
+        """Initial parameter grid of every contour (corners of rectangles included).
+
+        Parameters
+        ----------
+        samples : array_like int
+            Samples per rectangle edge or per circle [-].
+
+        Returns
+        -------
+        cid : ndarray int
+            Contour index of each sample.
+        t : ndarray float
+            Curve parameter in [0, 1) [-].
+        """
         cid, t = [], []
         for i in range(self.kind.size):
             n = int(samples[i])
@@ -153,24 +198,35 @@ class _Evaluator:
         return v, bad
 
 
-def count_contours(problem, kind, params, samples=None, max_points: int = MAX_POINTS,
+def count_contours(problem: DelayProblem, kind: ArrayLike, params: ArrayLike,
+                   samples: ArrayLike | None = None, max_points: int = MAX_POINTS,
                    evaluator=None) -> ContourCount:
     """Winding numbers of f for a batch of contours (rectangles and circles).
+
+    The argument principle with adaptive sampling (see the module docstring): every
+    accepted segment has a phase step <= MAX_PHASE_STEP and a derivative prediction of
+    log f that agrees with the measured increment to AGREE.
 
     Parameters
     ----------
     problem : DelayProblem
+        The characteristic function f.
     kind : array_like int (nc,)
         0 = rectangle (params x0, x1, y0, y1), 1 = circle (params re c, im c, radius, 0).
     params : array_like (nc, 4)
+        Contour parameters [1/time unit of the delays].
     samples : array_like int (nc,), optional
-        Initial samples per rectangle edge or per circle (default from the delays).
+        Initial samples per rectangle edge or per circle (default :func:`default_samples`).
     max_points : int
         Evaluation budget of the whole batch; contours still refining when it is spent fail.
+    evaluator : callable, optional
+        A shared double/mpmath evaluator (reuses its mpmath set-up across batches).
 
     Returns
     -------
     ContourCount
+        Counts; a contour through a zero, or one whose refinement cannot finish, is
+        marked failed (``ok`` False, ``count`` -1) with the place: never counted silently.
     """
     geo = _Geometry(kind, params)
     nc = geo.kind.size
@@ -188,6 +244,17 @@ def count_contours(problem, kind, params, samples=None, max_points: int = MAX_PO
     where = np.full(nc, np.nan + 0j)
 
     def fail(idx, text_for, loc=None):
+        """Mark the contours ``idx`` failed (first reason only).
+
+        Parameters
+        ----------
+        idx : array_like int
+            Contour indices.
+        text_for : callable
+            ``text_for(i) -> str``: the message of contour i.
+        loc : callable, optional
+            ``loc(i) -> complex``: where contour i failed.
+        """
         for i in np.unique(idx):
             if not failed[i]:
                 failed[i] = True
@@ -286,8 +353,23 @@ def _where_msg(s):
     return "a zero lies on or within rounding of the contour near s = " + _fmt(s)
 
 
-def default_samples(problem, kind, p) -> np.ndarray:
-    """Initial samples per rectangle edge / per circle: enough for the delays' phase rotation."""
+def default_samples(problem: DelayProblem, kind: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """Initial samples per rectangle edge / per circle: enough for the delays' phase rotation.
+
+    Parameters
+    ----------
+    problem : DelayProblem
+        The characteristic function (its delay spread sets the phase rotation rate).
+    kind : ndarray int
+        0 = rectangle, 1 = circle.
+    p : ndarray (nc, 4)
+        Contour parameters [1/time unit of the delays].
+
+    Returns
+    -------
+    ndarray int
+        Samples per rectangle edge (at least 4) or per circle (at least 16) [-].
+    """
     span = problem.n * float(problem.delays.max() - problem.delays.min())
     rect = kind == 0
     L = np.where(rect, np.maximum(p[:, 1] - p[:, 0], p[:, 3] - p[:, 2]), 2 * np.pi * p[:, 2])
@@ -295,14 +377,45 @@ def default_samples(problem, kind, p) -> np.ndarray:
     return np.where(rect, n, np.maximum(4 * n, 16)).astype(int)
 
 
-def count_rectangles(problem, rects, **kw) -> ContourCount:
-    """Zeros of f in each rectangle (x0, x1, y0, y1) (array (nr, 4))."""
+def count_rectangles(problem: DelayProblem, rects: ArrayLike, **kw) -> ContourCount:
+    """Zeros of f in each rectangle (x0, x1, y0, y1).
+
+    Parameters
+    ----------
+    problem : DelayProblem
+        The characteristic function.
+    rects : array_like (nr, 4)
+        Rectangles ``(re_min, re_max, im_min, im_max)`` [1/time unit of the delays].
+    **kw
+        Passed to :func:`count_contours` (``samples``, ``max_points``, ``evaluator``).
+
+    Returns
+    -------
+    ContourCount
+    """
     rects = np.atleast_2d(np.asarray(rects, float))
     return count_contours(problem, np.zeros(rects.shape[0], int), rects, **kw)
 
 
-def count_discs(problem, centres, radii, **kw) -> ContourCount:
-    """Zeros of f in each disc |s - centre| < radius."""
+def count_discs(problem: DelayProblem, centres: ArrayLike, radii: ArrayLike,
+                **kw) -> ContourCount:
+    """Zeros of f in each disc |s - centre| < radius.
+
+    Parameters
+    ----------
+    problem : DelayProblem
+        The characteristic function.
+    centres : array_like complex (nd,)
+        Disc centres [1/time unit of the delays].
+    radii : array_like float
+        Radii [1/time unit], broadcast to ``centres``.
+    **kw
+        Passed to :func:`count_contours`.
+
+    Returns
+    -------
+    ContourCount
+    """
     c = np.atleast_1d(np.asarray(centres, complex))
     r = np.broadcast_to(np.asarray(radii, float), c.shape)
     p = np.stack([c.real, c.imag, r, np.zeros_like(r)], axis=1)
@@ -320,7 +433,7 @@ def _taylor(c, s0):
     return t                                    # (N, m_delays, d+1)
 
 
-def rouche_scalar(problem, s0, rho) -> np.ndarray:
+def rouche_scalar(problem: DelayProblem, s0: ArrayLike, rho: ArrayLike) -> np.ndarray:
     """Rouche's theorem with the linear Taylor polynomial: True where exactly one zero is proven.
 
     For f = sum_i p_i(s) e^(-tau_i s) (n = 1) and the disc |s - s0| <= rho: if
@@ -328,6 +441,20 @@ def rouche_scalar(problem, s0, rho) -> np.ndarray:
     (from the exact Taylor coefficients of p_i at s0 and |e^(-tau s)| <= e^(-tau (Re s0 - rho)))
     and e0, e1 a-priori rounding bounds (SAFETY * eps * the sum of the terms' moduli), f and
     its linear part have the same number of zeros in the disc: one.
+
+    Parameters
+    ----------
+    problem : DelayProblem
+        A scalar (n = 1) problem.
+    s0 : array_like complex
+        Disc centres (the approximate roots) [1/time unit of the delays].
+    rho : array_like float
+        Disc radii [1/time unit], broadcast to ``s0``.
+
+    Returns
+    -------
+    ndarray bool
+        True where the disc is proven to hold exactly one zero.
     """
     from .evaluate import EPS, SAFETY
     s0 = np.atleast_1d(np.asarray(s0, complex))
@@ -353,11 +480,24 @@ def rouche_scalar(problem, s0, rho) -> np.ndarray:
     r = rho[:, None]
 
     def bound(order):                                             # max over the disc of |p^(order)|
+        """Bound of |p_i^(order)| over the disc, per point and delay.
+
+        Parameters
+        ----------
+        order : int
+            Derivative order [-].
+
+        Returns
+        -------
+        ndarray (N, m)
+            ``sum_j |t_(order+j)| (order+j)!/j! rho^j`` with a relative margin
+            :data:`TAYLOR_BOUND_MARGIN` for its own rounding.
+        """
         if order > d:
             return np.zeros(at.shape[:2])
         j = np.arange(d + 1 - order)
         w = fact[order + j] / fact[j] * r[..., None] ** j         # (N, 1, d+1-order)
-        return np.sum(at[:, :, order:] * w, axis=2) * (1 + 1e-12)
+        return np.sum(at[:, :, order:] * w, axis=2) * (1 + TAYLOR_BOUND_MARGIN)
     Emax = np.exp(-tau * (s0.real[:, None] - r) - shift)
     M2 = np.sum(Emax * (bound(2) + 2 * tau * bound(1) + tau ** 2 * bound(0)), axis=1)
     return (np.abs(F0) + e0 + 0.5 * rho ** 2 * M2 < rho * (np.abs(F1) - e1)) & (rho > 0)

@@ -25,6 +25,9 @@ from dataclasses import dataclass
 
 import mpmath
 import numpy as np
+from numpy.typing import ArrayLike
+
+from .problem import DelayProblem
 
 __all__ = ["Values", "evaluate", "evaluate_mp", "residual"]
 
@@ -35,7 +38,21 @@ MATRIX_BLOCK = 2048     # points per block for matrix problems (memory: block * 
 
 @dataclass
 class Values:
-    """log|f|, arg f, f'/f and the relative rounding bound at each point (arrays)."""
+    """log|f|, arg f, f'/f and the relative rounding bound at each point.
+
+    All arrays have the flattened shape of the evaluation points.
+
+    Attributes
+    ----------
+    logabs : ndarray of float
+        log|f(s)| [-] (natural log; -inf at an exact zero).
+    phase : ndarray of float
+        arg f(s) [rad], in (-pi, pi].
+    dlog : ndarray of complex
+        f'(s)/f(s) [time unit of the delays] (inf at an exact zero).
+    relerr : ndarray of float
+        A-priori bound of the relative rounding error of f(s) [-] (inf where unknown).
+    """
 
     logabs: np.ndarray
     phase: np.ndarray
@@ -120,14 +137,15 @@ def _matrix_block(problem, s):
     return Values(logabs, phase, dlog, relerr)
 
 
-def evaluate(problem, s) -> Values:
+def evaluate(problem: DelayProblem, s: ArrayLike) -> Values:
     """log|f|, arg f, f'/f and the relative rounding bound at the points ``s`` (double precision).
 
     Parameters
     ----------
     problem : DelayProblem
+        The characteristic function f(s) = det(sum_i A_i(s) e^(-tau_i s)).
     s : array_like complex
-        Points of the s-plane [1/time unit]; any shape (flattened).
+        Points of the s-plane [1/time unit of the delays]; any shape (flattened).
 
     Returns
     -------
@@ -143,17 +161,39 @@ def evaluate(problem, s) -> Values:
                     for k in ("logabs", "phase", "dlog", "relerr")))
 
 
-def residual(problem, s) -> np.ndarray:
-    """Relative residual |f(s)| / (bound of its terms) at ``s`` (about 1e-16 at a good root)."""
+def residual(problem: DelayProblem, s: ArrayLike) -> np.ndarray:
+    """Relative residual |f(s)| / (bound of its terms) at ``s`` (about 1e-16 at a good root).
+
+    Parameters
+    ----------
+    problem : DelayProblem
+        The characteristic function.
+    s : array_like complex
+        Points [1/time unit of the delays]; any shape (flattened).
+
+    Returns
+    -------
+    ndarray of float
+        ``min(SAFETY*EPS/relerr, 1)`` [-] per point: 1 where f is far from zero, of the
+        order of the machine epsilon at a root.
+    """
     v = evaluate(problem, s)
     with np.errstate(divide="ignore"):
         return np.minimum(SAFETY * EPS / v.relerr, 1.0)
 
 
 class MpFunction:
-    """f and f'/f of a problem in mpmath at ``dps`` digits (coefficients taken exactly)."""
+    """f and f'/f of a problem in mpmath at ``dps`` digits (coefficients taken exactly).
 
-    def __init__(self, problem, dps: int):
+    Parameters
+    ----------
+    problem : DelayProblem
+        The characteristic function.
+    dps : int
+        Decimal digits of the mpmath evaluation.
+    """
+
+    def __init__(self, problem: DelayProblem, dps: int):
         self.problem = problem
         self.dps = dps
         with mpmath.workdps(dps):
@@ -172,7 +212,18 @@ class MpFunction:
         return p, dp
 
     def matrices(self, s):
-        """M(s) and M'(s) as mpmath matrices (call inside workdps)."""
+        """M(s) and M'(s) as mpmath matrices (call inside ``mpmath.workdps``).
+
+        Parameters
+        ----------
+        s : mpmath.mpc
+            Point of the s-plane [1/time unit of the delays].
+
+        Returns
+        -------
+        M, dM : mpmath.matrix
+            ``M(s) = sum_i A_i(s) e^(-tau_i s)`` and its derivative with respect to s.
+        """
         n = self.problem.n
         M = mpmath.matrix(n, n)
         dM = mpmath.matrix(n, n)
@@ -186,7 +237,22 @@ class MpFunction:
         return M, dM
 
     def f_dlog(self, s):
-        """(f(s), f'(s)/f(s), ||M^-1||_F) at one mpc point s (inside workdps)."""
+        """f(s), f'(s)/f(s) and the Frobenius norm of M(s)^-1 at one point (inside ``workdps``).
+
+        Parameters
+        ----------
+        s : mpmath.mpc
+            Point of the s-plane [1/time unit of the delays].
+
+        Returns
+        -------
+        f : mpmath.mpc
+            det M(s).
+        dlog : mpmath.mpc
+            f'(s)/f(s) (Jacobi's formula trace(M^-1 M') for a matrix); inf where f = 0.
+        ninv : mpmath.mpf
+            ||M(s)^-1||_F (1/|f| for a scalar); inf where f = 0.
+        """
         if self.problem.n == 1:                # scalar: no matrix objects
             f = df = mpmath.mpc(0)
             for i, tau in enumerate(self.tau):
@@ -207,8 +273,28 @@ class MpFunction:
         ninv = mpmath.sqrt(mpmath.fsum(abs(inv[i, j]) ** 2 for i in range(n) for j in range(n)))
         return f, tr, ninv
 
-    def newton(self, s0, multiplicity: int = 1, steps: int = 60):
-        """Newton's method s <- s - m f/f' at ``dps`` digits; returns (root, |last step|)."""
+    def newton(self, s0: complex, multiplicity: int = 1, steps: int = 60) -> tuple:
+        """Newton's method s <- s - m f/f' at ``dps`` digits.
+
+        Stops when the step falls below ``10**(5 - dps)`` relative to ``1 + |s|``, when
+        f'/f is not finite or zero, or after ``steps`` steps.
+
+        Parameters
+        ----------
+        s0 : complex
+            Starting point [1/time unit of the delays].
+        multiplicity : int
+            Multiplicity m of the root sought [-] (the modified Newton step for multiple roots).
+        steps : int
+            Most Newton steps [-].
+
+        Returns
+        -------
+        root : mpmath.mpc
+            The last iterate.
+        step : float
+            |last step| [1/time unit] (the caller judges convergence from it).
+        """
         with mpmath.workdps(self.dps):
             s = mpmath.mpc(s0)
             step = mpmath.mpf(1)
@@ -224,11 +310,28 @@ class MpFunction:
             return s, float(abs(step))
 
 
-def evaluate_mp(problem, s, dps: int, fun: MpFunction | None = None) -> Values:
+def evaluate_mp(problem: DelayProblem, s: ArrayLike, dps: int,
+                fun: MpFunction | None = None) -> Values:
     """As :func:`evaluate`, in mpmath at ``dps`` digits (a Python loop: for few points).
 
     The rounding bound is the double-precision bound scaled by 10^-dps / eps, with |f|
     from the mpmath value.
+
+    Parameters
+    ----------
+    problem : DelayProblem
+        The characteristic function.
+    s : array_like complex
+        Points [1/time unit of the delays]; any shape (flattened).
+    dps : int
+        Decimal digits.
+    fun : MpFunction, optional
+        A prepared evaluator, reused when its ``dps`` matches.
+
+    Returns
+    -------
+    Values
+        As :func:`evaluate`.
     """
     s = np.asarray(s, dtype=complex).ravel()
     fun = fun if fun is not None and fun.dps == dps else MpFunction(problem, dps)

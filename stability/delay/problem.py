@@ -25,6 +25,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import ParameterError
 
@@ -143,7 +144,7 @@ class DelayProblem:
 
     # ----- constructors -----------------------------------------------------------------
     @classmethod
-    def from_matrices(cls, delays: Sequence[float], matrices) -> DelayProblem:
+    def from_matrices(cls, delays: Sequence[float], matrices: Sequence) -> DelayProblem:
         """Build from delays and matrices A_i(s) (entries: ascending coefficient lists).
 
         Parameters
@@ -154,12 +155,17 @@ class DelayProblem:
             ``matrices[i][r][c]`` is the list of coefficients of entry (r, c) of A_i in
             ascending powers of s (a bare number is a constant).  Lists may differ in length.
 
+        Returns
+        -------
+        DelayProblem
+
         Raises
         ------
         ParameterError
             Malformed or non-square matrices, matrices of different sizes, a delay count
             that differs from the matrix count, negative or non-finite delays,
-            non-finite coefficients.
+            non-finite coefficients, size above :data:`MAX_DIMENSION` or degree above
+            :data:`MAX_DEGREE`.
         """
         if isinstance(matrices, np.ndarray):
             matrices = matrices.tolist()
@@ -168,7 +174,8 @@ class DelayProblem:
         return cls(coefs, d, "matrices")
 
     @classmethod
-    def from_state_space(cls, A0, delayed: Sequence, delays: Sequence[float]) -> DelayProblem:
+    def from_state_space(cls, A0: ArrayLike, delayed: Sequence,
+                         delays: Sequence[float]) -> DelayProblem:
         """x'(t) = A0 x(t) + sum_i A_i x(t - tau_i): f(s) = det(s I - A0 - sum_i A_i e^(-tau_i s)).
 
         Parameters
@@ -179,6 +186,17 @@ class DelayProblem:
             Delayed state matrices A_i [1/time unit].
         delays : sequence of float
             tau_i >= 0 [time unit], one per delayed matrix.
+
+        Returns
+        -------
+        DelayProblem
+            A retarded problem (the s I term has no delay).
+
+        Raises
+        ------
+        ParameterError
+            Non-square or mismatched matrices, non-finite entries, a delay count that
+            differs from the matrix count, negative or non-finite delays.
         """
         A0 = np.atleast_2d(np.asarray(A0, dtype=complex))
         if A0.ndim != 2 or A0.shape[0] != A0.shape[1]:
@@ -201,7 +219,7 @@ class DelayProblem:
         return cls(coefs, np.concatenate([[0.0], d]), "state-space")
 
     @classmethod
-    def from_quasipolynomial(cls, coefs, delays: Sequence[float]) -> DelayProblem:
+    def from_quasipolynomial(cls, coefs: ArrayLike, delays: Sequence[float]) -> DelayProblem:
         """QPmR's form: h(s) = sum_i (sum_k coefs[i][k] s^k) e^(-delays[i] s).
 
         Parameters
@@ -210,6 +228,16 @@ class DelayProblem:
             One row of ascending coefficients per delay (``qpmr.qpmr(coefs, delays)``).
         delays : sequence of float
             tau_i >= 0 [time unit].
+
+        Returns
+        -------
+        DelayProblem
+            A 1 x 1 problem.
+
+        Raises
+        ------
+        ParameterError
+            ``coefs`` not a non-empty finite matrix of numbers, or bad delays.
         """
         try:
             c = np.atleast_2d(np.asarray(coefs, dtype=complex))
@@ -224,7 +252,24 @@ class DelayProblem:
 
     @classmethod
     def from_json(cls, data: dict) -> DelayProblem:
-        """The ``delay-roots`` input: ``{"delays": [...], "matrices": [...]}`` (other keys ignored)."""
+        """Build from the ``delay-roots`` input: ``{"delays": [...], "matrices": [...]}``.
+
+        Parameters
+        ----------
+        data : dict
+            Parsed JSON; ``delays`` [time unit] and ``matrices`` as in :meth:`from_matrices`
+            (other keys, e.g. ``region``, are ignored).
+
+        Returns
+        -------
+        DelayProblem
+
+        Raises
+        ------
+        ParameterError
+            Not an object, a key missing, ``delays`` not a list of numbers, or any error
+            of :meth:`from_matrices`.
+        """
         if not isinstance(data, dict):
             raise ParameterError("the problem must be a JSON object with 'delays' and 'matrices'")
         for key in ("delays", "matrices"):
@@ -254,6 +299,7 @@ class DelayProblem:
 
     @property
     def tau_max(self) -> float:
+        """Largest delay [time unit]."""
         return float(self.delays.max())
 
     def degree_bound(self) -> int:
@@ -264,7 +310,7 @@ class DelayProblem:
         cols = int(np.sum(deg.max(axis=0)))
         return max(0, min(rows, cols))
 
-    def quasipolynomial(self):
+    def quasipolynomial(self) -> tuple[np.ndarray, np.ndarray] | None:
         """For n = 1: (rows (m, d + 1), delays) in QPmR's form; else None."""
         if self.n != 1:
             return None
@@ -273,6 +319,17 @@ class DelayProblem:
     def to_json(self) -> dict:
         """The problem in the ``delay-roots`` input form (real parts only if all real)."""
         def num(z):
+            """One coefficient as JSON: a float if real, else ``[re, im]``.
+
+            Parameters
+            ----------
+            z : complex
+                The coefficient.
+
+            Returns
+            -------
+            float or list of float
+            """
             return float(z.real) if z.imag == 0 else [float(z.real), float(z.imag)]
         mats = [[[[num(z) for z in self.coefs[i, r, c]] for c in range(self.n)]
                  for r in range(self.n)] for i in range(self.delays.size)]
@@ -283,8 +340,23 @@ class DelayProblem:
                 f"degree={self.degree}, source={self.source!r})")
 
 
-def check_region(region) -> tuple:
-    """Validate a rectangle (re_min, re_max, im_min, im_max); return it as floats."""
+def check_region(region: Sequence[float]) -> tuple[float, float, float, float]:
+    """Validate a rectangle of the s-plane and return it as floats.
+
+    Parameters
+    ----------
+    region : sequence of 4 float
+        ``(re_min, re_max, im_min, im_max)`` [1/time unit of the delays].
+
+    Returns
+    -------
+    tuple of 4 float
+
+    Raises
+    ------
+    ParameterError
+        Not four finite numbers, or an empty or inverted rectangle.
+    """
     try:
         r = tuple(float(x) for x in region)
     except (TypeError, ValueError):
