@@ -14,24 +14,29 @@ AXIS_TOL = 1e-12     # c_D within this of 0: the essential spectrum touches the 
 class DelayRoots:
     """Zeros of f(s) = det(sum_i A_i(s) e^(-tau_i s)) in a rectangle (like scipy's RootResults).
 
+    s is in the reciprocal of the delays' time unit (for the wear models, per radian of
+    rotation: Im s = spots per revolution, MODEL.md section 2).
+
     Attributes
     ----------
     problem : DelayProblem
-    region : tuple (re_min, re_max, im_min, im_max) [1/time unit]
+        The characteristic function.
+    region : tuple of 4 float
+        (re_min, re_max, im_min, im_max) actually used [1/time unit].
     roots : ndarray complex
         Distinct roots found, ordered by decreasing Re s [1/time unit].
     multiplicities : ndarray int
-        > 1 only for roots that coincide at the working precision of the cluster solver.
+        > 1 only for roots that coincide at the working precision of the cluster solver [-].
     certified : ndarray bool
         The disc |s - root| < radius is proven (argument principle) to hold exactly
         ``multiplicity`` zeros.
     radii : ndarray float
-        Those discs' radii (NaN where not certified).
+        Those discs' radii [1/time unit] (NaN where not certified).
     sign : ndarray int
         Certified sign of Re s: +1, -1, or 0 where the disc reaches the imaginary axis
         (a root on or within rounding of the axis, or not certified).
     residuals : ndarray float
-        |f(root)| relative to the size of its terms.
+        |f(root)| relative to the size of its terms [-].
     count : int
         Zeros in the rectangle by the argument principle on its boundary, with
         multiplicity (-1 if that count failed).
@@ -41,18 +46,23 @@ class DelayRoots:
     failures : list of dict
         Each failed (sub-)rectangle: "rectangle", "count", "found", "message".
     method : str
-    certificates : ndarray of str
-        Per root: "rouche" (Rouche's theorem with rounding bounds, scalar simple roots),
-        "argument principle" (the count on the disc's boundary), or "" (not certified).
+        The method used, in words.
+    spectrum : Spectrum
+        Kind (retarded / neutral / advanced), chain asymptotes, essential spectrum.
     notes : list of str
         Remarks that are not failures (e.g. an edge through a zero moved outward;
         ``region`` is then the rectangle actually used).
-    requested_region : tuple
-        The rectangle asked for (``region`` differs only where an edge was moved).
-    spectrum : Spectrum
-        Kind (retarded / neutral / advanced), chain asymptotes, essential spectrum.
-    evaluations, seconds, estimate
-        Work done, wall time [s], and the estimate made before starting.
+    requested_region : tuple of 4 float or None
+        The rectangle asked for [1/time unit] (``region`` differs only where an edge was moved).
+    certificates : ndarray of str
+        Per root: "rouche" (Rouche's theorem with rounding bounds, scalar simple roots),
+        "argument principle" (the count on the disc's boundary), or "" (not certified).
+    evaluations : int
+        Evaluations of f spent [-].
+    seconds : float
+        Wall time [s].
+    estimate : dict
+        The work estimate made before starting (:func:`~stability.delay.estimate_work`).
     """
 
     problem: object
@@ -78,6 +88,7 @@ class DelayRoots:
     # ----- derived quantities -----------------------------------------------------------
     @property
     def kind(self) -> str:
+        """The spectrum's kind: "retarded", "neutral", "advanced" or "unknown"."""
         return self.spectrum.kind
 
     @property
@@ -143,11 +154,18 @@ class DelayRoots:
         return True, "no root with Re s >= 0 (count complete, signs certified)" + (
             f"; essential spectrum at Re s <= {sp.essential_sup:.6g}" if sp.kind == "neutral" else "")
 
-    def radii_or_inf(self):
+    def radii_or_inf(self) -> np.ndarray:
+        """Certificate radii with inf where not certified.
+
+        Returns
+        -------
+        ndarray float
+            [1/time unit of the delays].
+        """
         return np.where(np.isfinite(self.radii), self.radii, np.inf)
 
     @property
-    def is_stable(self):
+    def is_stable(self) -> bool | None:
         """True / False / None (undecided): see :meth:`stability` for the reason."""
         return self.stability()[0]
 
@@ -171,9 +189,29 @@ class DelayRoots:
 
     # ----- output -----------------------------------------------------------------------
     def to_json(self) -> dict:
+        """The result as a JSON-ready dict (the ``delay-roots --json`` output).
+
+        Complex numbers are ``[re, im]`` pairs [1/time unit]; non-finite radii and
+        residuals are null.
+
+        Returns
+        -------
+        dict
+        """
         verdict, reason = self.stability()
 
         def fnum(x):
+            """A finite number as float, else None (JSON null).
+
+            Parameters
+            ----------
+            x : float
+                The number.
+
+            Returns
+            -------
+            float or None
+            """
             return float(x) if np.isfinite(x) else None
         return {
             "roots": [[float(z.real), float(z.imag)] for z in self.roots],
@@ -208,6 +246,12 @@ class DelayRoots:
         }
 
     def summary(self) -> str:
+        """One line: kind, roots found, count, completeness, certificates, verdict, time.
+
+        Returns
+        -------
+        str
+        """
         v, reason = self.stability()
         return (f"{self.kind} system, n = {self.problem.n}: {self.roots.size} distinct roots "
                 f"({self.found} with multiplicity) in the region, argument-principle count "
@@ -215,7 +259,17 @@ class DelayRoots:
                 f"{self.roots.size}; stable: {v} ({reason}); {self.seconds:.2f} s")
 
     def plot(self, ax=None):
-        """The rectangle with the roots (certified filled, multiplicity labelled) and asymptotes."""
+        """The rectangle with the roots (certified filled, multiplicity labelled) and asymptotes.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Where to draw (default: a new 7 x 6 in figure).
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+        """
         import matplotlib.pyplot as plt
 
         if ax is None:

@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Sequence
 
 import mpmath
 import numpy as np
@@ -44,7 +45,7 @@ from .certify import _Evaluator, count_discs, count_rectangles, rouche_scalar
 from .evaluate import EPS, MpFunction, evaluate, residual
 from .problem import DelayProblem, check_region
 from .result import DelayRoots
-from .spectrum import analyse
+from .spectrum import Spectrum, analyse
 
 __all__ = ["delay_roots", "estimate_work", "stability_region"]
 
@@ -68,12 +69,33 @@ EDGE_MOVES = (1e-7, 1e-5, 1e-3)   # outward moves (relative to the region size) 
 MAX_QUAD = 1024            # trapezoidal nodes of the cluster solver at most
 
 
-def estimate_work(problem: DelayProblem, region, spectrum=None) -> dict:
+def estimate_work(problem: DelayProblem, region: Sequence[float],
+                  spectrum: Spectrum | None = None) -> dict:
     """Expected roots in the rectangle, evaluations and seconds, before any work.
 
     The vertical density of the roots of a quasi-polynomial with exponent span L is
     about L / (2*pi) per unit of Im s (over all chains), plus at most ``degree`` roots
     of the polynomial part: roots ~ L * (im_max - im_min) / (2*pi) + degree.
+
+    Parameters
+    ----------
+    problem : DelayProblem
+        The characteristic function.
+    region : sequence of 4 float
+        (re_min, re_max, im_min, im_max) [1/time unit of the delays].
+    spectrum : Spectrum, optional
+        :func:`~stability.delay.analyse` of ``problem`` if already computed.
+
+    Returns
+    -------
+    dict
+        ``roots`` [-], ``points`` (evaluations of f) [-] and ``seconds`` [s] (measured
+        per-point costs on a 2-core machine).
+
+    Raises
+    ------
+    ParameterError
+        An invalid region (see :func:`~stability.delay.check_region`).
     """
     _, _, im0, im1 = check_region(region)
     sp = spectrum if spectrum is not None else analyse(problem)
@@ -86,18 +108,31 @@ def estimate_work(problem: DelayProblem, region, spectrum=None) -> dict:
     return {"roots": float(roots), "points": float(pts), "seconds": float(pts * per_point)}
 
 
-def stability_region(problem: DelayProblem, re_min: float = -0.1) -> tuple:
+def stability_region(problem: DelayProblem,
+                     re_min: float = -0.1) -> tuple[float, float, float, float]:
     """A rectangle that holds every root with Re s >= 0 (for a stability verdict).
 
     From the proven bound R of :attr:`Spectrum.root_bound` (no root with Re s >= 0 and
     |s| > R): (re_min, 1.01 R, -1.01 R, 1.01 R), or from Im s = -1e-3 R up for real
     coefficients (the roots come in conjugate pairs).
 
+    Parameters
+    ----------
+    problem : DelayProblem
+        The characteristic function.
+    re_min : float
+        Left edge [1/time unit of the delays], < 0.
+
+    Returns
+    -------
+    tuple of 4 float
+        (re_min, re_max, im_min, im_max) [1/time unit].
+
     Raises
     ------
     ParameterError
         No bound is available (advanced type, a neutral difference operator that is not
-        stable, or a spectrum that could not be analysed): the verdict needs no roots.
+        stable, or a spectrum that could not be analysed), or ``re_min >= 0``.
     """
     sp = analyse(problem)
     if sp.root_bound is None:
@@ -109,7 +144,8 @@ def stability_region(problem: DelayProblem, re_min: float = -0.1) -> tuple:
     return (float(re_min), R, -1e-3 * R if problem.is_real else -R, R)
 
 
-def delay_roots(problem: DelayProblem, region, *, force: bool = False) -> DelayRoots:
+def delay_roots(problem: DelayProblem, region: Sequence[float], *,
+                force: bool = False) -> DelayRoots:
     """All zeros of f(s) = det(sum_i A_i(s) e^(-tau_i s)) in a rectangle, certified.
 
     Parameters
@@ -207,6 +243,12 @@ class _Solver:
         self.notes = []
 
     def method(self) -> str:
+        """The method used, in words, with the mpmath work if any.
+
+        Returns
+        -------
+        str
+        """
         m = "argument principle + subdivision + Newton (numpy)"
         if self.ev.mp_count or self.used_mp_polish or self.used_cluster:
             m += f"; mpmath: {self.ev.mp_count} contour points, {self.used_mp_polish} polished roots, " \
@@ -214,6 +256,12 @@ class _Solver:
         return m
 
     def ev_points(self) -> int:
+        """Evaluations of f spent so far [-].
+
+        Returns
+        -------
+        int
+        """
         return int(self.points)
 
     def _count(self, rects):
@@ -222,6 +270,11 @@ class _Solver:
         return c
 
     def run(self):
+        """Count the region, subdivide, run Newton and the cluster solver (steps 1-4 of the module).
+
+        Results go to ``self.found``, ``self.count``, ``self.failures``, ``self.notes`` and
+        ``self.region`` (edges through a zero moved outward).
+        """
         region = list(self.region)
         size = max(region[1] - region[0], region[3] - region[2])
         if self.p.is_real:
@@ -477,6 +530,17 @@ class _Solver:
         return True
 
     def roots_array(self):
+        """The roots found, sorted by decreasing Re s, with their multiplicities.
+
+        Imaginary parts below 1e-20 relative (real coefficients) and real parts below
+        1e-30 relative are set to zero: mpmath polishing leaves such dust.
+
+        Returns
+        -------
+        roots : ndarray complex
+            [1/time unit of the delays].
+        multiplicities : ndarray int
+        """
         if not self.found:
             return np.zeros(0, complex), np.zeros(0, int)
         z = np.array([r for r, _ in self.found])

@@ -38,6 +38,8 @@ from fractions import Fraction
 
 import numpy as np
 
+from .problem import DelayProblem
+
 __all__ = ["Spectrum", "analyse", "expand"]
 
 MAX_FFT_POINTS = 300_000    # grid points of the matrix expansion (beyond: not expanded)
@@ -89,6 +91,14 @@ class Spectrum:
     exact: bool = True
 
     def to_json(self) -> dict:
+        """The spectrum as a JSON-ready dict (exponents [time unit], Re s [1/time unit]).
+
+        Returns
+        -------
+        dict
+            kind, degree, exponent_span, asymptotes, essential_intervals, essential_sup,
+            commensurate, root_bound and ``expansion_exact``.
+        """
         return {"kind": self.kind, "degree": self.degree, "exponent_span": self.exponent_span,
                 "asymptotes": [float(a) for a in self.asymptotes],
                 "essential_intervals": [[float(a), float(b)] for a, b in self.essential_intervals],
@@ -96,10 +106,21 @@ class Spectrum:
                 "root_bound": self.root_bound, "expansion_exact": self.exact}
 
 
-def expand(problem):
-    """f as a quasi-polynomial: (exponents (q,), coefficients (q, d + 1) ascending, exact).
+def expand(problem: DelayProblem) -> tuple[np.ndarray, np.ndarray, bool] | None:
+    """f as a quasi-polynomial: sum_a p_a(s) e^(-lambda_a s).
 
-    Returns None when a matrix problem's interpolation grid would exceed MAX_FFT_POINTS.
+    Parameters
+    ----------
+    problem : DelayProblem
+        The characteristic function (a matrix problem is expanded by discrete Fourier
+        interpolation of its determinant).
+
+    Returns
+    -------
+    tuple or None
+        ``(exponents (q,) [time unit], coefficients (q, d + 1) ascending, exact)``,
+        with ``exact`` False for an interpolated matrix expansion; None when the
+        interpolation grid would exceed :data:`MAX_FFT_POINTS`.
     """
     if problem.n == 1:
         c = problem.coefs[:, 0, 0, :]
@@ -167,8 +188,20 @@ def _radius(problem) -> float:
     return float(min(best, 1e6))
 
 
-def analyse(problem) -> Spectrum:
-    """Kind, chain asymptotes, essential spectrum and the right half-plane root bound."""
+def analyse(problem: DelayProblem) -> Spectrum:
+    """Kind, chain asymptotes, essential spectrum and the right half-plane root bound.
+
+    Parameters
+    ----------
+    problem : DelayProblem
+        The characteristic function.
+
+    Returns
+    -------
+    Spectrum
+        ``kind`` "retarded", "neutral", "advanced" or "unknown" (a matrix too large to
+        expand that is not state-space); asymptotes and bounds in [1/time unit].
+    """
     ex = expand(problem)
     if ex is None:
         span = problem.n * float(problem.delays.max() - problem.delays.min())
@@ -266,11 +299,34 @@ def _essential(diff):
     inside = 2 * T.max(axis=0) <= T.sum(axis=0)
 
     def is_in(x):
+        """True where sigma = ``x`` lies in the essential set: no term of D outweighs the others.
+
+        Parameters
+        ----------
+        x : float
+            Re s [1/time unit].
+
+        Returns
+        -------
+        bool
+        """
         lt = np.log(t) - e * x
         tt = np.exp(lt - lt.max())
         return 2 * tt.max() <= tt.sum()
 
     def edge(lo, hi):               # bisection between a point outside and one inside
+        """Bisect (60 halvings) for the edge of the essential set between ``lo`` and ``hi``.
+
+        Parameters
+        ----------
+        lo, hi : float
+            A bracket of Re s [1/time unit] with one end inside the set and one outside.
+
+        Returns
+        -------
+        float
+            The inside end of the final bracket [1/time unit].
+        """
         inside_lo = is_in(lo)
         for _ in range(60):
             mid = 0.5 * (lo + hi)
