@@ -56,8 +56,30 @@ def _initiation(args):
                       profile=profile)
 
 
-def simulation_cost(model, speed, duration, samples_per_rev) -> tuple[float, float, int]:
-    """Estimated time [s], memory [bytes] and revolutions of one simulation."""
+def simulation_cost(model, speed: float, duration: float,
+                    samples_per_rev: int) -> tuple[float, float, int]:
+    """Estimated time, memory and revolutions of one simulation (for the work budget).
+
+    Parameters
+    ----------
+    model : TyreModel or QuarterCarModel
+        The model (gives the revolution time).
+    speed : float
+        Forward speed [km/h].
+    duration : float
+        Time [s].
+    samples_per_rev : int
+        Samples per revolution [-].
+
+    Returns
+    -------
+    seconds : float
+        Estimated run time [s] (``COST_PER_SAMPLE_S``, ``COST_PER_REVOLUTION_S``).
+    memory : float
+        Estimated memory [bytes].
+    revolutions : int
+        Revolutions simulated [-].
+    """
     from .simulator import revolutions_for
     revs = revolutions_for(model, speed, duration)
     seconds = revs * (samples_per_rev * COST_PER_SAMPLE_S + COST_PER_REVOLUTION_S)
@@ -164,9 +186,33 @@ def _study_main(argv) -> int:
     return 0
 
 
-def sim_main(argv=None) -> int:
+def sim_main(argv: list[str] | None = None) -> int:
+    """Console entry point of ``wear-sim``; see ``--help``.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        Command-line arguments (default ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        Exit status: 0 success, 2 bad input, 3 numerical trouble or contact loss.
+    """
     return run(_sim_main, "wear-sim", argv)
 
 
-def study_main(argv=None) -> int:
+def study_main(argv: list[str] | None = None) -> int:
+    """Console entry point of ``wear-study``; see ``--help``.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        Command-line arguments (default ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        Exit status: 0 success, 2 bad input, 3 numerical trouble or contact loss.
+    """
     return run(_study_main, "wear-study", argv)

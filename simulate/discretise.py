@@ -24,11 +24,37 @@ import math
 
 import numpy as np
 
+#: |lambda*h| below which phi1, phi2 come from their series: the first omitted term,
+#: x^6/5040, is then below 1e-16, while the closed form loses digits to cancellation.
+SERIES_LIMIT = 1e-2
+#: Largest growth |E|^-L of the inverse powers within one block [-], so rounding is
+#: amplified by at most this factor in the cumulative sum.
+BLOCK_GROWTH_LIMIT = 1e3
+#: Relative |Im lambda| below which an eigenvalue is real (one of each pair is kept).
+CONJUGATE_TOL = 1e-12
 
-def state_space(model):
-    """Continuous state space (A, B, Cout, names) of the mechanics; input w [m].
 
-    Outputs: belt displacement zb [m] first; for the quarter car also za, zs [m].
+def state_space(model) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[str, ...]]:
+    """Continuous state space of the mechanics; input the contact height w [m].
+
+    Tyre (eq. 3.14): x = [zb, zb'], mb*zb'' + kb*zb' + (cb + cr)*zb = cr*w.
+    Quarter car (eqs. 3.47-3.49): x = [zb, za, zs, zb', za', zs'].
+
+    Parameters
+    ----------
+    model : TyreModel or QuarterCarModel
+        Scalar parameters (mb, ma, ms [kg]; cb, cr, cs [N/m]; kb, ks [Ns/m]).
+
+    Returns
+    -------
+    A : ndarray (n, n)
+        State matrix [1/s and 1/s^2 entries].
+    B : ndarray (n,)
+        Input vector [1/s^2] (cr/mb in the belt's acceleration row).
+    Cout : ndarray (n_outputs, n)
+        Output matrix [-]: displacements from the state.
+    names : tuple of str
+        Output names: ``("zb",)`` or ``("zb", "za", "zs")`` [m].
     """
     if model.kind == "tyre":
         mb, kb, cb, cr = (float(getattr(model, k)) for k in ("mb", "kb", "cb", "cr"))
@@ -48,7 +74,7 @@ def state_space(model):
 
 def _phi(x):
     """phi1, phi2 of the first-order hold for x = lambda*h (complex array)."""
-    small = np.abs(x) < 1e-2
+    small = np.abs(x) < SERIES_LIMIT
     xs = np.where(small, 0.0, x)
     with np.errstate(invalid="ignore", divide="ignore"):
         E = np.exp(xs)
@@ -61,7 +87,23 @@ def _phi(x):
 
 @dataclass
 class ModalFilter:
-    """Sampled mechanics for step h [s]: per mode E, input weights, output weights."""
+    """Sampled mechanics for step h: per mode E, input weights, output weights (first-order hold).
+
+    Attributes
+    ----------
+    h : float
+        Sample step [s].
+    lam : ndarray complex
+        Continuous eigenvalues [1/s] (one of each conjugate pair, Im >= 0).
+    E : ndarray complex
+        e^(lambda*h) per mode [-].
+    g0, g1 : ndarray complex
+        Weights of w[n] and w[n+1] in the modal update [modal state per m].
+    Cm : ndarray complex (n_outputs, n_modes)
+        Output weights, including the factor 2 of a conjugate pair (1 for a real mode).
+    names : tuple of str
+        Output names (``zb`` first) [m].
+    """
 
     h: float
     lam: np.ndarray          # continuous eigenvalues [1/s] (Im >= 0 kept)
@@ -78,7 +120,7 @@ class ModalFilter:
             self._powers = {}
         if N not in self._powers:
             decay = np.max(-np.log(np.abs(self.E)))          # per sample, >= 0 for stable modes
-            L = N if decay <= 0 else int(max(1, min(N, math.log(1e3) / decay)))
+            L = N if decay <= 0 else int(max(1, min(N, math.log(BLOCK_GROWTH_LIMIT) / decay)))
             j = np.arange(L + 1)
             P = self.E[:, None] ** j[None, :]
             Q = self.E[:, None] ** (-(j[None, :L] + 1.0))
@@ -87,14 +129,27 @@ class ModalFilter:
 
     @classmethod
     def from_model(cls, model, h: float) -> "ModalFilter":
+        """Discretise the model's mechanics (:func:`state_space`) for step ``h``.
+
+        Parameters
+        ----------
+        model : TyreModel or QuarterCarModel
+            Scalar parameters.
+        h : float
+            Sample step [s] (one revolution over N samples: 2*pi/(Omega*N)).
+
+        Returns
+        -------
+        ModalFilter
+        """
         A, B, C, names = state_space(model)
         lam, V = np.linalg.eig(A)
         b = np.linalg.solve(V, B.astype(complex))
         c = C @ V
-        keep = lam.imag >= -1e-12 * np.abs(lam)
+        keep = lam.imag >= -CONJUGATE_TOL * np.abs(lam)
         # drop one of each conjugate pair; keep real modes once
         idx = [i for i in range(lam.size) if keep[i]]
-        reals = [i for i in idx if abs(lam[i].imag) <= 1e-12 * abs(lam[i])]
+        reals = [i for i in idx if abs(lam[i].imag) <= CONJUGATE_TOL * abs(lam[i])]
         pairs = [i for i in idx if i not in reals]
         sel = np.array(pairs + reals, dtype=int)
         factor = np.array([2.0] * len(pairs) + [1.0] * len(reals))
@@ -106,11 +161,25 @@ class ModalFilter:
         g1 = b_s * h * p2
         return cls(h=h, lam=lam_s, E=E, g0=g0, g1=g1, Cm=c_s * factor, names=names)
 
-    def run(self, xi0, w):
-        """Outputs at samples 0..N-1 for inputs w[0..N-1]; returns (y, xi[N-1]).
+    def run(self, xi0: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Outputs at samples 0..N-1 for inputs w[0..N-1] over one stretch.
 
         Sample n needs only w[0..n], so a whole stretch is computed before the input
         of the next sample is known; :meth:`finish` then takes the last step.
+
+        Parameters
+        ----------
+        xi0 : ndarray complex (n_modes,)
+            Modal state at sample 0.
+        w : ndarray (N,)
+            Contact height at the samples [m].
+
+        Returns
+        -------
+        y : ndarray (n_outputs, N)
+            Displacements at the samples [m].
+        xi : ndarray complex (n_modes,)
+            Modal state at sample N - 1.
         """
         N = w.size
         L, P, Q = self._block_powers(N)
@@ -126,10 +195,36 @@ class ModalFilter:
             xi = xi_seq[:, n1]
         return (self.Cm @ xi_seq).real, xi
 
-    def finish(self, xi_last, w_last, w_next):
-        """The step from the last sample of a stretch to the first of the next."""
+    def finish(self, xi_last: np.ndarray, w_last: float, w_next: float) -> np.ndarray:
+        """The step from the last sample of a stretch to the first of the next.
+
+        Parameters
+        ----------
+        xi_last : ndarray complex (n_modes,)
+            Modal state at the last sample.
+        w_last : float
+            Contact height at the last sample [m].
+        w_next : float
+            Contact height at the next stretch's first sample [m].
+
+        Returns
+        -------
+        ndarray complex (n_modes,)
+            Modal state at the next sample.
+        """
         return self.E * xi_last + self.g0 * w_last + self.g1 * w_next
 
-    def output_now(self, xi):
-        """Outputs for modal state xi (no feedthrough: d = 0)."""
+    def output_now(self, xi: np.ndarray) -> np.ndarray:
+        """Outputs for modal state ``xi`` (no feedthrough: d = 0).
+
+        Parameters
+        ----------
+        xi : ndarray complex (n_modes,) or (n_modes, k)
+            Modal state(s).
+
+        Returns
+        -------
+        ndarray
+            Displacements [m].
+        """
         return (self.Cm @ xi).real

@@ -29,32 +29,73 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 import math
+import os
+from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.fft
+from numpy.typing import ArrayLike
 
 from stability.errors import ParameterError
 from stability.parameters import SPEED_MAX, SPEED_MIN
 from .discretise import ModalFilter
 
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
 #: Below this fraction of the largest |wear| the harmonics 1..kmax are rounding
 #: noise: the wear has no spot pattern (e.g. Cwear = 0, or a uniform wear only).
 NO_PATTERN = 1e-12
+#: Samples per revolution allowed [-]: 16 still resolves the low spot numbers; 2**20
+#: (about 1e6) bounds the size of one revolution's arrays.
 SAMPLES_RANGE = (16, 2 ** 20)
+#: Slack when counting whole revolutions in a duration [-]: a duration that is a
+#: whole number of revolutions must not lose the last one to rounding.
+REVOLUTION_SLACK = 1e-9
 
 
 class ContactLossError(RuntimeError):
-    """The normal force reached zero: the model's contact assumption no longer holds."""
+    """The normal force reached zero: the model's contact assumption no longer holds (MODEL.md section 6)."""
 
 
 def revolutions_for(model, speed: float, duration: float) -> int:
-    """Whole revolutions simulated for ``duration`` [s] at ``speed`` [km/h] (at least one)."""
+    """Whole revolutions simulated for ``duration`` at ``speed`` (at least one).
+
+    Parameters
+    ----------
+    model : TyreModel or QuarterCarModel
+        Gives Omega = V/(3.6 r) [rad/s] (MODEL.md section 2).
+    speed : float
+        Forward speed [km/h].
+    duration : float
+        Time [s].
+
+    Returns
+    -------
+    int
+        ``max(1, floor(duration/T))`` with T = 2*pi/Omega [s].
+    """
     T = 2 * math.pi / float(model.Omega(speed))
-    return max(1, int(math.floor(duration / T + 1e-9)))
+    return max(1, int(math.floor(duration / T + REVOLUTION_SLACK)))
 
 
-def check_run(speed, duration, samples_per_rev) -> None:
-    """Raise :class:`ParameterError` for a speed, duration or sample count out of range."""
+def check_run(speed: float, duration: float, samples_per_rev: int) -> None:
+    """Check the run settings of :func:`simulate`.
+
+    Parameters
+    ----------
+    speed : float
+        Forward speed [km/h], within ``SPEED_MIN .. SPEED_MAX``.
+    duration : float
+        Time [s], > 0 and finite.
+    samples_per_rev : int
+        Samples per revolution [-], an integer within :data:`SAMPLES_RANGE`.
+
+    Raises
+    ------
+    ParameterError
+        A value of the wrong type, not finite or out of range (named).
+    """
     if isinstance(speed, bool) or not isinstance(speed, (int, float, np.number)) \
             or not (math.isfinite(speed) and SPEED_MIN <= speed <= SPEED_MAX):
         raise ParameterError(f"speed = {speed!r} km/h is outside the allowed range "
@@ -72,7 +113,7 @@ def check_run(speed, duration, samples_per_rev) -> None:
 # ------------------------------------------------------------------ initiations
 @dataclass(frozen=True)
 class Initiation:
-    """Contact-height disturbance [m] against angle on the tread.
+    """Contact-height disturbance [m] against angle on the tread (thesis Figs 3.4-3.5, MODEL.md section 8).
 
     Parameters
     ----------
@@ -84,8 +125,14 @@ class Initiation:
     height : float
         Height of the step [m] (default 1 mm).
     profile : (angle_deg, height_m) arrays, optional
-        A measured height profile (e.g. a tread scan line) instead of the step;
-        linear between points, periodic over 360 deg.
+        A measured height profile (e.g. a tread scan line, Fig 4.8) instead of the
+        step: angle [deg], height [m]; linear between points, periodic over 360 deg.
+
+    Raises
+    ------
+    ParameterError
+        Unknown ``source``, a negative or non-finite ``length``, a non-finite
+        ``height``, or an invalid ``profile`` (see :func:`check_profile`).
     """
 
     source: str = "tyre"
@@ -105,7 +152,21 @@ class Initiation:
             object.__setattr__(self, "profile", check_profile(self.profile))
 
     def cell_averages(self, N: int, r: float) -> np.ndarray:
-        """Average height over each of the N sample cells of one revolution [m]."""
+        """Average height over each of the N sample cells of one revolution.
+
+        Parameters
+        ----------
+        N : int
+            Samples per revolution [-].
+        r : float
+            Wheel radius [m] (turns the step length into an angle).
+
+        Returns
+        -------
+        ndarray (N,)
+            Initiation height i per cell [m] (exact cell averages of the step or of the
+            piecewise-linear profile).
+        """
         edges = np.linspace(0.0, 2 * math.pi, N + 1)
         if self.profile is None:
             span = self.length / r                 # angular extent [rad]
@@ -124,6 +185,18 @@ class Initiation:
         cum = np.concatenate([[0.0], np.cumsum(0.5 * (h_ext[1:] + h_ext[:-1]) * np.diff(a_ext))])
 
         def integral(x):
+            """Integral of the periodic piecewise-linear profile from the start of the extended grid.
+
+            Parameters
+            ----------
+            x : ndarray
+                Angles [rad] in [0, 2*pi].
+
+            Returns
+            -------
+            ndarray
+                Integral of the height [m rad].
+            """
             j = np.clip(np.searchsorted(a_ext, x) - 1, 0, a_ext.size - 2)
             dx = x - a_ext[j]
             slope = (h_ext[j + 1] - h_ext[j]) / np.maximum(a_ext[j + 1] - a_ext[j], 1e-300)
@@ -132,11 +205,29 @@ class Initiation:
         return (integral(edges[1:]) - integral(edges[:-1])) / np.diff(edges)
 
 
-def check_profile(profile, where: str = "profile") -> tuple:
+def check_profile(profile: tuple, where: str = "profile") -> tuple[np.ndarray, np.ndarray]:
     """Validate a height profile (angle [deg], height [m]); return it as two float arrays.
 
     At least two rows, every value finite, and at least two different angles
     (modulo 360 deg); the profile is periodic, piecewise linear between the points.
+
+    Parameters
+    ----------
+    profile : (array_like, array_like)
+        Angles [deg] and heights [m], of equal length.
+    where : str
+        Name of the source, used in messages.
+
+    Returns
+    -------
+    tuple of ndarray
+        ``(angle_deg, height_m)`` as flat float arrays.
+
+    Raises
+    ------
+    ParameterError
+        Not two equal-length arrays, fewer than two points, a non-finite value, or
+        all angles equal modulo 360 deg.
     """
     try:
         ang, hgt = profile
@@ -159,12 +250,27 @@ def check_profile(profile, where: str = "profile") -> tuple:
     return (ang, hgt)
 
 
-def read_profile_csv(path) -> tuple:
+def read_profile_csv(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
     """Read a tread scan line: two columns, angle [deg] and height [m] (header optional).
 
     Every row must have exactly two numbers (a header line of text and # comments
     are allowed); a missing, non-numeric or non-finite value is refused with its
     line number.
+
+    Parameters
+    ----------
+    path : str or Path
+        The CSV file.
+
+    Returns
+    -------
+    tuple of ndarray
+        ``(angle_deg, height_m)`` (see :func:`check_profile`).
+
+    Raises
+    ------
+    ParameterError
+        Unreadable file, a bad row (its line number named), or an invalid profile.
     """
     try:
         with open(path, encoding="utf-8", errors="replace") as f:
@@ -205,14 +311,42 @@ class SimulationResult:
 
     Attributes
     ----------
-    angle_deg : (N,) positions on the circumference [deg]
-    wear_m : (N,) stored wear u after the last revolution [m]
-    revolutions : int, duration_s : float (simulated) [s], speed_kmh : float
-    history_time_s, history_mean_wear_m, history_max_wear_m : per revolution
-    harmonics : (revolutions, kmax + 1) complex Fourier coefficients of u per revolution [m]
-    force_N : (N,) normal force over the last revolution [N]
-    displacements_m : dict name -> (N,) displacements over the last revolution [m]
-    contact_loss : dict or None (time_s, angle_deg, force_N) where Fn <= 0 was met
+    model : TyreModel or QuarterCarModel
+        The model simulated.
+    nonlinear : bool
+        True: Magic Formula wear law (eq. 3.7); False: linear Cwear law (eq. 3.21).
+    clip : bool
+        Negative wear increments clipped to zero (thesis Fig 3.13).
+    speed_kmh : float
+        Forward speed [km/h].
+    samples_per_rev : int
+        Samples per revolution N [-].
+    revolutions : int
+        Revolutions simulated [-].
+    duration_s : float
+        Time simulated, a whole number of revolutions [s].
+    angle_deg : ndarray (N,)
+        Positions on the circumference [deg].
+    wear_m : ndarray (N,)
+        Stored wear u after the last revolution [m] (MODEL.md section 5 sign convention).
+    history_time_s : ndarray (revolutions,)
+        End time of each revolution [s].
+    history_mean_wear_m, history_max_wear_m : ndarray (revolutions,)
+        Mean and maximum of u after each revolution [m].
+    harmonics : ndarray complex (revolutions, kmax + 1)
+        Fourier coefficients a_k of u per revolution [m] (k = spots per revolution).
+    force_N : ndarray (N,)
+        Normal force Fn over the last revolution [N].
+    displacements_m : dict of str to ndarray (N,)
+        Displacements from equilibrium over the last revolution [m] (zb; za, zs for the
+        quarter car).
+    initiation : Initiation
+        The initiation used.
+    contact_loss : dict or None
+        Where Fn <= 0 was met: ``time_s`` [s], ``angle_deg`` [deg], ``force_N`` [N],
+        ``revolution`` [-]; None if never.
+    requested_duration_s : float
+        The duration asked for [s].
     """
 
     model: object
@@ -236,10 +370,12 @@ class SimulationResult:
 
     @property
     def mean_wear_m(self) -> float:
+        """Mean stored wear over the circumference after the last revolution [m]."""
         return float(np.mean(self.wear_m))
 
     @property
     def max_wear_m(self) -> float:
+        """Largest stored wear after the last revolution [m]."""
         return float(np.max(self.wear_m))
 
     @property
@@ -267,11 +403,30 @@ class SimulationResult:
             return "no wear"
         return "no spot pattern (uniform wear)"
 
-    def harmonic_growth(self, k=None, last_fraction: float = 0.5):
-        """Growth per revolution of harmonic k, |a_k| ratio fitted over the last revolutions.
+    def harmonic_growth(self, k: int | None = None,
+                        last_fraction: float = 0.5) -> float | np.ndarray:
+        """Growth per revolution of harmonic k, fitted over the last revolutions.
 
         A least-squares line through log|a_k(rev)| over the last ``last_fraction`` of the
-        revolutions; returns e^slope - 1 (per revolution) for each k (or the one asked).
+        revolutions; the growth is e^slope - 1 per revolution.  It compares with the
+        roots as e^(2*pi*Re s_k) - 1 (MODEL.md section 2).
+
+        Parameters
+        ----------
+        k : int, optional
+            Spot number [-], 0..kmax; default: all.
+        last_fraction : float
+            Fraction of the revolutions used for the fit [-], in (0, 1].
+
+        Returns
+        -------
+        float or ndarray
+            Growth per revolution [-] of harmonic ``k`` (or of every harmonic).
+
+        Raises
+        ------
+        ValueError
+            Fewer than three revolutions in the fit.
         """
         n = self.harmonics.shape[0]
         start = int(n * (1 - last_fraction))
@@ -287,6 +442,14 @@ class SimulationResult:
         return g if k is None else float(g[k])
 
     def to_json(self) -> dict:
+        """The result as a JSON-ready dict (the ``polywear-sim --json`` output).
+
+        Returns
+        -------
+        dict
+            Model kind, speed [km/h], durations [s], revolutions, settings, wear against
+            angle [deg, m], mean and max wear [m], spot number, history [s, m] and contact loss.
+        """
         return {"model": self.model.kind, "speed_kmh": self.speed_kmh,
                 "duration_s": self.requested_duration_s, "simulated_s": self.duration_s,
                 "revolutions": self.revolutions, "nonlinear": self.nonlinear, "clip": self.clip,
@@ -300,8 +463,20 @@ class SimulationResult:
                 "contact_loss": self.contact_loss}
 
     # ------------------------------------------------------------- figures
-    def plot(self, fig=None):
-        """Four panels: wear against angle, polar contour, wear against time, normal force."""
+    def plot(self, fig=None) -> Figure:
+        """Four panels: wear against angle, polar contour, wear against time, normal force.
+
+        The quarter car's fourth panel shows the displacements and the force (thesis Fig 3.20).
+
+        Parameters
+        ----------
+        fig : matplotlib.figure.Figure, optional
+            Where to draw (default: a new 12 x 9 in figure).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
         import matplotlib.pyplot as plt
 
         if fig is None:
@@ -325,7 +500,19 @@ class SimulationResult:
 
     @staticmethod
     def _around(ax, ylabel, title):
-        """Axes against the position on the circumference."""
+        """Axes against the position on the circumference.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes
+            The axes.
+        ylabel, title : str
+            Labels.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+        """
         ax.set_xlabel("position on the circumference [deg]")
         ax.set_ylabel(ylabel)
         ax.set_xlim(0, 360)
@@ -334,10 +521,32 @@ class SimulationResult:
         return ax
 
     def plot_wear(self, ax):
+        """Wear u after the last revolution against the position [µm vs deg].
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes
+            Where to draw.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+        """
         ax.plot(self.angle_deg, self.wear_m * 1e6)
         return self._around(ax, "wear u after the last revolution [µm]", "wear over the last revolution")
 
     def plot_contour(self, ax):
+        """Polar wear contour: r = R - u on an imaginary radius R = 1.5 max|u| (thesis Fig 3.10).
+
+        Parameters
+        ----------
+        ax : matplotlib.projections.polar.PolarAxes
+            Polar axes to draw on (radius in µm).
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+        """
         R = 1.5 * max(np.max(np.abs(self.wear_m)), 1e-30)
         th = np.deg2rad(np.append(self.angle_deg, 360.0))
         u = np.append(self.wear_m, self.wear_m[0])
@@ -350,6 +559,17 @@ class SimulationResult:
         return ax
 
     def plot_history(self, ax):
+        """Mean and maximum wear against time [µm vs s] (thesis Fig 3.15).
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes
+            Where to draw.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+        """
         ax.plot(self.history_time_s, self.history_mean_wear_m * 1e6, label="mean")
         ax.plot(self.history_time_s, self.history_max_wear_m * 1e6, label="maximum")
         ax.set_xlabel("time [s]")
@@ -360,10 +580,32 @@ class SimulationResult:
         return ax
 
     def plot_force(self, ax):
+        """Normal force over the last revolution [N vs deg] (thesis Fig 3.8).
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes
+            Where to draw.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+        """
         ax.plot(self.angle_deg, self.force_N)
         return self._around(ax, "normal force Fn [N]", "normal force over the last revolution")
 
     def plot_displacements(self, ax):
+        """Displacements [µm] and normal force [N] over the last revolution (thesis Fig 3.20).
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes
+            Where to draw (a twin axis is added for the force).
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+        """
         for name, z in self.displacements_m.items():
             ax.plot(self.angle_deg, z * 1e6, label=name)
         self._around(ax, "displacement from equilibrium [µm]",
@@ -380,12 +622,14 @@ class SimulationResult:
 # ------------------------------------------------------------------ simulator
 def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = False,
              clip: bool = True, initiation: Initiation | None = None, samples_per_rev: int = 4096,
-             seed_wear=None, kmax: int = 30, stop_on_contact_loss: bool = True) -> SimulationResult:
+             seed_wear: ArrayLike | None = None, kmax: int = 30,
+             stop_on_contact_loss: bool = True) -> SimulationResult:
     """Simulate the wear feedback (MODEL.md sections 4-6) at constant speed.
 
     Parameters
     ----------
-    model : TyreModel or QuarterCarModel (scalar parameters)
+    model : TyreModel or QuarterCarModel
+        Scalar parameters.
     speed : float
         Forward speed [km/h].
     duration : float
@@ -393,17 +637,30 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
     nonlinear : bool
         Magic Formula wear law (eq. 3.7) instead of the linear Cwear law (eq. 3.21).
     clip : bool
-        One-sided wear (no negative increments), as the thesis' Simulink model.
+        One-sided wear (no negative increments), as the thesis' Simulink model (Fig 3.13).
     initiation : Initiation, optional
         Default: the tyre initiation 1 cm long and 1 mm high.
     samples_per_rev : int
-        Samples per revolution N (the delay is exactly N samples).
+        Samples per revolution N [-] (the delay is exactly N samples).
     seed_wear : array (N,), optional
         Initial stored wear u [m] (for eigen-growth checks with a zero initiation).
     kmax : int
-        Harmonics recorded per revolution.
+        Harmonics recorded per revolution [-] (at most N // 2).
     stop_on_contact_loss : bool
         Raise :class:`ContactLossError` where Fn <= 0 (else stop and report it).
+
+    Returns
+    -------
+    SimulationResult
+
+    Raises
+    ------
+    ParameterError
+        Array-valued parameters, or speed, duration or ``samples_per_rev`` out of range.
+    ValueError
+        ``seed_wear`` without N entries.
+    ContactLossError
+        Fn <= 0 with ``stop_on_contact_loss``.
     """
     if model.shape != ():
         raise ParameterError("simulate needs scalar parameters")
@@ -415,7 +672,7 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
     r = float(model.r)
     Om = float(model.Omega(speed))
     T = 2 * math.pi / Om
-    revs = max(1, int(math.floor(duration / T + 1e-9)))
+    revs = max(1, int(math.floor(duration / T + REVOLUTION_SLACK)))
     h = T / N
     filt = ModalFilter.from_model(model, h)
     i_cells = init.cell_averages(N, r)
@@ -430,7 +687,22 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
         wear_scale = float(model.nu) * Fn0 ** float(model.n)
 
     def wear_increment(zb, w, Fn):
-        """Wear per revolution at each position (eq. 3.7 or its linearisation 3.21)."""
+        """Wear per revolution at each position (eq. 3.7 or its linearisation 3.21).
+
+        Parameters
+        ----------
+        zb : ndarray (N,)
+            Belt displacement from equilibrium [m].
+        w : ndarray (N,)
+            Contact input u(t - T) + i(t) [m].
+        Fn : ndarray (N,)
+            Normal force [N] (used by the nonlinear law).
+
+        Returns
+        -------
+        ndarray (N,)
+            Wear increment [m], clipped at 0 when ``clip``.
+        """
         if nonlinear:
             dW = np.abs(load_curve(Fn))
             np.subtract(Fy_static, dW, out=dW)

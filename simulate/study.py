@@ -9,6 +9,7 @@ can be varied.
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, replace as dc_replace
 
 import numpy as np
@@ -21,6 +22,29 @@ RUN_SETTINGS = ("speed", "duration", "init_length", "init_height")
 
 @dataclass
 class StudyRow:
+    """One value of a parameter study (thesis chapter 5, Tables 5.1-5.14).
+
+    Attributes
+    ----------
+    value : float
+        The parameter's value, in its own unit (see :data:`stability.parameters.SPECS`;
+        km/h, s, m for the run settings; deg for toe and camber).
+    factor : float or None
+        Multiple of the reference value [-]; None when absolute values were given.
+    relative_mean_wear : float
+        Mean wear over the last revolution relative to the reference run [-] (NaN
+        against a zero reference).
+    mean_wear_m : float
+        Mean wear over the last revolution [m].
+    spots_eq51 : float
+        Spot number of eq. 5.1 (= eq. 2.8) [-] (spots per revolution).
+    dominant_harmonic : int
+        Dominant harmonic of the simulated wear [-] (0: no spot pattern).
+    periods_per_rev : dict
+        Natural periods per revolution [-]: ``mb`` (tyre); ``mb``, ``ma``, ``ms``
+        single-mass estimates and ``modal`` (true modes) for the quarter car
+        (MODEL.md section 6).
+    """
     value: float
     factor: float | None
     relative_mean_wear: float
@@ -32,7 +56,21 @@ class StudyRow:
 
 @dataclass
 class ParameterStudy:
-    """Result of :func:`parameter_study`: ``rows`` and the ``reference`` run."""
+    """Result of :func:`parameter_study`.
+
+    Attributes
+    ----------
+    model : TyreModel or QuarterCarModel
+        The reference model.
+    parameter : str
+        The varied parameter or run setting.
+    reference : dict
+        The reference run: value, ``speed_kmh`` [km/h], ``duration_s`` [s],
+        ``mean_wear_m`` [m], ``spots_eq51`` [-], ``dominant_harmonic`` [-],
+        ``periods_per_rev`` [-].
+    rows : list of StudyRow
+        One row per value.
+    """
 
     model: object
     parameter: str
@@ -40,6 +78,12 @@ class ParameterStudy:
     rows: list
 
     def to_json(self) -> dict:
+        """The study as a JSON-ready dict (a relative wear against a zero reference is null).
+
+        Returns
+        -------
+        dict
+        """
         return {"model": self.model.kind, "parameter": self.parameter, "reference": self.reference,
                 "rows": [{"value": r.value, "factor": r.factor,
                           "relative_mean_wear": _finite_or_none(r.relative_mean_wear),
@@ -48,6 +92,12 @@ class ParameterStudy:
                           "periods_per_rev": r.periods_per_rev} for r in self.rows]}
 
     def table(self) -> str:
+        """The study as a text table: value, factor, relative mean wear, spots of eq. 5.1, dominant harmonic.
+
+        Returns
+        -------
+        str
+        """
         head = f"{'value':>12} {'factor':>7} {'rel. mean wear':>15} {'spots eq5.1':>12} {'dominant':>9}"
         lines = [f"parameter study of '{self.parameter}' ({self.model.kind} model)", head]
         for r in self.rows:
@@ -58,6 +108,17 @@ class ParameterStudy:
         return "\n".join(lines)
 
     def plot(self, ax=None):
+        """Mean wear relative to the reference against the parameter's value.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Where to draw (default: a new 7 x 4.5 in figure).
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+        """
         import matplotlib.pyplot as plt
         if ax is None:
             _, ax = plt.subplots(figsize=(7, 4.5), constrained_layout=True)
@@ -93,27 +154,48 @@ def _periods(model, speed):
     return out
 
 
-def parameter_study(model, vary: str, factors=None, values=None, speed: float = 112.0,
+def parameter_study(model, vary: str, factors: Sequence[float] | None = None,
+                    values: Sequence[float] | None = None, speed: float = 112.0,
                     duration: float = 100.0, initiation: Initiation | None = None,
                     **sim_options) -> ParameterStudy:
-    """Simulate ``model`` with one parameter or run setting varied.
+    """Simulate ``model`` with one parameter or run setting varied (thesis chapter 5).
+
+    Every value is checked before any simulation starts.
 
     Parameters
     ----------
     model : TyreModel or QuarterCarModel
+        The reference model (scalar parameters).
     vary : str
         Thesis symbol (``kb``, ``alpha``, ...) or run setting (``speed``, ``duration``,
         ``init_length``, ``init_height``).
     factors : sequence of float, optional
-        Multiples of the reference value (default 0.8, 1.0, 1.2).
+        Multiples of the reference value [-] (default 0.8, 1.0, 1.2).
     values : sequence of float, optional
-        Absolute values instead of factors (e.g. toe 0, -1, -2.5 deg).
-    speed, duration : float
-        Reference run settings [km/h], [s].
+        Absolute values in the parameter's unit instead of factors (e.g. toe 0, -1,
+        -2.5 deg).
+    speed : float
+        Reference speed [km/h].
+    duration : float
+        Reference duration [s].
     initiation : Initiation, optional
         Reference initiation (default 1 cm x 1 mm from the tyre).
-    sim_options
+    **sim_options
         Passed to :func:`simulate` (nonlinear, clip, samples_per_rev, ...).
+
+    Returns
+    -------
+    ParameterStudy
+
+    Raises
+    ------
+    ValueError
+        Both ``factors`` and ``values``, an empty list, or ``mf_variant``/``Cwear`` or
+        an unknown name as ``vary``.
+    ParameterError
+        A value that makes the model or the run invalid (named with the value).
+    ContactLossError
+        A run loses contact (see :func:`simulate`).
     """
     if factors is not None and values is not None:
         raise ValueError("give factors or values, not both")
@@ -142,6 +224,19 @@ def parameter_study(model, vary: str, factors=None, values=None, speed: float = 
         factors = [None] * len(vals)
 
     def settings_of(value):
+        """Model and run settings for one value of the varied quantity.
+
+        Parameters
+        ----------
+        value : float
+            The value, in the varied quantity's unit.
+
+        Returns
+        -------
+        model : TyreModel or QuarterCarModel
+        settings : dict
+            ``speed`` [km/h], ``duration`` [s], ``init_length`` [m], ``init_height`` [m].
+        """
         settings = dict(base)
         m = model
         if vary in RUN_SETTINGS:
@@ -162,6 +257,20 @@ def parameter_study(model, vary: str, factors=None, values=None, speed: float = 
             raise ParameterError(f"{vary} = {value:g}: {exc}") from None
 
     def run(value):
+        """Simulate one value of the varied quantity.
+
+        Parameters
+        ----------
+        value : float
+            The value, in the varied quantity's unit.
+
+        Returns
+        -------
+        model : TyreModel or QuarterCarModel
+        settings : dict
+            As :func:`settings_of` returns them.
+        result : SimulationResult
+        """
         settings = dict(base)
         m = model
         if vary in RUN_SETTINGS:
