@@ -13,8 +13,22 @@ PROG = "stability-report"
 REPORT_SAMPLES = 4096
 
 
-def report_seconds(models, args) -> float:
-    """Estimated time [s] of the report: maps, and per speed roots, locus and two simulations."""
+def report_seconds(models: list, args: argparse.Namespace) -> float:
+    """Estimated time of the report: maps, and per speed roots, locus and two simulations.
+
+    Parameters
+    ----------
+    models : list of TyreModel or QuarterCarModel
+        The report's models.
+    args : argparse.Namespace
+        Parsed arguments: ``vmin``, ``vmax``, ``dv``, ``speeds`` [km/h], ``kmax`` [-],
+        ``study``.
+
+    Returns
+    -------
+    float
+        Estimated time [s].
+    """
     from simulate.cli import simulation_cost
     from .pdf import CROSS_CHECK_DURATION, STUDY_ANGLES, STUDY_PARAMETERS
 
@@ -80,7 +94,19 @@ def _main(argv) -> int:
     return 0
 
 
-def main(argv=None) -> int:
+def main(argv: list[str] | None = None) -> int:
+    """Console entry point of ``stability-report``; see ``--help``.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        Command-line arguments (default ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        Exit status: 0 success, 2 bad input, 3 numerical trouble or contact loss.
+    """
     return run(_main, PROG, argv)
 
 

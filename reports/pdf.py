@@ -21,7 +21,9 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 import datetime as _dt
 import math
+import os
 import textwrap
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -45,7 +47,23 @@ STUDY_ANGLES = {"alpha": [0.0, -2.5], "gamma": [-1.0, -2.5]}
 
 @dataclass
 class CrossCheck:
-    """Unstable spot numbers at one speed by three independent methods."""
+    """Unstable spot numbers at one speed by three independent methods (MODEL.md sections 7-8).
+
+    Attributes
+    ----------
+    speed : float
+        Forward speed [km/h].
+    from_roots : list of int
+        Spot numbers k [-] whose certified chain root has Re s_k > 0.
+    winding : int
+        Winding number of det A(j*omega) around the origin [-] (= rhp_total).
+    rhp_upper : int
+        Roots with Re s > 0 and 0 < Im s < kmax + 0.5 from the locus [-].
+    from_simulation : list of int
+        Spot numbers whose simulated harmonic grows [-].
+    simulated_growth : dict of int to float
+        k -> fitted growth per revolution of harmonic k [-] (e^(2*pi*Re s_k) - 1 in theory).
+    """
 
     speed: float
     from_roots: list
@@ -56,11 +74,13 @@ class CrossCheck:
 
     @property
     def agree(self) -> bool:
+        """True when roots, simulation and winding (= 2 x unstable roots) agree."""
         return (self.from_roots == self.from_simulation
                 and self.winding == 2 * len(self.from_roots) and self.rhp_upper == len(self.from_roots))
 
     @property
     def verdict(self) -> str:
+        """"agree", or "DISAGREE: " and what differs."""
         if self.agree:
             return "agree"
         why = []
@@ -73,7 +93,27 @@ class CrossCheck:
 
 @dataclass
 class ReportData:
-    """Everything a report shows, computed before anything is drawn."""
+    """Everything a report shows, computed before anything is drawn.
+
+    Attributes
+    ----------
+    model : TyreModel or QuarterCarModel
+        The model.
+    map : StabilityMap
+        The speed sweep with the unstable bands [km/h].
+    speeds : list of float
+        Detail speeds [km/h].
+    roots : dict of float to RootSet
+        Speed [km/h] -> certified roots (s [1/rad], Im s = spots per revolution).
+    loci : dict of float to Locus
+        Speed [km/h] -> encirclement locus.
+    sims : dict of float to SimulationResult
+        Speed [km/h] -> the 100 s simulation with the default initiation.
+    cross : list of CrossCheck
+        One per speed.
+    study : list of ParameterStudy or None
+        The chapter-5 study, if asked for.
+    """
 
     model: object
     map: object
@@ -86,13 +126,37 @@ class ReportData:
 
 
 def cross_check(model, speed: float, kmax: int = 15, duration: float = CROSS_CHECK_DURATION,
-                locus=None):
+                locus=None) -> CrossCheck:
     """Roots, winding and simulated harmonic growth at one speed (MODEL.md sections 7-8).
 
     The simulation is the exactly linear model (no clipping, no initiation) started
-    from a small seed in every harmonic 1..kmax; a harmonic is unstable where its
-    fitted growth per revolution is positive.  ``locus`` (an encirclement locus at
-    this speed with omega_max = kmax + 0.5, carrying its roots) is reused if given.
+    from a small seed (1 µm) in every harmonic 1..kmax; a harmonic is unstable where
+    its fitted growth per revolution is positive.
+
+    Parameters
+    ----------
+    model : TyreModel or QuarterCarModel
+        Scalar parameters.
+    speed : float
+        Forward speed [km/h].
+    kmax : int
+        Highest spot number [-].
+    duration : float
+        Simulated time [s].
+    locus : Locus, optional
+        An encirclement locus at this speed with omega_max = kmax + 0.5 [1/rad],
+        carrying its roots; reused if given, else computed.
+
+    Returns
+    -------
+    CrossCheck
+
+    Raises
+    ------
+    ParameterError
+        Invalid speed or model (from the locus or the simulation).
+    ContactLossError
+        The seeded simulation lost contact.
     """
     loc = locus if locus is not None else encirclement_locus(model, speed, omega_max=kmax + 0.5)
     r = loc.roots
@@ -109,9 +173,44 @@ def cross_check(model, speed: float, kmax: int = 15, duration: float = CROSS_CHE
                       simulated_growth={int(k): float(g[k]) for k in range(1, kmax + 1)})
 
 
-def compute_report(model, vmin, vmax, speeds=(112.0,), study=False, dv=0.1, kmax=15,
-                   study_duration=100.0, progress=None, bar=None) -> ReportData:
-    """All numbers of one model's report (compute first, draw second)."""
+def compute_report(model, vmin: float, vmax: float, speeds: Sequence[float] = (112.0,),
+                   study: bool = False, dv: float = 0.1, kmax: int = 15,
+                   study_duration: float = 100.0, progress: bool | None = None,
+                   bar: Progress | None = None) -> ReportData:
+    """All numbers of one model's report (compute first, draw second).
+
+    Parameters
+    ----------
+    model : TyreModel or QuarterCarModel
+        Scalar parameters.
+    vmin, vmax : float
+        Speed range of the stability map [km/h].
+    speeds : sequence of float
+        Detail speeds [km/h].
+    study : bool
+        Run the chapter-5 parameter study (0.8x and 1.2x, toe and camber values).
+    dv : float
+        Grid step of the map [km/h].
+    kmax : int
+        Highest spot number [-].
+    study_duration : float
+        Simulated time per study run [s].
+    progress : bool, optional
+        Progress bar on stderr (default: when stderr is a terminal); ignored with ``bar``.
+    bar : Progress, optional
+        A shared progress bar (a multi-model report); not closed here.
+
+    Returns
+    -------
+    ReportData
+
+    Raises
+    ------
+    ParameterError
+        Invalid speeds, map arguments or model.
+    ContactLossError
+        A simulation lost contact.
+    """
     own_bar = bar is None
     if own_bar:
         bar = Progress(_steps(1, speeds, study, model.kind), "report", enabled=progress)
@@ -326,7 +425,8 @@ def _study_page(fig, data: ReportData):
                       continued=f"Parameter study ({data.model.kind} model, continued)")
 
 
-def build_report(models, path, vmin: float = 10.0, vmax: float = 130.0, speeds=(112.0,),
+def build_report(models, path: str | os.PathLike, vmin: float = 10.0, vmax: float = 130.0,
+                 speeds: Sequence[float] = (112.0,),
                  study: bool = False, dv: float = 0.1, kmax: int = 15, study_duration: float = 100.0,
                  progress: bool | None = None) -> list:
     """Write the PDF report for one model or a list of models; return the ReportData list.
@@ -334,8 +434,9 @@ def build_report(models, path, vmin: float = 10.0, vmax: float = 130.0, speeds=(
     Parameters
     ----------
     models : model or list of models
+        TyreModel / QuarterCarModel objects with scalar parameters.
     path : str or Path
-        Output file (.pdf); its folder must exist.
+        Output file (.pdf); its folder must exist.  Written whole or not at all.
     vmin, vmax, dv : float
         Speed range and grid of the stability map [km/h].
     speeds : sequence of float
@@ -343,11 +444,25 @@ def build_report(models, path, vmin: float = 10.0, vmax: float = 130.0, speeds=(
     study : bool
         Add the parameter-study page.
     kmax : int
-        Highest spot number.
+        Highest spot number [-].
     study_duration : float
         Simulated time per study run [s] (the thesis uses 100 s).
     progress : bool, optional
         Progress on stderr (default: when stderr is a terminal).
+
+    Returns
+    -------
+    list of ReportData
+        One per model.
+
+    Raises
+    ------
+    ParameterError
+        An unusable output path or invalid map arguments.
+    ValueError
+        No speed, or a speed that is not finite and > 0.
+    ContactLossError
+        A simulation of the report lost contact (nothing is written).
     """
     if not isinstance(models, (list, tuple)):
         models = [models]
