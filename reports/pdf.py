@@ -24,6 +24,7 @@ import math
 import os
 import textwrap
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -35,6 +36,10 @@ from stability.output import atomic_path, check_output_path
 from stability.parameters import MODEL_KEYS, SPECS
 from stability.progress import Progress
 from stability.sweep import check_sweep_arguments, stability_map
+
+if TYPE_CHECKING:
+    from stability.locus import Locus
+    from stability.models import QuarterCarModel, TyreModel
 
 A4 = (8.27, 11.69)
 CROSS_CHECK_DURATION = 30.0      # s of exactly linear simulation per speed
@@ -125,8 +130,8 @@ class ReportData:
     study: list | None
 
 
-def cross_check(model, speed: float, kmax: int = 15, duration: float = CROSS_CHECK_DURATION,
-                locus=None) -> CrossCheck:
+def cross_check(model: TyreModel | QuarterCarModel, speed: float, kmax: int = 15,
+                duration: float = CROSS_CHECK_DURATION, locus: Locus | None = None) -> CrossCheck:
     """Roots, winding and simulated harmonic growth at one speed (MODEL.md sections 7-8).
 
     The simulation is the exactly linear model (no clipping, no initiation) started
@@ -173,7 +178,8 @@ def cross_check(model, speed: float, kmax: int = 15, duration: float = CROSS_CHE
                       simulated_growth={int(k): float(g[k]) for k in range(1, kmax + 1)})
 
 
-def compute_report(model, vmin: float, vmax: float, speeds: Sequence[float] = (112.0,),
+def compute_report(model: TyreModel | QuarterCarModel, vmin: float, vmax: float,
+                   speeds: Sequence[float] = (112.0,),
                    study: bool = False, dv: float = 0.1, kmax: int = 15,
                    study_duration: float = 100.0, progress: bool | None = None,
                    bar: Progress | None = None) -> ReportData:

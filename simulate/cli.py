@@ -2,10 +2,14 @@
 from __future__ import annotations
 
 import sys
+from typing import TYPE_CHECKING
 
 from stability.cli.common import (COST_PER_REVOLUTION_S, COST_PER_SAMPLE_S, OneLineParser,
                                   add_model_arguments, check_speed, check_work,
                                   model_from_arguments, run)
+
+if TYPE_CHECKING:
+    from stability.models import QuarterCarModel, TyreModel
 
 #: Harmonics each revolution records (simulate's default kmax) and their bytes.
 BYTES_PER_REVOLUTION = (30 + 1) * 16 + 2 * 8
@@ -56,7 +60,7 @@ def _initiation(args):
                       profile=profile)
 
 
-def simulation_cost(model, speed: float, duration: float,
+def simulation_cost(model: TyreModel | QuarterCarModel, speed: float, duration: float,
                     samples_per_rev: int) -> tuple[float, float, int]:
     """Estimated time, memory and revolutions of one simulation (for the work budget).
 

@@ -21,8 +21,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from stability.models import QuarterCarModel, TyreModel
 
 #: |lambda*h| below which phi1, phi2 come from their series: the first omitted term,
 #: x^6/5040, is then below 1e-16, while the closed form loses digits to cancellation.
@@ -34,7 +38,8 @@ BLOCK_GROWTH_LIMIT = 1e3
 CONJUGATE_TOL = 1e-12
 
 
-def state_space(model) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[str, ...]]:
+def state_space(model: TyreModel | QuarterCarModel
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[str, ...]]:
     """Continuous state space of the mechanics; input the contact height w [m].
 
     Tyre (eq. 3.14): x = [zb, zb'], mb*zb'' + kb*zb' + (cb + cr)*zb = cr*w.
@@ -128,7 +133,7 @@ class ModalFilter:
         return self._powers[N]
 
     @classmethod
-    def from_model(cls, model, h: float) -> "ModalFilter":
+    def from_model(cls, model: TyreModel | QuarterCarModel, h: float) -> "ModalFilter":
         """Discretise the model's mechanics (:func:`state_space`) for step ``h``.
 
         Parameters

@@ -43,6 +43,8 @@ from .discretise import ModalFilter
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
+    from stability.models import QuarterCarModel, TyreModel
+
 #: Below this fraction of the largest |wear| the harmonics 1..kmax are rounding
 #: noise: the wear has no spot pattern (e.g. Cwear = 0, or a uniform wear only).
 NO_PATTERN = 1e-12
@@ -58,7 +60,7 @@ class ContactLossError(RuntimeError):
     """The normal force reached zero: the model's contact assumption no longer holds (MODEL.md section 6)."""
 
 
-def revolutions_for(model, speed: float, duration: float) -> int:
+def revolutions_for(model: TyreModel | QuarterCarModel, speed: float, duration: float) -> int:
     """Whole revolutions simulated for ``duration`` at ``speed`` (at least one).
 
     Parameters
@@ -396,7 +398,13 @@ class SimulationResult:
         return int(np.argmax(np.abs(self.harmonics[-1, 1:])) + 1)
 
     def spots_text(self) -> str:
-        """The spot number in words, for tables and titles."""
+        """The spot number in words, for tables and titles.
+
+        Returns
+        -------
+        str
+            "dominant harmonic k spots", "no wear" or "no spot pattern (uniform wear)".
+        """
         if self.has_pattern:
             return f"dominant harmonic {self.spots} spots"
         if not np.any(self.wear_m):
@@ -620,9 +628,9 @@ class SimulationResult:
 
 
 # ------------------------------------------------------------------ simulator
-def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = False,
-             clip: bool = True, initiation: Initiation | None = None, samples_per_rev: int = 4096,
-             seed_wear: ArrayLike | None = None, kmax: int = 30,
+def simulate(model: TyreModel | QuarterCarModel, speed: float, duration: float = 100.0,
+             nonlinear: bool = False, clip: bool = True, initiation: Initiation | None = None,
+             samples_per_rev: int = 4096, seed_wear: ArrayLike | None = None, kmax: int = 30,
              stop_on_contact_loss: bool = True) -> SimulationResult:
     """Simulate the wear feedback (MODEL.md sections 4-6) at constant speed.
 

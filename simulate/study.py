@@ -11,11 +11,15 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, replace as dc_replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from stability.errors import ParameterError
 from .simulator import Initiation, check_run, simulate
+
+if TYPE_CHECKING:
+    from stability.models import QuarterCarModel, TyreModel
 
 RUN_SETTINGS = ("speed", "duration", "init_length", "init_height")
 
@@ -154,7 +158,7 @@ def _periods(model, speed):
     return out
 
 
-def parameter_study(model, vary: str, factors: Sequence[float] | None = None,
+def parameter_study(model: TyreModel | QuarterCarModel, vary: str, factors: Sequence[float] | None = None,
                     values: Sequence[float] | None = None, speed: float = 112.0,
                     duration: float = 100.0, initiation: Initiation | None = None,
                     **sim_options) -> ParameterStudy:

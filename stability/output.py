@@ -22,9 +22,12 @@ import tempfile
 import threading
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Callable, Iterator, Sequence
+from typing import TYPE_CHECKING, Callable, Iterator, Sequence
 
 from .errors import ParameterError
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 __all__ = ["FIGURE_FORMATS", "check_output_path", "check_outputs", "atomic_path", "save_figure",
            "write_json", "write_plot", "OutputSet", "remove_temporaries"]
@@ -218,7 +221,7 @@ def atomic_path(path: str | os.PathLike) -> Iterator[str]:
             _discard(tmp)
 
 
-def save_figure(fig, path: str | os.PathLike) -> None:
+def save_figure(fig: Figure, path: str | os.PathLike) -> None:
     """Save a matplotlib figure atomically (format from the extension, 150 dpi).
 
     Parameters
@@ -256,7 +259,7 @@ def _json_text(data) -> str:
         return json.dumps(_finite_or_null(data), allow_nan=False, separators=(",", ":")) + "\n"
 
 
-def write_json(data, path: str | os.PathLike) -> None:
+def write_json(data: dict | list, path: str | os.PathLike) -> None:
     """Write JSON atomically, compact, non-finite numbers as null (see :func:`_json_text`).
 
     Parameters
@@ -335,7 +338,7 @@ class OutputSet:
         fmt = p.suffix.lstrip(".").lower()
         self._items.append((p, lambda tmp: _draw(result, tmp, fmt, plot_options)))
 
-    def json(self, data, path: str | os.PathLike) -> None:
+    def json(self, data: dict | list, path: str | os.PathLike) -> None:
         """Add a JSON file (``"-"``: printed to stdout after the files are renamed).
 
         Parameters
@@ -363,7 +366,18 @@ class OutputSet:
         self._items.append((Path(path), writer))
 
     def commit(self) -> None:
-        """Write every file to its temporary name, then rename them all together."""
+        """Write every file to its temporary name, then rename them all together.
+
+        JSON for stdout is printed after the renames.
+
+        Raises
+        ------
+        OSError
+            A file could not be written or renamed: every temporary file is removed and
+            the targets already renamed are restored (where hard links allow).
+        KeyboardInterrupt, Terminated
+            Held back during the renames and raised after them.
+        """
         temps = []
         backups = []
         try:

@@ -34,7 +34,13 @@ DEFAULT_BASE = {"tyre": "thesis-tyre", "quarter-car": "thesis-quarter-car"}
 
 
 def list_presets() -> list[str]:
-    """Names of the shipped parameter sets."""
+    """Names of the shipped parameter sets.
+
+    Returns
+    -------
+    list of str
+        Sorted preset names, e.g. ``"thesis-tyre"`` (for :func:`load_preset`).
+    """
     files = resources.files("stability").joinpath("presets").iterdir()
     return sorted(p.name[:-5] for p in files if p.name.endswith(".toml"))
 

@@ -303,7 +303,12 @@ class DelayProblem:
         return float(self.delays.max())
 
     def degree_bound(self) -> int:
-        """Upper bound of the s-degree of f: the smaller of the row and column degree sums."""
+        """Upper bound of the s-degree of f: the smaller of the row and column degree sums.
+
+        Returns
+        -------
+        int
+        """
         nz = np.any(self.coefs != 0, axis=0)                # (n, n, d+1)
         deg = np.where(nz.any(-1), nz.shape[-1] - 1 - np.argmax(nz[..., ::-1], -1), -1)
         rows = int(np.sum(deg.max(axis=1)))
@@ -311,13 +316,26 @@ class DelayProblem:
         return max(0, min(rows, cols))
 
     def quasipolynomial(self) -> tuple[np.ndarray, np.ndarray] | None:
-        """For n = 1: (rows (m, d + 1), delays) in QPmR's form; else None."""
+        """The problem in QPmR's form (n = 1 only).
+
+        Returns
+        -------
+        tuple or None
+            ``(rows (m, d + 1) ascending coefficients, delays (m,) [time unit])``; None
+            for a matrix problem.
+        """
         if self.n != 1:
             return None
         return self.coefs[:, 0, 0, :], self.delays
 
     def to_json(self) -> dict:
-        """The problem in the ``delay-roots`` input form (real parts only if all real)."""
+        """The problem in the ``delay-roots`` input form (real parts only if all real).
+
+        Returns
+        -------
+        dict
+            ``{"delays": [...], "matrices": [...]}``; a complex coefficient is ``[re, im]``.
+        """
         def num(z):
             """One coefficient as JSON: a float if real, else ``[re, im]``.
 

@@ -127,7 +127,15 @@ class DelayRoots:
                 "sign": int(self.sign[i])}
 
     def stability(self) -> tuple:
-        """(verdict, reason): True (exponentially stable), False, or None (not decided here)."""
+        """Stability verdict with its reason (Hale & Verduyn Lunel 1993, Thm 9.3.6 ff.).
+
+        Returns
+        -------
+        verdict : bool or None
+            True (exponentially stable), False, or None (not decided here).
+        reason : str
+            Why, in words.
+        """
         sp = self.spectrum
         if sp.kind == "advanced":
             return False, "advanced type: root chains go to Re s -> +infinity"
@@ -171,6 +179,11 @@ class DelayRoots:
 
     def check(self) -> DelayRoots:
         """Return self if complete and every root certified; else raise CertificationError.
+
+        Returns
+        -------
+        DelayRoots
+            ``self``.
 
         Raises
         ------
