@@ -450,7 +450,7 @@ class SimulationResult:
         return g if k is None else float(g[k])
 
     def to_json(self) -> dict:
-        """The result as a JSON-ready dict (the ``polywear-sim --json`` output).
+        """The result as a JSON-ready dict (the ``wear-sim --json`` output).
 
         Returns
         -------
