@@ -464,9 +464,10 @@ def build_report(models, path: str | os.PathLike, vmin: float = 10.0, vmax: floa
     Raises
     ------
     ParameterError
-        An unusable output path or invalid map arguments.
+        An unusable output path.
     ValueError
-        No speed, or a speed that is not finite and > 0.
+        Invalid map arguments (vmin, vmax, dv, kmax), no speed, or a speed that is
+        not finite and > 0.
     ContactLossError
         A simulation of the report lost contact (nothing is written).
     """

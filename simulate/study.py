@@ -26,7 +26,7 @@ RUN_SETTINGS = ("speed", "duration", "init_length", "init_height")
 
 @dataclass
 class StudyRow:
-    """One value of a parameter study (thesis chapter 5, Tables 5.1-5.14).
+    """One value of a parameter study (thesis chapter 5, MODEL.md section 8).
 
     Attributes
     ----------
@@ -194,10 +194,11 @@ def parameter_study(model: TyreModel | QuarterCarModel, vary: str, factors: Sequ
     Raises
     ------
     ValueError
-        Both ``factors`` and ``values``, an empty list, or ``mf_variant``/``Cwear`` or
-        an unknown name as ``vary``.
+        Both ``factors`` and ``values``, an empty list, or ``mf_variant``/``Cwear`` as
+        ``vary``.
     ParameterError
-        A value that makes the model or the run invalid (named with the value).
+        ``vary`` is not a parameter of the model or a run setting, or a value makes
+        the model or the run invalid (named with the value).
     ContactLossError
         A run loses contact (see :func:`simulate`).
     """

@@ -29,8 +29,8 @@ def build_parser() -> OneLineParser:
     Returns
     -------
     OneLineParser
-        Parser with the problem file, --region (Re and Im bounds of s [-], in the
-        problem's own time unit), --json, --out and --force.
+        Parser with the problem file, --region (Re and Im bounds of s [1/time unit of
+        the delays]), --json, --out and --force.
     """
     p = OneLineParser(prog=PROG, description=(
         "All zeros of det(sum_i A_i(s) e^(-tau_i s)) in a rectangle: argument-principle count, "

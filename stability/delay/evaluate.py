@@ -47,7 +47,7 @@ class Values:
     logabs : ndarray of float
         log|f(s)| [-] (natural log; -inf at an exact zero).
     phase : ndarray of float
-        arg f(s) [rad], in (-pi, pi].
+        arg f(s) [rad], in [-pi, pi].
     dlog : ndarray of complex
         f'(s)/f(s) [time unit of the delays] (inf at an exact zero).
     relerr : ndarray of float
