@@ -14,6 +14,7 @@ import math
 import warnings
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .errors import ParameterError
 from .magic_formula import MagicFormula
@@ -33,9 +34,14 @@ def warn_cwear(pinned: bool = False, zero: bool = False) -> None:
     Parameters
     ----------
     pinned : bool
-        The value was given (``Cwear``), not computed from eq. 3.22.
+        The user pinned Cwear (the message then does not blame the Magic Formula).
     zero : bool
         Cwear = 0 exactly: no wear feedback at all (every root neutral).
+
+    Warns
+    -----
+    CwearWarning
+        Always.
     """
     if zero:
         text = ("Cwear = 0: there is no wear feedback; every harmonic is exactly neutral "
@@ -49,8 +55,12 @@ def warn_cwear(pinned: bool = False, zero: bool = False) -> None:
     warnings.warn(text, CwearWarning, stacklevel=3)
 
 
-def wear_coefficient(nu, cr, Fn0, n, mf: MagicFormula, alpha_deg, gamma_deg, warn: bool = True):
+def wear_coefficient(nu: ArrayLike, cr: ArrayLike, Fn0: ArrayLike, n: ArrayLike,
+                     mf: MagicFormula, alpha_deg: ArrayLike, gamma_deg: ArrayLike,
+                     warn: bool = True) -> float | np.ndarray:
     """Linearised wear coefficient Cwear [-] (eq. 3.22; eq. 3.51 for the quarter car).
+
+    ``Cwear = nu * cr * d|FyMF|/dFz(alpha0, gamma0, Fn0) * Fn0**n`` (MODEL.md section 4).
 
     Parameters
     ----------
@@ -63,7 +73,7 @@ def wear_coefficient(nu, cr, Fn0, n, mf: MagicFormula, alpha_deg, gamma_deg, war
     n : array_like
         Normal-force exponent [-].
     mf : MagicFormula
-        Lateral force characteristic.
+        Lateral force characteristic (MODEL.md section 3).
     alpha_deg, gamma_deg : array_like
         Toe and camber [deg].
     warn : bool
@@ -71,14 +81,15 @@ def wear_coefficient(nu, cr, Fn0, n, mf: MagicFormula, alpha_deg, gamma_deg, war
 
     Returns
     -------
-    Cwear [-], float or array of the broadcast shape.
+    float or ndarray
+        Cwear [-], of the broadcast shape of the inputs.
 
     Raises
     ------
     ParameterError
         The Magic Formula cannot be evaluated at Fn0 (a division by zero), or the
-        computed Cwear is not finite or has |Cwear| >= 1; the message names the
-        parameters that produce it.
+        computed Cwear is not finite or has ``|Cwear| >= CWEAR_LIMIT`` (1); the message
+        names the parameters that produce it.
     """
     alpha = np.deg2rad(alpha_deg)
     gamma = np.deg2rad(gamma_deg)
