@@ -232,6 +232,17 @@ def _patch_edges(sysm, r, kmax, vmin, vmax, w_lo, w_hi):
     Qp, Dp = sysm.Qphys[0], sysm.Dphys[0]
 
     def resid(om, V, k):
+        """log mu(j*omega; V) - 2*pi*j*(omega - k): zero at a band edge.
+
+        Parameters
+        ----------
+        om : np.ndarray
+            Im s of the root on the axis [1/rad].
+        V : np.ndarray
+            Speed [km/h].
+        k : int
+            Spot number.
+        """
         lam = 1j * om * V * KMH / r
         F, _ = patch_filter(1j * om, phi, sysm.pressure)
         with np.errstate(divide="ignore", invalid="ignore"):

@@ -39,7 +39,20 @@ SERIES_TERMS = 20          # terms of the series in z^2: error < 2^40/41! ~ 3e-3
 
 
 def patch_angle(patch_length, r):
-    """Half-angle phi = a/r [rad] of a patch of length 2a = patch_length [m] on radius r [m]."""
+    """Half-angle phi = a/r of the contact patch (MODEL.md section 11).
+
+    Parameters
+    ----------
+    patch_length : array_like
+        Patch length 2a [m].
+    r : array_like
+        Wheel radius [m].
+
+    Returns
+    -------
+    np.ndarray or float
+        phi [rad].
+    """
     return 0.5 * np.asarray(patch_length, dtype=float) / np.asarray(r, dtype=float)
 
 

@@ -216,6 +216,13 @@ def _damped_newton_chain(sysm, rows, jk, t):
     t = t.astype(complex).copy()
 
     def g_and_step(t):
+        """g(t) and the Newton step g/g' at t.
+
+        Parameters
+        ----------
+        t : np.ndarray complex
+            s - j*k [1/rad].
+        """
         mu, dmu = sysm.mu_and_derivative(jk + t, rows)
         E = np.exp(-TWO_PI * t)
         g = 1.0 - E * mu

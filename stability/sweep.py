@@ -20,6 +20,7 @@ import numpy as np
 
 from .bands import Band, chain_bands
 from .characteristic import TWO_PI, DelaySystem
+from .errors import ParameterError
 from .progress import Progress
 from .roots import KMAX_LIMIT, find_roots
 from .rootset import RootSet, concat_rootsets
@@ -71,10 +72,23 @@ class StabilityMap:
 
     @property
     def converged(self) -> bool:
+        """True when no speed failed and every root's sign is proven."""
         return not self.failed_velocities and self.uncertified == 0
 
     def bands_at(self, v: float, real: bool = False) -> int:
-        """Number of bands covering speed ``v`` [km/h]: k >= 1 (or the real ones)."""
+        """Number of bands covering a speed.
+
+        Parameters
+        ----------
+        v : float
+            Speed [km/h].
+        real : bool
+            Count the real (k = 0) bands instead of those with k >= 1.
+
+        Returns
+        -------
+        int
+        """
         return sum(1 for b in self.bands if (b.k == 0) == real and b.v_from <= v <= b.v_to)
 
     def band_mismatches(self) -> list:
@@ -94,10 +108,12 @@ class StabilityMap:
 
     @property
     def uncertified(self) -> int:
+        """Number of listed roots whose sign of Re s is not proven."""
         return self.rootset.uncertified
 
     @property
     def growth_per_rev(self):
+        """Growth per revolution e^(2*pi*Re s_k) - 1 [-] of each chain root, (nV, kmax)."""
         return np.expm1(TWO_PI * self.roots.real)
 
     def bands_table(self) -> str:
@@ -145,14 +161,37 @@ class StabilityMap:
 
     # ------------------------------------------------------------------ chart
     def plot(self, ax=None, show_stable: bool = True):
-        """Sueoka's chart (thesis Fig 2.8): speed against spot number, bands coloured by growth."""
+        """Sueoka's chart (thesis Fig 2.8): speed against spot number, bands coloured by growth.
+
+        Parameters
+        ----------
+        ax : matplotlib Axes, optional
+            Where to draw (a new figure if None).
+        show_stable : bool
+            Also draw the stable grid roots (grey dots).
+
+        Returns
+        -------
+        matplotlib Axes
+        """
         from .plotting import plot_map
         return plot_map(self, ax=ax, show_stable=show_stable)
 
 
 # ---------------------------------------------------------------- the sweep
 def speed_grid(vmin: float, vmax: float, dv: float) -> np.ndarray:
-    """vmin, vmin + dv, ..., with vmax always the last point [km/h]."""
+    """The speed grid vmin, vmin + dv, ..., with vmax always the last point.
+
+    Parameters
+    ----------
+    vmin, vmax, dv : float
+        First and last speed and the step [km/h].
+
+    Returns
+    -------
+    np.ndarray
+        Speeds [km/h].
+    """
     n = int(math.floor((vmax - vmin) / dv + 1e-9))
     grid = vmin + dv * np.arange(n + 1)
     if vmax - grid[-1] > 1e-9 * max(1.0, vmax):
@@ -163,19 +202,32 @@ def speed_grid(vmin: float, vmax: float, dv: float) -> np.ndarray:
 
 
 def check_sweep_arguments(vmin, vmax, dv, kmax) -> None:
-    """Raise ValueError naming the argument and its allowed range."""
+    """Check a sweep's arguments before any work.
+
+    Parameters
+    ----------
+    vmin, vmax, dv : float
+        Speed range and step [km/h].
+    kmax : int
+        Highest spot number.
+
+    Raises
+    ------
+    ParameterError
+        Naming the argument and its allowed range.
+    """
     for name, v in (("vmin", vmin), ("vmax", vmax), ("dv", dv)):
         if not isinstance(v, (int, float)) or not math.isfinite(v):
-            raise ValueError(f"{name} = {v!r} must be a finite number [km/h]")
+            raise ParameterError(f"{name} = {v!r} must be a finite number [km/h]")
     if vmin <= 0:
-        raise ValueError(f"vmin = {vmin:g} km/h is outside the allowed range: vmin > 0")
+        raise ParameterError(f"vmin = {vmin:g} km/h is outside the allowed range: vmin > 0")
     if vmax <= vmin:
-        raise ValueError(f"vmax = {vmax:g} km/h must be larger than vmin = {vmin:g} km/h")
+        raise ParameterError(f"vmax = {vmax:g} km/h must be larger than vmin = {vmin:g} km/h")
     if dv <= 0 or dv > vmax - vmin:
-        raise ValueError(f"dv = {dv:g} km/h is outside the allowed range 0 < dv <= vmax - vmin "
+        raise ParameterError(f"dv = {dv:g} km/h is outside the allowed range 0 < dv <= vmax - vmin "
                          f"= {vmax - vmin:g}")
     if isinstance(kmax, bool) or int(kmax) != kmax or not 1 <= kmax <= KMAX_LIMIT:
-        raise ValueError(f"kmax = {kmax} is outside the allowed range 1..{KMAX_LIMIT}")
+        raise ParameterError(f"kmax = {kmax} is outside the allowed range 1..{KMAX_LIMIT}")
 
 
 def stability_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 15,
@@ -290,7 +342,15 @@ def _off_chain_bands(sysm, rs, V, kmax, sigma_min):
         return bands, curves
 
     def count_at(v, label):
-        """Unstable roots with this label at speed v, and their largest Re, from certified roots."""
+        """Unstable roots with this label at speed v [km/h], their largest Re [1/rad], the roots.
+
+        Parameters
+        ----------
+        v : float
+            Speed [km/h].
+        label : tuple
+            (k, branch) of the band.
+        """
         trial = find_roots(sysm, float(v), kmax=kmax, sigma_min=sigma_min)
         here = [z for k, br, z in _unstable_off_chain(_row0(trial), 0) if (k, br) == label]
         return len(here), max((z.real for z in here), default=-math.inf), here
@@ -353,6 +413,13 @@ def _refine_peak(count_at, pts):
     best = {}
 
     def minus_re(v):
+        """-Re s of the band's root (inf where it is absent).
+
+        Parameters
+        ----------
+        v : float
+            Speed [km/h].
+        """
         n, re, here = count_at(v)
         if n:
             best[v] = max(here, key=lambda z: z.real)

@@ -288,7 +288,18 @@ class VehicleModel(ModelBase):
         return np.roots(np.array(self.den, dtype=float))
 
     def K(self, lam: ArrayLike) -> np.ndarray:
-        """Dynamic contact stiffness K(lambda) [N/m] at physical lambda [rad/s]."""
+        """Dynamic contact stiffness K(lambda) [N/m] (MODEL.md section 10).
+
+        Parameters
+        ----------
+        lam : array_like, complex
+            Physical Laplace variable [rad/s].
+
+        Returns
+        -------
+        np.ndarray, complex
+            K [N/m].
+        """
         num, den = self.polynomials()
         lam = np.asarray(lam, dtype=complex)
         return np.polyval(num[::-1], lam) / np.polyval(den[::-1], lam)
