@@ -31,6 +31,7 @@ import numpy as np
 from simulate import Initiation, simulate
 from simulate.study import parameter_study
 from stability import __version__
+from stability.errors import ParameterError
 from stability.locus import encirclement_locus
 from stability.output import atomic_path, check_output_path
 from stability.parameters import MODEL_KEYS, SPECS
@@ -477,10 +478,10 @@ def build_report(models, path: str | os.PathLike, vmin: float = 10.0, vmax: floa
     check_sweep_arguments(vmin, vmax, dv, kmax)
     speeds = [float(v) for v in speeds]
     if not speeds:
-        raise ValueError("speeds must name at least one speed [km/h]")
+        raise ParameterError("speeds must name at least one speed [km/h]")
     for v in speeds:
         if not (math.isfinite(v) and v > 0):
-            raise ValueError(f"speed {v} km/h is outside the allowed range: speed > 0")
+            raise ParameterError(f"speed {v} km/h is outside the allowed range: speed > 0")
     bar = Progress(sum(_steps(1, speeds, study, m.kind) for m in models) + len(models),
                    "report", enabled=progress)
     try:

@@ -203,11 +203,11 @@ def parameter_study(model: TyreModel | QuarterCarModel, vary: str, factors: Sequ
         A run loses contact (see :func:`simulate`).
     """
     if factors is not None and values is not None:
-        raise ValueError("give factors or values, not both")
+        raise ParameterError("give factors or values, not both")
     if vary not in RUN_SETTINGS:
         model.check_parameter(vary)
         if vary in ("mf_variant", "Cwear"):
-            raise ValueError(f"'{vary}' cannot be varied in a study")
+            raise ParameterError(f"'{vary}' cannot be varied in a study")
     init = Initiation() if initiation is None else initiation
     base = {"speed": speed, "duration": duration, "init_length": init.length,
             "init_height": init.height}
@@ -216,16 +216,16 @@ def parameter_study(model: TyreModel | QuarterCarModel, vary: str, factors: Sequ
     elif vary in model.parameters():
         ref_value = float(model.parameters()[vary])
     else:
-        raise ValueError(f"cannot vary '{vary}'")
+        raise ParameterError(f"cannot vary '{vary}'")
     if values is None:
         factors = [0.8, 1.0, 1.2] if factors is None else list(factors)
         if not factors:
-            raise ValueError("factors must not be empty")
+            raise ParameterError("factors must not be empty")
         vals = [ref_value * f for f in factors]
     else:
         vals = [float(v) for v in values]
         if not vals:
-            raise ValueError("values must not be empty")
+            raise ParameterError("values must not be empty")
         factors = [None] * len(vals)
 
     def settings_of(value):
