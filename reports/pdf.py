@@ -309,6 +309,43 @@ def _text_page(fig, lines, top=PAGE_TOP, size=9, family="monospace", repeat=(),
     return more
 
 
+def _loop_lines(m) -> list:
+    """The vehicle, the contact patch and the wear law of the loop (MODEL.md sections 10-12).
+
+    Parameters
+    ----------
+    m : model
+        Any model of the package.
+
+    Returns
+    -------
+    list of str
+    """
+    if m.kind == "vehicle":
+        num = ", ".join(f"{x:.6g}" for x in m.num)
+        den = ", ".join(f"{x:.6g}" for x in m.den)
+        vehicle = ["vehicle: K(lambda) [N/m], descending powers of lambda [rad/s]:",
+                   *("  " + part for part in textwrap.wrap(f"numerator {num}", 88)),
+                   *("  " + part for part in textwrap.wrap(f"denominator {den}", 88)),
+                   f"  K(inf) = {m.K_inf:.6g} N/m; modes " + ", ".join(f"{p:.4g}" for p in m.poles())
+                   + " rad/s"]
+    else:
+        vehicle = [f"vehicle: the thesis' {m.kind} model (K = cr*(1 - cr*adj11/det M), MODEL.md 10)"]
+    if float(np.max(m.patch_length)) > 0:
+        patch = [f"contact patch: 2a = {float(m.patch_length):g} m, {m.patch_pressure} pressure "
+                 "(MODEL.md section 11),",
+                 "               the same symmetric window for the force and the wear"]
+    else:
+        patch = ["contact patch: none (point contact)"]
+    if m.wear_law == "sueoka":
+        how = (f"tread life {m.uniform_wear:g} mm/1000 km" if m.uniform_wear is not None
+               else f"a_s = {m.a_s}, a_c = {m.a_c} per rad")
+        law = [f"wear law: Sueoka's global law (App. C, MODEL.md section 12), {how}"]
+    else:
+        law = ["wear law: Veen's local abrasive law (eq. 3.7, linearised eq. 3.21)"]
+    return vehicle + patch + law
+
+
 def _title_page(fig, data: ReportData):
     m = data.model
     fig.text(0.07, 0.95, "Polygonal tyre wear: stability report", size=18, weight="bold", va="top")
@@ -316,8 +353,10 @@ def _title_page(fig, data: ReportData):
     lines = [f"package polywear {__version__}, {_dt.date.today().isoformat()}",
              f"speed range {data.map.velocities[0]:g}..{data.map.velocities[-1]:g} km/h, "
              f"spot numbers 1..{int(data.map.k[-1])}",
-             f"Cwear = {float(m.cwear):.6g} (eq. 3.22), Fn0 = {float(m.Fn0):.1f} N",
+             f"Cwear = {float(m.cwear):.6g} (eq. 3.22), kappa = {float(m.kappa):.6g} m/N, "
+             f"Fn0 = {float(m.Fn0):.1f} N",
              f"belt frequency fn = {float(m.fn):.3f} Hz (eq. 4.4)"]
+    lines += _loop_lines(m)
     if m.kind == "quarter-car":
         f = m.modal_frequencies()
         est = m.single_mass_estimates()
@@ -329,6 +368,8 @@ def _title_page(fig, data: ReportData):
     for k in MODEL_KEYS[m.kind]:
         sp = SPECS[k]
         lines.append(f"  {k:<8} {params[k]:>14.6g}  {sp.unit:<6} {sp.description}")
+    if m.kind == "vehicle":
+        lines.append(f"  {'K':<8} {'(above)':>14}  {'N/m':<6} dynamic contact stiffness")
     mf = ", ".join(f"{k} {v:g}" for k, v in m.mf.coefficients().items())
     lines += ["", f"Magic Formula ({m.mf.variant} form):"]
     if getattr(m.mf, "source", ""):

@@ -110,3 +110,16 @@ def test_notch_root_is_neutral_and_asymptote_on_the_axis():
 def test_bad_patches_are_refused(changes, words):
     with pytest.raises(ParameterError, match=words):
         TYRE.replace(**changes)
+
+
+def test_report_title_page_states_the_patch_and_the_wear_law(tmp_path):
+    from pypdf import PdfReader
+    from reports import build_report
+    m = TYRE.replace(patch_length=0.12, patch_pressure="parabolic", wear_law="sueoka", uniform_wear=0.16)
+    path = tmp_path / "r.pdf"
+    build_report([m], path, 100, 120, speeds=[112.0], dv=5.0, kmax=6, progress=False)
+    text = PdfReader(str(path)).pages[0].extract_text()
+    assert "2a = 0.12 m, parabolic pressure" in text
+    assert "Sueoka's global law" in text and "0.16 mm/1000 km" in text
+    assert f"kappa = {m.kappa:.6g} m/N" in text
+    assert abs(m.kappa - 0.16e-3 * 2 * math.pi * 0.3 / 1e6 / (3955 + 4.6 * 9.81)) < 1e-20
