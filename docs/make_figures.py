@@ -12,7 +12,9 @@ Figures (docs/):
 * ``stability-map-quarter-car.png`` - the same for the thesis quarter car;
 * ``stability-chart-kb.png`` - unstable regions against sidewall damping kb;
 * ``wear-sim-tyre-112.png`` - simulated wear of the thesis tyre at 112 km/h, 100 s;
-* ``locus-quarter-car-112.png`` - the encirclement locus of the quarter car at 112 km/h.
+* ``locus-quarter-car-112.png`` - the encirclement locus of the quarter car at 112 km/h;
+* ``example-cab.png``, ``example-patch.png`` - the general wear loop of
+  ``examples/general_wear_loop.py``: a four-mass vehicle, a contact patch.
 """
 from __future__ import annotations
 
@@ -55,8 +57,13 @@ def figure_locus():
                DOCS / "locus-quarter-car-112.png")
 
 
+def figure_examples():
+    import runpy
+    runpy.run_path(str(DOCS.parent / "examples" / "general_wear_loop.py"), run_name="__main__")
+
+
 FIGURES = {"map": figure_map, "map-quarter-car": figure_map_quarter_car, "chart": figure_chart,
-           "sim": figure_sim, "locus": figure_locus}
+           "sim": figure_sim, "locus": figure_locus, "examples": figure_examples}
 
 
 def main(names) -> int:

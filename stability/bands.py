@@ -31,7 +31,7 @@ import numpy as np
 from .characteristic import KMH, TWO_PI, DelaySystem, polyval
 from .roots import chain_root
 
-__all__ = ["Band", "unit_crossings", "chain_bands", "BandSearch"]
+__all__ = ["Band", "unit_crossings", "crossing_grid", "chain_bands", "BandSearch"]
 
 CROSSING_GRID = 40000     # log-spaced samples of |mu(j*W)| between the lowest and highest frequency
 LADDER_STEPS = 10         # samples each side of a resonance, spacing x2 from |Re pole|/16
@@ -109,8 +109,40 @@ def _log_mu_modulus(sysm: DelaySystem, W, P=1.0):
         return np.log(np.abs(1.0 + P * polyval(sysm.Qphys[0], s) / polyval(sysm.Dphys[0], s)))
 
 
+def crossing_grid(sysm: DelaySystem, w_lo: float, w_hi: float) -> tuple[np.ndarray, np.ndarray]:
+    """The frequency grid of :func:`unit_crossings` and the wear term Q/D(j*W) on it.
+
+    Log-spaced, refined around every resonance (the imaginary parts of the mechanical
+    poles, with spacing down to their damping |Re p|/16).
+
+    Parameters
+    ----------
+    sysm : DelaySystem
+        The system (row 0).
+    w_lo, w_hi : float
+        Physical frequency range [rad/s].
+
+    Returns
+    -------
+    W : np.ndarray
+        Frequencies [rad/s].
+    wt : np.ndarray complex
+        Q/D at j*W [-].
+    """
+    grid = [np.geomspace(w_lo, w_hi, CROSSING_GRID)]
+    poles = np.ravel(sysm.physical_poles())
+    for p in poles[poles.imag > 0]:
+        offs = abs(p.real) / 16.0 * 2.0 ** np.arange(LADDER_STEPS)
+        grid.append(np.concatenate([p.imag - offs, [p.imag], p.imag + offs]))
+    W = np.unique(np.concatenate(grid))
+    W = W[(W > w_lo) & (W < w_hi)]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        wt = polyval(sysm.Qphys[0], 1j * W) / polyval(sysm.Dphys[0], 1j * W)
+    return W, wt
+
+
 def unit_crossings(sysm: DelaySystem, w_lo: float, w_hi: float,
-                   P: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+                   P: float = 1.0, grid=None) -> tuple[np.ndarray, np.ndarray]:
     """All W in (w_lo, w_hi) [rad/s] with |mu(j*W)| = 1, and the local maxima of |mu(j*W)|.
 
     The grid is log-spaced, refined around every resonance (the imaginary parts of
@@ -127,6 +159,9 @@ def unit_crossings(sysm: DelaySystem, w_lo: float, w_hi: float,
     P : float
         Factor of the wear term, mu = 1 + P*Q/D: 1 for a point contact, F(j*k)^2 of the
         contact patch for the k-spot branch (MODEL.md section 11).
+    grid : (W, Q/D(j*W)), optional
+        The frequency grid and the wear term on it, from :func:`crossing_grid` (reused
+        for every k with a patch).
 
     Returns
     -------
@@ -135,14 +170,9 @@ def unit_crossings(sysm: DelaySystem, w_lo: float, w_hi: float,
     peaks : ndarray
         Grid local maxima of |mu(j*W)| [rad/s].
     """
-    grid = [np.geomspace(w_lo, w_hi, CROSSING_GRID)]
-    poles = np.ravel(sysm.physical_poles())
-    for p in poles[poles.imag > 0]:
-        offs = abs(p.real) / 16.0 * 2.0 ** np.arange(LADDER_STEPS)
-        grid.append(np.concatenate([p.imag - offs, [p.imag], p.imag + offs]))
-    W = np.unique(np.concatenate(grid))
-    W = W[(W > w_lo) & (W < w_hi)]
-    f = _log_mu_modulus(sysm, W, P)
+    W, wt = crossing_grid(sysm, w_lo, w_hi) if grid is None else grid
+    with np.errstate(divide="ignore", invalid="ignore"):
+        f = np.log(np.abs(1.0 + P * wt))
     i = np.arange(1, W.size - 1)
     peaks = W[i[(f[i] >= f[i - 1]) & (f[i] >= f[i + 1]) & (f[i] > f[i - 1] + f[i + 1] - f[i])]]
     sgn = np.sign(f)
@@ -249,13 +279,14 @@ def _patch_edges(sysm, r, kmax, vmin, vmax, w_lo, w_hi):
             mu = 1.0 + F * F * polyval(Qp, lam) / polyval(Dp, lam)
         return np.log(mu) - TWO_PI * 1j * (om - k)
 
+    grid = crossing_grid(sysm, w_lo, w_hi)             # speed- and k-independent
     for k in range(1, kmax + 1):
         Fk, _ = patch_filter(np.array([1j * k]), phi, sysm.pressure)
         Pk = float(np.real(Fk[0]) ** 2)
         if Pk <= PATCH_NEUTRAL ** 2:                   # phi*k = m*pi: the branch is neutral
             out[k] = np.array([])
             continue
-        Wc, Wp = unit_crossings(sysm, w_lo, w_hi, Pk)
+        Wc, Wp = unit_crossings(sysm, w_lo, w_hi, Pk, grid=grid)
         peaks.append(Wp)
         with np.errstate(divide="ignore", invalid="ignore"):
             arg = np.angle(1.0 + Pk * polyval(Qp, 1j * Wc) / polyval(Dp, 1j * Wc))

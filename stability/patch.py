@@ -56,24 +56,31 @@ def patch_angle(patch_length, r):
     return 0.5 * np.asarray(patch_length, dtype=float) / np.asarray(r, dtype=float)
 
 
+def _coefficients(pressure: str) -> np.ndarray:
+    """Taylor coefficients c_n of F = sum c_n z^(2n) (the weighted mean of e^(z t))."""
+    n = np.arange(SERIES_TERMS)
+    fact = np.array([math.factorial(int(2 * m + 1)) for m in n], dtype=float)
+    if pressure == "uniform":                 # sinh(z)/z = sum z^(2n)/(2n+1)!
+        return 1.0 / fact
+    return 3.0 * (2 * n + 2) / (fact * (2 * n + 2) * (2 * n + 3))   # 3(2n+2)/(2n+3)!
+
+
+_COEF = {p: _coefficients(p) for p in PATCH_PRESSURES}
+
+
 def _series(z, pressure: str, derivative: bool):
-    """F(z) (or dF/dz) from its Taylor series in z^2 (coefficients of the weighted mean)."""
+    """F(z) (or dF/dz) from its Taylor series in z^2, by Horner's rule."""
+    c = _COEF[pressure]
     z2 = z * z
-    out = np.zeros_like(z)
-    even = np.ones_like(z)              # z^(2n)
-    odd = z.copy()                      # z^(2n - 1) for n >= 1
-    for n in range(SERIES_TERMS):
-        if pressure == "uniform":         # sinh(z)/z = sum z^(2n)/(2n+1)!
-            c = 1.0 / math.factorial(2 * n + 1)
-        else:                             # 3*(z cosh z - sinh z)/z^3 = sum 3*(2n+2)/(2n+3)! z^(2n)
-            c = 3.0 * (2 * n + 2) / math.factorial(2 * n + 3)
-        if derivative:
-            if n > 0:
-                out = out + c * 2 * n * odd
-                odd = odd * z2
-        else:
-            out = out + c * even
-            even = even * z2
+    if derivative:                             # dF/dz = sum 2n c_n z^(2n-1)
+        d = c[1:] * 2 * np.arange(1, c.size)
+        out = np.full_like(z, d[-1])
+        for cn in d[-2::-1]:
+            out = out * z2 + cn
+        return out * z
+    out = np.full_like(z, c[-1])
+    for cn in c[-2::-1]:
+        out = out * z2 + cn
     return out
 
 
@@ -107,9 +114,12 @@ def patch_filter(s: ArrayLike, phi: ArrayLike, pressure: str = "uniform"):
         else:
             F = 3.0 * (zs * ch - sh) / zs ** 3
             dFz = 3.0 * (sh / zs ** 2 - 3.0 * (zs * ch - sh) / zs ** 4)
-    zz = np.where(small, z, 0.0)
-    F = np.where(small, _series(zz, pressure, False), F)
-    dFz = np.where(small, _series(zz, pressure, True), dFz)
+    if small.any():
+        zz = z[small]
+        F = np.array(F)
+        dFz = np.array(dFz)
+        F[small] = _series(zz, pressure, False)
+        dFz[small] = _series(zz, pressure, True)
     return F, phi * dFz
 
 

@@ -85,7 +85,8 @@ def plot_roots(rootset: RootSet, ax: Axes | None = None, index: int | tuple = ()
     return ax
 
 
-def plot_map(stab_map: StabilityMap, ax: Axes | None = None, show_stable: bool = True) -> Axes:
+def plot_map(stab_map: StabilityMap, ax: Axes | None = None, show_stable: bool = True,
+             growth_max: float | None = None) -> Axes:
     """Sueoka's chart (thesis Fig 2.8): speed against spot number, bands coloured by growth.
 
     MODEL.md section 8; the dashed line is the shortcut eq. 2.8.
@@ -98,6 +99,8 @@ def plot_map(stab_map: StabilityMap, ax: Axes | None = None, show_stable: bool =
         Where to draw; a new figure when None.
     show_stable : bool, optional
         Also scatter the stable roots of the speed grid (grey).
+    growth_max : float, optional
+        Top of the colour scale, growth per revolution [-] (default: the map's peak).
 
     Returns
     -------
@@ -117,6 +120,8 @@ def plot_map(stab_map: StabilityMap, ax: Axes | None = None, show_stable: bool =
         ax.scatter(VV[stable], stab_map.roots.imag[stable], s=1.5, c="0.75", marker=".",
                    rasterized=True, label="stable root (grid)")
     peak = max([b.max_growth_per_rev for b in stab_map.bands], default=0.0)
+    if growth_max is not None:           # a shared colour scale for maps side by side
+        peak = float(growth_max)
     norm = Normalize(0.0, peak * 1e6 if peak > 0 else 1.0)
     cmap = plt.get_cmap("plasma_r")
     for curves, off in ((stab_map.band_curves, False), (stab_map.off_chain_curves, True)):
@@ -135,10 +140,11 @@ def plot_map(stab_map: StabilityMap, ax: Axes | None = None, show_stable: bool =
     sm = plt.cm.ScalarMappable(norm=norm, cmap=cmap)
     cb = ax.figure.colorbar(sm, ax=ax, pad=0.01)
     cb.set_label(r"growth per revolution $e^{2\pi\,\mathrm{Re}\,s}-1$ [$10^{-6}$]")
-    Vc = np.linspace(V[0], V[-1], 400)
-    fn = float(stab_map.model.fn)
-    ax.plot(Vc, stab_map.model.spots_eq28(Vc), "--", color="tab:green", lw=1.5,
-            label=f"eq. 2.8: 7.2$\\pi$ r fn / V (fn = {fn:.1f} Hz)")
+    if stab_map.model.kind != "vehicle":    # eq. 2.8 needs the belt frequency of eq. 4.4
+        Vc = np.linspace(V[0], V[-1], 400)
+        fn = float(stab_map.model.fn)
+        ax.plot(Vc, stab_map.model.spots_eq28(Vc), "--", color="tab:green", lw=1.5,
+                label=f"eq. 2.8: 7.2$\\pi$ r fn / V (fn = {fn:.1f} Hz)")
     ax.plot([], [], color=cmap(0.6), lw=6, label="unstable band (exact edges |)")
     if stab_map.off_chain_curves:
         ax.plot([], [], ":", color="k", lw=1.2, label="band of a root off the wear chain")

@@ -656,6 +656,16 @@ def completeness_stage(sysm: DelaySystem, chain: ChainStage, mech_in: Mechanical
     if count == "strips":
         st = strip_counts(sysm, chain.mu_centre, np.full(B, sigma_min), sR, kmax)
         per = _found_per_strip(roots, in_chain, mech, kmax)
+        # only the strip |Im s| < 1/2 unproven (low-frequency modes of a vehicle near its
+        # edge): the argument principle on that strip alone (K = 1/2, a short contour)
+        only0 = ~st.ok[:, 0] & st.ok[:, 1:].all(axis=1)
+        if only0.any():
+            rows0 = np.flatnonzero(only0)
+            sub0 = sysm.subset(rows0)
+            reg0 = region_count(sub0, contour_features(sub0, mech[rows0]), sigma_min, sR[rows0], 0.5)
+            st.count[rows0, 0] = np.where(reg0.ok, reg0.count, st.count[rows0, 0])
+            st.ok[rows0, 0] = reg0.ok
+            points[rows0] = reg0.points
         good = st.ok.all(axis=1)
         region[good] = st.count[good, 0] + 2 * st.count[good, 1:].sum(1)
         for b in np.flatnonzero(good):

@@ -160,7 +160,7 @@ class StabilityMap:
         }
 
     # ------------------------------------------------------------------ chart
-    def plot(self, ax=None, show_stable: bool = True):
+    def plot(self, ax=None, show_stable: bool = True, growth_max: float | None = None):
         """Sueoka's chart (thesis Fig 2.8): speed against spot number, bands coloured by growth.
 
         Parameters
@@ -169,13 +169,16 @@ class StabilityMap:
             Where to draw (a new figure if None).
         show_stable : bool
             Also draw the stable grid roots (grey dots).
+        growth_max : float, optional
+            Top of the colour scale [growth per revolution, -] (default: this map's peak),
+            to compare maps side by side.
 
         Returns
         -------
         matplotlib Axes
         """
         from .plotting import plot_map
-        return plot_map(self, ax=ax, show_stable=show_stable)
+        return plot_map(self, ax=ax, show_stable=show_stable, growth_max=growth_max)
 
 
 # ---------------------------------------------------------------- the sweep
@@ -296,7 +299,7 @@ def stability_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 
     return result
 
 
-def _unstable_off_chain(rs, i):
+def _unstable_off_chain(rs, i, real_unstable=None):
     """(label k, branch, root) of every unstable root at grid row i that is not on the chain.
 
     Off-chain: roots of ``RootSet.mechanical`` with Re s > 0 and Im s > 0, labelled with
@@ -304,7 +307,7 @@ def _unstable_off_chain(rs, i):
     never the quarter car's structural s = 0) and real mechanical roots with Re s > 0.
     """
     out = []
-    if rs.unstable[i, 0]:
+    if (rs.unstable[i, 0] if real_unstable is None else real_unstable[i]):
         out.append((0, "real", complex(rs.chain[i, 0])))
     for z in np.atleast_1d(rs.mechanical[i]):
         if not np.isfinite(z) or not z.real > 0:
@@ -335,7 +338,8 @@ def _off_chain_bands(sysm, rs, V, kmax, sigma_min):
     bands : list of Band
     curves : dict k -> list of (V, growth per revolution, Im s) for the chart
     """
-    rows = [_unstable_off_chain(rs, i) for i in range(V.size)]
+    real_unstable = rs.unstable[:, 0]              # the mask once, not once per speed
+    rows = [_unstable_off_chain(rs, i, real_unstable) for i in range(V.size)]
     labels = sorted({(k, br) for r in rows for k, br, _ in r})
     bands, curves = [], {}
     if not labels:
