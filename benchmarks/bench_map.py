@@ -26,7 +26,7 @@ import time
 import numpy as np
 
 from stability import load_preset
-from stability.characteristic import DelaySystem, pad
+from stability.characteristic import DelaySystem
 from stability.sweep import speed_grid, stability_map
 
 REGION = (-0.05, 0.01, 0.5, 30.5)
@@ -38,8 +38,7 @@ def qpmr_map(model, V):
     import warnings
     import qpmr
     sysm = DelaySystem(model, V)
-    C = sysm.C[:, None]
-    N = (1 - C) * sysm.D + C * sysm.cr[:, None] * pad(sysm.A, sysm.D.shape[1])
+    N = sysm.D + sysm.Q                       # det A = e^(-2 pi s)*N(s) - D(s), N = D + Q
     delays = np.array([0.0, 2 * math.pi])
     counts = []
     t0 = time.perf_counter()
