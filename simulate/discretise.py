@@ -16,6 +16,17 @@ with precomputed powers of E and a cumulative sum (blocks short enough that
 clustering near z = 1, as a high-order transfer function would suffer, and no
 per-sample Python loop.  Modes come in conjugate pairs for real inputs; only those with
 Im lambda >= 0 are run and real outputs are 2*Re (1*Re for real modes).
+
+A :class:`~stability.vehicle.VehicleModel` (MODEL.md section 10) is given by its
+dynamic contact stiffness K(lambda) = num/den only.  Its modal form is the partial
+fraction expansion of K itself,
+
+    K(lambda) = D + sum_i r_i/(lambda - p_i),   D = K(inf),   r_i = N(p_i)/den'(p_i)
+
+(N = num - D*den), i.e. the diagonal realisation xi_i' = p_i*xi_i + w,
+dFn = sum_i r_i*xi_i + D*w, discretised with the same exact first-order hold.  It
+needs distinct poles (a defective, repeated pole has no diagonal form): poles closer
+than ``POLE_SEPARATION_RTOL`` are refused as numerical trouble.
 """
 from __future__ import annotations
 
@@ -24,12 +35,21 @@ import math
 
 import numpy as np
 
+from stability.errors import ConvergenceError
+
+#: Poles of a vehicle's K closer than this (relative to their size) are treated as
+#: repeated: the residues r_i = N(p_i)/den'(p_i) would lose all accuracy.
+POLE_SEPARATION_RTOL = 1e-6
+
 
 def state_space(model):
     """Continuous state space (A, B, Cout, names) of the mechanics; input w [m].
 
     Outputs: belt displacement zb [m] first; for the quarter car also za, zs [m].
+    A vehicle has no displacements, only K: see :func:`vehicle_modes`.
     """
+    if model.kind == "vehicle":
+        raise TypeError("a vehicle is given by K only: use vehicle_modes(model)")
     if model.kind == "tyre":
         mb, kb, cb, cr = (float(getattr(model, k)) for k in ("mb", "kb", "cb", "cr"))
         A = np.array([[0.0, 1.0], [-(cb + cr) / mb, -kb / mb]])
@@ -44,6 +64,37 @@ def state_space(model):
     B = np.concatenate([np.zeros(3), Minv @ np.array([float(model.cr), 0.0, 0.0])])
     C = np.hstack([np.eye(3), np.zeros((3, 3))])
     return A, B, C, ("zb", "za", "zs")
+
+
+def vehicle_modes(model):
+    """Poles p_i [rad/s], input weights (1), residues r_i [N/(m s)] and D = K(inf) [N/m].
+
+    The partial fraction expansion K(lambda) = D + sum_i r_i/(lambda - p_i) of the
+    vehicle's contact stiffness (MODEL.md section 10), from ``model.polynomials()``
+    (ascending, with the structural zero K(0) = 0 applied as the root engine does).
+
+    Raises
+    ------
+    ConvergenceError
+        If two poles coincide to ``POLE_SEPARATION_RTOL`` (no diagonal realisation).
+    """
+    num, den = model.polynomials()                     # ascending, num padded to den's length
+    D = num[-1] / den[-1]
+    strict = num - D * den                             # N(lambda) = num - D*den, degree < deg den
+    strict[-1] = 0.0
+    p = np.roots(den[::-1])
+    if p.size > 1:
+        gap = np.abs(p[:, None] - p[None, :]) + np.diag(np.full(p.size, np.inf))
+        scale = np.maximum(np.abs(p)[:, None], np.abs(p)[None, :])
+        close = gap <= POLE_SEPARATION_RTOL * np.maximum(scale, 1e-300)
+        if np.any(close):
+            i, j = np.argwhere(close)[0]
+            raise ConvergenceError(
+                f"the vehicle's K has a repeated pole ({p[i]:.6g} and {p[j]:.6g} rad/s): the "
+                "modal simulator needs distinct poles; separate the modes slightly")
+    dden = np.arange(1, den.size) * den[1:]            # den' ascending
+    r = np.polynomial.polynomial.polyval(p, strict) / np.polynomial.polynomial.polyval(p, dden)
+    return p, np.ones(p.size, dtype=complex), r.astype(complex), float(D)
 
 
 def _phi(x):
@@ -70,6 +121,7 @@ class ModalFilter:
     g1: np.ndarray           # weight of w[n+1]
     Cm: np.ndarray           # (n_outputs, n_modes) output weights incl. the factor 2 / 1
     names: tuple
+    D: np.ndarray = None     # (n_outputs,) feedthrough of w (vehicle: K(inf)); None = 0
     _powers: dict = None     # block length -> (E^j, E^-(j+1)) per mode
 
     def _block_powers(self, N):
@@ -87,10 +139,27 @@ class ModalFilter:
 
     @classmethod
     def from_model(cls, model, h: float) -> "ModalFilter":
+        """The sampled mechanics of a tyre, quarter car or vehicle for step h [s].
+
+        Outputs: the displacements of :func:`state_space` for the shipped models;
+        dFn [N] (with feedthrough K(inf)) for a vehicle.
+
+        Raises
+        ------
+        ConvergenceError
+            For a vehicle whose K has (nearly) repeated poles.
+        """
+        if model.kind == "vehicle":
+            lam, b, c, D = vehicle_modes(model)
+            return cls._build(lam, b, c[None, :], ("dFn",), h, D=np.array([D]))
         A, B, C, names = state_space(model)
         lam, V = np.linalg.eig(A)
         b = np.linalg.solve(V, B.astype(complex))
         c = C @ V
+        return cls._build(lam, b, c, names, h)
+
+    @classmethod
+    def _build(cls, lam, b, c, names, h, D=None) -> "ModalFilter":
         keep = lam.imag >= -1e-12 * np.abs(lam)
         # drop one of each conjugate pair; keep real modes once
         idx = [i for i in range(lam.size) if keep[i]]
@@ -104,7 +173,7 @@ class ModalFilter:
         E = np.exp(x)
         g0 = b_s * h * (p1 - p2)
         g1 = b_s * h * p2
-        return cls(h=h, lam=lam_s, E=E, g0=g0, g1=g1, Cm=c_s * factor, names=names)
+        return cls(h=h, lam=lam_s, E=E, g0=g0, g1=g1, Cm=c_s * factor, names=names, D=D)
 
     def run(self, xi0, w):
         """Outputs at samples 0..N-1 for inputs w[0..N-1]; returns (y, xi[N-1]).
@@ -124,12 +193,16 @@ class ModalFilter:
             c = np.cumsum(Q[:, :m] * v[:, n0:n1], axis=1)
             xi_seq[:, n0 + 1:n1 + 1] = P[:, 1:m + 1] * (xi[:, None] + c)
             xi = xi_seq[:, n1]
-        return (self.Cm @ xi_seq).real, xi
+        y = (self.Cm @ xi_seq).real
+        if self.D is not None:
+            y += self.D[:, None] * w[None, :]
+        return y, xi
 
     def finish(self, xi_last, w_last, w_next):
         """The step from the last sample of a stretch to the first of the next."""
         return self.E * xi_last + self.g0 * w_last + self.g1 * w_next
 
-    def output_now(self, xi):
-        """Outputs for modal state xi (no feedthrough: d = 0)."""
-        return (self.Cm @ xi).real
+    def output_now(self, xi, w: float = 0.0):
+        """Outputs for modal state xi and the input w [m] at that instant."""
+        y = (self.Cm @ xi).real
+        return y if self.D is None else y + self.D * w

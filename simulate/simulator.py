@@ -35,12 +35,16 @@ import scipy.fft
 
 from stability.errors import ParameterError
 from stability.parameters import SPEED_MAX, SPEED_MIN
+from stability.patch import patch_angle
 from .discretise import ModalFilter
 
 #: Below this fraction of the largest |wear| the harmonics 1..kmax are rounding
 #: noise: the wear has no spot pattern (e.g. Cwear = 0, or a uniform wear only).
 NO_PATTERN = 1e-12
 SAMPLES_RANGE = (16, 2 ** 20)
+#: A contact patch must span at least this many samples of the circumference: fewer
+#: and the sampled mean is a point contact in disguise (its F(j*k) is not resolved).
+PATCH_MIN_SAMPLES = 4
 
 
 class ContactLossError(RuntimeError):
@@ -206,7 +210,9 @@ class SimulationResult:
     Attributes
     ----------
     angle_deg : (N,) positions on the circumference [deg]
-    wear_m : (N,) stored wear u after the last revolution [m]
+    wear_m : (N,) stored wear after the last revolution [m]: Veen's u (eq. 3.21), or for
+        Sueoka's law the material removed minus the uniform wear ``uniform_wear_m``
+    uniform_wear_m : float, Sueoka: the uniform material removed, U0 per revolution [m]
     revolutions : int, duration_s : float (simulated) [s], speed_kmh : float
     history_time_s, history_mean_wear_m, history_max_wear_m : per revolution
     harmonics : (revolutions, kmax + 1) complex Fourier coefficients of u per revolution [m]
@@ -233,6 +239,19 @@ class SimulationResult:
     initiation: Initiation
     contact_loss: dict | None = None
     requested_duration_s: float = field(default=None)
+    uniform_wear_m: float = 0.0
+
+    @property
+    def sueoka(self) -> bool:
+        """Sueoka's law: ``wear_m`` is the material removed beyond the uniform wear."""
+        return getattr(self.model, "wear_law", "veen") == "sueoka"
+
+    @property
+    def wear_quantity(self) -> str:
+        """What ``wear_m`` is, in words (for plots and JSON)."""
+        if self.sueoka:
+            return "material removed U minus the uniform wear (Sueoka, MODEL.md section 12)"
+        return "stored wear u (Veen, MODEL.md sections 4-5: u enters the force like a bump)"
 
     @property
     def mean_wear_m(self) -> float:
@@ -297,7 +316,13 @@ class SimulationResult:
                 "history": {"time_s": self.history_time_s.tolist(),
                             "mean_wear_m": self.history_mean_wear_m.tolist(),
                             "max_wear_m": self.history_max_wear_m.tolist()},
-                "contact_loss": self.contact_loss}
+                "contact_loss": self.contact_loss,
+                "wear_law": getattr(self.model, "wear_law", "veen"),
+                "wear_quantity": self.wear_quantity,
+                "uniform_wear_m": self.uniform_wear_m,
+                "kappa": float(self.model.kappa), "cwear": float(self.model.cwear),
+                "patch_length_m": float(getattr(self.model, "patch_length", 0.0)),
+                "patch_pressure": getattr(self.model, "patch_pressure", "uniform")}
 
     # ------------------------------------------------------------- figures
     def plot(self, fig=None):
@@ -313,12 +338,16 @@ class SimulationResult:
         ax3 = fig.add_subplot(2, 2, 3)
         self.plot_history(ax3)
         ax4 = fig.add_subplot(2, 2, 4)
-        if self.model.kind == "quarter-car":
+        if self.displacements_m and self.model.kind == "quarter-car":
             self.plot_displacements(ax4)
         else:
             self.plot_force(ax4)
         kind = "nonlinear" if self.nonlinear else "linear"
-        fig.suptitle(f"{kind} {self.model.kind} model, {self.speed_kmh:g} km/h, "
+        law = "Sueoka's law (material removed)" if self.sueoka else "Veen's law"
+        patch = float(getattr(self.model, "patch_length", 0.0))
+        contact = (f"{patch * 1e3:g} mm {self.model.patch_pressure} patch" if patch > 0
+                   else "point contact")
+        fig.suptitle(f"{kind} {self.model.kind} model, {law}, {contact}, {self.speed_kmh:g} km/h, "
                      f"{self.duration_s:.1f} s ({self.revolutions} revolutions), "
                      f"{self.initiation.source} initiation; {self.spots_text()}")
         return fig
@@ -335,16 +364,22 @@ class SimulationResult:
 
     def plot_wear(self, ax):
         ax.plot(self.angle_deg, self.wear_m * 1e6)
+        if self.sueoka:
+            return self._around(ax, "material removed U - uniform wear [µm]",
+                                f"material removed after the last revolution (uniform part "
+                                f"{self.uniform_wear_m * 1e6:.3g} µm not shown)")
         return self._around(ax, "wear u after the last revolution [µm]", "wear over the last revolution")
 
     def plot_contour(self, ax):
         R = 1.5 * max(np.max(np.abs(self.wear_m)), 1e-30)
         th = np.deg2rad(np.append(self.angle_deg, 360.0))
         u = np.append(self.wear_m, self.wear_m[0])
-        ax.plot(th, (R - u) * 1e6, color="tab:red", label="worn tread, R - u")
+        ax.plot(th, (R - u) * 1e6, color="tab:red",
+                label="worn tread, R - (U - uniform)" if self.sueoka else "worn tread, R - u")
         ax.plot(th, np.full(th.size, R * 1e6), ":", color="0.5", label="R = 1.5 max|u|")
         ax.set_ylim(0, 1.05 * (R + np.max(np.abs(u))) * 1e6)
-        ax.set_title("wear contour (radius in µm), "
+        ax.set_title(("material removed, contour (radius in µm), " if self.sueoka
+                      else "wear contour (radius in µm), ")
                      + (f"{self.spots} spots" if self.has_pattern else "no spots"), pad=14)
         ax.legend(loc="lower left", fontsize=8, bbox_to_anchor=(-0.15, -0.12))
         return ax
@@ -353,7 +388,7 @@ class SimulationResult:
         ax.plot(self.history_time_s, self.history_mean_wear_m * 1e6, label="mean")
         ax.plot(self.history_time_s, self.history_max_wear_m * 1e6, label="maximum")
         ax.set_xlabel("time [s]")
-        ax.set_ylabel("wear [µm]")
+        ax.set_ylabel("material removed - uniform [µm]" if self.sueoka else "wear [µm]")
         ax.legend()
         ax.grid(alpha=0.3)
         ax.set_title("wear against time")
@@ -378,32 +413,119 @@ class SimulationResult:
 
 
 # ------------------------------------------------------------------ simulator
+def patch_weights(N: int, phi: float, pressure: str) -> np.ndarray:
+    """Weights of the contact patch's mean on the sampled circumference (MODEL.md 11).
+
+    The pressure weight q (uniform: 1; parabolic: 1 - (x/phi)^2 on |x| <= phi [rad])
+    integrated exactly over each sample cell [(j - 1/2)*h, (j + 1/2)*h], h = 2*pi/N,
+    normalised to sum 1: the exact weighted mean of the cell-average signal.  Its
+    discrete Fourier transform at harmonic k is F(j*k)*sinc(k*h/2) (uniform), i.e.
+    F(j*k) to O((k*h)^2).
+
+    Returns
+    -------
+    np.ndarray (N,)
+        Circular kernel: entry j mod N weighs the sample j cells away.
+    """
+    h = 2 * math.pi / N
+    m = int(math.ceil(phi / h + 0.5))
+    j = np.arange(-m, m + 1)
+    a = np.clip((j - 0.5) * h, -phi, phi)
+    b = np.clip((j + 0.5) * h, -phi, phi)
+    if pressure == "uniform":
+        w = b - a
+    else:
+        w = (b - a) - (b ** 3 - a ** 3) / (3 * phi ** 2)
+    kernel = np.zeros(N)
+    np.add.at(kernel, j % N, w / w.sum())
+    return kernel
+
+
+def _patch_mean(model, N: int, r: float):
+    """The moving weighted mean over the patch as a function of one revolution's samples.
+
+    Identity for a point contact (patch_length = 0: today's numbers exactly).
+    """
+    phi = float(patch_angle(model.patch_length, r))
+    if phi == 0:
+        return lambda x: x, phi
+    cells = 2 * phi * N / (2 * math.pi)
+    if cells < PATCH_MIN_SAMPLES:
+        need = int(math.ceil(PATCH_MIN_SAMPLES * 2 * math.pi / (2 * phi)))
+        raise ParameterError(
+            f"patch_length = {float(model.patch_length):g} m spans only {cells:.2f} samples at "
+            f"samples_per_rev = {N}; the simulator needs at least {PATCH_MIN_SAMPLES} across the "
+            f"patch (samples_per_rev >= {need})")
+    spectrum = scipy.fft.rfft(patch_weights(N, phi, model.patch_pressure))
+
+    def mean(x):
+        return scipy.fft.irfft(scipy.fft.rfft(x) * spectrum, n=N)
+    return mean, phi
+
+
 def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = False,
              clip: bool = True, initiation: Initiation | None = None, samples_per_rev: int = 4096,
              seed_wear=None, kmax: int = 30, stop_on_contact_loss: bool = True) -> SimulationResult:
-    """Simulate the wear feedback (MODEL.md sections 4-6) at constant speed.
+    """Simulate the wear feedback (MODEL.md sections 4-6, 10-12) at constant speed.
+
+    The loop of any model (tyre, quarter car, :class:`~stability.vehicle.VehicleModel`):
+    the mechanics give dFn from the contact height w (exact first-order hold of the
+    modes; for a vehicle the partial fractions of K, with feedthrough K(inf)); the
+    force is Fn = Fn0 + dFn (shipped models: dFn = cr*(w - zb), eq. 3.1).  Per
+    revolution, at each position on the circumference:
+
+    * Veen, linear (eq. 3.21 in the form of section 10): u += -kappa*dFn
+      (= Cwear*(zb - w) for the shipped models), w = u(t - T) + i(t);
+    * Veen, nonlinear (eq. 3.7): u += nu*max(0, |FyMF(Fn0)| - |FyMF(Fn)|)*Fn0^n;
+    * Sueoka (section 12, eq. C.1) with U the material removed: each revolution
+      removes U0*(Fn/Fn0)^n (nonlinear; U0 = kappa_s*Fn0/n, the uniform wear per
+      revolution) or U0 + kappa_s*dFn (linear); the simulator stores the variation
+      U - U0*revolutions and the contact sees w = -(U - uniform wear)(t - T) + i(t).
+
+    Clipping (``clip``) keeps each pointwise increment of material non-negative
+    (Veen: W >= 0, the thesis' saturation; Sueoka: U0 + kappa_s*dFn >= 0).
+    A contact patch (``model.patch_length`` > 0, section 11) makes the mechanics see the
+    pressure-weighted mean of w over +-phi (phi = patch_length/(2r)) and lays down the
+    same weighted mean of the pointwise wear; both are circular convolutions over one
+    revolution (a passage that straddles the start of a revolution takes its tail
+    from the same revolution: an error of order growth-per-revolution x patch
+    fraction, ~1e-4 relative on growth rates).
 
     Parameters
     ----------
-    model : TyreModel or QuarterCarModel (scalar parameters)
+    model : TyreModel, QuarterCarModel or VehicleModel (scalar parameters)
     speed : float
         Forward speed [km/h].
     duration : float
         Time [s]; a whole number of revolutions is simulated (at least one).
     nonlinear : bool
-        Magic Formula wear law (eq. 3.7) instead of the linear Cwear law (eq. 3.21).
+        The wear law itself (eq. 3.7 or C.1) instead of its linearisation.
     clip : bool
-        One-sided wear (no negative increments), as the thesis' Simulink model.
+        One-sided wear (no negative increments of material), as the thesis' Simulink model.
     initiation : Initiation, optional
         Default: the tyre initiation 1 cm long and 1 mm high.
     samples_per_rev : int
         Samples per revolution N (the delay is exactly N samples).
     seed_wear : array (N,), optional
-        Initial stored wear u [m] (for eigen-growth checks with a zero initiation).
+        Initial stored wear [m] (u for Veen, the material removed beyond the uniform
+        wear for Sueoka), e.g. for eigen-growth checks with a zero initiation.
     kmax : int
         Harmonics recorded per revolution.
     stop_on_contact_loss : bool
         Raise :class:`ContactLossError` where Fn <= 0 (else stop and report it).
+
+    Returns
+    -------
+    SimulationResult
+
+    Raises
+    ------
+    ParameterError
+        Bad run settings, or a patch spanning fewer than ``PATCH_MIN_SAMPLES`` samples.
+    ContactLossError
+        Where Fn <= 0 and ``stop_on_contact_loss``.
+    ConvergenceError
+        A vehicle whose K has repeated poles (no modal form).
     """
     if model.shape != ():
         raise ParameterError("simulate needs scalar parameters")
@@ -413,30 +535,51 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
     kmax = min(int(kmax), N // 2)
     init = Initiation() if initiation is None else initiation
     r = float(model.r)
+    patch_mean, _ = _patch_mean(model, N, r)
     Om = float(model.Omega(speed))
     T = 2 * math.pi / Om
     revs = max(1, int(math.floor(duration / T + 1e-9)))
     h = T / N
     filt = ModalFilter.from_model(model, h)
+    vehicle = model.kind == "vehicle"
+    sueoka = model.wear_law == "sueoka"
     i_cells = init.cell_averages(N, r)
     zeros = np.zeros(N)
     C = float(model.cwear)
-    cr = float(model.cr)
+    kappa = float(model.kappa)
+    cr = None if vehicle else float(model.cr)
     Fn0 = float(model.Fn0)
-    if nonlinear:
+    n_exp = float(model.n)
+    sign = -1.0 if sueoka else 1.0           # Sueoka: the contact sees minus the material removed
+    U0 = kappa * Fn0 / n_exp if sueoka else 0.0     # section 12: kappa_s = n*U0/Fn0
+    if nonlinear and not sueoka:
         a0, g0 = math.radians(float(model.alpha)), math.radians(float(model.gamma))
         load_curve = model.mf.load_curve(a0, g0)
         Fy_static = abs(float(load_curve(Fn0)))
-        wear_scale = float(model.nu) * Fn0 ** float(model.n)
+        wear_scale = float(model.nu) * Fn0 ** n_exp
 
-    def wear_increment(zb, w, Fn):
-        """Wear per revolution at each position (eq. 3.7 or its linearisation 3.21)."""
+    def force(w, y):
+        """dFn [N] from the height seen and the mechanics' outputs (eq. 3.1 / section 10)."""
+        return y[0] if vehicle else cr * (w - y[0])
+
+    def wear_increment(w, y, dFn):
+        """Stored wear added in one revolution at each contact-centre position [m]."""
+        if sueoka:                          # variation of the material removed about U0
+            if nonlinear:
+                with np.errstate(divide="ignore"):
+                    x = np.log1p(np.maximum(dFn / Fn0, -1.0))
+                dW = U0 * np.expm1(n_exp * x)        # U0*((Fn/Fn0)^n - 1), C.1
+            else:
+                dW = kappa * dFn
+            return np.maximum(dW, -U0, out=dW) if clip else dW
         if nonlinear:
-            dW = np.abs(load_curve(Fn))
+            dW = np.abs(load_curve(Fn0 + dFn))
             np.subtract(Fy_static, dW, out=dW)
             dW *= wear_scale
+        elif vehicle:
+            dW = -kappa * dFn
         else:
-            dW = C * (zb - w)
+            dW = C * (y[0] - w)
         return np.maximum(dW, 0.0, out=dW) if clip else dW
 
     u = np.zeros(N) if seed_wear is None else np.array(seed_wear, dtype=float)
@@ -448,13 +591,11 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
     harm = np.empty((revs, kmax + 1), dtype=complex)
     contact = None
     done = 0
+    w = patch_mean(sign * u + i_cells)
     for rev in range(revs):
-        i_now = i_cells if (init.source == "tyre" or rev == 0) else zeros
-        i_next0 = i_cells[0] if init.source == "tyre" else 0.0
-        w = u + i_now
         y, xi_last = filt.run(xi, w)
-        zb = y[0]
-        Fn = Fn0 + cr * (w - zb)
+        dFn = force(w, y)
+        Fn = Fn0 + dFn
         lost = bool(np.any(Fn <= 0))
         if lost:
             j = int(np.argmax(Fn <= 0))
@@ -464,20 +605,23 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
                 raise ContactLossError(
                     f"contact lost (Fn = {Fn[j]:.1f} N <= 0) at t = {contact['time_s']:.4f} s, "
                     f"{contact['angle_deg']:.1f} deg; the model does not hold past this point")
-        u = u + wear_increment(zb, w, Fn)
-        xi = filt.finish(xi_last, w[-1], u[0] + i_next0)     # first-order hold to the next sample
+        u = u + patch_mean(wear_increment(w, y, dFn))
+        i_next = i_cells if init.source == "tyre" else zeros
+        w_next = patch_mean(sign * u + i_next)
+        xi = filt.finish(xi_last, w[-1], w_next[0])     # first-order hold to the next sample
         hist_mean[rev], hist_max[rev] = u.mean(), u.max()
         harm[rev] = scipy.fft.rfft(u)[:kmax + 1] / N
         last = (w, y, Fn)
         done = rev + 1
+        w = w_next
         if lost:                       # reported, not integrated through
             break
     w, y, Fn = last
-    disp = {name: y[j] for j, name in enumerate(filt.names)}
+    disp = {} if vehicle else {name: y[j] for j, name in enumerate(filt.names)}
     return SimulationResult(
         model=model, nonlinear=nonlinear, clip=clip, speed_kmh=float(speed), samples_per_rev=N,
         revolutions=done, duration_s=done * T, angle_deg=360.0 * np.arange(N) / N, wear_m=u,
         history_time_s=T * np.arange(1, done + 1), history_mean_wear_m=hist_mean[:done],
         history_max_wear_m=hist_max[:done], harmonics=harm[:done], force_N=Fn,
         displacements_m=disp, initiation=init, contact_loss=contact,
-        requested_duration_s=float(duration))
+        requested_duration_s=float(duration), uniform_wear_m=U0 * done)
