@@ -14,7 +14,9 @@ BYTES_PER_REVOLUTION = (30 + 1) * 16 + 2 * 8
 def _add_run_arguments(p):
     p.add_argument("--speed", type=float, default=112.0, help="speed [km/h] (default 112)")
     p.add_argument("--duration", type=float, default=100.0, help="time [s] (default 100)")
-    p.add_argument("--nonlinear", action="store_true", help="Magic Formula wear law (eq. 3.7)")
+    p.add_argument("--nonlinear", action="store_true",
+                   help="the wear law itself: Veen eq. 3.7 (Magic Formula) or Sueoka C.1 "
+                   "(wear_law=sueoka), not its linearisation")
     p.add_argument("--no-clip", action="store_true",
                    help="allow negative wear increments (the linear model becomes exactly linear)")
     p.add_argument("--init-source", choices=["tyre", "road"], default="tyre",

@@ -1,29 +1,40 @@
-"""Time-domain simulation of the tyre and quarter-car models with the wear feedback.
+"""Time-domain simulation of the wear feedback: any linear vehicle, patch, wear law.
 
-Four models (MODEL.md sections 4-6): linear or nonlinear wear law, on the tyre
-or the quarter car.  The mechanics are linear in both; only the wear law (and
-contact loss, Fn <= 0) is nonlinear.
+Models (MODEL.md sections 4-6, 10-12): the thesis tyre and quarter car, or any
+:class:`~stability.vehicle.VehicleModel` given by its contact stiffness K; Veen's
+local law (section 4) or Sueoka's global law (section 12), each linear or nonlinear;
+a point contact or a finite patch (section 11).  The mechanics are linear in all;
+only the wear law (and contact loss, Fn <= 0) is nonlinear.
 
 * The circumference is sampled at N points (``samples_per_rev``): the delay of
   one revolution is exactly N samples and the wear is stored per position.
-* Contact input w = u(t - T) + i(t) (eq. 3.21): the stored wear of the previous
-  revolution plus the initiation.  Over one revolution w is known in advance, so
-  the mechanics are advanced a revolution at a time by the exact first-order
-  hold recursion of each mode (:mod:`simulate.discretise`).
-* Wear per revolution at each position (eqs. 3.9-3.10, 3.21):
-  linear     W = Cwear*(zb - w), clipped to W >= 0 by default (thesis Fig 3.13);
-  nonlinear  W = nu*max(0, |FyMF(Fn0)| - |FyMF(Fn)|)*Fn0^n,  Fn = Fn0 + cr*(w - zb)
-  (``clip=False`` drops the max, making the linear model exactly linear).
+* Contact input w = u(t - T) + i(t) (eq. 3.21; Sueoka: w = -(U - uniform)(t - T) + i):
+  the stored wear of the previous revolution plus the initiation.  Over one
+  revolution w is known in advance, so the mechanics are advanced a revolution at a
+  time by the exact first-order hold recursion of each mode
+  (:mod:`simulate.discretise`; a vehicle's modes are the partial fractions of K).
+* Force: Fn = Fn0 + dFn, dFn = cr*(w - zb) (eq. 3.1) or K applied to w (section 10).
+* Wear per revolution at each position (eqs. 3.9-3.10, 3.21, C.1):
+  Veen linear     W = -kappa*dFn (= Cwear*(zb - w)), clipped to W >= 0 by default
+  (thesis Fig 3.13); Veen nonlinear  W = nu*max(0, |FyMF(Fn0)| - |FyMF(Fn)|)*Fn0^n;
+  Sueoka linear   W = U0 + kappa_s*dFn; nonlinear W = U0*(Fn/Fn0)^n (U0 = kappa_s*Fn0/n
+  per revolution, the tread life), clipped to W >= 0; only W - U0 is stored.
+  (``clip=False`` drops the clipping, making the linear models exactly linear.)
+* Contact patch (patch_length > 0): the mechanics see the pressure-weighted mean of w
+  over +-phi = +-patch_length/(2r) and each position receives the same weighted mean
+  of W (circular convolution per revolution, :func:`patch_weights`).
 * Initiations (Figs 3.4-3.5): from the tyre (repeats every revolution at the same
   place) or from the road (once, in the first revolution); a rectangular step of
   given length along the circumference and height, or any height profile against
   angle.  Each sample takes the average of the profile over its cell, so results
   converge smoothly with N.
 
-``wear_m`` is the stored wear u after the last revolution, per position (the
-sign convention of MODEL.md section 5: u enters the contact force like a bump).
-The polar contour draws the tread at r = R - u(theta) on an imaginary radius
-R = 1.5 x max|u| (thesis Fig 3.10) so the spots show.
+``wear_m`` is Veen's stored wear u after the last revolution, per position (the sign
+convention of MODEL.md section 5: u enters the contact force like a bump), or for
+Sueoka's law the material removed minus the uniform wear (``uniform_wear_m``, reported
+apart): the two laws' spots sit opposite (thesis Fig C.2).  The polar contour draws the
+tread at r = R - wear on an imaginary radius R = 1.5 x max|wear| (thesis Fig 3.10) so the
+spots show.
 """
 from __future__ import annotations
 
@@ -347,7 +358,7 @@ class SimulationResult:
         patch = float(getattr(self.model, "patch_length", 0.0))
         contact = (f"{patch * 1e3:g} mm {self.model.patch_pressure} patch" if patch > 0
                    else "point contact")
-        fig.suptitle(f"{kind} {self.model.kind} model, {law}, {contact}, {self.speed_kmh:g} km/h, "
+        fig.suptitle(f"{kind} {self.model.kind} model, {law}, {contact}\n{self.speed_kmh:g} km/h, "
                      f"{self.duration_s:.1f} s ({self.revolutions} revolutions), "
                      f"{self.initiation.source} initiation; {self.spots_text()}")
         return fig
@@ -366,7 +377,7 @@ class SimulationResult:
         ax.plot(self.angle_deg, self.wear_m * 1e6)
         if self.sueoka:
             return self._around(ax, "material removed U - uniform wear [µm]",
-                                f"material removed after the last revolution (uniform part "
+                                f"material removed, last revolution (uniform "
                                 f"{self.uniform_wear_m * 1e6:.3g} µm not shown)")
         return self._around(ax, "wear u after the last revolution [µm]", "wear over the last revolution")
 
@@ -391,7 +402,8 @@ class SimulationResult:
         ax.set_ylabel("material removed - uniform [µm]" if self.sueoka else "wear [µm]")
         ax.legend()
         ax.grid(alpha=0.3)
-        ax.set_title("wear against time")
+        ax.set_title("material removed - uniform, against time" if self.sueoka
+                     else "wear against time")
         return ax
 
     def plot_force(self, ax):
