@@ -96,8 +96,10 @@ def _sim_main(argv) -> int:
         out.json(res.to_json(), args.json)
     out.commit()
     if args.json is None:
+        what = (f"uniform wear {res.uniform_wear_m:.4e} m; material removed beyond it: mean"
+                if res.sueoka else "mean wear")
         print(f"{'nonlinear' if args.nonlinear else 'linear'} {model.kind} model, {args.speed:g} km/h, "
-              f"{res.duration_s:.2f} s ({res.revolutions} revolutions): mean wear "
+              f"{res.duration_s:.2f} s ({res.revolutions} revolutions): {what} "
               f"{res.mean_wear_m:.4e} m, max {res.max_wear_m:.4e} m, {res.spots_text()}")
         print(f"figure: {args.out}")
     return 0

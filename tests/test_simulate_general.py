@@ -8,6 +8,7 @@ import json
 import math
 
 import control
+import mpmath
 import numpy as np
 import pytest
 
@@ -251,6 +252,21 @@ def test_patch_growth_matches_the_first_order_closed_form(pressure):
         assert g[k] == pytest.approx(expected, rel=PATCH_AGREEMENT)
         point = abs(1 - kappa * tyre_K(m, 1j * Om * k)) - 1
         assert abs(point - expected) > 4 * PATCH_AGREEMENT * abs(expected)   # the patch is seen
+    # beyond first order: the exact root of e^(2 pi s) = 1 - kappa*F(s)^2*K(Omega*s) near
+    # j*5 (the growing harmonic), by mpmath from the closed forms (measured 6.7e-4, 7.5e-4)
+
+    def F(z):
+        x = phi * z
+        if pressure == "uniform":
+            return mpmath.sinh(x) / x
+        return 3 * (x * mpmath.cosh(x) - mpmath.sinh(x)) / x ** 3
+
+    char = lambda z: mpmath.exp(2 * mpmath.pi * z) - 1 + kappa * F(z) ** 2 * tyre_K(m, Om * z)
+    root = mpmath.findroot(char, mpmath.mpc(0.0001, 5.0))
+    assert abs(root.imag - 5) < 0.1
+    exact = float(mpmath.expm1(2 * mpmath.pi * root.real))
+    assert exact > 5e-4
+    assert g[5] == pytest.approx(exact, rel=FOUR_MASS_AGREEMENT)
 
 
 def test_zero_patch_is_the_point_contact_exactly():
