@@ -129,6 +129,19 @@ def test_tyre_as_a_transfer_function_with_patch_and_sueoka_matches_the_shipped_p
         assert b.uniform_wear_m == pytest.approx(a.uniform_wear_m, rel=1e-14)
 
 
+def test_undamped_vehicle_simulates_like_the_undamped_tyre():
+    """Poles on the imaginary axis are legal (MODEL.md section 10): kb = 0, |E| = 1."""
+    t = TYRE.replace(kb=0.0)
+    mb, cb, cr = (float(getattr(t, k)) for k in ("mb", "cb", "cr"))
+    v = VehicleModel.from_control(control.tf([cr * mb, 0.0, cr * cb], [mb, 0.0, cb + cr]),
+                                  Fn0=float(t.Fn0), r=t.r)
+    assert np.all(v.poles().real == 0)
+    a = simulate(t, 112.0, 2.0)
+    b = simulate(v, 112.0, 2.0)
+    # measured 1.2e-15
+    assert np.max(np.abs(a.wear_m - b.wear_m)) <= AS_VEHICLE_AGREEMENT * np.max(np.abs(a.wear_m))
+
+
 def test_repeated_poles_are_numerical_trouble_not_bad_input():
     v = VehicleModel.from_coefficients([1e5, 0.0], [1.0, 20.0, 100.0], Fn0=4000.0)  # (l + 10)^2
     with pytest.raises(ConvergenceError, match="repeated pole"):
@@ -281,7 +294,9 @@ def test_patch_notch_silences_its_spot_number():
     g = eigen_run(m, 112.0, 15, duration=10.0).harmonic_growth()
     g_point = eigen_run(TYRE.replace(nu=100 * TYRE.nu), 112.0, 15, duration=10.0).harmonic_growth()
     assert abs(g_point[15]) > 1e-3
-    assert abs(g[15]) < 1e-3 * abs(g_point[15])
+    # the sampled kernel's F(j*15) is an alias of order 2k/(phi*N^2) ~ 1e-5, its square
+    # times Cwear ~ 1e-13 (measured 8.8e-15 against -1.9e-3 for the point contact)
+    assert abs(g[15]) < 1e-10
 
 
 # ------------------------------------------------------------------ (e) bad input
