@@ -434,6 +434,15 @@ def patch_weights(N: int, phi: float, pressure: str) -> np.ndarray:
     discrete Fourier transform at harmonic k is F(j*k)*sinc(k*h/2) (uniform), i.e.
     F(j*k) to O((k*h)^2).
 
+    Parameters
+    ----------
+    N : int
+        Samples per revolution.
+    phi : float
+        Patch half-angle a/r [rad], > 0.
+    pressure : {"uniform", "parabolic"}
+        Pressure distribution over the patch.
+
     Returns
     -------
     np.ndarray (N,)
