@@ -16,30 +16,33 @@ with precomputed powers of E and a cumulative sum (blocks short enough that
 clustering near z = 1, as a high-order transfer function would suffer, and no
 per-sample Python loop.  Modes come in conjugate pairs for real inputs; only those with
 Im lambda >= 0 are run and real outputs are 2*Re (1*Re for real modes).
+
+A :class:`~stability.vehicle.VehicleModel` (MODEL.md section 10) is given by its
+dynamic contact stiffness K(lambda) = num/den only.  Its modal form is the partial
+fraction expansion of K itself,
+
+    K(lambda) = D + sum_i r_i/(lambda - p_i),   D = K(inf),   r_i = N(p_i)/den'(p_i)
+
+(N = num - D*den), i.e. the diagonal realisation xi_i' = p_i*xi_i + w,
+dFn = sum_i r_i*xi_i + D*w, discretised with the same exact first-order hold.  It
+needs distinct poles (a defective, repeated pole has no diagonal form): poles closer
+than ``POLE_SEPARATION_RTOL`` are refused as numerical trouble.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
 import math
-from typing import TYPE_CHECKING
 
 import numpy as np
 
-if TYPE_CHECKING:
-    from stability.models import QuarterCarModel, TyreModel
+from stability.errors import ConvergenceError
 
-#: |lambda*h| below which phi1, phi2 come from their series: the first omitted term,
-#: x^6/5040, is then below 1e-16, while the closed form loses digits to cancellation.
-SERIES_LIMIT = 1e-2
-#: Largest growth |E|^-L of the inverse powers within one block [-], so rounding is
-#: amplified by at most this factor in the cumulative sum.
-BLOCK_GROWTH_LIMIT = 1e3
-#: Relative |Im lambda| below which an eigenvalue is real (one of each pair is kept).
-CONJUGATE_TOL = 1e-12
+#: Poles of a vehicle's K closer than this (relative to their size) are treated as
+#: repeated: the residues r_i = N(p_i)/den'(p_i) would lose all accuracy.
+POLE_SEPARATION_RTOL = 1e-6
 
 
-def state_space(model: TyreModel | QuarterCarModel
-                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[str, ...]]:
+def state_space(model):
     """Continuous state space of the mechanics; input the contact height w [m].
 
     Tyre (eq. 3.14): x = [zb, zb'], mb*zb'' + kb*zb' + (cb + cr)*zb = cr*w.
@@ -61,6 +64,8 @@ def state_space(model: TyreModel | QuarterCarModel
     names : tuple of str
         Output names: ``("zb",)`` or ``("zb", "za", "zs")`` [m].
     """
+    if model.kind == "vehicle":
+        raise TypeError("a vehicle is given by K only: use vehicle_modes(model)")
     if model.kind == "tyre":
         mb, kb, cb, cr = (float(getattr(model, k)) for k in ("mb", "kb", "cb", "cr"))
         A = np.array([[0.0, 1.0], [-(cb + cr) / mb, -kb / mb]])
@@ -77,9 +82,45 @@ def state_space(model: TyreModel | QuarterCarModel
     return A, B, C, ("zb", "za", "zs")
 
 
+def vehicle_modes(model):
+    """Poles p_i [rad/s], input weights (1), residues r_i [N/(m s)] and D = K(inf) [N/m].
+
+    Parameters
+    ----------
+    model : VehicleModel
+        The vehicle (K = num/den, MODEL.md section 10).
+
+    The partial fraction expansion K(lambda) = D + sum_i r_i/(lambda - p_i) of the
+    vehicle's contact stiffness (MODEL.md section 10), from ``model.polynomials()``
+    (ascending, with the structural zero K(0) = 0 applied as the root engine does).
+
+    Raises
+    ------
+    ConvergenceError
+        If two poles coincide to ``POLE_SEPARATION_RTOL`` (no diagonal realisation).
+    """
+    num, den = model.polynomials()                     # ascending, num padded to den's length
+    D = num[-1] / den[-1]
+    strict = num - D * den                             # N(lambda) = num - D*den, degree < deg den
+    strict[-1] = 0.0
+    p = np.roots(den[::-1])
+    if p.size > 1:
+        gap = np.abs(p[:, None] - p[None, :]) + np.diag(np.full(p.size, np.inf))
+        scale = np.maximum(np.abs(p)[:, None], np.abs(p)[None, :])
+        close = gap <= POLE_SEPARATION_RTOL * np.maximum(scale, 1e-300)
+        if np.any(close):
+            i, j = np.argwhere(close)[0]
+            raise ConvergenceError(
+                f"the vehicle's K has a repeated pole ({p[i]:.6g} and {p[j]:.6g} rad/s): the "
+                "modal simulator needs distinct poles; separate the modes slightly")
+    dden = np.arange(1, den.size) * den[1:]            # den' ascending
+    r = np.polynomial.polynomial.polyval(p, strict) / np.polynomial.polynomial.polyval(p, dden)
+    return p, np.ones(p.size, dtype=complex), r.astype(complex), float(D)
+
+
 def _phi(x):
     """phi1, phi2 of the first-order hold for x = lambda*h (complex array)."""
-    small = np.abs(x) < SERIES_LIMIT
+    small = np.abs(x) < 1e-2
     xs = np.where(small, 0.0, x)
     with np.errstate(invalid="ignore", divide="ignore"):
         E = np.exp(xs)
@@ -92,23 +133,7 @@ def _phi(x):
 
 @dataclass
 class ModalFilter:
-    """Sampled mechanics for step h: per mode E, input weights, output weights (first-order hold).
-
-    Attributes
-    ----------
-    h : float
-        Sample step [s].
-    lam : ndarray complex
-        Continuous eigenvalues [1/s] (one of each conjugate pair, Im >= 0).
-    E : ndarray complex
-        e^(lambda*h) per mode [-].
-    g0, g1 : ndarray complex
-        Weights of w[n] and w[n+1] in the modal update [modal state per m].
-    Cm : ndarray complex (n_outputs, n_modes)
-        Output weights, including the factor 2 of a conjugate pair (1 for a real mode).
-    names : tuple of str
-        Output names (``zb`` first) [m].
-    """
+    """Sampled mechanics for step h [s]: per mode E, input weights, output weights."""
 
     h: float
     lam: np.ndarray          # continuous eigenvalues [1/s] (Im >= 0 kept)
@@ -117,6 +142,7 @@ class ModalFilter:
     g1: np.ndarray           # weight of w[n+1]
     Cm: np.ndarray           # (n_outputs, n_modes) output weights incl. the factor 2 / 1
     names: tuple
+    D: np.ndarray = None     # (n_outputs,) feedthrough of w (vehicle: K(inf)); None = 0
     _powers: dict = None     # block length -> (E^j, E^-(j+1)) per mode
 
     def _block_powers(self, N):
@@ -125,7 +151,7 @@ class ModalFilter:
             self._powers = {}
         if N not in self._powers:
             decay = np.max(-np.log(np.abs(self.E)))          # per sample, >= 0 for stable modes
-            L = N if decay <= 0 else int(max(1, min(N, math.log(BLOCK_GROWTH_LIMIT) / decay)))
+            L = N if decay <= 0 else int(max(1, min(N, math.log(1e3) / decay)))
             j = np.arange(L + 1)
             P = self.E[:, None] ** j[None, :]
             Q = self.E[:, None] ** (-(j[None, :L] + 1.0))
@@ -133,7 +159,7 @@ class ModalFilter:
         return self._powers[N]
 
     @classmethod
-    def from_model(cls, model: TyreModel | QuarterCarModel, h: float) -> "ModalFilter":
+    def from_model(cls, model, h: float) -> "ModalFilter":
         """Discretise the model's mechanics (:func:`state_space`) for step ``h``.
 
         Parameters
@@ -147,14 +173,21 @@ class ModalFilter:
         -------
         ModalFilter
         """
+        if model.kind == "vehicle":
+            lam, b, c, D = vehicle_modes(model)
+            return cls._build(lam, b, c[None, :], ("dFn",), h, D=np.array([D]))
         A, B, C, names = state_space(model)
         lam, V = np.linalg.eig(A)
         b = np.linalg.solve(V, B.astype(complex))
         c = C @ V
-        keep = lam.imag >= -CONJUGATE_TOL * np.abs(lam)
+        return cls._build(lam, b, c, names, h)
+
+    @classmethod
+    def _build(cls, lam, b, c, names, h, D=None) -> "ModalFilter":
+        keep = lam.imag >= -1e-12 * np.abs(lam)
         # drop one of each conjugate pair; keep real modes once
         idx = [i for i in range(lam.size) if keep[i]]
-        reals = [i for i in idx if abs(lam[i].imag) <= CONJUGATE_TOL * abs(lam[i])]
+        reals = [i for i in idx if abs(lam[i].imag) <= 1e-12 * abs(lam[i])]
         pairs = [i for i in idx if i not in reals]
         sel = np.array(pairs + reals, dtype=int)
         factor = np.array([2.0] * len(pairs) + [1.0] * len(reals))
@@ -164,9 +197,9 @@ class ModalFilter:
         E = np.exp(x)
         g0 = b_s * h * (p1 - p2)
         g1 = b_s * h * p2
-        return cls(h=h, lam=lam_s, E=E, g0=g0, g1=g1, Cm=c_s * factor, names=names)
+        return cls(h=h, lam=lam_s, E=E, g0=g0, g1=g1, Cm=c_s * factor, names=names, D=D)
 
-    def run(self, xi0: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def run(self, xi0, w):
         """Outputs at samples 0..N-1 for inputs w[0..N-1] over one stretch.
 
         Sample n needs only w[0..n], so a whole stretch is computed before the input
@@ -198,9 +231,17 @@ class ModalFilter:
             c = np.cumsum(Q[:, :m] * v[:, n0:n1], axis=1)
             xi_seq[:, n0 + 1:n1 + 1] = P[:, 1:m + 1] * (xi[:, None] + c)
             xi = xi_seq[:, n1]
-        return (self.Cm @ xi_seq).real, xi
+        if self.Cm.shape[0] == 1:
+            # one output (tyre, vehicle): a plain sum over the few modes; a BLAS
+            # matrix-vector product here is threaded and stalls on a busy machine
+            y = np.einsum("om,mn->on", self.Cm, xi_seq).real
+        else:
+            y = (self.Cm @ xi_seq).real
+        if self.D is not None:
+            y += self.D[:, None] * w[None, :]
+        return y, xi
 
-    def finish(self, xi_last: np.ndarray, w_last: float, w_next: float) -> np.ndarray:
+    def finish(self, xi_last, w_last, w_next):
         """The step from the last sample of a stretch to the first of the next.
 
         Parameters
@@ -219,7 +260,7 @@ class ModalFilter:
         """
         return self.E * xi_last + self.g0 * w_last + self.g1 * w_next
 
-    def output_now(self, xi: np.ndarray) -> np.ndarray:
+    def output_now(self, xi, w: float = 0.0):
         """Outputs for modal state ``xi`` (no feedthrough: d = 0).
 
         Parameters
@@ -232,4 +273,5 @@ class ModalFilter:
         ndarray
             Displacements [m].
         """
-        return (self.Cm @ xi).real
+        y = (self.Cm @ xi).real
+        return y if self.D is None else y + self.D * w

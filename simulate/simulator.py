@@ -1,66 +1,68 @@
-"""Time-domain simulation of the tyre and quarter-car models with the wear feedback.
+"""Time-domain simulation of the wear feedback: any linear vehicle, patch, wear law.
 
-Four models (MODEL.md sections 4-6): linear or nonlinear wear law, on the tyre
-or the quarter car.  The mechanics are linear in both; only the wear law (and
-contact loss, Fn <= 0) is nonlinear.
+Models (MODEL.md sections 4-6, 10-12): the thesis tyre and quarter car, or any
+:class:`~stability.vehicle.VehicleModel` given by its contact stiffness K; Veen's
+local law (section 4) or Sueoka's global law (section 12), each linear or nonlinear;
+a point contact or a finite patch (section 11).  The mechanics are linear in all;
+only the wear law (and contact loss, Fn <= 0) is nonlinear.
 
 * The circumference is sampled at N points (``samples_per_rev``): the delay of
   one revolution is exactly N samples and the wear is stored per position.
-* Contact input w = u(t - T) + i(t) (eq. 3.21): the stored wear of the previous
-  revolution plus the initiation.  Over one revolution w is known in advance, so
-  the mechanics are advanced a revolution at a time by the exact first-order
-  hold recursion of each mode (:mod:`simulate.discretise`).
-* Wear per revolution at each position (eqs. 3.9-3.10, 3.21):
-  linear     W = Cwear*(zb - w), clipped to W >= 0 by default (thesis Fig 3.13);
-  nonlinear  W = nu*max(0, |FyMF(Fn0)| - |FyMF(Fn)|)*Fn0^n,  Fn = Fn0 + cr*(w - zb)
-  (``clip=False`` drops the max, making the linear model exactly linear).
+* Contact input w = u(t - T) + i(t) (eq. 3.21; Sueoka: w = -(U - uniform)(t - T) + i):
+  the stored wear of the previous revolution plus the initiation.  Over one
+  revolution w is known in advance, so the mechanics are advanced a revolution at a
+  time by the exact first-order hold recursion of each mode
+  (:mod:`simulate.discretise`; a vehicle's modes are the partial fractions of K).
+* Force: Fn = Fn0 + dFn, dFn = cr*(w - zb) (eq. 3.1) or K applied to w (section 10).
+* Wear per revolution at each position (eqs. 3.9-3.10, 3.21, C.1):
+  Veen linear     W = -kappa*dFn (= Cwear*(zb - w)), clipped to W >= 0 by default
+  (thesis Fig 3.13); Veen nonlinear  W = nu*max(0, |FyMF(Fn0)| - |FyMF(Fn)|)*Fn0^n;
+  Sueoka linear   W = U0 + kappa_s*dFn; nonlinear W = U0*(Fn/Fn0)^n (U0 = kappa_s*Fn0/n
+  per revolution, the tread life), clipped to W >= 0; only W - U0 is stored.
+  (``clip=False`` drops the clipping, making the linear models exactly linear.)
+* Contact patch (patch_length > 0): the mechanics see the pressure-weighted mean of w
+  over +-phi = +-patch_length/(2r) and each position receives the same weighted mean
+  of W (circular convolution per revolution, :func:`patch_weights`).
 * Initiations (Figs 3.4-3.5): from the tyre (repeats every revolution at the same
   place) or from the road (once, in the first revolution); a rectangular step of
   given length along the circumference and height, or any height profile against
   angle.  Each sample takes the average of the profile over its cell, so results
   converge smoothly with N.
 
-``wear_m`` is the stored wear u after the last revolution, per position (the
-sign convention of MODEL.md section 5: u enters the contact force like a bump).
-The polar contour draws the tread at r = R - u(theta) on an imaginary radius
-R = 1.5 x max|u| (thesis Fig 3.10) so the spots show.
+``wear_m`` is Veen's stored wear u after the last revolution, per position (the sign
+convention of MODEL.md section 5: u enters the contact force like a bump), or for
+Sueoka's law the material removed minus the uniform wear (``uniform_wear_m``, reported
+apart): the two laws' spots sit opposite (thesis Fig C.2).  The polar contour draws the
+tread at r = R - wear on an imaginary radius R = 1.5 x max|wear| (thesis Fig 3.10) so the
+spots show.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 import math
-import os
-from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.fft
-from numpy.typing import ArrayLike
 
 from stability.errors import ParameterError
 from stability.parameters import SPEED_MAX, SPEED_MIN
+from stability.patch import patch_angle
 from .discretise import ModalFilter
-
-if TYPE_CHECKING:
-    from matplotlib.figure import Figure
-
-    from stability.models import QuarterCarModel, TyreModel
 
 #: Below this fraction of the largest |wear| the harmonics 1..kmax are rounding
 #: noise: the wear has no spot pattern (e.g. Cwear = 0, or a uniform wear only).
 NO_PATTERN = 1e-12
-#: Samples per revolution allowed [-]: 16 still resolves the low spot numbers; 2**20
-#: (about 1e6) bounds the size of one revolution's arrays.
 SAMPLES_RANGE = (16, 2 ** 20)
-#: Slack when counting whole revolutions in a duration [-]: a duration that is a
-#: whole number of revolutions must not lose the last one to rounding.
-REVOLUTION_SLACK = 1e-9
+#: A contact patch must span at least this many samples of the circumference: fewer
+#: and the sampled mean is a point contact in disguise (its F(j*k) is not resolved).
+PATCH_MIN_SAMPLES = 4
 
 
 class ContactLossError(RuntimeError):
-    """The normal force reached zero: the model's contact assumption no longer holds (MODEL.md section 6)."""
+    """The normal force reached zero: the model's contact assumption no longer holds."""
 
 
-def revolutions_for(model: TyreModel | QuarterCarModel, speed: float, duration: float) -> int:
+def revolutions_for(model, speed: float, duration: float) -> int:
     """Whole revolutions simulated for ``duration`` at ``speed`` (at least one).
 
     Parameters
@@ -78,10 +80,10 @@ def revolutions_for(model: TyreModel | QuarterCarModel, speed: float, duration: 
         ``max(1, floor(duration/T))`` with T = 2*pi/Omega [s].
     """
     T = 2 * math.pi / float(model.Omega(speed))
-    return max(1, int(math.floor(duration / T + REVOLUTION_SLACK)))
+    return max(1, int(math.floor(duration / T + 1e-9)))
 
 
-def check_run(speed: float, duration: float, samples_per_rev: int) -> None:
+def check_run(speed, duration, samples_per_rev) -> None:
     """Check the run settings of :func:`simulate`.
 
     Parameters
@@ -115,7 +117,7 @@ def check_run(speed: float, duration: float, samples_per_rev: int) -> None:
 # ------------------------------------------------------------------ initiations
 @dataclass(frozen=True)
 class Initiation:
-    """Contact-height disturbance [m] against angle on the tread (thesis Figs 3.4-3.5, MODEL.md section 8).
+    """Contact-height disturbance [m] against angle on the tread.
 
     Parameters
     ----------
@@ -127,14 +129,8 @@ class Initiation:
     height : float
         Height of the step [m] (default 1 mm).
     profile : (angle_deg, height_m) arrays, optional
-        A measured height profile (e.g. a tread scan line, Fig 4.8) instead of the
-        step: angle [deg], height [m]; linear between points, periodic over 360 deg.
-
-    Raises
-    ------
-    ParameterError
-        Unknown ``source``, a negative or non-finite ``length``, a non-finite
-        ``height``, or an invalid ``profile`` (see :func:`check_profile`).
+        A measured height profile (e.g. a tread scan line) instead of the step;
+        linear between points, periodic over 360 deg.
     """
 
     source: str = "tyre"
@@ -207,7 +203,7 @@ class Initiation:
         return (integral(edges[1:]) - integral(edges[:-1])) / np.diff(edges)
 
 
-def check_profile(profile: tuple, where: str = "profile") -> tuple[np.ndarray, np.ndarray]:
+def check_profile(profile, where: str = "profile") -> tuple:
     """Validate a height profile (angle [deg], height [m]); return it as two float arrays.
 
     At least two rows, every value finite, and at least two different angles
@@ -252,7 +248,7 @@ def check_profile(profile: tuple, where: str = "profile") -> tuple[np.ndarray, n
     return (ang, hgt)
 
 
-def read_profile_csv(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
+def read_profile_csv(path) -> tuple:
     """Read a tread scan line: two columns, angle [deg] and height [m] (header optional).
 
     Every row must have exactly two numbers (a header line of text and # comments
@@ -313,42 +309,16 @@ class SimulationResult:
 
     Attributes
     ----------
-    model : TyreModel or QuarterCarModel
-        The model simulated.
-    nonlinear : bool
-        True: Magic Formula wear law (eq. 3.7); False: linear Cwear law (eq. 3.21).
-    clip : bool
-        Negative wear increments clipped to zero (thesis Fig 3.13).
-    speed_kmh : float
-        Forward speed [km/h].
-    samples_per_rev : int
-        Samples per revolution N [-].
-    revolutions : int
-        Revolutions simulated [-].
-    duration_s : float
-        Time simulated, a whole number of revolutions [s].
-    angle_deg : ndarray (N,)
-        Positions on the circumference [deg].
-    wear_m : ndarray (N,)
-        Stored wear u after the last revolution [m] (MODEL.md section 5 sign convention).
-    history_time_s : ndarray (revolutions,)
-        End time of each revolution [s].
-    history_mean_wear_m, history_max_wear_m : ndarray (revolutions,)
-        Mean and maximum of u after each revolution [m].
-    harmonics : ndarray complex (revolutions, kmax + 1)
-        Fourier coefficients a_k of u per revolution [m] (k = spots per revolution).
-    force_N : ndarray (N,)
-        Normal force Fn over the last revolution [N].
-    displacements_m : dict of str to ndarray (N,)
-        Displacements from equilibrium over the last revolution [m] (zb; za, zs for the
-        quarter car).
-    initiation : Initiation
-        The initiation used.
-    contact_loss : dict or None
-        Where Fn <= 0 was met: ``time_s`` [s], ``angle_deg`` [deg], ``force_N`` [N],
-        ``revolution`` [-]; None if never.
-    requested_duration_s : float
-        The duration asked for [s].
+    angle_deg : (N,) positions on the circumference [deg]
+    wear_m : (N,) stored wear after the last revolution [m]: Veen's u (eq. 3.21), or for
+        Sueoka's law the material removed minus the uniform wear ``uniform_wear_m``
+    uniform_wear_m : float, Sueoka: the uniform material removed, U0 per revolution [m]
+    revolutions : int, duration_s : float (simulated) [s], speed_kmh : float
+    history_time_s, history_mean_wear_m, history_max_wear_m : per revolution
+    harmonics : (revolutions, kmax + 1) complex Fourier coefficients of u per revolution [m]
+    force_N : (N,) normal force over the last revolution [N]
+    displacements_m : dict name -> (N,) displacements over the last revolution [m]
+    contact_loss : dict or None (time_s, angle_deg, force_N) where Fn <= 0 was met
     """
 
     model: object
@@ -369,6 +339,19 @@ class SimulationResult:
     initiation: Initiation
     contact_loss: dict | None = None
     requested_duration_s: float = field(default=None)
+    uniform_wear_m: float = 0.0
+
+    @property
+    def sueoka(self) -> bool:
+        """Sueoka's law: ``wear_m`` is the material removed beyond the uniform wear."""
+        return getattr(self.model, "wear_law", "veen") == "sueoka"
+
+    @property
+    def wear_quantity(self) -> str:
+        """What ``wear_m`` is, in words (for plots and JSON)."""
+        if self.sueoka:
+            return "material removed U minus the uniform wear (Sueoka, MODEL.md section 12)"
+        return "stored wear u (Veen, MODEL.md sections 4-5: u enters the force like a bump)"
 
     @property
     def mean_wear_m(self) -> float:
@@ -411,8 +394,7 @@ class SimulationResult:
             return "no wear"
         return "no spot pattern (uniform wear)"
 
-    def harmonic_growth(self, k: int | None = None,
-                        last_fraction: float = 0.5) -> float | np.ndarray:
+    def harmonic_growth(self, k=None, last_fraction: float = 0.5):
         """Growth per revolution of harmonic k, fitted over the last revolutions.
 
         A least-squares line through log|a_k(rev)| over the last ``last_fraction`` of the
@@ -468,65 +450,29 @@ class SimulationResult:
                 "history": {"time_s": self.history_time_s.tolist(),
                             "mean_wear_m": self.history_mean_wear_m.tolist(),
                             "max_wear_m": self.history_max_wear_m.tolist()},
-                "contact_loss": self.contact_loss}
+                "contact_loss": self.contact_loss,
+                "wear_law": getattr(self.model, "wear_law", "veen"),
+                "wear_quantity": self.wear_quantity,
+                "uniform_wear_m": self.uniform_wear_m,
+                "kappa": float(self.model.kappa), "cwear": float(self.model.cwear),
+                "patch_length_m": float(getattr(self.model, "patch_length", 0.0)),
+                "patch_pressure": getattr(self.model, "patch_pressure", "uniform")}
 
     # ------------------------------------------------------------- figures
-    def plot(self, fig=None) -> Figure:
-        """Four panels: wear against angle, polar contour, wear against time, normal force.
-
-        The quarter car's fourth panel shows the displacements and the force (thesis Fig 3.20).
+    def plot(self, fig=None):
+        """Four panels: wear, polar contour, wear against time, force (see :mod:`simulate.plotting`).
 
         Parameters
         ----------
-        fig : matplotlib.figure.Figure, optional
-            Where to draw (default: a new 12 x 9 in figure).
+        fig : matplotlib Figure, optional
+            Where to draw (a new figure if None).
 
         Returns
         -------
-        matplotlib.figure.Figure
+        matplotlib Figure
         """
-        import matplotlib.pyplot as plt
-
-        if fig is None:
-            fig = plt.figure(figsize=(12, 9), constrained_layout=True)
-        ax1 = fig.add_subplot(2, 2, 1)
-        self.plot_wear(ax1)
-        ax2 = fig.add_subplot(2, 2, 2, projection="polar")
-        self.plot_contour(ax2)
-        ax3 = fig.add_subplot(2, 2, 3)
-        self.plot_history(ax3)
-        ax4 = fig.add_subplot(2, 2, 4)
-        if self.model.kind == "quarter-car":
-            self.plot_displacements(ax4)
-        else:
-            self.plot_force(ax4)
-        kind = "nonlinear" if self.nonlinear else "linear"
-        fig.suptitle(f"{kind} {self.model.kind} model, {self.speed_kmh:g} km/h, "
-                     f"{self.duration_s:.1f} s ({self.revolutions} revolutions), "
-                     f"{self.initiation.source} initiation; {self.spots_text()}")
-        return fig
-
-    @staticmethod
-    def _around(ax, ylabel, title):
-        """Axes against the position on the circumference.
-
-        Parameters
-        ----------
-        ax : matplotlib.axes.Axes
-            The axes.
-        ylabel, title : str
-            Labels.
-
-        Returns
-        -------
-        matplotlib.axes.Axes
-        """
-        ax.set_xlabel("position on the circumference [deg]")
-        ax.set_ylabel(ylabel)
-        ax.set_xlim(0, 360)
-        ax.grid(alpha=0.3)
-        ax.set_title(title)
-        return ax
+        from .plotting import plot_simulation
+        return plot_simulation(self, fig=fig)
 
     def plot_wear(self, ax):
         """Wear u after the last revolution against the position [µm vs deg].
@@ -540,8 +486,8 @@ class SimulationResult:
         -------
         matplotlib.axes.Axes
         """
-        ax.plot(self.angle_deg, self.wear_m * 1e6)
-        return self._around(ax, "wear u after the last revolution [µm]", "wear over the last revolution")
+        from .plotting import plot_wear
+        return plot_wear(self, ax)
 
     def plot_contour(self, ax):
         """Polar wear contour: r = R - u on an imaginary radius R = 1.5 max|u| (thesis Fig 3.10).
@@ -555,16 +501,8 @@ class SimulationResult:
         -------
         matplotlib.axes.Axes
         """
-        R = 1.5 * max(np.max(np.abs(self.wear_m)), 1e-30)
-        th = np.deg2rad(np.append(self.angle_deg, 360.0))
-        u = np.append(self.wear_m, self.wear_m[0])
-        ax.plot(th, (R - u) * 1e6, color="tab:red", label="worn tread, R - u")
-        ax.plot(th, np.full(th.size, R * 1e6), ":", color="0.5", label="R = 1.5 max|u|")
-        ax.set_ylim(0, 1.05 * (R + np.max(np.abs(u))) * 1e6)
-        ax.set_title("wear contour (radius in µm), "
-                     + (f"{self.spots} spots" if self.has_pattern else "no spots"), pad=14)
-        ax.legend(loc="lower left", fontsize=8, bbox_to_anchor=(-0.15, -0.12))
-        return ax
+        from .plotting import plot_contour
+        return plot_contour(self, ax)
 
     def plot_history(self, ax):
         """Mean and maximum wear against time [µm vs s] (thesis Fig 3.15).
@@ -578,14 +516,8 @@ class SimulationResult:
         -------
         matplotlib.axes.Axes
         """
-        ax.plot(self.history_time_s, self.history_mean_wear_m * 1e6, label="mean")
-        ax.plot(self.history_time_s, self.history_max_wear_m * 1e6, label="maximum")
-        ax.set_xlabel("time [s]")
-        ax.set_ylabel("wear [µm]")
-        ax.legend()
-        ax.grid(alpha=0.3)
-        ax.set_title("wear against time")
-        return ax
+        from .plotting import plot_history
+        return plot_history(self, ax)
 
     def plot_force(self, ax):
         """Normal force over the last revolution [N vs deg] (thesis Fig 3.8).
@@ -599,8 +531,8 @@ class SimulationResult:
         -------
         matplotlib.axes.Axes
         """
-        ax.plot(self.angle_deg, self.force_N)
-        return self._around(ax, "normal force Fn [N]", "normal force over the last revolution")
+        from .plotting import plot_force
+        return plot_force(self, ax)
 
     def plot_displacements(self, ax):
         """Displacements [µm] and normal force [N] over the last revolution (thesis Fig 3.20).
@@ -614,46 +546,125 @@ class SimulationResult:
         -------
         matplotlib.axes.Axes
         """
-        for name, z in self.displacements_m.items():
-            ax.plot(self.angle_deg, z * 1e6, label=name)
-        self._around(ax, "displacement from equilibrium [µm]",
-                     "displacements and force over the last revolution")
-        ax2 = ax.twinx()
-        ax2.plot(self.angle_deg, self.force_N, color="k", lw=0.8, label="Fn")
-        ax2.set_ylabel("normal force Fn [N]")
-        h1, l1 = ax.get_legend_handles_labels()
-        h2, l2 = ax2.get_legend_handles_labels()
-        ax.legend(h1 + h2, l1 + l2, fontsize=8, loc="upper right")
-        return ax
+        from .plotting import plot_displacements
+        return plot_displacements(self, ax)
 
 
 # ------------------------------------------------------------------ simulator
-def simulate(model: TyreModel | QuarterCarModel, speed: float, duration: float = 100.0,
-             nonlinear: bool = False, clip: bool = True, initiation: Initiation | None = None,
-             samples_per_rev: int = 4096, seed_wear: ArrayLike | None = None, kmax: int = 30,
-             stop_on_contact_loss: bool = True) -> SimulationResult:
-    """Simulate the wear feedback (MODEL.md sections 4-6) at constant speed.
+def patch_weights(N: int, phi: float, pressure: str) -> np.ndarray:
+    """Weights of the contact patch's mean on the sampled circumference (MODEL.md 11).
+
+    The pressure weight q (uniform: 1; parabolic: 1 - (x/phi)^2 on |x| <= phi [rad])
+    integrated exactly over each sample cell [(j - 1/2)*h, (j + 1/2)*h], h = 2*pi/N,
+    normalised to sum 1: the exact weighted mean of the cell-average signal.  Its
+    discrete Fourier transform at harmonic k is F(j*k)*sinc(k*h/2) (uniform), i.e.
+    F(j*k) to O((k*h)^2).
 
     Parameters
     ----------
-    model : TyreModel or QuarterCarModel
-        Scalar parameters.
+    N : int
+        Samples per revolution.
+    phi : float
+        Patch half-angle a/r [rad], > 0.
+    pressure : {"uniform", "parabolic"}
+        Pressure distribution over the patch.
+
+    Returns
+    -------
+    np.ndarray (N,)
+        Circular kernel: entry j mod N weighs the sample j cells away.
+    """
+    h = 2 * math.pi / N
+    m = int(math.ceil(phi / h + 0.5))
+    j = np.arange(-m, m + 1)
+    a = np.clip((j - 0.5) * h, -phi, phi)
+    b = np.clip((j + 0.5) * h, -phi, phi)
+    if pressure == "uniform":
+        w = b - a
+    else:
+        w = (b - a) - (b ** 3 - a ** 3) / (3 * phi ** 2)
+    kernel = np.zeros(N)
+    np.add.at(kernel, j % N, w / w.sum())
+    return kernel
+
+
+def _patch_mean(model, N: int, r: float):
+    """The moving weighted mean over the patch as a function of one revolution's samples.
+
+    Identity for a point contact (patch_length = 0: today's numbers exactly).
+    """
+    phi = float(patch_angle(model.patch_length, r))
+    if phi == 0:
+        return lambda x: x, phi
+    cells = 2 * phi * N / (2 * math.pi)
+    if cells < PATCH_MIN_SAMPLES:
+        need = int(math.ceil(PATCH_MIN_SAMPLES * 2 * math.pi / (2 * phi)))
+        raise ParameterError(
+            f"patch_length = {float(model.patch_length):g} m spans only {cells:.2f} samples at "
+            f"samples_per_rev = {N}; the simulator needs at least {PATCH_MIN_SAMPLES} across the "
+            f"patch (samples_per_rev >= {need})")
+    spectrum = scipy.fft.rfft(patch_weights(N, phi, model.patch_pressure))
+
+    def mean(x):
+        """The patch's weighted mean of one revolution's samples (circular).
+
+        Parameters
+        ----------
+        x : np.ndarray
+            Samples over one revolution [m].
+        """
+        return scipy.fft.irfft(scipy.fft.rfft(x) * spectrum, n=N)
+    return mean, phi
+
+
+def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = False,
+             clip: bool = True, initiation: Initiation | None = None, samples_per_rev: int = 4096,
+             seed_wear=None, kmax: int = 30, stop_on_contact_loss: bool = True) -> SimulationResult:
+    """Simulate the wear feedback (MODEL.md sections 4-6, 10-12) at constant speed.
+
+    The loop of any model (tyre, quarter car, :class:`~stability.vehicle.VehicleModel`):
+    the mechanics give dFn from the contact height w (exact first-order hold of the
+    modes; for a vehicle the partial fractions of K, with feedthrough K(inf)); the
+    force is Fn = Fn0 + dFn (shipped models: dFn = cr*(w - zb), eq. 3.1).  Per
+    revolution, at each position on the circumference:
+
+    * Veen, linear (eq. 3.21 in the form of section 10): u += -kappa*dFn
+      (= Cwear*(zb - w) for the shipped models), w = u(t - T) + i(t);
+    * Veen, nonlinear (eq. 3.7): u += nu*max(0, |FyMF(Fn0)| - |FyMF(Fn)|)*Fn0^n;
+    * Sueoka (section 12, eq. C.1) with U the material removed: each revolution
+      removes U0*(Fn/Fn0)^n (nonlinear; U0 = kappa_s*Fn0/n, the uniform wear per
+      revolution) or U0 + kappa_s*dFn (linear); the simulator stores the variation
+      U - U0*revolutions and the contact sees w = -(U - uniform wear)(t - T) + i(t).
+
+    Clipping (``clip``) keeps each pointwise increment of material non-negative
+    (Veen: W >= 0, the thesis' saturation; Sueoka: U0 + kappa_s*dFn >= 0).
+    A contact patch (``model.patch_length`` > 0, section 11) makes the mechanics see the
+    pressure-weighted mean of w over +-phi (phi = patch_length/(2r)) and lays down the
+    same weighted mean of the pointwise wear; both are circular convolutions over one
+    revolution (a passage that straddles the start of a revolution takes its tail
+    from the same revolution: an error of order growth-per-revolution x patch
+    fraction, ~1e-4 relative on growth rates).
+
+    Parameters
+    ----------
+    model : TyreModel, QuarterCarModel or VehicleModel (scalar parameters)
     speed : float
         Forward speed [km/h].
     duration : float
         Time [s]; a whole number of revolutions is simulated (at least one).
     nonlinear : bool
-        Magic Formula wear law (eq. 3.7) instead of the linear Cwear law (eq. 3.21).
+        The wear law itself (eq. 3.7 or C.1) instead of its linearisation.
     clip : bool
-        One-sided wear (no negative increments), as the thesis' Simulink model (Fig 3.13).
+        One-sided wear (no negative increments of material), as the thesis' Simulink model.
     initiation : Initiation, optional
         Default: the tyre initiation 1 cm long and 1 mm high.
     samples_per_rev : int
-        Samples per revolution N [-] (the delay is exactly N samples).
+        Samples per revolution N (the delay is exactly N samples).
     seed_wear : array (N,), optional
-        Initial stored wear u [m] (for eigen-growth checks with a zero initiation).
+        Initial stored wear [m] (u for Veen, the material removed beyond the uniform
+        wear for Sueoka), e.g. for eigen-growth checks with a zero initiation.
     kmax : int
-        Harmonics recorded per revolution [-] (at most N // 2).
+        Harmonics recorded per revolution.
     stop_on_contact_loss : bool
         Raise :class:`ContactLossError` where Fn <= 0 (else stop and report it).
 
@@ -664,11 +675,11 @@ def simulate(model: TyreModel | QuarterCarModel, speed: float, duration: float =
     Raises
     ------
     ParameterError
-        Array-valued parameters, or speed, duration or ``samples_per_rev`` out of range.
-    ValueError
-        ``seed_wear`` without N entries.
+        Bad run settings, or a patch spanning fewer than ``PATCH_MIN_SAMPLES`` samples.
     ContactLossError
-        Fn <= 0 with ``stop_on_contact_loss``.
+        Where Fn <= 0 and ``stop_on_contact_loss``.
+    ConvergenceError
+        A vehicle whose K has repeated poles (no modal form).
     """
     if model.shape != ():
         raise ParameterError("simulate needs scalar parameters")
@@ -678,23 +689,42 @@ def simulate(model: TyreModel | QuarterCarModel, speed: float, duration: float =
     kmax = min(int(kmax), N // 2)
     init = Initiation() if initiation is None else initiation
     r = float(model.r)
+    patch_mean, _ = _patch_mean(model, N, r)
     Om = float(model.Omega(speed))
     T = 2 * math.pi / Om
-    revs = max(1, int(math.floor(duration / T + REVOLUTION_SLACK)))
+    revs = max(1, int(math.floor(duration / T + 1e-9)))
     h = T / N
     filt = ModalFilter.from_model(model, h)
+    vehicle = model.kind == "vehicle"
+    sueoka = model.wear_law == "sueoka"
     i_cells = init.cell_averages(N, r)
     zeros = np.zeros(N)
     C = float(model.cwear)
-    cr = float(model.cr)
+    kappa = float(model.kappa)
+    cr = None if vehicle else float(model.cr)
     Fn0 = float(model.Fn0)
-    if nonlinear:
+    n_exp = float(model.n)
+    sign = -1.0 if sueoka else 1.0           # Sueoka: the contact sees minus the material removed
+    U0 = kappa * Fn0 / n_exp if sueoka else 0.0     # section 12: kappa_s = n*U0/Fn0
+    if nonlinear and not sueoka:
         a0, g0 = math.radians(float(model.alpha)), math.radians(float(model.gamma))
         load_curve = model.mf.load_curve(a0, g0)
         Fy_static = abs(float(load_curve(Fn0)))
-        wear_scale = float(model.nu) * Fn0 ** float(model.n)
+        wear_scale = float(model.nu) * Fn0 ** n_exp
 
-    def wear_increment(zb, w, Fn):
+    def force(w, y):
+        """dFn [N] from the height seen and the mechanics' outputs (eq. 3.1 / section 10).
+
+        Parameters
+        ----------
+        w : np.ndarray
+            Contact height seen over the revolution [m].
+        y : np.ndarray
+            Outputs of the mechanics (zb [m] first, or dFn [N] for a vehicle).
+        """
+        return y[0] if vehicle else cr * (w - y[0])
+
+    def wear_increment(w, y, dFn):
         """Wear per revolution at each position (eq. 3.7 or its linearisation 3.21).
 
         Parameters
@@ -711,12 +741,22 @@ def simulate(model: TyreModel | QuarterCarModel, speed: float, duration: float =
         ndarray (N,)
             Wear increment [m], clipped at 0 when ``clip``.
         """
+        if sueoka:                          # variation of the material removed about U0
+            if nonlinear:
+                with np.errstate(divide="ignore"):
+                    x = np.log1p(np.maximum(dFn / Fn0, -1.0))
+                dW = U0 * np.expm1(n_exp * x)        # U0*((Fn/Fn0)^n - 1), C.1
+            else:
+                dW = kappa * dFn
+            return np.maximum(dW, -U0, out=dW) if clip else dW
         if nonlinear:
-            dW = np.abs(load_curve(Fn))
+            dW = np.abs(load_curve(Fn0 + dFn))
             np.subtract(Fy_static, dW, out=dW)
             dW *= wear_scale
+        elif vehicle:
+            dW = -kappa * dFn
         else:
-            dW = C * (zb - w)
+            dW = C * (y[0] - w)
         return np.maximum(dW, 0.0, out=dW) if clip else dW
 
     u = np.zeros(N) if seed_wear is None else np.array(seed_wear, dtype=float)
@@ -728,13 +768,11 @@ def simulate(model: TyreModel | QuarterCarModel, speed: float, duration: float =
     harm = np.empty((revs, kmax + 1), dtype=complex)
     contact = None
     done = 0
+    w = patch_mean(sign * u + i_cells)
     for rev in range(revs):
-        i_now = i_cells if (init.source == "tyre" or rev == 0) else zeros
-        i_next0 = i_cells[0] if init.source == "tyre" else 0.0
-        w = u + i_now
         y, xi_last = filt.run(xi, w)
-        zb = y[0]
-        Fn = Fn0 + cr * (w - zb)
+        dFn = force(w, y)
+        Fn = Fn0 + dFn
         lost = bool(np.any(Fn <= 0))
         if lost:
             j = int(np.argmax(Fn <= 0))
@@ -744,20 +782,23 @@ def simulate(model: TyreModel | QuarterCarModel, speed: float, duration: float =
                 raise ContactLossError(
                     f"contact lost (Fn = {Fn[j]:.1f} N <= 0) at t = {contact['time_s']:.4f} s, "
                     f"{contact['angle_deg']:.1f} deg; the model does not hold past this point")
-        u = u + wear_increment(zb, w, Fn)
-        xi = filt.finish(xi_last, w[-1], u[0] + i_next0)     # first-order hold to the next sample
+        u = u + patch_mean(wear_increment(w, y, dFn))
+        i_next = i_cells if init.source == "tyre" else zeros
+        w_next = patch_mean(sign * u + i_next)
+        xi = filt.finish(xi_last, w[-1], w_next[0])     # first-order hold to the next sample
         hist_mean[rev], hist_max[rev] = u.mean(), u.max()
         harm[rev] = scipy.fft.rfft(u)[:kmax + 1] / N
         last = (w, y, Fn)
         done = rev + 1
+        w = w_next
         if lost:                       # reported, not integrated through
             break
     w, y, Fn = last
-    disp = {name: y[j] for j, name in enumerate(filt.names)}
+    disp = {} if vehicle else {name: y[j] for j, name in enumerate(filt.names)}
     return SimulationResult(
         model=model, nonlinear=nonlinear, clip=clip, speed_kmh=float(speed), samples_per_rev=N,
         revolutions=done, duration_s=done * T, angle_deg=360.0 * np.arange(N) / N, wear_m=u,
         history_time_s=T * np.arange(1, done + 1), history_mean_wear_m=hist_mean[:done],
         history_max_wear_m=hist_max[:done], harmonics=harm[:done], force_N=Fn,
         displacements_m=disp, initiation=init, contact_loss=contact,
-        requested_duration_s=float(duration))
+        requested_duration_s=float(duration), uniform_wear_m=U0 * done)
