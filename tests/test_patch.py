@@ -123,3 +123,20 @@ def test_report_title_page_states_the_patch_and_the_wear_law(tmp_path):
     assert "Sueoka's global law" in text and "0.16 mm/1000 km" in text
     assert f"kappa = {m.kappa:.6g} m/N" in text
     assert abs(m.kappa - 0.16e-3 * 2 * math.pi * 0.3 / 1e6 / (3955 + 4.6 * 9.81)) < 1e-20
+
+
+def test_simulated_growth_with_the_patch_matches_the_roots():
+    """The simulator's weighted mean on the sampled circumference against the certified roots
+    (nu x 100 so that every harmonic's growth is well above the fit's resolution)."""
+    from simulate import Initiation, simulate
+    m = TYRE.replace(patch_length=0.12, nu=1.09e-11)
+    V, N, kmax = 105.0, 4096, 12
+    r = find_roots(m, V, kmax=kmax)
+    th = 2 * math.pi * np.arange(N) / N
+    seed = 1e-6 * sum(np.cos(k * th + 0.7 * k) for k in range(1, kmax + 1))
+    sim = simulate(m, V, 20.0, clip=False, initiation=Initiation(height=0.0), seed_wear=seed,
+                   kmax=kmax, samples_per_rev=N)
+    g = sim.harmonic_growth()
+    for k in range(1, kmax + 1):
+        expected = np.expm1(2 * np.pi * r.chain[k].real)
+        assert abs(g[k] - expected) < 3e-3 * abs(expected)     # measured worst 9.4e-4 (k = 5)
