@@ -97,7 +97,8 @@ class StabilityChart:
 
     def to_json(self) -> dict:
         """The chart as plain JSON data (range in the parameter's unit, speeds in km/h)."""
-        return {"model": self.model.kind, "parameter": self.parameter,
+        return {"model": self.model.kind, "cwear": float(self.model.cwear), "kappa": float(self.model.kappa),
+                 "parameter": self.parameter,
                 "range": [float(self.range[0]), float(self.range[1])],
                 "velocities_kmh": [float(self.velocities[0]), float(self.velocities[1])],
                 "curves": [{"k": c.k, "points": c.points.tolist(), "closed": bool(c.closed)}

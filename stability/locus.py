@@ -148,7 +148,8 @@ class Locus:
 
     def to_json(self) -> dict:
         """Counts and diagnostics as plain JSON data (speed in km/h)."""
-        return {"model": self.model.kind, "speed_kmh": float(self.speed),
+        return {"model": self.model.kind, "cwear": float(self.model.cwear), "kappa": float(self.model.kappa),
+                 "speed_kmh": float(self.speed),
                 "omega_max": float(self.omega_max), "winding": int(self.winding),
                 "rhp_total": int(self.rhp_total), "rhp_upper": int(self.rhp_upper),
                 "rhp_real": int(self.rhp_real),

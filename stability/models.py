@@ -83,6 +83,12 @@ class ModelBase:
             object.__setattr__(self, name, validate_value(name, getattr(self, name)))
         object.__setattr__(self, "Cwear", validate_cwear(self.Cwear))
         check_wear_law(self.wear_law, self.uniform_wear, self.a_s, self.a_c)
+        if self.kappa_pin is not None:
+            k = np.asarray(self.kappa_pin, dtype=float)
+            if isinstance(self.kappa_pin, (bool, str)) or not np.all(np.isfinite(k)):
+                raise ParameterError(f"parameter 'kappa' = {self.kappa_pin!r} must be a finite number [m/N]")
+            if self.Cwear is not None:
+                raise ParameterError("pin Cwear or kappa, not both: Cwear = kappa*K(inf)")
         object.__setattr__(self, "patch_length", validate_value("patch_length", self.patch_length))
         if self.patch_pressure not in PATCH_PRESSURES:
             raise ParameterError(f"patch_pressure = {self.patch_pressure!r} is not allowed; use "
@@ -130,6 +136,9 @@ class ModelBase:
             if key in self.mf.coefficients():      # any coefficient of this form (MF 5.2/6.x too)
                 mf_changes[key] = value
                 continue
+            if key == "kappa":                     # the pin of the wear-law coefficient
+                own["kappa_pin"] = value
+                continue
             if key in MF_KEYS or key in TIR_KEYS:
                 raise ParameterError(f"'{key}' is not a coefficient of the {self.mf.variant} "
                                      f"Magic Formula of '{self.name}'; its coefficients are: "
@@ -172,7 +181,8 @@ class ModelBase:
         """
         new = object.__new__(type(self))
         new.__dict__.update(self.__dict__)
-        new.__dict__.pop("cwear", None)           # the cached wear coefficient depends on them
+        new.__dict__.pop("cwear", None)           # the cached wear coefficients depend on them
+        new.__dict__.pop("kappa", None)
         coefficients = self.mf.coefficients()
         mf_changes = {k: v for k, v in changes.items() if k in coefficients}
         for k, v in changes.items():
@@ -202,6 +212,8 @@ class ModelBase:
                 out[k] = _plain(getattr(self, k))
         if self.Cwear is not None:
             out["Cwear"] = _plain(self.Cwear)
+        if self.kappa_pin is not None:
+            out["kappa"] = _plain(self.kappa_pin)
         return out
 
     @property
@@ -215,6 +227,8 @@ class ModelBase:
         """Linearised wear coefficient Cwear [-] (eq. 3.22 / 3.51), or the pinned ``Cwear``."""
         if self.Cwear is not None:
             return self.Cwear
+        if self.kappa_pin is not None:         # Cwear = kappa*K(inf), K(inf) = cr (section 10)
+            return self.kappa_pin * self.cr
         if self.wear_law == "sueoka":          # Cwear = kappa_s*K(inf), K(inf) = cr (section 12)
             return self.cr * sueoka_kappa(self.n, self.nu, self.Fn0, self.r, self.alpha, self.gamma,
                                           self.uniform_wear, self.a_s, self.a_c)
@@ -312,6 +326,9 @@ class TyreModel(ModelBase):
         Contact patch length 2a [m] (0: point contact; MODEL.md section 11).
     patch_pressure : str
         "uniform" or "parabolic" pressure over the patch.
+    kappa_pin : float or None
+        Pinned wear-law coefficient kappa [m/N] (``--set kappa=...``), instead of
+        eq. 3.22 or Sueoka's kappa_s; Cwear = kappa*K(inf).
     name : str
         Label used in outputs.
     """
@@ -335,6 +352,7 @@ class TyreModel(ModelBase):
     a_c: float | None = None
     patch_length: float = 0.0
     patch_pressure: str = "uniform"
+    kappa_pin: float | None = None
     name: str = "thesis-tyre"
     kind = "tyre"
 
@@ -410,6 +428,9 @@ class QuarterCarModel(ModelBase):
         Contact patch length 2a [m] (0: point contact; MODEL.md section 11).
     patch_pressure : str
         "uniform" or "parabolic" pressure over the patch.
+    kappa_pin : float or None
+        Pinned wear-law coefficient kappa [m/N] (``--set kappa=...``), instead of
+        eq. 3.22 or Sueoka's kappa_s; Cwear = kappa*K(inf).
     name : str
         Label used in outputs.
     """
@@ -436,6 +457,7 @@ class QuarterCarModel(ModelBase):
     a_c: float | None = None
     patch_length: float = 0.0
     patch_pressure: str = "uniform"
+    kappa_pin: float | None = None
     name: str = "thesis-quarter-car"
     kind = "quarter-car"
 

@@ -120,8 +120,11 @@ MODEL_KEYS = {
     "vehicle": ("Fn0", "nu", "n", "r", "alpha", "gamma", "g"),
 }
 #: Keys that are not numbers checked by a rule.
-EXTRA_KEYS = ("mf_variant", "Cwear", "wear_law", "uniform_wear", "a_s", "a_c", "patch_length",
+EXTRA_KEYS = ("mf_variant", "Cwear", "kappa", "wear_law", "uniform_wear", "a_s", "a_c", "patch_length",
               "patch_pressure")
+#: Optional model fields set by these keys (``kappa`` pins the wear-law coefficient).
+OPTIONAL_FIELDS = {"wear_law": "wear_law", "uniform_wear": "uniform_wear", "a_s": "a_s", "a_c": "a_c",
+                   "patch_length": "patch_length", "patch_pressure": "patch_pressure", "kappa": "kappa_pin"}
 
 
 def valid_keys(model: str) -> tuple[str, ...]:

@@ -23,7 +23,7 @@ from pathlib import Path
 
 from .magic_formula import MF_KEYS, MagicFormula
 from .models import MODELS
-from .parameters import MODEL_KEYS, ParameterError, check_key, stiffness_from_load_curve
+from .parameters import MODEL_KEYS, OPTIONAL_FIELDS, ParameterError, check_key, stiffness_from_load_curve
 
 _TOP_KEYS = {"name", "model", "source", "description", "base", "magic_formula", "parameters", "derive",
              "vehicle"}
@@ -175,7 +175,8 @@ def model_from_values(kind: str, values: dict, name: str = "custom"):
         mf_kw = {k: values.pop(k) for k in list(values) if k in MF_KEYS}
         if "mf_variant" in values:
             mf_kw["variant"] = values.pop("mf_variant")
-        extra = dict(mf=MagicFormula(**mf_kw), name=name, **values)
+        extra = dict(mf=MagicFormula(**mf_kw), name=name,
+                     **{OPTIONAL_FIELDS.get(k, k): v for k, v in values.items()})
         if "num" in form:
             return VehicleModel.from_coefficients(form["num"], form["den"], **extra)
         return VehicleModel.from_state_space(form["A"], form["B"], form["C"], form["D"], **extra)
@@ -191,6 +192,7 @@ def model_from_values(kind: str, values: dict, name: str = "custom"):
         mf_kw["variant"] = values["mf_variant"]
     mf = MagicFormula(**mf_kw)
     own = {k: values[k] for k in MODEL_KEYS[kind]}
+    own.update({field: values[key] for key, field in OPTIONAL_FIELDS.items() if key in values})
     return MODELS[kind](**own, mf=mf, Cwear=values.get("Cwear"), name=name)
 
 

@@ -93,6 +93,8 @@ class VehicleModel(ModelBase):
         Contact patch length 2a [m] (0: point contact; MODEL.md section 11).
     patch_pressure : str
         "uniform" or "parabolic" pressure over the patch.
+    kappa_pin : float, optional
+        Pinned wear-law coefficient kappa [m/N] (``--set kappa=...``).
     name : str
         Label of the parameter set.
     """
@@ -114,6 +116,7 @@ class VehicleModel(ModelBase):
     a_c: float | None = None
     patch_length: float = 0.0
     patch_pressure: str = "uniform"
+    kappa_pin: float | None = None
     name: str = "vehicle"
     kind = "vehicle"
 
@@ -311,7 +314,9 @@ class VehicleModel(ModelBase):
 
     @cached_property
     def kappa(self):
-        """Wear-law coefficient kappa [m/N]: eq. 3.22 without cr, or Cwear/K(inf) if pinned."""
+        """Wear-law coefficient kappa [m/N]: eq. 3.22 without cr, or pinned (kappa, Cwear/K(inf))."""
+        if self.kappa_pin is not None:
+            return self.kappa_pin
         if self.Cwear is not None:
             if self.K_inf == 0:
                 raise ParameterError("Cwear = kappa*K(inf) cannot be pinned for a strictly proper "

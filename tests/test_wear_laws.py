@@ -76,3 +76,23 @@ def test_string_parameters_on_the_command_line(tmp_path, capsys):
     err = capsys.readouterr().err
     assert code == 2 and err.count("\n") == 1 and "uniform_wear" in err
     assert not (tmp_path / "x.png").exists()
+
+
+def test_kappa_pin_and_parameter_files(tmp_path):
+    import json
+    from stability import load_params
+    from stability.cli.locus import main as locus_main
+    m = TYRE.replace(kappa=2.0e-11)
+    assert m.cwear == pytest.approx(2.0e-11 * 0.299e6, rel=1e-15) and m.parameters()["kappa"] == 2.0e-11
+    with pytest.raises(ParameterError, match="not both"):
+        TYRE.replace(kappa=2.0e-11, Cwear=1e-5)
+    p = tmp_path / "p.toml"
+    p.write_text('base = "thesis-tyre"\n[parameters]\nwear_law = "sueoka"\nuniform_wear = 0.16\n'
+                 'patch_length = 0.1\npatch_pressure = "parabolic"\n')
+    f = load_params(p)                       # the optional keys of a file are not dropped
+    assert (f.wear_law, f.uniform_wear, f.patch_length, f.patch_pressure) == ("sueoka", 0.16, 0.1, "parabolic")
+    out = tmp_path / "l.json"
+    assert locus_main(["--speed", "100", "--set", "kappa=2e-11", "--json", str(out),
+                       "--out", str(tmp_path / "l.png")]) == 0
+    d = json.loads(out.read_text())
+    assert d["kappa"] == 2e-11 and d["cwear"] == pytest.approx(2e-11 * 0.299e6, rel=1e-15)
