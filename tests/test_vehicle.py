@@ -83,6 +83,11 @@ def test_tyre_entered_as_K():
     got = find_roots(v, [60.0, 105.0], kmax=15)
     np.testing.assert_allclose(got.chain, ref.chain, rtol=0, atol=1e-12)
     np.testing.assert_array_equal(got.rhp_total, ref.rhp_total)
+    a = stability_map(TYRE, 10, 130, dv=1.0, kmax=15, progress=False)
+    b = stability_map(v, 10, 130, dv=1.0, kmax=15, progress=False)
+    assert [x.k for x in a.bands] == [x.k for x in b.bands]
+    for x, y in zip(a.bands, b.bands):
+        assert abs(x.v_from - y.v_from) < 1e-7 and abs(x.v_to - y.v_to) < 1e-7
 
 
 CAB = (30.0, 8.0e3, 400.0)      # cab mass [kg], mount stiffness [N/m], mount damping [Ns/m]
