@@ -552,7 +552,7 @@ class DelaySystem:
         return mu, dmu
 
     def mu(self, s: ArrayLike, rows: ArrayLike) -> np.ndarray:
-        """Per-revolution wear multiplier mu(s) = 1 - Cwear + Cwear*H(s) (MODEL.md section 7).
+        """Per-revolution wear multiplier mu(s) = 1 + F(s)^2*Q(s)/D(s) (MODEL.md sections 7, 10-11).
 
         Parameters
         ----------
@@ -566,8 +566,7 @@ class DelaySystem:
         np.ndarray, complex
             mu(s) [-].
         """
-        P, _ = self.filter2(s, rows)
-        return 1.0 + P * polyval(self.Q[rows], s) / polyval(self.D[rows], s)
+        return 1.0 + self.wear_term(s, rows)
 
     def return_difference(self, s: ArrayLike, rows: ArrayLike) -> np.ndarray:
         """Return difference g(s) = 1 - e^(-2*pi*s)*mu(s); det A = -det M * g (MODEL.md section 7).
