@@ -463,7 +463,7 @@ def qpmr_ex3_neutral_over_500():
     co, de = ex.vyhlidal2014qpmr_03()
     d, m = scalar(co, de)
     return generic("QPmR example 3: neutral, 5 delays, over 500 roots", "Vyhlidal & Zitek 2009, "
-                   "qpmr.quasipoly.examples.vyhlidal2014qpmr_03", d, m, (-6, 2, -1, 600))
+                   "qpmr.quasipoly.examples.vyhlidal2014qpmr_03", d, m, (-6, 2, -1, 600), mesh=0.04)
 
 
 @problem
@@ -504,7 +504,7 @@ def qpmr_ndiff01_difference():
     co, de = ex.ndiff_01()
     d, m = scalar(co, de)
     return generic("QPmR ndiff_01: difference equation, 5 non-commensurate delays",
-                   "qpmr.quasipoly.examples.ndiff_01", d, m, (-3, 3, -50, 50))
+                   "qpmr.quasipoly.examples.ndiff_01", d, m, (-3, 3, -50, 50), use_qpmr=False, mesh=0.01)
 
 
 def jarlebring_dep_double():
@@ -579,7 +579,25 @@ def random_10x10_three_delays():
     d, m = state_space(A0, As, [1.0, 2.3, 3.7])
     return generic("10x10 random state space, delays 1, 2.3, 3.7",
                    "constructed in the manner of NEP-PACK dep0 (random A_i), numpy seed 1",
-                   d, m, (-3, 1, -15, 15), use_qpmr=False, grid=(4, 4))
+                   d, m, (-3, 1, -15, 15), use_qpmr=False, mesh=0.02)
+
+
+@problem
+def neutral_3x3_state_space():
+    # x'(t) - C x'(t-1) = A0 x + A1 x(t-1) + A2 x(t-sqrt2):
+    # M(s) = s (I - C e^-s) - A0 - A1 e^-s - A2 e^(-sqrt2 s)
+    C = np.array([[0.3, 0.1, 0.0], [-0.2, 0.4, 0.1], [0.0, 0.2, -0.5]])
+    A0 = np.array([[-2.0, 1.0, 0.0], [0.5, -3.0, 1.0], [0.0, 1.0, -1.5]])
+    A1 = np.array([[0.3, 0.0, 0.2], [0.0, -0.4, 0.0], [0.1, 0.0, 0.5]])
+    A2 = np.array([[0.0, -0.5, 0.0], [0.2, 0.0, 0.0], [0.0, 0.0, -0.6]])
+    n = 3
+    m0 = [[[-A0[r, c], 1.0 if r == c else 0.0] for c in range(n)] for r in range(n)]
+    m1 = [[[-A1[r, c], -C[r, c]] for c in range(n)] for r in range(n)]
+    m2 = [[[-A2[r, c]] for c in range(n)] for r in range(n)]
+    return generic("3x3 neutral state space, delays 1 and sqrt2 (rho(C) < 1)",
+                   "constructed in the form of TDS-CONTROL's neutral systems (Appeltans & Michiels; "
+                   "x' - C x'(t-1) = A0 x + A1 x(t-1) + A2 x(t-sqrt2))",
+                   [0.0, 1.0, math.sqrt(2.0)], [m0, m1, m2], (-4, 1, -60, 60), mesh=0.02)
 
 
 # ------------------------------------------------------------------- driver

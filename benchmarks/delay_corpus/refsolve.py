@@ -257,7 +257,31 @@ def _perm_sign(p):
     return s
 
 
-def solve(prob, rect, seeds=(), use_qpmr=True, grid=(4, 4), min_size=1e-5, h=0.02):
+def mesh_seeds(prob, rect, h=0.02, chunk=20000):
+    """Local minima of |f| on a mesh of spacing ~h over rect (numpy), as seeds."""
+    a, b, c, d = rect
+    nx = max(8, int((b - a) / h))
+    ny = max(8, int((d - c) / h))
+    x = np.linspace(a, b, nx)
+    y = np.linspace(c, d, ny)
+    Z = (x[:, None] + 1j * y[None, :]).ravel()
+    V = np.empty(Z.size)
+    step = max(1, chunk // max(1, prob.n ** 2 // 4))
+    with np.errstate(all="ignore"):
+        for i in range(0, Z.size, step):
+            V[i:i + step] = np.abs(prob.f_np(Z[i:i + step]))
+    V = V.reshape(nx, ny)
+    core = V[1:-1, 1:-1]
+    m = np.ones_like(core, bool)
+    for di in (-1, 0, 1):
+        for dj in (-1, 0, 1):
+            if di or dj:
+                m &= core <= V[1 + di:nx - 1 + di, 1 + dj:ny - 1 + dj]
+    i, j = np.nonzero(m)
+    return list(x[i + 1] + 1j * y[j + 1])
+
+
+def solve(prob, rect, seeds=(), use_qpmr=True, grid=(4, 4), min_size=1e-5, h=0.02, mesh=None):
     """All zeros of f in rect, simple ones assumed (the count must equal the roots found).
 
     Returns (roots, count). Raises RuntimeError where the search falls short.
@@ -265,6 +289,8 @@ def solve(prob, rect, seeds=(), use_qpmr=True, grid=(4, 4), min_size=1e-5, h=0.0
     cand = list(seeds)
     if use_qpmr:
         cand += qpmr_seeds(prob, rect)
+    if mesh:
+        cand += mesh_seeds(prob, rect, mesh)
     found = []
     for z in cand:
         r = polish(prob, z)
