@@ -129,23 +129,41 @@ def run_command(cmd, path, timeout, force):
         return res
 
 
-def run_qpmr(prob, region):
+def _qpmr_worker(co, de, region, conn):
     import qpmr
     logging.getLogger("qpmr").setLevel(logging.ERROR)
-    p = refsolve.Problem(prob["delays"], prob["matrices"])
-    co, de = refsolve.expand_scalar(p)
-    if co is None:
-        return None
-    t = time.perf_counter()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
+        t = time.perf_counter()
         try:
             z, _ = qpmr.qpmr(co, de, region=list(region))
             err = None
         except Exception as e:        # noqa: BLE001 -- a baseline failure is reported, not fatal
             z, err = None, f"{type(e).__name__}: {e}"
-    dt = time.perf_counter() - t
+        dt = time.perf_counter() - t
     z = [] if z is None else [complex(w) for w in np.atleast_1d(z)]
+    conn.send((z, err, dt))
+
+
+def run_qpmr(prob, region, timeout):
+    """QPmR (v3) in a child process (so a slow run can be stopped at the time limit)."""
+    import multiprocessing as mp
+    p = refsolve.Problem(prob["delays"], prob["matrices"])
+    co, de = refsolve.expand_scalar(p)
+    if co is None:
+        return None
+    a, b = mp.Pipe(duplex=False)
+    proc = mp.Process(target=_qpmr_worker, args=(co, de, region, b))
+    t = time.perf_counter()
+    proc.start()
+    if a.poll(timeout):
+        z, err, dt = a.recv()
+    else:
+        z, err, dt = [], f"timeout after {timeout:.0f} s", time.perf_counter() - t
+    proc.join(1.0)
+    if proc.is_alive():
+        proc.terminate()
+        proc.join()
     roots, mult = merge_repeats(z)
     return dict(time=dt, roots=roots, mult=mult, error=err)
 
@@ -239,7 +257,7 @@ def main(argv=None):
         tot["passed"] += passed
         tot["t"] += r["time"]
         if not args.no_qpmr:
-            q = run_qpmr(prob, region)
+            q = run_qpmr(prob, region, args.timeout)
             if q is None:
                 print("    QPmR: skipped (matrix too large to expand)")
             else:

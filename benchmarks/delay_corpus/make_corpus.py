@@ -600,6 +600,140 @@ def neutral_3x3_state_space():
                    [0.0, 1.0, math.sqrt(2.0)], [m0, m1, m2], (-4, 1, -60, 60), mesh=0.02)
 
 
+@problem
+def neutral_chain_approaching_axis():
+    # s (1 + e^-s) + 1: roots near i(2k+1)pi with Re s ~ -1/(2 w^2) -> 0 from the left
+    d, m = scalar([[1.0, 1.0], [0.0, 1.0]], [0.0, 1.0])
+    return generic("s(1 + e^-s) + 1: neutral chain approaching the imaginary axis (Re s ~ -1/(2 w^2))",
+                   "neutral first-order example with a critical difference operator 1 + e^-s "
+                   "(Hale & Verduyn Lunel 1993, ch. 9; Michiels & Niculescu 2007 sec. 1.2)",
+                   d, m, (-2, 1, -300, 300), mesh=0.01)
+
+
+@problem
+def difference_root_at_zero():
+    # 1 - e^(-s): roots 2 pi i k, including s = 0
+    d, m = scalar([[1.0], [-1.0]], [0.0, 1.0])
+    rect = (-1, 1, -60, 60)
+    roots = difference_roots([1.0, -1.0], 1.0, rect)
+    return dict(name="1 - e^(-s): axis chain through s = 0",
+                source="difference operator 1 - e^(-s)",
+                delays=d, matrices=m, region=list(rect), roots=roots, mult=[1] * len(roots), polish=False,
+                how="exact: s = 2 pi i k (s = 0 included); boundary count.")
+
+
+@problem
+def quintuple_root_times_lambert():
+    Q = P.polypow([2.0, 1.0], 5)                    # (s + 2)^5, exact
+    rows = [np.concatenate([[0.0], Q]), Q]
+    d, m = scalar(rows, [0.0, 1.0])
+    rect = (-5, 2, -50, 50)
+    lam = lambert_roots(0.0, -1.0, 1.0, rect)
+    return dict(name="(s + 2)^5 (s + e^-s): exact root of multiplicity 5",
+                source="product of known factors (QPmR multiplicity tests)",
+                delays=d, matrices=m, region=list(rect), roots=[complex(-2.0)] + lam,
+                mult=[5] + [1] * len(lam), polish=False,
+                how="exact: integer coefficients; -2 (x5) and W_k(-1); boundary count.")
+
+
+@problem
+def yuksel_distributed_delay():
+    from qpmr.quasipoly import examples as ex
+    co, de = ex.yuksel2023distributed()
+    d, m = scalar(co, de)
+    return generic("Yuksel 2023 distributed-delay controller: 120 delays (QPmR example)",
+                   "Yuksel et al. 2023 (MSSP 197:110364), qpmr.quasipoly.examples.yuksel2023distributed",
+                   d, m, (-12, 1, -0.1, 100), use_qpmr=False, mesh=0.02)
+
+
+@problem
+def triangular_neutral_looking_coupling():
+    # [[s + e^-s, s e^-s], [0, s + 1]]: entry (0,1) looks neutral, det = (s + e^-s)(s + 1) is retarded
+    z = [0.0]
+    m0 = [[[0.0, 1.0], z], [z, [1.0, 1.0]]]
+    m1 = [[[1.0], [0.0, 1.0]], [z, z]]
+    rect = (-6, 1, -50, 50)
+    roots = [complex(-1.0)] + lambert_roots(0.0, -1.0, 1.0, rect)
+    return dict(name="2x2 triangular with an s e^-s coupling: det retarded though an entry is neutral",
+                source="product of known factors (kind must come from det, not from entries)",
+                delays=[0.0, 1.0], matrices=[m0, m1], region=list(rect), roots=roots,
+                mult=[1] * len(roots), polish=False,
+                how="exact: det = (s + e^-s)(s + 1); -1 and W_k(-1); boundary count.")
+
+
+@problem
+def nearly_equal_delays():
+    # s + 0.5 e^-s + 0.5 e^(-(1 + 1e-9) s): two delays 1e-9 apart
+    d, m = scalar([[0.0, 1.0], [0.5], [0.5]], [0.0, 1.0, 1.0 + 1e-9])
+    return generic("s + 0.5 e^-s + 0.5 e^(-(1+1e-9) s): two delays 1e-9 apart",
+                   "perturbation of QPmR example 1 (nearly commensurate delays)",
+                   d, m, (-6, 1, -100, 100), mesh=0.02,
+                   seeds=lambert_roots(0.0, -1.0, 1.0, (-6, 1, -100, 100)),
+                   note="Seeds also from the unperturbed Lambert-W roots.")
+
+
+@problem
+def empty_region():
+    d, m = scalar([[0.0, 1.0], [1.0]], [0.0, 1.0])
+    rect = (0.5, 2.0, 0.5, 2.0)
+    return dict(name="s + e^(-s) in a root-free rectangle", source="QPmR example 1, empty region",
+                delays=d, matrices=m, region=list(rect), roots=[], mult=[], polish=False,
+                how="exact: all roots W_k(-1) have Re s < 0; boundary count 0.")
+
+
+@problem
+def far_up_window():
+    rect = (-12, 1, 10000, 10100)
+    return lam_problem("s + e^(-s) in a window at Im s = 1e4", "QPmR example 1 far from the origin",
+                       0.0, -1.0, 1.0, rect)
+
+
+@problem
+def neutral_unstable_chain():
+    d, m = scalar([[1.0], [2.0]], [0.0, 1.0])
+    rect = (-1, 2, -50, 50)
+    roots = difference_roots([1.0, 2.0], 1.0, rect)
+    return dict(name="1 + 2 e^(-s): unstable neutral chain at Re s = ln 2",
+                source="difference operator with |c| > 1 (Hale & Verduyn Lunel 1993)",
+                delays=d, matrices=m, region=list(rect), roots=roots, mult=[1] * len(roots), polish=False,
+                how="exact: s = ln 2 + i(2k+1) pi (mpmath); boundary count.")
+
+
+@problem
+def neutral_10x10_state_space():
+    rng = np.random.default_rng(5)
+    n = 10
+    C = rng.normal(scale=0.12, size=(n, n))
+    A0 = -2.0 * np.eye(n) + rng.normal(scale=0.4, size=(n, n))
+    A1 = rng.normal(scale=0.3, size=(n, n))
+    m0 = [[[-A0[r, c], 1.0 if r == c else 0.0] for c in range(n)] for r in range(n)]
+    m1 = [[[-A1[r, c], -C[r, c]] for c in range(n)] for r in range(n)]
+    rho = max(abs(np.linalg.eigvals(C)))
+    return generic(f"10x10 neutral state space x' - C x'(t-1) = A0 x + A1 x(t-1), rho(C) = {rho:.2f}",
+                   "constructed in the form of TDS-CONTROL neutral systems, numpy seed 5",
+                   [0.0, 1.0], [m0, m1], (-4, 1, -8, 8), use_qpmr=False, mesh=0.02)
+
+
+@problem
+def lambert_20x20_one_delay():
+    n = 20
+    rng = np.random.default_rng(20)
+    a = np.round(rng.uniform(-2, 0.3, n), 3)
+    b = np.round(rng.uniform(-2, 1, n), 3)
+    T, Ti = similarity(n, 21)
+    d, m = state_space(T @ np.diag(a) @ Ti, [T @ np.diag(b) @ Ti], [1.0])
+    rect = (-3, 1, -10, 10)
+    roots = []
+    for aj, bj in zip(a, b):
+        roots += lambert_roots(aj, bj, 1.0, rect)
+    return dict(name="20x20 state space with known spectrum (20 Lambert-W factors), one delay",
+                source="constructed: decoupled x' = a_j x + b_j x(t-1) mixed by a random similarity "
+                       "(seed 21)",
+                delays=d, matrices=m, region=list(rect), roots=roots, mult=[1] * len(roots), polish=True,
+                how="closed form per factor (Lambert W), polished by mpmath.findroot on mpmath.det of the "
+                    "stored 20x20 matrix; boundary count.")
+
+
 # ------------------------------------------------------------------- driver
 def finish(p):
     prob = rs.Problem(p["delays"], p["matrices"])
