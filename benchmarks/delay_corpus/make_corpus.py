@@ -436,9 +436,10 @@ def neutral_s_plus_2_times_difference():
 
 
 # ---- published problems, mpmath search
-def generic(name, source, d, m, rect, seeds=(), note="", **kw):
-    prob = rs.Problem(d, m)
+def generic(name, source, d, m, rect, seeds=(), note="", deflate=(), **kw):
+    prob = rs.Problem(d, m, deflate=deflate)
     roots, cnt = rs.solve(prob, rect, seeds=seeds, **kw)
+    roots = list(deflate) + roots
     return dict(name=name, source=source, delays=d, matrices=m, region=list(rect), roots=roots,
                 mult=[1] * len(roots), polish=False,
                 how="mpmath search (refsolve.py): seeds from QPmR and grids, each polished by "
@@ -641,9 +642,17 @@ def yuksel_distributed_delay():
     from qpmr.quasipoly import examples as ex
     co, de = ex.yuksel2023distributed()
     d, m = scalar(co, de)
+    # f(0) = 0 exactly (every row starts with 0); f(s)/s has a second zero ~1e-15 (the s-coefficients
+    # cancel to ~1e-18 relative in the stored doubles): both found in mpmath and divided out first
+    prob = rs.Problem(d, m)
+    with mpmath.workdps(80):
+        r2 = mpmath.findroot(lambda s: prob.f_mp(s) / s, mpmath.mpf("1e-15"), tol=mpmath.mpf(10) ** -70)
+    r2 = complex(r2)
     return generic("Yuksel 2023 distributed-delay controller: 120 delays (QPmR example)",
                    "Yuksel et al. 2023 (MSSP 197:110364), qpmr.quasipoly.examples.yuksel2023distributed",
-                   d, m, (-12, 1, -0.1, 100), use_qpmr=False, mesh=0.02)
+                   d, m, (-12, 1, -0.1, 100), use_qpmr=False, mesh=0.02, deflate=[0j, r2],
+                   note=f"s = 0 (exact) and s = {r2.real:.3e} (mpmath, 80 digits, on f(s)/s) are divided out "
+                        "before the search.")
 
 
 @problem
@@ -734,6 +743,60 @@ def lambert_20x20_one_delay():
                     "stored 20x20 matrix; boundary count.")
 
 
+@problem
+def hidden_neutral_2x2():
+    # [[s, s], [1, 2 + e^-s]]: det = s (1 + e^-s); neutral although no entry is
+    z = [0.0]
+    m0 = [[[0.0, 1.0], [0.0, 1.0]], [[1.0], [2.0]]]
+    m1 = [[z, z], [z, [1.0]]]
+    rect = (-1, 1, -50, 50)
+    roots = [0j] + difference_roots([1.0, 1.0], 1.0, rect)
+    return dict(name="2x2 [[s, s], [1, 2 + e^-s]]: det s(1 + e^-s), neutral only through the determinant",
+                source="product of known factors (the kind must come from det, not from the entries)",
+                delays=[0.0, 1.0], matrices=[m0, m1], region=list(rect), roots=roots,
+                mult=[1] * len(roots), polish=False,
+                how="exact: det = s (1 + e^-s); s = 0 and i(2k+1) pi; boundary count.")
+
+
+@problem
+def hidden_neutral_double_zero_2x2():
+    # [[s, s e^-s], [1, 1]]: det = s (1 - e^-s): s = 0 double, 2 pi i k
+    z = [0.0]
+    m0 = [[[0.0, 1.0], z], [[1.0], [1.0]]]
+    m1 = [[z, [0.0, 1.0]], [z, z]]
+    rect = (-1, 1, -40, 40)
+    chain = [w for w in difference_roots([1.0, -1.0], 1.0, rect) if abs(w) > 1e-30]
+    roots = [0j] + chain
+    return dict(name="2x2 [[s, s e^-s], [1, 1]]: det s(1 - e^-s), double root at s = 0 on an axis chain",
+                source="product of known factors",
+                delays=[0.0, 1.0], matrices=[m0, m1], region=list(rect), roots=roots,
+                mult=[2] + [1] * len(chain), polish=False,
+                how="exact: det = s (1 - e^-s); s = 0 (x2) and 2 pi i k (k != 0); boundary count.")
+
+
+@problem
+def large_delay_dense_chain():
+    return lam_problem("x' = -0.5 x - 0.8 x(t - 20): large delay, dense chain near the axis",
+                       "Lambert-W closed form (long transport delay)", -0.5, -0.8, 20.0, (-1, 0.5, -30, 30))
+
+
+@problem
+def second_order_3dof_delayed_feedback():
+    # M s^2 + D s + K + F e^(-0.3 s) + G e^(-1.1 s): 3-DOF chain with delayed position/velocity feedback
+    M = np.diag([1.0, 2.0, 1.5])
+    D = np.array([[0.4, -0.2, 0.0], [-0.2, 0.5, -0.3], [0.0, -0.3, 0.3]])
+    K = np.array([[20.0, -10.0, 0.0], [-10.0, 25.0, -15.0], [0.0, -15.0, 15.0]])
+    F = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [4.0, 0.0, 0.0]])
+    G = np.array([[0.0, 0.0, 0.6], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
+    n = 3
+    m0 = [[[K[r, c], D[r, c], M[r, c]] for c in range(n)] for r in range(n)]
+    m1 = [[[F[r, c]] for c in range(n)] for r in range(n)]
+    m2 = [[[0.0, G[r, c]] for c in range(n)] for r in range(n)]
+    return generic("3x3 second-order system M s^2 + D s + K with delayed feedback (delays 0.3, 1.1)",
+                   "constructed in the manner of NLEVP/DDE-BIFTOOL mechanical delay problems",
+                   [0.0, 0.3, 1.1], [m0, m1, m2], (-6, 2, -60, 60), mesh=0.02)
+
+
 # ------------------------------------------------------------------- driver
 def finish(p):
     prob = rs.Problem(p["delays"], p["matrices"])
@@ -750,7 +813,8 @@ def finish(p):
     order = sorted(range(len(keep)), key=lambda i: (keep[i][0].imag, keep[i][0].real))
     keep = [keep[i] for i in order]
     zs = [z for z, _ in keep]
-    assert len(rs.dedupe(zs)) == len(zs), "duplicate reference roots"
+    for i, z in enumerate(zs):            # distinct (purely relative: 0 and 1e-15 are two roots)
+        assert all(abs(z - w) > 1e-14 * max(abs(z), abs(w)) for w in zs[:i]), ("duplicate", z)
     # every reference root is much closer to a zero of the stored f than a point 1e-4 away (mpmath)
     with mpmath.workdps(DPS):
         for z, _ in keep:

@@ -32,10 +32,11 @@ DEDUPE = 1e-12           # two polished roots closer than this (relative) are on
 class Problem:
     """f(s) from the JSON fields ``delays`` and ``matrices`` (ascending coefficients)."""
 
-    def __init__(self, delays, matrices):
+    def __init__(self, delays, matrices, deflate=()):
         self.delays = [float(t) for t in delays]
         self.mats = matrices
         self.n = len(matrices[0])
+        self.deflate = [complex(z) for z in deflate]   # known roots divided out of f
 
     # ---------------------------------------------------------------- numpy
     def matrix_np(self, s):
@@ -56,9 +57,10 @@ class Problem:
 
     def f_np(self, s):
         M = self.matrix_np(s)
-        if self.n == 1:
-            return M[..., 0, 0]
-        return np.linalg.det(M)
+        v = M[..., 0, 0] if self.n == 1 else np.linalg.det(M)
+        for z in self.deflate:
+            v = v / (np.asarray(s) - z)
+        return v
 
     # --------------------------------------------------------------- mpmath
     def matrix_mp(self, s):
@@ -79,9 +81,10 @@ class Problem:
 
     def f_mp(self, s):
         M = self.matrix_mp(s)
-        if self.n == 1:
-            return M[0, 0]
-        return mpmath.det(M)
+        v = M[0, 0] if self.n == 1 else mpmath.det(M)
+        for z in self.deflate:
+            v = v / (mpmath.mpc(s) - mpmath.mpc(z))
+        return v
 
 
 # -------------------------------------------------------------------- counting
