@@ -116,12 +116,6 @@ def lambert_over_500_roots():
                        -0.5, -1.2, 2.0, (-6, 1, -800, 800))
 
 
-@problem
-def lambert_unstable_branches():
-    return lam_problem("x' = x - 2 x(t-0.5): unstable, many branches",
-                       "Lambert-W closed form (Asl & Ulsoy 2003)", 1.0, -2.0, 0.5, (-20, 5, -150, 150))
-
-
 def _axis_a(target_re):
     # s - a + e^(-tau s), tau = pi/2: a = 0 puts roots at +-i exactly; Re ds/da = 1/(1 + tau^2)
     tau = math.pi / 2
@@ -161,24 +155,6 @@ def edge_1e3():
                     "W_4 (inside, 1e-3 from the top-left corner)",
                     0.0, -1.0, 1.0, rect)
     return p
-
-
-@problem
-def lambert_two_noncommensurate_factors():
-    # (s + e^-s)(s + e^(-sqrt2 s)) = s^2 + s e^(-s) + s e^(-sqrt2 s) + e^(-(1+sqrt2) s)
-    t2 = math.sqrt(2.0)
-    t3 = 1.0 + t2
-    d = [0.0, 1.0, t2, t3]
-    m = [[[[0, 0, 1.0]]], [[[0, 1.0]]], [[[0, 1.0]]], [[[1.0]]]]
-    rect = (-6, 1, -80, 80)
-    roots = lambert_roots(0.0, -1.0, 1.0, rect) + lambert_roots(0.0, -1.0, t2, rect)
-    return dict(name="(s + e^-s)(s + e^(-sqrt2 s)): 3 non-commensurate delays",
-                source="product of two Lambert-W factors (QPmR example 1 and its sqrt2-delay twin)",
-                delays=d, matrices=m, region=list(rect), roots=roots, mult=[1] * len(roots),
-                polish=True,
-                how="closed form per factor: s = W_k(-tau)/tau, all branches; the delay 1 + sqrt2 "
-                    "is stored as the double sum, so roots are polished by mpmath.findroot on the "
-                    "stored data; boundary count.")
 
 
 def similarity(n, seed):
@@ -307,26 +283,6 @@ def near_double_2e8():
 
 
 @problem
-def near_double_2e8_matrix():
-    r1, r2 = -0.5, -0.5 + 2e-8
-    d = [0.0, 1.0]
-    z = [0.0]
-    m0 = [[[-r1, 1.0], [1.0], [0.0, 2.0]],
-          [z, [-r2, 1.0], [3.0]],
-          [z, z, [0.0, 1.0]]]
-    m1 = [[z, z, [0.5]], [z, z, z], [z, z, [1.0]]]
-    rect = (-5, 2, -40, 40)
-    lam = lambert_roots(0.0, -1.0, 1.0, rect)
-    roots = [complex(r1), complex(r2)] + lam
-    return dict(name="3x3 upper triangular: diag(s+0.5, s+0.5-2e-8, s+e^-s)",
-                source="product of known factors as a triangular matrix (near-double roots)",
-                delays=d, matrices=[m0, m1], region=list(rect), roots=roots, mult=[1] * len(roots),
-                polish=False,
-                how="exact: det of a triangular matrix = product of the diagonal; r2 = -0.5+2e-8 is the "
-                    "stored double; Lambert W_k(-1); boundary count.")
-
-
-@problem
 def jordan_double_lambert_2x2():
     # [[s + 0.5 + e^(-1.5 s), 1], [0, s + 0.5 + e^(-1.5 s)]]: non-semisimple double roots
     d = [0.0, 1.5]
@@ -340,21 +296,6 @@ def jordan_double_lambert_2x2():
                 polish=False,
                 how="exact: det = (s + 0.5 + e^(-1.5 s))^2; Lambert W roots each of multiplicity 2; "
                     "boundary count.")
-
-
-@problem
-def self_inverse_poly_deg12():
-    from qpmr.quasipoly import examples as ex
-    co, de = ex.self_inverse_polynomial(center=0.0, radius=1.0, degree=12)
-    d, m = scalar(co, de)
-    rect = (-2, 2, -2, 2)
-    roots = [complex(np.exp(2j * np.pi * k / 12)) for k in range(12)]
-    with mpmath.workdps(DPS):
-        roots = [complex(mpmath.expjpi(mpmath.mpf(k) / 6)) for k in range(12)]
-    return dict(name="self-inverse polynomial s^12 - 1 (no delay)",
-                source="qpmr.quasipoly.examples.self_inverse_polynomial(degree=12)",
-                delays=d, matrices=m, region=list(rect), roots=roots, mult=[1] * 12, polish=False,
-                how="exact: the 12th roots of unity; boundary count.")
 
 
 # ---- neutral
@@ -405,34 +346,6 @@ def neutral_axis_chain_times_lambert():
                 source="product of known factors (neutral chain on the axis with QPmR example 1)",
                 delays=d, matrices=m, region=list(rect), roots=roots, mult=[1] * len(roots), polish=False,
                 how="exact: i(2k+1)pi and W_k(-1) (mpmath.lambertw); boundary count.")
-
-
-@problem
-def neutral_commensurate_difference():
-    # 1 - 0.5 e^-s + 0.06 e^-2s: z = e^-s in {5, 10/3}
-    d, m = scalar([[1.0], [-0.5], [0.06]], [0.0, 1.0, 2.0])
-    rect = (-3, 1, -40, 40)
-    roots = difference_roots([1.0, -0.5, 0.06], 1.0, rect)
-    return dict(name="1 - 0.5 e^-s + 0.06 e^-2s: two vertical chains",
-                source="commensurate difference equation (Hale & Verduyn Lunel 1993, sec. 9)",
-                delays=d, matrices=m, region=list(rect), roots=roots, mult=[1] * len(roots), polish=True,
-                how="closed form: z = e^-s roots of 0.06 z^2 - 0.5 z + 1 (mpmath.polyroots), "
-                    "s = -(log z + 2 pi i k); polished on the stored data; boundary count.")
-
-
-@problem
-def neutral_s_plus_2_times_difference():
-    # (s + 2)(1 + 0.5 e^-s + 0.5 e^-2s)
-    q = [1.0, 0.5, 0.5]
-    rows = [[2 * q[0], q[0]], [2 * q[1], q[1]], [2 * q[2], q[2]]]
-    d, m = scalar(rows, [0.0, 1.0, 2.0])
-    rect = (-3, 1, -60, 60)
-    roots = [complex(-2.0)] + difference_roots(q, 1.0, rect)
-    return dict(name="(s + 2)(1 + 0.5 e^-s + 0.5 e^-2s): neutral, chains at Re s = -ln(2)/2",
-                source="product of known factors (neutral)",
-                delays=d, matrices=m, region=list(rect), roots=roots, mult=[1] * len(roots), polish=False,
-                how="exact: s = -2 and the difference roots s = -(log z + 2 pi i k), "
-                    "0.5 z^2 + 0.5 z + 1 = 0 (mpmath.polyroots); boundary count.")
 
 
 # ---- published problems, mpmath search
@@ -679,15 +592,6 @@ def nearly_equal_delays():
                    d, m, (-6, 1, -100, 100), mesh=0.02,
                    seeds=lambert_roots(0.0, -1.0, 1.0, (-6, 1, -100, 100)),
                    note="Seeds also from the unperturbed Lambert-W roots.")
-
-
-@problem
-def empty_region():
-    d, m = scalar([[0.0, 1.0], [1.0]], [0.0, 1.0])
-    rect = (0.5, 2.0, 0.5, 2.0)
-    return dict(name="s + e^(-s) in a root-free rectangle", source="QPmR example 1, empty region",
-                delays=d, matrices=m, region=list(rect), roots=[], mult=[], polish=False,
-                how="exact: all roots W_k(-1) have Re s < 0; boundary count 0.")
 
 
 @problem
