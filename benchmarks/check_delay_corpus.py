@@ -16,6 +16,10 @@ quasi-polynomial by permutation expansion when n <= 4, else QPmR is skipped), an
 * the same for QPmR (its repeated roots, within ``REL`` of each other, are merged into one
   root with that multiplicity), and the time ratio.
 
+Needs numpy, mpmath and qpmr in the running interpreter; the command may live in another
+venv, e.g. ``--command /work/venv-corpus-engine/bin/delay-roots``.  About 7 minutes in all, most
+of it QPmR (each QPmR run is stopped at ``--timeout`` too).
+
 A problem passes when every reference root is matched with its multiplicity, nothing is
 spurious, the count is right and the command exited 0.  The total line sums root units
 (roots counted with multiplicity) and passed problems.
