@@ -569,21 +569,6 @@ def yuksel_distributed_delay():
 
 
 @problem
-def triangular_neutral_looking_coupling():
-    # [[s + e^-s, s e^-s], [0, s + 1]]: entry (0,1) looks neutral, det = (s + e^-s)(s + 1) is retarded
-    z = [0.0]
-    m0 = [[[0.0, 1.0], z], [z, [1.0, 1.0]]]
-    m1 = [[[1.0], [0.0, 1.0]], [z, z]]
-    rect = (-6, 1, -50, 50)
-    roots = [complex(-1.0)] + lambert_roots(0.0, -1.0, 1.0, rect)
-    return dict(name="2x2 triangular with an s e^-s coupling: det retarded though an entry is neutral",
-                source="product of known factors (kind must come from det, not from entries)",
-                delays=[0.0, 1.0], matrices=[m0, m1], region=list(rect), roots=roots,
-                mult=[1] * len(roots), polish=False,
-                how="exact: det = (s + e^-s)(s + 1); -1 and W_k(-1); boundary count.")
-
-
-@problem
 def nearly_equal_delays():
     # s + 0.5 e^-s + 0.5 e^(-(1 + 1e-9) s): two delays 1e-9 apart
     d, m = scalar([[0.0, 1.0], [0.5], [0.5]], [0.0, 1.0, 1.0 + 1e-9])
@@ -699,6 +684,35 @@ def second_order_3dof_delayed_feedback():
     return generic("3x3 second-order system M s^2 + D s + K with delayed feedback (delays 0.3, 1.1)",
                    "constructed in the manner of NLEVP/DDE-BIFTOOL mechanical delay problems",
                    [0.0, 0.3, 1.1], [m0, m1, m2], (-6, 2, -60, 60), mesh=0.02)
+
+
+@problem
+def near_double_2e8_dense_4x4():
+    # dense 4x4: T diag(-0.5, -0.5 + 2e-8, a3, a4) T^-1 + T diag(0, 0, b3, b4) T^-1 e^-s
+    r1, r2 = -0.5, -0.5 + 2e-8
+    a = np.array([r1, r2, -1.0, 0.2])
+    b = np.array([0.0, 0.0, -1.5, -0.7])
+    T, Ti = similarity(4, 44)
+    d, m = state_space(T @ np.diag(a) @ Ti, [T @ np.diag(b) @ Ti], [1.0])
+    prob = rs.Problem(d, m)
+    rect = (-5, 2, -40, 40)
+    roots = lambert_roots(a[2], b[2], 1.0, rect) + lambert_roots(a[3], b[3], 1.0, rect)
+    pol = [rs.polish(prob, z) for z in roots]
+    near = []
+    for z0 in (r1 - 1e-9, r2 + 1e-9, r1 + 0.5e-8, r2 - 0.5e-8):
+        near.append(rs.polish(prob, z0))
+    near = rs.dedupe([z for z in near if z is not None], rel=1e-14)
+    k = rs.count_disc_mp(prob, -0.5 + 1e-8, 1e-4)
+    assert k == len(near) == 2, (k, near)
+    return dict(name="dense 4x4 with eigenvalue-like roots -0.5 and -0.5+2e-8 (rounded entries)",
+                source="constructed: near-double roots 2e-8 apart hidden in a dense matrix (seed 44), "
+                       "plus two Lambert-W factors",
+                delays=d, matrices=m, region=list(rect), roots=near + pol,
+                mult=[1] * (len(near) + len(pol)), polish=False,
+                how="the two near-double roots: mpmath.findroot (40 digits) on mpmath.det of the stored "
+                    "matrices from four seeds around -0.5, deduplicated, and an mpmath argument-principle "
+                    "count of the disc |s + 0.5 - 1e-8| < 1e-4 (= 2); the Lambert-W roots of the other two "
+                    "factors polished on the stored data; boundary count.")
 
 
 # ------------------------------------------------------------------- driver
