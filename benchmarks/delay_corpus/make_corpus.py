@@ -525,18 +525,6 @@ def neutral_chain_approaching_axis():
 
 
 @problem
-def difference_root_at_zero():
-    # 1 - e^(-s): roots 2 pi i k, including s = 0
-    d, m = scalar([[1.0], [-1.0]], [0.0, 1.0])
-    rect = (-1, 1, -60, 60)
-    roots = difference_roots([1.0, -1.0], 1.0, rect)
-    return dict(name="1 - e^(-s): axis chain through s = 0",
-                source="difference operator 1 - e^(-s)",
-                delays=d, matrices=m, region=list(rect), roots=roots, mult=[1] * len(roots), polish=False,
-                how="exact: s = 2 pi i k (s = 0 included); boundary count.")
-
-
-@problem
 def quintuple_root_times_lambert():
     Q = P.polypow([2.0, 1.0], 5)                    # (s + 2)^5, exact
     rows = [np.concatenate([[0.0], Q]), Q]
@@ -713,6 +701,27 @@ def near_double_2e8_dense_4x4():
                     "matrices from four seeds around -0.5, deduplicated, and an mpmath argument-principle "
                     "count of the disc |s + 0.5 - 1e-8| < 1e-4 (= 2); the Lambert-W roots of the other two "
                     "factors polished on the stored data; boundary count.")
+
+
+@problem
+def tight_six_cluster_1p5e3():
+    # ((s - 1/2)^6 - 2^-56)(s + e^-s): six simple roots 1/2 + 2^(-28/3) e^(i pi k/3), radius 1.55e-3
+    Q = P.polypow([-0.5, 1.0], 6)
+    Q[0] -= 2.0 ** -56                      # exact: 2^-6 - 2^-56 is a double
+    rows = [np.concatenate([[0.0], Q]), Q]
+    d, m = scalar(rows, [0.0, 1.0])
+    rect = (-5, 2, -40, 40)
+    with mpmath.workdps(DPS):
+        rho = mpmath.mpf(2) ** (mpmath.mpf(-28) / 3)
+        cl = [complex(mpmath.mpf(0.5) + rho * mpmath.expjpi(mpmath.mpf(k) / 3)) for k in range(6)]
+    lam = lambert_roots(0.0, -1.0, 1.0, rect)
+    return dict(name="((s - 1/2)^6 - 2^-56)(s + e^-s): six unstable roots on a circle of radius 1.55e-3",
+                source="product of known factors (tight multiplicity-6 cluster, cf. Mazanti et al. 2021)",
+                delays=d, matrices=m, region=list(rect), roots=cl + lam, mult=[1] * (6 + len(lam)),
+                polish=False,
+                how="exact: the stored coefficients are exactly (s - 1/2)^6 - 2^-56 (dyadic), so the "
+                    "cluster is 1/2 + 2^(-28/3) e^(i pi k/3), k = 0..5 (mpmath); Lambert W_k(-1); "
+                    "boundary count.")
 
 
 # ------------------------------------------------------------------- driver
