@@ -612,6 +612,15 @@ def strip_counts(sysm: DelaySystem, mu_centre: np.ndarray, sigma_left: ArrayLike
     P = sysm.mechanical_poles()[:, None, :]
     lead = np.abs(sysm.D[:, -1])[:, None]
     absA = np.abs(Rc)
+    # partial fractions R/D = sum_i res_i/(s - p_i) (simple poles): |R/D| <= sum |res_i|/dist_i,
+    # tight next to a single pole where the coefficient majorant of R is not
+    poles = sysm.mechanical_poles()
+    with np.errstate(divide="ignore", invalid="ignore"):
+        res = _row_polyval(Rc, poles) / _row_polyval(_row_polyder(sysm.D), poles)
+        sep = np.abs(poles[:, :, None] - poles[:, None, :]) + np.where(
+            np.eye(poles.shape[1], dtype=bool), np.inf, 0.0)
+        simple = (sep.min(axis=(1, 2)) > POLE_SEPARATION * np.abs(poles).max(axis=1))
+    abs_res = np.where(simple[:, None] & np.isfinite(res), np.abs(res) * (1 + RESIDUE_SAFETY), np.inf)
     xL, xR = np.exp(-TWO_PI * sL), np.exp(-TWO_PI * sR)
     # |g0| from below on each edge
     ac = np.abs(c)
@@ -630,7 +639,8 @@ def strip_counts(sysm: DelaySystem, mu_centre: np.ndarray, sigma_left: ArrayLike
         dist = _segment_distances(P, x0[..., None], x1[..., None], ya[..., None], yb[..., None])
         Dlow = lead * np.prod(POLE_DISTANCE_SAFETY * dist, axis=-1)
         with np.errstate(divide="ignore", invalid="ignore"):
-            Hb = Abound / Dlow                          # |R/D| on the edge
+            Hb = np.minimum(Abound / Dlow,                # |R/D| on the edge, the better bound
+                            np.sum(abs_res[:, None, :] / (POLE_DISTANCE_SAFETY * dist), axis=-1))
             if sysm.has_patch:
                 cmax = np.cosh(phi * np.maximum(np.abs(x0), np.abs(x1))) ** 2
                 dist_c = np.maximum.reduce([np.hypot(x0, ya - k), np.hypot(x0, yb - k),
@@ -648,6 +658,23 @@ def strip_counts(sysm: DelaySystem, mu_centre: np.ndarray, sigma_left: ArrayLike
     Pr, Pi = sysm.mechanical_poles().real[:, None, :], sysm.mechanical_poles().imag[:, None, :]
     inside = (Pr > sL[..., None]) & (Pr < sR[..., None]) & (Pi > y0[..., None]) & (Pi < y1[..., None])
     return StripCount(count=zeros_g0 + inside.sum(-1), ok=ok, margin=margin)
+
+
+POLE_SEPARATION = 1e-6      # poles closer than this (relative): no partial-fraction bound
+RESIDUE_SAFETY = 1e-6       # relative margin on residues computed in double precision
+
+
+def _row_polyval(c, z):
+    """Row polynomials c (B, n) ascending at points z (B, m)."""
+    out = np.zeros(z.shape, dtype=complex)
+    for i in range(c.shape[-1] - 1, -1, -1):
+        out = out * z + c[:, i:i + 1]
+    return out
+
+
+def _row_polyder(c):
+    """Derivative of row polynomials (B, n) ascending."""
+    return c[:, 1:] * np.arange(1, c.shape[-1])
 
 
 def _poly_abs_bound(absc, R):

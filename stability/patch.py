@@ -34,7 +34,8 @@ from numpy.typing import ArrayLike
 __all__ = ["PATCH_PRESSURES", "patch_angle", "patch_filter", "patch_filter_bound"]
 
 PATCH_PRESSURES = ("uniform", "parabolic")
-SERIES_RADIUS = 2.0        # |z| below which the Taylor series is used (no cancellation)
+SERIES_RADIUS = {"uniform": 0.1, "parabolic": 2.0}   # |z| below which the series is used: the
+# parabolic closed form cancels up to |z| ~ 2, sinh(z)/z only as z -> 0
 SERIES_TERMS = 20          # terms of the series in z^2: error < 2^40/41! ~ 3e-38 at |z| = 2
 
 
@@ -104,7 +105,7 @@ def patch_filter(s: ArrayLike, phi: ArrayLike, pressure: str = "uniform"):
     s = np.asarray(s, dtype=complex)
     phi = np.asarray(phi, dtype=float)
     z = phi * s
-    small = np.abs(z) < SERIES_RADIUS
+    small = np.abs(z) < SERIES_RADIUS[pressure]
     zs = np.where(small, 1.0, z)                  # the closed forms away from 0
     with np.errstate(over="ignore", invalid="ignore"):
         sh, ch = np.sinh(zs), np.cosh(zs)

@@ -411,6 +411,8 @@ def mechanical_stage(sysm: DelaySystem, sigma_min: float, K: float,
     conv = np.zeros(s.shape, bool)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         for _ in range(3 * NEWTON_STEPS):
+            if conv.all():
+                break
             f, df = sysm.det_A(s, rows_c)
             step = np.where(f == 0, 0.0, f / df)
             step[conv] = 0.0
@@ -725,24 +727,37 @@ def completeness_stage(sysm: DelaySystem, chain: ChainStage, mech_in: Mechanical
 
 
 def _deflate_duplicates(sysm, starts, s, conv, rows, chain):
-    """Rerun the mechanical starts that found a chain root or a root found before, deflated."""
-    known = [chain[rows]]                         # (n, kmax + 1) per start
+    """Rerun the mechanical starts that found a chain root or a root found before, deflated.
+
+    The starts are compared within their own row only (sorted by row, a few per row).
+    """
     dup = np.zeros(s.size, bool)
     with np.errstate(invalid="ignore"):
         dup |= (np.abs(s[:, None] - chain[rows]) < DUPLICATE_DISTANCE).any(axis=1)
-        same_row = rows[:, None] == rows[None, :]
-        earlier = np.tril(np.ones((s.size, s.size), bool), k=-1)
-        close = np.abs(s[:, None] - s[None, :]) < DUPLICATE_DISTANCE
-        dup |= (same_row & earlier & close).any(axis=1)
+    order = np.argsort(rows, kind="stable")          # starts of one row are contiguous
+    rs, ss = rows[order], s[order]
+    width = int(np.bincount(rs).max()) if rs.size else 0
+    same = np.zeros((s.size, max(width, 1)), bool)   # equal to an earlier start of its row
+    for off in range(1, width):
+        a, b = np.arange(s.size - off), np.arange(off, s.size)
+        m = rs[a] == rs[b]
+        same[order[b[m]], off] = np.abs(ss[b[m]] - ss[a[m]]) < DUPLICATE_DISTANCE
+    dup |= same.any(axis=1)
     if not dup.any():
         return s, conv
     j = np.flatnonzero(dup)
-    others = np.where(same_row[j] & ~np.eye(s.size, dtype=bool)[j], s[None, :], np.nan)
-    R = np.concatenate([known[0][j], others, np.conj(known[0][j])], axis=1)   # deflated roots
+    others = np.array([s[(rows == rows[i]) & (np.arange(s.size) != i)] for i in j], dtype=object)
+    wmax = max((len(o) for o in others), default=0)
+    other = np.full((j.size, wmax), np.nan + 0j)
+    for q, o in enumerate(others):
+        other[q, :len(o)] = o
+    R = np.concatenate([chain[rows[j]], other, np.conj(chain[rows[j]])], axis=1)   # deflated roots
     z = starts[j].copy()
     ok = np.zeros(j.size, bool)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         for _ in range(3 * NEWTON_STEPS):
+            if ok.all():
+                break
             f, df = sysm.det_A(z, rows[j])
             corr = np.nansum(1.0 / (z[:, None] - R), axis=1)
             step = 1.0 / (df / f - corr)
