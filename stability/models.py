@@ -69,14 +69,27 @@ def spots_eq28(speed: ArrayLike, r: ArrayLike, fn: ArrayLike) -> np.ndarray:
     return 7.2 * math.pi * np.asarray(r) * np.asarray(fn) / np.asarray(speed, dtype=float)
 
 
+@dataclass(frozen=True, eq=False)
 class ModelBase:
     """Behaviour shared by every model (parameters, replace, the wear law, Magic Formula).
 
     The tyre, the quarter car and any :class:`~stability.vehicle.VehicleModel` derive
-    from it; its parameters are those of ``MODEL_KEYS[kind]``.
+    from it; their own parameters are those of ``MODEL_KEYS[kind]``.  The fields here
+    are common to all: the Magic Formula, the wear-law settings and pins, the contact
+    patch (MODEL.md sections 3, 4, 10-12) and the set's name.
     """
 
-    kind: str = ""
+    mf: MagicFormula = field(default_factory=MagicFormula)
+    Cwear: float | None = None
+    wear_law: str = "veen"
+    uniform_wear: float | None = None
+    a_s: float | None = None
+    a_c: float | None = None
+    patch_length: float = 0.0
+    patch_pressure: str = "uniform"
+    kappa_pin: float | None = None
+    name: str = "model"
+    kind = ""                       # "tyre", "quarter-car" or "vehicle" (class attribute)
 
     def __post_init__(self):
         for name in MODEL_KEYS[self.kind]:
@@ -344,15 +357,6 @@ class TyreModel(ModelBase):
     alpha: float = -1.0
     gamma: float = 0.0
     g: float = 9.81
-    mf: MagicFormula = field(default_factory=MagicFormula)
-    Cwear: float | None = None
-    wear_law: str = "veen"
-    uniform_wear: float | None = None
-    a_s: float | None = None
-    a_c: float | None = None
-    patch_length: float = 0.0
-    patch_pressure: str = "uniform"
-    kappa_pin: float | None = None
     name: str = "thesis-tyre"
     kind = "tyre"
 
@@ -449,15 +453,6 @@ class QuarterCarModel(ModelBase):
     alpha: float = -1.0
     gamma: float = 0.0
     g: float = 9.81
-    mf: MagicFormula = field(default_factory=MagicFormula)
-    Cwear: float | None = None
-    wear_law: str = "veen"
-    uniform_wear: float | None = None
-    a_s: float | None = None
-    a_c: float | None = None
-    patch_length: float = 0.0
-    patch_pressure: str = "uniform"
-    kappa_pin: float | None = None
     name: str = "thesis-quarter-car"
     kind = "quarter-car"
 

@@ -24,7 +24,7 @@ is an exact, neutral root).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace as _dc_replace
+from dataclasses import dataclass, replace as _dc_replace
 from functools import cached_property
 import math
 
@@ -32,7 +32,6 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .errors import ParameterError
-from .magic_formula import MagicFormula
 from .models import MODELS, ModelBase
 from .wear import sueoka_kappa, wear_coefficient
 
@@ -108,15 +107,6 @@ class VehicleModel(ModelBase):
     alpha: float = -1.0
     gamma: float = 0.0
     g: float = 9.81
-    mf: MagicFormula = field(default_factory=MagicFormula)
-    Cwear: float | None = None
-    wear_law: str = "veen"
-    uniform_wear: float | None = None
-    a_s: float | None = None
-    a_c: float | None = None
-    patch_length: float = 0.0
-    patch_pressure: str = "uniform"
-    kappa_pin: float | None = None
     name: str = "vehicle"
     kind = "vehicle"
 
