@@ -47,6 +47,7 @@ CROSS_CHECK_DURATION = 30.0      # s of exactly linear simulation per speed
 STUDY_PARAMETERS = {
     "tyre": ["mb", "cb", "cr", "kb"],
     "quarter-car": ["mb", "ma", "ms", "cb", "cr", "cs", "kb", "ks"],
+    "vehicle": ["Fn0", "nu"],            # a vehicle's mechanics are its K: vary the load and wear
 }
 STUDY_ANGLES = {"alpha": [0.0, -2.5], "gamma": [-1.0, -2.5]}
 
@@ -327,8 +328,9 @@ def _loop_lines(m) -> list:
         vehicle = ["vehicle: K(lambda) [N/m], descending powers of lambda [rad/s]:",
                    *("  " + part for part in textwrap.wrap(f"numerator {num}", 88)),
                    *("  " + part for part in textwrap.wrap(f"denominator {den}", 88)),
-                   f"  K(inf) = {m.K_inf:.6g} N/m; modes " + ", ".join(f"{p:.4g}" for p in m.poles())
-                   + " rad/s"]
+                   *("  " + part for part in textwrap.wrap(
+                       f"K(inf) = {m.K_inf:.6g} N/m; modes " + ", ".join(f"{p:.4g}" for p in m.poles())
+                       + " rad/s", 88))]
     else:
         vehicle = [f"vehicle: the thesis' {m.kind} model (K = cr*(1 - cr*adj11/det M), MODEL.md 10)"]
     if float(np.max(m.patch_length)) > 0:
@@ -355,7 +357,8 @@ def _title_page(fig, data: ReportData):
              f"spot numbers 1..{int(data.map.k[-1])}",
              f"Cwear = {float(m.cwear):.6g} (eq. 3.22), kappa = {float(m.kappa):.6g} m/N, "
              f"Fn0 = {float(m.Fn0):.1f} N",
-             f"belt frequency fn = {float(m.fn):.3f} Hz (eq. 4.4)"]
+             (f"belt frequency fn = {float(m.fn):.3f} Hz (eq. 4.4)" if m.kind != "vehicle" else
+              f"highest modal frequency |p|/(2 pi) = {float(m.fn):.3f} Hz")]
     lines += _loop_lines(m)
     if m.kind == "quarter-car":
         f = m.modal_frequencies()

@@ -50,7 +50,8 @@ if TYPE_CHECKING:
 
     from .models import QuarterCarModel, TyreModel
 
-DEFAULT_OMEGA_MAX = {"tyre": 10.5, "quarter-car": 15.5}   # just above the thesis' plot ranges 10, 15
+DEFAULT_OMEGA_MAX = {"tyre": 10.5, "quarter-car": 15.5,   # just above the thesis' plot ranges 10, 15
+                     "vehicle": 15.5}
 THESIS_VIEW_POINTS = 8001    # uniform samples of the thesis view (about 400 per unit of omega)
 AXIS_TOL = 1e-300            # a contour point is on the left edge when its Re s equals sigma_left
 HALF_INTEGER_TOL = 1e-12     # omega_max must be a half-integer to this tolerance

@@ -27,7 +27,8 @@ if TYPE_CHECKING:
 __all__ = ["plot_roots", "plot_map", "plot_locus", "plot_locus_thesis", "plot_locus_zoom",
            "plot_locus_normalised", "plot_locus_phase", "plot_chart"]
 
-THESIS_RANGE = {"tyre": 10.0, "quarter-car": 15.0}   # |omega| of thesis Figs 3.16 and 3.22
+THESIS_RANGE = {"tyre": 10.0, "quarter-car": 15.0,   # |omega| of thesis Figs 3.16 and 3.22
+                "vehicle": 15.0}
 
 
 def plot_roots(rootset: RootSet, ax: Axes | None = None, index: int | tuple = ()) -> Axes:
@@ -198,7 +199,7 @@ def plot_locus(locus: Locus, fig: Figure | None = None, thesis_range: float | No
 def _thesis_data(locus, thesis_range):
     W = THESIS_RANGE[locus.model.kind] if thesis_range is None else thesis_range
     sel = np.abs(locus.axis_omega) <= W
-    unit = "N/m" if locus.model.kind == "tyre" else "(N/m)$^3$"
+    unit = {"tyre": "N/m", "quarter-car": "(N/m)$^3$"}.get(locus.model.kind, "units of den K")
     return W, locus.axis_det_A[sel], unit
 
 

@@ -197,3 +197,15 @@ def test_bad_vehicle_files_exit_2(tmp_path, capsys, body, words):
     err = capsys.readouterr().err
     assert code == 2 and err.count("\n") == 1 and words in err
     assert not (tmp_path / "m.png").exists()
+
+
+def test_report_of_a_vehicle(tmp_path):
+    from pypdf import PdfReader
+    from reports import build_report
+    v = vehicle_like(QCAR, quarter_car_ss(QCAR, CAB), name="cab")
+    path = tmp_path / "r.pdf"
+    data = build_report([v], path, 100, 130, speeds=[112.0], dv=5.0, kmax=6, progress=False)
+    text = PdfReader(str(path)).pages[0].extract_text()
+    assert "vehicle: K(lambda)" in text and f"kappa = {v.kappa:.6g} m/N" in text
+    cross = data[0].cross[0]
+    assert cross.agree, cross.verdict          # roots, winding and simulation agree for the vehicle
