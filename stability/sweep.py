@@ -18,11 +18,11 @@ import math
 
 import numpy as np
 
-from .bands import Band, chain_bands
+from .bands import Band, BandSearch, chain_bands
 from .characteristic import TWO_PI, DelaySystem
 from .errors import ParameterError
 from .progress import Progress
-from .roots import KMAX_LIMIT, find_roots
+from .roots import KMAX_LIMIT, UNDAMPED_TOL, find_roots
 from .rootset import RootSet, concat_rootsets
 
 __all__ = ["Band", "StabilityMap", "stability_map", "speed_grid", "check_sweep_arguments"]
@@ -268,7 +268,10 @@ def stability_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 
         rs = concat_rootsets(parts)
         failed = [float(V[i]) for i in np.flatnonzero(rs.failed)]
         failures = {float(V[i[0]]): msgs for i, msgs in rs.messages.items() if rs.failed[i[0]]}
-        found = chain_bands(sysm, float(vmin), float(vmax), kmax, grid=V, re_grid=rs.chain[:, 1:].real)
+        poles = np.ravel(sysm.physical_poles())
+        undamped = bool(np.any(np.abs(poles.real) <= UNDAMPED_TOL * np.abs(poles)))
+        found = (chain_bands(sysm, float(vmin), float(vmax), kmax, grid=V, re_grid=rs.chain[:, 1:].real)
+                 if not undamped else BandSearch(bands=[], curves={}, edges={}))
         bands, curves = found.bands, found.curves
         for k, a, b in found.unresolved:      # never silent: the interval is a failure
             v = float(V[np.argmin(np.abs(V - 0.5 * (a + b)))])
@@ -281,7 +284,10 @@ def stability_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 
         bar.update(1)
     finally:
         bar.close()
-    more, more_curves = _off_chain_bands(sysm, rs, V, kmax, sigma_min)
+    more, more_curves = _off_chain_bands(sysm, rs, V, kmax, sigma_min, with_chain=undamped)
+    if undamped:                                # every band from the certified roots
+        curves = more_curves.get("chain", {})
+        more_curves = more_curves.get("off-chain", {})
     bands = sorted(bands + more, key=lambda b: (b.k, b.v_from))
     real_root = rs.chain[:, 0].real.copy()
     result = StabilityMap(model=model, velocities=V, k=np.arange(1, kmax + 1),
@@ -299,8 +305,10 @@ def stability_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 
     return result
 
 
-def _unstable_off_chain(rs, i, real_unstable=None):
+def _unstable_off_chain(rs, i, real_unstable=None, with_chain=False):
     """(label k, branch, root) of every unstable root at grid row i that is not on the chain.
+
+    With ``with_chain`` the chain roots k >= 1 are included too, as (k, "chain").
 
     Off-chain: roots of ``RootSet.mechanical`` with Re s > 0 and Im s > 0, labelled with
     their nearest spot number max(1, round(Im s)).  Real: the real chain root (k = 0;
@@ -309,6 +317,9 @@ def _unstable_off_chain(rs, i, real_unstable=None):
     out = []
     if (rs.unstable[i, 0] if real_unstable is None else real_unstable[i]):
         out.append((0, "real", complex(rs.chain[i, 0])))
+    if with_chain:
+        unstable = rs.unstable[i]
+        out += [(int(k), "chain", complex(rs.chain[i, k])) for k in np.flatnonzero(unstable) if k > 0]
     for z in np.atleast_1d(rs.mechanical[i]):
         if not np.isfinite(z) or not z.real > 0:
             continue
@@ -319,7 +330,7 @@ def _unstable_off_chain(rs, i, real_unstable=None):
     return out
 
 
-def _off_chain_bands(sysm, rs, V, kmax, sigma_min):
+def _off_chain_bands(sysm, rs, V, kmax, sigma_min, with_chain=False):
     """Bands of the unstable roots the wear chain does not hold (off-chain and real).
 
     Every unstable root that the argument-principle count sees becomes part of a
@@ -333,13 +344,18 @@ def _off_chain_bands(sysm, rs, V, kmax, sigma_min):
     chain has: a peak narrower than the grid step can be missed there, never its
     band).
 
+    With ``with_chain`` (undamped mechanics, where the chain's closed-form edges do not
+    apply: a chain root at resonance leaves its branch) the chain roots' bands are built
+    the same way, from the certified roots.
+
     Returns
     -------
     bands : list of Band
     curves : dict k -> list of (V, growth per revolution, Im s) for the chart
+        (with ``with_chain``: a dict branch -> such a dict)
     """
     real_unstable = rs.unstable[:, 0]              # the mask once, not once per speed
-    rows = [_unstable_off_chain(rs, i, real_unstable) for i in range(V.size)]
+    rows = [_unstable_off_chain(rs, i, real_unstable, with_chain) for i in range(V.size)]
     labels = sorted({(k, br) for r in rows for k, br, _ in r})
     bands, curves = [], {}
     if not labels:
@@ -356,7 +372,8 @@ def _off_chain_bands(sysm, rs, V, kmax, sigma_min):
             (k, branch) of the band.
         """
         trial = find_roots(sysm, float(v), kmax=kmax, sigma_min=sigma_min)
-        here = [z for k, br, z in _unstable_off_chain(_row0(trial), 0) if (k, br) == label]
+        here = [z for k, br, z in _unstable_off_chain(_row0(trial), 0, with_chain=with_chain)
+                if (k, br) == label]
         return len(here), max((z.real for z in here), default=-math.inf), here
 
     for label in labels:
@@ -400,7 +417,8 @@ def _off_chain_bands(sysm, rs, V, kmax, sigma_min):
                 if k >= 1:
                     vb = np.array([t[0] for t in pts])
                     zb = np.array([t[1] for t in pts])
-                    curves.setdefault(k, []).append(
+                    target = curves.setdefault(branch, {}) if with_chain else curves
+                    target.setdefault(k, []).append(
                         (vb, np.expm1(TWO_PI * np.maximum(zb.real, 0.0)), zb.imag))
     return bands, curves
 

@@ -209,3 +209,18 @@ def test_report_of_a_vehicle(tmp_path):
     assert "vehicle: K(lambda)" in text and f"kappa = {v.kappa:.6g} m/N" in text
     cross = data[0].cross[0]
     assert cross.agree, cross.verdict          # roots, winding and simulation agree for the vehicle
+
+
+def test_undamped_tyre_map_has_its_bands_from_the_certified_roots():
+    # kb = 0: the belt mode is undamped; at resonance the chain root leaves its branch, so the
+    # closed-form edges do not apply and every band comes from the certified roots
+    m = TYRE.replace(kb=0.0)
+    mp = stability_map(m, 30, 45, dv=0.5, kmax=15, progress=False)
+    assert not mp.failed_velocities and mp.band_mismatches() == []
+    assert {b.branch for b in mp.bands} == {"chain", "off-chain"}
+    for b in mp.bands:              # each edge is a sign change of a certified root
+        if b.open_from or b.branch != "chain":
+            continue
+        lo = find_roots(m, b.v_from - 1e-5, kmax=15)
+        hi = find_roots(m, b.v_from + 1e-5, kmax=15)
+        assert not lo.unstable[b.k] and hi.unstable[b.k]
