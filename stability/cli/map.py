@@ -55,9 +55,9 @@ def _main(argv) -> int:
         print(result.bands_table())
         print(f"chart: {args.out}")
     if not result.converged:
-        sys.stderr.write(f"{PROG}: warning: {len(result.failed_velocities)} speed(s) failed the "
-                         f"completeness check, {result.uncertified} root(s) uncertified "
-                         "(see failed_velocities/failures in --json)\n")
+        sys.stderr.write(f"{PROG}: warning: {len(result.failed_velocities)} speed(s) failed a check "
+                         f"(convergence, completeness or bands against counts), {result.uncertified} "
+                         "root(s) uncertified (see failed_velocities/failures in --json)\n")
         return 3
     return 0
 
