@@ -28,7 +28,8 @@ import math
 
 import numpy as np
 
-from .characteristic import KMH, TWO_PI, DelaySystem, polyval
+from .characteristic import KMH, TWO_PI, DelaySystem
+from .polynomials import polyval
 from .roots import chain_root
 
 __all__ = ["Band", "unit_crossings", "crossing_grid", "chain_bands", "BandSearch"]

@@ -31,7 +31,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .errors import ConvergenceError
-from .characteristic import TWO_PI, polyder, polyval
+from .characteristic import TWO_PI
+from .polynomials import polyder, polyval
 
 if TYPE_CHECKING:
     import mpmath

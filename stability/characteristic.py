@@ -31,6 +31,7 @@ from numpy.typing import ArrayLike
 
 from .errors import ParameterError
 from .patch import patch_angle, patch_filter
+from .polynomials import polyder, polymul, polyval
 
 if TYPE_CHECKING:
     from .models import QuarterCarModel, TyreModel
@@ -40,72 +41,6 @@ KMH = 1.0 / 3.6          # (km/h) -> (m/s)
 
 
 # ----------------------------------------------------------------- polynomials
-def polyval(c: np.ndarray, s: ArrayLike) -> np.ndarray:
-    """Evaluate polynomials with ascending coefficients ``c[..., i]`` at ``s`` (Horner).
-
-    Parameters
-    ----------
-    c : np.ndarray
-        Ascending coefficients along the last axis (units of the polynomial per unit
-        of ``s`` to the power i); leading axes broadcast against ``s``.
-    s : array_like
-        Evaluation points, real or complex (any unit consistent with ``c``).
-
-    Returns
-    -------
-    np.ndarray
-        sum_i c[..., i] * s**i, shape ``broadcast(c.shape[:-1], s.shape)``.
-    """
-    n = c.shape[-1]
-    if n == 1:
-        return c[..., 0] * np.ones_like(s)
-    out = c[..., -1] * s + c[..., -2]
-    for i in range(n - 3, -1, -1):
-        out = out * s + c[..., i]
-    return out
-
-
-def polyder(c: np.ndarray) -> np.ndarray:
-    """Derivative of ascending-coefficient polynomials along the last axis.
-
-    Parameters
-    ----------
-    c : np.ndarray
-        Ascending coefficients along the last axis, length n.
-
-    Returns
-    -------
-    np.ndarray
-        Ascending coefficients of the derivative, length n - 1 (zeros of length 1 for a
-        constant).
-    """
-    n = c.shape[-1]
-    if n == 1:
-        return np.zeros_like(c)
-    return c[..., 1:] * np.arange(1, n)
-
-
-def polymul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Product of ascending-coefficient polynomials (broadcast over leading axes).
-
-    Parameters
-    ----------
-    a, b : np.ndarray
-        Ascending real coefficients along the last axis, lengths na and nb.
-
-    Returns
-    -------
-    np.ndarray
-        Ascending coefficients of a*b, length na + nb - 1.
-    """
-    na, nb = a.shape[-1], b.shape[-1]
-    shape = np.broadcast_shapes(a.shape[:-1], b.shape[:-1]) + (na + nb - 1,)
-    out = np.zeros(shape)
-    for i in range(na):
-        out[..., i:i + nb] += a[..., i:i + 1] * b
-    return out
-
-
 def _stack(*cs):
     sh = np.broadcast_shapes(*(np.shape(c) for c in cs))
     return np.stack([np.broadcast_to(np.asarray(c, dtype=float), sh) for c in cs], axis=-1)

@@ -36,6 +36,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .characteristic import TWO_PI, compact_rows
+from .polynomials import polyval
 
 if TYPE_CHECKING:
     from .characteristic import DelaySystem
@@ -616,7 +617,7 @@ def strip_counts(sysm: DelaySystem, mu_centre: np.ndarray, sigma_left: ArrayLike
     # tight next to a single pole where the coefficient majorant of R is not
     poles = sysm.mechanical_poles()
     with np.errstate(divide="ignore", invalid="ignore"):
-        res = _row_polyval(Rc, poles) / _row_polyval(_row_polyder(sysm.D), poles)
+        res = polyval(Rc[:, None, :], poles) / polyval(sysm.dD[:, None, :], poles)
         sep = np.abs(poles[:, :, None] - poles[:, None, :]) + np.where(
             np.eye(poles.shape[1], dtype=bool), np.inf, 0.0)
         simple = (sep.min(axis=(1, 2)) > POLE_SEPARATION * np.abs(poles).max(axis=1))
@@ -635,7 +636,7 @@ def strip_counts(sysm: DelaySystem, mu_centre: np.ndarray, sigma_left: ArrayLike
     margin = np.full((B, kmax + 1), np.inf)
     for x0, x1, ya, yb, smin, g0 in edges:
         R = np.maximum.reduce([np.hypot(x0, ya), np.hypot(x0, yb), np.hypot(x1, ya), np.hypot(x1, yb)])
-        Abound = _poly_abs_bound(absA, R)
+        Abound = polyval(absA[:, None, :], R)     # sum_i |c_i| R^i
         dist = _segment_distances(P, x0[..., None], x1[..., None], ya[..., None], yb[..., None])
         Dlow = lead * np.prod(POLE_DISTANCE_SAFETY * dist, axis=-1)
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -664,22 +665,3 @@ POLE_SEPARATION = 1e-6      # poles closer than this (relative): no partial-frac
 RESIDUE_SAFETY = 1e-6       # relative margin on residues computed in double precision
 
 
-def _row_polyval(c, z):
-    """Row polynomials c (B, n) ascending at points z (B, m)."""
-    out = np.zeros(z.shape, dtype=complex)
-    for i in range(c.shape[-1] - 1, -1, -1):
-        out = out * z + c[:, i:i + 1]
-    return out
-
-
-def _row_polyder(c):
-    """Derivative of row polynomials (B, n) ascending."""
-    return c[:, 1:] * np.arange(1, c.shape[-1])
-
-
-def _poly_abs_bound(absc, R):
-    """sum_i |c_i| * R^i for rows of coefficients (B, n) and radii R (B, m): (B, m)."""
-    out = np.zeros(R.shape)
-    for i in range(absc.shape[-1] - 1, -1, -1):
-        out = out * R + absc[:, i:i + 1]
-    return out

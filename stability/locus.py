@@ -39,7 +39,8 @@ import warnings
 
 import numpy as np
 
-from .characteristic import DelaySystem, polyval
+from .characteristic import DelaySystem
+from .polynomials import polyval
 from .counting import axis_setup, contour_features, count_positive_real_roots, rhp_count
 from .roots import find_roots
 from .errors import ParameterError

@@ -46,7 +46,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .certify import krawczyk_mp, polish_mp, rouche_double
-from .characteristic import TWO_PI, DelaySystem, compact_rows, polyval
+from .characteristic import TWO_PI, DelaySystem, compact_rows
+from .polynomials import polyval
 from .counting import (axis_setup, contour_features, count_positive_real_roots, region_count,
                        rhp_count, strip_counts)
 from .errors import ConvergenceError, ParameterError

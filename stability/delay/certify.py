@@ -30,6 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ..polynomials import polyder, polyval
 from .evaluate import MpFunction, evaluate, evaluate_mp
 from .problem import DelayProblem
 
@@ -471,8 +472,9 @@ def rouche_scalar(problem: DelayProblem, s0: ArrayLike, rho: ArrayLike) -> np.nd
     F0 = np.sum(p0 * E, axis=1)
     F1 = np.sum((p1 - tau * p0) * E, axis=1)
     aE = np.abs(E)
-    absval = _horner_abs(c, s0)                               # (N, m): sum |c_k| |s0|^k
-    dabs = _horner_abs(c[:, 1:] * np.arange(1, d + 1), s0) if d >= 1 else np.zeros_like(absval)
+    x = np.abs(s0)[:, None]
+    absval = polyval(np.abs(c), x)                            # (N, m): sum |c_k| |s0|^k
+    dabs = polyval(np.abs(polyder(c)), x)
     g = d + 4 + tau * np.abs(s0)[:, None]
     e0 = SAFETY * EPS * np.sum(g * absval * aE, axis=1)
     e1 = SAFETY * EPS * np.sum(g * (dabs + tau * absval) * aE, axis=1)
@@ -502,11 +504,3 @@ def rouche_scalar(problem: DelayProblem, s0: ArrayLike, rho: ArrayLike) -> np.nd
     M2 = np.sum(Emax * (bound(2) + 2 * tau * bound(1) + tau ** 2 * bound(0)), axis=1)
     return (np.abs(F0) + e0 + 0.5 * rho ** 2 * M2 < rho * (np.abs(F1) - e1)) & (rho > 0)
 
-
-def _horner_abs(c, s0):
-    a = np.abs(c)
-    x = np.abs(s0)[:, None]
-    out = np.broadcast_to(a[:, -1], (s0.size, a.shape[0])).copy()
-    for k in range(a.shape[-1] - 2, -1, -1):
-        out = out * x + a[:, k]
-    return out

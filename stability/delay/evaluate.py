@@ -27,6 +27,7 @@ import mpmath
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ..polynomials import polyder, polyval
 from .problem import DelayProblem
 
 __all__ = ["Values", "evaluate", "evaluate_mp", "residual"]
@@ -60,33 +61,23 @@ class Values:
     relerr: np.ndarray
 
 
-def _horner(c, s):
-    """c (..., d+1) ascending, s (N,) -> (..., N)."""
-    out = np.broadcast_to(c[..., -1:], c.shape[:-1] + (1,)) * np.ones_like(s)
-    for k in range(c.shape[-1] - 2, -1, -1):
-        out = out * s + c[..., k:k + 1]
-    return out
-
-
-def _polyder(c):
-    d = c.shape[-1] - 1
-    if d == 0:
-        return np.zeros_like(c)
-    return c[..., 1:] * np.arange(1, d + 1)
+def _rows_at(c, s):
+    """Polynomials c (..., d+1) ascending at every point s (N,): (..., N)."""
+    return polyval(c[..., None, :], s)
 
 
 def _scalar(problem, s):
     c = problem.coefs[:, 0, 0, :]                       # (m, d+1)
     tau = problem.delays[:, None]
-    P = _horner(c, s)
-    dP = _horner(_polyder(c), s)
+    P = _rows_at(c, s)
+    dP = _rows_at(polyder(c), s)
     ex = -tau * s[None, :]
     shift = ex.real.max(axis=0)
     E = np.exp(ex - shift)
     g = np.sum(P * E, axis=0)
     dg = np.sum((dP - tau * P) * E, axis=0)
     aE = np.abs(E)
-    maj = np.sum((c.shape[-1] + 2 + tau * np.abs(s)) * _horner(np.abs(c), np.abs(s)) * aE, axis=0)
+    maj = np.sum((c.shape[-1] + 2 + tau * np.abs(s)) * _rows_at(np.abs(c), np.abs(s)) * aE, axis=0)
     with np.errstate(divide="ignore", invalid="ignore"):
         ag = np.abs(g)
         logabs = shift + np.log(ag)
@@ -102,11 +93,11 @@ def _matrix_block(problem, s):
     ex = -tau[:, None] * s[None, :]                      # (m, N)
     shift = ex.real.max(axis=0)
     E = np.exp(ex - shift)                               # (m, N)
-    P = _horner(c, s)                                    # (m, n, n, N)
-    dP = _horner(_polyder(c), s)
+    P = _rows_at(c, s)                                   # (m, n, n, N)
+    dP = _rows_at(polyder(c), s)
     M = np.einsum("iabN,iN->Nab", P, E)
     dM = np.einsum("iabN,iN->Nab", dP - tau[:, None, None, None] * P, E)
-    Pabs = _horner(np.abs(c), np.abs(s))
+    Pabs = _rows_at(np.abs(c), np.abs(s))
     Eabs = np.einsum("iabN,iN->Nab", Pabs * (c.shape[-1] + 2 + tau[:, None, None, None]
                                              * np.abs(s)), np.abs(E))
     N = s.size
@@ -366,7 +357,7 @@ def _mp_relerr_direct(problem, z, logabs_f, u):
     tau = problem.delays
     ex = -tau * z.real
     shift = ex.max()
-    P = np.abs(_horner(np.abs(c), np.array([abs(z)])))[..., 0]     # (m, n, n)
+    P = np.abs(_rows_at(np.abs(c), np.array([abs(z)])))[..., 0]    # (m, n, n)
     ent = np.einsum("iab,i->ab", P * (c.shape[-1] + 2 + tau[:, None, None] * abs(z)),
                     np.exp(ex - shift))
     n = problem.n
