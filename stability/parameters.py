@@ -342,11 +342,38 @@ def stiffness_from_load_curve(mb: float, fn: float, Fz: float, speed: float, re:
     gain = 1.0 + qV2 * abs(Omega)
     x = (-qFz1 + math.sqrt(qFz1 ** 2 + 4.0 * qFz2 * Fz / gain)) / (2.0 * qFz2)
     ctot = gain * (2.0 * qFz2 * x + qFz1)
+    cb, cr = split_stiffness(ctot, mb, fn)
+    return cb, cr, ctot
+
+
+def split_stiffness(ctot: float, mb: float, fn: float) -> tuple[float, float]:
+    """Sidewall and residual stiffness from the overall stiffness and the belt frequency (eqs. 4.4-4.5).
+
+    cb + cr = mb*(2*pi*fn)^2 (4.4) and cb*cr/(cb + cr) = ctot (4.5); cb is the larger root.
+
+    Parameters
+    ----------
+    ctot : float
+        Overall vertical stiffness at the static load [N/m].
+    mb : float
+        Belt mass [kg].
+    fn : float
+        Belt natural frequency [Hz].
+
+    Returns
+    -------
+    cb, cr : float
+        Sidewall and residual stiffness [N/m].
+
+    Raises
+    ------
+    ParameterError
+        No real (cb, cr) pair: mb*(2*pi*fn)^2 < 4*ctot.
+    """
     total = mb * (2.0 * math.pi * fn) ** 2
     disc = total ** 2 - 4.0 * ctot * total
     if disc < 0:
         raise ParameterError(
             f"no real (cb, cr) satisfy fn = {fn} Hz with ctot = {ctot:.4g} N/m (eqs. 4.4-4.5)")
     cb = 0.5 * (total + math.sqrt(disc))
-    cr = total - cb
-    return cb, cr, ctot
+    return cb, total - cb

@@ -72,7 +72,7 @@ import numpy as np
 from .errors import ConvergenceError, ParameterError
 from .magic_formula import MagicFormula, MagicFormula6, MagicFormula52
 from .output import atomic_path
-from .parameters import MODEL_KEYS, stiffness_from_load_curve
+from .parameters import MODEL_KEYS, split_stiffness, stiffness_from_load_curve
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -575,17 +575,6 @@ def _ctot(curve: dict, Fz, Omega):
     return gain * (2.0 * curve["qFz2"] * x + curve["qFz1"])
 
 
-def _split_linear(ctot, mb, fn):
-    """cb, cr from fn and ctot (eqs. 4.4-4.5) for a linear load curve (Q_FZ2 = 0)."""
-    total = mb * (2.0 * math.pi * fn) ** 2
-    disc = total ** 2 - 4.0 * ctot * total
-    if disc < 0:
-        raise ParameterError(
-            f"no real (cb, cr) satisfy fn = {fn} Hz with ctot = {ctot:.4g} N/m (eqs. 4.4-4.5)")
-    cb = 0.5 * (total + math.sqrt(disc))
-    return cb, total - cb
-
-
 def _effective_radius(tf, R0, Fz0, V0, Cz, Fn0, v):
     """MF-Tyre's effective rolling radius at load Fn0 [N] and speed v [m/s], or None."""
     terms = {k: tf.number(k, "VERTICAL") for k in ("BREFF", "DREFF", "FREFF", "Q_RE0")}
@@ -719,7 +708,7 @@ def load_tir(path: str | os.PathLike, base: TyreModel | QuarterCarModel | None =
             cb, cr, ctot = stiffness_from_load_curve(mb, fn, Fn0, speed, r, curve["qFz1"],
                                                      curve["qFz2"], curve["qV1"], curve["qV2"])
         else:
-            cb, cr = _split_linear(ctot, mb, fn)
+            cb, cr = split_stiffness(ctot, mb, fn)      # linear curve (Q_FZ2 = 0)
         changes.update(cb=cb, cr=cr)
         src = ("Q_FZ1, Q_FZ2, Q_V1, Q_V2" if "Q_FZ1" not in curve_used
                else "VERTICAL_STIFFNESS, Q_FZ2, Q_V1, Q_V2")
