@@ -276,12 +276,7 @@ def parameter_study(model: TyreModel | QuarterCarModel, vary: str, factors: Sequ
             As :func:`settings_of` returns them.
         result : SimulationResult
         """
-        settings = dict(base)
-        m = model
-        if vary in RUN_SETTINGS:
-            settings[vary] = value
-        else:
-            m = model.replace(**{vary: value})
+        m, settings = settings_of(value)
         ini = dc_replace(init, length=settings["init_length"], height=settings["init_height"])
         res = simulate(m, settings["speed"], settings["duration"], initiation=ini, **sim_options)
         return m, settings, res
