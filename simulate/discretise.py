@@ -113,6 +113,8 @@ def vehicle_modes(model):
             raise ConvergenceError(
                 f"the vehicle's K has a repeated pole ({p[i]:.6g} and {p[j]:.6g} rad/s): the "
                 "modal simulator needs distinct poles; separate the modes slightly")
+    if p.size == 0:                                    # a constant K: no modes, only D
+        return p.astype(complex), np.ones(0, dtype=complex), np.zeros(0, dtype=complex), float(D)
     dden = np.arange(1, den.size) * den[1:]            # den' ascending
     r = np.polynomial.polynomial.polyval(p, strict) / np.polynomial.polynomial.polyval(p, dden)
     return p, np.ones(p.size, dtype=complex), r.astype(complex), float(D)
@@ -150,7 +152,7 @@ class ModalFilter:
         if self._powers is None:
             self._powers = {}
         if N not in self._powers:
-            decay = np.max(-np.log(np.abs(self.E)))          # per sample, >= 0 for stable modes
+            decay = np.max(-np.log(np.abs(self.E)), initial=0.0)          # per sample, >= 0 for stable modes
             L = N if decay <= 0 else int(max(1, min(N, math.log(1e3) / decay)))
             j = np.arange(L + 1)
             P = self.E[:, None] ** j[None, :]

@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from stability.errors import ParameterError
+from stability.parameters import check_variable
 from .simulator import Initiation, check_run, simulate
 
 if TYPE_CHECKING:
@@ -194,8 +195,8 @@ def parameter_study(model: TyreModel | QuarterCarModel, vary: str, factors: Sequ
     Raises
     ------
     ValueError
-        Both ``factors`` and ``values``, an empty list, or ``mf_variant``/``Cwear`` as
-        ``vary``.
+        Both ``factors`` and ``values``, an empty list, or a key that names a choice
+        (``mf_variant``, ``wear_law``, ``patch_pressure``) as ``vary``.
     ParameterError
         ``vary`` is not a parameter of the model or a run setting, or a value makes
         the model or the run invalid (named with the value).
@@ -206,8 +207,7 @@ def parameter_study(model: TyreModel | QuarterCarModel, vary: str, factors: Sequ
         raise ParameterError("give factors or values, not both")
     if vary not in RUN_SETTINGS:
         model.check_parameter(vary)
-        if vary in ("mf_variant", "Cwear"):
-            raise ParameterError(f"'{vary}' cannot be varied in a study")
+        check_variable(vary)
     init = Initiation() if initiation is None else initiation
     base = {"speed": speed, "duration": duration, "init_length": init.length,
             "init_height": init.height}
@@ -215,6 +215,8 @@ def parameter_study(model: TyreModel | QuarterCarModel, vary: str, factors: Sequ
         ref_value = float(base[vary])
     elif vary in model.parameters():
         ref_value = float(model.parameters()[vary])
+    elif vary in ("Cwear", "kappa"):           # computed unless pinned: vary about the computed one
+        ref_value = float(model.cwear if vary == "Cwear" else model.kappa)
     else:
         raise ParameterError(f"cannot vary '{vary}'")
     if values is None:

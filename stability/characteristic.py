@@ -187,6 +187,8 @@ def polyroots_rows(c: np.ndarray) -> np.ndarray:
     """
     lead = c[:, -1:]
     deg = c.shape[-1] - 1
+    if deg == 0:                           # a constant: no roots (a vehicle whose K is a constant)
+        return np.zeros((c.shape[0], 0), dtype=complex)
     comp = np.zeros((c.shape[0], deg, deg))
     comp[:, 0, :] = -(c[:, :-1] / lead)[:, ::-1]
     comp[:, np.arange(1, deg), np.arange(deg - 1)] = 1.0
@@ -415,7 +417,7 @@ class DelaySystem:
         """
         if self._poles is None:
             P = self.physical_poles()
-            P = np.broadcast_to(P, self.shape + P.shape[-1:]).reshape(-1, P.shape[-1])
+            P = np.broadcast_to(P, self.shape + P.shape[-1:]).reshape(self.size, P.shape[-1])
             self._poles = P / self.Omega[:, None]
         return self._poles
 

@@ -19,6 +19,7 @@ from scipy.optimize import brentq
 
 from .characteristic import DelaySystem
 from .errors import ParameterError
+from .parameters import check_variable
 from .progress import Progress
 from .roots import chain_root
 from .sensitivity import root_sensitivity
@@ -38,6 +39,8 @@ STEP_START = 0.01            # first arclength step: 1 % of the box
 STEP_MAX = 0.03              # longest step: 3 % of the box, so the polyline stays smooth
 CORRECTOR_TOL = 1e-10        # Newton corrector converged when |dz| < this (box units)
 CORRECTOR_ITERATIONS = 8     # corrector Newton steps before the step is halved
+ROOT_NOISE = 1e-14           # |Re s_k| below this * k is rounding of the root (|s_k| ~ k): on the
+                             # curve (small wear coefficients, e.g. Sueoka's kappa_s: tiny Re s)
 CLOSE_TOL = 1e-3             # a chord passing this near the start closes the curve
 SEED_NEAR_TOL = 3e-3         # an edge seed this near a traced curve lies on it already
 GRID_NEAR_TOL = 1e-2         # a grid sign change this near a traced curve is explained by it
@@ -212,7 +215,7 @@ def _trace(surf, z0, direction, start, max_steps=3000):
             zc = zc + dz
             if np.any(zc < -1e-9) or np.any(zc > 1 + 1e-9):
                 break
-            if np.linalg.norm(dz) < CORRECTOR_TOL:
+            if np.linalg.norm(dz) < CORRECTOR_TOL or abs(F) <= ROOT_NOISE * surf.k:
                 ok = True
                 break
         if not ok or np.linalg.norm(zc - z) > 2 * step:
@@ -303,14 +306,14 @@ def stability_chart(model: TyreModel | QuarterCarModel, parameter: str, prange: 
     Raises
     ------
     ParameterError
-        For an unknown or uncharted parameter (``mf_variant``, ``Cwear``), a range end
+        For an unknown parameter or one that names a choice (``mf_variant``,
+        ``wear_law``, ``patch_pressure``), a range end
         outside the parameter's allowed range, or bad speed arguments.
     ValueError
         If ``prange`` is not two finite numbers with lo < hi.
     """
     model.check_parameter(parameter)
-    if parameter in ("mf_variant", "Cwear"):
-        raise ParameterError(f"'{parameter}' cannot be charted")
+    check_variable(parameter)
     lo, hi = (float(x) for x in prange)
     if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
         raise ParameterError(f"range = {prange} must be two finite numbers, low < high")

@@ -464,8 +464,9 @@ class _PropertyFileMF:
             Its derivative with respect to the load [-].
         """
         Fz = np.asarray(Fz, dtype=float)
-        shape = np.broadcast_shapes(Fz.shape, np.shape(alpha), np.shape(gamma))
         out = self._fy0(_Dual(Fz, np.ones_like(Fz)), alpha, gamma)
+        shape = np.broadcast_shapes(Fz.shape, np.shape(alpha), np.shape(gamma), np.shape(out.v),
+                                    np.shape(out.d))         # array coefficients broadcast too
         Fy = np.array(np.broadcast_to(out.v, shape), dtype=float)
         dFy = np.array(np.broadcast_to(out.d, shape), dtype=float)
         return _plain_float(Fy), _plain_float(dFy)

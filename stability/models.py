@@ -21,7 +21,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .magic_formula import MF_CLASSES, MF_KEYS, TIR_KEYS, MagicFormula
-from .parameters import (MODEL_KEYS, ParameterError, check_key, validate_cwear,
+from .parameters import (MODEL_KEYS, OPTIONAL_FIELDS, ParameterError, check_key, validate_cwear,
                          validate_value)
 from .patch import PATCH_PRESSURES, patch_angle
 from .wear import check_wear_law, sueoka_kappa, wear_coefficient
@@ -200,7 +200,7 @@ class ModelBase:
         mf_changes = {k: v for k, v in changes.items() if k in coefficients}
         for k, v in changes.items():
             if k not in mf_changes:
-                new.__dict__[k] = v if np.ndim(v) else float(v)
+                new.__dict__[OPTIONAL_FIELDS.get(k, k)] = v if np.ndim(v) else float(v)
         if mf_changes:
             new.__dict__["mf"] = self.mf.replace(**mf_changes)
         return new
@@ -232,8 +232,11 @@ class ModelBase:
     @property
     def shape(self) -> tuple:
         """Broadcast shape of the array-valued parameters (() for scalars)."""
+        extra = ("Cwear", "kappa_pin", "uniform_wear", "a_s", "a_c", "patch_length")
         return np.broadcast_shapes(*(np.shape(getattr(self, k)) for k in MODEL_KEYS[self.kind]),
-                                   np.shape(self.Cwear) if self.Cwear is not None else ())
+                                   *(np.shape(getattr(self, k)) for k in extra
+                                     if getattr(self, k) is not None),
+                                   *(np.shape(v) for v in self.mf.coefficients().values()))
 
     @cached_property
     def cwear(self):

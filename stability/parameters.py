@@ -127,6 +127,51 @@ OPTIONAL_FIELDS = {"wear_law": "wear_law", "uniform_wear": "uniform_wear", "a_s"
                    "patch_length": "patch_length", "patch_pressure": "patch_pressure", "kappa": "kappa_pin"}
 
 
+#: Units of the keys that no range rule checks (``EXTRA_KEYS``), for labels and messages.
+EXTRA_UNITS = {"Cwear": "-", "kappa": "m/N", "uniform_wear": "mm/1000 km", "a_s": "1/rad",
+               "a_c": "1/rad", "mf_variant": "", "wear_law": "", "patch_pressure": ""}
+
+
+#: Keys --set takes that name a choice, not a number: no chart or study can vary them.
+CHOICE_KEYS = ("mf_variant", "wear_law", "patch_pressure")
+
+
+def check_variable(name: str) -> None:
+    """Refuse a key that names a choice (``CHOICE_KEYS``) as the variable of a chart or study.
+
+    Parameters
+    ----------
+    name : str
+        A parameter name already checked against the model (``check_parameter``).
+
+    Raises
+    ------
+    ParameterError
+        ``name`` takes a name (e.g. ``wear_law = 'sueoka'``), not a number.
+    """
+    if name in CHOICE_KEYS:
+        raise ParameterError(f"'{name}' takes a name, not a number: it cannot be varied over "
+                             "values; set it with --set and vary a number")
+
+
+def unit_of(name: str) -> str:
+    """The unit of any parameter name (SI; deg for angles; "-" where dimensionless).
+
+    Parameters
+    ----------
+    name : str
+        Thesis symbol, Magic Formula coefficient or one of ``EXTRA_KEYS``.
+
+    Returns
+    -------
+    str
+        The unit, e.g. ``"Ns/m"``; ``"-"`` for a name without one.
+    """
+    if name in SPECS:
+        return SPECS[name].unit
+    return EXTRA_UNITS.get(name) or "-"
+
+
 def valid_keys(model: str) -> tuple[str, ...]:
     """All keys a parameter set of ``model`` may contain (MODEL.md section 0).
 

@@ -370,8 +370,8 @@ def plot_chart(chart: StabilityChart, ax: Axes | None = None) -> Axes:
             mid = c.points[len(c.points) // 2]
             ax.annotate(str(k), mid, fontsize=8, color="k", ha="center", va="center",
                         bbox=dict(boxstyle="round,pad=0.15", fc="white", ec=color, lw=0.8))
-    from .parameters import SPECS
-    unit = SPECS[chart.parameter].unit
+    from .parameters import unit_of
+    unit = unit_of(chart.parameter)
     ax.set_xlim(*chart.range)
     ax.set_ylim(*chart.velocities)
     ax.set_xlabel(f"{chart.parameter} [{unit}]")

@@ -103,10 +103,11 @@ def _sup_H(sysm):
     Qp = Qp_all.reshape(-1, Qp_all.shape[-1])
     key = np.concatenate([Dp, Qp], axis=1)
     uniq, first, inv = np.unique(key, axis=0, return_index=True, return_inverse=True)
-    lam = sysm.physical_poles().reshape(-1, Dp.shape[-1] - 1)[first]
+    lam = sysm.physical_poles().reshape(Dp.shape[0], Dp.shape[-1] - 1)[first]
     Dq, Qq = Dp[first], Qp[first]
-    wmax = np.abs(lam).max(axis=1)
-    wmin = np.abs(lam).min(axis=1)
+    # no poles (a constant K: Q/D is a constant): any frequency grid gives the exact sup
+    wmax = np.abs(lam).max(axis=1, initial=1.0) if lam.shape[1] else np.ones(len(first))
+    wmin = np.abs(lam).min(axis=1) if lam.shape[1] else np.ones(len(first))
     t = np.logspace(-3, 1.5, SUP_H_GRID)
     w = np.concatenate([wmin[:, None] * t, np.abs(lam.imag), np.abs(lam)], axis=1)
     w = np.concatenate([w, wmax[:, None] * np.logspace(0, 1.5, SUP_H_TAIL)], axis=1)

@@ -18,7 +18,18 @@ lambda, python-control's order) or as state-space matrices A, B, C, D.
 Refused, with a clear error: an improper K (the force would respond to the height's
 derivatives without limit), discrete-time or MIMO systems, non-finite coefficients,
 and poles in the open right half plane (an unstable vehicle).  Poles on the
-imaginary axis (undamped modes) are legal.  |K(0)| below ``STRUCTURAL_ZERO_RTOL``
+imaginary axis (undamped modes) are legal, except a pole at lambda = 0.
+
+A pole at 0 (an integrator in K, e.g. ``den = [1, 10, 0]``) is refused by name: K(0)
+is infinite, so a constant contact height (a uniform wear, which every wear law
+lays down or any disturbance leaves) makes the force grow linearly in time without
+limit.  The wear law is linearised about a static normal force Fn0 (MODEL.md
+sections 4, 10); with an integrator that operating point does not exist, and
+mu(s) = 1 - kappa*K(Omega*s) has a pole at s = 0 inside the k = 0 strip, where the
+linear model stops meaning anything.  A factor lambda common to num and den is
+cancelled exactly first (K(0) is then finite).  A constant K (``num = [c]``,
+``den = [1]``, a pure spring) is legal: mu = 1 - Cwear is a constant, the chain roots
+are exactly s = ln(1 - Cwear)/(2*pi) + j*k and there are no mechanical roots.  |K(0)| below ``STRUCTURAL_ZERO_RTOL``
 of K's scale is the structural zero K(0) = 0 (the vehicle floats on the road: s = 0
 is an exact, neutral root).
 """
@@ -120,10 +131,19 @@ class VehicleModel(ModelBase):
                 f"vehicle K is improper (numerator degree {len(num) - 1} > denominator degree "
                 f"{len(den) - 1}): the contact force would respond to the height's derivatives "
                 "without limit; give a proper K(lambda) [N/m]")
+        while len(den) > 1 and den[-1] == 0.0 and num[-1] == 0.0 and len(num) > 1:
+            num, den = num[:-1], den[:-1]          # a common factor lambda cancels exactly
         object.__setattr__(self, "num", num)
         object.__setattr__(self, "den", den)
         super().__post_init__()
         poles = self.poles()
+        if poles.size and np.any(np.abs(poles) <= POLE_RHP_TOL * np.abs(poles).max()) \
+                or (len(den) > 1 and den[-1] == 0.0):
+            raise ParameterError(
+                "vehicle K has a pole at lambda = 0 (an integrator: den's constant term is 0): a "
+                "constant contact height would give a force that grows without limit, so there is "
+                "no static normal force Fn0 to linearise the wear law about; give K a finite "
+                "static stiffness K(0) (or cancel the factor lambda in num and den)")
         bad = poles[poles.real > POLE_RHP_TOL * np.maximum(np.abs(poles), 1.0)]
         if bad.size:
             raise ParameterError(

@@ -162,7 +162,9 @@ def sueoka_kappa(n, nu, Fn0, r, alpha_deg, gamma_deg, uniform_wear=None, a_s=Non
         U0 = uniform_wear * 1e-3 * (2.0 * math.pi * np.asarray(r, dtype=float)) / 1e6
         k = n * U0 / Fn0
     else:
-        beta = np.abs((a_s or 0.0) * np.deg2rad(alpha_deg) + (a_c or 0.0) * np.deg2rad(gamma_deg))
+        a_s = 0.0 if a_s is None else np.asarray(a_s, dtype=float)
+        a_c = 0.0 if a_c is None else np.asarray(a_c, dtype=float)
+        beta = np.abs(a_s * np.deg2rad(alpha_deg) + a_c * np.deg2rad(gamma_deg))
         k = n * np.asarray(nu, dtype=float) * beta ** n * Fn0 ** (n - 1.0)
     return float(k) if np.ndim(k) == 0 else k
 
@@ -203,6 +205,10 @@ def check_wear_law(wear_law, uniform_wear, a_s, a_c) -> None:
     if not given:
         raise ParameterError("wear_law = 'sueoka' needs uniform_wear [mm per 1000 km] or a_s, a_c "
                              "[per rad] (App. C publishes neither)")
-    if "uniform_wear" in given and not 0 < float(uniform_wear) <= UNIFORM_WEAR_MAX:
-        raise ParameterError(f"parameter 'uniform_wear' = {uniform_wear:g} mm/1000 km is outside "
-                             f"the allowed range > 0 and <= {UNIFORM_WEAR_MAX:g}")
+    if "uniform_wear" in given:
+        h = np.asarray(uniform_wear, dtype=float)
+        bad = ~((h > 0) & (h <= UNIFORM_WEAR_MAX))
+        if np.any(bad):
+            v = float(h[bad].flat[0]) if h.ndim else float(h)
+            raise ParameterError(f"parameter 'uniform_wear' = {v:g} mm/1000 km is outside "
+                                 f"the allowed range > 0 and <= {UNIFORM_WEAR_MAX:g}")

@@ -39,10 +39,12 @@ def _main(argv) -> int:
     dv = min(1.0, (args.vmax - args.vmin) / 10) if args.vmax > args.vmin else 1.0
     check_sweep(args, args.force, dv=dv, work_flag="chart")
     model = model_from_arguments(args)
-    from ..parameters import check_key
-    check_key(args.vary, model.kind)
-    if args.vary in ("mf_variant", "Cwear"):
-        raise ParameterError(f"--vary {args.vary} cannot be charted")
+    from ..parameters import check_variable
+    try:
+        model.check_parameter(args.vary)      # the model's own Magic Formula form included
+        check_variable(args.vary)
+    except ParameterError as exc:
+        raise ParameterError(f"--vary {args.vary}: {exc}") from None
     for end in (lo, hi):                 # both ends are valid parameter sets (named if not)
         try:
             _ = model.replace(**{args.vary: end}).cwear
