@@ -38,12 +38,12 @@ def _check_run_flags(args) -> None:
     """Range checks of the run flags, each message naming its flag."""
     import math
     from stability.errors import ParameterError
-    from .simulator import SAMPLES_RANGE
+    from .simulator import DURATION_MAX, SAMPLES_RANGE
 
     check_speed("--speed", args.speed)
-    if not (math.isfinite(args.duration) and args.duration > 0):
+    if not (math.isfinite(args.duration) and 0 < args.duration <= DURATION_MAX):
         raise ParameterError(f"--duration {args.duration:g} s is outside the allowed range: "
-                             "a finite duration > 0")
+                             f"0 < duration <= {DURATION_MAX:g} s")
     lo, hi = SAMPLES_RANGE
     if not lo <= args.samples_per_rev <= hi:
         raise ParameterError(f"--samples-per-rev {args.samples_per_rev} is outside the allowed "
@@ -145,7 +145,7 @@ def _study_main(argv) -> int:
     import math
     from stability.errors import ParameterError
     from stability.output import OutputSet, check_outputs
-    from .simulator import ContactLossError
+    from .simulator import DURATION_MAX, ContactLossError
     from .study import RUN_SETTINGS, parameter_study
 
     model = model_from_arguments(args)
@@ -169,8 +169,9 @@ def _study_main(argv) -> int:
     for speed, duration in runs:
         if args.vary == "speed":
             check_speed("--values/--factors: speed", speed)
-        if not (math.isfinite(duration) and duration > 0):
-            raise ParameterError(f"{flag}: duration {duration:g} s is outside the allowed range > 0")
+        if not (math.isfinite(duration) and 0 < duration <= DURATION_MAX):
+            raise ParameterError(f"{flag}: duration {duration:g} s is outside the allowed range "
+                                 f"0 < duration <= {DURATION_MAX:g} s")
         t, m, _ = simulation_cost(model, speed, duration, args.samples_per_rev)
         seconds += t
         memory = max(memory, m)

@@ -83,6 +83,10 @@ def revolutions_for(model, speed: float, duration: float) -> int:
     return max(1, int(math.floor(duration / T + 1e-9)))
 
 
+#: Longest simulated time [s]: about a century of driving, beyond any tyre's life.
+DURATION_MAX = 3.2e9
+
+
 def check_run(speed, duration, samples_per_rev) -> None:
     """Check the run settings of :func:`simulate`.
 
@@ -105,8 +109,9 @@ def check_run(speed, duration, samples_per_rev) -> None:
         raise ParameterError(f"speed = {speed!r} km/h is outside the allowed range "
                              f"{SPEED_MIN:g} .. {SPEED_MAX:g} km/h")
     if isinstance(duration, bool) or not isinstance(duration, (int, float, np.number)) \
-            or not (math.isfinite(duration) and duration > 0):
-        raise ParameterError(f"duration = {duration!r} s is outside the allowed range: duration > 0")
+            or not (math.isfinite(duration) and 0 < duration <= DURATION_MAX):
+        raise ParameterError(f"duration = {duration!r} s is outside the allowed range: "
+                             f"0 < duration <= {DURATION_MAX:g} s (about a century)")
     N = samples_per_rev
     if isinstance(N, bool) or not isinstance(N, (int, np.integer)) \
             or not SAMPLES_RANGE[0] <= N <= SAMPLES_RANGE[1]:
@@ -270,11 +275,8 @@ def read_profile_csv(path) -> tuple:
     ParameterError
         Unreadable file, a bad row (its line number named), or an invalid profile.
     """
-    try:
-        with open(path, encoding="utf-8", errors="replace") as f:
-            text = f.read()
-    except OSError as exc:
-        raise ParameterError(f"cannot read profile '{path}': {exc.strerror}") from None
+    from stability.inputs import read_input
+    text = read_input(path, "profile").decode("utf-8-sig", errors="replace")   # never a FIFO
     ang, hgt = [], []
     first = True
     for lineno, raw in enumerate(text.splitlines(), start=1):

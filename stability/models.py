@@ -24,7 +24,7 @@ from .magic_formula import MF_CLASSES, MF_KEYS, TIR_KEYS, MagicFormula
 from .parameters import (MODEL_KEYS, OPTIONAL_FIELDS, ParameterError, check_key, validate_cwear,
                          validate_value)
 from .patch import PATCH_PRESSURES, patch_angle
-from .wear import check_wear_law, sueoka_kappa, wear_coefficient
+from .wear import check_cwear, check_wear_law, sueoka_kappa, warn_cwear, wear_coefficient
 
 KMH = 1.0 / 3.6          # (km/h) -> (m/s)
 PATCH_ANGLE_MAX = math.pi / 4   # phi = a/r: a patch beyond a quarter of the wheel is not a patch
@@ -97,11 +97,21 @@ class ModelBase:
         object.__setattr__(self, "Cwear", validate_cwear(self.Cwear))
         check_wear_law(self.wear_law, self.uniform_wear, self.a_s, self.a_c)
         if self.kappa_pin is not None:
-            k = np.asarray(self.kappa_pin, dtype=float)
-            if isinstance(self.kappa_pin, (bool, str)) or not np.all(np.isfinite(k)):
-                raise ParameterError(f"parameter 'kappa' = {self.kappa_pin!r} must be a finite number [m/N]")
+            bad = isinstance(self.kappa_pin, (bool, str, bytes))
+            if not bad:
+                try:
+                    k = np.asarray(self.kappa_pin, dtype=float)
+                except (TypeError, ValueError):
+                    bad = True
+            if bad or np.iscomplexobj(self.kappa_pin) or not np.all(np.isfinite(k)):
+                raise ParameterError(f"parameter 'kappa' = {self.kappa_pin!r} must be a finite "
+                                     "number [m/N] (the wear-law coefficient; Cwear = kappa*K(inf) "
+                                     "must satisfy |Cwear| < 1)")
             if self.Cwear is not None:
                 raise ParameterError("pin Cwear or kappa, not both: Cwear = kappa*K(inf)")
+            object.__setattr__(self, "kappa_pin", float(k) if k.ndim == 0 else k)
+            if np.any(k <= 0):            # as for a pinned Cwear <= 0 (validate_cwear)
+                warn_cwear(pinned=True, zero=bool(np.all(k == 0)), name="kappa")
         object.__setattr__(self, "patch_length", validate_value("patch_length", self.patch_length))
         if self.patch_pressure not in PATCH_PRESSURES:
             raise ParameterError(f"patch_pressure = {self.patch_pressure!r} is not allowed; use "
@@ -244,10 +254,13 @@ class ModelBase:
         if self.Cwear is not None:
             return self.Cwear
         if self.kappa_pin is not None:         # Cwear = kappa*K(inf), K(inf) = cr (section 10)
-            return self.kappa_pin * self.cr
+            return check_cwear(self.kappa_pin * self.cr, f"pinned kappa = {_first(self.kappa_pin):.4g} "
+                               f"m/N times K(inf) = cr = {_first(self.cr):.4g} N/m")
         if self.wear_law == "sueoka":          # Cwear = kappa_s*K(inf), K(inf) = cr (section 12)
-            return self.cr * sueoka_kappa(self.n, self.nu, self.Fn0, self.r, self.alpha, self.gamma,
-                                          self.uniform_wear, self.a_s, self.a_c)
+            ks = sueoka_kappa(self.n, self.nu, self.Fn0, self.r, self.alpha, self.gamma,
+                              self.uniform_wear, self.a_s, self.a_c)
+            return check_cwear(self.cr * ks, f"Sueoka's kappa_s = {_first(ks):.4g} m/N times "
+                               f"K(inf) = cr = {_first(self.cr):.4g} N/m")
         return wear_coefficient(self.nu, self.cr, self.Fn0, self.n, self.mf, self.alpha, self.gamma)
 
     @property
@@ -289,6 +302,10 @@ class ModelBase:
             7.2*pi*r*fn/V [-], belt periods per revolution.
         """
         return spots_eq28(speed, self.r, self.fn)
+
+
+def _first(v) -> float:
+    return float(np.ravel(v)[0])
 
 
 def _plain(v):

@@ -21,6 +21,7 @@ import tomllib
 from importlib import resources
 from pathlib import Path
 
+from .inputs import read_input
 from .magic_formula import MF_KEYS, MagicFormula
 from .models import MODELS
 from .parameters import MODEL_KEYS, OPTIONAL_FIELDS, ParameterError, check_key, stiffness_from_load_curve
@@ -243,9 +244,9 @@ def load_params(path: str | os.PathLike) -> object:
     """
     path = Path(path)
     try:
-        text = path.read_text()
-    except OSError as exc:
-        raise ParameterError(f"cannot read parameter file '{path}': {exc.strerror}") from None
+        text = read_input(path, "parameter file").decode("utf-8-sig")   # a byte-order mark is fine
+    except UnicodeDecodeError as exc:
+        raise ParameterError(f"parameter file '{path}' is not UTF-8 text (byte {exc.start})") from None
     try:
         doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:

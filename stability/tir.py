@@ -72,7 +72,8 @@ import numpy as np
 from .errors import ConvergenceError, ParameterError
 from .magic_formula import MagicFormula, MagicFormula6, MagicFormula52
 from .output import atomic_path
-from .parameters import MODEL_KEYS, split_stiffness, stiffness_from_load_curve
+from .inputs import read_input
+from .parameters import MODEL_KEYS, SPEED_MAX, SPEED_MIN, split_stiffness, stiffness_from_load_curve
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -297,10 +298,10 @@ def read_tir(path: str | os.PathLike) -> TirFile:
         Unreadable file, malformed line, duplicate key in a section, non-finite value.
     """
     path = Path(path)
-    try:
-        text = path.read_bytes().decode("latin-1")      # any byte decodes; keys are ASCII
-    except OSError as exc:
-        raise ParameterError(f"cannot read property file '{path}': {exc.strerror}") from None
+    data = read_input(path, "property file")            # a regular file, never a FIFO or device
+    if data.startswith(b"\xef\xbb\xbf"):                 # a UTF-8 byte-order mark (editors add it)
+        data = data[3:]
+    text = data.decode("latin-1")                       # any byte decodes; keys are ASCII
     lines = text.splitlines()                           # \n, \r\n and \r line ends
     entries: dict = {}
     sections: dict = {}
@@ -484,8 +485,12 @@ class TirResult:
 
 
 def _warn(notes: list, message: str) -> None:
-    notes.append(message)
-    warnings.warn(message, TirWarning, stacklevel=3)
+    notes.append(message)                 # warned by load_tir once the file is accepted
+
+
+def _emit(notes) -> None:
+    for message in notes:
+        warnings.warn(message, TirWarning, stacklevel=3)
 
 
 def _read_mf(tf: TirFile, fittyp: int, pressure, notes: list):
@@ -645,10 +650,14 @@ def load_tir(path: str | os.PathLike, base: TyreModel | QuarterCarModel | None =
         base = load_preset("thesis-tyre")
     if any(np.ndim(getattr(base, k)) for k in MODEL_KEYS[base.kind]):
         raise ParameterError("load_tir needs a base set with scalar parameters")
-    for name, v, rule in (("fn", fn, "> 0 [Hz]"), ("speed", speed, "> 0 [km/h]"),
-                          ("pressure", pressure, "> 0 [Pa]")):
+    for name, v, rule in (("fn", fn, "> 0 [Hz]"), ("pressure", pressure, "> 0 [Pa]")):
         if v is not None and not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
             raise ParameterError(f"{name} = {v!r} must be a finite number {rule}")
+    if speed is not None and not (isinstance(speed, (int, float)) and math.isfinite(speed)
+                                  and SPEED_MIN <= speed <= SPEED_MAX):
+        raise ParameterError(f"speed = {speed!r} km/h (the speed the file is evaluated at, "
+                             f"--tir-speed) is outside the allowed range {SPEED_MIN:g} .. "
+                             f"{SPEED_MAX:g} km/h")
     tf = read_tir(path)
     _check_units(tf)
     fittyp = _fittyp(tf)
@@ -662,6 +671,10 @@ def load_tir(path: str | os.PathLike, base: TyreModel | QuarterCarModel | None =
     R0 = tf.number("UNLOADED_RADIUS", "DIMENSION", required_by="the wheel radius")
     Fz0 = mf.Fzn
     V0 = tf.number("LONGVL", "MODEL")
+    if V0 is not None and not SPEED_MIN <= 3.6 * V0 <= SPEED_MAX:
+        raise tf.error(tf.find("LONGVL", "MODEL").line, "LONGVL",
+                       f"LONGVL = {V0:g} m/s is outside the allowed range {SPEED_MIN / 3.6:.3g} .. "
+                       f"{SPEED_MAX / 3.6:.4g} m/s (the reference speed; the speed terms divide by it)")
     six = fittyp in (61, 62)
     dpi = (mf.pi - mf.pi0) / mf.pi0 if six else 0.0
     pfz1 = tf.number("PFZ1", "VERTICAL", default=0.0) if six else 0.0
@@ -717,6 +730,7 @@ def load_tir(path: str | os.PathLike, base: TyreModel | QuarterCarModel | None =
     contact = _contact_length(tf, six, R0, Fz0, Cz, Fn0)
     model = _apply(base, mf, changes, Path(tf.path).name)
     from_base = tuple(k for k in MODEL_KEYS[base.kind] if k not in from_file)
+    _emit(notes)              # only now: a refused file gives its one line and nothing else
     return TirResult(path=tf.path, fittyp=fittyp, version=version, mf=mf, model=model,
                      from_file=from_file, from_base=from_base, defaulted=defaulted,
                      radius_method=radius_method, speed=float(speed), Fn0=float(model.Fn0),

@@ -44,7 +44,7 @@ from numpy.typing import ArrayLike
 
 from .errors import ParameterError
 from .models import MODELS, ModelBase
-from .wear import sueoka_kappa, wear_coefficient
+from .wear import check_cwear, sueoka_kappa, wear_coefficient
 
 __all__ = ["VehicleModel", "STRUCTURAL_ZERO_RTOL", "POLE_RHP_TOL"]
 
@@ -322,9 +322,7 @@ class VehicleModel(ModelBase):
         """K at infinite frequency [N/m] (0 for a strictly proper K)."""
         return self.num[0] / self.den[0] if len(self.num) == len(self.den) else 0.0
 
-    @cached_property
-    def kappa(self):
-        """Wear-law coefficient kappa [m/N]: eq. 3.22 without cr, or pinned (kappa, Cwear/K(inf))."""
+    def _kappa(self):
         if self.kappa_pin is not None:
             return self.kappa_pin
         if self.Cwear is not None:
@@ -336,6 +334,25 @@ class VehicleModel(ModelBase):
             return sueoka_kappa(self.n, self.nu, self.Fn0, self.r, self.alpha, self.gamma,
                                 self.uniform_wear, self.a_s, self.a_c)
         return wear_coefficient(self.nu, 1.0, self.Fn0, self.n, self.mf, self.alpha, self.gamma)
+
+    @cached_property
+    def kappa(self):
+        """Wear-law coefficient kappa [m/N]: eq. 3.22 without cr, or pinned (kappa, Cwear/K(inf)).
+
+        Raises
+        ------
+        ParameterError
+            The resulting Cwear = kappa*K(inf) has ``|Cwear| >= 1`` (the rule holds however
+            Cwear arises), or Cwear is pinned for a strictly proper K.
+        """
+        kappa = self._kappa()
+        if self.Cwear is None:
+            how = ("pinned kappa" if self.kappa_pin is not None else
+                   "Sueoka's kappa_s" if self.wear_law == "sueoka" else "kappa (eq. 3.22)")
+            check_cwear(np.asarray(kappa) * self.K_inf,
+                        f"{how} = {float(np.ravel(kappa)[0]):.4g} m/N times K(inf) = "
+                        f"{self.K_inf:.4g} N/m; Fn0 = {float(np.ravel(self.Fn0)[0]):.6g} N")
+        return kappa
 
     @cached_property
     def cwear(self):

@@ -28,7 +28,7 @@ class CwearWarning(UserWarning):
     """Cwear <= 0: capacity falls with load, so low force no longer causes wear."""
 
 
-def warn_cwear(pinned: bool = False, zero: bool = False) -> None:
+def warn_cwear(pinned: bool = False, zero: bool = False, name: str = "Cwear") -> None:
     """Issue the one-line :class:`CwearWarning` (the README's promise for Cwear <= 0).
 
     Parameters
@@ -37,6 +37,8 @@ def warn_cwear(pinned: bool = False, zero: bool = False) -> None:
         The user pinned Cwear (the message then does not blame the Magic Formula).
     zero : bool
         Cwear = 0 exactly: no wear feedback at all (every root neutral).
+    name : str
+        The pinned coefficient: ``"Cwear"`` or ``"kappa"`` (Cwear = kappa*K(inf)).
 
     Warns
     -----
@@ -44,10 +46,10 @@ def warn_cwear(pinned: bool = False, zero: bool = False) -> None:
         Always.
     """
     if zero:
-        text = ("Cwear = 0: there is no wear feedback; every harmonic is exactly neutral "
+        text = (f"{name} = 0: there is no wear feedback; every harmonic is exactly neutral "
                 "(the roots sit on the imaginary axis at s = j*k)")
     elif pinned:
-        text = ("Cwear <= 0 (pinned): in the linear model low normal force no longer causes "
+        text = (f"{name} <= 0 (pinned): in the linear model low normal force no longer causes "
                 "wear (the wear feedback has the opposite sign)")
     else:
         text = ("Cwear <= 0: the lateral force capacity falls with load at this operating point, "
@@ -115,6 +117,40 @@ def wear_coefficient(nu: ArrayLike, cr: ArrayLike, Fn0: ArrayLike, n: ArrayLike,
     if warn and np.any(c <= 0):
         warn_cwear()
     return float(c) if np.ndim(c) == 0 else c
+
+
+def check_cwear(c: ArrayLike, how: str) -> float | np.ndarray:
+    """Enforce ``|Cwear| < CWEAR_LIMIT`` on a Cwear [-] however it arises (MODEL.md section 7).
+
+    The pinned Cwear is checked by :func:`stability.parameters.validate_cwear` and the
+    Magic Formula's by :func:`wear_coefficient`; this is the same rule for the other
+    ways: a pinned kappa, Sueoka's kappa_s, a vehicle's kappa*K(inf).
+
+    Parameters
+    ----------
+    c : array_like
+        Cwear [-].
+    how : str
+        How it arose, named in the message (e.g. ``"kappa = 1 m/N times cr = 2.99e5 N/m"``).
+
+    Returns
+    -------
+    float or np.ndarray
+        ``c`` as float (or float array).
+
+    Raises
+    ------
+    ParameterError
+        ``c`` not finite or ``|c| >= CWEAR_LIMIT``.
+    """
+    with np.errstate(all="ignore"):
+        arr = np.asarray(c, dtype=float)
+        bad = ~np.isfinite(arr) | (np.abs(arr) >= CWEAR_LIMIT)
+    if np.any(bad):
+        v = float(arr[bad].flat[0]) if arr.ndim else float(arr)
+        raise ParameterError(f"Cwear = {v:.4g} ({how}) is outside the allowed range |Cwear| < 1 "
+                             "(the static wear feedback 1 - Cwear must stay in (0, 2))")
+    return float(arr) if arr.ndim == 0 else arr
 
 
 def _first(a) -> float:
