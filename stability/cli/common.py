@@ -5,10 +5,13 @@ output target and the size of the work, call the public API, and write their
 files as one transaction (:class:`stability.output.OutputSet`).  :func:`run`
 turns every outcome into one line on stderr and an exit status:
 
-* 0 success; 2 bad input (a ValueError: ParameterError, WorkBudgetError; an
-  unusable file; not enough memory), nothing written or changed;
-* 3 numerical trouble (:class:`~stability.errors.NumericalError`, any
-  ArithmeticError): the line says what failed;
+* 0 success; 2 bad input (ParameterError, WorkBudgetError; an unusable file,
+  OSError), nothing written or changed;
+* 3 numerical trouble (:class:`~stability.errors.NumericalError`) or not enough
+  memory (MemoryError): the line says what failed;
+* 4 (:data:`EXIT_INTERNAL`) an internal error: any other exception (a bare
+  ValueError or ArithmeticError included) is a defect of the package, never bad
+  input: one line, nothing written;
 * 130 interrupted (SIGINT), 143 terminated (SIGTERM): the old files stay as they
   were and no temporary file is left.
 
@@ -24,6 +27,14 @@ import signal
 import sys
 import threading
 from typing import Callable
+
+#: Exit status of an internal error (a defect of the package, not the input).
+EXIT_INTERNAL = 4
+#: The exit status paragraph of every command's --help (README "Exit status").
+EXIT_STATUS_HELP = ("exit status: 0 success; 2 bad input or an unusable file (one line, nothing "
+                    "written); 3 numerical trouble or not enough memory (the line says what); "
+                    f"{EXIT_INTERNAL} internal error (a defect: please report); 130 interrupted; "
+                    "143 terminated")
 
 #: Work a command may start without --force [s].  The estimates below are
 #: measured on a 2-core machine shared with other jobs (see each constant).
@@ -41,9 +52,6 @@ COST_PER_REVOLUTION_S = 2e-5
 COST_PER_TRACED_K_S = 0.8
 #: Memory a command may allocate for its result arrays without --force [bytes].
 MEMORY_BUDGET_BYTES = 2e9
-#: Highest spot number a sweep command accepts [-] (--kmax): the commands' limit,
-#: below the library's ``roots.KMAX_LIMIT`` (200), as the thesis' charts need at most ~30.
-CLI_KMAX_LIMIT = 100
 
 # a float in any notation (argparse alone takes "-1e-5" for an option)
 _NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|infinity|nan)$", re.IGNORECASE)
@@ -60,6 +68,7 @@ class OneLineParser(argparse.ArgumentParser):
     """
 
     def __init__(self, *args, **kwargs):
+        kwargs.setdefault("epilog", EXIT_STATUS_HELP)      # every command's --help states them
         super().__init__(*args, **kwargs)
         self._negative_number_matcher = _NUMBER
 
@@ -329,7 +338,8 @@ def check_sweep(args: argparse.Namespace, force: bool, dv: float | None = None,
     ------
     ParameterError
         A non-finite value, a speed outside ``SPEED_MIN .. SPEED_MAX`` km/h,
-        ``vmax <= vmin``, ``dv`` outside ``0 < dv <= vmax - vmin`` or ``kmax`` outside 1..100.
+        ``vmax <= vmin``, ``dv`` outside ``0 < dv <= vmax - vmin`` or ``kmax`` outside
+        1..``roots.KMAX_LIMIT`` (200).
     WorkBudgetError
         The map would exceed :data:`WORK_BUDGET_S` or :data:`MEMORY_BUDGET_BYTES`
         (see :func:`check_work`).
@@ -350,8 +360,9 @@ def check_sweep(args: argparse.Namespace, force: bool, dv: float | None = None,
     if not 0 < dv <= args.vmax - args.vmin:
         raise ParameterError(f"--dv {dv:g} km/h is outside the allowed range "
                              f"0 < dv <= vmax - vmin = {args.vmax - args.vmin:g} km/h")
-    if not 1 <= args.kmax <= CLI_KMAX_LIMIT:
-        raise ParameterError(f"--kmax {args.kmax} is outside the allowed range 1..{CLI_KMAX_LIMIT}")
+    from ..roots import KMAX_LIMIT                    # the library's limit, the one limit
+    if not 1 <= args.kmax <= KMAX_LIMIT:
+        raise ParameterError(f"--kmax {args.kmax} is outside the allowed range 1..{KMAX_LIMIT}")
     if work_flag is None:
         seconds, what = map_seconds(args.vmin, args.vmax, dv, args.kmax)
         n = sweep_speeds(args.vmin, args.vmax, dv)
@@ -393,7 +404,7 @@ class _Warnings:
 
     The package's own warnings (e.g. Cwear <= 0) are shown at once.  Floating-point
     RuntimeWarnings from numpy are held back and shown once each at the end, and
-    only when the command did not refuse its input (an error comes alone).
+    only when the command succeeded (an error or a failure comes as its one line alone).
     """
 
     def __init__(self, prog):
@@ -428,9 +439,9 @@ class _Warnings:
         Parameters
         ----------
         status : int
-            Exit status of the command; nothing is printed for 2 (bad input).
+            Exit status of the command; printed only for 0 (a failure's line comes alone).
         """
-        if status != 2 and self.held:
+        if status == 0 and self.held:        # a failure comes as its one line alone
             sys.stderr.write(f"{self.prog}: warning: floating-point trouble in the computation "
                              f"({'; '.join(self.held[:3])}"
                              f"{'; ...' if len(self.held) > 3 else ''})\n")
@@ -444,11 +455,11 @@ def run(main_body: Callable[[list[str] | None], int], prog: str,
         argv: list[str] | None = None) -> int:
     """Run a command body and map every outcome to one line and an exit status.
 
-    NumericalError (and any ArithmeticError: overflow, division by zero) is numerical
-    trouble: exit 3.  ValueError (ParameterError, WorkBudgetError included), OSError
-    and MemoryError are bad input: exit 2.  SIGINT exits 130 and SIGTERM 143, after
-    removing every temporary file (the targets are untouched).  Any other exception
-    is a defect: one line, exit 3.
+    NumericalError is numerical trouble and MemoryError a request too large for the
+    memory: exit 3.  ParameterError (WorkBudgetError included) and OSError are bad
+    input: exit 2.  SIGINT exits 130 and SIGTERM 143, after removing every temporary
+    file (the targets are untouched).  Any other exception (a bare ValueError or
+    ArithmeticError too) is a defect: one line, exit :data:`EXIT_INTERNAL` (4).
 
     Parameters
     ----------
@@ -462,11 +473,12 @@ def run(main_body: Callable[[list[str] | None], int], prog: str,
     Returns
     -------
     int
-        Exit status: 0, 2, 3, 130 or 143 (or the body's own status).
+        Exit status: 0, 2, 3, 4, 130 or 143 (or the body's own status).
     """
     import warnings
 
     from .. import output
+    from ..errors import NumericalError, ParameterError
     output.written.clear()             # this run's files, for the interruption message
     main_thread = threading.current_thread() is threading.main_thread()
     old_term = signal.signal(signal.SIGTERM, _raise_terminated) if main_thread else None
@@ -482,16 +494,14 @@ def run(main_body: Callable[[list[str] | None], int], prog: str,
                 _cleanup()
     except SystemExit as exc:          # argparse: --help (0) or a usage error (2)
         status = exc.code if isinstance(exc.code, int) else 2
-    except ArithmeticError as exc:     # NumericalError is one
-        from ..errors import NumericalError
-        kind = "numerical failure" if isinstance(exc, NumericalError) else \
-            f"numerical failure ({type(exc).__name__})"
-        sys.stderr.write(f"{prog}: {kind}: {_one_line(exc)}\n")
+    except NumericalError as exc:
+        sys.stderr.write(f"{prog}: numerical failure: {_one_line(exc)}\n")
         status = 3
     except MemoryError:
-        sys.stderr.write(f"{prog}: error: not enough memory for this request; reduce its size\n")
-        status = 2
-    except (ValueError, OSError) as exc:
+        sys.stderr.write(f"{prog}: numerical failure: not enough memory for this request (no "
+                         "result was written); reduce its size\n")
+        status = 3
+    except (ParameterError, OSError) as exc:
         sys.stderr.write(f"{prog}: error: {_one_line(exc)}\n")
         status = 2
     except KeyboardInterrupt:
@@ -503,7 +513,7 @@ def run(main_body: Callable[[list[str] | None], int], prog: str,
     except Exception as exc:           # a defect, not the input: one line all the same
         sys.stderr.write(f"{prog}: internal error ({type(exc).__name__}): {_one_line(exc)}; "
                          "no result was written; please report this command line\n")
-        status = 3
+        status = EXIT_INTERNAL
     finally:
         if main_thread:
             signal.signal(signal.SIGTERM, old_term if old_term is not None else signal.SIG_DFL)
