@@ -18,7 +18,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from .characteristic import DelaySystem
-from .errors import ParameterError
+from .errors import ConvergenceError, ParameterError
 from .parameters import check_variable
 from .progress import Progress
 from .roots import chain_root
@@ -87,6 +87,11 @@ class StabilityChart:
         Per slice, the exact unstable bands (speeds in km/h).
     shading : dict
         k -> (P, V, Re s) grids [unit, km/h, 1/rad], for the fill of the plot only.
+    unresolved : list of tuple
+        (k, parameter, speed [km/h]) where the wear-chain root could not be followed
+        (Newton did not converge, e.g. at an undamped resonance, kb = 0, where the chain
+        root meets the mechanical pole): a curve ends there or a seed was left out.
+        Empty when every curve was traced to its end.
     """
 
     model: object
@@ -97,6 +102,12 @@ class StabilityChart:
     slices: np.ndarray          # parameter values where the exact bands were seeded
     slice_bands: list           # per slice: list of Band
     shading: dict = field(default_factory=dict)   # k -> (P, V, Re s) grid for the fill only
+    unresolved: list = field(default_factory=list)
+
+    @property
+    def complete(self) -> bool:
+        """True when every boundary was followed to its end (no ``unresolved`` point)."""
+        return not self.unresolved
 
     def to_json(self) -> dict:
         """The chart as plain JSON data (range in the parameter's unit, speeds in km/h)."""
@@ -105,7 +116,10 @@ class StabilityChart:
                 "range": [float(self.range[0]), float(self.range[1])],
                 "velocities_kmh": [float(self.velocities[0]), float(self.velocities[1])],
                 "curves": [{"k": c.k, "points": c.points.tolist(), "closed": bool(c.closed)}
-                           for c in self.curves]}
+                           for c in self.curves],
+                "complete": self.complete,
+                "unresolved": [{"k": int(k), "parameter": float(p), "speed_kmh": float(v)}
+                               for k, p, v in self.unresolved]}
 
     def plot(self, ax: Axes | None = None) -> Axes:
         """Speed against the parameter; unstable regions shaded, exact boundaries drawn.
@@ -183,8 +197,12 @@ class _Surface:
         return float(chain_root(self.model.replace_unchecked(**{self.name: p}), v, self.k).real)
 
 
-def _trace(surf, z0, direction, start, max_steps=3000):
-    """Pseudo-arclength continuation from z0 inside the unit box; returns (points, closed)."""
+def _trace(surf, z0, direction, start, max_steps=3000, unresolved=None):
+    """Pseudo-arclength continuation from z0 inside the unit box; returns (points, closed).
+
+    Where the chain root cannot be followed (ConvergenceError) the step is halved; a
+    curve that cannot go on ends there and the point goes to ``unresolved``.
+    """
     pts = [z0]
     z = z0.copy()
     _, g = surf.value_grad(z)
@@ -205,7 +223,10 @@ def _trace(surf, z0, direction, start, max_steps=3000):
         zc = zp.copy()
         ok = False
         for _ in range(CORRECTOR_ITERATIONS):
-            F, g = surf.value_grad(zc)
+            try:
+                F, g = surf.value_grad(zc)
+            except ConvergenceError:
+                break
             J = np.array([g, t])
             rhs = np.array([-F, -t @ (zc - zp)])
             try:
@@ -223,6 +244,8 @@ def _trace(surf, z0, direction, start, max_steps=3000):
                 return np.array(pts), False
             h = step * 0.5
             if h < 1e-9:
+                if unresolved is not None:
+                    unresolved.append((surf.k, *surf.point(z)))
                 break
             continue
         tn = np.array([-g[1], g[0]])
@@ -330,6 +353,7 @@ def stability_chart(model: TyreModel | QuarterCarModel, parameter: str, prange: 
             slice_bands.append(mp.bands)
             bar.update(1)
         curves = []
+        unresolved = []
         done_by_k = {k: [] for k in range(1, kmax + 1)}
 
         def trace_from(k, surf, p, v):
@@ -349,12 +373,16 @@ def stability_chart(model: TyreModel | QuarterCarModel, parameter: str, prange: 
             z0 = np.array([(p - lo) / (hi - lo), (v - vmin) / (vmax - vmin)])
             if _near_curve(z0, done_by_k[k], SEED_NEAR_TOL):
                 return
-            fwd, closed = _trace(surf, z0, +1, z0)
-            if closed:
-                pts = fwd
-            else:
-                bwd, _ = _trace(surf, z0, -1, z0)
-                pts = np.concatenate([bwd[::-1], fwd[1:]])
+            try:
+                fwd, closed = _trace(surf, z0, +1, z0, unresolved=unresolved)
+                if closed:
+                    pts = fwd
+                else:
+                    bwd, _ = _trace(surf, z0, -1, z0, unresolved=unresolved)
+                    pts = np.concatenate([bwd[::-1], fwd[1:]])
+            except ConvergenceError:               # the seed itself cannot be followed
+                unresolved.append((k, p, v))
+                return
             done_by_k[k].append(pts)
             phys = np.column_stack([lo + pts[:, 0] * (hi - lo), vmin + pts[:, 1] * (vmax - vmin)])
             curves.append(BoundaryCurve(k=k, points=phys, closed=closed))
@@ -377,29 +405,45 @@ def stability_chart(model: TyreModel | QuarterCarModel, parameter: str, prange: 
         grid_sys = DelaySystem(model.replace(**{parameter: Pg[:, None]}), Vg[None, :])   # built once
         shading = {}
         for k in range(1, kmax + 1):
-            R = chain_root(grid_sys, Vg[None, :], k).real
+            R = chain_root(grid_sys, Vg[None, :], k, strict=False).real   # NaN: not converged
+            for j, i in np.argwhere(~np.isfinite(R))[:1]:
+                unresolved.append((k, float(Pg[j]), float(Vg[i])))
             if not np.any(R > 0):
                 continue
             if shade:
                 shading[k] = (np.broadcast_to(Pg[:, None], R.shape), np.broadcast_to(Vg[None, :], R.shape), R)
             surf = surfaces[k]
-            col = np.argwhere(np.sign(R[:, 1:]) != np.sign(R[:, :-1]))     # along V at fixed p
+            fin = np.isfinite(R)
+            col = np.argwhere((np.sign(R[:, 1:]) != np.sign(R[:, :-1]))    # along V at fixed p
+                              & fin[:, 1:] & fin[:, :-1])
             for j, i in col:
                 zmid = np.array([(Pg[j] - lo) / (hi - lo),
                                  (0.5 * (Vg[i] + Vg[i + 1]) - vmin) / (vmax - vmin)])
                 if _near_curve(zmid, done_by_k[k], GRID_NEAR_TOL):
                     continue
                 f = lambda v: float(chain_root(model.replace_unchecked(**{parameter: Pg[j]}), v, k).real)
-                trace_from(k, surf, Pg[j], brentq(f, Vg[i], Vg[i + 1], xtol=1e-10))
-            row = np.argwhere(np.sign(R[1:, :]) != np.sign(R[:-1, :]))     # along p at fixed V
+                try:
+                    v0 = brentq(f, Vg[i], Vg[i + 1], xtol=1e-10)
+                except ConvergenceError:
+                    unresolved.append((k, float(Pg[j]), float(Vg[i])))
+                    continue
+                trace_from(k, surf, Pg[j], v0)
+            row = np.argwhere((np.sign(R[1:, :]) != np.sign(R[:-1, :]))    # along p at fixed V
+                              & fin[1:, :] & fin[:-1, :])
             for j, i in row:
                 zmid = np.array([(0.5 * (Pg[j] + Pg[j + 1]) - lo) / (hi - lo),
                                  (Vg[i] - vmin) / (vmax - vmin)])
                 if _near_curve(zmid, done_by_k[k], GRID_NEAR_TOL):
                     continue
                 g = lambda p: float(chain_root(model.replace_unchecked(**{parameter: p}), Vg[i], k).real)
-                trace_from(k, surf, brentq(g, Pg[j], Pg[j + 1], xtol=1e-12 * max(1.0, abs(hi))), Vg[i])
+                try:
+                    p0 = brentq(g, Pg[j], Pg[j + 1], xtol=1e-12 * max(1.0, abs(hi)))
+                except ConvergenceError:
+                    unresolved.append((k, float(Pg[j]), float(Vg[i])))
+                    continue
+                trace_from(k, surf, p0, Vg[i])
     finally:
         bar.close()
     return StabilityChart(model=model, parameter=parameter, range=(lo, hi), velocities=(vmin, vmax),
-                          curves=curves, slices=P, slice_bands=slice_bands, shading=shading)
+                          curves=curves, slices=P, slice_bands=slice_bands, shading=shading,
+                          unresolved=unresolved)

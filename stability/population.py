@@ -4,8 +4,9 @@
 ``concurrent.futures.Executor`` (a process pool by default;
 ``dask.distributed``'s ``Client.get_executor()`` for a cluster).  Within a chunk
 the roots of all parameter sets and speeds come from one vectorised
-:func:`~stability.roots.find_roots` call; the exact bands of each set from
-:func:`~stability.bands.chain_bands`.  With ``store=DIR`` every finished chunk is
+:func:`~stability.roots.find_roots` call; the bands of each set from the map's own
+band rule, :func:`~stability.sweep.set_bands` (chain, off-chain, real and undamped
+bands, checked against the counts).  With ``store=DIR`` every finished chunk is
 written to disk at once (atomically); an interrupted sweep resumes where it
 stopped without recomputing finished chunks.
 """
@@ -21,12 +22,11 @@ from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
-from .bands import chain_bands
 from .characteristic import TWO_PI, DelaySystem
 from .output import atomic_path
 from .progress import Progress
 from .roots import find_roots
-from .sweep import check_sweep_arguments, speed_grid
+from .sweep import band_mismatches, check_sweep_arguments, set_bands, speed_grid
 from .errors import ParameterError
 
 if TYPE_CHECKING:
@@ -53,9 +53,10 @@ class DesignSweep:
         e^(2*pi*max_re) - 1, growth per revolution [-].
     bands : np.ndarray (structured, ``BAND_DTYPE``)
         One row per band: point (index of the set), k, v_from, v_to [km/h],
-        open_from, open_to, max_growth_per_rev [-], v_max_growth [km/h].
+        open_from, open_to, max_growth_per_rev [-], v_max_growth [km/h], branch
+        ("chain", "off-chain" or "real": the map's rule, :func:`stability.sweep.set_bands`).
     failed : np.ndarray of bool, shape (n,)
-        Some speed failed the completeness check.
+        Some speed failed the completeness check, or the bands disagree with the counts.
     computed_chunks, loaded_chunks : int
         How many chunks were computed now, and how many loaded from the store.
     """
@@ -93,7 +94,7 @@ class DesignSweep:
 
 BAND_DTYPE = np.dtype([("point", "i8"), ("k", "i4"), ("v_from", "f8"), ("v_to", "f8"),
                        ("open_from", "?"), ("open_to", "?"), ("max_growth_per_rev", "f8"),
-                       ("v_max_growth", "f8")])
+                       ("v_max_growth", "f8"), ("branch", "U9")])
 
 
 def evaluate_chunk(model: TyreModel | QuarterCarModel, names: tuple, values: np.ndarray,
@@ -140,16 +141,28 @@ def evaluate_chunk(model: TyreModel | QuarterCarModel, names: tuple, values: np.
     re = rs.chain[..., 1:].real                        # (n, nV, kmax)
     max_re = re.max(axis=1)
     rows = []
+    failed = rs.failed.any(axis=1) if check else np.zeros(n, bool)
     for i in range(n):
         mi = model.replace(**{nm: float(values[i, j]) for j, nm in enumerate(names)})
-        found = chain_bands(DelaySystem(mi, V), vmin, vmax, kmax, curve_points=2, grid=V,
-                            re_grid=re[i])
+        rs_i = _row(rs, i)
+        # the map's band rule (chain, off-chain, real, undamped): one function for both
+        found = set_bands(DelaySystem(mi, V), rs_i, V, kmax, curve_points=2)
         for b in found.bands:
             rows.append((offset + i, b.k, b.v_from, b.v_to, b.open_from, b.open_to,
-                         b.max_growth_per_rev, b.v_max_growth))
-            max_re[i, b.k - 1] = max(max_re[i, b.k - 1], b.max_re)
-    return {"max_re": max_re, "bands": np.array(rows, dtype=BAND_DTYPE),
-            "failed": rs.failed.any(axis=1) if check else np.zeros(n, bool)}
+                         b.max_growth_per_rev, b.v_max_growth, b.branch))
+            if 1 <= b.k <= kmax:
+                max_re[i, b.k - 1] = max(max_re[i, b.k - 1], b.max_re)
+        if check and (found.unresolved or band_mismatches(found.bands, V, rs_i)):
+            failed[i] = True                   # as the map: never silent
+    return {"max_re": max_re, "bands": np.array(rows, dtype=BAND_DTYPE), "failed": failed}
+
+
+def _row(rs, i: int):
+    """The RootSet of parameter set ``i`` of a (sets, speeds) block: one row per speed."""
+    from dataclasses import replace
+    kw = {name: getattr(rs, name)[i] for name in rs.batch_fields()}
+    pick = lambda d: {(key[1],): v for key, v in d.items() if key[0] == i}
+    return replace(rs, **kw, messages=pick(rs.messages), notes=pick(rs.notes))
 
 
 def _job(args):

@@ -97,14 +97,7 @@ class StabilityMap:
         At every speed the bands with k >= 1 must number rhp_upper and the real bands
         rhp_real (MODEL.md section 0); rows that failed their own check are left out.
         """
-        bad = []
-        for i, v in enumerate(self.velocities):
-            if self.rootset.failed[i] or self.rhp_upper[i] < 0:
-                continue
-            if (self.bands_at(v) != self.rhp_upper[i]
-                    or self.bands_at(v, real=True) != self.rhp_real[i]):
-                bad.append(float(v))
-        return bad
+        return band_mismatches(self.bands, self.velocities, self.rootset)
 
     @property
     def uncertified(self) -> int:
@@ -268,11 +261,7 @@ def stability_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 
         rs = concat_rootsets(parts)
         failed = [float(V[i]) for i in np.flatnonzero(rs.failed)]
         failures = {float(V[i[0]]): msgs for i, msgs in rs.messages.items() if rs.failed[i[0]]}
-        poles = np.ravel(sysm.physical_poles())
-        undamped = bool(np.any(np.abs(poles.real) <= UNDAMPED_TOL * np.abs(poles)))
-        found = (chain_bands(sysm, float(vmin), float(vmax), kmax, grid=V, re_grid=rs.chain[:, 1:].real)
-                 if not undamped else BandSearch(bands=[], curves={}, edges={}))
-        bands, curves = found.bands, found.curves
+        found = set_bands(sysm, rs, V, kmax, sigma_min)
         for k, a, b in found.unresolved:      # never silent: the interval is a failure
             v = float(V[np.argmin(np.abs(V - 0.5 * (a + b)))])
             failures.setdefault(v, []).append(
@@ -284,11 +273,7 @@ def stability_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 
         bar.update(1)
     finally:
         bar.close()
-    more, more_curves = _off_chain_bands(sysm, rs, V, kmax, sigma_min, with_chain=undamped)
-    if undamped:                                # every band from the certified roots
-        curves = more_curves.get("chain", {})
-        more_curves = more_curves.get("off-chain", {})
-    bands = sorted(bands + more, key=lambda b: (b.k, b.v_from))
+    bands, curves, more_curves = found.bands, found.curves, found.off_chain_curves
     real_root = rs.chain[:, 0].real.copy()
     result = StabilityMap(model=model, velocities=V, k=np.arange(1, kmax + 1),
                           roots=rs.chain[:, 1:], certified=rs.chain_certified[:, 1:],
@@ -481,3 +466,98 @@ def _bisect_edge(count_at, layer, v_out, v_in):
         else:
             v_out = mid
     return 0.5 * (v_in + v_out), inside
+
+
+@dataclass
+class SetBands:
+    """The bands of one parameter set on a speed grid (:func:`set_bands`).
+
+    Attributes
+    ----------
+    bands : list of Band
+        Every unstable root's band (chain, off-chain, real), sorted by (k, v_from).
+    curves : dict
+        k -> growth curves of the chain bands, for the plot.
+    off_chain_curves : dict
+        k -> growth curves of the off-chain bands, for the plot.
+    unresolved : list of tuple
+        (k, v_a, v_b) [km/h]: intervals where the chain band search lost the root.
+    """
+
+    bands: list
+    curves: dict
+    off_chain_curves: dict
+    unresolved: list
+
+
+def set_bands(sysm: DelaySystem, rs, V: np.ndarray, kmax: int, sigma_min: float = -0.05,
+              **chain_options) -> SetBands:
+    """The one band rule: every band of one parameter set from its roots on a speed grid.
+
+    Chain bands with exact edges (:func:`stability.bands.chain_bands`), off-chain and
+    real bands from the certified roots, and, for undamped mechanics (where the
+    chain's closed-form edges do not apply), every band from the certified roots.
+    :func:`stability_map` and :func:`stability.population.design_sweep` both call it.
+
+    Parameters
+    ----------
+    sysm : DelaySystem
+        The system of one parameter set (scalar parameters) at the grid speeds.
+    rs : RootSet
+        Its roots at the grid speeds ``V`` (flat, one row per speed).
+    V : np.ndarray
+        The speed grid [km/h], ascending.
+    kmax : int
+        Highest spot number [-].
+    sigma_min : float
+        Left edge of the root region [1/rad] (for the roots at trial speeds).
+    **chain_options
+        Passed to :func:`~stability.bands.chain_bands` (e.g. ``curve_points``).
+
+    Returns
+    -------
+    SetBands
+    """
+    poles = np.ravel(sysm.physical_poles())
+    undamped = bool(np.any(np.abs(poles.real) <= UNDAMPED_TOL * np.abs(poles)))
+    found = (chain_bands(sysm, float(V[0]), float(V[-1]), kmax, grid=V, re_grid=rs.chain[:, 1:].real,
+                         **chain_options)
+             if not undamped else BandSearch(bands=[], curves={}, edges={}))
+    more, more_curves = _off_chain_bands(sysm, rs, V, kmax, sigma_min, with_chain=undamped)
+    curves = found.curves
+    if undamped:                                # every band from the certified roots
+        curves = more_curves.get("chain", {})
+        more_curves = more_curves.get("off-chain", {})
+    bands = sorted(found.bands + more, key=lambda b: (b.k, b.v_from))
+    return SetBands(bands=bands, curves=curves, off_chain_curves=more_curves,
+                    unresolved=list(found.unresolved))
+
+
+def band_mismatches(bands: list, V: np.ndarray, rs) -> list:
+    """Grid speeds [km/h] where the bands and the argument-principle counts disagree.
+
+    At every speed the bands with k >= 1 must number rhp_upper and the real bands
+    rhp_real (MODEL.md section 0); rows that failed their own check are left out.
+
+    Parameters
+    ----------
+    bands : list of Band
+        The bands of one parameter set (:func:`set_bands`).
+    V : np.ndarray
+        The speed grid [km/h].
+    rs : RootSet
+        The roots at ``V`` (one row per speed).
+
+    Returns
+    -------
+    list of float
+        The speeds [km/h] that disagree.
+    """
+    at = lambda v, real: sum(1 for b in bands if (b.k == 0) == real and b.v_from <= v <= b.v_to)
+    bad = []
+    for i, v in enumerate(V):
+        if rs.failed[i] or rs.rhp_upper[i] < 0:
+            continue
+        if at(v, False) != rs.rhp_upper[i] or at(v, True) != rs.rhp_real[i]:
+            bad.append(float(v))
+    return bad

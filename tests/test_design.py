@@ -224,3 +224,68 @@ def test_regions_between_the_slices_are_found():
             m = TYRE.replace(mb=p)
             edge = ind.band_edge(m, k, v - 0.05, v + 0.05, xtol=1e-12)
             assert abs(edge - v) < CURVE_ON_EDGE
+
+
+# ------------------------------------------------------------------ one band rule (issue 19 item 2)
+def _random_set(rng):
+    """A parameter set over the full ranges of tests/test_fuzz.py's ``models()``: either model,
+    masses and stiffnesses x0.5..2, damping x0.01..3 (log-uniform), r x0.8..1.3, pinned Cwear
+    1e-10..0.5 (log-uniform): large Cwear with light damping drives mechanical roots unstable."""
+    qcar = load_preset("thesis-quarter-car")
+    base = TYRE if rng.random() < 0.5 else qcar
+    f = lambda: rng.uniform(0.5, 2.0)
+    log_u = lambda lo, hi: 10.0 ** rng.uniform(math.log10(lo), math.log10(hi))
+    ch = {"mb": base.mb * f(), "cb": base.cb * f(), "cr": base.cr * f(),
+          "kb": base.kb * log_u(0.01, 3.0), "r": base.r * rng.uniform(0.8, 1.3),
+          "Cwear": log_u(1e-10, 0.5)}
+    if base.kind == "quarter-car":
+        ch.update(ma=base.ma * f(), ms=base.ms * f(), cs=base.cs * f(), ks=base.ks * log_u(0.01, 3.0))
+    return base, ch
+
+
+def _same_bands(map_bands, sweep_rows):
+    a = sorted((b.k, b.branch, b.open_from, b.open_to) for b in map_bands)
+    b = sorted((int(r["k"]), str(r["branch"]), bool(r["open_from"]), bool(r["open_to"]))
+               for r in sweep_rows)
+    assert a == b
+    for mb, r in zip(sorted(map_bands, key=lambda b: (b.k, b.branch, b.v_from)),
+                     sorted(sweep_rows, key=lambda r: (r["k"], r["branch"], r["v_from"]))):
+        assert r["v_from"] == pytest.approx(mb.v_from, abs=1e-7)
+        assert r["v_to"] == pytest.approx(mb.v_to, abs=1e-7)
+
+
+def test_design_sweep_keeps_the_off_chain_band_of_the_map():
+    """Issue 19: the map reports a k = 6 off-chain band at kb = 30, Cwear = 0.02; the design
+    sweep used to drop it ([]): both now take their bands from one rule (sweep.set_bands)."""
+    mp = stability_map(TYRE.replace(kb=30.0, Cwear=0.02), 94.4, 94.6, dv=0.1, progress=False)
+    ds = design_sweep(TYRE, {"kb": np.array([30.0]), "Cwear": np.array([0.02])}, 94.4, 94.6,
+                      dv=0.1, executor="serial")
+    assert [(b.k, b.branch) for b in mp.bands] == [(6, "off-chain")]
+    _same_bands(mp.bands, ds.bands_of(0))
+    assert ds.unstable[0]
+
+
+def test_map_and_design_sweep_find_the_same_bands_on_200_random_sets():
+    """200 random sets (tyre and quarter car, the fuzz ranges, off-chain cases included), in 20
+    narrow speed windows of 10 sets (one design sweep each, one map per set): the map and the
+    design sweep list the same bands."""
+    rng = np.random.default_rng(20261217)
+    kinds = {"chain": 0, "off-chain": 0, "real": 0}
+    for _ in range(20):
+        v0 = float(rng.uniform(20.0, 150.0))
+        for base in (TYRE, load_preset("thesis-quarter-car")):
+            sets = []
+            while len(sets) < 5:
+                b, ch = _random_set(rng)
+                if b.kind == base.kind:
+                    sets.append(ch)
+            ds = design_sweep(base, {k: np.array([c[k] for c in sets]) for k in sets[0]}, v0,
+                              v0 + 0.25, dv=0.25, kmax=5, executor="serial", chunk_size=5)
+            for i, ch in enumerate(sets):
+                mp = stability_map(base.replace(**ch), v0, v0 + 0.25, dv=0.25, kmax=5,
+                                   progress=False)
+                _same_bands(mp.bands, ds.bands_of(i))
+                assert bool(ds.failed[i]) == bool(mp.failed_velocities)
+                for b in mp.bands:
+                    kinds[b.branch] += 1
+    assert kinds["chain"] > 0 and kinds["off-chain"] > 0       # both kinds were exercised

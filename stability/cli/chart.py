@@ -69,6 +69,12 @@ def _main(argv) -> int:
     if args.json is None:
         print(f"{len(ch.curves)} boundary curve(s) for k = "
               f"{sorted({c.k for c in ch.curves})}; figure: {args.out}")
+    if not ch.complete:                 # written, but not every boundary could be followed
+        k, pv, v = ch.unresolved[0]
+        sys.stderr.write(f"{PROG}: warning: the k = {k} wear-chain root could not be followed at "
+                         f"{args.vary} = {pv:.6g}, {v:.6g} km/h ({len(ch.unresolved)} point(s), "
+                         "listed in the JSON as 'unresolved'); the curves there may be incomplete\n")
+        return 3
     return 0
 
 
