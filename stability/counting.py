@@ -486,7 +486,11 @@ def axis_setup(sysm: DelaySystem, chain: np.ndarray, cert: np.ndarray, mech: np.
     notes = {}
     with np.errstate(invalid="ignore"):
         close = np.abs(allre) < AXIS_CLEARANCE
-    for b in np.flatnonzero(close.any(axis=1)):
+    # undamped mechanics: a pole of mu on the axis, where g is infinite: the contour moves
+    # right of it the same way (the poles are no roots; only listed roots are counted)
+    P = sysm.mechanical_poles()
+    axis_pole = (np.abs(P.real) <= AXIS_CLEARANCE).any(axis=1) if P.shape[1] else np.zeros(B, bool)
+    for b in np.flatnonzero(close.any(axis=1) | axis_pole):
         idx = np.flatnonzero(close[b])
         if not allcert[b, idx].all():
             unresolvable[b] = True
@@ -506,9 +510,10 @@ def axis_setup(sysm: DelaySystem, chain: np.ndarray, cert: np.ndarray, mech: np.
         near_real[b] = int(np.sum(real))
         desc = ", ".join(f"s = {allre[b, j]:+.3e} {allim[b, j]:+.6f}j "
                          f"(certified {'unstable' if allre[b, j] > 0 else 'stable'})" for j in idx)
-        notes[b] = (f"root(s) within {AXIS_CLEARANCE:g} of the imaginary axis: {desc}; the "
-                    f"right-half-plane contour runs along Re s = {rho:g} and they are counted "
-                    "from the certified list")
+        what = f"root(s) within {AXIS_CLEARANCE:g} of the imaginary axis: {desc}" if idx.size \
+            else "undamped mechanics: a pole of mu on the imaginary axis"
+        notes[b] = (f"{what}; the right-half-plane contour runs along Re s = {rho:g} and the "
+                    "roots between it and the axis are counted from the certified list")
     scale = np.abs(chain.real - sl[:, None])
     if sysm.structural_zero:
         scale[:, 0] = np.where(sl > 0, scale[:, 0], np.nan)

@@ -155,9 +155,11 @@ class Locus:
                 "omega_max": float(self.omega_max), "winding": int(self.winding),
                 "rhp_total": int(self.rhp_total), "rhp_upper": int(self.rhp_upper),
                 "rhp_real": int(self.rhp_real),
-                "min_distance_to_origin": float(self.min_distance_to_origin),
+                "min_distance_to_origin": (float(self.min_distance_to_origin)
+                                           if math.isfinite(self.min_distance_to_origin) else None),
                 "points": int(self.points), "indented": bool(self.indented),
-                "winding_offset": float(abs(self.winding_raw - round(self.winding_raw))),
+                "winding_offset": (float(abs(self.winding_raw - round(self.winding_raw)))
+                                   if math.isfinite(self.winding_raw) else None),
                 "control_count": None if self.control_count is None else int(self.control_count),
                 "converged": bool(self.converged), "message": self.message}
 
