@@ -5,7 +5,7 @@ import argparse
 import sys
 
 from stability.cli.common import (OneLineParser, add_model_arguments, add_progress_arguments,
-                                  check_speed, check_sweep, check_work, map_seconds,
+                                  check_speed, check_sweep, check_work, map_memory, map_seconds,
                                   model_from_arguments, progress_choice, run)
 
 PROG = "stability-report"
@@ -32,9 +32,10 @@ def report_seconds(models: list, args: argparse.Namespace) -> float:
     from simulate.cli import simulation_cost
     from .pdf import CROSS_CHECK_DURATION, STUDY_ANGLES, STUDY_PARAMETERS
 
-    one_map, _ = map_seconds(args.vmin, args.vmax, args.dv, args.kmax)
+    from stability.sweep import undamped_mechanics
     seconds = 0.0
     for m in models:
+        one_map, _ = map_seconds(args.vmin, args.vmax, args.dv, args.kmax, undamped_mechanics(m))
         seconds += one_map + 2.0                    # + drawing the pages
         for v in args.speeds:
             for duration in (100.0, CROSS_CHECK_DURATION):
@@ -80,7 +81,8 @@ def _main(argv) -> int:
     check_output_path(args.out, (".pdf",), "--out")
     check_work(report_seconds(models, args), f"--dv {args.dv:g}, --kmax {args.kmax}, "
                f"{len(args.speeds)} --speeds" + (" and --study" if args.study else ""),
-               f"the report of {len(models)} model(s)", args.force)
+               f"the report of {len(models)} model(s)", args.force,
+               memory_bytes=map_memory(args.vmin, args.vmax, args.dv, args.kmax))
     from simulate.simulator import ContactLossError
     from .pdf import build_report
     try:

@@ -518,8 +518,7 @@ def set_bands(sysm: DelaySystem, rs, V: np.ndarray, kmax: int, sigma_min: float 
     -------
     SetBands
     """
-    poles = np.ravel(sysm.physical_poles())
-    undamped = bool(np.any(np.abs(poles.real) <= UNDAMPED_TOL * np.abs(poles)))
+    undamped = undamped_mechanics(sysm)
     found = (chain_bands(sysm, float(V[0]), float(V[-1]), kmax, grid=V, re_grid=rs.chain[:, 1:].real,
                          **chain_options)
              if not undamped else BandSearch(bands=[], curves={}, edges={}))
@@ -531,6 +530,27 @@ def set_bands(sysm: DelaySystem, rs, V: np.ndarray, kmax: int, sigma_min: float 
     bands = sorted(found.bands + more, key=lambda b: (b.k, b.v_from))
     return SetBands(bands=bands, curves=curves, off_chain_curves=more_curves,
                     unresolved=list(found.unresolved))
+
+
+def undamped_mechanics(model) -> bool:
+    """Whether a model (or a system) has a mechanical pole on the imaginary axis (an undamped mode).
+
+    Its bands then all come from the certified roots (:func:`set_bands`), by bisection
+    at trial speeds, which costs far more than the closed-form chain edges.
+
+    Parameters
+    ----------
+    model : model or DelaySystem
+        Any model (scalar or array parameters) or its system.
+
+    Returns
+    -------
+    bool
+        True if some pole p has ``|Re p| <= UNDAMPED_TOL * |p|``.
+    """
+    sysm = model if isinstance(model, DelaySystem) else DelaySystem(model, 100.0)
+    poles = np.ravel(sysm.physical_poles())
+    return bool(np.any(np.abs(poles.real) <= UNDAMPED_TOL * np.abs(poles)))
 
 
 def band_mismatches(bands: list, V: np.ndarray, rs) -> list:

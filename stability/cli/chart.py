@@ -6,7 +6,7 @@ import sys
 
 from .common import (COST_PER_SPEED_ROOT_S, COST_PER_TRACED_K_S, OneLineParser,
                      add_model_arguments, add_progress_arguments, check_sweep, check_work,
-                     map_seconds, model_from_arguments, progress_choice, run)
+                     map_memory, map_seconds, model_from_arguments, progress_choice, run)
 
 PROG = "stability-chart"
 #: Grid of Re s_k that seeds the continuation between the slices (design.py: 61 x 241).
@@ -52,12 +52,16 @@ def _main(argv) -> int:
             raise ParameterError(f"--range end {args.vary} = {end:g}: {exc}") from None
     from ..output import OutputSet, check_outputs
     check_outputs(args.out, args.json)
-    one_map, _ = map_seconds(args.vmin, args.vmax, dv, args.kmax)
+    from ..sweep import undamped_mechanics
+    undamped = any(undamped_mechanics(model.replace(**{args.vary: end})) for end in (lo, hi))
+    one_map, _ = map_seconds(args.vmin, args.vmax, dv, args.kmax, undamped)
     seconds = (args.slices * one_map + SEED_GRID * args.kmax * COST_PER_SPEED_ROOT_S / 10
                + args.kmax * COST_PER_TRACED_K_S)
     check_work(seconds, f"--slices {args.slices} with --kmax {args.kmax}",
                f"{args.slices} slices x {math.floor((args.vmax - args.vmin) / dv) + 1} speeds "
-               f"x {args.kmax + 1} roots", args.force)
+               f"x {args.kmax + 1} roots", args.force,
+               memory_bytes=map_memory(args.vmin, args.vmax, dv, args.kmax)
+               + SEED_GRID * (args.kmax + 1) * 80.0)          # one slice's map at a time + grid
     from ..design import stability_chart
     ch = stability_chart(model, args.vary, (lo, hi), args.vmin, args.vmax, kmax=args.kmax,
                          slices=args.slices, dv=dv, progress=progress_choice(args))

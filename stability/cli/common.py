@@ -47,6 +47,10 @@ COST_PER_SPEED_ROOT_S = 3e-5
 #: and 0.7e-7 to 0.9e-7 (quarter car), plus the per-revolution harmonics.
 COST_PER_SAMPLE_S = 1.5e-7
 COST_PER_REVOLUTION_S = 2e-5
+#: Bands of undamped mechanics (kb = 0, an undamped vehicle mode) come from certified roots
+#: by bisection at trial speeds [s per band]: measured 0.75-0.9 s per band (the kb = 0 tyre,
+#: 23 bands, 17-20 s whatever --dv); assumed 2 bands per spot number.
+COST_PER_UNDAMPED_BAND_S = 1.0
 #: Continuation of one spot number's boundary curves in a chart [s] (measured
 #: about 0.45 s per k for the thesis tyre's kb chart).
 COST_PER_TRACED_K_S = 0.8
@@ -248,6 +252,11 @@ def check_work(seconds: float, flag: str, what: str, force: bool = False,
     """
     from ..errors import WorkBudgetError
 
+    left = _memory_left()
+    if not memory_bytes <= left:       # a ulimit (-v, -d): it would run out, slowly; say so now
+        raise MemoryError(f"{flag}: {what} would need {memory_bytes / 1e9:.3g} GB of memory, more "
+                          f"than this process may still allocate ({left / 1e9:.3g} GB under its "
+                          "ulimit), even with --force")
     ram = _physical_memory()
     if ram and not memory_bytes <= ram:
         raise WorkBudgetError(f"{flag}: {what} would need {memory_bytes / 1e9:.3g} GB of memory, "
@@ -260,6 +269,50 @@ def check_work(seconds: float, flag: str, what: str, force: bool = False,
     if not memory_bytes <= MEMORY_BUDGET_BYTES:
         raise WorkBudgetError(f"{flag}: {what} would need {memory_bytes / 1e9:.3g} GB of memory, "
                               f"more than {MEMORY_BUDGET_BYTES / 1e9:g} GB; reduce it or add --force")
+
+
+def _memory_left() -> float:
+    """Bytes this process may still allocate under its address-space or data ulimit (inf: none)."""
+    try:
+        import resource
+    except ImportError:                # not on POSIX
+        return math.inf
+    limits = []
+    for name in ("RLIMIT_AS", "RLIMIT_DATA"):
+        soft = resource.getrlimit(getattr(resource, name))[0] if hasattr(resource, name) else -1
+        if soft not in (resource.RLIM_INFINITY, -1) and soft > 0:
+            limits.append(float(soft))
+    if not limits:
+        return math.inf
+    used = 0.0
+    try:
+        with open("/proc/self/status") as fh:
+            for line in fh:
+                if line.startswith("VmSize:"):
+                    used = float(line.split()[1]) * 1024.0
+    except OSError:
+        pass
+    return max(min(limits) - used, 0.0)
+
+
+def map_memory(vmin: float, vmax: float, dv: float, kmax: int) -> float:
+    """Estimated memory of one stability map's result arrays [bytes] (80 per speed and root).
+
+    Parameters
+    ----------
+    vmin, vmax : float
+        Speed range [km/h].
+    dv : float
+        Grid step [km/h], > 0.
+    kmax : int
+        Highest spot number [-].
+
+    Returns
+    -------
+    float
+        Bytes.
+    """
+    return sweep_speeds(vmin, vmax, dv) * (kmax + 1) * 80.0
 
 
 def _physical_memory() -> float:
@@ -290,7 +343,8 @@ def sweep_speeds(vmin: float, vmax: float, dv: float) -> float:
     return math.floor((vmax - vmin) / dv + 1e-9) + 2.0
 
 
-def map_seconds(vmin: float, vmax: float, dv: float, kmax: int) -> tuple[float, str]:
+def map_seconds(vmin: float, vmax: float, dv: float, kmax: int,
+                undamped: bool = False) -> tuple[float, str]:
     """Estimated run time of one stability map, and the estimate in words.
 
     Uses :data:`COST_PER_SPEED_ROOT_S` per (speed, root) plus about 300 extra chain
@@ -304,6 +358,9 @@ def map_seconds(vmin: float, vmax: float, dv: float, kmax: int) -> tuple[float, 
         Grid step [km/h], > 0.
     kmax : int
         Highest spot number [-].
+    undamped : bool
+        The model has undamped mechanics (:func:`stability.sweep.undamped_mechanics`):
+        add :data:`COST_PER_UNDAMPED_BAND_S` for each of about 2 bands per spot number.
 
     Returns
     -------
@@ -316,11 +373,14 @@ def map_seconds(vmin: float, vmax: float, dv: float, kmax: int) -> tuple[float, 
     roots = n * (kmax + 1)
     # the band search adds a few chain roots per k and candidate speed: ~ (kmax + 1) * 300
     seconds = (roots + (kmax + 1) * 300) * COST_PER_SPEED_ROOT_S
-    return seconds, f"{n:.3g} speeds x {kmax + 1} roots"
+    if undamped:
+        seconds += 2 * kmax * COST_PER_UNDAMPED_BAND_S
+    return seconds, f"{n:.3g} speeds x {kmax + 1} roots" + (" (undamped mechanics: bands by "
+                                                             "bisection)" if undamped else "")
 
 
 def check_sweep(args: argparse.Namespace, force: bool, dv: float | None = None,
-                work_flag: str | None = None) -> None:
+                work_flag: str | None = None, model=None) -> None:
     """Validate --vmin/--vmax/--dv/--kmax (flags named) and the size of the sweep.
 
     Parameters
@@ -333,6 +393,8 @@ def check_sweep(args: argparse.Namespace, force: bool, dv: float | None = None,
         Grid step [km/h] overriding ``args.dv``, for commands that choose the grid themselves.
     work_flag : str, optional
         When given, the caller checks the work itself and no map budget is applied here.
+    model : model, optional
+        The model, for its cost (undamped mechanics cost more; see :func:`map_seconds`).
 
     Raises
     ------
@@ -364,10 +426,12 @@ def check_sweep(args: argparse.Namespace, force: bool, dv: float | None = None,
     if not 1 <= args.kmax <= KMAX_LIMIT:
         raise ParameterError(f"--kmax {args.kmax} is outside the allowed range 1..{KMAX_LIMIT}")
     if work_flag is None:
-        seconds, what = map_seconds(args.vmin, args.vmax, dv, args.kmax)
-        n = sweep_speeds(args.vmin, args.vmax, dv)
+        from ..sweep import undamped_mechanics
+        undamped = model is not None and undamped_mechanics(model)
+        seconds, what = map_seconds(args.vmin, args.vmax, dv, args.kmax, undamped)
         check_work(seconds, f"--dv {dv:g} over {args.vmin:g}..{args.vmax:g} km/h with --kmax "
-                   f"{args.kmax}", what, force, memory_bytes=n * (args.kmax + 1) * 80)
+                   f"{args.kmax}", what, force,
+                   memory_bytes=map_memory(args.vmin, args.vmax, dv, args.kmax))
 
 
 def check_speed(flag: str, v: float) -> None:
@@ -497,9 +561,10 @@ def run(main_body: Callable[[list[str] | None], int], prog: str,
     except NumericalError as exc:
         sys.stderr.write(f"{prog}: numerical failure: {_one_line(exc)}\n")
         status = 3
-    except MemoryError:
-        sys.stderr.write(f"{prog}: numerical failure: not enough memory for this request (no "
-                         "result was written); reduce its size\n")
+    except MemoryError as exc:
+        why = _one_line(exc) if str(exc).strip() else "not enough memory for this request"
+        sys.stderr.write(f"{prog}: numerical failure: {why}; no result was written; reduce "
+                         "the request\n")
         status = 3
     except (ParameterError, OSError) as exc:
         sys.stderr.write(f"{prog}: error: {_one_line(exc)}\n")

@@ -35,11 +35,12 @@ def build_parser() -> OneLineParser:
 
 def _main(argv) -> int:
     args = build_parser().parse_args(argv)
-    check_sweep(args, args.force)
+    check_sweep(args, args.force, work_flag="map")     # the flags first, the work with the model
     from ..output import OutputSet, check_outputs
     from ..sweep import stability_map
 
     model = model_from_arguments(args)
+    check_sweep(args, args.force, model=model)
     check_outputs(args.out, args.json)
     result = stability_map(model, args.vmin, args.vmax, dv=args.dv, kmax=args.kmax,
                            progress=progress_choice(args))
