@@ -196,6 +196,8 @@ class _MpFunction:
 
     @staticmethod
     def _horner(c, s):
+        if not c:                      # the derivative of a constant (a constant K): zero
+            return s * 0
         out = c[-1] * 1
         for x in reversed(c[:-1]):
             out = out * s + x

@@ -35,6 +35,7 @@ from hypothesis import strategies as st
 from reports.cli import main as report_main
 from simulate.cli import sim_main, study_main
 from stability import load_preset
+from stability import output
 from stability.cli import common
 from stability.cli.chart import main as chart_main
 from stability.cli.locus import main as locus_main
@@ -276,3 +277,103 @@ def test_cli_fuzz(name, examples):
             assert not [p for p in after if p.startswith(".")], (argv, "temporary left")
 
     check()
+
+
+# ------------------------------------------------------------------ vehicle fuzz (issue 23)
+#: Chart variables a vehicle takes (numbers only; the choice keys are refused by name).
+VEHICLE_VARIABLES = [("Fn0", "3000 5000"), ("nu", "1e-13 2e-13"), ("n", "0.5 2"), ("r", "0.25 0.35"),
+                     ("alpha", "-2 -0.5"), ("Cwear", "0.001 0.01"), ("kappa", "1e-11 1e-10"),
+                     ("patch_length", "0 0.05"), ("pDy1", "-1.1 -0.9"), ("wear_law", "0 1")]
+
+
+def _random_vehicle(rng):
+    """The [vehicle] table and parameters of a random vehicle the rules may or may not accept.
+
+    2-5 modes (a quarter of them undamped), K's size over 24 decades (1e-6 .. 1e18 N/m) and
+    the coefficients' numerical scale over 24 more (num and den times 1e-12 .. 1e12), or a
+    constant K of either sign, or an integrator (a pole at 0: refused by name)."""
+    form = rng.choice(["modes", "modes", "modes", "constant", "integrator"])
+    size = 10.0 ** rng.uniform(-6, 18)
+    if form == "constant":
+        num, den = np.array([size * rng.choice([-1.0, 1.0])]), np.array([1.0])
+    else:
+        den = np.array([1.0])
+        w0 = 10.0 ** rng.uniform(0, 4)
+        for _ in range(rng.integers(2, 6)):
+            w = w0 * 10.0 ** rng.uniform(0, 2)
+            zeta = 0.0 if rng.random() < 0.25 else 10.0 ** rng.uniform(-3, -0.3)
+            den = np.polymul(den, [1.0, 2 * zeta * w, w * w])
+        if form == "integrator":
+            den = np.polymul(den, [1.0, 0.0])
+        num = size * (den + np.concatenate([[0.0], rng.normal(size=den.size - 1) * np.abs(den[1:])]))
+        scale = 10.0 ** rng.uniform(-12, 12)
+        num, den = num * scale, den * scale
+    params = {"Fn0": float(10.0 ** rng.uniform(2, 5))}
+    if rng.random() < 0.6:
+        params["Cwear"] = float(rng.choice([-1.0, 1.0]) * 10.0 ** rng.uniform(-8, -0.5))
+    return num, den, params
+
+
+def _vehicle_toml(num, den, params):
+    fmt = lambda a: "[" + ", ".join(repr(float(x)) for x in a) + "]"
+    return ("model = \"vehicle\"\n[vehicle]\n" f"num = {fmt(num)}\nden = {fmt(den)}\n[parameters]\n"
+            + "".join(f"{k} = {v!r}\n" for k, v in params.items()))
+
+
+def _no_figure(result, tmp, fmt, options):
+    with open(tmp, "wb") as fh:            # the figure's file, without drawing it
+        fh.write(b"figure")
+
+
+def test_vehicle_fuzz_every_answer_is_an_exit_code_and_one_line():
+    """Random vehicles (issue 23): every command ends in 0, 2 or 3 with one line, never an
+    internal error, within a small budget; a refusal changes no file."""
+    rng = np.random.default_rng(23)
+    commands = [
+        (map_main, "stability-map", lambda v: ["--vmin", f"{v:g}", "--vmax", f"{v + 1:g}", "--dv",
+                                                "0.5", "--kmax", "4", "--quiet", "--out", "o.png"]),
+        (locus_main, "stability-locus", lambda v: ["--speed", f"{v:g}", "--omega-max", "3.5",
+                                                    "--out", "o.png"]),
+        (chart_main, "stability-chart", None),
+        (sim_main, "wear-sim", lambda v: ["--speed", f"{v:g}", "--duration", "0.5",
+                                           "--samples-per-rev", "64", "--out", "o.png"]),
+    ]
+    seen = set()
+    for trial in range(16):
+        num, den, params = _random_vehicle(rng)
+        main, prog, args = commands[trial % len(commands)]
+        v = float(rng.uniform(20, 130))
+        if args is None:
+            name, rng_text = VEHICLE_VARIABLES[rng.integers(len(VEHICLE_VARIABLES))]
+            argv = ["--vary", name, "--range", *rng_text.split(), "--vmin", f"{v:g}", "--vmax",
+                    f"{v + 2:g}", "--kmax", "2", "--slices", "2", "--quiet", "--out", "o.png"]
+        else:
+            argv = args(v)
+        with tempfile.TemporaryDirectory() as d:
+            folder = __import__("pathlib").Path(d)
+            (folder / "v.toml").write_text(_vehicle_toml(num, den, params))
+            (folder / "o.png").write_bytes(b"old png")
+            before = _snapshot(folder)
+            out, err = io.StringIO(), io.StringIO()
+            cwd = os.getcwd()
+            os.chdir(folder)
+            try:
+                # a small budget (what is accepted runs in about a second), figures not drawn
+                with mock.patch.object(common, "WORK_BUDGET_S", 3.0 if args is None else 1.0), \
+                        mock.patch.object(output, "_draw", _no_figure), \
+                        contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+                    code = main(["--params", "v.toml", *argv])
+            finally:
+                os.chdir(cwd)
+            text = err.getvalue()
+            case = (prog, num.tolist(), den.tolist(), params, argv, code, text)
+            assert code in (0, 2, 3), case
+            assert "internal error" not in text and "Traceback" not in text, case
+            lines = text.splitlines()
+            assert all(line.startswith(prog + ": ") for line in lines), case
+            if code == 2:
+                assert len(lines) == 1 and _snapshot(folder) == before, case
+            if code == 3:                  # one failure line (warnings of accepted input aside)
+                assert len([ln for ln in lines if ": warning: " not in ln]) <= 1, case
+            seen.add(code)
+    assert 0 in seen and 2 in seen

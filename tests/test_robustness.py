@@ -168,7 +168,7 @@ def test_computed_cwear_is_checked_like_a_pinned_one(capsys):
      ["--slices 100000", "100000 slices", "--force"]),
     (sim_main, ["--set", "cb=1e300"], ["'cb' = 1e+300"]),
     (map_main, ["--json", ""], ["--json", "empty"]),
-    (chart_main, ["--vary", "Cwear", "--range", "-1e-5", "1e-4"], ["Cwear cannot be charted"]),
+    (chart_main, ["--vary", "wear_law", "--range", "0", "1"], ["wear_law", "takes a name"]),
 ])
 def test_refused_in_one_line_before_any_work(main, argv, words, tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
@@ -420,3 +420,224 @@ def test_growth_per_1000km_overflow_is_inf():
     with mpmath.workdps(40):
         exact = float(mpmath.power(1 + mpmath.mpf("1e-6"), revs) - 1)
     assert small.growth_per_1000km(0.3) == pytest.approx(exact, rel=1e-13)
+
+
+# ------------------------------------------------------------------ issue 23 (and 19: exit codes)
+CAB = os.path.join(os.path.dirname(__file__), os.pardir, "examples", "cab_vehicle.toml")
+
+
+def _edge_agrees(m, k, v, C, tol=3e-9):
+    """v [km/h] is an edge of the k band of m: Brent on the independent mpmath root finds it."""
+    import independent as ind
+    edge = ind.band_edge(m, k, v - 0.05, v + 0.05, C=C, xtol=1e-12)
+    return abs(edge - v) < tol
+
+
+@pytest.mark.parametrize("argv, name", [
+    (["--vary", "kappa", "--range", "3e-11", "9e-11"], "kappa"),
+    (["--vary", "uniform_wear", "--range", "0.1", "1", "--set", "wear_law=sueoka",
+      "--set", "uniform_wear=0.16"], "uniform_wear"),
+])
+def test_chart_varies_every_set_name(argv, name, tmp_path, capsys):
+    """stability-chart --vary kappa / uniform_wear (internal errors before): the traced k = 5
+    boundary is the band edge of the test's own mpmath root at the charted value."""
+    code, _, err = _cli(chart_main, argv + ["--vmin", "97", "--vmax", "100", "--kmax", "5",
+                                            "--slices", "2", "--quiet", "--out",
+                                            str(tmp_path / "c.png"), "--json",
+                                            str(tmp_path / "c.json")], capsys)
+    assert code == 0, err
+    d = json.loads((tmp_path / "c.json").read_text())
+    curves = [c for c in d["curves"] if c["k"] == 5]
+    assert curves and d["complete"]
+    base = TYRE.replace(wear_law="sueoka", uniform_wear=0.16) if name == "uniform_wear" else TYRE
+    p, v = curves[0]["points"][len(curves[0]["points"]) // 2]
+    m = base.replace(**{name: p})
+    assert _edge_agrees(m, 5, v, C=float(m.cwear), tol=3e-9 if name == "kappa" else 3e-6)
+
+
+def test_chart_and_study_vary_kappa_on_a_vehicle_and_mf_coefficients_of_a_tir(tmp_path, capsys):
+    code, _, err = _cli(chart_main, ["--params", CAB, "--vary", "kappa", "--range", "1e-11", "1e-10",
+                                     "--vmin", "97", "--vmax", "100", "--kmax", "5", "--slices", "2",
+                                     "--out", str(tmp_path / "c.png"), "--quiet"], capsys)
+    assert code == 0, err
+    code, out, err = _cli(study_main, ["--vary", "kappa", "--factors", "0.5", "1", "--duration", "1"],
+                          capsys)
+    assert code == 0, err
+    assert f"{TYRE.kappa:.6g}" in out                # the reference is the computed kappa
+    import test_tir as tt
+    tir = tt.write(tmp_path, tt.tir_lines(61, tt.MF61, tt.MF61_SCALING), name="t.tir")
+    for vary, lo, hi in (("pKy1", "-16", "-14"), ("pKy4", "1.8", "2")):
+        code, _, err = _cli(chart_main, ["--tir", str(tir), "--vary", vary, "--range", lo, hi,
+                                         "--vmin", "97", "--vmax", "100", "--kmax", "5",
+                                         "--slices", "2", "--out", str(tmp_path / "c.png")], capsys)
+        assert code == 0, err
+    code, _, err = _cli(study_main, ["--tir", str(tir), "--vary", "pKy4", "--factors", "0.9", "1",
+                                     "--duration", "1"], capsys)
+    assert code == 0, err
+
+
+def _run_cli(args, timeout=60, limit=None, cwd=None):
+    """A command in a fresh interpreter (a hang fails by the timeout, not by hanging the suite)."""
+    pre = None
+    if limit is not None:
+        import resource
+        pre = lambda: resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+    t0 = time.perf_counter()
+    p = subprocess.run([sys.executable, "-c", "import sys; from {} import {} as m; sys.exit(m(sys.argv[1:]))"
+                        .format(*args[0].rsplit(":", 1)), *args[1:]], capture_output=True, text=True,
+                       timeout=timeout, preexec_fn=pre, cwd=cwd)
+    return p.returncode, p.stderr, time.perf_counter() - t0
+
+
+@pytest.mark.parametrize("flag", ["--tir", "--params", "--init-profile"])
+def test_a_fifo_or_a_device_as_input_is_refused_at_once(flag, tmp_path):
+    """A FIFO given as the .tir file blocked until killed (issue 23)."""
+    fifo = tmp_path / "in"
+    os.mkfifo(fifo)
+    entry = "simulate.cli:sim_main" if flag == "--init-profile" else "stability.cli.map:main"
+    for target, words in ((fifo, "FIFO"), ("/dev/zero", "device")):
+        code, err, _ = _run_cli([entry, flag, str(target), "--out", str(tmp_path / "o.png")], timeout=60)
+        assert code == 2 and len(err.splitlines()) == 1 and words in err, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["in"]
+
+
+@pytest.mark.parametrize("entry, argv", [
+    ("stability.cli.map:main", ["--vmin", "10", "--vmax", "130", "--dv", "1e-5", "--force"]),
+    ("simulate.cli:sim_main", ["--duration", "1e6", "--force"]),
+    ("reports.cli:main", ["--vmin", "10", "--vmax", "130", "--dv", "1e-5", "--force"]),
+])
+def test_memory_beyond_a_ulimit_is_one_line_and_exit_3_within_seconds(entry, argv, tmp_path):
+    """ulimit -v 3000000 with --force on a huge request ran past 150 s (issue 23).  (A chart
+    holds one slice's map and its seeding grid at a time: its memory is bounded; a huge chart
+    is a long one, refused by the time budget.)"""
+    code, err, _ = _run_cli([entry, *argv, "--out", str(tmp_path / ("o.pdf" if "reports" in entry
+                                                                     else "o.png"))],
+                            timeout=90, limit=3_000_000 * 1024)
+    assert code == 3 and len(err.splitlines()) == 1 and "memory" in err and "ulimit" in err, err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_budget_covers_undamped_mechanics(capsys):
+    """An undamped vehicle's bands come by bisection (about 1 s each): the default map of
+    kmax 40 is refused with the estimate instead of running for minutes."""
+    (code, _, err) = _cli(map_main, ["--set", "kb=0", "--kmax", "40"], capsys)
+    assert code == 2 and "undamped mechanics" in err and "--force" in err
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["--set", "kappa=1"], ["Cwear = 2.99e+05", "pinned kappa = 1", "|Cwear| < 1"]),
+    (["--set", "wear_law=sueoka", "--set", "a_s=1e300"], ["Sueoka's kappa_s", "|Cwear| < 1"]),
+    (["--set", "kappa=abc"], ["'kappa' = 'abc'", "finite number [m/N]"]),
+])
+def test_cwear_rule_however_cwear_arises(argv, words, capsys):
+    code, _, err = _cli(map_main, argv + FAST, capsys)
+    assert code == 2 and err.count("\n") == 1, err
+    for w in words:
+        assert w in err, (w, err)
+    # the kappa = 1 number, independently: kappa*K(inf) with K(inf) = cr
+    if argv == ["--set", "kappa=1"]:
+        assert f"{1.0 * TYRE.cr:.4g}" == "2.99e+05"
+
+
+def test_pinned_nonpositive_kappa_warns(tmp_path, capsys):
+    code, _, err = _cli(map_main, ["--set", "kappa=-1e-11", "--out", str(tmp_path / "m.png")] + FAST,
+                        capsys)
+    assert code in (0, 3) and err.count("kappa <= 0 (pinned)") == 1
+
+
+def test_chart_through_kb_0_writes_its_results(tmp_path, capsys):
+    """stability-chart --vary kb --range 0 200 exited 3 with nothing written: the chain root
+    at the undamped resonance (kb = 0, k = 14, 40.05 km/h) cannot be followed; the chart now
+    traces everything else, names that point and writes its files (exit 3 as promised)."""
+    code, _, err = _cli(chart_main, ["--vary", "kb", "--range", "0", "20", "--vmin", "39.5",
+                                     "--vmax", "40.5", "--kmax", "15", "--slices", "2", "--quiet",
+                                     "--out", str(tmp_path / "c.png"), "--json",
+                                     str(tmp_path / "c.json")], capsys)
+    assert code in (0, 3) and (tmp_path / "c.png").exists(), err
+    d = json.loads((tmp_path / "c.json").read_text())
+    assert d["complete"] == (code == 0)
+    if code == 3:
+        assert len(err.splitlines()) == 1 and "could not be followed" in err
+        assert all(u["parameter"] == pytest.approx(0.0, abs=1.0) for u in d["unresolved"])
+    assert {c["k"] for c in d["curves"]} >= {14}
+
+
+def test_locus_with_kb_0_answers_and_agrees_with_the_roots(tmp_path, capsys):
+    """stability-locus --speed 112 --set kb=0 exited 2 ("cannot convert float NaN to integer")."""
+    from stability.locus import encirclement_locus
+    from stability.roots import find_roots
+    m = TYRE.replace(kb=0.0)
+    old = tmp_path / "stability-locus.png"
+    old.write_bytes(b"old")
+    code, _, err = _cli(locus_main, ["--speed", "112", "--set", "kb=0", "--out", str(old),
+                                     "--json", str(tmp_path / "l.json")], capsys)
+    assert code == 0, err
+    d = json.loads((tmp_path / "l.json").read_text())
+    rs = find_roots(m, 112.0, kmax=10)               # strip counts (Rouche), not the contour
+    assert d["converged"] and d["rhp_total"] == rs.rhp_total
+    assert encirclement_locus(m, 112.0).winding == rs.rhp_total
+    # refused: the old figure stays as it was
+    old.write_bytes(b"old")
+    code, _, err = _cli(locus_main, ["--speed", "112", "--set", "kb=-1", "--out", str(old)], capsys)
+    assert code == 2 and old.read_bytes() == b"old"
+
+
+@pytest.mark.parametrize("main, argv, words", [
+    (sim_main, ["--duration", "1e308"], ["--duration 1e+308", "3.2e+09"]),
+    (study_main, ["--vary", "kb", "--duration", "1e308"], ["--duration 1e+308"]),
+    (study_main, ["--vary", "duration", "--values", "1e308"], ["duration 1e+308"]),
+])
+def test_bad_run_settings_are_bad_input(main, argv, words, capsys):
+    code, _, err = _cli(main, argv, capsys)
+    assert code == 2 and err.count("\n") == 1, err
+    for w in words:
+        assert w in err
+
+
+@pytest.mark.parametrize("exc, code, words", [
+    (ParameterError("p = 1 is outside"), 2, "error: p = 1"),
+    (OSError(2, "No such file"), 2, "error:"),
+    (__import__("stability").errors.ConvergenceError("Newton lost it"), 3, "numerical failure"),
+    (MemoryError(), 3, "not enough memory"),
+    (ValueError("a defect"), 4, "internal error (ValueError)"),
+    (ZeroDivisionError("float division by zero"), 4, "internal error (ZeroDivisionError)"),
+    (IndexError("index 0"), 4, "internal error (IndexError)"),
+])
+def test_exit_codes_say_what_happened(exc, code, words, capsys):
+    """Issue 19 item 3: ParameterError and unusable files 2, NumericalError (and memory) 3,
+    anything else a one-line internal error with its own code 4, never "bad input"."""
+    def body(argv):
+        warnings.warn("Cwear <= 0 (pinned)", UserWarning)
+        raise exc
+    assert run(body, "prog") == code
+    err = capsys.readouterr().err
+    assert len(err.splitlines()) == 1 and words in err, err
+
+
+def test_exit_codes_are_documented():
+    from stability.cli.common import EXIT_INTERNAL
+    p = OneLineParser(prog="x")
+    assert f"{EXIT_INTERNAL} internal error" in p.format_help().replace("\n", " ")
+    readme = open(os.path.join(os.path.dirname(__file__), os.pardir, "README.md")).read()
+    assert "4 an internal error" in readme
+
+
+def test_one_kmax_limit_for_library_and_commands(tmp_path, capsys):
+    from stability.roots import KMAX_LIMIT
+    assert KMAX_LIMIT == 200
+    code, _, err = _cli(map_main, ["--kmax", "201"], capsys)
+    assert code == 2 and "1..200" in err
+    code, _, err = _cli(map_main, ["--vmin", "100", "--vmax", "100.5", "--dv", "0.5", "--kmax", "150",
+                                   "--quiet", "--out", str(tmp_path / "m.png")], capsys)
+    assert code in (0, 3) and "--kmax" not in err
+
+
+def test_readme_picture_is_tracked():
+    root = os.path.join(os.path.dirname(__file__), os.pardir)
+    if not os.path.isdir(os.path.join(root, ".git")) and not os.path.isfile(os.path.join(root, ".git")):
+        pytest.skip("not a git checkout")
+    ignored = subprocess.run(["git", "check-ignore", "-q", "docs/stability-map.png"], cwd=root)
+    assert ignored.returncode == 1                   # not ignored
+    tracked = subprocess.run(["git", "ls-files", "--error-unmatch", "docs/stability-map.png"],
+                             cwd=root, capture_output=True)
+    assert tracked.returncode == 0

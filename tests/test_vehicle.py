@@ -224,3 +224,88 @@ def test_undamped_tyre_map_has_its_bands_from_the_certified_roots():
         lo = find_roots(m, b.v_from - 1e-5, kmax=15)
         hi = find_roots(m, b.v_from + 1e-5, kmax=15)
         assert not lo.unstable[b.k] and hi.unstable[b.k]
+
+
+# ------------------------------------------------------------------ issue 23: constant K, integrators
+@pytest.mark.parametrize("num", [[3e5], [-3e5], 3e5], ids=["spring", "negative", "scalar num"])
+def test_constant_K_has_exact_chain_roots_and_no_mechanical_roots(num, tmp_path):
+    """K = c (a pure spring): mu = 1 - Cwear is a constant, so every chain root is exactly
+    s_k = ln(1 - Cwear)/(2*pi) + j*k, there are no mechanical roots, and every k is unstable
+    everywhere or nowhere (the map's bands cover the whole range or nothing)."""
+    car = VehicleModel.from_coefficients(num, [1.0], Fn0=4000.1)
+    C = car.cwear
+    assert C == pytest.approx(car.kappa * float(np.ravel(num)[0]), rel=1e-15)
+    exact = math.log1p(-C) / (2 * math.pi)
+    rs = find_roots(car, 100.0, kmax=6)
+    assert not rs.failed and rs.chain_certified.all()
+    assert np.allclose(rs.chain.imag, np.arange(7), atol=1e-12)
+    assert np.allclose(rs.chain.real, exact, rtol=1e-9, atol=0)
+    assert not np.any(np.isfinite(rs.mechanical))
+    mp = stability_map(car, 100.0, 104.0, dv=1.0, kmax=4, progress=False)
+    assert mp.converged
+    if C < 0:                                     # growth e^(2*pi*Re s) - 1 = -Cwear at every k
+        assert sorted(b.k for b in mp.bands) == [0, 1, 2, 3, 4]
+        for b in mp.bands:
+            assert (b.v_from, b.v_to, b.open_from, b.open_to) == (100.0, 104.0, True, True)
+            assert b.max_growth_per_rev == pytest.approx(-C, rel=1e-9)
+    else:
+        assert mp.bands == []
+    # the simulator: a seeded harmonic grows by exactly (1 - Cwear) per revolution
+    from simulate.simulator import Initiation, simulate
+    N = 256
+    th = 2 * np.pi * np.arange(N) / N
+    sim = simulate(car, 100.0, 5.0, clip=False, initiation=Initiation(height=0.0),
+                   seed_wear=1e-6 * np.cos(3 * th), samples_per_rev=N)
+    assert sim.harmonic_growth()[3] == pytest.approx(-C, rel=1e-6)
+
+
+def test_constant_K_on_the_commands(tmp_path, capsys, monkeypatch):
+    from simulate.cli import sim_main
+    from stability.cli.locus import main as locus_main
+    from stability.cli.map import main as map_main
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "k.toml").write_text('model = "vehicle"\n[vehicle]\nnum = [3e5]\nden = [1.0]\n'
+                                     '[parameters]\nFn0 = 4000.0\n')
+    for main, argv in ((map_main, ["--vmin", "100", "--vmax", "110", "--kmax", "5", "--quiet"]),
+                       (locus_main, ["--speed", "112", "--json", "l.json"]),
+                       (sim_main, ["--speed", "112", "--duration", "2", "--json", "s.json"])):
+        assert main(["--params", "k.toml", *argv]) == 0, capsys.readouterr().err
+    import json
+    assert json.loads((tmp_path / "l.json").read_text())["rhp_total"] == 0
+
+
+def test_integrator_in_K_is_refused_by_name_and_a_common_factor_cancels(tmp_path, capsys):
+    """A pole at lambda = 0 (den = [1, 10, 0]) means an unbounded force under a constant
+    height: no static Fn0 to linearise about, refused by name; num = [1e5, 0] over the same
+    den is K = 1e5/(lambda + 10) and gives that vehicle's roots exactly."""
+    with pytest.raises(ParameterError, match="pole at lambda = 0"):
+        VehicleModel.from_coefficients([1e5, 3e6], [1.0, 10.0, 0.0], Fn0=4000.0)
+    with pytest.raises(ParameterError, match="pole at lambda = 0"):
+        VehicleModel.from_state_space([[0.0]], [[1.0]], [[1e5]], [[3e5]], Fn0=4000.0)
+    cancelled = VehicleModel.from_coefficients([1e5, 0.0], [1.0, 10.0, 0.0], Fn0=4000.0, Cwear=None)
+    plain = VehicleModel.from_coefficients([1e5], [1.0, 10.0], Fn0=4000.0)
+    assert cancelled.num == plain.num and cancelled.den == plain.den
+    from stability.cli.map import main as map_main
+    (tmp_path / "i.toml").write_text('model = "vehicle"\n[vehicle]\nnum = [1e5, 3e6]\n'
+                                     'den = [1.0, 10.0, 0.0]\n[parameters]\nFn0 = 4000.0\n')
+    code = map_main(["--params", str(tmp_path / "i.toml"), "--out", str(tmp_path / "m.png")])
+    err = capsys.readouterr().err
+    assert code == 2 and len(err.splitlines()) == 1 and "pole at lambda = 0" in err
+    assert not (tmp_path / "m.png").exists()
+
+
+def test_computed_vehicle_cwear_obeys_the_limit():
+    """Fn0 = 1e7 makes kappa*K(inf) = 39 (issue 23): refused like a pinned Cwear >= 1.  The
+    number is checked against eq. 3.22 written out with a central difference of |Fy|."""
+    num = [1375400.0, 43953000.0, 281359000000.0]
+    den = [4.6, 147.0, 1240000.0]
+    car = VehicleModel.from_coefficients(num, den, Fn0=1e7)
+    mf, Fn0, h = car.mf, 1e7, 1.0
+    a = math.radians(car.alpha)
+    dFy = (abs(mf.lateral_force(Fn0 + h, a, 0.0)) - abs(mf.lateral_force(Fn0 - h, a, 0.0))) / (2 * h)
+    expected = car.nu * dFy * Fn0 * (num[0] / den[0])
+    assert expected > 1
+    with pytest.raises(ParameterError, match=rf"Cwear = {expected:.4g} .*\|Cwear\| < 1"):
+        _ = car.cwear
+    with pytest.raises(ParameterError, match=r"\|Cwear\| < 1"):
+        find_roots(car, 100.0, kmax=3)

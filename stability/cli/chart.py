@@ -53,10 +53,14 @@ def _main(argv) -> int:
     from ..output import OutputSet, check_outputs
     check_outputs(args.out, args.json)
     from ..sweep import undamped_mechanics
-    undamped = any(undamped_mechanics(model.replace(**{args.vary: end})) for end in (lo, hi))
-    one_map, _ = map_seconds(args.vmin, args.vmax, dv, args.kmax, undamped)
-    seconds = (args.slices * one_map + SEED_GRID * args.kmax * COST_PER_SPEED_ROOT_S / 10
-               + args.kmax * COST_PER_TRACED_K_S)
+    # undamped slices cost more (bands by bisection): both ends undamped, every slice is (e.g.
+    # --vary cb on an undamped set); one end (kb = 0), that slice alone
+    ends = sum(undamped_mechanics(model.replace(**{args.vary: end})) for end in (lo, hi))
+    n_undamped = args.slices if ends == 2 else ends
+    damped_map, _ = map_seconds(args.vmin, args.vmax, dv, args.kmax)
+    undamped_map, _ = map_seconds(args.vmin, args.vmax, dv, args.kmax, True)
+    seconds = ((args.slices - n_undamped) * damped_map + n_undamped * undamped_map
+               + SEED_GRID * args.kmax * COST_PER_SPEED_ROOT_S / 10 + args.kmax * COST_PER_TRACED_K_S)
     check_work(seconds, f"--slices {args.slices} with --kmax {args.kmax}",
                f"{args.slices} slices x {math.floor((args.vmax - args.vmin) / dv) + 1} speeds "
                f"x {args.kmax + 1} roots", args.force,

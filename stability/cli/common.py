@@ -261,14 +261,14 @@ def check_work(seconds: float, flag: str, what: str, force: bool = False,
     if ram and not memory_bytes <= ram:
         raise WorkBudgetError(f"{flag}: {what} would need {memory_bytes / 1e9:.3g} GB of memory, "
                               f"more than this machine has ({ram / 1e9:.3g} GB), even with --force")
-    if force:
-        return
-    if not seconds <= WORK_BUDGET_S:
+    if not force and not seconds <= WORK_BUDGET_S:
         raise WorkBudgetError(f"{flag}: {what} would take {_duration(seconds)}, more than the "
                               f"{WORK_BUDGET_S:g} s budget; reduce it or add --force")
-    if not memory_bytes <= MEMORY_BUDGET_BYTES:
+    if not force and not memory_bytes <= MEMORY_BUDGET_BYTES:
         raise WorkBudgetError(f"{flag}: {what} would need {memory_bytes / 1e9:.3g} GB of memory, "
                               f"more than {MEMORY_BUDGET_BYTES / 1e9:g} GB; reduce it or add --force")
+    if _shown is not None:              # accepted: the work starts, warnings may show now
+        _shown.release()
 
 
 def _memory_left() -> float:
@@ -475,6 +475,8 @@ class _Warnings:
         self.prog = prog
         self.seen = set()
         self.held = []
+        self.pending = []             # the package's warnings before the input was accepted
+        self.released = False
 
     def show(self, message, category, filename, lineno, file=None, line=None):
         """Replacement for :func:`warnings.showwarning`: print or hold one warning.
@@ -494,8 +496,17 @@ class _Warnings:
         self.seen.add(text)
         if issubclass(category, RuntimeWarning):
             self.held.append(text)
-        else:
+        elif self.released:
             sys.stderr.write(f"{self.prog}: warning: {text}\n")
+        else:                          # held until the input is accepted: a refusal comes alone
+            self.pending.append(text)
+
+    def release(self):
+        """The input is accepted and the work starts: show the package's warnings from now on."""
+        self.released = True
+        for text in self.pending:
+            sys.stderr.write(f"{self.prog}: warning: {text}\n")
+        self.pending.clear()
 
     def flush(self, status):
         """Print the held floating-point warnings as one line, unless the input was refused.
@@ -505,10 +516,16 @@ class _Warnings:
         status : int
             Exit status of the command; printed only for 0 (a failure's line comes alone).
         """
-        if status == 0 and self.held:        # a failure comes as its one line alone
+        if status != 0:                      # a refusal, failure or defect: its one line alone
+            return
+        self.release()
+        if self.held:
             sys.stderr.write(f"{self.prog}: warning: floating-point trouble in the computation "
                              f"({'; '.join(self.held[:3])}"
                              f"{'; ...' if len(self.held) > 3 else ''})\n")
+
+
+_shown = None                           # the running command's warnings (released by check_work)
 
 
 def _raise_terminated(signum, frame):
@@ -546,7 +563,8 @@ def run(main_body: Callable[[list[str] | None], int], prog: str,
     output.written.clear()             # this run's files, for the interruption message
     main_thread = threading.current_thread() is threading.main_thread()
     old_term = signal.signal(signal.SIGTERM, _raise_terminated) if main_thread else None
-    shown = _Warnings(prog)
+    global _shown
+    shown = _shown = _Warnings(prog)
     status = 1
     try:
         with warnings.catch_warnings():

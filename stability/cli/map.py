@@ -40,8 +40,8 @@ def _main(argv) -> int:
     from ..sweep import stability_map
 
     model = model_from_arguments(args)
-    check_sweep(args, args.force, model=model)
     check_outputs(args.out, args.json)
+    check_sweep(args, args.force, model=model)
     result = stability_map(model, args.vmin, args.vmax, dv=args.dv, kmax=args.kmax,
                            progress=progress_choice(args))
     out = OutputSet()
