@@ -616,3 +616,51 @@ def test_result_plot_draws_the_force_of_the_file(mf61_file):
     a, F = line.get_xdata(), line.get_ydata()
     for i in (10, 120, 200):
         assert F[i] == pytest.approx(fy_mf61(MF61, MF61_SCALING, res.Fn0, a[i] * DEG, 0.0, 2.2e5, 2.0e5), rel=1e-12)
+
+
+# ---------------------------------------------------------------- issue 23
+@pytest.mark.parametrize("case", sorted(REFUSALS))
+def test_cli_refusals_are_one_line_without_warnings(case, tmp_path, capsys):
+    """13 refusals printed a warning (r = UNLOADED_RADIUS, PHY3 ignored) before the error:
+    a refused file now gives its one line and nothing else."""
+    from stability.cli.map import main
+    change, words = REFUSALS[case]
+    lines, _, key = change(tir_lines(61, {**MF61, "PHY3": 0.05}, MF61_SCALING))
+    path = write(tmp_path, lines, name="bad.tir")
+    code = main(["--tir", str(path), "--vmin", "100", "--vmax", "101", "--kmax", "3",
+                 "--out", str(tmp_path / "m.png"), "--quiet"])
+    err = capsys.readouterr().err
+    assert code == 2 and len(err.splitlines()) == 1 and "warning" not in err, err
+    assert words in err and key in err
+    assert not (tmp_path / "m.png").exists()
+
+
+def test_byte_order_mark_is_accepted(tmp_path):
+    plain = write(tmp_path, tir_lines(61, MF61, MF61_SCALING), name="plain.tir")
+    bom = tmp_path / "bom.tir"
+    bom.write_bytes(b"\xef\xbb\xbf" + plain.read_bytes())
+    a, b = quiet_load(plain), quiet_load(bom)
+    assert a.mf.coefficients() == b.mf.coefficients() and a.model.r == b.model.r
+    ref = fy_mf61(MF61, MF61_SCALING, 3000.0, 2 * DEG, 1 * DEG, 2.2e5, 2.0e5)
+    assert b.mf.lateral_force(3000.0, 2 * DEG, 1 * DEG) == pytest.approx(ref, rel=1e-12)
+
+
+@pytest.mark.parametrize("longvl, speed, words", [
+    (0.0, None, "LONGVL = 0 m/s is outside"), (1e6, None, "LONGVL = 1e+06 m/s is outside"),
+    (16.7, 1e6, "speed = 1000000.0 km/h"), (16.7, 0.0, "speed = 0.0 km/h"),
+])
+def test_reference_speed_and_evaluation_speed_are_checked(longvl, speed, words, tmp_path, capsys):
+    """LONGVL = 0 (a ZeroDivisionError) and --tir-speed 1e6 exited 3; they are bad input."""
+    vertical = [("VERTICAL_STIFFNESS", 2.0e5), ("Q_RE0", 1.0), ("BREFF", 0.0), ("DREFF", 0.0),
+                ("FREFF", 0.0), ("Q_V1", 1e-4)]
+    lines = tir_lines(52, APP_E, radius=0.3, vertical=vertical, longvl=longvl)
+    path = write(tmp_path, lines)
+    with pytest.raises(ParameterError) as err:
+        quiet_load(path, speed=speed)
+    assert words in str(err.value)
+    from stability.cli.map import main
+    argv = ["--tir", str(path), "--vmin", "100", "--vmax", "101", "--kmax", "3", "--quiet",
+            "--out", str(tmp_path / "m.png")] + ([] if speed is None else ["--tir-speed", f"{speed:g}"])
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert len(err.splitlines()) == 1 and words.split(" is")[0] in err
