@@ -417,13 +417,14 @@ class SimulationResult:
 
         Raises
         ------
-        ValueError
+        ParameterError
             Fewer than three revolutions in the fit.
         """
         n = self.harmonics.shape[0]
         start = int(n * (1 - last_fraction))
         if n - start < 3:
-            raise ValueError("too few revolutions to fit a growth rate (need >= 3)")
+            raise ParameterError(f"last_fraction = {last_fraction!r}: {n - start} revolutions to fit a "
+                                 "growth rate, too few (need >= 3; simulate longer)")
         a = np.abs(self.harmonics[start:])
         x = np.arange(start, n, dtype=float)
         with np.errstate(divide="ignore"):
@@ -763,7 +764,8 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
 
     u = np.zeros(N) if seed_wear is None else np.array(seed_wear, dtype=float)
     if u.shape != (N,):
-        raise ValueError(f"seed_wear must have samples_per_rev = {N} entries")
+        raise ParameterError(f"seed_wear has shape {u.shape}: it must have samples_per_rev = {N} "
+                             "entries [m]")
     xi = np.zeros(filt.lam.size, dtype=complex)
     hist_mean = np.empty(revs)
     hist_max = np.empty(revs)

@@ -625,7 +625,8 @@ def strip_counts(sysm: DelaySystem, mu_centre: np.ndarray, sigma_left: ArrayLike
         res = polyval(Rc[:, None, :], poles) / polyval(sysm.dD[:, None, :], poles)
         sep = np.abs(poles[:, :, None] - poles[:, None, :]) + np.where(
             np.eye(poles.shape[1], dtype=bool), np.inf, 0.0)
-        simple = (sep.min(axis=(1, 2), initial=np.inf) > POLE_SEPARATION * np.abs(poles).max(axis=1, initial=0.0))
+        simple = (sep.min(axis=(1, 2), initial=np.inf)        # initial: no poles (a constant K)
+                  > POLE_SEPARATION * np.abs(poles).max(axis=1, initial=0.0))
     abs_res = np.where(simple[:, None] & np.isfinite(res), np.abs(res) * (1 + RESIDUE_SAFETY), np.inf)
     xL, xR = np.exp(-TWO_PI * sL), np.exp(-TWO_PI * sR)
     # |g0| from below on each edge

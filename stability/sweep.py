@@ -247,7 +247,7 @@ def stability_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 
     """
     check_sweep_arguments(vmin, vmax, dv, kmax)
     if model.shape != ():
-        raise ValueError("stability_map needs scalar parameters; use the design-study sweep "
+        raise ParameterError("stability_map needs scalar parameters; use the design-study sweep "
                          "for parameter arrays")
     kmax = int(kmax)
     V = speed_grid(float(vmin), float(vmax), float(dv))

@@ -29,9 +29,9 @@ mu(s) = 1 - kappa*K(Omega*s) has a pole at s = 0 inside the k = 0 strip, where t
 linear model stops meaning anything.  A factor lambda common to num and den is
 cancelled exactly first (K(0) is then finite).  A constant K (``num = [c]``,
 ``den = [1]``, a pure spring) is legal: mu = 1 - Cwear is a constant, the chain roots
-are exactly s = ln(1 - Cwear)/(2*pi) + j*k and there are no mechanical roots.  |K(0)| below ``STRUCTURAL_ZERO_RTOL``
-of K's scale is the structural zero K(0) = 0 (the vehicle floats on the road: s = 0
-is an exact, neutral root).
+are exactly s = ln(1 - Cwear)/(2*pi) + j*k and there are no mechanical roots.  |K(0)|
+below ``STRUCTURAL_ZERO_RTOL`` of K's scale is the structural zero K(0) = 0 (the
+vehicle floats on the road: s = 0 is an exact, neutral root).
 """
 from __future__ import annotations
 

@@ -328,7 +328,13 @@ def _no_figure(result, tmp, fmt, options):
 def test_vehicle_fuzz_every_answer_is_an_exit_code_and_one_line():
     """Random vehicles (issue 23): every command ends in 0, 2 or 3 with one line, never an
     internal error, within a small budget; a refusal changes no file."""
-    rng = np.random.default_rng(23)
+    seen = vehicle_fuzz(23, 16)
+    assert 0 in seen and 2 in seen
+
+
+def vehicle_fuzz(seed, trials):
+    """Run ``trials`` random vehicle command lines from ``seed``; return the exit codes seen."""
+    rng = np.random.default_rng(seed)
     commands = [
         (map_main, "stability-map", lambda v: ["--vmin", f"{v:g}", "--vmax", f"{v + 1:g}", "--dv",
                                                 "0.5", "--kmax", "4", "--quiet", "--out", "o.png"]),
@@ -339,7 +345,7 @@ def test_vehicle_fuzz_every_answer_is_an_exit_code_and_one_line():
                                            "--samples-per-rev", "64", "--out", "o.png"]),
     ]
     seen = set()
-    for trial in range(16):
+    for trial in range(trials):
         num, den, params = _random_vehicle(rng)
         main, prog, args = commands[trial % len(commands)]
         v = float(rng.uniform(20, 130))
@@ -376,4 +382,4 @@ def test_vehicle_fuzz_every_answer_is_an_exit_code_and_one_line():
             if code == 3:                  # one failure line (warnings of accepted input aside)
                 assert len([ln for ln in lines if ": warning: " not in ln]) <= 1, case
             seen.add(code)
-    assert 0 in seen and 2 in seen
+    return seen
