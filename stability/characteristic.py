@@ -271,7 +271,8 @@ class DelaySystem:
     def __init__(self, model: TyreModel | QuarterCarModel, speed: ArrayLike,
                  cwear: ArrayLike | None = None):
         Dp, Qp, C = wear_loop_polynomials(model, cwear)
-        pshape = np.broadcast_shapes(Dp.shape[:-1], Qp.shape[:-1], np.shape(C), np.shape(model.r))
+        pshape = np.broadcast_shapes(Dp.shape[:-1], Qp.shape[:-1], np.shape(C), np.shape(model.r),
+                                     model.shape)   # a parameter mu does not depend on keeps its axis
         self.model = model
         self.kind = model.kind
         self._pshape = pshape

@@ -406,6 +406,8 @@ def stability_chart(model: TyreModel | QuarterCarModel, parameter: str, prange: 
         shading = {}
         for k in range(1, kmax + 1):
             R = chain_root(grid_sys, Vg[None, :], k, strict=False).real   # NaN: not converged
+            R = np.broadcast_to(R, (Pg.size, Vg.size))   # a parameter that mu does not depend on
+                                                         # (n, nu with Cwear pinned) gives one row
             for j, i in np.argwhere(~np.isfinite(R))[:1]:
                 unresolved.append((k, float(Pg[j]), float(Vg[i])))
             if not np.any(R > 0):

@@ -641,3 +641,14 @@ def test_readme_picture_is_tracked():
     tracked = subprocess.run(["git", "ls-files", "--error-unmatch", "docs/stability-map.png"],
                              cwd=root, capture_output=True)
     assert tracked.returncode == 0
+
+
+def test_chart_of_a_parameter_mu_does_not_depend_on(capsys):
+    """--vary n with Cwear pinned (found by the vehicle fuzz: a broadcast error): the boundary
+    is flat, at the map's band edge, checked against the test's own mpmath root."""
+    from stability.design import stability_chart
+    m = TYRE.replace(Cwear=0.001)
+    ch = stability_chart(m, "n", (0.5, 2.0), 97, 100, kmax=5, slices=2, progress=False)
+    (c,) = [c for c in ch.curves if c.k == 5]
+    assert np.ptp(c.points[:, 1]) < 1e-9 and np.ptp(c.points[:, 0]) == pytest.approx(1.5)
+    assert _edge_agrees(m, 5, float(c.points[0, 1]), C=0.001)
