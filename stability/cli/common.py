@@ -558,15 +558,15 @@ def run(main_body: Callable[[list[str] | None], int], prog: str,
     """
     import warnings
 
-    from .. import output
-    from ..errors import NumericalError, ParameterError
-    output.written.clear()             # this run's files, for the interruption message
+    from ..errors import NumericalError, ParameterError   # stdlib only: fast, needed below
     main_thread = threading.current_thread() is threading.main_thread()
     old_term = signal.signal(signal.SIGTERM, _raise_terminated) if main_thread else None
     global _shown
     shown = _shown = _Warnings(prog)
     status = 1
     try:
+        from .. import output          # inside: a Ctrl-C while it loads is an interruption too
+        output.written.clear()         # this run's files, for the interruption message
         with warnings.catch_warnings():
             warnings.simplefilter("always")
             warnings.showwarning = shown.show
