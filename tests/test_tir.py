@@ -664,3 +664,15 @@ def test_reference_speed_and_evaluation_speed_are_checked(longvl, speed, words, 
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert len(err.splitlines()) == 1 and words.split(" is")[0] in err
+
+
+@pytest.mark.parametrize("extra", [["--set", "pKy2=0"], ["--set", "kappa=abc"], ["--tir-fn", "70"],
+                                   ["--kmax", "500"], ["--json", ""]])
+def test_a_warned_file_then_a_refusal_is_one_line(extra, tmp_path, capsys):
+    """The file's own warning (r = UNLOADED_RADIUS) came before a later refusal: two lines."""
+    from stability.cli.map import main
+    path = write(tmp_path, tir_lines(61, MF61, MF61_SCALING))       # no rolling-radius terms
+    code = main(["--tir", str(path), "--vmin", "100", "--vmax", "101", "--kmax", "3", "--quiet",
+                 "--out", str(tmp_path / "m.png"), *extra])
+    err = capsys.readouterr().err
+    assert code == 2 and len(err.splitlines()) == 1 and "warning" not in err, err
