@@ -26,11 +26,14 @@ from .models import MODELS
 from .parameters import MODEL_KEYS, OPTIONAL_FIELDS, ParameterError, check_key, stiffness_from_load_curve
 
 _TOP_KEYS = {"name", "model", "source", "description", "base", "magic_formula", "parameters", "derive",
-             "vehicle"}
+             "vehicle", "tracks"}
 #: Keys of a [vehicle] table: K's coefficients (descending powers of lambda) or its matrices.
 _VEHICLE_FORMS = (("num", "den"), ("A", "B", "C", "D"))
 _DERIVE_KEYS = ("Fn0", "fn", "speed", "qFz1", "qFz2", "qV1", "qV2")
-DEFAULT_BASE = {"tyre": "thesis-tyre", "quarter-car": "thesis-quarter-car"}
+DEFAULT_BASE = {"tyre": "thesis-tyre", "quarter-car": "thesis-quarter-car",
+                "two-rib-tyre": "two-rib-tyre", "railway-wheelset": "railway-wheelset"}
+#: Several-track kinds (MODEL.md section 14; stability.tracks).
+TRACK_KINDS = ("multi-track", "two-rib-tyre", "railway-wheelset")
 
 
 def list_presets() -> list[str]:
@@ -78,13 +81,28 @@ def _resolve(doc: dict, where: str, depth: int = 0) -> tuple[str, dict, dict]:
         if model is not None and model != base_kind:
             raise ParameterError(f"{where}: model = '{model}' but base '{base}' is a {base_kind} set")
         model = base_kind
-    if model not in ("tyre", "quarter-car", "vehicle", "magic-formula"):
-        raise ParameterError(f"{where}: model must be 'tyre', 'quarter-car' or 'vehicle' (or give "
-                             f"a base set), got {model!r}")
+    if model not in ("tyre", "quarter-car", "vehicle", "magic-formula") + TRACK_KINDS:
+        raise ParameterError(f"{where}: model must be 'tyre', 'quarter-car', 'vehicle', "
+                             f"{', '.join(repr(k) for k in TRACK_KINDS)} (or give a base set), "
+                             f"got {model!r}")
     vehicle = doc.get("vehicle")
-    if (vehicle is None) != (model != "vehicle"):
+    if (vehicle is None) != (model not in ("vehicle", "multi-track")):
         raise ParameterError(f"{where}: a [vehicle] table (num, den or A, B, C, D) goes with "
-                             "model = 'vehicle', and only with it")
+                             "model = 'vehicle' or 'multi-track', and only with them")
+    tracks = doc.get("tracks")
+    if (tracks is None) != (model != "multi-track"):
+        raise ParameterError(f"{where}: a [tracks] table (radius, kappa or the wear-law keys, one "
+                             "value per track) goes with model = 'multi-track', and only with it")
+    if tracks is not None:
+        if not isinstance(tracks, dict):
+            raise ParameterError(f"{where}: [tracks] must be a table")
+        from .tracks import check_key as track_key
+        for key, value in tracks.items():
+            try:
+                track_key(key, model)
+            except ParameterError as exc:
+                raise ParameterError(f"{where}: [tracks] {exc}") from None
+            values[key] = value
     if vehicle is not None:
         if not isinstance(vehicle, dict):
             raise ParameterError(f"{where}: [vehicle] must be a table")
@@ -107,7 +125,13 @@ def _resolve(doc: dict, where: str, depth: int = 0) -> tuple[str, dict, dict]:
     if not isinstance(params, dict):
         raise ParameterError(f"{where}: [parameters] must be a table")
     for key, value in params.items():
-        if model == "magic-formula":
+        if model in TRACK_KINDS:
+            from .tracks import check_key as track_key
+            try:
+                track_key(key, model)
+            except ParameterError as exc:
+                raise ParameterError(f"{where}: {exc}") from None
+        elif model == "magic-formula":
             if key not in MF_KEYS:
                 near = difflib.get_close_matches(key, MF_KEYS, n=1)
                 hint = f"; did you mean '{near[0]}'?" if near else ""
@@ -166,6 +190,9 @@ def model_from_values(kind: str, values: dict, name: str = "custom"):
         Unknown ``kind``, a key that is not a parameter of ``kind``, a missing
         parameter, or a value outside its range.
     """
+    if kind in TRACK_KINDS:
+        from .tracks import model_from_values as track_model
+        return track_model(kind, values, name=name)
     if kind == "vehicle":
         from .vehicle import VehicleModel
         values = dict(values)

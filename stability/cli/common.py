@@ -88,7 +88,8 @@ def add_model_arguments(p: argparse.ArgumentParser) -> None:
     p : argparse.ArgumentParser
         The command's parser; changed in place.
     """
-    p.add_argument("--model", choices=["tyre", "quarter-car"], default=None,
+    p.add_argument("--model", choices=["tyre", "quarter-car", "two-rib-tyre", "railway-wheelset"],
+                   default=None,
                    help="model (default tyre; implied by --preset/--params)")
     src = p.add_mutually_exclusive_group()
     src.add_argument("--params", metavar="FILE.toml", help="parameter file (TOML)")

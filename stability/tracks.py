@@ -1,0 +1,1247 @@
+"""Several wear tracks: tread ribs, the two wheels of an axle (MODEL.md section 14).
+
+Track i is a circumferential band of running surface that wears on its own (one rib
+of a tyre, one wheel of an axle), with its height u_i, radius r_i, wear coefficient
+kappa_i and contact patch F_i.  The mechanics couple the tracks through the dynamic
+contact stiffness matrix
+
+    f(lambda) = K(lambda) w(lambda)      K: m x m [N/m], lambda physical [rad/s]
+
+(K_ij: force at contact i per unit height at contact j, w > 0 pushes the contact up),
+and one revolution of track i lays down u_i(t) = u_i(t - T_i) - kappa_i*f_i(t).  With
+equal radii the characteristic equation is det(e^(2*pi*s)*I - M(s)) = 0,
+M(s) = I - diag(kappa)*F(s)*K(Omega*s)*F(s) (:mod:`stability.tracks_roots`).
+
+Three model classes share :class:`TracksModel`'s interface (``m``, ``radii``,
+``kappa``, ``patch_length``, ``wear_laws``, ``uniform_wear_per_rev``,
+``state_space()``, ``K(lam)``, ``Fn0``):
+
+* :class:`MultiTrackModel`: a user's K, from a python-control MIMO system, per-entry
+  numerator/denominator lists ``[i][j]`` (descending powers of lambda) or A, B, C, D;
+  kappa per track or each track's wear law (Veen, section 4; Sueoka, section 12).
+* :class:`TwoRibTyreModel` (:func:`two_rib_tyre`): the thesis tyre with a roll degree of
+  freedom, ribs at +-b on cr/2 each, kappa_i = 2*kappa*(1 + sigma_i*rib_split).
+* :class:`WheelsetModel` (:func:`railway_wheelset`): a modal wheelset on two rails
+  (rail mass on a pad, sleeper mass on ballast), linearised Hertz contact, Archard wear
+  (Sueoka's law with n = 1) from a tread wear rate.
+
+Per-track parameters take one value for all tracks or one per track; ``replace`` and
+``--set`` also take ``NAME_i`` (1-based) for track (or mode) i alone, e.g.
+``radius_2=0.461`` or ``mode_f_3=85``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field, fields, replace as _dc_replace
+from functools import cached_property
+import difflib
+import math
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .errors import ParameterError
+from .magic_formula import MF_CLASSES, MF_KEYS, MagicFormula
+from .models import TyreModel, rotation_speed
+from .parameters import validate_value
+from .patch import PATCH_PRESSURES, patch_angle
+from .vehicle import POLE_RHP_TOL
+from .wear import check_wear_law, sueoka_kappa, wear_coefficient
+
+__all__ = ["TracksModel", "MultiTrackModel", "TwoRibTyreModel", "WheelsetModel", "two_rib_tyre",
+           "railway_wheelset", "TRACK_KINDS", "check_key", "model_from_values"]
+
+#: The several-track model kinds (``model = ...`` in a parameter file).
+TRACK_KINDS = ("multi-track", "two-rib-tyre", "railway-wheelset")
+#: A modal decomposition of A is used to evaluate K when its eigenvector matrix is
+#: better conditioned than this; otherwise K = C (lambda I - A)^-1 B + D by solves.
+MODAL_COND_MAX = 1e8
+PATCH_ANGLE_MAX = math.pi / 4      # as for one track (models.PATCH_ANGLE_MAX)
+
+
+# ---------------------------------------------------------------- validation helpers
+def _number(name: str, value, lo: float = 0.0, hi: float = math.inf, closed: bool = False,
+            unit: str = "") -> float:
+    """A finite float with lo < value <= hi (lo <= value when closed), or ParameterError."""
+    try:
+        if isinstance(value, (bool, str)):
+            raise TypeError
+        x = float(value)
+    except (TypeError, ValueError):
+        what = f" [{unit}]" if unit else ""
+        raise ParameterError(f"parameter '{name}' = {value!r} must be a number{what}") from None
+    ok = math.isfinite(x) and (lo <= x if closed else lo < x) and x <= hi
+    if not ok:
+        op = ">=" if closed else ">"
+        top = f" and <= {hi:g}" if math.isfinite(hi) else ""
+        raise ParameterError(f"parameter '{name}' = {x:g} is outside the allowed range {op} {lo:g}"
+                             + top + (f" {unit}" if unit else ""))
+    return x
+
+
+def _per_track(name: str, value, m: int, check=None) -> np.ndarray:
+    """One value for all tracks, or exactly one per track: an (m,) float array."""
+    if value is None:
+        raise ParameterError(f"parameter '{name}' is missing (one value per track)")
+    try:
+        a = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ParameterError(f"parameter '{name}' = {value!r} must be a number or a list of numbers, "
+                             "one per track") from None
+    if a.ndim == 0:
+        a = np.full(m, float(a))
+    if a.ndim != 1 or a.size != m:
+        raise ParameterError(f"parameter '{name}' has {a.size if a.ndim == 1 else np.shape(value)} "
+                             f"values; give one per track ({m}) or one for all")
+    if check is not None:
+        a = np.array([check(f"{name}_{i + 1}" if m > 1 else name, x) for i, x in enumerate(a)])
+    a.setflags(write=False)
+    return a
+
+
+def _per_track_optional(name, value, m):
+    if value is None:
+        return None
+    if np.ndim(value) == 0 or all(v is not None for v in np.ravel(np.asarray(value, dtype=object))):
+        return _per_track(name, value, m, lambda n, x: _number(n, x, -math.inf))
+    raise ParameterError(f"parameter '{name}' must give a value for every track, or none")
+
+
+def _matrix(name: str, value, rows: int | None = None, cols: int | None = None) -> np.ndarray:
+    try:
+        a = np.atleast_2d(np.asarray(value, dtype=float))
+    except (TypeError, ValueError):
+        raise ParameterError(f"K's matrix {name} must be a matrix of numbers") from None
+    if a.ndim != 2:
+        raise ParameterError(f"K's matrix {name} must be 2-dimensional, got shape {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ParameterError(f"K's matrix {name} has non-finite entries")
+    return a
+
+
+def _contact_state_space(M, Cd, Ks, G, kc):
+    """A, B, C, D of M x'' + Cd x' + Ks x = G^T f,  f = kc*(w - G x) (contacts on springs kc).
+
+    Returns the first-order form in X = [x, x'] with input w (m,) [m] and output f (m,) [N]:
+    M x'' + Cd x' + (Ks + G^T kc G) x = G^T kc w.
+    """
+    kc = np.diag(np.broadcast_to(np.asarray(kc, dtype=float), (G.shape[0],)))
+    n = M.shape[0]
+    Minv = np.linalg.inv(M)
+    Kt = Ks + G.T @ kc @ G
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ Kt, -Minv @ Cd]])
+    B = np.vstack([np.zeros((n, G.shape[0])), Minv @ G.T @ kc])
+    C = np.hstack([-kc @ G, np.zeros((G.shape[0], n))])
+    D = kc.copy()
+    return A, B, C, D
+
+
+def _realise_entries(num, den, m):
+    """A state-space realisation of K from per-entry numerator/denominator lists [i][j].
+
+    Each entry num_ij/den_ij (descending powers of lambda) gets its observable canonical
+    form, scaled so that the den is monic; the blocks are stacked (the realisation is
+    not minimal, but K's values and poles are exact).  Refuses an improper entry.
+    """
+    blocks_A, cols_B, rows_C = [], [], []
+    D = np.zeros((m, m))
+    for i in range(m):
+        for j in range(m):
+            try:
+                nu_ = np.trim_zeros(np.atleast_1d(np.asarray(num[i][j], dtype=float)), "f")
+                de = np.trim_zeros(np.atleast_1d(np.asarray(den[i][j], dtype=float)), "f")
+            except (TypeError, ValueError, IndexError):
+                raise ParameterError(f"K's num/den must be {m} x {m} lists of coefficient lists "
+                                     f"([i][j], descending powers of lambda); entry [{i}][{j}] is "
+                                     "missing or not numbers") from None
+            for what, c in (("num", nu_), ("den", de)):
+                if c.ndim != 1 or not np.all(np.isfinite(c)):
+                    raise ParameterError(f"K's {what}[{i}][{j}] must be a list of finite numbers")
+            if de.size == 0:
+                raise ParameterError(f"K's den[{i}][{j}] must not be zero")
+            if nu_.size == 0:
+                continue
+            if nu_.size > de.size:
+                raise ParameterError(
+                    f"K is improper: entry [{i}][{j}] has numerator degree {nu_.size - 1} > "
+                    f"denominator degree {de.size - 1} (the force would respond to the height's "
+                    "derivatives without limit); give a proper K(lambda) [N/m]")
+            nu_ = nu_ / de[0]
+            de = de / de[0]
+            q = de.size - 1
+            pad = np.zeros(q + 1)
+            pad[q + 1 - nu_.size:] = nu_
+            D[i, j] = pad[0]
+            if q == 0:
+                continue
+            rem = pad[1:] - pad[0] * de[1:]          # strictly proper remainder, descending
+            # controllable canonical form: x' = Ac x + e_q u, y = c x
+            Ac = np.zeros((q, q))
+            Ac[0, :] = -de[1:]
+            Ac[1:, :-1] += np.eye(q - 1)
+            b = np.zeros(q)
+            b[0] = 1.0
+            blocks_A.append(Ac)
+            cols_B.append((j, b))
+            rows_C.append((i, rem))
+    n = sum(a.shape[0] for a in blocks_A)
+    A = np.zeros((n, n))
+    B = np.zeros((n, m))
+    C = np.zeros((m, n))
+    k = 0
+    for Ac, (j, b), (i, c) in zip(blocks_A, cols_B, rows_C):
+        q = Ac.shape[0]
+        A[k:k + q, k:k + q] = Ac
+        B[k:k + q, j] = b
+        C[i, k:k + q] = c
+        k += q
+    return A, B, C, D
+
+
+# ---------------------------------------------------------------- shared behaviour
+_ALIAS = {"kappa_pin": "kappa"}       # field -> key of replace/--set/files
+
+
+class TracksModel:
+    """Behaviour shared by every several-track model (MODEL.md section 14).
+
+    Subclasses are frozen dataclasses; they provide ``_mechanics()`` (A, B, C, D),
+    ``radii``, ``Fn0``, ``_kappa()``, ``wear_laws`` and ``uniform_wear_per_rev``.
+    """
+
+    kind = ""
+    #: fields holding one value per track (``NAME_i`` sets track i)
+    _TRACK_FIELDS: tuple = ("patch_length",)
+    #: fields holding one value per mode (``NAME_i`` sets mode i)
+    _MODE_FIELDS: tuple = ()
+
+    # ------------------------------------------------------------ mechanics
+    def state_space(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """K as x' = A x + B w, f = C x + D w (w (m,) heights [m], f (m,) forces [N]).
+
+        Returns
+        -------
+        A, B, C, D : np.ndarray
+            Float arrays (n x n, n x m, m x n, m x m), SI units.
+        """
+        A, B, C, D = self._ss
+        return A.copy(), B.copy(), C.copy(), D.copy()
+
+    @cached_property
+    def _ss(self):
+        return tuple(np.asarray(x, dtype=float) for x in self._mechanics())
+
+    @property
+    def m(self) -> int:
+        """Number of tracks [-]."""
+        return int(self._ss[3].shape[0])
+
+    @cached_property
+    def _modal(self):
+        """(p, CV, WB) with K(lam) = D + CV diag(1/(lam - p)) WB, or None (solve instead)."""
+        A, B, C, _ = self._ss
+        if A.shape[0] == 0:
+            return (np.zeros(0, complex), np.zeros((self.m, 0), complex), np.zeros((0, self.m), complex))
+        p, V = np.linalg.eig(A)
+        if not np.isfinite(np.linalg.cond(V)) or np.linalg.cond(V) > MODAL_COND_MAX:
+            return None
+        return p, C @ V, np.linalg.solve(V, B.astype(complex))
+
+    def poles(self) -> np.ndarray:
+        """Poles of K [rad/s] (eigenvalues of A; the mechanics' modes).
+
+        Returns
+        -------
+        np.ndarray, complex
+        """
+        return np.linalg.eigvals(self._ss[0]) if self._ss[0].size else np.zeros(0, complex)
+
+    def K(self, lam: ArrayLike) -> np.ndarray:
+        """Dynamic contact stiffness matrix K(lambda) [N/m] (MODEL.md section 14).
+
+        Parameters
+        ----------
+        lam : array_like, complex
+            Physical Laplace values [rad/s], any shape.
+
+        Returns
+        -------
+        np.ndarray, complex, shape ``lam.shape + (m, m)``
+            K_ij: force at contact i [N] per unit height at contact j [m].
+        """
+        lam = np.asarray(lam, dtype=complex)
+        A, B, C, D = self._ss
+        modal = self._modal
+        if modal is not None:
+            p, CV, WB = modal
+            g = 1.0 / (lam[..., None] - p)
+            return D + np.einsum("in,...n,nj->...ij", CV, g, WB)
+        n = A.shape[0]
+        Z = lam[..., None, None] * np.eye(n) - A
+        return D + C @ np.linalg.solve(Z, np.broadcast_to(B, Z.shape[:-2] + B.shape))
+
+    def dK(self, lam: ArrayLike) -> np.ndarray:
+        """dK/dlambda [N/m per rad/s] at physical Laplace values (shape ``lam.shape + (m, m)``).
+
+        Parameters
+        ----------
+        lam : array_like, complex
+            Physical Laplace values [rad/s].
+
+        Returns
+        -------
+        np.ndarray, complex
+        """
+        lam = np.asarray(lam, dtype=complex)
+        modal = self._modal
+        if modal is not None:
+            p, CV, WB = modal
+            g = -1.0 / (lam[..., None] - p) ** 2
+            return np.einsum("in,...n,nj->...ij", CV, g, WB)
+        A, B, C, _ = self._ss
+        n = A.shape[0]
+        Z = lam[..., None, None] * np.eye(n) - A
+        X = np.linalg.solve(Z, np.broadcast_to(B, Z.shape[:-2] + B.shape))
+        return -C @ np.linalg.solve(Z, X)
+
+    @property
+    def K_inf(self) -> np.ndarray:
+        """K at infinite frequency, the matrix D [N/m] (m x m)."""
+        return self._ss[3].copy()
+
+    def _check_mechanics(self) -> None:
+        A, B, C, D = self._ss
+        p = self.poles()
+        bad = p[p.real > POLE_RHP_TOL * np.maximum(np.abs(p), 1.0)]
+        if bad.size:
+            raise ParameterError(
+                f"K is unstable: it has poles in the open right half plane "
+                f"({', '.join(f'{x:.4g}' for x in bad[:3])} rad/s); its wear loop has no stable "
+                "reference to grow from")
+
+    # ------------------------------------------------------------ tracks
+    @property
+    def r(self) -> float:
+        """Radius of track 1 [m]: time is normalised by its rotation (MODEL.md section 14)."""
+        return float(self.radii[0])
+
+    @property
+    def rho(self) -> np.ndarray:
+        """Radius ratios rho_i = r_i/r_1 [-] (m,)."""
+        return self.radii / self.radii[0]
+
+    @property
+    def equal_radii(self) -> bool:
+        """True when every track has track 1's radius (one delay: MODEL.md section 14)."""
+        return bool(np.all(self.radii == self.radii[0]))
+
+    def Omega(self, speed: ArrayLike) -> np.ndarray:
+        """Track 1's rotation speed V/r_1 [rad/s] at a forward speed [km/h].
+
+        Parameters
+        ----------
+        speed : array_like
+            Forward speed [km/h].
+
+        Returns
+        -------
+        np.ndarray
+            Omega [rad/s].
+        """
+        return rotation_speed(speed, self.r)
+
+    @property
+    def phi(self) -> np.ndarray:
+        """Patch half-angles a_i/r_i [rad] (m,) (MODEL.md section 11)."""
+        return patch_angle(self.patch_length, self.radii)
+
+    @property
+    def kappa(self) -> np.ndarray:
+        """Linear wear coefficient per track kappa_i [m/N] (m,)."""
+        return self._kappa_cached
+
+    @cached_property
+    def _kappa_cached(self):
+        k = np.asarray(self._kappa(), dtype=float)
+        k = np.broadcast_to(k, (self.m,)).copy()
+        if not np.all(np.isfinite(k)):
+            raise ParameterError(f"the wear coefficients kappa = {k.tolist()} m/N are not finite")
+        k.setflags(write=False)
+        return k
+
+    @property
+    def cwear(self) -> np.ndarray:
+        """Thesis-visible wear coefficient per track, kappa_i*K_ii(inf) [-] (m,)."""
+        return self.kappa * np.diag(self._ss[3])
+
+    @property
+    def shape(self) -> tuple:
+        """Broadcast shape of array parameters: () (several-track models take scalars)."""
+        return ()
+
+    @property
+    def fn(self) -> float:
+        """Highest undamped natural frequency of K's poles [Hz]."""
+        p = self.poles()
+        p = p[np.abs(p) > 0]
+        return float(np.max(np.abs(p)) / (2 * math.pi)) if p.size else math.nan
+
+    def _check_tracks(self) -> None:
+        radii = self.radii
+        if np.any(radii <= 0):
+            i = int(np.argmax(radii <= 0))
+            raise ParameterError(f"radius of track {i + 1} = {radii[i]:g} m must be positive "
+                                 "(allowed > 0.01 and <= 5 m)")
+        for i, r in enumerate(radii):
+            _number(f"radius_{i + 1}", r, 0.01, 5.0, True, "m")
+        if self.m < 2:
+            raise ParameterError("a several-track model needs m >= 2 tracks; one track is the "
+                                 "vehicle model (model = 'vehicle', MODEL.md section 10)")
+        if self.patch_pressure not in PATCH_PRESSURES:
+            raise ParameterError(f"patch_pressure = {self.patch_pressure!r} is not allowed; use "
+                                 + " or ".join(repr(p) for p in PATCH_PRESSURES))
+        if np.any(self.phi >= PATCH_ANGLE_MAX):
+            i = int(np.argmax(self.phi >= PATCH_ANGLE_MAX))
+            raise ParameterError(f"patch_length_{i + 1} = {self.patch_length[i]} m covers more than a "
+                                 f"quarter of the circumference of r = {radii[i]} m (phi = a/r < pi/4)")
+
+    # ------------------------------------------------------------ parameters
+    def _field_names(self) -> tuple:
+        return tuple(f.name for f in fields(self))
+
+    def valid_keys(self) -> tuple:
+        """Names ``replace`` and ``--set`` accept for this model.
+
+        Returns
+        -------
+        tuple of str
+            Fields (``kappa`` for the pin), ``NAME_i`` for per-track and per-mode fields,
+            Magic Formula coefficients where the model has one.
+        """
+        keys = [k for k in self._field_names() if k != "kappa_pin"] + ["kappa"]
+        count = {f: self.m for f in self._TRACK_FIELDS}
+        count.update({f: len(getattr(self, f)) for f in self._MODE_FIELDS})
+        for f, n in count.items():
+            keys += [f"{_ALIAS.get(f, f)}_{i + 1}" for i in range(n)]
+        if "mf" in keys:
+            keys += list(self.mf.coefficients()) + ["mf_variant"]
+        return tuple(k for k in keys if k != "mf")
+
+    def check_parameter(self, name: str) -> None:
+        """Raise ParameterError unless ``name`` is a parameter of this model.
+
+        Parameters
+        ----------
+        name : str
+            Parameter name (a field, ``kappa``, ``NAME_i`` or a Magic Formula coefficient).
+
+        Raises
+        ------
+        ParameterError
+            With a "did you mean" hint.
+        """
+        keys = self.valid_keys()
+        if name in keys:
+            return
+        near = difflib.get_close_matches(name, keys, n=1, cutoff=0.5)
+        hint = f"; did you mean '{near[0]}'?" if near else ""
+        raise ParameterError(f"unknown parameter '{name}' for the {self.kind} model{hint}")
+
+    def replace(self, **changes):
+        """A validated copy with parameters changed (MODEL.md section 14 names).
+
+        Parameters
+        ----------
+        **changes
+            Fields by name (SI units, angles in deg); ``kappa`` pins the wear
+            coefficient(s) [m/N]; ``NAME_i`` (1-based) changes track or mode i of a
+            per-track or per-mode field (``radius_2``, ``mode_f_3``); Magic Formula
+            coefficients and ``mf_variant`` go to the Magic Formula.
+
+        Returns
+        -------
+        TracksModel
+            The same class, validated (name suffixed with ``*`` unless given).
+
+        Raises
+        ------
+        ParameterError
+            For an unknown name or a value outside its range.
+        """
+        own: dict = {}
+        mf_changes: dict = {}
+        names = self._field_names()
+        indexed = self._TRACK_FIELDS + self._MODE_FIELDS
+        for key, value in changes.items():
+            self.check_parameter(key)
+            if key == "kappa":
+                own["kappa_pin"] = value
+            elif key in names:
+                own[key] = value
+            elif "mf" in names and (key in self.mf.coefficients() or key == "mf_variant"):
+                mf_changes["variant" if key == "mf_variant" else key] = value
+            else:
+                base, _, idx = key.rpartition("_")
+                base = {v: k for k, v in _ALIAS.items()}.get(base, base)
+                assert base in indexed
+                cur = own.get(base, getattr(self, base))
+                if cur is None:
+                    raise ParameterError(f"'{key}' sets one track of '{_ALIAS.get(base, base)}', "
+                                         "which has no value yet; give all tracks' values first")
+                n = self.m if base in self._TRACK_FIELDS else len(cur)
+                arr = list(np.broadcast_to(np.asarray(cur, dtype=object), (n,))) if np.ndim(cur) == 0 \
+                    else list(cur)
+                arr[int(idx) - 1] = value
+                own[base] = tuple(arr)
+        if mf_changes:
+            own["mf"] = self.mf.replace(**mf_changes)
+        own.setdefault("name", self.name if self.name.endswith("*") else self.name + "*")
+        return _dc_replace(self, **own)
+
+    def replace_unchecked(self, **changes):
+        """:meth:`replace` (several-track models are small; every copy is validated).
+
+        Parameters
+        ----------
+        **changes
+            As :meth:`replace`.
+
+        Returns
+        -------
+        TracksModel
+        """
+        return self.replace(**changes)
+
+    def parameters(self) -> dict:
+        """All parameters as a flat dict (lists for per-track and per-mode values).
+
+        Returns
+        -------
+        dict
+        """
+        out = {}
+        for name in self._field_names():
+            v = getattr(self, name)
+            if name == "mf":
+                out.update({k: float(x) for k, x in v.coefficients().items()})
+                out["mf_variant"] = v.variant
+                continue
+            if v is None:
+                continue
+            out["kappa" if name == "kappa_pin" else name] = _plain(v)
+        out["m"] = self.m
+        out["radii"] = self.radii.tolist()
+        out["kappa_tracks"] = self.kappa.tolist()
+        return out
+
+
+def _plain(v):
+    if isinstance(v, str):
+        return v
+    if isinstance(v, (tuple, list, np.ndarray)):
+        return [_plain(x) for x in v]
+    if isinstance(v, (int, float, np.floating, np.integer)):
+        return float(v)
+    return v
+
+
+def _wear_laws_of(wear_law, m) -> tuple:
+    laws = (wear_law,) * m if isinstance(wear_law, str) else tuple(wear_law)
+    if len(laws) != m:
+        raise ParameterError(f"parameter 'wear_law' has {len(laws)} values; give one per track "
+                             f"({m}) or one for all")
+    return laws
+
+
+# ---------------------------------------------------------------- a user's K
+@dataclass(frozen=True, eq=False)
+class MultiTrackModel(TracksModel):
+    """A user-given m x m dynamic contact stiffness K with m wear tracks (MODEL.md 14).
+
+    Build it with :meth:`from_control`, :meth:`from_coefficients` or
+    :meth:`from_state_space` (the constructor takes the state-space matrices).
+
+    Attributes
+    ----------
+    A, B, C, D : np.ndarray
+        K as x' = A x + B w, f = C x + D w (w [m], f [N]); n x n, n x m, m x n, m x m.
+    radius : np.ndarray
+        Radius of each track r_i [m] (m,).
+    Fn0 : np.ndarray
+        Static normal force per track [N] (m,).
+    kappa_pin : np.ndarray or None
+        The wear coefficient per track [m/N] (key ``kappa``); None: each track's wear law.
+    wear_law : str or tuple of str
+        "veen" or "sueoka", one for all tracks or one per track (used when kappa is not given).
+    nu, n, alpha, gamma : float or per track
+        Wear-law parameters [m/N], [-], toe and camber [deg] (sections 4 and 12).
+    uniform_wear, a_s, a_c : float or per track, optional
+        Sueoka's parameters (tread life [mm per 1000 km], or a_s, a_c [per rad]).
+    mf : MagicFormula
+        Lateral force characteristic of Veen's law.
+    patch_length : np.ndarray
+        Contact patch length 2a_i per track [m] (m,) (0: point contact).
+    patch_pressure : str
+        "uniform" or "parabolic", one for all tracks.
+    name : str
+        Label of the parameter set.
+    """
+
+    A: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    B: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    C: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    D: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    radius: object = 0.3
+    Fn0: object = 4000.0
+    kappa_pin: object = None
+    wear_law: object = "veen"
+    nu: object = 1.09e-13
+    n: object = 1.0
+    alpha: object = -1.0
+    gamma: object = 0.0
+    uniform_wear: object = None
+    a_s: object = None
+    a_c: object = None
+    mf: MagicFormula = field(default_factory=MagicFormula)
+    patch_length: object = 0.0
+    patch_pressure: str = "uniform"
+    name: str = "multi-track"
+    kind = "multi-track"
+    _TRACK_FIELDS = ("radius", "Fn0", "kappa_pin", "wear_law", "nu", "n", "alpha", "gamma",
+                     "uniform_wear", "a_s", "a_c", "patch_length")
+
+    def __post_init__(self):
+        A = _matrix("A", self.A) if np.size(self.A) else np.zeros((0, 0))
+        D = _matrix("D", self.D)
+        m_out, m_in = D.shape
+        n = A.shape[0]
+        if A.shape != (n, n):
+            raise ParameterError(f"K's matrix A must be square, got shape {A.shape}")
+        B = _matrix("B", self.B).reshape(n, -1) if n else np.zeros((0, m_in))
+        C = _matrix("C", self.C).reshape(-1, n) if n else np.zeros((m_out, 0))
+        if m_out != m_in or B.shape[1] != m_in or C.shape[0] != m_out:
+            raise ParameterError(
+                f"K must be square (m height inputs, m force outputs): got B {B.shape}, "
+                f"C {C.shape}, D {D.shape} for {n} states")
+        if m_in == 1:
+            raise ParameterError("K is 1 x 1: one wear track is the vehicle model (model = "
+                                 "'vehicle', VehicleModel; MODEL.md section 10), not a multi-track one")
+        m = m_in
+        for name, v in (("A", A), ("B", B), ("C", C), ("D", D)):
+            v.setflags(write=False)
+            object.__setattr__(self, name, v)
+        object.__setattr__(self, "radius", _per_track("radius", self.radius, m))
+        object.__setattr__(self, "Fn0", _per_track(
+            "Fn0", self.Fn0, m, lambda k, x: _number(k, x, 0.0, 1e7, unit="N")))
+        if self.kappa_pin is not None:
+            object.__setattr__(self, "kappa_pin", _per_track(
+                "kappa", self.kappa_pin, m, lambda k, x: _number(k, x, -math.inf, unit="m/N")))
+        laws = _wear_laws_of(self.wear_law, m)
+        object.__setattr__(self, "wear_law", laws if len(set(laws)) > 1 else laws[0])
+        for name in ("nu", "n", "alpha", "gamma"):
+            object.__setattr__(self, name, _per_track(name, getattr(self, name), m,
+                                                      lambda k, x, nm=name: float(validate_value(nm, x))))
+        for name in ("uniform_wear", "a_s", "a_c"):
+            object.__setattr__(self, name, _per_track_optional(name, getattr(self, name), m))
+        object.__setattr__(self, "patch_length", _per_track(
+            "patch_length", self.patch_length, m,
+            lambda k, x: float(validate_value("patch_length", x))))
+        if not isinstance(self.mf, MF_CLASSES):
+            raise ParameterError("mf must be a MagicFormula, MagicFormula52 or MagicFormula6")
+        if self.kappa_pin is None:
+            mixed = len(set(laws)) > 1         # Sueoka's keys given for all: Veen's tracks ignore them
+            for i, law in enumerate(laws):
+                pick = lambda a: None if a is None or (mixed and law == "veen") else float(a[i])
+                check_wear_law(law, pick(self.uniform_wear), pick(self.a_s), pick(self.a_c))
+        self._check_tracks()
+        self._check_mechanics()
+
+    def _mechanics(self):
+        return self.A, self.B, self.C, self.D
+
+    @property
+    def radii(self) -> np.ndarray:
+        """Track radii r_i [m] (m,)."""
+        return self.radius
+
+    @property
+    def wear_laws(self) -> tuple:
+        """The wear law of each track ("veen" or "sueoka")."""
+        return _wear_laws_of(self.wear_law, self.m)
+
+    def _kappa(self):
+        if self.kappa_pin is not None:
+            return self.kappa_pin
+        out = np.empty(self.m)
+        for i, law in enumerate(self.wear_laws):
+            if law == "sueoka":
+                pick = lambda a: None if a is None else float(a[i])
+                out[i] = sueoka_kappa(self.n[i], self.nu[i], self.Fn0[i], self.radius[i], self.alpha[i],
+                                      self.gamma[i], pick(self.uniform_wear), pick(self.a_s), pick(self.a_c))
+            else:
+                out[i] = wear_coefficient(self.nu[i], 1.0, self.Fn0[i], self.n[i], self.mf,
+                                          self.alpha[i], self.gamma[i])
+        return out
+
+    @property
+    def uniform_wear_per_rev(self) -> np.ndarray:
+        """Uniform wear U0_i per revolution of track i [m] (0 for Veen's law): n*U0/Fn0 = kappa."""
+        laws = self.wear_laws
+        return np.array([self.kappa[i] * self.Fn0[i] / self.n[i] if laws[i] == "sueoka" else 0.0
+                         for i in range(self.m)])
+
+    # ------------------------------------------------------------ construction
+    @classmethod
+    def from_state_space(cls, A: ArrayLike, B: ArrayLike, C: ArrayLike, D: ArrayLike,
+                         **parameters) -> MultiTrackModel:
+        """Several tracks from K as x' = A x + B w, f = C x + D w.
+
+        Parameters
+        ----------
+        A, B, C, D : array_like
+            n x n, n x m, m x n, m x m; w (m,) contact heights [m], f (m,) forces [N].
+        **parameters
+            radius [m] (required: one or one per track), kappa [m/N] or the wear-law
+            parameters (Fn0 [N], nu [m/N], n, alpha, gamma [deg], wear_law, ...),
+            patch_length [m], patch_pressure, mf, name.
+
+        Returns
+        -------
+        MultiTrackModel
+
+        Raises
+        ------
+        ParameterError
+            Non-square or unstable K, m = 1, parameters of the wrong length or range.
+        """
+        if "radius" not in parameters:
+            raise ParameterError("a multi-track model needs its track radii 'radius' [m]")
+        if "kappa" in parameters:
+            parameters["kappa_pin"] = parameters.pop("kappa")
+        return cls(A=A, B=B, C=C, D=D, **parameters)
+
+    @classmethod
+    def from_coefficients(cls, num, den, **parameters) -> MultiTrackModel:
+        """Several tracks from per-entry numerator and denominator lists ``num[i][j]``.
+
+        Parameters
+        ----------
+        num, den : list of lists of array_like
+            m x m lists of coefficient lists of K_ij(lambda), descending powers of
+            lambda [rad/s] (python-control's order), K in N/m.
+        **parameters
+            As :meth:`from_state_space`.
+
+        Returns
+        -------
+        MultiTrackModel
+
+        Raises
+        ------
+        ParameterError
+            Non-square lists, an improper entry, or as :meth:`from_state_space`.
+        """
+        try:
+            m = len(num)
+            rows_ok = all(len(row) == m for row in num) and len(den) == m and all(len(r) == m for r in den)
+        except TypeError:
+            raise ParameterError("K's num and den must be lists of lists [i][j] of coefficient "
+                                 "lists") from None
+        if not rows_ok:
+            raise ParameterError("K must be square: num and den must be m x m lists [i][j] "
+                                 f"(got {len(num)} rows of lengths {[len(r) for r in num]})")
+        A, B, C, D = _realise_entries(num, den, m)
+        return cls.from_state_space(A, B, C, D, **parameters)
+
+    @classmethod
+    def from_control(cls, system, **parameters) -> MultiTrackModel:
+        """Several tracks from a python-control MIMO ``TransferFunction`` or ``StateSpace``.
+
+        Parameters
+        ----------
+        system : control.TransferFunction or control.StateSpace
+            Continuous time, m inputs (heights w [m]) and m outputs (forces f [N]).
+        **parameters
+            As :meth:`from_state_space`.
+
+        Returns
+        -------
+        MultiTrackModel
+
+        Raises
+        ------
+        ParameterError
+            Discrete time, non-square, or as :meth:`from_state_space`.
+        """
+        import control
+
+        dt = getattr(system, "dt", 0)
+        if dt not in (0, None):
+            raise ParameterError(f"K must be continuous-time, got a discrete-time system (dt = {dt})")
+        if system.ninputs != system.noutputs:
+            raise ParameterError(f"K must be square (m height inputs, m force outputs), got "
+                                 f"{system.ninputs} inputs and {system.noutputs} outputs")
+        if isinstance(system, control.StateSpace):
+            return cls.from_state_space(system.A, system.B, system.C, system.D, **parameters)
+        if isinstance(system, control.TransferFunction):
+            return cls.from_coefficients(system.num, system.den, **parameters)
+        raise ParameterError(f"K must be a control.TransferFunction or StateSpace, got "
+                             f"{type(system).__name__}")
+
+
+# ---------------------------------------------------------------- two-rib tyre
+@dataclass(frozen=True, eq=False)
+class TwoRibTyreModel(TracksModel):
+    """The thesis tyre with a roll degree of freedom and two ribs (MODEL.md section 14).
+
+    Ribs at lateral offsets +b (track 1) and -b (track 2), each on cr/2:
+    f_i = (cr/2)*(w_i - z - sigma_i*b*theta), sigma = (+1, -1);
+    mb*z'' + kb*z' + cb*z = f_1 + f_2;  Ix*theta'' + kth*theta' + cth*theta = b*(f_1 - f_2);
+    kappa_i = 2*kappa*(1 + sigma_i*rib_split), kappa the thesis tyre's (eq. 3.22 / cr).
+    The tyre fields are those of :class:`~stability.models.TyreModel` (Table 3.1).
+
+    Attributes
+    ----------
+    mb, cb, cr, kb, nu, n, r, Fl0, alpha, gamma, g, mf, Cwear, wear_law, uniform_wear, a_s, a_c
+        As :class:`~stability.models.TyreModel` (kg, N/m, Ns/m, m/N, -, m, N, deg, m/s^2).
+    kappa_pin : float or None
+        Pinned tyre wear coefficient kappa [m/N] (key ``kappa``); the ribs get 2*kappa*(1 +- eps).
+    Ix : float
+        Roll inertia of the belt ring [kg m^2] (assumption: mb*r^2/2).
+    b : float
+        Lateral offset of each rib from the centre [m] (assumption 0.07).
+    cth : float
+        Roll stiffness [Nm/rad] (assumption 2.4e4: roll frequency about 55.4 Hz).
+    kth : float
+        Roll damping [Nms/rad] (assumption 1.0: about 0.7 % damping).
+    rib_split : float
+        Asymmetry eps of the ribs' wear coefficients, |eps| < 1 [-] (default 0).
+    patch_length : float or per rib
+        Contact patch length 2a per rib [m].
+    patch_pressure : str
+        "uniform" or "parabolic".
+    name : str
+        Label.
+    """
+
+    mb: float = 4.6
+    cb: float = 0.941e6
+    cr: float = 0.299e6
+    kb: float = 147.0
+    nu: float = 1.09e-13
+    n: float = 1.0
+    r: float = 0.300
+    Fl0: float = 3955.0
+    alpha: float = -1.0
+    gamma: float = 0.0
+    g: float = 9.81
+    mf: MagicFormula = field(default_factory=MagicFormula)
+    Cwear: float | None = None
+    wear_law: str = "veen"
+    uniform_wear: float | None = None
+    a_s: float | None = None
+    a_c: float | None = None
+    kappa_pin: float | None = None
+    Ix: float = 0.21
+    b: float = 0.07
+    cth: float = 2.4e4
+    kth: float = 1.0
+    rib_split: float = 0.0
+    patch_length: object = 0.0
+    patch_pressure: str = "uniform"
+    name: str = "two-rib-tyre"
+    kind = "two-rib-tyre"
+    _TRACK_FIELDS = ("patch_length",)
+
+    def __post_init__(self):
+        _ = self.tyre                                  # validates the tyre's fields
+        object.__setattr__(self, "Ix", _number("Ix", self.Ix, 0.0, 1e4, unit="kg m^2"))
+        object.__setattr__(self, "b", _number("b", self.b, 0.0, 2.0, unit="m"))
+        object.__setattr__(self, "cth", _number("cth", self.cth, 0.0, 1e10, unit="Nm/rad"))
+        object.__setattr__(self, "kth", _number("kth", self.kth, 0.0, 1e7, closed=True, unit="Nms/rad"))
+        eps = _number("rib_split", self.rib_split, -math.inf)
+        if not abs(eps) < 1:
+            raise ParameterError(f"parameter 'rib_split' = {eps:g} is outside the allowed range "
+                                 "|rib_split| < 1 (kappa_i = 2*kappa*(1 +- rib_split) must stay > 0)")
+        object.__setattr__(self, "rib_split", eps)
+        object.__setattr__(self, "patch_length", _per_track(
+            "patch_length", self.patch_length, 2, lambda k, x: float(validate_value("patch_length", x))))
+        self._check_tracks()
+
+    @cached_property
+    def tyre(self) -> TyreModel:
+        """The one-track thesis tyre with the same parameters (its K is K11 + K12, doubled)."""
+        return TyreModel(mb=self.mb, cb=self.cb, cr=self.cr, kb=self.kb, nu=self.nu, n=self.n, r=self.r,
+                         Fl0=self.Fl0, alpha=self.alpha, gamma=self.gamma, g=self.g, mf=self.mf,
+                         Cwear=self.Cwear, wear_law=self.wear_law, uniform_wear=self.uniform_wear,
+                         a_s=self.a_s, a_c=self.a_c, kappa_pin=self.kappa_pin, name=self.name)
+
+    def _mechanics(self):
+        b = self.b
+        M = np.diag([self.mb, self.Ix])
+        Cd = np.diag([self.kb, self.kth])
+        Ks = np.diag([self.cb, self.cth])
+        G = np.array([[1.0, b], [1.0, -b]])
+        return _contact_state_space(M, Cd, Ks, G, self.cr / 2.0)
+
+    @property
+    def radii(self) -> np.ndarray:
+        """Rib radii [m]: both the tyre's r."""
+        return np.full(2, float(self.r))
+
+    @property
+    def Fn0(self) -> np.ndarray:
+        """Static force per rib [N]: half the tyre's Fn0 = Fl0 + mb*g (eq. 3.4)."""
+        return np.full(2, float(self.tyre.Fn0) / 2.0)
+
+    @property
+    def sigma(self) -> np.ndarray:
+        """Side of each rib, (+1, -1)."""
+        return np.array([1.0, -1.0])
+
+    def _kappa(self):
+        return 2.0 * float(self.tyre.kappa) * (1.0 + self.sigma * self.rib_split)
+
+    @property
+    def wear_laws(self) -> tuple:
+        """The wear law of each rib (the tyre's)."""
+        return (self.wear_law,) * 2
+
+    @property
+    def uniform_wear_per_rev(self) -> np.ndarray:
+        """Uniform wear per revolution of each rib [m] (0 for Veen's law; Sueoka: kappa_i*Fn0_i/n)."""
+        if self.wear_law != "sueoka":
+            return np.zeros(2)
+        return self.kappa * self.Fn0 / self.n
+
+    @property
+    def roll_frequency(self) -> float:
+        """Undamped roll frequency sqrt((cth + cr*b^2)/Ix)/(2*pi) [Hz]."""
+        return math.sqrt((self.cth + self.cr * self.b ** 2) / self.Ix) / (2 * math.pi)
+
+
+# ---------------------------------------------------------------- railway wheelset
+_DEFAULT_SHAPES = ((1.0, 1.0), (1.0, -1.0), (1.0, 1.0), (1.0, -1.0))
+
+
+@dataclass(frozen=True, eq=False)
+class WheelsetModel(TracksModel):
+    """A modal railway wheelset on two rails, Hertz contact, Archard wear (MODEL.md section 14).
+
+    f_i = kH*(w_i - sum_n phi_n,i*q_n + z_r,i);  m_n*(q_n'' + 2*zeta_n*w_n*q_n' + w_n^2*q_n) = phi_n . f;
+    m_r*z_r,i'' = -f_i - k_p*(z_r,i - z_s,i) - c_p*(z_r,i' - z_s,i');
+    m_s*z_s,i'' = k_p*(z_r,i - z_s,i) + c_p*(z_r,i' - z_s,i') - k_b*z_s,i - c_b*z_s,i'.
+    Wear: Archard's law = Sueoka's with n = 1, kappa = U0/Fn0, U0 = h*1e-3*(2*pi*r)/1e6.
+    Defaults are section 14's (a high-speed wheelset; assumptions).
+
+    Attributes
+    ----------
+    r : float
+        Wheel radius of track 1 (left wheel) [m].
+    dr : float
+        r_2 - r_1 [m] (0: equal radii; a worn wheel differs by a millimetre).
+    Fn0 : float or per wheel
+        Static wheel load [N].
+    kH : float
+        Linearised Hertz stiffness [N/m].
+    m_r, k_p, c_p : float
+        Rail mass [kg], pad stiffness [N/m] and damping [Ns/m].
+    m_s, k_b, c_b : float
+        Sleeper mass [kg], ballast stiffness [N/m] and damping [Ns/m].
+    uniform_wear : float
+        Tread wear rate h [mm per 1000 km].
+    kappa_pin : float or per wheel, optional
+        Pinned wear coefficient [m/N] (key ``kappa``).
+    mode_shape : tuple of (float, float)
+        Each mode's shape at the two contacts (left, right) [-].
+    mode_mass : tuple of float
+        Modal masses m_n [kg].
+    mode_f : tuple of float
+        Undamped modal frequencies f_n [Hz].
+    mode_zeta : tuple of float
+        Modal damping ratios zeta_n [-].
+    patch_length : float or per wheel
+        Contact patch length 2a [m] (0: point contact).
+    patch_pressure : str
+        "uniform" or "parabolic".
+    name : str
+        Label.
+    """
+
+    r: float = 0.46
+    dr: float = 0.0
+    Fn0: object = 70e3
+    kH: float = 1.4e9
+    m_r: float = 150.0
+    k_p: float = 1.5e8
+    c_p: float = 5e4
+    m_s: float = 160.0
+    k_b: float = 1e8
+    c_b: float = 8e4
+    uniform_wear: float = 0.01
+    kappa_pin: object = None
+    mode_shape: tuple = _DEFAULT_SHAPES
+    mode_mass: tuple = (1800.0, 1780.0, 520.0, 610.0)
+    mode_f: tuple = (6.0, 8.0, 82.0, 155.0)
+    mode_zeta: tuple = (0.2, 0.2, 0.01, 0.01)
+    patch_length: object = 0.0
+    patch_pressure: str = "uniform"
+    name: str = "railway-wheelset"
+    kind = "railway-wheelset"
+    _TRACK_FIELDS = ("Fn0", "kappa_pin", "patch_length")
+    _MODE_FIELDS = ("mode_shape", "mode_mass", "mode_f", "mode_zeta")
+
+    def __post_init__(self):
+        object.__setattr__(self, "r", _number("r", self.r, 0.01, 5.0, True, "m"))
+        object.__setattr__(self, "dr", _number("dr", self.dr, -self.r + 0.01, 5.0 - self.r, True, "m"))
+        for name, hi, closed, unit in (("kH", 1e12, False, "N/m"), ("m_r", 1e5, False, "kg"),
+                                       ("k_p", 1e12, False, "N/m"), ("c_p", 1e8, True, "Ns/m"),
+                                       ("m_s", 1e5, False, "kg"), ("k_b", 1e12, False, "N/m"),
+                                       ("c_b", 1e8, True, "Ns/m")):
+            object.__setattr__(self, name, _number(name, getattr(self, name), 0.0, hi, closed, unit))
+        object.__setattr__(self, "uniform_wear", _number("uniform_wear", self.uniform_wear, 0.0, 1e3,
+                                                         unit="mm per 1000 km"))
+        object.__setattr__(self, "Fn0", _per_track("Fn0", self.Fn0, 2,
+                                                   lambda k, x: _number(k, x, 0.0, 1e7, unit="N")))
+        if self.kappa_pin is not None:
+            object.__setattr__(self, "kappa_pin", _per_track(
+                "kappa", self.kappa_pin, 2, lambda k, x: _number(k, x, -math.inf, unit="m/N")))
+        self._check_modes()
+        object.__setattr__(self, "patch_length", _per_track(
+            "patch_length", self.patch_length, 2, lambda k, x: float(validate_value("patch_length", x))))
+        self._check_tracks()
+
+    def _check_modes(self):
+        lists = {k: tuple(getattr(self, k)) if np.ndim(getattr(self, k)) else (getattr(self, k),)
+                 for k in ("mode_mass", "mode_f", "mode_zeta")}
+        shapes = getattr(self, "mode_shape")
+        try:
+            shapes = tuple(tuple(float(x) for x in s) for s in shapes)
+        except (TypeError, ValueError):
+            raise ParameterError("mode_shape must be a list of shapes, each (left, right) numbers") from None
+        nmodes = max(len(v) for v in lists.values())
+        if len(shapes) < nmodes:
+            raise ParameterError(f"wheelset mode {len(shapes) + 1} has no shape: give mode_shape "
+                                 f"(left, right) for each of the {nmodes} modes")
+        for k, v in lists.items():
+            if len(v) != len(shapes):
+                raise ParameterError(f"{k} has {len(v)} values for {len(shapes)} mode shapes; give "
+                                     "one per mode")
+        for i, s in enumerate(shapes):
+            if len(s) != 2 or not all(math.isfinite(x) for x in s) or s == (0.0, 0.0):
+                raise ParameterError(f"mode_shape_{i + 1} = {s} must be two finite numbers (left, "
+                                     "right), not both zero")
+        object.__setattr__(self, "mode_shape", shapes)
+        object.__setattr__(self, "mode_mass", tuple(
+            _number(f"mode_mass_{i + 1}", x, 0.0, 1e6, unit="kg") for i, x in enumerate(lists["mode_mass"])))
+        object.__setattr__(self, "mode_f", tuple(
+            _number(f"mode_f_{i + 1}", x, 0.0, 1e5, unit="Hz") for i, x in enumerate(lists["mode_f"])))
+        object.__setattr__(self, "mode_zeta", tuple(
+            _number(f"mode_zeta_{i + 1}", x, 0.0, 10.0, True) for i, x in enumerate(lists["mode_zeta"])))
+
+    def _mechanics(self):
+        Phi = np.array(self.mode_shape).T                  # (2, N): Phi[i, n] = phi_n,i
+        N = Phi.shape[1]
+        mn = np.array(self.mode_mass)
+        wn = 2 * math.pi * np.array(self.mode_f)
+        zn = np.array(self.mode_zeta)
+        # dofs: q_1..q_N, z_r1, z_r2, z_s1, z_s2
+        nd = N + 4
+        M = np.diag(np.concatenate([mn, [self.m_r] * 2, [self.m_s] * 2]))
+        Ks = np.zeros((nd, nd))
+        Cd = np.zeros((nd, nd))
+        Ks[:N, :N] = np.diag(mn * wn ** 2)
+        Cd[:N, :N] = np.diag(2 * zn * wn * mn)
+        for i in range(2):
+            r_, s_ = N + i, N + 2 + i
+            for mat, kp, kb in ((Ks, self.k_p, self.k_b), (Cd, self.c_p, self.c_b)):
+                mat[r_, r_] += kp
+                mat[r_, s_] -= kp
+                mat[s_, r_] -= kp
+                mat[s_, s_] += kp + kb
+        G = np.zeros((2, nd))
+        G[:, :N] = Phi
+        G[0, N] = G[1, N + 1] = -1.0
+        return _contact_state_space(M, Cd, Ks, G, self.kH)
+
+    @property
+    def radii(self) -> np.ndarray:
+        """Wheel radii (r, r + dr) [m]."""
+        return np.array([self.r, self.r + self.dr])
+
+    def _kappa(self):
+        if self.kappa_pin is not None:
+            return self.kappa_pin
+        return sueoka_kappa(1.0, 0.0, self.Fn0, self.radii, 0.0, 0.0, uniform_wear=self.uniform_wear)
+
+    @property
+    def wear_laws(self) -> tuple:
+        """Archard's law is Sueoka's global law with n = 1: ("sueoka", "sueoka")."""
+        return ("sueoka", "sueoka")
+
+    @property
+    def uniform_wear_per_rev(self) -> np.ndarray:
+        """U0_i = kappa_i*Fn0_i per revolution of wheel i [m] (Archard, n = 1)."""
+        return self.kappa * self.Fn0
+
+    def receptances(self, lam: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        """Wheelset and rail receptances at the contacts [m/N] (MODEL.md section 14's second form).
+
+        R_wheelset = sum_n phi_n phi_n^T/(m_n*(lam^2 + 2*zeta_n*w_n*lam + w_n^2)) (upward
+        displacement per upward force); R_rail = diag(1/(m_r*lam^2 + kp*(m_s*lam^2 + kb)/(m_s*lam^2
+        + kp + kb))), kp = k_p + c_p*lam, kb = k_b + c_b*lam (downward per downward force), so
+        K = (I/kH + R_wheelset + R_rail)^-1.
+
+        Parameters
+        ----------
+        lam : array_like, complex
+            Physical Laplace values [rad/s].
+
+        Returns
+        -------
+        R_wheelset, R_rail : np.ndarray, complex, shape ``lam.shape + (2, 2)``
+        """
+        lam = np.asarray(lam, dtype=complex)[..., None, None]
+        Rw = 0
+        for s, mn, f, z in zip(self.mode_shape, self.mode_mass, self.mode_f, self.mode_zeta):
+            w = 2 * math.pi * f
+            ph = np.array(s)
+            Rw = Rw + np.outer(ph, ph) / (mn * (lam ** 2 + 2 * z * w * lam + w ** 2))
+        kp = self.k_p + self.c_p * lam
+        kb = self.k_b + self.c_b * lam
+        rr = 1.0 / (self.m_r * lam ** 2 + kp * (self.m_s * lam ** 2 + kb) / (self.m_s * lam ** 2 + kp + kb))
+        return Rw * np.ones((2, 2)), rr * np.eye(2)
+
+
+# ---------------------------------------------------------------- builders
+def two_rib_tyre(**overrides) -> TwoRibTyreModel:
+    """The two-rib tyre of MODEL.md section 14 (thesis tyre + roll, ribs at +-b).
+
+    Parameters
+    ----------
+    **overrides
+        Any field of :class:`TwoRibTyreModel` (``rib_split``, ``b``, ``Ix``, ``cth``,
+        ``kth``, the tyre's Table 3.1 values; ``kappa`` pins the tyre's kappa [m/N]).
+
+    Returns
+    -------
+    TwoRibTyreModel
+
+    Raises
+    ------
+    ParameterError
+        |rib_split| >= 1 or any value out of range.
+    """
+    name = overrides.pop("name", "two-rib-tyre")
+    return TwoRibTyreModel().replace(**overrides, name=name) if overrides else TwoRibTyreModel()
+
+
+def railway_wheelset(**overrides) -> WheelsetModel:
+    """The railway wheelset of MODEL.md section 14 (four modes on two rails, Hertz, Archard).
+
+    Parameters
+    ----------
+    **overrides
+        Any field of :class:`WheelsetModel` (``dr``, ``kH``, ``mode_f_3``, ``uniform_wear``, ...).
+
+    Returns
+    -------
+    WheelsetModel
+
+    Raises
+    ------
+    ParameterError
+        A mode without a shape, or any value out of range.
+    """
+    name = overrides.pop("name", "railway-wheelset")
+    return WheelsetModel().replace(**overrides, name=name) if overrides else WheelsetModel()
+
+
+# ---------------------------------------------------------------- parameter files
+_PROTOTYPES = {}
+
+
+def _prototype(kind: str):
+    if kind not in _PROTOTYPES:
+        _PROTOTYPES[kind] = {"two-rib-tyre": TwoRibTyreModel, "railway-wheelset": WheelsetModel}[kind]()
+    return _PROTOTYPES[kind]
+
+
+_MULTI_TRACK_KEYS = ("radius", "kappa", "Fn0", "wear_law", "nu", "n", "alpha", "gamma", "uniform_wear",
+                     "a_s", "a_c", "patch_length", "patch_pressure", "mf_variant") + MF_KEYS
+
+
+def check_key(key: str, kind: str) -> None:
+    """Raise ParameterError unless ``key`` may appear in a ``kind`` parameter set.
+
+    Parameters
+    ----------
+    key : str
+        Parameter name.
+    kind : str
+        One of :data:`TRACK_KINDS`.
+
+    Raises
+    ------
+    ParameterError
+        With a "did you mean" hint.
+    """
+    if kind == "multi-track":
+        if key not in _MULTI_TRACK_KEYS:
+            near = difflib.get_close_matches(key, _MULTI_TRACK_KEYS, n=1, cutoff=0.5)
+            hint = f"; did you mean '{near[0]}'?" if near else ""
+            raise ParameterError(f"unknown parameter '{key}' for the multi-track model{hint}")
+        return
+    _prototype(kind).check_parameter(key)
+
+
+def model_from_values(kind: str, values: dict, name: str = "custom"):
+    """Build a several-track model from a parameter set (MODEL.md section 14).
+
+    Parameters
+    ----------
+    kind : str
+        One of :data:`TRACK_KINDS`.
+    values : dict
+        Parameters by name; for ``multi-track`` K in ``values["_vehicle"]`` ({"num",
+        "den"} as [i][j] lists, or {"A", "B", "C", "D"}) and the [tracks] keys merged in.
+    name : str
+        Name of the set.
+
+    Returns
+    -------
+    TracksModel
+
+    Raises
+    ------
+    ParameterError
+        A bad key or value.
+    """
+    values = dict(values)
+    if kind == "multi-track":
+        form = values.pop("_vehicle", None)
+        if form is None:
+            raise ParameterError("a multi-track set needs a [vehicle] table (A, B, C, D or num, den)")
+        mf_kw = {k: values.pop(k) for k in list(values) if k in MF_KEYS}
+        if "mf_variant" in values:
+            mf_kw["variant"] = values.pop("mf_variant")
+        for key in values:
+            check_key(key, kind)
+        extra = dict(mf=MagicFormula(**mf_kw), name=name, **values)
+        if "num" in form:
+            return MultiTrackModel.from_coefficients(form["num"], form["den"], **extra)
+        return MultiTrackModel.from_state_space(form["A"], form["B"], form["C"], form["D"], **extra)
+    if kind not in ("two-rib-tyre", "railway-wheelset"):
+        raise ParameterError(f"unknown several-track model {kind!r}; use one of {', '.join(TRACK_KINDS)}")
+    mf_keys = {k: values.pop(k) for k in list(values) if k in MF_KEYS}
+    model = _prototype(kind)
+    if kind == "two-rib-tyre" and (mf_keys or "mf_variant" in values):
+        kw = dict(mf_keys)
+        if "mf_variant" in values:
+            kw["variant"] = values.pop("mf_variant")
+        values["mf"] = MagicFormula(**kw)
+    elif mf_keys:
+        raise ParameterError(f"'{next(iter(mf_keys))}' is not a parameter of the {kind} model")
+    mf = values.pop("mf", None)
+    if mf is not None:
+        model = _dc_replace(model, mf=mf)
+    return model.replace(**values, name=name)

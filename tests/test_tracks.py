@@ -1,0 +1,135 @@
+"""Several wear tracks (MODEL.md section 14): models, builders, refusals, parameter files."""
+import math
+
+import numpy as np
+import pytest
+
+from stability import ParameterError, load_preset
+from stability.presets import load_params
+from stability.tracks import MultiTrackModel, TwoRibTyreModel, WheelsetModel, railway_wheelset, two_rib_tyre
+
+LAM = 1j * np.geomspace(1.0, 2e4, 60) + np.linspace(-30, 5, 60)    # physical Laplace values [rad/s]
+
+
+def _thesis_tyre_K(lam, mb=4.6, cb=0.941e6, cr=0.299e6, kb=147.0):
+    """The thesis tyre's K (MODEL.md section 10), written out here."""
+    P = mb * lam ** 2 + kb * lam + cb
+    return cr * P / (P + cr)
+
+
+def test_two_rib_in_phase_is_the_thesis_tyre():
+    t = two_rib_tyre()
+    K = t.K(LAM)
+    # in phase (w1 = w2): each rib carries half of the thesis tyre's force
+    np.testing.assert_allclose(2 * (K[:, 0, 0] + K[:, 0, 1]), _thesis_tyre_K(LAM), rtol=1e-12)
+    # kappa_i = 2*kappa: the in-phase loop kappa_i*(K11 + K12) is the tyre's kappa*K
+    tyre = load_preset("thesis-tyre")
+    np.testing.assert_allclose(t.kappa, 2 * tyre.kappa, rtol=1e-14)
+    # anti-phase: (cr/2)*(1 - cr*b^2/(Ix l^2 + kth l + cth + cr b^2)), written out
+    Q = 0.21 * LAM ** 2 + 1.0 * LAM + 2.4e4 + 0.299e6 * 0.07 ** 2
+    np.testing.assert_allclose(K[:, 0, 0] - K[:, 0, 1], 0.299e6 / 2 * (1 - 0.299e6 * 0.07 ** 2 / Q),
+                               rtol=1e-12)
+    assert abs(t.roll_frequency - 55.4) < 0.1
+    s = t.replace(rib_split=0.3)
+    np.testing.assert_allclose(s.kappa, 2 * tyre.kappa * np.array([1.3, 0.7]), rtol=1e-14)
+    np.testing.assert_allclose(t.K_inf, 0.299e6 / 2 * np.eye(2))
+
+
+def test_wheelset_K_against_receptances():
+    w = railway_wheelset()
+    # the receptance form, written out here from MODEL.md section 14
+    lam = LAM[:, None, None]
+    Rw = 0
+    for shape, mass, f, z in (((1, 1), 1800, 6, .2), ((1, -1), 1780, 8, .2), ((1, 1), 520, 82, .01),
+                              ((1, -1), 610, 155, .01)):
+        om = 2 * math.pi * f
+        Rw = Rw + np.outer(shape, shape) / (mass * (lam ** 2 + 2 * z * om * lam + om ** 2))
+    kp, kb = 1.5e8 + 5e4 * lam, 1e8 + 8e4 * lam
+    Rr = np.eye(2) / (150 * lam ** 2 + kp * (160 * lam ** 2 + kb) / (160 * lam ** 2 + kp + kb))
+    K_ref = np.linalg.inv(np.eye(2) / 1.4e9 + Rw + Rr)
+    K = w.K(LAM)
+    assert np.max(np.abs(K - K_ref) / np.abs(K_ref).max(axis=(1, 2))[:, None, None]) < 1e-11
+    np.testing.assert_allclose(w.K_inf, 1.4e9 * np.eye(2))
+    # Archard = Sueoka, n = 1: kappa = U0/Fn0, U0 = h*1e-3*2*pi*r/1e6
+    U0 = 0.01e-3 * 2 * math.pi * 0.46 / 1e6
+    np.testing.assert_allclose(w.kappa, U0 / 70e3, rtol=1e-14)
+    np.testing.assert_allclose(w.uniform_wear_per_rev, U0, rtol=1e-14)
+    # the state space reproduces K
+    A, B, C, D = w.state_space()
+    Ks = D + C @ np.linalg.solve(LAM[:, None, None] * np.eye(A.shape[0]) - A, B)
+    np.testing.assert_allclose(Ks, K_ref, rtol=1e-9, atol=1e-9 * np.abs(K_ref).max())
+
+
+def test_multi_track_from_control_and_coefficients():
+    control = pytest.importorskip("control")
+    num = [[[1e5, 1e6], [1e4]], [[2e4], [1e5, 3e6]]]
+    den = [[[1, 10, 1e4], [1, 10]], [[1, 20], [1, 5, 2e4]]]
+    tf = control.tf(num, den)
+    a = MultiTrackModel.from_control(tf, radius=0.3, kappa=[1e-10, 2e-10])
+    b = MultiTrackModel.from_coefficients(num, den, radius=[0.3, 0.3], kappa=[1e-10, 2e-10])
+    lam = LAM[:5]
+    ref = np.array([[[np.polyval(num[i][j], x) / np.polyval(den[i][j], x) for j in range(2)]
+                     for i in range(2)] for x in lam])
+    np.testing.assert_allclose(a.K(lam), ref, rtol=1e-12)
+    np.testing.assert_allclose(b.K(lam), ref, rtol=1e-12)
+    ss = control.ss(*railway_wheelset().state_space())
+    c = MultiTrackModel.from_control(ss, radius=0.46, kappa=4e-16)
+    np.testing.assert_allclose(c.K(lam), railway_wheelset().K(lam), rtol=1e-12)
+    assert c.m == 2 and c.wear_laws == ("veen", "veen")
+    np.testing.assert_array_equal(c.uniform_wear_per_rev, [0.0, 0.0])
+    # kappa from each track's wear law (Veen's: eq. 3.22 without cr)
+    tyre = load_preset("thesis-tyre")
+    d = MultiTrackModel.from_coefficients(num, den, radius=0.3, Fn0=float(tyre.Fn0))
+    np.testing.assert_allclose(d.kappa, tyre.kappa, rtol=1e-12)
+    e = d.replace(wear_law=("veen", "sueoka"), uniform_wear=(0.16, 0.16))
+    assert e.kappa[0] == d.kappa[0] and e.kappa[1] == pytest.approx(
+        0.16e-3 * 2 * math.pi * 0.3 / 1e6 / float(tyre.Fn0), rel=1e-12)
+    assert e.replace(radius_2=0.31).radii.tolist() == [0.3, 0.31]
+
+
+@pytest.mark.parametrize("make, words", [
+    (lambda: MultiTrackModel.from_state_space(np.zeros((1, 1)), [[1]], [[1]], [[1.0]], radius=0.3, kappa=1e-9),
+     "vehicle model"),
+    (lambda: MultiTrackModel.from_state_space(-np.eye(2), np.eye(2), np.ones((1, 2)), [[1.0, 1.0]],
+                                              radius=0.3, kappa=1e-9), "square"),
+    (lambda: MultiTrackModel.from_state_space([[1.0]], [[1, 0]], [[1], [0]], np.eye(2), radius=0.3,
+                                              kappa=1e-9), "unstable"),
+    (lambda: MultiTrackModel.from_coefficients([[[1, 2, 3], [1]], [[1], [1]]], [[[1, 2], [1]], [[1], [1]]],
+                                               radius=0.3, kappa=1e-9), "improper"),
+    (lambda: MultiTrackModel.from_state_space(-np.eye(2), np.eye(2), np.eye(2), np.eye(2),
+                                              radius=[0.3, 0.3, 0.3], kappa=1e-9), "'radius'"),
+    (lambda: MultiTrackModel.from_state_space(-np.eye(2), np.eye(2), np.eye(2), np.eye(2),
+                                              radius=0.3, kappa=[1e-9] * 3), "'kappa'"),
+    (lambda: MultiTrackModel.from_state_space(-np.eye(2), np.eye(2), np.eye(2), np.eye(2),
+                                              radius=[0.3, 0.0], kappa=1e-9), "radius of track 2"),
+    (lambda: two_rib_tyre(rib_split=-1.0), "rib_split"),
+    (lambda: railway_wheelset(mode_mass=(1, 2, 3, 4, 5), mode_f=(1, 2, 3, 4, 5), mode_zeta=(.1,) * 5),
+     "mode 5 has no shape"),
+    (lambda: two_rib_tyre(rib_splt=0.1), "did you mean 'rib_split'"),
+])
+def test_refusals_name_the_key(make, words):
+    with pytest.raises(ParameterError, match=words):
+        make()
+
+
+def test_presets_and_files(tmp_path):
+    assert isinstance(load_preset("two-rib-tyre"), TwoRibTyreModel)
+    w = load_preset("railway-wheelset")
+    assert isinstance(w, WheelsetModel) and w.mode_f == (6.0, 8.0, 82.0, 155.0)
+    np.testing.assert_allclose(w.K(LAM[:3]), railway_wheelset().K(LAM[:3]), rtol=1e-14)
+    f = tmp_path / "two.toml"
+    f.write_text('model = "multi-track"\n[vehicle]\nA = [[-10.0, 0.0], [0.0, -20.0]]\n'
+                 'B = [[1.0, 0.0], [0.0, 1.0]]\nC = [[1e5, 1e4], [1e4, 1e5]]\nD = [[1e5, 0.0], [0.0, 1e5]]\n'
+                 '[tracks]\nradius = [0.46, 0.46]\nkappa = [4.1e-16, 4.1e-16]\n')
+    m = load_params(f)
+    assert m.kind == "multi-track" and m.kappa.tolist() == [4.1e-16, 4.1e-16]
+    np.testing.assert_allclose(m.K(10j)[0, 1], 1e4 / (10j + 20), rtol=1e-14)
+    g = tmp_path / "bad.toml"
+    g.write_text('model = "multi-track"\n[vehicle]\nA = [[-1.0]]\nB = [[1.0, 0.0]]\nC = [[1.0], [0.0]]\n'
+                 'D = [[1.0, 0.0], [0.0, 1.0]]\n[tracks]\nradius = [0.46, 0.46]\nkapa = [1e-16, 1e-16]\n')
+    with pytest.raises(ParameterError, match="did you mean 'kappa'"):
+        load_params(g)
+    h = tmp_path / "rib.toml"
+    h.write_text('model = "two-rib-tyre"\n[parameters]\nrib_split = 0.3\nkb = 200.0\n')
+    t = load_params(h)
+    assert t.rib_split == 0.3 and t.kb == 200.0 and t.mf.pCy1 == load_preset("thesis-tyre").mf.pCy1
