@@ -176,7 +176,8 @@ def test_presets_name_their_model():
     kinds = {n: getattr(load_preset(n), "kind", "magic-formula") for n in list_presets()}
     assert kinds == {"swift-205-60R15": "magic-formula", "test-tyre": "tyre",
                      "thesis-quarter-car": "quarter-car", "thesis-tyre": "tyre",
-                     "tuned-quarter-car": "quarter-car"}
+                     "tuned-quarter-car": "quarter-car", "two-rib-tyre": "two-rib-tyre",
+                     "railway-wheelset": "railway-wheelset"}
 
 
 def test_user_file_takes_omitted_keys_from_base(tmp_path):
