@@ -133,3 +133,72 @@ def test_presets_and_files(tmp_path):
     h.write_text('model = "two-rib-tyre"\n[parameters]\nrib_split = 0.3\nkb = 200.0\n')
     t = load_params(h)
     assert t.rib_split == 0.3 and t.kb == 200.0 and t.mf.pCy1 == load_preset("thesis-tyre").mf.pCy1
+
+
+# ---------------------------------------------------------------- equal radii: roots
+def _two_rib_det_mp(s, V, eps=0.0):
+    """det(e^(2 pi s) I - M(s)) of the two-rib tyre, written out in mpmath from MODEL.md 14.
+
+    Parameters from Table 3.1 and section 14's roll assumptions; kappa from the thesis
+    tyre's Cwear/cr (computed independently in tests/independent.py).
+    """
+    import mpmath
+    from independent import cwear
+    mp = mpmath.mpf
+    tyre = load_preset("thesis-tyre")
+    kap = cwear(tyre) / mp("0.299e6")
+    mb, cb, cr, kb = mp("4.6"), mp("0.941e6"), mp("0.299e6"), mp(147)
+    Ix, b, cth, kth = mp("0.21"), mp("0.07"), mp("2.4e4"), mp(1)
+    lam = s * mp(V) / mp("3.6") / mp("0.3")
+    P = mb * lam ** 2 + kb * lam + cb + cr                  # bounce with both ribs on cr/2
+    Q = Ix * lam ** 2 + kth * lam + cth + cr * b ** 2       # roll
+    # K = (cr/2) I - (cr/2)^2 G diag(1/P, 1/Q) G^T,  G = [[1, b], [1, -b]]
+    h = cr / 2
+    K11 = h - h * h * (1 / P + b * b / Q)
+    K12 = -h * h * (1 / P - b * b / Q)
+    k1, k2 = 2 * kap * (1 + eps), 2 * kap * (1 - eps)
+    e = mpmath.exp(2 * mpmath.pi * s)
+    M = mpmath.matrix([[1 - k1 * K11, -k1 * K12], [-k2 * K12, 1 - k2 * K11]])
+    return mpmath.det(e * mpmath.eye(2) - M)
+
+
+def test_two_rib_roots_against_mpmath_and_the_tyre():
+    import mpmath
+    from stability.roots import find_roots
+    from stability.tracks_roots import track_roots
+    mpmath.mp.dps = 30
+    V = [60.0, 108.64]
+    for eps in (0.0, 0.3):
+        r = track_roots(two_rib_tyre(rib_split=eps), V, 12)
+        assert r.complete and r.certified.all() and (r.counts == 2).all()
+        for i, v in enumerate(V):
+            for k in (3, 5, 9):
+                for j in range(2):
+                    s = r.roots[i, k, j]
+                    ref = mpmath.findroot(lambda z: _two_rib_det_mp(z, v, eps), mpmath.mpc(s.real, s.imag))
+                    assert abs(complex(ref) - s) < 1e-12 * abs(s.real) + 1e-15, (eps, v, k, j)
+    # symmetric: the in-phase branch (mode (1, 1)) is the thesis tyre's chain
+    r = track_roots(two_rib_tyre(), V, 15)
+    tyre = find_roots(load_preset("thesis-tyre"), V, kmax=15)
+    inph = np.abs(np.angle(r.modes[..., 1])) < 1e-6                   # (nV, k, branch)
+    assert (inph.sum(axis=-1) == 1).all()
+    s_in = np.where(inph[..., 0], r.roots[..., 0], r.roots[..., 1])
+    assert np.max(np.abs(s_in[:, 1:] - tyre.chain[:, 1:])) < 1e-15
+    anti = np.where(inph[..., 0], r.modes[..., 1, 1], r.modes[..., 0, 1])
+    np.testing.assert_allclose(anti, -1.0, atol=1e-9)
+
+
+def test_equal_radii_roots_against_the_general_engine():
+    from stability.delay import delay_roots
+    from stability.tracks_roots import delay_problem, track_roots
+    for model, V, (lo, hi) in ((two_rib_tyre(rib_split=0.3), 100.0, (4.5, 5.5)),
+                               (railway_wheelset(), 200.0, (9.5, 10.5))):
+        r = track_roots(model, [V], int(hi))
+        k = int(round(0.5 * (lo + hi)))
+        ours = np.sort_complex(r.roots[0, k])
+        width = 1e-3        # (the engine miscounts much thinner rectangles: 0 roots, 'complete')
+        ref = delay_roots(delay_problem(model, V), (-width, width, lo, hi))
+        assert ref.complete and ref.count == model.m
+        theirs = np.sort_complex(ref.roots)
+        np.testing.assert_allclose(theirs, ours, rtol=0, atol=1e-13)
+        np.testing.assert_allclose(theirs.real, ours.real, rtol=1e-6)

@@ -1,0 +1,726 @@
+"""Certified roots of several wear tracks with equal radii (MODEL.md section 14).
+
+In time normalised by the rotation the characteristic equation is
+
+    det(e^(2*pi*s)*I - M(s)) = 0,    M(s) = I - N(s),   N(s) = diag(kappa)*F(s)*K(Omega*s)*F(s)
+
+so every root has e^(2*pi*s) = 1 - nu_j(N(s)) for an eigenvalue nu_j of N.  Strip k
+(|Im s - k| < 1/2) holds m chain roots s_kj ~ j*k + log1p(-nu_j(N(j*k)))/(2*pi) (the
+logarithm of the eigenvalue lambda_j = 1 - nu_j of M through log1p: no cancellation at
+small kappa), plus roots near the poles of K.
+
+* **Roots.**  Newton's method per branch on h_j(delta) = 2*pi*delta - log1p(-nu_j(N(j*k + delta)))
+  in delta = s - j*k (so the root's small real part keeps its relative precision), the
+  eigenvalue followed by continuity (the one nearest the previous iterate's), with
+  dnu_j/ds = u_j N'(s) v_j / (u_j v_j) from the left and right eigenvectors.
+* **Discs.**  Each root s0 is certified by Rouche's theorem against the frozen function
+  g1(s) = det(I - e^(-2*pi*s)*M(s0)), whose zeros j*k + log1p(-nu_j(N(s0)))/(2*pi) are known:
+  f/g1 = det(I + z*(I - z*M(s0))^-1*(N(s) - N(s0))), z = e^(-2*pi*s), so |f - g1| < |g1| on
+  the circle when q = |z|*||(I - z*M(s0))^-1||*||N(s) - N(s0)|| < 2^(1/m) - 1 (every
+  eigenvalue of the perturbation below q: |det(I + X) - 1| <= (1 + q)^m - 1).  The
+  inverse is bounded both by the eigenvector condition number (cond(W)/min|1 - z*lambda_j|)
+  and by the adjugate (||A||^(m-1)/|det A|), ||N(s) - N(s0)|| by sup||N'||*radius, and sup||N'||
+  by K's partial fractions (K = D + sum R_n/(lambda - p_n), R_n of rank one) and the patch
+  filter's bounds.  Two close branches are two roots wherever this separates them
+  (disjoint discs, each with one zero), a cluster (one disc, two zeros) where it cannot.
+* **Counts.**  Per strip, Rouche against g0(s) = det(I - e^(-2*pi*s)*M(j*k)) (m known zeros)
+  on the rectangle [sigma_L, sigma_R] x [k - 1/2, k + 1/2], the boundary cut into pieces
+  with Lipschitz bounds; sigma_R = c*B/(2*pi) lies right of every root
+  (e^(2*pi*Re s) = |lambda(M(s))| <= 1 + ||N(s)|| <= 1 + B).  Where it is not conclusive the
+  strip is counted by the argument principle of the general engine
+  (:func:`stability.delay.count_rectangles`) on the same determinant written as a
+  :class:`~stability.delay.DelayProblem`.
+
+All arrays are vectorised over speeds and spot numbers.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+import math
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .errors import ParameterError
+from .models import KMH
+from .patch import patch_filter, patch_filter_bound
+
+__all__ = ["TrackSystem", "TrackRoots", "track_roots", "branch_roots", "mode_of", "mode_label",
+           "delay_problem"]
+
+TWO_PI = 2.0 * math.pi
+NEWTON_STEPS = 40
+NEWTON_RTOL = 1e-14           # |step| below this times |delta| (+ 1e-300): converged
+ROUCHE_MARGIN = 0.9           # q must stay below this fraction of 2^(1/m) - 1
+STRIP_C = 4.0                 # sigma_R = STRIP_C*B/(2*pi): margin of the strip rectangle
+STRIP_SIGMA_CAP = 1e-3        # the strip rectangle's left edge is at most this far left
+DISC_MAX = 1e-3               # largest disc radius [1/rad]
+AXIS_RTOL = 1e-13             # |Re s| below this times (1 + |delta|)*... : on the axis within rounding
+MODAL_SAFETY = 1e3            # rounding allowance of the modal residues: eps*cond(V)*this
+PIECES_TB = 4                 # pieces of the top and bottom edges of a strip rectangle
+
+
+def _lb_expm1(r):
+    """Lower bound of |e^w - 1| for |w| >= r (r < 1.25): 2r + 1 - e^r (0 beyond)."""
+    r = np.asarray(r, dtype=float)
+    return np.where(r < 1.2, 2 * r + 1 - np.exp(np.minimum(r, 1.2)), 0.0)
+
+
+class TrackSystem:
+    """The speed-independent pieces of a several-track model (MODEL.md section 14).
+
+    Parameters
+    ----------
+    model : TracksModel
+        A several-track model (equal radii for the structured root path).
+
+    Attributes
+    ----------
+    m : int
+        Number of tracks.
+    kappa : np.ndarray (m,)
+        Wear coefficients [m/N].
+    phi : np.ndarray (m,)
+        Patch half-angles [rad] (0: point contact).
+    poles : np.ndarray complex
+        Poles p_n of K [rad/s].
+    rnorm : np.ndarray
+        ||R_n|| of K's partial fractions [N/m * rad/s] (rounding allowance included).
+    dnorm : float
+        ||D|| = ||K(inf)|| [N/m].
+    """
+
+    def __init__(self, model):
+        self.model = model
+        self.m = model.m
+        self.kappa = np.asarray(model.kappa, dtype=float)
+        self.phi = np.asarray(model.phi, dtype=float)
+        self.pressure = model.patch_pressure
+        self.has_patch = bool(np.any(self.phi > 0))
+        self.r = float(model.r)
+        A, B, C, D = model.state_space()
+        self.D = D
+        modal = model._modal
+        self.modal_ok = modal is not None
+        if modal is not None:
+            p, CV, WB = modal
+            self.poles = p
+            cond = float(np.linalg.cond(np.linalg.eig(A)[1])) if A.size else 1.0
+            safety = 1.0 + MODAL_SAFETY * np.finfo(float).eps * cond
+            self.rnorm = np.linalg.norm(CV, axis=0) * np.linalg.norm(WB, axis=1) * safety
+        else:
+            self.poles = model.poles()
+            self.rnorm = np.full(self.poles.shape, np.inf)
+        self.dnorm = float(np.linalg.norm(D, 2)) * (1 + 1e-12)
+        self.kmax_abs = float(np.max(np.abs(self.kappa)))
+
+    # ------------------------------------------------------------ N(s), N'(s)
+    def N(self, s: ArrayLike, Omega: ArrayLike, derivative: bool = False):
+        """N(s) = diag(kappa) F(s) K(Omega*s) F(s) [-] and optionally dN/ds.
+
+        Parameters
+        ----------
+        s : array_like complex
+            Normalised Laplace values [1/rad].
+        Omega : array_like
+            Rotation speed [rad/s], broadcast against ``s``.
+        derivative : bool
+            Also return dN/ds.
+
+        Returns
+        -------
+        N : np.ndarray complex (..., m, m)
+        dN : np.ndarray complex (..., m, m), if ``derivative``
+        """
+        s = np.asarray(s, dtype=complex)
+        Om = np.asarray(Omega, dtype=float)
+        s, Om = np.broadcast_arrays(s, Om)
+        lam = Om * s
+        K = self.model.K(lam)
+        kap = self.kappa[:, None]
+        if not self.has_patch:
+            N = kap * K
+            if not derivative:
+                return N
+            return N, kap * Om[..., None, None] * self.model.dK(lam)
+        F, dF = patch_filter(s[..., None], self.phi, self.pressure)       # (..., m)
+        N = kap * F[..., :, None] * K * F[..., None, :]
+        if not derivative:
+            return N
+        dK = self.model.dK(lam) * Om[..., None, None]
+        dN = kap * (dF[..., :, None] * K * F[..., None, :] + F[..., :, None] * dK * F[..., None, :]
+                    + F[..., :, None] * K * dF[..., None, :])
+        return N, dN
+
+    # ------------------------------------------------------------ bounds
+    def _dist(self, lam_lo_re, lam_hi_re, lam_lo_im, lam_hi_im):
+        """Distance of every pole to the rectangle(s) of the lambda plane, (..., npoles)."""
+        p = self.poles
+        dx = np.maximum(0.0, np.maximum(lam_lo_re[..., None] - p.real, p.real - lam_hi_re[..., None]))
+        dy = np.maximum(0.0, np.maximum(lam_lo_im[..., None] - p.imag, p.imag - lam_hi_im[..., None]))
+        return np.hypot(dx, dy)
+
+    def bounds(self, Om, re_lo, re_hi, im_lo, im_hi):
+        """Bounds of ||N|| and ||dN/ds|| over rectangles of the s plane.
+
+        Parameters
+        ----------
+        Om : array_like
+            Rotation speed [rad/s].
+        re_lo, re_hi, im_lo, im_hi : array_like
+            The rectangles in s [1/rad] (broadcast together).
+
+        Returns
+        -------
+        B0, B1 : np.ndarray
+            sup ||N|| [-] and sup ||dN/ds|| [rad] (inf where a pole touches the rectangle).
+        """
+        Om, re_lo, re_hi, im_lo, im_hi = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in
+                                                              (Om, re_lo, re_hi, im_lo, im_hi)))
+        d = self._dist(Om * re_lo, Om * re_hi, Om * im_lo, Om * im_hi)
+        with np.errstate(divide="ignore"):
+            k0 = self.dnorm + np.sum(self.rnorm / d, axis=-1)
+            k1 = np.sum(self.rnorm / d ** 2, axis=-1)
+        if self.has_patch:
+            smax = np.maximum(np.abs(re_lo), np.abs(re_hi))
+            F0 = np.max(patch_filter_bound(smax[..., None], self.phi, 0), axis=-1)
+            F1 = np.max(patch_filter_bound(smax[..., None], self.phi, 1), axis=-1)
+        else:
+            F0, F1 = 1.0, 0.0
+        B0 = self.kmax_abs * F0 * F0 * k0
+        B1 = self.kmax_abs * (F0 * F0 * Om * k1 + 2 * F0 * F1 * k0)
+        return B0, B1
+
+
+# ---------------------------------------------------------------- Newton per branch
+def _eig(N):
+    w, V = np.linalg.eig(N)
+    U = np.linalg.inv(V)
+    return w, V, U
+
+
+def branch_roots(sysm: TrackSystem, Omega: ArrayLike, k: ArrayLike, nu0: ArrayLike,
+                 delta0: ArrayLike | None = None) -> tuple:
+    """Chain roots s = j*k + delta of chosen branches by Newton's method (vectorised).
+
+    Parameters
+    ----------
+    sysm : TrackSystem
+        The system.
+    Omega : array_like
+        Rotation speed [rad/s].
+    k : array_like of int
+        Strip (spot number) of each root.
+    nu0 : array_like complex
+        Eigenvalue of N the branch starts from (it is followed by continuity).
+    delta0 : array_like complex, optional
+        Start of delta = s - j*k (default log1p(-nu0)/(2*pi)).
+
+    Returns
+    -------
+    delta : np.ndarray complex
+        s - j*k [1/rad] (NaN where Newton failed).
+    nu : np.ndarray complex
+        The eigenvalue of N at the root.
+    v : np.ndarray complex (..., m)
+        Right eigenvector at the root, normalised v_1 = 1 (the mode).
+    converged : np.ndarray bool
+    """
+    Om, k, nu = (np.array(x) for x in np.broadcast_arrays(
+        np.asarray(Omega, float), np.asarray(k, float), np.asarray(nu0, complex)))
+    shape = Om.shape
+    Om, k, nu = Om.ravel(), k.ravel(), nu.ravel().astype(complex)
+    delta = (np.log1p(-nu) / TWO_PI if delta0 is None
+             else np.broadcast_to(np.asarray(delta0, complex), shape).ravel().copy())
+    m = sysm.m
+    conv = np.zeros(delta.size, bool)
+    vec = np.full((delta.size, m), np.nan + 0j)
+    act = np.arange(delta.size)
+    settle = np.zeros(delta.size, int)
+    for _ in range(NEWTON_STEPS):
+        if act.size == 0:
+            break
+        s = 1j * k[act] + delta[act]
+        N, dN = sysm.N(s, Om[act], derivative=True)
+        w, V, U = _eig(N)
+        j = np.argmin(np.abs(w - nu[act, None]), axis=1)
+        rows = np.arange(act.size)
+        nj = w[rows, j]
+        v = V[rows, :, j]
+        u = U[rows, j, :]
+        dnu = np.einsum("pi,pij,pj->p", u, dN, v)
+        h = TWO_PI * delta[act] - np.log1p(-nj)
+        dh = TWO_PI + dnu / (1.0 - nj)
+        step = h / dh
+        delta[act] -= step
+        nu[act] = nj
+        vec[act] = v
+        small = np.abs(step) <= NEWTON_RTOL * np.abs(delta[act]) + 1e-300
+        settle[act] = np.where(small, settle[act] + 1, 0)
+        bad = ~np.isfinite(delta[act])
+        done = (settle[act] >= 2) | bad
+        conv[act[done & ~bad]] = True
+        act = act[~done]
+    delta[~conv] = np.nan
+    with np.errstate(invalid="ignore", divide="ignore"):
+        vec = vec / vec[:, :1]
+    return (delta.reshape(shape), nu.reshape(shape), vec.reshape(shape + (m,)), conv.reshape(shape))
+
+
+def mode_of(v: ArrayLike) -> dict:
+    """Amplitude ratios and phases [deg] of a mode v (v_1 = 1), track 1 first.
+
+    Parameters
+    ----------
+    v : array_like complex (m,)
+        The mode, normalised v_1 = 1.
+
+    Returns
+    -------
+    dict
+        ``ratio`` (|v_i|), ``phase_deg`` (arg v_i in (-180, 180]) and ``label`` (words).
+    """
+    v = np.asarray(v, dtype=complex)
+    ratio = [float(x) for x in np.abs(v)]
+    phase = [float(x) for x in np.degrees(np.angle(v))]
+    return {"ratio": ratio, "phase_deg": phase, "label": mode_label(phase)}
+
+
+MODE_ALIGNED_DEG = 10.0      # |phase| below this: one radial polygon across the tread (aligned)
+
+
+def mode_label(phase_deg) -> str:
+    """The mode in words: aligned (~0 deg), staggered (~180 deg) or diagonal at an angle.
+
+    Parameters
+    ----------
+    phase_deg : sequence of float
+        Phase of each track against track 1 [deg] (track 1 first, 0).
+
+    Returns
+    -------
+    str
+        "aligned", "staggered" or "diagonal (x deg)" with the largest phase of the
+        other tracks, each judged within MODE_ALIGNED_DEG (10 deg).
+    """
+    ph = [((p + 180.0) % 360.0) - 180.0 for p in list(phase_deg)[1:]]
+    if all(abs(p) < MODE_ALIGNED_DEG for p in ph):
+        return "aligned"
+    if all(abs(abs(p) - 180.0) < MODE_ALIGNED_DEG for p in ph):
+        return "staggered"
+    worst = max(ph, key=abs)
+    return f"diagonal ({worst:+.0f} deg)"
+
+
+# ---------------------------------------------------------------- certification
+def _inv_bound(w, V, zmax, lb_prod, lb_min, Anorm, m):
+    """Bound of ||(I - z M)^-1|| from the eigenvectors and from the adjugate."""
+    cond = np.linalg.cond(V) * (1 + 1e-10)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        eig_bound = np.where(lb_min > 0, cond / lb_min, np.inf)
+        adj_bound = np.where(lb_prod > 0, Anorm ** (m - 1) / lb_prod, np.inf)
+    return np.minimum(eig_bound, np.nan_to_num(adj_bound, nan=np.inf))
+
+
+def certify_discs(sysm: TrackSystem, Omega, k, delta, radius):
+    """Rouche's test of discs |s - (j*k + delta)| < radius against the frozen g1.
+
+    Parameters
+    ----------
+    sysm : TrackSystem
+    Omega : np.ndarray
+        Rotation speed [rad/s] per disc.
+    k : np.ndarray
+        Strip per disc.
+    delta : np.ndarray complex
+        Disc centre minus j*k [1/rad].
+    radius : np.ndarray
+        Disc radius [1/rad].
+
+    Returns
+    -------
+    count : np.ndarray int
+        Zeros of f in the disc where proven, -1 where the test is not conclusive.
+    """
+    m = sysm.m
+    s0 = 1j * k + delta
+    N1 = sysm.N(s0, Omega)
+    w, V, _ = _eig(N1)
+    dj = np.log1p(-w) / TWO_PI                                   # zeros of g1 (delta units)
+    dist = np.abs(dj - delta[:, None])
+    inside = dist < radius[:, None]
+    r_circle = TWO_PI * np.abs(dist - radius[:, None])           # |w| on the circle >= this
+    lb = _lb_expm1(r_circle)
+    lb_prod = np.prod(lb, axis=1)
+    lb_min = np.min(lb, axis=1)
+    re_max = np.abs(delta.real) + radius
+    zmax = np.exp(TWO_PI * re_max)
+    n1 = np.linalg.norm(N1, 2, axis=(1, 2))
+    Anorm = np.expm1(TWO_PI * (np.abs(delta) + radius)) + zmax * n1
+    inv = _inv_bound(w, V, zmax, lb_prod, lb_min, Anorm, m)
+    _, B1 = sysm.bounds(Omega, s0.real - radius, s0.real + radius, s0.imag - radius, s0.imag + radius)
+    q = zmax * B1 * radius * inv
+    ok = (q < ROUCHE_MARGIN * (2.0 ** (1.0 / m) - 1.0)) & np.all(r_circle > 0, axis=1)
+    return np.where(ok, inside.sum(axis=1), -1)
+
+
+def _certify_roots(sysm, Om, k, delta, conv):
+    """Discs for the m roots of every (speed, strip): radius, count, cluster id.
+
+    delta, conv: (P, m).  Returns radius (P, m), certified (P, m) bool, cluster (P, m) bool.
+    """
+    P, m = delta.shape
+    radius = np.full((P, m), np.nan)
+    cert = np.zeros((P, m), bool)
+    cluster = np.zeros((P, m), bool)
+    d = np.where(conv, delta, np.nan)
+    # separation from the other roots of the strip
+    sep = np.full((P, m), np.inf)
+    for i in range(m):
+        for j in range(m):
+            if i != j:
+                sep[:, i] = np.minimum(sep[:, i], np.nan_to_num(np.abs(d[:, i] - d[:, j]), nan=np.inf))
+    scale = np.abs(d.real)
+    for frac in (0.4, 0.04, 0.004):
+        need = conv & ~cert
+        if not need.any():
+            break
+        pi, ji = np.nonzero(need)
+        rad = np.minimum.reduce([frac * sep[pi, ji], 0.5 * scale[pi, ji], np.full(pi.size, DISC_MAX)])
+        good = rad > AXIS_RTOL * (1 + np.abs(d[pi, ji]))
+        pi, ji, rad = pi[good], ji[good], rad[good]
+        if pi.size == 0:
+            break
+        c = certify_discs(sysm, Om[pi], k[pi], d[pi, ji], rad)
+        ok = c == 1
+        cert[pi[ok], ji[ok]] = True
+        radius[pi[ok], ji[ok]] = rad[ok]
+    # clusters: pairs of uncertified, close roots in one disc holding both
+    for i in range(m):
+        for j in range(i + 1, m):
+            pair = conv[:, i] & conv[:, j] & ~cert[:, i] & ~cert[:, j]
+            if not pair.any():
+                continue
+            pi = np.flatnonzero(pair)
+            mid = 0.5 * (d[pi, i] + d[pi, j])
+            half = 0.5 * np.abs(d[pi, i] - d[pi, j])
+            for fac in (3.0, 30.0):
+                rad = np.maximum(fac * half, 1e-14)
+                rad = np.minimum(rad, 0.5 * np.abs(mid.real))
+                c = certify_discs(sysm, Om[pi], k[pi], mid, rad)
+                ok = (c == 2) & (rad > fac * half * 0.999)
+                for col in (i, j):
+                    cert[pi[ok], col] = True
+                    cluster[pi[ok], col] = True
+                    radius[pi[ok], col] = rad[ok]
+                if ok.all():
+                    break
+    return radius, cert, cluster
+
+
+def strip_counts(sysm: TrackSystem, Om: np.ndarray, k: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Zeros of det(I - e^(-2*pi*s) M(s)) in each strip rectangle, by Rouche against g0.
+
+    Parameters
+    ----------
+    sysm : TrackSystem
+    Om : np.ndarray (P,)
+        Rotation speeds [rad/s].
+    k : np.ndarray (P,)
+        Strips.
+
+    Returns
+    -------
+    count : np.ndarray int (P,)
+        Proven number of zeros in [sigma_L, sigma_R] x [k - 1/2, k + 1/2]; -1 where not proven.
+    sigma_L, sigma_R : np.ndarray (P,)
+        The rectangle's real edges [1/rad]; no zero of the strip lies right of sigma_R.
+    """
+    m = sysm.m
+    k = k.astype(float)
+    B0, _ = sysm.bounds(Om, -STRIP_SIGMA_CAP, np.inf, k - 0.5, k + 0.5)
+    sR = STRIP_C * B0 / TWO_PI
+    sL = -np.minimum(sR, STRIP_SIGMA_CAP)
+    N0 = sysm.N(1j * k, Om)
+    w, V, _ = _eig(N0)
+    dj = np.log1p(-w) / TWO_PI
+    n0 = np.linalg.norm(N0, 2, axis=(1, 2))
+    okall = np.isfinite(sR) & (sR < 0.05)
+    # pieces: vertical edges at sL and sR, t = Im s - k in geometric steps from 0 to 1/2
+    tau = np.maximum(sR, 1e-15) / 4.0
+    nsteps = int(np.ceil(np.log2(0.5 / np.min(tau[okall])))) + 1 if okall.any() else 1
+    nsteps = min(nsteps, 60)
+    expo = 2.0 ** np.arange(nsteps)
+    brk = np.concatenate([[0.0 * tau[0]]])   # placeholder for shape
+    del brk
+    T = np.minimum(tau[:, None] * np.concatenate([[0.0], expo]), 0.5)      # (P, nsteps+1)
+    T = np.concatenate([T, np.full((T.shape[0], 1), 0.5)], axis=1)
+    ta, tb = T[:, :-1], T[:, 1:]
+    segs = []                     # (re_lo, re_hi, im_lo, im_hi) relative to j*k
+    for sigma in (sL, sR):
+        for sgn in (1.0, -1.0):
+            lo = np.where(sgn > 0, ta, -tb)
+            hi = np.where(sgn > 0, tb, -ta)
+            segs.append((np.repeat(sigma[:, None], lo.shape[1], 1), np.repeat(sigma[:, None], lo.shape[1], 1),
+                         lo, hi))
+    for t in (0.5, -0.5):
+        x = np.linspace(0, 1, PIECES_TB + 1)
+        xa = sL[:, None] + (sR - sL)[:, None] * x[None, :-1]
+        xb = sL[:, None] + (sR - sL)[:, None] * x[None, 1:]
+        segs.append((xa, xb, np.full(xa.shape, t), np.full(xa.shape, t)))
+    re_lo = np.concatenate([s[0] for s in segs], 1)
+    re_hi = np.concatenate([s[1] for s in segs], 1)
+    im_lo = np.concatenate([s[2] for s in segs], 1)
+    im_hi = np.concatenate([s[3] for s in segs], 1)
+    c = 0.5 * (re_lo + re_hi) + 0.5j * (im_lo + im_hi)             # piece centre (delta units)
+    h = 0.5 * np.hypot(re_hi - re_lo, im_hi - im_lo)               # half-length
+    # |g0| lower bound: prod_j |expm1(-2*pi*(delta - dj))| on the piece
+    wv = -TWO_PI * (c[..., None] - dj[:, None, :])
+    zre = np.exp(TWO_PI * np.maximum(np.abs(re_lo), np.abs(re_hi)))   # >= |e^(-2 pi Re)| bounds
+    lip = TWO_PI * np.exp(-TWO_PI * (re_lo[..., None] - dj[:, None, :].real)) * h[..., None]
+    lb = np.maximum(np.abs(np.expm1(wv)) - lip - 1e-15, 0.0)
+    lb_prod = np.prod(lb, axis=-1)
+    lb_min = np.min(lb, axis=-1)
+    zmax = np.exp(-TWO_PI * re_lo)
+    one_minus_z = np.abs(np.expm1(-TWO_PI * c)) + TWO_PI * zmax * h
+    Anorm = one_minus_z + zmax * n0[:, None]
+    cond = np.linalg.cond(V)[:, None] * (1 + 1e-10)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inv = np.minimum(np.where(lb_min > 0, cond / lb_min, np.inf),
+                         np.where(lb_prod > 0, Anorm ** (m - 1) / lb_prod, np.inf))
+    # ||N(s) - N0||: min(sup||N|| + ||N0||, sup||N'|| * |s - jk|) on the piece
+    Omb = np.broadcast_to(Om[:, None], re_lo.shape)
+    kk = k[:, None]
+    Bseg, _ = sysm.bounds(Omb, re_lo, re_hi, kk + im_lo, kk + im_hi)
+    _, Lbox = sysm.bounds(Omb, np.minimum(re_lo, 0), np.maximum(re_hi, 0), kk + np.minimum(im_lo, 0),
+                          kk + np.maximum(im_hi, 0))
+    far = np.maximum(np.hypot(np.maximum(np.abs(re_lo), np.abs(re_hi)),
+                              np.maximum(np.abs(im_lo), np.abs(im_hi))), 0)
+    nb = np.minimum(Bseg + n0[:, None], Lbox * far)
+    q = zmax * nb * inv
+    del zre
+    ok = np.all(q < ROUCHE_MARGIN * (2.0 ** (1.0 / m) - 1.0), axis=1) & okall
+    inside = (dj.real > sL[:, None]) & (dj.real < sR[:, None])
+    count = np.where(ok, inside.sum(axis=1), -1)
+    return count, sL, sR
+
+
+# ---------------------------------------------------------------- the general engine's form
+def delay_problem(model, speed: float, rho: ArrayLike | None = None):
+    """The characteristic function as a :class:`~stability.delay.DelayProblem` (point contact).
+
+    X = [x, u]: (Omega*s*I - A) x - B*E(s) u = 0, (I - (I - diag(kappa) D) E(s)) u + diag(kappa) C x
+    = 0 with E = diag(e^(-2*pi*rho_i*s)); its determinant is det(Omega*s*I - A) *
+    det(I - M(s) E(s)), so its zeros are the wear loop's plus the poles p/Omega of K's
+    realisation (all in the left half plane for a stable K).
+
+    Parameters
+    ----------
+    model : TracksModel
+        The model (its patches must be point contacts).
+    speed : float
+        Forward speed [km/h].
+    rho : array_like, optional
+        Radius ratios r_i/r_1 (default the model's).
+
+    Returns
+    -------
+    DelayProblem
+        Delays 0 and 2*pi*rho_i [rad].
+
+    Raises
+    ------
+    ParameterError
+        A model with a contact patch (the general engine takes polynomial matrices only).
+    """
+    from .delay import DelayProblem
+    if np.any(np.asarray(model.patch_length) > 0):
+        raise ParameterError("patch_length: the general engine takes point contacts only "
+                             "(unequal radii or a fallback count with a contact patch)")
+    A, B, C, D = model.state_space()
+    m, n = model.m, A.shape[0]
+    rho = np.asarray(model.rho if rho is None else rho, dtype=float)
+    Om = float(model.Omega(speed))
+    kap = np.asarray(model.kappa, dtype=float)
+    size = n + m
+    mats = {}
+    c0 = np.zeros((size, size, 2))
+    c0[:n, :n, 0] = -A
+    c0[:n, :n, 1] = Om * np.eye(n)
+    c0[n:, :n, 0] = kap[:, None] * C
+    c0[n:, n:, 0] = np.eye(m)
+    mats[0.0] = c0
+    for j in range(m):
+        tau = TWO_PI * float(rho[j])
+        cj = mats.setdefault(tau, np.zeros((size, size, 2)))
+        cj[:n, n + j, 0] += -B[:, j]
+        cj[n:, n + j, 0] += -(np.eye(m)[:, j] - kap * D[:, j])
+    delays = list(mats)
+    coefs = np.array([mats[t] for t in delays])
+    return DelayProblem(coefs.astype(complex), np.array(delays))
+
+
+# ---------------------------------------------------------------- the whole root set
+@dataclass
+class TrackRoots:
+    """Certified roots of a several-track model with equal radii at a set of speeds.
+
+    Attributes
+    ----------
+    speeds : np.ndarray (nV,)
+        Speeds [km/h].
+    k : np.ndarray (kmax + 1,)
+        Strips 0..kmax (0: the real-root strip |Im s| < 1/2).
+    roots : np.ndarray complex (nV, kmax + 1, m)
+        The m chain roots per strip s = j*k + delta [1/rad] (NaN where Newton failed).
+    nu : np.ndarray complex (nV, kmax + 1, m)
+        Eigenvalue of N at each root; lambda = 1 - nu = e^(2*pi*s).
+    modes : np.ndarray complex (nV, kmax + 1, m, m)
+        Mode v at each root (M v = e^(2*pi*s) v, v_1 = 1), track 1 first.
+    certified : np.ndarray bool (nV, kmax + 1, m)
+        Root proven in a disc clear of the imaginary axis (its sign of Re s is proven).
+    cluster : np.ndarray bool
+        Roots certified only together with a close neighbour (one disc, two zeros).
+    radius : np.ndarray
+        Certificate disc radii [1/rad].
+    counts : np.ndarray int (nV, kmax + 1)
+        Proven zeros per strip rectangle (-1: not proven).
+    sigma_left : np.ndarray (nV, kmax + 1)
+        Left edge of each counted rectangle [1/rad] (roots left of it have Re s < 0).
+    rhp_upper, rhp_real : np.ndarray int (nV,)
+        Roots with Re s > 0 and 0 < Im s < kmax + 1/2; real roots with s > 0.
+    failed : np.ndarray bool (nV,)
+        Speeds where a count, a root or a certificate failed; ``failures`` says why.
+    """
+
+    speeds: np.ndarray
+    k: np.ndarray
+    roots: np.ndarray
+    nu: np.ndarray
+    modes: np.ndarray
+    certified: np.ndarray
+    cluster: np.ndarray
+    radius: np.ndarray
+    counts: np.ndarray
+    sigma_left: np.ndarray
+    rhp_upper: np.ndarray
+    rhp_real: np.ndarray
+    failed: np.ndarray
+    failures: dict = field(default_factory=dict)
+
+    @property
+    def growth_per_rev(self) -> np.ndarray:
+        """Growth per revolution e^(2*pi*Re s) - 1 [-] of every chain root."""
+        return np.expm1(TWO_PI * self.roots.real)
+
+    @property
+    def uncertified(self) -> int:
+        """Number of chain roots whose sign is not proven."""
+        return int(np.sum(~self.certified))
+
+    @property
+    def complete(self) -> bool:
+        """True when every strip count is proven and matches the roots found."""
+        return not bool(self.failed.any())
+
+
+def first_order_nu(sysm: TrackSystem, Om: np.ndarray, k: np.ndarray) -> np.ndarray:
+    """Eigenvalues of N(j*k), (P, m): the branches' first-order starts.
+
+    Parameters
+    ----------
+    sysm : TrackSystem
+    Om : np.ndarray
+        Rotation speeds [rad/s].
+    k : np.ndarray
+        Strips.
+
+    Returns
+    -------
+    np.ndarray complex (P, m)
+    """
+    return np.linalg.eigvals(sysm.N(1j * k.astype(float), Om))
+
+
+def track_roots(model, speed: ArrayLike, kmax: int = 15, count: bool = True,
+                sysm: TrackSystem | None = None) -> TrackRoots:
+    """All chain roots of a several-track model with equal radii, certified and counted.
+
+    Parameters
+    ----------
+    model : TracksModel
+        A several-track model with equal radii (MODEL.md section 14).
+    speed : array_like
+        Speeds [km/h] (1-D).
+    kmax : int
+        Highest strip (spot number).
+    count : bool
+        Prove the strip counts (Rouche against g0).
+    sysm : TrackSystem, optional
+        The model's system, if already built.
+
+    Returns
+    -------
+    TrackRoots
+
+    Raises
+    ------
+    ParameterError
+        Unequal radii (see :mod:`stability.tracks_unequal`) or a bad kmax.
+    """
+    if not model.equal_radii:
+        raise ParameterError("radius: the tracks' radii differ; use the unequal-radii path "
+                             "(stability.tracks_unequal.unequal_roots)")
+    if isinstance(kmax, bool) or int(kmax) != kmax or not 1 <= kmax <= 200:
+        raise ParameterError(f"kmax = {kmax} is outside the allowed range 1..200")
+    sysm = TrackSystem(model) if sysm is None else sysm
+    V = np.atleast_1d(np.asarray(speed, dtype=float))
+    m = sysm.m
+    nk = int(kmax) + 1
+    Om = np.repeat(V * KMH / sysm.r, nk)
+    kk = np.tile(np.arange(nk, dtype=float), V.size)
+    nu0 = first_order_nu(sysm, Om, kk)                                # (P, m)
+    delta, nu, vec, conv = branch_roots(sysm, Om[:, None], kk[:, None], nu0)
+    # two branches that converged to one root: not two roots
+    for i in range(m):
+        for j in range(i + 1, m):
+            same = conv[:, i] & conv[:, j] & (np.abs(delta[:, i] - delta[:, j])
+                                              <= 1e-12 * (np.abs(delta[:, i]) + 1e-300))
+            conv[same, j] = False
+    radius, cert, cluster = _certify_roots(sysm, Om, kk, delta, conv)
+    P = Om.size
+    if count:
+        counts, sL, _ = strip_counts(sysm, Om, kk)
+    else:
+        counts, sL = np.full(P, -1), np.full(P, -np.inf)
+    found = np.sum(conv & (delta.real > sL[:, None]), axis=1)
+    roots = 1j * kk[:, None] + delta
+    re = roots.real
+    upper = (roots.imag > 0) & (re > 0)
+    rhp_upper = np.sum(upper, axis=1)
+    real_pos = (np.abs(roots.imag) == 0) & (re > 0)
+    # a real system: a root of strip 0 with Im s != 0 has its conjugate in the same strip
+    failures: dict = {}
+    bad_row = ~conv.all(axis=1) | ~cert.all(axis=1)
+    if count:
+        bad_row |= (counts < 0) | (counts != found)
+    for p in np.flatnonzero(bad_row):
+        reasons = []
+        if not conv[p].all():
+            reasons.append(f"k = {int(kk[p])}: Newton lost a branch")
+        if not cert[p].all():
+            reasons.append(f"k = {int(kk[p])}: a root's sign could not be certified")
+        if count and counts[p] < 0:
+            reasons.append(f"k = {int(kk[p])}: the strip count is not proven (Rouche against g0)")
+        elif count and counts[p] != found[p]:
+            reasons.append(f"k = {int(kk[p])}: strip count {counts[p]} != {found[p]} roots found")
+        failures.setdefault(int(p // nk), []).extend(reasons)
+    sh = (V.size, nk)
+    res = TrackRoots(
+        speeds=V, k=np.arange(nk), roots=roots.reshape(sh + (m,)), nu=nu.reshape(sh + (m,)),
+        modes=vec.reshape(sh + (m, m)), certified=cert.reshape(sh + (m,)), cluster=cluster.reshape(sh + (m,)),
+        radius=radius.reshape(sh + (m,)), counts=counts.reshape(sh), sigma_left=sL.reshape(sh),
+        rhp_upper=rhp_upper.reshape(sh).sum(axis=1), rhp_real=real_pos.reshape(sh + (m,)).sum(axis=(1, 2)),
+        failed=np.zeros(V.size, bool), failures={float(V[i]): r for i, r in failures.items()})
+    res.failed[list(failures)] = True
+    return res
