@@ -253,6 +253,9 @@ def stability_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 
         Progress bar on stderr; default: only when stderr is a terminal.
     """
     check_sweep_arguments(vmin, vmax, dv, kmax)
+    if hasattr(model, "radii"):               # several wear tracks (MODEL.md section 14)
+        from .tracks_bands import track_map
+        return track_map(model, vmin, vmax, dv=dv, kmax=kmax, progress=progress)
     if model.shape != ():
         raise ValueError("stability_map needs scalar parameters; use the design-study sweep "
                          "for parameter arrays")

@@ -274,7 +274,7 @@ class TracksModel:
         if modal is not None:
             p, CV, WB = modal
             g = 1.0 / (lam[..., None] - p)
-            return D + np.einsum("in,...n,nj->...ij", CV, g, WB)
+            return D + (CV * g[..., None, :]) @ WB
         n = A.shape[0]
         Z = lam[..., None, None] * np.eye(n) - A
         return D + C @ np.linalg.solve(Z, np.broadcast_to(B, Z.shape[:-2] + B.shape))
@@ -296,7 +296,7 @@ class TracksModel:
         if modal is not None:
             p, CV, WB = modal
             g = -1.0 / (lam[..., None] - p) ** 2
-            return np.einsum("in,...n,nj->...ij", CV, g, WB)
+            return (CV * g[..., None, :]) @ WB
         A, B, C, _ = self._ss
         n = A.shape[0]
         Z = lam[..., None, None] * np.eye(n) - A

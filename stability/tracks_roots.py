@@ -52,12 +52,14 @@ TWO_PI = 2.0 * math.pi
 NEWTON_STEPS = 40
 NEWTON_RTOL = 1e-14           # |step| below this times |delta| (+ 1e-300): converged
 ROUCHE_MARGIN = 0.9           # q must stay below this fraction of 2^(1/m) - 1
-STRIP_C = 4.0                 # sigma_R = STRIP_C*B/(2*pi): margin of the strip rectangle
+STRIP_C = 4.0                 # sigma_R = STRIP_C*B/(2*pi): margin of the strip rectangle (pieces)
+STRIP_C_QUICK = 20.0          # ... of the quick test (whole edges at once)
 STRIP_SIGMA_CAP = 1e-3        # the strip rectangle's left edge is at most this far left
 DISC_MAX = 1e-3               # largest disc radius [1/rad]
 AXIS_RTOL = 1e-13             # |Re s| below this times (1 + |delta|)*... : on the axis within rounding
 MODAL_SAFETY = 1e3            # rounding allowance of the modal residues: eps*cond(V)*this
-PIECES_TB = 4                 # pieces of the top and bottom edges of a strip rectangle
+PIECES_TB = 2                 # pieces of the top and bottom edges of a strip rectangle
+PIECE_RATIO = 8.0             # geometric ratio of the vertical edges' pieces away from Im s = k
 
 
 def _lb_expm1(r):
@@ -194,9 +196,66 @@ class TrackSystem:
 
 # ---------------------------------------------------------------- Newton per branch
 def _eig(N):
-    w, V = np.linalg.eig(N)
-    U = np.linalg.inv(V)
+    """Eigenvalues, right eigenvectors (columns) and their inverse of a stack of matrices.
+
+    2 x 2 in closed form (the discriminant (a - d)^2 + 4*b*c from the entries, the smaller
+    eigenvalue as det/larger, each eigenvector from the better of its two formulas);
+    larger matrices by LAPACK.
+    """
+    if N.shape[-1] != 2:
+        w, V = np.linalg.eig(N)
+        return w, V, np.linalg.inv(V)
+    a, b, c, d = N[..., 0, 0], N[..., 0, 1], N[..., 1, 0], N[..., 1, 1]
+    sq = np.sqrt((a - d) ** 2 + 4 * b * c)
+    half = 0.5 * (a + d)
+    l1 = np.where(np.abs(half + 0.5 * sq) >= np.abs(half - 0.5 * sq), half + 0.5 * sq, half - 0.5 * sq)
+    det = a * d - b * c
+    with np.errstate(divide="ignore", invalid="ignore"):
+        l2 = np.where(l1 != 0, det / l1, 0.0)
+    w = np.stack([l1, l2], -1)
+
+    def vec(lam):
+        """Unit eigenvectors of the 2 x 2 stack for the eigenvalues lam.
+
+        Parameters
+        ----------
+        lam : np.ndarray complex
+            One eigenvalue per matrix.
+        """
+        v1 = np.stack([b, lam - a], -1)              # (A - lam) v = 0 from row 1
+        v2 = np.stack([lam - d, c], -1)              # from row 2
+        n1 = np.abs(v1[..., 0]) ** 2 + np.abs(v1[..., 1]) ** 2
+        n2 = np.abs(v2[..., 0]) ** 2 + np.abs(v2[..., 1]) ** 2
+        v = np.where((n1 >= n2)[..., None], v1, v2)
+        n = np.sqrt(np.maximum(n1, n2))[..., None]
+        e = np.zeros_like(v)
+        e[..., 0] = 1.0                               # a diagonal matrix: unit vectors
+        return np.where(n > 0, v / np.where(n > 0, n, 1.0), e)
+    V = np.stack([vec(l1), vec(l2)], -1)
+    same = np.abs(V[..., 0, 0] * V[..., 1, 1] - V[..., 0, 1] * V[..., 1, 0]) < 1e-12
+    if same.any():                                    # diagonal with equal entries, or defective
+        w2, V2 = np.linalg.eig(N[same])
+        w[same], V[same] = w2, V2
+    dv = V[..., 0, 0] * V[..., 1, 1] - V[..., 0, 1] * V[..., 1, 0]
+    U = np.stack([np.stack([V[..., 1, 1], -V[..., 0, 1]], -1),
+                  np.stack([-V[..., 1, 0], V[..., 0, 0]], -1)], -2) / dv[..., None, None]
     return w, V, U
+
+
+def _cond(V, U):
+    """2-norm condition number of V (2 x 2: closed form), else the bound ||V||_F * ||V^-1||_F."""
+    f2 = np.sum(np.abs(V) ** 2, axis=(-2, -1))
+    if V.shape[-1] == 2:
+        det = np.abs(V[..., 0, 0] * V[..., 1, 1] - V[..., 0, 1] * V[..., 1, 0])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            c = (f2 + np.sqrt(np.maximum(f2 * f2 - 4 * det * det, 0.0))) / (2 * det)
+        return np.where(det > 0, np.maximum(c, 1.0), np.inf) * (1 + 1e-12)
+    return np.sqrt(f2) * np.sqrt(np.sum(np.abs(U) ** 2, axis=(-2, -1)))
+
+
+def _norm2_bound(X):
+    """Upper bound of the 2-norm of a stack of matrices (the Frobenius norm)."""
+    return np.sqrt(np.sum(np.abs(X) ** 2, axis=(-2, -1)))
 
 
 def branch_roots(sysm: TrackSystem, Omega: ArrayLike, k: ArrayLike, nu0: ArrayLike,
@@ -313,9 +372,9 @@ def mode_label(phase_deg) -> str:
 
 
 # ---------------------------------------------------------------- certification
-def _inv_bound(w, V, zmax, lb_prod, lb_min, Anorm, m):
+def _inv_bound(cond, lb_prod, lb_min, Anorm, m):
     """Bound of ||(I - z M)^-1|| from the eigenvectors and from the adjugate."""
-    cond = np.linalg.cond(V) * (1 + 1e-10)
+    cond = cond * (1 + 1e-10)
     with np.errstate(divide="ignore", invalid="ignore"):
         eig_bound = np.where(lb_min > 0, cond / lb_min, np.inf)
         adj_bound = np.where(lb_prod > 0, Anorm ** (m - 1) / lb_prod, np.inf)
@@ -345,7 +404,7 @@ def certify_discs(sysm: TrackSystem, Omega, k, delta, radius):
     m = sysm.m
     s0 = 1j * k + delta
     N1 = sysm.N(s0, Omega)
-    w, V, _ = _eig(N1)
+    w, V, U = _eig(N1)
     dj = np.log1p(-w) / TWO_PI                                   # zeros of g1 (delta units)
     dist = np.abs(dj - delta[:, None])
     inside = dist < radius[:, None]
@@ -355,9 +414,9 @@ def certify_discs(sysm: TrackSystem, Omega, k, delta, radius):
     lb_min = np.min(lb, axis=1)
     re_max = np.abs(delta.real) + radius
     zmax = np.exp(TWO_PI * re_max)
-    n1 = np.linalg.norm(N1, 2, axis=(1, 2))
+    n1 = _norm2_bound(N1)
     Anorm = np.expm1(TWO_PI * (np.abs(delta) + radius)) + zmax * n1
-    inv = _inv_bound(w, V, zmax, lb_prod, lb_min, Anorm, m)
+    inv = _inv_bound(_cond(V, U), lb_prod, lb_min, Anorm, m)
     _, B1 = sysm.bounds(Omega, s0.real - radius, s0.real + radius, s0.imag - radius, s0.imag + radius)
     q = zmax * B1 * radius * inv
     ok = (q < ROUCHE_MARGIN * (2.0 ** (1.0 / m) - 1.0)) & np.all(r_circle > 0, axis=1)
@@ -418,7 +477,7 @@ def _certify_roots(sysm, Om, k, delta, conv):
     return radius, cert, cluster
 
 
-def strip_counts(sysm: TrackSystem, Om: np.ndarray, k: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def strip_counts(sysm: TrackSystem, Om: np.ndarray, k: np.ndarray) -> tuple:
     """Zeros of det(I - e^(-2*pi*s) M(s)) in each strip rectangle, by Rouche against g0.
 
     Parameters
@@ -439,66 +498,88 @@ def strip_counts(sysm: TrackSystem, Om: np.ndarray, k: np.ndarray) -> tuple[np.n
     m = sysm.m
     k = k.astype(float)
     B0, _ = sysm.bounds(Om, -STRIP_SIGMA_CAP, np.inf, k - 0.5, k + 0.5)
+    N0 = sysm.N(1j * k, Om)
+    w, V, U = _eig(N0)
+    dj = np.log1p(-w) / TWO_PI
+    n0 = _norm2_bound(N0)
+    cond = _cond(V, U) * (1 + 1e-10)
+    # the quick test: each whole edge at once (a wide rectangle, sigma_R = STRIP_C_QUICK*B/(2*pi))
+    sR = STRIP_C_QUICK * B0 / TWO_PI
+    sL = -np.minimum(sR, STRIP_SIGMA_CAP)
+    with np.errstate(over="ignore", invalid="ignore"):
+        aR = np.abs(np.expm1(-TWO_PI * (sR[:, None] - dj.real)))         # ||lambda_j| e^(-2 pi sR) - 1|
+        aL = np.abs(np.expm1(-TWO_PI * (sL[:, None] - dj.real)))
+        aTB = 1.0 + np.exp(TWO_PI * (dj.real - sR[:, None])) * np.cos(TWO_PI * dj.imag)
+        q = np.zeros(k.shape)
+        for a_, zm in ((aR, np.exp(-TWO_PI * sR)), (aL, np.exp(-TWO_PI * sL)), (aTB, np.exp(-TWO_PI * sL))):
+            q = np.maximum(q, np.where(np.min(a_, 1) > 0, zm * (B0 + n0) * cond / np.min(a_, 1), np.inf))
+    inside = (dj.real > sL[:, None]) & (dj.real < sR[:, None])
+    quick = np.isfinite(sR) & (sR < 0.05) & (q < ROUCHE_MARGIN * (2.0 ** (1.0 / m) - 1.0))
+    count = np.where(quick, inside.sum(axis=1), -1)
+    rest = np.flatnonzero(~quick & np.isfinite(B0))
+    if rest.size:
+        c2, l2, r2 = _strip_pieces(sysm, Om[rest], k[rest], B0[rest], N0[rest], w[rest], V[rest], U[rest])
+        count[rest], sL[rest], sR[rest] = c2, l2, r2
+    return count, sL, sR
+
+
+def _strip_pieces(sysm, Om, k, B0, N0, w, V, U):
+    """The strip test with the boundary cut into pieces (Lipschitz bounds per piece)."""
+    m = sysm.m
     sR = STRIP_C * B0 / TWO_PI
     sL = -np.minimum(sR, STRIP_SIGMA_CAP)
-    N0 = sysm.N(1j * k, Om)
-    w, V, _ = _eig(N0)
     dj = np.log1p(-w) / TWO_PI
-    n0 = np.linalg.norm(N0, 2, axis=(1, 2))
+    n0 = _norm2_bound(N0)
     okall = np.isfinite(sR) & (sR < 0.05)
-    # pieces: vertical edges at sL and sR, t = Im s - k in geometric steps from 0 to 1/2
+    # pieces of the vertical edges at sL and sR: t = Im s - k at tau*(0, 1, 2, 4, 8, 64, ...) up to 1/2
     tau = np.maximum(sR, 1e-15) / 4.0
-    nsteps = int(np.ceil(np.log2(0.5 / np.min(tau[okall])))) + 1 if okall.any() else 1
-    nsteps = min(nsteps, 60)
-    expo = 2.0 ** np.arange(nsteps)
-    brk = np.concatenate([[0.0 * tau[0]]])   # placeholder for shape
-    del brk
-    T = np.minimum(tau[:, None] * np.concatenate([[0.0], expo]), 0.5)      # (P, nsteps+1)
+    tmin = float(np.min(tau[okall])) if okall.any() else 0.1
+    nsteps = min(int(np.ceil(math.log(0.5 / tmin, PIECE_RATIO))) + 1, 40) if tmin < 0.5 else 1
+    mult = np.concatenate([[0.0, 1.0, 2.0, 4.0], 4.0 * PIECE_RATIO ** np.arange(1, nsteps + 1)])
+    T = np.minimum(tau[:, None] * mult[None, :], 0.5)
     T = np.concatenate([T, np.full((T.shape[0], 1), 0.5)], axis=1)
     ta, tb = T[:, :-1], T[:, 1:]
     segs = []                     # (re_lo, re_hi, im_lo, im_hi) relative to j*k
     for sigma in (sL, sR):
-        for sgn in (1.0, -1.0):
-            lo = np.where(sgn > 0, ta, -tb)
-            hi = np.where(sgn > 0, tb, -ta)
-            segs.append((np.repeat(sigma[:, None], lo.shape[1], 1), np.repeat(sigma[:, None], lo.shape[1], 1),
-                         lo, hi))
+        sg = np.repeat(sigma[:, None], ta.shape[1], 1)
+        segs.append((sg, sg, ta, tb))
+        segs.append((sg, sg, -tb, -ta))
+    x = np.linspace(0, 1, PIECES_TB + 1)
+    xa = sL[:, None] + (sR - sL)[:, None] * x[None, :-1]
+    xb = sL[:, None] + (sR - sL)[:, None] * x[None, 1:]
     for t in (0.5, -0.5):
-        x = np.linspace(0, 1, PIECES_TB + 1)
-        xa = sL[:, None] + (sR - sL)[:, None] * x[None, :-1]
-        xb = sL[:, None] + (sR - sL)[:, None] * x[None, 1:]
         segs.append((xa, xb, np.full(xa.shape, t), np.full(xa.shape, t)))
-    re_lo = np.concatenate([s[0] for s in segs], 1)
-    re_hi = np.concatenate([s[1] for s in segs], 1)
-    im_lo = np.concatenate([s[2] for s in segs], 1)
-    im_hi = np.concatenate([s[3] for s in segs], 1)
+    re_lo, re_hi, im_lo, im_hi = (np.concatenate([sg[i] for sg in segs], 1) for i in range(4))
     c = 0.5 * (re_lo + re_hi) + 0.5j * (im_lo + im_hi)             # piece centre (delta units)
     h = 0.5 * np.hypot(re_hi - re_lo, im_hi - im_lo)               # half-length
-    # |g0| lower bound: prod_j |expm1(-2*pi*(delta - dj))| on the piece
-    wv = -TWO_PI * (c[..., None] - dj[:, None, :])
-    zre = np.exp(TWO_PI * np.maximum(np.abs(re_lo), np.abs(re_hi)))   # >= |e^(-2 pi Re)| bounds
-    lip = TWO_PI * np.exp(-TWO_PI * (re_lo[..., None] - dj[:, None, :].real)) * h[..., None]
-    lb = np.maximum(np.abs(np.expm1(wv)) - lip - 1e-15, 0.0)
+    # |g0| lower bound: prod_j |expm1(-2*pi*(delta - dj))| on the piece, the best of three bounds
+    dR, dI = dj.real[:, None, :], dj.imag[:, None, :]
+    wre_lo = -TWO_PI * (re_hi[..., None] - dR)                    # Re w over the piece
+    wre_hi = -TWO_PI * (re_lo[..., None] - dR)
+    vert = (re_lo == re_hi)[..., None]
+    lb_mod = np.where(vert, np.abs(np.expm1(wre_lo)), 0.0)           # ||e^w| - 1| (vertical pieces)
+    ddx = np.maximum(0, np.maximum(re_lo[..., None] - dR, dR - re_hi[..., None]))
+    ddy = np.maximum(0, np.maximum(im_lo[..., None] - dI, dI - im_hi[..., None]))
+    lb_near = _lb_expm1(TWO_PI * np.hypot(ddx, ddy))                 # |e^w - 1| >= 2|w| + 1 - e^|w|
+    lip = TWO_PI * np.exp(wre_hi) * h[..., None]
+    lb_lip = np.abs(np.expm1(-TWO_PI * (c[..., None] - dj[:, None, :]))) - lip
+    lb = np.maximum(np.maximum(lb_mod, lb_near), lb_lip) - 1e-15
+    lb = np.maximum(lb, 0.0)
     lb_prod = np.prod(lb, axis=-1)
     lb_min = np.min(lb, axis=-1)
     zmax = np.exp(-TWO_PI * re_lo)
     one_minus_z = np.abs(np.expm1(-TWO_PI * c)) + TWO_PI * zmax * h
     Anorm = one_minus_z + zmax * n0[:, None]
-    cond = np.linalg.cond(V)[:, None] * (1 + 1e-10)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        inv = np.minimum(np.where(lb_min > 0, cond / lb_min, np.inf),
-                         np.where(lb_prod > 0, Anorm ** (m - 1) / lb_prod, np.inf))
+    inv = _inv_bound(_cond(V, U)[:, None], lb_prod, lb_min, Anorm, m)
     # ||N(s) - N0||: min(sup||N|| + ||N0||, sup||N'|| * |s - jk|) on the piece
     Omb = np.broadcast_to(Om[:, None], re_lo.shape)
     kk = k[:, None]
     Bseg, _ = sysm.bounds(Omb, re_lo, re_hi, kk + im_lo, kk + im_hi)
     _, Lbox = sysm.bounds(Omb, np.minimum(re_lo, 0), np.maximum(re_hi, 0), kk + np.minimum(im_lo, 0),
                           kk + np.maximum(im_hi, 0))
-    far = np.maximum(np.hypot(np.maximum(np.abs(re_lo), np.abs(re_hi)),
-                              np.maximum(np.abs(im_lo), np.abs(im_hi))), 0)
+    far = np.hypot(np.maximum(np.abs(re_lo), np.abs(re_hi)), np.maximum(np.abs(im_lo), np.abs(im_hi)))
     nb = np.minimum(Bseg + n0[:, None], Lbox * far)
     q = zmax * nb * inv
-    del zre
     ok = np.all(q < ROUCHE_MARGIN * (2.0 ** (1.0 / m) - 1.0), axis=1) & okall
     inside = (dj.real > sL[:, None]) & (dj.real < sR[:, None])
     count = np.where(ok, inside.sum(axis=1), -1)
@@ -639,7 +720,7 @@ def first_order_nu(sysm: TrackSystem, Om: np.ndarray, k: np.ndarray) -> np.ndarr
     -------
     np.ndarray complex (P, m)
     """
-    return np.linalg.eigvals(sysm.N(1j * k.astype(float), Om))
+    return _eig(sysm.N(1j * k.astype(float), Om))[0]
 
 
 def track_roots(model, speed: ArrayLike, kmax: int = 15, count: bool = True,

@@ -191,14 +191,97 @@ def test_two_rib_roots_against_mpmath_and_the_tyre():
 def test_equal_radii_roots_against_the_general_engine():
     from stability.delay import delay_roots
     from stability.tracks_roots import delay_problem, track_roots
-    for model, V, (lo, hi) in ((two_rib_tyre(rib_split=0.3), 100.0, (4.5, 5.5)),
-                               (railway_wheelset(), 200.0, (9.5, 10.5))):
-        r = track_roots(model, [V], int(hi))
-        k = int(round(0.5 * (lo + hi)))
-        ours = np.sort_complex(r.roots[0, k])
-        width = 1e-3        # (the engine miscounts much thinner rectangles: 0 roots, 'complete')
-        ref = delay_roots(delay_problem(model, V), (-width, width, lo, hi))
-        assert ref.complete and ref.count == model.m
-        theirs = np.sort_complex(ref.roots)
-        np.testing.assert_allclose(theirs, ours, rtol=0, atol=1e-13)
-        np.testing.assert_allclose(theirs.real, ours.real, rtol=1e-6)
+    model, V = two_rib_tyre(rib_split=0.3), 100.0
+    r = track_roots(model, [V], 5)
+    ours = np.sort_complex(r.roots[0, 5])
+    ref = delay_roots(delay_problem(model, V), (-1e-2, 1e-2, 4.5, 5.5))
+    assert ref.complete and ref.count == 2 and ref.certified.all()
+    theirs = np.sort_complex(ref.roots)
+    np.testing.assert_allclose(theirs, ours, rtol=0, atol=1e-13)
+    np.testing.assert_allclose(theirs.real, ours.real, rtol=1e-6)
+
+
+def _wheelset_det_mp(s, V):
+    """det(e^(2 pi s) I - I + kappa K(Omega s)) with K = (I/kH + R_wheelset + R_rail)^-1 (mpmath)."""
+    import mpmath
+    mp = mpmath.mpf
+    lam = s * mp(V) / mp("3.6") / mp("0.46")
+    Rw = mpmath.matrix(2, 2)
+    for (a, b), mass, f, z in (((1, 1), 1800, 6, "0.2"), ((1, -1), 1780, 8, "0.2"),
+                               ((1, 1), 520, 82, "0.01"), ((1, -1), 610, 155, "0.01")):
+        om = 2 * mpmath.pi * f
+        g = 1 / (mass * (lam ** 2 + 2 * mp(z) * om * lam + om ** 2))
+        Rw += mpmath.matrix([[a * a * g, a * b * g], [b * a * g, b * b * g]])
+    kp, kb = mp("1.5e8") + mp("5e4") * lam, mp("1e8") + mp("8e4") * lam
+    rr = 1 / (150 * lam ** 2 + kp * (160 * lam ** 2 + kb) / (160 * lam ** 2 + kp + kb))
+    K = (mpmath.eye(2) / mp("1.4e9") + Rw + rr * mpmath.eye(2)) ** -1
+    kap = mp("0.01e-3") * 2 * mpmath.pi * mp("0.46") / mp("1e6") / mp("70e3")
+    e = mpmath.exp(2 * mpmath.pi * s)
+    return mpmath.det((e - 1) * mpmath.eye(2) + kap * K)
+
+
+def test_wheelset_roots_against_mpmath():
+    import mpmath
+    from stability.tracks_roots import track_roots
+    mpmath.mp.dps = 40
+    r = track_roots(railway_wheelset(), [150.0, 330.0], 40)
+    assert r.complete and r.certified.all() and (r.counts == 2).all()
+    for i, V in enumerate((150.0, 330.0)):
+        for k in (1, 7, 23, 40):
+            for j in range(2):
+                s = r.roots[i, k, j]
+                z = mpmath.mpc(s.real, s.imag)
+                f = lambda x: _wheelset_det_mp(x, V)
+                step = f(z) / mpmath.diff(f, z)           # Newton's correction in mpmath
+                assert abs(step) < 2e-6 * abs(s.real), (V, k, j, s, complex(step))
+
+
+# ---------------------------------------------------------------- equal radii: bands and the map
+def test_symmetric_two_rib_bands_are_the_tyre_and_the_anti_phase_loop():
+    from stability.sweep import stability_map
+    from stability.vehicle import VehicleModel
+    tm = stability_map(two_rib_tyre(), 10, 130, dv=1.0, kmax=15)
+    assert tm.converged
+    tyre = stability_map(load_preset("thesis-tyre"), 10, 130, dv=1.0, kmax=15)
+    aligned = [b for b in tm.bands if b.mode["label"] == "aligned"]
+    staggered = [b for b in tm.bands if b.mode["label"] == "staggered"]
+    assert len(aligned) + len(staggered) == len(tm.bands)
+    assert [b.k for b in aligned] == [b.k for b in tyre.bands]
+    for a, b in zip(aligned, tyre.bands):
+        assert abs(a.v_from - b.v_from) < 1e-7 and abs(a.v_to - b.v_to) < 1e-7
+        assert a.max_growth_per_rev == pytest.approx(b.max_growth_per_rev, rel=1e-6)
+        np.testing.assert_allclose(a.mode["ratio"], [1, 1], atol=1e-9)
+    # anti-phase: the one-track loop of K11 - K12 = (cr/2)(1 - cr b^2/Q) with kappa_i = 2 kappa
+    cr, b, Ix, kth, cth = 0.299e6, 0.07, 0.21, 1.0, 2.4e4
+    Q = [Ix, kth, cth + cr * b * b]
+    num = [cr / 2 * Ix, cr / 2 * kth, cr / 2 * cth]
+    anti = VehicleModel.from_coefficients(num, Q, Fn0=2000.0, r=0.3, kappa_pin=float(two_rib_tyre().kappa[0]))
+    ref = stability_map(anti, 10, 130, dv=1.0, kmax=15)
+    assert [x.k for x in staggered] == [x.k for x in ref.bands] and len(ref.bands) == 13
+    for a, b in zip(staggered, ref.bands):
+        assert abs(a.v_from - b.v_from) < 1e-7 and abs(a.v_to - b.v_to) < 1e-7
+        np.testing.assert_allclose(np.abs(a.mode["phase_deg"][1]), 180.0, atol=1e-6)
+
+
+def test_asymmetric_ribs_give_diagonal_modes_and_the_cli(tmp_path):
+    import json
+    from stability.cli.map import main
+    from stability.sweep import stability_map
+    tm = stability_map(two_rib_tyre(rib_split=0.3), 10, 130, dv=1.0, kmax=15)
+    assert tm.converged and tm.bands
+    model = two_rib_tyre(rib_split=0.3)
+    for b in tm.bands:                                 # the mode solves M(s) v = e^(2 pi s) v
+        assert 0 < abs(b.mode["phase_deg"][1]) < 180 and b.mode["ratio"][1] != pytest.approx(1.0)
+        v = np.array(b.mode["ratio"]) * np.exp(1j * np.radians(b.mode["phase_deg"]))
+        Om = b.v_max_growth / 3.6 / 0.3
+        M = np.eye(2) - model.kappa[:, None] * model.K(Om * b.s_peak)
+        res = M @ v - np.exp(2 * np.pi * b.s_peak) * v
+        assert np.max(np.abs(res)) < 1e-9 * np.max(np.abs(np.eye(2) - M))
+    out = tmp_path / "map.json"
+    assert main(["--preset", "two-rib-tyre", "--set", "rib_split=0.3", "--dv", "2", "--json", str(out),
+                 "--out", str(tmp_path / "m.png"), "--quiet"]) == 0
+    d = json.loads(out.read_text())
+    assert d["tracks"] == 2 and d["bands"] and all(len(b["mode"]["phase_deg"]) == 2 for b in d["bands"])
+    assert {b["branch"] for b in d["bands"]} == {1, 2}
+    assert main(["--preset", "two-rib-tyre", "--set", "rib_split=1", "--out", str(tmp_path / "x.png")]) == 2
+    assert not (tmp_path / "x.png").exists()

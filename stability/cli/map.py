@@ -49,7 +49,10 @@ def _main(argv) -> int:
         out.json(result.to_json(), args.json)
     out.commit()
     if args.json is None and not args.quiet:
-        print(f"{model.kind} model '{model.name}', Cwear = {float(model.cwear):.6g}, "
+        wear = (f"Cwear = {float(model.cwear):.6g}" if not hasattr(model, "radii") else
+                f"{model.m} tracks, r = {', '.join(f'{x:g}' for x in model.radii)} m, kappa = "
+                + ", ".join(f"{x:.4g}" for x in model.kappa) + " m/N")
+        print(f"{model.kind} model '{model.name}', {wear}, "
               f"{result.velocities.size} speeds {args.vmin:g}..{args.vmax:g} km/h, "
               f"k = 1..{args.kmax}")
         print(result.bands_table())

@@ -1,0 +1,607 @@
+"""Unstable bands of several wear tracks with equal radii, branch by branch (MODEL.md 14).
+
+With a point contact N(s) = diag(kappa) K(Omega*s) depends on s only through the
+physical frequency, so the edge conditions separate as for one track (section 7),
+eigenvalue branch by eigenvalue branch:
+
+* modulus: |lambda_j(M(j*W))| = 1, i.e. Re log1p(-nu_j(N(j*W))) = 0, at the physical
+  frequency W [rad/s] (speed independent): the eigenvalues are followed along a
+  frequency grid (refined around every pole of K) by continuity, each sign change
+  solved to rounding;
+* phase: Omega = 2*pi*W/(2*pi*k + arg lambda_j(M(j*W))), V = 3.6*r*Omega [km/h].
+
+Between consecutive edges of branch j and spot number k the branch's root
+(:func:`stability.tracks_roots.branch_roots`) at the midpoint decides the sign; the
+peak growth comes from a golden-section search on that root, and each band reports
+the mode at its peak (amplitude ratio and phase of every track against track 1, and
+the words: aligned, staggered, diagonal).  At every grid speed the bands with k >= 1
+must number the certified roots with Re s > 0 (``rhp_upper``), else the speed fails.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .bands import (BRACKET_ITERATIONS, CROSSING_GRID, INV_PHI, LADDER_STEPS, PEAK_SAMPLES, PEAK_XTOL, Band,
+                    _bracketed_roots)
+from .errors import ParameterError
+from .models import KMH
+from .progress import Progress
+from .tracks_roots import TWO_PI, TrackSystem, _eig, branch_roots, mode_of, track_roots
+
+__all__ = ["TrackBand", "TrackMap", "track_map", "branch_crossings"]
+
+CHUNK = 200                 # speeds per call of track_roots
+
+
+@dataclass
+class TrackBand(Band):
+    """An unstable band of one eigen-branch of a several-track model.
+
+    Attributes
+    ----------
+    branch_index : int
+        The eigen-branch j (1-based; branches are numbered by their order at the lowest
+        frequency of the crossing grid and followed by continuity).
+    mode : dict
+        The mode at the band's peak: ``ratio`` and ``phase_deg`` per track (track 1
+        first) and ``label`` (aligned, staggered, diagonal (x deg)).
+    s_peak : complex
+        The root at the peak [1/rad] (Im s: spots on track 1).
+    """
+
+    branch_index: int = 1
+    mode: dict = field(default_factory=dict)
+    s_peak: complex = complex("nan")
+
+    def as_dict(self) -> dict:
+        """The band as JSON: speeds [km/h], growth per revolution [-], branch, mode.
+
+        Returns
+        -------
+        dict
+        """
+        out = Band.as_dict(self)
+        out["branch"] = self.branch_index
+        out["mode"] = {"ratio": self.mode["ratio"], "phase_deg": self.mode["phase_deg"],
+                       "label": self.mode["label"]}
+        out["s_peak"] = [float(self.s_peak.real), float(self.s_peak.imag)]
+        return out
+
+
+# ---------------------------------------------------------------- branch crossings
+def _frequency_grid(sysm: TrackSystem, w_lo: float, w_hi: float) -> np.ndarray:
+    """Log-spaced grid refined around every pole (as :func:`stability.bands.crossing_grid`)."""
+    grid = [np.geomspace(w_lo, w_hi, CROSSING_GRID)]
+    for p in sysm.poles[sysm.poles.imag > 0]:
+        offs = abs(p.real) / 16.0 * 2.0 ** np.arange(LADDER_STEPS)
+        grid.append(np.concatenate([p.imag - offs, [p.imag], p.imag + offs]))
+    W = np.unique(np.concatenate(grid))
+    return W[(W > w_lo) & (W < w_hi)]
+
+
+def _nu_phys(sysm: TrackSystem, W: np.ndarray) -> np.ndarray:
+    """Eigenvalues of N = diag(kappa) K(j*W) (point contact), (nW, m)."""
+    return _eig(sysm.kappa[:, None] * sysm.model.K(1j * W))[0]
+
+
+def _track_branches(nu: np.ndarray) -> np.ndarray:
+    """Order the eigenvalues of consecutive grid points by continuity (nearest match)."""
+    out = nu.copy()
+    m = nu.shape[1]
+    if m == 2:                     # swap where the crossed pairing is nearer; parity accumulates
+        keep = np.abs(nu[1:] - nu[:-1]).sum(axis=1)
+        swap = np.abs(nu[1:] - nu[:-1, ::-1]).sum(axis=1)
+        parity = np.concatenate([[0], np.cumsum(swap < keep) % 2])
+        out[parity == 1] = nu[parity == 1, ::-1]
+        return out
+    import itertools
+    perms = np.array(list(itertools.permutations(range(m))))
+    for i in range(1, nu.shape[0]):
+        prev = out[i - 1]
+        cost = np.abs(nu[i][perms] - prev[None, :]).sum(axis=1)
+        out[i] = nu[i][perms[np.argmin(cost)]]
+    return out
+
+
+def branch_crossings(sysm: TrackSystem, w_lo: float, w_hi: float):
+    """Unit crossings |lambda_j(M(j*W))| = 1 of every branch, with the branch data.
+
+    Parameters
+    ----------
+    sysm : TrackSystem
+        The system (point contact).
+    w_lo, w_hi : float
+        Physical frequency range [rad/s].
+
+    Returns
+    -------
+    W : np.ndarray
+        The frequency grid [rad/s].
+    nu : np.ndarray complex (nW, m)
+        Eigenvalues of N(j*W) along the grid, ordered by branch.
+    crossings : list of (W*, j, nu*)
+        Each crossing frequency [rad/s], its branch (0-based) and the eigenvalue there.
+    """
+    W = _frequency_grid(sysm, w_lo, w_hi)
+    nu = _track_branches(_nu_phys(sysm, W))
+    f = np.log1p(-nu).real
+    out = []
+    for j in range(sysm.m):
+        sgn = np.sign(f[:, j])
+        cross = np.flatnonzero(sgn[1:] * sgn[:-1] < 0)
+        if cross.size == 0:
+            continue
+        ref = nu[cross, j].copy()
+
+        def g(x, ref=ref):
+            """ln|lambda| of the eigenvalue nearest the bracket's reference branch value.
+
+            Parameters
+            ----------
+            x : np.ndarray
+                Frequencies [rad/s], one per bracket.
+            ref : np.ndarray complex
+                The branch's eigenvalue at each bracket's left end.
+            """
+            w = _nu_phys(sysm, np.asarray(x, float))
+            pick = w[np.arange(w.shape[0]), np.argmin(np.abs(w - ref[:, None]), axis=1)]
+            return np.log1p(-pick).real
+
+        roots = _bracketed_roots(g, W[cross], W[cross + 1], f[cross, j], f[cross + 1, j],
+                                 BRACKET_ITERATIONS)
+        w = _nu_phys(sysm, roots)
+        pick = w[np.arange(w.shape[0]), np.argmin(np.abs(w - ref[:, None]), axis=1)]
+        out += [(float(x), j, complex(p)) for x, p in zip(roots, pick)]
+    return W, nu, out
+
+
+# ---------------------------------------------------------------- the map
+@dataclass
+class TrackMap:
+    """Result of :func:`track_map`: the several-track stability map.
+
+    Attributes
+    ----------
+    model : TracksModel
+    velocities : np.ndarray (nV,)
+        Grid speeds [km/h].
+    k : np.ndarray
+        Spot numbers 0..kmax.
+    roots : np.ndarray complex (nV, kmax + 1, m)
+        The m chain roots per strip at each grid speed [1/rad].
+    certified : np.ndarray bool (nV, kmax + 1, m)
+    rhp_upper, rhp_real : np.ndarray int (nV,)
+    failed_velocities : list of float
+    failures : dict
+        speed -> reasons.
+    bands : list of TrackBand
+    band_curves : dict
+        (k, branch) -> list of (V, growth per revolution, Im s) along each band.
+    """
+
+    model: object
+    velocities: np.ndarray
+    k: np.ndarray
+    roots: np.ndarray
+    certified: np.ndarray
+    cluster: np.ndarray
+    rhp_upper: np.ndarray
+    rhp_real: np.ndarray
+    failed_velocities: list
+    failures: dict
+    bands: list
+    band_curves: dict = field(default_factory=dict)
+
+    @property
+    def converged(self) -> bool:
+        """True when no speed failed and every root's sign is proven."""
+        return not self.failed_velocities and self.uncertified == 0
+
+    @property
+    def uncertified(self) -> int:
+        """Number of grid roots whose sign is not proven."""
+        return int(np.sum(~self.certified))
+
+    def bands_at(self, v: float, real: bool = False) -> int:
+        """Number of bands covering a speed [km/h] (k >= 1, or the real ones).
+
+        Parameters
+        ----------
+        v : float
+            Speed [km/h].
+        real : bool
+            Count the k = 0 bands instead.
+
+        Returns
+        -------
+        int
+        """
+        return sum(1 for b in self.bands if (b.k == 0) == real and b.v_from <= v <= b.v_to)
+
+    def bands_table(self) -> str:
+        """Plain-text table of the unstable bands with their branch and mode."""
+        r = float(self.model.r)
+        m = self.model.m
+        head = (f"{'k':>3}  {'br':>2}  {'from [km/h]':>14}  {'to [km/h]':>14}  {'peak growth/rev':>16}  "
+                f"{'at [km/h]':>10}  {'growth/1000 km':>14}  mode (ratio, phase [deg] of tracks 2..{m})")
+        lines = [head, "-" * len(head)]
+        for b in self.bands:
+            lo = ("<" if b.open_from else " ") + f"{b.v_from:13.6f}"
+            hi = (">" if b.open_to else " ") + f"{b.v_to:13.6f}"
+            md = ", ".join(f"{q:.3g} at {p:+.1f}"
+                           for q, p in zip(b.mode["ratio"][1:], b.mode["phase_deg"][1:]))
+            lines.append(f"{b.k:3d}  {b.branch_index:2d}  {lo}  {hi}  {b.max_growth_per_rev:16.4e}  "
+                         f"{b.v_max_growth:10.3f}  {b.growth_per_1000km(r):14.4g}  {b.mode['label']}: {md}")
+        if not self.bands:
+            lines.append("no unstable band in this speed range")
+        return "\n".join(lines)
+
+    def to_json(self) -> dict:
+        """The JSON of ``stability-map`` for a several-track model.
+
+        Returns
+        -------
+        dict
+            Model, parameters, per-track radii and kappa, grid roots per branch,
+            counts, failures and the bands (each with ``branch`` and ``mode``).
+        """
+        fin = lambda a: np.where(np.isfinite(a), a, np.nan).tolist()
+        return {
+            "model": self.model.kind,
+            "tracks": self.model.m,
+            "parameters": self.model.parameters(),
+            "radii_m": self.model.radii.tolist(),
+            "kappa": self.model.kappa.tolist(),
+            "cwear": self.model.cwear.tolist(),
+            "velocities_kmh": [float(v) for v in self.velocities],
+            "k": [int(x) for x in self.k],
+            "roots": {"real": fin(self.roots.real), "imag": fin(self.roots.imag),
+                      "certified": self.certified.tolist(), "cluster": self.cluster.tolist()},
+            "rhp_upper": [int(x) for x in self.rhp_upper],
+            "rhp_real": [int(x) for x in self.rhp_real],
+            "failed_velocities": [float(v) for v in self.failed_velocities],
+            "failures": [{"speed_kmh": float(v), "reasons": self.failures[v]}
+                         for v in self.failed_velocities],
+            "uncertified": self.uncertified,
+            "bands": [b.as_dict() for b in self.bands],
+        }
+
+    def plot(self, ax=None, show_stable: bool = True):
+        """Sueoka's chart of the tracks: bands by branch, coloured by growth, modes marked.
+
+        Parameters
+        ----------
+        ax : matplotlib Axes, optional
+            Where to draw (a new figure if None).
+        show_stable : bool
+            Also draw the stable grid roots (grey dots).
+
+        Returns
+        -------
+        matplotlib Axes
+        """
+        return plot_track_map(self, ax=ax, show_stable=show_stable)
+
+
+MODE_MARKERS = {"aligned": ("o", "aligned (in phase, ~0 deg)"),
+                "staggered": ("s", "staggered (~180 deg)"),
+                "diagonal": ("^", "diagonal (phase between)")}
+
+
+def plot_track_map(tm: TrackMap, ax=None, show_stable: bool = True):
+    """Draw a :class:`TrackMap`: speed [km/h] against spots, each band's mode marked at its peak.
+
+    Parameters
+    ----------
+    tm : TrackMap
+        The map.
+    ax : matplotlib Axes, optional
+        Where to draw.
+    show_stable : bool
+        Scatter the stable grid roots.
+
+    Returns
+    -------
+    matplotlib Axes
+    """
+    import matplotlib.pyplot as plt
+    from matplotlib.collections import LineCollection
+    from matplotlib.colors import LogNorm
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(10, 6.5), constrained_layout=True)
+    V = tm.velocities
+    m = tm.model.m
+    if show_stable:
+        st = tm.roots.real <= 0
+        VV = np.broadcast_to(V[:, None, None], tm.roots.shape)
+        ax.scatter(VV[st], tm.roots.imag[st], s=1.0, c="0.8", marker=".", rasterized=True,
+                   label="stable root (grid)")
+    peaks = [b.max_growth_per_rev for b in tm.bands if b.max_growth_per_rev > 0]
+    hi = max(peaks, default=1e-6)
+    lo = max(min(peaks, default=1e-9), hi * 1e-4)
+    norm = LogNorm(lo, hi)
+    cmap = plt.get_cmap("plasma_r")
+    off = lambda j: (j - 0.5 * (m - 1)) * 0.22 if m > 1 else 0.0
+    for (k, j), pieces in tm.band_curves.items():
+        for Vb, gb, yb in pieces:
+            pts = np.column_stack([Vb, np.full(Vb.shape, k + off(j))])
+            segs = np.stack([pts[:-1], pts[1:]], axis=1)
+            lc = LineCollection(segs, cmap=cmap, norm=norm, linewidths=4, capstyle="butt")
+            lc.set_array(np.clip(0.5 * (gb[:-1] + gb[1:]), lo, hi))
+            ax.add_collection(lc)
+    for b in tm.bands:
+        kind = b.mode["label"].split()[0]
+        mk = MODE_MARKERS.get(kind, MODE_MARKERS["diagonal"])[0]
+        y = b.k + off(b.branch_index - 1)
+        ax.plot([b.v_max_growth], [y], mk, ms=7, mfc="white", mec="k", mew=1.0)
+        if kind == "diagonal":
+            ax.annotate(f"{b.mode['phase_deg'][1]:+.0f}°", (b.v_max_growth, y), xytext=(4, 4),
+                        textcoords="offset points", fontsize=7)
+        ends = [v for v, o in ((b.v_from, b.open_from), (b.v_to, b.open_to)) if not o]
+        ax.plot(ends, [y] * len(ends), "|", color="k", ms=8, mew=1.0)
+    sm = plt.cm.ScalarMappable(norm=norm, cmap=cmap)
+    cb = ax.figure.colorbar(sm, ax=ax, pad=0.01)
+    cb.set_label(r"growth per revolution $e^{2\pi\,\mathrm{Re}\,s}-1$ [-]")
+    for kind, (mk, label) in MODE_MARKERS.items():
+        ax.plot([], [], mk, ms=7, mfc="white", mec="k", ls="none", label=f"band peak: {label}")
+    ax.plot([], [], color=cmap(0.6), lw=4, label="unstable band (branch offset in y; exact edges |)")
+    ax.set_xlim(V[0], V[-1])
+    ax.set_ylim(0, int(tm.k[-1]) + 0.6)
+    ax.set_xlabel("speed V [km/h]")
+    ax.set_ylabel("Im s = number of spots (polygon order) on track 1 [-]")
+    ax.set_title(f"Stability map, {tm.model.kind} '{tm.model.name}', {m} tracks, "
+                 f"r = {', '.join(f'{r:.4g}' for r in tm.model.radii)} m")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="upper right", fontsize=8, framealpha=0.9, markerscale=1.5)
+    return ax
+
+
+# ---------------------------------------------------------------- branch roots along speed
+class _Branches:
+    """The crossing grid's branch data: the start of branch j's root at any (V, k)."""
+
+    def __init__(self, sysm, W, nu):
+        self.sysm, self.W, self.nu = sysm, W, nu
+
+    def start(self, V, k, j):
+        """Eigenvalue of branch j at W = Omega*k (nearest grid point, then the nearest eigenvalue).
+
+        Parameters
+        ----------
+        V : array_like
+            Speeds [km/h].
+        k : array_like
+            Spot numbers.
+        j : array_like of int
+            Branches (0-based).
+
+        Returns
+        -------
+        Omega : np.ndarray
+            Rotation speeds [rad/s].
+        nu : np.ndarray complex
+            The branch's eigenvalue of N(j*k).
+        """
+        V, k, j = np.broadcast_arrays(np.asarray(V, float), np.asarray(k, float), np.asarray(j, int))
+        Om = V * KMH / self.sysm.r
+        Wk = Om * k
+        i = np.clip(np.searchsorted(self.W, Wk), 0, self.W.size - 1)
+        ref = self.nu[i, j]
+        w = _nu_phys(self.sysm, Wk.ravel()).reshape(Wk.shape + (self.sysm.m,))
+        pick = np.take_along_axis(w, np.argmin(np.abs(w - ref[..., None]), axis=-1)[..., None], -1)[..., 0]
+        return Om, pick
+
+    def root(self, V, k, j):
+        """Branch j's root s in strip k at speeds V (NaN where lost), its mode and convergence.
+
+        Parameters
+        ----------
+        V : array_like
+            Speeds [km/h].
+        k : array_like
+            Spot numbers.
+        j : array_like of int
+            Branches (0-based).
+
+        Returns
+        -------
+        s : np.ndarray complex
+            Roots [1/rad].
+        v : np.ndarray complex
+            Modes (v_1 = 1).
+        converged : np.ndarray bool
+        """
+        Om, nu0 = self.start(V, k, j)
+        d, _, v, conv = branch_roots(self.sysm, Om, k, nu0)
+        return 1j * np.asarray(k, float) + d, v, conv
+
+
+def _golden(f, a, b):
+    c = b - INV_PHI * (b - a)
+    d = a + INV_PHI * (b - a)
+    fc, fd = f(c), f(d)
+    while np.any(b - a > PEAK_XTOL):
+        left = fc > fd
+        b = np.where(left, d, b)
+        a = np.where(left, a, c)
+        c_new = np.where(left, b - INV_PHI * (b - a), d)
+        d_new = np.where(left, c, a + INV_PHI * (b - a))
+        fn = f(np.where(left, c_new, d_new))
+        fc, fd = np.where(left, fn, fd), np.where(left, fc, fn)
+        c, d = c_new, d_new
+    return np.where(fc > fd, c, d), np.maximum(fc, fd)
+
+
+def track_bands(sysm: TrackSystem, vmin: float, vmax: float, kmax: int, curve_points: int = 60):
+    """Every (k, branch) band of a point-contact several-track model in (vmin, vmax) [km/h].
+
+    Parameters
+    ----------
+    sysm : TrackSystem
+    vmin, vmax : float
+        Speed range [km/h].
+    kmax : int
+        Highest spot number.
+    curve_points : int
+        Points per band of the drawn growth curve.
+
+    Returns
+    -------
+    bands : list of TrackBand
+    curves : dict
+        (k, branch) -> list of (V, growth, Im s).
+    unresolved : list
+        (k, branch, from, to) where the branch root was lost.
+    """
+    r = sysm.r
+    m = sysm.m
+    w_lo = 0.5 * vmin * KMH / r
+    w_hi = (kmax + 0.5) * vmax * KMH / r
+    W, nu, cross = branch_crossings(sysm, w_lo, w_hi)
+    br = _Branches(sysm, W, nu)
+    edges = {(k, j): [] for k in range(1, kmax + 1) for j in range(m)}
+    for Wc, j, nuc in cross:
+        arg = np.log1p(-nuc).imag
+        for k in range(1, kmax + 1):
+            Om = TWO_PI * Wc / (TWO_PI * k + arg)
+            V = Om * r / KMH
+            if vmin < V < vmax:
+                edges[(k, j)].append(V)
+    ks, js, lo, hi = [], [], [], []
+    for (k, j), e in edges.items():
+        pts = np.concatenate([[vmin], np.sort(e), [vmax]])
+        ks += [k] * (pts.size - 1)
+        js += [j] * (pts.size - 1)
+        lo += list(pts[:-1])
+        hi += list(pts[1:])
+    ks, js, lo, hi = (np.array(x) for x in (ks, js, lo, hi))
+    s_mid, _, conv = br.root(0.5 * (lo + hi), ks, js)
+    unresolved = [(int(k), int(j) + 1, float(a), float(b))
+                  for k, j, a, b, c in zip(ks, js, lo, hi, conv) if not c]
+    unstable = conv & (s_mid.real > 0)
+    runs = []
+    for (k, j) in edges:
+        sel = np.flatnonzero((ks == k) & (js == j))
+        u = unstable[sel]
+        i = 0
+        while i < u.size:
+            if u[i]:
+                i0 = i
+                while i + 1 < u.size and u[i + 1]:
+                    i += 1
+                runs.append((k, j, lo[sel[i0]], hi[sel[i]], i0 == 0, i == u.size - 1))
+            i += 1
+    if not runs:
+        return [], {}, unresolved
+    bk = np.array([x[0] for x in runs])
+    bj = np.array([x[1] for x in runs])
+    ba = np.array([x[2] for x in runs])
+    bb = np.array([x[3] for x in runs])
+    t = np.linspace(0.0, 1.0, PEAK_SAMPLES)
+    samp = ba[:, None] + (bb - ba)[:, None] * t[None, :]
+    Rs = np.nan_to_num(br.root(samp, bk[:, None], bj[:, None])[0].real, nan=-np.inf)
+    i = np.argmax(Rs, axis=1)
+    rows = np.arange(len(runs))
+    a0 = samp[rows, np.maximum(i - 1, 0)]
+    b0 = samp[rows, np.minimum(i + 1, samp.shape[1] - 1)]
+    f = lambda V: np.nan_to_num(br.root(V, bk, bj)[0].real, nan=-np.inf)
+    vpk, repk = _golden(f, a0.astype(float), b0.astype(float))
+    better = Rs[rows, i] > repk
+    vpk = np.where(better, samp[rows, i], vpk)
+    s_pk, v_pk, _ = br.root(vpk, bk, bj)
+    bands = []
+    for n, (k, j, a, b, of, ot) in enumerate(runs):
+        rp = float(s_pk[n].real) if np.isfinite(s_pk[n]) else float(repk[n])
+        bands.append(TrackBand(k=int(k), v_from=float(a), v_to=float(b), open_from=bool(of), open_to=bool(ot),
+                               max_growth_per_rev=float(np.expm1(TWO_PI * rp)), v_max_growth=float(vpk[n]),
+                               max_re=rp, branch=f"branch {j + 1}", branch_index=int(j) + 1,
+                               mode=mode_of(v_pk[n]), s_peak=complex(s_pk[n])))
+    tc = np.linspace(0.0, 1.0, curve_points)
+    Vc = ba[:, None] + (bb - ba)[:, None] * tc[None, :]
+    sc = br.root(Vc, bk[:, None], bj[:, None])[0]
+    curves: dict = {}
+    for n, b in enumerate(bands):
+        curves.setdefault((b.k, b.branch_index - 1), []).append(
+            (Vc[n], np.expm1(TWO_PI * np.maximum(np.nan_to_num(sc[n].real), 0.0)), sc[n].imag))
+    bands.sort(key=lambda b: (b.k, b.v_from, b.branch_index))
+    return bands, curves, unresolved
+
+
+def track_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 15,
+              progress: bool | None = None) -> TrackMap:
+    """The stability map of a several-track model with equal radii (MODEL.md section 14).
+
+    Parameters
+    ----------
+    model : TracksModel
+        Equal radii and point contacts (unequal radii: :mod:`stability.tracks_unequal`).
+    vmin, vmax : float
+        Speed range [km/h].
+    dv : float
+        Grid step [km/h] (the bands are exact whatever the grid).
+    kmax : int
+        Highest spot number.
+    progress : bool, optional
+        Progress bar on stderr.
+
+    Returns
+    -------
+    TrackMap
+
+    Raises
+    ------
+    ParameterError
+        Bad sweep arguments, or a contact patch (not supported by the band search).
+    """
+    from .sweep import check_sweep_arguments, speed_grid
+    check_sweep_arguments(vmin, vmax, dv, kmax)
+    if not model.equal_radii:
+        from .tracks_unequal import unequal_map
+        return unequal_map(model, vmin, vmax, dv=dv, kmax=kmax, progress=progress)
+    if np.any(model.patch_length > 0):
+        raise ParameterError("patch_length: the several-track band search takes point contacts "
+                             "(patch_length = 0); the roots (stability.tracks_roots) take patches")
+    sysm = TrackSystem(model)
+    V = speed_grid(float(vmin), float(vmax), float(dv))
+    parts = []
+    bar = Progress(V.size, "roots", enabled=progress)
+    try:
+        for a in range(0, V.size, CHUNK):
+            parts.append(track_roots(model, V[a:a + CHUNK], kmax, sysm=sysm))
+            bar.update(min(CHUNK, V.size - a))
+    finally:
+        bar.close()
+    roots = np.concatenate([p.roots for p in parts])
+    cert = np.concatenate([p.certified for p in parts])
+    clus = np.concatenate([p.cluster for p in parts])
+    rhp_u = np.concatenate([p.rhp_upper for p in parts])
+    rhp_r = np.concatenate([p.rhp_real for p in parts])
+    failures: dict = {}
+    for p in parts:
+        failures.update(p.failures)
+    bands, curves, unresolved = track_bands(sysm, float(vmin), float(vmax), int(kmax))
+    # real (k = 0) bands: the strip-0 roots' signs do not depend on speed
+    real_up = rhp_r > 0
+    if real_up.any():
+        i = np.flatnonzero(real_up)
+        bands.append(TrackBand(k=0, v_from=float(V[i[0]]), v_to=float(V[i[-1]]), open_from=bool(i[0] == 0),
+                               open_to=bool(i[-1] == V.size - 1), max_growth_per_rev=float(np.nanmax(
+                                   np.expm1(TWO_PI * roots[i, 0].real))), v_max_growth=float(V[i[0]]),
+                               max_re=float(np.nanmax(roots[i, 0].real)), branch="real", branch_index=1,
+                               mode=mode_of(np.ones(model.m))))
+    tm = TrackMap(model=model, velocities=V, k=np.arange(kmax + 1), roots=roots, certified=cert, cluster=clus,
+                  rhp_upper=rhp_u, rhp_real=rhp_r, failed_velocities=[], failures=failures, bands=bands,
+                  band_curves=curves)
+    for (k, j, a, b) in unresolved:
+        for v in V[(V >= a) & (V <= b)]:
+            failures.setdefault(float(v), []).append(f"k = {k}, branch {j}: the root was lost between edges")
+    for i, v in enumerate(V):
+        if float(v) in failures:
+            continue
+        if tm.bands_at(v) != rhp_u[i]:
+            failures[float(v)] = [f"{tm.bands_at(v)} bands but {int(rhp_u[i])} certified unstable roots"]
+    tm.failed_velocities = sorted(failures)
+    return tm
