@@ -287,7 +287,8 @@ class TrackMap:
 
 MODE_MARKERS = {"aligned": ("o", "aligned (in phase, ~0 deg)"),
                 "staggered": ("s", "staggered (~180 deg)"),
-                "diagonal": ("^", "diagonal (phase between)")}
+                "diagonal": ("^", "diagonal (phase between)"),
+                "track": ("D", "one track alone (decoupled)")}
 
 
 def plot_track_map(tm: TrackMap, ax=None, show_stable: bool = True):
@@ -337,9 +338,13 @@ def plot_track_map(tm: TrackMap, ax=None, show_stable: bool = True):
         mk = MODE_MARKERS.get(kind, MODE_MARKERS["diagonal"])[0]
         y = b.k + off(b.branch_index - 1)
         ax.plot([b.v_max_growth], [y], mk, ms=7, mfc="white", mec="k", mew=1.0)
-        if kind == "diagonal":
-            ax.annotate(f"{b.mode['phase_deg'][1]:+.0f}°", (b.v_max_growth, y), xytext=(4, 4),
+        ph = b.mode["phase_deg"][1]
+        if kind == "track":
+            ax.annotate(b.mode["label"].split()[1], (b.v_max_growth, y), xytext=(4, 4),
                         textcoords="offset points", fontsize=7)
+        elif min(abs(ph), abs(abs(ph) - 180.0)) > 1.0:      # the phase where it is not 0 or 180
+            ax.annotate(f"{ph:+.0f}°", (b.v_max_growth, y), xytext=(4, 4), textcoords="offset points",
+                        fontsize=7)
         ends = [v for v, o in ((b.v_from, b.open_from), (b.v_to, b.open_to)) if not o]
         ax.plot(ends, [y] * len(ends), "|", color="k", ms=8, mew=1.0)
     sm = plt.cm.ScalarMappable(norm=norm, cmap=cmap)

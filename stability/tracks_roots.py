@@ -342,27 +342,35 @@ def mode_of(v: ArrayLike) -> dict:
     v = np.asarray(v, dtype=complex)
     ratio = [float(x) for x in np.abs(v)]
     phase = [float(x) for x in np.degrees(np.angle(v))]
-    return {"ratio": ratio, "phase_deg": phase, "label": mode_label(phase)}
+    return {"ratio": ratio, "phase_deg": phase, "label": mode_label(phase, ratio)}
 
 
 MODE_ALIGNED_DEG = 10.0      # |phase| below this: one radial polygon across the tread (aligned)
+MODE_ALONE = 1e-2            # amplitudes below this fraction of the largest: that track barely moves
 
 
-def mode_label(phase_deg) -> str:
+def mode_label(phase_deg, ratio=None) -> str:
     """The mode in words: aligned (~0 deg), staggered (~180 deg) or diagonal at an angle.
 
     Parameters
     ----------
     phase_deg : sequence of float
         Phase of each track against track 1 [deg] (track 1 first, 0).
+    ratio : sequence of float, optional
+        Amplitude of each track against track 1; where only one track's amplitude is
+        above MODE_ALONE of the largest, the mode is "track i alone" (decoupled tracks).
 
     Returns
     -------
     str
         "aligned", "staggered" or "diagonal (x deg)" with the largest phase of the
-        other tracks, each judged within MODE_ALIGNED_DEG (10 deg).
+        other tracks, each judged within MODE_ALIGNED_DEG (10 deg); or "track i alone".
     """
     ph = [((p + 180.0) % 360.0) - 180.0 for p in list(phase_deg)[1:]]
+    if ratio is not None:
+        big = [i for i, q in enumerate(ratio) if q >= MODE_ALONE * max(ratio)]
+        if len(big) == 1:                # one track carries the mode, the others barely move
+            return f"track {big[0] + 1} alone"
     if all(abs(p) < MODE_ALIGNED_DEG for p in ph):
         return "aligned"
     if all(abs(abs(p) - 180.0) < MODE_ALIGNED_DEG for p in ph):

@@ -285,3 +285,84 @@ def test_asymmetric_ribs_give_diagonal_modes_and_the_cli(tmp_path):
     assert {b["branch"] for b in d["bands"]} == {1, 2}
     assert main(["--preset", "two-rib-tyre", "--set", "rib_split=1", "--out", str(tmp_path / "x.png")]) == 2
     assert not (tmp_path / "x.png").exists()
+
+
+# ---------------------------------------------------------------- unequal radii
+def test_unequal_path_at_equal_radii_is_the_structured_one():
+    from stability.tracks_roots import track_roots
+    from stability.tracks_unequal import unequal_roots
+    w = railway_wheelset()
+    V = [150.0, 330.0]
+    a = track_roots(w, V, 40)
+    b = unequal_roots(w, V, 40)
+    assert not b.failures and b.certified.all() and b.counts_ok.all()
+    ours = np.sort_complex(a.roots[:, 1:].reshape(2, -1))
+    theirs = np.sort_complex(b.roots[:, b.roots[0].imag > 0.5])
+    assert np.max(np.abs(ours - theirs)) < 1e-15
+    assert (a.rhp_upper == b.rhp_upper).all()
+
+
+def _wheelset_det_unequal_mp(s, V, dr):
+    """det(I - M(s) E(s)) of the wheelset (receptance form, mpmath), time by track 1's rotation."""
+    import mpmath
+    mp = mpmath.mpf
+    r1, r2 = mp("0.46"), mp("0.46") + mp(dr)
+    rho = [mp(1), r2 / r1]
+    lam = s * mp(V) / mp("3.6") / r1
+    Rw = mpmath.matrix(2, 2)
+    for (a, b), mass, f, z in (((1, 1), 1800, 6, "0.2"), ((1, -1), 1780, 8, "0.2"),
+                               ((1, 1), 520, 82, "0.01"), ((1, -1), 610, 155, "0.01")):
+        om = 2 * mpmath.pi * f
+        g = 1 / (mass * (lam ** 2 + 2 * mp(z) * om * lam + om ** 2))
+        Rw += mpmath.matrix([[a * a * g, a * b * g], [b * a * g, b * b * g]])
+    kp, kb = mp("1.5e8") + mp("5e4") * lam, mp("1e8") + mp("8e4") * lam
+    rr = 1 / (150 * lam ** 2 + kp * (160 * lam ** 2 + kb) / (160 * lam ** 2 + kp + kb))
+    K = (mpmath.eye(2) / mp("1.4e9") + Rw + rr * mpmath.eye(2)) ** -1
+    kap = [mp("0.01e-3") * 2 * mpmath.pi * r / mp("1e6") / mp("70e3") for r in (r1, r2)]
+    M = mpmath.eye(2) - mpmath.matrix([[kap[i] * K[i, j] for j in range(2)] for i in range(2)])
+    E = mpmath.diag([mpmath.exp(-2 * mpmath.pi * x * s) for x in rho])
+    return mpmath.det(mpmath.eye(2) - M * E)
+
+
+def test_unequal_radii_against_mpmath_and_the_engine():
+    import mpmath
+    from stability.delay import delay_roots
+    from stability.tracks_roots import delay_problem
+    from stability.tracks_unequal import unequal_roots
+    mpmath.mp.dps = 40
+    w = railway_wheelset(dr=1e-3)
+    r = unequal_roots(w, [200.0], 40)
+    assert not r.failures and r.certified.all()
+    for c in (3, 30, 61):                                   # a few chains of both wheels
+        s = r.roots[0, c]
+        f = lambda x: _wheelset_det_unequal_mp(x, 200.0, "1e-3")
+        z = mpmath.mpc(s.real, s.imag)
+        step = f(z) / mpmath.diff(f, z)
+        assert abs(step) < 1e-5 * abs(s.real), (c, s, complex(step))
+    np.testing.assert_allclose(r.spots[0, :, 1], r.roots[0].imag * (0.461 / 0.46), rtol=1e-15)
+    # the general engine on a detuned two-rib loop (K of the two-rib tyre, radii 0.300 and 0.303 m)
+    t = two_rib_tyre()
+    m = MultiTrackModel.from_state_space(*t.state_space(), radius=[0.3, 0.303], kappa=t.kappa)
+    ru = unequal_roots(m, [100.0], 6)
+    sel = (ru.roots[0].imag > 4.5) & (ru.roots[0].imag < 5.5)
+    ref = delay_roots(delay_problem(m, 100.0), (-1e-2, 1e-2, 4.5, 5.5))
+    assert ref.complete and ref.count == 2 == sel.sum()
+    np.testing.assert_allclose(np.sort_complex(ref.roots), np.sort_complex(ru.roots[0, sel]), atol=1e-13)
+
+
+def test_detuning_decouples_the_wheels():
+    from stability.tracks_unequal import detuning_growth
+    d = detuning_growth(railway_wheelset(), 200.0, 20, [0.0, 1e-4, 1e-3, 3e-3])
+    assert d["certified"].all()
+    g = d["growth_per_rev"]
+    assert g[0, 0] != pytest.approx(g[0, 1], rel=1e-3)         # equal radii: the coupled pair
+    # 3 mm apart, wheel 1's root is the one-track loop e^(2 pi s) = 1 - kappa_1 K_11(Omega s)
+    w = railway_wheelset(dr=3e-3)
+    Om, k1 = 200.0 / 3.6 / 0.46, w.kappa[0]
+    s = 20j
+    for _ in range(30):
+        h = lambda z: 2 * np.pi * (z - 20j) - np.log1p(-k1 * w.K(Om * z)[0, 0])
+        s = s - h(s) / ((h(s + 1e-7) - h(s - 1e-7)) / 2e-7)
+    assert g[-1, 0] == pytest.approx(np.expm1(2 * np.pi * s.real), rel=1e-4)
+    np.testing.assert_allclose(d["spots"][1:, 1, 1], 20.0, rtol=1e-6)    # wheel 2's own order stays 20
+    assert np.all(np.abs(d["modes"][-1, 0, 1]) < 1e-2)                     # wheel 1's root: wheel 2 still
