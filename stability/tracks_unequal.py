@@ -37,8 +37,7 @@ from .bands import INV_PHI, PEAK_SAMPLES, PEAK_XTOL
 from .errors import ParameterError
 from .models import KMH
 from .tracks_bands import TrackBand, TrackMap
-from .tracks_roots import (DISC_MAX, ROUCHE_MARGIN, TWO_PI, TrackSystem, _cond, _eig, _norm2_bound,
-                           mode_of)
+from .tracks_roots import (DISC_MAX, ROUCHE_MARGIN, TWO_PI, TrackSystem, _cond, _eig, mode_of)
 
 __all__ = ["UnequalRoots", "unequal_roots", "unequal_map", "detuning_growth", "chain_starts"]
 
@@ -280,7 +279,8 @@ def unequal_roots(model, speed: ArrayLike, kmax: int = 15, sysm: TrackSystem | N
         need = (conv & ~cert).ravel()
         if not need.any():
             break
-        rad = np.minimum.reduce([frac * sep.ravel(), 0.5 * np.abs(d.real).ravel(), np.full(need.size, DISC_MAX)])
+        rad = np.minimum.reduce([frac * sep.ravel(), 0.5 * np.abs(d.real).ravel(),
+                                 np.full(need.size, DISC_MAX)])
         need &= rad > AXIS_ABS * (1 + np.abs(s.ravel()))       # the phases' rounding
         p = np.flatnonzero(need)
         if p.size == 0:
@@ -303,8 +303,6 @@ def unequal_roots(model, speed: ArrayLike, kmax: int = 15, sysm: TrackSystem | N
     lb_v = np.minimum(lb_v, np.abs(np.expm1(TWO_PI * rho.min() * sL)))
     q = B0 / np.minimum(lb_h, lb_v)
     proven = (q < ROUCHE_MARGIN * (2.0 ** (1.0 / m) - 1.0)) & (sR < 0.05)
-    g0_count = np.array([np.sum((b0 > a) & (b0 < c)) + (np.sum(b0 == 0) * (m - 1) if a < 0 else 0)
-                         for a, c in zip(lo, hi)])
     # the zeros at s = 0: every track has one (b0 lists each track's n = 0 once)
     g0_count = np.array([np.sum((b0 >= a) & (b0 < c)) if a < 0 else np.sum((b0 > a) & (b0 < c))
                          for a, c in zip(lo, hi)])
@@ -327,7 +325,8 @@ def unequal_roots(model, speed: ArrayLike, kmax: int = 15, sysm: TrackSystem | N
             why.append(f"{int((~cert[i]).sum())} root(s) not certified")
         if not counts_ok[i]:
             bad = np.flatnonzero(~(proven[i] & (found[i] == g0_count)))
-            why.append(f"rectangle count not proven or not matched for Im s in {lo[bad[0]]:.3f}..{hi[bad[0]]:.3f}")
+            why.append("rectangle count not proven or not matched for Im s in "
+                       f"{lo[bad[0]]:.3f}..{hi[bad[0]]:.3f}")
         if why:
             failures[float(v)] = why
     return UnequalRoots(speeds=V, roots=s, track=track, n_own=n_own, spots=s.imag[..., None] * rho,
@@ -442,10 +441,11 @@ def unequal_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 15
         for n, (col, a_, b2, of, ot) in enumerate(runs):
             k1 = int(np.rint(sp[n].imag))
             tr = int(ref.track[col])
-            bands.append(TrackBand(k=k1, v_from=float(a_), v_to=float(b2), open_from=bool(of), open_to=bool(ot),
-                                   max_growth_per_rev=float(np.expm1(TWO_PI * sp[n].real)),
-                                   v_max_growth=float(vp[n]), max_re=float(sp[n].real), branch=f"track {tr + 1}",
-                                   branch_index=tr + 1, mode=mode_of(rp.modes[n, col]), s_peak=complex(sp[n])))
+            bands.append(TrackBand(
+                k=k1, v_from=float(a_), v_to=float(b2), open_from=bool(of), open_to=bool(ot),
+                max_growth_per_rev=float(np.expm1(TWO_PI * sp[n].real)), v_max_growth=float(vp[n]),
+                max_re=float(sp[n].real), branch=f"track {tr + 1}", branch_index=tr + 1,
+                mode=mode_of(rp.modes[n, col]), s_peak=complex(sp[n])))
             curves.setdefault((k1, tr), []).append(
                 (samp[n], np.expm1(TWO_PI * np.maximum(np.nan_to_num(sv[n].real), 0)), sv[n].imag))
     bands.sort(key=lambda b: (b.k, b.v_from, b.branch_index))
@@ -494,7 +494,8 @@ def detuning_growth(model, speed: float, k: int, dr: ArrayLike) -> dict:
     """
     dr = np.atleast_1d(np.asarray(dr, dtype=float))
     m = model.m
-    out = {"dr": dr, "growth_per_rev": np.full((dr.size, m), np.nan), "spots": np.full((dr.size, m, m), np.nan),
+    out = {"dr": dr, "growth_per_rev": np.full((dr.size, m), np.nan),
+           "spots": np.full((dr.size, m, m), np.nan),
            "modes": np.full((dr.size, m, m), np.nan + 0j), "certified": np.zeros((dr.size, m), bool)}
     for i, x in enumerate(dr):
         mod = model.replace(dr=float(x)) if hasattr(model, "dr") else model.replace(
