@@ -246,6 +246,20 @@ class TracksModel:
             return None
         return p, C @ V, np.linalg.solve(V, B.astype(complex))
 
+    @cached_property
+    def _residues(self):
+        """The rank-one residues R_n = CV[:, n] WB[n, :] of K's partial fractions, (npoles, m*m)."""
+        p, CV, WB = self._modal
+        return np.einsum("in,nj->nij", CV, WB).reshape(p.size, -1)
+
+    def _partial_sum(self, g, shape):
+        """sum_n g[..., n] * R_n, (shape + (m, m)) (a loop over the few poles beats a GEMM here)."""
+        R = self._residues
+        out = np.zeros(shape + (R.shape[1],), complex)
+        for n in range(R.shape[0]):
+            out += g[..., n:n + 1] * R[n]
+        return out.reshape(shape + self._ss[3].shape)
+
     def poles(self) -> np.ndarray:
         """Poles of K [rad/s] (eigenvalues of A; the mechanics' modes).
 
@@ -273,8 +287,7 @@ class TracksModel:
         modal = self._modal
         if modal is not None:
             p, CV, WB = modal
-            g = 1.0 / (lam[..., None] - p)
-            return D + (CV * g[..., None, :]) @ WB
+            return D + self._partial_sum(1.0 / (lam[..., None] - p), lam.shape)
         n = A.shape[0]
         Z = lam[..., None, None] * np.eye(n) - A
         return D + C @ np.linalg.solve(Z, np.broadcast_to(B, Z.shape[:-2] + B.shape))
@@ -295,8 +308,7 @@ class TracksModel:
         modal = self._modal
         if modal is not None:
             p, CV, WB = modal
-            g = -1.0 / (lam[..., None] - p) ** 2
-            return (CV * g[..., None, :]) @ WB
+            return self._partial_sum(-1.0 / (lam[..., None] - p) ** 2, lam.shape)
         A, B, C, _ = self._ss
         n = A.shape[0]
         Z = lam[..., None, None] * np.eye(n) - A

@@ -32,7 +32,7 @@ from .tracks_roots import TWO_PI, TrackSystem, _eig, branch_roots, mode_of, trac
 
 __all__ = ["TrackBand", "TrackMap", "track_map", "branch_crossings"]
 
-CHUNK = 200                 # speeds per call of track_roots
+CHUNK = 1500                # speeds per call of track_roots
 
 
 @dataclass

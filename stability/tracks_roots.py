@@ -301,26 +301,41 @@ def branch_roots(sysm: TrackSystem, Omega: ArrayLike, k: ArrayLike, nu0: ArrayLi
             break
         s = 1j * k[act] + delta[act]
         N, dN = sysm.N(s, Om[act], derivative=True)
-        w, V, U = _eig(N)
-        j = np.argmin(np.abs(w - nu[act, None]), axis=1)
-        rows = np.arange(act.size)
-        nj = w[rows, j]
-        v = V[rows, :, j]
-        u = U[rows, j, :]
-        dnu = np.einsum("pi,pij,pj->p", u, dN, v)
+        if m == 2:          # the eigenvalue from its quadratic, dnu = (nu*dtr - ddet)/(2*nu - tr)
+            a, b, c, d = N[:, 0, 0], N[:, 0, 1], N[:, 1, 0], N[:, 1, 1]
+            tr, det = a + d, a * d - b * c
+            sq = np.sqrt((a - d) ** 2 + 4 * b * c)
+            big = np.where(np.abs(tr + sq) >= np.abs(tr - sq), 0.5 * (tr + sq), 0.5 * (tr - sq))
+            with np.errstate(divide="ignore", invalid="ignore"):
+                small = np.where(big != 0, det / big, 0.0)
+            nj = np.where(np.abs(big - nu[act]) <= np.abs(small - nu[act]), big, small)
+            dtr = dN[:, 0, 0] + dN[:, 1, 1]
+            ddet = dN[:, 0, 0] * d + a * dN[:, 1, 1] - dN[:, 0, 1] * c - b * dN[:, 1, 0]
+            dnu = (nj * dtr - ddet) / (2 * nj - tr)
+        else:
+            w, V, U = _eig(N)
+            j = np.argmin(np.abs(w - nu[act, None]), axis=1)
+            rows = np.arange(act.size)
+            nj = w[rows, j]
+            dnu = np.einsum("pi,pij,pj->p", U[rows, j, :], dN, V[rows, :, j])
         h = TWO_PI * delta[act] - np.log1p(-nj)
         dh = TWO_PI + dnu / (1.0 - nj)
         step = h / dh
         delta[act] -= step
         nu[act] = nj
-        vec[act] = v
         small = np.abs(step) <= NEWTON_RTOL * np.abs(delta[act]) + 1e-300
         settle[act] = np.where(small, settle[act] + 1, 0)
         bad = ~np.isfinite(delta[act])
-        done = (settle[act] >= 2) | bad
+        done = (settle[act] >= 1) | bad
         conv[act[done & ~bad]] = True
         act = act[~done]
     delta[~conv] = np.nan
+    if conv.any():                       # the modes at the roots (right eigenvectors)
+        c = np.flatnonzero(conv)
+        w, V, _ = _eig(sysm.N(1j * k[c] + delta[c], Om[c]))
+        j = np.argmin(np.abs(w - nu[c, None]), axis=1)
+        nu[c] = w[np.arange(c.size), j]
+        vec[c] = V[np.arange(c.size), :, j]
     with np.errstate(invalid="ignore", divide="ignore"):
         vec = vec / vec[:, :1]
     return (delta.reshape(shape), nu.reshape(shape), vec.reshape(shape + (m,)), conv.reshape(shape))
