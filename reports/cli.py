@@ -4,7 +4,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from stability.cli.common import (OneLineParser, add_model_arguments, add_progress_arguments,
+from stability.cli.common import (OneLineParser, one_track_only, add_model_arguments, add_progress_arguments,
                                   check_speed, check_sweep, check_work, map_seconds,
                                   model_from_arguments, progress_choice, run)
 
@@ -77,6 +77,7 @@ def _main(argv) -> int:
             models.append(model_from_arguments(argparse.Namespace(**{**vars(args), "model": kind})))
     else:
         models = [model_from_arguments(args)]
+        one_track_only(models[0], "stability-report")
     check_output_path(args.out, (".pdf",), "--out")
     check_work(report_seconds(models, args), f"--dv {args.dv:g}, --kmax {args.kmax}, "
                f"{len(args.speeds)} --speeds" + (" and --study" if args.study else ""),

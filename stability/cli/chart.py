@@ -4,7 +4,7 @@ from __future__ import annotations
 import math
 import sys
 
-from .common import (COST_PER_SPEED_ROOT_S, COST_PER_TRACED_K_S, OneLineParser,
+from .common import (one_track_only, COST_PER_SPEED_ROOT_S, COST_PER_TRACED_K_S, OneLineParser,
                      add_model_arguments, add_progress_arguments, check_sweep, check_work,
                      map_seconds, model_from_arguments, progress_choice, run)
 
@@ -39,6 +39,7 @@ def _main(argv) -> int:
     dv = min(1.0, (args.vmax - args.vmin) / 10) if args.vmax > args.vmin else 1.0
     check_sweep(args, args.force, dv=dv, work_flag="chart")
     model = model_from_arguments(args)
+    one_track_only(model, PROG)
     from ..parameters import check_key
     check_key(args.vary, model.kind)
     if args.vary in ("mf_variant", "Cwear"):

@@ -173,6 +173,27 @@ def model_from_arguments(args: argparse.Namespace):
     return model
 
 
+def one_track_only(model, command: str) -> None:
+    """Refuse a several-track model (MODEL.md section 14) in a command that takes one track.
+
+    Parameters
+    ----------
+    model : object
+        The model of :func:`model_from_arguments`.
+    command : str
+        The command's name, for the message.
+
+    Raises
+    ------
+    ParameterError
+        For a several-track model (one line: which command takes it).
+    """
+    from ..errors import ParameterError
+    if hasattr(model, "radii"):
+        raise ParameterError(f"{command} takes one-track models; '{model.name}' is a {model.kind} model "
+                             f"with {model.m} wear tracks (stability-map takes it)")
+
+
 def add_progress_arguments(p: argparse.ArgumentParser) -> None:
     """Add the mutually exclusive --quiet and --progress flags.
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 import math
 import sys
 
-from .common import (COST_PER_SPEED_ROOT_S, OneLineParser, add_model_arguments, check_speed,
+from .common import (one_track_only, COST_PER_SPEED_ROOT_S, OneLineParser, add_model_arguments, check_speed,
                      check_work, model_from_arguments, run)
 
 PROG = "stability-locus"
@@ -67,6 +67,7 @@ def _main(argv) -> int:
     from ..output import OutputSet, check_outputs
 
     model = model_from_arguments(args)
+    one_track_only(model, PROG)
     check_outputs(args.out, args.json)
     w = args.omega_max if args.omega_max is not None else DEFAULT_OMEGA_MAX[model.kind]
     points = 8001 + POINTS_PER_SPOT * w
