@@ -56,7 +56,7 @@ STRIP_C = 4.0                 # sigma_R = STRIP_C*B/(2*pi): margin of the strip 
 STRIP_C_QUICK = 20.0          # ... of the quick test (whole edges at once)
 STRIP_SIGMA_CAP = 1e-3        # the strip rectangle's left edge is at most this far left
 DISC_MAX = 1e-3               # largest disc radius [1/rad]
-AXIS_RTOL = 1e-13             # |Re s| below this times (1 + |delta|)*... : on the axis within rounding
+AXIS_RTOL = 1e-13             # disc radii below this times |delta| = |s - jk| are within delta's rounding
 MODAL_SAFETY = 1e3            # rounding allowance of the modal residues: eps*cond(V)*this
 PIECES_TB = 2                 # pieces of the top and bottom edges of a strip rectangle
 PIECE_RATIO = 8.0             # geometric ratio of the vertical edges' pieces away from Im s = k
@@ -469,7 +469,7 @@ def _certify_roots(sysm, Om, k, delta, conv):
             break
         pi, ji = np.nonzero(need)
         rad = np.minimum.reduce([frac * sep[pi, ji], 0.5 * scale[pi, ji], np.full(pi.size, DISC_MAX)])
-        good = rad > AXIS_RTOL * (1 + np.abs(d[pi, ji]))
+        good = rad > AXIS_RTOL * np.abs(d[pi, ji])         # delta's own rounding
         pi, ji, rad = pi[good], ji[good], rad[good]
         if pi.size == 0:
             break

@@ -4,7 +4,7 @@ from __future__ import annotations
 import math
 import sys
 
-from .common import (one_track_only, COST_PER_SPEED_ROOT_S, COST_PER_TRACED_K_S, OneLineParser,
+from .common import (COST_PER_SPEED_ROOT_S, COST_PER_TRACED_K_S, OneLineParser,
                      add_model_arguments, add_progress_arguments, check_sweep, check_work,
                      map_seconds, model_from_arguments, progress_choice, run)
 
@@ -39,7 +39,8 @@ def _main(argv) -> int:
     dv = min(1.0, (args.vmax - args.vmin) / 10) if args.vmax > args.vmin else 1.0
     check_sweep(args, args.force, dv=dv, work_flag="chart")
     model = model_from_arguments(args)
-    one_track_only(model, PROG)
+    if hasattr(model, "radii"):             # several wear tracks: bands at each slice
+        return _tracks(args, model, lo, hi)
     from ..parameters import check_key
     check_key(args.vary, model.kind)
     if args.vary in ("mf_variant", "Cwear"):
@@ -68,6 +69,31 @@ def _main(argv) -> int:
     if args.json is None:
         print(f"{len(ch.curves)} boundary curve(s) for k = "
               f"{sorted({c.k for c in ch.curves})}; figure: {args.out}")
+    return 0
+
+
+def _tracks(args, model, lo, hi) -> int:
+    """stability-chart of a several-track model (stability.tracks_chart)."""
+    from ..output import OutputSet, check_outputs
+    from ..tracks_chart import track_chart
+    model.check_parameter(args.vary)
+    check_outputs(args.out, args.json)
+    one_map, _ = map_seconds(args.vmin, args.vmax, (args.vmax - args.vmin) / 100, args.kmax)
+    check_work(args.slices * one_map * 2 * model.m, f"--slices {args.slices} with --kmax {args.kmax}",
+               f"{args.slices} maps of {model.m} tracks", args.force)
+    ch = track_chart(model, args.vary, lo, hi, args.vmin, args.vmax, kmax=args.kmax, slices=args.slices)
+    out = OutputSet()
+    out.plot(ch, args.out)
+    if args.json is not None:
+        out.json(ch.to_json(), args.json)
+    out.commit()
+    if args.json is None:
+        print(f"{sum(len(b) for b in ch.slice_bands)} band(s) at {ch.values.size} values of {args.vary}; "
+              f"figure: {args.out}")
+    if not ch.converged:
+        sys.stderr.write(f"{PROG}: warning: the map failed a check at {args.vary} = "
+                         f"{', '.join(f'{x:g}' for x in ch.failed)}\n")
+        return 3
     return 0
 
 
