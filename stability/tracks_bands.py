@@ -25,8 +25,8 @@ import numpy as np
 
 from .bands import (BRACKET_ITERATIONS, CROSSING_GRID, INV_PHI, LADDER_STEPS, PEAK_SAMPLES, PEAK_XTOL, Band,
                     _bracketed_roots)
-from .errors import ParameterError
 from .models import KMH
+from .patch import patch_filter
 from .progress import Progress
 from .tracks_roots import TWO_PI, TrackSystem, _eig, branch_roots, mode_of, track_roots
 
@@ -81,9 +81,12 @@ def _frequency_grid(sysm: TrackSystem, w_lo: float, w_hi: float) -> np.ndarray:
     return W[(W > w_lo) & (W < w_hi)]
 
 
-def _nu_phys(sysm: TrackSystem, W: np.ndarray) -> np.ndarray:
-    """Eigenvalues of N = diag(kappa) K(j*W) (point contact), (nW, m)."""
-    return _eig(sysm.kappa[:, None] * sysm.model.K(1j * W))[0]
+def _nu_phys(sysm: TrackSystem, W: np.ndarray, P: np.ndarray | None = None) -> np.ndarray:
+    """Eigenvalues of N = diag(kappa) P K(j*W) P, (nW, m); P = diag(F(j*k)) frozen (1: point contact)."""
+    N = sysm.kappa[:, None] * sysm.model.K(1j * W)
+    if P is not None:
+        N = P[:, None] * N * P[None, :]
+    return _eig(N)[0]
 
 
 def _track_branches(nu: np.ndarray) -> np.ndarray:
@@ -105,7 +108,7 @@ def _track_branches(nu: np.ndarray) -> np.ndarray:
     return out
 
 
-def branch_crossings(sysm: TrackSystem, w_lo: float, w_hi: float):
+def branch_crossings(sysm: TrackSystem, w_lo: float, w_hi: float, P: np.ndarray | None = None):
     """Unit crossings |lambda_j(M(j*W))| = 1 of every branch, with the branch data.
 
     Parameters
@@ -114,6 +117,8 @@ def branch_crossings(sysm: TrackSystem, w_lo: float, w_hi: float):
         The system (point contact).
     w_lo, w_hi : float
         Physical frequency range [rad/s].
+    P : np.ndarray (m,), optional
+        The patch filters F_i(j*k) frozen at one spot number (None: point contact).
 
     Returns
     -------
@@ -125,7 +130,7 @@ def branch_crossings(sysm: TrackSystem, w_lo: float, w_hi: float):
         Each crossing frequency [rad/s], its branch (0-based) and the eigenvalue there.
     """
     W = _frequency_grid(sysm, w_lo, w_hi)
-    nu = _track_branches(_nu_phys(sysm, W))
+    nu = _track_branches(_nu_phys(sysm, W, P))
     f = np.log1p(-nu).real
     out = []
     for j in range(sysm.m):
@@ -145,13 +150,13 @@ def branch_crossings(sysm: TrackSystem, w_lo: float, w_hi: float):
             ref : np.ndarray complex
                 The branch's eigenvalue at each bracket's left end.
             """
-            w = _nu_phys(sysm, np.asarray(x, float))
+            w = _nu_phys(sysm, np.asarray(x, float), P)
             pick = w[np.arange(w.shape[0]), np.argmin(np.abs(w - ref[:, None]), axis=1)]
             return np.log1p(-pick).real
 
         roots = _bracketed_roots(g, W[cross], W[cross + 1], f[cross, j], f[cross + 1, j],
                                  BRACKET_ITERATIONS)
-        w = _nu_phys(sysm, roots)
+        w = _nu_phys(sysm, roots, P)
         pick = w[np.arange(w.shape[0]), np.argmin(np.abs(w - ref[:, None]), axis=1)]
         out += [(float(x), j, complex(p)) for x, p in zip(roots, pick)]
     return W, nu, out
@@ -395,7 +400,12 @@ class _Branches:
         Wk = Om * k
         i = np.clip(np.searchsorted(self.W, Wk), 0, self.W.size - 1)
         ref = self.nu[i, j]
-        w = _nu_phys(self.sysm, Wk.ravel()).reshape(Wk.shape + (self.sysm.m,))
+        if self.sysm.has_patch:           # the grid is the point contact's: scale it by F(j*k)^2
+            F, _ = patch_filter(1j * k[..., None], self.sysm.phi, self.sysm.pressure)
+            ref = ref * np.mean(F.real ** 2, axis=-1)
+            w = _eig(self.sysm.N(1j * k, Om))[0]
+        else:
+            w = _nu_phys(self.sysm, Wk.ravel()).reshape(Wk.shape + (self.sysm.m,))
         pick = np.take_along_axis(w, np.argmin(np.abs(w - ref[..., None]), axis=-1)[..., None], -1)[..., 0]
         return Om, pick
 
@@ -440,6 +450,56 @@ def _golden(f, a, b):
     return np.where(fc > fd, c, d), np.maximum(fc, fd)
 
 
+PATCH_NEWTON_STEPS = 12      # Newton steps of a patch band edge in (omega, V) from its seed
+
+
+def _patch_edges(sysm, br, edges, w_lo, w_hi, vmin, vmax, kmax):
+    """Band edges with contact patches: seeds with F frozen at F(j*k), Newton in (omega, V).
+
+    With a patch N depends on omega itself, not only on W = Omega*omega (MODEL.md section 11), so
+    the edge conditions do not separate; the point-contact construction with P = F(j*k) gives
+    the seeds (the patch moves edges only at second order), each refined on
+    log1p(-nu_j(N(j*omega; V))) = 2*pi*j*(omega - k) to rounding.
+    """
+    r = sysm.r
+    for k in range(1, kmax + 1):
+        F, _ = patch_filter(np.full(sysm.m, 1j * k), sysm.phi, sysm.pressure)
+        P = F.real
+        if np.all(np.abs(P) < 1e-8):           # every track at a notch: the branch is neutral
+            continue
+        _, _, cross = branch_crossings(sysm, w_lo, w_hi, P)
+        for Wc, j, nuc in cross:
+            arg = np.log1p(-nuc).imag
+            Om = TWO_PI * Wc / (TWO_PI * k + arg)
+            V, om = Om * r / KMH, Wc / Om
+            if not vmin * (1 - 1e-3) < V < vmax * (1 + 1e-3):
+                continue
+            ref = nuc
+
+            def resid(o, v, ref=ref):
+                """log1p(-nu) - 2*pi*j*(omega - k) of the eigenvalue nearest ref."""
+                w = _eig(sysm.N(np.array([1j * o]), np.array([v * KMH / r])))[0][0]
+                nj = w[np.argmin(np.abs(w - ref))]
+                return np.log1p(-nj) - TWO_PI * 1j * (o - k), nj
+
+            for _ in range(PATCH_NEWTON_STEPS):
+                r0, ref = resid(om, V)
+                hw, hv = 1e-7, 1e-7 * V
+                jw = (resid(om + hw, V, ref)[0] - r0) / hw
+                jv = (resid(om, V + hv, ref)[0] - r0) / hv
+                det = jw.real * jv.imag - jv.real * jw.imag
+                d_om = (r0.real * jv.imag - jv.real * r0.imag) / det
+                d_v = (jw.real * r0.imag - r0.real * jw.imag) / det
+                om, V = om - d_om, V - d_v
+                if abs(d_v) <= 1e-12 * abs(V):
+                    break
+            if vmin < V < vmax and np.isfinite(V):
+                # the branch index at the edge: the point-contact grid's branch nearest ref/F^2
+                i = np.clip(np.searchsorted(br.W, om * V * KMH / r), 0, br.W.size - 1)
+                jj = int(np.argmin(np.abs(br.nu[i] * np.mean(P ** 2) - ref)))
+                edges[(k, jj)].append(float(V))
+
+
 def track_bands(sysm: TrackSystem, vmin: float, vmax: float, kmax: int, curve_points: int = 60):
     """Every (k, branch) band of a point-contact several-track model in (vmin, vmax) [km/h].
 
@@ -468,7 +528,9 @@ def track_bands(sysm: TrackSystem, vmin: float, vmax: float, kmax: int, curve_po
     W, nu, cross = branch_crossings(sysm, w_lo, w_hi)
     br = _Branches(sysm, W, nu)
     edges = {(k, j): [] for k in range(1, kmax + 1) for j in range(m)}
-    for Wc, j, nuc in cross:
+    if sysm.has_patch:
+        _patch_edges(sysm, br, edges, w_lo, w_hi, vmin, vmax, kmax)
+    for Wc, j, nuc in ([] if sysm.has_patch else cross):
         arg = np.log1p(-nuc).imag
         for k in range(1, kmax + 1):
             Om = TWO_PI * Wc / (TWO_PI * k + arg)
@@ -566,9 +628,6 @@ def track_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 15,
     if not model.equal_radii:
         from .tracks_unequal import unequal_map
         return unequal_map(model, vmin, vmax, dv=dv, kmax=kmax, progress=progress)
-    if np.any(model.patch_length > 0):
-        raise ParameterError("patch_length: the several-track band search takes point contacts "
-                             "(patch_length = 0); the roots (stability.tracks_roots) take patches")
     sysm = TrackSystem(model)
     V = speed_grid(float(vmin), float(vmax), float(dv))
     parts = []

@@ -379,13 +379,16 @@ def mode_label(phase_deg, ratio=None) -> str:
     -------
     str
         "aligned", "staggered" or "diagonal (x deg)" with the largest phase of the
-        other tracks, each judged within MODE_ALIGNED_DEG (10 deg); or "track i alone".
+        other tracks (those moving at least MODE_ALONE of the largest), each judged within
+        MODE_ALIGNED_DEG (10 deg); or "track i alone".
     """
     ph = [((p + 180.0) % 360.0) - 180.0 for p in list(phase_deg)[1:]]
     if ratio is not None:
         big = [i for i, q in enumerate(ratio) if q >= MODE_ALONE * max(ratio)]
         if len(big) == 1:                # one track carries the mode, the others barely move
             return f"track {big[0] + 1} alone"
+        if 0 in big:                     # tracks that barely move have no phase to speak of
+            ph = [p for i, p in enumerate(ph, start=1) if i in big] or ph
     if all(abs(p) < MODE_ALIGNED_DEG for p in ph):
         return "aligned"
     if all(abs(abs(p) - 180.0) < MODE_ALIGNED_DEG for p in ph):
@@ -520,7 +523,12 @@ def strip_counts(sysm: TrackSystem, Om: np.ndarray, k: np.ndarray) -> tuple:
     """
     m = sysm.m
     k = k.astype(float)
-    B0, _ = sysm.bounds(Om, -STRIP_SIGMA_CAP, np.inf, k - 0.5, k + 0.5)
+    # sup ||N|| over the box [-cap, cap] x strip bounds K's part over the whole half strip right of
+    # -cap too (the poles lie left of it); a patch's cosh^2(phi*sigma) grows slower than
+    # e^(2*pi*sigma) (phi < pi/4), so no root lies right of sigma_R = c*B/(2*pi) < cap either
+    B0, _ = sysm.bounds(Om, -STRIP_SIGMA_CAP, STRIP_SIGMA_CAP, k - 0.5, k + 0.5)
+    touch = sysm._dist(-STRIP_SIGMA_CAP * Om, np.full(k.shape, np.inf), Om * (k - 0.5), Om * (k + 0.5))
+    B0 = np.where(np.all(touch > 0, axis=-1), B0, np.inf)      # a pole in the half strip: no bound
     N0 = sysm.N(1j * k, Om)
     w, V, U = _eig(N0)
     dj = np.log1p(-w) / TWO_PI
@@ -537,7 +545,7 @@ def strip_counts(sysm: TrackSystem, Om: np.ndarray, k: np.ndarray) -> tuple:
         for a_, zm in ((aR, np.exp(-TWO_PI * sR)), (aL, np.exp(-TWO_PI * sL)), (aTB, np.exp(-TWO_PI * sL))):
             q = np.maximum(q, np.where(np.min(a_, 1) > 0, zm * (B0 + n0) * cond / np.min(a_, 1), np.inf))
     inside = (dj.real > sL[:, None]) & (dj.real < sR[:, None])
-    quick = np.isfinite(sR) & (sR < 0.05) & (q < ROUCHE_MARGIN * (2.0 ** (1.0 / m) - 1.0))
+    quick = np.isfinite(sR) & (sR < STRIP_SIGMA_CAP) & (q < ROUCHE_MARGIN * (2.0 ** (1.0 / m) - 1.0))
     count = np.where(quick, inside.sum(axis=1), -1)
     rest = np.flatnonzero(~quick & np.isfinite(B0))
     if rest.size:
@@ -553,7 +561,7 @@ def _strip_pieces(sysm, Om, k, B0, N0, w, V, U):
     sL = -np.minimum(sR, STRIP_SIGMA_CAP)
     dj = np.log1p(-w) / TWO_PI
     n0 = _norm2_bound(N0)
-    okall = np.isfinite(sR) & (sR < 0.05)
+    okall = np.isfinite(sR) & (sR < STRIP_SIGMA_CAP)
     # pieces of the vertical edges at sL and sR: t = Im s - k at tau*(0, 1, 2, 4, 8, 64, ...) up to 1/2
     tau = np.maximum(sR, 1e-15) / 4.0
     tmin = float(np.min(tau[okall])) if okall.any() else 0.1

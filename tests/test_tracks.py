@@ -385,3 +385,15 @@ def test_chart_of_a_track_parameter(tmp_path):
     assert d["parameter"] == "mode_f_3" and len(d["slices"]) == 2 and d["slices"][0]["bands"]
     assert main(["--preset", "two-rib-tyre", "--vary", "rib_split", "--range", "0", "1",
                  "--out", str(tmp_path / "x.png")]) == 2
+
+
+def test_patches_on_both_ribs_give_the_tyre_with_its_patch():
+    from stability.sweep import stability_map
+    tm = stability_map(two_rib_tyre(patch_length=0.12), 30, 130, dv=2.0, kmax=12)
+    ref = stability_map(load_preset("thesis-tyre").replace(patch_length=0.12), 30, 130, dv=2.0, kmax=12)
+    assert tm.converged and ref.bands
+    aligned = [b for b in tm.bands if b.mode["label"] == "aligned"]
+    assert [b.k for b in aligned] == [b.k for b in ref.bands]
+    for a, b in zip(aligned, ref.bands):
+        assert abs(a.v_from - b.v_from) < 1e-7 and abs(a.v_to - b.v_to) < 1e-7
+        assert a.max_growth_per_rev == pytest.approx(b.max_growth_per_rev, rel=1e-6)
