@@ -477,7 +477,17 @@ def _patch_edges(sysm, br, edges, w_lo, w_hi, vmin, vmax, kmax):
             ref = nuc
 
             def resid(o, v, ref=ref):
-                """log1p(-nu) - 2*pi*j*(omega - k) of the eigenvalue nearest ref."""
+                """log1p(-nu) - 2*pi*j*(omega - k) of the eigenvalue nearest ref.
+
+                Parameters
+                ----------
+                o : float
+                    Im s of the root on the axis [1/rad].
+                v : float
+                    Speed [km/h].
+                ref : complex
+                    The branch's eigenvalue of N last seen.
+                """
                 w = _eig(sysm.N(np.array([1j * o]), np.array([v * KMH / r])))[0][0]
                 nj = w[np.argmin(np.abs(w - ref))]
                 return np.log1p(-nj) - TWO_PI * 1j * (o - k), nj
