@@ -39,6 +39,10 @@ COST_PER_REVOLUTION_S = 2e-5
 #: Continuation of one spot number's boundary curves in a chart [s] (measured
 #: about 0.45 s per k for the thesis tyre's kb chart).
 COST_PER_TRACED_K_S = 0.8
+#: Cost of one chain root of one track at one speed in a several-track map [s], bands included:
+#: measured 1e-4 (equal radii, the wheelset, 301 speeds x 41 x 2) and 2e-3 (unequal radii,
+#: bisected edges) on the 2-core machine under load.
+COST_PER_TRACK_ROOT_S = {"equal": 1e-4, "unequal": 2e-3}
 #: Memory a command may allocate for its result arrays without --force [bytes].
 MEMORY_BUDGET_BYTES = 2e9
 #: Highest spot number a sweep command accepts [-] (--kmax): the commands' limit,

@@ -3,8 +3,8 @@ from __future__ import annotations
 
 import sys
 
-from .common import (OneLineParser, add_model_arguments, add_progress_arguments, check_sweep,
-                     model_from_arguments, progress_choice, run)
+from .common import (COST_PER_TRACK_ROOT_S, OneLineParser, add_model_arguments, add_progress_arguments,
+                     check_sweep, check_work, model_from_arguments, progress_choice, run, sweep_speeds)
 
 PROG = "stability-map"
 
@@ -40,6 +40,11 @@ def _main(argv) -> int:
     from ..sweep import stability_map
 
     model = model_from_arguments(args)
+    if hasattr(model, "radii"):                 # several tracks: their own cost per root
+        n = sweep_speeds(args.vmin, args.vmax, args.dv)
+        cost = COST_PER_TRACK_ROOT_S["equal" if model.equal_radii else "unequal"]
+        check_work(n * (args.kmax + 1) * model.m * cost, f"--dv {args.dv:g} with --kmax {args.kmax}",
+                   f"{n:.0f} speeds x {args.kmax + 1} strips x {model.m} tracks", args.force)
     check_outputs(args.out, args.json)
     result = stability_map(model, args.vmin, args.vmax, dv=args.dv, kmax=args.kmax,
                            progress=progress_choice(args))
