@@ -4,7 +4,7 @@ from __future__ import annotations
 import math
 import sys
 
-from .common import (one_track_only, COST_PER_SPEED_ROOT_S, OneLineParser, add_model_arguments, check_speed,
+from .common import (COST_PER_SPEED_ROOT_S, OneLineParser, add_model_arguments, check_speed,
                      check_work, model_from_arguments, run)
 
 PROG = "stability-locus"
@@ -67,7 +67,8 @@ def _main(argv) -> int:
     from ..output import OutputSet, check_outputs
 
     model = model_from_arguments(args)
-    one_track_only(model, PROG)
+    if hasattr(model, "radii"):                 # several wear tracks (MODEL.md section 14)
+        return _tracks(args, model)
     check_outputs(args.out, args.json)
     w = args.omega_max if args.omega_max is not None else DEFAULT_OMEGA_MAX[model.kind]
     points = 8001 + POINTS_PER_SPOT * w
@@ -89,6 +90,37 @@ def _main(argv) -> int:
     if not loc.converged:
         why = loc.message.splitlines()[0] if loc.message else "not converged"
         sys.stderr.write(f"{PROG}: warning: {why}\n")
+        return 3
+    return 0
+
+
+def _tracks(args, model) -> int:
+    """stability-locus of a several-track model: the winding of det Z against the certified roots."""
+    from ..output import OutputSet, check_outputs
+    from ..tracks_locus import track_locus
+    from ..tracks_roots import track_roots
+    from ..tracks_unequal import unequal_roots
+    check_outputs(args.out, args.json)
+    w = args.omega_max if args.omega_max is not None else 15.5
+    check_work(w * model.m * 0.05 + 1.0, f"--omega-max {w:g}", f"{w:g} strips x {model.m} tracks", args.force)
+    loc = track_locus(model, args.speed, omega_max=w)
+    roots = (track_roots if model.equal_radii else unequal_roots)(model, [args.speed], int(loc.omega_max))
+    total = int(2 * roots.rhp_upper[0] + roots.rhp_real[0])
+    data = loc.to_json()
+    data["rhp_total_roots"] = total
+    out = OutputSet()
+    out.plot(loc, args.out)
+    if args.json is not None:
+        out.json(data, args.json)
+    out.commit()
+    if args.json is None:
+        print(f"{model.kind} model '{model.name}' at {args.speed:g} km/h, contour |Im s| < "
+              f"{loc.omega_max:g}: winding {loc.winding}; certified roots with Re s > 0: {total}; "
+              f"{loc.s.size} points")
+        print(f"figure: {args.out}")
+    if loc.winding != total:
+        sys.stderr.write(f"{PROG}: warning: the winding {loc.winding} and the certified roots ({total}) "
+                         "disagree\n")
         return 3
     return 0
 
