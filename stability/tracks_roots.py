@@ -51,6 +51,7 @@ __all__ = ["TrackSystem", "TrackRoots", "track_roots", "branch_roots", "mode_of"
 TWO_PI = 2.0 * math.pi
 NEWTON_STEPS = 40
 NEWTON_RTOL = 1e-14           # |step| below this times |delta| (+ 1e-300): converged
+DEGENERATE_RTOL = 1e-10       # 2 x 2: |nu_1 - nu_2| below this times |tr N|: a double eigenvalue
 ROUCHE_MARGIN = 0.9           # q must stay below this fraction of 2^(1/m) - 1
 STRIP_C = 4.0                 # sigma_R = STRIP_C*B/(2*pi): margin of the strip rectangle (pieces)
 STRIP_C_QUICK = 20.0          # ... of the quick test (whole edges at once)
@@ -311,7 +312,9 @@ def branch_roots(sysm: TrackSystem, Omega: ArrayLike, k: ArrayLike, nu0: ArrayLi
             nj = np.where(np.abs(big - nu[act]) <= np.abs(small - nu[act]), big, small)
             dtr = dN[:, 0, 0] + dN[:, 1, 1]
             ddet = dN[:, 0, 0] * d + a * dN[:, 1, 1] - dN[:, 0, 1] * c - b * dN[:, 1, 0]
-            dnu = (nj * dtr - ddet) / (2 * nj - tr)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                dnu = (nj * dtr - ddet) / (2 * nj - tr)
+            degen = np.abs(sq) <= DEGENERATE_RTOL * np.abs(tr)
         else:
             w, V, U = _eig(N)
             j = np.argmin(np.abs(w - nu[act, None]), axis=1)
@@ -320,7 +323,18 @@ def branch_roots(sysm: TrackSystem, Omega: ArrayLike, k: ArrayLike, nu0: ArrayLi
             dnu = np.einsum("pi,pij,pj->p", U[rows, j, :], dN, V[rows, :, j])
         h = TWO_PI * delta[act] - np.log1p(-nj)
         dh = TWO_PI + dnu / (1.0 - nj)
-        step = h / dh
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step = h / dh
+        if m == 2 and degen.any():     # a double eigenvalue: Newton on det Z with multiplicity 2
+            e = np.expm1(TWO_PI * delta[act][degen])
+            Z = N[degen] + e[:, None, None] * np.eye(2)
+            dZ = dN[degen] + (TWO_PI * (1 + e))[:, None, None] * np.eye(2)
+            f = Z[:, 0, 0] * Z[:, 1, 1] - Z[:, 0, 1] * Z[:, 1, 0]
+            df = (dZ[:, 0, 0] * Z[:, 1, 1] + Z[:, 0, 0] * dZ[:, 1, 1] - dZ[:, 0, 1] * Z[:, 1, 0]
+                  - Z[:, 0, 1] * dZ[:, 1, 0])
+            with np.errstate(divide="ignore", invalid="ignore"):
+                q = 2.0 * f / df
+            step[degen] = np.where(np.isfinite(q), q, 0.0)      # 0/0 on the double root itself
         delta[act] -= step
         nu[act] = nj
         small = np.abs(step) <= NEWTON_RTOL * np.abs(delta[act]) + 1e-300
@@ -793,12 +807,8 @@ def track_roots(model, speed: ArrayLike, kmax: int = 15, count: bool = True,
     kk = np.tile(np.arange(nk, dtype=float), V.size)
     nu0 = first_order_nu(sysm, Om, kk)                                # (P, m)
     delta, nu, vec, conv = branch_roots(sysm, Om[:, None], kk[:, None], nu0)
-    # two branches that converged to one root: not two roots
-    for i in range(m):
-        for j in range(i + 1, m):
-            same = conv[:, i] & conv[:, j] & (np.abs(delta[:, i] - delta[:, j])
-                                              <= 1e-12 * (np.abs(delta[:, i]) + 1e-300))
-            conv[same, j] = False
+    # two branches on one point (a double root, or one root found twice): only the cluster
+    # disc below can certify them, and only if it proves two zeros inside
     radius, cert, cluster = _certify_roots(sysm, Om, kk, delta, conv)
     P = Om.size
     if count:

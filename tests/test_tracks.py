@@ -415,3 +415,22 @@ def test_locus_winding_counts_the_certified_roots(tmp_path):
                  str(tmp_path / "l.png")]) == 0
     d = json.loads(out.read_text())
     assert d["winding"] == d["rhp_total_roots"] == 2
+
+
+def test_two_identical_uncoupled_tracks_are_clusters_never_one_root():
+    from stability.roots import find_roots
+    from stability.sweep import stability_map
+    from stability.tracks_roots import track_roots
+    mb, cb, cr, kb = 4.6, 0.941e6, 0.299e6, 147.0
+    num, den = [cr * mb, cr * kb, cr * cb], [mb, kb, cb + cr]
+    tyre = load_preset("thesis-tyre")
+    m = MultiTrackModel.from_coefficients([[num, [0.0]], [[0.0], num]], [[den, [1.0]], [[1.0], den]],
+                                          radius=0.3, kappa=float(tyre.kappa))
+    r = track_roots(m, [100.0, 108.64], 15)        # K = K_tyre*I: every root is double
+    assert r.complete and r.certified.all() and r.cluster.all() and (r.counts == 2).all()
+    ref = find_roots(tyre, [100.0, 108.64], kmax=15)
+    for j in range(2):
+        assert np.max(np.abs(r.roots[:, 1:, j] - ref.chain[:, 1:])) < 1e-15
+    assert (r.rhp_upper == 2 * ref.rhp_upper).all()
+    tm = stability_map(m, 40, 130, dv=2.0, kmax=10)
+    assert tm.converged and len(tm.bands) == 2 * len(stability_map(tyre, 40, 130, dv=2.0, kmax=10).bands)
