@@ -160,6 +160,9 @@ def model_from_arguments(args: argparse.Namespace):
         raise ParameterError(f"--model {args.model} disagrees with the parameter set "
                              f"'{model.name}', which is a {model.kind} set")
     tir = getattr(args, "tir", None)
+    if tir and hasattr(model, "radii"):
+        raise ParameterError(f"--tir applies to one-track tyre sets; '{model.name}' is a {model.kind} "
+                             "model (set its parameters with --set)")
     if tir:
         from ..tir import load_tir
         model = load_tir(tir, base=model, fn=args.tir_fn, speed=args.tir_speed).model
