@@ -49,11 +49,14 @@ class TrackBand(Band):
         first) and ``label`` (aligned, staggered, diagonal (x deg)).
     s_peak : complex
         The root at the peak [1/rad] (Im s: spots on track 1).
+    spots : tuple of float
+        Each track's own number of waves per revolution at the peak, Im(s)*r_i/r_1.
     """
 
     branch_index: int = 1
     mode: dict = field(default_factory=dict)
     s_peak: complex = complex("nan")
+    spots: tuple = ()
 
     def as_dict(self) -> dict:
         """The band as JSON: speeds [km/h], growth per revolution [-], branch, mode.
@@ -67,6 +70,7 @@ class TrackBand(Band):
         out["mode"] = {"ratio": self.mode["ratio"], "phase_deg": self.mode["phase_deg"],
                        "label": self.mode["label"]}
         out["s_peak"] = [float(self.s_peak.real), float(self.s_peak.imag)]
+        out["spots_per_track"] = [float(x) for x in self.spots]
         return out
 
 
@@ -595,7 +599,8 @@ def track_bands(sysm: TrackSystem, vmin: float, vmax: float, kmax: int, curve_po
         bands.append(TrackBand(k=int(k), v_from=float(a), v_to=float(b), open_from=bool(of), open_to=bool(ot),
                                max_growth_per_rev=float(np.expm1(TWO_PI * rp)), v_max_growth=float(vpk[n]),
                                max_re=rp, branch=f"branch {j + 1}", branch_index=int(j) + 1,
-                               mode=mode_of(v_pk[n]), s_peak=complex(s_pk[n])))
+                               mode=mode_of(v_pk[n]), s_peak=complex(s_pk[n]),
+                               spots=tuple([float(s_pk[n].imag)] * m)))
     tc = np.linspace(0.0, 1.0, curve_points)
     Vc = ba[:, None] + (bb - ba)[:, None] * tc[None, :]
     sc = br.root(Vc, bk[:, None], bj[:, None])[0]

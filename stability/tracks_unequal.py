@@ -445,7 +445,8 @@ def unequal_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 15
                 k=k1, v_from=float(a_), v_to=float(b2), open_from=bool(of), open_to=bool(ot),
                 max_growth_per_rev=float(np.expm1(TWO_PI * sp[n].real)), v_max_growth=float(vp[n]),
                 max_re=float(sp[n].real), branch=f"track {tr + 1}", branch_index=tr + 1,
-                mode=mode_of(rp.modes[n, col]), s_peak=complex(sp[n])))
+                mode=mode_of(rp.modes[n, col]), s_peak=complex(sp[n]),
+                spots=tuple(float(x) for x in sp[n].imag * model.rho)))
             curves.setdefault((k1, tr), []).append(
                 (samp[n], np.expm1(TWO_PI * np.maximum(np.nan_to_num(sv[n].real), 0)), sv[n].imag))
     bands.sort(key=lambda b: (b.k, b.v_from, b.branch_index))

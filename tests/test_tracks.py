@@ -282,6 +282,7 @@ def test_asymmetric_ribs_give_diagonal_modes_and_the_cli(tmp_path):
                  "--out", str(tmp_path / "m.png"), "--quiet"]) == 0
     d = json.loads(out.read_text())
     assert d["tracks"] == 2 and d["bands"] and all(len(b["mode"]["phase_deg"]) == 2 for b in d["bands"])
+    assert all(b["spots_per_track"][0] == b["spots_per_track"][1] == b["s_peak"][1] for b in d["bands"])
     assert {b["branch"] for b in d["bands"]} == {1, 2}
     assert main(["--preset", "two-rib-tyre", "--set", "rib_split=1", "--out", str(tmp_path / "x.png")]) == 2
     assert not (tmp_path / "x.png").exists()
