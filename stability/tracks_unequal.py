@@ -153,6 +153,72 @@ class UnequalRoots:
         return np.expm1(TWO_PI * self.roots.real)
 
 
+class _Groups:
+    """Groups of close zeros of g0 (coupled tracks) and the linearised start of each root."""
+
+    def __init__(self, b0):
+        self.b0 = b0
+        nz = b0.size
+        g = np.zeros(nz, int)
+        for i in range(1, nz):
+            g[i] = g[i - 1] + (b0[i] - b0[i - 1] > GROUP)
+        self.group = g
+        ng = g[-1] + 1 if nz else 0
+        self.size = np.bincount(g, minlength=ng)
+        self.centre = np.bincount(g, weights=b0, minlength=ng) / np.maximum(self.size, 1)
+        first = np.concatenate([[0], np.cumsum(self.size)[:-1]])
+        self.rank = np.arange(nz) - first[g]                # place in its group, by Im
+
+    def starts(self, sysm, rho, Om, zi):
+        """delta0 of the roots from zeros zi: c + eig(-Lambda^-1 Z(c)), the group's nearest-0 ones by Im.
+
+        Parameters
+        ----------
+        sysm : TrackSystem
+        rho : np.ndarray
+            Radius ratios.
+        Om : np.ndarray
+            Rotation speeds [rad/s], one per root.
+        zi : np.ndarray int
+            The zero of g0 each root starts from.
+
+        Returns
+        -------
+        np.ndarray complex
+            delta0 relative to j*b0[zi].
+        """
+        g = self.group[zi]
+        c = self.centre[g]
+        Z, lam, _ = _Z(sysm, c, np.zeros(c.size, complex), Om, rho)
+        phi = _eig(-Z / lam[..., :, None])[0]
+        sel = np.take_along_axis(phi, np.argsort(np.abs(phi), axis=1), axis=1)
+        key = np.where(np.arange(phi.shape[1])[None, :] < self.size[g][:, None], sel.imag, np.inf)
+        ranked = np.take_along_axis(sel, np.argsort(key, axis=1), axis=1)
+        pick = ranked[np.arange(zi.size), np.minimum(self.rank[zi], phi.shape[1] - 1)]
+        return pick + 1j * (c - self.b0[zi])
+
+
+def _column_roots(model, sysm, V, cols, kmax):
+    """The roots of chain columns ``cols`` only, at speeds V (one column each), and their certificates."""
+    rho = model.rho
+    b0, _, _ = chain_starts(rho, int(kmax))
+    Om = np.asarray(V, float) * KMH / sysm.r
+    d0 = _Groups(b0).starts(sysm, rho, Om, cols)
+    b = b0[cols]
+    d, conv = _newton(sysm, b, d0, Om, rho)
+    cert = np.zeros(d.size, bool)
+    for frac in (1.0, 0.1, 0.01):
+        need = conv & ~cert
+        if not need.any():
+            break
+        rad = np.minimum(0.5 * np.abs(d.real), DISC_MAX) * frac
+        need &= rad > AXIS_ABS * (1 + np.abs(b + d.imag))
+        p = np.flatnonzero(need)
+        if p.size:
+            cert[p[_disc_test(sysm, b[p], d[p], Om[p], rho, rad[p]) == 1]] = True
+    return 1j * b + d, cert
+
+
 def _newton(sysm, b, d, Om, rho):
     """s = j*b + d <- s + phi(s), phi the eigenvalue of -Lambda^-1 Z nearest 0 (vectorised)."""
     d = d.astype(complex).copy()
@@ -241,25 +307,10 @@ def unequal_roots(model, speed: ArrayLike, kmax: int = 15, sysm: TrackSystem | N
     Omv = V * KMH / sysm.r
     b0, track, n_own = chain_starts(rho, int(kmax))
     nz = b0.size
-    # groups of close zeros: linearise at the group's centre, one start per member
-    group = np.zeros(nz, int)
-    for i in range(1, nz):
-        group[i] = group[i - 1] + (b0[i] - b0[i - 1] > GROUP)
+    groups = _Groups(b0)
     Om = np.repeat(Omv, nz)
     bb = np.tile(b0, V.size)
-    d0 = np.zeros(bb.size, complex)
-    for g in np.unique(group):
-        idx = np.flatnonzero(group == g)
-        c = b0[idx].mean()
-        cc = np.full(V.size, c)
-        Z, lam, _ = _Z(sysm, cc, np.zeros(V.size, complex), Omv, rho)
-        phi = np.sort_complex(_eig(-Z / lam[..., :, None])[0])
-        order = np.argsort(np.abs(phi), axis=1)[:, :idx.size]
-        pick = np.take_along_axis(phi, order, axis=1)                 # (nV, g) nearest 0
-        pick = pick[np.arange(V.size)[:, None], np.argsort(pick.imag, axis=1)]
-        for jj, zi in enumerate(idx):                                  # by Im, as the zeros
-            cols = np.arange(V.size) * nz + zi
-            d0[cols] = pick[:, jj] + 1j * (c - b0[zi])
+    d0 = groups.starts(sysm, rho, Om, np.tile(np.arange(nz), V.size))
     d, conv = _newton(sysm, bb, d0, Om, rho)
     d = d.reshape(V.size, nz)
     conv = conv.reshape(V.size, nz)
@@ -391,11 +442,14 @@ def unequal_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 15
     ci, vi = np.array(ci, int), np.array(vi, int)
     a, b_ = V[vi].astype(float), V[vi + 1].astype(float)
     ua = u[vi, ci]
-    while a.size and np.any(b_ - a > EDGE_XTOL):
+    live = b_ - a > EDGE_XTOL
+    while np.any(live):
         mid = 0.5 * (a + b_)
-        sm, _ = _roots_at(model, sysm, mid, ci, kmax)
-        same = (sm.real > 0) == ua
-        a, b_ = np.where(same, mid, a), np.where(same, b_, mid)
+        sm, _ = _column_roots(model, sysm, mid, ci, kmax)
+        same = (sm.real > 0) == ua          # Newton's sign (certified away from the edge)
+        a = np.where(live & same, mid, a)
+        b_ = np.where(live & ~same, mid, b_)
+        live &= np.isfinite(sm) & (b_ - a > EDGE_XTOL)
     edge = 0.5 * (a + b_)
     runs = []
     for col in cols:
@@ -416,13 +470,13 @@ def unequal_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 15
         rb = np.array([x[2] for x in runs], float)
         t = np.linspace(0.0, 1.0, PEAK_SAMPLES)
         samp = ra[:, None] + (rb - ra)[:, None] * t[None, :]
-        sv, _ = _roots_at(model, sysm, samp.ravel(), np.repeat(rc, t.size), kmax)
+        sv, _ = _column_roots(model, sysm, samp.ravel(), np.repeat(rc, t.size), kmax)
         sv = sv.reshape(samp.shape)
         i = np.nanargmax(np.nan_to_num(sv.real, nan=-np.inf), axis=1)
         rows = np.arange(len(runs))
         lo_ = samp[rows, np.maximum(i - 1, 0)]
         hi_ = samp[rows, np.minimum(i + 1, t.size - 1)]
-        f = lambda x: np.nan_to_num(_roots_at(model, sysm, x, rc, kmax)[0].real, nan=-np.inf)
+        f = lambda x: np.nan_to_num(_column_roots(model, sysm, x, rc, kmax)[0].real, nan=-np.inf)
         c = hi_ - INV_PHI * (hi_ - lo_)
         d = lo_ + INV_PHI * (hi_ - lo_)
         fc, fd = f(c), f(d)
