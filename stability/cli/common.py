@@ -40,9 +40,9 @@ COST_PER_REVOLUTION_S = 2e-5
 #: about 0.45 s per k for the thesis tyre's kb chart).
 COST_PER_TRACED_K_S = 0.8
 #: Cost of one chain root of one track at one speed in a several-track map [s], bands included:
-#: measured 1e-4 (equal radii, the wheelset, 301 speeds x 41 x 2) and 2e-3 (unequal radii,
+#: measured 1e-4 (equal radii, the wheelset, 301 speeds x 41 x 2) and 1.7e-4 (unequal radii,
 #: bisected edges) on the 2-core machine under load.
-COST_PER_TRACK_ROOT_S = {"equal": 1e-4, "unequal": 2e-3}
+COST_PER_TRACK_ROOT_S = {"equal": 1e-4, "unequal": 3e-4}
 #: Memory a command may allocate for its result arrays without --force [bytes].
 MEMORY_BUDGET_BYTES = 2e9
 #: Highest spot number a sweep command accepts [-] (--kmax): the commands' limit,
