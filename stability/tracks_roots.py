@@ -26,10 +26,12 @@ small kappa), plus roots near the poles of K.
 * **Counts.**  Per strip, Rouche against g0(s) = det(I - e^(-2*pi*s)*M(j*k)) (m known zeros)
   on the rectangle [sigma_L, sigma_R] x [k - 1/2, k + 1/2], the boundary cut into pieces
   with Lipschitz bounds; sigma_R = c*B/(2*pi) lies right of every root
-  (e^(2*pi*Re s) = |lambda(M(s))| <= 1 + ||N(s)|| <= 1 + B).  Where it is not conclusive the
-  strip is counted by the argument principle of the general engine
-  (:func:`stability.delay.count_rectangles`) on the same determinant written as a
-  :class:`~stability.delay.DelayProblem`.
+  (e^(2*pi*Re s) = |lambda(M(s))| <= 1 + ||N(s)|| <= 1 + B); a quick test takes each whole
+  edge at once, the pieces are cut only where it is not conclusive.  Where neither proves
+  the count (a pole of K at or next to the strip, a defective A without partial
+  fractions) the speed is reported failed.  :func:`delay_problem` writes the same
+  determinant as a :class:`~stability.delay.DelayProblem` for the general engine (the
+  tests' independent reference).
 
 All arrays are vectorised over speeds and spot numbers.
 """
