@@ -712,7 +712,7 @@ class MultiTrackModel(TracksModel):
         A, B, C, D : array_like
             n x n, n x m, m x n, m x m; w (m,) contact heights [m], f (m,) forces [N].
         **parameters
-            radius [m] (required: one or one per track), kappa [m/N] or the wear-law
+            radius (or radii) [m] (required: one or one per track), kappa [m/N] or the wear-law
             parameters (Fn0 [N], nu [m/N], n, alpha, gamma [deg], wear_law, ...),
             patch_length [m], patch_pressure, mf, name.
 
@@ -725,6 +725,10 @@ class MultiTrackModel(TracksModel):
         ParameterError
             Non-square or unstable K, m = 1, parameters of the wrong length or range.
         """
+        if "radii" in parameters:                   # the interface's name for the same list
+            if "radius" in parameters:
+                raise ParameterError("give the track radii as 'radius' or 'radii', not both")
+            parameters["radius"] = parameters.pop("radii")
         if "radius" not in parameters:
             raise ParameterError("a multi-track model needs its track radii 'radius' [m]")
         if "kappa" in parameters:

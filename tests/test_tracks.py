@@ -73,7 +73,7 @@ def test_multi_track_from_control_and_coefficients():
     np.testing.assert_allclose(a.K(lam), ref, rtol=1e-12)
     np.testing.assert_allclose(b.K(lam), ref, rtol=1e-12)
     ss = control.ss(*railway_wheelset().state_space())
-    c = MultiTrackModel.from_control(ss, radius=0.46, kappa=4e-16)
+    c = MultiTrackModel.from_control(ss, radii=[0.46, 0.46], kappa=4e-16)
     np.testing.assert_allclose(c.K(lam), railway_wheelset().K(lam), rtol=1e-12)
     assert c.m == 2 and c.wear_laws == ("veen", "veen")
     np.testing.assert_array_equal(c.uniform_wear_per_rev, [0.0, 0.0])
