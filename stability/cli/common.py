@@ -54,6 +54,10 @@ COST_PER_UNDAMPED_BAND_S = 1.0
 #: Continuation of one spot number's boundary curves in a chart [s] (measured
 #: about 0.45 s per k for the thesis tyre's kb chart).
 COST_PER_TRACED_K_S = 0.8
+#: Cost of one chain root of one track at one speed in a several-track map [s], bands included:
+#: measured 1e-4 (equal radii, the wheelset, 301 speeds x 41 x 2) and 1.7e-4 (unequal radii,
+#: bisected edges) on the 2-core machine under load.
+COST_PER_TRACK_ROOT_S = {"equal": 1e-4, "unequal": 3e-4}
 #: Memory a command may allocate for its result arrays without --force [bytes].
 MEMORY_BUDGET_BYTES = 2e9
 
@@ -101,7 +105,8 @@ def add_model_arguments(p: argparse.ArgumentParser) -> None:
     p : argparse.ArgumentParser
         The command's parser; changed in place.
     """
-    p.add_argument("--model", choices=["tyre", "quarter-car"], default=None,
+    p.add_argument("--model", choices=["tyre", "quarter-car", "two-rib-tyre", "railway-wheelset"],
+                   default=None,
                    help="model (default tyre; implied by --preset/--params)")
     src = p.add_mutually_exclusive_group()
     src.add_argument("--params", metavar="FILE.toml", help="parameter file (TOML)")
@@ -168,6 +173,9 @@ def model_from_arguments(args: argparse.Namespace):
         raise ParameterError(f"--model {args.model} disagrees with the parameter set "
                              f"'{model.name}', which is a {model.kind} set")
     tir = getattr(args, "tir", None)
+    if tir and hasattr(model, "radii"):
+        raise ParameterError(f"--tir applies to one-track tyre sets; '{model.name}' is a {model.kind} "
+                             "model (set its parameters with --set)")
     if tir:
         from ..tir import load_tir
         model = load_tir(tir, base=model, fn=args.tir_fn, speed=args.tir_speed).model
@@ -183,6 +191,27 @@ def model_from_arguments(args: argparse.Namespace):
         model = model.replace(**changes)
     _ = model.cwear        # evaluate now so a bad parameter fails before any work
     return model
+
+
+def one_track_only(model, command: str) -> None:
+    """Refuse a several-track model (MODEL.md section 14) in a command that takes one track.
+
+    Parameters
+    ----------
+    model : object
+        The model of :func:`model_from_arguments`.
+    command : str
+        The command's name, for the message.
+
+    Raises
+    ------
+    ParameterError
+        For a several-track model (one line: which command takes it).
+    """
+    from ..errors import ParameterError
+    if hasattr(model, "radii"):
+        raise ParameterError(f"{command} takes one-track models; '{model.name}' is a {model.kind} model "
+                             f"with {model.m} wear tracks (stability-map takes it)")
 
 
 def add_progress_arguments(p: argparse.ArgumentParser) -> None:

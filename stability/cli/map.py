@@ -3,8 +3,8 @@ from __future__ import annotations
 
 import sys
 
-from .common import (OneLineParser, add_model_arguments, add_progress_arguments, check_sweep,
-                     model_from_arguments, progress_choice, run)
+from .common import (COST_PER_TRACK_ROOT_S, OneLineParser, add_model_arguments, add_progress_arguments,
+                     check_sweep, check_work, model_from_arguments, progress_choice, run, sweep_speeds)
 
 PROG = "stability-map"
 
@@ -40,8 +40,13 @@ def _main(argv) -> int:
     from ..sweep import stability_map
 
     model = model_from_arguments(args)
+    if hasattr(model, "radii"):                 # several tracks: their own cost per root
+        n = sweep_speeds(args.vmin, args.vmax, args.dv)
+        cost = COST_PER_TRACK_ROOT_S["equal" if model.equal_radii else "unequal"]
+        check_work(n * (args.kmax + 1) * model.m * cost, f"--dv {args.dv:g} with --kmax {args.kmax}",
+                   f"{n:.0f} speeds x {args.kmax + 1} strips x {model.m} tracks", args.force)
     check_outputs(args.out, args.json)
-    check_sweep(args, args.force, model=model)
+    check_sweep(args, args.force, model=None if hasattr(model, "radii") else model)
     result = stability_map(model, args.vmin, args.vmax, dv=args.dv, kmax=args.kmax,
                            progress=progress_choice(args))
     out = OutputSet()
@@ -50,7 +55,10 @@ def _main(argv) -> int:
         out.json(result.to_json(), args.json)
     out.commit()
     if args.json is None and not args.quiet:
-        print(f"{model.kind} model '{model.name}', Cwear = {float(model.cwear):.6g}, "
+        wear = (f"Cwear = {float(model.cwear):.6g}" if not hasattr(model, "radii") else
+                f"{model.m} tracks, r = {', '.join(f'{x:g}' for x in model.radii)} m, kappa = "
+                + ", ".join(f"{x:.4g}" for x in model.kappa) + " m/N")
+        print(f"{model.kind} model '{model.name}', {wear}, "
               f"{result.velocities.size} speeds {args.vmin:g}..{args.vmax:g} km/h, "
               f"k = 1..{args.kmax}")
         print(result.bands_table())
