@@ -27,6 +27,11 @@ fraction expansion of K itself,
 dFn = sum_i r_i*xi_i + D*w, discretised with the same exact first-order hold.  It
 needs distinct poles (a defective, repeated pole has no diagonal form): poles closer
 than ``POLE_SEPARATION_RTOL`` are refused as numerical trouble.
+
+A several-track model (MODEL.md section 14) gives its MIMO state space x' = A x + B w,
+f = C x + D w with m inputs (the contact heights) and m outputs (the contact forces):
+the same modal form with input weights b = V^-1 B (n x m) and output weights C V, the
+same exact first-order hold, one recursion per mode for all m inputs together.
 """
 from __future__ import annotations
 
@@ -118,6 +123,66 @@ def vehicle_modes(model):
     return p, np.ones(p.size, dtype=complex), r.astype(complex), float(D)
 
 
+#: A several-track model's state matrix whose eigenvector matrix is worse conditioned
+#: than this is treated as defective (no diagonal, modal form).
+MODES_CONDITION_MAX = 1e8
+
+
+def is_multitrack(model) -> bool:
+    """True for a several-track model (MODEL.md section 14: ``radii`` and ``state_space()``).
+
+    Parameters
+    ----------
+    model : object
+        Any model.
+
+    Returns
+    -------
+    bool
+    """
+    return hasattr(model, "radii") and callable(getattr(model, "state_space", None))
+
+
+def track_modes(model):
+    """Modal form of a several-track model's mechanics (MODEL.md section 14).
+
+    ``model.state_space()`` gives x' = A x + B w, f = C x + D w (w the m contact
+    heights [m], f the m contact-force variations [N]); with A = V diag(lambda) V^-1
+    each mode obeys xi' = lambda*xi + (V^-1 B) w and f = (C V) xi + D w.
+
+    Parameters
+    ----------
+    model : several-track model
+        Exposes ``state_space()`` -> (A, B, C, D).
+
+    Returns
+    -------
+    lam : ndarray complex (n,)
+        Eigenvalues of A [1/s].
+    b : ndarray complex (n, m)
+        Input weights of the modes [1/s per m].
+    c : ndarray complex (m, n)
+        Output weights [N per modal unit].
+    D : ndarray (m, m)
+        Feedthrough [N/m] (K at infinite frequency).
+
+    Raises
+    ------
+    ConvergenceError
+        If A is defective (its eigenvector matrix has condition above
+        ``MODES_CONDITION_MAX``: repeated modes without a diagonal form).
+    """
+    A, B, C, D = (np.atleast_2d(np.asarray(a, dtype=float)) for a in model.state_space())
+    lam, V = np.linalg.eig(A)
+    cond = np.linalg.cond(V)
+    if not np.isfinite(cond) or cond > MODES_CONDITION_MAX:
+        raise ConvergenceError(
+            f"the several-track model's state matrix is defective (eigenvector condition "
+            f"{cond:.3g}): the modal simulator needs distinct modes; separate them slightly")
+    b = np.linalg.solve(V, B.astype(complex))
+    return lam, b, C @ V, D
+
+
 def _phi(x):
     """phi1, phi2 of the first-order hold for x = lambda*h (complex array)."""
     small = np.abs(x) < 1e-2
@@ -138,11 +203,11 @@ class ModalFilter:
     h: float
     lam: np.ndarray          # continuous eigenvalues [1/s] (Im >= 0 kept)
     E: np.ndarray
-    g0: np.ndarray           # weight of w[n]
-    g1: np.ndarray           # weight of w[n+1]
+    g0: np.ndarray           # (n_modes, n_inputs) weight of w[n]
+    g1: np.ndarray           # (n_modes, n_inputs) weight of w[n+1]
     Cm: np.ndarray           # (n_outputs, n_modes) output weights incl. the factor 2 / 1
     names: tuple
-    D: np.ndarray = None     # (n_outputs,) feedthrough of w (vehicle: K(inf)); None = 0
+    D: np.ndarray = None     # (n_outputs, n_inputs) feedthrough of w (K(inf)); None = 0
     _powers: dict = None     # block length -> (E^j, E^-(j+1)) per mode
 
     def _block_powers(self, N):
@@ -160,11 +225,17 @@ class ModalFilter:
 
     @classmethod
     def from_model(cls, model, h: float) -> "ModalFilter":
-        """Discretise the model's mechanics (:func:`state_space`) for step ``h``.
+        """Discretise the model's mechanics for step ``h``.
+
+        One-track models: the shipped tyre and quarter car by :func:`state_space`
+        (outputs the displacements), a vehicle by the partial fractions of its K
+        (:func:`vehicle_modes`, output dFn).  A several-track model (MODEL.md section 14)
+        by its MIMO state space ``model.state_space()`` (inputs the m contact heights,
+        outputs the m contact forces, feedthrough D), diagonalised (:func:`track_modes`).
 
         Parameters
         ----------
-        model : TyreModel or QuarterCarModel
+        model : TyreModel, QuarterCarModel, VehicleModel or a several-track model
             Scalar parameters.
         h : float
             Sample step [s] (one revolution over N samples: 2*pi/(Omega*N)).
@@ -173,14 +244,18 @@ class ModalFilter:
         -------
         ModalFilter
         """
+        if is_multitrack(model):
+            lam, b, c, D = track_modes(model)
+            m = D.shape[0]
+            return cls._build(lam, b, c, tuple(f"f{i + 1}" for i in range(m)), h, D=D)
         if model.kind == "vehicle":
             lam, b, c, D = vehicle_modes(model)
-            return cls._build(lam, b, c[None, :], ("dFn",), h, D=np.array([D]))
+            return cls._build(lam, b[:, None], c[None, :], ("dFn",), h, D=np.array([[D]]))
         A, B, C, names = state_space(model)
         lam, V = np.linalg.eig(A)
         b = np.linalg.solve(V, B.astype(complex))
         c = C @ V
-        return cls._build(lam, b, c, names, h)
+        return cls._build(lam, b[:, None], c, names, h)
 
     @classmethod
     def _build(cls, lam, b, c, names, h, D=None) -> "ModalFilter":
@@ -195,8 +270,8 @@ class ModalFilter:
         x = lam_s * h
         p1, p2 = _phi(x)
         E = np.exp(x)
-        g0 = b_s * h * (p1 - p2)
-        g1 = b_s * h * p2
+        g0 = b_s * (h * (p1 - p2))[:, None]
+        g1 = b_s * (h * p2)[:, None]
         return cls(h=h, lam=lam_s, E=E, g0=g0, g1=g1, Cm=c_s * factor, names=names, D=D)
 
     def run(self, xi0, w):
@@ -209,19 +284,24 @@ class ModalFilter:
         ----------
         xi0 : ndarray complex (n_modes,)
             Modal state at sample 0.
-        w : ndarray (N,)
-            Contact height at the samples [m].
+        w : ndarray (n_inputs, N)
+            Contact heights at the samples [m] (one row per track).
 
         Returns
         -------
         y : ndarray (n_outputs, N)
-            Displacements at the samples [m].
+            Outputs at the samples: displacements [m] (tyre, quarter car) or contact
+            forces [N] (vehicle, several tracks).
         xi : ndarray complex (n_modes,)
             Modal state at sample N - 1.
         """
-        N = w.size
+        N = w.shape[1]
         L, P, Q = self._block_powers(N)
-        v = self.g0[:, None] * w[None, :-1] + self.g1[:, None] * w[None, 1:]     # steps 0..N-2
+        if w.shape[0] == 1:          # one track: broadcasting, no BLAS (threads stall when busy)
+            v = self.g0[:, :1] * w[0, None, :-1] + self.g1[:, :1] * w[0, None, 1:]   # steps 0..N-2
+        else:
+            v = (np.einsum("mi,in->mn", self.g0, w[:, :-1])
+                 + np.einsum("mi,in->mn", self.g1, w[:, 1:]))
         xi_seq = np.empty((self.lam.size, N), dtype=complex)
         xi = xi0.astype(complex)
         xi_seq[:, 0] = xi
@@ -231,14 +311,11 @@ class ModalFilter:
             c = np.cumsum(Q[:, :m] * v[:, n0:n1], axis=1)
             xi_seq[:, n0 + 1:n1 + 1] = P[:, 1:m + 1] * (xi[:, None] + c)
             xi = xi_seq[:, n1]
-        if self.Cm.shape[0] == 1:
-            # one output (tyre, vehicle): a plain sum over the few modes; a BLAS
-            # matrix-vector product here is threaded and stalls on a busy machine
-            y = np.einsum("om,mn->on", self.Cm, xi_seq).real
-        else:
-            y = (self.Cm @ xi_seq).real
+        # a plain sum over the few modes; a BLAS matrix product here is threaded and
+        # stalls on a busy machine
+        y = np.einsum("om,mn->on", self.Cm, xi_seq).real
         if self.D is not None:
-            y += self.D[:, None] * w[None, :]
+            y += np.einsum("oi,in->on", self.D, w)
         return y, xi
 
     def finish(self, xi_last, w_last, w_next):
@@ -248,30 +325,14 @@ class ModalFilter:
         ----------
         xi_last : ndarray complex (n_modes,)
             Modal state at the last sample.
-        w_last : float
-            Contact height at the last sample [m].
-        w_next : float
-            Contact height at the next stretch's first sample [m].
+        w_last : ndarray (n_inputs,)
+            Contact heights at the last sample [m].
+        w_next : ndarray (n_inputs,)
+            Contact heights at the next stretch's first sample [m].
 
         Returns
         -------
         ndarray complex (n_modes,)
             Modal state at the next sample.
         """
-        return self.E * xi_last + self.g0 * w_last + self.g1 * w_next
-
-    def output_now(self, xi, w: float = 0.0):
-        """Outputs for modal state ``xi`` (no feedthrough: d = 0).
-
-        Parameters
-        ----------
-        xi : ndarray complex (n_modes,) or (n_modes, k)
-            Modal state(s).
-
-        Returns
-        -------
-        ndarray
-            Displacements [m].
-        """
-        y = (self.Cm @ xi).real
-        return y if self.D is None else y + self.D * w
+        return self.E * xi_last + self.g0 @ np.atleast_1d(w_last) + self.g1 @ np.atleast_1d(w_next)

@@ -45,9 +45,11 @@ import numpy as np
 import scipy.fft
 
 from stability.errors import ParameterError
+from stability.models import rotation_speed
 from stability.parameters import SPEED_MAX, SPEED_MIN
 from stability.patch import patch_angle
-from .discretise import ModalFilter
+from stability.wear import SUEOKA_LAWS, law_kappas
+from .discretise import ModalFilter, is_multitrack
 
 #: Below this fraction of the largest |wear| the harmonics 1..kmax are rounding
 #: noise: the wear has no spot pattern (e.g. Cwear = 0, or a uniform wear only).
@@ -67,8 +69,8 @@ def revolutions_for(model, speed: float, duration: float) -> int:
 
     Parameters
     ----------
-    model : TyreModel or QuarterCarModel
-        Gives Omega = V/(3.6 r) [rad/s] (MODEL.md section 2).
+    model : TyreModel, QuarterCarModel, VehicleModel or a several-track model
+        Gives Omega = V/(3.6 r) [rad/s] (MODEL.md section 2; track 1's radius).
     speed : float
         Forward speed [km/h].
     duration : float
@@ -79,7 +81,8 @@ def revolutions_for(model, speed: float, duration: float) -> int:
     int
         ``max(1, floor(duration/T))`` with T = 2*pi/Omega [s].
     """
-    T = 2 * math.pi / float(model.Omega(speed))
+    r = float(np.ravel(model.radii)[0]) if is_multitrack(model) else float(model.r)
+    T = 2 * math.pi / float(rotation_speed(speed, r))
     return max(1, int(math.floor(duration / T + 1e-9)))
 
 
@@ -131,16 +134,26 @@ class Initiation:
     profile : (angle_deg, height_m) arrays, optional
         A measured height profile (e.g. a tread scan line) instead of the step;
         linear between points, periodic over 360 deg.
+    track : int, optional
+        Several tracks (MODEL.md section 14): the one track (1..m) the initiation acts
+        on; None (default) puts it on every track at the same angle (a weld across
+        the tread).
     """
 
     source: str = "tyre"
     length: float = 0.01
     height: float = 0.001
     profile: tuple | None = None
+    track: int | None = None
 
     def __post_init__(self):
         if self.source not in ("tyre", "road"):
             raise ParameterError(f"init_source = {self.source!r}: allowed 'tyre' or 'road'")
+        if self.track is not None and (isinstance(self.track, bool)
+                                       or not isinstance(self.track, (int, np.integer))
+                                       or self.track < 1):
+            raise ParameterError(f"init_track = {self.track!r} is outside the allowed range: "
+                                 "an integer >= 1 (a track number)")
         if self.profile is None:
             if not (math.isfinite(self.length) and self.length >= 0):
                 raise ParameterError(f"init_length = {self.length} m is outside the allowed range >= 0")
@@ -307,18 +320,27 @@ def read_profile_csv(path) -> tuple:
 class SimulationResult:
     """Outcome of :func:`simulate`.
 
+    One track (tyre, quarter car, vehicle): the arrays below as listed.  m tracks
+    (MODEL.md section 14): one more leading axis of length m on ``wear_m``,
+    ``force_N``, ``history_*_wear_m`` (revolutions, m), ``harmonics``
+    (revolutions, m, kmax + 1) and ``uniform_wear_m`` (m,); track 1 first.
+
     Attributes
     ----------
     angle_deg : (N,) positions on the circumference [deg]
     wear_m : (N,) stored wear after the last revolution [m]: Veen's u (eq. 3.21), or for
-        Sueoka's law the material removed minus the uniform wear ``uniform_wear_m``
+        Sueoka's law the material removed minus the uniform wear ``uniform_wear_m``, or
+        for the combined law the height u - (U - uniform) the contact sees (Veen's sign)
+    veen_wear_m, sueoka_wear_m : the combined law's two parts (Veen's u and Sueoka's
+        material removed minus the uniform wear) [m]; None for one law
     uniform_wear_m : float, Sueoka: the uniform material removed, U0 per revolution [m]
     revolutions : int, duration_s : float (simulated) [s], speed_kmh : float
     history_time_s, history_mean_wear_m, history_max_wear_m : per revolution
     harmonics : (revolutions, kmax + 1) complex Fourier coefficients of u per revolution [m]
     force_N : (N,) normal force over the last revolution [N]
     displacements_m : dict name -> (N,) displacements over the last revolution [m]
-    contact_loss : dict or None (time_s, angle_deg, force_N) where Fn <= 0 was met
+    contact_loss : dict or None (time_s, angle_deg, force_N[, track]) where Fn <= 0 was met
+    tracks : Tracks, the tracks' radii, laws and coefficients
     """
 
     model: object
@@ -340,33 +362,61 @@ class SimulationResult:
     contact_loss: dict | None = None
     requested_duration_s: float = field(default=None)
     uniform_wear_m: float = 0.0
+    tracks: object = None
+    veen_wear_m: np.ndarray | None = None
+    sueoka_wear_m: np.ndarray | None = None
+
+    @property
+    def m(self) -> int:
+        """Number of wear tracks (1 for the one-track models)."""
+        return 1 if self.tracks is None else int(self.tracks.m)
+
+    @property
+    def laws(self) -> tuple:
+        """Wear law per track ("veen", "sueoka" or "combined")."""
+        if self.tracks is None:
+            return (getattr(self.model, "wear_law", "veen"),)
+        return tuple(self.tracks.laws)
 
     @property
     def sueoka(self) -> bool:
-        """Sueoka's law: ``wear_m`` is the material removed beyond the uniform wear."""
-        return getattr(self.model, "wear_law", "veen") == "sueoka"
+        """Sueoka's law on every track: ``wear_m`` is the material removed beyond the uniform wear."""
+        return all(law == "sueoka" for law in self.laws)
+
+    @property
+    def combined(self) -> bool:
+        """Some track wears by the combined law (``veen_wear_m``, ``sueoka_wear_m`` hold its parts)."""
+        return "combined" in self.laws
 
     @property
     def wear_quantity(self) -> str:
         """What ``wear_m`` is, in words (for plots and JSON)."""
         if self.sueoka:
             return "material removed U minus the uniform wear (Sueoka, MODEL.md section 12)"
+        if self.combined:
+            return ("height u - (U - uniform wear): Veen's stored wear minus Sueoka's material "
+                    "removed beyond the uniform wear (combined law, MODEL.md section 12)")
         return "stored wear u (Veen, MODEL.md sections 4-5: u enters the force like a bump)"
 
     @property
     def mean_wear_m(self) -> float:
-        """Mean stored wear over the circumference after the last revolution [m]."""
+        """Mean stored wear over the circumference (and the tracks) after the last revolution [m]."""
         return float(np.mean(self.wear_m))
 
     @property
     def max_wear_m(self) -> float:
-        """Largest stored wear after the last revolution [m]."""
+        """Largest stored wear after the last revolution [m] (over every track)."""
         return float(np.max(self.wear_m))
+
+    def _last_amplitudes(self) -> np.ndarray:
+        """|harmonic k| of the last revolution, k = 1..kmax, the largest over the tracks."""
+        a = np.abs(self.harmonics[-1])
+        return (a if a.ndim == 1 else a.max(axis=0))[1:]
 
     @property
     def has_pattern(self) -> bool:
         """False when the wear has no spots: zero, or only uniform (harmonics at rounding level)."""
-        a = np.abs(self.harmonics[-1, 1:])
+        a = self._last_amplitudes()
         scale = float(np.max(np.abs(self.wear_m))) if self.wear_m.size else 0.0
         return a.size > 0 and scale > 0 and float(a.max()) > NO_PATTERN * scale
 
@@ -375,10 +425,11 @@ class SimulationResult:
         """Dominant harmonic (k >= 1) of the last revolution's wear: the spot number.
 
         0 when the wear has no spot pattern (:attr:`has_pattern` False), e.g. no wear.
+        Several tracks: the harmonic largest on any track.
         """
         if not self.has_pattern:
             return 0
-        return int(np.argmax(np.abs(self.harmonics[-1, 1:])) + 1)
+        return int(np.argmax(self._last_amplitudes()) + 1)
 
     def spots_text(self) -> str:
         """The spot number in words, for tables and titles.
@@ -394,12 +445,21 @@ class SimulationResult:
             return "no wear"
         return "no spot pattern (uniform wear)"
 
+    def _fit_range(self, last_fraction: float) -> int:
+        n = self.harmonics.shape[0]
+        start = int(n * (1 - last_fraction))
+        if n - start < 3:
+            raise ValueError("too few revolutions to fit a growth rate (need >= 3)")
+        return start
+
     def harmonic_growth(self, k=None, last_fraction: float = 0.5):
         """Growth per revolution of harmonic k, fitted over the last revolutions.
 
         A least-squares line through log|a_k(rev)| over the last ``last_fraction`` of the
         revolutions; the growth is e^slope - 1 per revolution.  It compares with the
-        roots as e^(2*pi*Re s_k) - 1 (MODEL.md section 2).
+        roots as e^(2*pi*Re s_k) - 1 (MODEL.md section 2).  Several tracks: one value per
+        track (the fastest branch of harmonic k dominates each; :meth:`harmonic_modes`
+        separates the branches).
 
         Parameters
         ----------
@@ -411,7 +471,8 @@ class SimulationResult:
         Returns
         -------
         float or ndarray
-            Growth per revolution [-] of harmonic ``k`` (or of every harmonic).
+            Growth per revolution [-] of harmonic ``k`` (or of every harmonic; with m
+            tracks a leading axis of length m).
 
         Raises
         ------
@@ -419,17 +480,72 @@ class SimulationResult:
             Fewer than three revolutions in the fit.
         """
         n = self.harmonics.shape[0]
-        start = int(n * (1 - last_fraction))
-        if n - start < 3:
-            raise ValueError("too few revolutions to fit a growth rate (need >= 3)")
+        start = self._fit_range(last_fraction)
         a = np.abs(self.harmonics[start:])
         x = np.arange(start, n, dtype=float)
         with np.errstate(divide="ignore"):
             y = np.log(a)
         xm = x - x.mean()
-        slope = (xm @ (y - y.mean(axis=0))) / (xm @ xm)
+        slope = np.tensordot(xm, y - y.mean(axis=0), axes=(0, 0)) / (xm @ xm)
         g = np.expm1(slope)
-        return g if k is None else float(g[k])
+        if k is None:
+            return g
+        return float(g[k]) if g.ndim == 1 else g[..., k]
+
+    def harmonic_modes(self, k: int, last_fraction: float = 0.5):
+        """The m branches of harmonic k, fitted: growth, root and mode shape (MODEL.md 14).
+
+        With m tracks the k-th harmonics of the tracks' heights, a(rev) in C^m, obey one
+        linear map per revolution, a(rev + 1) = M_k a(rev), whose eigenvalues are
+        e^(2*pi*s_kj) (s_kj the m chain roots of strip k) and whose eigenvectors are the
+        mode shapes v (M(s) v = e^(2*pi*s) v).  M_k is fitted by least squares over the
+        last ``last_fraction`` of the revolutions; the heights are the stored wear with
+        Sueoka tracks' material removed counted negative (the contact's sign).  One track:
+        the growth ratio a(rev + 1)/a(rev) fitted the same way.
+
+        Parameters
+        ----------
+        k : int
+            Spot number [-], 1..kmax.
+        last_fraction : float
+            Fraction of the revolutions used for the fit [-], in (0, 1].
+
+        Returns
+        -------
+        growth : ndarray (m,)
+            Growth per revolution |e^(2*pi*s)| - 1 [-] of each branch, fastest first.
+        s : ndarray complex (m,)
+            The fitted roots j*k + Log(eigenvalue)/(2*pi) [1/rad].
+        shapes : ndarray complex (m, m)
+            Column j: branch j's mode, track 1 normalised to 1 [-] (|v_i| amplitude ratio,
+            arg v_i the circumferential shift of track i's polygon [rad of the k-th wave]).
+
+        Raises
+        ------
+        ValueError
+            Fewer than three revolutions in the fit, or k outside 1..kmax.
+        """
+        kmax = self.harmonics.shape[-1] - 1
+        if not 1 <= int(k) <= kmax:
+            raise ValueError(f"k = {k} is outside the recorded harmonics 1..{kmax}")
+        start = self._fit_range(last_fraction)
+        a = self.harmonics[start:, ..., int(k)].reshape(-1, self.m).T     # (m, revs)
+        if self.tracks is not None:
+            a = a * self.tracks.sign[:, None]
+        X0, X1 = a[:, :-1], a[:, 1:]
+        scale = np.max(np.abs(X0), axis=1, keepdims=True)
+        scale[scale == 0] = 1.0
+        # M = X1 X0^+ (least squares, rows scaled for conditioning)
+        Mt, *_ = np.linalg.lstsq((X0 / scale).T, (X1 / scale).T, rcond=None)
+        Ms = Mt.T
+        lam, V = np.linalg.eig(Ms)
+        V = V * scale                                   # back to the tracks' heights
+        order = np.argsort(-np.abs(lam))
+        lam, V = lam[order], V[:, order]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            shapes = V / V[0]
+        s = 1j * int(k) + np.log(lam.astype(complex)) / (2 * math.pi)
+        return np.abs(lam) - 1.0, s, shapes
 
     def to_json(self) -> dict:
         """The result as a JSON-ready dict (the ``wear-sim --json`` output).
@@ -438,25 +554,51 @@ class SimulationResult:
         -------
         dict
             Model kind, speed [km/h], durations [s], revolutions, settings, wear against
-            angle [deg, m], mean and max wear [m], spot number, history [s, m] and contact loss.
+            angle [deg, m], mean and max wear [m], spot number, history [s, m] and contact
+            loss; several tracks: per-track arrays (track 1 first), ``tracks`` (m, radii
+            [m], kappa [m/N], laws) and, per recorded harmonic up to 10, the fitted
+            branches (growth per revolution, phase of each track against track 1 [deg]).
         """
-        return {"model": self.model.kind, "speed_kmh": self.speed_kmh,
-                "duration_s": self.requested_duration_s, "simulated_s": self.duration_s,
-                "revolutions": self.revolutions, "nonlinear": self.nonlinear, "clip": self.clip,
-                "samples_per_rev": self.samples_per_rev,
-                "angle_deg": self.angle_deg.tolist(), "wear_m": self.wear_m.tolist(),
-                "mean_wear_m": self.mean_wear_m, "max_wear_m": self.max_wear_m,
-                "spots": self.spots,
-                "history": {"time_s": self.history_time_s.tolist(),
-                            "mean_wear_m": self.history_mean_wear_m.tolist(),
-                            "max_wear_m": self.history_max_wear_m.tolist()},
-                "contact_loss": self.contact_loss,
-                "wear_law": getattr(self.model, "wear_law", "veen"),
-                "wear_quantity": self.wear_quantity,
-                "uniform_wear_m": self.uniform_wear_m,
-                "kappa": float(self.model.kappa), "cwear": float(self.model.cwear),
-                "patch_length_m": float(getattr(self.model, "patch_length", 0.0)),
-                "patch_pressure": getattr(self.model, "patch_pressure", "uniform")}
+        out = {"model": getattr(self.model, "kind", "multi-track"), "speed_kmh": self.speed_kmh,
+               "duration_s": self.requested_duration_s, "simulated_s": self.duration_s,
+               "revolutions": self.revolutions, "nonlinear": self.nonlinear, "clip": self.clip,
+               "samples_per_rev": self.samples_per_rev,
+               "angle_deg": self.angle_deg.tolist(), "wear_m": self.wear_m.tolist(),
+               "mean_wear_m": self.mean_wear_m, "max_wear_m": self.max_wear_m,
+               "spots": self.spots,
+               "history": {"time_s": self.history_time_s.tolist(),
+                           "mean_wear_m": self.history_mean_wear_m.tolist(),
+                           "max_wear_m": self.history_max_wear_m.tolist()},
+               "contact_loss": self.contact_loss,
+               "wear_quantity": self.wear_quantity}
+        if self.combined:
+            out["veen_wear_m"] = np.asarray(self.veen_wear_m).tolist()
+            out["sueoka_wear_m"] = np.asarray(self.sueoka_wear_m).tolist()
+        if self.m == 1:
+            out.update({"wear_law": getattr(self.model, "wear_law", "veen"),
+                        "uniform_wear_m": self.uniform_wear_m,
+                        "kappa": float(self.model.kappa), "cwear": float(self.model.cwear),
+                        "patch_length_m": float(getattr(self.model, "patch_length", 0.0)),
+                        "patch_pressure": getattr(self.model, "patch_pressure", "uniform")})
+            return out
+        t = self.tracks
+        out.update({"name": getattr(self.model, "name", ""),
+                    "tracks": {"m": self.m, "radii_m": t.radii.tolist(), "wear_laws": list(t.laws),
+                               "kappa_veen": t.kappa_veen.tolist(), "kappa_s": t.kappa_s.tolist(),
+                               "patch_length_m": t.patch_length.tolist(),
+                               "patch_pressure": t.pressure},
+                    "uniform_wear_m": np.asarray(self.uniform_wear_m).tolist(),
+                    "force_N": self.force_N.tolist()})
+        if self.revolutions >= 6:
+            modes = []
+            for k in range(1, min(10, self.harmonics.shape[-1] - 1) + 1):
+                g, sk, v = self.harmonic_modes(k)
+                modes.append({"k": k, "growth_per_rev": g.tolist(),
+                              "s_real": sk.real.tolist(), "s_imag": sk.imag.tolist(),
+                              "ratio": np.abs(v).T.tolist(),
+                              "phase_deg": np.degrees(np.angle(v)).T.tolist()})
+            out["harmonic_modes"] = modes
+        return out
 
     # ------------------------------------------------------------- figures
     def plot(self, fig=None):
@@ -588,45 +730,164 @@ def patch_weights(N: int, phi: float, pressure: str) -> np.ndarray:
     return kernel
 
 
-def _patch_mean(model, N: int, r: float):
-    """The moving weighted mean over the patch as a function of one revolution's samples.
+def _patch_mean(patch_length, radius, pressure: str, N: int):
+    """The moving weighted mean over each track's patch, on one revolution's samples.
 
-    Identity for a point contact (patch_length = 0: today's numbers exactly).
+    Parameters
+    ----------
+    patch_length : ndarray (m,)
+        Patch length 2a per track [m] (0: point contact).
+    radius : ndarray (m,)
+        Radius per track [m].
+    pressure : str
+        "uniform" or "parabolic".
+    N : int
+        Samples per revolution.
+
+    Returns
+    -------
+    callable
+        x (m, N) -> its patch means (m, N), circular per row; rows of a point
+        contact are returned untouched (today's numbers exactly), and with no patch
+        at all the identity.
     """
-    phi = float(patch_angle(model.patch_length, r))
-    if phi == 0:
-        return lambda x: x, phi
-    cells = 2 * phi * N / (2 * math.pi)
-    if cells < PATCH_MIN_SAMPLES:
-        need = int(math.ceil(PATCH_MIN_SAMPLES * 2 * math.pi / (2 * phi)))
-        raise ParameterError(
-            f"patch_length = {float(model.patch_length):g} m spans only {cells:.2f} samples at "
-            f"samples_per_rev = {N}; the simulator needs at least {PATCH_MIN_SAMPLES} across the "
-            f"patch (samples_per_rev >= {need})")
-    spectrum = scipy.fft.rfft(patch_weights(N, phi, model.patch_pressure))
+    phi = np.atleast_1d(patch_angle(patch_length, radius)).astype(float)
+    rows = np.flatnonzero(phi > 0)
+    if rows.size == 0:
+        return lambda x: x
+    spectra = {}
+    for i in rows:
+        cells = 2 * phi[i] * N / (2 * math.pi)
+        if cells < PATCH_MIN_SAMPLES:
+            need = int(math.ceil(PATCH_MIN_SAMPLES * 2 * math.pi / (2 * phi[i])))
+            which = f" of track {i + 1}" if phi.size > 1 else ""
+            raise ParameterError(
+                f"patch_length{which} = {float(np.ravel(patch_length)[i]):g} m spans only "
+                f"{cells:.2f} samples at samples_per_rev = {N}; the simulator needs at least "
+                f"{PATCH_MIN_SAMPLES} across the patch (samples_per_rev >= {need})")
+        spectra[i] = scipy.fft.rfft(patch_weights(N, phi[i], pressure))
 
     def mean(x):
-        """The patch's weighted mean of one revolution's samples (circular).
+        """The patches' weighted means of one revolution's samples (circular, per track).
 
         Parameters
         ----------
-        x : np.ndarray
-            Samples over one revolution [m].
+        x : np.ndarray (m, N)
+            Samples over one revolution [m], one row per track.
         """
-        return scipy.fft.irfft(scipy.fft.rfft(x) * spectrum, n=N)
-    return mean, phi
+        out = x.copy()
+        for i, spectrum in spectra.items():
+            out[i] = scipy.fft.irfft(scipy.fft.rfft(x[i]) * spectrum, n=N)
+        return out
+    return mean
+
+
+@dataclass(frozen=True)
+class Tracks:
+    """The wear tracks of a model as the simulator lays wear down on them (MODEL.md 4, 12, 14).
+
+    One track for the tyre, the quarter car and a vehicle; m for a several-track
+    model.  Every array has one entry per track.
+
+    Attributes
+    ----------
+    m : int
+        Number of tracks.
+    radii : ndarray
+        Radius per track [m].
+    Fn0 : ndarray
+        Static normal force per track [N].
+    laws : tuple of str
+        Wear law per track: "veen", "sueoka" or "combined".
+    kappa_veen, kappa_s : ndarray
+        Veen's and Sueoka's linear coefficients [m/N] (their sum is the loop's kappa).
+    U0 : ndarray
+        Sueoka's uniform material removed per revolution [m] (0 without Sueoka's term).
+    n : ndarray
+        Load exponent of the nonlinear laws [-].
+    patch_length : ndarray
+        Patch length 2a [m].
+    pressure : str
+        Patch pressure ("uniform" or "parabolic").
+    """
+
+    m: int
+    radii: np.ndarray
+    Fn0: np.ndarray
+    laws: tuple
+    kappa_veen: np.ndarray
+    kappa_s: np.ndarray
+    U0: np.ndarray
+    n: np.ndarray
+    patch_length: np.ndarray
+    pressure: str
+
+    @classmethod
+    def of(cls, model) -> "Tracks":
+        """The tracks of a model.
+
+        Parameters
+        ----------
+        model : TyreModel, QuarterCarModel, VehicleModel or a several-track model
+            Scalar parameters.  A several-track model gives ``m``, ``radii``, ``Fn0``,
+            ``kappa``, ``wear_laws``, ``uniform_wear_per_rev``, ``patch_length`` and
+            ``patch_pressure`` (MODEL.md section 14); its Sueoka (Archard) terms are
+            linear, n = 1, kappa_s = U0/Fn0 for a combined track.
+
+        Returns
+        -------
+        Tracks
+        """
+        if is_multitrack(model):
+            m = int(model.m)
+            one = lambda a: np.broadcast_to(np.asarray(a, dtype=float), (m,)).copy()
+            Fn0, kappa, U0 = one(model.Fn0), one(model.kappa), one(model.uniform_wear_per_rev)
+            laws = tuple(model.wear_laws)
+            sue = np.array([law == "sueoka" for law in laws])
+            comb = np.array([law == "combined" for law in laws])
+            ks = np.where(sue, kappa, np.where(comb, U0 / Fn0, 0.0))
+            kv = np.where(sue, 0.0, kappa - ks)
+            return cls(m=m, radii=one(model.radii), Fn0=Fn0, laws=laws, kappa_veen=kv,
+                       kappa_s=ks, U0=np.where(sue | comb, U0, 0.0), n=np.ones(m),
+                       patch_length=one(model.patch_length), pressure=model.patch_pressure)
+        kv, ks = (float(x) for x in law_kappas(model))
+        n = float(model.n)
+        Fn0 = float(model.Fn0)
+        U0 = ks * Fn0 / n if model.wear_law in SUEOKA_LAWS else 0.0     # kappa_s = n*U0/Fn0
+        arr = lambda x: np.array([float(x)])
+        return cls(m=1, radii=arr(model.r), Fn0=arr(Fn0), laws=(model.wear_law,),
+                   kappa_veen=arr(kv), kappa_s=arr(ks), U0=arr(U0), n=arr(n),
+                   patch_length=arr(getattr(model, "patch_length", 0.0)),
+                   pressure=getattr(model, "patch_pressure", "uniform"))
+
+    @property
+    def sign(self) -> np.ndarray:
+        """-1 for a track whose stored wear is Sueoka's material removed, else +1 (m,)."""
+        return np.array([-1.0 if law == "sueoka" else 1.0 for law in self.laws])
+
+    @property
+    def has_veen(self) -> bool:
+        """Some track has Veen's local term."""
+        return any(law in ("veen", "combined") for law in self.laws)
+
+    @property
+    def has_sueoka(self) -> bool:
+        """Some track has Sueoka's global term."""
+        return any(law in SUEOKA_LAWS for law in self.laws)
 
 
 def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = False,
              clip: bool = True, initiation: Initiation | None = None, samples_per_rev: int = 4096,
              seed_wear=None, kmax: int = 30, stop_on_contact_loss: bool = True) -> SimulationResult:
-    """Simulate the wear feedback (MODEL.md sections 4-6, 10-12) at constant speed.
+    """Simulate the wear feedback (MODEL.md sections 4-6, 10-12, 14) at constant speed.
 
-    The loop of any model (tyre, quarter car, :class:`~stability.vehicle.VehicleModel`):
-    the mechanics give dFn from the contact height w (exact first-order hold of the
-    modes; for a vehicle the partial fractions of K, with feedthrough K(inf)); the
-    force is Fn = Fn0 + dFn (shipped models: dFn = cr*(w - zb), eq. 3.1).  Per
-    revolution, at each position on the circumference:
+    The loop of any model (tyre, quarter car, :class:`~stability.vehicle.VehicleModel`,
+    or a several-track model with m tracks): the mechanics give the contact forces
+    from the contact heights w (exact first-order hold of the modes; for a vehicle the
+    partial fractions of K, with feedthrough K(inf); for m tracks the modes of the MIMO
+    state space, all tracks' heights as its inputs); the force is Fn = Fn0 + dFn
+    (shipped models: dFn = cr*(w - zb), eq. 3.1).  Per revolution, at each position on
+    each track's circumference:
 
     * Veen, linear (eq. 3.21 in the form of section 10): u += -kappa*dFn
       (= Cwear*(zb - w) for the shipped models), w = u(t - T) + i(t);
@@ -634,35 +895,45 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
     * Sueoka (section 12, eq. C.1) with U the material removed: each revolution
       removes U0*(Fn/Fn0)^n (nonlinear; U0 = kappa_s*Fn0/n, the uniform wear per
       revolution) or U0 + kappa_s*dFn (linear); the simulator stores the variation
-      U - U0*revolutions and the contact sees w = -(U - uniform wear)(t - T) + i(t).
+      U - U0*revolutions and the contact sees w = -(U - uniform wear)(t - T) + i(t);
+    * combined (section 12): both terms, each as above (Veen's u with kappa_veen,
+      Sueoka's material removed with kappa_s), the contact seeing
+      w = u - (U - uniform wear) + i.
 
     Clipping (``clip``) keeps each pointwise increment of material non-negative
-    (Veen: W >= 0, the thesis' saturation; Sueoka: U0 + kappa_s*dFn >= 0).
-    A contact patch (``model.patch_length`` > 0, section 11) makes the mechanics see the
-    pressure-weighted mean of w over +-phi (phi = patch_length/(2r)) and lays down the
-    same weighted mean of the pointwise wear; both are circular convolutions over one
-    revolution (a passage that straddles the start of a revolution takes its tail
-    from the same revolution: an error of order growth-per-revolution x patch
-    fraction, ~1e-4 relative on growth rates).
+    (Veen: W >= 0, the thesis' saturation; Sueoka: U0 + kappa_s*dFn >= 0), each law's
+    term on its own.  A contact patch (``patch_length`` > 0, section 11) makes the
+    mechanics see the pressure-weighted mean of w over +-phi (phi = patch_length/(2r))
+    and lays down the same weighted mean of the pointwise wear; both are circular
+    convolutions over one revolution (a passage that straddles the start of a
+    revolution takes its tail from the same revolution: an error of order
+    growth-per-revolution x patch fraction, ~1e-4 relative on growth rates).
+
+    Several tracks (MODEL.md section 14, equal radii): all tracks turn together, each
+    circumference sampled at the same N points, so the delay is N samples on every
+    track; track i's wear uses its own kappa_i, law and patch.  The several-track
+    models are linear in the simulator (``nonlinear`` is refused).
 
     Parameters
     ----------
-    model : TyreModel, QuarterCarModel or VehicleModel (scalar parameters)
+    model : TyreModel, QuarterCarModel, VehicleModel or a several-track model
+        Scalar parameters.
     speed : float
         Forward speed [km/h].
     duration : float
         Time [s]; a whole number of revolutions is simulated (at least one).
     nonlinear : bool
-        The wear law itself (eq. 3.7 or C.1) instead of its linearisation.
+        The wear law itself (eq. 3.7 or C.1) instead of its linearisation (one track).
     clip : bool
         One-sided wear (no negative increments of material), as the thesis' Simulink model.
     initiation : Initiation, optional
-        Default: the tyre initiation 1 cm long and 1 mm high.
+        Default: the tyre initiation 1 cm long and 1 mm high (on every track).
     samples_per_rev : int
         Samples per revolution N (the delay is exactly N samples).
-    seed_wear : array (N,), optional
-        Initial stored wear [m] (u for Veen, the material removed beyond the uniform
-        wear for Sueoka), e.g. for eigen-growth checks with a zero initiation.
+    seed_wear : array (N,) or (m, N), optional
+        Initial stored wear [m] per track (u for Veen, the material removed beyond the
+        uniform wear for Sueoka, the height u - (U - uniform) for the combined law),
+        e.g. for eigen-growth checks with a zero initiation.
     kmax : int
         Harmonics recorded per revolution.
     stop_on_contact_loss : bool
@@ -675,130 +946,185 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
     Raises
     ------
     ParameterError
-        Bad run settings, or a patch spanning fewer than ``PATCH_MIN_SAMPLES`` samples.
+        Bad run settings, a patch spanning fewer than ``PATCH_MIN_SAMPLES`` samples, an
+        initiation on a track the model does not have, or (several tracks) unequal
+        radii or ``nonlinear``.
     ContactLossError
         Where Fn <= 0 and ``stop_on_contact_loss``.
     ConvergenceError
-        A vehicle whose K has repeated poles (no modal form).
+        A vehicle whose K has repeated poles, or a defective several-track state matrix.
     """
-    if model.shape != ():
+    multi = is_multitrack(model)
+    if not multi and model.shape != ():
         raise ParameterError("simulate needs scalar parameters")
     check_run(speed, duration, samples_per_rev)
+    tracks = Tracks.of(model)
+    m = tracks.m
+    if multi:
+        if nonlinear:
+            raise ParameterError("nonlinear = True: the several-track simulator lays down the "
+                                 "linear wear laws only (MODEL.md section 14); drop --nonlinear")
+        if np.any(tracks.radii != tracks.radii[0]):
+            raise ParameterError(
+                "radii = " + ", ".join(f"{r:g}" for r in tracks.radii) + " m: the simulator "
+                "needs equal radii (every track's revolution the same N samples); use the roots "
+                "(stability-map) for unequal radii")
     N = int(samples_per_rev)
     # harmonics recorded: no more than a revolution of N samples holds (rfft: N//2 + 1)
     kmax = min(int(kmax), N // 2)
     init = Initiation() if initiation is None else initiation
-    r = float(model.r)
-    patch_mean, _ = _patch_mean(model, N, r)
-    Om = float(model.Omega(speed))
+    if init.track is not None and init.track > m:
+        raise ParameterError(f"init_track = {init.track} is outside the allowed range 1..{m} "
+                             f"(the model has {m} track{'s' if m > 1 else ''})")
+    r = float(tracks.radii[0])
+    patch_mean = _patch_mean(tracks.patch_length, tracks.radii, tracks.pressure, N)
+    Om = float(rotation_speed(speed, r))
     T = 2 * math.pi / Om
     revs = max(1, int(math.floor(duration / T + 1e-9)))
     h = T / N
     filt = ModalFilter.from_model(model, h)
-    vehicle = model.kind == "vehicle"
-    sueoka = model.wear_law == "sueoka"
-    i_cells = init.cell_averages(N, r)
-    zeros = np.zeros(N)
-    C = float(model.cwear)
-    kappa = float(model.kappa)
-    cr = None if vehicle else float(model.cr)
-    Fn0 = float(model.Fn0)
-    n_exp = float(model.n)
-    sign = -1.0 if sueoka else 1.0           # Sueoka: the contact sees minus the material removed
-    U0 = kappa * Fn0 / n_exp if sueoka else 0.0     # section 12: kappa_s = n*U0/Fn0
-    if nonlinear and not sueoka:
+    forces_out = multi or model.kind == "vehicle"       # the filter's outputs are the forces
+    cr = None if forces_out else float(model.cr)
+    on = np.ones((m, 1)) if init.track is None else (np.arange(m) == init.track - 1)[:, None] * 1.0
+    i_cells = on * init.cell_averages(N, r)[None, :]
+    zeros = np.zeros((m, N))
+    Fn0 = tracks.Fn0[:, None]
+    kv, ks, U0 = tracks.kappa_veen[:, None], tracks.kappa_s[:, None], tracks.U0[:, None]
+    n_exp = tracks.n[:, None]
+    veen, sueoka = tracks.has_veen, tracks.has_sueoka
+    sue_only = np.array([law == "sueoka" for law in tracks.laws])[:, None]
+    if nonlinear and veen:
         a0, g0 = math.radians(float(model.alpha)), math.radians(float(model.gamma))
         load_curve = model.mf.load_curve(a0, g0)
-        Fy_static = abs(float(load_curve(Fn0)))
-        wear_scale = float(model.nu) * Fn0 ** n_exp
+        Fy_static = abs(float(load_curve(float(model.Fn0))))
+        wear_scale = float(model.nu) * float(model.Fn0) ** float(model.n)
 
     def force(w, y):
-        """dFn [N] from the height seen and the mechanics' outputs (eq. 3.1 / section 10).
+        """dFn [N] per track from the heights seen and the mechanics' outputs (eq. 3.1, sections 10, 14).
 
         Parameters
         ----------
-        w : np.ndarray
-            Contact height seen over the revolution [m].
+        w : np.ndarray (m, N)
+            Contact heights seen over the revolution [m].
         y : np.ndarray
-            Outputs of the mechanics (zb [m] first, or dFn [N] for a vehicle).
+            Outputs of the mechanics (zb [m] first, or the forces [N]).
         """
-        return y[0] if vehicle else cr * (w - y[0])
+        return y if forces_out else cr * (w - y[:1])
 
-    def wear_increment(w, y, dFn):
-        """Wear per revolution at each position (eq. 3.7 or its linearisation 3.21).
+    def veen_increment(f):
+        """Veen's wear per revolution at each position (eq. 3.7 or its linearisation 3.21).
 
         Parameters
         ----------
-        zb : ndarray (N,)
-            Belt displacement from equilibrium [m].
-        w : ndarray (N,)
-            Contact input u(t - T) + i(t) [m].
-        Fn : ndarray (N,)
-            Normal force [N] (used by the nonlinear law).
+        f : ndarray (m, N)
+            Contact-force variation dFn [N].
 
         Returns
         -------
-        ndarray (N,)
-            Wear increment [m], clipped at 0 when ``clip``.
+        ndarray (m, N)
+            Wear increment u [m], clipped at 0 when ``clip``.
         """
-        if sueoka:                          # variation of the material removed about U0
-            if nonlinear:
-                with np.errstate(divide="ignore"):
-                    x = np.log1p(np.maximum(dFn / Fn0, -1.0))
-                dW = U0 * np.expm1(n_exp * x)        # U0*((Fn/Fn0)^n - 1), C.1
-            else:
-                dW = kappa * dFn
-            return np.maximum(dW, -U0, out=dW) if clip else dW
         if nonlinear:
-            dW = np.abs(load_curve(Fn0 + dFn))
+            dW = np.abs(load_curve(Fn0 + f))
             np.subtract(Fy_static, dW, out=dW)
             dW *= wear_scale
-        elif vehicle:
-            dW = -kappa * dFn
         else:
-            dW = C * (y[0] - w)
+            dW = -kv * f
         return np.maximum(dW, 0.0, out=dW) if clip else dW
 
-    u = np.zeros(N) if seed_wear is None else np.array(seed_wear, dtype=float)
-    if u.shape != (N,):
-        raise ValueError(f"seed_wear must have samples_per_rev = {N} entries")
+    def sueoka_increment(f):
+        """Sueoka's material removed per revolution beyond U0 (eq. C.1 or its linear form).
+
+        Parameters
+        ----------
+        f : ndarray (m, N)
+            Contact-force variation dFn [N].
+
+        Returns
+        -------
+        ndarray (m, N)
+            Variation of the material removed about U0 [m], >= -U0 when ``clip``.
+        """
+        if nonlinear:
+            with np.errstate(divide="ignore"):
+                x = np.log1p(np.maximum(f / Fn0, -1.0))
+            dW = U0 * np.expm1(n_exp * x)        # U0*((Fn/Fn0)^n - 1), C.1
+        else:
+            dW = ks * f
+        return np.maximum(dW, -U0, out=dW) if clip else dW
+
+    # stored per track: Veen's u (hv) and Sueoka's material removed beyond U0 (hs);
+    # the contact sees the height hv - hs; wear_m is hs on Sueoka tracks, else hv - hs
+    hv, hs = np.zeros((m, N)), np.zeros((m, N))
+    if seed_wear is not None:
+        seed = np.array(seed_wear, dtype=float)
+        if seed.shape != ((N,) if m == 1 else (m, N)) and seed.shape != (m, N):
+            want = f"{N}" if m == 1 else f"({m}, {N})"
+            raise ValueError(f"seed_wear must have shape {want} (tracks x samples_per_rev)")
+        seed = seed.reshape(m, N)
+        hv = np.where(sue_only, 0.0, seed)
+        hs = np.where(sue_only, seed, 0.0)
+
+    def stored():
+        """The stored wear per track in the result's convention (see ``wear_m``)."""
+        return np.where(sue_only, hs, hv - hs) if sueoka else hv
+
     xi = np.zeros(filt.lam.size, dtype=complex)
-    hist_mean = np.empty(revs)
-    hist_max = np.empty(revs)
-    harm = np.empty((revs, kmax + 1), dtype=complex)
+    hist_mean = np.empty((revs, m))
+    hist_max = np.empty((revs, m))
+    harm = np.empty((revs, m, kmax + 1), dtype=complex)
     contact = None
     done = 0
-    w = patch_mean(sign * u + i_cells)
+    w = patch_mean((hv - hs if sueoka else hv) + i_cells)
     for rev in range(revs):
         y, xi_last = filt.run(xi, w)
         dFn = force(w, y)
         Fn = Fn0 + dFn
         lost = bool(np.any(Fn <= 0))
         if lost:
-            j = int(np.argmax(Fn <= 0))
+            j = int(np.argmax(np.any(Fn <= 0, axis=0)))
+            i_tr = int(np.argmax(Fn[:, j] <= 0))
             contact = {"time_s": (rev + j / N) * T, "angle_deg": 360.0 * j / N,
-                       "force_N": float(Fn[j]), "revolution": rev}
+                       "force_N": float(Fn[i_tr, j]), "revolution": rev}
+            if m > 1:
+                contact["track"] = i_tr + 1
             if stop_on_contact_loss:
+                where = f" on track {i_tr + 1}" if m > 1 else ""
                 raise ContactLossError(
-                    f"contact lost (Fn = {Fn[j]:.1f} N <= 0) at t = {contact['time_s']:.4f} s, "
-                    f"{contact['angle_deg']:.1f} deg; the model does not hold past this point")
-        u = u + patch_mean(wear_increment(w, y, dFn))
+                    f"contact lost (Fn = {Fn[i_tr, j]:.1f} N <= 0){where} at t = "
+                    f"{contact['time_s']:.4f} s, {contact['angle_deg']:.1f} deg; the model does "
+                    "not hold past this point")
+        if veen:
+            hv = hv + patch_mean(veen_increment(dFn))
+        if sueoka:
+            hs = hs + patch_mean(sueoka_increment(dFn))
         i_next = i_cells if init.source == "tyre" else zeros
-        w_next = patch_mean(sign * u + i_next)
-        xi = filt.finish(xi_last, w[-1], w_next[0])     # first-order hold to the next sample
-        hist_mean[rev], hist_max[rev] = u.mean(), u.max()
-        harm[rev] = scipy.fft.rfft(u)[:kmax + 1] / N
+        w_next = patch_mean((hv - hs if sueoka else hv) + i_next)
+        xi = filt.finish(xi_last, w[:, -1], w_next[:, 0])     # first-order hold to the next sample
+        q = stored()
+        hist_mean[rev], hist_max[rev] = q.mean(axis=1), q.max(axis=1)
+        harm[rev] = scipy.fft.rfft(q, axis=1)[:, :kmax + 1] / N
         last = (w, y, Fn)
         done = rev + 1
         w = w_next
         if lost:                       # reported, not integrated through
             break
     w, y, Fn = last
-    disp = {} if vehicle else {name: y[j] for j, name in enumerate(filt.names)}
+    q = stored()
+    disp = {} if forces_out else {name: y[j] for j, name in enumerate(filt.names)}
+    parts = {}
+    if "combined" in tracks.laws:
+        parts = {"veen_wear_m": hv if m > 1 else hv[0], "sueoka_wear_m": hs if m > 1 else hs[0]}
     return SimulationResult(
         model=model, nonlinear=nonlinear, clip=clip, speed_kmh=float(speed), samples_per_rev=N,
-        revolutions=done, duration_s=done * T, angle_deg=360.0 * np.arange(N) / N, wear_m=u,
-        history_time_s=T * np.arange(1, done + 1), history_mean_wear_m=hist_mean[:done],
-        history_max_wear_m=hist_max[:done], harmonics=harm[:done], force_N=Fn,
+        revolutions=done, duration_s=done * T, angle_deg=360.0 * np.arange(N) / N,
+        wear_m=q[0] if m == 1 else q,
+        history_time_s=T * np.arange(1, done + 1),
+        history_mean_wear_m=hist_mean[:done, 0] if m == 1 else hist_mean[:done],
+        history_max_wear_m=hist_max[:done, 0] if m == 1 else hist_max[:done],
+        harmonics=harm[:done, 0] if m == 1 else harm[:done],
+        force_N=Fn[0] if m == 1 else Fn,
         displacements_m=disp, initiation=init, contact_loss=contact,
-        requested_duration_s=float(duration), uniform_wear_m=U0 * done)
+        requested_duration_s=float(duration),
+        uniform_wear_m=float(tracks.U0[0]) * done if m == 1 else tracks.U0 * done,
+        tracks=tracks, **parts)

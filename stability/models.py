@@ -24,7 +24,7 @@ from .magic_formula import MF_CLASSES, MF_KEYS, TIR_KEYS, MagicFormula
 from .parameters import (MODEL_KEYS, ParameterError, check_key, validate_cwear,
                          validate_value)
 from .patch import PATCH_PRESSURES, patch_angle
-from .wear import check_wear_law, sueoka_kappa, wear_coefficient
+from .wear import check_wear_law, combined_kappa, sueoka_kappa, wear_coefficient
 
 KMH = 1.0 / 3.6          # (km/h) -> (m/s)
 PATCH_ANGLE_MAX = math.pi / 4   # phi = a/r: a patch beyond a quarter of the wheel is not a patch
@@ -102,6 +102,9 @@ class ModelBase:
                 raise ParameterError(f"parameter 'kappa' = {self.kappa_pin!r} must be a finite number [m/N]")
             if self.Cwear is not None:
                 raise ParameterError("pin Cwear or kappa, not both: Cwear = kappa*K(inf)")
+        if self.wear_law == "combined" and (self.Cwear is not None or self.kappa_pin is not None):
+            raise ParameterError("wear_law = 'combined' computes kappa = kappa_veen + kappa_s from "
+                                 "both laws' parameters; pin Cwear or kappa with one law only")
         object.__setattr__(self, "patch_length", validate_value("patch_length", self.patch_length))
         if self.patch_pressure not in PATCH_PRESSURES:
             raise ParameterError(f"patch_pressure = {self.patch_pressure!r} is not allowed; use "
@@ -245,6 +248,8 @@ class ModelBase:
         if self.wear_law == "sueoka":          # Cwear = kappa_s*K(inf), K(inf) = cr (section 12)
             return self.cr * sueoka_kappa(self.n, self.nu, self.Fn0, self.r, self.alpha, self.gamma,
                                           self.uniform_wear, self.a_s, self.a_c)
+        if self.wear_law == "combined":        # kappa = kappa_veen + kappa_s (section 12)
+            return self.cr * combined_kappa(self, self.cr)
         return wear_coefficient(self.nu, self.cr, self.Fn0, self.n, self.mf, self.alpha, self.gamma)
 
     @property

@@ -33,7 +33,7 @@ from numpy.typing import ArrayLike
 
 from .errors import ParameterError
 from .models import MODELS, ModelBase
-from .wear import sueoka_kappa, wear_coefficient
+from .wear import combined_kappa, sueoka_kappa, wear_coefficient
 
 __all__ = ["VehicleModel", "STRUCTURAL_ZERO_RTOL", "POLE_RHP_TOL"]
 
@@ -315,6 +315,8 @@ class VehicleModel(ModelBase):
         if self.wear_law == "sueoka":
             return sueoka_kappa(self.n, self.nu, self.Fn0, self.r, self.alpha, self.gamma,
                                 self.uniform_wear, self.a_s, self.a_c)
+        if self.wear_law == "combined":       # kappa = kappa_veen + kappa_s (section 12)
+            return combined_kappa(self)
         return wear_coefficient(self.nu, 1.0, self.Fn0, self.n, self.mf, self.alpha, self.gamma)
 
     @cached_property

@@ -121,7 +121,10 @@ def _first(a) -> float:
     return float(np.ravel(a)[0])
 
 
-WEAR_LAWS = ("veen", "sueoka")
+#: "combined": both linear wear terms at once, kappa = kappa_veen + kappa_s (MODEL.md 12).
+WEAR_LAWS = ("veen", "sueoka", "combined")
+#: The laws with Sueoka's global term (its parameters are required, its uniform wear drawn apart).
+SUEOKA_LAWS = ("sueoka", "combined")
 UNIFORM_WEAR_MAX = 1e3        # mm per 1000 km: a tread gone in a few km is outside any law's reach
 
 
@@ -173,7 +176,9 @@ def check_wear_law(wear_law, uniform_wear, a_s, a_c) -> None:
     Parameters
     ----------
     wear_law : str
-        "veen" (the local law, section 4) or "sueoka" (the global law, section 12).
+        "veen" (the local law, section 4), "sueoka" (the global law, section 12) or
+        "combined" (both: kappa = kappa_veen + kappa_s; Veen's nu and n and one of
+        Sueoka's ways of giving U0).
     uniform_wear, a_s, a_c : float or None
         Sueoka's parameters: the tread life h [mm per 1000 km], or a_s and a_c [per rad].
 
@@ -186,7 +191,7 @@ def check_wear_law(wear_law, uniform_wear, a_s, a_c) -> None:
     from .errors import ParameterError
     if wear_law not in WEAR_LAWS:
         raise ParameterError(f"wear_law = {wear_law!r} is not allowed; use 'veen' (local law, "
-                             "eq. 3.7) or 'sueoka' (global law, App. C)")
+                             "eq. 3.7), 'sueoka' (global law, App. C) or 'combined' (both)")
     given = {k: v for k, v in (("uniform_wear", uniform_wear), ("a_s", a_s), ("a_c", a_c))
              if v is not None}
     for k, v in given.items():
@@ -194,15 +199,157 @@ def check_wear_law(wear_law, uniform_wear, a_s, a_c) -> None:
             raise ParameterError(f"parameter '{k}' = {v!r} must be a finite number")
     if wear_law == "veen":
         if given:
-            raise ParameterError(f"{', '.join(given)} belong to wear_law = 'sueoka'; set it too, "
-                                 "or drop them for Veen's law")
+            raise ParameterError(f"{', '.join(given)} belong to wear_law = 'sueoka' or "
+                                 "'combined'; set it too, or drop them for Veen's law")
         return
     if "uniform_wear" in given and ("a_s" in given or "a_c" in given):
-        raise ParameterError("Sueoka's law takes uniform_wear (the tread life) or a_s and a_c, "
-                             "not both: they set the same uniform wear U0")
+        raise ParameterError(f"Sueoka's law (wear_law = {wear_law!r}) takes uniform_wear (the "
+                             "tread life) or a_s and a_c, not both: they set the same uniform "
+                             "wear U0")
     if not given:
-        raise ParameterError("wear_law = 'sueoka' needs uniform_wear [mm per 1000 km] or a_s, a_c "
-                             "[per rad] (App. C publishes neither)")
+        raise ParameterError(f"wear_law = {wear_law!r} needs uniform_wear [mm per 1000 km] or "
+                             "a_s, a_c [per rad] for Sueoka's term (App. C publishes neither)")
     if "uniform_wear" in given and not 0 < float(uniform_wear) <= UNIFORM_WEAR_MAX:
         raise ParameterError(f"parameter 'uniform_wear' = {uniform_wear:g} mm/1000 km is outside "
                              f"the allowed range > 0 and <= {UNIFORM_WEAR_MAX:g}")
+
+
+def law_kappas(model) -> tuple:
+    """Each wear law's linear coefficient, (kappa_veen, kappa_s) [m/N] (MODEL.md 4, 10, 12).
+
+    Veen's kappa_veen = nu*d|FyMF|/dFz(alpha0, gamma0, Fn0)*Fn0^n (eq. 3.22 without cr)
+    and Sueoka's kappa_s = n*U0/Fn0 (:func:`sueoka_kappa`), from the model's own
+    parameters: ``wear_law = "veen"`` gives (kappa_veen, 0), ``"sueoka"`` (0, kappa_s) and
+    ``"combined"`` both, whose sum is the loop's kappa.  A pinned kappa or Cwear is the
+    single law's coefficient (refused with "combined" by the model).
+
+    Parameters
+    ----------
+    model : TyreModel, QuarterCarModel or VehicleModel
+        The model (``wear_law``, ``nu``, ``n``, ``Fn0``, ``r``, ``alpha``, ``gamma``, ``mf``
+        and Sueoka's ``uniform_wear`` or ``a_s``, ``a_c``).
+
+    Returns
+    -------
+    kappa_veen, kappa_s : float or ndarray
+        [m/N].
+    """
+    law = model.wear_law
+    if law != "combined":
+        k = model.kappa
+        zero = 0.0 * np.asarray(k, dtype=float)
+        zero = float(zero) if np.ndim(zero) == 0 else zero
+        return (k, zero) if law == "veen" else (zero, k)
+    kv = wear_coefficient(model.nu, 1.0, model.Fn0, model.n, model.mf, model.alpha, model.gamma,
+                          warn=False)
+    ks = sueoka_kappa(model.n, model.nu, model.Fn0, model.r, model.alpha, model.gamma,
+                      model.uniform_wear, model.a_s, model.a_c)
+    return kv, ks
+
+
+def combined_kappa(model, k_inf=1.0):
+    """The combined law's kappa = kappa_veen + kappa_s [m/N] (MODEL.md section 12), checked.
+
+    Parameters
+    ----------
+    model : TyreModel, QuarterCarModel or VehicleModel
+        A model with ``wear_law = "combined"``.
+    k_inf : float
+        K(inf) [N/m] (cr for the shipped models): Cwear = kappa*K(inf) must satisfy
+        ``|Cwear| < CWEAR_LIMIT`` as Veen's computed Cwear does.
+
+    Returns
+    -------
+    float or ndarray
+        kappa [m/N].
+
+    Raises
+    ------
+    ParameterError
+        If Cwear = kappa*K(inf) is not finite or ``|Cwear| >= CWEAR_LIMIT``.
+
+    Warns
+    -----
+    CwearWarning
+        Where the sum is <= 0 (Veen's term may be negative, MODEL.md section 12).
+    """
+    kv, ks = law_kappas(model)
+    total = kv + ks
+    c = total * k_inf
+    if np.any(~np.isfinite(c) | (np.abs(c) >= CWEAR_LIMIT)):
+        raise ParameterError(
+            f"the combined law's Cwear = (kappa_veen + kappa_s)*K(inf) = {_first(c):.4g} is "
+            f"outside the allowed range |Cwear| < 1 (kappa_veen = {_first(kv):.4g} m/N, "
+            f"kappa_s = {_first(ks):.4g} m/N); reduce nu or Sueoka's uniform wear")
+    if np.any(total <= 0):
+        warn_cwear(zero=bool(np.all(total == 0)))
+    return total
+
+
+def law_shares(kappa_veen, kappa_s, s, mu_minus_1, dmu, mu) -> dict:
+    """Share of each wear law in the growth Re s of a root (MODEL.md section 12), first order.
+
+    mu(s) = 1 - kappa*G(s) with kappa = kappa_veen + kappa_s enters the root's equation
+    G(s) = e^(2*pi*s) - mu(s) = 0 linearly, so by the implicit-function theorem
+    ds/dkappa = (mu - 1)/kappa/(2*pi*mu - mu'), the same for either law's part.  The share
+    of a law is d(Re s)/d(kappa_law)*kappa_law/Re s: the fraction of the growth that
+    law's term carries (the two add to 1 to first order in kappa; a share may be
+    negative or above 1 where Veen's term has the opposite sign).
+
+    Parameters
+    ----------
+    kappa_veen, kappa_s : float
+        The two laws' coefficients [m/N].
+    s : complex
+        The root [1/rad].
+    mu_minus_1 : complex
+        mu(s) - 1 at the root [-] (without cancellation).
+    dmu : complex
+        d mu/ds at the root [rad].
+    mu : complex
+        mu(s) [-].
+
+    Returns
+    -------
+    dict
+        ``{"veen": share, "sueoka": share}`` [-]; NaN where kappa = 0 or Re s = 0.
+    """
+    kappa = kappa_veen + kappa_s
+    if kappa == 0 or s.real == 0:
+        return {"veen": math.nan, "sueoka": math.nan}
+    dre = (mu_minus_1 / kappa / (2 * math.pi * mu - dmu)).real
+    return {"veen": float(kappa_veen * dre / s.real), "sueoka": float(kappa_s * dre / s.real)}
+
+
+def band_law_shares(model, bands) -> list:
+    """Each band's law shares at its peak (:func:`law_shares`), for the combined law.
+
+    Parameters
+    ----------
+    model : TyreModel, QuarterCarModel or VehicleModel
+        Scalar parameters, ``wear_law = "combined"``.
+    bands : list of Band
+        The map's bands (speeds [km/h]); chain and real bands get their shares at the
+        peak's exact root, off-chain bands None (their root is not a chain root).
+
+    Returns
+    -------
+    list of dict or None
+        One per band: ``{"veen": .., "sueoka": ..}`` [-].
+    """
+    from .characteristic import DelaySystem
+    from .roots import chain_root
+
+    kv, ks = (float(x) for x in law_kappas(model))
+    out = []
+    for b in bands:
+        if b.branch not in ("chain", "real"):
+            out.append(None)
+            continue
+        sysm = DelaySystem(model, b.v_max_growth)
+        s = complex(chain_root(sysm, b.v_max_growth, b.k).ravel()[0])
+        rows = np.zeros(1, dtype=int)
+        mu, dmu = sysm.mu_and_derivative(np.array([s]), rows)
+        m1 = sysm.wear_term(np.array([s]), rows)
+        out.append(law_shares(kv, ks, s, complex(m1[0]), complex(dmu[0]), complex(mu[0])))
+    return out

@@ -1,0 +1,190 @@
+"""Simulator with several wear tracks (issue 21, MODEL.md section 14).
+
+The references are independent of the simulator: a 2x2 contact stiffness K written here
+(two tyre belts coupled by a spring), its chain roots and mode shapes solved here with
+mpmath from det(e^(2*pi*s)*I - M(s)) = 0, M(s) = I - diag(kappa)*F(s)*K(Omega*s)*F(s),
+started at j*k + Log(eig(M(j*k)))/(2*pi); and the one-track simulation path, which two
+uncoupled belts must reproduce track by track.
+"""
+import math
+
+import mpmath
+import numpy as np
+import pytest
+
+from simulate import Initiation, simulate
+from stability import load_preset
+from stability.errors import ParameterError
+
+TYRE = load_preset("thesis-tyre")
+N = 4096
+THETA = 2 * np.pi * np.arange(N) / N
+R = 0.3
+
+
+class BeltPair:
+    """Two tyre belts (mass mb_i on cb_i to the axle, kb_i damping, cr to the road at
+    contact i) coupled by a spring cc between them: the test's own several-track model,
+    with the names of MODEL.md section 14's interface (m, radii, kappa, patch_length,
+    patch_pressure, wear_laws, uniform_wear_per_rev, Fn0, state_space(), K())."""
+
+    m = 2
+    name = "two coupled belts"
+
+    def __init__(self, mb=(4.6, 4.1), cb=(941e3, 1.25 * 941e3), kb=(147.0, 147.0), cr=299e3,
+                 cc=2e5, kappa=(6e-9, 4e-9), patch=(0.0, 0.0), pressure="uniform",
+                 laws=("veen", "veen"), U0=(0.0, 0.0), Fn0=(2000.0, 2000.0)):
+        self.mb, self.cb, self.kb, self.cr, self.cc = mb, cb, kb, cr, cc
+        self.kappa = np.array(kappa, dtype=float)
+        self.patch_length = np.array(patch, dtype=float)
+        self.patch_pressure = pressure
+        self.wear_laws = tuple(laws)
+        self.uniform_wear_per_rev = np.array(U0, dtype=float)
+        self.radii = np.array([R, R])
+        self.Fn0 = np.array(Fn0, dtype=float)
+
+    def matrices(self):
+        M = np.diag(self.mb)
+        Kk = np.array([[self.cb[0] + self.cr + self.cc, -self.cc],
+                       [-self.cc, self.cb[1] + self.cr + self.cc]])
+        return M, Kk, np.diag(self.kb)
+
+    def state_space(self):
+        """x = (z1, z2, z1', z2'); f_i = cr*(w_i - z_i)."""
+        M, Kk, Cd = self.matrices()
+        Mi = np.linalg.inv(M)
+        A = np.block([[np.zeros((2, 2)), np.eye(2)], [-Mi @ Kk, -Mi @ Cd]])
+        B = np.vstack([np.zeros((2, 2)), Mi * self.cr])
+        C = np.hstack([-self.cr * np.eye(2), np.zeros((2, 2))])
+        return A, B, C, self.cr * np.eye(2)
+
+
+def mp_K(p, lam):
+    """K(lambda) = cr*I - cr^2*(M*lambda^2 + C*lambda + Kk)^-1 [N/m], in mpmath."""
+    M, Kk, Cd = (mpmath.matrix(a.tolist()) for a in p.matrices())
+    return p.cr * mpmath.eye(2) - p.cr ** 2 * mpmath.inverse(M * lam ** 2 + Cd * lam + Kk)
+
+
+def mp_F(phi, s):
+    """Uniform patch filter F(s) = sinh(phi*s)/(phi*s) (MODEL.md section 11)."""
+    return mpmath.mpf(1) if phi == 0 else mpmath.sinh(phi * s) / (phi * s)
+
+
+def mp_M(p, s, Om):
+    F = mpmath.diag([mp_F(float(a) / 2 / R, s) for a in p.patch_length])
+    return mpmath.eye(2) - mpmath.diag([mpmath.mpf(float(x)) for x in p.kappa]) * F * mp_K(p, Om * s) * F
+
+
+def mp_roots(p, V, k):
+    """The two chain roots of strip k and their modes v (v_1 = 1), by mpmath."""
+    mpmath.mp.dps = 30
+    Om = mpmath.mpf(V) / 3.6 / R
+    ev = mpmath.eig(mp_M(p, 1j * mpmath.mpf(k), Om))[0]
+    out = []
+    for lam in ev:
+        char = lambda s: mpmath.det(mpmath.exp(2 * mpmath.pi * s) * mpmath.eye(2) - mp_M(p, s, Om))
+        s = mpmath.findroot(char, 1j * k + mpmath.log(lam) / (2 * mpmath.pi))
+        A = mpmath.exp(2 * mpmath.pi * s) * mpmath.eye(2) - mp_M(p, s, Om)
+        v2 = -A[0, 0] / A[0, 1]
+        out.append((complex(s), complex(v2)))
+    return out
+
+
+def seeded(p, V, duration=30.0, kmax=10):
+    """The exactly linear model from a seed in every harmonic on both tracks (both branches)."""
+    seed = np.array([1e-6 * sum(np.cos(k * THETA + 0.3 * k) for k in range(1, kmax + 1)),
+                     0.7e-6 * sum(np.sin(k * THETA + 0.1 * k) for k in range(1, kmax + 1))])
+    return simulate(p, V, duration, clip=False, initiation=Initiation(height=0.0),
+                    seed_wear=seed, kmax=kmax, samples_per_rev=N)
+
+
+def phase_deg(z):
+    return math.degrees(math.atan2(z.imag, z.real))
+
+
+def dphase(a, b):
+    return abs((a - b + 180.0) % 360.0 - 180.0)
+
+
+# measured at 112 km/h, 30 s (495 revolutions), 4096 samples per revolution, k = 5, 6,
+# both branches: growth within 5.0e-4 relative of the mpmath roots (point contacts
+# 4.5e-4, 2.7e-4, 1.7e-4, 7.8e-5; patches 5.0e-4, 2.7e-4, 1.0e-4, 4.4e-5), phases within
+# 0.12 deg, frequencies Im s within 5e-7; the brief's 1 % and 1 deg
+GROWTH_REL = 1e-2
+PHASE_DEG = 1.0
+
+
+@pytest.mark.parametrize("patch", [(0.0, 0.0), (0.06, 0.10)], ids=["point", "patches"])
+def test_two_coupled_belts_grow_and_phase_as_their_mpmath_roots(patch):
+    p = BeltPair(patch=patch)
+    V = 112.0
+    res = seeded(p, V)
+    for k in (5, 6):
+        growth, s_fit, shapes = res.harmonic_modes(k)
+        ref = sorted(mp_roots(p, V, k), key=lambda t: -t[0].real)
+        for j, (s, v2) in enumerate(ref):
+            g = math.expm1(2 * math.pi * s.real)
+            assert abs(g) > 3e-4                          # far above the fit's resolution
+            assert growth[j] == pytest.approx(g, rel=GROWTH_REL)
+            assert abs(s_fit[j].imag - s.imag) < 1e-3     # the branch's frequency too
+            assert dphase(phase_deg(shapes[1, j]), phase_deg(v2)) < PHASE_DEG
+            assert abs(abs(shapes[1, j]) - abs(v2)) < 1e-2 * max(1.0, abs(v2))
+        # the branches differ: one grows, one decays, in (near) opposite phase
+        assert growth[0] > 0 > growth[1]
+        assert dphase(phase_deg(shapes[1, 0]), phase_deg(shapes[1, 1])) > 150
+
+
+def test_patches_are_seen_per_track():
+    """Each track's own patch: without them the k = 6 growth differs by far more than 1 %."""
+    V, k = 112.0, 6
+    g_point = [math.expm1(2 * math.pi * s.real) for s, _ in mp_roots(BeltPair(), V, k)]
+    g_patch = [math.expm1(2 * math.pi * s.real) for s, _ in mp_roots(BeltPair(patch=(0.06, 0.10)), V, k)]
+    assert min(abs(a / b - 1) for a, b in zip(sorted(g_point), sorted(g_patch))) > 5 * GROWTH_REL
+
+
+def test_uncoupled_belts_are_two_one_track_tyres():
+    """cc = 0: track i is the thesis tyre with kappa_i, simulated by the one-track path."""
+    t = TYRE
+    kap = (2e-9, 3.5e-9)
+    p = BeltPair(mb=(t.mb, t.mb), cb=(t.cb, t.cb), kb=(t.kb, t.kb), cr=t.cr, cc=0.0, kappa=kap,
+                 Fn0=(float(t.Fn0), float(t.Fn0)))
+    both = simulate(p, 112.0, 2.0)                        # clipped, the default step initiation
+    assert both.wear_m.shape == (2, 4096) and both.harmonics.shape[1:] == (2, 31)
+    for i in range(2):
+        one = simulate(t.replace(Cwear=kap[i] * float(t.cr)), 112.0, 2.0)
+        scale = np.max(np.abs(one.wear_m))
+        assert scale > 0
+        assert np.max(np.abs(both.wear_m[i] - one.wear_m)) <= 1e-12 * scale
+        assert np.max(np.abs(both.force_N[i] - one.force_N)) <= 1e-12 * float(t.Fn0)
+    # an initiation on track 1 only leaves the uncoupled track 2 untouched
+    solo = simulate(p, 112.0, 1.0, initiation=Initiation(track=1))
+    assert np.max(np.abs(solo.wear_m[0])) > 0 and np.all(solo.wear_m[1] == 0)
+    # ... and the coupling carries it across
+    coupled = simulate(BeltPair(), 112.0, 1.0, initiation=Initiation(track=1))
+    assert np.max(np.abs(coupled.wear_m[1])) > 1e-3 * np.max(np.abs(coupled.wear_m[0]))
+
+
+def test_sueoka_tracks_store_material_removed_and_share_one_loop():
+    """Sueoka's law on both tracks with kappa_s: the loop is Veen's with the same kappa, so
+    the material removed beyond the uniform wear is minus Veen's u (unclipped, exactly)."""
+    kap = (6e-9, 4e-9)
+    U0 = tuple(k * 2000.0 for k in kap)                   # n = 1: U0 = kappa_s*Fn0
+    ve = simulate(BeltPair(kappa=kap), 112.0, 1.0, clip=False)
+    su = simulate(BeltPair(kappa=kap, laws=("sueoka", "sueoka"), U0=U0), 112.0, 1.0, clip=False)
+    assert su.sueoka and np.allclose(su.uniform_wear_m, np.array(U0) * su.revolutions, rtol=1e-14)
+    assert np.max(np.abs(su.wear_m + ve.wear_m)) <= 1e-12 * np.max(np.abs(ve.wear_m))
+
+
+def test_several_track_refusals():
+    p = BeltPair()
+    with pytest.raises(ParameterError, match="init_track = 3"):
+        simulate(p, 100.0, 0.5, initiation=Initiation(track=3))
+    with pytest.raises(ParameterError, match="init_track"):
+        Initiation(track=0)
+    with pytest.raises(ParameterError, match="nonlinear"):
+        simulate(p, 100.0, 0.5, nonlinear=True)
+    p.radii = np.array([0.3, 0.301])
+    with pytest.raises(ParameterError, match="equal radii"):
+        simulate(p, 100.0, 0.5)
+    with pytest.raises(ParameterError, match="patch_length of track 2"):
+        simulate(BeltPair(patch=(0.0, 0.001)), 100.0, 0.5, samples_per_rev=1024)
