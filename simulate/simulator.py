@@ -878,7 +878,8 @@ class Tracks:
 
 def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = False,
              clip: bool = True, initiation: Initiation | None = None, samples_per_rev: int = 4096,
-             seed_wear=None, kmax: int = 30, stop_on_contact_loss: bool = True) -> SimulationResult:
+             seed_wear=None, kmax: int = 30, stop_on_contact_loss: bool = True,
+             settled: bool = False) -> SimulationResult:
     """Simulate the wear feedback (MODEL.md sections 4-6, 10-12, 14) at constant speed.
 
     The loop of any model (tyre, quarter car, :class:`~stability.vehicle.VehicleModel`,
@@ -938,6 +939,11 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
         Harmonics recorded per revolution.
     stop_on_contact_loss : bool
         Raise :class:`ContactLossError` where Fn <= 0 (else stop and report it).
+    settled : bool
+        Start the mechanics in the periodic steady state of the first revolution's contact
+        heights (as if the wheel had rolled on them for long without wearing) instead of
+        at rest: no start-up transient, so harmonics absent from the initial heights are
+        not excited (eigen-growth checks of one harmonic among faster ones).
 
     Returns
     -------
@@ -1070,12 +1076,20 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
         return np.where(sue_only, hs, hv - hs) if sueoka else hv
 
     xi = np.zeros(filt.lam.size, dtype=complex)
+    w = patch_mean((hv - hs if sueoka else hv) + i_cells)
+    if settled:
+        # one revolution from rest ends in E^N*xi0 + z; the periodic state is z/(1 - E^N)
+        # (an undamped mode exactly on a harmonic, E^N = 1, has none: it starts at rest)
+        _, xi_end = filt.run(xi, w)
+        z = filt.finish(xi_end, w[:, -1], w[:, 0])
+        gap = 1.0 - filt.E ** N
+        ok = np.abs(gap) > 1e-12
+        xi = np.where(ok, z / np.where(ok, gap, 1.0), 0.0)
     hist_mean = np.empty((revs, m))
     hist_max = np.empty((revs, m))
     harm = np.empty((revs, m, kmax + 1), dtype=complex)
     contact = None
     done = 0
-    w = patch_mean((hv - hs if sueoka else hv) + i_cells)
     for rev in range(revs):
         y, xi_last = filt.run(xi, w)
         dFn = force(w, y)

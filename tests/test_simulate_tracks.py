@@ -15,10 +15,10 @@ import pytest
 from simulate import Initiation, simulate
 from stability import load_preset
 from stability.errors import ParameterError
+from stability.tracks import railway_wheelset, two_rib_tyre
 
 TYRE = load_preset("thesis-tyre")
 N = 4096
-THETA = 2 * np.pi * np.arange(N) / N
 R = 0.3
 
 
@@ -70,32 +70,39 @@ def mp_F(phi, s):
     return mpmath.mpf(1) if phi == 0 else mpmath.sinh(phi * s) / (phi * s)
 
 
-def mp_M(p, s, Om):
-    F = mpmath.diag([mp_F(float(a) / 2 / R, s) for a in p.patch_length])
-    return mpmath.eye(2) - mpmath.diag([mpmath.mpf(float(x)) for x in p.kappa]) * F * mp_K(p, Om * s) * F
+def mp_M(p, s, Om, K=mp_K):
+    r = float(p.radii[0])
+    F = mpmath.diag([mp_F(float(a) / 2 / r, s) for a in p.patch_length])
+    kap = mpmath.diag([mpmath.mpf(float(x)) for x in p.kappa])
+    return mpmath.eye(2) - kap * F * K(p, Om * s) * F
 
 
-def mp_roots(p, V, k):
-    """The two chain roots of strip k and their modes v (v_1 = 1), by mpmath."""
+def mp_roots(p, V, k, K=mp_K):
+    """The two chain roots of strip k and their modes v (v_1 = 1), by mpmath, fastest first.
+
+    det(e^(2*pi*s)*I - M(s)) = 0 by findroot from j*k + Log(eig(M(j*k)))/(2*pi).
+    """
     mpmath.mp.dps = 30
-    Om = mpmath.mpf(V) / 3.6 / R
-    ev = mpmath.eig(mp_M(p, 1j * mpmath.mpf(k), Om))[0]
+    Om = mpmath.mpf(V) / 3.6 / float(p.radii[0])
+    ev = mpmath.eig(mp_M(p, 1j * mpmath.mpf(k), Om, K))[0]
     out = []
     for lam in ev:
-        char = lambda s: mpmath.det(mpmath.exp(2 * mpmath.pi * s) * mpmath.eye(2) - mp_M(p, s, Om))
+        char = lambda s: mpmath.det(mpmath.exp(2 * mpmath.pi * s) * mpmath.eye(2) - mp_M(p, s, Om, K))
         s = mpmath.findroot(char, 1j * k + mpmath.log(lam) / (2 * mpmath.pi))
-        A = mpmath.exp(2 * mpmath.pi * s) * mpmath.eye(2) - mp_M(p, s, Om)
+        A = mpmath.exp(2 * mpmath.pi * s) * mpmath.eye(2) - mp_M(p, s, Om, K)
         v2 = -A[0, 0] / A[0, 1]
         out.append((complex(s), complex(v2)))
-    return out
+    return sorted(out, key=lambda t: -t[0].real)
 
 
-def seeded(p, V, duration=30.0, kmax=10):
-    """The exactly linear model from a seed in every harmonic on both tracks (both branches)."""
-    seed = np.array([1e-6 * sum(np.cos(k * THETA + 0.3 * k) for k in range(1, kmax + 1)),
-                     0.7e-6 * sum(np.sin(k * THETA + 0.1 * k) for k in range(1, kmax + 1))])
+def seeded(p, V, duration=30.0, kmax=10, N=N, amp=1e-6):
+    """The exactly linear model from a seed in harmonics 1..kmax on both tracks (both
+    branches), the mechanics settled on it (no start-up transient to excite the others)."""
+    th = 2 * np.pi * np.arange(N) / N
+    seed = amp * np.array([sum(np.cos(k * th + 0.3 * k) for k in range(1, kmax + 1)),
+                           0.7 * sum(np.sin(k * th + 0.1 * k) for k in range(1, kmax + 1))])
     return simulate(p, V, duration, clip=False, initiation=Initiation(height=0.0),
-                    seed_wear=seed, kmax=kmax, samples_per_rev=N)
+                    seed_wear=seed, kmax=kmax, samples_per_rev=N, settled=True)
 
 
 def phase_deg(z):
@@ -109,7 +116,8 @@ def dphase(a, b):
 # measured at 112 km/h, 30 s (495 revolutions), 4096 samples per revolution, k = 5, 6,
 # both branches: growth within 5.0e-4 relative of the mpmath roots (point contacts
 # 4.5e-4, 2.7e-4, 1.7e-4, 7.8e-5; patches 5.0e-4, 2.7e-4, 1.0e-4, 4.4e-5), phases within
-# 0.12 deg, frequencies Im s within 5e-7; the brief's 1 % and 1 deg
+# 0.12 deg, frequencies Im s within 5e-7 (the same with the mechanics started at rest);
+# the brief's 1 % and 1 deg
 GROWTH_REL = 1e-2
 PHASE_DEG = 1.0
 
@@ -121,7 +129,7 @@ def test_two_coupled_belts_grow_and_phase_as_their_mpmath_roots(patch):
     res = seeded(p, V)
     for k in (5, 6):
         growth, s_fit, shapes = res.harmonic_modes(k)
-        ref = sorted(mp_roots(p, V, k), key=lambda t: -t[0].real)
+        ref = mp_roots(p, V, k)
         for j, (s, v2) in enumerate(ref):
             g = math.expm1(2 * math.pi * s.real)
             assert abs(g) > 3e-4                          # far above the fit's resolution
@@ -188,3 +196,80 @@ def test_several_track_refusals():
         simulate(p, 100.0, 0.5)
     with pytest.raises(ParameterError, match="patch_length of track 2"):
         simulate(BeltPair(patch=(0.0, 0.001)), 100.0, 0.5, samples_per_rev=1024)
+
+
+# ------------------------------------------------------------------ the shipped builders
+def mp_K_two_rib(p, lam):
+    """Two-rib tyre (MODEL.md section 14), written out: q = (z, theta), contact i at
+    z + sigma_i*b*theta, f = kc*(w - G q), Z q = G^T f, so K = kc*I - kc^2*G (Z + kc*G^T G)^-1 G^T."""
+    kc = mpmath.mpf(p.cr) / 2
+    G = mpmath.matrix([[1, p.b], [1, -p.b]])
+    Z = mpmath.diag([p.mb * lam ** 2 + p.kb * lam + p.cb, p.Ix * lam ** 2 + p.kth * lam + p.cth])
+    return kc * mpmath.eye(2) - kc ** 2 * G * mpmath.inverse(Z + kc * G.T * G) * G.T
+
+
+def mp_K_wheelset(p, lam):
+    """Wheelset (MODEL.md section 14's second form): K = (I/kH + R_wheelset + R_rail)^-1, with
+    R_wheelset = sum_n phi_n phi_n^T/(m_n*(lam^2 + 2 zeta_n w_n lam + w_n^2)) and the rail's
+    receptance 1/(m_r lam^2 + P*(m_s lam^2 + c_b lam + k_b)/(m_s lam^2 + P + c_b lam + k_b)),
+    P = k_p + c_p lam (rail mass on the pad on the sleeper on the ballast)."""
+    Rw = mpmath.zeros(2, 2)
+    for phi, mn, f, z in zip(p.mode_shape, p.mode_mass, p.mode_f, p.mode_zeta):
+        wn = 2 * mpmath.pi * f
+        v = mpmath.matrix(list(phi))
+        Rw += v * v.T / (mn * (lam ** 2 + 2 * z * wn * lam + wn ** 2))
+    P = p.k_p + p.c_p * lam
+    S = p.m_s * lam ** 2 + p.c_b * lam + p.k_b
+    rail = 1 / (p.m_r * lam ** 2 + P * S / (S + P))
+    return mpmath.inverse(mpmath.eye(2) / p.kH + Rw + rail * mpmath.eye(2))
+
+
+def check_branches(res, p, V, ks, K):
+    """Both branches of each strip k: growth within 1 %, phase within 1 deg of mpmath."""
+    worst = [0.0, 0.0]
+    for k in ks:
+        growth, _, shapes = res.harmonic_modes(k)
+        for j, (s, v2) in enumerate(mp_roots(p, V, k, K)):
+            g = math.expm1(2 * math.pi * s.real)
+            assert abs(g) > 4e-5
+            assert growth[j] == pytest.approx(g, rel=GROWTH_REL)
+            assert dphase(phase_deg(shapes[1, j]), phase_deg(v2)) < PHASE_DEG
+            worst = [max(worst[0], abs(growth[j] / g - 1)),
+                     max(worst[1], dphase(phase_deg(shapes[1, j]), phase_deg(v2)))]
+    return worst
+
+
+def test_two_rib_tyre_branches_match_their_mpmath_roots():
+    """rib_split = 0.3 mixes the ribs: the modes are neither 0 nor 180 deg."""
+    p = two_rib_tyre(rib_split=0.3, nu=100 * TYRE.nu)
+    res = seeded(p, 105.0)
+    # measured: growth within 4.7e-4 relative of mpmath, phases within 0.04 deg
+    check_branches(res, p, 105.0, (5, 9), mp_K_two_rib)
+    _, _, shapes = res.harmonic_modes(5)
+    assert all(5 < dphase(phase_deg(shapes[1, j]), 0.0) < 175 for j in range(2))
+
+
+def test_symmetric_two_rib_tyre_in_phase_is_the_thesis_tyre():
+    """rib_split = 0, the same initiation on both ribs: each rib wears as the one-track tyre."""
+    ribs = simulate(two_rib_tyre(), 112.0, 2.0)
+    one = simulate(TYRE, 112.0, 2.0)
+    scale = np.max(np.abs(one.wear_m))
+    for i in range(2):
+        assert np.max(np.abs(ribs.wear_m[i] - one.wear_m)) <= 1e-9 * scale
+    assert np.max(np.abs(ribs.force_N.sum(axis=0) - one.force_N)) <= 1e-9 * float(TYRE.Fn0)
+
+
+def test_wheelset_branches_match_their_mpmath_roots():
+    """The symmetric wheelset: modes exactly in phase (1, 1) and anti-phase (1, -1); Archard
+    wear (Sueoka's law, material removed) with kappa scaled 3000-fold (growth ~1e-4 per
+    revolution at k = 1, 5; ~1e-2 at k = 19, whose seam leakage would swamp the slow
+    harmonics if the run started with a transient or ran much longer)."""
+    w = railway_wheelset()
+    p = w.replace(kappa=float(w.kappa[0]) * 3e3)
+    res = seeded(p, 350.0, duration=6.0, N=2048, amp=1e-9)     # kH*1 nm = 1.4 N
+    assert res.sueoka
+    # measured: growth within 1.8e-3 relative of mpmath, phases within 0.09 deg
+    check_branches(res, p, 350.0, (1, 5), mp_K_wheelset)
+    _, _, shapes = res.harmonic_modes(5)
+    assert sorted(dphase(phase_deg(shapes[1, j]), 0.0) for j in range(2)) == \
+        pytest.approx([0.0, 180.0], abs=PHASE_DEG)
