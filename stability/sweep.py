@@ -124,13 +124,19 @@ class StabilityMap:
         off = any(b.branch != "chain" for b in self.bands)
         if off:
             head += "  root"
+        shares = self.law_shares()
+        if shares is not None:
+            head += "  Veen share  Sueoka share"
         lines = [head, "-" * len(head)]
-        for b in self.bands:
+        for i, b in enumerate(self.bands):
             lo = ("<" if b.open_from else " ") + f"{b.v_from:13.6f}"
             hi = (">" if b.open_to else " ") + f"{b.v_to:13.6f}"
             lines.append(f"{b.k:3d}  {lo}  {hi}  {b.max_growth_per_rev:16.4e}  "
                          f"{b.v_max_growth:10.3f}  {b.growth_per_1000km(r):14.4g}"
-                         + (f"  {b.branch}" if off else ""))
+                         + (f"  {b.branch}" if off else "")
+                         + ("" if shares is None else "  " + (
+                             f"{shares[i]['veen']:10.4f}  {shares[i]['sueoka']:12.4f}"
+                             if shares[i] else f"{'-':>10}  {'-':>12}")))
         if not self.bands:
             lines.append("no unstable band in this speed range")
         return "\n".join(lines)
@@ -156,8 +162,34 @@ class StabilityMap:
             "uncertified": int(self.uncertified),
             "notes": [{"speed_kmh": float(self.velocities[i[0]]), "notes": v}
                       for i, v in sorted(self.rootset.notes.items())],
-            "bands": [b.as_dict() for b in self.bands],
+            "bands": self._band_dicts(),
         }
+
+    def law_shares(self) -> list | None:
+        """Each band's share of each wear law in its peak growth (combined law, MODEL.md 12).
+
+        Returns
+        -------
+        list of dict or None
+            Per band ``{"veen": .., "sueoka": ..}`` [-] (None for an off-chain band),
+            from :func:`stability.wear.band_law_shares`; None unless ``wear_law`` is
+            "combined".
+        """
+        if getattr(self.model, "wear_law", "veen") != "combined":
+            return None
+        if "_law_shares" not in self.__dict__:
+            from .wear import band_law_shares
+            self.__dict__["_law_shares"] = band_law_shares(self.model, self.bands)
+        return self.__dict__["_law_shares"]
+
+    def _band_dicts(self) -> list:
+        """The bands for JSON; with the combined law each has ``law_share``."""
+        out = [b.as_dict() for b in self.bands]
+        shares = self.law_shares()
+        if shares is not None:
+            for d, sh in zip(out, shares):
+                d["law_share"] = sh
+        return out
 
     # ------------------------------------------------------------------ chart
     def plot(self, ax=None, show_stable: bool = True, growth_max: float | None = None):
