@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["plot_simulation", "plot_wear", "plot_contour", "plot_history", "plot_force",
-           "plot_displacements"]
+           "plot_displacements", "plot_tread", "plot_tracks", "track_labels"]
 
 
 def plot_simulation(result, fig=None):
@@ -28,6 +28,8 @@ def plot_simulation(result, fig=None):
     """
     import matplotlib.pyplot as plt
 
+    if result.m > 1:
+        return plot_tracks(result, fig)
     if fig is None:
         fig = plt.figure(figsize=(12, 9), constrained_layout=True)
     ax1 = fig.add_subplot(2, 2, 1)
@@ -42,7 +44,8 @@ def plot_simulation(result, fig=None):
     else:
         plot_force(result, ax4)
     kind = "nonlinear" if result.nonlinear else "linear"
-    law = "Sueoka's law (material removed)" if result.sueoka else "Veen's law"
+    law = ("Sueoka's law (material removed)" if result.sueoka else
+           "combined law (Veen + Sueoka)" if result.combined else "Veen's law")
     patch = float(getattr(result.model, "patch_length", 0.0))
     contact = (f"{patch * 1e3:g} mm {result.model.patch_pressure} patch" if patch > 0
                else "point contact")
@@ -180,3 +183,131 @@ def plot_displacements(result, ax):
     h2, l2 = ax2.get_legend_handles_labels()
     ax.legend(h1 + h2, l1 + l2, fontsize=8, loc="upper right")
     return ax
+
+
+# ------------------------------------------------------------------ several tracks
+def track_labels(result) -> list:
+    """Names of the tracks for axes: ribs of the two-rib tyre, wheels of a wheelset, else numbers.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The simulation (several tracks).
+
+    Returns
+    -------
+    list of str
+        One per track, track 1 first.
+    """
+    kind = getattr(result.model, "kind", "")
+    if kind == "two-rib-tyre" and result.m == 2:
+        return ["rib 1 (+b)", "rib 2 (-b)"]
+    if kind == "railway-wheelset" and result.m == 2:
+        return ["left wheel (1)", "right wheel (2)"]
+    return [f"track {i + 1}" for i in range(result.m)]
+
+
+def plot_tread(result, ax):
+    """The tread unrolled: position on the circumference against track, wear as colour.
+
+    Each track is a band of colour (the stored wear of the last revolution [µm]; Sueoka's
+    law: material removed beyond the uniform wear); the crests of the dominant harmonic are
+    marked on each track and joined across the tracks, so spots at an angle across the tread
+    (diagonal wear, MODEL.md section 14) show as slanted lines.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The simulation (several tracks).
+    ax : matplotlib Axes
+        Where to draw.
+
+    Returns
+    -------
+    matplotlib Axes
+    """
+    m, N = result.wear_m.shape
+    edges = np.append(result.angle_deg, 360.0) - 180.0 / N
+    Z = result.wear_m * 1e6
+    # the colour range of the bulk (99.5 % of the samples), so that a narrow imprint of
+    # the initiation does not wash the spots out (it saturates the colour instead)
+    lim = float(np.percentile(np.abs(Z), 99.5)) or float(np.max(np.abs(Z))) or 1.0
+    mesh = ax.pcolormesh(edges, np.arange(m + 1) - 0.5, Z, cmap="RdBu_r", vmin=-lim, vmax=lim,
+                         shading="flat", rasterized=True)
+    cb = ax.figure.colorbar(mesh, ax=ax, pad=0.01, extend="both")
+    cb.set_label("material removed - uniform [µm]" if result.sueoka else
+                 "height u - (U - uniform) [µm]" if result.combined else "wear u [µm]")
+    ax.set_yticks(range(m), track_labels(result))
+    ax.set_ylim(m - 0.5, -0.5)
+    ax.set_xlim(0, 360)
+    ax.set_xlabel("position on the circumference [deg]")
+    title = "tread unrolled (last revolution)"
+    if result.has_pattern:
+        k, crests, shift = result.crests()
+        for i, c in enumerate(crests):
+            ax.plot(c, np.full(c.size, i), "k.", ms=5)
+        r = float(result.tracks.radii[0])
+        # join each crest of track 1 to the nearest crest of each next track
+        for c0 in crests[0]:
+            xs, ys, prev = [c0], [0], c0
+            for i in range(1, m):
+                d = (crests[i] - prev + 180.0) % 360.0 - 180.0
+                j = int(np.argmin(np.abs(d)))
+                prev = prev + d[j]
+                xs.append(prev)
+                ys.append(i)
+            ax.plot(xs, ys, "k-", lw=1.0, alpha=0.7)
+        first = track_labels(result)[0]
+        offs = "; ".join(f"{label}'s lie {-s / k:+.1f} deg ({-s / k * np.pi / 180 * r * 1e3:+.0f} mm) "
+                         f"from {first}'s (phase {s:+.1f} deg)"
+                         for label, s in zip(track_labels(result)[1:], shift[1:]))
+        title += f"\ncrests of the {k}-spot harmonic (dots, joined across the tracks): {offs}"
+    sec = ax.secondary_xaxis("top", functions=(lambda d: d * np.pi / 180 * float(result.tracks.radii[0]),
+                                               lambda x: x * 180 / np.pi / float(result.tracks.radii[0])))
+    sec.set_xlabel("along the circumference [m]")
+    ax.set_title(title, fontsize=9)
+    return ax
+
+
+def plot_tracks(result, fig=None):
+    """Several tracks: the tread unrolled, the wear per track, and wear against time.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The simulation (several tracks).
+    fig : matplotlib Figure, optional
+        Where to draw (a new figure if None).
+
+    Returns
+    -------
+    matplotlib Figure
+    """
+    import matplotlib.pyplot as plt
+
+    if fig is None:
+        fig = plt.figure(figsize=(12, 9), constrained_layout=True)
+    gs = fig.add_gridspec(2, 2, height_ratios=[1.1, 1.0])
+    plot_tread(result, fig.add_subplot(gs[0, :]))
+    ax = fig.add_subplot(gs[1, 0])
+    labels = track_labels(result)
+    for i in range(result.m):
+        ax.plot(result.angle_deg, result.wear_m[i] * 1e6, lw=1.0, label=labels[i])
+    ax.legend(fontsize=8)
+    _around(ax, "material removed U - uniform [µm]" if result.sueoka else "wear [µm]",
+            "wear per track, last revolution")
+    ax = fig.add_subplot(gs[1, 1])
+    for i in range(result.m):
+        ax.plot(result.history_time_s, np.abs(result.history_max_wear_m[:, i]) * 1e6, label=labels[i])
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("largest wear on the track [µm]")
+    ax.set_yscale("log")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title("wear against time")
+    law = ("Sueoka's (Archard's) law, material removed" if result.sueoka else
+           "combined law" if result.combined else "Veen's law")
+    fig.suptitle(f"{getattr(result.model, 'name', 'several tracks')}: {result.m} tracks, linear, {law}; "
+                 f"{result.speed_kmh:g} km/h, {result.duration_s:.1f} s ({result.revolutions} "
+                 f"revolutions), {result.initiation.source} initiation; {result.spots_text()}")
+    return fig

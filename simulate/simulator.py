@@ -547,6 +547,36 @@ class SimulationResult:
         s = 1j * int(k) + np.log(lam.astype(complex)) / (2 * math.pi)
         return np.abs(lam) - 1.0, s, shapes
 
+    def crests(self, k: int | None = None):
+        """Where harmonic k's crests sit on each track, and each track's phase against track 1.
+
+        The stored heights' k-th harmonic a_i of the last revolution (the contact's sign:
+        Sueoka's material removed counted negative) has its crests at
+        theta = (2*pi*n - arg a_i)/k; track i's crests lie -arg(a_i/a_1)/k from track 1's,
+        r*|that| along the circumference (MODEL.md section 14's offset r*arg(v_i)/k).
+
+        Parameters
+        ----------
+        k : int, optional
+            Spot number [-] (default: the dominant harmonic, :attr:`spots`).
+
+        Returns
+        -------
+        k : int
+            The harmonic [-].
+        crests_deg : list of ndarray
+            Crest angles of each track's height [deg], in 0..360.
+        phase_deg : ndarray (m,)
+            Phase of each track's harmonic against track 1 [deg of the wave], in (-180, 180].
+        """
+        k = self.spots if k is None else int(k)
+        a = np.atleast_2d(self.harmonics[-1])[:, k] * (1.0 if self.tracks is None else self.tracks.sign)
+        phase = np.angle(a)
+        shift = np.degrees(np.angle(a / a[0])) if abs(a[0]) > 0 else np.zeros(a.size)
+        crests = [np.sort(((2 * np.pi * np.arange(k) - ph) / k) % (2 * np.pi)) * 180 / np.pi
+                  for ph in phase]
+        return k, crests, shift
+
     def to_json(self) -> dict:
         """The result as a JSON-ready dict (the ``wear-sim --json`` output).
 
@@ -556,8 +586,8 @@ class SimulationResult:
             Model kind, speed [km/h], durations [s], revolutions, settings, wear against
             angle [deg, m], mean and max wear [m], spot number, history [s, m] and contact
             loss; several tracks: per-track arrays (track 1 first), ``tracks`` (m, radii
-            [m], kappa [m/N], laws) and, per recorded harmonic up to 10, the fitted
-            branches (growth per revolution, phase of each track against track 1 [deg]).
+            [m], kappa [m/N], laws) and ``dominant_phase_deg``, the phase of each track's
+            dominant harmonic against track 1's [deg].
         """
         out = {"model": getattr(self.model, "kind", "multi-track"), "speed_kmh": self.speed_kmh,
                "duration_s": self.requested_duration_s, "simulated_s": self.duration_s,
@@ -589,15 +619,9 @@ class SimulationResult:
                                "patch_pressure": t.pressure},
                     "uniform_wear_m": np.asarray(self.uniform_wear_m).tolist(),
                     "force_N": self.force_N.tolist()})
-        if self.revolutions >= 6:
-            modes = []
-            for k in range(1, min(10, self.harmonics.shape[-1] - 1) + 1):
-                g, sk, v = self.harmonic_modes(k)
-                modes.append({"k": k, "growth_per_rev": g.tolist(),
-                              "s_real": sk.real.tolist(), "s_imag": sk.imag.tolist(),
-                              "ratio": np.abs(v).T.tolist(),
-                              "phase_deg": np.degrees(np.angle(v)).T.tolist()})
-            out["harmonic_modes"] = modes
+        if self.has_pattern:
+            k, _, shift = self.crests()
+            out["dominant_phase_deg"] = shift.tolist()
         return out
 
     # ------------------------------------------------------------- figures

@@ -273,3 +273,45 @@ def test_wheelset_branches_match_their_mpmath_roots():
     _, _, shapes = res.harmonic_modes(5)
     assert sorted(dphase(phase_deg(shapes[1, j]), 0.0) for j in range(2)) == \
         pytest.approx([0.0, 180.0], abs=PHASE_DEG)
+
+
+# ------------------------------------------------------------------ picture, command, JSON
+def test_diagonal_spots_on_the_unrolled_tread(tmp_path):
+    """rib_split = 0.3 at 93.5 km/h: the growing 4-spot branch is staggered (phase about
+    -174 deg, rib 2 at 0.57 of rib 1: mpmath); after 1650 revolutions from a road initiation
+    on rib 1 the crests on the tread sit where that mode puts them."""
+    import matplotlib
+    matplotlib.use("Agg")
+    p = two_rib_tyre(rib_split=0.3, nu=100 * TYRE.nu)
+    res = simulate(p, 93.5, 120.0, initiation=Initiation(source="road", track=1), clip=False,
+                   kmax=15)
+    (s, v2), _ = mp_roots(p, 93.5, 4, mp_K_two_rib)
+    assert s.real > 0 and 160 < dphase(phase_deg(v2), 0.0) < 179
+    k, crests, shift = res.crests()
+    assert k == 4 and len(crests) == 2 and crests[0].size == 4
+    # measured 0.3 deg: the slower branch (growth -1e-3) is e^-5 below after 1650 revolutions
+    assert dphase(shift[1], phase_deg(v2)) < 2.0
+    a = res.harmonics[-1][:, 4]
+    assert abs(abs(a[1] / a[0]) - abs(v2)) < 0.02
+    fig = res.plot()
+    tread = fig.axes[0]
+    assert "tread unrolled" in tread.get_title() and "phase -17" in tread.get_title()
+    assert tread.get_xlabel() == "position on the circumference [deg]"
+    assert [t.get_text() for t in tread.get_yticklabels()] == ["rib 1 (+b)", "rib 2 (-b)"]
+    fig.savefig(tmp_path / "tread.png")
+
+
+def test_wear_sim_runs_the_two_rib_preset(tmp_path):
+    import json
+    from simulate.cli import sim_main
+    js, png = tmp_path / "s.json", tmp_path / "s.png"
+    assert sim_main(["--preset", "two-rib-tyre", "--set", "rib_split=0.3", "--duration", "1",
+                     "--samples-per-rev", "1024", "--out", str(png), "--json", str(js)]) == 0
+    d = json.loads(js.read_text())
+    ref = simulate(two_rib_tyre(rib_split=0.3), 112.0, 1.0, samples_per_rev=1024)
+    assert d["tracks"]["m"] == 2 and d["tracks"]["wear_laws"] == ["veen", "veen"]
+    assert np.array(d["wear_m"]).shape == (2, 1024)
+    assert np.allclose(d["wear_m"], ref.wear_m, rtol=0, atol=1e-15 * ref.max_wear_m)
+    k_ratio = d["tracks"]["kappa_veen"][1] / d["tracks"]["kappa_veen"][0]
+    assert k_ratio == pytest.approx(0.7 / 1.3, rel=1e-12)     # kappa_i = 2 kappa (1 +- 0.3)
+    assert png.stat().st_size > 0
