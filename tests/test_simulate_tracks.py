@@ -289,7 +289,8 @@ def test_diagonal_spots_on_the_unrolled_tread(tmp_path):
     assert s.real > 0 and 160 < dphase(phase_deg(v2), 0.0) < 179
     k, crests, shift = res.crests()
     assert k == 4 and len(crests) == 2 and crests[0].size == 4
-    # measured 0.3 deg: the slower branch (growth -1e-3) is e^-5 below after 1650 revolutions
+    # measured 0.14 deg and 0.5693 against 0.5706: the slower branch (growth -1e-3) is e^-5
+    # below after 1650 revolutions
     assert dphase(shift[1], phase_deg(v2)) < 2.0
     a = res.harmonics[-1][:, 4]
     assert abs(abs(a[1] / a[0]) - abs(v2)) < 0.02
