@@ -311,9 +311,12 @@ class ModalFilter:
             c = np.cumsum(Q[:, :m] * v[:, n0:n1], axis=1)
             xi_seq[:, n0 + 1:n1 + 1] = P[:, 1:m + 1] * (xi[:, None] + c)
             xi = xi_seq[:, n1]
-        # a plain sum over the few modes; a BLAS matrix product here is threaded and
-        # stalls on a busy machine
-        y = np.einsum("om,mn->on", self.Cm, xi_seq).real
+        if self.Cm.shape[0] == 1:
+            # one output (tyre, vehicle): a plain sum over the few modes; a BLAS
+            # matrix-vector product here is threaded and stalls on a busy machine
+            y = np.einsum("om,mn->on", self.Cm, xi_seq).real
+        else:
+            y = (self.Cm @ xi_seq).real
         if self.D is not None:
             y += np.einsum("oi,in->on", self.D, w)
         return y, xi

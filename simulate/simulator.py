@@ -799,10 +799,14 @@ def _patch_mean(patch_length, radius, pressure: str, N: int):
         x : np.ndarray (m, N)
             Samples over one revolution [m], one row per track.
         """
+        if every:
+            return scipy.fft.irfft(scipy.fft.rfft(x, axis=1) * stacked, n=N, axis=1)
         out = x.copy()
         for i, spectrum in spectra.items():
             out[i] = scipy.fft.irfft(scipy.fft.rfft(x[i]) * spectrum, n=N)
         return out
+    every = rows.size == phi.size
+    stacked = np.array([spectra[i] for i in rows]) if every else None
     return mean
 
 
@@ -1095,12 +1099,22 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
         hv = np.where(sue_only, 0.0, seed)
         hs = np.where(sue_only, seed, 0.0)
 
+    all_sueoka = bool(np.all(sue_only))
+
     def stored():
         """The stored wear per track in the result's convention (see ``wear_m``)."""
-        return np.where(sue_only, hs, hv - hs) if sueoka else hv
+        if not sueoka:
+            return hv
+        return hs if all_sueoka else np.where(sue_only, hs, hv - hs)
+
+    def height():
+        """The height the contacts see before the initiation: u - (U - uniform) per track."""
+        if not sueoka:
+            return hv
+        return -hs if not veen else hv - hs
 
     xi = np.zeros(filt.lam.size, dtype=complex)
-    w = patch_mean((hv - hs if sueoka else hv) + i_cells)
+    w = patch_mean(height() + i_cells)
     if settled:
         # one revolution from rest ends in E^N*xi0 + z; the periodic state is z/(1 - E^N)
         # (an undamped mode exactly on a harmonic, E^N = 1, has none: it starts at rest)
@@ -1137,7 +1151,7 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
         if sueoka:
             hs = hs + patch_mean(sueoka_increment(dFn))
         i_next = i_cells if init.source == "tyre" else zeros
-        w_next = patch_mean((hv - hs if sueoka else hv) + i_next)
+        w_next = patch_mean(height() + i_next)
         xi = filt.finish(xi_last, w[:, -1], w_next[:, 0])     # first-order hold to the next sample
         q = stored()
         hist_mean[rev], hist_max[rev] = q.mean(axis=1), q.max(axis=1)
