@@ -14,7 +14,11 @@ Figures (docs/):
 * ``wear-sim-tyre-112.png`` - simulated wear of the thesis tyre at 112 km/h, 100 s;
 * ``locus-quarter-car-112.png`` - the encirclement locus of the quarter car at 112 km/h;
 * ``example-cab.png``, ``example-patch.png`` - the general wear loop of
-  ``examples/general_wear_loop.py``: a four-mass vehicle, a contact patch.
+  ``examples/general_wear_loop.py``: a four-mass vehicle, a contact patch;
+* ``example-wheelset.png`` - wheel polygonisation, ``examples/railway_wheelset.py``:
+  polygon order against speed, 100-400 km/h, with the left/right phase;
+* ``example-diagonal.png`` - diagonal wear, ``examples/diagonal_wear.py``: the two-rib
+  tyre's bands with their modes and the simulated tread unrolled.
 """
 from __future__ import annotations
 
@@ -62,8 +66,19 @@ def figure_examples():
     runpy.run_path(str(DOCS.parent / "examples" / "general_wear_loop.py"), run_name="__main__")
 
 
+def figure_wheelset():
+    import runpy
+    runpy.run_path(str(DOCS.parent / "examples" / "railway_wheelset.py"), run_name="__main__")
+
+
+def figure_diagonal():
+    import runpy
+    runpy.run_path(str(DOCS.parent / "examples" / "diagonal_wear.py"), run_name="__main__")
+
+
 FIGURES = {"map": figure_map, "map-quarter-car": figure_map_quarter_car, "chart": figure_chart,
-           "sim": figure_sim, "locus": figure_locus, "examples": figure_examples}
+           "sim": figure_sim, "locus": figure_locus, "examples": figure_examples,
+           "wheelset": figure_wheelset, "diagonal": figure_diagonal}
 
 
 def main(names) -> int:

@@ -16,6 +16,7 @@ from simulate import Initiation, simulate
 from stability import load_preset
 from stability.errors import ParameterError
 from stability.tracks import railway_wheelset, two_rib_tyre
+from stability.tracks_roots import track_roots
 
 TYRE = load_preset("thesis-tyre")
 N = 4096
@@ -245,6 +246,14 @@ def test_two_rib_tyre_branches_match_their_mpmath_roots():
     res = seeded(p, 105.0)
     # measured: growth within 4.7e-4 relative of mpmath, phases within 0.04 deg
     check_branches(res, p, 105.0, (5, 9), mp_K_two_rib)
+    # and the package's certified roots (stability.tracks_roots) say the same
+    roots = track_roots(p, [105.0], kmax=9)
+    for k in (5, 9):
+        growth, _, shapes = res.harmonic_modes(k)
+        order = np.argsort(-roots.roots[0, k].real)
+        for j, i in enumerate(order):
+            assert growth[j] == pytest.approx(float(roots.growth_per_rev[0, k, i]), rel=GROWTH_REL)
+            assert dphase(phase_deg(shapes[1, j]), phase_deg(roots.modes[0, k, i, 1])) < PHASE_DEG
     _, _, shapes = res.harmonic_modes(5)
     assert all(5 < dphase(phase_deg(shapes[1, j]), 0.0) < 175 for j in range(2))
 
