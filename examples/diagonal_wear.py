@@ -19,16 +19,19 @@ roll-driven branch: the crests of rib 2 lie half a wavelength and a little more 
 rates scale with it), a road initiation on rib 1 alone (a stone hit on one shoulder),
 and the linear law without clipping, so the free growth of the mode is what remains.
 
-Numbers (printed by this script, the thesis' nu):
+Numbers (printed by this script, the thesis' nu, 10-130 km/h, k = 1..15):
 
-* vertical (in-phase) branch: bands at the thesis tyre's speeds, modes about +9 deg,
-  rib 2 at 0.63 of rib 1 (the rib with the larger kappa wears more): spots nearly
-  aligned across the tread, offset by r*0.16/k along the circumference (k = 5: 9 mm);
-* roll (anti-phase) branch: bands where the spot frequency is just above the roll
-  frequency, k*v/(2*pi*r) ~ 55-60 Hz (k = 4 at 93.5 km/h, k = 5 at 74.5 km/h), modes
-  about -174 deg, rib 2 at 0.57: staggered spots, each rib's spot opposite the other's
-  trough, joined across the tread by lines at an angle (k = 4: rib 2's crests 43.5 deg,
-  228 mm, from rib 1's).
+* vertical (aligned) branch: the thesis tyre's bands (k = 5: 98.6-111.1 km/h, peak
+  1.72e-5 per revolution at 108.6 km/h), modes +9.1 deg with rib 2 at 0.635 of rib 1 (the
+  rib with the larger kappa wears more): spots nearly aligned across the tread, rib 2's
+  offset r*0.159/k along the circumference (k = 5: 9.5 mm);
+* roll (staggered) branch: narrow bands where the spot frequency is just above the roll
+  frequency, about 56-58 Hz (k = 4: 91.5-93.9 km/h, k = 5: 73.2-75.1 km/h, ... k = 15:
+  24.4-25.0 km/h), each peaking at 1.94e-5 per revolution, faster than the aligned
+  bands; modes -173.9 deg with rib 2 at 0.58: each rib's spot opposite the other's
+  trough, joined across the tread by lines at an angle.  Simulated at the k = 4 peak
+  (93.4 km/h): rib 2's harmonic at -173.7 deg, its crests 43.4 deg (227 mm) along the
+  circumference from rib 1's.
 
 Run from the repository root:  python examples/diagonal_wear.py
 """
@@ -52,6 +55,7 @@ HERE = pathlib.Path(__file__).resolve().parent
 DOCS = HERE.parent / "docs"
 SPLIT = 0.3
 NU_SCALE = 100.0            # the simulation's nu against the thesis' (time compression)
+ROLL_K = 4                  # the roll branch's band simulated (spots per revolution)
 
 
 def bands(model=None):
@@ -60,9 +64,13 @@ def bands(model=None):
     return track_map(model, 10.0, 130.0, dv=0.5, kmax=15, progress=False)
 
 
-def roll_band(tm):
-    """The fastest band whose mode is staggered (|phase| > 90 deg): the roll-driven branch."""
-    stag = [b for b in tm.bands if b.k >= 1 and abs(b.mode["phase_deg"][1]) > 90.0]
+def roll_band(tm, k=ROLL_K):
+    """The k-spot band whose mode is staggered (|phase| > 90 deg): the roll-driven branch.
+
+    All its bands grow about equally (1.94e-5 per revolution); k = 4 (at 93 km/h) keeps
+    the spots large on the picture.
+    """
+    stag = [b for b in tm.bands if b.k == k and abs(b.mode["phase_deg"][1]) > 90.0]
     return max(stag, key=lambda b: b.max_growth_per_rev)
 
 
@@ -91,8 +99,8 @@ def main():
     tm.plot(ax=fig.add_subplot(gs[0, 0]))
     ax = fig.add_subplot(gs[0, 1])
     plot_tread(res, ax)
-    ax.set_title(f"simulated tread at {band.v_max_growth:.1f} km/h ({res.revolutions} revolutions, "
-                 f"nu x {NU_SCALE:g}, road initiation on rib 1)\n" + ax.get_title(), fontsize=9)
+    ax.set_title(f"simulated at {band.v_max_growth:.1f} km/h ({res.revolutions} revolutions, "
+                 f"nu x {NU_SCALE:g}, road initiation on rib 1): " + ax.get_title(), fontsize=9)
     fig.suptitle(f"two-rib tyre, rib_split = {SPLIT}: bands of both branches and the diagonal "
                  "(staggered) spots of the roll branch")
     save_figure(fig, DOCS / "example-diagonal.png")

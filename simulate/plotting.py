@@ -258,10 +258,10 @@ def plot_tread(result, ax):
                 ys.append(i)
             ax.plot(xs, ys, "k-", lw=1.0, alpha=0.7)
         first = track_labels(result)[0]
-        offs = "; ".join(f"{label}'s lie {-s / k:+.1f} deg ({-s / k * np.pi / 180 * r * 1e3:+.0f} mm) "
-                         f"from {first}'s (phase {s:+.1f} deg)"
+        offs = "; ".join(f"{label} {-s / k:+.1f} deg ({-s / k * np.pi / 180 * r * 1e3:+.0f} mm) from "
+                         f"{first}, phase {s:+.1f} deg"
                          for label, s in zip(track_labels(result)[1:], shift[1:]))
-        title += f"\ncrests of the {k}-spot harmonic (dots, joined across the tracks): {offs}"
+        title += f"\n{k}-spot crests (dots, joined across the tracks): {offs}"
     sec = ax.secondary_xaxis("top", functions=(lambda d: d * np.pi / 180 * float(result.tracks.radii[0]),
                                                lambda x: x * 180 / np.pi / float(result.tracks.radii[0])))
     sec.set_xlabel("along the circumference [m]")
