@@ -37,6 +37,7 @@ Run from the repository root:  python examples/diagonal_wear.py
 """
 from __future__ import annotations
 
+import math
 import pathlib
 
 import matplotlib
@@ -90,10 +91,11 @@ def main():
     k, _, phase = res.crests()
     r = float(model.r)
     shift = -phase[1] / k
+    md = band.mode
     print(f"simulated at {band.v_max_growth:.1f} km/h (peak of the k = {band.k} band, mode "
-          f"{band.mode['label']}: rib 2 at {band.mode['ratio'][1]:.3f}, {band.mode['phase_deg'][1]:+.1f} deg): "
+          f"{md['label']}: rib 2 at {md['ratio'][1]:.3f}, {md['phase_deg'][1]:+.1f} deg): "
           f"dominant harmonic {k}, rib 2's phase {phase[1]:+.1f} deg, its crests {shift:+.1f} deg "
-          f"({shift * 3.141592653589793 / 180 * r * 1e3:+.0f} mm) from rib 1's")
+          f"({math.radians(shift) * r * 1e3:+.0f} mm) from rib 1's")
     fig = plt.figure(figsize=(15, 6.5), constrained_layout=True)
     gs = fig.add_gridspec(1, 2, width_ratios=[1.0, 1.25])
     tm.plot(ax=fig.add_subplot(gs[0, 0]))
