@@ -604,6 +604,9 @@ class SimulationResult:
         if self.combined:
             out["veen_wear_m"] = np.asarray(self.veen_wear_m).tolist()
             out["sueoka_wear_m"] = np.asarray(self.sueoka_wear_m).tolist()
+            if self.m == 1:
+                out["kappa_veen"] = float(self.tracks.kappa_veen[0])
+                out["kappa_s"] = float(self.tracks.kappa_s[0])
         if self.m == 1:
             out.update({"wear_law": getattr(self.model, "wear_law", "veen"),
                         "uniform_wear_m": self.uniform_wear_m,

@@ -158,6 +158,7 @@ def test_simulator_lays_down_both_laws():
     assert g == pytest.approx(float(r.growth_per_rev[5]), rel=3e-3)
     d = res.to_json()
     assert d["wear_law"] == "combined" and len(d["sueoka_wear_m"]) == 4096
+    assert d["kappa_veen"] == pytest.approx(kv, rel=1e-12) and d["kappa_s"] == pytest.approx(ks, rel=1e-12)
 
 
 def test_combined_vehicle_matches_the_combined_tyre():
