@@ -29,6 +29,8 @@ def _add_run_arguments(p):
     p.add_argument("--init-height", type=float, default=0.001, help="step height [m] (default 0.001)")
     p.add_argument("--init-profile", metavar="FILE.csv",
                    help="height profile instead of the step: angle [deg], height [m] per row")
+    p.add_argument("--init-track", type=int, default=None, metavar="I",
+                   help="several tracks: put the initiation on track I only (default: on every track)")
     p.add_argument("--samples-per-rev", type=int, default=4096,
                    help="samples per revolution, 16..1048576 (default 4096)")
     add_model_arguments(p)
@@ -59,7 +61,7 @@ def _initiation(args):
     from .simulator import Initiation, read_profile_csv
     profile = read_profile_csv(args.init_profile) if args.init_profile else None
     return Initiation(source=args.init_source, length=args.init_length, height=args.init_height,
-                      profile=profile)
+                      profile=profile, track=args.init_track)
 
 
 def simulation_cost(model: TyreModel | QuarterCarModel, speed: float, duration: float,

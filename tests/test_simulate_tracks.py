@@ -325,3 +325,17 @@ def test_wear_sim_runs_the_two_rib_preset(tmp_path):
     k_ratio = d["tracks"]["kappa_veen"][1] / d["tracks"]["kappa_veen"][0]
     assert k_ratio == pytest.approx(0.7 / 1.3, rel=1e-12)     # kappa_i = 2 kappa (1 +- 0.3)
     assert png.stat().st_size > 0
+
+
+def test_wear_sim_init_track(tmp_path, capsys):
+    from simulate.cli import sim_main
+    out = tmp_path / "s.png"
+    code = sim_main(["--preset", "two-rib-tyre", "--init-track", "3", "--duration", "0.5",
+                     "--samples-per-rev", "1024", "--out", str(out)])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and "init_track = 3" in err and "1..2" in err
+    assert not out.exists()
+    assert sim_main(["--preset", "two-rib-tyre", "--init-track", "2", "--duration", "0.5",
+                     "--samples-per-rev", "1024", "--out", str(out)]) == 0
+    ref = simulate(two_rib_tyre(), 112.0, 0.5, samples_per_rev=1024, initiation=Initiation(track=2))
+    assert np.max(np.abs(ref.wear_m[1])) > np.max(np.abs(ref.wear_m[0])) > 0
