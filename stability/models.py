@@ -334,8 +334,8 @@ class TyreModel(ModelBase):
     Cwear : float or None
         Optional pinned wear coefficient [-] instead of eq. 3.22.
     wear_law : str
-        "veen" (the local abrasive law, section 4; default) or "sueoka" (the global law,
-        section 12: Cwear = kappa_s*cr).
+        "veen" (the local abrasive law, section 4; default), "sueoka" (the global law,
+        section 12: Cwear = kappa_s*cr) or "combined" (both: Cwear = (kappa_veen + kappa_s)*cr).
     uniform_wear : float or None
         Sueoka: the uniform wear rate h [mm per 1000 km] (tread life).
     a_s, a_c : float or None
@@ -427,8 +427,8 @@ class QuarterCarModel(ModelBase):
     Cwear : float or None
         Optional pinned wear coefficient [-] instead of eq. 3.22 / 3.51.
     wear_law : str
-        "veen" (the local abrasive law, section 4; default) or "sueoka" (the global law,
-        section 12: Cwear = kappa_s*cr).
+        "veen" (the local abrasive law, section 4; default), "sueoka" (the global law,
+        section 12: Cwear = kappa_s*cr) or "combined" (both: Cwear = (kappa_veen + kappa_s)*cr).
     uniform_wear : float or None
         Sueoka: the uniform wear rate h [mm per 1000 km] (tread life).
     a_s, a_c : float or None

@@ -83,7 +83,8 @@ class VehicleModel(ModelBase):
     Cwear : float, optional
         Pin the thesis-visible wear coefficient Cwear = kappa*K(inf) [-].
     wear_law : str
-        "veen" (the local law, section 4) or "sueoka" (the global law, section 12).
+        "veen" (the local law, section 4), "sueoka" (the global law, section 12) or
+        "combined" (both, kappa = kappa_veen + kappa_s).
     uniform_wear : float, optional
         Sueoka: the uniform wear rate h [mm per 1000 km] (tread life).
     a_s, a_c : float, optional
