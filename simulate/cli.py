@@ -124,7 +124,9 @@ def _sim_main(argv) -> int:
         out.json(res.to_json(), args.json)
     out.commit()
     if args.json is None:
-        what = (f"uniform wear {res.uniform_wear_m:.4e} m; material removed beyond it: mean"
+        import numpy as np
+        uniform = ", ".join(f"{u:.4e}" for u in np.atleast_1d(res.uniform_wear_m))
+        what = (f"uniform wear {uniform} m; material removed beyond it: mean"
                 if res.sueoka else "mean wear")
         print(f"{'nonlinear' if args.nonlinear else 'linear'} {model.kind} model, {args.speed:g} km/h, "
               f"{res.duration_s:.2f} s ({res.revolutions} revolutions): {what} "

@@ -207,6 +207,15 @@ def track_labels(result) -> list:
     return [f"track {i + 1}" for i in range(result.m)]
 
 
+def _unit(values_m):
+    """A length unit for plots of ``values_m`` [m]: (factor, name) with the largest |value| >= 0.01."""
+    top = float(np.max(np.abs(values_m))) if np.size(values_m) else 0.0
+    for factor, name in ((1e6, "µm"), (1e9, "nm"), (1e12, "pm")):
+        if top * factor >= 0.01:
+            return factor, name
+    return 1e6, "µm"
+
+
 def plot_tread(result, ax):
     """The tread unrolled: position on the circumference against track, wear as colour.
 
@@ -228,15 +237,16 @@ def plot_tread(result, ax):
     """
     m, N = result.wear_m.shape
     edges = np.append(result.angle_deg, 360.0) - 180.0 / N
-    Z = result.wear_m * 1e6
+    f, unit = _unit(result.wear_m)
+    Z = result.wear_m * f
     # the colour range of the bulk (99.5 % of the samples), so that a narrow imprint of
     # the initiation does not wash the spots out (it saturates the colour instead)
     lim = float(np.percentile(np.abs(Z), 99.5)) or float(np.max(np.abs(Z))) or 1.0
     mesh = ax.pcolormesh(edges, np.arange(m + 1) - 0.5, Z, cmap="RdBu_r", vmin=-lim, vmax=lim,
                          shading="flat", rasterized=True)
     cb = ax.figure.colorbar(mesh, ax=ax, pad=0.01, extend="both")
-    cb.set_label("material removed - uniform [µm]" if result.sueoka else
-                 "height u - (U - uniform) [µm]" if result.combined else "wear u [µm]")
+    cb.set_label(f"material removed - uniform [{unit}]" if result.sueoka else
+                 f"height u - (U - uniform) [{unit}]" if result.combined else f"wear u [{unit}]")
     ax.set_yticks(range(m), track_labels(result))
     ax.set_ylim(m - 0.5, -0.5)
     ax.set_xlim(0, 360)
@@ -291,23 +301,25 @@ def plot_tracks(result, fig=None):
     plot_tread(result, fig.add_subplot(gs[0, :]))
     ax = fig.add_subplot(gs[1, 0])
     labels = track_labels(result)
+    f, unit = _unit(result.wear_m)
     for i in range(result.m):
-        ax.plot(result.angle_deg, result.wear_m[i] * 1e6, lw=1.0, label=labels[i])
+        ax.plot(result.angle_deg, result.wear_m[i] * f, lw=1.0, label=labels[i])
     ax.legend(fontsize=8)
-    _around(ax, "material removed U - uniform [µm]" if result.sueoka else "wear [µm]",
+    _around(ax, f"material removed U - uniform [{unit}]" if result.sueoka else f"wear [{unit}]",
             "wear per track, last revolution")
     ax = fig.add_subplot(gs[1, 1])
+    f, unit = _unit(result.history_max_wear_m)
     for i in range(result.m):
-        ax.plot(result.history_time_s, np.abs(result.history_max_wear_m[:, i]) * 1e6, label=labels[i])
+        ax.plot(result.history_time_s, np.abs(result.history_max_wear_m[:, i]) * f, label=labels[i])
     ax.set_xlabel("time [s]")
-    ax.set_ylabel("largest wear on the track [µm]")
+    ax.set_ylabel(f"largest wear on the track [{unit}]")
     ax.set_yscale("log")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     ax.set_title("wear against time")
     law = ("Sueoka's (Archard's) law, material removed" if result.sueoka else
            "combined law" if result.combined else "Veen's law")
-    fig.suptitle(f"{getattr(result.model, 'name', 'several tracks')}: {result.m} tracks, linear, {law}; "
+    fig.suptitle(f"{getattr(result.model, 'name', 'several tracks')}: {result.m} tracks, linear, {law}\n"
                  f"{result.speed_kmh:g} km/h, {result.duration_s:.1f} s ({result.revolutions} "
                  f"revolutions), {result.initiation.source} initiation; {result.spots_text()}")
     return fig

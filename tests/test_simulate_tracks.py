@@ -339,3 +339,14 @@ def test_wear_sim_init_track(tmp_path, capsys):
                      "--samples-per-rev", "1024", "--out", str(out)]) == 0
     ref = simulate(two_rib_tyre(), 112.0, 0.5, samples_per_rev=1024, initiation=Initiation(track=2))
     assert np.max(np.abs(ref.wear_m[1])) > np.max(np.abs(ref.wear_m[0])) > 0
+
+
+def test_wear_sim_runs_the_wheelset_preset(tmp_path, capsys):
+    from simulate.cli import sim_main
+    assert sim_main(["--preset", "railway-wheelset", "--init-height", "1e-6", "--speed", "300",
+                     "--duration", "0.3", "--samples-per-rev", "1024",
+                     "--out", str(tmp_path / "w.png")]) == 0
+    out = capsys.readouterr().out
+    U0 = 0.01e-3 * 2 * math.pi * 0.46 / 1e6              # h mm per 1000 km -> m per revolution
+    revs = int(out.split("(")[1].split(" revolutions")[0])
+    assert "uniform wear" in out and f"{U0 * revs:.4e}, {U0 * revs:.4e} m" in out
