@@ -876,6 +876,12 @@ class Tracks:
             laws = tuple(model.wear_laws)
             sue = np.array([law == "sueoka" for law in laws])
             comb = np.array([law == "combined" for law in laws])
+            if np.any(comb & (U0 <= 0)):
+                i = int(np.argmax(comb & (U0 <= 0)))
+                raise ParameterError(
+                    f"wear_law of track {i + 1} = 'combined' but the model gives it no uniform wear "
+                    "(uniform_wear_per_rev = 0): the simulator cannot split kappa into Veen's and "
+                    "Sueoka's parts")
             ks = np.where(sue, kappa, np.where(comb, U0 / Fn0, 0.0))
             kv = np.where(sue, 0.0, kappa - ks)
             return cls(m=m, radii=one(model.radii), Fn0=Fn0, laws=laws, kappa_veen=kv,

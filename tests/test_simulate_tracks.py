@@ -350,3 +350,22 @@ def test_wear_sim_runs_the_wheelset_preset(tmp_path, capsys):
     U0 = 0.01e-3 * 2 * math.pi * 0.46 / 1e6              # h mm per 1000 km -> m per revolution
     revs = int(out.split("(")[1].split(" revolutions")[0])
     assert "uniform wear" in out and f"{U0 * revs:.4e}, {U0 * revs:.4e} m" in out
+
+
+def test_combined_tracks_lay_down_both_laws():
+    """A combined track: kappa_s = U0/Fn0 (n = 1) of its kappa is Sueoka's, the rest Veen's."""
+    kap, ks = (6e-9, 4e-9), (1e-9, 3e-9)
+    p = BeltPair(kappa=kap, laws=("combined", "combined"), U0=tuple(k * 2000.0 for k in ks))
+    one = 2 * math.pi * R / (112.0 / 3.6)
+    res = simulate(p, 112.0, one * (1 + 1e-9), clip=False)
+    f = res.force_N - 2000.0
+    for i in range(2):
+        scale = kap[i] * np.max(np.abs(f[i]))
+        assert np.max(np.abs(res.veen_wear_m[i] + (kap[i] - ks[i]) * f[i])) <= 1e-9 * scale
+        assert np.max(np.abs(res.sueoka_wear_m[i] - ks[i] * f[i])) <= 1e-9 * scale
+    # the loop is Veen's with the whole kappa
+    ve = simulate(BeltPair(kappa=kap), 112.0, 1.0, clip=False)
+    co = simulate(p, 112.0, 1.0, clip=False)
+    assert np.max(np.abs(co.wear_m - ve.wear_m)) <= 1e-12 * np.max(np.abs(ve.wear_m))
+    with pytest.raises(ParameterError, match="track 1 = 'combined'"):
+        simulate(BeltPair(laws=("combined", "veen")), 112.0, 0.5)
