@@ -56,7 +56,7 @@ STRIP_C = 4.0                 # sigma_R = STRIP_C*B/(2*pi): margin of the strip 
 STRIP_C_QUICK = 20.0          # ... of the quick test (whole edges at once)
 STRIP_SIGMA_CAP = 1e-3        # the strip rectangle's left edge is at most this far left
 DISC_MAX = 1e-3               # largest disc radius [1/rad]
-AXIS_RTOL = 1e-13             # |Re s| below this times (1 + |delta|)*... : on the axis within rounding
+AXIS_RTOL = 1e-13             # disc radii below this times |delta| = |s - jk| are within delta's rounding
 MODAL_SAFETY = 1e3            # rounding allowance of the modal residues: eps*cond(V)*this
 PIECES_TB = 2                 # pieces of the top and bottom edges of a strip rectangle
 PIECE_RATIO = 8.0             # geometric ratio of the vertical edges' pieces away from Im s = k
@@ -301,26 +301,41 @@ def branch_roots(sysm: TrackSystem, Omega: ArrayLike, k: ArrayLike, nu0: ArrayLi
             break
         s = 1j * k[act] + delta[act]
         N, dN = sysm.N(s, Om[act], derivative=True)
-        w, V, U = _eig(N)
-        j = np.argmin(np.abs(w - nu[act, None]), axis=1)
-        rows = np.arange(act.size)
-        nj = w[rows, j]
-        v = V[rows, :, j]
-        u = U[rows, j, :]
-        dnu = np.einsum("pi,pij,pj->p", u, dN, v)
+        if m == 2:          # the eigenvalue from its quadratic, dnu = (nu*dtr - ddet)/(2*nu - tr)
+            a, b, c, d = N[:, 0, 0], N[:, 0, 1], N[:, 1, 0], N[:, 1, 1]
+            tr, det = a + d, a * d - b * c
+            sq = np.sqrt((a - d) ** 2 + 4 * b * c)
+            big = np.where(np.abs(tr + sq) >= np.abs(tr - sq), 0.5 * (tr + sq), 0.5 * (tr - sq))
+            with np.errstate(divide="ignore", invalid="ignore"):
+                small = np.where(big != 0, det / big, 0.0)
+            nj = np.where(np.abs(big - nu[act]) <= np.abs(small - nu[act]), big, small)
+            dtr = dN[:, 0, 0] + dN[:, 1, 1]
+            ddet = dN[:, 0, 0] * d + a * dN[:, 1, 1] - dN[:, 0, 1] * c - b * dN[:, 1, 0]
+            dnu = (nj * dtr - ddet) / (2 * nj - tr)
+        else:
+            w, V, U = _eig(N)
+            j = np.argmin(np.abs(w - nu[act, None]), axis=1)
+            rows = np.arange(act.size)
+            nj = w[rows, j]
+            dnu = np.einsum("pi,pij,pj->p", U[rows, j, :], dN, V[rows, :, j])
         h = TWO_PI * delta[act] - np.log1p(-nj)
         dh = TWO_PI + dnu / (1.0 - nj)
         step = h / dh
         delta[act] -= step
         nu[act] = nj
-        vec[act] = v
         small = np.abs(step) <= NEWTON_RTOL * np.abs(delta[act]) + 1e-300
         settle[act] = np.where(small, settle[act] + 1, 0)
         bad = ~np.isfinite(delta[act])
-        done = (settle[act] >= 2) | bad
+        done = (settle[act] >= 1) | bad
         conv[act[done & ~bad]] = True
         act = act[~done]
     delta[~conv] = np.nan
+    if conv.any():                       # the modes at the roots (right eigenvectors)
+        c = np.flatnonzero(conv)
+        w, V, _ = _eig(sysm.N(1j * k[c] + delta[c], Om[c]))
+        j = np.argmin(np.abs(w - nu[c, None]), axis=1)
+        nu[c] = w[np.arange(c.size), j]
+        vec[c] = V[np.arange(c.size), :, j]
     with np.errstate(invalid="ignore", divide="ignore"):
         vec = vec / vec[:, :1]
     return (delta.reshape(shape), nu.reshape(shape), vec.reshape(shape + (m,)), conv.reshape(shape))
@@ -342,27 +357,35 @@ def mode_of(v: ArrayLike) -> dict:
     v = np.asarray(v, dtype=complex)
     ratio = [float(x) for x in np.abs(v)]
     phase = [float(x) for x in np.degrees(np.angle(v))]
-    return {"ratio": ratio, "phase_deg": phase, "label": mode_label(phase)}
+    return {"ratio": ratio, "phase_deg": phase, "label": mode_label(phase, ratio)}
 
 
 MODE_ALIGNED_DEG = 10.0      # |phase| below this: one radial polygon across the tread (aligned)
+MODE_ALONE = 1e-2            # amplitudes below this fraction of the largest: that track barely moves
 
 
-def mode_label(phase_deg) -> str:
+def mode_label(phase_deg, ratio=None) -> str:
     """The mode in words: aligned (~0 deg), staggered (~180 deg) or diagonal at an angle.
 
     Parameters
     ----------
     phase_deg : sequence of float
         Phase of each track against track 1 [deg] (track 1 first, 0).
+    ratio : sequence of float, optional
+        Amplitude of each track against track 1; where only one track's amplitude is
+        above MODE_ALONE of the largest, the mode is "track i alone" (decoupled tracks).
 
     Returns
     -------
     str
         "aligned", "staggered" or "diagonal (x deg)" with the largest phase of the
-        other tracks, each judged within MODE_ALIGNED_DEG (10 deg).
+        other tracks, each judged within MODE_ALIGNED_DEG (10 deg); or "track i alone".
     """
     ph = [((p + 180.0) % 360.0) - 180.0 for p in list(phase_deg)[1:]]
+    if ratio is not None:
+        big = [i for i, q in enumerate(ratio) if q >= MODE_ALONE * max(ratio)]
+        if len(big) == 1:                # one track carries the mode, the others barely move
+            return f"track {big[0] + 1} alone"
     if all(abs(p) < MODE_ALIGNED_DEG for p in ph):
         return "aligned"
     if all(abs(abs(p) - 180.0) < MODE_ALIGNED_DEG for p in ph):
@@ -446,7 +469,7 @@ def _certify_roots(sysm, Om, k, delta, conv):
             break
         pi, ji = np.nonzero(need)
         rad = np.minimum.reduce([frac * sep[pi, ji], 0.5 * scale[pi, ji], np.full(pi.size, DISC_MAX)])
-        good = rad > AXIS_RTOL * (1 + np.abs(d[pi, ji]))
+        good = rad > AXIS_RTOL * np.abs(d[pi, ji])         # delta's own rounding
         pi, ji, rad = pi[good], ji[good], rad[good]
         if pi.size == 0:
             break
