@@ -369,3 +369,21 @@ def test_combined_tracks_lay_down_both_laws():
     assert np.max(np.abs(co.wear_m - ve.wear_m)) <= 1e-12 * np.max(np.abs(ve.wear_m))
     with pytest.raises(ParameterError, match="track 1 = 'combined'"):
         simulate(BeltPair(laws=("combined", "veen")), 112.0, 0.5)
+
+
+def test_harmonic_modes_of_one_track_is_the_chain_root():
+    """m = 1: the fitted per-revolution ratio gives the k-spot root itself, Re and Im
+    (measured: Re s within 1.1e-3 relative, Im s within 2e-7, of the certified roots)."""
+    from stability import find_roots
+    t = TYRE.replace(nu=100 * TYRE.nu)
+    th = 2 * np.pi * np.arange(N) / N
+    seed = 1e-6 * sum(np.cos(k * th + 0.3 * k) for k in range(1, 11))
+    res = simulate(t, 105.0, 20.0, clip=False, initiation=Initiation(height=0.0), seed_wear=seed,
+                   kmax=10)
+    roots = find_roots(t, 105.0, kmax=10)
+    for k in (3, 5, 7):
+        growth, s, shapes = res.harmonic_modes(k)
+        assert growth.shape == (1,) and shapes.shape == (1, 1) and shapes[0, 0] == 1
+        assert s[0].real == pytest.approx(roots.chain[k].real, rel=3e-3)
+        assert abs(s[0].imag - roots.chain[k].imag) < 1e-6
+        assert growth[0] == pytest.approx(res.harmonic_growth(k), rel=1e-4)
