@@ -383,7 +383,7 @@ def test_harmonic_modes_of_one_track_is_the_chain_root():
     roots = find_roots(t, 105.0, kmax=10)
     for k in (3, 5, 7):
         growth, s, shapes = res.harmonic_modes(k)
-        assert growth.shape == (1,) and shapes.shape == (1, 1) and shapes[0, 0] == 1
+        assert growth.shape == (1,) and shapes.shape == (1, 1) and abs(shapes[0, 0] - 1) < 1e-15
         assert s[0].real == pytest.approx(roots.chain[k].real, rel=3e-3)
         assert abs(s[0].imag - roots.chain[k].imag) < 1e-6
         assert growth[0] == pytest.approx(res.harmonic_growth(k), rel=1e-4)
