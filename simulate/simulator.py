@@ -1,10 +1,13 @@
-"""Time-domain simulation of the wear feedback: any linear vehicle, patch, wear law.
+"""Time-domain simulation of the wear feedback: any linear vehicle, patch, wear law, tracks.
 
-Models (MODEL.md sections 4-6, 10-12): the thesis tyre and quarter car, or any
-:class:`~stability.vehicle.VehicleModel` given by its contact stiffness K; Veen's
-local law (section 4) or Sueoka's global law (section 12), each linear or nonlinear;
-a point contact or a finite patch (section 11).  The mechanics are linear in all;
-only the wear law (and contact loss, Fn <= 0) is nonlinear.
+Models (MODEL.md sections 4-6, 10-12, 14): the thesis tyre and quarter car, any
+:class:`~stability.vehicle.VehicleModel` given by its contact stiffness K, or a
+several-track model (m tracks, an m x m K: the two-rib tyre, the railway wheelset, a
+user's MIMO K) with equal radii; Veen's local law (section 4), Sueoka's global law
+(section 12) or both at once (``combined``), each linear or (one track) nonlinear; a
+point contact or a finite patch (section 11) per track.  The mechanics are linear in
+all; only the wear law (and contact loss, Fn <= 0) is nonlinear.  One track is the
+m = 1 case of the same loop.
 
 * The circumference is sampled at N points (``samples_per_rev``): the delay of
   one revolution is exactly N samples and the wear is stored per position.
