@@ -297,11 +297,10 @@ class ModalFilter:
         """
         N = w.shape[1]
         L, P, Q = self._block_powers(N)
-        if w.shape[0] == 1:          # one track: broadcasting, no BLAS (threads stall when busy)
-            v = self.g0[:, :1] * w[0, None, :-1] + self.g1[:, :1] * w[0, None, 1:]   # steps 0..N-2
-        else:
-            v = (np.einsum("mi,in->mn", self.g0, w[:, :-1])
-                 + np.einsum("mi,in->mn", self.g1, w[:, 1:]))
+        # steps 0..N-2, one broadcast per input: no BLAS, whose threads stall on a busy machine
+        v = self.g0[:, :1] * w[0, None, :-1] + self.g1[:, :1] * w[0, None, 1:]
+        for i in range(1, w.shape[0]):
+            v += self.g0[:, i:i + 1] * w[i, None, :-1] + self.g1[:, i:i + 1] * w[i, None, 1:]
         xi_seq = np.empty((self.lam.size, N), dtype=complex)
         xi = xi0.astype(complex)
         xi_seq[:, 0] = xi
@@ -316,9 +315,14 @@ class ModalFilter:
             # matrix-vector product here is threaded and stalls on a busy machine
             y = np.einsum("om,mn->on", self.Cm, xi_seq).real
         else:
-            y = (self.Cm @ xi_seq).real
+            # several outputs: one broadcast per mode (a BLAS product of this shape took
+            # 300 times longer on the busy 2-core machine)
+            y = (self.Cm[:, :1] * xi_seq[0]).real
+            for j in range(1, xi_seq.shape[0]):
+                y += (self.Cm[:, j:j + 1] * xi_seq[j]).real
         if self.D is not None:
-            y += np.einsum("oi,in->on", self.D, w)
+            for i in range(w.shape[0]):
+                y += self.D[:, i:i + 1] * w[i]
         return y, xi
 
     def finish(self, xi_last, w_last, w_next):
@@ -338,4 +342,5 @@ class ModalFilter:
         ndarray complex (n_modes,)
             Modal state at the next sample.
         """
-        return self.E * xi_last + self.g0 @ np.atleast_1d(w_last) + self.g1 @ np.atleast_1d(w_next)
+        w0, w1 = np.atleast_1d(w_last), np.atleast_1d(w_next)
+        return self.E * xi_last + (self.g0 * w0).sum(axis=1) + (self.g1 * w1).sum(axis=1)
