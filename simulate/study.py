@@ -197,11 +197,17 @@ def parameter_study(model: TyreModel | QuarterCarModel, vary: str, factors: Sequ
         Both ``factors`` and ``values``, an empty list, or ``mf_variant``/``Cwear`` as
         ``vary``.
     ParameterError
-        ``vary`` is not a parameter of the model or a run setting, or a value makes
-        the model or the run invalid (named with the value).
+        ``vary`` is not a parameter of the model or a run setting, a value makes
+        the model or the run invalid (named with the value), or a several-track model
+        (the study's eq. 5.1 spot estimates are one track's).
     ContactLossError
         A run loses contact (see :func:`simulate`).
     """
+    from .discretise import is_multitrack
+    if is_multitrack(model):
+        raise ParameterError(f"wear-study takes one-track models (tyre, quarter car, vehicle); "
+                             f"'{getattr(model, 'name', 'model')}' has {model.m} tracks: run "
+                             "wear-sim for each value")
     if factors is not None and values is not None:
         raise ParameterError("give factors or values, not both")
     if vary not in RUN_SETTINGS:

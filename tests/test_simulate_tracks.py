@@ -387,3 +387,11 @@ def test_harmonic_modes_of_one_track_is_the_chain_root():
         assert s[0].real == pytest.approx(roots.chain[k].real, rel=3e-3)
         assert abs(s[0].imag - roots.chain[k].imag) < 1e-6
         assert growth[0] == pytest.approx(res.harmonic_growth(k), rel=1e-4)
+
+
+def test_wear_study_refuses_several_tracks(capsys):
+    from simulate.cli import study_main
+    assert study_main(["--preset", "two-rib-tyre", "--vary", "rib_split", "--values", "0", "0.3",
+                       "--duration", "0.5", "--samples-per-rev", "1024"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "one-track models" in err and "2 tracks" in err
