@@ -79,6 +79,15 @@ def plot_wear(result, ax):
     -------
     matplotlib Axes
     """
+    if result.combined:
+        ax.plot(result.angle_deg, result.veen_wear_m * 1e6, label="Veen's stored wear u")
+        ax.plot(result.angle_deg, result.sueoka_wear_m * 1e6, "--",
+                label="Sueoka's material removed U - uniform")
+        ax.plot(result.angle_deg, result.wear_m * 1e6, "k", lw=0.8,
+                label="height the contact sees, u - (U - uniform)")
+        ax.legend(fontsize=8)
+        return _around(ax, "wear [µm]", f"both laws, last revolution (uniform "
+                            f"{result.uniform_wear_m * 1e6:.3g} µm removed, not shown)")
     ax.plot(result.angle_deg, result.wear_m * 1e6)
     if result.sueoka:
         return _around(ax, "material removed U - uniform wear [µm]",

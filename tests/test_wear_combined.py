@@ -156,6 +156,10 @@ def test_simulator_lays_down_both_laws():
                  kmax=8).harmonic_growth(5)
     r = find_roots(fast, 105.0, kmax=8)
     assert g == pytest.approx(float(r.growth_per_rev[5]), rel=3e-3)
+    import matplotlib
+    matplotlib.use("Agg")
+    labels = [line.get_label() for line in res.plot().axes[0].get_lines()]
+    assert any("Veen" in t for t in labels) and any("material removed" in t for t in labels)
     d = res.to_json()
     assert d["wear_law"] == "combined" and len(d["sueoka_wear_m"]) == 4096
     assert d["kappa_veen"] == pytest.approx(kv, rel=1e-12) and d["kappa_s"] == pytest.approx(ks, rel=1e-12)
