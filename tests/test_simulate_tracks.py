@@ -279,6 +279,11 @@ def test_wheelset_branches_match_their_mpmath_roots():
     assert res.sueoka
     # measured: growth within 1.8e-3 relative of mpmath, phases within 0.09 deg
     check_branches(res, p, 350.0, (1, 5), mp_K_wheelset)
+    roots = track_roots(p, [350.0], kmax=5)              # and the package's certified roots
+    for k in (1, 5):
+        growth, _, _ = res.harmonic_modes(k)
+        ref = np.sort(roots.growth_per_rev[0, k])[::-1]
+        assert growth == pytest.approx(ref, rel=GROWTH_REL)
     _, _, shapes = res.harmonic_modes(5)
     assert sorted(dphase(phase_deg(shapes[1, j]), 0.0) for j in range(2)) == \
         pytest.approx([0.0, 180.0], abs=PHASE_DEG)
