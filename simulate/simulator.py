@@ -41,7 +41,7 @@ spots show.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace as dc_replace
 import math
 
 import numpy as np
@@ -368,6 +368,9 @@ class SimulationResult:
     tracks: object = None
     veen_wear_m: np.ndarray | None = None
     sueoka_wear_m: np.ndarray | None = None
+    track_wear_m: tuple | None = None
+    track_samples: np.ndarray | None = None
+    revolution_s: float | None = None
 
     @property
     def m(self) -> int:
@@ -485,7 +488,7 @@ class SimulationResult:
         n = self.harmonics.shape[0]
         start = self._fit_range(last_fraction)
         a = np.abs(self.harmonics[start:])
-        x = np.arange(start, n, dtype=float)
+        x = np.arange(start, n, dtype=float) * self._stretch()[0] / self.samples_per_rev
         with np.errstate(divide="ignore"):
             y = np.log(a)
         xm = x - x.mean()
@@ -494,6 +497,14 @@ class SimulationResult:
         if k is None:
             return g
         return float(g[k]) if g.ndim == 1 else g[..., k]
+
+    def _stretch(self):
+        """Samples between records (a revolution of track 1, or L = min N_i), and each track's N_i."""
+        N = self.samples_per_rev
+        if self.track_samples is None:
+            return N, np.full(self.m, N)
+        L = int(round(self.history_time_s[0] / self.revolution_s * N))
+        return L, np.asarray(self.track_samples)
 
     def harmonic_modes(self, k: int, last_fraction: float = 0.5):
         """The m branches of harmonic k, fitted: growth, root and mode shape (MODEL.md 14).
@@ -532,9 +543,19 @@ class SimulationResult:
         if not 1 <= int(k) <= kmax:
             raise ValueError(f"k = {k} is outside the recorded harmonics 1..{kmax}")
         start = self._fit_range(last_fraction)
-        a = self.harmonics[start:, ..., int(k)].reshape(-1, self.m).T     # (m, revs)
+        k = int(k)
+        N = self.samples_per_rev
+        L, Ns = self._stretch()
+        # track i's own wave number, its harmonic recorded, and the record's sample index
+        ki = np.rint(k * Ns / N).astype(int)
+        n1 = L * np.arange(start + 1, self.harmonics.shape[0] + 1)
+        a = np.array([self.harmonics[start:, ..., kk].reshape(-1, self.m)[:, i]
+                      for i, kk in enumerate(ki)])                              # (m, records)
         if self.tracks is not None:
             a = a * self.tracks.sign[:, None]
+        # a_i = A v_i C_i e^(sigma t) e^(-j 2 pi k_i n1/N_i): take the contact's rotation out
+        # (1 with equal radii, n1 a multiple of N)
+        a = a * np.exp(2j * np.pi * ((ki[:, None] * n1[None, :]) % Ns[:, None]) / Ns[:, None])
         X0, X1 = a[:, :-1], a[:, 1:]
         scale = np.max(np.abs(X0), axis=1, keepdims=True)
         scale[scale == 0] = 1.0
@@ -545,10 +566,19 @@ class SimulationResult:
         V = V * scale                                   # back to the tracks' heights
         order = np.argsort(-np.abs(lam))
         lam, V = lam[order], V[:, order]
+        # lam = e^(2*pi*s*L/N): s from the branch of the logarithm nearest strip k
+        lg = np.log(lam.astype(complex))
+        turns = np.rint(k * L / N - lg.imag / (2 * math.pi))
+        s = (lg + 2j * math.pi * turns) * N / (2 * math.pi * L)
+        if np.any(Ns != N):
+            # the record of a mode on track i is v_i*C_i(s): C_i = mean over its N_i samples of
+            # z^d, d = 1..N_i samples ago, z = e^(-2*pi*s/N + 2j*pi*k_i/N_i)
+            z = np.exp(-2 * math.pi * s[None, :] / N + 2j * math.pi * (ki / Ns)[:, None])
+            C = z * (1 - z ** Ns[:, None]) / ((1 - z) * Ns[:, None])
+            V = V / C
         with np.errstate(divide="ignore", invalid="ignore"):
             shapes = V / V[0]
-        s = 1j * int(k) + np.log(lam.astype(complex)) / (2 * math.pi)
-        return np.abs(lam) - 1.0, s, shapes
+        return np.expm1(2 * math.pi * s.real), s, shapes
 
     def crests(self, k: int | None = None):
         """Where harmonic k's crests sit on each track, and each track's phase against track 1.
@@ -625,6 +655,9 @@ class SimulationResult:
                                "patch_pressure": t.pressure},
                     "uniform_wear_m": np.asarray(self.uniform_wear_m).tolist(),
                     "force_N": self.force_N.tolist()})
+        if self.track_samples is not None:
+            out["tracks"]["samples_per_rev"] = [int(x) for x in self.track_samples]
+            out["track_wear_m"] = [np.asarray(x).tolist() for x in self.track_wear_m]
         if self.has_pattern:
             k, _, shift = self.crests()
             out["dominant_phase_deg"] = shift.tolist()
@@ -950,10 +983,14 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
     revolution takes its tail from the same revolution: an error of order
     growth-per-revolution x patch fraction, ~1e-4 relative on growth rates).
 
-    Several tracks (MODEL.md section 14, equal radii): all tracks turn together, each
+    Several tracks (MODEL.md section 14): with equal radii all tracks turn together, each
     circumference sampled at the same N points, so the delay is N samples on every
-    track; track i's wear uses its own kappa_i, law and patch.  The several-track
-    models are linear in the simulator (``nonlinear`` is refused).
+    track; track i's wear uses its own kappa_i, law and patch.  Unequal radii: one
+    common time step T_1/N, track i's circumference on N_i = round(N*r_i/r_1) samples
+    (its radius simulated as r_1*N_i/N, within r_1/(2N)), so its delay is exactly its
+    own revolution; the mechanics advance in stretches of min N_i samples
+    (:func:`_simulate_unequal`).  The several-track models are linear in the simulator
+    (``nonlinear`` is refused).
 
     Parameters
     ----------
@@ -974,7 +1011,8 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
     seed_wear : array (N,) or (m, N), optional
         Initial stored wear [m] per track (u for Veen, the material removed beyond the
         uniform wear for Sueoka, the height u - (U - uniform) for the combined law),
-        e.g. for eigen-growth checks with a zero initiation.
+        e.g. for eigen-growth checks with a zero initiation; unequal radii: one array
+        of N_i samples per track.
     kmax : int
         Harmonics recorded per revolution.
     stop_on_contact_loss : bool
@@ -993,8 +1031,7 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
     ------
     ParameterError
         Bad run settings, a patch spanning fewer than ``PATCH_MIN_SAMPLES`` samples, an
-        initiation on a track the model does not have, or (several tracks) unequal
-        radii or ``nonlinear``.
+        initiation on a track the model does not have, or (several tracks) ``nonlinear``.
     ContactLossError
         Where Fn <= 0 and ``stop_on_contact_loss``.
     ConvergenceError
@@ -1010,11 +1047,6 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
         if nonlinear:
             raise ParameterError("nonlinear = True: the several-track simulator lays down the "
                                  "linear wear laws only (MODEL.md section 14); drop --nonlinear")
-        if np.any(tracks.radii != tracks.radii[0]):
-            raise ParameterError(
-                "radii = " + ", ".join(f"{r:g}" for r in tracks.radii) + " m: the simulator "
-                "needs equal radii (every track's revolution the same N samples); use the roots "
-                "(stability-map) for unequal radii")
     N = int(samples_per_rev)
     # harmonics recorded: no more than a revolution of N samples holds (rfft: N//2 + 1)
     kmax = min(int(kmax), N // 2)
@@ -1023,7 +1055,12 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
         raise ParameterError(f"init_track = {init.track} is outside the allowed range 1..{m} "
                              f"(the model has {m} track{'s' if m > 1 else ''})")
     r = float(tracks.radii[0])
-    patch_mean = _patch_mean(tracks.patch_length, tracks.radii, tracks.pressure, N)
+    # unequal radii: track i's revolution is its own N_i = round(N*r_i/r_1) samples of the
+    # common step, i.e. its radius is simulated as r_1*N_i/N (within r_1/(2N))
+    Ns = np.rint(N * tracks.radii / r).astype(int)
+    unequal = bool(np.any(Ns != N))
+    patch_mean = (None if unequal else
+                  _patch_mean(tracks.patch_length, tracks.radii, tracks.pressure, N))
     Om = float(rotation_speed(speed, r))
     T = 2 * math.pi / Om
     revs = max(1, int(math.floor(duration / T + 1e-9)))
@@ -1098,6 +1135,9 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
         else:
             dW = ks * f
         return np.maximum(dW, -U0, out=dW) if clip else dW
+
+    if unequal:
+        return _simulate_unequal(locals())
 
     # stored per track: Veen's u (hv) and Sueoka's material removed beyond U0 (hs);
     # the contact sees the height hv - hs; wear_m is hs on Sueoka tracks, else hv - hs
@@ -1192,3 +1232,129 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
         requested_duration_s=float(duration),
         uniform_wear_m=float(tracks.U0[0]) * done if m == 1 else tracks.U0 * done,
         tracks=tracks, **parts)
+
+
+def _simulate_unequal(v) -> SimulationResult:
+    """The loop of :func:`simulate` for tracks of unequal radii (MODEL.md section 14).
+
+    One common time step h = T_1/N; track i's circumference holds N_i = round(N*r_i/r_1)
+    samples, so its delay is exactly its own revolution of N_i steps (its radius is
+    simulated as r_1*N_i/N; ``tracks.radii`` of the result holds these).  The mechanics
+    advance in stretches of L = min N_i samples: over a stretch every track reads heights
+    laid down at least one of its revolutions before, so the whole stretch's inputs are
+    known in advance (as a revolution's are with equal radii).  Each stretch reads track
+    i at its positions (n mod N_i) and lays the wear down there (a patch: the circular
+    mean of that stretch's wear on the track's own circumference).  ``wear_m`` holds each
+    track's wear resampled (periodic linear interpolation) onto N points of its own
+    circumference, the native samples are ``track_wear_m``; the harmonics and history are
+    recorded after every stretch, at times ``history_time_s``.
+
+    Parameters
+    ----------
+    v : dict
+        :func:`simulate`'s local variables (settings, closures, the filter).
+
+    Returns
+    -------
+    SimulationResult
+    """
+    m, N, Ns, h, T, tracks, init = v["m"], v["N"], v["Ns"], v["h"], v["T"], v["tracks"], v["init"]
+    filt, force, kmax = v["filt"], v["force"], v["kmax"]
+    veen, sueoka, sue_only = v["veen"], v["sueoka"], v["sue_only"][:, 0]
+    Fn0 = v["Fn0"]
+    L = int(Ns.min())
+    total = max(1, (v["revs"] * N) // L) * L             # whole stretches, about revs of track 1
+    radii = tracks.radii[0] * Ns / N
+    means = [_patch_mean(tracks.patch_length[i:i + 1], radii[i:i + 1], tracks.pressure, int(Ns[i]))
+             for i in range(m)]
+    on = [init.track is None or init.track == i + 1 for i in range(m)]
+    cells = [init.cell_averages(int(Ns[i]), float(radii[i])) * (1.0 if on[i] else 0.0) for i in range(m)]
+    hv = [np.zeros(n) for n in Ns]
+    hs = [np.zeros(n) for n in Ns]
+    if v["seed_wear"] is not None:
+        seed = [np.asarray(x, dtype=float) for x in v["seed_wear"]]
+        if len(seed) != m or any(x.shape != (n,) for x, n in zip(seed, Ns)):
+            raise ValueError("seed_wear with unequal radii: one array per track, of "
+                             + ", ".join(str(n) for n in Ns) + " samples")
+        for i in range(m):
+            (hs if sue_only[i] else hv)[i][:] = seed[i]
+
+    def height(i):
+        """Track i's height before the initiation, u - (U - uniform) [m]."""
+        return hv[i] - hs[i] if (veen and sueoka) else (-hs[i] if sueoka else hv[i])
+
+    def stored(i):
+        """Track i's stored wear in the result's convention [m]."""
+        return hs[i] if sue_only[i] else (hv[i] - hs[i] if sueoka else hv[i])
+
+    def seen(i, n):
+        """Heights the contact of track i sees at global samples n (patch mean, initiation)."""
+        pos = n % Ns[i]
+        w = means[i](height(i)[None])[0][pos]
+        if init.source == "tyre":
+            return w + means[i](cells[i][None])[0][pos]
+        return w + np.where(n < Ns[i], means[i](cells[i][None])[0][pos], 0.0)
+
+    def lay(buf, i, pos, dW):
+        """Lay the stretch's wear dW down on track i at positions pos (patch: circular mean)."""
+        add = np.zeros(Ns[i])
+        add[pos] = dW
+        buf[i] += means[i](add[None])[0]
+
+    xi = np.zeros(filt.lam.size, dtype=complex)
+    n_st = total // L
+    hist_mean, hist_max = np.empty((n_st, m)), np.empty((n_st, m))
+    harm = np.empty((n_st, m, kmax + 1), dtype=complex)
+    contact, done, last = None, 0, None
+    n = np.arange(L)
+    w = np.array([seen(i, n) for i in range(m)])
+    for st in range(n_st):
+        n0 = st * L
+        y, xi_last = filt.run(xi, w)
+        dFn = force(w, y)
+        Fn = Fn0 + dFn
+        if np.any(Fn <= 0):
+            j = int(np.argmax(np.any(Fn <= 0, axis=0)))
+            i_tr = int(np.argmax(Fn[:, j] <= 0))
+            contact = {"time_s": (n0 + j) * h, "angle_deg": 360.0 * ((n0 + j) % Ns[i_tr]) / Ns[i_tr],
+                       "force_N": float(Fn[i_tr, j]), "revolution": int((n0 + j) // N),
+                       "track": i_tr + 1}
+            if v["stop_on_contact_loss"]:
+                raise ContactLossError(
+                    f"contact lost (Fn = {Fn[i_tr, j]:.1f} N <= 0) on track {i_tr + 1} at t = "
+                    f"{contact['time_s']:.4f} s; the model does not hold past this point")
+        dWv = v["veen_increment"](dFn) if veen else None
+        dWs = v["sueoka_increment"](dFn) if sueoka else None
+        for i in range(m):
+            pos = (n0 + n) % Ns[i]
+            if veen:
+                lay(hv, i, pos, dWv[i])
+            if sueoka:
+                lay(hs, i, pos, dWs[i])
+        w_next = np.array([seen(i, n0 + L + n) for i in range(m)])
+        xi = filt.finish(xi_last, w[:, -1], w_next[:, 0])
+        for i in range(m):
+            q = stored(i)
+            hist_mean[st, i], hist_max[st, i] = q.mean(), q.max()
+            harm[st, i] = scipy.fft.rfft(q)[:kmax + 1] / Ns[i]
+        last, done, w = Fn, st + 1, w_next
+        if contact is not None:
+            break
+    native = tuple(stored(i).copy() for i in range(m))
+    grid = np.arange(N) / N
+    resampled = np.array([np.interp(grid * Ns[i], np.arange(Ns[i] + 1), np.append(q, q[0]))
+                          for i, q in enumerate(native)])
+    parts = {}
+    if "combined" in tracks.laws:
+        parts = {"veen_wear_m": [x.copy() for x in hv], "sueoka_wear_m": [x.copy() for x in hs]}
+    sim_tracks = dc_replace(tracks, radii=radii)
+    t_done = done * L * h
+    return SimulationResult(
+        model=v["model"], nonlinear=False, clip=v["clip"], speed_kmh=float(v["speed"]),
+        samples_per_rev=N, revolutions=int(done * L // N), duration_s=t_done,
+        angle_deg=360.0 * grid, wear_m=resampled,
+        history_time_s=L * h * np.arange(1, done + 1), history_mean_wear_m=hist_mean[:done],
+        history_max_wear_m=hist_max[:done], harmonics=harm[:done], force_N=last,
+        displacements_m={}, initiation=init, contact_loss=contact,
+        requested_duration_s=float(v["duration"]), uniform_wear_m=tracks.U0 * t_done / (Ns * h),
+        tracks=sim_tracks, track_wear_m=native, track_samples=Ns.copy(), revolution_s=T, **parts)

@@ -192,9 +192,6 @@ def test_several_track_refusals():
         Initiation(track=0)
     with pytest.raises(ParameterError, match="nonlinear"):
         simulate(p, 100.0, 0.5, nonlinear=True)
-    p.radii = np.array([0.3, 0.301])
-    with pytest.raises(ParameterError, match="equal radii"):
-        simulate(p, 100.0, 0.5)
     with pytest.raises(ParameterError, match="patch_length of track 2"):
         simulate(BeltPair(patch=(0.0, 0.001)), 100.0, 0.5, samples_per_rev=1024)
 
@@ -400,3 +397,74 @@ def test_wear_study_refuses_several_tracks(capsys):
                        "--duration", "0.5", "--samples-per-rev", "1024"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "one-track models" in err and "2 tracks" in err
+
+
+# ------------------------------------------------------------------ unequal radii
+def mp_roots_unequal(p, V, k, rho, K=mp_K):
+    """Both roots near strip k of det(I - M(s)*E(s)) = 0, E = diag(e^(-2*pi*rho_i*s))
+    (MODEL.md section 14, time normalised by track 1), by mpmath from each track's own
+    chain, j*k/rho_i + Log(M_ii(j*k/rho_i))/(2*pi*rho_i); modes v with v_1 = 1, fastest first."""
+    mpmath.mp.dps = 30
+    Om = mpmath.mpf(V) / 3.6 / float(p.radii[0])
+    rhos = [mpmath.mpf(1), mpmath.mpf(rho)]
+
+    def A(s):
+        E = mpmath.diag([mpmath.exp(-2 * mpmath.pi * q * s) for q in rhos])
+        return mpmath.eye(2) - mp_M(p, s, Om, K) * E
+    out = []
+    for i in range(2):
+        kk = mpmath.mpf(k) / rhos[i]
+        s0 = 1j * kk + mpmath.log(mp_M(p, 1j * kk, Om, K)[i, i]) / (2 * mpmath.pi * rhos[i])
+        s = mpmath.findroot(lambda z: mpmath.det(A(z)), s0)
+        a = A(s)
+        out.append((complex(s), complex(-a[0, 0] / a[0, 1])))
+    assert abs(out[0][0] - out[1][0]) > 1e-4                     # two distinct roots
+    return sorted(out, key=lambda t: -t[0].real)
+
+
+def test_unequal_radii_grow_and_phase_as_their_mpmath_roots():
+    """Track 2 on 4097 samples against track 1's 4096 (r_2 - r_1 = 73 µm): its delay is its
+    own revolution.  Measured at 112 km/h, 30 s: growth within 2.9e-3 relative of mpmath
+    (both branches of k = 5 and 6), phases within 0.35 deg, Im s within 5e-7; the detuning
+    is seen: the faster k = 5 branch grows 0.91e-3 per revolution against 1.35e-3 with
+    equal radii."""
+    N2 = 4097
+    p = BeltPair()
+    p.radii = np.array([R, R * N2 / N])
+    th1, th2 = 2 * np.pi * np.arange(N) / N, 2 * np.pi * np.arange(N2) / N2
+    seed = [1e-6 * sum(np.cos(k * th1 + 0.3 * k) for k in range(1, 11)),
+            0.7e-6 * sum(np.sin(k * th2 + 0.1 * k) for k in range(1, 11))]
+    res = simulate(p, 112.0, 30.0, clip=False, initiation=Initiation(height=0.0), seed_wear=seed,
+                   kmax=10, samples_per_rev=N, settled=True)
+    assert list(res.track_samples) == [N, N2] and res.tracks.radii[1] == pytest.approx(R * N2 / N)
+    assert res.wear_m.shape == (2, N) and res.track_wear_m[1].shape == (N2,)
+    for k in (5, 6):
+        growth, s_fit, shapes = res.harmonic_modes(k)
+        ref = mp_roots_unequal(p, 112.0, k, N2 / N)
+        equal = mp_roots(p, 112.0, k)
+        for j, (s, v2) in enumerate(ref):
+            g = math.expm1(2 * math.pi * s.real)
+            assert abs(g) > 1e-4
+            assert growth[j] == pytest.approx(g, rel=GROWTH_REL)
+            assert abs(s_fit[j].imag - s.imag) < 1e-5
+            assert dphase(phase_deg(shapes[1, j]), phase_deg(v2)) < PHASE_DEG
+            assert abs(shapes[1, j]) == pytest.approx(abs(v2), rel=1e-2)
+        g_equal = math.expm1(2 * math.pi * equal[0][0].real)
+        assert abs(growth[0] / g_equal - 1) > 5 * GROWTH_REL      # the detuning is seen
+
+
+def test_unequal_radii_are_rounded_to_whole_samples_and_run_the_command(tmp_path):
+    w = railway_wheelset(dr=0.001)
+    res = simulate(w, 300.0, 0.3, samples_per_rev=1024, initiation=Initiation(height=1e-6))
+    n2 = round(1024 * 0.461 / 0.46)
+    assert list(res.track_samples) == [1024, n2]
+    assert res.tracks.radii[1] == pytest.approx(0.46 * n2 / 1024, rel=1e-15)
+    assert abs(res.tracks.radii[1] - 0.461) <= 0.46 / 1024 / 2
+    from simulate.cli import sim_main
+    import json
+    js = tmp_path / "w.json"
+    assert sim_main(["--preset", "railway-wheelset", "--set", "dr=0.001", "--init-height", "1e-6",
+                     "--speed", "300", "--duration", "0.3", "--samples-per-rev", "1024",
+                     "--out", str(tmp_path / "w.png"), "--json", str(js)]) == 0
+    d = json.loads(js.read_text())
+    assert d["tracks"]["radii_m"][1] == pytest.approx(0.46 * n2 / 1024, rel=1e-15)
