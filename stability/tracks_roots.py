@@ -26,10 +26,12 @@ small kappa), plus roots near the poles of K.
 * **Counts.**  Per strip, Rouche against g0(s) = det(I - e^(-2*pi*s)*M(j*k)) (m known zeros)
   on the rectangle [sigma_L, sigma_R] x [k - 1/2, k + 1/2], the boundary cut into pieces
   with Lipschitz bounds; sigma_R = c*B/(2*pi) lies right of every root
-  (e^(2*pi*Re s) = |lambda(M(s))| <= 1 + ||N(s)|| <= 1 + B).  Where it is not conclusive the
-  strip is counted by the argument principle of the general engine
-  (:func:`stability.delay.count_rectangles`) on the same determinant written as a
-  :class:`~stability.delay.DelayProblem`.
+  (e^(2*pi*Re s) = |lambda(M(s))| <= 1 + ||N(s)|| <= 1 + B); a quick test takes each whole
+  edge at once, the pieces are cut only where it is not conclusive.  Where neither proves
+  the count (a pole of K at or next to the strip, a defective A without partial
+  fractions) the speed is reported failed.  :func:`delay_problem` writes the same
+  determinant as a :class:`~stability.delay.DelayProblem` for the general engine (the
+  tests' independent reference).
 
 All arrays are vectorised over speeds and spot numbers.
 """
@@ -51,6 +53,7 @@ __all__ = ["TrackSystem", "TrackRoots", "track_roots", "branch_roots", "mode_of"
 TWO_PI = 2.0 * math.pi
 NEWTON_STEPS = 40
 NEWTON_RTOL = 1e-14           # |step| below this times |delta| (+ 1e-300): converged
+DEGENERATE_RTOL = 1e-10       # 2 x 2: |nu_1 - nu_2| below this times |tr N|: a double eigenvalue
 ROUCHE_MARGIN = 0.9           # q must stay below this fraction of 2^(1/m) - 1
 STRIP_C = 4.0                 # sigma_R = STRIP_C*B/(2*pi): margin of the strip rectangle (pieces)
 STRIP_C_QUICK = 20.0          # ... of the quick test (whole edges at once)
@@ -311,7 +314,9 @@ def branch_roots(sysm: TrackSystem, Omega: ArrayLike, k: ArrayLike, nu0: ArrayLi
             nj = np.where(np.abs(big - nu[act]) <= np.abs(small - nu[act]), big, small)
             dtr = dN[:, 0, 0] + dN[:, 1, 1]
             ddet = dN[:, 0, 0] * d + a * dN[:, 1, 1] - dN[:, 0, 1] * c - b * dN[:, 1, 0]
-            dnu = (nj * dtr - ddet) / (2 * nj - tr)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                dnu = (nj * dtr - ddet) / (2 * nj - tr)
+            degen = np.abs(sq) <= DEGENERATE_RTOL * np.abs(tr)
         else:
             w, V, U = _eig(N)
             j = np.argmin(np.abs(w - nu[act, None]), axis=1)
@@ -320,7 +325,18 @@ def branch_roots(sysm: TrackSystem, Omega: ArrayLike, k: ArrayLike, nu0: ArrayLi
             dnu = np.einsum("pi,pij,pj->p", U[rows, j, :], dN, V[rows, :, j])
         h = TWO_PI * delta[act] - np.log1p(-nj)
         dh = TWO_PI + dnu / (1.0 - nj)
-        step = h / dh
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step = h / dh
+        if m == 2 and degen.any():     # a double eigenvalue: Newton on det Z with multiplicity 2
+            e = np.expm1(TWO_PI * delta[act][degen])
+            Z = N[degen] + e[:, None, None] * np.eye(2)
+            dZ = dN[degen] + (TWO_PI * (1 + e))[:, None, None] * np.eye(2)
+            f = Z[:, 0, 0] * Z[:, 1, 1] - Z[:, 0, 1] * Z[:, 1, 0]
+            df = (dZ[:, 0, 0] * Z[:, 1, 1] + Z[:, 0, 0] * dZ[:, 1, 1] - dZ[:, 0, 1] * Z[:, 1, 0]
+                  - Z[:, 0, 1] * dZ[:, 1, 0])
+            with np.errstate(divide="ignore", invalid="ignore"):
+                q = 2.0 * f / df
+            step[degen] = np.where(np.isfinite(q), q, 0.0)      # 0/0 on the double root itself
         delta[act] -= step
         nu[act] = nj
         small = np.abs(step) <= NEWTON_RTOL * np.abs(delta[act]) + 1e-300
@@ -379,13 +395,16 @@ def mode_label(phase_deg, ratio=None) -> str:
     -------
     str
         "aligned", "staggered" or "diagonal (x deg)" with the largest phase of the
-        other tracks, each judged within MODE_ALIGNED_DEG (10 deg); or "track i alone".
+        other tracks (those moving at least MODE_ALONE of the largest), each judged within
+        MODE_ALIGNED_DEG (10 deg); or "track i alone".
     """
     ph = [((p + 180.0) % 360.0) - 180.0 for p in list(phase_deg)[1:]]
     if ratio is not None:
         big = [i for i, q in enumerate(ratio) if q >= MODE_ALONE * max(ratio)]
         if len(big) == 1:                # one track carries the mode, the others barely move
             return f"track {big[0] + 1} alone"
+        if 0 in big:                     # tracks that barely move have no phase to speak of
+            ph = [p for i, p in enumerate(ph, start=1) if i in big] or ph
     if all(abs(p) < MODE_ALIGNED_DEG for p in ph):
         return "aligned"
     if all(abs(abs(p) - 180.0) < MODE_ALIGNED_DEG for p in ph):
@@ -520,7 +539,12 @@ def strip_counts(sysm: TrackSystem, Om: np.ndarray, k: np.ndarray) -> tuple:
     """
     m = sysm.m
     k = k.astype(float)
-    B0, _ = sysm.bounds(Om, -STRIP_SIGMA_CAP, np.inf, k - 0.5, k + 0.5)
+    # sup ||N|| over the box [-cap, cap] x strip bounds K's part over the whole half strip right of
+    # -cap too (the poles lie left of it); a patch's cosh^2(phi*sigma) grows slower than
+    # e^(2*pi*sigma) (phi < pi/4), so no root lies right of sigma_R = c*B/(2*pi) < cap either
+    B0, _ = sysm.bounds(Om, -STRIP_SIGMA_CAP, STRIP_SIGMA_CAP, k - 0.5, k + 0.5)
+    touch = sysm._dist(-STRIP_SIGMA_CAP * Om, np.full(k.shape, np.inf), Om * (k - 0.5), Om * (k + 0.5))
+    B0 = np.where(np.all(touch > 0, axis=-1), B0, np.inf)      # a pole in the half strip: no bound
     N0 = sysm.N(1j * k, Om)
     w, V, U = _eig(N0)
     dj = np.log1p(-w) / TWO_PI
@@ -537,7 +561,7 @@ def strip_counts(sysm: TrackSystem, Om: np.ndarray, k: np.ndarray) -> tuple:
         for a_, zm in ((aR, np.exp(-TWO_PI * sR)), (aL, np.exp(-TWO_PI * sL)), (aTB, np.exp(-TWO_PI * sL))):
             q = np.maximum(q, np.where(np.min(a_, 1) > 0, zm * (B0 + n0) * cond / np.min(a_, 1), np.inf))
     inside = (dj.real > sL[:, None]) & (dj.real < sR[:, None])
-    quick = np.isfinite(sR) & (sR < 0.05) & (q < ROUCHE_MARGIN * (2.0 ** (1.0 / m) - 1.0))
+    quick = np.isfinite(sR) & (sR < STRIP_SIGMA_CAP) & (q < ROUCHE_MARGIN * (2.0 ** (1.0 / m) - 1.0))
     count = np.where(quick, inside.sum(axis=1), -1)
     rest = np.flatnonzero(~quick & np.isfinite(B0))
     if rest.size:
@@ -553,7 +577,7 @@ def _strip_pieces(sysm, Om, k, B0, N0, w, V, U):
     sL = -np.minimum(sR, STRIP_SIGMA_CAP)
     dj = np.log1p(-w) / TWO_PI
     n0 = _norm2_bound(N0)
-    okall = np.isfinite(sR) & (sR < 0.05)
+    okall = np.isfinite(sR) & (sR < STRIP_SIGMA_CAP)
     # pieces of the vertical edges at sL and sR: t = Im s - k at tau*(0, 1, 2, 4, 8, 64, ...) up to 1/2
     tau = np.maximum(sR, 1e-15) / 4.0
     tmin = float(np.min(tau[okall])) if okall.any() else 0.1
@@ -785,12 +809,8 @@ def track_roots(model, speed: ArrayLike, kmax: int = 15, count: bool = True,
     kk = np.tile(np.arange(nk, dtype=float), V.size)
     nu0 = first_order_nu(sysm, Om, kk)                                # (P, m)
     delta, nu, vec, conv = branch_roots(sysm, Om[:, None], kk[:, None], nu0)
-    # two branches that converged to one root: not two roots
-    for i in range(m):
-        for j in range(i + 1, m):
-            same = conv[:, i] & conv[:, j] & (np.abs(delta[:, i] - delta[:, j])
-                                              <= 1e-12 * (np.abs(delta[:, i]) + 1e-300))
-            conv[same, j] = False
+    # two branches on one point (a double root, or one root found twice): only the cluster
+    # disc below can certify them, and only if it proves two zeros inside
     radius, cert, cluster = _certify_roots(sysm, Om, kk, delta, conv)
     P = Om.size
     if count:

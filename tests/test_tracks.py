@@ -73,7 +73,7 @@ def test_multi_track_from_control_and_coefficients():
     np.testing.assert_allclose(a.K(lam), ref, rtol=1e-12)
     np.testing.assert_allclose(b.K(lam), ref, rtol=1e-12)
     ss = control.ss(*railway_wheelset().state_space())
-    c = MultiTrackModel.from_control(ss, radius=0.46, kappa=4e-16)
+    c = MultiTrackModel.from_control(ss, radii=[0.46, 0.46], kappa=4e-16)
     np.testing.assert_allclose(c.K(lam), railway_wheelset().K(lam), rtol=1e-12)
     assert c.m == 2 and c.wear_laws == ("veen", "veen")
     np.testing.assert_array_equal(c.uniform_wear_per_rev, [0.0, 0.0])
@@ -282,6 +282,7 @@ def test_asymmetric_ribs_give_diagonal_modes_and_the_cli(tmp_path):
                  "--out", str(tmp_path / "m.png"), "--quiet"]) == 0
     d = json.loads(out.read_text())
     assert d["tracks"] == 2 and d["bands"] and all(len(b["mode"]["phase_deg"]) == 2 for b in d["bands"])
+    assert all(b["spots_per_track"][0] == b["spots_per_track"][1] == b["s_peak"][1] for b in d["bands"])
     assert {b["branch"] for b in d["bands"]} == {1, 2}
     assert main(["--preset", "two-rib-tyre", "--set", "rib_split=1", "--out", str(tmp_path / "x.png")]) == 2
     assert not (tmp_path / "x.png").exists()
@@ -385,3 +386,52 @@ def test_chart_of_a_track_parameter(tmp_path):
     assert d["parameter"] == "mode_f_3" and len(d["slices"]) == 2 and d["slices"][0]["bands"]
     assert main(["--preset", "two-rib-tyre", "--vary", "rib_split", "--range", "0", "1",
                  "--out", str(tmp_path / "x.png")]) == 2
+
+
+def test_patches_on_both_ribs_give_the_tyre_with_its_patch():
+    from stability.sweep import stability_map
+    tm = stability_map(two_rib_tyre(patch_length=0.12), 30, 130, dv=2.0, kmax=12)
+    ref = stability_map(load_preset("thesis-tyre").replace(patch_length=0.12), 30, 130, dv=2.0, kmax=12)
+    assert tm.converged and ref.bands
+    aligned = [b for b in tm.bands if b.mode["label"] == "aligned"]
+    assert [b.k for b in aligned] == [b.k for b in ref.bands]
+    for a, b in zip(aligned, ref.bands):
+        assert abs(a.v_from - b.v_from) < 1e-7 and abs(a.v_to - b.v_to) < 1e-7
+        assert a.max_growth_per_rev == pytest.approx(b.max_growth_per_rev, rel=1e-6)
+
+
+def test_locus_winding_counts_the_certified_roots(tmp_path):
+    import json
+    from stability.cli.locus import main
+    from stability.tracks_locus import track_locus
+    from stability.tracks_roots import track_roots
+    from stability.tracks_unequal import unequal_roots
+    for model, V, W in ((two_rib_tyre(rib_split=0.3), 60.0, 15.5), (two_rib_tyre(), 100.0, 15.5),
+                        (railway_wheelset(dr=1e-3), 200.0, 12.5)):
+        loc = track_locus(model, V, W)
+        r = (track_roots if model.equal_radii else unequal_roots)(model, [V], int(loc.omega_max))
+        assert loc.winding == 2 * r.rhp_upper[0] + r.rhp_real[0] and loc.winding > 0
+    out = tmp_path / "l.json"
+    assert main(["--preset", "two-rib-tyre", "--speed", "100", "--json", str(out), "--out",
+                 str(tmp_path / "l.png")]) == 0
+    d = json.loads(out.read_text())
+    assert d["winding"] == d["rhp_total_roots"] == 2
+
+
+def test_two_identical_uncoupled_tracks_are_clusters_never_one_root():
+    from stability.roots import find_roots
+    from stability.sweep import stability_map
+    from stability.tracks_roots import track_roots
+    mb, cb, cr, kb = 4.6, 0.941e6, 0.299e6, 147.0
+    num, den = [cr * mb, cr * kb, cr * cb], [mb, kb, cb + cr]
+    tyre = load_preset("thesis-tyre")
+    m = MultiTrackModel.from_coefficients([[num, [0.0]], [[0.0], num]], [[den, [1.0]], [[1.0], den]],
+                                          radius=0.3, kappa=float(tyre.kappa))
+    r = track_roots(m, [100.0, 108.64], 15)        # K = K_tyre*I: every root is double
+    assert r.complete and r.certified.all() and r.cluster.all() and (r.counts == 2).all()
+    ref = find_roots(tyre, [100.0, 108.64], kmax=15)
+    for j in range(2):
+        assert np.max(np.abs(r.roots[:, 1:, j] - ref.chain[:, 1:])) < 1e-15
+    assert (r.rhp_upper == 2 * ref.rhp_upper).all()
+    tm = stability_map(m, 40, 130, dv=2.0, kmax=10)
+    assert tm.converged and len(tm.bands) == 2 * len(stability_map(tyre, 40, 130, dv=2.0, kmax=10).bands)
