@@ -343,7 +343,11 @@ class SimulationResult:
     force_N : (N,) normal force over the last revolution [N]
     displacements_m : dict name -> (N,) displacements over the last revolution [m]
     contact_loss : dict or None (time_s, angle_deg, force_N[, track]) where Fn <= 0 was met
-    tracks : Tracks, the tracks' radii, laws and coefficients
+    tracks : Tracks, the tracks' radii (as simulated), laws and coefficients
+    track_wear_m, track_samples, revolution_s : unequal radii only: each track's stored wear on
+        its own N_i samples (``wear_m`` resamples them onto N points), the N_i, and track 1's
+        revolution [s]; the history and harmonics are then recorded every min N_i samples
+        and ``force_N`` is the last stretch's
     """
 
     model: object
@@ -515,7 +519,12 @@ class SimulationResult:
         mode shapes v (M(s) v = e^(2*pi*s) v).  M_k is fitted by least squares over the
         last ``last_fraction`` of the revolutions; the heights are the stored wear with
         Sueoka tracks' material removed counted negative (the contact's sign).  One track:
-        the growth ratio a(rev + 1)/a(rev) fitted the same way.
+        the growth ratio a(rev + 1)/a(rev) fitted the same way.  Unequal radii: the records
+        come every L = min N_i samples; track i's harmonic k_i = round(k*N_i/N) is taken
+        with the contact's rotation e^(2j*pi*k_i*n/N_i) removed, the map's eigenvalues are
+        e^(2*pi*s*L/N), and each eigenvector entry is divided by the record's factor
+        C_i(s) = mean of z^d over d = 1..N_i samples ago, z = e^(-2*pi*s/N + 2j*pi*k_i/N_i)
+        (a mode's stored profile is not periodic on a track of another length).
 
         Parameters
         ----------
