@@ -1289,15 +1289,35 @@ def _simulate_unequal(v) -> SimulationResult:
             (hs if sue_only[i] else hv)[i][:] = seed[i]
 
     def height(i):
-        """Track i's height before the initiation, u - (U - uniform) [m]."""
+        """Track i's height before the initiation, u - (U - uniform) [m].
+
+        Parameters
+        ----------
+        i : int
+            Track index (0-based).
+        """
         return hv[i] - hs[i] if (veen and sueoka) else (-hs[i] if sueoka else hv[i])
 
     def stored(i):
-        """Track i's stored wear in the result's convention [m]."""
+        """Track i's stored wear in the result's convention [m].
+
+        Parameters
+        ----------
+        i : int
+            Track index (0-based).
+        """
         return hs[i] if sue_only[i] else (hv[i] - hs[i] if sueoka else hv[i])
 
     def seen(i, n):
-        """Heights the contact of track i sees at global samples n (patch mean, initiation)."""
+        """Heights the contact of track i sees at global samples n (patch mean, initiation).
+
+        Parameters
+        ----------
+        i : int
+            Track index (0-based).
+        n : ndarray of int
+            Global sample indices (time / h).
+        """
         pos = n % Ns[i]
         w = means[i](height(i)[None])[0][pos]
         if init.source == "tyre":
@@ -1305,7 +1325,19 @@ def _simulate_unequal(v) -> SimulationResult:
         return w + np.where(n < Ns[i], means[i](cells[i][None])[0][pos], 0.0)
 
     def lay(buf, i, pos, dW):
-        """Lay the stretch's wear dW down on track i at positions pos (patch: circular mean)."""
+        """Lay the stretch's wear dW down on track i at positions pos (patch: circular mean).
+
+        Parameters
+        ----------
+        buf : list of ndarray
+            The tracks' stored wear (Veen's or Sueoka's part) [m], updated in place.
+        i : int
+            Track index (0-based).
+        pos : ndarray of int
+            Positions on track i's circumference written in the stretch.
+        dW : ndarray
+            Wear per position [m].
+        """
         add = np.zeros(Ns[i])
         add[pos] = dW
         buf[i] += means[i](add[None])[0]
