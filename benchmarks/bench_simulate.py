@@ -75,8 +75,10 @@ def main():
     print(f"\nparameter study of kb (3 values, reference shared), tyre, 100 s each: {t_study:.3f} s")
     # several tracks (MODEL.md section 14): the same 100 s, against the one-track tyre
     t_tyre, r_tyre = best_of(lambda: simulate(load_preset("thesis-tyre"), 112.0, 100.0))
-    for name, speed in (("two-rib-tyre", 112.0), ("railway-wheelset", 300.0)):
-        m = load_preset(name)
+    for name, speed, changes in (("two-rib-tyre", 112.0, {}), ("railway-wheelset", 300.0, {}),
+                                 ("railway-wheelset", 300.0, {"dr": 0.001})):
+        m = load_preset(name).replace(**changes)
+        name += "".join(f" {k}={v:g}" for k, v in changes.items())
         t_m, r_m = best_of(lambda: simulate(m, speed, 100.0, initiation=Initiation(height=1e-6)))
         print(f"{name}: 100 s at {speed:g} km/h, {r_m.m} tracks, {r_m.revolutions} revolutions: "
               f"{t_m:.3f} s, {t_m / t_tyre:.2f}x the one-track tyre's {t_tyre:.3f} s "
