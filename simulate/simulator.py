@@ -908,7 +908,8 @@ class Tracks:
             Scalar parameters.  A several-track model gives ``m``, ``radii``, ``Fn0``,
             ``kappa``, ``wear_laws``, ``uniform_wear_per_rev``, ``patch_length`` and
             ``patch_pressure`` (MODEL.md section 14); its Sueoka (Archard) terms are
-            linear, n = 1, kappa_s = U0/Fn0 for a combined track.
+            linear, kappa_s = n*U0/Fn0 for a combined track (n = 1 where the model has
+            none: Archard's law).
 
         Returns
         -------
@@ -927,10 +928,11 @@ class Tracks:
                     f"wear_law of track {i + 1} = 'combined' but the model gives it no uniform wear "
                     "(uniform_wear_per_rev = 0): the simulator cannot split kappa into Veen's and "
                     "Sueoka's parts")
-            ks = np.where(sue, kappa, np.where(comb, U0 / Fn0, 0.0))
+            n = one(getattr(model, "n", 1.0))                     # kappa_s = n*U0/Fn0
+            ks = np.where(sue, kappa, np.where(comb, n * U0 / Fn0, 0.0))
             kv = np.where(sue, 0.0, kappa - ks)
             return cls(m=m, radii=one(model.radii), Fn0=Fn0, laws=laws, kappa_veen=kv,
-                       kappa_s=ks, U0=np.where(sue | comb, U0, 0.0), n=np.ones(m),
+                       kappa_s=ks, U0=np.where(sue | comb, U0, 0.0), n=n,
                        patch_length=one(model.patch_length), pressure=model.patch_pressure)
         kv, ks = (float(x) for x in law_kappas(model))
         n = float(model.n)

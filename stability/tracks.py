@@ -45,7 +45,7 @@ from .models import TyreModel, rotation_speed
 from .parameters import validate_value
 from .patch import PATCH_PRESSURES, patch_angle
 from .vehicle import POLE_RHP_TOL
-from .wear import check_wear_law, sueoka_kappa, wear_coefficient
+from .wear import SUEOKA_LAWS, check_wear_law, law_kappas, sueoka_kappa, wear_coefficient
 
 __all__ = ["TracksModel", "MultiTrackModel", "TwoRibTyreModel", "WheelsetModel", "two_rib_tyre",
            "railway_wheelset", "TRACK_KINDS", "check_key", "model_from_values"]
@@ -680,26 +680,33 @@ class MultiTrackModel(TracksModel):
         """The wear law of each track ("veen" or "sueoka")."""
         return _wear_laws_of(self.wear_law, self.m)
 
+    def _law_kappas(self) -> tuple:
+        """Each track's (kappa_veen, kappa_s) [m/N] (MODEL.md sections 4, 12): the combined
+        law has both, Veen's law only the first, Sueoka's only the second."""
+        kv, ks = np.zeros(self.m), np.zeros(self.m)
+        for i, law in enumerate(self.wear_laws):
+            if law in SUEOKA_LAWS:
+                pick = lambda a: None if a is None else float(a[i])
+                ks[i] = sueoka_kappa(self.n[i], self.nu[i], self.Fn0[i], self.radius[i], self.alpha[i],
+                                     self.gamma[i], pick(self.uniform_wear), pick(self.a_s), pick(self.a_c))
+            if law in ("veen", "combined"):
+                kv[i] = wear_coefficient(self.nu[i], 1.0, self.Fn0[i], self.n[i], self.mf,
+                                         self.alpha[i], self.gamma[i])
+        return kv, ks
+
     def _kappa(self):
         if self.kappa_pin is not None:
             return self.kappa_pin
-        out = np.empty(self.m)
-        for i, law in enumerate(self.wear_laws):
-            if law == "sueoka":
-                pick = lambda a: None if a is None else float(a[i])
-                out[i] = sueoka_kappa(self.n[i], self.nu[i], self.Fn0[i], self.radius[i], self.alpha[i],
-                                      self.gamma[i], pick(self.uniform_wear), pick(self.a_s), pick(self.a_c))
-            else:
-                out[i] = wear_coefficient(self.nu[i], 1.0, self.Fn0[i], self.n[i], self.mf,
-                                          self.alpha[i], self.gamma[i])
-        return out
+        kv, ks = self._law_kappas()
+        return kv + ks
 
     @property
     def uniform_wear_per_rev(self) -> np.ndarray:
-        """Uniform wear U0_i per revolution of track i [m] (0 for Veen's law): n*U0/Fn0 = kappa."""
-        laws = self.wear_laws
-        return np.array([self.kappa[i] * self.Fn0[i] / self.n[i] if laws[i] == "sueoka" else 0.0
-                         for i in range(self.m)])
+        """Uniform wear U0_i per revolution of track i [m] (0 for Veen's law): kappa_s = n*U0/Fn0."""
+        if self.kappa_pin is not None:
+            return np.array([self.kappa[i] * self.Fn0[i] / self.n[i] if law == "sueoka" else 0.0
+                             for i, law in enumerate(self.wear_laws)])
+        return self._law_kappas()[1] * self.Fn0 / self.n
 
     # ------------------------------------------------------------ construction
     @classmethod
@@ -925,9 +932,10 @@ class TwoRibTyreModel(TracksModel):
     @property
     def uniform_wear_per_rev(self) -> np.ndarray:
         """Uniform wear per revolution of each rib [m] (0 for Veen's law; Sueoka: kappa_i*Fn0_i/n)."""
-        if self.wear_law != "sueoka":
+        if self.wear_law == "veen":
             return np.zeros(2)
-        return self.kappa * self.Fn0 / self.n
+        ks = float(law_kappas(self.tyre)[1])             # the tyre's Sueoka term, split as kappa is
+        return 2.0 * ks * (1.0 + self.sigma * self.rib_split) * self.Fn0 / self.n
 
     @property
     def roll_frequency(self) -> float:

@@ -186,3 +186,29 @@ def test_combined_vehicle_matches_the_combined_tyre():
 def test_combined_refusals_name_the_parameter(changes, words):
     with pytest.raises(ParameterError, match=words):
         TYRE.replace(**changes).kappa
+
+
+def test_several_tracks_combined_law_sums_both_terms():
+    """A several-track model's combined law: kappa_i = Veen's kappa_i + n*U0_i/Fn0_i (MODEL.md
+    12, 14), U0 from the tread life h [mm/1000 km] as h*1e-3*2*pi*r/1e6 per revolution; the
+    simulator splits it back into the same two parts."""
+    import math
+    from simulate.simulator import Tracks
+    from stability.tracks import MultiTrackModel, two_rib_tyre
+    t = two_rib_tyre()
+    A, B, C, D = t.state_space()
+    common = dict(radius=[0.3, 0.31], Fn0=[2000.0, 2500.0], nu=1.09e-13)
+    veen = MultiTrackModel.from_state_space(A, B, C, D, wear_law="veen", **common)
+    comb = MultiTrackModel.from_state_space(A, B, C, D, wear_law="combined", uniform_wear=0.16, **common)
+    U0 = 0.16e-3 * 2 * math.pi * np.array([0.3, 0.31]) / 1e6
+    ks = U0 / np.array([2000.0, 2500.0])                       # n = 1
+    assert np.allclose(comb.kappa, veen.kappa + ks, rtol=1e-12, atol=0)
+    assert np.allclose(comb.uniform_wear_per_rev, U0, rtol=1e-12, atol=0)
+    tr = Tracks.of(comb)
+    assert np.allclose(tr.kappa_s, ks, rtol=1e-12) and np.allclose(tr.kappa_veen, veen.kappa, rtol=1e-9)
+    rib = two_rib_tyre(wear_law="combined", uniform_wear=0.16, rib_split=0.3)
+    tyre_U0 = 0.16e-3 * 2 * math.pi * 0.3 / 1e6
+    ks_tyre = tyre_U0 / float(rib.tyre.Fn0)
+    split = np.array([1.3, 0.7])
+    assert np.allclose(rib.uniform_wear_per_rev, 2 * ks_tyre * split * rib.Fn0, rtol=1e-12)
+    assert np.allclose(Tracks.of(rib).kappa_s, 2 * ks_tyre * split, rtol=1e-12)
