@@ -28,7 +28,7 @@ import math
 
 import numpy as np
 
-from .characteristic import KMH, TWO_PI, DelaySystem
+from .characteristic import KMH, TWO_PI, DelaySystem, log1p_complex, log_abs_mu
 from .polynomials import polyval
 from .roots import chain_root
 
@@ -104,10 +104,14 @@ class Band:
 
 
 def _log_mu_modulus(sysm: DelaySystem, W, P=1.0):
-    """ln|mu(j*W)| in physical frequency W [rad/s] (row 0 of the system)."""
+    """ln|mu(j*W)| in physical frequency W [rad/s] (row 0 of the system), without cancellation.
+
+    log1p(2*Re w + |w|^2)/2 with w = P*Q/D the wear term: its sign is that of
+    2*Re G - kappa*|G|^2 (mu = 1 - kappa*G) to the rounding of w, however small kappa is.
+    """
     s = 1j * np.asarray(W, dtype=float)
     with np.errstate(divide="ignore", invalid="ignore"):     # W on an undamped pole: |mu| = inf
-        return np.log(np.abs(1.0 + P * polyval(sysm.Qphys[0], s) / polyval(sysm.Dphys[0], s)))
+        return log_abs_mu(P * polyval(sysm.Qphys[0], s) / polyval(sysm.Dphys[0], s))
 
 
 def crossing_grid(sysm: DelaySystem, w_lo: float, w_hi: float) -> tuple[np.ndarray, np.ndarray]:
@@ -173,7 +177,7 @@ def unit_crossings(sysm: DelaySystem, w_lo: float, w_hi: float,
     """
     W, wt = crossing_grid(sysm, w_lo, w_hi) if grid is None else grid
     with np.errstate(divide="ignore", invalid="ignore"):
-        f = np.log(np.abs(1.0 + P * wt))
+        f = log_abs_mu(P * wt)
     i = np.arange(1, W.size - 1)
     peaks = W[i[(f[i] >= f[i - 1]) & (f[i] >= f[i + 1]) & (f[i] > f[i - 1] + f[i + 1] - f[i])]]
     sgn = np.sign(f)
@@ -277,8 +281,8 @@ def _patch_edges(sysm, r, kmax, vmin, vmax, w_lo, w_hi):
         lam = 1j * om * V * KMH / r
         F, _ = patch_filter(1j * om, phi, sysm.pressure)
         with np.errstate(divide="ignore", invalid="ignore"):
-            mu = 1.0 + F * F * polyval(Qp, lam) / polyval(Dp, lam)
-        return np.log(mu) - TWO_PI * 1j * (om - k)
+            w = F * F * polyval(Qp, lam) / polyval(Dp, lam)
+        return log1p_complex(w) - TWO_PI * 1j * (om - k)
 
     grid = crossing_grid(sysm, w_lo, w_hi)             # speed- and k-independent
     for k in range(1, kmax + 1):

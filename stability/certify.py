@@ -2,26 +2,32 @@
 
 A root s0 is **certified** when a disc |s - s0| <= rho with rho < |Re s0| is
 shown to contain exactly one zero of the characteristic function; then the sign
-of Re s is settled.  The function used is the entire quasi-polynomial
+of Re s is settled.  With k the root's spot number and t = s - j*k (the shift by
+j*k is exact for integer k and keeps the exponential accurate at large Im s),
+the functions used are the entire quasi-polynomials
 
-    F(s) = D(s) - e^(-2*pi*(s - j*k)) * N(s)      (= -e^(2*pi*j*k)... * det A)
+    H(s) = D(s)*(e^(2*pi*t) - 1) - P(s)*Q(s)        (double precision)
+    F(s) = D(s) - e^(-2*pi*t)*N(s),  N = D + P*Q     (mpmath)
 
-with k the root's spot number (the shift by j*k is exact for integer k and
-keeps the exponential accurate at large Im s).
+with the zeros of det A (det A = e^(-2*pi*j*k)... F = -e^(-2*pi*t)*H); P = F_patch^2
+is the contact patch's filter (1 without one).  H's two terms are both of the size of
+the wear term |D*w|, w = mu - 1, and so are their rounding errors: the sign of Re s
+is certified relative to |w|, not to 1, which is what a real wear rate needs
+(|w| ~ 1e-13, Re s ~ 1e-13).
 
 Two tests:
 
 * :func:`rouche_double` (vectorised, double precision).  Rouche's theorem with
-  the linear Taylor polynomial: if |F(s0)| + e0 + rho^2*M2/2 < rho*(|F'(s0)| - e1),
-  where M2 bounds |F''| on the disc (a Taylor series bound from the exact
+  the linear Taylor polynomial: if |H(s0)| + e0 + rho^2*M2/2 < rho*(|H'(s0)| - e1),
+  where M2 bounds |H''| on the disc (a Taylor series bound from the exact
   derivatives at s0) and e0, e1 bound the rounding errors of the evaluation
-  (a priori bounds with a safety factor of 64), then F has exactly one zero in
+  (a priori bounds with a safety factor of 64), then H has exactly one zero in
   the disc.
 * :func:`krawczyk_mp` (mpmath interval arithmetic ``mpmath.iv``).  The root is
   polished with ``mpmath.findroot`` at ``dps`` digits, and the Krawczyk operator
   K(X) = z - y*F(z) + (1 - y*F'(X))*(X - z), y = 1/F'(z), is evaluated over a
   complex box X; K(X) strictly inside X proves a unique zero in X.  Used where
-  double precision cannot decide (|Re s| too small) or on request.
+  double precision cannot decide (|Re s| too small against |w|) or on request.
 """
 from __future__ import annotations
 
@@ -31,7 +37,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .errors import ConvergenceError
-from .characteristic import TWO_PI
+from .characteristic import TWO_PI, expm1_complex
 from .polynomials import polyder, polyval
 
 if TYPE_CHECKING:
@@ -67,8 +73,18 @@ def _abs_eval(coefs, s0):
 
 
 def rouche_double(sysm: DelaySystem, rows: np.ndarray, s0: np.ndarray, k: np.ndarray,
-                  rho: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Vectorised Rouche test: does the disc |s - s0| <= rho hold exactly one zero of F?
+                  rho: np.ndarray, t: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Vectorised Rouche test: does the disc |s - s0| <= rho hold exactly one zero?
+
+    The function is H(s) = D(s)*expm1(2*pi*(s - j*k)) - P(s)*Q(s) (P = F^2 of the
+    contact patch, 1 without one), entire, with the zeros of det A:
+    det A = -e^(-2*pi*(s - j*k))*H(s) for integer k.  At a wear-chain root both terms
+    are of the size |D|*|w| of the wear term w = P*Q/D and so are their rounding
+    errors, so a root whose Re s is small against 1 but not against |w| (a real wear
+    rate: |w| ~ 1e-13, Re s ~ 1e-13) is certified in double precision.  The disc is
+    taken in t = s - j*k (``t``, exact, where s itself rounds Im t away); the rounding
+    of s = j*k + t in the polynomial and filter evaluations is bounded as a term of
+    its own.
 
     Parameters
     ----------
@@ -79,78 +95,65 @@ def rouche_double(sysm: DelaySystem, rows: np.ndarray, s0: np.ndarray, k: np.nda
     s0 : np.ndarray complex
         The roots, normalised s [1/rad].
     k : np.ndarray of int
-        Spot number used for the exact shift of the exponential [-].
+        Spot number of the exact shift t = s - j*k [-].
     rho : np.ndarray
         Disc radii [1/rad] (must be < |Re s0| for a sign certificate).
+    t : np.ndarray complex, optional
+        s0 - j*k [1/rad] to full relative precision (default: formed from s0).
 
     Returns
     -------
     certified : np.ndarray of bool
         The disc provably holds exactly one zero.
-    abs_F : np.ndarray
-        |F(s0)| [units of det M: N/m tyre, (N/m)^3 quarter car].
+    abs_H : np.ndarray
+        |H(s0)| [units of det M: N/m tyre, (N/m)^3 quarter car].
     """
-    if sysm.has_patch:
-        return _rouche_patch(sysm, rows, s0, k, rho)
-    Dc = sysm.D[rows]
-    Nc = Dc + sysm.Q[rows]                       # N = D + Q (the wear loop, MODEL.md section 10)
-    t = s0 - 1j * k
-    E = np.exp(-TWO_PI * t)
-    D0, N0 = polyval(Dc, s0), polyval(Nc, s0)
-    dD0, dN0 = polyval(polyder(Dc), s0), polyval(polyder(Nc), s0)
-    F0 = D0 - E * N0
-    F1 = dD0 - E * (dN0 - TWO_PI * N0)
-    aE = np.abs(E)
-    scale0 = _abs_eval(Dc, s0) + aE * _abs_eval(Nc, s0)
-    deg = Dc.shape[-1]
-    e0 = SAFETY * U * (deg + 4 + TWO_PI * np.abs(t)) * scale0
-    scale1 = _abs_eval(polyder(Dc), s0) + aE * (_abs_eval(polyder(Nc), s0) + TWO_PI * _abs_eval(Nc, s0))
-    e1 = SAFETY * U * (deg + 4 + TWO_PI * np.abs(t)) * scale1
-    Emax = np.exp(-TWO_PI * (t.real - rho))
-    M2 = (_taylor_bound(Dc, s0, rho, 2)
-          + Emax * (_taylor_bound(Nc, s0, rho, 2) + 2 * TWO_PI * _taylor_bound(Nc, s0, rho, 1)
-                    + TWO_PI ** 2 * _taylor_bound(Nc, s0, rho, 0)))
-    ok = (np.abs(F0) + e0 + 0.5 * rho ** 2 * M2 < rho * (np.abs(F1) - e1)) & (rho > 0)
-    return ok, np.abs(F0)
-
-
-PATCH_ROUNDING = 64.0       # relative rounding of F(s)^2 in units of U (closed forms, series)
-
-
-def _rouche_patch(sysm, rows, s0, k, rho):
-    """:func:`rouche_double` with a contact patch: N = D + P*Q, P = F^2 (MODEL.md section 11).
-
-    The polynomials get their Taylor bounds as without a patch; the filter gets
-    |d^j F/ds^j| <= phi^j*cosh(phi*|Re s|) on the disc (:mod:`stability.patch`), so
-    |P| <= c^2, |P'| <= 2*phi*c^2, |P''| <= 4*phi^2*c^2 with c = cosh(phi*(|Re s0| + rho)).
-    """
+    s0 = np.asarray(s0, dtype=complex)
+    t = s0 - 1j * np.asarray(k, dtype=float) if t is None else np.asarray(t, dtype=complex)
     Dc, Qc = sysm.D[rows], sysm.Q[rows]
-    t = s0 - 1j * k
-    E = np.exp(-TWO_PI * t)
-    N0, dN0, D0, dD0 = sysm.numerator(s0, rows)
-    F0 = D0 - E * N0
-    F1 = dD0 - E * (dN0 - TWO_PI * N0)
-    aE = np.abs(E)
-    phi = sysm.phi[rows]
-    c2 = np.cosh(phi * (np.abs(s0.real) + rho)) ** 2
-    P0, _ = sysm.filter2(s0, rows)
+    dDc, dQc = polyder(Dc), polyder(Qc)
+    D0, dD0 = polyval(Dc, s0), polyval(dDc, s0)
+    Q0, dQ0 = polyval(Qc, s0), polyval(dQc, s0)
     deg = Dc.shape[-1]
-    grow = SAFETY * U * (deg + 4 + TWO_PI * np.abs(t) + PATCH_ROUNDING)
-    scale0 = _abs_eval(Dc, s0) + aE * (_abs_eval(Dc, s0) + np.abs(P0) * _abs_eval(Qc, s0))
-    scale1 = (_abs_eval(polyder(Dc), s0)
-              + aE * ((1 + TWO_PI) * (_abs_eval(Dc, s0) + _abs_eval(polyder(Dc), s0))
-                      + c2 * (1 + 2 * phi + TWO_PI) * (_abs_eval(Qc, s0) + _abs_eval(polyder(Qc), s0))))
-    e0, e1 = grow * scale0, grow * scale1
-    TD = [_taylor_bound(Dc, s0, rho, j) for j in range(3)]
-    TQ = [_taylor_bound(Qc, s0, rho, j) for j in range(3)]
-    Pb = [c2, 2 * phi * c2, 4 * phi ** 2 * c2]
-    Nb0 = TD[0] + Pb[0] * TQ[0]
-    Nb1 = TD[1] + Pb[1] * TQ[0] + Pb[0] * TQ[1]
-    Nb2 = TD[2] + Pb[2] * TQ[0] + 2 * Pb[1] * TQ[1] + Pb[0] * TQ[2]
-    Emax = np.exp(-TWO_PI * (t.real - rho))
-    M2 = TD[2] + Emax * (Nb2 + 2 * TWO_PI * Nb1 + TWO_PI ** 2 * Nb0)
-    ok = (np.abs(F0) + e0 + 0.5 * rho ** 2 * M2 < rho * (np.abs(F1) - e1)) & (rho > 0)
-    return ok, np.abs(F0)
+    X = expm1_complex(TWO_PI * t)                # e^(2*pi*t) - 1, to its own relative rounding
+    aX, aE = np.abs(X), np.abs(1.0 + X)
+    at = TWO_PI * np.abs(t)
+    aD, adD, aQ, adQ = (_abs_eval(c, s0) for c in (Dc, dDc, Qc, dQc))
+    ds = U * np.abs(s0)                          # rounding of s0 = j*k + t
+    if sysm.has_patch:
+        phi = sysm.phi[rows]
+        P0, dP0 = sysm.filter2(s0, rows)
+        c2 = np.cosh(phi * (np.abs(t.real) + rho + ds)) ** 2
+        Pb = [c2, 2 * phi * c2, 4 * phi ** 2 * c2]
+        # |F| is a mean of exponentials of modulus <= cosh(phi*Re s): F's rounding is absolute,
+        # of that size (relative to F only away from its notches)
+        eP = PATCH_ROUNDING * (1 + phi * np.abs(s0)) * (np.abs(P0) + np.sqrt(np.abs(P0) * c2))
+        edP = PATCH_ROUNDING * (1 + phi * np.abs(s0)) * (np.abs(dP0) + 2 * phi * c2)
+    else:
+        P0, dP0 = 1.0, 0.0
+        Pb = [1.0, 0.0, 0.0]
+        eP = edP = 0.0
+    aP, adP = np.abs(P0), np.abs(dP0)
+    H0 = D0 * X - P0 * Q0
+    H1 = dD0 * X + TWO_PI * D0 * (1.0 + X) - (dP0 * Q0 + P0 * dQ0)
+    grow = SAFETY * U * (deg + 4)
+    # rounding of the evaluation at s0, plus the change of D, P, Q over |ds| (X is formed from t)
+    e0 = (grow * (aD * (aX + at * aE) + aP * aQ) + U * eP * aQ
+          + SAFETY * ds * (adD * aX + (adP + ds * Pb[2]) * aQ + (aP + ds * Pb[1]) * adQ))
+    TD = [_taylor_bound(Dc, s0, rho + ds, j) for j in range(3)]
+    TQ = [_taylor_bound(Qc, s0, rho + ds, j) for j in range(3)]
+    e_rho = np.expm1(TWO_PI * (rho + ds))
+    Xmax = aX + aE * e_rho                       # |e^(2 pi t) - 1| on the disc
+    Emax = aE * (1.0 + e_rho)                    # |e^(2 pi t)| on the disc
+    PQ2 = Pb[2] * TQ[0] + 2 * Pb[1] * TQ[1] + Pb[0] * TQ[2]
+    M2 = TD[2] * Xmax + 2 * TWO_PI * TD[1] * Emax + TWO_PI ** 2 * TD[0] * Emax + PQ2
+    e1 = (grow * (adD * (aX + at * aE) + TWO_PI * aD * aE * (1 + at) + adP * aQ + aP * adQ)
+          + U * (edP * aQ + eP * adQ) + SAFETY * ds * M2)
+    ok = (np.abs(H0) + e0 + 0.5 * rho ** 2 * M2 < rho * (np.abs(H1) - e1)) & (rho > 0)
+    return ok, np.abs(H0)
+
+
+PATCH_ROUNDING = 64.0       # rounding of F(s)^2 in units of U (closed forms, series)
 
 
 class _MpFunction:

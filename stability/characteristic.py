@@ -40,6 +40,80 @@ TWO_PI = 2.0 * math.pi
 KMH = 1.0 / 3.6          # (km/h) -> (m/s)
 
 
+# ----------------------------------------------------------------- the wear term's digits
+LOG1P_SWITCH = 0.5     # |w| below this: ln|1 + w| from log1p(2*Re w + |w|^2), no 1 - (1 - x)
+
+
+def log1p_complex(w: ArrayLike) -> np.ndarray:
+    """Log(1 + w), principal branch, accurate to rounding of w itself as w -> 0.
+
+    The real part ln|1 + w| = log1p(2*Re w + |w|^2)/2 keeps its digits when |w| is
+    far below 1 (a real wear rate: mu = 1 + w with w ~ 1e-13); the imaginary part is
+    atan2(Im w, 1 + Re w).  ``np.log1p`` of a complex number does not do this.
+    Where 2*Re w + |w|^2 = 0 the modulus |mu| is 1: this is the band-edge condition
+    2*Re G = kappa*|G|^2 for mu = 1 - kappa*G (MODEL.md sections 10-12), without
+    cancellation.
+
+    Parameters
+    ----------
+    w : array_like, complex
+        The wear term mu - 1 [-].
+
+    Returns
+    -------
+    np.ndarray, complex
+        Log(1 + w) [-].
+    """
+    w = np.asarray(w, dtype=complex)
+    x = 2.0 * w.real + (w.real * w.real + w.imag * w.imag)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        small = np.abs(w) < LOG1P_SWITCH
+        re = np.where(small, 0.5 * np.log1p(np.where(small, x, 0.0)), np.log(np.abs(1.0 + w)))
+    return re + 1j * np.arctan2(w.imag, 1.0 + w.real)
+
+
+def log_abs_mu(w: ArrayLike) -> np.ndarray:
+    """ln|1 + w| without cancellation (the real part of :func:`log1p_complex`).
+
+    Parameters
+    ----------
+    w : array_like, complex
+        The wear term mu - 1 [-].
+
+    Returns
+    -------
+    np.ndarray
+        ln|mu| [-]; its sign is the sign of 2*Re w + |w|^2.
+    """
+    w = np.asarray(w, dtype=complex)
+    x = 2.0 * w.real + (w.real * w.real + w.imag * w.imag)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        small = np.abs(w) < LOG1P_SWITCH
+        return np.where(small, 0.5 * np.log1p(np.where(small, x, 0.0)), np.log(np.abs(1.0 + w)))
+
+
+def expm1_complex(z: ArrayLike) -> np.ndarray:
+    """e^z - 1 for complex z, accurate to rounding relative to |e^z - 1| as z -> 0.
+
+    Re = expm1(x)*cos(y) - 2*sin(y/2)^2, Im = e^x*sin(y) (z = x + j*y).
+
+    Parameters
+    ----------
+    z : array_like, complex
+        Argument [-].
+
+    Returns
+    -------
+    np.ndarray, complex
+        e^z - 1 [-].
+    """
+    z = np.asarray(z, dtype=complex)
+    x, y = z.real, z.imag
+    with np.errstate(over="ignore", invalid="ignore"):
+        sh = np.sin(0.5 * y)
+        return (np.expm1(x) * np.cos(y) - 2.0 * sh * sh) + 1j * (np.exp(x) * np.sin(y))
+
+
 # ----------------------------------------------------------------- polynomials
 def _stack(*cs):
     sh = np.broadcast_shapes(*(np.shape(c) for c in cs))
@@ -459,6 +533,31 @@ class DelaySystem:
         """
         P, _ = self.filter2(s, rows)
         return P * polyval(self.Q[rows], s) / polyval(self.D[rows], s)
+
+    def wear_term_and_derivative(self, s: ArrayLike, rows: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        """The wear term w = mu - 1 = F^2*Q/D and dw/ds, without forming mu (MODEL.md 7, 10-11).
+
+        Parameters
+        ----------
+        s : array_like, complex
+            Normalised Laplace variable [1/rad], flat.
+        rows : array_like of int
+            Batch row of each entry of ``s``.
+
+        Returns
+        -------
+        w : np.ndarray, complex
+            mu(s) - 1 [-].
+        dw : np.ndarray, complex
+            dw/ds [rad].
+        """
+        D = polyval(self.D[rows], s)
+        Q = polyval(self.Q[rows], s)
+        dD = polyval(self.dD[rows], s)
+        dQ = polyval(self.dQ[rows], s)
+        P, dP = self.filter2(s, rows)
+        q = Q / D
+        return P * q, P * (dQ - q * dD) / D + dP * q
 
     def mu_and_derivative(self, s: ArrayLike, rows: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """Per-revolution wear multiplier mu(s) and d mu/ds (MODEL.md section 7).

@@ -46,7 +46,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .certify import krawczyk_mp, polish_mp, rouche_double
-from .characteristic import TWO_PI, DelaySystem, compact_rows
+from .characteristic import TWO_PI, DelaySystem, compact_rows, log1p_complex
 from .polynomials import polyval
 from .counting import (axis_setup, contour_features, count_positive_real_roots, region_count,
                        rhp_count, strip_counts)
@@ -59,7 +59,8 @@ if TYPE_CHECKING:
 __all__ = ["find_roots", "chain_root", "RootSet", "KMAX_LIMIT", "BLOCK"]
 
 NEWTON_STEPS = 8          # chain Newton from the first-order start: quadratic, 3-5 steps suffice
-NEWTON_TOL = 1e-15        # relative step at which a chain Newton iteration has converged
+NEWTON_TOL = 1e-10        # relative step |dt|/|t| after which a chain Newton root is exact to rounding
+#                          (quadratic convergence: the next error is ~1e-20 relative)
 MECH_TOL = 4e-16          # relative step for the mechanical Newton (steeper function)
 KMAX_LIMIT = 200          # highest spot number any root computation accepts
 DUPLICATE_DISTANCE = 1e-9  # two listed roots closer than this are one root found twice
@@ -169,13 +170,19 @@ def _patch_notch(sysm, rows, kk):
 def _newton_chain_pairs(sysm, rows, k):
     """Wear-chain roots t (s = j*k + t) for arbitrary (row, k) pairs.
 
+    Newton's method on G(t) = 2*pi*t - Log(1 + w(j*k + t)), w = mu - 1 the wear term,
+    from t = Log(1 + w(j*k))/(2*pi): e^(2*pi*s) = mu(s) with |Im t| < 1/2 is exactly
+    G = 0 on the principal branch, and every term of G is of the size of w, so t keeps
+    its relative digits however small kappa is (no 1 - (1 - x) cancellation).
+
     Returns (t, converged, mu(j*k)).
     """
     kk = np.asarray(k, dtype=float)
     jk = 1j * kk
-    mu0 = sysm.mu(jk, rows)
+    w0 = sysm.wear_term(jk, rows)
+    mu0 = 1.0 + w0
     with np.errstate(divide="ignore", invalid="ignore"):
-        t = np.log(mu0) / TWO_PI
+        t = log1p_complex(w0) / TWO_PI
     fixed = ((kk == 0) & sysm.structural_zero) | sysm.wear_free[rows]   # exact: s = j*k
     fixed |= _patch_notch(sysm, rows, kk)
     t[fixed] = 0.0
@@ -184,13 +191,11 @@ def _newton_chain_pairs(sysm, rows, k):
         for _ in range(NEWTON_STEPS):
             if done.all():
                 break
-            s = jk + t
-            mu, dmu = sysm.mu_and_derivative(s, rows)
-            E = np.exp(-TWO_PI * t)
-            step = (1.0 - E * mu) / (E * (TWO_PI * mu - dmu))
+            w, dw = sysm.wear_term_and_derivative(jk + t, rows)
+            step = (TWO_PI * t - log1p_complex(w)) / (TWO_PI - dw / (1.0 + w))
             step[done] = 0.0
             t = t - step
-            done |= np.abs(step) <= NEWTON_TOL * (1 + np.abs(t))
+            done |= np.abs(step) <= NEWTON_TOL * np.abs(t)
     done &= np.isfinite(t)
     if not done.all():                   # far from first order (large Cwear near a resonance)
         bad = np.flatnonzero(~done)
@@ -207,6 +212,7 @@ def _newton_chain_pairs(sysm, rows, k):
 
 DAMPED_STEPS = 60          # iterations of the damped chain Newton (only where plain Newton failed)
 DAMPED_HALVINGS = 12       # step halvings per iteration until |g| decreases
+DAMPED_TOL = 1e-15         # step (relative to 1 + |t|) at which the damped Newton has converged
 
 
 def _damped_newton_chain(sysm, rows, jk, t):
@@ -250,7 +256,7 @@ def _damped_newton_chain(sysm, rows, jk, t):
             t = np.where(done, t, trial)
             g = np.where(done, g, gt)
             step = np.where(done, step, st)
-            done |= (moved <= NEWTON_TOL * (1 + np.abs(t))) & (lam == 1)
+            done |= (moved <= DAMPED_TOL * (1 + np.abs(t))) & (lam == 1)
     ok = done & np.isfinite(t) & (np.abs(t.imag) < 0.5)
     return t, ok
 
@@ -269,19 +275,23 @@ class ChainStage:
         mu(j*k) [-], the Rouche comparison constant of each strip.
     neutral : np.ndarray of bool
         Exact roots on the imaginary axis (structural s = 0, or Cwear = 0).
+    shift : np.ndarray complex, shape (B, kmax + 1)
+        t_k = s_k - j*k [1/rad], with the digits of Im t_k that s_k cannot hold at a real
+        wear rate (|t_k| ~ 1e-13 next to Im s_k ~ 15); the certificates work with it.
     """
 
     roots: np.ndarray
     converged: np.ndarray
     mu_centre: np.ndarray      # mu(j*k), the Rouche comparison constant of each strip
     neutral: np.ndarray        # exact roots on the imaginary axis
+    shift: np.ndarray | None = None   # t_k = s_k - j*k, exact where s_k rounds Im t_k away
 
 
 def chain_stage(sysm: DelaySystem, kmax: int) -> ChainStage:
     """Wear-chain roots for every row, k = 0..kmax (Newton from the first-order estimate).
 
     s_k ~ j*k + Log(mu(j*k))/(2*pi) (MODEL.md section 7), refined by Newton on
-    g(t) = 1 - e^(-2*pi*t)*mu(j*k + t).
+    G(t) = 2*pi*t - Log(1 + w(j*k + t)) (w = mu - 1: digits kept as kappa -> 0).
 
     Parameters
     ----------
@@ -307,7 +317,7 @@ def chain_stage(sysm: DelaySystem, kmax: int) -> ChainStage:
                             np.tile(np.arange(kmax + 1), B)).reshape(B, kmax + 1)
     if sysm.structural_zero:
         neutral[:, 0] = True
-    return ChainStage(roots=chain, converged=conv, mu_centre=mu0, neutral=neutral)
+    return ChainStage(roots=chain, converged=conv, mu_centre=mu0, neutral=neutral, shift=t)
 
 
 def chain_root(model: TyreModel | QuarterCarModel | DelaySystem, speed: ArrayLike, k: ArrayLike,
@@ -468,8 +478,10 @@ class CertifyStage:
     messages: dict
 
 
-def _rouche(sysm, roots, k):
-    """Rouche certificates in double precision for a (B, n) array of roots (NaN skipped)."""
+def _rouche(sysm, roots, k, shift=None):
+    """Rouche certificates in double precision for a (B, n) array of roots (NaN skipped).
+
+    ``shift``: t = s - j*k per root, exact (the chain's), else formed from s."""
     ok = np.zeros(roots.shape, bool)
     radius = np.zeros(roots.shape)
     fin = np.isfinite(roots)
@@ -477,7 +489,8 @@ def _rouche(sysm, roots, k):
         rows = np.broadcast_to(np.arange(roots.shape[0])[:, None], roots.shape)[fin]
         s = roots[fin]
         rho = np.minimum(np.abs(s.real) / 2, CERT_RADIUS_MAX)
-        cert, _ = rouche_double(sysm, rows, s, np.broadcast_to(k, roots.shape)[fin], rho)
+        t = None if shift is None else shift[fin]
+        cert, _ = rouche_double(sysm, rows, s, np.broadcast_to(k, roots.shape)[fin], rho, t=t)
         ok[fin], radius[fin] = cert, np.where(cert, rho, 0.0)
     return ok, radius
 
@@ -531,7 +544,7 @@ def certify_stage(sysm: DelaySystem, chain: ChainStage, mech: MechanicalStage, m
         todo_chain = [(b, j) for b in range(B) for j in range(n) if not chain.neutral[b, j]]
         todo_mech = list(zip(*np.nonzero(np.isfinite(mroots))))
     else:
-        cert, radius = _rouche(sysm, roots, kgrid)
+        cert, radius = _rouche(sysm, roots, kgrid, chain.shift)
         mcert, _ = _rouche(sysm, mroots, 0)
         todo_chain = [(b, j) for b, j in zip(*np.nonzero(~cert)) if not chain.neutral[b, j]]
         todo_mech = [(b, j) for b, j in zip(*np.nonzero(~mcert & np.isfinite(mroots)))]

@@ -217,10 +217,11 @@ def _run_map(tmp_path, capsys, argv):
 
 
 def test_exit_3_when_a_root_cannot_be_certified(tmp_path, capsys, monkeypatch):
-    # 1e-6 km/h above the quarter car's 5-spot band edge (the test's own solve) Re s_5 is
-    # ~1.8e-13: too close to the axis for double precision, so mpmath/Krawczyk must decide
-    Vc = ind.band_edge(QCAR, 5, 105.0, 112.0, xtol=1e-13) + 1e-6
-    assert 0 < ind.re_chain(QCAR, Vc, 5) < 1e-12
+    # 1e-12 km/h above the quarter car's 5-spot band edge (the test's own solve) Re s_5 is
+    # ~1.8e-19: within the rounding of the wear term (|w| ~ 2e-5 times 1e-14), too close to
+    # the axis for double precision, so mpmath/Krawczyk must decide
+    Vc = ind.band_edge(QCAR, 5, 105.0, 112.0, xtol=1e-14) + 1e-12
+    assert 0 < ind.re_chain(QCAR, Vc, 5) < 1e-18
     force_krawczyk_failure(monkeypatch)
     code, err, out, js = _run_map(tmp_path, capsys, [
         "--model", "quarter-car", "--vmin", repr(Vc - 1.0), "--vmax", repr(Vc), "--dv", "0.5",
