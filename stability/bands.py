@@ -32,7 +32,7 @@ from .characteristic import KMH, TWO_PI, DelaySystem, log1p_complex, log_abs_mu
 from .polynomials import polyval
 from .roots import chain_root
 
-__all__ = ["Band", "unit_crossings", "crossing_grid", "chain_bands", "BandSearch"]
+__all__ = ["Band", "unit_crossings", "crossing_grid", "chain_bands", "BandSearch", "roots_beside_chain_bands"]
 
 CROSSING_GRID = 40000     # log-spaced samples of |mu(j*W)| between the lowest and highest frequency
 LADDER_STEPS = 10         # samples each side of a resonance, spacing x2 from |Re pole|/16
@@ -460,3 +460,43 @@ def chain_bands(sysm: DelaySystem, vmin: float, vmax: float, kmax: int, curve_po
         curves.setdefault(b.k, []).append((Vc[i], np.expm1(TWO_PI * np.maximum(sc[i].real, 0.0)),
                                            sc[i].imag))
     return BandSearch(bands=bands, curves=curves, edges=edges, unresolved=unresolved)
+
+
+def roots_beside_chain_bands(chain: np.ndarray, chain_unstable: np.ndarray, covered: set,
+                             off_chain: list) -> list:
+    """The unstable roots of one speed that the chain bands do not hold: one band per root.
+
+    The chain bands (:func:`chain_bands`) hold one unstable root for every spot number k
+    whose band covers the speed.  Next to a lightly damped mode the wear-chain root and a
+    mechanical root can swap (the chain Newton then lands on the stable one of the pair,
+    the mechanical start on the unstable one): that unstable root is the chain band's,
+    not a second band.  Conversely an unstable chain root where no chain band of its k
+    covers the speed needs a band of its own.  So per k >= 1: a covered k whose chain root
+    is stable claims its unstable off-chain root nearest to j*k; an uncovered k whose chain
+    root is unstable adds that root; every other unstable off-chain root stays.
+
+    Parameters
+    ----------
+    chain : np.ndarray complex, shape (kmax + 1,)
+        Wear-chain roots s_k at this speed [1/rad] (index k).
+    chain_unstable : np.ndarray of bool, shape (kmax + 1,)
+        Re s_k > 0, certified.
+    covered : set of int
+        Spot numbers k >= 1 whose chain band covers this speed.
+    off_chain : list of (int, complex)
+        Unstable roots off the chain with Im s > 0, labelled by spot number k >= 1.
+
+    Returns
+    -------
+    list of (int, complex)
+        (k, root) of every unstable root that needs a band besides the chain bands.
+    """
+    out = list(off_chain)
+    for k in range(1, len(chain)):
+        if k in covered and not chain_unstable[k]:
+            mine = [i for i, (kk, _) in enumerate(out) if kk == k]
+            if mine:
+                out.pop(min(mine, key=lambda i: abs(out[i][1] - 1j * k)))
+        elif chain_unstable[k] and k not in covered:
+            out.append((k, complex(chain[k])))
+    return out

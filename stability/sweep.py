@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 
-from .bands import Band, BandSearch, chain_bands
+from .bands import Band, BandSearch, chain_bands, roots_beside_chain_bands
 from .characteristic import TWO_PI, DelaySystem
 from .errors import ParameterError
 from .progress import Progress
@@ -284,7 +284,8 @@ def stability_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 
         bar.update(1)
     finally:
         bar.close()
-    more, more_curves = _off_chain_bands(sysm, rs, V, kmax, sigma_min, with_chain=undamped)
+    more, more_curves = _off_chain_bands(sysm, rs, V, kmax, sigma_min, with_chain=undamped,
+                                         chain_bands=bands)
     if undamped:                                # every band from the certified roots
         curves = more_curves.get("chain", {})
         more_curves = more_curves.get("off-chain", {})
@@ -305,7 +306,7 @@ def stability_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 
     return result
 
 
-def _unstable_off_chain(rs, i, real_unstable=None, with_chain=False):
+def _unstable_off_chain(rs, i, real_unstable=None, with_chain=False, covered=None):
     """(label k, branch, root) of every unstable root at grid row i that is not on the chain.
 
     With ``with_chain`` the chain roots k >= 1 are included too, as (k, "chain").
@@ -313,6 +314,9 @@ def _unstable_off_chain(rs, i, real_unstable=None, with_chain=False):
     Off-chain: roots of ``RootSet.mechanical`` with Re s > 0 and Im s > 0, labelled with
     their nearest spot number max(1, round(Im s)).  Real: the real chain root (k = 0;
     never the quarter car's structural s = 0) and real mechanical roots with Re s > 0.
+    ``covered``: the spot numbers whose chain band covers this speed; then the roots the
+    chain bands hold are left out, and a swapped chain root counted
+    (:func:`stability.bands.roots_beside_chain_bands`).
     """
     out = []
     if (rs.unstable[i, 0] if real_unstable is None else real_unstable[i]):
@@ -320,17 +324,20 @@ def _unstable_off_chain(rs, i, real_unstable=None, with_chain=False):
     if with_chain:
         unstable = rs.unstable[i]
         out += [(int(k), "chain", complex(rs.chain[i, k])) for k in np.flatnonzero(unstable) if k > 0]
+    off = []
     for z in np.atleast_1d(rs.mechanical[i]):
         if not np.isfinite(z) or not z.real > 0:
             continue
         if z.imag > 0:
-            out.append((max(1, int(round(z.imag))), "off-chain", complex(z)))
+            off.append((max(1, int(round(z.imag))), complex(z)))
         else:
             out.append((0, "real", complex(z)))
-    return out
+    if covered is not None and not with_chain:
+        off = roots_beside_chain_bands(rs.chain[i], rs.unstable[i], covered, off)
+    return out + [(k, "off-chain", z) for k, z in off]
 
 
-def _off_chain_bands(sysm, rs, V, kmax, sigma_min, with_chain=False):
+def _off_chain_bands(sysm, rs, V, kmax, sigma_min, with_chain=False, chain_bands=()):
     """Bands of the unstable roots the wear chain does not hold (off-chain and real).
 
     Every unstable root that the argument-principle count sees becomes part of a
@@ -355,7 +362,8 @@ def _off_chain_bands(sysm, rs, V, kmax, sigma_min, with_chain=False):
         (with ``with_chain``: a dict branch -> such a dict)
     """
     real_unstable = rs.unstable[:, 0]              # the mask once, not once per speed
-    rows = [_unstable_off_chain(rs, i, real_unstable, with_chain) for i in range(V.size)]
+    covered = lambda v: {b.k for b in chain_bands if b.v_from <= v <= b.v_to}
+    rows = [_unstable_off_chain(rs, i, real_unstable, with_chain, covered(V[i])) for i in range(V.size)]
     labels = sorted({(k, br) for r in rows for k, br, _ in r})
     bands, curves = [], {}
     if not labels:
@@ -372,7 +380,8 @@ def _off_chain_bands(sysm, rs, V, kmax, sigma_min, with_chain=False):
             (k, branch) of the band.
         """
         trial = find_roots(sysm, float(v), kmax=kmax, sigma_min=sigma_min)
-        here = [z for k, br, z in _unstable_off_chain(_row0(trial), 0, with_chain=with_chain)
+        here = [z for k, br, z in _unstable_off_chain(_row0(trial), 0, with_chain=with_chain,
+                                                      covered=covered(v))
                 if (k, br) == label]
         return len(here), max((z.real for z in here), default=-math.inf), here
 
