@@ -58,10 +58,12 @@ if TYPE_CHECKING:
 
 __all__ = ["find_roots", "chain_root", "RootSet", "KMAX_LIMIT", "BLOCK"]
 
-NEWTON_STEPS = 8          # chain Newton from the first-order start: quadratic, 3-5 steps suffice
+NEWTON_STEPS = 24         # chain Newton from the first-order start: quadratic, 2-5 steps at small
+#                          Cwear; up to ~12 from a far start (large Cwear next to a resonance)
 NEWTON_TOL = 1e-10        # relative step |dt|/|t| after which a chain Newton root is exact to rounding
 #                          (quadratic convergence: the next error is ~1e-20 relative)
 MECH_TOL = 4e-16          # relative step for the mechanical Newton (steeper function)
+MECH_STEPS = 24           # Newton steps of a mechanical root from its pole (and deflated)
 KMAX_LIMIT = 200          # highest spot number any root computation accepts
 DUPLICATE_DISTANCE = 1e-9  # two listed roots closer than this are one root found twice
 BLOCK = 1024              # batch rows per block: keeps the work arrays in memory and cache
@@ -187,15 +189,19 @@ def _newton_chain_pairs(sysm, rows, k):
     fixed |= _patch_notch(sysm, rows, kk)
     t[fixed] = 0.0
     done = fixed.copy()
+    act = np.flatnonzero(~done)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         for _ in range(NEWTON_STEPS):
-            if done.all():
+            if act.size == 0:
                 break
-            w, dw = sysm.wear_term_and_derivative(jk + t, rows)
-            step = (TWO_PI * t - log1p_complex(w)) / (TWO_PI - dw / (1.0 + w))
-            step[done] = 0.0
-            t = t - step
-            done |= np.abs(step) <= NEWTON_TOL * np.abs(t)
+            ta = t[act]
+            w, dw = sysm.wear_term_and_derivative(jk[act] + ta, rows[act])
+            step = (TWO_PI * ta - log1p_complex(w)) / (TWO_PI - dw / (1.0 + w))
+            ta = ta - step
+            t[act] = ta
+            conv = (np.abs(step) <= NEWTON_TOL * np.abs(ta)) | ~np.isfinite(ta)
+            done[act[conv]] = True
+            act = act[~conv]
     done &= np.isfinite(t)
     if not done.all():                   # far from first order (large Cwear near a resonance)
         bad = np.flatnonzero(~done)
@@ -421,7 +427,7 @@ def mechanical_stage(sysm: DelaySystem, sigma_min: float, K: float,
     s, rows_c = s[cand], rows[cand]
     conv = np.zeros(s.shape, bool)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        for _ in range(3 * NEWTON_STEPS):
+        for _ in range(MECH_STEPS):
             if conv.all():
                 break
             f, df = sysm.det_A(s, rows_c)
@@ -769,7 +775,7 @@ def _deflate_duplicates(sysm, starts, s, conv, rows, chain):
     z = starts[j].copy()
     ok = np.zeros(j.size, bool)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        for _ in range(3 * NEWTON_STEPS):
+        for _ in range(MECH_STEPS):
             if ok.all():
                 break
             f, df = sysm.det_A(z, rows[j])
@@ -786,14 +792,18 @@ def _deflate_duplicates(sysm, starts, s, conv, rows, chain):
     return s, conv
 
 
-def _duplicate_mechanical(chain: np.ndarray, mech: np.ndarray) -> np.ndarray:
+def _duplicate_mechanical(chain: np.ndarray, mech: np.ndarray,
+                          chain_radius: np.ndarray | None = None) -> np.ndarray:
     """Mask (B, m) of mechanical roots equal (to DUPLICATE_DISTANCE) to a chain root or an
-    earlier mechanical root of the same row."""
+    earlier mechanical root of the same row, or inside a chain root's certified disc
+    (``chain_radius``, 0 where not certified: such a disc holds exactly one zero)."""
     dup = np.zeros(mech.shape, bool)
     if mech.shape[1] == 0:
         return dup
+    near = DUPLICATE_DISTANCE if chain_radius is None else np.maximum(DUPLICATE_DISTANCE,
+                                                                      chain_radius)[:, None, :]
     with np.errstate(invalid="ignore"):
-        near_chain = np.abs(mech[:, :, None] - chain[:, None, :]) < DUPLICATE_DISTANCE
+        near_chain = np.abs(mech[:, :, None] - chain[:, None, :]) < near
         dup |= near_chain.any(axis=2)
         d = np.abs(mech[:, :, None] - mech[:, None, :]) < DUPLICATE_DISTANCE
     earlier = np.tril(np.ones((mech.shape[1], mech.shape[1]), bool), k=-1)
@@ -925,15 +935,22 @@ def _solve(sysm, kmax, sigma_min, sR, bound, method, dps, check, count) -> RootS
         messages.setdefault(b, []).append("Newton did not converge for the wear-chain root(s) k = "
                                           + ", ".join(str(int(x)) for x in ks[:5]))
     fin = np.isfinite(proofs.mechanical)
-    for b in np.flatnonzero(~(mech.converged | ~fin).all(axis=1)):
-        failed[b] = True
-        messages.setdefault(b, []).append("Newton did not converge for a mechanical root")
+    # A mechanical start whose Newton did not converge found no root: it is dropped, and the
+    # completeness proof decides whether a root is missing (then the row fails there).
+    lost = fin & ~mech.converged & ~proofs.mechanical_certified
+    if lost.any():
+        proofs.mechanical[lost] = np.nan
+        fin = np.isfinite(proofs.mechanical)
+        for b in np.flatnonzero(lost.any(axis=1)):
+            notes.setdefault(b, []).append("a mechanical Newton start did not converge; the "
+                                           "completeness proof accounts for every root")
     # Two starts may converge to one root: a lightly damped mode and the wear chain merge
     # near j*k when Cwear is large.  A mechanical start that found a chain root (or a root
-    # another mechanical start found) is dropped; the completeness proof then decides
-    # whether a root is missing.  Two chain roots on one root leave a branch without
-    # its root: a failure.
-    dup_mech = _duplicate_mechanical(proofs.chain, np.where(fin, proofs.mechanical, np.nan))
+    # another mechanical start found, or a point inside a chain root's certified disc, which
+    # holds exactly one zero) is dropped; the completeness proof then decides whether a
+    # root is missing.  Two chain roots on one root leave a branch without its root: a failure.
+    dup_mech = _duplicate_mechanical(proofs.chain, np.where(fin, proofs.mechanical, np.nan),
+                                     np.where(proofs.chain_certified, proofs.chain_radius, 0.0))
     if dup_mech.any():
         proofs.mechanical[dup_mech] = np.nan
         proofs.mechanical_certified[dup_mech] = False
