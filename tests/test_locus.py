@@ -98,11 +98,12 @@ def test_cli_json_and_bad_input(tmp_path, capsys):
 
 
 def test_cli_exit_3_when_a_near_axis_root_cannot_be_certified(tmp_path, capsys, monkeypatch):
-    # 1e-6 km/h above the quarter car's 5-spot band edge (the test's own mpmath solve):
-    # Re s_5 ~ 1.8e-13, so no double-precision contour passes between the root and the
-    # axis and the count rests on the root's certificate
-    V = ind.band_edge(QCAR, 5, 105.0, 112.0, xtol=1e-13) + 1e-6
-    assert 0 < ind.re_chain(QCAR, V, 5) < 1e-12
+    # 1e-12 km/h above the quarter car's 5-spot band edge (the test's own mpmath solve):
+    # Re s_5 ~ 1.8e-19, within the rounding of the wear term (so the sign needs mpmath), no
+    # double-precision contour passes between the root and the axis and the count rests
+    # on the root's certificate
+    V = ind.band_edge(QCAR, 5, 105.0, 112.0, xtol=1e-14) + 1e-12
+    assert 0 < ind.re_chain(QCAR, V, 5) < 1e-18
     argv = ["--model", "quarter-car", "--speed", repr(V), "--omega-max", "5.5"]
     out, js = tmp_path / "l.png", tmp_path / "l.json"
     assert main(argv + ["--json", str(js), "--out", str(out)]) == 0     # honest: certified
