@@ -1058,13 +1058,20 @@ def _general_fallback(sysm, redo, proofs, comp, chain, failed, messages, notes, 
         z, sign = res.roots[up], res.sign[up]
         z = np.where(np.abs(z.imag) <= 1e-14 * (1 + np.abs(z)), z.real + 0j, z)
         ch = proofs.chain[b]
-        conv = chain.converged[b]
+        conv = chain.converged[b].copy()
+        for kk in np.flatnonzero(~conv):      # a lost chain root: the solver's root of its strip
+            cand = np.flatnonzero((np.abs(z.imag - kk) < 0.5) & (np.min(np.abs(
+                z[:, None] - ch[None, conv]), axis=1, initial=np.inf) > FALLBACK_MATCH))
+            if cand.size:
+                ch[kk] = z[cand[np.argmin(np.abs(z[cand] - 1j * kk))]]
+                conv[kk] = True
         dist = np.abs(z[:, None] - ch[None, :])
         is_chain = (dist < FALLBACK_MATCH * (1 + np.abs(z))[:, None]) & conv[None, :]
         neutral = (is_chain & chain.neutral[b][None, :]).any(axis=1)     # s = 0 of K(0) = 0
         ok = res.certified[up] & ((sign != 0) | neutral) & (res.multiplicities[up] == 1)
         inreg = (ch.real >= sigma_min) & (ch.real <= sR[b])
-        why = ("; ".join(f.get("message", "") for f in res.failures[:2]) if not res.complete
+        why = (("; ".join(f.get("message", "") for f in res.failures[:2])
+                or f"it counts {res.count} zeros and found {len(res.roots)}") if not res.complete
                else "roots not certified" if not ok.all()
                else "its roots do not contain the wear chain's"
                if not ((conv | ~inreg).all() and (is_chain.any(axis=0) | ~inreg).all()) else "")
@@ -1074,6 +1081,8 @@ def _general_fallback(sysm, redo, proofs, comp, chain, failed, messages, notes, 
         j = is_chain.argmax(axis=1)
         for i in np.flatnonzero(is_chain.any(axis=1) & ~neutral):      # signs proven by the solver
             proofs.chain_certified[b, j[i]] = True
+        proofs.chain[b] = ch
+        chain.converged[b] = conv
         mech = z[~is_chain.any(axis=1)]
         extra[b] = mech
         upper = int(np.sum((sign > 0) & (z.imag > 0)))

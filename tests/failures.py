@@ -37,11 +37,22 @@ def force_completeness_miscount(monkeypatch, extra: int = 2) -> None:
     """FORCES THE FAILURE: both completeness proofs claim more zeros than there are roots.
 
     The strip proof (stability.counting.strip_counts) reports one extra zero in the
-    strip around Im s = 1, and every argument-principle count (its contour fallback,
-    stability.counting.count_zeros) ``extra`` more zeros, so that neither can equal
-    the number of roots listed.
+    strip around Im s = 1, every argument-principle count (its contour fallback,
+    stability.counting.count_zeros) ``extra`` more zeros, and the general solver that the
+    wear-loop solver falls back on (stability.delay.delay_roots) ``extra`` more zeros than
+    it found, so that none can equal the number of roots listed.
     """
-    from stability import counting
+    import dataclasses
+
+    from stability import counting, delay
+
+    original_general = delay.delay_roots
+
+    def general_miscount(*args, **kw):
+        res = original_general(*args, **kw)
+        return dataclasses.replace(res, count=res.count + extra, complete=False)
+
+    replace_everywhere(monkeypatch, original_general, general_miscount)
 
     original_contour = counting.count_zeros
 

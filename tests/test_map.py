@@ -264,3 +264,63 @@ def test_numerical_error_inside_a_command_exits_3(tmp_path, capsys, monkeypatch)
     assert code == 3
     assert err == "stability-map: numerical failure: Newton did not converge for the k=3 root at 101 km/h\n"
     assert list(tmp_path.iterdir()) == []          # nothing computed, nothing written
+
+
+# ------------------------------------------------------------ root swaps and large Cwear
+def test_one_band_per_unstable_root_at_a_root_swap():
+    # kb = 20: the belt mode is lightly damped and, near 94 km/h, the 6-spot chain root and
+    # the belt root swap (the chain Newton lands on the stable one of the pair, the
+    # mechanical start on the unstable one).  The strip count finds one unstable root in
+    # 5.5 < Im s < 6.5: one k = 6 band, not a chain band and an overlapping off-chain band
+    m = TYRE.replace(kb=20.0, Cwear=0.01)
+    rs = find_roots(m, 94.0, kmax=8)
+    assert not rs.failed and rs.rhp_upper == 1
+    unstable = [z for z in [rs.chain[6], *np.atleast_1d(rs.mechanical)] if np.isfinite(z) and z.real > 0]
+    assert len(unstable) == 1 and abs(unstable[0].imag - 6) < 0.5
+    mp = stability_map(m, 90.0, 96.0, dv=0.1, kmax=8, progress=False)
+    assert mp.failed_velocities == [] and mp.band_mismatches() == []
+    k6 = [b for b in mp.bands if b.k == 6]
+    assert len(k6) == 1 and mp.bands_at(94.0) == 1
+    # its edge is where that root crosses the axis: the independent 50-digit edge solve
+    from test_real_wear import mp_edge
+    assert abs(k6[0].v_to - mp_edge(m, float(m.kappa), 6, k6[0].v_to, om0=5.95)) < 1e-7
+    assert abs(k6[0].v_to - 94.2191) < 1e-3
+
+
+LARGE_CWEAR = {            # the command lines of issue 23 and the speeds that failed before
+    "Cwear=0.2": (dict(Cwear=0.2), [58.7, 60.5, 60.8, 65.2, 65.3, 97.3, 115.9, 116.1, 116.7,
+                                    117.2, 117.3]),
+    "kb=20 Cwear=0.01": (dict(kb=20.0, Cwear=0.01), [70.5, 80.5, 80.6, 93.9, 94.0, 94.1, 94.2,
+                                                     112.6, 112.7, 112.9, 113.2]),
+    "Cwear=-0.5": (dict(Cwear=-0.5), [35.5, 47.2, 71.0, 71.9, 82.4, 82.5, 82.6, 82.9, 83.0, 83.1,
+                                      87.1, 96.3]),
+    "Cwear=-0.99": (dict(Cwear=-0.99), [37.7, 38.0, 38.1, 47.5, 56.9, 57.5, 85.3, 96.3, 96.6, 97.2,
+                                        101.8, 102.0, 102.5, 115.6, 126.1, 126.5, 127.0, 127.8]),
+}
+
+
+@pytest.mark.filterwarnings("ignore::UserWarning")
+@pytest.mark.parametrize("case", list(LARGE_CWEAR))
+def test_large_cwear_speeds_that_failed_are_proven(case):
+    changes, speeds = LARGE_CWEAR[case]
+    m = TYRE.replace(**changes)
+    rs = find_roots(m, np.array(speeds), kmax=15)
+    assert not rs.failed.any(), {float(v): rs.messages.get((i,)) for i, v in enumerate(speeds)}
+    assert (rs.region_count == rs.roots_found).all() and rs.uncertified == 0
+    # the counts from the roots agree with the argument principle on the right half plane
+    cont = find_roots(m, np.array(speeds), kmax=15, count="contour")
+    np.testing.assert_array_equal(rs.rhp_total, cont.rhp_total)
+
+
+@pytest.mark.slow
+@pytest.mark.filterwarnings("ignore::UserWarning")
+@pytest.mark.parametrize("case", list(LARGE_CWEAR))
+def test_large_cwear_maps_have_no_failed_speed(case, tmp_path):
+    changes, _ = LARGE_CWEAR[case]
+    argv = ["--vmin", "10", "--vmax", "130", "--quiet", "--out", str(tmp_path / "m.png"),
+            "--json", str(tmp_path / "m.json")]
+    for k, v in changes.items():
+        argv += ["--set", f"{k}={v}"]
+    assert main(argv) == 0
+    d = json.loads((tmp_path / "m.json").read_text())
+    assert d["failed_velocities"] == [] and d["uncertified"] == 0
