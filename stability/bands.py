@@ -492,11 +492,16 @@ def roots_beside_chain_bands(chain: np.ndarray, chain_unstable: np.ndarray, cove
         (k, root) of every unstable root that needs a band besides the chain bands.
     """
     out = list(off_chain)
-    for k in range(1, len(chain)):
-        if k in covered and not chain_unstable[k]:
+    ks = np.arange(len(chain))
+    cov = np.zeros(len(chain), bool)
+    cov[[k for k in covered if 0 < k < len(chain)]] = True
+    todo = np.flatnonzero((cov != np.asarray(chain_unstable, bool)) & (ks > 0))
+    for k in todo:
+        k = int(k)
+        if cov[k]:                                         # covered, its chain root stable
             mine = [i for i, (kk, _) in enumerate(out) if kk == k]
             if mine:
                 out.pop(min(mine, key=lambda i: abs(out[i][1] - 1j * k)))
-        elif chain_unstable[k] and k not in covered:
+        else:                                              # unstable chain root, not covered
             out.append((k, complex(chain[k])))
     return out

@@ -306,7 +306,7 @@ def stability_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 
     return result
 
 
-def _unstable_off_chain(rs, i, real_unstable=None, with_chain=False, covered=None):
+def _unstable_off_chain(rs, i, unstable=None, with_chain=False, covered=None):
     """(label k, branch, root) of every unstable root at grid row i that is not on the chain.
 
     With ``with_chain`` the chain roots k >= 1 are included too, as (k, "chain").
@@ -319,10 +319,10 @@ def _unstable_off_chain(rs, i, real_unstable=None, with_chain=False, covered=Non
     (:func:`stability.bands.roots_beside_chain_bands`).
     """
     out = []
-    if (rs.unstable[i, 0] if real_unstable is None else real_unstable[i]):
+    unstable = rs.unstable[i] if unstable is None else unstable[i]     # the mask of this row
+    if unstable[0]:
         out.append((0, "real", complex(rs.chain[i, 0])))
     if with_chain:
-        unstable = rs.unstable[i]
         out += [(int(k), "chain", complex(rs.chain[i, k])) for k in np.flatnonzero(unstable) if k > 0]
     off = []
     for z in np.atleast_1d(rs.mechanical[i]):
@@ -333,7 +333,7 @@ def _unstable_off_chain(rs, i, real_unstable=None, with_chain=False, covered=Non
         else:
             out.append((0, "real", complex(z)))
     if covered is not None and not with_chain:
-        off = roots_beside_chain_bands(rs.chain[i], rs.unstable[i], covered, off)
+        off = roots_beside_chain_bands(rs.chain[i], unstable, covered, off)
     return out + [(k, "off-chain", z) for k, z in off]
 
 
@@ -361,9 +361,9 @@ def _off_chain_bands(sysm, rs, V, kmax, sigma_min, with_chain=False, chain_bands
     curves : dict k -> list of (V, growth per revolution, Im s) for the chart
         (with ``with_chain``: a dict branch -> such a dict)
     """
-    real_unstable = rs.unstable[:, 0]              # the mask once, not once per speed
+    unstable = rs.unstable                         # the mask once, not once per speed
     covered = lambda v: {b.k for b in chain_bands if b.v_from <= v <= b.v_to}
-    rows = [_unstable_off_chain(rs, i, real_unstable, with_chain, covered(V[i])) for i in range(V.size)]
+    rows = [_unstable_off_chain(rs, i, unstable, with_chain, covered(V[i])) for i in range(V.size)]
     labels = sorted({(k, br) for r in rows for k, br, _ in r})
     bands, curves = [], {}
     if not labels:

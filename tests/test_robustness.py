@@ -103,17 +103,18 @@ def test_off_chain_unstable_root_is_a_band_and_counts_agree(tmp_path, capsys, mo
 
 def test_off_chain_peak_is_refined_to_a_maximum_of_the_independent_root():
     # a quarter car at 2.4 % of the thesis damping with a large pinned Cwear: the unsprung
-    # mode (Im s ~ 0.91) is unstable off the chain with an interior peak near 115.94 km/h.
-    # (The k = 1 chain Newton fails at these speeds, so the rows are flagged failed: the
-    # lead's engine item; the off-chain root itself is certified.)
+    # mode (Im s ~ 0.91) is unstable with an interior peak near 115.94 km/h.  It is the root
+    # of the strip 0.5 < Im s < 1.5, which the k = 1 chain Newton now reaches (24 steps from
+    # the first-order start; it failed with 8): a chain band, every row proven.
     d = 3.5709896148523033 / 147.0
     m = QCAR.replace(kb=147.0 * d, ks=490.0 * d, Cwear=0.28909447348503475)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
         from stability.sweep import stability_map
         mp = stability_map(m, 113.59143910632139, 117.59143910632139, dv=0.5, kmax=10)
+    assert mp.failed_velocities == [] and mp.uncertified == 0
     (b,) = [b for b in mp.bands if b.k == 1]
-    assert b.branch == "off-chain" and b.v_from < b.v_max_growth < b.v_to
+    assert b.branch == "chain" and b.v_from < b.v_max_growth < b.v_to
     assert np.min(np.abs(mp.velocities - b.v_max_growth)) > 0.1      # refined, not a grid speed
     z, rel = reference_root(m, b.v_max_growth, 0.0805 + 0.9128j)
     assert rel < 1e-20 and float(z.real) == pytest.approx(b.max_re, rel=1e-10)
