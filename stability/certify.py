@@ -52,19 +52,25 @@ KRAWCZYK_SHRINKS = (2, 10, 100, 10 ** 4, 10 ** 6)   # box half-width |Re z|/shri
 KRAWCZYK_GUARD = 6            # |Re z| below 10^(-dps + this) is too close to 0 to prove a sign
 
 
-def _taylor_bound(coefs, s0, rho, start):
-    """Bound of |p^(start)(s)| on |s - s0| <= rho from the exact Taylor series at s0."""
+def _taylor_bounds(coefs, s0, rho, count):
+    """Bounds of |p^(j)(s)| on |s - s0| <= rho, j < count, from the exact Taylor series at s0.
+
+    sum_i |p^(j + i)(s0)|*rho^i/i!, the derivatives at s0 formed once."""
+    vals = []
     c = coefs
-    for _ in range(start):
-        c = polyder(c)
-    total = np.zeros(np.shape(s0))
-    j = 0
     while True:
-        total = total + np.abs(polyval(c, s0)) * rho ** j / math.factorial(j)
+        vals.append(np.abs(polyval(c, s0)))
         if c.shape[-1] == 1:
-            return total
+            break
         c = polyder(c)
-        j += 1
+    n = len(vals)
+    out = []
+    for j in range(count):
+        total = np.zeros(np.shape(s0))
+        for i in range(n - j):
+            total = total + vals[j + i] * rho ** i / math.factorial(i)
+        out.append(total)
+    return out
 
 
 def _abs_eval(coefs, s0):
@@ -114,12 +120,14 @@ def rouche_double(sysm: DelaySystem, rows: np.ndarray, s0: np.ndarray, k: np.nda
     dDc, dQc = polyder(Dc), polyder(Qc)
     D0, dD0 = polyval(Dc, s0), polyval(dDc, s0)
     Q0, dQ0 = polyval(Qc, s0), polyval(dQc, s0)
+    ds = U * np.abs(s0)                          # rounding of s0 = j*k + t
+    TD = _taylor_bounds(Dc, s0, rho + ds, 3)
+    TQ = _taylor_bounds(Qc, s0, rho + ds, 3)
     deg = Dc.shape[-1]
     X = expm1_complex(TWO_PI * t)                # e^(2*pi*t) - 1, to its own relative rounding
     aX, aE = np.abs(X), np.abs(1.0 + X)
     at = TWO_PI * np.abs(t)
     aD, adD, aQ, adQ = (_abs_eval(c, s0) for c in (Dc, dDc, Qc, dQc))
-    ds = U * np.abs(s0)                          # rounding of s0 = j*k + t
     if sysm.has_patch:
         phi = sysm.phi[rows]
         P0, dP0 = sysm.filter2(s0, rows)
@@ -140,8 +148,6 @@ def rouche_double(sysm: DelaySystem, rows: np.ndarray, s0: np.ndarray, k: np.nda
     # rounding of the evaluation at s0, plus the change of D, P, Q over |ds| (X is formed from t)
     e0 = (grow * (aD * (aX + at * aE) + aP * aQ) + U * eP * aQ
           + SAFETY * ds * (adD * aX + (adP + ds * Pb[2]) * aQ + (aP + ds * Pb[1]) * adQ))
-    TD = [_taylor_bound(Dc, s0, rho + ds, j) for j in range(3)]
-    TQ = [_taylor_bound(Qc, s0, rho + ds, j) for j in range(3)]
     e_rho = np.expm1(TWO_PI * (rho + ds))
     Xmax = aX + aE * e_rho                       # |e^(2 pi t) - 1| on the disc
     Emax = aE * (1.0 + e_rho)                    # |e^(2 pi t)| on the disc

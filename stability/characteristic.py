@@ -65,11 +65,10 @@ def log1p_complex(w: ArrayLike) -> np.ndarray:
         Log(1 + w) [-].
     """
     w = np.asarray(w, dtype=complex)
-    x = 2.0 * w.real + (w.real * w.real + w.imag * w.imag)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        small = np.abs(w) < LOG1P_SWITCH
-        re = np.where(small, 0.5 * np.log1p(np.where(small, x, 0.0)), np.log(np.abs(1.0 + w)))
-    return re + 1j * np.arctan2(w.imag, 1.0 + w.real)
+    out = np.empty(w.shape, complex)
+    out.real = log_abs_mu(w)
+    out.imag = np.arctan2(w.imag, 1.0 + w.real)
+    return out
 
 
 def log_abs_mu(w: ArrayLike) -> np.ndarray:
@@ -86,9 +85,13 @@ def log_abs_mu(w: ArrayLike) -> np.ndarray:
         ln|mu| [-]; its sign is the sign of 2*Re w + |w|^2.
     """
     w = np.asarray(w, dtype=complex)
-    x = 2.0 * w.real + (w.real * w.real + w.imag * w.imag)
+    wr, wi = w.real, w.imag
+    a2 = wr * wr + wi * wi                         # |w|^2
+    x = 2.0 * wr + a2
     with np.errstate(divide="ignore", invalid="ignore"):
-        small = np.abs(w) < LOG1P_SWITCH
+        small = a2 < LOG1P_SWITCH ** 2
+        if np.all(small):
+            return 0.5 * np.log1p(x)
         return np.where(small, 0.5 * np.log1p(np.where(small, x, 0.0)), np.log(np.abs(1.0 + w)))
 
 

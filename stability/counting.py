@@ -630,18 +630,27 @@ def strip_counts(sysm: DelaySystem, mu_centre: np.ndarray, sigma_left: ArrayLike
     g_horiz = np.sqrt(np.maximum(1.0 + 2.0 * re_c * xstar + ac ** 2 * xstar ** 2, 0.0))
     g_left = np.abs(ac * xL - 1.0)
     g_right = np.abs(ac * xR - 1.0)
-    # edges: (x0, x1, y0, y1, min Re s, lower bound of |g0|)
-    edges = ((sL, sR, y0, y0, sL, g_horiz), (sL, sR, y1, y1, sL, g_horiz),
-             (sL, sL, y0, y1, sL, g_left), (sR, sR, y0, y1, sR, g_right))
-    margin = np.full((B, kmax + 1), np.inf)
-    for x0, x1, ya, yb, smin, g0 in edges:
+    def rd_bound(x0, x1, ya, yb):
+        """|R/D| on the segment [x0, x1] x [ya, yb] from above: the better of two bounds."""
         R = np.maximum.reduce([np.hypot(x0, ya), np.hypot(x0, yb), np.hypot(x1, ya), np.hypot(x1, yb)])
         Abound = polyval(absA[:, None, :], R)     # sum_i |c_i| R^i
         dist = _segment_distances(P, x0[..., None], x1[..., None], ya[..., None], yb[..., None])
         Dlow = lead * np.prod(POLE_DISTANCE_SAFETY * dist, axis=-1)
         with np.errstate(divide="ignore", invalid="ignore"):
-            Hb = np.minimum(Abound / Dlow,                # |R/D| on the edge, the better bound
-                            np.sum(abs_res[:, None, :] / (POLE_DISTANCE_SAFETY * dist), axis=-1))
+            return np.minimum(Abound / Dlow,
+                              np.sum(abs_res[:, None, :] / (POLE_DISTANCE_SAFETY * dist), axis=-1))
+
+    # the horizontal lines Im s = l - 1/2, l = 0..kmax + 1, once each: strip k has line k
+    # below and line k + 1 above (the edge between two strips is bounded once)
+    yl = (np.arange(kmax + 2) - 0.5)[None, :]
+    Hl = rd_bound(sL, sR, yl, yl)
+    # edges: (x0, x1, y0, y1, min Re s, lower bound of |g0|, |R/D| bound if known)
+    edges = ((sL, sR, y0, y0, sL, g_horiz, Hl[:, :-1]), (sL, sR, y1, y1, sL, g_horiz, Hl[:, 1:]),
+             (sL, sL, y0, y1, sL, g_left, None), (sR, sR, y0, y1, sR, g_right, None))
+    margin = np.full((B, kmax + 1), np.inf)
+    for x0, x1, ya, yb, smin, g0, Hknown in edges:
+        Hb = rd_bound(x0, x1, ya, yb) if Hknown is None else Hknown
+        with np.errstate(divide="ignore", invalid="ignore"):
             if sysm.has_patch:
                 cmax = np.cosh(phi * np.maximum(np.abs(x0), np.abs(x1))) ** 2
                 dist_c = np.maximum.reduce([np.hypot(x0, ya - k), np.hypot(x0, yb - k),

@@ -697,8 +697,9 @@ def completeness_stage(sysm: DelaySystem, chain: ChainStage, mech_in: Mechanical
             points[rows0] = reg0.points
         good = st.ok.all(axis=1)
         region[good] = st.count[good, 0] + 2 * st.count[good, 1:].sum(1)
-        for b in np.flatnonzero(good):
-            bad_k = np.flatnonzero(st.count[b] != per[b])
+        mism = (st.count != per) & good[:, None]
+        for b in np.flatnonzero(mism.any(axis=1)):       # only the rows that disagree
+            bad_k = np.flatnonzero(mism[b])
             if bad_k.size:
                 j = int(bad_k[0])
                 where = "|Im s| < 1/2" if j == 0 else f"{j - 0.5:g} < Im s < {j + 0.5:g}"

@@ -363,7 +363,12 @@ def _off_chain_bands(sysm, rs, V, kmax, sigma_min, with_chain=False, chain_bands
     """
     unstable = rs.unstable                         # the mask once, not once per speed
     covered = lambda v: {b.k for b in chain_bands if b.v_from <= v <= b.v_to}
-    rows = [_unstable_off_chain(rs, i, unstable, with_chain, covered(V[i])) for i in range(V.size)]
+    cov = np.zeros(unstable.shape, bool)           # (nV, kmax + 1): a chain band covers V
+    for b in chain_bands:
+        cov[(V >= b.v_from) & (V <= b.v_to), b.k] = True
+    swap = (cov[:, 1:] != unstable[:, 1:]).any(axis=1)   # rows where a chain root left its band
+    rows = [_unstable_off_chain(rs, i, unstable, with_chain, covered(V[i]) if swap[i] else None)
+            for i in range(V.size)]
     labels = sorted({(k, br) for r in rows for k, br, _ in r})
     bands, curves = [], {}
     if not labels:
