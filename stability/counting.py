@@ -631,7 +631,15 @@ def strip_counts(sysm: DelaySystem, mu_centre: np.ndarray, sigma_left: ArrayLike
     g_left = np.abs(ac * xL - 1.0)
     g_right = np.abs(ac * xR - 1.0)
     def rd_bound(x0, x1, ya, yb):
-        """|R/D| on the segment [x0, x1] x [ya, yb] from above: the better of two bounds."""
+        """|R/D| on the segment [x0, x1] x [ya, yb] from above: the better of two bounds.
+
+        Parameters
+        ----------
+        x0, x1 : np.ndarray
+            Real-part ends of the segment [1/rad].
+        ya, yb : np.ndarray
+            Imaginary-part ends of the segment [1/rad].
+        """
         R = np.maximum.reduce([np.hypot(x0, ya), np.hypot(x0, yb), np.hypot(x1, ya), np.hypot(x1, yb)])
         Abound = polyval(absA[:, None, :], R)     # sum_i |c_i| R^i
         dist = _segment_distances(P, x0[..., None], x1[..., None], ya[..., None], yb[..., None])
