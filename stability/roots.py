@@ -7,15 +7,18 @@ each vectorised over the whole batch:
 
 1. **wear chain** (:func:`chain_stage`): one root near every integer k,
    s_k = j*k + t_k, started at the first-order estimate t_k = Log(mu(j*k))/(2*pi)
-   and refined by Newton's method on g(t) = 1 - e^(-2*pi*t)*mu(j*k + t) (the shift
-   by j*k is exact and keeps e^(-2*pi*s) accurate at large k).  k = 0 is the real
+   and refined by Newton's method on G(t) = 2*pi*t - Log(1 + w(j*k + t)), w = mu - 1
+   the wear term (the shift by j*k is exact and keeps e^(-2*pi*s) accurate at large
+   k; every term of G is of the size of w, so t keeps its relative digits however
+   small kappa is: a real wear rate has |w| ~ 1e-13).  k = 0 is the real
    root; for the quarter car it is the structural root s = 0 (H(0) = 1 exactly),
    exactly neutral and never counted as unstable;
 2. **mechanical roots** (:func:`mechanical_stage`): near the zeros of det M (damped
    modes), refined by Newton's method on D(s) - e^(-2*pi*s)*N(s);
 3. **certification** (:func:`certify_stage`, :mod:`stability.certify`): every root
    is proven to be the only zero in a disc of radius rho < |Re s| (Rouche in double
-   precision); where double precision cannot decide, the root is polished with
+   precision, with rounding bounds relative to the wear term, so Re s ~ 1e-13 at
+   |w| ~ 1e-13 is proven); where double precision cannot decide, the root is polished with
    ``mpmath.findroot`` at ``dps`` digits and proven with an interval Krawczyk test.
    A polish that does not converge marks the row failed (never a traceback);
 4. **completeness** (:func:`completeness_stage`): the number of zeros in the region
@@ -28,6 +31,9 @@ each vectorised over the whole batch:
    proven complete and every sign proven, the counts rhp_upper, rhp_real, rhp_total
    (MODEL.md section 0) follow from the certified roots; ``count="contour"`` takes
    them from the argument principle on the right half of the region instead.
+   A row that none of this proves (a root lost next to a resonance at a large
+   Cwear) is solved again by the general solver :func:`stability.delay.delay_roots`
+   (point contact), and its complete, certified list replaces the row's.
 
 The right edge sigma_max lies beyond the proven bound
 Re s <= ln(1 + |Cwear|*(1 + sup|H(j*w)|))/(2*pi) (from |e^(2*pi*s)| = |mu(s)|
