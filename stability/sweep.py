@@ -97,14 +97,18 @@ class StabilityMap:
         At every speed the bands with k >= 1 must number rhp_upper and the real bands
         rhp_real (MODEL.md section 0); rows that failed their own check are left out.
         """
-        bad = []
-        for i, v in enumerate(self.velocities):
-            if self.rootset.failed[i] or self.rhp_upper[i] < 0:
-                continue
-            if (self.bands_at(v) != self.rhp_upper[i]
-                    or self.bands_at(v, real=True) != self.rhp_real[i]):
-                bad.append(float(v))
-        return bad
+        V = np.asarray(self.velocities, dtype=float)
+        upper = np.zeros(V.size, int)              # bands_at(v) and bands_at(v, real=True)
+        real = np.zeros(V.size, int)
+        for b in self.bands:
+            inside = (b.v_from <= V) & (V <= b.v_to)
+            if b.k == 0:
+                real += inside
+            else:
+                upper += inside
+        checked = ~np.asarray(self.rootset.failed, bool) & (np.asarray(self.rhp_upper) >= 0)
+        bad = checked & ((upper != self.rhp_upper) | (real != self.rhp_real))
+        return [float(v) for v in V[bad]]
 
     @property
     def uncertified(self) -> int:
