@@ -28,11 +28,11 @@ import math
 
 import numpy as np
 
-from .characteristic import KMH, TWO_PI, DelaySystem
+from .characteristic import KMH, TWO_PI, DelaySystem, log1p_complex, log_abs_mu
 from .polynomials import polyval
 from .roots import chain_root
 
-__all__ = ["Band", "unit_crossings", "crossing_grid", "chain_bands", "BandSearch"]
+__all__ = ["Band", "unit_crossings", "crossing_grid", "chain_bands", "BandSearch", "roots_beside_chain_bands"]
 
 CROSSING_GRID = 40000     # log-spaced samples of |mu(j*W)| between the lowest and highest frequency
 LADDER_STEPS = 10         # samples each side of a resonance, spacing x2 from |Re pole|/16
@@ -104,10 +104,14 @@ class Band:
 
 
 def _log_mu_modulus(sysm: DelaySystem, W, P=1.0):
-    """ln|mu(j*W)| in physical frequency W [rad/s] (row 0 of the system)."""
+    """ln|mu(j*W)| in physical frequency W [rad/s] (row 0 of the system), without cancellation.
+
+    log1p(2*Re w + |w|^2)/2 with w = P*Q/D the wear term: its sign is that of
+    2*Re G - kappa*|G|^2 (mu = 1 - kappa*G) to the rounding of w, however small kappa is.
+    """
     s = 1j * np.asarray(W, dtype=float)
     with np.errstate(divide="ignore", invalid="ignore"):     # W on an undamped pole: |mu| = inf
-        return np.log(np.abs(1.0 + P * polyval(sysm.Qphys[0], s) / polyval(sysm.Dphys[0], s)))
+        return log_abs_mu(P * polyval(sysm.Qphys[0], s) / polyval(sysm.Dphys[0], s))
 
 
 def crossing_grid(sysm: DelaySystem, w_lo: float, w_hi: float) -> tuple[np.ndarray, np.ndarray]:
@@ -173,7 +177,7 @@ def unit_crossings(sysm: DelaySystem, w_lo: float, w_hi: float,
     """
     W, wt = crossing_grid(sysm, w_lo, w_hi) if grid is None else grid
     with np.errstate(divide="ignore", invalid="ignore"):
-        f = np.log(np.abs(1.0 + P * wt))
+        f = log_abs_mu(P * wt)
     i = np.arange(1, W.size - 1)
     peaks = W[i[(f[i] >= f[i - 1]) & (f[i] >= f[i + 1]) & (f[i] > f[i - 1] + f[i + 1] - f[i])]]
     sgn = np.sign(f)
@@ -277,8 +281,8 @@ def _patch_edges(sysm, r, kmax, vmin, vmax, w_lo, w_hi):
         lam = 1j * om * V * KMH / r
         F, _ = patch_filter(1j * om, phi, sysm.pressure)
         with np.errstate(divide="ignore", invalid="ignore"):
-            mu = 1.0 + F * F * polyval(Qp, lam) / polyval(Dp, lam)
-        return np.log(mu) - TWO_PI * 1j * (om - k)
+            w = F * F * polyval(Qp, lam) / polyval(Dp, lam)
+        return log1p_complex(w) - TWO_PI * 1j * (om - k)
 
     grid = crossing_grid(sysm, w_lo, w_hi)             # speed- and k-independent
     for k in range(1, kmax + 1):
@@ -456,3 +460,48 @@ def chain_bands(sysm: DelaySystem, vmin: float, vmax: float, kmax: int, curve_po
         curves.setdefault(b.k, []).append((Vc[i], np.expm1(TWO_PI * np.maximum(sc[i].real, 0.0)),
                                            sc[i].imag))
     return BandSearch(bands=bands, curves=curves, edges=edges, unresolved=unresolved)
+
+
+def roots_beside_chain_bands(chain: np.ndarray, chain_unstable: np.ndarray, covered: set,
+                             off_chain: list) -> list:
+    """The unstable roots of one speed that the chain bands do not hold: one band per root.
+
+    The chain bands (:func:`chain_bands`) hold one unstable root for every spot number k
+    whose band covers the speed.  Next to a lightly damped mode the wear-chain root and a
+    mechanical root can swap (the chain Newton then lands on the stable one of the pair,
+    the mechanical start on the unstable one): that unstable root is the chain band's,
+    not a second band.  Conversely an unstable chain root where no chain band of its k
+    covers the speed needs a band of its own.  So per k >= 1: a covered k whose chain root
+    is stable claims its unstable off-chain root nearest to j*k; an uncovered k whose chain
+    root is unstable adds that root; every other unstable off-chain root stays.
+
+    Parameters
+    ----------
+    chain : np.ndarray complex, shape (kmax + 1,)
+        Wear-chain roots s_k at this speed [1/rad] (index k).
+    chain_unstable : np.ndarray of bool, shape (kmax + 1,)
+        Re s_k > 0, certified.
+    covered : set of int
+        Spot numbers k >= 1 whose chain band covers this speed.
+    off_chain : list of (int, complex)
+        Unstable roots off the chain with Im s > 0, labelled by spot number k >= 1.
+
+    Returns
+    -------
+    list of (int, complex)
+        (k, root) of every unstable root that needs a band besides the chain bands.
+    """
+    out = list(off_chain)
+    ks = np.arange(len(chain))
+    cov = np.zeros(len(chain), bool)
+    cov[[k for k in covered if 0 < k < len(chain)]] = True
+    todo = np.flatnonzero((cov != np.asarray(chain_unstable, bool)) & (ks > 0))
+    for k in todo:
+        k = int(k)
+        if cov[k]:                                         # covered, its chain root stable
+            mine = [i for i, (kk, _) in enumerate(out) if kk == k]
+            if mine:
+                out.pop(min(mine, key=lambda i: abs(out[i][1] - 1j * k)))
+        else:                                              # unstable chain root, not covered
+            out.append((k, complex(chain[k])))
+    return out

@@ -7,15 +7,18 @@ each vectorised over the whole batch:
 
 1. **wear chain** (:func:`chain_stage`): one root near every integer k,
    s_k = j*k + t_k, started at the first-order estimate t_k = Log(mu(j*k))/(2*pi)
-   and refined by Newton's method on g(t) = 1 - e^(-2*pi*t)*mu(j*k + t) (the shift
-   by j*k is exact and keeps e^(-2*pi*s) accurate at large k).  k = 0 is the real
+   and refined by Newton's method on G(t) = 2*pi*t - Log(1 + w(j*k + t)), w = mu - 1
+   the wear term (the shift by j*k is exact and keeps e^(-2*pi*s) accurate at large
+   k; every term of G is of the size of w, so t keeps its relative digits however
+   small kappa is: a real wear rate has |w| ~ 1e-13).  k = 0 is the real
    root; for the quarter car it is the structural root s = 0 (H(0) = 1 exactly),
    exactly neutral and never counted as unstable;
 2. **mechanical roots** (:func:`mechanical_stage`): near the zeros of det M (damped
    modes), refined by Newton's method on D(s) - e^(-2*pi*s)*N(s);
 3. **certification** (:func:`certify_stage`, :mod:`stability.certify`): every root
    is proven to be the only zero in a disc of radius rho < |Re s| (Rouche in double
-   precision); where double precision cannot decide, the root is polished with
+   precision, with rounding bounds relative to the wear term, so Re s ~ 1e-13 at
+   |w| ~ 1e-13 is proven); where double precision cannot decide, the root is polished with
    ``mpmath.findroot`` at ``dps`` digits and proven with an interval Krawczyk test.
    A polish that does not converge marks the row failed (never a traceback);
 4. **completeness** (:func:`completeness_stage`): the number of zeros in the region
@@ -28,6 +31,9 @@ each vectorised over the whole batch:
    proven complete and every sign proven, the counts rhp_upper, rhp_real, rhp_total
    (MODEL.md section 0) follow from the certified roots; ``count="contour"`` takes
    them from the argument principle on the right half of the region instead.
+   A row that none of this proves (a root lost next to a resonance at a large
+   Cwear) is solved again by the general solver :func:`stability.delay.delay_roots`
+   (point contact), and its complete, certified list replaces the row's.
 
 The right edge sigma_max lies beyond the proven bound
 Re s <= ln(1 + |Cwear|*(1 + sup|H(j*w)|))/(2*pi) (from |e^(2*pi*s)| = |mu(s)|
@@ -46,7 +52,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .certify import krawczyk_mp, polish_mp, rouche_double
-from .characteristic import TWO_PI, DelaySystem, compact_rows
+from .characteristic import TWO_PI, DelaySystem, compact_rows, log1p_complex
 from .polynomials import polyval
 from .counting import (axis_setup, contour_features, count_positive_real_roots, region_count,
                        rhp_count, strip_counts)
@@ -58,9 +64,12 @@ if TYPE_CHECKING:
 
 __all__ = ["find_roots", "chain_root", "RootSet", "KMAX_LIMIT", "BLOCK"]
 
-NEWTON_STEPS = 8          # chain Newton from the first-order start: quadratic, 3-5 steps suffice
-NEWTON_TOL = 1e-15        # relative step at which a chain Newton iteration has converged
+NEWTON_STEPS = 24         # chain Newton from the first-order start: quadratic, 2-5 steps at small
+#                          Cwear; up to ~12 from a far start (large Cwear next to a resonance)
+NEWTON_TOL = 1e-10        # relative step |dt|/|t| after which a chain Newton root is exact to rounding
+#                          (quadratic convergence: the next error is ~1e-20 relative)
 MECH_TOL = 4e-16          # relative step for the mechanical Newton (steeper function)
+MECH_STEPS = 24           # Newton steps of a mechanical root from its pole (and deflated)
 KMAX_LIMIT = 200          # highest spot number any root computation accepts
 DUPLICATE_DISTANCE = 1e-9  # two listed roots closer than this are one root found twice
 BLOCK = 1024              # batch rows per block: keeps the work arrays in memory and cache
@@ -169,28 +178,36 @@ def _patch_notch(sysm, rows, kk):
 def _newton_chain_pairs(sysm, rows, k):
     """Wear-chain roots t (s = j*k + t) for arbitrary (row, k) pairs.
 
+    Newton's method on G(t) = 2*pi*t - Log(1 + w(j*k + t)), w = mu - 1 the wear term,
+    from t = Log(1 + w(j*k))/(2*pi): e^(2*pi*s) = mu(s) with |Im t| < 1/2 is exactly
+    G = 0 on the principal branch, and every term of G is of the size of w, so t keeps
+    its relative digits however small kappa is (no 1 - (1 - x) cancellation).
+
     Returns (t, converged, mu(j*k)).
     """
     kk = np.asarray(k, dtype=float)
     jk = 1j * kk
-    mu0 = sysm.mu(jk, rows)
+    w0 = sysm.wear_term(jk, rows)
+    mu0 = 1.0 + w0
     with np.errstate(divide="ignore", invalid="ignore"):
-        t = np.log(mu0) / TWO_PI
+        t = log1p_complex(w0) / TWO_PI
     fixed = ((kk == 0) & sysm.structural_zero) | sysm.wear_free[rows]   # exact: s = j*k
     fixed |= _patch_notch(sysm, rows, kk)
     t[fixed] = 0.0
     done = fixed.copy()
+    act = np.flatnonzero(~done)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         for _ in range(NEWTON_STEPS):
-            if done.all():
+            if act.size == 0:
                 break
-            s = jk + t
-            mu, dmu = sysm.mu_and_derivative(s, rows)
-            E = np.exp(-TWO_PI * t)
-            step = (1.0 - E * mu) / (E * (TWO_PI * mu - dmu))
-            step[done] = 0.0
-            t = t - step
-            done |= np.abs(step) <= NEWTON_TOL * (1 + np.abs(t))
+            ta = t[act]
+            w, dw = sysm.wear_term_and_derivative(jk[act] + ta, rows[act])
+            step = (TWO_PI * ta - log1p_complex(w)) / (TWO_PI - dw / (1.0 + w))
+            ta = ta - step
+            t[act] = ta
+            conv = (np.abs(step) <= NEWTON_TOL * np.abs(ta)) | ~np.isfinite(ta)
+            done[act[conv]] = True
+            act = act[~conv]
     done &= np.isfinite(t)
     if not done.all():                   # far from first order (large Cwear near a resonance)
         bad = np.flatnonzero(~done)
@@ -207,6 +224,7 @@ def _newton_chain_pairs(sysm, rows, k):
 
 DAMPED_STEPS = 60          # iterations of the damped chain Newton (only where plain Newton failed)
 DAMPED_HALVINGS = 12       # step halvings per iteration until |g| decreases
+DAMPED_TOL = 1e-15         # step (relative to 1 + |t|) at which the damped Newton has converged
 
 
 def _damped_newton_chain(sysm, rows, jk, t):
@@ -250,7 +268,7 @@ def _damped_newton_chain(sysm, rows, jk, t):
             t = np.where(done, t, trial)
             g = np.where(done, g, gt)
             step = np.where(done, step, st)
-            done |= (moved <= NEWTON_TOL * (1 + np.abs(t))) & (lam == 1)
+            done |= (moved <= DAMPED_TOL * (1 + np.abs(t))) & (lam == 1)
     ok = done & np.isfinite(t) & (np.abs(t.imag) < 0.5)
     return t, ok
 
@@ -269,19 +287,23 @@ class ChainStage:
         mu(j*k) [-], the Rouche comparison constant of each strip.
     neutral : np.ndarray of bool
         Exact roots on the imaginary axis (structural s = 0, or Cwear = 0).
+    shift : np.ndarray complex, shape (B, kmax + 1)
+        t_k = s_k - j*k [1/rad], with the digits of Im t_k that s_k cannot hold at a real
+        wear rate (|t_k| ~ 1e-13 next to Im s_k ~ 15); the certificates work with it.
     """
 
     roots: np.ndarray
     converged: np.ndarray
     mu_centre: np.ndarray      # mu(j*k), the Rouche comparison constant of each strip
     neutral: np.ndarray        # exact roots on the imaginary axis
+    shift: np.ndarray | None = None   # t_k = s_k - j*k, exact where s_k rounds Im t_k away
 
 
 def chain_stage(sysm: DelaySystem, kmax: int) -> ChainStage:
     """Wear-chain roots for every row, k = 0..kmax (Newton from the first-order estimate).
 
     s_k ~ j*k + Log(mu(j*k))/(2*pi) (MODEL.md section 7), refined by Newton on
-    g(t) = 1 - e^(-2*pi*t)*mu(j*k + t).
+    G(t) = 2*pi*t - Log(1 + w(j*k + t)) (w = mu - 1: digits kept as kappa -> 0).
 
     Parameters
     ----------
@@ -307,7 +329,7 @@ def chain_stage(sysm: DelaySystem, kmax: int) -> ChainStage:
                             np.tile(np.arange(kmax + 1), B)).reshape(B, kmax + 1)
     if sysm.structural_zero:
         neutral[:, 0] = True
-    return ChainStage(roots=chain, converged=conv, mu_centre=mu0, neutral=neutral)
+    return ChainStage(roots=chain, converged=conv, mu_centre=mu0, neutral=neutral, shift=t)
 
 
 def chain_root(model: TyreModel | QuarterCarModel | DelaySystem, speed: ArrayLike, k: ArrayLike,
@@ -411,7 +433,7 @@ def mechanical_stage(sysm: DelaySystem, sigma_min: float, K: float,
     s, rows_c = s[cand], rows[cand]
     conv = np.zeros(s.shape, bool)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        for _ in range(3 * NEWTON_STEPS):
+        for _ in range(MECH_STEPS):
             if conv.all():
                 break
             f, df = sysm.det_A(s, rows_c)
@@ -468,8 +490,10 @@ class CertifyStage:
     messages: dict
 
 
-def _rouche(sysm, roots, k):
-    """Rouche certificates in double precision for a (B, n) array of roots (NaN skipped)."""
+def _rouche(sysm, roots, k, shift=None):
+    """Rouche certificates in double precision for a (B, n) array of roots (NaN skipped).
+
+    ``shift``: t = s - j*k per root, exact (the chain's), else formed from s."""
     ok = np.zeros(roots.shape, bool)
     radius = np.zeros(roots.shape)
     fin = np.isfinite(roots)
@@ -477,7 +501,8 @@ def _rouche(sysm, roots, k):
         rows = np.broadcast_to(np.arange(roots.shape[0])[:, None], roots.shape)[fin]
         s = roots[fin]
         rho = np.minimum(np.abs(s.real) / 2, CERT_RADIUS_MAX)
-        cert, _ = rouche_double(sysm, rows, s, np.broadcast_to(k, roots.shape)[fin], rho)
+        t = None if shift is None else shift[fin]
+        cert, _ = rouche_double(sysm, rows, s, np.broadcast_to(k, roots.shape)[fin], rho, t=t)
         ok[fin], radius[fin] = cert, np.where(cert, rho, 0.0)
     return ok, radius
 
@@ -531,7 +556,7 @@ def certify_stage(sysm: DelaySystem, chain: ChainStage, mech: MechanicalStage, m
         todo_chain = [(b, j) for b in range(B) for j in range(n) if not chain.neutral[b, j]]
         todo_mech = list(zip(*np.nonzero(np.isfinite(mroots))))
     else:
-        cert, radius = _rouche(sysm, roots, kgrid)
+        cert, radius = _rouche(sysm, roots, kgrid, chain.shift)
         mcert, _ = _rouche(sysm, mroots, 0)
         todo_chain = [(b, j) for b, j in zip(*np.nonzero(~cert)) if not chain.neutral[b, j]]
         todo_mech = [(b, j) for b, j in zip(*np.nonzero(~mcert & np.isfinite(mroots)))]
@@ -542,8 +567,15 @@ def certify_stage(sysm: DelaySystem, chain: ChainStage, mech: MechanicalStage, m
         cdps[b, j] = dps
         if msg:
             messages.setdefault(b, []).append(msg)
+    # a mechanical start on a chain root (e.g. the structural s = 0) is dropped as a
+    # duplicate later: no certificate of its own is needed
+    dup = _duplicate_mechanical(roots, np.where(np.isfinite(mroots), mroots, np.nan))
     for b, j in todo_mech:
+        if dup[b, j]:
+            continue
         mroots[b, j], mcert[b, j], _, msg = _mp_certify(sysm, b, mroots[b, j], 0, dps)
+        if msg and np.nanmin(np.abs(roots[b] - mroots[b, j])) < DUPLICATE_DISTANCE:
+            continue                     # polished onto a chain root: a duplicate, dropped later
         if msg:
             messages.setdefault(b, []).append("mechanical root " + msg[msg.index(":") + 2:])
     # exact roots on the axis: by structure (s = 0 of the quarter car) or Cwear = 0 (s = j*k)
@@ -671,8 +703,9 @@ def completeness_stage(sysm: DelaySystem, chain: ChainStage, mech_in: Mechanical
             points[rows0] = reg0.points
         good = st.ok.all(axis=1)
         region[good] = st.count[good, 0] + 2 * st.count[good, 1:].sum(1)
-        for b in np.flatnonzero(good):
-            bad_k = np.flatnonzero(st.count[b] != per[b])
+        mism = (st.count != per) & good[:, None]
+        for b in np.flatnonzero(mism.any(axis=1)):       # only the rows that disagree
+            bad_k = np.flatnonzero(mism[b])
             if bad_k.size:
                 j = int(bad_k[0])
                 where = "|Im s| < 1/2" if j == 0 else f"{j - 0.5:g} < Im s < {j + 0.5:g}"
@@ -756,7 +789,7 @@ def _deflate_duplicates(sysm, starts, s, conv, rows, chain):
     z = starts[j].copy()
     ok = np.zeros(j.size, bool)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        for _ in range(3 * NEWTON_STEPS):
+        for _ in range(MECH_STEPS):
             if ok.all():
                 break
             f, df = sysm.det_A(z, rows[j])
@@ -773,14 +806,18 @@ def _deflate_duplicates(sysm, starts, s, conv, rows, chain):
     return s, conv
 
 
-def _duplicate_mechanical(chain: np.ndarray, mech: np.ndarray) -> np.ndarray:
+def _duplicate_mechanical(chain: np.ndarray, mech: np.ndarray,
+                          chain_radius: np.ndarray | None = None) -> np.ndarray:
     """Mask (B, m) of mechanical roots equal (to DUPLICATE_DISTANCE) to a chain root or an
-    earlier mechanical root of the same row."""
+    earlier mechanical root of the same row, or inside a chain root's certified disc
+    (``chain_radius``, 0 where not certified: such a disc holds exactly one zero)."""
     dup = np.zeros(mech.shape, bool)
     if mech.shape[1] == 0:
         return dup
+    near = DUPLICATE_DISTANCE if chain_radius is None else np.maximum(DUPLICATE_DISTANCE,
+                                                                      chain_radius)[:, None, :]
     with np.errstate(invalid="ignore"):
-        near_chain = np.abs(mech[:, :, None] - chain[:, None, :]) < DUPLICATE_DISTANCE
+        near_chain = np.abs(mech[:, :, None] - chain[:, None, :]) < near
         dup |= near_chain.any(axis=2)
         d = np.abs(mech[:, :, None] - mech[:, None, :]) < DUPLICATE_DISTANCE
     earlier = np.tril(np.ones((mech.shape[1], mech.shape[1]), bool), k=-1)
@@ -912,15 +949,22 @@ def _solve(sysm, kmax, sigma_min, sR, bound, method, dps, check, count) -> RootS
         messages.setdefault(b, []).append("Newton did not converge for the wear-chain root(s) k = "
                                           + ", ".join(str(int(x)) for x in ks[:5]))
     fin = np.isfinite(proofs.mechanical)
-    for b in np.flatnonzero(~(mech.converged | ~fin).all(axis=1)):
-        failed[b] = True
-        messages.setdefault(b, []).append("Newton did not converge for a mechanical root")
+    # A mechanical start whose Newton did not converge found no root: it is dropped, and the
+    # completeness proof decides whether a root is missing (then the row fails there).
+    lost = fin & ~mech.converged & ~proofs.mechanical_certified
+    if lost.any():
+        proofs.mechanical[lost] = np.nan
+        fin = np.isfinite(proofs.mechanical)
+        for b in np.flatnonzero(lost.any(axis=1)):
+            notes.setdefault(b, []).append("a mechanical Newton start did not converge; the "
+                                           "completeness proof accounts for every root")
     # Two starts may converge to one root: a lightly damped mode and the wear chain merge
     # near j*k when Cwear is large.  A mechanical start that found a chain root (or a root
-    # another mechanical start found) is dropped; the completeness proof then decides
-    # whether a root is missing.  Two chain roots on one root leave a branch without
-    # its root: a failure.
-    dup_mech = _duplicate_mechanical(proofs.chain, np.where(fin, proofs.mechanical, np.nan))
+    # another mechanical start found, or a point inside a chain root's certified disc, which
+    # holds exactly one zero) is dropped; the completeness proof then decides whether a
+    # root is missing.  Two chain roots on one root leave a branch without its root: a failure.
+    dup_mech = _duplicate_mechanical(proofs.chain, np.where(fin, proofs.mechanical, np.nan),
+                                     np.where(proofs.chain_certified, proofs.chain_radius, 0.0))
     if dup_mech.any():
         proofs.mechanical[dup_mech] = np.nan
         proofs.mechanical_certified[dup_mech] = False
@@ -950,6 +994,12 @@ def _solve(sysm, kmax, sigma_min, sR, bound, method, dps, check, count) -> RootS
                                  rhp_upper=m1.copy(),
                                  rhp_real=m1.copy(), rhp_total=m1.copy(), contour_points=np.zeros(B, int),
                                  row_method=np.full(B, "none", dtype=object), messages={}, notes={})
+    if check and not sysm.has_patch:
+        redo = [b for b in np.flatnonzero(failed) if _fallback_applies(messages.get(b, []))]
+        if redo:
+            proofs = _general_fallback(sysm, redo, proofs, comp, chain, failed, messages, notes,
+                                       sigma_min, sR, K)
+            fin = np.isfinite(proofs.mechanical)
     neutral_rows = np.flatnonzero(sysm.wear_free)
     for b in neutral_rows:
         notes.setdefault(b, []).append("Cwear = 0: every wear-chain root is exactly s = j*k "
@@ -975,3 +1025,96 @@ def _solve(sysm, kmax, sigma_min, sR, bound, method, dps, check, count) -> RootS
         kmax=kmax, method=method, dps=dps if method == "mpmath" else 16, cwear=sysm.C.copy(),
         model_kind=sysm.kind, contour_points=comp.contour_points, row_count_method=comp.row_method,
         count_method=count)
+
+
+# --------------------------------------------------------------------- fallback: the general solver
+FALLBACK_MATCH = 1e-8      # a general-solver root this close (relative) to a chain root is that root
+_FALLBACK_REASONS = ("argument principle counts", "holds", "Newton did not converge",
+                     "two wear-chain starts")
+
+
+def _fallback_applies(reasons) -> bool:
+    """The row failed only where a root may be missing or lost (not a certificate at rounding)."""
+    return bool(reasons) and all(any(r.startswith(x) or x in r for x in _FALLBACK_REASONS)
+                                 for r in reasons)
+
+
+def _general_fallback(sysm, redo, proofs, comp, chain, failed, messages, notes, sigma_min, sR, K):
+    """Rows the fast path could not prove: every root of the region from the general solver.
+
+    :func:`stability.delay.delay_roots` (argument-principle subdivision, certified discs,
+    its own count) on sigma_min <= Re s <= sigma_right, -1/2 < Im s < K for the
+    quasi-polynomial det A = e^(-2*pi*s)*N(s) - D(s) (point contact: the patch filter is not
+    a polynomial).  Converged chain roots are kept (they are roots); the solver's roots that
+    are not chain roots become the row's mechanical list, and the counts follow from its
+    complete, certified list.  A row the solver cannot prove either stays failed, with both
+    reasons.
+    """
+    from .delay import DelayProblem, delay_roots
+    from .errors import NumericalError
+    extra = {}
+    for b in redo:
+        N = sysm.D[b] + sysm.Q[b]
+        try:
+            prob = DelayProblem.from_quasipolynomial([-sysm.D[b], N], [0.0, TWO_PI])
+            res = delay_roots(prob, (float(sigma_min), float(sR[b]), -0.5, float(K)), force=True)
+        except (NumericalError, ParameterError) as exc:
+            messages[b].append(f"general solver fallback: {exc}")
+            continue
+        up = res.roots.imag >= -1e-14 * (1 + np.abs(res.roots))
+        z, sign = res.roots[up], res.sign[up]
+        z = np.where(np.abs(z.imag) <= 1e-14 * (1 + np.abs(z)), z.real + 0j, z)
+        ch = proofs.chain[b]
+        conv = chain.converged[b].copy()
+        for kk in np.flatnonzero(~conv):      # a lost chain root: the solver's root of its strip
+            cand = np.flatnonzero((np.abs(z.imag - kk) < 0.5) & (np.min(np.abs(
+                z[:, None] - ch[None, conv]), axis=1, initial=np.inf) > FALLBACK_MATCH))
+            if cand.size:
+                ch[kk] = z[cand[np.argmin(np.abs(z[cand] - 1j * kk))]]
+                conv[kk] = True
+        dist = np.abs(z[:, None] - ch[None, :])
+        is_chain = (dist < FALLBACK_MATCH * (1 + np.abs(z))[:, None]) & conv[None, :]
+        neutral = (is_chain & chain.neutral[b][None, :]).any(axis=1)     # s = 0 of K(0) = 0
+        ok = res.certified[up] & ((sign != 0) | neutral) & (res.multiplicities[up] == 1)
+        inreg = (ch.real >= sigma_min) & (ch.real <= sR[b])
+        why = (("; ".join(f.get("message", "") for f in res.failures[:2])
+                or f"it counts {res.count} zeros and found {len(res.roots)}") if not res.complete
+               else "roots not certified" if not ok.all()
+               else "its roots do not contain the wear chain's"
+               if not ((conv | ~inreg).all() and (is_chain.any(axis=0) | ~inreg).all()) else "")
+        if why:                       # every converged chain root in the region is a solver root
+            messages[b].append("general solver fallback: " + why)
+            continue
+        j = is_chain.argmax(axis=1)
+        for i in np.flatnonzero(is_chain.any(axis=1) & ~neutral):      # signs proven by the solver
+            proofs.chain_certified[b, j[i]] = True
+        proofs.chain[b] = ch
+        chain.converged[b] = conv
+        mech = z[~is_chain.any(axis=1)]
+        extra[b] = mech
+        upper = int(np.sum((sign > 0) & (z.imag > 0)))
+        real = int(np.sum((sign > 0) & (z.imag == 0)))
+        comp.region_count[b] = 2 * int(np.sum(z.imag > 0)) + int(np.sum(z.imag == 0))
+        comp.roots_found[b] = comp.region_count[b]
+        comp.rhp_upper[b], comp.rhp_real[b], comp.rhp_total[b] = upper, real, 2 * upper + real
+        comp.row_method[b] = "general solver"
+        comp.contour_points[b] += int(res.evaluations)
+        notes.setdefault(b, []).append(
+            "the fast path could not prove this speed (" + "; ".join(messages[b]) + "); every root "
+            f"of the region from the general solver ({len(z)} with Im s >= 0, certified, complete)")
+        del messages[b]
+        failed[b] = False
+    if not extra:
+        return proofs
+    width = max(proofs.mechanical.shape[1], max(len(v) for v in extra.values()))
+    M = np.full((sysm.size, width), np.nan + 0j)
+    C = np.zeros((sysm.size, width), bool)
+    M[:, :proofs.mechanical.shape[1]] = proofs.mechanical
+    C[:, :proofs.mechanical.shape[1]] = proofs.mechanical_certified
+    for b, v in extra.items():
+        M[b] = np.nan
+        C[b] = False
+        M[b, :len(v)] = v
+        C[b, :len(v)] = True
+    proofs.mechanical, proofs.mechanical_certified = M, C
+    return proofs
