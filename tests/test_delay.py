@@ -445,7 +445,7 @@ def test_cli_json_output(tmp_path):
 
 def test_cli_count_mismatch_exit_3(tmp_path, capsys, monkeypatch):
     """A result whose count does not match is written, with exit 3."""
-    import stability.cli.delay as cli
+    import stability.delay as cli          # the command imports delay_roots from here when it runs
     real = cli.delay_roots
 
     def broken(problem, region, force=False):

@@ -11,16 +11,14 @@ Exit 0: complete and every root certified; 2: bad input (nothing written);
 """
 from __future__ import annotations
 
-import json
+import os
 import sys
 
-from ..delay import DelayProblem, delay_roots, estimate_work
-from ..delay.problem import check_region
-from ..errors import ParameterError, WorkBudgetError
-from ..output import check_outputs, write_json, write_plot
 from .common import OneLineParser, run
 
 PROG = "delay-roots"
+#: Largest problem file read [bytes] (a problem of the largest size and degree is ~10 MB).
+MAX_INPUT_BYTES = 64_000_000
 
 
 def build_parser() -> OneLineParser:
@@ -46,18 +44,60 @@ def build_parser() -> OneLineParser:
     return p
 
 
-def _load(path):
+def _load(path: str):
+    """The parsed problem file; every unusable file is a ParameterError (one line, exit 2).
+
+    A file that is not a regular file (a FIFO, a device, a folder) is refused before it
+    is opened, so reading never blocks.
+    """
+    import json
+    import stat
+
+    from ..errors import ParameterError
+
     try:
-        with open(path) as fh:
-            data = json.load(fh)
+        st = os.stat(path)
+    except OSError as exc:
+        raise ParameterError(f"{path}: cannot read the problem file ({exc.strerror})") from None
+    if not stat.S_ISREG(st.st_mode):
+        raise ParameterError(f"{path}: the problem must be a regular file (not a folder, FIFO "
+                             "or device)")
+    if st.st_size > MAX_INPUT_BYTES:
+        raise ParameterError(f"{path}: {st.st_size} bytes is above the allowed size "
+                             f"{MAX_INPUT_BYTES} bytes of a problem file")
+    try:
+        with open(path, encoding="utf-8-sig") as fh:
+            return json.load(fh)
     except json.JSONDecodeError as exc:
         raise ParameterError(f"{path}: not valid JSON ({exc.msg}, line {exc.lineno})") from None
-    return data
+    except UnicodeDecodeError:
+        raise ParameterError(f"{path}: not a UTF-8 text file") from None
+    except RecursionError:
+        raise ParameterError(f"{path}: JSON nested too deeply (a problem is at most 4 levels: "
+                             "matrices, rows, entries, coefficients)") from None
+
+
+def _same_file(a: str, b: str) -> bool:
+    """True when the paths ``a`` and ``b`` name one file (links and relative paths resolved)."""
+    try:
+        return os.path.samefile(a, b)
+    except OSError:
+        return os.path.realpath(a) == os.path.realpath(b)
 
 
 def _main(argv) -> int:
     args = build_parser().parse_args(argv)
+    from ..errors import ParameterError
+    for flag, target in (("--json", args.json), ("--out", args.out)):
+        if target is not None and target != "-" and _same_file(args.problem, target):
+            raise ParameterError(f"{flag} '{target}' is the problem file itself; an output is "
+                                 "never the input: choose another name")
     data = _load(args.problem)
+
+    from ..delay import DelayProblem, delay_roots
+    from ..delay.problem import check_region
+    from ..output import OutputSet, check_outputs
+
     problem = DelayProblem.from_json(data)
     region = args.region
     if region is None:
@@ -66,27 +106,28 @@ def _main(argv) -> int:
         raise ParameterError("no region: give --region RE_MIN RE_MAX IM_MIN IM_MAX or a 'region' key")
     region = check_region(region)
     check_outputs(args.out, args.json)
-    est = estimate_work(problem, region)
-    if est["seconds"] > 60 and not args.force:
-        raise WorkBudgetError(f"about {est['roots']:.0f} roots, {est['points']:.2g} evaluations "
-                              f"(~{est['seconds']:.0f} s) expected; use --force to go on")
-    res = delay_roots(problem, region, force=True)
-    if args.json:
-        write_json(res.to_json(), args.json)
+    res = delay_roots(problem, region, force=args.force)     # refuses work above the budget
+    out = OutputSet()
     if args.out:
-        write_plot(res, args.out)
+        out.plot(res, args.out)
+    if args.json:
+        out.json(res.to_json(), args.json)
+    out.commit()
     if args.json != "-":
         print(res.summary())
-        for z, m, c, sg in zip(res.roots, res.multiplicities, res.certified, res.sign):
+        for z, m, c, sg, b in zip(res.roots, res.multiplicities, res.certified, res.sign,
+                                  res.on_boundary):
             print(f"  {z.real:+.15g} {z.imag:+.15g}j  multiplicity {m}  "
                   f"{'certified' if c else 'NOT certified'}  "
-                  f"sign {'+' if sg > 0 else '-' if sg < 0 else '0?'}")
+                  f"sign {'+' if sg > 0 else '-' if sg < 0 else '0?'}"
+                  + ("  on the boundary" if b else ""))
     for note in res.notes:
         sys.stderr.write(f"{PROG}: note: {note}\n")
-    if not res.complete or not res.certified.all():
+    if res.failed:
         what = (res.failures[0]["message"] + f" (rectangle {res.failures[0]['rectangle']})"
                 if res.failures else f"{int((~res.certified).sum())} roots not certified")
-        sys.stderr.write(f"{PROG}: numerical failure: count {res.count}, found {res.found}: {what}\n")
+        sys.stderr.write(f"{PROG}: numerical failure ({res.status}): count {res.count}, "
+                         f"found {res.found}: {what}\n")
         return 3
     return 0
 

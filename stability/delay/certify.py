@@ -13,10 +13,10 @@ a batch together (numpy): a segment between two samples is accepted only when
 otherwise the segment is bisected.  A zero at distance d from the contour makes
 |f'/f| ~ 1/d nearby, so the test forces samples closer than ~d there: zeros near
 the contour are resolved, not skipped.  The phase at every sample comes with an
-a-priori rounding bound (:mod:`stability.delay.evaluate`); where double precision
-cannot decide (bound > RESOLVE), the point is evaluated in mpmath at MP_DPS digits
-(more if needed).  A contour through a zero, or one whose refinement cannot finish,
-is **failed** with the place where it failed: it is never counted silently.
+a-priori rounding bound; where double precision cannot decide, the point is evaluated
+in mpmath (:class:`stability.delay.evaluate.Evaluator`, its RESOLVE and MP_DPS).  A contour
+through a zero, or one whose refinement cannot finish, is **failed** with the place where
+it failed: it is never counted silently.
 
 The same samples give the first moments (1/(2*pi*j)) * contour integral of
 ((s - c)/h)^p f'/f ds (the power sums of the zeros inside, about c, scaled by h), which
@@ -31,7 +31,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..polynomials import polyder, polyval
-from .evaluate import MpFunction, evaluate, evaluate_mp
+from .evaluate import Evaluator
 from .problem import DelayProblem
 
 __all__ = ["ContourCount", "count_contours", "count_discs", "count_rectangles", "rouche_scalar"]
@@ -39,9 +39,6 @@ __all__ = ["ContourCount", "count_contours", "count_discs", "count_rectangles", 
 MAX_PHASE_STEP = np.pi / 4      # largest accepted phase step between neighbouring samples
 PREDICT_MAX = 0.75              # largest accepted |predicted increment of log f| per segment
 AGREE = 0.25                    # largest accepted |measured - predicted| increment of log f
-RESOLVE = 2e-2                  # a value whose relative rounding bound exceeds this is redone in mpmath
-                                # (a phase error of 0.02 rad is far inside the pi/4 and AGREE tests)
-MP_DPS = (30, 60, 120)          # mpmath precisions tried where double precision cannot decide
 MIN_SEGMENT = 1e-15             # segments shorter than this (relative to 1 + |s|) cannot be resolved
 MIN_FRACTION = 1e-8             # ... or than this fraction of the contour's size (a zero that close
                                 # to the contour: move the contour rather than resolve it)
@@ -175,30 +172,6 @@ class _Geometry:
         return np.concatenate(cid), np.concatenate(t)
 
 
-class _Evaluator:
-    """Double precision first; mpmath where the rounding bound says double cannot decide."""
-
-    def __init__(self, problem):
-        self.problem = problem
-        self.mp = {}
-        self.mp_count = 0
-
-    def __call__(self, s):
-        v = evaluate(self.problem, s)
-        bad = ~(v.relerr <= RESOLVE)
-        for dps in MP_DPS:
-            if not np.any(bad):
-                break
-            idx = np.flatnonzero(bad)
-            fun = self.mp.setdefault(dps, MpFunction(self.problem, dps))
-            w = evaluate_mp(self.problem, s[idx], dps, fun)
-            self.mp_count += idx.size
-            v.logabs[idx], v.phase[idx], v.dlog[idx], v.relerr[idx] = (
-                w.logabs, w.phase, w.dlog, w.relerr)
-            bad[idx] = ~(w.relerr <= RESOLVE)
-        return v, bad
-
-
 def count_contours(problem: DelayProblem, kind: ArrayLike, params: ArrayLike,
                    samples: ArrayLike | None = None, max_points: int = MAX_POINTS,
                    evaluator=None) -> ContourCount:
@@ -220,7 +193,7 @@ def count_contours(problem: DelayProblem, kind: ArrayLike, params: ArrayLike,
         Initial samples per rectangle edge or per circle (default :func:`default_samples`).
     max_points : int
         Evaluation budget of the whole batch; contours still refining when it is spent fail.
-    evaluator : callable, optional
+    evaluator : Evaluator, optional
         A shared double/mpmath evaluator (reuses its mpmath set-up across batches).
 
     Returns
@@ -231,7 +204,7 @@ def count_contours(problem: DelayProblem, kind: ArrayLike, params: ArrayLike,
     """
     geo = _Geometry(kind, params)
     nc = geo.kind.size
-    ev = evaluator if evaluator is not None else _Evaluator(problem)
+    ev = evaluator if evaluator is not None else Evaluator(problem)
     if samples is None:
         samples = default_samples(problem, geo.kind, geo.p)
     centre, scale = geo.centre_scale()

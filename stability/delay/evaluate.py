@@ -6,15 +6,17 @@ principle needs only arg f and the Newton step needs only f'/f:
 
 * scalar (n = 1): Horner's rule for every p_i(s), f = sum_i p_i(s) e^(-tau_i s) and
   f' = sum_i (p_i' - tau_i p_i) e^(-tau_i s);
-* matrix: M(s) = sum_i A_i(s) e^(-tau_i s) and M'(s); log det M from an LU
-  factorisation (``numpy.linalg.slogdet``) and f'/f = trace(M^-1 M') (Jacobi's formula).
+* matrix: M(s) = sum_(i,k) C_ik s^k e^(-tau_i s) and M'(s) as one matrix product
+  (weights s^k e^(-tau_i s) of all points times the coefficient matrices); log det M from
+  batched LU factorisations over the stack of points (``numpy.linalg.slogdet``) and
+  f'/f = trace(M^-1 M') (Jacobi's formula): O(n^3) per point, never an expansion.
 
 The common factor e^(max_i(-tau_i Re s)) is taken out before anything is summed, so
 nothing overflows for any Re s.
 
 Every value comes with ``relerr``, an a-priori bound of its relative rounding error
 (safety factor SAFETY): for a scalar, eps * sum_i (deg + 2 + tau_i |s|) |p_i|(|s|) |e^(-tau_i s)|
-over |f|; for a matrix, the same entrywise bound E propagated through the determinant to
+over |f|; for a matrix, the entrywise bound E (with the m (d + 1)-term sum) propagated through the determinant to
 first order, |d det / det| = |trace(M^-1 dM)| <= sum_ij |M^-1_ji| (E_ij + n eps |M_ij|)
 (the second term is LU's backward error with partial pivoting).  Where relerr is not small, double
 precision cannot decide and :func:`evaluate_mp` (mpmath) is used instead.
@@ -30,11 +32,14 @@ from numpy.typing import ArrayLike
 from ..polynomials import polyder, polyval
 from .problem import DelayProblem
 
-__all__ = ["Values", "evaluate", "evaluate_mp", "residual"]
+__all__ = ["Evaluator", "MpFunction", "Values", "evaluate", "evaluate_mp", "residual"]
 
 EPS = np.finfo(float).eps
 SAFETY = 16.0           # factor on the a-priori rounding bound (the bound is itself generous)
-MATRIX_BLOCK = 2048     # points per block for matrix problems (memory: block * n^2 complex)
+MATRIX_ELEMENTS = 2 ** 21   # matrix entries per block of points (block = this / n^2; 32 MB per array)
+RESOLVE = 2e-2          # a value whose relative rounding bound exceeds this is redone in mpmath
+                        # (a phase error of 0.02 rad is far inside the contour tests' pi/4)
+MP_DPS = (30, 60, 120)  # mpmath precisions tried, in turn, where double precision cannot decide
 
 
 @dataclass
@@ -86,21 +91,78 @@ def _scalar(problem, s):
     return Values(logabs, np.angle(g), dlog, relerr)
 
 
-def _matrix_block(problem, s):
+def _matrix_values(problem, s):
+    """M(s) and M'(s) at the points ``s`` (N,), scaled by e^(-shift): one matrix product each.
+
+    Returns ``M, dM`` (N, n, n), ``shift`` (N,), the scaled exponentials E (N, m) and the
+    powers s^k (N, d + 1).
+    """
     c = problem.coefs                                    # (m, n, n, d+1)
+    m, n, _, d1 = c.shape
     tau = problem.delays
-    n = problem.n
+    N = s.size
     ex = -tau[:, None] * s[None, :]                      # (m, N)
     shift = ex.real.max(axis=0)
-    E = np.exp(ex - shift)                               # (m, N)
-    P = _rows_at(c, s)                                   # (m, n, n, N)
-    dP = _rows_at(polyder(c), s)
-    M = np.einsum("iabN,iN->Nab", P, E)
-    dM = np.einsum("iabN,iN->Nab", dP - tau[:, None, None, None] * P, E)
-    Pabs = _rows_at(np.abs(c), np.abs(s))
-    Eabs = np.einsum("iabN,iN->Nab", Pabs * (c.shape[-1] + 2 + tau[:, None, None, None]
-                                             * np.abs(s)), np.abs(E))
+    E = np.exp(ex - shift).T                             # (N, m)
+    k = np.arange(d1)
+    pw = np.ones((N, d1), complex)                       # s^k by repeated products
+    for j in range(1, d1):
+        pw[:, j] = pw[:, j - 1] * s
+    dpw = np.zeros((N, d1), complex)
+    dpw[:, 1:] = k[1:] * pw[:, :-1]                      # k s^(k-1)
+    C = c.transpose(0, 3, 1, 2).reshape(m * d1, n * n)
+    W = (E[:, :, None] * pw[:, None, :]).reshape(N, m * d1)
+    dW = (E[:, :, None] * (dpw[:, None, :] - tau[None, :, None] * pw[:, None, :])).reshape(N, m * d1)
+    return (W @ C).reshape(N, n, n), (dW @ C).reshape(N, n, n), shift, E, pw
+
+
+def _split(a):
+    """Dekker's split a = hi + lo with 26-bit halves (products of halves are exact)."""
+    t = 134217729.0 * a
+    hi = t - (t - a)
+    return hi, a - hi
+
+
+def _dot2(x, y):
+    """Row-wise dot products of (R, K) by (K,) in twice the working precision: (hi, lo) (R,).
+
+    Ogita, Rump and Oishi's Dot2 (SIAM J. Sci. Comput. 26, 2005): error-free products
+    (Dekker) and sums (Knuth), vectorised over the rows.
+    """
+    xh, xl = _split(x)
+    yh, yl = _split(y)
+    p = x[:, 0] * y[0]
+    s = ((xh[:, 0] * yh[0] - p) + xh[:, 0] * yl[0] + xl[:, 0] * yh[0]) + xl[:, 0] * yl[0]
+    for j in range(1, x.shape[1]):
+        h = x[:, j] * y[j]
+        r = ((xh[:, j] * yh[j] - h) + xh[:, j] * yl[j] + xl[:, j] * yh[j]) + xl[:, j] * yl[j]
+        t = p + h
+        z = t - p
+        q = (p - (t - z)) + (h - z)
+        p = t
+        s = s + (q + r)
+    return p, s
+
+
+def _matrix_block(problem, s):
+    """log|f|, arg f, f'/f and the rounding bound of a matrix problem at the points ``s``.
+
+    M(s) = sum_(i,k) C_ik s^k e^(-tau_i s) is one matrix product of the weights
+    s^k e^(-tau_i s) (N, m (d + 1)) with the coefficient matrices C_ik (m (d + 1), n^2),
+    and so are M'(s) and the entries' rounding majorant; the determinant and
+    trace(M^-1 M') come from batched LU factorisations over the stack of N matrices.
+    """
+    c = problem.coefs                                    # (m, n, n, d+1)
+    m, n, _, d1 = c.shape
+    tau = problem.delays
     N = s.size
+    M, dM, shift, E, pw = _matrix_values(problem, s)
+    C = c.transpose(0, 3, 1, 2).reshape(m * d1, n * n)
+    # entries' rounding: the m (d + 1)-term sum, the powers (k products), e^(-tau s) (tau |s|)
+    a = np.abs(s)
+    g = (m * d1 + d1 + 1) + tau[None, :, None] * a[:, None, None]            # (N, m, 1)
+    Wa = (np.abs(E)[:, :, None] * np.abs(pw)[:, None, :] * g).reshape(N, m * d1)
+    aC = np.abs(C).T                                     # (n^2, m (d + 1)); entries (r, c) row-major
     logabs = np.full(N, -np.inf)
     phase = np.zeros(N)
     dlog = np.full(N, np.inf + 0j)
@@ -120,8 +182,11 @@ def _matrix_block(problem, s):
                     inv[j] = np.inf
         dlog[ok] = np.einsum("Nij,Nji->N", inv, dM[ok])
         # first order: d(det)/det = trace(M^-1 dM) <= sum_ij |M^-1_ji| |dM_ij|, with dM the
-        # entries' rounding bound plus LU's backward error (n eps |M|, partial pivoting)
-        relerr[ok] = SAFETY * EPS * np.einsum("Nji,Nij->N", np.abs(inv), Eabs[ok] + n * np.abs(Mi))
+        # entries' rounding bound E = sum_q Wa_q |C_q| plus LU's backward error (n eps |M|,
+        # partial pivoting); sum_ij |M^-1_ji| E_ij = sum_q Wa_q <|M^-1|^T, |C_q|> (no E formed)
+        ainvT = np.abs(inv).transpose(0, 2, 1).reshape(-1, n * n)
+        relerr[ok] = SAFETY * EPS * (np.einsum("Nq,Nq->N", ainvT @ aC, Wa[ok])
+                                     + n * np.einsum("Nk,Nk->N", ainvT, np.abs(Mi).reshape(-1, n * n)))
         logabs[ok] = n * shift[ok] + ld[ok]
         phase[ok] = np.angle(sign[ok])
     relerr = np.where(np.isfinite(relerr), relerr, np.inf)
@@ -146,8 +211,8 @@ def evaluate(problem: DelayProblem, s: ArrayLike) -> Values:
     s = np.asarray(s, dtype=complex).ravel()
     if problem.n == 1:
         return _scalar(problem, s)
-    parts = [_matrix_block(problem, s[i:i + MATRIX_BLOCK]) for i in range(0, max(s.size, 1),
-                                                                         MATRIX_BLOCK)]
+    block = max(16, MATRIX_ELEMENTS // problem.n ** 2)
+    parts = [_matrix_block(problem, s[i:i + block]) for i in range(0, max(s.size, 1), block)]
     return Values(*(np.concatenate([getattr(p, k) for p in parts])
                     for k in ("logabs", "phase", "dlog", "relerr")))
 
@@ -301,6 +366,89 @@ class MpFunction:
             return s, float(abs(step))
 
 
+    def refine(self, s0: complex, steps: int = 12) -> tuple:
+        """A simple root of a matrix problem refined beyond double precision (mixed precision).
+
+        Newton's method on the nonlinear eigenproblem M(s) v = 0, c^H v = 1: the residual
+        M(s) v = sum_(i,k) s^k e^(-tau_i s) (C_ik v) is computed in twice double precision
+        (:func:`_dot2`; the m (d + 1) scalar weights at ``dps`` digits, s kept at ``dps``); the bordered Jacobian [[M(s), M'(s) v], [c^H, 0]] and the
+        corrections are double precision (one O(n^3) solve per step instead of an mpmath
+        determinant and inverse).  The iteration converges linearly, at about the rate
+        eps * cond(Jacobian), to the root at about 30 digits; it stops when the correction
+        is below 10^-(dps/2 + 2) relative (far below what a double root keeps).
+
+        Parameters
+        ----------
+        s0 : complex
+            A double-precision root [1/time unit of the delays].
+        steps : int
+            Most refinement steps [-].
+
+        Returns
+        -------
+        root : mpmath.mpc
+            The refined root.
+        step : float
+            |last correction| [1/time unit]; inf when the Jacobian is singular.
+        """
+        p = self.problem
+        n = p.n
+        m, d1 = p.delays.size, p.degree + 1
+        C = p.coefs.transpose(0, 3, 1, 2).reshape(m * d1 * n, n)          # rows of all C_ik
+        Cr = np.concatenate([C.real, -C.imag], axis=1)                 # Re(C v) = [Re C, -Im C].[Re v, Im v]
+        Ci = np.concatenate([C.imag, C.real], axis=1)
+        with mpmath.workdps(self.dps):
+            s = mpmath.mpc(s0)
+            M, dM = (a[0] for a in _matrix_values(p, np.array([complex(s0)]))[:2])
+            try:
+                _, _, vh = np.linalg.svd(M)
+            except np.linalg.LinAlgError:
+                return s, float("inf")
+            v = vh[-1].conj()                     # right singular vector of the smallest sigma
+            c = v.conj() / np.vdot(v, v).real
+            step = float("inf")
+            tol = 10.0 ** (-(self.dps // 2) - 2)        # beyond what a double root keeps
+            taus = [mpmath.mpf(float(t)) for t in p.delays]
+            for it in range(steps):
+                sd = complex(s)
+                if it:
+                    M, dM = (a[0] for a in _matrix_values(p, np.array([sd]))[:2])
+                # the scale e^(-shift) of _matrix_values is common to M and M': ignore it in J
+                scale = mpmath.exp(max(-float(t) * sd.real for t in p.delays))
+                vv = np.concatenate([v.real, v.imag])
+                rh, rl = _dot2(Cr, vv)
+                ih, il = _dot2(Ci, vv)
+                w = [mpmath.exp(-t * s) / scale * s ** k for t in taus for k in range(d1)]
+                wrh = np.array([float(x.real) for x in w])
+                wih = np.array([float(x.imag) for x in w])
+                wrl = np.array([float(x.real - a) for x, a in zip(w, wrh)])
+                wil = np.array([float(x.imag - a) for x, a in zip(w, wih)])
+                yrh, yrl, yih, yil = (a.reshape(m * d1, n).T for a in (rh, rl, ih, il))   # (n, Q)
+                # r = sum_q w_q y_q with w and y in double-double: one more Dot2 per part
+                re_h, re_l = _dot2(np.concatenate([yrh, yih, yrl, yrh, yil, yih], axis=1),
+                                   np.concatenate([wrh, -wih, wrh, wrl, -wih, -wil]))
+                im_h, im_l = _dot2(np.concatenate([yih, yrh, yil, yih, yrl, yrh], axis=1),
+                                   np.concatenate([wrh, wih, wrh, wrl, wih, wil]))
+                r = (re_h + re_l) + 1j * (im_h + im_l)
+                J = np.zeros((n + 1, n + 1), complex)
+                J[:n, :n] = M
+                J[:n, n] = dM @ v
+                J[n, :n] = c
+                rhs = -np.concatenate([r, [c @ v - 1.0]])
+                try:
+                    sol = np.linalg.solve(J, rhs)
+                except np.linalg.LinAlgError:
+                    return s, float("inf")
+                if not np.all(np.isfinite(sol)):
+                    return s, float("inf")
+                v = v + sol[:n]
+                s = s + mpmath.mpc(complex(sol[n]))
+                step = abs(complex(sol[n]))
+                if step <= tol * (1 + abs(sd)):
+                    break
+            return s, step
+
+
 def evaluate_mp(problem: DelayProblem, s: ArrayLike, dps: int,
                 fun: MpFunction | None = None) -> Values:
     """As :func:`evaluate`, in mpmath at ``dps`` digits (a Python loop: for few points).
@@ -364,3 +512,73 @@ def _mp_relerr_direct(problem, z, logabs_f, u):
     # Hadamard-type bound of det's sensitivity: n * prod of row norms
     log_maj = n * shift + np.sum(np.log(np.maximum(np.sqrt(np.sum(ent ** 2, 1)), 1e-300))) + np.log(n)
     return float(SAFETY * np.exp(log_maj - logabs_f) * u)
+
+
+class Evaluator:
+    """f at many points: double precision first, mpmath where the rounding bound says it cannot decide.
+
+    A point whose relative rounding bound exceeds :data:`RESOLVE` is evaluated again in
+    mpmath at each precision of :data:`MP_DPS` in turn until its bound is below
+    RESOLVE.  One evaluator is shared by every contour of a solve, so its mpmath
+    set-up (the coefficients at each precision) is made once.
+
+    Parameters
+    ----------
+    problem : DelayProblem
+        The characteristic function.
+
+    Attributes
+    ----------
+    mp_count : int
+        Points evaluated in mpmath so far [-].
+    """
+
+    def __init__(self, problem: DelayProblem):
+        self.problem = problem
+        self.mp = {}
+        self.mp_count = 0
+
+    def function(self, dps: int) -> MpFunction:
+        """The mpmath evaluator at ``dps`` digits (made once, then reused).
+
+        Parameters
+        ----------
+        dps : int
+            Decimal digits [-].
+
+        Returns
+        -------
+        MpFunction
+        """
+        fun = self.mp.get(dps)
+        if fun is None:
+            fun = self.mp[dps] = MpFunction(self.problem, dps)
+        return fun
+
+    def __call__(self, s: np.ndarray) -> tuple[Values, np.ndarray]:
+        """Values at the points ``s`` and where even mpmath could not decide.
+
+        Parameters
+        ----------
+        s : ndarray complex (N,)
+            Points [1/time unit of the delays].
+
+        Returns
+        -------
+        values : Values
+            As :func:`evaluate`, with mpmath values where double precision could not decide.
+        unresolved : ndarray bool (N,)
+            True where the rounding bound stays above RESOLVE at every precision.
+        """
+        v = evaluate(self.problem, s)
+        bad = ~(v.relerr <= RESOLVE)
+        for dps in MP_DPS:
+            if not np.any(bad):
+                break
+            idx = np.flatnonzero(bad)
+            w = evaluate_mp(self.problem, s[idx], dps, self.function(dps))
+            self.mp_count += idx.size
+            v.logabs[idx], v.phase[idx], v.dlog[idx], v.relerr[idx] = (
+                w.logabs, w.phase, w.dlog, w.relerr)
+            bad[idx] = ~(w.relerr <= RESOLVE)
+        return v, bad

@@ -1,9 +1,17 @@
-"""The result of :func:`stability.delay.delay_roots`: roots, certificates, counts, verdict."""
+"""The result of :func:`stability.delay.delay_roots`: roots, certificates, counts, verdict.
+
+Its names are those of the wear loop's :class:`~stability.rootset.RootSet` for the same
+things (:mod:`stability.status`): per root ``certified`` and ``radius``; for the result
+``complete``, ``failed``, ``status`` (a :class:`~stability.status.Status`) and
+:meth:`DelayRoots.check`.
+"""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
 import numpy as np
+
+from ..status import Status, worst
 
 __all__ = ["DelayRoots"]
 
@@ -26,12 +34,13 @@ class DelayRoots:
     roots : ndarray complex
         Distinct roots found, ordered by decreasing Re s [1/time unit].
     multiplicities : ndarray int
-        > 1 only for roots that coincide at the working precision of the cluster solver [-].
+        Zeros the entry stands for [-]: > 1 only for a ``cluster``.
     certified : ndarray bool
-        The disc |s - root| < radius is proven (argument principle) to hold exactly
-        ``multiplicity`` zeros.
-    radii : ndarray float
-        Those discs' radii [1/time unit] (NaN where not certified).
+        The disc |s - root| < radius is proven (Rouche or the argument principle) to hold
+        exactly ``multiplicity`` zeros.
+    radius : ndarray float
+        Those discs' radii [1/time unit] (NaN where not certified); ``radii`` is the
+        same array.
     sign : ndarray int
         Certified sign of Re s: +1, -1, or 0 where the disc reaches the imaginary axis
         (a root on or within rounding of the axis, or not certified).
@@ -63,6 +72,14 @@ class DelayRoots:
         Wall time [s].
     estimate : dict
         The work estimate made before starting (:func:`~stability.delay.estimate_work`).
+    on_boundary : ndarray bool
+        Per root: it lies on the boundary of the requested rectangle (on an edge or a
+        corner, within its certified disc or rounding): neither inside nor outside.
+    cluster : ndarray bool
+        Per root: the entry is ``multiplicity`` >= 2 zeros that no certificate could tell
+        apart (a k-fold root, or k simple roots closer than the precision can separate),
+        all inside the disc of ``radius`` around ``roots``.  Zeros that can be separated
+        are always reported one by one.
     """
 
     problem: object
@@ -70,7 +87,7 @@ class DelayRoots:
     roots: np.ndarray
     multiplicities: np.ndarray
     certified: np.ndarray
-    radii: np.ndarray
+    radius: np.ndarray
     sign: np.ndarray
     residuals: np.ndarray
     count: int
@@ -84,6 +101,44 @@ class DelayRoots:
     evaluations: int = 0
     seconds: float = 0.0
     estimate: dict = field(default_factory=dict)
+    on_boundary: np.ndarray = None
+    cluster: np.ndarray = None
+
+    def __post_init__(self):
+        nr = np.asarray(self.roots).size
+        if self.on_boundary is None:
+            object.__setattr__(self, "on_boundary", np.zeros(nr, bool))
+        if self.cluster is None:
+            object.__setattr__(self, "cluster", np.asarray(self.multiplicities) > 1)
+
+    # ----- the shared vocabulary (stability.status) -------------------------------------
+    @property
+    def radii(self) -> np.ndarray:
+        """The certified discs' radii [1/time unit]: the same array as ``radius``."""
+        return self.radius
+
+    @property
+    def status(self) -> Status:
+        """What happened, as a :class:`~stability.status.Status` (OK, or what failed).
+
+        The worst of the failures' statuses (a failed count, a count that the roots do
+        not add up to, Newton not converging in a cell), else UNCERTIFIED when a root's
+        disc is not proven, else OK.
+        """
+        if self.failures or not self.complete:
+            found = [f.get("status", Status.INCOMPLETE) for f in self.failures]
+            found = [Status[f] if isinstance(f, str) else f for f in found]
+            if self.count < 0:
+                found.append(Status.COUNT_FAILED)
+            return worst(found) if found and not worst(found).ok else Status.INCOMPLETE
+        if not np.all(self.certified):
+            return Status.UNCERTIFIED
+        return Status.OK
+
+    @property
+    def failed(self) -> bool:
+        """True unless the status is OK (complete, every root certified)."""
+        return not self.status.ok
 
     # ----- derived quantities -----------------------------------------------------------
     @property
@@ -123,8 +178,9 @@ class DelayRoots:
             return None
         i = int(np.argmax(self.roots.real))
         return {"root": complex(self.roots[i]), "multiplicity": int(self.multiplicities[i]),
-                "certified": bool(self.certified[i]), "radius": float(self.radii[i]),
-                "sign": int(self.sign[i])}
+                "certified": bool(self.certified[i]), "radius": float(self.radius[i]),
+                "sign": int(self.sign[i]), "on_boundary": bool(self.on_boundary[i]),
+                "cluster": bool(self.cluster[i])}
 
     def stability(self) -> tuple:
         """Stability verdict with its reason (Hale & Verduyn Lunel 1993, Thm 9.3.6 ff.).
@@ -148,7 +204,7 @@ class DelayRoots:
             return False, f"certified root with Re s > 0 at {z.real:.6g}{z.imag:+.6g}j"
         if not self.complete:
             return None, "the root list is not complete (see failures)"
-        undecided = (self.roots.real > -self.radii_or_inf()) & (self.sign >= 0)
+        undecided = (self.roots.real > -self.radius_or_inf()) & (self.sign >= 0)
         if np.any(undecided):
             return None, "a root on or within rounding of the imaginary axis (sign not decided)"
         if sp.kind == "unknown" or sp.root_bound is None:
@@ -162,7 +218,7 @@ class DelayRoots:
         return True, "no root with Re s >= 0 (count complete, signs certified)" + (
             f"; essential spectrum at Re s <= {sp.essential_sup:.6g}" if sp.kind == "neutral" else "")
 
-    def radii_or_inf(self) -> np.ndarray:
+    def radius_or_inf(self) -> np.ndarray:
         """Certificate radii with inf where not certified.
 
         Returns
@@ -170,7 +226,9 @@ class DelayRoots:
         ndarray float
             [1/time unit of the delays].
         """
-        return np.where(np.isfinite(self.radii), self.radii, np.inf)
+        return np.where(np.isfinite(self.radius), self.radius, np.inf)
+
+    radii_or_inf = radius_or_inf
 
     @property
     def is_stable(self) -> bool | None:
@@ -178,7 +236,7 @@ class DelayRoots:
         return self.stability()[0]
 
     def check(self) -> DelayRoots:
-        """Return self if complete and every root certified; else raise CertificationError.
+        """Return self if the status is OK; else raise the status' error.
 
         Returns
         -------
@@ -188,16 +246,24 @@ class DelayRoots:
         Raises
         ------
         CertificationError
-            Naming the first failed sub-rectangle (or the uncertified roots).
+            The count failed or does not match the roots found (naming the first failed
+            sub-rectangle), or a root is not certified.
+        ConvergenceError
+            Newton's method did not converge in a one-zero cell.
         """
-        from ..errors import CertificationError
-        if not self.complete:
-            f = self.failures[0] if self.failures else {"rectangle": list(self.region), "message": ""}
-            raise CertificationError(f"count {self.count} != roots found {self.found}: "
-                                     f"{f['message']} (rectangle {f['rectangle']})")
-        if not self.certified.all():
+        st = self.status
+        if st.ok:
+            return self
+        if self.failures:
+            f = self.failures[0]
+            detail = (f"count {self.count}, roots found {self.found}: {f['message']} "
+                      f"(rectangle {f['rectangle']})")
+        elif not self.complete:
+            detail = f"count {self.count}, roots found {self.found}"
+        else:
             z = self.roots[~self.certified]
-            raise CertificationError(f"{z.size} roots not certified, e.g. {z[0]:.12g}")
+            detail = f"{z.size} roots not certified, e.g. {z[0]:.12g}"
+        st.raise_for(detail)
         return self
 
     # ----- output -----------------------------------------------------------------------
@@ -233,7 +299,10 @@ class DelayRoots:
             "found": self.found,
             "complete": bool(self.complete),
             "certified": [bool(c) for c in self.certified],
-            "radii": [fnum(r) for r in self.radii],
+            "radius": [fnum(r) for r in self.radius],
+            "radii": [fnum(r) for r in self.radius],
+            "on_boundary": [bool(x) for x in self.on_boundary],
+            "cluster": [bool(x) for x in self.cluster],
             "certificates": [str(c) for c in self.certificates],
             "sign": [int(x) for x in self.sign],
             "on_axis": [bool(x) for x in self.on_axis],
@@ -247,7 +316,11 @@ class DelayRoots:
                           {**self.rightmost, "root": [self.rightmost["root"].real,
                                                       self.rightmost["root"].imag],
                            "radius": fnum(self.rightmost["radius"])}),
-            "failures": self.failures,
+            "status": self.status.name,
+            "status_message": self.status.message,
+            "failures": [{**f, "status": (f["status"].name if isinstance(f.get("status"), Status)
+                                          else f.get("status", Status.INCOMPLETE.name))}
+                         for f in self.failures],
             "notes": self.notes,
             "region": list(self.region),
             "requested_region": list(self.requested_region or self.region),

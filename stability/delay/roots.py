@@ -41,8 +41,9 @@ import mpmath
 import numpy as np
 
 from ..errors import ParameterError, WorkBudgetError
-from .certify import _Evaluator, count_discs, count_rectangles, rouche_scalar
-from .evaluate import EPS, MpFunction, evaluate, residual
+from ..status import Status
+from .certify import MIN_FRACTION, count_discs, count_rectangles, rouche_scalar
+from .evaluate import EPS, Evaluator, MpFunction, evaluate, residual
 from .problem import DelayProblem, check_region
 from .result import DelayRoots
 from .spectrum import Spectrum, analyse
@@ -57,15 +58,21 @@ NEWTON_STEPS = 60
 ROOT_TOL = 1e-12           # relative accuracy a double-precision root must reach, else mpmath
 MP_NEWTON_SIZE = 1e-7     # one-zero cells below this size (relative) where double Newton fails: mpmath
 POLISH_DPS = 40            # digits of the mpmath polish of ill-conditioned simple roots
-COINCIDE = 1e-12           # roots closer than this (relative) at cluster precision are one root
+GROUP_FACTOR = 100         # cluster zeros within this times their precision-limited spread are one
 DISC_FRACTION = 0.4        # disc radius at most this fraction of the distance to the nearest root
 DISC_MAX = 1e-3            # and at most this (relative to 1 + |s|)
 ROUCHE_SHRINK = (1.0, 1e-2, 1e-4)   # disc radii tried (times the chosen radius) for Rouche's test
 DISC_MIN = 1e-15           # radii below this (relative) are not attempted
+MERGE_MAX = 1e-6           # uncertified roots closer than this (relative) to a neighbour may be merged
+MERGE_ROUNDS = 3           # rounds of merging (each joins every uncertified root to its nearest)
+CLUSTER_MIN_RADIUS = 1e-12  # smallest disc (relative) around a merged cluster
 AXIS_ROUNDING = 1e-13      # |Re s| below this (relative to 1 + |s|): on the axis within rounding
 WORK_SECONDS = 60.0        # refuse (WorkBudgetError) estimates above this unless force=True
 POINTS_PER_ROOT = 500      # evaluations per root (subdivision, Newton, disc) in the estimate
 EDGE_MOVES = (1e-7, 1e-5, 1e-3)   # outward moves (relative to the region size) of an edge through a zero
+EDGE_TOUCH = 4 * MIN_FRACTION     # a failed contour point this close (relative to the half diagonal)
+                                  # to an edge puts the zero on that edge too (a corner: both move)
+BOUNDARY_ROUNDING = 8 * EPS       # a root this close (relative to 1 + |s|) to an edge is on it
 MAX_QUAD = 1024            # trapezoidal nodes of the cluster solver at most
 
 
@@ -190,22 +197,40 @@ def delay_roots(problem: DelayProblem, region: Sequence[float], *,
     region = solver.region              # edges moved outward where one passed through a zero
     roots, mult = solver.roots_array()
     cert = _certify(problem, region, roots, mult, solver.ev)
+    roots, mult = cert["roots"], cert["mult"]
     inside = _inside(roots, region)
     found = int(mult[inside].sum()) if roots.size else 0
     failures = list(solver.failures)
     complete = solver.count >= 0 and found == solver.count and not failures
     if solver.count >= 0 and found != solver.count and not failures:
         failures.append({"rectangle": list(region), "count": solver.count, "found": found,
-                         "message": "the roots found do not add up to the count"})
+                         "message": "the roots found do not add up to the count",
+                         "status": Status.INCOMPLETE})
     res = residual(problem, roots) if roots.size else np.zeros(0)
     return DelayRoots(
         problem=problem, region=region, roots=roots, multiplicities=mult,
-        certified=cert["certified"], radii=cert["radius"], sign=cert["sign"],
+        certified=cert["certified"], radius=cert["radius"], sign=cert["sign"],
         certificates=cert["certificate"],
         residuals=res, count=solver.count, complete=bool(complete), failures=failures,
-        method=solver.method(), spectrum=spec, notes=solver.notes, requested_region=requested,
-        evaluations=solver.ev_points(),
-        seconds=time.perf_counter() - t0, estimate=est)
+        method=solver.method(), spectrum=spec, notes=solver.notes + cert["notes"],
+        requested_region=requested, evaluations=solver.ev_points(),
+        seconds=time.perf_counter() - t0, estimate=est,
+        on_boundary=_on_boundary(roots, cert["radius"], requested), cluster=mult > 1)
+
+
+def _on_boundary(z, radius, region):
+    """Roots whose certified disc (or rounding, where not certified) meets the rectangle's boundary."""
+    if not z.size:
+        return np.zeros(0, bool)
+    x0, x1, y0, y1 = region
+    # distance to the boundary: to the nearest edge inside, to the rectangle outside
+    inside = (z.real >= x0) & (z.real <= x1) & (z.imag >= y0) & (z.imag <= y1)
+    d_in = np.min(np.abs(np.c_[z.real - x0, x1 - z.real, z.imag - y0, y1 - z.imag]), axis=1)
+    dx = np.maximum.reduce([x0 - z.real, z.real - x1, np.zeros(z.size)])
+    dy = np.maximum.reduce([y0 - z.imag, z.imag - y1, np.zeros(z.size)])
+    d = np.where(inside, d_in, np.hypot(dx, dy))
+    tol = np.maximum(np.where(np.isfinite(radius), radius, 0.0), BOUNDARY_ROUNDING * (1 + np.abs(z)))
+    return d <= tol
 
 
 def _check_not_identically_zero(problem, region):
@@ -233,7 +258,7 @@ class _Solver:
     def __init__(self, problem, region):
         self.p = problem
         self.region = region
-        self.ev = _Evaluator(problem)
+        self.ev = Evaluator(problem)
         self.points = 0
         self.failures = []
         self.found = []            # (root, multiplicity)
@@ -284,25 +309,36 @@ class _Solver:
                     region[e] = -EDGE_MOVES[0] * size if e == 2 else EDGE_MOVES[0] * size
                     self.notes.append(f"the edge Im s = 0 holds the real roots (real coefficients); "
                                       f"it was moved outward by {EDGE_MOVES[0] * size:.3g}")
-        for attempt in range(len(EDGE_MOVES) + 1):
+        moves = [0, 0, 0, 0]              # outward moves of each edge so far
+        names = ("Re s = re_min", "Re s = re_max", "Im s = im_min", "Im s = im_max")
+        for _attempt in range(4 * len(EDGE_MOVES) + 1):
             top = self._count(np.array([region]))
-            if top.ok[0] or attempt == len(EDGE_MOVES) or not np.isfinite(top.where[0]):
+            if top.ok[0] or not np.isfinite(top.where[0]):
                 break
-            # a zero on (or within rounding of) an edge: move that edge outward, say so
+            # a zero on (or within rounding of) an edge or a corner: move the edge(s) it
+            # lies on outward (both at a corner), say so; the root is then found inside
+            # and reported ``on_boundary`` of the requested rectangle
             w = top.where[0]
-            dist = [abs(w.real - region[0]), abs(w.real - region[1]),
-                    abs(w.imag - region[2]), abs(w.imag - region[3])]
-            e = int(np.argmin(dist))
-            delta = EDGE_MOVES[attempt] * size
-            region[e] += -delta if e in (0, 2) else delta
-            self.notes.append(f"a zero lies on or within rounding of the region's edge near "
-                              f"s = {w.real:.10g}{w.imag:+.10g}j; that edge was moved outward "
-                              f"by {delta:.3g}")
+            dist = np.abs([w.real - region[0], w.real - region[1], w.imag - region[2],
+                           w.imag - region[3]])
+            half_diag = 0.5 * math.hypot(region[1] - region[0], region[3] - region[2])
+            touch = max(dist.min(), EDGE_TOUCH * half_diag)
+            edges = [e for e in range(4) if dist[e] <= touch and moves[e] < len(EDGE_MOVES)]
+            if not edges:
+                break
+            for e in edges:
+                delta = EDGE_MOVES[moves[e]] * size
+                region[e] += -delta if e in (0, 2) else delta
+                moves[e] += 1
+                self.notes.append(f"a zero lies on or within rounding of the region's "
+                                  f"{'corner' if len(edges) > 1 else 'edge'} near s = "
+                                  f"{w.real:.10g}{w.imag:+.10g}j; the edge {names[e]} was moved "
+                                  f"outward by {delta:.3g}")
         self.region = tuple(region)
         if not top.ok[0]:
             self.failures.append({"rectangle": list(self.region), "count": None, "found": None,
                                   "message": "count on the region's boundary failed: "
-                                             + top.message[0]})
+                                             + top.message[0], "status": Status.COUNT_FAILED})
             return
         self.count = int(top.count[0])
         cells = np.array([self.region], float)
@@ -329,7 +365,8 @@ class _Solver:
                                            + 0.5j * (retry[:, 2] + retry[:, 3])))
                 for r in retry[tiny]:
                     self.failures.append({"rectangle": r.tolist(), "count": 1, "found": 0,
-                                          "message": "Newton's method did not converge in this cell"})
+                                          "message": "Newton's method did not converge in this cell",
+                                          "status": Status.NOT_CONVERGED})
                 if np.any(~tiny):
                     r2 = retry[~tiny]
                     new.append((_halves(r2, CUT[0]), np.ones(r2.shape[0], int), r2))
@@ -341,7 +378,8 @@ class _Solver:
                         new.append((_halves(cells[i:i + 1], CUT[0]), counts[i:i + 1], cells[i:i + 1]))
                     else:
                         self.failures.append({"rectangle": cells[i].tolist(), "count": int(counts[i]),
-                                              "found": 0, "message": "cluster solver failed"})
+                                              "found": 0, "message": "cluster solver failed",
+                                              "status": Status.NOT_CONVERGED})
             if np.any(split2):
                 new.append((_halves(cells[split2], CUT[0]), counts[split2], cells[split2]))
             cells, counts, moments, centres, scales = self._count_children(new)
@@ -372,7 +410,8 @@ class _Solver:
                     msg = next((m for m in c.message[2 * b:2 * b + 2] if m), "")
                     self.failures.append({"rectangle": parents[b].tolist(), "count": int(pc[b]),
                                           "found": None, "message": "no cut of this rectangle could be "
-                                          "counted: " + (msg or "halves do not add up")})
+                                          "counted: " + (msg or "halves do not add up"),
+                                          "status": Status.COUNT_FAILED})
         if not out:
             return (np.zeros((0, 4)), np.zeros(0, int), np.zeros((0, 8), complex), np.zeros(0, complex),
                     np.zeros(0))
@@ -435,8 +474,18 @@ class _Solver:
         return ok
 
     def _polish(self, z, m, dps=POLISH_DPS):
+        """The root near ``z`` at ``dps`` digits (None when that fails), rounded to complex.
+
+        Simple roots of a matrix problem by mixed-precision refinement
+        (:meth:`MpFunction.refine`: residuals at ``dps`` digits, O(n^3) double solves),
+        the others by Newton's method in mpmath.
+        """
         self.used_mp_polish += 1
-        fun = MpFunction(self.p, dps)
+        fun = self.ev.function(dps)
+        if self.p.n > 1 and m == 1:
+            r, step = fun.refine(z)
+            if step <= 10.0 ** (-dps // 2) * (1 + abs(complex(r))):
+                return complex(r)
         r, step = fun.newton(z, m)
         if not (step <= 10.0 ** (-dps // 2) * (1 + abs(complex(r)))):
             return None
@@ -495,29 +544,35 @@ class _Solver:
                 u = mpmath.polyroots(coeffs, maxsteps=400, extraprec=4 * dps)
             except mpmath.libmp.libhyper.NoConvergence:
                 return False
-            z = [cm + Rm * ui for ui in u]
-            # group coinciding roots
+            # group only the roots that coincide at this precision: the power sums carry
+            # about dps - 12 digits, which spread a k-fold zero over ~10^(-(dps - 12)/k) in u
+            # (a cluster of simple zeros that far apart is left to the certificate,
+            # which merges the zeros it cannot separate, saying so)
+            tol_u = GROUP_FACTOR * mpmath.mpf(10) ** (-mpmath.mpf(dps - 12) / kc)
             groups = []
-            for zi in z:
+            for ui in u:
                 for g in groups:
-                    if abs(zi - g[0]) <= COINCIDE * (1 + abs(g[0])) * 1e2:
-                        g.append(zi)
+                    if abs(ui - g[0]) <= tol_u:
+                        g.append(ui)
                         break
                 else:
-                    groups.append([zi])
+                    groups.append([ui])
             out = []
             for g in groups:
                 m = len(g)
-                z0 = mpmath.fsum(g) / m
-                r, step = fun.newton(z0, m, steps=40)
+                z0 = cm + Rm * mpmath.fsum(g) / m
+                if m == 1 and self.p.n > 1:          # simple root of a matrix: mixed precision
+                    r, step = fun.refine(complex(z0))
+                else:
+                    r, step = fun.newton(z0, m, steps=40)
                 if not (step <= 10.0 ** (-dps // 2) * (1 + abs(complex(r)))):
                     r = z0
                 out.append((r, m))
-            # merge again after polishing
+            # merge again after polishing: only iterates that reached the same zero
             final = []
             for r, m in out:
                 for f in final:
-                    if abs(r - f[0]) <= COINCIDE * (1 + abs(f[0])):
+                    if abs(r - f[0]) <= tol_u * Rm:
                         f[1] += m
                         break
                 else:
@@ -567,10 +622,94 @@ def _halves(cells, frac):
 
 
 def _certify(problem, region, roots, mult, ev):
-    """Per-root discs proven (argument principle) to hold exactly the multiplicity."""
+    """Per-root discs proven to hold exactly the multiplicity; unseparable zeros merged.
+
+    Each root first gets its own disc (Rouche for simple roots of a scalar problem, else
+    the argument principle).  Roots left uncertified with a neighbour closer than
+    MERGE_MAX (relative) are merged, a few at a time, into one disc around their mean
+    that must hold exactly their total multiplicity: a *cluster* (reported with that
+    multiplicity and radius, and a note): zeros are merged only where no certificate
+    could separate them.
+    """
+    roots = np.asarray(roots, complex)
+    mult = np.asarray(mult, int)
+    notes = []
+    cert = _discs(problem, region, roots, mult, ev)
+    for _round in range(MERGE_ROUNDS):
+        bad = np.flatnonzero(~cert["certified"])
+        if not bad.size or roots.size < 2:
+            break
+        scale = 1 + np.abs(roots)
+        parent = np.arange(roots.size)
+
+        def find(i):
+            """Union-find root of ``i``."""
+            while parent[i] != i:
+                parent[i] = parent[parent[i]]
+                i = parent[i]
+            return i
+        for i in bad:
+            d = np.abs(roots - roots[i])
+            d[i] = np.inf
+            j = int(np.argmin(d))
+            if d[j] <= MERGE_MAX * scale[i]:
+                parent[find(i)] = find(j)
+        comps = {}
+        for i in range(roots.size):
+            comps.setdefault(find(i), []).append(i)
+        groups = [np.array(g) for g in comps.values() if len(g) > 1]
+        if not groups:
+            break
+        centres, radii, keep = [], [], []
+        for g in groups:
+            w = mult[g]
+            c = complex(np.sum(w * roots[g]) / w.sum())
+            spread = float(np.max(np.abs(roots[g] - c)))
+            others = np.setdiff1d(np.arange(roots.size), g)
+            near = float(np.min(np.abs(roots[others] - c))) if others.size else np.inf
+            edge = min(c.real - region[0], region[1] - c.real, c.imag - region[2], region[3] - c.imag)
+            rho = min(max(4 * spread, CLUSTER_MIN_RADIUS * (1 + abs(c))), DISC_FRACTION * near,
+                      0.5 * edge)
+            if rho > 1.5 * spread and rho > 0:
+                centres.append(c)
+                radii.append(rho)
+                keep.append(g)
+        if not keep:
+            break
+        cc = count_discs(problem, centres, radii, evaluator=ev)
+        merged = [(g, c, r) for g, c, r, ok, k in zip(keep, centres, radii, cc.ok, cc.count)
+                  if ok and k == mult[g].sum()]
+        if not merged:
+            break
+        drop = np.concatenate([g for g, _, _ in merged])
+        rest = np.setdiff1d(np.arange(roots.size), drop)
+        for g, c, r in merged:
+            notes.append(f"{int(mult[g].sum())} zeros within {r:.3g} of s = {c.real:.12g}"
+                         f"{c.imag:+.12g}j could not be separated by a certificate: reported as one "
+                         f"cluster of multiplicity {int(mult[g].sum())}")
+        roots = np.concatenate([roots[rest], [c for _, c, _ in merged]])
+        mult = np.concatenate([mult[rest], [int(mult[g].sum()) for g, _, _ in merged]])
+        add = {"certified": np.ones(len(merged), bool), "radius": np.array([r for _, _, r in merged]),
+               "certificate": np.array(["argument principle (cluster)"] * len(merged), dtype=object)}
+        cert = {k: np.concatenate([cert[k][rest], add[k]]) for k in add}
+    order = np.lexsort((roots.imag, -roots.real))
+    roots, mult = roots[order], mult[order]
+    cert = {k: v[order] for k, v in cert.items()}
+    scale = 1 + np.abs(roots)
+    on_axis = np.abs(roots.real) <= AXIS_ROUNDING * scale
+    rad = np.where(cert["certified"], cert["radius"], np.inf)
+    sign = np.sign(roots.real).astype(int)
+    sign = np.where(on_axis | ~cert["certified"] | (np.abs(roots.real) <= rad), 0, sign)
+    return {"roots": roots, "mult": mult, "certified": cert["certified"],
+            "radius": np.where(cert["certified"], cert["radius"], np.nan),
+            "certificate": cert["certificate"], "sign": sign, "notes": notes}
+
+
+def _discs(problem, region, roots, mult, ev):
+    """One disc per root, proven (Rouche or the argument principle) to hold its multiplicity."""
     nr = roots.size
-    out = {"certified": np.zeros(nr, bool), "radius": np.full(nr, np.nan), "sign": np.zeros(nr, int),
-           "certificate": np.zeros(0, dtype=object)}
+    out = {"certified": np.zeros(nr, bool), "radius": np.full(nr, np.nan),
+           "certificate": np.array([""] * nr, dtype=object)}
     if nr == 0:
         return out
     scale = 1 + np.abs(roots)
@@ -615,8 +754,5 @@ def _certify(problem, region, roots, mult, ev):
         idx = idx[rho[idx] > DISC_MIN * scale[idx]]
     out["certified"] = cert
     out["certificate"] = how
-    out["radius"] = np.where(cert, rho, np.nan)
-    sign = np.sign(roots.real).astype(int)
-    sign = np.where(on_axis | ~cert | (np.abs(roots.real) <= np.where(cert, rho, np.inf)), 0, sign)
-    out["sign"] = sign
+    out["radius"] = rho
     return out
