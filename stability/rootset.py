@@ -5,6 +5,11 @@ of speeds (and parameter values): the wear chain s_k, k = 0..kmax, the mechanica
 roots, the proof of each root's sign, and the root counts of MODEL.md section 0.
 It says whether every row converged, with residuals and the method used, in the
 manner of scipy's ``RootResults``.
+
+Its names are those of the general engine's :class:`~stability.delay.DelayRoots` for the
+same things (:mod:`stability.status`): per root ``roots``, ``certified`` and ``radius``
+(chain then mechanical roots); per row ``complete``, ``failed`` and ``status`` (a
+:class:`~stability.status.Status`); and :meth:`RootSet.check`.
 """
 from __future__ import annotations
 
@@ -14,6 +19,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .characteristic import TWO_PI
+from .status import Status, worst
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -130,6 +136,81 @@ class RootSet:
     row_count_method: np.ndarray = _batch()
     count_method: str = "strips"
     notes: dict = field(default_factory=dict)
+
+    # ------------------------------------------------------------ shared vocabulary
+    @property
+    def roots(self) -> np.ndarray:
+        """Listed roots per row: the chain, then the mechanical roots, shape + (kmax + 1 + m,) [1/rad].
+
+        NaN where a mechanical slot is empty.
+        """
+        return np.concatenate([self.chain, self.mechanical], axis=-1)
+
+    @property
+    def certified(self) -> np.ndarray:
+        """Per listed root (as :attr:`roots`): its sign of Re s is proven (False for an empty slot)."""
+        return np.concatenate([self.chain_certified, self.mechanical_certified], axis=-1)
+
+    @property
+    def radius(self) -> np.ndarray:
+        """Per listed root (as :attr:`roots`): radius of its proven disc [1/rad].
+
+        NaN where not certified, and for mechanical roots (whose proof keeps no radius);
+        0 for the exact neutral roots.
+        """
+        chain = np.where(self.chain_certified, self.chain_radius, np.nan)
+        return np.concatenate([chain, np.full(self.mechanical.shape, np.nan)], axis=-1)
+
+    @property
+    def complete(self) -> np.ndarray:
+        """Per row: the proven count of the region equals the roots found (False where not proven)."""
+        rc = np.asarray(self.region_count)
+        return (rc >= 0) & (rc == np.asarray(self.roots_found))
+
+    @property
+    def status(self) -> np.ndarray:
+        """Per row, a :class:`~stability.status.Status` (object array of the batch shape).
+
+        Derived from the row's fields: OK unless ``failed``; else NOT_CONVERGED (a chain
+        root is not finite), COUNT_FAILED (the count was attempted but not proven),
+        INCOMPLETE (count and roots found disagree), UNCERTIFIED (a listed root's sign is
+        not proven) or FAILED (another check; ``messages`` says which), in that order.
+        """
+        failed = np.asarray(self.failed, bool)
+        fin = np.isfinite(self.mechanical)
+        unc = (~self.chain_certified).any(-1) | (~self.mechanical_certified & fin).any(-1)
+        rc, rf = np.asarray(self.region_count), np.asarray(self.roots_found)
+        checked = np.asarray(self.row_count_method) != "none"
+        nonconv = ~np.isfinite(self.chain).all(-1)
+        out = np.full(self.shape, Status.OK, dtype=object)
+        for cond, st in ((failed, Status.FAILED), (failed & unc, Status.UNCERTIFIED),
+                         (failed & (rc >= 0) & (rc != rf), Status.INCOMPLETE),
+                         (failed & (rc < 0) & checked, Status.COUNT_FAILED),
+                         (failed & nonconv, Status.NOT_CONVERGED)):
+            out = np.where(cond, np.full(self.shape, st, dtype=object), out)
+        return out
+
+    def check(self) -> RootSet:
+        """Return self if every row's status is OK; else raise the worst row's error.
+
+        Returns
+        -------
+        RootSet
+            ``self``.
+
+        Raises
+        ------
+        ConvergenceError, CertificationError, NumericalError
+            For the worst row (see :mod:`stability.status`), naming its speed and why.
+        """
+        st = np.asarray(self.status)
+        bad = worst(st.ravel().tolist())
+        if bad.ok:
+            return self
+        idx = next(i for i in np.ndindex(st.shape) if st[i] is bad)
+        why = "; ".join(self.messages.get(tuple(int(x) for x in idx), []))
+        bad.raise_for(f"speed {float(self.speeds[idx]):.6g} km/h" + (f": {why}" if why else ""))
+        return self
 
     # ------------------------------------------------------------ derived
     @property

@@ -24,7 +24,6 @@ seed Newton's method in the root finder.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -437,7 +436,6 @@ def rouche_scalar(problem: DelayProblem, s0: ArrayLike, rho: ArrayLike) -> np.nd
     tau = problem.delays[None, :]
     d = c.shape[-1] - 1
     t = _taylor(c, s0)                                        # (N, m, d+1)
-    fact = np.array([math.factorial(k) for k in range(d + 1)], float)
     p0, p1 = t[:, :, 0], (t[:, :, 1] if d >= 1 else np.zeros_like(t[:, :, 0]))
     ex = -tau * s0[:, None]
     shift = ex.real.max(axis=1, keepdims=True)
@@ -471,7 +469,10 @@ def rouche_scalar(problem: DelayProblem, s0: ArrayLike, rho: ArrayLike) -> np.nd
         if order > d:
             return np.zeros(at.shape[:2])
         j = np.arange(d + 1 - order)
-        w = fact[order + j] / fact[j] * r[..., None] ** j         # (N, 1, d+1-order)
+        ratio = np.ones(j.size)                                   # (order + j)! / j!, no factorial:
+        for i in range(1, order + 1):                             # 200! overflows a double
+            ratio = ratio * (j + i)
+        w = ratio * r[..., None] ** j                             # (N, 1, d+1-order)
         return np.sum(at[:, :, order:] * w, axis=2) * (1 + TAYLOR_BOUND_MARGIN)
     Emax = np.exp(-tau * (s0.real[:, None] - r) - shift)
     M2 = np.sum(Emax * (bound(2) + 2 * tau * bound(1) + tau ** 2 * bound(0)), axis=1)

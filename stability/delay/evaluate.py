@@ -16,9 +16,9 @@ nothing overflows for any Re s.
 
 Every value comes with ``relerr``, an a-priori bound of its relative rounding error
 (safety factor SAFETY): for a scalar, eps * sum_i (deg + 2 + tau_i |s|) |p_i|(|s|) |e^(-tau_i s)|
-over |f|; for a matrix, the entrywise bound E (with the m (d + 1)-term sum) propagated through the determinant to
-first order, |d det / det| = |trace(M^-1 dM)| <= sum_ij |M^-1_ji| (E_ij + n eps |M_ij|)
-(the second term is LU's backward error with partial pivoting).  Where relerr is not small, double
+over |f|; for a matrix, the entrywise bound E (with the m (d + 1)-term sum) propagated
+through the determinant to first order,
+|d det / det| = |trace(M^-1 dM)| <= sum_ij |M^-1_ji| (E_ij + n eps |M_ij|) (the second term is LU's backward error with partial pivoting).  Where relerr is not small, double
 precision cannot decide and :func:`evaluate_mp` (mpmath) is used instead.
 """
 from __future__ import annotations
@@ -371,11 +371,12 @@ class MpFunction:
 
         Newton's method on the nonlinear eigenproblem M(s) v = 0, c^H v = 1: the residual
         M(s) v = sum_(i,k) s^k e^(-tau_i s) (C_ik v) is computed in twice double precision
-        (:func:`_dot2`; the m (d + 1) scalar weights at ``dps`` digits, s kept at ``dps``); the bordered Jacobian [[M(s), M'(s) v], [c^H, 0]] and the
-        corrections are double precision (one O(n^3) solve per step instead of an mpmath
-        determinant and inverse).  The iteration converges linearly, at about the rate
-        eps * cond(Jacobian), to the root at about 30 digits; it stops when the correction
-        is below 10^-(dps/2 + 2) relative (far below what a double root keeps).
+        (:func:`_dot2`; the m (d + 1) scalar weights at ``dps`` digits, s kept at ``dps``);
+        the bordered Jacobian [[M(s), M'(s) v], [c^H, 0]] and the corrections are double
+        precision (one O(n^3) solve per step instead of an mpmath determinant and inverse).
+        The iteration converges linearly, at about the rate eps * cond(Jacobian), to
+        the root at about 30 digits; it stops when the correction is below
+        10^-(dps/2 + 2) relative (far below what a double root keeps).
 
         Parameters
         ----------

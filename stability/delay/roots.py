@@ -643,7 +643,17 @@ def _certify(problem, region, roots, mult, ev):
         parent = np.arange(roots.size)
 
         def find(i):
-            """Union-find root of ``i``."""
+            """Union-find representative of root ``i``.
+
+            Parameters
+            ----------
+            i : int
+                Index of a root.
+
+            Returns
+            -------
+            int
+            """
             while parent[i] != i:
                 parent[i] = parent[parent[i]]
                 i = parent[i]
@@ -705,6 +715,16 @@ def _certify(problem, region, roots, mult, ev):
             "certificate": cert["certificate"], "sign": sign, "notes": notes}
 
 
+def _nearest(z):
+    """Distance from each point to its nearest other point (inf for a single point)."""
+    near = np.full(z.size, np.inf)
+    for i in range(0, z.size, 512):             # blocks: memory 512 x size
+        d = np.abs(z[i:i + 512, None] - z[None, :])
+        d[np.arange(d.shape[0]), i + np.arange(d.shape[0])] = np.inf
+        near[i:i + 512] = d.min(axis=1)
+    return near
+
+
 def _discs(problem, region, roots, mult, ev):
     """One disc per root, proven (Rouche or the argument principle) to hold its multiplicity."""
     nr = roots.size
@@ -713,13 +733,7 @@ def _discs(problem, region, roots, mult, ev):
     if nr == 0:
         return out
     scale = 1 + np.abs(roots)
-    if nr > 1:
-        from scipy.spatial import cKDTree
-        tree = cKDTree(np.c_[roots.real, roots.imag])
-        d, _ = tree.query(np.c_[roots.real, roots.imag], k=2)
-        near = d[:, 1]
-    else:
-        near = np.full(1, np.inf)
+    near = _nearest(roots)
     edge = np.min(np.abs(np.c_[roots.real - region[0], region[1] - roots.real,
                                roots.imag - region[2], region[3] - roots.imag]), axis=1)
     rho = np.minimum.reduce([DISC_FRACTION * near, 0.5 * edge, DISC_MAX * scale])

@@ -43,6 +43,7 @@ from .problem import DelayProblem
 __all__ = ["Spectrum", "analyse", "expand"]
 
 MAX_FFT_POINTS = 300_000    # grid points of the matrix expansion (beyond: not expanded)
+MAX_FFT_WORK = 3e8          # ... and grid points x n^3 (the determinants' cost; n = 10 keeps 300 000)
 REL_ZERO = 1e-10            # a coefficient below this (relative to the largest term) is zero
 COMMENSURATE_DEN = 64       # exponent ratios are tried as fractions with this denominator
 COMMENSURATE_TOL = 1e-12    # ... and accepted within this
@@ -132,7 +133,7 @@ def expand(problem: DelayProblem) -> tuple[np.ndarray, np.ndarray, bool] | None:
     k = pos.size
     Ds = problem.degree_bound()
     npts = (Ds + 1) * (n + 1) ** k
-    if npts > MAX_FFT_POINTS:
+    if npts > MAX_FFT_POINTS or npts * n ** 3 > MAX_FFT_WORK:
         return None
     R = _radius(problem)
     ws = R * np.exp(2j * np.pi * np.arange(Ds + 1) / (Ds + 1))
@@ -202,6 +203,8 @@ def analyse(problem: DelayProblem) -> Spectrum:
         ``kind`` "retarded", "neutral", "advanced" or "unknown" (a matrix too large to
         expand that is not state-space); asymptotes and bounds in [1/time unit].
     """
+    if problem.source == "state-space" and problem.n > 1:
+        return _state_space(problem)
     ex = expand(problem)
     if ex is None:
         span = problem.n * float(problem.delays.max() - problem.delays.min())
@@ -242,6 +245,22 @@ def analyse(problem: DelayProblem) -> Spectrum:
                               and mD is not None and mD > 0):
         bound = _root_bound(C, nzdeg, d, mD, exact)
     return Spectrum(kind, d, span, diff, asym, intervals, sup, commensurate, bound, exact)
+
+
+def _state_space(problem) -> Spectrum:
+    """det(s I - A0 - sum_i A_i e^(-tau_i s)): retarded by construction, no expansion needed.
+
+    Every root s is an eigenvalue of A0 + sum_i A_i e^(-tau_i s), and |e^(-tau_i s)| <= 1
+    for Re s >= 0, so a root with Re s >= 0 has |s| <= ||A0||_2 + sum_i ||A_i||_2 (any
+    induced norm bounds the spectral radius): the root bound, with a relative margin of
+    1e-9 for the norms' rounding.
+    """
+    n = problem.n
+    c = problem.coefs
+    span = n * float(problem.delays.max() - problem.delays.min())
+    bound = sum(float(np.linalg.norm(c[i, :, :, 0], 2)) for i in range(c.shape[0]))
+    return Spectrum("retarded", n, span, [(0.0, 1.0 + 0j)], root_bound=bound * (1 + 1e-9),
+                    exact=False)
 
 
 def _commensurate_base(e):
