@@ -18,7 +18,8 @@ Every value comes with ``relerr``, an a-priori bound of its relative rounding er
 (safety factor SAFETY): for a scalar, eps * sum_i (deg + 2 + tau_i |s|) |p_i|(|s|) |e^(-tau_i s)|
 over |f|; for a matrix, the entrywise bound E (with the m (d + 1)-term sum) propagated
 through the determinant to first order,
-|d det / det| = |trace(M^-1 dM)| <= sum_ij |M^-1_ji| (E_ij + n eps |M_ij|) (the second term is LU's backward error with partial pivoting).  Where relerr is not small, double
+|d det / det| = |trace(M^-1 dM)| <= sum_ij |M^-1_ji| (E_ij + n eps |M_ij|) (the second
+term is LU's backward error with partial pivoting).  Where relerr is not small, double
 precision cannot decide and :func:`evaluate_mp` (mpmath) is used instead.
 """
 from __future__ import annotations
