@@ -8,6 +8,7 @@ spurious QPmR root is told apart from one we missed).
 
 Matrix problems are given to QPmR as the expanded quasi-polynomial (stability.delay.spectrum
 .expand, exact for these small cases).  Run:  python benchmarks/bench_delay.py  (~2 min).
+``--only SUBSTR`` runs the problems whose name contains SUBSTR (e.g. ``--only 32x32``).
 """
 from __future__ import annotations
 
@@ -97,6 +98,12 @@ def problems():
     As = [rng.normal(scale=0.3, size=(10, 10)) for _ in range(3)]
     out.append(("10x10 state space, 3 delays", DelayProblem.from_state_space(A0, As, [1.0, 2.3, 3.7]),
                 None, (-3, 1, 0, 30), "QPmR takes scalar quasi-polynomials only"))
+    # issue 18: a 32 x 32 system with three delays (minutes before batched LU and
+    # mixed-precision refinement; seconds now)
+    A0 = -1.5 * np.eye(32) + rng.normal(scale=0.3, size=(32, 32))
+    As = [rng.normal(scale=0.3, size=(32, 32)) for _ in range(3)]
+    out.append(("32x32 state space, 3 delays", DelayProblem.from_state_space(A0, As, [1.0, 2.3, 3.7]),
+                None, (-3, 1, -2, 2), "QPmR takes scalar quasi-polynomials only"))
     return out
 
 
@@ -128,7 +135,11 @@ def _is_root(problem, z):
         return abs(complex(r) - z) < REL * (1 + abs(z)) and step < 1e-20 * (1 + abs(z))
 
 
-def main():
+def main(argv=None):
+    import argparse
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--only", help="run only the problems whose name contains this")
+    args = ap.parse_args(argv)
     logging.getLogger("qpmr").setLevel(logging.ERROR)
     head = (f"{'problem':42s} {'kind':8s} {'found':>6s} {'count':>6s} {'compl':>5s} {'cert':>9s} "
             f"{'t [s]':>7s} | {'QPmR':>5s} {'t [s]':>7s} {'match':>5s} {'Q only':>6s} "
@@ -137,6 +148,8 @@ def main():
     print("-" * len(head))
     tot_ours = tot_q = 0.0
     for name, prob, cd, region, _note in problems():
+        if args.only and args.only not in name:
+            continue
         t = time.perf_counter()
         r = delay_roots(prob, region, force=True)
         dt = time.perf_counter() - t

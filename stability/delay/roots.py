@@ -4,7 +4,10 @@ The solver (:func:`delay_roots`) never returns a silent partial list:
 
 1. **Count.**  N = zeros in the rectangle, by the argument principle on its boundary
    (:mod:`stability.delay.certify`; adaptive phase steps, mpmath where double
-   precision cannot decide).
+   precision cannot decide).  A zero on an edge or a corner makes that count fail at
+   the zero: the edge (both edges at a corner) is moved outward by EDGE_MOVES of the
+   region's size and counted again; such roots are found inside and reported
+   ``on_boundary`` of the requested rectangle (a note names each moved edge).
 2. **Subdivide.**  A cell holding two or more zeros is cut in two across its longer
    side (off-centre, so the cut does not fall on a symmetry line such as Im s = 0);
    both halves are counted and must add up to the parent, else the cut passed
@@ -12,24 +15,33 @@ The solver (:func:`delay_roots`) never returns a silent partial list:
 3. **Newton.**  A cell holding one zero starts Newton's method (s <- s - f/f', f'/f from
    :mod:`stability.delay.evaluate`) at the zero's position estimated from the
    boundary samples (the first power sum); the iterate must stay in the cell, else the
-   cell is cut in two (and counted) again.  Where the double-precision root is limited by rounding (error
-   bound relerr/|f'/f| above ROOT_TOL), it is polished in mpmath.
+   cell is cut in two (and counted) again.  Where the double-precision root is limited
+   by rounding (error bound relerr/|f'/f| above ROOT_TOL), it is polished: in mpmath
+   for a scalar, by mixed-precision refinement for a matrix
+   (:meth:`~stability.delay.evaluate.MpFunction.refine`).
 4. **Clusters.**  A cell smaller than CLUSTER_SIZE that still holds k >= 2 zeros is
    solved in mpmath at 16k + 40 digits: power sums of the zeros from the trapezoidal
    rule of f'/f on a circle around the cell (doubling the nodes until they agree),
    Newton's identities, the roots of the resulting degree-k polynomial, and Newton
-   (with the group's multiplicity) on each.  Roots closer than COINCIDE (relative)
-   at that precision are one root of that multiplicity; all others are reported one
-   by one, however close (a cluster of six simple roots is six roots).
+   (with the group's multiplicity) on each.  Only roots that coincide at that
+   precision (within GROUP_FACTOR times the spread 10^(-(dps - 12)/k) that the power
+   sums' digits allow a k-fold zero) are one root of that multiplicity; all others
+   are reported one by one, however close (a cluster of six simple roots is six roots;
+   two simple roots 1e-11 apart are two roots).
 5. **Certify.**  Every root gets a disc, disjoint from the others' (radius below
    DISC_FRACTION of the distance to the nearest root), inside the region, and, when
    the root is near the imaginary axis, clear of it (radius < |Re s|/2).  For a simple
    root of a scalar problem Rouche's theorem proves one zero in the disc (linear Taylor
    part against a bound of |f''| and the rounding bounds:
    :func:`stability.delay.certify.rouche_scalar`); otherwise, or where that test is not
-   conclusive, the argument principle on the disc's boundary must count exactly the
-   root's multiplicity.  The sum of the multiplicities must equal N; otherwise ``complete`` is False
-   and ``failures`` names each sub-rectangle whose count and roots disagree.
+   conclusive, the argument principle on the disc's boundary (mpmath where double
+   precision cannot decide) must count exactly the root's multiplicity.  Roots that no
+   disc of their own can certify (closer than the certificates resolve, DISC_MIN) are
+   merged with their neighbours into one disc that must hold their total
+   multiplicity: a flagged ``cluster`` with its radius and a note.  The sum of the
+   multiplicities must equal N; otherwise ``complete`` is False and ``failures`` names
+   each sub-rectangle whose count and roots disagree, each with its
+   :class:`~stability.status.Status`.
 """
 from __future__ import annotations
 
