@@ -150,6 +150,23 @@ def test_deeply_nested_json_is_bad_input(tmp_path, capsys):
     assert len(err.strip().splitlines()) == 1 and "nested" in err and not out.exists()
 
 
+@pytest.mark.parametrize("where", ["coefficient", "delay", "region"])
+def test_integers_beyond_the_double_range_are_bad_input(tmp_path, capsys, where):
+    huge = "1" + "0" * 400
+    text = {"coefficient": f'{{"delays": [0, 1], "matrices": [[[[0, 1]]], [[[{huge}]]]], '
+                           '"region": [-1, 1, -1, 1]}',
+            "delay": f'{{"delays": [0, {huge}], "matrices": [[[[0, 1]]], [[[1]]]], '
+                     '"region": [-1, 1, -1, 1]}',
+            "region": f'{{"delays": [0, 1], "matrices": [[[[0, 1]]], [[[1]]]], '
+                      f'"region": [-1, {huge}, -1, 1]}}'}[where]
+    f = tmp_path / "p.json"
+    f.write_text(text)
+    assert delay_main([str(f), "--json", str(tmp_path / "r.json")]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and ("range" in err or "finite" in err)
+    assert not (tmp_path / "r.json").exists()
+
+
 def test_documented_maximum_degree_200_answers(tmp_path):
     """1 + s^200: roots e^(j pi (2k + 1)/200); the rectangle around s = 1 holds six."""
     f = tmp_path / "p.json"

@@ -72,7 +72,11 @@ def _as_coefficient_array(matrices, name: str) -> np.ndarray:
                 for k, v in enumerate(vals):
                     if isinstance(v, bool) or not isinstance(v, (int, float, complex, np.number)):
                         raise ParameterError(f"{name}[{i}][{r}][{c}][{k}] = {v!r} is not a number")
-                    out[i, r, c, k] = v
+                    try:
+                        out[i, r, c, k] = v
+                    except OverflowError:          # an integer beyond the double range
+                        raise ParameterError(f"{name}[{i}][{r}][{c}][{k}] is outside the double "
+                                             "range (|x| < 1.8e308)") from None
     if not np.all(np.isfinite(out)):
         raise ParameterError(f"{name} has a non-finite coefficient (inf or nan); all must be finite")
     return out
@@ -83,6 +87,8 @@ def _as_delays(delays, m: int) -> np.ndarray:
         d = np.asarray(delays, dtype=float)
     except (TypeError, ValueError):
         raise ParameterError("delays must be a list of numbers") from None
+    except OverflowError:
+        raise ParameterError("delays must be finite (a delay is beyond the double range)") from None
     if d.ndim != 1 or d.size == 0:
         raise ParameterError("delays must be a non-empty list of numbers")
     if d.size != m:
@@ -377,8 +383,8 @@ def check_region(region: Sequence[float]) -> tuple[float, float, float, float]:
     """
     try:
         r = tuple(float(x) for x in region)
-    except (TypeError, ValueError):
-        raise ParameterError("region must be four numbers: re_min re_max im_min im_max") from None
+    except (TypeError, ValueError, OverflowError):
+        raise ParameterError("region must be four finite numbers: re_min re_max im_min im_max") from None
     if len(r) != 4:
         raise ParameterError(f"region must be four numbers (re_min, re_max, im_min, im_max), got {len(r)}")
     if not all(math.isfinite(x) for x in r):
