@@ -73,8 +73,8 @@ def _load(path: str):
     except UnicodeDecodeError:
         raise ParameterError(f"{path}: not a UTF-8 text file") from None
     except RecursionError:
-        raise ParameterError(f"{path}: JSON nested too deeply (a problem is at most 4 levels: "
-                             "matrices, rows, entries, coefficients)") from None
+        raise ParameterError(f"{path}: JSON nested too deeply for a problem file (delays, "
+                             "matrices of rows of coefficient lists)") from None
 
 
 def _same_file(a: str, b: str) -> bool:
