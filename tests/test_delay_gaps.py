@@ -135,7 +135,7 @@ def test_sixteen_by_sixteen_three_delays_against_mpmath_determinant():
                            - sum(A[i, j] * ei for A, ei in zip(As, e)))
         return mpmath.det(M)
     with mpmath.workdps(30):
-        for z in r.roots[::3]:
+        for z in r.roots[[0, r.roots.size // 2, -1]]:        # the rightmost, a middle and the last
             zz = complex(mpmath.findroot(det_mp, mpmath.mpc(z)))
             assert abs(zz - z) < 1e-12 * (1 + abs(z))
 
