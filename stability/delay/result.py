@@ -345,7 +345,8 @@ class DelayRoots:
                 f"{self.roots.size}; stable: {v} ({reason}); {self.seconds:.2f} s")
 
     def plot(self, ax=None):
-        """The rectangle with the roots (certified filled, multiplicity labelled) and asymptotes.
+        """The rectangle with the roots (certified filled, multiplicity labelled, roots on the
+        boundary boxed) and the asymptotes.
 
         Parameters
         ----------
@@ -367,6 +368,10 @@ class DelayRoots:
         ax.plot(z[c].real, z[c].imag, "o", ms=4, color="C0", label="root, certified")
         if np.any(~c):
             ax.plot(z[~c].real, z[~c].imag, "x", ms=6, color="C3", label="root, not certified")
+        b = np.asarray(self.on_boundary, bool)
+        if np.any(b):
+            ax.plot(z[b].real, z[b].imag, "s", ms=9, mfc="none", color="C1",
+                    label="on the boundary")
         for zi, m in zip(z, self.multiplicities):
             if m > 1:
                 ax.annotate(f"x{m}", (zi.real, zi.imag), textcoords="offset points", xytext=(4, 4),
