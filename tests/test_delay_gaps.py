@@ -116,6 +116,28 @@ def test_roots_on_an_edge_flagged_the_inner_ones_not(tmp_path):
     assert d["status"] == "OK" and all(d["certified"])
 
 
+def test_edges_through_lambert_roots_anywhere():
+    """s + e^-s with the rectangle's edges through two of its roots (Lambert W, all branches):
+    every root of the closed rectangle is listed, the two on its boundary flagged."""
+    from scipy.special import lambertw
+    p = DelayProblem.from_quasipolynomial([[0, 1], [1, 0]], [0, 1])
+    W = np.array([complex(lambertw(-1, k)) for k in range(-6, 7)])
+    rng = np.random.default_rng(0)
+    for trial in range(6):
+        za, zb = W[rng.choice(W.size, 2, replace=False)]
+        x0, x1 = sorted((za.real, zb.real))
+        y0, y1 = sorted((za.imag, zb.imag))
+        x1, y1 = max(x1, x0 + 1), max(y1, y0 + 1)
+        x0 -= trial % 3 == 1                        # corners become edges
+        y1 += trial % 3 == 2
+        r = delay_roots(p, (x0, x1, y0, y1))
+        ins = W[(W.real >= x0) & (W.real <= x1) & (W.imag >= y0) & (W.imag <= y1)]
+        listed = r.roots[r.in_requested_region]
+        assert r.status is Status.OK and listed.size == ins.size
+        assert all(np.min(np.abs(listed - z)) < 1e-12 for z in ins)
+        assert all(r.on_boundary[np.argmin(np.abs(r.roots - z))] for z in (za, zb))
+
+
 # ----- a moderately large matrix system (issue 18 item 3) ---------------------------------
 def test_sixteen_by_sixteen_three_delays_against_mpmath_determinant():
     n = 16

@@ -161,10 +161,12 @@ class DelayRoots:
 
     @property
     def in_requested_region(self) -> np.ndarray:
-        """Roots inside the closed rectangle asked for (an edge moved outward adds a thin band)."""
+        """Roots inside the closed rectangle asked for, or ``on_boundary`` of it (an edge moved
+        outward adds a thin band outside)."""
         re0, re1, im0, im1 = self.requested_region or self.region
         r = self.roots
-        return (r.real >= re0) & (r.real <= re1) & (r.imag >= im0) & (r.imag <= im1)
+        return ((r.real >= re0) & (r.real <= re1) & (r.imag >= im0) & (r.imag <= im1)
+                | np.asarray(self.on_boundary, bool))
 
     @property
     def on_axis(self) -> np.ndarray:
