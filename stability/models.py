@@ -24,7 +24,8 @@ from .magic_formula import MF_CLASSES, MF_KEYS, TIR_KEYS, MagicFormula
 from .parameters import (MODEL_KEYS, OPTIONAL_FIELDS, ParameterError, check_key, validate_cwear,
                          validate_value)
 from .patch import PATCH_PRESSURES, patch_angle
-from .wear import check_cwear, check_wear_law, sueoka_kappa, warn_cwear, wear_coefficient
+from .wear import (check_cwear, check_wear_law, combined_kappa, sueoka_kappa, warn_cwear,
+                   wear_coefficient)
 
 KMH = 1.0 / 3.6          # (km/h) -> (m/s)
 PATCH_ANGLE_MAX = math.pi / 4   # phi = a/r: a patch beyond a quarter of the wheel is not a patch
@@ -112,6 +113,9 @@ class ModelBase:
             object.__setattr__(self, "kappa_pin", float(k) if k.ndim == 0 else k)
             if np.any(k <= 0):            # as for a pinned Cwear <= 0 (validate_cwear)
                 warn_cwear(pinned=True, zero=bool(np.all(k == 0)), name="kappa")
+        if self.wear_law == "combined" and (self.Cwear is not None or self.kappa_pin is not None):
+            raise ParameterError("wear_law = 'combined' computes kappa = kappa_veen + kappa_s from "
+                                 "both laws' parameters; pin Cwear or kappa with one law only")
         object.__setattr__(self, "patch_length", validate_value("patch_length", self.patch_length))
         if self.patch_pressure not in PATCH_PRESSURES:
             raise ParameterError(f"patch_pressure = {self.patch_pressure!r} is not allowed; use "
@@ -261,6 +265,8 @@ class ModelBase:
                               self.uniform_wear, self.a_s, self.a_c)
             return check_cwear(self.cr * ks, f"Sueoka's kappa_s = {_first(ks):.4g} m/N times "
                                f"K(inf) = cr = {_first(self.cr):.4g} N/m")
+        if self.wear_law == "combined":        # kappa = kappa_veen + kappa_s (section 12)
+            return self.cr * combined_kappa(self, self.cr)
         return wear_coefficient(self.nu, self.cr, self.Fn0, self.n, self.mf, self.alpha, self.gamma)
 
     @property
@@ -349,8 +355,8 @@ class TyreModel(ModelBase):
     Cwear : float or None
         Optional pinned wear coefficient [-] instead of eq. 3.22.
     wear_law : str
-        "veen" (the local abrasive law, section 4; default) or "sueoka" (the global law,
-        section 12: Cwear = kappa_s*cr).
+        "veen" (the local abrasive law, section 4; default), "sueoka" (the global law,
+        section 12: Cwear = kappa_s*cr) or "combined" (both: Cwear = (kappa_veen + kappa_s)*cr).
     uniform_wear : float or None
         Sueoka: the uniform wear rate h [mm per 1000 km] (tread life).
     a_s, a_c : float or None
@@ -442,8 +448,8 @@ class QuarterCarModel(ModelBase):
     Cwear : float or None
         Optional pinned wear coefficient [-] instead of eq. 3.22 / 3.51.
     wear_law : str
-        "veen" (the local abrasive law, section 4; default) or "sueoka" (the global law,
-        section 12: Cwear = kappa_s*cr).
+        "veen" (the local abrasive law, section 4; default), "sueoka" (the global law,
+        section 12: Cwear = kappa_s*cr) or "combined" (both: Cwear = (kappa_veen + kappa_s)*cr).
     uniform_wear : float or None
         Sueoka: the uniform wear rate h [mm per 1000 km] (tread life).
     a_s, a_c : float or None
