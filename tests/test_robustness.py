@@ -214,17 +214,41 @@ def test_report_contact_loss_is_exit_3_and_nothing_written(tmp_path, capsys):
     assert list(tmp_path.iterdir()) == []
 
 
-@pytest.mark.parametrize("delay", [0.15, 0.4])
-def test_ctrl_c_in_the_first_half_second(delay, tmp_path):
-    script = "import sys; from stability.cli.map import main; sys.exit(main())"
-    p = subprocess.Popen([sys.executable, "-c", script, "--quiet", "--out", "m.png"], cwd=tmp_path,
-                         stderr=subprocess.PIPE, text=True)
+#: The command as its console script runs it, saying "started" on stdout as main() is
+#: called: the delays count from the first moment of the command's life.
+_CHILD = ("import os, sys; from stability.cli.map import main; os.write(1, b'+'); "
+          "sys.exit(main())")
+
+
+def _interrupt_after(delay, signum, folder):
+    p = subprocess.Popen([sys.executable, "-c", _CHILD, "--quiet", "--out", "m.png"], cwd=folder,
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    assert p.stdout.read(1) == b"+"
     time.sleep(delay)
-    p.send_signal(signal.SIGINT)
-    _, err = p.communicate(timeout=60)
-    assert "Traceback" not in err and p.returncode == 130, err
-    assert err.strip() == "stability-map: interrupted; no file was changed"
-    assert list(tmp_path.iterdir()) == []
+    p.send_signal(signum)
+    return p
+
+
+def test_a_signal_at_any_moment_exits_130_or_143_without_traceback(tmp_path):
+    """20 runs in a row, a signal 0 .. 1 s after main() starts (loading the modules, parsing,
+    building the model, the sweep): Ctrl-C gives 130, SIGTERM 143, one line, no traceback, no file.
+    (A Ctrl-C during ``from .. import output`` in run() used to give a traceback.)"""
+    delays = np.linspace(0.0, 1.0, 20)
+    for batch in range(0, 20, 4):              # four children at a time
+        runs = []
+        for i in range(batch, batch + 4):
+            folder = tmp_path / f"run{i}"
+            folder.mkdir()
+            signum = signal.SIGINT if i % 2 == 0 else signal.SIGTERM
+            runs.append((i, signum, folder, _interrupt_after(delays[i], signum, folder)))
+        for i, signum, folder, p in runs:
+            _, err = p.communicate(timeout=60)
+            err = err.decode()
+            want, word = (130, "interrupted") if signum == signal.SIGINT else (143, "terminated")
+            assert "Traceback" not in err and p.returncode == want, (delays[i], err)
+            assert err.count("\n") <= 1 and (err == "" or
+                                               err.strip().endswith(f"{word}; no file was changed")), err
+            assert list(folder.iterdir()) == [], delays[i]
 
 
 # ------------------------------------------------------------------ item 4

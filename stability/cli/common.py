@@ -17,13 +17,40 @@ the first moments of a command is already handled.
 """
 from __future__ import annotations
 
-import argparse
-import math
-import re
 import signal
 import sys
 import threading
-from typing import Callable
+
+
+def _early_signal(signum, frame):
+    """SIGTERM before :func:`run` starts (while the command's modules load): exit 143.
+
+    Nothing has been written yet, so there is nothing to clean up; a second run()
+    replaces this handler by one that cleans up, and restores it afterwards.
+    """
+    import os
+    os._exit(128 + signum)
+
+
+def _interrupted_while_loading() -> None:
+    """A Ctrl-C while the command's modules load: one line, exit 130, no traceback."""
+    import os
+    prog = os.path.basename(sys.argv[0]) if sys.argv and sys.argv[0] else "polywear"
+    sys.stderr.write(f"{prog}: interrupted; no file was changed\n")
+    raise SystemExit(130)
+
+
+# the commands' signal rules from the first moment: SIGTERM exits 143, Ctrl-C 130
+if (threading.current_thread() is threading.main_thread()
+        and signal.getsignal(signal.SIGTERM) == signal.SIG_DFL):
+    signal.signal(signal.SIGTERM, _early_signal)
+try:
+    import argparse
+    import math
+    import re
+    from typing import Callable
+except KeyboardInterrupt:
+    _interrupted_while_loading()
 
 #: Work a command may start without --force [s].  The estimates below are
 #: measured on a 2-core machine shared with other jobs (see each constant).
@@ -436,10 +463,6 @@ class _Warnings:
                              f"{'; ...' if len(self.held) > 3 else ''})\n")
 
 
-def _raise_terminated(signum, frame):
-    raise Terminated()
-
-
 def run(main_body: Callable[[list[str] | None], int], prog: str,
         argv: list[str] | None = None) -> int:
     """Run a command body and map every outcome to one line and an exit status.
@@ -464,55 +487,78 @@ def run(main_body: Callable[[list[str] | None], int], prog: str,
     int
         Exit status: 0, 2, 3, 130 or 143 (or the body's own status).
     """
-    import warnings
+    main_thread = old_int = old_term = shown = None
+    status, message = 1, None
+    received: list[int] = []           # signals this run received, in order
 
-    from .. import output
-    output.written.clear()             # this run's files, for the interruption message
-    main_thread = threading.current_thread() is threading.main_thread()
-    old_term = signal.signal(signal.SIGTERM, _raise_terminated) if main_thread else None
-    shown = _Warnings(prog)
-    status = 1
+    def on_signal(signum, frame):
+        received.append(signum)
+        raise KeyboardInterrupt() if signum == signal.SIGINT else Terminated()
+
     try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("always")
-            warnings.showwarning = shown.show
-            try:
-                status = main_body(argv)
-            finally:
-                _cleanup()
-    except SystemExit as exc:          # argparse: --help (0) or a usage error (2)
-        status = exc.code if isinstance(exc.code, int) else 2
-    except ArithmeticError as exc:     # NumericalError is one
-        from ..errors import NumericalError
-        kind = "numerical failure" if isinstance(exc, NumericalError) else \
-            f"numerical failure ({type(exc).__name__})"
-        sys.stderr.write(f"{prog}: {kind}: {_one_line(exc)}\n")
-        status = 3
-    except MemoryError:
-        sys.stderr.write(f"{prog}: error: not enough memory for this request; reduce its size\n")
-        status = 2
-    except (ValueError, OSError) as exc:
-        sys.stderr.write(f"{prog}: error: {_one_line(exc)}\n")
-        status = 2
-    except KeyboardInterrupt:
-        sys.stderr.write(f"{prog}: interrupted{_files_note()}\n")
-        status = 130
-    except Terminated:
-        sys.stderr.write(f"{prog}: terminated{_files_note()}\n")
-        status = 143
-    except Exception as exc:           # a defect, not the input: one line all the same
-        sys.stderr.write(f"{prog}: internal error ({type(exc).__name__}): {_one_line(exc)}; "
-                         "no result was written; please report this command line\n")
-        status = 3
+        try:
+            main_thread = threading.current_thread() is threading.main_thread()
+            if main_thread:
+                old_int = signal.signal(signal.SIGINT, on_signal)
+                old_term = signal.signal(signal.SIGTERM, on_signal)
+            import warnings
+
+            from .. import output
+            output.written.clear()             # this run's files, for the interruption message
+            shown = _Warnings(prog)
+            with warnings.catch_warnings():
+                warnings.simplefilter("always")
+                warnings.showwarning = shown.show
+                try:
+                    status = main_body(argv)
+                finally:
+                    _cleanup()
+        except SystemExit as exc:          # argparse: --help (0) or a usage error (2)
+            status = exc.code if isinstance(exc.code, int) else 2
+        except ArithmeticError as exc:     # NumericalError is one
+            from ..errors import NumericalError
+            kind = "numerical failure" if isinstance(exc, NumericalError) else \
+                f"numerical failure ({type(exc).__name__})"
+            status, message = 3, f"{prog}: {kind}: {_one_line(exc)}"
+        except MemoryError:
+            status, message = 2, f"{prog}: error: not enough memory for this request; reduce its size"
+        except (ValueError, OSError) as exc:
+            status, message = 2, f"{prog}: error: {_one_line(exc)}"
+        except KeyboardInterrupt:
+            status = 130
+        except Terminated:
+            status = 143
+        except Exception as exc:           # a defect, not the input: one line all the same
+            status, message = 3, (f"{prog}: internal error ({type(exc).__name__}): "
+                                  f"{_one_line(exc)}; no result was written; please report "
+                                  "this command line")
+    except (KeyboardInterrupt, Terminated):   # a signal while an outcome above was mapped
+        pass
     finally:
-        if main_thread:
-            signal.signal(signal.SIGTERM, old_term if old_term is not None else signal.SIG_DFL)
-    shown.flush(status)
+        if main_thread:                    # from here to the return: signals are recorded only
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                signal.signal(sig, lambda signum, frame: received.append(signum))
+    # a signal explains whatever followed it (a library may wrap the KeyboardInterrupt it
+    # met while importing, e.g. in an ImportError): the outcome is the signal's
+    if received:
+        status, message = (130 if received[0] == signal.SIGINT else 143), None
+    if status in (130, 143):
+        sys.stderr.write(f"{prog}: {'interrupted' if status == 130 else 'terminated'}"
+                         f"{_files_note()}\n")
+    else:
+        if message is not None:
+            sys.stderr.write(message + "\n")
+        if shown is not None:
+            shown.flush(status)
+    if main_thread:
+        signal.signal(signal.SIGINT, old_int if old_int is not None else signal.default_int_handler)
+        signal.signal(signal.SIGTERM, old_term if old_term is not None else signal.SIG_DFL)
     return status
 
 
 def _files_note() -> str:
-    from ..output import written
+    output = sys.modules.get(__name__.rsplit(".", 2)[0] + ".output")
+    written = output.written if output is not None else []
     return "; no file was changed" if not written else f"; written before: {', '.join(written)}"
 
 
