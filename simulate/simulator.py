@@ -58,6 +58,21 @@ SAMPLES_RANGE = (16, 2 ** 20)
 PATCH_MIN_SAMPLES = 4
 
 
+def spot_words(k: int) -> str:
+    """"1 spot", "5 spots": a spot number in words.
+
+    Parameters
+    ----------
+    k : int
+        Spot number [-].
+
+    Returns
+    -------
+    str
+    """
+    return f"{k} spot" if k == 1 else f"{k} spots"
+
+
 class ContactLossError(RuntimeError):
     """The normal force reached zero: the model's contact assumption no longer holds."""
 
@@ -381,25 +396,70 @@ class SimulationResult:
         return int(np.argmax(np.abs(self.harmonics[-1, 1:])) + 1)
 
     def spots_text(self) -> str:
-        """The spot number in words, for tables and titles.
+        """The spot numbers in words, for tables and titles.
+
+        The fastest-growing harmonic (:meth:`growth_estimate`) first, the largest amplitude
+        beside it where the two differ (the amplitude after a fixed initiation is mostly
+        the forced response to it, not what grows).
 
         Returns
         -------
         str
-            "dominant harmonic k spots", "no wear" or "no spot pattern (uniform wear)".
+            e.g. "fastest-growing 5 spots (-1.51e-05/rev); largest amplitude 1 spot",
+            "no wear" or "no spot pattern (uniform wear)".
         """
-        if self.has_pattern:
-            return f"dominant harmonic {self.spots} spots"
-        if not np.any(self.wear_m):
-            return "no wear"
-        return "no spot pattern (uniform wear)"
+        if not self.has_pattern:
+            return "no wear" if not np.any(self.wear_m) else "no spot pattern (uniform wear)"
+        amp = f"largest amplitude {spot_words(self.spots)}"
+        try:
+            est = self.growth_estimate()
+        except ValueError:              # too short a run for a rate
+            return amp
+        k = est.fastest()
+        if k == 0:
+            return amp + "; no harmonic's growth measurable"
+        grow = (f"fastest-growing {spot_words(k)} ({est.growth[k]:+.3g}/rev"
+                + (", clipped run)" if self.clip else ")"))
+        return grow if k == self.spots else f"{grow}; {amp}"
+
+    @property
+    def fastest_growing(self) -> int:
+        """The fastest-growing harmonic k >= 1 of the wear pattern (0 if none measurable).
+
+        See :meth:`growth_estimate`.
+        """
+        try:
+            return self.growth_estimate().fastest() if self.has_pattern else 0
+        except ValueError:
+            return 0
+
+    def growth_estimate(self, last_fraction: float = 0.5):
+        """Growth per revolution of every harmonic, how it was found and where it holds.
+
+        From the increments u(n+1) - u(n), which obey the homogeneous recursion of the
+        loop whatever fixed initiation acts (:mod:`simulate.growth`).
+
+        Parameters
+        ----------
+        last_fraction : float
+            Fraction of the revolutions used for the fit [-], in (0, 1].
+
+        Returns
+        -------
+        simulate.growth.GrowthEstimate
+        """
+        from .growth import estimate_growth
+        return estimate_growth(self.harmonics, self.clip, last_fraction)
 
     def harmonic_growth(self, k=None, last_fraction: float = 0.5):
-        """Growth per revolution of harmonic k, fitted over the last revolutions.
+        """Growth per revolution of harmonic k after the transient of the initiation.
 
-        A least-squares line through log|a_k(rev)| over the last ``last_fraction`` of the
-        revolutions; the growth is e^slope - 1 per revolution.  It compares with the
-        roots as e^(2*pi*Re s_k) - 1 (MODEL.md section 2).
+        A least-squares line through ln|d_k(n)| of the increments d(n) = u(n+1) - u(n)
+        over the last ``last_fraction`` of the revolutions; the growth is e^slope - 1
+        per revolution.  With a fixed initiation the increments of a linear run obey
+        the homogeneous recursion, so this is e^(2*pi*Re s_k) - 1 of the roots
+        (MODEL.md section 2); with clipping it is the clipped run's rate
+        (:mod:`simulate.growth`, :meth:`growth_estimate` says how it was found).
 
         Parameters
         ----------
@@ -416,19 +476,9 @@ class SimulationResult:
         Raises
         ------
         ValueError
-            Fewer than three revolutions in the fit.
+            Fewer than four revolutions, or ``last_fraction`` outside (0, 1].
         """
-        n = self.harmonics.shape[0]
-        start = int(n * (1 - last_fraction))
-        if n - start < 3:
-            raise ValueError("too few revolutions to fit a growth rate (need >= 3)")
-        a = np.abs(self.harmonics[start:])
-        x = np.arange(start, n, dtype=float)
-        with np.errstate(divide="ignore"):
-            y = np.log(a)
-        xm = x - x.mean()
-        slope = (xm @ (y - y.mean(axis=0))) / (xm @ xm)
-        g = np.expm1(slope)
+        g = self.growth_estimate(last_fraction).growth
         return g if k is None else float(g[k])
 
     def to_json(self) -> dict:
@@ -446,7 +496,9 @@ class SimulationResult:
                 "samples_per_rev": self.samples_per_rev,
                 "angle_deg": self.angle_deg.tolist(), "wear_m": self.wear_m.tolist(),
                 "mean_wear_m": self.mean_wear_m, "max_wear_m": self.max_wear_m,
-                "spots": self.spots,
+                "spots": self.spots, "largest_amplitude_spots": self.spots,
+                "fastest_growing_spots": self.fastest_growing,
+                "harmonic_growth_per_rev": self._growth_json(),
                 "history": {"time_s": self.history_time_s.tolist(),
                             "mean_wear_m": self.history_mean_wear_m.tolist(),
                             "max_wear_m": self.history_max_wear_m.tolist()},
@@ -457,6 +509,22 @@ class SimulationResult:
                 "kappa": float(self.model.kappa), "cwear": float(self.model.cwear),
                 "patch_length_m": float(getattr(self.model, "patch_length", 0.0)),
                 "patch_pressure": getattr(self.model, "patch_pressure", "uniform")}
+
+    def _growth_json(self):
+        try:
+            est = self.growth_estimate()
+        except ValueError:
+            return None
+        return {"growth": [float(x) if m else None for x, m in zip(est.growth, est.measurable)],
+                "method": est.method, "first_revolution": est.first + 1,
+                "last_revolution": est.last + 2, "clip": est.clip}
+
+    def __repr__(self) -> str:
+        law = getattr(self.model, "wear_law", "veen")
+        return (f"SimulationResult({self.model.kind} '{getattr(self.model, 'name', '')}', "
+                f"{law} law, {self.speed_kmh:g} km/h, {self.revolutions} revolutions, "
+                f"{'nonlinear' if self.nonlinear else 'linear'}, clip={self.clip}, "
+                f"max wear {self.max_wear_m:.3g} m, {self.spots_text()})")
 
     # ------------------------------------------------------------- figures
     def plot(self, fig=None):

@@ -61,6 +61,33 @@ class BoundaryCurve:
     points: np.ndarray
     closed: bool
 
+    def closes_at(self, lo: float, hi: float) -> dict:
+        """Where the unstable region behind this curve ends inside the parameter range.
+
+        The region closes toward high (low) parameter values where the curve's largest
+        (smallest) parameter is reached at an interior point of the curve and inside the
+        range (a tip), not where the curve leaves the chart.
+
+        Parameters
+        ----------
+        lo, hi : float
+            The chart's parameter range [unit of the parameter].
+
+        Returns
+        -------
+        dict
+            ``"high"`` and ``"low"``: (parameter, speed [km/h]) of the tip, or None where
+            the region reaches the range's end or leaves the chart there.
+        """
+        p = self.points
+        out = {}
+        tol = 1e-9 * max(1.0, abs(hi - lo))
+        for side, j in (("high", int(np.argmax(p[:, 0]))), ("low", int(np.argmin(p[:, 0])))):
+            at_end = not self.closed and j in (0, len(p) - 1)
+            at_range = abs(p[j, 0] - (hi if side == "high" else lo)) <= tol
+            out[side] = None if at_end or at_range else (float(p[j, 0]), float(p[j, 1]))
+        return out
+
 
 @dataclass
 class StabilityChart:
@@ -101,8 +128,71 @@ class StabilityChart:
                  "parameter": self.parameter,
                 "range": [float(self.range[0]), float(self.range[1])],
                 "velocities_kmh": [float(self.velocities[0]), float(self.velocities[1])],
-                "curves": [{"k": c.k, "points": c.points.tolist(), "closed": bool(c.closed)}
-                           for c in self.curves]}
+                "curves": [self._curve_json(c) for c in self.curves]}
+
+    def _curve_json(self, c: BoundaryCurve) -> dict:
+        tips = c.closes_at(*self.range)
+        return {"k": c.k, "points": c.points.tolist(), "closed_loop": bool(c.closed),
+                "closed": bool(c.closed or tips["high"] is not None or tips["low"] is not None),
+                "closes_at_high": None if tips["high"] is None else
+                {"value": tips["high"][0], "speed_kmh": tips["high"][1]},
+                "closes_at_low": None if tips["low"] is None else
+                {"value": tips["low"][0], "speed_kmh": tips["low"][1]}}
+
+    def closing_lines(self) -> list:
+        """One line per region saying where it closes in the parameter, and a summary line.
+
+        Returns
+        -------
+        list of str
+            e.g. "k = 5: closes at kb = 307.8 Ns/m (V = 104.9 km/h)" and "all bands close at
+            kb = 307.8 Ns/m" (the largest closing value, when every region closes toward
+            high values).
+        """
+        from .parameters import SPECS
+        name = self.parameter
+        unit = SPECS[name].unit if name in SPECS else ""
+        unit = "" if unit in ("", "-") else " " + unit
+        lines, highs = [], []
+        for c in self.curves:
+            tips = c.closes_at(*self.range)
+            parts = [f"closes at {name} = {t[0]:.4g}{unit} (V = {t[1]:.4g} km/h)"
+                     for side, t in tips.items() if t is not None]
+            if tips["high"] is not None:
+                highs.append(tips["high"][0])
+            lines.append(f"k = {c.k}: " + ("; ".join(parts) if parts else
+                                           "does not close inside the chart (reaches its edge)"))
+        if self.curves and len(highs) == len(self.curves):
+            lines.append(f"all bands close at {name} = {max(highs):.4g}{unit}")
+        elif highs:
+            lines.append(f"{len(highs)} of {len(self.curves)} regions close inside the chart, "
+                         f"the last at {name} = {max(highs):.4g}{unit}")
+        return lines
+
+    def bands_csv(self) -> str:
+        """The exact bands of every seeding slice as CSV (speeds [km/h], growth [-]).
+
+        Returns
+        -------
+        str
+            Columns parameter, value, k, branch, v_from_kmh, v_to_kmh, open_from,
+            open_to, peak_growth_per_rev, v_peak_kmh.
+        """
+        rows = ["parameter,value,k,branch,v_from_kmh,v_to_kmh,open_from,open_to,"
+                "peak_growth_per_rev,v_peak_kmh"]
+        for value, bands in zip(self.slices, self.slice_bands):
+            for b in bands:
+                rows.append(f"{self.parameter},{float(value)!r},{b.k},{b.branch},{b.v_from!r},"
+                            f"{b.v_to!r},{int(b.open_from)},{int(b.open_to)},"
+                            f"{b.max_growth_per_rev!r},{b.v_max_growth!r}")
+        return "\n".join(rows) + "\n"
+
+    def __repr__(self) -> str:
+        ks = sorted({c.k for c in self.curves})
+        return (f"StabilityChart({self.model.kind} '{getattr(self.model, 'name', '')}', "
+                f"{self.parameter} {self.range[0]:g}..{self.range[1]:g}, "
+                f"{self.velocities[0]:g}..{self.velocities[1]:g} km/h, {len(self.curves)} "
+                f"boundary curve(s) for k = {ks}, {len(self.slices)} slices)")
 
     def plot(self, ax: Axes | None = None) -> Axes:
         """Speed against the parameter; unstable regions shaded, exact boundaries drawn.

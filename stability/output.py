@@ -353,6 +353,18 @@ class OutputSet:
         else:
             self._items.append((Path(path), lambda tmp, d=data: Path(tmp).write_text(_json_text(d))))
 
+    def text(self, text: str, path: str | os.PathLike) -> None:
+        """Add a text file (e.g. CSV) with the given content.
+
+        Parameters
+        ----------
+        text : str
+            The whole content.
+        path : str or Path
+            Target file.
+        """
+        self._items.append((Path(path), lambda tmp, t=text: Path(tmp).write_text(t)))
+
     def file(self, path: str | os.PathLike, writer: Callable[[str], None]) -> None:
         """Add a file written by ``writer(temporary_path)`` at :meth:`commit`.
 

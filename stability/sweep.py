@@ -133,10 +133,41 @@ class StabilityMap:
                          + (f"  {b.branch}" if off else ""))
         if not self.bands:
             lines.append("no unstable band in this speed range")
+        from .calibration import GROWTH_DEFINITION, wear_rate_text
+        lines += [GROWTH_DEFINITION, wear_rate_text(self.model)]
         return "\n".join(lines)
+
+    def bands_csv(self) -> str:
+        """The unstable bands as CSV (one header line; speeds [km/h], growth [-]).
+
+        Returns
+        -------
+        str
+            Columns k, branch, v_from_kmh, v_to_kmh, open_from, open_to,
+            peak_growth_per_rev, v_peak_kmh, growth_per_1000km (definition:
+            :data:`stability.calibration.GROWTH_DEFINITION`).
+        """
+        r = float(self.model.r)
+        rows = ["k,branch,v_from_kmh,v_to_kmh,open_from,open_to,peak_growth_per_rev,v_peak_kmh,"
+                "growth_per_1000km"]
+        for b in self.bands:
+            rows.append(f"{b.k},{b.branch},{b.v_from!r},{b.v_to!r},{int(b.open_from)},"
+                        f"{int(b.open_to)},{b.max_growth_per_rev!r},{b.v_max_growth!r},"
+                        f"{b.growth_per_1000km(r)!r}")
+        return "\n".join(rows) + "\n"
+
+    def __repr__(self) -> str:
+        v = self.velocities
+        bands = ", ".join(f"k={b.k} {b.v_from:.3f}-{b.v_to:.3f}" for b in self.bands[:6])
+        more = f", +{len(self.bands) - 6} more" if len(self.bands) > 6 else ""
+        return (f"StabilityMap({self.model.kind} '{getattr(self.model, 'name', '')}', "
+                f"{v.size} speeds {v[0]:g}..{v[-1]:g} km/h, k = 1..{int(self.k[-1])}, "
+                f"{len(self.bands)} band(s) [{bands}{more}], "
+                f"{len(self.failed_velocities)} failed, {self.uncertified} uncertified)")
 
     def to_json(self) -> dict:
         """The JSON contract of the ``stability-map`` command."""
+        from .calibration import calibration_json
         fin = lambda a: [[float(x) for x in row] for row in a]
         return {
             "model": self.model.kind,
@@ -156,7 +187,9 @@ class StabilityMap:
             "uncertified": int(self.uncertified),
             "notes": [{"speed_kmh": float(self.velocities[i[0]]), "notes": v}
                       for i, v in sorted(self.rootset.notes.items())],
-            "bands": [b.as_dict() for b in self.bands],
+            "bands": [dict(b.as_dict(), growth_per_1000km=b.growth_per_1000km(float(self.model.r)))
+                      for b in self.bands],
+            "calibration": calibration_json(self.model),
         }
 
     # ------------------------------------------------------------------ chart

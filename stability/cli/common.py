@@ -170,21 +170,27 @@ def model_from_arguments(args: argparse.Namespace):
     from ..errors import ParameterError
     from ..presets import DEFAULT_BASE, load_params, load_preset
 
+    from .provenance import Sources
+
     if args.params:
         model = load_params(args.params)
+        sources = Sources(base=model.name, base_kind="file", base_path=args.params)
     elif args.preset:
         model = load_preset(args.preset)
         if not hasattr(model, "kind"):
             raise ParameterError(f"preset '{args.preset}' is a Magic Formula set, not a model")
+        sources = Sources(base=args.preset, base_kind="preset")
     else:
         model = load_preset(DEFAULT_BASE[args.model or "tyre"])
+        sources = Sources(base=DEFAULT_BASE[args.model or "tyre"], base_kind="default preset")
     if args.model and args.model != model.kind:
         raise ParameterError(f"--model {args.model} disagrees with the parameter set "
                              f"'{model.name}', which is a {model.kind} set")
     tir = getattr(args, "tir", None)
     if tir:
         from ..tir import load_tir
-        model = load_tir(tir, base=model, fn=args.tir_fn, speed=args.tir_speed).model
+        sources.tir = load_tir(tir, base=model, fn=args.tir_fn, speed=args.tir_speed)
+        model = sources.tir.model
     elif getattr(args, "tir_fn", None) is not None or getattr(args, "tir_speed", None) is not None:
         raise ParameterError("--tir-fn and --tir-speed need --tir FILE")
     changes = {}
@@ -196,7 +202,23 @@ def model_from_arguments(args: argparse.Namespace):
     if changes:
         model = model.replace(**changes)
     _ = model.cwear        # evaluate now so a bad parameter fails before any work
+    sources.set_names = list(changes)
+    args.sources = sources                  # for the provenance lines (cli/provenance.py)
+    _warn_about(model, sources)
     return model
+
+
+def _warn_about(model, sources) -> None:
+    """The one-line warnings of a legal but suspicious set (sanity, .tir, wear rate)."""
+    import warnings
+
+    from ..calibration import warn_wear_rate
+    from ..sanity import SanityWarning, warn_sanity
+    from .provenance import source_warnings
+    warn_sanity(model, sources.set_names)
+    for line in source_warnings(sources, model):
+        warnings.warn(line, SanityWarning, stacklevel=2)
+    warn_wear_rate(model)
 
 
 def add_progress_arguments(p: argparse.ArgumentParser) -> None:
@@ -415,6 +437,11 @@ def _one_line(exc) -> str:
     return text.splitlines()[0] if text else type(exc).__name__
 
 
+#: Warnings about a legal input, shown once each at the end and only when the command
+#: did not refuse its input (stability.sanity, stability.calibration, cli/provenance.py).
+_AT_THE_END = ("SanityWarning", "WearRateWarning")
+
+
 class _Warnings:
     """One line per distinct warning.
 
@@ -427,6 +454,7 @@ class _Warnings:
         self.prog = prog
         self.seen = set()
         self.held = []
+        self.advice = []            # about the input (sanity, provenance, wear rate): at the end
 
     def show(self, message, category, filename, lineno, file=None, line=None):
         """Replacement for :func:`warnings.showwarning`: print or hold one warning.
@@ -446,6 +474,8 @@ class _Warnings:
         self.seen.add(text)
         if issubclass(category, RuntimeWarning):
             self.held.append(text)
+        elif category.__name__ in _AT_THE_END:
+            self.advice.append(text)
         else:
             sys.stderr.write(f"{self.prog}: warning: {text}\n")
 
@@ -457,6 +487,9 @@ class _Warnings:
         status : int
             Exit status of the command; nothing is printed for 2 (bad input).
         """
+        if status != 2:
+            for text in self.advice:
+                sys.stderr.write(f"{self.prog}: warning: {text}\n")
         if status != 2 and self.held:
             sys.stderr.write(f"{self.prog}: warning: floating-point trouble in the computation "
                              f"({'; '.join(self.held[:3])}"

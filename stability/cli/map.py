@@ -5,6 +5,7 @@ import sys
 
 from .common import (OneLineParser, add_model_arguments, add_progress_arguments, check_sweep,
                      model_from_arguments, progress_choice, run)
+from .provenance import check_csv, provenance_lines, text_wanted, with_provenance
 
 PROG = "stability-map"
 
@@ -28,7 +29,9 @@ def build_parser() -> OneLineParser:
     add_model_arguments(p)
     p.add_argument("--out", default="stability-map.png",
                    help="chart file: .png, .svg or .pdf (default stability-map.png)")
-    p.add_argument("--json", metavar="FILE", help="write the results as JSON (- for stdout)")
+    p.add_argument("--json", metavar="FILE",
+                   help="also write the results as JSON (- for stdout, then no table)")
+    p.add_argument("--csv", metavar="FILE.csv", help="also write the band table as CSV")
     add_progress_arguments(p)
     return p
 
@@ -41,19 +44,23 @@ def _main(argv) -> int:
 
     model = model_from_arguments(args)
     check_outputs(args.out, args.json)
+    check_csv(args.csv)
     result = stability_map(model, args.vmin, args.vmax, dv=args.dv, kmax=args.kmax,
                            progress=progress_choice(args))
     out = OutputSet()
     out.plot(result, args.out)
     if args.json is not None:
-        out.json(result.to_json(), args.json)
+        out.json(with_provenance(result.to_json(), args), args.json)
+    if args.csv is not None:
+        out.text(result.bands_csv(), args.csv)
     out.commit()
-    if args.json is None and not args.quiet:
+    if text_wanted(args):
+        print("\n".join(provenance_lines(args.sources)))
         print(f"{model.kind} model '{model.name}', Cwear = {float(model.cwear):.6g}, "
               f"{result.velocities.size} speeds {args.vmin:g}..{args.vmax:g} km/h, "
               f"k = 1..{args.kmax}")
         print(result.bands_table())
-        print(f"chart: {args.out}")
+        print("written: " + ", ".join(f for f in (args.out, args.json, args.csv) if f is not None))
     if not result.converged:
         sys.stderr.write(f"{PROG}: warning: {len(result.failed_velocities)} speed(s) failed a check "
                          f"(convergence, completeness or bands against counts), {result.uncertified} "

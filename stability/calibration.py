@@ -1,0 +1,141 @@
+"""What "growth per 1000 km" means, and the tread wear rate a model's wear coefficient implies.
+
+One definition for every table, JSON, chart and report (MODEL.md sections 2 and 12):
+
+* **growth per 1000 km** = (1 + g)^(1e6/(2*pi*r)) - 1, with g = e^(2*pi*Re s) - 1 the growth
+  per revolution: the factor by which a spot pattern's amplitude grows over 1000 km of
+  driving, minus 1.  It scales with the wear coefficient kappa, so it is a real tyre's
+  only when kappa is calibrated to a real tread wear.
+* **implied uniform wear** h [mm per 1000 km]: Sueoka's law lays down the uniform wear
+  U0 = kappa*Fn0/n per revolution (kappa_s = n*U0/Fn0), i.e.
+  h = kappa*Fn0/n * 1e6/(2*pi*r) * 1e3 mm per 1000 km.  Veen's local law lays down no
+  uniform wear (W = 0 at Fn0, section 4); for it h is the uniform wear Sueoka's law with
+  the same kappa would mean: the scale of the growth rates in tread terms.
+
+Real tread wear is about 0.01-2 mm per 1000 km (:data:`REAL_WEAR_RANGE`); outside it
+:func:`wear_rate_warning` gives one line saying how to calibrate (``wear_law=sueoka``,
+``uniform_wear``).  The thesis' kappa (6.05e-11 m/N) means about 128 mm per 1000 km.
+"""
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+
+__all__ = ["GROWTH_DEFINITION", "REAL_WEAR_RANGE", "WearRateWarning", "implied_uniform_wear",
+           "wear_rate_text", "wear_rate_warning", "warn_wear_rate", "calibration_json"]
+
+#: The one definition of growth per 1000 km, printed wherever it is shown.
+GROWTH_DEFINITION = ("growth/1000 km = (1 + growth/rev)^(1e6/(2 pi r)) - 1: the factor by which "
+                     "the spot amplitude grows over 1000 km, minus 1")
+#: Uniform tread wear of real tyres [mm per 1000 km] (low: trucks, high: hard driving).
+REAL_WEAR_RANGE = (0.01, 2.0)
+
+
+class WearRateWarning(UserWarning):
+    """The wear coefficient implies a tread wear far outside real tyres'."""
+
+
+def implied_uniform_wear(model) -> float:
+    """Uniform tread wear [mm per 1000 km] that the model's kappa means under Sueoka's law.
+
+    h = kappa*Fn0/n * 1e6/(2*pi*r) * 1e3 (MODEL.md section 12, U0 = kappa*Fn0/n per
+    revolution); for Veen's law, which lays down no uniform wear, the same formula: the
+    uniform wear Sueoka's law with the same kappa would mean.
+
+    Parameters
+    ----------
+    model : TyreModel, QuarterCarModel or VehicleModel
+        Scalar parameters.
+
+    Returns
+    -------
+    float
+        h [mm per 1000 km] (NaN where kappa is undefined).
+    """
+    try:
+        kappa = float(np.ravel(model.kappa)[0])
+    except (ValueError, ArithmeticError, TypeError):
+        return math.nan
+    Fn0 = float(np.ravel(model.Fn0)[0])
+    n = float(np.ravel(model.n)[0])
+    r = float(np.ravel(model.r)[0])
+    return kappa * Fn0 / n * 1e6 / (2 * math.pi * r) * 1e3
+
+
+def _law(model) -> str:
+    return getattr(model, "wear_law", "veen")
+
+
+def wear_rate_text(model) -> str:
+    """One line: the wear rate the model implies and what it means for its law.
+
+    Parameters
+    ----------
+    model : TyreModel, QuarterCarModel or VehicleModel
+
+    Returns
+    -------
+    str
+    """
+    h = implied_uniform_wear(model)
+    if _law(model) == "sueoka":
+        return f"wear rate: Sueoka's law, uniform tread wear {h:.4g} mm per 1000 km"
+    return (f"wear rate: Veen's law lays down no uniform wear; its kappa under Sueoka's law "
+            f"would mean {h:.4g} mm per 1000 km")
+
+
+def wear_rate_warning(model) -> str | None:
+    """The one-line warning when the implied wear is far outside real tread wear, else None.
+
+    Parameters
+    ----------
+    model : TyreModel, QuarterCarModel or VehicleModel
+
+    Returns
+    -------
+    str or None
+    """
+    h = implied_uniform_wear(model)
+    lo, hi = REAL_WEAR_RANGE
+    if not math.isfinite(h) or lo <= abs(h) <= hi:
+        return None
+    return (f"the wear coefficient kappa = {float(np.ravel(model.kappa)[0]):.3g} m/N means "
+            f"{h:.3g} mm of tread per 1000 km (real tyres: {lo:g}-{hi:g}), so growth per "
+            "1000 km is not a real tread's; calibrate with --set wear_law=sueoka --set "
+            "uniform_wear=H (H: the tread wear in mm per 1000 km)")
+
+
+def warn_wear_rate(model) -> None:
+    """Issue :func:`wear_rate_warning` as a :class:`WearRateWarning` (nothing if in range).
+
+    Parameters
+    ----------
+    model : TyreModel, QuarterCarModel or VehicleModel
+    """
+    text = wear_rate_warning(model)
+    if text is not None:
+        warnings.warn(text, WearRateWarning, stacklevel=2)
+
+
+def calibration_json(model) -> dict:
+    """The definition and the implied wear rate as JSON-ready numbers.
+
+    Parameters
+    ----------
+    model : TyreModel, QuarterCarModel or VehicleModel
+
+    Returns
+    -------
+    dict
+        ``growth_per_1000km_definition``, ``wear_law``, ``implied_uniform_wear_mm_per_1000km``,
+        ``implied_uniform_wear_meaning``, ``real_wear_range_mm_per_1000km`` and ``warning``
+        (None when in range).
+    """
+    h = implied_uniform_wear(model)
+    return {"growth_per_1000km_definition": GROWTH_DEFINITION, "wear_law": _law(model),
+            "implied_uniform_wear_mm_per_1000km": h if math.isfinite(h) else None,
+            "implied_uniform_wear_meaning": wear_rate_text(model),
+            "real_wear_range_mm_per_1000km": list(REAL_WEAR_RANGE),
+            "warning": wear_rate_warning(model)}
