@@ -7,6 +7,7 @@ import sys
 from stability.cli.common import (OneLineParser, add_model_arguments, add_progress_arguments,
                                   check_speed, check_sweep, check_work, map_seconds,
                                   model_from_arguments, progress_choice, run)
+from stability.cli.provenance import provenance_lines
 
 PROG = "stability-report"
 #: Samples per revolution of the report's simulations (simulate's default).
@@ -42,7 +43,8 @@ def report_seconds(models: list, args: argparse.Namespace) -> float:
             seconds += 0.5                          # roots and locus at one speed
         if args.study:
             runs = 2 * len(STUDY_PARAMETERS[m.kind]) + sum(len(v) for v in STUDY_ANGLES.values())
-            seconds += 2 * runs * simulation_cost(m, 112.0, 100.0, REPORT_SAMPLES)[0]
+            # one run per value; the reference run is shared with the 112 km/h page
+            seconds += (runs + 1) * simulation_cost(m, 112.0, 100.0, REPORT_SAMPLES)[0]
     return seconds
 
 
@@ -60,7 +62,7 @@ def _main(argv) -> int:
     for a in p._actions:
         if a.dest == "model":
             a.choices = ["tyre", "quarter-car", "both"]
-    p.add_argument("--out", default="report.pdf", help="report file (.pdf)")
+    p.add_argument("--out", default="report.pdf", help="report file (.pdf) (default report.pdf)")
     add_progress_arguments(p)
     args = p.parse_args(argv)
     check_sweep(args, args.force, work_flag="report")
@@ -72,11 +74,14 @@ def _main(argv) -> int:
     if args.model == "both":
         if args.params or args.preset:
             raise ParameterError("--model both uses the thesis sets; drop --params/--preset")
-        models = []
+        models, provenance = [], []
         for kind in ("tyre", "quarter-car"):
-            models.append(model_from_arguments(argparse.Namespace(**{**vars(args), "model": kind})))
+            ns = argparse.Namespace(**{**vars(args), "model": kind})
+            models.append(model_from_arguments(ns))
+            provenance.append(provenance_lines(ns.sources))
     else:
         models = [model_from_arguments(args)]
+        provenance = [provenance_lines(args.sources)]
     check_output_path(args.out, (".pdf",), "--out")
     check_work(report_seconds(models, args), f"--dv {args.dv:g}, --kmax {args.kmax}, "
                f"{len(args.speeds)} --speeds" + (" and --study" if args.study else ""),
@@ -85,12 +90,16 @@ def _main(argv) -> int:
     from .pdf import build_report
     try:
         build_report(models, args.out, args.vmin, args.vmax, speeds=args.speeds, study=args.study,
-                     dv=args.dv, kmax=args.kmax, progress=progress_choice(args))
+                     dv=args.dv, kmax=args.kmax, progress=progress_choice(args),
+                     provenance=provenance)
     except ContactLossError as exc:
         sys.stderr.write(f"{PROG}: error: a simulation of the report lost contact: {exc}; "
                          "nothing written\n")
         return 3
-    print(f"report: {args.out}")
+    if not args.quiet:
+        for lines in provenance:
+            print("\n".join(lines))
+        print(f"written: {args.out}")
     return 0
 
 

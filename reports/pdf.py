@@ -120,6 +120,8 @@ class ReportData:
         One per speed.
     study : list of ParameterStudy or None
         The chapter-5 study, if asked for.
+    provenance : list of str
+        Where each group of parameters came from (the title page's first lines).
     """
 
     model: object
@@ -130,6 +132,12 @@ class ReportData:
     sims: dict
     cross: list
     study: list | None
+    provenance: list = field(default_factory=list)
+
+
+def _law(m) -> str:
+    """"Veen's law" or "Sueoka's law": the wear law, for titles."""
+    return "Sueoka's law" if getattr(m, "wear_law", "veen") == "sueoka" else "Veen's law"
 
 
 def cross_check(model: TyreModel | QuarterCarModel, speed: float, kmax: int = 15,
@@ -234,11 +242,16 @@ def compute_report(model: TyreModel | QuarterCarModel, vmin: float, vmax: float,
     rows = None
     if study:
         rows = []
+        # every study's reference is the same run (112 km/h, the default initiation): once
+        ref = sims.get(112.0) if study_duration == 100.0 else None
+        ref = ref if ref is not None else simulate(model, 112.0, study_duration)
         for name in STUDY_PARAMETERS[model.kind]:
-            rows.append(parameter_study(model, name, factors=[0.8, 1.2], duration=study_duration))
+            rows.append(parameter_study(model, name, factors=[0.8, 1.2], duration=study_duration,
+                                        reference_run=ref))
             bar.update(1)
         for name, vals in STUDY_ANGLES.items():
-            rows.append(parameter_study(model, name, values=vals, duration=study_duration))
+            rows.append(parameter_study(model, name, values=vals, duration=study_duration,
+                                        reference_run=ref))
             bar.update(1)
     if own_bar:
         bar.close()
@@ -351,8 +364,11 @@ def _loop_lines(m) -> list:
 def _title_page(fig, data: ReportData):
     m = data.model
     fig.text(0.07, 0.95, "Polygonal tyre wear: stability report", size=18, weight="bold", va="top")
-    fig.text(0.07, 0.915, f"{m.kind} model, parameter set '{m.name}'", size=12, va="top")
-    lines = [f"package polywear {__version__}, {_dt.date.today().isoformat()}",
+    fig.text(0.07, 0.915, f"{m.kind} model, {_law(m)}, parameter set '{m.name}'", size=12,
+             va="top")
+    from stability.calibration import GROWTH_DEFINITION, wear_rate_text, wear_rate_warning
+    lines = list(data.provenance) or [f"parameters: '{m.name}' (given as a model)"]
+    lines += [f"package polywear {__version__}, {_dt.date.today().isoformat()}",
              f"speed range {data.map.velocities[0]:g}..{data.map.velocities[-1]:g} km/h, "
              f"spot numbers 1..{int(data.map.k[-1])}",
              f"Cwear = {float(m.cwear):.6g} (eq. 3.22), kappa = {float(m.kappa):.6g} m/N, "
@@ -360,12 +376,18 @@ def _title_page(fig, data: ReportData):
              (f"belt frequency fn = {float(m.fn):.3f} Hz (eq. 4.4)" if m.kind != "vehicle" else
               f"highest modal frequency |p|/(2 pi) = {float(m.fn):.3f} Hz")]
     lines += _loop_lines(m)
+    lines += textwrap.wrap(wear_rate_text(m), 92)
+    warn = wear_rate_warning(m)
+    if warn:
+        lines += textwrap.wrap("WARNING: " + warn, 92)
+    lines += textwrap.wrap(GROWTH_DEFINITION, 92)
     if m.kind == "quarter-car":
         f = m.modal_frequencies()
         est = m.single_mass_estimates()
         lines.append("modal frequencies of the 3-mass system: " + ", ".join(f"{x:.3f}" for x in f) + " Hz")
         lines.append("single-mass estimates: " + ", ".join(f"{k} {float(v):.3f} Hz" for k, v in est.items()))
-    lines += ["", "parameters (source: Veen 2007, Tables 3.1/3.2 and App. E unless changed):", ""]
+    lines += ["", "parameters (shipped sets: Veen 2007, Tables 3.1/3.2, App. E; changes: first line):",
+              ""]
     lines.append(f"  {'symbol':<8} {'value':>14}  {'unit':<6} meaning")
     params = m.parameters()
     for k in MODEL_KEYS[m.kind]:
@@ -395,7 +417,8 @@ def _map_page(fig, data: ReportData):
     """The stability chart and the band table; returns the table's continuation pages."""
     ax = fig.add_axes([0.1, 0.55, 0.85, 0.4])
     data.map.plot(ax=ax)
-    ax.set_title(f"Stability map ({data.model.kind}), Cwear = {float(data.model.cwear):.4g}", size=10)
+    ax.set_title(f"Stability map: {data.model.kind} model, {_law(data.model)}, "
+                 f"Cwear = {float(data.model.cwear):.4g}", size=10)
     bands = _bands_lines(data.map)
     lines = ["Unstable bands (edges located to 1e-7 km/h; < or >: continues past the range)", ""]
     lines += bands
@@ -421,8 +444,30 @@ def _speed_page(fig, data: ReportData, v):
         ax.xaxis.label.set_size(7)
         ax.yaxis.label.set_size(7)
         ax.tick_params(labelsize=7)
-    fig.suptitle(f"{data.model.kind} model at {v:g} km/h: roots, encirclement (winding {loc.winding}), "
-                 f"simulated wear (linear, clipped, tyre initiation 1 cm x 1 mm, 100 s)", size=9)
+    fig.suptitle(_speed_title(data, v), size=9)
+
+
+def _speed_title(data: ReportData, v) -> str:
+    """The speed page's title: what grows by the cross-check's linear run, beside the amplitude.
+
+    The fastest-growing spot number is the cross-check's (the exactly linear run, whose
+    rates are the roots'), so this page and the cross-check page cannot disagree.
+    """
+    from simulate.simulator import spot_words
+    loc, sim = data.loci[v], data.sims[v]
+    cross = next(c for c in data.cross if c.speed == float(v))
+    g = cross.simulated_growth
+    k = max(g, key=g.get) if g else 0
+    if not k:
+        grows = "no growth measured"
+    elif g[k] > 0:
+        grows = f"fastest-growing {spot_words(k)} ({g[k]:+.3g}/rev, linear run = roots)"
+    else:
+        grows = f"no spot number grows (slowest decay: {spot_words(k)}, {g[k]:+.3g}/rev)"
+    amp = (f"largest amplitude {spot_words(sim.spots)}" if sim.has_pattern else "no spot pattern")
+    return (f"{data.model.kind} model, {_law(data.model)}, at {v:g} km/h: roots, encirclement "
+            f"(winding {loc.winding}); {grows}\nsimulated wear (linear, clipped, tyre initiation "
+            f"1 cm x 1 mm, 100 s): {amp}")
 
 
 def _cross_lines(data: ReportData):
@@ -454,22 +499,28 @@ def _cross_page(fig, data: ReportData):
 
 
 def _study_lines(data: ReportData):
-    out = [f"{'parameter':<10} {'value':>12} {'rel. mean wear':>15} {'spots eq.5.1':>13} {'dominant':>9}"]
+    out = [f"{'parameter':<10} {'value':>12} {'rel. mean wear':>15} {'spots eq.5.1':>13} "
+           f"{'fastest-growing':>15} {'largest amp.':>12}"]
     for st in data.study:
         unit = SPECS[st.parameter].unit
-        out.append(f"{st.parameter:<10} {st.reference['value']:>12.5g} {1.0:>15.4f} "
-                   f"{st.reference['spots_eq51']:>13.3f} {st.reference['dominant_harmonic']:>9d}"
-                   f"   reference [{unit}]")
+        ref = st.reference
+        out.append(f"{st.parameter:<10} {ref['value']:>12.5g} {1.0:>15.4f} "
+                   f"{ref['spots_eq51']:>13.3f} {ref['fastest_growing_spots']:>15d} "
+                   f"{ref['dominant_harmonic']:>12d}   reference [{unit}]")
         for r in st.rows:
             out.append(f"{'':<10} {r.value:>12.5g} {r.relative_mean_wear:>15.4f} {r.spots_eq51:>13.3f} "
-                       f"{r.dominant_harmonic:>9d}")
+                       f"{r.fastest_growing:>15d} {r.dominant_harmonic:>12d}")
     return out
 
 
 def _study_page(fig, data: ReportData):
     lines = ["Parameter study (thesis chapter 5): 112 km/h, tyre initiation 1 cm x 1 mm,",
              "each parameter at 0.8x and 1.2x its reference (toe 0 and -2.5 deg, camber -1 and -2.5 deg);",
-             "result: mean wear over the last revolution relative to the reference run.", ""]
+             "result: mean wear over the last revolution relative to the reference run;",
+             "fastest-growing: the spot number with the largest growth per revolution (certified",
+             "roots at 112 km/h, as on the cross-check page); largest amp.: the harmonic of the",
+             "largest simulated wear (after the bump mostly its forced response, not what grows).",
+             ""]
     table = _study_lines(data)
     lines += table
     return _text_page(fig, lines, top=PAGE_TOP, size=8, repeat=table[:1],
@@ -479,7 +530,7 @@ def _study_page(fig, data: ReportData):
 def build_report(models, path: str | os.PathLike, vmin: float = 10.0, vmax: float = 130.0,
                  speeds: Sequence[float] = (112.0,),
                  study: bool = False, dv: float = 0.1, kmax: int = 15, study_duration: float = 100.0,
-                 progress: bool | None = None) -> list:
+                 progress: bool | None = None, provenance: Sequence = ()) -> list:
     """Write the PDF report for one model or a list of models; return the ReportData list.
 
     Parameters
@@ -500,6 +551,9 @@ def build_report(models, path: str | os.PathLike, vmin: float = 10.0, vmax: floa
         Simulated time per study run [s] (the thesis uses 100 s).
     progress : bool, optional
         Progress on stderr (default: when stderr is a terminal).
+    provenance : sequence of str, or one such sequence per model
+        Where the parameters came from (the commands' first output lines), printed
+        first on the title page.
 
     Returns
     -------
@@ -531,6 +585,10 @@ def build_report(models, path: str | os.PathLike, vmin: float = 10.0, vmax: floa
     try:
         data = [compute_report(m, vmin, vmax, speeds, study, dv, kmax, study_duration, bar=bar)
                 for m in models]
+        per_model = [list(p) for p in provenance] if provenance and not isinstance(
+            provenance[0], str) else [list(provenance)] * len(data)
+        for d, lines in zip(data, per_model):
+            d.provenance = lines
         import matplotlib
         from matplotlib.backends.backend_pdf import PdfPages
         from matplotlib.figure import Figure      # no pyplot: the caller's backend is left alone

@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING
 from stability.cli.common import (COST_PER_REVOLUTION_S, COST_PER_SAMPLE_S, OneLineParser,
                                   add_model_arguments, check_speed, check_work,
                                   model_from_arguments, run)
+from stability.cli.provenance import provenance_lines, text_wanted, with_provenance
 
 if TYPE_CHECKING:
     from stability.models import QuarterCarModel, TyreModel
@@ -96,8 +97,11 @@ def simulation_cost(model: TyreModel | QuarterCarModel, speed: float, duration: 
 def _sim_main(argv) -> int:
     p = OneLineParser(prog="wear-sim", description="Simulate the wear feedback at one speed.")
     _add_run_arguments(p)
-    p.add_argument("--out", default="wear-sim.png", help="figure: .png, .svg or .pdf")
-    p.add_argument("--json", metavar="FILE", help="results as JSON (- for stdout)")
+    p.add_argument("--out", default="wear-sim.png",
+                   help="figure: .png, .svg or .pdf (default wear-sim.png)")
+    p.add_argument("--json", metavar="FILE",
+                   help="also write the results as JSON (- for stdout, then no text)")
+    p.add_argument("--quiet", action="store_true", help="no text on stdout")
     args = p.parse_args(argv)
     _check_run_flags(args)
     from stability.output import OutputSet, check_outputs
@@ -119,27 +123,33 @@ def _sim_main(argv) -> int:
     out = OutputSet()
     out.plot(res, args.out)
     if args.json is not None:
-        out.json(res.to_json(), args.json)
+        out.json(with_provenance(res.to_json(), args), args.json)
     out.commit()
-    if args.json is None:
+    if text_wanted(args):
+        print("\n".join(provenance_lines(args.sources)))
         what = (f"uniform wear {res.uniform_wear_m:.4e} m; material removed beyond it: mean"
                 if res.sueoka else "mean wear")
         print(f"{'nonlinear' if args.nonlinear else 'linear'} {model.kind} model, {args.speed:g} km/h, "
               f"{res.duration_s:.2f} s ({res.revolutions} revolutions): {what} "
               f"{res.mean_wear_m:.4e} m, max {res.max_wear_m:.4e} m, {res.spots_text()}")
-        print(f"figure: {args.out}")
+        if res.has_pattern and res.revolutions >= 4:
+            print(f"harmonic growth: {res.growth_estimate().method}")
+        print("written: " + ", ".join(f for f in (args.out, args.json) if f is not None))
     return 0
 
 
 def _study_main(argv) -> int:
     p = OneLineParser(prog="wear-study", description="Thesis chapter 5 parameter study.")
-    p.add_argument("--vary", required=True, help="parameter (thesis symbol) or run setting")
+    p.add_argument("--vary", required=True, metavar="NAME",
+                   help="parameter (thesis symbol) or run setting: " + _study_names())
     g = p.add_mutually_exclusive_group()
     g.add_argument("--factors", type=float, nargs="+",
                    help="multiples of the reference (default 0.8 1.0 1.2)")
     g.add_argument("--values", type=float, nargs="+", help="absolute values")
     _add_run_arguments(p)
-    p.add_argument("--json", metavar="FILE", help="results as JSON (- for stdout)")
+    p.add_argument("--json", metavar="FILE",
+                   help="also write the results as JSON (- for stdout, then no table)")
+    p.add_argument("--quiet", action="store_true", help="no table on stdout")
     args = p.parse_args(argv)
     _check_run_flags(args)
     import math
@@ -187,11 +197,21 @@ def _study_main(argv) -> int:
         return 3
     if args.json is not None:
         out = OutputSet()
-        out.json(st.to_json(), args.json)
+        out.json(with_provenance(st.to_json(), args), args.json)
         out.commit()
-    else:
+    if text_wanted(args):
+        print("\n".join(provenance_lines(args.sources)))
         print(st.table())
     return 0
+
+
+def _study_names() -> str:
+    """The names --vary accepts in a study, for --help."""
+    from stability.parameters import MODEL_KEYS
+    from .study import RUN_SETTINGS
+    names = sorted({k for keys in MODEL_KEYS.values() for k in keys}, key=str.lower)
+    return ("a model parameter (" + ", ".join(names) + ", a Magic Formula coefficient) or a run "
+            "setting (" + ", ".join(RUN_SETTINGS) + ")")
 
 
 def sim_main(argv: list[str] | None = None) -> int:

@@ -12,6 +12,16 @@ __all__ = ["plot_simulation", "plot_wear", "plot_contour", "plot_history", "plot
            "plot_displacements"]
 
 
+def _law_and_model(result) -> str:
+    """"tyre model, Veen's law": the model and the wear law, for titles."""
+    return f"{result.model.kind} model, {'Sueoka' if result.sueoka else 'Veen'}'s law"
+
+
+def _force_axis(ax) -> None:
+    """Force ticks in plain N (no offset text such as +4e3)."""
+    ax.ticklabel_format(axis="y", useOffset=False, style="plain")
+
+
 def plot_simulation(result, fig=None):
     """Four panels: wear against angle, polar contour, wear against time, normal force.
 
@@ -105,10 +115,15 @@ def plot_contour(result, ax):
             label="worn tread, R - (U - uniform)" if result.sueoka else "worn tread, R - u")
     ax.plot(th, np.full(th.size, R * 1e6), ":", color="0.5", label="R = 1.5 max|u|")
     ax.set_ylim(0, 1.05 * (R + np.max(np.abs(u))) * 1e6)
-    ax.set_title(("material removed, contour (radius in µm), " if result.sueoka
-                  else "wear contour (radius in µm), ")
-                 + (f"{result.spots} spots" if result.has_pattern else "no spots"), pad=14)
-    ax.legend(loc="lower left", fontsize=8, bbox_to_anchor=(-0.15, -0.12))
+    from .simulator import spot_words
+    ax.set_title(("material removed, contour (radius in µm)" if result.sueoka
+                  else "wear contour (radius in µm)") + f", {_law_and_model(result)}\n"
+                 + (f"largest amplitude {spot_words(result.spots)}" if result.has_pattern
+                    else "no spots"), pad=14)
+    ax.yaxis.get_major_formatter().set_useOffset(False)
+    ax.set_rlabel_position(112.5)            # radius labels between the spots' usual places
+    ax.tick_params(axis="y", labelsize=7)
+    ax.legend(loc="lower left", fontsize=7, bbox_to_anchor=(-0.2, -0.2))
     return ax
 
 
@@ -132,8 +147,8 @@ def plot_history(result, ax):
     ax.set_ylabel("material removed - uniform [µm]" if result.sueoka else "wear [µm]")
     ax.legend()
     ax.grid(alpha=0.3)
-    ax.set_title("material removed - uniform, against time" if result.sueoka
-                 else "wear against time")
+    ax.set_title(("material removed - uniform, against time" if result.sueoka
+                  else "wear against time") + f" ({_law_and_model(result)})")
     return ax
 
 
@@ -152,7 +167,9 @@ def plot_force(result, ax):
     matplotlib Axes
     """
     ax.plot(result.angle_deg, result.force_N)
-    return _around(ax, "normal force Fn [N]", "normal force over the last revolution")
+    _force_axis(ax)
+    return _around(ax, "normal force Fn [N]",
+                   f"normal force over the last revolution ({_law_and_model(result)})")
 
 
 def plot_displacements(result, ax):
@@ -176,6 +193,7 @@ def plot_displacements(result, ax):
     ax2 = ax.twinx()
     ax2.plot(result.angle_deg, result.force_N, color="k", lw=0.8, label="Fn")
     ax2.set_ylabel("normal force Fn [N]")
+    _force_axis(ax2)
     h1, l1 = ax.get_legend_handles_labels()
     h2, l2 = ax2.get_legend_handles_labels()
     ax.legend(h1 + h2, l1 + l2, fontsize=8, loc="upper right")

@@ -398,40 +398,60 @@ class SimulationResult:
     def spots_text(self) -> str:
         """The spot numbers in words, for tables and titles.
 
-        The fastest-growing harmonic (:meth:`growth_estimate`) first, the largest amplitude
-        beside it where the two differ (the amplitude after a fixed initiation is mostly
-        the forced response to it, not what grows).
+        The fastest-growing harmonic (:meth:`fastest`) first, the largest amplitude beside
+        it where the two differ (the amplitude after a fixed initiation is mostly the
+        forced response to it, not what grows).
 
         Returns
         -------
         str
-            e.g. "fastest-growing 5 spots (-1.51e-05/rev); largest amplitude 1 spot",
+            e.g. "fastest-growing 5 spots (+1.55e-06/rev, roots); largest amplitude 1 spot",
             "no wear" or "no spot pattern (uniform wear)".
         """
         if not self.has_pattern:
             return "no wear" if not np.any(self.wear_m) else "no spot pattern (uniform wear)"
         amp = f"largest amplitude {spot_words(self.spots)}"
-        try:
-            est = self.growth_estimate()
-        except ValueError:              # too short a run for a rate
-            return amp
-        k = est.fastest()
+        k, g, source = self.fastest()
         if k == 0:
             return amp + "; no harmonic's growth measurable"
-        grow = (f"fastest-growing {spot_words(k)} ({est.growth[k]:+.3g}/rev"
-                + (", clipped run)" if self.clip else ")"))
+        grow = (f"fastest-growing {spot_words(k)} ({g:+.3g}/rev, {source})" if g > 0 else
+                f"no spot number grows (slowest decay {spot_words(k)}, {g:+.3g}/rev, {source})")
         return grow if k == self.spots else f"{grow}; {amp}"
+
+    def fastest(self) -> tuple[int, float, str]:
+        """The fastest-growing harmonic k >= 1, its growth per revolution, and where it is from.
+
+        An exactly linear run (``clip=False``, linear law) measures it: the increments'
+        rates are the roots' (:meth:`growth_estimate`).  A clipped or nonlinear run's
+        rates mix the harmonics, so there the certified roots of the linearised loop at
+        this speed decide (k = 1..kmax of the recorded harmonics, at most 30).
+
+        Returns
+        -------
+        k : int
+            Spot number [-] (0 if no harmonic's growth is measurable).
+        growth : float
+            Growth per revolution [-].
+        source : str
+            "measured" or "roots".
+        """
+        if not self.clip and not self.nonlinear:
+            try:
+                est = self.growth_estimate()
+            except ValueError:
+                return 0, math.nan, "measured"
+            k = est.fastest()
+            return k, (float(est.growth[k]) if k else math.nan), "measured"
+        from stability.roots import find_roots
+        kmax = max(1, min(self.harmonics.shape[1] - 1, 30))
+        g = np.asarray(find_roots(self.model, self.speed_kmh, kmax=kmax).growth_per_rev)[1:]
+        k = int(np.argmax(g))
+        return k + 1, float(g[k]), "roots"
 
     @property
     def fastest_growing(self) -> int:
-        """The fastest-growing harmonic k >= 1 of the wear pattern (0 if none measurable).
-
-        See :meth:`growth_estimate`.
-        """
-        try:
-            return self.growth_estimate().fastest() if self.has_pattern else 0
-        except ValueError:
-            return 0
+        """The fastest-growing harmonic k >= 1 (0 if none): see :meth:`fastest`."""
+        return self.fastest()[0] if self.has_pattern else 0
 
     def growth_estimate(self, last_fraction: float = 0.5):
         """Growth per revolution of every harmonic, how it was found and where it holds.
@@ -520,7 +540,7 @@ class SimulationResult:
                 "last_revolution": est.last + 2, "clip": est.clip}
 
     def __repr__(self) -> str:
-        law = getattr(self.model, "wear_law", "veen")
+        law = "Sueoka's" if self.sueoka else "Veen's"
         return (f"SimulationResult({self.model.kind} '{getattr(self.model, 'name', '')}', "
                 f"{law} law, {self.speed_kmh:g} km/h, {self.revolutions} revolutions, "
                 f"{'nonlinear' if self.nonlinear else 'linear'}, clip={self.clip}, "

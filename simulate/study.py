@@ -22,8 +22,10 @@ if TYPE_CHECKING:
     from stability.models import QuarterCarModel, TyreModel
 
 RUN_SETTINGS = ("speed", "duration", "init_length", "init_height")
-
-
+#: Where a row's fastest-growing spot number comes from (SimulationResult.fastest).
+FASTEST_FROM = ("the harmonic with the largest growth per revolution e^(2 pi Re s) - 1: measured "
+                "in an exactly linear run, else (clipped, nonlinear) from the certified roots at "
+                "the run's speed")
 @dataclass
 class StudyRow:
     """One value of a parameter study (thesis chapter 5, MODEL.md section 8).
@@ -43,7 +45,8 @@ class StudyRow:
     spots_eq51 : float
         Spot number of eq. 5.1 (= eq. 2.8) [-] (spots per revolution).
     dominant_harmonic : int
-        Dominant harmonic of the simulated wear [-] (0: no spot pattern).
+        Harmonic of the largest amplitude in the simulated wear [-] (0: no spot pattern);
+        after the default initiation mostly the forced response to it.
     periods_per_rev : dict
         Natural periods per revolution [-]: ``mb`` (tyre); ``mb``, ``ma``, ``ms``
         single-mass estimates and ``modal`` (true modes) for the quarter car
@@ -56,6 +59,8 @@ class StudyRow:
     spots_eq51: float
     dominant_harmonic: int
     periods_per_rev: dict
+    fastest_growing: int = 0
+    fastest_growth_per_rev: float = float("nan")
 
 
 @dataclass
@@ -93,7 +98,11 @@ class ParameterStudy:
                           "relative_mean_wear": _finite_or_none(r.relative_mean_wear),
                           "mean_wear_m": r.mean_wear_m,
                           "spots_eq51": r.spots_eq51, "dominant_harmonic": r.dominant_harmonic,
-                          "periods_per_rev": r.periods_per_rev} for r in self.rows]}
+                          "largest_amplitude_spots": r.dominant_harmonic,
+                          "fastest_growing_spots": r.fastest_growing,
+                          "fastest_growth_per_rev": _finite_or_none(r.fastest_growth_per_rev),
+                          "periods_per_rev": r.periods_per_rev} for r in self.rows],
+                "fastest_growing_from": FASTEST_FROM}
 
     def table(self) -> str:
         """The study as a text table: value, factor, relative mean wear, spots of eq. 5.1, dominant harmonic.
@@ -102,14 +111,23 @@ class ParameterStudy:
         -------
         str
         """
-        head = f"{'value':>12} {'factor':>7} {'rel. mean wear':>15} {'spots eq5.1':>12} {'dominant':>9}"
+        head = (f"{'value':>12} {'factor':>7} {'rel. mean wear':>15} {'spots eq5.1':>12} "
+                f"{'fastest-growing':>15} {'growth/rev':>11} {'largest amp.':>12}")
         lines = [f"parameter study of '{self.parameter}' ({self.model.kind} model)", head]
         for r in self.rows:
             f = "" if r.factor is None else f"{r.factor:.3g}"
-            dom = f"{r.dominant_harmonic:9d}" if r.dominant_harmonic else f"{'none':>9}"
+            dom = f"{r.dominant_harmonic:12d}" if r.dominant_harmonic else f"{'none':>12}"
             lines.append(f"{r.value:12.6g} {f:>7} {r.relative_mean_wear:15.4f} {r.spots_eq51:12.3f} "
-                         f"{dom}")
+                         f"{r.fastest_growing:15d} {r.fastest_growth_per_rev:11.3e} {dom}")
+        lines.append("fastest-growing: " + FASTEST_FROM + "; largest amp.: the harmonic of the "
+                     "largest simulated wear (mostly the response to the initiation)")
         return "\n".join(lines)
+
+    def __repr__(self) -> str:
+        return (f"ParameterStudy({self.model.kind} '{getattr(self.model, 'name', '')}', "
+                f"{self.parameter}: {len(self.rows)} value(s) "
+                + ", ".join(f"{r.value:g} -> x{r.relative_mean_wear:.3f}" for r in self.rows[:5])
+                + (", ..." if len(self.rows) > 5 else "") + ")")
 
     def plot(self, ax=None):
         """Mean wear relative to the reference against the parameter's value.
@@ -161,7 +179,7 @@ def _periods(model, speed):
 def parameter_study(model: TyreModel | QuarterCarModel, vary: str, factors: Sequence[float] | None = None,
                     values: Sequence[float] | None = None, speed: float = 112.0,
                     duration: float = 100.0, initiation: Initiation | None = None,
-                    **sim_options) -> ParameterStudy:
+                    reference_run=None, **sim_options) -> ParameterStudy:
     """Simulate ``model`` with one parameter or run setting varied (thesis chapter 5).
 
     Every value is checked before any simulation starts.
@@ -184,6 +202,9 @@ def parameter_study(model: TyreModel | QuarterCarModel, vary: str, factors: Sequ
         Reference duration [s].
     initiation : Initiation, optional
         Reference initiation (default 1 cm x 1 mm from the tyre).
+    reference_run : SimulationResult, optional
+        The reference run, already simulated with exactly these settings (a report's
+        studies share one); default: simulated here.
     **sim_options
         Passed to :func:`simulate` (nonlinear, clip, samples_per_rev, ...).
 
@@ -281,19 +302,28 @@ def parameter_study(model: TyreModel | QuarterCarModel, vary: str, factors: Sequ
         res = simulate(m, settings["speed"], settings["duration"], initiation=ini, **sim_options)
         return m, settings, res
 
-    m0, s0, ref = run(ref_value)
+    if reference_run is not None:          # the same reference run, shared by several studies
+        m0, s0, ref = model, dict(base), reference_run
+    else:
+        m0, s0, ref = run(ref_value)
     ref_mean = ref.mean_wear_m
+    k0, g0, _ = ref.fastest()
     reference = {"value": ref_value, "speed_kmh": s0["speed"], "duration_s": s0["duration"],
                  "mean_wear_m": ref_mean, "spots_eq51": float(m0.spots_eq28(s0["speed"])),
-                 "dominant_harmonic": ref.spots, "periods_per_rev": _periods(m0, s0["speed"])}
+                 "dominant_harmonic": ref.spots, "largest_amplitude_spots": ref.spots,
+                 "fastest_growing_spots": k0, "fastest_growth_per_rev": g0,
+                 "periods_per_rev": _periods(m0, s0["speed"])}
     rows = []
     for value, factor in zip(vals, factors):
         if value == ref_value:
             m, s, res = m0, s0, ref
+            k, g = k0, g0
         else:
             m, s, res = run(value)
+            k, g, _ = res.fastest()
         rows.append(StudyRow(value=float(value), factor=factor,
                              relative_mean_wear=res.mean_wear_m / ref_mean if ref_mean else float("nan"),
                              mean_wear_m=res.mean_wear_m, spots_eq51=float(m.spots_eq28(s["speed"])),
-                             dominant_harmonic=res.spots, periods_per_rev=_periods(m, s["speed"])))
+                             dominant_harmonic=res.spots, periods_per_rev=_periods(m, s["speed"]),
+                             fastest_growing=k, fastest_growth_per_rev=g))
     return ParameterStudy(model=model, parameter=vary, reference=reference, rows=rows)

@@ -27,8 +27,8 @@ __all__ = ["GROWTH_DEFINITION", "REAL_WEAR_RANGE", "WearRateWarning", "implied_u
            "wear_rate_text", "wear_rate_warning", "warn_wear_rate", "calibration_json"]
 
 #: The one definition of growth per 1000 km, printed wherever it is shown.
-GROWTH_DEFINITION = ("growth/1000 km = (1 + growth/rev)^(1e6/(2 pi r)) - 1: the factor by which "
-                     "the spot amplitude grows over 1000 km, minus 1")
+GROWTH_DEFINITION = ("growth/1000 km = (1 + growth/rev)^(1e6/(2 pi r)) - 1: the spot amplitude's "
+                     "gain over 1000 km")
 #: Uniform tread wear of real tyres [mm per 1000 km] (low: trucks, high: hard driving).
 REAL_WEAR_RANGE = (0.01, 2.0)
 
@@ -82,8 +82,8 @@ def wear_rate_text(model) -> str:
     h = implied_uniform_wear(model)
     if _law(model) == "sueoka":
         return f"wear rate: Sueoka's law, uniform tread wear {h:.4g} mm per 1000 km"
-    return (f"wear rate: Veen's law lays down no uniform wear; its kappa under Sueoka's law "
-            f"would mean {h:.4g} mm per 1000 km")
+    return (f"wear rate: Veen's law, no uniform wear; its kappa in Sueoka's law: "
+            f"{h:.4g} mm per 1000 km")
 
 
 def wear_rate_warning(model) -> str | None:

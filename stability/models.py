@@ -156,7 +156,7 @@ class ModelBase:
                 raise ParameterError(f"'{key}' is not a coefficient of the {self.mf.variant} "
                                      f"Magic Formula of '{self.name}'; its coefficients are: "
                                      + ", ".join(self.mf.coefficients()))
-            check_key(key, self.kind)
+            check_key(key, self.kind, tuple(self.mf.coefficients()))
             if key == "mf_variant":
                 mf_changes["variant"] = value
             else:

@@ -148,8 +148,11 @@ def valid_keys(model: str) -> tuple[str, ...]:
     return MODEL_KEYS[model] + MF_KEYS + EXTRA_KEYS
 
 
-def check_key(name: str, model: str) -> None:
+def check_key(name: str, model: str, extra: tuple = ()) -> None:
     """Check that ``name`` is a parameter of ``model``; suggest the nearest name if not.
+
+    The suggestion ignores case first (``PKY4`` finds ``pKy4``), then takes the
+    closest spelling.
 
     Parameters
     ----------
@@ -157,22 +160,31 @@ def check_key(name: str, model: str) -> None:
         Parameter name (thesis symbol, case-sensitive).
     model : str
         ``"tyre"``, ``"quarter-car"`` or ``"vehicle"``.
+    extra : tuple of str
+        Further valid names (a model's own Magic Formula coefficients, e.g. MF 6.x).
 
     Raises
     ------
     ParameterError
         ``name`` belongs to another model or to none (with a "did you mean" hint).
     """
-    keys = valid_keys(model)
+    keys = tuple(dict.fromkeys(valid_keys(model) + tuple(extra)))
     if name in keys:
         return
     if name in SPECS or name in MODEL_KEYS["quarter-car"]:
         raise ParameterError(
             f"'{name}' is not a parameter of the {model} model; its parameters are: "
             + ", ".join(MODEL_KEYS[model]))
-    near = difflib.get_close_matches(name, keys, n=1, cutoff=0.5)
-    if not near:   # case slips: 'MB' for 'mb', 'pcy1' for 'pCy1'
-        near = [k for k in keys if k.lower() == name.lower()]
+    near = [k for k in keys if k.lower() == name.lower()]   # case slips: 'PKY4' for 'pKy4'
+    other = [s[0] for s in TIR_SPECS if s[0].lower() == name.lower() and s[0] not in keys]
+    if not near and other:             # a coefficient of another Magic Formula form
+        raise ParameterError(f"unknown parameter '{name}' for the {model} model; did you mean "
+                             f"'{other[0]}'? It belongs to the MF 6.x / 5.2 forms of a .tir file "
+                             "(--tir), not to this model's Magic Formula")
+    if not near:
+        lower = {k.lower(): k for k in keys}
+        near = [lower[k] for k in difflib.get_close_matches(name.lower(), list(lower), n=1,
+                                                              cutoff=0.5)]
     hint = f"; did you mean '{near[0]}'?" if near else ""
     raise ParameterError(f"unknown parameter '{name}' for the {model} model{hint}")
 

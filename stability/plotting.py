@@ -221,13 +221,23 @@ def plot_locus_thesis(locus: Locus, ax: Axes, thesis_range: float | None = None)
         ``ax`` (det A in N/m for the tyre, (N/m)^3 for the quarter car).
     """
     W, d, unit = _thesis_data(locus, thesis_range)
-    ax.plot(d.real, d.imag, lw=0.8)
+    scale, prefix = _decade(np.max(np.abs(d)) if d.size else 1.0)
+    ax.plot(d.real / scale, d.imag / scale, lw=0.8)
     ax.plot(0, 0, "k+", ms=10)
     ax.set_title(f"thesis view: det A(j$\\omega$), $|\\omega|$ <= {W:g}")
-    ax.set_xlabel(f"Re det A [{unit}]")
-    ax.set_ylabel(f"Im det A [{unit}]")
+    ax.set_xlabel(f"Re det A [{prefix}{unit}]")
+    ax.set_ylabel(f"Im det A [{prefix}{unit}]")
     ax.grid(alpha=0.3)
     return ax
+
+
+def _decade(x: float) -> tuple[float, str]:
+    """A power of ten for axis values of size ``x``, and its label ("1e6 " or "")."""
+    if not np.isfinite(x) or x <= 0:
+        return 1.0, ""
+    e = int(np.floor(np.log10(x)))
+    e -= e % 3
+    return (1.0, "") if e == 0 else (10.0 ** e, f"1e{e} ")
 
 
 def plot_locus_zoom(locus: Locus, ax: Axes, thesis_range: float | None = None) -> Axes:
@@ -251,13 +261,14 @@ def plot_locus_zoom(locus: Locus, ax: Axes, thesis_range: float | None = None) -
     kk = np.arange(1, locus.integer_det_A.size + 1)
     near = np.abs(locus.integer_det_A[kk <= W])
     zoom = 3 * near.max() if near.size and near.max() > 0 else 1.0
-    ax.plot(d.real, d.imag, ".-", lw=0.6, ms=2)
+    scale, prefix = _decade(zoom)
+    ax.plot(d.real / scale, d.imag / scale, ".-", lw=0.6, ms=2)
     ax.plot(0, 0, "k+", ms=12)
-    ax.set_xlim(-zoom, zoom)
-    ax.set_ylim(-zoom, zoom)
+    ax.set_xlim(-zoom / scale, zoom / scale)
+    ax.set_ylim(-zoom / scale, zoom / scale)
     ax.set_title("thesis view at the origin (the passes cannot be read)")
-    ax.set_xlabel(f"Re det A [{unit}]")
-    ax.set_ylabel(f"Im det A [{unit}]")
+    ax.set_xlabel(f"Re det A [{prefix}{unit}]")
+    ax.set_ylabel(f"Im det A [{prefix}{unit}]")
     ax.grid(alpha=0.3)
     return ax
 

@@ -6,7 +6,7 @@ import time
 
 #: Least time between two redraws [s]: smooth to the eye, negligible cost.
 REDRAW_INTERVAL_S = 0.1
-#: Characters of the bar itself, so label, bar and times fit in 80 columns.
+#: Characters of the bar itself, so label, bar, times and the time left fit in 100 columns.
 BAR_WIDTH = 30
 
 
@@ -54,8 +54,47 @@ class Progress:
         frac = min(self.done / self.total, 1.0)
         width = BAR_WIDTH
         bar = "#" * int(frac * width) + "-" * (width - int(frac * width))
-        self.stream.write(f"\r{self.desc} [{bar}] {100 * frac:5.1f}%  {now - self.t0:6.1f} s")
+        self.stream.write(f"\r{self.desc} [{bar}] {100 * frac:5.1f}%  {now - self.t0:6.1f} s"
+                          f"{self.left_text(now)}")
         self.stream.flush()
+
+    def time_left(self, now: float | None = None) -> float | None:
+        """Estimated time left [s]: the elapsed time per unit done times the units to go.
+
+        Parameters
+        ----------
+        now : float, optional
+            The monotonic clock [s] (default: now).
+
+        Returns
+        -------
+        float or None
+            None before the first unit is done.
+        """
+        if self.done <= 0:
+            return None
+        now = time.monotonic() if now is None else now
+        return max(0.0, (now - self.t0) / self.done * (self.total - self.done))
+
+    def left_text(self, now: float | None = None) -> str:
+        """", about 3.2 min left" (blank before the first unit and once all is done).
+
+        Parameters
+        ----------
+        now : float, optional
+            The monotonic clock [s] (default: now).
+
+        Returns
+        -------
+        str
+        """
+        left = self.time_left(now)
+        if left is None or self.done >= self.total:
+            return " " * 20
+        for unit, size in (("days", 86400.0), ("h", 3600.0), ("min", 60.0)):
+            if left >= 2 * size:
+                return f", about {left / size:.2g} {unit} left".ljust(20)
+        return f", about {left:.0f} s left".ljust(20)
 
     def close(self) -> None:
         """End the bar's line (if the bar is shown)."""

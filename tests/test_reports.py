@@ -130,7 +130,10 @@ def test_study_table_spots_follow_eq_5_1(report):
     path, data = report
     text = _norm(pypdf.PdfReader(path).pages[5].extract_text())
     base = {"mb": 4.6, "cb": 0.941e6, "cr": 0.299e6, "kb": 147.0, "alpha": -1.0, "gamma": 0.0}
-    row = re.compile(rf"^(?:(\w+) )?({NUM}) ({NUM}) ({NUM}) (\d+)(?: reference \[.*\])?$")
+    row = re.compile(rf"^(?:(\w+) )?({NUM}) ({NUM}) ({NUM}) (\d+) (\d+)(?: reference \[.*\])?$")
+    # the fastest-growing spot number of the reference: the independent roots' largest Re s_k
+    C = float(ind.cwear(TYRE))
+    fastest = max(range(1, 16), key=lambda k: ind.re_chain(TYRE, 112.0, k, C=C))
     current, seen = None, {}
     for line in text:
         m = row.match(line)
@@ -139,6 +142,7 @@ def test_study_table_spots_follow_eq_5_1(report):
         if m.group(1):
             current = m.group(1)
             assert float(m.group(3)) == 1.0            # the reference row
+            assert int(m.group(5)) == fastest, line
         value = float(m.group(2))
         p = dict(base)
         if current in ("mb", "cb", "cr"):

@@ -7,6 +7,7 @@ import sys
 from .common import (COST_PER_SPEED_ROOT_S, COST_PER_TRACED_K_S, OneLineParser,
                      add_model_arguments, add_progress_arguments, check_sweep, check_work,
                      map_seconds, model_from_arguments, progress_choice, run)
+from .provenance import check_csv, provenance_lines, text_wanted, with_provenance
 
 PROG = "stability-chart"
 #: Grid of Re s_k that seeds the continuation between the slices (design.py: 61 x 241).
@@ -17,7 +18,8 @@ def _main(argv) -> int:
     p = OneLineParser(prog=PROG, description=(
         "Two-parameter stability chart: the curves Re s_k = 0 in the (parameter, speed) plane, "
         "traced by continuation."))
-    p.add_argument("--vary", required=True, help="parameter to vary (thesis symbol, e.g. kb)")
+    p.add_argument("--vary", required=True, metavar="NAME",
+                   help="parameter to vary (thesis symbol, e.g. kb): " + _vary_names())
     p.add_argument("--range", type=float, nargs=2, required=True, metavar=("LO", "HI"),
                    help="parameter range [unit of the parameter]")
     p.add_argument("--vmin", type=float, default=10.0, help="lowest speed [km/h] (default 10)")
@@ -25,8 +27,11 @@ def _main(argv) -> int:
     p.add_argument("--kmax", type=int, default=15, help="highest spot number (default 15)")
     p.add_argument("--slices", type=int, default=13, help="seeding parameter slices (default 13)")
     add_model_arguments(p)
-    p.add_argument("--out", default="stability-chart.png", help="figure: .png, .svg or .pdf")
-    p.add_argument("--json", metavar="FILE", help="curves as JSON (- for stdout)")
+    p.add_argument("--out", default="stability-chart.png",
+                   help="figure: .png, .svg or .pdf (default stability-chart.png)")
+    p.add_argument("--json", metavar="FILE",
+                   help="also write the curves as JSON (- for stdout, then no text)")
+    p.add_argument("--csv", metavar="FILE.csv", help="also write the bands of every slice as CSV")
     add_progress_arguments(p)
     args = p.parse_args(argv)
     from ..errors import ParameterError
@@ -50,6 +55,7 @@ def _main(argv) -> int:
             raise ParameterError(f"--range end {args.vary} = {end:g}: {exc}") from None
     from ..output import OutputSet, check_outputs
     check_outputs(args.out, args.json)
+    check_csv(args.csv)
     one_map, _ = map_seconds(args.vmin, args.vmax, dv, args.kmax)
     seconds = (args.slices * one_map + SEED_GRID * args.kmax * COST_PER_SPEED_ROOT_S / 10
                + args.kmax * COST_PER_TRACED_K_S)
@@ -62,12 +68,24 @@ def _main(argv) -> int:
     out = OutputSet()
     out.plot(ch, args.out)
     if args.json is not None:
-        out.json(ch.to_json(), args.json)
+        out.json(with_provenance(ch.to_json(), args), args.json)
+    if args.csv is not None:
+        out.text(ch.bands_csv(), args.csv)
     out.commit()
-    if args.json is None:
-        print(f"{len(ch.curves)} boundary curve(s) for k = "
-              f"{sorted({c.k for c in ch.curves})}; figure: {args.out}")
+    if text_wanted(args):
+        print("\n".join(provenance_lines(args.sources)))
+        print(f"{len(ch.curves)} boundary curve(s) for k = {sorted({c.k for c in ch.curves})}")
+        print("\n".join(ch.closing_lines()))
+        print("written: " + ", ".join(f for f in (args.out, args.json, args.csv) if f is not None))
     return 0
+
+
+def _vary_names() -> str:
+    """The names --vary accepts, for --help (every numeric model parameter; MF coefficients)."""
+    from ..parameters import MODEL_KEYS
+    names = sorted({k for keys in MODEL_KEYS.values() for k in keys}, key=str.lower)
+    return ("one of " + ", ".join(names) + ", patch_length, uniform_wear, or a Magic Formula "
+            "coefficient (pCy1 ... pVy4, Fzn)")
 
 
 def main(argv: list[str] | None = None) -> int:

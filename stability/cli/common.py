@@ -130,7 +130,11 @@ def add_model_arguments(p: argparse.ArgumentParser) -> None:
                    help="speed [km/h] at which the file's rolling radius and load curve are "
                         "evaluated (default the file's LONGVL)")
     p.add_argument("--set", metavar="NAME=VALUE", action="append", default=[],
-                   help="override one parameter (thesis symbol, SI units, angles in deg); repeatable")
+                   help="override one parameter (thesis symbol, names as in --help of the "
+                        "package's README; case matters); repeatable.  SI units except: alpha, "
+                        "gamma [deg], uniform_wear [mm per 1000 km], a_s, a_c [1/rad]; strings: "
+                        "wear_law=veen|sueoka, patch_pressure=uniform|parabolic, "
+                        "mf_variant=thesis|pacejka2002")
     p.add_argument("--force", action="store_true",
                    help=f"start even when the estimated work exceeds about {WORK_BUDGET_S:g} s")
 
@@ -525,6 +529,15 @@ def run(main_body: Callable[[list[str] | None], int], prog: str,
     received: list[int] = []           # signals this run received, in order
 
     def on_signal(signum, frame):
+        """Record the signal, then raise it as KeyboardInterrupt (SIGINT) or Terminated.
+
+        Parameters
+        ----------
+        signum : int
+            The signal.
+        frame : frame
+            Unused.
+        """
         received.append(signum)
         raise KeyboardInterrupt() if signum == signal.SIGINT else Terminated()
 

@@ -6,6 +6,7 @@ import sys
 
 from .common import (COST_PER_SPEED_ROOT_S, OneLineParser, add_model_arguments, check_speed,
                      check_work, model_from_arguments, run)
+from .provenance import provenance_lines, text_wanted, with_provenance
 
 PROG = "stability-locus"
 #: Largest contour half-height: the root finder's kmax limit (200) + 0.5.
@@ -30,8 +31,11 @@ def build_parser() -> OneLineParser:
     add_model_arguments(p)
     p.add_argument("--omega-max", type=float, default=None,
                    help="half-height of the contour, a half-integer (default 10.5 tyre, 15.5 quarter car)")
-    p.add_argument("--out", default="stability-locus.png", help="figure: .png, .svg or .pdf")
-    p.add_argument("--json", metavar="FILE", help="write the counts as JSON (- for stdout)")
+    p.add_argument("--out", default="stability-locus.png",
+                   help="figure: .png, .svg or .pdf (default stability-locus.png)")
+    p.add_argument("--json", metavar="FILE",
+                   help="also write the counts as JSON (- for stdout, then no text)")
+    p.add_argument("--quiet", action="store_true", help="no text on stdout")
     return p
 
 
@@ -76,15 +80,16 @@ def _main(argv) -> int:
     out = OutputSet()
     out.plot(loc, args.out)
     if args.json is not None:
-        out.json(loc.to_json(), args.json)
+        out.json(with_provenance(loc.to_json(), args), args.json)
     out.commit()
-    if args.json is None:
+    if text_wanted(args):
+        print("\n".join(provenance_lines(args.sources)))
         print(f"{model.kind} model '{model.name}' at {args.speed:g} km/h, contour |Im s| < "
               f"{loc.omega_max:g}: winding {loc.winding} -> rhp_total {loc.rhp_total} "
               f"(rhp_upper {loc.rhp_upper}, rhp_real {loc.rhp_real}); python-control counts "
               f"{loc.control_count}; closest approach of g to 0: {loc.min_distance_to_origin:.3g}; "
               f"{loc.points} points" + ("; indented around s = 0" if loc.indented else ""))
-        print(f"figure: {args.out}")
+        print("written: " + ", ".join(f for f in (args.out, args.json) if f is not None))
     if not loc.converged:
         why = loc.message.splitlines()[0] if loc.message else "not converged"
         sys.stderr.write(f"{PROG}: warning: {why}\n")
