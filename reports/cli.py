@@ -83,6 +83,9 @@ def _main(argv) -> int:
         models = [model_from_arguments(args)]
         provenance = [provenance_lines(args.sources)]
     check_output_path(args.out, (".pdf",), "--out")
+    from stability.calibration import warn_wear_rate
+    for m in models:                 # the band tables show growth per 1000 km
+        warn_wear_rate(m)
     check_work(report_seconds(models, args), f"--dv {args.dv:g}, --kmax {args.kmax}, "
                f"{len(args.speeds)} --speeds" + (" and --study" if args.study else ""),
                f"the report of {len(models)} model(s)", args.force)

@@ -115,7 +115,7 @@ def test_json_contract(tmp_path):
     assert d["failed_velocities"] == [] and d["uncertified"] == 0
     for b in d["bands"]:
         assert set(b) == {"k", "branch", "v_from", "v_to", "open_from", "open_to", "max_growth_per_rev",
-                          "v_max_growth"}
+                          "v_max_growth", "growth_per_1000km"}
     # rhp_upper counts the listed unstable roots
     re = np.array(d["roots"]["real"])
     assert d["rhp_upper"] == list((re > 0).sum(1))
@@ -201,6 +201,7 @@ def test_cli_warning_is_one_line_and_progress_on_request(tmp_path, capsys):
                  "--out", str(tmp_path / "m.png"), "--quiet"])
     err = capsys.readouterr().err
     assert code == 0
+    err = "".join(line + "\n" for line in err.splitlines() if "tread per 1000 km" not in line)
     assert err.count("\n") == 1 and err.startswith("stability-map: warning: Cwear <= 0")
     # --progress shows the bar even though stderr is not a terminal here
     main(["--vmin", "100", "--vmax", "110", "--dv", "5", "--kmax", "3",

@@ -576,6 +576,11 @@ def test_cli_stability_map_with_tir_and_precedence(tmp_path, capsys):
                  "--out", str(tmp_path / "m.png"), "--json", str(out), "--quiet"])
     err = capsys.readouterr().err
     assert code == 0
+    # one line (besides the wear-rate line: the thesis' nu means ~100 mm per 1000 km, and the
+    # static load 3500 N against the file's FNOMIN 4000 N)
+    assert "differs by -12 % from the file's FNOMIN = 4000.0 N" in err
+    err = "".join(line + "\n" for line in err.splitlines()
+                  if "tread per 1000 km" not in line and "FNOMIN" not in line)
     assert err.count("\n") == 1 and "warning:" in err and "UNLOADED_RADIUS" in err   # one line
     data = json.loads(out.read_text())
     test_tyre = load_preset("test-tyre")

@@ -213,16 +213,18 @@ def model_from_arguments(args: argparse.Namespace):
 
 
 def _warn_about(model, sources) -> None:
-    """The one-line warnings of a legal but suspicious set (sanity, .tir, wear rate)."""
+    """The one-line warnings of a legal but suspicious set (sanity, .tir).
+
+    The wear-rate warning (stability.calibration) comes from the commands that show a
+    growth per 1000 km (stability-map, stability-report).
+    """
     import warnings
 
-    from ..calibration import warn_wear_rate
     from ..sanity import SanityWarning, warn_sanity
     from .provenance import source_warnings
     warn_sanity(model, sources.set_names)
     for line in source_warnings(sources, model):
         warnings.warn(line, SanityWarning, stacklevel=2)
-    warn_wear_rate(model)
 
 
 def add_progress_arguments(p: argparse.ArgumentParser) -> None:
@@ -442,7 +444,8 @@ def _one_line(exc) -> str:
 
 
 #: Warnings about a legal input, shown once each at the end and only when the command
-#: did not refuse its input (stability.sanity, stability.calibration, cli/provenance.py).
+#: succeeded (stability.sanity, stability.calibration, cli/provenance.py): a failure's
+#: message comes alone.
 _AT_THE_END = ("SanityWarning", "WearRateWarning")
 
 
@@ -491,7 +494,7 @@ class _Warnings:
         status : int
             Exit status of the command; nothing is printed for 2 (bad input).
         """
-        if status != 2:
+        if status == 0:                 # a failed run's message comes alone
             for text in self.advice:
                 sys.stderr.write(f"{self.prog}: warning: {text}\n")
         if status != 2 and self.held:

@@ -45,6 +45,8 @@ def _main(argv) -> int:
     model = model_from_arguments(args)
     check_outputs(args.out, args.json)
     check_csv(args.csv)
+    from ..calibration import warn_wear_rate
+    warn_wear_rate(model)            # the table shows growth per 1000 km
     result = stability_map(model, args.vmin, args.vmax, dv=args.dv, kmax=args.kmax,
                            progress=progress_choice(args))
     out = OutputSet()
