@@ -32,18 +32,43 @@ def _early_signal(signum, frame):
     os._exit(128 + signum)
 
 
-def _interrupted_while_loading() -> None:
+def _interrupted_while_loading(prog: str | None = None) -> None:
     """A Ctrl-C while the command's modules load: one line, exit 130, no traceback."""
     import os
-    prog = os.path.basename(sys.argv[0]) if sys.argv and sys.argv[0] else "polywear"
+    if not prog:
+        prog = os.path.basename(sys.argv[0]) if sys.argv and sys.argv[0] else "polywear"
     sys.stderr.write(f"{prog}: interrupted; no file was changed\n")
     raise SystemExit(130)
 
 
-# the commands' signal rules from the first moment: SIGTERM exits 143, Ctrl-C 130
-if (threading.current_thread() is threading.main_thread()
-        and signal.getsignal(signal.SIGTERM) == signal.SIG_DFL):
-    signal.signal(signal.SIGTERM, _early_signal)
+#: The commands' own code (the entry points and run() before its handlers are in place).
+_COMMAND_FILES = ("stability/cli/", "simulate/cli.py", "reports/cli.py")
+
+
+def _early_interrupt(signum, frame):
+    """Ctrl-C outside :func:`run`'s handlers: in a command's own code (loading, main(), the
+    first moment of run()) one line and exit 130; anywhere else KeyboardInterrupt, as usual.
+
+    Parameters
+    ----------
+    signum : int
+        The signal.
+    frame : frame
+        The interrupted frame.
+    """
+    name = frame.f_code.co_filename.replace("\\", "/") if frame is not None else ""
+    if any(part in name for part in _COMMAND_FILES):
+        _interrupted_while_loading(frame.f_globals.get("PROG") or frame.f_locals.get("prog"))
+    raise KeyboardInterrupt
+
+
+# the commands' signal rules from the first moment: SIGTERM exits 143, Ctrl-C 130 (the
+# standard handlers only are replaced; a library user's own handler is left alone)
+if threading.current_thread() is threading.main_thread():
+    if signal.getsignal(signal.SIGTERM) == signal.SIG_DFL:
+        signal.signal(signal.SIGTERM, _early_signal)
+    if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+        signal.signal(signal.SIGINT, _early_interrupt)
 try:
     import argparse
     import math
