@@ -199,8 +199,12 @@ def plot_locus(locus: Locus, fig: Figure | None = None, thesis_range: float | No
 def _thesis_data(locus, thesis_range):
     W = THESIS_RANGE[locus.model.kind] if thesis_range is None else thesis_range
     sel = np.abs(locus.axis_omega) <= W
-    unit = {"tyre": "N/m", "quarter-car": "(N/m)$^3$"}.get(locus.model.kind, "units of den K")
-    return W, locus.axis_det_A[sel], unit
+    d = locus.axis_det_A[sel]
+    if locus.model.kind == "vehicle":     # det A = -den K(Omega s)*g: monic den, in (rad/s)^n
+        den = np.ravel(locus.model.den)
+        return W, d / float(den[0]), f"(rad/s)$^{den.size - 1}$, den K monic"
+    unit = {"tyre": "N/m", "quarter-car": "(N/m)$^3$"}[locus.model.kind]
+    return W, d, unit
 
 
 def plot_locus_thesis(locus: Locus, ax: Axes, thesis_range: float | None = None) -> Axes:
@@ -218,7 +222,8 @@ def plot_locus_thesis(locus: Locus, ax: Axes, thesis_range: float | None = None)
     Returns
     -------
     matplotlib.axes.Axes
-        ``ax`` (det A in N/m for the tyre, (N/m)^3 for the quarter car).
+        ``ax`` (det A in N/m for the tyre, (N/m)^3 for the quarter car, (rad/s)^n for a
+        vehicle of n poles, its den K monic).
     """
     W, d, unit = _thesis_data(locus, thesis_range)
     scale, prefix = _decade(np.max(np.abs(d)) if d.size else 1.0)
@@ -255,11 +260,14 @@ def plot_locus_zoom(locus: Locus, ax: Axes, thesis_range: float | None = None) -
     Returns
     -------
     matplotlib.axes.Axes
-        ``ax`` (det A in N/m for the tyre, (N/m)^3 for the quarter car).
+        ``ax`` (det A in N/m for the tyre, (N/m)^3 for the quarter car, (rad/s)^n for a
+        vehicle of n poles, its den K monic).
     """
     W, d, unit = _thesis_data(locus, thesis_range)
     kk = np.arange(1, locus.integer_det_A.size + 1)
     near = np.abs(locus.integer_det_A[kk <= W])
+    if locus.model.kind == "vehicle":
+        near = near / abs(float(np.ravel(locus.model.den)[0]))
     zoom = 3 * near.max() if near.size and near.max() > 0 else 1.0
     scale, prefix = _decade(zoom)
     ax.plot(d.real / scale, d.imag / scale, ".-", lw=0.6, ms=2)

@@ -156,7 +156,8 @@ def test_sanity_warnings_reach_the_command_line(tmp_path, capsys, monkeypatch):
 # ------------------------------------------------------------------ 4 provenance
 def test_provenance_of_a_tir_file(tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    write_tir(TYRE.replace(Fzn=4500.0), tmp_path / "t.tir")
+    with pytest.warns(UserWarning, match="camber terms differ"):   # zero camber here: the same
+        write_tir(TYRE.replace(Fzn=4500.0), tmp_path / "t.tir")
     text = (tmp_path / "t.tir").read_text()
     (tmp_path / "nb.tir").write_text("\n".join(l for l in text.splitlines()
                                                if not l.strip().upper().startswith("BELT_MASS")))
@@ -267,4 +268,25 @@ def test_figures_name_law_and_model_without_offsets():
     for ax in fig.axes:
         assert ax.xaxis.get_offset_text().get_text() == ""
         assert ax.yaxis.get_offset_text().get_text() == ""
+    plt.close(fig)
+
+
+def test_vehicle_det_A_axis_in_real_units():
+    """A vehicle's det A is -den K(Omega s)*g: drawn with den K monic, in (rad/s)^n."""
+    import control
+    from stability.locus import encirclement_locus
+    from stability.plotting import plot_locus_thesis
+    K = control.tf([2.99e5 * 4.6, 2.99e5 * 147, 2.99e5 * 9.41e5], [4.6, 147, 9.41e5 + 2.99e5])
+    car = VehicleModel.from_control(K, Fn0=4000.1, r=0.3)
+    loc = encirclement_locus(car, 100.0)
+    fig, ax = plt.subplots()
+    plot_locus_thesis(loc, ax)
+    fig.canvas.draw()
+    label = ax.get_xlabel() + " " + ax.xaxis.get_offset_text().get_text()
+    assert "(rad/s)$^2$" in label and "monic" in label
+    x = ax.get_lines()[0].get_xdata()
+    sel = np.abs(loc.axis_omega) <= 15           # the thesis view's range for a vehicle
+    scale = 10.0 ** (3 * math.floor(math.log10(np.max(np.abs(loc.axis_det_A[sel] / 4.6))) / 3))
+    assert np.max(np.abs(x)) * scale == pytest.approx(np.max(np.abs(loc.axis_det_A[sel].real / 4.6)),
+                                                      rel=1e-12)
     plt.close(fig)
