@@ -430,7 +430,7 @@ def _map_page(fig, data: ReportData):
 
 
 def _speed_page(fig, data: ReportData, v):
-    gs = fig.add_gridspec(3, 2, left=0.1, right=0.96, top=0.93, bottom=0.05, hspace=0.45, wspace=0.35)
+    gs = fig.add_gridspec(3, 2, left=0.1, right=0.96, top=0.91, bottom=0.05, hspace=0.45, wspace=0.35)
     data.roots[v].plot(ax=fig.add_subplot(gs[0, 0]))
     loc = data.loci[v]
     loc.plot_thesis(fig.add_subplot(gs[0, 1]))
@@ -465,7 +465,7 @@ def _speed_title(data: ReportData, v) -> str:
     else:
         grows = f"no spot number grows (slowest decay: {spot_words(k)}, {g[k]:+.3g}/rev)"
     amp = (f"largest amplitude {spot_words(sim.spots)}" if sim.has_pattern else "no spot pattern")
-    return (f"{data.model.kind} model, {_law(data.model)}, at {v:g} km/h: roots, encirclement "
+    return (f"{data.model.kind} model, {_law(data.model)}, at {v:g} km/h\nroots, encirclement "
             f"(winding {loc.winding}); {grows}\nsimulated wear (linear, clipped, tyre initiation "
             f"1 cm x 1 mm, 100 s): {amp}")
 

@@ -120,8 +120,10 @@ def plot_contour(result, ax):
                   else "wear contour (radius in µm)") + f", {_law_and_model(result)}\n"
                  + (f"largest amplitude {spot_words(result.spots)}" if result.has_pattern
                     else "no spots"), pad=14)
+    from matplotlib.ticker import MaxNLocator
+    ax.yaxis.set_major_locator(MaxNLocator(3))
     ax.yaxis.get_major_formatter().set_useOffset(False)
-    ax.set_rlabel_position(112.5)            # radius labels between the spots' usual places
+    ax.set_rlabel_position(157.5)            # radius labels clear of the angle labels
     ax.tick_params(axis="y", labelsize=7)
     ax.legend(loc="lower left", fontsize=7, bbox_to_anchor=(-0.2, -0.2))
     return ax
