@@ -148,6 +148,13 @@ class Locus:
             self.__dict__["_control"] = _control_count(self.g[:n_up])
         return self.__dict__["_control"]
 
+    def __repr__(self) -> str:
+        return (f"Locus({self.model.kind} '{getattr(self.model, 'name', '')}', {self.speed:g} km/h, "
+                f"|Im s| < {self.omega_max:g}: winding {self.winding}, rhp_total {self.rhp_total} "
+                f"(upper {self.rhp_upper}, real {self.rhp_real}), min|g| "
+                f"{self.min_distance_to_origin:.3g}, {self.points} points, "
+                f"converged={self.converged})")
+
     def to_json(self) -> dict:
         """Counts and diagnostics as plain JSON data (speed in km/h)."""
         return {"model": self.model.kind, "cwear": float(self.model.cwear), "kappa": float(self.model.kappa),

@@ -70,6 +70,13 @@ class DesignSweep:
     computed_chunks: int = 0
     loaded_chunks: int = 0
 
+    def __repr__(self) -> str:
+        n = self.values.shape[0]
+        unstable = int(np.sum(np.any(self.max_re > 0, axis=-1))) if self.max_re.size else 0
+        return (f"DesignSweep({n} sets of {', '.join(self.names)}, {self.speeds.size} speeds "
+                f"{self.speeds[0]:g}..{self.speeds[-1]:g} km/h, {unstable} with an unstable band, "
+                f"{len(self.bands)} bands, {int(np.sum(self.failed))} failed)")
+
     def bands_of(self, i: int) -> np.ndarray:
         """The bands of parameter set ``i``.
 

@@ -196,6 +196,14 @@ class RootSet:
         low = np.conj(up[up.imag > 0])
         return np.concatenate([up, low])
 
+    def __repr__(self) -> str:
+        speeds = np.ravel(self.speeds)
+        where = (f"{speeds[0]:g} km/h" if speeds.size == 1 else
+                 f"{speeds.size} speeds {speeds.min():g}..{speeds.max():g} km/h")
+        return (f"RootSet({self.model_kind}, {where}, k = 0..{self.kmax}, shape {self.shape}: "
+                f"rhp_total {int(np.max(self.rhp_total))} (max), {self.uncertified} uncertified, "
+                f"{int(np.sum(self.failed))} failed)")
+
     def summary(self, index: int | tuple = ()) -> str:
         """A few lines per row: speed, counts, each chain root with its growth and proof.
 

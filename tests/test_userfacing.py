@@ -159,8 +159,8 @@ def test_provenance_of_a_tir_file(tmp_path, capsys, monkeypatch):
     with pytest.warns(UserWarning, match="camber terms differ"):   # zero camber here: the same
         write_tir(TYRE.replace(Fzn=4500.0), tmp_path / "t.tir")
     text = (tmp_path / "t.tir").read_text()
-    (tmp_path / "nb.tir").write_text("\n".join(l for l in text.splitlines()
-                                               if not l.strip().upper().startswith("BELT_MASS")))
+    (tmp_path / "nb.tir").write_text("\n".join(line for line in text.splitlines()
+                                               if not line.strip().upper().startswith("BELT_MASS")))
     code, out, err = _cli(map_main, FAST + ["--tir", "nb.tir", "--set", "kb=150"], capsys)
     assert code == 0
     lines = out.splitlines()
@@ -202,6 +202,10 @@ def test_reprs_are_short_and_useful():
     assert len(r) < 300 and "k=5 98.515-111.213" in r
     s = repr(simulate(TYRE, 112.0, 2.0))
     assert len(s) < 300 and "Veen's law" in s
+    assert repr(m.rootset).startswith("RootSet(tyre, 61 speeds 90..120 km/h") and len(repr(m.rootset)) < 200
+    from stability.locus import encirclement_locus
+    r = repr(encirclement_locus(TYRE, 100.0))
+    assert len(r) < 200 and "winding 2, rhp_total 2" in r
 
 
 def test_help_shows_defaults_units_and_names(capsys):
