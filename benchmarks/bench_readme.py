@@ -57,17 +57,17 @@ stability_map(car, 10, 130).bands
 
 #: (name, command, the README's stated time [s])
 EXAMPLES = [
-    ("stability-map --vmin 10 --vmax 130", ["stability-map", "--vmin", "10", "--vmax", "130"], 10),
-    ("library block (roots, map, locus, simulation, report)", [sys.executable, "-c", LIBRARY], 30),
-    ("vectorised find_roots, 21 kb x 1200 speeds", [sys.executable, "-c", VECTOR], 20),
-    ("design_sweep, 1000 tyres", [sys.executable, "-c", SWEEP], 120),
-    ("VehicleModel.from_control + stability_map", [sys.executable, "-c", VEHICLE], 10),
+    ("stability-map --vmin 10 --vmax 130", ["stability-map", "--vmin", "10", "--vmax", "130"], 5),
+    ("library block (roots, map, locus, simulation, report)", [sys.executable, "-c", LIBRARY], 10),
+    ("vectorised find_roots, 21 kb x 1200 speeds", [sys.executable, "-c", VECTOR], 5),
+    ("design_sweep, 1000 tyres", [sys.executable, "-c", SWEEP], 60),
+    ("VehicleModel.from_control + stability_map", [sys.executable, "-c", VEHICLE], 5),
     ("stability-report --model both --study", ["stability-report", "--model", "both", "--study"],
-     60),
+     30),
     ("delay-roots p.json (s + e^(-s))", ["sh", "-c", "echo '{\"delays\": [0, 1], \"matrices\": "
                                          "[[[[0, 1]]], [[[1]]]], \"region\": [-10, 2, -50, 50]}' "
                                          "> p.json && delay-roots p.json --json roots.json "
-                                         "--out roots.png"], 10),
+                                         "--out roots.png"], 5),
 ]
 
 
