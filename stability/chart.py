@@ -124,11 +124,13 @@ class StabilityChart:
 
     def to_json(self) -> dict:
         """The chart as plain JSON data (range in the parameter's unit, speeds in km/h)."""
+        from .calibration import calibration_json
         return {"model": self.model.kind, "cwear": float(self.model.cwear), "kappa": float(self.model.kappa),
                  "parameter": self.parameter,
                 "range": [float(self.range[0]), float(self.range[1])],
                 "velocities_kmh": [float(self.velocities[0]), float(self.velocities[1])],
-                "curves": [self._curve_json(c) for c in self.curves]}
+                "curves": [self._curve_json(c) for c in self.curves],
+                "calibration": calibration_json(self.model)}
 
     def _curve_json(self, c: BoundaryCurve) -> dict:
         tips = c.closes_at(*self.range)

@@ -154,7 +154,7 @@ def plot_map(stab_map: StabilityMap, ax: Axes | None = None, show_stable: bool =
     ax.set_xlabel("speed V [km/h]")
     ax.set_ylabel("Im s = number of spots [-]")
     name = getattr(stab_map.model, "name", stab_map.model.kind)
-    ax.set_title(f"Stability map, {stab_map.model.kind} model ({name}), "
+    ax.set_title(f"Stability map, {stab_map.model.kind} model ({name}), {_law(stab_map.model)}, "
                  f"Cwear = {float(stab_map.model.cwear):.4g}")
     ax.grid(alpha=0.3)
     ax.legend(loc="upper right", fontsize=9, framealpha=0.9, markerscale=6)
@@ -190,10 +190,16 @@ def plot_locus(locus: Locus, fig: Figure | None = None, thesis_range: float | No
     plot_locus_zoom(locus, axs[0, 1], thesis_range)
     plot_locus_normalised(locus, axs[1, 0])
     plot_locus_phase(locus, axs[1, 1])
-    fig.suptitle(f"Encirclement locus, {locus.model.kind} model, {locus.speed:g} km/h, "
+    fig.suptitle(f"Encirclement locus, {locus.model.kind} model, {_law(locus.model)}, "
+                 f"{locus.speed:g} km/h, "
                  f"contour |Im s| < {locus.omega_max:g}, min |g| = {locus.min_distance_to_origin:.2e}"
                  + (", indented around s = 0" if locus.indented else ""))
     return fig
+
+
+def _law(model) -> str:
+    """"Veen's law" or "Sueoka's law": the wear law of a model, for titles."""
+    return "Sueoka's law" if getattr(model, "wear_law", "veen") == "sueoka" else "Veen's law"
 
 
 def _thesis_data(locus, thesis_range):
@@ -395,7 +401,8 @@ def plot_chart(chart: StabilityChart, ax: Axes | None = None) -> Axes:
     ax.set_ylim(*chart.velocities)
     ax.set_xlabel(f"{chart.parameter} [{unit}]")
     ax.set_ylabel("speed V [km/h]")
-    ax.set_title(f"Unstable regions (shaded) and exact boundaries Re s_k = 0, {chart.model.kind} model")
+    ax.set_title(f"Unstable regions (shaded) and exact boundaries Re s_k = 0, {chart.model.kind} "
+                 f"model, {_law(chart.model)}")
     ax.grid(alpha=0.3)
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     return ax

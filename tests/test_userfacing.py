@@ -294,3 +294,11 @@ def test_vehicle_det_A_axis_in_real_units():
     assert np.max(np.abs(x)) * scale == pytest.approx(np.max(np.abs(loc.axis_det_A[sel].real / 4.6)),
                                                       rel=1e-12)
     plt.close(fig)
+
+
+def test_map_and_chart_titles_name_model_and_law():
+    from stability.sweep import stability_map
+    m = stability_map(TYRE.replace(wear_law="sueoka", uniform_wear=0.16), 100, 101, dv=0.5, kmax=5)
+    ax = m.plot()
+    assert "tyre model" in ax.get_title() and "Sueoka's law" in ax.get_title()
+    plt.close(ax.figure)
