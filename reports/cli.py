@@ -4,7 +4,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from stability.cli.common import (OneLineParser, add_model_arguments, add_progress_arguments,
+from stability.cli.common import (OneLineParser, one_track_only, add_model_arguments, add_progress_arguments,
                                   check_speed, check_sweep, check_work, map_seconds,
                                   model_from_arguments, progress_choice, run)
 from stability.cli.provenance import provenance_lines
@@ -81,6 +81,7 @@ def _main(argv) -> int:
             provenance.append(provenance_lines(ns.sources))
     else:
         models = [model_from_arguments(args)]
+        one_track_only(models[0], "stability-report")
         provenance = [provenance_lines(args.sources)]
     check_output_path(args.out, (".pdf",), "--out")
     from stability.calibration import warn_wear_rate
