@@ -30,6 +30,8 @@ def _add_run_arguments(p):
     p.add_argument("--init-height", type=float, default=0.001, help="step height [m] (default 0.001)")
     p.add_argument("--init-profile", metavar="FILE.csv",
                    help="height profile instead of the step: angle [deg], height [m] per row")
+    p.add_argument("--init-track", type=int, default=None, metavar="I",
+                   help="several tracks: put the initiation on track I only (default: on every track)")
     p.add_argument("--samples-per-rev", type=int, default=4096,
                    help="samples per revolution, 16..1048576 (default 4096)")
     add_model_arguments(p)
@@ -60,7 +62,7 @@ def _initiation(args):
     from .simulator import Initiation, read_profile_csv
     profile = read_profile_csv(args.init_profile) if args.init_profile else None
     return Initiation(source=args.init_source, length=args.init_length, height=args.init_height,
-                      profile=profile)
+                      profile=profile, track=args.init_track)
 
 
 def simulation_cost(model: TyreModel | QuarterCarModel, speed: float, duration: float,
@@ -127,12 +129,14 @@ def _sim_main(argv) -> int:
     out.commit()
     if text_wanted(args):
         print("\n".join(provenance_lines(args.sources)))
-        what = (f"uniform wear {res.uniform_wear_m:.4e} m; material removed beyond it: mean"
+        import numpy as np
+        uniform = ", ".join(f"{u:.4e}" for u in np.atleast_1d(res.uniform_wear_m))
+        what = (f"uniform wear {uniform} m; material removed beyond it: mean"
                 if res.sueoka else "mean wear")
         print(f"{'nonlinear' if args.nonlinear else 'linear'} {model.kind} model, {args.speed:g} km/h, "
               f"{res.duration_s:.2f} s ({res.revolutions} revolutions): {what} "
               f"{res.mean_wear_m:.4e} m, max {res.max_wear_m:.4e} m, {res.spots_text()}")
-        if res.has_pattern and res.revolutions >= 4:
+        if res.has_pattern and res.revolutions >= 4 and res.m == 1:
             print(f"harmonic growth: {res.growth_estimate().method}")
         print("written: " + ", ".join(f for f in (args.out, args.json) if f is not None))
     return 0
