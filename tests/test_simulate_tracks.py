@@ -388,7 +388,10 @@ def test_harmonic_modes_of_one_track_is_the_chain_root():
         assert growth.shape == (1,) and shapes.shape == (1, 1) and abs(shapes[0, 0] - 1) < 1e-15
         assert s[0].real == pytest.approx(roots.chain[k].real, rel=3e-3)
         assert abs(s[0].imag - roots.chain[k].imag) < 1e-6
-        assert growth[0] == pytest.approx(res.harmonic_growth(k), rel=1e-4)
+        # harmonic_growth fits the increments, harmonic_modes the ratio: both are the root's
+        root_growth = math.expm1(2 * math.pi * roots.chain[k].real)
+        assert growth[0] == pytest.approx(root_growth, rel=3e-3)
+        assert res.harmonic_growth(k) == pytest.approx(root_growth, rel=3e-3)
 
 
 def test_wear_study_refuses_several_tracks(capsys):
