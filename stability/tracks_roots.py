@@ -48,7 +48,7 @@ from .models import KMH
 from .patch import patch_filter, patch_filter_bound
 
 __all__ = ["TrackSystem", "TrackRoots", "track_roots", "branch_roots", "mode_of", "mode_label",
-           "delay_problem"]
+           "delay_problem", "pole_roots", "pole_groups"]
 
 TWO_PI = 2.0 * math.pi
 NEWTON_STEPS = 40
@@ -165,7 +165,7 @@ class TrackSystem:
         dy = np.maximum(0.0, np.maximum(lam_lo_im[..., None] - p.imag, p.imag - lam_hi_im[..., None]))
         return np.hypot(dx, dy)
 
-    def bounds(self, Om, re_lo, re_hi, im_lo, im_hi):
+    def bounds(self, Om, re_lo, re_hi, im_lo, im_hi, exclude=None):
         """Bounds of ||N|| and ||dN/ds|| over rectangles of the s plane.
 
         Parameters
@@ -174,6 +174,8 @@ class TrackSystem:
             Rotation speed [rad/s].
         re_lo, re_hi, im_lo, im_hi : array_like
             The rectangles in s [1/rad] (broadcast together).
+        exclude : np.ndarray bool (npoles,), optional
+            Poles left out (the bounds are then those of N without their partial fractions).
 
         Returns
         -------
@@ -183,6 +185,8 @@ class TrackSystem:
         Om, re_lo, re_hi, im_lo, im_hi = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in
                                                               (Om, re_lo, re_hi, im_lo, im_hi)))
         d = self._dist(Om * re_lo, Om * re_hi, Om * im_lo, Om * im_hi)
+        if exclude is not None:
+            d = np.where(exclude, np.inf, d)
         with np.errstate(divide="ignore"):
             k0 = self.dnorm + np.sum(self.rnorm / d, axis=-1)
             k1 = np.sum(self.rnorm / d ** 2, axis=-1)
@@ -633,6 +637,203 @@ def _strip_pieces(sysm, Om, k, B0, N0, w, V, U):
     return count, sL, sR
 
 
+# ---------------------------------------------------------------- the roots near the poles of K
+POLE_GROUP_RTOL = 1e-6        # poles of K closer than this times |p| are one group (a double rail pole)
+POLE_STEPS = 12               # fixed-point (simplified Newton) steps of a pole root
+POLE_ROUNDING = 64.0          # rounding allowance of the frozen eigenvalues: this * eps * scale
+
+
+def pole_groups(sysm: TrackSystem) -> list:
+    """The poles of K gathered into groups of (numerically) coincident poles.
+
+    Parameters
+    ----------
+    sysm : TrackSystem
+
+    Returns
+    -------
+    list of np.ndarray of int
+        Indices into ``sysm.poles``, one array per group.
+    """
+    p = sysm.poles
+    left = list(range(p.size))
+    groups = []
+    while left:
+        i = left.pop(0)
+        near = [j for j in left if abs(p[j] - p[i]) <= POLE_GROUP_RTOL * max(abs(p[i]), 1.0)]
+        for j in near:
+            left.remove(j)
+        groups.append(np.array([i] + near))
+    return groups
+
+
+def _pole_psi(sysm, Om, s, idx, mask, pbar):
+    """Psi(s) = diag(pbar - p_a) + B^T G^-1 A of one pole group (P, r, r), with G and F.
+
+    f(s) = det(e^(2*pi*s) I - M(s)) = det(G) det(diag(lam - p_a) + B^T G^-1 A) / prod(lam - p_a),
+    G = (e^(2*pi*s) - 1) I + N_r(s) (N without the group's partial fractions),
+    A = diag(kappa) F c_a, B = F w_a (K's residues R_a = c_a w_a^T).
+    """
+    model = sysm.model
+    p, CV, WB = model._modal
+    lam = Om * s
+    g = 1.0 / (lam[:, None] - np.where(mask, 0.0, p)[None, :])
+    g[:, mask] = 0.0
+    Kr = sysm.D + model._partial_sum(g, lam.shape)
+    if sysm.has_patch:
+        F, _ = patch_filter(s[:, None], sysm.phi, sysm.pressure)
+    else:
+        F = np.ones((s.size, sysm.m), complex)
+    Nr = sysm.kappa[:, None] * F[:, :, None] * Kr * F[:, None, :]
+    G = np.expm1(TWO_PI * s)[:, None, None] * np.eye(sysm.m) + Nr
+    Am = sysm.kappa[None, :, None] * F[:, :, None] * CV[None, :, idx]          # (P, m, r)
+    Bm = F[:, :, None] * WB[idx, :].T[None, :, :]                             # (P, m, r)
+    Psi = np.einsum("pir,pis->prs", Bm, np.linalg.solve(G, Am)) + np.diag(pbar - p[idx])
+    return Psi
+
+
+def _pole_disc(sysm, Om, base, c, rad, idx, mask, pbar):
+    """Zeros of the pole group's cleared function in |s - (base + c)| < rad; -1: not proven."""
+    _, CV, WB = sysm.model._modal
+    r = idx.size
+    P = Om.size
+    eps = np.finfo(float).eps
+    s0 = base + c
+    Psi0 = _pole_psi(sysm, Om, s0, idx, mask, pbar)
+    if r == 2:
+        mu0, V0, U0 = _eig(Psi0)
+    else:
+        mu0, V0 = np.linalg.eig(Psi0)
+        U0 = np.linalg.inv(V0)
+    zj = -mu0 / Om[:, None]                                 # zeros of the frozen function (c units)
+    rnd = POLE_ROUNDING * eps * (np.abs(base) + np.max(np.abs(zj), axis=1))
+    re_max = s0.real + rad
+    z1 = np.abs(np.expm1(TWO_PI * s0)) - TWO_PI * np.exp(TWO_PI * re_max) * rad   # min |e^(2 pi s) - 1|
+    Br0, Br1 = sysm.bounds(Om, s0.real - rad, s0.real + rad, s0.imag - rad, s0.imag + rad, exclude=mask)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ginv = np.where(z1 - Br0 > 0, 1.0 / (z1 - Br0), np.inf)             # sup ||G^-1||
+    gder = TWO_PI * np.exp(TWO_PI * re_max) + Br1                           # sup ||G'||
+    if sysm.has_patch:
+        smax = np.abs(s0.real) + rad
+        F0 = np.max(patch_filter_bound(smax[:, None], sysm.phi, 0), axis=-1)
+        F1 = np.max(patch_filter_bound(smax[:, None], sysm.phi, 1), axis=-1)
+    else:
+        F0, F1 = 1.0, 0.0
+    an = np.linalg.norm(sysm.kappa[:, None] * CV[:, idx]) * (1 + 1e-12)
+    bn = np.linalg.norm(WB[idx, :]) * (1 + 1e-12)
+    dpsi = an * bn * (F0 * F0 * ginv * ginv * gder + 2 * F0 * F1 * ginv)   # sup ||Psi'||
+    # on the circle: ||(Omega*(s - pbar/Omega) I + Psi0)^-1|| <= cond/(Omega*min_i |dist_i - rad|)
+    dist = np.abs(zj - c[:, None])
+    gap = np.min(np.abs(dist - rad[:, None]), axis=1) - rnd
+    cond = _cond(V0, U0) * (1 + 1e-10) if r > 1 else 1.0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        q = np.where(gap > 0, cond / (Om * gap), np.inf) * dpsi * rad
+    inside = np.sum(dist < rad[:, None], axis=1)
+    good = (np.isfinite(q) & (q < ROUCHE_MARGIN * (2.0 ** (1.0 / r) - 1.0)) & (rad > 0)
+            & (np.abs(s0.real) > rad) & np.isfinite(s0) & (np.ones(P, bool)))
+    return np.where(good, inside, -1)
+
+
+def pole_roots(sysm: TrackSystem, Om: np.ndarray) -> tuple:
+    """The roots near the poles of K, found and certified (vectorised over speeds).
+
+    Near a group of poles p_a of K (the mechanical roots) the characteristic function is
+    written with the group's common denominator removed,
+    (prod_a (lam - p_a)) f(s) = det(G(s)) det(Omega*(s - pbar/Omega) I + Psi(s)), lam = Omega*s,
+    so the r roots of the group are s = pbar/Omega - mu_j(Psi(s))/Omega for the eigenvalues
+    mu_j of Psi: a simplified Newton iteration (derivative Omega; Psi varies by a factor
+    kappa*||K||/|e^(2*pi*s) - 1| less) from the poles, s = p/Omega.  Each root is certified by
+    the disc test of :func:`certify_discs` applied to the r x r function: Rouche against the
+    frozen det(Omega*(s - pbar/Omega) I + Psi(s0)), whose zeros are known, with
+    ||Psi(s) - Psi(s0)|| <= sup||Psi'||*radius from bounds of ||G^-1||, ||G'|| and of the
+    other poles' partial fractions (:meth:`TrackSystem.bounds` with the group excluded), and
+    det G != 0 on the disc; the disc lies clear of the imaginary axis, so the sign is proven.
+
+    Parameters
+    ----------
+    sysm : TrackSystem
+        The system (its K in partial fractions).
+    Om : np.ndarray (P,)
+        Rotation speeds [rad/s].
+
+    Returns
+    -------
+    roots : np.ndarray complex (P, npoles)
+        One root per pole of K [1/rad], ordered as ``sysm.poles`` (NaN without partial fractions).
+    certified : np.ndarray bool (P, npoles)
+        Root proven alone in a disc clear of the imaginary axis.
+    radius : np.ndarray (P, npoles)
+        Disc radii [1/rad].
+    cluster : np.ndarray bool (P, npoles)
+        Roots certified only together with the others of their group of coincident poles
+        (one disc holding all of them), never merged into one.
+    """
+    Om = np.asarray(Om, dtype=float)
+    P, npol = Om.size, sysm.poles.size
+    roots = np.full((P, npol), np.nan + 0j)
+    cert = np.zeros((P, npol), bool)
+    radius = np.full((P, npol), np.nan)
+    clus = np.zeros((P, npol), bool)
+    if not sysm.modal_ok or npol == 0 or P == 0:
+        return roots, cert, radius, clus
+    p = sysm.poles
+    for idx in pole_groups(sysm):
+        r = idx.size
+        mask = np.zeros(npol, bool)
+        mask[idx] = True
+        pbar = complex(np.mean(p[idx]))
+        base = pbar / Om                                    # (P,)
+        mu = np.linalg.eigvals(_pole_psi(sysm, Om, base, idx, mask, pbar))
+        dlt = -mu / Om[:, None]                             # s - pbar/Omega per root of the group
+        ok = np.isfinite(dlt).all(axis=1)
+        for _ in range(POLE_STEPS):
+            new = np.empty_like(dlt)
+            for j in range(r):
+                w = np.linalg.eigvals(_pole_psi(sysm, Om, base + dlt[:, j], idx, mask, pbar))
+                jj = np.argmin(np.abs(-w / Om[:, None] - dlt[:, j:j + 1]), axis=1)
+                new[:, j] = -w[np.arange(P), jj] / Om
+            step = np.abs(new - dlt)
+            dlt = new
+            if np.all(step <= 1e-15 * (np.abs(dlt) + np.abs(base)[:, None]) + 1e-300):
+                break
+        # certificates: disc about each root, Rouche on the r x r function; a cluster disc
+        # (all r zeros in one) where the roots of the group cannot be told apart
+        opol = (np.min(np.abs(p[~mask][None, :] / Om[:, None] - (base[:, None] + dlt.mean(axis=1)[:, None])),
+                       axis=1) if (~mask).any() else np.full(P, np.inf))
+        sep = np.full((P, r), np.inf)
+        for j in range(r):
+            for i in range(r):
+                if i != j:
+                    sep[:, j] = np.minimum(sep[:, j], np.abs(dlt[:, i] - dlt[:, j]))
+        for j in range(r):
+            s0 = base + dlt[:, j]
+            rad = np.minimum.reduce([0.5 * np.abs(s0.real), 0.4 * sep[:, j], 0.25 * opol,
+                                     np.full(P, DISC_MAX)])
+            good = ok & (_pole_disc(sysm, Om, base, dlt[:, j], rad, idx, mask, pbar) == 1)
+            roots[:, idx[j]] = s0
+            cert[:, idx[j]] = good
+            radius[:, idx[j]] = rad
+        if r > 1:
+            rows = np.flatnonzero(ok & ~cert[:, idx].all(axis=1))
+            if rows.size:
+                c = dlt[rows].mean(axis=1)
+                spread = np.max(np.abs(dlt[rows] - c[:, None]), axis=1)
+                for fac in (3.0, 30.0):
+                    rad = np.minimum.reduce([np.maximum(fac * spread, 1e-12 * np.abs(base[rows] + c)),
+                                             0.5 * np.abs((base[rows] + c).real), 0.25 * opol[rows],
+                                             np.full(rows.size, DISC_MAX)])
+                    good = ((_pole_disc(sysm, Om[rows], base[rows], c, rad, idx, mask, pbar) == r)
+                            & (rad > spread))
+                    for j in range(r):
+                        cert[rows[good], idx[j]] = True
+                        clus[rows[good], idx[j]] = True
+                        radius[rows[good], idx[j]] = rad[good]
+                    rows = rows[~good]
+                    if rows.size == 0:
+                        break
+    return roots, cert, radius, clus
+
+
 # ---------------------------------------------------------------- the general engine's form
 def delay_problem(model, speed: float, rho: ArrayLike | None = None):
     """The characteristic function as a :class:`~stability.delay.DelayProblem` (point contact).
@@ -719,6 +920,15 @@ class TrackRoots:
         Roots with Re s > 0 and 0 < Im s < kmax + 1/2; real roots with s > 0.
     failed : np.ndarray bool (nV,)
         Speeds where a count, a root or a certificate failed; ``failures`` says why.
+    pole_roots : np.ndarray complex (nV, npoles)
+        The root near each pole p_n of K (s ~ p_n/Omega) [1/rad], ordered as K's poles
+        (:func:`pole_roots`); ``None`` when not asked for.
+    pole_certified : np.ndarray bool (nV, npoles)
+        Pole root proven alone in a disc clear of the imaginary axis.
+    pole_radius : np.ndarray (nV, npoles)
+        Their disc radii [1/rad].
+    pole_cluster : np.ndarray bool (nV, npoles)
+        Pole roots certified only as a cluster with the others of coincident poles.
     """
 
     speeds: np.ndarray
@@ -735,6 +945,10 @@ class TrackRoots:
     rhp_real: np.ndarray
     failed: np.ndarray
     failures: dict = field(default_factory=dict)
+    pole_roots: np.ndarray | None = None
+    pole_certified: np.ndarray | None = None
+    pole_radius: np.ndarray | None = None
+    pole_cluster: np.ndarray | None = None
 
     @property
     def growth_per_rev(self) -> np.ndarray:
@@ -771,7 +985,7 @@ def first_order_nu(sysm: TrackSystem, Om: np.ndarray, k: np.ndarray) -> np.ndarr
 
 
 def track_roots(model, speed: ArrayLike, kmax: int = 15, count: bool = True,
-                sysm: TrackSystem | None = None) -> TrackRoots:
+                sysm: TrackSystem | None = None, poles: bool = True) -> TrackRoots:
     """All chain roots of a several-track model with equal radii, certified and counted.
 
     Parameters
@@ -786,6 +1000,9 @@ def track_roots(model, speed: ArrayLike, kmax: int = 15, count: bool = True,
         Prove the strip counts (Rouche against g0).
     sysm : TrackSystem, optional
         The model's system, if already built.
+    poles : bool
+        Also find and certify the roots near the poles of K (:func:`pole_roots`); they
+        enter the strip counts' comparison (found == counted) where they lie in a rectangle.
 
     Returns
     -------
@@ -814,10 +1031,19 @@ def track_roots(model, speed: ArrayLike, kmax: int = 15, count: bool = True,
     radius, cert, cluster = _certify_roots(sysm, Om, kk, delta, conv)
     P = Om.size
     if count:
-        counts, sL, _ = strip_counts(sysm, Om, kk)
+        counts, sL, sR = strip_counts(sysm, Om, kk)
     else:
-        counts, sL = np.full(P, -1), np.full(P, -np.inf)
+        counts, sL, sR = np.full(P, -1), np.full(P, -np.inf), np.full(P, np.inf)
     found = np.sum(conv & (delta.real > sL[:, None]), axis=1)
+    prs = pcert = prad = pclus = None
+    if poles:
+        Ov = V * KMH / sysm.r
+        prs, pcert, prad, pclus = pole_roots(sysm, Ov)                           # (nV, npoles)
+        pr = np.repeat(prs, nk, axis=0)                                   # (P, npoles)
+        lo = np.where(kk == 0, -0.5, kk - 0.5)[:, None]
+        in_rect = ((pr.real > sL[:, None]) & (pr.real < sR[:, None]) & (pr.imag >= lo)
+                   & (pr.imag < kk[:, None] + 0.5))
+        found = found + np.sum(in_rect, axis=1)
     roots = 1j * kk[:, None] + delta
     re = roots.real
     upper = (roots.imag > 0) & (re > 0)
@@ -828,6 +1054,15 @@ def track_roots(model, speed: ArrayLike, kmax: int = 15, count: bool = True,
     bad_row = ~conv.all(axis=1) | ~cert.all(axis=1)
     if count:
         bad_row |= (counts < 0) | (counts != found)
+    if poles:
+        for i in np.flatnonzero(~(pcert | ~np.isfinite(prs)).all(axis=1)):
+            n = np.flatnonzero(~pcert[i] & np.isfinite(prs[i]))
+            failures.setdefault(int(i), []).append(
+                f"the root near the pole {sysm.poles[n[0]]:.6g} rad/s of K could not be certified")
+        if not sysm.modal_ok:
+            for i in range(V.size):
+                failures.setdefault(int(i), []).append(
+                    "the roots near the poles of K: K has no partial fractions")
     for p in np.flatnonzero(bad_row):
         reasons = []
         if not conv[p].all():
@@ -845,6 +1080,7 @@ def track_roots(model, speed: ArrayLike, kmax: int = 15, count: bool = True,
         modes=vec.reshape(sh + (m, m)), certified=cert.reshape(sh + (m,)), cluster=cluster.reshape(sh + (m,)),
         radius=radius.reshape(sh + (m,)), counts=counts.reshape(sh), sigma_left=sL.reshape(sh),
         rhp_upper=rhp_upper.reshape(sh).sum(axis=1), rhp_real=real_pos.reshape(sh + (m,)).sum(axis=(1, 2)),
-        failed=np.zeros(V.size, bool), failures={float(V[i]): r for i, r in failures.items()})
+        failed=np.zeros(V.size, bool), failures={float(V[i]): r for i, r in failures.items()},
+        pole_roots=prs, pole_certified=pcert, pole_radius=prad, pole_cluster=pclus)
     res.failed[list(failures)] = True
     return res

@@ -435,3 +435,61 @@ def test_two_identical_uncoupled_tracks_are_clusters_never_one_root():
     assert (r.rhp_upper == 2 * ref.rhp_upper).all()
     tm = stability_map(m, 40, 130, dv=2.0, kmax=10)
     assert tm.converged and len(tm.bands) == 2 * len(stability_map(tyre, 40, 130, dv=2.0, kmax=10).bands)
+
+
+# ---------------------------------------------------------------- equal radii: the roots near the poles of K
+def test_pole_roots_two_rib_against_mpmath_and_the_engine():
+    """The mechanical roots: from the poles of K (P = 0, Q = 0 solved here in mpmath) by
+    mpmath's root finder on det(...)*P*Q (the common denominator cleared), and by the
+    general engine on the state-space form; every one certified and in the root set."""
+    import mpmath
+    from stability.delay import delay_roots
+    from stability.tracks_roots import delay_problem, track_roots
+    mpmath.mp.dps = 30
+    mp = mpmath.mpf
+    eps, V = 0.3, 60.0
+    model = two_rib_tyre(rib_split=eps)
+    r = track_roots(model, [V], 12)
+    assert r.complete and r.pole_certified.all() and r.pole_roots.shape == (1, 4)
+    ours = r.pole_roots[0]
+    Om = mp(V) / mp("3.6") / mp("0.3")
+    mb, cb, cr, kb = mp("4.6"), mp("0.941e6"), mp("0.299e6"), mp(147)
+    Ix, b, cth, kth = mp("0.21"), mp("0.07"), mp("2.4e4"), mp(1)
+    PQ = lambda s: ((mb * (Om * s) ** 2 + kb * Om * s + cb + cr)
+                    * (Ix * (Om * s) ** 2 + kth * Om * s + cth + cr * b ** 2))
+    poles = (mpmath.polyroots([mb, kb, cb + cr], maxsteps=80, extraprec=60)
+             + mpmath.polyroots([Ix, kth, cth + cr * b ** 2], maxsteps=80, extraprec=60))
+    for p in poles:
+        s0 = p / Om
+        ref = complex(mpmath.findroot(lambda z: _two_rib_det_mp(z, V, eps) * PQ(z), s0))
+        assert abs(ref - complex(s0)) > 1e-7                 # a root near the pole, not the pole
+        j = np.argmin(np.abs(ours - ref))
+        assert abs(ours[j] - ref) < 1e-13 * abs(ref), (complex(s0), ref, ours[j])
+    for s in ours[ours.imag > 0]:
+        eng = delay_roots(delay_problem(model, V), (s.real - 0.01, s.real + 0.01, s.imag - 0.01, s.imag + 0.01))
+        assert eng.complete and eng.count == 1 and eng.certified.all()
+        assert abs(eng.roots[0] - s) < 1e-13
+    # the discs clear the axis: every pole root's sign is proven (all stable here)
+    assert (r.pole_radius[0] < np.abs(ours.real)).all() and (ours.real < 0).all()
+
+
+def test_pole_roots_wheelset_against_mpmath_and_the_engine():
+    import mpmath
+    from stability.delay import delay_roots
+    from stability.tracks_roots import delay_problem, track_roots
+    mpmath.mp.dps = 40
+    model, V = railway_wheelset(), 200.0
+    r = track_roots(model, [V], 40)
+    assert r.complete and r.pole_certified.all() and r.pole_roots.shape == (1, 16)
+    Om = V / 3.6 / 0.46
+    f = lambda x: _wheelset_det_mp(x, V)
+    for n, s in enumerate(r.pole_roots[0]):
+        gap = abs(s - model.poles()[n] / Om)                 # distance from its pole
+        assert 0 < gap < 1e-3
+        z = mpmath.mpc(s.real, s.imag)
+        step = f(z) / mpmath.diff(f, z)                     # Newton's correction in mpmath
+        assert abs(step) < 1e-9 * gap + 1e-14 * abs(s), (s, complex(step))   # rounding of s, p
+    for s in r.pole_roots[0][r.pole_roots[0].imag > 5]:
+        eng = delay_roots(delay_problem(model, V), (s.real - 0.01, s.real + 0.01, s.imag - 0.01, s.imag + 0.01))
+        assert eng.complete and eng.count == 1
+        assert abs(eng.roots[0] - s) < 1e-12
