@@ -28,6 +28,7 @@ from .progress import Progress
 from .roots import find_roots
 from .sweep import check_sweep_arguments, speed_grid
 from .errors import ParameterError
+from .tracks import TRACK_KINDS
 
 if TYPE_CHECKING:
     from .models import QuarterCarModel, TyreModel
@@ -153,6 +154,9 @@ def evaluate_chunk(model: TyreModel | QuarterCarModel, names: tuple, values: np.
 
 
 def _job(args):
+    if args[0].kind in TRACK_KINDS:                  # several tracks: stability.tracks_sweep
+        from .tracks_sweep import evaluate_track_chunk
+        return evaluate_track_chunk(*args)
     return evaluate_chunk(*args)
 
 
@@ -224,7 +228,10 @@ def design_sweep(model: TyreModel | QuarterCarModel, samples: dict, vmin: float,
     if any(c.size != n for c in cols) or n == 0:
         raise ParameterError("every sample array must have the same, non-zero length")
     values = np.column_stack(cols)
-    for j, nm in enumerate(names):          # validate every value before any work
+    if model.kind in TRACK_KINDS:           # several tracks: one set at a time
+        from .tracks_sweep import check_track_values
+        check_track_values(model, names, values)
+    for j, nm in enumerate(names if model.kind not in TRACK_KINDS else ()):   # validate before any work
         model.replace(**{nm: values[:, j]})
     chunk_size = int(chunk_size)
     if chunk_size < 1:

@@ -493,3 +493,27 @@ def test_pole_roots_wheelset_against_mpmath_and_the_engine():
         eng = delay_roots(delay_problem(model, V), (s.real - 0.01, s.real + 0.01, s.imag - 0.01, s.imag + 0.01))
         assert eng.complete and eng.count == 1
         assert abs(eng.roots[0] - s) < 1e-12
+
+
+def test_design_sweep_of_two_rib_sets_is_the_map():
+    """5 random two-rib sets: design_sweep's bands and peaks are those of stability-map's."""
+    from stability.population import design_sweep
+    from stability.sweep import stability_map
+    rng = np.random.default_rng(21)
+    base = two_rib_tyre()
+    samples = {"rib_split": rng.uniform(-0.5, 0.5, 5), "cth": rng.uniform(1.5e4, 3.5e4, 5)}
+    ds = design_sweep(base, samples, 40, 130, dv=2.0, kmax=10, executor="serial", progress=False)
+    assert not ds.failed.any()
+    for i in range(5):
+        tm = stability_map(base.replace(rib_split=float(samples["rib_split"][i]), cth=float(samples["cth"][i])),
+                           40, 130, dv=2.0, kmax=10)
+        ref = sorted((b.k, b.v_from, b.v_to, b.max_growth_per_rev) for b in tm.bands if b.k >= 1)
+        got = sorted((int(r["k"]), r["v_from"], r["v_to"], r["max_growth_per_rev"]) for r in ds.bands_of(i))
+        assert len(ref) == len(got) > 0
+        np.testing.assert_allclose(np.array(got, float), np.array(ref, float), rtol=1e-12)
+        for b in tm.bands:
+            if b.k >= 1:
+                assert ds.max_re[i, b.k - 1] >= b.max_re
+                assert ds.peak_growth[i, b.k - 1] >= b.max_growth_per_rev * (1 - 1e-12)
+    with pytest.raises(ParameterError, match="rib_split"):
+        design_sweep(base, {"rib_split": [0.1, 1.5]}, 40, 130, executor="serial")
