@@ -77,6 +77,9 @@ def _main(argv) -> int:
             models.append(model_from_arguments(argparse.Namespace(**{**vars(args), "model": kind})))
     else:
         models = [model_from_arguments(args)]
+        if hasattr(models[0], "radii"):          # several tracks: reports.tracks_pages
+            from .tracks_pages import tracks_report_main
+            return tracks_report_main(models[0], args)
         one_track_only(models[0], "stability-report")
     check_output_path(args.out, (".pdf",), "--out")
     check_work(report_seconds(models, args), f"--dv {args.dv:g}, --kmax {args.kmax}, "

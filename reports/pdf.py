@@ -504,7 +504,7 @@ def build_report(models, path: str | os.PathLike, vmin: float = 10.0, vmax: floa
     Returns
     -------
     list of ReportData
-        One per model.
+        One per model (a several-track model: its TrackMap, see :mod:`reports.tracks_pages`).
 
     Raises
     ------
@@ -518,6 +518,9 @@ def build_report(models, path: str | os.PathLike, vmin: float = 10.0, vmax: floa
     """
     if not isinstance(models, (list, tuple)):
         models = [models]
+    if len(models) == 1 and hasattr(models[0], "radii"):     # several tracks: reports.tracks_pages
+        from .tracks_pages import build_tracks_report
+        return [build_tracks_report(models[0], path, vmin, vmax, dv=dv, kmax=kmax, progress=progress)]
     check_output_path(path, (".pdf",), "report")
     check_sweep_arguments(vmin, vmax, dv, kmax)
     speeds = [float(v) for v in speeds]

@@ -517,3 +517,38 @@ def test_design_sweep_of_two_rib_sets_is_the_map():
                 assert ds.peak_growth[i, b.k - 1] >= b.max_growth_per_rev * (1 - 1e-12)
     with pytest.raises(ParameterError, match="rib_split"):
         design_sweep(base, {"rib_split": [0.1, 1.5]}, 40, 130, executor="serial")
+
+
+def test_report_of_the_symmetric_two_rib_tyre(tmp_path):
+    """stability-report takes several tracks: tracks on the title page, modes from symmetry."""
+    import re
+    import pypdf
+    from independent import cwear
+    from reports.cli import main
+    out = tmp_path / "ribs.pdf"
+    assert main(["--preset", "two-rib-tyre", "--vmin", "60", "--vmax", "130", "--dv", "2", "--kmax", "6",
+                 "--out", str(out)]) == 0
+    pages = pypdf.PdfReader(out).pages
+    title = pages[0].extract_text()
+    kap = 2 * float(cwear(load_preset("thesis-tyre"))) / 0.299e6       # each rib: 2*kappa (MODEL.md 14)
+    rows = re.findall(r"^\s*([12])\s+0\.3\s+([0-9.e+-]+)\s", title, re.M)
+    assert [r[0] for r in rows] == ["1", "2"]
+    for _, k in rows:
+        assert abs(float(k) / kap - 1) < 1e-5
+    text = "\n".join(p.extract_text() for p in pages)
+    modes = re.findall(r"k\s+(\d+) br (\d) at\s+([0-9.]+) km/h: (\w+)\s+track 2: ([0-9.]+) at ([+-][0-9.]+) deg "
+                       r"\(([+-][0-9.]+) mm\)", text)
+    assert len(modes) >= 6
+    for k, _, _, label, ratio, ph, off in modes:
+        # symmetric ribs: v = (1, 1) or (1, -1) exactly; the spots of the staggered mode sit
+        # half a wavelength, pi*r/k, further on
+        assert float(ratio) == 1.0
+        if label == "aligned":
+            assert abs(float(ph)) < 0.05 and abs(float(off)) < 0.05
+        else:
+            assert label == "staggered" and abs(abs(float(ph)) - 180) < 0.05
+            assert abs(abs(float(off)) - 300 * math.pi / int(k)) < 0.05
+    npha = sum("Mode shapes at the band peaks" in p.extract_text() for p in pages)
+    assert npha == math.ceil(len(modes) / 20)
+    assert main(["--preset", "two-rib-tyre", "--study", "--out", str(tmp_path / "x.pdf")]) == 2
+    assert not (tmp_path / "x.pdf").exists()
