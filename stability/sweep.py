@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 
-from .bands import Band, BandSearch, chain_bands
+from .bands import Band, BandSearch, chain_bands, roots_beside_chain_bands
 from .characteristic import TWO_PI, DelaySystem
 from .errors import ParameterError
 from .progress import Progress
@@ -97,14 +97,18 @@ class StabilityMap:
         At every speed the bands with k >= 1 must number rhp_upper and the real bands
         rhp_real (MODEL.md section 0); rows that failed their own check are left out.
         """
-        bad = []
-        for i, v in enumerate(self.velocities):
-            if self.rootset.failed[i] or self.rhp_upper[i] < 0:
-                continue
-            if (self.bands_at(v) != self.rhp_upper[i]
-                    or self.bands_at(v, real=True) != self.rhp_real[i]):
-                bad.append(float(v))
-        return bad
+        V = np.asarray(self.velocities, dtype=float)
+        upper = np.zeros(V.size, int)              # bands_at(v) and bands_at(v, real=True)
+        real = np.zeros(V.size, int)
+        for b in self.bands:
+            inside = (b.v_from <= V) & (V <= b.v_to)
+            if b.k == 0:
+                real += inside
+            else:
+                upper += inside
+        checked = ~np.asarray(self.rootset.failed, bool) & (np.asarray(self.rhp_upper) >= 0)
+        bad = checked & ((upper != self.rhp_upper) | (real != self.rhp_real))
+        return [float(v) for v in V[bad]]
 
     @property
     def uncertified(self) -> int:
@@ -124,13 +128,19 @@ class StabilityMap:
         off = any(b.branch != "chain" for b in self.bands)
         if off:
             head += "  root"
+        shares = self.law_shares()
+        if shares is not None:
+            head += "  Veen share  Sueoka share"
         lines = [head, "-" * len(head)]
-        for b in self.bands:
+        for i, b in enumerate(self.bands):
             lo = ("<" if b.open_from else " ") + f"{b.v_from:13.6f}"
             hi = (">" if b.open_to else " ") + f"{b.v_to:13.6f}"
             lines.append(f"{b.k:3d}  {lo}  {hi}  {b.max_growth_per_rev:16.4e}  "
                          f"{b.v_max_growth:10.3f}  {b.growth_per_1000km(r):14.4g}"
-                         + (f"  {b.branch}" if off else ""))
+                         + (f"  {b.branch}" if off else "")
+                         + ("" if shares is None else "  " + (
+                             f"{shares[i]['veen']:10.4f}  {shares[i]['sueoka']:12.4f}"
+                             if shares[i] else f"{'-':>10}  {'-':>12}")))
         if not self.bands:
             lines.append("no unstable band in this speed range")
         return "\n".join(lines)
@@ -156,8 +166,34 @@ class StabilityMap:
             "uncertified": int(self.uncertified),
             "notes": [{"speed_kmh": float(self.velocities[i[0]]), "notes": v}
                       for i, v in sorted(self.rootset.notes.items())],
-            "bands": [b.as_dict() for b in self.bands],
+            "bands": self._band_dicts(),
         }
+
+    def law_shares(self) -> list | None:
+        """Each band's share of each wear law in its peak growth (combined law, MODEL.md 12).
+
+        Returns
+        -------
+        list of dict or None
+            Per band ``{"veen": .., "sueoka": ..}`` [-] (None for an off-chain band),
+            from :func:`stability.wear.band_law_shares`; None unless ``wear_law`` is
+            "combined".
+        """
+        if getattr(self.model, "wear_law", "veen") != "combined":
+            return None
+        if "_law_shares" not in self.__dict__:
+            from .wear import band_law_shares
+            self.__dict__["_law_shares"] = band_law_shares(self.model, self.bands)
+        return self.__dict__["_law_shares"]
+
+    def _band_dicts(self) -> list:
+        """The bands for JSON; with the combined law each has ``law_share``."""
+        out = [b.as_dict() for b in self.bands]
+        shares = self.law_shares()
+        if shares is not None:
+            for d, sh in zip(out, shares):
+                d["law_share"] = sh
+        return out
 
     # ------------------------------------------------------------------ chart
     def plot(self, ax=None, show_stable: bool = True, growth_max: float | None = None):
@@ -287,7 +323,8 @@ def stability_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 
         bar.update(1)
     finally:
         bar.close()
-    more, more_curves = _off_chain_bands(sysm, rs, V, kmax, sigma_min, with_chain=undamped)
+    more, more_curves = _off_chain_bands(sysm, rs, V, kmax, sigma_min, with_chain=undamped,
+                                         chain_bands=bands)
     if undamped:                                # every band from the certified roots
         curves = more_curves.get("chain", {})
         more_curves = more_curves.get("off-chain", {})
@@ -308,7 +345,7 @@ def stability_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 
     return result
 
 
-def _unstable_off_chain(rs, i, real_unstable=None, with_chain=False):
+def _unstable_off_chain(rs, i, unstable=None, with_chain=False, covered=None):
     """(label k, branch, root) of every unstable root at grid row i that is not on the chain.
 
     With ``with_chain`` the chain roots k >= 1 are included too, as (k, "chain").
@@ -316,24 +353,30 @@ def _unstable_off_chain(rs, i, real_unstable=None, with_chain=False):
     Off-chain: roots of ``RootSet.mechanical`` with Re s > 0 and Im s > 0, labelled with
     their nearest spot number max(1, round(Im s)).  Real: the real chain root (k = 0;
     never the quarter car's structural s = 0) and real mechanical roots with Re s > 0.
+    ``covered``: the spot numbers whose chain band covers this speed; then the roots the
+    chain bands hold are left out, and a swapped chain root counted
+    (:func:`stability.bands.roots_beside_chain_bands`).
     """
     out = []
-    if (rs.unstable[i, 0] if real_unstable is None else real_unstable[i]):
+    unstable = rs.unstable[i] if unstable is None else unstable[i]     # the mask of this row
+    if unstable[0]:
         out.append((0, "real", complex(rs.chain[i, 0])))
     if with_chain:
-        unstable = rs.unstable[i]
         out += [(int(k), "chain", complex(rs.chain[i, k])) for k in np.flatnonzero(unstable) if k > 0]
+    off = []
     for z in np.atleast_1d(rs.mechanical[i]):
         if not np.isfinite(z) or not z.real > 0:
             continue
         if z.imag > 0:
-            out.append((max(1, int(round(z.imag))), "off-chain", complex(z)))
+            off.append((max(1, int(round(z.imag))), complex(z)))
         else:
             out.append((0, "real", complex(z)))
-    return out
+    if covered is not None and not with_chain:
+        off = roots_beside_chain_bands(rs.chain[i], unstable, covered, off)
+    return out + [(k, "off-chain", z) for k, z in off]
 
 
-def _off_chain_bands(sysm, rs, V, kmax, sigma_min, with_chain=False):
+def _off_chain_bands(sysm, rs, V, kmax, sigma_min, with_chain=False, chain_bands=()):
     """Bands of the unstable roots the wear chain does not hold (off-chain and real).
 
     Every unstable root that the argument-principle count sees becomes part of a
@@ -357,8 +400,14 @@ def _off_chain_bands(sysm, rs, V, kmax, sigma_min, with_chain=False):
     curves : dict k -> list of (V, growth per revolution, Im s) for the chart
         (with ``with_chain``: a dict branch -> such a dict)
     """
-    real_unstable = rs.unstable[:, 0]              # the mask once, not once per speed
-    rows = [_unstable_off_chain(rs, i, real_unstable, with_chain) for i in range(V.size)]
+    unstable = rs.unstable                         # the mask once, not once per speed
+    covered = lambda v: {b.k for b in chain_bands if b.v_from <= v <= b.v_to}
+    cov = np.zeros(unstable.shape, bool)           # (nV, kmax + 1): a chain band covers V
+    for b in chain_bands:
+        cov[(V >= b.v_from) & (V <= b.v_to), b.k] = True
+    swap = (cov[:, 1:] != unstable[:, 1:]).any(axis=1)   # rows where a chain root left its band
+    rows = [_unstable_off_chain(rs, i, unstable, with_chain, covered(V[i]) if swap[i] else None)
+            for i in range(V.size)]
     labels = sorted({(k, br) for r in rows for k, br, _ in r})
     bands, curves = [], {}
     if not labels:
@@ -375,7 +424,8 @@ def _off_chain_bands(sysm, rs, V, kmax, sigma_min, with_chain=False):
             (k, branch) of the band.
         """
         trial = find_roots(sysm, float(v), kmax=kmax, sigma_min=sigma_min)
-        here = [z for k, br, z in _unstable_off_chain(_row0(trial), 0, with_chain=with_chain)
+        here = [z for k, br, z in _unstable_off_chain(_row0(trial), 0, with_chain=with_chain,
+                                                      covered=covered(v))
                 if (k, br) == label]
         return len(here), max((z.real for z in here), default=-math.inf), here
 
