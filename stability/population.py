@@ -28,6 +28,7 @@ from .progress import Progress
 from .roots import find_roots
 from .sweep import band_mismatches, check_sweep_arguments, set_bands, speed_grid
 from .errors import ParameterError
+from .tracks import TRACK_KINDS
 
 if TYPE_CHECKING:
     from .models import QuarterCarModel, TyreModel
@@ -70,6 +71,13 @@ class DesignSweep:
     failed: np.ndarray
     computed_chunks: int = 0
     loaded_chunks: int = 0
+
+    def __repr__(self) -> str:
+        n = self.values.shape[0]
+        unstable = int(np.sum(np.any(self.max_re > 0, axis=-1))) if self.max_re.size else 0
+        return (f"DesignSweep({n} sets of {', '.join(self.names)}, {self.speeds.size} speeds "
+                f"{self.speeds[0]:g}..{self.speeds[-1]:g} km/h, {unstable} with an unstable band, "
+                f"{len(self.bands)} bands, {int(np.sum(self.failed))} failed)")
 
     def bands_of(self, i: int) -> np.ndarray:
         """The bands of parameter set ``i``.
@@ -166,6 +174,9 @@ def _row(rs, i: int):
 
 
 def _job(args):
+    if args[0].kind in TRACK_KINDS:                  # several tracks: stability.tracks_sweep
+        from .tracks_sweep import evaluate_track_chunk
+        return evaluate_track_chunk(*args)
     return evaluate_chunk(*args)
 
 
@@ -237,7 +248,10 @@ def design_sweep(model: TyreModel | QuarterCarModel, samples: dict, vmin: float,
     if any(c.size != n for c in cols) or n == 0:
         raise ParameterError("every sample array must have the same, non-zero length")
     values = np.column_stack(cols)
-    for j, nm in enumerate(names):          # validate every value before any work
+    if model.kind in TRACK_KINDS:           # several tracks: one set at a time
+        from .tracks_sweep import check_track_values
+        check_track_values(model, names, values)
+    for j, nm in enumerate(names if model.kind not in TRACK_KINDS else ()):   # validate before any work
         model.replace(**{nm: values[:, j]})
     chunk_size = int(chunk_size)
     if chunk_size < 1:

@@ -20,13 +20,65 @@ the first moments of a command is already handled.
 """
 from __future__ import annotations
 
-import argparse
-import math
-import re
 import signal
 import sys
 import threading
-from typing import Callable
+
+
+def _early_signal(signum, frame):
+    """SIGTERM before :func:`run` starts (while the command's modules load): exit 143.
+
+    Nothing has been written yet, so there is nothing to clean up; a second run()
+    replaces this handler by one that cleans up, and restores it afterwards.
+    """
+    import os
+    os._exit(128 + signum)
+
+
+def _interrupted_while_loading(prog: str | None = None) -> None:
+    """A Ctrl-C while the command's modules load: one line, exit 130, no traceback."""
+    import os
+    if not prog:
+        prog = os.path.basename(sys.argv[0]) if sys.argv and sys.argv[0] else "polywear"
+    sys.stderr.write(f"{prog}: interrupted; no file was changed\n")
+    raise SystemExit(130)
+
+
+#: The commands' own code (the entry points and run() before its handlers are in place).
+_COMMAND_FILES = ("stability/cli/", "simulate/cli.py", "reports/cli.py")
+
+
+def _early_interrupt(signum, frame):
+    """Ctrl-C outside :func:`run`'s handlers: in a command's own code (loading, main(), the
+    first moment of run()) one line and exit 130; anywhere else KeyboardInterrupt, as usual.
+
+    Parameters
+    ----------
+    signum : int
+        The signal.
+    frame : frame
+        The interrupted frame.
+    """
+    name = frame.f_code.co_filename.replace("\\", "/") if frame is not None else ""
+    if any(part in name for part in _COMMAND_FILES):
+        _interrupted_while_loading(frame.f_globals.get("PROG") or frame.f_locals.get("prog"))
+    raise KeyboardInterrupt
+
+
+# the commands' signal rules from the first moment: SIGTERM exits 143, Ctrl-C 130 (the
+# standard handlers only are replaced; a library user's own handler is left alone)
+if threading.current_thread() is threading.main_thread():
+    if signal.getsignal(signal.SIGTERM) == signal.SIG_DFL:
+        signal.signal(signal.SIGTERM, _early_signal)
+    if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+        signal.signal(signal.SIGINT, _early_interrupt)
+try:
+    import argparse
+    import math
+    import re
+    from typing import Callable
+except KeyboardInterrupt:
+    _interrupted_while_loading()
 
 #: Exit status of an internal error (a defect of the package, not the input).
 EXIT_INTERNAL = 4
@@ -121,7 +173,11 @@ def add_model_arguments(p: argparse.ArgumentParser) -> None:
                    help="speed [km/h] at which the file's rolling radius and load curve are "
                         "evaluated (default the file's LONGVL)")
     p.add_argument("--set", metavar="NAME=VALUE", action="append", default=[],
-                   help="override one parameter (thesis symbol, SI units, angles in deg); repeatable")
+                   help="override one parameter (thesis symbol, names as in --help of the "
+                        "package's README; case matters); repeatable.  SI units except: alpha, "
+                        "gamma [deg], uniform_wear [mm per 1000 km], a_s, a_c [1/rad]; strings: "
+                        "wear_law=veen|sueoka, patch_pressure=uniform|parabolic, "
+                        "mf_variant=thesis|pacejka2002")
     p.add_argument("--force", action="store_true",
                    help=f"start even when the estimated work exceeds about {WORK_BUDGET_S:g} s")
 
@@ -161,14 +217,19 @@ def model_from_arguments(args: argparse.Namespace):
     from ..errors import ParameterError
     from ..presets import DEFAULT_BASE, load_params, load_preset
 
+    from .provenance import Sources
+
     if args.params:
         model = load_params(args.params)
+        sources = Sources(base=model.name, base_kind="file", base_path=args.params)
     elif args.preset:
         model = load_preset(args.preset)
         if not hasattr(model, "kind"):
             raise ParameterError(f"preset '{args.preset}' is a Magic Formula set, not a model")
+        sources = Sources(base=args.preset, base_kind="preset")
     else:
         model = load_preset(DEFAULT_BASE[args.model or "tyre"])
+        sources = Sources(base=DEFAULT_BASE[args.model or "tyre"], base_kind="default preset")
     if args.model and args.model != model.kind:
         raise ParameterError(f"--model {args.model} disagrees with the parameter set "
                              f"'{model.name}', which is a {model.kind} set")
@@ -178,7 +239,8 @@ def model_from_arguments(args: argparse.Namespace):
                              "model (set its parameters with --set)")
     if tir:
         from ..tir import load_tir
-        model = load_tir(tir, base=model, fn=args.tir_fn, speed=args.tir_speed).model
+        sources.tir = load_tir(tir, base=model, fn=args.tir_fn, speed=args.tir_speed)
+        model = sources.tir.model
     elif getattr(args, "tir_fn", None) is not None or getattr(args, "tir_speed", None) is not None:
         raise ParameterError("--tir-fn and --tir-speed need --tir FILE")
     changes = {}
@@ -190,7 +252,25 @@ def model_from_arguments(args: argparse.Namespace):
     if changes:
         model = model.replace(**changes)
     _ = model.cwear        # evaluate now so a bad parameter fails before any work
+    sources.set_names = list(changes)
+    args.sources = sources                  # for the provenance lines (cli/provenance.py)
+    _warn_about(model, sources)
     return model
+
+
+def _warn_about(model, sources) -> None:
+    """The one-line warnings of a legal but suspicious set (sanity, .tir).
+
+    The wear-rate warning (stability.calibration) comes from the commands that show a
+    growth per 1000 km (stability-map, stability-report).
+    """
+    import warnings
+
+    from ..sanity import SanityWarning, warn_sanity
+    from .provenance import source_warnings
+    warn_sanity(model, sources.set_names)
+    for line in source_warnings(sources, model):
+        warnings.warn(line, SanityWarning, stacklevel=2)
 
 
 def one_track_only(model, command: str) -> None:
@@ -296,8 +376,6 @@ def check_work(seconds: float, flag: str, what: str, force: bool = False,
     if not force and not memory_bytes <= MEMORY_BUDGET_BYTES:
         raise WorkBudgetError(f"{flag}: {what} would need {memory_bytes / 1e9:.3g} GB of memory, "
                               f"more than {MEMORY_BUDGET_BYTES / 1e9:g} GB; reduce it or add --force")
-    if _shown is not None:              # accepted: the work starts, warnings may show now
-        _shown.release()
 
 
 def _memory_left() -> float:
@@ -492,6 +570,12 @@ def _one_line(exc) -> str:
     return text.splitlines()[0] if text else type(exc).__name__
 
 
+#: Warnings about a legal input, shown once each at the end and only when the command
+#: succeeded (stability.sanity, stability.calibration, cli/provenance.py): a failure's
+#: message comes alone.
+_AT_THE_END = ("SanityWarning", "WearRateWarning")
+
+
 class _Warnings:
     """One line per distinct warning.
 
@@ -504,8 +588,8 @@ class _Warnings:
         self.prog = prog
         self.seen = set()
         self.held = []
-        self.pending = []             # the package's warnings before the input was accepted
-        self.released = False
+        self.advice = []            # about the input (sanity, provenance, wear rate): at the end
+        self.pending = []           # the package's other warnings, shown after a success
 
     def show(self, message, category, filename, lineno, file=None, line=None):
         """Replacement for :func:`warnings.showwarning`: print or hold one warning.
@@ -525,17 +609,10 @@ class _Warnings:
         self.seen.add(text)
         if issubclass(category, RuntimeWarning):
             self.held.append(text)
-        elif self.released:
-            sys.stderr.write(f"{self.prog}: warning: {text}\n")
-        else:                          # held until the input is accepted: a refusal comes alone
+        elif category.__name__ in _AT_THE_END:
+            self.advice.append(text)
+        else:                          # held: a refusal or a failure comes as its one line alone
             self.pending.append(text)
-
-    def release(self):
-        """The input is accepted and the work starts: show the package's warnings from now on."""
-        self.released = True
-        for text in self.pending:
-            sys.stderr.write(f"{self.prog}: warning: {text}\n")
-        self.pending.clear()
 
     def flush(self, status):
         """Print the held floating-point warnings as one line, unless the input was refused.
@@ -545,20 +622,13 @@ class _Warnings:
         status : int
             Exit status of the command; printed only for 0 (a failure's line comes alone).
         """
-        if status != 0:                      # a refusal, failure or defect: its one line alone
-            return
-        self.release()
-        if self.held:
+        if status == 0:                 # a failed run's message comes alone
+            for text in self.pending + self.advice:
+                sys.stderr.write(f"{self.prog}: warning: {text}\n")
+        if status == 0 and self.held:      # a failure or a defect comes as its one line alone
             sys.stderr.write(f"{self.prog}: warning: floating-point trouble in the computation "
                              f"({'; '.join(self.held[:3])}"
                              f"{'; ...' if len(self.held) > 3 else ''})\n")
-
-
-_shown = None                           # the running command's warnings (released by check_work)
-
-
-def _raise_terminated(signum, frame):
-    raise Terminated()
 
 
 def run(main_body: Callable[[list[str] | None], int], prog: str,
@@ -585,56 +655,87 @@ def run(main_body: Callable[[list[str] | None], int], prog: str,
     int
         Exit status: 0, 2, 3, 4, 130 or 143 (or the body's own status).
     """
-    import warnings
+    main_thread = old_int = old_term = shown = None
+    status, message = 1, None
+    from ..errors import NumericalError, ParameterError   # stdlib only, needed by the handlers
+    received: list[int] = []           # signals this run received, in order
 
-    from ..errors import NumericalError, ParameterError   # stdlib only: fast, needed below
-    main_thread = threading.current_thread() is threading.main_thread()
-    old_term = signal.signal(signal.SIGTERM, _raise_terminated) if main_thread else None
-    global _shown
-    shown = _shown = _Warnings(prog)
-    status = 1
+    def on_signal(signum, frame):
+        """Record the signal, then raise it as KeyboardInterrupt (SIGINT) or Terminated.
+
+        Parameters
+        ----------
+        signum : int
+            The signal.
+        frame : frame
+            Unused.
+        """
+        received.append(signum)
+        raise KeyboardInterrupt() if signum == signal.SIGINT else Terminated()
+
     try:
-        from .. import output          # inside: a Ctrl-C while it loads is an interruption too
-        output.written.clear()         # this run's files, for the interruption message
-        with warnings.catch_warnings():
-            warnings.simplefilter("always")
-            warnings.showwarning = shown.show
-            try:
-                status = main_body(argv)
-            finally:
-                _cleanup()
-    except SystemExit as exc:          # argparse: --help (0) or a usage error (2)
-        status = exc.code if isinstance(exc.code, int) else 2
-    except NumericalError as exc:
-        sys.stderr.write(f"{prog}: numerical failure: {_one_line(exc)}\n")
-        status = 3
-    except MemoryError as exc:
-        why = _one_line(exc) if str(exc).strip() else "not enough memory for this request"
-        sys.stderr.write(f"{prog}: numerical failure: {why}; no result was written; reduce "
-                         "the request\n")
-        status = 3
-    except (ParameterError, OSError) as exc:
-        sys.stderr.write(f"{prog}: error: {_one_line(exc)}\n")
-        status = 2
-    except KeyboardInterrupt:
-        sys.stderr.write(f"{prog}: interrupted{_files_note()}\n")
-        status = 130
-    except Terminated:
-        sys.stderr.write(f"{prog}: terminated{_files_note()}\n")
-        status = 143
-    except Exception as exc:           # a defect, not the input: one line all the same
-        sys.stderr.write(f"{prog}: internal error ({type(exc).__name__}): {_one_line(exc)}; "
-                         "no result was written; please report this command line\n")
-        status = EXIT_INTERNAL
+        try:
+            main_thread = threading.current_thread() is threading.main_thread()
+            if main_thread:
+                old_int = signal.signal(signal.SIGINT, on_signal)
+                old_term = signal.signal(signal.SIGTERM, on_signal)
+            import warnings
+
+            from .. import output
+            output.written.clear()             # this run's files, for the interruption message
+            shown = _Warnings(prog)
+            with warnings.catch_warnings():
+                warnings.simplefilter("always")
+                warnings.showwarning = shown.show
+                try:
+                    status = main_body(argv)
+                finally:
+                    _cleanup()
+        except SystemExit as exc:          # argparse: --help (0) or a usage error (2)
+            status = exc.code if isinstance(exc.code, int) else 2
+        except NumericalError as exc:
+            status, message = 3, f"{prog}: numerical failure: {_one_line(exc)}"
+        except MemoryError as exc:
+            why = _one_line(exc) if str(exc).strip() else "not enough memory for this request"
+            status, message = 3, (f"{prog}: numerical failure: {why}; no result was written; "
+                                  "reduce the request")
+        except (ParameterError, OSError) as exc:
+            status, message = 2, f"{prog}: error: {_one_line(exc)}"
+        except KeyboardInterrupt:
+            status = 130
+        except Terminated:
+            status = 143
+        except Exception as exc:           # a defect, not the input: one line all the same
+            status, message = EXIT_INTERNAL, (f"{prog}: internal error ({type(exc).__name__}): "
+                                  f"{_one_line(exc)}; no result was written; please report "
+                                  "this command line")
+    except (KeyboardInterrupt, Terminated):   # a signal while an outcome above was mapped
+        pass
     finally:
-        if main_thread:
-            signal.signal(signal.SIGTERM, old_term if old_term is not None else signal.SIG_DFL)
-    shown.flush(status)
+        if main_thread:                    # from here to the return: signals are recorded only
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                signal.signal(sig, lambda signum, frame: received.append(signum))
+    # a signal explains whatever followed it (a library may wrap the KeyboardInterrupt it
+    # met while importing, e.g. in an ImportError): the outcome is the signal's
+    if received:
+        status, message = (130 if received[0] == signal.SIGINT else 143), None
+    if status in (130, 143):
+        sys.stderr.write(f"{prog}: {'interrupted' if status == 130 else 'terminated'}"
+                         f"{_files_note()}\n")
+    else:
+        if message is not None:
+            sys.stderr.write(message + "\n")
+        if shown is not None:
+            shown.flush(status)
+    if main_thread:
+        signal.signal(signal.SIGINT, old_int if old_int is not None else signal.default_int_handler)
+        signal.signal(signal.SIGTERM, old_term if old_term is not None else signal.SIG_DFL)
     return status
 
 
 def _files_note() -> str:
-    from ..output import written
+    output = sys.modules.get(__name__.rsplit(".", 2)[0] + ".output")
+    written = output.written if output is not None else []
     return "; no file was changed" if not written else f"; written before: {', '.join(written)}"
 
 
