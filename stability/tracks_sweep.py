@@ -79,7 +79,7 @@ def evaluate_track_chunk(model, names: tuple, values: np.ndarray, vmin: float, v
             if b.k < 1:
                 continue
             rows.append((offset + i, b.k, b.v_from, b.v_to, b.open_from, b.open_to,
-                         b.max_growth_per_rev, b.v_max_growth))
+                         b.max_growth_per_rev, b.v_max_growth, getattr(b, "branch", "chain")))
             max_re[i, b.k - 1] = max(max_re[i, b.k - 1], b.max_re)
         failed[i] = bool(check and tm.failed_velocities)
     return {"max_re": max_re, "bands": np.array(rows, dtype=BAND_DTYPE), "failed": failed}

@@ -154,8 +154,8 @@ def test_every_counted_unstable_root_is_in_the_bands(m, v):
         assert sum(b.k >= 1 for b in covering) == rs.rhp_upper[i]
         assert sum(b.k == 0 for b in covering) == rs.rhp_real[i]
         for k in range(1, KMAX + 1):                   # each unstable chain root has its band
-            if rs.chain[i, k].real > 0:
-                assert any(b.k == k and b.branch == "chain" for b in covering), (V, k)
+            if rs.chain[i, k].real > 0:                # (at a root swap: the band that holds it)
+                assert any(b.k == k and b.branch in ("chain", "off-chain") for b in covering), (V, k)
         for z in rs.mechanical[i]:                     # and each unstable root off the chain:
             if np.isfinite(z) and z.real > 0 and z.imag > 0:   # its own band, or at a root swap
                 assert any(b.k == max(1, round(z.imag)) and b.branch in ("off-chain", "chain")
