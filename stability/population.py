@@ -91,6 +91,10 @@ class DesignSweep:
         return np.isin(np.arange(self.values.shape[0]), self.bands["point"])
 
 
+#: The record of one unstable band of one parameter set in :attr:`DesignSweep.bands`:
+#: ``point`` (the set's index), ``k`` (spots), ``v_from``/``v_to`` [km/h], ``open_from``/
+#: ``open_to`` (the band runs past the speed range), ``max_growth_per_rev`` [-] at
+#: ``v_max_growth`` [km/h].
 BAND_DTYPE = np.dtype([("point", "i8"), ("k", "i4"), ("v_from", "f8"), ("v_to", "f8"),
                        ("open_from", "?"), ("open_to", "?"), ("max_growth_per_rev", "f8"),
                        ("v_max_growth", "f8")])

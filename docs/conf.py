@@ -1,0 +1,167 @@
+"""Sphinx configuration of the polywear documentation.
+
+Build (warnings are errors):  python -m sphinx -W -b html docs docs/_build/html
+
+The API reference is generated from the ``__all__`` of each documented package
+(:data:`API_MODULES`): the module pages under ``api/generated/`` are written here, at
+every build, and autosummary writes one page per public name.  The gallery is every
+``examples/gallery/*.py`` script, executed at build time by sphinx-gallery.
+"""
+from __future__ import annotations
+
+import importlib
+import inspect
+import os
+import pathlib
+import re
+import shutil
+import sys
+
+from docutils import nodes
+from sphinx.roles import XRefRole
+
+DOCS = pathlib.Path(__file__).resolve().parent
+ROOT = DOCS.parent
+sys.path.insert(0, str(ROOT))
+os.environ.setdefault("MPLBACKEND", "Agg")
+
+import stability  # noqa: E402
+
+project = "polywear"
+author = "the polywear authors"
+copyright = "2026, the polywear authors"
+version = release = stability.__version__
+
+extensions = [
+    "sphinx.ext.autodoc",
+    "sphinx.ext.autosummary",
+    "sphinx.ext.mathjax",
+    "sphinx.ext.viewcode",
+    "numpydoc",
+    "sphinx_gallery.gen_gallery",
+]
+
+templates_path = ["_templates"]
+exclude_patterns = ["_build", "tools", "gallery/*.ipynb", "gallery/*.py", "gallery/*.zip",
+                    "gallery/*.md5", "gallery/*.json"]
+root_doc = "index"
+default_role = "math"          # `x` in docstrings and pages is inline maths
+
+# --- API reference -------------------------------------------------------------------------
+#: The packages whose ``__all__`` is the public API, with their page titles.
+API_MODULES = {
+    "stability": "stability: models, roots, maps, loci",
+    "stability.design": "stability.design: charts, sensitivities, sweeps",
+    "stability.delay": "stability.delay: roots of any delay system",
+    "simulate": "simulate: the time-domain simulator",
+    "reports": "reports: PDF reports",
+}
+
+
+def _attribute_doc(package: str, attr: str) -> list[str]:
+    """The ``#:`` comment documenting ``package.attr`` in the module that defines it."""
+    from sphinx.pycode import ModuleAnalyzer
+
+    obj = getattr(importlib.import_module(package), attr)
+    for modname, module in sorted(sys.modules.items()):
+        if modname.startswith(package.split(".")[0]) and getattr(module, attr, None) is obj:
+            docs = ModuleAnalyzer.for_module(modname).find_attr_docs()
+            if ("", attr) in docs:
+                return list(docs["", attr]) + [""]
+    raise RuntimeError(f"{package}.{attr}: a public constant needs a #: comment where it is defined")
+
+
+def write_api_pages() -> None:
+    """Write one page per module of :data:`API_MODULES`, listing its ``__all__``."""
+    out = DOCS / "api" / "generated"
+    if out.exists():
+        shutil.rmtree(out)           # stubs of names that left __all__ must not linger
+    out.mkdir(parents=True)
+    for name, title in API_MODULES.items():
+        module = importlib.import_module(name)
+        lines = [title, "=" * len(title), "", f".. automodule:: {name}", "   :no-members:", "",
+                 f".. currentmodule:: {name}", "", ".. autosummary::", "   :toctree: .", ""]
+        names = sorted(module.__all__)
+        data = [n for n in names if not (callable(getattr(module, n)) or inspect.ismodule(getattr(module, n)))]
+        lines += [f"   {public}" for public in names if public not in data]
+        if data:
+            lines += ["", "Constants", "---------", ""]
+            for public in data:
+                lines += [f".. py:data:: {public}", ""] + [f"   {d}" for d in _attribute_doc(name, public)]
+        text = "\n".join(lines) + "\n"
+        page = out / f"{name}.rst"
+        if not page.exists() or page.read_text() != text:
+            page.write_text(text)
+
+
+write_api_pages()
+autosummary_generate = True
+autosummary_imported_members = True
+autodoc_typehints = "none"          # the numpydoc sections state the types and units
+autodoc_member_order = "bysource"
+numpydoc_show_class_members = False
+numpydoc_class_members_toctree = False
+numpydoc_xref_param_type = False
+
+# --- theme -----------------------------------------------------------------------------------
+html_theme = "pydata_sphinx_theme"
+html_title = f"polywear {release}"
+html_theme_options = {
+    "navigation_with_keys": False,
+    "show_toc_level": 2,
+    "secondary_sidebar_items": ["page-toc"],
+}
+html_static_path: list[str] = []
+html_show_sourcelink = False
+
+# --- gallery ---------------------------------------------------------------------------------
+sphinx_gallery_conf = {
+    "examples_dirs": str(ROOT / "examples" / "gallery"),
+    "gallery_dirs": "gallery",
+    "filename_pattern": r".*\.py$",          # every script is executed
+    "ignore_pattern": r"(^|/)_",              # helpers named _*.py are not examples
+    "within_subsection_order": "FileNameSortKey",
+    "download_all_examples": True,
+    "remove_config_comments": True,
+    "matplotlib_animations": False,
+    "image_scrapers": ("matplotlib",),
+    "capture_repr": (),
+    "show_memory": False,
+    "abort_on_example_error": True,
+}
+
+
+# --- the theory role -------------------------------------------------------------------------
+def escape_bars(app, what, name, obj, options, lines):
+    """Escape ``|`` in docstrings, where ``|x|`` means a modulus, not a substitution.
+
+    Backtick spans (literals, maths), literal blocks after ``::`` and doctest lines are
+    left alone.
+    """
+    literal_indent = None
+    for i, line in enumerate(lines):
+        stripped = line.lstrip()
+        indent = len(line) - len(stripped)
+        if literal_indent is not None:
+            if stripped and indent <= literal_indent:
+                literal_indent = None
+            else:
+                continue
+        if stripped.startswith((">>>", "...")):
+            continue
+        parts = re.split(r"(``.*?``|`[^`]*`)", line)
+        lines[i] = "".join(p if j % 2 else re.sub(r"(?<!\\)\|", r"\\|", p) for j, p in enumerate(parts))
+        if line.rstrip().endswith("::"):
+            literal_indent = indent
+
+
+def theory_role(name, rawtext, text, lineno, inliner, options=None, content=()):
+    """``:theory:`patch``` = ``:doc:`/theory/patch``` (the page's title as link text)."""
+    target = "/theory/" + text.strip()
+    return XRefRole(lowercase=False, innernodeclass=nodes.inline, warn_dangling=True)(
+        "std:doc", rawtext.replace(text, target), target, lineno, inliner, options or {}, content)
+
+
+def setup(app):
+    app.add_role("theory", theory_role)
+    app.connect("autodoc-process-docstring", escape_bars)
