@@ -82,7 +82,8 @@ def write_api_pages() -> None:
         lines = [title, "=" * len(title), "", f".. automodule:: {name}", "   :no-members:", "",
                  f".. currentmodule:: {name}", "", ".. autosummary::", "   :toctree: .", ""]
         names = sorted(module.__all__)
-        data = [n for n in names if not (callable(getattr(module, n)) or inspect.ismodule(getattr(module, n)))]
+        data = [n for n in names
+                if not (callable(getattr(module, n)) or inspect.ismodule(getattr(module, n)))]
         lines += [f"   {public}" for public in names if public not in data]
         if data:
             lines += ["", "Constants", "---------", ""]
