@@ -18,7 +18,7 @@ import shutil
 import sys
 
 from docutils import nodes
-from sphinx.roles import XRefRole
+from sphinx import addnodes
 
 DOCS = pathlib.Path(__file__).resolve().parent
 ROOT = DOCS.parent
@@ -157,10 +157,23 @@ def escape_bars(app, what, name, obj, options, lines):
 
 
 def theory_role(name, rawtext, text, lineno, inliner, options=None, content=()):
-    """``:theory:`patch``` = ``:doc:`/theory/patch``` (the page's title as link text)."""
-    target = "/theory/" + text.strip()
-    return XRefRole(lowercase=False, innernodeclass=nodes.inline, warn_dangling=True)(
-        "std:doc", rawtext.replace(text, target), target, lineno, inliner, options or {}, content)
+    """``:theory:`patch``` or ``:theory:`wear-loop, outputs```: links to theory pages.
+
+    Rendered "theory: patch" or "theory: wear loop, outputs", each name a link to
+    ``/theory/<name>``; a missing page is a warning (an error with ``-W``).
+    """
+    env = inliner.document.settings.env
+    out: list[nodes.Node] = [nodes.Text("theory: ")]
+    for i, page in enumerate(p.strip() for p in text.split(",")):
+        if i:
+            out.append(nodes.Text(", "))
+        label = page.replace("-", " ") if page != "index" else "overview"
+        ref = addnodes.pending_xref(rawtext, nodes.inline(label, label, classes=["xref", "std", "std-doc"]),
+                                    refdomain="std", reftype="doc", reftarget=f"/theory/{page}",
+                                    refexplicit=True, refwarn=True)
+        ref["refdoc"] = env.docname
+        out.append(ref)
+    return out, []
 
 
 def setup(app):
