@@ -85,14 +85,14 @@ def state_space(model):
 def vehicle_modes(model):
     """Poles p_i [rad/s], input weights (1), residues r_i [N/(m s)] and D = K(inf) [N/m].
 
+    The partial fraction expansion K(lambda) = D + sum_i r_i/(lambda - p_i) of the
+    vehicle's contact stiffness (MODEL.md section 10), from ``model.polynomials()``
+    (ascending, with the structural zero K(0) = 0 applied as the root engine does).
+
     Parameters
     ----------
     model : VehicleModel
         The vehicle (K = num/den, MODEL.md section 10).
-
-    The partial fraction expansion K(lambda) = D + sum_i r_i/(lambda - p_i) of the
-    vehicle's contact stiffness (MODEL.md section 10), from ``model.polynomials()``
-    (ascending, with the structural zero K(0) = 0 applied as the root engine does).
 
     Raises
     ------
@@ -267,6 +267,8 @@ class ModalFilter:
         ----------
         xi : ndarray complex (n_modes,) or (n_modes, k)
             Modal state(s).
+        w : float or ndarray
+            Contact input [m], through the feedthrough D where the outputs have one.
 
         Returns
         -------

@@ -191,6 +191,11 @@ class ModelBase:
         For values inside a range whose ends were validated by :meth:`replace` (chart
         continuation) or within a difference step of a valid value (sensitivities).
         Names must be model parameters or Magic Formula coefficients.
+
+        Parameters
+        ----------
+        **changes : float or ndarray
+            New values by parameter name (thesis symbols) [each parameter's unit].
         """
         new = object.__new__(type(self))
         new.__dict__.update(self.__dict__)

@@ -251,6 +251,8 @@ def stability_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 
         Left edge of the root region (normalised s).
     progress : bool, optional
         Progress bar on stderr; default: only when stderr is a terminal.
+    chunk : int
+        Speeds per batch of the root finder [-] (memory against vectorisation).
     """
     check_sweep_arguments(vmin, vmax, dv, kmax)
     if model.shape != ():

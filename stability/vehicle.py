@@ -241,7 +241,14 @@ class VehicleModel(ModelBase):
                              f"got {type(system).__name__}")
 
     def replace(self, **changes) -> VehicleModel:
-        """A copy with parameters changed (``num``, ``den``, Fn0, r, nu, ... as attributes)."""
+        """A copy with parameters changed (``num``, ``den``, Fn0, r, nu, ... as attributes).
+
+        Parameters
+        ----------
+        **changes
+            New values by name: ``num``, ``den`` (K's coefficients, descending powers of
+            lambda [rad/s]) or a parameter (thesis symbols) [each parameter's unit].
+        """
         own = {k: changes.pop(k) for k in ("num", "den") if k in changes}
         base = _dc_replace(self, **own) if own else self
         return ModelBase.replace(base, **changes) if changes else base

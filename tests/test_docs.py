@@ -73,7 +73,7 @@ def test_every_theory_pointer_names_a_page():
     assert set(retarget_module().SECTIONS.values()) <= pages
     bad = []
     for name in tracked_files():
-        if not name.endswith((".py", ".md", ".rst")) or name == SCRIPT:
+        if not name.endswith((".py", ".md", ".rst")) or name in (SCRIPT, "tests/test_docs.py"):
             continue
         text = (ROOT / name).read_text(encoding="utf-8")
         for m in re.finditer(r":theory:`([^`]+)`", text):
@@ -110,3 +110,46 @@ def test_retarget_rewrites_and_wraps(tmp_path, monkeypatch):
     assert all(line.startswith("# ") for line in lines[2:])
     assert "docs/theory/wear-laws.rst" in new and "docs/theory/patch.rst" in new
     assert SPEC not in new and len(log) == 3
+
+
+def test_docstring_check_finds_wrong_parameter_names():
+    pytest.importorskip("numpydoc")
+    import ast
+
+    spec = importlib.util.spec_from_file_location("check_docstrings", ROOT / "docs" / "check_docstrings.py")
+    check = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(check)
+    source = '''
+def good(a, b, *rest, **options):
+    """Good.
+
+    Parameters
+    ----------
+    a, b : float
+        Two numbers [m].
+    *rest : float
+        More [m].
+    **options
+        Settings.
+    """
+    def closure(x):
+        return x
+    return closure
+
+
+def renamed(speed, kmax=15):
+    """A parameter renamed in the signature but not in the docstring.
+
+    Parameters
+    ----------
+    velocity : float
+        Speed [km/h].
+    kmax : int
+        Highest spot number [-].
+    """
+'''
+    out = []
+    for node in ast.parse(source).body:
+        check.check_function(node, node.name, out)
+    assert out == ["renamed: documents 'velocity', which is not an argument (arguments: speed, kmax)",
+                   "renamed: arguments speed not in the Parameters section"]
