@@ -1,4 +1,4 @@
-"""Regenerate every picture the README shows, from the public library API.
+"""Regenerate every picture the README and the user guide show, from the public library API.
 
 Each figure is computed first (the result object holds the numbers) and drawn by
 its ``.plot()``; files are written atomically.  Run from the repository root:
