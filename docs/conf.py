@@ -52,10 +52,13 @@ default_role = "math"          # `x` in docstrings and pages is inline maths
 API_MODULES = {
     "stability": "stability: models, roots, maps, loci",
     "stability.design": "stability.design: charts, sensitivities, sweeps",
+    "stability.tir": "stability.tir: MF-Tyre property files",
     "stability.delay": "stability.delay: roots of any delay system",
     "simulate": "simulate: the time-domain simulator",
     "reports": "reports: PDF reports",
 }
+#: Public names of modules without ``__all__``.
+API_NAMES = {"stability.tir": ["TirResult", "TirWarning", "load_tir", "read_tir", "write_tir"]}
 
 
 def _attribute_doc(package: str, attr: str) -> list[str]:
@@ -81,7 +84,7 @@ def write_api_pages() -> None:
         module = importlib.import_module(name)
         lines = [title, "=" * len(title), "", f".. automodule:: {name}", "   :no-members:", "",
                  f".. currentmodule:: {name}", "", ".. autosummary::", "   :toctree: .", ""]
-        names = sorted(module.__all__)
+        names = sorted(getattr(module, "__all__", None) or API_NAMES[name])
         data = [n for n in names
                 if not (callable(getattr(module, n)) or inspect.ismodule(getattr(module, n)))]
         lines += [f"   {public}" for public in names if public not in data]
