@@ -91,7 +91,7 @@ class DesignSweep:
         return np.isin(np.arange(self.values.shape[0]), self.bands["point"])
 
 
-#: The record of one unstable band of one parameter set in :attr:`DesignSweep.bands`:
+#: The record of one unstable band of one parameter set in ``DesignSweep.bands``:
 #: ``point`` (the set's index), ``k`` (spots), ``v_from``/``v_to`` [km/h], ``open_from``/
 #: ``open_to`` (the band runs past the speed range), ``max_growth_per_rev`` [-] at
 #: ``v_max_growth`` [km/h].
