@@ -17,7 +17,7 @@ clustering near z = 1, as a high-order transfer function would suffer, and no
 per-sample Python loop.  Modes come in conjugate pairs for real inputs; only those with
 Im lambda >= 0 are run and real outputs are 2*Re (1*Re for real modes).
 
-A :class:`~stability.vehicle.VehicleModel` (:theory:`general-loop`) is given by its
+A :class:`~stability.vehicle.VehicleModel` (MODEL.md section 10) is given by its
 dynamic contact stiffness K(lambda) = num/den only.  Its modal form is the partial
 fraction expansion of K itself,
 
@@ -86,13 +86,13 @@ def vehicle_modes(model):
     """Poles p_i [rad/s], input weights (1), residues r_i [N/(m s)] and D = K(inf) [N/m].
 
     The partial fraction expansion K(lambda) = D + sum_i r_i/(lambda - p_i) of the
-    vehicle's contact stiffness (:theory:`general-loop`), from ``model.polynomials()``
+    vehicle's contact stiffness (MODEL.md section 10), from ``model.polynomials()``
     (ascending, with the structural zero K(0) = 0 applied as the root engine does).
 
     Parameters
     ----------
     model : VehicleModel
-        The vehicle (K = num/den, :theory:`general-loop`).
+        The vehicle (K = num/den, MODEL.md section 10).
 
     Raises
     ------

@@ -1,6 +1,6 @@
 """Time-domain simulation of the wear feedback: any linear vehicle, patch, wear law.
 
-Models (:theory:`wear-laws, tyre-models, general-loop, patch`): the thesis tyre and quarter car, or any
+Models (MODEL.md sections 4-6, 10-12): the thesis tyre and quarter car, or any
 :class:`~stability.vehicle.VehicleModel` given by its contact stiffness K; Veen's
 local law (section 4) or Sueoka's global law (section 12), each linear or nonlinear;
 a point contact or a finite patch (section 11).  The mechanics are linear in all;
@@ -30,7 +30,7 @@ only the wear law (and contact loss, Fn <= 0) is nonlinear.
   converge smoothly with N.
 
 ``wear_m`` is Veen's stored wear u after the last revolution, per position (the sign
-convention of :theory:`tyre-models`: u enters the contact force like a bump), or for
+convention of MODEL.md section 5: u enters the contact force like a bump), or for
 Sueoka's law the material removed minus the uniform wear (``uniform_wear_m``, reported
 apart): the two laws' spots sit opposite (thesis Fig C.2).  The polar contour draws the
 tread at r = R - wear on an imaginary radius R = 1.5 x max|wear| (thesis Fig 3.10) so the
@@ -68,7 +68,7 @@ def revolutions_for(model, speed: float, duration: float) -> int:
     Parameters
     ----------
     model : TyreModel or QuarterCarModel
-        Gives Omega = V/(3.6 r) [rad/s] (:theory:`delay-equation`).
+        Gives Omega = V/(3.6 r) [rad/s] (MODEL.md section 2).
     speed : float
         Forward speed [km/h].
     duration : float
@@ -350,8 +350,8 @@ class SimulationResult:
     def wear_quantity(self) -> str:
         """What ``wear_m`` is, in words (for plots and JSON)."""
         if self.sueoka:
-            return "material removed U minus the uniform wear (Sueoka, docs/theory/wear-laws.rst)"
-        return "stored wear u (Veen, theory/wear-laws, theory/tyre-models: u enters the force like a bump)"
+            return "material removed U minus the uniform wear (Sueoka, MODEL.md section 12)"
+        return "stored wear u (Veen, MODEL.md sections 4-5: u enters the force like a bump)"
 
     @property
     def mean_wear_m(self) -> float:
@@ -399,7 +399,7 @@ class SimulationResult:
 
         A least-squares line through log|a_k(rev)| over the last ``last_fraction`` of the
         revolutions; the growth is e^slope - 1 per revolution.  It compares with the
-        roots as e^(2*pi*Re s_k) - 1 (:theory:`delay-equation`).
+        roots as e^(2*pi*Re s_k) - 1 (MODEL.md section 2).
 
         Parameters
         ----------
@@ -552,7 +552,7 @@ class SimulationResult:
 
 # ------------------------------------------------------------------ simulator
 def patch_weights(N: int, phi: float, pressure: str) -> np.ndarray:
-    """Weights of the contact patch's mean on the sampled circumference (:theory:`patch`).
+    """Weights of the contact patch's mean on the sampled circumference (MODEL.md 11).
 
     The pressure weight q (uniform: 1; parabolic: 1 - (x/phi)^2 on |x| <= phi [rad])
     integrated exactly over each sample cell [(j - 1/2)*h, (j + 1/2)*h], h = 2*pi/N,
@@ -620,7 +620,7 @@ def _patch_mean(model, N: int, r: float):
 def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = False,
              clip: bool = True, initiation: Initiation | None = None, samples_per_rev: int = 4096,
              seed_wear=None, kmax: int = 30, stop_on_contact_loss: bool = True) -> SimulationResult:
-    """Simulate the wear feedback (:theory:`wear-laws, tyre-models, general-loop, patch`) at constant speed.
+    """Simulate the wear feedback (MODEL.md sections 4-6, 10-12) at constant speed.
 
     The loop of any model (tyre, quarter car, :class:`~stability.vehicle.VehicleModel`):
     the mechanics give dFn from the contact height w (exact first-order hold of the

@@ -3,7 +3,7 @@
 For every value: the mean wear over the last revolution relative to the
 reference run, the spot number of eq. 5.1 (= eq. 2.8), the dominant harmonic of
 the simulated wear, and for the quarter car the natural periods per revolution
-of each mass (:theory:`tyre-models`).  Any model parameter (thesis symbols) or run
+of each mass (MODEL.md section 6).  Any model parameter (thesis symbols) or run
 setting (``speed`` [km/h], ``duration`` [s], ``init_length`` [m], ``init_height`` [m])
 can be varied.
 """
@@ -26,7 +26,7 @@ RUN_SETTINGS = ("speed", "duration", "init_length", "init_height")
 
 @dataclass
 class StudyRow:
-    """One value of a parameter study (thesis chapter 5, :theory:`outputs`).
+    """One value of a parameter study (thesis chapter 5, MODEL.md section 8).
 
     Attributes
     ----------
@@ -47,7 +47,7 @@ class StudyRow:
     periods_per_rev : dict
         Natural periods per revolution [-]: ``mb`` (tyre); ``mb``, ``ma``, ``ms``
         single-mass estimates and ``modal`` (true modes) for the quarter car
-        (:theory:`tyre-models`).
+        (MODEL.md section 6).
     """
     value: float
     factor: float | None

@@ -93,7 +93,7 @@ def rouche_double(sysm: DelaySystem, rows: np.ndarray, s0: np.ndarray, k: np.nda
     if sysm.has_patch:
         return _rouche_patch(sysm, rows, s0, k, rho)
     Dc = sysm.D[rows]
-    Nc = Dc + sysm.Q[rows]                       # N = D + Q (the wear loop, docs/theory/general-loop.rst)
+    Nc = Dc + sysm.Q[rows]                       # N = D + Q (the wear loop, MODEL.md section 10)
     t = s0 - 1j * k
     E = np.exp(-TWO_PI * t)
     D0, N0 = polyval(Dc, s0), polyval(Nc, s0)
@@ -118,7 +118,7 @@ PATCH_ROUNDING = 64.0       # relative rounding of F(s)^2 in units of U (closed 
 
 
 def _rouche_patch(sysm, rows, s0, k, rho):
-    """:func:`rouche_double` with a contact patch: N = D + P*Q, P = F^2 (:theory:`patch`).
+    """:func:`rouche_double` with a contact patch: N = D + P*Q, P = F^2 (MODEL.md section 11).
 
     The polynomials get their Taylor bounds as without a patch; the filter gets
     |d^j F/ds^j| <= phi^j*cosh(phi*|Re s|) on the disc (:mod:`stability.patch`), so
@@ -167,7 +167,7 @@ class _MpFunction:
         self.dD = [i * self.D[i] for i in range(1, len(self.D))]
         self.dN = [i * self.N[i] for i in range(1, len(self.N))]
         self.jk = ctx.mpc(0, k)
-        # with a contact patch N = D + F^2*Q (docs/theory/patch.rst), F through exp only (the
+        # with a contact patch N = D + F^2*Q (MODEL.md section 11), F through exp only (the
         # interval context has exp, not sinh/cosh)
         self.phi = m(float(sysm.phi[row])) if sysm.has_patch else None
         self.pressure = sysm.pressure

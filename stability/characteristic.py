@@ -1,10 +1,10 @@
-"""Characteristic matrix A(s) and its determinant (:theory:`tyre-models, wear-loop`).
+"""Characteristic matrix A(s) and its determinant (MODEL.md sections 5-7).
 
 Time is normalised by the rotation (tau = Omega*t, eqs. 3.23-3.27), so the
 delay of one revolution is the term e^(-2*pi*s) and Im s of a root is the number
 of waves (spots) per revolution.
 
-Structure used throughout (:theory:`wear-loop`)::
+Structure used throughout (MODEL.md section 7)::
 
     det A(s) = det M(s) * (e^(-2*pi*s)*mu(s) - 1)
              = e^(-2*pi*s) * N(s) - D(s)
@@ -47,7 +47,7 @@ def _stack(*cs):
 
 
 def mechanical_polynomials(model: TyreModel | QuarterCarModel) -> tuple[np.ndarray, np.ndarray]:
-    """Physical-frequency polynomials of the mechanical block (:theory:`wear-loop`).
+    """Physical-frequency polynomials of the mechanical block (MODEL.md section 7).
 
     Tyre: D = P = mb*l^2 + kb*l + cb + cr (eq. 3.29), adj11 = 1.
     Quarter car: the 3x3 block a11..a33 of eq. 3.58.
@@ -86,8 +86,7 @@ STRUCTURAL_ZERO_RTOL = 64 * np.finfo(float).eps   # |K(0)| below rounding of K's
 
 
 def wear_loop_polynomials(model, cwear: ArrayLike | None = None) -> tuple:
-    """The wear loop mu(lambda) = 1 + Q(lambda)/D(lambda) in physical frequency
-    (:theory:`wear-loop, general-loop`).
+    """The wear loop mu(lambda) = 1 + Q(lambda)/D(lambda) in physical frequency (MODEL.md 7, 10).
 
     mu = 1 - kappa*K(lambda) with the vehicle's dynamic contact stiffness
     K = n/d [N/m] and the wear law's kappa [m/N]: D = d (the mechanical poles) and
@@ -264,7 +263,7 @@ class DelaySystem:
     D, A, dD, dA : np.ndarray
         The same in normalised s [1/rad], and their s-derivatives.
     structural_zero : bool
-        True for the quarter car, whose s = 0 root is structural (:theory:`wear-loop`).
+        True for the quarter car, whose s = 0 root is structural (MODEL.md section 7).
     """
 
     def __init__(self, model: TyreModel | QuarterCarModel, speed: ArrayLike,
@@ -344,7 +343,7 @@ class DelaySystem:
     _FLAT = ("speed", "Omega", "C", "Dphys", "Qphys", "D", "Q", "dD", "dQ", "wear_free", "phi")
 
     def filter2(self, s: ArrayLike, rows: ArrayLike) -> tuple:
-        """The contact patch's P(s) = F(s)^2 and P'(s) (:theory:`patch`); (1, 0) without one.
+        """The contact patch's P(s) = F(s)^2 and P'(s) (MODEL.md section 11); (1, 0) without one.
 
         Parameters
         ----------
@@ -440,7 +439,7 @@ class DelaySystem:
         return self._Dp, self._Qp
 
     def wear_term(self, s: ArrayLike, rows: ArrayLike) -> np.ndarray:
-        """mu(s) - 1 = Q(s)/D(s) [-] (:theory:`wear-loop, general-loop`), without cancellation.
+        """mu(s) - 1 = Q(s)/D(s) [-] (MODEL.md sections 7, 10), without cancellation.
 
         The numerator polynomial Q = -kappa*K*D is formed from the coefficients, so the
         small difference mu - 1 (of order Cwear) keeps its relative accuracy:
@@ -462,7 +461,7 @@ class DelaySystem:
         return P * polyval(self.Q[rows], s) / polyval(self.D[rows], s)
 
     def mu_and_derivative(self, s: ArrayLike, rows: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
-        """Per-revolution wear multiplier mu(s) and d mu/ds (:theory:`wear-loop`).
+        """Per-revolution wear multiplier mu(s) and d mu/ds (MODEL.md section 7).
 
         Parameters
         ----------
@@ -488,8 +487,7 @@ class DelaySystem:
         return mu, dmu
 
     def mu(self, s: ArrayLike, rows: ArrayLike) -> np.ndarray:
-        """Per-revolution wear multiplier mu(s) = 1 + F(s)^2*Q(s)/D(s)
-        (:theory:`wear-loop, general-loop, patch`).
+        """Per-revolution wear multiplier mu(s) = 1 + F(s)^2*Q(s)/D(s) (MODEL.md sections 7, 10-11).
 
         Parameters
         ----------
@@ -506,7 +504,7 @@ class DelaySystem:
         return 1.0 + self.wear_term(s, rows)
 
     def return_difference(self, s: ArrayLike, rows: ArrayLike) -> np.ndarray:
-        """Return difference g(s) = 1 - e^(-2*pi*s)*mu(s); det A = -det M * g (:theory:`wear-loop`).
+        """Return difference g(s) = 1 - e^(-2*pi*s)*mu(s); det A = -det M * g (MODEL.md section 7).
 
         Parameters
         ----------
@@ -554,7 +552,7 @@ class DelaySystem:
         return E
 
     def numerator(self, s: ArrayLike, rows: ArrayLike) -> tuple:
-        """N(s) = D(s) + Q(s) and N'(s), with D and D' (:theory:`wear-loop, general-loop`).
+        """N(s) = D(s) + Q(s) and N'(s), with D and D' (MODEL.md sections 7, 10).
 
         det A(s) = e^(-2*pi*s)*N(s) - D(s); for the shipped models
         N = (1 - Cwear)*det M + Cwear*cr*adj11.
@@ -580,7 +578,7 @@ class DelaySystem:
         return D + P * Q, dD + P * dQ + dP * Q, D, dD
 
     def det_A(self, s: ArrayLike, rows: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
-        """det A(s) = e^(-2*pi*s)*N(s) - D(s) and its analytic derivative (:theory:`wear-loop`).
+        """det A(s) = e^(-2*pi*s)*N(s) - D(s) and its analytic derivative (MODEL.md section 7).
 
         Parameters
         ----------
@@ -629,7 +627,7 @@ def det_A(model: TyreModel | QuarterCarModel, s: ArrayLike, speed: ArrayLike,
     -------
     np.ndarray, complex
         det A(s) [N/m for the tyre; (N/m)^3 for the quarter car] (eqs. 3.29-3.31,
-        3.57-3.58 with the sign of :theory:`tyre-models`).
+        3.57-3.58 with the sign of MODEL.md section 5).
 
     Raises
     ------
@@ -688,7 +686,7 @@ def det_A_and_derivative(model: TyreModel | QuarterCarModel, s: ArrayLike, speed
 
 def wear_multiplier(model: TyreModel | QuarterCarModel, s: ArrayLike, speed: ArrayLike,
                     cwear: ArrayLike | None = None) -> np.ndarray:
-    """Per-revolution wear multiplier mu(s) = 1 - Cwear + Cwear*H(s) (:theory:`wear-loop`).
+    """Per-revolution wear multiplier mu(s) = 1 - Cwear + Cwear*H(s) (MODEL.md section 7).
 
     Roots off the mechanical poles satisfy e^(2*pi*s) = mu(s).
 
@@ -713,7 +711,7 @@ def wear_multiplier(model: TyreModel | QuarterCarModel, s: ArrayLike, speed: Arr
 
 
 def belt_response(model: TyreModel | QuarterCarModel, s: ArrayLike, speed: ArrayLike) -> np.ndarray:
-    """H(s) = cr*[M(s)^-1]_11: belt displacement per unit contact height (:theory:`wear-loop`).
+    """H(s) = cr*[M(s)^-1]_11: belt displacement per unit contact height (MODEL.md section 7).
 
     Parameters
     ----------
@@ -746,7 +744,7 @@ def characteristic_matrix(model: TyreModel | QuarterCarModel, s: ArrayLike, spee
         [[P(s), -cr*e^(-2*pi*s)], [Cwear, -1 + e^(-2*pi*s)*(1 - Cwear)]]
 
     Quarter car, X = [Zb, Za, Zs, U] (eqs. 3.57-3.58 with the typos of
-    :theory:`tyre-models` corrected).
+    MODEL.md section 6 corrected).
 
     Parameters
     ----------

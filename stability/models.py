@@ -1,10 +1,10 @@
-"""The two mechanical models with the wear feedback (:theory:`tyre-models`).
+"""The two mechanical models with the wear feedback (MODEL.md sections 5-6).
 
 Models are immutable; :meth:`replace` gives a variant for a design study.  Any
 numeric parameter may be a numpy array; it broadcasts against speed and against
 the other parameters.
 
-Sign convention (:theory:`tyre-models`, "What U is"): the wear state U enters the
+Sign convention (MODEL.md section 5, "What U is"): the wear state U enters the
 contact force like a bump (Fn rises with U) while the wear law adds to U where
 the force is low.  Read literally as "material removed" the feedback sign would
 flip.  The equations as written are the definition; they are mathematically the
@@ -31,7 +31,7 @@ PATCH_ANGLE_MAX = math.pi / 4   # phi = a/r: a patch beyond a quarter of the whe
 
 
 def rotation_speed(speed: ArrayLike, r: ArrayLike) -> np.ndarray:
-    """Omega = v / r [rad/s] for speed [km/h] and radius r [m] (:theory:`delay-equation`).
+    """Omega = v / r [rad/s] for speed [km/h] and radius r [m] (MODEL.md section 2).
 
     Parameters
     ----------
@@ -76,7 +76,7 @@ class ModelBase:
     The tyre, the quarter car and any :class:`~stability.vehicle.VehicleModel` derive
     from it; their own parameters are those of ``MODEL_KEYS[kind]``.  The fields here
     are common to all: the Magic Formula, the wear-law settings and pins, the contact
-    patch (:theory:`magic-formula, wear-laws, general-loop, patch`) and the set's name.
+    patch (MODEL.md sections 3, 4, 10-12) and the set's name.
     """
 
     mf: MagicFormula = field(default_factory=MagicFormula)
@@ -124,7 +124,7 @@ class ModelBase:
         Parameters
         ----------
         **changes
-            New values keyed by thesis symbol (:theory:`conventions`): masses [kg],
+            New values keyed by thesis symbol (MODEL.md section 0): masses [kg],
             stiffnesses [N/m], dampings [Ns/m], ``nu`` [m/N], ``n`` [-], ``r`` [m],
             ``Fl0`` [N], ``alpha``/``gamma`` [deg], ``g`` [m/s^2], ``Cwear`` [-],
             Magic Formula coefficients [-] (``Fzn`` [N]), ``mf_variant``, ``name``.
@@ -216,7 +216,7 @@ class ModelBase:
         Returns
         -------
         dict
-            Thesis symbol -> float or list (units of :theory:`conventions`), Magic
+            Thesis symbol -> float or list (units of MODEL.md section 0), Magic
             Formula coefficients, ``mf_variant`` and, if pinned, ``Cwear``.
         """
         out = {k: _plain(getattr(self, k)) for k in MODEL_KEYS[self.kind]}
@@ -254,7 +254,7 @@ class ModelBase:
 
     @property
     def kappa(self):
-        """Wear-law coefficient kappa = Cwear/cr [m/N] (:theory:`general-loop`)."""
+        """Wear-law coefficient kappa = Cwear/cr [m/N] (MODEL.md section 10)."""
         return self.cwear / self.cr
 
     @property
@@ -263,7 +263,7 @@ class ModelBase:
         return np.sqrt((self.cb + self.cr) / self.mb) / (2.0 * math.pi)
 
     def Omega(self, speed: ArrayLike) -> np.ndarray:
-        """Rotation speed Omega = v/r [rad/s] at a forward speed (:theory:`delay-equation`).
+        """Rotation speed Omega = v/r [rad/s] at a forward speed (MODEL.md section 2).
 
         Parameters
         ----------
@@ -330,7 +330,7 @@ class TyreModel(ModelBase):
     g : float
         Gravitational acceleration [m/s^2].
     mf : MagicFormula
-        The lateral-force Magic Formula (:theory:`magic-formula`).
+        The lateral-force Magic Formula (MODEL.md section 3).
     Cwear : float or None
         Optional pinned wear coefficient [-] instead of eq. 3.22.
     wear_law : str
@@ -341,7 +341,7 @@ class TyreModel(ModelBase):
     a_s, a_c : float or None
         Sueoka: beta = |a_s*alpha + a_c*gamma| factors [per rad].
     patch_length : float
-        Contact patch length 2a [m] (0: point contact; :theory:`patch`).
+        Contact patch length 2a [m] (0: point contact; MODEL.md section 11).
     patch_pressure : str
         "uniform" or "parabolic" pressure over the patch.
     kappa_pin : float or None
@@ -423,7 +423,7 @@ class QuarterCarModel(ModelBase):
     g : float
         Gravitational acceleration [m/s^2].
     mf : MagicFormula
-        The lateral-force Magic Formula (:theory:`magic-formula`).
+        The lateral-force Magic Formula (MODEL.md section 3).
     Cwear : float or None
         Optional pinned wear coefficient [-] instead of eq. 3.22 / 3.51.
     wear_law : str
@@ -434,7 +434,7 @@ class QuarterCarModel(ModelBase):
     a_s, a_c : float or None
         Sueoka: beta = |a_s*alpha + a_c*gamma| factors [per rad].
     patch_length : float
-        Contact patch length 2a [m] (0: point contact; :theory:`patch`).
+        Contact patch length 2a [m] (0: point contact; MODEL.md section 11).
     patch_pressure : str
         "uniform" or "parabolic" pressure over the patch.
     kappa_pin : float or None
@@ -502,7 +502,7 @@ class QuarterCarModel(ModelBase):
         return M, K
 
     def modal_frequencies(self) -> np.ndarray:
-        """True undamped modal frequencies of the 3-mass system (:theory:`tyre-models`).
+        """True undamped modal frequencies of the 3-mass system (MODEL.md section 6).
 
         Returns
         -------
@@ -514,7 +514,7 @@ class QuarterCarModel(ModelBase):
         return np.sqrt(np.sort(w2, axis=-1)) / (2.0 * math.pi)
 
     def single_mass_estimates(self) -> dict:
-        """Single-mass frequency estimates [Hz] of :theory:`tyre-models`.
+        """Single-mass frequency estimates [Hz] of MODEL.md section 6.
 
         fn_mb = sqrt((cb + cr)/mb)/(2*pi), fn_ma = sqrt((ctot + cs)/ma)/(2*pi),
         fn_ms = sqrt(1/(1/cs + 1/cb + 1/cr)/ms)/(2*pi), ctot = cb*cr/(cb + cr).
@@ -533,7 +533,7 @@ class QuarterCarModel(ModelBase):
         }
 
     def periods_per_revolution(self, speed: ArrayLike) -> dict:
-        """Natural periods per revolution of each mass (thesis Tables 5.12-5.14, :theory:`tyre-models`).
+        """Natural periods per revolution of each mass (thesis Tables 5.12-5.14, MODEL.md section 6).
 
         Parameters
         ----------

@@ -46,7 +46,7 @@ class StabilityMap:
     real_root : ndarray (nV,)
         The real (k = 0) root; 0 for the quarter car (structural, neutral).
     rhp_upper, rhp_real : ndarray int (nV,)
-        Argument-principle counts (:theory:`conventions`, K = kmax + 0.5).
+        Argument-principle counts (MODEL.md section 0, K = kmax + 0.5).
     failed_velocities : list of float
         Grid speeds whose completeness check failed; ``failures`` says why.
     bands : list of Band
@@ -95,7 +95,7 @@ class StabilityMap:
         """Grid speeds [km/h] where the bands and the argument-principle counts disagree.
 
         At every speed the bands with k >= 1 must number rhp_upper and the real bands
-        rhp_real (:theory:`conventions`); rows that failed their own check are left out.
+        rhp_real (MODEL.md section 0); rows that failed their own check are left out.
         """
         bad = []
         for i, v in enumerate(self.velocities):

@@ -1,6 +1,6 @@
 """Any linear vehicle in the wear loop: a model given by its dynamic contact stiffness K.
 
-:theory:`general-loop`: the contact force of any linear, time-invariant vehicle with
+MODEL.md section 10: the contact force of any linear, time-invariant vehicle with
 one contact point is dFn(lambda) = K(lambda)*w(lambda) (lambda the physical Laplace
 variable [rad/s], w the contact height [m], K [N/m]); with the linear wear law of
 section 4, u(t) = u(t - T) - kappa*dFn(t), the per-revolution multiplier is
@@ -89,7 +89,7 @@ class VehicleModel(ModelBase):
     a_s, a_c : float, optional
         Sueoka: beta = |a_s*alpha + a_c*gamma| factors [per rad].
     patch_length : float
-        Contact patch length 2a [m] (0: point contact; :theory:`patch`).
+        Contact patch length 2a [m] (0: point contact; MODEL.md section 11).
     patch_pressure : str
         "uniform" or "parabolic" pressure over the patch.
     kappa_pin : float, optional
@@ -288,7 +288,7 @@ class VehicleModel(ModelBase):
         return np.roots(np.array(self.den, dtype=float))
 
     def K(self, lam: ArrayLike) -> np.ndarray:
-        """Dynamic contact stiffness K(lambda) [N/m] (:theory:`general-loop`).
+        """Dynamic contact stiffness K(lambda) [N/m] (MODEL.md section 10).
 
         Parameters
         ----------
@@ -326,7 +326,7 @@ class VehicleModel(ModelBase):
 
     @cached_property
     def cwear(self):
-        """Thesis-visible wear coefficient Cwear = kappa*K(inf) [-] (:theory:`general-loop`)."""
+        """Thesis-visible wear coefficient Cwear = kappa*K(inf) [-] (MODEL.md section 10)."""
         return self.Cwear if self.Cwear is not None else self.kappa * self.K_inf
 
     @property

@@ -60,7 +60,7 @@ def wear_coefficient(nu: ArrayLike, cr: ArrayLike, Fn0: ArrayLike, n: ArrayLike,
                      warn: bool = True) -> float | np.ndarray:
     """Linearised wear coefficient Cwear [-] (eq. 3.22; eq. 3.51 for the quarter car).
 
-    ``Cwear = nu * cr * d|FyMF|/dFz(alpha0, gamma0, Fn0) * Fn0**n`` (:theory:`wear-laws`).
+    ``Cwear = nu * cr * d|FyMF|/dFz(alpha0, gamma0, Fn0) * Fn0**n`` (MODEL.md section 4).
 
     Parameters
     ----------
@@ -73,7 +73,7 @@ def wear_coefficient(nu: ArrayLike, cr: ArrayLike, Fn0: ArrayLike, n: ArrayLike,
     n : array_like
         Normal-force exponent [-].
     mf : MagicFormula
-        Lateral force characteristic (:theory:`magic-formula`).
+        Lateral force characteristic (MODEL.md section 3).
     alpha_deg, gamma_deg : array_like
         Toe and camber [deg].
     warn : bool
@@ -126,7 +126,7 @@ UNIFORM_WEAR_MAX = 1e3        # mm per 1000 km: a tread gone in a few km is outs
 
 
 def sueoka_kappa(n, nu, Fn0, r, alpha_deg, gamma_deg, uniform_wear=None, a_s=None, a_c=None):
-    """Linearised coefficient kappa_s [m/N] of Sueoka's global wear law (:theory:`wear-laws`).
+    """Linearised coefficient kappa_s [m/N] of Sueoka's global wear law (MODEL.md section 12).
 
     U(t) = U(t - T) + nu*beta^n*Fn(t)^n with beta = |a_s*alpha + a_c*gamma| (C.1-C.2):
     every revolution removes U0 = nu*beta^n*Fn0^n and its variation about U0 is linear,
@@ -168,7 +168,7 @@ def sueoka_kappa(n, nu, Fn0, r, alpha_deg, gamma_deg, uniform_wear=None, a_s=Non
 
 
 def check_wear_law(wear_law, uniform_wear, a_s, a_c) -> None:
-    """Raise ParameterError unless the wear-law parameters are consistent (:theory:`wear-laws`).
+    """Raise ParameterError unless the wear-law parameters are consistent (MODEL.md section 12).
 
     Parameters
     ----------

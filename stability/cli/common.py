@@ -116,10 +116,10 @@ def _parse_value(text: str):
 
 
 def model_from_arguments(args: argparse.Namespace):
-    """Build the model the parsed arguments describe (:theory:`conventions` names).
+    """Build the model the parsed arguments describe (MODEL.md section 0 names).
 
     The base set is --params, --preset or the default preset of --model; a .tir
-    file (:theory:`tir`) is applied on top of it, then each --set
+    file (MODEL.md section 13) is applied on top of it, then each --set
     ``NAME=VALUE`` (thesis symbol, SI units, angles in deg).  ``Cwear`` (eq. 3.22)
     is evaluated at once so a bad parameter fails before any work.
 

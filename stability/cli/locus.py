@@ -38,7 +38,7 @@ def build_parser() -> OneLineParser:
 def check_omega_max(w: float | None) -> None:
     """Check --omega-max: a half-integer 1.5 .. :data:`OMEGA_MAX_LIMIT`.
 
-    The contour must pass between two spot numbers (:theory:`outputs`).
+    The contour must pass between two spot numbers (MODEL.md section 8).
 
     Parameters
     ----------
