@@ -1,4 +1,4 @@
-"""Time every example of the README, as a user would run it (wall and CPU time).
+"""Time every example of the README and the user guide, as a user would run it (wall and CPU time).
 
     python benchmarks/bench_readme.py [--skip-long]
 
