@@ -66,7 +66,7 @@ def problems():
     x0 = -0.3181315052047641 + 1e-3        # the principal root of s + e^-s, 1e-3 inside the left edge
     qp("Roots 1e-3 from the edge", w, (x0 - 8, x0, 1e-3 + 1.3372357014306895, 120), "s + e^-s")
 
-    # the wear loop (MODEL.md section 5) at 100 km/h: a neutral chain with Re s ~ 1e-6
+    # the wear loop (docs/theory/tyre-models.rst) at 100 km/h: a neutral chain with Re s ~ 1e-6
     import stability
     m = stability.load_preset("thesis-tyre")
     V = 100.0

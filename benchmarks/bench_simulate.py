@@ -73,7 +73,7 @@ def main():
               f"ours {ours_1s:.5e} m")
     t_study, st = best_of(lambda: parameter_study(load_preset("thesis-tyre"), "kb"), n=1)
     print(f"\nparameter study of kb (3 values, reference shared), tyre, 100 s each: {t_study:.3f} s")
-    # several tracks (MODEL.md section 14): the same 100 s, against the one-track tyre
+    # several tracks (docs/theory/tracks.rst): the same 100 s, against the one-track tyre
     t_tyre, r_tyre = best_of(lambda: simulate(load_preset("thesis-tyre"), 112.0, 100.0))
     for name, speed, changes in (("two-rib-tyre", 112.0, {}), ("railway-wheelset", 300.0, {}),
                                  ("railway-wheelset", 300.0, {"dr": 0.001})):

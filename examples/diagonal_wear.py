@@ -1,4 +1,4 @@
-"""Diagonal wear across the tread: the two-rib tyre with rib_split = 0.3 (MODEL.md section 14).
+"""Diagonal wear across the tread: the two-rib tyre with rib_split = 0.3 (docs/theory/tracks.rst).
 
 The ``two-rib-tyre`` preset is the thesis tyre with a roll degree of freedom and two ribs
 (shoulders) at +-b = +-0.07 m, each on half the residual stiffness; ``rib_split`` = 0.3

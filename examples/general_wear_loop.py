@@ -1,4 +1,5 @@
-"""The general wear loop (MODEL.md sections 10-12): a fourth mass, a contact patch.
+"""The general wear loop (docs/theory/general-loop.rst, docs/theory/patch.rst, docs/theory/wear-laws.rst): a
+fourth mass, a contact patch.
 
 1. A quarter car with a cab on a mount (a fourth mass), entered twice: as the TOML
    vehicle ``examples/cab_vehicle.toml`` (state-space matrices) and as a python-control

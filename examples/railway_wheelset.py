@@ -1,4 +1,4 @@
-"""Wheel polygonisation of a railway wheelset (MODEL.md section 14, issue 21 item 7a).
+"""Wheel polygonisation of a railway wheelset (docs/theory/tracks.rst, issue 21 item 7a).
 
 The ``railway-wheelset`` preset: a high-speed wheelset by its modes at the two contacts
 (bounce and roll on the primary suspension, two bending modes), each rail a mass on a pad

@@ -54,7 +54,7 @@ STUDY_ANGLES = {"alpha": [0.0, -2.5], "gamma": [-1.0, -2.5]}
 
 @dataclass
 class CrossCheck:
-    """Unstable spot numbers at one speed by three independent methods (MODEL.md sections 7-8).
+    """Unstable spot numbers at one speed by three independent methods (:theory:`wear-loop, outputs`).
 
     Attributes
     ----------
@@ -142,7 +142,7 @@ def _law(m) -> str:
 
 def cross_check(model: TyreModel | QuarterCarModel, speed: float, kmax: int = 15,
                 duration: float = CROSS_CHECK_DURATION, locus: Locus | None = None) -> CrossCheck:
-    """Roots, winding and simulated harmonic growth at one speed (MODEL.md sections 7-8).
+    """Roots, winding and simulated harmonic growth at one speed (:theory:`wear-loop, outputs`).
 
     The simulation is the exactly linear model (no clipping, no initiation) started
     from a small seed (1 µm) in every harmonic 1..kmax; a harmonic is unstable where
@@ -324,7 +324,7 @@ def _text_page(fig, lines, top=PAGE_TOP, size=9, family="monospace", repeat=(),
 
 
 def _loop_lines(m) -> list:
-    """The vehicle, the contact patch and the wear law of the loop (MODEL.md sections 10-12).
+    """The vehicle, the contact patch and the wear law of the loop (:theory:`general-loop, patch, wear-laws`).
 
     Parameters
     ----------
@@ -345,17 +345,17 @@ def _loop_lines(m) -> list:
                        f"K(inf) = {m.K_inf:.6g} N/m; modes " + ", ".join(f"{p:.4g}" for p in m.poles())
                        + " rad/s", 88))]
     else:
-        vehicle = [f"vehicle: the thesis' {m.kind} model (K = cr*(1 - cr*adj11/det M), MODEL.md 10)"]
+        vehicle = [f"vehicle: the thesis' {m.kind} model (K = cr*(1 - cr*adj11/det M), theory/general-loop)"]
     if float(np.max(m.patch_length)) > 0:
         patch = [f"contact patch: 2a = {float(m.patch_length):g} m, {m.patch_pressure} pressure "
-                 "(MODEL.md section 11),",
+                 "(docs/theory/patch.rst),",
                  "               the same symmetric window for the force and the wear"]
     else:
         patch = ["contact patch: none (point contact)"]
     if m.wear_law == "sueoka":
         how = (f"tread life {m.uniform_wear:g} mm/1000 km" if m.uniform_wear is not None
                else f"a_s = {m.a_s}, a_c = {m.a_c} per rad")
-        law = [f"wear law: Sueoka's global law (App. C, MODEL.md section 12), {how}"]
+        law = [f"wear law: Sueoka's global law (App. C, docs/theory/wear-laws.rst), {how}"]
     else:
         law = ["wear law: Veen's local abrasive law (eq. 3.7, linearised eq. 3.21)"]
     return vehicle + patch + law

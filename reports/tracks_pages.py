@@ -1,4 +1,4 @@
-"""The report's pages for several wear tracks (MODEL.md section 14).
+"""The report's pages for several wear tracks (:theory:`tracks`).
 
 :func:`build_tracks_report` writes the report of a several-track model (two-rib tyre,
 railway wheelset, any multi-track K): a title page stating the tracks (radius, kappa and
@@ -37,7 +37,7 @@ MODE_WORDS = {"aligned": "aligned: one radial polygon across the tread / axle (p
 
 def _tracks_lines(model) -> list:
     """The tracks of a several-track model: radius, kappa, Cwear and wear law per track."""
-    lines = [f"{model.m} wear tracks (MODEL.md section 14), track 1 first:", "",
+    lines = [f"{model.m} wear tracks (docs/theory/tracks.rst), track 1 first:", "",
              f"  {'track':<6} {'radius [m]':>11} {'kappa [m/N]':>13} {'Cwear [-]':>11}  wear law"]
     laws = model.wear_laws
     for i in range(model.m):
@@ -187,7 +187,7 @@ def build_tracks_report(model, path: str | os.PathLike, vmin: float = 10.0, vmax
     Parameters
     ----------
     model : TracksModel
-        A several-track model (MODEL.md section 14).
+        A several-track model (:theory:`tracks`).
     path : str or Path
         Output file (.pdf); written whole or not at all.
     vmin, vmax, dv : float

@@ -17,7 +17,7 @@ clustering near z = 1, as a high-order transfer function would suffer, and no
 per-sample Python loop.  Modes come in conjugate pairs for real inputs; only those with
 Im lambda >= 0 are run and real outputs are 2*Re (1*Re for real modes).
 
-A :class:`~stability.vehicle.VehicleModel` (MODEL.md section 10) is given by its
+A :class:`~stability.vehicle.VehicleModel` (:theory:`general-loop`) is given by its
 dynamic contact stiffness K(lambda) = num/den only.  Its modal form is the partial
 fraction expansion of K itself,
 
@@ -28,7 +28,7 @@ dFn = sum_i r_i*xi_i + D*w, discretised with the same exact first-order hold.  I
 needs distinct poles (a defective, repeated pole has no diagonal form): poles closer
 than ``POLE_SEPARATION_RTOL`` are refused as numerical trouble.
 
-A several-track model (MODEL.md section 14) gives its MIMO state space x' = A x + B w,
+A several-track model (:theory:`tracks`) gives its MIMO state space x' = A x + B w,
 f = C x + D w with m inputs (the contact heights) and m outputs (the contact forces):
 the same modal form with input weights b = V^-1 B (n x m) and output weights C V, the
 same exact first-order hold, one recursion per mode for all m inputs together.
@@ -91,13 +91,13 @@ def vehicle_modes(model):
     """Poles p_i [rad/s], input weights (1), residues r_i [N/(m s)] and D = K(inf) [N/m].
 
     The partial fraction expansion K(lambda) = D + sum_i r_i/(lambda - p_i) of the
-    vehicle's contact stiffness (MODEL.md section 10), from ``model.polynomials()``
+    vehicle's contact stiffness (:theory:`general-loop`), from ``model.polynomials()``
     (ascending, with the structural zero K(0) = 0 applied as the root engine does).
 
     Parameters
     ----------
     model : VehicleModel
-        The vehicle (K = num/den, MODEL.md section 10).
+        The vehicle (K = num/den, :theory:`general-loop`).
 
     Raises
     ------
@@ -131,7 +131,7 @@ MODES_CONDITION_MAX = 1e8
 
 
 def is_multitrack(model) -> bool:
-    """True for a several-track model (MODEL.md section 14: ``radii`` and ``state_space()``).
+    """True for a several-track model (:theory:`tracks`: ``radii`` and ``state_space()``).
 
     Parameters
     ----------
@@ -146,7 +146,7 @@ def is_multitrack(model) -> bool:
 
 
 def track_modes(model):
-    """Modal form of a several-track model's mechanics (MODEL.md section 14).
+    """Modal form of a several-track model's mechanics (:theory:`tracks`).
 
     ``model.state_space()`` gives x' = A x + B w, f = C x + D w (w the m contact
     heights [m], f the m contact-force variations [N]); with A = V diag(lambda) V^-1
@@ -231,7 +231,7 @@ class ModalFilter:
 
         One-track models: the shipped tyre and quarter car by :func:`state_space`
         (outputs the displacements), a vehicle by the partial fractions of its K
-        (:func:`vehicle_modes`, output dFn).  A several-track model (MODEL.md section 14)
+        (:func:`vehicle_modes`, output dFn).  A several-track model (:theory:`tracks`)
         by its MIMO state space ``model.state_space()`` (inputs the m contact heights,
         outputs the m contact forces, feedthrough D), diagonalised (:func:`track_modes`).
 

@@ -7,7 +7,7 @@ lays down), so u(n) itself does not grow like a root: it tends to the forced pat
 and a fit of |a_k(n)| measures the response to the bump, not the loop.  Its increments
 d(n) = u(n+1) - u(n) obey the homogeneous recursion d(n+1) = M d(n): the constant b
 cancels, so after the transient of the mechanics the ratio |d_k(n+1)|/|d_k(n)| is the
-modulus of the root's multiplier, e^(2*pi*Re s_k) (MODEL.md sections 2 and 7).  A road
+modulus of the root's multiplier, e^(2*pi*Re s_k) (:theory:`delay-equation, wear-loop`).  A road
 initiation (once) and a seeded run without initiation obey the same recursion, so the
 increments serve every run.  The growth per revolution is e^slope - 1 of a least-squares
 line through ln|d_k(n)| over the last revolutions.

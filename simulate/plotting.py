@@ -251,7 +251,7 @@ def plot_tread(result, ax):
     Each track is a band of colour (the stored wear of the last revolution [µm]; Sueoka's
     law: material removed beyond the uniform wear); the crests of the dominant harmonic are
     marked on each track and joined across the tracks, so spots at an angle across the tread
-    (diagonal wear, MODEL.md section 14) show as slanted lines.
+    (diagonal wear, :theory:`tracks`) show as slanted lines.
 
     Parameters
     ----------

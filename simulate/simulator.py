@@ -1,6 +1,6 @@
 """Time-domain simulation of the wear feedback: any linear vehicle, patch, wear law, tracks.
 
-Models (MODEL.md sections 4-6, 10-12, 14): the thesis tyre and quarter car, any
+Models (:theory:`wear-laws, tyre-models, general-loop, patch, tracks`): the thesis tyre and quarter car, any
 :class:`~stability.vehicle.VehicleModel` given by its contact stiffness K, or a
 several-track model (m tracks, an m x m K: the two-rib tyre, the railway wheelset, a
 user's MIMO K) with equal radii; Veen's local law (section 4), Sueoka's global law
@@ -33,7 +33,7 @@ m = 1 case of the same loop.
   converge smoothly with N.
 
 ``wear_m`` is Veen's stored wear u after the last revolution, per position (the sign
-convention of MODEL.md section 5: u enters the contact force like a bump), or for
+convention of :theory:`tyre-models`: u enters the contact force like a bump), or for
 Sueoka's law the material removed minus the uniform wear (``uniform_wear_m``, reported
 apart): the two laws' spots sit opposite (thesis Fig C.2).  The polar contour draws the
 tread at r = R - wear on an imaginary radius R = 1.5 x max|wear| (thesis Fig 3.10) so the
@@ -88,7 +88,7 @@ def revolutions_for(model, speed: float, duration: float) -> int:
     Parameters
     ----------
     model : TyreModel, QuarterCarModel, VehicleModel or a several-track model
-        Gives Omega = V/(3.6 r) [rad/s] (MODEL.md section 2; track 1's radius).
+        Gives Omega = V/(3.6 r) [rad/s] (:theory:`delay-equation`; track 1's radius).
     speed : float
         Forward speed [km/h].
     duration : float
@@ -158,7 +158,7 @@ class Initiation:
         A measured height profile (e.g. a tread scan line) instead of the step;
         linear between points, periodic over 360 deg.
     track : int, optional
-        Several tracks (MODEL.md section 14): the one track (1..m) the initiation acts
+        Several tracks (:theory:`tracks`): the one track (1..m) the initiation acts
         on; None (default) puts it on every track at the same angle (a weld across
         the tread).
     """
@@ -341,7 +341,7 @@ class SimulationResult:
     """Outcome of :func:`simulate`.
 
     One track (tyre, quarter car, vehicle): the arrays below as listed.  m tracks
-    (MODEL.md section 14): one more leading axis of length m on ``wear_m``,
+    (:theory:`tracks`): one more leading axis of length m on ``wear_m``,
     ``force_N``, ``history_*_wear_m`` (revolutions, m), ``harmonics``
     (revolutions, m, kmax + 1) and ``uniform_wear_m`` (m,); track 1 first.
 
@@ -419,11 +419,11 @@ class SimulationResult:
     def wear_quantity(self) -> str:
         """What ``wear_m`` is, in words (for plots and JSON)."""
         if self.sueoka:
-            return "material removed U minus the uniform wear (Sueoka, MODEL.md section 12)"
+            return "material removed U minus the uniform wear (Sueoka, docs/theory/wear-laws.rst)"
         if self.combined:
             return ("height u - (U - uniform wear): Veen's stored wear minus Sueoka's material "
-                    "removed beyond the uniform wear (combined law, MODEL.md section 12)")
-        return "stored wear u (Veen, MODEL.md sections 4-5: u enters the force like a bump)"
+                    "removed beyond the uniform wear (combined law, docs/theory/wear-laws.rst)")
+        return "stored wear u (Veen, theory/wear-laws, theory/tyre-models: u enters the force like a bump)"
 
     @property
     def mean_wear_m(self) -> float:
@@ -554,7 +554,7 @@ class SimulationResult:
         d(n) = u(n+1) - u(n) over the last ``last_fraction`` of the revolutions; the growth
         is e^slope - 1 per revolution.  With a fixed initiation the increments of a linear
         run obey the homogeneous recursion, so this is e^(2*pi*Re s_k) - 1 of the roots
-        (MODEL.md section 2); with clipping it is the clipped run's rate
+        (:theory:`delay-equation`); with clipping it is the clipped run's rate
         (:mod:`simulate.growth`, :meth:`growth_estimate` says how it was found).  Several
         tracks: a line through log|a_k(rev)|, one value per track (the fastest branch of
         harmonic k dominates each; :meth:`harmonic_modes` separates the branches).
@@ -602,7 +602,7 @@ class SimulationResult:
         return L, np.asarray(self.track_samples)
 
     def harmonic_modes(self, k: int, last_fraction: float = 0.5):
-        """The m branches of harmonic k, fitted: growth, root and mode shape (MODEL.md 14).
+        """The m branches of harmonic k, fitted: growth, root and mode shape (:theory:`tracks`).
 
         With m tracks the k-th harmonics of the tracks' heights, a(rev) in C^m, obey one
         linear map per revolution, a(rev + 1) = M_k a(rev), whose eigenvalues are
@@ -686,7 +686,7 @@ class SimulationResult:
         The stored heights' k-th harmonic a_i of the last revolution (the contact's sign:
         Sueoka's material removed counted negative) has its crests at
         theta = (2*pi*n - arg a_i)/k; track i's crests lie -arg(a_i/a_1)/k from track 1's,
-        r*|that| along the circumference (MODEL.md section 14's offset r*arg(v_i)/k).
+        r*|that| along the circumference (:theory:`tracks`'s offset r*arg(v_i)/k).
 
         Parameters
         ----------
@@ -876,7 +876,7 @@ class SimulationResult:
 
 # ------------------------------------------------------------------ simulator
 def patch_weights(N: int, phi: float, pressure: str) -> np.ndarray:
-    """Weights of the contact patch's mean on the sampled circumference (MODEL.md 11).
+    """Weights of the contact patch's mean on the sampled circumference (:theory:`patch`).
 
     The pressure weight q (uniform: 1; parabolic: 1 - (x/phi)^2 on |x| <= phi [rad])
     integrated exactly over each sample cell [(j - 1/2)*h, (j + 1/2)*h], h = 2*pi/N,
@@ -970,7 +970,7 @@ def _patch_mean(patch_length, radius, pressure: str, N: int):
 
 @dataclass(frozen=True)
 class Tracks:
-    """The wear tracks of a model as the simulator lays wear down on them (MODEL.md 4, 12, 14).
+    """The wear tracks of a model as the simulator lays wear down on them (:theory:`wear-laws, tracks`).
 
     One track for the tyre, the quarter car and a vehicle; m for a several-track
     model.  Every array has one entry per track.
@@ -1017,7 +1017,7 @@ class Tracks:
         model : TyreModel, QuarterCarModel, VehicleModel or a several-track model
             Scalar parameters.  A several-track model gives ``m``, ``radii``, ``Fn0``,
             ``kappa``, ``wear_laws``, ``uniform_wear_per_rev``, ``patch_length`` and
-            ``patch_pressure`` (MODEL.md section 14); its Sueoka (Archard) terms are
+            ``patch_pressure`` (:theory:`tracks`); its Sueoka (Archard) terms are
             linear, kappa_s = n*U0/Fn0 for a combined track (n = 1 where the model has
             none: Archard's law).
 
@@ -1074,7 +1074,8 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
              clip: bool = True, initiation: Initiation | None = None, samples_per_rev: int = 4096,
              seed_wear=None, kmax: int = 30, stop_on_contact_loss: bool = True,
              settled: bool = False) -> SimulationResult:
-    """Simulate the wear feedback (MODEL.md sections 4-6, 10-12, 14) at constant speed.
+    """Simulate the wear feedback (:theory:`wear-laws, tyre-models, general-loop, patch, tracks`) at constant
+    speed.
 
     The loop of any model (tyre, quarter car, :class:`~stability.vehicle.VehicleModel`,
     or a several-track model with m tracks): the mechanics give the contact forces
@@ -1104,7 +1105,7 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
     revolution takes its tail from the same revolution: an error of order
     growth-per-revolution x patch fraction, ~1e-4 relative on growth rates).
 
-    Several tracks (MODEL.md section 14): with equal radii all tracks turn together, each
+    Several tracks (:theory:`tracks`): with equal radii all tracks turn together, each
     circumference sampled at the same N points, so the delay is N samples on every
     track; track i's wear uses its own kappa_i, law and patch.  Unequal radii: one
     common time step T_1/N, track i's circumference on N_i = round(N*r_i/r_1) samples
@@ -1167,7 +1168,7 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
     if multi:
         if nonlinear:
             raise ParameterError("nonlinear = True: the several-track simulator lays down the "
-                                 "linear wear laws only (MODEL.md section 14); drop --nonlinear")
+                                 "linear wear laws only (docs/theory/tracks.rst); drop --nonlinear")
     N = int(samples_per_rev)
     # harmonics recorded: no more than a revolution of N samples holds (rfft: N//2 + 1)
     kmax = min(int(kmax), N // 2)
@@ -1356,7 +1357,7 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
 
 
 def _simulate_unequal(v) -> SimulationResult:
-    """The loop of :func:`simulate` for tracks of unequal radii (MODEL.md section 14).
+    """The loop of :func:`simulate` for tracks of unequal radii (:theory:`tracks`).
 
     One common time step h = T_1/N; track i's circumference holds N_i = round(N*r_i/r_1)
     samples, so its delay is exactly its own revolution of N_i steps (its radius is

@@ -3,7 +3,7 @@
 For every value: the mean wear over the last revolution relative to the
 reference run, the spot number of eq. 5.1 (= eq. 2.8), the dominant harmonic of
 the simulated wear, and for the quarter car the natural periods per revolution
-of each mass (MODEL.md section 6).  Any model parameter (thesis symbols) or run
+of each mass (:theory:`tyre-models`).  Any model parameter (thesis symbols) or run
 setting (``speed`` [km/h], ``duration`` [s], ``init_length`` [m], ``init_height`` [m])
 can be varied.
 """
@@ -29,7 +29,7 @@ FASTEST_FROM = ("the harmonic with the largest growth per revolution e^(2 pi Re 
                 "the run's speed")
 @dataclass
 class StudyRow:
-    """One value of a parameter study (thesis chapter 5, MODEL.md section 8).
+    """One value of a parameter study (thesis chapter 5, :theory:`outputs`).
 
     Attributes
     ----------
@@ -51,7 +51,7 @@ class StudyRow:
     periods_per_rev : dict
         Natural periods per revolution [-]: ``mb`` (tyre); ``mb``, ``ma``, ``ms``
         single-mass estimates and ``modal`` (true modes) for the quarter car
-        (MODEL.md section 6).
+        (:theory:`tyre-models`).
     """
     value: float
     factor: float | None

@@ -3,7 +3,7 @@
 A band edge is a speed V at which the k-spot root crosses the imaginary axis:
 s_k = j*omega with e^(2*pi*j*omega) = mu(j*omega).  The multiplier in physical
 frequency, mu(lambda) = 1 - Cwear + Cwear*H(lambda) (lambda = Omega*s [rad/s],
-MODEL.md section 7), does not depend on speed, so the edge conditions separate:
+:theory:`wear-loop`), does not depend on speed, so the edge conditions separate:
 
 * modulus: |mu(j*W)| = 1 at the physical frequency W = Omega*omega [rad/s]: a
   speed-independent scalar equation, solved once for all its roots W* (the unit
@@ -78,7 +78,7 @@ class Band:
     branch: str = "chain"
 
     def growth_per_1000km(self, r: float) -> float:
-        """Amplitude factor gained over 1000 km at the peak, minus 1 [-] (MODEL.md section 2).
+        """Amplitude factor gained over 1000 km at the peak, minus 1 [-] (:theory:`delay-equation`).
 
         (1 + growth per revolution)^(1e6/(2*pi*r)) - 1.
 
@@ -163,7 +163,7 @@ def unit_crossings(sysm: DelaySystem, w_lo: float, w_hi: float,
         Physical frequency range [rad/s].
     P : float
         Factor of the wear term, mu = 1 + P*Q/D: 1 for a point contact, F(j*k)^2 of the
-        contact patch for the k-spot branch (MODEL.md section 11).
+        contact patch for the k-spot branch (:theory:`patch`).
     grid : (W, Q/D(j*W)), optional
         The frequency grid and the wear term on it, from :func:`crossing_grid` (reused
         for every k with a patch).
@@ -171,7 +171,7 @@ def unit_crossings(sysm: DelaySystem, w_lo: float, w_hi: float,
     Returns
     -------
     crossings : ndarray
-        W with |mu(j*W)| = 1 [rad/s], sorted (MODEL.md section 7).
+        W with |mu(j*W)| = 1 [rad/s], sorted (:theory:`wear-loop`).
     peaks : ndarray
         Grid local maxima of |mu(j*W)| [rad/s].
     """
@@ -258,7 +258,7 @@ def _patch_edges(sysm, r, kmax, vmin, vmax, w_lo, w_hi):
     With the patch, mu(j*omega) = 1 + F(j*omega)^2*Q(j*W)/D(j*W) depends on omega itself,
     not only on W = Omega*omega, so the edge conditions no longer separate.  Seeds come
     from the point-contact construction with F frozen at F(j*k) (the patch moves band
-    edges only at second order, MODEL.md section 11); each is refined by Newton's method
+    edges only at second order, :theory:`patch`); each is refined by Newton's method
     in (omega, V) on log mu(j*omega; V) = 2*pi*j*(omega - k) to rounding.
     """
     from .patch import patch_filter
@@ -360,7 +360,7 @@ def chain_bands(sysm: DelaySystem, vmin: float, vmax: float, kmax: int, curve_po
     """Exact unstable bands of every spot number k = 1..kmax in (vmin, vmax) [km/h].
 
     The edge conditions |mu(j*W)| = 1 and 2*pi*omega = arg mu(j*W) + 2*pi*k of the
-    module docstring (MODEL.md section 7).
+    module docstring (:theory:`wear-loop`).
 
     Parameters
     ----------

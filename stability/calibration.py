@@ -1,6 +1,6 @@
 """What "growth per 1000 km" means, and the tread wear rate a model's wear coefficient implies.
 
-One definition for every table, JSON, chart and report (MODEL.md sections 2 and 12):
+One definition for every table, JSON, chart and report (:theory:`delay-equation, wear-laws`):
 
 * **growth per 1000 km** = (1 + g)^(1e6/(2*pi*r)) - 1, with g = e^(2*pi*Re s) - 1 the growth
   per revolution: the factor by which a spot pattern's amplitude grows over 1000 km of
@@ -40,7 +40,7 @@ class WearRateWarning(UserWarning):
 def implied_uniform_wear(model) -> float:
     """Uniform tread wear [mm per 1000 km] that the model's kappa means under Sueoka's law.
 
-    h = kappa*Fn0/n * 1e6/(2*pi*r) * 1e3 (MODEL.md section 12, U0 = kappa*Fn0/n per
+    h = kappa*Fn0/n * 1e6/(2*pi*r) * 1e3 (:theory:`wear-laws`, U0 = kappa*Fn0/n per
     revolution); for Veen's law, which lays down no uniform wear, the same formula: the
     uniform wear Sueoka's law with the same kappa would mean.
 

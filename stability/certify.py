@@ -176,7 +176,7 @@ class _MpFunction:
         self.dD = [i * self.D[i] for i in range(1, len(self.D))]
         self.dN = [i * self.N[i] for i in range(1, len(self.N))]
         self.jk = ctx.mpc(0, k)
-        # with a contact patch N = D + F^2*Q (MODEL.md section 11), F through exp only (the
+        # with a contact patch N = D + F^2*Q (docs/theory/patch.rst), F through exp only (the
         # interval context has exp, not sinh/cosh)
         self.phi = m(float(sysm.phi[row])) if sysm.has_patch else None
         self.pressure = sysm.pressure

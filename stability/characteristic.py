@@ -1,10 +1,10 @@
-"""Characteristic matrix A(s) and its determinant (MODEL.md sections 5-7).
+"""Characteristic matrix A(s) and its determinant (:theory:`tyre-models, wear-loop`).
 
 Time is normalised by the rotation (tau = Omega*t, eqs. 3.23-3.27), so the
 delay of one revolution is the term e^(-2*pi*s) and Im s of a root is the number
 of waves (spots) per revolution.
 
-Structure used throughout (MODEL.md section 7)::
+Structure used throughout (:theory:`wear-loop`)::
 
     det A(s) = det M(s) * (e^(-2*pi*s)*mu(s) - 1)
              = e^(-2*pi*s) * N(s) - D(s)
@@ -51,7 +51,7 @@ def log1p_complex(w: ArrayLike) -> np.ndarray:
     far below 1 (a real wear rate: mu = 1 + w with w ~ 1e-13); the imaginary part is
     atan2(Im w, 1 + Re w).  ``np.log1p`` of a complex number does not do this.
     Where 2*Re w + |w|^2 = 0 the modulus |mu| is 1: this is the band-edge condition
-    2*Re G = kappa*|G|^2 for mu = 1 - kappa*G (MODEL.md sections 10-12), without
+    2*Re G = kappa*|G|^2 for mu = 1 - kappa*G (:theory:`general-loop, patch, wear-laws`), without
     cancellation.
 
     Parameters
@@ -124,7 +124,7 @@ def _stack(*cs):
 
 
 def mechanical_polynomials(model: TyreModel | QuarterCarModel) -> tuple[np.ndarray, np.ndarray]:
-    """Physical-frequency polynomials of the mechanical block (MODEL.md section 7).
+    """Physical-frequency polynomials of the mechanical block (:theory:`wear-loop`).
 
     Tyre: D = P = mb*l^2 + kb*l + cb + cr (eq. 3.29), adj11 = 1.
     Quarter car: the 3x3 block a11..a33 of eq. 3.58.
@@ -163,7 +163,8 @@ STRUCTURAL_ZERO_RTOL = 64 * np.finfo(float).eps   # |K(0)| below rounding of K's
 
 
 def wear_loop_polynomials(model, cwear: ArrayLike | None = None) -> tuple:
-    """The wear loop mu(lambda) = 1 + Q(lambda)/D(lambda) in physical frequency (MODEL.md 7, 10).
+    """The wear loop mu(lambda) = 1 + Q(lambda)/D(lambda) in physical frequency
+    (:theory:`wear-loop, general-loop`).
 
     mu = 1 - kappa*K(lambda) with the vehicle's dynamic contact stiffness
     K = n/d [N/m] and the wear law's kappa [m/N]: D = d (the mechanical poles) and
@@ -342,7 +343,7 @@ class DelaySystem:
     D, A, dD, dA : np.ndarray
         The same in normalised s [1/rad], and their s-derivatives.
     structural_zero : bool
-        True for the quarter car, whose s = 0 root is structural (MODEL.md section 7).
+        True for the quarter car, whose s = 0 root is structural (:theory:`wear-loop`).
     """
 
     def __init__(self, model: TyreModel | QuarterCarModel, speed: ArrayLike,
@@ -423,7 +424,7 @@ class DelaySystem:
     _FLAT = ("speed", "Omega", "C", "Dphys", "Qphys", "D", "Q", "dD", "dQ", "wear_free", "phi")
 
     def filter2(self, s: ArrayLike, rows: ArrayLike) -> tuple:
-        """The contact patch's P(s) = F(s)^2 and P'(s) (MODEL.md section 11); (1, 0) without one.
+        """The contact patch's P(s) = F(s)^2 and P'(s) (:theory:`patch`); (1, 0) without one.
 
         Parameters
         ----------
@@ -519,7 +520,7 @@ class DelaySystem:
         return self._Dp, self._Qp
 
     def wear_term(self, s: ArrayLike, rows: ArrayLike) -> np.ndarray:
-        """mu(s) - 1 = Q(s)/D(s) [-] (MODEL.md sections 7, 10), without cancellation.
+        """mu(s) - 1 = Q(s)/D(s) [-] (:theory:`wear-loop, general-loop`), without cancellation.
 
         The numerator polynomial Q = -kappa*K*D is formed from the coefficients, so the
         small difference mu - 1 (of order Cwear) keeps its relative accuracy:
@@ -541,7 +542,8 @@ class DelaySystem:
         return P * polyval(self.Q[rows], s) / polyval(self.D[rows], s)
 
     def wear_term_and_derivative(self, s: ArrayLike, rows: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
-        """The wear term w = mu - 1 = F^2*Q/D and dw/ds, without forming mu (MODEL.md 7, 10-11).
+        """The wear term w = mu - 1 = F^2*Q/D and dw/ds, without forming mu
+        (:theory:`wear-loop, general-loop, patch`).
 
         Parameters
         ----------
@@ -566,7 +568,7 @@ class DelaySystem:
         return P * q, P * (dQ - q * dD) / D + dP * q
 
     def mu_and_derivative(self, s: ArrayLike, rows: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
-        """Per-revolution wear multiplier mu(s) and d mu/ds (MODEL.md section 7).
+        """Per-revolution wear multiplier mu(s) and d mu/ds (:theory:`wear-loop`).
 
         Parameters
         ----------
@@ -592,7 +594,8 @@ class DelaySystem:
         return mu, dmu
 
     def mu(self, s: ArrayLike, rows: ArrayLike) -> np.ndarray:
-        """Per-revolution wear multiplier mu(s) = 1 + F(s)^2*Q(s)/D(s) (MODEL.md sections 7, 10-11).
+        """Per-revolution wear multiplier mu(s) = 1 + F(s)^2*Q(s)/D(s)
+        (:theory:`wear-loop, general-loop, patch`).
 
         Parameters
         ----------
@@ -609,7 +612,7 @@ class DelaySystem:
         return 1.0 + self.wear_term(s, rows)
 
     def return_difference(self, s: ArrayLike, rows: ArrayLike) -> np.ndarray:
-        """Return difference g(s) = 1 - e^(-2*pi*s)*mu(s); det A = -det M * g (MODEL.md section 7).
+        """Return difference g(s) = 1 - e^(-2*pi*s)*mu(s); det A = -det M * g (:theory:`wear-loop`).
 
         Parameters
         ----------
@@ -657,7 +660,7 @@ class DelaySystem:
         return E
 
     def numerator(self, s: ArrayLike, rows: ArrayLike) -> tuple:
-        """N(s) = D(s) + Q(s) and N'(s), with D and D' (MODEL.md sections 7, 10).
+        """N(s) = D(s) + Q(s) and N'(s), with D and D' (:theory:`wear-loop, general-loop`).
 
         det A(s) = e^(-2*pi*s)*N(s) - D(s); for the shipped models
         N = (1 - Cwear)*det M + Cwear*cr*adj11.
@@ -683,7 +686,7 @@ class DelaySystem:
         return D + P * Q, dD + P * dQ + dP * Q, D, dD
 
     def det_A(self, s: ArrayLike, rows: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
-        """det A(s) = e^(-2*pi*s)*N(s) - D(s) and its analytic derivative (MODEL.md section 7).
+        """det A(s) = e^(-2*pi*s)*N(s) - D(s) and its analytic derivative (:theory:`wear-loop`).
 
         Parameters
         ----------
@@ -732,7 +735,7 @@ def det_A(model: TyreModel | QuarterCarModel, s: ArrayLike, speed: ArrayLike,
     -------
     np.ndarray, complex
         det A(s) [N/m for the tyre; (N/m)^3 for the quarter car] (eqs. 3.29-3.31,
-        3.57-3.58 with the sign of MODEL.md section 5).
+        3.57-3.58 with the sign of :theory:`tyre-models`).
 
     Raises
     ------
@@ -791,7 +794,7 @@ def det_A_and_derivative(model: TyreModel | QuarterCarModel, s: ArrayLike, speed
 
 def wear_multiplier(model: TyreModel | QuarterCarModel, s: ArrayLike, speed: ArrayLike,
                     cwear: ArrayLike | None = None) -> np.ndarray:
-    """Per-revolution wear multiplier mu(s) = 1 - Cwear + Cwear*H(s) (MODEL.md section 7).
+    """Per-revolution wear multiplier mu(s) = 1 - Cwear + Cwear*H(s) (:theory:`wear-loop`).
 
     Roots off the mechanical poles satisfy e^(2*pi*s) = mu(s).
 
@@ -816,7 +819,7 @@ def wear_multiplier(model: TyreModel | QuarterCarModel, s: ArrayLike, speed: Arr
 
 
 def belt_response(model: TyreModel | QuarterCarModel, s: ArrayLike, speed: ArrayLike) -> np.ndarray:
-    """H(s) = cr*[M(s)^-1]_11: belt displacement per unit contact height (MODEL.md section 7).
+    """H(s) = cr*[M(s)^-1]_11: belt displacement per unit contact height (:theory:`wear-loop`).
 
     Parameters
     ----------
@@ -849,7 +852,7 @@ def characteristic_matrix(model: TyreModel | QuarterCarModel, s: ArrayLike, spee
         [[P(s), -cr*e^(-2*pi*s)], [Cwear, -1 + e^(-2*pi*s)*(1 - Cwear)]]
 
     Quarter car, X = [Zb, Za, Zs, U] (eqs. 3.57-3.58 with the typos of
-    MODEL.md section 6 corrected).
+    :theory:`tyre-models` corrected).
 
     Parameters
     ----------

@@ -387,7 +387,7 @@ def stability_chart(model: TyreModel | QuarterCarModel, parameter: str, prange: 
     """Exact boundary curves of the unstable regions in the (parameter, speed) plane.
 
     Pseudo-arclength continuation of Re s_k = 0, with s_k the wear-chain root near
-    j*k (MODEL.md section 7) and its derivatives from the implicit-function theorem.
+    j*k (:theory:`wear-loop`) and its derivatives from the implicit-function theorem.
 
     Parameters
     ----------

@@ -112,7 +112,7 @@ def count_zeros(sysm: DelaySystem, sigma_left: ArrayLike, sigma_right: ArrayLike
                 keep_points: bool = False, top_seeds: tuple | None = None) -> CountResult:
     """Count zeros of det A inside the rectangle for each batch row (argument principle).
 
-    zeros(det A) = winding(g) + zeros(det M) (MODEL.md section 7; module docstring).
+    zeros(det A) = winding(g) + zeros(det M) (:theory:`wear-loop`; module docstring).
 
     Parameters
     ----------
@@ -287,7 +287,7 @@ def count_positive_real_roots(sysm: DelaySystem, start: ArrayLike, sigma_right: 
     Returns
     -------
     np.ndarray of int, shape (nrows,)
-        Sign changes of g on the grid (the real roots ``rhp_real``, MODEL.md section 0).
+        Sign changes of g on the grid (the real roots ``rhp_real``, :theory:`conventions`).
     """
     if rows is None:
         rows = np.arange(sysm.size)
@@ -459,7 +459,7 @@ def axis_setup(sysm: DelaySystem, chain: np.ndarray, cert: np.ndarray, mech: np.
     mech, mcert : np.ndarray, shape (size, m)
         Mechanical roots [1/rad] (NaN where absent) and their certificates.
     sigma_bound : np.ndarray (size,)
-        Proven bound on Re s [1/rad] (MODEL.md section 7).
+        Proven bound on Re s [1/rad] (:theory:`wear-loop`).
     dps : int
         Decimal digits of the certificates (named in the notes).
 
@@ -583,7 +583,7 @@ def strip_counts(sysm: DelaySystem, mu_centre: np.ndarray, sigma_left: ArrayLike
     sysm : DelaySystem
         The batch.
     mu_centre : complex array (B, kmax + 1)
-        mu(j*k) [-] for k = 0..kmax (MODEL.md section 7).
+        mu(j*k) [-] for k = 0..kmax (:theory:`wear-loop`).
     sigma_left, sigma_right : array (B,)
         Region edges [1/rad].
     kmax : int
@@ -606,7 +606,7 @@ def strip_counts(sysm: DelaySystem, mu_centre: np.ndarray, sigma_left: ArrayLike
     q_inf = (sysm.Q[:, -1] / sysm.D[:, -1])[:, None]
     Rc = sysm.Q - q_inf * sysm.D
     Rc[:, -1] = 0.0
-    # with a contact patch mu - 1 = F^2*(q_inf + R/D) (MODEL.md section 11): P = F^2 varies
+    # with a contact patch mu - 1 = F^2*(q_inf + R/D) (docs/theory/patch.rst): P = F^2 varies
     # too; |P| <= cosh(phi*|Re s|)^2 and |P'| <= 2*phi*cosh(phi*|Re s|)^2 (stability.patch)
     phi = sysm.phi[:, None]
     if sysm.has_patch:

@@ -74,7 +74,7 @@ class Locus:
     contour : ndarray complex
         The closed contour in normalised s [1/rad], counter-clockwise, both halves.
     g : ndarray complex
-        Return difference 1 - e^(-2*pi*s)*mu(s) on the contour [-] (MODEL.md section 7).
+        Return difference 1 - e^(-2*pi*s)*mu(s) on the contour [-] (:theory:`wear-loop`).
     det_A : ndarray complex
         det A on the contour [N/m for the tyre, (N/m)^3 for the quarter car].
     winding : int
@@ -85,7 +85,7 @@ class Locus:
     winding_raw : float
         The accumulated phase / 2*pi before rounding [turns].
     rhp_total, rhp_upper, rhp_real : int
-        Counts of MODEL.md section 0 for K = omega_max.
+        Counts of :theory:`conventions` for K = omega_max.
     min_distance_to_origin : float
         Smallest |g| on the contour (outside the indentation around s = 0, where
         |g| ~ |g'(0)|*eps by construction).
@@ -262,8 +262,8 @@ def encirclement_locus(model: TyreModel | QuarterCarModel, speed: float,
                        omega_max: float | None = None, cwear: float | None = None) -> Locus:
     """Winding count of det A on the closed right-half contour at one speed [km/h].
 
-    The argument principle on the contour of the module docstring (MODEL.md
-    sections 7-8): counted counter-clockwise, the winding of det A is ``rhp_total``.
+    The argument principle on the contour of the module docstring (:theory:`wear-loop, outputs`): counted
+    counter-clockwise, the winding of det A is ``rhp_total``.
 
     Parameters
     ----------

@@ -1,7 +1,7 @@
 """Magic Formula, pure lateral force (thesis App. B, SWIFT data App. E).
 
 The thesis form (default) and the Pacejka 2002 (MF 5.2) form differ in two
-places (MODEL.md section 3):
+places (:theory:`magic-formula`):
 
 * ``Ky``: thesis ``(1 - pKy3*gamma**2)``, 2002 ``(1 - pKy3*|gamma|)``;
 * ``SVy``: thesis ``Fz*(pVy1 + pVy2*dfz) + (pVy3 + pVy4*dfz)*gamma``, 2002
@@ -45,10 +45,10 @@ class MagicFormula:
     Fzn : float
         Nominal load [N].
     pCy1, pDy1, pDy2, ..., pVy4 : float
-        Pure lateral force coefficients [-] (MODEL.md section 3; the camber terms
+        Pure lateral force coefficients [-] (:theory:`magic-formula`; the camber terms
         pDy3, pEy4, pHy3, pKy3, pVy3, pVy4 multiply gamma in rad or rad^2).
     variant : {"thesis", "pacejka2002"}
-        Which of the two forms of MODEL.md section 3.
+        Which of the two forms of :theory:`magic-formula`.
 
     Raises
     ------
@@ -108,7 +108,7 @@ class MagicFormula:
 
     # ------------------------------------------------------------------
     def lateral_force(self, Fz: ArrayLike, alpha: ArrayLike, gamma: ArrayLike = 0.0) -> np.ndarray:
-        """Pure lateral force Fy0 [N] (App. B, MODEL.md section 3).
+        """Pure lateral force Fy0 [N] (App. B, :theory:`magic-formula`).
 
         Parameters
         ----------
@@ -277,7 +277,7 @@ class MagicFormula:
 
 
 # ======================================================================
-# MF-Tyre property-file forms (MODEL.md section 13): MF 5.2 / PAC2002 with
+# MF-Tyre property-file forms (docs/theory/tir.rst): MF 5.2 / PAC2002 with
 # scaling factors, and MF 6.1 / 6.2 with the inflation-pressure terms.
 # ======================================================================
 
@@ -502,8 +502,8 @@ class MagicFormula52(_PropertyFileMF):
 
     The form of :class:`MagicFormula` with ``variant="pacejka2002"`` (Pacejka
     2002, section 4.3.2; MF-Tyre 5.2), TNO convention: slip ``alpha`` and camber
-    ``gamma`` [rad] enter directly, not as tan(alpha), sin(gamma) (MODEL.md
-    section 13).  Scaling factors (default 1): ``LFZO`` (Fz0' = Fzn*LFZO),
+    ``gamma`` [rad] enter directly, not as tan(alpha), sin(gamma) (:theory:`tir`).  Scaling factors (default
+    1): ``LFZO`` (Fz0' = Fzn*LFZO),
     ``LCY``, ``LMUY``, ``LEY``, ``LKY``, ``LHY``, ``LVY``, ``LGAY``.  With all
     of them 1 the numbers are those of the ``pacejka2002`` variant.
 

@@ -1,10 +1,10 @@
-"""The two mechanical models with the wear feedback (MODEL.md sections 5-6).
+"""The two mechanical models with the wear feedback (:theory:`tyre-models`).
 
 Models are immutable; :meth:`replace` gives a variant for a design study.  Any
 numeric parameter may be a numpy array; it broadcasts against speed and against
 the other parameters.
 
-Sign convention (MODEL.md section 5, "What U is"): the wear state U enters the
+Sign convention (:theory:`tyre-models`, "What U is"): the wear state U enters the
 contact force like a bump (Fn rises with U) while the wear law adds to U where
 the force is low.  Read literally as "material removed" the feedback sign would
 flip.  The equations as written are the definition; they are mathematically the
@@ -32,7 +32,7 @@ PATCH_ANGLE_MAX = math.pi / 4   # phi = a/r: a patch beyond a quarter of the whe
 
 
 def rotation_speed(speed: ArrayLike, r: ArrayLike) -> np.ndarray:
-    """Omega = v / r [rad/s] for speed [km/h] and radius r [m] (MODEL.md section 2).
+    """Omega = v / r [rad/s] for speed [km/h] and radius r [m] (:theory:`delay-equation`).
 
     Parameters
     ----------
@@ -77,7 +77,7 @@ class ModelBase:
     The tyre, the quarter car and any :class:`~stability.vehicle.VehicleModel` derive
     from it; their own parameters are those of ``MODEL_KEYS[kind]``.  The fields here
     are common to all: the Magic Formula, the wear-law settings and pins, the contact
-    patch (MODEL.md sections 3, 4, 10-12) and the set's name.
+    patch (:theory:`magic-formula, wear-laws, general-loop, patch`) and the set's name.
     """
 
     mf: MagicFormula = field(default_factory=MagicFormula)
@@ -138,7 +138,7 @@ class ModelBase:
         Parameters
         ----------
         **changes
-            New values keyed by thesis symbol (MODEL.md section 0): masses [kg],
+            New values keyed by thesis symbol (:theory:`conventions`): masses [kg],
             stiffnesses [N/m], dampings [Ns/m], ``nu`` [m/N], ``n`` [-], ``r`` [m],
             ``Fl0`` [N], ``alpha``/``gamma`` [deg], ``g`` [m/s^2], ``Cwear`` [-],
             Magic Formula coefficients [-] (``Fzn`` [N]), ``mf_variant``, ``name``.
@@ -230,7 +230,7 @@ class ModelBase:
         Returns
         -------
         dict
-            Thesis symbol -> float or list (units of MODEL.md section 0), Magic
+            Thesis symbol -> float or list (units of :theory:`conventions`), Magic
             Formula coefficients, ``mf_variant`` and, if pinned, ``Cwear``.
         """
         out = {k: _plain(getattr(self, k)) for k in MODEL_KEYS[self.kind]}
@@ -276,7 +276,7 @@ class ModelBase:
 
     @property
     def kappa(self):
-        """Wear-law coefficient kappa = Cwear/cr [m/N] (MODEL.md section 10)."""
+        """Wear-law coefficient kappa = Cwear/cr [m/N] (:theory:`general-loop`)."""
         return self.cwear / self.cr
 
     @property
@@ -285,7 +285,7 @@ class ModelBase:
         return np.sqrt((self.cb + self.cr) / self.mb) / (2.0 * math.pi)
 
     def Omega(self, speed: ArrayLike) -> np.ndarray:
-        """Rotation speed Omega = v/r [rad/s] at a forward speed (MODEL.md section 2).
+        """Rotation speed Omega = v/r [rad/s] at a forward speed (:theory:`delay-equation`).
 
         Parameters
         ----------
@@ -356,7 +356,7 @@ class TyreModel(ModelBase):
     g : float
         Gravitational acceleration [m/s^2].
     mf : MagicFormula
-        The lateral-force Magic Formula (MODEL.md section 3).
+        The lateral-force Magic Formula (:theory:`magic-formula`).
     Cwear : float or None
         Optional pinned wear coefficient [-] instead of eq. 3.22.
     wear_law : str
@@ -367,7 +367,7 @@ class TyreModel(ModelBase):
     a_s, a_c : float or None
         Sueoka: beta = |a_s*alpha + a_c*gamma| factors [per rad].
     patch_length : float
-        Contact patch length 2a [m] (0: point contact; MODEL.md section 11).
+        Contact patch length 2a [m] (0: point contact; :theory:`patch`).
     patch_pressure : str
         "uniform" or "parabolic" pressure over the patch.
     kappa_pin : float or None
@@ -449,7 +449,7 @@ class QuarterCarModel(ModelBase):
     g : float
         Gravitational acceleration [m/s^2].
     mf : MagicFormula
-        The lateral-force Magic Formula (MODEL.md section 3).
+        The lateral-force Magic Formula (:theory:`magic-formula`).
     Cwear : float or None
         Optional pinned wear coefficient [-] instead of eq. 3.22 / 3.51.
     wear_law : str
@@ -460,7 +460,7 @@ class QuarterCarModel(ModelBase):
     a_s, a_c : float or None
         Sueoka: beta = |a_s*alpha + a_c*gamma| factors [per rad].
     patch_length : float
-        Contact patch length 2a [m] (0: point contact; MODEL.md section 11).
+        Contact patch length 2a [m] (0: point contact; :theory:`patch`).
     patch_pressure : str
         "uniform" or "parabolic" pressure over the patch.
     kappa_pin : float or None
@@ -528,7 +528,7 @@ class QuarterCarModel(ModelBase):
         return M, K
 
     def modal_frequencies(self) -> np.ndarray:
-        """True undamped modal frequencies of the 3-mass system (MODEL.md section 6).
+        """True undamped modal frequencies of the 3-mass system (:theory:`tyre-models`).
 
         Returns
         -------
@@ -540,7 +540,7 @@ class QuarterCarModel(ModelBase):
         return np.sqrt(np.sort(w2, axis=-1)) / (2.0 * math.pi)
 
     def single_mass_estimates(self) -> dict:
-        """Single-mass frequency estimates [Hz] of MODEL.md section 6.
+        """Single-mass frequency estimates [Hz] of :theory:`tyre-models`.
 
         fn_mb = sqrt((cb + cr)/mb)/(2*pi), fn_ma = sqrt((ctot + cs)/ma)/(2*pi),
         fn_ms = sqrt(1/(1/cs + 1/cb + 1/cr)/ms)/(2*pi), ctot = cb*cr/(cb + cr).
@@ -559,7 +559,7 @@ class QuarterCarModel(ModelBase):
         }
 
     def periods_per_revolution(self, speed: ArrayLike) -> dict:
-        """Natural periods per revolution of each mass (thesis Tables 5.12-5.14, MODEL.md section 6).
+        """Natural periods per revolution of each mass (thesis Tables 5.12-5.14, :theory:`tyre-models`).
 
         Parameters
         ----------

@@ -1,4 +1,4 @@
-"""Parameter names, units, allowed ranges, and validation (MODEL.md section 0).
+"""Parameter names, units, allowed ranges, and validation (:theory:`conventions`).
 
 Every parameter is named by the thesis' symbol.  Values may be scalars or
 numpy arrays (design studies sweep them); validation checks every element.
@@ -99,8 +99,8 @@ _SPECS = [
     ParameterSpec("n", "-", "normal-force exponent of the wear law (eq. 3.7)", "exponent"),
     _range("r", "m", "wheel radius", *RADIUS_RANGE, closed=True),
     _range("Fl0", "N", "constant axle load of the tyre model (eq. 3.4)", 0.0, LOAD_MAX, closed=True),
-    _range("Fn0", "N", "static normal force of a vehicle model (MODEL.md section 10)", 0.0, LOAD_MAX),
-    _range("patch_length", "m", "contact patch length 2a (0: point contact; MODEL.md section 11)",
+    _range("Fn0", "N", "static normal force of a vehicle model (theory/general-loop)", 0.0, LOAD_MAX),
+    _range("patch_length", "m", "contact patch length 2a (0: point contact; docs/theory/patch.rst)",
            0.0, PATCH_LENGTH_MAX, closed=True),
     ParameterSpec("alpha", "deg", "toe (slip) angle", "angle"),
     ParameterSpec("gamma", "deg", "camber angle", "angle"),
@@ -173,7 +173,7 @@ def unit_of(name: str) -> str:
 
 
 def valid_keys(model: str) -> tuple[str, ...]:
-    """All keys a parameter set of ``model`` may contain (MODEL.md section 0).
+    """All keys a parameter set of ``model`` may contain (:theory:`conventions`).
 
     Parameters
     ----------
@@ -302,9 +302,9 @@ def validate_cwear(value: ArrayLike | None, warn: bool = True) -> float | np.nda
     """Check a pinned wear coefficient Cwear [-]: finite and ``|Cwear| < 1``.
 
     ``|Cwear| < 1``: the per-revolution multiplier mu = 1 - Cwear + Cwear*H keeps the
-    static wear feedback 1 - Cwear inside (0, 2) (MODEL.md section 7).  A pinned
+    static wear feedback 1 - Cwear inside (0, 2) (:theory:`wear-loop`).  A pinned
     Cwear <= 0 is accepted with a :class:`~stability.wear.CwearWarning` (low force
-    then no longer causes wear, MODEL.md section 4), as for a computed one.
+    then no longer causes wear, :theory:`wear-laws`), as for a computed one.
 
     Parameters
     ----------
@@ -343,7 +343,7 @@ def validate_cwear(value: ArrayLike | None, warn: bool = True) -> float | np.nda
 def stiffness_from_load_curve(mb: float, fn: float, Fz: float, speed: float, re: float,
                               qFz1: float, qFz2: float, qV1: float,
                               qV2: float) -> tuple[float, float, float]:
-    """Sidewall and residual stiffness of the chapter-4 test tyre (eqs. 4.1-4.5, MODEL.md section 9).
+    """Sidewall and residual stiffness of the chapter-4 test tyre (eqs. 4.1-4.5, :theory:`tyre-models`).
 
     Parameters
     ----------

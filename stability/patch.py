@@ -1,4 +1,4 @@
-"""A finite contact patch: the filter F(s) of the weighted mean over the patch (MODEL.md 11).
+"""A finite contact patch: the filter F(s) of the weighted mean over the patch (:theory:`patch`).
 
 The point contact reads the height at one material point.  A patch of length 2a covers
 the material points within +-phi of the contact centre, phi = a/r [rad].  If the
@@ -11,7 +11,7 @@ normalised time (s per radian of rotation) each mean is the same symmetric filte
     parabolic pressure: F(s) = 3*(phi*s*cosh(phi*s) - sinh(phi*s))/(phi*s)^3
 
 so that mu(s) = 1 - kappa*F(s)^2*K(Omega*s).  F(0) = 1 and a = 0 is the point
-contact.  Assumption (stated, as MODEL.md asks): the wear window is the same
+contact.  Assumption (stated, as the theory pages ask): the wear window is the same
 symmetric window as the force's; a brush model would put the sliding at the
 trailing end of the patch, making F_w(j*k) complex and moving band edges at first
 order.
@@ -40,7 +40,7 @@ SERIES_TERMS = 20          # terms of the series in z^2: error < 2^40/41! ~ 3e-3
 
 
 def patch_angle(patch_length, r):
-    """Half-angle phi = a/r of the contact patch (MODEL.md section 11).
+    """Half-angle phi = a/r of the contact patch (:theory:`patch`).
 
     Parameters
     ----------
@@ -86,7 +86,7 @@ def _series(z, pressure: str, derivative: bool):
 
 
 def patch_filter(s: ArrayLike, phi: ArrayLike, pressure: str = "uniform"):
-    """F(s) and dF/ds of the contact patch (MODEL.md section 11), vectorised.
+    """F(s) and dF/ds of the contact patch (:theory:`patch`), vectorised.
 
     Parameters
     ----------

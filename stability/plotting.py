@@ -90,7 +90,7 @@ def plot_map(stab_map: StabilityMap, ax: Axes | None = None, show_stable: bool =
              growth_max: float | None = None) -> Axes:
     """Sueoka's chart (thesis Fig 2.8): speed against spot number, bands coloured by growth.
 
-    MODEL.md section 8; the dashed line is the shortcut eq. 2.8.
+    :theory:`outputs`; the dashed line is the shortcut eq. 2.8.
 
     Parameters
     ----------
@@ -164,7 +164,7 @@ def plot_map(stab_map: StabilityMap, ax: Axes | None = None, show_stable: bool =
 def plot_locus(locus: Locus, fig: Figure | None = None, thesis_range: float | None = None) -> Figure:
     """Thesis view (raw det A and zoom) beside the normalised view and the phase count.
 
-    MODEL.md section 8 (encirclement plots, thesis Figs 3.16, 3.17, 3.22, 3.23).
+    :theory:`outputs` (encirclement plots, thesis Figs 3.16, 3.17, 3.22, 3.23).
 
     Parameters
     ----------
@@ -290,7 +290,7 @@ def plot_locus_zoom(locus: Locus, ax: Axes, thesis_range: float | None = None) -
 def plot_locus_normalised(locus: Locus, ax: Axes) -> Axes:
     """g on a logarithmic radius: every pass near the origin visible, winding preserved.
 
-    g(s) = 1 - e^(-2*pi*s)*mu(s) [-] (MODEL.md section 7); radius log10(|g|/r0) in
+    g(s) = 1 - e^(-2*pi*s)*mu(s) [-] (:theory:`wear-loop`); radius log10(|g|/r0) in
     decades with r0 = min|g|/3.
 
     Parameters

@@ -8,7 +8,7 @@ A parameter file looks like::
     kb = 200.0                # sidewall damping [Ns/m]
     alpha = -2.5              # toe [deg]
 
-Keys are the thesis symbols of MODEL.md section 0 (SI units, angles in degrees);
+Keys are the thesis symbols of :theory:`conventions` (SI units, angles in degrees);
 Magic Formula coefficients (``pDy1``, ...) and ``mf_variant`` ("thesis" or
 "pacejka2002") may be set in the same table.  A file without ``base`` takes
 omitted keys from ``thesis-tyre`` or ``thesis-quarter-car``.
@@ -33,7 +33,7 @@ _VEHICLE_FORMS = (("num", "den"), ("A", "B", "C", "D"))
 _DERIVE_KEYS = ("Fn0", "fn", "speed", "qFz1", "qFz2", "qV1", "qV2")
 DEFAULT_BASE = {"tyre": "thesis-tyre", "quarter-car": "thesis-quarter-car",
                 "two-rib-tyre": "two-rib-tyre", "railway-wheelset": "railway-wheelset"}
-#: Several-track kinds (MODEL.md section 14; stability.tracks).
+#: Several-track kinds (docs/theory/tracks.rst; stability.tracks).
 TRACK_KINDS = ("multi-track", "two-rib-tyre", "railway-wheelset")
 
 
@@ -164,14 +164,15 @@ def _resolve(doc: dict, where: str, depth: int = 0) -> tuple[str, dict, dict]:
 
 
 def model_from_values(kind: str, values: dict, name: str = "custom"):
-    """Build a model of ``kind`` from a flat parameter dict (MODEL.md sections 0, 5, 6, 10).
+    """Build a model of ``kind`` from a flat parameter dict
+    (:theory:`conventions, tyre-models, general-loop`).
 
     Parameters
     ----------
     kind : str
         ``"tyre"``, ``"quarter-car"`` or ``"vehicle"``.
     values : dict
-        Parameters by thesis symbol, SI units, angles in deg (MODEL.md section 0); Magic
+        Parameters by thesis symbol, SI units, angles in deg (:theory:`conventions`); Magic
         Formula coefficients, ``mf_variant`` and ``Cwear`` [-] may be included.  A
         vehicle's K comes in ``values["_vehicle"]``: {"num", "den"} (descending powers
         of lambda [rad/s]) or {"A", "B", "C", "D"}; its Fn0 [N] is required, the other

@@ -2,7 +2,7 @@
 
 These do not use the factorisation of :mod:`stability.characteristic`: the tyre
 determinant is the 2x2 of eqs. 3.29/3.31 expanded by hand, the quarter car's is
-``mpmath.det`` of the 4x4 matrix of eq. 3.58 (MODEL.md section 6).  Tests and
+``mpmath.det`` of the 4x4 matrix of eq. 3.58 (:theory:`tyre-models`).  Tests and
 benchmarks use them as the reference the fast path is compared with.
 """
 from __future__ import annotations
@@ -20,8 +20,8 @@ GUARD_DIGITS = 30   # extra digits: mpmath.det cancels about 21 digits near a qu
 def det_A_mp(model: TyreModel | QuarterCarModel, speed: float, s: mpmath.mpc) -> mpmath.mpc:
     """det A(s) at a forward speed in the current mpmath precision.
 
-    Tyre: the 2x2 of eqs. 3.29/3.31 (sign of MODEL.md section 5); quarter car:
-    ``mpmath.det`` of eq. 3.58 with the corrections of MODEL.md section 6.
+    Tyre: the 2x2 of eqs. 3.29/3.31 (sign of :theory:`tyre-models`); quarter car:
+    ``mpmath.det`` of eq. 3.58 with the corrections of :theory:`tyre-models`.
 
     Parameters
     ----------

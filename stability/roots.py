@@ -1,6 +1,6 @@
 """Characteristic roots of the delay models: fast, complete and certified.
 
-Roots of det A(s) = 0 (MODEL.md section 7) in the region
+Roots of det A(s) = 0 (:theory:`wear-loop`) in the region
 sigma_min <= Re s <= sigma_max, |Im s| < kmax + 0.5, for one speed or an array
 of speeds (and parameter arrays) at once.  :func:`find_roots` runs four stages,
 each vectorised over the whole batch:
@@ -29,7 +29,7 @@ each vectorised over the whole batch:
    mode next to a strip edge, a large Cwear) fall back to the argument principle on
    the region's boundary (:func:`stability.counting.region_count`).  With the list
    proven complete and every sign proven, the counts rhp_upper, rhp_real, rhp_total
-   (MODEL.md section 0) follow from the certified roots; ``count="contour"`` takes
+   (:theory:`conventions`) follow from the certified roots; ``count="contour"`` takes
    them from the argument principle on the right half of the region instead.
    A row that none of this proves (a root lost next to a resonance at a large
    Cwear) is solved again by the general solver :func:`stability.delay.delay_roots`
@@ -168,7 +168,7 @@ PATCH_NOTCH = 1e-8           # |F(j*k)| below this: phi*k = m*pi, s = j*k is an 
 
 def _patch_notch(sysm, rows, kk):
     """Where the contact patch's F(j*k) vanishes (phi*k = m*pi): s = j*k is an exact root
-    at every speed, neutral (MODEL.md section 11)."""
+    at every speed, neutral (:theory:`patch`)."""
     if not sysm.has_patch:
         return np.zeros(np.shape(kk), bool)
     from .patch import patch_filter
@@ -303,7 +303,7 @@ class ChainStage:
 def chain_stage(sysm: DelaySystem, kmax: int) -> ChainStage:
     """Wear-chain roots for every row, k = 0..kmax (Newton from the first-order estimate).
 
-    s_k ~ j*k + Log(mu(j*k))/(2*pi) (MODEL.md section 7), refined by Newton on
+    s_k ~ j*k + Log(mu(j*k))/(2*pi) (:theory:`wear-loop`), refined by Newton on
     G(t) = 2*pi*t - Log(1 + w(j*k + t)) (w = mu - 1: digits kept as kappa -> 0).
 
     Parameters
@@ -337,7 +337,7 @@ def chain_root(model: TyreModel | QuarterCarModel | DelaySystem, speed: ArrayLik
                cwear: ArrayLike | None = None, strict: bool = True) -> np.ndarray:
     """The k-spot wear-chain root s_k at ``speed`` [km/h] (arrays broadcast).
 
-    Newton's method from the first-order estimate (MODEL.md section 7), double
+    Newton's method from the first-order estimate (:theory:`wear-loop`), double
     precision, no counts or certification (use :func:`find_roots` for those).
 
     Parameters
@@ -523,7 +523,7 @@ def certify_stage(sysm: DelaySystem, chain: ChainStage, mech: MechanicalStage, m
                   dps: int) -> CertifyStage:
     """Prove each root's sign: Rouche in double precision, mpmath where it cannot decide.
 
-    MODEL.md section 7: Re s_k ~ 1e-6 against Im s_k ~ 1..30, so the sign of every
+    :theory:`wear-loop`: Re s_k ~ 1e-6 against Im s_k ~ 1..30, so the sign of every
     root is proven, not just computed.
 
     Parameters
@@ -598,7 +598,7 @@ class CompletenessStage:
     roots_found : np.ndarray of int
         Listed roots in the region, conjugates included.
     rhp_upper, rhp_real, rhp_total : np.ndarray of int
-        Counts of MODEL.md section 0 (-1: not proven).
+        Counts of :theory:`conventions` (-1: not proven).
     contour_points : np.ndarray of int
         Contour evaluations used (0 for rows proven by strips).
     row_method : np.ndarray of str
@@ -662,7 +662,7 @@ def completeness_stage(sysm: DelaySystem, chain: ChainStage, mech_in: Mechanical
     sR : np.ndarray (B,)
         Right edge per row [1/rad].
     sigma_bound : np.ndarray (B,)
-        Proven bound on Re s per row [1/rad] (MODEL.md section 7).
+        Proven bound on Re s per row [1/rad] (:theory:`wear-loop`).
     kmax : int
         Highest spot number; the region is |Im s| < kmax + 0.5.
     count : {"strips", "contour"}
@@ -858,7 +858,7 @@ def find_roots(model: TyreModel | QuarterCarModel | DelaySystem, speed: ArrayLik
                check: bool = True, count: str = "strips") -> RootSet:
     """Characteristic roots in the region, certified, with proven counts.
 
-    The four stages of the module docstring (MODEL.md sections 0 and 7).
+    The four stages of the module docstring (:theory:`conventions, wear-loop`).
 
     Parameters
     ----------

@@ -1,8 +1,8 @@
 """The result of a root computation: :class:`RootSet` (roots, certificates, counts).
 
-A RootSet holds the characteristic roots of det A (MODEL.md section 7) for a batch
+A RootSet holds the characteristic roots of det A (:theory:`wear-loop`) for a batch
 of speeds (and parameter values): the wear chain s_k, k = 0..kmax, the mechanical
-roots, the proof of each root's sign, and the root counts of MODEL.md section 0.
+roots, the proof of each root's sign, and the root counts of :theory:`conventions`.
 It says whether every row converged, with residuals and the method used, in the
 manner of scipy's ``RootResults``.
 
@@ -71,7 +71,7 @@ class RootSet:
     structural_zero : bool
         True for the quarter car: s = 0 is an exact neutral root (chain[..., 0]).
     rhp_upper, rhp_real, rhp_total : ndarray int, shape
-        Roots with Re s > 0 (MODEL.md section 0); -1 where they could not be proven.
+        Roots with Re s > 0 (:theory:`conventions`); -1 where they could not be proven.
     region_count, roots_found : ndarray int, shape
         Zeros of det A in the whole region proven by the completeness check, and the
         number of listed roots in it (conjugates included).

@@ -1,7 +1,7 @@
 """One-line warnings for inputs that are legal but almost certainly not what the user meant.
 
 * a vehicle whose contact stiffness K has K(0) < 0 or K(inf) < 0 (a contact that pulls the
-  road instead of pushing it: MODEL.md section 10's K is the force per unit height, N/m),
+  road instead of pushing it: :theory:`general-loop`'s K is the force per unit height, N/m),
   or whose phase makes every spot number unstable (Re K(j*W) < 0 at every frequency: to
   first order Re s_k ~ -kappa*Re K(j*Omega*k)/(2*pi) > 0 for every k at every speed);
 * ``patch_pressure`` without ``patch_length`` (a point contact has no pressure shape);

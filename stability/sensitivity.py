@@ -1,7 +1,7 @@
 """Sensitivities of the roots and the bands by the implicit-function theorem.
 
-The k-spot root solves G(s; p, V) = 1 - e^(-2*pi*s)*mu(s; p, V) = 0 (MODEL.md
-section 7), so for any parameter theta
+The k-spot root solves G(s; p, V) = 1 - e^(-2*pi*s)*mu(s; p, V) = 0 (:theory:`wear-loop`), so for any
+parameter theta
 
     ds/dtheta = -G_theta/G_s = mu_theta / (2*pi*mu - mu_s).
 
@@ -115,7 +115,7 @@ def root_sensitivity(model: TyreModel | QuarterCarModel, speed: float, k: int,
                      parameter: str | None = None) -> tuple:
     """The k-spot root and its derivatives by the implicit-function theorem.
 
-    ds/dtheta = mu_theta / (2*pi*mu - mu_s) (module docstring; MODEL.md section 7).
+    ds/dtheta = mu_theta / (2*pi*mu - mu_s) (module docstring; :theory:`wear-loop`).
 
     Parameters
     ----------

@@ -46,7 +46,7 @@ class StabilityMap:
     real_root : ndarray (nV,)
         The real (k = 0) root; 0 for the quarter car (structural, neutral).
     rhp_upper, rhp_real : ndarray int (nV,)
-        Argument-principle counts (MODEL.md section 0, K = kmax + 0.5).
+        Argument-principle counts (:theory:`conventions`, K = kmax + 0.5).
     failed_velocities : list of float
         Grid speeds whose completeness check failed; ``failures`` says why.
     bands : list of Band
@@ -95,7 +95,7 @@ class StabilityMap:
         """Grid speeds [km/h] where the bands and the argument-principle counts disagree.
 
         At every speed the bands with k >= 1 must number rhp_upper and the real bands
-        rhp_real (MODEL.md section 0); rows that failed their own check are left out.
+        rhp_real (:theory:`conventions`); rows that failed their own check are left out.
         """
         return band_mismatches(self.bands, self.velocities, self.rootset)
 
@@ -191,7 +191,7 @@ class StabilityMap:
         }
 
     def law_shares(self) -> list | None:
-        """Each band's share of each wear law in its peak growth (combined law, MODEL.md 12).
+        """Each band's share of each wear law in its peak growth (combined law, :theory:`wear-laws`).
 
         Returns
         -------
@@ -313,7 +313,7 @@ def stability_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 
         Speeds per batch of the root finder [-] (memory against vectorisation).
     """
     check_sweep_arguments(vmin, vmax, dv, kmax)
-    if hasattr(model, "radii"):               # several wear tracks (MODEL.md section 14)
+    if hasattr(model, "radii"):               # several wear tracks (docs/theory/tracks.rst)
         from .tracks_bands import track_map
         return track_map(model, vmin, vmax, dv=dv, kmax=kmax, progress=progress)
     if model.shape != ():
@@ -641,7 +641,7 @@ def band_mismatches(bands: list, V: np.ndarray, rs) -> list:
     """Grid speeds [km/h] where the bands and the argument-principle counts disagree.
 
     At every speed the bands with k >= 1 must number rhp_upper and the real bands
-    rhp_real (MODEL.md section 0); rows that failed their own check are left out.
+    rhp_real (:theory:`conventions`); rows that failed their own check are left out.
 
     Parameters
     ----------

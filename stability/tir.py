@@ -1,4 +1,4 @@
-"""MF-Tyre property files (.tir): reader and writer (MODEL.md section 13).
+"""MF-Tyre property files (.tir): reader and writer (:theory:`tir`).
 
 Tyre engineers keep Magic Formula data in ASCII property files (MF-Tyre 5.x /
 PAC2002, MF 6.1 / 6.2, MF-Swift)::
@@ -83,7 +83,7 @@ if TYPE_CHECKING:
 __all__ = ["FITTYP_VERSIONS", "TirFile", "TirResult", "TirWarning", "load_tir", "read_tir",
            "write_tir"]
 
-#: FITTYP values and the Magic Formula version each selects (MODEL.md section 13).
+#: FITTYP values and the Magic Formula version each selects (docs/theory/tir.rst).
 FITTYP_VERSIONS = {6: "MF 5.2", 21: "MF 5.2", 52: "MF 5.2", 61: "MF 6.1", 62: "MF 6.2"}
 
 #: Lateral coefficients each version's pure lateral force uses (all required).
@@ -553,7 +553,7 @@ def _load_curve(tf: TirFile, R0, Fz0, V0, pfac):
     if qfz1 is None and cz is None:
         return None, None, {}
     used = {}
-    if qfz1 is None:            # MF 6.x: Q_FZ1 follows from Cz at FNOMIN (MODEL.md section 13)
+    if qfz1 is None:            # MF 6.x: Q_FZ1 follows from Cz at FNOMIN (docs/theory/tir.rst)
         arg = (cz * R0 / Fz0) ** 2 - 4.0 * qfz2
         if arg <= 0:
             raise tf.error(tf.find("VERTICAL_STIFFNESS").line, "VERTICAL_STIFFNESS",
@@ -785,7 +785,7 @@ def write_tir(obj, path: str | os.PathLike, *, radius: float | None = None) -> N
     -----
     :class:`MagicFormula` sets are written as MF 5.2 (FITTYP 6, the PAC2002
     value) with scaling factors 1.  Its ``thesis`` form differs from MF 5.2 in
-    two camber terms (MODEL.md section 3); where pKy3, pVy3 or pVy4 are
+    two camber terms (:theory:`magic-formula`); where pKy3, pVy3 or pVy4 are
     nonzero a :class:`TirWarning` says so (the two forms agree at zero camber).
 
     Raises
@@ -819,7 +819,7 @@ def write_tir(obj, path: str | os.PathLike, *, radius: float | None = None) -> N
         lateral, scaling = MF52_LATERAL, MF52_SCALING
     if isinstance(mf, MagicFormula) and mf.variant == "thesis" and any(
             getattr(mf, k) != 0 for k in ("pKy3", "pVy3", "pVy4")):
-        warnings.warn("write_tir: the thesis form of pKy3, pVy3, pVy4 (MODEL.md section 3) is "
+        warnings.warn("write_tir: the thesis form of pKy3, pVy3, pVy4 (docs/theory/magic-formula.rst) is "
                       "written as MF 5.2, whose camber terms differ; the two agree at zero camber",
                       TirWarning, stacklevel=2)
     if model is not None and model.cb < model.cr:

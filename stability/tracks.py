@@ -1,4 +1,4 @@
-"""Several wear tracks: tread ribs, the two wheels of an axle (MODEL.md section 14).
+"""Several wear tracks: tread ribs, the two wheels of an axle (:theory:`tracks`).
 
 Track i is a circumferential band of running surface that wears on its own (one rib
 of a tyre, one wheel of an axle), with its height u_i, radius r_i, wear coefficient
@@ -202,7 +202,7 @@ _ALIAS = {"kappa_pin": "kappa"}       # field -> key of replace/--set/files
 
 
 class TracksModel:
-    """Behaviour shared by every several-track model (MODEL.md section 14).
+    """Behaviour shared by every several-track model (:theory:`tracks`).
 
     Subclasses are frozen dataclasses; they provide ``_mechanics()`` (A, B, C, D),
     ``radii``, ``Fn0``, ``_kappa()``, ``wear_laws`` and ``uniform_wear_per_rev``.
@@ -270,7 +270,7 @@ class TracksModel:
         return np.linalg.eigvals(self._ss[0]) if self._ss[0].size else np.zeros(0, complex)
 
     def K(self, lam: ArrayLike) -> np.ndarray:
-        """Dynamic contact stiffness matrix K(lambda) [N/m] (MODEL.md section 14).
+        """Dynamic contact stiffness matrix K(lambda) [N/m] (:theory:`tracks`).
 
         Parameters
         ----------
@@ -333,7 +333,7 @@ class TracksModel:
     # ------------------------------------------------------------ tracks
     @property
     def r(self) -> float:
-        """Radius of track 1 [m]: time is normalised by its rotation (MODEL.md section 14)."""
+        """Radius of track 1 [m]: time is normalised by its rotation (:theory:`tracks`)."""
         return float(self.radii[0])
 
     @property
@@ -343,7 +343,7 @@ class TracksModel:
 
     @property
     def equal_radii(self) -> bool:
-        """True when every track has track 1's radius (one delay: MODEL.md section 14)."""
+        """True when every track has track 1's radius (one delay: :theory:`tracks`)."""
         return bool(np.all(self.radii == self.radii[0]))
 
     def Omega(self, speed: ArrayLike) -> np.ndarray:
@@ -363,7 +363,7 @@ class TracksModel:
 
     @property
     def phi(self) -> np.ndarray:
-        """Patch half-angles a_i/r_i [rad] (m,) (MODEL.md section 11)."""
+        """Patch half-angles a_i/r_i [rad] (m,) (:theory:`patch`)."""
         return patch_angle(self.patch_length, self.radii)
 
     @property
@@ -407,7 +407,7 @@ class TracksModel:
             _number(f"radius_{i + 1}", r, 0.01, 5.0, True, "m")
         if self.m < 2:
             raise ParameterError("a several-track model needs m >= 2 tracks; one track is the "
-                                 "vehicle model (model = 'vehicle', MODEL.md section 10)")
+                                 "vehicle model (model = 'vehicle', docs/theory/general-loop.rst)")
         if self.patch_pressure not in PATCH_PRESSURES:
             raise ParameterError(f"patch_pressure = {self.patch_pressure!r} is not allowed; use "
                                  + " or ".join(repr(p) for p in PATCH_PRESSURES))
@@ -459,7 +459,7 @@ class TracksModel:
         raise ParameterError(f"unknown parameter '{name}' for the {self.kind} model{hint}")
 
     def replace(self, **changes):
-        """A validated copy with parameters changed (MODEL.md section 14 names).
+        """A validated copy with parameters changed (:theory:`tracks` names).
 
         Parameters
         ----------
@@ -567,7 +567,7 @@ def _wear_laws_of(wear_law, m) -> tuple:
 # ---------------------------------------------------------------- a user's K
 @dataclass(frozen=True, eq=False)
 class MultiTrackModel(TracksModel):
-    """A user-given m x m dynamic contact stiffness K with m wear tracks (MODEL.md 14).
+    """A user-given m x m dynamic contact stiffness K with m wear tracks (:theory:`tracks`).
 
     Build it with :meth:`from_control`, :meth:`from_coefficients` or
     :meth:`from_state_space` (the constructor takes the state-space matrices).
@@ -636,7 +636,7 @@ class MultiTrackModel(TracksModel):
                 f"C {C.shape}, D {D.shape} for {n} states")
         if m_in == 1:
             raise ParameterError("K is 1 x 1: one wear track is the vehicle model (model = "
-                                 "'vehicle', VehicleModel; MODEL.md section 10), not a multi-track one")
+                                 "'vehicle', VehicleModel; theory/general-loop), not a multi-track one")
         m = m_in
         for name, v in (("A", A), ("B", B), ("C", C), ("D", D)):
             v.setflags(write=False)
@@ -681,7 +681,7 @@ class MultiTrackModel(TracksModel):
         return _wear_laws_of(self.wear_law, self.m)
 
     def _law_kappas(self) -> tuple:
-        """Each track's (kappa_veen, kappa_s) [m/N] (MODEL.md sections 4, 12): the combined
+        """Each track's (kappa_veen, kappa_s) [m/N] (:theory:`wear-laws`): the combined
         law has both, Veen's law only the first, Sueoka's only the second."""
         kv, ks = np.zeros(self.m), np.zeros(self.m)
         for i, law in enumerate(self.wear_laws):
@@ -814,7 +814,7 @@ class MultiTrackModel(TracksModel):
 # ---------------------------------------------------------------- two-rib tyre
 @dataclass(frozen=True, eq=False)
 class TwoRibTyreModel(TracksModel):
-    """The thesis tyre with a roll degree of freedom and two ribs (MODEL.md section 14).
+    """The thesis tyre with a roll degree of freedom and two ribs (:theory:`tracks`).
 
     Ribs at lateral offsets +b (track 1) and -b (track 2), each on cr/2:
     f_i = (cr/2)*(w_i - z - sigma_i*b*theta), sigma = (+1, -1);
@@ -949,7 +949,7 @@ _DEFAULT_SHAPES = ((1.0, 1.0), (1.0, -1.0), (1.0, 1.0), (1.0, -1.0))
 
 @dataclass(frozen=True, eq=False)
 class WheelsetModel(TracksModel):
-    """A modal railway wheelset on two rails, Hertz contact, Archard wear (MODEL.md section 14).
+    """A modal railway wheelset on two rails, Hertz contact, Archard wear (:theory:`tracks`).
 
     f_i = kH*(w_i - sum_n phi_n,i*q_n + z_r,i);  m_n*(q_n'' + 2*zeta_n*w_n*q_n' + w_n^2*q_n) = phi_n . f;
     m_r*z_r,i'' = -f_i - k_p*(z_r,i - z_s,i) - c_p*(z_r,i' - z_s,i');
@@ -1108,7 +1108,7 @@ class WheelsetModel(TracksModel):
         return self.kappa * self.Fn0
 
     def receptances(self, lam: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
-        """Wheelset and rail receptances at the contacts [m/N] (MODEL.md section 14's second form).
+        """Wheelset and rail receptances at the contacts [m/N] (:theory:`tracks`'s second form).
 
         R_wheelset = sum_n phi_n phi_n^T/(m_n*(lam^2 + 2*zeta_n*w_n*lam + w_n^2)) (upward
         displacement per upward force); R_rail = diag(1/(m_r*lam^2 + kp*(m_s*lam^2 + kb)/(m_s*lam^2
@@ -1138,7 +1138,7 @@ class WheelsetModel(TracksModel):
 
 # ---------------------------------------------------------------- builders
 def two_rib_tyre(**overrides) -> TwoRibTyreModel:
-    """The two-rib tyre of MODEL.md section 14 (thesis tyre + roll, ribs at +-b).
+    """The two-rib tyre of :theory:`tracks` (thesis tyre + roll, ribs at +-b).
 
     Parameters
     ----------
@@ -1160,7 +1160,7 @@ def two_rib_tyre(**overrides) -> TwoRibTyreModel:
 
 
 def railway_wheelset(**overrides) -> WheelsetModel:
-    """The railway wheelset of MODEL.md section 14 (four modes on two rails, Hertz, Archard).
+    """The railway wheelset of :theory:`tracks` (four modes on two rails, Hertz, Archard).
 
     Parameters
     ----------
@@ -1219,7 +1219,7 @@ def check_key(key: str, kind: str) -> None:
 
 
 def model_from_values(kind: str, values: dict, name: str = "custom"):
-    """Build a several-track model from a parameter set (MODEL.md section 14).
+    """Build a several-track model from a parameter set (:theory:`tracks`).
 
     Parameters
     ----------

@@ -1,4 +1,4 @@
-"""Unstable bands of several wear tracks with equal radii, branch by branch (MODEL.md 14).
+"""Unstable bands of several wear tracks with equal radii, branch by branch (:theory:`tracks`).
 
 With a point contact N(s) = diag(kappa) K(Omega*s) depends on s only through the
 physical frequency, so the edge conditions separate as for one track (section 7),
@@ -460,7 +460,7 @@ PATCH_NEWTON_STEPS = 12      # Newton steps of a patch band edge in (omega, V) f
 def _patch_edges(sysm, br, edges, w_lo, w_hi, vmin, vmax, kmax):
     """Band edges with contact patches: seeds with F frozen at F(j*k), Newton in (omega, V).
 
-    With a patch N depends on omega itself, not only on W = Omega*omega (MODEL.md section 11), so
+    With a patch N depends on omega itself, not only on W = Omega*omega (:theory:`patch`), so
     the edge conditions do not separate; the point-contact construction with P = F(j*k) gives
     the seeds (the patch moves edges only at second order), each refined on
     log1p(-nu_j(N(j*omega; V))) = 2*pi*j*(omega - k) to rounding.
@@ -614,7 +614,7 @@ def track_bands(sysm: TrackSystem, vmin: float, vmax: float, kmax: int, curve_po
 
 def track_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 15,
               progress: bool | None = None) -> TrackMap:
-    """The stability map of a several-track model with equal radii (MODEL.md section 14).
+    """The stability map of a several-track model with equal radii (:theory:`tracks`).
 
     Parameters
     ----------

@@ -1,4 +1,4 @@
-"""Stability chart of a several-track model: speed against one parameter (MODEL.md section 14).
+"""Stability chart of a several-track model: speed against one parameter (:theory:`tracks`).
 
 For each of ``slices`` parameter values the exact bands of the several-track map
 (:func:`stability.sweep.stability_map`: closed-form edges per branch with equal radii,

@@ -1,4 +1,4 @@
-"""The winding of the several-track determinant around the unstable region (MODEL.md 14).
+"""The winding of the several-track determinant around the unstable region (:theory:`tracks`).
 
 f(s) = det Z(s), Z(s) = diag(expm1(2*pi*rho_i*s)) + N(s) (rho = 1 for equal radii), has the
 zeros of det(I - M(s) E(s)) and no poles right of the imaginary axis (K stable).  Its

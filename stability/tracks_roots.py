@@ -1,4 +1,4 @@
-"""Certified roots of several wear tracks with equal radii (MODEL.md section 14).
+"""Certified roots of several wear tracks with equal radii (:theory:`tracks`).
 
 In time normalised by the rotation the characteristic equation is
 
@@ -72,7 +72,7 @@ def _lb_expm1(r):
 
 
 class TrackSystem:
-    """The speed-independent pieces of a several-track model (MODEL.md section 14).
+    """The speed-independent pieces of a several-track model (:theory:`tracks`).
 
     Parameters
     ----------
@@ -991,7 +991,7 @@ def track_roots(model, speed: ArrayLike, kmax: int = 15, count: bool = True,
     Parameters
     ----------
     model : TracksModel
-        A several-track model with equal radii (MODEL.md section 14).
+        A several-track model with equal radii (:theory:`tracks`).
     speed : array_like
         Speeds [km/h] (1-D).
     kmax : int

@@ -1,4 +1,4 @@
-"""Parameter populations of several-track models (MODEL.md section 14) for :func:`design_sweep`.
+"""Parameter populations of several-track models (:theory:`tracks`) for :func:`design_sweep`.
 
 :func:`stability.population.design_sweep` hands a chunk of parameter sets of a several-track
 model here: each set's bands come from :func:`stability.tracks_bands.track_map` itself (the

@@ -1,4 +1,4 @@
-"""Several wear tracks with unequal radii: m incommensurate delays (MODEL.md section 14).
+"""Several wear tracks with unequal radii: m incommensurate delays (:theory:`tracks`).
 
 Time is normalised by track 1's rotation (Omega = V/r_1), rho_i = r_i/r_1, and
 
@@ -527,7 +527,7 @@ def unequal_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 15
 
 
 def detuning_growth(model, speed: float, k: int, dr: ArrayLike) -> dict:
-    """How the growth of the k-spot roots changes as r_2 - r_1 grows (MODEL.md section 14).
+    """How the growth of the k-spot roots changes as r_2 - r_1 grows (:theory:`tracks`).
 
     Parameters
     ----------

@@ -1,6 +1,6 @@
 """Any linear vehicle in the wear loop: a model given by its dynamic contact stiffness K.
 
-MODEL.md section 10: the contact force of any linear, time-invariant vehicle with
+:theory:`general-loop`: the contact force of any linear, time-invariant vehicle with
 one contact point is dFn(lambda) = K(lambda)*w(lambda) (lambda the physical Laplace
 variable [rad/s], w the contact height [m], K [N/m]); with the linear wear law of
 section 4, u(t) = u(t - T) - kappa*dFn(t), the per-revolution multiplier is
@@ -23,8 +23,8 @@ imaginary axis (undamped modes) are legal, except a pole at lambda = 0.
 A pole at 0 (an integrator in K, e.g. ``den = [1, 10, 0]``) is refused by name: K(0)
 is infinite, so a constant contact height (a uniform wear, which every wear law
 lays down or any disturbance leaves) makes the force grow linearly in time without
-limit.  The wear law is linearised about a static normal force Fn0 (MODEL.md
-sections 4, 10); with an integrator that operating point does not exist, and
+limit.  The wear law is linearised about a static normal force Fn0 (:theory:`wear-laws, general-loop`); with
+an integrator that operating point does not exist, and
 mu(s) = 1 - kappa*K(Omega*s) has a pole at s = 0 inside the k = 0 strip, where the
 linear model stops meaning anything.  A factor lambda common to num and den is
 cancelled exactly first (K(0) is then finite).  A constant K (``num = [c]``,
@@ -101,7 +101,7 @@ class VehicleModel(ModelBase):
     a_s, a_c : float, optional
         Sueoka: beta = |a_s*alpha + a_c*gamma| factors [per rad].
     patch_length : float
-        Contact patch length 2a [m] (0: point contact; MODEL.md section 11).
+        Contact patch length 2a [m] (0: point contact; :theory:`patch`).
     patch_pressure : str
         "uniform" or "parabolic" pressure over the patch.
     kappa_pin : float, optional
@@ -309,7 +309,7 @@ class VehicleModel(ModelBase):
         return np.roots(np.array(self.den, dtype=float))
 
     def K(self, lam: ArrayLike) -> np.ndarray:
-        """Dynamic contact stiffness K(lambda) [N/m] (MODEL.md section 10).
+        """Dynamic contact stiffness K(lambda) [N/m] (:theory:`general-loop`).
 
         Parameters
         ----------
@@ -367,7 +367,7 @@ class VehicleModel(ModelBase):
 
     @cached_property
     def cwear(self):
-        """Thesis-visible wear coefficient Cwear = kappa*K(inf) [-] (MODEL.md section 10)."""
+        """Thesis-visible wear coefficient Cwear = kappa*K(inf) [-] (:theory:`general-loop`)."""
         return self.Cwear if self.Cwear is not None else self.kappa * self.K_inf
 
     @property

@@ -62,7 +62,7 @@ def wear_coefficient(nu: ArrayLike, cr: ArrayLike, Fn0: ArrayLike, n: ArrayLike,
                      warn: bool = True) -> float | np.ndarray:
     """Linearised wear coefficient Cwear [-] (eq. 3.22; eq. 3.51 for the quarter car).
 
-    ``Cwear = nu * cr * d|FyMF|/dFz(alpha0, gamma0, Fn0) * Fn0**n`` (MODEL.md section 4).
+    ``Cwear = nu * cr * d|FyMF|/dFz(alpha0, gamma0, Fn0) * Fn0**n`` (:theory:`wear-laws`).
 
     Parameters
     ----------
@@ -75,7 +75,7 @@ def wear_coefficient(nu: ArrayLike, cr: ArrayLike, Fn0: ArrayLike, n: ArrayLike,
     n : array_like
         Normal-force exponent [-].
     mf : MagicFormula
-        Lateral force characteristic (MODEL.md section 3).
+        Lateral force characteristic (:theory:`magic-formula`).
     alpha_deg, gamma_deg : array_like
         Toe and camber [deg].
     warn : bool
@@ -120,7 +120,7 @@ def wear_coefficient(nu: ArrayLike, cr: ArrayLike, Fn0: ArrayLike, n: ArrayLike,
 
 
 def check_cwear(c: ArrayLike, how: str) -> float | np.ndarray:
-    """Enforce ``|Cwear| < CWEAR_LIMIT`` on a Cwear [-] however it arises (MODEL.md section 7).
+    """Enforce ``|Cwear| < CWEAR_LIMIT`` on a Cwear [-] however it arises (:theory:`wear-loop`).
 
     The pinned Cwear is checked by :func:`stability.parameters.validate_cwear` and the
     Magic Formula's by :func:`wear_coefficient`; this is the same rule for the other
@@ -157,7 +157,7 @@ def _first(a) -> float:
     return float(np.ravel(a)[0])
 
 
-#: "combined": both linear wear terms at once, kappa = kappa_veen + kappa_s (MODEL.md 12).
+#: "combined": both linear wear terms at once, kappa = kappa_veen + kappa_s (docs/theory/wear-laws.rst).
 WEAR_LAWS = ("veen", "sueoka", "combined")
 #: The laws with Sueoka's global term (its parameters are required, its uniform wear drawn apart).
 SUEOKA_LAWS = ("sueoka", "combined")
@@ -165,7 +165,7 @@ UNIFORM_WEAR_MAX = 1e3        # mm per 1000 km: a tread gone in a few km is outs
 
 
 def sueoka_kappa(n, nu, Fn0, r, alpha_deg, gamma_deg, uniform_wear=None, a_s=None, a_c=None):
-    """Linearised coefficient kappa_s [m/N] of Sueoka's global wear law (MODEL.md section 12).
+    """Linearised coefficient kappa_s [m/N] of Sueoka's global wear law (:theory:`wear-laws`).
 
     U(t) = U(t - T) + nu*beta^n*Fn(t)^n with beta = |a_s*alpha + a_c*gamma| (C.1-C.2):
     every revolution removes U0 = nu*beta^n*Fn0^n and its variation about U0 is linear,
@@ -209,7 +209,7 @@ def sueoka_kappa(n, nu, Fn0, r, alpha_deg, gamma_deg, uniform_wear=None, a_s=Non
 
 
 def check_wear_law(wear_law, uniform_wear, a_s, a_c) -> None:
-    """Raise ParameterError unless the wear-law parameters are consistent (MODEL.md section 12).
+    """Raise ParameterError unless the wear-law parameters are consistent (:theory:`wear-laws`).
 
     Parameters
     ----------
@@ -257,7 +257,7 @@ def check_wear_law(wear_law, uniform_wear, a_s, a_c) -> None:
 
 
 def law_kappas(model) -> tuple:
-    """Each wear law's linear coefficient, (kappa_veen, kappa_s) [m/N] (MODEL.md 4, 10, 12).
+    """Each wear law's linear coefficient, (kappa_veen, kappa_s) [m/N] (:theory:`wear-laws, general-loop`).
 
     Veen's kappa_veen = nu*d|FyMF|/dFz(alpha0, gamma0, Fn0)*Fn0^n (eq. 3.22 without cr)
     and Sueoka's kappa_s = n*U0/Fn0 (:func:`sueoka_kappa`), from the model's own
@@ -290,7 +290,7 @@ def law_kappas(model) -> tuple:
 
 
 def combined_kappa(model, k_inf=1.0):
-    """The combined law's kappa = kappa_veen + kappa_s [m/N] (MODEL.md section 12), checked.
+    """The combined law's kappa = kappa_veen + kappa_s [m/N] (:theory:`wear-laws`), checked.
 
     Parameters
     ----------
@@ -313,7 +313,7 @@ def combined_kappa(model, k_inf=1.0):
     Warns
     -----
     CwearWarning
-        Where the sum is <= 0 (Veen's term may be negative, MODEL.md section 12).
+        Where the sum is <= 0 (Veen's term may be negative, :theory:`wear-laws`).
     """
     kv, ks = law_kappas(model)
     total = kv + ks
@@ -329,7 +329,7 @@ def combined_kappa(model, k_inf=1.0):
 
 
 def law_shares(kappa_veen, kappa_s, s, mu_minus_1, dmu, mu) -> dict:
-    """Share of each wear law in the growth Re s of a root (MODEL.md section 12), first order.
+    """Share of each wear law in the growth Re s of a root (:theory:`wear-laws`), first order.
 
     mu(s) = 1 - kappa*G(s) with kappa = kappa_veen + kappa_s enters the root's equation
     G(s) = e^(2*pi*s) - mu(s) = 0 linearly, so by the implicit-function theorem

@@ -1,6 +1,7 @@
-"""Independent mpmath statements of the models, written again from MODEL.md for the tests.
+"""Independent mpmath statements of the models, written again from the theory pages (docs/theory) for the
+tests.
 
-Nothing here imports the package.  The Magic Formula (MODEL.md section 3, both forms),
+Nothing here imports the package.  The Magic Formula (docs/theory/magic-formula.rst, both forms),
 the wear coefficient Cwear (eq. 3.22, with d|Fy|/dFz by ``mpmath.diff``), the tyre's
 2x2 determinant (eqs. 3.29/3.31 expanded by hand), the quarter car's 4x4 determinant
 (section 6, ``mpmath.det``), the per-revolution wear multiplier mu(s) = 1 - Cwear +
@@ -17,7 +18,7 @@ from scipy.optimize import brentq, minimize_scalar
 
 DPS = 30                     # digits of the independent solves (Re s ~ 1e-6 needs ~10)
 
-#: SWIFT coefficients of the 205/60R15 91V at 2.2 bar, copied from MODEL.md section 3.
+#: SWIFT coefficients of the 205/60R15 91V at 2.2 bar, copied from docs/theory/magic-formula.rst.
 SWIFT = dict(Fzn="4000", pCy1="1.193", pDy1="-0.990", pDy2="0.145", pDy3="-11.23",
              pEy1="-1.003", pEy2="-0.537", pEy3="-0.083", pEy4="-4.787", pKy1="-14.95",
              pKy2="2.130", pKy3="-0.028", pHy1="0.003", pHy2="-0.001", pHy3="0.075",
@@ -27,7 +28,7 @@ DEG = mpmath.pi / 180
 
 
 def fy0(Fz, alpha, gamma=0, variant="thesis"):
-    """Pure lateral force [N] of MODEL.md section 3; alpha, gamma in radians.
+    """Pure lateral force [N] of docs/theory/magic-formula.rst; alpha, gamma in radians.
 
     ``variant="pacejka2002"``: (1 - pKy3*|gamma|) in Ky and the whole SVy bracket,
     camber term included, multiplied by Fz.
@@ -99,7 +100,7 @@ def det_tyre(m, V, s, C):
 
 
 def qcar_matrix(m, V, s, C):
-    """The quarter car's A(s) in X = [Zb, Za, Zs, U] (MODEL.md section 6, eq. 3.58)."""
+    """The quarter car's A(s) in X = [Zb, Za, Zs, U] (docs/theory/tyre-models.rst, eq. 3.58)."""
     x, m = s * _omega(m, V), _P(m)
     E = mpmath.exp(-2 * mpmath.pi * s)
     a11 = m.mb * x ** 2 + m.kb * x + m.cb + m.cr

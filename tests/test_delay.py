@@ -363,7 +363,7 @@ def test_stability_verdict_needs_the_whole_right_half_plane():
 # ----- the wear loop (item 5) ---------------------------------------------------------------
 @pytest.mark.parametrize("V", [100.0, 112.0])
 def test_wear_loop_same_roots_as_find_roots(V):
-    """MODEL.md section 5: det A = P(s)(-1 + e^(-2 pi s)(1 - Cwear)) + Cwear cr e^(-2 pi s)."""
+    """docs/theory/tyre-models.rst: det A = P(s)(-1 + e^(-2 pi s)(1 - Cwear)) + Cwear cr e^(-2 pi s)."""
     m = stability.load_preset("thesis-tyre")
     Cw = m.cwear
     Om = V / 3.6 / m.r

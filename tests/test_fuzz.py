@@ -5,7 +5,7 @@ Root properties, over both models, random speeds, Cwear from 1e-10 to 0.5
 
 * the argument-principle count equals the roots found, every root is certified
   or the row says it is not, and a failed row says why (never silent);
-* each wear-chain root satisfies e^(2*pi*s_k) = mu(s_k) (MODEL.md section 7),
+* each wear-chain root satisfies e^(2*pi*s_k) = mu(s_k) (docs/theory/wear-loop.rst),
   checked with mu evaluated independently in mpmath from the matrices, and lies
   within the fixed-point bound of the first-order estimate
   j*k + Log(mu(j*k))/(2*pi) (an O(Cwear^2*|H|*|H'|) distance);
@@ -80,7 +80,7 @@ speeds = st.floats(10.0, 200.0)
 
 # ------------------------------------------------------------------ independent mu(s)
 def _H_mp(m, speed, s):
-    """H(s) = cr*[M(s)^-1]_11 in mpmath, from the matrices of MODEL.md sections 5-6."""
+    """H(s) = cr*[M(s)^-1]_11 in mpmath, from the matrices of docs/theory/tyre-models.rst."""
     Om = mpmath.mpf(speed) / mpmath.mpf("3.6") / mpmath.mpf(float(m.r))
     x = s * Om
     p = {k: mpmath.mpf(float(getattr(m, k))) for k in ("mb", "cb", "cr", "kb")}

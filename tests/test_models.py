@@ -1,4 +1,5 @@
-"""Foundation: Magic Formula, Cwear, equilibrium, frequencies, parameter sets (MODEL.md 3-6, 9)."""
+"""Foundation: Magic Formula, Cwear, equilibrium, frequencies, parameter sets (docs/theory/magic-formula.rst,
+docs/theory/wear-laws.rst, docs/theory/tyre-models.rst)."""
 import math
 
 import numpy as np
@@ -11,7 +12,7 @@ import independent as ind
 
 DEG = math.pi / 180
 # package (float, Fz-polynomial form with the App. F chain rule) against the test's own
-# mpmath Magic Formula written from MODEL.md section 3: measured worst relative
+# mpmath Magic Formula written from docs/theory/magic-formula.rst: measured worst relative
 # differences 1.1e-15 (Fy0, 96 points, both forms) and 6.7e-16 (Cwear, 12 cases); the
 # tolerances allow a few ulps more for other libm implementations of sin/atan
 FY_AGREEMENT = 1e-14
@@ -19,7 +20,7 @@ CWEAR_AGREEMENT = 1e-14
 
 
 def test_fy0_reference_value():
-    # MODEL.md section 3: Fy0(4000 N, -1 deg, 0) is about 841 N
+    # docs/theory/magic-formula.rst: Fy0(4000 N, -1 deg, 0) is about 841 N
     assert MagicFormula().lateral_force(4000.0, -1 * DEG, 0.0) == pytest.approx(841.4, abs=0.5)
 
 
@@ -47,7 +48,7 @@ def test_pacejka2002_reference_values():
     for g in (-2.5, 2.5):
         ref = float(ind.fy0(4000.0, a, g * DEG, "pacejka2002"))
         assert p2002.lateral_force(4000.0, a, g * DEG) == pytest.approx(ref, rel=FY_AGREEMENT)
-    # the values themselves (mpmath, MODEL.md section 3), and how far they are from the thesis form
+    # the values themselves (mpmath, docs/theory/magic-formula.rst), and how far they are from the thesis form
     assert float(ind.fy0(4000.0, a, -2.5 * DEG, "pacejka2002")) == pytest.approx(1084.5926, abs=1e-4)
     assert float(ind.fy0(4000.0, a, +2.5 * DEG, "pacejka2002")) == pytest.approx(600.2313, abs=1e-4)
     assert thesis.lateral_force(4000.0, a, -2.5 * DEG) == pytest.approx(990.8288, abs=1e-4)
@@ -109,7 +110,7 @@ def test_cwear_two_ways(name):
     dabs = (f(m.Fn0 + h) - f(m.Fn0 - h)) / (2 * h)
     fd = m.nu * m.cr * dabs * m.Fn0 ** m.n
     assert m.cwear == pytest.approx(fd, rel=1e-7)
-    assert m.cwear == pytest.approx(1.81e-5, rel=0.01)   # MODEL.md section 7: "about 1.8e-5"
+    assert m.cwear == pytest.approx(1.81e-5, rel=0.01)   # docs/theory/wear-loop.rst: "about 1.8e-5"
     # the test's own mpmath Magic Formula and eq. 3.22 (mpmath.diff of |Fy|)
     assert m.cwear == pytest.approx(float(ind.cwear(m)), rel=CWEAR_AGREEMENT)
 

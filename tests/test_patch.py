@@ -1,4 +1,4 @@
-"""A finite contact patch (MODEL.md section 11): F(j*k) against its closed form, band
+"""A finite contact patch (docs/theory/patch.rst): F(j*k) against its closed form, band
 edges that barely move while each band's peak growth scales by F(j*k)^2, certified roots
 against an independent mpmath solve with the filter, the neutral notch phi*k = pi, and
 the chain's asymptote moving onto the imaginary axis."""
@@ -17,7 +17,7 @@ QCAR = load_preset("thesis-quarter-car")
 
 
 def F_closed(k, phi, pressure):
-    """F(j*k) written from MODEL.md section 11: real on the imaginary axis (mpmath, 30 digits,
+    """F(j*k) written from docs/theory/patch.rst: real on the imaginary axis (mpmath, 30 digits,
     so the cancellation of the parabolic form at small phi*k does not enter the reference)."""
     out = []
     with mpmath.workdps(30):
@@ -98,7 +98,8 @@ def test_notch_root_is_neutral_and_asymptote_on_the_axis():
     r = find_roots(m, 60.0, kmax=20)
     assert r.chain[15] == 15j and r.chain_neutral[15] and not r.unstable[15] and not r.failed
     assert not [b for b in stability_map(m, 30, 130, dv=1.0, kmax=16, progress=False).bands if b.k == 15]
-    # with the patch F(j*k) -> 0, so Re s_k -> 0- (MODEL.md: about -1e-10 at k = 79 for 2a = 0.12 m)
+    # with the patch F(j*k) -> 0, so Re s_k -> 0- (the theory pages (docs/theory): about -1e-10 at k = 79 for
+    # 2a = 0.12 m)
     r = find_roots(TYRE.replace(patch_length=0.12), 112.0, kmax=80)
     assert not r.failed
     assert -2e-10 < r.chain[79].real < -5e-11 and r.chain_certified[79]

@@ -1,6 +1,6 @@
 """Real wear rates (issue 18 item 2, issue 23): kappa from 1e-18 m/N to the thesis' value.
 
-At a tread life of 0.05-0.3 mm per 1000 km (Sueoka's law, MODEL.md section 12) kappa is
+At a tread life of 0.05-0.3 mm per 1000 km (Sueoka's law, docs/theory/wear-laws.rst) kappa is
 ~1000 times smaller than the thesis', the wear term w = mu - 1 is ~1e-13 and the roots sit
 within ~1e-13 of the axis.  Every number here is checked against an mpmath computation
 written in this file: the band edge as the solution (omega, V) of the two real equations
@@ -36,7 +36,7 @@ def _mpf(x):
 
 
 def contact_stiffness(m):
-    """K(lambda) [N/m] in mpmath, from the model's plain parameters (MODEL.md section 10)."""
+    """K(lambda) [N/m] in mpmath, from the model's plain parameters (docs/theory/general-loop.rst)."""
     if m.kind == "vehicle":
         num = [_mpf(c) for c in m.num]
         den = [_mpf(c) for c in m.den]
@@ -101,7 +101,7 @@ REAL = TYRE.replace(patch_length=0.12, wear_law="sueoka", uniform_wear=0.16)
 def test_realistic_tread_life_map_has_its_15_spot_band():
     kappa = sueoka_kappa_independent(TYRE, 0.16)
     assert float(REAL.kappa) == pytest.approx(kappa, rel=1e-12)
-    assert 7.5e-14 < kappa < 7.6e-14                       # MODEL.md section 12: 7.54e-14 m/N
+    assert 7.5e-14 < kappa < 7.6e-14                       # docs/theory/wear-laws.rst: 7.54e-14 m/N
     mp = stability_map(REAL, 10, 130, dv=0.5, kmax=15, progress=False)
     assert mp.failed_velocities == [] and mp.uncertified == 0 and mp.band_mismatches() == []
     b15 = [b for b in mp.bands if b.k == 15]

@@ -3,7 +3,7 @@
 The references are the test's own: band edges and peaks by Brent / bounded search on an
 mpmath root of e^(2 pi s) = mu(s), Cwear from an mpmath Magic Formula (eq. 3.22), the
 unstable spot numbers from the same independent roots, spots by eq. 5.1 in closed form
-(tests/independent.py, written from MODEL.md).  Long tables continue on further pages.
+(tests/independent.py, written from the theory pages (docs/theory)).  Long tables continue on further pages.
 """
 import math
 import re
@@ -88,7 +88,7 @@ def test_band_table_numbers_match_independent_solves(report):
         re_max, v_max = ind.max_re(TYRE, k, row["v_from"], row["v_to"], C=C)
         assert row["growth"] == pytest.approx(math.expm1(2 * math.pi * re_max), rel=1e-4)
         assert abs(row["at"] - v_max) < 2e-3
-    # the thesis tyre's 5-spot band, MODEL.md-derived: 98.515104 .. 111.212591 km/h
+    # the thesis tyre's 5-spot band, derived from the theory: 98.515104 .. 111.212591 km/h
     assert (rows[5]["v_from"], rows[5]["v_to"]) == (98.515104, 111.212591)
 
 

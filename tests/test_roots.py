@@ -1,6 +1,6 @@
 """Characteristic roots: analytic cases, independent mpmath solves, counts, certification.
 
-The references are written in the tests (tests/independent.py, from MODEL.md): the
+The references are written in the tests (tests/independent.py, from the theory pages (docs/theory)): the
 tyre's 2x2 determinant expanded by hand, the quarter car's 4x4 by mpmath.det, Cwear
 from an mpmath Magic Formula; nothing here calls stability.reference.
 """
@@ -23,7 +23,7 @@ TYRE = load_preset("thesis-tyre")
 QCAR = load_preset("thesis-quarter-car")
 
 mp_det_tyre = ind.det_tyre          # 2x2 of eqs. 3.29/3.31, expanded by hand
-mp_det_qcar = ind.det_qcar          # mpmath.det of the 4x4 of MODEL.md section 6
+mp_det_qcar = ind.det_qcar          # mpmath.det of the 4x4 of docs/theory/tyre-models.rst
 
 # package roots against the 40-digit solves below: |Re s| differs by at most 4.8e-17
 # (measured over the 160 roots of test_roots_agree_with_independent_mpmath_solve; Re s is
@@ -271,12 +271,12 @@ def test_failed_krawczyk_marks_the_root_uncertified_and_the_row_failed(monkeypat
 
 def test_real_unstable_root_with_negative_cwear():
     """Cwear pinned at -0.5 (capacity falling with load): e^(2 pi s) = mu(s) has a real root
-    s > 0.  For real s, mu(s) = 1 - C + C*cr/P(s) is real (eqs. 3.29/3.31, MODEL.md 7)."""
+    s > 0.  For real s, mu(s) = 1 - C + C*cr/P(s) is real (eqs. 3.29/3.31, docs/theory/wear-loop.rst)."""
     C, V = -0.5, 50.0
     m = TYRE
     Om = V / 3.6 / m.r
 
-    def f(s):           # the real characteristic equation, written from MODEL.md
+    def f(s):           # the real characteristic equation, written from the theory pages (docs/theory)
         P = m.mb * Om ** 2 * s ** 2 + m.kb * Om * s + m.cb + m.cr
         return math.exp(2 * math.pi * s) - (1 - C + C * m.cr / P)
 

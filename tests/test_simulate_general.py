@@ -1,7 +1,8 @@
 """Simulator of the general wear loop (issue 12): any vehicle, a contact patch, Sueoka's law.
 
 References are independent of the simulator: the root engine (itself checked against
-mpmath elsewhere), the closed forms of MODEL.md sections 10-12 evaluated here, the
+mpmath elsewhere), the closed forms of docs/theory/general-loop.rst, docs/theory/patch.rst,
+docs/theory/wear-laws.rst evaluated here, the
 shipped models' own simulation path, and exact identities of the linear equations.
 """
 import json
@@ -31,7 +32,7 @@ THETA = 2 * np.pi * np.arange(N) / N
 def chain_ss(m, cab=None):
     """python-control state space of the mass chain (belt, axle, body[, cab]) on the tyre.
 
-    Built from the mass, stiffness and damping matrices (MODEL.md section 6 plus a cab
+    Built from the mass, stiffness and damping matrices (docs/theory/tyre-models.rst plus a cab
     on a mount to the body); input the contact height w [m], output dFn = cr*(w - zb) [N].
     Returns the system and the total mass [kg].
     """
@@ -116,7 +117,7 @@ def test_quarter_car_entered_as_a_vehicle_simulates_like_the_shipped_one(options
 
 def test_tyre_as_a_transfer_function_with_patch_and_sueoka_matches_the_shipped_path():
     mb, kb, cb, cr = (float(getattr(TYRE, k)) for k in ("mb", "kb", "cb", "cr"))
-    K = control.tf([cr * mb, cr * kb, cr * cb], [mb, kb, cb + cr])   # MODEL.md section 10
+    K = control.tf([cr * mb, cr * kb, cr * cb], [mb, kb, cb + cr])   # docs/theory/general-loop.rst
     extra = dict(patch_length=0.12, patch_pressure="parabolic", wear_law="sueoka",
                  uniform_wear=0.16)
     v = VehicleModel.from_control(K, Fn0=float(TYRE.Fn0), r=TYRE.r, nu=TYRE.nu, n=TYRE.n,
@@ -130,7 +131,7 @@ def test_tyre_as_a_transfer_function_with_patch_and_sueoka_matches_the_shipped_p
 
 
 def test_undamped_vehicle_simulates_like_the_undamped_tyre():
-    """Poles on the imaginary axis are legal (MODEL.md section 10): kb = 0, |E| = 1."""
+    """Poles on the imaginary axis are legal (docs/theory/general-loop.rst): kb = 0, |E| = 1."""
     t = TYRE.replace(kb=0.0)
     mb, cb, cr = (float(getattr(t, k)) for k in ("mb", "cb", "cr"))
     v = VehicleModel.from_control(control.tf([cr * mb, 0.0, cr * cb], [mb, 0.0, cb + cr]),
@@ -178,7 +179,7 @@ def test_sueoka_linear_and_nonlinear_agree_for_a_small_initiation(n, tol):
 
 def test_sueoka_contour_is_veens_times_minus_kappa_ratio():
     ratio = -SUEOKA.kappa / TYRE.kappa
-    assert ratio == pytest.approx(-7.54e-14 / 6.05e-11, rel=2e-3)   # MODEL.md section 12 example
+    assert ratio == pytest.approx(-7.54e-14 / 6.05e-11, rel=2e-3)   # docs/theory/wear-laws.rst example
     one = 2 * math.pi * float(TYRE.r) / (112.0 / 3.6)            # one revolution [s]
     for revs in (1, 16):
         ve = simulate(TYRE, 112.0, revs * one * (1 + 1e-9), clip=False)
@@ -215,7 +216,7 @@ def test_sueoka_json_and_figure_say_material_removed(tmp_path):
 
 # ------------------------------------------------------------------ (d) the contact patch
 def patch_F(phi, k, pressure):
-    """F(j*k) in closed form (MODEL.md section 11), written out here."""
+    """F(j*k) in closed form (docs/theory/patch.rst), written out here."""
     x = phi * k
     if pressure == "uniform":
         return math.sin(x) / x

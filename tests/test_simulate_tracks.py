@@ -1,4 +1,4 @@
-"""Simulator with several wear tracks (issue 21, MODEL.md section 14).
+"""Simulator with several wear tracks (issue 21, docs/theory/tracks.rst).
 
 The references are independent of the simulator: a 2x2 contact stiffness K written here
 (two tyre belts coupled by a spring), its chain roots and mode shapes solved here with
@@ -26,7 +26,7 @@ R = 0.3
 class BeltPair:
     """Two tyre belts (mass mb_i on cb_i to the axle, kb_i damping, cr to the road at
     contact i) coupled by a spring cc between them: the test's own several-track model,
-    with the names of MODEL.md section 14's interface (m, radii, kappa, patch_length,
+    with the names of docs/theory/tracks.rst's interface (m, radii, kappa, patch_length,
     patch_pressure, wear_laws, uniform_wear_per_rev, Fn0, state_space(), K())."""
 
     m = 2
@@ -67,7 +67,7 @@ def mp_K(p, lam):
 
 
 def mp_F(phi, s):
-    """Uniform patch filter F(s) = sinh(phi*s)/(phi*s) (MODEL.md section 11)."""
+    """Uniform patch filter F(s) = sinh(phi*s)/(phi*s) (docs/theory/patch.rst)."""
     return mpmath.mpf(1) if phi == 0 else mpmath.sinh(phi * s) / (phi * s)
 
 
@@ -198,7 +198,7 @@ def test_several_track_refusals():
 
 # ------------------------------------------------------------------ the shipped builders
 def mp_K_two_rib(p, lam):
-    """Two-rib tyre (MODEL.md section 14), written out: q = (z, theta), contact i at
+    """Two-rib tyre (docs/theory/tracks.rst), written out: q = (z, theta), contact i at
     z + sigma_i*b*theta, f = kc*(w - G q), Z q = G^T f, so K = kc*I - kc^2*G (Z + kc*G^T G)^-1 G^T."""
     kc = mpmath.mpf(p.cr) / 2
     G = mpmath.matrix([[1, p.b], [1, -p.b]])
@@ -207,7 +207,7 @@ def mp_K_two_rib(p, lam):
 
 
 def mp_K_wheelset(p, lam):
-    """Wheelset (MODEL.md section 14's second form): K = (I/kH + R_wheelset + R_rail)^-1, with
+    """Wheelset (docs/theory/tracks.rst's second form): K = (I/kH + R_wheelset + R_rail)^-1, with
     R_wheelset = sum_n phi_n phi_n^T/(m_n*(lam^2 + 2 zeta_n w_n lam + w_n^2)) and the rail's
     receptance 1/(m_r lam^2 + P*(m_s lam^2 + c_b lam + k_b)/(m_s lam^2 + P + c_b lam + k_b)),
     P = k_p + c_p lam (rail mass on the pad on the sleeper on the ballast)."""
@@ -405,7 +405,7 @@ def test_wear_study_refuses_several_tracks(capsys):
 # ------------------------------------------------------------------ unequal radii
 def mp_roots_unequal(p, V, k, rho, K=mp_K):
     """Both roots near strip k of det(I - M(s)*E(s)) = 0, E = diag(e^(-2*pi*rho_i*s))
-    (MODEL.md section 14, time normalised by track 1), by mpmath from each track's own
+    (docs/theory/tracks.rst, time normalised by track 1), by mpmath from each track's own
     chain, j*k/rho_i + Log(M_ii(j*k/rho_i))/(2*pi*rho_i); modes v with v_1 = 1, fastest first."""
     mpmath.mp.dps = 30
     Om = mpmath.mpf(V) / 3.6 / float(p.radii[0])

@@ -259,7 +259,7 @@ def test_model_carries_mf61_and_set_replaces_its_coefficients(mf61_file):
 
 # ---------------------------------------------------------------- vertical data
 #: Table 4.1's load curve in the file's dimensionless form, R0 = re = 0.31 m, FNOMIN = 4000 N,
-#: LONGVL = 16.7 m/s (MODEL.md section 13's conversion, inverted).
+#: LONGVL = 16.7 m/s (docs/theory/tir.rst's conversion, inverted).
 R0, FZ0, V0 = 0.31, 4000.0, 16.7
 TABLE_41 = {"qFz1": 2.0e5, "qFz2": 5.5e5, "qV1": 1.1e-7, "qV2": 8.0e-4}
 CH4_VERTICAL = [("Q_FZ1", TABLE_41["qFz1"] * R0 / FZ0), ("Q_FZ2", TABLE_41["qFz2"] * R0 ** 2 / FZ0),

@@ -1,4 +1,4 @@
-"""Several wear tracks (MODEL.md section 14): models, builders, refusals, parameter files."""
+"""Several wear tracks (docs/theory/tracks.rst): models, builders, refusals, parameter files."""
 import math
 
 import numpy as np
@@ -12,7 +12,7 @@ LAM = 1j * np.geomspace(1.0, 2e4, 60) + np.linspace(-30, 5, 60)    # physical La
 
 
 def _thesis_tyre_K(lam, mb=4.6, cb=0.941e6, cr=0.299e6, kb=147.0):
-    """The thesis tyre's K (MODEL.md section 10), written out here."""
+    """The thesis tyre's K (docs/theory/general-loop.rst), written out here."""
     P = mb * lam ** 2 + kb * lam + cb
     return cr * P / (P + cr)
 
@@ -37,7 +37,7 @@ def test_two_rib_in_phase_is_the_thesis_tyre():
 
 def test_wheelset_K_against_receptances():
     w = railway_wheelset()
-    # the receptance form, written out here from MODEL.md section 14
+    # the receptance form, written out here from docs/theory/tracks.rst
     lam = LAM[:, None, None]
     Rw = 0
     for shape, mass, f, z in (((1, 1), 1800, 6, .2), ((1, -1), 1780, 8, .2), ((1, 1), 520, 82, .01),
@@ -137,7 +137,7 @@ def test_presets_and_files(tmp_path):
 
 # ---------------------------------------------------------------- equal radii: roots
 def _two_rib_det_mp(s, V, eps=0.0):
-    """det(e^(2 pi s) I - M(s)) of the two-rib tyre, written out in mpmath from MODEL.md 14.
+    """det(e^(2 pi s) I - M(s)) of the two-rib tyre, written out in mpmath from docs/theory/tracks.rst.
 
     Parameters from Table 3.1 and section 14's roll assumptions; kappa from the thesis
     tyre's Cwear/cr (computed independently in tests/independent.py).
@@ -530,7 +530,8 @@ def test_report_of_the_symmetric_two_rib_tyre(tmp_path):
                  "--out", str(out)]) == 0
     pages = pypdf.PdfReader(out).pages
     title = pages[0].extract_text()
-    kap = 2 * float(cwear(load_preset("thesis-tyre"))) / 0.299e6       # each rib: 2*kappa (MODEL.md 14)
+    kap = 2 * float(cwear(load_preset("thesis-tyre"))) / 0.299e6       # each rib: 2*kappa
+    # (docs/theory/tracks.rst)
     rows = re.findall(r"^\s*([12])\s+0\.3\s+([0-9.e+-]+)\s", title, re.M)
     assert [r[0] for r in rows] == ["1", "2"]
     for _, k in rows:

@@ -2,7 +2,7 @@
 roots, sanity warnings, provenance, commands, time estimates, figures.
 
 The references are the test's own: the implied wear rate in closed form from the thesis'
-numbers (MODEL.md section 12), growth rates from the independent mpmath roots
+numbers (docs/theory/wear-laws.rst), growth rates from the independent mpmath roots
 (tests/independent.py), chart tips checked on the independent roots on both sides.
 """
 import json

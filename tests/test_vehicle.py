@@ -1,4 +1,4 @@
-"""Any linear vehicle in the wear loop (MODEL.md section 10): K from python-control,
+"""Any linear vehicle in the wear loop (docs/theory/general-loop.rst): K from python-control,
 coefficients or matrices gives the shipped models' roots, a four-mass vehicle against an
 mpmath determinant written here, and the refusals."""
 import math
@@ -19,7 +19,7 @@ QCAR = load_preset("thesis-quarter-car")
 def quarter_car_ss(m, cab=None):
     """State space of the quarter car (optionally with a cab on a mount), input w, output dFn.
 
-    Written from MODEL.md section 6: M z'' + Kd z' + Ks z = [cr*w, 0, ...], dFn = cr*(w - zb).
+    Written from docs/theory/tyre-models.rst: M z'' + Kd z' + Ks z = [cr*w, 0, ...], dFn = cr*(w - zb).
     ``cab`` = (mc, cc, kc): a fourth mass on the sprung mass through a spring cc and damper kc.
     """
     mb, ma, ms, cb, cr, cs, kb, ks = (float(getattr(m, k)) for k in ("mb", "ma", "ms", "cb", "cr", "cs", "kb", "ks"))
@@ -74,7 +74,7 @@ def test_quarter_car_entered_as_K_gives_the_shipped_roots_and_bands():
 
 
 def test_tyre_entered_as_K():
-    # K = cr*(mb l^2 + kb l + cb)/(mb l^2 + kb l + cb + cr)  (MODEL.md section 10)
+    # K = cr*(mb l^2 + kb l + cb)/(mb l^2 + kb l + cb + cr)  (docs/theory/general-loop.rst)
     mb, kb, cb, cr = (float(getattr(TYRE, k)) for k in ("mb", "kb", "cb", "cr"))
     v = VehicleModel.from_coefficients([cr * mb, cr * kb, cr * cb], [mb, kb, cb + cr],
                                        Fn0=float(TYRE.Fn0), r=TYRE.r)
@@ -96,7 +96,7 @@ CAB = (30.0, 8.0e3, 400.0)      # cab mass [kg], mount stiffness [N/m], mount da
 def det_A_four_mass_mp(m, cab, Cwear, speed, s):
     """det A(s) of the quarter car with a cab, 5 x 5 (X = [zb, za, zs, zc, U]), in mpmath.
 
-    Rows: the mechanics of MODEL.md section 6 with the cab mass on its mount, and the
+    Rows: the mechanics of docs/theory/tyre-models.rst with the cab mass on its mount, and the
     wear equation Cwear*zb + (-1 + e^(-2 pi s)*(1 - Cwear))*U = 0 (eq. 3.31 / 3.58).
     """
     p = {k: mpmath.mpf(float(getattr(m, k))) for k in ("mb", "ma", "ms", "cb", "cr", "cs", "kb", "ks")}

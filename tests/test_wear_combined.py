@@ -1,4 +1,4 @@
-"""The combined wear law (MODEL.md section 12's last paragraph, issue 21 item 6):
+"""The combined wear law (docs/theory/wear-laws.rst's last paragraph, issue 21 item 6):
 kappa = kappa_veen + kappa_s, each band's share of each law, the simulator laying down both.
 
 References: Veen's and Sueoka's laws alone (each the combined law with the other part 0),
@@ -64,7 +64,8 @@ def test_veen_part_zero_is_sueokas_law():
 
 
 def kappas_independent(m, h):
-    """(kappa_veen, kappa_s) [m/N] from MODEL.md: eq. 3.22 / cr and n*U0/Fn0, U0 = h*1e-3*2*pi*r/1e6."""
+    """(kappa_veen, kappa_s) [m/N] from the theory pages (docs/theory): eq. 3.22 / cr and n*U0/Fn0, U0 =
+    h*1e-3*2*pi*r/1e6."""
     kv = ind.cwear(m) / mpmath.mpf(m.cr)
     U0 = mpmath.mpf(h) * 1e-3 * 2 * mpmath.pi * mpmath.mpf(m.r) / 1e6
     ks = mpmath.mpf(m.n) * U0 / ind.static_load(m)
@@ -72,7 +73,7 @@ def kappas_independent(m, h):
 
 
 def mp_root(m, V, k, kappa):
-    """The k-spot root of e^(2*pi*s) = 1 - kappa*K(Omega*s), the tyre's K (MODEL.md section 10)."""
+    """The k-spot root of e^(2*pi*s) = 1 - kappa*K(Omega*s), the tyre's K (docs/theory/general-loop.rst)."""
     mpmath.mp.dps = 30
     Om = mpmath.mpf(V) / 3.6 / mpmath.mpf(m.r)
     mb, kb, cb, cr = (mpmath.mpf(getattr(m, x)) for x in ("mb", "kb", "cb", "cr"))
@@ -189,8 +190,9 @@ def test_combined_refusals_name_the_parameter(changes, words):
 
 
 def test_several_tracks_combined_law_sums_both_terms():
-    """A several-track model's combined law: kappa_i = Veen's kappa_i + n*U0_i/Fn0_i (MODEL.md
-    12, 14), U0 from the tread life h [mm/1000 km] as h*1e-3*2*pi*r/1e6 per revolution; the
+    """A several-track model's combined law: kappa_i = Veen's kappa_i + n*U0_i/Fn0_i
+    (docs/theory/wear-laws.rst, docs/theory/tracks.rst), U0 from the tread life h [mm/1000 km] as
+    h*1e-3*2*pi*r/1e6 per revolution; the
     simulator splits it back into the same two parts."""
     import math
     from simulate.simulator import Tracks

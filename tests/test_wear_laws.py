@@ -1,4 +1,4 @@
-"""Sueoka's global wear law (MODEL.md section 12): kappa_s from the tread life or from
+"""Sueoka's global wear law (docs/theory/wear-laws.rst): kappa_s from the tread life or from
 a_s, a_c; the bands lie where Veen's are and the rates scale with kappa; refusals."""
 import json
 import math

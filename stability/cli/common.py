@@ -190,10 +190,10 @@ def _parse_value(text: str):
 
 
 def model_from_arguments(args: argparse.Namespace):
-    """Build the model the parsed arguments describe (MODEL.md section 0 names).
+    """Build the model the parsed arguments describe (:theory:`conventions` names).
 
     The base set is --params, --preset or the default preset of --model; a .tir
-    file (MODEL.md section 13) is applied on top of it, then each --set
+    file (:theory:`tir`) is applied on top of it, then each --set
     ``NAME=VALUE`` (thesis symbol, SI units, angles in deg).  ``Cwear`` (eq. 3.22)
     is evaluated at once so a bad parameter fails before any work.
 
@@ -274,7 +274,7 @@ def _warn_about(model, sources) -> None:
 
 
 def one_track_only(model, command: str) -> None:
-    """Refuse a several-track model (MODEL.md section 14) in a command that takes one track.
+    """Refuse a several-track model (:theory:`tracks`) in a command that takes one track.
 
     Parameters
     ----------

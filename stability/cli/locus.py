@@ -42,7 +42,7 @@ def build_parser() -> OneLineParser:
 def check_omega_max(w: float | None) -> None:
     """Check --omega-max: a half-integer 1.5 .. :data:`OMEGA_MAX_LIMIT`.
 
-    The contour must pass between two spot numbers (MODEL.md section 8).
+    The contour must pass between two spot numbers (:theory:`outputs`).
 
     Parameters
     ----------
@@ -71,7 +71,7 @@ def _main(argv) -> int:
     from ..output import OutputSet, check_outputs
 
     model = model_from_arguments(args)
-    if hasattr(model, "radii"):                 # several wear tracks (MODEL.md section 14)
+    if hasattr(model, "radii"):                 # several wear tracks (docs/theory/tracks.rst)
         return _tracks(args, model)
     check_outputs(args.out, args.json)
     w = args.omega_max if args.omega_max is not None else DEFAULT_OMEGA_MAX[model.kind]

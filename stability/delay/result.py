@@ -23,7 +23,7 @@ class DelayRoots:
     """Zeros of f(s) = det(sum_i A_i(s) e^(-tau_i s)) in a rectangle (like scipy's RootResults).
 
     s is in the reciprocal of the delays' time unit (for the wear models, per radian of
-    rotation: Im s = spots per revolution, MODEL.md section 2).
+    rotation: Im s = spots per revolution, :theory:`delay-equation`).
 
     Attributes
     ----------
