@@ -6,6 +6,8 @@ Compute first, draw second: the result holds the numbers, these functions draw t
 """
 from __future__ import annotations
 
+import textwrap
+
 import numpy as np
 
 __all__ = ["plot_simulation", "plot_wear", "plot_contour", "plot_history", "plot_force",
@@ -59,9 +61,10 @@ def plot_simulation(result, fig=None):
     patch = float(getattr(result.model, "patch_length", 0.0))
     contact = (f"{patch * 1e3:g} mm {result.model.patch_pressure} patch" if patch > 0
                else "point contact")
-    fig.suptitle(f"{kind} {result.model.kind} model, {law}, {contact}\n{result.speed_kmh:g} km/h, "
-                 f"{result.duration_s:.1f} s ({result.revolutions} revolutions), "
-                 f"{result.initiation.source} initiation; {result.spots_text()}")
+    run = (f"{result.speed_kmh:g} km/h, {result.duration_s:.1f} s ({result.revolutions} revolutions), "
+           f"{result.initiation.source} initiation; {result.spots_text()}")
+    fig.suptitle(f"{kind} {result.model.kind} model, {law}, {contact}\n"
+                 + "\n".join(textwrap.wrap(run, 110)))
     return fig
 
 
