@@ -259,8 +259,15 @@ def count_contours(problem: DelayProblem, kind: ArrayLike, params: ArrayLike,
         inc = (seg["lr"] - seg["ll"]) + 1j * dphi
         ds = seg["sr"] - seg["sl"]
         with np.errstate(invalid="ignore", over="ignore"):
-            pred = 0.5 * (seg["dl"] + seg["dr"]) * ds
-            good = ((np.abs(dphi) <= MAX_PHASE_STEP) & (np.abs(pred) <= PREDICT_MAX)
+            # one-sided (Taylor) predictions from each end: both must be small.  Their
+            # mean alone is not enough: two zeros near the middle of a long segment
+            # (a close pair, on one side of the contour) turn the phase by ~2*pi, which
+            # the wrapped phase step cannot see, and their f'/f at the two ends are
+            # ~ +-2j/(half the segment), which cancel in the mean
+            pl, pr = seg["dl"] * ds, seg["dr"] * ds
+            pred = 0.5 * (pl + pr)
+            good = ((np.abs(dphi) <= MAX_PHASE_STEP) & (np.abs(pl) <= PREDICT_MAX)
+                    & (np.abs(pr) <= PREDICT_MAX)
                     & (np.abs(inc - pred) <= AGREE) & ~seg["ul"] & ~seg["ur"])
         acc = good & alive
         wind += np.bincount(c[acc], weights=dphi[acc], minlength=nc)
