@@ -47,9 +47,10 @@ def test_two_rib_pair_in_thin_rectangles(tyre, half_width):
 
 
 def test_two_rib_rectangle_just_around_the_pair(tyre):
+    """Re s within 1e-6 of the pair (5.4e-6 wide), 0.2 high (not a cluster cell: subdivided)."""
     p, ref = tyre
     x0, x1 = ref.real.min() - 1e-6, ref.real.max() + 1e-6
-    r = delay_roots(p, (x0, x1, ref.imag.min() - 1e-6, ref.imag.max() + 1e-6))
+    r = delay_roots(p, (x0, x1, 4.9, 5.1))
     assert r.count == 2 and r.complete
     _match(r.roots, ref, 1e-10)
 

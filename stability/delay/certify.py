@@ -5,14 +5,17 @@ arg f along the contour over 2*pi.  The contour is sampled adaptively, all conto
 a batch together (numpy): a segment between two samples is accepted only when
 
 * the phase step |arg f_r - arg f_l| (wrapped) is at most pi/4,
-* the increment of log f predicted from the derivatives at both ends,
-  (f'/f(s_l) + f'/f(s_r))/2 * (s_r - s_l), is at most PREDICT_MAX in modulus, and
-* that prediction agrees with the measured increment log|f_r/f_l| + j*(arg step)
+* the increments of log f predicted from each end, f'/f(s_l) * (s_r - s_l) and
+  f'/f(s_r) * (s_r - s_l), are each at most PREDICT_MAX in modulus, and
+* their mean agrees with the measured increment log|f_r/f_l| + j*(arg step)
   to within AGREE (so no 2*pi can hide between the samples);
 
 otherwise the segment is bisected.  A zero at distance d from the contour makes
 |f'/f| ~ 1/d nearby, so the test forces samples closer than ~d there: zeros near
-the contour are resolved, not skipped.  The phase at every sample comes with an
+the contour are resolved, not skipped.  Each end's prediction is bounded on its own:
+a close pair of zeros near the middle of a segment turns the phase by ~2*pi (a wrapped
+step of ~0) and gives f'/f ~ +-2j/(half the segment) at the two ends, which cancel in
+their mean but not one by one.  The phase at every sample comes with an
 a-priori rounding bound; where double precision cannot decide, the point is evaluated
 in mpmath (:class:`stability.delay.evaluate.Evaluator`, its RESOLVE and MP_DPS).  A contour
 through a zero, or one whose refinement cannot finish, is **failed** with the place where
