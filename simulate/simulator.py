@@ -63,6 +63,21 @@ SAMPLES_RANGE = (16, 2 ** 20)
 PATCH_MIN_SAMPLES = 4
 
 
+def spot_words(k: int) -> str:
+    """"1 spot", "5 spots": a spot number in words.
+
+    Parameters
+    ----------
+    k : int
+        Spot number [-].
+
+    Returns
+    -------
+    str
+    """
+    return f"{k} spot" if k == 1 else f"{k} spots"
+
+
 class ContactLossError(RuntimeError):
     """The normal force reached zero: the model's contact assumption no longer holds."""
 
@@ -442,18 +457,85 @@ class SimulationResult:
         return int(np.argmax(self._last_amplitudes()) + 1)
 
     def spots_text(self) -> str:
-        """The spot number in words, for tables and titles.
+        """The spot numbers in words, for tables and titles.
+
+        The fastest-growing harmonic (:meth:`fastest`) first, the largest amplitude beside
+        it where the two differ (the amplitude after a fixed initiation is mostly the
+        forced response to it, not what grows).
 
         Returns
         -------
         str
-            "dominant harmonic k spots", "no wear" or "no spot pattern (uniform wear)".
+            e.g. "fastest-growing 5 spots (+1.55e-06/rev, roots); largest amplitude 1 spot",
+            "no wear" or "no spot pattern (uniform wear)".
         """
-        if self.has_pattern:
-            return f"dominant harmonic {self.spots} spots"
-        if not np.any(self.wear_m):
-            return "no wear"
-        return "no spot pattern (uniform wear)"
+        if not self.has_pattern:
+            return "no wear" if not np.any(self.wear_m) else "no spot pattern (uniform wear)"
+        if self.m != 1:                # several tracks: the branches are harmonic_modes'
+            return f"dominant harmonic {spot_words(self.spots)}"
+        amp = f"largest amplitude {spot_words(self.spots)}"
+        k, g, source = self.fastest()
+        if k == 0:
+            return amp + "; no harmonic's growth measurable"
+        grow = (f"fastest-growing {spot_words(k)} ({g:+.3g}/rev, {source})" if g > 0 else
+                f"no spot number grows (slowest decay {spot_words(k)}, {g:+.3g}/rev, {source})")
+        return grow if k == self.spots else f"{grow}; {amp}"
+
+    def fastest(self) -> tuple[int, float, str]:
+        """The fastest-growing harmonic k >= 1, its growth per revolution, and where it is from.
+
+        An exactly linear run (``clip=False``, linear law) measures it: the increments'
+        rates are the roots' (:meth:`growth_estimate`).  A clipped or nonlinear run's
+        rates mix the harmonics, so there the certified roots of the linearised loop at
+        this speed decide (k = 1..kmax of the recorded harmonics, at most 30).
+
+        Returns
+        -------
+        k : int
+            Spot number [-] (0 if no harmonic's growth is measurable).
+        growth : float
+            Growth per revolution [-].
+        source : str
+            "measured" or "roots" (several tracks: 0, NaN and a pointer to
+            :meth:`harmonic_modes`, which separates their branches).
+        """
+        if self.m != 1:
+            return 0, math.nan, "several tracks: see harmonic_modes"
+        if not self.clip and not self.nonlinear:
+            try:
+                est = self.growth_estimate()
+            except ValueError:
+                return 0, math.nan, "measured"
+            k = est.fastest()
+            return k, (float(est.growth[k]) if k else math.nan), "measured"
+        from stability.roots import find_roots
+        kmax = max(1, min(self.harmonics.shape[1] - 1, 30))
+        g = np.asarray(find_roots(self.model, self.speed_kmh, kmax=kmax).growth_per_rev)[1:]
+        k = int(np.argmax(g))
+        return k + 1, float(g[k]), "roots"
+
+    @property
+    def fastest_growing(self) -> int:
+        """The fastest-growing harmonic k >= 1 (0 if none): see :meth:`fastest`."""
+        return self.fastest()[0] if self.has_pattern else 0
+
+    def growth_estimate(self, last_fraction: float = 0.5):
+        """Growth per revolution of every harmonic, how it was found and where it holds.
+
+        From the increments u(n+1) - u(n), which obey the homogeneous recursion of the
+        loop whatever fixed initiation acts (:mod:`simulate.growth`).
+
+        Parameters
+        ----------
+        last_fraction : float
+            Fraction of the revolutions used for the fit [-], in (0, 1].
+
+        Returns
+        -------
+        simulate.growth.GrowthEstimate
+        """
+        from .growth import estimate_growth
+        return estimate_growth(self.harmonics, self.clip, last_fraction)
 
     def _fit_range(self, last_fraction: float) -> int:
         n = self.harmonics.shape[0]
@@ -463,13 +545,16 @@ class SimulationResult:
         return start
 
     def harmonic_growth(self, k=None, last_fraction: float = 0.5):
-        """Growth per revolution of harmonic k, fitted over the last revolutions.
+        """Growth per revolution of harmonic k after the transient of the initiation.
 
-        A least-squares line through log|a_k(rev)| over the last ``last_fraction`` of the
-        revolutions; the growth is e^slope - 1 per revolution.  It compares with the
-        roots as e^(2*pi*Re s_k) - 1 (MODEL.md section 2).  Several tracks: one value per
-        track (the fastest branch of harmonic k dominates each; :meth:`harmonic_modes`
-        separates the branches).
+        One track: a least-squares line through ln|d_k(n)| of the increments
+        d(n) = u(n+1) - u(n) over the last ``last_fraction`` of the revolutions; the growth
+        is e^slope - 1 per revolution.  With a fixed initiation the increments of a linear
+        run obey the homogeneous recursion, so this is e^(2*pi*Re s_k) - 1 of the roots
+        (MODEL.md section 2); with clipping it is the clipped run's rate
+        (:mod:`simulate.growth`, :meth:`growth_estimate` says how it was found).  Several
+        tracks: a line through log|a_k(rev)|, one value per track (the fastest branch of
+        harmonic k dominates each; :meth:`harmonic_modes` separates the branches).
 
         Parameters
         ----------
@@ -487,8 +572,11 @@ class SimulationResult:
         Raises
         ------
         ValueError
-            Fewer than three revolutions in the fit.
+            Fewer than four revolutions, or ``last_fraction`` outside (0, 1].
         """
+        if self.m == 1 and self.harmonics.ndim == 2:
+            g = self.growth_estimate(last_fraction).growth
+            return g if k is None else float(g[k])
         n = self.harmonics.shape[0]
         start = self._fit_range(last_fraction)
         a = np.abs(self.harmonics[start:])
@@ -650,7 +738,10 @@ class SimulationResult:
                 out["kappa_veen"] = float(self.tracks.kappa_veen[0])
                 out["kappa_s"] = float(self.tracks.kappa_s[0])
         if self.m == 1:
-            out.update({"wear_law": getattr(self.model, "wear_law", "veen"),
+            out.update({"largest_amplitude_spots": self.spots,
+                        "fastest_growing_spots": self.fastest_growing,
+                        "harmonic_growth_per_rev": self._growth_json(),
+                        "wear_law": getattr(self.model, "wear_law", "veen"),
                         "uniform_wear_m": self.uniform_wear_m,
                         "kappa": float(self.model.kappa), "cwear": float(self.model.cwear),
                         "patch_length_m": float(getattr(self.model, "patch_length", 0.0)),
@@ -671,6 +762,22 @@ class SimulationResult:
             k, _, shift = self.crests()
             out["dominant_phase_deg"] = shift.tolist()
         return out
+
+    def _growth_json(self):
+        try:
+            est = self.growth_estimate()
+        except ValueError:
+            return None
+        return {"growth": [float(x) if m else None for x, m in zip(est.growth, est.measurable)],
+                "method": est.method, "first_revolution": est.first + 1,
+                "last_revolution": est.last + 2, "clip": est.clip}
+
+    def __repr__(self) -> str:
+        law = "Sueoka's" if self.sueoka else "Veen's"
+        return (f"SimulationResult({self.model.kind} '{getattr(self.model, 'name', '')}', "
+                f"{law} law, {self.speed_kmh:g} km/h, {self.revolutions} revolutions, "
+                f"{'nonlinear' if self.nonlinear else 'linear'}, clip={self.clip}, "
+                f"max wear {self.max_wear_m:.3g} m, {self.spots_text()})")
 
     # ------------------------------------------------------------- figures
     def plot(self, fig=None):

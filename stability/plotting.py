@@ -154,7 +154,7 @@ def plot_map(stab_map: StabilityMap, ax: Axes | None = None, show_stable: bool =
     ax.set_xlabel("speed V [km/h]")
     ax.set_ylabel("Im s = number of spots [-]")
     name = getattr(stab_map.model, "name", stab_map.model.kind)
-    ax.set_title(f"Stability map, {stab_map.model.kind} model ({name}), "
+    ax.set_title(f"Stability map, {stab_map.model.kind} model ({name}), {_law(stab_map.model)}, "
                  f"Cwear = {float(stab_map.model.cwear):.4g}")
     ax.grid(alpha=0.3)
     ax.legend(loc="upper right", fontsize=9, framealpha=0.9, markerscale=6)
@@ -190,17 +190,27 @@ def plot_locus(locus: Locus, fig: Figure | None = None, thesis_range: float | No
     plot_locus_zoom(locus, axs[0, 1], thesis_range)
     plot_locus_normalised(locus, axs[1, 0])
     plot_locus_phase(locus, axs[1, 1])
-    fig.suptitle(f"Encirclement locus, {locus.model.kind} model, {locus.speed:g} km/h, "
+    fig.suptitle(f"Encirclement locus, {locus.model.kind} model, {_law(locus.model)}, "
+                 f"{locus.speed:g} km/h, "
                  f"contour |Im s| < {locus.omega_max:g}, min |g| = {locus.min_distance_to_origin:.2e}"
                  + (", indented around s = 0" if locus.indented else ""))
     return fig
 
 
+def _law(model) -> str:
+    """"Veen's law" or "Sueoka's law": the wear law of a model, for titles."""
+    return "Sueoka's law" if getattr(model, "wear_law", "veen") == "sueoka" else "Veen's law"
+
+
 def _thesis_data(locus, thesis_range):
     W = THESIS_RANGE[locus.model.kind] if thesis_range is None else thesis_range
     sel = np.abs(locus.axis_omega) <= W
-    unit = {"tyre": "N/m", "quarter-car": "(N/m)$^3$"}.get(locus.model.kind, "units of den K")
-    return W, locus.axis_det_A[sel], unit
+    d = locus.axis_det_A[sel]
+    if locus.model.kind == "vehicle":     # det A = -den K(Omega s)*g: monic den, in (rad/s)^n
+        den = np.ravel(locus.model.den)
+        return W, d / float(den[0]), f"(rad/s)$^{den.size - 1}$, den K monic"
+    unit = {"tyre": "N/m", "quarter-car": "(N/m)$^3$"}[locus.model.kind]
+    return W, d, unit
 
 
 def plot_locus_thesis(locus: Locus, ax: Axes, thesis_range: float | None = None) -> Axes:
@@ -218,16 +228,27 @@ def plot_locus_thesis(locus: Locus, ax: Axes, thesis_range: float | None = None)
     Returns
     -------
     matplotlib.axes.Axes
-        ``ax`` (det A in N/m for the tyre, (N/m)^3 for the quarter car).
+        ``ax`` (det A in N/m for the tyre, (N/m)^3 for the quarter car, (rad/s)^n for a
+        vehicle of n poles, its den K monic).
     """
     W, d, unit = _thesis_data(locus, thesis_range)
-    ax.plot(d.real, d.imag, lw=0.8)
+    scale, prefix = _decade(np.max(np.abs(d)) if d.size else 1.0)
+    ax.plot(d.real / scale, d.imag / scale, lw=0.8)
     ax.plot(0, 0, "k+", ms=10)
     ax.set_title(f"thesis view: det A(j$\\omega$), $|\\omega|$ <= {W:g}")
-    ax.set_xlabel(f"Re det A [{unit}]")
-    ax.set_ylabel(f"Im det A [{unit}]")
+    ax.set_xlabel(f"Re det A [{prefix}{unit}]")
+    ax.set_ylabel(f"Im det A [{prefix}{unit}]")
     ax.grid(alpha=0.3)
     return ax
+
+
+def _decade(x: float) -> tuple[float, str]:
+    """A power of ten for axis values of size ``x``, and its label ("1e6 " or "")."""
+    if not np.isfinite(x) or x <= 0:
+        return 1.0, ""
+    e = int(np.floor(np.log10(x)))
+    e -= e % 3
+    return (1.0, "") if e == 0 else (10.0 ** e, f"1e{e} ")
 
 
 def plot_locus_zoom(locus: Locus, ax: Axes, thesis_range: float | None = None) -> Axes:
@@ -245,19 +266,23 @@ def plot_locus_zoom(locus: Locus, ax: Axes, thesis_range: float | None = None) -
     Returns
     -------
     matplotlib.axes.Axes
-        ``ax`` (det A in N/m for the tyre, (N/m)^3 for the quarter car).
+        ``ax`` (det A in N/m for the tyre, (N/m)^3 for the quarter car, (rad/s)^n for a
+        vehicle of n poles, its den K monic).
     """
     W, d, unit = _thesis_data(locus, thesis_range)
     kk = np.arange(1, locus.integer_det_A.size + 1)
     near = np.abs(locus.integer_det_A[kk <= W])
+    if locus.model.kind == "vehicle":
+        near = near / abs(float(np.ravel(locus.model.den)[0]))
     zoom = 3 * near.max() if near.size and near.max() > 0 else 1.0
-    ax.plot(d.real, d.imag, ".-", lw=0.6, ms=2)
+    scale, prefix = _decade(zoom)
+    ax.plot(d.real / scale, d.imag / scale, ".-", lw=0.6, ms=2)
     ax.plot(0, 0, "k+", ms=12)
-    ax.set_xlim(-zoom, zoom)
-    ax.set_ylim(-zoom, zoom)
+    ax.set_xlim(-zoom / scale, zoom / scale)
+    ax.set_ylim(-zoom / scale, zoom / scale)
     ax.set_title("thesis view at the origin (the passes cannot be read)")
-    ax.set_xlabel(f"Re det A [{unit}]")
-    ax.set_ylabel(f"Im det A [{unit}]")
+    ax.set_xlabel(f"Re det A [{prefix}{unit}]")
+    ax.set_ylabel(f"Im det A [{prefix}{unit}]")
     ax.grid(alpha=0.3)
     return ax
 
@@ -376,7 +401,8 @@ def plot_chart(chart: StabilityChart, ax: Axes | None = None) -> Axes:
     ax.set_ylim(*chart.velocities)
     ax.set_xlabel(f"{chart.parameter} [{unit}]")
     ax.set_ylabel("speed V [km/h]")
-    ax.set_title(f"Unstable regions (shaded) and exact boundaries Re s_k = 0, {chart.model.kind} model")
+    ax.set_title(f"Unstable regions (shaded) and exact boundaries Re s_k = 0, {chart.model.kind} "
+                 f"model, {_law(chart.model)}")
     ax.grid(alpha=0.3)
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     return ax

@@ -17,13 +17,65 @@ the first moments of a command is already handled.
 """
 from __future__ import annotations
 
-import argparse
-import math
-import re
 import signal
 import sys
 import threading
-from typing import Callable
+
+
+def _early_signal(signum, frame):
+    """SIGTERM before :func:`run` starts (while the command's modules load): exit 143.
+
+    Nothing has been written yet, so there is nothing to clean up; a second run()
+    replaces this handler by one that cleans up, and restores it afterwards.
+    """
+    import os
+    os._exit(128 + signum)
+
+
+def _interrupted_while_loading(prog: str | None = None) -> None:
+    """A Ctrl-C while the command's modules load: one line, exit 130, no traceback."""
+    import os
+    if not prog:
+        prog = os.path.basename(sys.argv[0]) if sys.argv and sys.argv[0] else "polywear"
+    sys.stderr.write(f"{prog}: interrupted; no file was changed\n")
+    raise SystemExit(130)
+
+
+#: The commands' own code (the entry points and run() before its handlers are in place).
+_COMMAND_FILES = ("stability/cli/", "simulate/cli.py", "reports/cli.py")
+
+
+def _early_interrupt(signum, frame):
+    """Ctrl-C outside :func:`run`'s handlers: in a command's own code (loading, main(), the
+    first moment of run()) one line and exit 130; anywhere else KeyboardInterrupt, as usual.
+
+    Parameters
+    ----------
+    signum : int
+        The signal.
+    frame : frame
+        The interrupted frame.
+    """
+    name = frame.f_code.co_filename.replace("\\", "/") if frame is not None else ""
+    if any(part in name for part in _COMMAND_FILES):
+        _interrupted_while_loading(frame.f_globals.get("PROG") or frame.f_locals.get("prog"))
+    raise KeyboardInterrupt
+
+
+# the commands' signal rules from the first moment: SIGTERM exits 143, Ctrl-C 130 (the
+# standard handlers only are replaced; a library user's own handler is left alone)
+if threading.current_thread() is threading.main_thread():
+    if signal.getsignal(signal.SIGTERM) == signal.SIG_DFL:
+        signal.signal(signal.SIGTERM, _early_signal)
+    if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+        signal.signal(signal.SIGINT, _early_interrupt)
+try:
+    import argparse
+    import math
+    import re
+    from typing import Callable
+except KeyboardInterrupt:
+    _interrupted_while_loading()
 
 #: Work a command may start without --force [s].  The estimates below are
 #: measured on a 2-core machine shared with other jobs (see each constant).
@@ -108,7 +160,11 @@ def add_model_arguments(p: argparse.ArgumentParser) -> None:
                    help="speed [km/h] at which the file's rolling radius and load curve are "
                         "evaluated (default the file's LONGVL)")
     p.add_argument("--set", metavar="NAME=VALUE", action="append", default=[],
-                   help="override one parameter (thesis symbol, SI units, angles in deg); repeatable")
+                   help="override one parameter (thesis symbol, names as in --help of the "
+                        "package's README; case matters); repeatable.  SI units except: alpha, "
+                        "gamma [deg], uniform_wear [mm per 1000 km], a_s, a_c [1/rad]; strings: "
+                        "wear_law=veen|sueoka, patch_pressure=uniform|parabolic, "
+                        "mf_variant=thesis|pacejka2002")
     p.add_argument("--force", action="store_true",
                    help=f"start even when the estimated work exceeds about {WORK_BUDGET_S:g} s")
 
@@ -148,14 +204,19 @@ def model_from_arguments(args: argparse.Namespace):
     from ..errors import ParameterError
     from ..presets import DEFAULT_BASE, load_params, load_preset
 
+    from .provenance import Sources
+
     if args.params:
         model = load_params(args.params)
+        sources = Sources(base=model.name, base_kind="file", base_path=args.params)
     elif args.preset:
         model = load_preset(args.preset)
         if not hasattr(model, "kind"):
             raise ParameterError(f"preset '{args.preset}' is a Magic Formula set, not a model")
+        sources = Sources(base=args.preset, base_kind="preset")
     else:
         model = load_preset(DEFAULT_BASE[args.model or "tyre"])
+        sources = Sources(base=DEFAULT_BASE[args.model or "tyre"], base_kind="default preset")
     if args.model and args.model != model.kind:
         raise ParameterError(f"--model {args.model} disagrees with the parameter set "
                              f"'{model.name}', which is a {model.kind} set")
@@ -165,7 +226,8 @@ def model_from_arguments(args: argparse.Namespace):
                              "model (set its parameters with --set)")
     if tir:
         from ..tir import load_tir
-        model = load_tir(tir, base=model, fn=args.tir_fn, speed=args.tir_speed).model
+        sources.tir = load_tir(tir, base=model, fn=args.tir_fn, speed=args.tir_speed)
+        model = sources.tir.model
     elif getattr(args, "tir_fn", None) is not None or getattr(args, "tir_speed", None) is not None:
         raise ParameterError("--tir-fn and --tir-speed need --tir FILE")
     changes = {}
@@ -177,7 +239,25 @@ def model_from_arguments(args: argparse.Namespace):
     if changes:
         model = model.replace(**changes)
     _ = model.cwear        # evaluate now so a bad parameter fails before any work
+    sources.set_names = list(changes)
+    args.sources = sources                  # for the provenance lines (cli/provenance.py)
+    _warn_about(model, sources)
     return model
+
+
+def _warn_about(model, sources) -> None:
+    """The one-line warnings of a legal but suspicious set (sanity, .tir).
+
+    The wear-rate warning (stability.calibration) comes from the commands that show a
+    growth per 1000 km (stability-map, stability-report).
+    """
+    import warnings
+
+    from ..sanity import SanityWarning, warn_sanity
+    from .provenance import source_warnings
+    warn_sanity(model, sources.set_names)
+    for line in source_warnings(sources, model):
+        warnings.warn(line, SanityWarning, stacklevel=2)
 
 
 def one_track_only(model, command: str) -> None:
@@ -417,6 +497,12 @@ def _one_line(exc) -> str:
     return text.splitlines()[0] if text else type(exc).__name__
 
 
+#: Warnings about a legal input, shown once each at the end and only when the command
+#: succeeded (stability.sanity, stability.calibration, cli/provenance.py): a failure's
+#: message comes alone.
+_AT_THE_END = ("SanityWarning", "WearRateWarning")
+
+
 class _Warnings:
     """One line per distinct warning.
 
@@ -429,6 +515,7 @@ class _Warnings:
         self.prog = prog
         self.seen = set()
         self.held = []
+        self.advice = []            # about the input (sanity, provenance, wear rate): at the end
 
     def show(self, message, category, filename, lineno, file=None, line=None):
         """Replacement for :func:`warnings.showwarning`: print or hold one warning.
@@ -448,6 +535,8 @@ class _Warnings:
         self.seen.add(text)
         if issubclass(category, RuntimeWarning):
             self.held.append(text)
+        elif category.__name__ in _AT_THE_END:
+            self.advice.append(text)
         else:
             sys.stderr.write(f"{self.prog}: warning: {text}\n")
 
@@ -459,14 +548,13 @@ class _Warnings:
         status : int
             Exit status of the command; nothing is printed for 2 (bad input).
         """
+        if status == 0:                 # a failed run's message comes alone
+            for text in self.advice:
+                sys.stderr.write(f"{self.prog}: warning: {text}\n")
         if status != 2 and self.held:
             sys.stderr.write(f"{self.prog}: warning: floating-point trouble in the computation "
                              f"({'; '.join(self.held[:3])}"
                              f"{'; ...' if len(self.held) > 3 else ''})\n")
-
-
-def _raise_terminated(signum, frame):
-    raise Terminated()
 
 
 def run(main_body: Callable[[list[str] | None], int], prog: str,
@@ -493,55 +581,87 @@ def run(main_body: Callable[[list[str] | None], int], prog: str,
     int
         Exit status: 0, 2, 3, 130 or 143 (or the body's own status).
     """
-    import warnings
+    main_thread = old_int = old_term = shown = None
+    status, message = 1, None
+    received: list[int] = []           # signals this run received, in order
 
-    from .. import output
-    output.written.clear()             # this run's files, for the interruption message
-    main_thread = threading.current_thread() is threading.main_thread()
-    old_term = signal.signal(signal.SIGTERM, _raise_terminated) if main_thread else None
-    shown = _Warnings(prog)
-    status = 1
+    def on_signal(signum, frame):
+        """Record the signal, then raise it as KeyboardInterrupt (SIGINT) or Terminated.
+
+        Parameters
+        ----------
+        signum : int
+            The signal.
+        frame : frame
+            Unused.
+        """
+        received.append(signum)
+        raise KeyboardInterrupt() if signum == signal.SIGINT else Terminated()
+
     try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("always")
-            warnings.showwarning = shown.show
-            try:
-                status = main_body(argv)
-            finally:
-                _cleanup()
-    except SystemExit as exc:          # argparse: --help (0) or a usage error (2)
-        status = exc.code if isinstance(exc.code, int) else 2
-    except ArithmeticError as exc:     # NumericalError is one
-        from ..errors import NumericalError
-        kind = "numerical failure" if isinstance(exc, NumericalError) else \
-            f"numerical failure ({type(exc).__name__})"
-        sys.stderr.write(f"{prog}: {kind}: {_one_line(exc)}\n")
-        status = 3
-    except MemoryError:
-        sys.stderr.write(f"{prog}: error: not enough memory for this request; reduce its size\n")
-        status = 2
-    except (ValueError, OSError) as exc:
-        sys.stderr.write(f"{prog}: error: {_one_line(exc)}\n")
-        status = 2
-    except KeyboardInterrupt:
-        sys.stderr.write(f"{prog}: interrupted{_files_note()}\n")
-        status = 130
-    except Terminated:
-        sys.stderr.write(f"{prog}: terminated{_files_note()}\n")
-        status = 143
-    except Exception as exc:           # a defect, not the input: one line all the same
-        sys.stderr.write(f"{prog}: internal error ({type(exc).__name__}): {_one_line(exc)}; "
-                         "no result was written; please report this command line\n")
-        status = 3
+        try:
+            main_thread = threading.current_thread() is threading.main_thread()
+            if main_thread:
+                old_int = signal.signal(signal.SIGINT, on_signal)
+                old_term = signal.signal(signal.SIGTERM, on_signal)
+            import warnings
+
+            from .. import output
+            output.written.clear()             # this run's files, for the interruption message
+            shown = _Warnings(prog)
+            with warnings.catch_warnings():
+                warnings.simplefilter("always")
+                warnings.showwarning = shown.show
+                try:
+                    status = main_body(argv)
+                finally:
+                    _cleanup()
+        except SystemExit as exc:          # argparse: --help (0) or a usage error (2)
+            status = exc.code if isinstance(exc.code, int) else 2
+        except ArithmeticError as exc:     # NumericalError is one
+            from ..errors import NumericalError
+            kind = "numerical failure" if isinstance(exc, NumericalError) else \
+                f"numerical failure ({type(exc).__name__})"
+            status, message = 3, f"{prog}: {kind}: {_one_line(exc)}"
+        except MemoryError:
+            status, message = 2, f"{prog}: error: not enough memory for this request; reduce its size"
+        except (ValueError, OSError) as exc:
+            status, message = 2, f"{prog}: error: {_one_line(exc)}"
+        except KeyboardInterrupt:
+            status = 130
+        except Terminated:
+            status = 143
+        except Exception as exc:           # a defect, not the input: one line all the same
+            status, message = 3, (f"{prog}: internal error ({type(exc).__name__}): "
+                                  f"{_one_line(exc)}; no result was written; please report "
+                                  "this command line")
+    except (KeyboardInterrupt, Terminated):   # a signal while an outcome above was mapped
+        pass
     finally:
-        if main_thread:
-            signal.signal(signal.SIGTERM, old_term if old_term is not None else signal.SIG_DFL)
-    shown.flush(status)
+        if main_thread:                    # from here to the return: signals are recorded only
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                signal.signal(sig, lambda signum, frame: received.append(signum))
+    # a signal explains whatever followed it (a library may wrap the KeyboardInterrupt it
+    # met while importing, e.g. in an ImportError): the outcome is the signal's
+    if received:
+        status, message = (130 if received[0] == signal.SIGINT else 143), None
+    if status in (130, 143):
+        sys.stderr.write(f"{prog}: {'interrupted' if status == 130 else 'terminated'}"
+                         f"{_files_note()}\n")
+    else:
+        if message is not None:
+            sys.stderr.write(message + "\n")
+        if shown is not None:
+            shown.flush(status)
+    if main_thread:
+        signal.signal(signal.SIGINT, old_int if old_int is not None else signal.default_int_handler)
+        signal.signal(signal.SIGTERM, old_term if old_term is not None else signal.SIG_DFL)
     return status
 
 
 def _files_note() -> str:
-    from ..output import written
+    output = sys.modules.get(__name__.rsplit(".", 2)[0] + ".output")
+    written = output.written if output is not None else []
     return "; no file was changed" if not written else f"; written before: {', '.join(written)}"
 
 
