@@ -81,6 +81,9 @@ def _main(argv) -> int:
             provenance.append(provenance_lines(ns.sources))
     else:
         models = [model_from_arguments(args)]
+        if hasattr(models[0], "radii"):          # several tracks: reports.tracks_pages
+            from .tracks_pages import tracks_report_main
+            return tracks_report_main(models[0], args)
         one_track_only(models[0], "stability-report")
         provenance = [provenance_lines(args.sources)]
     check_output_path(args.out, (".pdf",), "--out")

@@ -435,3 +435,120 @@ def test_two_identical_uncoupled_tracks_are_clusters_never_one_root():
     assert (r.rhp_upper == 2 * ref.rhp_upper).all()
     tm = stability_map(m, 40, 130, dv=2.0, kmax=10)
     assert tm.converged and len(tm.bands) == 2 * len(stability_map(tyre, 40, 130, dv=2.0, kmax=10).bands)
+
+
+# ---------------------------------------------------------------- equal radii: the roots near the poles of K
+def test_pole_roots_two_rib_against_mpmath_and_the_engine():
+    """The mechanical roots: from the poles of K (P = 0, Q = 0 solved here in mpmath) by
+    mpmath's root finder on det(...)*P*Q (the common denominator cleared), and by the
+    general engine on the state-space form; every one certified and in the root set."""
+    import mpmath
+    from stability.delay import delay_roots
+    from stability.tracks_roots import delay_problem, track_roots
+    mpmath.mp.dps = 30
+    mp = mpmath.mpf
+    eps, V = 0.3, 60.0
+    model = two_rib_tyre(rib_split=eps)
+    r = track_roots(model, [V], 12)
+    assert r.complete and r.pole_certified.all() and r.pole_roots.shape == (1, 4)
+    ours = r.pole_roots[0]
+    Om = mp(V) / mp("3.6") / mp("0.3")
+    mb, cb, cr, kb = mp("4.6"), mp("0.941e6"), mp("0.299e6"), mp(147)
+    Ix, b, cth, kth = mp("0.21"), mp("0.07"), mp("2.4e4"), mp(1)
+    PQ = lambda s: ((mb * (Om * s) ** 2 + kb * Om * s + cb + cr)
+                    * (Ix * (Om * s) ** 2 + kth * Om * s + cth + cr * b ** 2))
+    poles = (mpmath.polyroots([mb, kb, cb + cr], maxsteps=80, extraprec=60)
+             + mpmath.polyroots([Ix, kth, cth + cr * b ** 2], maxsteps=80, extraprec=60))
+    for p in poles:
+        s0 = p / Om
+        ref = complex(mpmath.findroot(lambda z: _two_rib_det_mp(z, V, eps) * PQ(z), s0))
+        assert abs(ref - complex(s0)) > 1e-7                 # a root near the pole, not the pole
+        j = np.argmin(np.abs(ours - ref))
+        assert abs(ours[j] - ref) < 1e-13 * abs(ref), (complex(s0), ref, ours[j])
+    for s in ours[ours.imag > 0]:
+        eng = delay_roots(delay_problem(model, V), (s.real - 0.01, s.real + 0.01, s.imag - 0.01, s.imag + 0.01))
+        assert eng.complete and eng.count == 1 and eng.certified.all()
+        assert abs(eng.roots[0] - s) < 1e-13
+    # the discs clear the axis: every pole root's sign is proven (all stable here)
+    assert (r.pole_radius[0] < np.abs(ours.real)).all() and (ours.real < 0).all()
+
+
+def test_pole_roots_wheelset_against_mpmath_and_the_engine():
+    import mpmath
+    from stability.delay import delay_roots
+    from stability.tracks_roots import delay_problem, track_roots
+    mpmath.mp.dps = 40
+    model, V = railway_wheelset(), 200.0
+    r = track_roots(model, [V], 40)
+    assert r.complete and r.pole_certified.all() and r.pole_roots.shape == (1, 16)
+    Om = V / 3.6 / 0.46
+    f = lambda x: _wheelset_det_mp(x, V)
+    for n, s in enumerate(r.pole_roots[0]):
+        gap = abs(s - model.poles()[n] / Om)                 # distance from its pole
+        assert 0 < gap < 1e-3
+        z = mpmath.mpc(s.real, s.imag)
+        step = f(z) / mpmath.diff(f, z)                     # Newton's correction in mpmath
+        assert abs(step) < 1e-9 * gap + 1e-14 * abs(s), (s, complex(step))   # rounding of s, p
+    for s in r.pole_roots[0][r.pole_roots[0].imag > 5]:
+        eng = delay_roots(delay_problem(model, V), (s.real - 0.01, s.real + 0.01, s.imag - 0.01, s.imag + 0.01))
+        assert eng.complete and eng.count == 1
+        assert abs(eng.roots[0] - s) < 1e-12
+
+
+def test_design_sweep_of_two_rib_sets_is_the_map():
+    """5 random two-rib sets: design_sweep's bands and peaks are those of stability-map's."""
+    from stability.population import design_sweep
+    from stability.sweep import stability_map
+    rng = np.random.default_rng(21)
+    base = two_rib_tyre()
+    samples = {"rib_split": rng.uniform(-0.5, 0.5, 5), "cth": rng.uniform(1.5e4, 3.5e4, 5)}
+    ds = design_sweep(base, samples, 40, 130, dv=2.0, kmax=10, executor="serial", progress=False)
+    assert not ds.failed.any()
+    for i in range(5):
+        tm = stability_map(base.replace(rib_split=float(samples["rib_split"][i]), cth=float(samples["cth"][i])),
+                           40, 130, dv=2.0, kmax=10)
+        ref = sorted((b.k, b.v_from, b.v_to, b.max_growth_per_rev) for b in tm.bands if b.k >= 1)
+        got = sorted((int(r["k"]), r["v_from"], r["v_to"], r["max_growth_per_rev"]) for r in ds.bands_of(i))
+        assert len(ref) == len(got) > 0
+        np.testing.assert_allclose(np.array(got, float), np.array(ref, float), rtol=1e-12)
+        for b in tm.bands:
+            if b.k >= 1:
+                assert ds.max_re[i, b.k - 1] >= b.max_re
+                assert ds.peak_growth[i, b.k - 1] >= b.max_growth_per_rev * (1 - 1e-12)
+    with pytest.raises(ParameterError, match="rib_split"):
+        design_sweep(base, {"rib_split": [0.1, 1.5]}, 40, 130, executor="serial")
+
+
+def test_report_of_the_symmetric_two_rib_tyre(tmp_path):
+    """stability-report takes several tracks: tracks on the title page, modes from symmetry."""
+    import re
+    import pypdf
+    from independent import cwear
+    from reports.cli import main
+    out = tmp_path / "ribs.pdf"
+    assert main(["--preset", "two-rib-tyre", "--vmin", "60", "--vmax", "130", "--dv", "2", "--kmax", "6",
+                 "--out", str(out)]) == 0
+    pages = pypdf.PdfReader(out).pages
+    title = pages[0].extract_text()
+    kap = 2 * float(cwear(load_preset("thesis-tyre"))) / 0.299e6       # each rib: 2*kappa (MODEL.md 14)
+    rows = re.findall(r"^\s*([12])\s+0\.3\s+([0-9.e+-]+)\s", title, re.M)
+    assert [r[0] for r in rows] == ["1", "2"]
+    for _, k in rows:
+        assert abs(float(k) / kap - 1) < 1e-5
+    text = "\n".join(p.extract_text() for p in pages)
+    modes = re.findall(r"k\s+(\d+) br (\d) at\s+([0-9.]+) km/h: (\w+)\s+track 2: ([0-9.]+) at ([+-][0-9.]+) deg "
+                       r"\(([+-][0-9.]+) mm\)", text)
+    assert len(modes) >= 6
+    for k, _, _, label, ratio, ph, off in modes:
+        # symmetric ribs: v = (1, 1) or (1, -1) exactly; the spots of the staggered mode sit
+        # half a wavelength, pi*r/k, further on
+        assert float(ratio) == 1.0
+        if label == "aligned":
+            assert abs(float(ph)) < 0.05 and abs(float(off)) < 0.05
+        else:
+            assert label == "staggered" and abs(abs(float(ph)) - 180) < 0.05
+            assert abs(abs(float(off)) - 300 * math.pi / int(k)) < 0.05
+    npha = sum("Mode shapes at the band peaks" in p.extract_text() for p in pages)
+    assert npha == math.ceil(len(modes) / 20)
+    assert main(["--preset", "two-rib-tyre", "--study", "--out", str(tmp_path / "x.pdf")]) == 2
+    assert not (tmp_path / "x.pdf").exists()
