@@ -5,14 +5,17 @@ arg f along the contour over 2*pi.  The contour is sampled adaptively, all conto
 a batch together (numpy): a segment between two samples is accepted only when
 
 * the phase step |arg f_r - arg f_l| (wrapped) is at most pi/4,
-* the increment of log f predicted from the derivatives at both ends,
-  (f'/f(s_l) + f'/f(s_r))/2 * (s_r - s_l), is at most PREDICT_MAX in modulus, and
-* that prediction agrees with the measured increment log|f_r/f_l| + j*(arg step)
+* the increments of log f predicted from each end, f'/f(s_l) * (s_r - s_l) and
+  f'/f(s_r) * (s_r - s_l), are each at most PREDICT_MAX in modulus, and
+* their mean agrees with the measured increment log|f_r/f_l| + j*(arg step)
   to within AGREE (so no 2*pi can hide between the samples);
 
 otherwise the segment is bisected.  A zero at distance d from the contour makes
 |f'/f| ~ 1/d nearby, so the test forces samples closer than ~d there: zeros near
-the contour are resolved, not skipped.  The phase at every sample comes with an
+the contour are resolved, not skipped.  Each end's prediction is bounded on its own:
+a close pair of zeros near the middle of a segment turns the phase by ~2*pi (a wrapped
+step of ~0) and gives f'/f ~ +-2j/(half the segment) at the two ends, which cancel in
+their mean but not one by one.  The phase at every sample comes with an
 a-priori rounding bound; where double precision cannot decide, the point is evaluated
 in mpmath (:class:`stability.delay.evaluate.Evaluator`, its RESOLVE and MP_DPS).  A contour
 through a zero, or one whose refinement cannot finish, is **failed** with the place where
@@ -259,8 +262,15 @@ def count_contours(problem: DelayProblem, kind: ArrayLike, params: ArrayLike,
         inc = (seg["lr"] - seg["ll"]) + 1j * dphi
         ds = seg["sr"] - seg["sl"]
         with np.errstate(invalid="ignore", over="ignore"):
-            pred = 0.5 * (seg["dl"] + seg["dr"]) * ds
-            good = ((np.abs(dphi) <= MAX_PHASE_STEP) & (np.abs(pred) <= PREDICT_MAX)
+            # one-sided (Taylor) predictions from each end: both must be small.  Their
+            # mean alone is not enough: two zeros near the middle of a long segment
+            # (a close pair, on one side of the contour) turn the phase by ~2*pi, which
+            # the wrapped phase step cannot see, and their f'/f at the two ends are
+            # ~ +-2j/(half the segment), which cancel in the mean
+            pl, pr = seg["dl"] * ds, seg["dr"] * ds
+            pred = 0.5 * (pl + pr)
+            good = ((np.abs(dphi) <= MAX_PHASE_STEP) & (np.abs(pl) <= PREDICT_MAX)
+                    & (np.abs(pr) <= PREDICT_MAX)
                     & (np.abs(inc - pred) <= AGREE) & ~seg["ul"] & ~seg["ur"])
         acc = good & alive
         wind += np.bincount(c[acc], weights=dphi[acc], minlength=nc)
