@@ -369,7 +369,7 @@ def plot_track_map(tm: TrackMap, ax=None, show_stable: bool = True):
     ax.set_title(f"Stability map, {tm.model.kind} '{tm.model.name}', {m} tracks, "
                  f"r = {', '.join(f'{r:.4g}' for r in tm.model.radii)} m")
     ax.grid(alpha=0.3)
-    ax.legend(loc="upper right", fontsize=8, framealpha=0.9, markerscale=1.5)
+    ax.legend(loc="lower left", fontsize=8, framealpha=0.9, markerscale=1.5)
     return ax
 
 
