@@ -242,11 +242,19 @@ def test_a_signal_at_any_moment_exits_130_or_143_without_traceback(tmp_path):
             folder.mkdir()
             signum = signal.SIGINT if i % 2 == 0 else signal.SIGTERM
             runs.append((i, signum, folder, _interrupt_after(delays[i], signum, folder)))
-        for i, signum, folder, p in runs:
-            _, err = p.communicate(timeout=60)
-            err = err.decode()
+        results = []
+        try:
+            for i, signum, folder, p in runs:
+                _, err = p.communicate(timeout=60)
+                results.append((i, signum, folder, p.returncode, err.decode()))
+        finally:                               # no child outlives the test, whatever it found
+            for *_, p in runs:
+                if p.poll() is None:
+                    p.kill()
+                p.communicate()
+        for i, signum, folder, code, err in results:
             want, word = (130, "interrupted") if signum == signal.SIGINT else (143, "terminated")
-            assert "Traceback" not in err and p.returncode == want, (delays[i], err)
+            assert "Traceback" not in err and code == want, (delays[i], err)
             assert err.count("\n") <= 1 and (err == "" or
                                                err.strip().endswith(f"{word}; no file was changed")), err
             assert list(folder.iterdir()) == [], delays[i]

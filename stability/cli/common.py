@@ -50,7 +50,8 @@ _COMMAND_FILES = ("stability/cli/", "simulate/cli.py", "reports/cli.py")
 
 def _early_interrupt(signum, frame):
     """Ctrl-C outside :func:`run`'s handlers: in a command's own code (loading, main(), the
-    first moment of run()) one line and exit 130; anywhere else KeyboardInterrupt, as usual.
+    first moment of run()), or in anything it called (an import it started), one line and
+    exit 130; anywhere else KeyboardInterrupt, as usual.
 
     Parameters
     ----------
@@ -59,9 +60,12 @@ def _early_interrupt(signum, frame):
     frame : frame
         The interrupted frame.
     """
-    name = frame.f_code.co_filename.replace("\\", "/") if frame is not None else ""
-    if any(part in name for part in _COMMAND_FILES):
-        _interrupted_while_loading(frame.f_globals.get("PROG") or frame.f_locals.get("prog"))
+    f = frame                  # the command's code may be further out: inside an import it started
+    while f is not None:
+        name = f.f_code.co_filename.replace("\\", "/")
+        if any(part in name for part in _COMMAND_FILES):
+            _interrupted_while_loading(f.f_globals.get("PROG") or f.f_locals.get("prog"))
+        f = f.f_back
     raise KeyboardInterrupt
 
 
