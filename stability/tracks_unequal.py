@@ -4,48 +4,73 @@ Time is normalised by track 1's rotation (Omega = V/r_1), rho_i = r_i/r_1, and
 
     det(I - M(s) E(s)) = 0,   E(s) = diag(e^(-2*pi*rho_i*s)),   M = I - N,
 
-which is det Z(s) = 0 with Z(s) = diag(expm1(2*pi*rho_i*s)) + N(s) (multiplied by E^-1;
-cancellation-free at small kappa).  Without wear (N = 0) the zeros are those of
-g0(s) = prod_i expm1(2*pi*rho_i*s): track i's chain j*n/rho_i, n integer.
+a neutral system with m incommensurate delays.  Without wear (N = 0) the zeros are those
+of prod_i (1 - e^(-2*pi*rho_i*s)): track i's chain j*n/rho_i, n integer.  The wear-loop
+specific parts are here; every proof is the general engine's (:mod:`stability.delay`):
 
-* **Counts.**  Rouche against g0 on rectangles [sigma_L, sigma_R] x [y_(n-1), y_n]: on the
-  boundary ||diag(expm1(2*pi*rho_i*s))^-1|| * ||N(s)|| < 2^(1/m) - 1 proves that f has as
-  many zeros inside as g0 (counted exactly).  The cuts y_n lie where every track's
-  e^(2*pi*j*rho_i*y) is far from 1; |e^(x + j*theta) - 1| >= |sin(theta)| (>= 1 where cos(theta) <= 0)
-  on the horizontal edges and >= |e^(2*pi*rho_i*sigma) - 1| on the vertical ones; sigma_R =
-  c*B/(2*pi) lies right of every root (B bounds ||N|| by K's partial fractions).
-* **Roots.**  From each group of nearby zeros of g0 the linearisation
-  det(Lambda*(s - c) + Z(c)) = 0, Lambda = diag(2*pi*rho_i*e^(2*pi*rho_i*c)), gives the starts
-  c + eig(-Lambda^-1 Z(c)); then s <- s + phi(s), phi the eigenvalue of -Lambda(s)^-1 Z(s)
-  nearest 0 (Newton's method on the nearest eigen-branch).
-* **Discs.**  Rouche against g2(s) = det(Lambda(s0)*(s - s0) + Z(s0)) (zeros s0 + phi_j, known):
-  f/g2 = det(I + (Lambda*(s - s0) + Z0)^-1 R(s)), ||R|| <= Taylor remainder of the exponentials
-  + sup||N'||*radius, the inverse bounded by the eigenvectors of Lambda^-1 Z0.
+* **Roots** (fast, not a proof).  From each group of nearby chain zeros the linearisation
+  det(Lambda*(s - c) + Z(c)) = 0 of Z(s) = diag(expm1(2*pi*rho_i*s)) + N(s) (det Z = 0 is the
+  equation times E^-1, cancellation-free at small kappa), Lambda = diag(2*pi*rho_i*e^(2*pi*rho_i*c)),
+  gives the starts c + eig(-Lambda^-1 Z(c)); then s <- s + phi(s), phi the eigenvalue of
+  -Lambda(s)^-1 Z(s) nearest 0 (Newton's method on the nearest eigen-branch), all speeds at once.
+* **The problem.**  Per speed the equation as a :class:`~stability.delay.DelayProblem`
+  (:func:`loop_problem`): row i of I - M E times d(s) = prod_n (s - p_n/Omega) (K's poles),
+
+      d*delta_ij - (d*delta_ij - kappa_i*n_ij(s)) e^(-2*pi*rho_j*s),   n_ij = d*K_ij(Omega*s)
+
+  (m x m, polynomial entries of degree npoles; its determinant is d^m det(I - M E), whose
+  extra zeros are K's poles p_n/Omega).  The coefficients come from K's partial fractions
+  (the model's own modal form) in mpmath at :data:`LOOP_DPS` digits, rounded once to double.
+  Where that form's a-priori rounding bound is too coarse for a small disc (the monomial
+  basis loses digits between K's poles) the disc is counted on the state-space form
+  :func:`stability.tracks_roots.delay_problem` instead (size npoles + m, same zeros).
+* **Certificates.**  Each root's disc (radius below half its distance to the axis and
+  :data:`DISC_SEP` of its distance to the others) is counted by the argument principle
+  (:func:`stability.delay.count_discs`, all discs of a speed in one batch): one zero inside
+  proves the root and the sign of Re s.
+* **Counts.**  Per strip between cut lines y_n near n + 1/2 where every track's phase is far
+  from 2*pi*Z (:func:`_cuts`), the rectangle [sigma_L, sigma_R] x [y_(n-1), y_n] is counted by
+  :func:`stability.delay.count_rectangles` (all strips of a speed in one batch) and must hold
+  exactly the roots found.  sigma_R lies right of every zero (a zero has
+  ||M E|| >= 1, so Re s <= log1p(B)/(2*pi*rho_min), B bounding ||N|| by K's partial
+  fractions); sigma_L keeps K's poles in the strip outside (roots near a pole of K left of
+  sigma_L are stable; a pole on the axis fails the strip).
 
 Each root is labelled by track 1's spot number round(Im s) and by each track's own
-Im(s)*rho_i; band edges come from bisection of the certified roots in speed.
+Im(s)*rho_i (and its rounding); band edges come from bisection of the roots in speed between
+grid speeds whose roots are certified.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 import math
 
+import mpmath
 import numpy as np
 from numpy.typing import ArrayLike
 
 from .bands import INV_PHI, PEAK_SAMPLES, PEAK_XTOL
 from .errors import ParameterError
 from .models import KMH
+from .status import Status, worst
 from .tracks_bands import TrackBand, TrackMap
-from .tracks_roots import (DISC_MAX, ROUCHE_MARGIN, TWO_PI, TrackSystem, _cond, _eig, mode_of)
+from .tracks_roots import DISC_MAX, TWO_PI, TrackSystem, _eig, delay_problem, mode_of
 
-__all__ = ["UnequalRoots", "unequal_roots", "unequal_map", "detuning_growth", "chain_starts"]
+__all__ = ["UnequalRoots", "unequal_roots", "unequal_map", "detuning_growth", "chain_starts",
+           "loop_problem"]
 
 NEWTON_STEPS = 40
 GROUP = 0.05            # zeros of g0 closer than this [1/rad] start as one group (coupled tracks)
-C_STRIP = 8.0           # sigma_R = C_STRIP*B/(2*pi)
 EDGE_XTOL = 1e-7        # km/h: bisection tolerance of the band edges
-AXIS_ABS = 1e-14        # discs below this times (1 + |s|) are within the rounding of the phases
+LOOP_DPS = 40           # digits of the loop form's coefficients before their one rounding
+DISC_SEP = 0.4          # disc radius at most this fraction of the distance to the nearest other root
+DISC_AXIS = 0.5         # ... and this fraction of |Re s| (the disc stays clear of the axis)
+DISC_SHRINK = 0.1       # a disc that is not proven is tried once more this much smaller
+DISC_SAMPLES = 12       # first samples per disc (the engine refines where its phase test asks)
+LOOP_RELERR = 5e-3      # discs where the loop form's rounding bound exceeds this: the state-space form
+SIGMA_LEFT_MAX = 0.2    # strip rectangles reach at most this far left of the axis [1/rad] ...
+POLE_CLEAR = 0.5        # ... and this fraction of the way to the nearest pole of K in the strip
+SIGMA_RIGHT_MIN = 0.3   # and at least this far right [1/rad] (2x the bound on Re s where larger)
 
 
 def chain_starts(rho: np.ndarray, kmax: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -97,14 +122,124 @@ def _Z(sysm, b, d, Om, rho):
     theta = theta - np.round(theta)
     e = np.expm1(TWO_PI * (rho * d[..., None] + 1j * theta))
     s = 1j * b + d
-    N, dN = sysm.N(s, Om, derivative=True)
+    N = sysm.N(s, Om)
     m = rho.size
     Z = N.copy()
     Z[..., np.arange(m), np.arange(m)] += e
     lam = TWO_PI * rho * (1.0 + e)
-    return Z, lam, dN
+    return Z, lam
 
 
+# ---------------------------------------------------------------- the general engine's problem
+class _LoopForm:
+    """The loop form's coefficients in lambda/w0 (speed-independent), for :func:`loop_problem`.
+
+    d(lambda) = prod_n (lambda - p_n) and n_ij(lambda) = D_ij d + sum_n R_n,ij d/(lambda - p_n)
+    from K's partial fractions, and the entries d*delta_ij (delay 0) and
+    kappa_i*n_ij - d*delta_ij (delay 2*pi*rho_j), computed in mpmath at LOOP_DPS digits in the
+    variable lambda/w0 (w0 the largest |p_n|) and rounded once to double.  At a speed the
+    coefficient of s^k is scaled by (Omega/w0)^(k - npoles) in double: each coefficient then
+    carries at most about two units of rounding, a perturbation far inside the engine's own
+    allowance (SAFETY * (number of terms) * eps per term), so its zero counts are those of
+    the exact coefficients.  ``coefs`` is None when K has no modal form (a defective A) or
+    the scaled coefficients leave the double range: the state-space form is used then.
+    """
+
+    def __init__(self, model):
+        self.model = model
+        self.coefs = None
+        modal = model._modal
+        if modal is None:
+            return
+        p, CV, WB = modal
+        D = model.state_space()[3]
+        m, deg = D.shape[0], p.size
+        kap = np.asarray(model.kappa, dtype=float)
+        self.w0 = float(np.max(np.abs(p))) if deg and np.max(np.abs(p)) > 0 else 1.0
+        with mpmath.workdps(LOOP_DPS):
+            w0 = mpmath.mpf(self.w0)
+            P = [mpmath.mpc(complex(x)) / w0 for x in p]
+            d = [mpmath.mpc(1)]                          # descending powers of lambda/w0
+            for q in P:
+                d = [a - q * b for a, b in zip(d + [0], [0] + d)]
+            num = [[[mpmath.mpf(float(D[i, j])) * c for c in d] for j in range(m)] for i in range(m)]
+            for n, q in enumerate(P):
+                b = [d[0]]                               # d/(x - q): synthetic division
+                for c in d[1:-1]:
+                    b.append(c + q * b[-1])
+                b = [mpmath.mpc(0)] + b
+                for i in range(m):
+                    for j in range(m):
+                        r = mpmath.mpc(complex(CV[i, n])) * mpmath.mpc(complex(WB[n, j])) / w0
+                        num[i][j] = [a + r * c for a, c in zip(num[i][j], b)]
+            real = all(np.isrealobj(x) for x in model.state_space())
+            conv = (lambda x: float(mpmath.re(x))) if real else complex
+            coefs = np.zeros((1 + m, m, m, deg + 1), complex)
+            for i in range(m):
+                coefs[0, i, i] = [conv(x) for x in d[::-1]]
+                for j in range(m):
+                    coefs[1 + j, i, j] = [conv(mpmath.mpf(float(kap[i])) * a - (c if i == j else 0))
+                                          for a, c in zip(num[i][j][::-1], d[::-1])]
+        if np.all(np.isfinite(coefs)):
+            self.coefs = coefs
+        self.delays = np.concatenate([[0.0], TWO_PI * model.rho])
+        self._cache: dict = {}
+
+    def problem(self, speed: float):
+        """The m x m loop form at one speed (see :func:`loop_problem`), None without one."""
+        from .delay import DelayProblem
+        if self.coefs is None:
+            return None
+        got = self._cache.get(float(speed))
+        if got is None:
+            deg = self.coefs.shape[-1] - 1
+            x = float(self.model.Omega(speed)) / self.w0
+            t = x ** (np.arange(deg + 1) - float(deg))
+            c = self.coefs * t
+            got = DelayProblem(c, self.delays, "matrices") if np.all(np.isfinite(c)) else None
+            self._cache = {float(speed): got}               # the last speed only
+        return got
+
+
+def loop_problem(model, speed: float):
+    """det(I - M(s) E(s)) = 0 as a :class:`~stability.delay.DelayProblem` of size m (point contacts).
+
+    Row i of I - M E is multiplied by d(s) = prod_n (s - p_n/Omega) over K's poles, so the
+    entries are polynomials (degree npoles) times e^(-2*pi*rho_j*s); the determinant is
+    d^m * det(I - M E).  Without a modal form of K (a defective A) the state-space form
+    :func:`stability.tracks_roots.delay_problem` is returned (size npoles + m).
+
+    Parameters
+    ----------
+    model : TracksModel
+        A several-track model (any radii, point contacts).
+    speed : float
+        Forward speed [km/h].
+
+    Returns
+    -------
+    DelayProblem
+        Delays 0 and 2*pi*rho_i [rad] (time normalised by track 1's rotation).
+
+    Raises
+    ------
+    ParameterError
+        A contact patch.
+    """
+    _check_point_contacts(model)
+    p = _LoopForm(model).problem(speed)
+    return p if p is not None else delay_problem(model, speed)
+
+
+def _check_point_contacts(model):
+    if np.any(np.asarray(model.patch_length) > 0):
+        raise ParameterError(
+            "patch_length: unequal radii take point contacts (patch_length = 0); the patch filter "
+            "sinh(phi*s)/(phi*s) is not a polynomial, so the general engine's DelayProblem "
+            "(polynomials times exponentials) does not carry it")
+
+
+# ---------------------------------------------------------------- result
 @dataclass
 class UnequalRoots:
     """Certified roots of a several-track model with unequal radii at a set of speeds.
@@ -114,22 +249,36 @@ class UnequalRoots:
     speeds : np.ndarray (nV,)
         Speeds [km/h].
     roots : np.ndarray complex (nV, nroots)
-        Roots s [1/rad] (time normalised by track 1's rotation).
+        Roots s [1/rad] (time normalised by track 1's rotation; NaN where Newton failed).
     track : np.ndarray int (nroots,)
         The track whose chain each root continues (0-based).
     n_own : np.ndarray int (nroots,)
         That track's own spot number.
     spots : np.ndarray float (nV, nroots, m)
-        Each track's own spot number Im(s)*rho_i.
+        Each track's own number of waves per revolution Im(s)*rho_i [-].
+    k_own : np.ndarray int (nV, nroots, m)
+        Each track's own spot number round(Im(s)*rho_i) (track 1's: round(Im s)).
     k1 : np.ndarray int (nV, nroots)
         Track 1's spot number round(Im s).
     modes : np.ndarray complex (nV, nroots, m)
         The wear amplitudes per track (U_1 = 1) of each root's mode.
     certified : np.ndarray bool (nV, nroots)
-        Sign of Re s proven (disc clear of the axis with exactly one zero).
+        The root's disc holds exactly one zero and is clear of the axis (the sign of Re s
+        is proven), by the general engine's argument-principle count.
+    radius : np.ndarray (nV, nroots)
+        Radius of each root's proven disc [1/rad] (NaN where not certified).
     counts_ok : np.ndarray bool (nV,)
-        Every rectangle's Rouche count proven and equal to the roots found in it.
+        Every strip's count proven and equal to the roots found in it.
+    strips : np.ndarray (nstrips, 2)
+        Im range of each counted strip [1/rad] (strip 0 holds the real roots).
+    counts : np.ndarray int (nV, nstrips)
+        The engine's proven zero count per strip rectangle (-1: not proven).
+    found : np.ndarray int (nV, nstrips)
+        Roots found in each strip rectangle.
+    sigma_left, sigma_right : np.ndarray (nV, nstrips)
+        Real edges of each strip rectangle [1/rad] (roots left of sigma_left are stable).
     rhp_upper, rhp_real : np.ndarray int (nV,)
+        Roots with Re s > 0 and Im s > 0; real roots with s > 0.
     failures : dict
         speed -> reasons.
     """
@@ -139,20 +288,64 @@ class UnequalRoots:
     track: np.ndarray
     n_own: np.ndarray
     spots: np.ndarray
+    k_own: np.ndarray
     k1: np.ndarray
     modes: np.ndarray
     certified: np.ndarray
+    radius: np.ndarray
     counts_ok: np.ndarray
+    strips: np.ndarray
+    counts: np.ndarray
+    found: np.ndarray
+    sigma_left: np.ndarray
+    sigma_right: np.ndarray
     rhp_upper: np.ndarray
     rhp_real: np.ndarray
     failures: dict = field(default_factory=dict)
+    row_status: list = field(default_factory=list)
 
     @property
     def growth_per_rev(self) -> np.ndarray:
         """Growth per revolution of track 1, e^(2*pi*Re s) - 1 [-]."""
         return np.expm1(TWO_PI * self.roots.real)
 
+    @property
+    def failed(self) -> np.ndarray:
+        """True at speeds where a root, a certificate or a count failed (nV,)."""
+        return np.array([st is not Status.OK for st in self.row_status], bool)
 
+    @property
+    def complete(self) -> bool:
+        """True when every speed's roots are certified and every strip count matches."""
+        return not bool(self.failed.any())
+
+    @property
+    def status(self) -> Status:
+        """The worst per-speed :class:`~stability.status.Status`."""
+        return worst(self.row_status)
+
+    def check(self) -> UnequalRoots:
+        """Raise the package's error for the worst speed's status (itself when complete).
+
+        Returns
+        -------
+        UnequalRoots
+            ``self``.
+
+        Raises
+        ------
+        ConvergenceError, CertificationError, NumericalError
+            As :class:`~stability.status.Status` says, naming the first such speed.
+        """
+        st = self.status
+        if not st.ok:
+            i = next(i for i, x in enumerate(self.row_status) if x is st)
+            v = float(self.speeds[i])
+            st.raise_for(f"{v:g} km/h: " + "; ".join(self.failures.get(v, [])))
+        return self
+
+
+# ---------------------------------------------------------------- roots
 class _Groups:
     """Groups of close zeros of g0 (coupled tracks) and the linearised start of each root."""
 
@@ -175,8 +368,9 @@ class _Groups:
         Parameters
         ----------
         sysm : TrackSystem
+            The model's system.
         rho : np.ndarray
-            Radius ratios.
+            Radius ratios [-].
         Om : np.ndarray
             Rotation speeds [rad/s], one per root.
         zi : np.ndarray int
@@ -185,38 +379,17 @@ class _Groups:
         Returns
         -------
         np.ndarray complex
-            delta0 relative to j*b0[zi].
+            delta0 relative to j*b0[zi] [1/rad].
         """
         g = self.group[zi]
         c = self.centre[g]
-        Z, lam, _ = _Z(sysm, c, np.zeros(c.size, complex), Om, rho)
+        Z, lam = _Z(sysm, c, np.zeros(c.size, complex), Om, rho)
         phi = _eig(-Z / lam[..., :, None])[0]
         sel = np.take_along_axis(phi, np.argsort(np.abs(phi), axis=1), axis=1)
         key = np.where(np.arange(phi.shape[1])[None, :] < self.size[g][:, None], sel.imag, np.inf)
         ranked = np.take_along_axis(sel, np.argsort(key, axis=1), axis=1)
         pick = ranked[np.arange(zi.size), np.minimum(self.rank[zi], phi.shape[1] - 1)]
         return pick + 1j * (c - self.b0[zi])
-
-
-def _column_roots(model, sysm, V, cols, kmax):
-    """The roots of chain columns ``cols`` only, at speeds V (one column each), and their certificates."""
-    rho = model.rho
-    b0, _, _ = chain_starts(rho, int(kmax))
-    Om = np.asarray(V, float) * KMH / sysm.r
-    d0 = _Groups(b0).starts(sysm, rho, Om, cols)
-    b = b0[cols]
-    d, conv = _newton(sysm, b, d0, Om, rho)
-    cert = np.zeros(d.size, bool)
-    for frac in (1.0, 0.1, 0.01):
-        need = conv & ~cert
-        if not need.any():
-            break
-        rad = np.minimum(0.5 * np.abs(d.real), DISC_MAX) * frac
-        need &= rad > AXIS_ABS * (1 + np.abs(b + d.imag))
-        p = np.flatnonzero(need)
-        if p.size:
-            cert[p[_disc_test(sysm, b[p], d[p], Om[p], rho, rad[p]) == 1]] = True
-    return 1j * b + d, cert
 
 
 def _newton(sysm, b, d, Om, rho):
@@ -228,7 +401,7 @@ def _newton(sysm, b, d, Om, rho):
     for _ in range(NEWTON_STEPS):
         if act.size == 0:
             break
-        Z, lam, _ = _Z(sysm, b[act], d[act], Om[act], rho)
+        Z, lam = _Z(sysm, b[act], d[act], Om[act], rho)
         phi = _eig(-Z / lam[..., :, None])[0]
         step = phi[np.arange(act.size), np.argmin(np.abs(phi), axis=1)]
         d[act] += step
@@ -242,29 +415,19 @@ def _newton(sysm, b, d, Om, rho):
     return d, conv
 
 
-def _disc_test(sysm, b, d, Om, rho, radius):
-    """Rouche against the linearisation g2 at s0 = j*b + d: zeros of f in the disc, -1 if not proven."""
-    m = rho.size
-    Z, lam, _ = _Z(sysm, b, d, Om, rho)
-    Phi = -Z / lam[..., :, None]
-    phi, V, U = _eig(Phi)
-    dist = np.abs(phi)
-    inside = dist < radius[:, None]
-    gap = np.min(np.abs(dist - radius[:, None]), axis=1)
-    cond = _cond(V, U)
-    inv = cond / np.where(gap > 0, gap, np.nan) / np.min(np.abs(lam), axis=1)
-    re_max = np.abs(d.real) + radius
-    taylor = np.max((TWO_PI * rho) ** 2 * np.exp(TWO_PI * rho * re_max[:, None]), axis=1) * radius ** 2 / 2
-    s0 = 1j * b + d
-    _, B1 = sysm.bounds(Om, s0.real - radius, s0.real + radius, s0.imag - radius, s0.imag + radius)
-    q = inv * (taylor + B1 * radius)
-    ok = np.nan_to_num(q, nan=np.inf) < ROUCHE_MARGIN * (2.0 ** (1.0 / m) - 1.0)
-    return np.where(ok, inside.sum(axis=1), -1)
+def _column_roots(model, sysm, V, cols, kmax):
+    """Newton's roots of chain columns ``cols`` only, at speeds V (one column each) [1/rad]."""
+    rho = model.rho
+    b0, _, _ = chain_starts(rho, int(kmax))
+    Om = np.asarray(V, float) * KMH / sysm.r
+    d0 = _Groups(b0).starts(sysm, rho, Om, cols)
+    d, _ = _newton(sysm, b0[cols], d0, Om, rho)
+    return 1j * b0[cols] + d
 
 
 def _mode(sysm, b, d, Om, rho):
     """Null vector x of Z at the root, as wear amplitudes U = E^-1 x normalised U_1 = 1."""
-    Z, _, _ = _Z(sysm, b, d, Om, rho)
+    Z, _ = _Z(sysm, b, d, Om, rho)
     w, V, _ = _eig(Z)
     x = V[np.arange(d.size), :, np.argmin(np.abs(w), axis=1)]
     s = 1j * b + d
@@ -273,8 +436,87 @@ def _mode(sysm, b, d, Om, rho):
         return U / U[:, :1]
 
 
+# ---------------------------------------------------------------- certificates (the engine's)
+class _Engine:
+    """The general engine's problems of one model, speed by speed, and its batched proofs."""
+
+    def __init__(self, model, sysm):
+        self.model, self.sysm = model, sysm
+        self.form = _LoopForm(model)
+        self.poles = model.poles()
+
+    def problems(self, speed):
+        """(loop form, state-space form) at one speed; the second made on demand."""
+        ss = {}
+
+        def state_space():
+            """The state-space form (made once)."""
+            if "p" not in ss:
+                ss["p"] = delay_problem(self.model, speed)
+            return ss["p"]
+        p = self.form.problem(speed)
+        return (p if p is not None else state_space()), state_space
+
+    def discs(self, speed, s, radius):
+        """Zeros in each disc |z - s| < radius at one speed (-1: not proven), one batch per form."""
+        from .delay import Evaluator, count_discs, evaluate
+        out = np.full(s.size, -1)
+        if s.size == 0:
+            return out
+        prob, state_space = self.problems(speed)
+        ring = s[:, None] + radius[:, None] * np.array([1, -1])[None, :]
+        coarse = np.max(evaluate(prob, ring).relerr.reshape(ring.shape), axis=1) > LOOP_RELERR
+        for sel, p in ((~coarse, prob), (coarse, None)):
+            idx = np.flatnonzero(sel)
+            if idx.size == 0:
+                continue
+            p = p if p is not None else state_space()
+            c = count_discs(p, s[idx], radius[idx], evaluator=Evaluator(p),
+                            samples=np.full(idx.size, DISC_SAMPLES))
+            out[idx] = np.where(c.ok, c.count, -1)
+        return out
+
+    def strips(self, speed, lo, hi):
+        """Rectangles of the strips at one speed and the engine's proven counts (-1: not proven).
+
+        Returns
+        -------
+        sL, sR : np.ndarray
+            Real edges of each strip's rectangle [1/rad] (NaN: no rectangle, a pole on the axis).
+        count : np.ndarray int
+            Zeros of the loop form in each rectangle (-1: not proven).
+        """
+        from .delay import Evaluator, count_rectangles
+        Om = float(speed * KMH / self.sysm.r)
+        q = self.poles / Om
+        inside = (q.imag[None, :] >= lo[:, None]) & (q.imag[None, :] <= hi[:, None])
+        dist = np.min(np.where(inside, -q.real[None, :], np.inf), axis=1)
+        sL = -np.minimum(SIGMA_LEFT_MAX, POLE_CLEAR * dist)
+        B0, _ = self.sysm.bounds(Om, sL, np.inf, lo, hi)
+        rho_min = float(np.min(self.model.rho))
+        sR = np.maximum(SIGMA_RIGHT_MIN, 2.0 * np.log1p(B0) / (TWO_PI * rho_min))
+        good = (sL < 0) & np.isfinite(sR)
+        count = np.full(lo.size, -1)
+        idx = np.flatnonzero(good)
+        if idx.size:
+            prob, _ = self.problems(speed)
+            rects = np.stack([sL[idx], sR[idx], lo[idx], hi[idx]], axis=1)
+            c = count_rectangles(prob, rects, evaluator=Evaluator(prob))
+            count[idx] = np.where(c.ok, c.count, -1)
+        return np.where(good, sL, np.nan), np.where(good, sR, np.nan), count
+
+
+def _disc_radii(s, conv):
+    """Disc radii per root: DISC_SEP of the distance to the nearest other root, DISC_AXIS of |Re s|."""
+    z = np.where(conv, s, np.nan)
+    dd = np.abs(z[:, :, None] - z[:, None, :])
+    dd[:, np.arange(z.shape[1]), np.arange(z.shape[1])] = np.inf
+    sep = np.nanmin(np.where(np.isnan(dd), np.inf, dd), axis=2)
+    return np.minimum.reduce([DISC_SEP * sep, DISC_AXIS * np.abs(s.real), np.full(s.shape, DISC_MAX)])
+
+
 def unequal_roots(model, speed: ArrayLike, kmax: int = 15, sysm: TrackSystem | None = None) -> UnequalRoots:
-    """All roots near the wear chains of every track, certified, with proven counts.
+    """All roots near the wear chains of every track, certified, with proven strip counts.
 
     Parameters
     ----------
@@ -296,8 +538,7 @@ def unequal_roots(model, speed: ArrayLike, kmax: int = 15, sysm: TrackSystem | N
     ParameterError
         A contact patch (this path takes point contacts) or a bad kmax.
     """
-    if np.any(model.patch_length > 0):
-        raise ParameterError("patch_length: the unequal-radii roots take point contacts (patch_length = 0)")
+    _check_point_contacts(model)
     if isinstance(kmax, bool) or int(kmax) != kmax or not 1 <= kmax <= 200:
         raise ParameterError(f"kmax = {kmax} is outside the allowed range 1..200")
     sysm = TrackSystem(model) if sysm is None else sysm
@@ -307,89 +548,108 @@ def unequal_roots(model, speed: ArrayLike, kmax: int = 15, sysm: TrackSystem | N
     Omv = V * KMH / sysm.r
     b0, track, n_own = chain_starts(rho, int(kmax))
     nz = b0.size
-    groups = _Groups(b0)
     Om = np.repeat(Omv, nz)
-    bb = np.tile(b0, V.size)
-    d0 = groups.starts(sysm, rho, Om, np.tile(np.arange(nz), V.size))
-    d, conv = _newton(sysm, bb, d0, Om, rho)
+    d0 = _Groups(b0).starts(sysm, rho, Om, np.tile(np.arange(nz), V.size))
+    d, conv = _newton(sysm, np.tile(b0, V.size), d0, Om, rho)
     d = d.reshape(V.size, nz)
     conv = conv.reshape(V.size, nz)
     s = 1j * b0[None, :] + d
     # duplicates: two starts on one root
     srt = np.sort_complex(np.where(conv, s, np.inf))
     dup = np.any(np.abs(np.diff(srt, axis=1)) <= 1e-12 * (1 + np.abs(srt[:, 1:])), axis=1)
-    # certify: discs clear of the axis and of the other roots
-    sep = np.full((V.size, nz), np.inf)
-    for off in range(1, min(nz, 2 * m + 1)):
-        dd = np.abs(s[:, off:] - s[:, :-off])
-        sep[:, off:] = np.minimum(sep[:, off:], np.nan_to_num(dd, nan=np.inf))
-        sep[:, :-off] = np.minimum(sep[:, :-off], np.nan_to_num(dd, nan=np.inf))
-    cert = np.zeros((V.size, nz), bool)
-    flat_b = np.tile(b0, V.size)
-    for frac in (0.4, 0.04):
-        need = (conv & ~cert).ravel()
-        if not need.any():
-            break
-        rad = np.minimum.reduce([frac * sep.ravel(), 0.5 * np.abs(d.real).ravel(),
-                                 np.full(need.size, DISC_MAX)])
-        need &= rad > AXIS_ABS * (1 + np.abs(s.ravel()))       # the phases' rounding
-        p = np.flatnonzero(need)
-        if p.size == 0:
-            break
-        c = _disc_test(sysm, flat_b[p], d.ravel()[p], Om[p], rho, rad[p])
-        cert.ravel()[p[c == 1]] = True
-    # counts on rectangles between the cuts
+    rad = _disc_radii(s, conv & ~dup[:, None])
     cuts = _cuts(rho, int(kmax))
     lo = np.concatenate([[-cuts[0]], cuts[:-1]])
     hi = cuts
-    Ov = Omv[:, None]
-    B0, _ = sysm.bounds(Ov, -1e-3, np.inf, lo[None, :], hi[None, :])
-    sR = C_STRIP * B0 / TWO_PI
-    sL = -np.minimum(sR, 1e-3)
-    th_lo = TWO_PI * rho[:, None] * lo[None, :]
-    th_hi = TWO_PI * rho[:, None] * hi[None, :]
-    hb = lambda th: np.where(np.cos(th) <= 0, 1.0, np.abs(np.sin(th))).min(axis=0)
-    lb_h = np.minimum(hb(th_lo), hb(th_hi))[None, :]
-    lb_v = np.minimum(np.abs(np.expm1(TWO_PI * rho.min() * sR)), np.abs(np.expm1(TWO_PI * rho.max() * sL)))
-    lb_v = np.minimum(lb_v, np.abs(np.expm1(TWO_PI * rho.min() * sL)))
-    q = B0 / np.minimum(lb_h, lb_v)
-    proven = (q < ROUCHE_MARGIN * (2.0 ** (1.0 / m) - 1.0)) & (sR < 0.05)
-    # the zeros at s = 0: every track has one (b0 lists each track's n = 0 once)
-    g0_count = np.array([np.sum((b0 >= a) & (b0 < c)) if a < 0 else np.sum((b0 > a) & (b0 < c))
-                         for a, c in zip(lo, hi)])
-    im = s.imag
-    found = np.stack([np.sum(conv & (im > a) & (im < c) & (s.real > sL[:, i:i + 1]), axis=1)
-                      if a >= 0 else np.sum(conv & (np.abs(im) < c) & (s.real > sL[:, i:i + 1]), axis=1)
-                      for i, (a, c) in enumerate(zip(lo, hi))], axis=1)
-    counts_ok = np.all(proven & (found == g0_count[None, :]), axis=1)
-    modes = _mode(sysm, flat_b, d.ravel(), Om, rho).reshape(V.size, nz, m)
+    eng = _Engine(model, sysm)
+    cert = np.zeros((V.size, nz), bool)
+    radius = np.full((V.size, nz), np.nan)
+    counts = np.full((V.size, lo.size), -1)
+    found = np.zeros((V.size, lo.size), int)
+    sL = np.full((V.size, lo.size), np.nan)
+    sR = np.full((V.size, lo.size), np.nan)
+    for i, v in enumerate(V):
+        r = rad[i].copy()
+        for _ in range(2):
+            need = np.flatnonzero(conv[i] & ~dup[i] & ~cert[i] & (r > 0))
+            if need.size == 0:
+                break
+            one = eng.discs(float(v), s[i, need], r[need]) == 1
+            cert[i, need[one]] = True
+            radius[i, need[one]] = r[need[one]]
+            r = r * DISC_SHRINK
+        sL[i], sR[i], counts[i] = eng.strips(float(v), lo, hi)
+        z = s[i, conv[i]]
+        inside = ((z.real[None, :] > sL[i][:, None]) & (z.real[None, :] < sR[i][:, None])
+                  & (z.imag[None, :] > lo[:, None]) & (z.imag[None, :] < hi[:, None]))
+        found[i] = inside.sum(axis=1)
+    counts_ok = np.all((counts >= 0) & (counts == found), axis=1)
+    modes = _mode(sysm, np.tile(b0, V.size), d.ravel(), Om, rho).reshape(V.size, nz, m)
     upper = conv & (s.real > 0) & (s.imag > 0)
     realpos = conv & (s.real > 0) & (b0[None, :] == 0) & (np.abs(s.imag) < 1e-12)
     failures: dict = {}
+    status = []
     for i, v in enumerate(V):
-        why = []
+        why, st = [], []
         if not conv[i].all():
             why.append(f"{int((~conv[i]).sum())} chain root(s) lost by Newton")
+            st.append(Status.NOT_CONVERGED)
         if dup[i]:
             why.append("two starts converged to one root")
+            st.append(Status.NOT_CONVERGED)
         if not cert[i].all():
-            why.append(f"{int((~cert[i]).sum())} root(s) not certified")
-        if not counts_ok[i]:
-            bad = np.flatnonzero(~(proven[i] & (found[i] == g0_count)))
-            why.append("rectangle count not proven or not matched for Im s in "
-                       f"{lo[bad[0]]:.3f}..{hi[bad[0]]:.3f}")
+            bad = np.flatnonzero(~cert[i])
+            why.append(f"{bad.size} root(s) not certified (first near s = {s[i, bad[0]]:.6g})")
+            st.append(Status.UNCERTIFIED)
+        bad = np.flatnonzero(counts[i] != found[i])
+        if bad.size:
+            j = bad[0]
+            if np.isnan(sL[i, j]):
+                why.append(f"a pole of K lies on the axis in the strip Im s in {lo[j]:.3f}..{hi[j]:.3f}")
+                st.append(Status.COUNT_FAILED)
+            elif counts[i, j] < 0:
+                why.append(f"strip count not proven for Im s in {lo[j]:.3f}..{hi[j]:.3f}")
+                st.append(Status.COUNT_FAILED)
+            else:
+                why.append(f"strip Im s in {lo[j]:.3f}..{hi[j]:.3f}: {counts[i, j]} zeros proven, "
+                           f"{found[i, j]} roots found")
+                st.append(Status.INCOMPLETE)
         if why:
             failures[float(v)] = why
-    return UnequalRoots(speeds=V, roots=s, track=track, n_own=n_own, spots=s.imag[..., None] * rho,
-                        k1=np.rint(s.imag).astype(int), modes=modes, certified=cert, counts_ok=counts_ok,
-                        rhp_upper=upper.sum(axis=1), rhp_real=realpos.sum(axis=1), failures=failures)
+        status.append(worst(st))
+    spots = s.imag[..., None] * rho
+    return UnequalRoots(speeds=V, roots=s, track=track, n_own=n_own, spots=spots,
+                        k_own=np.rint(np.nan_to_num(spots)).astype(int),
+                        k1=np.rint(np.nan_to_num(s.imag)).astype(int), modes=modes, certified=cert,
+                        radius=radius, counts_ok=counts_ok, strips=np.stack([lo, hi], axis=1),
+                        counts=counts, found=found, sigma_left=sL, sigma_right=sR,
+                        rhp_upper=upper.sum(axis=1), rhp_real=realpos.sum(axis=1),
+                        failures=failures, row_status=status)
 
 
 # ---------------------------------------------------------------- along speed
-def _roots_at(model, sysm, V, cols, kmax):
-    """The roots of chain columns ``cols`` at speeds V (one column per speed), and the root sets."""
-    r = unequal_roots(model, V, kmax, sysm=sysm)
-    return r.roots[np.arange(V.size), cols], r
+def _roots_at(model, sysm, eng, V, cols, kmax):
+    """Roots of chain columns ``cols`` at speeds V (one each), their certificates and modes.
+
+    Every chain root at each speed is found (Newton, all at once) for the disc radii; only
+    the asked-for root's disc is counted by the engine (one disc per speed).
+    """
+    rho = model.rho
+    b0, _, _ = chain_starts(rho, int(kmax))
+    nz = b0.size
+    Om = np.repeat(np.asarray(V, float) * KMH / sysm.r, nz)
+    d0 = _Groups(b0).starts(sysm, rho, Om, np.tile(np.arange(nz), V.size))
+    d, conv = _newton(sysm, np.tile(b0, V.size), d0, Om, rho)
+    d, conv = d.reshape(V.size, nz), conv.reshape(V.size, nz)
+    s = 1j * b0[None, :] + d
+    rows = np.arange(V.size)
+    rad = _disc_radii(s, conv)[rows, cols]
+    cert = np.zeros(V.size, bool)
+    for i, v in enumerate(V):
+        if conv[i, cols[i]] and rad[i] > 0:
+            cert[i] = eng.discs(float(v), s[i, cols[i]:cols[i] + 1], rad[i:i + 1])[0] == 1
+    modes = _mode(sysm, b0[cols], d[rows, cols], Om.reshape(V.size, nz)[:, 0], rho)
+    return s[rows, cols], cert, modes
 
 
 def unequal_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 15,
@@ -416,6 +676,7 @@ def unequal_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 15
     from .progress import Progress
     from .sweep import speed_grid
     sysm = TrackSystem(model)
+    eng = _Engine(model, sysm)
     V = speed_grid(float(vmin), float(vmax), float(dv))
     parts = []
     bar = Progress(V.size, "roots", enabled=progress)
@@ -445,8 +706,8 @@ def unequal_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 15
     live = b_ - a > EDGE_XTOL
     while np.any(live):
         mid = 0.5 * (a + b_)
-        sm, _ = _column_roots(model, sysm, mid, ci, kmax)
-        same = (sm.real > 0) == ua          # Newton's sign (certified away from the edge)
+        sm = _column_roots(model, sysm, mid, ci, kmax)
+        same = (sm.real > 0) == ua          # Newton's sign (the bracket's ends are certified)
         a = np.where(live & same, mid, a)
         b_ = np.where(live & ~same, mid, b_)
         live &= np.isfinite(sm) & (b_ - a > EDGE_XTOL)
@@ -470,13 +731,13 @@ def unequal_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 15
         rb = np.array([x[2] for x in runs], float)
         t = np.linspace(0.0, 1.0, PEAK_SAMPLES)
         samp = ra[:, None] + (rb - ra)[:, None] * t[None, :]
-        sv, _ = _column_roots(model, sysm, samp.ravel(), np.repeat(rc, t.size), kmax)
+        sv = _column_roots(model, sysm, samp.ravel(), np.repeat(rc, t.size), kmax)
         sv = sv.reshape(samp.shape)
         i = np.nanargmax(np.nan_to_num(sv.real, nan=-np.inf), axis=1)
         rows = np.arange(len(runs))
         lo_ = samp[rows, np.maximum(i - 1, 0)]
         hi_ = samp[rows, np.minimum(i + 1, t.size - 1)]
-        f = lambda x: np.nan_to_num(_column_roots(model, sysm, x, rc, kmax)[0].real, nan=-np.inf)
+        f = lambda x: np.nan_to_num(_column_roots(model, sysm, x, rc, kmax).real, nan=-np.inf)
         c = hi_ - INV_PHI * (hi_ - lo_)
         d = lo_ + INV_PHI * (hi_ - lo_)
         fc, fd = f(c), f(d)
@@ -491,7 +752,7 @@ def unequal_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 15
             c, d = c_new, d_new
         vp = np.where(fc > fd, c, d)
         vp = np.where(sv[rows, i].real > np.maximum(fc, fd), samp[rows, i], vp)
-        sp, rp = _roots_at(model, sysm, vp, rc, kmax)
+        sp, pcert, pmode = _roots_at(model, sysm, eng, vp, rc, kmax)
         for n, (col, a_, b2, of, ot) in enumerate(runs):
             k1 = int(np.rint(sp[n].imag))
             tr = int(ref.track[col])
@@ -499,8 +760,11 @@ def unequal_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 15
                 k=k1, v_from=float(a_), v_to=float(b2), open_from=bool(of), open_to=bool(ot),
                 max_growth_per_rev=float(np.expm1(TWO_PI * sp[n].real)), v_max_growth=float(vp[n]),
                 max_re=float(sp[n].real), branch=f"track {tr + 1}", branch_index=tr + 1,
-                mode=mode_of(rp.modes[n, col]), s_peak=complex(sp[n]),
+                mode=mode_of(pmode[n]), s_peak=complex(sp[n]),
                 spots=tuple(float(x) for x in sp[n].imag * model.rho)))
+            if not pcert[n]:
+                failures.setdefault(float(vp[n]), []).append(
+                    f"the peak root s = {sp[n]:.6g} of the band {a_:.6g}..{b2:.6g} km/h is not certified")
             curves.setdefault((k1, tr), []).append(
                 (samp[n], np.expm1(TWO_PI * np.maximum(np.nan_to_num(sv[n].real), 0)), sv[n].imag))
     bands.sort(key=lambda b: (b.k, b.v_from, b.branch_index))
