@@ -68,6 +68,7 @@ DISC_AXIS = 0.5         # ... and this fraction of |Re s| (the disc stays clear 
 DISC_SHRINK = 0.1       # a disc that is not proven is tried once more this much smaller
 DISC_SAMPLES = 12       # first samples per disc (the engine refines where its phase test asks)
 LOOP_RELERR = 5e-3      # discs where the loop form's rounding bound exceeds this: the state-space form
+                        # (if its own bound is below this; else the loop form, with mpmath where needed)
 SIGMA_LEFT_MAX = 0.2    # strip rectangles reach at most this far left of the axis [1/rad] ...
 POLE_CLEAR = 0.5        # ... and this fraction of the way to the nearest pole of K in the strip
 SIGMA_RIGHT_MIN = 0.3   # and at least this far right [1/rad] (2x the bound on Re s where larger)
@@ -466,6 +467,12 @@ class _Engine:
         prob, state_space = self.problems(speed)
         ring = s[:, None] + radius[:, None] * np.array([1, -1])[None, :]
         coarse = np.max(evaluate(prob, ring).relerr.reshape(ring.shape), axis=1) > LOOP_RELERR
+        if np.any(coarse) and prob is not state_space():
+            # the state-space form where its bound is fine (its mpmath fallback is the costly one)
+            rq = evaluate(state_space(), ring[coarse]).relerr.reshape(-1, 2)
+            coarse[np.flatnonzero(coarse)[np.max(rq, axis=1) > LOOP_RELERR]] = False
+        else:
+            coarse[:] = False
         for sel, p in ((~coarse, prob), (coarse, None)):
             idx = np.flatnonzero(sel)
             if idx.size == 0:

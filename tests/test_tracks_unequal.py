@@ -1,0 +1,228 @@
+"""Unequal radii through the general engine (issue 21 item 4): roots, certificates, counts, detuning.
+
+The references here are written out independently: the wheelset's determinant from its
+receptances (docs/theory/tracks.rst) and a state-space K's determinant from A, B, C, D,
+both in mpmath; the first-order detuning is the implicit-function derivative
+ds/d(r_2) = -(dF/dr_2)/(dF/ds) of that determinant.
+"""
+import mpmath
+import numpy as np
+import pytest
+
+from stability import ParameterError
+from stability.errors import CertificationError
+from stability.status import Status
+from stability.tracks import MultiTrackModel, railway_wheelset, two_rib_tyre
+
+mp = mpmath.mpf
+H = "0.01e-3"          # the wheelset's tread wear rate, m per 1000 km
+
+
+def _wheelset_K(lam):
+    """The wheelset's K(lambda) [N/m] from its receptances (mpmath), as docs/theory/tracks.rst."""
+    Rw = mpmath.matrix(2, 2)
+    for (a, b), mass, f, z in (((1, 1), 1800, 6, "0.2"), ((1, -1), 1780, 8, "0.2"),
+                               ((1, 1), 520, 82, "0.01"), ((1, -1), 610, 155, "0.01")):
+        om = 2 * mpmath.pi * f
+        g = 1 / (mass * (lam ** 2 + 2 * mp(z) * om * lam + om ** 2))
+        Rw += mpmath.matrix([[a * a * g, a * b * g], [b * a * g, b * b * g]])
+    kp, kb = mp("1.5e8") + mp("5e4") * lam, mp("1e8") + mp("8e4") * lam
+    rr = 1 / (150 * lam ** 2 + kp * (160 * lam ** 2 + kb) / (160 * lam ** 2 + kp + kb))
+    return (mpmath.eye(2) / mp("1.4e9") + Rw + rr * mpmath.eye(2)) ** -1
+
+
+def _wheelset_kappa(r):
+    """Archard's kappa = U0/Fn0 of a wheel of radius r [m/N] (h mm per 1000 km, Fn0 = 70 kN)."""
+    return mp(H) * 2 * mpmath.pi * r / mp("1e6") / mp("70e3")
+
+
+def _wheelset_det(s, V, r2, r1="0.46"):
+    """det(I - M(s) E(s)) of the wheelset from its receptances (mpmath), time by wheel 1's rotation."""
+    r1, r2 = mp(r1), mp(r2)
+    rho = [mp(1), r2 / r1]
+    K = _wheelset_K(s * mp(V) / mp("3.6") / r1)
+    kap = [_wheelset_kappa(r) for r in (r1, r2)]
+    M = mpmath.eye(2) - mpmath.matrix([[kap[i] * K[i, j] for j in range(2)] for i in range(2)])
+    E = mpmath.diag([mpmath.exp(-2 * mpmath.pi * x * s) for x in rho])
+    return mpmath.det(mpmath.eye(2) - M * E)
+
+
+def _ss_det(s, model, V, radii):
+    """det(I - M(s) E(s)) with K = C (lambda I - A)^-1 B + D from A, B, C, D (mpmath)."""
+    A, B, C, D = (mpmath.matrix(x.tolist()) for x in model.state_space())
+    n, m = A.rows, D.rows
+    r = [mp(x) for x in radii]
+    lam = s * mp(V) / mp("3.6") / r[0]
+    K = C * (mpmath.inverse(lam * mpmath.eye(n) - A) * B) + D
+    kap = [mp(float(x)) for x in model.kappa]
+    M = mpmath.eye(m) - mpmath.matrix([[kap[i] * K[i, j] for j in range(m)] for i in range(m)])
+    E = mpmath.diag([mpmath.exp(-2 * mpmath.pi * (x / r[0]) * s) for x in r])
+    return mpmath.det(mpmath.eye(m) - M * E)
+
+
+def _ribs(radii):
+    """The two-rib tyre's K (rib_split 0.3) on tracks of the given radii, kappa fixed."""
+    t = two_rib_tyre(rib_split=0.3)
+    return MultiTrackModel.from_state_space(*t.state_space(), radius=list(radii), kappa=list(t.kappa))
+
+
+def test_wheelset_roots_solve_the_receptance_determinant():
+    from stability.tracks_unequal import unequal_roots
+    r = unequal_roots(railway_wheelset(dr=1e-3), [200.0], 40).check()
+    assert r.status is Status.OK and r.certified.all() and r.counts_ok.all()
+    with mpmath.workdps(40):
+        for c in (0, 1, 2, 3, 34, 35, 80, 81):       # the real roots, orders 1, 17 and 40 of both wheels
+            s = r.roots[0, c]
+            z = mpmath.findroot(lambda x: _wheelset_det(x, 200, "0.461"), mpmath.mpc(s.real, s.imag))
+            err = abs(complex(z) - s)
+            assert err < 1e-13 * (1 + abs(s)) and err < r.radius[0, c], (c, s, err)
+            assert np.sign(float(z.real)) == np.sign(s.real)
+    # labels: each root's own wheel counts its own spot number; track 1's is round(Im s)
+    own = r.k_own[0, np.arange(r.track.size), r.track]
+    assert (own == r.n_own).all()
+    assert (r.k_own[0, :, 0] == r.k1[0]).all()
+    np.testing.assert_allclose(r.spots[0, :, 1], r.roots[0].imag * (0.461 / 0.46), rtol=1e-15)
+
+
+def test_state_space_model_roots_solve_the_A_B_C_D_determinant():
+    from stability.tracks_unequal import unequal_roots
+    radii = (0.3, 0.303)
+    model = _ribs(radii)
+    r = unequal_roots(model, [100.0], 6).check()
+    with mpmath.workdps(40):
+        for c, s in enumerate(r.roots[0]):
+            z = mpmath.findroot(lambda x: _ss_det(x, model, 100, radii), mpmath.mpc(s.real, s.imag))
+            err = abs(complex(z) - s)
+            assert err < 1e-13 * (1 + abs(s)) and err < r.radius[0, c], (c, s, err)
+
+
+def test_loop_form_has_the_state_space_form_zeros():
+    from stability.delay import count_rectangles, delay_roots
+    from stability.tracks_roots import delay_problem
+    from stability.tracks_unequal import loop_problem, unequal_roots
+    model = _ribs((0.3, 0.303))
+    lp, sp = loop_problem(model, 100.0), delay_problem(model, 100.0)
+    assert lp.n == 2 and sp.n > 2                          # m x m against (npoles + m) x (npoles + m)
+    rects = [(-0.05, 0.05, 0.5, 1.5), (-0.05, 0.05, 4.5, 5.5), (-0.05, 0.05, 5.5, 6.5)]
+    a, b = count_rectangles(lp, rects), count_rectangles(sp, rects)
+    assert a.ok.all() and b.ok.all() and (a.count == b.count).all() and (a.count == 2).all()
+    ref = delay_roots(lp, (-1e-2, 1e-2, 4.5, 5.5))
+    r = unequal_roots(model, [100.0], 6)
+    sel = (r.roots[0].imag > 4.5) & (r.roots[0].imag < 5.5)
+    assert ref.complete and ref.count == 2 == sel.sum()
+    np.testing.assert_allclose(np.sort_complex(ref.roots), np.sort_complex(r.roots[0, sel]), atol=1e-13)
+
+
+def test_equal_radii_limit_and_first_order_detuning():
+    from stability.tracks_roots import track_roots
+    from stability.tracks_unequal import unequal_roots
+    V, kmax, r1 = 100.0, 6, 0.3
+    eq = _ribs((r1, r1))
+    a = track_roots(eq, [V], kmax)
+    b = unequal_roots(eq, [V], kmax)
+    assert b.complete
+    np.testing.assert_allclose(np.sort_complex(b.roots[0, b.roots[0].imag > 0.5]),
+                               np.sort_complex(a.roots[0, 1:].ravel()), atol=1e-14)
+    # r_2 -> r_1: the roots move at the rate ds/dr_2 = -(dF/dr_2)/(dF/ds) of the mpmath determinant
+    # (central difference over r_2 = r_1 -+ dr: the second order cancels)
+    dr = 1e-9
+    z0 = b.roots[0]
+    moved = []
+    for r2 in (r1 + dr, r1 - dr):
+        c = unequal_roots(_ribs((r1, r2)), [V], kmax)
+        assert c.complete
+        near = np.argmin(np.abs(c.roots[0][None, :] - z0[:, None]), axis=1)   # columns swap at r_2 = r_1
+        assert np.unique(near).size == near.size
+        moved.append(c.roots[0, near])
+    rate_fd = (moved[0] - moved[1]) / (2 * dr)
+    with mpmath.workdps(40):
+        for j in np.flatnonzero(z0.imag > 0.5):
+            s0 = mpmath.findroot(lambda x: _ss_det(x, eq, V, (r1, r1)), mpmath.mpc(z0[j].real, z0[j].imag))
+            F_r = mpmath.diff(lambda x: _ss_det(s0, eq, V, (r1, r1 + x)), 0)
+            F_s = mpmath.diff(lambda x: _ss_det(x, eq, V, (r1, r1)), s0)
+            rate = complex(-F_r / F_s)
+            assert abs(rate_fd[j] - rate) < 2e-4 * abs(rate), (j, rate_fd[j], rate)
+
+
+def test_detuning_growth_from_equal_radii_to_millimetres():
+    from stability.tracks_unequal import detuning_growth
+    dr = np.concatenate([[0.0], np.geomspace(1e-13, 3e-3, 12)])
+    d = detuning_growth(railway_wheelset(), 200.0, 20, dr)
+    assert d["certified"].all()
+    g = d["growth_per_rev"]                               # (dr, track): the roots near order 20
+    # equal radii: the coupled pair of the receptance determinant
+    with mpmath.workdps(40):
+        z = {complex(mpmath.findroot(lambda x: _wheelset_det(x, 200, "0.46"), mpmath.mpc(0, y)))
+             for y in (20 - 1e-7, 20 + 1e-7)}
+    pair = np.sort(np.expm1(2 * np.pi * np.array([x.real for x in z])))
+    assert pair.size == 2 and pair[1] - pair[0] > 1e-9
+    np.testing.assert_allclose(np.sort(g[0]), pair, rtol=1e-7)
+    np.testing.assert_allclose(np.sort(g[1]), pair, rtol=1e-5)    # continuous at r_2 -> r_1
+    # detuning decouples the wheels: wheel 1's root rises, wheel 2's falls, each monotonically
+    assert np.all(np.diff(g[1:, 0]) >= -1e-16) and np.all(np.diff(g[1:, 1]) <= 1e-16)
+    assert g[-1, 0] > pair[0] and g[-1, 1] < pair[0]
+    # a few millimetres apart: each wheel's own one-track loop e^(2 pi rho_i s) = 1 - kappa_i K_ii
+    with mpmath.workdps(30):
+        r1, r2 = mp("0.46"), mp("0.46") + mp("3e-3")
+        for t, r in enumerate((r1, r2)):
+            rho = r / r1
+
+            def one(x, t=t, r=r, rho=rho):
+                """Wheel t's one-track loop (mpmath), the other wheel held still."""
+                return mpmath.exp(2 * mpmath.pi * rho * x) - 1 + _wheelset_kappa(r) * _wheelset_K(
+                    x * 200 / mp("3.6") / r1)[t, t]
+            s1 = mpmath.findroot(one, mpmath.mpc(0, 20 / rho))
+            assert g[-1, t] == pytest.approx(float(mpmath.expm1(2 * mpmath.pi * s1.real)), rel=1e-4)
+    np.testing.assert_allclose(d["spots"][1:, 1, 1], 20.0, rtol=1e-6)    # wheel 2's own order stays 20
+
+
+def test_strip_counts_are_the_roots_found_and_a_lost_root_is_caught(monkeypatch):
+    import stability.tracks_unequal as tu
+    w = railway_wheelset(dr=1e-3)
+    r = tu.unequal_roots(w, [150.0, 320.0], 30)
+    assert r.complete and (r.counts == r.found).all() and (r.counts >= 0).all()
+    assert (r.counts.sum(axis=1) == r.roots.shape[1]).all()        # every root in one strip, no other zero
+    assert (r.sigma_left < 0).all() and (r.sigma_right > 0).all()
+    starts = tu.chain_starts
+
+    def lose_one(rho, kmax):
+        """The chain starts without track 2's order-7 zero."""
+        b, t, n = starts(rho, kmax)
+        keep = ~((t == 1) & (n == 7))
+        return b[keep], t[keep], n[keep]
+    monkeypatch.setattr(tu, "chain_starts", lose_one)
+    bad = tu.unequal_roots(w, [150.0], 30)
+    assert bad.status is Status.INCOMPLETE and not bad.counts_ok[0]
+    j = int(np.flatnonzero(bad.counts[0] != bad.found[0])[0])
+    assert bad.counts[0, j] == 2 and bad.found[0, j] == 1 and bad.strips[j, 0] < 7 < bad.strips[j, 1]
+    with pytest.raises(CertificationError, match="150 km/h"):
+        bad.check()
+
+
+def test_map_band_edges_change_the_sign_of_the_receptance_roots():
+    from stability.tracks_unequal import unequal_map
+    tm = unequal_map(railway_wheelset(dr=1e-3), 160, 180, dv=2.0, kmax=4)
+    assert not tm.failed_velocities and tm.bands
+    closed = [b for b in tm.bands if not b.open_from][:2]
+    assert closed
+    with mpmath.workdps(30):
+        for b in closed:
+            signs = []
+            for v in (b.v_from - 1e-3, b.v_from + 1e-3):
+                z = mpmath.findroot(lambda x: _wheelset_det(x, v, "0.461"),
+                                    mpmath.mpc(0, b.s_peak.imag))
+                signs.append(np.sign(float(z.real)))
+            assert signs == [-1.0, 1.0], (b, signs)
+    for b in tm.bands:
+        assert b.k == round(b.s_peak.imag) and len(b.spots) == 2
+
+
+def test_patches_and_bad_kmax_are_refused_by_name():
+    from stability.tracks_unequal import loop_problem, unequal_roots
+    w = railway_wheelset(dr=1e-3, patch_length=0.01)
+    with pytest.raises(ParameterError, match="patch_length"):
+        unequal_roots(w, [200.0], 10)
+    with pytest.raises(ParameterError, match="patch_length"):
+        loop_problem(w, 200.0)
+    with pytest.raises(ParameterError, match="kmax"):
+        unequal_roots(railway_wheelset(dr=1e-3), [200.0], 0)
