@@ -67,7 +67,7 @@ DISC_SEP = 0.4          # disc radius at most this fraction of the distance to t
 DISC_AXIS = 0.5         # ... and this fraction of |Re s| (the disc stays clear of the axis)
 DISC_SHRINK = 0.1       # a disc that is not proven is tried once more this much smaller
 DISC_SAMPLES = 12       # first samples per disc (the engine refines where its phase test asks)
-LOOP_RELERR = 5e-3      # discs where the loop form's rounding bound exceeds this: the state-space form
+LOOP_RELERR = 1.5e-2    # discs where the loop form's rounding bound exceeds this: the state-space form
                         # (if its own bound is below this; else the loop form, with mpmath where needed)
 SIGMA_LEFT_MAX = 0.2    # strip rectangles reach at most this far left of the axis [1/rad] ...
 POLE_CLEAR = 0.5        # ... and this fraction of the way to the nearest pole of K in the strip
