@@ -22,7 +22,7 @@ import numpy as np
 
 from .errors import ConvergenceError, ParameterError
 from .models import KMH
-from .tracks_roots import TWO_PI, TrackSystem
+from .tracks_roots import TWO_PI
 
 __all__ = ["TrackLocus", "track_locus"]
 
@@ -162,7 +162,7 @@ def track_locus(model, speed: float, omega_max: float = 15.5) -> TrackLocus:
     Parameters
     ----------
     model : TracksModel
-        Point contacts (any radii).
+        Any radii, point contacts or patches (track i's window phi_i*rho_i).
     speed : float
         Speed [km/h].
     omega_max : float
@@ -176,14 +176,12 @@ def track_locus(model, speed: float, omega_max: float = 15.5) -> TrackLocus:
     Raises
     ------
     ParameterError
-        A contact patch, or a pole of K on the imaginary axis in the region.
+        A pole of K on the imaginary axis in the region.
     ConvergenceError
         A root on the contour within rounding.
     """
-    from .tracks_unequal import _cuts
-    if np.any(model.patch_length > 0):
-        raise ParameterError("patch_length: the several-track locus takes point contacts")
-    sysm = TrackSystem(model)
+    from .tracks_unequal import _cuts, _system, no_roots_right_of
+    sysm = _system(model)                     # patch windows phi_i*rho_i in track 1's time
     rho = model.rho
     Om = float(speed * KMH / sysm.r)
     W = float(_cuts(rho, int(np.floor(omega_max)))[-1])
@@ -191,6 +189,10 @@ def track_locus(model, speed: float, omega_max: float = 15.5) -> TrackLocus:
     if not np.isfinite(B0):
         raise ParameterError("the locus needs a K without poles on the imaginary axis in |Im s| < W")
     sR = float(C_RIGHT * B0 / TWO_PI)
+    while sysm.has_patch and not no_roots_right_of(model, sysm, Om, 0.0, sR, -W, W):
+        sR *= 2.0                             # the patches' filters grow to the right
+        if sR > 1.0:
+            raise ParameterError("patch_length: the patches' filters leave no bound on the roots' Re s")
     corners = [0.0 - 1j * W, sR - 1j * W, sR + 1j * W, 0.0 + 1j * W, 0.0 - 1j * W]
     pts, vals = [], []
     for a, b in zip(corners[:-1], corners[1:]):

@@ -64,7 +64,7 @@ GROUP = 0.05            # zeros of g0 closer than this [1/rad] start as one grou
 EDGE_XTOL = 1e-7        # km/h: bisection tolerance of the band edges
 LOOP_DPS = 40           # digits of the loop form's coefficients before their one rounding
 DISC_SEP = 0.4          # disc radius at most this fraction of the distance to the nearest other root
-DISC_AXIS = 0.5         # ... and this fraction of |Re s| (the disc stays clear of the axis)
+DISC_AXIS = 0.9         # ... and this fraction of |Re s| (the disc stays clear of the axis)
 DISC_SHRINK = 0.1       # a disc that is not proven is tried once more this much smaller
 DISC_SAMPLES = 12       # first samples per disc (the engine refines where its phase test asks)
 LOOP_RELERR = 1.5e-2    # discs where the loop form's rounding bound exceeds this: the state-space form
@@ -149,6 +149,10 @@ class _LoopForm:
     def __init__(self, model):
         self.model = model
         self.coefs = None
+        self.a = _windows(model)                                   # patch windows phi_i*rho_i [rad]
+        self.patched = bool(np.any(self.a > 0))
+        deg_p = 3 if model.patch_pressure == "parabolic" else 1
+        self.origin = int(2 * deg_p * np.sum(self.a > 0))          # zeros of the row/column factors at 0
         modal = model._modal
         if modal is None:
             return
@@ -181,6 +185,8 @@ class _LoopForm:
                 for j in range(m):
                     coefs[1 + j, i, j] = [conv(mpmath.mpf(float(kap[i])) * a - (c if i == j else 0))
                                           for a, c in zip(num[i][j][::-1], d[::-1])]
+            self._mp = (d[::-1], [[[mpmath.mpf(float(kap[i])) * a for a in num[i][j][::-1]]
+                                   for j in range(m)] for i in range(m)], conv)
         if np.all(np.isfinite(coefs)):
             self.coefs = coefs
         self.delays = np.concatenate([[0.0], TWO_PI * model.rho])
@@ -193,51 +199,127 @@ class _LoopForm:
             return None
         got = self._cache.get(float(speed))
         if got is None:
-            deg = self.coefs.shape[-1] - 1
-            x = float(self.model.Omega(speed)) / self.w0
-            t = x ** (np.arange(deg + 1) - float(deg))
-            c = self.coefs * t
-            got = DelayProblem(c, self.delays, "matrices") if np.all(np.isfinite(c)) else None
+            if self.patched:
+                c, delays = self._patched(speed)
+            else:
+                deg = self.coefs.shape[-1] - 1
+                x = float(self.model.Omega(speed)) / self.w0
+                c, delays = self.coefs * x ** (np.arange(deg + 1) - float(deg)), self.delays
+            got = DelayProblem(c, delays, "matrices") if np.all(np.isfinite(c)) else None
             self._cache = {float(speed): got}               # the last speed only
         return got
 
+    def _patched(self, speed):
+        """Coefficients and delays of the form with patches (row i times d*P_i*e^(-a_i*s), column j times
+        P_j*e^(-a_j*s); F_i*P_i*e^(-a_i*s) = Q_i + R_i*e^(-2*a_i*s)), in mpmath, rounded once."""
+        model = self.model
+        m = model.m
+        d, kn, conv = self._mp
+        deg = len(d) - 1
+        rho = model.rho
+        parabolic = model.patch_pressure == "parabolic"
+        terms: dict = {}
+
+        def add(tau, i, j, poly):
+            """Add the ascending mp polynomial ``poly`` to entry (i, j) of the delay-tau matrix."""
+            row = terms.setdefault(float(tau), {}).setdefault((i, j), [])
+            row.extend([mpmath.mpf(0)] * (len(poly) - len(row)))
+            for k, x in enumerate(poly):
+                row[k] += x
+
+        def mul(p, q):
+            """Product of two ascending mp polynomials."""
+            out = [mpmath.mpf(0)] * (len(p) + len(q) - 1)
+            for i, x in enumerate(p):
+                for j, y in enumerate(q):
+                    out[i + j] += x * y
+            return out
+        with mpmath.workdps(LOOP_DPS):
+            sc = [(mpmath.mpf(float(model.Omega(speed))) / mpmath.mpf(self.w0)) ** (k - deg)
+                  for k in range(deg + 1)]
+            ds = [x * y for x, y in zip(d, sc)]
+            PQR = []
+            for ai in self.a:
+                a = mpmath.mpf(float(ai))
+                if ai == 0:
+                    PQR.append(([mpmath.mpf(1)], [mpmath.mpf(1)], None))
+                elif parabolic:                        # 3 (z cosh z - sinh z)/z^3, z = a s
+                    PQR.append(([0, 0, 0, 2 * a ** 3 / 3], [mpmath.mpf(-1), a], [mpmath.mpf(1), a]))
+                else:                                  # sinh(z)/z
+                    PQR.append(([0, 2 * a], [mpmath.mpf(1)], [mpmath.mpf(-1)]))
+            for i in range(m):
+                P, _, _ = PQR[i]
+                dp = mul(ds, mul(P, P))
+                add(2 * self.a[i], i, i, dp)
+                add(2 * self.a[i] + TWO_PI * rho[i], i, i, [-x for x in dp])
+                for j in range(m):
+                    base = [x * y for x, y in zip(kn[i][j], sc)]
+                    for fi, ti in ((PQR[i][1], 0.0), (PQR[i][2], 2 * self.a[i])):
+                        for fj, tj in ((PQR[j][1], 0.0), (PQR[j][2], 2 * self.a[j])):
+                            if fi is not None and fj is not None:
+                                add(ti + tj + TWO_PI * rho[j], i, j, mul(base, mul(fi, fj)))
+            taus = sorted(terms)
+            L = max(len(x) for e in terms.values() for x in e.values())
+            c = np.zeros((len(taus), m, m, L), complex)
+            for q, tau in enumerate(taus):
+                for (i, j), poly in terms[tau].items():
+                    c[q, i, j, :len(poly)] = [conv(x) for x in poly]
+        return c, np.array(taus)
+
 
 def loop_problem(model, speed: float):
-    """det(I - M(s) E(s)) = 0 as a :class:`~stability.delay.DelayProblem` of size m (point contacts).
+    """det(I - M(s) E(s)) = 0 as a :class:`~stability.delay.DelayProblem` of size m.
 
     Row i of I - M E is multiplied by d(s) = prod_n (s - p_n/Omega) over K's poles, so the
     entries are polynomials (degree npoles) times e^(-2*pi*rho_j*s); the determinant is
-    d^m * det(I - M E).  Without a modal form of K (a defective A) the state-space form
-    :func:`stability.tracks_roots.delay_problem` is returned (size npoles + m).
+    d^m * det(I - M E).  With contact patches (filter F_i of window a_i = phi_i*rho_i,
+    :mod:`stability.patch`) row i is also multiplied by P_i(s)*e^(-a_i*s) and column i by the
+    same, with P_i = 2*a_i*s (uniform pressure, F_i*P_i*e^(-a_i*s) = 1 - e^(-2*a_i*s)) or
+    (2/3)*(a_i*s)^3 (parabolic, (a_i*s - 1) + (a_i*s + 1)*e^(-2*a_i*s)): the determinant gains a
+    zero of order 2 (uniform) or 6 (parabolic) per patched track at s = 0.  Without a modal
+    form of K (a defective A) the state-space form :func:`stability.tracks_roots.delay_problem`
+    is returned (size npoles + m; point contacts only).
 
     Parameters
     ----------
     model : TracksModel
-        A several-track model (any radii, point contacts).
+        A several-track model (any radii).
     speed : float
         Forward speed [km/h].
 
     Returns
     -------
     DelayProblem
-        Delays 0 and 2*pi*rho_i [rad] (time normalised by track 1's rotation).
+        Delays 0, 2*pi*rho_i and their sums with 2*a_i [rad] (time normalised by track 1's rotation).
 
     Raises
     ------
     ParameterError
-        A contact patch.
+        A contact patch on a K without a modal form.
     """
-    _check_point_contacts(model)
+    _check_patches(model)
     p = _LoopForm(model).problem(speed)
     return p if p is not None else delay_problem(model, speed)
 
 
-def _check_point_contacts(model):
-    if np.any(np.asarray(model.patch_length) > 0):
+def _check_patches(model):
+    if np.any(np.asarray(model.patch_length) > 0) and model._modal is None:
         raise ParameterError(
-            "patch_length: unequal radii take point contacts (patch_length = 0); the patch filter "
-            "sinh(phi*s)/(phi*s) is not a polynomial, so the general engine's DelayProblem "
-            "(polynomials times exponentials) does not carry it")
+            "patch_length: with unequal radii a contact patch needs K's partial fractions (its A "
+            "is defective here); the state-space form of the general engine takes point contacts only")
+
+
+def _system(model) -> TrackSystem:
+    """The model's TrackSystem with track i's patch window phi_i*rho_i (time of track 1's rotation)."""
+    sysm = TrackSystem(model)
+    sysm.phi = _windows(model)
+    return sysm
+
+
+def _windows(model) -> np.ndarray:
+    """Patch windows phi_i*rho_i = a_i/r_1 [rad] in the time of track 1's rotation (m,)."""
+    from .patch import patch_angle
+    return np.broadcast_to(patch_angle(model.patch_length, model.radii[0]), (model.m,)).astype(float)
 
 
 # ---------------------------------------------------------------- result
@@ -275,9 +357,11 @@ class UnequalRoots:
     counts : np.ndarray int (nV, nstrips)
         The engine's proven zero count per strip rectangle (-1: not proven).
     found : np.ndarray int (nV, nstrips)
-        Roots found in each strip rectangle.
+        Roots found in each strip rectangle, plus (strip 0) the patch factors' zeros at s = 0
+        of the engine's problem (:func:`loop_problem`).
     sigma_left, sigma_right : np.ndarray (nV, nstrips)
-        Real edges of each strip rectangle [1/rad] (roots left of sigma_left are stable).
+        Real edges of each strip rectangle [1/rad] (roots left of sigma_left are stable; NaN
+        where no rectangle could be placed).
     rhp_upper, rhp_real : np.ndarray int (nV,)
         Roots with Re s > 0 and Im s > 0; real roots with s > 0.
     failures : dict
@@ -467,7 +551,7 @@ class _Engine:
         prob, state_space = self.problems(speed)
         ring = s[:, None] + radius[:, None] * np.array([1, -1])[None, :]
         coarse = np.max(evaluate(prob, ring).relerr.reshape(ring.shape), axis=1) > LOOP_RELERR
-        if np.any(coarse) and prob is not state_space():
+        if np.any(coarse) and not self.form.patched and prob is not state_space():
             # the state-space form where its bound is fine (its mpmath fallback is the costly one)
             rq = evaluate(state_space(), ring[coarse]).relerr.reshape(-1, 2)
             coarse[np.flatnonzero(coarse)[np.max(rq, axis=1) > LOOP_RELERR]] = False
@@ -499,9 +583,7 @@ class _Engine:
         inside = (q.imag[None, :] >= lo[:, None]) & (q.imag[None, :] <= hi[:, None])
         dist = np.min(np.where(inside, -q.real[None, :], np.inf), axis=1)
         sL = -np.minimum(SIGMA_LEFT_MAX, POLE_CLEAR * dist)
-        B0, _ = self.sysm.bounds(Om, sL, np.inf, lo, hi)
-        rho_min = float(np.min(self.model.rho))
-        sR = np.maximum(SIGMA_RIGHT_MIN, 2.0 * np.log1p(B0) / (TWO_PI * rho_min))
+        sR = self._right_edges(Om, sL, lo, hi)
         good = (sL < 0) & np.isfinite(sR)
         count = np.full(lo.size, -1)
         idx = np.flatnonzero(good)
@@ -510,15 +592,66 @@ class _Engine:
             rects = np.stack([sL[idx], sR[idx], lo[idx], hi[idx]], axis=1)
             c = count_rectangles(prob, rects, evaluator=Evaluator(prob))
             count[idx] = np.where(c.ok, c.count, -1)
-        return np.where(good, sL, np.nan), np.where(good, sR, np.nan), count
+        return np.where(sL < 0, sL, np.nan), sR, count
 
 
-def _disc_radii(s, conv):
+    def _right_edges(self, Om, sL, lo, hi):
+        """sigma_R of each strip: right of every zero of det(I - M E) (NaN where none is found)."""
+        sR = np.full(lo.size, np.nan)
+        for x in SIGMA_RIGHT_MIN * 2.0 ** np.arange(6):
+            sR = np.where(np.isnan(sR) & no_roots_right_of(self.model, self.sysm, Om, sL, x, lo, hi), x, sR)
+            if not np.isnan(sR).any():
+                break
+        return sR
+
+
+def no_roots_right_of(model, sysm: TrackSystem, Om: float, sL: ArrayLike, x: float, lo: ArrayLike,
+                      hi: ArrayLike) -> np.ndarray:
+    """True where no zero of det(I - M E) has Re s >= x in the half strip lo < Im s < hi.
+
+    A zero has ||M E|| >= 1, so (1 + ||N||) e^(-2*pi*rho_min*sigma) >= 1.  With the patches'
+    ||N|| <= Bk*cosh(a*sigma)^2 <= Bk*e^(2*a*sigma) (Bk: K's partial-fraction bound, the same
+    on the whole half strip right of sigma_L as long as K's poles lie left of it) the left
+    side decreases in sigma (a < pi*rho_min), so it is enough that it is below 1 at x.
+
+    Parameters
+    ----------
+    model : TracksModel
+        The model (its radius ratios).
+    sysm : TrackSystem
+        Its system, ``phi`` the patch windows phi_i*rho_i in track 1's time [rad].
+    Om : float
+        Track 1's rotation speed [rad/s].
+    sL : array_like
+        Left edges [1/rad]; K's poles p/Omega lie left of them.
+    x : float
+        The edge tested [1/rad] (>= 0).
+    lo, hi : array_like
+        Im range of each half strip [1/rad].
+
+    Returns
+    -------
+    np.ndarray bool
+    """
+    from .patch import patch_filter_bound
+    rho_min = float(np.min(model.rho))
+    a = float(np.max(sysm.phi)) if sysm.has_patch else 0.0
+    with np.errstate(invalid="ignore"):
+        B0, _ = sysm.bounds(Om, sL, x, lo, hi)
+    F0 = float(np.max(patch_filter_bound(x, sysm.phi, 0))) if sysm.has_patch else 1.0
+    with np.errstate(over="ignore", invalid="ignore"):
+        h = (1.0 + B0 / F0 ** 2 * np.exp(2 * a * x)) * np.exp(-TWO_PI * rho_min * x)
+    return (a < np.pi * rho_min) & (h < 1.0)
+
+
+def _disc_radii(s, conv, origin=False):
     """Disc radii per root: DISC_SEP of the distance to the nearest other root, DISC_AXIS of |Re s|."""
     z = np.where(conv, s, np.nan)
     dd = np.abs(z[:, :, None] - z[:, None, :])
     dd[:, np.arange(z.shape[1]), np.arange(z.shape[1])] = np.inf
     sep = np.nanmin(np.where(np.isnan(dd), np.inf, dd), axis=2)
+    if origin:                          # the patch factors' zeros at s = 0
+        sep = np.minimum(sep, np.abs(s))
     return np.minimum.reduce([DISC_SEP * sep, DISC_AXIS * np.abs(s.real), np.full(s.shape, DISC_MAX)])
 
 
@@ -545,10 +678,10 @@ def unequal_roots(model, speed: ArrayLike, kmax: int = 15, sysm: TrackSystem | N
     ParameterError
         A contact patch (this path takes point contacts) or a bad kmax.
     """
-    _check_point_contacts(model)
+    _check_patches(model)
     if isinstance(kmax, bool) or int(kmax) != kmax or not 1 <= kmax <= 200:
         raise ParameterError(f"kmax = {kmax} is outside the allowed range 1..200")
-    sysm = TrackSystem(model) if sysm is None else sysm
+    sysm = _system(model) if sysm is None else sysm
     rho = model.rho
     m = rho.size
     V = np.atleast_1d(np.asarray(speed, dtype=float))
@@ -564,11 +697,12 @@ def unequal_roots(model, speed: ArrayLike, kmax: int = 15, sysm: TrackSystem | N
     # duplicates: two starts on one root
     srt = np.sort_complex(np.where(conv, s, np.inf))
     dup = np.any(np.abs(np.diff(srt, axis=1)) <= 1e-12 * (1 + np.abs(srt[:, 1:])), axis=1)
-    rad = _disc_radii(s, conv & ~dup[:, None])
+    eng = _Engine(model, sysm)
+    rad = _disc_radii(s, conv & ~dup[:, None], eng.form.origin > 0)
     cuts = _cuts(rho, int(kmax))
     lo = np.concatenate([[-cuts[0]], cuts[:-1]])
     hi = cuts
-    eng = _Engine(model, sysm)
+    extra = np.where((lo < 0) & (hi > 0), eng.form.origin, 0)     # the patch factors' zeros at 0
     cert = np.zeros((V.size, nz), bool)
     radius = np.full((V.size, nz), np.nan)
     counts = np.full((V.size, lo.size), -1)
@@ -589,7 +723,7 @@ def unequal_roots(model, speed: ArrayLike, kmax: int = 15, sysm: TrackSystem | N
         z = s[i, conv[i]]
         inside = ((z.real[None, :] > sL[i][:, None]) & (z.real[None, :] < sR[i][:, None])
                   & (z.imag[None, :] > lo[:, None]) & (z.imag[None, :] < hi[:, None]))
-        found[i] = inside.sum(axis=1)
+        found[i] = inside.sum(axis=1) + extra
     counts_ok = np.all((counts >= 0) & (counts == found), axis=1)
     modes = _mode(sysm, np.tile(b0, V.size), d.ravel(), Om, rho).reshape(V.size, nz, m)
     upper = conv & (s.real > 0) & (s.imag > 0)
@@ -613,6 +747,10 @@ def unequal_roots(model, speed: ArrayLike, kmax: int = 15, sysm: TrackSystem | N
             j = bad[0]
             if np.isnan(sL[i, j]):
                 why.append(f"a pole of K lies on the axis in the strip Im s in {lo[j]:.3f}..{hi[j]:.3f}")
+                st.append(Status.COUNT_FAILED)
+            elif np.isnan(sR[i, j]):
+                why.append(f"no bound on Re s of the roots with Im s in {lo[j]:.3f}..{hi[j]:.3f} (K without "
+                           "partial fractions, or ||N|| too large)")
                 st.append(Status.COUNT_FAILED)
             elif counts[i, j] < 0:
                 why.append(f"strip count not proven for Im s in {lo[j]:.3f}..{hi[j]:.3f}")
@@ -650,7 +788,7 @@ def _roots_at(model, sysm, eng, V, cols, kmax):
     d, conv = d.reshape(V.size, nz), conv.reshape(V.size, nz)
     s = 1j * b0[None, :] + d
     rows = np.arange(V.size)
-    rad = _disc_radii(s, conv)[rows, cols]
+    rad = _disc_radii(s, conv, eng.form.origin > 0)[rows, cols]
     cert = np.zeros(V.size, bool)
     for i, v in enumerate(V):
         if conv[i, cols[i]] and rad[i] > 0:
@@ -682,7 +820,7 @@ def unequal_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 15
     """
     from .progress import Progress
     from .sweep import speed_grid
-    sysm = TrackSystem(model)
+    sysm = _system(model)
     eng = _Engine(model, sysm)
     V = speed_grid(float(vmin), float(vmax), float(dv))
     parts = []
