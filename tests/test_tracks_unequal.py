@@ -217,12 +217,50 @@ def test_map_band_edges_change_the_sign_of_the_receptance_roots():
         assert b.k == round(b.s_peak.imag) and len(b.spots) == 2
 
 
-def test_patches_and_bad_kmax_are_refused_by_name():
+def _wheelset_det_patch(s, V, r2, a, r1="0.46"):
+    """As :func:`_wheelset_det` with each wheel's uniform patch filter F = sinh(z)/z, z = (a/r_1)*s."""
+    r1, r2 = mp(r1), mp(r2)
+    rho = [mp(1), r2 / r1]
+    K = _wheelset_K(s * mp(V) / mp("3.6") / r1)
+    z = mp(a) / r1 * s
+    F = mpmath.sinh(z) / z
+    kap = [_wheelset_kappa(r) for r in (r1, r2)]
+    M = mpmath.eye(2) - mpmath.matrix([[kap[i] * F * K[i, j] * F for j in range(2)] for i in range(2)])
+    E = mpmath.diag([mpmath.exp(-2 * mpmath.pi * x * s) for x in rho])
+    return mpmath.det(mpmath.eye(2) - M * E)
+
+
+def test_patched_roots_solve_the_determinant_with_the_patch_filter_and_the_locus_counts_them():
+    from stability.tracks_locus import track_locus
     from stability.tracks_unequal import loop_problem, unequal_roots
-    w = railway_wheelset(dr=1e-3, patch_length=0.01)
-    with pytest.raises(ParameterError, match="patch_length"):
-        unequal_roots(w, [200.0], 10)
-    with pytest.raises(ParameterError, match="patch_length"):
-        loop_problem(w, 200.0)
+    w = railway_wheelset(dr=1e-3, patch_length=0.012)           # a = 6 mm on both wheels
+    r = unequal_roots(w, [200.0], 12).check()
+    loc = track_locus(w, 200.0, 12.5)                           # its own proven phase steps on det Z
+    assert loc.omega_max < 12.5 + 0.5 and loc.winding == 2 * r.rhp_upper[0] + r.rhp_real[0] > 0
+    point = unequal_roots(railway_wheelset(dr=1e-3), [200.0], 12)
+    moved = np.abs(r.roots[0, 2:] - point.roots[0, 2:]) / np.abs(point.roots[0, 2:].real)
+    assert np.all(moved > 1e-5)                                           # the patch moves every root
+    # strip 0 holds the two real roots and the row/column factors' zero of order 4 at s = 0
+    assert r.counts[0, 0] == r.found[0, 0] == 6 and loop_problem(w, 200.0).n == 2
+    with mpmath.workdps(40):
+        for c in (0, 1, 2, 3, 24, 25):
+            s = r.roots[0, c]
+            z = mpmath.findroot(lambda x: _wheelset_det_patch(x, 200, "0.461", "0.006"),
+                                mpmath.mpc(s.real, s.imag))
+            err = abs(complex(z) - s)
+            assert err < 1e-13 * (1 + abs(s)) and err < r.radius[0, c], (c, s, err)
+
+
+def test_refusals_by_name():
+    from stability.tracks_unequal import loop_problem, unequal_roots
+    # a defective A (a Jordan block) has no partial fractions: a patch cannot be written then
+    A = np.array([[-100.0, 1, 0, 0], [0, -100, 0, 0], [0, 0, -50, 0], [0, 0, 0, -70]])
+    B = np.array([[0, 0], [1e5, 0], [1e5, 1e5], [0, 1e5]])
+    C = np.array([[1.0, 0, 1, 0], [0, 1, 0, 1]])
+    m = MultiTrackModel.from_state_space(A, B, C, 1e5 * np.eye(2), radius=[0.3, 0.301], kappa=[1e-12, 1e-12],
+                                         patch_length=0.02)
+    for f in (lambda: unequal_roots(m, [100.0], 5), lambda: loop_problem(m, 100.0)):
+        with pytest.raises(ParameterError, match="patch_length"):
+            f()
     with pytest.raises(ParameterError, match="kmax"):
         unequal_roots(railway_wheelset(dr=1e-3), [200.0], 0)
