@@ -531,7 +531,20 @@ class _Engine:
         self.poles = model.poles()
 
     def problems(self, speed):
-        """(loop form, state-space form) at one speed; the second made on demand."""
+        """(loop form, state-space form) at one speed; the second made on demand.
+
+        Parameters
+        ----------
+        speed : float
+            Forward speed [km/h].
+
+        Returns
+        -------
+        problem : DelayProblem
+            The loop form (the state-space form where K has no modal form).
+        state_space : callable
+            Returns the state-space form (made on the first call).
+        """
         ss = {}
 
         def state_space():
@@ -543,7 +556,22 @@ class _Engine:
         return (p if p is not None else state_space()), state_space
 
     def discs(self, speed, s, radius):
-        """Zeros in each disc |z - s| < radius at one speed (-1: not proven), one batch per form."""
+        """Zeros in each disc |z - s| < radius at one speed, one batch per form.
+
+        Parameters
+        ----------
+        speed : float
+            Forward speed [km/h].
+        s : np.ndarray complex
+            Disc centres [1/rad].
+        radius : np.ndarray
+            Disc radii [1/rad].
+
+        Returns
+        -------
+        np.ndarray int
+            The engine's proven count per disc (-1: not proven).
+        """
         from .delay import Evaluator, count_discs, evaluate
         out = np.full(s.size, -1)
         if s.size == 0:
@@ -569,6 +597,13 @@ class _Engine:
 
     def strips(self, speed, lo, hi):
         """Rectangles of the strips at one speed and the engine's proven counts (-1: not proven).
+
+        Parameters
+        ----------
+        speed : float
+            Forward speed [km/h].
+        lo, hi : np.ndarray
+            Im range of each strip [1/rad].
 
         Returns
         -------
