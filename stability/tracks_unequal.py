@@ -65,8 +65,10 @@ EDGE_XTOL = 1e-7        # km/h: bisection tolerance of the band edges
 LOOP_DPS = 40           # digits of the loop form's coefficients before their one rounding
 DISC_SEP = 0.4          # disc radius at most this fraction of the distance to the nearest other root
 DISC_AXIS = 0.9         # ... and this fraction of |Re s| (the disc stays clear of the axis)
+NEIGHBOURS = 8          # roots compared for the disc radii, on either side in the order of Im
 DISC_SHRINK = 0.1       # a disc that is not proven is tried once more this much smaller
 DISC_SAMPLES = 12       # first samples per disc (the engine refines where its phase test asks)
+RECT_SAMPLES = 4        # ... and per strip rectangle's edge (the engine's own minimum)
 LOOP_RELERR = 1.5e-2    # discs where the loop form's rounding bound exceeds this: the state-space form
                         # (if its own bound is below this; else the loop form, with mpmath where needed)
 SIGMA_LEFT_MAX = 0.2    # strip rectangles reach at most this far left of the axis [1/rad] ...
@@ -625,10 +627,10 @@ class _Engine:
         if idx.size:
             prob, _ = self.problems(speed)
             rects = np.stack([sL[idx], sR[idx], lo[idx], hi[idx]], axis=1)
-            c = count_rectangles(prob, rects, evaluator=Evaluator(prob))
+            c = count_rectangles(prob, rects, evaluator=Evaluator(prob),
+                                 samples=np.full(idx.size, RECT_SAMPLES))
             count[idx] = np.where(c.ok, c.count, -1)
         return np.where(sL < 0, sL, np.nan), sR, count
-
 
     def _right_edges(self, Om, sL, lo, hi):
         """sigma_R of each strip: right of every zero of det(I - M E) (NaN where none is found)."""
@@ -680,11 +682,19 @@ def no_roots_right_of(model, sysm: TrackSystem, Om: float, sL: ArrayLike, x: flo
 
 
 def _disc_radii(s, conv, origin=False):
-    """Disc radii per root: DISC_SEP of the distance to the nearest other root, DISC_AXIS of |Re s|."""
+    """Disc radii per root: DISC_SEP of the distance to the nearest other root, DISC_AXIS of |Re s|.
+
+    The roots lie next to their chain zeros, sorted by Im: the nearest others are among the
+    NEIGHBOURS on either side in that order (a nearer one missed makes the disc hold two
+    zeros, which the count then refuses: never a false certificate).
+    """
     z = np.where(conv, s, np.nan)
-    dd = np.abs(z[:, :, None] - z[:, None, :])
-    dd[:, np.arange(z.shape[1]), np.arange(z.shape[1])] = np.inf
-    sep = np.nanmin(np.where(np.isnan(dd), np.inf, dd), axis=2)
+    sep = np.full(s.shape, np.inf)
+    for off in range(1, min(s.shape[1], NEIGHBOURS + 1)):
+        dd = np.abs(z[:, off:] - z[:, :-off])
+        dd = np.where(np.isnan(dd), np.inf, dd)
+        sep[:, off:] = np.minimum(sep[:, off:], dd)
+        sep[:, :-off] = np.minimum(sep[:, :-off], dd)
     if origin:                          # the patch factors' zeros at s = 0
         sep = np.minimum(sep, np.abs(s))
     return np.minimum.reduce([DISC_SEP * sep, DISC_AXIS * np.abs(s.real), np.full(s.shape, DISC_MAX)])
@@ -696,13 +706,14 @@ def unequal_roots(model, speed: ArrayLike, kmax: int = 15, sysm: TrackSystem | N
     Parameters
     ----------
     model : TracksModel
-        A several-track model (any radii; point contacts).
+        A several-track model (any radii; point contacts or patches).
     speed : array_like
         Speeds [km/h].
     kmax : int
         Highest spot number of track 1 (Im s < kmax + 1/2).
     sysm : TrackSystem, optional
-        The model's system.
+        The model's system with ``phi`` the patch windows phi_i*rho_i in track 1's time
+        (made here when not given).
 
     Returns
     -------
@@ -711,7 +722,7 @@ def unequal_roots(model, speed: ArrayLike, kmax: int = 15, sysm: TrackSystem | N
     Raises
     ------
     ParameterError
-        A contact patch (this path takes point contacts) or a bad kmax.
+        A bad kmax, or a contact patch on a K without partial fractions (a defective A).
     """
     _check_patches(model)
     if isinstance(kmax, bool) or int(kmax) != kmax or not 1 <= kmax <= 200:
@@ -839,7 +850,7 @@ def unequal_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 15
     Parameters
     ----------
     model : TracksModel
-        Any radii, point contacts.
+        Any radii, point contacts or patches.
     vmin, vmax, dv : float
         Speed range and grid step [km/h].
     kmax : int
