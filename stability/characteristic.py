@@ -31,7 +31,8 @@ from numpy.typing import ArrayLike
 
 from .errors import ParameterError
 from .patch import patch_angle, patch_filter
-from .polynomials import polyder, polymul, polyval
+from .polynomials import (compact_rows, pad, polyder, polymul, polyroots_rows, polyval,  # noqa: F401 (re-exported)
+                          polyval_rows, scale_to_rotation)
 
 if TYPE_CHECKING:
     from .models import QuarterCarModel, TyreModel
@@ -203,103 +204,6 @@ def wear_loop_polynomials(model, cwear: ArrayLike | None = None) -> tuple:
     tiny = np.abs(Qp[..., 0]) <= STRUCTURAL_ZERO_RTOL * np.broadcast_to(scale0, Qp.shape[:-1])
     Qp[..., 0] = np.where(tiny, 0.0, Qp[..., 0])
     return Dp, Qp, C
-
-
-def pad(c: np.ndarray, n: int) -> np.ndarray:
-    """Ascending coefficients padded with zeros to length n along the last axis.
-
-    Parameters
-    ----------
-    c : np.ndarray
-        Ascending coefficients along the last axis, length <= n.
-    n : int
-        Target length.
-
-    Returns
-    -------
-    np.ndarray
-        ``c`` followed by zeros, length n along the last axis.
-    """
-    out = np.zeros(c.shape[:-1] + (n,))
-    out[..., :c.shape[-1]] = c
-    return out
-
-
-def compact_rows(keep: np.ndarray, *arrays: np.ndarray, fills, min_width: int = 0) -> tuple:
-    """Per row, move the kept entries to the front (in order) and cut to the widest row.
-
-    Parameters
-    ----------
-    keep : np.ndarray of bool, shape (n, m)
-        Which entries of each row to keep.
-    *arrays : np.ndarray, shape (n, m)
-        Arrays compacted alike (e.g. roots and their residuals).
-    fills : sequence
-        One fill value per array for the slots of rows shorter than the widest.
-    min_width : int, optional
-        Keep at least this many columns.
-
-    Returns
-    -------
-    tuple of np.ndarray
-        One array per input, shape (n, width), width = max(min_width, most kept in a row).
-    """
-    width = max(min_width, int(keep.sum(axis=1).max(initial=0)))
-    order = np.argsort(~keep, axis=1, kind="stable")[:, :width]
-    kept = np.take_along_axis(keep, order, axis=1)
-    return tuple(np.where(kept, np.take_along_axis(a, order, axis=1), f) for a, f in zip(arrays, fills))
-
-
-def polyroots_rows(c: np.ndarray) -> np.ndarray:
-    """Roots of each row polynomial, from the eigenvalues of its companion matrix.
-
-    Parameters
-    ----------
-    c : np.ndarray, shape (n, deg + 1)
-        Ascending coefficients, one polynomial per row; the leading one must be nonzero.
-
-    Returns
-    -------
-    np.ndarray, complex, shape (n, deg)
-        The roots of each row (units of the polynomial's variable).
-    """
-    lead = c[:, -1:]
-    deg = c.shape[-1] - 1
-    if deg == 0:                           # a constant: no roots (a vehicle whose K is a constant)
-        return np.zeros((c.shape[0], 0), dtype=complex)
-    comp = np.zeros((c.shape[0], deg, deg))
-    comp[:, 0, :] = -(c[:, :-1] / lead)[:, ::-1]
-    comp[:, np.arange(1, deg), np.arange(deg - 1)] = 1.0
-    return np.linalg.eigvals(comp)
-
-
-def scale_to_rotation(c: np.ndarray, Omega: ArrayLike) -> np.ndarray:
-    """Coefficients in normalised s from physical ones: c_i * Omega**i (eqs. 3.23-3.27).
-
-    Parameters
-    ----------
-    c : np.ndarray
-        Ascending coefficients in lambda [rad/s] along the last axis.
-    Omega : array_like
-        Rotation speed [rad/s]; broadcasts against ``c.shape[:-1]``.
-
-    Returns
-    -------
-    np.ndarray
-        Ascending coefficients in s [1/rad] (lambda = Omega*s).
-    """
-    Omega = np.asarray(Omega, dtype=float)[..., None]
-    return c * Omega ** np.arange(c.shape[-1])
-
-
-def _horner_rows(c, S):
-    """Evaluate row polynomials c (n, deg+1) on S (n, m), in place."""
-    out = np.empty_like(S)
-    out[...] = c[:, None, -1]
-    for i in range(c.shape[-1] - 2, -1, -1):
-        out *= S
-        out += c[:, None, i]
-    return out
 
 
 # ----------------------------------------------------------------- batches
@@ -646,8 +550,8 @@ class DelaySystem:
         np.ndarray, complex, shape (len(rows), m)
             g(S) [-].
         """
-        D = _horner_rows(self.D[rows], S)
-        q = _horner_rows(self.Q[rows], S)
+        D = polyval_rows(self.D[rows], S)
+        q = polyval_rows(self.Q[rows], S)
         with np.errstate(divide="ignore", invalid="ignore"):    # on a pole: the count says so
             q /= D
         if self.has_patch:
