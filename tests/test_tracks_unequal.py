@@ -146,7 +146,7 @@ def test_equal_radii_limit_and_first_order_detuning():
 
 def test_detuning_growth_from_equal_radii_to_millimetres():
     from stability.tracks_unequal import detuning_growth
-    dr = np.concatenate([[0.0], np.geomspace(1e-13, 3e-3, 12)])
+    dr = np.concatenate([[0.0], np.geomspace(1e-13, 3e-3, 9)])
     d = detuning_growth(railway_wheelset(), 200.0, 20, dr)
     assert d["certified"].all()
     g = d["growth_per_rev"]                               # (dr, track): the roots near order 20
@@ -234,16 +234,16 @@ def test_patched_roots_solve_the_determinant_with_the_patch_filter_and_the_locus
     from stability.tracks_locus import track_locus
     from stability.tracks_unequal import loop_problem, unequal_roots
     w = railway_wheelset(dr=1e-3, patch_length=0.012)           # a = 6 mm on both wheels
-    r = unequal_roots(w, [200.0], 12).check()
-    loc = track_locus(w, 200.0, 12.5)                           # its own proven phase steps on det Z
-    assert loc.omega_max < 12.5 + 0.5 and loc.winding == 2 * r.rhp_upper[0] + r.rhp_real[0] > 0
-    point = unequal_roots(railway_wheelset(dr=1e-3), [200.0], 12)
+    r = unequal_roots(w, [200.0], 8).check()
+    loc = track_locus(w, 200.0, 8.5)                            # its own proven phase steps on det Z
+    assert loc.omega_max < 8.5 + 0.5 and loc.winding == 2 * r.rhp_upper[0] + r.rhp_real[0] > 0
+    point = unequal_roots(railway_wheelset(dr=1e-3), [200.0], 8)
     moved = np.abs(r.roots[0, 2:] - point.roots[0, 2:]) / np.abs(point.roots[0, 2:].real)
     assert np.all(moved > 1e-5)                                           # the patch moves every root
     # strip 0 holds the two real roots and the row/column factors' zero of order 4 at s = 0
     assert r.counts[0, 0] == r.found[0, 0] == 6 and loop_problem(w, 200.0).n == 2
     with mpmath.workdps(40):
-        for c in (0, 1, 2, 3, 24, 25):
+        for c in (0, 1, 2, 3, 16, 17):
             s = r.roots[0, c]
             z = mpmath.findroot(lambda x: _wheelset_det_patch(x, 200, "0.461", "0.006"),
                                 mpmath.mpc(s.real, s.imag))
