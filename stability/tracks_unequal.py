@@ -21,11 +21,13 @@ specific parts are here; every proof is the general engine's (:mod:`stability.de
   (m x m, polynomial entries of degree npoles; its determinant is d^m det(I - M E), whose
   extra zeros are K's poles p_n/Omega).  The coefficients come from K's partial fractions
   (the model's own modal form) in mpmath at :data:`LOOP_DPS` digits, rounded once to double.
+  A contact patch (window a_i = phi_i*rho_i in track 1's time) enters as row and column
+  factors P_i(s)*e^(-a_i*s) that clear its filter, with their zeros at s = 0 counted.
   Where that form's a-priori rounding bound is too coarse for a small disc (the monomial
   basis loses digits between K's poles) the disc is counted on the state-space form
   :func:`stability.tracks_roots.delay_problem` instead (size npoles + m, same zeros).
-* **Certificates.**  Each root's disc (radius below half its distance to the axis and
-  :data:`DISC_SEP` of its distance to the others) is counted by the argument principle
+* **Certificates.**  Each root's disc (radius below :data:`DISC_AXIS` of its distance to the
+  axis and :data:`DISC_SEP` of its distance to the others) is counted by the argument principle
   (:func:`stability.delay.count_discs`, all discs of a speed in one batch): one zero inside
   proves the root and the sign of Re s.
 * **Counts.**  Per strip between cut lines y_n near n + 1/2 where every track's phase is far
@@ -33,8 +35,8 @@ specific parts are here; every proof is the general engine's (:mod:`stability.de
   :func:`stability.delay.count_rectangles` (all strips of a speed in one batch) and must hold
   exactly the roots found.  sigma_R lies right of every zero (a zero has
   ||M E|| >= 1, so Re s <= log1p(B)/(2*pi*rho_min), B bounding ||N|| by K's partial
-  fractions); sigma_L keeps K's poles in the strip outside (roots near a pole of K left of
-  sigma_L are stable; a pole on the axis fails the strip).
+  fractions, :func:`no_roots_right_of`); sigma_L keeps K's poles in the strip outside (roots
+  near a pole of K left of sigma_L are stable; a pole on the axis fails the strip).
 
 Each root is labelled by track 1's spot number round(Im s) and by each track's own
 Im(s)*rho_i (and its rounding); band edges come from bisection of the roots in speed between
@@ -57,7 +59,7 @@ from .tracks_bands import TrackBand, TrackMap
 from .tracks_roots import DISC_MAX, TWO_PI, TrackSystem, _eig, delay_problem, mode_of
 
 __all__ = ["UnequalRoots", "unequal_roots", "unequal_map", "detuning_growth", "chain_starts",
-           "loop_problem"]
+           "loop_problem", "no_roots_right_of"]
 
 NEWTON_STEPS = 40
 GROUP = 0.05            # zeros of g0 closer than this [1/rad] start as one group (coupled tracks)
