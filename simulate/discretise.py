@@ -1,8 +1,9 @@
 """Exact sampled-data form of the linear mechanical block (first-order hold, modal form).
 
-The mechanics from the contact height w(t) to the displacements is linear and
-time invariant (eq. 3.14 tyre, eqs. 3.47-3.49 quarter car).  In state space
-x' = A x + B w, diagonalised A = V diag(lambda) V^-1, each mode obeys
+The mechanics from the contact height w(t) to the contact force dFn (and the
+displacements) is linear and time invariant (eq. 3.14 tyre, eqs. 3.47-3.49 quarter
+car), each model's own state space (:mod:`stability.mechanics`).  In state space
+x' = A x + B w, y = C x + D w, diagonalised A = V diag(lambda) V^-1, each mode obeys
 xi' = lambda*xi + b*w.  With w linear between samples (first-order hold) the
 exact update over one step h is
 
@@ -18,7 +19,8 @@ per-sample Python loop.  Modes come in conjugate pairs for real inputs; only tho
 Im lambda >= 0 are run and real outputs are 2*Re (1*Re for real modes).
 
 A :class:`~stability.vehicle.VehicleModel` (:theory:`general-loop`) is given by its
-dynamic contact stiffness K(lambda) = num/den only.  Its modal form is the partial
+dynamic contact stiffness K(lambda) = num/den only.  Its modal form
+(:meth:`~stability.vehicle.VehicleModel.modes`) is the partial
 fraction expansion of K itself,
 
     K(lambda) = D + sum_i r_i/(lambda - p_i),   D = K(inf),   r_i = N(p_i)/den'(p_i)
@@ -40,94 +42,35 @@ import math
 
 import numpy as np
 
-from stability.errors import ConvergenceError
-
-#: Poles of a vehicle's K closer than this (relative to their size) are treated as
-#: repeated: the residues r_i = N(p_i)/den'(p_i) would lose all accuracy.
-POLE_SEPARATION_RTOL = 1e-6
-
+from stability.mechanics import MODES_CONDITION_MAX, modal_form  # noqa: F401 (re-exported)
+from stability.vehicle import POLE_SEPARATION_RTOL  # noqa: F401 (re-exported)
 
 def state_space(model):
-    """Continuous state space of the mechanics; input the contact height w [m].
+    """Continuous state space of a one-track model's mechanics; input the contact height w [m].
 
-    Tyre (eq. 3.14): x = [zb, zb'], mb*zb'' + kb*zb' + (cb + cr)*zb = cr*w.
-    Quarter car (eqs. 3.47-3.49): x = [zb, za, zs, zb', za', zs'].
+    The model's own :meth:`~stability.models.ModelBase.state_space` (one definition per
+    model, :mod:`stability.mechanics`): tyre x = [zb, zb'] (eq. 3.14), quarter car
+    x = [zb, za, zs, zb', za', zs'] (eqs. 3.47-3.49), a vehicle a realisation of its K.
 
     Parameters
     ----------
-    model : TyreModel or QuarterCarModel
-        Scalar parameters (mb, ma, ms [kg]; cb, cr, cs [N/m]; kb, ks [Ns/m]).
+    model : TyreModel, QuarterCarModel or VehicleModel
+        Scalar parameters.
 
     Returns
     -------
     A : ndarray (n, n)
         State matrix [1/s and 1/s^2 entries].
-    B : ndarray (n,)
-        Input vector [1/s^2] (cr/mb in the belt's acceleration row).
-    Cout : ndarray (n_outputs, n)
-        Output matrix [-]: displacements from the state.
+    B : ndarray (n, 1)
+        Input matrix [1/s^2 per m] (cr/mb in the belt's acceleration row).
+    C : ndarray (n_outputs, n)
+        Output matrix: the contact force dFn [N/m] first, then the displacements [-].
+    D : ndarray (n_outputs, 1)
+        Feedthrough: K(inf) [N/m] for the force, 0 for the displacements.
     names : tuple of str
-        Output names: ``("zb",)`` or ``("zb", "za", "zs")`` [m].
+        Output names: ``("dFn", "zb")``, ``("dFn", "zb", "za", "zs")`` or ``("dFn",)``.
     """
-    if model.kind == "vehicle":
-        raise TypeError("a vehicle is given by K only: use vehicle_modes(model)")
-    if model.kind == "tyre":
-        mb, kb, cb, cr = (float(getattr(model, k)) for k in ("mb", "kb", "cb", "cr"))
-        A = np.array([[0.0, 1.0], [-(cb + cr) / mb, -kb / mb]])
-        B = np.array([0.0, cr / mb])
-        C = np.array([[1.0, 0.0]])
-        return A, B, C, ("zb",)
-    M, K = model.mass_stiffness()
-    kb, ks = float(model.kb), float(model.ks)
-    Kd = np.array([[kb, -kb, 0.0], [-kb, kb + ks, -ks], [0.0, -ks, ks]])
-    Minv = np.linalg.inv(M)
-    A = np.block([[np.zeros((3, 3)), np.eye(3)], [-Minv @ K, -Minv @ Kd]])
-    B = np.concatenate([np.zeros(3), Minv @ np.array([float(model.cr), 0.0, 0.0])])
-    C = np.hstack([np.eye(3), np.zeros((3, 3))])
-    return A, B, C, ("zb", "za", "zs")
-
-
-def vehicle_modes(model):
-    """Poles p_i [rad/s], input weights (1), residues r_i [N/(m s)] and D = K(inf) [N/m].
-
-    The partial fraction expansion K(lambda) = D + sum_i r_i/(lambda - p_i) of the
-    vehicle's contact stiffness (:theory:`general-loop`), from ``model.polynomials()``
-    (ascending, with the structural zero K(0) = 0 applied as the root engine does).
-
-    Parameters
-    ----------
-    model : VehicleModel
-        The vehicle (K = num/den, :theory:`general-loop`).
-
-    Raises
-    ------
-    ConvergenceError
-        If two poles coincide to ``POLE_SEPARATION_RTOL`` (no diagonal realisation).
-    """
-    num, den = model.polynomials()                     # ascending, num padded to den's length
-    D = num[-1] / den[-1]
-    strict = num - D * den                             # N(lambda) = num - D*den, degree < deg den
-    strict[-1] = 0.0
-    p = np.roots(den[::-1])
-    if p.size > 1:
-        gap = np.abs(p[:, None] - p[None, :]) + np.diag(np.full(p.size, np.inf))
-        scale = np.maximum(np.abs(p)[:, None], np.abs(p)[None, :])
-        close = gap <= POLE_SEPARATION_RTOL * np.maximum(scale, 1e-300)
-        if np.any(close):
-            i, j = np.argwhere(close)[0]
-            raise ConvergenceError(
-                f"the vehicle's K has a repeated pole ({p[i]:.6g} and {p[j]:.6g} rad/s): the "
-                "modal simulator needs distinct poles; separate the modes slightly")
-    if p.size == 0:                                    # a constant K: no modes, only D
-        return p.astype(complex), np.ones(0, dtype=complex), np.zeros(0, dtype=complex), float(D)
-    dden = np.arange(1, den.size) * den[1:]            # den' ascending
-    r = np.polynomial.polynomial.polyval(p, strict) / np.polynomial.polynomial.polyval(p, dden)
-    return p, np.ones(p.size, dtype=complex), r.astype(complex), float(D)
-
-
-#: A several-track model's state matrix whose eigenvector matrix is worse conditioned
-#: than this is treated as defective (no diagonal, modal form).
-MODES_CONDITION_MAX = 1e8
+    return (*model.state_space(), model.output_names)
 
 
 def is_multitrack(model) -> bool:
@@ -174,15 +117,7 @@ def track_modes(model):
         If A is defective (its eigenvector matrix has condition above
         ``MODES_CONDITION_MAX``: repeated modes without a diagonal form).
     """
-    A, B, C, D = (np.atleast_2d(np.asarray(a, dtype=float)) for a in model.state_space())
-    lam, V = np.linalg.eig(A)
-    cond = np.linalg.cond(V)
-    if not np.isfinite(cond) or cond > MODES_CONDITION_MAX:
-        raise ConvergenceError(
-            f"the several-track model's state matrix is defective (eigenvector condition "
-            f"{cond:.3g}): the modal simulator needs distinct modes; separate them slightly")
-    b = np.linalg.solve(V, B.astype(complex))
-    return lam, b, C @ V, D
+    return modal_form(*model.state_space())
 
 
 def _phi(x):
@@ -229,9 +164,9 @@ class ModalFilter:
     def from_model(cls, model, h: float) -> "ModalFilter":
         """Discretise the model's mechanics for step ``h``.
 
-        One-track models: the shipped tyre and quarter car by :func:`state_space`
-        (outputs the displacements), a vehicle by the partial fractions of its K
-        (:func:`vehicle_modes`, output dFn).  A several-track model (:theory:`tracks`)
+        One-track models by their own modal form (``model.modes()``): the shipped tyre
+        and quarter car from their state space (outputs dFn, then the displacements), a
+        vehicle by the partial fractions of its K (output dFn).  A several-track model (:theory:`tracks`)
         by its MIMO state space ``model.state_space()`` (inputs the m contact heights,
         outputs the m contact forces, feedthrough D), diagonalised (:func:`track_modes`).
 
@@ -250,14 +185,8 @@ class ModalFilter:
             lam, b, c, D = track_modes(model)
             m = D.shape[0]
             return cls._build(lam, b, c, tuple(f"f{i + 1}" for i in range(m)), h, D=D)
-        if model.kind == "vehicle":
-            lam, b, c, D = vehicle_modes(model)
-            return cls._build(lam, b[:, None], c[None, :], ("dFn",), h, D=np.array([[D]]))
-        A, B, C, names = state_space(model)
-        lam, V = np.linalg.eig(A)
-        b = np.linalg.solve(V, B.astype(complex))
-        c = C @ V
-        return cls._build(lam, b[:, None], c, names, h)
+        lam, b, c, D = model.modes()
+        return cls._build(lam, b, c, model.output_names, h, D=D)
 
     @classmethod
     def _build(cls, lam, b, c, names, h, D=None) -> "ModalFilter":

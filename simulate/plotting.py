@@ -51,7 +51,7 @@ def plot_simulation(result, fig=None):
     ax3 = fig.add_subplot(2, 2, 3)
     plot_history(result, ax3)
     ax4 = fig.add_subplot(2, 2, 4)
-    if result.displacements_m and result.model.kind == "quarter-car":
+    if len(result.displacements_m) > 1:           # several masses (quarter car): their motion
         plot_displacements(result, ax4)
     else:
         plot_force(result, ax4)

@@ -1188,8 +1188,6 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
     revs = max(1, int(math.floor(duration / T + 1e-9)))
     h = T / N
     filt = ModalFilter.from_model(model, h)
-    forces_out = multi or model.kind == "vehicle"       # the filter's outputs are the forces
-    cr = None if forces_out else float(model.cr)
     on = np.ones((m, 1)) if init.track is None else (np.arange(m) == init.track - 1)[:, None] * 1.0
     i_cells = on * init.cell_averages(N, r)[None, :]
     zeros = np.zeros((m, N))
@@ -1212,9 +1210,9 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
         w : np.ndarray (m, N)
             Contact heights seen over the revolution [m].
         y : np.ndarray
-            Outputs of the mechanics (zb [m] first, or the forces [N]).
+            Outputs of the mechanics: the m contact forces [N] first (then displacements).
         """
-        return y if forces_out else cr * (w - y[:1])
+        return y[:m]
 
     def veen_increment(f):
         """Veen's wear per revolution at each position (eq. 3.7 or its linearisation 3.21).
@@ -1337,7 +1335,7 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
             break
     w, y, Fn = last
     q = stored()
-    disp = {} if forces_out else {name: y[j] for j, name in enumerate(filt.names)}
+    disp = {name: y[j] for j, name in enumerate(filt.names) if j >= m}    # beyond the forces
     parts = {}
     if "combined" in tracks.laws:
         parts = {"veen_wear_m": hv if m > 1 else hv[0], "sueoka_wear_m": hs if m > 1 else hs[0]}

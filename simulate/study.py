@@ -169,11 +169,10 @@ def _unit(name):
 
 
 def _periods(model, speed):
-    if model.kind != "quarter-car":
-        return {"mb": float(model.spots_eq28(speed))}
     p = model.periods_per_revolution(speed)
     out = {k: float(v) for k, v in p.items() if k != "modal"}
-    out["modal"] = [float(x) for x in np.ravel(p["modal"])]
+    if "modal" in p:                      # the quarter car: the true modes too
+        out["modal"] = [float(x) for x in np.ravel(p["modal"])]
     return out
 
 

@@ -31,6 +31,7 @@ from numpy.typing import ArrayLike
 
 from .errors import ParameterError
 from .patch import patch_angle, patch_filter
+from .mechanics import STRUCTURAL_ZERO_RTOL  # noqa: F401 (re-exported)
 from .polynomials import (compact_rows, pad, polyder, polymul, polyroots_rows, polyval,  # noqa: F401 (re-exported)
                           polyval_rows, scale_to_rotation)
 
@@ -119,16 +120,12 @@ def expm1_complex(z: ArrayLike) -> np.ndarray:
 
 
 # ----------------------------------------------------------------- polynomials
-def _stack(*cs):
-    sh = np.broadcast_shapes(*(np.shape(c) for c in cs))
-    return np.stack([np.broadcast_to(np.asarray(c, dtype=float), sh) for c in cs], axis=-1)
-
-
 def mechanical_polynomials(model: TyreModel | QuarterCarModel) -> tuple[np.ndarray, np.ndarray]:
     """Physical-frequency polynomials of the mechanical block (:theory:`wear-loop`).
 
     Tyre: D = P = mb*l^2 + kb*l + cb + cr (eq. 3.29), adj11 = 1.
-    Quarter car: the 3x3 block a11..a33 of eq. 3.58.
+    Quarter car: the 3x3 block a11..a33 of eq. 3.58.  Both from the model's
+    :meth:`~stability.models.PointContactModel.mechanics` (:mod:`stability.mechanics`).
 
     Parameters
     ----------
@@ -146,40 +143,37 @@ def mechanical_polynomials(model: TyreModel | QuarterCarModel) -> tuple[np.ndarr
         Ascending coefficients in lambda of the cofactor [adj M]_11 (1 for the tyre;
         [(N/m)^2 * (s/rad)^i] for the quarter car).
     """
-    if model.kind == "tyre":
-        D = _stack(model.cb + model.cr, model.kb, model.mb)
-        adj = np.ones(D.shape[:-1] + (1,))
-        return D, adj
-    a11 = _stack(model.cb + model.cr, model.kb, model.mb)
-    a12 = _stack(-model.cb, -model.kb)                       # = a21
-    a22 = _stack(model.cs + model.cb, model.ks + model.kb, model.ma)
-    a23 = _stack(-model.cs, -model.ks)                       # = a32
-    a33 = _stack(model.cs, model.ks, model.ms)
-    adj = polymul(a22, a33) - pad(polymul(a23, a23), 5)
-    D = polymul(a11, adj) - pad(polymul(polymul(a12, a12), a33), 7)
-    return D, adj
+    return _mechanics(model).polynomials()
 
 
-STRUCTURAL_ZERO_RTOL = 64 * np.finfo(float).eps   # |K(0)| below rounding of K's scale is K(0) = 0
+def _mechanics(model):
+    """The model's point-contact mechanics, or a ParameterError for a model given by K only."""
+    mech = getattr(model, "mechanics", None)
+    if mech is None:
+        raise ParameterError(f"the {model.kind} model '{model.name}' is given by its contact "
+                             "stiffness K only: it has no masses, so no matrix A(s) or belt "
+                             "response; use det_A, wear_multiplier or model.K")
+    return mech()
 
 
 def wear_loop_polynomials(model, cwear: ArrayLike | None = None) -> tuple:
     """The wear loop mu(lambda) = 1 + Q(lambda)/D(lambda) in physical frequency
     (:theory:`wear-loop, general-loop`).
 
-    mu = 1 - kappa*K(lambda) with the vehicle's dynamic contact stiffness
-    K = n/d [N/m] and the wear law's kappa [m/N]: D = d (the mechanical poles) and
-    Q = -kappa*n.  The shipped models: D = det M and Q = Cwear*(cr*adj11 - det M)
-    (K = cr*(1 - cr*adj11/det M), kappa = Cwear/cr), so that
-    mu = 1 - Cwear + Cwear*cr*adj11/det M exactly as in section 7.  A Q(0) below
-    the rounding of its terms is set to 0: the structural root s = 0 (K(0) = 0).
+    mu = 1 - kappa*K(lambda) with the model's dynamic contact stiffness
+    K = num/den [N/m] (:meth:`~stability.models.ModelBase.contact_stiffness`) and the
+    wear law's kappa [m/N]: D = den (the mechanical poles) and Q = -kappa*num.  For the
+    shipped models den = det M and num = cr*(det M - cr*adj11), kappa = Cwear/cr, so
+    Q = Cwear*(cr*adj11 - det M) and mu = 1 - Cwear + Cwear*cr*adj11/det M exactly as
+    in section 7.  K(0) below the rounding of its terms is 0 already in num: the
+    structural root s = 0.
 
     Parameters
     ----------
-    model : TyreModel or QuarterCarModel
+    model : TyreModel, QuarterCarModel or VehicleModel
         The model; array-valued parameters give arrays of polynomials.
     cwear : array_like, optional
-        Pin the wear coefficient [-] instead of the model's.
+        Pin the wear coefficient [-] instead of the model's (kappa = Cwear/K(inf)).
 
     Returns
     -------
@@ -190,20 +184,9 @@ def wear_loop_polynomials(model, cwear: ArrayLike | None = None) -> tuple:
         The wear coefficient Cwear = kappa*K(inf) [-] (reported; eq. 3.22).
     """
     C = model.cwear if cwear is None else np.asarray(cwear, dtype=float)
-    if model.kind == "vehicle":                     # any K = num/den: D = den, Q = -kappa*num
-        num, den = model.polynomials()
-        kappa = model.kappa if cwear is None else C / model.K_inf
-        return den, -np.asarray(kappa, dtype=float)[..., None] * num, C
-    Dp, Ap = mechanical_polynomials(model)
-    cr = np.asarray(model.cr, dtype=float)[..., None]
-    Cc = np.asarray(C, dtype=float)[..., None]
-    Ap = pad(Ap, Dp.shape[-1])
-    Qp = Cc * (cr * Ap - Dp)
-    scale0 = np.abs(Cc[..., 0]) * (np.abs(cr[..., 0] * Ap[..., 0]) + np.abs(Dp[..., 0]))
-    Qp = np.array(np.broadcast_to(Qp, np.broadcast_shapes(Qp.shape, Dp.shape)))
-    tiny = np.abs(Qp[..., 0]) <= STRUCTURAL_ZERO_RTOL * np.broadcast_to(scale0, Qp.shape[:-1])
-    Qp[..., 0] = np.where(tiny, 0.0, Qp[..., 0])
-    return Dp, Qp, C
+    num, den = model.contact_stiffness()
+    kappa = model.kappa if cwear is None else C / model.K_inf
+    return den, -np.asarray(kappa, dtype=float)[..., None] * num, C
 
 
 # ----------------------------------------------------------------- batches
@@ -253,29 +236,36 @@ class DelaySystem:
     def __init__(self, model: TyreModel | QuarterCarModel, speed: ArrayLike,
                  cwear: ArrayLike | None = None):
         Dp, Qp, C = wear_loop_polynomials(model, cwear)
+        phi = patch_angle(getattr(model, "patch_length", 0.0), model.r)
+        # a parameter mu does not depend on keeps its axis (model.shape)
         pshape = np.broadcast_shapes(Dp.shape[:-1], Qp.shape[:-1], np.shape(C), np.shape(model.r),
-                                     model.shape)   # a parameter mu does not depend on keeps its axis
+                                     model.shape, np.shape(phi))
+        self._setup(model, pshape, Dp, Qp, C, model.r, phi, None)
+        self._set_speed(speed)
+
+    def _setup(self, model, pshape, Dp, Qp, C, r, phi, phys_poles):
+        """The speed-independent part: the model's wear-loop polynomials on ``pshape``."""
         self.model = model
         self.kind = model.kind
         self._pshape = pshape
         self._Dp = np.broadcast_to(Dp, pshape + Dp.shape[-1:])
         self._Qp = np.broadcast_to(Qp, pshape + Qp.shape[-1:])
         self._C = np.broadcast_to(np.asarray(C, dtype=float), pshape)
-        self._r = np.broadcast_to(np.asarray(model.r, dtype=float), pshape)
-        phi = patch_angle(getattr(model, "patch_length", 0.0), model.r)
-        pshape = np.broadcast_shapes(pshape, np.shape(phi))
-        self._pshape = pshape
-        self._Dp = np.broadcast_to(Dp, pshape + Dp.shape[-1:])
-        self._Qp = np.broadcast_to(Qp, pshape + Qp.shape[-1:])
-        self._C = np.broadcast_to(self._C, pshape)
-        self._r = np.broadcast_to(self._r, pshape)
+        self._r = np.broadcast_to(np.asarray(r, dtype=float), pshape)
         self._phi = np.broadcast_to(phi, pshape)
         self.pressure = getattr(model, "patch_pressure", "uniform")
         self.has_patch = bool(np.any(self._phi > 0))
         # s = 0 is an exact root where the wear term vanishes at zero frequency (K(0) = 0)
         self.structural_zero = bool(np.all(self._Qp[..., 0] == 0)) and bool(np.any(self._Qp != 0))
-        self._phys_poles = None
-        self._set_speed(speed)
+        self._phys_poles = phys_poles
+        self._subset = False
+
+    def _same_model(self) -> DelaySystem:
+        """A new, speed-less system sharing this one's speed-independent part."""
+        new = DelaySystem.__new__(DelaySystem)
+        new._setup(self.model, self._pshape, self._Dp, self._Qp, self._C, self._r, self._phi,
+                   self._phys_poles)
+        return new
 
     def at_speeds(self, speed: ArrayLike) -> DelaySystem:
         """The same system at other speeds, from the cached physical coefficients.
@@ -295,13 +285,9 @@ class DelaySystem:
         ValueError
             If this system is a :meth:`subset` (its rows no longer match the model).
         """
-        if getattr(self, "_subset", False):
+        if self._subset:
             raise ValueError("at_speeds needs the whole system, not a subset of its rows")
-        new = object.__new__(DelaySystem)
-        new.__dict__.update({k: v for k, v in self.__dict__.items()
-                             if k in ("model", "kind", "structural_zero", "_pshape", "_Dp", "_Qp",
-                                      "_C", "_r", "_phi", "pressure", "has_patch")})
-        new._phys_poles = self._phys_poles
+        new = self._same_model()
         new._set_speed(speed)
         return new
 
@@ -362,8 +348,7 @@ class DelaySystem:
         """
         rows = np.asarray(rows, dtype=int)
         poles = self.mechanical_poles()[rows]
-        new = object.__new__(DelaySystem)
-        new.__dict__.update(self.__dict__)
+        new = self._same_model()
         for name in self._FLAT:
             setattr(new, name, getattr(self, name)[rows])
         new.shape = (rows.size,)
@@ -681,7 +666,8 @@ def det_A_and_derivative(model: TyreModel | QuarterCarModel, s: ArrayLike, speed
     if sign == "model":
         f, df = sysm.det_A(sf, rows)
     elif sign == "printed":
-        if model.kind != "tyre":
+        mech = getattr(model, "mechanics", None)
+        if mech is None or mech().n != 1:          # one mass on the contact: the thesis' tyre
             raise ParameterError("sign='printed' exists for the tyre model only (eq. 3.35)")
         P = polyval(sysm.D[rows], sf)
         dP = polyval(sysm.dD[rows], sf)
@@ -774,30 +760,17 @@ def characteristic_matrix(model: TyreModel | QuarterCarModel, s: ArrayLike, spee
     np.ndarray, complex, shape ``broadcast + (n, n)``
         A(s); mechanical rows in [N/m], the wear row [-].
     """
+    mech = _mechanics(model)
     s = np.asarray(s, dtype=complex)
     Om = model.Omega(speed)
     C = model.cwear if cwear is None else cwear
     shape = np.broadcast_shapes(s.shape, np.shape(Om), np.shape(C), model.shape)
     s = np.broadcast_to(s, shape)
     E = np.exp(-TWO_PI * s)
-    x = s * Om
-    b = lambda v: np.broadcast_to(np.asarray(v, dtype=complex), shape)
-    C = b(C)
-    a44 = -1.0 + E * (1.0 - C)
-    m = model
-    if m.kind == "tyre":
-        P = m.mb * x ** 2 + m.kb * x + m.cb + m.cr
-        return np.stack([np.stack([b(P), -m.cr * E], -1), np.stack([C, a44], -1)], -2)
-    z = np.zeros(shape, dtype=complex)
-    a11 = m.mb * x ** 2 + m.kb * x + m.cb + m.cr
-    a12 = -(m.kb * x + m.cb)
-    a22 = m.ma * x ** 2 + (m.ks + m.kb) * x + m.cs + m.cb
-    a23 = -(m.ks * x + m.cs)
-    a33 = m.ms * x ** 2 + m.ks * x + m.cs
-    rows = [
-        [b(a11), b(a12), z, -m.cr * E],
-        [b(a12), b(a22), b(a23), z],
-        [z, b(a23), b(a33), z],
-        [C, z, z, a44],
-    ]
-    return np.stack([np.stack(r, -1) for r in rows], -2)
+    n = mech.n
+    out = np.zeros(shape + (n + 1, n + 1), dtype=complex)
+    out[..., :n, :n] = mech.matrix(s * Om)          # the mechanical block M(Omega*s)
+    out[..., 0, n] = -mech.kc * E                   # the stored wear pushes the contact
+    out[..., n, 0] = C
+    out[..., n, n] = -1.0 + E * (1.0 - np.asarray(C))
+    return out

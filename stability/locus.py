@@ -51,8 +51,6 @@ if TYPE_CHECKING:
 
     from .models import QuarterCarModel, TyreModel
 
-DEFAULT_OMEGA_MAX = {"tyre": 10.5, "quarter-car": 15.5,   # just above the thesis' plot ranges 10, 15
-                     "vehicle": 15.5}
 THESIS_VIEW_POINTS = 8001    # uniform samples of the thesis view (about 400 per unit of omega)
 AXIS_TOL = 1e-300            # a contour point is on the left edge when its Re s equals sigma_left
 HALF_INTEGER_TOL = 1e-12     # omega_max must be a half-integer to this tolerance
@@ -258,6 +256,22 @@ class Locus:
         return plot_locus_phase(self, ax=ax)
 
 
+def default_omega_max(model) -> float:
+    """The default contour half-height: just above the thesis' plot range of the model.
+
+    Parameters
+    ----------
+    model : TyreModel, QuarterCarModel or VehicleModel
+        The model (its ``thesis_range``: 10 tyre, 15 quarter car and vehicle).
+
+    Returns
+    -------
+    float
+        thesis_range + 0.5 [1/rad] (10.5 tyre, 15.5 quarter car), a half-integer.
+    """
+    return float(model.thesis_range) + 0.5
+
+
 def encirclement_locus(model: TyreModel | QuarterCarModel, speed: float,
                        omega_max: float | None = None, cwear: float | None = None) -> Locus:
     """Winding count of det A on the closed right-half contour at one speed [km/h].
@@ -289,7 +303,7 @@ def encirclement_locus(model: TyreModel | QuarterCarModel, speed: float,
         model has array-valued parameters.
     """
     if omega_max is None:
-        omega_max = DEFAULT_OMEGA_MAX[model.kind]
+        omega_max = default_omega_max(model)
     if not (math.isfinite(omega_max) and omega_max >= 1.5 and
             abs(2 * omega_max - round(2 * omega_max)) < HALF_INTEGER_TOL and round(2 * omega_max) % 2 == 1):
         raise ParameterError(f"omega_max = {omega_max} must be a half-integer >= 1.5 (e.g. 10.5)")

@@ -13,17 +13,19 @@ which is why the thesis finds both laws give the same relative trends (App. C).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace as _dc_replace
+from dataclasses import dataclass, field, fields, replace as _dc_replace
 from functools import cached_property
 import math
 
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .mechanics import Mechanics, modal_form
 from .magic_formula import MF_CLASSES, MF_KEYS, TIR_KEYS, MagicFormula
 from .parameters import (MODEL_KEYS, OPTIONAL_FIELDS, ParameterError, check_key, validate_cwear,
                          validate_value)
 from .patch import PATCH_PRESSURES, patch_angle
+from .polynomials import polyval
 from .wear import (check_cwear, check_wear_law, combined_kappa, sueoka_kappa, warn_cwear,
                    wear_coefficient)
 
@@ -211,17 +213,25 @@ class ModelBase:
         **changes : float or ndarray
             New values by parameter name (thesis symbols) [each parameter's unit].
         """
-        new = object.__new__(type(self))
-        new.__dict__.update(self.__dict__)
-        new.__dict__.pop("cwear", None)           # the cached wear coefficients depend on them
-        new.__dict__.pop("kappa", None)
+        values = {f.name: getattr(self, f.name) for f in fields(self)}
         coefficients = self.mf.coefficients()
         mf_changes = {k: v for k, v in changes.items() if k in coefficients}
         for k, v in changes.items():
             if k not in mf_changes:
-                new.__dict__[OPTIONAL_FIELDS.get(k, k)] = v if np.ndim(v) else float(v)
+                values[OPTIONAL_FIELDS.get(k, k)] = v if np.ndim(v) else float(v)
         if mf_changes:
-            new.__dict__["mf"] = self.mf.replace(**mf_changes)
+            values["mf"] = self.mf.replace(**mf_changes)
+        return type(self)._unchecked(values)
+
+    @classmethod
+    def _unchecked(cls, values: dict):
+        """An instance from its field values, without ``__post_init__``'s validation.
+
+        Cached properties (the wear coefficients) start empty: they are derived anew.
+        """
+        new = object.__new__(cls)
+        for f in fields(cls):
+            object.__setattr__(new, f.name, values[f.name])
         return new
 
     def parameters(self) -> dict:
@@ -284,6 +294,103 @@ class ModelBase:
         """Belt natural frequency fn = sqrt((cb + cr)/mb)/(2*pi) [Hz] (eq. 4.4)."""
         return np.sqrt((self.cb + self.cr) / self.mb) / (2.0 * math.pi)
 
+    # ---------------------------------------------------------------- the model as its K
+    #: Half-width of the thesis' det A plots in omega = Im s [1/rad] (Figs 3.16, 3.22).
+    thesis_range = 15.0
+    #: The belt frequency fn of eq. 4.4 exists (the spot-number shortcut eq. 2.8 applies).
+    has_belt = False
+    #: The model was entered as its K (a user's vehicle): its sign and phase are checked.
+    entered_as_K = False
+    #: Parameters a set may list that the model does not use: name -> why.
+    unused_parameters = {}
+    #: Where the static normal force Fn0 comes from (for messages).
+    Fn0_origin = "a parameter"
+
+    def contact_stiffness(self) -> tuple[np.ndarray, np.ndarray]:
+        """K(lambda) = num/den [N/m]: ascending coefficients in lambda [rad/s] (:theory:`general-loop`).
+
+        The one definition the wear loop, the simulator and the locus derive from.
+
+        Returns
+        -------
+        num, den : np.ndarray
+            Ascending coefficients, shape ``shape + (n,)`` (num padded to den's length);
+            a K(0) below rounding of K's scale is exactly 0 (the structural zero).
+        """
+        raise NotImplementedError(f"{type(self).__name__} does not define its contact stiffness")
+
+    def K(self, lam: ArrayLike) -> np.ndarray:
+        """Dynamic contact stiffness K(lambda) [N/m] (:theory:`general-loop`).
+
+        Parameters
+        ----------
+        lam : array_like, complex
+            Physical Laplace variable [rad/s]; broadcasts against ``shape``.
+
+        Returns
+        -------
+        np.ndarray, complex
+            K [N/m].
+        """
+        num, den = self.contact_stiffness()
+        lam = np.asarray(lam, dtype=complex)
+        return polyval(num, lam) / polyval(den, lam)
+
+    def state_space(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """x' = A x + B w, y = C x + D w: the mechanics from the contact height w [m].
+
+        Output 0 is the contact force dFn [N] (its transfer function is K); further
+        outputs are named by :attr:`output_names`.  Scalar parameters only.
+
+        Returns
+        -------
+        A, B, C, D : np.ndarray
+            Shapes (n, n), (n, 1), (p, n), (p, 1), SI units.
+        """
+        raise NotImplementedError(f"{type(self).__name__} does not define its state space")
+
+    def modes(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Modal form of :meth:`state_space`: xi' = lam*xi + b*w, y = c xi + D w.
+
+        Returns
+        -------
+        lam : np.ndarray, complex, shape (n,)
+            Poles [rad/s].
+        b : np.ndarray, complex, shape (n, 1)
+            Input weights of the modes [per m of height].
+        c : np.ndarray, complex, shape (p, n)
+            Output weights (outputs of :attr:`output_names`).
+        D : np.ndarray, shape (p, 1)
+            Feedthrough (K(inf) [N/m] for the force).
+
+        Raises
+        ------
+        ConvergenceError
+            If the state matrix is defective (no diagonal, modal form).
+        """
+        return modal_form(*self.state_space())
+
+    @property
+    def output_names(self) -> tuple:
+        """Names of the outputs of :meth:`state_space`, ``"dFn"`` first."""
+        return ("dFn",)
+
+    def det_A_unit(self) -> tuple[float, str]:
+        """The divisor and unit label of det A = e^(-2*pi*s)*N - D for plots.
+
+        det A is in the units of K's denominator D; a model given by K alone has no
+        physical scale for it, so D is made monic: (rad/s)^n for n poles.
+
+        Returns
+        -------
+        scale : float
+            Divisor of det A (D's leading coefficient) [D's units per (rad/s)^n].
+        unit : str
+            Label of det A / scale (matplotlib mathtext).
+        """
+        den = self.contact_stiffness()[1]
+        return float(den[..., -1]), f"(rad/s)$^{den.shape[-1] - 1}$, den K monic"
+
     def Omega(self, speed: ArrayLike) -> np.ndarray:
         """Rotation speed Omega = v/r [rad/s] at a forward speed (:theory:`delay-equation`).
 
@@ -298,6 +405,21 @@ class ModelBase:
             Omega [rad/s].
         """
         return rotation_speed(speed, self.r)
+
+    def periods_per_revolution(self, speed: ArrayLike) -> dict:
+        """Natural periods of the belt per revolution (eq. 2.8; the quarter car gives all masses).
+
+        Parameters
+        ----------
+        speed : array_like
+            Forward speed [km/h].
+
+        Returns
+        -------
+        dict
+            ``mb`` -> 7.2*pi*r*fn/V [-], belt periods per revolution.
+        """
+        return {"mb": self.spots_eq28(speed)}
 
     def spots_eq28(self, speed: ArrayLike) -> np.ndarray:
         """Expected spot number at a forward speed, eq. 2.8 / 5.1.
@@ -323,8 +445,68 @@ def _plain(v):
     return float(v) if np.ndim(v) == 0 else np.asarray(v).tolist()
 
 
+class PointContactModel(ModelBase):
+    """A model with masses on one contact spring cr: K, state space and det A from its
+    :meth:`mechanics` (:mod:`stability.mechanics`, MODEL.md sections 5, 6, 10)."""
+
+    has_belt = True
+
+    def mechanics(self) -> Mechanics:
+        """The mass, damping and free stiffness matrices and the contact stiffness cr.
+
+        Returns
+        -------
+        Mechanics
+            Batch shape ``shape`` for array-valued parameters.
+        """
+        raise NotImplementedError
+
+    def contact_stiffness(self) -> tuple[np.ndarray, np.ndarray]:
+        """K = cr*(det M - cr*adj11)/det M [N/m], ascending in lambda [rad/s] (section 10).
+
+        Returns
+        -------
+        num, den : np.ndarray
+            Ascending coefficients, shape ``shape + (2n + 1,)``; den = det M(lambda).
+        """
+        return self.mechanics().contact_stiffness()
+
+    @property
+    def K_inf(self):
+        """K at infinite frequency: the contact stiffness cr [N/m] (the contact is stiff)."""
+        return self.cr
+
+    def state_space(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """x = [q, q'], outputs dFn = cr*(w - zb) [N] then the displacements q [m].
+
+        Returns
+        -------
+        A, B, C, D : np.ndarray
+            Shapes (2n, 2n), (2n, 1), (1 + n, 2n), (1 + n, 1), SI units.
+        """
+        return self.mechanics().state_space()
+
+    @property
+    def output_names(self) -> tuple:
+        """``("dFn", "zb", ...)``: the contact force, then the displacements."""
+        return ("dFn",) + self.mechanics().names
+
+    def det_A_unit(self) -> tuple[float, str]:
+        """det A = det of the (n+1) x (n+1) matrix A(s) is in (N/m)^n for n masses.
+
+        Returns
+        -------
+        scale : float
+            1 (det A is plotted as it is).
+        unit : str
+            "N/m" (tyre) or "(N/m)$^n$" (matplotlib mathtext).
+        """
+        n = self.mechanics().n
+        return 1.0, "N/m" if n == 1 else f"(N/m)$^{n}$"
+
+
 @dataclass(frozen=True, eq=False)
-class TyreModel(ModelBase):
+class TyreModel(PointContactModel):
     """Rigid-ring tyre, one degree of freedom (thesis Fig 3.1, eqs. 3.1-3.14).
 
     Belt mass ``mb`` between the fixed axle (sidewall stiffness ``cb``, damping
@@ -390,6 +572,19 @@ class TyreModel(ModelBase):
     g: float = 9.81
     name: str = "thesis-tyre"
     kind = "tyre"
+    thesis_range = 10.0
+    unused_parameters = {"ma": "the tyre model has no unsprung mass (Table 3.1 lists ma unused)"}
+    Fn0_origin = "Fl0 + mb*g"
+
+    def mechanics(self) -> Mechanics:
+        """Belt mb on the sidewall (cb, kb) to the fixed axle, cr to the road (eq. 3.14).
+
+        Returns
+        -------
+        Mechanics
+            One degree of freedom zb [m].
+        """
+        return Mechanics.from_matrices([[self.mb]], [[self.kb]], [[self.cb]], self.cr, ("zb",))
 
     @property
     def Fn0(self):
@@ -421,7 +616,7 @@ class TyreModel(ModelBase):
 
 
 @dataclass(frozen=True, eq=False)
-class QuarterCarModel(ModelBase):
+class QuarterCarModel(PointContactModel):
     """Quarter car with the rigid-ring tyre (thesis Fig 3.18, eqs. 3.37-3.58).
 
     Belt ``mb``, unsprung mass ``ma``, sprung mass ``ms``; sidewall ``cb``, ``kb``
@@ -486,6 +681,21 @@ class QuarterCarModel(ModelBase):
     g: float = 9.81
     name: str = "thesis-quarter-car"
     kind = "quarter-car"
+    Fn0_origin = "from the masses"
+
+    def mechanics(self) -> Mechanics:
+        """Belt, unsprung and sprung mass in a chain (eqs. 3.47-3.49), cr to the road.
+
+        Returns
+        -------
+        Mechanics
+            Degrees of freedom zb, za, zs [m].
+        """
+        kb, ks, cb, cs = self.kb, self.ks, self.cb, self.cs
+        return Mechanics.from_matrices(
+            [[self.mb, 0.0, 0.0], [0.0, self.ma, 0.0], [0.0, 0.0, self.ms]],
+            [[kb, -kb, 0.0], [-kb, kb + ks, -ks], [0.0, -ks, ks]],
+            [[cb, -cb, 0.0], [-cb, cb + cs, -cs], [0.0, -cs, cs]], self.cr, ("zb", "za", "zs"))
 
     @property
     def Fn0(self):
@@ -517,15 +727,10 @@ class QuarterCarModel(ModelBase):
         K : np.ndarray, shape ``shape + (3, 3)``
             Stiffness matrix [N/m].
         """
-        sh = self.shape
-        b = lambda v: np.broadcast_to(np.asarray(v, dtype=float), sh)
-        mb, ma, ms, cb, cr, cs = (b(getattr(self, k)) for k in ("mb", "ma", "ms", "cb", "cr", "cs"))
-        z = np.zeros(sh)
-        M = np.stack([np.stack([mb, z, z], -1), np.stack([z, ma, z], -1),
-                      np.stack([z, z, ms], -1)], -2)
-        K = np.stack([np.stack([cb + cr, -cb, z], -1), np.stack([-cb, cb + cs, -cs], -1),
-                      np.stack([z, -cs, cs], -1)], -2)
-        return M, K
+        mech = self.mechanics()
+        K = mech.stiffness.copy()
+        K[..., 0, 0] = K[..., 0, 0] + mech.kc
+        return mech.mass, K
 
     def modal_frequencies(self) -> np.ndarray:
         """True undamped modal frequencies of the 3-mass system (:theory:`tyre-models`).

@@ -27,8 +27,6 @@ if TYPE_CHECKING:
 __all__ = ["plot_roots", "plot_map", "plot_locus", "plot_locus_thesis", "plot_locus_zoom",
            "plot_locus_normalised", "plot_locus_phase", "plot_chart"]
 
-THESIS_RANGE = {"tyre": 10.0, "quarter-car": 15.0,   # |omega| of thesis Figs 3.16 and 3.22
-                "vehicle": 15.0}
 
 
 def plot_roots(rootset: RootSet, ax: Axes | None = None, index: int | tuple = ()) -> Axes:
@@ -141,7 +139,7 @@ def plot_map(stab_map: StabilityMap, ax: Axes | None = None, show_stable: bool =
     sm = plt.cm.ScalarMappable(norm=norm, cmap=cmap)
     cb = ax.figure.colorbar(sm, ax=ax, pad=0.01)
     cb.set_label(r"growth per revolution $e^{2\pi\,\mathrm{Re}\,s}-1$ [$10^{-6}$]")
-    if stab_map.model.kind != "vehicle":    # eq. 2.8 needs the belt frequency of eq. 4.4
+    if stab_map.model.has_belt:    # eq. 2.8 needs the belt frequency of eq. 4.4
         Vc = np.linspace(V[0], V[-1], 400)
         fn = float(stab_map.model.fn)
         ax.plot(Vc, stab_map.model.spots_eq28(Vc), "--", color="tab:green", lw=1.5,
@@ -174,7 +172,7 @@ def plot_locus(locus: Locus, fig: Figure | None = None, thesis_range: float | No
         Figure to fill with 2x2 panels; a new one when None.
     thesis_range : float, optional
         Half-width of the thesis view in omega = Im s [1/rad]; default 10 for the
-        tyre, 15 for the quarter car (``THESIS_RANGE``).
+        tyre, 15 for the quarter car (the model's ``thesis_range``).
 
     Returns
     -------
@@ -203,14 +201,10 @@ def _law(model) -> str:
 
 
 def _thesis_data(locus, thesis_range):
-    W = THESIS_RANGE[locus.model.kind] if thesis_range is None else thesis_range
+    W = locus.model.thesis_range if thesis_range is None else thesis_range
     sel = np.abs(locus.axis_omega) <= W
-    d = locus.axis_det_A[sel]
-    if locus.model.kind == "vehicle":     # det A = -den K(Omega s)*g: monic den, in (rad/s)^n
-        den = np.ravel(locus.model.den)
-        return W, d / float(den[0]), f"(rad/s)$^{den.size - 1}$, den K monic"
-    unit = {"tyre": "N/m", "quarter-car": "(N/m)$^3$"}[locus.model.kind]
-    return W, d, unit
+    scale, unit = locus.model.det_A_unit()
+    return W, locus.axis_det_A[sel] / scale, unit
 
 
 def plot_locus_thesis(locus: Locus, ax: Axes, thesis_range: float | None = None) -> Axes:
@@ -223,7 +217,7 @@ def plot_locus_thesis(locus: Locus, ax: Axes, thesis_range: float | None = None)
     ax : matplotlib.axes.Axes
         Where to draw.
     thesis_range : float, optional
-        Half-width in omega = Im s [1/rad]; default from ``THESIS_RANGE``.
+        Half-width in omega = Im s [1/rad]; default from the model's ``thesis_range``.
 
     Returns
     -------
@@ -261,7 +255,7 @@ def plot_locus_zoom(locus: Locus, ax: Axes, thesis_range: float | None = None) -
     ax : matplotlib.axes.Axes
         Where to draw.
     thesis_range : float, optional
-        Half-width in omega = Im s [1/rad]; default from ``THESIS_RANGE``.
+        Half-width in omega = Im s [1/rad]; default from the model's ``thesis_range``.
 
     Returns
     -------
@@ -272,8 +266,7 @@ def plot_locus_zoom(locus: Locus, ax: Axes, thesis_range: float | None = None) -
     W, d, unit = _thesis_data(locus, thesis_range)
     kk = np.arange(1, locus.integer_det_A.size + 1)
     near = np.abs(locus.integer_det_A[kk <= W])
-    if locus.model.kind == "vehicle":
-        near = near / abs(float(np.ravel(locus.model.den)[0]))
+    near = near / abs(locus.model.det_A_unit()[0])
     zoom = 3 * near.max() if near.size and near.max() > 0 else 1.0
     scale, prefix = _decade(zoom)
     ax.plot(d.real / scale, d.imag / scale, ".-", lw=0.6, ms=2)

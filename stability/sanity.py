@@ -58,8 +58,8 @@ def ignored_parameters(model, names) -> list:
             why = "Sueoka's law with uniform_wear takes kappa = n*U0/Fn0 from the tread life"
         elif law == "sueoka" and name in mf:
             why = "Sueoka's law does not use the Magic Formula"
-        elif name == "ma" and model.kind == "tyre":
-            why = "the tyre model has no unsprung mass (Table 3.1 lists ma unused)"
+        elif name in getattr(model, "unused_parameters", {}):
+            why = model.unused_parameters[name]
         if why:
             out.append((name, why))
     return out
@@ -81,7 +81,7 @@ def sanity_warnings(model, user_set=()) -> list:
     """
     out = []
     user_set = list(user_set)
-    if model.kind == "vehicle":
+    if getattr(model, "entered_as_K", False):       # a user's K: check its sign and phase
         k0 = float(np.real(model.K(0.0)))
         kinf = float(model.K_inf)
         for what, value in (("K(0)", k0), ("K(inf)", kinf)):

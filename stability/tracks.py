@@ -41,6 +41,7 @@ from numpy.typing import ArrayLike
 
 from .errors import ParameterError
 from .magic_formula import MF_CLASSES, MF_KEYS, MagicFormula
+from .mechanics import contact_state_space as _contact_state_space
 from .models import TyreModel, rotation_speed
 from .parameters import validate_value
 from .patch import PATCH_PRESSURES, patch_angle
@@ -116,23 +117,6 @@ def _matrix(name: str, value, rows: int | None = None, cols: int | None = None) 
     if not np.all(np.isfinite(a)):
         raise ParameterError(f"K's matrix {name} has non-finite entries")
     return a
-
-
-def _contact_state_space(M, Cd, Ks, G, kc):
-    """A, B, C, D of M x'' + Cd x' + Ks x = G^T f,  f = kc*(w - G x) (contacts on springs kc).
-
-    Returns the first-order form in X = [x, x'] with input w (m,) [m] and output f (m,) [N]:
-    M x'' + Cd x' + (Ks + G^T kc G) x = G^T kc w.
-    """
-    kc = np.diag(np.broadcast_to(np.asarray(kc, dtype=float), (G.shape[0],)))
-    n = M.shape[0]
-    Minv = np.linalg.inv(M)
-    Kt = Ks + G.T @ kc @ G
-    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ Kt, -Minv @ Cd]])
-    B = np.vstack([np.zeros((n, G.shape[0])), Minv @ G.T @ kc])
-    C = np.hstack([-kc @ G, np.zeros((G.shape[0], n))])
-    D = kc.copy()
-    return A, B, C, D
 
 
 def _realise_entries(num, den, m):

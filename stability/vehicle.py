@@ -42,7 +42,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .errors import ParameterError
+from .errors import ConvergenceError, ParameterError
 from .models import MODELS, ModelBase
 from .wear import check_cwear, combined_kappa, sueoka_kappa, wear_coefficient
 
@@ -50,6 +50,9 @@ __all__ = ["VehicleModel", "STRUCTURAL_ZERO_RTOL", "POLE_RHP_TOL"]
 
 STRUCTURAL_ZERO_RTOL = 1e-9   # |K(0)| <= this * max|K(j*w)|: K(0) = 0 (user coefficients are noisy)
 POLE_RHP_TOL = 1e-9           # Re p > this * |p|: a pole in the open right half plane (unstable)
+#: Poles of a vehicle's K closer than this (relative to their size) are treated as
+#: repeated: the residues r_i = N(p_i)/den'(p_i) would lose all accuracy.
+POLE_SEPARATION_RTOL = 1e-6
 
 
 def _as_coefficients(c, what: str) -> tuple:
@@ -121,6 +124,7 @@ class VehicleModel(ModelBase):
     g: float = 9.81
     name: str = "vehicle"
     kind = "vehicle"
+    entered_as_K = True
 
     def __post_init__(self):
         num = _as_coefficients(self.num, "numerator")
@@ -308,22 +312,80 @@ class VehicleModel(ModelBase):
         """Poles of K [rad/s] (the vehicle's modes)."""
         return np.roots(np.array(self.den, dtype=float))
 
-    def K(self, lam: ArrayLike) -> np.ndarray:
-        """Dynamic contact stiffness K(lambda) [N/m] (:theory:`general-loop`).
-
-        Parameters
-        ----------
-        lam : array_like, complex
-            Physical Laplace variable [rad/s].
+    def contact_stiffness(self) -> tuple[np.ndarray, np.ndarray]:
+        """K's numerator and denominator, ascending in lambda [rad/s] (:meth:`polynomials`).
 
         Returns
         -------
-        np.ndarray, complex
-            K [N/m].
+        num, den : np.ndarray
+            Ascending coefficients (num padded to den's length, the structural zero applied).
+        """
+        return self.polynomials()
+
+    def state_space(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """A realisation of K: x' = A x + B w, dFn = C x + D w (controllable canonical form).
+
+        Returns
+        -------
+        A, B, C, D : np.ndarray
+            Shapes (n, n), (n, 1), (1, n), (1, 1), n = deg den; w [m], dFn [N].
+        """
+        num, den = self.polynomials()                  # ascending, num padded to den's length
+        n = den.size - 1
+        a = den / den[-1]                              # monic
+        c = num / den[-1]
+        D = c[-1]
+        A = np.zeros((n, n))
+        B = np.zeros((n, 1))
+        if n:
+            A[:-1, 1:] = np.eye(n - 1)
+            A[-1, :] = -a[:-1]
+            B[-1, 0] = 1.0
+        C = (c[:-1] - D * a[:-1])[None, :]             # strictly proper part
+        return A, B, C, np.array([[D]])
+
+    def modes(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Partial fractions K = D + sum_i r_i/(lambda - p_i): the diagonal realisation.
+
+        xi_i' = p_i*xi_i + w, dFn = sum_i r_i*xi_i + D*w with r_i = N(p_i)/den'(p_i),
+        N = num - D*den (:theory:`general-loop`); the structural zero K(0) = 0 applied.
+
+        Returns
+        -------
+        p : np.ndarray, complex, shape (n,)
+            Poles [rad/s].
+        b : np.ndarray, complex, shape (n, 1)
+            Input weights (ones).
+        r : np.ndarray, complex, shape (1, n)
+            Residues [N/(m s)].
+        D : np.ndarray, shape (1, 1)
+            K(inf) [N/m].
+
+        Raises
+        ------
+        ConvergenceError
+            If two poles coincide to ``POLE_SEPARATION_RTOL`` (no diagonal realisation).
         """
         num, den = self.polynomials()
-        lam = np.asarray(lam, dtype=complex)
-        return np.polyval(num[::-1], lam) / np.polyval(den[::-1], lam)
+        D = num[-1] / den[-1]
+        strict = num - D * den                         # N(lambda) = num - D*den, degree < deg den
+        strict[-1] = 0.0
+        p = np.roots(den[::-1])
+        if p.size > 1:
+            gap = np.abs(p[:, None] - p[None, :]) + np.diag(np.full(p.size, np.inf))
+            scale = np.maximum(np.abs(p)[:, None], np.abs(p)[None, :])
+            close = gap <= POLE_SEPARATION_RTOL * np.maximum(scale, 1e-300)
+            if np.any(close):
+                i, j = np.argwhere(close)[0]
+                raise ConvergenceError(
+                    f"the vehicle's K has a repeated pole ({p[i]:.6g} and {p[j]:.6g} rad/s): the "
+                    "modal simulator needs distinct poles; separate the modes slightly")
+        if p.size == 0:                                # a constant K: no modes, only D
+            return (np.zeros(0, complex), np.ones((0, 1), complex), np.zeros((1, 0), complex),
+                    np.array([[D]]))
+        dden = np.arange(1, den.size) * den[1:]        # den' ascending
+        r = np.polynomial.polynomial.polyval(p, strict) / np.polynomial.polynomial.polyval(p, dden)
+        return p, np.ones((p.size, 1), complex), r.astype(complex)[None, :], np.array([[D]])
 
     @property
     def K_inf(self) -> float:

@@ -67,14 +67,14 @@ def _main(argv) -> int:
     args = build_parser().parse_args(argv)
     check_speed("--speed", args.speed)
     check_omega_max(args.omega_max)
-    from ..locus import DEFAULT_OMEGA_MAX, encirclement_locus
+    from ..locus import default_omega_max, encirclement_locus
     from ..output import OutputSet, check_outputs
 
     model = model_from_arguments(args)
     if hasattr(model, "radii"):                 # several wear tracks (docs/theory/tracks.rst)
         return _tracks(args, model)
     check_outputs(args.out, args.json)
-    w = args.omega_max if args.omega_max is not None else DEFAULT_OMEGA_MAX[model.kind]
+    w = args.omega_max if args.omega_max is not None else default_omega_max(model)
     points = 8001 + POINTS_PER_SPOT * w
     check_work((w + 0.5) * COST_PER_SPEED_ROOT_S * 50 + points * 2e-5,
                f"--omega-max {w:g}", f"{points:.3g} contour points", args.force)

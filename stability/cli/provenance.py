@@ -133,7 +133,7 @@ def source_warnings(src: Sources | None, model) -> list:
     fnomin = float(res.mf.Fzn)
     fn0 = float(model.Fn0)
     if fnomin > 0 and abs(fn0 - fnomin) > FNOMIN_TOLERANCE * fnomin:
-        origin = "from the masses" if model.kind == "quarter-car" else "Fl0 + mb*g"
+        origin = model.Fn0_origin
         out.append(f"the static load Fn0 = {fn0:.1f} N ({origin}, base set '{src.base}') differs "
                    f"by {100 * (fn0 - fnomin) / fnomin:+.0f} % from the file's FNOMIN = "
                    f"{fnomin:.1f} N; set the load (--set Fl0=...) if the tyre runs at FNOMIN")
