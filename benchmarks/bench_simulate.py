@@ -14,7 +14,6 @@ import time
 import numpy as np
 
 from simulate import Initiation, simulate
-from simulate.discretise import state_space
 from simulate.study import parameter_study
 from stability import load_preset
 
@@ -30,7 +29,8 @@ def best_of(fn, n=3):
 
 def rk4_baseline(model, speed, duration, N=4096):
     """Fixed-step RK4 of x' = A x + B w(t), wear updated per sample, delayed wear looked up."""
-    A, B, C, _ = state_space(model)
+    A, B, _, _ = model.state_space()          # x = [zb, ..., zb', ...]: x[0] is the belt
+    B = B[:, 0]
     Om = model.Omega(speed)
     T = 2 * math.pi / Om
     h = T / N

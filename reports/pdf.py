@@ -335,7 +335,7 @@ def _loop_lines(m) -> list:
     -------
     list of str
     """
-    if m.kind == "vehicle":
+    if m.entered_as_K:
         num = ", ".join(f"{x:.6g}" for x in m.num)
         den = ", ".join(f"{x:.6g}" for x in m.den)
         vehicle = ["vehicle: K(lambda) [N/m], descending powers of lambda [rad/s]:",
@@ -373,7 +373,7 @@ def _title_page(fig, data: ReportData):
              f"spot numbers 1..{int(data.map.k[-1])}",
              f"Cwear = {float(m.cwear):.6g} (eq. 3.22), kappa = {float(m.kappa):.6g} m/N, "
              f"Fn0 = {float(m.Fn0):.1f} N",
-             (f"belt frequency fn = {float(m.fn):.3f} Hz (eq. 4.4)" if m.kind != "vehicle" else
+             (f"belt frequency fn = {float(m.fn):.3f} Hz (eq. 4.4)" if m.has_belt else
               f"highest modal frequency |p|/(2 pi) = {float(m.fn):.3f} Hz")]
     lines += _loop_lines(m)
     lines += textwrap.wrap(wear_rate_text(m), 92)
@@ -393,7 +393,7 @@ def _title_page(fig, data: ReportData):
     for k in MODEL_KEYS[m.kind]:
         sp = SPECS[k]
         lines.append(f"  {k:<8} {params[k]:>14.6g}  {sp.unit:<6} {sp.description}")
-    if m.kind == "vehicle":
+    if m.entered_as_K:
         lines.append(f"  {'K':<8} {'(above)':>14}  {'N/m':<6} dynamic contact stiffness")
     mf = ", ".join(f"{k} {v:g}" for k, v in m.mf.coefficients().items())
     lines += ["", f"Magic Formula ({m.mf.variant} form):"]

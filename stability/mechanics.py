@@ -14,7 +14,7 @@ physical frequency lambda [rad/s] the mechanical block of the characteristic mat
 
 its determinant D = det M(lambda) holds the mechanical poles, the cofactor adj11 the
 belt's response H = kc*adj11/D (:theory:`wear-loop`), and the dynamic contact stiffness
-is (MODEL.md section 10)
+is (:theory:`general-loop`)
 
     K(lambda) = kc*(1 - H) = kc*(D - kc*adj11)/D.
 
@@ -199,7 +199,7 @@ class Mechanics:
         return D, adj
 
     def contact_stiffness(self) -> tuple[np.ndarray, np.ndarray]:
-        """K = num/den = kc*(D - kc*adj11)/D in ascending powers of lambda (section 10).
+        """K = num/den = kc*(D - kc*adj11)/D in ascending powers of lambda (:theory:`general-loop`).
 
         A K(0) below ``STRUCTURAL_ZERO_RTOL`` of the rounding scale of its terms is set
         to exactly 0: the structural zero of a vehicle floating on the road.

@@ -447,7 +447,7 @@ def _plain(v):
 
 class PointContactModel(ModelBase):
     """A model with masses on one contact spring cr: K, state space and det A from its
-    :meth:`mechanics` (:mod:`stability.mechanics`, MODEL.md sections 5, 6, 10)."""
+    :meth:`mechanics` (:mod:`stability.mechanics`, :theory:`tyre-models, general-loop`)."""
 
     has_belt = True
 
@@ -462,7 +462,7 @@ class PointContactModel(ModelBase):
         raise NotImplementedError
 
     def contact_stiffness(self) -> tuple[np.ndarray, np.ndarray]:
-        """K = cr*(det M - cr*adj11)/det M [N/m], ascending in lambda [rad/s] (section 10).
+        """K = cr*(det M - cr*adj11)/det M [N/m], ascending in lambda [rad/s] (:theory:`general-loop`).
 
         Returns
         -------

@@ -20,7 +20,7 @@ LAMS = [0.0, 3.7j, 50j, 180j, 2.5 + 410j, 2e3j, -15 + 8e3j]      # physical lamb
 
 
 def k_tyre_mp(m, lam):
-    """MODEL.md section 10: K = cr*(mb l^2 + kb l + cb)/(mb l^2 + kb l + cb + cr)."""
+    """docs/theory/general-loop: K = cr*(mb l^2 + kb l + cb)/(mb l^2 + kb l + cb + cr)."""
     mp.mp.dps = 40
     x = mp.mpc(lam)
     p = m.mb * x ** 2 + m.kb * x + m.cb
@@ -81,7 +81,7 @@ def test_state_space_transfer_function_is_K(model):
         y = np.asarray(sys(lam)).ravel()
         want = k_tyre_mp(model, lam) if model.kind == "tyre" else k_qcar_mp(model, lam)
         assert abs(y[0] - want) <= 1e-10 * max(abs(want), 1.0)
-        # the belt's displacement per unit height is H = 1 - K/cr (MODEL.md section 10)
+        # the belt's displacement per unit height is H = 1 - K/cr (docs/theory/general-loop)
         assert abs(y[1] - (1 - want / model.cr)) <= 1e-10
 
 
