@@ -31,7 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .errors import ConvergenceError
+from .errors import ConvergenceError, ParameterError
 from .polynomials import pad, polymul, polyval
 
 __all__ = ["Mechanics", "contact_state_space", "modal_form", "STRUCTURAL_ZERO_RTOL",
@@ -273,9 +273,15 @@ class Mechanics:
             Output matrix: the force row [N/m], then the displacements [-].
         D : np.ndarray, shape (1 + n, 1)
             Feedthrough: kc [N/m] for the force, 0 for the displacements.
+
+        Raises
+        ------
+        ParameterError
+            For array-valued (batch) parameters.
         """
         if self.shape != ():
-            raise ValueError("state_space needs scalar parameters")
+            raise ParameterError(f"the state space needs scalar parameters, got a batch of shape "
+                                 f"{self.shape}")
         n = self.n
         G = np.zeros((1, n))
         G[0, 0] = 1.0
