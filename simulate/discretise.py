@@ -205,7 +205,7 @@ class ModalFilter:
         g1 = b_s * (h * p2)[:, None]
         return cls(h=h, lam=lam_s, E=E, g0=g0, g1=g1, Cm=c_s * factor, names=names, D=D)
 
-    def run(self, xi0, w):
+    def run(self, xi0, w, outputs=None):
         """Outputs at samples 0..N-1 for inputs w[0..N-1] over one stretch.
 
         Sample n needs only w[0..n], so a whole stretch is computed before the input
@@ -217,12 +217,14 @@ class ModalFilter:
             Modal state at sample 0.
         w : ndarray (n_inputs, N)
             Contact heights at the samples [m] (one row per track).
+        outputs : int, optional
+            Compute only the first this many outputs (the forces); default all.
 
         Returns
         -------
         y : ndarray (n_outputs, N)
-            Outputs at the samples: displacements [m] (tyre, quarter car) or contact
-            forces [N] (vehicle, several tracks).
+            Outputs at the samples: the contact forces [N] (one per track), then the
+            displacements [m] (tyre, quarter car).
         xi : ndarray complex (n_modes,)
             Modal state at sample N - 1.
         """
@@ -241,19 +243,20 @@ class ModalFilter:
             c = np.cumsum(Q[:, :m] * v[:, n0:n1], axis=1)
             xi_seq[:, n0 + 1:n1 + 1] = P[:, 1:m + 1] * (xi[:, None] + c)
             xi = xi_seq[:, n1]
-        if self.Cm.shape[0] == 1:
+        Cm = self.Cm if outputs is None else self.Cm[:outputs]
+        if Cm.shape[0] == 1:
             # one output (tyre, vehicle): a plain sum over the few modes; a BLAS
             # matrix-vector product here is threaded and stalls on a busy machine
-            y = np.einsum("om,mn->on", self.Cm, xi_seq).real
+            y = np.einsum("om,mn->on", Cm, xi_seq).real
         else:
             # several outputs: one broadcast per mode (a BLAS product of this shape took
             # 300 times longer on the busy 2-core machine)
-            y = (self.Cm[:, :1] * xi_seq[0]).real
+            y = (Cm[:, :1] * xi_seq[0]).real
             for j in range(1, xi_seq.shape[0]):
-                y += (self.Cm[:, j:j + 1] * xi_seq[j]).real
+                y += (Cm[:, j:j + 1] * xi_seq[j]).real
         if self.D is not None:
             for i in range(w.shape[0]):
-                y += self.D[:, i:i + 1] * w[i]
+                y += self.D[:Cm.shape[0], i:i + 1] * w[i]
         return y, xi
 
     def finish(self, xi_last, w_last, w_next):

@@ -1300,8 +1300,9 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
     harm = np.empty((revs, m, kmax + 1), dtype=complex)
     contact = None
     done = 0
+    xi_start = xi
     for rev in range(revs):
-        y, xi_last = filt.run(xi, w)
+        y, xi_last = filt.run(xi, w, outputs=m)        # the forces; displacements at the end
         dFn = force(w, y)
         Fn = Fn0 + dFn
         lost = bool(np.any(Fn <= 0))
@@ -1328,14 +1329,16 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
         q = stored()
         hist_mean[rev], hist_max[rev] = q.mean(axis=1), q.max(axis=1)
         harm[rev] = scipy.fft.rfft(q, axis=1)[:, :kmax + 1] / N
-        last = (w, y, Fn)
+        last = (w, y, Fn, xi_start)
         done = rev + 1
         w = w_next
+        xi_start = xi
         if lost:                       # reported, not integrated through
             break
-    w, y, Fn = last
+    w, y, Fn, xi_start = last
     q = stored()
-    disp = {name: y[j] for j, name in enumerate(filt.names) if j >= m}    # beyond the forces
+    y_all = filt.run(xi_start, w)[0] if len(filt.names) > m else y    # the last revolution again
+    disp = {name: y_all[j] for j, name in enumerate(filt.names) if j >= m}    # beyond the forces
     parts = {}
     if "combined" in tracks.laws:
         parts = {"veen_wear_m": hv if m > 1 else hv[0], "sueoka_wear_m": hs if m > 1 else hs[0]}
