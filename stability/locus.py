@@ -33,6 +33,7 @@ cross-check of the winding (``control_count``).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 import math
 from typing import TYPE_CHECKING
 import warnings
@@ -134,17 +135,15 @@ class Locus:
     unstable_k: np.ndarray       # bool per k = 1..floor(W): the k-spot root has Re s > 0
     roots: object = None         # the RootSet of the same system (strip-proven counts)
 
-    @property
+    @cached_property
     def control_count(self) -> int | None:
         """Encirclements counted by python-control on the same contour data (computed on use).
 
         Importing python-control takes a second or more, so it is done only when the
         cross-check is asked for.
         """
-        if "_control" not in self.__dict__:
-            n_up = (self.g.size + 1) // 2
-            self.__dict__["_control"] = _control_count(self.g[:n_up])
-        return self.__dict__["_control"]
+        n_up = (self.g.size + 1) // 2
+        return _control_count(self.g[:n_up])
 
     def __repr__(self) -> str:
         return (f"Locus({self.model.kind} '{getattr(self.model, 'name', '')}', {self.speed:g} km/h, "

@@ -14,6 +14,7 @@ Growth per revolution is e^(2*pi*Re s) - 1; per 1000 km it is
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 import math
 
 import numpy as np
@@ -202,10 +203,12 @@ class StabilityMap:
         """
         if getattr(self.model, "wear_law", "veen") != "combined":
             return None
-        if "_law_shares" not in self.__dict__:
-            from .wear import band_law_shares
-            self.__dict__["_law_shares"] = band_law_shares(self.model, self.bands)
-        return self.__dict__["_law_shares"]
+        return self._law_shares
+
+    @cached_property
+    def _law_shares(self) -> list:
+        from .wear import band_law_shares
+        return band_law_shares(self.model, self.bands)
 
     def _band_dicts(self) -> list:
         """The bands for JSON; with the combined law each has ``law_share``."""
