@@ -9,14 +9,18 @@ Run:  python benchmarks/bench_roots.py
 """
 import contextlib
 import io
+import os
+import sys
 import time
 
 import mpmath
 import numpy as np
 
 from stability import load_preset
-from stability.reference import det_A_mp, reference_root
 from stability.roots import find_roots
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir, "tests"))
+import independent as ind  # noqa: E402  (the tests' oracle: det A written out from the matrices)
 
 KMAX = 30
 V = np.round(np.arange(10, 130.0001, 0.1), 10)
@@ -48,7 +52,7 @@ def main():
         worst = 0.0
         for i, v in enumerate(sub):
             for k in range(1, KMAX + 1):
-                z, _ = reference_root(m, v, complex(rs.chain[i, k]), dps=40)
+                z, _ = ind.det_root(m, v, complex(rs.chain[i, k]), dps=40, C=float(m.cwear))
                 worst = max(worst, abs(complex(z) - complex(rs.chain[i, k])))
         t_mp = time.perf_counter() - t0
         print(f"accuracy: max |s_double - s_mpmath40| over {sub.size} speeds x {KMAX} roots = {worst:.2e}")
@@ -60,7 +64,7 @@ def main():
 def _cxroots_worker(name, v, kmax, queue):
     import cxroots
     m = load_preset(name) if isinstance(name, str) else name
-    f = lambda s: complex(det_A_mp(m, v, mpmath.mpc(s)))
+    f = lambda s: complex(ind.det_A(m, v, mpmath.mpc(s), C=float(m.cwear)))
     rect = cxroots.Rectangle([-0.05, 0.2], [0.5, kmax + 0.5])
     t0 = time.perf_counter()
     try:

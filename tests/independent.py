@@ -1,22 +1,37 @@
-"""Independent mpmath statements of the models, written again from the theory pages (docs/theory) for the
-tests.
+"""The tests' one independent oracle: the models written again, in mpmath, from the theory
+pages (docs/theory, the team's MODEL.md) for the tests and the benchmarks.
 
-Nothing here imports the package.  The Magic Formula (docs/theory/magic-formula.rst, both forms),
-the wear coefficient Cwear (eq. 3.22, with d|Fy|/dFz by ``mpmath.diff``), the tyre's
-2x2 determinant (eqs. 3.29/3.31 expanded by hand), the quarter car's 4x4 determinant
-(section 6, ``mpmath.det``), the per-revolution wear multiplier mu(s) = 1 - Cwear +
-Cwear*H(s) (section 7) and the wear-chain root of e^(2*pi*s) = mu(s) are stated here a
-second time, so that the tests compare the package with numbers it did not compute.
-Only the parameters are read from the model objects, as plain numbers under the
-thesis' symbols (``model.mb``, ``model.cr``, ...).
+Nothing here imports the package.  Only the parameters are read from the model objects,
+as plain numbers under the thesis' symbols (``model.mb``, ``model.cr``, ...).  Stated once
+each, here:
+
+* the Magic Formula (docs/theory/magic-formula.rst, both forms) and the wear coefficient
+  Cwear (eq. 3.22, with d|Fy|/dFz by ``mpmath.diff``);
+* the mechanics in the physical Laplace variable lambda [rad/s]: the tyre's P (eq. 3.29)
+  and the quarter car's 3x3 entries a11..a33 (section 6, eq. 3.58), the only place the
+  quarter car's mechanics are written in the tests;
+* from them: the tyre's 2x2 determinant det A (eqs. 3.29/3.31, expanded by hand), the
+  quarter car's 4x4 (``mpmath.det``) and its expansion along the wear column (for the
+  counts, where it is evaluated thousands of times), the belt response H = cr*[M^-1]_11,
+  the contact stiffness K = cr*(1 - H) (section 10) and the wear multiplier
+  mu = 1 - Cwear + Cwear*H (section 7);
+* roots: Newton on det A (mpmath's numerical derivative), the chain root of
+  e^(2*pi*s) = mu(s), band edges and peaks by Brent / bounded search on it;
+* counts: the argument principle on the right half plane (:func:`count_zeros`, adaptive,
+  in mpmath) for any analytic function, and :func:`rhp_counts` for the shipped models,
+  the independent answer to the package's ``rhp_upper`` and ``rhp_real``.
 """
 from __future__ import annotations
+
+import cmath
+import math
 
 import mpmath
 from mpmath import mpf
 from scipy.optimize import brentq, minimize_scalar
 
 DPS = 30                     # digits of the independent solves (Re s ~ 1e-6 needs ~10)
+GUARD_DIGITS = 30            # extra digits for det A: mpmath.det cancels ~21 near a quarter-car root
 
 #: SWIFT coefficients of the 205/60R15 91V at 2.2 bar, copied from docs/theory/magic-formula.rst.
 SWIFT = dict(Fzn="4000", pCy1="1.193", pDy1="-0.990", pDy2="0.145", pDy3="-11.23",
@@ -25,8 +40,11 @@ SWIFT = dict(Fzn="4000", pCy1="1.193", pDy1="-0.990", pDy2="0.145", pDy3="-11.23
              pVy1="0.045", pVy2="-0.024", pVy3="-0.532", pVy4="0.039")
 
 DEG = mpmath.pi / 180
+TYRE_NAMES = ("mb", "kb", "cb", "cr")
+QCAR_NAMES = TYRE_NAMES + ("ma", "ms", "cs", "ks")
 
 
+# ------------------------------------------------------------------ Magic Formula, Cwear
 def fy0(Fz, alpha, gamma=0, variant="thesis"):
     """Pure lateral force [N] of docs/theory/magic-formula.rst; alpha, gamma in radians.
 
@@ -76,10 +94,6 @@ def cwear(m, variant=None):
         return q.nu * q.cr * d * Fn0 ** q.n
 
 
-def _omega(m, V):
-    return mpf(V) / mpf("3.6") / mpf(float(m.r))
-
-
 class _P:
     """The model's parameters as mpf numbers (attribute access by thesis symbol)."""
 
@@ -90,25 +104,88 @@ class _P:
         return mpf(float(getattr(self._m, name)))
 
 
+def _mpf(x):
+    """An mpf, exact from a double (an mpf argument is kept at its own precision)."""
+    return x if isinstance(x, mpmath.mpf) else mpf(float(x))
+
+
+def _omega(m, V):
+    """Omega = V/(3.6*r) [rad/s] (section 2), V in km/h."""
+    return _mpf(V) / mpf("3.6") / _mpf(m.r)
+
+
+# ------------------------------------------------------------------ the mechanics (the one statement)
+class Mechanics:
+    """The shipped models' mechanics at physical lambda [rad/s] (sections 5 and 6).
+
+    ``kind`` "tyre": P(lambda) = mb*l^2 + kb*l + cb + cr (eq. 3.29); "quarter-car": the
+    3x3 entries of eq. 3.58 (a11, a12, a22, a23, a33; a13 = 0, symmetric).  The
+    parameters are read once, as mpf numbers (``ctx=mpmath.mp``) or as floats
+    (``ctx=mpmath.fp``, the counts' fast path).
+    """
+
+    def __init__(self, m, ctx=mpmath.mp):
+        self.kind = m.kind
+        names = TYRE_NAMES if self.kind == "tyre" else QCAR_NAMES
+        for name in names:
+            value = float(getattr(m, name))
+            setattr(self, name, ctx.mpf(value) if ctx is mpmath.mp else value)
+
+    def entries(self, lam):
+        """(a11, a12, a22, a23, a33) of the quarter car [N/m] at lambda [rad/s] (eq. 3.58)."""
+        a11 = self.mb * lam ** 2 + self.kb * lam + self.cb + self.cr
+        a12 = -(self.kb * lam + self.cb)
+        a22 = self.ma * lam ** 2 + (self.ks + self.kb) * lam + self.cs + self.cb
+        a23 = -(self.ks * lam + self.cs)
+        a33 = self.ms * lam ** 2 + self.ks * lam + self.cs
+        return a11, a12, a22, a23, a33
+
+    def det_and_cofactor(self, lam):
+        """(det M, [adj M]_11) at lambda: tyre (P, 1); quarter car from the 3x3 entries."""
+        if self.kind == "tyre":
+            return self.mb * lam ** 2 + self.kb * lam + self.cb + self.cr, 1
+        a11, a12, a22, a23, a33 = self.entries(lam)
+        cof11 = a22 * a33 - a23 ** 2
+        return a11 * cof11 - a12 ** 2 * a33, cof11
+
+    def H(self, lam):
+        """Belt response H = cr*[M^-1]_11 [-] (section 7): tyre cr/P."""
+        detM, cof11 = self.det_and_cofactor(lam)
+        return self.cr * cof11 / detM
+
+    def K(self, lam):
+        """Dynamic contact stiffness K = cr*(1 - H) [N/m] (section 10)."""
+        return self.cr * (1 - self.H(lam))
+
+
+def contact_stiffness(m):
+    """K(lambda) [N/m] in mpmath as a function of physical lambda [rad/s] (section 10).
+
+    A vehicle (``m.num``, ``m.den``: descending powers) is its own K; the shipped models
+    give cr*(1 - H) from :class:`Mechanics`.
+    """
+    if m.kind == "vehicle":
+        num = [_mpf(c) for c in m.num]
+        den = [_mpf(c) for c in m.den]
+        return lambda lam: mpmath.polyval(num, lam) / mpmath.polyval(den, lam)
+    return Mechanics(m).K
+
+
 def det_tyre(m, V, s, C):
     """det A(s) of the tyre, the 2x2 of eqs. 3.29/3.31 expanded by hand."""
-    Om, m = _omega(m, V), _P(m)
+    mech = Mechanics(m)
     E = mpmath.exp(-2 * mpmath.pi * s)
-    P = m.mb * Om ** 2 * s ** 2 + m.kb * Om * s + m.cb + m.cr
+    P, _ = mech.det_and_cofactor(s * _omega(m, V))
     # [[P, -cr*E], [C, -1 + E*(1 - C)]]
-    return P * (-1 + E * (1 - C)) - (-m.cr * E) * C
+    return P * (-1 + E * (1 - C)) - (-mech.cr * E) * C
 
 
 def qcar_matrix(m, V, s, C):
     """The quarter car's A(s) in X = [Zb, Za, Zs, U] (docs/theory/tyre-models.rst, eq. 3.58)."""
-    x, m = s * _omega(m, V), _P(m)
+    mech = Mechanics(m)
+    a11, a12, a22, a23, a33 = mech.entries(s * _omega(m, V))
     E = mpmath.exp(-2 * mpmath.pi * s)
-    a11 = m.mb * x ** 2 + m.kb * x + m.cb + m.cr
-    a12 = -(m.kb * x + m.cb)
-    a22 = m.ma * x ** 2 + (m.ks + m.kb) * x + m.cs + m.cb
-    a23 = -(m.ks * x + m.cs)
-    a33 = m.ms * x ** 2 + m.ks * x + m.cs
-    return mpmath.matrix([[a11, a12, 0, -m.cr * E],
+    return mpmath.matrix([[a11, a12, 0, -mech.cr * E],
                           [a12, a22, a23, 0],
                           [0, a23, a33, 0],
                           [C, 0, 0, -1 + E * (1 - C)]])
@@ -119,20 +196,68 @@ def det_qcar(m, V, s, C):
     return mpmath.det(qcar_matrix(m, V, s, C))
 
 
+def det_A(m, V, s, C=None):
+    """det A(s) of either shipped model at V [km/h]; C = None: the independent Cwear."""
+    C = cwear(m) if C is None else _mpf(C)
+    return (det_tyre if m.kind == "tyre" else det_qcar)(m, V, s, C)
+
+
+def det_A_function(m, V, C=None, ctx=mpmath.mp, with_scale=False):
+    """s -> det A(s), fast: the determinant expanded along the wear column U.
+
+    For A = [[M, -cr*E*e1], [C*e1^T, -1 + E*(1 - C)]] (eqs. 3.29/3.31, 3.58):
+    det A = (-1 + E*(1 - C))*det M + C*cr*E*[adj M]_11 (tyre: det M = P, adj = 1).  The
+    parameters are read once; the counts evaluate this thousands of times.
+    ``ctx=mpmath.fp``: in double precision; ``with_scale``: return (det A, the size of its
+    terms), which bounds the rounding error of the double-precision value.
+    """
+    mech = Mechanics(m, ctx)
+    with mpmath.workdps(DPS + GUARD_DIGITS):
+        Om = _omega(m, V)
+    C = cwear(m) if C is None else _mpf(C)
+    if ctx is mpmath.fp:
+        Om, C = float(Om), float(C)
+    exp, pi = ctx.exp, ctx.pi         # mpmath.pi at the precision of each call
+
+    def f(s):
+        E = exp(-2 * pi * s)
+        detM, cof11 = mech.det_and_cofactor(s * Om)
+        value = (-1 + E * (1 - C)) * detM + C * mech.cr * E * cof11
+        if with_scale:
+            return value, (1 + abs(E)) * abs(detM) + abs(C * mech.cr * E * cof11)
+        return value
+    return f
+
+
 def belt_response(m, V, s):
-    """H(s) = cr*[M(s)^-1]_11 (section 7): tyre cr/P(s); quarter car from the 3x3 cofactor."""
-    kind = m.kind
-    x, m = s * _omega(m, V), _P(m)
-    a11 = m.mb * x ** 2 + m.kb * x + m.cb + m.cr
-    if kind == "tyre":
-        return m.cr / a11
-    a12 = -(m.kb * x + m.cb)
-    a22 = m.ma * x ** 2 + (m.ks + m.kb) * x + m.cs + m.cb
-    a23 = -(m.ks * x + m.cs)
-    a33 = m.ms * x ** 2 + m.ks * x + m.cs
-    cof11 = a22 * a33 - a23 ** 2
-    detM = a11 * cof11 - a12 ** 2 * a33
-    return m.cr * cof11 / detM
+    """H(s) = cr*[M(s)^-1]_11 (section 7) at normalised s, V [km/h]."""
+    return Mechanics(m).H(s * _omega(m, V))
+
+
+def wear_multiplier(m, V, s, C=None):
+    """mu(s) = 1 - Cwear + Cwear*H(s) [-] (section 7)."""
+    C = cwear(m) if C is None else _mpf(C)
+    return 1 - C + C * belt_response(m, V, s)
+
+
+# ------------------------------------------------------------------ roots
+def det_root(m, V, s0, dps=40, C=None):
+    """Root of the oracle's det A near ``s0`` at ``dps`` digits, and a scale-free residual.
+
+    Newton (``mpmath.findroot``) with mpmath's own numerical derivative (``mpmath.diff``),
+    independent of the package's analytic one; a secant started a hair away from s0 can
+    jump to a neighbouring root on such a steep function.  ``GUARD_DIGITS`` more digits:
+    the quarter car's det A is of order 1e22 with entries up to 1e12 (mpmath.det cancels
+    about 21 digits near a root).  ``C = None``: the oracle's own Cwear (eq. 3.22).
+
+    Returns (root [1/rad], |det A(root)| / |det A(root + 1e-3)| [-]).
+    """
+    with mpmath.workdps(dps + GUARD_DIGITS):
+        C = cwear(m) if C is None else mpf(C)
+        f = lambda s: det_A(m, V, s, C)
+        z = mpmath.findroot(f, mpmath.mpc(s0), solver="newton", df=lambda s: mpmath.diff(f, s),
+                            verify=False)
+        return z, abs(f(z)) / abs(f(z + mpmath.mpf("1e-3")))
 
 
 def chain_root(m, V, k, C=None):
@@ -143,7 +268,7 @@ def chain_root(m, V, k, C=None):
     with mpmath.workdps(DPS):
         C = cwear(m) if C is None else mpf(C)
         jk = mpmath.mpc(0, k)
-        mu = lambda s: 1 - C + C * belt_response(m, V, s)
+        mu = lambda s: wear_multiplier(m, V, s, C)
         g = lambda t: mpmath.exp(2 * mpmath.pi * t) - mu(jk + t)
         t0 = mpmath.log(mu(jk)) / (2 * mpmath.pi)
         t = mpmath.findroot(g, t0, tol=mpf(10) ** (-2 * DPS + 8))
@@ -166,3 +291,140 @@ def max_re(m, k, Va, Vb, C=None):
     res = minimize_scalar(lambda V: -re_chain(m, V, k, C), bounds=(Va, Vb), method="bounded",
                           options={"xatol": 1e-6})
     return -res.fun, res.x
+
+
+# ------------------------------------------------------------------ counts (argument principle)
+#: Right edge of the counting rectangle [1/rad].  A root has |e^(2*pi*s)| = |mu(s)|, so
+#: Re s <= ln(max|mu|)/(2*pi) (section 7); 3 holds every root while |Cwear*H| < e^(6*pi) ~ 1.5e8
+#: on the axis.  The ranges the tests draw (damping down to 1 % of the thesis', Cwear <= 0.5)
+#: keep max|H| below ~1e4.
+SIGMA_RIGHT = 3.0
+START_STEP = 0.25              # first subdivision of the edges [1/rad]
+STEP_CHANGE = 0.5              # accept a step when f changes by less than 0.5*min|f| ...
+MIDPOINT_BEND = 0.15           # ... and its midpoint is within 0.15*min|f| of the chord
+SMALLEST_STEP = 1e-13          # relative to 1 + |s|: finer positions are mpmath numbers ...
+MP_SMALLEST_STEP = 1e-25       # ... down to this (at DPS = 30 digits)
+FAST_RELATIVE = 1e-11          # double values with |f| below this times their terms' size: mpmath
+REAL_SAMPLES = 241             # samples of the real segment for the real roots
+
+
+class CountError(ArithmeticError):
+    """The adaptive argument principle did not settle (a zero on or too near the contour)."""
+
+
+class _Sampler:
+    """f on the contour: the double-precision ``fast`` (value, scale) where it is exact to
+    ~1e-5 relative, else ``f`` in mpmath (at the same point, exactly converted)."""
+
+    def __init__(self, f, fast, structural, dps):
+        self.f, self.fast, self.structural, self.dps = f, fast, structural, dps
+        self.evaluations = self.precise = 0
+
+    def __call__(self, s):
+        self.evaluations += 1
+        if isinstance(s, mpmath.mpc):                 # a position finer than doubles resolve
+            self.precise += 1
+            with mpmath.workdps(self.dps):
+                value = self.f(s)
+                return complex(value / s if self.structural else value)
+        if s == 0:
+            if not self.structural:
+                return complex(self.f(mpmath.mpf(0)))
+            with mpmath.workdps(self.dps + 40):     # g(0) = f'(0) for g = f(s)/s
+                return complex(mpmath.diff(self.f, 0))
+        if self.fast is not None:
+            value, scale = self.fast(s)
+            if abs(value) > FAST_RELATIVE * scale:
+                return value / s if self.structural else value
+        self.precise += 1
+        with mpmath.workdps(self.dps):
+            z = mpmath.mpc(s.real, s.imag)
+            value = self.f(z)
+            return complex(value / z if self.structural else value)
+
+
+def _phase_change(g, a, b, ga, gb):
+    """Change of arg g along the straight segment a -> b, by bisection until every step
+    is near-linear and small against |g| (so that its image cannot wind about 0)."""
+    stack = [(a, b, ga, gb)]
+    total = 0.0
+    while stack:
+        a, b, ga, gb = stack.pop()
+        m = (a + b) / 2
+        gm = g(m)
+        small = min(abs(ga), abs(gb), abs(gm))
+        if small == 0:
+            raise CountError(f"a zero on the contour near {m}")
+        if abs(gb - ga) <= STEP_CHANGE * small and abs(gm - (ga + gb) / 2) <= MIDPOINT_BEND * small:
+            total += cmath.phase(gm / ga) + cmath.phase(gb / gm)
+            continue
+        if abs(b - a) < SMALLEST_STEP * (1 + abs(m)):
+            if not isinstance(a, mpmath.mpc):         # go on in mpmath positions
+                a, b, m = (mpmath.mpc(z.real, z.imag) for z in (a, b, m))
+            elif abs(b - a) < MP_SMALLEST_STEP * (1 + abs(m)):
+                raise CountError(f"no settled phase near {complex(m)}: a zero within "
+                                 f"~{MP_SMALLEST_STEP:g} of the contour")
+        stack.append((m, b, gm, gb))
+        stack.append((a, m, ga, gm))
+    return total
+
+
+def count_zeros(f, top, sigma_right=SIGMA_RIGHT, structural=False, fast=None, dps=DPS):
+    """Zeros of f in 0 < Re s < sigma_right, |Im s| < top, by the argument principle.
+
+    ``f`` (mpmath) is analytic there with f(conj s) = conj f(s) (real coefficients);
+    ``fast`` (optional) is the same function in double precision returning (value, size
+    of its terms), used where the value is far above its rounding.  The closed rectangle's
+    winding is twice that of its upper half path: (sigma_right, 0) up to (sigma_right,
+    top), left to (0, top), down the imaginary axis to 0.  Each edge is bisected until
+    every step is near-linear and small against |f| (:func:`_phase_change`), which
+    resolves the passes within ~Cwear of the origin near every integer Im s.
+    ``structural``: f has a simple zero at s = 0 (the quarter car), divided out (f(s)/s,
+    its value at 0 the derivative, by ``mpmath.diff``); it is not counted.  The real zeros
+    in (0, sigma_right) are counted by sign changes on REAL_SAMPLES points (denser near 0).
+
+    Returns (total, real, evaluations): zeros inside, conjugates counted separately; of
+    them on the real axis; evaluations of f.  Raises :class:`CountError` when the phase
+    does not add up to a whole number of turns or does not settle.
+    """
+    with mpmath.workdps(dps):              # mpmath positions (near a zero) at dps digits
+        return _count_zeros(_Sampler(f, fast, structural, dps), top, sigma_right)
+
+
+def _count_zeros(g, top, sigma_right):
+    """:func:`count_zeros` with the sampler ``g`` of f."""
+    corners = [complex(sigma_right, 0), complex(sigma_right, top), complex(0, top), 0j]
+    values = [g(z) for z in corners]
+    phase = 0.0
+    for i in range(3):
+        z0, z1 = corners[i], corners[i + 1]
+        n = max(1, math.ceil(abs(z1 - z0) / START_STEP))
+        points = [z0 + (z1 - z0) * j / n for j in range(n + 1)]
+        vals = [values[i]] + [g(z) for z in points[1:-1]] + [values[i + 1]]
+        phase += sum(_phase_change(g, points[j], points[j + 1], vals[j], vals[j + 1])
+                     for j in range(n))
+    turns = phase / math.pi
+    total = round(turns)
+    if abs(turns - total) > 1e-6:
+        raise CountError(f"the phase adds up to {turns} turns, not a whole number")
+    # real zeros: sign changes of the real function g on (0, sigma_right)
+    xs = [sigma_right * (j / (REAL_SAMPLES - 1)) ** 2 for j in range(REAL_SAMPLES)]
+    signs = [math.copysign(1.0, g(complex(x, 0)).real) for x in xs]
+    real = sum(1 for a, b in zip(signs, signs[1:]) if a != b)
+    if (total - real) % 2:
+        raise CountError(f"{total} zeros with {real} real ones: a real zero was missed")
+    return total, real, g.evaluations
+
+
+def rhp_counts(m, V, kmax, C=None, sigma_right=SIGMA_RIGHT):
+    """(rhp_upper, rhp_real) of a shipped model at V [km/h] for |Im s| < kmax + 1/2.
+
+    The argument principle (:func:`count_zeros`) on the oracle's det A (expanded along the
+    wear column, :func:`det_A_function`, in double precision where that is exact enough,
+    else in mpmath); the quarter car's structural s = 0 is divided out, as
+    :theory:`conventions` counts it as neutral.  ``C = None``: the oracle's Cwear.
+    """
+    f = det_A_function(m, V, C)
+    fast = det_A_function(m, V, C, ctx=mpmath.fp, with_scale=True)
+    total, real, _ = count_zeros(f, kmax + 0.5, sigma_right, structural=m.kind != "tyre", fast=fast)
+    return (total - real) // 2, real

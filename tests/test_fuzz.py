@@ -3,13 +3,15 @@
 Root properties, over both models, random speeds, Cwear from 1e-10 to 0.5
 (log-uniform, pinned) and damping down to 1 % of the thesis value:
 
-* the argument-principle count equals the roots found, every root is certified
-  or the row says it is not, and a failed row says why (never silent);
+* no row fails; the argument-principle count equals the roots found, every root is
+  certified, and the right-half-plane counts equal an independent argument-principle
+  count of the tests' own det A (tests/independent.py);
 * each wear-chain root satisfies e^(2*pi*s_k) = mu(s_k) (docs/theory/wear-loop.rst),
   checked with mu evaluated independently in mpmath from the matrices, and lies
   within the fixed-point bound of the first-order estimate
   j*k + Log(mu(j*k))/(2*pi) (an O(Cwear^2*|H|*|H'|) distance);
-* every unstable root the count sees is in the band table of the map.
+* every unstable root the count sees is in the band table of the map, no speed of the
+  map fails, and the bands at its ends give the independent count.
 
 A CLI fuzz test runs every command on random, mostly hostile, arguments: exit
 0, 2 or 3 only, one line per message, no traceback, no file changed on exit 2
@@ -42,6 +44,8 @@ from stability.cli.locus import main as locus_main
 from stability.cli.map import main as map_main
 from stability.roots import find_roots
 from stability.sweep import stability_map
+
+import independent as ind
 
 TYRE = load_preset("thesis-tyre")
 QCAR = load_preset("thesis-quarter-car")
@@ -79,46 +83,23 @@ speeds = st.floats(10.0, 200.0)
 
 
 # ------------------------------------------------------------------ independent mu(s)
-def _H_mp(m, speed, s):
-    """H(s) = cr*[M(s)^-1]_11 in mpmath, from the matrices of docs/theory/tyre-models.rst."""
-    Om = mpmath.mpf(speed) / mpmath.mpf("3.6") / mpmath.mpf(float(m.r))
-    x = s * Om
-    p = {k: mpmath.mpf(float(getattr(m, k))) for k in ("mb", "cb", "cr", "kb")}
-    a11 = p["mb"] * x ** 2 + p["kb"] * x + p["cb"] + p["cr"]
-    if m.kind == "tyre":
-        return p["cr"] / a11
-    q = {k: mpmath.mpf(float(getattr(m, k))) for k in ("ma", "ms", "cs", "ks")}
-    a12 = -(p["kb"] * x + p["cb"])
-    a22 = q["ma"] * x ** 2 + (q["ks"] + p["kb"]) * x + q["cs"] + p["cb"]
-    a23 = -(q["ks"] * x + q["cs"])
-    a33 = q["ms"] * x ** 2 + q["ks"] * x + q["cs"]
-    M = mpmath.matrix([[a11, a12, 0], [a12, a22, a23], [0, a23, a33]])
-    return p["cr"] * (M ** -1)[0, 0]
-
-
-def _mu_mp(m, speed, s):
-    C = mpmath.mpf(float(m.Cwear))
-    return 1 - C + C * _H_mp(m, speed, s)
+_mu_mp = ind.wear_multiplier      # mu(s) = 1 - Cwear + Cwear*H(s) of the tests' oracle (section 7)
 
 
 @fuzz(50)
 @given(m=models(), v=speeds)
 def test_count_equals_certified_roots_and_chain_equation(m, v):
     rs = find_roots(m, v, kmax=KMAX)            # no exception may escape
-    if rs.failed:
-        assert rs.messages.get((), []), "a failed row must say why"
-        return
-    # the count equals the roots found, and the RHP counts agree with the list
+    assert not rs.failed, rs.messages           # a failed row is a failure of the package
+    # the count equals the roots found, and the RHP counts are the oracle's argument principle
     assert rs.region_count == rs.roots_found
     assert rs.rhp_total == 2 * rs.rhp_upper + rs.rhp_real
-    assert rs.rhp_upper == rs.unstable_found()
+    assert (rs.rhp_upper, rs.rhp_real) == ind.rhp_counts(m, v, KMAX)
     K = KMAX + 0.5
     with mpmath.workdps(40):
         for k in range(1, KMAX + 1):
             s = mpmath.mpc(complex(rs.chain[k]))
-            if not rs.chain_certified[k]:
-                assert rs.uncertified > 0                # flagged, never silent
-                continue
+            assert rs.chain_certified[k]                 # a row that did not fail proves every sign
             mu = _mu_mp(m, v, s)
             h = mpmath.mpf("1e-8")
             dlog = abs((mpmath.log(_mu_mp(m, v, s + h)) - mpmath.log(_mu_mp(m, v, s - h))) / (2 * h))
@@ -145,14 +126,15 @@ def test_count_equals_certified_roots_and_chain_equation(m, v):
 @given(m=models(), v=st.floats(20.0, 150.0))
 def test_every_counted_unstable_root_is_in_the_bands(m, v):
     mp = stability_map(m, v, v + 2.0, dv=0.5, kmax=KMAX, progress=False)
+    assert mp.failed_velocities == [], mp.failures     # a failed speed is a failure, not a skip
     rs = mp.rootset
     for i, V in enumerate(mp.velocities):
-        if float(V) in mp.failed_velocities:
-            assert mp.failures[float(V)], "a failed speed must say why"
-            continue
         covering = [b for b in mp.bands if b.v_from <= V <= b.v_to]
         assert sum(b.k >= 1 for b in covering) == rs.rhp_upper[i]
         assert sum(b.k == 0 for b in covering) == rs.rhp_real[i]
+        if i in (0, mp.velocities.size - 1):           # the bands against the oracle's count
+            assert (sum(b.k >= 1 for b in covering), sum(b.k == 0 for b in covering)) == \
+                ind.rhp_counts(m, float(V), KMAX), V
         for k in range(1, KMAX + 1):                   # each unstable chain root has its band
             if rs.chain[i, k].real > 0:                # (at a root swap: the band that holds it)
                 assert any(b.k == k and b.branch in ("chain", "off-chain") for b in covering), (V, k)

@@ -1,4 +1,4 @@
-"""Encirclement loci: winding = rhp_total from the roots, known answers, thesis case, CLI."""
+"""Encirclement loci: winding = the oracle's argument-principle count, known answers, thesis case, CLI."""
 import json
 
 import numpy as np
@@ -20,27 +20,28 @@ QCAR = load_preset("thesis-quarter-car")
 @pytest.mark.parametrize("model", [TYRE, QCAR], ids=["tyre", "quarter-car"])
 def test_winding_equals_root_counts_over_a_sweep(model):
     W = 10.5 if model.kind == "tyre" else 15.5
-    V = np.arange(10, 130.01, 2.5)
-    roots = find_roots(model, V, kmax=int(W - 0.5))
+    kmax = int(W - 0.5)
+    V = np.arange(10, 130.01, 5.0)
+    roots = find_roots(model, V, kmax=kmax)
     C = float(ind.cwear(model))
-    independent_counts = []
+    counts, loci = [], []
     for i, v in enumerate(V):
         loc = encirclement_locus(model, v, omega_max=W)
+        loci.append(loc)
         assert loc.converged, loc.message
-        listed = 2 * roots.unstable_found()[i] + int(np.sum(roots.chain[i, 0].real > 0 and not roots.structural_zero))
-        assert loc.winding == loc.rhp_total == roots.rhp_total[i] == listed
-        assert loc.control_count == loc.winding          # python-control on the same data
+        assert loc.winding == loc.rhp_total == roots.rhp_total[i]
         assert loc.min_distance_to_origin > 0
-        if i % 3:
-            continue
-        # and (every third speed, for time) the count the test's own mpmath roots give: no
-        # mechanical root is unstable (det M has damped zeros only) and the quarter car's
-        # s = 0 is structural, not counted
-        unstable = sum(ind.re_chain(model, v, k, C=C) > 0 for k in range(1, int(W - 0.5) + 1))
-        real = model.kind == "tyre" and ind.re_chain(model, v, 0, C=C) > 0
-        assert loc.winding == 2 * unstable + real
-        independent_counts.append(loc.winding)
-    assert max(independent_counts) >= 2       # the sweep does cross unstable bands
+        # the winding against the oracle's own argument principle on its own det A (the
+        # quarter car's s = 0 divided out: structural, not counted), not against the
+        # locus' samples or the package's list of roots
+        upper, real = ind.rhp_counts(model, float(v), kmax, C=C)
+        assert (loc.rhp_upper, loc.rhp_real) == (upper, real), v
+        assert loc.winding == 2 * upper + real
+        counts.append(loc.winding)
+    assert max(counts) >= 2       # the sweep does cross unstable bands
+    # python-control's reading of the same contour data (every fourth speed, for time)
+    for loc in loci[::4]:
+        assert loc.control_count == loc.winding
 
 
 def test_known_answer_single_unstable_k():

@@ -65,17 +65,18 @@ def test_quarter_car_wide_unsprung_band(maps):
 def test_rhp_count_equals_unstable_roots_listed(maps, kind):
     mp = maps[kind]
     assert not mp.failed_velocities and mp.uncertified == 0
-    np.testing.assert_array_equal(mp.rhp_upper, (mp.roots.real > 0).sum(axis=1))
-    # and each grid speed inside a band has that k unstable
+    # each grid speed inside a band has that k unstable
     for b in mp.bands:
         inside = (mp.velocities > b.v_from) & (mp.velocities < b.v_to)
         assert np.all(mp.roots[inside, b.k - 1].real > 0)
-    # the count itself at every 5 km/h, against the test's own mpmath roots (the strip proof
-    # takes its signs from the package's certified list, so this is the independent check)
+    # the count itself at every 5 km/h, against the oracle's argument principle on its own
+    # det A (the strip proof takes its signs from the package's certified list, so the
+    # list is no check of the count)
     C = float(ind.cwear(mp.model))
     for i in range(0, mp.velocities.size, 50):
         V = float(mp.velocities[i])
-        assert mp.rhp_upper[i] == sum(ind.re_chain(mp.model, V, k, C=C) > 0 for k in range(1, 16)), V
+        assert (mp.rhp_upper[i], mp.rhp_real[i]) == ind.rhp_counts(mp.model, V, 15, C=C), V
+    assert mp.rhp_upper.max() >= 1
 
 
 def test_coarse_grid_misses_no_band(maps):
@@ -116,9 +117,12 @@ def test_json_contract(tmp_path):
     for b in d["bands"]:
         assert set(b) == {"k", "branch", "v_from", "v_to", "open_from", "open_to", "max_growth_per_rev",
                           "v_max_growth", "growth_per_1000km"}
-    # rhp_upper counts the listed unstable roots
+    # the counts written are the oracle's argument-principle counts (every 10 km/h)
     re = np.array(d["roots"]["real"])
-    assert d["rhp_upper"] == list((re > 0).sum(1))
+    for i in range(0, nV, 10):
+        V = d["velocities_kmh"][i]
+        assert (d["rhp_upper"][i], d["rhp_real"][i]) == ind.rhp_counts(TYRE, V, 8), V
+    assert max(d["rhp_upper"]) >= 1
     # roots["real"][i][j] belongs to velocities_kmh[i], k[j]
     r = find_roots(TYRE, d["velocities_kmh"][7], kmax=8)
     assert re[7, 4] == r.chain[5].real

@@ -30,7 +30,8 @@ from stability.cli.common import OneLineParser, check_work, run
 from stability.cli.locus import main as locus_main
 from stability.cli.map import main as map_main
 from stability.errors import ParameterError, WorkBudgetError
-from stability.reference import reference_root
+
+import independent as ind
 
 TYRE = load_preset("thesis-tyre")
 QCAR = load_preset("thesis-quarter-car")
@@ -73,15 +74,15 @@ def test_off_chain_unstable_root_is_a_band_and_counts_agree(tmp_path, capsys, mo
     # the edge, checked by independent mpmath roots of det A (written out from the matrices)
     m = TYRE.replace(kb=30.0, Cwear=0.02)
     s0 = 1.3186e-4 + 5.93887j                   # the root of the issue, at 94.5 km/h
-    z, rel = reference_root(m, 94.5, s0)
+    z, rel = ind.det_root(m, 94.5, s0)
     assert rel < 1e-20 and float(z.real) == pytest.approx(1.3186e-4, rel=1e-3)
     h = 1e-5
-    inside, _ = reference_root(m, band["v_to"] - h, complex(z))
-    outside, _ = reference_root(m, band["v_to"] + h, complex(inside))
+    inside, _ = ind.det_root(m, band["v_to"] - h, complex(z))
+    outside, _ = ind.det_root(m, band["v_to"] + h, complex(inside))
     assert float(inside.real) > 0 > float(outside.real)
     assert abs(float(inside.imag) - 5.939) < 0.01        # the same branch, nearest spot number 6
     # the peak growth is that of the root at the peak speed
-    zp, _ = reference_root(m, band["v_max_growth"], complex(z))
+    zp, _ = ind.det_root(m, band["v_max_growth"], complex(z))
     assert band["max_growth_per_rev"] == pytest.approx(math.expm1(2 * math.pi * float(zp.real)),
                                                        rel=1e-8)
     # the chart draws it, marked as a root off the chain, at the root's Im s
@@ -116,10 +117,10 @@ def test_off_chain_peak_is_refined_to_a_maximum_of_the_independent_root():
     (b,) = [b for b in mp.bands if b.k == 1]
     assert b.branch == "chain" and b.v_from < b.v_max_growth < b.v_to
     assert np.min(np.abs(mp.velocities - b.v_max_growth)) > 0.1      # refined, not a grid speed
-    z, rel = reference_root(m, b.v_max_growth, 0.0805 + 0.9128j)
+    z, rel = ind.det_root(m, b.v_max_growth, 0.0805 + 0.9128j)
     assert rel < 1e-20 and float(z.real) == pytest.approx(b.max_re, rel=1e-10)
     for h in (-1e-3, 1e-3):                 # a maximum: Re s is lower on both sides
-        zz, _ = reference_root(m, b.v_max_growth + h, complex(z))
+        zz, _ = ind.det_root(m, b.v_max_growth + h, complex(z))
         assert float(zz.real) < float(z.real)
 
 
@@ -461,7 +462,6 @@ CAB = os.path.join(os.path.dirname(__file__), os.pardir, "examples", "cab_vehicl
 
 def _edge_agrees(m, k, v, C, tol=3e-9):
     """v [km/h] is an edge of the k band of m: Brent on the independent mpmath root finds it."""
-    import independent as ind
     edge = ind.band_edge(m, k, v - 0.05, v + 0.05, C=C, xtol=1e-12)
     return abs(edge - v) < tol
 

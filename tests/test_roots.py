@@ -2,7 +2,8 @@
 
 The references are written in the tests (tests/independent.py, from the theory pages (docs/theory)): the
 tyre's 2x2 determinant expanded by hand, the quarter car's 4x4 by mpmath.det, Cwear
-from an mpmath Magic Formula; nothing here calls stability.reference.
+from an mpmath Magic Formula, and the right-half-plane counts by the oracle's own
+argument principle (``ind.rhp_counts``), never from the package's list of roots.
 """
 import math
 
@@ -22,8 +23,6 @@ from failures import force_completeness_miscount, force_krawczyk_failure
 TYRE = load_preset("thesis-tyre")
 QCAR = load_preset("thesis-quarter-car")
 
-mp_det_tyre = ind.det_tyre          # 2x2 of eqs. 3.29/3.31, expanded by hand
-mp_det_qcar = ind.det_qcar          # mpmath.det of the 4x4 of docs/theory/tyre-models.rst
 
 # package roots against the 40-digit solves below: |Re s| differs by at most 4.8e-17
 # (measured over the 160 roots of test_roots_agree_with_independent_mpmath_solve; Re s is
@@ -33,19 +32,22 @@ IM_AGREEMENT = 1e-14
 CWEAR_AGREEMENT = 1e-12  # relative; package (analytic App. F chain rule) vs mpmath.diff: 2e-15
 
 
-def mp_root(mp_det, model, V, s0, dps=40, C=None):
-    """Root of the test's own determinant near s0 at dps digits, and |det(z)|/|det(z + 1e-3)|.
+mp_root = ind.det_root              # Newton on the oracle's det A, mpmath's own derivative
 
-    30 guard digits: the quarter car's det A is of order 1e22 with entries up to 1e12
-    (mpmath.det cancels ~21 digits near a root).  Newton with mpmath's numerical
-    derivative, independent of the package's analytic one.
-    """
-    with mpmath.workdps(dps + 30):
-        C = ind.cwear(model) if C is None else mpmath.mpf(C)
-        f = lambda s: mp_det(model, V, s, C)
-        z = mpmath.findroot(f, mpmath.mpc(s0), solver="newton", df=lambda s: mpmath.diff(f, s),
-                            verify=False)
-        return z, abs(f(z)) / abs(f(z + mpmath.mpf("1e-3")))
+
+def test_the_oracles_expanded_determinant_is_its_matrix_determinant():
+    """The counts' fast det A (expanded along the wear column, in mpmath and in double
+    precision) is mpmath.det of the matrix, and its rounding scale bounds its error."""
+    import mpmath
+    for m in (TYRE, QCAR):
+        f = ind.det_A_function(m, 95.0)
+        fast = ind.det_A_function(m, 95.0, ctx=mpmath.fp, with_scale=True)
+        for s in (0.01 + 3.2j, -0.02 + 7.7j, 1e-7 + 5.0000001j, 2.5 + 0.3j):
+            with mpmath.workdps(40):
+                ref = ind.det_A(m, 95.0, mpmath.mpc(s))
+                assert abs(f(mpmath.mpc(s)) - ref) < mpmath.mpf(10) ** -25 * abs(ref)
+            value, scale = fast(s)
+            assert abs(value - complex(ref)) < 1e-14 * scale
 
 
 def test_cwear_zero_gives_exact_integers():
@@ -88,9 +90,9 @@ def test_printed_sign_variant_is_different():
     np.testing.assert_allclose(a - b, 2 * C * cr * E, rtol=1e-9)
 
 
-@pytest.mark.parametrize("model, mp_det", [(TYRE, mp_det_tyre), (QCAR, mp_det_qcar)])
+@pytest.mark.parametrize("model", [TYRE, QCAR], ids=["tyre", "quarter-car"])
 @pytest.mark.parametrize("V", [23.0, 64.5, 112.0, 129.9])
-def test_roots_agree_with_independent_mpmath_solve(model, mp_det, V):
+def test_roots_agree_with_independent_mpmath_solve(model, V):
     r = find_roots(model, V, kmax=20)
     assert not r.failed, r.messages
     assert r.region_count == r.roots_found
@@ -99,7 +101,7 @@ def test_roots_agree_with_independent_mpmath_solve(model, mp_det, V):
     assert float(ind.cwear(model)) == pytest.approx(float(model.cwear), rel=CWEAR_AGREEMENT)
     for k in range(1, 21):
         s0 = complex(r.chain[k])
-        ref, rel = mp_root(mp_det, model, V, s0, dps=40)
+        ref, rel = mp_root(model, V, s0, dps=40)
         assert rel < 1e-30                      # a converged 40-digit root
         assert abs(float(ref.real) - s0.real) < RE_AGREEMENT
         assert abs(float(ref.imag) - s0.imag) < IM_AGREEMENT
@@ -126,7 +128,16 @@ def test_sign_matches_first_order_multiplier_test():
         valid = np.abs(first) > 1e-8          # far enough from a band edge for first order
         valid[:, 0] &= not r.structural_zero
         assert np.all(np.sign(r.chain.real[valid]) == np.sign(first[valid]))
-        assert np.all(r.rhp_upper == r.unstable_found())
+        # the counts: the package's argument principle on the right half plane (separate
+        # from the strip proof, which takes its signs from the list) at every speed, and
+        # the oracle's own argument principle every 20 km/h
+        cont = find_roots(m, V, kmax=15, count="contour")
+        assert not cont.failed.any() and (cont.row_count_method == "contour").all()
+        np.testing.assert_array_equal(r.rhp_upper, cont.rhp_upper)
+        np.testing.assert_array_equal(r.rhp_real, cont.rhp_real)
+        for i in range(0, V.size, 40):
+            assert (r.rhp_upper[i], r.rhp_real[i]) == ind.rhp_counts(m, float(V[i]), 15), V[i]
+        assert r.rhp_upper.max() >= 1          # the sweep crosses unstable bands
 
 
 def test_velocity_sweep_counts_and_completeness():
@@ -135,9 +146,11 @@ def test_velocity_sweep_counts_and_completeness():
         r = find_roots(m, V, kmax=30)
         assert not r.failed.any()
         assert np.all(r.region_count == r.roots_found)
-        assert np.all(r.rhp_upper == r.unstable_found())
         assert np.all(r.rhp_real == 0)
         assert r.uncertified == 0
+        # the counts against the oracle's argument principle every 20 km/h
+        for i in range(0, V.size, 200):
+            assert (r.rhp_upper[i], 0) == ind.rhp_counts(m, float(V[i]), 30), V[i]
 
 
 def test_quarter_car_structural_root():
@@ -168,15 +181,18 @@ def test_mpmath_fallback_certifies_a_root_at_the_band_edge():
     assert not rc.failed, rc.messages
     assert any("certified list" in n for n in rc.notes[()])
     assert rc.rhp_total == r.rhp_total
-    assert r.rhp_upper == r.unstable_found() == int(s5.real > 0)
     from stability.locus import encirclement_locus
     loc = encirclement_locus(QCAR, Vc, omega_max=5.5)
     assert loc.converged and loc.rhp_total == r.rhp_total and "certified list" in loc.message
     # whichever path, the sign agrees with a 50-digit independent solve, with the same
     # Cwear as the package: at |Re s| ~ 1e-21 the sign is a property of this function
-    ref, rel = mp_root(mp_det_qcar, QCAR, Vc, complex(s5), dps=50, C=float(QCAR.cwear))
+    ref, rel = mp_root(QCAR, Vc, complex(s5), dps=50, C=float(QCAR.cwear))
     assert rel < 1e-40
     assert np.sign(float(ref.real)) == np.sign(s5.real)
+    # and the count is that sign (k = 5 the only root that can be unstable here: the 5-spot
+    # root sits at the edge of its band, the others away from theirs)
+    others = [k for k in range(1, 6) if k != 5 and ind.re_chain(QCAR, Vc, k, C=float(QCAR.cwear)) > 0]
+    assert r.rhp_upper == len(others) + int(float(ref.real) > 0)
 
 
 def test_mpmath_method_gives_same_roots():
@@ -289,8 +305,10 @@ def test_real_unstable_root_with_negative_cwear():
     assert r.chain[0].real == pytest.approx(s_real, rel=1e-15)   # measured 2e-16
     # the complex chain: rhp_upper equals the independently solved unstable k
     unstable_k = [k for k in range(1, 11) if ind.re_chain(m, V, k, C=C) > 0]
-    assert r.rhp_upper == len(unstable_k) == r.unstable_found()
+    assert r.rhp_upper == len(unstable_k)
     assert r.rhp_total == 2 * r.rhp_upper + 1
+    # and the oracle's argument principle, which sees every root (chain or not)
+    assert ind.rhp_counts(m, V, 10, C=C) == (r.rhp_upper, 1)
 
 
 @pytest.mark.parametrize("count, words", [("strips", "(Rouche)"), ("contour", "argument principle")])

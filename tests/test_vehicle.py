@@ -12,6 +12,8 @@ from stability import ParameterError, find_roots, load_preset
 from stability.sweep import stability_map
 from stability.vehicle import VehicleModel
 
+import independent as ind
+
 TYRE = load_preset("thesis-tyre")
 QCAR = load_preset("thesis-quarter-car")
 
@@ -93,29 +95,38 @@ def test_tyre_entered_as_K():
 CAB = (30.0, 8.0e3, 400.0)      # cab mass [kg], mount stiffness [N/m], mount damping [Ns/m]
 
 
-def det_A_four_mass_mp(m, cab, Cwear, speed, s):
-    """det A(s) of the quarter car with a cab, 5 x 5 (X = [zb, za, zs, zc, U]), in mpmath.
+def det_A_four_mass(m, cab, Cwear, speed, s, ctx=mpmath.mp):
+    """det A(s) of the quarter car with a cab, 5 x 5 (X = [zb, za, zs, zc, U]).
 
-    Rows: the mechanics of docs/theory/tyre-models.rst with the cab mass on its mount, and the
+    Rows: the quarter car's mechanics of the tests' oracle (``ind.Mechanics``, section 6)
+    with the cab mass on its mount (a33 gains the mount, a fourth row and column), and the
     wear equation Cwear*zb + (-1 + e^(-2 pi s)*(1 - Cwear))*U = 0 (eq. 3.31 / 3.58).
+    ``ctx=mpmath.mp``: ``mpmath.det``; ``mpmath.fp``: numpy's determinant in double
+    precision, returned with the Hadamard bound of the rows (the size its rounding is
+    relative to; the wear row counted at the size of its terms, 1 + |E| + |Cwear|).
     """
-    p = {k: mpmath.mpf(float(getattr(m, k))) for k in ("mb", "ma", "ms", "cb", "cr", "cs", "kb", "ks")}
-    mc, cc, kc = (mpmath.mpf(x) for x in cab)
-    Om = mpmath.mpf(speed) / mpmath.mpf("3.6") / mpmath.mpf(float(m.r))
-    x = s * Om
-    E = mpmath.exp(-2 * mpmath.pi * s)
-    C = mpmath.mpf(Cwear)
-    z = mpmath.mpf(0)
+    mech = ind.Mechanics(m, ctx)
+    num = (lambda x: x) if ctx is mpmath.fp else mpmath.mpf
+    mc, cc, kc = (num(float(x)) for x in cab)
+    x = s * num(float(speed) / 3.6 / float(m.r)) if ctx is mpmath.fp else \
+        s * mpmath.mpf(speed) / mpmath.mpf("3.6") / mpmath.mpf(float(m.r))
+    E = ctx.exp(-2 * ctx.pi * s)
+    C = num(float(Cwear))
+    a11, a12, a22, a23, a33 = mech.entries(x)
+    z = num(0)
     rows = [
-        [p["mb"] * x ** 2 + p["kb"] * x + p["cb"] + p["cr"], -(p["kb"] * x + p["cb"]), z, z, -p["cr"] * E],
-        [-(p["kb"] * x + p["cb"]), p["ma"] * x ** 2 + (p["kb"] + p["ks"]) * x + p["cb"] + p["cs"],
-         -(p["ks"] * x + p["cs"]), z, z],
-        [z, -(p["ks"] * x + p["cs"]), p["ms"] * x ** 2 + (p["ks"] + kc) * x + p["cs"] + cc,
-         -(kc * x + cc), z],
+        [a11, a12, z, z, -mech.cr * E],
+        [a12, a22, a23, z, z],
+        [z, a23, a33 + kc * x + cc, -(kc * x + cc), z],
         [z, z, -(kc * x + cc), mc * x ** 2 + kc * x + cc, z],
         [C, z, z, z, -1 + E * (1 - C)],
     ]
-    return mpmath.det(mpmath.matrix(rows))
+    if ctx is not mpmath.fp:
+        return mpmath.det(mpmath.matrix(rows))
+    A = np.array(rows, complex)
+    norms = np.linalg.norm(A, axis=1)
+    norms[-1] = 1 + abs(E) + abs(C)
+    return complex(np.linalg.det(A)), float(np.prod(norms))
 
 
 @pytest.mark.parametrize("V", [40.0, 112.0])
@@ -124,9 +135,13 @@ def test_four_mass_vehicle_against_an_independent_determinant(V):
     r = find_roots(v, V, kmax=12)
     assert not r.failed, r.messages
     assert r.region_count == r.roots_found                      # the count equals the roots
-    assert r.rhp_upper == r.unstable_found()
+    # the counts: the argument principle on the 5 x 5 determinant (s = 0 structural, K(0) = 0)
+    assert r.structural_zero
+    f = lambda s: det_A_four_mass(QCAR, CAB, v.cwear, V, s)
+    fast = lambda s: det_A_four_mass(QCAR, CAB, v.cwear, V, s, ctx=mpmath.fp)
+    total, real, _ = ind.count_zeros(f, 12.5, structural=True, fast=fast)
+    assert (r.rhp_upper, r.rhp_real) == ((total - real) // 2, real)
     with mpmath.workdps(60):
-        f = lambda s: det_A_four_mass_mp(QCAR, CAB, v.cwear, V, s)
         for k in range(1, 13):
             s0 = complex(r.chain[k])
             ref = mpmath.findroot(f, mpmath.mpc(s0), solver="newton", df=lambda s: mpmath.diff(f, s))
