@@ -1,5 +1,5 @@
 """The tests' one independent oracle: the models written again, in mpmath, from the theory
-pages (docs/theory, the team's MODEL.md) for the tests and the benchmarks.
+pages (docs/theory) for the tests and the benchmarks.
 
 Nothing here imports the package.  Only the parameters are read from the model objects,
 as plain numbers under the thesis' symbols (``model.mb``, ``model.cr``, ...).  Stated once

@@ -131,10 +131,14 @@ def test_sweep_matches_single_maps(serial):
     assert not serial.failed.any()
 
 
-def test_process_pool_and_dask_give_identical_results(serial):
+def test_process_pool_gives_identical_results(serial):
     pool = design_sweep(TYRE, SAMPLES, max_workers=2, **GRID)
     np.testing.assert_array_equal(pool.max_re, serial.max_re)
     np.testing.assert_array_equal(pool.bands, serial.bands)
+
+
+@pytest.mark.slow                    # a dask cluster of two processes takes seconds to start
+def test_dask_gives_identical_results(serial):
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                   host="127.0.0.1", dashboard_address="127.0.0.1:0") as cluster, \
@@ -265,12 +269,11 @@ def test_design_sweep_keeps_the_off_chain_band_of_the_map():
     assert ds.unstable[0]
 
 
-def test_map_and_design_sweep_find_the_same_bands_on_200_random_sets():
-    """200 random sets (tyre and quarter car, the fuzz ranges, off-chain cases included), in 20
-    narrow speed windows of 10 sets (one design sweep each, one map per set): the map and the
-    design sweep list the same bands."""
+def _two_hundred_sets():
+    """200 random sets (tyre and quarter car, the fuzz ranges), in 20 narrow speed windows:
+    40 groups (v0, base model, 5 sets) in a fixed order."""
     rng = np.random.default_rng(20261217)
-    kinds = {"chain": 0, "off-chain": 0, "real": 0}
+    groups = []
     for _ in range(20):
         v0 = float(rng.uniform(20.0, 150.0))
         for base in (TYRE, load_preset("thesis-quarter-car")):
@@ -279,13 +282,26 @@ def test_map_and_design_sweep_find_the_same_bands_on_200_random_sets():
                 b, ch = _random_set(rng)
                 if b.kind == base.kind:
                     sets.append(ch)
-            ds = design_sweep(base, {k: np.array([c[k] for c in sets]) for k in sets[0]}, v0,
-                              v0 + 0.25, dv=0.25, kmax=5, executor="serial", chunk_size=5)
-            for i, ch in enumerate(sets):
-                mp = stability_map(base.replace(**ch), v0, v0 + 0.25, dv=0.25, kmax=5,
-                                   progress=False)
-                _same_bands(mp.bands, ds.bands_of(i))
-                assert bool(ds.failed[i]) == bool(mp.failed_velocities)
-                for b in mp.bands:
-                    kinds[b.branch] += 1
+            groups.append((v0, base, sets))
+    return groups
+
+
+@pytest.mark.parametrize("part", [slice(0, 10), pytest.param(slice(10, 40), marks=pytest.mark.slow)],
+                         ids=["sets-1-50", "sets-51-200"])
+def test_map_and_design_sweep_find_the_same_bands_on_200_random_sets(part):
+    """200 random sets (tyre and quarter car, the fuzz ranges, off-chain cases included), in 20
+    narrow speed windows of 10 sets (one design sweep each, one map per set): the map and the
+    design sweep list the same bands.  The first 50 run by default, the other 150 in the
+    slow set (``-m slow``, run by CI)."""
+    kinds = {"chain": 0, "off-chain": 0, "real": 0}
+    for v0, base, sets in _two_hundred_sets()[part]:
+        ds = design_sweep(base, {k: np.array([c[k] for c in sets]) for k in sets[0]}, v0,
+                          v0 + 0.25, dv=0.25, kmax=5, executor="serial", chunk_size=5)
+        for i, ch in enumerate(sets):
+            mp = stability_map(base.replace(**ch), v0, v0 + 0.25, dv=0.25, kmax=5,
+                               progress=False)
+            _same_bands(mp.bands, ds.bands_of(i))
+            assert bool(ds.failed[i]) == bool(mp.failed_velocities)
+            for b in mp.bands:
+                kinds[b.branch] += 1
     assert kinds["chain"] > 0 and kinds["off-chain"] > 0       # both kinds were exercised

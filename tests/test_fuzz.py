@@ -223,10 +223,16 @@ def command_lines(draw, name):
     return argv
 
 
-@pytest.mark.parametrize("name, examples", [("stability-map", 30), ("stability-locus", 12),
-                                            ("stability-chart", 12), ("wear-sim", 20),
-                                            ("wear-study", 30), ("stability-report", 30)])
+CLI_EXAMPLES = [("stability-map", 30), ("stability-locus", 12), ("stability-chart", 12),
+                ("wear-sim", 20), ("wear-study", 30), ("stability-report", 30)]
+
+
+@pytest.mark.parametrize("name, examples",
+                         [(name, n // 3) for name, n in CLI_EXAMPLES]
+                         + [pytest.param(name, n, marks=pytest.mark.slow) for name, n in CLI_EXAMPLES])
 def test_cli_fuzz(name, examples):
+    """Each command on random command lines: a third of the examples by default, all of them
+    in the slow set (``-m slow``, run by CI)."""
     main = COMMANDS[name][0]
 
     @fuzz(examples)

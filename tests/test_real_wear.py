@@ -5,7 +5,7 @@ At a tread life of 0.05-0.3 mm per 1000 km (Sueoka's law, docs/theory/wear-laws.
 within ~1e-13 of the axis.  Every number here is checked against an mpmath computation
 written in this file: the band edge as the solution (omega, V) of the two real equations
 |mu(j*omega)| = 1 and arg mu(j*omega) = 2*pi*(omega - k), and the chain root as the
-solution t of e^(2*pi*t) = mu(j*k + t), both at 50 digits, from K, kappa and the patch
+solution t of e^(2*pi*t) = mu(j*k + t), both at 50 digits, from K (tests/independent.py), kappa and the patch
 filter stated here (not the package's evaluators).
 """
 import math
@@ -19,6 +19,8 @@ from stability.cli.map import main
 from stability.roots import find_roots
 from stability.sweep import stability_map
 from stability.vehicle import VehicleModel
+
+import independent as ind
 
 DPS = 50
 TYRE = load_preset("thesis-tyre")
@@ -35,27 +37,7 @@ def _mpf(x):
     return x if isinstance(x, mpmath.mpf) else mpmath.mpf(float(x))
 
 
-def contact_stiffness(m):
-    """K(lambda) [N/m] in mpmath, from the model's plain parameters (docs/theory/general-loop.rst)."""
-    if m.kind == "vehicle":
-        num = [_mpf(c) for c in m.num]
-        den = [_mpf(c) for c in m.den]
-        return lambda lam: mpmath.polyval(num, lam) / mpmath.polyval(den, lam)
-    mb, kb, cb, cr = (_mpf(getattr(m, n)) for n in ("mb", "kb", "cb", "cr"))
-    if m.kind == "tyre":
-        return lambda lam: cr * (mb * lam ** 2 + kb * lam + cb) / (mb * lam ** 2 + kb * lam + cb + cr)
-    ma, ms, cs, ks = (_mpf(getattr(m, n)) for n in ("ma", "ms", "cs", "ks"))
-
-    def K(lam):
-        """Quarter car: K = cr*(1 - cr*cof11/det M) of the 3x3 mechanics (section 6)."""
-        a11 = mb * lam ** 2 + kb * lam + cb + cr
-        a12 = -(kb * lam + cb)
-        a22 = ma * lam ** 2 + (ks + kb) * lam + cs + cb
-        a23 = -(ks * lam + cs)
-        a33 = ms * lam ** 2 + ks * lam + cs
-        cof = a22 * a33 - a23 ** 2
-        return cr * (1 - cr * cof / (a11 * cof - a12 ** 2 * a33))
-    return K
+contact_stiffness = ind.contact_stiffness   # K(lambda) [N/m] of the tests' oracle (section 10)
 
 
 def wear_term(m, kappa, V, s):

@@ -167,6 +167,7 @@ def _text_baselines(page):
     return ys
 
 
+@pytest.mark.slow                    # a whole quarter-car report at kmax 30
 def test_long_band_table_continues_on_further_pages(tmp_path):
     """The quarter car at kmax 30: 36 band rows do not fit under the chart; every row must
     be printed (on the map page or its continuation) and nothing drawn below the margin."""

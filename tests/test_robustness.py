@@ -231,12 +231,14 @@ def _interrupt_after(delay, signum, folder):
     return p
 
 
-def test_a_signal_at_any_moment_exits_130_or_143_without_traceback(tmp_path):
-    """20 runs in a row, a signal 0 .. 1 s after main() starts (loading the modules, parsing,
-    building the model, the sweep): Ctrl-C gives 130, SIGTERM 143, one line, no traceback, no file.
-    (A Ctrl-C during ``from .. import output`` in run() used to give a traceback.)"""
-    delays = np.linspace(0.0, 1.0, 20)
-    for batch in range(0, 20, 4):              # four children at a time
+@pytest.mark.parametrize("n_runs", [8, pytest.param(20, marks=pytest.mark.slow)])
+def test_a_signal_at_any_moment_exits_130_or_143_without_traceback(n_runs, tmp_path):
+    """8 (slow set: 20) runs in a row, a signal 0 .. 1 s after main() starts (loading the
+    modules, parsing, building the model, the sweep): Ctrl-C gives 130, SIGTERM 143, one line,
+    no traceback, no file.  (A Ctrl-C during ``from .. import output`` in run() used to give a
+    traceback.)"""
+    delays = np.linspace(0.0, 1.0, n_runs)
+    for batch in range(0, n_runs, 4):            # four children at a time
         runs = []
         for i in range(batch, batch + 4):
             folder = tmp_path / f"run{i}"

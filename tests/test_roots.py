@@ -38,7 +38,6 @@ mp_root = ind.det_root              # Newton on the oracle's det A, mpmath's own
 def test_the_oracles_expanded_determinant_is_its_matrix_determinant():
     """The counts' fast det A (expanded along the wear column, in mpmath and in double
     precision) is mpmath.det of the matrix, and its rounding scale bounds its error."""
-    import mpmath
     for m in (TYRE, QCAR):
         f = ind.det_A_function(m, 95.0)
         fast = ind.det_A_function(m, 95.0, ctx=mpmath.fp, with_scale=True)

@@ -214,6 +214,7 @@ def test_bad_vehicle_files_exit_2(tmp_path, capsys, body, words):
     assert not (tmp_path / "m.png").exists()
 
 
+@pytest.mark.slow                    # a whole report (map, loci, simulations); test_reports has the rest
 def test_report_of_a_vehicle(tmp_path):
     from pypdf import PdfReader
     from reports import build_report
@@ -226,6 +227,7 @@ def test_report_of_a_vehicle(tmp_path):
     assert cross.agree, cross.verdict          # roots, winding and simulation agree for the vehicle
 
 
+@pytest.mark.slow                    # kb = 0 is also in the default set: test_robustness (chart, locus)
 def test_undamped_tyre_map_has_its_bands_from_the_certified_roots():
     # kb = 0: the belt mode is undamped; at resonance the chain root leaves its branch, so the
     # closed-form edges do not apply and every band comes from the certified roots
