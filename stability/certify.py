@@ -15,28 +15,29 @@ the wear term |D*w|, w = mu - 1, and so are their rounding errors: the sign of R
 is certified relative to |w|, not to 1, which is what a real wear rate needs
 (|w| ~ 1e-13, Re s ~ 1e-13).
 
-Two tests:
+The tests are the certificate layer's (:mod:`stability.certificate`); this module is
+the wear loop's implementation of its evaluator protocol, structured for speed:
 
-* :func:`rouche_double` (vectorised, double precision).  Rouche's theorem with
-  the linear Taylor polynomial: if |H(s0)| + e0 + rho^2*M2/2 < rho*(|H'(s0)| - e1),
-  where M2 bounds |H''| on the disc (a Taylor series bound from the exact
-  derivatives at s0) and e0, e1 bound the rounding errors of the evaluation
-  (a priori bounds with a safety factor of 64), then H has exactly one zero in
-  the disc.
-* :func:`krawczyk_mp` (mpmath interval arithmetic ``mpmath.iv``).  The root is
-  polished with ``mpmath.findroot`` at ``dps`` digits, and the Krawczyk operator
-  K(X) = z - y*F(z) + (1 - y*F'(X))*(X - z), y = 1/F'(z), is evaluated over a
-  complex box X; K(X) strictly inside X proves a unique zero in X.  Used where
-  double precision cannot decide (|Re s| too small against |w|) or on request.
+* :func:`rouche_data` / :func:`rouche_double` (vectorised, double precision): H(s0),
+  H'(s0), their rounding bounds (the layer's model, :mod:`stability.certificate.rounding`)
+  and a bound M2 of |H''| on the disc (Taylor majorants of D and Q,
+  :func:`stability.certificate.rouche.derivative_majorants`) for the layer's Rouche test
+  :func:`stability.certificate.rouche.rouche_disc`;
+* :class:`WearLoopMp` (F and F' of one row in mpmath, point or interval context) for the
+  layer's polish and Krawczyk proof (:func:`polish_mp`, :func:`krawczyk_mp`:
+  :mod:`stability.certificate.mpproof`).  Used where double precision cannot decide
+  (|Re s| too small against |w|) or on request.
 """
 from __future__ import annotations
 
-import math
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .errors import ConvergenceError
+from .certificate import mpproof
+from .certificate.evaluator import Values
+from .certificate.rouche import derivative_majorants, rouche_disc, taylor_coefficients
+from .certificate.rounding import ROUND, SAFETY, U, horner_majorant
 from .characteristic import TWO_PI, expm1_complex
 from .polynomials import polyder, polyval
 
@@ -45,42 +46,51 @@ if TYPE_CHECKING:
 
     from .characteristic import DelaySystem
 
-U = np.finfo(float).eps / 2   # unit roundoff of double precision
-SAFETY = 64.0                 # factor on the a-priori rounding-error bounds of the Rouche test
-MP_MAXSTEPS = 50              # Newton steps of mpmath.findroot (quadratic: a handful suffice)
-KRAWCZYK_SHRINKS = (2, 10, 100, 10 ** 4, 10 ** 6)   # box half-width |Re z|/shrink, tried in order
-KRAWCZYK_GUARD = 6            # |Re z| below 10^(-dps + this) is too close to 0 to prove a sign
+
+PATCH_ROUNDING = 64.0       # rounding of F(s)^2 in units of U (closed forms, series)
 
 
 def _taylor_bounds(coefs, s0, rho, count):
-    """Bounds of |p^(j)(s)| on |s - s0| <= rho, j < count, from the exact Taylor series at s0.
-
-    sum_i |p^(j + i)(s0)|*rho^i/i!, the derivatives at s0 formed once."""
-    vals = []
-    c = coefs
-    while True:
-        vals.append(np.abs(polyval(c, s0)))
-        if c.shape[-1] == 1:
-            break
-        c = polyder(c)
-    n = len(vals)
-    out = []
-    for j in range(count):
-        total = np.zeros(np.shape(s0))
-        for i in range(n - j):
-            total = total + vals[j + i] * rho ** i / math.factorial(i)
-        out.append(total)
-    return out
-
-
-def _abs_eval(coefs, s0):
-    """sum |c_i| |s0|^i: the scale that bounds rounding in Horner's rule."""
-    return polyval(np.abs(coefs), np.abs(s0))
+    """Bounds of |p^(j)(s)| on |s - s0| <= rho, j < count (the layer's Taylor majorants)."""
+    return derivative_majorants(taylor_coefficients(coefs, s0), rho, count)
 
 
 def rouche_double(sysm: DelaySystem, rows: np.ndarray, s0: np.ndarray, k: np.ndarray,
                   rho: np.ndarray, t: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Vectorised Rouche test: does the disc |s - s0| <= rho hold exactly one zero?
+
+    The layer's test :func:`stability.certificate.rouche.rouche_disc` on
+    :func:`rouche_data`.
+
+    Parameters
+    ----------
+    sysm : DelaySystem
+        The batch.
+    rows : np.ndarray of int
+        The batch row of each root.
+    s0 : np.ndarray complex
+        The roots, normalised s [1/rad].
+    k : np.ndarray of int
+        Spot number of the exact shift t = s - j*k [-].
+    rho : np.ndarray
+        Disc radii [1/rad] (must be < |Re s0| for a sign certificate).
+    t : np.ndarray complex, optional
+        s0 - j*k [1/rad] to full relative precision (default: formed from s0).
+
+    Returns
+    -------
+    certified : np.ndarray of bool
+        The disc provably holds exactly one zero.
+    abs_H : np.ndarray
+        |H(s0)| [units of det M: N/m tyre, (N/m)^3 quarter car].
+    """
+    H0, H1, e0, e1, M2 = rouche_data(sysm, rows, s0, k, rho, t)
+    return rouche_disc(H0, H1, e0, e1, M2, rho), np.abs(H0)
+
+
+def rouche_data(sysm: DelaySystem, rows: np.ndarray, s0: np.ndarray, k: np.ndarray,
+                rho: np.ndarray, t: np.ndarray | None = None) -> tuple:
+    """The data of the layer's Rouche disc test for H on the discs |s - s0| <= rho.
 
     The function is H(s) = D(s)*expm1(2*pi*(s - j*k)) - P(s)*Q(s) (P = F^2 of the
     contact patch, 1 without one), entire, with the zeros of det A:
@@ -109,10 +119,12 @@ def rouche_double(sysm: DelaySystem, rows: np.ndarray, s0: np.ndarray, k: np.nda
 
     Returns
     -------
-    certified : np.ndarray of bool
-        The disc provably holds exactly one zero.
-    abs_H : np.ndarray
-        |H(s0)| [units of det M: N/m tyre, (N/m)^3 quarter car].
+    H0, H1 : np.ndarray complex
+        H(s0) and H'(s0) [units of det M: N/m tyre, (N/m)^3 quarter car; per 1/rad].
+    e0, e1 : np.ndarray
+        Bounds of their rounding errors (the layer's model) [same units].
+    M2 : np.ndarray
+        Bound of |H''| on the disc [units of det M per (1/rad)^2].
     """
     s0 = np.asarray(s0, dtype=complex)
     t = s0 - 1j * np.asarray(k, dtype=float) if t is None else np.asarray(t, dtype=complex)
@@ -127,7 +139,7 @@ def rouche_double(sysm: DelaySystem, rows: np.ndarray, s0: np.ndarray, k: np.nda
     X = expm1_complex(TWO_PI * t)                # e^(2*pi*t) - 1, to its own relative rounding
     aX, aE = np.abs(X), np.abs(1.0 + X)
     at = TWO_PI * np.abs(t)
-    aD, adD, aQ, adQ = (_abs_eval(c, s0) for c in (Dc, dDc, Qc, dQc))
+    aD, adD, aQ, adQ = (horner_majorant(c, s0) for c in (Dc, dDc, Qc, dQc))
     if sysm.has_patch:
         phi = sysm.phi[rows]
         P0, dP0 = sysm.filter2(s0, rows)
@@ -144,7 +156,7 @@ def rouche_double(sysm: DelaySystem, rows: np.ndarray, s0: np.ndarray, k: np.nda
     aP, adP = np.abs(P0), np.abs(dP0)
     H0 = D0 * X - P0 * Q0
     H1 = dD0 * X + TWO_PI * D0 * (1.0 + X) - (dP0 * Q0 + P0 * dQ0)
-    grow = SAFETY * U * (deg + 4)
+    grow = ROUND * (deg + 4)
     # rounding of the evaluation at s0, plus the change of D, P, Q over |ds| (X is formed from t)
     e0 = (grow * (aD * (aX + at * aE) + aP * aQ) + U * eP * aQ
           + SAFETY * ds * (adD * aX + (adP + ds * Pb[2]) * aQ + (aP + ds * Pb[1]) * adQ))
@@ -155,15 +167,11 @@ def rouche_double(sysm: DelaySystem, rows: np.ndarray, s0: np.ndarray, k: np.nda
     M2 = TD[2] * Xmax + 2 * TWO_PI * TD[1] * Emax + TWO_PI ** 2 * TD[0] * Emax + PQ2
     e1 = (grow * (adD * (aX + at * aE) + TWO_PI * aD * aE * (1 + at) + adP * aQ + aP * adQ)
           + U * (edP * aQ + eP * adQ) + SAFETY * ds * M2)
-    ok = (np.abs(H0) + e0 + 0.5 * rho ** 2 * M2 < rho * (np.abs(H1) - e1)) & (rho > 0)
-    return ok, np.abs(H0)
+    return H0, H1, e0, e1, M2
 
 
-PATCH_ROUNDING = 64.0       # rounding of F(s)^2 in units of U (closed forms, series)
-
-
-class _MpFunction:
-    """F, F' for one batch row in mpmath (point or interval context)."""
+class WearLoopMp:
+    """F, F' for one batch row in mpmath (point or interval context): the layer's mp function."""
 
     def __init__(self, sysm, row, k, ctx):
         Dc = sysm.D[row]
@@ -228,6 +236,22 @@ class _MpFunction:
         E = self.ctx.exp(-2 * self.ctx.pi * (s - self.jk))
         return self._horner(self.D, s) - E * self._N(s)[0]
 
+    def scale(self, s):
+        """|D(s)| + |e^(-2*pi*(s - j*k))*N(s)|, the size of F's two terms.
+
+        Parameters
+        ----------
+        s : mpc
+            Normalised Laplace variable [1/rad].
+
+        Returns
+        -------
+        mpf
+            The scale [units of det M].
+        """
+        E = self.ctx.exp(-2 * self.ctx.pi * (s - self.jk))
+        return abs(self._horner(self.D, s)) + abs(E * self._N(s)[0])
+
     def dF(self, s):
         """dF/ds in the context's arithmetic.
 
@@ -246,8 +270,13 @@ class _MpFunction:
         return self._horner(self.dD, s) - E * (dN - 2 * self.ctx.pi * N)
 
 
+def _maker(sysm, row, k):
+    """``make(ctx)`` of the layer's mpmath proofs for one batch row."""
+    return lambda ctx: WearLoopMp(sysm, row, k, ctx)
+
+
 def polish_mp(sysm: DelaySystem, row: int, s0: complex, k: int, dps: int) -> tuple:
-    """Polish one root with ``mpmath.findroot`` (Newton) at ``dps`` digits.
+    """Polish one root with Newton's method at ``dps`` digits (:func:`stability.certificate.polish`).
 
     Parameters
     ----------
@@ -274,22 +303,11 @@ def polish_mp(sysm: DelaySystem, row: int, s0: complex, k: int, dps: int) -> tup
     ConvergenceError
         If the relative residual is not below 10^(-dps/2).
     """
-    import mpmath            # imported where precision decides, not with the package
-    with mpmath.workdps(dps):
-        f = _MpFunction(sysm, row, k, mpmath.mp)
-        z = mpmath.findroot(f.F, mpmath.mpc(s0), df=f.dF, solver="newton",
-                            tol=mpmath.mpf(10) ** (-2 * dps), maxsteps=MP_MAXSTEPS, verify=False)
-        E = mpmath.exp(-2 * mpmath.pi * (z - f.jk))
-        scale = abs(f._horner(f.D, z)) + abs(E * f._N(z)[0])
-        rel = abs(f.F(z)) / scale
-        if rel > mpmath.mpf(10) ** (-dps // 2):
-            raise ConvergenceError(f"mpmath.findroot did not converge near {s0} "
-                                  f"(relative residual {mpmath.nstr(rel, 3)})")
-        return z, float(rel)
+    return mpproof.polish(_maker(sysm, row, k), s0, dps)
 
 
 def krawczyk_mp(sysm: DelaySystem, row: int, z: mpmath.mpc, k: int, dps: int) -> tuple[bool, float]:
-    """Prove a unique root in a box around ``z`` (interval Krawczyk test).
+    """Prove a unique root in a box around ``z`` (:func:`stability.certificate.krawczyk`).
 
     The box half-width starts at |Re z|/2 and shrinks (down to |Re z|/1e6)
     until the Krawczyk test succeeds.
@@ -314,29 +332,120 @@ def krawczyk_mp(sysm: DelaySystem, row: int, z: mpmath.mpc, k: int, dps: int) ->
     radius : float
         Radius of that disc [1/rad] (0 when not certified).
     """
-    import mpmath
-    iv = mpmath.iv
-    with mpmath.workdps(dps):
-        re = abs(mpmath.mpf(z.real))
-        if re == 0 or re < mpmath.mpf(10) ** (-dps + KRAWCZYK_GUARD):
-            return False, 0.0
-        fp = _MpFunction(sysm, row, k, mpmath.mp)
-        y = 1 / fp.dF(z)
-        old = iv.dps
-        iv.dps = dps
-        try:
-            fi = _MpFunction(sysm, row, k, iv)
-            zc = iv.mpc(iv.mpf(z.real), iv.mpf(z.imag))
-            yi = iv.mpc(iv.mpf(y.real), iv.mpf(y.imag))
-            Fz = fi.F(zc)
-            for shrink in KRAWCZYK_SHRINKS:
-                r = re / shrink
-                X = iv.mpc(iv.mpf([z.real - r, z.real + r]), iv.mpf([z.imag - r, z.imag + r]))
-                K = zc - yi * Fz + (1 - yi * fi.dF(X)) * (X - zc)
-                if (K.real.a > X.real.a and K.real.b < X.real.b
-                        and K.imag.a > X.imag.a and K.imag.b < X.imag.b):
-                    # the box lies inside the disc of radius r*sqrt(2) < |Re z|
-                    return True, float(r * mpmath.sqrt(2))
-            return False, 0.0
-        finally:
-            iv.dps = old
+    return mpproof.krawczyk(_maker(sysm, row, k), z, dps)
+
+
+class ReturnDifference:
+    """g(s) = 1 - e^(-2*pi*s)*mu(s) of every batch row, in the layer's evaluator protocol.
+
+    The argument-principle counts of the wear loop count the zeros of g
+    (det A = -det M * g, :theory:`wear-loop`); :class:`stability.certificate.Resolver` on
+    this gives them their rounding bounds and mpmath fallback.  The rounding model is
+    the layer's (:mod:`stability.certificate.rounding`): with w = P*Q/D the wear term,
+
+        |fl(g) - g| <= ROUND * (1 + |e^(-2*pi*s)| * |1 + w| * (4 + 2*pi*|s|))
+                       + |e^(-2*pi*s)| * (ROUND * (deg + 2) * |P| * (|Q|~ + |Q/D| |D|~) / |D|
+                                          + PATCH_ROUNDING * U * |w|)
+
+    (|p|~ the Horner majorant sum |c_i| |s|^i; 2*pi*|s| from the rounding of the
+    exponential's argument).
+
+    Parameters
+    ----------
+    sysm : DelaySystem
+        The batch.
+    """
+
+    def __init__(self, sysm: DelaySystem):
+        self.sysm = sysm
+
+    def _double(self, s, rows):
+        sysm = self.sysm
+        Dc, Qc = sysm.D[rows], sysm.Q[rows]
+        D, Q = polyval(Dc, s), polyval(Qc, s)
+        dD, dQ = polyval(sysm.dD[rows], s), polyval(sysm.dQ[rows], s)
+        P, dP = sysm.filter2(s, rows)
+        E = np.exp(-TWO_PI * s)
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            q = Q / D
+            w = P * q
+            dw = P * (dQ - q * dD) / D + dP * q
+            mu = 1.0 + w
+            g = 1.0 - E * mu
+            dg = E * (TWO_PI * mu - dw)
+            aE = np.abs(E)
+            err_w = ROUND * (Dc.shape[-1] + 2) * np.abs(P) * (
+                horner_majorant(Qc, s) + np.abs(q) * horner_majorant(Dc, s)) / np.abs(D)
+            if sysm.has_patch:
+                err_w = err_w + PATCH_ROUNDING * U * np.abs(w)
+            err = ROUND * (1.0 + aE * np.abs(mu) * (4.0 + TWO_PI * np.abs(s))) + aE * err_w
+        return g, dg, err
+
+    def values(self, s: np.ndarray, rows: np.ndarray) -> Values:
+        """log|g|, arg g, g'/g and the relative rounding bound (double precision).
+
+        Parameters
+        ----------
+        s : np.ndarray complex (N,)
+            Normalised Laplace variable [1/rad].
+        rows : np.ndarray int (N,)
+            Batch row of each point.
+
+        Returns
+        -------
+        Values
+            With relerr = inf where g is not finite (a zero of det M on the contour).
+        """
+        s = np.asarray(s, complex)
+        g, dg, err = self._double(s, np.asarray(rows))
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            ag = np.abs(g)
+            relerr = np.where(np.isfinite(g) & np.isfinite(err), err / ag, np.inf)
+            return Values(np.log(ag), np.angle(g), dg / g, np.nan_to_num(relerr, nan=np.inf))
+
+    def values_mp(self, s: np.ndarray, rows: np.ndarray, dps: int) -> Values:
+        """The same from :class:`WearLoopMp` at ``dps`` digits (g = F/D).
+
+        The rounding bound is the double-precision one scaled by 10^-dps / U.
+
+        Parameters
+        ----------
+        s : np.ndarray complex (N,)
+            Normalised Laplace variable [1/rad].
+        rows : np.ndarray int (N,)
+            Batch row of each point.
+        dps : int
+            mpmath decimal digits [-].
+
+        Returns
+        -------
+        Values
+        """
+        import mpmath
+        s = np.asarray(s, complex)
+        rows = np.asarray(rows)
+        _, _, err = self._double(s, rows)
+        out = Values(np.full(s.size, np.inf), np.zeros(s.size), np.full(s.size, np.inf + 0j),
+                     np.full(s.size, np.inf))
+        scale = 10.0 ** (-dps) / U
+        with mpmath.workdps(dps):
+            funs = {}
+            for j, (z, b) in enumerate(zip(s, rows)):
+                f = funs.get(b)
+                if f is None:
+                    f = funs[b] = WearLoopMp(self.sysm, int(b), 0, mpmath.mp)
+                zm = mpmath.mpc(z)
+                D = f._horner(f.D, zm)
+                if D == 0:
+                    continue
+                F = f.F(zm)
+                if F == 0:
+                    out.logabs[j], out.dlog[j] = -np.inf, np.inf
+                    continue
+                g = F / D
+                ag = abs(g)
+                out.logabs[j] = float(mpmath.log(ag))
+                out.phase[j] = float(mpmath.arg(g))
+                out.dlog[j] = complex(f.dF(zm) / F - f._horner(f.dD, zm) / D)
+                out.relerr[j] = float(err[j] * scale / ag) if np.isfinite(err[j]) else np.inf
+        return out

@@ -7,9 +7,11 @@
     r.status, r.on_boundary, r.cluster, r.check()       # the vocabulary of stability.status
 
 Modules: :mod:`.problem` (input forms), :mod:`.evaluate` (f, f'/f, rounding bounds, the
-double/mpmath :class:`~.evaluate.Evaluator`),
-:mod:`.spectrum` (retarded / neutral, asymptotes), :mod:`.certify` (argument-principle
-counts), :mod:`.roots` (the solver), :mod:`.result` (:class:`DelayRoots`).
+double/mpmath :class:`~.evaluate.Evaluator`: the certificate layer's
+:mod:`stability.certificate.determinant`), :mod:`.spectrum` (retarded / neutral,
+asymptotes), :mod:`.certify` (argument-principle counts and Rouche discs on the layer's
+:mod:`~stability.certificate.argument` and :mod:`~stability.certificate.rouche`),
+:mod:`.roots` (the solver), :mod:`.result` (:class:`DelayRoots`).
 """
 from .certify import count_discs, count_rectangles
 from .evaluate import Evaluator, evaluate, evaluate_mp

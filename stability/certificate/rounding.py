@@ -1,0 +1,98 @@
+"""The rounding model and the named tolerances of the certificate layer (one place).
+
+Rounding model.  Every double-precision value f computed by the layer's evaluators
+comes with an a-priori bound of its absolute rounding error
+
+    |fl(f) - f| <= SAFETY * U * sum_terms (growth of the term) * |term|
+
+with U = eps/2 the unit roundoff and ``growth`` the number of roundings a term sees
+(Horner's rule: the degree plus a few; e^(-tau*s): tau*|s| from the rounding of the
+argument; a sum of m terms: m).  The first-order bound of Higham (Accuracy and
+Stability of Numerical Algorithms, 2nd ed., section 3.1: gamma_n = n*U/(1 - n*U)) is
+multiplied by SAFETY = 64, which covers the second-order terms, the library
+implementations of exp and of complex products (a few ulp each, not 1/2), and the
+bounds' own rounding.  Both solvers use this model (it is the more careful of the two
+the package had: 64*U = 32*eps per rounding against 16*eps).
+
+Tolerances.  The constants the layer's tests share (the Rouche disc test, the
+mpmath polish and Krawczyk proof, the argument-principle counter and its mpmath
+fallback) are named here once; the solvers import them.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from ..polynomials import polyval
+
+__all__ = ["EPS", "U", "SAFETY", "ROUND", "rounding_bound", "horner_majorant", "RESOLVE", "MP_DPS",
+           "TAYLOR_BOUND_MARGIN", "MP_MAXSTEPS", "KRAWCZYK_SHRINKS", "KRAWCZYK_GUARD",
+           "MAX_PHASE_STEP", "PREDICT_MAX", "AGREE", "MIN_SEGMENT", "MIN_FRACTION",
+           "INTEGER_TOL", "MAX_LEVELS", "MAX_POINTS", "N_MOMENTS"]
+
+EPS = float(np.finfo(float).eps)   # machine epsilon of double precision (2^-52)
+U = EPS / 2                        # unit roundoff (2^-53)
+SAFETY = 64.0                      # factor on the first-order a-priori rounding bounds
+ROUND = SAFETY * U                 # rounding bound per rounding of a term, relative to its modulus
+
+# mpmath fallback of the evaluators (double precision first)
+RESOLVE = 2e-2          # a value whose relative rounding bound exceeds this is redone in mpmath
+                        # (a phase error of 0.02 rad is far inside the counter's pi/4)
+MP_DPS = (30, 60, 120)  # mpmath precisions tried, in turn, where double precision cannot decide
+
+# Rouche disc test
+TAYLOR_BOUND_MARGIN = 1e-12     # relative margin on a Taylor majorant, for its own rounding
+
+# mpmath polish and Krawczyk proof
+MP_MAXSTEPS = 50              # Newton steps of the mpmath polish (quadratic: a handful suffice)
+KRAWCZYK_SHRINKS = (2, 10, 100, 10 ** 4, 10 ** 6)   # box half-width |Re z|/shrink, tried in order
+KRAWCZYK_GUARD = 6            # |Re z| below 10^(-dps + this) is too close to 0 to prove a sign
+
+# argument-principle counter
+MAX_PHASE_STEP = np.pi / 4      # largest accepted phase step between neighbouring samples
+PREDICT_MAX = 0.75              # largest accepted |predicted increment of log f| per segment
+AGREE = 0.25                    # largest accepted |measured - predicted| increment of log f
+MIN_SEGMENT = 1e-15             # segments shorter than this (relative to 1 + |s|) cannot be resolved
+MIN_FRACTION = 1e-8             # ... or than this fraction of the contour's size (a zero that close
+                                # to the contour: move the contour rather than resolve it)
+INTEGER_TOL = 1e-6              # |winding - nearest integer| allowed (rounding of the phase sum)
+MAX_LEVELS = 120                # bisection levels
+MAX_POINTS = 4_000_000          # evaluations per batch of contours (memory: ~100 bytes per point)
+N_MOMENTS = 8                   # power sums p = 0..N_MOMENTS-1 accumulated per contour
+
+
+def rounding_bound(majorant: ArrayLike, growth: ArrayLike = 1.0) -> np.ndarray:
+    """A-priori absolute rounding bound SAFETY * U * growth * majorant (the layer's model).
+
+    Parameters
+    ----------
+    majorant : array_like
+        Sum of the moduli of the terms of the computed value [units of the value].
+    growth : array_like
+        Roundings each term sees (degree of Horner's rule, tau*|s| of an exponential,
+        number of summands) [-].
+
+    Returns
+    -------
+    np.ndarray
+        Bound of |computed - exact| [units of the value].
+    """
+    return ROUND * np.asarray(growth, float) * np.asarray(majorant, float)
+
+
+def horner_majorant(coefs: np.ndarray, s: ArrayLike) -> np.ndarray:
+    """sum_i |c_i| |s|^i: the scale that bounds the rounding of Horner's rule at s.
+
+    Parameters
+    ----------
+    coefs : np.ndarray (..., d + 1)
+        Ascending coefficients [units of p per unit of s^i].
+    s : array_like complex
+        Points [units of s], broadcast against ``coefs.shape[:-1]``.
+
+    Returns
+    -------
+    np.ndarray
+        The majorant [units of p].
+    """
+    return polyval(np.abs(coefs), np.abs(s))

@@ -1,0 +1,182 @@
+"""Zeros of det A in every unit strip of the wear loop, proven by Rouche's theorem
+against g0 = 1 - mu(j*k)*e^(-2*pi*s) (rigorous bounds, no sampling)."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from ..characteristic import TWO_PI
+from ..polynomials import polyval
+
+if TYPE_CHECKING:
+    from ..characteristic import DelaySystem
+
+
+# ------------------------------------------------------------------ strip-by-strip Rouche
+ROUCHE_MARGIN = 0.5     # the perturbation bound must stay below half of min|g0|: room for rounding
+POLE_DISTANCE_SAFETY = 0.99   # computed poles are exact to ~1e-13 relative; shrink their distances
+
+
+@dataclass
+class StripCount:
+    """Zeros of det A in each unit strip, proven by Rouche's theorem.
+
+    Attributes
+    ----------
+    count : np.ndarray of int, shape (B, kmax + 1)
+        ``count[b, k]``: zeros in the rectangle sigma_left <= Re s <= sigma_right,
+        k - 1/2 < Im s < k + 1/2 (for k = 0 the whole strip |Im s| < 1/2, both halves).
+    ok : np.ndarray of bool, shape (B, kmax + 1)
+        Where the count is proven.
+    margin : np.ndarray, shape (B, kmax + 1)
+        Smallest ratio min|g0| / (bound of |g - g0|) met on the strip's boundary [-]
+        (> 1/ROUCHE_MARGIN where the proof holds).
+    """
+
+    count: np.ndarray
+    ok: np.ndarray
+    margin: np.ndarray
+
+
+def _segment_distances(P, x0, x1, y0, y1):
+    """Distance from each pole P (B, 1, m) to the axis-parallel segment [x0, x1] x [y0, y1]."""
+    px, py = P.real, P.imag
+    dx = np.maximum(np.maximum(x0 - px, 0.0), px - x1)
+    dy = np.maximum(np.maximum(y0 - py, 0.0), py - y1)
+    return np.hypot(dx, dy)
+
+
+def strip_counts(sysm: DelaySystem, mu_centre: np.ndarray, sigma_left: ArrayLike,
+                 sigma_right: ArrayLike, kmax: int) -> StripCount:
+    """Count the zeros of det A in every unit strip by Rouche's theorem (vectorised).
+
+    In the strip around Im s = k, compare g(s) = 1 - e^(-2*pi*s)*mu(s) with
+    g0(s) = 1 - c*e^(-2*pi*s), c = mu(j*k): g0 has exactly one zero per unit strip,
+    s = (Log c + 2*pi*j*k)/(2*pi), and g - g0 = -e^(-2*pi*s)*(R(s)/D(s) - R(j*k)/D(j*k))
+    with mu - 1 = q_inf + R/D (deg R < deg D; the shipped models: R/D = Cwear*H).
+    If |g - g0| < |g0| on the strip's boundary, Rouche's theorem for meromorphic
+    functions gives zeros(g) - poles(g) = zeros(g0) inside; the poles of g are the
+    zeros of det M (known exactly as polynomial roots) and the zeros of det A are
+    those of g (det A = -det M * g).  So the strip holds zeros(g0) + poles inside.
+
+    Bounds on each of the four edges (all rigorous, no sampling):
+
+    * |g0| from below in closed form: on Im s = k +- 1/2, e^(-2*pi*s) = -e^(-2*pi*Re s)
+      and |1 + c*x| is minimised over x = e^(-2*pi*sigma) exactly; on Re s = sigma,
+      |g0| >= | |c|*e^(-2*pi*sigma) - 1 |;
+    * |R(s)/D(s)| from above: |R(s)| <= sum |r_i|*rho^i with rho the largest |s| on the
+      edge, and |D(s)| >= |d_n|*prod_i dist(p_i, edge) (the factorised polynomial,
+      poles p_i);
+    * |e^(-2*pi*s)| <= e^(-2*pi*min Re s) on the edge.
+
+    Parameters
+    ----------
+    sysm : DelaySystem
+        The batch.
+    mu_centre : complex array (B, kmax + 1)
+        mu(j*k) [-] for k = 0..kmax (:theory:`wear-loop`).
+    sigma_left, sigma_right : array (B,)
+        Region edges [1/rad].
+    kmax : int
+        Highest strip index (spot number) [-].
+
+    Returns
+    -------
+    StripCount
+        Zeros per strip, where proven.
+    """
+    B = sysm.size
+    k = np.arange(kmax + 1, dtype=float)
+    sL = np.broadcast_to(np.asarray(sigma_left, float), (B,))[:, None]
+    sR = np.broadcast_to(np.asarray(sigma_right, float), (B,))[:, None]
+    y0 = np.where(k == 0, -0.5, k - 0.5)[None, :]
+    y1 = (k + 0.5)[None, :]
+    c = mu_centre
+    # mu - 1 = Q/D = q_inf + R/D with q_inf = Q/D at infinity and deg R < deg D (for the
+    # shipped models q_inf = -Cwear and R = Cwear*cr*adj11): only R/D varies, bound it
+    q_inf = (sysm.Q[:, -1] / sysm.D[:, -1])[:, None]
+    Rc = sysm.Q - q_inf * sysm.D
+    Rc[:, -1] = 0.0
+    # with a contact patch mu - 1 = F^2*(q_inf + R/D) (docs/theory/patch.rst): P = F^2 varies
+    # too; |P| <= cosh(phi*|Re s|)^2 and |P'| <= 2*phi*cosh(phi*|Re s|)^2 (stability.patch)
+    phi = sysm.phi[:, None]
+    if sysm.has_patch:
+        rows = np.repeat(np.arange(B), kmax + 1)
+        P0 = sysm.filter2((1j * np.broadcast_to(k, (B, kmax + 1))).ravel(), rows)[0].reshape(B, kmax + 1)
+    else:
+        P0 = np.ones((B, kmax + 1))
+    H0 = np.abs(c - 1.0 - P0 * q_inf)                  # |P0*R/D| at the strip's centre j*k
+    P = sysm.mechanical_poles()[:, None, :]
+    lead = np.abs(sysm.D[:, -1])[:, None]
+    absA = np.abs(Rc)
+    # partial fractions R/D = sum_i res_i/(s - p_i) (simple poles): |R/D| <= sum |res_i|/dist_i,
+    # tight next to a single pole where the coefficient majorant of R is not
+    poles = sysm.mechanical_poles()
+    with np.errstate(divide="ignore", invalid="ignore"):
+        res = polyval(Rc[:, None, :], poles) / polyval(sysm.dD[:, None, :], poles)
+        sep = np.abs(poles[:, :, None] - poles[:, None, :]) + np.where(
+            np.eye(poles.shape[1], dtype=bool), np.inf, 0.0)
+        simple = (sep.min(axis=(1, 2), initial=np.inf)        # initial: no poles (a constant K)
+                  > POLE_SEPARATION * np.abs(poles).max(axis=1, initial=0.0))
+    abs_res = np.where(simple[:, None] & np.isfinite(res), np.abs(res) * (1 + RESIDUE_SAFETY), np.inf)
+    xL, xR = np.exp(-TWO_PI * sL), np.exp(-TWO_PI * sR)
+    # |g0| from below on each edge
+    ac = np.abs(c)
+    re_c = c.real
+    xstar = np.clip(-re_c / np.maximum(ac ** 2, 1e-300), xR, xL)
+    g_horiz = np.sqrt(np.maximum(1.0 + 2.0 * re_c * xstar + ac ** 2 * xstar ** 2, 0.0))
+    g_left = np.abs(ac * xL - 1.0)
+    g_right = np.abs(ac * xR - 1.0)
+    def rd_bound(x0, x1, ya, yb):
+        """|R/D| on the segment [x0, x1] x [ya, yb] from above: the better of two bounds.
+
+        Parameters
+        ----------
+        x0, x1 : np.ndarray
+            Real-part ends of the segment [1/rad].
+        ya, yb : np.ndarray
+            Imaginary-part ends of the segment [1/rad].
+        """
+        R = np.maximum.reduce([np.hypot(x0, ya), np.hypot(x0, yb), np.hypot(x1, ya), np.hypot(x1, yb)])
+        Abound = polyval(absA[:, None, :], R)     # sum_i |c_i| R^i
+        dist = _segment_distances(P, x0[..., None], x1[..., None], ya[..., None], yb[..., None])
+        Dlow = lead * np.prod(POLE_DISTANCE_SAFETY * dist, axis=-1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.minimum(Abound / Dlow,
+                              np.sum(abs_res[:, None, :] / (POLE_DISTANCE_SAFETY * dist), axis=-1))
+
+    # the horizontal lines Im s = l - 1/2, l = 0..kmax + 1, once each: strip k has line k
+    # below and line k + 1 above (the edge between two strips is bounded once)
+    yl = (np.arange(kmax + 2) - 0.5)[None, :]
+    Hl = rd_bound(sL, sR, yl, yl)
+    # edges: (x0, x1, y0, y1, min Re s, lower bound of |g0|, |R/D| bound if known)
+    edges = ((sL, sR, y0, y0, sL, g_horiz, Hl[:, :-1]), (sL, sR, y1, y1, sL, g_horiz, Hl[:, 1:]),
+             (sL, sL, y0, y1, sL, g_left, None), (sR, sR, y0, y1, sR, g_right, None))
+    margin = np.full((B, kmax + 1), np.inf)
+    for x0, x1, ya, yb, smin, g0, Hknown in edges:
+        Hb = rd_bound(x0, x1, ya, yb) if Hknown is None else Hknown
+        with np.errstate(divide="ignore", invalid="ignore"):
+            if sysm.has_patch:
+                cmax = np.cosh(phi * np.maximum(np.abs(x0), np.abs(x1))) ** 2
+                dist_c = np.maximum.reduce([np.hypot(x0, ya - k), np.hypot(x0, yb - k),
+                                            np.hypot(x1, ya - k), np.hypot(x1, yb - k)])
+                dP = np.minimum(cmax + np.abs(P0), 2 * phi * cmax * dist_c)
+                E = np.exp(-TWO_PI * smin) * (np.abs(q_inf) * dP + cmax * Hb + H0)
+            else:
+                E = np.exp(-TWO_PI * smin) * (Hb + H0)
+            ratio = np.where(E > 0, g0 / E, np.where(g0 > 0, np.inf, 0.0))
+        margin = np.minimum(margin, np.nan_to_num(ratio, nan=0.0))
+    ok = margin > 1.0 / ROUCHE_MARGIN
+    with np.errstate(divide="ignore"):
+        sig0 = np.log(ac) / TWO_PI
+    zeros_g0 = ((sig0 > sL) & (sig0 < sR)).astype(int)
+    Pr, Pi = sysm.mechanical_poles().real[:, None, :], sysm.mechanical_poles().imag[:, None, :]
+    inside = (Pr > sL[..., None]) & (Pr < sR[..., None]) & (Pi > y0[..., None]) & (Pi < y1[..., None])
+    return StripCount(count=zeros_g0 + inside.sum(-1), ok=ok, margin=margin)
+
+
+POLE_SEPARATION = 1e-6      # poles closer than this (relative): no partial-fraction bound
+RESIDUE_SAFETY = 1e-6       # relative margin on residues computed in double precision
