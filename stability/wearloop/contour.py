@@ -40,7 +40,7 @@ from numpy.typing import ArrayLike
 from ..certificate import Resolver
 from ..certificate.argument import count_paths
 from ..certify import ReturnDifference
-from ..characteristic import compact_rows
+from ..polynomials import compact_rows
 
 if TYPE_CHECKING:
     from ..characteristic import DelaySystem

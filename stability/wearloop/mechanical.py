@@ -10,7 +10,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..characteristic import DelaySystem, compact_rows
+from ..characteristic import DelaySystem
+from ..polynomials import compact_rows
 
 if TYPE_CHECKING:
     pass
