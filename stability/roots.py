@@ -19,7 +19,7 @@ each vectorised over the whole batch:
    is proven to be the only zero in a disc of radius rho < |Re s| (Rouche in double
    precision, with rounding bounds relative to the wear term, so Re s ~ 1e-13 at
    |w| ~ 1e-13 is proven); where double precision cannot decide, the root is polished with
-   ``mpmath.findroot`` at ``dps`` digits and proven with an interval Krawczyk test.
+   Newton in mpmath at ``dps`` digits and proven with an interval Krawczyk test.
    A polish that does not converge marks the row failed (never a traceback);
 4. **completeness** (:func:`completeness_stage`): the number of zeros in the region
    is proven and must equal the number of roots found.  By default strip by strip:
@@ -123,7 +123,7 @@ def find_roots(model: TyreModel | QuarterCarModel | DelaySystem, speed: ArrayLik
         Right edge [1/rad]; default max(2*bound, 0.2) beyond the proven bound on Re s.
     method : {"numpy", "mpmath"}
         "numpy": double precision, mpmath only where precision decides.
-        "mpmath": every root polished by ``mpmath.findroot`` at ``dps`` digits and
+        "mpmath": every root polished by Newton in mpmath at ``dps`` digits and
         proven by the interval Krawczyk test.
     dps : int
         Decimal digits for the mpmath work (30 or more).

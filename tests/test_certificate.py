@@ -260,3 +260,27 @@ def test_wear_loop_rouche_matches_layer():
     # a disc of the same radius moved off the root by 3 radii holds no zero: never proven
     ok2, _ = rouche_double(sysm, rows, s0 + 3 * rho, k, rho)
     assert not ok2.any()
+
+
+def test_determinant_rows_count_each_problem():
+    """A batch of determinant problems (one per row): each contour counts its own row's zeros."""
+    a = np.array([0.5, -2.0, 0.1])
+    probs = [DelayProblem.from_quasipolynomial([[0.0, 1.0], [-x, 0.0]], [0.0, 1.0]) for x in a]
+    # 2 x 2 block form of the third: det diag(s - a e^(-s), 1) = the same zeros
+    c = np.zeros((2, 2, 2, 2))
+    c[0, 0, 0] = [0.0, 1.0]
+    c[0, 1, 1] = [1.0, 0.0]
+    c[1, 0, 0] = [-a[2], 0.0]
+    probs.append(DelayProblem.from_matrices([0.0, 1.0], c.tolist()))
+    rect = (-6.0, 2.0, -25.0, 25.0)
+    kind, params = rectangle_params([rect] * 4)
+    res = count_contours(Resolver(DeterminantFunction(probs)), kind, params,
+                         samples=np.full(4, 64), rows=np.arange(4))
+    expect = []
+    for x in np.r_[a, a[2]]:
+        w = np.array([complex(lambertw(x, k)) for k in range(-30, 31)])
+        expect.append(int(np.sum((w.real > rect[0]) & (w.real < rect[1])
+                                 & (w.imag > rect[2]) & (w.imag < rect[3]))))
+    assert res.ok.all()
+    assert res.count.tolist() == expect
+    assert expect[0] != expect[1]

@@ -490,50 +490,67 @@ def _mp_relerr_direct(problem, z, logabs_f, u):
 
 
 class DeterminantFunction:
-    """The layer's evaluator protocol (:mod:`.evaluator`) for one determinant problem.
+    """The layer's evaluator protocol (:mod:`.evaluator`) for determinant problems, one per row.
 
     Parameters
     ----------
-    problem : DelayProblem
-        The characteristic function (one row: ``rows`` are ignored).
+    problem : DelayProblem or sequence of DelayProblem
+        The characteristic function, or one per row (a batch: speeds, parameter sets);
+        with a single problem ``rows`` may be None.
     """
 
-    def __init__(self, problem: DelayProblem):
-        self.problem = problem
+    def __init__(self, problem):
+        self.problems = list(problem) if isinstance(problem, (list, tuple)) else [problem]
+        self.problem = self.problems[0]
         self.mp = {}
 
-    def function(self, dps: int) -> MpFunction:
-        """The mpmath evaluator at ``dps`` digits (made once, then reused).
+    def function(self, dps: int, row: int = 0) -> MpFunction:
+        """The mpmath evaluator of a row at ``dps`` digits (made once, then reused).
 
         Parameters
         ----------
         dps : int
             Decimal digits [-].
+        row : int
+            The row [-].
 
         Returns
         -------
         MpFunction
         """
-        fun = self.mp.get(dps)
+        key = dps if row == 0 else (dps, row)
+        fun = self.mp.get(key)
         if fun is None:
-            fun = self.mp[dps] = MpFunction(self.problem, dps)
+            fun = self.mp[key] = MpFunction(self.problems[row], dps)
         return fun
 
+    def _by_row(self, s, rows, one):
+        s = np.asarray(s, complex).ravel()
+        if rows is None or len(self.problems) == 1:
+            return one(0, s)
+        rows = np.asarray(rows, int).ravel()
+        out = Values(np.empty(s.size), np.empty(s.size), np.empty(s.size, complex),
+                     np.empty(s.size))
+        for r in np.unique(rows):
+            idx = np.flatnonzero(rows == r)
+            out.put(idx, one(int(r), s[idx]))
+        return out
+
     def values(self, s: np.ndarray, rows: np.ndarray | None = None) -> Values:
-        """Double-precision values (:func:`evaluate`).
+        """Double-precision values (:func:`evaluate`), each point with its row's problem.
 
         Parameters
         ----------
         s : ndarray complex
             Points [1/time unit of the delays].
         rows : ndarray int, optional
-            Ignored (one row).
+            Row of each point (None: the first problem).
 
         Returns
         -------
         Values
         """
-        return evaluate(self.problem, s)
+        return self._by_row(s, rows, lambda r, z: evaluate(self.problems[r], z))
 
     def values_mp(self, s: np.ndarray, rows: np.ndarray | None, dps: int) -> Values:
         """mpmath values at ``dps`` digits (:func:`evaluate_mp`).
@@ -543,7 +560,7 @@ class DeterminantFunction:
         s : ndarray complex
             Points [1/time unit of the delays].
         rows : ndarray int or None
-            Ignored (one row).
+            Row of each point.
         dps : int
             Decimal digits [-].
 
@@ -551,7 +568,8 @@ class DeterminantFunction:
         -------
         Values
         """
-        return evaluate_mp(self.problem, s, dps, self.function(dps))
+        return self._by_row(s, rows, lambda r, z: evaluate_mp(self.problems[r], z, dps,
+                                                              self.function(dps, r)))
 
 
 class Evaluator(Resolver):
