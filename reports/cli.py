@@ -5,48 +5,10 @@ import argparse
 import sys
 
 from stability.cli.common import (OneLineParser, one_track_only, add_model_arguments, add_progress_arguments,
-                                  check_speed, check_sweep, check_work, map_memory, map_seconds,
                                   model_from_arguments, progress_choice, run)
 from stability.cli.provenance import provenance_lines
 
 PROG = "stability-report"
-#: Samples per revolution of the report's simulations (simulate's default).
-REPORT_SAMPLES = 4096
-
-
-def report_seconds(models: list, args: argparse.Namespace) -> float:
-    """Estimated time of the report: maps, and per speed roots, locus and two simulations.
-
-    Parameters
-    ----------
-    models : list of TyreModel or QuarterCarModel
-        The report's models.
-    args : argparse.Namespace
-        Parsed arguments: ``vmin``, ``vmax``, ``dv``, ``speeds`` [km/h], ``kmax`` [-],
-        ``study``.
-
-    Returns
-    -------
-    float
-        Estimated time [s].
-    """
-    from simulate.cli import simulation_cost
-    from .pdf import CROSS_CHECK_DURATION, STUDY_ANGLES, STUDY_PARAMETERS
-
-    from stability.sweep import undamped_mechanics
-    seconds = 0.0
-    for m in models:
-        one_map, _ = map_seconds(args.vmin, args.vmax, args.dv, args.kmax, undamped_mechanics(m))
-        seconds += one_map + 2.0                    # + drawing the pages
-        for v in args.speeds:
-            for duration in (100.0, CROSS_CHECK_DURATION):
-                seconds += simulation_cost(m, v, duration, REPORT_SAMPLES)[0]
-            seconds += 0.5                          # roots and locus at one speed
-        if args.study:
-            runs = 2 * len(STUDY_PARAMETERS[m.kind]) + sum(len(v) for v in STUDY_ANGLES.values())
-            # one run per value; the reference run is shared with the 112 km/h page
-            seconds += (runs + 1) * simulation_cost(m, 112.0, 100.0, REPORT_SAMPLES)[0]
-    return seconds
 
 
 def _main(argv) -> int:
@@ -66,9 +28,6 @@ def _main(argv) -> int:
     p.add_argument("--out", default="report.pdf", help="report file (.pdf) (default report.pdf)")
     add_progress_arguments(p)
     args = p.parse_args(argv)
-    check_sweep(args, args.force, work_flag="report")
-    for v in args.speeds:
-        check_speed("--speeds", v)
     from stability.errors import ParameterError
     from stability.output import check_output_path
 
@@ -91,16 +50,12 @@ def _main(argv) -> int:
     from stability.calibration import warn_wear_rate
     for m in models:                 # the band tables show growth per 1000 km
         warn_wear_rate(m)
-    check_work(report_seconds(models, args), f"--dv {args.dv:g}, --kmax {args.kmax}, "
-               f"{len(args.speeds)} --speeds" + (" and --study" if args.study else ""),
-               f"the report of {len(models)} model(s)", args.force,
-               memory_bytes=map_memory(args.vmin, args.vmax, args.dv, args.kmax))
     from simulate.simulator import ContactLossError
     from .pdf import build_report
     try:
         build_report(models, args.out, args.vmin, args.vmax, speeds=args.speeds, study=args.study,
                      dv=args.dv, kmax=args.kmax, progress=progress_choice(args),
-                     provenance=provenance)
+                     provenance=provenance, force=args.force)     # the library checks the work
     except ContactLossError as exc:
         sys.stderr.write(f"{PROG}: error: a simulation of the report lost contact: {exc}; "
                          "nothing written\n")

@@ -29,12 +29,14 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from simulate import Initiation, simulate
+from simulate.simulator import simulation_work
 from simulate.study import parameter_study
 from stability import __version__
+from stability.budget import REPORT_PAGES_S, Work, check_work, locus_work, map_work, total
 from stability.errors import ParameterError
 from stability.locus import encirclement_locus
 from stability.output import atomic_path, check_output_path
-from stability.parameters import MODEL_KEYS, SPECS
+from stability.parameters import MODEL_KEYS, SPECS, check_speed
 from stability.progress import Progress
 from stability.sweep import check_sweep_arguments, stability_map
 
@@ -141,7 +143,8 @@ def _law(m) -> str:
 
 
 def cross_check(model: TyreModel | QuarterCarModel, speed: float, kmax: int = 15,
-                duration: float = CROSS_CHECK_DURATION, locus: Locus | None = None) -> CrossCheck:
+                duration: float = CROSS_CHECK_DURATION, locus: Locus | None = None,
+                force: bool = False) -> CrossCheck:
     """Roots, winding and simulated harmonic growth at one speed (:theory:`wear-loop, outputs`).
 
     The simulation is the exactly linear model (no clipping, no initiation) started
@@ -161,6 +164,8 @@ def cross_check(model: TyreModel | QuarterCarModel, speed: float, kmax: int = 15
     locus : Locus, optional
         An encirclement locus at this speed with omega_max = kmax + 0.5 [1/rad],
         carrying its roots; reused if given, else computed.
+    force : bool
+        Go on even when the locus or the simulation is estimated above the budget.
 
     Returns
     -------
@@ -170,16 +175,19 @@ def cross_check(model: TyreModel | QuarterCarModel, speed: float, kmax: int = 15
     ------
     ParameterError
         Invalid speed or model (from the locus or the simulation).
+    WorkBudgetError
+        The locus or the simulation is estimated above the budget and not ``force``.
     ContactLossError
         The seeded simulation lost contact.
     """
-    loc = locus if locus is not None else encirclement_locus(model, speed, omega_max=kmax + 0.5)
+    loc = locus if locus is not None else encirclement_locus(model, speed, omega_max=kmax + 0.5,
+                                                             force=force)
     r = loc.roots
     N = 4096
     th = 2 * math.pi * np.arange(N) / N
     seed = 1e-6 * sum(np.cos(k * th + 0.7 * k) for k in range(1, kmax + 1))
     sim = simulate(model, speed, duration, clip=False, initiation=Initiation(height=0.0),
-                   seed_wear=seed, kmax=kmax, samples_per_rev=N)
+                   seed_wear=seed, kmax=kmax, samples_per_rev=N, force=force)
     g = sim.harmonic_growth()
     roots_k = [int(k) for k in range(1, kmax + 1) if r.unstable[k]]
     sim_k = [int(k) for k in range(1, kmax + 1) if g[k] > 0]
@@ -188,11 +196,81 @@ def cross_check(model: TyreModel | QuarterCarModel, speed: float, kmax: int = 15
                       simulated_growth={int(k): float(g[k]) for k in range(1, kmax + 1)})
 
 
+def check_speeds(speeds) -> list:
+    """Check the report's detail speeds.
+
+    Parameters
+    ----------
+    speeds : sequence of float
+        Speeds [km/h].
+
+    Returns
+    -------
+    list of float
+        The speeds [km/h].
+
+    Raises
+    ------
+    ParameterError
+        No speed, or a speed outside the models' range (``name`` ``"speeds"``).
+    """
+    try:
+        speeds = [float(v) for v in speeds]
+    except (TypeError, ValueError):
+        raise ParameterError(f"speeds = {speeds!r} must be numbers [km/h]", name="speeds") from None
+    if not speeds:
+        raise ParameterError("speeds must name at least one speed [km/h]", name="speeds")
+    for v in speeds:
+        check_speed(v, "speeds")
+    return speeds
+
+
+def report_work(models, vmin: float, vmax: float, dv: float, kmax: int, speeds: Sequence[float],
+                study: bool, study_duration: float = 100.0):
+    """The work of a report: per model a map, and per speed roots, locus and two simulations.
+
+    Parameters
+    ----------
+    models : list of TyreModel, QuarterCarModel or VehicleModel
+        The report's models.
+    vmin, vmax, dv : float
+        Speed range and grid of the maps [km/h] (checked).
+    kmax : int
+        Highest spot number [-].
+    speeds : sequence of float
+        Detail speeds [km/h] (checked).
+    study : bool
+        With the chapter-5 study.
+    study_duration : float
+        Simulated time per study run [s].
+
+    Returns
+    -------
+    stability.budget.Work
+        The sum of the parts (:mod:`stability.budget`), naming ``dv``, ``kmax`` and ``speeds``.
+    """
+    parts = []
+    for m in models:
+        parts.append(map_work(m, vmin, vmax, dv, kmax))
+        parts.append(Work(seconds=REPORT_PAGES_S, what="pages"))
+        for v in speeds:
+            parts.append(locus_work(kmax + 0.5))
+            parts.append(simulation_work(m, v, 100.0))
+            parts.append(simulation_work(m, v, CROSS_CHECK_DURATION, 4096, kmax))
+        if study:
+            runs = 2 * len(STUDY_PARAMETERS[m.kind]) + sum(len(v) for v in STUDY_ANGLES.values())
+            # one run per value; the reference run is shared with the 112 km/h page
+            parts += [simulation_work(m, 112.0, study_duration)] * (runs + 1)
+    return total(parts, f"the report of {len(models)} model(s) (dv = {dv:g} km/h, kmax = {kmax}, "
+                        f"{len(speeds)} speeds" + (", study" if study else "") + ")",
+                 ("dv", "kmax", "speeds"))
+
+
 def compute_report(model: TyreModel | QuarterCarModel, vmin: float, vmax: float,
                    speeds: Sequence[float] = (112.0,),
                    study: bool = False, dv: float = 0.1, kmax: int = 15,
                    study_duration: float = 100.0, progress: bool | None = None,
-                   bar: Progress | None = None) -> ReportData:
+                   bar: Progress | None = None, force: bool = False) -> ReportData:
     """All numbers of one model's report (compute first, draw second).
 
     Parameters
@@ -215,6 +293,8 @@ def compute_report(model: TyreModel | QuarterCarModel, vmin: float, vmax: float,
         Progress bar on stderr (default: when stderr is a terminal); ignored with ``bar``.
     bar : Progress, optional
         A shared progress bar (a multi-model report); not closed here.
+    force : bool
+        Go on even when the report is estimated above the budget (:func:`report_work`).
 
     Returns
     -------
@@ -224,34 +304,40 @@ def compute_report(model: TyreModel | QuarterCarModel, vmin: float, vmax: float,
     ------
     ParameterError
         Invalid speeds, map arguments or model.
+    WorkBudgetError
+        The report is estimated above the budget and not ``force``.
     ContactLossError
         A simulation lost contact.
     """
+    speeds = check_speeds(speeds)
+    check_sweep_arguments(vmin, vmax, dv, kmax)
+    check_work(report_work([model], vmin, vmax, dv, kmax, speeds, study, study_duration), force)
     own_bar = bar is None
     if own_bar:
         bar = Progress(_steps(1, speeds, study, model.kind), "report", enabled=progress)
-    mp = stability_map(model, vmin, vmax, dv=dv, kmax=kmax, progress=False)
+    # the whole report was checked above: each part goes on (force=True)
+    mp = stability_map(model, vmin, vmax, dv=dv, kmax=kmax, progress=False, force=True)
     bar.update(1)
     roots, loci, sims, cross = {}, {}, {}, []
     for v in speeds:
-        loci[v] = encirclement_locus(model, v, omega_max=kmax + 0.5)   # roots and contour, once
+        loci[v] = encirclement_locus(model, v, omega_max=kmax + 0.5, force=True)   # roots, contour
         roots[v] = loci[v].roots
-        sims[v] = simulate(model, v, 100.0)
-        cross.append(cross_check(model, v, kmax=kmax, locus=loci[v]))
+        sims[v] = simulate(model, v, 100.0, force=True)
+        cross.append(cross_check(model, v, kmax=kmax, locus=loci[v], force=True))
         bar.update(1)
     rows = None
     if study:
         rows = []
         # every study's reference is the same run (112 km/h, the default initiation): once
         ref = sims.get(112.0) if study_duration == 100.0 else None
-        ref = ref if ref is not None else simulate(model, 112.0, study_duration)
+        ref = ref if ref is not None else simulate(model, 112.0, study_duration, force=True)
         for name in STUDY_PARAMETERS[model.kind]:
             rows.append(parameter_study(model, name, factors=[0.8, 1.2], duration=study_duration,
-                                        reference_run=ref))
+                                        reference_run=ref, force=True))
             bar.update(1)
         for name, vals in STUDY_ANGLES.items():
             rows.append(parameter_study(model, name, values=vals, duration=study_duration,
-                                        reference_run=ref))
+                                        reference_run=ref, force=True))
             bar.update(1)
     if own_bar:
         bar.close()
@@ -530,7 +616,8 @@ def _study_page(fig, data: ReportData):
 def build_report(models, path: str | os.PathLike, vmin: float = 10.0, vmax: float = 130.0,
                  speeds: Sequence[float] = (112.0,),
                  study: bool = False, dv: float = 0.1, kmax: int = 15, study_duration: float = 100.0,
-                 progress: bool | None = None, provenance: Sequence = ()) -> list:
+                 progress: bool | None = None, provenance: Sequence = (),
+                 force: bool = False) -> list:
     """Write the PDF report for one model or a list of models; return the ReportData list.
 
     Parameters
@@ -554,6 +641,8 @@ def build_report(models, path: str | os.PathLike, vmin: float = 10.0, vmax: floa
     provenance : sequence of str, or one such sequence per model
         Where the parameters came from (the commands' first output lines), printed
         first on the title page.
+    force : bool
+        Go on even when the report is estimated above the budget (:func:`report_work`).
 
     Returns
     -------
@@ -563,10 +652,10 @@ def build_report(models, path: str | os.PathLike, vmin: float = 10.0, vmax: floa
     Raises
     ------
     ParameterError
-        An unusable output path.
-    ValueError
-        Invalid map arguments (vmin, vmax, dv, kmax), no speed, or a speed that is
-        not finite and > 0.
+        An unusable output path, invalid map arguments (named ``vmin``, ``vmax``, ``dv``,
+        ``kmax``), no speed, or a speed outside the models' range (``speeds``).
+    WorkBudgetError
+        The report is estimated above the budget and not ``force``.
     ContactLossError
         A simulation of the report lost contact (nothing is written).
     """
@@ -574,20 +663,17 @@ def build_report(models, path: str | os.PathLike, vmin: float = 10.0, vmax: floa
         models = [models]
     if len(models) == 1 and hasattr(models[0], "radii"):     # several tracks: reports.tracks_pages
         from .tracks_pages import build_tracks_report
-        return [build_tracks_report(models[0], path, vmin, vmax, dv=dv, kmax=kmax, progress=progress)]
+        return [build_tracks_report(models[0], path, vmin, vmax, dv=dv, kmax=kmax, progress=progress,
+                                    force=force)]
     check_output_path(path, (".pdf",), "report")
     check_sweep_arguments(vmin, vmax, dv, kmax)
-    speeds = [float(v) for v in speeds]
-    if not speeds:
-        raise ParameterError("speeds must name at least one speed [km/h]")
-    for v in speeds:
-        if not (math.isfinite(v) and v > 0):
-            raise ParameterError(f"speed {v} km/h is outside the allowed range: speed > 0")
+    speeds = check_speeds(speeds)
+    check_work(report_work(models, vmin, vmax, dv, kmax, speeds, study, study_duration), force)
     bar = Progress(sum(_steps(1, speeds, study, m.kind) for m in models) + len(models),
                    "report", enabled=progress)
     try:
-        data = [compute_report(m, vmin, vmax, speeds, study, dv, kmax, study_duration, bar=bar)
-                for m in models]
+        data = [compute_report(m, vmin, vmax, speeds, study, dv, kmax, study_duration, bar=bar,
+                               force=True) for m in models]      # the whole report was checked
         per_model = [list(p) for p in provenance] if provenance and not isinstance(
             provenance[0], str) else [list(provenance)] * len(data)
         for d, lines in zip(data, per_model):

@@ -28,7 +28,6 @@ from .pdf import A4, _text_page
 __all__ = ["build_tracks_report", "tracks_report_main", "mode_lines", "PHASORS_PER_PAGE"]
 
 PHASORS_PER_PAGE = 20           # phasor diagrams per mode-shape page (5 rows of 4)
-TRACKS_MAP_FACTOR = 2.0         # work estimate: a several-track map per track, in one-track maps
 MODE_WORDS = {"aligned": "aligned: one radial polygon across the tread / axle (phase ~0 deg)",
               "staggered": "staggered: the tracks' spots shifted by half a wavelength (~180 deg)",
               "diagonal": "diagonal: spots at an angle across the tread (phase between 0 and 180 deg)",
@@ -181,7 +180,8 @@ def _mode_pages(model, tm):
 
 
 def build_tracks_report(model, path: str | os.PathLike, vmin: float = 10.0, vmax: float = 130.0,
-                        dv: float = 0.1, kmax: int = 15, progress: bool | None = None):
+                        dv: float = 0.1, kmax: int = 15, progress: bool | None = None,
+                        force: bool = False):
     """Write the PDF report of a several-track model; return its map.
 
     Parameters
@@ -196,6 +196,8 @@ def build_tracks_report(model, path: str | os.PathLike, vmin: float = 10.0, vmax
         Highest spot number [-].
     progress : bool, optional
         Progress on stderr (default: when stderr is a terminal).
+    force : bool
+        Go on even when the report is estimated above the budget (:mod:`stability.budget`).
 
     Returns
     -------
@@ -206,13 +208,19 @@ def build_tracks_report(model, path: str | os.PathLike, vmin: float = 10.0, vmax
     ------
     ParameterError
         An unusable output path or bad map arguments.
+    WorkBudgetError
+        The report is estimated above the budget and not ``force``.
     """
+    from stability.budget import TRACKS_REPORT_PAGES_S, Work, check_work, total, track_map_work
     from stability.tracks_bands import track_map
     check_output_path(path, (".pdf",), "report")
     check_sweep_arguments(vmin, vmax, dv, kmax)
+    one = track_map_work(model, float(vmin), float(vmax), float(dv), int(kmax))
+    check_work(total([one, Work(seconds=TRACKS_REPORT_PAGES_S, what="pages")],
+                     f"the report of the {model.m}-track model ({one.what})", one.names), force)
     bar = Progress(2, "report", enabled=progress)
     try:
-        tm = track_map(model, vmin, vmax, dv=dv, kmax=kmax, progress=False)
+        tm = track_map(model, vmin, vmax, dv=dv, kmax=kmax, progress=False, force=True)
         bar.update(1)
         import matplotlib
         from matplotlib.backends.backend_pdf import PdfPages
@@ -259,16 +267,13 @@ def tracks_report_main(model, args) -> int:
         ``--study`` (the chapter-5 study takes one-track models), an unusable ``--out``,
         or too much work without ``--force``.
     """
-    from stability.cli.common import check_work, map_seconds, progress_choice
+    from stability.cli.common import progress_choice
     from stability.errors import ParameterError
     if args.study:
         raise ParameterError("--study: the chapter-5 parameter study takes one-track models; "
                              f"'{model.name}' has {model.m} wear tracks")
     check_output_path(args.out, (".pdf",), "--out")
-    one_map, _ = map_seconds(args.vmin, args.vmax, args.dv, args.kmax)
-    check_work(TRACKS_MAP_FACTOR * model.m * one_map + 20.0, f"--dv {args.dv:g}, --kmax {args.kmax}",
-               f"the report of the {model.m}-track model", args.force)
     build_tracks_report(model, args.out, args.vmin, args.vmax, dv=args.dv, kmax=args.kmax,
-                        progress=progress_choice(args))
+                        progress=progress_choice(args), force=args.force)
     print(f"report: {args.out}")
     return 0

@@ -2,18 +2,9 @@
 from __future__ import annotations
 
 import sys
-from typing import TYPE_CHECKING
 
-from stability.cli.common import (COST_PER_REVOLUTION_S, COST_PER_SAMPLE_S, OneLineParser,
-                                  add_model_arguments, check_speed, check_work,
-                                  model_from_arguments, run)
+from stability.cli.common import OneLineParser, add_model_arguments, model_from_arguments, run
 from stability.cli.provenance import provenance_lines, text_wanted, with_provenance
-
-if TYPE_CHECKING:
-    from stability.models import QuarterCarModel, TyreModel
-
-#: Harmonics each revolution records (simulate's default kmax) and their bytes.
-BYTES_PER_REVOLUTION = (30 + 1) * 16 + 2 * 8
 
 
 def _add_run_arguments(p):
@@ -37,63 +28,11 @@ def _add_run_arguments(p):
     add_model_arguments(p)
 
 
-def _check_run_flags(args) -> None:
-    """Range checks of the run flags, each message naming its flag."""
-    import math
-    from stability.errors import ParameterError
-    from .simulator import DURATION_MAX, SAMPLES_RANGE
-
-    check_speed("--speed", args.speed)
-    if not (math.isfinite(args.duration) and 0 < args.duration <= DURATION_MAX):
-        raise ParameterError(f"--duration {args.duration:g} s is outside the allowed range: "
-                             f"0 < duration <= {DURATION_MAX:g} s")
-    lo, hi = SAMPLES_RANGE
-    if not lo <= args.samples_per_rev <= hi:
-        raise ParameterError(f"--samples-per-rev {args.samples_per_rev} is outside the allowed "
-                             f"range {lo}..{hi}")
-    for flag, v in (("--init-length", args.init_length), ("--init-height", args.init_height)):
-        if not math.isfinite(v):
-            raise ParameterError(f"{flag} {v:g} m must be a finite number")
-    if args.init_length < 0:
-        raise ParameterError(f"--init-length {args.init_length:g} m is outside the allowed range >= 0")
-
-
 def _initiation(args):
     from .simulator import Initiation, read_profile_csv
     profile = read_profile_csv(args.init_profile) if args.init_profile else None
     return Initiation(source=args.init_source, length=args.init_length, height=args.init_height,
                       profile=profile, track=args.init_track)
-
-
-def simulation_cost(model: TyreModel | QuarterCarModel, speed: float, duration: float,
-                    samples_per_rev: int) -> tuple[float, float, int]:
-    """Estimated time, memory and revolutions of one simulation (for the work budget).
-
-    Parameters
-    ----------
-    model : TyreModel or QuarterCarModel
-        The model (gives the revolution time).
-    speed : float
-        Forward speed [km/h].
-    duration : float
-        Time [s].
-    samples_per_rev : int
-        Samples per revolution [-].
-
-    Returns
-    -------
-    seconds : float
-        Estimated run time [s] (``COST_PER_SAMPLE_S``, ``COST_PER_REVOLUTION_S``).
-    memory : float
-        Estimated memory [bytes].
-    revolutions : int
-        Revolutions simulated [-].
-    """
-    from .simulator import revolutions_for
-    revs = revolutions_for(model, speed, duration)
-    seconds = revs * (samples_per_rev * COST_PER_SAMPLE_S + COST_PER_REVOLUTION_S)
-    memory = revs * BYTES_PER_REVOLUTION + 8 * 8 * samples_per_rev
-    return seconds, memory, revs
 
 
 def _sim_main(argv) -> int:
@@ -105,20 +44,16 @@ def _sim_main(argv) -> int:
                    help="also write the results as JSON (- for stdout, then no text)")
     p.add_argument("--quiet", action="store_true", help="no text on stdout")
     args = p.parse_args(argv)
-    _check_run_flags(args)
     from stability.output import OutputSet, check_outputs
     from .simulator import ContactLossError, simulate
 
     model = model_from_arguments(args)
     init = _initiation(args)
     check_outputs(args.out, args.json)
-    seconds, memory, revs = simulation_cost(model, args.speed, args.duration, args.samples_per_rev)
-    check_work(seconds, f"--duration {args.duration:g} at --speed {args.speed:g} with "
-               f"--samples-per-rev {args.samples_per_rev}",
-               f"{revs:.3g} revolutions x {args.samples_per_rev} samples", args.force, memory)
-    try:
+    try:            # the library checks the run flags and the work (--force: go on)
         res = simulate(model, args.speed, args.duration, nonlinear=args.nonlinear,
-                       clip=not args.no_clip, initiation=init, samples_per_rev=args.samples_per_rev)
+                       clip=not args.no_clip, initiation=init, samples_per_rev=args.samples_per_rev,
+                       force=args.force)
     except ContactLossError as exc:
         sys.stderr.write(f"wear-sim: error: {exc}; nothing written\n")
         return 3
@@ -155,48 +90,18 @@ def _study_main(argv) -> int:
                    help="also write the results as JSON (- for stdout, then no table)")
     p.add_argument("--quiet", action="store_true", help="no table on stdout")
     args = p.parse_args(argv)
-    _check_run_flags(args)
-    import math
-    from stability.errors import ParameterError
     from stability.output import OutputSet, check_outputs
-    from .simulator import DURATION_MAX, ContactLossError
-    from .study import RUN_SETTINGS, parameter_study
+    from .simulator import ContactLossError
+    from .study import parameter_study
 
     model = model_from_arguments(args)
     init = _initiation(args)
     check_outputs(json_path=args.json)
-    numbers = args.factors if args.factors is not None else args.values
-    flag = "--factors" if args.factors is not None else "--values"
-    for v in numbers or []:
-        if not math.isfinite(v):
-            raise ParameterError(f"{flag} {v:g} must be a finite number")
-    # the work: one run per value (and the reference), each as long as its settings say
-    if args.vary in RUN_SETTINGS and args.vary in ("speed", "duration"):
-        ref = args.speed if args.vary == "speed" else args.duration
-        vals = [ref * f for f in (args.factors or [0.8, 1.0, 1.2])] if args.values is None \
-            else list(args.values)
-        runs = [(v, args.duration) if args.vary == "speed" else (args.speed, v) for v in vals]
-        runs.append((args.speed, args.duration))
-    else:
-        runs = [(args.speed, args.duration)] * (len(numbers or [0.8, 1.0, 1.2]) + 1)
-    seconds = memory = 0.0
-    for speed, duration in runs:
-        if args.vary == "speed":
-            check_speed("--values/--factors: speed", speed)
-        if not (math.isfinite(duration) and 0 < duration <= DURATION_MAX):
-            raise ParameterError(f"{flag}: duration {duration:g} s is outside the allowed range "
-                                 f"0 < duration <= {DURATION_MAX:g} s")
-        t, m, _ = simulation_cost(model, speed, duration, args.samples_per_rev)
-        seconds += t
-        memory = max(memory, m)
-    check_work(seconds, f"--duration {args.duration:g} with {len(runs)} runs of "
-               f"--samples-per-rev {args.samples_per_rev}", f"{len(runs)} simulations",
-               args.force, memory)
     try:
         st = parameter_study(model, args.vary, factors=args.factors, values=args.values,
                              speed=args.speed, duration=args.duration, initiation=init,
                              nonlinear=args.nonlinear, clip=not args.no_clip,
-                             samples_per_rev=args.samples_per_rev)
+                             samples_per_rev=args.samples_per_rev, force=args.force)
     except ContactLossError as exc:
         sys.stderr.write(f"wear-study: error: {exc}; nothing written\n")
         return 3

@@ -49,7 +49,7 @@ import scipy.fft
 
 from stability.errors import ParameterError
 from stability.models import rotation_speed
-from stability.parameters import SPEED_MAX, SPEED_MIN
+from stability.parameters import check_speed
 from stability.patch import patch_angle
 from stability.wear import SUEOKA_LAWS, law_kappas
 from .discretise import ModalFilter, is_multitrack
@@ -125,19 +125,47 @@ def check_run(speed, duration, samples_per_rev) -> None:
     ParameterError
         A value of the wrong type, not finite or out of range (named).
     """
-    if isinstance(speed, bool) or not isinstance(speed, (int, float, np.number)) \
-            or not (math.isfinite(speed) and SPEED_MIN <= speed <= SPEED_MAX):
-        raise ParameterError(f"speed = {speed!r} km/h is outside the allowed range "
-                             f"{SPEED_MIN:g} .. {SPEED_MAX:g} km/h")
+    check_speed(speed, "speed")
     if isinstance(duration, bool) or not isinstance(duration, (int, float, np.number)) \
             or not (math.isfinite(duration) and 0 < duration <= DURATION_MAX):
         raise ParameterError(f"duration = {duration!r} s is outside the allowed range: "
-                             f"0 < duration <= {DURATION_MAX:g} s (about a century)")
+                             f"0 < duration <= {DURATION_MAX:g} s (about a century)", name="duration")
     N = samples_per_rev
     if isinstance(N, bool) or not isinstance(N, (int, np.integer)) \
             or not SAMPLES_RANGE[0] <= N <= SAMPLES_RANGE[1]:
         raise ParameterError(f"samples_per_rev = {samples_per_rev!r} is outside the allowed range "
-                             f"{SAMPLES_RANGE[0]}..{SAMPLES_RANGE[1]} (an integer)")
+                             f"{SAMPLES_RANGE[0]}..{SAMPLES_RANGE[1]} (an integer)",
+                             name="samples_per_rev")
+
+
+def simulation_work(model, speed: float, duration: float, samples_per_rev: int = 4096,
+                    kmax: int = 30):
+    """The work of one :func:`simulate` run, for the budget (:mod:`stability.budget`).
+
+    Parameters
+    ----------
+    model : TyreModel, QuarterCarModel, VehicleModel or a several-track model
+        The model (its radius gives the revolutions, its tracks the samples).
+    speed : float
+        Forward speed [km/h] (checked).
+    duration : float
+        Time [s] (checked).
+    samples_per_rev : int
+        Samples per revolution [-] (checked).
+    kmax : int
+        Harmonics recorded per revolution [-].
+
+    Returns
+    -------
+    stability.budget.Work
+        Seconds, memory and the words naming ``duration``, ``speed`` and ``samples_per_rev``.
+    """
+    from stability.budget import simulation_work as work
+    revs = revolutions_for(model, speed, duration)
+    m = int(np.size(model.radii)) if is_multitrack(model) else 1
+    return work(revs, int(samples_per_rev), min(int(kmax), int(samples_per_rev) // 2), m,
+                what=f"duration = {duration:g} s at speed = {speed:g} km/h with samples_per_rev = "
+                     f"{samples_per_rev}: {revs:.3g} revolutions x {samples_per_rev} samples")
 
 
 # ------------------------------------------------------------------ initiations
@@ -171,17 +199,19 @@ class Initiation:
 
     def __post_init__(self):
         if self.source not in ("tyre", "road"):
-            raise ParameterError(f"init_source = {self.source!r}: allowed 'tyre' or 'road'")
+            raise ParameterError(f"init_source = {self.source!r}: allowed 'tyre' or 'road'",
+                                 name="init_source")
         if self.track is not None and (isinstance(self.track, bool)
                                        or not isinstance(self.track, (int, np.integer))
                                        or self.track < 1):
             raise ParameterError(f"init_track = {self.track!r} is outside the allowed range: "
-                                 "an integer >= 1 (a track number)")
+                                 "an integer >= 1 (a track number)", name="init_track")
         if self.profile is None:
             if not (math.isfinite(self.length) and self.length >= 0):
-                raise ParameterError(f"init_length = {self.length} m is outside the allowed range >= 0")
+                raise ParameterError(f"init_length = {self.length} m is outside the allowed range >= 0",
+                                     name="init_length")
             if not math.isfinite(self.height):
-                raise ParameterError(f"init_height = {self.height} m must be finite")
+                raise ParameterError(f"init_height = {self.height} m must be finite", name="init_height")
         else:
             object.__setattr__(self, "profile", check_profile(self.profile))
 
@@ -1073,7 +1103,7 @@ class Tracks:
 def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = False,
              clip: bool = True, initiation: Initiation | None = None, samples_per_rev: int = 4096,
              seed_wear=None, kmax: int = 30, stop_on_contact_loss: bool = True,
-             settled: bool = False) -> SimulationResult:
+             settled: bool = False, force: bool = False) -> SimulationResult:
     """Simulate the wear feedback (:theory:`wear-laws, tyre-models, general-loop, patch, tracks`) at constant
     speed.
 
@@ -1144,6 +1174,8 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
         heights (as if the wheel had rolled on them for long without wearing) instead of
         at rest: no start-up transient, so harmonics absent from the initial heights are
         not excited (eigen-growth checks of one harmonic among faster ones).
+    force : bool
+        Go on even when the work is estimated above the budget (:mod:`stability.budget`).
 
     Returns
     -------
@@ -1152,8 +1184,11 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
     Raises
     ------
     ParameterError
-        Bad run settings, a patch spanning fewer than ``PATCH_MIN_SAMPLES`` samples, an
-        initiation on a track the model does not have, or (several tracks) ``nonlinear``.
+        Bad run settings (named: ``speed``, ``duration``, ``samples_per_rev``), a patch
+        spanning fewer than ``PATCH_MIN_SAMPLES`` samples, an initiation on a track the
+        model does not have, or (several tracks) ``nonlinear``.
+    WorkBudgetError
+        The run is estimated above the budget and not ``force``.
     ContactLossError
         Where Fn <= 0 and ``stop_on_contact_loss``.
     ConvergenceError
@@ -1163,6 +1198,8 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
     if not multi and model.shape != ():
         raise ParameterError("simulate needs scalar parameters")
     check_run(speed, duration, samples_per_rev)
+    from stability.budget import check_work
+    check_work(simulation_work(model, speed, duration, samples_per_rev, kmax), force)
     tracks = Tracks.of(model)
     m = tracks.m
     if multi:
@@ -1175,7 +1212,7 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
     init = Initiation() if initiation is None else initiation
     if init.track is not None and init.track > m:
         raise ParameterError(f"init_track = {init.track} is outside the allowed range 1..{m} "
-                             f"(the model has {m} track{'s' if m > 1 else ''})")
+                             f"(the model has {m} track{'s' if m > 1 else ''})", name="init_track")
     r = float(tracks.radii[0])
     # unequal radii: track i's revolution is its own N_i = round(N*r_i/r_1) samples of the
     # common step, i.e. its radius is simulated as r_1*N_i/N (within r_1/(2N))

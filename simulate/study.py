@@ -11,13 +11,15 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, replace as dc_replace
+import math
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from stability.budget import check_work, total
 from stability.errors import ParameterError
 from stability.parameters import check_variable
-from .simulator import Initiation, check_run, simulate
+from .simulator import Initiation, check_run, simulate, simulation_work
 
 if TYPE_CHECKING:
     from stability.models import QuarterCarModel, TyreModel
@@ -180,7 +182,7 @@ def _periods(model, speed):
 def parameter_study(model: TyreModel | QuarterCarModel, vary: str, factors: Sequence[float] | None = None,
                     values: Sequence[float] | None = None, speed: float = 112.0,
                     duration: float = 100.0, initiation: Initiation | None = None,
-                    reference_run=None, **sim_options) -> ParameterStudy:
+                    reference_run=None, force: bool = False, **sim_options) -> ParameterStudy:
     """Simulate ``model`` with one parameter or run setting varied (thesis chapter 5).
 
     Every value is checked before any simulation starts.
@@ -206,6 +208,9 @@ def parameter_study(model: TyreModel | QuarterCarModel, vary: str, factors: Sequ
     reference_run : SimulationResult, optional
         The reference run, already simulated with exactly these settings (a report's
         studies share one); default: simulated here.
+    force : bool
+        Go on even when the runs together are estimated above the budget
+        (:mod:`stability.budget`).
     **sim_options
         Passed to :func:`simulate` (nonlinear, clip, samples_per_rev, ...).
 
@@ -215,13 +220,15 @@ def parameter_study(model: TyreModel | QuarterCarModel, vary: str, factors: Sequ
 
     Raises
     ------
-    ValueError
-        Both ``factors`` and ``values``, an empty list, or a key that names a choice
-        (``mf_variant``, ``wear_law``, ``patch_pressure``) as ``vary``.
     ParameterError
-        ``vary`` is not a parameter of the model or a run setting, a value makes
-        the model or the run invalid (named with the value), or a several-track model
-        (the study's eq. 5.1 spot estimates are one track's).
+        Both ``factors`` and ``values``, an empty list, or a key that names a choice
+        (``mf_variant``, ``wear_law``, ``patch_pressure``) as ``vary`` (``name``
+        ``"vary"``); ``vary`` is not a parameter of the model or a run setting
+        (``"vary"``), a value makes the model or the run invalid (named with the value;
+        ``name`` ``"values"`` or ``"factors"``), or a several-track model (the study's
+        eq. 5.1 spot estimates are one track's).
+    WorkBudgetError
+        The runs together are estimated above the budget and not ``force``.
     ContactLossError
         A run loses contact (see :func:`simulate`).
     """
@@ -231,10 +238,13 @@ def parameter_study(model: TyreModel | QuarterCarModel, vary: str, factors: Sequ
                              f"'{getattr(model, 'name', 'model')}' has {model.m} tracks: run "
                              "wear-sim for each value")
     if factors is not None and values is not None:
-        raise ParameterError("give factors or values, not both")
+        raise ParameterError("give factors or values, not both", name="values")
     if vary not in RUN_SETTINGS:
-        model.check_parameter(vary)
-        check_variable(vary)
+        try:
+            model.check_parameter(vary)
+            check_variable(vary)
+        except ParameterError as exc:
+            raise ParameterError(f"vary = {vary!r}: {exc}", name="vary") from None
     init = Initiation() if initiation is None else initiation
     base = {"speed": speed, "duration": duration, "init_length": init.length,
             "init_height": init.height}
@@ -245,16 +255,19 @@ def parameter_study(model: TyreModel | QuarterCarModel, vary: str, factors: Sequ
     elif vary in ("Cwear", "kappa"):           # computed unless pinned: vary about the computed one
         ref_value = float(model.cwear if vary == "Cwear" else model.kappa)
     else:
-        raise ParameterError(f"cannot vary '{vary}'")
+        raise ParameterError(f"vary = {vary!r}: cannot vary '{vary}'", name="vary")
     if values is None:
         factors = [0.8, 1.0, 1.2] if factors is None else list(factors)
         if not factors:
-            raise ParameterError("factors must not be empty")
+            raise ParameterError("factors must not be empty", name="factors")
         vals = [ref_value * f for f in factors]
     else:
-        vals = [float(v) for v in values]
+        try:
+            vals = [float(v) for v in values]
+        except (TypeError, ValueError):
+            raise ParameterError(f"values = {values!r} must be numbers", name="values") from None
         if not vals:
-            raise ParameterError("values must not be empty")
+            raise ParameterError("values must not be empty", name="values")
         factors = [None] * len(vals)
 
     def settings_of(value):
@@ -279,16 +292,25 @@ def parameter_study(model: TyreModel | QuarterCarModel, vary: str, factors: Sequ
             m = model.replace(**{vary: value})
         return m, settings
 
-    # every value is checked before any simulation starts
-    for value in [ref_value] + vals:
+    # every value is checked before any simulation starts, then the work of all the runs
+    samples = sim_options.get("samples_per_rev", 4096)
+    check_run(speed, duration, samples)        # the reference settings themselves (named)
+    works = []
+    for value in ([ref_value] if reference_run is None else []) + vals:
         try:
+            if not math.isfinite(value):
+                raise ParameterError("not a finite number")
             m, settings = settings_of(value)
             _ = m.cwear
-            check_run(settings["speed"], settings["duration"],
-                      sim_options.get("samples_per_rev", 4096))
+            check_run(settings["speed"], settings["duration"], samples)
             dc_replace(init, length=settings["init_length"], height=settings["init_height"])
-        except ParameterError as exc:
-            raise ParameterError(f"{vary} = {value:g}: {exc}") from None
+        except ParameterError as exc:      # named by the list the value came from
+            raise ParameterError(str(exc) if exc.name == vary else f"{vary} = {value:g}: {exc}",
+                                 name="values" if values is not None else "factors") from None
+        works.append(simulation_work(m, settings["speed"], settings["duration"], samples,
+                                     sim_options.get("kmax", 30)))
+    check_work(total(works, f"{len(works)} runs of duration = {duration:g} s with samples_per_rev = "
+                            f"{samples}", ("duration", "samples_per_rev", "speed")), force)
 
     def run(value):
         """Simulate one value of the varied quantity.
@@ -307,7 +329,8 @@ def parameter_study(model: TyreModel | QuarterCarModel, vary: str, factors: Sequ
         """
         m, settings = settings_of(value)
         ini = dc_replace(init, length=settings["init_length"], height=settings["init_height"])
-        res = simulate(m, settings["speed"], settings["duration"], initiation=ini, **sim_options)
+        res = simulate(m, settings["speed"], settings["duration"], initiation=ini, force=True,
+                       **sim_options)                     # the whole study was checked
         return m, settings, res
 
     if reference_run is not None:          # the same reference run, shared by several studies

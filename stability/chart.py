@@ -383,7 +383,7 @@ def _near_curve(z, curves, tol):
 def stability_chart(model: TyreModel | QuarterCarModel, parameter: str, prange: tuple,
                     vmin: float, vmax: float, kmax: int = 15,
                     slices: int = 13, dv: float = 1.0, shade: bool = True,
-                    progress: bool | None = None) -> StabilityChart:
+                    progress: bool | None = None, force: bool = False) -> StabilityChart:
     """Exact boundary curves of the unstable regions in the (parameter, speed) plane.
 
     Pseudo-arclength continuation of Re s_k = 0, with s_k the wear-chain root near
@@ -412,6 +412,8 @@ def stability_chart(model: TyreModel | QuarterCarModel, parameter: str, prange: 
         drawn are the traced curves).
     progress : bool or None
         Show a progress bar (None: only on a terminal).
+    force : bool
+        Go on even when the work is estimated above the budget (:mod:`stability.budget`).
 
     Returns
     -------
@@ -422,26 +424,44 @@ def stability_chart(model: TyreModel | QuarterCarModel, parameter: str, prange: 
     ------
     ParameterError
         For an unknown parameter or one that names a choice (``mf_variant``,
-        ``wear_law``, ``patch_pressure``), a range end
-        outside the parameter's allowed range, or bad speed arguments.
-    ValueError
-        If ``prange`` is not two finite numbers with lo < hi.
+        ``wear_law``, ``patch_pressure``) (``name`` ``"parameter"``), ``prange`` not two
+        finite numbers lo < hi or a range end outside the parameter's allowed range
+        (``"prange"``), ``slices`` < 2 (``"slices"``), or bad speed arguments.
+    WorkBudgetError
+        The chart is estimated above the budget and not ``force``.
     """
-    model.check_parameter(parameter)
-    check_variable(parameter)
-    lo, hi = (float(x) for x in prange)
+    try:
+        model.check_parameter(parameter)
+        check_variable(parameter)
+    except ParameterError as exc:
+        raise ParameterError(f"parameter = {parameter!r}: {exc}", name="parameter") from None
+    try:
+        lo, hi = (float(x) for x in prange)
+    except (TypeError, ValueError):
+        raise ParameterError(f"prange = {prange!r} must be two finite numbers, low < high",
+                             name="prange") from None
     if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
-        raise ParameterError(f"range = {prange} must be two finite numbers, low < high")
-    model.replace(**{parameter: lo})   # validates both ends (raises ParameterError)
-    model.replace(**{parameter: hi})
+        raise ParameterError(f"prange = {lo:g} {hi:g} must be two finite numbers, low < high",
+                             name="prange")
+    for end in (lo, hi):                # both ends are valid parameter sets (named if not)
+        try:
+            _ = model.replace(**{parameter: end}).cwear
+        except ParameterError as exc:
+            raise ParameterError(f"prange end {parameter} = {end:g}: {exc}", name="prange") from None
+    if isinstance(slices, bool) or not isinstance(slices, (int, np.integer)) or slices < 2:
+        raise ParameterError(f"slices = {slices!r} is outside the allowed range: an integer >= 2",
+                             name="slices")
     check_sweep_arguments(vmin, vmax, dv, kmax)
+    from .budget import chart_work, check_work
+    check_work(chart_work(model, parameter, lo, hi, float(vmin), float(vmax), float(dv), int(kmax),
+                          int(slices), GRID_P * GRID_V), force)
     P = np.linspace(lo, hi, slices)
     bar = Progress(slices + kmax, f"chart {parameter}", enabled=progress)
     try:
         slice_bands = []
         for p in P:
             mp = stability_map(model.replace(**{parameter: p}), vmin, vmax, dv=dv, kmax=kmax,
-                               progress=False)
+                               progress=False, force=True)     # the whole chart was checked
             slice_bands.append(mp.bands)
             bar.update(1)
         curves = []

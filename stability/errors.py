@@ -23,11 +23,59 @@ class PolywearError(Exception):
 
 
 class ParameterError(PolywearError, ValueError):
-    """Bad input: a parameter or argument is unknown, of the wrong type, or out of range."""
+    """Bad input: a parameter or argument is unknown, of the wrong type, or out of range.
+
+    Parameters
+    ----------
+    message : str
+        One line naming the parameter, the value and the allowed range.
+    name : str, optional
+        The parameter's name as the library spells it (``"kmax"``, ``"vmin"``, a model
+        parameter such as ``"kb"``); the commands map it to their flag (``--kmax``,
+        ``--set kb=``).  None where no single parameter is at fault.
+
+    Attributes
+    ----------
+    name : str or None
+        As given.
+    """
+
+    def __init__(self, message: str = "", name: str | None = None):
+        super().__init__(message)
+        self.name = name
 
 
 class WorkBudgetError(ParameterError):
-    """The requested work (speeds x roots, contour points, samples) exceeds the budget."""
+    """The requested work (speeds x roots, contour points, samples) exceeds the budget.
+
+    Raised by every compute function before any work starts (see :mod:`stability.budget`);
+    ``force=True`` goes on.
+
+    Parameters
+    ----------
+    message : str
+        One line naming the settings and the estimate.
+    names : tuple of str
+        The arguments that set the size; ``name`` is the first.
+    seconds : float
+        The estimated run time [s].
+    memory_bytes : float
+        The estimated memory [bytes].
+
+    Attributes
+    ----------
+    names : tuple of str
+        As given.
+    seconds, memory_bytes : float
+        As given.
+    """
+
+    def __init__(self, message: str = "", names: tuple = (), seconds: float = 0.0,
+                 memory_bytes: float = 0.0):
+        super().__init__(message, name=names[0] if names else None)
+        self.names = tuple(names)
+        self.seconds = float(seconds)
+        self.memory_bytes = float(memory_bytes)
 
 
 class NumericalError(PolywearError, ArithmeticError):

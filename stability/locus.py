@@ -42,8 +42,9 @@ import numpy as np
 from .characteristic import DelaySystem
 from .polynomials import polyval
 from .counting import axis_setup, contour_features, count_positive_real_roots, rhp_count
-from .roots import find_roots
+from .roots import KMAX_LIMIT, find_roots
 from .errors import ParameterError
+from .parameters import check_speed
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -56,6 +57,8 @@ DEFAULT_OMEGA_MAX = {"tyre": 10.5, "quarter-car": 15.5,   # just above the thesi
 THESIS_VIEW_POINTS = 8001    # uniform samples of the thesis view (about 400 per unit of omega)
 AXIS_TOL = 1e-300            # a contour point is on the left edge when its Re s equals sigma_left
 HALF_INTEGER_TOL = 1e-12     # omega_max must be a half-integer to this tolerance
+#: Largest contour half-height [1/rad]: the root finder's highest spot number + 0.5.
+OMEGA_MAX_LIMIT = KMAX_LIMIT + 0.5
 CONTOUR_DPS = 40             # mpmath digits for the contour set-up when the roots used float
 
 
@@ -258,8 +261,41 @@ class Locus:
         return plot_locus_phase(self, ax=ax)
 
 
+def check_omega_max(omega_max) -> float:
+    """Check a contour half-height: a half-integer 1.5 .. :data:`OMEGA_MAX_LIMIT`.
+
+    The contour must pass between two spot numbers (:theory:`outputs`), and no higher
+    than the root finder's spot numbers go (``KMAX_LIMIT`` + 0.5).
+
+    Parameters
+    ----------
+    omega_max : float
+        Contour half-height, Im s [1/rad] (spots per revolution).
+
+    Returns
+    -------
+    float
+        ``omega_max`` [1/rad].
+
+    Raises
+    ------
+    ParameterError
+        Not a finite number, outside 1.5 .. 200.5 or not a half-integer (``name``
+        ``"omega_max"``).
+    """
+    ok = (not isinstance(omega_max, bool) and isinstance(omega_max, (int, float, np.integer, np.floating))
+          and math.isfinite(omega_max) and 1.5 <= omega_max <= OMEGA_MAX_LIMIT
+          and abs(2 * omega_max - round(2 * omega_max)) < HALF_INTEGER_TOL and round(2 * omega_max) % 2 == 1)
+    if not ok:
+        raise ParameterError(f"omega_max = {omega_max!r} is outside the allowed range: a half-integer "
+                             f"1.5, 2.5, .. {OMEGA_MAX_LIMIT:g} (the contour runs between two spot "
+                             "numbers)", name="omega_max")
+    return float(omega_max)
+
+
 def encirclement_locus(model: TyreModel | QuarterCarModel, speed: float,
-                       omega_max: float | None = None, cwear: float | None = None) -> Locus:
+                       omega_max: float | None = None, cwear: float | None = None,
+                       force: bool = False) -> Locus:
     """Winding count of det A on the closed right-half contour at one speed [km/h].
 
     The argument principle on the contour of the module docstring (:theory:`wear-loop, outputs`): counted
@@ -272,10 +308,12 @@ def encirclement_locus(model: TyreModel | QuarterCarModel, speed: float,
     speed : float
         Forward speed [km/h].
     omega_max : float, optional
-        Half-height of the contour [1/rad], a half-integer >= 1.5 (default 10.5 tyre,
-        15.5 quarter car).
+        Half-height of the contour [1/rad], a half-integer 1.5 .. :data:`OMEGA_MAX_LIMIT`
+        (default 10.5 tyre, 15.5 quarter car).
     cwear : float, optional
         Pin the wear coefficient [-].
+    force : bool
+        Go on even when the work is estimated above the budget (:mod:`stability.budget`).
 
     Returns
     -------
@@ -284,19 +322,21 @@ def encirclement_locus(model: TyreModel | QuarterCarModel, speed: float,
 
     Raises
     ------
-    ValueError
-        If ``omega_max`` is not a half-integer >= 1.5, ``speed`` is not > 0, or the
-        model has array-valued parameters.
+    ParameterError
+        If ``omega_max`` is not a half-integer 1.5 .. 200.5 (``name`` ``"omega_max"``),
+        ``speed`` is outside the models' speed range (``"speed"``), or the model has
+        array-valued parameters.
+    WorkBudgetError
+        The locus is estimated above the budget and not ``force``.
     """
     if omega_max is None:
         omega_max = DEFAULT_OMEGA_MAX[model.kind]
-    if not (math.isfinite(omega_max) and omega_max >= 1.5 and
-            abs(2 * omega_max - round(2 * omega_max)) < HALF_INTEGER_TOL and round(2 * omega_max) % 2 == 1):
-        raise ParameterError(f"omega_max = {omega_max} must be a half-integer >= 1.5 (e.g. 10.5)")
-    if not (math.isfinite(speed) and speed > 0):
-        raise ParameterError(f"speed = {speed} km/h is outside the allowed range: speed > 0")
+    check_omega_max(omega_max)
+    check_speed(speed, "speed")
     if model.shape != ():
         raise ParameterError("encirclement_locus needs scalar parameters")
+    from .budget import check_work, locus_work
+    check_work(locus_work(float(omega_max)), force)
     kmax = int(omega_max - 0.5)
     sysm = DelaySystem(model, float(speed), cwear)          # one system for roots and contour
     rs = find_roots(sysm, float(speed), kmax=kmax)

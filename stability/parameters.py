@@ -26,6 +26,35 @@ from .magic_formula import MF_KEYS, TIR_SPECS
 SPEED_MIN = 1e-3
 SPEED_MAX = 1000.0
 
+def check_speed(value, name: str = "speed") -> float:
+    """Check one forward speed against the models' range :data:`SPEED_MIN` .. :data:`SPEED_MAX`.
+
+    Parameters
+    ----------
+    value : float
+        Speed [km/h].
+    name : str
+        The argument's name, in the message and the error's ``name``.
+
+    Returns
+    -------
+    float
+        The speed [km/h].
+
+    Raises
+    ------
+    ParameterError
+        Not a real number, not finite, or outside ``SPEED_MIN .. SPEED_MAX`` km/h.
+    """
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)) \
+            or not (math.isfinite(value) and SPEED_MIN <= value <= SPEED_MAX):
+        number = isinstance(value, (int, float)) and not isinstance(value, bool)
+        shown = f"{value:g}" if number else repr(value)
+        raise ParameterError(f"{name} = {shown} km/h is outside the allowed range "
+                             f"{SPEED_MIN:g} .. {SPEED_MAX:g} km/h", name=name)
+    return float(value)
+
+
 #: Physical ranges of the parameters.  They are wide (decades around any road
 #: vehicle) and exist because outside them the numbers stop meaning anything in
 #: double precision: a belt of 1e-300 kg, a sidewall of 1e300 N/m.
@@ -151,7 +180,7 @@ def check_variable(name: str) -> None:
     """
     if name in CHOICE_KEYS:
         raise ParameterError(f"'{name}' takes a name, not a number: it cannot be varied over "
-                             "values; set it with --set and vary a number")
+                             "values; set it with --set and vary a number", name=name)
 
 
 def unit_of(name: str) -> str:
@@ -219,19 +248,19 @@ def check_key(name: str, model: str, extra: tuple = ()) -> None:
     if name in SPECS or name in MODEL_KEYS["quarter-car"]:
         raise ParameterError(
             f"'{name}' is not a parameter of the {model} model; its parameters are: "
-            + ", ".join(MODEL_KEYS[model]))
+            + ", ".join(MODEL_KEYS[model]), name=name)
     near = [k for k in keys if k.lower() == name.lower()]   # case slips: 'PKY4' for 'pKy4'
     other = [s[0] for s in TIR_SPECS if s[0].lower() == name.lower() and s[0] not in keys]
     if not near and other:             # a coefficient of another Magic Formula form
         raise ParameterError(f"unknown parameter '{name}' for the {model} model; did you mean "
                              f"'{other[0]}'? It belongs to the MF 6.x / 5.2 forms of a .tir file "
-                             "(--tir), not to this model's Magic Formula")
+                             "(--tir), not to this model's Magic Formula", name=name)
     if not near:
         lower = {k.lower(): k for k in keys}
         near = [lower[k] for k in difflib.get_close_matches(name.lower(), list(lower), n=1,
                                                               cutoff=0.5)]
     hint = f"; did you mean '{near[0]}'?" if near else ""
-    raise ParameterError(f"unknown parameter '{name}' for the {model} model{hint}")
+    raise ParameterError(f"unknown parameter '{name}' for the {model} model{hint}", name=name)
 
 
 def _describe(value) -> str:
@@ -267,20 +296,20 @@ def validate_value(name: str, value: ArrayLike) -> float | np.ndarray:
     if isinstance(value, (bool, np.bool_)) or isinstance(value, (str, bytes)) or value is None:
         raise ParameterError(
             f"parameter '{name}' must be a number [{spec.unit}], got {type(value).__name__} "
-            f"{value!r}; allowed: {spec.allowed}")
+            f"{value!r}; allowed: {spec.allowed}", name=name)
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
         raise ParameterError(
             f"parameter '{name}' must be a number [{spec.unit}], got {value!r}; "
-            f"allowed: {spec.allowed}") from None
+            f"allowed: {spec.allowed}", name=name) from None
     if arr.dtype.kind not in "fiu" or np.iscomplexobj(value):
-        raise ParameterError(f"parameter '{name}' must be real, got {value!r}")
+        raise ParameterError(f"parameter '{name}' must be real, got {value!r}", name=name)
     bad = ~np.isfinite(arr)
     if bad.any():
         v = arr[bad].flat[0] if arr.ndim else float(arr)
         raise ParameterError(
-            f"parameter '{name}' = {v} is not finite; allowed: {spec.allowed} [{spec.unit}]")
+            f"parameter '{name}' = {v} is not finite; allowed: {spec.allowed} [{spec.unit}]", name=name)
     checks = {
         "range": lambda a: ((a >= spec.lo) if spec.closed else (a > spec.lo)) & (a <= spec.hi),
         "angle": lambda a: np.abs(a) <= ANGLE_MAX_DEG,
@@ -294,7 +323,7 @@ def validate_value(name: str, value: ArrayLike) -> float | np.ndarray:
         raise ParameterError(
             f"parameter '{name}' = {v:g}{'' if spec.unit == '-' else ' ' + spec.unit} is "
             "outside the allowed range: "
-            f"{spec.allowed} ({spec.description})")
+            f"{spec.allowed} ({spec.description})", name=name)
     return float(arr) if arr.ndim == 0 else arr
 
 
@@ -326,14 +355,14 @@ def validate_cwear(value: ArrayLike | None, warn: bool = True) -> float | np.nda
     if value is None:
         return None
     if isinstance(value, (bool, str, bytes)):
-        raise ParameterError(f"parameter 'Cwear' must be a number, got {value!r}")
+        raise ParameterError(f"parameter 'Cwear' must be a number, got {value!r}", name="Cwear")
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
-        raise ParameterError(f"parameter 'Cwear' must be a number, got {value!r}") from None
+        raise ParameterError(f"parameter 'Cwear' must be a number, got {value!r}", name="Cwear") from None
     if not np.all(np.isfinite(arr)) or np.any(np.abs(arr) >= 1):
         raise ParameterError(f"parameter 'Cwear' = {_describe(value)} is outside the allowed "
-                             "range: finite with |Cwear| < 1")
+                             "range: finite with |Cwear| < 1", name="Cwear")
     if warn and np.any(arr <= 0):
         from .wear import warn_cwear
         warn_cwear(pinned=True, zero=bool(np.all(arr == 0)))

@@ -27,6 +27,7 @@ from .output import atomic_path
 from .progress import Progress
 from .roots import find_roots
 from .sweep import band_mismatches, check_sweep_arguments, set_bands, speed_grid
+from .budget import check_work, design_work
 from .errors import ParameterError
 from .tracks import TRACK_KINDS
 
@@ -197,7 +198,7 @@ def design_sweep(model: TyreModel | QuarterCarModel, samples: dict, vmin: float,
                  dv: float = 1.0, kmax: int = 15, executor: Executor | str | None = None,
                  chunk_size: int = 50, store: str | os.PathLike | None = None,
                  check: bool = True, progress: bool | None = None, max_workers: int | None = None,
-                 on_chunk: Callable[[int], None] | None = None) -> DesignSweep:
+                 on_chunk: Callable[[int], None] | None = None, force: bool = False) -> DesignSweep:
     """Bands and peak growth for many parameter sets, in parallel, resumable.
 
     Parameters
@@ -227,6 +228,10 @@ def design_sweep(model: TyreModel | QuarterCarModel, samples: dict, vmin: float,
         Processes of the default pool (default: all cores).
     on_chunk : callable(index), optional
         Called after each chunk is stored (progress hooks, tests).
+    force : bool
+        Go on even when the sets still to compute are estimated above the budget
+        (:func:`stability.budget.design_work`: one map per set, shared by the workers;
+        a user-given executor counts as its ``_max_workers`` or one process).
 
     Returns
     -------
@@ -236,21 +241,22 @@ def design_sweep(model: TyreModel | QuarterCarModel, samples: dict, vmin: float,
     Raises
     ------
     ParameterError
-        For an unknown parameter, a value outside its range, or bad speed arguments.
-    ValueError
-        For empty or unequal sample arrays, ``chunk_size`` < 1, or a store folder
-        that holds a different sweep.
+        For an unknown parameter, a value outside its range, bad speed arguments,
+        empty or unequal sample arrays (``name`` ``"samples"``), ``chunk_size`` < 1, or a
+        store folder that holds a different sweep (``"store"``).
+    WorkBudgetError
+        The sweep is estimated above the budget and not ``force`` (nothing is written).
     """
     check_sweep_arguments(vmin, vmax, dv, kmax)
     if not samples:
-        raise ParameterError("samples must name at least one parameter")
+        raise ParameterError("samples must name at least one parameter", name="samples")
     names = tuple(samples)
     for nm in names:
         model.check_parameter(nm)
     cols = [np.asarray(samples[nm], dtype=float).ravel() for nm in names]
     n = cols[0].size
     if any(c.size != n for c in cols) or n == 0:
-        raise ParameterError("every sample array must have the same, non-zero length")
+        raise ParameterError("every sample array must have the same, non-zero length", name="samples")
     values = np.column_stack(cols)
     if model.kind in TRACK_KINDS:           # several tracks: one set at a time
         from .tracks_sweep import check_track_values
@@ -259,19 +265,36 @@ def design_sweep(model: TyreModel | QuarterCarModel, samples: dict, vmin: float,
         model.replace(**{nm: values[:, j]})
     chunk_size = int(chunk_size)
     if chunk_size < 1:
-        raise ParameterError(f"chunk_size = {chunk_size} is outside the allowed range >= 1")
+        raise ParameterError(f"chunk_size = {chunk_size} is outside the allowed range >= 1",
+                             name="chunk_size")
     starts = list(range(0, n, chunk_size))
     folder = None
+    fp = None
+    stored = set()                           # chunks a store already holds: no work
     if store is not None:
-        folder = Path(store)
-        folder.mkdir(parents=True, exist_ok=True)
         fp = _fingerprint(model, names, values, vmin, vmax, dv, kmax, check, chunk_size)
-        manifest = folder / "manifest.json"
+        manifest = Path(store) / "manifest.json"
         if manifest.exists():
             old = json.loads(manifest.read_text())
             if old.get("fingerprint") != fp:
-                raise ParameterError(f"store '{folder}' holds a different sweep; use another folder")
-        else:
+                raise ParameterError(f"store '{store}' holds a different sweep; use another folder",
+                                     name="store")
+            stored = {ci for ci in range(len(starts))
+                      if (Path(store) / f"chunk_{ci:06d}.npz").exists()}
+    todo_sets = sum(min(chunk_size, n - starts[ci]) for ci in range(len(starts)) if ci not in stored)
+    if executor == "serial" or (executor is None and len(starts) - len(stored) <= 1):
+        workers = 1
+    elif executor is None:
+        workers = max_workers or os.cpu_count() or 1
+    else:
+        workers = getattr(executor, "_max_workers", None) or 1
+    check_work(design_work(model, todo_sets, float(vmin), float(vmax), float(dv), int(kmax), workers),
+               force)
+    if store is not None:
+        folder = Path(store)
+        folder.mkdir(parents=True, exist_ok=True)
+        manifest = folder / "manifest.json"
+        if not manifest.exists():
             with atomic_path(manifest) as tmp:
                 Path(tmp).write_text(json.dumps({"fingerprint": fp, "n": n, "names": list(names),
                                                  "chunk_size": chunk_size}))

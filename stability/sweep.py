@@ -263,7 +263,7 @@ def speed_grid(vmin: float, vmax: float, dv: float) -> np.ndarray:
 
 
 def check_sweep_arguments(vmin, vmax, dv, kmax) -> None:
-    """Check a sweep's arguments before any work.
+    """Check a sweep's arguments before any work (the one rule of maps, charts, reports).
 
     Parameters
     ----------
@@ -275,25 +275,31 @@ def check_sweep_arguments(vmin, vmax, dv, kmax) -> None:
     Raises
     ------
     ParameterError
-        Naming the argument and its allowed range.
+        Naming the argument (``name``: ``"vmin"``, ``"vmax"``, ``"dv"`` or ``"kmax"``) and
+        its allowed range: speeds within ``SPEED_MIN .. SPEED_MAX`` km/h, ``vmin < vmax``,
+        ``0 < dv <= vmax - vmin``, ``kmax`` an integer 1..``KMAX_LIMIT``.
     """
+    from .parameters import SPEED_MAX, check_speed
     for name, v in (("vmin", vmin), ("vmax", vmax), ("dv", dv)):
-        if not isinstance(v, (int, float)) or not math.isfinite(v):
-            raise ParameterError(f"{name} = {v!r} must be a finite number [km/h]")
-    if vmin <= 0:
-        raise ParameterError(f"vmin = {vmin:g} km/h is outside the allowed range: vmin > 0")
-    if vmax <= vmin:
-        raise ParameterError(f"vmax = {vmax:g} km/h must be larger than vmin = {vmin:g} km/h")
+        if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)) \
+                or not math.isfinite(v):
+            raise ParameterError(f"{name} = {v!r} must be a finite number [km/h]", name=name)
+    check_speed(vmin, "vmin")
+    if not vmin < vmax <= SPEED_MAX:
+        raise ParameterError(f"vmax = {vmax:g} km/h is outside the allowed range vmin < vmax <= "
+                             f"{SPEED_MAX:g} km/h (vmin is {vmin:g} km/h)", name="vmax")
     if dv <= 0 or dv > vmax - vmin:
         raise ParameterError(f"dv = {dv:g} km/h is outside the allowed range 0 < dv <= vmax - vmin "
-                         f"= {vmax - vmin:g}")
-    if isinstance(kmax, bool) or int(kmax) != kmax or not 1 <= kmax <= KMAX_LIMIT:
-        raise ParameterError(f"kmax = {kmax} is outside the allowed range 1..{KMAX_LIMIT}")
+                             f"= {vmax - vmin:g} km/h", name="dv")
+    if isinstance(kmax, (bool, np.bool_)) or not isinstance(kmax, (int, float, np.integer, np.floating)) \
+            or not math.isfinite(kmax) or int(kmax) != kmax or not 1 <= kmax <= KMAX_LIMIT:
+        raise ParameterError(f"kmax = {kmax} is outside the allowed range 1..{KMAX_LIMIT} (an "
+                             "integer)", name="kmax")
 
 
 def stability_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 15,
                   sigma_min: float = -0.05, progress: bool | None = None,
-                  chunk: int = 200) -> StabilityMap:
+                  chunk: int = 200, force: bool = False) -> StabilityMap:
     """Sweep speeds, certify the roots and locate the unstable bands exactly.
 
     Parameters
@@ -304,21 +310,38 @@ def stability_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 
     dv : float
         Grid step [km/h]; bands are located exactly whatever the grid.
     kmax : int
-        Highest spot number (1..100).
+        Highest spot number (1..``KMAX_LIMIT``, 200).
     sigma_min : float
         Left edge of the root region (normalised s).
     progress : bool, optional
         Progress bar on stderr; default: only when stderr is a terminal.
     chunk : int
         Speeds per batch of the root finder [-] (memory against vectorisation).
+    force : bool
+        Go on even when the work is estimated above the budget (:mod:`stability.budget`).
+
+    Returns
+    -------
+    StabilityMap
+        Roots, counts and exact bands at every grid speed.
+
+    Raises
+    ------
+    ParameterError
+        Bad speed range, step or kmax (named), or array-valued parameters.
+    WorkBudgetError
+        The map is estimated above :data:`~stability.budget.WORK_BUDGET_S` or
+        :data:`~stability.budget.MEMORY_BUDGET_BYTES` and not ``force``.
     """
     check_sweep_arguments(vmin, vmax, dv, kmax)
     if hasattr(model, "radii"):               # several wear tracks (docs/theory/tracks.rst)
         from .tracks_bands import track_map
-        return track_map(model, vmin, vmax, dv=dv, kmax=kmax, progress=progress)
+        return track_map(model, vmin, vmax, dv=dv, kmax=kmax, progress=progress, force=force)
     if model.shape != ():
         raise ParameterError("stability_map needs scalar parameters; use the design-study sweep "
                          "for parameter arrays")
+    from .budget import check_work, map_work
+    check_work(map_work(model, float(vmin), float(vmax), float(dv), int(kmax)), force)
     kmax = int(kmax)
     V = speed_grid(float(vmin), float(vmax), float(dv))
     bar = Progress(V.size + 1, "stability map", enabled=progress)

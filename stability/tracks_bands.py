@@ -613,7 +613,7 @@ def track_bands(sysm: TrackSystem, vmin: float, vmax: float, kmax: int, curve_po
 
 
 def track_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 15,
-              progress: bool | None = None) -> TrackMap:
+              progress: bool | None = None, force: bool = False) -> TrackMap:
     """The stability map of a several-track model with equal radii (:theory:`tracks`).
 
     Parameters
@@ -628,6 +628,8 @@ def track_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 15,
         Highest spot number.
     progress : bool, optional
         Progress bar on stderr.
+    force : bool
+        Go on even when the work is estimated above the budget (:mod:`stability.budget`).
 
     Returns
     -------
@@ -637,9 +639,13 @@ def track_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 15,
     ------
     ParameterError
         Bad sweep arguments, or a contact patch (not supported by the band search).
+    WorkBudgetError
+        The map is estimated above the budget and not ``force``.
     """
+    from .budget import check_work, track_map_work
     from .sweep import check_sweep_arguments, speed_grid
     check_sweep_arguments(vmin, vmax, dv, kmax)
+    check_work(track_map_work(model, float(vmin), float(vmax), float(dv), int(kmax)), force)
     if not model.equal_radii:
         from .tracks_unequal import unequal_map
         return unequal_map(model, vmin, vmax, dv=dv, kmax=kmax, progress=progress)

@@ -122,7 +122,7 @@ class TrackChart:
 
 
 def track_chart(model, parameter: str, lo: float, hi: float, vmin: float, vmax: float, kmax: int = 15,
-                slices: int = 21, dv: float | None = None) -> TrackChart:
+                slices: int = 21, dv: float | None = None, force: bool = False) -> TrackChart:
     """The unstable bands of a several-track model at ``slices`` values of one parameter.
 
     Parameters
@@ -141,6 +141,8 @@ def track_chart(model, parameter: str, lo: float, hi: float, vmin: float, vmax: 
         Number of parameter values (>= 2).
     dv : float, optional
         Speed grid of each map [km/h] (default (vmax - vmin)/100; the bands are exact anyway).
+    force : bool
+        Go on even when the work is estimated above the budget (:mod:`stability.budget`).
 
     Returns
     -------
@@ -149,25 +151,38 @@ def track_chart(model, parameter: str, lo: float, hi: float, vmin: float, vmax: 
     Raises
     ------
     ParameterError
-        An unknown parameter, a range end that is not a valid model, or slices < 2.
+        An unknown parameter (``name`` ``"parameter"``), a range end that is not a valid
+        model (``"prange"``), slices < 2 (``"slices"``), or bad speed arguments.
+    WorkBudgetError
+        The chart is estimated above the budget and not ``force``.
     """
-    from .sweep import stability_map
-    model.check_parameter(parameter)
-    if isinstance(slices, bool) or int(slices) != slices or slices < 2:
-        raise ParameterError(f"slices = {slices} is outside the allowed range >= 2")
+    from .budget import check_work, track_chart_work
+    from .sweep import check_sweep_arguments, stability_map
+    try:
+        model.check_parameter(parameter)
+    except ParameterError as exc:
+        raise ParameterError(f"parameter = {parameter!r}: {exc}", name="parameter") from None
+    if isinstance(slices, bool) or not isinstance(slices, (int, np.integer)) or slices < 2:
+        raise ParameterError(f"slices = {slices!r} is outside the allowed range: an integer >= 2",
+                             name="slices")
     if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
-        raise ParameterError(f"range {lo:g} {hi:g} must be two finite numbers, LO < HI")
+        raise ParameterError(f"prange = {lo:g} {hi:g} must be two finite numbers, low < high",
+                             name="prange")
     for end in (lo, hi):
         try:
             _ = model.replace(**{parameter: end}).kappa
         except ParameterError as exc:
-            raise ParameterError(f"range end {parameter} = {end:g}: {exc}") from None
+            raise ParameterError(f"prange end {parameter} = {end:g}: {exc}", name="prange") from None
     values = np.linspace(lo, hi, int(slices))
-    dv = (vmax - vmin) / 100.0 if dv is None else dv
+    if dv is None and all(isinstance(v, (int, float)) and np.isfinite(v) for v in (vmin, vmax)):
+        dv = (vmax - vmin) / 100.0
+    check_sweep_arguments(vmin, vmax, dv, kmax)
+    check_work(track_chart_work(model, float(vmin), float(vmax), float(dv), int(kmax), int(slices)),
+               force)
     bands, failed = [], []
     for x in values:
         mp = stability_map(model.replace(**{parameter: float(x)}), vmin, vmax, dv=dv, kmax=kmax,
-                           progress=False)
+                           progress=False, force=True)        # the whole chart was checked
         bands.append(mp.bands)
         if not mp.converged:
             failed.append(float(x))

@@ -156,7 +156,7 @@ class TrackLocus:
         return ax
 
 
-def track_locus(model, speed: float, omega_max: float = 15.5) -> TrackLocus:
+def track_locus(model, speed: float, omega_max: float = 15.5, force: bool = False) -> TrackLocus:
     """The winding number of det Z(s) around [0, sigma_R] x [-W, W] at one speed.
 
     Parameters
@@ -168,6 +168,8 @@ def track_locus(model, speed: float, omega_max: float = 15.5) -> TrackLocus:
     omega_max : float
         Half-height W [1/rad] (a half-integer; moved by up to 0.3 to where every track's
         phase is far from 2*pi*Z).
+    force : bool
+        Go on even when the work is estimated above the budget (:mod:`stability.budget`).
 
     Returns
     -------
@@ -176,11 +178,20 @@ def track_locus(model, speed: float, omega_max: float = 15.5) -> TrackLocus:
     Raises
     ------
     ParameterError
-        A contact patch, or a pole of K on the imaginary axis in the region.
+        A speed outside the models' range (``name`` ``"speed"``), ``omega_max`` not a
+        half-integer 1.5 .. 200.5 (``"omega_max"``), a contact patch, or a pole of K on the
+        imaginary axis in the region.
+    WorkBudgetError
+        The locus is estimated above the budget and not ``force``.
     ConvergenceError
         A root on the contour within rounding.
     """
+    from .budget import check_work, track_locus_work
+    from .locus import check_omega_max
+    from .parameters import check_speed
     from .tracks_unequal import _cuts
+    check_speed(speed, "speed")
+    check_work(track_locus_work(model, check_omega_max(omega_max)), force)
     if np.any(model.patch_length > 0):
         raise ParameterError("patch_length: the several-track locus takes point contacts")
     sysm = TrackSystem(model)

@@ -1,17 +1,13 @@
 """``stability-chart``: speed against one parameter, exact boundaries of the unstable regions."""
 from __future__ import annotations
 
-import math
 import sys
 
-from .common import (COST_PER_SPEED_ROOT_S, COST_PER_TRACED_K_S, OneLineParser,
-                     add_model_arguments, add_progress_arguments, check_sweep, check_work,
-                     map_memory, map_seconds, model_from_arguments, progress_choice, run)
+from .common import (OneLineParser, add_model_arguments, add_progress_arguments, model_from_arguments,
+                     progress_choice, run)
 from .provenance import check_csv, provenance_lines, text_wanted, with_provenance
 
 PROG = "stability-chart"
-#: Grid of Re s_k that seeds the continuation between the slices (design.py: 61 x 241).
-SEED_GRID = 61 * 241
 
 
 def _main(argv) -> int:
@@ -34,49 +30,19 @@ def _main(argv) -> int:
     p.add_argument("--csv", metavar="FILE.csv", help="also write the bands of every slice as CSV")
     add_progress_arguments(p)
     args = p.parse_args(argv)
-    from ..errors import ParameterError
-    if args.slices < 2:
-        raise ParameterError(f"--slices {args.slices} is outside the allowed range >= 2")
     lo, hi = args.range
-    if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
-        raise ParameterError(f"--range {lo:g} {hi:g} must be two finite numbers, LO < HI")
     # the slices' speed grid: 1 km/h, finer for a narrow speed range
     dv = min(1.0, (args.vmax - args.vmin) / 10) if args.vmax > args.vmin else 1.0
-    check_sweep(args, args.force, dv=dv, work_flag="chart")
     model = model_from_arguments(args)
     if hasattr(model, "radii"):             # several wear tracks: bands at each slice
         return _tracks(args, model, lo, hi)
-    from ..parameters import check_variable
-    try:
-        model.check_parameter(args.vary)      # the model's own Magic Formula form included
-        check_variable(args.vary)
-    except ParameterError as exc:
-        raise ParameterError(f"--vary {args.vary}: {exc}") from None
-    for end in (lo, hi):                 # both ends are valid parameter sets (named if not)
-        try:
-            _ = model.replace(**{args.vary: end}).cwear
-        except ParameterError as exc:
-            raise ParameterError(f"--range end {args.vary} = {end:g}: {exc}") from None
     from ..output import OutputSet, check_outputs
     check_outputs(args.out, args.json)
     check_csv(args.csv)
-    from ..sweep import undamped_mechanics
-    # undamped slices cost more (bands by bisection): both ends undamped, every slice is (e.g.
-    # --vary cb on an undamped set); one end (kb = 0), that slice alone
-    ends = sum(undamped_mechanics(model.replace(**{args.vary: end})) for end in (lo, hi))
-    n_undamped = args.slices if ends == 2 else ends
-    damped_map, _ = map_seconds(args.vmin, args.vmax, dv, args.kmax)
-    undamped_map, _ = map_seconds(args.vmin, args.vmax, dv, args.kmax, True)
-    seconds = ((args.slices - n_undamped) * damped_map + n_undamped * undamped_map
-               + SEED_GRID * args.kmax * COST_PER_SPEED_ROOT_S / 10 + args.kmax * COST_PER_TRACED_K_S)
-    check_work(seconds, f"--slices {args.slices} with --kmax {args.kmax}",
-               f"{args.slices} slices x {math.floor((args.vmax - args.vmin) / dv) + 1} speeds "
-               f"x {args.kmax + 1} roots", args.force,
-               memory_bytes=map_memory(args.vmin, args.vmax, dv, args.kmax)
-               + SEED_GRID * (args.kmax + 1) * 80.0)          # one slice's map at a time + grid
     from ..design import stability_chart
+    # the library checks --vary, --range, --slices and the sweep, and the work (--force: go on)
     ch = stability_chart(model, args.vary, (lo, hi), args.vmin, args.vmax, kmax=args.kmax,
-                         slices=args.slices, dv=dv, progress=progress_choice(args))
+                         slices=args.slices, dv=dv, progress=progress_choice(args), force=args.force)
     out = OutputSet()
     out.plot(ch, args.out)
     if args.json is not None:
@@ -110,16 +76,13 @@ def _tracks(args, model, lo, hi) -> int:
     """stability-chart of a several-track model (stability.tracks_chart)."""
     from ..output import OutputSet, check_outputs
     from ..tracks_chart import track_chart
-    model.check_parameter(args.vary)
     check_outputs(args.out, args.json)
     if args.csv is not None:
         from ..errors import ParameterError
         raise ParameterError("--csv writes one-track charts' bands; a several-track chart's bands "
                              "are in --json")
-    one_map, _ = map_seconds(args.vmin, args.vmax, (args.vmax - args.vmin) / 100, args.kmax)
-    check_work(args.slices * one_map * 2 * model.m, f"--slices {args.slices} with --kmax {args.kmax}",
-               f"{args.slices} maps of {model.m} tracks", args.force)
-    ch = track_chart(model, args.vary, lo, hi, args.vmin, args.vmax, kmax=args.kmax, slices=args.slices)
+    ch = track_chart(model, args.vary, lo, hi, args.vmin, args.vmax, kmax=args.kmax, slices=args.slices,
+                     force=args.force)
     out = OutputSet()
     out.plot(ch, args.out)
     if args.json is not None:

@@ -1,8 +1,11 @@
-"""Argument handling shared by the commands: model selection, work budget, error reporting.
+"""Argument handling shared by the commands: model selection, flags, error reporting.
 
-The commands add no logic of their own: they parse, check every input and
-output target and the size of the work, call the public API, and write their
-files as one transaction (:class:`stability.output.OutputSet`).  :func:`run`
+The commands add no logic of their own: they parse, check their output targets,
+call the public API (which checks every input and refuses work above its budget,
+:mod:`stability.budget`; ``--force`` is passed on as ``force=True``), and write
+their files as one transaction (:class:`stability.output.OutputSet`).  The
+library's errors name its arguments (``ParameterError.name``); :data:`FLAG_OF`
+maps them to the flags the user typed (:func:`user_message`).  :func:`run`
 turns every outcome into one line on stderr and an exit status:
 
 * 0 success; 2 bad input (ParameterError, WorkBudgetError; an unusable file,
@@ -78,7 +81,6 @@ if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGINT, _early_interrupt)
 try:
     import argparse
-    import math
     import re
     from typing import Callable
 except KeyboardInterrupt:
@@ -91,31 +93,6 @@ EXIT_STATUS_HELP = ("exit status: 0 success; 2 bad input or an unusable file (on
                     "written); 3 numerical trouble or not enough memory (the line says what); "
                     f"{EXIT_INTERNAL} internal error (a defect: please report); 130 interrupted; "
                     "143 terminated")
-
-#: Work a command may start without --force [s].  The estimates below are
-#: measured on a 2-core machine shared with other jobs (see each constant).
-WORK_BUDGET_S = 60.0
-#: Cost of one wear-chain root at one speed inside find_roots, counts and
-#: certification included [s]: measured 1.4e-5 (kmax 15) to 1.9e-5 (kmax 50) on this
-#: machine; x1.6 for a busy machine.
-COST_PER_SPEED_ROOT_S = 3e-5
-#: Cost of one sample of one revolution of the simulator [s]: measured 3e-8 (tyre)
-#: and 0.7e-7 to 0.9e-7 (quarter car), plus the per-revolution harmonics.
-COST_PER_SAMPLE_S = 1.5e-7
-COST_PER_REVOLUTION_S = 2e-5
-#: Bands of undamped mechanics (kb = 0, an undamped vehicle mode) come from certified roots
-#: by bisection at trial speeds [s per band]: measured 0.75-0.9 s per band (the kb = 0 tyre,
-#: 23 bands, 17-20 s whatever --dv); assumed 2 bands per spot number.
-COST_PER_UNDAMPED_BAND_S = 1.0
-#: Continuation of one spot number's boundary curves in a chart [s] (measured
-#: about 0.45 s per k for the thesis tyre's kb chart).
-COST_PER_TRACED_K_S = 0.8
-#: Cost of one chain root of one track at one speed in a several-track map [s], bands included:
-#: measured 1e-4 (equal radii, the wheelset, 301 speeds x 41 x 2) and 1.7e-4 (unequal radii,
-#: bisected edges) on the 2-core machine under load.
-COST_PER_TRACK_ROOT_S = {"equal": 1e-4, "unequal": 3e-4}
-#: Memory a command may allocate for its result arrays without --force [bytes].
-MEMORY_BUDGET_BYTES = 2e9
 
 # a float in any notation (argparse alone takes "-1e-5" for an option)
 _NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|infinity|nan)$", re.IGNORECASE)
@@ -183,7 +160,13 @@ def add_model_arguments(p: argparse.ArgumentParser) -> None:
                         "wear_law=veen|sueoka, patch_pressure=uniform|parabolic, "
                         "mf_variant=thesis|pacejka2002")
     p.add_argument("--force", action="store_true",
-                   help=f"start even when the estimated work exceeds about {WORK_BUDGET_S:g} s")
+                   help="start even when the estimated work exceeds the budget (about "
+                        f"{_budget_seconds():g} s)")
+
+
+def _budget_seconds() -> float:
+    from ..budget import WORK_BUDGET_S         # the library's budget, stated once
+    return WORK_BUDGET_S
 
 
 def _parse_value(text: str):
@@ -219,6 +202,30 @@ def model_from_arguments(args: argparse.Namespace):
         of its range.
     """
     from ..errors import ParameterError
+
+    try:                  # a bad value in a file is the file's, not a --set flag's
+        model, sources = _base_model(args)
+    except ParameterError as exc:
+        exc.name = None
+        raise
+    changes = {}
+    for item in args.set:
+        if "=" not in item:
+            raise ParameterError(f"--set needs NAME=VALUE, got '{item}'")
+        name, value = item.split("=", 1)
+        changes[name.strip()] = _parse_value(value.strip())
+    if changes:
+        model = model.replace(**changes)
+    _ = model.cwear        # evaluate now so a bad parameter fails before any work
+    sources.set_names = list(changes)
+    args.sources = sources                  # for the provenance lines (cli/provenance.py)
+    _warn_about(model, sources)
+    return model
+
+
+def _base_model(args: argparse.Namespace):
+    """The model of --params, --preset or --model with the .tir file on top, and its sources."""
+    from ..errors import ParameterError
     from ..presets import DEFAULT_BASE, load_params, load_preset
 
     from .provenance import Sources
@@ -247,19 +254,7 @@ def model_from_arguments(args: argparse.Namespace):
         model = sources.tir.model
     elif getattr(args, "tir_fn", None) is not None or getattr(args, "tir_speed", None) is not None:
         raise ParameterError("--tir-fn and --tir-speed need --tir FILE")
-    changes = {}
-    for item in args.set:
-        if "=" not in item:
-            raise ParameterError(f"--set needs NAME=VALUE, got '{item}'")
-        name, value = item.split("=", 1)
-        changes[name.strip()] = _parse_value(value.strip())
-    if changes:
-        model = model.replace(**changes)
-    _ = model.cwear        # evaluate now so a bad parameter fails before any work
-    sources.set_names = list(changes)
-    args.sources = sources                  # for the provenance lines (cli/provenance.py)
-    _warn_about(model, sources)
-    return model
+    return model, sources
 
 
 def _warn_about(model, sources) -> None:
@@ -330,243 +325,69 @@ def progress_choice(args: argparse.Namespace) -> bool | None:
     return False if getattr(args, "quiet", False) else None
 
 
-# ------------------------------------------------------------------ work budget
-def _duration(seconds: float) -> str:
-    if not math.isfinite(seconds) or seconds > 3.15e9:
-        return "more than a century"
-    for unit, size in (("days", 86400.0), ("h", 3600.0), ("min", 60.0)):
-        if seconds >= 2 * size:
-            return f"about {seconds / size:.3g} {unit}"
-    return f"about {seconds:.2g} s"
+# ------------------------------------------------------------------ names -> flags
+#: The flag of each argument name a library :class:`~stability.errors.ParameterError`
+#: carries (its ``name``; a :class:`~stability.errors.WorkBudgetError` its ``names``).
+#: Any other name is a model parameter (thesis symbol), set with ``--set NAME=VALUE``.
+FLAG_OF = {
+    "vmin": "--vmin", "vmax": "--vmax", "dv": "--dv", "kmax": "--kmax",
+    "speed": "--speed", "speeds": "--speeds", "duration": "--duration",
+    "samples_per_rev": "--samples-per-rev", "init_source": "--init-source",
+    "init_length": "--init-length", "init_height": "--init-height", "init_track": "--init-track",
+    "omega_max": "--omega-max", "parameter": "--vary", "vary": "--vary", "prange": "--range",
+    "slices": "--slices", "values": "--values", "factors": "--factors", "region": "--region",
+}
 
 
-def check_work(seconds: float, flag: str, what: str, force: bool = False,
-               memory_bytes: float = 0.0) -> None:
-    """Refuse, before it starts, work estimated to exceed the budget.
-
-    Parameters
-    ----------
-    seconds : float
-        Estimated run time [s] on this kind of machine.
-    flag : str
-        The flag(s) that set the size, named in the message (e.g. ``"--dv 1e-09"``).
-    what : str
-        The estimate in words (e.g. ``"1.2e+11 speeds x 16 roots"``).
-    force : bool
-        ``--force``: go on anyway, unless the memory needed exceeds the
-        machine's physical memory (that cannot succeed).
-    memory_bytes : float
-        Estimated memory of the result arrays [bytes].
-
-    Raises
-    ------
-    WorkBudgetError
-        One line naming the flag and the estimate.
-    """
-    from ..errors import WorkBudgetError
-
-    left = _memory_left()
-    if not memory_bytes <= left:       # a ulimit (-v, -d): it would run out, slowly; say so now
-        raise MemoryError(f"{flag}: {what} would need {memory_bytes / 1e9:.3g} GB of memory, more "
-                          f"than this process may still allocate ({left / 1e9:.3g} GB under its "
-                          "ulimit), even with --force")
-    ram = _physical_memory()
-    if ram and not memory_bytes <= ram:
-        raise WorkBudgetError(f"{flag}: {what} would need {memory_bytes / 1e9:.3g} GB of memory, "
-                              f"more than this machine has ({ram / 1e9:.3g} GB), even with --force")
-    if not force and not seconds <= WORK_BUDGET_S:
-        raise WorkBudgetError(f"{flag}: {what} would take {_duration(seconds)}, more than the "
-                              f"{WORK_BUDGET_S:g} s budget; reduce it or add --force")
-    if not force and not memory_bytes <= MEMORY_BUDGET_BYTES:
-        raise WorkBudgetError(f"{flag}: {what} would need {memory_bytes / 1e9:.3g} GB of memory, "
-                              f"more than {MEMORY_BUDGET_BYTES / 1e9:g} GB; reduce it or add --force")
-
-
-def _memory_left() -> float:
-    """Bytes this process may still allocate under its address-space or data ulimit (inf: none)."""
-    try:
-        import resource
-    except ImportError:                # not on POSIX
-        return math.inf
-    limits = []
-    for name in ("RLIMIT_AS", "RLIMIT_DATA"):
-        soft = resource.getrlimit(getattr(resource, name))[0] if hasattr(resource, name) else -1
-        if soft not in (resource.RLIM_INFINITY, -1) and soft > 0:
-            limits.append(float(soft))
-    if not limits:
-        return math.inf
-    used = 0.0
-    try:
-        with open("/proc/self/status") as fh:
-            for line in fh:
-                if line.startswith("VmSize:"):
-                    used = float(line.split()[1]) * 1024.0
-    except OSError:
-        pass
-    return max(min(limits) - used, 0.0)
-
-
-def map_memory(vmin: float, vmax: float, dv: float, kmax: int) -> float:
-    """Estimated memory of one stability map's result arrays [bytes] (80 per speed and root).
+def flag_of(name: str) -> str:
+    """The command-line flag that sets a library argument or model parameter.
 
     Parameters
     ----------
-    vmin, vmax : float
-        Speed range [km/h].
-    dv : float
-        Grid step [km/h], > 0.
-    kmax : int
-        Highest spot number [-].
+    name : str
+        The argument's name as the library spells it (``"kmax"``, ``"samples_per_rev"``)
+        or a model parameter (``"kb"``).
 
     Returns
     -------
-    float
-        Bytes.
+    str
+        ``FLAG_OF[name]`` (e.g. ``"--kmax"``), else ``"--set NAME"``.
     """
-    return sweep_speeds(vmin, vmax, dv) * (kmax + 1) * 80.0
+    return FLAG_OF.get(name, f"--set {name}")
 
 
-def _physical_memory() -> float:
-    """Physical memory of this machine [bytes], 0 where unknown."""
-    import os
-    try:
-        return float(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
-    except (AttributeError, ValueError, OSError):
-        return 0.0
+def user_message(exc: BaseException) -> str:
+    """The one line a command shows for a library error, naming flags, not arguments.
 
-
-def sweep_speeds(vmin: float, vmax: float, dv: float) -> float:
-    """Number of grid speeds of a sweep, computed without building the grid.
+    Each ``name = value`` of the error's own names (``exc.names``, else ``exc.name``)
+    becomes ``--flag value`` (``--set name=value`` for a model parameter), and
+    ``force=True`` becomes ``--force``; where the message does not spell the name so,
+    the flag comes first (``--set kb: parameter 'kb' = -1 N/m is outside ...``).
 
     Parameters
     ----------
-    vmin, vmax : float
-        First and last speed of the sweep [km/h].
-    dv : float
-        Grid step [km/h], > 0.
+    exc : BaseException
+        The error (a ParameterError with ``name``, a WorkBudgetError with ``names``, or
+        any other exception: its first line only).
 
     Returns
     -------
-    float
-        ``floor((vmax - vmin)/dv) + 2`` [-] (the grid plus the end point; a float so that
-        absurd steps do not overflow an int).
+    str
+        The first line of the message, in the command's words.
     """
-    return math.floor((vmax - vmin) / dv + 1e-9) + 2.0
-
-
-def map_seconds(vmin: float, vmax: float, dv: float, kmax: int,
-                undamped: bool = False) -> tuple[float, str]:
-    """Estimated run time of one stability map, and the estimate in words.
-
-    Uses :data:`COST_PER_SPEED_ROOT_S` per (speed, root) plus about 300 extra chain
-    roots per spot number for the band-edge search.
-
-    Parameters
-    ----------
-    vmin, vmax : float
-        Speed range of the map [km/h].
-    dv : float
-        Grid step [km/h], > 0.
-    kmax : int
-        Highest spot number [-].
-    undamped : bool
-        The model has undamped mechanics (:func:`stability.sweep.undamped_mechanics`):
-        add :data:`COST_PER_UNDAMPED_BAND_S` for each of about 2 bands per spot number.
-
-    Returns
-    -------
-    seconds : float
-        Estimated time [s].
-    what : str
-        The size in words, e.g. ``"1.2e+03 speeds x 31 roots"``.
-    """
-    n = sweep_speeds(vmin, vmax, dv)
-    roots = n * (kmax + 1)
-    # the band search adds a few chain roots per k and candidate speed: ~ (kmax + 1) * 300
-    seconds = (roots + (kmax + 1) * 300) * COST_PER_SPEED_ROOT_S
-    if undamped:
-        seconds += 2 * kmax * COST_PER_UNDAMPED_BAND_S
-    return seconds, f"{n:.3g} speeds x {kmax + 1} roots" + (" (undamped mechanics: bands by "
-                                                             "bisection)" if undamped else "")
-
-
-def check_sweep(args: argparse.Namespace, force: bool, dv: float | None = None,
-                work_flag: str | None = None, model=None) -> None:
-    """Validate --vmin/--vmax/--dv/--kmax (flags named) and the size of the sweep.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        Parsed arguments with ``vmin``, ``vmax`` [km/h], ``dv`` [km/h] and ``kmax`` [-].
-    force : bool
-        ``--force``: skip the time and memory budget (not the physical-memory limit).
-    dv : float, optional
-        Grid step [km/h] overriding ``args.dv``, for commands that choose the grid themselves.
-    work_flag : str, optional
-        When given, the caller checks the work itself and no map budget is applied here.
-    model : model, optional
-        The model, for its cost (undamped mechanics cost more; see :func:`map_seconds`).
-
-    Raises
-    ------
-    ParameterError
-        A non-finite value, a speed outside ``SPEED_MIN .. SPEED_MAX`` km/h,
-        ``vmax <= vmin``, ``dv`` outside ``0 < dv <= vmax - vmin`` or ``kmax`` outside
-        1..``roots.KMAX_LIMIT`` (200).
-    WorkBudgetError
-        The map would exceed :data:`WORK_BUDGET_S` or :data:`MEMORY_BUDGET_BYTES`
-        (see :func:`check_work`).
-    """
-    from ..errors import ParameterError
-    from ..parameters import SPEED_MAX, SPEED_MIN
-
-    dv = args.dv if dv is None else dv
-    for flag, v in (("--vmin", args.vmin), ("--vmax", args.vmax), ("--dv", dv)):
-        if not math.isfinite(v):
-            raise ParameterError(f"{flag} {v:g} km/h must be a finite number")
-    if not SPEED_MIN <= args.vmin <= SPEED_MAX:
-        raise ParameterError(f"--vmin {args.vmin:g} km/h is outside the allowed range "
-                             f"{SPEED_MIN:g} .. {SPEED_MAX:g} km/h")
-    if not args.vmin < args.vmax <= SPEED_MAX:
-        raise ParameterError(f"--vmax {args.vmax:g} km/h is outside the allowed range "
-                             f"--vmin {args.vmin:g} < vmax <= {SPEED_MAX:g} km/h")
-    if not 0 < dv <= args.vmax - args.vmin:
-        raise ParameterError(f"--dv {dv:g} km/h is outside the allowed range "
-                             f"0 < dv <= vmax - vmin = {args.vmax - args.vmin:g} km/h")
-    from ..roots import KMAX_LIMIT                    # the library's limit, the one limit
-    if not 1 <= args.kmax <= KMAX_LIMIT:
-        raise ParameterError(f"--kmax {args.kmax} is outside the allowed range 1..{KMAX_LIMIT}")
-    if work_flag is None:
-        from ..sweep import undamped_mechanics
-        undamped = model is not None and undamped_mechanics(model)
-        seconds, what = map_seconds(args.vmin, args.vmax, dv, args.kmax, undamped)
-        check_work(seconds, f"--dv {dv:g} over {args.vmin:g}..{args.vmax:g} km/h with --kmax "
-                   f"{args.kmax}", what, force,
-                   memory_bytes=map_memory(args.vmin, args.vmax, dv, args.kmax))
-
-
-def check_speed(flag: str, v: float) -> None:
-    """Check a single speed against the models' speed range, the flag named.
-
-    Parameters
-    ----------
-    flag : str
-        The command-line flag, named in the message (e.g. ``"--speed"``).
-    v : float
-        Speed [km/h].
-
-    Raises
-    ------
-    ParameterError
-        ``v`` not finite or outside ``SPEED_MIN .. SPEED_MAX`` km/h.
-    """
-    from ..errors import ParameterError
-    from ..parameters import SPEED_MAX, SPEED_MIN
-
-    if not (math.isfinite(v) and SPEED_MIN <= v <= SPEED_MAX):
-        raise ParameterError(f"{flag} {v:g} km/h is outside the allowed range "
-                             f"{SPEED_MIN:g} .. {SPEED_MAX:g} km/h")
-
+    text = _one_line(exc)
+    name = getattr(exc, "name", None)
+    names = tuple(getattr(exc, "names", ()) or ((name,) if isinstance(name, str) else ()))
+    found = False
+    for nm in names:
+        flag = flag_of(nm)
+        text, n = re.subn(rf"(?<![\w'\".-]){re.escape(nm)} = ",
+                          f"{flag}=" if flag.startswith("--set ") else f"{flag} ", text)
+        found = found or (n > 0 and nm == names[0])
+    text = text.replace("force=True", "--force")
+    if names and not found and flag_of(names[0]) not in text:
+        text = f"{flag_of(names[0])}: {text}"
+    return text
 
 # ------------------------------------------------------------------ running
 def _one_line(exc) -> str:
@@ -701,10 +522,10 @@ def run(main_body: Callable[[list[str] | None], int], prog: str,
             status, message = 3, f"{prog}: numerical failure: {_one_line(exc)}"
         except MemoryError as exc:
             why = _one_line(exc) if str(exc).strip() else "not enough memory for this request"
-            status, message = 3, (f"{prog}: numerical failure: {why}; no result was written; "
-                                  "reduce the request")
-        except (ParameterError, OSError) as exc:
-            status, message = 2, f"{prog}: error: {_one_line(exc)}"
+            status, message = 3, (f"{prog}: numerical failure: {why.replace('force=True', '--force')}; "
+                                  "no result was written; reduce the request")
+        except (ParameterError, OSError) as exc:      # named arguments -> the command's flags
+            status, message = 2, f"{prog}: error: {user_message(exc)}"
         except KeyboardInterrupt:
             status = 130
         except Terminated:

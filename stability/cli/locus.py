@@ -1,18 +1,12 @@
 """``stability-locus``: the encirclement locus and its winding count at one speed."""
 from __future__ import annotations
 
-import math
 import sys
 
-from .common import (COST_PER_SPEED_ROOT_S, OneLineParser, add_model_arguments, check_speed,
-                     check_work, model_from_arguments, run)
+from .common import OneLineParser, add_model_arguments, model_from_arguments, run
 from .provenance import provenance_lines, text_wanted, with_provenance
 
 PROG = "stability-locus"
-#: Largest contour half-height: the root finder's kmax limit (200) + 0.5.
-OMEGA_MAX_LIMIT = 200.5
-#: Contour points per unit of Im s of the adaptive count plus the 8001-point thesis view.
-POINTS_PER_SPOT = 400
 
 
 def build_parser() -> OneLineParser:
@@ -39,46 +33,17 @@ def build_parser() -> OneLineParser:
     return p
 
 
-def check_omega_max(w: float | None) -> None:
-    """Check --omega-max: a half-integer 1.5 .. :data:`OMEGA_MAX_LIMIT`.
-
-    The contour must pass between two spot numbers (:theory:`outputs`).
-
-    Parameters
-    ----------
-    w : float or None
-        Contour half-height, Im s [1/rad] (spots per revolution); None means the model's default.
-
-    Raises
-    ------
-    ParameterError
-        ``w`` not finite, outside 1.5 .. 200.5 or not a half-integer.
-    """
-    from ..errors import ParameterError
-    if w is None:
-        return
-    if not (math.isfinite(w) and 1.5 <= w <= OMEGA_MAX_LIMIT and (2 * w) % 2 == 1):
-        raise ParameterError(f"--omega-max {w:g} is outside the allowed range: a half-integer "
-                             f"1.5, 2.5, .. {OMEGA_MAX_LIMIT:g} (the contour runs between two "
-                             "spot numbers)")
-
-
 def _main(argv) -> int:
     args = build_parser().parse_args(argv)
-    check_speed("--speed", args.speed)
-    check_omega_max(args.omega_max)
-    from ..locus import DEFAULT_OMEGA_MAX, encirclement_locus
+    from ..locus import encirclement_locus
     from ..output import OutputSet, check_outputs
 
     model = model_from_arguments(args)
     if hasattr(model, "radii"):                 # several wear tracks (docs/theory/tracks.rst)
         return _tracks(args, model)
     check_outputs(args.out, args.json)
-    w = args.omega_max if args.omega_max is not None else DEFAULT_OMEGA_MAX[model.kind]
-    points = 8001 + POINTS_PER_SPOT * w
-    check_work((w + 0.5) * COST_PER_SPEED_ROOT_S * 50 + points * 2e-5,
-               f"--omega-max {w:g}", f"{points:.3g} contour points", args.force)
-    loc = encirclement_locus(model, args.speed, omega_max=args.omega_max)
+    # the library checks --speed and --omega-max and the work (--force: go on)
+    loc = encirclement_locus(model, args.speed, omega_max=args.omega_max, force=args.force)
     out = OutputSet()
     out.plot(loc, args.out)
     if args.json is not None:
@@ -107,8 +72,7 @@ def _tracks(args, model) -> int:
     from ..tracks_unequal import unequal_roots
     check_outputs(args.out, args.json)
     w = args.omega_max if args.omega_max is not None else 15.5
-    check_work(w * model.m * 0.05 + 1.0, f"--omega-max {w:g}", f"{w:g} strips x {model.m} tracks", args.force)
-    loc = track_locus(model, args.speed, omega_max=w)
+    loc = track_locus(model, args.speed, omega_max=w, force=args.force)
     roots = (track_roots if model.equal_radii else unequal_roots)(model, [args.speed], int(loc.omega_max))
     total = int(2 * roots.rhp_upper[0] + roots.rhp_real[0])
     data = loc.to_json()

@@ -3,8 +3,8 @@ from __future__ import annotations
 
 import sys
 
-from .common import (COST_PER_TRACK_ROOT_S, OneLineParser, add_model_arguments, add_progress_arguments,
-                     check_sweep, check_work, model_from_arguments, progress_choice, run, sweep_speeds)
+from .common import (OneLineParser, add_model_arguments, add_progress_arguments, model_from_arguments,
+                     progress_choice, run)
 from .provenance import check_csv, provenance_lines, text_wanted, with_provenance
 
 PROG = "stability-map"
@@ -38,16 +38,10 @@ def build_parser() -> OneLineParser:
 
 def _main(argv) -> int:
     args = build_parser().parse_args(argv)
-    check_sweep(args, args.force, work_flag="map")     # the flags first, the work with the model
     from ..output import OutputSet, check_outputs
     from ..sweep import stability_map
 
     model = model_from_arguments(args)
-    if hasattr(model, "radii"):                 # several tracks: their own cost per root
-        n = sweep_speeds(args.vmin, args.vmax, args.dv)
-        cost = COST_PER_TRACK_ROOT_S["equal" if model.equal_radii else "unequal"]
-        check_work(n * (args.kmax + 1) * model.m * cost, f"--dv {args.dv:g} with --kmax {args.kmax}",
-                   f"{n:.0f} speeds x {args.kmax + 1} strips x {model.m} tracks", args.force)
     check_outputs(args.out, args.json)
     check_csv(args.csv)
     if args.csv is not None and hasattr(model, "radii"):
@@ -57,9 +51,9 @@ def _main(argv) -> int:
     if not hasattr(model, "radii"):
         from ..calibration import warn_wear_rate
         warn_wear_rate(model)        # the table shows growth per 1000 km
-    check_sweep(args, args.force, model=None if hasattr(model, "radii") else model)
+    # the library checks the flags' values and refuses work above its budget (--force: go on)
     result = stability_map(model, args.vmin, args.vmax, dv=args.dv, kmax=args.kmax,
-                           progress=progress_choice(args))
+                           progress=progress_choice(args), force=args.force)
     out = OutputSet()
     out.plot(result, args.out)
     if args.json is not None:

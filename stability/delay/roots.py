@@ -52,13 +52,14 @@ from collections.abc import Sequence
 import mpmath
 import numpy as np
 
-from ..errors import ParameterError, WorkBudgetError
+from ..budget import check_delay_work, delay_work as estimate_work
+from ..errors import ParameterError
 from ..status import Status
 from .certify import MIN_FRACTION, count_discs, count_rectangles, rouche_scalar
 from .evaluate import EPS, Evaluator, MpFunction, evaluate, residual
 from .problem import DelayProblem, check_region
 from .result import DelayRoots
-from .spectrum import Spectrum, analyse
+from .spectrum import analyse
 
 __all__ = ["delay_roots", "estimate_work", "stability_region"]
 
@@ -79,52 +80,11 @@ MERGE_MAX = 1e-6           # uncertified roots closer than this (relative) to a 
 MERGE_ROUNDS = 3           # rounds of merging (each joins every uncertified root to its nearest)
 CLUSTER_MIN_RADIUS = 1e-12  # smallest disc (relative) around a merged cluster
 AXIS_ROUNDING = 1e-13      # |Re s| below this (relative to 1 + |s|): on the axis within rounding
-WORK_SECONDS = 60.0        # refuse (WorkBudgetError) estimates above this unless force=True
-POINTS_PER_ROOT = 500      # evaluations per root (subdivision, Newton, disc) in the estimate
 EDGE_MOVES = (1e-7, 1e-5, 1e-3)   # outward moves (relative to the region size) of an edge through a zero
 EDGE_TOUCH = 4 * MIN_FRACTION     # a failed contour point this close (relative to the half diagonal)
                                   # to an edge puts the zero on that edge too (a corner: both move)
 BOUNDARY_ROUNDING = 8 * EPS       # a root this close (relative to 1 + |s|) to an edge is on it
 MAX_QUAD = 1024            # trapezoidal nodes of the cluster solver at most
-
-
-def estimate_work(problem: DelayProblem, region: Sequence[float],
-                  spectrum: Spectrum | None = None) -> dict:
-    """Expected roots in the rectangle, evaluations and seconds, before any work.
-
-    The vertical density of the roots of a quasi-polynomial with exponent span L is
-    about L / (2*pi) per unit of Im s (over all chains), plus at most ``degree`` roots
-    of the polynomial part: roots ~ L * (im_max - im_min) / (2*pi) + degree.
-
-    Parameters
-    ----------
-    problem : DelayProblem
-        The characteristic function.
-    region : sequence of 4 float
-        (re_min, re_max, im_min, im_max) [1/time unit of the delays].
-    spectrum : Spectrum, optional
-        :func:`~stability.delay.analyse` of ``problem`` if already computed.
-
-    Returns
-    -------
-    dict
-        ``roots`` [-], ``points`` (evaluations of f) [-] and ``seconds`` [s] (measured
-        per-point costs on a 2-core machine).
-
-    Raises
-    ------
-    ParameterError
-        An invalid region (see :func:`~stability.delay.check_region`).
-    """
-    _, _, im0, im1 = check_region(region)
-    sp = spectrum if spectrum is not None else analyse(problem)
-    span = sp.exponent_span if sp.kind != "unknown" else problem.n * problem.tau_max
-    roots = span * (im1 - im0) / (2 * np.pi) + max(sp.degree, problem.degree_bound())
-    pts = 4000 + POINTS_PER_ROOT * roots
-    n = problem.n
-    per_point = (1.5e-6 * (1 + problem.delays.size * (problem.degree + 1) / 8) if n == 1
-                 else 3e-6 + 1.2e-8 * n ** 3 * (1 + problem.delays.size / 4))
-    return {"roots": float(roots), "points": float(pts), "seconds": float(pts * per_point)}
 
 
 def stability_region(problem: DelayProblem,
@@ -175,7 +135,8 @@ def delay_roots(problem: DelayProblem, region: Sequence[float], *,
     region : sequence of 4 float
         (re_min, re_max, im_min, im_max) [1/time unit].
     force : bool
-        Go on even when :func:`estimate_work` expects more than WORK_SECONDS.
+        Go on even when :func:`estimate_work` expects more than the budget
+        (:data:`stability.budget.WORK_BUDGET_S`).
 
     Returns
     -------
@@ -198,11 +159,7 @@ def delay_roots(problem: DelayProblem, region: Sequence[float], *,
     requested = region
     spec = analyse(problem)
     est = estimate_work(problem, region, spec)
-    if est["seconds"] > WORK_SECONDS and not force:
-        raise WorkBudgetError(
-            f"about {est['roots']:.0f} roots and {est['points']:.2g} evaluations expected "
-            f"(~{est['seconds']:.0f} s, budget {WORK_SECONDS:.0f} s); use --force (force=True) "
-            "to go on or shrink the region")
+    check_delay_work(est, force)                     # the one budget (stability.budget)
     _check_not_identically_zero(problem, region)
     solver = _Solver(problem, region)
     solver.run()
