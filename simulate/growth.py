@@ -24,6 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from stability.errors import ParameterError
+
 __all__ = ["GrowthEstimate", "estimate_growth", "NOISE_FLOOR", "FIT_RMS_LIMIT"]
 
 #: An increment below this fraction of the largest harmonic of u is rounding noise [-].
@@ -101,16 +103,19 @@ def estimate_growth(harmonics: np.ndarray, clip: bool, last_fraction: float = 0.
 
     Raises
     ------
-    ValueError
-        ``last_fraction`` outside (0, 1], or fewer than three increments in the fit.
+    ParameterError
+        ``last_fraction`` outside (0, 1] (``name`` ``"last_fraction"``), or fewer than
+        three increments in the fit.
     """
     if not 0 < last_fraction <= 1:
-        raise ValueError(f"last_fraction = {last_fraction!r} is outside the allowed range (0, 1]")
+        raise ParameterError(f"last_fraction = {last_fraction!r} is outside the allowed range (0, 1]",
+                             name="last_fraction")
     d = np.diff(np.asarray(harmonics), axis=0)          # increments u(n+1) - u(n) per harmonic
     n = d.shape[0]
     start = int(n * (1 - last_fraction))
     if n - start < 3:
-        raise ValueError("too few revolutions to fit a growth rate (need >= 4 revolutions)")
+        raise ParameterError("too few revolutions to fit a growth rate (need >= 4 revolutions)",
+                             name="last_fraction")
     a = np.abs(d[start:])
     own = np.abs(np.asarray(harmonics)[start + 1:])
     scale = float(np.max(np.abs(harmonics[-1]))) if harmonics.size else 0.0

@@ -604,7 +604,7 @@ class SimulationResult:
 
         Raises
         ------
-        ValueError
+        ParameterError
             Fewer than four revolutions, or ``last_fraction`` outside (0, 1].
         """
         if self.m == 1 and self.harmonics.ndim == 2:
@@ -666,12 +666,12 @@ class SimulationResult:
 
         Raises
         ------
-        ValueError
-            Fewer than three revolutions in the fit, or k outside 1..kmax.
+        ParameterError
+            Fewer than three revolutions in the fit, or k outside 1..kmax (``name`` ``"k"``).
         """
         kmax = self.harmonics.shape[-1] - 1
         if not 1 <= int(k) <= kmax:
-            raise ValueError(f"k = {k} is outside the recorded harmonics 1..{kmax}")
+            raise ParameterError(f"k = {k} is outside the recorded harmonics 1..{kmax}", name="k")
         start = self._fit_range(last_fraction)
         k = int(k)
         N = self.samples_per_rev
@@ -1184,7 +1184,7 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
     Raises
     ------
     ParameterError
-        Bad run settings (named: ``speed``, ``duration``, ``samples_per_rev``), a patch
+        Bad run settings (named: ``speed``, ``duration``, ``samples_per_rev``, ``kmax``), a patch
         spanning fewer than ``PATCH_MIN_SAMPLES`` samples, an initiation on a track the
         model does not have, or (several tracks) ``nonlinear``.
     WorkBudgetError
@@ -1198,6 +1198,9 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
     if not multi and model.shape != ():
         raise ParameterError("simulate needs scalar parameters")
     check_run(speed, duration, samples_per_rev)
+    if isinstance(kmax, bool) or not isinstance(kmax, (int, np.integer)) or kmax < 1:
+        raise ParameterError(f"kmax = {kmax!r} is outside the allowed range: an integer >= 1 "
+                             "(harmonics recorded)", name="kmax")
     from stability.budget import check_work
     check_work(simulation_work(model, speed, duration, samples_per_rev, kmax), force)
     tracks = Tracks.of(model)
@@ -1433,7 +1436,7 @@ def _simulate_unequal(v) -> SimulationResult:
     if v["seed_wear"] is not None:
         seed = [np.asarray(x, dtype=float) for x in v["seed_wear"]]
         if len(seed) != m or any(x.shape != (n,) for x, n in zip(seed, Ns)):
-            raise ValueError("seed_wear with unequal radii: one array per track, of "
+            raise ParameterError("seed_wear with unequal radii: one array per track, of "
                              + ", ".join(str(n) for n in Ns) + " samples")
         for i in range(m):
             (hs if sue_only[i] else hv)[i][:] = seed[i]

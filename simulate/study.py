@@ -239,6 +239,8 @@ def parameter_study(model: TyreModel | QuarterCarModel, vary: str, factors: Sequ
                              "wear-sim for each value")
     if factors is not None and values is not None:
         raise ParameterError("give factors or values, not both", name="values")
+    if not isinstance(vary, str):
+        raise ParameterError(f"vary = {vary!r} must be a parameter name or a run setting", name="vary")
     if vary not in RUN_SETTINGS:
         try:
             model.check_parameter(vary)
@@ -260,7 +262,10 @@ def parameter_study(model: TyreModel | QuarterCarModel, vary: str, factors: Sequ
         factors = [0.8, 1.0, 1.2] if factors is None else list(factors)
         if not factors:
             raise ParameterError("factors must not be empty", name="factors")
-        vals = [ref_value * f for f in factors]
+        try:
+            vals = [ref_value * float(f) for f in factors]
+        except (TypeError, ValueError):
+            raise ParameterError(f"factors = {factors!r} must be numbers", name="factors") from None
     else:
         try:
             vals = [float(v) for v in values]

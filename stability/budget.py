@@ -346,7 +346,7 @@ def chart_work(model, parameter: str, lo: float, hi: float, vmin: float, vmax: f
                + n_undamped * _map_seconds(n, kmax, True)
                + grid_points * kmax * COST_PER_GRID_ROOT_S + kmax * COST_PER_TRACED_K_S)
     return Work(seconds=seconds,
-                what=f"slices = {slices} with kmax = {kmax}: {slices} maps of {n:.3g} speeds x "
+                what=f"slices = {slices} with kmax = {kmax}: {slices} slices x {n:.3g} speeds x "
                      f"{kmax + 1} roots",
                 names=("slices", "kmax"),
                 memory_bytes=(n + grid_points) * (kmax + 1) * BYTES_PER_SPEED_ROOT)
@@ -512,7 +512,7 @@ def delay_work(problem, region, spectrum=None) -> dict:
     return {"roots": float(roots), "points": float(pts), "seconds": float(pts * per_point)}
 
 
-def check_delay_work(estimate: dict, force: bool = False) -> None:
+def check_delay_work(estimate: dict, force: bool = False, region=None) -> None:
     """Refuse a delay-root request above the budget (:func:`delay_work`'s estimate).
 
     Parameters
@@ -521,14 +521,17 @@ def check_delay_work(estimate: dict, force: bool = False) -> None:
         :func:`delay_work`'s ``roots``, ``points`` and ``seconds``.
     force : bool
         Go on anyway.
+    region : sequence of 4 float, optional
+        (re_min, re_max, im_min, im_max) [1/time unit], named in the message.
 
     Raises
     ------
     WorkBudgetError
         Named ``region``: the estimate exceeds :data:`WORK_BUDGET_S` and not ``force``.
     """
+    shown = "" if region is None else " = " + " ".join(f"{float(x):g}" for x in region)
     check_work(Work(seconds=estimate["seconds"], names=("region",),
-                    what=f"region: about {estimate['roots']:.0f} roots and "
+                    what=f"region{shown}: about {estimate['roots']:.3g} roots and "
                          f"{estimate['points']:.2g} evaluations"), force)
 
 

@@ -253,7 +253,10 @@ def design_sweep(model: TyreModel | QuarterCarModel, samples: dict, vmin: float,
     names = tuple(samples)
     for nm in names:
         model.check_parameter(nm)
-    cols = [np.asarray(samples[nm], dtype=float).ravel() for nm in names]
+    try:
+        cols = [np.asarray(samples[nm], dtype=float).ravel() for nm in names]
+    except (TypeError, ValueError):
+        raise ParameterError("every sample array must hold real numbers", name="samples") from None
     n = cols[0].size
     if any(c.size != n for c in cols) or n == 0:
         raise ParameterError("every sample array must have the same, non-zero length", name="samples")
@@ -263,6 +266,9 @@ def design_sweep(model: TyreModel | QuarterCarModel, samples: dict, vmin: float,
         check_track_values(model, names, values)
     for j, nm in enumerate(names if model.kind not in TRACK_KINDS else ()):   # validate before any work
         model.replace(**{nm: values[:, j]})
+    if isinstance(chunk_size, bool) or not isinstance(chunk_size, (int, np.integer)):
+        raise ParameterError(f"chunk_size = {chunk_size!r} is outside the allowed range: an integer >= 1",
+                             name="chunk_size")
     chunk_size = int(chunk_size)
     if chunk_size < 1:
         raise ParameterError(f"chunk_size = {chunk_size} is outside the allowed range >= 1",

@@ -36,7 +36,7 @@ from reports.cli import main as report_main
 from simulate.cli import sim_main, study_main
 from stability import load_preset
 from stability import output
-from stability.cli import common
+from stability import budget
 from stability.cli.chart import main as chart_main
 from stability.cli.locus import main as locus_main
 from stability.cli.map import main as map_main
@@ -259,7 +259,7 @@ def test_cli_fuzz(name, examples):
             os.chdir(folder)
             try:
                 # a small budget: what is accepted runs in seconds, the rest is refused
-                with mock.patch.object(common, "WORK_BUDGET_S", 3.0), \
+                with mock.patch.object(budget, "WORK_BUDGET_S", 3.0), \
                         contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
                     code = main(argv)
             finally:
@@ -365,7 +365,7 @@ def vehicle_fuzz(seed, trials):
             os.chdir(folder)
             try:
                 # a small budget (what is accepted runs in about a second), figures not drawn
-                with mock.patch.object(common, "WORK_BUDGET_S", 3.0 if args is None else 1.0), \
+                with mock.patch.object(budget, "WORK_BUDGET_S", 3.0 if args is None else 1.0), \
                         mock.patch.object(output, "_draw", _no_figure), \
                         contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
                     code = main(["--params", "v.toml", *argv])

@@ -26,7 +26,7 @@ from simulate.simulator import Initiation, read_profile_csv, simulate
 from stability import load_preset
 from stability import output
 from stability.cli.chart import main as chart_main
-from stability.cli.common import OneLineParser, check_work, run
+from stability.cli.common import OneLineParser, run
 from stability.cli.locus import main as locus_main
 from stability.cli.map import main as map_main
 from stability.errors import ParameterError, WorkBudgetError
@@ -187,9 +187,10 @@ def test_duration_estimate_is_the_revolution_count():
     # revolutions = duration / (2*pi*r/v): 1e9 s at 112 km/h on r = 0.3 m
     from simulate.simulator import revolutions_for
     assert revolutions_for(TYRE, 112.0, 1e9) == math.floor(1e9 * (112 / 3.6) / (2 * math.pi * 0.3))
+    from stability.budget import Work, check_work
     with pytest.raises(WorkBudgetError):
-        check_work(1e6, "--duration", "x")
-    check_work(1e6, "--duration", "x", force=True)          # --force goes on
+        check_work(Work(seconds=1e6, what="duration = 1e9 s"))
+    check_work(Work(seconds=1e6, what="duration = 1e9 s"), force=True)          # force goes on
 
 
 @pytest.mark.parametrize("body, tail", [
@@ -618,7 +619,7 @@ def test_locus_with_kb_0_answers_and_agrees_with_the_roots(tmp_path, capsys):
 @pytest.mark.parametrize("main, argv, words", [
     (sim_main, ["--duration", "1e308"], ["--duration 1e+308", "3.2e+09"]),
     (study_main, ["--vary", "kb", "--duration", "1e308"], ["--duration 1e+308"]),
-    (study_main, ["--vary", "duration", "--values", "1e308"], ["duration 1e+308"]),
+    (study_main, ["--vary", "duration", "--values", "1e308"], ["--values: duration = 1e+308"]),
 ])
 def test_bad_run_settings_are_bad_input(main, argv, words, capsys):
     code, _, err = _cli(main, argv, capsys)

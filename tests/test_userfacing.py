@@ -245,11 +245,9 @@ def test_progress_estimates_the_time_left(monkeypatch):
 
 def test_report_of_both_models_with_the_study_fits_the_budget():
     """It was refused (76 s): the study's reference run is now shared."""
-    import argparse
-    from reports.cli import report_seconds
-    from stability.cli.common import WORK_BUDGET_S
-    args = argparse.Namespace(vmin=10.0, vmax=130.0, dv=0.1, kmax=15, speeds=[112.0], study=True)
-    assert report_seconds([TYRE, QCAR], args) < WORK_BUDGET_S
+    from reports.pdf import report_work
+    from stability.budget import WORK_BUDGET_S
+    assert report_work([TYRE, QCAR], 10.0, 130.0, 0.1, 15, [112.0], True).seconds < WORK_BUDGET_S
 
 
 # ------------------------------------------------------------------ 7 figures

@@ -159,7 +159,7 @@ def delay_roots(problem: DelayProblem, region: Sequence[float], *,
     requested = region
     spec = analyse(problem)
     est = estimate_work(problem, region, spec)
-    check_delay_work(est, force)                     # the one budget (stability.budget)
+    check_delay_work(est, force, region)             # the one budget (stability.budget)
     _check_not_identically_zero(problem, region)
     solver = _Solver(problem, region)
     solver.run()
