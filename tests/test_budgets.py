@@ -105,6 +105,17 @@ def test_report_refuses_itself_before_writing(tmp_path, monkeypatch):
     assert not path.exists()
 
 
+def test_one_model_report_and_several_track_report_refuse_themselves(tmp_path, tiny_budget):
+    from reports.pdf import compute_report
+    from reports.tracks_pages import build_tracks_report
+    with pytest.raises(WorkBudgetError):
+        compute_report(TYRE, 100.0, 101.0, speeds=[100.0], dv=1.0, kmax=1)
+    with pytest.raises(WorkBudgetError):
+        build_tracks_report(load_preset("two-rib-tyre"), tmp_path / "t.pdf", 100.0, 101.0, dv=1.0,
+                            kmax=1)
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_report_estimate_adds_its_parts():
     # the report is its map, pages, and per speed a locus and two simulations: two speeds
     # cost more than one by exactly the second speed's parts

@@ -335,7 +335,7 @@ def test_wear_sim_init_track(tmp_path, capsys):
     code = sim_main(["--preset", "two-rib-tyre", "--init-track", "3", "--duration", "0.5",
                      "--samples-per-rev", "1024", "--out", str(out)])
     err = capsys.readouterr().err
-    assert code == 2 and err.count("\n") == 1 and "init_track = 3" in err and "1..2" in err
+    assert code == 2 and err.count("\n") == 1 and "--init-track 3" in err and "1..2" in err
     assert not out.exists()
     assert sim_main(["--preset", "two-rib-tyre", "--init-track", "2", "--duration", "0.5",
                      "--samples-per-rev", "1024", "--out", str(out)]) == 0
