@@ -9,8 +9,13 @@
   proven (:class:`CertificationError`).  It is *not* a ValueError: the commands mark
   the result failed, write what they have, say what failed, and exit 3.
 * :class:`WorkBudgetError` (a :class:`ParameterError`) refuses, before any work
-  starts, a request that would run far longer than the commands allow (``--force``
-  goes on anyway).
+  starts, a request estimated above the budget of :mod:`stability.budget`; every
+  compute function raises it itself, and ``force=True`` (the commands' ``--force``)
+  goes on anyway.
+
+A ParameterError carries the name of the argument at fault (``.name``, e.g. ``"kmax"``
+or a model parameter ``"kb"``; None where no single one is); the commands map it to
+their flag (``--kmax``, ``--set kb``).
 """
 from __future__ import annotations
 

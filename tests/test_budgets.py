@@ -328,8 +328,14 @@ def test_delay_roots_refused_writes_nothing(tmp_path, capsys, monkeypatch):
     (tmp_path / "old.json").write_text("old")
     code = delay_main(["p.json", "--json", "old.json", "--out", "f.png"])
     err = capsys.readouterr().err
-    assert code == 2 and err.count("\n") == 1 and "--force" in err and "--region" in err, err
+    assert code == 2 and err.count("\n") == 1 and "--force" in err, err
+    assert "the file's region -2 1 -1e+07 1e+07" in err and "--region" not in err, err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["old.json", "p.json"]
+    assert (tmp_path / "old.json").read_text() == "old"
+    # the same rectangle given with --region is the flag's
+    code = delay_main(["p.json", "--region", "-2", "1", "-1e7", "1e7", "--json", "old.json"])
+    err = capsys.readouterr().err
+    assert code == 2 and "--region -2 1 -1e+07 1e+07: about" in err, err
     assert (tmp_path / "old.json").read_text() == "old"
 
 

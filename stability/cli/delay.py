@@ -87,7 +87,7 @@ def _same_file(a: str, b: str) -> bool:
 
 def _main(argv) -> int:
     args = build_parser().parse_args(argv)
-    from ..errors import ParameterError
+    from ..errors import ParameterError, WorkBudgetError
     for flag, target in (("--json", args.json), ("--out", args.out)):
         if target is not None and target != "-" and _same_file(args.problem, target):
             raise ParameterError(f"{flag} '{target}' is the problem file itself; an output is "
@@ -106,7 +106,14 @@ def _main(argv) -> int:
         raise ParameterError("no region: give --region RE_MIN RE_MAX IM_MIN IM_MAX or a 'region' key")
     region = check_region(region)
     check_outputs(args.out, args.json)
-    res = delay_roots(problem, region, force=args.force)     # refuses work above the budget
+    try:
+        res = delay_roots(problem, region, force=args.force)     # refuses work above the budget
+    except WorkBudgetError as exc:
+        if args.region is not None:
+            raise
+        # the region is the file's, not the --region flag's
+        raise WorkBudgetError(str(exc).replace("region = ", "the file's region ", 1),
+                              seconds=exc.seconds, memory_bytes=exc.memory_bytes) from None
     out = OutputSet()
     if args.out:
         out.plot(res, args.out)
