@@ -68,6 +68,12 @@ LOCUS_ROOTS_PER_SPOT = 50
 #: The several-track locus per unit of Im s and track [s], plus a fixed part.
 COST_PER_TRACK_LOCUS_SPOT_S = 0.05
 TRACK_LOCUS_FIXED_S = 1.0
+#: A design sweep's parameter set (:func:`~stability.population.design_sweep`: one vectorised
+#: root solve per chunk, then the band rule per set) [s]: a fixed part per set and a part per
+#: speed and root; measured (CPU, 2-core machine under load) 40 ms + 4.6e-6 s per root
+#: (40 sets at 1952 and 7696 roots per set, and at 1098), x1.6 as above.
+COST_PER_DESIGN_SET_S = 0.065
+COST_PER_DESIGN_ROOT_S = 7.5e-6
 #: The delay root finder: evaluations per expected root (subdivision, Newton, disc) and
 #: the fixed contour part [-].
 DELAY_POINTS_PER_ROOT = 500
@@ -540,8 +546,10 @@ def design_work(model, n_sets: int, vmin: float, vmax: float, dv: float, kmax: i
                 workers: int = 1) -> Work:
     """The work of a design sweep (:func:`~stability.population.design_sweep`).
 
-    Every parameter set costs one map of the reference model's kind (its undamped
-    mechanics too); ``workers`` processes share them.
+    One-track models: :data:`COST_PER_DESIGN_SET_S` per set plus
+    :data:`COST_PER_DESIGN_ROOT_S` per speed and root (and the undamped bands of an
+    undamped reference model); several-track models one several-track map per set.
+    ``workers`` processes share the sets.
 
     Parameters
     ----------
@@ -559,12 +567,19 @@ def design_work(model, n_sets: int, vmin: float, vmax: float, dv: float, kmax: i
     Returns
     -------
     Work
-        Wall-clock seconds; memory of the whole result.
+        Wall-clock seconds; memory of the largest per-set part of the result.
     """
-    one = map_work(model, vmin, vmax, dv, kmax)
     workers = max(int(workers), 1)
-    return Work(seconds=n_sets * one.seconds / workers,
-                what=f"{n_sets} parameter sets on {workers} process(es), each {one.what}",
+    n = sweep_speeds(vmin, vmax, dv)
+    if hasattr(model, "radii"):
+        per_set = track_map_work(model, vmin, vmax, dv, kmax).seconds
+    else:
+        per_set = COST_PER_DESIGN_SET_S + n * (kmax + 1) * COST_PER_DESIGN_ROOT_S
+        if _undamped(model):
+            per_set += UNDAMPED_BANDS_PER_K * kmax * COST_PER_UNDAMPED_BAND_S
+    return Work(seconds=n_sets * per_set / workers,
+                what=f"{n_sets} parameter sets on {workers} process(es) with "
+                     f"{_sweep_words(vmin, vmax, dv, kmax)}",
                 names=("samples", "dv", "kmax"),
                 memory_bytes=n_sets * (kmax + 1) * 8.0 * 4)
 

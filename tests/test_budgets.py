@@ -161,8 +161,10 @@ def test_design_sweep_shares_the_work_among_its_workers():
     one = budget.design_work(TYRE, 100, 10.0, 130.0, 1.0, 15, workers=1).seconds
     four = budget.design_work(TYRE, 100, 10.0, 130.0, 1.0, 15, workers=4).seconds
     assert four == pytest.approx(one / 4, rel=1e-12)
-    # and each set costs one map of the reference model
-    assert one == pytest.approx(100 * budget.map_work(TYRE, 10.0, 130.0, 1.0, 15).seconds, rel=1e-12)
+    # the guide's example, 1000 tyres at dv = 1 km/h on the 2-core machine's pool, is not refused
+    assert budget.design_work(TYRE, 1000, 10.0, 130.0, 1.0, 15, workers=2).seconds < budget.WORK_BUDGET_S
+    # and the time grows with the sets: 100,000 tyres are refused without force
+    assert budget.design_work(TYRE, 100_000, 10.0, 130.0, 1.0, 15, workers=2).seconds > budget.WORK_BUDGET_S
 
 
 def test_several_track_map_chart_and_locus_refuse_themselves(tiny_budget):
