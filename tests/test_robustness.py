@@ -26,11 +26,12 @@ from simulate.simulator import Initiation, read_profile_csv, simulate
 from stability import load_preset
 from stability import output
 from stability.cli.chart import main as chart_main
-from stability.cli.common import OneLineParser, check_work, run
+from stability.cli.common import OneLineParser, run
 from stability.cli.locus import main as locus_main
 from stability.cli.map import main as map_main
 from stability.errors import ParameterError, WorkBudgetError
-from stability.reference import reference_root
+
+import independent as ind
 
 TYRE = load_preset("thesis-tyre")
 QCAR = load_preset("thesis-quarter-car")
@@ -73,15 +74,15 @@ def test_off_chain_unstable_root_is_a_band_and_counts_agree(tmp_path, capsys, mo
     # the edge, checked by independent mpmath roots of det A (written out from the matrices)
     m = TYRE.replace(kb=30.0, Cwear=0.02)
     s0 = 1.3186e-4 + 5.93887j                   # the root of the issue, at 94.5 km/h
-    z, rel = reference_root(m, 94.5, s0)
+    z, rel = ind.det_root(m, 94.5, s0)
     assert rel < 1e-20 and float(z.real) == pytest.approx(1.3186e-4, rel=1e-3)
     h = 1e-5
-    inside, _ = reference_root(m, band["v_to"] - h, complex(z))
-    outside, _ = reference_root(m, band["v_to"] + h, complex(inside))
+    inside, _ = ind.det_root(m, band["v_to"] - h, complex(z))
+    outside, _ = ind.det_root(m, band["v_to"] + h, complex(inside))
     assert float(inside.real) > 0 > float(outside.real)
     assert abs(float(inside.imag) - 5.939) < 0.01        # the same branch, nearest spot number 6
     # the peak growth is that of the root at the peak speed
-    zp, _ = reference_root(m, band["v_max_growth"], complex(z))
+    zp, _ = ind.det_root(m, band["v_max_growth"], complex(z))
     assert band["max_growth_per_rev"] == pytest.approx(math.expm1(2 * math.pi * float(zp.real)),
                                                        rel=1e-8)
     # the chart draws it, marked as a root off the chain, at the root's Im s
@@ -116,10 +117,10 @@ def test_off_chain_peak_is_refined_to_a_maximum_of_the_independent_root():
     (b,) = [b for b in mp.bands if b.k == 1]
     assert b.branch == "chain" and b.v_from < b.v_max_growth < b.v_to
     assert np.min(np.abs(mp.velocities - b.v_max_growth)) > 0.1      # refined, not a grid speed
-    z, rel = reference_root(m, b.v_max_growth, 0.0805 + 0.9128j)
+    z, rel = ind.det_root(m, b.v_max_growth, 0.0805 + 0.9128j)
     assert rel < 1e-20 and float(z.real) == pytest.approx(b.max_re, rel=1e-10)
     for h in (-1e-3, 1e-3):                 # a maximum: Re s is lower on both sides
-        zz, _ = reference_root(m, b.v_max_growth + h, complex(z))
+        zz, _ = ind.det_root(m, b.v_max_growth + h, complex(z))
         assert float(zz.real) < float(z.real)
 
 
@@ -187,9 +188,10 @@ def test_duration_estimate_is_the_revolution_count():
     # revolutions = duration / (2*pi*r/v): 1e9 s at 112 km/h on r = 0.3 m
     from simulate.simulator import revolutions_for
     assert revolutions_for(TYRE, 112.0, 1e9) == math.floor(1e9 * (112 / 3.6) / (2 * math.pi * 0.3))
+    from stability.budget import Work, check_work
     with pytest.raises(WorkBudgetError):
-        check_work(1e6, "--duration", "x")
-    check_work(1e6, "--duration", "x", force=True)          # --force goes on
+        check_work(Work(seconds=1e6, what="duration = 1e9 s"))
+    check_work(Work(seconds=1e6, what="duration = 1e9 s"), force=True)          # force goes on
 
 
 @pytest.mark.parametrize("body, tail", [
@@ -230,12 +232,14 @@ def _interrupt_after(delay, signum, folder):
     return p
 
 
-def test_a_signal_at_any_moment_exits_130_or_143_without_traceback(tmp_path):
-    """20 runs in a row, a signal 0 .. 1 s after main() starts (loading the modules, parsing,
-    building the model, the sweep): Ctrl-C gives 130, SIGTERM 143, one line, no traceback, no file.
-    (A Ctrl-C during ``from .. import output`` in run() used to give a traceback.)"""
-    delays = np.linspace(0.0, 1.0, 20)
-    for batch in range(0, 20, 4):              # four children at a time
+@pytest.mark.parametrize("n_runs", [8, pytest.param(20, marks=pytest.mark.slow)])
+def test_a_signal_at_any_moment_exits_130_or_143_without_traceback(n_runs, tmp_path):
+    """8 (slow set: 20) runs in a row, a signal 0 .. 1 s after main() starts (loading the
+    modules, parsing, building the model, the sweep): Ctrl-C gives 130, SIGTERM 143, one line,
+    no traceback, no file.  (A Ctrl-C during ``from .. import output`` in run() used to give a
+    traceback.)"""
+    delays = np.linspace(0.0, 1.0, n_runs)
+    for batch in range(0, n_runs, 4):            # four children at a time
         runs = []
         for i in range(batch, batch + 4):
             folder = tmp_path / f"run{i}"
@@ -461,7 +465,6 @@ CAB = os.path.join(os.path.dirname(__file__), os.pardir, "examples", "cab_vehicl
 
 def _edge_agrees(m, k, v, C, tol=3e-9):
     """v [km/h] is an edge of the k band of m: Brent on the independent mpmath root finds it."""
-    import independent as ind
     edge = ind.band_edge(m, k, v - 0.05, v + 0.05, C=C, xtol=1e-12)
     return abs(edge - v) < tol
 
@@ -618,7 +621,7 @@ def test_locus_with_kb_0_answers_and_agrees_with_the_roots(tmp_path, capsys):
 @pytest.mark.parametrize("main, argv, words", [
     (sim_main, ["--duration", "1e308"], ["--duration 1e+308", "3.2e+09"]),
     (study_main, ["--vary", "kb", "--duration", "1e308"], ["--duration 1e+308"]),
-    (study_main, ["--vary", "duration", "--values", "1e308"], ["duration 1e+308"]),
+    (study_main, ["--vary", "duration", "--values", "1e308"], ["--values: duration = 1e+308"]),
 ])
 def test_bad_run_settings_are_bad_input(main, argv, words, capsys):
     code, _, err = _cli(main, argv, capsys)
