@@ -29,7 +29,7 @@ from .roots import find_roots
 from .sweep import band_mismatches, check_sweep_arguments, set_bands, speed_grid
 from .budget import check_work, design_work
 from .errors import ParameterError
-from .tracks import TRACK_KINDS
+from .tracks import TracksModel
 
 if TYPE_CHECKING:
     from .models import QuarterCarModel, TyreModel
@@ -179,7 +179,7 @@ def _row(rs, i: int):
 
 
 def _job(args):
-    if args[0].kind in TRACK_KINDS:                  # several tracks: stability.tracks_sweep
+    if isinstance(args[0], TracksModel):             # several tracks: stability.tracks_sweep
         from .tracks_sweep import evaluate_track_chunk
         return evaluate_track_chunk(*args)
     return evaluate_chunk(*args)
@@ -261,10 +261,11 @@ def design_sweep(model: TyreModel | QuarterCarModel, samples: dict, vmin: float,
     if any(c.size != n for c in cols) or n == 0:
         raise ParameterError("every sample array must have the same, non-zero length", name="samples")
     values = np.column_stack(cols)
-    if model.kind in TRACK_KINDS:           # several tracks: one set at a time
+    several = isinstance(model, TracksModel)
+    if several:                             # several tracks: one set at a time
         from .tracks_sweep import check_track_values
         check_track_values(model, names, values)
-    for j, nm in enumerate(names if model.kind not in TRACK_KINDS else ()):   # validate before any work
+    for j, nm in enumerate(names if not several else ()):   # validate before any work
         model.replace(**{nm: values[:, j]})
     if isinstance(chunk_size, bool) or not isinstance(chunk_size, (int, np.integer)):
         raise ParameterError(f"chunk_size = {chunk_size!r} is outside the allowed range: an integer >= 1",
