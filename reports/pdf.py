@@ -46,11 +46,6 @@ if TYPE_CHECKING:
 
 A4 = (8.27, 11.69)
 CROSS_CHECK_DURATION = 30.0      # s of exactly linear simulation per speed
-STUDY_PARAMETERS = {
-    "tyre": ["mb", "cb", "cr", "kb"],
-    "quarter-car": ["mb", "ma", "ms", "cb", "cr", "cs", "kb", "ks"],
-    "vehicle": ["Fn0", "nu"],            # a vehicle's mechanics are its K: vary the load and wear
-}
 STUDY_ANGLES = {"alpha": [0.0, -2.5], "gamma": [-1.0, -2.5]}
 
 
@@ -258,7 +253,7 @@ def report_work(models, vmin: float, vmax: float, dv: float, kmax: int, speeds: 
             parts.append(simulation_work(m, v, 100.0))
             parts.append(simulation_work(m, v, CROSS_CHECK_DURATION, 4096, kmax))
         if study:
-            runs = 2 * len(STUDY_PARAMETERS[m.kind]) + sum(len(v) for v in STUDY_ANGLES.values())
+            runs = 2 * len(m.study_parameters) + sum(len(v) for v in STUDY_ANGLES.values())
             # one run per value; the reference run is shared with the 112 km/h page
             parts += [simulation_work(m, 112.0, study_duration)] * (runs + 1)
     return total(parts, f"the report of {len(models)} model(s) (dv = {dv:g} km/h, kmax = {kmax}, "
@@ -314,7 +309,7 @@ def compute_report(model: TyreModel | QuarterCarModel, vmin: float, vmax: float,
     check_work(report_work([model], vmin, vmax, dv, kmax, speeds, study, study_duration), force)
     own_bar = bar is None
     if own_bar:
-        bar = Progress(_steps(1, speeds, study, model.kind), "report", enabled=progress)
+        bar = Progress(_steps(1, speeds, study, model), "report", enabled=progress)
     # the whole report was checked above: each part goes on (force=True)
     mp = stability_map(model, vmin, vmax, dv=dv, kmax=kmax, progress=False, force=True)
     bar.update(1)
@@ -331,7 +326,7 @@ def compute_report(model: TyreModel | QuarterCarModel, vmin: float, vmax: float,
         # every study's reference is the same run (112 km/h, the default initiation): once
         ref = sims.get(112.0) if study_duration == 100.0 else None
         ref = ref if ref is not None else simulate(model, 112.0, study_duration, force=True)
-        for name in STUDY_PARAMETERS[model.kind]:
+        for name in model.study_parameters:
             rows.append(parameter_study(model, name, factors=[0.8, 1.2], duration=study_duration,
                                         reference_run=ref, force=True))
             bar.update(1)
@@ -345,8 +340,8 @@ def compute_report(model: TyreModel | QuarterCarModel, vmin: float, vmax: float,
                       cross=cross, study=rows)
 
 
-def _steps(nmodels, speeds, study, kind="quarter-car"):
-    per = 1 + len(speeds) + (len(STUDY_PARAMETERS[kind]) + len(STUDY_ANGLES) if study else 0)
+def _steps(nmodels, speeds, study, model):
+    per = 1 + len(speeds) + (len(model.study_parameters) + len(STUDY_ANGLES) if study else 0)
     return nmodels * per
 
 
@@ -467,7 +462,7 @@ def _title_page(fig, data: ReportData):
     if warn:
         lines += textwrap.wrap("WARNING: " + warn, 92)
     lines += textwrap.wrap(GROWTH_DEFINITION, 92)
-    if m.kind == "quarter-car":
+    if hasattr(m, "single_mass_estimates"):          # the quarter car's three masses
         f = m.modal_frequencies()
         est = m.single_mass_estimates()
         lines.append("modal frequencies of the 3-mass system: " + ", ".join(f"{x:.3f}" for x in f) + " Hz")
@@ -669,7 +664,7 @@ def build_report(models, path: str | os.PathLike, vmin: float = 10.0, vmax: floa
     check_sweep_arguments(vmin, vmax, dv, kmax)
     speeds = check_speeds(speeds)
     check_work(report_work(models, vmin, vmax, dv, kmax, speeds, study, study_duration), force)
-    bar = Progress(sum(_steps(1, speeds, study, m.kind) for m in models) + len(models),
+    bar = Progress(sum(_steps(1, speeds, study, m) for m in models) + len(models),
                    "report", enabled=progress)
     try:
         data = [compute_report(m, vmin, vmax, speeds, study, dv, kmax, study_duration, bar=bar,

@@ -305,6 +305,9 @@ class ModelBase:
     unused_parameters = {}
     #: Where the static normal force Fn0 comes from (for messages).
     Fn0_origin = "a parameter"
+    #: Mechanical parameters the report's study varies (x0.8, x1.2); a vehicle's are its K,
+    #: so it varies the load and the wear.
+    study_parameters = ("Fn0", "nu")
 
     def contact_stiffness(self) -> tuple[np.ndarray, np.ndarray]:
         """K(lambda) = num/den [N/m]: ascending coefficients in lambda [rad/s] (:theory:`general-loop`).
@@ -573,6 +576,7 @@ class TyreModel(PointContactModel):
     name: str = "thesis-tyre"
     kind = "tyre"
     thesis_range = 10.0
+    study_parameters = ("mb", "cb", "cr", "kb")
     unused_parameters = {"ma": "the tyre model has no unsprung mass (Table 3.1 lists ma unused)"}
     Fn0_origin = "Fl0 + mb*g"
 
@@ -681,6 +685,7 @@ class QuarterCarModel(PointContactModel):
     g: float = 9.81
     name: str = "thesis-quarter-car"
     kind = "quarter-car"
+    study_parameters = ("mb", "ma", "ms", "cb", "cr", "cs", "kb", "ks")
     Fn0_origin = "from the masses"
 
     def mechanics(self) -> Mechanics:
