@@ -37,7 +37,7 @@ import numpy as np
 from .certificate import mpproof
 from .certificate.evaluator import Values
 from .certificate.rouche import derivative_majorants, rouche_disc, taylor_coefficients
-from .certificate.rounding import ROUND, SAFETY, U, horner_majorant
+from .certificate.rounding import ROUND, SAFETY, U, horner_bound, horner_majorant
 from .characteristic import TWO_PI, expm1_complex
 from .polynomials import polyder, polyval
 
@@ -362,8 +362,8 @@ class ReturnDifference:
     def _double(self, s, rows):
         sysm = self.sysm
         Dc, Qc = sysm.D[rows], sysm.Q[rows]
-        D, Q = polyval(Dc, s), polyval(Qc, s)
-        dD, dQ = polyval(sysm.dD[rows], s), polyval(sysm.dQ[rows], s)
+        D, dD, aD = horner_bound(Dc, s)
+        Q, dQ, aQ = horner_bound(Qc, s)
         P, dP = sysm.filter2(s, rows)
         E = np.exp(-TWO_PI * s)
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
@@ -374,8 +374,7 @@ class ReturnDifference:
             g = 1.0 - E * mu
             dg = E * (TWO_PI * mu - dw)
             aE = np.abs(E)
-            err_w = ROUND * (Dc.shape[-1] + 2) * np.abs(P) * (
-                horner_majorant(Qc, s) + np.abs(q) * horner_majorant(Dc, s)) / np.abs(D)
+            err_w = ROUND * (Dc.shape[-1] + 2) * np.abs(P) * (aQ + np.abs(q) * aD) / np.abs(D)
             if sysm.has_patch:
                 err_w = err_w + PATCH_ROUNDING * U * np.abs(w)
             err = ROUND * (1.0 + aE * np.abs(mu) * (4.0 + TWO_PI * np.abs(s))) + aE * err_w

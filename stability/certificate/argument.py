@@ -204,7 +204,7 @@ def count_contours(resolve: Callable, kind: ArrayLike, params: ArrayLike, sample
     cid, t = geo.initial(samples)
     return _wind(resolve, geo.kind.size, cid, t, geo.point(cid, t), True,
                  lambda c, tm, sl, sr: geo.point(c, tm % 1.0), centre, scale,
-                 max_points, rows, MIN_FRACTION, 1.0, False)
+                 max_points, rows, MIN_FRACTION, 1.0, False, True)
 
 
 def count_paths(resolve: Callable, Z: np.ndarray, rows: ArrayLike | None = None,
@@ -236,7 +236,7 @@ def count_paths(resolve: Callable, Z: np.ndarray, rows: ArrayLike | None = None,
     Returns
     -------
     ContourCount
-        ``count`` the rounded weighted winding; ``moments`` about the first vertex, unscaled.
+        ``count`` the rounded weighted winding (``moments`` are not formed: zeros).
     """
     Z = np.atleast_2d(np.asarray(Z, complex))
     nc, P = Z.shape
@@ -244,11 +244,11 @@ def count_paths(resolve: Callable, Z: np.ndarray, rows: ArrayLike | None = None,
     t = np.tile(np.arange(P, dtype=float), nc)
     return _wind(resolve, nc, cid, t, Z.ravel(), closed,
                  lambda c, tm, sl, sr: 0.5 * (sl + sr), Z[:, 0], np.ones(nc),
-                 max_points, rows, 0.0, weight, keep_path)
+                 max_points, rows, 0.0, weight, keep_path, False)
 
 
 def _wind(resolve, nc, cid, t, s, closed, midpoint, centre, scale, max_points, rows,
-          min_fraction, weight, keep_path) -> ContourCount:
+          min_fraction, weight, keep_path, with_moments) -> ContourCount:
     """The counter's core: adaptive bisection of the segments of ``nc`` contours at once."""
     crow = None if rows is None else np.broadcast_to(np.asarray(rows, int), (nc,))
 
@@ -330,12 +330,14 @@ def _wind(resolve, nc, cid, t, s, closed, midpoint, centre, scale, max_points, r
         wind += np.bincount(c[acc], weights=dphi[acc], minlength=nc)
         if keep_path:
             kept.append((c[acc], seg["tl"][acc], seg["sl"][acc], seg["ll"][acc], seg["pl"][acc]))
-        u = (0.5 * (seg["sl"] + seg["sr"])[acc] - centre[c[acc]]) / scale[c[acc]]
-        up = np.ones_like(u)
-        for p in range(N_MOMENTS):
-            moments[:, p] += (np.bincount(c[acc], weights=(up * inc[acc]).real, minlength=nc)
-                              + 1j * np.bincount(c[acc], weights=(up * inc[acc]).imag, minlength=nc))
-            up = up * u
+        if with_moments:
+            u = (0.5 * (seg["sl"] + seg["sr"])[acc] - centre[c[acc]]) / scale[c[acc]]
+            up = np.ones_like(u)
+            for p in range(N_MOMENTS):
+                moments[:, p] += (np.bincount(c[acc], weights=(up * inc[acc]).real, minlength=nc)
+                                  + 1j * np.bincount(c[acc], weights=(up * inc[acc]).imag,
+                                                     minlength=nc))
+                up = up * u
         rej = ~good & alive
         if not np.any(rej):
             break

@@ -25,7 +25,8 @@ from numpy.typing import ArrayLike
 
 from ..polynomials import polyval
 
-__all__ = ["EPS", "U", "SAFETY", "ROUND", "rounding_bound", "horner_majorant", "RESOLVE", "MP_DPS",
+__all__ = ["EPS", "U", "SAFETY", "ROUND", "rounding_bound", "horner_majorant", "horner_bound",
+           "RESOLVE", "MP_DPS",
            "TAYLOR_BOUND_MARGIN", "MP_MAXSTEPS", "KRAWCZYK_SHRINKS", "KRAWCZYK_GUARD",
            "MAX_PHASE_STEP", "PREDICT_MAX", "AGREE", "MIN_SEGMENT", "MIN_FRACTION",
            "INTEGER_TOL", "MAX_LEVELS", "MAX_POINTS", "N_MOMENTS"]
@@ -96,3 +97,36 @@ def horner_majorant(coefs: np.ndarray, s: ArrayLike) -> np.ndarray:
         The majorant [units of p].
     """
     return polyval(np.abs(coefs), np.abs(s))
+
+
+def horner_bound(coefs: np.ndarray, s: np.ndarray) -> tuple:
+    """p(s), p'(s) and the Horner majorant sum_i |c_i| |s|^i in one pass (rows of coefficients).
+
+    Parameters
+    ----------
+    coefs : np.ndarray (N, d + 1)
+        Ascending coefficients, one row per point [units of p per unit of s^i].
+    s : np.ndarray complex (N,)
+        The points [units of s].
+
+    Returns
+    -------
+    p, dp : np.ndarray complex (N,)
+        The polynomial and its derivative [units of p, per unit of s].
+    majorant : np.ndarray (N,)
+        sum_i |c_i| |s|^i, the scale of the rounding of p (:func:`horner_majorant`) [units of p].
+    """
+    a = np.abs(s)
+    c = np.ascontiguousarray(coefs.T)             # one coefficient of every row per line
+    ac = np.abs(c)
+    p = c[-1].astype(complex)
+    dp = np.zeros_like(p)
+    m = ac[-1].copy()
+    for i in range(c.shape[0] - 2, -1, -1):
+        dp *= s
+        dp += p
+        p *= s
+        p += c[i]
+        m *= a
+        m += ac[i]
+    return p, dp, m
