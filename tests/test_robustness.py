@@ -580,6 +580,7 @@ def test_pinned_nonpositive_kappa_warns(tmp_path, capsys):
     assert code in (0, 3) and err.count("kappa <= 0 (pinned)") == 1
 
 
+@pytest.mark.slow                    # kb = 0 stays in the default set: the locus test below
 def test_chart_through_kb_0_writes_its_results(tmp_path, capsys):
     """stability-chart --vary kb --range 0 200 exited 3 with nothing written: the chain root
     at the undamped resonance (kb = 0, k = 14, 40.05 km/h) cannot be followed; the chart now
