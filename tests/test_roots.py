@@ -5,6 +5,7 @@ tyre's 2x2 determinant expanded by hand, the quarter car's 4x4 by mpmath.det, Cw
 from an mpmath Magic Formula, and the right-half-plane counts by the oracle's own
 argument principle (``ind.rhp_counts``), never from the package's list of roots.
 """
+import cmath
 import math
 
 import mpmath
@@ -47,6 +48,23 @@ def test_the_oracles_expanded_determinant_is_its_matrix_determinant():
                 assert abs(f(mpmath.mpc(s)) - ref) < mpmath.mpf(10) ** -25 * abs(ref)
             value, scale = fast(s)
             assert abs(value - complex(ref)) < 1e-14 * scale
+
+
+@pytest.mark.parametrize("a, inside", [(1.5, True), (0.5, False), (1 + 1e-12, True), (1 - 1e-12, False)])
+def test_the_oracles_count_on_a_closed_form(a, inside):
+    """f(s) = e^(2*pi*s) - a has its zeros at ln(a)/(2*pi) + j*k: for a > 1 the oracle counts
+    2*5 + 1 in |Im s| < 5.5 (one real), none for a < 1, also at Re s = +-1.6e-13 (where the
+    contour is bisected in mpmath positions); times s, the structural zero is not counted."""
+    import mpmath
+    a_mp = mpmath.mpf(a)
+    f = lambda s: mpmath.exp(2 * mpmath.pi * s) - a_mp
+    fast = lambda s: (cmath.exp(2 * math.pi * s) - a, abs(cmath.exp(2 * math.pi * s)) + a)
+    want = (11, 1) if inside else (0, 0)
+    assert ind.count_zeros(f, 5.5, fast=fast)[:2] == want
+    assert ind.count_zeros(f, 5.5)[:2] == want                       # mpmath only
+    g = lambda s: s * f(s)
+    gfast = lambda s: tuple(s * x if i == 0 else abs(s) * x for i, x in enumerate(fast(s)))
+    assert ind.count_zeros(g, 5.5, structural=True, fast=gfast)[:2] == want
 
 
 def test_cwear_zero_gives_exact_integers():
