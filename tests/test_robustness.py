@@ -264,6 +264,18 @@ def test_a_signal_at_any_moment_exits_130_or_143_without_traceback(n_runs, tmp_p
             assert list(folder.iterdir()) == [], delays[i]
 
 
+def test_ctrl_c_on_the_scripts_own_line_exits_130(tmp_path):
+    """A Ctrl-C that lands on a console script's ``sys.exit(main())`` line itself (before
+    main() starts) gave a traceback: it is the command's code too."""
+    child = ("import os, signal, sys; from stability.cli.map import main; "
+             "os.kill(os.getpid(), signal.SIGINT); sys.exit(main())")
+    p = subprocess.run([sys.executable, "-c", child, "--quiet", "--out", "m.png"], cwd=tmp_path,
+                       capture_output=True, text=True, timeout=60)
+    assert p.returncode == 130 and "Traceback" not in p.stderr, p.stderr
+    assert p.stderr.count("\n") == 1 and p.stderr.strip().endswith("interrupted; no file was changed")
+    assert list(tmp_path.iterdir()) == []
+
+
 # ------------------------------------------------------------------ item 4
 @pytest.mark.parametrize("main, argv, figure", [
     (map_main, FAST, "out.png"),

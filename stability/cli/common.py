@@ -69,7 +69,28 @@ def _early_interrupt(signum, frame):
         if any(part in name for part in _COMMAND_FILES):
             _interrupted_while_loading(f.f_globals.get("PROG") or f.f_locals.get("prog"))
         f = f.f_back
+    if _entry_line(frame):
+        _interrupted_while_loading()
     raise KeyboardInterrupt
+
+
+_COMMAND_MODULES = ("stability.cli.", "simulate.cli", "reports.cli")
+
+
+def _entry_line(frame) -> bool:
+    """True when ``frame`` is the top-level line of a script that runs a command's main()
+    (a console script's ``sys.exit(main())``: the moment before main() starts or after it
+    returned).
+
+    Parameters
+    ----------
+    frame : frame or None
+        The interrupted frame.
+    """
+    if frame is None or frame.f_code.co_name != "<module>" or frame.f_globals.get("__name__") != "__main__":
+        return False
+    main = frame.f_globals.get("main")
+    return callable(main) and str(getattr(main, "__module__", "")).startswith(_COMMAND_MODULES)
 
 
 # the commands' signal rules from the first moment: SIGTERM exits 143, Ctrl-C 130 (the
