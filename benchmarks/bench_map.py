@@ -26,7 +26,7 @@ import time
 import numpy as np
 
 from stability import load_preset
-from stability.characteristic import DelaySystem
+from stability.characteristic import WearLoopBatch
 from stability.sweep import speed_grid, stability_map
 
 REGION = (-0.05, 0.01, 0.5, 30.5)
@@ -37,7 +37,7 @@ def qpmr_map(model, V):
     """QPmR roots at every speed; returns (seconds, roots found per speed)."""
     import warnings
     import qpmr
-    sysm = DelaySystem(model, V)
+    sysm = WearLoopBatch(model, V)
     N = sysm.D + sysm.Q                       # det A = e^(-2 pi s)*N(s) - D(s), N = D + Q
     delays = np.array([0.0, 2 * math.pi])
     counts = []

@@ -20,7 +20,7 @@ import time
 import numpy as np
 
 from reports import build_report
-from stability import DelaySystem, chain_root, load_preset
+from stability import WearLoopBatch, chain_root, load_preset
 from stability.design import stability_chart
 
 
@@ -34,7 +34,7 @@ def main():
     P = np.linspace(50, 400, 61)
     V = np.linspace(10, 130, 1201)
     t0 = time.perf_counter()
-    grid = DelaySystem(tyre.replace(kb=P[:, None]), V[None, :])
+    grid = WearLoopBatch(tyre.replace(kb=P[:, None]), V[None, :])
     crossings = 0
     for k in range(1, 16):
         R = chain_root(grid, V[None, :], k).real

@@ -20,7 +20,7 @@ _EXPORTS = {
     "list_presets": "presets", "load_params": "presets", "load_preset": "presets",
     "model_from_values": "presets",
     "CwearWarning": "wear", "wear_coefficient": "wear",
-    "DelaySystem": "characteristic", "characteristic_matrix": "characteristic",
+    "WearLoopBatch": "characteristic", "characteristic_matrix": "characteristic",
     "det_A": "characteristic", "wear_multiplier": "characteristic",
     "RootSet": "rootset", "chain_root": "roots", "find_roots": "roots",
     "StabilityMap": "sweep", "stability_map": "sweep", "VehicleModel": "vehicle",

@@ -28,7 +28,7 @@ import math
 
 import numpy as np
 
-from .characteristic import KMH, TWO_PI, DelaySystem, log1p_complex, log_abs_mu
+from .characteristic import KMH, TWO_PI, WearLoopBatch, log1p_complex, log_abs_mu
 from .polynomials import polyval
 from .roots import chain_root
 
@@ -103,7 +103,7 @@ class Band:
                 "max_growth_per_rev": self.max_growth_per_rev, "v_max_growth": self.v_max_growth}
 
 
-def _log_mu_modulus(sysm: DelaySystem, W, P=1.0):
+def _log_mu_modulus(sysm: WearLoopBatch, W, P=1.0):
     """ln|mu(j*W)| in physical frequency W [rad/s] (row 0 of the system), without cancellation.
 
     log1p(2*Re w + |w|^2)/2 with w = P*Q/D the wear term: its sign is that of
@@ -114,7 +114,7 @@ def _log_mu_modulus(sysm: DelaySystem, W, P=1.0):
         return log_abs_mu(P * polyval(sysm.Qphys[0], s) / polyval(sysm.Dphys[0], s))
 
 
-def crossing_grid(sysm: DelaySystem, w_lo: float, w_hi: float) -> tuple[np.ndarray, np.ndarray]:
+def crossing_grid(sysm: WearLoopBatch, w_lo: float, w_hi: float) -> tuple[np.ndarray, np.ndarray]:
     """The frequency grid of :func:`unit_crossings` and the wear term Q/D(j*W) on it.
 
     Log-spaced, refined around every resonance (the imaginary parts of the mechanical
@@ -122,7 +122,7 @@ def crossing_grid(sysm: DelaySystem, w_lo: float, w_hi: float) -> tuple[np.ndarr
 
     Parameters
     ----------
-    sysm : DelaySystem
+    sysm : WearLoopBatch
         The system (row 0).
     w_lo, w_hi : float
         Physical frequency range [rad/s].
@@ -146,7 +146,7 @@ def crossing_grid(sysm: DelaySystem, w_lo: float, w_hi: float) -> tuple[np.ndarr
     return W, wt
 
 
-def unit_crossings(sysm: DelaySystem, w_lo: float, w_hi: float,
+def unit_crossings(sysm: WearLoopBatch, w_lo: float, w_hi: float,
                    P: float = 1.0, grid=None) -> tuple[np.ndarray, np.ndarray]:
     """All W in (w_lo, w_hi) [rad/s] with |mu(j*W)| = 1, and the local maxima of |mu(j*W)|.
 
@@ -157,7 +157,7 @@ def unit_crossings(sysm: DelaySystem, w_lo: float, w_hi: float,
 
     Parameters
     ----------
-    sysm : DelaySystem
+    sysm : WearLoopBatch
         The system (row 0 is used: scalar parameters).
     w_lo, w_hi : float
         Physical frequency range [rad/s].
@@ -355,7 +355,7 @@ def _golden_max(sysm, ks, a, b):
     return x, np.maximum(fc, fd)
 
 
-def chain_bands(sysm: DelaySystem, vmin: float, vmax: float, kmax: int, curve_points: int = 60,
+def chain_bands(sysm: WearLoopBatch, vmin: float, vmax: float, kmax: int, curve_points: int = 60,
                 grid: np.ndarray | None = None, re_grid: np.ndarray | None = None) -> BandSearch:
     """Exact unstable bands of every spot number k = 1..kmax in (vmin, vmax) [km/h].
 
@@ -364,7 +364,7 @@ def chain_bands(sysm: DelaySystem, vmin: float, vmax: float, kmax: int, curve_po
 
     Parameters
     ----------
-    sysm : DelaySystem
+    sysm : WearLoopBatch
         The model's system (scalar parameters; its speeds do not matter).
     vmin, vmax : float
         Speed range [km/h].

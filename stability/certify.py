@@ -44,7 +44,7 @@ from .polynomials import polyder, polyval
 if TYPE_CHECKING:
     import mpmath
 
-    from .characteristic import DelaySystem
+    from .characteristic import WearLoopBatch
 
 
 PATCH_ROUNDING = 64.0       # rounding of F(s)^2 in units of U (closed forms, series)
@@ -55,7 +55,7 @@ def _taylor_bounds(coefs, s0, rho, count):
     return derivative_majorants(taylor_coefficients(coefs, s0), rho, count)
 
 
-def rouche_double(sysm: DelaySystem, rows: np.ndarray, s0: np.ndarray, k: np.ndarray,
+def rouche_double(sysm: WearLoopBatch, rows: np.ndarray, s0: np.ndarray, k: np.ndarray,
                   rho: np.ndarray, t: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Vectorised Rouche test: does the disc |s - s0| <= rho hold exactly one zero?
 
@@ -64,7 +64,7 @@ def rouche_double(sysm: DelaySystem, rows: np.ndarray, s0: np.ndarray, k: np.nda
 
     Parameters
     ----------
-    sysm : DelaySystem
+    sysm : WearLoopBatch
         The batch.
     rows : np.ndarray of int
         The batch row of each root.
@@ -88,7 +88,7 @@ def rouche_double(sysm: DelaySystem, rows: np.ndarray, s0: np.ndarray, k: np.nda
     return rouche_disc(H0, H1, e0, e1, M2, rho), np.abs(H0)
 
 
-def rouche_data(sysm: DelaySystem, rows: np.ndarray, s0: np.ndarray, k: np.ndarray,
+def rouche_data(sysm: WearLoopBatch, rows: np.ndarray, s0: np.ndarray, k: np.ndarray,
                 rho: np.ndarray, t: np.ndarray | None = None) -> tuple:
     """The data of the layer's Rouche disc test for H on the discs |s - s0| <= rho.
 
@@ -104,7 +104,7 @@ def rouche_data(sysm: DelaySystem, rows: np.ndarray, s0: np.ndarray, k: np.ndarr
 
     Parameters
     ----------
-    sysm : DelaySystem
+    sysm : WearLoopBatch
         The batch.
     rows : np.ndarray of int
         The batch row of each root.
@@ -275,12 +275,12 @@ def _maker(sysm, row, k):
     return lambda ctx: WearLoopMp(sysm, row, k, ctx)
 
 
-def polish_mp(sysm: DelaySystem, row: int, s0: complex, k: int, dps: int) -> tuple:
+def polish_mp(sysm: WearLoopBatch, row: int, s0: complex, k: int, dps: int) -> tuple:
     """Polish one root with Newton's method at ``dps`` digits (:func:`stability.certificate.polish`).
 
     Parameters
     ----------
-    sysm : DelaySystem
+    sysm : WearLoopBatch
         The batch.
     row : int
         Batch row of the root.
@@ -306,7 +306,7 @@ def polish_mp(sysm: DelaySystem, row: int, s0: complex, k: int, dps: int) -> tup
     return mpproof.polish(_maker(sysm, row, k), s0, dps)
 
 
-def krawczyk_mp(sysm: DelaySystem, row: int, z: mpmath.mpc, k: int, dps: int) -> tuple[bool, float]:
+def krawczyk_mp(sysm: WearLoopBatch, row: int, z: mpmath.mpc, k: int, dps: int) -> tuple[bool, float]:
     """Prove a unique root in a box around ``z`` (:func:`stability.certificate.krawczyk`).
 
     The box half-width starts at |Re z|/2 and shrinks (down to |Re z|/1e6)
@@ -314,7 +314,7 @@ def krawczyk_mp(sysm: DelaySystem, row: int, z: mpmath.mpc, k: int, dps: int) ->
 
     Parameters
     ----------
-    sysm : DelaySystem
+    sysm : WearLoopBatch
         The batch.
     row : int
         Batch row of the root.
@@ -352,11 +352,11 @@ class ReturnDifference:
 
     Parameters
     ----------
-    sysm : DelaySystem
+    sysm : WearLoopBatch
         The batch.
     """
 
-    def __init__(self, sysm: DelaySystem):
+    def __init__(self, sysm: WearLoopBatch):
         self.sysm = sysm
 
     def _double(self, s, rows):

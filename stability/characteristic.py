@@ -190,8 +190,12 @@ def wear_loop_polynomials(model, cwear: ArrayLike | None = None) -> tuple:
 
 
 # ----------------------------------------------------------------- batches
-class DelaySystem:
-    """A flat batch of characteristic quasi-polynomials e^(-2*pi*s)*N(s) - D(s).
+class WearLoopBatch:
+    """The wear loop's batch: a flat batch of characteristic quasi-polynomials
+    e^(-2*pi*s)*N(s) - D(s), one per row (speeds x parameter sets).
+
+    (Any other delay system is a :class:`stability.delay.DelayProblem`; this class is the
+    wear loop's structured form, which the fast solver works on.)
 
     Built once from a model and speeds [km/h] (broadcast together); all arrays are
     flattened to length ``size`` and ``shape`` remembers the broadcast shape.
@@ -260,14 +264,14 @@ class DelaySystem:
         self._phys_poles = phys_poles
         self._subset = False
 
-    def _same_model(self) -> DelaySystem:
+    def _same_model(self) -> WearLoopBatch:
         """A new, speed-less system sharing this one's speed-independent part."""
-        new = DelaySystem.__new__(DelaySystem)
+        new = WearLoopBatch.__new__(WearLoopBatch)
         new._setup(self.model, self._pshape, self._Dp, self._Qp, self._C, self._r, self._phi,
                    self._phys_poles)
         return new
 
-    def at_speeds(self, speed: ArrayLike) -> DelaySystem:
+    def at_speeds(self, speed: ArrayLike) -> WearLoopBatch:
         """The same system at other speeds, from the cached physical coefficients.
 
         Parameters
@@ -277,7 +281,7 @@ class DelaySystem:
 
         Returns
         -------
-        DelaySystem
+        WearLoopBatch
             A new batch; the speed-independent physical poles are shared.
 
         Raises
@@ -333,7 +337,7 @@ class DelaySystem:
         F, dF = patch_filter(s, self.phi[rows], self.pressure)
         return F * F, 2.0 * F * dF
 
-    def subset(self, rows: ArrayLike) -> DelaySystem:
+    def subset(self, rows: ArrayLike) -> WearLoopBatch:
         """The batch rows ``rows`` as a flat system of their own.
 
         Parameters
@@ -343,7 +347,7 @@ class DelaySystem:
 
         Returns
         -------
-        DelaySystem
+        WearLoopBatch
             A flat system of ``len(rows)`` rows (cannot be re-sped with :meth:`at_speeds`).
         """
         rows = np.asarray(rows, dtype=int)
@@ -597,7 +601,7 @@ class DelaySystem:
 # ----------------------------------------------------------------- public API
 def _grid(model, s, speed, cwear):
     s = np.asarray(s, dtype=complex)
-    sysm = DelaySystem(model, speed, cwear)
+    sysm = WearLoopBatch(model, speed, cwear)
     shape = np.broadcast_shapes(s.shape, sysm.shape)
     rows = np.broadcast_to(np.arange(sysm.size).reshape(sysm.shape), shape).ravel()
     return sysm, np.broadcast_to(s, shape).ravel(), rows, shape

@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from scipy.optimize import brentq
 
-from .characteristic import DelaySystem
+from .characteristic import WearLoopBatch
 from .errors import ConvergenceError, ParameterError
 from .parameters import check_variable
 from .progress import Progress
@@ -514,7 +514,7 @@ def stability_chart(model: TyreModel | QuarterCarModel, parameter: str, prange: 
         #    curve passes near (an unstable island between two slices) starts a new trace
         Pg = np.linspace(lo, hi, GRID_P)
         Vg = np.linspace(vmin, vmax, GRID_V)
-        grid_sys = DelaySystem(model.replace(**{parameter: Pg[:, None]}), Vg[None, :])   # built once
+        grid_sys = WearLoopBatch(model.replace(**{parameter: Pg[:, None]}), Vg[None, :])   # built once
         shading = {}
         for k in range(1, kmax + 1):
             R = chain_root(grid_sys, Vg[None, :], k, strict=False).real   # NaN: not converged

@@ -40,7 +40,7 @@ import warnings
 
 import numpy as np
 
-from .characteristic import DelaySystem
+from .characteristic import WearLoopBatch
 from .polynomials import polyval
 from .counting import axis_setup, contour_features, count_positive_real_roots, rhp_count
 from .roots import KMAX_LIMIT, find_roots
@@ -351,7 +351,7 @@ def encirclement_locus(model: TyreModel | QuarterCarModel, speed: float,
     from .budget import check_work, locus_work
     check_work(locus_work(float(omega_max)), force)
     kmax = int(omega_max - 0.5)
-    sysm = DelaySystem(model, float(speed), cwear)          # one system for roots and contour
+    sysm = WearLoopBatch(model, float(speed), cwear)          # one system for roots and contour
     rs = find_roots(sysm, float(speed), kmax=kmax)
     sR = np.atleast_1d(rs.sigma_max).astype(float)
     ax = axis_setup(sysm, np.atleast_2d(rs.chain), np.atleast_2d(rs.chain_certified),

@@ -7,7 +7,7 @@ and the bounds of the certified counts (:mod:`stability.certify`,
 axes broadcast, so a batch of rows is evaluated at once (``c[:, None, :]`` against
 points of shape ``(rows, m)``).
 
-The row helpers of the batches (:class:`stability.characteristic.DelaySystem`) live
+The row helpers of the batches (:class:`stability.characteristic.WearLoopBatch`) live
 here too: padding, per-row compaction, per-row roots (companion eigenvalues), the
 rescaling to normalised frequency and per-row Horner on points of the row's own.
 """

@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
-from .characteristic import TWO_PI, DelaySystem
+from .characteristic import TWO_PI, WearLoopBatch
 from .output import atomic_path
 from .progress import Progress
 from .roots import find_roots
@@ -159,7 +159,7 @@ def evaluate_chunk(model: TyreModel | QuarterCarModel, names: tuple, values: np.
         mi = model.replace(**{nm: float(values[i, j]) for j, nm in enumerate(names)})
         rs_i = _row(rs, i)
         # the map's band rule (chain, off-chain, real, undamped): one function for both
-        found = set_bands(DelaySystem(mi, V), rs_i, V, kmax, curve_points=2)
+        found = set_bands(WearLoopBatch(mi, V), rs_i, V, kmax, curve_points=2)
         for b in found.bands:
             rows.append((offset + i, b.k, b.v_from, b.v_to, b.open_from, b.open_to,
                          b.max_growth_per_rev, b.v_max_growth, b.branch))

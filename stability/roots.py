@@ -50,7 +50,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .characteristic import TWO_PI, DelaySystem
+from .characteristic import TWO_PI, WearLoopBatch
 from .errors import ParameterError
 from .rootset import RootSet, concat_rootsets
 from .wearloop.bound import UNDAMPED_SIGMA, UNDAMPED_TOL, _sup_H  # noqa: F401 (re-exported)
@@ -99,7 +99,7 @@ def _check_arguments(speed, kmax, sigma_min, method, dps, count):
     return speed_arr
 
 
-def find_roots(model: TyreModel | QuarterCarModel | DelaySystem, speed: ArrayLike, kmax: int = 15,
+def find_roots(model: TyreModel | QuarterCarModel | WearLoopBatch, speed: ArrayLike, kmax: int = 15,
                sigma_min: float = -0.05, sigma_max: float | None = None,
                method: str = "numpy", dps: int = 40, cwear: ArrayLike | None = None,
                check: bool = True, count: str = "strips") -> RootSet:
@@ -109,8 +109,8 @@ def find_roots(model: TyreModel | QuarterCarModel | DelaySystem, speed: ArrayLik
 
     Parameters
     ----------
-    model : TyreModel, QuarterCarModel or DelaySystem
-        The model; a :class:`~stability.characteristic.DelaySystem` built before is
+    model : TyreModel, QuarterCarModel or WearLoopBatch
+        The model; a :class:`~stability.characteristic.WearLoopBatch` built before is
         reused at these speeds (its physical coefficients rescaled, nothing rebuilt).
     speed : array_like
         Forward speed(s) [km/h]; broadcasts against array parameters of the model.
@@ -147,18 +147,18 @@ def find_roots(model: TyreModel | QuarterCarModel | DelaySystem, speed: ArrayLik
     Raises
     ------
     ParameterError
-        For arguments outside their ranges, ``cwear`` given with a DelaySystem, or
+        For arguments outside their ranges, ``cwear`` given with a WearLoopBatch, or
         mechanics with poles in the closed right half plane (zero damping) where the
         counts cannot be proven.
     """
     speed_arr = _check_arguments(speed, kmax, sigma_min, method, dps, count)
     kmax = int(kmax)
-    if isinstance(model, DelaySystem):
+    if isinstance(model, WearLoopBatch):
         if cwear is not None:
-            raise ParameterError("cwear cannot be pinned on a DelaySystem; pin it on the model")
+            raise ParameterError("cwear cannot be pinned on a WearLoopBatch; pin it on the model")
         whole = model.at_speeds(speed_arr)
     else:
-        whole = DelaySystem(model, speed_arr, cwear)
+        whole = WearLoopBatch(model, speed_arr, cwear)
     if sigma_max is not None and not (np.isfinite(sigma_max) and sigma_max > 0):
         raise ParameterError(f"sigma_max = {sigma_max} must be a finite positive number")
     bound, unstable_mech = _sup_H(whole)

@@ -5,13 +5,13 @@ parameter theta
 
     ds/dtheta = -G_theta/G_s = mu_theta / (2*pi*mu - mu_s).
 
-* mu_s is analytic (:meth:`~stability.characteristic.DelaySystem.mu_and_derivative`);
+* mu_s is analytic (:meth:`~stability.characteristic.WearLoopBatch.mu_and_derivative`);
 * the speed enters only through lambda = Omega*s with Omega proportional to V, so
   mu_V = mu_s*s/V exactly;
 * a model parameter's partial mu_p at fixed s is a central difference of mu in the
   parameter (mu is smooth in every parameter: accurate to ~1e-10 relative).  The
   root and both difference points come from one
-  :class:`~stability.characteristic.DelaySystem` over the three parameter values.
+  :class:`~stability.characteristic.WearLoopBatch` over the three parameter values.
 
 :func:`band_sensitivities` gives, for every band of a map,
 d v_edge/dp = -(dRe s/dp)/(dRe s/dV) at each exact edge and
@@ -27,7 +27,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .characteristic import TWO_PI, DelaySystem
+from .characteristic import TWO_PI, WearLoopBatch
 from .roots import chain_root
 
 if TYPE_CHECKING:
@@ -80,7 +80,7 @@ def root_sensitivities(model: TyreModel | QuarterCarModel, speed: ArrayLike, k: 
     speed = np.asarray(speed, dtype=float)
     k = np.asarray(k)
     if parameter is None:
-        sysm = DelaySystem(model, speed)
+        sysm = WearLoopBatch(model, speed)
         s = chain_root(sysm, speed, k)
         shape = s.shape
         rows = np.broadcast_to(np.arange(sysm.size).reshape(sysm.shape), shape).ravel()
@@ -94,7 +94,7 @@ def root_sensitivities(model: TyreModel | QuarterCarModel, speed: ArrayLike, k: 
     h = _step(parameter, p)
     stacked = np.stack(np.broadcast_arrays(p, p - h, p + h))        # (3,) + pshape
     trio = model.replace_unchecked(**{parameter: stacked.reshape(stacked.shape + (1,) * speed.ndim)})
-    sysm = DelaySystem(trio, speed)               # one system: the value and both difference points
+    sysm = WearLoopBatch(trio, speed)               # one system: the value and both difference points
     s0 = chain_root(sysm, speed, k)[0]
     shape = s0.shape
     s = s0.ravel()

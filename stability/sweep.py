@@ -2,7 +2,7 @@
 
 For every speed of the grid the roots come from :func:`stability.roots.find_roots`
 (certified, with proven counts), all from one
-:class:`~stability.characteristic.DelaySystem` built once and rescaled to each
+:class:`~stability.characteristic.WearLoopBatch` built once and rescaled to each
 speed chunk.  The **unstable bands** are located exactly by
 :func:`stability.bands.chain_bands`: band edges solved for (omega, V) directly from
 the speed-independent unit crossings of |mu(j*W)|, so no band is missed however
@@ -20,7 +20,7 @@ import math
 import numpy as np
 
 from .bands import Band, BandSearch, chain_bands, roots_beside_chain_bands
-from .characteristic import TWO_PI, DelaySystem
+from .characteristic import TWO_PI, WearLoopBatch
 from .errors import ParameterError
 from .progress import Progress
 from .roots import KMAX_LIMIT, UNDAMPED_TOL, find_roots
@@ -348,7 +348,7 @@ def stability_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 
     kmax = int(kmax)
     V = speed_grid(float(vmin), float(vmax), float(dv))
     bar = Progress(V.size + 1, "stability map", enabled=progress)
-    sysm = DelaySystem(model, V)            # built once: every later evaluation rescales it
+    sysm = WearLoopBatch(model, V)            # built once: every later evaluation rescales it
     parts = []
     try:
         for i in range(0, V.size, chunk):
@@ -599,7 +599,7 @@ class SetBands:
     unresolved: list
 
 
-def set_bands(sysm: DelaySystem, rs, V: np.ndarray, kmax: int, sigma_min: float = -0.05,
+def set_bands(sysm: WearLoopBatch, rs, V: np.ndarray, kmax: int, sigma_min: float = -0.05,
               **chain_options) -> SetBands:
     """The one band rule: every band of one parameter set from its roots on a speed grid.
 
@@ -610,7 +610,7 @@ def set_bands(sysm: DelaySystem, rs, V: np.ndarray, kmax: int, sigma_min: float 
 
     Parameters
     ----------
-    sysm : DelaySystem
+    sysm : WearLoopBatch
         The system of one parameter set (scalar parameters) at the grid speeds.
     rs : RootSet
         Its roots at the grid speeds ``V`` (flat, one row per speed).
@@ -650,7 +650,7 @@ def undamped_mechanics(model) -> bool:
 
     Parameters
     ----------
-    model : model or DelaySystem
+    model : model or WearLoopBatch
         Any model (scalar or array parameters) or its system.
 
     Returns
@@ -658,7 +658,7 @@ def undamped_mechanics(model) -> bool:
     bool
         True if some pole p has ``|Re p| <= UNDAMPED_TOL * |p|``.
     """
-    sysm = model if isinstance(model, DelaySystem) else DelaySystem(model, 100.0)
+    sysm = model if isinstance(model, WearLoopBatch) else WearLoopBatch(model, 100.0)
     poles = np.ravel(sysm.physical_poles())
     return bool(np.any(np.abs(poles.real) <= UNDAMPED_TOL * np.abs(poles)))
 

@@ -379,7 +379,7 @@ def band_law_shares(model, bands) -> list:
     list of dict or None
         One per band: ``{"veen": .., "sueoka": ..}`` [-].
     """
-    from .characteristic import DelaySystem
+    from .characteristic import WearLoopBatch
     from .roots import chain_root
 
     kv, ks = (float(x) for x in law_kappas(model))
@@ -388,7 +388,7 @@ def band_law_shares(model, bands) -> list:
         if b.branch not in ("chain", "real"):
             out.append(None)
             continue
-        sysm = DelaySystem(model, b.v_max_growth)
+        sysm = WearLoopBatch(model, b.v_max_growth)
         s = complex(chain_root(sysm, b.v_max_growth, b.k).ravel()[0])
         rows = np.zeros(1, dtype=int)
         mu, dmu = sysm.mu_and_derivative(np.array([s]), rows)

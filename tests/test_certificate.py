@@ -215,11 +215,11 @@ def test_polish_and_krawczyk_lambert(k):
 
 def _wear_system(patch):
     from stability import load_preset
-    from stability.characteristic import DelaySystem
+    from stability.characteristic import WearLoopBatch
     m = load_preset("thesis-tyre")
     if patch:
         m = m.replace(patch_length=0.12)
-    return DelaySystem(m, np.array([40.0, 95.0]))
+    return WearLoopBatch(m, np.array([40.0, 95.0]))
 
 
 @pytest.mark.parametrize("patch", [False, True])

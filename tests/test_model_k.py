@@ -9,7 +9,7 @@ import pytest
 
 from simulate.discretise import ModalFilter
 from stability import load_preset
-from stability.characteristic import (DelaySystem, belt_response, characteristic_matrix,
+from stability.characteristic import (WearLoopBatch, belt_response, characteristic_matrix,
                                       wear_loop_polynomials)
 from stability.errors import ParameterError
 from stability.vehicle import VehicleModel
@@ -169,10 +169,10 @@ def test_a_vehicle_has_no_matrix_or_belt():
 
 
 def test_at_speeds_and_replace_unchecked_build_fresh_objects():
-    sysm = DelaySystem(QCAR, np.array([60.0, 90.0]))
+    sysm = WearLoopBatch(QCAR, np.array([60.0, 90.0]))
     sysm.physical_poles()
     other = sysm.at_speeds(np.array([75.0, 120.0, 130.0]))
-    direct = DelaySystem(QCAR, np.array([75.0, 120.0, 130.0]))
+    direct = WearLoopBatch(QCAR, np.array([75.0, 120.0, 130.0]))
     for name in ("D", "Q", "dD", "dQ", "Omega", "C"):
         np.testing.assert_array_equal(getattr(other, name), getattr(direct, name))
     np.testing.assert_allclose(np.sort_complex(other.mechanical_poles()[1]),

@@ -10,7 +10,7 @@ import numpy as np
 
 
 if TYPE_CHECKING:
-    from ..characteristic import DelaySystem
+    from ..characteristic import WearLoopBatch
 
 
 INDENT_FRACTION = 1e-3   # indentation radius around s = 0: this fraction of the root bound ...
@@ -50,7 +50,7 @@ class AxisSetup:
     notes: dict
 
 
-def axis_setup(sysm: DelaySystem, chain: np.ndarray, cert: np.ndarray, mech: np.ndarray,
+def axis_setup(sysm: WearLoopBatch, chain: np.ndarray, cert: np.ndarray, mech: np.ndarray,
                mcert: np.ndarray, sigma_bound: np.ndarray, dps: int) -> AxisSetup:
     """Choose the left edge of the right-half-plane contour for every row.
 
@@ -64,7 +64,7 @@ def axis_setup(sysm: DelaySystem, chain: np.ndarray, cert: np.ndarray, mech: np.
 
     Parameters
     ----------
-    sysm : DelaySystem
+    sysm : WearLoopBatch
         The batch.
     chain, cert : np.ndarray, shape (size, kmax + 1)
         Wear-chain roots [1/rad] and whether their sign is certified.

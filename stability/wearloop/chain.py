@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..characteristic import TWO_PI, DelaySystem, log1p_complex
+from ..characteristic import TWO_PI, WearLoopBatch, log1p_complex
 from ..errors import ConvergenceError
 
 if TYPE_CHECKING:
@@ -163,7 +163,7 @@ class ChainStage:
     shift: np.ndarray | None = None   # t_k = s_k - j*k, exact where s_k rounds Im t_k away
 
 
-def chain_stage(sysm: DelaySystem, kmax: int) -> ChainStage:
+def chain_stage(sysm: WearLoopBatch, kmax: int) -> ChainStage:
     """Wear-chain roots for every row, k = 0..kmax (Newton from the first-order estimate).
 
     s_k ~ j*k + Log(mu(j*k))/(2*pi) (:theory:`wear-loop`), refined by Newton on
@@ -171,7 +171,7 @@ def chain_stage(sysm: DelaySystem, kmax: int) -> ChainStage:
 
     Parameters
     ----------
-    sysm : DelaySystem
+    sysm : WearLoopBatch
         The batch.
     kmax : int
         Highest spot number [-].
@@ -196,7 +196,7 @@ def chain_stage(sysm: DelaySystem, kmax: int) -> ChainStage:
     return ChainStage(roots=chain, converged=conv, mu_centre=mu0, neutral=neutral, shift=t)
 
 
-def chain_root(model: TyreModel | QuarterCarModel | DelaySystem, speed: ArrayLike, k: ArrayLike,
+def chain_root(model: TyreModel | QuarterCarModel | WearLoopBatch, speed: ArrayLike, k: ArrayLike,
                cwear: ArrayLike | None = None, strict: bool = True) -> np.ndarray:
     """The k-spot wear-chain root s_k at ``speed`` [km/h] (arrays broadcast).
 
@@ -205,8 +205,8 @@ def chain_root(model: TyreModel | QuarterCarModel | DelaySystem, speed: ArrayLik
 
     Parameters
     ----------
-    model : TyreModel, QuarterCarModel or DelaySystem
-        A :class:`~stability.characteristic.DelaySystem` is reused (rescaled to the
+    model : TyreModel, QuarterCarModel or WearLoopBatch
+        A :class:`~stability.characteristic.WearLoopBatch` is reused (rescaled to the
         speeds), not rebuilt.
     speed : array_like
         Forward speed [km/h].
@@ -228,7 +228,7 @@ def chain_root(model: TyreModel | QuarterCarModel | DelaySystem, speed: ArrayLik
     ConvergenceError
         Where Newton's method did not converge (``strict``).
     """
-    sysm = model.at_speeds(speed) if isinstance(model, DelaySystem) else DelaySystem(model, speed, cwear)
+    sysm = model.at_speeds(speed) if isinstance(model, WearLoopBatch) else WearLoopBatch(model, speed, cwear)
     k = np.asarray(k)
     shape = np.broadcast_shapes(sysm.shape, k.shape)
     rows = np.broadcast_to(np.arange(sysm.size).reshape(sysm.shape), shape).ravel()

@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..characteristic import DelaySystem
+from ..characteristic import WearLoopBatch
 from .axis import axis_setup
 from .chain import ChainStage
 from .contour import (contour_features, count_positive_real_roots, region_count,
@@ -78,7 +78,7 @@ def _found_per_strip(chain, chain_in, mech, kmax):
     return found
 
 
-def completeness_stage(sysm: DelaySystem, chain: ChainStage, mech_in: MechanicalStage,
+def completeness_stage(sysm: WearLoopBatch, chain: ChainStage, mech_in: MechanicalStage,
                        proofs: CertifyStage, sigma_min: float, sR: np.ndarray,
                        sigma_bound: np.ndarray, kmax: int, count: str,
                        dps: int) -> CompletenessStage:
@@ -86,7 +86,7 @@ def completeness_stage(sysm: DelaySystem, chain: ChainStage, mech_in: Mechanical
 
     Parameters
     ----------
-    sysm : DelaySystem
+    sysm : WearLoopBatch
         The batch.
     chain : ChainStage
         Stage 1 (mu(j*k) and the neutral roots).

@@ -43,7 +43,7 @@ from ..certify import ReturnDifference
 from ..polynomials import compact_rows
 
 if TYPE_CHECKING:
-    from ..characteristic import DelaySystem
+    from ..characteristic import WearLoopBatch
     from .axis import AxisSetup
 
 
@@ -105,7 +105,7 @@ def _linspace(a, b, n):
     return a[:, None] + (b - a)[:, None] * t
 
 
-def count_zeros(sysm: DelaySystem, sigma_left: ArrayLike, sigma_right: ArrayLike, K: float,
+def count_zeros(sysm: WearLoopBatch, sigma_left: ArrayLike, sigma_right: ArrayLike, K: float,
                 seeds_imag: np.ndarray | None = None, seed_scale: np.ndarray | None = None,
                 indent: ArrayLike | None = None, rows: np.ndarray | None = None,
                 keep_points: bool = False, top_seeds: tuple | None = None) -> CountResult:
@@ -115,7 +115,7 @@ def count_zeros(sysm: DelaySystem, sigma_left: ArrayLike, sigma_right: ArrayLike
 
     Parameters
     ----------
-    sysm : DelaySystem
+    sysm : WearLoopBatch
         The batch of characteristic functions.
     sigma_left, sigma_right : array (nrows,)
         Left and right edges [1/rad] (normalised s).
@@ -185,7 +185,7 @@ def count_zeros(sysm: DelaySystem, sigma_left: ArrayLike, sigma_right: ArrayLike
                        points=res.points, ok=res.ok, message=res.message, path=res.path)
 
 
-def count_positive_real_roots(sysm: DelaySystem, start: ArrayLike, sigma_right: ArrayLike,
+def count_positive_real_roots(sysm: WearLoopBatch, start: ArrayLike, sigma_right: ArrayLike,
                               rows: np.ndarray | None = None, n: int = 200) -> np.ndarray:
     """Real roots of det A in (start, sigma_right]: sign changes of the real g(sigma).
 
@@ -195,7 +195,7 @@ def count_positive_real_roots(sysm: DelaySystem, start: ArrayLike, sigma_right: 
 
     Parameters
     ----------
-    sysm : DelaySystem
+    sysm : WearLoopBatch
         The batch.
     start : array_like (nrows,)
         Lower end of the interval [1/rad] (0, or the indentation radius).
@@ -226,7 +226,7 @@ def count_positive_real_roots(sysm: DelaySystem, start: ArrayLike, sigma_right: 
 
 
 # ------------------------------------------------------------------ contours of the region
-def contour_features(sysm: DelaySystem, mech: np.ndarray) -> np.ndarray:
+def contour_features(sysm: WearLoopBatch, mech: np.ndarray) -> np.ndarray:
     """Seeds for the contour: the mechanical poles (exact) and roots, mirrored to Im >= 0.
 
     A zero and a pole close to an edge change arg g by 2*pi within a window as narrow
@@ -234,7 +234,7 @@ def contour_features(sysm: DelaySystem, mech: np.ndarray) -> np.ndarray:
 
     Parameters
     ----------
-    sysm : DelaySystem
+    sysm : WearLoopBatch
         The batch.
     mech : np.ndarray complex, shape (size, m)
         Mechanical roots of det A [1/rad] (NaN where absent).
@@ -257,13 +257,13 @@ def _near(centre, scale):
     return compact_rows(keep, centre, scale, fills=(np.nan, np.nan))
 
 
-def rhp_count(sysm: DelaySystem, ax: AxisSetup, chain: np.ndarray, feats: np.ndarray,
+def rhp_count(sysm: WearLoopBatch, ax: AxisSetup, chain: np.ndarray, feats: np.ndarray,
               sR: np.ndarray, K: float, keep_points: bool = False) -> CountResult:
     """Argument-principle count on the right-half contour of :func:`axis_setup`.
 
     Parameters
     ----------
-    sysm : DelaySystem
+    sysm : WearLoopBatch
         The batch.
     ax : AxisSetup
         Left edge and indentation per row.
@@ -297,13 +297,13 @@ def _top_seeds(feats, K):
     return (tr, ts) if tr.shape[1] else None
 
 
-def region_count(sysm: DelaySystem, feats: np.ndarray, sigma_min: float, sR: np.ndarray,
+def region_count(sysm: WearLoopBatch, feats: np.ndarray, sigma_min: float, sR: np.ndarray,
                  K: float) -> CountResult:
     """Argument-principle count on the whole region (completeness check).
 
     Parameters
     ----------
-    sysm : DelaySystem
+    sysm : WearLoopBatch
         The batch.
     feats : np.ndarray complex
         Output of :func:`contour_features`.

@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..characteristic import DelaySystem
+from ..characteristic import WearLoopBatch
 from ..polynomials import compact_rows
 
 if TYPE_CHECKING:
@@ -40,7 +40,7 @@ class MechanicalStage:
     converged: np.ndarray
 
 
-def mechanical_stage(sysm: DelaySystem, sigma_min: float, K: float,
+def mechanical_stage(sysm: WearLoopBatch, sigma_min: float, K: float,
                      chain: np.ndarray | None = None) -> MechanicalStage:
     """Mechanical roots near the zeros of det M, Newton on det A from the exact poles.
 
@@ -52,7 +52,7 @@ def mechanical_stage(sysm: DelaySystem, sigma_min: float, K: float,
 
     Parameters
     ----------
-    sysm : DelaySystem
+    sysm : WearLoopBatch
         The batch.
     sigma_min : float
         Left edge of the region [1/rad].

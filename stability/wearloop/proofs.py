@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..certify import krawczyk_mp, polish_mp, rouche_double
-from ..characteristic import DelaySystem
+from ..characteristic import WearLoopBatch
 from ..errors import ConvergenceError
 from .chain import ChainStage
 from .mechanical import DUPLICATE_DISTANCE, MechanicalStage, _duplicate_mechanical
@@ -83,7 +83,7 @@ def _mp_certify(sysm, b, s0, k, dps):
     return complex(z), ok, r, msg
 
 
-def certify_stage(sysm: DelaySystem, chain: ChainStage, mech: MechanicalStage, method: str,
+def certify_stage(sysm: WearLoopBatch, chain: ChainStage, mech: MechanicalStage, method: str,
                   dps: int) -> CertifyStage:
     """Prove each root's sign: Rouche in double precision, mpmath where it cannot decide.
 
@@ -92,7 +92,7 @@ def certify_stage(sysm: DelaySystem, chain: ChainStage, mech: MechanicalStage, m
 
     Parameters
     ----------
-    sysm : DelaySystem
+    sysm : WearLoopBatch
         The batch.
     chain : ChainStage
         Stage 1.

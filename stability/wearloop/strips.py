@@ -12,7 +12,7 @@ from ..characteristic import TWO_PI
 from ..polynomials import polyval
 
 if TYPE_CHECKING:
-    from ..characteristic import DelaySystem
+    from ..characteristic import WearLoopBatch
 
 
 # ------------------------------------------------------------------ strip-by-strip Rouche
@@ -49,7 +49,7 @@ def _segment_distances(P, x0, x1, y0, y1):
     return np.hypot(dx, dy)
 
 
-def strip_counts(sysm: DelaySystem, mu_centre: np.ndarray, sigma_left: ArrayLike,
+def strip_counts(sysm: WearLoopBatch, mu_centre: np.ndarray, sigma_left: ArrayLike,
                  sigma_right: ArrayLike, kmax: int) -> StripCount:
     """Count the zeros of det A in every unit strip by Rouche's theorem (vectorised).
 
@@ -74,7 +74,7 @@ def strip_counts(sysm: DelaySystem, mu_centre: np.ndarray, sigma_left: ArrayLike
 
     Parameters
     ----------
-    sysm : DelaySystem
+    sysm : WearLoopBatch
         The batch.
     mu_centre : complex array (B, kmax + 1)
         mu(j*k) [-] for k = 0..kmax (:theory:`wear-loop`).
