@@ -301,7 +301,8 @@ def test_map_and_design_sweep_find_the_same_bands_on_200_random_sets(part):
             mp = stability_map(base.replace(**ch), v0, v0 + 0.25, dv=0.25, kmax=5,
                                progress=False)
             _same_bands(mp.bands, ds.bands_of(i))
-            assert bool(ds.failed[i]) == bool(mp.failed_velocities)
+            # a failed speed would hide its bands from both: none may fail
+            assert not ds.failed[i] and not mp.failed_velocities, (v0, ch)
             for b in mp.bands:
                 kinds[b.branch] += 1
     assert kinds["chain"] > 0 and kinds["off-chain"] > 0       # both kinds were exercised
