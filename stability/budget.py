@@ -51,9 +51,10 @@ COST_PER_TRACED_K_S = 0.8
 #: One point of the chart's seeding grid of Re s_k, per spot number [s] (a tenth of a root).
 COST_PER_GRID_ROOT_S = COST_PER_SPEED_ROOT_S / 10
 #: One chain root of one track at one speed in a several-track map [s], bands included:
-#: measured 1e-4 (equal radii, the wheelset, 301 speeds x 41 x 2) and 1.7e-4 (unequal radii,
-#: bisected edges) on the 2-core machine under load.
-COST_PER_TRACK_ROOT_S = {"equal": 1e-4, "unequal": 3e-4}
+#: measured 1e-4 (equal radii, the wheelset, 301 speeds x 41 x 2) and 1.5e-3 (unequal radii,
+#: every root and strip certified by the general engine, bisected edges: 37.7 s for that map
+#: at load 2.5) on the 2-core machine.
+COST_PER_TRACK_ROOT_S = {"equal": 1e-4, "unequal": 1.5e-3}
 #: One sample of one revolution of the simulator [s]: measured 3e-8 (tyre) and 0.7e-7 to
 #: 0.9e-7 (quarter car); plus the per-revolution harmonics.
 COST_PER_SAMPLE_S = 1.5e-7
