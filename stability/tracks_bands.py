@@ -15,7 +15,9 @@ Between consecutive edges of branch j and spot number k the branch's root
 peak growth comes from a golden-section search on that root, and each band reports
 the mode at its peak (amplitude ratio and phase of every track against track 1, and
 the words: aligned, staggered, diagonal).  At every grid speed the bands with k >= 1
-must number the certified roots with Re s > 0 (``rhp_upper``), else the speed fails.
+must number the certified roots with Re s > 0 (``rhp_upper``), else the speed fails; a
+root near a pole of K that the wear drives unstable (an undamped or lightly damped mode) makes
+an off-chain band (:func:`pole_bands`), as in the one-track map.
 """
 from __future__ import annotations
 
@@ -30,9 +32,10 @@ from .patch import patch_filter
 from .progress import Progress
 from .tracks_roots import TWO_PI, TrackSystem, _eig, branch_roots, mode_of, track_roots
 
-__all__ = ["TrackBand", "TrackMap", "track_map", "branch_crossings"]
+__all__ = ["TrackBand", "TrackMap", "track_map", "branch_crossings", "pole_bands", "pole_mode"]
 
 CHUNK = 1500                # speeds per call of track_roots
+UNDAMPED_RTOL = 1e-9        # |Re p| below this times |p|: an undamped mode (the grid steps around p)
 
 
 @dataclass
@@ -43,7 +46,8 @@ class TrackBand(Band):
     ----------
     branch_index : int
         The eigen-branch j (1-based; branches are numbered by their order at the lowest
-        frequency of the crossing grid and followed by continuity).
+        frequency of the crossing grid and followed by continuity); 0 for an off-chain band
+        (a root near a pole of K, ``branch`` "off-chain", :func:`pole_bands`).
     mode : dict
         The mode at the band's peak: ``ratio`` and ``phase_deg`` per track (track 1
         first) and ``label`` (aligned, staggered, diagonal (x deg)).
@@ -67,6 +71,7 @@ class TrackBand(Band):
         """
         out = Band.as_dict(self)
         out["branch"] = self.branch_index
+        out["root"] = ("off-chain" if self.branch == "off-chain" else "real" if self.k == 0 else "chain")
         out["mode"] = {"ratio": self.mode["ratio"], "phase_deg": self.mode["phase_deg"],
                        "label": self.mode["label"]}
         out["s_peak"] = [float(self.s_peak.real), float(self.s_peak.imag)]
@@ -79,6 +84,10 @@ def _frequency_grid(sysm: TrackSystem, w_lo: float, w_hi: float) -> np.ndarray:
     """Log-spaced grid refined around every pole (as :func:`stability.bands.crossing_grid`)."""
     grid = [np.geomspace(w_lo, w_hi, CROSSING_GRID)]
     for p in sysm.poles[sysm.poles.imag > 0]:
+        if abs(p.real) <= UNDAMPED_RTOL * abs(p):       # an undamped mode: K is infinite at p
+            offs = UNDAMPED_RTOL * abs(p) * 4.0 ** np.arange(LADDER_STEPS)
+            grid.append(np.concatenate([p.imag - offs, p.imag + offs]))
+            continue
         offs = abs(p.real) / 16.0 * 2.0 ** np.arange(LADDER_STEPS)
         grid.append(np.concatenate([p.imag - offs, [p.imag], p.imag + offs]))
     W = np.unique(np.concatenate(grid))
@@ -612,6 +621,132 @@ def track_bands(sysm: TrackSystem, vmin: float, vmax: float, kmax: int, curve_po
     return bands, curves, unresolved
 
 
+POLE_EDGE_STEPS = 48          # bisection steps of a pole root's band edge (dv/2^48: rounding)
+POLE_EDGE_XTOL = 1e-7         # km/h: the edges' tolerance (as stability.sweep.EDGE_XTOL)
+
+
+def _pole_unstable(sysm, V, n, k):
+    """The root near pole n at speeds V: its value and whether it is unstable with label k."""
+    from .tracks_roots import pole_roots
+    z = pole_roots(sysm, np.asarray(V, float) * KMH / sysm.r)[0][:, n]
+    lab = np.maximum(1, np.rint(np.nan_to_num(z.imag, nan=-1.0))).astype(int)
+    return z, (np.nan_to_num(z.real, nan=-1.0) > 0) & (z.imag > 0) & (lab == k)
+
+
+def pole_mode(sysm, s, Omega) -> np.ndarray:
+    """The mode v of a root s that no eigen-branch carries (a root near a pole of K).
+
+    v spans the null space of e^(2*pi*s) I - M(s) = expm1(2*pi*s) I + N(s) (its smallest
+    right singular vector), normalised v_1 = 1.
+
+    Parameters
+    ----------
+    sysm : TrackSystem
+    s : complex
+        The root [1/rad].
+    Omega : float
+        Rotation speed [rad/s].
+
+    Returns
+    -------
+    np.ndarray complex (m,)
+    """
+    A = np.expm1(TWO_PI * s) * np.eye(sysm.m) + sysm.N(np.array([s]), np.array([Omega]))[0]
+    v = np.linalg.svd(A)[2][-1].conj()
+    return v / v[0] if abs(v[0]) > 0 else v
+
+
+def pole_bands(sysm, V: np.ndarray, prs: np.ndarray, kmax: int):
+    """Bands of the unstable roots near the poles of K (off-chain bands, :theory:`tracks`).
+
+    A lightly damped or undamped mode of K can be driven unstable by the wear: its root
+    (:func:`stability.tracks_roots.pole_roots`) then has Re s > 0 and is counted in
+    ``rhp_upper``, so it makes a band as in the one-track map (:mod:`stability.sweep`): a run
+    of grid speeds where the root near pole n is unstable with the label
+    k = max(1, round(Im s)), each edge bisected on the root to ``POLE_EDGE_XTOL``, the peak
+    refined by a golden-section search, the mode at the peak from :func:`pole_mode`.
+
+    Parameters
+    ----------
+    sysm : TrackSystem
+    V : np.ndarray (nV,)
+        Grid speeds [km/h].
+    prs : np.ndarray complex (nV, npoles)
+        The roots near the poles at the grid speeds [1/rad].
+    kmax : int
+        Highest spot number.
+
+    Returns
+    -------
+    bands : list of TrackBand
+        Branch "off-chain", ``branch_index`` 0.
+    curves : dict
+        (k, -1) -> list of (V, growth per revolution, Im s).
+    """
+    bands, curves = [], {}
+    z = np.asarray(prs)
+    lab = np.maximum(1, np.rint(np.nan_to_num(z.imag, nan=-1.0))).astype(int)
+    uns = (np.nan_to_num(z.real, nan=-1.0) > 0) & (z.imag > 0) & (z.imag < kmax + 0.5)
+    for n in range(z.shape[1]):
+        j = 0
+        while j < V.size:
+            if not uns[j, n]:
+                j += 1
+                continue
+            k = int(lab[j, n])
+            j0 = j
+            while j + 1 < V.size and uns[j + 1, n] and lab[j + 1, n] == k:
+                j += 1
+            j1 = j
+            j += 1
+            ends = []
+            for i_out, i_in, is_open in ((j0 - 1, j0, j0 == 0), (j1 + 1, j1, j1 == V.size - 1)):
+                if is_open:                      # the band runs past the speed range
+                    ends.append(float(V[i_in]))
+                    continue
+                a, b = float(V[i_out]), float(V[i_in])
+                for _ in range(POLE_EDGE_STEPS):
+                    if abs(b - a) <= POLE_EDGE_XTOL:
+                        break
+                    mid = 0.5 * (a + b)
+                    if _pole_unstable(sysm, [mid], n, k)[1][0]:
+                        b = mid
+                    else:
+                        a = mid
+                ends.append(0.5 * (a + b))
+            Vs = V[j0:j1 + 1]
+            re = z[j0:j1 + 1, n].real
+            i = int(np.argmax(re))
+            vpk, repk = float(Vs[i]), float(re[i])
+            if 0 < i < Vs.size - 1:
+                def f(v, n=n, k=k):
+                    """Re s of the root near pole n where it is unstable with label k, else -inf.
+
+                    Parameters
+                    ----------
+                    v : np.ndarray
+                        Speeds [km/h].
+                    """
+                    zz, u = _pole_unstable(sysm, v, n, k)
+                    return np.where(u, zz.real, -np.inf)
+
+                vg, rg = _golden(f, np.array([float(Vs[i - 1])]), np.array([float(Vs[i + 1])]))
+                if rg[0] > repk:
+                    vpk, repk = float(vg[0]), float(rg[0])
+            s_pk = complex(_pole_unstable(sysm, [vpk], n, k)[0][0])
+            v_mode = pole_mode(sysm, s_pk, vpk * KMH / sysm.r)
+            bands.append(TrackBand(k=k, v_from=ends[0], v_to=ends[1], open_from=bool(j0 == 0),
+                                   open_to=bool(j1 == V.size - 1),
+                                   max_growth_per_rev=float(np.expm1(TWO_PI * repk)), v_max_growth=vpk,
+                                   max_re=repk, branch="off-chain", branch_index=0, mode=mode_of(v_mode),
+                                   s_peak=s_pk, spots=tuple([float(s_pk.imag)] * sysm.m)))
+            Vc = np.concatenate([[ends[0]], Vs, [ends[1]]])
+            zc = _pole_unstable(sysm, Vc, n, k)[0]
+            curves.setdefault((k, -1), []).append(
+                (Vc, np.expm1(TWO_PI * np.maximum(np.nan_to_num(zc.real), 0.0)), zc.imag))
+    return bands, curves
+
+
 def track_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 15,
               progress: bool | None = None) -> TrackMap:
     """The stability map of a several-track model with equal radii (:theory:`tracks`).
@@ -662,6 +797,12 @@ def track_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 15,
     for p in parts:
         failures.update(p.failures)
     bands, curves, unresolved = track_bands(sysm, float(vmin), float(vmax), int(kmax))
+    if parts and parts[0].pole_roots is not None:
+        prs = np.concatenate([p.pole_roots for p in parts])
+        pole_b, pole_c = pole_bands(sysm, V, prs, int(kmax))
+        bands += pole_b
+        for key, pieces in pole_c.items():
+            curves.setdefault(key, []).extend(pieces)
     # real (k = 0) bands: the strip-0 roots' signs do not depend on speed
     real_up = rhp_r > 0
     if real_up.any():
@@ -671,6 +812,7 @@ def track_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 15,
                                    np.expm1(TWO_PI * roots[i, 0].real))), v_max_growth=float(V[i[0]]),
                                max_re=float(np.nanmax(roots[i, 0].real)), branch="real", branch_index=1,
                                mode=mode_of(np.ones(model.m))))
+    bands.sort(key=lambda b: (b.k, b.v_from, b.branch_index))
     tm = TrackMap(model=model, velocities=V, k=np.arange(kmax + 1), roots=roots, certified=cert, cluster=clus,
                   rhp_upper=rhp_u, rhp_real=rhp_r, failed_velocities=[], failures=failures, bands=bands,
                   band_curves=curves)

@@ -197,7 +197,10 @@ class TrackSystem:
         else:
             F0, F1 = 1.0, 0.0
         B0 = self.kmax_abs * F0 * F0 * k0
-        B1 = self.kmax_abs * (F0 * F0 * Om * k1 + 2 * F0 * F1 * k0)
+        if self.has_patch:
+            B1 = self.kmax_abs * (F0 * F0 * Om * k1 + 2 * F0 * F1 * k0)
+        else:                     # F' = 0: no 0*inf where a pole touches the rectangle
+            B1 = self.kmax_abs * Om * k1
         return B0, B1
 
 
@@ -521,6 +524,72 @@ def _certify_roots(sysm, Om, k, delta, conv):
                 if ok.all():
                     break
     return radius, cert, cluster
+
+
+GENERAL_SIGMAS = np.geomspace(1e-12, 1e-2, 61)   # candidate right edges of a fallback rectangle [1/rad]
+GENERAL_EDGE_GAP = 0.05       # a fallback edge keeps this fraction of STRIP_SIGMA_CAP from every known root
+
+
+def _general_counts(sysm, V, Om, kk, nk, known, counts, sL, sR):
+    """Strip counts the structured test cannot prove, by the general engine (point contact).
+
+    Where a pole of K lies in or next to the strip (an undamped or lightly damped mode) the
+    matrix-norm bound of :func:`strip_counts` is infinite.  The rectangle's right edge sigma_R
+    is then the smallest candidate with 2*pi*sigma_R > ln(1 + sup||N||) over the half strip
+    Re s >= sigma_R (so no zero lies right of it: e^(2*pi*Re s) = |lambda(M)| <= 1 + ||N||),
+    its left edge -STRIP_SIGMA_CAP (moved clear of the known roots), and the zeros in it are
+    counted by the argument principle on :func:`delay_problem`'s determinant
+    (:func:`stability.delay.count_rectangles`), whose zeros are the wear loop's, the roots
+    near the poles of K included.  ``counts``, ``sL``, ``sR`` (P,) are updated in place.
+
+    Parameters
+    ----------
+    sysm : TrackSystem
+    V : np.ndarray (nV,)
+        Speeds [km/h].
+    Om, kk : np.ndarray (P,)
+        Rotation speeds [rad/s] and strips of the rows (nk rows per speed).
+    nk : int
+        Strips per speed.
+    known : np.ndarray complex (P, n)
+        The roots found [1/rad] (NaN: none), kept clear of the rectangle's edges.
+    counts, sL, sR : np.ndarray (P,)
+        The structured test's results, replaced where the general engine proves a count.
+    """
+    from .delay import count_rectangles
+    rows = np.flatnonzero(counts < 0)
+    if rows.size == 0:
+        return
+    lo = np.where(kk[rows] == 0, -0.5, kk[rows] - 0.5)
+    hi = kk[rows] + 0.5
+    sig = GENERAL_SIGMAS[None, :]
+    B0, _ = sysm.bounds(Om[rows][:, None], sig, np.inf, lo[:, None], hi[:, None])
+    with np.errstate(invalid="ignore"):
+        right_ok = TWO_PI * sig > np.log1p(B0) * (1 + 1e-9) + 1e-15
+    kn = known[rows]
+    in_strip = (kn.imag >= lo[:, None]) & (kn.imag <= hi[:, None])
+    re_known = np.where(in_strip, kn.real, np.nan)
+    gap = GENERAL_EDGE_GAP * STRIP_SIGMA_CAP
+    with np.errstate(invalid="ignore"):
+        clear = ~np.any(np.abs(re_known[:, :, None] - sig[:, None, :]) < np.maximum(gap, 0.25 * sig[:, None, :]),
+                        axis=1)
+    good = right_ok & clear
+    has = good.any(axis=1)
+    sigR = np.where(has, GENERAL_SIGMAS[np.argmax(good, axis=1)], np.nan)
+    cands = -STRIP_SIGMA_CAP * np.array([1.0, 1.5, 0.7, 2.2])
+    with np.errstate(invalid="ignore"):
+        far = ~np.any(np.abs(re_known[:, :, None] - cands[None, None, :]) < gap, axis=1)   # (R, 4)
+    sigL = np.where(far.any(axis=1), cands[np.argmax(far, axis=1)], cands[0])
+    for iv in np.unique(rows[has] // nk):
+        sel = np.flatnonzero(has & (rows // nk == iv))
+        problem = delay_problem(sysm.model, float(V[iv]))
+        rects = np.column_stack([sigL[sel], sigR[sel], lo[sel], hi[sel]])
+        c = count_rectangles(problem, rects)
+        ok = np.asarray(c.ok, bool) & (np.asarray(c.count) >= 0)
+        p = rows[sel[ok]]
+        counts[p] = np.asarray(c.count)[ok]
+        sL[p] = sigL[sel[ok]]
+        sR[p] = sigR[sel[ok]]
 
 
 def strip_counts(sysm: TrackSystem, Om: np.ndarray, k: np.ndarray) -> tuple:
@@ -917,7 +986,8 @@ class TrackRoots:
     sigma_left : np.ndarray (nV, kmax + 1)
         Left edge of each counted rectangle [1/rad] (roots left of it have Re s < 0).
     rhp_upper, rhp_real : np.ndarray int (nV,)
-        Roots with Re s > 0 and 0 < Im s < kmax + 1/2; real roots with s > 0.
+        Roots with Re s > 0 and 0 < Im s < kmax + 1/2; real roots with s > 0 (chain roots
+        and the roots near the poles of K alike).
     failed : np.ndarray bool (nV,)
         Speeds where a count, a root or a certificate failed; ``failures`` says why.
     pole_roots : np.ndarray complex (nV, npoles)
@@ -929,6 +999,9 @@ class TrackRoots:
         Their disc radii [1/rad].
     pole_cluster : np.ndarray bool (nV, npoles)
         Pole roots certified only as a cluster with the others of coincident poles.
+    rhp_pole : np.ndarray int (nV,)
+        Of ``rhp_upper``: the roots near the poles of K with Re s > 0 and
+        0 < Im s < kmax + 1/2 (an undamped or lightly damped mode that the wear drives).
     """
 
     speeds: np.ndarray
@@ -949,6 +1022,7 @@ class TrackRoots:
     pole_certified: np.ndarray | None = None
     pole_radius: np.ndarray | None = None
     pole_cluster: np.ndarray | None = None
+    rhp_pole: np.ndarray | None = None
 
     @property
     def growth_per_rev(self) -> np.ndarray:
@@ -1030,15 +1104,21 @@ def track_roots(model, speed: ArrayLike, kmax: int = 15, count: bool = True,
     # disc below can certify them, and only if it proves two zeros inside
     radius, cert, cluster = _certify_roots(sysm, Om, kk, delta, conv)
     P = Om.size
-    if count:
-        counts, sL, sR = strip_counts(sysm, Om, kk)
-    else:
-        counts, sL, sR = np.full(P, -1), np.full(P, -np.inf), np.full(P, np.inf)
-    found = np.sum(conv & (delta.real > sL[:, None]), axis=1)
     prs = pcert = prad = pclus = None
     if poles:
         Ov = V * KMH / sysm.r
         prs, pcert, prad, pclus = pole_roots(sysm, Ov)                           # (nV, npoles)
+    if count:
+        counts, sL, sR = strip_counts(sysm, Om, kk)
+        if not sysm.has_patch and (counts < 0).any():
+            known = [1j * kk[:, None] + np.where(conv, delta, np.nan)]
+            if poles:
+                known.append(np.repeat(prs, nk, axis=0))
+            _general_counts(sysm, V, Om, kk, nk, np.concatenate(known, axis=1), counts, sL, sR)
+    else:
+        counts, sL, sR = np.full(P, -1), np.full(P, -np.inf), np.full(P, np.inf)
+    found = np.sum(conv & (delta.real > sL[:, None]), axis=1)
+    if poles:
         pr = np.repeat(prs, nk, axis=0)                                   # (P, npoles)
         lo = np.where(kk == 0, -0.5, kk - 0.5)[:, None]
         in_rect = ((pr.real > sL[:, None]) & (pr.real < sR[:, None]) & (pr.imag >= lo)
@@ -1049,6 +1129,11 @@ def track_roots(model, speed: ArrayLike, kmax: int = 15, count: bool = True,
     upper = (roots.imag > 0) & (re > 0)
     rhp_upper = np.sum(upper, axis=1)
     real_pos = (np.abs(roots.imag) == 0) & (re > 0)
+    rhp_pole = np.zeros(V.size, int)
+    if poles:                 # unstable roots near the poles of K (undamped or light modes)
+        pu = np.nan_to_num(prs.real, nan=-np.inf) > 0
+        rhp_pole = np.sum(pu & (prs.imag > 0) & (prs.imag < nk - 0.5), axis=1)
+        pole_real = np.sum(pu & (prs.imag == 0), axis=1)
     # a real system: a root of strip 0 with Im s != 0 has its conjugate in the same strip
     failures: dict = {}
     bad_row = ~conv.all(axis=1) | ~cert.all(axis=1)
@@ -1079,8 +1164,10 @@ def track_roots(model, speed: ArrayLike, kmax: int = 15, count: bool = True,
         speeds=V, k=np.arange(nk), roots=roots.reshape(sh + (m,)), nu=nu.reshape(sh + (m,)),
         modes=vec.reshape(sh + (m, m)), certified=cert.reshape(sh + (m,)), cluster=cluster.reshape(sh + (m,)),
         radius=radius.reshape(sh + (m,)), counts=counts.reshape(sh), sigma_left=sL.reshape(sh),
-        rhp_upper=rhp_upper.reshape(sh).sum(axis=1), rhp_real=real_pos.reshape(sh + (m,)).sum(axis=(1, 2)),
+        rhp_upper=rhp_upper.reshape(sh).sum(axis=1) + rhp_pole,
+        rhp_real=real_pos.reshape(sh + (m,)).sum(axis=(1, 2)) + (pole_real if poles else 0),
         failed=np.zeros(V.size, bool), failures={float(V[i]): r for i, r in failures.items()},
-        pole_roots=prs, pole_certified=pcert, pole_radius=prad, pole_cluster=pclus)
+        pole_roots=prs, pole_certified=pcert, pole_radius=prad, pole_cluster=pclus,
+        rhp_pole=rhp_pole)
     res.failed[list(failures)] = True
     return res

@@ -1,0 +1,78 @@
+"""Gaps of the several-track layer (issue 21): unstable pole roots counted, kappa's bound,
+the map's CSV and calibration line, sweep rows, patch notches, the report's detail pages."""
+import math
+
+import numpy as np
+import pytest
+
+from stability import ParameterError
+from stability.tracks import railway_wheelset, two_rib_tyre
+
+
+def _undamped_roll_det_mp(s, V):
+    """det(e^(2 pi s) I - M(s)) * Q(lambda) of the two-rib tyre with kth = 0 (roll undamped),
+    written out in mpmath from docs/theory/tracks.rst; Q, the roll polynomial, clears the
+    pole of K at the roll frequency."""
+    import mpmath
+    from independent import cwear
+    from stability import load_preset
+    mp = mpmath.mpf
+    kap = cwear(load_preset("thesis-tyre")) / mp("0.299e6")
+    mb, cb, cr, kb = mp("4.6"), mp("0.941e6"), mp("0.299e6"), mp(147)
+    Ix, b, cth = mp("0.21"), mp("0.07"), mp("2.4e4")
+    lam = s * mp(V) / mp("3.6") / mp("0.3")
+    P = mb * lam ** 2 + kb * lam + cb + cr
+    Q = Ix * lam ** 2 + cth + cr * b ** 2
+    h = cr / 2
+    K11 = h - h * h * (1 / P + b * b / Q)
+    K12 = -h * h * (1 / P - b * b / Q)
+    e = mpmath.exp(2 * mpmath.pi * s)
+    M = mpmath.matrix([[1 - 2 * kap * K11, -2 * kap * K12], [-2 * kap * K12, 1 - 2 * kap * K11]])
+    return mpmath.det(e * mpmath.eye(2) - M) * Q
+
+
+def test_an_undamped_mode_driven_unstable_is_counted_and_proven():
+    """kth = 0: the roll mode's root has Re s > 0 (mpmath, written out here); it is in rhp_upper,
+    the strip holding it is counted (general engine), and the engine's roots agree."""
+    import mpmath
+    from stability.delay import delay_roots
+    from stability.tracks_roots import delay_problem, track_roots
+    mpmath.mp.dps = 30
+    model, V = two_rib_tyre(kth=0.0), 130.0
+    r = track_roots(model, [V], 4)
+    assert r.complete and not r.failures
+    Om = V / 3.6 / 0.3
+    p = 1j * math.sqrt((2.4e4 + 0.299e6 * 0.07 ** 2) / 0.21)           # the undamped roll pole
+    ref = complex(mpmath.findroot(lambda z: _undamped_roll_det_mp(z, V), mpmath.mpc(0, p.imag / Om)))
+    assert ref.real > 0 and 2.5 < ref.imag < 3.5
+    j = np.argmin(np.abs(r.pole_roots[0] - ref))
+    assert abs(r.pole_roots[0, j] - ref) < 1e-12 * abs(ref) and r.pole_certified[0, j]
+    assert r.pole_radius[0, j] < ref.real                               # its sign is proven
+    chain_unstable = int(np.sum(r.roots[0, 1:].real > 0))
+    assert r.rhp_pole[0] == 1 and r.rhp_upper[0] == chain_unstable + 1
+    assert r.counts[0, 3] == 3                                          # two chain roots + the pole root
+    eng = delay_roots(delay_problem(model, V), (-2e-3, 2e-2, 2.5, 4.5))
+    assert eng.complete and eng.certified.all()
+    mine = np.concatenate([r.roots[0, 3:].ravel(), r.pole_roots[0]])
+    mine = mine[(mine.imag > 2.5) & (mine.imag < 4.5) & (mine.real > -2e-3)]
+    assert eng.count == mine.size
+    assert int(np.sum(eng.roots.real > 0)) == int(np.sum(mine.real > 0))
+
+
+def test_the_map_makes_a_band_of_an_unstable_pole_root():
+    from stability.tracks_bands import track_map
+    tm = track_map(two_rib_tyre(kth=0.0), 120.0, 134.0, dv=1.0, kmax=4)
+    assert tm.converged and not tm.failed_velocities
+    off = [b for b in tm.bands if b.branch == "off-chain"]
+    assert off and all(b.branch_index == 0 and b.as_dict()["root"] == "off-chain" for b in off)
+    for i, v in enumerate(tm.velocities):
+        assert tm.bands_at(v) == tm.rhp_upper[i]
+    b = off[0]
+    s = b.s_peak
+    assert s.real > 0 and abs(b.max_growth_per_rev - math.expm1(2 * math.pi * s.real)) < 1e-15
+    # the mode: M(s) v = e^(2 pi s) v at the peak
+    from stability.tracks_roots import TrackSystem
+    sysm = TrackSystem(tm.model)
+    v = np.array(b.mode["ratio"]) * np.exp(1j * np.radians(b.mode["phase_deg"]))
+    M = np.eye(2) - sysm.N(np.array([s]), np.array([b.v_max_growth / 3.6 / 0.3]))[0]
+    assert np.linalg.norm(M @ v - np.exp(2 * math.pi * s) * v) < 1e-8
