@@ -45,10 +45,27 @@ from .models import TyreModel, rotation_speed
 from .parameters import validate_value
 from .patch import PATCH_PRESSURES, patch_angle
 from .vehicle import POLE_RHP_TOL
-from .wear import SUEOKA_LAWS, check_wear_law, law_kappas, sueoka_kappa, wear_coefficient
+from .wear import SUEOKA_LAWS, check_cwear, check_wear_law, law_kappas, sueoka_kappa, wear_coefficient
 
 __all__ = ["TracksModel", "MultiTrackModel", "TwoRibTyreModel", "WheelsetModel", "two_rib_tyre",
-           "railway_wheelset", "TRACK_KINDS", "check_key", "model_from_values"]
+           "railway_wheelset", "TRACK_KINDS", "check_key", "model_from_values", "model_title"]
+
+def model_title(model) -> str:
+    """The model in a title: its kind, and its set's name in quotes where that differs.
+
+    Parameters
+    ----------
+    model : TracksModel
+        A several-track model.
+
+    Returns
+    -------
+    str
+        e.g. ``"two-rib-tyre"`` (the preset of that name) or ``"multi-track 'cab'"``.
+    """
+    name = getattr(model, "name", "") or ""
+    return model.kind if name in ("", model.kind) else f"{model.kind} '{name}'"
+
 
 #: The several-track model kinds (``model = ...`` in a parameter file).
 TRACK_KINDS = ("multi-track", "two-rib-tyre", "railway-wheelset")
@@ -377,6 +394,14 @@ class TracksModel:
         k = np.broadcast_to(k, (self.m,)).copy()
         if not np.all(np.isfinite(k)):
             raise ParameterError(f"the wear coefficients kappa = {k.tolist()} m/N are not finite")
+        # the one-track rule |Cwear| < 1 (stability.wear.check_cwear) for the loop's static gain:
+        # every eigenvalue of diag(kappa)*K(inf) (whose eigenvalues 1 - c are M(inf)'s)
+        D = self._ss[3]
+        c = np.linalg.eigvals(k[:, None] * D) if D.size else np.zeros(0)
+        how = ("pinned kappa" if getattr(self, "kappa_pin", None) is not None else "the wear laws' kappa")
+        check_cwear(np.abs(c), f"{how} = [{', '.join(f'{x:.4g}' for x in k)}] m/N: the largest |eigenvalue| "
+                    f"of diag(kappa)*K(inf), K(inf) diagonal [{', '.join(f'{x:.4g}' for x in np.diag(D))}] "
+                    f"N/m, so |kappa_i| < about {1.0 / max(float(np.max(np.abs(np.diag(D)))), 1e-300):.3g} m/N")
         k.setflags(write=False)
         return k
 

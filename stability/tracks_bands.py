@@ -30,6 +30,7 @@ from .bands import (BRACKET_ITERATIONS, CROSSING_GRID, INV_PHI, LADDER_STEPS, PE
 from .models import KMH
 from .patch import patch_filter
 from .progress import Progress
+from .tracks import model_title
 from .tracks_roots import TWO_PI, TrackSystem, _eig, branch_roots, mode_of, track_roots
 
 __all__ = ["TrackBand", "TrackMap", "track_map", "branch_crossings", "pole_bands", "pole_mode"]
@@ -375,7 +376,7 @@ def plot_track_map(tm: TrackMap, ax=None, show_stable: bool = True):
     ax.set_ylim(0, int(tm.k[-1]) + 0.6)
     ax.set_xlabel("speed V [km/h]")
     ax.set_ylabel("Im s = number of spots (polygon order) on track 1 [-]")
-    ax.set_title(f"Stability map, {tm.model.kind} '{tm.model.name}', {m} tracks, "
+    ax.set_title(f"Stability map, {model_title(tm.model)}, {m} tracks, "
                  f"r = {', '.join(f'{r:.4g}' for r in tm.model.radii)} m")
     ax.grid(alpha=0.3)
     ax.legend(loc="lower left", fontsize=8, framealpha=0.9, markerscale=1.5)

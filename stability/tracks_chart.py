@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import ParameterError
+from .tracks import model_title
 
 __all__ = ["TrackChart", "track_chart"]
 
@@ -114,7 +115,7 @@ class TrackChart:
         ax.set_ylim(*self.velocities)
         ax.set_xlabel(f"{self.parameter} [{_unit(self.parameter)}]")
         ax.set_ylabel("speed V [km/h]")
-        ax.set_title(f"Stability chart, {self.model.kind} '{self.model.name}': unstable bands against "
+        ax.set_title(f"Stability chart, {model_title(self.model)}: unstable bands against "
                      f"{self.parameter} (exact in speed, {x.size} values)")
         ax.grid(alpha=0.3)
         ax.legend(loc="lower left", fontsize=8, framealpha=0.9)

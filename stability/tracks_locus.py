@@ -22,6 +22,7 @@ import numpy as np
 
 from .errors import ConvergenceError, ParameterError
 from .models import KMH
+from .tracks import model_title
 from .tracks_roots import TWO_PI, TrackSystem
 
 __all__ = ["TrackLocus", "track_locus"]
@@ -149,7 +150,7 @@ class TrackLocus:
         ax.set_aspect("equal")
         ax.set_xlabel(r"Re $[\det Z/|\det Z|\,(1+\log_{10}(|\det Z|/\min|\det Z|))]$ [-]")
         ax.set_ylabel("Im of the same [-]")
-        ax.set_title(f"{self.model.kind} '{self.model.name}', {self.speed:g} km/h: winding {self.winding}"
+        ax.set_title(f"{model_title(self.model)}, {self.speed:g} km/h: winding {self.winding}"
                      f" = roots with Re s > 0, |Im s| < {self.omega_max:g}", fontsize=10)
         ax.grid(alpha=0.3)
         ax.legend(loc="upper right", fontsize=8)

@@ -32,7 +32,7 @@ def check_track_values(model, names: tuple, values: np.ndarray) -> None:
         For a value outside its parameter's allowed range (the model's own refusal).
     """
     for i in range(values.shape[0]):
-        model.replace(**{nm: float(values[i, j]) for j, nm in enumerate(names)})
+        _ = model.replace(**{nm: float(values[i, j]) for j, nm in enumerate(names)}).kappa   # its bound too
 
 
 def evaluate_track_chunk(model, names: tuple, values: np.ndarray, vmin: float, vmax: float, dv: float,

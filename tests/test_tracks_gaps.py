@@ -76,3 +76,41 @@ def test_the_map_makes_a_band_of_an_unstable_pole_root():
     v = np.array(b.mode["ratio"]) * np.exp(1j * np.radians(b.mode["phase_deg"]))
     M = np.eye(2) - sysm.N(np.array([s]), np.array([b.v_max_growth / 3.6 / 0.3]))[0]
     assert np.linalg.norm(M @ v - np.exp(2 * math.pi * s) * v) < 1e-8
+
+
+def test_kappa_is_held_to_the_loops_bound(tmp_path):
+    """|eigenvalue of diag(kappa) K(inf)| < 1, the one-track |Cwear| < 1 for several tracks."""
+    from stability.cli.map import main
+    from stability.tracks import MultiTrackModel
+    kH = 1.4e9                                      # the wheelset's K(inf) = kH*I
+    assert railway_wheelset(kappa=0.9 / kH).kappa[0] == pytest.approx(0.9 / kH, rel=1e-15)
+    with pytest.raises(ParameterError, match=r"pinned kappa.*allowed range \|Cwear\| < 1"):
+        _ = railway_wheelset(kappa=1.1 / kH).kappa
+    with pytest.raises(ParameterError, match="kappa"):
+        _ = railway_wheelset(kappa=1.0).kappa
+    # a coupled K(inf): the diagonal alone (0.6) passes, the eigenvalue 0.6*(1 + 0.9) = 1.14 does not
+    D = 1e6 * np.array([[1.0, 0.9], [0.9, 1.0]])
+    make = lambda kap: MultiTrackModel.from_state_space([[-100.0]], [[1.0, 1.0]], [[1.0], [1.0]], D,
+                                                        radius=0.3, kappa=[kap, kap])
+    assert make(0.5e-6).kappa.tolist() == [0.5e-6, 0.5e-6]             # 0.95 < 1
+    with pytest.raises(ParameterError, match="1.14"):
+        _ = make(0.6e-6).kappa
+    out = tmp_path / "m.png"
+    assert main(["--preset", "railway-wheelset", "--set", "kappa=1", "--out", str(out)]) == 2
+    assert not out.exists()
+
+
+def test_titles_name_the_set_once():
+    from stability.tracks import MultiTrackModel, model_title
+    assert model_title(two_rib_tyre()) == "two-rib-tyre"
+    m = MultiTrackModel.from_state_space([[-100.0]], [[1.0, 1.0]], [[1.0], [1.0]], np.eye(2), radius=0.3,
+                                         kappa=[1e-3, 1e-3], name="cab")
+    assert model_title(m) == "multi-track 'cab'"
+    import matplotlib
+    matplotlib.use("Agg")
+    from stability.tracks_bands import track_map
+    ax = track_map(two_rib_tyre(), 100.0, 101.0, dv=1.0, kmax=3).plot()
+    title = ax.get_title()
+    assert title.count("two-rib-tyre") == 1, title
+    import matplotlib.pyplot as plt
+    plt.close("all")
