@@ -524,6 +524,27 @@ def _patch_edges(sysm, br, edges, w_lo, w_hi, vmin, vmax, kmax):
                 edges[(k, jj)].append(float(V))
 
 
+def _notch_branch(sysm, br, V, k, j) -> np.ndarray:
+    """Branches j of strip k whose root is the exact neutral s = j*k of a patch notch.
+
+    As :func:`stability.tracks_roots.track_roots`: with n tracks at a notch (|F_i(j*k)| below
+    PATCH_NOTCH) the n branches of smallest |nu(j*k)| are s = j*k at every speed, never a band.
+    """
+    from .tracks_roots import PATCH_NOTCH
+    out = np.zeros(np.shape(k), bool)
+    if not sysm.has_patch or np.size(k) == 0:
+        return out
+    F, _ = patch_filter(1j * np.asarray(k, float)[:, None], sysm.phi[None, :], sysm.pressure)
+    nn = np.sum(np.abs(F) < PATCH_NOTCH, axis=1)
+    rows = np.flatnonzero(nn > 0)
+    if rows.size:
+        Om, nu0 = br.start(V[rows], k[rows], j[rows])
+        w = _eig(sysm.N(1j * np.asarray(k[rows], float), Om))[0]
+        below = np.sum(np.abs(w) < np.abs(nu0)[:, None], axis=1)
+        out[rows] = below < nn[rows]
+    return out
+
+
 def track_bands(sysm: TrackSystem, vmin: float, vmax: float, kmax: int, curve_points: int = 60):
     """Every (k, branch) band of a point-contact several-track model in (vmin, vmax) [km/h].
 
@@ -572,7 +593,7 @@ def track_bands(sysm: TrackSystem, vmin: float, vmax: float, kmax: int, curve_po
     s_mid, _, conv = br.root(0.5 * (lo + hi), ks, js)
     unresolved = [(int(k), int(j) + 1, float(a), float(b))
                   for k, j, a, b, c in zip(ks, js, lo, hi, conv) if not c]
-    unstable = conv & (s_mid.real > 0)
+    unstable = conv & (s_mid.real > 0) & ~_notch_branch(sysm, br, 0.5 * (lo + hi), ks, js)
     runs = []
     for (k, j) in edges:
         sel = np.flatnonzero((ks == k) & (js == j))

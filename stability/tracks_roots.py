@@ -46,6 +46,7 @@ from numpy.typing import ArrayLike
 from .errors import ParameterError
 from .models import KMH
 from .patch import patch_filter, patch_filter_bound
+from .roots import PATCH_NOTCH
 
 __all__ = ["TrackSystem", "TrackRoots", "track_roots", "branch_roots", "mode_of", "mode_label",
            "delay_problem", "pole_roots", "pole_groups"]
@@ -1002,6 +1003,9 @@ class TrackRoots:
     rhp_pole : np.ndarray int (nV,)
         Of ``rhp_upper``: the roots near the poles of K with Re s > 0 and
         0 < Im s < kmax + 1/2 (an undamped or lightly damped mode that the wear drives).
+    neutral : np.ndarray bool (nV, kmax + 1, m)
+        Exact roots s = j*k at a patch notch (phi_i*k = n*pi): on the imaginary axis at every
+        speed, neither stable nor unstable, their sign known (``certified``); mode e_i.
     """
 
     speeds: np.ndarray
@@ -1023,6 +1027,7 @@ class TrackRoots:
     pole_radius: np.ndarray | None = None
     pole_cluster: np.ndarray | None = None
     rhp_pole: np.ndarray | None = None
+    neutral: np.ndarray | None = None
 
     @property
     def growth_per_rev(self) -> np.ndarray:
@@ -1038,6 +1043,40 @@ class TrackRoots:
     def complete(self) -> bool:
         """True when every strip count is proven and matches the roots found."""
         return not bool(self.failed.any())
+
+
+def _notch_roots(sysm, kk, nu0, delta, nu, vec, conv) -> np.ndarray:
+    """The exact neutral roots s = j*k at a patch notch (as :data:`stability.roots.PATCH_NOTCH`).
+
+    Where track i's patch filter vanishes at j*k (phi_i*k = n*pi, |F_i(j*k)| below
+    PATCH_NOTCH), row and column i of N(j*k) vanish, so M(j*k) e_i = e_i and s = j*k is a root
+    at every speed, on the imaginary axis (:theory:`patch`): one per notched track.  They are
+    the branches whose first-order eigenvalue nu(j*k) is smallest; their root is set to j*k
+    exactly, their mode to e_i (``delta``, ``nu``, ``vec``, ``conv`` (P, m) changed in place).
+
+    Returns
+    -------
+    np.ndarray bool (P, m)
+        The neutral roots.
+    """
+    P, m = delta.shape
+    neutral = np.zeros((P, m), bool)
+    if not sysm.has_patch:
+        return neutral
+    F, _ = patch_filter(1j * kk[:, None], sysm.phi[None, :], sysm.pressure)      # (P, m)
+    notch = (np.abs(F) < PATCH_NOTCH) & (kk[:, None] > 0)
+    nn = notch.sum(axis=1)
+    if not nn.any():
+        return neutral
+    rank = np.argsort(np.argsort(np.abs(nu0), axis=1, kind="stable"), axis=1)
+    neutral = rank < nn[:, None]
+    delta[neutral] = 0.0
+    nu[neutral] = 0.0
+    conv[neutral] = True
+    for p in np.flatnonzero(nn):
+        for j, i in zip(np.flatnonzero(neutral[p]), np.flatnonzero(notch[p])):
+            vec[p, j] = np.eye(m)[i]
+    return neutral
 
 
 def first_order_nu(sysm: TrackSystem, Om: np.ndarray, k: np.ndarray) -> np.ndarray:
@@ -1100,9 +1139,12 @@ def track_roots(model, speed: ArrayLike, kmax: int = 15, count: bool = True,
     kk = np.tile(np.arange(nk, dtype=float), V.size)
     nu0 = first_order_nu(sysm, Om, kk)                                # (P, m)
     delta, nu, vec, conv = branch_roots(sysm, Om[:, None], kk[:, None], nu0)
+    neutral = _notch_roots(sysm, kk, nu0, delta, nu, vec, conv)
     # two branches on one point (a double root, or one root found twice): only the cluster
     # disc below can certify them, and only if it proves two zeros inside
-    radius, cert, cluster = _certify_roots(sysm, Om, kk, delta, conv)
+    radius, cert, cluster = _certify_roots(sysm, Om, kk, delta, conv & ~neutral)
+    cert |= neutral                   # exact roots on the axis: their sign (0) is known
+    radius[neutral] = 0.0
     P = Om.size
     prs = pcert = prad = pclus = None
     if poles:
@@ -1168,6 +1210,6 @@ def track_roots(model, speed: ArrayLike, kmax: int = 15, count: bool = True,
         rhp_real=real_pos.reshape(sh + (m,)).sum(axis=(1, 2)) + (pole_real if poles else 0),
         failed=np.zeros(V.size, bool), failures={float(V[i]): r for i, r in failures.items()},
         pole_roots=prs, pole_certified=pcert, pole_radius=prad, pole_cluster=pclus,
-        rhp_pole=rhp_pole)
+        rhp_pole=rhp_pole, neutral=neutral.reshape(sh + (m,)))
     res.failed[list(failures)] = True
     return res

@@ -114,3 +114,49 @@ def test_titles_name_the_set_once():
     assert title.count("two-rib-tyre") == 1, title
     import matplotlib.pyplot as plt
     plt.close("all")
+
+
+def _patched_two_rib_det_mp(s, V, L):
+    """det(e^(2 pi s) I - M(s)), M = I - diag(kappa) F K F, the two-rib tyre with uniform patches
+    of lengths L = (L1, L2) [m] (F = sinh(phi s)/(phi s), phi = L/(2 r)), in mpmath."""
+    import mpmath
+    from independent import cwear
+    from stability import load_preset
+    mp = mpmath.mpf
+    kap = cwear(load_preset("thesis-tyre")) / mp("0.299e6")
+    mb, cb, cr, kb = mp("4.6"), mp("0.941e6"), mp("0.299e6"), mp(147)
+    Ix, b, cth, kth = mp("0.21"), mp("0.07"), mp("2.4e4"), mp(1)
+    lam = s * mp(V) / mp("3.6") / mp("0.3")
+    P = mb * lam ** 2 + kb * lam + cb + cr
+    Q = Ix * lam ** 2 + kth * lam + cth + cr * b ** 2
+    h = cr / 2
+    K11 = h - h * h * (1 / P + b * b / Q)
+    K12 = -h * h * (1 / P - b * b / Q)
+    F = [mpmath.sinh(mp(x) / (2 * mp("0.3")) * s) / (mp(x) / (2 * mp("0.3")) * s) for x in L]
+    N = mpmath.matrix([[2 * kap * F[0] * K11 * F[0], 2 * kap * F[0] * K12 * F[1]],
+                       [2 * kap * F[1] * K12 * F[0], 2 * kap * F[1] * K11 * F[1]]])
+    return mpmath.det((mpmath.exp(2 * mpmath.pi * s) - 1) * mpmath.eye(2) + N)
+
+
+def test_an_exact_neutral_root_at_a_patch_notch_is_not_a_failure():
+    """phi*k = pi (k = 5): s = 5j exactly, once per notched track, neither stable nor unstable."""
+    import mpmath
+    from stability.tracks_bands import track_map
+    from stability.tracks_roots import track_roots
+    mpmath.mp.dps = 30
+    L5 = 2 * 0.3 * math.pi / 5                         # phi = L/(2r) = pi/5
+    both = track_roots(two_rib_tyre(patch_length=L5), [60.0, 100.0], 6)
+    assert both.complete and not both.failures
+    assert both.neutral[:, 5].all() and not both.neutral[:, :5].any() and not both.neutral[:, 6].any()
+    assert (both.roots[:, 5] == 5j).all() and both.certified.all() and (both.counts == 2).all()
+    one = track_roots(two_rib_tyre(patch_length=[L5, 0.1]), [60.0], 6)
+    assert one.complete and one.neutral[0, 5].sum() == 1
+    j = int(np.flatnonzero(one.neutral[0, 5])[0])
+    assert one.roots[0, 5, j] == 5j and np.allclose(one.modes[0, 5, j], [1.0, 0.0])   # track 1 alone
+    other = one.roots[0, 5, 1 - j]
+    ref = complex(mpmath.findroot(lambda z: _patched_two_rib_det_mp(z, 60.0, (L5, 0.1)),
+                                  mpmath.mpc(other.real, other.imag)))
+    assert abs(ref - other) < 1e-9 * abs(ref.real) and ref.real < 0
+    assert abs(_patched_two_rib_det_mp(mpmath.mpc(0, 5), 60.0, (L5, 0.1))) < 1e-25
+    tm = track_map(two_rib_tyre(patch_length=L5), 60.0, 70.0, dv=2.0, kmax=6)
+    assert not tm.failed_velocities
