@@ -51,9 +51,12 @@ def implied_uniform_wear(model) -> float:
 
     Returns
     -------
-    float
-        h [mm per 1000 km] (NaN where kappa is undefined).
+    float or np.ndarray
+        h [mm per 1000 km] (NaN where kappa is undefined); a several-track model
+        (:theory:`tracks`) gives one per track, (m,), from each track's kappa_i, Fn0_i, n_i, r_i.
     """
+    if hasattr(model, "radii"):               # several tracks: one rate per track
+        return _tracks_wear(model)
     try:
         kappa = float(np.ravel(model.kappa)[0])
     except (ValueError, ArithmeticError, TypeError):
@@ -64,7 +67,16 @@ def implied_uniform_wear(model) -> float:
     return kappa * Fn0 / n * 1e6 / (2 * math.pi * r) * 1e3
 
 
+def _tracks_wear(model) -> np.ndarray:
+    """h_i = kappa_i*Fn0_i/n_i * 1e6/(2*pi*r_i) * 1e3 [mm per 1000 km] per track."""
+    n = np.broadcast_to(np.asarray(getattr(model, "n", 1.0), dtype=float), (model.m,))
+    return model.kappa * model.Fn0 / n * 1e6 / (2 * math.pi * model.radii) * 1e3
+
+
 def _law(model) -> str:
+    if hasattr(model, "radii"):
+        laws = tuple(model.wear_laws)
+        return laws[0] if len(set(laws)) == 1 else ", ".join(laws)
     return getattr(model, "wear_law", "veen")
 
 
@@ -80,6 +92,17 @@ def wear_rate_text(model) -> str:
     str
     """
     h = implied_uniform_wear(model)
+    if hasattr(model, "radii"):
+        laws = list(model.wear_laws)
+        names = {"veen": "Veen's law", "combined": "the combined law"}
+        parts = [f"track {i + 1}: " + (f"Sueoka's law, uniform tread wear {x:.4g} mm per 1000 km"
+                                       if law == "sueoka" else
+                                       f"{names.get(law, law)}" + (", no uniform wear" if law == "veen" else "")
+                                       + f"; its kappa in Sueoka's law: {x:.4g} mm per 1000 km")
+                 for i, (x, law) in enumerate(zip(h, laws))]
+        if len(set(laws)) == 1 and np.allclose(h, h[0], rtol=1e-12, atol=0):
+            parts = [parts[0].replace("track 1: ", f"every track ({len(laws)}): ")]
+        return "wear rate: " + "; ".join(parts)
     if _law(model) == "sueoka":
         return f"wear rate: Sueoka's law, uniform tread wear {h:.4g} mm per 1000 km"
     return (f"wear rate: Veen's law, no uniform wear; its kappa in Sueoka's law: "
@@ -99,6 +122,15 @@ def wear_rate_warning(model) -> str | None:
     """
     h = implied_uniform_wear(model)
     lo, hi = REAL_WEAR_RANGE
+    if hasattr(model, "radii"):
+        bad = [i for i, x in enumerate(h) if math.isfinite(x) and not lo <= abs(x) <= hi]
+        if not bad:
+            return None
+        i = bad[0]
+        return (f"the wear coefficient of track {i + 1}, kappa = {model.kappa[i]:.3g} m/N, means "
+                f"{h[i]:.3g} mm of tread per 1000 km (real treads: {lo:g}-{hi:g}), so growth per "
+                "1000 km is not a real tread's; calibrate the wear law's uniform wear (Sueoka's law) "
+                "or pin kappa with --set kappa=...")
     if not math.isfinite(h) or lo <= abs(h) <= hi:
         return None
     return (f"the wear coefficient kappa = {float(np.ravel(model.kappa)[0]):.3g} m/N means "
@@ -134,6 +166,12 @@ def calibration_json(model) -> dict:
         (None when in range).
     """
     h = implied_uniform_wear(model)
+    if hasattr(model, "radii"):              # several tracks: per track, track 1 first
+        return {"growth_per_1000km_definition": GROWTH_DEFINITION, "wear_law": list(model.wear_laws),
+                "implied_uniform_wear_mm_per_1000km": [float(x) if math.isfinite(x) else None for x in h],
+                "implied_uniform_wear_meaning": wear_rate_text(model),
+                "real_wear_range_mm_per_1000km": list(REAL_WEAR_RANGE),
+                "warning": wear_rate_warning(model)}
     return {"growth_per_1000km_definition": GROWTH_DEFINITION, "wear_law": _law(model),
             "implied_uniform_wear_mm_per_1000km": h if math.isfinite(h) else None,
             "implied_uniform_wear_meaning": wear_rate_text(model),

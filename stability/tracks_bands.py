@@ -255,7 +255,33 @@ class TrackMap:
                          f"{b.v_max_growth:10.3f}  {b.growth_per_1000km(r):14.4g}  {b.mode['label']}: {md}")
         if not self.bands:
             lines.append("no unstable band in this speed range")
+        from .calibration import GROWTH_DEFINITION, wear_rate_text
+        lines += [GROWTH_DEFINITION + " (r = track 1's radius)", wear_rate_text(self.model)]
         return "\n".join(lines)
+
+    def bands_csv(self) -> str:
+        """The unstable bands as CSV (one header line; speeds [km/h], growth [-], phases [deg]).
+
+        Returns
+        -------
+        str
+            Columns k, root ("chain", "off-chain" or "real"), branch, v_from_kmh, v_to_kmh,
+            open_from, open_to, peak_growth_per_rev, v_peak_kmh, growth_per_1000km (definition:
+            :data:`stability.calibration.GROWTH_DEFINITION`, track 1's radius), mode, then
+            ratio_i and phase_deg_i of every track (track 1 first).
+        """
+        r = float(self.model.r)
+        m = self.model.m
+        head = ("k,root,branch,v_from_kmh,v_to_kmh,open_from,open_to,peak_growth_per_rev,v_peak_kmh,"
+                "growth_per_1000km,mode," + ",".join(f"ratio_{i + 1},phase_deg_{i + 1}" for i in range(m)))
+        rows = [head]
+        for b in self.bands:
+            d = b.as_dict()
+            md = ",".join(f"{q!r},{p!r}" for q, p in zip(b.mode["ratio"], b.mode["phase_deg"]))
+            rows.append(f"{b.k},{d['root']},{b.branch_index},{b.v_from!r},{b.v_to!r},{int(b.open_from)},"
+                        f"{int(b.open_to)},{b.max_growth_per_rev!r},{b.v_max_growth!r},"
+                        f"{b.growth_per_1000km(r)!r},\"{b.mode['label']}\",{md}")
+        return "\n".join(rows) + "\n"
 
     def to_json(self) -> dict:
         """The JSON of ``stability-map`` for a several-track model.
@@ -266,6 +292,7 @@ class TrackMap:
             Model, parameters, per-track radii and kappa, grid roots per branch,
             counts, failures and the bands (each with ``branch`` and ``mode``).
         """
+        from .calibration import calibration_json
         fin = lambda a: np.where(np.isfinite(a), a, np.nan).tolist()
         return {
             "model": self.model.kind,
@@ -284,7 +311,9 @@ class TrackMap:
             "failures": [{"speed_kmh": float(v), "reasons": self.failures[v]}
                          for v in self.failed_velocities],
             "uncertified": self.uncertified,
-            "bands": [b.as_dict() for b in self.bands],
+            "bands": [dict(b.as_dict(), growth_per_1000km=b.growth_per_1000km(float(self.model.r)))
+                      for b in self.bands],
+            "calibration": calibration_json(self.model),
         }
 
     def plot(self, ax=None, show_stable: bool = True):

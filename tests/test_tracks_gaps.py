@@ -160,3 +160,32 @@ def test_an_exact_neutral_root_at_a_patch_notch_is_not_a_failure():
     assert abs(_patched_two_rib_det_mp(mpmath.mpc(0, 5), 60.0, (L5, 0.1))) < 1e-25
     tm = track_map(two_rib_tyre(patch_length=L5), 60.0, 70.0, dv=2.0, kmax=6)
     assert not tm.failed_velocities
+
+
+def test_several_track_map_writes_csv_and_states_the_wear_rate(tmp_path, capsys):
+    import csv
+    import json
+    from stability.calibration import implied_uniform_wear
+    from stability.cli.map import main
+    w = railway_wheelset()
+    # the preset's tread wear h = 0.01 mm per 1000 km gives kappa = U0/Fn0 back (section 14)
+    np.testing.assert_allclose(implied_uniform_wear(w), [0.01, 0.01], rtol=1e-12)
+    out, js, cs = tmp_path / "m.png", tmp_path / "m.json", tmp_path / "m.csv"
+    assert main(["--preset", "two-rib-tyre", "--set", "rib_split=0.3", "--vmin", "60", "--vmax", "80",
+                 "--dv", "1", "--kmax", "8", "--out", str(out), "--json", str(js), "--csv", str(cs)]) == 0
+    text = capsys.readouterr().out
+    assert "growth/1000 km = (1 + growth/rev)^(1e6/(2 pi r)) - 1" in text and "wear rate: track 1:" in text
+    d = json.loads(js.read_text())
+    rows = list(csv.DictReader(cs.read_text().splitlines()))
+    assert len(rows) == len(d["bands"]) > 0
+    for row, b in zip(rows, d["bands"]):
+        assert int(row["k"]) == b["k"] and int(row["branch"]) == b["branch"] and row["root"] == "chain"
+        g = float(row["peak_growth_per_rev"])
+        assert float(row["growth_per_1000km"]) == pytest.approx((1 + g) ** (1e6 / (2 * math.pi * 0.3)) - 1,
+                                                               rel=1e-9)
+        assert float(row["phase_deg_2"]) == pytest.approx(b["mode"]["phase_deg"][1], abs=1e-12)
+    # the thesis kappa per rib: 2*kappa*(1 +- 0.3) -> h_i = kappa_i*Fn0_i*1e6/(2 pi r)*1e3 (n = 1)
+    t = two_rib_tyre(rib_split=0.3)
+    h = [k * f * 1e6 / (2 * math.pi * 0.3) * 1e3 for k, f in zip(t.kappa, t.Fn0)]
+    assert d["calibration"]["implied_uniform_wear_mm_per_1000km"] == pytest.approx(h, rel=1e-12)
+    assert d["calibration"]["warning"] is not None          # 167 mm per 1000 km is no real tread

@@ -50,13 +50,8 @@ def _main(argv) -> int:
                    f"{n:.0f} speeds x {args.kmax + 1} strips x {model.m} tracks", args.force)
     check_outputs(args.out, args.json)
     check_csv(args.csv)
-    if args.csv is not None and hasattr(model, "radii"):
-        from ..errors import ParameterError
-        raise ParameterError("--csv writes one-track band tables; a several-track map's bands are "
-                             "in --json")
-    if not hasattr(model, "radii"):
-        from ..calibration import warn_wear_rate
-        warn_wear_rate(model)        # the table shows growth per 1000 km
+    from ..calibration import warn_wear_rate
+    warn_wear_rate(model)            # the table shows growth per 1000 km
     check_sweep(args, args.force, model=None if hasattr(model, "radii") else model)
     result = stability_map(model, args.vmin, args.vmax, dv=args.dv, kmax=args.kmax,
                            progress=progress_choice(args))
