@@ -33,7 +33,8 @@ from .progress import Progress
 from .tracks import model_title
 from .tracks_roots import TWO_PI, TrackSystem, _eig, branch_roots, mode_of, track_roots
 
-__all__ = ["TrackBand", "TrackMap", "track_map", "branch_crossings", "pole_bands", "pole_mode"]
+__all__ = ["TrackBand", "TrackMap", "track_map", "branch_crossings", "pole_bands", "pole_mode",
+           "track_law_kappas", "track_law_shares"]
 
 CHUNK = 1500                # speeds per call of track_roots
 UNDAMPED_RTOL = 1e-9        # |Re p| below this times |p|: an undamped mode (the grid steps around p)
@@ -245,19 +246,37 @@ class TrackMap:
         m = self.model.m
         head = (f"{'k':>3}  {'br':>2}  {'from [km/h]':>14}  {'to [km/h]':>14}  {'peak growth/rev':>16}  "
                 f"{'at [km/h]':>10}  {'growth/1000 km':>14}  mode (ratio, phase [deg] of tracks 2..{m})")
+        shares = self.law_shares()
+        if shares is not None:
+            head += "  [Veen share, Sueoka share]"
         lines = [head, "-" * len(head)]
-        for b in self.bands:
+        for n, b in enumerate(self.bands):
             lo = ("<" if b.open_from else " ") + f"{b.v_from:13.6f}"
             hi = (">" if b.open_to else " ") + f"{b.v_to:13.6f}"
             md = ", ".join(f"{q:.3g} at {p:+.1f}"
                            for q, p in zip(b.mode["ratio"][1:], b.mode["phase_deg"][1:]))
-            lines.append(f"{b.k:3d}  {b.branch_index:2d}  {lo}  {hi}  {b.max_growth_per_rev:16.4e}  "
-                         f"{b.v_max_growth:10.3f}  {b.growth_per_1000km(r):14.4g}  {b.mode['label']}: {md}")
+            br = "off" if b.branch == "off-chain" else f"{b.branch_index:2d}"
+            sh = ("" if shares is None else "  [-]" if shares[n] is None else
+                  f"  [{shares[n]['veen']:.4f}, {shares[n]['sueoka']:.4f}]")
+            lines.append(f"{b.k:3d}  {br:>2}  {lo}  {hi}  {b.max_growth_per_rev:16.4e}  "
+                         f"{b.v_max_growth:10.3f}  {b.growth_per_1000km(r):14.4g}  {b.mode['label']}: {md}{sh}")
         if not self.bands:
             lines.append("no unstable band in this speed range")
         from .calibration import GROWTH_DEFINITION, wear_rate_text
         lines += [GROWTH_DEFINITION + " (r = track 1's radius)", wear_rate_text(self.model)]
         return "\n".join(lines)
+
+    def law_shares(self) -> list | None:
+        """Each band's share of each wear law at its peak (combined law, :func:`track_law_shares`).
+
+        Returns
+        -------
+        list of dict or None
+            Per band ``{"veen": .., "sueoka": ..}`` [-]; None unless the combined law applies.
+        """
+        if "_law_shares" not in self.__dict__:
+            self.__dict__["_law_shares"] = track_law_shares(self.model, self.bands)
+        return self.__dict__["_law_shares"]
 
     def bands_csv(self) -> str:
         """The unstable bands as CSV (one header line; speeds [km/h], growth [-], phases [deg]).
@@ -311,10 +330,19 @@ class TrackMap:
             "failures": [{"speed_kmh": float(v), "reasons": self.failures[v]}
                          for v in self.failed_velocities],
             "uncertified": self.uncertified,
-            "bands": [dict(b.as_dict(), growth_per_1000km=b.growth_per_1000km(float(self.model.r)))
-                      for b in self.bands],
+            "bands": self._band_dicts(),
             "calibration": calibration_json(self.model),
         }
+
+    def _band_dicts(self) -> list:
+        """The bands for JSON, with growth per 1000 km and (combined law) ``law_share``."""
+        r = float(self.model.r)
+        out = [dict(b.as_dict(), growth_per_1000km=b.growth_per_1000km(r)) for b in self.bands]
+        shares = self.law_shares()
+        if shares is not None:
+            for d, sh in zip(out, shares):
+                d["law_share"] = sh
+        return out
 
     def plot(self, ax=None, show_stable: bool = True):
         """Sueoka's chart of the tracks: bands by branch, coloured by growth, modes marked.
@@ -798,6 +826,142 @@ def pole_bands(sysm, V: np.ndarray, prs: np.ndarray, kmax: int):
     return bands, curves
 
 
+def _real_unstable(roots0):
+    """Unstable real roots of strip 0, largest first: (nV, m) Re s, -inf where none."""
+    re = np.where((roots0.imag == 0) & (np.nan_to_num(roots0.real, nan=-1.0) > 0), roots0.real, -np.inf)
+    return -np.sort(-re, axis=1)
+
+
+def _real_bands(model, sysm, V, roots0, modes0) -> list:
+    """The k = 0 bands: unstable real roots (a negative wear coefficient, a K with K(0) < 0).
+
+    As the one-track map's real bands: layer n is the run of grid speeds with at least n
+    unstable real roots (strip 0 holds m roots), each edge bisected on
+    :func:`stability.tracks_roots.track_roots` at trial speeds (strip 0 only) to
+    ``POLE_EDGE_XTOL``; the peak is the largest grid root of the layer and its mode the
+    root's eigenvector.  Returns a list of TrackBand (branch "real").
+    """
+    from .tracks_roots import track_roots
+    rs = _real_unstable(roots0)
+    layers = np.sum(np.isfinite(rs), axis=1)
+
+    def n_at(v):
+        """Number of unstable real roots at speed v [km/h] (strip 0, counted as the map does)."""
+        t = track_roots(model, [v], 1, sysm=sysm, poles=False, count=False)
+        return int(np.sum(np.isfinite(_real_unstable(t.roots[:, 0]))))
+
+    out = []
+    for layer in range(1, int(layers.max()) + 1):
+        present = layers >= layer
+        j = 0
+        while j < V.size:
+            if not present[j]:
+                j += 1
+                continue
+            j0 = j
+            while j + 1 < V.size and present[j + 1]:
+                j += 1
+            j1 = j
+            j += 1
+            ends = []
+            for i_out, i_in, is_open in ((j0 - 1, j0, j0 == 0), (j1 + 1, j1, j1 == V.size - 1)):
+                if is_open:
+                    ends.append(float(V[i_in]))
+                    continue
+                a, b = float(V[i_out]), float(V[i_in])
+                for _ in range(POLE_EDGE_STEPS):
+                    if abs(b - a) <= POLE_EDGE_XTOL:
+                        break
+                    mid = 0.5 * (a + b)
+                    a, b = (a, mid) if n_at(mid) >= layer else (mid, b)
+                ends.append(0.5 * (a + b))
+            seg = rs[j0:j1 + 1, layer - 1]
+            i = j0 + int(np.argmax(seg))
+            re = float(rs[i, layer - 1])
+            jb = int(np.flatnonzero(roots0[i].real == re)[0])
+            v0 = modes0[i, jb]
+            out.append(TrackBand(k=0, v_from=ends[0], v_to=ends[1], open_from=bool(j0 == 0),
+                                 open_to=bool(j1 == V.size - 1), max_growth_per_rev=float(np.expm1(TWO_PI * re)),
+                                 v_max_growth=float(V[i]), max_re=re, branch="real", branch_index=jb + 1,
+                                 mode=mode_of(v0 if np.all(np.isfinite(v0)) else np.ones(model.m)),
+                                 s_peak=complex(roots0[i, jb]), spots=tuple([0.0] * model.m)))
+    return out
+
+
+def track_law_kappas(model):
+    """Each track's (kappa_veen, kappa_s) [m/N] under the combined law, or None (:theory:`wear-laws`).
+
+    Parameters
+    ----------
+    model : TracksModel
+
+    Returns
+    -------
+    tuple of np.ndarray (m,) or None
+        None unless some track has ``wear_law = "combined"`` and kappa is not pinned.
+    """
+    if "combined" not in tuple(model.wear_laws) or getattr(model, "kappa_pin", None) is not None:
+        return None
+    if hasattr(model, "_law_kappas"):                 # a user-given K: each track's own laws
+        kv, ks = model._law_kappas()
+        return np.asarray(kv, float), np.asarray(ks, float)
+    from .wear import law_kappas                      # the two-rib tyre: the tyre's, per rib
+    kv, ks = (float(x) for x in law_kappas(model.tyre))
+    side = 2.0 * (1.0 + model.sigma * model.rib_split)
+    return kv * side, ks * side
+
+
+def track_law_shares(model, bands, sysm: TrackSystem | None = None) -> list | None:
+    """Each band's share of each wear law in its peak growth (combined law, :theory:`wear-laws`).
+
+    At the peak root s (chain, off-chain or real alike) with A(s) = e^(2*pi*s) I - M(s) and its
+    left and right null vectors u, v, scaling one law's coefficients by (1 + t) moves the root by
+    ds/dt = -u^H diag(kappa_law/kappa) N(s) v / u^H A'(s) v (implicit functions, first order), and
+    the law's share is Re(ds/dt)/Re s (the shares add to 1 to first order in kappa, as for one
+    track: :func:`stability.wear.law_shares`).
+
+    Parameters
+    ----------
+    model : TracksModel
+    bands : list of TrackBand
+        Bands with ``s_peak`` [1/rad] and ``v_max_growth`` [km/h].
+    sysm : TrackSystem, optional
+
+    Returns
+    -------
+    list of dict or None
+        ``{"veen": .., "sueoka": ..}`` [-] per band (None where the peak root is unknown);
+        None unless the combined law applies (:func:`track_law_kappas`).
+    """
+    laws = track_law_kappas(model)
+    if laws is None:
+        return None
+    sysm = TrackSystem(model) if sysm is None else sysm
+    kap = sysm.kappa
+    out = []
+    for b in bands:
+        s = complex(b.s_peak)
+        if not np.isfinite(s) or s.real == 0:
+            out.append(None)
+            continue
+        Om = np.array([b.v_max_growth * KMH / sysm.r])
+        N, dN = sysm.N(np.array([s]), Om, derivative=True)
+        N, dN = N[0], dN[0]
+        e = np.exp(TWO_PI * s)
+        A = (e - 1.0) * np.eye(sysm.m) + N
+        U, _, Vh = np.linalg.svd(A)
+        u, v = U[:, -1], Vh[-1].conj()
+        den = u.conj() @ (TWO_PI * e * v + dN @ v)
+        sh = {}
+        for name, kl in zip(("veen", "sueoka"), laws):
+            with np.errstate(divide="ignore", invalid="ignore"):
+                ratio = np.where(kap != 0, kl / kap, 0.0)
+            ds = -(u.conj() @ (ratio[:, None] * N) @ v) / den
+            sh[name] = float(ds.real / s.real)
+        out.append(sh)
+    return out
+
+
 def track_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 15,
               progress: bool | None = None) -> TrackMap:
     """The stability map of a several-track model with equal radii (:theory:`tracks`).
@@ -855,14 +1019,8 @@ def track_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 15,
         for key, pieces in pole_c.items():
             curves.setdefault(key, []).extend(pieces)
     # real (k = 0) bands: the strip-0 roots' signs do not depend on speed
-    real_up = rhp_r > 0
-    if real_up.any():
-        i = np.flatnonzero(real_up)
-        bands.append(TrackBand(k=0, v_from=float(V[i[0]]), v_to=float(V[i[-1]]), open_from=bool(i[0] == 0),
-                               open_to=bool(i[-1] == V.size - 1), max_growth_per_rev=float(np.nanmax(
-                                   np.expm1(TWO_PI * roots[i, 0].real))), v_max_growth=float(V[i[0]]),
-                               max_re=float(np.nanmax(roots[i, 0].real)), branch="real", branch_index=1,
-                               mode=mode_of(np.ones(model.m))))
+    if (rhp_r > 0).any():
+        bands += _real_bands(model, sysm, V, roots[:, 0], np.concatenate([p.modes for p in parts])[:, 0])
     bands.sort(key=lambda b: (b.k, b.v_from, b.branch_index))
     tm = TrackMap(model=model, velocities=V, k=np.arange(kmax + 1), roots=roots, certified=cert, cluster=clus,
                   rhp_upper=rhp_u, rhp_real=rhp_r, failed_velocities=[], failures=failures, bands=bands,
@@ -875,5 +1033,8 @@ def track_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 15,
             continue
         if tm.bands_at(v) != rhp_u[i]:
             failures[float(v)] = [f"{tm.bands_at(v)} bands but {int(rhp_u[i])} certified unstable roots"]
+        elif tm.bands_at(v, real=True) != rhp_r[i]:
+            failures[float(v)] = [f"{tm.bands_at(v, real=True)} real bands but {int(rhp_r[i])} certified "
+                                  "unstable real roots"]
     tm.failed_velocities = sorted(failures)
     return tm

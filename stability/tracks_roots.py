@@ -60,6 +60,7 @@ STRIP_C = 4.0                 # sigma_R = STRIP_C*B/(2*pi): margin of the strip 
 STRIP_C_QUICK = 20.0          # ... of the quick test (whole edges at once)
 STRIP_SIGMA_CAP = 1e-3        # the strip rectangle's left edge is at most this far left
 DISC_MAX = 1e-3               # largest disc radius [1/rad]
+REAL_RTOL = 1e-10             # strip 0: |Im s| below this times |s| is rounding, the root is real
 AXIS_RTOL = 1e-13             # disc radii below this times |delta| = |s - jk| are within delta's rounding
 MODAL_SAFETY = 1e3            # rounding allowance of the modal residues: eps*cond(V)*this
 PIECES_TB = 2                 # pieces of the top and bottom edges of a strip rectangle
@@ -1140,6 +1141,9 @@ def track_roots(model, speed: ArrayLike, kmax: int = 15, count: bool = True,
     nu0 = first_order_nu(sysm, Om, kk)                                # (P, m)
     delta, nu, vec, conv = branch_roots(sysm, Om[:, None], kk[:, None], nu0)
     neutral = _notch_roots(sysm, kk, nu0, delta, nu, vec, conv)
+    # strip 0 of a real system: a root whose imaginary part is rounding is real (N(sigma) real)
+    z0 = (kk == 0)[:, None] & conv & (np.abs(delta.imag) <= REAL_RTOL * np.abs(delta))
+    delta[z0] = delta[z0].real
     # two branches on one point (a double root, or one root found twice): only the cluster
     # disc below can certify them, and only if it proves two zeros inside
     radius, cert, cluster = _certify_roots(sysm, Om, kk, delta, conv & ~neutral)

@@ -4,14 +4,40 @@
 model here: each set's bands come from :func:`stability.tracks_bands.track_map` itself (the
 same closed-form band edges per branch, peaks and completeness checks as ``stability-map``;
 unequal radii through :mod:`stability.tracks_unequal`), so the sweep and the map cannot
-disagree.  The rows are those of one track (``BAND_DTYPE``: k, edges, peak growth) over every
-branch; the real (k = 0) bands and the branch and mode of each band stay with the map.
+disagree.  The rows (:func:`track_band_dtype`) are those of one track (``BAND_DTYPE``: k, edges,
+peak growth, the root's kind in ``branch``: "branch j", "off-chain" or "real") plus the eigen-branch
+``branch_index`` (0: off-chain), the mode at the peak (``mode`` in words, ``ratio`` and ``phase_deg``
+per track, track 1 first) and, under the combined law, each law's share; real (k = 0) bands
+included, as in the map.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-__all__ = ["evaluate_track_chunk", "check_track_values"]
+__all__ = ["evaluate_track_chunk", "check_track_values", "track_band_dtype"]
+
+
+def track_band_dtype(m: int) -> np.dtype:
+    """The band record of a several-track sweep: ``BAND_DTYPE`` plus branch, mode and law shares.
+
+    Parameters
+    ----------
+    m : int
+        Number of tracks.
+
+    Returns
+    -------
+    np.dtype
+        ``BAND_DTYPE``'s fields, then ``branch_index`` (i4, 0: off-chain), ``mode`` (U24, the
+        words), ``ratio`` and ``phase_deg`` [deg] (f8, (m,), track 1 first), ``veen_share`` and
+        ``sueoka_share`` [-] (NaN unless the combined law applies).
+    """
+    from .population import BAND_DTYPE
+    return np.dtype(BAND_DTYPE.descr + [("branch_index", "i4"), ("mode", "U24"), ("ratio", "f8", (m,)),
+                                        ("phase_deg", "f8", (m,)), ("veen_share", "f8"),
+                                        ("sueoka_share", "f8")])
 
 
 def check_track_values(model, names: tuple, values: np.ndarray) -> None:
@@ -62,7 +88,6 @@ def evaluate_track_chunk(model, names: tuple, values: np.ndarray, vmin: float, v
     dict
         ``max_re`` (n, kmax) [1/rad], ``bands`` (``BAND_DTYPE``), ``failed`` (n,) bool.
     """
-    from .population import BAND_DTYPE
     from .tracks_bands import track_map
     values = np.asarray(values, dtype=float)
     n = values.shape[0]
@@ -75,12 +100,14 @@ def evaluate_track_chunk(model, names: tuple, values: np.ndarray, vmin: float, v
         re = np.asarray(tm.roots)[:, 1:int(kmax) + 1].real               # (nV, kmax, ...) every branch
         re = re.reshape(re.shape[0], re.shape[1], -1)
         max_re[i] = np.nanmax(re, axis=(0, 2))
-        for b in tm.bands:
-            if b.k < 1:
-                continue
+        shares = tm.law_shares() or [None] * len(tm.bands)
+        for b, sh in zip(tm.bands, shares):
             rows.append((offset + i, b.k, b.v_from, b.v_to, b.open_from, b.open_to,
-                         b.max_growth_per_rev, b.v_max_growth, getattr(b, "branch", "chain")))
-            max_re[i, b.k - 1] = max(max_re[i, b.k - 1], b.max_re)
+                         b.max_growth_per_rev, b.v_max_growth, b.branch, b.branch_index,
+                         b.mode["label"][:24], tuple(b.mode["ratio"]), tuple(b.mode["phase_deg"]),
+                         math.nan if sh is None else sh["veen"], math.nan if sh is None else sh["sueoka"]))
+            if b.k >= 1:
+                max_re[i, b.k - 1] = max(max_re[i, b.k - 1], b.max_re)
         failed[i] = bool(check and tm.failed_velocities)
-    return {"max_re": max_re, "bands": np.array(rows, dtype=BAND_DTYPE), "failed": failed}
+    return {"max_re": max_re, "bands": np.array(rows, dtype=track_band_dtype(model.m)), "failed": failed}
 

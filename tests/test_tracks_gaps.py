@@ -189,3 +189,54 @@ def test_several_track_map_writes_csv_and_states_the_wear_rate(tmp_path, capsys)
     h = [k * f * 1e6 / (2 * math.pi * 0.3) * 1e3 for k, f in zip(t.kappa, t.Fn0)]
     assert d["calibration"]["implied_uniform_wear_mm_per_1000km"] == pytest.approx(h, rel=1e-12)
     assert d["calibration"]["warning"] is not None          # 167 mm per 1000 km is no real tread
+
+
+def test_real_bands_and_sweep_rows_carry_branch_and_mode():
+    """A negative kappa: strip 0 holds two unstable real roots, e^(2 pi s) = 1 - nu_j(N(s)), the
+    in-phase one nu = kappa_rib*(K11 + K12)(0) and the anti-phase nu = kappa_rib*(K11 - K12)(0),
+    written out here (first order: K(Omega*s) ~ K(0) at s ~ 1e-6)."""
+    from stability.design import design_sweep
+    from stability.tracks_bands import track_map
+    kap = -6e-11
+    model = two_rib_tyre(kappa=kap)
+    cr, cb, cth, b = 0.299e6, 0.941e6, 2.4e4, 0.07
+    nu_in = 2 * kap * cr / 2 * cb / (cb + cr)                  # K11 + K12 at 0
+    nu_anti = 2 * kap * cr / 2 * cth / (cth + cr * b * b)      # K11 - K12 at 0
+    tm = track_map(model, 60.0, 70.0, dv=2.0, kmax=2)
+    assert not tm.failed_velocities
+    real = sorted((bd for bd in tm.bands if bd.k == 0), key=lambda bd: bd.mode["label"])
+    assert len(real) == 2 and all(bd.open_from and bd.open_to for bd in real)
+    assert real[0].mode["label"] == "aligned" and real[1].mode["label"] == "staggered"
+    for bd, nu in zip(real, (nu_in, nu_anti)):
+        assert bd.max_re == pytest.approx(math.log1p(-nu) / (2 * math.pi), rel=1e-3)
+    for i in range(tm.velocities.size):
+        assert tm.bands_at(tm.velocities[i], real=True) == tm.rhp_real[i] == 2
+    ds = design_sweep(model, {"rib_split": [0.0]}, 60.0, 70.0, dv=2.0, kmax=2, executor="serial")
+    rows = ds.bands_of(0)
+    assert sorted(rows["k"].tolist()) == sorted(bd.k for bd in tm.bands)
+    r0 = rows[rows["k"] == 0]
+    assert set(r0["branch"]) == {"real"} and sorted(r0["mode"]) == ["aligned", "staggered"]
+    for row in rows:                # symmetric ribs: exactly (1, 1) or (1, -1) (docs/theory/tracks.rst)
+        assert row["ratio"].tolist() == pytest.approx([1.0, 1.0], abs=1e-9)
+        assert min(abs(row["phase_deg"][1]), abs(abs(row["phase_deg"][1]) - 180)) < 1e-6
+        assert row["branch_index"] in (1, 2) and math.isnan(row["veen_share"])
+
+
+def test_combined_law_shares_of_the_two_rib_tyre_are_the_tyres():
+    """The in-phase branch of the symmetric two-rib tyre is the thesis tyre: the same law shares
+    as the one-track code (stability.wear.band_law_shares, a scalar implementation)."""
+    from stability import load_preset
+    from stability.sweep import stability_map
+    from stability.tracks_bands import track_map
+    tm = track_map(two_rib_tyre(wear_law="combined", uniform_wear=0.16), 60.0, 80.0, dv=1.0, kmax=8)
+    ref = stability_map(load_preset("thesis-tyre").replace(wear_law="combined", uniform_wear=0.16),
+                        60.0, 80.0, dv=1.0, kmax=8)
+    sh, rsh = tm.law_shares(), ref.law_shares()
+    aligned = [(b, s) for b, s in zip(tm.bands, sh) if b.mode["label"] == "aligned"]
+    assert len(aligned) == len(ref.bands) > 0
+    for (b, s), rb, rs in zip(aligned, ref.bands, rsh):
+        assert b.k == rb.k
+        assert s["veen"] == pytest.approx(rs["veen"], rel=1e-5) and s["sueoka"] == pytest.approx(rs["sueoka"], rel=1e-5)
+        assert s["veen"] + s["sueoka"] == pytest.approx(1.0, abs=1e-3)
+    assert all(s is not None for s in sh)
+    assert "Veen share" in tm.bands_table() and "law_share" in tm.to_json()["bands"][0]
