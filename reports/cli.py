@@ -55,8 +55,9 @@ def _main(argv) -> int:
     p.add_argument("--vmax", type=float, default=130.0, help="highest speed [km/h] (default 130)")
     p.add_argument("--dv", type=float, default=0.1, help="map grid step [km/h] (default 0.1)")
     p.add_argument("--kmax", type=int, default=15, help="highest spot number (default 15)")
-    p.add_argument("--speeds", type=float, nargs="+", default=[112.0],
-                   help="speeds [km/h] for the detail and cross-check pages (default 112)")
+    p.add_argument("--speeds", type=float, nargs="+", default=None,
+                   help="speeds [km/h] for the detail and cross-check pages (default 112; several "
+                        "tracks with unequal radii: none)")
     p.add_argument("--study", action="store_true", help="add the chapter-5 parameter study")
     add_model_arguments(p)
     # 'both' is a report-only choice
@@ -67,6 +68,9 @@ def _main(argv) -> int:
     add_progress_arguments(p)
     args = p.parse_args(argv)
     check_sweep(args, args.force, work_flag="report")
+    args.speeds_given = args.speeds is not None
+    if args.speeds is None:
+        args.speeds = [112.0]
     for v in args.speeds:
         check_speed("--speeds", v)
     from stability.errors import ParameterError

@@ -11,6 +11,7 @@ here.
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
 import datetime as _dt
 import math
 import os
@@ -22,10 +23,12 @@ from stability import __version__
 from stability.output import atomic_path, check_output_path
 from stability.progress import Progress
 from stability.sweep import check_sweep_arguments
+from stability.tracks import model_title
 
 from .pdf import A4, _text_page
 
-__all__ = ["build_tracks_report", "tracks_report_main", "mode_lines", "PHASORS_PER_PAGE"]
+__all__ = ["build_tracks_report", "tracks_report_main", "mode_lines", "PHASORS_PER_PAGE",
+           "TracksCrossCheck", "tracks_cross_check"]
 
 PHASORS_PER_PAGE = 20           # phasor diagrams per mode-shape page (5 rows of 4)
 TRACKS_MAP_FACTOR = 2.0         # work estimate: a several-track map per track, in one-track maps
@@ -33,6 +36,214 @@ MODE_WORDS = {"aligned": "aligned: one radial polygon across the tread / axle (p
               "staggered": "staggered: the tracks' spots shifted by half a wavelength (~180 deg)",
               "diagonal": "diagonal: spots at an angle across the tread (phase between 0 and 180 deg)",
               "track": "one track alone: the other tracks barely move (decoupled)"}
+
+
+CROSS_SAMPLES = 4096            # samples per revolution of the cross-check's simulation
+CROSS_GROWTH_REL = 1e-2         # simulated growth within this of the roots' (issue 21: 1 %)
+CROSS_PHASE_DEG = 1.0           # and the phase between the tracks within this [deg]
+CROSS_SEED = 1e-3               # seed amplitude: this fraction of Fn0_i/K_ii(inf) [m]
+DETAIL_DURATION = 100.0         # s of the detail page's simulation (the one-track report's)
+
+
+@dataclass
+class TracksCrossCheck:
+    """Roots against the simulation at one speed, branch by branch (:theory:`tracks`).
+
+    Attributes
+    ----------
+    speed : float
+        Forward speed [km/h].
+    k : np.ndarray (kmax,)
+        Spot numbers 1..kmax.
+    growth_roots, growth_sim : np.ndarray (kmax, m)
+        Growth per revolution [-] of each branch, fastest first: e^(2*pi*Re s) - 1 of the
+        certified roots, and the simulated harmonics' fitted growth.
+    phase_roots, phase_sim : np.ndarray (kmax, m, m)
+        [k, branch, track]: phase of track i against track 1 [deg] of the mode (M v = e^(2 pi s) v)
+        and of the fitted harmonic mode.
+    ratio_roots, ratio_sim : np.ndarray (kmax, m, m)
+        The amplitude ratios |v_i| [-], likewise.
+    duration : float
+        Simulated time [s].
+    """
+
+    speed: float
+    k: np.ndarray
+    growth_roots: np.ndarray
+    growth_sim: np.ndarray
+    phase_roots: np.ndarray
+    phase_sim: np.ndarray
+    ratio_roots: np.ndarray
+    ratio_sim: np.ndarray
+    duration: float
+
+    @property
+    def growth_error(self) -> np.ndarray:
+        """|simulated - roots| / |roots| per (k, branch) [-]."""
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.abs(self.growth_sim - self.growth_roots) / np.abs(self.growth_roots)
+
+    @property
+    def phase_error(self) -> np.ndarray:
+        """Largest |simulated - roots| phase of the tracks per (k, branch) [deg], wrapped."""
+        d = np.abs((self.phase_sim - self.phase_roots + 180.0) % 360.0 - 180.0)
+        return np.max(d, axis=-1)
+
+    @property
+    def signs_agree(self) -> bool:
+        """Every branch grows (or decays) in the simulation as its root says."""
+        return bool(np.all(np.sign(self.growth_sim) == np.sign(self.growth_roots)))
+
+    @property
+    def agree(self) -> bool:
+        """Signs agree, growth within 1 % and phases within 1 deg for every branch."""
+        return (self.signs_agree and bool(np.all(self.growth_error <= CROSS_GROWTH_REL))
+                and bool(np.all(self.phase_error <= CROSS_PHASE_DEG)))
+
+    @property
+    def verdict(self) -> str:
+        """"agree", or what differs (signs, the worst growth and phase deviation)."""
+        if self.agree:
+            return "agree"
+        why = []
+        if not self.signs_agree:
+            bad = sorted({int(self.k[i]) for i, j in zip(*np.nonzero(np.sign(self.growth_sim)
+                                                                    != np.sign(self.growth_roots)))})
+            why.append(f"sign differs at k = {bad}")
+        ge, pe = self.growth_error, self.phase_error
+        if np.any(ge > CROSS_GROWTH_REL):
+            i, j = np.unravel_index(int(np.nanargmax(ge)), ge.shape)
+            why.append(f"growth off by {100 * ge[i, j]:.2g} % at k = {int(self.k[i])} (|growth| "
+                       f"{abs(self.growth_roots[i, j]):.2g}/rev)")
+        if np.any(pe > CROSS_PHASE_DEG):
+            i, j = np.unravel_index(int(np.nanargmax(pe)), pe.shape)
+            why.append(f"phase off by {pe[i, j]:.2g} deg at k = {int(self.k[i])}")
+        return "DIFFER: " + "; ".join(why)
+
+
+def tracks_cross_check(model, speed: float, kmax: int = 15, duration: float = 30.0,
+                       roots=None) -> TracksCrossCheck:
+    """Simulated harmonic growth and phase between the tracks against the certified roots.
+
+    The exactly linear simulation (no clipping, no initiation, the mechanics settled on the
+    seed) starts from a small seed in every harmonic 1..kmax on every track (each track its
+    own phases, so every branch is excited, CROSS_SEED of Fn0_i/K_ii(inf)); each harmonic's m
+    branches are fitted by :meth:`simulate.simulator.SimulationResult.harmonic_modes` and set
+    beside the roots of :func:`stability.tracks_roots.track_roots`, fastest first.
+
+    Parameters
+    ----------
+    model : TracksModel
+        Equal radii.
+    speed : float
+        Forward speed [km/h].
+    kmax : int
+        Highest spot number [-].
+    duration : float
+        Simulated time [s].
+    roots : TrackRoots, optional
+        The roots at this speed (computed if not given).
+
+    Returns
+    -------
+    TracksCrossCheck
+
+    Raises
+    ------
+    ParameterError
+        Bad speed or model.
+    ContactLossError
+        The seeded simulation lost contact.
+    """
+    from simulate import Initiation, simulate
+    from stability.tracks_roots import track_roots
+    r = roots if roots is not None else track_roots(model, [speed], kmax)
+    m = model.m
+    N = CROSS_SAMPLES
+    th = 2 * np.pi * np.arange(N) / N
+    amp = CROSS_SEED * np.asarray(model.Fn0, float) / np.abs(np.diag(model.K_inf))
+    seed = np.array([amp[i] * sum(np.cos(k * th + (0.7 + 0.37 * i) * k + i) for k in range(1, kmax + 1))
+                     for i in range(m)])
+    sim = simulate(model, speed, duration, clip=False, initiation=Initiation(height=0.0), seed_wear=seed,
+                   kmax=kmax, samples_per_rev=N, settled=True)
+    K = np.arange(1, kmax + 1)
+    gr, gs = np.zeros((kmax, m)), np.zeros((kmax, m))
+    pr, ps, qr, qs = (np.zeros((kmax, m, m)) for _ in range(4))
+    for n, k in enumerate(K):
+        g, _, shapes = sim.harmonic_modes(int(k))
+        order = np.argsort(-r.roots[0, k].real)
+        gs[n], gr[n] = g, r.growth_per_rev[0, k][order]
+        ps[n], qs[n] = np.degrees(np.angle(shapes.T)), np.abs(shapes.T)
+        v = r.modes[0, k][order]                                          # (branch, track)
+        pr[n], qr[n] = np.degrees(np.angle(v)), np.abs(v)
+    return TracksCrossCheck(speed=float(speed), k=K, growth_roots=gr, growth_sim=gs, phase_roots=pr,
+                            phase_sim=ps, ratio_roots=qr, ratio_sim=qs, duration=float(duration))
+
+
+def _detail_page(fig, model, r, v):
+    """Roots in the s-plane at one speed, by branch mode, the roots near the poles of K, a table."""
+    from stability.tracks_roots import mode_of
+    ax = fig.add_axes([0.1, 0.6, 0.85, 0.33])
+    roots = r.roots[0]
+    kinds = {"aligned": ("o", "tab:blue"), "staggered": ("s", "tab:red"), "diagonal": ("^", "tab:green"),
+             "track": ("D", "tab:purple")}
+    seen = set()
+    for k in range(roots.shape[0]):
+        for j in range(roots.shape[1]):
+            s = roots[k, j]
+            if not np.isfinite(s):
+                continue
+            kind = mode_of(r.modes[0, k, j])["label"].split()[0]
+            mk, col = kinds.get(kind, kinds["diagonal"])
+            ax.plot(s.real, s.imag, mk, color=col, ms=5, mfc="none" if s.real <= 0 else col,
+                    label=None if kind in seen else f"chain root, mode {kind}")
+            seen.add(kind)
+    if r.pole_roots is not None:
+        pz = r.pole_roots[0]
+        pz = pz[np.isfinite(pz) & (pz.imag >= 0) & (pz.imag <= roots.shape[0] - 0.5)]
+        if pz.size:
+            ax.plot(pz.real, pz.imag, "x", color="k", ms=6, label="root near a pole of K")
+    ax.axvline(0.0, color="0.4", lw=0.6)
+    ax.set_xscale("symlog", linthresh=1e-6)
+    ax.set_xlabel("Re s [1/rad] (growth per revolution e^(2 pi Re s) - 1; filled: unstable)")
+    ax.set_ylabel("Im s = spots on track 1 [-]")
+    ax.set_title(f"Roots at {v:g} km/h (certified, counts proven: {'yes' if r.complete else 'NO'})", size=10)
+    ax.legend(fontsize=7, loc="best")
+    ax.grid(alpha=0.3)
+    lines = [f"{model_title(model)} at {v:g} km/h: rhp_upper = {int(r.rhp_upper[0])} unstable roots "
+             f"(of which {int(r.rhp_pole[0]) if r.rhp_pole is not None else 0} near poles of K), "
+             f"rhp_real = {int(r.rhp_real[0])}", "",
+             f"{'k':>3} {'br':>3} {'Re s [1/rad]':>14} {'growth/rev':>12}  mode"]
+    for k in range(1, roots.shape[0]):
+        for j in np.argsort(-roots[k].real):
+            md = mode_of(r.modes[0, k, j])
+            lines.append(f"{k:3d} {j + 1:3d} {roots[k, j].real:14.6e} {np.expm1(2 * np.pi * roots[k, j].real):12.4e}  "
+                         f"{md['label']}: " + ", ".join(f"{q:.3g} at {p:+.1f} deg" for q, p in
+                                                         zip(md["ratio"][1:], md["phase_deg"][1:])))
+    return _text_page(fig, lines, top=0.52, size=6.5, repeat=lines[2:3])
+
+
+def _cross_page(fig, model, checks):
+    """Cross-check: simulated harmonic growth and phase between tracks against the roots."""
+    lines = ["Cross-check: the simulator against the certified roots, branch by branch", "",
+             "roots: certified chain roots of each strip k (stability.tracks_roots), fastest first;",
+             "simulation: exactly linear (no clipping, no initiation), seeded in every harmonic on",
+             "            every track, mechanics settled; each harmonic's m branches fitted from",
+             "            a(rev + 1) = M_k a(rev) (growth = |eigenvalue| - 1, mode = its eigenvector).",
+             f"agree: every sign, growth within {100 * CROSS_GROWTH_REL:g} %, phases within "
+             f"{CROSS_PHASE_DEG:g} deg.", ""]
+    for c in checks:
+        lines.append(f"{c.speed:g} km/h ({c.duration:g} s): {c.verdict}")
+    for c in checks:
+        lines += ["", f"{c.speed:g} km/h:  k  br  growth/rev roots   simulated   rel. diff   "
+                  "phase of tracks 2.. roots / simulated [deg]"]
+        for n, k in enumerate(c.k):
+            for j in range(c.growth_roots.shape[1]):
+                ph = "; ".join(f"{a:+7.2f} / {b:+7.2f}" for a, b in zip(c.phase_roots[n, j, 1:],
+                                                                       c.phase_sim[n, j, 1:]))
+                lines.append(f"{'':>12}{int(k):3d} {j + 1:3d}  {c.growth_roots[n, j]:+12.4e} "
+                             f"{c.growth_sim[n, j]:+12.4e} {c.growth_error[n, j]:10.2e}   {ph}")
+    return _text_page(fig, lines, size=6.5)
 
 
 def _tracks_lines(model) -> list:
@@ -181,7 +392,8 @@ def _mode_pages(model, tm):
 
 
 def build_tracks_report(model, path: str | os.PathLike, vmin: float = 10.0, vmax: float = 130.0,
-                        dv: float = 0.1, kmax: int = 15, progress: bool | None = None):
+                        dv: float = 0.1, kmax: int = 15, progress: bool | None = None,
+                        speeds=(), cross_duration: float = 30.0):
     """Write the PDF report of a several-track model; return its map.
 
     Parameters
@@ -196,6 +408,12 @@ def build_tracks_report(model, path: str | os.PathLike, vmin: float = 10.0, vmax
         Highest spot number [-].
     progress : bool, optional
         Progress on stderr (default: when stderr is a terminal).
+    speeds : sequence of float
+        Detail speeds [km/h] (equal radii): per speed a page of the roots in the s-plane with
+        their modes, the simulated tread (100 s, the default initiation), and a cross-check
+        page of simulated harmonic growth and phase between tracks against the roots.
+    cross_duration : float
+        Simulated time of each cross-check [s].
 
     Returns
     -------
@@ -210,10 +428,23 @@ def build_tracks_report(model, path: str | os.PathLike, vmin: float = 10.0, vmax
     from stability.tracks_bands import track_map
     check_output_path(path, (".pdf",), "report")
     check_sweep_arguments(vmin, vmax, dv, kmax)
-    bar = Progress(2, "report", enabled=progress)
+    speeds = [float(v) for v in speeds]
+    if speeds and not model.equal_radii:
+        from stability.errors import ParameterError
+        raise ParameterError("--speeds: the detail and cross-check pages take equal radii; "
+                             f"'{model.name}' has radii {', '.join(f'{x:g}' for x in model.radii)} m")
+    bar = Progress(2 + len(speeds), "report", enabled=progress)
     try:
         tm = track_map(model, vmin, vmax, dv=dv, kmax=kmax, progress=False)
         bar.update(1)
+        from simulate import simulate
+        from stability.tracks_roots import track_roots
+        details = []
+        for v in speeds:
+            r = track_roots(model, [v], kmax)
+            details.append((v, r, simulate(model, v, DETAIL_DURATION),
+                            tracks_cross_check(model, v, kmax, cross_duration, roots=r)))
+            bar.update(1)
         import matplotlib
         from matplotlib.backends.backend_pdf import PdfPages
         from matplotlib.figure import Figure
@@ -231,6 +462,18 @@ def build_tracks_report(model, path: str | os.PathLike, vmin: float = 10.0, vmax
                         pdf.savefig(page)
                 for page in _mode_pages(model, tm):
                     pdf.savefig(page)
+                for v, r, sim, _ in details:
+                    fig = Figure(figsize=A4)
+                    for page in [fig, *(_detail_page(fig, model, r, v) or [])]:
+                        pdf.savefig(page)
+                    tread = sim.plot()
+                    pdf.savefig(tread)
+                    import matplotlib.pyplot as plt
+                    plt.close(tread)
+                if details:
+                    fig = Figure(figsize=A4)
+                    for page in [fig, *(_cross_page(fig, model, [d[3] for d in details]) or [])]:
+                        pdf.savefig(page)
         bar.update(1)
     finally:
         bar.close()
@@ -265,10 +508,23 @@ def tracks_report_main(model, args) -> int:
         raise ParameterError("--study: the chapter-5 parameter study takes one-track models; "
                              f"'{model.name}' has {model.m} wear tracks")
     check_output_path(args.out, (".pdf",), "--out")
+    if not model.equal_radii and not getattr(args, "speeds_given", True):
+        args.speeds = []               # unequal radii: no detail pages unless asked (then refused)
+    from simulate.cli import simulation_cost
     one_map, _ = map_seconds(args.vmin, args.vmax, args.dv, args.kmax)
-    check_work(TRACKS_MAP_FACTOR * model.m * one_map + 20.0, f"--dv {args.dv:g}, --kmax {args.kmax}",
+    seconds = TRACKS_MAP_FACTOR * model.m * one_map + 20.0
+    for v in args.speeds:           # the detail page's and the cross-check's simulations, per track
+        seconds += model.m * sum(simulation_cost(model, v, d, CROSS_SAMPLES)[0] for d in (DETAIL_DURATION, 30.0))
+    check_work(seconds, f"--dv {args.dv:g}, --kmax {args.kmax}, {len(args.speeds)} --speeds",
                f"the report of the {model.m}-track model", args.force)
-    build_tracks_report(model, args.out, args.vmin, args.vmax, dv=args.dv, kmax=args.kmax,
-                        progress=progress_choice(args))
+    from simulate.simulator import ContactLossError
+    try:
+        build_tracks_report(model, args.out, args.vmin, args.vmax, dv=args.dv, kmax=args.kmax,
+                            progress=progress_choice(args), speeds=args.speeds)
+    except ContactLossError as exc:
+        import sys
+        sys.stderr.write(f"stability-report: error: a simulation of the report lost contact: {exc}; "
+                         "nothing written\n")
+        return 3
     print(f"report: {args.out}")
     return 0

@@ -61,10 +61,13 @@ def model_title(model) -> str:
     Returns
     -------
     str
-        e.g. ``"two-rib-tyre"`` (the preset of that name) or ``"multi-track 'cab'"``.
+        e.g. ``"two-rib-tyre"`` (the preset of that name), ``"two-rib-tyre*"`` (that preset
+        with parameters changed) or ``"multi-track 'cab'"``.
     """
     name = getattr(model, "name", "") or ""
-    return model.kind if name in ("", model.kind) else f"{model.kind} '{name}'"
+    if name.rstrip("*") in ("", model.kind):          # the preset of that name (* = changed by --set)
+        return model.kind + name[len(name.rstrip("*")):]
+    return f"{model.kind} '{name}'"
 
 
 #: The several-track model kinds (``model = ...`` in a parameter file).

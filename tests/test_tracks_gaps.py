@@ -240,3 +240,34 @@ def test_combined_law_shares_of_the_two_rib_tyre_are_the_tyres():
         assert s["veen"] + s["sueoka"] == pytest.approx(1.0, abs=1e-3)
     assert all(s is not None for s in sh)
     assert "Veen share" in tm.bands_table() and "law_share" in tm.to_json()["bands"][0]
+
+
+def test_report_detail_and_cross_check_pages(tmp_path):
+    """--speeds: the roots page, the simulated tread and the cross-check (simulated growth and the
+    phase between the ribs against the certified roots: within 1 % and 1 deg)."""
+    import pypdf
+    from reports.cli import main
+    from reports.tracks_pages import tracks_cross_check
+    from stability.tracks_roots import track_roots
+    model = two_rib_tyre(rib_split=0.3)
+    c = tracks_cross_check(model, 93.5, kmax=6)
+    assert c.agree and c.verdict == "agree"
+    r = track_roots(model, [93.5], 6)
+    for k in range(1, 7):       # the roots' side is the certified roots, fastest first
+        np.testing.assert_allclose(c.growth_roots[k - 1], np.sort(r.growth_per_rev[0, k])[::-1], rtol=1e-14)
+    assert np.max(c.growth_error) < 1e-2 and np.max(c.phase_error) < 1.0
+    assert np.all(np.abs(c.growth_roots) > 1e-6)            # what is compared is not rounding
+    out = tmp_path / "r.pdf"
+    assert main(["--preset", "two-rib-tyre", "--set", "rib_split=0.3", "--vmin", "90", "--vmax", "95",
+                 "--dv", "1", "--kmax", "6", "--speeds", "93.5", "--out", str(out), "--quiet"]) == 0
+    pages = [p.extract_text() for p in pypdf.PdfReader(str(out)).pages]
+    assert any("Roots at 93.5 km/h" in t for t in pages)
+    assert any("tread unrolled" in t for t in pages)
+    cross = [t for t in pages if "Cross-check: the simulator against the certified roots" in t]
+    assert cross and "93.5 km/h (30 s): agree" in cross[0]
+    assert not any("two-rib-tyre 'two-rib-tyre" in t for t in pages)
+    # unequal radii: the detail pages are refused by name when asked for
+    bad = tmp_path / "u.pdf"
+    assert main(["--preset", "railway-wheelset", "--set", "radius_2=0.461", "--vmin", "100", "--vmax",
+                 "110", "--dv", "5", "--kmax", "3", "--speeds", "105", "--out", str(bad), "--quiet"]) == 2
+    assert not bad.exists()
