@@ -268,6 +268,6 @@ def test_report_detail_and_cross_check_pages(tmp_path):
     assert not any("two-rib-tyre 'two-rib-tyre" in t for t in pages)
     # unequal radii: the detail pages are refused by name when asked for
     bad = tmp_path / "u.pdf"
-    assert main(["--preset", "railway-wheelset", "--set", "radius_2=0.461", "--vmin", "100", "--vmax",
+    assert main(["--preset", "railway-wheelset", "--set", "dr=0.001", "--vmin", "100", "--vmax",
                  "110", "--dv", "5", "--kmax", "3", "--speeds", "105", "--out", str(bad), "--quiet"]) == 2
     assert not bad.exists()
