@@ -31,7 +31,7 @@ from .models import KMH
 from .patch import patch_filter
 from .progress import Progress
 from .tracks import model_title
-from .tracks_roots import TWO_PI, TrackSystem, _eig, branch_roots, mode_of, track_roots
+from .tracks_roots import TWO_PI, TrackSystem, _eig, _eigvals, branch_roots, mode_of, track_roots
 
 __all__ = ["TrackBand", "TrackMap", "track_map", "branch_crossings", "pole_bands", "pole_mode",
            "track_law_kappas", "track_law_shares"]
@@ -101,7 +101,7 @@ def _nu_phys(sysm: TrackSystem, W: np.ndarray, P: np.ndarray | None = None) -> n
     N = sysm.kappa[:, None] * sysm.model.K(1j * W)
     if P is not None:
         N = P[:, None] * N * P[None, :]
-    return _eig(N)[0]
+    return _eigvals(N)
 
 
 def _track_branches(nu: np.ndarray) -> np.ndarray:
@@ -474,13 +474,13 @@ class _Branches:
         if self.sysm.has_patch:           # the grid is the point contact's: scale it by F(j*k)^2
             F, _ = patch_filter(1j * k[..., None], self.sysm.phi, self.sysm.pressure)
             ref = ref * np.mean(F.real ** 2, axis=-1)
-            w = _eig(self.sysm.N(1j * k, Om))[0]
+            w = _eigvals(self.sysm.N(1j * k, Om))
         else:
             w = _nu_phys(self.sysm, Wk.ravel()).reshape(Wk.shape + (self.sysm.m,))
         pick = np.take_along_axis(w, np.argmin(np.abs(w - ref[..., None]), axis=-1)[..., None], -1)[..., 0]
         return Om, pick
 
-    def root(self, V, k, j):
+    def root(self, V, k, j, warm: dict | None = None):
         """Branch j's root s in strip k at speeds V (NaN where lost), its mode and convergence.
 
         Parameters
@@ -491,6 +491,9 @@ class _Branches:
             Spot numbers.
         j : array_like of int
             Branches (0-based).
+        warm : dict, optional
+            Newton starts from the previous call's roots and eigenvalues (``delta``, ``nu``),
+            where finite (a search whose speeds move little between calls); updated in place.
 
         Returns
         -------
@@ -500,9 +503,63 @@ class _Branches:
             Modes (v_1 = 1).
         converged : np.ndarray bool
         """
-        Om, nu0 = self.start(V, k, j)
-        d, _, v, conv = branch_roots(self.sysm, Om, k, nu0)
+        if warm and "delta" in warm:
+            V, k, j = np.broadcast_arrays(np.asarray(V, float), np.asarray(k, float), np.asarray(j, int))
+            Om = V * KMH / self.sysm.r
+            d0, n0 = warm["delta"], warm["nu"]
+            ok = np.isfinite(d0) & np.isfinite(n0)
+            if not ok.all():                         # lost ones start afresh from first order
+                _, nf = self.start(V, k, j)
+                n0 = np.where(ok, n0, nf)
+                d0 = np.where(ok, d0, np.log1p(-nf) / TWO_PI)
+            d, nu, v, conv = branch_roots(self.sysm, Om, k, n0, delta0=d0)
+        else:
+            Om, nu0 = self.start(V, k, j)
+            d, nu, v, conv = branch_roots(self.sysm, Om, k, nu0)
+        if warm is not None:
+            warm["delta"], warm["nu"] = d, np.where(conv, nu, np.nan)
         return 1j * np.asarray(k, float) + d, v, conv
+
+
+PEAK_GRID = 14              # interior points per step of the peak search (the bracket shrinks 7.5x)
+
+
+def _grid_peak(f, a, b, n: int = PEAK_GRID):
+    """Maximise unimodal f on [a, b] (vectorised over bands) to ``PEAK_XTOL``: n points per step.
+
+    Each step evaluates f at n interior points of every bracket at once and keeps the two
+    neighbours of the best (the maximum of a unimodal function lies between them), so the
+    bracket shrinks by (n + 1)/2 per call of f: far fewer calls than a golden section's one
+    point per call, each call costing little more (the roots are vectorised).
+
+    Parameters
+    ----------
+    f : callable
+        f(V) with V of shape (nbands, n) [km/h] -> values (nbands, n).
+    a, b : np.ndarray (nbands,)
+        Brackets [km/h].
+    n : int
+        Interior points per step.
+
+    Returns
+    -------
+    x, fx : np.ndarray (nbands,)
+        The best point [km/h] and f there.
+    """
+    a, b = np.array(a, float), np.array(b, float)
+    t = np.linspace(0.0, 1.0, n + 2)
+    best_x, best_f = 0.5 * (a + b), np.full(a.shape, -np.inf)
+    rows = np.arange(a.size)
+    while np.any(b - a > PEAK_XTOL):
+        x = a[:, None] + (b - a)[:, None] * t[None, :]
+        fx = f(x[:, 1:-1])
+        i = np.argmax(fx, axis=1) + 1
+        fi = fx[rows, i - 1]
+        better = fi > best_f
+        best_x = np.where(better, x[rows, i], best_x)
+        best_f = np.where(better, fi, best_f)
+        a, b = x[rows, i - 1], x[rows, i + 1]
+    return best_x, best_f
 
 
 def _golden(f, a, b):
@@ -559,7 +616,7 @@ def _patch_edges(sysm, br, edges, w_lo, w_hi, vmin, vmax, kmax):
                 ref : complex
                     The branch's eigenvalue of N last seen.
                 """
-                w = _eig(sysm.N(np.array([1j * o]), np.array([v * KMH / r])))[0][0]
+                w = _eigvals(sysm.N(np.array([1j * o]), np.array([v * KMH / r])))[0]
                 nj = w[np.argmin(np.abs(w - ref))]
                 return np.log1p(-nj) - TWO_PI * 1j * (o - k), nj
 
@@ -596,7 +653,7 @@ def _notch_branch(sysm, br, V, k, j) -> np.ndarray:
     rows = np.flatnonzero(nn > 0)
     if rows.size:
         Om, nu0 = br.start(V[rows], k[rows], j[rows])
-        w = _eig(sysm.N(1j * np.asarray(k[rows], float), Om))[0]
+        w = _eigvals(sysm.N(1j * np.asarray(k[rows], float), Om))
         below = np.sum(np.abs(w) < np.abs(nu0)[:, None], axis=1)
         out[rows] = below < nn[rows]
     return out
@@ -676,8 +733,9 @@ def track_bands(sysm: TrackSystem, vmin: float, vmax: float, kmax: int, curve_po
     rows = np.arange(len(runs))
     a0 = samp[rows, np.maximum(i - 1, 0)]
     b0 = samp[rows, np.minimum(i + 1, samp.shape[1] - 1)]
-    f = lambda V: np.nan_to_num(br.root(V, bk, bj)[0].real, nan=-np.inf)
-    vpk, repk = _golden(f, a0.astype(float), b0.astype(float))
+    warm: dict = {}                 # the search moves little between steps: Newton from the last roots
+    f = lambda V: np.nan_to_num(br.root(V, bk[:, None], bj[:, None], warm=warm)[0].real, nan=-np.inf)
+    vpk, repk = _grid_peak(f, a0.astype(float), b0.astype(float))
     better = Rs[rows, i] > repk
     vpk = np.where(better, samp[rows, i], vpk)
     s_pk, v_pk, _ = br.root(vpk, bk, bj)

@@ -207,50 +207,65 @@ class TrackSystem:
 
 
 # ---------------------------------------------------------------- Newton per branch
+def _eigvals2(N):
+    """The two eigenvalues of a stack of 2 x 2 matrices, larger first, and the entries.
+
+    The discriminant (a - d)^2 + 4*b*c from the entries, the larger root of the quadratic
+    by its sign choice, the smaller as det/larger (no cancellation).
+    """
+    a, b, c, d = N[..., 0, 0], N[..., 0, 1], N[..., 1, 0], N[..., 1, 1]
+    sq = np.sqrt((a - d) ** 2 + 4 * b * c)
+    half = 0.5 * (a + d)
+    hi, lo = half + 0.5 * sq, half - 0.5 * sq
+    l1 = np.where(np.abs(hi) >= np.abs(lo), hi, lo)
+    det = a * d - b * c
+    with np.errstate(divide="ignore", invalid="ignore"):
+        l2 = np.where(l1 != 0, det / l1, 0.0)
+    return l1, l2, (a, b, c, d)
+
+
+def _eigvals(N):
+    """Eigenvalues of a stack of matrices (..., m) (2 x 2: closed form, :func:`_eigvals2`)."""
+    if N.shape[-1] != 2:
+        return np.linalg.eigvals(N)
+    l1, l2, _ = _eigvals2(N)
+    w = np.empty(N.shape[:-1], complex)
+    w[..., 0], w[..., 1] = l1, l2
+    return w
+
+
 def _eig(N):
     """Eigenvalues, right eigenvectors (columns) and their inverse of a stack of matrices.
 
-    2 x 2 in closed form (the discriminant (a - d)^2 + 4*b*c from the entries, the smaller
-    eigenvalue as det/larger, each eigenvector from the better of its two formulas);
-    larger matrices by LAPACK.
+    2 x 2 in closed form (:func:`_eigvals2`; each eigenvector from the better of its two
+    formulas, rows 1 and 2 of (N - lambda) v = 0); larger matrices by LAPACK.
     """
     if N.shape[-1] != 2:
         w, V = np.linalg.eig(N)
         return w, V, np.linalg.inv(V)
-    a, b, c, d = N[..., 0, 0], N[..., 0, 1], N[..., 1, 0], N[..., 1, 1]
-    sq = np.sqrt((a - d) ** 2 + 4 * b * c)
-    half = 0.5 * (a + d)
-    l1 = np.where(np.abs(half + 0.5 * sq) >= np.abs(half - 0.5 * sq), half + 0.5 * sq, half - 0.5 * sq)
-    det = a * d - b * c
-    with np.errstate(divide="ignore", invalid="ignore"):
-        l2 = np.where(l1 != 0, det / l1, 0.0)
-    w = np.stack([l1, l2], -1)
-
-    def vec(lam):
-        """Unit eigenvectors of the 2 x 2 stack for the eigenvalues lam.
-
-        Parameters
-        ----------
-        lam : np.ndarray complex
-            One eigenvalue per matrix.
-        """
-        v1 = np.stack([b, lam - a], -1)              # (A - lam) v = 0 from row 1
-        v2 = np.stack([lam - d, c], -1)              # from row 2
-        n1 = np.abs(v1[..., 0]) ** 2 + np.abs(v1[..., 1]) ** 2
-        n2 = np.abs(v2[..., 0]) ** 2 + np.abs(v2[..., 1]) ** 2
-        v = np.where((n1 >= n2)[..., None], v1, v2)
-        n = np.sqrt(np.maximum(n1, n2))[..., None]
-        e = np.zeros_like(v)
-        e[..., 0] = 1.0                               # a diagonal matrix: unit vectors
-        return np.where(n > 0, v / np.where(n > 0, n, 1.0), e)
-    V = np.stack([vec(l1), vec(l2)], -1)
-    same = np.abs(V[..., 0, 0] * V[..., 1, 1] - V[..., 0, 1] * V[..., 1, 0]) < 1e-12
+    l1, l2, (a, b, c, d) = _eigvals2(N)
+    w = np.empty(N.shape[:-1], complex)
+    w[..., 0], w[..., 1] = l1, l2
+    V = np.empty(N.shape, complex)
+    for col, lam in ((0, l1), (1, l2)):
+        y1, x2 = lam - a, lam - d                     # v = (b, lam - a) or (lam - d, c)
+        n1 = np.abs(b) ** 2 + np.abs(y1) ** 2
+        n2 = np.abs(x2) ** 2 + np.abs(c) ** 2
+        pick = n1 >= n2
+        n = np.sqrt(np.maximum(n1, n2))
+        pos = n > 0
+        nn = np.where(pos, n, 1.0)
+        V[..., 0, col] = np.where(pos, np.where(pick, b, x2) / nn, 1.0)    # a diagonal matrix:
+        V[..., 1, col] = np.where(pos, np.where(pick, y1, c) / nn, 0.0)    # unit vectors
+    dv = V[..., 0, 0] * V[..., 1, 1] - V[..., 0, 1] * V[..., 1, 0]
+    same = np.abs(dv) < 1e-12
     if same.any():                                    # diagonal with equal entries, or defective
         w2, V2 = np.linalg.eig(N[same])
         w[same], V[same] = w2, V2
-    dv = V[..., 0, 0] * V[..., 1, 1] - V[..., 0, 1] * V[..., 1, 0]
-    U = np.stack([np.stack([V[..., 1, 1], -V[..., 0, 1]], -1),
-                  np.stack([-V[..., 1, 0], V[..., 0, 0]], -1)], -2) / dv[..., None, None]
+        dv = V[..., 0, 0] * V[..., 1, 1] - V[..., 0, 1] * V[..., 1, 0]
+    U = np.empty(N.shape, complex)
+    U[..., 0, 0], U[..., 0, 1] = V[..., 1, 1] / dv, -V[..., 0, 1] / dv
+    U[..., 1, 0], U[..., 1, 1] = -V[..., 1, 0] / dv, V[..., 0, 0] / dv
     return w, V, U
 
 
@@ -271,7 +286,7 @@ def _norm2_bound(X):
 
 
 def branch_roots(sysm: TrackSystem, Omega: ArrayLike, k: ArrayLike, nu0: ArrayLike,
-                 delta0: ArrayLike | None = None) -> tuple:
+                 delta0: ArrayLike | None = None, cache: dict | None = None) -> tuple:
     """Chain roots s = j*k + delta of chosen branches by Newton's method (vectorised).
 
     Parameters
@@ -286,6 +301,9 @@ def branch_roots(sysm: TrackSystem, Omega: ArrayLike, k: ArrayLike, nu0: ArrayLi
         Eigenvalue of N the branch starts from (it is followed by continuity).
     delta0 : array_like complex, optional
         Start of delta = s - j*k (default log1p(-nu0)/(2*pi)).
+    cache : dict, optional
+        Filled with the evaluation at the converged roots for reuse by the certificates:
+        ``index`` (flat indices), ``s`` (the roots exactly as evaluated), ``N``, ``w``, ``V``, ``U``.
 
     Returns
     -------
@@ -308,6 +326,7 @@ def branch_roots(sysm: TrackSystem, Omega: ArrayLike, k: ArrayLike, nu0: ArrayLi
     vec = np.full((delta.size, m), np.nan + 0j)
     act = np.arange(delta.size)
     settle = np.zeros(delta.size, int)
+    prev = np.full(delta.size, np.inf)            # the previous step's size
     for _ in range(NEWTON_STEPS):
         if act.size == 0:
             break
@@ -348,7 +367,15 @@ def branch_roots(sysm: TrackSystem, Omega: ArrayLike, k: ArrayLike, nu0: ArrayLi
             step[degen] = np.where(np.isfinite(q), q, 0.0)      # 0/0 on the double root itself
         delta[act] -= step
         nu[act] = nj
-        small = np.abs(step) <= NEWTON_RTOL * np.abs(delta[act]) + 1e-300
+        h = np.abs(step)
+        small = h <= NEWTON_RTOL * np.abs(delta[act]) + 1e-300
+        # quadratic convergence seen (the step fell 1000-fold): the next step, about
+        # h^3/h_prev^2, is below the tolerance, so this iterate is converged already
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            quad = (np.isfinite(prev[act]) & (h <= 1e-3 * prev[act])
+                    & (h ** 3 <= NEWTON_RTOL * np.abs(delta[act]) * prev[act] ** 2))
+        small |= quad
+        prev[act] = h
         settle[act] = np.where(small, settle[act] + 1, 0)
         bad = ~np.isfinite(delta[act])
         done = (settle[act] >= 1) | bad
@@ -357,7 +384,11 @@ def branch_roots(sysm: TrackSystem, Omega: ArrayLike, k: ArrayLike, nu0: ArrayLi
     delta[~conv] = np.nan
     if conv.any():                       # the modes at the roots (right eigenvectors)
         c = np.flatnonzero(conv)
-        w, V, _ = _eig(sysm.N(1j * k[c] + delta[c], Om[c]))
+        sc = 1j * k[c] + delta[c]
+        Nc = sysm.N(sc, Om[c])
+        w, V, U = _eig(Nc)
+        if cache is not None:
+            cache.update(index=c, s=sc, N=Nc, w=w, V=V, U=U)
         j = np.argmin(np.abs(w - nu[c, None]), axis=1)
         nu[c] = w[np.arange(c.size), j]
         vec[c] = V[np.arange(c.size), :, j]
@@ -432,7 +463,7 @@ def _inv_bound(cond, lb_prod, lb_min, Anorm, m):
     return np.minimum(eig_bound, np.nan_to_num(adj_bound, nan=np.inf))
 
 
-def certify_discs(sysm: TrackSystem, Omega, k, delta, radius):
+def certify_discs(sysm: TrackSystem, Omega, k, delta, radius, pre: tuple | None = None):
     """Rouche's test of discs |s - (j*k + delta)| < radius against the frozen g1.
 
     Parameters
@@ -446,6 +477,9 @@ def certify_discs(sysm: TrackSystem, Omega, k, delta, radius):
         Disc centre minus j*k [1/rad].
     radius : np.ndarray
         Disc radius [1/rad].
+    pre : tuple, optional
+        (N, w, V, U): N(s0) at exactly the centres s0 = j*k + delta and its eigen-decomposition,
+        if already computed (:func:`branch_roots`' cache).
 
     Returns
     -------
@@ -454,8 +488,11 @@ def certify_discs(sysm: TrackSystem, Omega, k, delta, radius):
     """
     m = sysm.m
     s0 = 1j * k + delta
-    N1 = sysm.N(s0, Omega)
-    w, V, U = _eig(N1)
+    if pre is None:
+        N1 = sysm.N(s0, Omega)
+        w, V, U = _eig(N1)
+    else:
+        N1, w, V, U = pre
     dj = np.log1p(-w) / TWO_PI                                   # zeros of g1 (delta units)
     dist = np.abs(dj - delta[:, None])
     inside = dist < radius[:, None]
@@ -474,10 +511,11 @@ def certify_discs(sysm: TrackSystem, Omega, k, delta, radius):
     return np.where(ok, inside.sum(axis=1), -1)
 
 
-def _certify_roots(sysm, Om, k, delta, conv):
+def _certify_roots(sysm, Om, k, delta, conv, cache: dict | None = None):
     """Discs for the m roots of every (speed, strip): radius, count, cluster id.
 
-    delta, conv: (P, m).  Returns radius (P, m), certified (P, m) bool, cluster (P, m) bool.
+    delta, conv: (P, m); ``cache`` from :func:`branch_roots` (reused where its roots are exactly
+    the discs' centres).  Returns radius (P, m), certified (P, m) bool, cluster (P, m) bool.
     """
     P, m = delta.shape
     radius = np.full((P, m), np.nan)
@@ -501,7 +539,15 @@ def _certify_roots(sysm, Om, k, delta, conv):
         pi, ji, rad = pi[good], ji[good], rad[good]
         if pi.size == 0:
             break
-        c = certify_discs(sysm, Om[pi], k[pi], d[pi, ji], rad)
+        pre = None
+        if cache and frac == 0.4:
+            flat = pi * m + ji
+            pos = np.searchsorted(cache["index"], flat)
+            pos = np.minimum(pos, cache["index"].size - 1)
+            if (cache["index"].size and np.array_equal(cache["index"][pos], flat)
+                    and np.array_equal(cache["s"][pos], 1j * k[pi] + d[pi, ji])):
+                pre = (cache["N"][pos], cache["w"][pos], cache["V"][pos], cache["U"][pos])
+        c = certify_discs(sysm, Om[pi], k[pi], d[pi, ji], rad, pre=pre)
         ok = c == 1
         cert[pi[ok], ji[ok]] = True
         radius[pi[ok], ji[ok]] = rad[ok]
@@ -594,7 +640,7 @@ def _general_counts(sysm, V, Om, kk, nk, known, counts, sL, sR):
         sR[p] = sigR[sel[ok]]
 
 
-def strip_counts(sysm: TrackSystem, Om: np.ndarray, k: np.ndarray) -> tuple:
+def strip_counts(sysm: TrackSystem, Om: np.ndarray, k: np.ndarray, pre: tuple | None = None) -> tuple:
     """Zeros of det(I - e^(-2*pi*s) M(s)) in each strip rectangle, by Rouche against g0.
 
     Parameters
@@ -604,6 +650,8 @@ def strip_counts(sysm: TrackSystem, Om: np.ndarray, k: np.ndarray) -> tuple:
         Rotation speeds [rad/s].
     k : np.ndarray (P,)
         Strips.
+    pre : tuple, optional
+        (N(j*k), w, V, U) if already computed (N at exactly s = j*k and its eigen-decomposition).
 
     Returns
     -------
@@ -620,8 +668,11 @@ def strip_counts(sysm: TrackSystem, Om: np.ndarray, k: np.ndarray) -> tuple:
     B0, _ = sysm.bounds(Om, -STRIP_SIGMA_CAP, STRIP_SIGMA_CAP, k - 0.5, k + 0.5)
     touch = sysm._dist(-STRIP_SIGMA_CAP * Om, np.full(k.shape, np.inf), Om * (k - 0.5), Om * (k + 0.5))
     B0 = np.where(np.all(touch > 0, axis=-1), B0, np.inf)      # a pole in the half strip: no bound
-    N0 = sysm.N(1j * k, Om)
-    w, V, U = _eig(N0)
+    if pre is None:
+        N0 = sysm.N(1j * k, Om)
+        w, V, U = _eig(N0)
+    else:
+        N0, w, V, U = pre
     dj = np.log1p(-w) / TWO_PI
     n0 = _norm2_bound(N0)
     cond = _cond(V, U) * (1 + 1e-10)
@@ -848,7 +899,22 @@ def pole_roots(sysm: TrackSystem, Om: np.ndarray) -> tuple:
     if not sysm.modal_ok or npol == 0 or P == 0:
         return roots, cert, radius, clus
     p = sysm.poles
-    for idx in pole_groups(sysm):
+    groups = pole_groups(sysm)
+    # a real K (real A, B, C, D; real kappa and patch filters): f(conj s) = conj f(s), so the
+    # roots near a group of poles in the lower half plane are the conjugates of those near
+    # the conjugate group, certificates and all; those groups are filled in at the end
+    upper = [g for g in groups if np.mean(p[g].imag) >= 0]
+    mirror = []
+    for g in groups:
+        if np.mean(p[g].imag) >= 0:
+            continue
+        twin = next((u for u in upper if u.size == g.size and np.allclose(
+            np.sort_complex(np.conj(p[u])), np.sort_complex(p[g]), rtol=1e-12, atol=0)), None)
+        if twin is None:
+            upper.append(g)
+        else:
+            mirror.append((g, twin))
+    for idx in upper:
         r = idx.size
         mask = np.zeros(npol, bool)
         mask[idx] = True
@@ -902,6 +968,11 @@ def pole_roots(sysm: TrackSystem, Om: np.ndarray) -> tuple:
                     rows = rows[~good]
                     if rows.size == 0:
                         break
+    for g, twin in mirror:
+        for i in g:
+            j = twin[np.argmin(np.abs(p[twin] - np.conj(p[i])))]
+            roots[:, i] = np.conj(roots[:, j])
+            cert[:, i], radius[:, i], clus[:, i] = cert[:, j], radius[:, j], clus[:, j]
     return roots, cert, radius, clus
 
 
@@ -1095,7 +1166,7 @@ def first_order_nu(sysm: TrackSystem, Om: np.ndarray, k: np.ndarray) -> np.ndarr
     -------
     np.ndarray complex (P, m)
     """
-    return _eig(sysm.N(1j * k.astype(float), Om))[0]
+    return _eigvals(sysm.N(1j * k.astype(float), Om))
 
 
 def track_roots(model, speed: ArrayLike, kmax: int = 15, count: bool = True,
@@ -1138,15 +1209,18 @@ def track_roots(model, speed: ArrayLike, kmax: int = 15, count: bool = True,
     nk = int(kmax) + 1
     Om = np.repeat(V * KMH / sysm.r, nk)
     kk = np.tile(np.arange(nk, dtype=float), V.size)
-    nu0 = first_order_nu(sysm, Om, kk)                                # (P, m)
-    delta, nu, vec, conv = branch_roots(sysm, Om[:, None], kk[:, None], nu0)
+    N0 = sysm.N(1j * kk, Om)                                          # (P, m, m), once
+    eig0 = _eig(N0)
+    nu0 = eig0[0]                                                     # first-order starts (P, m)
+    cache: dict = {}
+    delta, nu, vec, conv = branch_roots(sysm, Om[:, None], kk[:, None], nu0, cache=cache)
     neutral = _notch_roots(sysm, kk, nu0, delta, nu, vec, conv)
     # strip 0 of a real system: a root whose imaginary part is rounding is real (N(sigma) real)
     z0 = (kk == 0)[:, None] & conv & (np.abs(delta.imag) <= REAL_RTOL * np.abs(delta))
     delta[z0] = delta[z0].real
     # two branches on one point (a double root, or one root found twice): only the cluster
     # disc below can certify them, and only if it proves two zeros inside
-    radius, cert, cluster = _certify_roots(sysm, Om, kk, delta, conv & ~neutral)
+    radius, cert, cluster = _certify_roots(sysm, Om, kk, delta, conv & ~neutral, cache)
     cert |= neutral                   # exact roots on the axis: their sign (0) is known
     radius[neutral] = 0.0
     P = Om.size
@@ -1155,7 +1229,7 @@ def track_roots(model, speed: ArrayLike, kmax: int = 15, count: bool = True,
         Ov = V * KMH / sysm.r
         prs, pcert, prad, pclus = pole_roots(sysm, Ov)                           # (nV, npoles)
     if count:
-        counts, sL, sR = strip_counts(sysm, Om, kk)
+        counts, sL, sR = strip_counts(sysm, Om, kk, pre=(N0, *eig0))
         if not sysm.has_patch and (counts < 0).any():
             known = [1j * kk[:, None] + np.where(conv, delta, np.nan)]
             if poles:
