@@ -372,7 +372,9 @@ def band_law_shares(model, bands) -> list:
         Scalar parameters, ``wear_law = "combined"``.
     bands : list of Band
         The map's bands (speeds [km/h]); chain and real bands get their shares at the
-        peak's exact root, off-chain bands None (their root is not a chain root).
+        peak's exact chain root, off-chain bands at the certified root of the band
+        (:func:`stability.roots.find_roots` at the peak speed: the unstable root labelled k
+        whose Re s is the band's peak), None only where that root is not found.
 
     Returns
     -------
@@ -385,11 +387,20 @@ def band_law_shares(model, bands) -> list:
     kv, ks = (float(x) for x in law_kappas(model))
     out = []
     for b in bands:
-        if b.branch not in ("chain", "real"):
-            out.append(None)
-            continue
         sysm = DelaySystem(model, b.v_max_growth)
-        s = complex(chain_root(sysm, b.v_max_growth, b.k).ravel()[0])
+        if b.branch in ("chain", "real"):
+            s = complex(chain_root(sysm, b.v_max_growth, b.k).ravel()[0])
+        else:                          # off-chain: the band's root among the certified ones
+            from .roots import find_roots
+            rs = find_roots(model, b.v_max_growth, kmax=max(int(b.k), 1) + 1)
+            z = np.concatenate([np.atleast_1d(np.asarray(rs.mechanical)).ravel(),
+                                np.atleast_1d(np.asarray(rs.chain)).ravel()])      # a swapped root too
+            z = z[np.isfinite(z) & (z.real > 0) & (z.imag > 0)]
+            z = z[np.maximum(1, np.rint(z.imag)) == b.k]
+            if z.size == 0:
+                out.append(None)
+                continue
+            s = complex(z[np.argmin(np.abs(z.real - b.max_re))])
         rows = np.zeros(1, dtype=int)
         mu, dmu = sysm.mu_and_derivative(np.array([s]), rows)
         m1 = sysm.wear_term(np.array([s]), rows)

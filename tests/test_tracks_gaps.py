@@ -271,3 +271,32 @@ def test_report_detail_and_cross_check_pages(tmp_path):
     assert main(["--preset", "railway-wheelset", "--set", "dr=0.001", "--vmin", "100", "--vmax",
                  "110", "--dv", "5", "--kmax", "3", "--speeds", "105", "--out", str(bad), "--quiet"]) == 2
     assert not bad.exists()
+
+
+def test_off_chain_band_law_shares_are_the_roots_sensitivities():
+    """One track, combined law, the k = 6 off-chain band of kb = 30 (issue 19's case): its law
+    shares, d(Re s)/d(kappa_law)*kappa_law/Re s, against finite differences of the certified
+    root (find_roots) with Veen's kappa (prop. nu) and Sueoka's (prop. uniform_wear) scaled."""
+    from stability import load_preset
+    from stability.roots import find_roots
+    from stability.sweep import stability_map
+    t0 = load_preset("thesis-tyre")
+    model = t0.replace(kb=30.0, wear_law="combined", uniform_wear=0.16, nu=t0.nu * 1100)
+    mp = stability_map(model, 94.0, 95.0, dv=0.1, kmax=8, progress=False)
+    (b,) = mp.bands
+    assert b.branch == "off-chain"
+    (sh,) = mp.law_shares()
+
+    def re_root(m):
+        rs = find_roots(m, b.v_max_growth, kmax=8)
+        z = np.concatenate([np.ravel(rs.mechanical), np.ravel(rs.chain)])
+        z = z[np.isfinite(z) & (np.abs(z.imag - 6) < 0.5) & (z.real > 0)]
+        return float(z.real.max())
+
+    base = re_root(model)
+    assert base == pytest.approx(b.max_re, rel=1e-12)
+    eps = 1e-5
+    fd_veen = (re_root(model.replace(nu=model.nu * (1 + eps))) - base) / (eps * base)
+    fd_sueoka = (re_root(model.replace(uniform_wear=0.16 * (1 + eps))) - base) / (eps * base)
+    assert sh["veen"] == pytest.approx(fd_veen, rel=1e-3)
+    assert sh["sueoka"] == pytest.approx(fd_sueoka, rel=1e-2, abs=1e-8)
