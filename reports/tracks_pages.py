@@ -28,7 +28,7 @@ from stability.tracks import model_title
 from .pdf import A4, _text_page
 
 __all__ = ["build_tracks_report", "tracks_report_main", "mode_lines", "PHASORS_PER_PAGE",
-           "TracksCrossCheck", "tracks_cross_check"]
+           "TracksCrossCheck", "tracks_cross_check", "tracks_study", "TRACK_STUDY_PARAMETERS"]
 
 PHASORS_PER_PAGE = 20           # phasor diagrams per mode-shape page (5 rows of 4)
 TRACKS_MAP_FACTOR = 2.0         # work estimate: a several-track map per track, in one-track maps
@@ -180,6 +180,112 @@ def tracks_cross_check(model, speed: float, kmax: int = 15, duration: float = 30
                             phase_sim=ps, ratio_roots=qr, ratio_sim=qs, duration=float(duration))
 
 
+#: The study's parameters per model kind (the mechanics' named parameters; a user-given K has none).
+TRACK_STUDY_PARAMETERS = {"two-rib-tyre": ["mb", "cb", "cr", "kb", "Ix", "cth", "b"],
+                          "railway-wheelset": ["kH", "m_r", "k_p", "c_p", "m_s", "k_b"]}
+TRACK_STUDY_FACTORS = (0.8, 1.2)
+TRACK_STUDY_VALUES = {"two-rib-tyre": {"rib_split": [0.15, 0.3]}, "railway-wheelset": {"dr": []}}
+
+
+def check_study(model) -> None:
+    """Refuse the study of a model kind without named mechanical parameters (a user-given K).
+
+    Parameters
+    ----------
+    model : TracksModel
+
+    Raises
+    ------
+    ParameterError
+        For a ``multi-track`` model.
+    """
+    from stability.errors import ParameterError
+    if model.kind not in TRACK_STUDY_PARAMETERS:
+        raise ParameterError(f"--study: a {model.kind} model's K is user-given, with no named mechanical "
+                             "parameters to vary; study it with stability-chart or design_sweep")
+
+
+def tracks_study(model, vmin: float, vmax: float, dv: float, kmax: int, reference=None) -> list:
+    """The parameter study of a several-track model: each parameter at 0.8x and 1.2x, and the
+    asymmetry (two-rib tyre: ``rib_split``), by the stability map (:theory:`tracks`).
+
+    Where the one-track study (thesis chapter 5) compares simulated wear, this one compares the
+    map's exact bands: for every set, the number of bands and the fastest one (k, branch, mode
+    and its peak growth per revolution at its speed).
+
+    Parameters
+    ----------
+    model : TracksModel
+        The reference model (equal radii).
+    vmin, vmax, dv : float
+        The map's speed range and grid [km/h].
+    kmax : int
+        Highest spot number [-].
+    reference : TrackMap, optional
+        The reference model's map (computed if not given).
+
+    Returns
+    -------
+    list of dict
+        One per set: ``name``, ``value``, ``factor`` (None for a value), ``bands``, ``k``,
+        ``branch``, ``mode``, ``peak_growth_per_rev`` [-], ``v_peak_kmh``, ``converged``;
+        the reference first (``name`` None).
+
+    Raises
+    ------
+    ParameterError
+        A model kind without named mechanical parameters (a user-given K).
+    """
+    from stability.tracks_bands import track_map
+    check_study(model)
+
+    def row(name, value, factor, tm):
+        """One study row from a map."""
+        up = [b for b in tm.bands if b.k >= 1]
+        b = max(up, key=lambda x: x.max_growth_per_rev, default=None)
+        return {"name": name, "value": value, "factor": factor, "bands": len(up),
+                "k": None if b is None else b.k, "branch": None if b is None else b.branch_index,
+                "mode": None if b is None else b.mode["label"],
+                "peak_growth_per_rev": None if b is None else b.max_growth_per_rev,
+                "v_peak_kmh": None if b is None else b.v_max_growth, "converged": tm.converged}
+
+    ref = reference if reference is not None else track_map(model, vmin, vmax, dv=dv, kmax=kmax)
+    rows = [row(None, None, None, ref)]
+    for name in TRACK_STUDY_PARAMETERS[model.kind]:
+        base = float(getattr(model, name))
+        for f in TRACK_STUDY_FACTORS:
+            mi = model.replace(**{name: base * f})
+            rows.append(row(name, base * f, f, track_map(mi, vmin, vmax, dv=dv, kmax=kmax)))
+    for name, values in TRACK_STUDY_VALUES.get(model.kind, {}).items():
+        for val in values:
+            mi = model.replace(**{name: val})
+            rows.append(row(name, float(val), None, track_map(mi, vmin, vmax, dv=dv, kmax=kmax)))
+    return rows
+
+
+def _study_page(fig, model, rows, vmin, vmax):
+    """The study's table: per set, the bands and the fastest band."""
+    lines = [f"Parameter study ({model_title(model)}): each parameter at "
+             + " and ".join(f"{f:g}x" for f in TRACK_STUDY_FACTORS) + " of its value, from the exact bands",
+             f"of the stability map {vmin:g}..{vmax:g} km/h (the one-track report's chapter-5 study "
+             "compares simulated wear;", "several tracks compare the certified bands, branch and mode).", "",
+             f"{'parameter':<10} {'value':>12} {'factor':>6}  {'bands':>5}  fastest band: {'k':>3} {'br':>3} "
+             f"{'peak growth/rev':>15} {'at km/h':>9}  mode"]
+    for r in rows:
+        name = "reference" if r["name"] is None else r["name"]
+        val = "" if r["value"] is None else f"{r['value']:.5g}"
+        fac = "" if r["factor"] is None else f"{r['factor']:g}"
+        if r["k"] is None:
+            best = f"{'-':>17} {'-':>3} {'-':>15} {'-':>9}  -"
+        else:
+            best = (f"{r['k']:>17d} {r['branch']:>3d} {r['peak_growth_per_rev']:15.4e} "
+                    f"{r['v_peak_kmh']:9.3f}  "
+                    f"{r['mode']}")
+        lines.append(f"{name:<10} {val:>12} {fac:>6}  {r['bands']:>5}  {best}"
+                     + ("" if r["converged"] else "  (map not converged)"))
+    return _text_page(fig, lines, size=7)
+
+
 def _detail_page(fig, model, r, v):
     """Roots in the s-plane at one speed, by branch mode, the roots near the poles of K, a table."""
     from stability.tracks_roots import mode_of
@@ -217,7 +323,8 @@ def _detail_page(fig, model, r, v):
     for k in range(1, roots.shape[0]):
         for j in np.argsort(-roots[k].real):
             md = mode_of(r.modes[0, k, j])
-            lines.append(f"{k:3d} {j + 1:3d} {roots[k, j].real:14.6e} {np.expm1(2 * np.pi * roots[k, j].real):12.4e}  "
+            g = np.expm1(2 * np.pi * roots[k, j].real)
+            lines.append(f"{k:3d} {j + 1:3d} {roots[k, j].real:14.6e} {g:12.4e}  "
                          f"{md['label']}: " + ", ".join(f"{q:.3g} at {p:+.1f} deg" for q, p in
                                                          zip(md["ratio"][1:], md["phase_deg"][1:])))
     return _text_page(fig, lines, top=0.52, size=6.5, repeat=lines[2:3])
@@ -393,7 +500,7 @@ def _mode_pages(model, tm):
 
 def build_tracks_report(model, path: str | os.PathLike, vmin: float = 10.0, vmax: float = 130.0,
                         dv: float = 0.1, kmax: int = 15, progress: bool | None = None,
-                        speeds=(), cross_duration: float = 30.0):
+                        speeds=(), cross_duration: float = 30.0, study: bool = False):
     """Write the PDF report of a several-track model; return its map.
 
     Parameters
@@ -414,6 +521,8 @@ def build_tracks_report(model, path: str | os.PathLike, vmin: float = 10.0, vmax
         page of simulated harmonic growth and phase between tracks against the roots.
     cross_duration : float
         Simulated time of each cross-check [s].
+    study : bool
+        Add the parameter study page (:func:`tracks_study`).
 
     Returns
     -------
@@ -433,10 +542,16 @@ def build_tracks_report(model, path: str | os.PathLike, vmin: float = 10.0, vmax
         from stability.errors import ParameterError
         raise ParameterError("--speeds: the detail and cross-check pages take equal radii; "
                              f"'{model.name}' has radii {', '.join(f'{x:g}' for x in model.radii)} m")
-    bar = Progress(2 + len(speeds), "report", enabled=progress)
+    if study:
+        check_study(model)
+    bar = Progress(2 + len(speeds) + int(study), "report", enabled=progress)
     try:
         tm = track_map(model, vmin, vmax, dv=dv, kmax=kmax, progress=False)
         bar.update(1)
+        rows = None
+        if study:
+            rows = tracks_study(model, vmin, vmax, dv, kmax, reference=tm)
+            bar.update(1)
         from simulate import simulate
         from stability.tracks_roots import track_roots
         details = []
@@ -474,6 +589,10 @@ def build_tracks_report(model, path: str | os.PathLike, vmin: float = 10.0, vmax
                     fig = Figure(figsize=A4)
                     for page in [fig, *(_cross_page(fig, model, [d[3] for d in details]) or [])]:
                         pdf.savefig(page)
+                if rows is not None:
+                    fig = Figure(figsize=A4)
+                    for page in [fig, *(_study_page(fig, model, rows, vmin, vmax) or [])]:
+                        pdf.savefig(page)
         bar.update(1)
     finally:
         bar.close()
@@ -488,8 +607,8 @@ def tracks_report_main(model, args) -> int:
     model : TracksModel
         The model of the command line.
     args : argparse.Namespace
-        Parsed arguments: ``vmin``, ``vmax``, ``dv`` [km/h], ``kmax``, ``study``, ``out``,
-        ``force`` and the progress flags.
+        Parsed arguments: ``vmin``, ``vmax``, ``dv`` [km/h], ``kmax``, ``speeds`` [km/h],
+        ``study``, ``out``, ``force`` and the progress flags.
 
     Returns
     -------
@@ -499,28 +618,30 @@ def tracks_report_main(model, args) -> int:
     Raises
     ------
     ParameterError
-        ``--study`` (the chapter-5 study takes one-track models), an unusable ``--out``,
-        or too much work without ``--force``.
+        ``--study`` of a user-given K (no named parameters to vary), ``--speeds`` with unequal
+        radii, an unusable ``--out``, or too much work without ``--force``.
     """
     from stability.cli.common import check_work, map_seconds, progress_choice
-    from stability.errors import ParameterError
     if args.study:
-        raise ParameterError("--study: the chapter-5 parameter study takes one-track models; "
-                             f"'{model.name}' has {model.m} wear tracks")
+        check_study(model)
     check_output_path(args.out, (".pdf",), "--out")
     if not model.equal_radii and not getattr(args, "speeds_given", True):
         args.speeds = []               # unequal radii: no detail pages unless asked (then refused)
     from simulate.cli import simulation_cost
     one_map, _ = map_seconds(args.vmin, args.vmax, args.dv, args.kmax)
-    seconds = TRACKS_MAP_FACTOR * model.m * one_map + 20.0
+    maps = 1 + (len(TRACK_STUDY_PARAMETERS.get(model.kind, ())) * len(TRACK_STUDY_FACTORS)
+                + sum(len(v) for v in TRACK_STUDY_VALUES.get(model.kind, {}).values()) if args.study else 0)
+    seconds = TRACKS_MAP_FACTOR * model.m * one_map * maps + 20.0
     for v in args.speeds:           # the detail page's and the cross-check's simulations, per track
-        seconds += model.m * sum(simulation_cost(model, v, d, CROSS_SAMPLES)[0] for d in (DETAIL_DURATION, 30.0))
-    check_work(seconds, f"--dv {args.dv:g}, --kmax {args.kmax}, {len(args.speeds)} --speeds",
+        seconds += model.m * sum(simulation_cost(model, v, d, CROSS_SAMPLES)[0]
+                                 for d in (DETAIL_DURATION, 30.0))
+    check_work(seconds, f"--dv {args.dv:g}, --kmax {args.kmax}, {len(args.speeds)} --speeds"
+               + (" and --study" if args.study else ""),
                f"the report of the {model.m}-track model", args.force)
     from simulate.simulator import ContactLossError
     try:
         build_tracks_report(model, args.out, args.vmin, args.vmax, dv=args.dv, kmax=args.kmax,
-                            progress=progress_choice(args), speeds=args.speeds)
+                            progress=progress_choice(args), speeds=args.speeds, study=args.study)
     except ContactLossError as exc:
         import sys
         sys.stderr.write(f"stability-report: error: a simulation of the report lost contact: {exc}; "

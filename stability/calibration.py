@@ -97,7 +97,8 @@ def wear_rate_text(model) -> str:
         names = {"veen": "Veen's law", "combined": "the combined law"}
         parts = [f"track {i + 1}: " + (f"Sueoka's law, uniform tread wear {x:.4g} mm per 1000 km"
                                        if law == "sueoka" else
-                                       f"{names.get(law, law)}" + (", no uniform wear" if law == "veen" else "")
+                                       names.get(law, law)
+                                       + (", no uniform wear" if law == "veen" else "")
                                        + f"; its kappa in Sueoka's law: {x:.4g} mm per 1000 km")
                  for i, (x, law) in enumerate(zip(h, laws))]
         if len(set(laws)) == 1 and np.allclose(h, h[0], rtol=1e-12, atol=0):

@@ -404,7 +404,8 @@ class TracksModel:
         how = ("pinned kappa" if getattr(self, "kappa_pin", None) is not None else "the wear laws' kappa")
         check_cwear(np.abs(c), f"{how} = [{', '.join(f'{x:.4g}' for x in k)}] m/N: the largest |eigenvalue| "
                     f"of diag(kappa)*K(inf), K(inf) diagonal [{', '.join(f'{x:.4g}' for x in np.diag(D))}] "
-                    f"N/m, so |kappa_i| < about {1.0 / max(float(np.max(np.abs(np.diag(D)))), 1e-300):.3g} m/N")
+                    f"N/m, so |kappa_i| < about {1.0 / max(float(np.max(np.abs(np.diag(D)))), 1e-300):.3g} "
+                    "m/N")
         k.setflags(write=False)
         return k
 

@@ -31,7 +31,7 @@ from .models import KMH
 from .patch import patch_filter
 from .progress import Progress
 from .tracks import model_title
-from .tracks_roots import TWO_PI, TrackSystem, _eig, _eigvals, branch_roots, mode_of, track_roots
+from .tracks_roots import TWO_PI, TrackSystem, _eigvals, branch_roots, mode_of, track_roots
 
 __all__ = ["TrackBand", "TrackMap", "track_map", "branch_crossings", "pole_bands", "pole_mode",
            "track_law_kappas", "track_law_shares"]
@@ -259,7 +259,8 @@ class TrackMap:
             sh = ("" if shares is None else "  [-]" if shares[n] is None else
                   f"  [{shares[n]['veen']:.4f}, {shares[n]['sueoka']:.4f}]")
             lines.append(f"{b.k:3d}  {br:>2}  {lo}  {hi}  {b.max_growth_per_rev:16.4e}  "
-                         f"{b.v_max_growth:10.3f}  {b.growth_per_1000km(r):14.4g}  {b.mode['label']}: {md}{sh}")
+                         f"{b.v_max_growth:10.3f}  {b.growth_per_1000km(r):14.4g}  "
+                         f"{b.mode['label']}: {md}{sh}")
         if not self.bands:
             lines.append("no unstable band in this speed range")
         from .calibration import GROWTH_DEFINITION, wear_rate_text
@@ -939,7 +940,8 @@ def _real_bands(model, sysm, V, roots0, modes0) -> list:
             jb = int(np.flatnonzero(roots0[i].real == re)[0])
             v0 = modes0[i, jb]
             out.append(TrackBand(k=0, v_from=ends[0], v_to=ends[1], open_from=bool(j0 == 0),
-                                 open_to=bool(j1 == V.size - 1), max_growth_per_rev=float(np.expm1(TWO_PI * re)),
+                                 open_to=bool(j1 == V.size - 1),
+                                 max_growth_per_rev=float(np.expm1(TWO_PI * re)),
                                  v_max_growth=float(V[i]), max_re=re, branch="real", branch_index=jb + 1,
                                  mode=mode_of(v0 if np.all(np.isfinite(v0)) else np.ones(model.m)),
                                  s_peak=complex(roots0[i, jb]), spots=tuple([0.0] * model.m)))

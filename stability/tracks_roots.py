@@ -619,8 +619,8 @@ def _general_counts(sysm, V, Om, kk, nk, known, counts, sL, sR):
     re_known = np.where(in_strip, kn.real, np.nan)
     gap = GENERAL_EDGE_GAP * STRIP_SIGMA_CAP
     with np.errstate(invalid="ignore"):
-        clear = ~np.any(np.abs(re_known[:, :, None] - sig[:, None, :]) < np.maximum(gap, 0.25 * sig[:, None, :]),
-                        axis=1)
+        near = np.abs(re_known[:, :, None] - sig[:, None, :]) < np.maximum(gap, 0.25 * sig[:, None, :])
+        clear = ~np.any(near, axis=1)
     good = right_ok & clear
     has = good.any(axis=1)
     sigR = np.where(has, GENERAL_SIGMAS[np.argmax(good, axis=1)], np.nan)

@@ -551,5 +551,10 @@ def test_report_of_the_symmetric_two_rib_tyre(tmp_path):
             assert abs(abs(float(off)) - 300 * math.pi / int(k)) < 0.05
     npha = sum("Mode shapes at the band peaks" in p.extract_text() for p in pages)
     assert npha == math.ceil(len(modes) / 20)
-    assert main(["--preset", "two-rib-tyre", "--study", "--out", str(tmp_path / "x.pdf")]) == 2
+    # --study works for the builders (tests/test_tracks_gaps.py); a user-given K has nothing to vary
+    f = tmp_path / "two.toml"
+    f.write_text('model = "multi-track"\n[vehicle]\nA = [[-10.0, 0.0], [0.0, -20.0]]\n'
+                 'B = [[1.0, 0.0], [0.0, 1.0]]\nC = [[1e5, 1e4], [1e4, 1e5]]\nD = [[1e5, 0.0], [0.0, 1e5]]\n'
+                 '[tracks]\nradius = [0.46, 0.46]\nkappa = [4.1e-16, 4.1e-16]\n')
+    assert main(["--params", str(f), "--study", "--out", str(tmp_path / "x.pdf")]) == 2
     assert not (tmp_path / "x.pdf").exists()

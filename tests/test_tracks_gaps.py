@@ -259,8 +259,9 @@ def test_report_detail_and_cross_check_pages(tmp_path):
     assert np.all(np.abs(c.growth_roots) > 1e-6)            # what is compared is not rounding
     out = tmp_path / "r.pdf"
     assert main(["--preset", "two-rib-tyre", "--set", "rib_split=0.3", "--vmin", "90", "--vmax", "95",
-                 "--dv", "1", "--kmax", "6", "--speeds", "93.5", "--out", str(out), "--quiet"]) == 0
+                 "--dv", "1", "--kmax", "6", "--speeds", "93.5", "--study", "--out", str(out), "--quiet"]) == 0
     pages = [p.extract_text() for p in pypdf.PdfReader(str(out)).pages]
+    assert any("Parameter study (two-rib-tyre*)" in t and "rib_split" in t for t in pages)
     assert any("Roots at 93.5 km/h" in t for t in pages)
     assert any("tread unrolled" in t for t in pages)
     cross = [t for t in pages if "Cross-check: the simulator against the certified roots" in t]
@@ -300,3 +301,25 @@ def test_off_chain_band_law_shares_are_the_roots_sensitivities():
     fd_sueoka = (re_root(model.replace(uniform_wear=0.16 * (1 + eps))) - base) / (eps * base)
     assert sh["veen"] == pytest.approx(fd_veen, rel=1e-3)
     assert sh["sueoka"] == pytest.approx(fd_sueoka, rel=1e-2, abs=1e-8)
+
+
+def test_report_study_of_the_two_rib_tyre(tmp_path):
+    """--study: every parameter at 0.8x and 1.2x by the exact bands; where the fastest band of a
+    set is in phase (aligned), it is the thesis tyre's with the same change (the one-track map)."""
+    from reports.tracks_pages import tracks_study
+    from stability import load_preset
+    from stability.sweep import stability_map
+    model = two_rib_tyre()
+    rows = tracks_study(model, 60.0, 80.0, 2.0, 8)
+    assert rows[0]["name"] is None and len(rows) == 1 + 2 * 7 + 2
+    tyre = load_preset("thesis-tyre")
+    checked = 0
+    for r in rows[1:]:
+        assert r["converged"] and r["bands"] > 0
+        if r["name"] in ("mb", "cb", "kb") and r["mode"] == "aligned":
+            ref = stability_map(tyre.replace(**{r["name"]: r["value"]}), 60.0, 80.0, dv=2.0, kmax=8)
+            best = max(ref.bands, key=lambda b: b.max_growth_per_rev)
+            assert (best.k, best.v_max_growth) == (r["k"], pytest.approx(r["v_peak_kmh"], abs=1e-5))
+            assert best.max_growth_per_rev == pytest.approx(r["peak_growth_per_rev"], rel=1e-6)
+            checked += 1
+    assert checked >= 1
