@@ -407,7 +407,7 @@ def plot_track_map(tm: TrackMap, ax=None, show_stable: bool = True):
         for Vb, gb, yb in pieces:
             pts = np.column_stack([Vb, np.full(Vb.shape, k + off(j))])
             segs = np.stack([pts[:-1], pts[1:]], axis=1)
-            lc = LineCollection(segs, cmap=cmap, norm=norm, linewidths=4, capstyle="butt")
+            lc = LineCollection(segs, cmap=cmap, norm=norm, linewidths=4 if j >= 0 else 2, capstyle="butt")
             lc.set_array(np.clip(0.5 * (gb[:-1] + gb[1:]), lo, hi))
             ax.add_collection(lc)
     for b in tm.bands:
@@ -430,6 +430,8 @@ def plot_track_map(tm: TrackMap, ax=None, show_stable: bool = True):
     for kind, (mk, label) in MODE_MARKERS.items():
         ax.plot([], [], mk, ms=7, mfc="white", mec="k", ls="none", label=f"band peak: {label}")
     ax.plot([], [], color=cmap(0.6), lw=4, label="unstable band (branch offset in y; exact edges |)")
+    if any(j < 0 for _, j in tm.band_curves):
+        ax.plot([], [], color=cmap(0.6), lw=2, label="off-chain band: a root near a pole of K (lowest)")
     ax.set_xlim(V[0], V[-1])
     ax.set_ylim(0, int(tm.k[-1]) + 0.6)
     ax.set_xlabel("speed V [km/h]")
