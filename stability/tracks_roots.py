@@ -578,6 +578,50 @@ GENERAL_SIGMAS = np.geomspace(1e-12, 1e-2, 61)   # candidate right edges of a fa
 GENERAL_EDGE_GAP = 0.05       # a fallback edge keeps this fraction of STRIP_SIGMA_CAP from every known root
 
 
+def _general_discs(sysm, V, nk, kk, delta, conv, cert, radius, known) -> None:
+    """Certify the chain roots the frozen-M disc test could not, by the general engine.
+
+    Next to a pole of K (an undamped mode at resonance with a chain root) the bound of
+    ||N'|| in :func:`certify_discs` explodes; the argument principle on
+    :func:`delay_problem`'s determinant (:func:`stability.delay.count_discs`) still proves one
+    zero in a disc about the root, of radius min(|Re s|/2, 0.4 x the distance to every other
+    known root), clear of the imaginary axis.  ``cert`` and ``radius`` (P, m) are updated in
+    place (point contacts only).
+
+    Parameters
+    ----------
+    sysm : TrackSystem
+    V : np.ndarray (nV,)
+        Speeds [km/h].
+    nk : int
+        Strips per speed.
+    kk : np.ndarray (P,)
+        Strip of each row.
+    delta : np.ndarray complex (P, m)
+        s - j*k of the roots [1/rad].
+    conv, cert : np.ndarray bool (P, m)
+        Newton converged; certified (updated).
+    radius : np.ndarray (P, m)
+        Disc radii [1/rad] (updated).
+    known : np.ndarray complex (P, n)
+        Every root found at the row's speed and strip, pole roots included [1/rad].
+    """
+    from .delay import count_discs
+    pi, ji = np.nonzero(conv & ~cert)
+    s0 = 1j * kk[pi] + delta[pi, ji]
+    other = np.abs(known[pi] - s0[:, None])
+    other = np.where(other > 0, other, np.inf)
+    rad = np.minimum(0.5 * np.abs(s0.real), 0.4 * np.nan_to_num(np.min(other, axis=1), nan=np.inf))
+    for iv in np.unique(pi // nk):
+        sel = np.flatnonzero((pi // nk == iv) & (rad > 0) & np.isfinite(rad))
+        if sel.size == 0:
+            continue
+        c = count_discs(delay_problem(sysm.model, float(V[iv])), s0[sel], rad[sel])
+        ok = np.asarray(c.ok, bool) & (np.asarray(c.count) == 1)
+        cert[pi[sel[ok]], ji[sel[ok]]] = True
+        radius[pi[sel[ok]], ji[sel[ok]]] = rad[sel[ok]]
+
+
 def _general_counts(sysm, V, Om, kk, nk, known, counts, sL, sR):
     """Strip counts the structured test cannot prove, by the general engine (point contact).
 
@@ -1228,6 +1272,11 @@ def track_roots(model, speed: ArrayLike, kmax: int = 15, count: bool = True,
     if poles:
         Ov = V * KMH / sysm.r
         prs, pcert, prad, pclus = pole_roots(sysm, Ov)                           # (nV, npoles)
+    if not sysm.has_patch and (conv & ~cert).any():
+        known = [1j * kk[:, None] + np.where(conv, delta, np.nan)]
+        if poles:
+            known.append(np.repeat(prs, nk, axis=0))
+        _general_discs(sysm, V, nk, kk, delta, conv, cert, radius, np.concatenate(known, axis=1))
     if count:
         counts, sL, sR = strip_counts(sysm, Om, kk, pre=(N0, *eig0))
         if not sysm.has_patch and (counts < 0).any():

@@ -323,3 +323,22 @@ def test_report_study_of_the_two_rib_tyre(tmp_path):
             assert best.max_growth_per_rev == pytest.approx(r["peak_growth_per_rev"], rel=1e-6)
             checked += 1
     assert checked >= 1
+
+
+def test_a_chain_root_at_resonance_with_an_undamped_mode_is_certified():
+    """kth = 0 at 94 km/h: 4 spots per revolution meet the roll frequency; the chain roots next to
+    the pole root are certified (general engine's disc count) and agree with mpmath."""
+    import mpmath
+    from stability.tracks_bands import track_map
+    from stability.tracks_roots import track_roots
+    mpmath.mp.dps = 30
+    model = two_rib_tyre(kth=0.0)
+    r = track_roots(model, [94.0], 6)
+    assert r.complete and r.certified.all() and r.pole_certified.all()
+    for s in r.roots[0, 4]:
+        ref = complex(mpmath.findroot(lambda z: _undamped_roll_det_mp(z, 94.0), mpmath.mpc(s.real, s.imag)))
+        assert abs(ref - s) < 1e-9 * abs(ref.real)
+        j = int(np.argmin(np.abs(r.roots[0, 4] - s)))
+        assert r.radius[0, 4, j] < abs(s.real)                        # the sign is proven
+    tm = track_map(model, 93.0, 95.0, dv=0.5, kmax=6)
+    assert not tm.failed_velocities
