@@ -51,10 +51,11 @@ def test_an_undamped_mode_driven_unstable_is_counted_and_proven():
     chain_unstable = int(np.sum(r.roots[0, 1:].real > 0))
     assert r.rhp_pole[0] == 1 and r.rhp_upper[0] == chain_unstable + 1
     assert r.counts[0, 3] == 3                                          # two chain roots + the pole root
-    eng = delay_roots(delay_problem(model, V), (-2e-3, 2e-2, 2.5, 4.5))
+    eng = delay_roots(delay_problem(model, V), (-2e-3, 2e-2, 2.6, 3.4))     # strip 3 and the pole root
     assert eng.complete and eng.certified.all()
     mine = np.concatenate([r.roots[0, 3:].ravel(), r.pole_roots[0]])
-    mine = mine[(mine.imag > 2.5) & (mine.imag < 4.5) & (mine.real > -2e-3)]
+    mine = mine[(mine.imag > 2.6) & (mine.imag < 3.4) & (mine.real > -2e-3)]
+    assert mine.size == 3
     assert eng.count == mine.size
     assert int(np.sum(eng.roots.real > 0)) == int(np.sum(mine.real > 0))
 
