@@ -33,6 +33,7 @@ cross-check of the winding (``control_count``).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 import math
 from typing import TYPE_CHECKING
 import warnings
@@ -51,8 +52,6 @@ if TYPE_CHECKING:
 
     from .models import QuarterCarModel, TyreModel
 
-DEFAULT_OMEGA_MAX = {"tyre": 10.5, "quarter-car": 15.5,   # just above the thesis' plot ranges 10, 15
-                     "vehicle": 15.5}
 THESIS_VIEW_POINTS = 8001    # uniform samples of the thesis view (about 400 per unit of omega)
 AXIS_TOL = 1e-300            # a contour point is on the left edge when its Re s equals sigma_left
 HALF_INTEGER_TOL = 1e-12     # omega_max must be a half-integer to this tolerance
@@ -136,17 +135,15 @@ class Locus:
     unstable_k: np.ndarray       # bool per k = 1..floor(W): the k-spot root has Re s > 0
     roots: object = None         # the RootSet of the same system (strip-proven counts)
 
-    @property
+    @cached_property
     def control_count(self) -> int | None:
         """Encirclements counted by python-control on the same contour data (computed on use).
 
         Importing python-control takes a second or more, so it is done only when the
         cross-check is asked for.
         """
-        if "_control" not in self.__dict__:
-            n_up = (self.g.size + 1) // 2
-            self.__dict__["_control"] = _control_count(self.g[:n_up])
-        return self.__dict__["_control"]
+        n_up = (self.g.size + 1) // 2
+        return _control_count(self.g[:n_up])
 
     def __repr__(self) -> str:
         return (f"Locus({self.model.kind} '{getattr(self.model, 'name', '')}', {self.speed:g} km/h, "
@@ -258,6 +255,22 @@ class Locus:
         return plot_locus_phase(self, ax=ax)
 
 
+def default_omega_max(model) -> float:
+    """The default contour half-height: just above the thesis' plot range of the model.
+
+    Parameters
+    ----------
+    model : TyreModel, QuarterCarModel or VehicleModel
+        The model (its ``thesis_range``: 10 tyre, 15 quarter car and vehicle).
+
+    Returns
+    -------
+    float
+        thesis_range + 0.5 [1/rad] (10.5 tyre, 15.5 quarter car), a half-integer.
+    """
+    return float(model.thesis_range) + 0.5
+
+
 def encirclement_locus(model: TyreModel | QuarterCarModel, speed: float,
                        omega_max: float | None = None, cwear: float | None = None) -> Locus:
     """Winding count of det A on the closed right-half contour at one speed [km/h].
@@ -289,7 +302,7 @@ def encirclement_locus(model: TyreModel | QuarterCarModel, speed: float,
         model has array-valued parameters.
     """
     if omega_max is None:
-        omega_max = DEFAULT_OMEGA_MAX[model.kind]
+        omega_max = default_omega_max(model)
     if not (math.isfinite(omega_max) and omega_max >= 1.5 and
             abs(2 * omega_max - round(2 * omega_max)) < HALF_INTEGER_TOL and round(2 * omega_max) % 2 == 1):
         raise ParameterError(f"omega_max = {omega_max} must be a half-integer >= 1.5 (e.g. 10.5)")
