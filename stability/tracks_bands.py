@@ -22,6 +22,7 @@ an off-chain band (:func:`pole_bands`), as in the one-track map.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -275,9 +276,11 @@ class TrackMap:
         list of dict or None
             Per band ``{"veen": .., "sueoka": ..}`` [-]; None unless the combined law applies.
         """
-        if "_law_shares" not in self.__dict__:
-            self.__dict__["_law_shares"] = track_law_shares(self.model, self.bands)
-        return self.__dict__["_law_shares"]
+        return self._law_shares
+
+    @cached_property
+    def _law_shares(self) -> list | None:
+        return track_law_shares(self.model, self.bands)
 
     def bands_csv(self) -> str:
         """The unstable bands as CSV (one header line; speeds [km/h], growth [-], phases [deg]).

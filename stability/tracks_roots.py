@@ -46,7 +46,7 @@ from numpy.typing import ArrayLike
 from .errors import ParameterError
 from .models import KMH
 from .patch import patch_filter, patch_filter_bound
-from .roots import PATCH_NOTCH
+from .wearloop.chain import PATCH_NOTCH
 
 __all__ = ["TrackSystem", "TrackRoots", "track_roots", "branch_roots", "mode_of", "mode_label",
            "delay_problem", "pole_roots", "pole_groups"]
@@ -1162,7 +1162,7 @@ class TrackRoots:
 
 
 def _notch_roots(sysm, kk, nu0, delta, nu, vec, conv) -> np.ndarray:
-    """The exact neutral roots s = j*k at a patch notch (as :data:`stability.roots.PATCH_NOTCH`).
+    """The exact neutral roots s = j*k at a patch notch (as :data:`stability.wearloop.chain.PATCH_NOTCH`).
 
     Where track i's patch filter vanishes at j*k (phi_i*k = n*pi, |F_i(j*k)| below
     PATCH_NOTCH), row and column i of N(j*k) vanish, so M(j*k) e_i = e_i and s = j*k is a root
