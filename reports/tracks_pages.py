@@ -118,7 +118,7 @@ class TracksCrossCheck:
         if np.any(pe > CROSS_PHASE_DEG):
             i, j = np.unravel_index(int(np.nanargmax(pe)), pe.shape)
             why.append(f"phase off by {pe[i, j]:.2g} deg at k = {int(self.k[i])}")
-        return "DIFFER: " + "; ".join(why)
+        return ("DIFFER (every sign agrees): " if self.signs_agree else "DIFFER: ") + "; ".join(why)
 
 
 def tracks_cross_check(model, speed: float, kmax: int = 15, duration: float = 30.0,
