@@ -31,7 +31,6 @@ __all__ = ["build_tracks_report", "tracks_report_main", "mode_lines", "PHASORS_P
            "TracksCrossCheck", "tracks_cross_check", "tracks_study", "TRACK_STUDY_PARAMETERS"]
 
 PHASORS_PER_PAGE = 20           # phasor diagrams per mode-shape page (5 rows of 4)
-TRACKS_MAP_FACTOR = 2.0         # work estimate: a several-track map per track, in one-track maps
 MODE_WORDS = {"aligned": "aligned: one radial polygon across the tread / axle (phase ~0 deg)",
               "staggered": "staggered: the tracks' spots shifted by half a wavelength (~180 deg)",
               "diagonal": "diagonal: spots at an angle across the tread (phase between 0 and 180 deg)",
@@ -187,6 +186,21 @@ TRACK_STUDY_FACTORS = (0.8, 1.2)
 TRACK_STUDY_VALUES = {"two-rib-tyre": {"rib_split": [0.15, 0.3]}, "railway-wheelset": {"dr": []}}
 
 
+def study_maps(model) -> int:
+    """Number of maps the study draws beside the reference (for the work estimate).
+
+    Parameters
+    ----------
+    model : TracksModel
+
+    Returns
+    -------
+    int
+    """
+    return (len(TRACK_STUDY_PARAMETERS.get(model.kind, ())) * len(TRACK_STUDY_FACTORS)
+            + sum(len(v) for v in TRACK_STUDY_VALUES.get(model.kind, {}).values()))
+
+
 def check_study(model) -> None:
     """Refuse the study of a model kind without named mechanical parameters (a user-given K).
 
@@ -205,7 +219,8 @@ def check_study(model) -> None:
                              "parameters to vary; study it with stability-chart or design_sweep")
 
 
-def tracks_study(model, vmin: float, vmax: float, dv: float, kmax: int, reference=None) -> list:
+def tracks_study(model, vmin: float, vmax: float, dv: float, kmax: int, reference=None,
+                 force: bool = False) -> list:
     """The parameter study of a several-track model: each parameter at 0.8x and 1.2x, and the
     asymmetry (two-rib tyre: ``rib_split``), by the stability map (:theory:`tracks`).
 
@@ -223,6 +238,8 @@ def tracks_study(model, vmin: float, vmax: float, dv: float, kmax: int, referenc
         Highest spot number [-].
     reference : TrackMap, optional
         The reference model's map (computed if not given).
+    force : bool
+        Go on even when a map is estimated above the budget (:mod:`stability.budget`).
 
     Returns
     -------
@@ -249,17 +266,17 @@ def tracks_study(model, vmin: float, vmax: float, dv: float, kmax: int, referenc
                 "peak_growth_per_rev": None if b is None else b.max_growth_per_rev,
                 "v_peak_kmh": None if b is None else b.v_max_growth, "converged": tm.converged}
 
-    ref = reference if reference is not None else track_map(model, vmin, vmax, dv=dv, kmax=kmax)
+    ref = reference if reference is not None else track_map(model, vmin, vmax, dv=dv, kmax=kmax, force=force)
     rows = [row(None, None, None, ref)]
     for name in TRACK_STUDY_PARAMETERS[model.kind]:
         base = float(getattr(model, name))
         for f in TRACK_STUDY_FACTORS:
             mi = model.replace(**{name: base * f})
-            rows.append(row(name, base * f, f, track_map(mi, vmin, vmax, dv=dv, kmax=kmax)))
+            rows.append(row(name, base * f, f, track_map(mi, vmin, vmax, dv=dv, kmax=kmax, force=force)))
     for name, values in TRACK_STUDY_VALUES.get(model.kind, {}).items():
         for val in values:
             mi = model.replace(**{name: val})
-            rows.append(row(name, float(val), None, track_map(mi, vmin, vmax, dv=dv, kmax=kmax)))
+            rows.append(row(name, float(val), None, track_map(mi, vmin, vmax, dv=dv, kmax=kmax, force=force)))
     return rows
 
 
@@ -500,7 +517,8 @@ def _mode_pages(model, tm):
 
 def build_tracks_report(model, path: str | os.PathLike, vmin: float = 10.0, vmax: float = 130.0,
                         dv: float = 0.1, kmax: int = 15, progress: bool | None = None,
-                        speeds=(), cross_duration: float = 30.0, study: bool = False):
+                        speeds=(), cross_duration: float = 30.0, study: bool = False,
+                        force: bool = False):
     """Write the PDF report of a several-track model; return its map.
 
     Parameters
@@ -523,6 +541,8 @@ def build_tracks_report(model, path: str | os.PathLike, vmin: float = 10.0, vmax
         Simulated time of each cross-check [s].
     study : bool
         Add the parameter study page (:func:`tracks_study`).
+    force : bool
+        Go on even when the report is estimated above the budget (:mod:`stability.budget`).
 
     Returns
     -------
@@ -533,7 +553,10 @@ def build_tracks_report(model, path: str | os.PathLike, vmin: float = 10.0, vmax
     ------
     ParameterError
         An unusable output path or bad map arguments.
+    WorkBudgetError
+        The report is estimated above the budget and not ``force``.
     """
+    from stability.budget import TRACKS_REPORT_PAGES_S, Work, check_work, total, track_map_work
     from stability.tracks_bands import track_map
     check_output_path(path, (".pdf",), "report")
     check_sweep_arguments(vmin, vmax, dv, kmax)
@@ -544,13 +567,25 @@ def build_tracks_report(model, path: str | os.PathLike, vmin: float = 10.0, vmax
                              f"'{model.name}' has radii {', '.join(f'{x:g}' for x in model.radii)} m")
     if study:
         check_study(model)
+    from simulate.simulator import simulation_work
+    from stability.parameters import check_speed
+    for v in speeds:
+        check_speed(v, "speeds")
+    one = track_map_work(model, float(vmin), float(vmax), float(dv), int(kmax))
+    parts = [one] * (1 + (study_maps(model) if study else 0))
+    parts.append(Work(seconds=TRACKS_REPORT_PAGES_S, what="pages"))
+    for v in speeds:                 # the detail page's simulation and the cross-check's
+        parts.append(simulation_work(model, v, DETAIL_DURATION))
+        parts.append(simulation_work(model, v, cross_duration, CROSS_SAMPLES, kmax))
+    check_work(total(parts, f"the report of the {model.m}-track model ({one.what}, {len(speeds)} speeds"
+                     + (", study" if study else "") + ")", one.names + ("speeds",)), force)
     bar = Progress(2 + len(speeds) + int(study), "report", enabled=progress)
     try:
-        tm = track_map(model, vmin, vmax, dv=dv, kmax=kmax, progress=False)
+        tm = track_map(model, vmin, vmax, dv=dv, kmax=kmax, progress=False, force=True)
         bar.update(1)
         rows = None
         if study:
-            rows = tracks_study(model, vmin, vmax, dv, kmax, reference=tm)
+            rows = tracks_study(model, vmin, vmax, dv, kmax, reference=tm, force=True)
             bar.update(1)
         from simulate import simulate
         from stability.tracks_roots import track_roots
@@ -621,27 +656,17 @@ def tracks_report_main(model, args) -> int:
         ``--study`` of a user-given K (no named parameters to vary), ``--speeds`` with unequal
         radii, an unusable ``--out``, or too much work without ``--force``.
     """
-    from stability.cli.common import check_work, map_seconds, progress_choice
+    from stability.cli.common import progress_choice
     if args.study:
         check_study(model)
     check_output_path(args.out, (".pdf",), "--out")
     if not model.equal_radii and not getattr(args, "speeds_given", True):
         args.speeds = []               # unequal radii: no detail pages unless asked (then refused)
-    from simulate.cli import simulation_cost
-    one_map, _ = map_seconds(args.vmin, args.vmax, args.dv, args.kmax)
-    maps = 1 + (len(TRACK_STUDY_PARAMETERS.get(model.kind, ())) * len(TRACK_STUDY_FACTORS)
-                + sum(len(v) for v in TRACK_STUDY_VALUES.get(model.kind, {}).values()) if args.study else 0)
-    seconds = TRACKS_MAP_FACTOR * model.m * one_map * maps + 20.0
-    for v in args.speeds:           # the detail page's and the cross-check's simulations, per track
-        seconds += model.m * sum(simulation_cost(model, v, d, CROSS_SAMPLES)[0]
-                                 for d in (DETAIL_DURATION, 30.0))
-    check_work(seconds, f"--dv {args.dv:g}, --kmax {args.kmax}, {len(args.speeds)} --speeds"
-               + (" and --study" if args.study else ""),
-               f"the report of the {model.m}-track model", args.force)
     from simulate.simulator import ContactLossError
     try:
         build_tracks_report(model, args.out, args.vmin, args.vmax, dv=args.dv, kmax=args.kmax,
-                            progress=progress_choice(args), speeds=args.speeds, study=args.study)
+                            progress=progress_choice(args), speeds=args.speeds, study=args.study,
+                            force=args.force)
     except ContactLossError as exc:
         import sys
         sys.stderr.write(f"stability-report: error: a simulation of the report lost contact: {exc}; "
