@@ -577,8 +577,9 @@ def build_tracks_report(model, path: str | os.PathLike, vmin: float = 10.0, vmax
     for v in speeds:                 # the detail page's simulation and the cross-check's
         parts.append(simulation_work(model, v, DETAIL_DURATION))
         parts.append(simulation_work(model, v, cross_duration, CROSS_SAMPLES, kmax))
-    check_work(total(parts, f"the report of the {model.m}-track model ({one.what}, {len(speeds)} speeds"
-                     + (", study" if study else "") + ")", one.names + ("speeds",)), force)
+    what = (f"the report of the {model.m}-track model ({one.what}, {len(speeds)} detail speed(s)"
+            + (", study" if study else "") + ")")
+    check_work(total(parts, what, one.names + ("speeds",)), force)
     bar = Progress(2 + len(speeds) + int(study), "report", enabled=progress)
     try:
         tm = track_map(model, vmin, vmax, dv=dv, kmax=kmax, progress=False, force=True)
