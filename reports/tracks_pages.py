@@ -28,7 +28,7 @@ from stability.tracks import model_title
 from .pdf import A4, _text_page
 
 __all__ = ["build_tracks_report", "tracks_report_main", "mode_lines", "PHASORS_PER_PAGE",
-           "TracksCrossCheck", "tracks_cross_check", "tracks_study", "TRACK_STUDY_PARAMETERS"]
+           "TracksCrossCheck", "tracks_cross_check", "tracks_study", "check_study"]
 
 PHASORS_PER_PAGE = 20           # phasor diagrams per mode-shape page (5 rows of 4)
 MODE_WORDS = {"aligned": "aligned: one radial polygon across the tread / axle (phase ~0 deg)",
@@ -179,9 +179,6 @@ def tracks_cross_check(model, speed: float, kmax: int = 15, duration: float = 30
                             phase_sim=ps, ratio_roots=qr, ratio_sim=qs, duration=float(duration))
 
 
-#: The study's parameters per model kind (the mechanics' named parameters; a user-given K has none).
-TRACK_STUDY_PARAMETERS = {"two-rib-tyre": ["mb", "cb", "cr", "kb", "Ix", "cth", "b"],
-                          "railway-wheelset": ["kH", "m_r", "k_p", "c_p", "m_s", "k_b"]}
 TRACK_STUDY_FACTORS = (0.8, 1.2)
 TRACK_STUDY_VALUES = {"two-rib-tyre": {"rib_split": [0.15, 0.3]}, "railway-wheelset": {"dr": []}}
 
@@ -197,7 +194,7 @@ def study_maps(model) -> int:
     -------
     int
     """
-    return (len(TRACK_STUDY_PARAMETERS.get(model.kind, ())) * len(TRACK_STUDY_FACTORS)
+    return (len(model.study_parameters) * len(TRACK_STUDY_FACTORS)
             + sum(len(v) for v in TRACK_STUDY_VALUES.get(model.kind, {}).values()))
 
 
@@ -211,10 +208,10 @@ def check_study(model) -> None:
     Raises
     ------
     ParameterError
-        For a ``multi-track`` model.
+        For a model without ``study_parameters`` (a user-given K).
     """
     from stability.errors import ParameterError
-    if model.kind not in TRACK_STUDY_PARAMETERS:
+    if not model.study_parameters:
         raise ParameterError(f"--study: a {model.kind} model's K is user-given, with no named mechanical "
                              "parameters to vary; study it with stability-chart or design_sweep")
 
@@ -268,7 +265,7 @@ def tracks_study(model, vmin: float, vmax: float, dv: float, kmax: int, referenc
 
     ref = reference if reference is not None else track_map(model, vmin, vmax, dv=dv, kmax=kmax, force=force)
     rows = [row(None, None, None, ref)]
-    for name in TRACK_STUDY_PARAMETERS[model.kind]:
+    for name in model.study_parameters:
         base = float(getattr(model, name))
         for f in TRACK_STUDY_FACTORS:
             mi = model.replace(**{name: base * f})

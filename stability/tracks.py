@@ -212,6 +212,9 @@ class TracksModel:
     ``radii``, ``Fn0``, ``_kappa()``, ``wear_laws`` and ``uniform_wear_per_rev``.
     """
 
+    #: Mechanical parameters the report's study varies (none: a user-given K has no names).
+    study_parameters = ()
+
     kind = ""
     #: fields holding one value per track (``NAME_i`` sets track i)
     _TRACK_FIELDS: tuple = ("patch_length",)
@@ -937,6 +940,9 @@ class TwoRibTyreModel(TracksModel):
     def _kappa(self):
         return 2.0 * float(self.tyre.kappa) * (1.0 + self.sigma * self.rib_split)
 
+    #: Mechanical parameters the report's study varies (x0.8, x1.2), beside ``rib_split``.
+    study_parameters = ("mb", "cb", "cr", "kb", "Ix", "cth", "b")
+
     @property
     def wear_laws(self) -> tuple:
         """The wear law of each rib (the tyre's)."""
@@ -1109,6 +1115,9 @@ class WheelsetModel(TracksModel):
         if self.kappa_pin is not None:
             return self.kappa_pin
         return sueoka_kappa(1.0, 0.0, self.Fn0, self.radii, 0.0, 0.0, uniform_wear=self.uniform_wear)
+
+    #: Mechanical parameters the report's study varies (x0.8, x1.2): the contact and the track.
+    study_parameters = ("kH", "m_r", "k_p", "c_p", "m_s", "k_b")
 
     @property
     def wear_laws(self) -> tuple:
