@@ -381,13 +381,13 @@ def band_law_shares(model, bands) -> list:
     list of dict or None
         One per band: ``{"veen": .., "sueoka": ..}`` [-].
     """
-    from .characteristic import DelaySystem
+    from .characteristic import WearLoopBatch
     from .roots import chain_root
 
     kv, ks = (float(x) for x in law_kappas(model))
     out = []
     for b in bands:
-        sysm = DelaySystem(model, b.v_max_growth)
+        sysm = WearLoopBatch(model, b.v_max_growth)
         if b.branch in ("chain", "real"):
             s = complex(chain_root(sysm, b.v_max_growth, b.k).ravel()[0])
         else:                          # off-chain: the band's root among the certified ones

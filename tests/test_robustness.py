@@ -264,6 +264,18 @@ def test_a_signal_at_any_moment_exits_130_or_143_without_traceback(n_runs, tmp_p
             assert list(folder.iterdir()) == [], delays[i]
 
 
+def test_ctrl_c_on_the_scripts_own_line_exits_130(tmp_path):
+    """A Ctrl-C that lands on a console script's ``sys.exit(main())`` line itself (before
+    main() starts) gave a traceback: it is the command's code too."""
+    child = ("import os, signal, sys; from stability.cli.map import main; "
+             "os.kill(os.getpid(), signal.SIGINT); sys.exit(main())")
+    p = subprocess.run([sys.executable, "-c", child, "--quiet", "--out", "m.png"], cwd=tmp_path,
+                       capture_output=True, text=True, timeout=60)
+    assert p.returncode == 130 and "Traceback" not in p.stderr, p.stderr
+    assert p.stderr.count("\n") == 1 and p.stderr.strip().endswith("interrupted; no file was changed")
+    assert list(tmp_path.iterdir()) == []
+
+
 # ------------------------------------------------------------------ item 4
 @pytest.mark.parametrize("main, argv, figure", [
     (map_main, FAST, "out.png"),
@@ -581,6 +593,7 @@ def test_pinned_nonpositive_kappa_warns(tmp_path, capsys):
     assert code in (0, 3) and err.count("kappa <= 0 (pinned)") == 1
 
 
+@pytest.mark.slow                    # kb = 0 stays in the default set: the locus test below
 def test_chart_through_kb_0_writes_its_results(tmp_path, capsys):
     """stability-chart --vary kb --range 0 200 exited 3 with nothing written: the chain root
     at the undamped resonance (kb = 0, k = 14, 40.05 km/h) cannot be followed; the chart now
