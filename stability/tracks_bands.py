@@ -15,11 +15,14 @@ Between consecutive edges of branch j and spot number k the branch's root
 peak growth comes from a golden-section search on that root, and each band reports
 the mode at its peak (amplitude ratio and phase of every track against track 1, and
 the words: aligned, staggered, diagonal).  At every grid speed the bands with k >= 1
-must number the certified roots with Re s > 0 (``rhp_upper``), else the speed fails.
+must number the certified roots with Re s > 0 (``rhp_upper``), else the speed fails; a
+root near a pole of K that the wear drives unstable (an undamped or lightly damped mode) makes
+an off-chain band (:func:`pole_bands`), as in the one-track map.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -28,11 +31,14 @@ from .bands import (BRACKET_ITERATIONS, CROSSING_GRID, INV_PHI, LADDER_STEPS, PE
 from .models import KMH
 from .patch import patch_filter
 from .progress import Progress
-from .tracks_roots import TWO_PI, TrackSystem, _eig, branch_roots, mode_of, track_roots
+from .tracks import model_title
+from .tracks_roots import TWO_PI, TrackSystem, _eigvals, branch_roots, mode_of, track_roots
 
-__all__ = ["TrackBand", "TrackMap", "track_map", "branch_crossings"]
+__all__ = ["TrackBand", "TrackMap", "track_map", "branch_crossings", "pole_bands", "pole_mode",
+           "track_law_kappas", "track_law_shares"]
 
 CHUNK = 1500                # speeds per call of track_roots
+UNDAMPED_RTOL = 1e-9        # |Re p| below this times |p|: an undamped mode (the grid steps around p)
 
 
 @dataclass
@@ -43,7 +49,8 @@ class TrackBand(Band):
     ----------
     branch_index : int
         The eigen-branch j (1-based; branches are numbered by their order at the lowest
-        frequency of the crossing grid and followed by continuity).
+        frequency of the crossing grid and followed by continuity); 0 for an off-chain band
+        (a root near a pole of K, ``branch`` "off-chain", :func:`pole_bands`).
     mode : dict
         The mode at the band's peak: ``ratio`` and ``phase_deg`` per track (track 1
         first) and ``label`` (aligned, staggered, diagonal (x deg)).
@@ -67,6 +74,7 @@ class TrackBand(Band):
         """
         out = Band.as_dict(self)
         out["branch"] = self.branch_index
+        out["root"] = ("off-chain" if self.branch == "off-chain" else "real" if self.k == 0 else "chain")
         out["mode"] = {"ratio": self.mode["ratio"], "phase_deg": self.mode["phase_deg"],
                        "label": self.mode["label"]}
         out["s_peak"] = [float(self.s_peak.real), float(self.s_peak.imag)]
@@ -79,6 +87,10 @@ def _frequency_grid(sysm: TrackSystem, w_lo: float, w_hi: float) -> np.ndarray:
     """Log-spaced grid refined around every pole (as :func:`stability.bands.crossing_grid`)."""
     grid = [np.geomspace(w_lo, w_hi, CROSSING_GRID)]
     for p in sysm.poles[sysm.poles.imag > 0]:
+        if abs(p.real) <= UNDAMPED_RTOL * abs(p):       # an undamped mode: K is infinite at p
+            offs = UNDAMPED_RTOL * abs(p) * 4.0 ** np.arange(LADDER_STEPS)
+            grid.append(np.concatenate([p.imag - offs, p.imag + offs]))
+            continue
         offs = abs(p.real) / 16.0 * 2.0 ** np.arange(LADDER_STEPS)
         grid.append(np.concatenate([p.imag - offs, [p.imag], p.imag + offs]))
     W = np.unique(np.concatenate(grid))
@@ -90,7 +102,7 @@ def _nu_phys(sysm: TrackSystem, W: np.ndarray, P: np.ndarray | None = None) -> n
     N = sysm.kappa[:, None] * sysm.model.K(1j * W)
     if P is not None:
         N = P[:, None] * N * P[None, :]
-    return _eig(N)[0]
+    return _eigvals(N)
 
 
 def _track_branches(nu: np.ndarray) -> np.ndarray:
@@ -235,17 +247,64 @@ class TrackMap:
         m = self.model.m
         head = (f"{'k':>3}  {'br':>2}  {'from [km/h]':>14}  {'to [km/h]':>14}  {'peak growth/rev':>16}  "
                 f"{'at [km/h]':>10}  {'growth/1000 km':>14}  mode (ratio, phase [deg] of tracks 2..{m})")
+        shares = self.law_shares()
+        if shares is not None:
+            head += "  [Veen share, Sueoka share]"
         lines = [head, "-" * len(head)]
-        for b in self.bands:
+        for n, b in enumerate(self.bands):
             lo = ("<" if b.open_from else " ") + f"{b.v_from:13.6f}"
             hi = (">" if b.open_to else " ") + f"{b.v_to:13.6f}"
             md = ", ".join(f"{q:.3g} at {p:+.1f}"
                            for q, p in zip(b.mode["ratio"][1:], b.mode["phase_deg"][1:]))
-            lines.append(f"{b.k:3d}  {b.branch_index:2d}  {lo}  {hi}  {b.max_growth_per_rev:16.4e}  "
-                         f"{b.v_max_growth:10.3f}  {b.growth_per_1000km(r):14.4g}  {b.mode['label']}: {md}")
+            br = "off" if b.branch == "off-chain" else f"{b.branch_index:2d}"
+            sh = ("" if shares is None else "  [-]" if shares[n] is None else
+                  f"  [{shares[n]['veen']:.4f}, {shares[n]['sueoka']:.4f}]")
+            lines.append(f"{b.k:3d}  {br:>2}  {lo}  {hi}  {b.max_growth_per_rev:16.4e}  "
+                         f"{b.v_max_growth:10.3f}  {b.growth_per_1000km(r):14.4g}  "
+                         f"{b.mode['label']}: {md}{sh}")
         if not self.bands:
             lines.append("no unstable band in this speed range")
+        from .calibration import GROWTH_DEFINITION, wear_rate_text
+        lines += [GROWTH_DEFINITION + " (r = track 1's radius)", wear_rate_text(self.model)]
         return "\n".join(lines)
+
+    def law_shares(self) -> list | None:
+        """Each band's share of each wear law at its peak (combined law, :func:`track_law_shares`).
+
+        Returns
+        -------
+        list of dict or None
+            Per band ``{"veen": .., "sueoka": ..}`` [-]; None unless the combined law applies.
+        """
+        return self._law_shares
+
+    @cached_property
+    def _law_shares(self) -> list | None:
+        return track_law_shares(self.model, self.bands)
+
+    def bands_csv(self) -> str:
+        """The unstable bands as CSV (one header line; speeds [km/h], growth [-], phases [deg]).
+
+        Returns
+        -------
+        str
+            Columns k, root ("chain", "off-chain" or "real"), branch, v_from_kmh, v_to_kmh,
+            open_from, open_to, peak_growth_per_rev, v_peak_kmh, growth_per_1000km (definition:
+            :data:`stability.calibration.GROWTH_DEFINITION`, track 1's radius), mode, then
+            ratio_i and phase_deg_i of every track (track 1 first).
+        """
+        r = float(self.model.r)
+        m = self.model.m
+        head = ("k,root,branch,v_from_kmh,v_to_kmh,open_from,open_to,peak_growth_per_rev,v_peak_kmh,"
+                "growth_per_1000km,mode," + ",".join(f"ratio_{i + 1},phase_deg_{i + 1}" for i in range(m)))
+        rows = [head]
+        for b in self.bands:
+            d = b.as_dict()
+            md = ",".join(f"{q!r},{p!r}" for q, p in zip(b.mode["ratio"], b.mode["phase_deg"]))
+            rows.append(f"{b.k},{d['root']},{b.branch_index},{b.v_from!r},{b.v_to!r},{int(b.open_from)},"
+                        f"{int(b.open_to)},{b.max_growth_per_rev!r},{b.v_max_growth!r},"
+                        f"{b.growth_per_1000km(r)!r},\"{b.mode['label']}\",{md}")
+        return "\n".join(rows) + "\n"
 
     def to_json(self) -> dict:
         """The JSON of ``stability-map`` for a several-track model.
@@ -256,6 +315,7 @@ class TrackMap:
             Model, parameters, per-track radii and kappa, grid roots per branch,
             counts, failures and the bands (each with ``branch`` and ``mode``).
         """
+        from .calibration import calibration_json
         fin = lambda a: np.where(np.isfinite(a), a, np.nan).tolist()
         return {
             "model": self.model.kind,
@@ -274,8 +334,19 @@ class TrackMap:
             "failures": [{"speed_kmh": float(v), "reasons": self.failures[v]}
                          for v in self.failed_velocities],
             "uncertified": self.uncertified,
-            "bands": [b.as_dict() for b in self.bands],
+            "bands": self._band_dicts(),
+            "calibration": calibration_json(self.model),
         }
+
+    def _band_dicts(self) -> list:
+        """The bands for JSON, with growth per 1000 km and (combined law) ``law_share``."""
+        r = float(self.model.r)
+        out = [dict(b.as_dict(), growth_per_1000km=b.growth_per_1000km(r)) for b in self.bands]
+        shares = self.law_shares()
+        if shares is not None:
+            for d, sh in zip(out, shares):
+                d["law_share"] = sh
+        return out
 
     def plot(self, ax=None, show_stable: bool = True):
         """Sueoka's chart of the tracks: bands by branch, coloured by growth, modes marked.
@@ -339,7 +410,7 @@ def plot_track_map(tm: TrackMap, ax=None, show_stable: bool = True):
         for Vb, gb, yb in pieces:
             pts = np.column_stack([Vb, np.full(Vb.shape, k + off(j))])
             segs = np.stack([pts[:-1], pts[1:]], axis=1)
-            lc = LineCollection(segs, cmap=cmap, norm=norm, linewidths=4, capstyle="butt")
+            lc = LineCollection(segs, cmap=cmap, norm=norm, linewidths=4 if j >= 0 else 2, capstyle="butt")
             lc.set_array(np.clip(0.5 * (gb[:-1] + gb[1:]), lo, hi))
             ax.add_collection(lc)
     for b in tm.bands:
@@ -362,11 +433,13 @@ def plot_track_map(tm: TrackMap, ax=None, show_stable: bool = True):
     for kind, (mk, label) in MODE_MARKERS.items():
         ax.plot([], [], mk, ms=7, mfc="white", mec="k", ls="none", label=f"band peak: {label}")
     ax.plot([], [], color=cmap(0.6), lw=4, label="unstable band (branch offset in y; exact edges |)")
+    if any(j < 0 for _, j in tm.band_curves):
+        ax.plot([], [], color=cmap(0.6), lw=2, label="off-chain band: a root near a pole of K (lowest)")
     ax.set_xlim(V[0], V[-1])
     ax.set_ylim(0, int(tm.k[-1]) + 0.6)
     ax.set_xlabel("speed V [km/h]")
     ax.set_ylabel("Im s = number of spots (polygon order) on track 1 [-]")
-    ax.set_title(f"Stability map, {tm.model.kind} '{tm.model.name}', {m} tracks, "
+    ax.set_title(f"Stability map, {model_title(tm.model)}, {m} tracks, "
                  f"r = {', '.join(f'{r:.4g}' for r in tm.model.radii)} m")
     ax.grid(alpha=0.3)
     ax.legend(loc="lower left", fontsize=8, framealpha=0.9, markerscale=1.5)
@@ -407,13 +480,13 @@ class _Branches:
         if self.sysm.has_patch:           # the grid is the point contact's: scale it by F(j*k)^2
             F, _ = patch_filter(1j * k[..., None], self.sysm.phi, self.sysm.pressure)
             ref = ref * np.mean(F.real ** 2, axis=-1)
-            w = _eig(self.sysm.N(1j * k, Om))[0]
+            w = _eigvals(self.sysm.N(1j * k, Om))
         else:
             w = _nu_phys(self.sysm, Wk.ravel()).reshape(Wk.shape + (self.sysm.m,))
         pick = np.take_along_axis(w, np.argmin(np.abs(w - ref[..., None]), axis=-1)[..., None], -1)[..., 0]
         return Om, pick
 
-    def root(self, V, k, j):
+    def root(self, V, k, j, warm: dict | None = None):
         """Branch j's root s in strip k at speeds V (NaN where lost), its mode and convergence.
 
         Parameters
@@ -424,6 +497,9 @@ class _Branches:
             Spot numbers.
         j : array_like of int
             Branches (0-based).
+        warm : dict, optional
+            Newton starts from the previous call's roots and eigenvalues (``delta``, ``nu``),
+            where finite (a search whose speeds move little between calls); updated in place.
 
         Returns
         -------
@@ -433,9 +509,63 @@ class _Branches:
             Modes (v_1 = 1).
         converged : np.ndarray bool
         """
-        Om, nu0 = self.start(V, k, j)
-        d, _, v, conv = branch_roots(self.sysm, Om, k, nu0)
+        if warm and "delta" in warm:
+            V, k, j = np.broadcast_arrays(np.asarray(V, float), np.asarray(k, float), np.asarray(j, int))
+            Om = V * KMH / self.sysm.r
+            d0, n0 = warm["delta"], warm["nu"]
+            ok = np.isfinite(d0) & np.isfinite(n0)
+            if not ok.all():                         # lost ones start afresh from first order
+                _, nf = self.start(V, k, j)
+                n0 = np.where(ok, n0, nf)
+                d0 = np.where(ok, d0, np.log1p(-nf) / TWO_PI)
+            d, nu, v, conv = branch_roots(self.sysm, Om, k, n0, delta0=d0)
+        else:
+            Om, nu0 = self.start(V, k, j)
+            d, nu, v, conv = branch_roots(self.sysm, Om, k, nu0)
+        if warm is not None:
+            warm["delta"], warm["nu"] = d, np.where(conv, nu, np.nan)
         return 1j * np.asarray(k, float) + d, v, conv
+
+
+PEAK_GRID = 14              # interior points per step of the peak search (the bracket shrinks 7.5x)
+
+
+def _grid_peak(f, a, b, n: int = PEAK_GRID):
+    """Maximise unimodal f on [a, b] (vectorised over bands) to ``PEAK_XTOL``: n points per step.
+
+    Each step evaluates f at n interior points of every bracket at once and keeps the two
+    neighbours of the best (the maximum of a unimodal function lies between them), so the
+    bracket shrinks by (n + 1)/2 per call of f: far fewer calls than a golden section's one
+    point per call, each call costing little more (the roots are vectorised).
+
+    Parameters
+    ----------
+    f : callable
+        f(V) with V of shape (nbands, n) [km/h] -> values (nbands, n).
+    a, b : np.ndarray (nbands,)
+        Brackets [km/h].
+    n : int
+        Interior points per step.
+
+    Returns
+    -------
+    x, fx : np.ndarray (nbands,)
+        The best point [km/h] and f there.
+    """
+    a, b = np.array(a, float), np.array(b, float)
+    t = np.linspace(0.0, 1.0, n + 2)
+    best_x, best_f = 0.5 * (a + b), np.full(a.shape, -np.inf)
+    rows = np.arange(a.size)
+    while np.any(b - a > PEAK_XTOL):
+        x = a[:, None] + (b - a)[:, None] * t[None, :]
+        fx = f(x[:, 1:-1])
+        i = np.argmax(fx, axis=1) + 1
+        fi = fx[rows, i - 1]
+        better = fi > best_f
+        best_x = np.where(better, x[rows, i], best_x)
+        best_f = np.where(better, fi, best_f)
+        a, b = x[rows, i - 1], x[rows, i + 1]
+    return best_x, best_f
 
 
 def _golden(f, a, b):
@@ -492,7 +622,7 @@ def _patch_edges(sysm, br, edges, w_lo, w_hi, vmin, vmax, kmax):
                 ref : complex
                     The branch's eigenvalue of N last seen.
                 """
-                w = _eig(sysm.N(np.array([1j * o]), np.array([v * KMH / r])))[0][0]
+                w = _eigvals(sysm.N(np.array([1j * o]), np.array([v * KMH / r])))[0]
                 nj = w[np.argmin(np.abs(w - ref))]
                 return np.log1p(-nj) - TWO_PI * 1j * (o - k), nj
 
@@ -512,6 +642,27 @@ def _patch_edges(sysm, br, edges, w_lo, w_hi, vmin, vmax, kmax):
                 i = np.clip(np.searchsorted(br.W, om * V * KMH / r), 0, br.W.size - 1)
                 jj = int(np.argmin(np.abs(br.nu[i] * np.mean(P ** 2) - ref)))
                 edges[(k, jj)].append(float(V))
+
+
+def _notch_branch(sysm, br, V, k, j) -> np.ndarray:
+    """Branches j of strip k whose root is the exact neutral s = j*k of a patch notch.
+
+    As :func:`stability.tracks_roots.track_roots`: with n tracks at a notch (|F_i(j*k)| below
+    PATCH_NOTCH) the n branches of smallest |nu(j*k)| are s = j*k at every speed, never a band.
+    """
+    from .tracks_roots import PATCH_NOTCH
+    out = np.zeros(np.shape(k), bool)
+    if not sysm.has_patch or np.size(k) == 0:
+        return out
+    F, _ = patch_filter(1j * np.asarray(k, float)[:, None], sysm.phi[None, :], sysm.pressure)
+    nn = np.sum(np.abs(F) < PATCH_NOTCH, axis=1)
+    rows = np.flatnonzero(nn > 0)
+    if rows.size:
+        Om, nu0 = br.start(V[rows], k[rows], j[rows])
+        w = _eigvals(sysm.N(1j * np.asarray(k[rows], float), Om))
+        below = np.sum(np.abs(w) < np.abs(nu0)[:, None], axis=1)
+        out[rows] = below < nn[rows]
+    return out
 
 
 def track_bands(sysm: TrackSystem, vmin: float, vmax: float, kmax: int, curve_points: int = 60):
@@ -562,7 +713,7 @@ def track_bands(sysm: TrackSystem, vmin: float, vmax: float, kmax: int, curve_po
     s_mid, _, conv = br.root(0.5 * (lo + hi), ks, js)
     unresolved = [(int(k), int(j) + 1, float(a), float(b))
                   for k, j, a, b, c in zip(ks, js, lo, hi, conv) if not c]
-    unstable = conv & (s_mid.real > 0)
+    unstable = conv & (s_mid.real > 0) & ~_notch_branch(sysm, br, 0.5 * (lo + hi), ks, js)
     runs = []
     for (k, j) in edges:
         sel = np.flatnonzero((ks == k) & (js == j))
@@ -588,8 +739,9 @@ def track_bands(sysm: TrackSystem, vmin: float, vmax: float, kmax: int, curve_po
     rows = np.arange(len(runs))
     a0 = samp[rows, np.maximum(i - 1, 0)]
     b0 = samp[rows, np.minimum(i + 1, samp.shape[1] - 1)]
-    f = lambda V: np.nan_to_num(br.root(V, bk, bj)[0].real, nan=-np.inf)
-    vpk, repk = _golden(f, a0.astype(float), b0.astype(float))
+    warm: dict = {}                 # the search moves little between steps: Newton from the last roots
+    f = lambda V: np.nan_to_num(br.root(V, bk[:, None], bj[:, None], warm=warm)[0].real, nan=-np.inf)
+    vpk, repk = _grid_peak(f, a0.astype(float), b0.astype(float))
     better = Rs[rows, i] > repk
     vpk = np.where(better, samp[rows, i], vpk)
     s_pk, v_pk, _ = br.root(vpk, bk, bj)
@@ -610,6 +762,269 @@ def track_bands(sysm: TrackSystem, vmin: float, vmax: float, kmax: int, curve_po
             (Vc[n], np.expm1(TWO_PI * np.maximum(np.nan_to_num(sc[n].real), 0.0)), sc[n].imag))
     bands.sort(key=lambda b: (b.k, b.v_from, b.branch_index))
     return bands, curves, unresolved
+
+
+POLE_EDGE_STEPS = 48          # bisection steps of a pole root's band edge (dv/2^48: rounding)
+POLE_EDGE_XTOL = 1e-7         # km/h: the edges' tolerance (as stability.sweep.EDGE_XTOL)
+
+
+def _pole_unstable(sysm, V, n, k):
+    """The root near pole n at speeds V: its value and whether it is unstable with label k."""
+    from .tracks_roots import pole_roots
+    z = pole_roots(sysm, np.asarray(V, float) * KMH / sysm.r)[0][:, n]
+    lab = np.maximum(1, np.rint(np.nan_to_num(z.imag, nan=-1.0))).astype(int)
+    return z, (np.nan_to_num(z.real, nan=-1.0) > 0) & (z.imag > 0) & (lab == k)
+
+
+def pole_mode(sysm, s, Omega) -> np.ndarray:
+    """The mode v of a root s that no eigen-branch carries (a root near a pole of K).
+
+    v spans the null space of e^(2*pi*s) I - M(s) = expm1(2*pi*s) I + N(s) (its smallest
+    right singular vector), normalised v_1 = 1.
+
+    Parameters
+    ----------
+    sysm : TrackSystem
+    s : complex
+        The root [1/rad].
+    Omega : float
+        Rotation speed [rad/s].
+
+    Returns
+    -------
+    np.ndarray complex (m,)
+    """
+    A = np.expm1(TWO_PI * s) * np.eye(sysm.m) + sysm.N(np.array([s]), np.array([Omega]))[0]
+    v = np.linalg.svd(A)[2][-1].conj()
+    return v / v[0] if abs(v[0]) > 0 else v
+
+
+def pole_bands(sysm, V: np.ndarray, prs: np.ndarray, kmax: int):
+    """Bands of the unstable roots near the poles of K (off-chain bands, :theory:`tracks`).
+
+    A lightly damped or undamped mode of K can be driven unstable by the wear: its root
+    (:func:`stability.tracks_roots.pole_roots`) then has Re s > 0 and is counted in
+    ``rhp_upper``, so it makes a band as in the one-track map (:mod:`stability.sweep`): a run
+    of grid speeds where the root near pole n is unstable with the label
+    k = max(1, round(Im s)), each edge bisected on the root to ``POLE_EDGE_XTOL``, the peak
+    refined by a golden-section search, the mode at the peak from :func:`pole_mode`.
+
+    Parameters
+    ----------
+    sysm : TrackSystem
+    V : np.ndarray (nV,)
+        Grid speeds [km/h].
+    prs : np.ndarray complex (nV, npoles)
+        The roots near the poles at the grid speeds [1/rad].
+    kmax : int
+        Highest spot number.
+
+    Returns
+    -------
+    bands : list of TrackBand
+        Branch "off-chain", ``branch_index`` 0.
+    curves : dict
+        (k, -1) -> list of (V, growth per revolution, Im s).
+    """
+    bands, curves = [], {}
+    z = np.asarray(prs)
+    lab = np.maximum(1, np.rint(np.nan_to_num(z.imag, nan=-1.0))).astype(int)
+    uns = (np.nan_to_num(z.real, nan=-1.0) > 0) & (z.imag > 0) & (z.imag < kmax + 0.5)
+    for n in range(z.shape[1]):
+        j = 0
+        while j < V.size:
+            if not uns[j, n]:
+                j += 1
+                continue
+            k = int(lab[j, n])
+            j0 = j
+            while j + 1 < V.size and uns[j + 1, n] and lab[j + 1, n] == k:
+                j += 1
+            j1 = j
+            j += 1
+            ends = []
+            for i_out, i_in, is_open in ((j0 - 1, j0, j0 == 0), (j1 + 1, j1, j1 == V.size - 1)):
+                if is_open:                      # the band runs past the speed range
+                    ends.append(float(V[i_in]))
+                    continue
+                a, b = float(V[i_out]), float(V[i_in])
+                for _ in range(POLE_EDGE_STEPS):
+                    if abs(b - a) <= POLE_EDGE_XTOL:
+                        break
+                    mid = 0.5 * (a + b)
+                    if _pole_unstable(sysm, [mid], n, k)[1][0]:
+                        b = mid
+                    else:
+                        a = mid
+                ends.append(0.5 * (a + b))
+            Vs = V[j0:j1 + 1]
+            re = z[j0:j1 + 1, n].real
+            i = int(np.argmax(re))
+            vpk, repk = float(Vs[i]), float(re[i])
+            if 0 < i < Vs.size - 1:
+                def f(v, n=n, k=k):
+                    """Re s of the root near pole n where it is unstable with label k, else -inf.
+
+                    Parameters
+                    ----------
+                    v : np.ndarray
+                        Speeds [km/h].
+                    """
+                    zz, u = _pole_unstable(sysm, v, n, k)
+                    return np.where(u, zz.real, -np.inf)
+
+                vg, rg = _golden(f, np.array([float(Vs[i - 1])]), np.array([float(Vs[i + 1])]))
+                if rg[0] > repk:
+                    vpk, repk = float(vg[0]), float(rg[0])
+            s_pk = complex(_pole_unstable(sysm, [vpk], n, k)[0][0])
+            v_mode = pole_mode(sysm, s_pk, vpk * KMH / sysm.r)
+            bands.append(TrackBand(k=k, v_from=ends[0], v_to=ends[1], open_from=bool(j0 == 0),
+                                   open_to=bool(j1 == V.size - 1),
+                                   max_growth_per_rev=float(np.expm1(TWO_PI * repk)), v_max_growth=vpk,
+                                   max_re=repk, branch="off-chain", branch_index=0, mode=mode_of(v_mode),
+                                   s_peak=s_pk, spots=tuple([float(s_pk.imag)] * sysm.m)))
+            Vc = np.concatenate([[ends[0]], Vs, [ends[1]]])
+            zc = _pole_unstable(sysm, Vc, n, k)[0]
+            curves.setdefault((k, -1), []).append(
+                (Vc, np.expm1(TWO_PI * np.maximum(np.nan_to_num(zc.real), 0.0)), zc.imag))
+    return bands, curves
+
+
+def _real_unstable(roots0):
+    """Unstable real roots of strip 0, largest first: (nV, m) Re s, -inf where none."""
+    re = np.where((roots0.imag == 0) & (np.nan_to_num(roots0.real, nan=-1.0) > 0), roots0.real, -np.inf)
+    return -np.sort(-re, axis=1)
+
+
+def _real_bands(model, sysm, V, roots0, modes0) -> list:
+    """The k = 0 bands: unstable real roots (a negative wear coefficient, a K with K(0) < 0).
+
+    As the one-track map's real bands: layer n is the run of grid speeds with at least n
+    unstable real roots (strip 0 holds m roots), each edge bisected on
+    :func:`stability.tracks_roots.track_roots` at trial speeds (strip 0 only) to
+    ``POLE_EDGE_XTOL``; the peak is the largest grid root of the layer and its mode the
+    root's eigenvector.  Returns a list of TrackBand (branch "real").
+    """
+    from .tracks_roots import track_roots
+    rs = _real_unstable(roots0)
+    layers = np.sum(np.isfinite(rs), axis=1)
+
+    def n_at(v):
+        """Number of unstable real roots at speed v [km/h] (strip 0, counted as the map does)."""
+        t = track_roots(model, [v], 1, sysm=sysm, poles=False, count=False)
+        return int(np.sum(np.isfinite(_real_unstable(t.roots[:, 0]))))
+
+    out = []
+    for layer in range(1, int(layers.max()) + 1):
+        present = layers >= layer
+        j = 0
+        while j < V.size:
+            if not present[j]:
+                j += 1
+                continue
+            j0 = j
+            while j + 1 < V.size and present[j + 1]:
+                j += 1
+            j1 = j
+            j += 1
+            ends = []
+            for i_out, i_in, is_open in ((j0 - 1, j0, j0 == 0), (j1 + 1, j1, j1 == V.size - 1)):
+                if is_open:
+                    ends.append(float(V[i_in]))
+                    continue
+                a, b = float(V[i_out]), float(V[i_in])
+                for _ in range(POLE_EDGE_STEPS):
+                    if abs(b - a) <= POLE_EDGE_XTOL:
+                        break
+                    mid = 0.5 * (a + b)
+                    a, b = (a, mid) if n_at(mid) >= layer else (mid, b)
+                ends.append(0.5 * (a + b))
+            seg = rs[j0:j1 + 1, layer - 1]
+            i = j0 + int(np.argmax(seg))
+            re = float(rs[i, layer - 1])
+            jb = int(np.flatnonzero(roots0[i].real == re)[0])
+            v0 = modes0[i, jb]
+            out.append(TrackBand(k=0, v_from=ends[0], v_to=ends[1], open_from=bool(j0 == 0),
+                                 open_to=bool(j1 == V.size - 1),
+                                 max_growth_per_rev=float(np.expm1(TWO_PI * re)),
+                                 v_max_growth=float(V[i]), max_re=re, branch="real", branch_index=jb + 1,
+                                 mode=mode_of(v0 if np.all(np.isfinite(v0)) else np.ones(model.m)),
+                                 s_peak=complex(roots0[i, jb]), spots=tuple([0.0] * model.m)))
+    return out
+
+
+def track_law_kappas(model):
+    """Each track's (kappa_veen, kappa_s) [m/N] under the combined law, or None (:theory:`wear-laws`).
+
+    Parameters
+    ----------
+    model : TracksModel
+
+    Returns
+    -------
+    tuple of np.ndarray (m,) or None
+        None unless some track has ``wear_law = "combined"`` and kappa is not pinned.
+    """
+    if "combined" not in tuple(model.wear_laws) or getattr(model, "kappa_pin", None) is not None:
+        return None
+    if hasattr(model, "_law_kappas"):                 # a user-given K: each track's own laws
+        kv, ks = model._law_kappas()
+        return np.asarray(kv, float), np.asarray(ks, float)
+    from .wear import law_kappas                      # the two-rib tyre: the tyre's, per rib
+    kv, ks = (float(x) for x in law_kappas(model.tyre))
+    side = 2.0 * (1.0 + model.sigma * model.rib_split)
+    return kv * side, ks * side
+
+
+def track_law_shares(model, bands, sysm: TrackSystem | None = None) -> list | None:
+    """Each band's share of each wear law in its peak growth (combined law, :theory:`wear-laws`).
+
+    At the peak root s (chain, off-chain or real alike) with A(s) = e^(2*pi*s) I - M(s) and its
+    left and right null vectors u, v, scaling one law's coefficients by (1 + t) moves the root by
+    ds/dt = -u^H diag(kappa_law/kappa) N(s) v / u^H A'(s) v (implicit functions, first order), and
+    the law's share is Re(ds/dt)/Re s (the shares add to 1 to first order in kappa, as for one
+    track: :func:`stability.wear.law_shares`).
+
+    Parameters
+    ----------
+    model : TracksModel
+    bands : list of TrackBand
+        Bands with ``s_peak`` [1/rad] and ``v_max_growth`` [km/h].
+    sysm : TrackSystem, optional
+
+    Returns
+    -------
+    list of dict or None
+        ``{"veen": .., "sueoka": ..}`` [-] per band (None where the peak root is unknown);
+        None unless the combined law applies (:func:`track_law_kappas`).
+    """
+    laws = track_law_kappas(model)
+    if laws is None:
+        return None
+    sysm = TrackSystem(model) if sysm is None else sysm
+    kap = sysm.kappa
+    out = []
+    for b in bands:
+        s = complex(b.s_peak)
+        if not np.isfinite(s) or s.real == 0:
+            out.append(None)
+            continue
+        Om = np.array([b.v_max_growth * KMH / sysm.r])
+        N, dN = sysm.N(np.array([s]), Om, derivative=True)
+        N, dN = N[0], dN[0]
+        e = np.exp(TWO_PI * s)
+        A = (e - 1.0) * np.eye(sysm.m) + N
+        U, _, Vh = np.linalg.svd(A)
+        u, v = U[:, -1], Vh[-1].conj()
+        den = u.conj() @ (TWO_PI * e * v + dN @ v)
+        sh = {}
+        for name, kl in zip(("veen", "sueoka"), laws):
+            with np.errstate(divide="ignore", invalid="ignore"):
+                ratio = np.where(kap != 0, kl / kap, 0.0)
+            ds = -(u.conj() @ (ratio[:, None] * N) @ v) / den
+            sh[name] = float(ds.real / s.real)
+        out.append(sh)
+    return out
 
 
 def track_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 15,
@@ -668,15 +1083,16 @@ def track_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 15,
     for p in parts:
         failures.update(p.failures)
     bands, curves, unresolved = track_bands(sysm, float(vmin), float(vmax), int(kmax))
+    if parts and parts[0].pole_roots is not None:
+        prs = np.concatenate([p.pole_roots for p in parts])
+        pole_b, pole_c = pole_bands(sysm, V, prs, int(kmax))
+        bands += pole_b
+        for key, pieces in pole_c.items():
+            curves.setdefault(key, []).extend(pieces)
     # real (k = 0) bands: the strip-0 roots' signs do not depend on speed
-    real_up = rhp_r > 0
-    if real_up.any():
-        i = np.flatnonzero(real_up)
-        bands.append(TrackBand(k=0, v_from=float(V[i[0]]), v_to=float(V[i[-1]]), open_from=bool(i[0] == 0),
-                               open_to=bool(i[-1] == V.size - 1), max_growth_per_rev=float(np.nanmax(
-                                   np.expm1(TWO_PI * roots[i, 0].real))), v_max_growth=float(V[i[0]]),
-                               max_re=float(np.nanmax(roots[i, 0].real)), branch="real", branch_index=1,
-                               mode=mode_of(np.ones(model.m))))
+    if (rhp_r > 0).any():
+        bands += _real_bands(model, sysm, V, roots[:, 0], np.concatenate([p.modes for p in parts])[:, 0])
+    bands.sort(key=lambda b: (b.k, b.v_from, b.branch_index))
     tm = TrackMap(model=model, velocities=V, k=np.arange(kmax + 1), roots=roots, certified=cert, cluster=clus,
                   rhp_upper=rhp_u, rhp_real=rhp_r, failed_velocities=[], failures=failures, bands=bands,
                   band_curves=curves)
@@ -688,5 +1104,8 @@ def track_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 15,
             continue
         if tm.bands_at(v) != rhp_u[i]:
             failures[float(v)] = [f"{tm.bands_at(v)} bands but {int(rhp_u[i])} certified unstable roots"]
+        elif tm.bands_at(v, real=True) != rhp_r[i]:
+            failures[float(v)] = [f"{tm.bands_at(v, real=True)} real bands but {int(rhp_r[i])} certified "
+                                  "unstable real roots"]
     tm.failed_velocities = sorted(failures)
     return tm

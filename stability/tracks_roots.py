@@ -46,6 +46,7 @@ from numpy.typing import ArrayLike
 from .errors import ParameterError
 from .models import KMH
 from .patch import patch_filter, patch_filter_bound
+from .wearloop.chain import PATCH_NOTCH
 
 __all__ = ["TrackSystem", "TrackRoots", "track_roots", "branch_roots", "mode_of", "mode_label",
            "delay_problem", "pole_roots", "pole_groups"]
@@ -59,6 +60,7 @@ STRIP_C = 4.0                 # sigma_R = STRIP_C*B/(2*pi): margin of the strip 
 STRIP_C_QUICK = 20.0          # ... of the quick test (whole edges at once)
 STRIP_SIGMA_CAP = 1e-3        # the strip rectangle's left edge is at most this far left
 DISC_MAX = 1e-3               # largest disc radius [1/rad]
+REAL_RTOL = 1e-10             # strip 0: |Im s| below this times |s| is rounding, the root is real
 AXIS_RTOL = 1e-13             # disc radii below this times |delta| = |s - jk| are within delta's rounding
 MODAL_SAFETY = 1e3            # rounding allowance of the modal residues: eps*cond(V)*this
 PIECES_TB = 2                 # pieces of the top and bottom edges of a strip rectangle
@@ -197,55 +199,73 @@ class TrackSystem:
         else:
             F0, F1 = 1.0, 0.0
         B0 = self.kmax_abs * F0 * F0 * k0
-        B1 = self.kmax_abs * (F0 * F0 * Om * k1 + 2 * F0 * F1 * k0)
+        if self.has_patch:
+            B1 = self.kmax_abs * (F0 * F0 * Om * k1 + 2 * F0 * F1 * k0)
+        else:                     # F' = 0: no 0*inf where a pole touches the rectangle
+            B1 = self.kmax_abs * Om * k1
         return B0, B1
 
 
 # ---------------------------------------------------------------- Newton per branch
+def _eigvals2(N):
+    """The two eigenvalues of a stack of 2 x 2 matrices, larger first, and the entries.
+
+    The discriminant (a - d)^2 + 4*b*c from the entries, the larger root of the quadratic
+    by its sign choice, the smaller as det/larger (no cancellation).
+    """
+    a, b, c, d = N[..., 0, 0], N[..., 0, 1], N[..., 1, 0], N[..., 1, 1]
+    sq = np.sqrt((a - d) ** 2 + 4 * b * c)
+    half = 0.5 * (a + d)
+    hi, lo = half + 0.5 * sq, half - 0.5 * sq
+    l1 = np.where(np.abs(hi) >= np.abs(lo), hi, lo)
+    det = a * d - b * c
+    with np.errstate(divide="ignore", invalid="ignore"):
+        l2 = np.where(l1 != 0, det / l1, 0.0)
+    return l1, l2, (a, b, c, d)
+
+
+def _eigvals(N):
+    """Eigenvalues of a stack of matrices (..., m) (2 x 2: closed form, :func:`_eigvals2`)."""
+    if N.shape[-1] != 2:
+        return np.linalg.eigvals(N)
+    l1, l2, _ = _eigvals2(N)
+    w = np.empty(N.shape[:-1], complex)
+    w[..., 0], w[..., 1] = l1, l2
+    return w
+
+
 def _eig(N):
     """Eigenvalues, right eigenvectors (columns) and their inverse of a stack of matrices.
 
-    2 x 2 in closed form (the discriminant (a - d)^2 + 4*b*c from the entries, the smaller
-    eigenvalue as det/larger, each eigenvector from the better of its two formulas);
-    larger matrices by LAPACK.
+    2 x 2 in closed form (:func:`_eigvals2`; each eigenvector from the better of its two
+    formulas, rows 1 and 2 of (N - lambda) v = 0); larger matrices by LAPACK.
     """
     if N.shape[-1] != 2:
         w, V = np.linalg.eig(N)
         return w, V, np.linalg.inv(V)
-    a, b, c, d = N[..., 0, 0], N[..., 0, 1], N[..., 1, 0], N[..., 1, 1]
-    sq = np.sqrt((a - d) ** 2 + 4 * b * c)
-    half = 0.5 * (a + d)
-    l1 = np.where(np.abs(half + 0.5 * sq) >= np.abs(half - 0.5 * sq), half + 0.5 * sq, half - 0.5 * sq)
-    det = a * d - b * c
-    with np.errstate(divide="ignore", invalid="ignore"):
-        l2 = np.where(l1 != 0, det / l1, 0.0)
-    w = np.stack([l1, l2], -1)
-
-    def vec(lam):
-        """Unit eigenvectors of the 2 x 2 stack for the eigenvalues lam.
-
-        Parameters
-        ----------
-        lam : np.ndarray complex
-            One eigenvalue per matrix.
-        """
-        v1 = np.stack([b, lam - a], -1)              # (A - lam) v = 0 from row 1
-        v2 = np.stack([lam - d, c], -1)              # from row 2
-        n1 = np.abs(v1[..., 0]) ** 2 + np.abs(v1[..., 1]) ** 2
-        n2 = np.abs(v2[..., 0]) ** 2 + np.abs(v2[..., 1]) ** 2
-        v = np.where((n1 >= n2)[..., None], v1, v2)
-        n = np.sqrt(np.maximum(n1, n2))[..., None]
-        e = np.zeros_like(v)
-        e[..., 0] = 1.0                               # a diagonal matrix: unit vectors
-        return np.where(n > 0, v / np.where(n > 0, n, 1.0), e)
-    V = np.stack([vec(l1), vec(l2)], -1)
-    same = np.abs(V[..., 0, 0] * V[..., 1, 1] - V[..., 0, 1] * V[..., 1, 0]) < 1e-12
+    l1, l2, (a, b, c, d) = _eigvals2(N)
+    w = np.empty(N.shape[:-1], complex)
+    w[..., 0], w[..., 1] = l1, l2
+    V = np.empty(N.shape, complex)
+    for col, lam in ((0, l1), (1, l2)):
+        y1, x2 = lam - a, lam - d                     # v = (b, lam - a) or (lam - d, c)
+        n1 = np.abs(b) ** 2 + np.abs(y1) ** 2
+        n2 = np.abs(x2) ** 2 + np.abs(c) ** 2
+        pick = n1 >= n2
+        n = np.sqrt(np.maximum(n1, n2))
+        pos = n > 0
+        nn = np.where(pos, n, 1.0)
+        V[..., 0, col] = np.where(pos, np.where(pick, b, x2) / nn, 1.0)    # a diagonal matrix:
+        V[..., 1, col] = np.where(pos, np.where(pick, y1, c) / nn, 0.0)    # unit vectors
+    dv = V[..., 0, 0] * V[..., 1, 1] - V[..., 0, 1] * V[..., 1, 0]
+    same = np.abs(dv) < 1e-12
     if same.any():                                    # diagonal with equal entries, or defective
         w2, V2 = np.linalg.eig(N[same])
         w[same], V[same] = w2, V2
-    dv = V[..., 0, 0] * V[..., 1, 1] - V[..., 0, 1] * V[..., 1, 0]
-    U = np.stack([np.stack([V[..., 1, 1], -V[..., 0, 1]], -1),
-                  np.stack([-V[..., 1, 0], V[..., 0, 0]], -1)], -2) / dv[..., None, None]
+        dv = V[..., 0, 0] * V[..., 1, 1] - V[..., 0, 1] * V[..., 1, 0]
+    U = np.empty(N.shape, complex)
+    U[..., 0, 0], U[..., 0, 1] = V[..., 1, 1] / dv, -V[..., 0, 1] / dv
+    U[..., 1, 0], U[..., 1, 1] = -V[..., 1, 0] / dv, V[..., 0, 0] / dv
     return w, V, U
 
 
@@ -266,7 +286,7 @@ def _norm2_bound(X):
 
 
 def branch_roots(sysm: TrackSystem, Omega: ArrayLike, k: ArrayLike, nu0: ArrayLike,
-                 delta0: ArrayLike | None = None) -> tuple:
+                 delta0: ArrayLike | None = None, cache: dict | None = None) -> tuple:
     """Chain roots s = j*k + delta of chosen branches by Newton's method (vectorised).
 
     Parameters
@@ -281,6 +301,9 @@ def branch_roots(sysm: TrackSystem, Omega: ArrayLike, k: ArrayLike, nu0: ArrayLi
         Eigenvalue of N the branch starts from (it is followed by continuity).
     delta0 : array_like complex, optional
         Start of delta = s - j*k (default log1p(-nu0)/(2*pi)).
+    cache : dict, optional
+        Filled with the evaluation at the converged roots for reuse by the certificates:
+        ``index`` (flat indices), ``s`` (the roots exactly as evaluated), ``N``, ``w``, ``V``, ``U``.
 
     Returns
     -------
@@ -303,6 +326,7 @@ def branch_roots(sysm: TrackSystem, Omega: ArrayLike, k: ArrayLike, nu0: ArrayLi
     vec = np.full((delta.size, m), np.nan + 0j)
     act = np.arange(delta.size)
     settle = np.zeros(delta.size, int)
+    prev = np.full(delta.size, np.inf)            # the previous step's size
     for _ in range(NEWTON_STEPS):
         if act.size == 0:
             break
@@ -343,7 +367,15 @@ def branch_roots(sysm: TrackSystem, Omega: ArrayLike, k: ArrayLike, nu0: ArrayLi
             step[degen] = np.where(np.isfinite(q), q, 0.0)      # 0/0 on the double root itself
         delta[act] -= step
         nu[act] = nj
-        small = np.abs(step) <= NEWTON_RTOL * np.abs(delta[act]) + 1e-300
+        h = np.abs(step)
+        small = h <= NEWTON_RTOL * np.abs(delta[act]) + 1e-300
+        # quadratic convergence seen (the step fell 1000-fold): the next step, about
+        # h^3/h_prev^2, is below the tolerance, so this iterate is converged already
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            quad = (np.isfinite(prev[act]) & (h <= 1e-3 * prev[act])
+                    & (h ** 3 <= NEWTON_RTOL * np.abs(delta[act]) * prev[act] ** 2))
+        small |= quad
+        prev[act] = h
         settle[act] = np.where(small, settle[act] + 1, 0)
         bad = ~np.isfinite(delta[act])
         done = (settle[act] >= 1) | bad
@@ -352,7 +384,11 @@ def branch_roots(sysm: TrackSystem, Omega: ArrayLike, k: ArrayLike, nu0: ArrayLi
     delta[~conv] = np.nan
     if conv.any():                       # the modes at the roots (right eigenvectors)
         c = np.flatnonzero(conv)
-        w, V, _ = _eig(sysm.N(1j * k[c] + delta[c], Om[c]))
+        sc = 1j * k[c] + delta[c]
+        Nc = sysm.N(sc, Om[c])
+        w, V, U = _eig(Nc)
+        if cache is not None:
+            cache.update(index=c, s=sc, N=Nc, w=w, V=V, U=U)
         j = np.argmin(np.abs(w - nu[c, None]), axis=1)
         nu[c] = w[np.arange(c.size), j]
         vec[c] = V[np.arange(c.size), :, j]
@@ -427,7 +463,7 @@ def _inv_bound(cond, lb_prod, lb_min, Anorm, m):
     return np.minimum(eig_bound, np.nan_to_num(adj_bound, nan=np.inf))
 
 
-def certify_discs(sysm: TrackSystem, Omega, k, delta, radius):
+def certify_discs(sysm: TrackSystem, Omega, k, delta, radius, pre: tuple | None = None):
     """Rouche's test of discs |s - (j*k + delta)| < radius against the frozen g1.
 
     Parameters
@@ -441,6 +477,9 @@ def certify_discs(sysm: TrackSystem, Omega, k, delta, radius):
         Disc centre minus j*k [1/rad].
     radius : np.ndarray
         Disc radius [1/rad].
+    pre : tuple, optional
+        (N, w, V, U): N(s0) at exactly the centres s0 = j*k + delta and its eigen-decomposition,
+        if already computed (:func:`branch_roots`' cache).
 
     Returns
     -------
@@ -449,8 +488,11 @@ def certify_discs(sysm: TrackSystem, Omega, k, delta, radius):
     """
     m = sysm.m
     s0 = 1j * k + delta
-    N1 = sysm.N(s0, Omega)
-    w, V, U = _eig(N1)
+    if pre is None:
+        N1 = sysm.N(s0, Omega)
+        w, V, U = _eig(N1)
+    else:
+        N1, w, V, U = pre
     dj = np.log1p(-w) / TWO_PI                                   # zeros of g1 (delta units)
     dist = np.abs(dj - delta[:, None])
     inside = dist < radius[:, None]
@@ -469,10 +511,11 @@ def certify_discs(sysm: TrackSystem, Omega, k, delta, radius):
     return np.where(ok, inside.sum(axis=1), -1)
 
 
-def _certify_roots(sysm, Om, k, delta, conv):
+def _certify_roots(sysm, Om, k, delta, conv, cache: dict | None = None):
     """Discs for the m roots of every (speed, strip): radius, count, cluster id.
 
-    delta, conv: (P, m).  Returns radius (P, m), certified (P, m) bool, cluster (P, m) bool.
+    delta, conv: (P, m); ``cache`` from :func:`branch_roots` (reused where its roots are exactly
+    the discs' centres).  Returns radius (P, m), certified (P, m) bool, cluster (P, m) bool.
     """
     P, m = delta.shape
     radius = np.full((P, m), np.nan)
@@ -496,7 +539,15 @@ def _certify_roots(sysm, Om, k, delta, conv):
         pi, ji, rad = pi[good], ji[good], rad[good]
         if pi.size == 0:
             break
-        c = certify_discs(sysm, Om[pi], k[pi], d[pi, ji], rad)
+        pre = None
+        if cache and frac == 0.4:
+            flat = pi * m + ji
+            pos = np.searchsorted(cache["index"], flat)
+            pos = np.minimum(pos, cache["index"].size - 1)
+            if (cache["index"].size and np.array_equal(cache["index"][pos], flat)
+                    and np.array_equal(cache["s"][pos], 1j * k[pi] + d[pi, ji])):
+                pre = (cache["N"][pos], cache["w"][pos], cache["V"][pos], cache["U"][pos])
+        c = certify_discs(sysm, Om[pi], k[pi], d[pi, ji], rad, pre=pre)
         ok = c == 1
         cert[pi[ok], ji[ok]] = True
         radius[pi[ok], ji[ok]] = rad[ok]
@@ -523,7 +574,117 @@ def _certify_roots(sysm, Om, k, delta, conv):
     return radius, cert, cluster
 
 
-def strip_counts(sysm: TrackSystem, Om: np.ndarray, k: np.ndarray) -> tuple:
+GENERAL_SIGMAS = np.geomspace(1e-12, 1e-2, 61)   # candidate right edges of a fallback rectangle [1/rad]
+GENERAL_EDGE_GAP = 0.05       # a fallback edge keeps this fraction of STRIP_SIGMA_CAP from every known root
+
+
+def _general_discs(sysm, V, nk, kk, delta, conv, cert, radius, known) -> None:
+    """Certify the chain roots the frozen-M disc test could not, by the general engine.
+
+    Next to a pole of K (an undamped mode at resonance with a chain root) the bound of
+    ||N'|| in :func:`certify_discs` explodes; the argument principle on
+    :func:`delay_problem`'s determinant (:func:`stability.delay.count_discs`) still proves one
+    zero in a disc about the root, of radius min(|Re s|/2, 0.4 x the distance to every other
+    known root), clear of the imaginary axis.  ``cert`` and ``radius`` (P, m) are updated in
+    place (point contacts only).
+
+    Parameters
+    ----------
+    sysm : TrackSystem
+    V : np.ndarray (nV,)
+        Speeds [km/h].
+    nk : int
+        Strips per speed.
+    kk : np.ndarray (P,)
+        Strip of each row.
+    delta : np.ndarray complex (P, m)
+        s - j*k of the roots [1/rad].
+    conv, cert : np.ndarray bool (P, m)
+        Newton converged; certified (updated).
+    radius : np.ndarray (P, m)
+        Disc radii [1/rad] (updated).
+    known : np.ndarray complex (P, n)
+        Every root found at the row's speed and strip, pole roots included [1/rad].
+    """
+    from .delay import count_discs
+    pi, ji = np.nonzero(conv & ~cert)
+    s0 = 1j * kk[pi] + delta[pi, ji]
+    other = np.abs(known[pi] - s0[:, None])
+    other = np.where(other > 0, other, np.inf)
+    rad = np.minimum(0.5 * np.abs(s0.real), 0.4 * np.nan_to_num(np.min(other, axis=1), nan=np.inf))
+    for iv in np.unique(pi // nk):
+        sel = np.flatnonzero((pi // nk == iv) & (rad > 0) & np.isfinite(rad))
+        if sel.size == 0:
+            continue
+        c = count_discs(delay_problem(sysm.model, float(V[iv])), s0[sel], rad[sel])
+        ok = np.asarray(c.ok, bool) & (np.asarray(c.count) == 1)
+        cert[pi[sel[ok]], ji[sel[ok]]] = True
+        radius[pi[sel[ok]], ji[sel[ok]]] = rad[sel[ok]]
+
+
+def _general_counts(sysm, V, Om, kk, nk, known, counts, sL, sR):
+    """Strip counts the structured test cannot prove, by the general engine (point contact).
+
+    Where a pole of K lies in or next to the strip (an undamped or lightly damped mode) the
+    matrix-norm bound of :func:`strip_counts` is infinite.  The rectangle's right edge sigma_R
+    is then the smallest candidate with 2*pi*sigma_R > ln(1 + sup||N||) over the half strip
+    Re s >= sigma_R (so no zero lies right of it: e^(2*pi*Re s) = |lambda(M)| <= 1 + ||N||),
+    its left edge -STRIP_SIGMA_CAP (moved clear of the known roots), and the zeros in it are
+    counted by the argument principle on :func:`delay_problem`'s determinant
+    (:func:`stability.delay.count_rectangles`), whose zeros are the wear loop's, the roots
+    near the poles of K included.  ``counts``, ``sL``, ``sR`` (P,) are updated in place.
+
+    Parameters
+    ----------
+    sysm : TrackSystem
+    V : np.ndarray (nV,)
+        Speeds [km/h].
+    Om, kk : np.ndarray (P,)
+        Rotation speeds [rad/s] and strips of the rows (nk rows per speed).
+    nk : int
+        Strips per speed.
+    known : np.ndarray complex (P, n)
+        The roots found [1/rad] (NaN: none), kept clear of the rectangle's edges.
+    counts, sL, sR : np.ndarray (P,)
+        The structured test's results, replaced where the general engine proves a count.
+    """
+    from .delay import count_rectangles
+    rows = np.flatnonzero(counts < 0)
+    if rows.size == 0:
+        return
+    lo = np.where(kk[rows] == 0, -0.5, kk[rows] - 0.5)
+    hi = kk[rows] + 0.5
+    sig = GENERAL_SIGMAS[None, :]
+    B0, _ = sysm.bounds(Om[rows][:, None], sig, np.inf, lo[:, None], hi[:, None])
+    with np.errstate(invalid="ignore"):
+        right_ok = TWO_PI * sig > np.log1p(B0) * (1 + 1e-9) + 1e-15
+    kn = known[rows]
+    in_strip = (kn.imag >= lo[:, None]) & (kn.imag <= hi[:, None])
+    re_known = np.where(in_strip, kn.real, np.nan)
+    gap = GENERAL_EDGE_GAP * STRIP_SIGMA_CAP
+    with np.errstate(invalid="ignore"):
+        near = np.abs(re_known[:, :, None] - sig[:, None, :]) < np.maximum(gap, 0.25 * sig[:, None, :])
+        clear = ~np.any(near, axis=1)
+    good = right_ok & clear
+    has = good.any(axis=1)
+    sigR = np.where(has, GENERAL_SIGMAS[np.argmax(good, axis=1)], np.nan)
+    cands = -STRIP_SIGMA_CAP * np.array([1.0, 1.5, 0.7, 2.2])
+    with np.errstate(invalid="ignore"):
+        far = ~np.any(np.abs(re_known[:, :, None] - cands[None, None, :]) < gap, axis=1)   # (R, 4)
+    sigL = np.where(far.any(axis=1), cands[np.argmax(far, axis=1)], cands[0])
+    for iv in np.unique(rows[has] // nk):
+        sel = np.flatnonzero(has & (rows // nk == iv))
+        problem = delay_problem(sysm.model, float(V[iv]))
+        rects = np.column_stack([sigL[sel], sigR[sel], lo[sel], hi[sel]])
+        c = count_rectangles(problem, rects)
+        ok = np.asarray(c.ok, bool) & (np.asarray(c.count) >= 0)
+        p = rows[sel[ok]]
+        counts[p] = np.asarray(c.count)[ok]
+        sL[p] = sigL[sel[ok]]
+        sR[p] = sigR[sel[ok]]
+
+
+def strip_counts(sysm: TrackSystem, Om: np.ndarray, k: np.ndarray, pre: tuple | None = None) -> tuple:
     """Zeros of det(I - e^(-2*pi*s) M(s)) in each strip rectangle, by Rouche against g0.
 
     Parameters
@@ -533,6 +694,8 @@ def strip_counts(sysm: TrackSystem, Om: np.ndarray, k: np.ndarray) -> tuple:
         Rotation speeds [rad/s].
     k : np.ndarray (P,)
         Strips.
+    pre : tuple, optional
+        (N(j*k), w, V, U) if already computed (N at exactly s = j*k and its eigen-decomposition).
 
     Returns
     -------
@@ -549,8 +712,11 @@ def strip_counts(sysm: TrackSystem, Om: np.ndarray, k: np.ndarray) -> tuple:
     B0, _ = sysm.bounds(Om, -STRIP_SIGMA_CAP, STRIP_SIGMA_CAP, k - 0.5, k + 0.5)
     touch = sysm._dist(-STRIP_SIGMA_CAP * Om, np.full(k.shape, np.inf), Om * (k - 0.5), Om * (k + 0.5))
     B0 = np.where(np.all(touch > 0, axis=-1), B0, np.inf)      # a pole in the half strip: no bound
-    N0 = sysm.N(1j * k, Om)
-    w, V, U = _eig(N0)
+    if pre is None:
+        N0 = sysm.N(1j * k, Om)
+        w, V, U = _eig(N0)
+    else:
+        N0, w, V, U = pre
     dj = np.log1p(-w) / TWO_PI
     n0 = _norm2_bound(N0)
     cond = _cond(V, U) * (1 + 1e-10)
@@ -777,7 +943,22 @@ def pole_roots(sysm: TrackSystem, Om: np.ndarray) -> tuple:
     if not sysm.modal_ok or npol == 0 or P == 0:
         return roots, cert, radius, clus
     p = sysm.poles
-    for idx in pole_groups(sysm):
+    groups = pole_groups(sysm)
+    # a real K (real A, B, C, D; real kappa and patch filters): f(conj s) = conj f(s), so the
+    # roots near a group of poles in the lower half plane are the conjugates of those near
+    # the conjugate group, certificates and all; those groups are filled in at the end
+    upper = [g for g in groups if np.mean(p[g].imag) >= 0]
+    mirror = []
+    for g in groups:
+        if np.mean(p[g].imag) >= 0:
+            continue
+        twin = next((u for u in upper if u.size == g.size and np.allclose(
+            np.sort_complex(np.conj(p[u])), np.sort_complex(p[g]), rtol=1e-12, atol=0)), None)
+        if twin is None:
+            upper.append(g)
+        else:
+            mirror.append((g, twin))
+    for idx in upper:
         r = idx.size
         mask = np.zeros(npol, bool)
         mask[idx] = True
@@ -831,6 +1012,11 @@ def pole_roots(sysm: TrackSystem, Om: np.ndarray) -> tuple:
                     rows = rows[~good]
                     if rows.size == 0:
                         break
+    for g, twin in mirror:
+        for i in g:
+            j = twin[np.argmin(np.abs(p[twin] - np.conj(p[i])))]
+            roots[:, i] = np.conj(roots[:, j])
+            cert[:, i], radius[:, i], clus[:, i] = cert[:, j], radius[:, j], clus[:, j]
     return roots, cert, radius, clus
 
 
@@ -917,7 +1103,8 @@ class TrackRoots:
     sigma_left : np.ndarray (nV, kmax + 1)
         Left edge of each counted rectangle [1/rad] (roots left of it have Re s < 0).
     rhp_upper, rhp_real : np.ndarray int (nV,)
-        Roots with Re s > 0 and 0 < Im s < kmax + 1/2; real roots with s > 0.
+        Roots with Re s > 0 and 0 < Im s < kmax + 1/2; real roots with s > 0 (chain roots
+        and the roots near the poles of K alike).
     failed : np.ndarray bool (nV,)
         Speeds where a count, a root or a certificate failed; ``failures`` says why.
     pole_roots : np.ndarray complex (nV, npoles)
@@ -929,6 +1116,12 @@ class TrackRoots:
         Their disc radii [1/rad].
     pole_cluster : np.ndarray bool (nV, npoles)
         Pole roots certified only as a cluster with the others of coincident poles.
+    rhp_pole : np.ndarray int (nV,)
+        Of ``rhp_upper``: the roots near the poles of K with Re s > 0 and
+        0 < Im s < kmax + 1/2 (an undamped or lightly damped mode that the wear drives).
+    neutral : np.ndarray bool (nV, kmax + 1, m)
+        Exact roots s = j*k at a patch notch (phi_i*k = n*pi): on the imaginary axis at every
+        speed, neither stable nor unstable, their sign known (``certified``); mode e_i.
     """
 
     speeds: np.ndarray
@@ -949,6 +1142,8 @@ class TrackRoots:
     pole_certified: np.ndarray | None = None
     pole_radius: np.ndarray | None = None
     pole_cluster: np.ndarray | None = None
+    rhp_pole: np.ndarray | None = None
+    neutral: np.ndarray | None = None
 
     @property
     def growth_per_rev(self) -> np.ndarray:
@@ -966,6 +1161,40 @@ class TrackRoots:
         return not bool(self.failed.any())
 
 
+def _notch_roots(sysm, kk, nu0, delta, nu, vec, conv) -> np.ndarray:
+    """The exact neutral roots s = j*k at a patch notch (as :data:`stability.wearloop.chain.PATCH_NOTCH`).
+
+    Where track i's patch filter vanishes at j*k (phi_i*k = n*pi, |F_i(j*k)| below
+    PATCH_NOTCH), row and column i of N(j*k) vanish, so M(j*k) e_i = e_i and s = j*k is a root
+    at every speed, on the imaginary axis (:theory:`patch`): one per notched track.  They are
+    the branches whose first-order eigenvalue nu(j*k) is smallest; their root is set to j*k
+    exactly, their mode to e_i (``delta``, ``nu``, ``vec``, ``conv`` (P, m) changed in place).
+
+    Returns
+    -------
+    np.ndarray bool (P, m)
+        The neutral roots.
+    """
+    P, m = delta.shape
+    neutral = np.zeros((P, m), bool)
+    if not sysm.has_patch:
+        return neutral
+    F, _ = patch_filter(1j * kk[:, None], sysm.phi[None, :], sysm.pressure)      # (P, m)
+    notch = (np.abs(F) < PATCH_NOTCH) & (kk[:, None] > 0)
+    nn = notch.sum(axis=1)
+    if not nn.any():
+        return neutral
+    rank = np.argsort(np.argsort(np.abs(nu0), axis=1, kind="stable"), axis=1)
+    neutral = rank < nn[:, None]
+    delta[neutral] = 0.0
+    nu[neutral] = 0.0
+    conv[neutral] = True
+    for p in np.flatnonzero(nn):
+        for j, i in zip(np.flatnonzero(neutral[p]), np.flatnonzero(notch[p])):
+            vec[p, j] = np.eye(m)[i]
+    return neutral
+
+
 def first_order_nu(sysm: TrackSystem, Om: np.ndarray, k: np.ndarray) -> np.ndarray:
     """Eigenvalues of N(j*k), (P, m): the branches' first-order starts.
 
@@ -981,7 +1210,7 @@ def first_order_nu(sysm: TrackSystem, Om: np.ndarray, k: np.ndarray) -> np.ndarr
     -------
     np.ndarray complex (P, m)
     """
-    return _eig(sysm.N(1j * k.astype(float), Om))[0]
+    return _eigvals(sysm.N(1j * k.astype(float), Om))
 
 
 def track_roots(model, speed: ArrayLike, kmax: int = 15, count: bool = True,
@@ -1024,21 +1253,41 @@ def track_roots(model, speed: ArrayLike, kmax: int = 15, count: bool = True,
     nk = int(kmax) + 1
     Om = np.repeat(V * KMH / sysm.r, nk)
     kk = np.tile(np.arange(nk, dtype=float), V.size)
-    nu0 = first_order_nu(sysm, Om, kk)                                # (P, m)
-    delta, nu, vec, conv = branch_roots(sysm, Om[:, None], kk[:, None], nu0)
+    N0 = sysm.N(1j * kk, Om)                                          # (P, m, m), once
+    eig0 = _eig(N0)
+    nu0 = eig0[0]                                                     # first-order starts (P, m)
+    cache: dict = {}
+    delta, nu, vec, conv = branch_roots(sysm, Om[:, None], kk[:, None], nu0, cache=cache)
+    neutral = _notch_roots(sysm, kk, nu0, delta, nu, vec, conv)
+    # strip 0 of a real system: a root whose imaginary part is rounding is real (N(sigma) real)
+    z0 = (kk == 0)[:, None] & conv & (np.abs(delta.imag) <= REAL_RTOL * np.abs(delta))
+    delta[z0] = delta[z0].real
     # two branches on one point (a double root, or one root found twice): only the cluster
     # disc below can certify them, and only if it proves two zeros inside
-    radius, cert, cluster = _certify_roots(sysm, Om, kk, delta, conv)
+    radius, cert, cluster = _certify_roots(sysm, Om, kk, delta, conv & ~neutral, cache)
+    cert |= neutral                   # exact roots on the axis: their sign (0) is known
+    radius[neutral] = 0.0
     P = Om.size
-    if count:
-        counts, sL, sR = strip_counts(sysm, Om, kk)
-    else:
-        counts, sL, sR = np.full(P, -1), np.full(P, -np.inf), np.full(P, np.inf)
-    found = np.sum(conv & (delta.real > sL[:, None]), axis=1)
     prs = pcert = prad = pclus = None
     if poles:
         Ov = V * KMH / sysm.r
         prs, pcert, prad, pclus = pole_roots(sysm, Ov)                           # (nV, npoles)
+    if not sysm.has_patch and (conv & ~cert).any():
+        known = [1j * kk[:, None] + np.where(conv, delta, np.nan)]
+        if poles:
+            known.append(np.repeat(prs, nk, axis=0))
+        _general_discs(sysm, V, nk, kk, delta, conv, cert, radius, np.concatenate(known, axis=1))
+    if count:
+        counts, sL, sR = strip_counts(sysm, Om, kk, pre=(N0, *eig0))
+        if not sysm.has_patch and (counts < 0).any():
+            known = [1j * kk[:, None] + np.where(conv, delta, np.nan)]
+            if poles:
+                known.append(np.repeat(prs, nk, axis=0))
+            _general_counts(sysm, V, Om, kk, nk, np.concatenate(known, axis=1), counts, sL, sR)
+    else:
+        counts, sL, sR = np.full(P, -1), np.full(P, -np.inf), np.full(P, np.inf)
+    found = np.sum(conv & (delta.real > sL[:, None]), axis=1)
+    if poles:
         pr = np.repeat(prs, nk, axis=0)                                   # (P, npoles)
         lo = np.where(kk == 0, -0.5, kk - 0.5)[:, None]
         in_rect = ((pr.real > sL[:, None]) & (pr.real < sR[:, None]) & (pr.imag >= lo)
@@ -1049,6 +1298,11 @@ def track_roots(model, speed: ArrayLike, kmax: int = 15, count: bool = True,
     upper = (roots.imag > 0) & (re > 0)
     rhp_upper = np.sum(upper, axis=1)
     real_pos = (np.abs(roots.imag) == 0) & (re > 0)
+    rhp_pole = np.zeros(V.size, int)
+    if poles:                 # unstable roots near the poles of K (undamped or light modes)
+        pu = np.nan_to_num(prs.real, nan=-np.inf) > 0
+        rhp_pole = np.sum(pu & (prs.imag > 0) & (prs.imag < nk - 0.5), axis=1)
+        pole_real = np.sum(pu & (prs.imag == 0), axis=1)
     # a real system: a root of strip 0 with Im s != 0 has its conjugate in the same strip
     failures: dict = {}
     bad_row = ~conv.all(axis=1) | ~cert.all(axis=1)
@@ -1079,8 +1333,10 @@ def track_roots(model, speed: ArrayLike, kmax: int = 15, count: bool = True,
         speeds=V, k=np.arange(nk), roots=roots.reshape(sh + (m,)), nu=nu.reshape(sh + (m,)),
         modes=vec.reshape(sh + (m, m)), certified=cert.reshape(sh + (m,)), cluster=cluster.reshape(sh + (m,)),
         radius=radius.reshape(sh + (m,)), counts=counts.reshape(sh), sigma_left=sL.reshape(sh),
-        rhp_upper=rhp_upper.reshape(sh).sum(axis=1), rhp_real=real_pos.reshape(sh + (m,)).sum(axis=(1, 2)),
+        rhp_upper=rhp_upper.reshape(sh).sum(axis=1) + rhp_pole,
+        rhp_real=real_pos.reshape(sh + (m,)).sum(axis=(1, 2)) + (pole_real if poles else 0),
         failed=np.zeros(V.size, bool), failures={float(V[i]): r for i, r in failures.items()},
-        pole_roots=prs, pole_certified=pcert, pole_radius=prad, pole_cluster=pclus)
+        pole_roots=prs, pole_certified=pcert, pole_radius=prad, pole_cluster=pclus,
+        rhp_pole=rhp_pole, neutral=neutral.reshape(sh + (m,)))
     res.failed[list(failures)] = True
     return res
