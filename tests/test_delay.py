@@ -91,6 +91,7 @@ def test_products_of_known_factors_exact_multiplicities():
     assert r.is_stable is False          # 0.5 +- 2j is a certified right half-plane root
 
 
+@pytest.mark.slow
 def test_six_root_cluster_is_six_roots():
     # six simple roots within 0.025 of -2 (a hexagon of radius 0.0125) times (s + e^(-s))
     c = -2 + 0.0125 * np.exp(1j * (np.pi / 6 + np.pi / 3 * np.arange(6)))
@@ -187,6 +188,7 @@ def test_rouche_proof_accepts_only_discs_with_one_zero():
 
 
 # ----- published examples ---------------------------------------------------------------
+@pytest.mark.slow
 def test_mazanti_multiplicity_six_cluster_published():
     """Mazanti, Boussaada, Niculescu (2021) Prop. 6.1, as shipped in qpmr.examples.
 

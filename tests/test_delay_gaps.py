@@ -139,6 +139,7 @@ def test_edges_through_lambert_roots_anywhere():
 
 
 # ----- a moderately large matrix system (issue 18 item 3) ---------------------------------
+@pytest.mark.slow
 def test_sixteen_by_sixteen_three_delays_against_mpmath_determinant():
     n = 16
     rng = np.random.default_rng(5)

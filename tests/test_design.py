@@ -214,6 +214,7 @@ def test_chart_bad_input(argv, tmp_path, capsys, monkeypatch):
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.slow
 def test_regions_between_the_slices_are_found():
     """With only two slices (mb = 3 and 12 kg) no slice crosses the k = 5, 6, 7 strips in
     75-85 km/h; the grid seeding must still trace both edges of each."""

@@ -98,6 +98,7 @@ def test_cli_json_and_bad_input(tmp_path, capsys):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["l.json", "l.png"]
 
 
+@pytest.mark.slow
 def test_cli_exit_3_when_a_near_axis_root_cannot_be_certified(tmp_path, capsys, monkeypatch):
     # 1e-12 km/h above the quarter car's 5-spot band edge (the test's own mpmath solve):
     # Re s_5 ~ 1.8e-19, within the rounding of the wear term (so the sign needs mpmath), no

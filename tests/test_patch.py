@@ -113,6 +113,7 @@ def test_bad_patches_are_refused(changes, words):
         TYRE.replace(**changes)
 
 
+@pytest.mark.slow
 def test_report_title_page_states_the_patch_and_the_wear_law(tmp_path):
     from pypdf import PdfReader
     from reports import build_report

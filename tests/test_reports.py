@@ -226,6 +226,7 @@ def test_every_figure_axis_has_units(report):
         plt.close(fig)
 
 
+@pytest.mark.slow
 def test_written_whole_or_not_at_all(tmp_path, monkeypatch):
     path = tmp_path / "x.pdf"
 

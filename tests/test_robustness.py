@@ -56,6 +56,7 @@ def _snapshot(folder):
 
 
 # ------------------------------------------------------------------ item 1
+@pytest.mark.slow
 def test_off_chain_unstable_root_is_a_band_and_counts_agree(tmp_path, capsys, monkeypatch):
     """stability-map --set kb=30 --set Cwear=0.02 --vmin 94.4 --vmax 94.6 --dv 0.1 --json out.json"""
     monkeypatch.chdir(tmp_path)
@@ -232,9 +233,9 @@ def _interrupt_after(delay, signum, folder):
     return p
 
 
-@pytest.mark.parametrize("n_runs", [8, pytest.param(20, marks=pytest.mark.slow)])
+@pytest.mark.parametrize("n_runs", [4, pytest.param(20, marks=pytest.mark.slow)])
 def test_a_signal_at_any_moment_exits_130_or_143_without_traceback(n_runs, tmp_path):
-    """8 (slow set: 20) runs in a row, a signal 0 .. 1 s after main() starts (loading the
+    """4 (slow set: 20) runs in a row, a signal 0 .. 1 s after main() starts (loading the
     modules, parsing, building the model, the sweep): Ctrl-C gives 130, SIGTERM 143, one line,
     no traceback, no file.  (A Ctrl-C during ``from .. import output`` in run() used to give a
     traceback.)"""
@@ -348,6 +349,7 @@ SLOW_SECOND_WRITE = textwrap.dedent("""
 
 @pytest.mark.parametrize("sig, code, word", [(signal.SIGINT, 130, "interrupted"),
                                              (signal.SIGTERM, 143, "terminated")])
+@pytest.mark.slow
 def test_interrupted_between_the_two_writes_keeps_the_old_files(sig, code, word, tmp_path):
     (tmp_path / "m.png").write_bytes(b"old png")
     (tmp_path / "m.json").write_text("old json")
@@ -433,6 +435,7 @@ def test_init_profile_header_and_comments_accepted(tmp_path):
 
 
 # ------------------------------------------------------------------ item 6
+@pytest.mark.slow
 def test_zero_wear_has_no_dominant_harmonic(tmp_path, capsys):
     """wear-sim --set Cwear=0 called zero wear "dominant harmonic 1 spots"."""
     js = tmp_path / "s.json"
@@ -503,6 +506,7 @@ def test_chart_varies_every_set_name(argv, name, tmp_path, capsys):
     assert _edge_agrees(m, 5, v, C=float(m.cwear), tol=3e-9 if name == "kappa" else 3e-6)
 
 
+@pytest.mark.slow
 def test_chart_and_study_vary_kappa_on_a_vehicle_and_mf_coefficients_of_a_tir(tmp_path, capsys):
     code, _, err = _cli(chart_main, ["--params", CAB, "--vary", "kappa", "--range", "1e-11", "1e-10",
                                      "--vmin", "97", "--vmax", "100", "--kmax", "5", "--slices", "2",

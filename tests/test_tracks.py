@@ -519,6 +519,7 @@ def test_design_sweep_of_two_rib_sets_is_the_map():
         design_sweep(base, {"rib_split": [0.1, 1.5]}, 40, 130, executor="serial")
 
 
+@pytest.mark.slow
 def test_report_of_the_symmetric_two_rib_tyre(tmp_path):
     """stability-report takes several tracks: tracks on the title page, modes from symmetry."""
     import re

@@ -243,6 +243,7 @@ def test_combined_law_shares_of_the_two_rib_tyre_are_the_tyres():
     assert "Veen share" in tm.bands_table() and "law_share" in tm.to_json()["bands"][0]
 
 
+@pytest.mark.slow
 def test_report_detail_and_cross_check_pages(tmp_path):
     """--speeds: the roots page, the simulated tread and the cross-check (simulated growth and the
     phase between the ribs against the certified roots: within 1 % and 1 deg)."""

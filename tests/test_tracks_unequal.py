@@ -230,6 +230,7 @@ def _wheelset_det_patch(s, V, r2, a, r1="0.46"):
     return mpmath.det(mpmath.eye(2) - M * E)
 
 
+@pytest.mark.slow
 def test_patched_roots_solve_the_determinant_with_the_patch_filter_and_the_locus_counts_them():
     from stability.tracks_locus import track_locus
     from stability.tracks_unequal import loop_problem, unequal_roots

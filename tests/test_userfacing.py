@@ -101,6 +101,7 @@ def test_default_simulation_grows_like_the_roots():
     assert "homogeneous recursion" in linear.growth_estimate().method
 
 
+@pytest.mark.slow
 def test_quarter_car_at_112_says_five_spots_grow_beside_the_largest_amplitude():
     """Quarter car, 112 km/h: the roots say k = 5 grows; the default run's largest amplitude
     is k = 1.  Every page names k = 5 as the fastest-growing one, beside k = 1."""
@@ -251,6 +252,7 @@ def test_report_of_both_models_with_the_study_fits_the_budget():
 
 
 # ------------------------------------------------------------------ 7 figures
+@pytest.mark.slow
 def test_figures_name_law_and_model_without_offsets():
     assert spot_words(1) == "1 spot" and spot_words(5) == "5 spots"
     res = simulate(TYRE, 112.0, 2.0, initiation=Initiation())

@@ -276,6 +276,7 @@ def test_constant_K_has_exact_chain_roots_and_no_mechanical_roots(num, tmp_path)
     assert sim.harmonic_growth()[3] == pytest.approx(-C, rel=1e-6)
 
 
+@pytest.mark.slow
 def test_constant_K_on_the_commands(tmp_path, capsys, monkeypatch):
     from simulate.cli import sim_main
     from stability.cli.locus import main as locus_main
