@@ -32,7 +32,8 @@ from .characteristic import KMH, TWO_PI, WearLoopBatch, log1p_complex, log_abs_m
 from .polynomials import polyval
 from .roots import chain_root
 
-__all__ = ["Band", "unit_crossings", "crossing_grid", "chain_bands", "BandSearch", "roots_beside_chain_bands"]
+__all__ = ["Band", "true_runs", "unit_crossings", "crossing_grid", "chain_bands", "BandSearch",
+           "roots_beside_chain_bands"]
 
 CROSSING_GRID = 40000     # log-spaced samples of |mu(j*W)| between the lowest and highest frequency
 LADDER_STEPS = 10         # samples each side of a resonance, spacing x2 from |Re pole|/16
@@ -40,6 +41,32 @@ PEAK_SAMPLES = 33         # exact roots sampled in each band to bracket its maxi
 PEAK_XTOL = 1e-7          # km/h: golden-section tolerance of the peak speed
 INV_PHI = (math.sqrt(5.0) - 1.0) / 2.0   # golden-section ratio 1/phi
 BRACKET_ITERATIONS = 200  # regula-falsi/bisection steps: bisection alone halves 2^-200, far past rounding
+
+
+def true_runs(mask, labels=None) -> list[tuple[int, int]]:
+    """The runs of consecutive True entries of ``mask`` (of equal ``labels``, if given).
+
+    The one rule by which neighbouring unstable grid speeds form one band.
+
+    Parameters
+    ----------
+    mask : array_like of bool
+        One entry per grid speed.
+    labels : array_like, optional
+        A run also ends where the label changes (e.g. the spot number of a root).
+
+    Returns
+    -------
+    list of (int, int)
+        (first, last) index of each run, inclusive, in order.
+    """
+    mask = np.asarray(mask, bool)
+    same = np.ones(max(mask.size - 1, 0), bool) if labels is None else \
+        np.asarray(labels)[1:] == np.asarray(labels)[:-1]
+    cont = mask[1:] & mask[:-1] & same                 # j and j + 1 in one run
+    starts = np.flatnonzero(mask & np.concatenate([[True], ~cont]))
+    ends = np.flatnonzero(mask & np.concatenate([~cont, [True]]))
+    return [(int(a), int(b)) for a, b in zip(starts, ends)]
 
 
 @dataclass
@@ -411,15 +438,8 @@ def chain_bands(sysm: WearLoopBatch, vmin: float, vmax: float, kmax: int, curve_
     runs = []
     for k in range(1, kmax + 1):
         sel = np.flatnonzero(ks == k)
-        u = unstable[sel]
-        j = 0
-        while j < u.size:
-            if u[j]:
-                j0 = j
-                while j + 1 < u.size and u[j + 1]:
-                    j += 1
-                runs.append((k, lo[sel[j0]], hi[sel[j]], j0 == 0, j == u.size - 1))
-            j += 1
+        for j0, j1 in true_runs(unstable[sel]):
+            runs.append((k, lo[sel[j0]], hi[sel[j1]], j0 == 0, j1 == sel.size - 1))
     if not runs:
         return BandSearch(bands=[], curves={}, edges=edges, unresolved=unresolved)
     bk = np.array([b[0] for b in runs])

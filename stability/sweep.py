@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 
-from .bands import Band, BandSearch, chain_bands, roots_beside_chain_bands
+from .bands import Band, BandSearch, chain_bands, roots_beside_chain_bands, true_runs
 from .characteristic import TWO_PI, WearLoopBatch
 from .errors import ParameterError
 from .progress import Progress
@@ -476,16 +476,7 @@ def _off_chain_bands(sysm, rs, V, kmax, sigma_min, with_chain=False, chain_bands
         n = np.array([len(p) for p in per])
         for layer in range(1, int(n.max()) + 1):
             present = n >= layer
-            j = 0
-            while j < V.size:
-                if not present[j]:
-                    j += 1
-                    continue
-                j0 = j
-                while j + 1 < V.size and present[j + 1]:
-                    j += 1
-                j1 = j
-                j += 1
+            for j0, j1 in true_runs(present):
                 pts = [(float(V[i]), sorted(per[i], key=lambda z: -z.real)[layer - 1])
                        for i in range(j0, j1 + 1)]
                 v_from, open_from = float(V[0]), True

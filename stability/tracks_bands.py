@@ -27,7 +27,7 @@ from functools import cached_property
 import numpy as np
 
 from .bands import (BRACKET_ITERATIONS, CROSSING_GRID, INV_PHI, LADDER_STEPS, PEAK_SAMPLES, PEAK_XTOL, Band,
-                    _bracketed_roots)
+                    _bracketed_roots, true_runs)
 from .models import KMH
 from .patch import patch_filter
 from .progress import Progress
@@ -831,17 +831,8 @@ def pole_bands(sysm, V: np.ndarray, prs: np.ndarray, kmax: int):
     lab = np.maximum(1, np.rint(np.nan_to_num(z.imag, nan=-1.0))).astype(int)
     uns = (np.nan_to_num(z.real, nan=-1.0) > 0) & (z.imag > 0) & (z.imag < kmax + 0.5)
     for n in range(z.shape[1]):
-        j = 0
-        while j < V.size:
-            if not uns[j, n]:
-                j += 1
-                continue
-            k = int(lab[j, n])
-            j0 = j
-            while j + 1 < V.size and uns[j + 1, n] and lab[j + 1, n] == k:
-                j += 1
-            j1 = j
-            j += 1
+        for j0, j1 in true_runs(uns[:, n], lab[:, n]):
+            k = int(lab[j0, n])
             ends = []
             for i_out, i_in, is_open in ((j0 - 1, j0, j0 == 0), (j1 + 1, j1, j1 == V.size - 1)):
                 if is_open:                      # the band runs past the speed range
@@ -917,16 +908,7 @@ def _real_bands(model, sysm, V, roots0, modes0) -> list:
     out = []
     for layer in range(1, int(layers.max()) + 1):
         present = layers >= layer
-        j = 0
-        while j < V.size:
-            if not present[j]:
-                j += 1
-                continue
-            j0 = j
-            while j + 1 < V.size and present[j + 1]:
-                j += 1
-            j1 = j
-            j += 1
+        for j0, j1 in true_runs(present):
             ends = []
             for i_out, i_in, is_open in ((j0 - 1, j0, j0 == 0), (j1 + 1, j1, j1 == V.size - 1)):
                 if is_open:

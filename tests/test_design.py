@@ -307,3 +307,26 @@ def test_map_and_design_sweep_find_the_same_bands_on_200_random_sets(part):
             for b in mp.bands:
                 kinds[b.branch] += 1
     assert kinds["chain"] > 0 and kinds["off-chain"] > 0       # both kinds were exercised
+
+
+def test_true_runs_against_a_plain_scan():
+    """The one run rule of the bands (stability.bands.true_runs) against a scan written here:
+    a run ends where the mask is False or the label changes."""
+    from stability.bands import true_runs
+    rng = np.random.default_rng(7)
+    for _ in range(300):
+        n = int(rng.integers(0, 12))
+        mask = rng.random(n) < 0.6
+        labels = rng.integers(0, 2, n)
+        for lab in (None, labels):
+            want, start = [], None
+            for i in range(n):
+                go_on = start is not None and mask[i] and (lab is None or lab[i] == lab[i - 1])
+                if start is not None and not go_on:
+                    want.append((start, i - 1))
+                    start = None
+                if mask[i] and start is None:
+                    start = i
+            if start is not None:
+                want.append((start, n - 1))
+            assert true_runs(mask, lab) == want, (mask, lab)
