@@ -231,11 +231,9 @@ def track_labels(result) -> list:
     list of str
         One per track, track 1 first.
     """
-    kind = getattr(result.model, "kind", "")
-    if kind == "two-rib-tyre" and result.m == 2:
-        return ["rib 1 (+b)", "rib 2 (-b)"]
-    if kind == "railway-wheelset" and result.m == 2:
-        return ["left wheel (1)", "right wheel (2)"]
+    names = tuple(getattr(result.model, "track_names", ()))
+    if len(names) == result.m:
+        return list(names)
     return [f"track {i + 1}" for i in range(result.m)]
 
 

@@ -214,6 +214,8 @@ class TracksModel:
 
     #: Mechanical parameters the report's study varies (none: a user-given K has no names).
     study_parameters = ()
+    #: Each track's name on plots, track 1 first (default "track i").
+    track_names: tuple = ()
 
     kind = ""
     #: fields holding one value per track (``NAME_i`` sets track i)
@@ -889,6 +891,7 @@ class TwoRibTyreModel(TracksModel):
     patch_pressure: str = "uniform"
     name: str = "two-rib-tyre"
     kind = "two-rib-tyre"
+    track_names = ("rib 1 (+b)", "rib 2 (-b)")
     _TRACK_FIELDS = ("patch_length",)
 
     def __post_init__(self):
@@ -1030,6 +1033,7 @@ class WheelsetModel(TracksModel):
     patch_pressure: str = "uniform"
     name: str = "railway-wheelset"
     kind = "railway-wheelset"
+    track_names = ("left wheel (1)", "right wheel (2)")
     _TRACK_FIELDS = ("Fn0", "kappa_pin", "patch_length")
     _MODE_FIELDS = ("mode_shape", "mode_mass", "mode_f", "mode_zeta")
 
