@@ -43,6 +43,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .certificate.rounding import EPS, SAFETY
 from .errors import ParameterError
 from .models import KMH
 from .patch import patch_filter, patch_filter_bound
@@ -113,7 +114,7 @@ class TrackSystem:
             p, CV, WB = modal
             self.poles = p
             cond = float(np.linalg.cond(np.linalg.eig(A)[1])) if A.size else 1.0
-            safety = 1.0 + MODAL_SAFETY * np.finfo(float).eps * cond
+            safety = 1.0 + MODAL_SAFETY * EPS * cond
             self.rnorm = np.linalg.norm(CV, axis=0) * np.linalg.norm(WB, axis=1) * safety
         else:
             self.poles = model.poles()
@@ -806,7 +807,6 @@ def _strip_pieces(sysm, Om, k, B0, N0, w, V, U):
 # ---------------------------------------------------------------- the roots near the poles of K
 POLE_GROUP_RTOL = 1e-6        # poles of K closer than this times |p| are one group (a double rail pole)
 POLE_STEPS = 12               # fixed-point (simplified Newton) steps of a pole root
-POLE_ROUNDING = 64.0          # rounding allowance of the frozen eigenvalues: this * eps * scale
 
 
 def pole_groups(sysm: TrackSystem) -> list:
@@ -863,7 +863,6 @@ def _pole_disc(sysm, Om, base, c, rad, idx, mask, pbar):
     _, CV, WB = sysm.model._modal
     r = idx.size
     P = Om.size
-    eps = np.finfo(float).eps
     s0 = base + c
     Psi0 = _pole_psi(sysm, Om, s0, idx, mask, pbar)
     if r == 2:
@@ -872,7 +871,7 @@ def _pole_disc(sysm, Om, base, c, rad, idx, mask, pbar):
         mu0, V0 = np.linalg.eig(Psi0)
         U0 = np.linalg.inv(V0)
     zj = -mu0 / Om[:, None]                                 # zeros of the frozen function (c units)
-    rnd = POLE_ROUNDING * eps * (np.abs(base) + np.max(np.abs(zj), axis=1))
+    rnd = SAFETY * EPS * (np.abs(base) + np.max(np.abs(zj), axis=1))
     re_max = s0.real + rad
     z1 = np.abs(np.expm1(TWO_PI * s0)) - TWO_PI * np.exp(TWO_PI * re_max) * rad   # min |e^(2 pi s) - 1|
     Br0, Br1 = sysm.bounds(Om, s0.real - rad, s0.real + rad, s0.imag - rad, s0.imag + rad, exclude=mask)
