@@ -19,8 +19,10 @@ checks the whole work once and calls it with ``force=True``.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
+
+import numpy as np
 
 from .errors import WorkBudgetError
 
@@ -54,7 +56,9 @@ COST_PER_GRID_ROOT_S = COST_PER_SPEED_ROOT_S / 10
 #: measured 1e-4 (equal radii, the wheelset, 301 speeds x 41 x 2) and 1.5e-3 (unequal radii,
 #: every root and strip certified by the general engine, bisected edges: 37.7 s for that map
 #: at load 2.5) on the 2-core machine.
-COST_PER_TRACK_ROOT_S = {"equal": 1e-4, "unequal": 1.5e-3}
+#: With patches and unequal radii about 0.12 s (10 s per speed of 41 x 2 roots under load: two
+#: thirds of the disc points need mpmath beside the patch factors' zeros at s = 0).
+COST_PER_TRACK_ROOT_S = {"equal": 1e-4, "unequal": 1.5e-3, "unequal-patch": 0.12}
 #: One sample of one revolution of the simulator [s]: measured 3e-8 (tyre) and 0.7e-7 to
 #: 0.9e-7 (quarter car); plus the per-revolution harmonics.
 COST_PER_SAMPLE_S = 1.5e-7
@@ -308,7 +312,9 @@ def track_map_work(model, vmin: float, vmax: float, dv: float, kmax: int) -> Wor
         :data:`COST_PER_TRACK_ROOT_S` per speed, strip and track.
     """
     n = sweep_speeds(vmin, vmax, dv)
-    cost = COST_PER_TRACK_ROOT_S["equal" if model.equal_radii else "unequal"]
+    patched = bool(np.any(np.asarray(model.patch_length, float) > 0))
+    cost = COST_PER_TRACK_ROOT_S["equal" if model.equal_radii else
+                                 "unequal-patch" if patched else "unequal"]
     return Work(seconds=n * (kmax + 1) * model.m * cost,
                 what=f"{_sweep_words(vmin, vmax, dv, kmax)}: {n:.3g} speeds x {kmax + 1} strips x "
                      f"{model.m} tracks",

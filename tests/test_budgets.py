@@ -371,3 +371,16 @@ def test_delay_roots_defect_writes_nothing(tmp_path, capsys, monkeypatch):
     err = capsys.readouterr().err
     assert code == EXIT_INTERNAL and "internal error" in err and err.count("\n") == 1, err
     assert [p.name for p in tmp_path.iterdir()] == ["p.json"]
+
+
+def test_patched_unequal_radii_are_priced_as_measured():
+    """A patched wheelset with unequal radii costs about 0.12 s per root (mpmath beside the
+    patch factors' zeros), 80 times the point-contact unequal map: the 301-speed map is refused."""
+    from stability.budget import track_map_work
+    from stability.tracks_bands import track_map
+    m = load_preset("railway-wheelset").replace(dr=0.001)
+    point = track_map_work(m, 100.0, 400.0, 1.0, 40).seconds
+    patched = track_map_work(m.replace(patch_length=0.01), 100.0, 400.0, 1.0, 40).seconds
+    assert 20.0 < point < 60.0 and patched == pytest.approx(80.0 * point)
+    with pytest.raises(WorkBudgetError):
+        track_map(m.replace(patch_length=0.01), 100.0, 400.0, dv=1.0, kmax=40)
