@@ -153,3 +153,21 @@ def renamed(speed, kmax=15):
         check.check_function(node, node.name, out)
     assert out == ["renamed: documents 'velocity', which is not an argument (arguments: speed, kmax)",
                    "renamed: arguments speed not in the Parameters section"]
+
+
+def test_the_installed_package_holds_every_module_of_the_checkout():
+    """A pip-installed (not editable) polywear must carry every module of the checkout: a
+    subpackage missing from the wheel broke the installed commands (stability.wearloop)."""
+    import importlib.metadata as md
+    from pathlib import Path
+    root = Path(__file__).resolve().parents[1]
+    try:
+        files = md.files("polywear") or []
+    except md.PackageNotFoundError:
+        pytest.skip("polywear is not installed")
+    installed = {str(f).replace("\\", "/") for f in files if str(f).endswith(".py")}
+    if not any(f.startswith("stability/") for f in installed):
+        pytest.skip("an editable install: the checkout itself is imported")
+    wanted = {p.relative_to(root).as_posix() for top in ("stability", "simulate", "reports")
+              for p in (root / top).rglob("*.py")}
+    assert wanted <= installed, sorted(wanted - installed)
