@@ -799,6 +799,39 @@ def pole_mode(sysm, s, Omega) -> np.ndarray:
     return v / v[0] if abs(v[0]) > 0 else v
 
 
+def _run_edges(V, j0, j1, inside) -> list[float]:
+    """The two edges [km/h] of the run V[j0..j1] of unstable grid speeds, each bisected to
+    ``POLE_EDGE_XTOL`` against the stable neighbour (an end of the speed range stays open).
+
+    Parameters
+    ----------
+    V : np.ndarray
+        Grid speeds [km/h].
+    j0, j1 : int
+        First and last index of the run (inclusive).
+    inside : callable
+        inside(v) -> bool: v [km/h] is still unstable in this band.
+
+    Returns
+    -------
+    list of float
+        [v_from, v_to] [km/h].
+    """
+    ends = []
+    for i_out, i_in, is_open in ((j0 - 1, j0, j0 == 0), (j1 + 1, j1, j1 == V.size - 1)):
+        if is_open:                      # the band runs past the speed range
+            ends.append(float(V[i_in]))
+            continue
+        a, b = float(V[i_out]), float(V[i_in])
+        for _ in range(POLE_EDGE_STEPS):
+            if abs(b - a) <= POLE_EDGE_XTOL:
+                break
+            mid = 0.5 * (a + b)
+            a, b = (a, mid) if inside(mid) else (mid, b)
+        ends.append(0.5 * (a + b))
+    return ends
+
+
 def pole_bands(sysm, V: np.ndarray, prs: np.ndarray, kmax: int):
     """Bands of the unstable roots near the poles of K (off-chain bands, :theory:`tracks`).
 
@@ -833,21 +866,7 @@ def pole_bands(sysm, V: np.ndarray, prs: np.ndarray, kmax: int):
     for n in range(z.shape[1]):
         for j0, j1 in true_runs(uns[:, n], lab[:, n]):
             k = int(lab[j0, n])
-            ends = []
-            for i_out, i_in, is_open in ((j0 - 1, j0, j0 == 0), (j1 + 1, j1, j1 == V.size - 1)):
-                if is_open:                      # the band runs past the speed range
-                    ends.append(float(V[i_in]))
-                    continue
-                a, b = float(V[i_out]), float(V[i_in])
-                for _ in range(POLE_EDGE_STEPS):
-                    if abs(b - a) <= POLE_EDGE_XTOL:
-                        break
-                    mid = 0.5 * (a + b)
-                    if _pole_unstable(sysm, [mid], n, k)[1][0]:
-                        b = mid
-                    else:
-                        a = mid
-                ends.append(0.5 * (a + b))
+            ends = _run_edges(V, j0, j1, lambda v, n=n, k=k: bool(_pole_unstable(sysm, [v], n, k)[1][0]))
             Vs = V[j0:j1 + 1]
             re = z[j0:j1 + 1, n].real
             i = int(np.argmax(re))
@@ -909,18 +928,7 @@ def _real_bands(model, sysm, V, roots0, modes0) -> list:
     for layer in range(1, int(layers.max()) + 1):
         present = layers >= layer
         for j0, j1 in true_runs(present):
-            ends = []
-            for i_out, i_in, is_open in ((j0 - 1, j0, j0 == 0), (j1 + 1, j1, j1 == V.size - 1)):
-                if is_open:
-                    ends.append(float(V[i_in]))
-                    continue
-                a, b = float(V[i_out]), float(V[i_in])
-                for _ in range(POLE_EDGE_STEPS):
-                    if abs(b - a) <= POLE_EDGE_XTOL:
-                        break
-                    mid = 0.5 * (a + b)
-                    a, b = (a, mid) if n_at(mid) >= layer else (mid, b)
-                ends.append(0.5 * (a + b))
+            ends = _run_edges(V, j0, j1, lambda v, layer=layer: n_at(v) >= layer)
             seg = rs[j0:j1 + 1, layer - 1]
             i = j0 + int(np.argmax(seg))
             re = float(rs[i, layer - 1])
