@@ -23,6 +23,7 @@ the first moments of a command is already handled.
 """
 from __future__ import annotations
 
+import os
 import signal
 import sys
 import threading
@@ -573,6 +574,13 @@ def run(main_body: Callable[[list[str] | None], int], prog: str,
             sys.stderr.write(message + "\n")
         if shown is not None:
             shown.flush(status)
+    if main_thread and received:
+        # a real signal interrupted the command, possibly inside a C extension's set-up: the
+        # outputs are settled and the temporaries gone, so leave without the interpreter's
+        # finalisation (which may crash on such a half-built module: exit -6 instead of 130)
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(status)
     if main_thread:
         signal.signal(signal.SIGINT, old_int if old_int is not None else signal.default_int_handler)
         signal.signal(signal.SIGTERM, old_term if old_term is not None else signal.SIG_DFL)
