@@ -28,19 +28,15 @@ import math
 
 import numpy as np
 
-from .characteristic import KMH, TWO_PI, WearLoopBatch, log1p_complex, log_abs_mu
-from .polynomials import polyval
-from .roots import chain_root
+from .characteristic import KMH, TWO_PI, WearLoopBatch
+from .modes import mode_of
+from .wearloop.edges import branch_set
 
-__all__ = ["Band", "true_runs", "unit_crossings", "crossing_grid", "chain_bands", "BandSearch",
-           "roots_beside_chain_bands"]
+__all__ = ["Band", "true_runs", "chain_bands", "BandSearch", "roots_beside_chain_bands", "peak_search",
+           "bisect_edges", "ONE_TRACK_MODE", "PEAK_XTOL", "EDGE_XTOL", "PEAK_SAMPLES"]
 
-CROSSING_GRID = 40000     # log-spaced samples of |mu(j*W)| between the lowest and highest frequency
-LADDER_STEPS = 10         # samples each side of a resonance, spacing x2 from |Re pole|/16
 PEAK_SAMPLES = 33         # exact roots sampled in each band to bracket its maxima
-PEAK_XTOL = 1e-7          # km/h: golden-section tolerance of the peak speed
-INV_PHI = (math.sqrt(5.0) - 1.0) / 2.0   # golden-section ratio 1/phi
-BRACKET_ITERATIONS = 200  # regula-falsi/bisection steps: bisection alone halves 2^-200, far past rounding
+PEAK_XTOL = 1e-7          # km/h: tolerance of the peak speed
 
 
 def true_runs(mask, labels=None) -> list[tuple[int, int]]:
@@ -69,29 +65,43 @@ def true_runs(mask, labels=None) -> list[tuple[int, int]]:
     return [(int(a), int(b)) for a, b in zip(starts, ends)]
 
 
+#: The mode of one track's root (there are no other tracks to compare).
+ONE_TRACK_MODE = {"ratio": [1.0], "phase_deg": [0.0], "label": "one track"}
+
+
 @dataclass
 class Band:
-    """Speed interval where the k-spot root is unstable (Re s_k > 0).
+    """Speed interval where a root is unstable (Re s > 0), for any number of tracks.
 
     Attributes
     ----------
     k : int
-        Spot number.
+        Spot number (of track 1): the strip of the root, round(Im s) (>= 1 off the real axis).
     v_from, v_to : float
-        Edges [km/h] (exact crossings of Re s_k = 0, or the range ends if open).
+        Edges [km/h] (exact crossings of Re s = 0, or the range ends if open).
     open_from, open_to : bool
         The band continues below vmin / above vmax.
     max_growth_per_rev : float
-        Peak growth per revolution e^(2*pi*Re s_k) - 1 [-] in the band.
+        Peak growth per revolution e^(2*pi*Re s) - 1 [-] in the band.
     v_max_growth : float
         Speed of the peak [km/h].
     max_re : float
-        Re s_k at the peak [1/rad].
+        Re s at the peak [1/rad].
     branch : str
-        Which root: "chain" (the wear-chain root s_k), "off-chain" (a root of
-        ``RootSet.mechanical``; k is its nearest spot number round(Im s) >= 1) or
-        "real" (a real root, k = 0).  Bands with k >= 1 at a speed number
-        ``rhp_upper`` there, real bands ``rhp_real``.
+        Which root: "chain" (a wear-chain root of strip k), "off-chain" (a root near a pole
+        of K, ``RootSet.mechanical``; k is its nearest spot number round(Im s) >= 1) or
+        "real" (a real root, k = 0).  Bands with k >= 1 at a speed number ``rhp_upper``
+        there, real bands ``rhp_real``.
+    branch_index : int
+        The eigen-branch of the chain root (1..m; 1 for one track), the track whose chain the
+        root continues (unequal radii), or 0 for an off-chain band.
+    mode : dict
+        The mode at the band's peak: ``ratio`` and ``phase_deg`` per track (track 1 first)
+        and ``label`` (aligned, staggered, diagonal (x deg), track i alone; "one track").
+    s_peak : complex
+        The root at the peak [1/rad] (Im s: spots on track 1).
+    spots : tuple of float
+        Each track's own number of waves per revolution at the peak, Im(s)*r_i/r_1.
     """
 
     k: int
@@ -103,6 +113,10 @@ class Band:
     v_max_growth: float
     max_re: float
     branch: str = "chain"
+    branch_index: int = 1
+    mode: dict = field(default_factory=lambda: dict(ONE_TRACK_MODE))
+    s_peak: complex = complex("nan")
+    spots: tuple = ()
 
     def growth_per_1000km(self, r: float) -> float:
         """Amplitude factor gained over 1000 km at the peak, minus 1 [-] (:theory:`delay-equation`).
@@ -124,135 +138,25 @@ class Band:
         return math.expm1(exponent) if exponent < 709.0 else math.inf      # inf past 1e308
 
     def as_dict(self) -> dict:
-        """The band as JSON-ready numbers (speeds in km/h, growth per revolution [-])."""
-        return {"k": self.k, "branch": self.branch, "v_from": self.v_from, "v_to": self.v_to,
+        """The band as JSON-ready numbers (speeds in km/h, growth per revolution [-]), any m.
+
+        Returns
+        -------
+        dict
+            ``k``, ``branch`` (chain, off-chain, real), ``branch_index``, the edges and
+            whether they are open, the peak growth and its speed, ``mode``, ``s_peak``
+            [Re, Im] [1/rad] and ``spots_per_track``.
+        """
+        s = complex(self.s_peak)
+        return {"k": self.k, "branch": self.branch, "branch_index": int(self.branch_index),
+                "v_from": self.v_from, "v_to": self.v_to,
                 "open_from": self.open_from, "open_to": self.open_to,
-                "max_growth_per_rev": self.max_growth_per_rev, "v_max_growth": self.v_max_growth}
-
-
-def _log_mu_modulus(sysm: WearLoopBatch, W, P=1.0):
-    """ln|mu(j*W)| in physical frequency W [rad/s] (row 0 of the system), without cancellation.
-
-    log1p(2*Re w + |w|^2)/2 with w = P*Q/D the wear term: its sign is that of
-    2*Re G - kappa*|G|^2 (mu = 1 - kappa*G) to the rounding of w, however small kappa is.
-    """
-    s = 1j * np.asarray(W, dtype=float)
-    with np.errstate(divide="ignore", invalid="ignore"):     # W on an undamped pole: |mu| = inf
-        return log_abs_mu(P * polyval(sysm.Qphys[0], s) / polyval(sysm.Dphys[0], s))
-
-
-def crossing_grid(sysm: WearLoopBatch, w_lo: float, w_hi: float) -> tuple[np.ndarray, np.ndarray]:
-    """The frequency grid of :func:`unit_crossings` and the wear term Q/D(j*W) on it.
-
-    Log-spaced, refined around every resonance (the imaginary parts of the mechanical
-    poles, with spacing down to their damping |Re p|/16).
-
-    Parameters
-    ----------
-    sysm : WearLoopBatch
-        The system (row 0).
-    w_lo, w_hi : float
-        Physical frequency range [rad/s].
-
-    Returns
-    -------
-    W : np.ndarray
-        Frequencies [rad/s].
-    wt : np.ndarray complex
-        Q/D at j*W [-].
-    """
-    grid = [np.geomspace(w_lo, w_hi, CROSSING_GRID)]
-    poles = np.ravel(sysm.physical_poles())
-    for p in poles[poles.imag > 0]:
-        offs = abs(p.real) / 16.0 * 2.0 ** np.arange(LADDER_STEPS)
-        grid.append(np.concatenate([p.imag - offs, [p.imag], p.imag + offs]))
-    W = np.unique(np.concatenate(grid))
-    W = W[(W > w_lo) & (W < w_hi)]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        wt = polyval(sysm.Qphys[0], 1j * W) / polyval(sysm.Dphys[0], 1j * W)
-    return W, wt
-
-
-def unit_crossings(sysm: WearLoopBatch, w_lo: float, w_hi: float,
-                   P: float = 1.0, grid=None) -> tuple[np.ndarray, np.ndarray]:
-    """All W in (w_lo, w_hi) [rad/s] with |mu(j*W)| = 1, and the local maxima of |mu(j*W)|.
-
-    The grid is log-spaced, refined around every resonance (the imaginary parts of
-    the mechanical poles, with spacing down to their damping |Re p|/16), so narrow
-    peaks of lightly damped modes are not stepped over; each sign change of
-    ln|mu(j*W)| is then solved by Brent's method to rounding.
-
-    Parameters
-    ----------
-    sysm : WearLoopBatch
-        The system (row 0 is used: scalar parameters).
-    w_lo, w_hi : float
-        Physical frequency range [rad/s].
-    P : float
-        Factor of the wear term, mu = 1 + P*Q/D: 1 for a point contact, F(j*k)^2 of the
-        contact patch for the k-spot branch (:theory:`patch`).
-    grid : (W, Q/D(j*W)), optional
-        The frequency grid and the wear term on it, from :func:`crossing_grid` (reused
-        for every k with a patch).
-
-    Returns
-    -------
-    crossings : ndarray
-        W with |mu(j*W)| = 1 [rad/s], sorted (:theory:`wear-loop`).
-    peaks : ndarray
-        Grid local maxima of |mu(j*W)| [rad/s].
-    """
-    W, wt = crossing_grid(sysm, w_lo, w_hi) if grid is None else grid
-    with np.errstate(divide="ignore", invalid="ignore"):
-        f = log_abs_mu(P * wt)
-    i = np.arange(1, W.size - 1)
-    peaks = W[i[(f[i] >= f[i - 1]) & (f[i] >= f[i + 1]) & (f[i] > f[i - 1] + f[i + 1] - f[i])]]
-    sgn = np.sign(f)
-    cross = np.flatnonzero(sgn[1:] * sgn[:-1] < 0)
-    roots = _bracketed_roots(lambda w: _log_mu_modulus(sysm, w, P), W[cross], W[cross + 1],
-                             f[cross], f[cross + 1])
-    return np.sort(np.concatenate([roots, W[sgn == 0]])), peaks
-
-
-def _bracketed_roots(f, a, b, fa, fb, iterations: int = BRACKET_ITERATIONS):
-    """Roots of f in the brackets [a, b] (f(a)*f(b) < 0), all at once, to rounding.
-
-    Regula falsi with the Illinois modification (superlinear), with a bisection
-    step whenever the bracket does not shrink by half: always converges.
-    """
-    a, b, fa, fb = (np.array(x, dtype=float) for x in (a, b, fa, fb))
-    side = np.zeros(a.size, int)
-    for _ in range(iterations):
-        width = b - a
-        active = width > 4 * np.finfo(float).eps * np.maximum(np.abs(a), np.abs(b))
-        if not active.any():
-            break
-        with np.errstate(divide="ignore", invalid="ignore"):
-            x = b - fb * (b - a) / (fb - fa)
-        bad = ~np.isfinite(x) | (x <= a) | (x >= b)
-        x = np.where(bad, 0.5 * (a + b), x)
-        fx = f(x)
-        left = np.sign(fx) == np.sign(fa)         # the root lies in [x, b]
-        zero = fx == 0
-        a_new = np.where(left, x, a)
-        b_new = np.where(left, b, x)
-        fa_new = np.where(left, fx, np.where(side == -1, 0.5 * fa, fa))
-        fb_new = np.where(left, np.where(side == 1, 0.5 * fb, fb), fx)
-        side = np.where(left, 1, -1)
-        slow = (b_new - a_new) > 0.5 * width      # force a bisection next time
-        mid = 0.5 * (a_new + b_new)
-        if slow.any():
-            fm = f(mid)
-            lm = np.sign(fm) == np.sign(fa_new)
-            a_new = np.where(slow & lm, mid, a_new)
-            fa_new = np.where(slow & lm, fm, fa_new)
-            b_new = np.where(slow & ~lm, mid, b_new)
-            fb_new = np.where(slow & ~lm, fm, fb_new)
-        a, b, fa, fb = (np.where(active & ~zero, n, o) for n, o in
-                        ((a_new, a), (b_new, b), (fa_new, fa), (fb_new, fb)))
-        a = np.where(zero, x, a)
-        b = np.where(zero, x, b)
-    return np.where(np.abs(fa) < np.abs(fb), a, b)
+                "max_growth_per_rev": self.max_growth_per_rev, "v_max_growth": self.v_max_growth,
+                "mode": {"ratio": [float(x) for x in self.mode["ratio"]],
+                         "phase_deg": [float(x) for x in self.mode["phase_deg"]],
+                         "label": self.mode["label"]},
+                "s_peak": [float(s.real), float(s.imag)],
+                "spots_per_track": [float(x) for x in self.spots]}
 
 
 @dataclass
@@ -279,120 +183,99 @@ class BandSearch:
     unresolved: list = field(default_factory=list)   # (k, from, to [km/h]) where the root was lost
 
 
-def _patch_edges(sysm, r, kmax, vmin, vmax, w_lo, w_hi):
-    """k -> edge speeds [km/h] with a contact patch, and the first-order peaks [rad/s].
-
-    With the patch, mu(j*omega) = 1 + F(j*omega)^2*Q(j*W)/D(j*W) depends on omega itself,
-    not only on W = Omega*omega, so the edge conditions no longer separate.  Seeds come
-    from the point-contact construction with F frozen at F(j*k) (the patch moves band
-    edges only at second order, :theory:`patch`); each is refined by Newton's method
-    in (omega, V) on log mu(j*omega; V) = 2*pi*j*(omega - k) to rounding.
-    """
-    from .patch import patch_filter
-    phi = float(sysm.phi[0])
-    out, peaks = {}, []
-    Qp, Dp = sysm.Qphys[0], sysm.Dphys[0]
-
-    def resid(om, V, k):
-        """log mu(j*omega; V) - 2*pi*j*(omega - k): zero at a band edge.
-
-        Parameters
-        ----------
-        om : np.ndarray
-            Im s of the root on the axis [1/rad].
-        V : np.ndarray
-            Speed [km/h].
-        k : int
-            Spot number.
-        """
-        lam = 1j * om * V * KMH / r
-        F, _ = patch_filter(1j * om, phi, sysm.pressure)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            w = F * F * polyval(Qp, lam) / polyval(Dp, lam)
-        return log1p_complex(w) - TWO_PI * 1j * (om - k)
-
-    grid = crossing_grid(sysm, w_lo, w_hi)             # speed- and k-independent
-    for k in range(1, kmax + 1):
-        Fk, _ = patch_filter(np.array([1j * k]), phi, sysm.pressure)
-        Pk = float(np.real(Fk[0]) ** 2)
-        if Pk <= PATCH_NEUTRAL ** 2:                   # phi*k = m*pi: the branch is neutral
-            out[k] = np.array([])
-            continue
-        Wc, Wp = unit_crossings(sysm, w_lo, w_hi, Pk, grid=grid)
-        peaks.append(Wp)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            arg = np.angle(1.0 + Pk * polyval(Qp, 1j * Wc) / polyval(Dp, 1j * Wc))
-        Om = TWO_PI * Wc / (TWO_PI * k + arg)
-        V = Om * r / KMH
-        om = Wc / Om
-        keep = (V > vmin * (1 - 1e-3)) & (V < vmax * (1 + 1e-3))
-        V, om = V[keep], om[keep]
-        for _ in range(PATCH_NEWTON_STEPS):            # Newton in (omega, V), both real
-            if V.size == 0:
-                break
-            r0 = resid(om, V, k)
-            hw, hv = 1e-7, 1e-7 * V
-            jw = (resid(om + hw, V, k) - r0) / hw
-            jv = (resid(om, V + hv, k) - r0) / hv
-            det = jw.real * jv.imag - jv.real * jw.imag
-            d_om = (r0.real * jv.imag - jv.real * r0.imag) / det
-            d_v = (jw.real * r0.imag - r0.real * jw.imag) / det
-            om, V = om - d_om, V - d_v
-            if np.all(np.abs(d_v) <= 1e-12 * V):
-                break
-        out[k] = np.sort(V[(V > vmin) & (V < vmax) & np.isfinite(V)])
-    return out, (np.concatenate(peaks) if peaks else np.array([]))
+PEAK_GRID = 14              # interior points per step of the peak search (the bracket shrinks 7.5x)
+EDGE_XTOL = 1e-7            # km/h: tolerance of every edge found by bisection on certified roots
+EDGE_STEPS = 60             # bisection steps at most (dv/2^60: far past rounding)
 
 
-PATCH_NEUTRAL = 1e-8        # |F(j*k)| below this: phi*k = m*pi, the k-spot root is neutral
-PATCH_NEWTON_STEPS = 12     # Newton steps of a patch band edge in (omega, V) from its seed
+def peak_search(f, a, b, n: int = PEAK_GRID, xtol: float = PEAK_XTOL):
+    """Maximise unimodal f on [a, b], vectorised over bands: the one peak search of every band.
 
-
-def _edge_speeds(sysm, Wc, r, kmax, vmin, vmax):
-    """k -> sorted edge speeds [km/h] in (vmin, vmax) from the unit crossings Wc."""
-    s = 1j * Wc
-    with np.errstate(divide="ignore", invalid="ignore"):
-        arg = np.angle(1.0 + polyval(sysm.Qphys[0], s) / polyval(sysm.Dphys[0], s))
-    out = {}
-    for k in range(1, kmax + 1):
-        Om = TWO_PI * Wc / (TWO_PI * k + arg)
-        V = Om * r / KMH
-        out[k] = np.sort(V[(V > vmin) & (V < vmax)])
-    return out
-
-
-def _golden_max(sysm, ks, a, b):
-    """Maximise Re s_k(V) on [a, b] for many (k, a, b) at once (golden-section search)."""
-    a, b = a.astype(float).copy(), b.astype(float).copy()
-    f = lambda V: np.nan_to_num(chain_root(sysm, V, ks, strict=False).real, nan=-np.inf)
-    c = b - INV_PHI * (b - a)
-    d = a + INV_PHI * (b - a)
-    fc, fd = f(c), f(d)
-    while np.any(b - a > PEAK_XTOL):
-        left = fc > fd                   # the maximum lies in [a, d]
-        b = np.where(left, d, b)
-        a = np.where(left, a, c)
-        c_new = np.where(left, b - INV_PHI * (b - a), d)
-        d_new = np.where(left, c, a + INV_PHI * (b - a))
-        need = np.where(left, c_new, d_new)
-        fn = f(need)
-        fc, fd = np.where(left, fn, fd), np.where(left, fc, fn)
-        c, d = c_new, d_new
-    x = np.where(fc > fd, c, d)
-    return x, np.maximum(fc, fd)
-
-
-def chain_bands(sysm: WearLoopBatch, vmin: float, vmax: float, kmax: int, curve_points: int = 60,
-                grid: np.ndarray | None = None, re_grid: np.ndarray | None = None) -> BandSearch:
-    """Exact unstable bands of every spot number k = 1..kmax in (vmin, vmax) [km/h].
-
-    The edge conditions |mu(j*W)| = 1 and 2*pi*omega = arg mu(j*W) + 2*pi*k of the
-    module docstring (:theory:`wear-loop`).
+    Each step evaluates f at n interior points of every bracket at once and keeps the two
+    neighbours of the best (the maximum of a unimodal function lies between them), so the
+    bracket shrinks by (n + 1)/2 per call of f: far fewer calls than a golden section's one
+    point per call, each call costing little more (the roots are vectorised).
 
     Parameters
     ----------
-    sysm : WearLoopBatch
-        The model's system (scalar parameters; its speeds do not matter).
+    f : callable
+        f(V) with V of shape (nbands, n) [km/h] -> values (nbands, n) (-inf where the
+        band's root is absent).
+    a, b : np.ndarray (nbands,)
+        Brackets [km/h].
+    n : int
+        Interior points per step.
+    xtol : float
+        Width of the final bracket [km/h].
+
+    Returns
+    -------
+    x, fx : np.ndarray (nbands,)
+        The best point [km/h] and f there.
+    """
+    a, b = np.array(a, float), np.array(b, float)
+    t = np.linspace(0.0, 1.0, n + 2)
+    best_x, best_f = 0.5 * (a + b), np.full(a.shape, -np.inf)
+    rows = np.arange(a.size)
+    while np.any(b - a > xtol):
+        x = a[:, None] + (b - a)[:, None] * t[None, :]
+        fx = f(x[:, 1:-1])
+        i = np.argmax(fx, axis=1) + 1
+        fi = fx[rows, i - 1]
+        better = fi > best_f
+        best_x = np.where(better, x[rows, i], best_x)
+        best_f = np.where(better, fi, best_f)
+        a, b = x[rows, i - 1], x[rows, i + 1]
+    return best_x, best_f
+
+
+def bisect_edges(inside, v_out, v_in, xtol: float = EDGE_XTOL):
+    """The speeds [km/h] between v_out (outside a band) and v_in (inside) where it begins:
+    the one edge bisection of every band found on certified roots, vectorised over edges.
+
+    Parameters
+    ----------
+    inside : callable
+        inside(V, idx) with V (n_live,) [km/h] the trial speeds of the brackets ``idx``
+        (indices into the brackets still open) -> bool (n_live,): the band's root is
+        unstable there.
+    v_out, v_in : array_like (n,)
+        Brackets [km/h]: outside and inside the band.
+    xtol : float
+        Width of the final bracket [km/h].
+
+    Returns
+    -------
+    np.ndarray (n,)
+        The edges [km/h] (midpoints of the final brackets).
+    """
+    a, b = np.array(v_out, float), np.array(v_in, float)
+    for _ in range(EDGE_STEPS):
+        live = np.abs(b - a) > xtol
+        if not live.any():
+            break
+        mid = 0.5 * (a + b)
+        ins = np.zeros(a.size, bool)
+        ins[live] = inside(mid[live], np.flatnonzero(live))
+        b = np.where(live & ins, mid, b)
+        a = np.where(live & ~ins, mid, a)
+    return 0.5 * (a + b)
+
+
+def chain_bands(batch: WearLoopBatch, vmin: float, vmax: float, kmax: int, curve_points: int = 60,
+                grid: np.ndarray | None = None, re_grid: np.ndarray | None = None) -> BandSearch:
+    """Exact unstable bands of every chain root (k = 1..kmax, every branch) in (vmin, vmax) [km/h].
+
+    The edges of every (k, branch) come from the speed-independent edge equations
+    (:mod:`stability.wearloop.edges`: one track's |mu(j*W)| = 1, several tracks' eigenvalues
+    of M on the unit circle); between consecutive edges the branch's exact root at the
+    midpoint decides the sign; each run of unstable intervals is a band, its peak found by
+    :func:`peak_search` on the branch's root (:theory:`band-edges`).
+
+    Parameters
+    ----------
+    batch : WearLoopBatch
+        The model's system (one parameter set; equal radii; its speeds do not matter).
     vmin, vmax : float
         Speed range [km/h].
     kmax : int
@@ -400,109 +283,111 @@ def chain_bands(sysm: WearLoopBatch, vmin: float, vmax: float, kmax: int, curve_
     curve_points : int
         Points per band of the growth curve drawn in the chart.
     grid, re_grid : arrays, optional
-        Speeds [km/h] and Re s_k on them (nV, kmax) already computed: they seed the
-        peak search (the exact peaks are found either way).
+        Speeds [km/h] and Re s_k of one track's chain on them (nV, kmax) already computed:
+        a grid speed can confirm the peak (the exact peaks are found either way).
 
     Returns
     -------
     BandSearch
-        Bands, their growth curves and the exact edges.
-
-    Raises
-    ------
-    ConvergenceError
-        If the wear-chain Newton does not converge at a speed the search needs.
+        Bands, their growth curves (keyed (k, branch)) and the exact edges.
     """
-    r = float(np.ravel(sysm.radius)[0])
-    if sysm.wear_free[0]:              # mu = 1: every root neutral, no band
-        return BandSearch(bands=[], curves={}, edges={k: np.array([]) for k in range(1, kmax + 1)})
+    r = float(np.ravel(batch.radius)[0])
+    if np.all(batch.wear_free):              # mu = 1: every root neutral, no band
+        return BandSearch(bands=[], curves={}, edges={(k, 0): np.array([]) for k in range(1, kmax + 1)})
     w_lo = 0.5 * vmin * KMH / r
     w_hi = (kmax + 0.5) * vmax * KMH / r
-    if sysm.has_patch:
-        edges, Wp = _patch_edges(sysm, r, kmax, vmin, vmax, w_lo, w_hi)
-    else:
-        Wc, Wp = unit_crossings(sysm, w_lo, w_hi)
-        edges = _edge_speeds(sysm, Wc, r, kmax, vmin, vmax)
-    # intervals between consecutive edges, one exact root at each midpoint decides its sign
-    ks, lo, hi = [], [], []
-    for k in range(1, kmax + 1):
-        pts = np.concatenate([[vmin], edges[k], [vmax]])
+    br = branch_set(batch, w_lo, w_hi)
+    edges, Wp = br.edges(vmin, vmax, kmax)
+    # intervals between consecutive edges; the branch's exact root at each midpoint decides its sign
+    ks, js, lo, hi = [], [], [], []
+    for (k, j), e in edges.items():
+        pts = np.concatenate([[vmin], e, [vmax]])
         ks += [k] * (pts.size - 1)
+        js += [j] * (pts.size - 1)
         lo += list(pts[:-1])
         hi += list(pts[1:])
-    ks, lo, hi = np.array(ks), np.array(lo), np.array(hi)
-    mid_re = chain_root(sysm, 0.5 * (lo + hi), ks, strict=False).real
-    unresolved = [(int(k), float(a), float(b)) for k, a, b, r in zip(ks, lo, hi, mid_re) if np.isnan(r)]
-    unstable = mid_re > 0
-    # merge unstable runs into bands
+    ks, js, lo, hi = np.array(ks, int), np.array(js, int), np.array(lo, float), np.array(hi, float)
+    mid = 0.5 * (lo + hi)
+    s_mid, _, conv = br.root(mid, ks, js)
+    unresolved = [(int(k), float(a), float(b)) for k, a, b, c in zip(ks, lo, hi, conv) if not c]
+    unstable = conv & (np.nan_to_num(s_mid.real, nan=-1.0) > 0) & ~br.neutral(mid, ks, js)
     runs = []
-    for k in range(1, kmax + 1):
-        sel = np.flatnonzero(ks == k)
+    for (k, j) in edges:
+        sel = np.flatnonzero((ks == k) & (js == j))
         for j0, j1 in true_runs(unstable[sel]):
-            runs.append((k, lo[sel[j0]], hi[sel[j1]], j0 == 0, j1 == sel.size - 1))
+            runs.append((k, j, lo[sel[j0]], hi[sel[j1]], j0 == 0, j1 == sel.size - 1))
     if not runs:
         return BandSearch(bands=[], curves={}, edges=edges, unresolved=unresolved)
-    bk = np.array([b[0] for b in runs])
-    ba = np.array([b[1] for b in runs])
-    bb = np.array([b[2] for b in runs])
+    bk = np.array([x[0] for x in runs])
+    bj = np.array([x[1] for x in runs])
+    ba = np.array([x[2] for x in runs], float)
+    bb = np.array([x[3] for x in runs], float)
     # bracket the maxima: samples of each band plus the first-order peaks of |mu|
     t = np.linspace(0.0, 1.0, PEAK_SAMPLES)
     samp = ba[:, None] + (bb - ba)[:, None] * t[None, :]
-    fo = 3.6 * r * Wp[None, :] / bk[:, None]          # V = 3.6*r*W/k (km/h), Im s ~ k
-    fo = np.where((fo > ba[:, None]) & (fo < bb[:, None]), fo, np.nan)
-    samp = np.sort(np.concatenate([samp, fo], axis=1), axis=1)
-    samp = np.where(np.isnan(samp), bb[:, None], samp)
-    Rs = np.nan_to_num(chain_root(sysm, samp, bk[:, None], strict=False).real, nan=-np.inf)
-    j = np.argmax(Rs, axis=1)
-    jl = np.maximum(j - 1, 0)
-    jr = np.minimum(j + 1, samp.shape[1] - 1)
+    if Wp.size:
+        fo = 3.6 * r * Wp[None, :] / bk[:, None]          # V = 3.6*r*W/k (km/h), Im s ~ k
+        fo = np.where((fo > ba[:, None]) & (fo < bb[:, None]), fo, np.nan)
+        samp = np.sort(np.concatenate([samp, fo], axis=1), axis=1)
+        samp = np.where(np.isnan(samp), bb[:, None], samp)
+    root_re = lambda V: np.nan_to_num(br.root(V, bk[:, None], bj[:, None])[0].real, nan=-np.inf)
+    Rs = root_re(samp)
+    i = np.argmax(Rs, axis=1)
     rows = np.arange(len(runs))
-    vpk, repk = _golden_max(sysm, bk, samp[rows, jl], samp[rows, jr])
-    better = Rs[rows, j] > repk
-    vpk = np.where(better, samp[rows, j], vpk)
-    repk = np.where(better, Rs[rows, j], repk)
+    il, ir = np.maximum(i - 1, 0), np.minimum(i + 1, samp.shape[1] - 1)
+    vpk, repk = peak_search(root_re, samp[rows, il], samp[rows, ir])
+    better = Rs[rows, i] > repk
+    vpk = np.where(better, samp[rows, i], vpk)
+    repk = np.where(better, Rs[rows, i], repk)
     if grid is not None and re_grid is not None:     # a grid speed can only confirm the maximum
-        for i, (k, a, b, _, _) in enumerate(runs):
+        for n, (k, j, a, b, _, _) in enumerate(runs):
             inside = (grid >= a) & (grid <= b)
             if inside.any():
                 jj = np.argmax(np.where(inside, re_grid[:, k - 1], -np.inf))
-                if re_grid[jj, k - 1] > repk[i]:
-                    vpk[i], repk[i] = grid[jj], re_grid[jj, k - 1]
-    bands = [Band(k=int(k), v_from=float(a), v_to=float(b), open_from=bool(of), open_to=bool(ot),
-                  max_growth_per_rev=float(np.expm1(TWO_PI * rp)), v_max_growth=float(vp),
-                  max_re=float(rp))
-             for (k, a, b, of, ot), vp, rp in zip(runs, vpk, repk)]
+                if re_grid[jj, k - 1] > repk[n]:
+                    vpk[n], repk[n] = grid[jj], re_grid[jj, k - 1]
+    s_pk, v_pk, _ = br.root(vpk, bk, bj)
+    m = batch.m
+    bands = []
+    for n, (k, j, a, b, of, ot) in enumerate(runs):
+        rp = float(repk[n])
+        sp = complex(rp, float(s_pk[n].imag)) if np.isfinite(s_pk[n]) else complex(rp, float(k))
+        bands.append(Band(k=int(k), v_from=float(a), v_to=float(b), open_from=bool(of), open_to=bool(ot),
+                          max_growth_per_rev=float(np.expm1(TWO_PI * rp)), v_max_growth=float(vpk[n]),
+                          max_re=rp, branch_index=int(j) + 1, mode=mode_of(v_pk[n]), s_peak=sp,
+                          spots=tuple([float(sp.imag)] * m)))
     tc = np.linspace(0.0, 1.0, curve_points)
     Vc = ba[:, None] + (bb - ba)[:, None] * tc[None, :]
-    sc = chain_root(sysm, Vc, bk[:, None], strict=False)
+    sc = br.root(Vc, bk[:, None], bj[:, None])[0]
     curves: dict = {}
-    for i, b in enumerate(bands):
-        curves.setdefault(b.k, []).append((Vc[i], np.expm1(TWO_PI * np.maximum(sc[i].real, 0.0)),
-                                           sc[i].imag))
+    for n, b in enumerate(bands):
+        curves.setdefault((b.k, b.branch_index - 1), []).append(
+            (Vc[n], np.expm1(TWO_PI * np.maximum(np.nan_to_num(sc[n].real), 0.0)), sc[n].imag))
     return BandSearch(bands=bands, curves=curves, edges=edges, unresolved=unresolved)
 
 
-def roots_beside_chain_bands(chain: np.ndarray, chain_unstable: np.ndarray, covered: set,
+def roots_beside_chain_bands(chain: np.ndarray, chain_unstable: np.ndarray, covered: dict,
                              off_chain: list) -> list:
     """The unstable roots of one speed that the chain bands do not hold: one band per root.
 
-    The chain bands (:func:`chain_bands`) hold one unstable root for every spot number k
-    whose band covers the speed.  Next to a lightly damped mode the wear-chain root and a
+    The chain bands (:func:`chain_bands`) hold one unstable root for every band of spot
+    number k that covers the speed.  Next to a lightly damped mode a wear-chain root and a
     mechanical root can swap (the chain Newton then lands on the stable one of the pair,
     the mechanical start on the unstable one): that unstable root is the chain band's,
     not a second band.  Conversely an unstable chain root where no chain band of its k
-    covers the speed needs a band of its own.  So per k >= 1: a covered k whose chain root
-    is stable claims its unstable off-chain root nearest to j*k; an uncovered k whose chain
-    root is unstable adds that root; every other unstable off-chain root stays.
+    covers the speed needs a band of its own.  So per k >= 1, with c chain bands covering
+    and u unstable chain roots: where c > u the bands claim the c - u unstable off-chain
+    roots nearest j*k; where u > c the u - c unstable chain roots (largest Re first) are
+    added; every other unstable off-chain root stays.
 
     Parameters
     ----------
-    chain : np.ndarray complex, shape (kmax + 1,)
-        Wear-chain roots s_k at this speed [1/rad] (index k).
-    chain_unstable : np.ndarray of bool, shape (kmax + 1,)
-        Re s_k > 0, certified.
-    covered : set of int
-        Spot numbers k >= 1 whose chain band covers this speed.
+    chain : np.ndarray complex, shape (kmax + 1, m)
+        Chain roots at this speed [1/rad] (index k, branch).
+    chain_unstable : np.ndarray of bool, shape (kmax + 1, m)
+        Re s > 0, certified.
+    covered : dict
+        Spot number k >= 1 -> the number of chain bands covering this speed.
     off_chain : list of (int, complex)
         Unstable roots off the chain with Im s > 0, labelled by spot number k >= 1.
 
@@ -512,16 +397,16 @@ def roots_beside_chain_bands(chain: np.ndarray, chain_unstable: np.ndarray, cove
         (k, root) of every unstable root that needs a band besides the chain bands.
     """
     out = list(off_chain)
-    ks = np.arange(len(chain))
-    cov = np.zeros(len(chain), bool)
-    cov[[k for k in covered if 0 < k < len(chain)]] = True
-    todo = np.flatnonzero((cov != np.asarray(chain_unstable, bool)) & (ks > 0))
-    for k in todo:
-        k = int(k)
-        if cov[k]:                                         # covered, its chain root stable
+    chain = np.asarray(chain).reshape(len(chain), -1)
+    uns = np.asarray(chain_unstable, bool).reshape(chain.shape)
+    for k in range(1, chain.shape[0]):
+        c, u = int(covered.get(k, 0)), int(uns[k].sum())
+        for _ in range(c - u):                              # covered, its chain root(s) stable
             mine = [i for i, (kk, _) in enumerate(out) if kk == k]
-            if mine:
-                out.pop(min(mine, key=lambda i: abs(out[i][1] - 1j * k)))
-        else:                                              # unstable chain root, not covered
-            out.append((k, complex(chain[k])))
+            if not mine:
+                break
+            out.pop(min(mine, key=lambda i: abs(out[i][1] - 1j * k)))
+        if u > c:                                           # unstable chain roots, not covered
+            zs = sorted((complex(z) for z in chain[k][uns[k]]), key=lambda z: -z.real)
+            out += [(k, z) for z in zs[:u - c]]
     return out

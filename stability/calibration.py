@@ -37,77 +37,63 @@ class WearRateWarning(UserWarning):
     """The wear coefficient implies a tread wear far outside real tyres'."""
 
 
-def implied_uniform_wear(model) -> float:
-    """Uniform tread wear [mm per 1000 km] that the model's kappa means under Sueoka's law.
+def implied_uniform_wear(model) -> np.ndarray:
+    """Uniform tread wear [mm per 1000 km] that each track's kappa means under Sueoka's law.
 
-    h = kappa*Fn0/n * 1e6/(2*pi*r) * 1e3 (:theory:`wear-laws`, U0 = kappa*Fn0/n per
+    h_i = kappa_i*Fn0_i/n_i * 1e6/(2*pi*r_i) * 1e3 (:theory:`wear-laws`, U0 = kappa*Fn0/n per
     revolution); for Veen's law, which lays down no uniform wear, the same formula: the
     uniform wear Sueoka's law with the same kappa would mean.
 
     Parameters
     ----------
-    model : TyreModel, QuarterCarModel or VehicleModel
-        Scalar parameters.
+    model : model
+        Any model with scalar parameters (one track or several).
 
     Returns
     -------
-    float or np.ndarray
-        h [mm per 1000 km] (NaN where kappa is undefined); a several-track model
-        (:theory:`tracks`) gives one per track, (m,), from each track's kappa_i, Fn0_i, n_i, r_i.
+    np.ndarray (m,)
+        h per track, track 1 first [mm per 1000 km] (NaN where kappa is undefined).
     """
-    if hasattr(model, "radii"):               # several tracks: one rate per track
-        return _tracks_wear(model)
+    m = model.m
     try:
-        kappa = float(np.ravel(model.kappa)[0])
+        kappa = np.broadcast_to(np.asarray(model.kappa, dtype=float).ravel(), (m,))
     except (ValueError, ArithmeticError, TypeError):
-        return math.nan
-    Fn0 = float(np.ravel(model.Fn0)[0])
-    n = float(np.ravel(model.n)[0])
-    r = float(np.ravel(model.r)[0])
+        return np.full(m, math.nan)
+    Fn0 = np.broadcast_to(np.asarray(model.Fn0, dtype=float).ravel(), (m,))
+    n = np.broadcast_to(np.asarray(getattr(model, "n", 1.0), dtype=float).ravel(), (m,))
+    r = np.broadcast_to(np.asarray(model.radii, dtype=float).ravel(), (m,))
     return kappa * Fn0 / n * 1e6 / (2 * math.pi * r) * 1e3
 
 
-def _tracks_wear(model) -> np.ndarray:
-    """h_i = kappa_i*Fn0_i/n_i * 1e6/(2*pi*r_i) * 1e3 [mm per 1000 km] per track."""
-    n = np.broadcast_to(np.asarray(getattr(model, "n", 1.0), dtype=float), (model.m,))
-    return model.kappa * model.Fn0 / n * 1e6 / (2 * math.pi * model.radii) * 1e3
+_LAW_NAMES = {"veen": "Veen's law", "combined": "the combined law", "sueoka": "Sueoka's law"}
 
 
-def _law(model) -> str:
-    if hasattr(model, "radii"):
-        laws = tuple(model.wear_laws)
-        return laws[0] if len(set(laws)) == 1 else ", ".join(laws)
-    return getattr(model, "wear_law", "veen")
+def _law_text(law: str, h: float) -> str:
+    if law == "sueoka":
+        return f"Sueoka's law, uniform tread wear {h:.4g} mm per 1000 km"
+    return (_LAW_NAMES.get(law, law) + (", no uniform wear" if law == "veen" else "")
+            + f"; its kappa in Sueoka's law: {h:.4g} mm per 1000 km")
 
 
 def wear_rate_text(model) -> str:
-    """One line: the wear rate the model implies and what it means for its law.
+    """One line: the wear rate the model implies and what it means for its law (per track).
 
     Parameters
     ----------
-    model : TyreModel, QuarterCarModel or VehicleModel
+    model : model
+        Any model with scalar parameters.
 
     Returns
     -------
     str
     """
     h = implied_uniform_wear(model)
-    if hasattr(model, "radii"):
-        laws = list(model.wear_laws)
-        names = {"veen": "Veen's law", "combined": "the combined law"}
-        parts = [f"track {i + 1}: " + (f"Sueoka's law, uniform tread wear {x:.4g} mm per 1000 km"
-                                       if law == "sueoka" else
-                                       names.get(law, law)
-                                       + (", no uniform wear" if law == "veen" else "")
-                                       + f"; its kappa in Sueoka's law: {x:.4g} mm per 1000 km")
-                 for i, (x, law) in enumerate(zip(h, laws))]
-        if len(set(laws)) == 1 and np.allclose(h, h[0], rtol=1e-12, atol=0):
-            parts = [parts[0].replace("track 1: ", f"every track ({len(laws)}): ")]
-        return "wear rate: " + "; ".join(parts)
-    if _law(model) == "sueoka":
-        return f"wear rate: Sueoka's law, uniform tread wear {h:.4g} mm per 1000 km"
-    return (f"wear rate: Veen's law, no uniform wear; its kappa in Sueoka's law: "
-            f"{h:.4g} mm per 1000 km")
+    laws = list(model.wear_laws)
+    if len(set(laws)) == 1 and np.allclose(h, h[0], rtol=1e-12, atol=0, equal_nan=True):
+        every = f" (every track, {len(laws)})" if len(laws) > 1 else ""
+        return "wear rate" + every + ": " + _law_text(laws[0], float(h[0]))
+    return "wear rate: " + "; ".join(f"track {i + 1}: " + _law_text(law, float(x))
+                                     for i, (x, law) in enumerate(zip(h, laws)))
 
 
 def wear_rate_warning(model) -> str | None:
@@ -115,7 +101,8 @@ def wear_rate_warning(model) -> str | None:
 
     Parameters
     ----------
-    model : TyreModel, QuarterCarModel or VehicleModel
+    model : model
+        Any model with scalar parameters.
 
     Returns
     -------
@@ -123,21 +110,16 @@ def wear_rate_warning(model) -> str | None:
     """
     h = implied_uniform_wear(model)
     lo, hi = REAL_WEAR_RANGE
-    if hasattr(model, "radii"):
-        bad = [i for i, x in enumerate(h) if math.isfinite(x) and not lo <= abs(x) <= hi]
-        if not bad:
-            return None
-        i = bad[0]
-        return (f"the wear coefficient of track {i + 1}, kappa = {model.kappa[i]:.3g} m/N, means "
-                f"{h[i]:.3g} mm of tread per 1000 km (real treads: {lo:g}-{hi:g}), so growth per "
-                "1000 km is not a real tread's; calibrate the wear law's uniform wear (Sueoka's law) "
-                "or pin kappa with --set kappa=...")
-    if not math.isfinite(h) or lo <= abs(h) <= hi:
+    bad = [i for i, x in enumerate(h) if math.isfinite(x) and not lo <= abs(x) <= hi]
+    if not bad:
         return None
-    return (f"the wear coefficient kappa = {float(np.ravel(model.kappa)[0]):.3g} m/N means "
-            f"{h:.3g} mm of tread per 1000 km (real tyres: {lo:g}-{hi:g}), so growth per "
-            "1000 km is not a real tread's; calibrate with --set wear_law=sueoka --set "
-            "uniform_wear=H (H: the tread wear in mm per 1000 km)")
+    i = bad[0]
+    which = f" of track {i + 1}" if model.m > 1 else ""
+    kappa = float(np.ravel(model.kappa)[i])
+    return (f"the wear coefficient{which} kappa = {kappa:.3g} m/N means {h[i]:.3g} mm of tread per "
+            f"1000 km (real treads: {lo:g}-{hi:g}), so growth per 1000 km is not a real tread's; "
+            "calibrate with --set wear_law=sueoka --set uniform_wear=H (H: the tread wear in mm per "
+            "1000 km) or pin --set kappa=...")
 
 
 def warn_wear_rate(model) -> None:
@@ -145,7 +127,8 @@ def warn_wear_rate(model) -> None:
 
     Parameters
     ----------
-    model : TyreModel, QuarterCarModel or VehicleModel
+    model : model
+        Any model with scalar parameters.
     """
     text = wear_rate_warning(model)
     if text is not None:
@@ -153,28 +136,23 @@ def warn_wear_rate(model) -> None:
 
 
 def calibration_json(model) -> dict:
-    """The definition and the implied wear rate as JSON-ready numbers.
+    """The definition and the implied wear rate as JSON-ready numbers (per track).
 
     Parameters
     ----------
-    model : TyreModel, QuarterCarModel or VehicleModel
+    model : model
+        Any model with scalar parameters.
 
     Returns
     -------
     dict
-        ``growth_per_1000km_definition``, ``wear_law``, ``implied_uniform_wear_mm_per_1000km``,
-        ``implied_uniform_wear_meaning``, ``real_wear_range_mm_per_1000km`` and ``warning``
-        (None when in range).
+        ``growth_per_1000km_definition``, ``wear_law`` (per track),
+        ``implied_uniform_wear_mm_per_1000km`` (per track), ``implied_uniform_wear_meaning``,
+        ``real_wear_range_mm_per_1000km`` and ``warning`` (None when in range).
     """
     h = implied_uniform_wear(model)
-    if hasattr(model, "radii"):              # several tracks: per track, track 1 first
-        return {"growth_per_1000km_definition": GROWTH_DEFINITION, "wear_law": list(model.wear_laws),
-                "implied_uniform_wear_mm_per_1000km": [float(x) if math.isfinite(x) else None for x in h],
-                "implied_uniform_wear_meaning": wear_rate_text(model),
-                "real_wear_range_mm_per_1000km": list(REAL_WEAR_RANGE),
-                "warning": wear_rate_warning(model)}
-    return {"growth_per_1000km_definition": GROWTH_DEFINITION, "wear_law": _law(model),
-            "implied_uniform_wear_mm_per_1000km": h if math.isfinite(h) else None,
+    return {"growth_per_1000km_definition": GROWTH_DEFINITION, "wear_law": list(model.wear_laws),
+            "implied_uniform_wear_mm_per_1000km": [float(x) if math.isfinite(x) else None for x in h],
             "implied_uniform_wear_meaning": wear_rate_text(model),
             "real_wear_range_mm_per_1000km": list(REAL_WEAR_RANGE),
             "warning": wear_rate_warning(model)}

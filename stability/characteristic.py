@@ -237,6 +237,18 @@ class WearLoopBatch:
         True for the quarter car, whose s = 0 root is structural (:theory:`wear-loop`).
     """
 
+    #: Number of wear tracks (this class: one; several tracks are :class:`~stability.tracks_roots.TrackSystem`).
+    m = 1
+    #: All tracks have one radius (always, for one track).
+    equal_radii = True
+
+    def __new__(cls, model=None, speed=None, cwear=None):
+        # a model with several wear tracks has the matrix structure: its batch is a TrackSystem
+        if cls is WearLoopBatch and getattr(model, "m", 1) > 1:
+            from .tracks_roots import TrackSystem
+            return object.__new__(TrackSystem)
+        return object.__new__(cls)
+
     def __init__(self, model: TyreModel | QuarterCarModel, speed: ArrayLike,
                  cwear: ArrayLike | None = None):
         Dp, Qp, C = wear_loop_polynomials(model, cwear)
@@ -392,6 +404,27 @@ class WearLoopBatch:
             P = np.broadcast_to(P, self.shape + P.shape[-1:]).reshape(self.size, P.shape[-1])
             self._poles = P / self.Omega[:, None]
         return self._poles
+
+    @property
+    def rho(self) -> np.ndarray:
+        """The tracks' radii over track 1's (one track: [1.0])."""
+        return np.ones(1)
+
+    def root_mode(self, s: complex, speed: float) -> np.ndarray:
+        """The mode of a root (one track: [1], there is no other track to compare with).
+
+        Parameters
+        ----------
+        s : complex
+            The root [1/rad].
+        speed : float
+            Forward speed [km/h].
+
+        Returns
+        -------
+        np.ndarray complex (1,)
+        """
+        return np.ones(1, complex)
 
     @property
     def param_shape(self) -> tuple:

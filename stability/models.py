@@ -294,6 +294,29 @@ class ModelBase:
         """Belt natural frequency fn = sqrt((cb + cr)/mb)/(2*pi) [Hz] (eq. 4.4)."""
         return np.sqrt((self.cb + self.cr) / self.mb) / (2.0 * math.pi)
 
+    # ---------------------------------------------------------------- the wear loop's protocol
+    #: Number of wear tracks m [-] (every model gives it; several-track models m >= 2).
+    m = 1
+    #: All tracks have one radius (always true of one track).
+    equal_radii = True
+    #: Each track's name on plots and in tables, track 1 first.
+    track_names = ("track 1",)
+
+    @property
+    def radii(self) -> np.ndarray:
+        """Each track's radius [m], shape ``shape + (m,)`` (one track: [r])."""
+        return np.asarray(self.r, dtype=float)[..., None]
+
+    @property
+    def rho(self) -> np.ndarray:
+        """Each track's radius over track 1's [-] (one track: [1.0])."""
+        return np.ones(1)
+
+    @property
+    def wear_laws(self) -> tuple:
+        """Each track's wear law (one track: its ``wear_law``)."""
+        return (self.wear_law,)
+
     # ---------------------------------------------------------------- the model as its K
     #: Half-width of the thesis' det A plots in omega = Im s [1/rad] (Figs 3.16, 3.22).
     thesis_range = 15.0

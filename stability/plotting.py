@@ -106,6 +106,8 @@ def plot_map(stab_map: StabilityMap, ax: Axes | None = None, show_stable: bool =
     matplotlib.axes.Axes
         The Axes drawn on (growth per revolution [1e-6] on the colour bar).
     """
+    if stab_map.tracks > 1:            # the branches offset in y, each band's mode marked
+        return _plot_track_map(stab_map, ax=ax, show_stable=show_stable)
     import matplotlib.pyplot as plt
     from matplotlib.collections import LineCollection
     from matplotlib.colors import Normalize
@@ -398,4 +400,87 @@ def plot_chart(chart: StabilityChart, ax: Axes | None = None) -> Axes:
                  f"model, {_law(chart.model)}")
     ax.grid(alpha=0.3)
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+    return ax
+
+
+MODE_MARKERS = {"aligned": ("o", "aligned (in phase, ~0 deg)"),
+                "staggered": ("s", "staggered (~180 deg)"),
+                "diagonal": ("^", "diagonal (phase between)"),
+                "track": ("D", "one track alone (decoupled)")}
+
+
+def _plot_track_map(tm, ax=None, show_stable: bool = True):
+    """Draw a several-track :class:`~stability.sweep.StabilityMap`: speed [km/h] against spots, each band's mode marked at its peak.
+
+    Parameters
+    ----------
+    tm : StabilityMap
+        The map of several tracks.
+    ax : matplotlib Axes, optional
+        Where to draw.
+    show_stable : bool
+        Scatter the stable grid roots.
+
+    Returns
+    -------
+    matplotlib Axes
+    """
+    import matplotlib.pyplot as plt
+    from matplotlib.collections import LineCollection
+    from matplotlib.colors import LogNorm
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(10, 6.5), constrained_layout=True)
+    V = tm.velocities
+    m = tm.tracks
+    if show_stable:
+        st = tm.roots.real <= 0
+        VV = np.broadcast_to(V[:, None, None], tm.roots.shape)
+        ax.scatter(VV[st], tm.roots.imag[st], s=1.0, c="0.8", marker=".", rasterized=True,
+                   label="stable root (grid)")
+    peaks = [b.max_growth_per_rev for b in tm.bands if b.max_growth_per_rev > 0]
+    hi = max(peaks, default=1e-6)
+    lo = max(min(peaks, default=1e-9), hi * 1e-4)
+    norm = LogNorm(lo, hi)
+    cmap = plt.get_cmap("plasma_r")
+    off = lambda j: (j - 0.5 * (m - 1)) * 0.22 if m > 1 else 0.0
+    curves = list(tm.band_curves.items()) + [((k, -1), p) for k, p in tm.off_chain_curves.items()]
+    for (k, j), pieces in curves:
+        for Vb, gb, yb in pieces:
+            pts = np.column_stack([Vb, np.full(Vb.shape, k + off(j))])
+            segs = np.stack([pts[:-1], pts[1:]], axis=1)
+            lc = LineCollection(segs, cmap=cmap, norm=norm, linewidths=4 if j >= 0 else 2, capstyle="butt")
+            lc.set_array(np.clip(0.5 * (gb[:-1] + gb[1:]), lo, hi))
+            ax.add_collection(lc)
+    for b in tm.bands:
+        kind = b.mode["label"].split()[0]
+        mk = MODE_MARKERS.get(kind, MODE_MARKERS["diagonal"])[0]
+        y = b.k + off(b.branch_index - 1)
+        ax.plot([b.v_max_growth], [y], mk, ms=7, mfc="white", mec="k", mew=1.0)
+        ph = b.mode["phase_deg"][1]
+        if kind == "track":
+            ax.annotate(b.mode["label"].split()[1], (b.v_max_growth, y), xytext=(4, 4),
+                        textcoords="offset points", fontsize=7)
+        elif min(abs(ph), abs(abs(ph) - 180.0)) > 1.0:      # the phase where it is not 0 or 180
+            ax.annotate(f"{ph:+.0f}°", (b.v_max_growth, y), xytext=(4, 4), textcoords="offset points",
+                        fontsize=7)
+        ends = [v for v, o in ((b.v_from, b.open_from), (b.v_to, b.open_to)) if not o]
+        ax.plot(ends, [y] * len(ends), "|", color="k", ms=8, mew=1.0)
+    sm = plt.cm.ScalarMappable(norm=norm, cmap=cmap)
+    cb = ax.figure.colorbar(sm, ax=ax, pad=0.01)
+    cb.set_label(r"growth per revolution $e^{2\pi\,\mathrm{Re}\,s}-1$ [-]")
+    for kind, (mk, label) in MODE_MARKERS.items():
+        ax.plot([], [], mk, ms=7, mfc="white", mec="k", ls="none", label=f"band peak: {label}")
+    ax.plot([], [], color=cmap(0.6), lw=4, label="unstable band (branch offset in y; exact edges |)")
+    if tm.off_chain_curves:
+        ax.plot([], [], color=cmap(0.6), lw=2, label="off-chain band: a root near a pole of K (lowest)")
+    ax.set_xlim(V[0], V[-1])
+    ax.set_ylim(0, int(tm.k[-1]) + 0.6)
+    ax.set_xlabel("speed V [km/h]")
+    ax.set_ylabel("Im s = number of spots (polygon order) on track 1 [-]")
+    from .tracks import model_title
+    ax.set_title(f"Stability map, {model_title(tm.model)}, {m} tracks, "
+                 f"r = {', '.join(f'{r:.4g}' for r in tm.model.radii)} m")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="lower left", fontsize=8, framealpha=0.9, markerscale=1.5)
     return ax

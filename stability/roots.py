@@ -56,7 +56,8 @@ from .rootset import RootSet, concat_rootsets
 from .wearloop.bound import UNDAMPED_SIGMA, UNDAMPED_TOL, _sup_H  # noqa: F401 (re-exported)
 from .wearloop.chain import ChainStage, chain_root, chain_stage  # noqa: F401 (re-exported)
 from .wearloop.completeness import CompletenessStage, _roots_found, completeness_stage
-from .wearloop.fallback import _fallback_applies, _general_fallback
+from .status import Failure, Reason
+from .wearloop.fallback import fallback_applies, general_fallback
 from .wearloop.mechanical import (DUPLICATE_DISTANCE, MechanicalStage,  # noqa: F401 (re-exported)
                                   _duplicate_mechanical, mechanical_stage)
 from .wearloop.proofs import CertifyStage, certify_stage  # noqa: F401 (re-exported)
@@ -161,6 +162,8 @@ def find_roots(model: TyreModel | QuarterCarModel | WearLoopBatch, speed: ArrayL
         whole = WearLoopBatch(model, speed_arr, cwear)
     if sigma_max is not None and not (np.isfinite(sigma_max) and sigma_max > 0):
         raise ParameterError(f"sigma_max = {sigma_max} must be a finite positive number")
+    if whole.m > 1:                       # the matrix structure (several tracks)
+        return _several_tracks(whole, speed_arr, kmax, method, check)
     bound, unstable_mech = _sup_H(whole)
     if np.any(unstable_mech):
         raise ParameterError("the mechanical block has poles with Re s >= 0 (zero damping?); "
@@ -179,6 +182,21 @@ def find_roots(model: TyreModel | QuarterCarModel | WearLoopBatch, speed: ArrayL
     return rs.reshaped(whole.shape)
 
 
+def _several_tracks(batch, speed, kmax, method, check) -> RootSet:
+    """Several tracks: equal radii by the matrix stages, unequal radii by the general engine."""
+    if method != "numpy":
+        raise ParameterError("method = 'mpmath' polishes the roots of one track; several tracks are "
+                             "certified in double precision with rounding bounds (method = 'numpy')",
+                             name="method")
+    if speed.ndim > 1:
+        raise ParameterError("several-track speeds must be a 1-D array [km/h]", name="speed")
+    if batch.equal_radii:
+        from .tracks_roots import matrix_roots
+        return matrix_roots(batch, np.ravel(speed), kmax, count=check)
+    from .tracks_unequal import unequal_roots
+    return unequal_roots(batch.model, np.ravel(speed), kmax)
+
+
 def _solve(sysm, kmax, sigma_min, sR, bound, method, dps, check, count) -> RootSet:
     """The four stages on one flat block of rows."""
     B = sysm.size
@@ -194,8 +212,9 @@ def _solve(sysm, kmax, sigma_min, sR, bound, method, dps, check, count) -> RootS
     for b in np.flatnonzero(~chain.converged.all(axis=1)):
         failed[b] = True
         ks = np.flatnonzero(~chain.converged[b])
-        messages.setdefault(b, []).append("Newton did not converge for the wear-chain root(s) k = "
-                                          + ", ".join(str(int(x)) for x in ks[:5]))
+        messages.setdefault(b, []).append(Failure(
+            Reason.NEWTON, "Newton did not converge for the wear-chain root(s) k = "
+            + ", ".join(str(int(x)) for x in ks[:5]), int(ks[0])))
     fin = np.isfinite(proofs.mechanical)
     # A mechanical start whose Newton did not converge found no root: it is dropped, and the
     # completeness proof decides whether a root is missing (then the row fails there).
@@ -227,7 +246,8 @@ def _solve(sysm, kmax, sigma_min, sR, bound, method, dps, check, count) -> RootS
     dup = np.nanmin(np.where(np.isnan(dist), np.inf, dist), axis=(1, 2)) < DUPLICATE_DISTANCE
     for b in np.flatnonzero(dup):
         failed[b] = True
-        messages.setdefault(b, []).append("two wear-chain starts converged to the same root")
+        messages.setdefault(b, []).append(Failure(Reason.DUPLICATE,
+                                                  "two wear-chain starts converged to the same root"))
     if check:
         comp = completeness_stage(sysm, chain, mech, proofs, sigma_min, sR, bound, kmax, count,
                                   dps if method == "mpmath" else DEFAULT_DPS)
@@ -243,9 +263,9 @@ def _solve(sysm, kmax, sigma_min, sR, bound, method, dps, check, count) -> RootS
                                  rhp_real=m1.copy(), rhp_total=m1.copy(), contour_points=np.zeros(B, int),
                                  row_method=np.full(B, "none", dtype=object), messages={}, notes={})
     if check and not sysm.has_patch:
-        redo = [b for b in np.flatnonzero(failed) if _fallback_applies(messages.get(b, []))]
+        redo = [b for b in np.flatnonzero(failed) if fallback_applies(messages.get(b, []))]
         if redo:
-            proofs = _general_fallback(sysm, redo, proofs, comp, chain, failed, messages, notes,
+            proofs = general_fallback(sysm, redo, proofs, comp, chain, failed, messages, notes,
                                        sigma_min, sR, K)
             fin = np.isfinite(proofs.mechanical)
     neutral_rows = np.flatnonzero(sysm.wear_free)
@@ -259,17 +279,23 @@ def _solve(sysm, kmax, sigma_min, sR, bound, method, dps, check, count) -> RootS
     if fin.any():
         mres[fin] = _residual(sysm, proofs.mechanical[fin],
                               np.broadcast_to(np.arange(B)[:, None], fin.shape)[fin])
+    B1 = (B, kmax + 1, 1)
+    nmech = proofs.mechanical.shape[1]
     return RootSet(
-        speeds=sysm.speed.copy(), k=np.arange(kmax + 1), chain=proofs.chain,
-        chain_certified=proofs.chain_certified, chain_radius=proofs.chain_radius,
-        chain_residual=chain_res, chain_dps=proofs.chain_dps, chain_neutral=chain.neutral,
+        speeds=sysm.speed.copy(), k=np.arange(kmax + 1), tracks=1,
+        branch_roots=proofs.chain.reshape(B1), branch_certified=proofs.chain_certified.reshape(B1),
+        branch_radius=proofs.chain_radius.reshape(B1), branch_residual=chain_res.reshape(B1),
+        branch_dps=proofs.chain_dps.reshape(B1), branch_neutral=chain.neutral.reshape(B1),
+        branch_cluster=np.zeros(B1, bool), branch_modes=np.ones((B, kmax + 1, 1, 1), complex),
         mechanical=proofs.mechanical, mechanical_certified=proofs.mechanical_certified,
-        mechanical_residual=mres, structural_zero=sysm.structural_zero,
+        mechanical_radius=np.full(proofs.mechanical.shape, np.nan), mechanical_residual=mres,
+        mechanical_modes=np.where(np.isfinite(proofs.mechanical), 1.0 + 0j, np.nan + 0j).reshape(B, nmech, 1),
+        structural_zero=sysm.structural_zero,
         rhp_upper=comp.rhp_upper, rhp_real=comp.rhp_real, rhp_total=comp.rhp_total,
         region_count=comp.region_count, roots_found=comp.roots_found, failed=failed,
-        messages={(int(b),): v for b, v in messages.items()},
+        failures={(int(b),): v for b, v in messages.items()},
         notes={(int(b),): v for b, v in notes.items()},
         sigma_min=float(sigma_min), sigma_max=np.asarray(sR, float), sigma_bound=np.asarray(bound, float),
-        kmax=kmax, method=method, dps=dps if method == "mpmath" else 16, cwear=sysm.C.copy(),
+        kmax=kmax, method=method, dps=dps if method == "mpmath" else 16, cwear_tracks=sysm.C.reshape(B, 1).copy(),
         model_kind=sysm.kind, contour_points=comp.contour_points, row_count_method=comp.row_method,
         count_method=count)

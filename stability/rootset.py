@@ -1,15 +1,22 @@
 """The result of a root computation: :class:`RootSet` (roots, certificates, counts).
 
-A RootSet holds the characteristic roots of det A (:theory:`wear-loop`) for a batch
-of speeds (and parameter values): the wear chain s_k, k = 0..kmax, the mechanical
-roots, the proof of each root's sign, and the root counts of :theory:`conventions`.
-It says whether every row converged, with residuals and the method used, in the
-manner of scipy's ``RootResults``.
+A RootSet holds the characteristic roots of the wear loop det(e^(2*pi*s) I - M(s)) = 0
+(:theory:`wear-loop, tracks`) for a batch of speeds (and parameter values), for any number m
+of wear tracks: the m chain roots of every strip k = 0..kmax (one per eigen-branch of M), the
+roots near the poles of K (the mechanical roots), the proof of each root's sign, and the root
+counts of :theory:`conventions`.  It says whether every row converged, with residuals, the
+method used and, per failed row, structured :class:`~stability.status.Failure` records, in
+the manner of scipy's ``RootResults``.
 
 Its names are those of the general engine's :class:`~stability.delay.DelayRoots` for the
 same things (:mod:`stability.status`): per root ``roots``, ``certified`` and ``radius``
 (chain then mechanical roots); per row ``complete``, ``failed`` and ``status`` (a
 :class:`~stability.status.Status`); and :meth:`RootSet.check`.
+
+The chain arrays carry the branch axis last (``branch_roots``: batch shape + (kmax + 1, m)).
+As python-control squeezes the responses of a SISO system, the convenience views ``chain``,
+``chain_certified``, ... drop that axis when m = 1 (one track), so ``roots.chain[k]`` is the
+k-spot root of a tyre; with m >= 2 they are the full arrays.
 """
 from __future__ import annotations
 
@@ -19,7 +26,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .characteristic import TWO_PI
-from .status import Status, worst
+from .status import Failure, Status, row_status, worst
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -36,52 +43,65 @@ def _batch(default=None):
 
 @dataclass
 class RootSet:
-    """Roots of det A for a batch of speeds (and parameter values).
+    """Roots of the wear loop for a batch of speeds (and parameter values), any number of tracks.
 
-    Array attributes have the batch shape ``shape`` (broadcast of speeds and
-    array parameters) in front.  Only roots with Im s >= 0 are listed; the others
-    are their conjugates.
+    Array attributes have the batch shape ``shape`` (broadcast of speeds and array
+    parameters) in front.  Only roots with Im s >= 0 are listed; the others are their
+    conjugates.
 
     Attributes
     ----------
     speeds : ndarray, shape
         Forward speed [km/h].
     k : ndarray (kmax + 1,)
-        Spot numbers 0..kmax of the wear chain (k = 0: the real root).
-    chain : ndarray complex, shape + (kmax + 1,)
-        Wear-chain roots s_k (normalised s [1/rad]: Im = spots, Re = growth per radian).
-    chain_certified : ndarray bool, shape + (kmax + 1,)
-        The sign of Re s_k is proven (a disc of radius < |Re s_k| holds exactly one
-        zero), or the root is exactly neutral (``chain_neutral``).
-    chain_radius : ndarray, shape + (kmax + 1,)
+        Strips (spot numbers of track 1) 0..kmax (k = 0: the real roots' strip |Im s| < 1/2).
+    tracks : int
+        Number of wear tracks m [-].
+    branch_roots : ndarray complex, shape + (kmax + 1, m)
+        The m chain roots of each strip, s = j*k + delta (normalised s [1/rad]: Im = spots on
+        track 1, Re = growth per radian), one per eigen-branch of M (NaN where lost).
+    branch_certified : ndarray bool, shape + (kmax + 1, m)
+        The sign of Re s is proven (a disc of radius < |Re s| holds exactly one zero, or a
+        cluster disc its zeros), or the root is exactly neutral (``branch_neutral``).
+    branch_radius : ndarray, shape + (kmax + 1, m)
         Radius of the proven disc [1/rad] (0 where not certified or exact).
-    chain_residual : ndarray, shape + (kmax + 1,)
-        |det A| at the root relative to the size of its two terms [-].
-    chain_dps : ndarray int, shape + (kmax + 1,)
+    branch_residual : ndarray, shape + (kmax + 1, m)
+        Relative residual of the characteristic function at the root [-].
+    branch_dps : ndarray int, shape + (kmax + 1, m)
         Decimal digits used (16 = double precision, else the mpmath precision).
-    chain_neutral : ndarray bool, shape + (kmax + 1,)
-        Exact roots on the imaginary axis (the quarter car's structural s = 0; every
-        s = j*k when Cwear = 0): neutral, never counted as unstable.
-    mechanical : ndarray complex, shape + (m,)
-        Mechanical roots in the region with Im >= 0 [1/rad] (NaN where absent).
-    mechanical_certified : ndarray bool, shape + (m,)
+    branch_neutral : ndarray bool, shape + (kmax + 1, m)
+        Exact roots on the imaginary axis (the structural s = 0 of a K with K(0) = 0; every
+        s = j*k without wear; s = j*k at a patch notch): neutral, never counted as unstable.
+    branch_cluster : ndarray bool, shape + (kmax + 1, m)
+        Roots certified only together with a close neighbour (one disc, two zeros).
+    branch_modes : ndarray complex, shape + (kmax + 1, m, m)
+        Mode v of each root (M(s) v = e^(2*pi*s) v, v_1 = 1; track i along the second-last
+        axis): the amplitude ratio and phase of each track's polygon against track 1's.
+    mechanical : ndarray complex, shape + (n,)
+        Roots near the poles of K (the mechanical roots) in the region with Im >= 0
+        [1/rad] (NaN where absent).
+    mechanical_certified : ndarray bool, shape + (n,)
         The sign of Re s of each mechanical root is proven (False where absent).
-    mechanical_residual : ndarray, shape + (m,)
-        Relative residual |det A| of each mechanical root [-] (NaN where absent).
+    mechanical_radius : ndarray, shape + (n,)
+        Radius of a mechanical root's proven disc [1/rad] (NaN where none is kept).
+    mechanical_residual : ndarray, shape + (n,)
+        Relative residual of each mechanical root [-] (NaN where absent).
+    mechanical_modes : ndarray complex, shape + (n, m)
+        Mode of each mechanical root (v_1 = 1; ones for one track).
     structural_zero : bool
-        True for the quarter car: s = 0 is an exact neutral root (chain[..., 0]).
+        s = 0 is an exact neutral root (a vehicle floating on the road, K(0) = 0).
     rhp_upper, rhp_real, rhp_total : ndarray int, shape
         Roots with Re s > 0 (:theory:`conventions`); -1 where they could not be proven.
     region_count, roots_found : ndarray int, shape
-        Zeros of det A in the whole region proven by the completeness check, and the
-        number of listed roots in it (conjugates included).
+        Zeros in the whole region proven by the completeness check, and the number of
+        listed roots in it (conjugates included).
     failed : ndarray bool, shape
         Rows where a root did not converge, could not be certified, or the count does
-        not match the roots found; ``messages`` says why.
-    messages : dict
-        Row index (tuple) -> list of str: why the row failed.
+        not match the roots found; ``failures`` says why.
+    failures : dict
+        Row index (tuple) -> list of :class:`~stability.status.Failure`: why the row failed.
     notes : dict
-        Row index (tuple) -> str: remarks that are not failures.
+        Row index (tuple) -> list of str: remarks that are not failures.
     sigma_min, sigma_max, sigma_bound : float / ndarray
         Region edges and the proven bound on Re s [1/rad].
     kmax : int
@@ -90,32 +110,38 @@ class RootSet:
         "numpy" (double precision, mpmath where needed) or "mpmath".
     dps : int
         Decimal digits of the mpmath work (certificates, polishing) [-].
-    cwear : ndarray, shape
-        Wear coefficient Cwear of each row [-] (eq. 3.22).
+    cwear_tracks : ndarray, shape + (m,)
+        Wear coefficient Cwear of each row and track [-] (eq. 3.22).
     model_kind : str
-        "tyre" or "quarter-car".
+        The model's kind ("tyre", "quarter-car", "vehicle", "two-rib-tyre", ...).
     contour_points : ndarray int, shape
         Evaluations of the argument-principle contour per row (0 where the strips proved it).
     row_count_method : ndarray str, shape
-        Per row, "strips" or "contour" (see ``count_method``).
+        Per row, how its count was proven ("strips", "contour", "general solver", "none").
     count_method : str
-        How completeness and the counts were proven: "strips" (Rouche's theorem on
-        every unit strip |Im s - k| < 1/2, with the certified signs) or "contour"
-        (the argument principle on the region's boundary); rows where the strip
-        bounds do not hold fall back to the contour, see ``row_count_method``.
+        How completeness and the counts were proven by default: "strips" (Rouche's theorem
+        on every unit strip |Im s - k| < 1/2) or "contour" (the argument principle on the
+        region's boundary); see ``row_count_method``.
+    rho : ndarray (m,)
+        The tracks' radii over track 1's, r_i/r_1 [-] (ones for equal radii).
     """
 
     speeds: np.ndarray = _batch()
     k: np.ndarray = field()
-    chain: np.ndarray = _batch()
-    chain_certified: np.ndarray = _batch()
-    chain_radius: np.ndarray = _batch()
-    chain_residual: np.ndarray = _batch()
-    chain_dps: np.ndarray = _batch()
-    chain_neutral: np.ndarray = _batch()
+    tracks: int = field()
+    branch_roots: np.ndarray = _batch()
+    branch_certified: np.ndarray = _batch()
+    branch_radius: np.ndarray = _batch()
+    branch_residual: np.ndarray = _batch()
+    branch_dps: np.ndarray = _batch()
+    branch_neutral: np.ndarray = _batch()
+    branch_cluster: np.ndarray = _batch()
+    branch_modes: np.ndarray = _batch()
     mechanical: np.ndarray = _batch()
     mechanical_certified: np.ndarray = _batch()
+    mechanical_radius: np.ndarray = _batch()
     mechanical_residual: np.ndarray = _batch()
+    mechanical_modes: np.ndarray = _batch()
     structural_zero: bool = field()
     rhp_upper: np.ndarray = _batch()
     rhp_real: np.ndarray = _batch()
@@ -123,43 +149,93 @@ class RootSet:
     region_count: np.ndarray = _batch()
     roots_found: np.ndarray = _batch()
     failed: np.ndarray = _batch()
-    messages: dict = field()
+    failures: dict = field()
     sigma_min: float = field()
     sigma_max: np.ndarray = _batch()
     sigma_bound: np.ndarray = _batch()
     kmax: int = field()
     method: str = field()
     dps: int = field()
-    cwear: np.ndarray = _batch()
+    cwear_tracks: np.ndarray = _batch()
     model_kind: str = field()
     contour_points: np.ndarray = _batch()
     row_count_method: np.ndarray = _batch()
     count_method: str = "strips"
     notes: dict = field(default_factory=dict)
+    rho: np.ndarray = field(default_factory=lambda: np.ones(1))
+
+    # ------------------------------------------------------------ the chain, squeezed for one track
+    def _squeezed(self, a: np.ndarray) -> np.ndarray:
+        return a[..., 0] if self.tracks == 1 else a
+
+    @property
+    def chain(self) -> np.ndarray:
+        """Chain roots [1/rad]: shape + (kmax + 1,) for one track, shape + (kmax + 1, m) for m.
+
+        (``branch_roots`` without its branch axis when m = 1.)
+        """
+        return self._squeezed(self.branch_roots)
+
+    @property
+    def chain_certified(self) -> np.ndarray:
+        """The chain roots' sign proven (as :attr:`chain`)."""
+        return self._squeezed(self.branch_certified)
+
+    @property
+    def chain_radius(self) -> np.ndarray:
+        """Radius of each chain root's proven disc [1/rad] (as :attr:`chain`)."""
+        return self._squeezed(self.branch_radius)
+
+    @property
+    def chain_residual(self) -> np.ndarray:
+        """Relative residual of each chain root [-] (as :attr:`chain`)."""
+        return self._squeezed(self.branch_residual)
+
+    @property
+    def chain_dps(self) -> np.ndarray:
+        """Decimal digits of each chain root's proof (as :attr:`chain`)."""
+        return self._squeezed(self.branch_dps)
+
+    @property
+    def chain_neutral(self) -> np.ndarray:
+        """Exact neutral chain roots (as :attr:`chain`)."""
+        return self._squeezed(self.branch_neutral)
+
+    @property
+    def cwear(self) -> np.ndarray:
+        """Wear coefficient Cwear [-]: shape for one track, shape + (m,) for m."""
+        return self._squeezed(self.cwear_tracks)
+
+    @property
+    def messages(self) -> dict:
+        """Row index (tuple) -> list of str: the failures' messages (see ``failures``)."""
+        return {key: [str(f) for f in v] for key, v in self.failures.items()}
 
     # ------------------------------------------------------------ shared vocabulary
+    def _flat(self, a: np.ndarray) -> np.ndarray:
+        """A branch array with its (kmax + 1, m) axes as one, strip by strip."""
+        return a.reshape(a.shape[:-2] + (-1,))
+
     @property
     def roots(self) -> np.ndarray:
-        """Listed roots per row: the chain, then the mechanical roots, shape + (kmax + 1 + m,) [1/rad].
-
-        NaN where a mechanical slot is empty.
-        """
-        return np.concatenate([self.chain, self.mechanical], axis=-1)
+        """Listed roots per row: the chain (strip by strip, branch by branch), then the
+        mechanical roots, shape + ((kmax + 1)*m + n,) [1/rad]; NaN where a slot is empty."""
+        return np.concatenate([self._flat(self.branch_roots), self.mechanical], axis=-1)
 
     @property
     def certified(self) -> np.ndarray:
         """Per listed root (as :attr:`roots`): its sign of Re s is proven (False for an empty slot)."""
-        return np.concatenate([self.chain_certified, self.mechanical_certified], axis=-1)
+        return np.concatenate([self._flat(self.branch_certified), self.mechanical_certified], axis=-1)
 
     @property
     def radius(self) -> np.ndarray:
         """Per listed root (as :attr:`roots`): radius of its proven disc [1/rad].
 
-        NaN where not certified, and for mechanical roots (whose proof keeps no radius);
-        0 for the exact neutral roots.
+        NaN where not certified or not kept; 0 for the exact neutral roots.
         """
-        chain = np.where(self.chain_certified, self.chain_radius, np.nan)
-        return np.concatenate([chain, np.full(self.mechanical.shape, np.nan)], axis=-1)
+        chain = np.where(self.branch_certified, self.branch_radius, np.nan)
+        mech = np.where(self.mechanical_certified, self.mechanical_radius, np.nan)
+        return np.concatenate([self._flat(chain), mech], axis=-1)
 
     @property
     def complete(self) -> np.ndarray:
@@ -171,23 +247,14 @@ class RootSet:
     def status(self) -> np.ndarray:
         """Per row, a :class:`~stability.status.Status` (object array of the batch shape).
 
-        Derived from the row's fields: OK unless ``failed``; else NOT_CONVERGED (a chain
-        root is not finite), COUNT_FAILED (the count was attempted but not proven),
-        INCOMPLETE (count and roots found disagree), UNCERTIFIED (a listed root's sign is
-        not proven) or FAILED (another check; ``messages`` says which), in that order.
+        OK unless ``failed``; else the worst status of the row's ``failures`` (FAILED for a
+        failed row without a record).
         """
-        failed = np.asarray(self.failed, bool)
-        fin = np.isfinite(self.mechanical)
-        unc = (~self.chain_certified).any(-1) | (~self.mechanical_certified & fin).any(-1)
-        rc, rf = np.asarray(self.region_count), np.asarray(self.roots_found)
-        checked = np.asarray(self.row_count_method) != "none"
-        nonconv = ~np.isfinite(self.chain).all(-1)
         out = np.full(self.shape, Status.OK, dtype=object)
-        for cond, st in ((failed, Status.FAILED), (failed & unc, Status.UNCERTIFIED),
-                         (failed & (rc >= 0) & (rc != rf), Status.INCOMPLETE),
-                         (failed & (rc < 0) & checked, Status.COUNT_FAILED),
-                         (failed & nonconv, Status.NOT_CONVERGED)):
-            out = np.where(cond, np.full(self.shape, st, dtype=object), out)
+        for idx in zip(*np.nonzero(np.asarray(self.failed, bool))):
+            key = tuple(int(x) for x in idx)
+            st = row_status(self.failures.get(key, ()))
+            out[key] = st if not st.ok else Status.FAILED
         return out
 
     def check(self) -> RootSet:
@@ -225,18 +292,23 @@ class RootSet:
 
     @property
     def growth_per_rev(self) -> np.ndarray:
-        """Amplitude growth per revolution of each chain root, e^(2*pi*Re s_k) - 1 [-]."""
+        """Amplitude growth per revolution of each chain root, e^(2*pi*Re s_k) - 1 [-] (as :attr:`chain`)."""
         return np.expm1(TWO_PI * self.chain.real)
 
     @property
     def spots(self) -> np.ndarray:
-        """Im s_k: number of waves (spots) per revolution [-]."""
+        """Im s_k: number of waves (spots) per revolution of track 1 [-] (as :attr:`chain`)."""
         return self.chain.imag
 
     @property
+    def branch_unstable(self) -> np.ndarray:
+        """Bool mask of chain roots with Re s > 0, shape + (kmax + 1, m) (exact neutral roots excluded)."""
+        return (np.nan_to_num(self.branch_roots.real, nan=-1.0) > 0) & ~self.branch_neutral
+
+    @property
     def unstable(self) -> np.ndarray:
-        """Bool mask of chain roots with Re s > 0 (exactly neutral roots excluded)."""
-        return (self.chain.real > 0) & ~self.chain_neutral
+        """Bool mask of chain roots with Re s > 0 (as :attr:`chain`; exact neutral roots excluded)."""
+        return self._squeezed(self.branch_unstable)
 
     @property
     def mechanical_unstable(self) -> np.ndarray:
@@ -248,14 +320,13 @@ class RootSet:
     def uncertified(self) -> int:
         """Number of listed roots whose sign of Re s is not proven."""
         m = np.isfinite(self.mechanical)
-        return int(np.sum(~self.chain_certified) + np.sum(~self.mechanical_certified & m))
+        return int(np.sum(~self.branch_certified) + np.sum(~self.mechanical_certified & m))
 
     def unstable_found(self) -> np.ndarray:
         """Listed roots with Re s > 0 and Im s > 0 per row (rhp_upper from the list)."""
         mech = self.mechanical_unstable & (self.mechanical.imag > 0)
-        chain = self.unstable.copy()
-        chain[..., 0] = False
-        return chain.sum(-1) + mech.sum(-1)
+        chain = self.branch_unstable & (self.branch_roots.imag > 0)
+        return chain.sum((-2, -1)) + mech.sum(-1)
 
     def all_roots(self, index: int | tuple = ()) -> np.ndarray:
         """All roots of one row, conjugates included, as a 1-D complex array.
@@ -270,10 +341,8 @@ class RootSet:
         np.ndarray, complex
             Chain and mechanical roots and their conjugates, normalised s [1/rad].
         """
-        c = np.atleast_1d(self.chain[index])
-        m = np.atleast_1d(self.mechanical[index])
-        m = m[np.isfinite(m)]
-        up = np.concatenate([c, m])
+        up = np.ravel(self.roots[index])
+        up = up[np.isfinite(up)]
         low = np.conj(up[up.imag > 0])
         return np.concatenate([up, low])
 
@@ -299,12 +368,18 @@ class RootSet:
             Speed [km/h], Cwear [-], rhp_total, and per k: s [1/rad], growth per
             revolution [-] and how its sign is proven.
         """
-        lines = [f"speed {float(self.speeds[index]):.3f} km/h, Cwear {float(self.cwear[index]):.6g}, "
+        cw = ", ".join(f"{c:.6g}" for c in np.ravel(self.cwear_tracks[index]))
+        lines = [f"speed {float(self.speeds[index]):.3f} km/h, Cwear {cw}, "
                  f"rhp_total {int(self.rhp_total[index])}, method {self.method}"]
-        for kk, s, cert, neutral, g in zip(self.k, self.chain[index], self.chain_certified[index],
-                                           self.chain_neutral[index], self.growth_per_rev[index]):
-            proof = "neutral (exact)" if neutral else ("certified" if cert else "NOT certified")
-            lines.append(f"  k={kk:2d}  s = {s.real:+.6e} {s.imag:+.9f}j  growth/rev {g:+.3e}  {proof}")
+        growth = np.expm1(TWO_PI * self.branch_roots[index].real)
+        for kk in self.k:
+            for j in range(self.tracks):
+                s = self.branch_roots[index][kk, j]
+                cert, neutral = self.branch_certified[index][kk, j], self.branch_neutral[index][kk, j]
+                proof = "neutral (exact)" if neutral else ("certified" if cert else "NOT certified")
+                br = f" branch {j + 1}" if self.tracks > 1 else ""
+                lines.append(f"  k={kk:2d}{br}  s = {s.real:+.6e} {s.imag:+.9f}j  "
+                             f"growth/rev {growth[kk, j]:+.3e}  {proof}")
         return "\n".join(lines)
 
     def plot(self, ax: Axes | None = None, index: int | tuple = ()) -> Axes:
@@ -348,12 +423,13 @@ class RootSet:
             a = getattr(self, name)
             setattr(self, name, a.reshape(shape + a.shape[1:]))
         unravel = lambda key: tuple(int(x) for x in np.unravel_index(key[0], shape))
-        self.messages = {unravel(k): v for k, v in self.messages.items()}
+        self.failures = {unravel(k): v for k, v in self.failures.items()}
         self.notes = {unravel(k): v for k, v in self.notes.items()}
         return self
 
 
-_FILL = {"mechanical": np.nan + 0j, "mechanical_certified": False, "mechanical_residual": np.nan}
+_FILL = {"mechanical": np.nan + 0j, "mechanical_certified": False, "mechanical_residual": np.nan,
+         "mechanical_radius": np.nan, "mechanical_modes": np.nan + 0j}
 
 
 def concat_rootsets(parts: list[RootSet]) -> RootSet:
@@ -372,11 +448,11 @@ def concat_rootsets(parts: list[RootSet]) -> RootSet:
     if len(parts) == 1:
         return parts[0]
     first = parts[0]
-    messages, notes = {}, {}
+    failures, notes = {}, {}
     offset = 0
     for p in parts:
-        for key, v in p.messages.items():
-            messages[(key[0] + offset,)] = v
+        for key, v in p.failures.items():
+            failures[(key[0] + offset,)] = v
         for key, v in p.notes.items():
             notes[(key[0] + offset,)] = v
         offset += p.speeds.shape[0]
@@ -393,13 +469,19 @@ def concat_rootsets(parts: list[RootSet]) -> RootSet:
             A batch field of RootSet.
         """
         a = getattr(p, name)
-        if name not in _FILL or a.shape[-1] == width:
+        axis = -2 if name == "mechanical_modes" else -1       # modes: (n, m)
+        if name not in _FILL or a.shape[axis] == width:
             return a
-        out = np.full(a.shape[:-1] + (width,), _FILL[name], dtype=a.dtype)
-        out[..., :a.shape[-1]] = a
+        shape = list(a.shape)
+        shape[axis] = width
+        out = np.full(tuple(shape), _FILL[name], dtype=a.dtype)
+        if axis == -1:
+            out[..., :a.shape[-1]] = a
+        else:
+            out[..., :a.shape[-2], :] = a
         return out
 
     kw = {name: np.concatenate([padded(p, name) for p in parts]) for name in RootSet.batch_fields()}
     same = {f.name: getattr(first, f.name) for f in fields(RootSet)
-            if not f.metadata.get("batch") and f.name not in ("messages", "notes")}
-    return RootSet(**kw, **same, messages=messages, notes=notes)
+            if not f.metadata.get("batch") and f.name not in ("failures", "notes")}
+    return RootSet(**kw, **same, failures=failures, notes=notes)

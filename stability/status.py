@@ -17,15 +17,20 @@ status                  meaning                                          ``check
 ======================  ===============================================  ======================
 
 The statuses are ordered by severity; :func:`worst` picks the one a batch reports.
+
+Why a row failed is a structured record, :class:`Failure`: a :class:`Reason` (which maps to
+its status) and the message a person reads.  Code decides on the reason, never on the
+message's text.
 """
 from __future__ import annotations
 
 import enum
 from collections.abc import Iterable
+from dataclasses import dataclass
 
 from .errors import CertificationError, ConvergenceError, NumericalError
 
-__all__ = ["Status", "worst"]
+__all__ = ["Status", "worst", "Reason", "Failure", "row_status"]
 
 
 class Status(enum.Enum):
@@ -99,3 +104,79 @@ def worst(statuses: Iterable[Status]) -> Status:
         if s.severity > out.severity:
             out = s
     return out
+
+
+class Reason(enum.Enum):
+    """Why a row of a root computation (or a speed of a map) failed, with its :class:`Status`.
+
+    Attributes
+    ----------
+    status : Status
+        The status a failure of this reason gives its row.
+    """
+
+    NEWTON = ("a root's Newton iteration did not converge", Status.NOT_CONVERGED)
+    DUPLICATE = ("two starts converged to one root (a root may be missing)", Status.NOT_CONVERGED)
+    POLISH = ("the mpmath polish of a root did not converge", Status.NOT_CONVERGED)
+    UNCERTIFIED = ("a root's disc (the sign of its real part) could not be proven", Status.UNCERTIFIED)
+    COUNT_UNPROVEN = ("the root count of a region could not be proven", Status.COUNT_FAILED)
+    COUNT_MISMATCH = ("the proven count and the roots found disagree", Status.INCOMPLETE)
+    POLE_ON_AXIS = ("a pole of K lies on the counting contour", Status.COUNT_FAILED)
+    NO_BOUND = ("no bound on Re s of the roots could be proven", Status.COUNT_FAILED)
+    FALLBACK = ("the general solver could not prove the row either", Status.FAILED)
+    BAND_LOST = ("the band search lost a root between band edges", Status.NOT_CONVERGED)
+    BAND_MISMATCH = ("the bands and the proven root counts disagree", Status.INCOMPLETE)
+
+    def __init__(self, text: str, status: Status):
+        self.text = text
+        self.status = status
+
+    def __str__(self) -> str:
+        return self.name.lower()
+
+
+@dataclass(frozen=True)
+class Failure:
+    """One reason a row failed: what happened, in a structured form and in words.
+
+    Attributes
+    ----------
+    reason : Reason
+        The kind of failure (code decides on this, never on ``message``).
+    message : str
+        What failed and where, for a person.
+    k : int or None
+        The spot number (strip) concerned, where there is one.
+    """
+
+    reason: Reason
+    message: str
+    k: int | None = None
+
+    @property
+    def status(self) -> Status:
+        """The :class:`Status` this failure gives its row."""
+        return self.reason.status
+
+    def as_dict(self) -> dict:
+        """The failure as JSON-ready values (``reason``, ``status``, ``message``, ``k``)."""
+        return {"reason": str(self.reason), "status": str(self.status), "message": self.message,
+                "k": self.k}
+
+    def __str__(self) -> str:
+        return self.message
+
+
+def row_status(failures: Iterable[Failure]) -> Status:
+    """The status of one row from its failures: the worst of theirs (OK for none).
+
+    Parameters
+    ----------
+    failures : iterable of Failure
+        The row's failures.
+
+    Returns
+    -------
+    Status
+    """
+    return worst(f.status for f in failures)

@@ -1,15 +1,18 @@
-"""Velocity sweeps: the stability map, exact unstable bands, and Sueoka's chart.
+"""Velocity sweeps: the stability map, exact unstable bands, and Sueoka's chart, for any model.
 
 For every speed of the grid the roots come from :func:`stability.roots.find_roots`
 (certified, with proven counts), all from one
 :class:`~stability.characteristic.WearLoopBatch` built once and rescaled to each
-speed chunk.  The **unstable bands** are located exactly by
-:func:`stability.bands.chain_bands`: band edges solved for (omega, V) directly from
-the speed-independent unit crossings of |mu(j*W)|, so no band is missed however
-coarse ``dv`` is, and the peak growth by golden-section search on the exact roots.
+speed chunk: one track, several tracks with equal radii (the matrix structure) or with
+unequal radii (the general engine) alike.  The **unstable bands** come from
+:func:`set_bands`, the one band rule: the chain bands with exact edges from the
+speed-independent edge equations (:func:`stability.bands.chain_bands`, equal radii; by
+bisection of certified roots with unequal radii), the roots off the chain (near the poles of
+K) and the real roots from the certified roots, each edge bisected on certified roots, each
+peak found by the one peak search.
 
 Growth per revolution is e^(2*pi*Re s) - 1; per 1000 km it is
-(1 + growth)^(1e6/(2*pi*r)).
+(1 + growth)^(1e6/(2*pi*r)) (r: track 1's radius).
 """
 from __future__ import annotations
 
@@ -19,62 +22,116 @@ import math
 
 import numpy as np
 
-from .bands import Band, BandSearch, chain_bands, roots_beside_chain_bands, true_runs
+from .bands import (Band, BandSearch, bisect_edges, chain_bands, peak_search, roots_beside_chain_bands,
+                    true_runs)
 from .characteristic import TWO_PI, WearLoopBatch
 from .errors import ParameterError
+from .modes import mode_of
 from .progress import Progress
 from .roots import KMAX_LIMIT, UNDAMPED_TOL, find_roots
 from .rootset import RootSet, concat_rootsets
+from .status import Failure, Reason
 
-__all__ = ["Band", "StabilityMap", "stability_map", "speed_grid", "check_sweep_arguments"]
+__all__ = ["Band", "StabilityMap", "stability_map", "speed_grid", "check_sweep_arguments", "set_bands",
+           "SetBands", "band_mismatches", "undamped_mechanics"]
 
-EDGE_XTOL = 1e-7      # km/h: bisection tolerance of the off-chain band edges
+EDGE_XTOL = 1e-7      # km/h: bisection tolerance of the off-chain band edges (as bands.EDGE_XTOL)
 
 
 @dataclass
 class StabilityMap:
-    """Result of :func:`stability_map`.
+    """Result of :func:`stability_map`, for any number of wear tracks.
 
     Attributes
     ----------
+    model : model
+        The model (one track or several).
     velocities : ndarray (nV,)
         Grid speeds [km/h].
     k : ndarray (kmax,)
         Spot numbers 1..kmax.
-    roots : ndarray complex (nV, kmax)
-        Wear-chain roots s_k at each grid speed (normalised s).
-    certified : ndarray bool (nV, kmax)
-    real_root : ndarray (nV,)
-        The real (k = 0) root; 0 for the quarter car (structural, neutral).
-    rhp_upper, rhp_real : ndarray int (nV,)
-        Argument-principle counts (:theory:`conventions`, K = kmax + 0.5).
-    failed_velocities : list of float
-        Grid speeds whose completeness check failed; ``failures`` says why.
-    bands : list of Band
-        Exact unstable intervals with their peak growth.
     rootset : RootSet
         Everything :func:`find_roots` returned for the grid.
+    failed_velocities : list of float
+        Grid speeds whose roots, counts or bands failed; ``failures`` says why.
+    failures : dict
+        Speed [km/h] -> list of :class:`~stability.status.Failure`.
+    bands : list of Band
+        Exact unstable intervals with their peak growth, branch and mode.
+    band_curves : dict
+        (k, branch) -> list of (V [km/h], growth per revolution [-], Im s) along each chain band.
+    off_chain_curves : dict
+        k -> the same for the bands of roots off the chain.
     """
 
     model: object
     velocities: np.ndarray
     k: np.ndarray
-    roots: np.ndarray
-    certified: np.ndarray
-    real_root: np.ndarray
-    rhp_upper: np.ndarray
-    rhp_real: np.ndarray
+    rootset: RootSet
     failed_velocities: list
     failures: dict
     bands: list
-    rootset: RootSet
-    band_curves: dict = field(default_factory=dict)   # k -> list of (V array, growth array)
-    off_chain_curves: dict = field(default_factory=dict)   # the same for roots off the chain
+    band_curves: dict = field(default_factory=dict)
+    off_chain_curves: dict = field(default_factory=dict)
+
+    # ------------------------------------------------------------ the grid's roots
+    @property
+    def roots(self) -> np.ndarray:
+        """Chain roots at each grid speed [1/rad]: (nV, kmax) for one track, (nV, kmax, m) for m."""
+        return self.rootset.chain[:, 1:]
+
+    @property
+    def certified(self) -> np.ndarray:
+        """Their signs proven (as :attr:`roots`)."""
+        return self.rootset.chain_certified[:, 1:]
+
+    @property
+    def real_root(self) -> np.ndarray:
+        """The strip-0 (real) chain roots' real parts [1/rad]: (nV,) for one track, (nV, m) for m.
+
+        0 for a structural root s = 0 (a vehicle floating on the road: neutral).
+        """
+        return self.rootset.chain[:, 0].real.copy()
+
+    @property
+    def rhp_upper(self) -> np.ndarray:
+        """Proven count of roots with Re s > 0 and 0 < Im s < kmax + 1/2 per grid speed."""
+        return self.rootset.rhp_upper
+
+    @property
+    def rhp_real(self) -> np.ndarray:
+        """Proven count of real roots s > 0 per grid speed."""
+        return self.rootset.rhp_real
 
     @property
     def converged(self) -> bool:
         """True when no speed failed and every root's sign is proven."""
         return not self.failed_velocities and self.uncertified == 0
+
+    @property
+    def status(self):
+        """The worst :class:`~stability.status.Status` of the map's failures (OK when none)."""
+        from .status import worst
+        return worst(f.status for v in self.failures.values() for f in v)
+
+    def check(self) -> StabilityMap:
+        """Return self when no speed failed; else raise the worst failure's error.
+
+        Returns
+        -------
+        StabilityMap
+            ``self``.
+
+        Raises
+        ------
+        ConvergenceError, CertificationError, NumericalError
+            As :class:`~stability.status.Status` says, naming the first such speed.
+        """
+        st = self.status
+        if not st.ok:
+            v = next(v for v in self.failed_velocities if any(f.status is st for f in self.failures[v]))
+            st.raise_for(f"{v:g} km/h: " + "; ".join(str(f) for f in self.failures[v]))
+        return self
 
     def bands_at(self, v: float, real: bool = False) -> int:
         """Number of bands covering a speed.
@@ -93,7 +150,7 @@ class StabilityMap:
         return sum(1 for b in self.bands if (b.k == 0) == real and b.v_from <= v <= b.v_to)
 
     def band_mismatches(self) -> list:
-        """Grid speeds [km/h] where the bands and the argument-principle counts disagree.
+        """Grid speeds [km/h] where the bands and the proven root counts disagree.
 
         At every speed the bands with k >= 1 must number rhp_upper and the real bands
         rhp_real (:theory:`conventions`); rows that failed their own check are left out.
@@ -107,53 +164,73 @@ class StabilityMap:
 
     @property
     def growth_per_rev(self):
-        """Growth per revolution e^(2*pi*Re s_k) - 1 [-] of each chain root, (nV, kmax)."""
+        """Growth per revolution e^(2*pi*Re s_k) - 1 [-] of each chain root (as :attr:`roots`)."""
         return np.expm1(TWO_PI * self.roots.real)
 
+    @property
+    def tracks(self) -> int:
+        """Number of wear tracks m [-]."""
+        return int(self.rootset.tracks)
+
     def bands_table(self) -> str:
-        """Plain-text table of the unstable bands."""
+        """Plain-text table of the unstable bands (with branch and mode for several tracks)."""
         r = float(self.model.r)
-        head = (f"{'k':>3}  {'from [km/h]':>14}  {'to [km/h]':>14}  {'peak growth/rev':>16}  "
-                f"{'at [km/h]':>10}  {'growth/1000 km':>14}")
-        off = any(b.branch != "chain" for b in self.bands)
-        if off:
-            head += "  root"
+        m = self.tracks
+        head = f"{'k':>3}  " + (f"{'br':>3}  " if m > 1 else "")
+        head += (f"{'from [km/h]':>14}  {'to [km/h]':>14}  {'peak growth/rev':>16}  "
+                 f"{'at [km/h]':>10}  {'growth/1000 km':>14}  root")
+        if m > 1:
+            head += "       mode (ratio, phase [deg] of " + (
+                "track 2)" if m == 2 else f"tracks 2..{m})")
         shares = self.law_shares()
         if shares is not None:
-            head += "  Veen share  Sueoka share"
+            head += "  [Veen share, Sueoka share]"
         lines = [head, "-" * len(head)]
-        for i, b in enumerate(self.bands):
+        for n, b in enumerate(self.bands):
             lo = ("<" if b.open_from else " ") + f"{b.v_from:13.6f}"
             hi = (">" if b.open_to else " ") + f"{b.v_to:13.6f}"
-            lines.append(f"{b.k:3d}  {lo}  {hi}  {b.max_growth_per_rev:16.4e}  "
-                         f"{b.v_max_growth:10.3f}  {b.growth_per_1000km(r):14.4g}"
-                         + (f"  {b.branch}" if off else "")
-                         + ("" if shares is None else "  " + (
-                             f"{shares[i]['veen']:10.4f}  {shares[i]['sueoka']:12.4f}"
-                             if shares[i] else f"{'-':>10}  {'-':>12}")))
+            row = f"{b.k:3d}  "
+            if m > 1:
+                row += f"{('off' if b.branch_index == 0 else str(b.branch_index)):>3}  "
+            row += (f"{lo}  {hi}  {b.max_growth_per_rev:16.4e}  {b.v_max_growth:10.3f}  "
+                    f"{b.growth_per_1000km(r):14.4g}  {b.branch:9s}")
+            if m > 1:
+                md = ", ".join(f"{q:.3g} at {p:+.1f}"
+                               for q, p in zip(b.mode["ratio"][1:], b.mode["phase_deg"][1:]))
+                row += f"  {b.mode['label']}: {md}"
+            if shares is not None:
+                row += ("  [-]" if shares[n] is None else
+                        f"  [{shares[n]['veen']:.4f}, {shares[n]['sueoka']:.4f}]")
+            lines.append(row.rstrip())
         if not self.bands:
             lines.append("no unstable band in this speed range")
         from .calibration import GROWTH_DEFINITION, wear_rate_text
-        lines += [GROWTH_DEFINITION, wear_rate_text(self.model)]
+        lines += [GROWTH_DEFINITION + (" (r = track 1's radius)" if m > 1 else ""),
+                  wear_rate_text(self.model)]
         return "\n".join(lines)
 
     def bands_csv(self) -> str:
-        """The unstable bands as CSV (one header line; speeds [km/h], growth [-]).
+        """The unstable bands as CSV (one header line; speeds [km/h], growth [-], phases [deg]).
 
         Returns
         -------
         str
-            Columns k, branch, v_from_kmh, v_to_kmh, open_from, open_to,
-            peak_growth_per_rev, v_peak_kmh, growth_per_1000km (definition:
-            :data:`stability.calibration.GROWTH_DEFINITION`).
+            Columns k, branch ("chain", "off-chain" or "real"), branch_index, v_from_kmh,
+            v_to_kmh, open_from, open_to, peak_growth_per_rev, v_peak_kmh, growth_per_1000km
+            (definition: :data:`stability.calibration.GROWTH_DEFINITION`, track 1's radius),
+            mode, then ratio_i and phase_deg_i of every track (track 1 first).
         """
         r = float(self.model.r)
-        rows = ["k,branch,v_from_kmh,v_to_kmh,open_from,open_to,peak_growth_per_rev,v_peak_kmh,"
-                "growth_per_1000km"]
+        m = self.tracks
+        head = ("k,branch,branch_index,v_from_kmh,v_to_kmh,open_from,open_to,peak_growth_per_rev,"
+                "v_peak_kmh,growth_per_1000km,mode," + ",".join(f"ratio_{i + 1},phase_deg_{i + 1}"
+                                                                for i in range(m)))
+        rows = [head]
         for b in self.bands:
-            rows.append(f"{b.k},{b.branch},{b.v_from!r},{b.v_to!r},{int(b.open_from)},"
+            md = ",".join(f"{q!r},{p!r}" for q, p in zip(b.mode["ratio"], b.mode["phase_deg"]))
+            rows.append(f"{b.k},{b.branch},{b.branch_index},{b.v_from!r},{b.v_to!r},{int(b.open_from)},"
                         f"{int(b.open_to)},{b.max_growth_per_rev!r},{b.v_max_growth!r},"
-                        f"{b.growth_per_1000km(r)!r}")
+                        f"{b.growth_per_1000km(r)!r},\"{b.mode['label']}\",{md}")
         return "\n".join(rows) + "\n"
 
     def __repr__(self) -> str:
@@ -161,34 +238,47 @@ class StabilityMap:
         bands = ", ".join(f"k={b.k} {b.v_from:.3f}-{b.v_to:.3f}" for b in self.bands[:6])
         more = f", +{len(self.bands) - 6} more" if len(self.bands) > 6 else ""
         return (f"StabilityMap({self.model.kind} '{getattr(self.model, 'name', '')}', "
-                f"{v.size} speeds {v[0]:g}..{v[-1]:g} km/h, k = 1..{int(self.k[-1])}, "
-                f"{len(self.bands)} band(s) [{bands}{more}], "
+                f"{self.tracks} track(s), {v.size} speeds {v[0]:g}..{v[-1]:g} km/h, "
+                f"k = 1..{int(self.k[-1])}, {len(self.bands)} band(s) [{bands}{more}], "
                 f"{len(self.failed_velocities)} failed, {self.uncertified} uncertified)")
 
     def to_json(self) -> dict:
-        """The JSON contract of the ``stability-map`` command."""
+        """The JSON contract of the ``stability-map`` command, one format for any number of tracks.
+
+        Per-track quantities are lists (one entry per track); the grid's roots are
+        [speed][k - 1] for one track and [speed][k - 1][branch] for several.
+
+        Returns
+        -------
+        dict
+        """
         from .calibration import calibration_json
-        fin = lambda a: [[float(x) for x in row] for row in a]
+        fin = lambda a: np.where(np.isfinite(a), a, np.nan).tolist()
+        model = self.model
+        rs = self.rootset
         return {
-            "model": self.model.kind,
-            "parameters": self.model.parameters(),
-            "cwear": float(self.model.cwear),
-            "kappa": float(self.model.kappa),
+            "model": model.kind,
+            "tracks": self.tracks,
+            "parameters": model.parameters(),
+            "radii_m": [float(x) for x in np.ravel(model.radii)],
+            "cwear": [float(x) for x in np.ravel(model.cwear)],
+            "kappa": [float(x) for x in np.ravel(model.kappa)],
             "velocities_kmh": [float(v) for v in self.velocities],
             "k": [int(x) for x in self.k],
             "roots": {"real": fin(self.roots.real), "imag": fin(self.roots.imag),
-                      "certified": [[bool(x) for x in row] for row in self.certified]},
-            "real_root": [float(x) for x in self.real_root],
+                      "certified": np.asarray(self.certified).tolist()},
+            "real_root": fin(self.real_root),
             "rhp_upper": [int(x) for x in self.rhp_upper],
             "rhp_real": [int(x) for x in self.rhp_real],
             "failed_velocities": [float(v) for v in self.failed_velocities],
-            "failures": [{"speed_kmh": float(v), "reasons": self.failures[v]}
+            "failures": [{"speed_kmh": float(v), "reasons": [str(f) for f in self.failures[v]],
+                          "status": [str(f.status) for f in self.failures[v]]}
                          for v in self.failed_velocities],
             "uncertified": int(self.uncertified),
             "notes": [{"speed_kmh": float(self.velocities[i[0]]), "notes": v}
-                      for i, v in sorted(self.rootset.notes.items())],
+                      for i, v in sorted(rs.notes.items())],
             "bands": self._band_dicts(),
-            "calibration": calibration_json(self.model),
+            "calibration": calibration_json(model),
         }
 
     def law_shares(self) -> list | None:
@@ -197,18 +287,15 @@ class StabilityMap:
         Returns
         -------
         list of dict or None
-            Per band ``{"veen": .., "sueoka": ..}`` [-] (None for an off-chain band),
-            from :func:`stability.wear.band_law_shares`; None unless ``wear_law`` is
-            "combined".
+            Per band ``{"veen": .., "sueoka": ..}`` [-] (None where the peak root is unknown);
+            None unless the combined law applies.
         """
-        if getattr(self.model, "wear_law", "veen") != "combined":
-            return None
         return self._law_shares
 
     @cached_property
-    def _law_shares(self) -> list:
-        from .wear import band_law_shares
-        return band_law_shares(self.model, self.bands)
+    def _law_shares(self) -> list | None:
+        from .wear import law_shares_of_bands
+        return law_shares_of_bands(self.model, self.bands)
 
     def _band_dicts(self) -> list:
         """The bands for JSON; with the combined law each has ``law_share``."""
@@ -303,19 +390,22 @@ def check_sweep_arguments(vmin, vmax, dv, kmax) -> None:
 def stability_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 15,
                   sigma_min: float = -0.05, progress: bool | None = None,
                   chunk: int = 200, force: bool = False) -> StabilityMap:
-    """Sweep speeds, certify the roots and locate the unstable bands exactly.
+    """Sweep speeds, certify the roots and locate the unstable bands exactly, for any model.
 
     Parameters
     ----------
-    model : TyreModel or QuarterCarModel (scalar parameters)
+    model : model or str
+        Any model with scalar parameters (the tyre, the quarter car, a vehicle, several
+        tracks, a model from data), or a preset's name (:func:`stability.presets.load_preset`).
     vmin, vmax : float
         Speed range [km/h], 0 < vmin < vmax.
     dv : float
-        Grid step [km/h]; bands are located exactly whatever the grid.
+        Grid step [km/h]; the bands' edges and peaks do not depend on it (they are solved
+        for), but a grid check compares the bands with the proven counts at every grid speed.
     kmax : int
         Highest spot number (1..``KMAX_LIMIT``, 200).
     sigma_min : float
-        Left edge of the root region (normalised s).
+        Left edge of the root region (normalised s [1/rad]).
     progress : bool, optional
         Progress bar on stderr; default: only when stderr is a terminal.
     chunk : int
@@ -331,79 +421,74 @@ def stability_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 
     Raises
     ------
     ParameterError
-        Bad speed range, step or kmax (named), or array-valued parameters.
+        Bad speed range, step or kmax (named), an unknown preset, or array-valued parameters.
     WorkBudgetError
         The map is estimated above :data:`~stability.budget.WORK_BUDGET_S` or
         :data:`~stability.budget.MEMORY_BUDGET_BYTES` and not ``force``.
     """
+    if isinstance(model, str):
+        from .presets import load_preset
+        model = load_preset(model)
     check_sweep_arguments(vmin, vmax, dv, kmax)
-    if hasattr(model, "radii"):               # several wear tracks (docs/theory/tracks.rst)
-        from .tracks_bands import track_map
-        return track_map(model, vmin, vmax, dv=dv, kmax=kmax, progress=progress, force=force)
     if model.shape != ():
         raise ParameterError("stability_map needs scalar parameters; use the design-study sweep "
-                         "for parameter arrays")
+                             "(design_sweep) for parameter arrays")
     from .budget import check_work, map_work
     check_work(map_work(model, float(vmin), float(vmax), float(dv), int(kmax)), force)
     kmax = int(kmax)
     V = speed_grid(float(vmin), float(vmax), float(dv))
     bar = Progress(V.size + 1, "stability map", enabled=progress)
-    sysm = WearLoopBatch(model, V)            # built once: every later evaluation rescales it
+    batch = WearLoopBatch(model, V)           # built once: every later evaluation rescales it
     parts = []
     try:
         for i in range(0, V.size, chunk):
-            parts.append(find_roots(sysm, V[i:i + chunk], kmax=kmax, sigma_min=sigma_min))
+            parts.append(find_roots(batch, V[i:i + chunk], kmax=kmax, sigma_min=sigma_min))
             bar.update(min(chunk, V.size - i))
         rs = concat_rootsets(parts)
-        failed = [float(V[i]) for i in np.flatnonzero(rs.failed)]
-        failures = {float(V[i[0]]): msgs for i, msgs in rs.messages.items() if rs.failed[i[0]]}
-        found = set_bands(sysm, rs, V, kmax, sigma_min)
+        failures = {float(V[i[0]]): list(f) for i, f in rs.failures.items() if rs.failed[i[0]]}
+        found = set_bands(batch, rs, V, kmax, sigma_min)
         for k, a, b in found.unresolved:      # never silent: the interval is a failure
             v = float(V[np.argmin(np.abs(V - 0.5 * (a + b)))])
-            failures.setdefault(v, []).append(
-                f"band search: Newton's method lost the k = {k} root between {a:.6f} and "
-                f"{b:.6f} km/h (a mode at resonance?); its stability there is not decided")
-            if v not in failed:
-                failed.append(v)
-        failed.sort()
+            failures.setdefault(v, []).append(Failure(
+                Reason.BAND_LOST, f"band search: Newton's method lost the k = {k} root between "
+                f"{a:.6f} and {b:.6f} km/h (a mode at resonance?); its stability there is not decided", k))
         bar.update(1)
     finally:
         bar.close()
-    bands, curves, more_curves = found.bands, found.curves, found.off_chain_curves
-    real_root = rs.chain[:, 0].real.copy()
-    result = StabilityMap(model=model, velocities=V, k=np.arange(1, kmax + 1),
-                          roots=rs.chain[:, 1:], certified=rs.chain_certified[:, 1:],
-                          real_root=real_root, rhp_upper=rs.rhp_upper, rhp_real=rs.rhp_real,
-                          failed_velocities=failed, failures=failures, bands=bands, rootset=rs,
-                          band_curves=curves, off_chain_curves=more_curves)
+    result = StabilityMap(model=model, velocities=V, k=np.arange(1, kmax + 1), rootset=rs,
+                          failed_velocities=[], failures=failures, bands=found.bands,
+                          band_curves=found.curves, off_chain_curves=found.off_chain_curves)
     # one rule for the whole table: a disagreement with the counts is a failure, never silent
     for v in result.band_mismatches():
-        failures.setdefault(v, []).append(
-            "the unstable bands and the proven root counts disagree at this speed")
-        if v not in failed:
-            failed.append(v)
-    failed.sort()
+        failures.setdefault(v, []).append(Failure(
+            Reason.BAND_MISMATCH, "the unstable bands and the proven root counts disagree at this speed"))
+    result.failed_velocities = sorted(failures)
     return result
 
 
 def _unstable_off_chain(rs, i, unstable=None, with_chain=False, covered=None):
-    """(label k, branch, root) of every unstable root at grid row i that is not on the chain.
+    """(label k, branch, root) of every unstable root at grid row i that no chain band holds.
 
     With ``with_chain`` the chain roots k >= 1 are included too, as (k, "chain").
 
     Off-chain: roots of ``RootSet.mechanical`` with Re s > 0 and Im s > 0, labelled with
-    their nearest spot number max(1, round(Im s)).  Real: the real chain root (k = 0;
-    never the quarter car's structural s = 0) and real mechanical roots with Re s > 0.
-    ``covered``: the spot numbers whose chain band covers this speed; then the roots the
-    chain bands hold are left out, and a swapped chain root counted
-    (:func:`stability.bands.roots_beside_chain_bands`).
+    their nearest spot number max(1, round(Im s)).  Real: the real strip-0 chain roots (never
+    a structural s = 0) and real mechanical roots with Re s > 0; a complex strip-0 root of
+    several tracks with Im s > 0 is labelled k = 1.  ``covered``: per spot number, how many
+    chain bands cover this speed; then the roots the chain bands hold are left out, and a
+    swapped chain root counted (:func:`stability.bands.roots_beside_chain_bands`).
     """
     out = []
-    unstable = rs.unstable[i] if unstable is None else unstable[i]     # the mask of this row
-    if unstable[0]:
-        out.append((0, "real", complex(rs.chain[i, 0])))
+    br = rs.branch_roots[i]
+    unstable = rs.branch_unstable[i] if unstable is None else unstable[i]     # (kmax + 1, m)
+    for j in np.flatnonzero(unstable[0]):
+        z = complex(br[0, j])
+        if z.imag == 0:
+            out.append((0, "real", z))
+        elif z.imag > 0:
+            out.append((max(1, int(round(z.imag))), "chain", z))
     if with_chain:
-        out += [(int(k), "chain", complex(rs.chain[i, k])) for k in np.flatnonzero(unstable) if k > 0]
+        out += [(int(k), "chain", complex(br[k, j])) for k, j in zip(*np.nonzero(unstable)) if k > 0]
     off = []
     for z in np.atleast_1d(rs.mechanical[i]):
         if not np.isfinite(z) or not z.real > 0:
@@ -413,27 +498,35 @@ def _unstable_off_chain(rs, i, unstable=None, with_chain=False, covered=None):
         else:
             out.append((0, "real", complex(z)))
     if covered is not None and not with_chain:
-        off = roots_beside_chain_bands(rs.chain[i], unstable, covered, off)
+        off = roots_beside_chain_bands(br, unstable, covered, off)
     return out + [(k, "off-chain", z) for k, z in off]
 
 
-def _off_chain_bands(sysm, rs, V, kmax, sigma_min, with_chain=False, chain_bands=()):
+def _covered(chain_bands, v: float) -> dict:
+    """Spot number -> how many chain bands cover speed v [km/h]."""
+    out: dict = {}
+    for b in chain_bands:
+        if b.v_from <= v <= b.v_to:
+            out[b.k] = out.get(b.k, 0) + 1
+    return out
+
+
+def _off_chain_bands(batch, rs, V, kmax, sigma_min, with_chain=False, chain_bands=()):
     """Bands of the unstable roots the wear chain does not hold (off-chain and real).
 
-    Every unstable root that the argument-principle count sees becomes part of a
-    band, so that at every speed the bands with k >= 1 number ``rhp_upper``.  A
-    band is a run of grid speeds with an unstable root of the same label (k,
-    branch); where two such roots share a label the second forms a second layer.
-    Each edge between a grid speed with and one without the root is refined by
-    bisection on certified roots (:func:`find_roots` at the trial speed) to
-    ``EDGE_XTOL``; the peak growth is refined by bounded maximisation around the
-    largest sample (as for the chain bands, but without the first-order seeds the
-    chain has: a peak narrower than the grid step can be missed there, never its
-    band).
+    Every unstable root that the proven count sees becomes part of a band, so that at every
+    speed the bands with k >= 1 number ``rhp_upper``.  A band is a run of grid speeds with
+    an unstable root of the same label (k, branch); where two such roots share a label the
+    second forms a second layer.  Each edge between a grid speed with and one without the
+    root is refined by :func:`~stability.bands.bisect_edges` on certified roots
+    (:func:`find_roots` at the trial speeds) to ``EDGE_XTOL``; the peak by
+    :func:`~stability.bands.peak_search` around the largest sample (as for the chain bands,
+    but without the first-order seeds the chain has: a peak narrower than the grid step can
+    be missed there, never its band).
 
-    With ``with_chain`` (undamped mechanics, where the chain's closed-form edges do not
-    apply: a chain root at resonance leaves its branch) the chain roots' bands are built
-    the same way, from the certified roots.
+    With ``with_chain`` (undamped mechanics of one track, where the chain's closed-form edges
+    do not apply: a chain root at resonance leaves its branch) the chain roots' bands are
+    built the same way, from the certified roots.
 
     Returns
     -------
@@ -441,131 +534,124 @@ def _off_chain_bands(sysm, rs, V, kmax, sigma_min, with_chain=False, chain_bands
     curves : dict k -> list of (V, growth per revolution, Im s) for the chart
         (with ``with_chain``: a dict branch -> such a dict)
     """
-    unstable = rs.unstable                         # the mask once, not once per speed
-    covered = lambda v: {b.k for b in chain_bands if b.v_from <= v <= b.v_to}
-    cov = np.zeros(unstable.shape, bool)           # (nV, kmax + 1): a chain band covers V
+    unstable = rs.branch_unstable                  # the mask once, not once per speed
+    cov = np.zeros(unstable.shape[:2], int)        # (nV, kmax + 1): chain bands covering V
     for b in chain_bands:
-        cov[(V >= b.v_from) & (V <= b.v_to), b.k] = True
-    swap = (cov[:, 1:] != unstable[:, 1:]).any(axis=1)   # rows where a chain root left its band
-    rows = [_unstable_off_chain(rs, i, unstable, with_chain, covered(V[i]) if swap[i] else None)
+        cov[(V >= b.v_from) & (V <= b.v_to), b.k] += 1
+    swap = (cov[:, 1:] != unstable[:, 1:].sum(axis=2)).any(axis=1)   # a chain root left its band
+    rows = [_unstable_off_chain(rs, i, unstable, with_chain, _covered(chain_bands, V[i]) if swap[i] else None)
             for i in range(V.size)]
     labels = sorted({(k, br) for r in rows for k, br, _ in r})
     bands, curves = [], {}
     if not labels:
         return bands, curves
 
-    def count_at(v, label):
-        """Unstable roots with this label at speed v [km/h], their largest Re [1/rad], the roots.
+    def layer_roots(v):
+        """Per trial speed v [km/h] (1-D): label -> its unstable roots, largest Re first."""
+        trial = find_roots(batch, np.asarray(v, float), kmax=kmax, sigma_min=sigma_min)
+        out = []
+        for i in range(trial.speeds.size):
+            d: dict = {}
+            for k, br, z in _unstable_off_chain(trial, i, with_chain=with_chain,
+                                                covered=_covered(chain_bands, float(trial.speeds[i]))):
+                d.setdefault((k, br), []).append(z)
+            out.append({key: sorted(zs, key=lambda z: -z.real) for key, zs in d.items()})
+        return out
 
-        Parameters
-        ----------
-        v : float
-            Speed [km/h].
-        label : tuple
-            (k, branch) of the band.
-        """
-        trial = find_roots(sysm, float(v), kmax=kmax, sigma_min=sigma_min)
-        here = [z for k, br, z in _unstable_off_chain(_row0(trial), 0, with_chain=with_chain,
-                                                      covered=covered(v))
-                if (k, br) == label]
-        return len(here), max((z.real for z in here), default=-math.inf), here
-
+    runs = []                                      # (label, layer, j0, j1)
+    per_label = {}
     for label in labels:
-        k, branch = label
-        per = [[z for kk, br, z in r if (kk, br) == label] for r in rows]
+        per = [sorted([z for kk, br, z in r if (kk, br) == label], key=lambda z: -z.real) for r in rows]
+        per_label[label] = per
         n = np.array([len(p) for p in per])
         for layer in range(1, int(n.max()) + 1):
-            present = n >= layer
-            for j0, j1 in true_runs(present):
-                pts = [(float(V[i]), sorted(per[i], key=lambda z: -z.real)[layer - 1])
-                       for i in range(j0, j1 + 1)]
-                v_from, open_from = float(V[0]), True
-                if j0 > 0:
-                    v_from, extra = _bisect_edge(lambda v: count_at(v, label), layer,
-                                                 float(V[j0 - 1]), float(V[j0]))
-                    pts += extra
-                    open_from = False
-                v_to, open_to = float(V[-1]), True
-                if j1 < V.size - 1:
-                    v_to, extra = _bisect_edge(lambda v: count_at(v, label), layer,
-                                               float(V[j1 + 1]), float(V[j1]))
-                    pts += extra
-                    open_to = False
-                pts.sort(key=lambda t: t[0])
-                if layer == 1:
-                    pts += _refine_peak(lambda v: count_at(v, label), pts)
-                    pts.sort(key=lambda t: t[0])
-                vm, zm = max(pts, key=lambda t: t[1].real)
-                bands.append(Band(k=k, v_from=v_from, v_to=v_to, open_from=open_from,
-                                  open_to=open_to, max_growth_per_rev=float(np.expm1(TWO_PI * zm.real)),
-                                  v_max_growth=vm, max_re=float(zm.real), branch=branch))
-                if k >= 1:
-                    vb = np.array([t[0] for t in pts])
-                    zb = np.array([t[1] for t in pts])
-                    target = curves.setdefault(branch, {}) if with_chain else curves
-                    target.setdefault(k, []).append(
-                        (vb, np.expm1(TWO_PI * np.maximum(zb.real, 0.0)), zb.imag))
-    return bands, curves
+            runs += [(label, layer, j0, j1) for j0, j1 in true_runs(n >= layer)]
+    # every closed edge at once, bisected on certified roots
+    brk = [(n, side) for n, (_, _, j0, j1) in enumerate(runs)
+           for side, ok in (("from", j0 > 0), ("to", j1 < V.size - 1)) if ok]
+    v_out = np.array([V[runs[n][2] - 1] if side == "from" else V[runs[n][3] + 1] for n, side in brk], float)
+    v_in = np.array([V[runs[n][2]] if side == "from" else V[runs[n][3]] for n, side in brk], float)
 
-
-def _refine_peak(count_at, pts):
-    """Bounded maximisation of Re s of the band's root around its largest sample.
-
-    Returns the (speed, root) found if it is larger than every sample (an interior
-    maximum), else nothing.  Trial speeds use certified roots (:func:`find_roots`).
-    """
-    j = max(range(len(pts)), key=lambda i: pts[i][1].real)
-    if j == 0 or j == len(pts) - 1:
-        return []                   # the largest value is at an end: no interior peak known
-    best = {}
-
-    def minus_re(v):
-        """-Re s of the band's root (inf where it is absent).
+    def inside(v, idx):
+        """The bracket's band still holds its layer's root at trial speeds v [km/h].
 
         Parameters
         ----------
-        v : float
-            Speed [km/h].
+        v : np.ndarray
+            Trial speeds [km/h], one per live bracket.
+        idx : np.ndarray of int
+            The brackets they belong to.
         """
-        n, re, here = count_at(v)
-        if n:
-            best[v] = max(here, key=lambda z: z.real)
-        return -re if n else math.inf
+        found = layer_roots(v)
+        out = np.zeros(len(idx), bool)
+        for i, b in enumerate(idx):
+            n = brk[b][0]
+            zs = found[i].get(runs[n][0], ())
+            out[i] = len(zs) >= runs[n][1]
+            if out[i]:                  # a root of the band on the way: a candidate of its peak
+                met[n].append((float(v[i]), zs[runs[n][1] - 1]))
+        return out
 
-    from scipy.optimize import minimize_scalar     # only where an off-chain band exists
+    met = {n: [] for n in range(len(runs))}
+    edge = bisect_edges(inside, v_out, v_in) if brk else np.zeros(0)
+    ends = {key: float(e) for key, e in zip(brk, edge)}
+    # the peaks: the largest of the grid samples and the bisection's roots inside the band,
+    # refined by the peak search where it is interior
+    vpk, zpk, refine, brackets = {}, {}, [], []
+    for n, (label, layer, j0, j1) in enumerate(runs):
+        pts = sorted([(float(V[i]), per_label[label][i][layer - 1]) for i in range(j0, j1 + 1)] + met[n],
+                     key=lambda t: t[0])
+        i = int(np.argmax([z.real for _, z in pts]))
+        vpk[n], zpk[n] = pts[i]
+        if 0 < i < len(pts) - 1:
+            refine.append(n)
+            brackets.append((pts[i - 1][0], pts[i + 1][0]))
+        met[n] = pts
+    if refine:
+        def f(v):
+            """Re s of each band's layer root at trial speeds v (nb, n) [km/h], -inf where absent.
 
-    res = minimize_scalar(minus_re, bounds=(pts[j - 1][0], pts[j + 1][0]), method="bounded",
-                          options={"xatol": EDGE_XTOL})
-    if res.x in best and best[res.x].real > pts[j][1].real:
-        return [(float(res.x), best[res.x])]
-    return []
+            Parameters
+            ----------
+            v : np.ndarray
+                Trial speeds [km/h], one row per refined band.
+            """
+            found = layer_roots(v.ravel())
+            out = np.full(v.size, -np.inf)
+            for i in range(v.size):
+                label, layer = runs[refine[i // v.shape[1]]][:2]
+                zs = found[i].get(label, ())
+                if len(zs) >= layer:
+                    out[i] = zs[layer - 1].real
+            return out.reshape(v.shape)
 
-
-def _row0(rs):
-    """A one-speed RootSet viewed as a batch of one row (for _unstable_off_chain)."""
-    if rs.chain.ndim == 2:
-        return rs
-    from dataclasses import replace
-    return replace(rs, chain=rs.chain[None], mechanical=rs.mechanical[None],
-                   speeds=np.atleast_1d(rs.speeds))
-
-
-def _bisect_edge(count_at, layer, v_out, v_in):
-    """Speed [km/h] between v_out (root absent) and v_in (present) where the root appears.
-
-    Bisection on the certified roots to ``EDGE_XTOL``; returns the edge and the
-    (speed, root) pairs met inside the band on the way.
-    """
-    inside = []
-    while abs(v_in - v_out) > EDGE_XTOL:
-        mid = 0.5 * (v_in + v_out)
-        n, _, here = count_at(mid)
-        if n >= layer:
-            v_in = mid
-            inside.append((mid, sorted(here, key=lambda z: -z.real)[layer - 1]))
-        else:
-            v_out = mid
-    return 0.5 * (v_in + v_out), inside
+        a = np.array([x for x, _ in brackets], float)
+        b = np.array([y for _, y in brackets], float)
+        xs, fs = peak_search(f, a, b, xtol=EDGE_XTOL)
+        for n, x, fx in zip(refine, xs, fs):
+            if fx > zpk[n].real:
+                label, layer = runs[n][:2]
+                zpk[n] = layer_roots([x])[0][label][layer - 1]
+                vpk[n] = float(x)
+    for n, (label, layer, j0, j1) in enumerate(runs):
+        k, branch = label
+        v_from = ends.get((n, "from"), float(V[j0]))
+        v_to = ends.get((n, "to"), float(V[j1]))
+        zm = zpk[n]
+        mode = mode_of(batch.root_mode(zm, vpk[n]))
+        bands.append(Band(k=k, v_from=v_from, v_to=v_to, open_from=j0 == 0, open_to=j1 == V.size - 1,
+                          max_growth_per_rev=float(np.expm1(TWO_PI * zm.real)), v_max_growth=vpk[n],
+                          max_re=float(zm.real), branch=branch,
+                          branch_index=0 if branch == "off-chain" else 1, mode=mode, s_peak=zm,
+                          spots=tuple(float(x) for x in zm.imag * np.ravel(batch.rho))))
+        if k >= 1:
+            pts = sorted(met[n] + [(vpk[n], zm)], key=lambda t: t[0])
+            vb = np.array([v_from] + [t[0] for t in pts] + [v_to])
+            zb = np.array([complex(0.0, pts[0][1].imag)] + [t[1] for t in pts]
+                          + [complex(0.0, pts[-1][1].imag)])
+            target = curves.setdefault(branch, {}) if with_chain else curves
+            target.setdefault(k, []).append((vb, np.expm1(TWO_PI * np.maximum(zb.real, 0.0)), zb.imag))
+    return bands, curves
 
 
 @dataclass
@@ -575,9 +661,9 @@ class SetBands:
     Attributes
     ----------
     bands : list of Band
-        Every unstable root's band (chain, off-chain, real), sorted by (k, v_from).
+        Every unstable root's band (chain, off-chain, real), sorted by (k, v_from, branch).
     curves : dict
-        k -> growth curves of the chain bands, for the plot.
+        (k, branch) -> growth curves of the chain bands, for the plot.
     off_chain_curves : dict
         k -> growth curves of the off-chain bands, for the plot.
     unresolved : list of tuple
@@ -590,18 +676,20 @@ class SetBands:
     unresolved: list
 
 
-def set_bands(sysm: WearLoopBatch, rs, V: np.ndarray, kmax: int, sigma_min: float = -0.05,
+def set_bands(batch: WearLoopBatch, rs, V: np.ndarray, kmax: int, sigma_min: float = -0.05,
               **chain_options) -> SetBands:
     """The one band rule: every band of one parameter set from its roots on a speed grid.
 
-    Chain bands with exact edges (:func:`stability.bands.chain_bands`), off-chain and
-    real bands from the certified roots, and, for undamped mechanics (where the
-    chain's closed-form edges do not apply), every band from the certified roots.
-    :func:`stability_map` and :func:`stability.population.design_sweep` both call it.
+    Chain bands with exact edges (:func:`stability.bands.chain_bands`; with unequal radii by
+    bisection of the certified roots, :func:`stability.tracks_unequal.column_bands`),
+    off-chain and real bands from the certified roots, and, for undamped mechanics of one
+    track (where the chain's closed-form edges do not apply), every band from the certified
+    roots.  :func:`stability_map`, :func:`stability.population.design_sweep` and the charts
+    all call it.
 
     Parameters
     ----------
-    sysm : WearLoopBatch
+    batch : WearLoopBatch
         The system of one parameter set (scalar parameters) at the grid speeds.
     rs : RootSet
         Its roots at the grid speeds ``V`` (flat, one row per speed).
@@ -618,26 +706,27 @@ def set_bands(sysm: WearLoopBatch, rs, V: np.ndarray, kmax: int, sigma_min: floa
     -------
     SetBands
     """
-    undamped = undamped_mechanics(sysm)
-    found = (chain_bands(sysm, float(V[0]), float(V[-1]), kmax, grid=V, re_grid=rs.chain[:, 1:].real,
-                         **chain_options)
+    if not batch.equal_radii:
+        from .tracks_unequal import column_bands
+        found = column_bands(batch, rs, V, kmax)
+        return SetBands(bands=found.bands, curves=found.curves, off_chain_curves={},
+                        unresolved=list(found.unresolved))
+    undamped = batch.m == 1 and undamped_mechanics(batch)
+    found = (chain_bands(batch, float(V[0]), float(V[-1]), kmax, **chain_options)
              if not undamped else BandSearch(bands=[], curves={}, edges={}))
-    more, more_curves = _off_chain_bands(sysm, rs, V, kmax, sigma_min, with_chain=undamped,
+    more, more_curves = _off_chain_bands(batch, rs, V, kmax, sigma_min, with_chain=undamped,
                                          chain_bands=found.bands)
     curves = found.curves
     if undamped:                                # every band from the certified roots
-        curves = more_curves.get("chain", {})
+        curves = {(k, 0): c for k, c in more_curves.get("chain", {}).items()}
         more_curves = more_curves.get("off-chain", {})
-    bands = sorted(found.bands + more, key=lambda b: (b.k, b.v_from))
+    bands = sorted(found.bands + more, key=lambda b: (b.k, b.v_from, b.branch_index))
     return SetBands(bands=bands, curves=curves, off_chain_curves=more_curves,
                     unresolved=list(found.unresolved))
 
 
 def undamped_mechanics(model) -> bool:
     """Whether a model (or a system) has a mechanical pole on the imaginary axis (an undamped mode).
-
-    Its bands then all come from the certified roots (:func:`set_bands`), by bisection
-    at trial speeds, which costs far more than the closed-form chain edges.
 
     Parameters
     ----------
@@ -649,13 +738,13 @@ def undamped_mechanics(model) -> bool:
     bool
         True if some pole p has ``|Re p| <= UNDAMPED_TOL * |p|``.
     """
-    sysm = model if isinstance(model, WearLoopBatch) else WearLoopBatch(model, 100.0)
-    poles = np.ravel(sysm.physical_poles())
+    batch = model if isinstance(model, WearLoopBatch) else WearLoopBatch(model, 100.0)
+    poles = np.ravel(batch.physical_poles())
     return bool(np.any(np.abs(poles.real) <= UNDAMPED_TOL * np.abs(poles)))
 
 
 def band_mismatches(bands: list, V: np.ndarray, rs) -> list:
-    """Grid speeds [km/h] where the bands and the argument-principle counts disagree.
+    """Grid speeds [km/h] where the bands and the proven root counts disagree.
 
     At every speed the bands with k >= 1 must number rhp_upper and the real bands
     rhp_real (:theory:`conventions`); rows that failed their own check are left out.

@@ -44,13 +44,16 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .certificate.rounding import EPS, SAFETY
+from .characteristic import WearLoopBatch
 from .errors import ParameterError
 from .models import KMH
 from .patch import patch_filter, patch_filter_bound
+from .rootset import RootSet
+from .status import Failure, Reason
 from .wearloop.chain import PATCH_NOTCH
 
-__all__ = ["TrackSystem", "TrackRoots", "track_roots", "branch_roots", "mode_of", "mode_label",
-           "delay_problem", "pole_roots", "pole_groups"]
+__all__ = ["TrackSystem", "matrix_roots", "branch_roots",
+           "delay_problem", "pole_roots", "pole_groups", "pole_modes", "pole_mode"]
 
 TWO_PI = 2.0 * math.pi
 NEWTON_STEPS = 40
@@ -74,13 +77,21 @@ def _lb_expm1(r):
     return np.where(r < 1.2, 2 * r + 1 - np.exp(np.minimum(r, 1.2)), 0.0)
 
 
-class TrackSystem:
-    """The speed-independent pieces of a several-track model (:theory:`tracks`).
+class TrackSystem(WearLoopBatch):
+    """The wear loop's batch of several tracks: the matrix structure (:theory:`tracks`).
+
+    ``WearLoopBatch(model, speed)`` of a model with m >= 2 tracks is one of these.  It holds
+    the speed-independent pieces (K's partial fractions, kappa, the patch angles) and the
+    rows' speeds; :meth:`at_speeds` gives the same system at other speeds.
 
     Parameters
     ----------
     model : TracksModel
-        A several-track model (equal radii for the structured root path).
+        A several-track model (scalar parameters).
+    speed : array_like, optional
+        Forward speeds [km/h] of the rows (1-D).
+    cwear : None
+        Not for several tracks (pin ``kappa`` on the model); must be None.
 
     Attributes
     ----------
@@ -96,16 +107,27 @@ class TrackSystem:
         ||R_n|| of K's partial fractions [N/m * rad/s] (rounding allowance included).
     dnorm : float
         ||D|| = ||K(inf)|| [N/m].
+    speed, Omega : np.ndarray (size,)
+        The rows' speeds [km/h] and rotation speeds [rad/s].
     """
 
-    def __init__(self, model):
+    def __init__(self, model, speed: ArrayLike | None = None, cwear: ArrayLike | None = None):
+        if cwear is not None:
+            raise ParameterError("cwear cannot be pinned on a several-track model; pin kappa on the "
+                                 "model (kappa = [...] per track)", name="cwear")
+        if model.shape != ():
+            raise ParameterError("a several-track model takes scalar parameters; use design_sweep "
+                                 "for parameter arrays")
         self.model = model
+        self.kind = model.kind
         self.m = model.m
+        self.equal_radii = bool(model.equal_radii)
         self.kappa = np.asarray(model.kappa, dtype=float)
         self.phi = np.asarray(model.phi, dtype=float)
         self.pressure = model.patch_pressure
         self.has_patch = bool(np.any(self.phi > 0))
         self.r = float(model.r)
+        self.structural_zero = False
         A, B, C, D = model.state_space()
         self.D = D
         modal = model._modal
@@ -121,6 +143,68 @@ class TrackSystem:
             self.rnorm = np.full(self.poles.shape, np.inf)
         self.dnorm = float(np.linalg.norm(D, 2)) * (1 + 1e-12)
         self.kmax_abs = float(np.max(np.abs(self.kappa)))
+        self._set_speed(np.zeros(0) if speed is None else speed)
+
+    def _set_speed(self, speed):
+        V = np.atleast_1d(np.asarray(speed, dtype=float))
+        if V.ndim != 1:
+            raise ParameterError("several-track speeds must be a 1-D array [km/h]", name="speed")
+        self.speed = V
+        self.shape = V.shape
+        self.size = V.size
+        self.Omega = V * KMH / self.r
+
+    def at_speeds(self, speed: ArrayLike) -> TrackSystem:
+        """The same system at other speeds (the speed-independent pieces shared).
+
+        Parameters
+        ----------
+        speed : array_like
+            Forward speeds [km/h] (1-D).
+
+        Returns
+        -------
+        TrackSystem
+        """
+        new = object.__new__(type(self))
+        new.__dict__.update(self.__dict__)
+        new._set_speed(speed)
+        return new
+
+    @property
+    def radius(self) -> np.ndarray:
+        """Track 1's radius r [m] (rows share it)."""
+        return np.asarray(self.r)
+
+    @property
+    def rho(self) -> np.ndarray:
+        """The tracks' radii over track 1's, r_i/r_1 (m,)."""
+        return np.asarray(self.model.rho, float)
+
+    @property
+    def wear_free(self) -> np.ndarray:
+        """Per row: kappa = 0 on every track (M = I: every root neutral)."""
+        return np.full(self.size, bool(np.all(self.kappa == 0)))
+
+    def root_mode(self, s: complex, speed: float) -> np.ndarray:
+        """The mode v of a root (the null vector of e^(2*pi*s) I - M(s), v_1 = 1).
+
+        Parameters
+        ----------
+        s : complex
+            The root [1/rad].
+        speed : float
+            Forward speed [km/h].
+
+        Returns
+        -------
+        np.ndarray complex (m,)
+        """
+        return pole_mode(self, s, speed * KMH / self.r)
+
+    def physical_poles(self) -> np.ndarray:
+        """Poles of K [rad/s] (speed-independent)."""
+        return self.poles
 
     # ------------------------------------------------------------ N(s), N'(s)
     def N(self, s: ArrayLike, Omega: ArrayLike, derivative: bool = False):
@@ -396,62 +480,6 @@ def branch_roots(sysm: TrackSystem, Omega: ArrayLike, k: ArrayLike, nu0: ArrayLi
     with np.errstate(invalid="ignore", divide="ignore"):
         vec = vec / vec[:, :1]
     return (delta.reshape(shape), nu.reshape(shape), vec.reshape(shape + (m,)), conv.reshape(shape))
-
-
-def mode_of(v: ArrayLike) -> dict:
-    """Amplitude ratios and phases [deg] of a mode v (v_1 = 1), track 1 first.
-
-    Parameters
-    ----------
-    v : array_like complex (m,)
-        The mode, normalised v_1 = 1.
-
-    Returns
-    -------
-    dict
-        ``ratio`` (|v_i|), ``phase_deg`` (arg v_i in (-180, 180]) and ``label`` (words).
-    """
-    v = np.asarray(v, dtype=complex)
-    ratio = [float(x) for x in np.abs(v)]
-    phase = [float(x) for x in np.degrees(np.angle(v))]
-    return {"ratio": ratio, "phase_deg": phase, "label": mode_label(phase, ratio)}
-
-
-MODE_ALIGNED_DEG = 10.0      # |phase| below this: one radial polygon across the tread (aligned)
-MODE_ALONE = 1e-2            # amplitudes below this fraction of the largest: that track barely moves
-
-
-def mode_label(phase_deg, ratio=None) -> str:
-    """The mode in words: aligned (~0 deg), staggered (~180 deg) or diagonal at an angle.
-
-    Parameters
-    ----------
-    phase_deg : sequence of float
-        Phase of each track against track 1 [deg] (track 1 first, 0).
-    ratio : sequence of float, optional
-        Amplitude of each track against track 1; where only one track's amplitude is
-        above MODE_ALONE of the largest, the mode is "track i alone" (decoupled tracks).
-
-    Returns
-    -------
-    str
-        "aligned", "staggered" or "diagonal (x deg)" with the largest phase of the
-        other tracks (those moving at least MODE_ALONE of the largest), each judged within
-        MODE_ALIGNED_DEG (10 deg); or "track i alone".
-    """
-    ph = [((p + 180.0) % 360.0) - 180.0 for p in list(phase_deg)[1:]]
-    if ratio is not None:
-        big = [i for i, q in enumerate(ratio) if q >= MODE_ALONE * max(ratio)]
-        if len(big) == 1:                # one track carries the mode, the others barely move
-            return f"track {big[0] + 1} alone"
-        if 0 in big:                     # tracks that barely move have no phase to speak of
-            ph = [p for i, p in enumerate(ph, start=1) if i in big] or ph
-    if all(abs(p) < MODE_ALIGNED_DEG for p in ph):
-        return "aligned"
-    if all(abs(abs(p) - 180.0) < MODE_ALIGNED_DEG for p in ph):
-        return "staggered"
-    worst = max(ph, key=abs)
-    return f"diagonal ({worst:+.0f} deg)"
 
 
 # ---------------------------------------------------------------- certification
@@ -1074,92 +1102,6 @@ def delay_problem(model, speed: float, rho: ArrayLike | None = None):
     return DelayProblem(coefs.astype(complex), np.array(delays))
 
 
-# ---------------------------------------------------------------- the whole root set
-@dataclass
-class TrackRoots:
-    """Certified roots of a several-track model with equal radii at a set of speeds.
-
-    Attributes
-    ----------
-    speeds : np.ndarray (nV,)
-        Speeds [km/h].
-    k : np.ndarray (kmax + 1,)
-        Strips 0..kmax (0: the real-root strip |Im s| < 1/2).
-    roots : np.ndarray complex (nV, kmax + 1, m)
-        The m chain roots per strip s = j*k + delta [1/rad] (NaN where Newton failed).
-    nu : np.ndarray complex (nV, kmax + 1, m)
-        Eigenvalue of N at each root; lambda = 1 - nu = e^(2*pi*s).
-    modes : np.ndarray complex (nV, kmax + 1, m, m)
-        Mode v at each root (M v = e^(2*pi*s) v, v_1 = 1), track 1 first.
-    certified : np.ndarray bool (nV, kmax + 1, m)
-        Root proven in a disc clear of the imaginary axis (its sign of Re s is proven).
-    cluster : np.ndarray bool
-        Roots certified only together with a close neighbour (one disc, two zeros).
-    radius : np.ndarray
-        Certificate disc radii [1/rad].
-    counts : np.ndarray int (nV, kmax + 1)
-        Proven zeros per strip rectangle (-1: not proven).
-    sigma_left : np.ndarray (nV, kmax + 1)
-        Left edge of each counted rectangle [1/rad] (roots left of it have Re s < 0).
-    rhp_upper, rhp_real : np.ndarray int (nV,)
-        Roots with Re s > 0 and 0 < Im s < kmax + 1/2; real roots with s > 0 (chain roots
-        and the roots near the poles of K alike).
-    failed : np.ndarray bool (nV,)
-        Speeds where a count, a root or a certificate failed; ``failures`` says why.
-    pole_roots : np.ndarray complex (nV, npoles)
-        The root near each pole p_n of K (s ~ p_n/Omega) [1/rad], ordered as K's poles
-        (:func:`pole_roots`); ``None`` when not asked for.
-    pole_certified : np.ndarray bool (nV, npoles)
-        Pole root proven alone in a disc clear of the imaginary axis.
-    pole_radius : np.ndarray (nV, npoles)
-        Their disc radii [1/rad].
-    pole_cluster : np.ndarray bool (nV, npoles)
-        Pole roots certified only as a cluster with the others of coincident poles.
-    rhp_pole : np.ndarray int (nV,)
-        Of ``rhp_upper``: the roots near the poles of K with Re s > 0 and
-        0 < Im s < kmax + 1/2 (an undamped or lightly damped mode that the wear drives).
-    neutral : np.ndarray bool (nV, kmax + 1, m)
-        Exact roots s = j*k at a patch notch (phi_i*k = n*pi): on the imaginary axis at every
-        speed, neither stable nor unstable, their sign known (``certified``); mode e_i.
-    """
-
-    speeds: np.ndarray
-    k: np.ndarray
-    roots: np.ndarray
-    nu: np.ndarray
-    modes: np.ndarray
-    certified: np.ndarray
-    cluster: np.ndarray
-    radius: np.ndarray
-    counts: np.ndarray
-    sigma_left: np.ndarray
-    rhp_upper: np.ndarray
-    rhp_real: np.ndarray
-    failed: np.ndarray
-    failures: dict = field(default_factory=dict)
-    pole_roots: np.ndarray | None = None
-    pole_certified: np.ndarray | None = None
-    pole_radius: np.ndarray | None = None
-    pole_cluster: np.ndarray | None = None
-    rhp_pole: np.ndarray | None = None
-    neutral: np.ndarray | None = None
-
-    @property
-    def growth_per_rev(self) -> np.ndarray:
-        """Growth per revolution e^(2*pi*Re s) - 1 [-] of every chain root."""
-        return np.expm1(TWO_PI * self.roots.real)
-
-    @property
-    def uncertified(self) -> int:
-        """Number of chain roots whose sign is not proven."""
-        return int(np.sum(~self.certified))
-
-    @property
-    def complete(self) -> bool:
-        """True when every strip count is proven and matches the roots found."""
-        return not bool(self.failed.any())
-
-
 def _notch_roots(sysm, kk, nu0, delta, nu, vec, conv) -> np.ndarray:
     """The exact neutral roots s = j*k at a patch notch (as :data:`stability.wearloop.chain.PATCH_NOTCH`).
 
@@ -1212,41 +1154,34 @@ def first_order_nu(sysm: TrackSystem, Om: np.ndarray, k: np.ndarray) -> np.ndarr
     return _eigvals(sysm.N(1j * k.astype(float), Om))
 
 
-def track_roots(model, speed: ArrayLike, kmax: int = 15, count: bool = True,
-                sysm: TrackSystem | None = None, poles: bool = True) -> TrackRoots:
-    """All chain roots of a several-track model with equal radii, certified and counted.
+def matrix_roots(sysm: TrackSystem, speed: ArrayLike, kmax: int = 15, count: bool = True,
+                 poles: bool = True) -> RootSet:
+    """Every root of the wear loop of several tracks with equal radii, certified and counted.
+
+    The matrix structure of :func:`stability.roots.find_roots` (m >= 2 tracks, equal radii):
+    the m chain roots of every strip by Newton per eigen-branch, the roots near the poles of
+    K (:func:`pole_roots`), each certified by Rouche's theorem, the strip counts proven
+    against g0 (the module docstring).
 
     Parameters
     ----------
-    model : TracksModel
-        A several-track model with equal radii (:theory:`tracks`).
+    sysm : TrackSystem
+        The model's system (equal radii).
     speed : array_like
         Speeds [km/h] (1-D).
     kmax : int
-        Highest strip (spot number).
+        Highest strip (spot number), 1..KMAX_LIMIT (checked by the caller).
     count : bool
         Prove the strip counts (Rouche against g0).
-    sysm : TrackSystem, optional
-        The model's system, if already built.
     poles : bool
-        Also find and certify the roots near the poles of K (:func:`pole_roots`); they
-        enter the strip counts' comparison (found == counted) where they lie in a rectangle.
+        Also find and certify the roots near the poles of K; they enter the strip counts'
+        comparison (found == counted) where they lie in a rectangle.
 
     Returns
     -------
-    TrackRoots
-
-    Raises
-    ------
-    ParameterError
-        Unequal radii (see :mod:`stability.tracks_unequal`) or a bad kmax.
+    RootSet
+        The one result type (:mod:`stability.rootset`), branch axis m.
     """
-    if not model.equal_radii:
-        raise ParameterError("radius: the tracks' radii differ; use the unequal-radii path "
-                             "(stability.tracks_unequal.unequal_roots)")
-    if isinstance(kmax, bool) or int(kmax) != kmax or not 1 <= kmax <= 200:
-        raise ParameterError(f"kmax = {kmax} is outside the allowed range 1..200")
-    sysm = TrackSystem(model) if sysm is None else sysm
     V = np.atleast_1d(np.asarray(speed, dtype=float))
     m = sysm.m
     nk = int(kmax) + 1
@@ -1310,32 +1245,122 @@ def track_roots(model, speed: ArrayLike, kmax: int = 15, count: bool = True,
     if poles:
         for i in np.flatnonzero(~(pcert | ~np.isfinite(prs)).all(axis=1)):
             n = np.flatnonzero(~pcert[i] & np.isfinite(prs[i]))
-            failures.setdefault(int(i), []).append(
-                f"the root near the pole {sysm.poles[n[0]]:.6g} rad/s of K could not be certified")
+            failures.setdefault(int(i), []).append(Failure(
+                Reason.UNCERTIFIED, f"the root near the pole {sysm.poles[n[0]]:.6g} rad/s of K could "
+                "not be certified"))
         if not sysm.modal_ok:
             for i in range(V.size):
-                failures.setdefault(int(i), []).append(
-                    "the roots near the poles of K: K has no partial fractions")
+                failures.setdefault(int(i), []).append(Failure(
+                    Reason.NO_BOUND, "the roots near the poles of K: K has no partial fractions"))
     for p in np.flatnonzero(bad_row):
+        kp = int(kk[p])
         reasons = []
         if not conv[p].all():
-            reasons.append(f"k = {int(kk[p])}: Newton lost a branch")
+            reasons.append(Failure(Reason.NEWTON, f"k = {kp}: Newton lost a branch", kp))
         if not cert[p].all():
-            reasons.append(f"k = {int(kk[p])}: a root's sign could not be certified")
+            reasons.append(Failure(Reason.UNCERTIFIED, f"k = {kp}: a root's sign could not be certified", kp))
         if count and counts[p] < 0:
-            reasons.append(f"k = {int(kk[p])}: the strip count is not proven (Rouche against g0)")
+            reasons.append(Failure(Reason.COUNT_UNPROVEN, f"k = {kp}: the strip count is not proven "
+                                   "(Rouche against g0)", kp))
         elif count and counts[p] != found[p]:
-            reasons.append(f"k = {int(kk[p])}: strip count {counts[p]} != {found[p]} roots found")
+            reasons.append(Failure(Reason.COUNT_MISMATCH, f"k = {kp}: strip count {counts[p]} != "
+                                   f"{found[p]} roots found", kp))
         failures.setdefault(int(p // nk), []).extend(reasons)
     sh = (V.size, nk)
-    res = TrackRoots(
-        speeds=V, k=np.arange(nk), roots=roots.reshape(sh + (m,)), nu=nu.reshape(sh + (m,)),
-        modes=vec.reshape(sh + (m, m)), certified=cert.reshape(sh + (m,)), cluster=cluster.reshape(sh + (m,)),
-        radius=radius.reshape(sh + (m,)), counts=counts.reshape(sh), sigma_left=sL.reshape(sh),
-        rhp_upper=rhp_upper.reshape(sh).sum(axis=1) + rhp_pole,
-        rhp_real=real_pos.reshape(sh + (m,)).sum(axis=(1, 2)) + (pole_real if poles else 0),
-        failed=np.zeros(V.size, bool), failures={float(V[i]): r for i, r in failures.items()},
-        pole_roots=prs, pole_certified=pcert, pole_radius=prad, pole_cluster=pclus,
-        rhp_pole=rhp_pole, neutral=neutral.reshape(sh + (m,)))
-    res.failed[list(failures)] = True
-    return res
+    with np.errstate(invalid="ignore", divide="ignore"):
+        e1 = np.expm1(TWO_PI * delta)                    # e^(2 pi s) - 1 (e^(2 pi j k) = 1)
+        resid = np.abs(e1 + nu) / (np.abs(e1) + np.abs(nu))
+    resid[neutral] = 0.0
+    if poles:
+        keep = sysm.poles.imag >= 0                      # the others are their conjugates' mirrors
+        mech, mcert, mrad = prs[:, keep], pcert[:, keep], np.where(pcert, prad, np.nan)[:, keep]
+        mmodes = pole_modes(sysm, mech, V * KMH / sysm.r)
+        upper_pole = rhp_pole
+        real_pole = pole_real
+    else:
+        mech = np.full((V.size, 0), np.nan + 0j)
+        mcert = np.zeros((V.size, 0), bool)
+        mrad = np.full((V.size, 0), np.nan)
+        mmodes = np.full((V.size, 0, m), np.nan + 0j)
+        upper_pole = real_pole = 0
+    ok_counts = (counts.reshape(sh) >= 0).all(axis=1) if count else np.zeros(V.size, bool)
+    cnt = counts.reshape(sh)
+    fnd = found.reshape(sh)
+    region = np.where(ok_counts, cnt[:, 0] + 2 * cnt[:, 1:].sum(axis=1), -1)
+    upper_all = rhp_upper.reshape(sh).sum(axis=1) + upper_pole
+    real_all = real_pos.reshape(sh + (m,)).sum(axis=(1, 2)) + real_pole
+    failed = np.zeros(V.size, bool)
+    failed[list(failures)] = True
+    sl = sL.reshape(sh)
+    sr = sR.reshape(sh)
+    return RootSet(
+        speeds=V, k=np.arange(nk), tracks=m, branch_roots=roots.reshape(sh + (m,)),
+        branch_certified=cert.reshape(sh + (m,)), branch_radius=np.where(cert, radius, 0.0).reshape(sh + (m,)),
+        branch_residual=resid.reshape(sh + (m,)), branch_dps=np.full(sh + (m,), 16),
+        branch_neutral=neutral.reshape(sh + (m,)), branch_cluster=cluster.reshape(sh + (m,)),
+        branch_modes=vec.reshape(sh + (m, m)), mechanical=mech, mechanical_certified=mcert,
+        mechanical_radius=mrad, mechanical_residual=np.where(np.isfinite(mech), 0.0, np.nan),
+        mechanical_modes=mmodes, structural_zero=False, rhp_upper=upper_all, rhp_real=real_all,
+        rhp_total=2 * upper_all + real_all, region_count=region,
+        roots_found=fnd[:, 0] + 2 * fnd[:, 1:].sum(axis=1), failed=failed,
+        failures={(int(i),): v for i, v in failures.items()},
+        sigma_min=float(np.nanmax(sl)) if np.isfinite(sl).any() else -np.inf,
+        sigma_max=np.nanmax(np.where(np.isfinite(sr), sr, np.nan), axis=1) if np.isfinite(sr).any()
+        else np.full(V.size, np.inf),
+        sigma_bound=np.nanmax(np.where(np.isfinite(sr), sr, np.nan), axis=1) if np.isfinite(sr).any()
+        else np.full(V.size, np.inf),
+        kmax=int(kmax), method="numpy", dps=16,
+        cwear_tracks=np.broadcast_to(np.asarray(sysm.model.cwear, float), (V.size, m)).copy(),
+        model_kind=sysm.model.kind, contour_points=np.zeros(V.size, int),
+        row_count_method=np.full(V.size, "strips" if count else "none", dtype=object),
+        count_method="strips", rho=np.ones(m))
+
+
+def pole_modes(sysm: TrackSystem, s: np.ndarray, Omega: np.ndarray) -> np.ndarray:
+    """The modes of roots near the poles of K, (nV, n, m), NaN where the root is absent.
+
+    v spans the null space of e^(2*pi*s) I - M(s) = expm1(2*pi*s) I + N(s) (its smallest right
+    singular vector), normalised v_1 = 1 (:func:`pole_mode` for one root).
+
+    Parameters
+    ----------
+    sysm : TrackSystem
+    s : np.ndarray complex (nV, n)
+        The roots [1/rad].
+    Omega : np.ndarray (nV,)
+        Rotation speeds [rad/s].
+
+    Returns
+    -------
+    np.ndarray complex (nV, n, m)
+    """
+    nV, n = s.shape
+    out = np.full((nV, n, sysm.m), np.nan + 0j)
+    fin = np.isfinite(s)
+    if not fin.any():
+        return out
+    Om = np.broadcast_to(np.asarray(Omega, float)[:, None], s.shape)[fin]
+    z = s[fin]
+    A = np.expm1(TWO_PI * z)[:, None, None] * np.eye(sysm.m) + sysm.N(z, Om)
+    v = np.linalg.svd(A)[2][:, -1, :].conj()
+    first = v[:, :1]
+    out[fin] = np.where(np.abs(first) > 0, v / np.where(np.abs(first) > 0, first, 1.0), v)
+    return out
+
+
+def pole_mode(sysm: TrackSystem, s: complex, Omega: float) -> np.ndarray:
+    """The mode v of one root near a pole of K (see :func:`pole_modes`).
+
+    Parameters
+    ----------
+    sysm : TrackSystem
+    s : complex
+        The root [1/rad].
+    Omega : float
+        Rotation speed [rad/s].
+
+    Returns
+    -------
+    np.ndarray complex (m,)
+    """
+    return pole_modes(sysm, np.array([[complex(s)]]), np.array([float(Omega)]))[0, 0]

@@ -51,15 +51,16 @@ import mpmath
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .bands import INV_PHI, PEAK_SAMPLES, PEAK_XTOL
+from .bands import PEAK_SAMPLES, Band, BandSearch, bisect_edges, peak_search
 from .errors import ParameterError
 from .models import KMH
-from .status import Status, worst
-from .tracks_bands import TrackBand, TrackMap
-from .tracks_roots import DISC_MAX, TWO_PI, TrackSystem, _eig, delay_problem, mode_of
+from .modes import mode_of
+from .rootset import RootSet
+from .status import Failure, Reason
+from .tracks_roots import DISC_MAX, TWO_PI, TrackSystem, _eig, delay_problem
 
-__all__ = ["UnequalRoots", "unequal_roots", "unequal_map", "detuning_growth", "chain_starts",
-           "loop_problem", "no_roots_right_of"]
+__all__ = ["unequal_roots", "column_bands", "detuning_growth", "chain_starts", "loop_problem",
+           "no_roots_right_of"]
 
 NEWTON_STEPS = 40
 GROUP = 0.05            # zeros of g0 closer than this [1/rad] start as one group (coupled tracks)
@@ -324,114 +325,6 @@ def _windows(model) -> np.ndarray:
     """Patch windows phi_i*rho_i = a_i/r_1 [rad] in the time of track 1's rotation (m,)."""
     from .patch import patch_angle
     return np.broadcast_to(patch_angle(model.patch_length, model.radii[0]), (model.m,)).astype(float)
-
-
-# ---------------------------------------------------------------- result
-@dataclass
-class UnequalRoots:
-    """Certified roots of a several-track model with unequal radii at a set of speeds.
-
-    Attributes
-    ----------
-    speeds : np.ndarray (nV,)
-        Speeds [km/h].
-    roots : np.ndarray complex (nV, nroots)
-        Roots s [1/rad] (time normalised by track 1's rotation; NaN where Newton failed).
-    track : np.ndarray int (nroots,)
-        The track whose chain each root continues (0-based).
-    n_own : np.ndarray int (nroots,)
-        That track's own spot number.
-    spots : np.ndarray float (nV, nroots, m)
-        Each track's own number of waves per revolution Im(s)*rho_i [-].
-    k_own : np.ndarray int (nV, nroots, m)
-        Each track's own spot number round(Im(s)*rho_i) (track 1's: round(Im s)).
-    k1 : np.ndarray int (nV, nroots)
-        Track 1's spot number round(Im s).
-    modes : np.ndarray complex (nV, nroots, m)
-        The wear amplitudes per track (U_1 = 1) of each root's mode.
-    certified : np.ndarray bool (nV, nroots)
-        The root's disc holds exactly one zero and is clear of the axis (the sign of Re s
-        is proven), by the general engine's argument-principle count.
-    radius : np.ndarray (nV, nroots)
-        Radius of each root's proven disc [1/rad] (NaN where not certified).
-    counts_ok : np.ndarray bool (nV,)
-        Every strip's count proven and equal to the roots found in it.
-    strips : np.ndarray (nstrips, 2)
-        Im range of each counted strip [1/rad] (strip 0 holds the real roots).
-    counts : np.ndarray int (nV, nstrips)
-        The engine's proven zero count per strip rectangle (-1: not proven).
-    found : np.ndarray int (nV, nstrips)
-        Roots found in each strip rectangle, plus (strip 0) the patch factors' zeros at s = 0
-        of the engine's problem (:func:`loop_problem`).
-    sigma_left, sigma_right : np.ndarray (nV, nstrips)
-        Real edges of each strip rectangle [1/rad] (roots left of sigma_left are stable; NaN
-        where no rectangle could be placed).
-    rhp_upper, rhp_real : np.ndarray int (nV,)
-        Roots with Re s > 0 and Im s > 0; real roots with s > 0.
-    failures : dict
-        speed -> reasons.
-    """
-
-    speeds: np.ndarray
-    roots: np.ndarray
-    track: np.ndarray
-    n_own: np.ndarray
-    spots: np.ndarray
-    k_own: np.ndarray
-    k1: np.ndarray
-    modes: np.ndarray
-    certified: np.ndarray
-    radius: np.ndarray
-    counts_ok: np.ndarray
-    strips: np.ndarray
-    counts: np.ndarray
-    found: np.ndarray
-    sigma_left: np.ndarray
-    sigma_right: np.ndarray
-    rhp_upper: np.ndarray
-    rhp_real: np.ndarray
-    failures: dict = field(default_factory=dict)
-    row_status: list = field(default_factory=list)
-
-    @property
-    def growth_per_rev(self) -> np.ndarray:
-        """Growth per revolution of track 1, e^(2*pi*Re s) - 1 [-]."""
-        return np.expm1(TWO_PI * self.roots.real)
-
-    @property
-    def failed(self) -> np.ndarray:
-        """True at speeds where a root, a certificate or a count failed (nV,)."""
-        return np.array([st is not Status.OK for st in self.row_status], bool)
-
-    @property
-    def complete(self) -> bool:
-        """True when every speed's roots are certified and every strip count matches."""
-        return not bool(self.failed.any())
-
-    @property
-    def status(self) -> Status:
-        """The worst per-speed :class:`~stability.status.Status`."""
-        return worst(self.row_status)
-
-    def check(self) -> UnequalRoots:
-        """Raise the package's error for the worst speed's status (itself when complete).
-
-        Returns
-        -------
-        UnequalRoots
-            ``self``.
-
-        Raises
-        ------
-        ConvergenceError, CertificationError, NumericalError
-            As :class:`~stability.status.Status` says, naming the first such speed.
-        """
-        st = self.status
-        if not st.ok:
-            i = next(i for i, x in enumerate(self.row_status) if x is st)
-            v = float(self.speeds[i])
-            st.raise_for(f"{v:g} km/h: " + "; ".join(self.failures.get(v, [])))
-        return self
 
 
 # ---------------------------------------------------------------- roots
@@ -702,7 +595,7 @@ def _disc_radii(s, conv, origin=False):
     return np.minimum.reduce([DISC_SEP * sep, DISC_AXIS * np.abs(s.real), np.full(s.shape, DISC_MAX)])
 
 
-def unequal_roots(model, speed: ArrayLike, kmax: int = 15, sysm: TrackSystem | None = None) -> UnequalRoots:
+def unequal_roots(model, speed: ArrayLike, kmax: int = 15, sysm: TrackSystem | None = None) -> RootSet:
     """All roots near the wear chains of every track, certified, with proven strip counts.
 
     Parameters
@@ -719,7 +612,9 @@ def unequal_roots(model, speed: ArrayLike, kmax: int = 15, sysm: TrackSystem | N
 
     Returns
     -------
-    UnequalRoots
+    RootSet
+        The one result type: branch i is track i's own chain, the strip index its own spot
+        number n (root s ~ j*n/rho_i); ``rho`` holds the radius ratios.
 
     Raises
     ------
@@ -777,47 +672,75 @@ def unequal_roots(model, speed: ArrayLike, kmax: int = 15, sysm: TrackSystem | N
     upper = conv & (s.real > 0) & (s.imag > 0)
     realpos = conv & (s.real > 0) & (b0[None, :] == 0) & (np.abs(s.imag) < 1e-12)
     failures: dict = {}
-    status = []
     for i, v in enumerate(V):
-        why, st = [], []
+        why = []
         if not conv[i].all():
-            why.append(f"{int((~conv[i]).sum())} chain root(s) lost by Newton")
-            st.append(Status.NOT_CONVERGED)
+            why.append(Failure(Reason.NEWTON, f"{int((~conv[i]).sum())} chain root(s) lost by Newton"))
         if dup[i]:
-            why.append("two starts converged to one root")
-            st.append(Status.NOT_CONVERGED)
+            why.append(Failure(Reason.DUPLICATE, "two starts converged to one root"))
         if not cert[i].all():
             bad = np.flatnonzero(~cert[i])
-            why.append(f"{bad.size} root(s) not certified (first near s = {s[i, bad[0]]:.6g})")
-            st.append(Status.UNCERTIFIED)
+            why.append(Failure(Reason.UNCERTIFIED, f"{bad.size} root(s) not certified (first near "
+                               f"s = {s[i, bad[0]]:.6g})"))
         bad = np.flatnonzero(counts[i] != found[i])
         if bad.size:
             j = bad[0]
+            where = f"Im s in {lo[j]:.3f}..{hi[j]:.3f}"
             if np.isnan(sL[i, j]):
-                why.append(f"a pole of K lies on the axis in the strip Im s in {lo[j]:.3f}..{hi[j]:.3f}")
-                st.append(Status.COUNT_FAILED)
+                why.append(Failure(Reason.POLE_ON_AXIS, f"a pole of K lies on the axis in the strip {where}"))
             elif np.isnan(sR[i, j]):
-                why.append(f"no bound on Re s of the roots with Im s in {lo[j]:.3f}..{hi[j]:.3f} (K without "
-                           "partial fractions, or ||N|| too large)")
-                st.append(Status.COUNT_FAILED)
+                why.append(Failure(Reason.NO_BOUND, f"no bound on Re s of the roots with {where} (K "
+                                   "without partial fractions, or ||N|| too large)"))
             elif counts[i, j] < 0:
-                why.append(f"strip count not proven for Im s in {lo[j]:.3f}..{hi[j]:.3f}")
-                st.append(Status.COUNT_FAILED)
+                why.append(Failure(Reason.COUNT_UNPROVEN, f"strip count not proven for {where}"))
             else:
-                why.append(f"strip Im s in {lo[j]:.3f}..{hi[j]:.3f}: {counts[i, j]} zeros proven, "
-                           f"{found[i, j]} roots found")
-                st.append(Status.INCOMPLETE)
+                why.append(Failure(Reason.COUNT_MISMATCH, f"strip {where}: {counts[i, j]} zeros proven, "
+                                   f"{found[i, j]} roots found"))
         if why:
-            failures[float(v)] = why
-        status.append(worst(st))
-    spots = s.imag[..., None] * rho
-    return UnequalRoots(speeds=V, roots=s, track=track, n_own=n_own, spots=spots,
-                        k_own=np.rint(np.nan_to_num(spots)).astype(int),
-                        k1=np.rint(np.nan_to_num(s.imag)).astype(int), modes=modes, certified=cert,
-                        radius=radius, counts_ok=counts_ok, strips=np.stack([lo, hi], axis=1),
-                        counts=counts, found=found, sigma_left=sL, sigma_right=sR,
-                        rhp_upper=upper.sum(axis=1), rhp_real=realpos.sum(axis=1),
-                        failures=failures, row_status=status)
+            failures[(i,)] = why
+    return _root_set(model, V, kmax, s, conv, cert, radius, modes, counts, found, sL, sR, failures,
+                     track, n_own)
+
+
+def _root_set(model, V, kmax, s, conv, cert, radius, modes, counts, found, sL, sR, failures,
+              track, n_own) -> RootSet:
+    """The unequal-radii roots as the one result type: cell (n, i) = track i's n-th chain root."""
+    m = model.m
+    nV = V.size
+    nk = int(n_own.max()) + 1 if n_own.size else 1
+    cell = lambda fill, dtype: np.full((nV, nk, m), fill, dtype=dtype)
+    roots, cer, rad, res = cell(np.nan + 0j, complex), cell(True, bool), cell(0.0, float), cell(np.nan, float)
+    mod = np.full((nV, nk, m, m), np.nan + 0j)
+    roots[:, n_own, track] = np.where(conv, s, np.nan)
+    cer[:, n_own, track] = cert
+    rad[:, n_own, track] = np.where(cert, radius, 0.0)
+    res[:, n_own, track] = np.where(conv, 0.0, np.nan)
+    mod[:, n_own, track] = modes
+    upper = conv & (s.real > 0) & (s.imag > 0)
+    realpos = conv & (s.real > 0) & (n_own[None, :] == 0) & (np.abs(s.imag) < 1e-12)
+    ok = np.all(counts >= 0, axis=1)
+    region = np.where(ok, counts[:, 0] + 2 * counts[:, 1:].sum(axis=1), -1)   # conjugates included
+    failed = np.zeros(nV, bool)
+    for (i,) in failures:
+        failed[i] = True
+    zero = np.zeros((nV, 0))
+    with np.errstate(invalid="ignore"):
+        smax = np.nanmax(np.where(np.isfinite(sR), sR, np.nan), axis=1) if sR.size else np.full(nV, np.nan)
+    return RootSet(
+        speeds=V, k=np.arange(nk), tracks=m, branch_roots=roots, branch_certified=cer,
+        branch_radius=rad, branch_residual=res, branch_dps=np.full(roots.shape, 16, int),
+        branch_neutral=np.zeros(roots.shape, bool), branch_cluster=np.zeros(roots.shape, bool),
+        branch_modes=mod, mechanical=zero.astype(complex), mechanical_certified=zero.astype(bool),
+        mechanical_radius=zero, mechanical_residual=zero, mechanical_modes=np.zeros((nV, 0, m), complex),
+        structural_zero=False, rhp_upper=upper.sum(axis=1), rhp_real=realpos.sum(axis=1),
+        rhp_total=2 * upper.sum(axis=1) + realpos.sum(axis=1), region_count=region,
+        roots_found=found[:, 0] + 2 * found[:, 1:].sum(axis=1), failed=failed, failures=failures,
+        sigma_min=float(np.nanmax(sL)) if np.isfinite(sL).any() else -math.inf,
+        sigma_max=smax, sigma_bound=smax, kmax=int(kmax), method="numpy", dps=16,
+        cwear_tracks=np.broadcast_to(np.asarray(model.cwear, float), (nV, m)).copy(),
+        model_kind=model.kind, contour_points=np.zeros(nV, int),
+        row_count_method=np.full(nV, "general solver", dtype=object), count_method="strips",
+        rho=np.asarray(model.rho, float))
 
 
 # ---------------------------------------------------------------- along speed
@@ -845,66 +768,63 @@ def _roots_at(model, sysm, eng, V, cols, kmax):
     return s[rows, cols], cert, modes
 
 
-def unequal_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 15,
-                progress: bool | None = None) -> TrackMap:
-    """The stability map with unequal radii: bands by bisection of certified roots in speed.
+def column_bands(batch: TrackSystem, rs: RootSet, V: np.ndarray, kmax: int) -> BandSearch:
+    """The bands with unequal radii: every sign change of every chain root bisected in speed.
+
+    With unequal radii the edge conditions do not separate, so each edge is found by
+    :func:`~stability.bands.bisect_edges` on the chain root of its column (track i's n-th
+    chain root, Newton at the trial speeds) between grid speeds whose roots are certified,
+    and each peak by :func:`~stability.bands.peak_search` on the same root.
 
     Parameters
     ----------
-    model : TracksModel
-        Any radii, point contacts or patches.
-    vmin, vmax, dv : float
-        Speed range and grid step [km/h].
+    batch : TrackSystem
+        The model's system (unequal radii).
+    rs : RootSet
+        The certified roots at the grid speeds (:func:`unequal_roots`).
+    V : np.ndarray
+        The grid speeds [km/h], ascending.
     kmax : int
         Highest spot number of track 1.
-    progress : bool, optional
-        Progress bar on stderr.
 
     Returns
     -------
-    TrackMap
+    BandSearch
         ``k`` of each band is track 1's spot number round(Im s); ``branch_index`` the track
         whose chain the root continues; the mode holds the wear amplitudes per track.
     """
-    from .progress import Progress
-    from .sweep import speed_grid
+    model = batch.model
     sysm = _system(model)
     eng = _Engine(model, sysm)
-    V = speed_grid(float(vmin), float(vmax), float(dv))
-    parts = []
-    bar = Progress(V.size, "roots", enabled=progress)
-    try:
-        for a in range(0, V.size, 100):
-            parts.append(unequal_roots(model, V[a:a + 100], kmax, sysm=sysm))
-            bar.update(min(100, V.size - a))
-    finally:
-        bar.close()
-    roots = np.concatenate([p.roots for p in parts])
-    cert = np.concatenate([p.certified for p in parts])
-    failures: dict = {}
-    for p in parts:
-        failures.update(p.failures)
-    ref = parts[0]
-    cols = np.flatnonzero(ref.roots[0].imag > 0.5)
-    u = roots.real > 0
-    # every sign change of every chain root between grid speeds, bisected all at once
+    b0, track, n_own = chain_starts(model.rho, int(kmax))
+    roots = rs.branch_roots[:, n_own, track]                 # (nV, ncols), the columns
+    cols = np.flatnonzero(b0 > 0.5)
+    u = np.nan_to_num(roots.real, nan=-1.0) > 0
     ci, vi = [], []
     for col in cols:
         ch = np.flatnonzero(u[1:, col] != u[:-1, col])
         ci += [col] * ch.size
         vi += list(ch)
     ci, vi = np.array(ci, int), np.array(vi, int)
-    a, b_ = V[vi].astype(float), V[vi + 1].astype(float)
     ua = u[vi, ci]
-    live = b_ - a > EDGE_XTOL
-    while np.any(live):
-        mid = 0.5 * (a + b_)
-        sm = _column_roots(model, sysm, mid, ci, kmax)
-        same = (sm.real > 0) == ua          # Newton's sign (the bracket's ends are certified)
-        a = np.where(live & same, mid, a)
-        b_ = np.where(live & ~same, mid, b_)
-        live &= np.isfinite(sm) & (b_ - a > EDGE_XTOL)
-    edge = 0.5 * (a + b_)
+    v_out = np.where(ua, V[vi + 1], V[vi]).astype(float)     # the unstable end is "inside"
+    v_in = np.where(ua, V[vi], V[vi + 1]).astype(float)
+
+    def inside(v, idx):
+        """The bracket's column root is unstable at the trial speeds (Newton's sign; the
+        bracket's ends are certified).
+
+        Parameters
+        ----------
+        v : np.ndarray
+            Trial speeds [km/h].
+        idx : np.ndarray of int
+            The brackets they belong to.
+        """
+        sm = _column_roots(model, sysm, v, ci[idx], kmax)
+        return np.nan_to_num(sm.real, nan=-1.0) > 0
+
+    edge = bisect_edges(inside, v_out, v_in, xtol=EDGE_XTOL) if ci.size else np.zeros(0)
     runs = []
     for col in cols:
         if not u[:, col].any():
@@ -916,71 +836,40 @@ def unequal_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 15
             if state:
                 runs.append((col, pts[j], pts[j + 1], j == 0, j == pts.size - 2))
             state = not state
-    bands = []
-    curves: dict = {}
+    bands, curves, failures = [], {}, {}
     if runs:
         rc = np.array([x[0] for x in runs])
         ra = np.array([x[1] for x in runs], float)
         rb = np.array([x[2] for x in runs], float)
         t = np.linspace(0.0, 1.0, PEAK_SAMPLES)
         samp = ra[:, None] + (rb - ra)[:, None] * t[None, :]
-        sv = _column_roots(model, sysm, samp.ravel(), np.repeat(rc, t.size), kmax)
-        sv = sv.reshape(samp.shape)
+        sv = _column_roots(model, sysm, samp.ravel(), np.repeat(rc, t.size), kmax).reshape(samp.shape)
         i = np.nanargmax(np.nan_to_num(sv.real, nan=-np.inf), axis=1)
         rows = np.arange(len(runs))
         lo_ = samp[rows, np.maximum(i - 1, 0)]
         hi_ = samp[rows, np.minimum(i + 1, t.size - 1)]
-        f = lambda x: np.nan_to_num(_column_roots(model, sysm, x, rc, kmax).real, nan=-np.inf)
-        c = hi_ - INV_PHI * (hi_ - lo_)
-        d = lo_ + INV_PHI * (hi_ - lo_)
-        fc, fd = f(c), f(d)
-        while np.any(hi_ - lo_ > PEAK_XTOL * 100):
-            left = fc > fd
-            hi_ = np.where(left, d, hi_)
-            lo_ = np.where(left, lo_, c)
-            c_new = np.where(left, hi_ - INV_PHI * (hi_ - lo_), d)
-            d_new = np.where(left, c, lo_ + INV_PHI * (hi_ - lo_))
-            fn = f(np.where(left, c_new, d_new))
-            fc, fd = np.where(left, fn, fd), np.where(left, fc, fn)
-            c, d = c_new, d_new
-        vp = np.where(fc > fd, c, d)
-        vp = np.where(sv[rows, i].real > np.maximum(fc, fd), samp[rows, i], vp)
+        f = lambda x: np.nan_to_num(_column_roots(model, sysm, x.ravel(), np.repeat(rc, x.shape[1]),
+                                                  kmax).real, nan=-np.inf).reshape(x.shape)
+        vp, fp = peak_search(f, lo_, hi_)
+        vp = np.where(sv[rows, i].real > fp, samp[rows, i], vp)
         sp, pcert, pmode = _roots_at(model, sysm, eng, vp, rc, kmax)
         for n, (col, a_, b2, of, ot) in enumerate(runs):
             k1 = int(np.rint(sp[n].imag))
-            tr = int(ref.track[col])
-            bands.append(TrackBand(
+            tr = int(track[col])
+            bands.append(Band(
                 k=k1, v_from=float(a_), v_to=float(b2), open_from=bool(of), open_to=bool(ot),
                 max_growth_per_rev=float(np.expm1(TWO_PI * sp[n].real)), v_max_growth=float(vp[n]),
-                max_re=float(sp[n].real), branch=f"track {tr + 1}", branch_index=tr + 1,
+                max_re=float(sp[n].real), branch="chain", branch_index=tr + 1,
                 mode=mode_of(pmode[n]), s_peak=complex(sp[n]),
                 spots=tuple(float(x) for x in sp[n].imag * model.rho)))
             if not pcert[n]:
-                failures.setdefault(float(vp[n]), []).append(
-                    f"the peak root s = {sp[n]:.6g} of the band {a_:.6g}..{b2:.6g} km/h is not certified")
+                failures[float(vp[n])] = (k1, f"the peak root s = {sp[n]:.6g} of the band "
+                                          f"{a_:.6g}..{b2:.6g} km/h is not certified")
             curves.setdefault((k1, tr), []).append(
                 (samp[n], np.expm1(TWO_PI * np.maximum(np.nan_to_num(sv[n].real), 0)), sv[n].imag))
     bands.sort(key=lambda b: (b.k, b.v_from, b.branch_index))
-    m = model.m
-    nk = int(kmax) + 1
-    # grid roots arranged (nV, kmax + 1, m) by track 1's spot number and chain track, for the chart
-    grid = np.full((V.size, nk, m), np.nan + 0j)
-    gcert = np.ones((V.size, nk, m), bool)
-    for col in range(roots.shape[1]):
-        k1 = int(np.rint(ref.roots[0, col].imag))
-        if 0 <= k1 < nk:
-            grid[:, k1, ref.track[col]] = roots[:, col]
-            gcert[:, k1, ref.track[col]] = cert[:, col]
-    rhp_u = np.concatenate([p.rhp_upper for p in parts])
-    tm = TrackMap(model=model, velocities=V, k=np.arange(nk), roots=grid, certified=gcert,
-                  cluster=np.zeros(grid.shape, bool), rhp_upper=rhp_u,
-                  rhp_real=np.concatenate([p.rhp_real for p in parts]), failed_velocities=[],
-                  failures=failures, bands=bands, band_curves=curves)
-    for i, v in enumerate(V):
-        if float(v) not in failures and tm.bands_at(v) != rhp_u[i]:
-            failures[float(v)] = [f"{tm.bands_at(v)} bands but {int(rhp_u[i])} certified unstable roots"]
-    tm.failed_velocities = sorted(failures)
-    return tm
+    return BandSearch(bands=bands, curves=curves, edges={},
+                      unresolved=[(k, v, v) for v, (k, _) in failures.items()])
 
 
 def detuning_growth(model, speed: float, k: int, dr: ArrayLike) -> dict:

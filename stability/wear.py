@@ -406,3 +406,101 @@ def band_law_shares(model, bands) -> list:
         m1 = sysm.wear_term(np.array([s]), rows)
         out.append(law_shares(kv, ks, s, complex(m1[0]), complex(dmu[0]), complex(mu[0])))
     return out
+
+
+def law_shares_of_bands(model, bands) -> list | None:
+    """Each band's share of each wear law in its peak growth, for any number of tracks.
+
+    Parameters
+    ----------
+    model : model
+        Any model with scalar parameters.
+    bands : list of Band
+        The map's bands (speeds [km/h], ``s_peak`` [1/rad]).
+
+    Returns
+    -------
+    list of dict or None
+        Per band ``{"veen": .., "sueoka": ..}`` [-] (None where the peak root is unknown);
+        None unless the combined law applies (and kappa is not pinned).
+    """
+    if model.m > 1:                    # several tracks: each track's laws at the peak root
+        return track_law_shares(model, bands)
+    if getattr(model, "wear_law", "veen") != "combined":
+        return None
+    return band_law_shares(model, bands)
+
+
+def track_law_kappas(model):
+    """Each track's (kappa_veen, kappa_s) [m/N] under the combined law, or None (:theory:`wear-laws`).
+
+    Parameters
+    ----------
+    model : TracksModel
+
+    Returns
+    -------
+    tuple of np.ndarray (m,) or None
+        None unless some track has ``wear_law = "combined"`` and kappa is not pinned.
+    """
+    if "combined" not in tuple(model.wear_laws) or getattr(model, "kappa_pin", None) is not None:
+        return None
+    if hasattr(model, "_law_kappas"):                 # a user-given K: each track's own laws
+        kv, ks = model._law_kappas()
+        return np.asarray(kv, float), np.asarray(ks, float)
+    from .wear import law_kappas                      # the two-rib tyre: the tyre's, per rib
+    kv, ks = (float(x) for x in law_kappas(model.tyre))
+    side = 2.0 * (1.0 + model.sigma * model.rib_split)
+    return kv * side, ks * side
+
+
+def track_law_shares(model, bands, sysm=None) -> list | None:
+    """Each band's share of each wear law in its peak growth (combined law, :theory:`wear-laws`).
+
+    At the peak root s (chain, off-chain or real alike) with A(s) = e^(2*pi*s) I - M(s) and its
+    left and right null vectors u, v, scaling one law's coefficients by (1 + t) moves the root by
+    ds/dt = -u^H diag(kappa_law/kappa) N(s) v / u^H A'(s) v (implicit functions, first order), and
+    the law's share is Re(ds/dt)/Re s (the shares add to 1 to first order in kappa, as for one
+    track: :func:`stability.wear.law_shares`).
+
+    Parameters
+    ----------
+    model : TracksModel
+    bands : list of TrackBand
+        Bands with ``s_peak`` [1/rad] and ``v_max_growth`` [km/h].
+    sysm : TrackSystem, optional
+
+    Returns
+    -------
+    list of dict or None
+        ``{"veen": .., "sueoka": ..}`` [-] per band (None where the peak root is unknown);
+        None unless the combined law applies (:func:`track_law_kappas`).
+    """
+    laws = track_law_kappas(model)
+    if laws is None:
+        return None
+    from .tracks_roots import TrackSystem
+    sysm = TrackSystem(model) if sysm is None else sysm
+    kap = sysm.kappa
+    out = []
+    for b in bands:
+        s = complex(b.s_peak)
+        if not np.isfinite(s) or s.real == 0:
+            out.append(None)
+            continue
+        Om = np.array([b.v_max_growth / 3.6 / sysm.r])
+        N, dN = sysm.N(np.array([s]), Om, derivative=True)
+        N, dN = N[0], dN[0]
+        e = np.exp(2.0 * math.pi * s)
+        A = (e - 1.0) * np.eye(sysm.m) + N
+        U, _, Vh = np.linalg.svd(A)
+        u, v = U[:, -1], Vh[-1].conj()
+        den = u.conj() @ (2.0 * math.pi * e * v + dN @ v)
+        sh = {}
+        for name, kl in zip(("veen", "sueoka"), laws):
+            with np.errstate(divide="ignore", invalid="ignore"):
+                ratio = np.where(kap != 0, kl / kap, 0.0)
+            ds = -(u.conj() @ (ratio[:, None] * N) @ v) / den
+            sh[name] = float(ds.real / s.real)
+        out.append(sh)
+    return out

@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..characteristic import WearLoopBatch
+from ..status import Failure, Reason
 from .axis import axis_setup
 from .chain import ChainStage
 from .contour import (contour_features, count_positive_real_roots, region_count,
@@ -147,9 +148,9 @@ def completeness_stage(sysm: WearLoopBatch, chain: ChainStage, mech_in: Mechanic
             if bad_k.size:
                 j = int(bad_k[0])
                 where = "|Im s| < 1/2" if j == 0 else f"{j - 0.5:g} < Im s < {j + 0.5:g}"
-                messages.setdefault(b, []).append(
-                    f"strip {where} holds {st.count[b, j]} zero(s) of det A (Rouche), "
-                    f"{per[b, j]} root(s) were found there")
+                messages.setdefault(b, []).append(Failure(
+                    Reason.COUNT_MISMATCH, f"strip {where} holds {st.count[b, j]} zero(s) of det A "
+                    f"(Rouche), {per[b, j]} root(s) were found there", j))
         # signs from the certified list (complete by the strip proof)
         pos = proofs.chain_certified & ~chain.neutral & (roots.real > 0) & in_chain
         mpos = fin & proofs.mechanical_certified & (mech.real > 0)
@@ -180,16 +181,18 @@ def completeness_stage(sysm: WearLoopBatch, chain: ChainStage, mech_in: Mechanic
             if i in ax.notes:
                 notes.setdefault(b, []).append(ax.notes[i])
             if ax.unresolvable[i]:
-                why.append(ax.notes.get(i, "a root on the imaginary axis could not be certified"))
+                why.append(Failure(Reason.UNCERTIFIED, ax.notes.get(
+                    i, "a root on the imaginary axis could not be certified")))
             if not reg.ok[i]:
-                why.append("region contour: " + reg.message[i])
+                why.append(Failure(Reason.COUNT_UNPROVEN, "region contour: " + reg.message[i]))
             if not rhp.ok[i]:
-                why.append("right-half-plane contour: " + rhp.message[i])
+                why.append(Failure(Reason.COUNT_UNPROVEN, "right-half-plane contour: " + rhp.message[i]))
             if (rhp_total[b] - rhp_real[b]) % 2:
-                why.append(f"rhp_total {rhp_total[b]} and rhp_real {rhp_real[b]} differ by an odd number")
+                why.append(Failure(Reason.COUNT_UNPROVEN, f"rhp_total {rhp_total[b]} and rhp_real "
+                                   f"{rhp_real[b]} differ by an odd number"))
             if reg.ok[i] and region[b] != found[b]:
-                why.append(f"argument principle counts {region[b]} roots in the region, "
-                           f"{found[b]} were found")
+                why.append(Failure(Reason.COUNT_MISMATCH, f"argument principle counts {region[b]} "
+                                   f"roots in the region, {found[b]} were found"))
             if why:
                 messages.setdefault(b, []).extend(why)
     rhp_upper = np.where(rhp_total >= 0, (rhp_total - rhp_real) // 2, -1)

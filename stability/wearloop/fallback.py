@@ -11,24 +11,36 @@ import numpy as np
 
 from ..characteristic import TWO_PI
 from ..errors import ParameterError
+from ..status import Failure, Reason
 
 if TYPE_CHECKING:
     pass
 
+__all__ = ["fallback_applies", "general_fallback", "FALLBACK_MATCH", "FALLBACK_REASONS"]
 
 # --------------------------------------------------------------------- fallback: the general solver
 FALLBACK_MATCH = 1e-8      # a general-solver root this close (relative) to a chain root is that root
-_FALLBACK_REASONS = ("argument principle counts", "holds", "Newton did not converge",
-                     "two wear-chain starts")
+#: The failures the general solver can mend: a root may be missing or lost (not a certificate
+#: at rounding, which it could not decide either).
+FALLBACK_REASONS = frozenset({Reason.COUNT_MISMATCH, Reason.NEWTON, Reason.DUPLICATE})
 
 
-def _fallback_applies(reasons) -> bool:
-    """The row failed only where a root may be missing or lost (not a certificate at rounding)."""
-    return bool(reasons) and all(any(r.startswith(x) or x in r for x in _FALLBACK_REASONS)
-                                 for r in reasons)
+def fallback_applies(failures) -> bool:
+    """The row failed only where a root may be missing or lost (see :data:`FALLBACK_REASONS`).
+
+    Parameters
+    ----------
+    failures : list of Failure
+        The row's failures.
+
+    Returns
+    -------
+    bool
+    """
+    return bool(failures) and all(f.reason in FALLBACK_REASONS for f in failures)
 
 
-def _general_fallback(sysm, redo, proofs, comp, chain, failed, messages, notes, sigma_min, sR, K):
+def general_fallback(sysm, redo, proofs, comp, chain, failed, messages, notes, sigma_min, sR, K):
     """Rows the fast path could not prove: every root of the region from the general solver.
 
     :func:`stability.delay.delay_roots` (argument-principle subdivision, certified discs,
@@ -48,7 +60,7 @@ def _general_fallback(sysm, redo, proofs, comp, chain, failed, messages, notes, 
             prob = DelayProblem.from_quasipolynomial([-sysm.D[b], N], [0.0, TWO_PI])
             res = delay_roots(prob, (float(sigma_min), float(sR[b]), -0.5, float(K)), force=True)
         except (NumericalError, ParameterError) as exc:
-            messages[b].append(f"general solver fallback: {exc}")
+            messages[b].append(Failure(Reason.FALLBACK, f"general solver fallback: {exc}"))
             continue
         up = res.roots.imag >= -1e-14 * (1 + np.abs(res.roots))
         z, sign = res.roots[up], res.sign[up]
@@ -72,7 +84,7 @@ def _general_fallback(sysm, redo, proofs, comp, chain, failed, messages, notes, 
                else "its roots do not contain the wear chain's"
                if not ((conv | ~inreg).all() and (is_chain.any(axis=0) | ~inreg).all()) else "")
         if why:                       # every converged chain root in the region is a solver root
-            messages[b].append("general solver fallback: " + why)
+            messages[b].append(Failure(Reason.FALLBACK, "general solver fallback: " + why))
             continue
         j = is_chain.argmax(axis=1)
         for i in np.flatnonzero(is_chain.any(axis=1) & ~neutral):      # signs proven by the solver
@@ -89,7 +101,7 @@ def _general_fallback(sysm, redo, proofs, comp, chain, failed, messages, notes, 
         comp.row_method[b] = "general solver"
         comp.contour_points[b] += int(res.evaluations)
         notes.setdefault(b, []).append(
-            "the fast path could not prove this speed (" + "; ".join(messages[b]) + "); every root "
+            "the fast path could not prove this speed (" + "; ".join(map(str, messages[b])) + "); every root "
             f"of the region from the general solver ({len(z)} with Im s >= 0, certified, complete)")
         del messages[b]
         failed[b] = False

@@ -14,6 +14,7 @@ import numpy as np
 from ..certify import krawczyk_mp, polish_mp, rouche_double
 from ..characteristic import WearLoopBatch
 from ..errors import ConvergenceError
+from ..status import Failure, Reason
 from .chain import ChainStage
 from .mechanical import DUPLICATE_DISTANCE, MechanicalStage, _duplicate_mechanical
 
@@ -43,7 +44,7 @@ class CertifyStage:
     mechanical_certified : np.ndarray of bool
         Sign of Re s proven.
     messages : dict
-        Row -> list of str, certificates that failed.
+        Row -> list of :class:`~stability.status.Failure`, certificates that failed.
     """
 
     chain: np.ndarray              # roots, polished by mpmath where that was needed
@@ -72,15 +73,16 @@ def _rouche(sysm, roots, k, shift=None):
     return ok, radius
 
 
-def _mp_certify(sysm, b, s0, k, dps):
-    """mpmath polish and Krawczyk proof of one root; (root, certified, radius, message)."""
+def _mp_certify(sysm, b, s0, k, dps, what=""):
+    """mpmath polish and Krawczyk proof of one root; (root, certified, radius, Failure or None)."""
     try:
         z, _ = polish_mp(sysm, b, complex(s0), int(k), dps)
     except ConvergenceError as exc:
-        return complex(s0), False, 0.0, f"k={k}: {exc}"
+        return complex(s0), False, 0.0, Failure(Reason.POLISH, f"{what}k={k}: {exc}", int(k))
     ok, r = krawczyk_mp(sysm, b, z, int(k), dps)
-    msg = "" if ok else f"k={k}: Re s = {float(z.real):.5g} could not be certified at {dps} digits"
-    return complex(z), ok, r, msg
+    fail = None if ok else Failure(Reason.UNCERTIFIED, f"{what}k={k}: Re s = {float(z.real):.5g} could "
+                                   f"not be certified at {dps} digits", int(k))
+    return complex(z), ok, r, fail
 
 
 def certify_stage(sysm: WearLoopBatch, chain: ChainStage, mech: MechanicalStage, method: str,
@@ -138,11 +140,11 @@ def certify_stage(sysm: WearLoopBatch, chain: ChainStage, mech: MechanicalStage,
     for b, j in todo_mech:
         if dup[b, j]:
             continue
-        mroots[b, j], mcert[b, j], _, msg = _mp_certify(sysm, b, mroots[b, j], 0, dps)
+        mroots[b, j], mcert[b, j], _, msg = _mp_certify(sysm, b, mroots[b, j], 0, dps, "mechanical root ")
         if msg and np.nanmin(np.abs(roots[b] - mroots[b, j])) < DUPLICATE_DISTANCE:
             continue                     # polished onto a chain root: a duplicate, dropped later
         if msg:
-            messages.setdefault(b, []).append("mechanical root " + msg[msg.index(":") + 2:])
+            messages.setdefault(b, []).append(msg)
     # exact roots on the axis: by structure (s = 0 of the quarter car) or Cwear = 0 (s = j*k)
     cert[chain.neutral] = True
     radius[chain.neutral] = 0.0
