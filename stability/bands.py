@@ -237,8 +237,9 @@ def bisect_edges(inside, v_out, v_in, xtol: float = EDGE_XTOL):
     ----------
     inside : callable
         inside(V, idx) with V (n_live,) [km/h] the trial speeds of the brackets ``idx``
-        (indices into the brackets still open) -> bool (n_live,): the band's root is
-        unstable there.
+        (indices into the brackets still open) -> int (n_live,): 1 where the band's root is
+        unstable there, 0 where not, -1 where the trial speed's roots could not be proven
+        (that bracket stops: its edge is known only to lie in it).
     v_out, v_in : array_like (n,)
         Brackets [km/h]: outside and inside the band.
     xtol : float
@@ -246,20 +247,25 @@ def bisect_edges(inside, v_out, v_in, xtol: float = EDGE_XTOL):
 
     Returns
     -------
-    np.ndarray (n,)
+    edges : np.ndarray (n,)
         The edges [km/h] (midpoints of the final brackets).
+    unknown : np.ndarray bool (n,)
+        Brackets stopped by a trial speed whose roots could not be proven.
     """
     a, b = np.array(v_out, float), np.array(v_in, float)
+    unknown = np.zeros(a.size, bool)
     for _ in range(EDGE_STEPS):
-        live = np.abs(b - a) > xtol
+        live = (np.abs(b - a) > xtol) & ~unknown
         if not live.any():
             break
         mid = 0.5 * (a + b)
-        ins = np.zeros(a.size, bool)
-        ins[live] = inside(mid[live], np.flatnonzero(live))
-        b = np.where(live & ins, mid, b)
-        a = np.where(live & ~ins, mid, a)
-    return 0.5 * (a + b)
+        ins = np.zeros(a.size, int)
+        ins[live] = np.asarray(inside(mid[live], np.flatnonzero(live)), int)
+        unknown |= live & (ins < 0)
+        live &= ins >= 0
+        b = np.where(live & (ins > 0), mid, b)
+        a = np.where(live & (ins == 0), mid, a)
+    return 0.5 * (a + b), unknown
 
 
 def chain_bands(batch: WearLoopBatch, vmin: float, vmax: float, kmax: int, curve_points: int = 60,

@@ -146,13 +146,15 @@ def calibration_json(model) -> dict:
     Returns
     -------
     dict
-        ``growth_per_1000km_definition``, ``wear_law`` (per track),
-        ``implied_uniform_wear_mm_per_1000km`` (per track), ``implied_uniform_wear_meaning``,
+        ``growth_per_1000km_definition``, ``wear_law`` and ``implied_uniform_wear_mm_per_1000km``
+        (per track; numbers for one track), ``implied_uniform_wear_meaning``,
         ``real_wear_range_mm_per_1000km`` and ``warning`` (None when in range).
     """
-    h = implied_uniform_wear(model)
-    return {"growth_per_1000km_definition": GROWTH_DEFINITION, "wear_law": list(model.wear_laws),
-            "implied_uniform_wear_mm_per_1000km": [float(x) if math.isfinite(x) else None for x in h],
+    h = [float(x) if math.isfinite(x) else None for x in implied_uniform_wear(model)]
+    laws = list(model.wear_laws)
+    one = len(laws) == 1                      # one track: numbers, not lists (as every output)
+    return {"growth_per_1000km_definition": GROWTH_DEFINITION, "wear_law": laws[0] if one else laws,
+            "implied_uniform_wear_mm_per_1000km": h[0] if one else h,
             "implied_uniform_wear_meaning": wear_rate_text(model),
             "real_wear_range_mm_per_1000km": list(REAL_WEAR_RANGE),
             "warning": wear_rate_warning(model)}

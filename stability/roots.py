@@ -258,7 +258,8 @@ def _solve(sysm, kmax, sigma_min, sR, bound, method, dps, check, count) -> RootS
             notes.setdefault(b, []).extend(v)
     else:
         m1 = np.full(B, -1)
-        comp = CompletenessStage(region_count=m1, roots_found=_roots_found(proofs, sigma_min, sR),
+        comp = CompletenessStage(strip_count=np.full((B, kmax + 1), -1), strip_found=np.full((B, kmax + 1), -1),
+                                 region_count=m1, roots_found=_roots_found(proofs, sigma_min, sR),
                                  rhp_upper=m1.copy(),
                                  rhp_real=m1.copy(), rhp_total=m1.copy(), contour_points=np.zeros(B, int),
                                  row_method=np.full(B, "none", dtype=object), messages={}, notes={})
@@ -292,7 +293,9 @@ def _solve(sysm, kmax, sigma_min, sR, bound, method, dps, check, count) -> RootS
         mechanical_modes=np.where(np.isfinite(proofs.mechanical), 1.0 + 0j, np.nan + 0j).reshape(B, nmech, 1),
         structural_zero=sysm.structural_zero,
         rhp_upper=comp.rhp_upper, rhp_real=comp.rhp_real, rhp_total=comp.rhp_total,
-        region_count=comp.region_count, roots_found=comp.roots_found, failed=failed,
+        region_count=comp.region_count, roots_found=comp.roots_found,
+        strip_counts=np.where(comp.row_method[:, None] == "strips", comp.strip_count, -1),
+        strip_found=np.where(comp.row_method[:, None] == "strips", comp.strip_found, -1), failed=failed,
         failures={(int(b),): v for b, v in messages.items()},
         notes={(int(b),): v for b, v in notes.items()},
         sigma_min=float(sigma_min), sigma_max=np.asarray(sR, float), sigma_bound=np.asarray(bound, float),

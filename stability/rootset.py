@@ -75,8 +75,9 @@ class RootSet:
     branch_cluster : ndarray bool, shape + (kmax + 1, m)
         Roots certified only together with a close neighbour (one disc, two zeros).
     branch_modes : ndarray complex, shape + (kmax + 1, m, m)
-        Mode v of each root (M(s) v = e^(2*pi*s) v, v_1 = 1; track i along the second-last
-        axis): the amplitude ratio and phase of each track's polygon against track 1's.
+        Mode v of each root (M(s) v = e^(2*pi*s) v, v_1 = 1): ``branch_modes[..., k, j, :]`` is
+        branch j's, one entry per track: the amplitude ratio and phase of each track's polygon
+        against track 1's.
     mechanical : ndarray complex, shape + (n,)
         Roots near the poles of K (the mechanical roots) in the region with Im >= 0
         [1/rad] (NaN where absent).
@@ -95,6 +96,12 @@ class RootSet:
     region_count, roots_found : ndarray int, shape
         Zeros in the whole region proven by the completeness check, and the number of
         listed roots in it (conjugates included).
+    strip_counts : ndarray int, shape + (kmax + 1,)
+        Zeros proven in each strip (k = 0: |Im s| < 1/2, conjugates included; k >= 1:
+        k - 1/2 < Im s < k + 1/2 right of the strip's left edge); -1 where a strip was not
+        counted on its own (the row's count came from a contour or the general solver).
+    strip_found : ndarray int, shape + (kmax + 1,)
+        Listed roots in each counted strip (as ``strip_counts``; -1 where not counted).
     failed : ndarray bool, shape
         Rows where a root did not converge, could not be certified, or the count does
         not match the roots found; ``failures`` says why.
@@ -148,6 +155,8 @@ class RootSet:
     rhp_total: np.ndarray = _batch()
     region_count: np.ndarray = _batch()
     roots_found: np.ndarray = _batch()
+    strip_counts: np.ndarray = _batch()
+    strip_found: np.ndarray = _batch()
     failed: np.ndarray = _batch()
     failures: dict = field()
     sigma_min: float = field()

@@ -33,9 +33,28 @@ from .rootset import RootSet, concat_rootsets
 from .status import Failure, Reason
 
 __all__ = ["Band", "StabilityMap", "stability_map", "speed_grid", "check_sweep_arguments", "set_bands",
-           "SetBands", "band_mismatches", "undamped_mechanics"]
+           "SetBands", "band_mismatches", "undamped_mechanics", "per_track"]
 
 EDGE_XTOL = 1e-7      # km/h: bisection tolerance of the off-chain band edges (as bands.EDGE_XTOL)
+
+
+def per_track(values):
+    """Per-track values for JSON: a list of m numbers, or one number for one track.
+
+    The one rule of every output (maps, charts, loci, reports): as python-control squeezes
+    the responses of a SISO system, one track's per-track quantities are plain numbers.
+
+    Parameters
+    ----------
+    values : array_like
+        One value per track (NaN becomes None).
+
+    Returns
+    -------
+    float, list of float or None
+    """
+    v = [None if not math.isfinite(float(x)) else float(x) for x in np.ravel(values)]
+    return v[0] if len(v) == 1 else v
 
 
 @dataclass
@@ -245,8 +264,9 @@ class StabilityMap:
     def to_json(self) -> dict:
         """The JSON contract of the ``stability-map`` command, one format for any number of tracks.
 
-        Per-track quantities are lists (one entry per track); the grid's roots are
-        [speed][k - 1] for one track and [speed][k - 1][branch] for several.
+        Per-track quantities are lists of m entries, squeezed to a number for one track (the
+        convention of the roots: [speed][k - 1] for one track, [speed][k - 1][branch] for
+        several; :func:`per_track`).
 
         Returns
         -------
@@ -260,9 +280,9 @@ class StabilityMap:
             "model": model.kind,
             "tracks": self.tracks,
             "parameters": model.parameters(),
-            "radii_m": [float(x) for x in np.ravel(model.radii)],
-            "cwear": [float(x) for x in np.ravel(model.cwear)],
-            "kappa": [float(x) for x in np.ravel(model.kappa)],
+            "radii_m": per_track(model.radii),
+            "cwear": per_track(model.cwear),
+            "kappa": per_track(model.kappa),
             "velocities_kmh": [float(v) for v in self.velocities],
             "k": [int(x) for x in self.k],
             "roots": {"real": fin(self.roots.real), "imag": fin(self.roots.imag),
@@ -533,6 +553,8 @@ def _off_chain_bands(batch, rs, V, kmax, sigma_min, with_chain=False, chain_band
     bands : list of Band
     curves : dict k -> list of (V, growth per revolution, Im s) for the chart
         (with ``with_chain``: a dict branch -> such a dict)
+    lost : list of (k, v_a, v_b)
+        Edges known only to lie in [v_a, v_b] km/h: a trial speed's roots could not be proven.
     """
     unstable = rs.branch_unstable                  # the mask once, not once per speed
     cov = np.zeros(unstable.shape[:2], int)        # (nV, kmax + 1): chain bands covering V
@@ -544,13 +566,17 @@ def _off_chain_bands(batch, rs, V, kmax, sigma_min, with_chain=False, chain_band
     labels = sorted({(k, br) for r in rows for k, br, _ in r})
     bands, curves = [], {}
     if not labels:
-        return bands, curves
+        return bands, curves, []
 
     def layer_roots(v):
-        """Per trial speed v [km/h] (1-D): label -> its unstable roots, largest Re first."""
+        """Per trial speed v [km/h] (1-D): label -> its unstable roots, largest Re first; None
+        where the trial speed's roots are not proven (failed)."""
         trial = find_roots(batch, np.asarray(v, float), kmax=kmax, sigma_min=sigma_min)
         out = []
         for i in range(trial.speeds.size):
+            if trial.failed[i]:
+                out.append(None)
+                continue
             d: dict = {}
             for k, br, z in _unstable_off_chain(trial, i, with_chain=with_chain,
                                                 covered=_covered(chain_bands, float(trial.speeds[i]))):
@@ -583,9 +609,12 @@ def _off_chain_bands(batch, rs, V, kmax, sigma_min, with_chain=False, chain_band
             The brackets they belong to.
         """
         found = layer_roots(v)
-        out = np.zeros(len(idx), bool)
+        out = np.zeros(len(idx), int)
         for i, b in enumerate(idx):
             n = brk[b][0]
+            if found[i] is None:        # not proven there: the edge is only bracketed
+                out[i] = -1
+                continue
             zs = found[i].get(runs[n][0], ())
             out[i] = len(zs) >= runs[n][1]
             if out[i]:                  # a root of the band on the way: a candidate of its peak
@@ -593,8 +622,10 @@ def _off_chain_bands(batch, rs, V, kmax, sigma_min, with_chain=False, chain_band
         return out
 
     met = {n: [] for n in range(len(runs))}
-    edge = bisect_edges(inside, v_out, v_in) if brk else np.zeros(0)
+    edge, unknown = bisect_edges(inside, v_out, v_in) if brk else (np.zeros(0), np.zeros(0, bool))
     ends = {key: float(e) for key, e in zip(brk, edge)}
+    lost = [(runs[n][0][0], float(min(a, b)), float(max(a, b)))
+            for (n, _), a, b, u in zip(brk, v_out, v_in, unknown) if u]
     # the peaks: the largest of the grid samples and the bisection's roots inside the band,
     # refined by the peak search where it is interior
     vpk, zpk, refine, brackets = {}, {}, [], []
@@ -620,6 +651,8 @@ def _off_chain_bands(batch, rs, V, kmax, sigma_min, with_chain=False, chain_band
             out = np.full(v.size, -np.inf)
             for i in range(v.size):
                 label, layer = runs[refine[i // v.shape[1]]][:2]
+                if found[i] is None:    # not proven there: not a candidate of the peak
+                    continue
                 zs = found[i].get(label, ())
                 if len(zs) >= layer:
                     out[i] = zs[layer - 1].real
@@ -651,7 +684,7 @@ def _off_chain_bands(batch, rs, V, kmax, sigma_min, with_chain=False, chain_band
                           + [complex(0.0, pts[-1][1].imag)])
             target = curves.setdefault(branch, {}) if with_chain else curves
             target.setdefault(k, []).append((vb, np.expm1(TWO_PI * np.maximum(zb.real, 0.0)), zb.imag))
-    return bands, curves
+    return bands, curves, lost
 
 
 @dataclass
@@ -714,15 +747,15 @@ def set_bands(batch: WearLoopBatch, rs, V: np.ndarray, kmax: int, sigma_min: flo
     undamped = batch.m == 1 and undamped_mechanics(batch)
     found = (chain_bands(batch, float(V[0]), float(V[-1]), kmax, **chain_options)
              if not undamped else BandSearch(bands=[], curves={}, edges={}))
-    more, more_curves = _off_chain_bands(batch, rs, V, kmax, sigma_min, with_chain=undamped,
-                                         chain_bands=found.bands)
+    more, more_curves, lost = _off_chain_bands(batch, rs, V, kmax, sigma_min, with_chain=undamped,
+                                               chain_bands=found.bands)
     curves = found.curves
     if undamped:                                # every band from the certified roots
         curves = {(k, 0): c for k, c in more_curves.get("chain", {}).items()}
         more_curves = more_curves.get("off-chain", {})
     bands = sorted(found.bands + more, key=lambda b: (b.k, b.v_from, b.branch_index))
     return SetBands(bands=bands, curves=curves, off_chain_curves=more_curves,
-                    unresolved=list(found.unresolved))
+                    unresolved=list(found.unresolved) + lost)
 
 
 def undamped_mechanics(model) -> bool:

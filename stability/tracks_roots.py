@@ -713,6 +713,117 @@ def _general_counts(sysm, V, Om, kk, nk, known, counts, sL, sR):
         sR[p] = sigR[sel[ok]]
 
 
+def _found_in_strips(kk, nk, delta, conv, prs, sL, sR):
+    """Roots found in each strip rectangle (P,): the converged chain roots right of its left
+    edge and the roots near the poles of K inside it."""
+    found = np.sum(conv & (delta.real > sL[:, None]), axis=1)
+    if prs is not None:
+        pr = np.repeat(prs, nk, axis=0)                                   # (P, npoles)
+        lo = np.where(kk == 0, -0.5, kk - 0.5)[:, None]
+        in_rect = ((pr.real > sL[:, None]) & (pr.real < sR[:, None]) & (pr.imag >= lo)
+                   & (pr.imag < kk[:, None] + 0.5))
+        found = found + np.sum(in_rect, axis=1)
+    return found
+
+
+FALLBACK_MATCH = 1e-8        # an engine root this close (relative) to a listed root is that root
+
+
+def _general_strips(sysm, V, nk, kk, delta, nu, vec, conv, cert, radius, cluster, prs, pcert, prad,
+                    counts, found, sL, sR) -> None:
+    """Strips the structured path cannot prove, solved by the general engine (point contact).
+
+    A strip whose count is unproven or differs from the roots found, that holds a chain root
+    not converged or not certified (two branches' Newton on one root), or a root near a pole of
+    K which could not be certified (an undamped or lightly damped mode at resonance with the
+    chain: the simplified Newton from the pole lands beside the root), is solved by
+    :func:`stability.delay.delay_roots` on the strip's rectangle (the right edge as
+    :func:`_general_counts` places it, beyond every zero): its complete, certified list replaces
+    the strip's.  Listed chain roots it confirms (one engine root each) are kept; then each pole
+    of K whose root belongs to the strip takes the engine root nearest its own p/Omega (and its
+    conjugate pole the conjugate); the engine roots left fill the chain branches it did not
+    confirm (their modes the null vectors of e^(2*pi*s) I - M(s)).  Every array is updated in
+    place; a strip the engine cannot prove, or whose roots do not fill its slots, stays as it
+    was (the row fails).
+    """
+    from .delay import delay_roots
+    lo_all = np.where(kk == 0, -0.5, kk - 0.5)
+    hi_all = kk + 0.5
+    poles = sysm.poles
+    Om_all = np.repeat(V * KMH / sysm.r, nk)
+    pr = np.repeat(prs, nk, axis=0)
+    here = lambda y, p: (y >= lo_all[p]) & (y < hi_all[p])
+    in_strip = (pr.imag >= lo_all[:, None]) & (pr.imag < hi_all[:, None])
+    pole_bad = (in_strip & np.isfinite(pr) & ~np.repeat(pcert, nk, axis=0)).any(axis=1)
+    chain_bad = (~conv | ~cert).any(axis=1)
+    bad = np.flatnonzero((counts < 0) | (counts != found) | pole_bad | chain_bad)
+    if bad.size == 0:
+        return
+    known = np.concatenate([1j * kk[:, None] + np.where(conv, delta, np.nan), pr], axis=1)
+    sigR = _general_right_edges(sysm, Om_all[bad], lo_all[bad], hi_all[bad], known[bad])
+    for n, p in enumerate(bad):
+        if not np.isfinite(sigR[n]):
+            continue
+        iv, lo, hi, Om = int(p // nk), float(lo_all[p]), float(hi_all[p]), float(Om_all[p])
+        rect = (-STRIP_SIGMA_CAP, float(sigR[n]), lo, hi)
+        try:
+            res = delay_roots(delay_problem(sysm.model, float(V[iv])), rect, force=True)
+        except (ParameterError, ArithmeticError):
+            continue
+        if not (res.complete and np.all(res.certified) and np.all(res.multiplicities == 1)):
+            continue
+        z, zr = np.asarray(res.roots), np.asarray(res.radius)
+        cols = [c for c in range(poles.size) if poles[c].imag >= 0
+                and (here(poles[c].imag / Om, p) or (np.isfinite(prs[iv, c]) and here(prs[iv, c].imag, p)))]
+        if z.size != sysm.m + len(cols):              # the engine's roots do not fill the slots
+            continue
+        used = np.zeros(z.size, bool)
+        keep = np.zeros(sysm.m, bool)
+        for j in np.flatnonzero(conv[p]):             # the chain roots it confirms
+            s0 = 1j * kk[p] + delta[p, j]
+            d = np.where(used, np.inf, np.abs(z - s0))
+            i = int(np.argmin(d))
+            if d[i] <= FALLBACK_MATCH * max(abs(s0), 1.0):
+                used[i], keep[j] = True, True
+                cert[p, j], radius[p, j], cluster[p, j] = True, zr[i], False
+        for c in sorted(cols, key=lambda c: abs(poles[c].real)):      # the poles of K: nearest first
+            d = np.where(used, np.inf, np.abs(z - poles[c] / Om))
+            i = int(np.argmin(d))
+            used[i] = True
+            prs[iv, c], pcert[iv, c], prad[iv, c] = z[i], True, zr[i]
+            for t in np.flatnonzero(np.abs(poles - np.conj(poles[c])) <= 1e-12 * abs(poles[c])):
+                if t != c:
+                    prs[iv, t], pcert[iv, t], prad[iv, t] = np.conj(z[i]), True, zr[i]
+        for j, i in zip(np.flatnonzero(~keep), np.flatnonzero(~used)):   # branches it did not confirm
+            delta[p, j], conv[p, j], cert[p, j] = z[i] - 1j * kk[p], True, True
+            radius[p, j], cluster[p, j] = zr[i], False
+            Z = np.expm1(TWO_PI * z[i]) * np.eye(sysm.m) + sysm.N(np.array([z[i]]), np.array([Om]))[0]
+            v = np.linalg.svd(Z)[2][-1].conj()
+            vec[p, j] = v / v[0] if abs(v[0]) > 0 else v
+            nu[p, j] = -np.expm1(TWO_PI * z[i])
+        counts[p] = int(res.count)
+        sL[p], sR[p] = rect[0], rect[1]
+    found[:] = _found_in_strips(kk, nk, delta, conv, prs, sL, sR)
+
+
+def _general_right_edges(sysm, Om, lo, hi, known) -> np.ndarray:
+    """Right edges sigma_R of fallback rectangles (NaN where none is proven): the smallest
+    candidate with 2*pi*sigma_R > ln(1 + sup||N||) on Re s >= sigma_R, clear of the known roots
+    (the rule of :func:`_general_counts`)."""
+    sig = GENERAL_SIGMAS[None, :]
+    B0, _ = sysm.bounds(Om[:, None], sig, np.inf, lo[:, None], hi[:, None])
+    with np.errstate(invalid="ignore"):
+        right_ok = TWO_PI * sig > np.log1p(B0) * (1 + 1e-9) + 1e-15
+    in_strip = (known.imag >= lo[:, None]) & (known.imag <= hi[:, None])
+    re_known = np.where(in_strip, known.real, np.nan)
+    gap = GENERAL_EDGE_GAP * STRIP_SIGMA_CAP
+    with np.errstate(invalid="ignore"):
+        near = np.abs(re_known[:, :, None] - sig[:, None, :]) < np.maximum(gap, 0.25 * sig[:, None, :])
+        clear = ~np.any(near, axis=1)
+    good = right_ok & clear
+    return np.where(good.any(axis=1), GENERAL_SIGMAS[np.argmax(good, axis=1)], np.nan)
+
+
 def strip_counts(sysm: TrackSystem, Om: np.ndarray, k: np.ndarray, pre: tuple | None = None) -> tuple:
     """Zeros of det(I - e^(-2*pi*s) M(s)) in each strip rectangle, by Rouche against g0.
 
@@ -1220,13 +1331,10 @@ def matrix_roots(sysm: TrackSystem, speed: ArrayLike, kmax: int = 15, count: boo
             _general_counts(sysm, V, Om, kk, nk, np.concatenate(known, axis=1), counts, sL, sR)
     else:
         counts, sL, sR = np.full(P, -1), np.full(P, -np.inf), np.full(P, np.inf)
-    found = np.sum(conv & (delta.real > sL[:, None]), axis=1)
-    if poles:
-        pr = np.repeat(prs, nk, axis=0)                                   # (P, npoles)
-        lo = np.where(kk == 0, -0.5, kk - 0.5)[:, None]
-        in_rect = ((pr.real > sL[:, None]) & (pr.real < sR[:, None]) & (pr.imag >= lo)
-                   & (pr.imag < kk[:, None] + 0.5))
-        found = found + np.sum(in_rect, axis=1)
+    found = _found_in_strips(kk, nk, delta, conv, prs, sL, sR)
+    if count and poles and not sysm.has_patch:
+        _general_strips(sysm, V, nk, kk, delta, nu, vec, conv, cert, radius, cluster, prs, pcert, prad,
+                        counts, found, sL, sR)
     roots = 1j * kk[:, None] + delta
     re = roots.real
     upper = (roots.imag > 0) & (re > 0)
@@ -1302,7 +1410,9 @@ def matrix_roots(sysm: TrackSystem, speed: ArrayLike, kmax: int = 15, count: boo
         mechanical_radius=mrad, mechanical_residual=np.where(np.isfinite(mech), 0.0, np.nan),
         mechanical_modes=mmodes, structural_zero=False, rhp_upper=upper_all, rhp_real=real_all,
         rhp_total=2 * upper_all + real_all, region_count=region,
-        roots_found=fnd[:, 0] + 2 * fnd[:, 1:].sum(axis=1), failed=failed,
+        roots_found=fnd[:, 0] + 2 * fnd[:, 1:].sum(axis=1), strip_counts=cnt if count else np.full(sh, -1),
+        strip_found=fnd if count else np.full(sh, -1),
+        failed=failed,
         failures={(int(i),): v for i, v in failures.items()},
         sigma_min=float(np.nanmax(sl)) if np.isfinite(sl).any() else -np.inf,
         sigma_max=np.nanmax(np.where(np.isfinite(sr), sr, np.nan), axis=1) if np.isfinite(sr).any()

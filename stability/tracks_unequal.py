@@ -734,7 +734,9 @@ def _root_set(model, V, kmax, s, conv, cert, radius, modes, counts, found, sL, s
         mechanical_radius=zero, mechanical_residual=zero, mechanical_modes=np.zeros((nV, 0, m), complex),
         structural_zero=False, rhp_upper=upper.sum(axis=1), rhp_real=realpos.sum(axis=1),
         rhp_total=2 * upper.sum(axis=1) + realpos.sum(axis=1), region_count=region,
-        roots_found=found[:, 0] + 2 * found[:, 1:].sum(axis=1), failed=failed, failures=failures,
+        roots_found=found[:, 0] + 2 * found[:, 1:].sum(axis=1), strip_counts=counts, strip_found=found,
+        failed=failed,
+        failures=failures,
         sigma_min=float(np.nanmax(sL)) if np.isfinite(sL).any() else -math.inf,
         sigma_max=smax, sigma_bound=smax, kmax=int(kmax), method="numpy", dps=16,
         cwear_tracks=np.broadcast_to(np.asarray(model.cwear, float), (nV, m)).copy(),
@@ -824,7 +826,7 @@ def column_bands(batch: TrackSystem, rs: RootSet, V: np.ndarray, kmax: int) -> B
         sm = _column_roots(model, sysm, v, ci[idx], kmax)
         return np.nan_to_num(sm.real, nan=-1.0) > 0
 
-    edge = bisect_edges(inside, v_out, v_in, xtol=EDGE_XTOL) if ci.size else np.zeros(0)
+    edge = bisect_edges(inside, v_out, v_in, xtol=EDGE_XTOL)[0] if ci.size else np.zeros(0)
     runs = []
     for col in cols:
         if not u[:, col].any():
@@ -902,13 +904,12 @@ def detuning_growth(model, speed: float, k: int, dr: ArrayLike) -> dict:
         mod = model.replace(dr=float(x)) if hasattr(model, "dr") else model.replace(
             radius=tuple([model.radii[0], model.radii[0] + float(x)] + list(model.radii[2:])))
         r = unequal_roots(mod, [speed], int(k) + 1)
-        # the root of each track's chain whose own spot number is k
+        # the root of each track's chain whose own spot number is k: cell (k, t)
         for t in range(m):
-            sel = np.flatnonzero((r.track == t) & (r.n_own == k))
-            if sel.size:
-                c = sel[0]
-                out["growth_per_rev"][i, t] = r.growth_per_rev[0, c]
-                out["spots"][i, t] = r.spots[0, c]
-                out["modes"][i, t] = r.modes[0, c]
-                out["certified"][i, t] = r.certified[0, c]
+            if k < r.branch_roots.shape[1] and np.isfinite(r.branch_roots[0, k, t]):
+                s = r.branch_roots[0, k, t]
+                out["growth_per_rev"][i, t] = np.expm1(TWO_PI * s.real)
+                out["spots"][i, t] = s.imag * r.rho
+                out["modes"][i, t] = r.branch_modes[0, k, t]
+                out["certified"][i, t] = r.branch_certified[0, k, t]
     return out

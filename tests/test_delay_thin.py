@@ -6,7 +6,7 @@ ends is ~ +-2j/(half the segment), which cancels in the trapezoidal prediction. 
 the fix the symmetric two-rib tyre's pair near s = 5j was counted as 0 zeros ("complete")
 in rectangles |Re s| < 1e-4.
 
-References: the several-track structured solver (``track_roots``, an independent path:
+References: the several-track structured solver (``find_roots``'s matrix structure, an independent path:
 per-strip chain roots, not the general determinant engine) and mpmath polynomial roots of
 the stored coefficients.
 """
@@ -18,14 +18,15 @@ import pytest
 
 from stability.delay import DelayProblem, delay_roots
 from stability.tracks import two_rib_tyre
-from stability.tracks_roots import delay_problem, track_roots
+from stability.roots import find_roots
+from stability.tracks_roots import delay_problem
 
 
 @pytest.fixture(scope="module")
 def tyre():
-    """The two-rib tyre's problem at 100 km/h and its strip-5 roots from track_roots."""
+    """The two-rib tyre's problem at 100 km/h and its strip-5 roots from the structured solver."""
     m = two_rib_tyre()
-    ref = np.sort_complex(track_roots(m, [100.0], 5).roots[0, 5])
+    ref = np.sort_complex(find_roots(m, [100.0], 5).chain[0, 5])
     return delay_problem(m, 100.0), ref
 
 

@@ -114,9 +114,15 @@ def test_json_contract(tmp_path):
     assert len(d["real_root"]) == len(d["rhp_upper"]) == len(d["rhp_real"]) == nV
     assert d["parameters"]["kb"] == 147.0 and d["cwear"] == pytest.approx(TYRE.cwear)
     assert d["failed_velocities"] == [] and d["uncertified"] == 0
-    for b in d["bands"]:
-        assert set(b) == {"k", "branch", "v_from", "v_to", "open_from", "open_to", "max_growth_per_rev",
-                          "v_max_growth", "growth_per_1000km"}
+    assert d["tracks"] == 1 and d["radii_m"] == 0.3          # one track: per-track values are numbers
+    for b in d["bands"]:                                      # the one band format of every model
+        assert set(b) == {"k", "branch", "branch_index", "v_from", "v_to", "open_from", "open_to",
+                          "max_growth_per_rev", "v_max_growth", "growth_per_1000km", "mode", "s_peak",
+                          "spots_per_track"}
+        assert b["mode"]["label"] == "one track" and b["branch_index"] == 1
+        # the peak root is the band's: its growth per revolution is e^(2 pi Re s) - 1
+        assert b["max_growth_per_rev"] == pytest.approx(np.expm1(2 * np.pi * b["s_peak"][0]), rel=1e-12)
+        assert abs(b["s_peak"][1] - b["k"]) < 0.5 and b["spots_per_track"] == [b["s_peak"][1]]
     # the counts written are the oracle's argument-principle counts (every 10 km/h)
     re = np.array(d["roots"]["real"])
     for i in range(0, nV, 10):

@@ -165,35 +165,36 @@ def _two_rib_det_mp(s, V, eps=0.0):
 def test_two_rib_roots_against_mpmath_and_the_tyre():
     import mpmath
     from stability.roots import find_roots
-    from stability.tracks_roots import track_roots
     mpmath.mp.dps = 30
     V = [60.0, 108.64]
     for eps in (0.0, 0.3):
-        r = track_roots(two_rib_tyre(rib_split=eps), V, 12)
-        assert r.complete and r.certified.all() and (r.counts == 2).all()
+        r = find_roots(two_rib_tyre(rib_split=eps), V, 12)
+        assert r.complete.all() and r.certified[np.isfinite(r.roots)].all() and (r.strip_counts == 2).all()
         for i, v in enumerate(V):
             for k in (3, 5, 9):
                 for j in range(2):
-                    s = r.roots[i, k, j]
+                    s = r.chain[i, k, j]
                     ref = mpmath.findroot(lambda z: _two_rib_det_mp(z, v, eps), mpmath.mpc(s.real, s.imag))
                     assert abs(complex(ref) - s) < 1e-12 * abs(s.real) + 1e-15, (eps, v, k, j)
     # symmetric: the in-phase branch (mode (1, 1)) is the thesis tyre's chain
-    r = track_roots(two_rib_tyre(), V, 15)
+    r = find_roots(two_rib_tyre(), V, 15)
     tyre = find_roots(load_preset("thesis-tyre"), V, kmax=15)
-    inph = np.abs(np.angle(r.modes[..., 1])) < 1e-6                   # (nV, k, branch)
+    modes = r.branch_modes                                            # (nV, k, branch, track)
+    inph = np.abs(np.angle(modes[..., 1])) < 1e-6                     # (nV, k, branch)
     assert (inph.sum(axis=-1) == 1).all()
-    s_in = np.where(inph[..., 0], r.roots[..., 0], r.roots[..., 1])
+    s_in = np.where(inph[..., 0], r.chain[..., 0], r.chain[..., 1])
     assert np.max(np.abs(s_in[:, 1:] - tyre.chain[:, 1:])) < 1e-15
-    anti = np.where(inph[..., 0], r.modes[..., 1, 1], r.modes[..., 0, 1])
+    anti = np.where(inph[..., 0], modes[..., 1, 1], modes[..., 0, 1])
     np.testing.assert_allclose(anti, -1.0, atol=1e-9)
 
 
 def test_equal_radii_roots_against_the_general_engine():
     from stability.delay import delay_roots
-    from stability.tracks_roots import delay_problem, track_roots
+    from stability.roots import find_roots
+    from stability.tracks_roots import delay_problem
     model, V = two_rib_tyre(rib_split=0.3), 100.0
-    r = track_roots(model, [V], 5)
-    ours = np.sort_complex(r.roots[0, 5])
+    r = find_roots(model, [V], 5)
+    ours = np.sort_complex(r.chain[0, 5])
     ref = delay_roots(delay_problem(model, V), (-1e-2, 1e-2, 4.5, 5.5))
     assert ref.complete and ref.count == 2 and ref.certified.all()
     theirs = np.sort_complex(ref.roots)
@@ -222,14 +223,14 @@ def _wheelset_det_mp(s, V):
 
 def test_wheelset_roots_against_mpmath():
     import mpmath
-    from stability.tracks_roots import track_roots
+    from stability.roots import find_roots
     mpmath.mp.dps = 40
-    r = track_roots(railway_wheelset(), [150.0, 330.0], 40)
-    assert r.complete and r.certified.all() and (r.counts == 2).all()
+    r = find_roots(railway_wheelset(), [150.0, 330.0], 40)
+    assert r.complete.all() and r.chain_certified.all() and (r.strip_counts == 2).all()
     for i, V in enumerate((150.0, 330.0)):
         for k in (1, 7, 23, 40):
             for j in range(2):
-                s = r.roots[i, k, j]
+                s = r.chain[i, k, j]
                 z = mpmath.mpc(s.real, s.imag)
                 f = lambda x: _wheelset_det_mp(x, V)
                 step = f(z) / mpmath.diff(f, z)           # Newton's correction in mpmath
@@ -283,22 +284,23 @@ def test_asymmetric_ribs_give_diagonal_modes_and_the_cli(tmp_path):
     d = json.loads(out.read_text())
     assert d["tracks"] == 2 and d["bands"] and all(len(b["mode"]["phase_deg"]) == 2 for b in d["bands"])
     assert all(b["spots_per_track"][0] == b["spots_per_track"][1] == b["s_peak"][1] for b in d["bands"])
-    assert {b["branch"] for b in d["bands"]} == {1, 2}
+    assert {b["branch_index"] for b in d["bands"]} == {1, 2} and {b["branch"] for b in d["bands"]} == {"chain"}
     assert main(["--preset", "two-rib-tyre", "--set", "rib_split=1", "--out", str(tmp_path / "x.png")]) == 2
     assert not (tmp_path / "x.png").exists()
 
 
 # ---------------------------------------------------------------- unequal radii
 def test_unequal_path_at_equal_radii_is_the_structured_one():
-    from stability.tracks_roots import track_roots
+    from stability.roots import find_roots
     from stability.tracks_unequal import unequal_roots
     w = railway_wheelset()
     V = [150.0, 330.0]
-    a = track_roots(w, V, 40)
+    a = find_roots(w, V, 40)
     b = unequal_roots(w, V, 40)
-    assert not b.failures and b.certified.all() and b.counts_ok.all()
-    ours = np.sort_complex(a.roots[:, 1:].reshape(2, -1))
-    theirs = np.sort_complex(b.roots[:, b.roots[0].imag > 0.5])
+    assert not b.failures and b.chain_certified.all() and b.complete.all()
+    ours = np.sort_complex(a.chain[:, 1:].reshape(2, -1))
+    z = b.chain.reshape(2, -1)
+    theirs = np.sort_complex(z[:, np.isfinite(z[0]) & (z[0].imag > 0.5)])
     assert np.max(np.abs(ours - theirs)) < 1e-15
     assert (a.rhp_upper == b.rhp_upper).all()
 
@@ -329,26 +331,29 @@ def test_unequal_radii_against_mpmath_and_the_engine():
     import mpmath
     from stability.delay import delay_roots
     from stability.tracks_roots import delay_problem
-    from stability.tracks_unequal import unequal_roots
+    from stability.tracks_unequal import chain_starts, unequal_roots
     mpmath.mp.dps = 40
     w = railway_wheelset(dr=1e-3)
     r = unequal_roots(w, [200.0], 40)
-    assert not r.failures and r.certified.all()
+    assert not r.failures and r.chain_certified.all()
+    _, track, n_own = chain_starts(w.rho, 40)
+    cols = r.chain[0, n_own, track]                         # the chains' roots in order of Im s
     for c in (3, 30, 61):                                   # a few chains of both wheels
-        s = r.roots[0, c]
+        s = cols[c]
         f = lambda x: _wheelset_det_unequal_mp(x, 200.0, "1e-3")
         z = mpmath.mpc(s.real, s.imag)
         step = f(z) / mpmath.diff(f, z)
         assert abs(step) < 1e-5 * abs(s.real), (c, s, complex(step))
-    np.testing.assert_allclose(r.spots[0, :, 1], r.roots[0].imag * (0.461 / 0.46), rtol=1e-15)
+    np.testing.assert_allclose(r.rho, [1.0, 0.461 / 0.46], rtol=1e-15)    # each track's spots: Im s * rho_i
     # the general engine on a detuned two-rib loop (K of the two-rib tyre, radii 0.300 and 0.303 m)
     t = two_rib_tyre()
     m = MultiTrackModel.from_state_space(*t.state_space(), radius=[0.3, 0.303], kappa=t.kappa)
     ru = unequal_roots(m, [100.0], 6)
-    sel = (ru.roots[0].imag > 4.5) & (ru.roots[0].imag < 5.5)
+    z = ru.chain[0].ravel()
+    sel = np.isfinite(z) & (z.imag > 4.5) & (z.imag < 5.5)
     ref = delay_roots(delay_problem(m, 100.0), (-1e-2, 1e-2, 4.5, 5.5))
     assert ref.complete and ref.count == 2 == sel.sum()
-    np.testing.assert_allclose(np.sort_complex(ref.roots), np.sort_complex(ru.roots[0, sel]), atol=1e-13)
+    np.testing.assert_allclose(np.sort_complex(ref.roots), np.sort_complex(z[sel]), atol=1e-13)
 
 
 def test_detuning_decouples_the_wheels():
@@ -421,17 +426,16 @@ def test_locus_winding_counts_the_certified_roots(tmp_path):
 def test_two_identical_uncoupled_tracks_are_clusters_never_one_root():
     from stability.roots import find_roots
     from stability.sweep import stability_map
-    from stability.tracks_roots import track_roots
     mb, cb, cr, kb = 4.6, 0.941e6, 0.299e6, 147.0
     num, den = [cr * mb, cr * kb, cr * cb], [mb, kb, cb + cr]
     tyre = load_preset("thesis-tyre")
     m = MultiTrackModel.from_coefficients([[num, [0.0]], [[0.0], num]], [[den, [1.0]], [[1.0], den]],
                                           radius=0.3, kappa=float(tyre.kappa))
-    r = track_roots(m, [100.0, 108.64], 15)        # K = K_tyre*I: every root is double
-    assert r.complete and r.certified.all() and r.cluster.all() and (r.counts == 2).all()
+    r = find_roots(m, [100.0, 108.64], 15)         # K = K_tyre*I: every root is double
+    assert r.complete.all() and r.chain_certified.all() and r.branch_cluster.all() and (r.strip_counts == 2).all()
     ref = find_roots(tyre, [100.0, 108.64], kmax=15)
     for j in range(2):
-        assert np.max(np.abs(r.roots[:, 1:, j] - ref.chain[:, 1:])) < 1e-15
+        assert np.max(np.abs(r.chain[:, 1:, j] - ref.chain[:, 1:])) < 1e-15
     assert (r.rhp_upper == 2 * ref.rhp_upper).all()
     tm = stability_map(m, 40, 130, dv=2.0, kmax=10)
     assert tm.converged and len(tm.bands) == 2 * len(stability_map(tyre, 40, 130, dv=2.0, kmax=10).bands)
@@ -444,14 +448,15 @@ def test_pole_roots_two_rib_against_mpmath_and_the_engine():
     general engine on the state-space form; every one certified and in the root set."""
     import mpmath
     from stability.delay import delay_roots
-    from stability.tracks_roots import delay_problem, track_roots
+    from stability.roots import find_roots
+    from stability.tracks_roots import delay_problem
     mpmath.mp.dps = 30
     mp = mpmath.mpf
     eps, V = 0.3, 60.0
     model = two_rib_tyre(rib_split=eps)
-    r = track_roots(model, [V], 12)
-    assert r.complete and r.pole_certified.all() and r.pole_roots.shape == (1, 4)
-    ours = r.pole_roots[0]
+    r = find_roots(model, [V], 12)
+    assert r.complete.all() and r.mechanical_certified.all() and r.mechanical.shape == (1, 2)   # Im s >= 0
+    ours = np.concatenate([r.mechanical[0], np.conj(r.mechanical[0])])     # and their conjugates
     Om = mp(V) / mp("3.6") / mp("0.3")
     mb, cb, cr, kb = mp("4.6"), mp("0.941e6"), mp("0.299e6"), mp(147)
     Ix, b, cth, kth = mp("0.21"), mp("0.07"), mp("2.4e4"), mp(1)
@@ -470,26 +475,28 @@ def test_pole_roots_two_rib_against_mpmath_and_the_engine():
         assert eng.complete and eng.count == 1 and eng.certified.all()
         assert abs(eng.roots[0] - s) < 1e-13
     # the discs clear the axis: every pole root's sign is proven (all stable here)
-    assert (r.pole_radius[0] < np.abs(ours.real)).all() and (ours.real < 0).all()
+    assert (r.mechanical_radius[0] < np.abs(r.mechanical[0].real)).all() and (ours.real < 0).all()
 
 
 def test_pole_roots_wheelset_against_mpmath_and_the_engine():
     import mpmath
     from stability.delay import delay_roots
-    from stability.tracks_roots import delay_problem, track_roots
+    from stability.roots import find_roots
+    from stability.tracks_roots import delay_problem
     mpmath.mp.dps = 40
     model, V = railway_wheelset(), 200.0
-    r = track_roots(model, [V], 40)
-    assert r.complete and r.pole_certified.all() and r.pole_roots.shape == (1, 16)
+    r = find_roots(model, [V], 40)
+    assert r.complete.all() and r.mechanical_certified.all() and r.mechanical.shape == (1, 8)   # Im s >= 0
     Om = V / 3.6 / 0.46
     f = lambda x: _wheelset_det_mp(x, V)
-    for n, s in enumerate(r.pole_roots[0]):
-        gap = abs(s - model.poles()[n] / Om)                 # distance from its pole
+    poles = model.poles()
+    for s in r.mechanical[0]:
+        gap = np.min(np.abs(s - poles / Om))                 # distance from its pole
         assert 0 < gap < 1e-3
         z = mpmath.mpc(s.real, s.imag)
         step = f(z) / mpmath.diff(f, z)                     # Newton's correction in mpmath
         assert abs(step) < 1e-9 * gap + 1e-14 * abs(s), (s, complex(step))   # rounding of s, p
-    for s in r.pole_roots[0][r.pole_roots[0].imag > 5]:
+    for s in r.mechanical[0][r.mechanical[0].imag > 5]:
         eng = delay_roots(delay_problem(model, V), (s.real - 0.01, s.real + 0.01, s.imag - 0.01, s.imag + 0.01))
         assert eng.complete and eng.count == 1
         assert abs(eng.roots[0] - s) < 1e-12

@@ -36,24 +36,26 @@ def test_an_undamped_mode_driven_unstable_is_counted_and_proven():
     the strip holding it is counted (general engine), and the engine's roots agree."""
     import mpmath
     from stability.delay import delay_roots
-    from stability.tracks_roots import delay_problem, track_roots
+    from stability.roots import find_roots
+    from stability.tracks_roots import delay_problem
     mpmath.mp.dps = 30
     model, V = two_rib_tyre(kth=0.0), 130.0
-    r = track_roots(model, [V], 4)
-    assert r.complete and not r.failures
+    r = find_roots(model, [V], 4)
+    assert r.complete.all() and not r.failures
     Om = V / 3.6 / 0.3
     p = 1j * math.sqrt((2.4e4 + 0.299e6 * 0.07 ** 2) / 0.21)           # the undamped roll pole
     ref = complex(mpmath.findroot(lambda z: _undamped_roll_det_mp(z, V), mpmath.mpc(0, p.imag / Om)))
     assert ref.real > 0 and 2.5 < ref.imag < 3.5
-    j = np.argmin(np.abs(r.pole_roots[0] - ref))
-    assert abs(r.pole_roots[0, j] - ref) < 1e-12 * abs(ref) and r.pole_certified[0, j]
-    assert r.pole_radius[0, j] < ref.real                               # its sign is proven
-    chain_unstable = int(np.sum(r.roots[0, 1:].real > 0))
-    assert r.rhp_pole[0] == 1 and r.rhp_upper[0] == chain_unstable + 1
-    assert r.counts[0, 3] == 3                                          # two chain roots + the pole root
+    j = np.argmin(np.abs(r.mechanical[0] - ref))
+    assert abs(r.mechanical[0, j] - ref) < 1e-12 * abs(ref) and r.mechanical_certified[0, j]
+    assert r.mechanical_radius[0, j] < ref.real                         # its sign is proven
+    chain_unstable = int(np.sum(r.chain[0, 1:].real > 0))
+    rhp_pole = int(np.sum(r.mechanical_unstable[0] & (r.mechanical[0].imag > 0)))
+    assert rhp_pole == 1 and r.rhp_upper[0] == chain_unstable + 1
+    assert r.strip_counts[0, 3] == 3                                    # two chain roots + the pole root
     eng = delay_roots(delay_problem(model, V), (-2e-3, 2e-2, 2.6, 3.4))     # strip 3 and the pole root
     assert eng.complete and eng.certified.all()
-    mine = np.concatenate([r.roots[0, 3:].ravel(), r.pole_roots[0]])
+    mine = np.concatenate([r.chain[0, 3:].ravel(), r.mechanical[0]])
     mine = mine[(mine.imag > 2.6) & (mine.imag < 3.4) & (mine.real > -2e-3)]
     assert mine.size == 3
     assert eng.count == mine.size
@@ -61,11 +63,11 @@ def test_an_undamped_mode_driven_unstable_is_counted_and_proven():
 
 
 def test_the_map_makes_a_band_of_an_unstable_pole_root():
-    from stability.tracks_bands import track_map
-    tm = track_map(two_rib_tyre(kth=0.0), 120.0, 134.0, dv=1.0, kmax=4)
+    from stability.sweep import stability_map
+    tm = stability_map(two_rib_tyre(kth=0.0), 120.0, 134.0, dv=1.0, kmax=4)
     assert tm.converged and not tm.failed_velocities
     off = [b for b in tm.bands if b.branch == "off-chain"]
-    assert off and all(b.branch_index == 0 and b.as_dict()["root"] == "off-chain" for b in off)
+    assert off and all(b.branch_index == 0 and b.as_dict()["branch"] == "off-chain" for b in off)
     for i, v in enumerate(tm.velocities):
         assert tm.bands_at(v) == tm.rhp_upper[i]
     b = off[0]
@@ -109,8 +111,8 @@ def test_titles_name_the_set_once():
     assert model_title(m) == "multi-track 'cab'"
     import matplotlib
     matplotlib.use("Agg")
-    from stability.tracks_bands import track_map
-    ax = track_map(two_rib_tyre(), 100.0, 101.0, dv=1.0, kmax=3).plot()
+    from stability.sweep import stability_map
+    ax = stability_map(two_rib_tyre(), 100.0, 101.0, dv=1.0, kmax=3).plot()
     title = ax.get_title()
     assert title.count("two-rib-tyre") == 1, title
     import matplotlib.pyplot as plt
@@ -142,24 +144,25 @@ def _patched_two_rib_det_mp(s, V, L):
 def test_an_exact_neutral_root_at_a_patch_notch_is_not_a_failure():
     """phi*k = pi (k = 5): s = 5j exactly, once per notched track, neither stable nor unstable."""
     import mpmath
-    from stability.tracks_bands import track_map
-    from stability.tracks_roots import track_roots
+    from stability.roots import find_roots
+    from stability.sweep import stability_map
     mpmath.mp.dps = 30
     L5 = 2 * 0.3 * math.pi / 5                         # phi = L/(2r) = pi/5
-    both = track_roots(two_rib_tyre(patch_length=L5), [60.0, 100.0], 6)
-    assert both.complete and not both.failures
-    assert both.neutral[:, 5].all() and not both.neutral[:, :5].any() and not both.neutral[:, 6].any()
-    assert (both.roots[:, 5] == 5j).all() and both.certified.all() and (both.counts == 2).all()
-    one = track_roots(two_rib_tyre(patch_length=[L5, 0.1]), [60.0], 6)
-    assert one.complete and one.neutral[0, 5].sum() == 1
-    j = int(np.flatnonzero(one.neutral[0, 5])[0])
-    assert one.roots[0, 5, j] == 5j and np.allclose(one.modes[0, 5, j], [1.0, 0.0])   # track 1 alone
-    other = one.roots[0, 5, 1 - j]
+    both = find_roots(two_rib_tyre(patch_length=L5), [60.0, 100.0], 6)
+    assert both.complete.all() and not both.failures
+    neutral = both.chain_neutral
+    assert neutral[:, 5].all() and not neutral[:, :5].any() and not neutral[:, 6].any()
+    assert (both.chain[:, 5] == 5j).all() and both.chain_certified.all() and (both.strip_counts == 2).all()
+    one = find_roots(two_rib_tyre(patch_length=[L5, 0.1]), [60.0], 6)
+    assert one.complete.all() and one.chain_neutral[0, 5].sum() == 1
+    j = int(np.flatnonzero(one.chain_neutral[0, 5])[0])
+    assert one.chain[0, 5, j] == 5j and np.allclose(one.branch_modes[0, 5, j], [1.0, 0.0])   # track 1 alone
+    other = one.chain[0, 5, 1 - j]
     ref = complex(mpmath.findroot(lambda z: _patched_two_rib_det_mp(z, 60.0, (L5, 0.1)),
                                   mpmath.mpc(other.real, other.imag)))
     assert abs(ref - other) < 1e-9 * abs(ref.real) and ref.real < 0
     assert abs(_patched_two_rib_det_mp(mpmath.mpc(0, 5), 60.0, (L5, 0.1))) < 1e-25
-    tm = track_map(two_rib_tyre(patch_length=L5), 60.0, 70.0, dv=2.0, kmax=6)
+    tm = stability_map(two_rib_tyre(patch_length=L5), 60.0, 70.0, dv=2.0, kmax=6)
     assert not tm.failed_velocities
 
 
@@ -180,7 +183,7 @@ def test_several_track_map_writes_csv_and_states_the_wear_rate(tmp_path, capsys)
     rows = list(csv.DictReader(cs.read_text().splitlines()))
     assert len(rows) == len(d["bands"]) > 0
     for row, b in zip(rows, d["bands"]):
-        assert int(row["k"]) == b["k"] and int(row["branch"]) == b["branch"] and row["root"] == "chain"
+        assert int(row["k"]) == b["k"] and int(row["branch_index"]) == b["branch_index"] and row["branch"] == "chain"
         g = float(row["peak_growth_per_rev"])
         assert float(row["growth_per_1000km"]) == pytest.approx((1 + g) ** (1e6 / (2 * math.pi * 0.3)) - 1,
                                                                rel=1e-9)
@@ -197,13 +200,13 @@ def test_real_bands_and_sweep_rows_carry_branch_and_mode():
     in-phase one nu = kappa_rib*(K11 + K12)(0) and the anti-phase nu = kappa_rib*(K11 - K12)(0),
     written out here (first order: K(Omega*s) ~ K(0) at s ~ 1e-6)."""
     from stability.design import design_sweep
-    from stability.tracks_bands import track_map
+    from stability.sweep import stability_map
     kap = -6e-11
     model = two_rib_tyre(kappa=kap)
     cr, cb, cth, b = 0.299e6, 0.941e6, 2.4e4, 0.07
     nu_in = 2 * kap * cr / 2 * cb / (cb + cr)                  # K11 + K12 at 0
     nu_anti = 2 * kap * cr / 2 * cth / (cth + cr * b * b)      # K11 - K12 at 0
-    tm = track_map(model, 60.0, 70.0, dv=2.0, kmax=2)
+    tm = stability_map(model, 60.0, 70.0, dv=2.0, kmax=2)
     assert not tm.failed_velocities
     real = sorted((bd for bd in tm.bands if bd.k == 0), key=lambda bd: bd.mode["label"])
     assert len(real) == 2 and all(bd.open_from and bd.open_to for bd in real)
@@ -228,8 +231,7 @@ def test_combined_law_shares_of_the_two_rib_tyre_are_the_tyres():
     as the one-track code (stability.wear.band_law_shares, a scalar implementation)."""
     from stability import load_preset
     from stability.sweep import stability_map
-    from stability.tracks_bands import track_map
-    tm = track_map(two_rib_tyre(wear_law="combined", uniform_wear=0.16), 60.0, 80.0, dv=1.0, kmax=8)
+    tm = stability_map(two_rib_tyre(wear_law="combined", uniform_wear=0.16), 60.0, 80.0, dv=1.0, kmax=8)
     ref = stability_map(load_preset("thesis-tyre").replace(wear_law="combined", uniform_wear=0.16),
                         60.0, 80.0, dv=1.0, kmax=8)
     sh, rsh = tm.law_shares(), ref.law_shares()
@@ -331,16 +333,16 @@ def test_a_chain_root_at_resonance_with_an_undamped_mode_is_certified():
     """kth = 0 at 94 km/h: 4 spots per revolution meet the roll frequency; the chain roots next to
     the pole root are certified (general engine's disc count) and agree with mpmath."""
     import mpmath
-    from stability.tracks_bands import track_map
-    from stability.tracks_roots import track_roots
+    from stability.roots import find_roots
+    from stability.sweep import stability_map
     mpmath.mp.dps = 30
     model = two_rib_tyre(kth=0.0)
-    r = track_roots(model, [94.0], 6)
-    assert r.complete and r.certified.all() and r.pole_certified.all()
-    for s in r.roots[0, 4]:
+    r = find_roots(model, [94.0], 6)
+    assert r.complete.all() and r.chain_certified.all() and r.mechanical_certified.all()
+    for s in r.chain[0, 4]:
         ref = complex(mpmath.findroot(lambda z: _undamped_roll_det_mp(z, 94.0), mpmath.mpc(s.real, s.imag)))
         assert abs(ref - s) < 1e-9 * abs(ref.real)
-        j = int(np.argmin(np.abs(r.roots[0, 4] - s)))
-        assert r.radius[0, 4, j] < abs(s.real)                        # the sign is proven
-    tm = track_map(model, 93.0, 95.0, dv=0.5, kmax=6)
+        j = int(np.argmin(np.abs(r.chain[0, 4] - s)))
+        assert r.chain_radius[0, 4, j] < abs(s.real)                  # the sign is proven
+    tm = stability_map(model, 93.0, 95.0, dv=0.5, kmax=6)
     assert not tm.failed_velocities

@@ -66,22 +66,32 @@ def _ribs(radii):
     return MultiTrackModel.from_state_space(*t.state_space(), radius=list(radii), kappa=list(t.kappa))
 
 
+def _columns(r, model, kmax, field="branch_roots"):
+    """Each chain's root (ordered by Im s, as chain_starts): cell (own spot number, track) of the RootSet."""
+    from stability.tracks_unequal import chain_starts
+    _, track, n_own = chain_starts(model.rho, kmax)
+    return getattr(r, field)[:, n_own, track], track, n_own
+
+
 def test_wheelset_roots_solve_the_receptance_determinant():
     from stability.tracks_unequal import unequal_roots
-    r = unequal_roots(railway_wheelset(dr=1e-3), [200.0], 40).check()
-    assert r.status is Status.OK and r.certified.all() and r.counts_ok.all()
+    w = railway_wheelset(dr=1e-3)
+    r = unequal_roots(w, [200.0], 40).check()
+    assert r.status[0] is Status.OK and r.chain_certified.all() and r.complete.all()
+    cols, track, n_own = _columns(r, w, 40)
+    radius = _columns(r, w, 40, "branch_radius")[0]
     with mpmath.workdps(40):
         for c in (0, 1, 2, 3, 34, 35, 80, 81):       # the real roots, orders 1, 17 and 40 of both wheels
-            s = r.roots[0, c]
+            s = cols[0, c]
             z = mpmath.findroot(lambda x: _wheelset_det(x, 200, "0.461"), mpmath.mpc(s.real, s.imag))
             err = abs(complex(z) - s)
-            assert err < 1e-13 * (1 + abs(s)) and err < r.radius[0, c], (c, s, err)
+            assert err < 1e-13 * (1 + abs(s)) and err < radius[0, c], (c, s, err)
             assert np.sign(float(z.real)) == np.sign(s.real)
-    # labels: each root's own wheel counts its own spot number; track 1's is round(Im s)
-    own = r.k_own[0, np.arange(r.track.size), r.track]
-    assert (own == r.n_own).all()
-    assert (r.k_own[0, :, 0] == r.k1[0]).all()
-    np.testing.assert_allclose(r.spots[0, :, 1], r.roots[0].imag * (0.461 / 0.46), rtol=1e-15)
+    # labels: each root's own wheel counts its own spot number round(Im s * rho_i); track 1's is round(Im s)
+    spots = cols[0].imag[:, None] * r.rho[None, :]
+    own = np.rint(spots[np.arange(track.size), track]).astype(int)
+    assert (own == n_own).all()
+    np.testing.assert_allclose(r.rho, [1.0, 0.461 / 0.46], rtol=1e-15)
 
 
 def test_state_space_model_roots_solve_the_A_B_C_D_determinant():
@@ -89,11 +99,13 @@ def test_state_space_model_roots_solve_the_A_B_C_D_determinant():
     radii = (0.3, 0.303)
     model = _ribs(radii)
     r = unequal_roots(model, [100.0], 6).check()
+    cols = _columns(r, model, 6)[0][0]
+    radius = _columns(r, model, 6, "branch_radius")[0][0]
     with mpmath.workdps(40):
-        for c, s in enumerate(r.roots[0]):
+        for c, s in enumerate(cols):
             z = mpmath.findroot(lambda x: _ss_det(x, model, 100, radii), mpmath.mpc(s.real, s.imag))
             err = abs(complex(z) - s)
-            assert err < 1e-13 * (1 + abs(s)) and err < r.radius[0, c], (c, s, err)
+            assert err < 1e-13 * (1 + abs(s)) and err < radius[c], (c, s, err)
 
 
 def test_loop_form_has_the_state_space_form_zeros():
@@ -108,32 +120,35 @@ def test_loop_form_has_the_state_space_form_zeros():
     assert a.ok.all() and b.ok.all() and (a.count == b.count).all() and (a.count == 2).all()
     ref = delay_roots(lp, (-1e-2, 1e-2, 4.5, 5.5))
     r = unequal_roots(model, [100.0], 6)
-    sel = (r.roots[0].imag > 4.5) & (r.roots[0].imag < 5.5)
+    cols = _columns(r, model, 6)[0][0]
+    sel = (cols.imag > 4.5) & (cols.imag < 5.5)
     assert ref.complete and ref.count == 2 == sel.sum()
-    np.testing.assert_allclose(np.sort_complex(ref.roots), np.sort_complex(r.roots[0, sel]), atol=1e-13)
+    np.testing.assert_allclose(np.sort_complex(ref.roots), np.sort_complex(cols[sel]), atol=1e-13)
 
 
 def test_equal_radii_limit_and_first_order_detuning():
-    from stability.tracks_roots import track_roots
+    from stability.roots import find_roots
     from stability.tracks_unequal import unequal_roots
     V, kmax, r1 = 100.0, 6, 0.3
     eq = _ribs((r1, r1))
-    a = track_roots(eq, [V], kmax)
+    a = find_roots(eq, [V], kmax)
     b = unequal_roots(eq, [V], kmax)
-    assert b.complete
-    np.testing.assert_allclose(np.sort_complex(b.roots[0, b.roots[0].imag > 0.5]),
-                               np.sort_complex(a.roots[0, 1:].ravel()), atol=1e-14)
+    assert b.complete.all()
+    z0 = _columns(b, eq, kmax)[0][0]
+    np.testing.assert_allclose(np.sort_complex(z0[z0.imag > 0.5]),
+                               np.sort_complex(a.chain[0, 1:].ravel()), atol=1e-14)
     # r_2 -> r_1: the roots move at the rate ds/dr_2 = -(dF/dr_2)/(dF/ds) of the mpmath determinant
     # (central difference over r_2 = r_1 -+ dr: the second order cancels)
     dr = 1e-9
-    z0 = b.roots[0]
     moved = []
     for r2 in (r1 + dr, r1 - dr):
-        c = unequal_roots(_ribs((r1, r2)), [V], kmax)
-        assert c.complete
-        near = np.argmin(np.abs(c.roots[0][None, :] - z0[:, None]), axis=1)   # columns swap at r_2 = r_1
+        m2 = _ribs((r1, r2))
+        c = unequal_roots(m2, [V], kmax)
+        assert c.complete.all()
+        zc = _columns(c, m2, kmax)[0][0]
+        near = np.argmin(np.abs(zc[None, :] - z0[:, None]), axis=1)   # columns swap at r_2 = r_1
         assert np.unique(near).size == near.size
-        moved.append(c.roots[0, near])
+        moved.append(zc[near])
     rate_fd = (moved[0] - moved[1]) / (2 * dr)
     with mpmath.workdps(40):
         for j in np.flatnonzero(z0.imag > 0.5):
@@ -180,9 +195,10 @@ def test_strip_counts_are_the_roots_found_and_a_lost_root_is_caught(monkeypatch)
     import stability.tracks_unequal as tu
     w = railway_wheelset(dr=1e-3)
     r = tu.unequal_roots(w, [150.0, 320.0], 30)
-    assert r.complete and (r.counts == r.found).all() and (r.counts >= 0).all()
-    assert (r.counts.sum(axis=1) == r.roots.shape[1]).all()        # every root in one strip, no other zero
-    assert (r.sigma_left < 0).all() and (r.sigma_right > 0).all()
+    assert r.complete.all() and (r.strip_counts == r.strip_found).all() and (r.strip_counts >= 0).all()
+    nroots = np.isfinite(r.branch_roots).sum(axis=(1, 2))
+    assert (r.strip_counts.sum(axis=1) == nroots).all()           # every root in one strip, no other zero
+    assert r.sigma_min < 0 and (r.sigma_max > 0).all()
     starts = tu.chain_starts
 
     def lose_one(rho, kmax):
@@ -192,16 +208,17 @@ def test_strip_counts_are_the_roots_found_and_a_lost_root_is_caught(monkeypatch)
         return b[keep], t[keep], n[keep]
     monkeypatch.setattr(tu, "chain_starts", lose_one)
     bad = tu.unequal_roots(w, [150.0], 30)
-    assert bad.status is Status.INCOMPLETE and not bad.counts_ok[0]
-    j = int(np.flatnonzero(bad.counts[0] != bad.found[0])[0])
-    assert bad.counts[0, j] == 2 and bad.found[0, j] == 1 and bad.strips[j, 0] < 7 < bad.strips[j, 1]
+    assert bad.status[0] is Status.INCOMPLETE and not bad.complete[0]
+    j = int(np.flatnonzero(bad.strip_counts[0] != bad.strip_found[0])[0])
+    assert j == 7 and bad.strip_counts[0, j] == 2 and bad.strip_found[0, j] == 1   # strip j: j - 1/2 < Im s < j + 1/2
+    assert [f.reason for f in bad.failures[(0,)]] == [tu.Reason.COUNT_MISMATCH]
     with pytest.raises(CertificationError, match="150 km/h"):
         bad.check()
 
 
 def test_map_band_edges_change_the_sign_of_the_receptance_roots():
-    from stability.tracks_unequal import unequal_map
-    tm = unequal_map(railway_wheelset(dr=1e-3), 160, 180, dv=2.0, kmax=4)
+    from stability.sweep import stability_map
+    tm = stability_map(railway_wheelset(dr=1e-3), 160, 180, dv=2.0, kmax=4)
     assert not tm.failed_velocities and tm.bands
     closed = [b for b in tm.bands if not b.open_from][:2]
     assert closed

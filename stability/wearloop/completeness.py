@@ -39,6 +39,10 @@ class CompletenessStage:
         Counts of :theory:`conventions` (-1: not proven).
     contour_points : np.ndarray of int
         Contour evaluations used (0 for rows proven by strips).
+    strip_count : np.ndarray of int, shape (B, kmax + 1), optional
+        Zeros proven per strip (-1 where the strip was not counted on its own).
+    strip_found : np.ndarray of int, shape (B, kmax + 1), optional
+        Roots found per strip (-1 where not counted).
     row_method : np.ndarray of str
         "strips" or "contour" per row.
     messages : dict
@@ -56,6 +60,9 @@ class CompletenessStage:
     row_method: np.ndarray         # "strips" or "contour" per row
     messages: dict
     notes: dict
+    strip_count: np.ndarray | None = None
+    strip_found: np.ndarray | None = None
+
 
 
 def _roots_found(proofs: CertifyStage, sigma_min: float, sR) -> np.ndarray:
@@ -126,6 +133,8 @@ def completeness_stage(sysm: WearLoopBatch, chain: ChainStage, mech_in: Mechanic
     rhp_real = np.full(B, -1)
     points = np.zeros(B, int)
     method = np.full(B, "strips", dtype=object)
+    strips = np.full((B, kmax + 1), -1)
+    strips_found = np.full((B, kmax + 1), -1)
     contour_rows = np.arange(B)
     if count == "strips":
         st = strip_counts(sysm, chain.mu_centre, np.full(B, sigma_min), sR, kmax)
@@ -142,6 +151,8 @@ def completeness_stage(sysm: WearLoopBatch, chain: ChainStage, mech_in: Mechanic
             points[rows0] = reg0.points
         good = st.ok.all(axis=1)
         region[good] = st.count[good, 0] + 2 * st.count[good, 1:].sum(1)
+        strips[good] = st.count[good]
+        strips_found[good] = per[good]
         mism = (st.count != per) & good[:, None]
         for b in np.flatnonzero(mism.any(axis=1)):       # only the rows that disagree
             bad_k = np.flatnonzero(mism[b])
@@ -196,6 +207,6 @@ def completeness_stage(sysm: WearLoopBatch, chain: ChainStage, mech_in: Mechanic
             if why:
                 messages.setdefault(b, []).extend(why)
     rhp_upper = np.where(rhp_total >= 0, (rhp_total - rhp_real) // 2, -1)
-    return CompletenessStage(region_count=region, roots_found=found, rhp_upper=rhp_upper,
+    return CompletenessStage(strip_count=strips, strip_found=strips_found, region_count=region, roots_found=found, rhp_upper=rhp_upper,
                              rhp_real=rhp_real, rhp_total=rhp_total, contour_points=points,
                              row_method=method, messages=messages, notes=notes)
