@@ -46,12 +46,16 @@ exclude_patterns = ["_build", "tools", "gallery/*.ipynb", "gallery/*.py", "galle
                     "gallery/*.md5", "gallery/*.json"]
 root_doc = "index"
 default_role = "math"          # `x` in docstrings and pages is inline maths
+# every cross-reference must resolve (a warning otherwise, an error with -W): a renamed function,
+# a class missing from the API pages, a misspelt page
+nitpicky = True
 
 # --- API reference -------------------------------------------------------------------------
 #: The packages whose ``__all__`` is the public API, with their page titles.
 API_MODULES = {
     "stability": "stability: models, roots, maps, loci",
     "stability.design": "stability.design: charts, sensitivities, sweeps",
+    "stability.results": "stability.results: every result as a dict, JSON, a table, in a notebook",
     "stability.tir": "stability.tir: MF-Tyre property files",
     "stability.delay": "stability.delay: roots of any delay system",
     "simulate": "simulate: the time-domain simulator",
@@ -179,6 +183,55 @@ def theory_role(name, rawtext, text, lineno, inliner, options=None, content=()):
     return out, []
 
 
+#: The packages whose internal names a docstring may cite without an API page of their own.
+OWN_PACKAGES = ("stability", "simulate", "reports")
+
+
+def _exists(name: str) -> bool:
+    """True when ``name`` (dotted, absolute) is a module or an attribute in :data:`OWN_PACKAGES`."""
+    if name.split(".")[0] not in OWN_PACKAGES:
+        return False
+    parts = name.split(".")
+    for cut in range(len(parts), 0, -1):
+        try:
+            obj = importlib.import_module(".".join(parts[:cut]))
+        except ImportError:
+            continue
+        try:
+            for attr in parts[cut:]:
+                obj = getattr(obj, attr)
+        except AttributeError:
+            return False
+        return True
+    return False
+
+
+def internal_reference(app, env, node, contnode):
+    """A reference to an existing internal name (a module or function of the package that has no
+    API page): shown as code, without a link and without a warning.
+
+    Nitpicky mode (``nitpicky = True``) warns about every other reference that does not resolve:
+    a renamed, removed or misspelt name is an error with ``-W``.
+    """
+    if node.get("refdomain") != "py":
+        return None
+    target = node["reftarget"].lstrip("~.")
+    module, klass = node.get("py:module") or "", node.get("py:class") or ""
+    candidates = [target]
+    if module:
+        candidates += [f"{module}.{target}", f"{module.rsplit('.', 1)[0]}.{target}"]
+        if klass:
+            candidates.append(f"{module}.{klass}.{target}")
+    if any(_exists(c) for c in candidates):
+        return contnode
+    # a name relative to the module that defines the documented object (its page may be another's)
+    for modname in [m for m in list(sys.modules) if m.split(".")[0] in OWN_PACKAGES]:
+        if _exists(f"{modname}.{target}"):
+            return contnode
+    return None
+
+
 def setup(app):
     app.add_role("theory", theory_role)
     app.connect("autodoc-process-docstring", escape_bars)
+    app.connect("missing-reference", internal_reference)

@@ -1,4 +1,5 @@
 """``stability-report``: the PDF report (a thin layer over :func:`reports.build_report`)."""
+# PYTHON_ARGCOMPLETE_OK
 from __future__ import annotations
 
 import argparse
@@ -12,14 +13,15 @@ PROG = "stability-report"
 
 
 def _main(argv) -> int:
+    from stability.parameters import DETAIL_SPEED
     p = OneLineParser(prog=PROG, description="Write the PDF stability report.")
     p.add_argument("--vmin", type=float, default=10.0, help="lowest speed [km/h] (default 10)")
     p.add_argument("--vmax", type=float, default=130.0, help="highest speed [km/h] (default 130)")
     p.add_argument("--dv", type=float, default=0.1, help="map grid step [km/h] (default 0.1)")
     p.add_argument("--kmax", type=int, default=15, help="highest spot number (default 15)")
     p.add_argument("--speeds", type=float, nargs="+", default=None,
-                   help="speeds [km/h] for the detail and cross-check pages (default 112; several "
-                        "tracks with unequal radii: none)")
+                   help=f"speeds [km/h] for the detail and cross-check pages (default "
+                        f"{DETAIL_SPEED:g}; several tracks with unequal radii: none)")
     p.add_argument("--study", action="store_true", help="add the chapter-5 parameter study")
     add_model_arguments(p)
     # 'both' is a report-only choice
@@ -31,7 +33,7 @@ def _main(argv) -> int:
     args = p.parse_args(argv)
     args.speeds_given = args.speeds is not None
     if args.speeds is None:
-        args.speeds = [112.0]
+        args.speeds = [DETAIL_SPEED]
     from stability.errors import ParameterError
     from stability.output import check_output_path
 

@@ -33,10 +33,11 @@ from simulate.simulator import simulation_work
 from simulate.study import parameter_study
 from stability import __version__
 from stability.budget import REPORT_PAGES_S, Work, check_work, locus_work, map_work, total
+from stability.docpages import theory_page
 from stability.errors import ParameterError
 from stability.locus import encirclement_locus
 from stability.output import atomic_path, check_output_path
-from stability.parameters import MODEL_KEYS, SPECS, check_speed
+from stability.parameters import DETAIL_SPEED, MODEL_KEYS, SPECS, check_speed
 from stability.progress import Progress
 from stability.sweep import check_sweep_arguments, stability_map
 
@@ -262,7 +263,7 @@ def report_work(models, vmin: float, vmax: float, dv: float, kmax: int, speeds: 
 
 
 def compute_report(model: TyreModel | QuarterCarModel, vmin: float, vmax: float,
-                   speeds: Sequence[float] = (112.0,),
+                   speeds: Sequence[float] = (DETAIL_SPEED,),
                    study: bool = False, dv: float = 0.1, kmax: int = 15,
                    study_duration: float = 100.0, progress: bool | None = None,
                    bar: Progress | None = None, force: bool = False) -> ReportData:
@@ -426,17 +427,18 @@ def _loop_lines(m) -> list:
                        f"K(inf) = {m.K_inf:.6g} N/m; modes " + ", ".join(f"{p:.4g}" for p in m.poles())
                        + " rad/s", 88))]
     else:
-        vehicle = [f"vehicle: the thesis' {m.kind} model (K = cr*(1 - cr*adj11/det M), theory/general-loop)"]
+        vehicle = [f"vehicle: the thesis' {m.kind} model, K = cr*(1 - cr*adj11/det M)",
+                   f"         ({theory_page('general-loop')})"]
     if float(np.max(m.patch_length)) > 0:
         patch = [f"contact patch: 2a = {float(m.patch_length):g} m, {m.patch_pressure} pressure "
-                 "(docs/theory/patch.rst),",
+                 f"({theory_page('patch')}),",
                  "               the same symmetric window for the force and the wear"]
     else:
         patch = ["contact patch: none (point contact)"]
     if m.wear_law == "sueoka":
         how = (f"tread life {m.uniform_wear:g} mm/1000 km" if m.uniform_wear is not None
                else f"a_s = {m.a_s}, a_c = {m.a_c} per rad")
-        law = [f"wear law: Sueoka's global law (App. C, docs/theory/wear-laws.rst), {how}"]
+        law = [f"wear law: Sueoka's global law (App. C, {theory_page('wear-laws')}),", f"          {how}"]
     else:
         law = ["wear law: Veen's local abrasive law (eq. 3.7, linearised eq. 3.21)"]
     return vehicle + patch + law
@@ -609,7 +611,7 @@ def _study_page(fig, data: ReportData):
 
 
 def build_report(models, path: str | os.PathLike, vmin: float = 10.0, vmax: float = 130.0,
-                 speeds: Sequence[float] = (112.0,),
+                 speeds: Sequence[float] = (DETAIL_SPEED,),
                  study: bool = False, dv: float = 0.1, kmax: int = 15, study_duration: float = 100.0,
                  progress: bool | None = None, provenance: Sequence = (),
                  force: bool = False) -> list:

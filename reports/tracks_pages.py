@@ -20,6 +20,7 @@ import textwrap
 import numpy as np
 
 from stability import __version__
+from stability.docpages import theory_page
 from stability.output import atomic_path, check_output_path
 from stability.progress import Progress
 from stability.sweep import check_sweep_arguments
@@ -369,7 +370,7 @@ def _cross_page(fig, model, checks):
 
 def _tracks_lines(model) -> list:
     """The tracks of a several-track model: radius, kappa, Cwear and wear law per track."""
-    lines = [f"{model.m} wear tracks (docs/theory/tracks.rst), track 1 first:", "",
+    lines = [f"{model.m} wear tracks ({theory_page('tracks')}), track 1 first:", "",
              f"  {'track':<6} {'radius [m]':>11} {'kappa [m/N]':>13} {'Cwear [-]':>11}  wear law"]
     laws = model.wear_laws
     for i in range(model.m):

@@ -1,14 +1,16 @@
 """``wear-sim`` and ``wear-study``: thin commands over :func:`simulate` and :func:`parameter_study`."""
+# PYTHON_ARGCOMPLETE_OK
 from __future__ import annotations
 
 import sys
 
-from stability.cli.common import OneLineParser, add_model_arguments, model_from_arguments, run
-from stability.cli.provenance import provenance_lines, text_wanted, with_provenance
+from stability.cli.common import (OneLineParser, add_model_arguments, add_speed_argument,
+                                  model_from_arguments, run)
+from stability.cli.provenance import check_csv, provenance_lines, text_wanted, with_provenance
 
 
 def _add_run_arguments(p):
-    p.add_argument("--speed", type=float, default=112.0, help="speed [km/h] (default 112)")
+    add_speed_argument(p)
     p.add_argument("--duration", type=float, default=100.0, help="time [s] (default 100)")
     p.add_argument("--nonlinear", action="store_true",
                    help="the wear law itself: Veen eq. 3.7 (Magic Formula) or Sueoka C.1 "
@@ -42,6 +44,9 @@ def _sim_main(argv) -> int:
                    help="figure: .png, .svg or .pdf (default wear-sim.png)")
     p.add_argument("--json", metavar="FILE",
                    help="also write the results as JSON (- for stdout, then no text)")
+    p.add_argument("--csv", metavar="FILE.csv",
+                   help="also write the wear after the last revolution as CSV: angle [deg], wear [m] "
+                        "per track (one track: the form --init-profile reads)")
     p.add_argument("--quiet", action="store_true", help="no text on stdout")
     args = p.parse_args(argv)
     from stability.output import OutputSet, check_outputs
@@ -50,6 +55,7 @@ def _sim_main(argv) -> int:
     model = model_from_arguments(args)
     init = _initiation(args)
     check_outputs(args.out, args.json)
+    check_csv(args.csv)
     try:            # the library checks the run flags and the work (--force: go on)
         res = simulate(model, args.speed, args.duration, nonlinear=args.nonlinear,
                        clip=not args.no_clip, initiation=init, samples_per_rev=args.samples_per_rev,
@@ -60,7 +66,9 @@ def _sim_main(argv) -> int:
     out = OutputSet()
     out.plot(res, args.out)
     if args.json is not None:
-        out.json(with_provenance(res.to_json(), args), args.json)
+        out.json(with_provenance(res.to_dict(), args), args.json)
+    if args.csv is not None:
+        out.text(res.table_csv(), args.csv)
     out.commit()
     if text_wanted(args):
         print("\n".join(provenance_lines(args.sources)))
@@ -73,7 +81,7 @@ def _sim_main(argv) -> int:
               f"{res.mean_wear_m:.4e} m, max {res.max_wear_m:.4e} m, {res.spots_text()}")
         if res.has_pattern and res.revolutions >= 4 and res.m == 1:
             print(f"harmonic growth: {res.growth_estimate().method}")
-        print("written: " + ", ".join(f for f in (args.out, args.json) if f is not None))
+        print("written: " + ", ".join(f for f in (args.out, args.json, args.csv) if f is not None))
     return 0
 
 
@@ -107,7 +115,7 @@ def _study_main(argv) -> int:
         return 3
     if args.json is not None:
         out = OutputSet()
-        out.json(with_provenance(st.to_json(), args), args.json)
+        out.json(with_provenance(st.to_dict(), args), args.json)
         out.commit()
     if text_wanted(args):
         print("\n".join(provenance_lines(args.sources)))

@@ -47,12 +47,14 @@ import math
 import numpy as np
 import scipy.fft
 
+from stability.docpages import theory_page
 from stability.errors import ParameterError
 from stability.models import rotation_speed
 from stability.parameters import check_speed
 from stability.patch import patch_angle
 from stability.wear import SUEOKA_LAWS, law_kappas
 from .discretise import ModalFilter, is_multitrack
+from stability.results import ResultMixin
 
 #: Below this fraction of the largest |wear| the harmonics 1..kmax are rounding
 #: noise: the wear has no spot pattern (e.g. Cwear = 0, or a uniform wear only).
@@ -367,7 +369,7 @@ def read_profile_csv(path) -> tuple:
 
 # ------------------------------------------------------------------ result
 @dataclass
-class SimulationResult:
+class SimulationResult(ResultMixin):
     """Outcome of :func:`simulate`.
 
     One track (tyre, quarter car, vehicle): the arrays below as listed.  m tracks
@@ -449,11 +451,11 @@ class SimulationResult:
     def wear_quantity(self) -> str:
         """What ``wear_m`` is, in words (for plots and JSON)."""
         if self.sueoka:
-            return "material removed U minus the uniform wear (Sueoka, docs/theory/wear-laws.rst)"
+            return f"material removed U minus the uniform wear (Sueoka, {theory_page('wear-laws')})"
         if self.combined:
             return ("height u - (U - uniform wear): Veen's stored wear minus Sueoka's material "
-                    "removed beyond the uniform wear (combined law, docs/theory/wear-laws.rst)")
-        return "stored wear u (Veen, theory/wear-laws, theory/tyre-models: u enters the force like a bump)"
+                    f"removed beyond the uniform wear (combined law, {theory_page('wear-laws')})")
+        return f"stored wear u (Veen, {theory_page('wear-laws')}: u enters the force like a bump)"
 
     @property
     def mean_wear_m(self) -> float:
@@ -740,7 +742,7 @@ class SimulationResult:
                   for ph in phase]
         return k, crests, shift
 
-    def to_json(self) -> dict:
+    def to_dict(self) -> dict:
         """The result as a JSON-ready dict (the ``wear-sim --json`` output).
 
         Returns
@@ -795,6 +797,26 @@ class SimulationResult:
             k, _, shift = self.crests()
             out["dominant_phase_deg"] = shift.tolist()
         return out
+
+    def table_csv(self) -> str:
+        """The wear after the last revolution as CSV: angle [deg] and the wear of each track [m].
+
+        One track: the two columns ``angle_deg,wear_m``, the form ``--init-profile`` reads
+        (a simulated tread can start another run).  m tracks: ``wear_m_1`` ... ``wear_m_m``
+        (track 1 first; with unequal radii each resampled onto the N angles, as in
+        ``wear_m``).
+
+        Returns
+        -------
+        str
+            One header line, one row per position on the circumference.
+        """
+        w = np.atleast_2d(np.asarray(self.wear_m, dtype=float))
+        head = "angle_deg,wear_m" if self.m == 1 else "angle_deg," + ",".join(
+            f"wear_m_{i + 1}" for i in range(w.shape[0]))
+        rows = [head] + [",".join([repr(float(a))] + [repr(float(x)) for x in w[:, j]])
+                         for j, a in enumerate(self.angle_deg)]
+        return "\n".join(rows) + "\n"
 
     def _growth_json(self):
         try:
@@ -1208,7 +1230,7 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
     if multi:
         if nonlinear:
             raise ParameterError("nonlinear = True: the several-track simulator lays down the "
-                                 "linear wear laws only (docs/theory/tracks.rst); drop --nonlinear")
+                                 f"linear wear laws only ({theory_page('tracks')}); drop --nonlinear")
     N = int(samples_per_rev)
     # harmonics recorded: no more than a revolution of N samples holds (rfft: N//2 + 1)
     kmax = min(int(kmax), N // 2)

@@ -18,8 +18,9 @@ import numpy as np
 
 from stability.budget import check_work, total
 from stability.errors import ParameterError
-from stability.parameters import check_variable
+from stability.parameters import DETAIL_SPEED, check_variable
 from .simulator import Initiation, check_run, simulate, simulation_work
+from stability.results import ResultMixin
 
 if TYPE_CHECKING:
     from stability.models import QuarterCarModel, TyreModel
@@ -67,7 +68,7 @@ class StudyRow:
 
 
 @dataclass
-class ParameterStudy:
+class ParameterStudy(ResultMixin):
     """Result of :func:`parameter_study`.
 
     Attributes
@@ -89,7 +90,7 @@ class ParameterStudy:
     reference: dict
     rows: list
 
-    def to_json(self) -> dict:
+    def to_dict(self) -> dict:
         """The study as a JSON-ready dict (a relative wear against a zero reference is null).
 
         Returns
@@ -125,6 +126,25 @@ class ParameterStudy:
         lines.append("fastest-growing: " + FASTEST_FROM + "; largest amp.: the harmonic of the "
                      "largest simulated wear (mostly the response to the initiation)")
         return "\n".join(lines)
+
+    def table_csv(self) -> str:
+        """The study as CSV, one row per value (the columns of :meth:`table`, full precision).
+
+        Returns
+        -------
+        str
+            Columns value (the parameter's unit), factor [-] (empty for absolute values),
+            relative_mean_wear [-], mean_wear_m [m], spots_eq51 [-], fastest_growing [-],
+            fastest_growth_per_rev [-], largest_amplitude_spots [-].
+        """
+        num = lambda x: "" if x is None or not np.isfinite(x) else repr(float(x))
+        rows = ["value,factor,relative_mean_wear,mean_wear_m,spots_eq51,fastest_growing,"
+                "fastest_growth_per_rev,largest_amplitude_spots"]
+        for r in self.rows:
+            rows.append(f"{num(r.value)},{num(r.factor)},{num(r.relative_mean_wear)},{num(r.mean_wear_m)},"
+                        f"{num(r.spots_eq51)},{int(r.fastest_growing)},{num(r.fastest_growth_per_rev)},"
+                        f"{int(r.dominant_harmonic)}")
+        return "\n".join(rows) + "\n"
 
     def __repr__(self) -> str:
         return (f"ParameterStudy({self.model.kind} '{getattr(self.model, 'name', '')}', "
@@ -179,7 +199,7 @@ def _periods(model, speed):
 
 
 def parameter_study(model: TyreModel | QuarterCarModel, vary: str, factors: Sequence[float] | None = None,
-                    values: Sequence[float] | None = None, speed: float = 112.0,
+                    values: Sequence[float] | None = None, speed: float = DETAIL_SPEED,
                     duration: float = 100.0, initiation: Initiation | None = None,
                     reference_run=None, force: bool = False, **sim_options) -> ParameterStudy:
     """Simulate ``model`` with one parameter or run setting varied (thesis chapter 5).

@@ -25,6 +25,7 @@ _EXPORTS = {
     "RootSet": "rootset", "chain_root": "roots", "find_roots": "roots",
     "StabilityMap": "sweep", "stability_map": "sweep", "VehicleModel": "vehicle",
     "Locus": "locus", "encirclement_locus": "locus",
+    "parameter_table": "parameter_list",
 }
 __all__ = sorted(_EXPORTS)
 

@@ -24,6 +24,7 @@ from .progress import Progress
 from .roots import chain_root
 from .sensitivity import root_sensitivity
 from .sweep import check_sweep_arguments, stability_map
+from .results import ResultMixin
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -93,7 +94,7 @@ class BoundaryCurve:
 
 
 @dataclass
-class StabilityChart:
+class StabilityChart(ResultMixin):
     """Result of :func:`stability_chart`.
 
     Attributes
@@ -136,7 +137,7 @@ class StabilityChart:
         """True when every boundary was followed to its end (no ``unresolved`` point)."""
         return not self.unresolved
 
-    def to_json(self) -> dict:
+    def to_dict(self) -> dict:
         """The chart as plain JSON data (range in the parameter's unit, speeds in km/h)."""
         from .calibration import calibration_json
         return {"model": self.model.kind, "cwear": float(self.model.cwear), "kappa": float(self.model.kappa),

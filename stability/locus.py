@@ -46,6 +46,7 @@ from .counting import axis_setup, contour_features, count_positive_real_roots, r
 from .roots import KMAX_LIMIT, find_roots
 from .errors import ParameterError
 from .parameters import check_speed
+from .results import ResultMixin
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -62,7 +63,7 @@ CONTOUR_DPS = 40             # mpmath digits for the contour set-up when the roo
 
 
 @dataclass
-class Locus:
+class Locus(ResultMixin):
     """Result of :func:`encirclement_locus`.
 
     Attributes
@@ -155,7 +156,7 @@ class Locus:
                 f"{self.min_distance_to_origin:.3g}, {self.points} points, "
                 f"converged={self.converged})")
 
-    def to_json(self) -> dict:
+    def to_dict(self) -> dict:
         """Counts and diagnostics as plain JSON data (speed in km/h)."""
         return {"model": self.model.kind, "cwear": float(self.model.cwear), "kappa": float(self.model.kappa),
                  "speed_kmh": float(self.speed),

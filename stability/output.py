@@ -30,7 +30,7 @@ if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
 __all__ = ["FIGURE_FORMATS", "check_output_path", "check_outputs", "atomic_path", "save_figure",
-           "write_json", "write_plot", "OutputSet", "remove_temporaries"]
+           "json_text", "write_json", "write_plot", "OutputSet", "remove_temporaries"]
 
 FIGURE_FORMATS = (".png", ".svg", ".pdf")
 #: Resolution of raster figures [dots per inch]: sharp on screen and in print, files small.
@@ -138,6 +138,8 @@ def check_output_path(path: str | os.PathLike, allowed: Sequence[str] | None = N
     if path is None or str(path).strip() == "":
         raise ParameterError(f"{what} needs a file name, got an empty one")
     p = Path(path)
+    if p.is_dir():                 # before the extension: '--json .' is a folder, not a bad name
+        raise ParameterError(f"{what} '{path}' is a folder, not a file")
     if allowed is not None and p.suffix.lower() not in allowed:
         raise ParameterError(f"{what} '{path}' has an unknown extension; use one of "
                              + ", ".join(allowed))
@@ -147,8 +149,6 @@ def check_output_path(path: str | os.PathLike, allowed: Sequence[str] | None = N
                              f"({', '.join(str(r) for r in SPECIAL_ROOTS)}); choose a normal folder")
     if not folder.is_dir():
         raise ParameterError(f"{what} '{path}': folder '{folder}' does not exist")
-    if p.is_dir():
-        raise ParameterError(f"{what} '{path}' is a folder, not a file")
     if p.exists() and not p.is_file():
         raise ParameterError(f"{what} '{path}' exists and is not a regular file")
     try:                          # the real test of "writable": create a file there
@@ -247,16 +247,35 @@ def _finite_or_null(obj):
     return obj
 
 
-def _json_text(data) -> str:
-    """Compact JSON (the C encoder: an order of magnitude faster on the maps' root arrays).
+def json_text(data, indent: int | None = None) -> str:
+    """The JSON text of a result, as the commands write it (``--json``) and ``to_json()`` returns it.
 
-    A non-finite number (a root Newton's method did not find, an overflowing growth
-    over 1000 km) is written as null; JSON has no NaN or infinity.
+    Compact by default (the C encoder: an order of magnitude faster on the maps' root
+    arrays).  A non-finite number (a root Newton's method did not find, an overflowing
+    growth over 1000 km) is written as null; JSON has no NaN or infinity.
+
+    Parameters
+    ----------
+    data : dict or list
+        JSON-ready data (a result's ``to_dict()``).
+    indent : int, optional
+        Indentation [spaces]; None writes one compact line.
+
+    Returns
+    -------
+    str
+        The JSON text, without a final newline.
     """
+    seps = (",", ":") if indent is None else (",", ": ")
     try:
-        return json.dumps(data, allow_nan=False, separators=(",", ":")) + "\n"
+        return json.dumps(data, allow_nan=False, separators=seps, indent=indent)
     except ValueError:              # a NaN or inf somewhere: the slower, careful path
-        return json.dumps(_finite_or_null(data), allow_nan=False, separators=(",", ":")) + "\n"
+        return json.dumps(_finite_or_null(data), allow_nan=False, separators=seps, indent=indent)
+
+
+def _json_text(data) -> str:
+    """:func:`json_text` with the final newline of a file."""
+    return json_text(data) + "\n"
 
 
 def write_json(data: dict | list, path: str | os.PathLike) -> None:

@@ -25,6 +25,47 @@ from .magic_formula import MF_KEYS, TIR_SPECS
 #: land speed record of a wheeled car) no tyre rolls.
 SPEED_MIN = 1e-3
 SPEED_MAX = 1000.0
+#: The speed [km/h] of the one-speed commands (``stability-locus``, ``wear-sim``, ``wear-study``)
+#: and of the report's detail pages when none is given: one rule, every command runs with
+#: its defaults.
+DETAIL_SPEED = 112.0
+
+#: Highest spot number any root computation accepts [-] (spots per revolution).
+KMAX_LIMIT = 200
+
+
+def check_kmax(kmax) -> int:
+    """Check a highest spot number: a whole number 1 .. :data:`KMAX_LIMIT`.
+
+    Parameters
+    ----------
+    kmax : int
+        Highest spot number [-] (an integer; a float with an integer value is taken).
+
+    Returns
+    -------
+    int
+        ``kmax`` as int.
+
+    Raises
+    ------
+    ParameterError
+        Not a number, not an integer (``15.5``), or outside 1 .. ``KMAX_LIMIT``; the
+        error's ``name`` is ``"kmax"``.
+    """
+    number = (isinstance(kmax, (int, float, np.integer, np.floating))
+              and not isinstance(kmax, (bool, np.bool_)))
+    if not number or not math.isfinite(kmax):
+        raise ParameterError(f"kmax = {kmax!r} is not a number; it is the highest spot number, an "
+                             f"integer 1..{KMAX_LIMIT}", name="kmax")
+    if int(kmax) != kmax:
+        raise ParameterError(f"kmax = {kmax:g} is not an integer; it is the highest spot number, an "
+                             f"integer 1..{KMAX_LIMIT}", name="kmax")
+    if not 1 <= kmax <= KMAX_LIMIT:
+        raise ParameterError(f"kmax = {int(kmax)} is outside the allowed range 1..{KMAX_LIMIT} (an "
+                             "integer)", name="kmax")
+    return int(kmax)
+
 
 def check_speed(value, name: str = "speed") -> float:
     """Check one forward speed against the models' range :data:`SPEED_MIN` .. :data:`SPEED_MAX`.
@@ -128,9 +169,9 @@ _SPECS = [
     ParameterSpec("n", "-", "normal-force exponent of the wear law (eq. 3.7)", "exponent"),
     _range("r", "m", "wheel radius", *RADIUS_RANGE, closed=True),
     _range("Fl0", "N", "constant axle load of the tyre model (eq. 3.4)", 0.0, LOAD_MAX, closed=True),
-    _range("Fn0", "N", "static normal force of a vehicle model (theory/general-loop)", 0.0, LOAD_MAX),
-    _range("patch_length", "m", "contact patch length 2a (0: point contact; docs/theory/patch.rst)",
-           0.0, PATCH_LENGTH_MAX, closed=True),
+    _range("Fn0", "N", "static normal force (of a vehicle model, or of each track)", 0.0, LOAD_MAX),
+    _range("patch_length", "m", "contact patch length 2a (0: point contact)", 0.0, PATCH_LENGTH_MAX,
+           closed=True),
     ParameterSpec("alpha", "deg", "toe (slip) angle", "angle"),
     ParameterSpec("gamma", "deg", "camber angle", "angle"),
     _range("g", "m/s^2", "gravitational acceleration", *G_RANGE, closed=True),
@@ -140,6 +181,27 @@ _SPECS = [
      for k in MF_KEYS if k != "Fzn"] + [_tir_spec(*s) for s in TIR_SPECS]
 
 SPECS: dict[str, ParameterSpec] = {s.name: s for s in _SPECS}
+
+#: The several-track models' own numeric parameters (:theory:`tracks`): the two-rib tyre's
+#: roll degree of freedom, the wheelset's contact, track and modes (per mode: ``NAME_i``).
+#: The tyre's, the wear laws' and each track's radius and load are in :data:`SPECS`.
+TRACK_SPECS: dict[str, ParameterSpec] = {s.name: s for s in [
+    _range("Ix", "kg m^2", "roll inertia of the belt ring (two-rib tyre)", 0.0, 1e4),
+    _range("b", "m", "lateral offset of each rib from the centre", 0.0, 2.0),
+    _range("cth", "Nm/rad", "roll stiffness of the belt", 0.0, STIFFNESS_MAX),
+    _range("kth", "Nms/rad", "roll damping of the belt", 0.0, DAMPING_MAX, closed=True),
+    _range("kH", "N/m", "linearised Hertz contact stiffness (wheelset)", 0.0, 1e12),
+    _range("m_r", "kg", "rail mass per wheel", 0.0, MASS_RANGE[1]),
+    _range("k_p", "N/m", "rail pad stiffness", 0.0, 1e12),
+    _range("c_p", "Ns/m", "rail pad damping", 0.0, 1e8, closed=True),
+    _range("m_s", "kg", "sleeper mass per wheel", 0.0, MASS_RANGE[1]),
+    _range("k_b", "N/m", "ballast stiffness", 0.0, 1e12),
+    _range("c_b", "Ns/m", "ballast damping", 0.0, 1e8, closed=True),
+    _range("uniform_wear", "mm per 1000 km", "tread wear rate h of the wheelset (Archard's law)", 0.0, 1e3),
+    _range("mode_mass", "kg", "modal mass of each wheelset mode", 0.0, 1e6),
+    _range("mode_f", "Hz", "undamped frequency of each wheelset mode", 0.0, 1e5),
+    _range("mode_zeta", "-", "damping ratio of each wheelset mode", 0.0, 10.0, closed=True),
+]}
 
 #: Physical parameters of each model (Magic Formula keys come on top).
 MODEL_KEYS = {
@@ -261,6 +323,42 @@ def check_key(name: str, model: str, extra: tuple = ()) -> None:
                                                               cutoff=0.5)]
     hint = f"; did you mean '{near[0]}'?" if near else ""
     raise ParameterError(f"unknown parameter '{name}' for the {model} model{hint}", name=name)
+
+
+def check_keywords(given, allowed, what: str, aliases: dict | None = None) -> None:
+    """Refuse a keyword argument that is not a parameter, naming the nearest one.
+
+    For the builders that take ``**parameters`` (``VehicleModel.from_control``,
+    ``MultiTrackModel.from_control``, ...): an unknown name is bad input with a hint,
+    never a bare ``TypeError`` of the constructor.
+
+    Parameters
+    ----------
+    given : iterable of str
+        The keywords given.
+    allowed : sequence of str
+        The parameters the builder takes.
+    what : str
+        The model, in the message (e.g. ``"the multi-track model"``).
+    aliases : dict, optional
+        Names of the same quantity elsewhere and the name here (``{"r": "radius"}``:
+        the one-track models' radius), suggested first.
+
+    Raises
+    ------
+    ParameterError
+        For the first unknown keyword, with a "did you mean" hint where one is close.
+    """
+    for key in given:
+        if key in allowed:
+            continue
+        near = (aliases or {}).get(key)
+        if near is None:
+            close = difflib.get_close_matches(key, list(allowed), n=1, cutoff=0.5)
+            near = close[0] if close else None
+        hint = f"; did you mean '{near}'?" if near else ""
+        raise ParameterError(f"unknown parameter '{key}' for {what}{hint} (its parameters: "
+                             f"{', '.join(allowed)})", name=key)
 
 
 def _describe(value) -> str:

@@ -49,6 +49,29 @@ def list_presets() -> list[str]:
     return sorted(p.name[:-5] for p in files if p.name.endswith(".toml"))
 
 
+def preset_kind(name: str) -> str:
+    """The kind of a shipped set, without building it.
+
+    Parameters
+    ----------
+    name : str
+        Preset name (see :func:`list_presets`).
+
+    Returns
+    -------
+    str
+        Its ``model`` (or its base set's): ``"tyre"``, ``"quarter-car"``, a several-track
+        kind, or ``"magic-formula"`` for a Magic Formula set.
+
+    Raises
+    ------
+    ParameterError
+        Unknown preset.
+    """
+    doc = _read_preset(name)
+    return doc.get("model") or preset_kind(doc["base"])
+
+
 def _read_preset(name: str) -> dict:
     names = list_presets()
     if not isinstance(name, str):
@@ -282,4 +305,7 @@ def load_params(path: str | os.PathLike) -> object:
     kind, values, meta = _resolve(doc, f"parameter file '{path}'")
     if kind == "magic-formula":
         raise ParameterError(f"parameter file '{path}' is a Magic Formula set, not a model")
-    return model_from_values(kind, values, name=meta.get("name", path.stem))
+    try:                     # a value's error names the file it is in
+        return model_from_values(kind, values, name=meta.get("name", path.stem))
+    except ParameterError as exc:
+        raise ParameterError(f"parameter file '{path}': {exc}", name=exc.name) from None

@@ -52,6 +52,7 @@ from numpy.typing import ArrayLike
 
 from .characteristic import TWO_PI, WearLoopBatch
 from .errors import ParameterError
+from .parameters import KMAX_LIMIT, check_kmax  # noqa: F401 (KMAX_LIMIT re-exported)
 from .rootset import RootSet, concat_rootsets
 from .wearloop.bound import UNDAMPED_SIGMA, UNDAMPED_TOL, _sup_H  # noqa: F401 (re-exported)
 from .wearloop.chain import ChainStage, chain_root, chain_stage  # noqa: F401 (re-exported)
@@ -66,7 +67,6 @@ if TYPE_CHECKING:
 
 __all__ = ["find_roots", "chain_root", "RootSet", "KMAX_LIMIT", "BLOCK"]
 
-KMAX_LIMIT = 200          # highest spot number any root computation accepts
 BLOCK = 1024              # batch rows per block: keeps the work arrays in memory and cache
 SIGMA_RIGHT_MIN = 0.2     # right edge of the region at least this far right [1/rad]
 DPS_MIN = 30              # mpmath digits below which a certificate near Re s ~ 1e-6 is not trusted
@@ -87,8 +87,7 @@ def _check_arguments(speed, kmax, sigma_min, method, dps, count):
         raise ParameterError(f"method must be 'numpy' or 'mpmath', got {method!r}")
     if count not in ("strips", "contour"):
         raise ParameterError(f"count must be 'strips' or 'contour', got {count!r}")
-    if isinstance(kmax, bool) or int(kmax) != kmax or not 1 <= kmax <= KMAX_LIMIT:
-        raise ParameterError(f"kmax = {kmax} is outside the allowed range 1..{KMAX_LIMIT}")
+    check_kmax(kmax)
     if not dps >= DPS_MIN:
         raise ParameterError(f"dps = {dps} is outside the allowed range >= {DPS_MIN}")
     if not (np.isfinite(sigma_min) and sigma_min < 0):
@@ -115,7 +114,7 @@ def find_roots(model: TyreModel | QuarterCarModel | WearLoopBatch, speed: ArrayL
     speed : array_like
         Forward speed(s) [km/h]; broadcasts against array parameters of the model.
     kmax : int
-        Highest spot number (1..KMAX_LIMIT); the region is |Im s| < kmax + 0.5.
+        Highest spot number, an integer 1 .. 200; the region is |Im s| < kmax + 0.5.
     sigma_min : float
         Left edge of the region [1/rad].  The default -0.05 holds the whole wear
         chain; move it left to include damped mechanical modes.

@@ -23,8 +23,9 @@ from .bands import Band, BandSearch, chain_bands, roots_beside_chain_bands, true
 from .characteristic import TWO_PI, WearLoopBatch
 from .errors import ParameterError
 from .progress import Progress
-from .roots import KMAX_LIMIT, UNDAMPED_TOL, find_roots
+from .roots import UNDAMPED_TOL, find_roots
 from .rootset import RootSet, concat_rootsets
+from .results import ResultMixin
 
 __all__ = ["Band", "StabilityMap", "stability_map", "speed_grid", "check_sweep_arguments"]
 
@@ -32,7 +33,7 @@ EDGE_XTOL = 1e-7      # km/h: bisection tolerance of the off-chain band edges
 
 
 @dataclass
-class StabilityMap:
+class StabilityMap(ResultMixin):
     """Result of :func:`stability_map`.
 
     Attributes
@@ -165,7 +166,7 @@ class StabilityMap:
                 f"{len(self.bands)} band(s) [{bands}{more}], "
                 f"{len(self.failed_velocities)} failed, {self.uncertified} uncertified)")
 
-    def to_json(self) -> dict:
+    def to_dict(self) -> dict:
         """The JSON contract of the ``stability-map`` command."""
         from .calibration import calibration_json
         fin = lambda a: [[float(x) for x in row] for row in a]
@@ -280,9 +281,9 @@ def check_sweep_arguments(vmin, vmax, dv, kmax) -> None:
     ParameterError
         Naming the argument (``name``: ``"vmin"``, ``"vmax"``, ``"dv"`` or ``"kmax"``) and
         its allowed range: speeds within ``SPEED_MIN .. SPEED_MAX`` km/h, ``vmin < vmax``,
-        ``0 < dv <= vmax - vmin``, ``kmax`` an integer 1..``KMAX_LIMIT``.
+        ``0 < dv <= vmax - vmin``, ``kmax`` an integer 1 .. 200.
     """
-    from .parameters import SPEED_MAX, check_speed
+    from .parameters import SPEED_MAX, check_kmax, check_speed
     for name, v in (("vmin", vmin), ("vmax", vmax), ("dv", dv)):
         if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)) \
                 or not math.isfinite(v):
@@ -294,10 +295,7 @@ def check_sweep_arguments(vmin, vmax, dv, kmax) -> None:
     if dv <= 0 or dv > vmax - vmin:
         raise ParameterError(f"dv = {dv:g} km/h is outside the allowed range 0 < dv <= vmax - vmin "
                              f"= {vmax - vmin:g} km/h", name="dv")
-    if isinstance(kmax, (bool, np.bool_)) or not isinstance(kmax, (int, float, np.integer, np.floating)) \
-            or not math.isfinite(kmax) or int(kmax) != kmax or not 1 <= kmax <= KMAX_LIMIT:
-        raise ParameterError(f"kmax = {kmax} is outside the allowed range 1..{KMAX_LIMIT} (an "
-                             "integer)", name="kmax")
+    check_kmax(kmax)
 
 
 def stability_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 15,
@@ -313,7 +311,7 @@ def stability_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 
     dv : float
         Grid step [km/h]; bands are located exactly whatever the grid.
     kmax : int
-        Highest spot number (1..``KMAX_LIMIT``, 200).
+        Highest spot number, an integer 1 .. 200.
     sigma_min : float
         Left edge of the root region (normalised s).
     progress : bool, optional

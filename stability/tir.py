@@ -69,6 +69,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .docpages import theory_page
 from .errors import ConvergenceError, ParameterError
 from .magic_formula import MagicFormula, MagicFormula6, MagicFormula52
 from .output import atomic_path
@@ -819,8 +820,8 @@ def write_tir(obj, path: str | os.PathLike, *, radius: float | None = None) -> N
         lateral, scaling = MF52_LATERAL, MF52_SCALING
     if isinstance(mf, MagicFormula) and mf.variant == "thesis" and any(
             getattr(mf, k) != 0 for k in ("pKy3", "pVy3", "pVy4")):
-        warnings.warn("write_tir: the thesis form of pKy3, pVy3, pVy4 (docs/theory/magic-formula.rst) is "
-                      "written as MF 5.2, whose camber terms differ; the two agree at zero camber",
+        warnings.warn(f"write_tir: the thesis form of pKy3, pVy3, pVy4 ({theory_page('magic-formula')}) "
+                      "is written as MF 5.2, whose camber terms differ; the two agree at zero camber",
                       TirWarning, stacklevel=2)
     if model is not None and model.cb < model.cr:
         warnings.warn("write_tir: cb < cr; reading the file back with fn gives them swapped "

@@ -39,11 +39,12 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .docpages import theory_page
 from .errors import ParameterError
 from .magic_formula import MF_CLASSES, MF_KEYS, MagicFormula
 from .mechanics import contact_state_space as _contact_state_space
 from .models import TyreModel, rotation_speed
-from .parameters import validate_value
+from .parameters import SPECS, TRACK_SPECS, validate_value
 from .patch import PATCH_PRESSURES, patch_angle
 from .vehicle import POLE_RHP_TOL
 from .wear import SUEOKA_LAWS, check_cwear, check_wear_law, law_kappas, sueoka_kappa, wear_coefficient
@@ -97,6 +98,12 @@ def _number(name: str, value, lo: float = 0.0, hi: float = math.inf, closed: boo
         raise ParameterError(f"parameter '{name}' = {x:g} is outside the allowed range {op} {lo:g}"
                              + top + (f" {unit}" if unit else ""))
     return x
+
+
+def _spec(name: str, value, label: str | None = None) -> float:
+    """:func:`_number` with the range and unit of ``name``'s spec (TRACK_SPECS, else SPECS)."""
+    s = TRACK_SPECS.get(name) or SPECS[name]
+    return _number(label or name, value, s.lo, s.hi, s.closed, "" if s.unit == "-" else s.unit)
 
 
 def _per_track(name: str, value, m: int, check=None) -> np.ndarray:
@@ -422,10 +429,10 @@ class TracksModel:
             raise ParameterError(f"radius of track {i + 1} = {radii[i]:g} m must be positive "
                                  "(allowed > 0.01 and <= 5 m)")
         for i, r in enumerate(radii):
-            _number(f"radius_{i + 1}", r, 0.01, 5.0, True, "m")
+            _spec("r", r, f"radius_{i + 1}")
         if self.m < 2:
             raise ParameterError("a several-track model needs m >= 2 tracks; one track is the "
-                                 "vehicle model (model = 'vehicle', docs/theory/general-loop.rst)")
+                                 f"vehicle model (model = 'vehicle', {theory_page('general-loop')})")
         if self.patch_pressure not in PATCH_PRESSURES:
             raise ParameterError(f"patch_pressure = {self.patch_pressure!r} is not allowed; use "
                                  + " or ".join(repr(p) for p in PATCH_PRESSURES))
@@ -653,15 +660,15 @@ class MultiTrackModel(TracksModel):
                 f"K must be square (m height inputs, m force outputs): got B {B.shape}, "
                 f"C {C.shape}, D {D.shape} for {n} states")
         if m_in == 1:
-            raise ParameterError("K is 1 x 1: one wear track is the vehicle model (model = "
-                                 "'vehicle', VehicleModel; theory/general-loop), not a multi-track one")
+            raise ParameterError("K is 1 x 1: one wear track is the vehicle model (model = 'vehicle', "
+                                 f"VehicleModel; {theory_page('general-loop')}), not a multi-track one")
         m = m_in
         for name, v in (("A", A), ("B", B), ("C", C), ("D", D)):
             v.setflags(write=False)
             object.__setattr__(self, name, v)
         object.__setattr__(self, "radius", _per_track("radius", self.radius, m))
         object.__setattr__(self, "Fn0", _per_track(
-            "Fn0", self.Fn0, m, lambda k, x: _number(k, x, 0.0, 1e7, unit="N")))
+            "Fn0", self.Fn0, m, lambda k, x: _spec("Fn0", x, k)))
         if self.kappa_pin is not None:
             object.__setattr__(self, "kappa_pin", _per_track(
                 "kappa", self.kappa_pin, m, lambda k, x: _number(k, x, -math.inf, unit="m/N")))
@@ -677,6 +684,8 @@ class MultiTrackModel(TracksModel):
             lambda k, x: float(validate_value("patch_length", x))))
         if not isinstance(self.mf, MF_CLASSES):
             raise ParameterError("mf must be a MagicFormula, MagicFormula52 or MagicFormula6")
+        for k, v in self.mf.coefficients().items():     # as the one-track models check theirs
+            validate_value(k, v)
         if self.kappa_pin is None:
             mixed = len(set(laws)) > 1         # Sueoka's keys given for all: Veen's tracks ignore them
             for i, law in enumerate(laws):
@@ -754,6 +763,10 @@ class MultiTrackModel(TracksModel):
             if "radius" in parameters:
                 raise ParameterError("give the track radii as 'radius' or 'radii', not both")
             parameters["radius"] = parameters.pop("radii")
+        from .parameters import check_keywords
+        check_keywords(parameters, [f.name for f in fields(cls) if f.name not in ("A", "B", "C", "D",
+                                                                              "kappa_pin")] + ["kappa"],
+                       "the multi-track model (MultiTrackModel)", {"r": "radius", "kappa_pin": "kappa"})
         if "radius" not in parameters:
             raise ParameterError("a multi-track model needs its track radii 'radius' [m]")
         if "kappa" in parameters:
@@ -896,10 +909,8 @@ class TwoRibTyreModel(TracksModel):
 
     def __post_init__(self):
         _ = self.tyre                                  # validates the tyre's fields
-        object.__setattr__(self, "Ix", _number("Ix", self.Ix, 0.0, 1e4, unit="kg m^2"))
-        object.__setattr__(self, "b", _number("b", self.b, 0.0, 2.0, unit="m"))
-        object.__setattr__(self, "cth", _number("cth", self.cth, 0.0, 1e10, unit="Nm/rad"))
-        object.__setattr__(self, "kth", _number("kth", self.kth, 0.0, 1e7, closed=True, unit="Nms/rad"))
+        for name in ("Ix", "b", "cth", "kth"):
+            object.__setattr__(self, name, _spec(name, getattr(self, name)))
         eps = _number("rib_split", self.rib_split, -math.inf)
         if not abs(eps) < 1:
             raise ParameterError(f"parameter 'rib_split' = {eps:g} is outside the allowed range "
@@ -1038,17 +1049,11 @@ class WheelsetModel(TracksModel):
     _MODE_FIELDS = ("mode_shape", "mode_mass", "mode_f", "mode_zeta")
 
     def __post_init__(self):
-        object.__setattr__(self, "r", _number("r", self.r, 0.01, 5.0, True, "m"))
+        object.__setattr__(self, "r", _spec("r", self.r))
         object.__setattr__(self, "dr", _number("dr", self.dr, -self.r + 0.01, 5.0 - self.r, True, "m"))
-        for name, hi, closed, unit in (("kH", 1e12, False, "N/m"), ("m_r", 1e5, False, "kg"),
-                                       ("k_p", 1e12, False, "N/m"), ("c_p", 1e8, True, "Ns/m"),
-                                       ("m_s", 1e5, False, "kg"), ("k_b", 1e12, False, "N/m"),
-                                       ("c_b", 1e8, True, "Ns/m")):
-            object.__setattr__(self, name, _number(name, getattr(self, name), 0.0, hi, closed, unit))
-        object.__setattr__(self, "uniform_wear", _number("uniform_wear", self.uniform_wear, 0.0, 1e3,
-                                                         unit="mm per 1000 km"))
-        object.__setattr__(self, "Fn0", _per_track("Fn0", self.Fn0, 2,
-                                                   lambda k, x: _number(k, x, 0.0, 1e7, unit="N")))
+        for name in ("kH", "m_r", "k_p", "c_p", "m_s", "k_b", "c_b", "uniform_wear"):
+            object.__setattr__(self, name, _spec(name, getattr(self, name)))
+        object.__setattr__(self, "Fn0", _per_track("Fn0", self.Fn0, 2, lambda k, x: _spec("Fn0", x, k)))
         if self.kappa_pin is not None:
             object.__setattr__(self, "kappa_pin", _per_track(
                 "kappa", self.kappa_pin, 2, lambda k, x: _number(k, x, -math.inf, unit="m/N")))
@@ -1079,11 +1084,11 @@ class WheelsetModel(TracksModel):
                                      "right), not both zero")
         object.__setattr__(self, "mode_shape", shapes)
         object.__setattr__(self, "mode_mass", tuple(
-            _number(f"mode_mass_{i + 1}", x, 0.0, 1e6, unit="kg") for i, x in enumerate(lists["mode_mass"])))
+            _spec("mode_mass", x, f"mode_mass_{i + 1}") for i, x in enumerate(lists["mode_mass"])))
         object.__setattr__(self, "mode_f", tuple(
-            _number(f"mode_f_{i + 1}", x, 0.0, 1e5, unit="Hz") for i, x in enumerate(lists["mode_f"])))
+            _spec("mode_f", x, f"mode_f_{i + 1}") for i, x in enumerate(lists["mode_f"])))
         object.__setattr__(self, "mode_zeta", tuple(
-            _number(f"mode_zeta_{i + 1}", x, 0.0, 10.0, True) for i, x in enumerate(lists["mode_zeta"])))
+            _spec("mode_zeta", x, f"mode_zeta_{i + 1}") for i, x in enumerate(lists["mode_zeta"])))
 
     def _mechanics(self):
         Phi = np.array(self.mode_shape).T                  # (2, N): Phi[i, n] = phi_n,i

@@ -33,6 +33,7 @@ from .patch import patch_filter
 from .progress import Progress
 from .tracks import model_title
 from .tracks_roots import TWO_PI, TrackSystem, _eigvals, branch_roots, mode_of, track_roots
+from .results import ResultMixin
 
 __all__ = ["TrackBand", "TrackMap", "track_map", "branch_crossings", "pole_bands", "pole_mode",
            "track_law_kappas", "track_law_shares"]
@@ -180,7 +181,7 @@ def branch_crossings(sysm: TrackSystem, w_lo: float, w_hi: float, P: np.ndarray 
 
 # ---------------------------------------------------------------- the map
 @dataclass
-class TrackMap:
+class TrackMap(ResultMixin):
     """Result of :func:`track_map`: the several-track stability map.
 
     Attributes
@@ -306,7 +307,7 @@ class TrackMap:
                         f"{b.growth_per_1000km(r)!r},\"{b.mode['label']}\",{md}")
         return "\n".join(rows) + "\n"
 
-    def to_json(self) -> dict:
+    def to_dict(self) -> dict:
         """The JSON of ``stability-map`` for a several-track model.
 
         Returns

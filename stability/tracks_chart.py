@@ -16,6 +16,7 @@ import numpy as np
 
 from .errors import ParameterError
 from .tracks import model_title
+from .results import ResultMixin
 
 __all__ = ["TrackChart", "track_chart"]
 
@@ -38,7 +39,7 @@ MODE_COLOURS = {"aligned": "tab:blue", "staggered": "tab:red", "diagonal": "tab:
 
 
 @dataclass
-class TrackChart:
+class TrackChart(ResultMixin):
     """Result of :func:`track_chart`.
 
     Attributes
@@ -69,7 +70,7 @@ class TrackChart:
         """True when every slice's map passed its checks."""
         return not self.failed
 
-    def to_json(self) -> dict:
+    def to_dict(self) -> dict:
         """The chart as JSON: per parameter value its bands (speeds [km/h], branch, mode).
 
         Returns

@@ -24,6 +24,7 @@ from .errors import ConvergenceError, ParameterError
 from .models import KMH
 from .tracks import model_title
 from .tracks_roots import TWO_PI
+from .results import ResultMixin
 
 __all__ = ["TrackLocus", "track_locus"]
 
@@ -86,7 +87,7 @@ def _track(sysm, rho, Om, a, b, n):
 
 
 @dataclass
-class TrackLocus:
+class TrackLocus(ResultMixin):
     """Result of :func:`track_locus`.
 
     Attributes
@@ -114,7 +115,7 @@ class TrackLocus:
     f: np.ndarray
     winding: int
 
-    def to_json(self) -> dict:
+    def to_dict(self) -> dict:
         """The count as JSON (speed [km/h], contour in s [1/rad]).
 
         Returns

@@ -45,6 +45,7 @@ from numpy.typing import ArrayLike
 
 from .certificate.rounding import EPS, SAFETY
 from .errors import ParameterError
+from .parameters import check_kmax
 from .models import KMH
 from .patch import patch_filter, patch_filter_bound
 from .wearloop.chain import PATCH_NOTCH
@@ -1244,8 +1245,7 @@ def track_roots(model, speed: ArrayLike, kmax: int = 15, count: bool = True,
     if not model.equal_radii:
         raise ParameterError("radius: the tracks' radii differ; use the unequal-radii path "
                              "(stability.tracks_unequal.unequal_roots)")
-    if isinstance(kmax, bool) or int(kmax) != kmax or not 1 <= kmax <= 200:
-        raise ParameterError(f"kmax = {kmax} is outside the allowed range 1..200")
+    check_kmax(kmax)
     sysm = TrackSystem(model) if sysm is None else sysm
     V = np.atleast_1d(np.asarray(speed, dtype=float))
     m = sysm.m

@@ -53,6 +53,7 @@ from numpy.typing import ArrayLike
 
 from .bands import INV_PHI, PEAK_SAMPLES, PEAK_XTOL
 from .errors import ParameterError
+from .parameters import check_kmax
 from .models import KMH
 from .status import Status, worst
 from .tracks_bands import TrackBand, TrackMap
@@ -727,8 +728,7 @@ def unequal_roots(model, speed: ArrayLike, kmax: int = 15, sysm: TrackSystem | N
         A bad kmax, or a contact patch on a K without partial fractions (a defective A).
     """
     _check_patches(model)
-    if isinstance(kmax, bool) or int(kmax) != kmax or not 1 <= kmax <= 200:
-        raise ParameterError(f"kmax = {kmax} is outside the allowed range 1..200")
+    check_kmax(kmax)
     sysm = _system(model) if sysm is None else sysm
     rho = model.rho
     m = rho.size

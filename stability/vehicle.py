@@ -178,6 +178,11 @@ class VehicleModel(ModelBase):
         ParameterError
             For an improper, unstable or non-finite K, or a missing Fn0.
         """
+        from dataclasses import fields
+
+        from .parameters import check_keywords
+        check_keywords(parameters, [f.name for f in fields(cls) if f.name not in ("num", "den")],
+                       "a vehicle model (VehicleModel)", {"radius": "r", "radii": "r", "kappa": "kappa_pin"})
         if "Fn0" not in parameters:
             raise ParameterError("a vehicle needs its static normal force Fn0 [N]")
         return cls(num=tuple(np.atleast_1d(num)), den=tuple(np.atleast_1d(den)), **parameters)

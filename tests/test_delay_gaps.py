@@ -263,7 +263,7 @@ def test_delay_roots_status_and_check_raise_the_package_errors():
     assert unc.status is Status.UNCERTIFIED
     with pytest.raises(CertificationError):
         unc.check()
-    assert json.loads(json.dumps(bad.to_json()))["status"] == "INCOMPLETE"
+    assert json.loads(json.dumps(bad.to_dict()))["status"] == "INCOMPLETE"
 
 
 def test_rootset_speaks_the_same_vocabulary(monkeypatch):

@@ -205,13 +205,13 @@ def test_sueoka_json_and_figure_say_material_removed(tmp_path):
     import matplotlib
     matplotlib.use("Agg")
     res = simulate(SUEOKA, 112.0, 0.5)
-    d = res.to_json()
+    d = res.to_dict()
     assert d["wear_law"] == "sueoka" and "material removed" in d["wear_quantity"]
     assert d["kappa"] == pytest.approx(7.5396e-14, rel=1e-4)
     assert d["uniform_wear_m"] == res.uniform_wear_m > 0
     fig = res.plot()
     assert "material removed" in fig._suptitle.get_text()
-    assert simulate(TYRE, 112.0, 0.5).to_json()["uniform_wear_m"] == 0.0
+    assert simulate(TYRE, 112.0, 0.5).to_dict()["uniform_wear_m"] == 0.0
 
 
 # ------------------------------------------------------------------ (d) the contact patch

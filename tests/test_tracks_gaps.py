@@ -240,7 +240,7 @@ def test_combined_law_shares_of_the_two_rib_tyre_are_the_tyres():
         assert s["veen"] == pytest.approx(rs["veen"], rel=1e-5) and s["sueoka"] == pytest.approx(rs["sueoka"], rel=1e-5)
         assert s["veen"] + s["sueoka"] == pytest.approx(1.0, abs=1e-3)
     assert all(s is not None for s in sh)
-    assert "Veen share" in tm.bands_table() and "law_share" in tm.to_json()["bands"][0]
+    assert "Veen share" in tm.bands_table() and "law_share" in tm.to_dict()["bands"][0]
 
 
 @pytest.mark.slow

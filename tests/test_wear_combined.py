@@ -120,11 +120,11 @@ def test_band_shares_are_the_roots_derivatives_in_each_law():
         assert sh["veen"] == pytest.approx(float(kv / (kv + ks)), abs=1e-3)
     table = smap.bands_table()
     assert "Veen share" in table and "Sueoka share" in table
-    assert "law_share" in smap.to_json()["bands"][0]
+    assert "law_share" in smap.to_dict()["bands"][0]
     # one law: no share column, no key
     plain = stability_map(TYRE, 95, 115, dv=1.0, kmax=8, progress=False)
     assert plain.law_shares() is None and "share" not in plain.bands_table()
-    assert "law_share" not in plain.to_json()["bands"][0]
+    assert "law_share" not in plain.to_dict()["bands"][0]
 
 
 def test_command_reports_the_shares(tmp_path):
@@ -161,7 +161,7 @@ def test_simulator_lays_down_both_laws():
     matplotlib.use("Agg")
     labels = [line.get_label() for line in res.plot().axes[0].get_lines()]
     assert any("Veen" in t for t in labels) and any("material removed" in t for t in labels)
-    d = res.to_json()
+    d = res.to_dict()
     assert d["wear_law"] == "combined" and len(d["sueoka_wear_m"]) == 4096
     assert d["kappa_veen"] == pytest.approx(kv, rel=1e-12) and d["kappa_s"] == pytest.approx(ks, rel=1e-12)
 

@@ -1,4 +1,5 @@
 """``stability-chart``: speed against one parameter, exact boundaries of the unstable regions."""
+# PYTHON_ARGCOMPLETE_OK
 from __future__ import annotations
 
 import sys
@@ -46,7 +47,7 @@ def _main(argv) -> int:
     out = OutputSet()
     out.plot(ch, args.out)
     if args.json is not None:
-        out.json(with_provenance(ch.to_json(), args), args.json)
+        out.json(with_provenance(ch.to_dict(), args), args.json)
     if args.csv is not None:
         out.text(ch.bands_csv(), args.csv)
     out.commit()
@@ -86,7 +87,7 @@ def _tracks(args, model, lo, hi) -> int:
     out = OutputSet()
     out.plot(ch, args.out)
     if args.json is not None:
-        out.json(ch.to_json(), args.json)
+        out.json(ch.to_dict(), args.json)
     out.commit()
     if args.json is None:
         print(f"{sum(len(b) for b in ch.slice_bands)} band(s) at {ch.values.size} values of {args.vary}; "

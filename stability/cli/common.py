@@ -49,7 +49,7 @@ def _interrupted_while_loading(prog: str | None = None) -> None:
 
 
 #: The commands' own code (the entry points and run() before its handlers are in place).
-_COMMAND_FILES = ("stability/cli/", "simulate/cli.py", "reports/cli.py")
+_COMMAND_FILES = ("stability/cli/", "stability/__main__.py", "simulate/cli.py", "reports/cli.py")
 
 
 def _early_interrupt(signum, frame):
@@ -128,12 +128,37 @@ class OneLineParser(argparse.ArgumentParser):
     """ArgumentParser whose errors are one line on stderr, exit status 2.
 
     Negative numbers in any notation (``--range -1e-5 1e-4``) are values, not options.
+    Every command has ``--version``; a misspelt option gets a "did you mean" hint
+    (:func:`usage_message`); a model command's ``--list-parameters`` prints the chosen
+    model's parameters and exits (:func:`list_parameters`).
     """
 
     def __init__(self, *args, **kwargs):
         kwargs.setdefault("epilog", EXIT_STATUS_HELP)      # every command's --help states them
         super().__init__(*args, **kwargs)
         self._negative_number_matcher = _NUMBER
+        add_version_argument(self)
+
+    def parse_args(self, args=None, namespace=None):
+        """Parse the arguments; ``--list-parameters`` prints the model's parameters and exits 0.
+
+        Parameters
+        ----------
+        args : list of str, optional
+            The arguments (default ``sys.argv[1:]``).
+        namespace : argparse.Namespace, optional
+            As :meth:`argparse.ArgumentParser.parse_args`.
+
+        Returns
+        -------
+        argparse.Namespace
+        """
+        enable_completion(self)
+        argv = sys.argv[1:] if args is None else list(args)
+        if LIST_FLAG in argv and LIST_FLAG in self._option_string_actions and "-h" not in argv \
+                and "--help" not in argv:
+            list_parameters(self.prog, argv)
+        return super().parse_args(argv, namespace)
 
     def error(self, message: str):
         """Report a usage error as one line on stderr and exit with status 2.
@@ -141,15 +166,159 @@ class OneLineParser(argparse.ArgumentParser):
         Parameters
         ----------
         message : str
-            argparse's message; only its first line is printed.
+            argparse's message; only its first line is printed, in the words of
+            :func:`usage_message`.
 
         Raises
         ------
         SystemExit
             Always, with code 2 (bad input).
         """
-        sys.stderr.write(f"{self.prog}: error: {message.splitlines()[0]}\n")
+        sys.stderr.write(f"{self.prog}: error: {usage_message(message.splitlines()[0], self)}\n")
         raise SystemExit(2)
+
+
+# ------------------------------------------------------------------ version, hints, parameters
+#: The flag of every model command that lists the model's parameters and exits.
+LIST_FLAG = "--list-parameters"
+
+
+def version_line(prog: str) -> str:
+    """What ``--version`` prints: the command, the distribution and its version.
+
+    Parameters
+    ----------
+    prog : str
+        The command's name.
+
+    Returns
+    -------
+    str
+        e.g. ``"stability-map (polywear) 0.1.0"``.
+    """
+    from .. import __version__
+    return f"{prog} (polywear) {__version__}"
+
+
+def enable_completion(p: argparse.ArgumentParser, **options) -> None:
+    """Answer the shell's completion request, if this run is one (argcomplete, optional).
+
+    A shell with ``eval "$(register-python-argcomplete stability-map)"`` (argcomplete,
+    ``pip install 'polywear[completion]'``) runs the command with ``_ARGCOMPLETE`` set to
+    ask for completions of the line being typed; argcomplete prints them and exits.  Any
+    other run returns at once, without importing argcomplete.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The command's parser.
+    **options
+        Passed to :func:`argcomplete.autocomplete` (tests give ``output_stream`` and
+        ``exit_method``).
+    """
+    import os
+    if "_ARGCOMPLETE" not in os.environ:
+        return
+    try:
+        import argcomplete
+    except ImportError:          # completion asked for, the optional package missing: no completions
+        return
+    argcomplete.autocomplete(p, **options)
+
+
+def add_version_argument(p: argparse.ArgumentParser) -> None:
+    """Add ``--version`` (prints :func:`version_line`, exit status 0).
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The command's parser; changed in place.
+    """
+    p.add_argument("--version", action="version", version=version_line(p.prog),
+                   help="print the version and exit")
+
+
+_INVALID_VALUE = re.compile(r"^(argument \S+: )invalid (int|float) value: '(.*)'$")
+_UNRECOGNIZED = re.compile(r"^unrecognized arguments: (.*)$")
+_BAD_CHOICE = re.compile(r"^(argument \S+: )invalid choice: '([^']*)' \(choose from (.*)\)$")
+
+
+def usage_message(message: str, parser: argparse.ArgumentParser) -> str:
+    """argparse's usage error in plain words, with the nearest option or choice where one is close.
+
+    ``invalid int value: '15.5'`` becomes ``'15.5' is not an integer``, ``invalid float
+    value`` ``... is not a number``; an unknown option gets ``did you mean --vmax?``
+    (the parser's own options), an unknown choice the nearest choice.
+
+    Parameters
+    ----------
+    message : str
+        argparse's message (one line).
+    parser : argparse.ArgumentParser
+        The parser, for its option strings.
+
+    Returns
+    -------
+    str
+        The message to print.
+    """
+    import difflib
+    m = _INVALID_VALUE.match(message)
+    if m:
+        what = "an integer" if m.group(2) == "int" else "a number"
+        return f"{m.group(1)}'{m.group(3)}' is not {what}"
+    m = _UNRECOGNIZED.match(message)
+    if m:
+        words = m.group(1).split()
+        option = next((w for w in words if w.startswith("-") and not _NUMBER.match(w)), None)
+        if option is None:
+            return message
+        name = option.split("=", 1)[0]
+        options = [o for o in parser._option_string_actions if o.startswith("--")]
+        near = difflib.get_close_matches(name, options, n=1, cutoff=0.6)
+        hint = f"; did you mean {near[0]}?" if near else "; see --help"
+        return f"unrecognized argument {name}{hint}"
+    m = _BAD_CHOICE.match(message)
+    if m:
+        choices = [c.strip().strip("'") for c in m.group(3).split(",")]
+        near = difflib.get_close_matches(m.group(2), choices, n=1, cutoff=0.5)
+        if near:
+            return f"{message}; did you mean '{near[0]}'?"
+    return message
+
+
+def list_parameters(prog: str, argv: list[str]) -> None:
+    """Print the parameters of the model the model flags of ``argv`` choose, then exit 0.
+
+    Only the model flags (--model, --preset/--params, --tir, --set) are read; the
+    command's other flags are ignored, so ``stability-chart --preset railway-wheelset
+    --list-parameters`` works without --vary.
+
+    Parameters
+    ----------
+    prog : str
+        The command's name (the prefix of its messages).
+    argv : list of str
+        The command line.
+
+    Raises
+    ------
+    SystemExit
+        Code 0 after printing (bad model flags: ParameterError, as for any command).
+    """
+    q = OneLineParser(prog=prog, add_help=False)
+    add_model_arguments(q)
+    args, _ = q.parse_known_args(argv)
+    model = model_from_arguments(args)
+    from ..parameter_list import parameter_table
+    print("\n".join(_provenance(args)))
+    print(parameter_table(model))
+    raise SystemExit(0)
+
+
+def _provenance(args) -> list:
+    from .provenance import provenance_lines
+    return provenance_lines(args.sources)
 
 
 def add_model_arguments(p: argparse.ArgumentParser) -> None:
@@ -165,7 +334,7 @@ def add_model_arguments(p: argparse.ArgumentParser) -> None:
                    help="model (default tyre; implied by --preset/--params)")
     src = p.add_mutually_exclusive_group()
     src.add_argument("--params", metavar="FILE.toml", help="parameter file (TOML)")
-    src.add_argument("--preset", metavar="NAME", help="shipped parameter set, e.g. thesis-tyre")
+    src.add_argument("--preset", metavar="NAME", help="shipped parameter set: " + _preset_names())
     p.add_argument("--tir", metavar="FILE.tir",
                    help="MF-Tyre property file (FITTYP 6/21/52, 61, 62): Magic Formula, belt mass, "
                         "radius; applied on top of --preset/--params, --set on top of it")
@@ -176,14 +345,44 @@ def add_model_arguments(p: argparse.ArgumentParser) -> None:
                    help="speed [km/h] at which the file's rolling radius and load curve are "
                         "evaluated (default the file's LONGVL)")
     p.add_argument("--set", metavar="NAME=VALUE", action="append", default=[],
-                   help="override one parameter (thesis symbol, names as in --help of the "
-                        "package's README; case matters); repeatable.  SI units except: alpha, "
-                        "gamma [deg], uniform_wear [mm per 1000 km], a_s, a_c [1/rad]; strings: "
-                        "wear_law=veen|sueoka, patch_pressure=uniform|parabolic, "
-                        "mf_variant=thesis|pacejka2002")
+                   help="override one parameter (thesis symbol; case matters; " + LIST_FLAG + " shows "
+                        "the chosen model's names, values, units and ranges); repeatable.  SI units "
+                        "except: alpha, gamma [deg], uniform_wear [mm per 1000 km], a_s, a_c [1/rad]; "
+                        "names: " + _choice_help())
+    p.add_argument(LIST_FLAG, action="store_true",
+                   help="print the parameters of the model chosen by --model/--preset/--params/--tir/"
+                        "--set (name, value, unit, allowed range, meaning) and exit")
     p.add_argument("--force", action="store_true",
                    help="start even when the estimated work exceeds the budget (about "
                         f"{_budget_seconds():g} s)")
+
+
+def add_speed_argument(p: argparse.ArgumentParser) -> None:
+    """Add --speed [km/h] of a one-speed command, defaulting to the one detail speed.
+
+    Every command runs with its defaults: ``stability-locus``, ``wear-sim`` and
+    ``wear-study`` take :data:`stability.parameters.DETAIL_SPEED` when no speed is given.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The command's parser; changed in place.
+    """
+    from ..parameters import DETAIL_SPEED
+    p.add_argument("--speed", type=float, default=DETAIL_SPEED,
+                   help=f"speed [km/h] (default {DETAIL_SPEED:g})")
+
+
+def _preset_names() -> str:
+    """The shipped model presets, for --help."""
+    from ..presets import list_presets, preset_kind
+    return ", ".join(n for n in list_presets() if preset_kind(n) != "magic-formula")
+
+
+def _choice_help() -> str:
+    """The keys that take a name and their names, for --help (wear_law=veen|sueoka|combined, ...)."""
+    from ..parameter_list import CHOICES
+    return ", ".join(f"{k}={'|'.join(v)}" for k, v in CHOICES.items())
 
 
 def _budget_seconds() -> float:

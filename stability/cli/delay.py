@@ -9,6 +9,7 @@ e.g. s + e^(-s): ``{"delays": [0, 1], "matrices": [[[[0, 1]]], [[[1]]]]}``.
 Exit 0: complete and every root certified; 2: bad input (nothing written);
 3: numerical trouble (count does not match, a root not certified: results written).
 """
+# PYTHON_ARGCOMPLETE_OK
 from __future__ import annotations
 
 import os
@@ -40,6 +41,8 @@ def build_parser() -> OneLineParser:
                    help="rectangle of the s-plane (overrides the file's 'region')")
     p.add_argument("--json", metavar="F", help="write the result as JSON (- for stdout)")
     p.add_argument("--out", metavar="F.png", help="figure of the rectangle, roots and asymptotes")
+    p.add_argument("--csv", metavar="F.csv", help="write the roots as CSV (re, im, multiplicity, "
+                   "certified, radius, sign, on_boundary, certificate)")
     p.add_argument("--force", action="store_true", help="go on even if the work estimate exceeds ~1 min")
     return p
 
@@ -88,7 +91,7 @@ def _same_file(a: str, b: str) -> bool:
 def _main(argv) -> int:
     args = build_parser().parse_args(argv)
     from ..errors import ParameterError, WorkBudgetError
-    for flag, target in (("--json", args.json), ("--out", args.out)):
+    for flag, target in (("--json", args.json), ("--out", args.out), ("--csv", args.csv)):
         if target is not None and target != "-" and _same_file(args.problem, target):
             raise ParameterError(f"{flag} '{target}' is the problem file itself; an output is "
                                  "never the input: choose another name")
@@ -98,7 +101,7 @@ def _main(argv) -> int:
     from ..delay.problem import check_region
     from ..output import OutputSet, check_outputs
 
-    problem = DelayProblem.from_json(data)
+    problem = DelayProblem.from_dict(data)
     region = args.region
     if region is None:
         region = data.get("region") if isinstance(data, dict) else None
@@ -106,6 +109,8 @@ def _main(argv) -> int:
         raise ParameterError("no region: give --region RE_MIN RE_MAX IM_MIN IM_MAX or a 'region' key")
     region = check_region(region)
     check_outputs(args.out, args.json)
+    from .provenance import check_csv
+    check_csv(args.csv)
     try:
         res = delay_roots(problem, region, force=args.force)     # refuses work above the budget
     except WorkBudgetError as exc:
@@ -118,7 +123,9 @@ def _main(argv) -> int:
     if args.out:
         out.plot(res, args.out)
     if args.json:
-        out.json(res.to_json(), args.json)
+        out.json(res.to_dict(), args.json)
+    if args.csv:
+        out.text(res.table_csv(), args.csv)
     out.commit()
     if args.json != "-":
         print(res.summary())

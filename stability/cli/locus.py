@@ -1,9 +1,10 @@
 """``stability-locus``: the encirclement locus and its winding count at one speed."""
+# PYTHON_ARGCOMPLETE_OK
 from __future__ import annotations
 
 import sys
 
-from .common import OneLineParser, add_model_arguments, model_from_arguments, run
+from .common import OneLineParser, add_model_arguments, add_speed_argument, model_from_arguments, run
 from .provenance import provenance_lines, text_wanted, with_provenance
 
 PROG = "stability-locus"
@@ -21,7 +22,7 @@ def build_parser() -> OneLineParser:
     p = OneLineParser(prog=PROG, description=(
         "det A(j*omega) as the thesis plots it, a normalised view in which every pass near the "
         "origin is visible, and the exact winding count (= roots with Re s > 0)."))
-    p.add_argument("--speed", type=float, required=True, help="speed [km/h]")
+    add_speed_argument(p)
     add_model_arguments(p)
     p.add_argument("--omega-max", type=float, default=None,
                    help="half-height of the contour, a half-integer (default 10.5 tyre, 15.5 quarter car)")
@@ -47,7 +48,7 @@ def _main(argv) -> int:
     out = OutputSet()
     out.plot(loc, args.out)
     if args.json is not None:
-        out.json(with_provenance(loc.to_json(), args), args.json)
+        out.json(with_provenance(loc.to_dict(), args), args.json)
     out.commit()
     if text_wanted(args):
         print("\n".join(provenance_lines(args.sources)))
@@ -75,7 +76,7 @@ def _tracks(args, model) -> int:
     loc = track_locus(model, args.speed, omega_max=w, force=args.force)
     roots = (track_roots if model.equal_radii else unequal_roots)(model, [args.speed], int(loc.omega_max))
     total = int(2 * roots.rhp_upper[0] + roots.rhp_real[0])
-    data = loc.to_json()
+    data = loc.to_dict()
     data["rhp_total_roots"] = total
     out = OutputSet()
     out.plot(loc, args.out)

@@ -1,4 +1,5 @@
 """``stability-map``: the velocity sweep, the unstable bands and Sueoka's chart."""
+# PYTHON_ARGCOMPLETE_OK
 from __future__ import annotations
 
 import sys
@@ -52,7 +53,7 @@ def _main(argv) -> int:
     out = OutputSet()
     out.plot(result, args.out)
     if args.json is not None:
-        out.json(with_provenance(result.to_json(), args), args.json)
+        out.json(with_provenance(result.to_dict(), args), args.json)
     if args.csv is not None:
         out.text(result.bands_csv(), args.csv)
     out.commit()

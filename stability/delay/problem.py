@@ -28,6 +28,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..errors import ParameterError
+from ..results import ResultMixin
 
 __all__ = ["MAX_DIMENSION", "DelayProblem"]
 
@@ -101,7 +102,7 @@ def _as_delays(delays, m: int) -> np.ndarray:
 
 
 @dataclass(frozen=True, eq=False)
-class DelayProblem:
+class DelayProblem(ResultMixin):
     """f(s) = det(sum_i A_i(s) e^(-tau_i s)): the characteristic function of a delay system.
 
     Attributes
@@ -257,8 +258,33 @@ class DelayProblem:
         return cls(c[:, None, None, :], d, "quasi-polynomial")
 
     @classmethod
-    def from_json(cls, data: dict) -> DelayProblem:
-        """Build from the ``delay-roots`` input: ``{"delays": [...], "matrices": [...]}``.
+    def from_json(cls, text: str) -> DelayProblem:
+        """Build from the text of a ``delay-roots`` input file (:meth:`to_json`'s form).
+
+        Parameters
+        ----------
+        text : str
+            JSON text of an object with ``delays`` and ``matrices`` (:meth:`from_dict`).
+
+        Returns
+        -------
+        DelayProblem
+
+        Raises
+        ------
+        ParameterError
+            Not valid JSON, or any error of :meth:`from_dict`.
+        """
+        import json
+        try:
+            data = json.loads(text)
+        except (TypeError, json.JSONDecodeError) as exc:
+            raise ParameterError(f"the problem is not valid JSON text ({exc})") from None
+        return cls.from_dict(data)
+
+    @classmethod
+    def from_dict(cls, data: dict) -> DelayProblem:
+        """Build from the parsed ``delay-roots`` input: ``{"delays": [...], "matrices": [...]}``.
 
         Parameters
         ----------
@@ -334,7 +360,7 @@ class DelayProblem:
             return None
         return self.coefs[:, 0, 0, :], self.delays
 
-    def to_json(self) -> dict:
+    def to_dict(self) -> dict:
         """The problem in the ``delay-roots`` input form (real parts only if all real).
 
         Returns

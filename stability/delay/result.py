@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..status import Status, worst
+from ..results import ResultMixin
 
 __all__ = ["DelayRoots"]
 
@@ -19,7 +20,7 @@ AXIS_TOL = 1e-12     # c_D within this of 0: the essential spectrum touches the 
 
 
 @dataclass(frozen=True, eq=False)
-class DelayRoots:
+class DelayRoots(ResultMixin):
     """Zeros of f(s) = det(sum_i A_i(s) e^(-tau_i s)) in a rectangle (like scipy's RootResults).
 
     s is in the reciprocal of the delays' time unit (for the wear models, per radian of
@@ -269,7 +270,7 @@ class DelayRoots:
         return self
 
     # ----- output -----------------------------------------------------------------------
-    def to_json(self) -> dict:
+    def to_dict(self) -> dict:
         """The result as a JSON-ready dict (the ``delay-roots --json`` output).
 
         Complex numbers are ``[re, im]`` pairs [1/time unit]; non-finite radii and
@@ -311,7 +312,7 @@ class DelayRoots:
             "residuals": [fnum(r) for r in self.residuals],
             "kind": self.kind,
             "asymptotes": [float(a) for a in self.asymptotes],
-            "spectrum": self.spectrum.to_json(),
+            "spectrum": self.spectrum.to_dict(),
             "is_stable": verdict,
             "stability_reason": reason,
             "rightmost": (None if self.rightmost is None else
@@ -332,6 +333,24 @@ class DelayRoots:
             "seconds": float(self.seconds),
             "estimate": self.estimate,
         }
+
+    def table_csv(self) -> str:
+        """The roots as CSV, one row per root (the ``delay-roots --csv`` output).
+
+        Returns
+        -------
+        str
+            Columns re, im [1/time unit], multiplicity [-], certified (1/0), radius
+            [1/time unit] (empty where not certified), sign (+1, -1, 0), on_boundary
+            (1/0), certificate.
+        """
+        rows = ["re,im,multiplicity,certified,radius,sign,on_boundary,certificate"]
+        for z, m, c, r, sg, b, how in zip(self.roots, self.multiplicities, self.certified, self.radius,
+                                          self.sign, self.on_boundary, self.certificates):
+            rad = repr(float(r)) if np.isfinite(r) else ""
+            rows.append(f"{float(z.real)!r},{float(z.imag)!r},{int(m)},{int(bool(c))},{rad},{int(sg)},"
+                        f"{int(bool(b))},{how}")
+        return "\n".join(rows) + "\n"
 
     def summary(self) -> str:
         """One line: kind, roots found, count, completeness, certificates, verdict, time.

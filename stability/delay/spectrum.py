@@ -39,6 +39,7 @@ from fractions import Fraction
 import numpy as np
 
 from .problem import DelayProblem
+from ..results import ResultMixin
 
 __all__ = ["Spectrum", "analyse", "expand"]
 
@@ -52,7 +53,7 @@ AXIS_TOL = 1e-12            # an asymptote within this of Re s = 0 is on the axi
 
 
 @dataclass(frozen=True)
-class Spectrum:
+class Spectrum(ResultMixin):
     """What the principal terms say about the root distribution.
 
     Attributes
@@ -91,7 +92,7 @@ class Spectrum:
     root_bound: float | None = None
     exact: bool = True
 
-    def to_json(self) -> dict:
+    def to_dict(self) -> dict:
         """The spectrum as a JSON-ready dict (exponents [time unit], Re s [1/time unit]).
 
         Returns
