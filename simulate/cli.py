@@ -79,8 +79,12 @@ def _sim_main(argv) -> int:
         print(f"{'nonlinear' if args.nonlinear else 'linear'} {model.kind} model, {args.speed:g} km/h, "
               f"{res.duration_s:.2f} s ({res.revolutions} revolutions): {what} "
               f"{res.mean_wear_m:.4e} m, max {res.max_wear_m:.4e} m, {res.spots_text()}")
-        if res.has_pattern and res.revolutions >= 4 and res.m == 1:
-            print(f"harmonic growth: {res.growth_estimate().method}")
+        if res.has_pattern and res.m == 1:
+            from stability.errors import ParameterError
+            try:                # a run too short to fit a rate has none (its JSON says null too)
+                print(f"harmonic growth: {res.growth_estimate().method}")
+            except ParameterError:
+                pass
         print("written: " + ", ".join(f for f in (args.out, args.json, args.csv) if f is not None))
     return 0
 

@@ -287,12 +287,12 @@ def _two_hundred_sets():
     return groups
 
 
-@pytest.mark.parametrize("part", [slice(0, 10), pytest.param(slice(10, 40), marks=pytest.mark.slow)],
-                         ids=["sets-1-50", "sets-51-200"])
+@pytest.mark.parametrize("part", [slice(0, 4), pytest.param(slice(4, 40), marks=pytest.mark.slow)],
+                         ids=["sets-1-20", "sets-21-200"])
 def test_map_and_design_sweep_find_the_same_bands_on_200_random_sets(part):
     """200 random sets (tyre and quarter car, the fuzz ranges, off-chain cases included), in 20
     narrow speed windows of 10 sets (one design sweep each, one map per set): the map and the
-    design sweep list the same bands.  The first 50 run by default, the other 150 in the
+    design sweep list the same bands.  The first 20 run by default, the other 180 in the
     slow set (``-m slow``, run by CI)."""
     kinds = {"chain": 0, "off-chain": 0, "real": 0}
     for v0, base, sets in _two_hundred_sets()[part]:

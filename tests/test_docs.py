@@ -223,14 +223,11 @@ def _message_strings():
     import ast
     for top in ("stability", "simulate", "reports"):
         for path in sorted((ROOT / top).rglob("*.py")):
-            tree = ast.parse(path.read_text(encoding="utf-8"))
-            docs = set()
-            for node in ast.walk(tree):
-                body = getattr(node, "body", None)
-                if isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)) \
-                        and body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant):
-                    docs.add(id(body[0].value))
-            for node in ast.walk(tree):
+            nodes = list(ast.walk(ast.parse(path.read_text(encoding="utf-8"))))
+            docs = {id(n.body[0].value) for n in nodes
+                    if isinstance(n, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef))
+                    and n.body and isinstance(n.body[0], ast.Expr) and isinstance(n.body[0].value, ast.Constant)}
+            for node in nodes:
                 if isinstance(node, ast.Constant) and isinstance(node.value, str) and id(node) not in docs:
                     yield f"{path.relative_to(ROOT)}:{node.lineno}", node.value
 

@@ -86,9 +86,16 @@ speeds = st.floats(10.0, 200.0)
 _mu_mp = ind.wear_multiplier      # mu(s) = 1 - Cwear + Cwear*H(s) of the tests' oracle (section 7)
 
 
-@fuzz(50)
-@given(m=models(), v=speeds)
-def test_count_equals_certified_roots_and_chain_equation(m, v):
+#: Examples of the two property tests below: 15 by default, 50 in the slow set (CI runs both).
+PROPERTY_EXAMPLES = [15, pytest.param(50, marks=pytest.mark.slow)]
+
+
+@pytest.mark.parametrize("examples", PROPERTY_EXAMPLES)
+def test_count_equals_certified_roots_and_chain_equation(examples):
+    fuzz(examples)(given(m=models(), v=speeds)(_count_equals_certified_roots))()
+
+
+def _count_equals_certified_roots(m, v):
     rs = find_roots(m, v, kmax=KMAX)            # no exception may escape
     assert not rs.failed, rs.messages           # a failed row is a failure of the package
     # the count equals the roots found, and the RHP counts are the oracle's argument principle
@@ -122,9 +129,12 @@ def test_count_equals_certified_roots_and_chain_equation(m, v):
                 assert float(abs(t - t1)) <= L * float(abs(t1)) / (1 - L) + 1e-13 * k
 
 
-@fuzz(50)
-@given(m=models(), v=st.floats(20.0, 150.0))
-def test_every_counted_unstable_root_is_in_the_bands(m, v):
+@pytest.mark.parametrize("examples", PROPERTY_EXAMPLES)
+def test_every_counted_unstable_root_is_in_the_bands(examples):
+    fuzz(examples)(given(m=models(), v=st.floats(20.0, 150.0))(_counted_roots_in_bands))()
+
+
+def _counted_roots_in_bands(m, v):
     mp = stability_map(m, v, v + 2.0, dv=0.5, kmax=KMAX, progress=False)
     assert mp.failed_velocities == [], mp.failures     # a failed speed is a failure, not a skip
     rs = mp.rootset
@@ -228,11 +238,11 @@ CLI_EXAMPLES = [("stability-map", 30), ("stability-locus", 12), ("stability-char
 
 
 @pytest.mark.parametrize("name, examples",
-                         [(name, n // 3) for name, n in CLI_EXAMPLES]
+                         [(name, max(2, n // 5)) for name, n in CLI_EXAMPLES]
                          + [pytest.param(name, n, marks=pytest.mark.slow) for name, n in CLI_EXAMPLES])
 def test_cli_fuzz(name, examples):
-    """Each command on random command lines: a third of the examples by default, all of them
-    in the slow set (``-m slow``, run by CI)."""
+    """Each command on random command lines: a fifth of the examples by default (at least 2),
+    all of them in the slow set (``-m slow``, run by CI)."""
     main = COMMANDS[name][0]
 
     @fuzz(examples)

@@ -180,9 +180,9 @@ def test_a_long_table_is_cut_in_the_notebook():
 # ------------------------------------------------------------------ 8 CSV of wear-sim, delay-roots
 def test_wear_sim_csv_is_the_wear_and_reads_back_as_a_profile(tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    code, out, _ = _cli(sim_main, ["--duration", "1", "--samples-per-rev", "256", "--json", "w.json",
+    code, out, _ = _cli(sim_main, ["--duration", "0.3", "--samples-per-rev", "256", "--json", "w.json",
                                    "--csv", "w.csv"], capsys)
-    assert code == 0 and "w.csv" in out.splitlines()[-1]
+    assert code == 0 and "w.csv" in out.splitlines()[-1]      # 4 revolutions: too few for a rate, not an error
     data = json.loads((tmp_path / "w.json").read_text())
     rows = list(csv.reader(io.StringIO((tmp_path / "w.csv").read_text())))
     assert rows[0] == ["angle_deg", "wear_m"] and len(rows) == 257
@@ -192,7 +192,7 @@ def test_wear_sim_csv_is_the_wear_and_reads_back_as_a_profile(tmp_path, capsys, 
     profile = read_profile_csv(tmp_path / "w.csv")
     angles, heights = profile                     # (angles [deg], heights [m])
     assert list(angles) == data["angle_deg"] and list(heights) == data["wear_m"]
-    assert _cli(sim_main, ["--duration", "1", "--samples-per-rev", "256", "--init-profile", "w.csv",
+    assert _cli(sim_main, ["--duration", "0.3", "--samples-per-rev", "256", "--init-profile", "w.csv",
                            "--out", "again.png", "--quiet"], capsys)[0] == 0
 
 
@@ -372,7 +372,7 @@ def test_a_misspelt_flag_or_choice_gets_the_nearest(capsys):
 def test_every_one_speed_command_runs_with_the_same_default_speed(tmp_path, capsys, monkeypatch):
     """One rule: stability-locus, wear-sim and wear-study take DETAIL_SPEED when no --speed is given."""
     monkeypatch.chdir(tmp_path)
-    code, out, _ = _cli(locus_main, ["--json", "-"], capsys)
+    code, out, _ = _cli(locus_main, ["--omega-max", "5.5", "--json", "-"], capsys)
     assert code == 0 and json.loads(out)["speed_kmh"] == DETAIL_SPEED
     code, out, _ = _cli(sim_main, ["--duration", "0.5", "--samples-per-rev", "64", "--json", "-"], capsys)
     assert code == 0 and json.loads(out)["speed_kmh"] == DETAIL_SPEED

@@ -91,7 +91,7 @@ def test_cli_json_and_bad_input(tmp_path, capsys):
     capsys.readouterr()
     for argv in (["--speed", "0"], ["--speed", "100", "--omega-max", "10"],
                  ["--speed", "100", "--out", str(tmp_path / "no" / "x.png")],
-                 ["--speed", "100", "--set", "cbx=1"], []):
+                 ["--speed", "100", "--set", "cbx=1"], ["--speed", "fast"]):
         assert main(argv) == 2
         err = capsys.readouterr().err
         assert err.count("\n") == 1 and "Traceback" not in err

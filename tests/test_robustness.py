@@ -394,7 +394,7 @@ def test_negative_numbers_in_exponent_notation_are_values():
     assert p.parse_args(["--range", "-.5", "-2E+3"]).range == [-0.5, -2000.0]
 
 
-@pytest.mark.parametrize("N", [16, 37, 59])
+@pytest.mark.parametrize("N", [16, pytest.param(37, marks=pytest.mark.slow), pytest.param(59, marks=pytest.mark.slow)])
 def test_samples_per_rev_16_to_59(N, tmp_path, capsys):
     """wear-sim --samples-per-rev 16 .. 59 failed with a numpy broadcast message."""
     code, _, err = _cli(sim_main, ["--samples-per-rev", str(N), "--duration", "2",
