@@ -12,7 +12,7 @@ same way for every class:
 * ``to_dataframe()``: the table as a ``pandas.DataFrame`` (pandas is optional:
   ``pip install 'polywear[pandas]'``);
 * ``_repr_html_()``: what a Jupyter notebook shows for the result, its one-line summary
-  (``repr``) above its table.
+  (``summary()`` or ``repr``) above its table.
 """
 from __future__ import annotations
 
@@ -25,6 +25,8 @@ __all__ = ["ResultMixin", "HTML_ROWS"]
 #: Rows of a result's table shown in a notebook; the rest are counted below it
 #: (``to_dataframe()`` has them all).
 HTML_ROWS = 30
+#: Characters of the summary line above the table (a dataclass's own repr can be pages long).
+SUMMARY_CHARS = 400
 
 
 class ResultMixin:
@@ -105,6 +107,13 @@ class ResultMixin:
                               "pip install 'polywear[pandas]'") from None
         return pandas.read_csv(io.StringIO(text))
 
+    def _summary_line(self) -> str:
+        """One line about the result: its ``summary()``'s first line, else its repr, at most
+        :data:`SUMMARY_CHARS` characters."""
+        summary = getattr(self, "summary", None)
+        text = summary().splitlines()[0] if callable(summary) else repr(self)
+        return text if len(text) <= SUMMARY_CHARS else text[:SUMMARY_CHARS - 4] + " ..."
+
     def _repr_html_(self) -> str:
         """The notebook view: the summary line, then the table (first :data:`HTML_ROWS` rows).
 
@@ -113,7 +122,7 @@ class ResultMixin:
         str
             An HTML fragment.
         """
-        parts = [f"<p><code>{html.escape(repr(self))}</code></p>"]
+        parts = [f"<p><code>{html.escape(self._summary_line())}</code></p>"]
         table = self._table()
         if table is not None:
             header, rows = table

@@ -287,15 +287,17 @@ def _two_hundred_sets():
     return groups
 
 
-@pytest.mark.parametrize("part", [slice(0, 4), pytest.param(slice(4, 40), marks=pytest.mark.slow)],
-                         ids=["sets-1-20", "sets-21-200"])
+@pytest.mark.parametrize("part", [range(6, 10), pytest.param([*range(0, 6), *range(10, 40)],
+                                                              marks=pytest.mark.slow)],
+                         ids=["sets-31-50", "the-other-180"])
 def test_map_and_design_sweep_find_the_same_bands_on_200_random_sets(part):
     """200 random sets (tyre and quarter car, the fuzz ranges, off-chain cases included), in 20
     narrow speed windows of 10 sets (one design sweep each, one map per set): the map and the
-    design sweep list the same bands.  The first 20 run by default, the other 180 in the
-    slow set (``-m slow``, run by CI)."""
+    design sweep list the same bands.  Sets 31-50 (both models, an off-chain case) run by
+    default, the other 180 in the slow set (``-m slow``, run by CI)."""
     kinds = {"chain": 0, "off-chain": 0, "real": 0}
-    for v0, base, sets in _two_hundred_sets()[part]:
+    groups = _two_hundred_sets()
+    for v0, base, sets in [groups[i] for i in part]:
         ds = design_sweep(base, {k: np.array([c[k] for c in sets]) for k in sets[0]}, v0,
                           v0 + 0.25, dv=0.25, kmax=5, executor="serial", chunk_size=5)
         for i, ch in enumerate(sets):

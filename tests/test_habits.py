@@ -220,6 +220,12 @@ def test_delay_roots_csv_lists_the_roots_of_the_json(tmp_path, capsys, monkeypat
         assert abs(s + np.exp(-s)) < 1e-9 * max(1.0, abs(s))
     # the CSV is checked before any work
     assert _cli(delay_main, ["p.json", "--csv", "r.txt"], capsys)[0] == 2
+    # in a notebook: the summary's first line above the roots
+    from stability.delay import DelayProblem, delay_roots
+    res = delay_roots(DelayProblem.from_dict(DELAY_PROBLEM), DELAY_PROBLEM["region"])
+    html = res._repr_html_()
+    assert html.startswith("<div><p><code>" + res.summary().splitlines()[0][:20])
+    assert html.count("<tr>") == len(rows) + 1 and "<th>multiplicity</th>" in html
 
 
 # ------------------------------------------------------------------ 8 completion, licence, citation

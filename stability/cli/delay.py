@@ -29,7 +29,7 @@ def build_parser() -> OneLineParser:
     -------
     OneLineParser
         Parser with the problem file, --region (Re and Im bounds of s [1/time unit of
-        the delays]), --json, --out and --force.
+        the delays]), --json, --out, --csv and --force.
     """
     p = OneLineParser(prog=PROG, description=(
         "All zeros of det(sum_i A_i(s) e^(-tau_i s)) in a rectangle: argument-principle count, "
