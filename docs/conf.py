@@ -1,6 +1,6 @@
 """Sphinx configuration of the polywear documentation.
 
-Build (warnings are errors):  python -m sphinx -W -b html docs docs/_build/html
+Build (warnings are errors, every reference resolved):  python -m sphinx -W -n -b html docs docs/_build/html
 
 The API reference is generated from the ``__all__`` of each documented package
 (:data:`API_MODULES`): the module pages under ``api/generated/`` are written here, at

@@ -157,8 +157,11 @@ class OneLineParser(argparse.ArgumentParser):
         argv = sys.argv[1:] if args is None else list(args)
         if LIST_FLAG in argv and LIST_FLAG in self._option_string_actions and "-h" not in argv \
                 and "--help" not in argv:
+            list_parameters(self.prog, argv)         # before the command's required flags
+        args = super().parse_args(argv, namespace)
+        if getattr(args, "list_parameters", False):  # the flag abbreviated (--list-par)
             list_parameters(self.prog, argv)
-        return super().parse_args(argv, namespace)
+        return args
 
     def error(self, message: str):
         """Report a usage error as one line on stderr and exit with status 2.
