@@ -20,7 +20,7 @@ import csv
 import html
 import io
 
-__all__ = ["ResultMixin", "HTML_ROWS"]
+__all__ = ["ResultMixin", "HTML_ROWS", "SUMMARY_CHARS"]
 
 #: Rows of a result's table shown in a notebook; the rest are counted below it
 #: (``to_dataframe()`` has them all).
