@@ -121,12 +121,12 @@ def _relocate(s, H, w, poles):
     n = poles.size
     Phi = _basis(s, poles)
     P1 = np.hstack([Phi, np.ones((N, 1))]) * w[:, None]             # (N, n+1)
-    # per entry e: [P1, -H_e P1] [x_e; y] = 0; eliminate x_e by QR, keep y's block
-    blocks = np.empty((nc, 2 * N, 2 * (n + 1)))
-    blocks[:, :, :n + 1] = _stack(P1)[None]
-    blocks[:, :, n + 1:] = _stack(-H.T[:, :, None] * P1[None])
-    Rr = np.linalg.qr(blocks, mode="r")                            # (nc, 2(n+1), 2(n+1))
-    rows = Rr[:, n + 1:, n + 1:].reshape(-1, n + 1)
+    # per entry e: [P1, -H_e P1] [x_e; y] = 0; eliminating x_e leaves the part of -H_e P1
+    # orthogonal to range(P1) (the R22 block of the QR of [P1, -H_e P1]), the same P1 for all e
+    Q1 = np.linalg.qr(_stack(P1))[0]                               # (2N, n+1)
+    Bm = _stack(-H.T[:, :, None] * P1[None])                       # (nc, 2N, n+1)
+    Bm = Bm - Q1[None] @ (Q1.T[None] @ Bm)
+    rows = np.linalg.qr(Bm, mode="r").reshape(-1, n + 1)
     # relaxation (Gustavsen 2006): Re sum_k sigma(s_k) = N, weighted as the data
     scale = np.linalg.norm(w[:, None] * H) / N
     relax = scale * np.concatenate([np.sum(Phi, axis=0).real, [N]])
@@ -211,7 +211,8 @@ def vector_fit(omega: ArrayLike, H: ArrayLike, order: int, weight: ArrayLike | N
     for _ in range(int(iterations)):
         new = _relocate(s, H, w, poles)
         if new.size == poles.size:
-            moved = np.max(np.abs(np.sort_complex(new) - np.sort_complex(poles)) / np.maximum(np.abs(new), lo))
+            step = np.abs(np.sort_complex(new) - np.sort_complex(poles))
+            moved = np.max(step / np.maximum(np.abs(new), lo))
             poles = new
             if moved < VF_POLE_RTOL:
                 break
@@ -254,8 +255,8 @@ def realise(poles: np.ndarray, residues: np.ndarray, D: np.ndarray) -> tuple[np.
             Cs.append(U.real)
             i += 1
         else:
-            I = np.eye(r)
-            As.append(np.block([[a.real * I, -a.imag * I], [a.imag * I, a.real * I]]))
+            eye = np.eye(r)
+            As.append(np.block([[a.real * eye, -a.imag * eye], [a.imag * eye, a.real * eye]]))
             Bs.append(np.vstack([G.real, G.imag]))
             Cs.append(np.hstack([2 * U.real, -2 * U.imag]))
             i += 2
@@ -484,7 +485,7 @@ def fit_receptance(frequency_hz: ArrayLike, R: ArrayLike, tol: float = FIT_RTOL,
     R = np.asarray(R, dtype=complex)
     if R.ndim == 1:
         R = R[:, None, None]
-    nf, p = R.shape[0], R.shape[1]
+    nf, shape = R.shape[0], R.shape[1:]
     if not (isinstance(tol, (int, float)) and 0 < tol < 1):
         raise ParameterError(f"fit tolerance = {tol!r} must be a relative error > 0 and < 1", name="fit_tol")
     if not np.any(R):
@@ -533,6 +534,7 @@ def fit_receptance(frequency_hz: ArrayLike, R: ArrayLike, tol: float = FIT_RTOL,
     report = FitReport(order=int(n_pick), rms=rms, max=float(e.max()), f_min=float(f[0]), f_max=float(f[-1]),
                        tol=float(tol), converged=bool(rms <= tol), message=msg, n_freq=int(nf), source=source)
     arr = lambda x: (x.setflags(write=False), x)[1]
-    return RationalFit(poles=arr(poles), residues=arr(res.reshape(-1, p, p)), D=arr(d.real.reshape(p, p)),
+    return RationalFit(poles=arr(poles), residues=arr(res.reshape((-1,) + shape)),
+                       D=arr(d.real.reshape(shape)),
                        frequency_hz=arr(f.copy()), data=arr(R.copy()), error=arr(_local_rms(e)),
                        uncertainty=float(uncertainty), report=report)

@@ -103,7 +103,8 @@ def _increasing(path, rows, f, strict: bool):
     if bad.size:
         i = int(bad[0]) + 1
         raise ParameterError(f"'{path}', line {rows[i][0]}, column 1 (frequency_hz): {f[i]:g} Hz after "
-                             f"{f[i - 1]:g} Hz: the frequencies must be {'increasing' if strict else 'non-decreasing'}")
+                             f"{f[i - 1]:g} Hz: the frequencies must be "
+                             f"{'increasing' if strict else 'non-decreasing'}")
 
 
 # ---------------------------------------------------------------- the modal table
@@ -238,7 +239,8 @@ def read_modal_table(path: str | os.PathLike, residual: ArrayLike | None = None)
                              "modal_mass_kg and at least one shape column shape_1")
     _check_header(path, hline, header, MODAL_COLUMNS + tuple(f"shape_{i + 1}" for i in range(p)))
     data = _numbers(path, rows, header)
-    for c, name, strict in ((0, "frequency_hz", False), (1, "damping_ratio", False), (2, "modal_mass_kg", True)):
+    for c, name, strict in ((0, "frequency_hz", False), (1, "damping_ratio", False),
+                            (2, "modal_mass_kg", True)):
         bad = data[:, c] <= 0 if strict else data[:, c] < 0
         if bad.any():
             i = int(np.argmax(bad))
@@ -313,7 +315,8 @@ class FRFData:
         if np.any(np.diff(f) <= 0) or f[0] < 0:
             raise ParameterError(f"{where}: the frequencies must be >= 0 and increasing")
         u = self.uncertainty
-        if isinstance(u, (bool, str)) or not (isinstance(u, (int, float)) and math.isfinite(u) and 0 <= u < 1):
+        number = isinstance(u, (int, float)) and not isinstance(u, bool)
+        if not (number and math.isfinite(u) and 0 <= u < 1):
             raise ParameterError(f"uncertainty = {u!r} must be a relative error >= 0 and < 1 "
                                  f"({where})", name="uncertainty")
         if self.quantity not in QUANTITIES:
@@ -435,7 +438,8 @@ def write_frf(path: str | os.PathLike, frequency_hz: ArrayLike, R: ArrayLike, qu
     R = np.asarray(R, dtype=complex).reshape(f.size, -1)
     p = int(round(math.sqrt(R.shape[1])))
     vals = R * (2j * math.pi * f[:, None]) ** QUANTITIES[quantity]
-    header = ["frequency_hz"] + [f"{ri}_{i + 1}{j + 1}" for i in range(p) for j in range(p) for ri in ("re", "im")]
+    header = ["frequency_hz"] + [f"{ri}_{i + 1}{j + 1}" for i in range(p) for j in range(p)
+                                 for ri in ("re", "im")]
     data = np.empty((f.size, 1 + 2 * p * p))
     data[:, 0] = f
     data[:, 1::2] = vals.real

@@ -68,6 +68,7 @@ MF_COEFFICIENT_MAX = 1e6            # |p..| of the Magic Formula (App. E values 
 PATCH_LENGTH_MAX = 1.0              # m: a patch of 2a = 1 m would cover a third of a 0.5 m wheel
 ANGLE_MAX_DEG = 15.0                # deg: |toe|, |camber|; road wheels stay within a few deg
 EXPONENT_MAX = 5.0                  # wear-law exponent n (the thesis uses n = 1)
+CONTACT_STIFFNESS_MAX = 1e12        # N/m: a wheel-rail Hertz spring is about 1.4e9
 
 
 @dataclass(frozen=True)
@@ -135,6 +136,19 @@ _SPECS = [
     ParameterSpec("gamma", "deg", "camber angle", "angle"),
     _range("g", "m/s^2", "gravitational acceleration", *G_RANGE, closed=True),
     _range("Fzn", "N", "Magic Formula nominal load", 1.0, LOAD_MAX, closed=True),
+    # the receptance models and the continuous rail (docs/theory/receptance.rst)
+    _range("contact_stiffness", "N/m", "linearised contact (Hertz) stiffness kH", 0.0, CONTACT_STIFFNESS_MAX),
+    _range("EI", "N m^2", "bending stiffness of the continuous rail", 0.0, 1e10),
+    _range("m_rail", "kg/m", "rail mass per metre m'", 0.0, 1e4),
+    _range("k_pad", "N/m^2", "pad stiffness per metre of rail k_p'", 0.0, 1e12),
+    _range("c_pad", "N s/m^2", "pad damping per metre of rail c_p'", 0.0, 1e9, closed=True),
+    _range("m_sleeper", "kg/m", "sleeper mass per metre of rail m_s'", 0.0, 1e5),
+    _range("k_ballast", "N/m^2", "ballast stiffness per metre of rail k_b'", 0.0, 1e12),
+    _range("c_ballast", "N s/m^2", "ballast damping per metre of rail c_b'", 0.0, 1e9, closed=True),
+    _range("wheelbase", "m", "distance between neighbouring axles on one rail", 0.0, 100.0),
+    _range("fit_fmin", "Hz", "lowest frequency of the continuous rail's fit", 0.0, 1e5),
+    _range("fit_fmax", "Hz", "highest frequency of the continuous rail's fit", 0.0, 1e5),
+    _range("fit_tol", "-", "relative RMS tolerance of a rational fit (docs/theory/receptance.rst)", 0.0, 0.5),
 ] + [ParameterSpec(k, "-", f"Magic Formula coefficient {k} (App. B)",
                    "nonzero" if k in ("pCy1", "pKy2") else "finite", hi=MF_COEFFICIENT_MAX)
      for k in MF_KEYS if k != "Fzn"] + [_tir_spec(*s) for s in TIR_SPECS]

@@ -43,6 +43,7 @@ from .errors import ParameterError
 from .fit import FIT_RTOL, fit_receptance
 from .frf import FRFData, ModalTable, read_frf, read_modal_table
 from .magic_formula import MF_KEYS, MagicFormula
+from .parameters import validate_value
 from .tracks import MultiTrackModel
 from .vehicle import VehicleModel
 
@@ -56,15 +57,14 @@ TRACK_KEYS = ("radius", "Fn0", "contact_stiffness", "kappa", "wear_law", "nu", "
 #: Keys of a [[body]] table.
 BODY_KEYS = ("name", "modes", "frf", "quantity", "uncertainty", "residual_compliance", "tolerance",
              "max_order")
-KH_MAX = 1e12                      # N/m: the contact stiffness' range (as the wheelset's kH)
 
 
-def _positive(name, x, hi):
-    if isinstance(x, (bool, str)) or not isinstance(x, (int, float, np.integer, np.floating)) \
-            or not (math.isfinite(x) and 0 < x <= hi):
-        raise ParameterError(f"parameter '{name}' = {x!r} is outside the allowed range > 0 and <= {hi:g} N/m",
-                             name=name)
-    return float(x)
+def _stiffness(name, x):
+    """kH [N/m] by the one rule of :data:`stability.parameters.SPECS` (``contact_stiffness``)."""
+    try:
+        return float(validate_value("contact_stiffness", x))
+    except ParameterError as exc:
+        raise ParameterError(str(exc).replace("'contact_stiffness'", f"'{name}'"), name=name) from None
 
 
 def _contacts(bodies, m=None) -> int:
@@ -72,7 +72,8 @@ def _contacts(bodies, m=None) -> int:
         raise ParameterError("a receptance model needs at least one body ([[body]] with modes or frf)")
     for b in bodies:
         if not isinstance(b, Body):
-            raise ParameterError(f"bodies must be Body objects (modes_body, frf_body), got {type(b).__name__}")
+            raise ParameterError("bodies must be Body objects (modes_body, frf_body), got "
+                                 f"{type(b).__name__}")
     sizes = [b.m for b in bodies]
     m = max(sizes) if m is None else m
     for b in bodies:
@@ -159,7 +160,7 @@ class ReceptanceModel(_Receptance, MultiTrackModel):
         if np.ndim(kH) != 1 or np.size(kH) != m:
             raise ParameterError(f"parameter 'contact_stiffness' has {np.size(kH)} values; give one per "
                                  f"track ({m}) or one for all", name="contact_stiffness")
-        kH = np.array([_positive(f"contact_stiffness_{i + 1}", float(x), KH_MAX) for i, x in enumerate(kH)])
+        kH = np.array([_stiffness(f"contact_stiffness_{i + 1}", x) for i, x in enumerate(kH)])
         kH.setflags(write=False)
         object.__setattr__(self, "bodies", bodies)
         object.__setattr__(self, "contact_stiffness", kH)
@@ -189,7 +190,8 @@ class ReceptanceModel(_Receptance, MultiTrackModel):
         -------
         dict
         """
-        out = {k: v for k, v in MultiTrackModel.parameters(self).items() if k not in ("A", "B", "C", "D", "bodies")}
+        out = {k: v for k, v in MultiTrackModel.parameters(self).items()
+               if k not in ("A", "B", "C", "D", "bodies")}
         out["bodies"] = self._body_parameters()
         return out
 
@@ -222,7 +224,7 @@ class ReceptanceVehicle(_Receptance, VehicleModel):
         if self.contact_stiffness is None:
             raise ParameterError("a receptance model needs its contact stiffness 'contact_stiffness' "
                                  "kH [N/m]", name="contact_stiffness")
-        kH = _positive("contact_stiffness", self.contact_stiffness, KH_MAX)
+        kH = _stiffness("contact_stiffness", self.contact_stiffness)
         object.__setattr__(self, "bodies", bodies)
         object.__setattr__(self, "contact_stiffness", kH)
         A, B, C, D = _coupled(bodies, [kH])
@@ -247,7 +249,8 @@ class ReceptanceVehicle(_Receptance, VehicleModel):
         own = {k: changes.pop(k) for k in ("contact_stiffness", "bodies") if k in changes}
         base = self
         if own:
-            own.setdefault("name", changes.pop("name", self.name if self.name.endswith("*") else self.name + "*"))
+            star = self.name if self.name.endswith("*") else self.name + "*"
+            own.setdefault("name", changes.pop("name", star))
             base = _dc_replace(self, **own)
         return VehicleModel.replace(base, **changes) if changes else base
 
@@ -332,8 +335,8 @@ def frf_body(name: str, frf, copies: int = 1, quantity: str = "receptance", unce
     data = frf if isinstance(frf, FRFData) else read_frf(frf, quantity=quantity, uncertainty=uncertainty)
     if isinstance(frf, FRFData) and uncertainty:
         data = FRFData(data.frequency_hz, data.R, uncertainty, data.quantity, data.source)
-    fit = fit_receptance(data.frequency_hz, data.R, tol=tol, uncertainty=data.uncertainty, max_order=max_order,
-                         source=Path(data.source).name if data.source else name)
+    fit = fit_receptance(data.frequency_hz, data.R, tol=tol, uncertainty=data.uncertainty,
+                         max_order=max_order, source=Path(data.source).name if data.source else name)
     return Body(name=str(name), source=fit, copies=copies, kind="frf")
 
 
@@ -419,7 +422,8 @@ def _body_from_table(t: dict, where: str, base_dir: Path) -> Body:
     if not isinstance(name, str) or not name:
         raise ParameterError(f"{where}: every [[body]] needs a 'name'")
     if ("modes" in t) == ("frf" in t):
-        raise ParameterError(f"{where}: body '{name}' needs either modes = \"FILE.csv\" or frf = \"FILE.csv\"")
+        raise ParameterError(f"{where}: body '{name}' needs either modes = \"FILE.csv\" or "
+                             "frf = \"FILE.csv\"")
     key = "modes" if "modes" in t else "frf"
     if not isinstance(t[key], str):
         raise ParameterError(f"{where}: body '{name}': {key} must be a file name")
@@ -429,7 +433,8 @@ def _body_from_table(t: dict, where: str, base_dir: Path) -> Body:
     if key == "modes":
         extra = [k for k in ("quantity", "tolerance", "max_order") if k in t]
         if extra:
-            raise ParameterError(f"{where}: body '{name}': '{extra[0]}' goes with frf data, not a modal table")
+            raise ParameterError(f"{where}: body '{name}': '{extra[0]}' goes with frf data, not a "
+                                 "modal table")
         return modes_body(name, path, residual=t.get("residual_compliance"), uncertainty=unc)
     if "residual_compliance" in t:
         raise ParameterError(f"{where}: body '{name}': 'residual_compliance' goes with a modal table")
@@ -477,7 +482,8 @@ def model_from_values(values: dict, name: str = "receptance", where: str = "rece
     kw = dict(values)
     if m is not None:
         kw["m"] = m
-    return receptance_model(bodies, kw.pop("contact_stiffness"), kw.pop("radius"), kw.pop("Fn0"), name=name, **kw)
+    return receptance_model(bodies, kw.pop("contact_stiffness"), kw.pop("radius"), kw.pop("Fn0"), name=name,
+                            **kw)
 
 
 # ---------------------------------------------------------------- the data's range

@@ -41,10 +41,13 @@ from numpy.typing import ArrayLike
 
 from .errors import ParameterError
 from .magic_formula import MF_CLASSES, MF_KEYS, MagicFormula
+from .coupling import Body, block_state_space, couple, sum_state_space
+from .frf import ModalTable, block_diagonal
 from .mechanics import contact_state_space as _contact_state_space
 from .models import TyreModel, rotation_speed
 from .parameters import validate_value
 from .patch import PATCH_PRESSURES, patch_angle
+from .rail import BEAM_DEFAULTS, BEAM_KEYS, FIT_FMAX, FIT_FMIN, BeamRail
 from .vehicle import POLE_RHP_TOL
 from .wear import SUEOKA_LAWS, check_cwear, check_wear_law, law_kappas, sueoka_kappa, wear_coefficient
 
@@ -77,6 +80,10 @@ TRACK_KINDS = ("multi-track", "two-rib-tyre", "railway-wheelset")
 #: better conditioned than this; otherwise K = C (lambda I - A)^-1 B + D by solves.
 MODAL_COND_MAX = 1e8
 PATCH_ANGLE_MAX = math.pi / 4      # as for one track (models.PATCH_ANGLE_MAX)
+#: The railway wheelset's rails: section 14's lumped rail mass, or section 15's continuous beam.
+TRACKS = ("lumped", "beam")
+AXLES_MAX = 6                      # axles on one rail (a bogie has 2; 6 is three bogies' worth)
+BEAM_FIT_RTOL = 1e-3               # the continuous rail's fit: exact data, so tighter than FIT_RTOL
 
 
 # ---------------------------------------------------------------- validation helpers
@@ -1011,6 +1018,22 @@ class WheelsetModel(TracksModel):
         "uniform" or "parabolic".
     name : str
         Label.
+    track : str
+        "lumped" (section 14's rail mass on a pad, the default) or "beam" (the continuous
+        rail of :mod:`stability.rail`, fitted over [fit_fmin, fit_fmax]).
+    axles : int
+        Number of axles N on the rails (2N tracks: axle 1 left, axle 1 right, axle 2 left, ...);
+        each its own copy of the modes; the beam couples the axles on one rail.
+    wheelbase : float
+        Distance between neighbouring axles [m].
+    EI, m_rail, k_pad, c_pad, m_sleeper, k_ballast, c_ballast : float
+        The continuous rail per metre of track (``track = "beam"``): EI [N m^2], m' [kg/m],
+        k_p' [N/m^2], c_p' [N s/m^2], m_s' [kg/m], k_b' [N/m^2], c_b' [N s/m^2].
+    fit_fmin, fit_fmax : float
+        The continuous rail's fit band [Hz] (default 1-2000 Hz: order 40 at 400 km/h is 1540 Hz).
+    fit_tol : float
+        Relative RMS tolerance of the continuous rail's fit [-] (default 1e-3: the rail is
+        exact, not noisy, so a tighter fit than the data default costs little).
     """
 
     r: float = 0.46
@@ -1032,12 +1055,55 @@ class WheelsetModel(TracksModel):
     patch_length: object = 0.0
     patch_pressure: str = "uniform"
     name: str = "railway-wheelset"
+    track: str = "lumped"
+    axles: int = 1
+    wheelbase: float = 2.5
+    EI: float = BEAM_DEFAULTS["EI"]
+    m_rail: float = BEAM_DEFAULTS["m_rail"]
+    k_pad: float = BEAM_DEFAULTS["k_pad"]
+    c_pad: float = BEAM_DEFAULTS["c_pad"]
+    m_sleeper: float = BEAM_DEFAULTS["m_sleeper"]
+    k_ballast: float = BEAM_DEFAULTS["k_ballast"]
+    c_ballast: float = BEAM_DEFAULTS["c_ballast"]
+    fit_fmin: float = FIT_FMIN
+    fit_fmax: float = FIT_FMAX
+    fit_tol: float = BEAM_FIT_RTOL
     kind = "railway-wheelset"
-    track_names = ("left wheel (1)", "right wheel (2)")
     _TRACK_FIELDS = ("Fn0", "kappa_pin", "patch_length")
     _MODE_FIELDS = ("mode_shape", "mode_mass", "mode_f", "mode_zeta")
 
+    @property
+    def track_names(self) -> tuple:
+        """Each track's name: the wheel, and its axle when there are several."""
+        if self.axles == 1:
+            return ("left wheel (1)", "right wheel (2)")
+        return tuple(f"axle {i // 2 + 1} {'left' if i % 2 == 0 else 'right'} ({i + 1})"
+                     for i in range(2 * self.axles))
+
+    def _check_rail(self):
+        if self.track not in TRACKS:
+            raise ParameterError(f"track = {self.track!r} is not allowed; use "
+                                 + " or ".join(repr(t) for t in TRACKS), name="track")
+        ax = self.axles
+        if isinstance(ax, (bool, str)) or not isinstance(ax, (int, float, np.integer, np.floating)) \
+                or ax != int(ax) or not 1 <= ax <= AXLES_MAX:
+            raise ParameterError(f"parameter 'axles' = {ax!r} must be a whole number from 1 to {AXLES_MAX}",
+                                 name="axles")
+        object.__setattr__(self, "axles", int(ax))
+        for name in BEAM_KEYS + ("wheelbase", "fit_fmin", "fit_fmax", "fit_tol"):
+            object.__setattr__(self, name, float(validate_value(name, getattr(self, name))))
+        if not self.fit_fmin < self.fit_fmax:
+            raise ParameterError(f"fit_fmin = {self.fit_fmin:g} Hz must be below fit_fmax = "
+                                 f"{self.fit_fmax:g} Hz", name="fit_fmin")
+        m = 2 * self.axles
+        for name in ("Fn0", "kappa_pin", "patch_length"):      # one common value follows a change of axles
+            v = getattr(self, name)
+            if v is not None and np.ndim(v) == 1 and len(v) != m and len(set(np.ravel(v).tolist())) == 1:
+                object.__setattr__(self, name, float(np.ravel(v)[0]))
+
     def __post_init__(self):
+        self._check_rail()
+        m = 2 * self.axles
         object.__setattr__(self, "r", _number("r", self.r, 0.01, 5.0, True, "m"))
         object.__setattr__(self, "dr", _number("dr", self.dr, -self.r + 0.01, 5.0 - self.r, True, "m"))
         for name, hi, closed, unit in (("kH", 1e12, False, "N/m"), ("m_r", 1e5, False, "kg"),
@@ -1047,14 +1113,14 @@ class WheelsetModel(TracksModel):
             object.__setattr__(self, name, _number(name, getattr(self, name), 0.0, hi, closed, unit))
         object.__setattr__(self, "uniform_wear", _number("uniform_wear", self.uniform_wear, 0.0, 1e3,
                                                          unit="mm per 1000 km"))
-        object.__setattr__(self, "Fn0", _per_track("Fn0", self.Fn0, 2,
+        object.__setattr__(self, "Fn0", _per_track("Fn0", self.Fn0, m,
                                                    lambda k, x: _number(k, x, 0.0, 1e7, unit="N")))
         if self.kappa_pin is not None:
             object.__setattr__(self, "kappa_pin", _per_track(
-                "kappa", self.kappa_pin, 2, lambda k, x: _number(k, x, -math.inf, unit="m/N")))
+                "kappa", self.kappa_pin, m, lambda k, x: _number(k, x, -math.inf, unit="m/N")))
         self._check_modes()
         object.__setattr__(self, "patch_length", _per_track(
-            "patch_length", self.patch_length, 2, lambda k, x: float(validate_value("patch_length", x))))
+            "patch_length", self.patch_length, m, lambda k, x: float(validate_value("patch_length", x))))
         self._check_tracks()
 
     def _check_modes(self):
@@ -1086,6 +1152,49 @@ class WheelsetModel(TracksModel):
             _number(f"mode_zeta_{i + 1}", x, 0.0, 10.0, True) for i, x in enumerate(lists["mode_zeta"])))
 
     def _mechanics(self):
+        if self.track == "beam":                           # K = (I/kH + R_wheelset + R_rail)^-1
+            parts = [b.state_space() for b in self.bodies]
+            return couple(sum_state_space(parts), np.full(self.m_tracks, self.kH))
+        return block_state_space(self._lumped_axle(), self.axles)
+
+    @property
+    def m_tracks(self) -> int:
+        """Number of tracks 2*axles [-] (known before K is built)."""
+        return 2 * self.axles
+
+    @cached_property
+    def modal_table(self) -> ModalTable:
+        """One wheelset's modes at its two contacts as an FE modal table (:mod:`stability.frf`)."""
+        return ModalTable(self.mode_f, self.mode_zeta, self.mode_mass, np.array(self.mode_shape))
+
+    @cached_property
+    def rail(self) -> BeamRail:
+        """The continuous rail's parameters (``track = "beam"``)."""
+        return BeamRail(**{k: getattr(self, k) for k in BEAM_KEYS})
+
+    @cached_property
+    def bodies(self) -> tuple:
+        """The receptance bodies of ``track = "beam"``: the wheelsets' modes and the fitted rail
+        (:mod:`stability.coupling`); () for the lumped rail (exact, no fit)."""
+        if self.track != "beam":
+            return ()
+        fit = self.rail.fit(self.axles, self.wheelbase, self.fit_fmin, self.fit_fmax, self.fit_tol)
+        return (Body("wheelset", self.modal_table, copies=self.axles, kind="modes"),
+                Body("rail", fit, kind="beam"))
+
+    @property
+    def fit_reports(self) -> tuple:
+        """The continuous rail's :class:`~stability.fit.FitReport` (empty for the lumped rail)."""
+        return tuple(b.report for b in self.bodies if b.report is not None)
+
+    @property
+    def study_parameters(self) -> tuple:
+        """Mechanical parameters the report's study varies (x0.8, x1.2): the contact and the track."""
+        if self.track == "beam":
+            return ("kH", "EI", "m_rail", "k_pad", "c_pad", "k_ballast")
+        return ("kH", "m_r", "k_p", "c_p", "m_s", "k_b")
+
+    def _lumped_axle(self):
         Phi = np.array(self.mode_shape).T                  # (2, N): Phi[i, n] = phi_n,i
         N = Phi.shape[1]
         mn = np.array(self.mode_mass)
@@ -1112,21 +1221,18 @@ class WheelsetModel(TracksModel):
 
     @property
     def radii(self) -> np.ndarray:
-        """Wheel radii (r, r + dr) [m]."""
-        return np.array([self.r, self.r + self.dr])
+        """Wheel radii (r, r + dr) [m], repeated for each axle."""
+        return np.tile([self.r, self.r + self.dr], self.axles)
 
     def _kappa(self):
         if self.kappa_pin is not None:
             return self.kappa_pin
         return sueoka_kappa(1.0, 0.0, self.Fn0, self.radii, 0.0, 0.0, uniform_wear=self.uniform_wear)
 
-    #: Mechanical parameters the report's study varies (x0.8, x1.2): the contact and the track.
-    study_parameters = ("kH", "m_r", "k_p", "c_p", "m_s", "k_b")
-
     @property
     def wear_laws(self) -> tuple:
-        """Archard's law is Sueoka's global law with n = 1: ("sueoka", "sueoka")."""
-        return ("sueoka", "sueoka")
+        """Archard's law is Sueoka's global law with n = 1: "sueoka" on every wheel."""
+        return ("sueoka",) * self.m_tracks
 
     @property
     def uniform_wear_per_rev(self) -> np.ndarray:
@@ -1137,9 +1243,11 @@ class WheelsetModel(TracksModel):
         """Wheelset and rail receptances at the contacts [m/N] (:theory:`tracks`'s second form).
 
         R_wheelset = sum_n phi_n phi_n^T/(m_n*(lam^2 + 2*zeta_n*w_n*lam + w_n^2)) (upward
-        displacement per upward force); R_rail = diag(1/(m_r*lam^2 + kp*(m_s*lam^2 + kb)/(m_s*lam^2
-        + kp + kb))), kp = k_p + c_p*lam, kb = k_b + c_b*lam (downward per downward force), so
-        K = (I/kH + R_wheelset + R_rail)^-1.
+        displacement per upward force), one block per axle; R_rail = diag(1/(m_r*lam^2 +
+        kp*(m_s*lam^2 + kb)/(m_s*lam^2 + kp + kb))), kp = k_p + c_p*lam, kb = k_b + c_b*lam
+        (downward per downward force) for the lumped rail, the exact (unfitted) alpha(x_i - x_j)
+        of :class:`stability.rail.BeamRail` for ``track = "beam"``, so K = (I/kH + R_wheelset +
+        R_rail)^-1 (for the beam: before the fit).
 
         Parameters
         ----------
@@ -1156,10 +1264,14 @@ class WheelsetModel(TracksModel):
             w = 2 * math.pi * f
             ph = np.array(s)
             Rw = Rw + np.outer(ph, ph) / (mn * (lam ** 2 + 2 * z * w * lam + w ** 2))
+        m = self.m_tracks
+        Rw = block_diagonal(Rw * np.ones((2, 2)), self.axles)
+        if self.track == "beam":
+            return Rw, self.rail.receptance(lam[..., 0, 0], self.axles, self.wheelbase)
         kp = self.k_p + self.c_p * lam
         kb = self.k_b + self.c_b * lam
         rr = 1.0 / (self.m_r * lam ** 2 + kp * (self.m_s * lam ** 2 + kb) / (self.m_s * lam ** 2 + kp + kb))
-        return Rw * np.ones((2, 2)), rr * np.eye(2)
+        return Rw, rr * np.eye(m)
 
 
 # ---------------------------------------------------------------- builders
