@@ -27,7 +27,7 @@ from .models import MODELS
 from .parameters import MODEL_KEYS, OPTIONAL_FIELDS, ParameterError, check_key, stiffness_from_load_curve
 
 _TOP_KEYS = {"name", "model", "source", "description", "base", "magic_formula", "parameters", "derive",
-             "vehicle", "tracks"}
+             "vehicle", "tracks", "body"}
 #: Keys of a [vehicle] table: K's coefficients (descending powers of lambda) or its matrices.
 _VEHICLE_FORMS = (("num", "den"), ("A", "B", "C", "D"))
 _DERIVE_KEYS = ("Fn0", "fn", "speed", "qFz1", "qFz2", "qV1", "qV2")
@@ -61,8 +61,13 @@ def _read_preset(name: str) -> dict:
     return tomllib.loads(text)
 
 
-def _resolve(doc: dict, where: str, depth: int = 0) -> tuple[str, dict, dict]:
-    """Return (model kind, flat parameter dict, metadata) for a parsed set."""
+def _resolve(doc: dict, where: str, depth: int = 0, base_dir: Path | None = None) -> tuple[str, dict, dict]:
+    """Return (model kind, flat parameter dict, metadata) for a parsed set.
+
+    ``base_dir`` is where a receptance set's body files are looked for (the file's folder).
+    """
+    if model_is_receptance(doc):
+        return _resolve_receptance(doc, where, base_dir)
     if depth > 8:
         raise ParameterError(f"{where}: 'base' chain is too deep (circular?)")
     unknown = set(doc) - _TOP_KEYS
@@ -83,13 +88,15 @@ def _resolve(doc: dict, where: str, depth: int = 0) -> tuple[str, dict, dict]:
             raise ParameterError(f"{where}: model = '{model}' but base '{base}' is a {base_kind} set")
         model = base_kind
     if model not in ("tyre", "quarter-car", "vehicle", "magic-formula") + TRACK_KINDS:
-        raise ParameterError(f"{where}: model must be 'tyre', 'quarter-car', 'vehicle', "
+        raise ParameterError(f"{where}: model must be 'tyre', 'quarter-car', 'vehicle', 'receptance', "
                              f"{', '.join(repr(k) for k in TRACK_KINDS)} (or give a base set), "
                              f"got {model!r}")
     vehicle = doc.get("vehicle")
     if (vehicle is None) != (model not in ("vehicle", "multi-track")):
         raise ParameterError(f"{where}: a [vehicle] table (num, den or A, B, C, D) goes with "
                              "model = 'vehicle' or 'multi-track', and only with them")
+    if "body" in doc:
+        raise ParameterError(f"{where}: [[body]] tables go with model = 'receptance', and only with it")
     tracks = doc.get("tracks")
     if (tracks is None) != (model != "multi-track"):
         raise ParameterError(f"{where}: a [tracks] table (radius, kappa or the wear-law keys, one "
@@ -163,6 +170,62 @@ def _resolve(doc: dict, where: str, depth: int = 0) -> tuple[str, dict, dict]:
     return model, values, meta
 
 
+def model_is_receptance(doc: dict) -> bool:
+    """True for a parsed set with ``model = "receptance"`` (:theory:`receptance`).
+
+    Parameters
+    ----------
+    doc : dict
+        The parsed TOML.
+
+    Returns
+    -------
+    bool
+    """
+    return doc.get("model") == "receptance"
+
+
+def _resolve_receptance(doc: dict, where: str, base_dir: Path | None) -> tuple[str, dict, dict]:
+    """A receptance set: [tracks] (one value or one per track) and one [[body]] table per body.
+
+    Body files are resolved against ``base_dir`` (the parameter file's folder) here, so the
+    values hold absolute paths.
+    """
+    from .receptance import check_track_key
+    allowed = {"name", "model", "source", "description", "tracks", "body"}
+    extra = sorted(set(doc) - allowed)
+    if extra:
+        raise ParameterError(f"{where}: '{extra[0]}' is not a key of a receptance set (it has [tracks] and "
+                             "[[body]] tables, and name, source, description)")
+    tracks = doc.get("tracks")
+    if not isinstance(tracks, dict):
+        raise ParameterError(f"{where}: a receptance set needs a [tracks] table (radius, Fn0, "
+                             "contact_stiffness and the wear-law keys)")
+    values = {}
+    for key, value in tracks.items():
+        try:
+            check_track_key(key)
+        except ParameterError as exc:
+            raise ParameterError(f"{where}: [tracks] {exc}") from None
+        values[key] = value
+    bodies = doc.get("body")
+    if not isinstance(bodies, list) or not bodies:
+        raise ParameterError(f"{where}: a receptance set needs at least one [[body]] table (name and "
+                             "modes = \"FILE.csv\" or frf = \"FILE.csv\")")
+    base = base_dir if base_dir is not None else Path.cwd()
+    resolved = []
+    for t in bodies:
+        t = dict(t) if isinstance(t, dict) else t
+        if isinstance(t, dict):
+            for key in ("modes", "frf"):
+                if isinstance(t.get(key), str) and not Path(t[key]).is_absolute():
+                    t[key] = str(base / t[key])
+        resolved.append(t)
+    values["_bodies"] = resolved
+    meta = {k: doc[k] for k in ("name", "source", "description") if k in doc}
+    return "receptance", values, meta
+
+
 def model_from_values(kind: str, values: dict, name: str = "custom"):
     """Build a model of ``kind`` from a flat parameter dict
     (:theory:`conventions, tyre-models, general-loop`).
@@ -192,6 +255,9 @@ def model_from_values(kind: str, values: dict, name: str = "custom"):
         Unknown ``kind``, a key that is not a parameter of ``kind``, a missing
         parameter, or a value outside its range.
     """
+    if kind == "receptance":
+        from .receptance import model_from_values as receptance_model
+        return receptance_model(values, name=name)
     if kind in TRACK_KINDS:
         from .tracks import model_from_values as track_model
         return track_model(kind, values, name=name)
@@ -279,7 +345,11 @@ def load_params(path: str | os.PathLike) -> object:
         doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ParameterError(f"parameter file '{path}' is not valid TOML: {exc}") from None
-    kind, values, meta = _resolve(doc, f"parameter file '{path}'")
+    where = f"parameter file '{path}'"
+    kind, values, meta = _resolve(doc, where, base_dir=path.resolve().parent)
     if kind == "magic-formula":
         raise ParameterError(f"parameter file '{path}' is a Magic Formula set, not a model")
+    if kind == "receptance":
+        from .receptance import model_from_values as receptance_model
+        return receptance_model(values, name=meta.get("name", path.stem), where=where)
     return model_from_values(kind, values, name=meta.get("name", path.stem))
