@@ -137,7 +137,8 @@ _SPECS = [
     _range("g", "m/s^2", "gravitational acceleration", *G_RANGE, closed=True),
     _range("Fzn", "N", "Magic Formula nominal load", 1.0, LOAD_MAX, closed=True),
     # the receptance models and the continuous rail (docs/theory/receptance.rst)
-    _range("contact_stiffness", "N/m", "linearised contact (Hertz) stiffness kH", 0.0, CONTACT_STIFFNESS_MAX),
+    _range("kH", "N/m", "linearised contact (Hertz) stiffness (key contact_stiffness of a receptance set)",
+           0.0, CONTACT_STIFFNESS_MAX),
     _range("EI", "N m^2", "bending stiffness of the continuous rail", 0.0, 1e10),
     _range("m_rail", "kg/m", "rail mass per metre m'", 0.0, 1e4),
     _range("k_pad", "N/m^2", "pad stiffness per metre of rail k_p'", 0.0, 1e12),

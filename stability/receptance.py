@@ -60,11 +60,11 @@ BODY_KEYS = ("name", "modes", "frf", "quantity", "uncertainty", "residual_compli
 
 
 def _stiffness(name, x):
-    """kH [N/m] by the one rule of :data:`stability.parameters.SPECS` (``contact_stiffness``)."""
+    """kH [N/m] by the one rule of :data:`stability.parameters.SPECS` (``kH``)."""
     try:
-        return float(validate_value("contact_stiffness", x))
+        return float(validate_value("kH", x))
     except ParameterError as exc:
-        raise ParameterError(str(exc).replace("'contact_stiffness'", f"'{name}'"), name=name) from None
+        raise ParameterError(str(exc).replace("'kH'", f"'{name}'"), name=name) from None
 
 
 def _contacts(bodies, m=None) -> int:
@@ -134,36 +134,36 @@ class ReceptanceModel(_Receptance, MultiTrackModel):
     ----------
     bodies : tuple of Body
         The bodies at the contacts (:func:`modes_body`, :func:`frf_body`).
-    contact_stiffness : float or per track
-        Linearised contact (Hertz) stiffness kH_i [N/m] (key ``contact_stiffness``).
+    kH : float or per track
+        Linearised contact (Hertz) stiffness kH_i [N/m] (key ``contact_stiffness`` in a
+        parameter file; ``kH`` in ``replace`` and ``--set``, as the wheelset's).
     A, B, C, D : np.ndarray
         The coupled K's state space (derived; not parameters).
     """
 
     bodies: tuple = ()
-    contact_stiffness: object = None
+    kH: object = None
     name: str = "receptance"
     kind = "receptance"
-    _TRACK_FIELDS = MultiTrackModel._TRACK_FIELDS + ("contact_stiffness",)
+    _TRACK_FIELDS = MultiTrackModel._TRACK_FIELDS + ("kH",)
 
     def __post_init__(self):
         bodies = tuple(self.bodies)
         m = _contacts(bodies)
         if m < 2:
             raise ParameterError("one contact is a ReceptanceVehicle (receptance_model builds it)")
-        if self.contact_stiffness is None:
+        if self.kH is None:
             raise ParameterError("a receptance model needs its contact stiffness 'contact_stiffness' "
-                                 "kH [N/m] (one value, or one per track)", name="contact_stiffness")
-        kH = np.asarray(self.contact_stiffness, dtype=float) if not isinstance(self.contact_stiffness, str) \
-            else self.contact_stiffness
-        kH = np.broadcast_to(kH, (m,)) if np.ndim(kH) == 0 else kH
-        if np.ndim(kH) != 1 or np.size(kH) != m:
-            raise ParameterError(f"parameter 'contact_stiffness' has {np.size(kH)} values; give one per "
-                                 f"track ({m}) or one for all", name="contact_stiffness")
-        kH = np.array([_stiffness(f"contact_stiffness_{i + 1}", x) for i, x in enumerate(kH)])
+                                 "kH [N/m] (one value, or one per track)", name="kH")
+        kH = np.asarray(self.kH, dtype=object)
+        kH = np.full(m, kH.item(), dtype=object) if kH.ndim == 0 else kH
+        if kH.ndim != 1 or kH.size != m:
+            raise ParameterError(f"parameter 'kH' (contact_stiffness) has {kH.size} values; give one per "
+                                 f"track ({m}) or one for all", name="kH")
+        kH = np.array([_stiffness(f"kH_{i + 1}", x) for i, x in enumerate(kH)])
         kH.setflags(write=False)
         object.__setattr__(self, "bodies", bodies)
-        object.__setattr__(self, "contact_stiffness", kH)
+        object.__setattr__(self, "kH", kH)
         A, B, C, D = _coupled(bodies, kH)
         for k, v in (("A", A), ("B", B), ("C", C), ("D", D)):
             object.__setattr__(self, k, v)
@@ -209,24 +209,25 @@ class ReceptanceVehicle(_Receptance, VehicleModel):
     ----------
     bodies : tuple of Body
         One-contact bodies.
-    contact_stiffness : float
-        Linearised contact stiffness kH [N/m].
+    kH : float
+        Linearised contact stiffness [N/m] (key ``contact_stiffness`` in a parameter file;
+        the name ``contact_stiffness`` is the one-track models' K method).
     """
 
     bodies: tuple = ()
-    contact_stiffness: float | None = None
+    kH: float | None = None
     name: str = "receptance"
 
     def __post_init__(self):
         bodies = tuple(self.bodies)
         if _contacts(bodies) != 1:
             raise ParameterError("a ReceptanceVehicle has one contact; several are a ReceptanceModel")
-        if self.contact_stiffness is None:
+        if self.kH is None:
             raise ParameterError("a receptance model needs its contact stiffness 'contact_stiffness' "
-                                 "kH [N/m]", name="contact_stiffness")
-        kH = _stiffness("contact_stiffness", self.contact_stiffness)
+                                 "kH [N/m]", name="kH")
+        kH = _stiffness("kH", self.kH)
         object.__setattr__(self, "bodies", bodies)
-        object.__setattr__(self, "contact_stiffness", kH)
+        object.__setattr__(self, "kH", kH)
         A, B, C, D = _coupled(bodies, [kH])
         den = np.poly(A) if A.size else np.ones(1)
         num = (np.poly(A - B @ C) - den if A.size else np.zeros(1)) + D[0, 0] * den
@@ -235,18 +236,18 @@ class ReceptanceVehicle(_Receptance, VehicleModel):
         super().__post_init__()
 
     def replace(self, **changes) -> ReceptanceVehicle:
-        """A copy with parameters changed (``contact_stiffness`` [N/m] and the vehicle's keys).
+        """A copy with parameters changed (``kH`` [N/m] and the vehicle's keys).
 
         Parameters
         ----------
         **changes
-            ``contact_stiffness``, ``bodies`` or any :class:`~stability.vehicle.VehicleModel` key.
+            ``kH``, ``bodies`` or any :class:`~stability.vehicle.VehicleModel` key.
 
         Returns
         -------
         ReceptanceVehicle
         """
-        own = {k: changes.pop(k) for k in ("contact_stiffness", "bodies") if k in changes}
+        own = {k: changes.pop(k) for k in ("kH", "bodies") if k in changes}
         base = self
         if own:
             star = self.name if self.name.endswith("*") else self.name + "*"
@@ -255,13 +256,13 @@ class ReceptanceVehicle(_Receptance, VehicleModel):
         return VehicleModel.replace(base, **changes) if changes else base
 
     def check_parameter(self, name: str) -> None:
-        """Raise ParameterError unless ``name`` is a parameter (``contact_stiffness`` or a vehicle key).
+        """Raise ParameterError unless ``name`` is a parameter (``kH`` or a vehicle key).
 
         Parameters
         ----------
         name : str
         """
-        if name != "contact_stiffness":
+        if name != "kH":
             VehicleModel.check_parameter(self, name)
 
     @property
@@ -277,7 +278,7 @@ class ReceptanceVehicle(_Receptance, VehicleModel):
         dict
         """
         out = VehicleModel.parameters(self)
-        out["contact_stiffness"] = self.contact_stiffness
+        out["kH"] = self.kH
         out["bodies"] = self._body_parameters()
         return out
 
@@ -384,11 +385,10 @@ def receptance_model(bodies, contact_stiffness, radius, Fn0, **parameters):
         parameters["kappa_pin"] = parameters.pop("kappa")
     if m == 1:
         scalars = {}
-        for key, v in (("contact_stiffness", contact_stiffness), ("r", radius), ("Fn0", Fn0)):
+        for key, v in (("kH", contact_stiffness), ("r", radius), ("Fn0", Fn0)):
             scalars[key] = float(np.ravel(v)[0]) if np.ndim(v) and np.size(v) == 1 else v
         return ReceptanceVehicle(bodies=tuple(out), **scalars, **parameters)
-    return ReceptanceModel(bodies=tuple(out), contact_stiffness=contact_stiffness, radius=radius, Fn0=Fn0,
-                           **parameters)
+    return ReceptanceModel(bodies=tuple(out), kH=contact_stiffness, radius=radius, Fn0=Fn0, **parameters)
 
 
 # ---------------------------------------------------------------- parameter files
