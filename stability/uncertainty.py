@@ -141,6 +141,8 @@ def edge_intervals(model, k: ArrayLike, v_edge: ArrayLike) -> tuple[np.ndarray, 
     """
     k = np.atleast_1d(np.asarray(k, dtype=float))
     v = np.atleast_1d(np.asarray(v_edge, dtype=float))
+    if not tuple(getattr(model, "bodies", ())):           # exact K: the edges are the answer
+        return v.copy(), v.copy(), np.zeros(v.size, bool)
     r = _radius(model)
     Om = v / (3.6 * r)
     lams = np.linalg.eigvals(_M(model, Om * k, k))
