@@ -37,13 +37,14 @@ from numpy.typing import ArrayLike
 from .errors import ParameterError
 
 __all__ = ["FitReport", "RationalFit", "fit_receptance", "vector_fit", "realise", "FIT_RTOL",
-           "ORDER_MAX", "PLATEAU_GAIN", "VF_ITERATIONS", "RESIDUAL_WINDOW"]
+           "ORDER_MAX", "PLATEAU_GAIN", "VF_ITERATIONS", "VF_RMS_GAIN", "RESIDUAL_WINDOW"]
 
 FIT_RTOL = 5e-3          # default tolerance: relative RMS error of the fit (section 15)
 ORDER_MAX = 80           # at most this many poles, whatever the data
 PLATEAU_GAIN = 0.8       # three more pole pairs must bring the RMS below 0.8x, or the search stops
 VF_ITERATIONS = 12       # pole relocations per order (relaxed VF converges in a few)
-VF_POLE_RTOL = 1e-10     # ... or fewer, once the poles move less than this (relative)
+VF_RMS_GAIN = 0.01       # ... fewer once an iteration improves the RMS error by less than 1 %
+COMPRESS = 0.5          # pole identification on the components above 0.5*tol (of the largest)
 RESIDUAL_WINDOW = 5      # the local error level: RMS of e_k over +-5 neighbouring frequencies
 RANK_RTOL = 1e-12        # singular values of a residue below this times its largest are dropped
 
@@ -172,7 +173,8 @@ def _residues(s, H, w, poles):
 
 
 def vector_fit(omega: ArrayLike, H: ArrayLike, order: int, weight: ArrayLike | None = None,
-               iterations: int = VF_ITERATIONS) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+               iterations: int = VF_ITERATIONS,
+               compress: float = 1e-12) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Relaxed vector fitting with common poles: H(j*w) ~ d + sum_n r_n/(j*w - p_n).
 
     Parameters
@@ -186,7 +188,10 @@ def vector_fit(omega: ArrayLike, H: ArrayLike, order: int, weight: ArrayLike | N
     weight : array_like, optional
         Row weights (N,) (default 1/||H(j*w_k)||: relative error).
     iterations : int
-        Pole relocations (fewer once the poles settle).
+        Pole relocations at most (fewer once the RMS error settles, :data:`VF_RMS_GAIN`).
+    compress : float
+        The poles are identified on the weighted data's principal components of singular
+        value >= compress times the largest (the residues are fitted to all the data).
 
     Returns
     -------
@@ -208,16 +213,24 @@ def vector_fit(omega: ArrayLike, H: ArrayLike, order: int, weight: ArrayLike | N
     pos = omega[omega > 0]
     lo = max(float(pos.min()) if pos.size else w0 * 1e-3, w0 * 1e-4) / w0
     poles = _starting_poles(lo, 1.0, int(order))
-    for _ in range(int(iterations)):
-        new = _relocate(s, H, w, poles)
-        if new.size == poles.size:
-            step = np.abs(np.sort_complex(new) - np.sort_complex(poles))
-            moved = np.max(step / np.maximum(np.abs(new), lo))
-            poles = new
-            if moved < VF_POLE_RTOL:
-                break
-        else:
-            poles = new
+    # the poles are identified on the data's principal components above compress*(the largest)
+    # (weighted as the fit): a symmetric receptance repeats entries, the rails' zero block adds
+    # nothing, and components below the tolerance cannot hold a pole the fit needs
+    U, S, _ = np.linalg.svd(w[:, None] * H, full_matrices=False)
+    r = max(1, int(np.sum(S >= compress * S[0]))) if S.size and S[0] > 0 else 1
+    Hid = U[:, :r] * S[:r] / np.where(w > 0, w, 1.0)[:, None]
+    best = (math.inf, poles)
+    for it in range(int(iterations)):
+        poles = _relocate(s, Hid, w, poles)
+        res, d = _residues(s, H, w, poles)
+        fit = (1.0 / (s[:, None] - poles)) @ res + d
+        rms = float(np.sqrt(np.mean((np.linalg.norm(fit - H, axis=1) * w) ** 2)))
+        gained = rms < (1.0 - VF_RMS_GAIN) * best[0]
+        if rms < best[0]:
+            best = (rms, poles)
+        if it >= 2 and not gained:                                   # the relocation has settled
+            break
+    poles = best[1]
     res, d = _residues(s, H, w, poles)
     return poles * w0, res * w0, d
 
@@ -501,7 +514,7 @@ def fit_receptance(frequency_hz: ArrayLike, R: ArrayLike, tol: float = FIT_RTOL,
     w[zero_rows] = 0.0
 
     def attempt(n):
-        poles, res, d = vector_fit(omega, H, n, weight=w)
+        poles, res, d = vector_fit(omega, H, n, weight=w, compress=COMPRESS * tol)
         fitR = (np.einsum("kn,nc->kc", 1.0 / (1j * omega[:, None] - poles), res) + d).reshape(R.shape)
         e = _relative_errors(fitR, R)
         e[zero_rows] = 0.0

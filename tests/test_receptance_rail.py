@@ -55,17 +55,21 @@ def exact_edge(ws, k, v_fit):
     W0 = v_fit / (3.6 * ws.r) * k
 
     def lams(W):
-        lv = np.linalg.eigvals(np.eye(kappa.size) - kappa[:, None] * exact_K(ws, W))
-        return lv[np.argsort(np.abs(lv))]
+        """ln|lambda_j| = ln|1 - nu_j| (nu the eigenvalues of diag(kappa) K: no cancellation), sorted,
+        and the lambdas."""
+        nu = np.linalg.eigvals(kappa[:, None] * exact_K(ws, W))
+        g = 0.5 * np.log1p(np.abs(nu) ** 2 - 2 * nu.real)
+        i = np.argsort(g)
+        return g[i], 1 - nu[i]
 
-    grid = W0 * np.linspace(0.98, 1.02, 161)
-    f = np.array([np.abs(lams(W)) - 1 for W in grid])          # (n, m), sorted moduli
+    grid = W0 * np.linspace(0.98, 1.02, 160)
+    f = np.array([lams(W)[0] for W in grid])                   # (n, m), sorted ln-moduli
     best = None
     for i in range(f.shape[1]):
         for c in np.flatnonzero(np.sign(f[1:, i]) * np.sign(f[:-1, i]) < 0):
-            Wx = brentq(lambda W: abs(lams(W)[i]) - 1, grid[c], grid[c + 1], xtol=1e-12 * W0)
+            Wx = brentq(lambda W: lams(W)[0][i], grid[c], grid[c + 1], xtol=1e-12 * W0)
             if best is None or abs(Wx - W0) < abs(best[0] - W0):
-                best = (Wx, lams(Wx)[i])
+                best = (Wx, lams(Wx)[1][i])
     assert best is not None, (k, v_fit)
     Wx, lam = best
     return 3.6 * ws.r * 2 * math.pi * Wx / (2 * math.pi * k + np.angle(lam))
