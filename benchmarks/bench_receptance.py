@@ -23,25 +23,15 @@ import os
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")     # before numpy is imported
 
 import tempfile  # noqa: E402
-import time  # noqa: E402
 
 import numpy as np  # noqa: E402
 
+from bench_tracks import best_of  # noqa: E402  (the benchmarks' one timing helper)
 from stability.fit import fit_receptance  # noqa: E402
 from stability.frf import FRFData, ModalTable, read_frf, write_frf  # noqa: E402
 from stability.receptance import frf_body, modes_body, receptance_model  # noqa: E402
 from stability.sweep import stability_map  # noqa: E402
 from stability.tracks import railway_wheelset  # noqa: E402
-
-
-def best_of(n, f):
-    """Best wall time of n calls [s] and the last result."""
-    best, out = float("inf"), None
-    for _ in range(n):
-        t0 = time.perf_counter()
-        out = f()
-        best = min(best, time.perf_counter() - t0)
-    return best, out
 
 
 def fitting():

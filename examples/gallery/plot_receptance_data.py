@@ -18,10 +18,10 @@ from stability.presets import load_params
 from stability.tracks_bands import track_map
 from stability.uncertainty import band_error_fields
 
-try:
-    DATA = Path(__file__).resolve().parent.parent / "data"
-except NameError:                       # run cell by cell
-    DATA = Path("examples/data")
+# the example data beside the gallery (run from examples/gallery, the repository, or as a file)
+here = Path(globals().get("__file__", "plot_receptance_data.py")).resolve().parent
+DATA = next(p for p in (here.parent / "data", Path.cwd().parent / "data", Path.cwd() / "examples" / "data")
+            if (p / "wheelset_receptance.toml").exists())
 
 model = load_params(DATA / "wheelset_receptance.toml")
 print(model.bodies[0].source.frequency_hz, "Hz: the wheelset's modes")
