@@ -15,11 +15,12 @@ weighted by 1/||R(j*w_k)||_F, so what is minimised is the relative error
 
     e_k = ||R_fit(j*w_k) - R(j*w_k)||_F / ||R(j*w_k)||_F.
 
-The order (the number of poles) is the smallest even number whose RMS of e_k meets the
+The order (the number of poles) is the smallest even number found whose RMS of e_k meets the
 tolerance (default :data:`FIT_RTOL` = 0.5 %), capped so the fit cannot chase noise: at most
-:data:`ORDER_MAX` poles and a quarter of the data's frequencies, and the search stops
-when three more pole pairs gain less than :data:`PLATEAU_GAIN` (the residual has reached
-the data's noise floor).  A :class:`FitReport` travels with the model.
+:data:`ORDER_MAX` poles and a quarter of the data's frequencies, and the search (2, 6, 10, ...
+poles, then 2 fewer than the first order that meets the tolerance) stops when
+:data:`PLATEAU_POLES` more poles gain less than :data:`PLATEAU_GAIN` (the residual has
+reached the data's noise floor).  A :class:`FitReport` travels with the model.
 
 Why our own: :class:`scipy.interpolate.AAA` is scalar and interpolating (not a least-squares
 fit with common poles), and scikit-rf's VectorFitting fits network parameters with its own
@@ -37,11 +38,14 @@ from numpy.typing import ArrayLike
 from .errors import ParameterError
 
 __all__ = ["FitReport", "RationalFit", "fit_receptance", "vector_fit", "realise", "FIT_RTOL",
-           "ORDER_MAX", "PLATEAU_GAIN", "VF_ITERATIONS", "VF_RMS_GAIN", "RESIDUAL_WINDOW"]
+           "ORDER_MAX", "PLATEAU_GAIN", "PLATEAU_POLES", "ORDER_STEP", "VF_ITERATIONS", "VF_RMS_GAIN",
+           "RESIDUAL_WINDOW"]
 
 FIT_RTOL = 5e-3          # default tolerance: relative RMS error of the fit (section 15)
 ORDER_MAX = 80           # at most this many poles, whatever the data
-PLATEAU_GAIN = 0.8       # three more pole pairs must bring the RMS below 0.8x, or the search stops
+PLATEAU_GAIN = 0.8       # 8 more poles must bring the RMS below 0.8x, or the search stops
+PLATEAU_POLES = 8
+ORDER_STEP = 4           # the search tries 2, 6, 10, ... poles, then 2 fewer than the first that meets tol
 VF_ITERATIONS = 12       # pole relocations per order (relaxed VF converges in a few)
 VF_RMS_GAIN = 0.01       # ... fewer once an iteration improves the RMS error by less than 1 %
 COMPRESS = 0.5          # pole identification on the components above 0.5*tol (of the largest)
@@ -527,17 +531,23 @@ def fit_receptance(frequency_hz: ArrayLike, R: ArrayLike, tol: float = FIT_RTOL,
         msg = f"order {n_pick} asked for"
     else:
         n_pick, msg = None, ""
-        for n in range(2, cap + 1, 2):
+        n = 2
+        while n <= cap:
             tried[n] = attempt(n)
             rms = tried[n][4]
-            if rms <= tol:
-                n_pick, msg = n, f"the smallest order with RMS <= {tol:.2g}"
+            if rms <= tol:                          # the search steps 4 poles: 2 fewer may do
+                n_pick = n
+                if n - 2 >= 2 and n - 2 not in tried:
+                    tried[n - 2] = attempt(n - 2)
+                    n_pick = n - 2 if tried[n - 2][4] <= tol else n
+                msg = f"the smallest order with RMS <= {tol:.2g}"
                 break
-            earlier = [tried[k][4] for k in tried if k <= n - 6]
+            earlier = [tried[k][4] for k in tried if k <= n - PLATEAU_POLES]
             if earlier and rms > PLATEAU_GAIN * min(earlier):
-                msg = (f"the residual levelled off at {rms:.2g} from order {n - 6} to {n} "
+                msg = (f"the residual levelled off at {rms:.2g} from order {n - PLATEAU_POLES} to {n} "
                        "(the data's noise floor): higher orders would fit noise")
                 break
+            n += ORDER_STEP
         else:
             msg = f"the order cap {cap} (ORDER_MAX, or a quarter of the {nf} frequencies) was reached"
         if n_pick is None:
