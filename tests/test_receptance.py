@@ -310,3 +310,27 @@ def test_one_axle_table_repeats_per_axle():
     assert np.allclose(K[:2, 2:], 0) and np.allclose(K[:2, :2], K[2:, 2:], rtol=1e-12)
     with pytest.raises(ParameterError, match="divide"):
         receptance_model([modes_body("ws", t)], 1e9, 0.45, 5e4, m=3, kappa=1e-16)
+
+
+def test_one_contact_from_noisy_data_brackets_the_thesis_tyre():
+    """m = 1 through the fit: the thesis tyre's belt receptance measured with 1 % noise."""
+    tyre = TyreModel()
+    f = np.geomspace(1.0, 1000.0, 300)
+    lam = 2j * np.pi * f
+    R = 1.0 / (tyre.mb * lam ** 2 + tyre.kb * lam + tyre.cb)
+    rng = np.random.default_rng(0)
+    R = R * (1 + 0.01 * (rng.standard_normal(f.size) + 1j * rng.standard_normal(f.size)) / math.sqrt(2))
+    model = receptance_model([frf_body("belt", FRFData(f, R, 0.01))], tyre.cr, tyre.r, float(tyre.Fn0),
+                             alpha=tyre.alpha)
+    assert isinstance(model, ReceptanceVehicle) and model.fit_reports[0].order == 2
+    exact = stability_map(tyre, 20, 130, 1.0, 15).bands
+    fitted = stability_map(model, 20, 130, 1.0, 15).bands
+    rows, _ = band_error_fields(model, fitted)
+    assert [b.k for b in exact] == [b.k for b in fitted]
+    for e, b, r in zip(exact, fitted, rows):
+        for side in ("from", "to"):
+            if not getattr(b, f"open_{side}"):
+                lo, hi = r[f"v_{side}_range"]
+                assert lo <= getattr(e, f"v_{side}") <= hi
+                assert hi - lo < 0.01 * getattr(e, f"v_{side}")
+        assert r["growth_pm"] < b.max_growth_per_rev and not r["undecided"]
