@@ -334,3 +334,16 @@ def test_one_contact_from_noisy_data_brackets_the_thesis_tyre():
                 assert lo <= getattr(e, f"v_{side}") <= hi
                 assert hi - lo < 0.01 * getattr(e, f"v_{side}")
         assert r["growth_pm"] < b.max_growth_per_rev and not r["undecided"]
+
+
+def test_a_band_weaker_than_the_datas_error_is_undecided():
+    """With 60 % stated uncertainty the growth bound exceeds every band's peak growth."""
+    tyre = TyreModel()
+    f = np.geomspace(1.0, 1000.0, 200)
+    lam = 2j * np.pi * f
+    R = 1.0 / (tyre.mb * lam ** 2 + tyre.kb * lam + tyre.cb)
+    model = receptance_model([frf_body("belt", FRFData(f, R, 0.6))], tyre.cr, tyre.r, float(tyre.Fn0),
+                             alpha=tyre.alpha)
+    bands = stability_map(model, 20, 130, 1.0, 15).bands
+    rows, _ = band_error_fields(model, bands)
+    assert rows and all(r["undecided"] and r["growth_pm"] > b.max_growth_per_rev for b, r in zip(bands, rows))
