@@ -16,12 +16,14 @@ from .magic_formula import Variant
 from .parameters import (EXTRA_UNITS, MODEL_KEYS, RADIUS_RANGE, SPECS, TRACK_SPECS, ParameterSpec,
                          unit_of)
 from .patch import PATCH_PRESSURES
+from .tracks import AXLES_MAX, TRACKS
 from .wear import UNIFORM_WEAR_MAX, WEAR_LAWS
 
 __all__ = ["ParameterRow", "parameter_rows", "parameter_table", "CHOICES"]
 
 #: The keys that take a name, and the names each takes.
-CHOICES = {"wear_law": WEAR_LAWS, "patch_pressure": PATCH_PRESSURES, "mf_variant": get_args(Variant)}
+CHOICES = {"wear_law": WEAR_LAWS, "patch_pressure": PATCH_PRESSURES, "mf_variant": get_args(Variant),
+           "track": TRACKS}
 
 #: Meaning and allowed values of the keys no range rule checks (``EXTRA_KEYS`` and the
 #: several-track models' structured fields).
@@ -40,6 +42,10 @@ _OTHER = {
     "rib_split": ("asymmetry eps of the ribs' wear: kappa_i = 2*kappa*(1 +- eps)", "|rib_split| < 1"),
     "mode_shape": ("each wheelset mode's shape at the two contacts (left, right)",
                    "two finite numbers per mode, not both 0"),
+    "track": ("the rail under the wheels: a lumped rail mass on pad and ballast, or a continuous "
+              "Euler-Bernoulli beam on a two-layer foundation (its receptance fitted)", None),
+    "axles": ("number of wheelsets on the rails, each its own modes, coupled through the rail",
+              f"a whole number from 1 to {AXLES_MAX}"),
 }
 #: The several-track models' fields that are not parameters of ``--set`` (the set's label,
 #: the Magic Formula object, a user's K: given in the file's [vehicle] table).
