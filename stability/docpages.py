@@ -21,6 +21,7 @@ THEORY_TITLES = {
     "magic-formula": "The Magic Formula",
     "outputs": "What the outputs mean",
     "patch": "A finite contact patch",
+    "receptance": 'The mechanics as engineers have it: modes, receptances, a continuous rail',
     "tir": "MF-Tyre property files (.tir)",
     "tracks": "Several wear tracks and their modes",
     "tyre-models": "The rigid-ring tyre and the quarter car",
