@@ -28,8 +28,9 @@ from .characteristic import TWO_PI, WearLoopBatch
 from .errors import ParameterError
 from .modes import mode_of
 from .progress import Progress
-from .roots import KMAX_LIMIT, UNDAMPED_TOL, find_roots
+from .roots import UNDAMPED_TOL, find_roots
 from .rootset import RootSet, concat_rootsets
+from .results import ResultMixin
 from .status import Failure, Reason
 
 __all__ = ["Band", "StabilityMap", "stability_map", "speed_grid", "check_sweep_arguments", "set_bands",
@@ -58,7 +59,7 @@ def per_track(values):
 
 
 @dataclass
-class StabilityMap:
+class StabilityMap(ResultMixin):
     """Result of :func:`stability_map`, for any number of wear tracks.
 
     Attributes
@@ -261,7 +262,7 @@ class StabilityMap:
                 f"k = 1..{int(self.k[-1])}, {len(self.bands)} band(s) [{bands}{more}], "
                 f"{len(self.failed_velocities)} failed, {self.uncertified} uncertified)")
 
-    def to_json(self) -> dict:
+    def to_dict(self) -> dict:
         """The JSON contract of the ``stability-map`` command, one format for any number of tracks.
 
         Per-track quantities are lists of m entries, squeezed to a number for one track (the
@@ -387,9 +388,9 @@ def check_sweep_arguments(vmin, vmax, dv, kmax) -> None:
     ParameterError
         Naming the argument (``name``: ``"vmin"``, ``"vmax"``, ``"dv"`` or ``"kmax"``) and
         its allowed range: speeds within ``SPEED_MIN .. SPEED_MAX`` km/h, ``vmin < vmax``,
-        ``0 < dv <= vmax - vmin``, ``kmax`` an integer 1..``KMAX_LIMIT``.
+        ``0 < dv <= vmax - vmin``, ``kmax`` an integer 1 .. 200.
     """
-    from .parameters import SPEED_MAX, check_speed
+    from .parameters import SPEED_MAX, check_kmax, check_speed
     for name, v in (("vmin", vmin), ("vmax", vmax), ("dv", dv)):
         if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)) \
                 or not math.isfinite(v):
@@ -401,10 +402,7 @@ def check_sweep_arguments(vmin, vmax, dv, kmax) -> None:
     if dv <= 0 or dv > vmax - vmin:
         raise ParameterError(f"dv = {dv:g} km/h is outside the allowed range 0 < dv <= vmax - vmin "
                              f"= {vmax - vmin:g} km/h", name="dv")
-    if isinstance(kmax, (bool, np.bool_)) or not isinstance(kmax, (int, float, np.integer, np.floating)) \
-            or not math.isfinite(kmax) or int(kmax) != kmax or not 1 <= kmax <= KMAX_LIMIT:
-        raise ParameterError(f"kmax = {kmax} is outside the allowed range 1..{KMAX_LIMIT} (an "
-                             "integer)", name="kmax")
+    check_kmax(kmax)
 
 
 def stability_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 15,
@@ -423,7 +421,7 @@ def stability_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 
         Grid step [km/h]; the bands' edges and peaks do not depend on it (they are solved
         for), but a grid check compares the bands with the proven counts at every grid speed.
     kmax : int
-        Highest spot number (1..``KMAX_LIMIT``, 200).
+        Highest spot number, an integer 1 .. 200.
     sigma_min : float
         Left edge of the root region (normalised s [1/rad]).
     progress : bool, optional
