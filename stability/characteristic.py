@@ -237,7 +237,7 @@ class WearLoopBatch:
         True for the quarter car, whose s = 0 root is structural (:theory:`wear-loop`).
     """
 
-    #: Number of wear tracks (this class: one; several tracks are :class:`~stability.tracks_roots.TrackSystem`).
+    #: Number of wear tracks (this class: one; several tracks: :class:`~stability.tracks_roots.TrackSystem`).
     m = 1
     #: All tracks have one radius (always, for one track).
     equal_radii = True

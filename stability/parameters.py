@@ -190,7 +190,8 @@ _SPECS = [
     _range("wheelbase", "m", "distance between neighbouring axles on one rail", 0.0, 100.0),
     _range("fit_fmin", "Hz", "lowest frequency of the continuous rail's fit", 0.0, 1e5),
     _range("fit_fmax", "Hz", "highest frequency of the continuous rail's fit", 0.0, 1e5),
-    _range("fit_tol", "-", "relative RMS tolerance of a rational fit (the theory page on receptances)", 0.0, 0.5),
+    _range("fit_tol", "-", "relative RMS tolerance of a rational fit (the theory page on receptances)",
+           0.0, 0.5),
 ] + [ParameterSpec(k, "-", f"Magic Formula coefficient {k} (App. B)",
                    "nonzero" if k in ("pCy1", "pKy2") else "finite", hi=MF_COEFFICIENT_MAX)
      for k in MF_KEYS if k != "Fzn"] + [_tir_spec(*s) for s in TIR_SPECS]

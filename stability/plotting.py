@@ -410,7 +410,9 @@ MODE_MARKERS = {"aligned": ("o", "aligned (in phase, ~0 deg)"),
 
 
 def _plot_track_map(tm, ax=None, show_stable: bool = True):
-    """Draw a several-track :class:`~stability.sweep.StabilityMap`: speed [km/h] against spots, each band's mode marked at its peak.
+    """Draw a several-track :class:`~stability.sweep.StabilityMap`: speed [km/h] against spots.
+
+    Each band's mode is marked at its peak.
 
     Parameters
     ----------

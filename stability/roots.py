@@ -257,7 +257,8 @@ def _solve(sysm, kmax, sigma_min, sR, bound, method, dps, check, count) -> RootS
             notes.setdefault(b, []).extend(v)
     else:
         m1 = np.full(B, -1)
-        comp = CompletenessStage(strip_count=np.full((B, kmax + 1), -1), strip_found=np.full((B, kmax + 1), -1),
+        comp = CompletenessStage(strip_count=np.full((B, kmax + 1), -1),
+                                 strip_found=np.full((B, kmax + 1), -1),
                                  region_count=m1, roots_found=_roots_found(proofs, sigma_min, sR),
                                  rhp_upper=m1.copy(),
                                  rhp_real=m1.copy(), rhp_total=m1.copy(), contour_points=np.zeros(B, int),
@@ -298,6 +299,7 @@ def _solve(sysm, kmax, sigma_min, sR, bound, method, dps, check, count) -> RootS
         failures={(int(b),): v for b, v in messages.items()},
         notes={(int(b),): v for b, v in notes.items()},
         sigma_min=float(sigma_min), sigma_max=np.asarray(sR, float), sigma_bound=np.asarray(bound, float),
-        kmax=kmax, method=method, dps=dps if method == "mpmath" else 16, cwear_tracks=sysm.C.reshape(B, 1).copy(),
+        kmax=kmax, method=method, dps=dps if method == "mpmath" else 16,
+        cwear_tracks=sysm.C.reshape(B, 1).copy(),
         model_kind=sysm.kind, contour_points=comp.contour_points, row_count_method=comp.row_method,
         count_method=count)

@@ -26,7 +26,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .characteristic import TWO_PI
-from .status import Failure, Status, row_status, worst
+from .status import Status, row_status, worst
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes

@@ -37,7 +37,6 @@ All arrays are vectorised over speeds and spot numbers.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
 import math
 
 import numpy as np
@@ -1403,7 +1402,8 @@ def matrix_roots(sysm: TrackSystem, speed: ArrayLike, kmax: int = 15, count: boo
     sr = sR.reshape(sh)
     return RootSet(
         speeds=V, k=np.arange(nk), tracks=m, branch_roots=roots.reshape(sh + (m,)),
-        branch_certified=cert.reshape(sh + (m,)), branch_radius=np.where(cert, radius, 0.0).reshape(sh + (m,)),
+        branch_certified=cert.reshape(sh + (m,)),
+        branch_radius=np.where(cert, radius, 0.0).reshape(sh + (m,)),
         branch_residual=resid.reshape(sh + (m,)), branch_dps=np.full(sh + (m,), 16),
         branch_neutral=neutral.reshape(sh + (m,)), branch_cluster=cluster.reshape(sh + (m,)),
         branch_modes=vec.reshape(sh + (m, m)), mechanical=mech, mechanical_certified=mcert,

@@ -44,7 +44,6 @@ grid speeds whose roots are certified.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
 import math
 
 import mpmath
@@ -667,10 +666,7 @@ def unequal_roots(model, speed: ArrayLike, kmax: int = 15, sysm: TrackSystem | N
         inside = ((z.real[None, :] > sL[i][:, None]) & (z.real[None, :] < sR[i][:, None])
                   & (z.imag[None, :] > lo[:, None]) & (z.imag[None, :] < hi[:, None]))
         found[i] = inside.sum(axis=1) + extra
-    counts_ok = np.all((counts >= 0) & (counts == found), axis=1)
     modes = _mode(sysm, np.tile(b0, V.size), d.ravel(), Om, rho).reshape(V.size, nz, m)
-    upper = conv & (s.real > 0) & (s.imag > 0)
-    realpos = conv & (s.real > 0) & (b0[None, :] == 0) & (np.abs(s.imag) < 1e-12)
     failures: dict = {}
     for i, v in enumerate(V):
         why = []

@@ -207,6 +207,7 @@ def completeness_stage(sysm: WearLoopBatch, chain: ChainStage, mech_in: Mechanic
             if why:
                 messages.setdefault(b, []).extend(why)
     rhp_upper = np.where(rhp_total >= 0, (rhp_total - rhp_real) // 2, -1)
-    return CompletenessStage(strip_count=strips, strip_found=strips_found, region_count=region, roots_found=found, rhp_upper=rhp_upper,
+    return CompletenessStage(strip_count=strips, strip_found=strips_found, region_count=region,
+                             roots_found=found, rhp_upper=rhp_upper,
                              rhp_real=rhp_real, rhp_total=rhp_total, contour_points=points,
                              row_method=method, messages=messages, notes=notes)

@@ -134,6 +134,22 @@ def bracketed_roots(f, a, b, fa, fb, iterations: int = BRACKET_ITERATIONS):
 
     Regula falsi with the Illinois modification (superlinear), with a bisection
     step whenever the bracket does not shrink by half: always converges.
+
+    Parameters
+    ----------
+    f : callable
+        f(x) vectorised over the brackets [real].
+    a, b : array_like
+        The brackets' ends.
+    fa, fb : array_like
+        f at the ends (opposite signs).
+    iterations : int
+        Steps at most.
+
+    Returns
+    -------
+    np.ndarray
+        The roots, one per bracket.
     """
     a, b, fa, fb = (np.array(x, dtype=float) for x in (a, b, fa, fb))
     side = np.zeros(a.size, int)

@@ -43,6 +43,36 @@ def fallback_applies(failures) -> bool:
 def general_fallback(sysm, redo, proofs, comp, chain, failed, messages, notes, sigma_min, sR, K):
     """Rows the fast path could not prove: every root of the region from the general solver.
 
+    Parameters
+    ----------
+    sysm : WearLoopBatch
+        The block's batch.
+    redo : list of int
+        The rows to solve again.
+    proofs : CertifyStage
+        Stage 3's roots and proofs (updated in place).
+    comp : CompletenessStage
+        Stage 4's counts (updated in place).
+    chain : ChainStage
+        Stage 1 (its ``converged`` updated in place).
+    failed : np.ndarray bool
+        Per row failed (cleared where the general solver proves the row).
+    messages : dict
+        Row -> list of Failure (a proven row's are removed; a failed one gets the solver's).
+    notes : dict
+        Row -> list of str (a proven row says how).
+    sigma_min : float
+        Left edge of the region [1/rad].
+    sR : np.ndarray
+        Right edges per row [1/rad].
+    K : float
+        Top of the region, Im s < K [1/rad].
+
+    Returns
+    -------
+    CertifyStage
+        ``proofs`` with the solver's mechanical roots.
+
     :func:`stability.delay.delay_roots` (argument-principle subdivision, certified discs,
     its own count) on sigma_min <= Re s <= sigma_right, -1/2 < Im s < K for the
     quasi-polynomial det A = e^(-2*pi*s)*N(s) - D(s) (point contact: the patch filter is not
