@@ -301,6 +301,8 @@ class ModelBase:
     equal_radii = True
     #: Each track's name on plots and in tables, track 1 first.
     track_names = ("track 1",)
+    #: The :class:`~stability.fit.FitReport` of every part of K fitted to data (none: K exact).
+    fit_reports = ()
 
     @property
     def radii(self) -> np.ndarray:

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-__all__ = ["mode_of", "mode_label", "MODE_ALIGNED_DEG", "MODE_ALONE", "PHASE_ROUND_DEG"]
+__all__ = ["mode_of", "mode_label", "mode_text", "MODE_ALIGNED_DEG", "MODE_ALONE", "PHASE_ROUND_DEG"]
 
 
 def mode_of(v: ArrayLike) -> dict:
@@ -83,3 +83,28 @@ def mode_label(phase_deg, ratio=None) -> str:
         return "staggered"
     worst = max(ph, key=abs)
     return f"diagonal ({worst:+.0f} deg)"
+
+
+def mode_text(mode: dict) -> str:
+    """A mode in words and numbers, for tables: "staggered: 1 at 180.0" (tracks 2..m).
+
+    Phases are shown to 0.1 deg in (-180, 180]: a phase that rounds to 180.0 is +180.0 (never
+    -180.0), one that rounds to 0.0 is 0.0 (never -0.0).
+
+    Parameters
+    ----------
+    mode : dict
+        ``ratio``, ``phase_deg`` (track 1 first) and ``label``, as :func:`mode_of` gives.
+
+    Returns
+    -------
+    str
+    """
+    def phase(p):
+        q = round(float(p), 1)
+        if q <= -180.0 or q == 0.0:
+            q = abs(q)
+        return f"{q:+.1f}" if q not in (0.0, 180.0) else f"{q:.1f}"
+
+    rest = ", ".join(f"{q:.3g} at {phase(p)}" for q, p in zip(mode["ratio"][1:], mode["phase_deg"][1:]))
+    return f"{mode['label']}: {rest}" if rest else mode["label"]

@@ -26,7 +26,7 @@ from .bands import (Band, BandSearch, bisect_edges, chain_bands, peak_search, ro
                     true_runs)
 from .characteristic import TWO_PI, WearLoopBatch
 from .errors import ParameterError
-from .modes import mode_of
+from .modes import mode_of, mode_text
 from .progress import Progress
 from .roots import UNDAMPED_TOL, find_roots
 from .rootset import RootSet, concat_rootsets
@@ -56,6 +56,16 @@ def per_track(values):
     """
     v = [None if not math.isfinite(float(x)) else float(x) for x in np.ravel(values)]
     return v[0] if len(v) == 1 else v
+
+
+def _error_text(e: dict) -> str:
+    """One band's edge intervals, growth +- and flags in words (the table's last column)."""
+    rng = lambda r: "open" if r is None else f"[{r[0]:.3f}, {r[1]:.3f}]"
+    text = f"from {rng(e['v_from_range'])}, to {rng(e['v_to_range'])}"
+    if e.get("growth_pm") is not None:
+        text += f", +-{e['growth_pm']:.2e}"
+    flags = [f for f in ("undecided", "extrapolated") if e.get(f)]
+    return text + (" (" + ", ".join(flags) + ")" if flags else "")
 
 
 @dataclass
@@ -205,6 +215,9 @@ class StabilityMap(ResultMixin):
         shares = self.law_shares()
         if shares is not None:
             head += "  [Veen share, Sueoka share]"
+        errors = self.data_errors()
+        if errors is not None:
+            head += "  what the data's error allows: edges in [km/h], +- growth"
         lines = [head, "-" * len(head)]
         for n, b in enumerate(self.bands):
             lo = ("<" if b.open_from else " ") + f"{b.v_from:13.6f}"
@@ -215,15 +228,17 @@ class StabilityMap(ResultMixin):
             row += (f"{lo}  {hi}  {b.max_growth_per_rev:16.4e}  {b.v_max_growth:10.3f}  "
                     f"{b.growth_per_1000km(r):14.4g}  {b.branch:9s}")
             if m > 1:
-                md = ", ".join(f"{q:.3g} at {p:+.1f}"
-                               for q, p in zip(b.mode["ratio"][1:], b.mode["phase_deg"][1:]))
-                row += f"  {b.mode['label']}: {md}"
+                row += f"  {mode_text(b.mode)}"
             if shares is not None:
                 row += ("  [-]" if shares[n] is None else
                         f"  [{shares[n]['veen']:.4f}, {shares[n]['sueoka']:.4f}]")
+            if errors is not None:
+                row += "  " + _error_text(errors[0][n])
             lines.append(row.rstrip())
         if not self.bands:
             lines.append("no unstable band in this speed range")
+        if errors is not None and errors[1]:
+            lines.append("fit: " + errors[1])
         from .calibration import GROWTH_DEFINITION, wear_rate_text
         lines += [GROWTH_DEFINITION + (" (r = track 1's radius)" if m > 1 else ""),
                   wear_rate_text(self.model)]
@@ -299,6 +314,7 @@ class StabilityMap(ResultMixin):
             "notes": [{"speed_kmh": float(self.velocities[i[0]]), "notes": v}
                       for i, v in sorted(rs.notes.items())],
             "bands": self._band_dicts(),
+            "fit": [r.as_dict() for r in model.fit_reports],
             "calibration": calibration_json(model),
         }
 
@@ -319,14 +335,36 @@ class StabilityMap(ResultMixin):
         return law_shares_of_bands(self.model, self.bands)
 
     def _band_dicts(self) -> list:
-        """The bands for JSON; with the combined law each has ``law_share``."""
+        """The bands for JSON; with the combined law each has ``law_share``; a K from data adds
+        each band's edge intervals (``v_from_range``, ``v_to_range``), ``growth_pm``,
+        ``undecided`` and ``extrapolated`` (:func:`stability.uncertainty.band_error_fields`)."""
         r = float(self.model.r)
         out = [dict(b.as_dict(), growth_per_1000km=b.growth_per_1000km(r)) for b in self.bands]
         shares = self.law_shares()
         if shares is not None:
             for d, sh in zip(out, shares):
                 d["law_share"] = sh
+        errors = self.data_errors()
+        if errors is not None:
+            for d, e in zip(out, errors[0]):
+                d.update(e)
         return out
+
+    def data_errors(self) -> tuple | None:
+        """What the data's error does to each band (a K from data), else None.
+
+        Returns
+        -------
+        tuple of (list of dict, str) or None
+            Per band the fields of :func:`stability.uncertainty.band_error_fields`, and the
+            one-line statement of the fits; None for an exact (hand-built) K.
+        """
+        return self._data_errors
+
+    @cached_property
+    def _data_errors(self) -> tuple | None:
+        from .uncertainty import band_error_fields, has_data_error
+        return band_error_fields(self.model, self.bands) if has_data_error(self.model) else None
 
     # ------------------------------------------------------------------ chart
     def plot(self, ax=None, show_stable: bool = True, growth_max: float | None = None):
@@ -452,6 +490,8 @@ def stability_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 
         raise ParameterError("stability_map needs scalar parameters; use the design-study sweep "
                              "(design_sweep) for parameter arrays")
     from .budget import check_work, map_work
+    from .receptance import check_frequency_range
+    check_frequency_range(model, float(vmin), float(vmax), int(kmax))   # data must meet the map
     check_work(map_work(model, float(vmin), float(vmax), float(dv), int(kmax)), force)
     kmax = int(kmax)
     V = speed_grid(float(vmin), float(vmax), float(dv))

@@ -230,6 +230,8 @@ class TracksModel:
     study_parameters = ()
     #: Each track's name on plots, track 1 first (default "track i").
     track_names: tuple = ()
+    #: The :class:`~stability.fit.FitReport` of every part of K fitted to data (none: K exact).
+    fit_reports = ()
 
     kind = ""
     #: fields holding one value per track (``NAME_i`` sets track i)

@@ -29,8 +29,8 @@ from numpy.typing import ArrayLike
 
 from .patch import patch_angle, patch_filter
 
-__all__ = ["eigenvalue_bound", "edge_intervals", "band_error_fields", "SCAN_RATIO", "SCAN_SPAN",
-           "EDGE_BISECTIONS"]
+__all__ = ["eigenvalue_bound", "edge_intervals", "band_error_fields", "has_data_error", "SCAN_RATIO",
+           "SCAN_SPAN", "EDGE_BISECTIONS"]
 
 SCAN_RATIO = 1.02      # the scan away from an edge steps W by this factor (branches followed by continuity)
 SCAN_SPAN = 1.5        # ... up to W_e*1.5 and W_e/1.5; an interval reaching that is reported open
@@ -251,3 +251,22 @@ def band_error_fields(model, bands) -> tuple[list[dict], str]:
             out[n][side] = [float(a), float(b_)]
             out[n]["range_open"] = out[n]["range_open"] or bool(o)
     return out, fit_statement(model)
+
+
+def has_data_error(model) -> bool:
+    """Whether a model's K comes from data with an error (a fit, or a stated uncertainty).
+
+    Such a model's bands carry their edge intervals (:func:`band_error_fields`); a hand-built
+    K is exact and its bands are not widened.
+
+    Parameters
+    ----------
+    model : model
+        Any model (the protocol's ``fit_reports`` and, for data, ``bodies``).
+
+    Returns
+    -------
+    bool
+    """
+    return bool(model.fit_reports) or any(getattr(b, "uncertainty", 0.0) > 0
+                                          for b in getattr(model, "bodies", ()))
