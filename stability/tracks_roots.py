@@ -992,8 +992,31 @@ def _pole_psi(sysm, Om, s, idx, mask, pbar):
     G = np.expm1(TWO_PI * s)[:, None, None] * np.eye(sysm.m) + Nr
     Am = sysm.kappa[None, :, None] * F[:, :, None] * CV[None, :, idx]          # (P, m, r)
     Bm = F[:, :, None] * WB[idx, :].T[None, :, :]                             # (P, m, r)
-    Psi = np.einsum("pir,pis->prs", Bm, np.linalg.solve(G, Am)) + np.diag(pbar - p[idx])
+    Psi = np.einsum("pir,pis->prs", Bm, _solve_rows(G, Am)) + np.diag(pbar - p[idx])
     return Psi
+
+
+def _eigvals_rows(X):
+    """Eigenvalues of a stack of matrices; NaN for the rows that are not finite (no exception)."""
+    ok = np.isfinite(X).all(axis=(-2, -1))
+    out = np.full(X.shape[:-1], np.nan + 0j)
+    if ok.any():
+        out[ok] = np.linalg.eigvals(X[ok])
+    return out
+
+
+def _solve_rows(G, A):
+    """G^-1 A for a stack of matrices; NaN for the rows whose G is singular (no exception)."""
+    try:
+        return np.linalg.solve(G, A)
+    except np.linalg.LinAlgError:
+        out = np.full(np.broadcast_shapes(G.shape[:-2], A.shape[:-2]) + A.shape[-2:], np.nan + 0j)
+        for i in range(out.shape[0]):
+            try:
+                out[i] = np.linalg.solve(G[i], A[i])
+            except np.linalg.LinAlgError:
+                pass
+        return out
 
 
 def _pole_disc(sysm, Om, base, c, rad, idx, mask, pbar):
@@ -1003,6 +1026,8 @@ def _pole_disc(sysm, Om, base, c, rad, idx, mask, pbar):
     P = Om.size
     s0 = base + c
     Psi0 = _pole_psi(sysm, Om, s0, idx, mask, pbar)
+    finite = np.isfinite(Psi0).all(axis=(1, 2))     # a singular G: this disc is not proven
+    Psi0 = np.where(finite[:, None, None], Psi0, np.eye(r))
     if r == 2:
         mu0, V0, U0 = _eig(Psi0)
     else:
@@ -1033,7 +1058,7 @@ def _pole_disc(sysm, Om, base, c, rad, idx, mask, pbar):
         q = np.where(gap > 0, cond / (Om * gap), np.inf) * dpsi * rad
     inside = np.sum(dist < rad[:, None], axis=1)
     good = (np.isfinite(q) & (q < ROUCHE_MARGIN * (2.0 ** (1.0 / r) - 1.0)) & (rad > 0)
-            & (np.abs(s0.real) > rad) & np.isfinite(s0) & (np.ones(P, bool)))
+            & (np.abs(s0.real) > rad) & np.isfinite(s0) & finite)
     return np.where(good, inside, -1)
 
 
@@ -1101,13 +1126,13 @@ def pole_roots(sysm: TrackSystem, Om: np.ndarray) -> tuple:
         mask[idx] = True
         pbar = complex(np.mean(p[idx]))
         base = pbar / Om                                    # (P,)
-        mu = np.linalg.eigvals(_pole_psi(sysm, Om, base, idx, mask, pbar))
+        mu = _eigvals_rows(_pole_psi(sysm, Om, base, idx, mask, pbar))
         dlt = -mu / Om[:, None]                             # s - pbar/Omega per root of the group
         ok = np.isfinite(dlt).all(axis=1)
         for _ in range(POLE_STEPS):
             new = np.empty_like(dlt)
             for j in range(r):
-                w = np.linalg.eigvals(_pole_psi(sysm, Om, base + dlt[:, j], idx, mask, pbar))
+                w = _eigvals_rows(_pole_psi(sysm, Om, base + dlt[:, j], idx, mask, pbar))
                 jj = np.argmin(np.abs(-w / Om[:, None] - dlt[:, j:j + 1]), axis=1)
                 new[:, j] = -w[np.arange(P), jj] / Om
             step = np.abs(new - dlt)
@@ -1452,9 +1477,13 @@ def pole_modes(sysm: TrackSystem, s: np.ndarray, Omega: np.ndarray) -> np.ndarra
     Om = np.broadcast_to(np.asarray(Omega, float)[:, None], s.shape)[fin]
     z = s[fin]
     A = np.expm1(TWO_PI * z)[:, None, None] * np.eye(sysm.m) + sysm.N(z, Om)
-    v = np.linalg.svd(A)[2][:, -1, :].conj()
+    ok = np.isfinite(A).all(axis=(1, 2))            # a root on a pole of K has no mode here
+    v = np.full((z.size, sysm.m), np.nan + 0j)
+    if ok.any():
+        v[ok] = np.linalg.svd(A[ok])[2][:, -1, :].conj()
     first = v[:, :1]
-    out[fin] = np.where(np.abs(first) > 0, v / np.where(np.abs(first) > 0, first, 1.0), v)
+    big = np.abs(first) > 0
+    out[fin] = np.where(big, v / np.where(big, first, 1.0), v)
     return out
 
 
