@@ -29,14 +29,19 @@ import math
 import numpy as np
 
 from .characteristic import KMH, TWO_PI, WearLoopBatch
+from .errors import ParameterError
 from .modes import mode_of
 from .wearloop.edges import branch_set
 
 __all__ = ["Band", "true_runs", "chain_bands", "BandSearch", "roots_beside_chain_bands", "peak_search",
-           "bisect_edges", "ONE_TRACK_MODE", "PEAK_XTOL", "EDGE_XTOL", "PEAK_SAMPLES"]
+           "bisect_edges", "ONE_TRACK_MODE", "XTOL", "XTOL_RANGE", "check_xtol", "PEAK_SAMPLES"]
 
 PEAK_SAMPLES = 33         # exact roots sampled in each band to bracket its maxima
-PEAK_XTOL = 1e-7          # km/h: tolerance of the peak speed
+#: The default tolerance [km/h] of every band edge found by bisection on certified roots and of
+#: every peak speed (``xtol`` of :func:`stability.sweep.stability_map` and the band functions);
+#: the chain's edges from the edge equations are exact to rounding whatever it is.
+XTOL = 1e-7
+XTOL_RANGE = (1e-12, 1.0)  # km/h: the xtol a call may ask for
 
 
 def true_runs(mask, labels=None) -> list[tuple[int, int]]:
@@ -184,11 +189,10 @@ class BandSearch:
 
 
 PEAK_GRID = 14              # interior points per step of the peak search (the bracket shrinks 7.5x)
-EDGE_XTOL = 1e-7            # km/h: tolerance of every edge found by bisection on certified roots
 EDGE_STEPS = 60             # bisection steps at most (dv/2^60: far past rounding)
 
 
-def peak_search(f, a, b, n: int = PEAK_GRID, xtol: float = PEAK_XTOL):
+def peak_search(f, a, b, n: int = PEAK_GRID, xtol: float = XTOL):
     """Maximise unimodal f on [a, b], vectorised over bands: the one peak search of every band.
 
     Each step evaluates f at n interior points of every bracket at once and keeps the two
@@ -229,7 +233,7 @@ def peak_search(f, a, b, n: int = PEAK_GRID, xtol: float = PEAK_XTOL):
     return best_x, best_f
 
 
-def bisect_edges(inside, v_out, v_in, xtol: float = EDGE_XTOL):
+def bisect_edges(inside, v_out, v_in, xtol: float = XTOL):
     """The speeds [km/h] between v_out (outside a band) and v_in (inside) where it begins:
     the one edge bisection of every band found on certified roots, vectorised over edges.
 
@@ -268,8 +272,34 @@ def bisect_edges(inside, v_out, v_in, xtol: float = EDGE_XTOL):
     return 0.5 * (a + b), unknown
 
 
+def check_xtol(xtol) -> float:
+    """Check a band tolerance: a number in :data:`XTOL_RANGE` km/h.
+
+    Parameters
+    ----------
+    xtol : float
+        Tolerance of the bisected edges and the peak speeds [km/h].
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ParameterError
+        Naming ``xtol`` and its allowed range.
+    """
+    lo, hi = XTOL_RANGE
+    if isinstance(xtol, bool) or not isinstance(xtol, (int, float, np.integer, np.floating)) \
+            or not lo <= float(xtol) <= hi:
+        raise ParameterError(f"xtol = {xtol!r} is outside the allowed range {lo:g} <= xtol <= {hi:g} km/h",
+                             name="xtol")
+    return float(xtol)
+
+
 def chain_bands(batch: WearLoopBatch, vmin: float, vmax: float, kmax: int, curve_points: int = 60,
-                grid: np.ndarray | None = None, re_grid: np.ndarray | None = None) -> BandSearch:
+                grid: np.ndarray | None = None, re_grid: np.ndarray | None = None,
+                xtol: float = XTOL) -> BandSearch:
     """Exact unstable bands of every chain root (k = 1..kmax, every branch) in (vmin, vmax) [km/h].
 
     The edges of every (k, branch) come from the speed-independent edge equations
@@ -291,6 +321,8 @@ def chain_bands(batch: WearLoopBatch, vmin: float, vmax: float, kmax: int, curve
     grid, re_grid : arrays, optional
         Speeds [km/h] and Re s_k of one track's chain on them (nV, kmax) already computed:
         a grid speed can confirm the peak (the exact peaks are found either way).
+    xtol : float
+        Tolerance of the peak speeds [km/h] (default :data:`XTOL`).
 
     Returns
     -------
@@ -341,7 +373,7 @@ def chain_bands(batch: WearLoopBatch, vmin: float, vmax: float, kmax: int, curve
     i = np.argmax(Rs, axis=1)
     rows = np.arange(len(runs))
     il, ir = np.maximum(i - 1, 0), np.minimum(i + 1, samp.shape[1] - 1)
-    vpk, repk = peak_search(root_re, samp[rows, il], samp[rows, ir])
+    vpk, repk = peak_search(root_re, samp[rows, il], samp[rows, ir], xtol=xtol)
     better = Rs[rows, i] > repk
     vpk = np.where(better, samp[rows, i], vpk)
     repk = np.where(better, Rs[rows, i], repk)

@@ -71,7 +71,8 @@ __all__ = ["find_roots", "chain_root", "RootSet", "KMAX_LIMIT", "BLOCK"]
 BLOCK = 1024              # batch rows per block: keeps the work arrays in memory and cache
 SIGMA_RIGHT_MIN = 0.2     # right edge of the region at least this far right [1/rad]
 DPS_MIN = 30              # mpmath digits below which a certificate near Re s ~ 1e-6 is not trusted
-DEFAULT_DPS = 40          # mpmath digits of the contour set-up when the roots were found in double
+#: The default decimal digits of every mpmath computation of a root search (``dps``).
+DPS_DEFAULT = 40
 
 
 # --------------------------------------------------------------------- the entry point
@@ -101,7 +102,7 @@ def _check_arguments(speed, kmax, sigma_min, method, dps, count):
 
 def find_roots(model: TyreModel | QuarterCarModel | WearLoopBatch, speed: ArrayLike, kmax: int = 15,
                sigma_min: float = -0.05, sigma_max: float | None = None,
-               method: str = "numpy", dps: int = 40, cwear: ArrayLike | None = None,
+               method: str = "numpy", dps: int = DPS_DEFAULT, cwear: ArrayLike | None = None,
                check: bool = True, count: str = "strips") -> RootSet:
     """Characteristic roots in the region, certified, with proven counts.
 
@@ -249,7 +250,7 @@ def _solve(sysm, kmax, sigma_min, sR, bound, method, dps, check, count) -> RootS
                                                   "two wear-chain starts converged to the same root"))
     if check:
         comp = completeness_stage(sysm, chain, mech, proofs, sigma_min, sR, bound, kmax, count,
-                                  dps if method == "mpmath" else DEFAULT_DPS)
+                                  dps if method == "mpmath" else DPS_DEFAULT)
         for b, v in comp.messages.items():
             failed[b] = True
             messages.setdefault(b, []).extend(v)

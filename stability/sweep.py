@@ -22,13 +22,13 @@ import math
 
 import numpy as np
 
-from .bands import (Band, BandSearch, bisect_edges, chain_bands, peak_search, roots_beside_chain_bands,
-                    true_runs)
+from .bands import (XTOL, Band, BandSearch, bisect_edges, chain_bands, check_xtol, peak_search,
+                    roots_beside_chain_bands, true_runs)
 from .characteristic import TWO_PI, WearLoopBatch
 from .errors import ParameterError
 from .modes import mode_of, mode_text
 from .progress import Progress
-from .roots import UNDAMPED_TOL, find_roots
+from .roots import DPS_DEFAULT, UNDAMPED_TOL, find_roots
 from .rootset import RootSet, concat_rootsets
 from .results import ResultMixin
 from .status import Failure, Reason
@@ -36,7 +36,6 @@ from .status import Failure, Reason
 __all__ = ["Band", "StabilityMap", "stability_map", "speed_grid", "check_sweep_arguments", "set_bands",
            "SetBands", "band_mismatches", "undamped_mechanics", "per_track"]
 
-EDGE_XTOL = 1e-7      # km/h: bisection tolerance of the off-chain band edges (as bands.EDGE_XTOL)
 
 
 def per_track(values):
@@ -445,7 +444,8 @@ def check_sweep_arguments(vmin, vmax, dv, kmax) -> None:
 
 def stability_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 15,
                   sigma_min: float = -0.05, progress: bool | None = None,
-                  chunk: int = 200, force: bool = False) -> StabilityMap:
+                  chunk: int = 200, force: bool = False, xtol: float = XTOL,
+                  dps: int = DPS_DEFAULT) -> StabilityMap:
     """Sweep speeds, certify the roots and locate the unstable bands exactly, for any model.
 
     Parameters
@@ -468,6 +468,13 @@ def stability_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 
         Speeds per batch of the root finder [-] (memory against vectorisation).
     force : bool
         Go on even when the work is estimated above the budget (:mod:`stability.budget`).
+    xtol : float
+        Tolerance [km/h] of the band edges found by bisection on certified roots and of the
+        peak speeds (default :data:`stability.bands.XTOL`, 1e-7 km/h; the chain's edges from
+        the edge equations are exact to rounding whatever it is).
+    dps : int
+        Decimal digits of the mpmath work where double precision cannot decide a root's sign
+        (default :data:`stability.roots.DPS_DEFAULT`, 40; at least 30).
 
     Returns
     -------
@@ -486,6 +493,7 @@ def stability_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 
         from .presets import load_preset
         model = load_preset(model)
     check_sweep_arguments(vmin, vmax, dv, kmax)
+    xtol = check_xtol(xtol)
     if model.shape != ():
         raise ParameterError("stability_map needs scalar parameters; use the design-study sweep "
                              "(design_sweep) for parameter arrays")
@@ -500,11 +508,11 @@ def stability_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 
     parts = []
     try:
         for i in range(0, V.size, chunk):
-            parts.append(find_roots(batch, V[i:i + chunk], kmax=kmax, sigma_min=sigma_min))
+            parts.append(find_roots(batch, V[i:i + chunk], kmax=kmax, sigma_min=sigma_min, dps=dps))
             bar.update(min(chunk, V.size - i))
         rs = concat_rootsets(parts)
         failures = {float(V[i[0]]): list(f) for i, f in rs.failures.items() if rs.failed[i[0]]}
-        found = set_bands(batch, rs, V, kmax, sigma_min)
+        found = set_bands(batch, rs, V, kmax, sigma_min, xtol=xtol, dps=dps)
         for k, a, b in found.unresolved:      # never silent: the interval is a failure
             v = float(V[np.argmin(np.abs(V - 0.5 * (a + b)))])
             failures.setdefault(v, []).append(Failure(
@@ -569,7 +577,8 @@ def _covered(chain_bands, v: float) -> dict:
     return out
 
 
-def _off_chain_bands(batch, rs, V, kmax, sigma_min, with_chain=False, chain_bands=()):
+def _off_chain_bands(batch, rs, V, kmax, sigma_min, with_chain=False, chain_bands=(), xtol=XTOL,
+                     dps=DPS_DEFAULT):
     """Bands of the unstable roots the wear chain does not hold (off-chain and real).
 
     Every unstable root that the proven count sees becomes part of a band, so that at every
@@ -577,7 +586,7 @@ def _off_chain_bands(batch, rs, V, kmax, sigma_min, with_chain=False, chain_band
     an unstable root of the same label (k, branch); where two such roots share a label the
     second forms a second layer.  Each edge between a grid speed with and one without the
     root is refined by :func:`~stability.bands.bisect_edges` on certified roots
-    (:func:`find_roots` at the trial speeds) to ``EDGE_XTOL``; the peak by
+    (:func:`find_roots` at the trial speeds) to ``xtol``; the peak by
     :func:`~stability.bands.peak_search` around the largest sample (as for the chain bands,
     but without the first-order seeds the chain has: a peak narrower than the grid step can
     be missed there, never its band).
@@ -609,7 +618,7 @@ def _off_chain_bands(batch, rs, V, kmax, sigma_min, with_chain=False, chain_band
     def layer_roots(v):
         """Per trial speed v [km/h] (1-D): label -> its unstable roots, largest Re first; None
         where the trial speed's roots are not proven (failed)."""
-        trial = find_roots(batch, np.asarray(v, float), kmax=kmax, sigma_min=sigma_min)
+        trial = find_roots(batch, np.asarray(v, float), kmax=kmax, sigma_min=sigma_min, dps=dps)
         out = []
         for i in range(trial.speeds.size):
             if trial.failed[i]:
@@ -660,7 +669,7 @@ def _off_chain_bands(batch, rs, V, kmax, sigma_min, with_chain=False, chain_band
         return out
 
     met = {n: [] for n in range(len(runs))}
-    edge, unknown = bisect_edges(inside, v_out, v_in) if brk else (np.zeros(0), np.zeros(0, bool))
+    edge, unknown = bisect_edges(inside, v_out, v_in, xtol) if brk else (np.zeros(0), np.zeros(0, bool))
     ends = {key: float(e) for key, e in zip(brk, edge)}
     lost = [(runs[n][0][0], float(min(a, b)), float(max(a, b)))
             for (n, _), a, b, u in zip(brk, v_out, v_in, unknown) if u]
@@ -698,7 +707,7 @@ def _off_chain_bands(batch, rs, V, kmax, sigma_min, with_chain=False, chain_band
 
         a = np.array([x for x, _ in brackets], float)
         b = np.array([y for _, y in brackets], float)
-        xs, fs = peak_search(f, a, b, xtol=EDGE_XTOL)
+        xs, fs = peak_search(f, a, b, xtol=xtol)
         for n, x, fx in zip(refine, xs, fs):
             if fx > zpk[n].real:
                 label, layer = runs[n][:2]
@@ -748,7 +757,7 @@ class SetBands:
 
 
 def set_bands(batch: WearLoopBatch, rs, V: np.ndarray, kmax: int, sigma_min: float = -0.05,
-              **chain_options) -> SetBands:
+              xtol: float = XTOL, dps: int = DPS_DEFAULT, **chain_options) -> SetBands:
     """The one band rule: every band of one parameter set from its roots on a speed grid.
 
     Chain bands with exact edges (:func:`stability.bands.chain_bands`; with unequal radii by
@@ -770,6 +779,10 @@ def set_bands(batch: WearLoopBatch, rs, V: np.ndarray, kmax: int, sigma_min: flo
         Highest spot number [-].
     sigma_min : float
         Left edge of the root region [1/rad] (for the roots at trial speeds).
+    xtol : float
+        Tolerance of the bisected edges and the peak speeds [km/h].
+    dps : int
+        mpmath digits of the roots at trial speeds.
     **chain_options
         Passed to :func:`~stability.bands.chain_bands` (e.g. ``curve_points``).
 
@@ -779,14 +792,14 @@ def set_bands(batch: WearLoopBatch, rs, V: np.ndarray, kmax: int, sigma_min: flo
     """
     if not batch.equal_radii:
         from .tracks_unequal import column_bands
-        found = column_bands(batch, rs, V, kmax)
+        found = column_bands(batch, rs, V, kmax, xtol=xtol)
         return SetBands(bands=found.bands, curves=found.curves, off_chain_curves={},
                         unresolved=list(found.unresolved))
     undamped = batch.m == 1 and undamped_mechanics(batch)
-    found = (chain_bands(batch, float(V[0]), float(V[-1]), kmax, **chain_options)
+    found = (chain_bands(batch, float(V[0]), float(V[-1]), kmax, xtol=xtol, **chain_options)
              if not undamped else BandSearch(bands=[], curves={}, edges={}))
     more, more_curves, lost = _off_chain_bands(batch, rs, V, kmax, sigma_min, with_chain=undamped,
-                                               chain_bands=found.bands)
+                                               chain_bands=found.bands, xtol=xtol, dps=dps)
     curves = found.curves
     if undamped:                                # every band from the certified roots
         curves = {(k, 0): c for k, c in more_curves.get("chain", {}).items()}

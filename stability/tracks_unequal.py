@@ -50,7 +50,7 @@ import mpmath
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .bands import PEAK_SAMPLES, Band, BandSearch, bisect_edges, peak_search
+from .bands import PEAK_SAMPLES, XTOL, Band, BandSearch, bisect_edges, peak_search
 from .errors import ParameterError
 from .parameters import check_kmax
 from .models import KMH
@@ -64,7 +64,6 @@ __all__ = ["unequal_roots", "column_bands", "detuning_growth", "chain_starts", "
 
 NEWTON_STEPS = 40
 GROUP = 0.05            # zeros of g0 closer than this [1/rad] start as one group (coupled tracks)
-EDGE_XTOL = 1e-7        # km/h: bisection tolerance of the band edges
 LOOP_DPS = 40           # digits of the loop form's coefficients before their one rounding
 DISC_SEP = 0.4          # disc radius at most this fraction of the distance to the nearest other root
 DISC_AXIS = 0.9         # ... and this fraction of |Re s| (the disc stays clear of the axis)
@@ -766,7 +765,7 @@ def _roots_at(model, sysm, eng, V, cols, kmax):
     return s[rows, cols], cert, modes
 
 
-def column_bands(batch: TrackSystem, rs: RootSet, V: np.ndarray, kmax: int) -> BandSearch:
+def column_bands(batch: TrackSystem, rs: RootSet, V: np.ndarray, kmax: int, xtol: float = XTOL) -> BandSearch:
     """The bands with unequal radii: every sign change of every chain root bisected in speed.
 
     With unequal radii the edge conditions do not separate, so each edge is found by
@@ -784,6 +783,8 @@ def column_bands(batch: TrackSystem, rs: RootSet, V: np.ndarray, kmax: int) -> B
         The grid speeds [km/h], ascending.
     kmax : int
         Highest spot number of track 1.
+    xtol : float
+        Tolerance of the edges and the peak speeds [km/h].
 
     Returns
     -------
@@ -822,7 +823,7 @@ def column_bands(batch: TrackSystem, rs: RootSet, V: np.ndarray, kmax: int) -> B
         sm = _column_roots(model, sysm, v, ci[idx], kmax)
         return np.nan_to_num(sm.real, nan=-1.0) > 0
 
-    edge = bisect_edges(inside, v_out, v_in, xtol=EDGE_XTOL)[0] if ci.size else np.zeros(0)
+    edge = bisect_edges(inside, v_out, v_in, xtol=xtol)[0] if ci.size else np.zeros(0)
     runs = []
     for col in cols:
         if not u[:, col].any():
@@ -848,7 +849,7 @@ def column_bands(batch: TrackSystem, rs: RootSet, V: np.ndarray, kmax: int) -> B
         hi_ = samp[rows, np.minimum(i + 1, t.size - 1)]
         f = lambda x: np.nan_to_num(_column_roots(model, sysm, x.ravel(), np.repeat(rc, x.shape[1]),
                                                   kmax).real, nan=-np.inf).reshape(x.shape)
-        vp, fp = peak_search(f, lo_, hi_)
+        vp, fp = peak_search(f, lo_, hi_, xtol=xtol)
         vp = np.where(sv[rows, i].real > fp, samp[rows, i], vp)
         sp, pcert, pmode = _roots_at(model, sysm, eng, vp, rc, kmax)
         for n, (col, a_, b2, of, ot) in enumerate(runs):
