@@ -1023,7 +1023,6 @@ def _pole_disc(sysm, Om, base, c, rad, idx, mask, pbar):
     """Zeros of the pole group's cleared function in |s - (base + c)| < rad; -1: not proven."""
     _, CV, WB = sysm.model._modal
     r = idx.size
-    P = Om.size
     s0 = base + c
     Psi0 = _pole_psi(sysm, Om, s0, idx, mask, pbar)
     finite = np.isfinite(Psi0).all(axis=(1, 2))     # a singular G: this disc is not proven
