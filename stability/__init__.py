@@ -1,6 +1,6 @@
 """Stability analysis of polygonal tyre wear (Veen 2007; Sueoka et al. 1997).
 
-Main entry points::
+Main entry points (``import stability``; the distribution is called polywear)::
 
     from stability import load_preset, find_roots, stability_map, encirclement_locus
 
@@ -12,20 +12,34 @@ from importlib import import_module
 __version__ = "0.1.0"
 
 _EXPORTS = {
+    # the models (every one the same protocol: m, K, kappa per track, radii, patches)
     "MagicFormula": "magic_formula",
     "QuarterCarModel": "models", "TyreModel": "models", "spots_eq28": "models",
+    "VehicleModel": "vehicle",
+    "MultiTrackModel": "tracks", "TwoRibTyreModel": "tracks", "WheelsetModel": "tracks",
+    "two_rib_tyre": "tracks", "railway_wheelset": "tracks",
+    "ReceptanceModel": "receptance", "ReceptanceVehicle": "receptance", "receptance_model": "receptance",
+    "modes_body": "receptance", "frf_body": "receptance",
+    "read_modal_table": "frf", "read_frf": "frf", "fit_receptance": "fit", "BeamRail": "rail",
+    "stiffness_from_load_curve": "parameters", "parameter_table": "parameter_list",
+    "list_presets": "presets", "load_params": "presets", "load_preset": "presets",
+    "model_from_values": "presets", "load_tir": "tir", "write_tir": "tir",
+    "CwearWarning": "wear", "wear_coefficient": "wear",
+    # errors and outcomes
     "CertificationError": "errors", "ConvergenceError": "errors", "NumericalError": "errors",
     "ParameterError": "errors", "PolywearError": "errors", "WorkBudgetError": "errors",
-    "stiffness_from_load_curve": "parameters",
-    "list_presets": "presets", "load_params": "presets", "load_preset": "presets",
-    "model_from_values": "presets",
-    "CwearWarning": "wear", "wear_coefficient": "wear",
+    "Status": "status", "Reason": "status", "Failure": "status",
+    # the solvers
     "WearLoopBatch": "characteristic", "characteristic_matrix": "characteristic",
     "det_A": "characteristic", "wear_multiplier": "characteristic",
     "RootSet": "rootset", "chain_root": "roots", "find_roots": "roots",
-    "StabilityMap": "sweep", "stability_map": "sweep", "VehicleModel": "vehicle",
+    "DelayProblem": "delay", "DelayRoots": "delay", "delay_roots": "delay",
+    # the uses
+    "Band": "bands", "StabilityMap": "sweep", "stability_map": "sweep",
+    "StabilityChart": "chart", "stability_chart": "chart",
     "Locus": "locus", "encirclement_locus": "locus",
-    "parameter_table": "parameter_list",
+    "DesignSweep": "population", "design_sweep": "population",
+    "root_sensitivity": "sensitivity", "band_sensitivities": "sensitivity",
 }
 __all__ = sorted(_EXPORTS)
 
