@@ -29,7 +29,7 @@ from .errors import ParameterError
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-__all__ = ["FIGURE_FORMATS", "check_output_path", "check_outputs", "atomic_path", "save_figure",
+__all__ = ["FIGURE_FORMATS", "same_file", "check_output_path", "check_outputs", "atomic_path", "save_figure",
            "write_json", "write_plot", "OutputSet", "remove_temporaries"]
 
 FIGURE_FORMATS = (".png", ".svg", ".pdf")
@@ -112,6 +112,28 @@ def _under_special(p: Path) -> bool:
     return any(resolved == root or root in resolved.parents for root in SPECIAL_ROOTS)
 
 
+def same_file(a: str | os.PathLike, b: str | os.PathLike) -> bool:
+    """True when the paths ``a`` and ``b`` name one file.
+
+    Existing files are compared by device and inode (``./``, ``..``, symbolic and hard
+    links all resolved); a path that does not exist yet is compared by its resolved name
+    (a dangling symbolic link resolves to the file it would create).
+
+    Parameters
+    ----------
+    a, b : str or Path
+        The two paths.
+
+    Returns
+    -------
+    bool
+    """
+    try:
+        return os.path.samefile(a, b)
+    except (OSError, ValueError):
+        return os.path.realpath(a) == os.path.realpath(b)
+
+
 def check_output_path(path: str | os.PathLike, allowed: Sequence[str] | None = None,
                       what: str = "output file") -> Path:
     """Check an output target before any work; raise :class:`ParameterError` if unusable.
@@ -188,7 +210,7 @@ def check_outputs(figure: str | os.PathLike | None = None,
         targets.append(check_output_path(figure, figure_formats, figure_flag))
     if json_path is not None and json_path != "-":
         targets.append(check_output_path(json_path, (".json",), "--json"))
-    if len(targets) == 2 and os.path.abspath(targets[0]) == os.path.abspath(targets[1]):
+    if len(targets) == 2 and same_file(targets[0], targets[1]):
         raise ParameterError(f"{figure_flag} and --json name the same file '{figure}'")
 
 

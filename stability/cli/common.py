@@ -135,6 +135,24 @@ class OneLineParser(argparse.ArgumentParser):
         super().__init__(*args, **kwargs)
         self._negative_number_matcher = _NUMBER
 
+    def parse_args(self, args=None, namespace=None):
+        """Parse, then refuse an output that names an input (:func:`check_outputs_not_inputs`).
+
+        Parameters
+        ----------
+        args : list of str, optional
+            Arguments (default ``sys.argv[1:]``).
+        namespace : argparse.Namespace, optional
+            As :meth:`argparse.ArgumentParser.parse_args`.
+
+        Returns
+        -------
+        argparse.Namespace
+        """
+        parsed = super().parse_args(args, namespace)
+        check_outputs_not_inputs(parsed)
+        return parsed
+
     def error(self, message: str):
         """Report a usage error as one line on stderr and exit with status 2.
 
@@ -150,6 +168,50 @@ class OneLineParser(argparse.ArgumentParser):
         """
         sys.stderr.write(f"{self.prog}: error: {message.splitlines()[0]}\n")
         raise SystemExit(2)
+
+
+#: The arguments of the commands that name files they read, with the words for a message.
+INPUT_FILES = {"params": "--params", "tir": "--tir", "init_profile": "--init-profile",
+               "problem": "the problem file"}
+#: The arguments of the commands that name files they write (``-``: stdout).
+OUTPUT_FILES = {"out": "--out", "json": "--json", "csv": "--csv"}
+
+
+def check_outputs_not_inputs(args: argparse.Namespace) -> None:
+    """Refuse an output file that is one of the command's input files, or another output.
+
+    The rule of every command (:class:`OneLineParser` applies it to what it parsed):
+    writing a result over the parameter file, the .tir file, the initial profile or
+    the delay problem would destroy the input at exit 0.  "The same file" is
+    :func:`stability.output.same_file` (``./``, ``..``, symbolic and hard links resolved).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments; the names of :data:`INPUT_FILES` and :data:`OUTPUT_FILES` it
+        has are compared (missing or None ones are skipped, ``-`` is stdout).
+
+    Raises
+    ------
+    ParameterError
+        An output names an input or another output (one line; nothing was read or written).
+    """
+    from ..errors import ParameterError
+    from ..output import same_file
+    inputs = [(flag, getattr(args, k)) for k, flag in INPUT_FILES.items()
+              if isinstance(getattr(args, k, None), str)]
+    outputs = [(flag, getattr(args, k)) for k, flag in OUTPUT_FILES.items()
+               if isinstance(getattr(args, k, None), str) and getattr(args, k) != "-"]
+    for i, (flag, target) in enumerate(outputs):
+        for what, path in inputs:
+            if same_file(path, target):
+                named = what if what.startswith("the ") else f"the {what} file '{path}'"
+                raise ParameterError(f"{flag} '{target}' is {named}; an output is never the input: "
+                                     "choose another name")
+        for other, path in outputs[:i]:
+            if same_file(path, target):
+                raise ParameterError(f"{other} and {flag} name the same file '{target}'; give each "
+                                     "output its own name")
 
 
 def add_model_arguments(p: argparse.ArgumentParser) -> None:

@@ -77,21 +77,9 @@ def _load(path: str):
                              "matrices of rows of coefficient lists)") from None
 
 
-def _same_file(a: str, b: str) -> bool:
-    """True when the paths ``a`` and ``b`` name one file (links and relative paths resolved)."""
-    try:
-        return os.path.samefile(a, b)
-    except OSError:
-        return os.path.realpath(a) == os.path.realpath(b)
-
-
 def _main(argv) -> int:
     args = build_parser().parse_args(argv)
     from ..errors import ParameterError, WorkBudgetError
-    for flag, target in (("--json", args.json), ("--out", args.out)):
-        if target is not None and target != "-" and _same_file(args.problem, target):
-            raise ParameterError(f"{flag} '{target}' is the problem file itself; an output is "
-                                 "never the input: choose another name")
     data = _load(args.problem)
 
     from ..delay import DelayProblem, delay_roots
