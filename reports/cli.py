@@ -1,12 +1,12 @@
 """``stability-report``: the PDF report (a thin layer over :func:`reports.build_report`)."""
 from __future__ import annotations
 
-import argparse
-import sys
-
+# the commands' signal rules first (stability.cli.common loads only the standard library)
 from stability.cli.common import (OneLineParser, one_track_only, add_model_arguments, add_progress_arguments,
                                   model_from_arguments, progress_choice, run)
 from stability.cli.provenance import provenance_lines
+import argparse
+import sys
 
 PROG = "stability-report"
 

@@ -7,7 +7,23 @@ Main entry points::
 The names below are imported on first use (PEP 562), so that the commands can
 install their signal handling before numpy, scipy and matplotlib load.
 """
-from importlib import import_module
+import sys as _sys
+
+#: The console scripts (pyproject.toml [project.scripts]).  When this process is one of
+#: them, the commands' signal rules start here, the first of the package's code any of
+#: them runs (stability.cli.common loads only the standard library): a Ctrl-C while the
+#: command's modules load is then one line and exit 130, not a KeyboardInterrupt traceback.
+COMMANDS = ("stability-map", "stability-locus", "stability-chart", "stability-report", "wear-sim",
+            "wear-study", "delay-roots")
+_command = (_sys.argv[0].replace("\\", "/").rsplit("/", 1)[-1] if _sys.argv and _sys.argv[0] else "")
+if _command in COMMANDS:
+    try:
+        from .cli import common as _common   # noqa: F401  (installs the handlers as it loads)
+    except KeyboardInterrupt:                # before its handlers were in place
+        _sys.stderr.write(f"{_command}: interrupted; no file was changed\n")
+        raise SystemExit(130) from None
+
+from importlib import import_module  # noqa: E402
 
 __version__ = "0.1.0"
 

@@ -263,6 +263,48 @@ def check_key(name: str, model: str, extra: tuple = ()) -> None:
     raise ParameterError(f"unknown parameter '{name}' for the {model} model{hint}", name=name)
 
 
+def real_array(value, what: str) -> np.ndarray:
+    """Nested lists of real numbers (a matrix, a coefficient list) as a float array.
+
+    Stricter than ``np.asarray(value, dtype=float)``, which reads ``True`` as 1 and
+    ``"1e5"`` as 100000: booleans, strings and None are refused, and so are ragged lists
+    (rows of different lengths) and numbers beyond the double range.
+
+    Parameters
+    ----------
+    value : float or nested sequence of float
+        The numbers (any depth; a scalar gives a 0-d array).
+    what : str
+        What the value is, for the message (e.g. ``"K's matrix B"``).
+
+    Returns
+    -------
+    np.ndarray
+        Float array (it may hold inf or nan where the input did: check finiteness).
+
+    Raises
+    ------
+    ParameterError
+        A boolean, a string or another non-number, or a ragged list.
+    """
+    def shape_of(v, where):
+        if isinstance(v, (list, tuple, np.ndarray)):
+            shapes = {shape_of(x, f"{where}[{i}]") for i, x in enumerate(v)}
+            if len(shapes) > 1:
+                raise ParameterError(f"{what} is ragged (lists of different lengths"
+                                     f"{' in ' + where if where else ''}); give a full table of numbers")
+            return (len(v),) + (shapes.pop() if shapes else ())
+        if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
+            raise ParameterError(f"{what}{where} = {v!r} is not a number; give real numbers only")
+        return ()
+
+    shape_of(value, "")
+    try:
+        return np.asarray(value, dtype=float)
+    except OverflowError:                  # an integer beyond the double range
+        raise ParameterError(f"{what} has a number outside the double range (|x| < 1.8e308)") from None
+
+
 def _describe(value) -> str:
     if np.ndim(value) == 0:
         return repr(float(value)) if not isinstance(value, str) else repr(value)

@@ -43,9 +43,9 @@ from .errors import ParameterError
 from .magic_formula import MF_CLASSES, MF_KEYS, MagicFormula
 from .mechanics import contact_state_space as _contact_state_space
 from .models import TyreModel, rotation_speed
-from .parameters import validate_value
+from .parameters import real_array, validate_value
 from .patch import PATCH_PRESSURES, patch_angle
-from .vehicle import POLE_RHP_TOL
+from .vehicle import POLE_RHP_TOL, check_no_integrator
 from .wear import SUEOKA_LAWS, check_cwear, check_wear_law, law_kappas, sueoka_kappa, wear_coefficient
 
 __all__ = ["TracksModel", "MultiTrackModel", "TwoRibTyreModel", "WheelsetModel", "two_rib_tyre",
@@ -77,6 +77,15 @@ TRACK_KINDS = ("multi-track", "two-rib-tyre", "railway-wheelset")
 #: better conditioned than this; otherwise K = C (lambda I - A)^-1 B + D by solves.
 MODAL_COND_MAX = 1e8
 PATCH_ANGLE_MAX = math.pi / 4      # as for one track (models.PATCH_ANGLE_MAX)
+#: Largest |entry| of K's matrices A, B, C, D [SI units]: products of a few entries (K's
+#: residues, the loop's eigenvalues) must stay inside the double range; no mechanics
+#: comes near it (a Hertz contact is 1e9 N/m, a modal stiffness 1e12 N/m).
+MATRIX_ENTRY_MAX = 1e100
+#: A direction of a realisation of K whose staircase singular value is below this,
+#: relative to its block, is uncontrollable (or unobservable) and removed (:func:`_minimal`).
+MINREAL_RTOL = 1e-10
+#: The reduced realisation must give K to this relative accuracy at the test points.
+MINREAL_CHECK_RTOL = 1e-9
 
 
 # ---------------------------------------------------------------- validation helpers
@@ -127,16 +136,100 @@ def _per_track_optional(name, value, m):
     raise ParameterError(f"parameter '{name}' must give a value for every track, or none")
 
 
-def _matrix(name: str, value, rows: int | None = None, cols: int | None = None) -> np.ndarray:
-    try:
-        a = np.atleast_2d(np.asarray(value, dtype=float))
-    except (TypeError, ValueError):
-        raise ParameterError(f"K's matrix {name} must be a matrix of numbers") from None
-    if a.ndim != 2:
-        raise ParameterError(f"K's matrix {name} must be 2-dimensional, got shape {a.shape}")
+def _matrix(name: str, value, rows: int | None = None, cols: int | None = None,
+            meaning: str = "") -> np.ndarray:
+    """K's matrix ``name`` as a finite float array of shape (rows, cols) (None: any size).
+
+    An empty matrix (``[]``) has shape (rows, cols) when one of them is 0 (no states: a
+    static K).  Booleans, strings, ragged rows, non-finite entries and entries beyond
+    :data:`MATRIX_ENTRY_MAX` are refused by name.
+    """
+    a = real_array(value, f"K's matrix {name}")
+    want = f"{'?' if rows is None else rows} x {'?' if cols is None else cols}"
+    if a.size == 0 and 0 in (rows, cols):
+        return np.zeros((rows or 0, cols or 0))
+    if a.ndim == 0 and rows == cols == 1:
+        a = a.reshape(1, 1)                # one state's A written as a number
+    if a.ndim == 1 and a.size and (rows == 1 or (rows is None and cols is None)):
+        a = a[None, :]                     # one row written without the outer brackets
+    if a.ndim != 2 or (rows is not None and a.shape[0] != rows) or (cols is not None and a.shape[1] != cols):
+        got = " x ".join(str(x) for x in a.shape) if a.ndim else "a number"
+        raise ParameterError(f"K's matrix {name} must be {want}{meaning}, got {got}")
     if not np.all(np.isfinite(a)):
         raise ParameterError(f"K's matrix {name} has non-finite entries")
+    big = np.abs(a) > MATRIX_ENTRY_MAX
+    if np.any(big):
+        raise ParameterError(f"K's matrix {name} has an entry {a[big].flat[0]:g} outside the allowed "
+                             f"range |x| <= {MATRIX_ENTRY_MAX:g} (SI units)")
     return a
+
+
+def _minimal(A, B, C, D):
+    """A minimal realisation of K (only its controllable and observable states), or the input.
+
+    Per-entry realisations (:func:`_realise_entries`) repeat each shared pole once per
+    entry, and a user's A may hold modes that no height moves or no force sees; the root
+    solvers would take those for poles of K.  The uncontrollable directions are removed
+    by an orthogonal staircase on (A, B), then the unobservable ones on (A^T, C^T).  The
+    reduction is kept only if K agrees with the given realisation to
+    :data:`MINREAL_CHECK_RTOL` at test points near every pole and away from them.
+
+    Returns
+    -------
+    A, B, C, D : np.ndarray
+        The reduced realisation (same K, fewer or as many states).
+    """
+    n = A.shape[0]
+    if n == 0:
+        return A, B, C, D
+    T = _reachable_basis(A, B)
+    Ar, Br, Cr = T.T @ A @ T, T.T @ B, C @ T
+    if Ar.shape[0]:
+        T = _reachable_basis(Ar.T, Cr.T)
+        Ar, Br, Cr = T.T @ Ar @ T, T.T @ Br, Cr @ T
+    if Ar.shape[0] == n:
+        return A, B, C, D
+    p = np.linalg.eigvals(A)
+    w = np.concatenate([np.abs(p[np.abs(p) > 0]), [1.0]])
+    lam = np.concatenate([1j * w * 1.01, 1j * w * 0.99, p + 0.05 * w[:p.size] + 1e-3,
+                          (0.5 + 1j) * np.geomspace(w.min() * 0.1, w.max() * 10, 7)])
+
+    def K(a, b, c):
+        eye = np.eye(a.shape[0])
+        return np.array([D + c @ np.linalg.solve(z * eye - a, b.astype(complex)) if a.shape[0] else D
+                         for z in lam])
+
+    K0, K1 = K(A, B, C), K(Ar, Br, Cr)
+    scale = np.max(np.abs(K0), axis=(1, 2)) + 1e-300
+    if np.all(np.max(np.abs(K1 - K0), axis=(1, 2)) <= MINREAL_CHECK_RTOL * scale):
+        return Ar, Br, Cr, D
+    return A, B, C, D
+
+
+def _reachable_basis(A, B):
+    """An orthonormal basis (n x r) of the controllable subspace of (A, B) (block Krylov).
+
+    Each new block A @ (last block) is orthogonalised against the basis found so far
+    (twice, for accuracy); its singular values below :data:`MINREAL_RTOL` times the block's
+    size before the projection are directions already reached.
+    """
+    n = A.shape[0]
+    basis = np.zeros((n, 0))
+    block = B
+    while basis.shape[1] < n and block.size:
+        size = np.linalg.norm(block, 2)
+        if size == 0:
+            break
+        new = block - basis @ (basis.T @ block)
+        new = new - basis @ (basis.T @ new)
+        U, sv, _ = np.linalg.svd(new, full_matrices=False)
+        keep = sv > MINREAL_RTOL * size
+        if not np.any(keep):
+            break
+        block = U[:, keep]
+        basis = np.hstack([basis, block])
+        block = A @ block
+    return basis
 
 
 def _realise_entries(num, den, m):
@@ -151,12 +244,12 @@ def _realise_entries(num, den, m):
     for i in range(m):
         for j in range(m):
             try:
-                nu_ = np.trim_zeros(np.atleast_1d(np.asarray(num[i][j], dtype=float)), "f")
-                de = np.trim_zeros(np.atleast_1d(np.asarray(den[i][j], dtype=float)), "f")
-            except (TypeError, ValueError, IndexError):
+                nu_, de = (np.trim_zeros(np.atleast_1d(real_array(c[i][j], f"K's {what}[{i}][{j}]")), "f")
+                           for what, c in (("num", num), ("den", den)))
+            except (TypeError, IndexError, KeyError):
                 raise ParameterError(f"K's num/den must be {m} x {m} lists of coefficient lists "
                                      f"([i][j], descending powers of lambda); entry [{i}][{j}] is "
-                                     "missing or not numbers") from None
+                                     "missing") from None
             for what, c in (("num", nu_), ("den", de)):
                 if c.ndim != 1 or not np.all(np.isfinite(c)):
                     raise ParameterError(f"K's {what}[{i}][{j}] must be a list of finite numbers")
@@ -164,6 +257,8 @@ def _realise_entries(num, den, m):
                 raise ParameterError(f"K's den[{i}][{j}] must not be zero")
             if nu_.size == 0:
                 continue
+            while de.size > 1 and nu_.size > 1 and de[-1] == 0.0 and nu_[-1] == 0.0:
+                nu_, de = nu_[:-1], de[:-1]      # a common factor lambda cancels exactly
             if nu_.size > de.size:
                 raise ParameterError(
                     f"K is improper: entry [{i}][{j}] has numerator degree {nu_.size - 1} > "
@@ -259,7 +354,7 @@ class TracksModel:
     def _residues(self):
         """The rank-one residues R_n = CV[:, n] WB[n, :] of K's partial fractions, (npoles, m*m)."""
         p, CV, WB = self._modal
-        return np.einsum("in,nj->nij", CV, WB).reshape(p.size, -1)
+        return np.einsum("in,nj->nij", CV, WB).reshape(p.size, self.m ** 2)
 
     def _partial_sum(self, g, shape):
         """sum_n g[..., n] * R_n, (shape + (m, m)) (a loop over the few poles beats a GEMM here)."""
@@ -330,8 +425,8 @@ class TracksModel:
         return self._ss[3].copy()
 
     def _check_mechanics(self) -> None:
-        A, B, C, D = self._ss
         p = self.poles()
+        check_no_integrator(p, "K")
         bad = p[p.real > POLE_RHP_TOL * np.maximum(np.abs(p), 1.0)]
         if bad.size:
             raise ParameterError(
@@ -640,22 +735,21 @@ class MultiTrackModel(TracksModel):
                      "uniform_wear", "a_s", "a_c", "patch_length")
 
     def __post_init__(self):
-        A = _matrix("A", self.A) if np.size(self.A) else np.zeros((0, 0))
         D = _matrix("D", self.D)
-        m_out, m_in = D.shape
-        n = A.shape[0]
-        if A.shape != (n, n):
-            raise ParameterError(f"K's matrix A must be square, got shape {A.shape}")
-        B = _matrix("B", self.B).reshape(n, -1) if n else np.zeros((0, m_in))
-        C = _matrix("C", self.C).reshape(-1, n) if n else np.zeros((m_out, 0))
-        if m_out != m_in or B.shape[1] != m_in or C.shape[0] != m_out:
-            raise ParameterError(
-                f"K must be square (m height inputs, m force outputs): got B {B.shape}, "
-                f"C {C.shape}, D {D.shape} for {n} states")
-        if m_in == 1:
+        m = D.shape[0]
+        if D.shape != (m, m) or m == 0:
+            raise ParameterError(f"K's matrix D = K(inf) must be m x m (m tracks: heights in, forces "
+                                 f"out), got {' x '.join(str(x) for x in D.shape)}")
+        if m == 1:
             raise ParameterError("K is 1 x 1: one wear track is the vehicle model (model = "
                                  "'vehicle', VehicleModel; theory/general-loop), not a multi-track one")
-        m = m_in
+        a = real_array(self.A, "K's matrix A")
+        n = a.shape[0] if a.ndim == 2 else (1 if a.size == 1 else 0 if a.size == 0 else -1)
+        A = _matrix("A", self.A, n, n, " (square: one row and column per state)") if n >= 0 else \
+            _matrix("A", self.A, a.size, a.size, " (square)")
+        B = _matrix("B", self.B, n, m, f" ({n} states x {m} tracks)")
+        C = _matrix("C", self.C, m, n, f" ({m} tracks x {n} states)")
+        A, B, C, D = _minimal(A, B, C, D)
         for name, v in (("A", A), ("B", B), ("C", C), ("D", D)):
             v.setflags(write=False)
             object.__setattr__(self, name, v)

@@ -44,9 +44,10 @@ from numpy.typing import ArrayLike
 
 from .errors import ConvergenceError, ParameterError
 from .models import MODELS, ModelBase
+from .parameters import real_array
 from .wear import check_cwear, combined_kappa, sueoka_kappa, wear_coefficient
 
-__all__ = ["VehicleModel", "STRUCTURAL_ZERO_RTOL", "POLE_RHP_TOL"]
+__all__ = ["VehicleModel", "STRUCTURAL_ZERO_RTOL", "POLE_RHP_TOL", "check_no_integrator"]
 
 STRUCTURAL_ZERO_RTOL = 1e-9   # |K(0)| <= this * max|K(j*w)|: K(0) = 0 (user coefficients are noisy)
 POLE_RHP_TOL = 1e-9           # Re p > this * |p|: a pole in the open right half plane (unstable)
@@ -55,11 +56,37 @@ POLE_RHP_TOL = 1e-9           # Re p > this * |p|: a pole in the open right half
 POLE_SEPARATION_RTOL = 1e-6
 
 
+def check_no_integrator(poles: np.ndarray, what: str = "K", how: str = "") -> None:
+    """Refuse a pole of K at lambda = 0 (an integrator), one-track and several-track alike.
+
+    A pole counts as 0 when ``|p| <= POLE_RHP_TOL * max |p|`` (or every pole is 0).
+
+    Parameters
+    ----------
+    poles : np.ndarray
+        K's poles [rad/s] (after cancelling common factors lambda: they are not poles).
+    what : str
+        K's name in the message (``"vehicle K"``).
+    how : str
+        How the integrator shows in the input (``"den's constant term is 0"``), optional.
+
+    Raises
+    ------
+    ParameterError
+        K has a pole at 0: a constant contact height would give a force that grows
+        without limit, so no static normal force exists to linearise the wear law about.
+    """
+    poles = np.asarray(poles)
+    if poles.size and np.any(np.abs(poles) <= POLE_RHP_TOL * np.abs(poles).max()):
+        raise ParameterError(
+            f"{what} has a pole at lambda = 0 (an integrator{': ' + how if how else ''}): a "
+            "constant contact height would give a force that grows without limit, so there is "
+            "no static normal force Fn0 to linearise the wear law about; give K a finite "
+            "static stiffness K(0) (or cancel the factor lambda in num and den)")
+
+
 def _as_coefficients(c, what: str) -> tuple:
-    try:
-        a = np.atleast_1d(np.asarray(c, dtype=float))
-    except (TypeError, ValueError):
-        raise ParameterError(f"vehicle {what} must be a list of numbers, got {c!r}") from None
+    a = np.atleast_1d(real_array(c, f"vehicle {what}"))
     if a.ndim != 1 or a.size == 0:
         raise ParameterError(f"vehicle {what} must be a non-empty list of numbers")
     if not np.all(np.isfinite(a)):
@@ -142,13 +169,8 @@ class VehicleModel(ModelBase):
         object.__setattr__(self, "den", den)
         super().__post_init__()
         poles = self.poles()
-        if poles.size and np.any(np.abs(poles) <= POLE_RHP_TOL * np.abs(poles).max()) \
-                or (len(den) > 1 and den[-1] == 0.0):
-            raise ParameterError(
-                "vehicle K has a pole at lambda = 0 (an integrator: den's constant term is 0): a "
-                "constant contact height would give a force that grows without limit, so there is "
-                "no static normal force Fn0 to linearise the wear law about; give K a finite "
-                "static stiffness K(0) (or cancel the factor lambda in num and den)")
+        check_no_integrator(np.zeros(1) if len(den) > 1 and den[-1] == 0.0 else poles, "vehicle K",
+                            "den's constant term is 0")
         bad = poles[poles.real > POLE_RHP_TOL * np.maximum(np.abs(poles), 1.0)]
         if bad.size:
             raise ParameterError(
@@ -204,13 +226,8 @@ class VehicleModel(ModelBase):
             For mismatched or non-finite matrices, MIMO systems, or as
             :meth:`from_coefficients`.
         """
-        try:
-            A = np.atleast_2d(np.asarray(A, dtype=float))
-            B = np.atleast_2d(np.asarray(B, dtype=float))
-            C = np.atleast_2d(np.asarray(C, dtype=float))
-            D = np.atleast_2d(np.asarray(D, dtype=float))
-        except (TypeError, ValueError):
-            raise ParameterError("vehicle A, B, C, D must be matrices of numbers") from None
+        A, B, C, D = (np.atleast_2d(real_array(M, f"vehicle matrix {name}"))
+                      for name, M in (("A", A), ("B", B), ("C", C), ("D", D)))
         for name, M in (("A", A), ("B", B), ("C", C), ("D", D)):
             if not np.all(np.isfinite(M)):
                 raise ParameterError(f"vehicle matrix {name} has non-finite entries")

@@ -15,6 +15,7 @@ import sys
 import textwrap
 import time
 import warnings
+from pathlib import Path
 
 import mpmath
 import numpy as np
@@ -233,16 +234,32 @@ def _interrupt_after(delay, signum, folder):
     return p
 
 
-@pytest.mark.parametrize("n_runs", [4, pytest.param(20, marks=pytest.mark.slow)])
-def test_a_signal_at_any_moment_exits_130_or_143_without_traceback(n_runs, tmp_path):
-    """4 (slow set: 20) runs in a row, a signal 0 .. 1 s after main() starts (loading the
-    modules, parsing, building the model, the sweep): Ctrl-C gives 130, SIGTERM 143, one line,
-    no traceback, no file.  (A Ctrl-C during ``from .. import output`` in run() used to give a
-    traceback.)"""
-    delays = np.linspace(0.0, 1.0, n_runs)
-    for batch in range(0, n_runs, 4):            # four children at a time
+def _signal_outcome_is_defined(delay, signum, folder, code, err):
+    """The outcome of a signal at any moment of a command's life, as defined by run():
+
+    * before the files were committed: 130 (SIGINT) or 143 (SIGTERM), one line "...; no file
+      was changed", no file;
+    * after the commit, before the command's outcome was printed: the same status, one line
+      "...; written before: m.png", the whole file;
+    * after the outcome (the command had ended, or the process had left): the command's own
+      status 0, the whole file.
+
+    Never a traceback, never -15 or -2 (the default action), never a partial or temporary file.
+    """
+    want, word = (130, "interrupted") if signum == signal.SIGINT else (143, "terminated")
+    files = sorted(p.name for p in folder.iterdir())
+    assert "Traceback" not in err and code in (want, 0), (delay, code, err)
+    if code == want and files == []:
+        assert err.count("\n") <= 1 and (err == "" or err.strip().endswith(f"{word}; no file was changed")), err
+    else:
+        assert files == ["m.png"] and (folder / "m.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", (delay, files)
+        assert code == 0 or err.strip().endswith(f"{word}; written before: m.png"), (delay, code, err)
+
+
+def _signals_at(delays, tmp_path):
+    for batch in range(0, len(delays), 4):       # four children at a time
         runs = []
-        for i in range(batch, batch + 4):
+        for i in range(batch, min(batch + 4, len(delays))):
             folder = tmp_path / f"run{i}"
             folder.mkdir()
             signum = signal.SIGINT if i % 2 == 0 else signal.SIGTERM
@@ -258,18 +275,82 @@ def test_a_signal_at_any_moment_exits_130_or_143_without_traceback(n_runs, tmp_p
                     p.kill()
                 p.communicate()
         for i, signum, folder, code, err in results:
-            want, word = (130, "interrupted") if signum == signal.SIGINT else (143, "terminated")
-            assert "Traceback" not in err and code == want, (delays[i], err)
-            assert err.count("\n") <= 1 and (err == "" or
-                                               err.strip().endswith(f"{word}; no file was changed")), err
-            assert list(folder.iterdir()) == [], delays[i]
+            _signal_outcome_is_defined(delays[i], signum, folder, code, err)
 
 
-def test_ctrl_c_on_the_scripts_own_line_exits_130(tmp_path):
+@pytest.mark.parametrize("n_runs", [4, pytest.param(20, marks=pytest.mark.slow)])
+def test_a_signal_at_any_moment_exits_130_or_143_without_traceback(n_runs, tmp_path):
+    """4 (slow set: 20) runs in a row, a signal 0 .. 1 s after main() starts (loading the
+    modules, parsing, building the model, the sweep, the commit, the exit): the outcome is the
+    one :func:`_signal_outcome_is_defined` states.  (A Ctrl-C during ``from .. import output``
+    in run() used to give a traceback; a SIGTERM as the map ended, in the interpreter's exit,
+    killed the process: -15.)"""
+    _signals_at(np.linspace(0.0, 1.0, n_runs), tmp_path)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("repeat", range(20))
+def test_the_signal_test_passes_twenty_times_in_a_row(repeat, tmp_path):
+    """Issue 30: the 4-run signal test failed about one run in four (-15 at 1.0 s); the slow set
+    runs it 20 times."""
+    _signals_at(np.linspace(0.0, 1.0, 4), tmp_path)
+
+
+_AFTER_COMMIT = ("import os, signal, sys; from stability import output; commit = output.OutputSet.commit\n"
+                 "def late(self):\n    commit(self); os.kill(os.getpid(), signal.SIGTERM)\n"
+                 "output.OutputSet.commit = late\n"
+                 "from stability.cli.map import main; sys.exit(main())")
+
+
+class _SignalOnWarning:
+    """stderr that sends SIGTERM to its own process as the first warning line (printed after
+    the command's outcome) is written."""
+    def __init__(self, stream):
+        self.stream = stream
+
+    def write(self, text):
+        n = self.stream.write(text)
+        if "warning:" in text:
+            self.stream.flush()
+            os.kill(os.getpid(), signal.SIGTERM)
+        return n
+
+    def __getattr__(self, name):
+        return getattr(self.stream, name)
+
+
+def test_a_signal_after_the_commit_exits_143_and_names_the_files_written(tmp_path):
+    """The last moments' outcomes, made to happen (issue 30): SIGTERM just after the commit
+    is 143 with "written before: m.png" (the file whole)."""
+    p = subprocess.run([sys.executable, "-c", _AFTER_COMMIT, "--vmin", "100", "--vmax", "101",
+                        "--kmax", "3", "--quiet", "--out", "m.png"], cwd=tmp_path,
+                       capture_output=True, text=True, timeout=120)
+    _signal_outcome_is_defined("after commit", signal.SIGTERM, tmp_path, p.returncode, p.stderr)
+    assert p.returncode == 143
+
+
+def test_a_signal_after_the_outcome_is_ignored_and_the_status_stands(tmp_path):
+    """SIGTERM while the command prints its closing warnings (after its outcome): exit 0, the
+    file whole, no -15: the handlers stay until the process has left."""
+    child = ("import os, signal, sys; sys.path.insert(0, %r); import test_robustness as t; "
+             "sys.stderr = t._SignalOnWarning(sys.stderr); "
+             "from stability.cli.map import main; sys.exit(main())") % str(Path(__file__).parent)
+    p = subprocess.run([sys.executable, "-c", child, "--vmin", "100", "--vmax", "101", "--kmax", "3",
+                        "--quiet", "--out", "m.png"], cwd=tmp_path, capture_output=True, text=True,
+                       timeout=120)
+    assert "warning:" in p.stderr and "Traceback" not in p.stderr
+    _signal_outcome_is_defined("after outcome", signal.SIGTERM, tmp_path, p.returncode, p.stderr)
+    assert p.returncode == 0
+
+
+@pytest.mark.parametrize("entry", ["from stability.cli.map import main",
+                                   "from simulate.cli import sim_main; main = None"])
+def test_ctrl_c_on_the_scripts_own_line_exits_130(tmp_path, entry):
     """A Ctrl-C that lands on a console script's ``sys.exit(main())`` line itself (before
-    main() starts) gave a traceback: it is the command's code too."""
-    child = ("import os, signal, sys; from stability.cli.map import main; "
-             "os.kill(os.getpid(), signal.SIGINT); sys.exit(main())")
+    main() starts) gave a traceback: it is the command's code too (wear-sim's and
+    wear-study's scripts call ``sim_main``, ``study_main``)."""
+    child = (f"import os, signal, sys; {entry}; "
+             "os.kill(os.getpid(), signal.SIGINT); sys.exit((main or sim_main)())")
     p = subprocess.run([sys.executable, "-c", child, "--quiet", "--out", "m.png"], cwd=tmp_path,
                        capture_output=True, text=True, timeout=60)
     assert p.returncode == 130 and "Traceback" not in p.stderr, p.stderr

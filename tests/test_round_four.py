@@ -90,3 +90,160 @@ def test_two_outputs_naming_one_file_are_refused(tmp_path, monkeypatch, capsys):
     assert map_main(["--json", "a.json", "--csv", "a.csv"]) == 2
     assert "--json and --csv name the same file 'a.csv'" in _one_line(capsys)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a.csv"]
+
+
+# ------------------------------------------------------------------ several-track K: refusals
+MAP_FAST = ["--vmin", "100", "--vmax", "102", "--dv", "1", "--kmax", "3", "--quiet"]
+
+REFUSED = [
+    ("b-wrong-size.toml", "K's matrix B must be 2 x 2 (2 states x 2 tracks), got 1 x 3"),
+    ("c-wrong-size.toml", "K's matrix C must be 2 x 2 (2 tracks x 2 states), got 1 x 3"),
+    ("ragged-a.toml", "K's matrix A is ragged"),
+    ("pole-at-0.toml", "K has a pole at lambda = 0 (an integrator"),
+    ("tf-pole-at-0.toml", "K has a pole at lambda = 0 (an integrator"),
+    ("c-1e300.toml", "K's matrix C has an entry 1e+300 outside the allowed range |x| <= 1e+100"),
+    ("bool-in-d.toml", "K's matrix D[0][0] = True is not a number"),
+    ("bool-in-num.toml", "K's num[0][0][0] = True is not a number"),
+    ("string-in-num.toml", "K's num[0][0][0] = '1e5' is not a number"),
+]
+
+
+@pytest.mark.parametrize("fixture, message", REFUSED, ids=[r[0] for r in REFUSED])
+def test_a_bad_several_track_k_is_refused_by_name(tmp_path, capsys, fixture, message):
+    # issue 30, internal errors: each was a reshape error, "Array must not contain infs or NaNs",
+    # "setting an array element with a sequence" or accepted (True as 1, "1e5" as a number)
+    status = map_main(["--params", str(FIXTURES / fixture), "--out", str(tmp_path / "m.png")] + MAP_FAST)
+    line = _one_line(capsys)
+    assert status == 2 and message in line, line
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_the_one_track_vehicle_refuses_booleans_and_strings_too():
+    from stability.errors import ParameterError
+    from stability.vehicle import VehicleModel
+    for num in ((True, 1.0), ("1e5",)):
+        with pytest.raises(ParameterError, match="is not a number"):
+            VehicleModel(num=num, den=(1.0, 10.0, 100.0), Fn0=4000.0)
+    with pytest.raises(ParameterError, match="vehicle matrix D.* is not a number"):
+        VehicleModel.from_state_space([[-1.0]], [[1.0]], [[1.0]], [[False]], Fn0=4000.0)
+
+
+# ------------------------------------------------------------------ several-track K: answers
+def _load(name):
+    from stability.presets import load_params
+    return load_params(FIXTURES / name)
+
+
+def _det_two_tracks(num, den, kappa, r, V, s):
+    """det(e^(2 pi s) I - M(s)), M = I - diag(kappa) K(Omega s), from the file's coefficients."""
+    import mpmath
+    lam = mpmath.mpc(s) * (V / 3.6 / r)
+    K = [[mpmath.polyval([mpmath.mpf(c) for c in num[i][j]], lam)
+          / mpmath.polyval([mpmath.mpf(c) for c in den[i][j]], lam) for j in range(2)] for i in range(2)]
+    e = mpmath.exp(2 * mpmath.pi * mpmath.mpc(s))
+    a = [[(e - 1 if i == j else 0) + kappa[i] * K[i][j] for j in range(2)] for i in range(2)]
+    return a[0][0] * a[1][1] - a[0][1] * a[1][0]
+
+
+@pytest.mark.parametrize("fixture", ["static-k.toml", "scalar-entries.toml", "empty-numerators.toml"])
+def test_a_static_several_track_k_answers_with_the_exact_roots(fixture):
+    # issue 30: "cannot reshape array of size 0" (A, B, C empty; num entries as numbers; empty
+    # numerators); a constant K: e^(2 pi s) = mu_i, the eigenvalues of M = I - diag(kappa) K
+    import numpy as np
+    from stability.tracks_roots import track_roots
+    model = _load(fixture).replace(kappa=[2e-6, 3e-6])
+    mu = np.linalg.eigvals(np.eye(2) - np.diag([2e-6, 3e-6]) @ model.K_inf)
+    roots = track_roots(model, [100.0], kmax=3).roots[0]             # (k, track)
+    want = np.sort(np.log(np.abs(mu)) / (2 * np.pi))
+    for k in range(4):
+        assert np.sort(roots[k].real) == pytest.approx(want, rel=1e-9)
+        assert roots[k].imag == pytest.approx([k, k], abs=1e-9)
+
+
+def test_a_pole_zero_pair_at_0_cancels(tmp_path, capsys):
+    # issue 30: a factor lambda common to num and den ("Array must not contain infs or NaNs"), and an
+    # integrator no height moves (its row of B is zero): neither is a pole of K, as for one track
+    import numpy as np
+    tf = _load("tf-pole-zero-at-0.toml")
+    assert tf.A.shape == (0, 0) and tf.K_inf == pytest.approx(np.diag([1e5, 1e5]))
+    ss = _load("ss-uncontrollable-pole-at-0.toml")
+    assert ss.A.shape == (1, 1) and ss.poles() == pytest.approx([-20.0])
+    lam = np.array([3j, -2 + 50j])
+    want = np.array([[[1e5, 1e4 / (z + 20)], [0.0, 1e5 + 1e5 / (z + 20)]] for z in lam])
+    assert ss.K(lam) == pytest.approx(want, rel=1e-12)
+    for name in ("tf-pole-zero-at-0.toml", "ss-uncontrollable-pole-at-0.toml"):
+        assert map_main(["--params", str(FIXTURES / name), "--out", str(tmp_path / "m.png")]
+                        + MAP_FAST) == 0
+
+
+def test_an_undamped_mode_off_0_in_a_transfer_function_entry_answers(tmp_path):
+    # issue 30: a pole on the imaginary axis (lambda = +-10j) of one entry is a legal undamped mode
+    assert _load("tf-undamped-mode.toml").poles() == pytest.approx([10j, -10j])
+    assert map_main(["--params", str(FIXTURES / "tf-undamped-mode.toml"),
+                     "--out", str(tmp_path / "m.png")] + MAP_FAST) == 0
+
+
+def test_a_k_with_one_common_denominator_is_realised_minimally_and_every_speed_answers():
+    # issue 30, failed speeds: per-entry realisations repeat the poles of d (8 states, 4 copies of
+    # each pole); K = 149500 I + b/d [[1, 1], [1, 1]] (a = 149500 d + b): its strictly proper part
+    # has rank one, so the McMillan degree is deg d = 2 (one belt mode moving both tracks)
+    import tomllib
+    import numpy as np
+    from stability.tracks_bands import track_map
+    from stability.tracks_roots import track_roots
+    doc = tomllib.loads((FIXTURES / "common-denominator.toml").read_text())
+    num, den = doc["vehicle"]["num"], doc["vehicle"]["den"]
+    kappa, r = doc["tracks"]["kappa"], doc["tracks"]["radius"][0]
+    model = _load("common-denominator.toml")
+    assert model.A.shape == (2, 2)
+    assert np.sort_complex(model.poles()) == pytest.approx(np.sort_complex(np.roots(den[0][0])))
+    lam = np.array([1j, 500j, 519j, -3 + 700j, 2000.0])
+    want = np.array([[[np.polyval(num[i][j], z) / np.polyval(den[i][j], z) for j in range(2)]
+                      for i in range(2)] for z in lam])
+    assert model.K(lam) == pytest.approx(want, rel=1e-10)            # K before and after the reduction
+    res = track_map(model, 100, 110, dv=1, kmax=15)
+    assert res.converged and len(res.failed_velocities) == 0         # was 11 of 11 speeds failed
+    rt = track_roots(model, [105.0], kmax=15)
+    for s in rt.roots[0].ravel():                                    # each root zeros det, mpmath
+        assert abs(_det_two_tracks(num, den, kappa, r, 105.0, s)) < 1e-9
+
+
+# ------------------------------------------------------------------ signals from the first moment
+_EARLY = """
+import os, signal, sys
+sys.argv[0] = {argv0!r}
+class Interrupt:                    # a Ctrl-C while stability.cli.common is being found
+    def find_spec(self, name, path=None, target=None):
+        if name == "stability.cli.common" and {interrupt}:
+            os.kill(os.getpid(), signal.SIGINT)
+        return None
+sys.meta_path.insert(0, Interrupt())
+import stability
+print(signal.getsignal(signal.SIGTERM) is not signal.SIG_DFL, "stability.cli.common" in sys.modules)
+"""
+
+
+def test_a_console_script_has_its_signal_rules_from_the_packages_first_line():
+    # issue 30: Ctrl-C in a command's first moments gave a KeyboardInterrupt traceback: the
+    # handlers came with stability.cli.common, loaded after the package and its imports
+    import subprocess
+    import sys
+
+    def child(argv0, interrupt):
+        return subprocess.run([sys.executable, "-c", _EARLY.format(argv0=argv0, interrupt=interrupt)],
+                              capture_output=True, text=True, timeout=60)
+    p = child("/usr/bin/stability-map", False)
+    assert p.stdout.split() == ["True", "True"]           # a command: the rules are in place
+    p = child("/home/me/my_script.py", False)
+    assert p.stdout.split() == ["False", "False"]         # a library user's program: untouched
+    p = child("/usr/bin/wear-sim", True)
+    assert p.returncode == 130 and "Traceback" not in p.stderr
+    assert p.stderr == "wear-sim: interrupted; no file was changed\n"
+
+
+def test_the_packages_list_of_commands_is_pyprojects():
+    import tomllib
+
+    import stability
+    doc = tomllib.loads((Path(__file__).parent.parent / "pyproject.toml").read_text())
+    assert sorted(stability.COMMANDS) == sorted(doc["project"]["scripts"])

@@ -90,8 +90,25 @@ def _entry_line(frame) -> bool:
     """
     if frame is None or frame.f_code.co_name != "<module>" or frame.f_globals.get("__name__") != "__main__":
         return False
-    main = frame.f_globals.get("main")
-    return callable(main) and str(getattr(main, "__module__", "")).startswith(_COMMAND_MODULES)
+    return _runs_a_command(frame.f_globals)
+
+
+def _runs_a_command(names: dict) -> bool:
+    """True when a module's globals ``names`` hold a command's entry point (``main``,
+    ``sim_main``, ...: a console script, or a ``python -c`` line that calls one)."""
+    return any(callable(v) and str(getattr(v, "__module__", "")).startswith(_COMMAND_MODULES)
+               and str(getattr(v, "__name__", "")).endswith("main") for v in list(names.values()))
+
+
+def _process_is_command() -> bool:
+    """True when this process is a command: its ``__main__`` runs a command's entry point.
+
+    Then :func:`run` ends the process itself, with its handlers still in place (the
+    interpreter's own exit would put the default actions back: a SIGTERM there killed
+    the process, exit -15 instead of 143).
+    """
+    main = sys.modules.get("__main__")
+    return main is not None and _runs_a_command(vars(main))
 
 
 # the commands' signal rules from the first moment: SIGTERM exits 143, Ctrl-C 130 (the
@@ -636,17 +653,31 @@ def run(main_body: Callable[[list[str] | None], int], prog: str,
             sys.stderr.write(message + "\n")
         if shown is not None:
             shown.flush(status)
-    if main_thread and received:
-        # a real signal interrupted the command, possibly inside a C extension's set-up: the
-        # outputs are settled and the temporaries gone, so leave without the interpreter's
-        # finalisation (which may crash on such a half-built module: exit -6 instead of 130)
-        sys.stdout.flush()
-        sys.stderr.flush()
-        os._exit(status)
+    if main_thread and (received or _process_is_command()):
+        # the outputs are settled and the temporaries gone: leave now, with the recording
+        # handlers in place.  After a real signal (possibly inside a C extension's set-up)
+        # the interpreter's finalisation may crash on a half-built module (-6 instead of
+        # 130); after a normal end it puts the default actions back, so a signal in its
+        # last moments killed the process (-15 instead of 143), and its atexit callbacks
+        # could be interrupted ("Exception ignored in atexit callback").  A signal that
+        # comes after the outcome's line is recorded and ignored: the command has ended.
+        _leave(status)
     if main_thread:
         signal.signal(signal.SIGINT, old_int if old_int is not None else signal.default_int_handler)
         signal.signal(signal.SIGTERM, old_term if old_term is not None else signal.SIG_DFL)
     return status
+
+
+def _leave(status: int) -> None:
+    """End the process with ``status`` after flushing stdout and stderr (no finalisation)."""
+    if hasattr(signal, "pthread_sigmask"):        # from here on nothing can interrupt the exit
+        signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):              # a closed pipe: nothing more can be said
+            pass
+    os._exit(status)
 
 
 def _files_note() -> str:
