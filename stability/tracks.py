@@ -43,7 +43,7 @@ from .errors import ParameterError
 from .magic_formula import MF_CLASSES, MF_KEYS, MagicFormula
 from .mechanics import contact_state_space as _contact_state_space
 from .models import TyreModel, rotation_speed
-from .parameters import real_array, validate_value
+from .parameters import MASS_RANGE, RADIUS_RANGE, real_array, validate_value
 from .patch import PATCH_PRESSURES, patch_angle
 from .vehicle import POLE_RHP_TOL, check_no_integrator
 from .wear import SUEOKA_LAWS, check_cwear, check_wear_law, law_kappas, sueoka_kappa, wear_coefficient
@@ -77,6 +77,9 @@ TRACK_KINDS = ("multi-track", "two-rib-tyre", "railway-wheelset")
 #: better conditioned than this; otherwise K = C (lambda I - A)^-1 B + D by solves.
 MODAL_COND_MAX = 1e8
 PATCH_ANGLE_MAX = math.pi / 4      # as for one track (models.PATCH_ANGLE_MAX)
+#: Roll inertia of a two-rib tyre's belt ring [kg m^2]: a ring's mb*r^2/2 over the one-track
+#: models' masses and radii (stability.parameters MASS_RANGE, RADIUS_RANGE).
+INERTIA_RANGE = (MASS_RANGE[0] * RADIUS_RANGE[0] ** 2 / 2, MASS_RANGE[1] * RADIUS_RANGE[1] ** 2 / 2)
 #: Largest |entry| of K's matrices A, B, C, D [SI units]: products of a few entries (K's
 #: residues, the loop's eigenvalues) must stay inside the double range; no mechanics
 #: comes near it (a Hertz contact is 1e9 N/m, a modal stiffness 1e12 N/m).
@@ -104,7 +107,7 @@ def _number(name: str, value, lo: float = 0.0, hi: float = math.inf, closed: boo
         op = ">=" if closed else ">"
         top = f" and <= {hi:g}" if math.isfinite(hi) else ""
         raise ParameterError(f"parameter '{name}' = {x:g} is outside the allowed range {op} {lo:g}"
-                             + top + (f" {unit}" if unit else ""))
+                             + top + (f" {unit}" if unit else ""), name=name)
     return x
 
 
@@ -484,7 +487,10 @@ class TracksModel:
         # the one-track rule |Cwear| < 1 (stability.wear.check_cwear) for the loop's static gain:
         # every eigenvalue of diag(kappa)*K(inf) (whose eigenvalues 1 - c are M(inf)'s)
         D = self._ss[3]
-        c = np.linalg.eigvals(k[:, None] * D) if D.size else np.zeros(0)
+        with np.errstate(all="ignore"):
+            kD = k[:, None] * D
+        c = np.linalg.eigvals(kD) if D.size and np.all(np.isfinite(kD)) else \
+            np.full(self.m, math.inf) if D.size else np.zeros(0)
         how = ("pinned kappa" if getattr(self, "kappa_pin", None) is not None else "the wear laws' kappa")
         check_cwear(np.abs(c), f"{how} = [{', '.join(f'{x:.4g}' for x in k)}] m/N: the largest |eigenvalue| "
                     f"of diag(kappa)*K(inf), K(inf) diagonal [{', '.join(f'{x:.4g}' for x in np.diag(D))}] "
@@ -738,8 +744,8 @@ class MultiTrackModel(TracksModel):
         D = _matrix("D", self.D)
         m = D.shape[0]
         if D.shape != (m, m) or m == 0:
-            raise ParameterError(f"K's matrix D = K(inf) must be m x m (m tracks: heights in, forces "
-                                 f"out), got {' x '.join(str(x) for x in D.shape)}")
+            raise ParameterError(f"K's matrix D = K(inf) must be square, m x m (m tracks: heights in, "
+                                 f"forces out), got {' x '.join(str(x) for x in D.shape)}")
         if m == 1:
             raise ParameterError("K is 1 x 1: one wear track is the vehicle model (model = "
                                  "'vehicle', VehicleModel; theory/general-loop), not a multi-track one")
@@ -990,7 +996,7 @@ class TwoRibTyreModel(TracksModel):
 
     def __post_init__(self):
         _ = self.tyre                                  # validates the tyre's fields
-        object.__setattr__(self, "Ix", _number("Ix", self.Ix, 0.0, 1e4, unit="kg m^2"))
+        object.__setattr__(self, "Ix", _number("Ix", self.Ix, *INERTIA_RANGE, True, "kg m^2"))
         object.__setattr__(self, "b", _number("b", self.b, 0.0, 2.0, unit="m"))
         object.__setattr__(self, "cth", _number("cth", self.cth, 0.0, 1e10, unit="Nm/rad"))
         object.__setattr__(self, "kth", _number("kth", self.kth, 0.0, 1e7, closed=True, unit="Nms/rad"))
@@ -1134,11 +1140,11 @@ class WheelsetModel(TracksModel):
     def __post_init__(self):
         object.__setattr__(self, "r", _number("r", self.r, 0.01, 5.0, True, "m"))
         object.__setattr__(self, "dr", _number("dr", self.dr, -self.r + 0.01, 5.0 - self.r, True, "m"))
-        for name, hi, closed, unit in (("kH", 1e12, False, "N/m"), ("m_r", 1e5, False, "kg"),
-                                       ("k_p", 1e12, False, "N/m"), ("c_p", 1e8, True, "Ns/m"),
-                                       ("m_s", 1e5, False, "kg"), ("k_b", 1e12, False, "N/m"),
-                                       ("c_b", 1e8, True, "Ns/m")):
-            object.__setattr__(self, name, _number(name, getattr(self, name), 0.0, hi, closed, unit))
+        for name, lo, hi, closed, unit in (("kH", 0.0, 1e12, False, "N/m"), ("m_r", *MASS_RANGE, True, "kg"),
+                                           ("k_p", 0.0, 1e12, False, "N/m"), ("c_p", 0.0, 1e8, True, "Ns/m"),
+                                           ("m_s", *MASS_RANGE, True, "kg"), ("k_b", 0.0, 1e12, False, "N/m"),
+                                           ("c_b", 0.0, 1e8, True, "Ns/m")):
+            object.__setattr__(self, name, _number(name, getattr(self, name), lo, hi, closed, unit))
         object.__setattr__(self, "uniform_wear", _number("uniform_wear", self.uniform_wear, 0.0, 1e3,
                                                          unit="mm per 1000 km"))
         object.__setattr__(self, "Fn0", _per_track("Fn0", self.Fn0, 2,
@@ -1160,6 +1166,9 @@ class WheelsetModel(TracksModel):
         except (TypeError, ValueError):
             raise ParameterError("mode_shape must be a list of shapes, each (left, right) numbers") from None
         nmodes = max(len(v) for v in lists.values())
+        if nmodes == 0 or len(shapes) == 0:
+            raise ParameterError("the wheelset needs at least one mode: give mode_shape (left, right), "
+                                 "mode_mass, mode_f and mode_zeta, one entry per mode")
         if len(shapes) < nmodes:
             raise ParameterError(f"wheelset mode {len(shapes) + 1} has no shape: give mode_shape "
                                  f"(left, right) for each of the {nmodes} modes")
@@ -1173,7 +1182,8 @@ class WheelsetModel(TracksModel):
                                      "right), not both zero")
         object.__setattr__(self, "mode_shape", shapes)
         object.__setattr__(self, "mode_mass", tuple(
-            _number(f"mode_mass_{i + 1}", x, 0.0, 1e6, unit="kg") for i, x in enumerate(lists["mode_mass"])))
+            _number(f"mode_mass_{i + 1}", x, MASS_RANGE[0], 1e6, True, "kg")
+            for i, x in enumerate(lists["mode_mass"])))
         object.__setattr__(self, "mode_f", tuple(
             _number(f"mode_f_{i + 1}", x, 0.0, 1e5, unit="Hz") for i, x in enumerate(lists["mode_f"])))
         object.__setattr__(self, "mode_zeta", tuple(

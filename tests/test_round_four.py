@@ -247,3 +247,33 @@ def test_the_packages_list_of_commands_is_pyprojects():
     import stability
     doc = tomllib.loads((Path(__file__).parent.parent / "pyproject.toml").read_text())
     assert sorted(stability.COMMANDS) == sorted(doc["project"]["scripts"])
+
+
+# ------------------------------------------------------------------ two-rib tyre and wheelset edges
+EDGES = [
+    ("two-rib-tyre", "Ix=1e-300", "--set Ix: parameter 'Ix' = 1e-300 is outside the allowed range >= 5e-08"),
+    ("railway-wheelset", "m_r=1e-300", "parameter 'm_r' = 1e-300 is outside the allowed range >= 0.001"),
+    ("railway-wheelset", "m_s=1e-300", "parameter 'm_s' = 1e-300 is outside the allowed range >= 0.001"),
+    ("railway-wheelset", "mode_mass_1=1e-300",
+     "parameter 'mode_mass_1' = 1e-300 is outside the allowed range >= 0.001"),
+    ("railway-wheelset", "kappa=1e300", "is outside the allowed range |Cwear| < 1"),
+    ("two-rib-tyre", "kappa=1e300", "is outside the allowed range |Cwear| < 1"),
+]
+
+
+@pytest.mark.parametrize("preset, setting, message", EDGES, ids=[e[1] for e in EDGES])
+def test_two_rib_and_wheelset_parameters_at_their_edges_are_refused_by_range(tmp_path, capsys, preset,
+                                                                           setting, message):
+    # issue 30: "Array must not contain infs or NaNs" (exit 4); the ranges are the one-track
+    # models' (masses 1e-3 .. 1e5 kg; a ring's inertia mb*r^2/2 over those masses and radii)
+    status = map_main(["--preset", preset, "--set", setting, "--out", str(tmp_path / "m.png")] + MAP_FAST)
+    line = _one_line(capsys)
+    assert status == 2 and message in line, line
+
+
+def test_a_wheelset_without_modes_is_refused_by_name(tmp_path, capsys):
+    # issue 30: mode_shape = [] (and the other mode lists empty) gave an IndexError
+    status = map_main(["--params", str(FIXTURES / "wheelset-no-modes.toml"),
+                       "--out", str(tmp_path / "m.png")] + MAP_FAST)
+    line = _one_line(capsys)
+    assert status == 2 and "the wheelset needs at least one mode" in line, line
