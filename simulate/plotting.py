@@ -339,11 +339,13 @@ def plot_tracks(result, fig=None):
             "wear per track, last revolution")
     ax = fig.add_subplot(gs[1, 1])
     f, unit = _unit(result.history_max_wear_m)
+    largest = np.abs(result.history_max_wear_m) * f
     for i in range(result.m):
-        ax.plot(result.history_time_s, np.abs(result.history_max_wear_m[:, i]) * f, label=labels[i])
+        ax.plot(result.history_time_s, largest[:, i], label=labels[i])
     ax.set_xlabel("time [s]")
     ax.set_ylabel(f"largest wear on the track [{unit}]")
-    ax.set_yscale("log")
+    if np.any(largest > 0):                 # a log axis needs a positive value (no wear: linear)
+        ax.set_yscale("log")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     ax.set_title("wear against time")

@@ -43,6 +43,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, replace as dc_replace
 import math
+import warnings
 
 import numpy as np
 import scipy.fft
@@ -1225,7 +1226,10 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
                   _patch_mean(tracks.patch_length, tracks.radii, tracks.pressure, N))
     Om = float(rotation_speed(speed, r))
     T = 2 * math.pi / Om
-    revs = max(1, int(math.floor(duration / T + 1e-9)))
+    revs = revolutions_for(model, speed, duration)
+    if duration < T * (1 - 1e-9):           # the simulator steps whole revolutions: say so
+        warnings.warn(f"duration = {duration:g} s is shorter than one revolution (T = {T:.4g} s at "
+                      f"{speed:g} km/h): one revolution was simulated", stacklevel=2)
     h = T / N
     filt = ModalFilter.from_model(model, h)
     on = np.ones((m, 1)) if init.track is None else (np.arange(m) == init.track - 1)[:, None] * 1.0

@@ -28,7 +28,7 @@ from .errors import WorkBudgetError
 
 __all__ = ["WORK_BUDGET_S", "MEMORY_BUDGET_BYTES", "Work", "check_work", "sweep_speeds",
            "map_work", "chart_work", "locus_work", "simulation_work", "delay_work",
-           "design_work", "track_map_work", "track_chart_work", "track_locus_work"]
+           "design_work", "track_map_work", "track_chart_work", "track_locus_work", "track_root_cost"]
 
 #: Work a computation may start without ``force`` [s].
 WORK_BUDGET_S = 60.0
@@ -59,6 +59,12 @@ COST_PER_GRID_ROOT_S = COST_PER_SPEED_ROOT_S / 10
 #: With patches and unequal radii about 0.12 s (10 s per speed of 41 x 2 roots under load: two
 #: thirds of the disc points need mpmath beside the patch factors' zeros at s = 0).
 COST_PER_TRACK_ROOT_S = {"equal": 1e-4, "unequal": 1.5e-3, "unequal-patch": 0.12}
+#: The cost of one track root grows with the number of tracks m as (m/2)**TRACK_COST_EXPONENT
+#: (the measured costs above are two tracks'): measured per root on equal radii, under load,
+#: a K with distinct poles 6.8e-4 s (m = 2), 1.9e-3 (4), 0.42 (8: the general engine's mpmath
+#: certification), a static K with clustered roots 2.5e-3 (2), 1.1e-2 (3), 8.7e-2 (4), 0.21 (5),
+#: 0.61 (6): between (m/2)**5 and (m/2)**8; 6 puts m = 8 at the measured 0.4 s.
+TRACK_COST_EXPONENT = 6.0
 #: One sample of one revolution of the simulator [s]: measured 3e-8 (tyre) and 0.7e-7 to
 #: 0.9e-7 (quarter car); plus the per-revolution harmonics.
 COST_PER_SAMPLE_S = 1.5e-7
@@ -83,6 +89,8 @@ COST_PER_DESIGN_ROOT_S = 7.5e-6
 #: the fixed contour part [-].
 DELAY_POINTS_PER_ROOT = 500
 DELAY_FIXED_POINTS = 4000
+#: Memory of one sample of the first contour (s, f(s), its curve parameter and index) [bytes].
+DELAY_BYTES_PER_POINT = 48.0
 
 
 @dataclass(frozen=True)
@@ -312,14 +320,33 @@ def track_map_work(model, vmin: float, vmax: float, dv: float, kmax: int) -> Wor
         :data:`COST_PER_TRACK_ROOT_S` per speed, strip and track.
     """
     n = sweep_speeds(vmin, vmax, dv)
-    patched = bool(np.any(np.asarray(model.patch_length, float) > 0))
-    cost = COST_PER_TRACK_ROOT_S["equal" if model.equal_radii else
-                                 "unequal-patch" if patched else "unequal"]
-    return Work(seconds=n * (kmax + 1) * model.m * cost,
+    return Work(seconds=n * (kmax + 1) * model.m * track_root_cost(model),
                 what=f"{_sweep_words(vmin, vmax, dv, kmax)}: {n:.3g} speeds x {kmax + 1} strips x "
                      f"{model.m} tracks",
                 names=("dv", "kmax"),
                 memory_bytes=n * (kmax + 1) * model.m * BYTES_PER_SPEED_ROOT)
+
+
+def track_root_cost(model) -> float:
+    """The cost of one chain root of one track at one speed of a several-track model [s].
+
+    :data:`COST_PER_TRACK_ROOT_S` (equal radii, unequal radii, unequal radii with patches:
+    two tracks' costs) times ``(m/2)**TRACK_COST_EXPONENT`` for m tracks.
+
+    Parameters
+    ----------
+    model : several-track model
+        Gives ``m``, whether the radii are equal and whether there are patches.
+
+    Returns
+    -------
+    float
+        Seconds per root [s].
+    """
+    patched = bool(np.any(np.asarray(model.patch_length, float) > 0))
+    cost = COST_PER_TRACK_ROOT_S["equal" if model.equal_radii else
+                                 "unequal-patch" if patched else "unequal"]
+    return cost * max(model.m / 2.0, 1.0) ** TRACK_COST_EXPONENT
 
 
 def chart_work(model, parameter: str, lo: float, hi: float, vmin: float, vmax: float, dv: float,
@@ -423,9 +450,13 @@ def track_locus_work(model, omega_max: float) -> Work:
     Returns
     -------
     Work
-        Per unit of Im s and track, plus a fixed part.
+        Per unit of Im s and track, plus a fixed part, and the certified roots of the strips
+        inside the contour at that speed (:func:`track_root_cost` each), which the winding is
+        compared with (``stability-locus``).
     """
-    return Work(seconds=omega_max * model.m * COST_PER_TRACK_LOCUS_SPOT_S + TRACK_LOCUS_FIXED_S,
+    strips = math.floor(omega_max) + 1
+    return Work(seconds=(omega_max * model.m * COST_PER_TRACK_LOCUS_SPOT_S + TRACK_LOCUS_FIXED_S
+                         + strips * model.m * track_root_cost(model)),
                 what=f"omega_max = {omega_max:g}: {omega_max:g} strips x {model.m} tracks",
                 names=("omega_max",))
 
@@ -504,25 +535,29 @@ def delay_work(problem, region, spectrum=None) -> dict:
     Returns
     -------
     dict
-        ``roots`` [-], ``points`` (evaluations of f) [-] and ``seconds`` [s] (measured
-        per-point costs on a 2-core machine).
+        ``roots`` [-], ``points`` (evaluations of f) [-], ``seconds`` [s] (measured
+        per-point costs on a 2-core machine) and ``memory_bytes`` of the first contour [bytes].
 
     Raises
     ------
     ParameterError
         An invalid region (see :func:`~stability.delay.check_region`).
     """
+    from .certificate.argument import default_samples
     from .delay.problem import check_region
     from .delay.spectrum import analyse
-    _, _, im0, im1 = check_region(region)
+    re0, re1, im0, im1 = check_region(region)
     sp = spectrum if spectrum is not None else analyse(problem)
     span = sp.exponent_span if sp.kind != "unknown" else problem.n * problem.tau_max
     roots = span * (im1 - im0) / (2 * math.pi) + max(sp.degree, problem.degree_bound())
-    pts = DELAY_FIXED_POINTS + DELAY_POINTS_PER_ROOT * roots
+    # the first contour: default_samples per edge of the rectangle (a wide Re range costs too)
+    contour = 4.0 * float(default_samples(span, np.zeros(1, int), np.array([[re0, re1, im0, im1]]))[0])
+    pts = DELAY_FIXED_POINTS + DELAY_POINTS_PER_ROOT * roots + contour
     n = problem.n
     per_point = (1.5e-6 * (1 + problem.delays.size * (problem.degree + 1) / 8) if n == 1
                  else 3e-6 + 1.2e-8 * n ** 3 * (1 + problem.delays.size / 4))
-    return {"roots": float(roots), "points": float(pts), "seconds": float(pts * per_point)}
+    return {"roots": float(roots), "points": float(pts), "seconds": float(pts * per_point),
+            "memory_bytes": contour * DELAY_BYTES_PER_POINT}
 
 
 def check_delay_work(estimate: dict, force: bool = False, region=None) -> None:
@@ -544,6 +579,7 @@ def check_delay_work(estimate: dict, force: bool = False, region=None) -> None:
     """
     shown = "" if region is None else " = " + " ".join(f"{float(x):g}" for x in region)
     check_work(Work(seconds=estimate["seconds"], names=("region",),
+                    memory_bytes=estimate.get("memory_bytes", 0.0),
                     what=f"region{shown}: about {estimate['roots']:.3g} roots and "
                          f"{estimate['points']:.2g} evaluations"), force)
 

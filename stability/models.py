@@ -26,7 +26,7 @@ from .parameters import (MODEL_KEYS, OPTIONAL_FIELDS, ParameterError, check_key,
                          validate_value)
 from .patch import PATCH_PRESSURES, patch_angle
 from .polynomials import polyval
-from .wear import (check_cwear, check_wear_law, combined_kappa, sueoka_kappa, warn_cwear,
+from .wear import (check_cwear, check_pin_and_law, check_wear_law, combined_kappa, sueoka_kappa, warn_cwear,
                    wear_coefficient)
 
 KMH = 1.0 / 3.6          # (km/h) -> (m/s)
@@ -115,9 +115,7 @@ class ModelBase:
             object.__setattr__(self, "kappa_pin", float(k) if k.ndim == 0 else k)
             if np.any(k <= 0):            # as for a pinned Cwear <= 0 (validate_cwear)
                 warn_cwear(pinned=True, zero=bool(np.all(k == 0)), name="kappa")
-        if self.wear_law == "combined" and (self.Cwear is not None or self.kappa_pin is not None):
-            raise ParameterError("wear_law = 'combined' computes kappa = kappa_veen + kappa_s from "
-                                 "both laws' parameters; pin Cwear or kappa with one law only")
+        check_pin_and_law(self.wear_law, self.Cwear is not None or self.kappa_pin is not None)
         object.__setattr__(self, "patch_length", validate_value("patch_length", self.patch_length))
         if self.patch_pressure not in PATCH_PRESSURES:
             raise ParameterError(f"patch_pressure = {self.patch_pressure!r} is not allowed; use "

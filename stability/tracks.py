@@ -46,7 +46,8 @@ from .models import TyreModel, rotation_speed
 from .parameters import MASS_RANGE, RADIUS_RANGE, real_array, validate_value
 from .patch import PATCH_PRESSURES, patch_angle
 from .vehicle import POLE_RHP_TOL, check_no_integrator
-from .wear import SUEOKA_LAWS, check_cwear, check_wear_law, law_kappas, sueoka_kappa, wear_coefficient
+from .wear import (SUEOKA_LAWS, check_cwear, check_pin_and_law, check_wear_law, law_kappas, sueoka_kappa,
+                   warn_cwear, wear_coefficient)
 
 __all__ = ["TracksModel", "MultiTrackModel", "TwoRibTyreModel", "WheelsetModel", "two_rib_tyre",
            "railway_wheelset", "TRACK_KINDS", "check_key", "model_from_values", "model_title"]
@@ -129,6 +130,14 @@ def _per_track(name: str, value, m: int, check=None) -> np.ndarray:
         a = np.array([check(f"{name}_{i + 1}" if m > 1 else name, x) for i, x in enumerate(a)])
     a.setflags(write=False)
     return a
+
+
+def _pinned_kappa(value, m: int) -> np.ndarray:
+    """A pinned kappa per track [m/N]; kappa <= 0 warned as for one track (wear.warn_cwear)."""
+    k = _per_track("kappa", value, m, lambda n, x: _number(n, x, -math.inf, unit="m/N"))
+    if np.any(k <= 0):
+        warn_cwear(pinned=True, zero=bool(np.all(k == 0)), name="kappa")
+    return k
 
 
 def _per_track_optional(name, value, m):
@@ -762,10 +771,10 @@ class MultiTrackModel(TracksModel):
         object.__setattr__(self, "radius", _per_track("radius", self.radius, m))
         object.__setattr__(self, "Fn0", _per_track(
             "Fn0", self.Fn0, m, lambda k, x: _number(k, x, 0.0, 1e7, unit="N")))
-        if self.kappa_pin is not None:
-            object.__setattr__(self, "kappa_pin", _per_track(
-                "kappa", self.kappa_pin, m, lambda k, x: _number(k, x, -math.inf, unit="m/N")))
         laws = _wear_laws_of(self.wear_law, m)
+        if self.kappa_pin is not None:
+            check_pin_and_law(laws, True)
+            object.__setattr__(self, "kappa_pin", _pinned_kappa(self.kappa_pin, m))
         object.__setattr__(self, "wear_law", laws if len(set(laws)) > 1 else laws[0])
         for name in ("nu", "n", "alpha", "gamma"):
             object.__setattr__(self, name, _per_track(name, getattr(self, name), m,
@@ -1000,10 +1009,13 @@ class TwoRibTyreModel(TracksModel):
         object.__setattr__(self, "b", _number("b", self.b, 0.0, 2.0, unit="m"))
         object.__setattr__(self, "cth", _number("cth", self.cth, 0.0, 1e10, unit="Nm/rad"))
         object.__setattr__(self, "kth", _number("kth", self.kth, 0.0, 1e7, closed=True, unit="Nms/rad"))
-        eps = _number("rib_split", self.rib_split, -math.inf)
-        if not abs(eps) < 1:
-            raise ParameterError(f"parameter 'rib_split' = {eps:g} is outside the allowed range "
-                                 "|rib_split| < 1 (kappa_i = 2*kappa*(1 +- rib_split) must stay > 0)")
+        eps = self.rib_split
+        if isinstance(eps, (int, float, np.integer, np.floating)) and not isinstance(eps, bool) \
+                and not abs(float(eps)) < 1:                  # nan and inf too
+            raise ParameterError(f"parameter 'rib_split' = {float(eps):g} is outside the allowed range "
+                                 "|rib_split| < 1 (kappa_i = 2*kappa*(1 +- rib_split) must stay > 0)",
+                                 name="rib_split")
+        eps = _number("rib_split", eps, -math.inf)            # a number at all
         object.__setattr__(self, "rib_split", eps)
         object.__setattr__(self, "patch_length", _per_track(
             "patch_length", self.patch_length, 2, lambda k, x: float(validate_value("patch_length", x))))
@@ -1150,8 +1162,7 @@ class WheelsetModel(TracksModel):
         object.__setattr__(self, "Fn0", _per_track("Fn0", self.Fn0, 2,
                                                    lambda k, x: _number(k, x, 0.0, 1e7, unit="N")))
         if self.kappa_pin is not None:
-            object.__setattr__(self, "kappa_pin", _per_track(
-                "kappa", self.kappa_pin, 2, lambda k, x: _number(k, x, -math.inf, unit="m/N")))
+            object.__setattr__(self, "kappa_pin", _pinned_kappa(self.kappa_pin, 2))
         self._check_modes()
         object.__setattr__(self, "patch_length", _per_track(
             "patch_length", self.patch_length, 2, lambda k, x: float(validate_value("patch_length", x))))

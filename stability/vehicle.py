@@ -90,7 +90,8 @@ def _as_coefficients(c, what: str) -> tuple:
     if a.ndim != 1 or a.size == 0:
         raise ParameterError(f"vehicle {what} must be a non-empty list of numbers")
     if not np.all(np.isfinite(a)):
-        raise ParameterError(f"vehicle {what} has non-finite coefficients: {a.tolist()}")
+        shown = ", ".join(f"{x:.4g}" for x in a[:4]) + (f", ... ({a.size} in all)" if a.size > 4 else "")
+        raise ParameterError(f"vehicle {what} has non-finite coefficients: [{shown}]")
     nz = np.flatnonzero(a)
     if nz.size == 0:
         return (0.0,) if what == "numerator" else ()

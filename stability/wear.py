@@ -57,6 +57,27 @@ def warn_cwear(pinned: bool = False, zero: bool = False, name: str = "Cwear") ->
     warnings.warn(text, CwearWarning, stacklevel=3)
 
 
+def check_pin_and_law(wear_law, pinned: bool) -> None:
+    """Refuse a pinned kappa (or Cwear) with the combined law, one-track and several-track alike.
+
+    Parameters
+    ----------
+    wear_law : str or sequence of str
+        The wear law (one per track for several tracks).
+    pinned : bool
+        Whether kappa or Cwear is pinned.
+
+    Raises
+    ------
+    ParameterError
+        ``"combined"`` with a pin: the law computes kappa = kappa_veen + kappa_s itself.
+    """
+    laws = (wear_law,) if isinstance(wear_law, str) else tuple(wear_law)
+    if pinned and "combined" in laws:
+        raise ParameterError("wear_law = 'combined' computes kappa = kappa_veen + kappa_s from "
+                             "both laws' parameters; pin Cwear or kappa with one law only")
+
+
 def wear_coefficient(nu: ArrayLike, cr: ArrayLike, Fn0: ArrayLike, n: ArrayLike,
                      mf: MagicFormula, alpha_deg: ArrayLike, gamma_deg: ArrayLike,
                      warn: bool = True) -> float | np.ndarray:

@@ -277,3 +277,72 @@ def test_a_wheelset_without_modes_is_refused_by_name(tmp_path, capsys):
                        "--out", str(tmp_path / "m.png")] + MAP_FAST)
     line = _one_line(capsys)
     assert status == 2 and "the wheelset needs at least one mode" in line, line
+
+
+# ------------------------------------------------------------------ small ones
+def test_a_several_track_combined_law_with_a_pinned_kappa_is_refused_as_for_one_track(tmp_path, capsys):
+    # issue 30: kappa won silently; the one-track tyre refuses --set wear_law=combined with kappa
+    want = "wear_law = 'combined' computes kappa = kappa_veen + kappa_s"
+    status = map_main(["--params", str(FIXTURES / "combined-law-with-pinned-kappa.toml"),
+                       "--out", str(tmp_path / "m.png")] + MAP_FAST)
+    assert status == 2 and want in _one_line(capsys)
+    status = map_main(["--set", "wear_law=combined", "--set", "uniform_wear=0.1", "--set", "kappa=1e-12",
+                       "--out", str(tmp_path / "m.png")] + MAP_FAST)
+    assert status == 2 and want in _one_line(capsys)
+
+
+def test_a_negative_several_track_kappa_is_warned_as_for_one_track(tmp_path, capsys):
+    # issue 30: no warning (the one-track --set kappa=-1e-11 warns "kappa <= 0 (pinned)")
+    status = map_main(["--params", str(FIXTURES / "negative-kappa.toml"), "--out", str(tmp_path / "m.png")]
+                      + MAP_FAST)
+    err = capsys.readouterr().err
+    assert status == 0 and "warning: kappa <= 0 (pinned): in the linear model" in err
+    assert map_main(["--set", "kappa=-1e-11", "--out", str(tmp_path / "m.png")] + MAP_FAST) == 0
+    assert "warning: kappa <= 0 (pinned): in the linear model" in capsys.readouterr().err
+
+
+def test_a_delay_problem_with_a_key_given_twice_is_refused(tmp_path, capsys):
+    # issue 30: JSON keeps the last of two 'delays' silently
+    f = tmp_path / "p.json"
+    f.write_text('{"delays": [0, 1], "matrices": [[[[0, 1]]], [[[1]]]], "delays": [0, 2], '
+                 '"region": [-1, 1, -10, 10]}')
+    assert delay_main([str(f), "--json", str(tmp_path / "r.json")]) == 2
+    assert "the problem file gives the key 'delays' twice" in _one_line(capsys)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["p.json"]
+
+
+def test_the_cluster_solver_finds_a_double_root_without_mpmaths_deprecation_warning():
+    # issue 30: mpmath >= 1.4 warns "Descending ... deprecated" for polyroots' old order
+    import warnings
+
+    from stability.delay import DelayProblem, delay_roots
+    p = DelayProblem.from_json({"delays": [0, 1], "matrices": [[[[1, 2, 1]]], [[[0.5, 1, 0.5]]]]})
+    with warnings.catch_warnings():                  # (s + 1)^2 (1 + e^(-s)/2): s = -1 twice
+        warnings.simplefilter("error", DeprecationWarning)
+        r = delay_roots(p, [-1.5, -0.5, -0.5, 0.5])
+    assert r.multiplicities.tolist() == [2] and r.roots[0] == pytest.approx(-1.0, abs=1e-9)
+
+
+def test_a_several_track_simulation_without_wear_draws_no_log_axis_warning(tmp_path, capsys):
+    # issue 30: matplotlib's "Data has no positive values" reached the user (log axis of zeros)
+    assert sim_main(["--preset", "two-rib-tyre", "--init-height", "0", "--duration", "0.5",
+                     "--samples-per-rev", "256", "--quiet", "--out", str(tmp_path / "w.png")]) == 0
+    assert "positive values" not in capsys.readouterr().err
+
+
+def test_rib_split_nan_states_the_real_range(tmp_path, capsys):
+    # issue 30: "outside the allowed range > -inf"
+    assert map_main(["--preset", "two-rib-tyre", "--set", "rib_split=nan",
+                     "--out", str(tmp_path / "m.png")] + MAP_FAST) == 2
+    line = _one_line(capsys)
+    assert "'rib_split' = nan is outside the allowed range |rib_split| < 1" in line and "-inf" not in line
+
+
+def test_a_duration_shorter_than_a_revolution_says_one_revolution_was_simulated(tmp_path, capsys):
+    # issue 30: --duration 1e-300 simulated one revolution silently; T = 2 pi r / V
+    import math
+    assert sim_main(["--duration", "1e-300", "--json", "-", "--out", str(tmp_path / "w.png")]) == 0
+    out, err = capsys.readouterr()
+    T = 2 * math.pi * 0.3 / (112 / 3.6)
+    assert f"shorter than one revolution (T = {T:.4g} s at 112 km/h): one revolution was simulated" in err
+    assert '"revolutions":1' in out.replace(" ", "")

@@ -417,6 +417,11 @@ def _where_msg(s):
     return "a zero lies on or within rounding of the contour near s = " + _fmt(s)
 
 
+#: Samples per contour edge are capped here (a count, not a size any memory holds: the work
+#: budget, stability.budget.delay_work, refuses such a contour before it is sampled).
+SAMPLES_MAX = 2 ** 50
+
+
 def default_samples(span: float, kind: np.ndarray, p: np.ndarray) -> np.ndarray:
     """Initial samples per rectangle edge / per circle: enough for the delays' phase rotation.
 
@@ -435,9 +440,11 @@ def default_samples(span: float, kind: np.ndarray, p: np.ndarray) -> np.ndarray:
         Samples per rectangle edge (at least 4) or per circle (at least 16) [-].
     """
     rect = kind == 0
-    L = np.where(rect, np.maximum(p[:, 1] - p[:, 0], p[:, 3] - p[:, 2]), 2 * np.pi * p[:, 2])
-    n = 4 + np.ceil(1.2 * span * L / np.pi)
-    return np.where(rect, n, np.maximum(4 * n, 16)).astype(int)
+    with np.errstate(over="ignore", invalid="ignore"):
+        L = np.where(rect, np.maximum(p[:, 1] - p[:, 0], p[:, 3] - p[:, 2]), 2 * np.pi * p[:, 2])
+        n = 4 + np.ceil(1.2 * span * L / np.pi)
+    n = np.where(np.isfinite(n), np.minimum(n, SAMPLES_MAX), SAMPLES_MAX)   # no wrapped int
+    return np.where(rect, n, np.maximum(4 * n, 16)).astype(np.int64)
 
 
 

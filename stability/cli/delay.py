@@ -67,7 +67,7 @@ def _load(path: str):
                              f"{MAX_INPUT_BYTES} bytes of a problem file")
     try:
         with open(path, encoding="utf-8-sig") as fh:
-            return json.load(fh)
+            return json.load(fh, object_pairs_hook=_without_duplicates)
     except json.JSONDecodeError as exc:
         raise ParameterError(f"{path}: not valid JSON ({exc.msg}, line {exc.lineno})") from None
     except UnicodeDecodeError:
@@ -75,6 +75,17 @@ def _load(path: str):
     except RecursionError:
         raise ParameterError(f"{path}: JSON nested too deeply for a problem file (delays, "
                              "matrices of rows of coefficient lists)") from None
+
+
+def _without_duplicates(pairs):
+    """A JSON object, refusing a key given twice (JSON would keep the last one silently)."""
+    from ..errors import ParameterError
+    seen = {}
+    for key, value in pairs:
+        if key in seen:
+            raise ParameterError(f"the problem file gives the key '{key}' twice; give each key once")
+        seen[key] = value
+    return seen
 
 
 def _main(argv) -> int:

@@ -45,6 +45,7 @@ The solver (:func:`delay_roots`) never returns a silent partial list:
 """
 from __future__ import annotations
 
+import inspect
 import math
 import time
 from collections.abc import Sequence
@@ -62,6 +63,18 @@ from .result import DelayRoots
 from .spectrum import analyse
 
 __all__ = ["delay_roots", "estimate_work", "stability_region"]
+
+#: mpmath >= 1.4 takes ascending coefficients (asc=True) and deprecates its old descending
+#: default; mpmath 1.3 has no asc and takes descending ones.
+_POLYROOTS_ASC = "asc" in inspect.signature(mpmath.polyroots).parameters
+
+
+def _polyroots(descending, **options):
+    """mpmath.polyroots of descending coefficients on mpmath 1.3 and >= 1.4 alike (no warning)."""
+    if _POLYROOTS_ASC:
+        return mpmath.polyroots(list(descending)[::-1], asc=True, **options)
+    return mpmath.polyroots(descending, **options)
+
 
 CUT = (0.5 + 0.0137, 0.5 - 0.0731, 0.5 + 0.1713, 0.5 - 0.2219)   # cut positions tried in turn
 CLUSTER_SIZE = 3e-3        # cells below this diagonal (relative to 1 + |s|) go to the cluster solver
@@ -510,7 +523,7 @@ class _Solver:
                 e.append(mpmath.fsum((-1) ** (i - 1) * e[m - i] * sums[i] for i in range(1, m + 1)) / m)
             coeffs = [(-1) ** i * e[i] for i in range(kc + 1)]      # u^k - e1 u^(k-1) + ...
             try:
-                u = mpmath.polyroots(coeffs, maxsteps=400, extraprec=4 * dps)
+                u = _polyroots(coeffs, maxsteps=400, extraprec=4 * dps)
             except mpmath.libmp.libhyper.NoConvergence:
                 return False
             # group only the roots that coincide at this precision: the power sums carry
