@@ -346,3 +346,65 @@ def test_a_duration_shorter_than_a_revolution_says_one_revolution_was_simulated(
     T = 2 * math.pi * 0.3 / (112 / 3.6)
     assert f"shorter than one revolution (T = {T:.4g} s at 112 km/h): one revolution was simulated" in err
     assert '"revolutions":1' in out.replace(" ", "")
+
+
+# ------------------------------------------------------------------ no answer: priced first
+def _static_tracks(m, tmp_path):
+    import numpy as np
+    D = 1e5 * np.eye(m) + 1e3 * (np.ones((m, m)) - np.eye(m))
+    rows = ", ".join("[" + ", ".join(f"{x:.1f}" for x in row) + "]" for row in D)
+    f = tmp_path / f"tracks{m}.toml"
+    f.write_text(f'model = "multi-track"\n[vehicle]\nA = []\nB = []\nC = []\nD = [{rows}]\n'
+                 f'[tracks]\nradius = {[0.46] * m}\nkappa = {[4.1e-16] * m}\n')
+    return f
+
+
+@pytest.mark.parametrize("m, main, argv", [
+    (10, map_main, MAP_FAST), (40, map_main, ["--quiet"]), (10, locus_main, ["--speed", "100"])],
+    ids=["10-track small map", "40-track map", "10-track locus"])
+def test_many_tracks_are_priced_and_refused_with_the_estimate(tmp_path, capsys, m, main, argv):
+    # issue 30: a 40-track map and a 10-track locus ran for minutes (priced as two tracks' work);
+    # 10 tracks: (10/2)**6 = 15625 times a two-track root
+    from stability.budget import COST_PER_TRACK_ROOT_S, TRACK_COST_EXPONENT, track_root_cost
+    path = _static_tracks(m, tmp_path)
+    from stability.presets import load_params
+    assert track_root_cost(load_params(path)) == pytest.approx(
+        COST_PER_TRACK_ROOT_S["equal"] * (m / 2) ** TRACK_COST_EXPONENT)
+    status = main(["--params", str(path), "--out", str(tmp_path / "o.png")] + argv)
+    line = _one_line(capsys)
+    assert status == 2 and f"x {m} tracks would take " in line and "more than the 60 s budget" in line, line
+
+
+def test_a_200_by_200_delay_problem_is_refused_in_a_second(tmp_path, capsys):
+    # issue 30: a 200 x 200 matrix problem gave no answer past 150 s; it is refused by range
+    import json
+    n = 200
+    f = tmp_path / "p.json"
+    f.write_text(json.dumps({"delays": [0, 1], "region": [-2, 1, -10, 10],
+                             "matrices": [[[[float(i == j), float(i == j)] for j in range(n)] for i in range(n)],
+                                          [[[0.5 if i == j else 0.01] for j in range(n)] for i in range(n)]]}))
+    assert delay_main([str(f), "--json", str(tmp_path / "r.json")]) == 2
+    assert "matrix size 200 is outside the allowed range 1..60" in _one_line(capsys)
+
+
+def test_a_delay_region_from_re_minus_1e300_is_refused_before_it_allocates(tmp_path, capsys):
+    # issue 30: "Maximum allowed size exceeded" (exit 4): the first contour's samples are priced
+    f = tmp_path / "p.json"
+    f.write_text('{"delays": [0, 1], "matrices": [[[[0, 1]]], [[[1]]]], "region": [-1e300, 1, -10, 10]}')
+    for extra in ([], ["--force"]):
+        assert delay_main([str(f), "--json", str(tmp_path / "r.json")] + extra) == 2
+        assert "more than this machine has" in _one_line(capsys)
+
+
+@pytest.mark.xfail(strict=True, reason="issue 30: a track with no force (K = 0: every root exactly neutral, "
+                   "s = j*k) fails 'a root's sign could not be certified' at every speed of the "
+                   "several-track root solver (stability/tracks_roots.py); one track with K = 0 answers")
+def test_a_several_track_k_of_zero_answers_as_one_track_does(tmp_path):
+    from stability.tracks_bands import track_map
+    from stability.vehicle import VehicleModel
+    from stability.sweep import stability_map
+    one = stability_map(VehicleModel(num=(0.0,), den=(1.0,), Fn0=4000.0, kappa_pin=1e-10), 100, 102,
+                        dv=1, kmax=3, progress=False)
+    assert one.converged                              # the one-track answer
+    res = track_map(_load("zero-k.toml"), 100, 102, dv=1, kmax=3)
+    assert res.converged and len(res.failed_velocities) == 0
