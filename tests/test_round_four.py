@@ -408,3 +408,13 @@ def test_a_several_track_k_of_zero_answers_as_one_track_does(tmp_path):
     assert one.converged                              # the one-track answer
     res = track_map(_load("zero-k.toml"), 100, 102, dv=1, kmax=3)
     assert res.converged and len(res.failed_velocities) == 0
+
+
+def test_tir_with_a_vehicle_parameter_file_is_refused_by_name(tmp_path, capsys):
+    # issue 30: AttributeError 'VehicleModel' object has no attribute 'mb' (exit 4)
+    tir = tmp_path / "t.tir"
+    tir.write_text("[MDI_HEADER]\nFILE_TYPE = 'tir'\n")
+    status = map_main(["--params", str(FIXTURES / "vehicle.toml"), "--tir", str(tir),
+                       "--out", str(tmp_path / "m.png")] + MAP_FAST)
+    line = _one_line(capsys)
+    assert status == 2 and "--tir sets a tyre's Magic Formula" in line and "is a vehicle model" in line, line
