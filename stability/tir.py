@@ -648,10 +648,11 @@ def load_tir(path: str | os.PathLike, base: TyreModel | QuarterCarModel | None =
     if base is None:
         from .presets import load_preset
         base = load_preset("thesis-tyre")
-    if getattr(base, "kind", None) not in ("tyre", "quarter-car"):
+    kind = getattr(base, "kind", type(base).__name__)
+    if kind not in ("tyre", "quarter-car"):
         raise ParameterError(f"--tir sets a tyre's Magic Formula, belt mass and radius; the base set "
-                             f"'{getattr(base, 'name', base)}' is a {getattr(base, 'kind', type(base).__name__)} "
-                             "model without a tyre (give --preset or --params of a tyre or quarter-car set)")
+                             f"'{getattr(base, 'name', base)}' is a {kind} model without a tyre "
+                             "(give --preset or --params of a tyre or quarter-car set)")
     if any(np.ndim(getattr(base, k)) for k in MODEL_KEYS[base.kind]):
         raise ParameterError("load_tir needs a base set with scalar parameters")
     for name, v, rule in (("fn", fn, "> 0 [Hz]"), ("pressure", pressure, "> 0 [Pa]")):
