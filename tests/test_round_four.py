@@ -418,3 +418,12 @@ def test_tir_with_a_vehicle_parameter_file_is_refused_by_name(tmp_path, capsys):
                        "--out", str(tmp_path / "m.png")] + MAP_FAST)
     line = _one_line(capsys)
     assert status == 2 and "--tir sets a tyre's Magic Formula" in line and "is a vehicle model" in line, line
+
+
+@pytest.mark.xfail(strict=True, reason="issue 30: three tracks with unequal radii (0.46, 0.461, 0.462 m) "
+                   "give 'Array must not contain infs or NaNs' from the unequal-radii root solver "
+                   "(stability/tracks_unequal.py unequal_roots: a NaN start reaches tracks_roots._eig)")
+def test_three_tracks_with_unequal_radii_answer(tmp_path, capsys):
+    status = map_main(["--params", str(FIXTURES / "three-unequal-radii.toml"),
+                       "--out", str(tmp_path / "m.png")] + MAP_FAST)
+    assert status in (0, 3), capsys.readouterr().err
