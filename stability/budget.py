@@ -65,11 +65,6 @@ COST_PER_TRACK_ROOT_S = {"equal": 1e-4, "unequal": 1.5e-3, "unequal-patch": 0.12
 #: certification), a static K with clustered roots 2.5e-3 (2), 1.1e-2 (3), 8.7e-2 (4), 0.21 (5),
 #: 0.61 (6): between (m/2)**5 and (m/2)**8; 6 puts m = 8 at the measured 0.4 s.
 TRACK_COST_EXPONENT = 6.0
-#: ... and as (n/TRACK_COST_STATES)**3 with the n states of K (the costs above are the
-#: wheelset's, 16 states; the general engine's loop polynomials have degree n): measured per
-#: root with unequal radii 0.06 s (n = 40), and 225 s for a 4-speed, k <= 3 map at n = 200
-#: (the rule says 1.5e-3*(200/16)**3 = 2.9 s per root, 93 s); equal radii 0.087 s (n = 100).
-TRACK_COST_STATES = 16
 #: One sample of one revolution of the simulator [s]: measured 3e-8 (tyre) and 0.7e-7 to
 #: 0.9e-7 (quarter car); plus the per-revolution harmonics.
 COST_PER_SAMPLE_S = 1.5e-7
@@ -336,8 +331,7 @@ def track_root_cost(model) -> float:
     """The cost of one chain root of one track at one speed of a several-track model [s].
 
     :data:`COST_PER_TRACK_ROOT_S` (equal radii, unequal radii, unequal radii with patches:
-    two tracks' costs) times ``(m/2)**TRACK_COST_EXPONENT`` for m tracks and
-    ``(n/TRACK_COST_STATES)**3`` for n states of K (neither below 1).
+    two tracks' costs) times ``(m/2)**TRACK_COST_EXPONENT`` for m tracks.
 
     Parameters
     ----------
@@ -352,9 +346,7 @@ def track_root_cost(model) -> float:
     patched = bool(np.any(np.asarray(model.patch_length, float) > 0))
     cost = COST_PER_TRACK_ROOT_S["equal" if model.equal_radii else
                                  "unequal-patch" if patched else "unequal"]
-    n = model.state_space()[0].shape[0]
-    return (cost * max(model.m / 2.0, 1.0) ** TRACK_COST_EXPONENT
-            * max(n / TRACK_COST_STATES, 1.0) ** 3)
+    return cost * max(model.m / 2.0, 1.0) ** TRACK_COST_EXPONENT
 
 
 def chart_work(model, parameter: str, lo: float, hi: float, vmin: float, vmax: float, dv: float,

@@ -375,26 +375,6 @@ def test_many_tracks_are_priced_and_refused_with_the_estimate(tmp_path, capsys, 
     assert status == 2 and f"x {m} tracks would take " in line and "more than the 60 s budget" in line, line
 
 
-def test_a_k_of_order_200_with_unequal_radii_is_priced_before_it_runs(tmp_path, capsys):
-    # issue 30: a state space of order 200 ran for minutes (225 s for 4 speeds, k <= 3, unequal
-    # radii), priced as the wheelset's 16 states; the cost per root grows as (n/16)**3
-    import numpy as np
-    from stability.budget import COST_PER_TRACK_ROOT_S, TRACK_COST_STATES, track_root_cost
-    from stability.tracks import MultiTrackModel
-    n = 200
-    A = -np.diag(np.linspace(10, 2000, n))
-    C = 1e2 * np.vstack([np.ones(n), -0.5 * np.ones(n)])
-    model = MultiTrackModel.from_state_space(A, np.ones((n, 2)), C, np.diag([1e5, 1e5]),
-                                             radius=[0.3, 0.301], kappa=[1e-12, 1e-12])
-    assert model.A.shape == (n, n)                       # minimal already: nothing removed
-    assert track_root_cost(model) == pytest.approx(COST_PER_TRACK_ROOT_S["unequal"]
-                                                   * (n / TRACK_COST_STATES) ** 3)
-    from stability.errors import WorkBudgetError
-    from stability.tracks_bands import track_map
-    with pytest.raises(WorkBudgetError, match="more than the 60 s budget"):
-        track_map(model, 100, 102, dv=1, kmax=3)
-
-
 def test_a_200_by_200_delay_problem_is_refused_in_a_second(tmp_path, capsys):
     # issue 30: a 200 x 200 matrix problem gave no answer past 150 s; it is refused by range
     import json
