@@ -18,16 +18,16 @@ are unstable is decided by the exact root at each interval's midpoint.  The peak
 growth in a band is found by golden-section search on the exact root Re s_k(V),
 bracketed by a sampling of the band (and the first-order peaks of |mu(j*W)|).
 
-Growth per revolution is e^(2*pi*Re s) - 1; per 1000 km it is
-(1 + growth)^(1e6/(2*pi*r)).
+Growth per revolution is e^(2*pi*Re s) - 1; over distance it is the amplitude factor per
+1000 km and the doubling distance of :mod:`stability.calibration`.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-import math
 
 import numpy as np
 
+from .calibration import amplitude_per_1000km, doubling_km
 from .characteristic import KMH, TWO_PI, WearLoopBatch
 from .errors import ParameterError
 from .modes import mode_of
@@ -123,24 +123,36 @@ class Band:
     s_peak: complex = complex("nan")
     spots: tuple = ()
 
-    def growth_per_1000km(self, r: float) -> float:
-        """Amplitude factor gained over 1000 km at the peak, minus 1 [-] (:theory:`delay-equation`).
+    def amplitude_per_1000km(self, r: float) -> float:
+        """The factor the spot amplitude grows by over 1000 km at the peak [-] (:theory:`outputs`).
 
-        (1 + growth per revolution)^(1e6/(2*pi*r)) - 1.
+        (1 + growth per revolution)^(1e6/(2*pi*r)) (:func:`stability.calibration.amplitude_per_1000km`).
 
         Parameters
         ----------
         r : float
-            Wheel radius [m].
+            Wheel radius [m] (track 1's).
 
         Returns
         -------
         float
-            Growth over 1000 km [-].
+            The factor (inf past 1e308).
         """
-        revs = 1e6 / (2 * math.pi * r)
-        exponent = revs * math.log1p(self.max_growth_per_rev)
-        return math.expm1(exponent) if exponent < 709.0 else math.inf      # inf past 1e308
+        return amplitude_per_1000km(self.max_growth_per_rev, r)
+
+    def doubling_km(self, r: float) -> float:
+        """The distance [km] over which the spot amplitude doubles at the peak (:theory:`outputs`).
+
+        Parameters
+        ----------
+        r : float
+            Wheel radius [m] (track 1's).
+
+        Returns
+        -------
+        float
+        """
+        return doubling_km(self.max_growth_per_rev, r)
 
     def as_dict(self) -> dict:
         """The band as JSON-ready numbers (speeds in km/h, growth per revolution [-]), any m.

@@ -11,8 +11,8 @@ bisection of certified roots with unequal radii), the roots off the chain (near 
 K) and the real roots from the certified roots, each edge bisected on certified roots, each
 peak found by the one peak search.
 
-Growth per revolution is e^(2*pi*Re s) - 1; per 1000 km it is
-(1 + growth)^(1e6/(2*pi*r)) (r: track 1's radius).
+Growth per revolution is e^(2*pi*Re s) - 1; over distance it is the amplitude factor per
+1000 km and the doubling distance (:mod:`stability.calibration`; r: track 1's radius).
 """
 from __future__ import annotations
 
@@ -24,6 +24,7 @@ import numpy as np
 
 from .bands import (XTOL, Band, BandSearch, bisect_edges, chain_bands, check_xtol, peak_search,
                     roots_beside_chain_bands, true_runs)
+from .calibration import amplitude_text, growth_json
 from .characteristic import TWO_PI, WearLoopBatch
 from .errors import ParameterError
 from .modes import mode_of, mode_text
@@ -55,6 +56,11 @@ def per_track(values):
     """
     v = [None if not math.isfinite(float(x)) else float(x) for x in np.ravel(values)]
     return v[0] if len(v) == 1 else v
+
+
+def _km(d: float) -> str:
+    """A distance [km] for a table (4 digits, "-" where there is none)."""
+    return f"{d:.4g} km" if math.isfinite(d) else "-"
 
 
 def _error_text(e: dict) -> str:
@@ -207,7 +213,7 @@ class StabilityMap(ResultMixin):
         m = self.tracks
         head = f"{'k':>3}  " + (f"{'br':>3}  " if m > 1 else "")
         head += (f"{'from [km/h]':>14}  {'to [km/h]':>14}  {'peak growth/rev':>16}  "
-                 f"{'at [km/h]':>10}  {'growth/1000 km':>14}  root")
+                 f"{'at [km/h]':>10}  {'x/1000 km':>10}  {'doubles in':>12}  root")
         if m > 1:
             head += "       mode (ratio, phase [deg] of " + (
                 "track 2)" if m == 2 else f"tracks 2..{m})")
@@ -225,7 +231,8 @@ class StabilityMap(ResultMixin):
             if m > 1:
                 row += f"{('off' if b.branch_index == 0 else str(b.branch_index)):>3}  "
             row += (f"{lo}  {hi}  {b.max_growth_per_rev:16.4e}  {b.v_max_growth:10.3f}  "
-                    f"{b.growth_per_1000km(r):14.4g}  {b.branch:9s}")
+                    f"{amplitude_text(b.max_growth_per_rev, r):>10}  {_km(b.doubling_km(r)):>12}  "
+                    f"{b.branch:9s}")
             if m > 1:
                 row += f"  {mode_text(b.mode)}"
             if shares is not None:
@@ -250,21 +257,22 @@ class StabilityMap(ResultMixin):
         -------
         str
             Columns k, branch ("chain", "off-chain" or "real"), branch_index, v_from_kmh,
-            v_to_kmh, open_from, open_to, peak_growth_per_rev, v_peak_kmh, growth_per_1000km
-            (definition: :data:`stability.calibration.GROWTH_DEFINITION`, track 1's radius),
-            mode, then ratio_i and phase_deg_i of every track (track 1 first).
+            v_to_kmh, open_from, open_to, peak_growth_per_rev, v_peak_kmh,
+            amplitude_per_1000km, doubling_km (definition:
+            :data:`stability.calibration.GROWTH_DEFINITION`, track 1's radius), mode, then
+            ratio_i and phase_deg_i of every track (track 1 first).
         """
         r = float(self.model.r)
         m = self.tracks
         head = ("k,branch,branch_index,v_from_kmh,v_to_kmh,open_from,open_to,peak_growth_per_rev,"
-                "v_peak_kmh,growth_per_1000km,mode," + ",".join(f"ratio_{i + 1},phase_deg_{i + 1}"
-                                                                for i in range(m)))
+                "v_peak_kmh,amplitude_per_1000km,doubling_km,mode,"
+                + ",".join(f"ratio_{i + 1},phase_deg_{i + 1}" for i in range(m)))
         rows = [head]
         for b in self.bands:
             md = ",".join(f"{q!r},{p!r}" for q, p in zip(b.mode["ratio"], b.mode["phase_deg"]))
             rows.append(f"{b.k},{b.branch},{b.branch_index},{b.v_from!r},{b.v_to!r},{int(b.open_from)},"
                         f"{int(b.open_to)},{b.max_growth_per_rev!r},{b.v_max_growth!r},"
-                        f"{b.growth_per_1000km(r)!r},\"{b.mode['label']}\",{md}")
+                        f"{b.amplitude_per_1000km(r)!r},{b.doubling_km(r)!r},\"{b.mode['label']}\",{md}")
         return "\n".join(rows) + "\n"
 
     def __repr__(self) -> str:
@@ -338,7 +346,7 @@ class StabilityMap(ResultMixin):
         each band's edge intervals (``v_from_range``, ``v_to_range``), ``growth_pm``,
         ``undecided`` and ``extrapolated`` (:func:`stability.uncertainty.band_error_fields`)."""
         r = float(self.model.r)
-        out = [dict(b.as_dict(), growth_per_1000km=b.growth_per_1000km(r)) for b in self.bands]
+        out = [dict(b.as_dict(), **growth_json(b.max_growth_per_rev, r)) for b in self.bands]
         shares = self.law_shares()
         if shares is not None:
             for d, sh in zip(out, shares):

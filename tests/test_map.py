@@ -117,7 +117,8 @@ def test_json_contract(tmp_path):
     assert d["tracks"] == 1 and d["radii_m"] == 0.3          # one track: per-track values are numbers
     for b in d["bands"]:                                      # the one band format of every model
         assert set(b) == {"k", "branch", "branch_index", "v_from", "v_to", "open_from", "open_to",
-                          "max_growth_per_rev", "v_max_growth", "growth_per_1000km", "mode", "s_peak",
+                          "max_growth_per_rev", "v_max_growth", "amplitude_per_1000km",
+                          "log10_amplitude_per_1000km", "doubling_km", "mode", "s_peak",
                           "spots_per_track"}
         assert b["mode"]["label"] == "one track" and b["branch_index"] == 1
         # the peak root is the band's: its growth per revolution is e^(2 pi Re s) - 1

@@ -26,9 +26,9 @@ TYRE = load_preset("thesis-tyre")
 QCAR = load_preset("thesis-quarter-car")
 
 NUM = r"[-+]?\d+(?:\.\d*)?(?:e[-+]?\d+)?"
-# a band row of the table: k, [<] from, [>] to, peak growth/rev, at, growth/1000 km
+# a band row of the table: k, [<] from, [>] to, peak growth/rev, at, x/1000 km, doubles in
 BAND_ROW = re.compile(r"^(\d+) (<)? ?(\d+\.\d{6}) (>)? ?(\d+\.\d{6}) (\d\.\d{4}e[-+]\d+) "
-                      rf"(\d+\.\d{{3}}) ({NUM})$")
+                      rf"(\d+\.\d{{3}}) ({NUM}|10\^{NUM}) ({NUM} km|-)(?: chain| off-chain| real)?$")
 
 
 def _band_rows(lines):

@@ -542,17 +542,28 @@ def test_study_values_checked_before_any_run(capsys):
     assert code == 2 and err.count("\n") == 1 and "1e+308" in err
 
 
-def test_growth_per_1000km_overflow_is_inf():
+def test_growth_over_distance_overflow_is_said_as_a_power_of_ten():
+    """The amplitude factor past 1e308 is inf (JSON null) but its log10 and the doubling distance
+    stay finite and exact (mpmath here), and the table shows 10^x."""
+    from stability.calibration import amplitude_text, growth_json
     from stability.sweep import Band
     b = Band(k=5, v_from=1, v_to=2, open_from=False, open_to=False, max_growth_per_rev=0.1,
              v_max_growth=1.5, max_re=math.log1p(0.1) / (2 * math.pi))
-    assert b.growth_per_1000km(0.3) == math.inf
+    revs = 1e6 / (2 * math.pi * 0.3)
+    assert b.amplitude_per_1000km(0.3) == math.inf
+    with mpmath.workdps(40):
+        log10 = float(revs * mpmath.log10(1 + mpmath.mpf("0.1")))
+        d2 = float(1000 * mpmath.log(2) / (revs * mpmath.log(1 + mpmath.mpf("0.1"))))
+    j = growth_json(0.1, 0.3)
+    assert j["amplitude_per_1000km"] is None and j["log10_amplitude_per_1000km"] == pytest.approx(log10, rel=1e-13)
+    assert b.doubling_km(0.3) == pytest.approx(d2, rel=1e-13) and j["doubling_km"] == pytest.approx(d2, rel=1e-13)
+    assert amplitude_text(0.1, 0.3) == f"10^{log10:.1f}"
     small = Band(k=5, v_from=1, v_to=2, open_from=False, open_to=False, max_growth_per_rev=1e-6,
                  v_max_growth=1.5, max_re=0.0)
-    revs = 1e6 / (2 * math.pi * 0.3)
     with mpmath.workdps(40):
-        exact = float(mpmath.power(1 + mpmath.mpf("1e-6"), revs) - 1)
-    assert small.growth_per_1000km(0.3) == pytest.approx(exact, rel=1e-13)
+        exact = float(mpmath.power(1 + mpmath.mpf("1e-6"), revs))
+    assert small.amplitude_per_1000km(0.3) == pytest.approx(exact, rel=1e-13)
+    assert amplitude_text(5e-11, 0.3) == "1.000027"          # a real tread: 27 ppm per 1000 km
 
 
 # ------------------------------------------------------------------ issue 23 (and 19: exit codes)

@@ -178,14 +178,14 @@ def test_several_track_map_writes_csv_and_states_the_wear_rate(tmp_path, capsys)
     assert main(["--preset", "two-rib-tyre", "--set", "rib_split=0.3", "--vmin", "60", "--vmax", "80",
                  "--dv", "1", "--kmax", "8", "--out", str(out), "--json", str(js), "--csv", str(cs)]) == 0
     text = capsys.readouterr().out
-    assert "growth/1000 km = (1 + growth/rev)^(1e6/(2 pi r)) - 1" in text and "wear rate: track 1:" in text
+    assert "x/1000 km = (1 + growth/rev)^(1e6/(2 pi r))" in text and "wear rate: track 1:" in text
     d = json.loads(js.read_text())
     rows = list(csv.DictReader(cs.read_text().splitlines()))
     assert len(rows) == len(d["bands"]) > 0
     for row, b in zip(rows, d["bands"]):
         assert int(row["k"]) == b["k"] and int(row["branch_index"]) == b["branch_index"] and row["branch"] == "chain"
         g = float(row["peak_growth_per_rev"])
-        assert float(row["growth_per_1000km"]) == pytest.approx((1 + g) ** (1e6 / (2 * math.pi * 0.3)) - 1,
+        assert float(row["amplitude_per_1000km"]) == pytest.approx((1 + g) ** (1e6 / (2 * math.pi * 0.3)),
                                                                rel=1e-9)
         assert float(row["phase_deg_2"]) == pytest.approx(b["mode"]["phase_deg"][1], abs=1e-12)
     # the thesis kappa per rib: 2*kappa*(1 +- 0.3) -> h_i = kappa_i*Fn0_i*1e6/(2 pi r)*1e3 (n = 1)
