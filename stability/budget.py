@@ -262,7 +262,7 @@ def _sweep_words(vmin: float, vmax: float, dv: float, kmax: int) -> str:
 
 
 def _undamped(model) -> bool:
-    from .sweep import undamped_mechanics
+    from .characteristic import undamped_mechanics
     return bool(undamped_mechanics(model))
 
 

@@ -410,6 +410,28 @@ class WearLoopBatch:
         """The tracks' radii over track 1's (one track: [1.0])."""
         return np.ones(1)
 
+    def loop_matrix(self, s: complex, speed: float) -> tuple[np.ndarray, np.ndarray]:
+        """N(s) = 1 - mu(s) and dN/ds as 1 x 1 matrices at one speed (the matrix form of one track).
+
+        Parameters
+        ----------
+        s : complex
+            Normalised Laplace value [1/rad].
+        speed : float
+            Forward speed [km/h].
+
+        Returns
+        -------
+        N, dN : np.ndarray complex (1, 1)
+            N [-] (from the wear term, without cancellation) and dN/ds [rad].
+        """
+        b = self.at_speeds(float(speed)) if not self._subset else self
+        rows = np.zeros(1, dtype=int)
+        z = np.array([complex(s)])
+        _, dmu = b.mu_and_derivative(z, rows)
+        w = b.wear_term(z, rows)
+        return -w.reshape(1, 1), -dmu.reshape(1, 1)
+
     def root_mode(self, s: complex, speed: float) -> np.ndarray:
         """The mode of a root (one track: [1], there is no other track to compare with).
 
@@ -811,3 +833,25 @@ def characteristic_matrix(model: TyreModel | QuarterCarModel, s: ArrayLike, spee
     out[..., n, 0] = C
     out[..., n, n] = -1.0 + E * (1.0 - np.asarray(C))
     return out
+
+
+#: |Re p| <= this * |p|: an undamped mode, its pole on the imaginary axis (one rule for every use).
+UNDAMPED_TOL = 1e-12
+
+
+def undamped_mechanics(model) -> bool:
+    """Whether a model (or a system) has a mechanical pole on the imaginary axis (an undamped mode).
+
+    Parameters
+    ----------
+    model : model or WearLoopBatch
+        Any model (scalar or array parameters) or its system.
+
+    Returns
+    -------
+    bool
+        True if some pole p has ``|Re p| <= UNDAMPED_TOL * |p|``.
+    """
+    batch = model if isinstance(model, WearLoopBatch) else WearLoopBatch(model, 100.0)
+    poles = np.ravel(batch.physical_poles())
+    return bool(np.any(np.abs(poles.real) <= UNDAMPED_TOL * np.abs(poles)))

@@ -26,8 +26,8 @@ from .parameters import (MODEL_KEYS, OPTIONAL_FIELDS, ParameterError, check_key,
                          validate_value)
 from .patch import PATCH_PRESSURES, patch_angle
 from .polynomials import polyval
-from .wear import (check_cwear, check_pin_and_law, check_wear_law, combined_kappa, sueoka_kappa, warn_cwear,
-                   wear_coefficient)
+from .wear import (check_cwear, check_pin_and_law, check_wear_law, combined_kappa, law_kappas, sueoka_kappa,
+                   warn_cwear, wear_coefficient)
 
 KMH = 1.0 / 3.6          # (km/h) -> (m/s)
 PATCH_ANGLE_MAX = math.pi / 4   # phi = a/r: a patch beyond a quarter of the wheel is not a patch
@@ -316,6 +316,19 @@ class ModelBase:
     def wear_laws(self) -> tuple:
         """Each track's wear law (one track: its ``wear_law``)."""
         return (self.wear_law,)
+
+    def combined_law_kappas(self) -> tuple | None:
+        """Each track's (kappa_veen, kappa_s) [m/N] under the combined law, or None.
+
+        Returns
+        -------
+        tuple of np.ndarray (m,) or None
+            None unless the combined law applies (:theory:`wear-laws`).
+        """
+        if self.wear_law != "combined":
+            return None
+        kv, ks = law_kappas(self)
+        return np.atleast_1d(np.asarray(kv, float)), np.atleast_1d(np.asarray(ks, float))
 
     # ---------------------------------------------------------------- the model as its K
     #: Half-width of the thesis' det A plots in omega = Im s [1/rad] (Figs 3.16, 3.22).

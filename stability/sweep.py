@@ -25,17 +25,17 @@ import numpy as np
 from .bands import (XTOL, Band, BandSearch, bisect_edges, chain_bands, check_xtol, peak_search,
                     roots_beside_chain_bands, true_runs)
 from .calibration import amplitude_text, growth_json
-from .characteristic import TWO_PI, WearLoopBatch
+from .characteristic import TWO_PI, WearLoopBatch, undamped_mechanics
 from .errors import ParameterError
 from .modes import mode_of, mode_text
 from .progress import Progress
-from .roots import DPS_DEFAULT, UNDAMPED_TOL, find_roots
+from .roots import DPS_DEFAULT, find_roots
 from .rootset import RootSet, concat_rootsets
 from .results import ResultMixin
 from .status import Failure, Reason
 
-__all__ = ["Band", "StabilityMap", "stability_map", "speed_grid", "check_sweep_arguments", "set_bands",
-           "SetBands", "band_mismatches", "undamped_mechanics", "per_track"]
+__all__ = ["StabilityMap", "stability_map", "speed_grid", "check_sweep_arguments", "set_bands",
+           "SetBands", "band_mismatches", "per_track"]
 
 
 
@@ -338,7 +338,7 @@ class StabilityMap(ResultMixin):
 
     @cached_property
     def _law_shares(self) -> list | None:
-        from .wear import law_shares_of_bands
+        from .lawshares import law_shares_of_bands
         return law_shares_of_bands(self.model, self.bands)
 
     def _band_dicts(self) -> list:
@@ -815,24 +815,6 @@ def set_bands(batch: WearLoopBatch, rs, V: np.ndarray, kmax: int, sigma_min: flo
     bands = sorted(found.bands + more, key=lambda b: (b.k, b.v_from, b.branch_index))
     return SetBands(bands=bands, curves=curves, off_chain_curves=more_curves,
                     unresolved=list(found.unresolved) + lost)
-
-
-def undamped_mechanics(model) -> bool:
-    """Whether a model (or a system) has a mechanical pole on the imaginary axis (an undamped mode).
-
-    Parameters
-    ----------
-    model : model or WearLoopBatch
-        Any model (scalar or array parameters) or its system.
-
-    Returns
-    -------
-    bool
-        True if some pole p has ``|Re p| <= UNDAMPED_TOL * |p|``.
-    """
-    batch = model if isinstance(model, WearLoopBatch) else WearLoopBatch(model, 100.0)
-    poles = np.ravel(batch.physical_poles())
-    return bool(np.any(np.abs(poles.real) <= UNDAMPED_TOL * np.abs(poles)))
 
 
 def band_mismatches(bands: list, V: np.ndarray, rs) -> list:

@@ -337,6 +337,22 @@ class TracksModel:
     #: The :class:`~stability.fit.FitReport` of every part of K fitted to data (none: K exact).
     fit_reports = ()
 
+    def combined_law_kappas(self) -> tuple | None:
+        """Each track's (kappa_veen, kappa_s) [m/N] under the combined law, or None.
+
+        Returns
+        -------
+        tuple of np.ndarray (m,) or None
+            None unless some track has ``wear_law = "combined"`` and kappa is not pinned
+            (:theory:`wear-laws`).
+        """
+        if "combined" not in tuple(self.wear_laws) or getattr(self, "kappa_pin", None) is not None:
+            return None
+        return self._combined_law_kappas()
+
+    def _combined_law_kappas(self) -> tuple:
+        raise NotImplementedError(f"{type(self).__name__} has no combined wear law")
+
     kind = ""
     #: fields holding one value per track (``NAME_i`` sets track i)
     _TRACK_FIELDS: tuple = ("patch_length",)
@@ -822,6 +838,9 @@ class MultiTrackModel(TracksModel):
         """The wear law of each track ("veen" or "sueoka")."""
         return _wear_laws_of(self.wear_law, self.m)
 
+    def _combined_law_kappas(self) -> tuple:
+        return self._law_kappas()
+
     def _law_kappas(self) -> tuple:
         """Each track's (kappa_veen, kappa_s) [m/N] (:theory:`wear-laws`): the combined
         law has both, Veen's law only the first, Sueoka's only the second."""
@@ -1071,6 +1090,12 @@ class TwoRibTyreModel(TracksModel):
 
     def _kappa(self):
         return 2.0 * float(self.tyre.kappa) * (1.0 + self.sigma * self.rib_split)
+
+    def _combined_law_kappas(self) -> tuple:
+        """Each rib's (kappa_veen, kappa_s): the tyre's, per rib 2*(1 + sigma_i*rib_split) of it."""
+        kv, ks = (float(x) for x in law_kappas(self.tyre))
+        side = 2.0 * (1.0 + self.sigma * self.rib_split)
+        return kv * side, ks * side
 
     #: Mechanical parameters the report's study varies (x0.8, x1.2), beside ``rib_split``.
     study_parameters = ("mb", "cb", "cr", "kb", "Ix", "cth", "b")

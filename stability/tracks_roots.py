@@ -185,6 +185,24 @@ class TrackSystem(WearLoopBatch):
         """Per row: kappa = 0 on every track (M = I: every root neutral)."""
         return np.full(self.size, bool(np.all(self.kappa == 0)))
 
+    def loop_matrix(self, s: complex, speed: float) -> tuple[np.ndarray, np.ndarray]:
+        """N(s) = diag(kappa) F K(Omega*s) F and dN/ds at one speed.
+
+        Parameters
+        ----------
+        s : complex
+            Normalised Laplace value [1/rad].
+        speed : float
+            Forward speed [km/h].
+
+        Returns
+        -------
+        N, dN : np.ndarray complex (m, m)
+            [-] and [rad].
+        """
+        N, dN = self.N(np.array([complex(s)]), np.array([speed * KMH / self.r]), derivative=True)
+        return N[0], dN[0]
+
     def root_mode(self, s: complex, speed: float) -> np.ndarray:
         """The mode v of a root (the null vector of e^(2*pi*s) I - M(s), v_1 = 1).
 

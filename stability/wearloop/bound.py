@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..characteristic import TWO_PI
+from ..characteristic import TWO_PI, UNDAMPED_TOL
 from ..polynomials import polyval
 
 if TYPE_CHECKING:
@@ -19,7 +19,6 @@ if TYPE_CHECKING:
 SUP_H_GRID = 4000         # log-spaced w/|pole|min samples in 1e-3..10^1.5 for sup|H(jw)|
 SUP_H_TAIL = 200          # further samples above the largest pole, up to 10^1.5 times it
 # --------------------------------------------------------------------- bounds
-UNDAMPED_TOL = 1e-12       # |Re p| <= this * |p|: an undamped mode, its pole on the imaginary axis
 UNDAMPED_SIGMA = 1e-3      # [1/rad] line Re s = sigma0 right of the axis used to bound |H| then
 
 
