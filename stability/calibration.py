@@ -114,7 +114,19 @@ def doubling_km(growth_per_rev: float, r: float) -> float:
 
 def amplitude_text(growth_per_rev: float, r: float) -> str:
     """The amplitude factor per 1000 km for a table: 4 significant digits of its excess over 1
-    near 1 (1.000027), 4 digits (97.39, 1.811e+04), or 10^x past a billion."""
+    near 1 (1.000027), 4 digits (97.39, 1.811e+04), or 10^x past a billion.
+
+    Parameters
+    ----------
+    growth_per_rev : float
+        Growth per revolution g [-].
+    r : float
+        Radius [m] (track 1's).
+
+    Returns
+    -------
+    str
+    """
     x = log10_amplitude_per_1000km(growth_per_rev, r)
     if x >= 9.0:
         return f"10^{x:.1f}"
