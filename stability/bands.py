@@ -1,25 +1,15 @@
-"""Exact unstable speed bands of the wear chain, solved for (omega, V) directly.
+"""The band record and the searches every band uses (:theory:`band-edges`).
 
-A band edge is a speed V at which the k-spot root crosses the imaginary axis:
-s_k = j*omega with e^(2*pi*j*omega) = mu(j*omega).  The multiplier in physical
-frequency, mu(lambda) = 1 - Cwear + Cwear*H(lambda) (lambda = Omega*s [rad/s],
-:theory:`wear-loop`), does not depend on speed, so the edge conditions separate:
+* :class:`Band`: one unstable speed interval of one root, with its peak growth, branch and
+  mode, for any number of tracks; :class:`BandSearch` the bands of one search;
+* :func:`true_runs`: the one rule by which neighbouring unstable grid speeds form one band;
+* :func:`peak_search`: the one peak search (vectorised over bands);
+* :func:`bisect_edges`: the one edge bisection on certified roots (vectorised over edges);
+* :func:`roots_beside_chain_bands`: which unstable roots at a speed the chain bands do not hold;
+* :data:`XTOL`: the default tolerance of bisected edges and peak speeds, stated once.
 
-* modulus: |mu(j*W)| = 1 at the physical frequency W = Omega*omega [rad/s]: a
-  speed-independent scalar equation, solved once for all its roots W* (the unit
-  crossings) by Brent's method on ln|mu(j*W)|;
-* phase: 2*pi*omega = arg mu(j*W*) + 2*pi*k, so for every k the edge lies at
-  Omega = 2*pi*W*/(2*pi*k + arg mu(j*W*)), i.e. V = 3.6*r*Omega [km/h].
-
-Every crossing of Re s_k(V) = 0 is one of these (W*, k) pairs, so the edges of
-all spot numbers come from a handful of scalar solves, exact to rounding, and no
-band is missed however coarse the speed grid is.  Which intervals between edges
-are unstable is decided by the exact root at each interval's midpoint.  The peak
-growth in a band is found by golden-section search on the exact root Re s_k(V),
-bracketed by a sampling of the band (and the first-order peaks of |mu(j*W)|).
-
-Growth per revolution is e^(2*pi*Re s) - 1; over distance it is the amplitude factor per
-1000 km and the doubling distance of :mod:`stability.calibration`.
+Where the edges come from (the speed-independent edge equations, or bisection) is the
+map's business (:mod:`stability.sweep`); growth over distance is :mod:`stability.calibration`'s.
 """
 from __future__ import annotations
 
@@ -28,12 +18,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .calibration import amplitude_per_1000km, doubling_km
-from .characteristic import KMH, TWO_PI, WearLoopBatch
 from .errors import ParameterError
-from .modes import mode_of
-from .wearloop.edges import branch_set
 
-__all__ = ["Band", "true_runs", "chain_bands", "BandSearch", "roots_beside_chain_bands", "peak_search",
+__all__ = ["Band", "true_runs", "BandSearch", "roots_beside_chain_bands", "peak_search",
            "bisect_edges", "ONE_TRACK_MODE", "XTOL", "XTOL_RANGE", "check_xtol", "PEAK_SAMPLES"]
 
 PEAK_SAMPLES = 33         # exact roots sampled in each band to bracket its maxima
@@ -307,113 +294,6 @@ def check_xtol(xtol) -> float:
         raise ParameterError(f"xtol = {xtol!r} is outside the allowed range {lo:g} <= xtol <= {hi:g} km/h",
                              name="xtol")
     return float(xtol)
-
-
-def chain_bands(batch: WearLoopBatch, vmin: float, vmax: float, kmax: int, curve_points: int = 60,
-                grid: np.ndarray | None = None, re_grid: np.ndarray | None = None,
-                xtol: float = XTOL) -> BandSearch:
-    """Exact unstable bands of every chain root (k = 1..kmax, every branch) in (vmin, vmax) [km/h].
-
-    The edges of every (k, branch) come from the speed-independent edge equations
-    (:mod:`stability.wearloop.edges`: one track's |mu(j*W)| = 1, several tracks' eigenvalues
-    of M on the unit circle); between consecutive edges the branch's exact root at the
-    midpoint decides the sign; each run of unstable intervals is a band, its peak found by
-    :func:`peak_search` on the branch's root (:theory:`band-edges`).
-
-    Parameters
-    ----------
-    batch : WearLoopBatch
-        The model's system (one parameter set; equal radii; its speeds do not matter).
-    vmin, vmax : float
-        Speed range [km/h].
-    kmax : int
-        Highest spot number.
-    curve_points : int
-        Points per band of the growth curve drawn in the chart.
-    grid, re_grid : arrays, optional
-        Speeds [km/h] and Re s_k of one track's chain on them (nV, kmax) already computed:
-        a grid speed can confirm the peak (the exact peaks are found either way).
-    xtol : float
-        Tolerance of the peak speeds [km/h] (default :data:`XTOL`).
-
-    Returns
-    -------
-    BandSearch
-        Bands, their growth curves (keyed (k, branch)) and the exact edges.
-    """
-    r = float(np.ravel(batch.radius)[0])
-    if np.all(batch.wear_free):              # mu = 1: every root neutral, no band
-        return BandSearch(bands=[], curves={}, edges={(k, 0): np.array([]) for k in range(1, kmax + 1)})
-    w_lo = 0.5 * vmin * KMH / r
-    w_hi = (kmax + 0.5) * vmax * KMH / r
-    br = branch_set(batch, w_lo, w_hi)
-    edges, Wp = br.edges(vmin, vmax, kmax)
-    # intervals between consecutive edges; the branch's exact root at each midpoint decides its sign
-    ks, js, lo, hi = [], [], [], []
-    for (k, j), e in edges.items():
-        pts = np.concatenate([[vmin], e, [vmax]])
-        ks += [k] * (pts.size - 1)
-        js += [j] * (pts.size - 1)
-        lo += list(pts[:-1])
-        hi += list(pts[1:])
-    ks, js, lo, hi = np.array(ks, int), np.array(js, int), np.array(lo, float), np.array(hi, float)
-    mid = 0.5 * (lo + hi)
-    s_mid, _, conv = br.root(mid, ks, js)
-    unresolved = [(int(k), float(a), float(b)) for k, a, b, c in zip(ks, lo, hi, conv) if not c]
-    unstable = conv & (np.nan_to_num(s_mid.real, nan=-1.0) > 0) & ~br.neutral(mid, ks, js)
-    runs = []
-    for (k, j) in edges:
-        sel = np.flatnonzero((ks == k) & (js == j))
-        for j0, j1 in true_runs(unstable[sel]):
-            runs.append((k, j, lo[sel[j0]], hi[sel[j1]], j0 == 0, j1 == sel.size - 1))
-    if not runs:
-        return BandSearch(bands=[], curves={}, edges=edges, unresolved=unresolved)
-    bk = np.array([x[0] for x in runs])
-    bj = np.array([x[1] for x in runs])
-    ba = np.array([x[2] for x in runs], float)
-    bb = np.array([x[3] for x in runs], float)
-    # bracket the maxima: samples of each band plus the first-order peaks of |mu|
-    t = np.linspace(0.0, 1.0, PEAK_SAMPLES)
-    samp = ba[:, None] + (bb - ba)[:, None] * t[None, :]
-    if Wp.size:
-        fo = 3.6 * r * Wp[None, :] / bk[:, None]          # V = 3.6*r*W/k (km/h), Im s ~ k
-        fo = np.where((fo > ba[:, None]) & (fo < bb[:, None]), fo, np.nan)
-        samp = np.sort(np.concatenate([samp, fo], axis=1), axis=1)
-        samp = np.where(np.isnan(samp), bb[:, None], samp)
-    root_re = lambda V: np.nan_to_num(br.root(V, bk[:, None], bj[:, None])[0].real, nan=-np.inf)
-    Rs = root_re(samp)
-    i = np.argmax(Rs, axis=1)
-    rows = np.arange(len(runs))
-    il, ir = np.maximum(i - 1, 0), np.minimum(i + 1, samp.shape[1] - 1)
-    vpk, repk = peak_search(root_re, samp[rows, il], samp[rows, ir], xtol=xtol)
-    better = Rs[rows, i] > repk
-    vpk = np.where(better, samp[rows, i], vpk)
-    repk = np.where(better, Rs[rows, i], repk)
-    if grid is not None and re_grid is not None:     # a grid speed can only confirm the maximum
-        for n, (k, j, a, b, _, _) in enumerate(runs):
-            inside = (grid >= a) & (grid <= b)
-            if inside.any():
-                jj = np.argmax(np.where(inside, re_grid[:, k - 1], -np.inf))
-                if re_grid[jj, k - 1] > repk[n]:
-                    vpk[n], repk[n] = grid[jj], re_grid[jj, k - 1]
-    s_pk, v_pk, _ = br.root(vpk, bk, bj)
-    m = batch.m
-    bands = []
-    for n, (k, j, a, b, of, ot) in enumerate(runs):
-        rp = float(repk[n])
-        sp = complex(rp, float(s_pk[n].imag)) if np.isfinite(s_pk[n]) else complex(rp, float(k))
-        bands.append(Band(k=int(k), v_from=float(a), v_to=float(b), open_from=bool(of), open_to=bool(ot),
-                          max_growth_per_rev=float(np.expm1(TWO_PI * rp)), v_max_growth=float(vpk[n]),
-                          max_re=rp, branch_index=int(j) + 1, mode=mode_of(v_pk[n]), s_peak=sp,
-                          spots=tuple([float(sp.imag)] * m)))
-    tc = np.linspace(0.0, 1.0, curve_points)
-    Vc = ba[:, None] + (bb - ba)[:, None] * tc[None, :]
-    sc = br.root(Vc, bk[:, None], bj[:, None])[0]
-    curves: dict = {}
-    for n, b in enumerate(bands):
-        curves.setdefault((b.k, b.branch_index - 1), []).append(
-            (Vc[n], np.expm1(TWO_PI * np.maximum(np.nan_to_num(sc[n].real), 0.0)), sc[n].imag))
-    return BandSearch(bands=bands, curves=curves, edges=edges, unresolved=unresolved)
 
 
 def roots_beside_chain_bands(chain: np.ndarray, chain_unstable: np.ndarray, covered: dict,

@@ -6,7 +6,7 @@ For every speed of the grid the roots come from :func:`stability.roots.find_root
 speed chunk: one track, several tracks with equal radii (the matrix structure) or with
 unequal radii (the general engine) alike.  The **unstable bands** come from
 :func:`set_bands`, the one band rule: the chain bands with exact edges from the
-speed-independent edge equations (:func:`stability.bands.chain_bands`, equal radii; by
+speed-independent edge equations (:func:`chain_bands`, equal radii; by
 bisection of certified roots with unequal radii), the roots off the chain (near the poles of
 K) and the real roots from the certified roots, each edge bisected on certified roots, each
 peak found by the one peak search.
@@ -22,12 +22,13 @@ import math
 
 import numpy as np
 
-from .bands import (XTOL, Band, BandSearch, bisect_edges, chain_bands, check_xtol, peak_search,
+from .bands import (PEAK_SAMPLES, XTOL, Band, BandSearch, bisect_edges, check_xtol, peak_search,
                     roots_beside_chain_bands, true_runs)
 from .calibration import amplitude_text, growth_json
-from .characteristic import TWO_PI, WearLoopBatch, undamped_mechanics
+from .characteristic import KMH, TWO_PI, WearLoopBatch, undamped_mechanics
 from .errors import ParameterError
 from .modes import mode_of, mode_text
+from .wearloop.edges import branch_set
 from .progress import Progress
 from .roots import DPS_DEFAULT, find_roots
 from .rootset import RootSet, concat_rootsets
@@ -35,7 +36,7 @@ from .results import ResultMixin
 from .status import Failure, Reason
 
 __all__ = ["StabilityMap", "stability_map", "speed_grid", "check_sweep_arguments", "set_bands",
-           "SetBands", "band_mismatches", "per_track"]
+           "SetBands", "chain_bands", "band_mismatches", "per_track"]
 
 
 
@@ -540,6 +541,113 @@ def stability_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 
     return result
 
 
+def chain_bands(batch: WearLoopBatch, vmin: float, vmax: float, kmax: int, curve_points: int = 60,
+                grid: np.ndarray | None = None, re_grid: np.ndarray | None = None,
+                xtol: float = XTOL) -> BandSearch:
+    """Exact unstable bands of every chain root (k = 1..kmax, every branch) in (vmin, vmax) [km/h].
+
+    The edges of every (k, branch) come from the speed-independent edge equations
+    (:mod:`stability.wearloop.edges`: one track's |mu(j*W)| = 1, several tracks' eigenvalues
+    of M on the unit circle); between consecutive edges the branch's exact root at the
+    midpoint decides the sign; each run of unstable intervals is a band, its peak found by
+    :func:`peak_search` on the branch's root (:theory:`band-edges`).
+
+    Parameters
+    ----------
+    batch : WearLoopBatch
+        The model's system (one parameter set; equal radii; its speeds do not matter).
+    vmin, vmax : float
+        Speed range [km/h].
+    kmax : int
+        Highest spot number.
+    curve_points : int
+        Points per band of the growth curve drawn in the chart.
+    grid, re_grid : arrays, optional
+        Speeds [km/h] and Re s_k of one track's chain on them (nV, kmax) already computed:
+        a grid speed can confirm the peak (the exact peaks are found either way).
+    xtol : float
+        Tolerance of the peak speeds [km/h] (default :data:`XTOL`).
+
+    Returns
+    -------
+    BandSearch
+        Bands, their growth curves (keyed (k, branch)) and the exact edges.
+    """
+    r = float(np.ravel(batch.radius)[0])
+    if np.all(batch.wear_free):              # mu = 1: every root neutral, no band
+        return BandSearch(bands=[], curves={}, edges={(k, 0): np.array([]) for k in range(1, kmax + 1)})
+    w_lo = 0.5 * vmin * KMH / r
+    w_hi = (kmax + 0.5) * vmax * KMH / r
+    br = branch_set(batch, w_lo, w_hi)
+    edges, Wp = br.edges(vmin, vmax, kmax)
+    # intervals between consecutive edges; the branch's exact root at each midpoint decides its sign
+    ks, js, lo, hi = [], [], [], []
+    for (k, j), e in edges.items():
+        pts = np.concatenate([[vmin], e, [vmax]])
+        ks += [k] * (pts.size - 1)
+        js += [j] * (pts.size - 1)
+        lo += list(pts[:-1])
+        hi += list(pts[1:])
+    ks, js, lo, hi = np.array(ks, int), np.array(js, int), np.array(lo, float), np.array(hi, float)
+    mid = 0.5 * (lo + hi)
+    s_mid, _, conv = br.root(mid, ks, js)
+    unresolved = [(int(k), float(a), float(b)) for k, a, b, c in zip(ks, lo, hi, conv) if not c]
+    unstable = conv & (np.nan_to_num(s_mid.real, nan=-1.0) > 0) & ~br.neutral(mid, ks, js)
+    runs = []
+    for (k, j) in edges:
+        sel = np.flatnonzero((ks == k) & (js == j))
+        for j0, j1 in true_runs(unstable[sel]):
+            runs.append((k, j, lo[sel[j0]], hi[sel[j1]], j0 == 0, j1 == sel.size - 1))
+    if not runs:
+        return BandSearch(bands=[], curves={}, edges=edges, unresolved=unresolved)
+    bk = np.array([x[0] for x in runs])
+    bj = np.array([x[1] for x in runs])
+    ba = np.array([x[2] for x in runs], float)
+    bb = np.array([x[3] for x in runs], float)
+    # bracket the maxima: samples of each band plus the first-order peaks of |mu|
+    t = np.linspace(0.0, 1.0, PEAK_SAMPLES)
+    samp = ba[:, None] + (bb - ba)[:, None] * t[None, :]
+    if Wp.size:
+        fo = 3.6 * r * Wp[None, :] / bk[:, None]          # V = 3.6*r*W/k (km/h), Im s ~ k
+        fo = np.where((fo > ba[:, None]) & (fo < bb[:, None]), fo, np.nan)
+        samp = np.sort(np.concatenate([samp, fo], axis=1), axis=1)
+        samp = np.where(np.isnan(samp), bb[:, None], samp)
+    root_re = lambda V: np.nan_to_num(br.root(V, bk[:, None], bj[:, None])[0].real, nan=-np.inf)
+    Rs = root_re(samp)
+    i = np.argmax(Rs, axis=1)
+    rows = np.arange(len(runs))
+    il, ir = np.maximum(i - 1, 0), np.minimum(i + 1, samp.shape[1] - 1)
+    vpk, repk = peak_search(root_re, samp[rows, il], samp[rows, ir], xtol=xtol)
+    better = Rs[rows, i] > repk
+    vpk = np.where(better, samp[rows, i], vpk)
+    repk = np.where(better, Rs[rows, i], repk)
+    if grid is not None and re_grid is not None:     # a grid speed can only confirm the maximum
+        for n, (k, j, a, b, _, _) in enumerate(runs):
+            inside = (grid >= a) & (grid <= b)
+            if inside.any():
+                jj = np.argmax(np.where(inside, re_grid[:, k - 1], -np.inf))
+                if re_grid[jj, k - 1] > repk[n]:
+                    vpk[n], repk[n] = grid[jj], re_grid[jj, k - 1]
+    s_pk, v_pk, _ = br.root(vpk, bk, bj)
+    m = batch.m
+    bands = []
+    for n, (k, j, a, b, of, ot) in enumerate(runs):
+        rp = float(repk[n])
+        sp = complex(rp, float(s_pk[n].imag)) if np.isfinite(s_pk[n]) else complex(rp, float(k))
+        bands.append(Band(k=int(k), v_from=float(a), v_to=float(b), open_from=bool(of), open_to=bool(ot),
+                          max_growth_per_rev=float(np.expm1(TWO_PI * rp)), v_max_growth=float(vpk[n]),
+                          max_re=rp, branch_index=int(j) + 1, mode=mode_of(v_pk[n]), s_peak=sp,
+                          spots=tuple([float(sp.imag)] * m)))
+    tc = np.linspace(0.0, 1.0, curve_points)
+    Vc = ba[:, None] + (bb - ba)[:, None] * tc[None, :]
+    sc = br.root(Vc, bk[:, None], bj[:, None])[0]
+    curves: dict = {}
+    for n, b in enumerate(bands):
+        curves.setdefault((b.k, b.branch_index - 1), []).append(
+            (Vc[n], np.expm1(TWO_PI * np.maximum(np.nan_to_num(sc[n].real), 0.0)), sc[n].imag))
+    return BandSearch(bands=bands, curves=curves, edges=edges, unresolved=unresolved)
+
+
 def _unstable_off_chain(rs, i, unstable=None, with_chain=False, covered=None):
     """(label k, branch, root) of every unstable root at grid row i that no chain band holds.
 
@@ -768,7 +876,7 @@ def set_bands(batch: WearLoopBatch, rs, V: np.ndarray, kmax: int, sigma_min: flo
               xtol: float = XTOL, dps: int = DPS_DEFAULT, **chain_options) -> SetBands:
     """The one band rule: every band of one parameter set from its roots on a speed grid.
 
-    Chain bands with exact edges (:func:`stability.bands.chain_bands`; with unequal radii by
+    Chain bands with exact edges (:func:`chain_bands`; with unequal radii by
     bisection of the certified roots, :func:`stability.tracks_unequal.column_bands`),
     off-chain and real bands from the certified roots, and, for undamped mechanics of one
     track (where the chain's closed-form edges do not apply), every band from the certified
@@ -792,7 +900,7 @@ def set_bands(batch: WearLoopBatch, rs, V: np.ndarray, kmax: int, sigma_min: flo
     dps : int
         mpmath digits of the roots at trial speeds.
     **chain_options
-        Passed to :func:`~stability.bands.chain_bands` (e.g. ``curve_points``).
+        Passed to :func:`chain_bands` (e.g. ``curve_points``).
 
     Returns
     -------
