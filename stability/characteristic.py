@@ -29,8 +29,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .certificate.rounding import EPS
 from .errors import ParameterError
-from .patch import patch_angle, patch_filter
+from .patch import patch_angle, patch_filter, patch_filter_bound
 from .mechanics import STRUCTURAL_ZERO_RTOL  # noqa: F401 (re-exported)
 from .polynomials import (compact_rows, pad, polyder, polymul, polyroots_rows, polyval,  # noqa: F401 (re-exported)
                           polyval_rows, scale_to_rotation)
@@ -245,7 +246,6 @@ class WearLoopBatch:
     def __new__(cls, model=None, speed=None, cwear=None):
         # a model with several wear tracks has the matrix structure: its batch is a TrackSystem
         if cls is WearLoopBatch and getattr(model, "m", 1) > 1:
-            from .tracks_roots import TrackSystem
             return object.__new__(TrackSystem)
         return object.__new__(cls)
 
@@ -654,6 +654,276 @@ class WearLoopBatch:
 
 
 # ----------------------------------------------------------------- public API
+#: Rounding allowance of K's modal residues: eps*cond(V)*this (several tracks).
+MODAL_SAFETY = 1e3
+
+
+class TrackSystem(WearLoopBatch):
+    """The wear loop's batch of several tracks: the matrix structure (:theory:`tracks`).
+
+    ``WearLoopBatch(model, speed)`` of a model with m >= 2 tracks is one of these.  It holds
+    the speed-independent pieces (K's partial fractions, kappa, the patch angles) and the
+    rows' speeds; :meth:`at_speeds` gives the same system at other speeds.
+
+    Parameters
+    ----------
+    model : TracksModel
+        A several-track model (scalar parameters).
+    speed : array_like, optional
+        Forward speeds [km/h] of the rows (1-D).
+    cwear : None
+        Not for several tracks (pin ``kappa`` on the model); must be None.
+
+    Attributes
+    ----------
+    m : int
+        Number of tracks.
+    kappa : np.ndarray (m,)
+        Wear coefficients [m/N].
+    phi : np.ndarray (m,)
+        Patch half-angles [rad] (0: point contact).
+    poles : np.ndarray complex
+        Poles p_n of K [rad/s].
+    rnorm : np.ndarray
+        ||R_n|| of K's partial fractions [N/m * rad/s] (rounding allowance included).
+    dnorm : float
+        ||D|| = ||K(inf)|| [N/m].
+    speed, Omega : np.ndarray (size,)
+        The rows' speeds [km/h] and rotation speeds [rad/s].
+    """
+
+    def __init__(self, model, speed: ArrayLike | None = None, cwear: ArrayLike | None = None):
+        if cwear is not None:
+            raise ParameterError("cwear cannot be pinned on a several-track model; pin kappa on the "
+                                 "model (kappa = [...] per track)", name="cwear")
+        if model.shape != ():
+            raise ParameterError("a several-track model takes scalar parameters; use design_sweep "
+                                 "for parameter arrays")
+        self.model = model
+        self.kind = model.kind
+        self.m = model.m
+        self.equal_radii = bool(model.equal_radii)
+        self.kappa = np.asarray(model.kappa, dtype=float)
+        self.phi = np.asarray(model.phi, dtype=float)
+        self.pressure = model.patch_pressure
+        self.has_patch = bool(np.any(self.phi > 0))
+        self.r = float(model.r)
+        self.structural_zero = False
+        A, B, C, D = model.state_space()
+        self.D = D
+        modal = model._modal
+        self.modal_ok = modal is not None
+        if modal is not None:
+            p, CV, WB = modal
+            self.poles = p
+            cond = float(np.linalg.cond(np.linalg.eig(A)[1])) if A.size else 1.0
+            safety = 1.0 + MODAL_SAFETY * EPS * cond
+            self.rnorm = np.linalg.norm(CV, axis=0) * np.linalg.norm(WB, axis=1) * safety
+        else:
+            self.poles = model.poles()
+            self.rnorm = np.full(self.poles.shape, np.inf)
+        self.dnorm = float(np.linalg.norm(D, 2)) * (1 + 1e-12)
+        self.kmax_abs = float(np.max(np.abs(self.kappa)))
+        self._set_speed(np.zeros(0) if speed is None else speed)
+
+    def _set_speed(self, speed):
+        V = np.atleast_1d(np.asarray(speed, dtype=float))
+        if V.ndim != 1:
+            raise ParameterError("several-track speeds must be a 1-D array [km/h]", name="speed")
+        self.speed = V
+        self.shape = V.shape
+        self.size = V.size
+        self.Omega = V * KMH / self.r
+
+    def at_speeds(self, speed: ArrayLike) -> TrackSystem:
+        """The same system at other speeds (the speed-independent pieces shared).
+
+        Parameters
+        ----------
+        speed : array_like
+            Forward speeds [km/h] (1-D).
+
+        Returns
+        -------
+        TrackSystem
+        """
+        new = object.__new__(type(self))
+        new.__dict__.update(self.__dict__)
+        new._set_speed(speed)
+        return new
+
+    @property
+    def radius(self) -> np.ndarray:
+        """Track 1's radius r [m] (rows share it)."""
+        return np.asarray(self.r)
+
+    @property
+    def rho(self) -> np.ndarray:
+        """The tracks' radii over track 1's, r_i/r_1 (m,)."""
+        return np.asarray(self.model.rho, float)
+
+    @property
+    def wear_free(self) -> np.ndarray:
+        """Per row: kappa = 0 on every track (M = I: every root neutral)."""
+        return np.full(self.size, bool(np.all(self.kappa == 0)))
+
+    def loop_matrix(self, s: complex, speed: float) -> tuple[np.ndarray, np.ndarray]:
+        """N(s) = diag(kappa) F K(Omega*s) F and dN/ds at one speed.
+
+        Parameters
+        ----------
+        s : complex
+            Normalised Laplace value [1/rad].
+        speed : float
+            Forward speed [km/h].
+
+        Returns
+        -------
+        N, dN : np.ndarray complex (m, m)
+            [-] and [rad].
+        """
+        N, dN = self.N(np.array([complex(s)]), np.array([speed * KMH / self.r]), derivative=True)
+        return N[0], dN[0]
+
+    def root_mode(self, s: complex, speed: float) -> np.ndarray:
+        """The mode v of a root (the null vector of e^(2*pi*s) I - M(s), v_1 = 1).
+
+        Parameters
+        ----------
+        s : complex
+            The root [1/rad].
+        speed : float
+            Forward speed [km/h].
+
+        Returns
+        -------
+        np.ndarray complex (m,)
+        """
+        return self.null_modes(np.array([[complex(s)]]), np.array([speed * KMH / self.r]))[0, 0]
+
+    def null_modes(self, s: np.ndarray, Omega: np.ndarray) -> np.ndarray:
+        """The mode of each root: the null vector of e^(2*pi*s) I - M(s), v_1 = 1, (nV, n, m).
+
+        v spans the null space of expm1(2*pi*s) I + N(s) (its smallest right singular vector);
+        NaN where the root is absent or lies on a pole of K.
+
+        Parameters
+        ----------
+        s : np.ndarray complex (nV, n)
+            The roots [1/rad].
+        Omega : np.ndarray (nV,)
+            Rotation speeds [rad/s].
+
+        Returns
+        -------
+        np.ndarray complex (nV, n, m)
+        """
+        nV, n = s.shape
+        out = np.full((nV, n, self.m), np.nan + 0j)
+        fin = np.isfinite(s)
+        if not fin.any():
+            return out
+        Om = np.broadcast_to(np.asarray(Omega, float)[:, None], s.shape)[fin]
+        z = s[fin]
+        A = np.expm1(TWO_PI * z)[:, None, None] * np.eye(self.m) + self.N(z, Om)
+        ok = np.isfinite(A).all(axis=(1, 2))            # a root on a pole of K has no mode here
+        v = np.full((z.size, self.m), np.nan + 0j)
+        if ok.any():
+            v[ok] = np.linalg.svd(A[ok])[2][:, -1, :].conj()
+        first = v[:, :1]
+        big = np.abs(first) > 0
+        out[fin] = np.where(big, v / np.where(big, first, 1.0), v)
+        return out
+
+    def physical_poles(self) -> np.ndarray:
+        """Poles of K [rad/s] (speed-independent)."""
+        return self.poles
+
+    # ------------------------------------------------------------ N(s), N'(s)
+    def N(self, s: ArrayLike, Omega: ArrayLike, derivative: bool = False):
+        """N(s) = diag(kappa) F(s) K(Omega*s) F(s) [-] and optionally dN/ds.
+
+        Parameters
+        ----------
+        s : array_like complex
+            Normalised Laplace values [1/rad].
+        Omega : array_like
+            Rotation speed [rad/s], broadcast against ``s``.
+        derivative : bool
+            Also return dN/ds.
+
+        Returns
+        -------
+        N : np.ndarray complex (..., m, m)
+        dN : np.ndarray complex (..., m, m), if ``derivative``
+        """
+        s = np.asarray(s, dtype=complex)
+        Om = np.asarray(Omega, dtype=float)
+        s, Om = np.broadcast_arrays(s, Om)
+        lam = Om * s
+        K = self.model.K(lam)
+        kap = self.kappa[:, None]
+        if not self.has_patch:
+            N = kap * K
+            if not derivative:
+                return N
+            return N, kap * Om[..., None, None] * self.model.dK(lam)
+        F, dF = patch_filter(s[..., None], self.phi, self.pressure)       # (..., m)
+        N = kap * F[..., :, None] * K * F[..., None, :]
+        if not derivative:
+            return N
+        dK = self.model.dK(lam) * Om[..., None, None]
+        dN = kap * (dF[..., :, None] * K * F[..., None, :] + F[..., :, None] * dK * F[..., None, :]
+                    + F[..., :, None] * K * dF[..., None, :])
+        return N, dN
+
+    # ------------------------------------------------------------ bounds
+    def _dist(self, lam_lo_re, lam_hi_re, lam_lo_im, lam_hi_im):
+        """Distance of every pole to the rectangle(s) of the lambda plane, (..., npoles)."""
+        p = self.poles
+        dx = np.maximum(0.0, np.maximum(lam_lo_re[..., None] - p.real, p.real - lam_hi_re[..., None]))
+        dy = np.maximum(0.0, np.maximum(lam_lo_im[..., None] - p.imag, p.imag - lam_hi_im[..., None]))
+        return np.hypot(dx, dy)
+
+    def bounds(self, Om, re_lo, re_hi, im_lo, im_hi, exclude=None):
+        """Bounds of ||N|| and ||dN/ds|| over rectangles of the s plane.
+
+        Parameters
+        ----------
+        Om : array_like
+            Rotation speed [rad/s].
+        re_lo, re_hi, im_lo, im_hi : array_like
+            The rectangles in s [1/rad] (broadcast together).
+        exclude : np.ndarray bool (npoles,), optional
+            Poles left out (the bounds are then those of N without their partial fractions).
+
+        Returns
+        -------
+        B0, B1 : np.ndarray
+            sup ||N|| [-] and sup ||dN/ds|| [rad] (inf where a pole touches the rectangle).
+        """
+        Om, re_lo, re_hi, im_lo, im_hi = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in
+                                                              (Om, re_lo, re_hi, im_lo, im_hi)))
+        d = self._dist(Om * re_lo, Om * re_hi, Om * im_lo, Om * im_hi)
+        if exclude is not None:
+            d = np.where(exclude, np.inf, d)
+        with np.errstate(divide="ignore"):
+            k0 = self.dnorm + np.sum(self.rnorm / d, axis=-1)
+            k1 = np.sum(self.rnorm / d ** 2, axis=-1)
+        if self.has_patch:
+            smax = np.maximum(np.abs(re_lo), np.abs(re_hi))
+            F0 = np.max(patch_filter_bound(smax[..., None], self.phi, 0), axis=-1)
+            F1 = np.max(patch_filter_bound(smax[..., None], self.phi, 1), axis=-1)
+        else:
+            F0, F1 = 1.0, 0.0
+        B0 = self.kmax_abs * F0 * F0 * k0
+        if self.has_patch:
+            B1 = self.kmax_abs * (F0 * F0 * Om * k1 + 2 * F0 * F1 * k0)
+        else:                     # F' = 0: no 0*inf where a pole touches the rectangle
+            B1 = self.kmax_abs * Om * k1
+        return B0, B1
+
+
 def _grid(model, s, speed, cwear):
     s = np.asarray(s, dtype=complex)
     sysm = WearLoopBatch(model, speed, cwear)
