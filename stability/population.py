@@ -1,27 +1,36 @@
 """Large parameter populations: bands and peak growth for many parameter sets.
 
 :func:`design_sweep` evaluates e.g. 10^5 sampled tyres in chunks on any
-``concurrent.futures.Executor`` (a process pool by default;
-``dask.distributed``'s ``Client.get_executor()`` for a cluster).  Within a chunk
+``concurrent.futures.Executor`` (a process pool by default; a ``dask.distributed``
+``Client``, or its ``get_executor()``, for a cluster).  Within a chunk
 the roots of all parameter sets and speeds come from one vectorised
 :func:`~stability.roots.find_roots` call; the bands of each set from the map's own
 band rule, :func:`~stability.sweep.set_bands` (chain, off-chain, real and undamped
 bands, checked against the counts).  With ``store=DIR`` every finished chunk is
 written to disk at once (atomically); an interrupted sweep resumes where it
-stopped without recomputing finished chunks.
+stopped without recomputing finished chunks.  A chunk runs under
+:func:`~stability.allocator.chunk_allocator` (a Dask worker's allocator settings would
+otherwise cost 40 % of its speed).  A worker process lost mid-sweep costs only the
+chunks it was computing: Dask runs them again on another worker; a chunk that loses its
+worker every time (Dask's ``KilledWorker``), or a broken process pool, ends the sweep only
+after every other chunk is in, with a note of the lost chunks (with a store, starting the
+same sweep again computes only those).
 """
 from __future__ import annotations
 
-from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from concurrent.futures import BrokenExecutor, Executor, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 import hashlib
 import json
 import os
 from pathlib import Path
+import sys
 from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
+from . import __version__
+from .allocator import chunk_allocator
 from .characteristic import TWO_PI, WearLoopBatch
 from .output import atomic_path
 from .progress import Progress
@@ -32,6 +41,8 @@ from .errors import ParameterError
 from .tracks import TracksModel
 
 if TYPE_CHECKING:
+    from distributed import Client
+
     from .models import QuarterCarModel, TyreModel
 
 __all__ = ["DesignSweep", "design_sweep", "evaluate_chunk", "BAND_DTYPE"]
@@ -179,10 +190,54 @@ def _row(rs, i: int):
 
 
 def _job(args):
-    if isinstance(args[0], TracksModel):             # several tracks: stability.tracks_sweep
-        from .tracks_sweep import evaluate_track_chunk
-        return evaluate_track_chunk(*args)
-    return evaluate_chunk(*args)
+    """One chunk, in a worker process (or here, serially): (the worker's polywear version, result)."""
+    with chunk_allocator():
+        if isinstance(args[0], TracksModel):         # several tracks: stability.tracks_sweep
+            from .tracks_sweep import evaluate_track_chunk
+            return __version__, evaluate_track_chunk(*args)
+        return __version__, evaluate_chunk(*args)
+
+
+def _result(out) -> dict:
+    """A chunk's result, refused if its worker runs another polywear than this process."""
+    version, res = out
+    if version != __version__:
+        raise ParameterError(f"a worker of the executor runs polywear {version}, this process "
+                             f"{__version__}: install the same version on every worker", name="executor")
+    return res
+
+
+def _cluster_executor(executor):
+    """(executor, worker threads) of a user's executor; a Dask ``Client`` gives its own executor.
+
+    The workers are what the budget shares the work among: a Dask cluster's threads
+    (``Client.nthreads()``), a pool's ``_max_workers``, else 1.
+    """
+    client = executor if hasattr(executor, "get_executor") else getattr(executor, "_client", None)
+    if client is not None and hasattr(client, "nthreads"):
+        threads = sum(client.nthreads().values())
+        # pure=False: a sweep computes its chunks (the store, not the cluster's memory, is the cache)
+        return (client.get_executor(pure=False) if client is executor else executor), max(threads, 1)
+    return executor, getattr(executor, "_max_workers", None) or 1
+
+
+def _worker_lost(exc: BaseException) -> bool:
+    """The chunk's worker process died (not an error of the chunk's own computation)."""
+    if isinstance(exc, BrokenExecutor):              # a process pool's worker killed
+        return True
+    distributed = sys.modules.get("distributed")     # imported wherever a Dask executor is used
+    return distributed is not None and isinstance(exc, getattr(distributed, "KilledWorker", ()))
+
+
+def _lost_note(lost: list, starts: list, n: int, store) -> str:
+    """What a sweep that lost chunks with their workers says: which sets, how to finish it."""
+    spans = ", ".join(f"{starts[ci]}..{(starts[ci + 1] if ci + 1 < len(starts) else n) - 1}"
+                      for ci in sorted(lost)[:10]) + (", ..." if len(lost) > 10 else "")
+    where = (f"the other chunks are in the store '{store}': start the same sweep again to compute "
+             "only the lost ones" if store is not None else
+             "pass store=DIR to keep the finished chunks across such a failure")
+    return (f"design sweep: {len(lost)} of {len(starts)} chunks (sets {spans}) lost with their "
+            f"worker process; {where}")
 
 
 def _fingerprint(model, names, values, vmin, vmax, dv, kmax, check, chunk_size):
@@ -195,7 +250,7 @@ def _fingerprint(model, names, values, vmin, vmax, dv, kmax, check, chunk_size):
 
 
 def design_sweep(model: TyreModel | QuarterCarModel, samples: dict, vmin: float, vmax: float,
-                 dv: float = 1.0, kmax: int = 15, executor: Executor | str | None = None,
+                 dv: float = 1.0, kmax: int = 15, executor: Executor | Client | str | None = None,
                  chunk_size: int = 50, store: str | os.PathLike | None = None,
                  check: bool = True, progress: bool | None = None, max_workers: int | None = None,
                  on_chunk: Callable[[int], None] | None = None, force: bool = False) -> DesignSweep:
@@ -211,9 +266,10 @@ def design_sweep(model: TyreModel | QuarterCarModel, samples: dict, vmin: float,
         Speed grid [km/h]; bands are located exactly whatever the grid.
     kmax : int
         Highest spot number.
-    executor : concurrent.futures.Executor, optional
+    executor : concurrent.futures.Executor or dask.distributed.Client, optional
         Where chunks run.  Default: a ProcessPoolExecutor on all cores.  For a
-        cluster, pass ``dask.distributed.Client(...).get_executor()``.  Pass
+        cluster, pass ``dask.distributed.Client("tcp://scheduler:8786")`` (or its
+        ``get_executor()``); workers of one thread each (the chunks hold the GIL).  Pass
         ``"serial"`` to run in this process.
     chunk_size : int
         Parameter sets per chunk.
@@ -223,7 +279,8 @@ def design_sweep(model: TyreModel | QuarterCarModel, samples: dict, vmin: float,
     check : bool
         Run the argument-principle completeness check at every speed.
     progress : bool or None
-        Show a progress bar (None: only on a terminal).
+        Show a progress bar of the chunks still to compute, with the time left (None: only
+        on a terminal); the same on a cluster.
     max_workers : int, optional
         Processes of the default pool (default: all cores).
     on_chunk : callable(index), optional
@@ -231,7 +288,8 @@ def design_sweep(model: TyreModel | QuarterCarModel, samples: dict, vmin: float,
     force : bool
         Go on even when the sets still to compute are estimated above the budget
         (:func:`stability.budget.design_work`: one map per set, shared by the workers;
-        a user-given executor counts as its ``_max_workers`` or one process).
+        a Dask client counts its workers' threads, another executor its ``_max_workers``
+        or one process).
 
     Returns
     -------
@@ -242,10 +300,15 @@ def design_sweep(model: TyreModel | QuarterCarModel, samples: dict, vmin: float,
     ------
     ParameterError
         For an unknown parameter, a value outside its range, bad speed arguments,
-        empty or unequal sample arrays (``name`` ``"samples"``), ``chunk_size`` < 1, or a
-        store folder that holds a different sweep (``"store"``).
+        empty or unequal sample arrays (``name`` ``"samples"``), ``chunk_size`` < 1, a
+        store folder that holds a different sweep (``"store"``), or a worker that runs
+        another polywear version than this process (``"executor"``).
     WorkBudgetError
         The sweep is estimated above the budget and not ``force`` (nothing is written).
+    concurrent.futures.BrokenExecutor or distributed.KilledWorker
+        Chunks lost with their worker processes (a broken pool; a chunk whose Dask workers
+        all died), raised once every other chunk is in (and in the store), with a note
+        naming the lost sets.
     """
     check_sweep_arguments(vmin, vmax, dv, kmax)
     if not samples:
@@ -294,7 +357,7 @@ def design_sweep(model: TyreModel | QuarterCarModel, samples: dict, vmin: float,
     elif executor is None:
         workers = max_workers or os.cpu_count() or 1
     else:
-        workers = getattr(executor, "_max_workers", None) or 1
+        executor, workers = _cluster_executor(executor)
     check_work(design_work(model, todo_sets, float(vmin), float(vmax), float(dv), int(kmax), workers),
                force)
     if store is not None:
@@ -315,10 +378,10 @@ def design_sweep(model: TyreModel | QuarterCarModel, samples: dict, vmin: float,
                     results[ci] = {"max_re": z["max_re"], "bands": z["bands"], "failed": z["failed"]}
                 loaded += 1
     todo = [ci for ci in range(len(starts)) if ci not in results]
-    bar = Progress(len(starts), "design sweep", enabled=progress)
+    # the chunks still to compute: the time left comes from their own pace, not the store's
+    bar = Progress(len(todo), "design sweep" + (f" ({loaded} chunks stored)" if loaded else ""),
+                   enabled=progress)
     try:
-        bar.update(loaded)
-
         def store_chunk(ci, res):
             """Keep a chunk's result (and write it to the store, atomically).
 
@@ -342,17 +405,33 @@ def design_sweep(model: TyreModel | QuarterCarModel, samples: dict, vmin: float,
                  check, starts[ci]) for ci in todo]
         if executor == "serial" or (executor is None and len(todo) <= 1):
             for ci, a in zip(todo, args):
-                store_chunk(ci, _job(a))
+                store_chunk(ci, _result(_job(a)))
         else:
             own = executor is None
             ex = ProcessPoolExecutor(max_workers=max_workers or os.cpu_count()) if own else executor
+            futures = {}
+            lost = {}                          # chunk -> the error of the worker it died with
             try:
-                futures = {ex.submit(_job, a): ci for ci, a in zip(todo, args)}
+                for ci, a in zip(todo, args):
+                    futures[ex.submit(_job, a)] = ci
                 for fut in as_completed(futures):
-                    store_chunk(futures[fut], fut.result())
+                    try:
+                        res = _result(fut.result())
+                    except Exception as exc:
+                        if not _worker_lost(exc):
+                            raise
+                        lost[futures[fut]] = exc       # only this chunk: the others go on
+                        continue
+                    store_chunk(futures[fut], res)
             finally:
+                for fut in futures:            # interrupted: leave nothing running on a cluster
+                    fut.cancel()
                 if own:
                     ex.shutdown(wait=True, cancel_futures=True)
+            if lost:
+                exc = lost[min(lost)]
+                exc.add_note(_lost_note(list(lost), starts, n, store))
+                raise exc
     finally:
         bar.close()
     order = range(len(starts))

@@ -5,8 +5,9 @@ A parameter chart, and a design sweep on a Dask cluster
 Two design tools.  :func:`stability.design.stability_chart` traces the exact boundaries of
 every unstable region in the (parameter, speed) plane.  :func:`stability.design.design_sweep`
 evaluates many sampled parameter sets (a tolerance study, a population of tyres) in chunks on
-any ``concurrent.futures.Executor``; here a local ``dask.distributed`` cluster of two
-workers, the same code that runs on a real cluster with ``Client("scheduler:8786")``.
+any ``concurrent.futures.Executor`` or a ``dask.distributed`` client; here a local cluster of
+two workers, the same code that runs on a real cluster with ``Client("tcp://scheduler:8786")``
+(:doc:`/guide/cluster`).
 """
 # %%
 # Unstable regions against the sidewall damping
@@ -31,15 +32,15 @@ plt.show()
 # tolerance study); each parameter set gets its exact bands and peak growth.
 rng = np.random.default_rng(0)
 samples = {"kb": rng.normal(147.0, 30.0, 48), "cb": rng.normal(0.941e6, 0.05e6, 48)}
-cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
-                       dashboard_address=None)
-client = Client(cluster)
-try:
+# The workers are threads of this process here (processes=False), so that the page also runs
+# as a plain script: worker processes would import the script again.  For speed, run one
+# worker process per core with one thread each (processes=True below an
+# ``if __name__ == "__main__":`` guard, or ``dask worker --nthreads 1`` on a real cluster): a
+# chunk is many small numpy calls that hold the GIL, so threads of one process share one core.
+with LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
+                  dashboard_address=None) as cluster, Client(cluster) as client:
     result = design_sweep(tyre, samples, 90.0, 125.0, dv=1.0, kmax=8, chunk_size=12,
-                          executor=client.get_executor(), progress=False)
-finally:
-    client.close()
-    cluster.close()
+                          executor=client, progress=False)
 print(f"{result.unstable.sum()} of {len(result.unstable)} tyres have an unstable band "
       f"between 90 and 125 km/h; failed: {int(result.failed.sum())}")
 five = result.bands[result.bands["k"] == 5]
