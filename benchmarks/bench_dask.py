@@ -10,7 +10,10 @@ on the same 2 cores
   once, not per sweep);
 
 alternately, best of ``--repeat`` (2) each, since the machine is shared.  Prints both
-throughputs [tyres/s], their ratio (target >= 0.9) and whether the results are identical.
+throughputs [tyres/s], their ratio (target >= 0.9) and whether the results are identical;
+beside them the CPU time per tyre of all the processes involved (this one, and the pool's
+processes or the Dask workers with their event loops; the least of the runs), which other
+programs on the machine do not disturb, and its ratio.
 
 Before that, one chunk of 100 sets timed inside a fresh Dask worker (``time.perf_counter``,
 the CPU time of its thread, the process's minor page faults): by calling
@@ -69,6 +72,17 @@ def timed_chunk(direct):
             resource.getrusage(resource.RUSAGE_SELF).ru_minflt - f0)
 
 
+def cpu_here():
+    """CPU time of this process and of its finished children (the pool's processes) [s]."""
+    me, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
+
+
+def cpu_workers(client):
+    """CPU time of every Dask worker process, all its threads [s]."""
+    return sum(client.run(time.process_time).values())
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=2, help="runs of each executor (best is kept)")
@@ -77,7 +91,7 @@ def main():
 
     tyre = load_preset("thesis-tyre")
     sets = samples()
-    t_pool = t_dask = float("inf")
+    t_pool = t_dask = c_pool = c_dask = float("inf")
     t0 = time.perf_counter()
     with LocalCluster(n_workers=WORKERS, threads_per_worker=1, processes=True, host="127.0.0.1",
                       dashboard_address=None) as cluster, Client(cluster) as client:
@@ -89,12 +103,14 @@ def main():
         w_direct = client.submit(timed_chunk, True, pure=False, workers=worker).result()
         w_job = client.submit(timed_chunk, False, pure=False, workers=worker).result()
         for _ in range(opts.repeat):
-            t0 = time.perf_counter()
+            c0, t0 = cpu_here(), time.perf_counter()
             pool = design_sweep(tyre, sets, max_workers=WORKERS, progress=False, **GRID)
             t_pool = min(t_pool, time.perf_counter() - t0)
-            t0 = time.perf_counter()
+            c_pool = min(c_pool, cpu_here() - c0)
+            c0, w0, t0 = cpu_here(), cpu_workers(client), time.perf_counter()
             dk = design_sweep(tyre, sets, executor=client, progress=False, **GRID)
             t_dask = min(t_dask, time.perf_counter() - t0)
+            c_dask = min(c_dask, cpu_here() - c0 + cpu_workers(client) - w0)
         same = all(np.array_equal(getattr(pool, f), getattr(dk, f))
                    for f in ("max_re", "peak_growth", "bands", "failed"))
     here = timed_chunk(False)
@@ -102,10 +118,13 @@ def main():
     print(f"design sweep: {N_SETS} thesis-tyre sets (kb, cb scattered), 10-130 km/h, dv = 0.5 km/h, "
           f"kmax = 15, chunks of {GRID['chunk_size']}, {WORKERS} cores; best of {opts.repeat}, "
           f"load average {load():.1f}")
-    print(f"  built-in pool ({WORKERS} processes):        {t_pool:6.2f} s  {N_SETS / t_pool:6.1f} tyres/s")
+    print("                                        wall      throughput    CPU per tyre")
+    print(f"  built-in pool ({WORKERS} processes):        {t_pool:6.2f} s  {N_SETS / t_pool:6.1f} tyres/s"
+          f"  {1e3 * c_pool / N_SETS:6.1f} ms")
     print(f"  LocalCluster ({WORKERS} workers x 1 thread): {t_dask:6.2f} s  {N_SETS / t_dask:6.1f} tyres/s"
-          f"  (cluster start and imports {t_start:.1f} s, not counted)")
-    print(f"  ratio Dask / pool: {t_pool / t_dask:.2f} (target >= 0.9); results identical: {same}")
+          f"  {1e3 * c_dask / N_SETS:6.1f} ms   (cluster start and imports {t_start:.1f} s, not counted)")
+    print(f"  ratio Dask / pool: throughput {t_pool / t_dask:.2f} (target >= 0.9), per CPU second "
+          f"{c_pool / c_dask:.2f}; results identical: {same}")
     print(f"one chunk of {CHUNK_SETS} sets: wall [s], CPU of its thread [s], minor page faults:")
     for what, (wall, cpu, faults) in (("this process (the sweep's task)", here),
                                       ("Dask worker, evaluate_chunk directly", w_direct),

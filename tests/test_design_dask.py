@@ -9,7 +9,11 @@ finished); the sweep must give exactly the serial result:
   (and the scheduler's log shows that chunk started twice);
 * with no retries allowed (``allowed_failures = 0``), the sweep raises ``KilledWorker`` only
   after every other chunk is in the store, and the same sweep started again computes only
-  the lost chunk.
+  the lost chunk;
+* a process pool whose worker is killed (``BrokenProcessPool``) keeps the chunks finished
+  before, and the sweep resumes from the store.
+
+The budget counts the cluster's threads, and a worker of another polywear version is refused.
 
 No timing is asserted; the kill polls the workers until one is computing.
 
@@ -193,3 +197,24 @@ def test_chunk_allocator_lifts_the_frozen_threshold_and_restores_it():
     assert plain["after"] < pages / 20
     chosen = _allocations(MALLOC_TRIM_THRESHOLD_="65536", MALLOC_MMAP_THRESHOLD_="131072")
     assert not chosen["frozen"] and not chosen["lifted"]    # the user's choice is left alone
+
+
+def test_broken_process_pool_keeps_the_finished_chunks(serial, tmp_path):
+    from concurrent.futures import ProcessPoolExecutor
+    from concurrent.futures.process import BrokenProcessPool
+    store = tmp_path / "sweep"
+    done = []
+    with ProcessPoolExecutor(max_workers=2) as pool:
+        victim = pool.submit(os.getpid).result()         # one of the pool's processes
+
+        def kill(ci):
+            done.append(ci)
+            if len(done) == 1:
+                os.kill(victim, signal.SIGKILL)
+        with pytest.raises(BrokenProcessPool) as err:
+            design_sweep(TYRE, SAMPLES, executor=pool, store=store, on_chunk=kill, progress=False, **GRID)
+    assert "lost with their worker process" in " ".join(err.value.__notes__)
+    assert len(list(store.glob("chunk_*.npz"))) == len(done) >= 1
+    resumed = design_sweep(TYRE, SAMPLES, executor="serial", store=store, progress=False, **GRID)
+    assert resumed.computed_chunks == CHUNKS - len(done) and resumed.loaded_chunks == len(done)
+    _same(resumed, serial)
