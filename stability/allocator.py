@@ -10,8 +10,9 @@ environment variables ``MALLOC_TRIM_THRESHOLD_``, ``MALLOC_TOP_PAD_``, ``MALLOC_
 freezes the threshold at 128 KiB, and a Dask nanny sets ``MALLOC_TRIM_THRESHOLD_=65536`` in
 every worker it starts (``distributed.nanny.pre-spawn-environ``; it wants freed memory back
 in the operating system).  Measured on the thesis tyre (100 sets, 10-130 km/h, dv 0.5 km/h,
-kmax 15): 3.2-3.5 s and about 560,000 page faults per chunk in a Dask worker, 1.9 s and
-11,000 in a plain process; 3.3 s in a plain process started with that variable.
+kmax 15): 3.2-3.5 s and 530,000-740,000 page faults per chunk in a Dask worker, 1.9 s and
+6,000-11,000 in a plain process; 3.2-3.4 s in a plain process started with that variable
+(``benchmarks/bench_dask.py``).
 
 :func:`chunk_allocator` lifts the threshold to its ceiling while chunks run, where the
 environment froze it, and afterwards puts the settings back as the environment made them and
