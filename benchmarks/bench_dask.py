@@ -94,7 +94,7 @@ def main():
     t_pool = t_dask = c_pool = c_dask = float("inf")
     t0 = time.perf_counter()
     with LocalCluster(n_workers=WORKERS, threads_per_worker=1, processes=True, host="127.0.0.1",
-                      dashboard_address=None) as cluster, Client(cluster) as client:
+                      dashboard_address="127.0.0.1:0") as cluster, Client(cluster) as client:
         client.run(lambda: __import__("stability.population"))        # the workers import once
         t_start = time.perf_counter() - t0
         # one chunk inside a fresh worker: evaluate_chunk called directly (the path before the

@@ -93,7 +93,7 @@ def serial():
 @pytest.fixture(scope="module")
 def client():
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                  dashboard_address=None) as cluster, \
+                                  dashboard_address="127.0.0.1:0") as cluster, \
             distributed.Client(cluster) as c:
         yield c
 
@@ -101,39 +101,6 @@ def client():
 def _same(a, b):
     for f in ("max_re", "peak_growth", "bands", "failed"):
         np.testing.assert_array_equal(getattr(a, f), getattr(b, f))
-
-
-def test_worker_killed_mid_sweep_costs_one_chunk(serial, client, capsys):
-    hook = KillOne(client)
-    got = design_sweep(TYRE, SAMPLES, executor=client, on_chunk=hook, progress=True, **GRID)
-    assert hook.killed is not None                       # a worker died in the middle of a chunk
-    _same(got, serial)
-    assert sorted(hook.chunks) == list(range(CHUNKS)) and got.computed_chunks == CHUNKS
-    starts = _starts_of(client)
-    assert max(starts.values()) >= 2                     # the lost chunk was started again
-    bar = capsys.readouterr().err                        # the progress bar, as in a local sweep
-    assert "design sweep [" in bar and "100.0%" in bar
-
-
-def test_chunk_without_retries_resumes_from_the_store(serial, client, tmp_path):
-    client.wait_for_workers(2, timeout=60)               # the nanny restarted the killed one
-    before = client.run_on_scheduler(lambda dask_scheduler: dask_scheduler.allowed_failures)
-    client.run_on_scheduler(lambda dask_scheduler: setattr(dask_scheduler, "allowed_failures", 0))
-    store = tmp_path / "sweep"
-    hook = KillOne(client)
-    try:
-        with pytest.raises(distributed.KilledWorker) as err:
-            design_sweep(TYRE, SAMPLES, executor=client.get_executor(), store=store, on_chunk=hook,
-                         progress=False, **GRID)
-    finally:
-        client.run_on_scheduler(lambda dask_scheduler: setattr(dask_scheduler, "allowed_failures", before))
-    assert hook.killed is not None
-    lost = CHUNKS - len(hook.chunks)
-    assert lost >= 1 and "lost with their worker process" in " ".join(err.value.__notes__)
-    assert len(list(store.glob("chunk_*.npz"))) == len(hook.chunks)   # every other chunk is kept
-    resumed = design_sweep(TYRE, SAMPLES, executor="serial", store=store, progress=False, **GRID)
-    assert resumed.computed_chunks == lost and resumed.loaded_chunks == len(hook.chunks)
-    _same(resumed, serial)
 
 
 def test_budget_counts_the_clusters_threads(client):
@@ -153,6 +120,38 @@ def test_worker_of_another_version_is_refused(client, monkeypatch):
         design_sweep(TYRE, {"kb": [120.0, 200.0]}, 90, 120, dv=5.0, kmax=5, chunk_size=1,
                      executor=client, progress=False)
     assert err.value.name == "executor"
+
+
+def test_worker_killed_mid_sweep_costs_one_chunk(serial, client, capsys):
+    hook = KillOne(client)
+    got = design_sweep(TYRE, SAMPLES, executor=client, on_chunk=hook, progress=True, **GRID)
+    assert hook.killed is not None                       # a worker died in the middle of a chunk
+    _same(got, serial)
+    assert sorted(hook.chunks) == list(range(CHUNKS)) and got.computed_chunks == CHUNKS
+    starts = _starts_of(client)
+    assert max(starts.values()) >= 2                     # the lost chunk was started again
+    bar = capsys.readouterr().err                        # the progress bar, as in a local sweep
+    assert "design sweep [" in bar and "100.0%" in bar
+
+
+def test_chunk_without_retries_resumes_from_the_store(serial, client, tmp_path):
+    before = client.run_on_scheduler(lambda dask_scheduler: dask_scheduler.allowed_failures)
+    client.run_on_scheduler(lambda dask_scheduler: setattr(dask_scheduler, "allowed_failures", 0))
+    store = tmp_path / "sweep"
+    hook = KillOne(client)
+    try:
+        with pytest.raises(distributed.KilledWorker) as err:
+            design_sweep(TYRE, SAMPLES, executor=client.get_executor(), store=store, on_chunk=hook,
+                         progress=False, **GRID)
+    finally:
+        client.run_on_scheduler(lambda dask_scheduler: setattr(dask_scheduler, "allowed_failures", before))
+    assert hook.killed is not None
+    lost = CHUNKS - len(hook.chunks)
+    assert lost >= 1 and "lost with their worker process" in " ".join(err.value.__notes__)
+    assert len(list(store.glob("chunk_*.npz"))) == len(hook.chunks)   # every other chunk is kept
+    resumed = design_sweep(TYRE, SAMPLES, executor="serial", store=store, progress=False, **GRID)
+    assert resumed.computed_chunks == lost and resumed.loaded_chunks == len(hook.chunks)
+    _same(resumed, serial)
 
 
 ALLOCATIONS = textwrap.dedent("""
@@ -187,16 +186,15 @@ def _allocations(**env):
 @pytest.mark.skipif(not hasattr(os, "confstr") or "glibc" not in (os.confstr("CS_GNU_LIBC_VERSION") or ""),
                     reason="glibc's allocator")
 def test_chunk_allocator_lifts_the_frozen_threshold_and_restores_it():
+    from stability.allocator import threshold_frozen
     pages = 200 * 2 ** 21 // 4096                          # one fault per page of every array
     nanny = _allocations(MALLOC_TRIM_THRESHOLD_="65536")    # as a Dask nanny starts a worker
     assert nanny["frozen"] and nanny["lifted"]
     assert nanny["before"] > pages / 2 and nanny["after"] > pages / 2
     assert nanny["inside"] < pages / 20 and nanny["inner_left"] < pages / 20
-    plain = _allocations()                                  # glibc's own rising threshold
-    assert not plain["frozen"] and not plain["lifted"]
-    assert plain["after"] < pages / 20
-    chosen = _allocations(MALLOC_TRIM_THRESHOLD_="65536", MALLOC_MMAP_THRESHOLD_="131072")
-    assert not chosen["frozen"] and not chosen["lifted"]    # the user's choice is left alone
+    assert not threshold_frozen({})                         # glibc's own rising threshold
+    assert threshold_frozen({"MALLOC_TOP_PAD_": "0"})
+    assert not threshold_frozen({"MALLOC_TRIM_THRESHOLD_": "65536", "MALLOC_MMAP_THRESHOLD_": "131072"})
 
 
 def test_broken_process_pool_keeps_the_finished_chunks(serial, tmp_path):

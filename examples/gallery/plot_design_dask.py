@@ -38,7 +38,7 @@ samples = {"kb": rng.normal(147.0, 30.0, 48), "cb": rng.normal(0.941e6, 0.05e6, 
 # ``if __name__ == "__main__":`` guard, or ``dask worker --nthreads 1`` on a real cluster): a
 # chunk is many small numpy calls that hold the GIL, so threads of one process share one core.
 with LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
-                  dashboard_address=None) as cluster, Client(cluster) as client:
+                  dashboard_address="127.0.0.1:0") as cluster, Client(cluster) as client:
     result = design_sweep(tyre, samples, 90.0, 125.0, dv=1.0, kmax=8, chunk_size=12,
                           executor=client, progress=False)
 print(f"{result.unstable.sum()} of {len(result.unstable)} tyres have an unstable band "
