@@ -105,7 +105,7 @@ def _same(a, b):
 
 def test_budget_counts_the_clusters_threads(client):
     from stability.errors import WorkBudgetError
-    client.wait_for_workers(2, timeout=60)               # the nanny restarted the killed one
+    client.wait_for_workers(2, timeout=60)               # a worker killed before is back (its nanny)
     many = {"kb": np.full(2000, 147.0)}                 # about 190 s of CPU: refused on 2 threads
     with pytest.raises(WorkBudgetError, match="on 2 process"):
         design_sweep(TYRE, many, 10, 130, dv=0.5, kmax=15, executor=client)
