@@ -4,7 +4,7 @@ The sweep of the issue: 400 thesis-tyre parameter sets (sidewall damping kb and 
 scattered about the thesis values), 10-130 km/h, dv = 0.5 km/h, kmax = 15, chunks of 50 sets,
 on the same 2 cores
 
-* by :func:`stability.design.design_sweep`'s built-in pool (``max_workers=2``), and
+* by :func:`stability.population.design_sweep`'s built-in pool (``max_workers=2``), and
 * on ``LocalCluster(n_workers=2, threads_per_worker=1, processes=True)`` (the cluster is
   started, and its workers import polywear, before the clock starts: a real cluster pays that
   once, not per sweep);
@@ -32,7 +32,7 @@ import time
 import numpy as np
 
 from stability import load_preset
-from stability.design import design_sweep
+from stability import design_sweep
 
 N_SETS = 400
 GRID = dict(vmin=10.0, vmax=130.0, dv=0.5, kmax=15, chunk_size=50)

@@ -11,7 +11,7 @@ from concurrent.futures import ProcessPoolExecutor
 import numpy as np
 
 from stability import load_preset
-from stability.design import design_sweep
+from stability import design_sweep
 from stability.roots import find_roots
 
 V = np.round(np.arange(10, 130.0001, 0.1), 10)

@@ -41,7 +41,7 @@ find_roots(tyre.replace(kb=np.linspace(100, 300, 21)[:, None]), np.arange(10, 13
 SWEEP = """
 import numpy as np
 from stability import load_preset
-from stability.design import design_sweep
+from stability import design_sweep
 tyre = load_preset("thesis-tyre")
 rng = np.random.default_rng(0)
 tyres = {"kb": rng.normal(147, 15, 1000), "cb": rng.normal(0.941e6, 0.05e6, 1000)}

@@ -21,7 +21,7 @@ import numpy as np
 
 from reports import build_report
 from stability import WearLoopBatch, chain_root, load_preset
-from stability.design import stability_chart
+from stability import stability_chart
 
 
 def main():

@@ -54,7 +54,6 @@ nitpicky = True
 #: The packages whose ``__all__`` is the public API, with their page titles.
 API_MODULES = {
     "stability": "stability: models, roots, maps, loci",
-    "stability.design": "stability.design: charts, sensitivities, sweeps",
     "stability.results": "stability.results: every result as a dict, JSON, a table, in a notebook",
     "stability.tir": "stability.tir: MF-Tyre property files",
     "stability.delay": "stability.delay: roots of any delay system",

@@ -31,7 +31,7 @@ matplotlib.use("Agg")
 
 from simulate import simulate  # noqa: E402  (after selecting the off-screen backend)
 from stability import encirclement_locus, load_preset, stability_map  # noqa: E402
-from stability.design import stability_chart  # noqa: E402
+from stability import stability_chart  # noqa: E402
 from stability.output import write_plot  # noqa: E402
 
 DOCS = pathlib.Path(__file__).resolve().parent

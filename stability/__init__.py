@@ -52,10 +52,11 @@ _EXPORTS = {
     "DelayProblem": "delay", "DelayRoots": "delay", "delay_roots": "delay",
     # the uses
     "Band": "bands", "StabilityMap": "sweep", "stability_map": "sweep",
-    "StabilityChart": "chart", "stability_chart": "chart",
+    "StabilityChart": "chart", "stability_chart": "chart", "BoundaryCurve": "chart",
     "Locus": "locus", "encirclement_locus": "locus",
     "DesignSweep": "population", "design_sweep": "population",
-    "root_sensitivity": "sensitivity", "band_sensitivities": "sensitivity",
+    "root_sensitivity": "sensitivity", "root_sensitivities": "sensitivity",
+    "band_sensitivities": "sensitivity", "BandSensitivity": "sensitivity",
 }
 __all__ = sorted(_EXPORTS)
 

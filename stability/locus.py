@@ -16,7 +16,7 @@ view plots g on a logarithmic radius (distance from the origin in decades above
 the closest approach, phase kept), a map that preserves the winding about the
 origin and makes every pass visible.
 
-The frequency grid is adaptive (:mod:`stability.counting`): bisection until the
+The frequency grid is adaptive (:mod:`stability.wearloop.contour`): bisection until the
 phase step of g is below pi/4; ``min_distance_to_origin`` (of g along the
 contour) says how close the count came to being ambiguous.  The quarter car's
 structural root s = 0 is excluded by an indentation from j*eps to eps.
@@ -42,7 +42,8 @@ import numpy as np
 
 from .characteristic import WearLoopBatch
 from .polynomials import polyval
-from .counting import axis_setup, contour_features, count_positive_real_roots, rhp_count
+from .wearloop.axis import axis_setup
+from .wearloop.contour import contour_features, count_positive_real_roots, rhp_count
 from .roots import KMAX_LIMIT, find_roots
 from .errors import ParameterError
 from .parameters import check_speed

@@ -301,6 +301,8 @@ class ModelBase:
     track_names = ("track 1",)
     #: The :class:`~stability.fit.FitReport` of every part of K fitted to data (none: K exact).
     fit_reports = ()
+    #: Parameters may be arrays: one batch of the solver holds many parameter sets.
+    batches = True
 
     @property
     def radii(self) -> np.ndarray:

@@ -7,7 +7,7 @@ imported inside each function, so importing the package does not import it.
 * :func:`plot_roots` - a :class:`~stability.rootset.RootSet` row in the s-plane;
 * :func:`plot_map` - Sueoka's chart of a :class:`~stability.sweep.StabilityMap`;
 * :func:`plot_locus` and its panels - a :class:`~stability.locus.Locus`;
-* :func:`plot_chart` - a :class:`~stability.design.StabilityChart`.
+* :func:`plot_chart` - a :class:`~stability.chart.StabilityChart`.
 """
 from __future__ import annotations
 

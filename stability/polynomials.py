@@ -3,7 +3,7 @@
 The one Horner evaluation every layer uses: the delay-system root engine
 (:mod:`stability.delay`), the characteristic matrix (:mod:`stability.characteristic`)
 and the bounds of the certified counts (:mod:`stability.certify`,
-:mod:`stability.counting`).  Coefficient ``c[..., i]`` multiplies ``s**i``; leading
+:mod:`stability.wearloop.contour`).  Coefficient ``c[..., i]`` multiplies ``s**i``; leading
 axes broadcast, so a batch of rows is evaluated at once (``c[:, None, :]`` against
 points of shape ``(rows, m)``).
 

@@ -22,6 +22,7 @@ from concurrent.futures import BrokenExecutor, Executor, ProcessPoolExecutor, as
 from dataclasses import dataclass
 import hashlib
 import json
+import math
 import os
 from pathlib import Path
 import sys
@@ -38,14 +39,14 @@ from .roots import find_roots
 from .sweep import band_mismatches, check_sweep_arguments, set_bands, speed_grid
 from .budget import check_work, design_work
 from .errors import ParameterError
-from .tracks import TracksModel
+from .lawshares import law_shares_of_bands
 
 if TYPE_CHECKING:
     from distributed import Client
 
     from .models import QuarterCarModel, TyreModel
 
-__all__ = ["DesignSweep", "design_sweep", "evaluate_chunk", "BAND_DTYPE"]
+__all__ = ["DesignSweep", "design_sweep", "evaluate_chunk", "band_dtype"]
 
 
 @dataclass
@@ -64,10 +65,11 @@ class DesignSweep:
         Largest Re s_k on the speed grid and at the refined band peaks [1/rad].
     peak_growth : np.ndarray, shape (n, kmax)
         e^(2*pi*max_re) - 1, growth per revolution [-].
-    bands : np.ndarray (structured, ``BAND_DTYPE``)
+    bands : np.ndarray (structured, :func:`band_dtype`)
         One row per band: point (index of the set), k, v_from, v_to [km/h],
         open_from, open_to, max_growth_per_rev [-], v_max_growth [km/h], branch
-        ("chain", "off-chain" or "real": the map's rule, :func:`stability.sweep.set_bands`).
+        ("chain", "off-chain" or "real": the map's rule, :func:`stability.sweep.set_bands`),
+        branch_index, the mode at the peak and, under the combined law, each law's share.
     failed : np.ndarray of bool, shape (n,)
         Some speed failed the completeness check, or the bands disagree with the counts.
     computed_chunks, loaded_chunks : int
@@ -101,7 +103,7 @@ class DesignSweep:
 
         Returns
         -------
-        np.ndarray (structured, ``BAND_DTYPE``)
+        np.ndarray (structured, :func:`band_dtype`)
             Its rows of ``bands`` (speeds in km/h).
         """
         return self.bands[self.bands["point"] == i]
@@ -112,31 +114,49 @@ class DesignSweep:
         return np.isin(np.arange(self.values.shape[0]), self.bands["point"])
 
 
-#: The record of one unstable band of one parameter set in ``DesignSweep.bands``:
-#: ``point`` (the set's index), ``k`` (spots), ``v_from``/``v_to`` [km/h], ``open_from``/
-#: ``open_to`` (the band runs past the speed range), ``max_growth_per_rev`` [-] at
-#: ``v_max_growth`` [km/h].
-BAND_DTYPE = np.dtype([("point", "i8"), ("k", "i4"), ("v_from", "f8"), ("v_to", "f8"),
-                       ("open_from", "?"), ("open_to", "?"), ("max_growth_per_rev", "f8"),
-                       ("v_max_growth", "f8"), ("branch", "U9")])
+def band_dtype(m: int) -> np.dtype:
+    """The record of one unstable band of one parameter set in ``DesignSweep.bands`` (m tracks).
 
-
-def evaluate_chunk(model: TyreModel | QuarterCarModel, names: tuple, values: np.ndarray,
-                   vmin: float, vmax: float, dv: float, kmax: int, check: bool = True,
-                   offset: int = 0) -> dict:
-    """Bands and peak growth for a block of parameter sets (runs in a worker).
-
-    Roots for the whole block come from one vectorised :func:`find_roots` call
-    (parameter arrays broadcast against the speed grid); the band edges are then
-    located exactly per parameter set.
+    Fields: ``point`` (the set's index), ``k`` (spots), ``v_from``/``v_to`` [km/h],
+    ``open_from``/``open_to`` (the band runs past the speed range), ``max_growth_per_rev`` [-]
+    at ``v_max_growth`` [km/h], ``branch`` ("chain", "off-chain" or "real"), ``branch_index``
+    (the eigen-branch, 1..m; 0 off the chain), ``mode`` (U24, the words), ``ratio`` and
+    ``phase_deg`` [deg] (f8, (m,), track 1 first), ``veen_share`` and ``sueoka_share`` [-]
+    (NaN unless the combined law applies): one record for every number of tracks.
 
     Parameters
     ----------
-    model : TyreModel or QuarterCarModel
-        The reference model.
+    m : int
+        Number of tracks.
+
+    Returns
+    -------
+    np.dtype
+    """
+    return np.dtype([("point", "i8"), ("k", "i4"), ("v_from", "f8"), ("v_to", "f8"),
+                     ("open_from", "?"), ("open_to", "?"), ("max_growth_per_rev", "f8"),
+                     ("v_max_growth", "f8"), ("branch", "U9"), ("branch_index", "i4"), ("mode", "U24"),
+                     ("ratio", "f8", (m,)), ("phase_deg", "f8", (m,)), ("veen_share", "f8"),
+                     ("sueoka_share", "f8")])
+
+
+def evaluate_chunk(model, names: tuple, values: np.ndarray, vmin: float, vmax: float, dv: float,
+                   kmax: int, check: bool = True, offset: int = 0) -> dict:
+    """Bands and peak growth for a block of parameter sets (runs in a worker), any model.
+
+    A model that takes array-valued parameters (``model.batches``: one track) has the roots
+    of the whole block from one vectorised :func:`find_roots` call (parameter arrays
+    broadcast against the speed grid); any other model set by set.  The bands of each set
+    come from the map's own band rule, :func:`~stability.sweep.set_bands`, so the sweep and
+    the map cannot disagree.
+
+    Parameters
+    ----------
+    model : model
+        The reference model (one track or several).
     names : tuple of str
         The varied parameters (thesis symbols).
-    values : np.ndarray, shape (m, len(names))
+    values : np.ndarray, shape (n, len(names))
         Their values [unit of each parameter; deg for alpha, gamma].
     vmin, vmax, dv : float
         Speed grid [km/h].
@@ -150,7 +170,7 @@ def evaluate_chunk(model: TyreModel | QuarterCarModel, names: tuple, values: np.
     Returns
     -------
     dict
-        ``max_re`` (m, kmax) [1/rad], ``bands`` (``BAND_DTYPE``), ``failed`` (m,) bool.
+        ``max_re`` (n, kmax) [1/rad], ``bands`` (:func:`band_dtype`), ``failed`` (n,) bool.
 
     Raises
     ------
@@ -160,25 +180,43 @@ def evaluate_chunk(model: TyreModel | QuarterCarModel, names: tuple, values: np.
     values = np.asarray(values, dtype=float)
     V = speed_grid(vmin, vmax, dv)
     n = values.shape[0]
-    block = model.replace(**{nm: values[:, j][:, None] for j, nm in enumerate(names)})
-    rs = find_roots(block, V[None, :], kmax=kmax, check=check)
-    re = rs.chain[..., 1:].real                        # (n, nV, kmax)
-    max_re = re.max(axis=1)
+    sets = [model.replace(**{nm: float(values[i, j]) for j, nm in enumerate(names)}) for i in range(n)]
+    if model.batches:                  # the whole block in one vectorised call
+        block = model.replace(**{nm: values[:, j][:, None] for j, nm in enumerate(names)})
+        rs = find_roots(block, V[None, :], kmax=kmax, check=check)
+        roots_of = lambda i: _row(rs, i)
+    else:
+        roots_of = lambda i: find_roots(sets[i], V, kmax=kmax, check=check)
+    max_re = np.full((n, int(kmax)), -np.inf)
+    failed = np.zeros(n, bool)
     rows = []
-    failed = rs.failed.any(axis=1) if check else np.zeros(n, bool)
-    for i in range(n):
-        mi = model.replace(**{nm: float(values[i, j]) for j, nm in enumerate(names)})
-        rs_i = _row(rs, i)
-        # the map's band rule (chain, off-chain, real, undamped): one function for both
+    for i, mi in enumerate(sets):
+        rs_i = roots_of(i)
+        re = np.nan_to_num(rs_i.branch_roots[:, 1:int(kmax) + 1].real, nan=-np.inf)   # (nV, kmax, m)
+        max_re[i] = re.max(axis=(0, 2))
         found = set_bands(WearLoopBatch(mi, V), rs_i, V, kmax, curve_points=2)
-        for b in found.bands:
+        shares = law_shares_of_bands(mi, found.bands) or [None] * len(found.bands)
+        for b, sh in zip(found.bands, shares):
             rows.append((offset + i, b.k, b.v_from, b.v_to, b.open_from, b.open_to,
-                         b.max_growth_per_rev, b.v_max_growth, b.branch))
+                         b.max_growth_per_rev, b.v_max_growth, b.branch, b.branch_index,
+                         b.mode["label"][:24], tuple(b.mode["ratio"]), tuple(b.mode["phase_deg"]),
+                         math.nan if sh is None else sh["veen"], math.nan if sh is None else sh["sueoka"]))
             if 1 <= b.k <= kmax:
                 max_re[i, b.k - 1] = max(max_re[i, b.k - 1], b.max_re)
-        if check and (found.unresolved or band_mismatches(found.bands, V, rs_i)):
-            failed[i] = True                   # as the map: never silent
-    return {"max_re": max_re, "bands": np.array(rows, dtype=BAND_DTYPE), "failed": failed}
+        failed[i] = bool(check and (rs_i.failed.any() or found.unresolved
+                                    or band_mismatches(found.bands, V, rs_i)))   # as the map: never silent
+    return {"max_re": max_re, "bands": np.array(rows, dtype=band_dtype(model.m)), "failed": failed}
+
+
+def _validate(model, names: tuple, values: np.ndarray) -> None:
+    """Every sampled value checked before any work: at once for a model that takes arrays,
+    set by set (its bound on kappa too) for one that does not."""
+    if model.batches:
+        for j, nm in enumerate(names):
+            model.replace(**{nm: values[:, j]})
+        return
+    for i in range(values.shape[0]):
+        _ = model.replace(**{nm: float(values[i, j]) for j, nm in enumerate(names)}).kappa
 
 
 def _row(rs, i: int):
@@ -192,9 +230,6 @@ def _row(rs, i: int):
 def _job(args):
     """One chunk, in a worker process (or here, serially): (the worker's polywear version, result)."""
     with chunk_allocator():
-        if isinstance(args[0], TracksModel):         # several tracks: stability.tracks_sweep
-            from .tracks_sweep import evaluate_track_chunk
-            return __version__, evaluate_track_chunk(*args)
         return __version__, evaluate_chunk(*args)
 
 
@@ -324,12 +359,7 @@ def design_sweep(model: TyreModel | QuarterCarModel, samples: dict, vmin: float,
     if any(c.size != n for c in cols) or n == 0:
         raise ParameterError("every sample array must have the same, non-zero length", name="samples")
     values = np.column_stack(cols)
-    several = isinstance(model, TracksModel)
-    if several:                             # several tracks: one set at a time
-        from .tracks_sweep import check_track_values
-        check_track_values(model, names, values)
-    for j, nm in enumerate(names if not several else ()):   # validate before any work
-        model.replace(**{nm: values[:, j]})
+    _validate(model, names, values)           # every value, before any work
     if isinstance(chunk_size, bool) or not isinstance(chunk_size, (int, np.integer)):
         raise ParameterError(f"chunk_size = {chunk_size!r} is outside the allowed range: an integer >= 1",
                              name="chunk_size")

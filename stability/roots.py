@@ -24,10 +24,10 @@ each vectorised over the whole batch:
 4. **completeness** (:func:`completeness_stage`): the number of zeros in the region
    is proven and must equal the number of roots found.  By default strip by strip:
    Rouche's theorem on every unit strip |Im s - k| < 1/2 against
-   g0 = 1 - mu(j*k)*e^(-2*pi*s) (:func:`stability.counting.strip_counts`, rigorous
+   g0 = 1 - mu(j*k)*e^(-2*pi*s) (:func:`stability.wearloop.strips.strip_counts`, rigorous
    bounds, no sampling).  Rows where those bounds do not hold (a lightly damped
    mode next to a strip edge, a large Cwear) fall back to the argument principle on
-   the region's boundary (:func:`stability.counting.region_count`).  With the list
+   the region's boundary (:func:`stability.wearloop.contour.region_count`).  With the list
    proven complete and every sign proven, the counts rhp_upper, rhp_real, rhp_total
    (:theory:`conventions`) follow from the certified roots; ``count="contour"`` takes
    them from the argument principle on the right half of the region instead.

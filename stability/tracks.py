@@ -336,6 +336,8 @@ class TracksModel:
     track_names: tuple = ()
     #: The :class:`~stability.fit.FitReport` of every part of K fitted to data (none: K exact).
     fit_reports = ()
+    #: Parameters are scalars: a design sweep solves one set at a time.
+    batches = False
 
     def combined_law_kappas(self) -> tuple | None:
         """Each track's (kappa_veen, kappa_s) [m/N] under the combined law, or None.

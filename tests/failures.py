@@ -36,9 +36,9 @@ def force_krawczyk_failure(monkeypatch) -> None:
 def force_completeness_miscount(monkeypatch, extra: int = 2) -> None:
     """FORCES THE FAILURE: both completeness proofs claim more zeros than there are roots.
 
-    The strip proof (stability.counting.strip_counts) reports one extra zero in the
+    The strip proof (stability.wearloop.strips.strip_counts) reports one extra zero in the
     strip around Im s = 1, every argument-principle count (its contour fallback,
-    stability.counting.count_zeros) ``extra`` more zeros, and the general solver that the
+    stability.wearloop.contour.count_zeros) ``extra`` more zeros, and the general solver that the
     wear-loop solver falls back on (stability.delay.delay_roots) ``extra`` more zeros than
     it found, so that none can equal the number of roots listed.
     """

@@ -10,7 +10,7 @@ import pytest
 
 from stability import load_preset
 from stability.cli.chart import main as chart_main
-from stability.design import (band_sensitivities, design_sweep, root_sensitivity,
+from stability import (band_sensitivities, design_sweep, root_sensitivity,
                               stability_chart)
 from stability.sweep import stability_map
 
@@ -154,7 +154,7 @@ def test_killed_sweep_resumes_without_recomputing(serial, tmp_path):
         import os, signal
         import numpy as np
         from stability import load_preset
-        from stability.design import design_sweep
+        from stability import design_sweep
         def hook(ci):
             if len(os.listdir({str(store)!r})) >= 3:     # manifest + 2 chunks written
                 os.kill(os.getpid(), signal.SIGKILL)

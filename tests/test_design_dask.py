@@ -32,7 +32,7 @@ import numpy as np
 import pytest
 
 from stability import load_preset
-from stability.design import design_sweep
+from stability import design_sweep
 
 distributed = pytest.importorskip("distributed")
 

@@ -305,7 +305,7 @@ def test_the_library_page_says_where_the_chart_closes():
     """docs/guide/library.rst: the regions of k = 5..15 close at 307.8 N s/m; the 4-spot region
     leaves the chart at 130 km/h, at 306.4 N s/m (the chart of that page's call)."""
     from stability import load_preset
-    from stability.design import stability_chart
+    from stability import stability_chart
     ch = stability_chart(load_preset("thesis-tyre"), "kb", (50, 400), 10, 130)
     closes = {c.k: c.closes_at(50, 400)["high"] for c in ch.curves}
     assert closes[4] is None and all(f"{closes[k][0]:.1f}" == "307.8" for k in range(5, 16))

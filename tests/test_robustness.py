@@ -791,7 +791,7 @@ def test_readme_picture_is_tracked():
 def test_chart_of_a_parameter_mu_does_not_depend_on(capsys):
     """--vary n with Cwear pinned (found by the vehicle fuzz: a broadcast error): the boundary
     is flat, at the map's band edge, checked against the test's own mpmath root."""
-    from stability.design import stability_chart
+    from stability import stability_chart
     m = TYRE.replace(Cwear=0.001)
     ch = stability_chart(m, "n", (0.5, 2.0), 97, 100, kmax=5, slices=2, progress=False)
     (c,) = [c for c in ch.curves if c.k == 5]

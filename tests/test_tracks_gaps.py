@@ -199,7 +199,7 @@ def test_real_bands_and_sweep_rows_carry_branch_and_mode():
     """A negative kappa: strip 0 holds two unstable real roots, e^(2 pi s) = 1 - nu_j(N(s)), the
     in-phase one nu = kappa_rib*(K11 + K12)(0) and the anti-phase nu = kappa_rib*(K11 - K12)(0),
     written out here (first order: K(Omega*s) ~ K(0) at s ~ 1e-6)."""
-    from stability.design import design_sweep
+    from stability import design_sweep
     from stability.sweep import stability_map
     kap = -6e-11
     model = two_rib_tyre(kappa=kap)

@@ -2,8 +2,8 @@
 A parameter chart, and a design sweep on a Dask cluster
 =======================================================
 
-Two design tools.  :func:`stability.design.stability_chart` traces the exact boundaries of
-every unstable region in the (parameter, speed) plane.  :func:`stability.design.design_sweep`
+Two design tools.  :func:`stability.chart.stability_chart` traces the exact boundaries of
+every unstable region in the (parameter, speed) plane.  :func:`stability.population.design_sweep`
 evaluates many sampled parameter sets (a tolerance study, a population of tyres) in chunks on
 any ``concurrent.futures.Executor`` or a ``dask.distributed`` client; here a local cluster of
 two workers, the same code that runs on a real cluster with ``Client("tcp://scheduler:8786")``
@@ -17,7 +17,7 @@ import numpy as np
 from dask.distributed import Client, LocalCluster
 
 from stability import load_preset
-from stability.design import design_sweep, stability_chart
+from stability import design_sweep, stability_chart
 
 tyre = load_preset("thesis-tyre")
 chart = stability_chart(tyre, "kb", (50.0, 400.0), 60.0, 130.0, kmax=8, slices=7, dv=2.0,
