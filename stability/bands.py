@@ -28,14 +28,19 @@ import math
 
 import numpy as np
 
+from .certificate.rational import disc_bounds
+from .certificate.realzeros import real_zeros
+from .certificate.rounding import horner_bound, horner_majorant, horner_rounding, rounding_bound, upper
 from .characteristic import KMH, TWO_PI, WearLoopBatch, log1p_complex, log_abs_mu
-from .polynomials import polyval
+from .errors import ConvergenceError
+from .polynomials import polyder, polyval
 from .roots import chain_root
 
 __all__ = ["Band", "true_runs", "unit_crossings", "crossing_grid", "chain_bands", "BandSearch",
            "roots_beside_chain_bands"]
 
 CROSSING_GRID = 40000     # log-spaced samples of |mu(j*W)| between the lowest and highest frequency
+PROOF_STRIDE = 40         # every this many grid points start a segment of the crossings' proof
 LADDER_STEPS = 10         # samples each side of a resonance, spacing x2 from |Re pole|/16
 PEAK_SAMPLES = 33         # exact roots sampled in each band to bracket its maxima
 PEAK_XTOL = 1e-7          # km/h: golden-section tolerance of the peak speed
@@ -175,12 +180,16 @@ def crossing_grid(sysm: WearLoopBatch, w_lo: float, w_hi: float) -> tuple[np.nda
 
 def unit_crossings(sysm: WearLoopBatch, w_lo: float, w_hi: float,
                    P: float = 1.0, grid=None) -> tuple[np.ndarray, np.ndarray]:
-    """All W in (w_lo, w_hi) [rad/s] with |mu(j*W)| = 1, and the local maxima of |mu(j*W)|.
+    """All W in (w_lo, w_hi) [rad/s] with |mu(j*W)| = 1, proven, and the local maxima of |mu(j*W)|.
 
-    The grid is log-spaced, refined around every resonance (the imaginary parts of
-    the mechanical poles, with spacing down to their damping |Re p|/16), so narrow
-    peaks of lightly damped modes are not stepped over; each sign change of
-    ln|mu(j*W)| is then solved by Brent's method to rounding.
+    The sign of ln|mu(j*W)| is that of phi(W) = |mu(j*W)|^2 - 1 = 2*Re w + |w|^2 (w = P*Q/D
+    the wear term), real analytic in W.  Every segment of the grid (log-spaced, refined
+    around every resonance, :func:`crossing_grid`) is covered by a disc on which
+    :func:`_unit_data` bounds phi, phi' and phi'' (Taylor majorants of Q and D, with the
+    layer's rounding), and :func:`stability.certificate.realzeros.real_zeros` proves each
+    segment free of crossings or holding exactly one, halving the others: no crossing is
+    missed between grid points, two close ones included.  Each isolated crossing is then
+    solved by regula falsi to rounding.
 
     Parameters
     ----------
@@ -198,20 +207,82 @@ def unit_crossings(sysm: WearLoopBatch, w_lo: float, w_hi: float,
     Returns
     -------
     crossings : ndarray
-        W with |mu(j*W)| = 1 [rad/s], sorted (:theory:`wear-loop`).
+        W with |mu(j*W)| = 1 [rad/s], sorted (:theory:`wear-loop, certification`).
     peaks : ndarray
         Grid local maxima of |mu(j*W)| [rad/s].
+
+    Raises
+    ------
+    ConvergenceError
+        Where a segment can be neither proven free nor isolated (a double crossing, |mu| = 1
+        tangentially, or one on a grid point): the crossings there are not known.
     """
     W, wt = crossing_grid(sysm, w_lo, w_hi) if grid is None else grid
     with np.errstate(divide="ignore", invalid="ignore"):
         f = log_abs_mu(P * wt)
     i = np.arange(1, W.size - 1)
     peaks = W[i[(f[i] >= f[i - 1]) & (f[i] >= f[i + 1]) & (f[i] > f[i - 1] + f[i + 1] - f[i])]]
-    sgn = np.sign(f)
-    cross = np.flatnonzero(sgn[1:] * sgn[:-1] < 0)
-    roots = _bracketed_roots(lambda w: _log_mu_modulus(sysm, w, P), W[cross], W[cross + 1],
-                             f[cross], f[cross + 1])
-    return np.sort(np.concatenate([roots, W[sgn == 0]])), peaks
+    Qp, Dp = sysm.Qphys[0], sysm.Dphys[0]
+    ends = np.unique(np.concatenate([W[::PROOF_STRIDE], W[-1:]]))    # the proof's starting segments
+    iso = real_zeros(_unit_data(Qp, Dp, P), ends[:-1], ends[1:])
+    if np.any(iso.count < 0):
+        j = int(np.flatnonzero(iso.count < 0)[0])
+        raise ConvergenceError(f"the unit crossings |mu(j*W)| = 1 between W = {ends[j]:.9g} and "
+                               f"{ends[j + 1]:.9g} rad/s could not be isolated (a crossing of "
+                               f"multiplicity 2, |mu| = 1 tangentially?)")
+    g = lambda w: _log_mu_modulus(sysm, w, P)
+    flo, fhi = g(iso.lo), g(iso.hi)
+    good = np.sign(flo) * np.sign(fhi) < 0
+    roots = _bracketed_roots(g, iso.lo[good], iso.hi[good], flo[good], fhi[good])
+    # a proven crossing whose computed end values round to one sign: the segment's midpoint
+    # (the segment is within rounding of the crossing)
+    roots = np.concatenate([roots, 0.5 * (iso.lo[~good] + iso.hi[~good])])
+    return np.sort(roots), peaks
+
+
+def _unit_data(Qp, Dp, P):
+    """``data(c, h, rows)`` of :func:`~stability.certificate.realzeros.real_zeros` for phi(W).
+
+    phi(z) = a(z) + b(z) + a(z)*b(z), a(z) = w(j*z), b(z) = w(-j*z), w = P*Q/D with real
+    coefficients: analytic, real for real z (b = conj a there), |mu(j*W)|^2 - 1 on the
+    real axis.  On the disc |z - c| <= h, |a^(i)|, |b^(i)| <= S_i = sup |w^(i)| on
+    |lambda - j*c| <= h (:func:`stability.certificate.rational.disc_bounds`; the disc about
+    -j*c is its mirror image), so |phi''| <= 2*S2*(1 + S0) + 2*S1^2.  phi(c), phi'(c) =
+    2*Re(j*w'*(1 + conj w)) come from Horner's rule, with the layer's rounding bounds.
+    """
+    absP = abs(float(P))
+    dQ, dD = polyder(Qp), polyder(Dp)
+    deg = Dp.size - 1
+
+    def data(c, h, rows):
+        lam = 1j * np.asarray(c, float)
+        q, qd, aq = horner_bound(np.broadcast_to(Qp, (lam.size, Qp.size)), lam)
+        d, dd, ad = horner_bound(np.broadcast_to(Dp, (lam.size, Dp.size)), lam)
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            eq, ed = horner_rounding(aq, deg), horner_rounding(ad, deg)
+            eqd = horner_rounding(horner_majorant(dQ, lam), deg)
+            edd = horner_rounding(horner_majorant(dD, lam), deg)
+            ad_ = np.abs(d)
+            r = q / d
+            w = P * r
+            w1 = P * (qd - r * dd) / d
+            ar, aw, aw1 = np.abs(r), np.abs(w), np.abs(w1)
+            er = (eq + ar * ed) / ad_ + rounding_bound(ar, 2)
+            ew = absP * er + rounding_bound(aw, 2)
+            ew1 = (absP * (eqd + ar * edd + np.abs(dd) * er) / ad_ + aw1 * ed / ad_
+                   + rounding_bound(aw1, 6))
+            f0 = 2.0 * w.real + aw * aw
+            f1 = 2.0 * np.real(1j * w1 * (1.0 + np.conj(w)))
+            e0 = 2.0 * ew * (1.0 + aw) + ew * ew + rounding_bound(2.0 * np.abs(w.real) + aw * aw, 4)
+            e1 = 2.0 * (ew1 * (1.0 + aw + ew) + aw1 * ew) + rounding_bound(2.0 * aw1 * (1.0 + aw), 6)
+            S0, S1, S2 = disc_bounds(Qp, Dp, lam, h, 3)
+            S0, S1, S2 = absP * S0, absP * S1, absP * S2
+            M2 = upper(2.0 * S2 * (1.0 + S0) + 2.0 * S1 * S1)
+        bad = ~(np.isfinite(f0) & np.isfinite(f1) & np.isfinite(e0) & np.isfinite(e1))
+        return (np.where(bad, 0.0, f0), np.where(bad, 0.0, f1), np.where(bad, np.inf, e0),
+                np.where(bad, np.inf, e1), np.where(bad, np.inf, M2))
+
+    return data
 
 
 def _bracketed_roots(f, a, b, fa, fb, iterations: int = BRACKET_ITERATIONS):

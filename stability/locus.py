@@ -360,8 +360,9 @@ def encirclement_locus(model: TyreModel | QuarterCarModel, speed: float,
     eps = ax.eps if (sysm.structural_zero and ax.eps[0] > 0) else None
     res = rhp_count(sysm, ax, np.atleast_2d(rs.chain), contour_features(sysm, np.atleast_2d(rs.mechanical)),
                     sR, omega_max, keep_points=True)
-    rr = int(count_positive_real_roots(sysm, max(float(ax.eps[0]), float(ax.sigma_left[0])), sR)[0]
-             + ax.near_real[0])
+    rr = int(count_positive_real_roots(sysm, max(float(ax.eps[0]), float(ax.sigma_left[0])), sR)[0])
+    real_proven = rr >= 0
+    rr = rr + int(ax.near_real[0]) if real_proven else -1
     s_up, g_up = res.path[0]
     # full contour, counter-clockwise: upper half then the mirrored lower half
     contour = np.concatenate([s_up, np.conj(s_up[::-1])[1:]])
@@ -397,12 +398,16 @@ def encirclement_locus(model: TyreModel | QuarterCarModel, speed: float,
         ok = False
         message = "; ".join([message] * bool(message) + [
             f"the contour counts {rhp_total} unstable roots, the certified roots {int(rs.rhp_total)}"])
-    if (rhp_total - rr) % 2:
+    if not real_proven:
+        ok = False
+        message = (message + "; " if message else "") + \
+            "the real roots in (0, sigma_right] could not be isolated by proven discs"
+    elif (rhp_total - rr) % 2:
         ok = False
         message = (message + "; " if message else "") + "rhp_total and rhp_real differ by an odd number"
     return Locus(model=model, speed=float(speed), omega_max=float(omega_max), contour=contour,
                  g=g, det_A=det, winding=winding, winding_raw=float(res.winding_raw[0]),
-                 rhp_total=rhp_total, rhp_upper=(rhp_total - rr) // 2, rhp_real=rr,
+                 rhp_total=rhp_total, rhp_upper=(rhp_total - rr) // 2 if real_proven else -1, rhp_real=rr,
                  min_distance_to_origin=min_dist, points=int(res.points[0]),
                  indented=eps is not None, converged=ok,
                  message=message, axis_omega=wa, axis_det_A=da, integer_passes=passes,

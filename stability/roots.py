@@ -148,8 +148,9 @@ def find_roots(model: TyreModel | QuarterCarModel | WearLoopBatch, speed: ArrayL
     ------
     ParameterError
         For arguments outside their ranges, ``cwear`` given with a WearLoopBatch, or
-        mechanics with poles in the closed right half plane (zero damping) where the
-        counts cannot be proven.
+        mechanics with a pole right of the imaginary axis (an unstable vehicle; poles on
+        the axis, undamped modes, are legal: Routh's exact test proves them left of the
+        line Re s = UNDAMPED_SIGMA that then bounds Re s).
     """
     speed_arr = _check_arguments(speed, kmax, sigma_min, method, dps, count)
     kmax = int(kmax)
@@ -163,8 +164,7 @@ def find_roots(model: TyreModel | QuarterCarModel | WearLoopBatch, speed: ArrayL
         raise ParameterError(f"sigma_max = {sigma_max} must be a finite positive number")
     bound, unstable_mech = _sup_H(whole)
     if np.any(unstable_mech):
-        raise ParameterError("the mechanical block has poles with Re s >= 0 (zero damping?); "
-                             "kb (and ks) must be > 0 for root counting")
+        raise ParameterError(_unstable_message(whole, unstable_mech))
     if sigma_max is not None and np.any(sigma_max <= bound):
         raise ParameterError(f"sigma_max = {sigma_max} must exceed the proven bound "
                              f"{bound.max():.3g} on Re s")
@@ -177,6 +177,17 @@ def find_roots(model: TyreModel | QuarterCarModel | WearLoopBatch, speed: ArrayL
         parts.append(_solve(sysm, kmax, sigma_min, sR, bound[rows], method, dps, check, count))
     rs = concat_rootsets(parts) if len(parts) > 1 else parts[0]
     return rs.reshaped(whole.shape)
+
+
+def _unstable_message(sysm, unstable):
+    """Name the pole of K (a zero of det M) that makes the mechanics unstable, in rad/s."""
+    poles = np.broadcast_to(sysm.physical_poles(), sysm.shape + sysm.physical_poles().shape[-1:])
+    p = poles.reshape(sysm.size, -1)[np.flatnonzero(unstable)[0]]
+    worst = p[np.argmax(p.real)]
+    return (f"K (the mechanics, det M) has a pole right of the imaginary axis at "
+            f"lambda = {worst.real:.6g}{worst.imag:+.6g}j rad/s (Routh's test): the vehicle is "
+            f"unstable (a mode grows without any wear) and its roots are not counted; poles on "
+            f"the axis (undamped modes) are legal")
 
 
 def _solve(sysm, kmax, sigma_min, sR, bound, method, dps, check, count) -> RootSet:

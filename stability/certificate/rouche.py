@@ -8,7 +8,8 @@ where M2 bounds |f''| on the disc and e0, e1 bound the rounding errors of the
 computed f(s0), f'(s0), then |f(s) - L(s)| <= rho^2*M2/2 < |L(s)| on the circle for the
 linear polynomial L(s) = f(s0) + f'(s0)*(s - s0), whose only zero lies inside: f has
 exactly one zero in the disc.  The characteristic functions supply f(s0), f'(s0), e0, e1
-and M2 (their ``rouche_data``); :func:`rouche_disc` decides.
+and M2 (their ``rouche_data``); :func:`rouche_disc` decides, the inequality itself
+compared against the rounding of its two sides (:func:`.rounding.certainly_below`).
 
 The bound M2 comes from the exact Taylor coefficients of the polynomials at s0
 (:func:`taylor_coefficients`, repeated synthetic division) and
@@ -19,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .rounding import TAYLOR_BOUND_MARGIN
+from .rounding import TAYLOR_BOUND_MARGIN, certainly_below
 
 __all__ = ["rouche_disc", "taylor_coefficients", "derivative_majorants"]
 
@@ -46,7 +47,7 @@ def rouche_disc(f0: ArrayLike, f1: ArrayLike, e0: ArrayLike, e1: ArrayLike, M2: 
     """
     rho = np.asarray(rho, float)
     with np.errstate(invalid="ignore", over="ignore"):
-        return (np.abs(f0) + e0 + 0.5 * rho ** 2 * M2 < rho * (np.abs(f1) - e1)) & (rho > 0)
+        return certainly_below(np.abs(f0) + e0 + 0.5 * rho ** 2 * M2, rho * (np.abs(f1) - e1)) & (rho > 0)
 
 
 def taylor_coefficients(c: ArrayLike, s0: ArrayLike) -> np.ndarray:
@@ -68,12 +69,13 @@ def taylor_coefficients(c: ArrayLike, s0: ArrayLike) -> np.ndarray:
     s0 = np.asarray(s0, complex)
     shape = np.broadcast_shapes(c.shape[:-1], s0.shape)
     d = c.shape[-1] - 1
-    t = np.broadcast_to(c, shape + (d + 1,)).astype(complex)
+    # coefficient axis first: each step works on contiguous rows (the same arithmetic)
+    t = np.array(np.moveaxis(np.broadcast_to(c, shape + (d + 1,)), -1, 0), dtype=complex)
     z = np.broadcast_to(s0, shape)
     for m in range(d):                         # repeated synthetic division
         for k in range(d - 1, m - 1, -1):
-            t[..., k] += z * t[..., k + 1]
-    return t
+            t[k] += z * t[k + 1]
+    return np.moveaxis(t, 0, -1)
 
 
 def derivative_majorants(t: np.ndarray, rho: ArrayLike, count: int) -> list:

@@ -26,8 +26,10 @@ from numpy.typing import ArrayLike
 from ..polynomials import polyval
 
 __all__ = ["EPS", "U", "SAFETY", "ROUND", "rounding_bound", "horner_majorant", "horner_bound",
+           "horner_rounding", "upper", "lower", "certainly_below",
            "RESOLVE", "MP_DPS",
-           "TAYLOR_BOUND_MARGIN", "MP_MAXSTEPS", "KRAWCZYK_SHRINKS", "KRAWCZYK_GUARD",
+           "TAYLOR_BOUND_MARGIN", "BOUND_GROWTH", "NORM_GROWTH",
+           "MP_MAXSTEPS", "KRAWCZYK_SHRINKS", "KRAWCZYK_GUARD",
            "MAX_PHASE_STEP", "PREDICT_MAX", "AGREE", "MIN_SEGMENT", "MIN_FRACTION",
            "INTEGER_TOL", "MAX_LEVELS", "MAX_POINTS", "N_MOMENTS"]
 
@@ -60,6 +62,10 @@ INTEGER_TOL = 1e-6              # |winding - nearest integer| allowed (rounding 
 MAX_LEVELS = 120                # bisection levels
 MAX_POINTS = 4_000_000          # evaluations per batch of contours (memory: ~100 bytes per point)
 N_MOMENTS = 8                   # power sums p = 0..N_MOMENTS-1 accumulated per contour
+
+# growth (roundings per term) of the layer's standard operations, for rounding_bound
+BOUND_GROWTH = 8                # a bound formed from a few sums, products and quotients of bounds
+NORM_GROWTH = 4                 # a 2- or Frobenius norm of m x m entries: add m*m + this
 
 
 def rounding_bound(majorant: ArrayLike, growth: ArrayLike = 1.0) -> np.ndarray:
@@ -130,3 +136,86 @@ def horner_bound(coefs: np.ndarray, s: np.ndarray) -> tuple:
         m *= a
         m += ac[i]
     return p, dp, m
+
+
+def horner_rounding(majorant: ArrayLike, degree: ArrayLike) -> np.ndarray:
+    """Rounding bound of a polynomial of ``degree`` evaluated by Horner's rule.
+
+    Higham's gamma_(2d) bound, |fl(p(s)) - p(s)| <= gamma_(2d) sum_i |c_i| |s|^i, in the
+    layer's model: :func:`rounding_bound` with growth degree + 2 (complex arithmetic and
+    the rounding of the point itself included in SAFETY).
+
+    Parameters
+    ----------
+    majorant : array_like
+        sum_i |c_i| |s|^i (:func:`horner_majorant`) [units of p].
+    degree : array_like
+        Degree of the polynomial [-].
+
+    Returns
+    -------
+    np.ndarray
+        Bound of |computed - exact| [units of p].
+    """
+    return rounding_bound(majorant, np.asarray(degree, float) + 2.0)
+
+
+def upper(x: ArrayLike, growth: ArrayLike = BOUND_GROWTH) -> np.ndarray:
+    """An upper bound of the exact value of a computed quantity x: x + rounding_bound(|x|, growth).
+
+    Parameters
+    ----------
+    x : array_like
+        The computed value (a bound formed in floating point) [any unit].
+    growth : array_like
+        Roundings it saw [-].
+
+    Returns
+    -------
+    np.ndarray
+        x rounded up by the layer's model [unit of x].
+    """
+    x = np.asarray(x, float)
+    return x + rounding_bound(np.abs(x), growth)
+
+
+def lower(x: ArrayLike, growth: ArrayLike = BOUND_GROWTH) -> np.ndarray:
+    """A lower bound of the exact value of a computed quantity x: x - rounding_bound(|x|, growth).
+
+    Parameters
+    ----------
+    x : array_like
+        The computed value [any unit].
+    growth : array_like
+        Roundings it saw [-].
+
+    Returns
+    -------
+    np.ndarray
+        x rounded down by the layer's model [unit of x].
+    """
+    x = np.asarray(x, float)
+    return x - rounding_bound(np.abs(x), growth)
+
+
+def certainly_below(lhs: ArrayLike, rhs: ArrayLike, growth_lhs: ArrayLike = BOUND_GROWTH,
+                    growth_rhs: ArrayLike = BOUND_GROWTH) -> np.ndarray:
+    """The inequality lhs < rhs of two computed quantities, proven against both sides' rounding.
+
+    Every inequality that decides a certificate (a Rouche test, an exclusion test, a
+    strip count) is written with this: ``upper(lhs) < lower(rhs)``.
+
+    Parameters
+    ----------
+    lhs, rhs : array_like
+        The computed sides [one unit].
+    growth_lhs, growth_rhs : array_like
+        Roundings each side saw [-] (default: a few operations, :data:`BOUND_GROWTH`).
+
+    Returns
+    -------
+    np.ndarray of bool
+        True where lhs < rhs holds for the exact values (False for NaN).
+    """
+    with np.errstate(invalid="ignore", over="ignore"):
+        return upper(lhs, growth_lhs) < lower(rhs, growth_rhs)

@@ -1,7 +1,9 @@
-"""A proven bound on Re s of every root of the wear loop (:theory:`wear-loop`).
+"""A proven bound on Re s of every root of the wear loop (:theory:`wear-loop, certification`).
 
 |e^(2*pi*s)| = |mu(s)| and the maximum modulus principle for the stable mechanics give
-Re s <= ln(1 + sup |Q/D|)/(2*pi) (with a contact patch: :func:`_patch_bound`).
+Re s <= ln(1 + sup |Q/D|)/(2*pi) (with a contact patch: :func:`_patch_bound`), with the
+sup proven by the certificate layer (:func:`stability.certificate.rational.line_sup`)
+and the poles' side of the line by Routh's exact test.
 """
 from __future__ import annotations
 
@@ -9,15 +11,18 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..certificate.hurwitz import zeros_left_of
+from ..certificate.rational import line_sup
+from ..certificate.rounding import upper
 from ..characteristic import TWO_PI
-from ..polynomials import polyval
 
 if TYPE_CHECKING:
     pass
 
 
-SUP_H_GRID = 4000         # log-spaced w/|pole|min samples in 1e-3..10^1.5 for sup|H(jw)|
-SUP_H_TAIL = 200          # further samples above the largest pole, up to 10^1.5 times it
+SUP_H_GRID = 64           # log-spaced w/|pole|min starting points in 1e-3..10^1.5 for sup|H(jw)|
+SUP_H_TAIL = 8            # further starting points above the largest pole, up to 10^1.5 times it
+SUP_H_LADDER = 8          # starting points each side of a resonance, spacing x4 from its width
 # --------------------------------------------------------------------- bounds
 UNDAMPED_TOL = 1e-12       # |Re p| <= this * |p|: an undamped mode, its pole on the imaginary axis
 UNDAMPED_SIGMA = 1e-3      # [1/rad] line Re s = sigma0 right of the axis used to bound |H| then
@@ -26,20 +31,26 @@ UNDAMPED_SIGMA = 1e-3      # [1/rad] line Re s = sigma0 right of the axis used t
 def _sup_H(sysm):
     """A proven bound on Re s of every root, and whether the mechanics is unstable.
 
-    |e^(2*pi*s)| = |mu(s)| = |1 + Q(s)/D(s)| and, with every pole (zero of D) in
-    Re s <= 0, the maximum modulus principle bounds |Q/D| on a half plane by its sup
-    on the boundary line.  Damped mechanics: the imaginary axis, speed-independent,
-    evaluated once per distinct parameter row in physical frequency on a grid set by
-    the poles (their moduli and imaginary parts: the resonances).  Undamped modes
-    (poles on the axis, damping 0): the line Re s = UNDAMPED_SIGMA, per row (it
+    |e^(2*pi*s)| = |mu(s)| = |1 + Q(s)/D(s)| and, with every pole (zero of D) left of a
+    line Re lambda = x0, the maximum modulus principle bounds |Q/D| on the half plane
+    right of it by its sup on the line.  Damped mechanics: the imaginary axis (x0 = 0),
+    speed-independent, once per distinct parameter row in physical frequency.  Undamped
+    modes (poles on the axis, damping 0): the line Re s = UNDAMPED_SIGMA, per row (it
     depends on the speed), and the bound is at least UNDAMPED_SIGMA.
+
+    Both facts are proven, not sampled: that D has no zero right of the line by Routh's
+    test in exact rational arithmetic (:func:`stability.certificate.hurwitz.zeros_left_of`),
+    and the sup by :func:`stability.certificate.rational.line_sup` (Taylor-majorant discs
+    over the segments of a grid set by the poles, halved until each disc's bound is
+    within 0.1 % of the largest value sampled, plus a bound of the tail beyond the grid).
 
     Returns
     -------
     bound : np.ndarray (size,)
         Re s <= bound for every root [1/rad].
     unstable : np.ndarray bool (size,)
-        The mechanics has a pole with Re > 0.
+        The mechanics has a pole right of every line this can use (Re lambda >=
+        Omega*UNDAMPED_SIGMA at the row's lowest speed): an unstable vehicle.
     """
     Dp_all, Qp_all = sysm.physical_coefficients()
     Dp = Dp_all.reshape(-1, Dp_all.shape[-1])
@@ -48,35 +59,57 @@ def _sup_H(sysm):
     uniq, first, inv = np.unique(key, axis=0, return_index=True, return_inverse=True)
     lam = sysm.physical_poles().reshape(Dp.shape[0], Dp.shape[-1] - 1)[first]
     Dq, Qq = Dp[first], Qp[first]
-    # no poles (a constant K: Q/D is a constant): any frequency grid gives the exact sup
-    wmax = np.abs(lam).max(axis=1, initial=1.0) if lam.shape[1] else np.ones(len(first))
-    wmin = np.abs(lam).min(axis=1) if lam.shape[1] else np.ones(len(first))
-    t = np.logspace(-3, 1.5, SUP_H_GRID)
-    w = np.concatenate([wmin[:, None] * t, np.abs(lam.imag), np.abs(lam)], axis=1)
-    w = np.concatenate([w, wmax[:, None] * np.logspace(0, 1.5, SUP_H_TAIL)], axis=1)
-    undamped = (np.abs(lam.real) <= UNDAMPED_TOL * np.abs(lam)).any(axis=1)
-    unstable = (lam.real > UNDAMPED_TOL * np.abs(lam)).any(axis=1)
-    s = 1j * w
-    with np.errstate(divide="ignore", invalid="ignore"):
-        W = polyval(Qq[:, None, :], s) / polyval(Dq[:, None, :], s)
-    sup = np.abs(W).max(axis=1)
     inv = np.ravel(inv)
     flat = lambda a: np.broadcast_to(a[inv].reshape(sysm.param_shape), sysm.shape).ravel()
-    sup_rows, und_rows = flat(sup), flat(undamped)
-    bound = np.log1p(sup_rows) / TWO_PI
+    q_rows = flat(np.arange(len(first)))
+    # which line: the computed poles choose it (as a tolerance), Routh's exact test proves it
+    undamped = (np.abs(lam.real) <= UNDAMPED_TOL * np.abs(lam)).any(axis=1)
+    unstable = (lam.real > UNDAMPED_TOL * np.abs(lam)).any(axis=1)
+    axis_ok = ~undamped & ~unstable & np.array([zeros_left_of(d) for d in Dq], bool)
+    x_min = np.full(len(first), np.inf)                  # the leftmost line of each parameter row
+    np.minimum.at(x_min, q_rows, sysm.Omega * UNDAMPED_SIGMA)
+    line_ok = np.array([not a and np.isfinite(x) and zeros_left_of(d, x)
+                        for a, d, x in zip(axis_ok, Dq, x_min)], bool)
+    w = _sup_grid(lam, np.where(line_ok, x_min, 0.0))
+    sup = np.full(len(first), np.inf)
+    if axis_ok.any():
+        sup[axis_ok] = line_sup(Qq[axis_ok], Dq[axis_ok], np.zeros(int(axis_ok.sum())), w[axis_ok])[0]
+    sup_rows, on_line = flat(sup), flat(line_ok)
+    bound = upper(np.log1p(sup_rows) / TWO_PI, 4)
     if sysm.has_patch:
         bound = _patch_bound(sup_rows, sysm.phi)
-    if und_rows.any():
-        idx = np.flatnonzero(und_rows)
-        q = flat(np.arange(len(first)))[idx]
-        lam_line = (sysm.Omega[idx] * UNDAMPED_SIGMA)[:, None] + 1j * w[q]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            Wl = polyval(Qq[q][:, None, :], lam_line) / polyval(Dq[q][:, None, :], lam_line)
-        line = np.log1p(np.abs(Wl).max(axis=1)) / TWO_PI
+    if on_line.any():
+        idx = np.flatnonzero(on_line)
+        q = q_rows[idx]
+        S = line_sup(Qq[q], Dq[q], sysm.Omega[idx] * UNDAMPED_SIGMA, w[q])[0]
+        line = upper(np.log1p(S) / TWO_PI, 4)
         if sysm.has_patch:
-            line = _patch_bound(np.abs(Wl).max(axis=1), sysm.phi[idx])
-        bound[idx] = np.maximum(UNDAMPED_SIGMA, line)
-    return bound, flat(unstable)
+            line = _patch_bound(S, sysm.phi[idx])
+        bound[idx] = np.maximum(upper(UNDAMPED_SIGMA, 4), line)   # x0/Omega rounds sigma0
+    return bound, flat(~axis_ok & ~line_ok)
+
+
+def _sup_grid(lam, x_line):
+    """Starting points Im lambda >= 0 [rad/s] of :func:`line_sup`, one row per parameter row.
+
+    0; SUP_H_GRID log-spaced w/|pole|min in 1e-3..10^1.5; SUP_H_TAIL more above the largest
+    pole up to 10^1.5 times it; and at every pole its imaginary part, its modulus and a
+    ladder Im p +- d*4^j (j = -1..SUP_H_LADDER-2), d = |Re p| + the line's distance
+    ``x_line`` [rad/s] (the width of the resonance seen from the line).  A start only: the
+    discs of :func:`line_sup` halve the segments wherever the bound needs it.
+    """
+    n = len(lam)
+    wmax = np.abs(lam).max(axis=1, initial=1.0) if lam.shape[1] else np.ones(n)
+    wmin = np.abs(lam).min(axis=1) if lam.shape[1] else np.ones(n)
+    wmin = np.where(wmin > 0, wmin, wmax)
+    t = np.logspace(-3, 1.5, SUP_H_GRID)
+    d = np.abs(lam.real) + np.asarray(x_line, float)[:, None]
+    offs = (d[:, :, None] * 4.0 ** np.arange(-1, SUP_H_LADDER - 1)).reshape(n, -1)
+    im = np.repeat(np.abs(lam.imag), SUP_H_LADDER, axis=1)
+    w = np.concatenate([np.zeros((n, 1)), wmin[:, None] * t, np.abs(lam.imag), np.abs(lam),
+                        wmax[:, None] * np.logspace(0, 1.5, SUP_H_TAIL), im + offs,
+                        np.abs(im - offs)], axis=1)
+    return np.sort(w, axis=1)
 
 
 def _patch_bound(S, phi):

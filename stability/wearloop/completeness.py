@@ -169,7 +169,8 @@ def completeness_stage(sysm: WearLoopBatch, chain: ChainStage, mech_in: Mechanic
         ax = axis_setup(sub, cr_, proofs.chain_certified[contour_rows], mr_,
                         proofs.mechanical_certified[contour_rows], sigma_bound[contour_rows], dps)
         rhp = rhp_count(sub, ax, cr_, feats, sR_c, K)
-        rr = count_positive_real_roots(sub, np.maximum(ax.eps, ax.sigma_left), sR_c) + ax.near_real
+        rr = count_positive_real_roots(sub, np.maximum(ax.eps, ax.sigma_left), sR_c)
+        rr = np.where(rr >= 0, rr + ax.near_real, -1)
         for i, b in enumerate(contour_rows):
             method[b] = "contour"
             region[b] = reg.count[i]
@@ -185,14 +186,17 @@ def completeness_stage(sysm: WearLoopBatch, chain: ChainStage, mech_in: Mechanic
                 why.append("region contour: " + reg.message[i])
             if not rhp.ok[i]:
                 why.append("right-half-plane contour: " + rhp.message[i])
-            if (rhp_total[b] - rhp_real[b]) % 2:
+            if rr[i] < 0:
+                why.append("the real axis (0, sigma_right] could not be covered by proven discs "
+                           "(a double real root, or one on the interval's end)")
+            elif (rhp_total[b] - rhp_real[b]) % 2:
                 why.append(f"rhp_total {rhp_total[b]} and rhp_real {rhp_real[b]} differ by an odd number")
             if reg.ok[i] and region[b] != found[b]:
                 why.append(f"argument principle counts {region[b]} roots in the region, "
                            f"{found[b]} were found")
             if why:
                 messages.setdefault(b, []).extend(why)
-    rhp_upper = np.where(rhp_total >= 0, (rhp_total - rhp_real) // 2, -1)
+    rhp_upper = np.where((rhp_total >= 0) & (rhp_real >= 0), (rhp_total - rhp_real) // 2, -1)
     return CompletenessStage(region_count=region, roots_found=found, rhp_upper=rhp_upper,
                              rhp_real=rhp_real, rhp_total=rhp_total, contour_points=points,
                              row_method=method, messages=messages, notes=notes)

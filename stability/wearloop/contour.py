@@ -39,7 +39,8 @@ from numpy.typing import ArrayLike
 
 from ..certificate import Resolver
 from ..certificate.argument import count_paths
-from ..certify import ReturnDifference
+from ..certificate.realzeros import real_zeros
+from ..certify import ReturnDifference, rouche_data
 from ..polynomials import compact_rows
 
 if TYPE_CHECKING:
@@ -187,29 +188,34 @@ def count_zeros(sysm: WearLoopBatch, sigma_left: ArrayLike, sigma_right: ArrayLi
 
 def count_positive_real_roots(sysm: WearLoopBatch, start: ArrayLike, sigma_right: ArrayLike,
                               rows: np.ndarray | None = None, n: int = 200) -> np.ndarray:
-    """Real roots of det A in (start, sigma_right]: sign changes of the real g(sigma).
+    """Real roots of det A in [start, sigma_right], proven (the certificate layer's isolation).
 
-    ``start`` is 0 (or the indentation radius for the quarter car).  The grid is
-    geometric from start to sigma_right; a simple real root always changes the
-    sign of g.
+    ``start`` is 0 (or the indentation radius for the quarter car, or the contour's left
+    edge).  The zeros counted are those of the entire function
+    H(s) = D(s)*(e^(2*pi*s) - 1) - P(s)*Q(s) (the zeros of det A, :func:`stability.certify.rouche_data`),
+    real on the real axis: :func:`stability.certificate.realzeros.real_zeros` covers the
+    interval by discs, each proven free of zeros (Taylor bound with rounding) or holding
+    exactly one, real, zero (Rouche), halving the others.  A double real root, or one on
+    ``start``, cannot be isolated: the row's count is then -1 (not proven), never a guess.
 
     Parameters
     ----------
     sysm : WearLoopBatch
         The batch.
     start : array_like (nrows,)
-        Lower end of the interval [1/rad] (0, or the indentation radius).
+        Lower end of the interval [1/rad] (0, the indentation radius, or the contour's edge).
     sigma_right : array_like (nrows,)
         Upper end [1/rad], beyond the proven root bound.
     rows : int array (nrows,), optional
         Batch rows (default: all).
     n : int
-        Grid points per row.
+        Starting points per row, geometric from start to sigma_right (the segments'
+        ends; the discs halve them where a proof needs it).
 
     Returns
     -------
     np.ndarray of int, shape (nrows,)
-        Sign changes of g on the grid (the real roots ``rhp_real``, :theory:`conventions`).
+        The real roots (``rhp_real``, :theory:`conventions, certification`); -1 where not proven.
     """
     if rows is None:
         rows = np.arange(sysm.size)
@@ -219,10 +225,19 @@ def count_positive_real_roots(sysm: WearLoopBatch, start: ArrayLike, sigma_right
     lo = np.maximum(start, sR * REAL_GRID_FLOOR)
     t = np.linspace(0.0, 1.0, n)
     sig = np.exp(np.log(lo)[:, None] + (np.log(sR) - np.log(lo))[:, None] * t)
-    sig[:, 0] = np.where(start > 0, start, 0.0)
-    g = sysm.return_difference(sig.ravel().astype(complex), np.repeat(rows, n)).real.reshape(m, n)
-    sgn = np.sign(g)
-    return np.sum(sgn[:, 1:] * sgn[:, :-1] < 0, axis=1)
+    sig[:, 0] = start
+    sig[:, -1] = sR
+    sig = np.maximum.accumulate(sig, axis=1)
+    zero = lambda c: np.zeros(c.size, int)
+    data = lambda c, h, r: rouche_data(sysm, r, c.astype(complex), zero(c), h)
+    keep = sig[:, 1:] > sig[:, :-1]
+    seg = np.broadcast_to(np.arange(m)[:, None], keep.shape)[keep]
+    found = real_zeros(data, sig[:, :-1][keep], sig[:, 1:][keep], rows=rows[seg])
+    count = np.zeros(m, int)
+    np.add.at(count, seg, found.count)
+    bad = np.zeros(m, bool)
+    bad[seg[found.count < 0]] = True
+    return np.where(bad, -1, count)
 
 
 # ------------------------------------------------------------------ contours of the region
