@@ -30,7 +30,8 @@ import numpy as np
 
 from .certificate.rational import disc_bounds
 from .certificate.realzeros import real_zeros
-from .certificate.rounding import horner_bound, horner_majorant, horner_rounding, rounding_bound, upper
+from .certificate.rounding import (STEP_RTOL, horner_bound, horner_majorant, horner_rounding, rounding_bound,
+                                   upper)
 from .characteristic import KMH, TWO_PI, WearLoopBatch, log1p_complex, log_abs_mu
 from .errors import ConvergenceError
 from .polynomials import polyder, polyval
@@ -295,7 +296,7 @@ def _bracketed_roots(f, a, b, fa, fb, iterations: int = BRACKET_ITERATIONS):
     side = np.zeros(a.size, int)
     for _ in range(iterations):
         width = b - a
-        active = width > 4 * np.finfo(float).eps * np.maximum(np.abs(a), np.abs(b))
+        active = width > STEP_RTOL * np.maximum(np.abs(a), np.abs(b))
         if not active.any():
             break
         with np.errstate(divide="ignore", invalid="ignore"):

@@ -37,7 +37,7 @@ import numpy as np
 from .certificate import mpproof
 from .certificate.evaluator import Values
 from .certificate.rouche import derivative_majorants, rouche_disc, taylor_coefficients
-from .certificate.rounding import ROUND, SAFETY, U, horner_bound, horner_majorant
+from .certificate.rounding import U, horner_bound, horner_majorant, rounding_bound
 from .characteristic import TWO_PI, expm1_complex
 from .polynomials import polyder, polyval
 
@@ -47,7 +47,7 @@ if TYPE_CHECKING:
     from .characteristic import WearLoopBatch
 
 
-PATCH_ROUNDING = 64.0       # rounding of F(s)^2 in units of U (closed forms, series)
+PATCH_GROWTH = 1.0          # roundings of F(s)^2 (closed forms, series) in the layer's model
 
 
 def _taylor_bounds(coefs, s0, rho, count):
@@ -147,8 +147,8 @@ def rouche_data(sysm: WearLoopBatch, rows: np.ndarray, s0: np.ndarray, k: np.nda
         Pb = [c2, 2 * phi * c2, 4 * phi ** 2 * c2]
         # |F| is a mean of exponentials of modulus <= cosh(phi*Re s): F's rounding is absolute,
         # of that size (relative to F only away from its notches)
-        eP = PATCH_ROUNDING * (1 + phi * np.abs(s0)) * (np.abs(P0) + np.sqrt(np.abs(P0) * c2))
-        edP = PATCH_ROUNDING * (1 + phi * np.abs(s0)) * (np.abs(dP0) + 2 * phi * c2)
+        eP = rounding_bound((1 + phi * np.abs(s0)) * (np.abs(P0) + np.sqrt(np.abs(P0) * c2)), PATCH_GROWTH)
+        edP = rounding_bound((1 + phi * np.abs(s0)) * (np.abs(dP0) + 2 * phi * c2), PATCH_GROWTH)
     else:
         P0, dP0 = 1.0, 0.0
         Pb = [1.0, 0.0, 0.0]
@@ -156,17 +156,18 @@ def rouche_data(sysm: WearLoopBatch, rows: np.ndarray, s0: np.ndarray, k: np.nda
     aP, adP = np.abs(P0), np.abs(dP0)
     H0 = D0 * X - P0 * Q0
     H1 = dD0 * X + TWO_PI * D0 * (1.0 + X) - (dP0 * Q0 + P0 * dQ0)
-    grow = ROUND * (deg + 4)
-    # rounding of the evaluation at s0, plus the change of D, P, Q over |ds| (X is formed from t)
-    e0 = (grow * (aD * (aX + at * aE) + aP * aQ) + U * eP * aQ
-          + SAFETY * ds * (adD * aX + (adP + ds * Pb[2]) * aQ + (aP + ds * Pb[1]) * adQ))
+    grow = deg + 4
+    # rounding of the evaluation at s0, plus the change of D, P, Q over |ds| (X is formed from t;
+    # ds = U*|s0| is one rounding of s0, so its term is rounding_bound(|s0| * derivative))
+    e0 = (rounding_bound(aD * (aX + at * aE) + aP * aQ, grow) + eP * aQ
+          + rounding_bound(np.abs(s0) * (adD * aX + (adP + ds * Pb[2]) * aQ + (aP + ds * Pb[1]) * adQ)))
     e_rho = np.expm1(TWO_PI * (rho + ds))
     Xmax = aX + aE * e_rho                       # |e^(2 pi t) - 1| on the disc
     Emax = aE * (1.0 + e_rho)                    # |e^(2 pi t)| on the disc
     PQ2 = Pb[2] * TQ[0] + 2 * Pb[1] * TQ[1] + Pb[0] * TQ[2]
     M2 = TD[2] * Xmax + 2 * TWO_PI * TD[1] * Emax + TWO_PI ** 2 * TD[0] * Emax + PQ2
-    e1 = (grow * (adD * (aX + at * aE) + TWO_PI * aD * aE * (1 + at) + adP * aQ + aP * adQ)
-          + U * (edP * aQ + eP * adQ) + SAFETY * ds * M2)
+    e1 = (rounding_bound(adD * (aX + at * aE) + TWO_PI * aD * aE * (1 + at) + adP * aQ + aP * adQ, grow)
+          + (edP * aQ + eP * adQ) + rounding_bound(np.abs(s0) * M2))
     return H0, H1, e0, e1, M2
 
 
@@ -345,7 +346,7 @@ class ReturnDifference:
 
         |fl(g) - g| <= ROUND * (1 + |e^(-2*pi*s)| * |1 + w| * (4 + 2*pi*|s|))
                        + |e^(-2*pi*s)| * (ROUND * (deg + 2) * |P| * (|Q|~ + |Q/D| |D|~) / |D|
-                                          + PATCH_ROUNDING * U * |w|)
+                                          + ROUND * PATCH_GROWTH * |w|)
 
     (|p|~ the Horner majorant sum |c_i| |s|^i; 2*pi*|s| from the rounding of the
     exponential's argument).
@@ -374,10 +375,10 @@ class ReturnDifference:
             g = 1.0 - E * mu
             dg = E * (TWO_PI * mu - dw)
             aE = np.abs(E)
-            err_w = ROUND * (Dc.shape[-1] + 2) * np.abs(P) * (aQ + np.abs(q) * aD) / np.abs(D)
+            err_w = rounding_bound(np.abs(P) * (aQ + np.abs(q) * aD) / np.abs(D), Dc.shape[-1] + 2)
             if sysm.has_patch:
-                err_w = err_w + PATCH_ROUNDING * U * np.abs(w)
-            err = ROUND * (1.0 + aE * np.abs(mu) * (4.0 + TWO_PI * np.abs(s))) + aE * err_w
+                err_w = err_w + rounding_bound(np.abs(w), PATCH_GROWTH)
+            err = rounding_bound(1.0 + aE * np.abs(mu) * (4.0 + TWO_PI * np.abs(s))) + aE * err_w
         return g, dg, err
 
     def values(self, s: np.ndarray, rows: np.ndarray) -> Values:

@@ -31,15 +31,18 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .certificate.rounding import rounding_bound
 from .errors import ConvergenceError, ParameterError
 from .polynomials import pad, polymul, polyval
 
 __all__ = ["Mechanics", "contact_state_space", "modal_form", "STRUCTURAL_ZERO_RTOL",
            "MODES_CONDITION_MAX"]
 
-#: |K(0)| below this times the rounding scale of its terms is the structural zero K(0) = 0
-#: (a vehicle floating on the road: its free stiffness matrix is singular).
-STRUCTURAL_ZERO_RTOL = 64 * np.finfo(float).eps
+#: |K(0)| within the layer's rounding bound of its terms is the structural zero K(0) = 0
+#: (a vehicle floating on the road: its free stiffness matrix is singular); K(0) = kc*(D(0) -
+#: kc*adj(0)) is a difference of two products: two roundings, 64 eps relative.
+STRUCTURAL_ZERO_GROWTH = 2.0
+STRUCTURAL_ZERO_RTOL = float(rounding_bound(1.0, STRUCTURAL_ZERO_GROWTH))
 
 
 def contact_state_space(M: np.ndarray, Cd: np.ndarray, Ks: np.ndarray, G: np.ndarray,
@@ -216,7 +219,8 @@ class Mechanics:
         kc = self.kc[..., None]
         kadj = kc * pad(adj, D.shape[-1])
         free = D - kadj                               # det of the mechanics lifted off the road
-        tiny = np.abs(free[..., 0]) <= STRUCTURAL_ZERO_RTOL * (np.abs(D[..., 0]) + np.abs(kadj[..., 0]))
+        tiny = np.abs(free[..., 0]) <= rounding_bound(np.abs(D[..., 0]) + np.abs(kadj[..., 0]),
+                                                      STRUCTURAL_ZERO_GROWTH)
         free[..., 0] = np.where(tiny, 0.0, free[..., 0])
         return kc * free, D
 

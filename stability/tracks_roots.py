@@ -43,7 +43,8 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .certificate.rounding import EPS, SAFETY
+from .certificate.rounding import (EIG_GROWTH, NORM_GROWTH, certainly_below, lower, rounding_bound,
+                                   upper)
 from .errors import ParameterError
 from .models import KMH
 from .patch import patch_filter, patch_filter_bound
@@ -56,14 +57,12 @@ TWO_PI = 2.0 * math.pi
 NEWTON_STEPS = 40
 NEWTON_RTOL = 1e-14           # |step| below this times |delta| (+ 1e-300): converged
 DEGENERATE_RTOL = 1e-10       # 2 x 2: |nu_1 - nu_2| below this times |tr N|: a double eigenvalue
-ROUCHE_MARGIN = 0.9           # q must stay below this fraction of 2^(1/m) - 1
 STRIP_C = 4.0                 # sigma_R = STRIP_C*B/(2*pi): margin of the strip rectangle (pieces)
 STRIP_C_QUICK = 20.0          # ... of the quick test (whole edges at once)
 STRIP_SIGMA_CAP = 1e-3        # the strip rectangle's left edge is at most this far left
 DISC_MAX = 1e-3               # largest disc radius [1/rad]
 REAL_RTOL = 1e-10             # strip 0: |Im s| below this times |s| is rounding, the root is real
 AXIS_RTOL = 1e-13             # disc radii below this times |delta| = |s - jk| are within delta's rounding
-MODAL_SAFETY = 1e3            # rounding allowance of the modal residues: eps*cond(V)*this
 PIECES_TB = 2                 # pieces of the top and bottom edges of a strip rectangle
 PIECE_RATIO = 8.0             # geometric ratio of the vertical edges' pieces away from Im s = k
 
@@ -72,6 +71,15 @@ def _lb_expm1(r):
     """Lower bound of |e^w - 1| for |w| >= r (r < 1.25): 2r + 1 - e^r (0 beyond)."""
     r = np.asarray(r, dtype=float)
     return np.where(r < 1.2, 2 * r + 1 - np.exp(np.minimum(r, 1.2)), 0.0)
+
+
+def _lb_abs_expm1(x, ex):
+    """Lower bound of |e^y - 1| for every y with |y - x| <= ex (x computed, ex its error bound).
+
+    |e^y - e^x| <= e^(Re x + ex) * ex; the computed |expm1(x)| is rounded down by the layer.
+    """
+    with np.errstate(over="ignore", invalid="ignore"):
+        return lower(np.abs(np.expm1(x))) - upper(np.exp(np.real(x) + ex) * ex)
 
 
 class TrackSystem:
@@ -113,13 +121,17 @@ class TrackSystem:
         if modal is not None:
             p, CV, WB = modal
             self.poles = p
+            n = A.shape[0]
             cond = float(np.linalg.cond(np.linalg.eig(A)[1])) if A.size else 1.0
-            safety = 1.0 + MODAL_SAFETY * EPS * cond
-            self.rnorm = np.linalg.norm(CV, axis=0) * np.linalg.norm(WB, axis=1) * safety
+            # ||R_n|| = ||CV_n|| ||WB_n|| (rank one), rounded up, widened by the modal form's own
+            # error (the layer's model for an eigen-decomposition: cond(V) (n^2 + EIG_GROWTH)
+            # roundings), so the bounds hold for K of A, B, C, D as for its partial fractions
+            norms = upper(np.linalg.norm(CV, axis=0) * np.linalg.norm(WB, axis=1), 2 * self.m + NORM_GROWTH)
+            self.rnorm = norms * (1.0 + rounding_bound(cond, n * n + EIG_GROWTH))
         else:
             self.poles = model.poles()
             self.rnorm = np.full(self.poles.shape, np.inf)
-        self.dnorm = float(np.linalg.norm(D, 2)) * (1 + 1e-12)
+        self.dnorm = float(upper(np.linalg.norm(D, 2), self.m * self.m + NORM_GROWTH))
         self.kmax_abs = float(np.max(np.abs(self.kappa)))
 
     # ------------------------------------------------------------ N(s), N'(s)
@@ -162,11 +174,43 @@ class TrackSystem:
 
     # ------------------------------------------------------------ bounds
     def _dist(self, lam_lo_re, lam_hi_re, lam_lo_im, lam_hi_im):
-        """Distance of every pole to the rectangle(s) of the lambda plane, (..., npoles)."""
+        """Distance of every pole to the rectangle(s) of the lambda plane, (..., npoles), rounded down.
+
+        The corners lam = Omega*s and the differences are rounded: the distance is reduced by
+        the layer's rounding bound of |p| + |lam| (a few roundings), never below 0.
+        """
         p = self.poles
         dx = np.maximum(0.0, np.maximum(lam_lo_re[..., None] - p.real, p.real - lam_hi_re[..., None]))
         dy = np.maximum(0.0, np.maximum(lam_lo_im[..., None] - p.imag, p.imag - lam_hi_im[..., None]))
-        return np.hypot(dx, dy)
+        with np.errstate(invalid="ignore"):
+            big = np.maximum.reduce([np.abs(lam_lo_re), np.abs(lam_hi_re), np.abs(lam_lo_im),
+                                     np.abs(lam_hi_im)])
+            big = np.where(np.isfinite(big), big, 0.0)
+            err = rounding_bound(np.abs(p) + big[..., None], 4)
+            return np.maximum(lower(np.hypot(dx, dy), 2) - err, 0.0)
+
+    def rounding(self, Om: ArrayLike, s: ArrayLike) -> np.ndarray:
+        """Bound of ||fl(N(s)) - N(s)|| of the evaluation :meth:`N` at points (the layer's model).
+
+        N = diag(kappa) F K F with K = D + sum_n R_n/(lambda - p_n) summed term by term: the
+        rounding is that of a sum of npoles + 1 terms, products of a few factors each, relative
+        to the majorant kappa*F^2*(||D|| + sum_n ||R_n||/|lambda - p_n|) (:meth:`bounds` at the point).
+
+        Parameters
+        ----------
+        Om : array_like
+            Rotation speed [rad/s].
+        s : array_like complex
+            Points [1/rad], broadcast against ``Om``.
+
+        Returns
+        -------
+        np.ndarray
+            The bound [-] (inf without partial fractions).
+        """
+        s = np.asarray(s, complex)
+        B0, _ = self.bounds(Om, s.real, s.real, s.imag, s.imag)
+        return rounding_bound(B0, self.poles.size + (12 if self.has_patch else 6))
 
     def bounds(self, Om, re_lo, re_hi, im_lo, im_hi, exclude=None):
         """Bounds of ||N|| and ||dN/ds|| over rectangles of the s plane.
@@ -199,11 +243,12 @@ class TrackSystem:
             F1 = np.max(patch_filter_bound(smax[..., None], self.phi, 1), axis=-1)
         else:
             F0, F1 = 1.0, 0.0
-        B0 = self.kmax_abs * F0 * F0 * k0
+        growth = self.poles.size + 8          # the sums over the poles and the products, rounded up
+        B0 = upper(self.kmax_abs * F0 * F0 * k0, growth)
         if self.has_patch:
-            B1 = self.kmax_abs * (F0 * F0 * Om * k1 + 2 * F0 * F1 * k0)
+            B1 = upper(self.kmax_abs * (F0 * F0 * Om * k1 + 2 * F0 * F1 * k0), growth)
         else:                     # F' = 0: no 0*inf where a pole touches the rectangle
-            B1 = self.kmax_abs * Om * k1
+            B1 = upper(self.kmax_abs * Om * k1, growth)
         return B0, B1
 
 
@@ -271,14 +316,63 @@ def _eig(N):
 
 
 def _cond(V, U):
-    """2-norm condition number of V (2 x 2: closed form), else the bound ||V||_F * ||V^-1||_F."""
-    f2 = np.sum(np.abs(V) ** 2, axis=(-2, -1))
+    """An upper bound of the 2-norm condition number of V (exact V, its exact inverse).
+
+    2 x 2: the closed form (||V||_F^2 + sqrt(||V||_F^4 - 4 |det V|^2))/(2 |det V|) with every
+    quantity rounded the safe way (the layer's model; the square root's argument rounded up
+    by the rounding of ||V||_F^4, so near cond = 1 the bound is 1 + O(sqrt(eps))); larger:
+    ||V||_F times the bound of ||V^-1|| of :func:`_inv_norm`.
+    """
+    f2 = upper(np.sum(np.abs(V) ** 2, axis=(-2, -1)), V.shape[-1] ** 2 + NORM_GROWTH)
     if V.shape[-1] == 2:
-        det = np.abs(V[..., 0, 0] * V[..., 1, 1] - V[..., 0, 1] * V[..., 1, 0])
-        with np.errstate(divide="ignore", invalid="ignore"):
-            c = (f2 + np.sqrt(np.maximum(f2 * f2 - 4 * det * det, 0.0))) / (2 * det)
-        return np.where(det > 0, np.maximum(c, 1.0), np.inf) * (1 + 1e-12)
-    return np.sqrt(f2) * np.sqrt(np.sum(np.abs(U) ** 2, axis=(-2, -1)))
+        p1, p2 = V[..., 0, 0] * V[..., 1, 1], V[..., 0, 1] * V[..., 1, 0]
+        det = lower(np.abs(p1 - p2) - rounding_bound(np.abs(p1) + np.abs(p2), 4))
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            arg = upper(np.maximum(f2 * f2 - 4 * det * det, 0.0)) + rounding_bound(f2 * f2, 4)
+            c = upper((f2 + upper(np.sqrt(arg), 2)) / (2 * det))
+        return np.where(det > 0, np.maximum(c, 1.0), np.inf)
+    return upper(np.sqrt(f2) * _inv_norm(V, U))
+
+
+def _inv_norm(V, U):
+    """An upper bound of ||V^-1|| (exact inverse) from an approximate inverse U of V.
+
+    With E = I - U V (its rounding bounded), ||E|| < 1 gives ||V^-1|| <= ||U||/(1 - ||E||)
+    (Neumann series); inf otherwise.
+    """
+    m = V.shape[-1]
+    aU, aV = _norm2_bound(U), _norm2_bound(V)
+    E = np.eye(m) - U @ V
+    e = upper(_norm2_bound(E), m * m + NORM_GROWTH) + rounding_bound(aU * aV, m + 2)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(e < 1, upper(aU / lower(1.0 - e), 4), np.inf)
+
+
+def _frozen_mismatch(N, w, V, U):
+    """Bound of ||N - V diag(w) V^-1||: N against the matrix whose eigen-decomposition is exact.
+
+    The frozen functions of the Rouche tests (g0, g1) are built on the computed eigenvalues w
+    and eigenvectors V: they are exactly those of N~ = V diag(w) V^-1, and N - N~ = R V^-1
+    with the residual R = N V - V diag(w) (computed, its rounding bounded).
+
+    Parameters
+    ----------
+    N : np.ndarray complex (..., m, m)
+    w : np.ndarray complex (..., m)
+    V, U : np.ndarray complex (..., m, m)
+        Eigenvectors (columns) and their approximate inverse.
+
+    Returns
+    -------
+    np.ndarray (...)
+        The bound [units of N].
+    """
+    m = N.shape[-1]
+    R = N @ V - V * w[..., None, :]
+    aV = _norm2_bound(V)
+    r = (upper(_norm2_bound(R), m * m + NORM_GROWTH)
+         + rounding_bound((_norm2_bound(N) + np.max(np.abs(w), axis=-1)) * aV, m + 2))
+    return upper(r * _inv_norm(V, U), 2)
 
 
 def _norm2_bound(X):
@@ -456,12 +550,20 @@ def mode_label(phase_deg, ratio=None) -> str:
 
 # ---------------------------------------------------------------- certification
 def _inv_bound(cond, lb_prod, lb_min, Anorm, m):
-    """Bound of ||(I - z M)^-1|| from the eigenvectors and from the adjugate."""
-    cond = cond * (1 + 1e-10)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        eig_bound = np.where(lb_min > 0, cond / lb_min, np.inf)
-        adj_bound = np.where(lb_prod > 0, Anorm ** (m - 1) / lb_prod, np.inf)
+    """Bound of ||(I - z M)^-1|| from the eigenvectors and from the adjugate (rounded up).
+
+    ``cond`` bounds cond(V) (:func:`_cond`), ``lb_min`` and ``lb_prod`` bound the smallest and
+    the product of |1 - z lambda_j| from below, ``Anorm`` bounds ||I - z M||.
+    """
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        eig_bound = np.where(lb_min > 0, upper(cond / lb_min, 2), np.inf)
+        adj_bound = np.where(lb_prod > 0, upper(Anorm ** (m - 1) / lb_prod, m + 2), np.inf)
     return np.minimum(eig_bound, np.nan_to_num(adj_bound, nan=np.inf))
+
+
+def _rouche_threshold(m):
+    """2^(1/m) - 1: |det(I + X) - 1| <= (1 + ||X||)^m - 1 < 1 for ||X|| below it."""
+    return 2.0 ** (1.0 / m) - 1.0
 
 
 def certify_discs(sysm: TrackSystem, Omega, k, delta, radius, pre: tuple | None = None):
@@ -497,18 +599,24 @@ def certify_discs(sysm: TrackSystem, Omega, k, delta, radius, pre: tuple | None 
     dj = np.log1p(-w) / TWO_PI                                   # zeros of g1 (delta units)
     dist = np.abs(dj - delta[:, None])
     inside = dist < radius[:, None]
-    r_circle = TWO_PI * np.abs(dist - radius[:, None])           # |w| on the circle >= this
-    lb = _lb_expm1(r_circle)
-    lb_prod = np.prod(lb, axis=1)
+    edj = rounding_bound(np.abs(dj) + np.abs(delta)[:, None], 4)    # rounding of dj and of dist
+    r_circle = TWO_PI * lower(np.abs(dist - radius[:, None]) - edj)   # |w| on the circle >= this
+    lb = lower(_lb_expm1(r_circle))
+    lb_prod = lower(np.prod(lb, axis=1), m + 2)
     lb_min = np.min(lb, axis=1)
-    re_max = np.abs(delta.real) + radius
-    zmax = np.exp(TWO_PI * re_max)
-    n1 = _norm2_bound(N1)
-    Anorm = np.expm1(TWO_PI * (np.abs(delta) + radius)) + zmax * n1
+    # the disc about s0 as evaluated (j*k + delta rounded) holds the disc about j*k + delta
+    rad_b = upper(radius + rounding_bound(np.abs(s0), 1), 2)
+    re_max = np.abs(delta.real) + rad_b
+    zmax = upper(np.exp(TWO_PI * re_max))
+    # N1 is N(s0) rounded, and the frozen g1 is built on the eigen-decomposition of N1: both
+    # differences enter the perturbation (||N(s) - N~1|| <= B1*rad + mismatch)
+    mism = sysm.rounding(Omega, s0) + _frozen_mismatch(N1, w, V, U)
+    n1 = upper(_norm2_bound(N1), m * m + NORM_GROWTH) + mism
+    Anorm = upper(np.expm1(TWO_PI * (np.abs(delta) + rad_b)) + zmax * n1)
     inv = _inv_bound(_cond(V, U), lb_prod, lb_min, Anorm, m)
-    _, B1 = sysm.bounds(Omega, s0.real - radius, s0.real + radius, s0.imag - radius, s0.imag + radius)
-    q = zmax * B1 * radius * inv
-    ok = (q < ROUCHE_MARGIN * (2.0 ** (1.0 / m) - 1.0)) & np.all(r_circle > 0, axis=1)
+    _, B1 = sysm.bounds(Omega, s0.real - rad_b, s0.real + rad_b, s0.imag - rad_b, s0.imag + rad_b)
+    q = zmax * (B1 * rad_b + mism) * inv
+    ok = certainly_below(q, _rouche_threshold(m)) & np.all(r_circle > 0, axis=1)
     return np.where(ok, inside.sum(axis=1), -1)
 
 
@@ -658,7 +766,7 @@ def _general_counts(sysm, V, Om, kk, nk, known, counts, sL, sR):
     sig = GENERAL_SIGMAS[None, :]
     B0, _ = sysm.bounds(Om[rows][:, None], sig, np.inf, lo[:, None], hi[:, None])
     with np.errstate(invalid="ignore"):
-        right_ok = TWO_PI * sig > np.log1p(B0) * (1 + 1e-9) + 1e-15
+        right_ok = certainly_below(np.log1p(B0), TWO_PI * sig, 4)
     kn = known[rows]
     in_strip = (kn.imag >= lo[:, None]) & (kn.imag <= hi[:, None])
     re_known = np.where(in_strip, kn.real, np.nan)
@@ -719,20 +827,24 @@ def strip_counts(sysm: TrackSystem, Om: np.ndarray, k: np.ndarray, pre: tuple | 
     else:
         N0, w, V, U = pre
     dj = np.log1p(-w) / TWO_PI
-    n0 = _norm2_bound(N0)
-    cond = _cond(V, U) * (1 + 1e-10)
+    # ||N(s) - N~0|| <= ||N(s)|| + ||N(j*k)|| + the rounding of N0 and the frozen mismatch
+    mism = sysm.rounding(Om, 1j * k) + _frozen_mismatch(N0, w, V, U)
+    n0 = upper(_norm2_bound(N0), m * m + NORM_GROWTH) + 2.0 * mism
+    cond = _cond(V, U)
+    edj = rounding_bound(np.abs(dj), 4)                         # rounding of the zeros of g0
     # the quick test: each whole edge at once (a wide rectangle, sigma_R = STRIP_C_QUICK*B/(2*pi))
     sR = STRIP_C_QUICK * B0 / TWO_PI
     sL = -np.minimum(sR, STRIP_SIGMA_CAP)
     with np.errstate(over="ignore", invalid="ignore"):
-        aR = np.abs(np.expm1(-TWO_PI * (sR[:, None] - dj.real)))         # ||lambda_j| e^(-2 pi sR) - 1|
-        aL = np.abs(np.expm1(-TWO_PI * (sL[:, None] - dj.real)))
-        aTB = 1.0 + np.exp(TWO_PI * (dj.real - sR[:, None])) * np.cos(TWO_PI * dj.imag)
+        ex = TWO_PI * (edj + rounding_bound(np.abs(sR[:, None]) + np.abs(dj.real), 2))
+        aR = _lb_abs_expm1(-TWO_PI * (sR[:, None] - dj.real), ex)         # ||lambda_j| e^(-2 pi sR) - 1|
+        aL = _lb_abs_expm1(-TWO_PI * (sL[:, None] - dj.real), ex)
+        aTB = lower(1.0 + np.exp(TWO_PI * (dj.real - sR[:, None])) * np.cos(TWO_PI * dj.imag)) - upper(ex)
         q = np.zeros(k.shape)
         for a_, zm in ((aR, np.exp(-TWO_PI * sR)), (aL, np.exp(-TWO_PI * sL)), (aTB, np.exp(-TWO_PI * sL))):
             q = np.maximum(q, np.where(np.min(a_, 1) > 0, zm * (B0 + n0) * cond / np.min(a_, 1), np.inf))
     inside = (dj.real > sL[:, None]) & (dj.real < sR[:, None])
-    quick = np.isfinite(sR) & (sR < STRIP_SIGMA_CAP) & (q < ROUCHE_MARGIN * (2.0 ** (1.0 / m) - 1.0))
+    quick = np.isfinite(sR) & (sR < STRIP_SIGMA_CAP) & certainly_below(q, _rouche_threshold(m))
     count = np.where(quick, inside.sum(axis=1), -1)
     rest = np.flatnonzero(~quick & np.isfinite(B0))
     if rest.size:
@@ -747,7 +859,9 @@ def _strip_pieces(sysm, Om, k, B0, N0, w, V, U):
     sR = STRIP_C * B0 / TWO_PI
     sL = -np.minimum(sR, STRIP_SIGMA_CAP)
     dj = np.log1p(-w) / TWO_PI
-    n0 = _norm2_bound(N0)
+    mism = sysm.rounding(Om, 1j * k) + _frozen_mismatch(N0, w, V, U)     # as in strip_counts
+    n0 = upper(_norm2_bound(N0), m * m + NORM_GROWTH)
+    edj = rounding_bound(np.abs(dj), 4)[:, None, :]
     okall = np.isfinite(sR) & (sR < STRIP_SIGMA_CAP)
     # pieces of the vertical edges at sL and sR: t = Im s - k at tau*(0, 1, 2, 4, 8, 64, ...) up to 1/2
     tau = np.maximum(sR, 1e-15) / 4.0
@@ -774,20 +888,21 @@ def _strip_pieces(sysm, Om, k, B0, N0, w, V, U):
     dR, dI = dj.real[:, None, :], dj.imag[:, None, :]
     wre_lo = -TWO_PI * (re_hi[..., None] - dR)                    # Re w over the piece
     wre_hi = -TWO_PI * (re_lo[..., None] - dR)
+    # rounding of the arguments: of dj, and of the piece's corners and centre
+    ex = TWO_PI * (edj + rounding_bound(np.abs(c)[..., None] + h[..., None] + np.abs(dj)[:, None, :], 4))
     vert = (re_lo == re_hi)[..., None]
-    lb_mod = np.where(vert, np.abs(np.expm1(wre_lo)), 0.0)           # ||e^w| - 1| (vertical pieces)
+    lb_mod = np.where(vert, _lb_abs_expm1(wre_lo, ex), 0.0)       # ||e^w| - 1| (vertical pieces)
     ddx = np.maximum(0, np.maximum(re_lo[..., None] - dR, dR - re_hi[..., None]))
     ddy = np.maximum(0, np.maximum(im_lo[..., None] - dI, dI - im_hi[..., None]))
-    lb_near = _lb_expm1(TWO_PI * np.hypot(ddx, ddy))                 # |e^w - 1| >= 2|w| + 1 - e^|w|
-    lip = TWO_PI * np.exp(wre_hi) * h[..., None]
-    lb_lip = np.abs(np.expm1(-TWO_PI * (c[..., None] - dj[:, None, :]))) - lip
-    lb = np.maximum(np.maximum(lb_mod, lb_near), lb_lip) - 1e-15
-    lb = np.maximum(lb, 0.0)
-    lb_prod = np.prod(lb, axis=-1)
+    lb_near = lower(_lb_expm1(lower(TWO_PI * np.hypot(ddx, ddy)) - ex))   # |e^w - 1| >= 2|w| + 1 - e^|w|
+    lip = upper(TWO_PI * np.exp(wre_hi + ex) * h[..., None])
+    lb_lip = _lb_abs_expm1(-TWO_PI * (c[..., None] - dj[:, None, :]), ex) - lip
+    lb = np.maximum(np.maximum(np.maximum(lb_mod, lb_near), lb_lip), 0.0)
+    lb_prod = lower(np.prod(lb, axis=-1), m + 2)
     lb_min = np.min(lb, axis=-1)
-    zmax = np.exp(-TWO_PI * re_lo)
-    one_minus_z = np.abs(np.expm1(-TWO_PI * c)) + TWO_PI * zmax * h
-    Anorm = one_minus_z + zmax * n0[:, None]
+    zmax = upper(np.exp(-TWO_PI * re_lo))
+    one_minus_z = upper(np.abs(np.expm1(-TWO_PI * c)) + TWO_PI * zmax * h)
+    Anorm = upper(one_minus_z + zmax * (n0 + mism)[:, None])
     inv = _inv_bound(_cond(V, U)[:, None], lb_prod, lb_min, Anorm, m)
     # ||N(s) - N0||: min(sup||N|| + ||N0||, sup||N'|| * |s - jk|) on the piece
     Omb = np.broadcast_to(Om[:, None], re_lo.shape)
@@ -795,10 +910,10 @@ def _strip_pieces(sysm, Om, k, B0, N0, w, V, U):
     Bseg, _ = sysm.bounds(Omb, re_lo, re_hi, kk + im_lo, kk + im_hi)
     _, Lbox = sysm.bounds(Omb, np.minimum(re_lo, 0), np.maximum(re_hi, 0), kk + np.minimum(im_lo, 0),
                           kk + np.maximum(im_hi, 0))
-    far = np.hypot(np.maximum(np.abs(re_lo), np.abs(re_hi)), np.maximum(np.abs(im_lo), np.abs(im_hi)))
-    nb = np.minimum(Bseg + n0[:, None], Lbox * far)
+    far = upper(np.hypot(np.maximum(np.abs(re_lo), np.abs(re_hi)), np.maximum(np.abs(im_lo), np.abs(im_hi))))
+    nb = np.minimum(Bseg + (n0 + mism)[:, None], Lbox * far) + mism[:, None]
     q = zmax * nb * inv
-    ok = np.all(q < ROUCHE_MARGIN * (2.0 ** (1.0 / m) - 1.0), axis=1) & okall
+    ok = np.all(certainly_below(q, _rouche_threshold(m)), axis=1) & okall
     inside = (dj.real > sL[:, None]) & (dj.real < sR[:, None])
     count = np.where(ok, inside.sum(axis=1), -1)
     return count, sL, sR
@@ -862,7 +977,6 @@ def _pole_disc(sysm, Om, base, c, rad, idx, mask, pbar):
     """Zeros of the pole group's cleared function in |s - (base + c)| < rad; -1: not proven."""
     _, CV, WB = sysm.model._modal
     r = idx.size
-    P = Om.size
     s0 = base + c
     Psi0 = _pole_psi(sysm, Om, s0, idx, mask, pbar)
     if r == 2:
@@ -871,31 +985,40 @@ def _pole_disc(sysm, Om, base, c, rad, idx, mask, pbar):
         mu0, V0 = np.linalg.eig(Psi0)
         U0 = np.linalg.inv(V0)
     zj = -mu0 / Om[:, None]                                 # zeros of the frozen function (c units)
-    rnd = SAFETY * EPS * (np.abs(base) + np.max(np.abs(zj), axis=1))
+    rnd = rounding_bound(np.abs(base) + np.max(np.abs(zj), axis=1), 2)   # of s0 and of the zeros
     re_max = s0.real + rad
-    z1 = np.abs(np.expm1(TWO_PI * s0)) - TWO_PI * np.exp(TWO_PI * re_max) * rad   # min |e^(2 pi s) - 1|
+    z1 = (_lb_abs_expm1(TWO_PI * s0, rounding_bound(TWO_PI * np.abs(s0), 2))
+          - upper(TWO_PI * np.exp(TWO_PI * re_max) * rad))                 # min |e^(2 pi s) - 1|
     Br0, Br1 = sysm.bounds(Om, s0.real - rad, s0.real + rad, s0.imag - rad, s0.imag + rad, exclude=mask)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        ginv = np.where(z1 - Br0 > 0, 1.0 / (z1 - Br0), np.inf)             # sup ||G^-1||
-    gder = TWO_PI * np.exp(TWO_PI * re_max) + Br1                           # sup ||G'||
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        ginv = np.where(lower(z1 - Br0) > 0, upper(1.0 / lower(z1 - Br0)), np.inf)   # sup ||G^-1||
+    gder = upper(TWO_PI * np.exp(TWO_PI * re_max) + Br1)                    # sup ||G'||
     if sysm.has_patch:
         smax = np.abs(s0.real) + rad
         F0 = np.max(patch_filter_bound(smax[:, None], sysm.phi, 0), axis=-1)
         F1 = np.max(patch_filter_bound(smax[:, None], sysm.phi, 1), axis=-1)
     else:
         F0, F1 = 1.0, 0.0
-    an = np.linalg.norm(sysm.kappa[:, None] * CV[:, idx]) * (1 + 1e-12)
-    bn = np.linalg.norm(WB[idx, :]) * (1 + 1e-12)
-    dpsi = an * bn * (F0 * F0 * ginv * ginv * gder + 2 * F0 * F1 * ginv)   # sup ||Psi'||
+    m = sysm.m
+    an = upper(np.linalg.norm(sysm.kappa[:, None] * CV[:, idx]), m * r + NORM_GROWTH)
+    bn = upper(np.linalg.norm(WB[idx, :]), m * r + NORM_GROWTH)
+    with np.errstate(invalid="ignore", over="ignore"):
+        dpsi = upper(an * bn * (F0 * F0 * ginv * ginv * gder + 2 * F0 * F1 * ginv))   # sup ||Psi'||
+        # Psi0 as computed against Psi(s0): G's entries and the solve's backward error (the
+        # layer's model), and the frozen matrix of the computed eigen-decomposition of Psi0
+        eG = rounding_bound(np.abs(np.expm1(TWO_PI * s0)) + Br0, sysm.poles.size + m * m + 8)
+        e_psi = (upper(an * bn * F0 * F0 * (ginv * ginv * eG + rounding_bound(ginv, m + 4)))
+                 + rounding_bound(np.max(np.abs(pbar - sysm.poles[idx])), 2)
+                 + (_frozen_mismatch(Psi0, mu0, V0, U0) if r > 1 else 0.0))
     # on the circle: ||(Omega*(s - pbar/Omega) I + Psi0)^-1|| <= cond/(Omega*min_i |dist_i - rad|)
     dist = np.abs(zj - c[:, None])
-    gap = np.min(np.abs(dist - rad[:, None]), axis=1) - rnd
-    cond = _cond(V0, U0) * (1 + 1e-10) if r > 1 else 1.0
-    with np.errstate(divide="ignore", invalid="ignore"):
-        q = np.where(gap > 0, cond / (Om * gap), np.inf) * dpsi * rad
+    gap = lower(np.min(np.abs(dist - rad[:, None]), axis=1) - rnd)
+    cond = _cond(V0, U0) if r > 1 else 1.0
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        q = np.where(gap > 0, upper(cond / (Om * gap)), np.inf) * (dpsi * rad + e_psi)
     inside = np.sum(dist < rad[:, None], axis=1)
-    good = (np.isfinite(q) & (q < ROUCHE_MARGIN * (2.0 ** (1.0 / r) - 1.0)) & (rad > 0)
-            & (np.abs(s0.real) > rad) & np.isfinite(s0) & (np.ones(P, bool)))
+    good = (np.isfinite(q) & certainly_below(q, _rouche_threshold(r)) & (rad > 0)
+            & certainly_below(rad + rnd, np.abs(s0.real)) & np.isfinite(s0))
     return np.where(good, inside, -1)
 
 

@@ -36,7 +36,7 @@ from typing import TYPE_CHECKING
 from ..polynomials import polyder, polyval
 from .evaluator import Resolver, Values
 from .rouche import derivative_majorants, taylor_coefficients
-from .rounding import ROUND, SAFETY, U, horner_majorant
+from .rounding import ROUND, SAFETY, U, horner_majorant, rounding_bound
 from . import mpproof
 
 if TYPE_CHECKING:
@@ -69,7 +69,7 @@ def _scalar(problem, s):
         ag = np.abs(g)
         logabs = shift + np.log(ag)
         dlog = dg / g
-        relerr = ROUND * maj / ag
+        relerr = rounding_bound(maj) / ag
     return Values(logabs, np.angle(g), dlog, relerr)
 
 
@@ -167,8 +167,8 @@ def _matrix_block(problem, s):
         # entries' rounding bound E = sum_q Wa_q |C_q| plus LU's backward error (n eps |M|,
         # partial pivoting); sum_ij |M^-1_ji| E_ij = sum_q Wa_q <|M^-1|^T, |C_q|> (no E formed)
         ainvT = np.abs(inv).transpose(0, 2, 1).reshape(-1, n * n)
-        relerr[ok] = ROUND * (np.einsum("Nq,Nq->N", ainvT @ aC, Wa[ok])
-                                     + n * np.einsum("Nk,Nk->N", ainvT, np.abs(Mi).reshape(-1, n * n)))
+        relerr[ok] = rounding_bound(np.einsum("Nq,Nq->N", ainvT @ aC, Wa[ok])
+                                    + n * np.einsum("Nk,Nk->N", ainvT, np.abs(Mi).reshape(-1, n * n)))
         logabs[ok] = n * shift[ok] + ld[ok]
         phase[ok] = np.angle(sign[ok])
     relerr = np.where(np.isfinite(relerr), relerr, np.inf)
@@ -656,8 +656,8 @@ def rouche_data(problem: DelayProblem, s0: np.ndarray, rho: np.ndarray) -> tuple
     absval = horner_majorant(c, x)                            # (N, m): sum |c_k| |s0|^k
     dabs = horner_majorant(polyder(c), x)
     g = d + 4 + tau * np.abs(s0)[:, None]
-    e0 = ROUND * np.sum(g * absval * aE, axis=1)
-    e1 = ROUND * np.sum(g * (dabs + tau * absval) * aE, axis=1)
+    e0 = rounding_bound(np.sum(g * absval * aE, axis=1))
+    e1 = rounding_bound(np.sum(g * (dabs + tau * absval) * aE, axis=1))
     b0, b1, b2 = derivative_majorants(t, rho[:, None], 3)
     Emax = np.exp(-tau * (s0.real[:, None] - rho[:, None]) - shift)
     M2 = np.sum(Emax * (b2 + 2 * tau * b1 + tau ** 2 * b0), axis=1)

@@ -28,7 +28,7 @@ from ..polynomials import polyval
 __all__ = ["EPS", "U", "SAFETY", "ROUND", "rounding_bound", "horner_majorant", "horner_bound",
            "horner_rounding", "upper", "lower", "certainly_below",
            "RESOLVE", "MP_DPS",
-           "TAYLOR_BOUND_MARGIN", "BOUND_GROWTH", "NORM_GROWTH",
+           "TAYLOR_BOUND_MARGIN", "BOUND_GROWTH", "NORM_GROWTH", "EIG_GROWTH", "STEP_RTOL",
            "MP_MAXSTEPS", "KRAWCZYK_SHRINKS", "KRAWCZYK_GUARD",
            "MAX_PHASE_STEP", "PREDICT_MAX", "AGREE", "MIN_SEGMENT", "MIN_FRACTION",
            "INTEGER_TOL", "MAX_LEVELS", "MAX_POINTS", "N_MOMENTS"]
@@ -63,9 +63,13 @@ MAX_LEVELS = 120                # bisection levels
 MAX_POINTS = 4_000_000          # evaluations per batch of contours (memory: ~100 bytes per point)
 N_MOMENTS = 8                   # power sums p = 0..N_MOMENTS-1 accumulated per contour
 
+# stopping rules (not bounds): an iteration stops when its step is within rounding of the point
+STEP_RTOL = 4 * EPS             # Newton step or bracket width below this times the point's size
+
 # growth (roundings per term) of the layer's standard operations, for rounding_bound
 BOUND_GROWTH = 8                # a bound formed from a few sums, products and quotients of bounds
 NORM_GROWTH = 4                 # a 2- or Frobenius norm of m x m entries: add m*m + this
+EIG_GROWTH = 32                 # an eigen-decomposition of an n x n matrix, per unit of cond(V): add n*n
 
 
 def rounding_bound(majorant: ArrayLike, growth: ArrayLike = 1.0) -> np.ndarray:

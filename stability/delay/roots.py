@@ -56,7 +56,8 @@ from ..budget import check_delay_work, delay_work as estimate_work
 from ..errors import ParameterError
 from ..status import Status
 from .certify import MIN_FRACTION, count_discs, count_rectangles, rouche_scalar
-from .evaluate import EPS, Evaluator, MpFunction, evaluate, residual
+from ..certificate.rounding import STEP_RTOL, rounding_bound
+from .evaluate import Evaluator, MpFunction, evaluate, residual
 from .problem import DelayProblem, check_region
 from .result import DelayRoots
 from .spectrum import analyse
@@ -83,7 +84,7 @@ AXIS_ROUNDING = 1e-13      # |Re s| below this (relative to 1 + |s|): on the axi
 EDGE_MOVES = (1e-7, 1e-5, 1e-3)   # outward moves (relative to the region size) of an edge through a zero
 EDGE_TOUCH = 4 * MIN_FRACTION     # a failed contour point this close (relative to the half diagonal)
                                   # to an edge puts the zero on that edge too (a corner: both move)
-BOUNDARY_ROUNDING = 8 * EPS       # a root this close (relative to 1 + |s|) to an edge is on it
+BOUNDARY_GROWTH = 1.0            # a root within this many roundings of (1 + |s|) of an edge is on it
 MAX_QUAD = 1024            # trapezoidal nodes of the cluster solver at most
 
 
@@ -198,7 +199,8 @@ def _on_boundary(z, radius, region):
     dx = np.maximum.reduce([x0 - z.real, z.real - x1, np.zeros(z.size)])
     dy = np.maximum.reduce([y0 - z.imag, z.imag - y1, np.zeros(z.size)])
     d = np.where(inside, d_in, np.hypot(dx, dy))
-    tol = np.maximum(np.where(np.isfinite(radius), radius, 0.0), BOUNDARY_ROUNDING * (1 + np.abs(z)))
+    tol = np.maximum(np.where(np.isfinite(radius), radius, 0.0),
+                     rounding_bound(1 + np.abs(z), BOUNDARY_GROWTH))
     return d <= tol
 
 
@@ -408,7 +410,7 @@ class _Solver:
             big = np.abs(step) > 0.5 * diag[idx]
             step = np.where(big, step * 0.5 * diag[idx] / np.maximum(np.abs(step), 1e-300), step)
             s[idx] = s[idx] - step
-            done = (np.abs(step) <= 4 * EPS * (1 + np.abs(s[idx]))) | \
+            done = (np.abs(step) <= STEP_RTOL * (1 + np.abs(s[idx]))) | \
                    ((np.abs(step) <= 1e-3 * eb) & ~big) | (v.logabs == -np.inf)
             errb[idx] = np.where(np.isfinite(eb), eb, 0.0)
             outside = ((s[idx].real < cells[idx, 0] - diag[idx]) | (s[idx].real > cells[idx, 1] + diag[idx])
