@@ -232,13 +232,33 @@ def unit_crossings(sysm: WearLoopBatch, w_lo: float, w_hi: float,
                                f"{ends[j + 1]:.9g} rad/s could not be isolated (a crossing of "
                                f"multiplicity 2, |mu| = 1 tangentially?)")
     g = lambda w: _log_mu_modulus(sysm, w, P)
-    flo, fhi = g(iso.lo), g(iso.hi)
-    good = np.sign(flo) * np.sign(fhi) < 0
-    roots = _bracketed_roots(g, iso.lo[good], iso.hi[good], flo[good], fhi[good])
+    a, b, fa, fb = _grid_brackets(W, f, iso.lo, iso.hi, g)
+    good = np.sign(fa) * np.sign(fb) < 0
+    roots = _bracketed_roots(g, a[good], b[good], fa[good], fb[good])
     # a proven crossing whose computed end values round to one sign: the segment's midpoint
     # (the segment is within rounding of the crossing)
-    roots = np.concatenate([roots, 0.5 * (iso.lo[~good] + iso.hi[~good])])
+    roots = np.concatenate([roots, 0.5 * (a[~good] + b[~good])])
     return np.sort(roots), peaks
+
+
+def _grid_brackets(W, f, lo, hi, g):
+    """The grid cell of each isolating segment (lo, hi) where the sampled sign changes.
+
+    The segment holds exactly one crossing, so the sampled ln|mu| changes sign an odd number
+    of times along the grid points inside it; the first such cell is the bracket (the grid's
+    own cell: the crossing is then solved from the same bracket as a plain grid search).
+    """
+    a, b = lo.copy(), hi.copy()
+    fa, fb = g(lo), g(hi)
+    for i in range(lo.size):
+        j0, j1 = np.searchsorted(W, [lo[i], hi[i]], side="right")
+        x = np.concatenate([[lo[i]], W[j0:j1][W[j0:j1] < hi[i]], [hi[i]]])
+        y = np.concatenate([[fa[i]], f[j0:j0 + x.size - 2], [fb[i]]])
+        ch = np.flatnonzero(np.sign(y[1:]) * np.sign(y[:-1]) < 0)
+        if ch.size:
+            j = int(ch[0])
+            a[i], b[i], fa[i], fb[i] = x[j], x[j + 1], y[j], y[j + 1]
+    return a, b, fa, fb
 
 
 def _unit_data(Qp, Dp, P):

@@ -8,10 +8,12 @@ and |Im s| < W (``rhp_total``): sigma_R = c*B/(2*pi) lies right of every root (B
 e^(2*pi*j*rho_i*y) is far from 1.
 
 The phase is followed with proven steps: a segment [a, b] is accepted when
-L*|b - a| < min(|f(a)|, |f(b)|), L a bound of |f'| on it (Jacobi's formula,
-|f'| <= m*||Z||^(m-1)*||Z'||, with ||N||, ||N'|| from the partial fractions), so f stays in
-the half plane of f(a) and the step's phase change is below pi/2; failing segments are
-halved.  This resolves the passes of the contour within ~kappa*|K| of the origin near every
+L*|b - a| < min(|f(a)|, |f(b)|) - e, L a bound of |f'| on it (Jacobi's formula,
+|f'| <= m*||Z||^(m-1)*||Z'||, with ||N||, ||N'|| from the partial fractions) and e the
+rounding bound of the computed f at the ends (:func:`_f_rounding`, the layer's model), the
+inequality itself proven against rounding (:func:`stability.certificate.rounding.certainly_below`),
+so f stays in the half plane of f(a) and the step's phase change is below pi/2; failing
+segments are halved.  This resolves the passes of the contour within ~kappa*|K| of the origin near every
 integer, and gives a count independent of the root solvers.
 """
 from __future__ import annotations
@@ -20,6 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .certificate.rounding import NORM_GROWTH, certainly_below, rounding_bound, upper
 from .errors import ConvergenceError, ParameterError
 from .models import KMH
 from .tracks import model_title
@@ -30,7 +33,6 @@ __all__ = ["TrackLocus", "track_locus"]
 MAX_POINTS = 3_000_000         # refinement stops here (a root on the contour, within rounding)
 START_POINTS = 64              # initial points per unit of contour length
 C_RIGHT = 8.0                  # sigma_R = C_RIGHT*B/(2*pi)
-ROUNDING = 1e-12               # relative rounding allowance of |f| at the segment ends
 
 
 def _Z(sysm, rho, s, Om):
@@ -48,8 +50,27 @@ def _f(sysm, rho, s, Om):
     return np.linalg.det(Z)
 
 
+def _f_rounding(sysm, rho, s, Om):
+    """Bound of |fl(det Z(s)) - det Z(s)| at the points (the layer's rounding model).
+
+    Z's entries carry the rounding of N (:meth:`~stability.tracks_roots.TrackSystem.rounding`)
+    and of expm1(2*pi*rho_i*s) (its argument rounded: 2*pi*rho_i*|s| roundings of size
+    |e^(2*pi*rho_i*s)|); the determinant (closed form for m = 2, LU otherwise) is exact for
+    Z + E with ||E|| within the layer's backward error of ||Z||.  Then
+    |det(Z + E') - det Z| <= m*||E'||*(||Z|| + ||E'||)^(m - 1) for the total perturbation E'.
+    """
+    m = rho.size
+    Z = _Z(sysm, rho, s, Om)
+    zn = upper(np.sqrt(np.sum(np.abs(Z) ** 2, axis=(-2, -1))), m * m + NORM_GROWTH)
+    grow = np.exp(TWO_PI * rho[None, :] * s.real[:, None])
+    e_exp = np.max(rounding_bound(grow, 4 + TWO_PI * rho[None, :] * np.abs(s)[:, None]), axis=1)
+    e = sysm.rounding(np.full(s.shape, Om), s) + e_exp + rounding_bound(zn, m * m + NORM_GROWTH)
+    with np.errstate(over="ignore", invalid="ignore"):
+        return upper(m * e * (zn + e) ** (m - 1), m + 4)
+
+
 def _lipschitz(sysm, rho, Om, a, b):
-    """Bound of |f'| on the segments a -> b (Jacobi's formula and the partial fractions)."""
+    """Bound of |f'| on the segments a -> b (Jacobi's formula and the partial fractions), rounded up."""
     m = rho.size
     lo_re, hi_re = np.minimum(a.real, b.real), np.maximum(a.real, b.real)
     lo_im, hi_im = np.minimum(a.imag, b.imag), np.maximum(a.imag, b.imag)
@@ -59,9 +80,9 @@ def _lipschitz(sysm, rho, Om, a, b):
     grow = np.exp(TWO_PI * rho[None, :] * hi_re[:, None])          # |e^(2 pi rho s)| on the segment
     de = TWO_PI * rho[None, :] * grow                                # |d/ds expm1| bound
     e_max = np.abs(np.expm1(TWO_PI * rho[None, :] * c[:, None])) + de * h[:, None]
-    Zn = np.max(e_max, axis=1) + B0
-    Zd = np.max(de, axis=1) + B1
-    return m * Zn ** (m - 1) * Zd
+    Zn = upper(np.max(e_max, axis=1) + B0)
+    Zd = upper(np.max(de, axis=1) + B1)
+    return upper(m * Zn ** (m - 1) * Zd, m + 2)
 
 
 def _track(sysm, rho, Om, a, b, n):
@@ -69,10 +90,11 @@ def _track(sysm, rho, Om, a, b, n):
     t = np.linspace(0.0, 1.0, n)
     s = a + (b - a) * t
     f = _f(sysm, rho, s, Om)
+    err = _f_rounding(sysm, rho, s, Om)
     for _ in range(80):
         L = _lipschitz(sysm, rho, Om, s[:-1], s[1:])
-        fa, fb = np.abs(f[:-1]), np.abs(f[1:])
-        bad = ~(L * np.abs(s[1:] - s[:-1]) < np.minimum(fa, fb) * (1 - ROUNDING))
+        fa, fb = np.abs(f[:-1]) - err[:-1], np.abs(f[1:]) - err[1:]
+        bad = ~certainly_below(L * np.abs(s[1:] - s[:-1]), np.minimum(fa, fb))
         if not bad.any():
             return s, f
         if s.size > MAX_POINTS:
@@ -80,8 +102,10 @@ def _track(sysm, rho, Om, a, b, n):
                                    f"contour near s = {s[np.argmax(bad)]:.6g}")
         idx = np.flatnonzero(bad)
         mid = 0.5 * (s[idx] + s[idx + 1])
+        fm = _f(sysm, rho, mid, Om)
         s = np.insert(s, idx + 1, mid)
-        f = np.insert(f, idx + 1, _f(sysm, rho, mid, Om))
+        f = np.insert(f, idx + 1, fm)
+        err = np.insert(err, idx + 1, _f_rounding(sysm, rho, mid, Om))
     raise ConvergenceError("the determinant's phase could not be followed (refinement limit)")
 
 

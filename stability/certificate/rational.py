@@ -20,18 +20,27 @@ within :data:`SUP_RTOL` of the largest value sampled so far is halved, until all
 |s| >= w_top is bounded from the coefficients (|Q(s)| <= sum |q_i| |s|^i,
 |D(s)| >= |d_n| |s|^n - sum_(i < n) |d_i| |s|^i).  The result is an upper bound of the
 sup (the largest bound of any disc, and the tail's), not a sample of it.
+
+:func:`zero_inclusions` proves where the zeros of a polynomial are, given approximations
+z_i (e.g. companion eigenvalues): p(z) = a_n det(z I - (diag(z_i) - W 1^T)) with the
+Weierstrass corrections W_i = p(z_i)/(a_n prod_(j != i) (z_i - z_j)), so by Gerschgorin's
+theorem every zero lies in a disc |z - z_i| <= n |W_i|, and a disc disjoint from the others
+holds exactly one (Carstensen, Inclusion of the roots of a polynomial based on
+Gerschgorin's theorem, Numer. Math. 59, 1991).
 """
 from __future__ import annotations
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..polynomials import polyval
+from ..polynomials import polyder, polyval
+from .rounding import horner_majorant, horner_rounding
 from .rouche import derivative_majorants, taylor_coefficients
 from .rounding import BOUND_GROWTH, lower, rounding_bound, upper
 
-__all__ = ["taylor_rounded", "disc_bounds", "line_sup", "tail_bound", "SUP_RTOL", "SUP_LEVELS",
-           "SUP_CHUNK"]
+__all__ = ["taylor_rounded", "disc_bounds", "small_disc_bound", "line_sup", "tail_bound", "zero_inclusions",
+           "SUP_RTOL",
+           "SUP_LEVELS", "SUP_CHUNK"]
 
 SUP_RTOL = 1e-3          # a segment is done when its bound is within this of the largest sample
 SUP_LEVELS = 60          # halvings of a segment at most (then its own, looser, bound is kept)
@@ -108,6 +117,39 @@ def disc_bounds(Q: ArrayLike, D: ArrayLike, s0: ArrayLike, rho: ArrayLike,
         if count > 2:
             out.append(q2 * inv + (2 * q1 * d1 + q0 * d2) * inv * inv + 2 * q0 * d1 * d1 * inv ** 3)
         return [np.nan_to_num(upper(b, BOUND_GROWTH), nan=np.inf) for b in out]
+
+
+def small_disc_bound(Q: np.ndarray, D: np.ndarray, s0: ArrayLike, rho: ArrayLike) -> np.ndarray:
+    """Bound of |Q/D| on small discs |s - s0| <= rho by Horner's rule alone (no Taylor shift).
+
+    |Q(s)| <= |Q(s0)| + e_Q + rho*sum_i i*|q_i|*(|s0| + rho)^(i - 1) and |D(s)| from below
+    the same way: cheap where rho is far below the distance to the zeros of D (an inclusion
+    disc of a pole, :func:`zero_inclusions`), loose elsewhere.
+
+    Parameters
+    ----------
+    Q, D : np.ndarray (..., d + 1)
+        Ascending coefficients, broadcast against ``s0``.
+    s0 : array_like complex
+        Disc centres [units of s].
+    rho : array_like
+        Radii [units of s].
+
+    Returns
+    -------
+    np.ndarray
+        The bound [units of Q/D]; inf where D may vanish on the disc.
+    """
+    s0 = np.asarray(s0, complex)
+    rho = np.asarray(rho, float)
+    big = np.abs(s0) + rho
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        q = upper(np.abs(polyval(Q, s0)) + horner_rounding(horner_majorant(Q, s0), Q.shape[-1])
+                  + rho * polyval(np.abs(polyder(Q)), big), Q.shape[-1] + 2)
+        d = lower(np.abs(polyval(D, s0)) - horner_rounding(horner_majorant(D, s0), D.shape[-1])
+                  - upper(rho * polyval(np.abs(polyder(D)), big), D.shape[-1] + 2))
+        out = np.where(d > 0, upper(q / np.where(d > 0, d, 1.0), 2), np.inf)
+    return np.nan_to_num(out, nan=np.inf)
 
 
 def tail_bound(Q: np.ndarray, D: np.ndarray, radius: ArrayLike) -> np.ndarray:
@@ -214,3 +256,36 @@ def _line_sup_rows(Q, D, x0, grid):
             row, a, b = np.concatenate([row, row]), np.concatenate([a, c]), np.concatenate([c, b])
     return np.maximum(bound, sampled), sampled
 
+
+
+def zero_inclusions(c: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """Radii r_i with exactly one zero of p in each disc |s - z_i| <= r_i (inf where not proven).
+
+    Parameters
+    ----------
+    c : np.ndarray (R, n + 1)
+        Ascending coefficients, one polynomial per row, the leading one nonzero [units of p].
+    z : np.ndarray complex (R, n)
+        Approximations of its n zeros per row (companion eigenvalues) [units of s].
+
+    Returns
+    -------
+    np.ndarray (R, n)
+        The radii n*|W_i| rounded up (module docstring); inf where a disc meets another, so
+        that it may not hold exactly one zero.
+    """
+    c, z = np.atleast_2d(c), np.atleast_2d(z)
+    R, n = z.shape
+    if n == 0:
+        return np.zeros((R, 0))
+    lead = np.abs(c[:, -1])[:, None]
+    diff = z[:, :, None] - z[:, None, :]
+    diff[:, np.arange(n), np.arange(n)] = 1.0
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        val = np.abs(polyval(c[:, None, :], z)) + horner_rounding(horner_majorant(c[:, None, :], z), n)
+        den = lower(lead * np.prod(np.abs(diff), axis=2), 2 * n + 2)
+        rad = np.where(den > 0, upper(n * val / np.where(den > 0, den, 1.0), 4), np.inf)
+        gap = lower(np.abs(z[:, :, None] - z[:, None, :]))
+        gap[:, np.arange(n), np.arange(n)] = np.inf
+        apart = np.all(gap > upper(rad[:, :, None] + rad[:, None, :]), axis=2)
+    return np.where(apart & np.isfinite(rad), rad, np.inf)

@@ -26,7 +26,7 @@ from numpy.typing import ArrayLike
 from ..polynomials import polyval
 
 __all__ = ["EPS", "U", "SAFETY", "ROUND", "rounding_bound", "horner_majorant", "horner_bound",
-           "horner_rounding", "upper", "lower", "certainly_below",
+           "horner_rounding", "upper", "lower", "up_factor", "down_factor", "certainly_below",
            "RESOLVE", "MP_DPS",
            "TAYLOR_BOUND_MARGIN", "BOUND_GROWTH", "NORM_GROWTH", "EIG_GROWTH", "STEP_RTOL",
            "MP_MAXSTEPS", "KRAWCZYK_SHRINKS", "KRAWCZYK_GUARD",
@@ -179,8 +179,14 @@ def upper(x: ArrayLike, growth: ArrayLike = BOUND_GROWTH) -> np.ndarray:
     np.ndarray
         x rounded up by the layer's model [unit of x].
     """
+    return _scaled(x, growth, 1.0)
+
+
+def _scaled(x, growth, sign):
+    """x*(1 + sign*ROUND*growth*sign(x)): x moved by its rounding bound, inf and NaN kept."""
     x = np.asarray(x, float)
-    return x + rounding_bound(np.abs(x), growth)
+    f = ROUND * growth if isinstance(growth, (int, float)) else ROUND * np.asarray(growth, float)
+    return x * (1.0 + sign * f * np.sign(x))
 
 
 def lower(x: ArrayLike, growth: ArrayLike = BOUND_GROWTH) -> np.ndarray:
@@ -198,8 +204,37 @@ def lower(x: ArrayLike, growth: ArrayLike = BOUND_GROWTH) -> np.ndarray:
     np.ndarray
         x rounded down by the layer's model [unit of x].
     """
-    x = np.asarray(x, float)
-    return x - rounding_bound(np.abs(x), growth)
+    return _scaled(x, growth, -1.0)
+
+
+def up_factor(growth: float = BOUND_GROWTH) -> float:
+    """The scalar 1 + ROUND*growth: x*up_factor(g) is :func:`upper` (x, g) for x >= 0, in one product.
+
+    Parameters
+    ----------
+    growth : float
+        Roundings [-].
+
+    Returns
+    -------
+    float
+    """
+    return 1.0 + ROUND * float(growth)
+
+
+def down_factor(growth: float = BOUND_GROWTH) -> float:
+    """The scalar 1 - ROUND*growth: x*down_factor(g) is :func:`lower` (x, g) for x >= 0.
+
+    Parameters
+    ----------
+    growth : float
+        Roundings [-].
+
+    Returns
+    -------
+    float
+    """
+    return 1.0 - ROUND * float(growth)
 
 
 def certainly_below(lhs: ArrayLike, rhs: ArrayLike, growth_lhs: ArrayLike = BOUND_GROWTH,
@@ -221,5 +256,5 @@ def certainly_below(lhs: ArrayLike, rhs: ArrayLike, growth_lhs: ArrayLike = BOUN
     np.ndarray of bool
         True where lhs < rhs holds for the exact values (False for NaN).
     """
-    with np.errstate(invalid="ignore", over="ignore"):
+    with np.errstate(invalid="ignore"):          # NaN compares False: not proven
         return upper(lhs, growth_lhs) < lower(rhs, growth_rhs)

@@ -73,7 +73,7 @@ def _sup_H(sysm):
     w = _sup_grid(lam, np.where(line_ok, x_min, 0.0))
     sup = np.full(len(first), np.inf)
     if axis_ok.any():
-        sup[axis_ok] = line_sup(Qq[axis_ok], Dq[axis_ok], np.zeros(int(axis_ok.sum())), w[axis_ok])[0]
+        sup[axis_ok] = _axis_sup(Qq[axis_ok], Dq[axis_ok], w[axis_ok])
     sup_rows, on_line = flat(sup), flat(line_ok)
     bound = upper(np.log1p(sup_rows) / TWO_PI, 4)
     if sysm.has_patch:
@@ -87,6 +87,26 @@ def _sup_H(sysm):
             line = _patch_bound(S, sysm.phi[idx])
         bound[idx] = np.maximum(upper(UNDAMPED_SIGMA, 4), line)   # x0/Omega rounds sigma0
     return bound, flat(~axis_ok & ~line_ok)
+
+
+_AXIS_SUP_CACHE: dict = {}     # (D, Q) of a parameter row -> its proven sup |Q/D| on the axis
+AXIS_SUP_CACHE_SIZE = 4096     # rows kept (a map calls find_roots once per chunk of speeds)
+
+
+def _axis_sup(Q, D, w):
+    """:func:`~stability.certificate.rational.line_sup` on the imaginary axis, per row, cached.
+
+    The axis' sup is speed-independent: a map's chunks of speeds, a sweep's repeated calls
+    reuse it.  The key is the rows' exact coefficients.
+    """
+    keys = [d.tobytes() + q.tobytes() for d, q in zip(D, Q)]
+    todo = [i for i, key in enumerate(keys) if key not in _AXIS_SUP_CACHE]
+    if todo:
+        vals = line_sup(Q[todo], D[todo], np.zeros(len(todo)), w[todo])[0]
+        if len(_AXIS_SUP_CACHE) + len(todo) > AXIS_SUP_CACHE_SIZE:
+            _AXIS_SUP_CACHE.clear()
+        _AXIS_SUP_CACHE.update({keys[i]: float(v) for i, v in zip(todo, vals)})
+    return np.array([_AXIS_SUP_CACHE[key] for key in keys])
 
 
 def _sup_grid(lam, x_line):

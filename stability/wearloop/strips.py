@@ -1,5 +1,6 @@
 """Zeros of det A in every unit strip of the wear loop, proven by Rouche's theorem
-against g0 = 1 - mu(j*k)*e^(-2*pi*s) (rigorous bounds, no sampling)."""
+against g0 = 1 - mu(j*k)*e^(-2*pi*s) (rigorous bounds, no sampling; the certificate layer's
+rounding model and pole inclusions, no fixed margins)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -8,6 +9,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ..certificate.rational import small_disc_bound, zero_inclusions
+from ..certificate.rounding import certainly_below, down_factor, lower, rounding_bound, up_factor, upper
 from ..characteristic import TWO_PI
 from ..polynomials import polyval
 
@@ -16,8 +19,6 @@ if TYPE_CHECKING:
 
 
 # ------------------------------------------------------------------ strip-by-strip Rouche
-ROUCHE_MARGIN = 0.5     # the perturbation bound must stay below half of min|g0|: room for rounding
-POLE_DISTANCE_SAFETY = 0.99   # computed poles are exact to ~1e-13 relative; shrink their distances
 
 
 @dataclass
@@ -33,7 +34,7 @@ class StripCount:
         Where the count is proven.
     margin : np.ndarray, shape (B, kmax + 1)
         Smallest ratio min|g0| / (bound of |g - g0|) met on the strip's boundary [-]
-        (> 1/ROUCHE_MARGIN where the proof holds).
+        (> 1, beyond the rounding of both sides, where the proof holds).
     """
 
     count: np.ndarray
@@ -69,8 +70,15 @@ def strip_counts(sysm: WearLoopBatch, mu_centre: np.ndarray, sigma_left: ArrayLi
       |g0| >= | |c|*e^(-2*pi*sigma) - 1 |;
     * |R(s)/D(s)| from above: |R(s)| <= sum |r_i|*rho^i with rho the largest |s| on the
       edge, and |D(s)| >= |d_n|*prod_i dist(p_i, edge) (the factorised polynomial,
-      poles p_i);
+      poles p_i), or the partial fractions sum |res_i|/dist(p_i, edge).  The poles are
+      where :func:`stability.certificate.rational.zero_inclusions` proves them (a disc about
+      each computed pole), each residue R(p_i)/D'(p_i) is bounded by the sup of |R/D'| on
+      that disc (:func:`stability.certificate.rational.small_disc_bound`), and R = Q - q_inf*D
+      carries the rounding of its coefficients;
     * |e^(-2*pi*s)| <= e^(-2*pi*min Re s) on the edge.
+
+    Every side is rounded the safe way and each edge's inequality |g - g0| < |g0| is decided
+    by :func:`stability.certificate.rounding.certainly_below`.
 
     Parameters
     ----------
@@ -100,6 +108,10 @@ def strip_counts(sysm: WearLoopBatch, mu_centre: np.ndarray, sigma_left: ArrayLi
     q_inf = (sysm.Q[:, -1] / sysm.D[:, -1])[:, None]
     Rc = sysm.Q - q_inf * sysm.D
     Rc[:, -1] = 0.0
+    # the exact R = Q - q_inf*D (q_inf as computed) differs from Rc by its coefficients' rounding,
+    # its top coefficient included (R/D = R_n/D_n + sum_i res_i/(s - p_i))
+    dR = rounding_bound(np.abs(sysm.Q) + np.abs(q_inf) * np.abs(sysm.D), 2)
+    top = upper(dR[:, -1] / np.abs(sysm.D[:, -1]), 2)[:, None, None]
     # with a contact patch mu - 1 = F^2*(q_inf + R/D) (docs/theory/patch.rst): P = F^2 varies
     # too; |P| <= cosh(phi*|Re s|)^2 and |P'| <= 2*phi*cosh(phi*|Re s|)^2 (stability.patch)
     phi = sysm.phi[:, None]
@@ -108,28 +120,44 @@ def strip_counts(sysm: WearLoopBatch, mu_centre: np.ndarray, sigma_left: ArrayLi
         P0 = sysm.filter2((1j * np.broadcast_to(k, (B, kmax + 1))).ravel(), rows)[0].reshape(B, kmax + 1)
     else:
         P0 = np.ones((B, kmax + 1))
-    H0 = np.abs(c - 1.0 - P0 * q_inf)                  # |P0*R/D| at the strip's centre j*k
+    # |c - 1 - P0*q_inf| = |P0*R/D| at the strip's centre j*k (c = mu(j*k) as computed: g0 is
+    # built on it), rounded up
+    H0 = upper(np.abs(c - 1.0 - P0 * q_inf)) + rounding_bound(np.abs(c) + 1.0 + np.abs(P0 * q_inf), 3)
     P = sysm.mechanical_poles()[:, None, :]
     lead = np.abs(sysm.D[:, -1])[:, None]
-    absA = np.abs(Rc)
-    # partial fractions R/D = sum_i res_i/(s - p_i) (simple poles): |R/D| <= sum |res_i|/dist_i,
-    # tight next to a single pole where the coefficient majorant of R is not
+    absA = upper(np.abs(Rc) + dR, 2)
+    # every pole of g within prad of the computed one (inf: not isolated, no bound)
     poles = sysm.mechanical_poles()
-    with np.errstate(divide="ignore", invalid="ignore"):
-        res = polyval(Rc[:, None, :], poles) / polyval(sysm.dD[:, None, :], poles)
-        sep = np.abs(poles[:, :, None] - poles[:, None, :]) + np.where(
-            np.eye(poles.shape[1], dtype=bool), np.inf, 0.0)
-        simple = (sep.min(axis=(1, 2), initial=np.inf)        # initial: no poles (a constant K)
-                  > POLE_SEPARATION * np.abs(poles).max(axis=1, initial=0.0))
-    abs_res = np.where(simple[:, None] & np.isfinite(res), np.abs(res) * (1 + RESIDUE_SAFETY), np.inf)
-    xL, xR = np.exp(-TWO_PI * sL), np.exp(-TWO_PI * sR)
+    prad = zero_inclusions(sysm.D, poles)[:, None, :]
+    # every distance pole -> edge is rounded (the corners, the differences, hypot): rounded down by
+    # the rounding of |p| + the largest |s| of the region, and by the pole's inclusion radius
+    s_big = np.maximum(np.abs(sL), np.abs(sR)) + kmax + 1.0
+    dist_tol = rounding_bound(np.abs(P) + s_big[..., None], 6) + prad
+    n_pol, n_c = P.shape[-1], absA.shape[-1]
+    up_a, down_d = up_factor(3 * n_c + 4), down_factor(n_pol + 2)
+    up_pf, up_q = up_factor(n_pol + 4), up_factor(2)
+    # partial fractions R/D = R_n/D_n + sum_i res_i/(s - p_i): |res_i| <= sup |R/D'| on pole i's
+    # disc, tight next to a single pole where the coefficient majorant of R is not
+    dDc = sysm.dD[:, None, :]
+    abs_res = (small_disc_bound(Rc[:, None, :], dDc, poles, prad[:, 0, :])
+               + small_disc_bound(dR[:, None, :], dDc, poles, prad[:, 0, :]))
+    xL, xR = upper(np.exp(-TWO_PI * sL), 4), lower(np.exp(-TWO_PI * sR), 4)
     # |g0| from below on each edge
     ac = np.abs(c)
     re_c = c.real
-    xstar = np.clip(-re_c / np.maximum(ac ** 2, 1e-300), xR, xL)
-    g_horiz = np.sqrt(np.maximum(1.0 + 2.0 * re_c * xstar + ac ** 2 * xstar ** 2, 0.0))
-    g_left = np.abs(ac * xL - 1.0)
-    g_right = np.abs(ac * xR - 1.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        xopt = -re_c / np.maximum(ac ** 2, 1e-300)
+        inner = (xopt > xR) & (xopt < xL)
+        xstar = np.clip(xopt, xR, xL)
+        quad = 1.0 + 2.0 * re_c * xstar + ac ** 2 * xstar ** 2
+        quad = lower(quad - rounding_bound(1.0 + 2.0 * np.abs(re_c) * xstar + ac ** 2 * xstar ** 2, 6))
+        # at the minimum inside: min |1 + c*x| = |Im c|/|c| exactly (no cancellation)
+        g_horiz = np.where(inner, lower(np.abs(c.imag) / ac, 4), lower(np.sqrt(np.maximum(quad, 0.0)), 2))
+    # the edges' x = e^(-2*pi*sigma): both ends of its rounding
+    g_left = np.maximum(np.minimum(np.abs(ac * xL - 1.0), np.abs(ac * np.exp(-TWO_PI * sL) - 1.0))
+                        - rounding_bound(ac * xL + 1.0, 8), 0.0)
+    g_right = np.maximum(np.minimum(np.abs(ac * xR - 1.0), np.abs(ac * np.exp(-TWO_PI * sR) - 1.0))
+                         - rounding_bound(ac * np.exp(-TWO_PI * sR) + 1.0, 8), 0.0)
     def rd_bound(x0, x1, ya, yb):
         """|R/D| on the segment [x0, x1] x [ya, yb] from above: the better of two bounds.
 
@@ -140,13 +168,15 @@ def strip_counts(sysm: WearLoopBatch, mu_centre: np.ndarray, sigma_left: ArrayLi
         ya, yb : np.ndarray
             Imaginary-part ends of the segment [1/rad].
         """
+        # (all quantities >= 0: the layer's rounding as one scalar factor each)
         R = np.maximum.reduce([np.hypot(x0, ya), np.hypot(x0, yb), np.hypot(x1, ya), np.hypot(x1, yb)])
-        Abound = polyval(absA[:, None, :], R)     # sum_i |c_i| R^i
+        Abound = polyval(absA[:, None, :], R) * up_a        # sum_i |c_i| R^i (R's rounding included)
         dist = _segment_distances(P, x0[..., None], x1[..., None], ya[..., None], yb[..., None])
-        Dlow = lead * np.prod(POLE_DISTANCE_SAFETY * dist, axis=-1)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            return np.minimum(Abound / Dlow,
-                              np.sum(abs_res[:, None, :] / (POLE_DISTANCE_SAFETY * dist), axis=-1))
+        dist = np.maximum(dist - dist_tol, 0.0)
+        Dlow = lead * np.prod(dist, axis=-1) * down_d
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            pf = (top[:, :, 0] + np.sum(abs_res[:, None, :] / dist, axis=-1)) * up_pf
+            return np.fmin(Abound / Dlow * up_q, pf)        # NaN (0/0) is no bound: fmin drops it
 
     # the horizontal lines Im s = l - 1/2, l = 0..kmax + 1, once each: strip k has line k
     # below and line k + 1 above (the edge between two strips is bounded once)
@@ -156,20 +186,22 @@ def strip_counts(sysm: WearLoopBatch, mu_centre: np.ndarray, sigma_left: ArrayLi
     edges = ((sL, sR, y0, y0, sL, g_horiz, Hl[:, :-1]), (sL, sR, y1, y1, sL, g_horiz, Hl[:, 1:]),
              (sL, sL, y0, y1, sL, g_left, None), (sR, sR, y0, y1, sR, g_right, None))
     margin = np.full((B, kmax + 1), np.inf)
+    ok = None
     for x0, x1, ya, yb, smin, g0, Hknown in edges:
         Hb = rd_bound(x0, x1, ya, yb) if Hknown is None else Hknown
         with np.errstate(divide="ignore", invalid="ignore"):
             if sysm.has_patch:
-                cmax = np.cosh(phi * np.maximum(np.abs(x0), np.abs(x1))) ** 2
-                dist_c = np.maximum.reduce([np.hypot(x0, ya - k), np.hypot(x0, yb - k),
-                                            np.hypot(x1, ya - k), np.hypot(x1, yb - k)])
+                cmax = upper(np.cosh(phi * np.maximum(np.abs(x0), np.abs(x1))) ** 2)
+                dist_c = upper(np.maximum.reduce([np.hypot(x0, ya - k), np.hypot(x0, yb - k),
+                                                  np.hypot(x1, ya - k), np.hypot(x1, yb - k)]))
                 dP = np.minimum(cmax + np.abs(P0), 2 * phi * cmax * dist_c)
-                E = np.exp(-TWO_PI * smin) * (np.abs(q_inf) * dP + cmax * Hb + H0)
+                E = upper(upper(np.exp(-TWO_PI * smin), 4) * (np.abs(q_inf) * dP + cmax * Hb + H0))
             else:
-                E = np.exp(-TWO_PI * smin) * (Hb + H0)
+                E = upper(upper(np.exp(-TWO_PI * smin), 4) * (Hb + H0))
             ratio = np.where(E > 0, g0 / E, np.where(g0 > 0, np.inf, 0.0))
+            holds = certainly_below(E, g0) | ((E == 0) & (g0 > 0))
         margin = np.minimum(margin, np.nan_to_num(ratio, nan=0.0))
-    ok = margin > 1.0 / ROUCHE_MARGIN
+        ok = holds if ok is None else ok & holds
     with np.errstate(divide="ignore"):
         sig0 = np.log(ac) / TWO_PI
     zeros_g0 = ((sig0 > sL) & (sig0 < sR)).astype(int)
@@ -177,6 +209,3 @@ def strip_counts(sysm: WearLoopBatch, mu_centre: np.ndarray, sigma_left: ArrayLi
     inside = (Pr > sL[..., None]) & (Pr < sR[..., None]) & (Pi > y0[..., None]) & (Pi < y1[..., None])
     return StripCount(count=zeros_g0 + inside.sum(-1), ok=ok, margin=margin)
 
-
-POLE_SEPARATION = 1e-6      # poles closer than this (relative): no partial-fraction bound
-RESIDUE_SAFETY = 1e-6       # relative margin on residues computed in double precision
