@@ -28,11 +28,12 @@ import numpy as np
 
 from .bands import (BRACKET_ITERATIONS, CROSSING_GRID, INV_PHI, LADDER_STEPS, PEAK_SAMPLES, PEAK_XTOL, Band,
                     _bracketed_roots, true_runs)
+from .errors import ConvergenceError
 from .models import KMH
 from .patch import patch_filter
 from .progress import Progress
 from .tracks import model_title
-from .tracks_roots import TWO_PI, TrackSystem, _eigvals, branch_roots, mode_of, track_roots
+from .tracks_roots import TWO_PI, TrackSystem, _eigvals, branch_roots, mode_of, track_roots, unit_segments
 
 __all__ = ["TrackBand", "TrackMap", "track_map", "branch_crossings", "pole_bands", "pole_mode",
            "track_law_kappas", "track_law_shares"]
@@ -148,6 +149,7 @@ def branch_crossings(sysm: TrackSystem, w_lo: float, w_hi: float, P: np.ndarray 
     W = _frequency_grid(sysm, w_lo, w_hi)
     nu = _track_branches(_nu_phys(sysm, W, P))
     f = np.log1p(-nu).real
+    proven, holes = _proven_segments(sysm, W, P)
     out = []
     for j in range(sysm.m):
         sgn = np.sign(f[:, j])
@@ -175,7 +177,117 @@ def branch_crossings(sysm: TrackSystem, w_lo: float, w_hi: float, P: np.ndarray 
         w = _nu_phys(sysm, roots, P)
         pick = w[np.arange(w.shape[0]), np.argmin(np.abs(w - ref[:, None]), axis=1)]
         out += [(float(x), j, complex(p)) for x, p in zip(roots, pick)]
-    return W, nu, out
+    return W, nu, _reconcile(sysm, W, nu, out, proven, holes, P)
+
+
+PROOF_STRIDE = 40          # every this many grid points start a segment of the crossings' proof
+PROOF_LEVELS = 60          # halvings of a segment at most
+PROOF_MAX_SEGMENTS = 100_000   # undecided segments at once at most
+HOLE_WIDTH = 1e-6          # an undecided segment narrower than this times W ...
+HOLE_NEAR = 1e-2           # ... within this times |p| of a pole p of K with |Re p| below this times |p|
+                           # is left to the samples (K's partial fraction there dominates the bound)
+
+
+def _undamped_holes(sysm, W):
+    """Intervals [Im p -+ d] about the undamped poles p of K (d the grid's innermost step there)."""
+    p = sysm.poles
+    und = (p.imag > 0) & (np.abs(p.real) <= UNDAMPED_RTOL * np.abs(p))
+    d = UNDAMPED_RTOL * np.abs(p[und])
+    return [(float(x - e), float(x + e)) for x, e in zip(p[und].imag, d) if W[0] < x < W[-1]]
+
+
+def _proven_segments(sysm, W, P):
+    """Segments of the grid's range, each holding exactly one proven crossing, with its eigenvalue.
+
+    :func:`stability.tracks_roots.unit_segments` on segments of every PROOF_STRIDE-th grid
+    point, halving the undecided ones: the rest of the range is proven free of crossings,
+    except holes next to the undamped and lightly damped poles p of K: about an undamped
+    pole (|Re p| <= UNDAMPED_RTOL*|p|) K is unbounded, and within HOLE_NEAR*|p| of a pole
+    with |Re p| < HOLE_NEAR*|p| the pole's own partial fraction makes the Bauer-Fike bound of
+    the other branches too wide once segments are narrower than HOLE_WIDTH*W.  There the
+    grid's samples, refined around the pole (:func:`_frequency_grid`), decide alone.
+
+    Returns
+    -------
+    proven : list of (a, b, nu)
+        Segment [a, b] [rad/s] with exactly one crossing, of the eigenvalue nearest nu there.
+    holes : list of (a, b)
+        The intervals left to the samples [rad/s].
+
+    Raises
+    ------
+    ConvergenceError
+        A segment still undecided after PROOF_LEVELS halvings (two branches meeting on the
+        unit circle, a crossing of multiplicity two).
+    """
+    holes = _undamped_holes(sysm, W)
+    ends = np.unique(np.concatenate([W[::PROOF_STRIDE], W[-1:], np.ravel(holes)]))
+    a, b = ends[:-1], ends[1:]
+    mid = 0.5 * (a + b)
+    keep = np.ones(a.size, bool)
+    for lo, hi in holes:
+        keep &= ~((mid > lo) & (mid < hi))
+    a, b = a[keep], b[keep]
+    found = []
+    for level in range(PROOF_LEVELS + 1):
+        cnt, _, ref = unit_segments(sysm, a, b, P)
+        one = cnt == 1
+        found += list(zip(a[one], b[one], ref[one]))
+        und = cnt < 0
+        small = und & ((b - a) < HOLE_WIDTH * b) & _near_light_pole(sysm, a, b)
+        holes += list(zip(a[small], b[small]))
+        und &= ~small
+        if not und.any():
+            return found, holes
+        if level == PROOF_LEVELS or und.sum() > PROOF_MAX_SEGMENTS:
+            raise ConvergenceError(f"the unit crossings |lambda_j(M(j*W))| = 1 between W = "
+                                   f"{a[und][0]:.9g} and {b[und][0]:.9g} rad/s could not be isolated "
+                                   "(two branches on the unit circle together, or a crossing of "
+                                   "multiplicity two)")
+        mid = 0.5 * (a[und] + b[und])
+        a, b = np.concatenate([a[und], mid]), np.concatenate([mid, b[und]])
+    return found, holes
+
+
+def _near_light_pole(sysm, a, b):
+    """Segments within HOLE_NEAR*|p| of a pole p of K with |Re p| < HOLE_NEAR*|p|."""
+    p = sysm.poles[(sysm.poles.imag > 0) & (np.abs(sysm.poles.real) < HOLE_NEAR * np.abs(sysm.poles))]
+    if p.size == 0:
+        return np.zeros(a.size, bool)
+    gap = np.maximum(0.0, np.maximum(a[:, None] - p.imag, p.imag - b[:, None]))
+    return np.any(gap < HOLE_NEAR * np.abs(p), axis=1)
+
+
+def _reconcile(sysm, W, nu, sampled, proven, holes, P):
+    """The crossings: the sampled ones the proof confirms (one per proven segment), and the missed.
+
+    A proven segment holding a sampled crossing keeps it (the numbers of the grid search); one
+    holding none (two close crossings between grid points) gets its crossing solved on the
+    segment itself, labelled with the branch whose grid eigenvalue is nearest.  A sampled
+    crossing in a hole about an undamped pole stays (sampled); one anywhere else outside the
+    proven segments would contradict the proof: it is dropped.
+    """
+    xs = np.array([x for x, _, _ in sampled])
+    out = [c for c in sampled if any(lo <= c[0] <= hi for lo, hi in holes)]
+    for a, b, ref in proven:
+        inside = [i for i in range(len(sampled)) if a <= xs[i] <= b]
+        if inside:
+            out.append(sampled[min(inside, key=lambda i: abs(sampled[i][2] - ref))])
+            continue
+        g = lambda x, ref=ref: _nearest_log(sysm, x, P, ref)
+        root = float(_bracketed_roots(g, np.array([a]), np.array([b]), g(np.array([a])),
+                                      g(np.array([b])), BRACKET_ITERATIONS)[0])
+        i = int(np.clip(np.searchsorted(W, root), 0, W.size - 1))
+        w = _nu_phys(sysm, np.array([root]), P)[0]
+        out.append((root, int(np.argmin(np.abs(nu[i] - ref))), complex(w[np.argmin(np.abs(w - ref))])))
+    return sorted(out, key=lambda c: (c[1], c[0]))
+
+
+def _nearest_log(sysm, x, P, ref):
+    """ln|lambda| = Re log1p(-nu) of the eigenvalue of N(j*x) nearest ``ref``."""
+    w = _nu_phys(sysm, np.asarray(x, float), P)
+    pick = w[np.arange(w.shape[0]), np.argmin(np.abs(w - ref), axis=1)]
+    return np.log1p(-pick).real
 
 
 # ---------------------------------------------------------------- the map

@@ -51,7 +51,7 @@ from .patch import patch_filter, patch_filter_bound
 from .wearloop.chain import PATCH_NOTCH
 
 __all__ = ["TrackSystem", "TrackRoots", "track_roots", "branch_roots", "mode_of", "mode_label",
-           "delay_problem", "pole_roots", "pole_groups"]
+           "delay_problem", "pole_roots", "pole_groups", "unit_segments"]
 
 TWO_PI = 2.0 * math.pi
 NEWTON_STEPS = 40
@@ -917,6 +917,127 @@ def _strip_pieces(sysm, Om, k, B0, N0, w, V, U):
     inside = (dj.real > sL[:, None]) & (dj.real < sR[:, None])
     count = np.where(ok, inside.sum(axis=1), -1)
     return count, sL, sR
+
+
+# ---------------------------------------------------------------- unit crossings of the branches
+def _phys_N(sysm, lam, P=None, derivative=False):
+    """N = diag(kappa) P K(lambda) P at physical lambda (P frozen, None: 1), and dN/dlambda."""
+    N = sysm.kappa[:, None] * sysm.model.K(lam)
+    dN = sysm.kappa[:, None] * sysm.model.dK(lam) if derivative else None
+    if P is not None:
+        N = P[:, None] * N * P[None, :]
+        dN = P[:, None] * dN * P[None, :] if derivative else None
+    return (N, dN) if derivative else N
+
+
+def _circle_gap(w):
+    """|1 - w| - 1 without cancellation: (|w|^2 - 2*Re w)/(|1 - w| + 1) (w ~ kappa*K is tiny)."""
+    return (np.abs(w) ** 2 - 2.0 * w.real) / (np.abs(1.0 - w) + 1.0)
+
+
+def _circle_distance(w):
+    """A lower bound of the distance of w to the circle |1 - nu| = 1 (the layer's rounding of
+    :func:`_circle_gap`: relative to |w|^2 + 2*|Re w|, not to 1)."""
+    return lower(np.abs(_circle_gap(w))) - rounding_bound((np.abs(w) ** 2 + 2.0 * np.abs(w.real))
+                                                          / (np.abs(1.0 - w) + 1.0), 6)
+
+
+def unit_segments(sysm: TrackSystem, a: np.ndarray, b: np.ndarray, P: np.ndarray | None = None) -> tuple:
+    """How often an eigenvalue of N(j*W) crosses |1 - nu| = 1 on each segment a <= W <= b, proven.
+
+    N(lambda) = diag(kappa) P K(lambda) P (P frozen: the patch filters at one spot number).
+    About the centre c, N~ = V diag(w) V^-1 is the computed eigen-decomposition of N(j*c)
+    made exact (:func:`_frozen_mismatch`); on the disc |lambda - j*c| <= R,
+    ||N(lambda) - N~|| <= eps(R) = sup||N'||*R + mismatch (K's partial fractions).
+
+    * **no crossing**: by Bauer-Fike every eigenvalue lies within rho = cond(V)*eps(h) of a w_j;
+      where no such disc meets the circle |1 - nu| = 1, no eigenvalue crosses on the segment;
+    * **one crossing**: where exactly one disc meets the circle, and w_j is isolated, a
+      diagonally scaled Gerschgorin argument on V^-1 N V gives nu_j(lambda) = w_j + a1*(lambda - j*c)
+      + r(lambda) with a1 = (V^-1 N'(j*c) V)_jj and |r| <= rho2(R) (second order in eps, plus
+      sup||N''||); Cauchy's estimate on the disc R = 2h bounds r' on the segment, so
+      d|1 - nu_j|^2/dW keeps the sign of -2*Re(conj(1 - w_j)*j*a1) where that dominates: at most
+      one crossing, exactly one where the proven signs of |1 - nu_j|^2 - 1 at the ends differ,
+      none where they agree;
+    * otherwise undecided (the caller halves the segment).
+
+    Every inequality is decided by :func:`stability.certificate.rounding.certainly_below`.
+
+    Parameters
+    ----------
+    sysm : TrackSystem
+    a, b : np.ndarray (S,)
+        Segment ends, physical frequency [rad/s].
+    P : np.ndarray (m,), optional
+        Frozen patch filters F_i(j*k) (None: point contact).
+
+    Returns
+    -------
+    count : np.ndarray int (S,)
+        0 or 1 crossings (proven), -1 undecided.
+    branch : np.ndarray int (S,)
+        Index j (into the centre's eigenvalues) of the crossing eigenvalue (-1: none).
+    nu_ref : np.ndarray complex (S,)
+        w_j, the crossing eigenvalue at the centre.
+    """
+    m = sysm.m
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    c = 0.5 * (a + b)
+    h = upper(np.maximum(c - a, b - c), 2)
+    R = 2.0 * h
+    lam = 1j * c
+    N0, dN0 = _phys_N(sysm, lam, P, derivative=True)
+    w, V, U = _eig(N0)
+    pmax = 1.0 if P is None else float(np.max(np.abs(P))) ** 2
+    # sup ||N'||, ||N''|| over the square of half-side R about j*c (K's partial fractions)
+    d = sysm._dist(-R, R, c - R, c + R)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        n1 = upper(sysm.kmax_abs * pmax * np.sum(sysm.rnorm / d ** 2, axis=-1), sysm.poles.size + 8)
+        n2 = upper(sysm.kmax_abs * pmax * np.sum(2.0 * sysm.rnorm / d ** 3, axis=-1), sysm.poles.size + 8)
+        mism = (rounding_bound(sysm.kmax_abs * pmax * (sysm.dnorm + np.sum(sysm.rnorm / d, axis=-1)),
+                               sysm.poles.size + 8) + _frozen_mismatch(N0, w, V, U))
+        kv = _cond(V, U)
+        vinv = _inv_norm(V, U)
+        eps_h = upper(n1 * h + mism)
+        eps_R = upper(n1 * R + mism)
+        rho = upper(kv * eps_h)                                  # Bauer-Fike radius on the segment
+        dist_c = _circle_distance(w)
+        touch = ~certainly_below(rho[:, None], dist_c)           # disc j may meet the circle
+        n_touch = touch.sum(axis=1)
+        j = np.argmax(touch, axis=1)
+        rows = np.arange(c.size)
+        wj = w[rows, j]
+        gap = np.min(np.where(np.eye(m, dtype=bool)[j], np.inf, np.abs(w - wj[:, None])), axis=1)
+        x = upper(kv * eps_R)                                    # ||V^-1 (N - N~) V|| on the R-disc
+        G = lower(gap - m * x)
+        iso = certainly_below(2.0 * np.sqrt(m - 1.0) * x, G) & (G > 0)
+        r2 = upper(2.0 * (m - 1.0) * x * x / np.where(G > 0, G, 1.0))
+        # a1 = (V^-1 N'(j*c) V)_jj from U (its error: ||V^-1 - U|| <= ||V^-1|| ||I - U V||)
+        X1 = U @ dN0 @ V
+        a1 = X1[rows, j, j]
+        aU, aV = _norm2_bound(U), _norm2_bound(V)
+        e_uv = _norm2_bound(np.eye(m) - U @ V) + rounding_bound(aU * aV, m + 2)
+        e_dN = rounding_bound(n1, sysm.poles.size + 8)          # dN0's rounding (n1 bounds its terms)
+        adN = _norm2_bound(dN0)
+        e_a1 = upper(vinv * e_uv * adN * aV + kv * e_dN + rounding_bound(aU * adN * aV, 2 * m + 4))
+        # |nu_j - w_j - a1*(lambda - j*c)| on the R-disc: Gerschgorin, the constant X_jj(j*c),
+        # the second-order Taylor term of N, a1's error
+        rho2 = upper(r2 + kv * mism + 0.5 * kv * n2 * R * R + e_a1 * R)
+        d1 = upper(rho2 / (R - h))                               # |nu_j' - j*a1| on the segment
+        om = 1.0 - wj
+        lead = -2.0 * np.real(np.conj(om) * 1j * a1)             # d|1 - nu_j|^2/dW at the centre
+        dev = upper(np.abs(a1) * h + rho2)                       # |nu_j - w_j| on the segment
+        err = upper(2.0 * (np.abs(om) * d1 + dev * (np.abs(a1) + d1)))
+        mono = certainly_below(err, np.abs(lead))
+        # |1 - nu_j|^2 - 1 at the ends from the linear model, its sign proven where it exceeds rho2
+        ends = []
+        for t in (-h, h):
+            q = wj + 1j * a1 * t                                 # the linear model's eigenvalue
+            ends.append(np.where(certainly_below(rho2, _circle_distance(q)), np.sign(_circle_gap(q)), 0.0))
+    single = (n_touch == 1) & iso & mono & (ends[0] != 0) & (ends[1] != 0)
+    count = np.where(n_touch == 0, 0, np.where(single, (ends[0] != ends[1]).astype(int), -1))
+    branch = np.where(count == 1, j, -1)
+    return count, branch, np.where(count == 1, wj, np.nan)
 
 
 # ---------------------------------------------------------------- the roots near the poles of K
