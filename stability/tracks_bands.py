@@ -183,9 +183,9 @@ def branch_crossings(sysm: TrackSystem, w_lo: float, w_hi: float, P: np.ndarray 
 PROOF_STRIDE = 40          # every this many grid points start a segment of the crossings' proof
 PROOF_LEVELS = 60          # halvings of a segment at most
 PROOF_MAX_SEGMENTS = 100_000   # undecided segments at once at most
-HOLE_WIDTH = 1e-6          # an undecided segment narrower than this times W ...
-HOLE_NEAR = 1e-2           # ... within this times |p| of a pole p of K with |Re p| below this times |p|
-                           # is left to the samples (K's partial fraction there dominates the bound)
+HOLE_WIDTH = 1e-6          # an undecided segment narrower than this times W, either in a cluster ...
+HOLE_NEAR = 1e-2           # ... or within this times |p| of a pole p of K with |Re p| below this times |p|,
+                           # is left to the samples (a cluster, or K's partial fraction dominating)
 
 
 def _undamped_holes(sysm, W):
@@ -204,8 +204,10 @@ def _proven_segments(sysm, W, P):
     except holes next to the undamped and lightly damped poles p of K: about an undamped
     pole (|Re p| <= UNDAMPED_RTOL*|p|) K is unbounded, and within HOLE_NEAR*|p| of a pole
     with |Re p| < HOLE_NEAR*|p| the pole's own partial fraction makes the Bauer-Fike bound of
-    the other branches too wide once segments are narrower than HOLE_WIDTH*W.  There the
-    grid's samples, refined around the pole (:func:`_frequency_grid`), decide alone.
+    the other branches too wide once segments are narrower than HOLE_WIDTH*W; and where two
+    branches stay within the bound of each other down to that width (a cluster: identical
+    tracks, or two branches meeting on the unit circle).  There the grid's samples, refined
+    around the poles (:func:`_frequency_grid`), decide alone.
 
     Returns
     -------
@@ -217,8 +219,8 @@ def _proven_segments(sysm, W, P):
     Raises
     ------
     ConvergenceError
-        A segment still undecided after PROOF_LEVELS halvings (two branches meeting on the
-        unit circle, a crossing of multiplicity two).
+        A segment still undecided after PROOF_LEVELS halvings, away from clusters and poles (a
+        crossing of multiplicity two: |lambda_j| = 1 tangentially).
     """
     holes = _undamped_holes(sysm, W)
     ends = np.unique(np.concatenate([W[::PROOF_STRIDE], W[-1:], np.ravel(holes)]))
@@ -230,11 +232,11 @@ def _proven_segments(sysm, W, P):
     a, b = a[keep], b[keep]
     found = []
     for level in range(PROOF_LEVELS + 1):
-        cnt, _, ref = unit_segments(sysm, a, b, P)
+        cnt, _, ref, cluster = unit_segments(sysm, a, b, P)
         one = cnt == 1
         found += list(zip(a[one], b[one], ref[one]))
         und = cnt < 0
-        small = und & ((b - a) < HOLE_WIDTH * b) & _near_light_pole(sysm, a, b)
+        small = und & ((b - a) < HOLE_WIDTH * b) & (cluster | _near_light_pole(sysm, a, b))
         holes += list(zip(a[small], b[small]))
         und &= ~small
         if not und.any():
@@ -242,8 +244,7 @@ def _proven_segments(sysm, W, P):
         if level == PROOF_LEVELS or und.sum() > PROOF_MAX_SEGMENTS:
             raise ConvergenceError(f"the unit crossings |lambda_j(M(j*W))| = 1 between W = "
                                    f"{a[und][0]:.9g} and {b[und][0]:.9g} rad/s could not be isolated "
-                                   "(two branches on the unit circle together, or a crossing of "
-                                   "multiplicity two)")
+                                   "(a crossing of multiplicity two: |lambda_j| = 1 tangentially?)")
         mid = 0.5 * (a[und] + b[und])
         a, b = np.concatenate([a[und], mid]), np.concatenate([mid, b[und]])
     return found, holes

@@ -979,6 +979,9 @@ def unit_segments(sysm: TrackSystem, a: np.ndarray, b: np.ndarray, P: np.ndarray
         Index j (into the centre's eigenvalues) of the crossing eigenvalue (-1: none).
     nu_ref : np.ndarray complex (S,)
         w_j, the crossing eigenvalue at the centre.
+    cluster : np.ndarray bool (S,)
+        Undecided because the eigenvalue whose disc meets the circle is not isolated from the
+        others (a cluster: two branches within the bound of each other, e.g. identical tracks).
     """
     m = sysm.m
     a, b = np.asarray(a, float), np.asarray(b, float)
@@ -1037,7 +1040,8 @@ def unit_segments(sysm: TrackSystem, a: np.ndarray, b: np.ndarray, P: np.ndarray
     single = (n_touch == 1) & iso & mono & (ends[0] != 0) & (ends[1] != 0)
     count = np.where(n_touch == 0, 0, np.where(single, (ends[0] != ends[1]).astype(int), -1))
     branch = np.where(count == 1, j, -1)
-    return count, branch, np.where(count == 1, wj, np.nan)
+    cluster = (count < 0) & ((n_touch > 1) | ~iso)
+    return count, branch, np.where(count == 1, wj, np.nan), cluster
 
 
 # ---------------------------------------------------------------- the roots near the poles of K
