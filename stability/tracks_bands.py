@@ -183,7 +183,7 @@ def branch_crossings(sysm: TrackSystem, w_lo: float, w_hi: float, P: np.ndarray 
 PROOF_STRIDE = 40          # every this many grid points start a segment of the crossings' proof
 PROOF_LEVELS = 60          # halvings of a segment at most
 PROOF_MAX_SEGMENTS = 100_000   # undecided segments at once at most
-HOLE_WIDTH = 1e-6          # an undecided segment narrower than this times W, either in a cluster ...
+HOLE_WIDTH = 1e-9          # an undecided segment narrower than this times W, either in a cluster ...
 HOLE_NEAR = 1e-2           # ... or within this times |p| of a pole p of K with |Re p| below this times |p|,
                            # is left to the samples (a cluster, or K's partial fraction dominating)
 
@@ -207,7 +207,8 @@ def _proven_segments(sysm, W, P):
     the other branches too wide once segments are narrower than HOLE_WIDTH*W; and where two
     branches stay within the bound of each other down to that width (a cluster: identical
     tracks, or two branches meeting on the unit circle).  There the grid's samples, refined
-    around the poles (:func:`_frequency_grid`), decide alone.
+    around the poles (:func:`_frequency_grid`), decide alone.  A K without partial fractions
+    (a defective A, or its modes too ill-conditioned) has no bound: its whole range is sampled.
 
     Returns
     -------
@@ -222,6 +223,8 @@ def _proven_segments(sysm, W, P):
         A segment still undecided after PROOF_LEVELS halvings, away from clusters and poles (a
         crossing of multiplicity two: |lambda_j| = 1 tangentially).
     """
+    if not sysm.modal_ok or not np.all(np.isfinite(sysm.rnorm)):
+        return [], [(float(W[0]), float(W[-1]))]        # no partial fractions: no bound, all sampled
     holes = _undamped_holes(sysm, W)
     ends = np.unique(np.concatenate([W[::PROOF_STRIDE], W[-1:], np.ravel(holes)]))
     a, b = ends[:-1], ends[1:]
@@ -236,18 +239,30 @@ def _proven_segments(sysm, W, P):
         one = cnt == 1
         found += list(zip(a[one], b[one], ref[one]))
         und = cnt < 0
-        small = und & ((b - a) < HOLE_WIDTH * b) & (cluster | _near_light_pole(sysm, a, b))
+        last = level == PROOF_LEVELS or und.sum() > PROOF_MAX_SEGMENTS
+        small = und & (((b - a) < HOLE_WIDTH * b) | last) & (cluster | _near_light_pole(sysm, a, b))
         holes += list(zip(a[small], b[small]))
         und &= ~small
         if not und.any():
-            return found, holes
-        if level == PROOF_LEVELS or und.sum() > PROOF_MAX_SEGMENTS:
+            return found, _merged(holes)
+        if last:
             raise ConvergenceError(f"the unit crossings |lambda_j(M(j*W))| = 1 between W = "
                                    f"{a[und][0]:.9g} and {b[und][0]:.9g} rad/s could not be isolated "
                                    "(a crossing of multiplicity two: |lambda_j| = 1 tangentially?)")
         mid = 0.5 * (a[und] + b[und])
         a, b = np.concatenate([a[und], mid]), np.concatenate([mid, b[und]])
     return found, holes
+
+
+def _merged(intervals):
+    """Touching or overlapping intervals (a, b) merged, sorted."""
+    out = []
+    for a, b in sorted(intervals):
+        if out and a <= out[-1][1]:
+            out[-1] = (out[-1][0], max(out[-1][1], b))
+        else:
+            out.append((float(a), float(b)))
+    return out
 
 
 def _near_light_pole(sysm, a, b):
