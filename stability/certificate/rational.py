@@ -45,6 +45,7 @@ __all__ = ["taylor_rounded", "disc_bounds", "small_disc_bound", "line_sup", "tai
 SUP_RTOL = 1e-3          # a segment is done when its bound is within this of the largest sample
 SUP_LEVELS = 60          # halvings of a segment at most (then its own, looser, bound is kept)
 SUP_CHUNK = 400_000      # grid points per batch of rows (memory of the Taylor coefficients)
+TAIL_STEPS = 40          # extensions of the grid by factors 4 for the tail bound at most
 
 
 def taylor_rounded(c: ArrayLike, s0: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
@@ -116,7 +117,7 @@ def disc_bounds(Q: ArrayLike, D: ArrayLike, s0: ArrayLike, rho: ArrayLike,
             out.append(q1 * inv + q0 * d1 * inv * inv)
         if count > 2:
             out.append(q2 * inv + (2 * q1 * d1 + q0 * d2) * inv * inv + 2 * q0 * d1 * d1 * inv ** 3)
-        return [np.nan_to_num(upper(b, BOUND_GROWTH), nan=np.inf) for b in out]
+        return [_nan_inf(upper(b, BOUND_GROWTH)) for b in out]
 
 
 def small_disc_bound(Q: np.ndarray, D: np.ndarray, s0: ArrayLike, rho: ArrayLike) -> np.ndarray:
@@ -142,14 +143,14 @@ def small_disc_bound(Q: np.ndarray, D: np.ndarray, s0: ArrayLike, rho: ArrayLike
     """
     s0 = np.asarray(s0, complex)
     rho = np.asarray(rho, float)
-    big = np.abs(s0) + rho
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        big = np.abs(s0) + rho
         q = upper(np.abs(polyval(Q, s0)) + horner_rounding(horner_majorant(Q, s0), Q.shape[-1])
                   + rho * polyval(np.abs(polyder(Q)), big), Q.shape[-1] + 2)
         d = lower(np.abs(polyval(D, s0)) - horner_rounding(horner_majorant(D, s0), D.shape[-1])
                   - upper(rho * polyval(np.abs(polyder(D)), big), D.shape[-1] + 2))
         out = np.where(d > 0, upper(q / np.where(d > 0, d, 1.0), 2), np.inf)
-    return np.nan_to_num(out, nan=np.inf)
+    return _nan_inf(out)
 
 
 def tail_bound(Q: np.ndarray, D: np.ndarray, radius: ArrayLike) -> np.ndarray:
@@ -186,13 +187,18 @@ def tail_bound(Q: np.ndarray, D: np.ndarray, radius: ArrayLike) -> np.ndarray:
         lead = Da[np.arange(Da.shape[0]), n]
         den = lower(lead - np.sum(Da * powr * (i[None, :] < n[:, None]), axis=1), width + 2)
         out = np.where((den > 0) & ~improper, upper(num / np.where(den > 0, den, 1.0), 2), np.inf)
-    return np.nan_to_num(out, nan=np.inf)
+    return _nan_inf(out)
+
+
+def _nan_inf(x):
+    """NaN (an undefined bound) as inf; inf kept (np.nan_to_num would make it the largest float)."""
+    return np.where(np.isnan(x), np.inf, x)
 
 
 def _abs_value(Q, D, s):
     """|Q(s)/D(s)| per point (inf on a zero of D)."""
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        return np.nan_to_num(np.abs(polyval(Q, s) / polyval(D, s)), nan=np.inf)
+        return _nan_inf(np.abs(polyval(Q, s) / polyval(D, s)))
 
 
 def line_sup(Q: np.ndarray, D: np.ndarray, x0: ArrayLike, grid: np.ndarray) -> tuple:
@@ -237,9 +243,28 @@ def _line_sup_rows(Q, D, x0, grid):
     vals = _abs_value(Q[:, None, :], D[:, None, :], x0[:, None] + 1j * grid)
     sampled = vals.max(axis=1)
     top = np.max(np.abs(grid), axis=1)
-    bound = tail_bound(Q, D, top)
     row = np.repeat(np.arange(R), G - 1)
     a, b = grid[:, :-1].ravel(), grid[:, 1:].ravel()
+    # the tail |s| >= top: extend the grid by factors 4 until its bound is within SUP_RTOL of the
+    # samples (it tends to |q_n/d_n|, which the samples approach from below)
+    tail = tail_bound(Q, D, top)
+    extra = [], [], []
+    for _ in range(TAIL_STEPS):
+        need = ~(tail <= sampled * (1.0 + SUP_RTOL)) & (top > 0)
+        if not need.any():
+            break
+        idx = np.flatnonzero(need)
+        for lst, v in zip(extra, (idx, top[idx], 4.0 * top[idx])):
+            lst.append(v)
+        far = _abs_value(Q[idx], D[idx], x0[idx] + 4j * top[idx])
+        sampled[idx] = np.maximum(sampled[idx], far)
+        top[idx] *= 4.0
+        tail[idx] = tail_bound(Q[idx], D[idx], top[idx])
+    if extra[0]:
+        row = np.concatenate([row] + extra[0])
+        a = np.concatenate([a] + extra[1])
+        b = np.concatenate([b] + extra[2])
+    bound = tail.copy()
     for level in range(SUP_LEVELS + 1):
         if row.size == 0:
             break

@@ -139,8 +139,9 @@ def strip_counts(sysm: WearLoopBatch, mu_centre: np.ndarray, sigma_left: ArrayLi
     # partial fractions R/D = R_n/D_n + sum_i res_i/(s - p_i): |res_i| <= sup |R/D'| on pole i's
     # disc, tight next to a single pole where the coefficient majorant of R is not
     dDc = sysm.dD[:, None, :]
-    abs_res = (small_disc_bound(Rc[:, None, :], dDc, poles, prad[:, 0, :])
-               + small_disc_bound(dR[:, None, :], dDc, poles, prad[:, 0, :]))
+    with np.errstate(over="ignore", invalid="ignore"):
+        abs_res = (small_disc_bound(Rc[:, None, :], dDc, poles, prad[:, 0, :])
+                   + small_disc_bound(dR[:, None, :], dDc, poles, prad[:, 0, :]))
     xL, xR = upper(np.exp(-TWO_PI * sL), 4), lower(np.exp(-TWO_PI * sR), 4)
     # |g0| from below on each edge
     ac = np.abs(c)
