@@ -7,7 +7,10 @@ eigenvalue branch by eigenvalue branch:
 * modulus: |lambda_j(M(j*W))| = 1, i.e. Re log1p(-nu_j(N(j*W))) = 0, at the physical
   frequency W [rad/s] (speed independent): the eigenvalues are followed along a
   frequency grid (refined around every pole of K) by continuity, each sign change
-  solved to rounding;
+  solved to rounding, and every segment between grid points is proven to hold no
+  crossing or exactly one (:func:`stability.tracks_roots.unit_segments`), except next to
+  undamped and lightly damped poles of K and in clusters of branches, where the
+  crossings are the grid's samples (:func:`branch_crossings`, :theory:`band-edges`);
 * phase: Omega = 2*pi*W/(2*pi*k + arg lambda_j(M(j*W))), V = 3.6*r*Omega [km/h].
 
 Between consecutive edges of branch j and spot number k the branch's root
@@ -127,6 +130,12 @@ def _track_branches(nu: np.ndarray) -> np.ndarray:
 
 def branch_crossings(sysm: TrackSystem, w_lo: float, w_hi: float, P: np.ndarray | None = None):
     """Unit crossings |lambda_j(M(j*W))| = 1 of every branch, with the branch data.
+
+    Found on the grid (sign changes along the branches followed by continuity) and proven
+    between its points by :func:`_proven_segments`: a crossing the grid missed (two close
+    ones in a cell) is added, one the proof rules out is dropped.  Next to undamped and
+    lightly damped poles of K, in clusters of branches and for a K without partial
+    fractions the crossings are sampled only (:theory:`band-edges`).
 
     Parameters
     ----------
