@@ -2,9 +2,8 @@
 
 On a disc |s - s0| <= rho the Taylor coefficients t_i = p^(i)(s0)/i! of a polynomial p
 (:func:`.rouche.taylor_coefficients`, repeated synthetic division) are computed with the
-rounding bounds e_i of the layer's model (:func:`taylor_rounded`: synthetic division of
-degree d is Horner's rule for p^(i)/i!, whose majorant is the Taylor coefficient of
-sum |c_i| x^i at |s0|), and
+rounding bounds e_i of the layer's model (synthetic division of degree d is Horner's rule
+for p^(i)/i!, whose majorant is the Taylor coefficient of sum |c_i| x^i at |s0|), and
 
     |p^(j)(s)| <= sum_(i >= j) (|t_i| + e_i) i!/(i - j)! rho^(i - j),
     |p(s)|     >= |t_0| - e_0 - sum_(i >= 1) (|t_i| + e_i) rho^i
@@ -36,9 +35,9 @@ from numpy.typing import ArrayLike
 from ..polynomials import polyder, polyval
 from .rounding import horner_majorant, horner_rounding
 from .rouche import derivative_majorants, taylor_coefficients
-from .rounding import BOUND_GROWTH, lower, rounding_bound, upper
+from .rounding import BOUND_GROWTH, lower, upper
 
-__all__ = ["taylor_rounded", "disc_bounds", "small_disc_bound", "line_sup", "tail_bound", "zero_inclusions",
+__all__ = ["disc_bounds", "small_disc_bound", "line_sup", "tail_bound", "zero_inclusions",
            "SUP_RTOL",
            "SUP_LEVELS", "SUP_CHUNK"]
 
@@ -48,33 +47,9 @@ SUP_CHUNK = 400_000      # grid points per batch of rows (memory of the Taylor c
 TAIL_STEPS = 40          # extensions of the grid by factors 4 for the tail bound at most
 
 
-def taylor_rounded(c: ArrayLike, s0: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
-    """Taylor coefficients of polynomials at points, and bounds of their rounding errors.
-
-    Parameters
-    ----------
-    c : array_like (..., d + 1)
-        Ascending coefficients [units of p per unit of s^i].
-    s0 : array_like complex
-        Expansion points [units of s], broadcast against ``c.shape[:-1]``.
-
-    Returns
-    -------
-    t : np.ndarray complex (..., d + 1)
-        The computed p^(i)(s0)/i!.
-    err : np.ndarray (..., d + 1)
-        Bounds of |computed t_i - exact t_i| (the layer's model, growth 2d + 2).
-    """
-    c = np.asarray(c)
-    t = taylor_coefficients(c, s0)
-    d = c.shape[-1] - 1
-    maj = taylor_coefficients(np.abs(c), np.abs(np.asarray(s0, complex))).real
-    return t, rounding_bound(maj, 2.0 * d + 2.0)
-
-
 def _majorants(c, s0, rho, count):
     """sup |p^(j)| (j < count) and inf |p| on the discs (rounding of the Taylor coefficients included)."""
-    t, err = taylor_rounded(c, s0)
+    t, err = taylor_coefficients(c, s0, rounding=True)
     a = np.abs(t) + err
     sup = derivative_majorants(a, rho, count)
     rest = a.copy()

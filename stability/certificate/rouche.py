@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .rounding import TAYLOR_BOUND_MARGIN, certainly_below
+from .rounding import TAYLOR_BOUND_MARGIN, certainly_below, rounding_bound
 
 __all__ = ["rouche_disc", "taylor_coefficients", "derivative_majorants"]
 
@@ -50,7 +50,7 @@ def rouche_disc(f0: ArrayLike, f1: ArrayLike, e0: ArrayLike, e1: ArrayLike, M2: 
         return certainly_below(np.abs(f0) + e0 + 0.5 * rho ** 2 * M2, rho * (np.abs(f1) - e1)) & (rho > 0)
 
 
-def taylor_coefficients(c: ArrayLike, s0: ArrayLike) -> np.ndarray:
+def taylor_coefficients(c: ArrayLike, s0: ArrayLike, rounding: bool = False):
     """Taylor coefficients t[..., m] = p^(m)(s0)/m! of polynomials at points (Horner shift).
 
     Parameters
@@ -59,11 +59,17 @@ def taylor_coefficients(c: ArrayLike, s0: ArrayLike) -> np.ndarray:
         Ascending coefficients [units of p per unit of s^i].
     s0 : array_like complex
         Expansion points [units of s], broadcast against ``c.shape[:-1]``.
+    rounding : bool
+        Also return bounds of the coefficients' rounding errors: synthetic division of
+        degree d is Horner's rule for p^(m)/m!, whose majorant is the Taylor coefficient of
+        sum |c_i| x^i at |s0| (the layer's model, growth 2d + 2).
 
     Returns
     -------
     ndarray complex (broadcast shape, d + 1)
         The Taylor coefficients at s0.
+    ndarray (broadcast shape, d + 1)
+        With ``rounding``: bounds of |computed t_m - exact t_m|.
     """
     c = np.asarray(c)
     s0 = np.asarray(s0, complex)
@@ -75,7 +81,11 @@ def taylor_coefficients(c: ArrayLike, s0: ArrayLike) -> np.ndarray:
     for m in range(d):                         # repeated synthetic division
         for k in range(d - 1, m - 1, -1):
             t[k] += z * t[k + 1]
-    return np.moveaxis(t, 0, -1)
+    t = np.moveaxis(t, 0, -1)
+    if not rounding:
+        return t
+    maj = taylor_coefficients(np.abs(c), np.abs(s0)).real
+    return t, rounding_bound(maj, 2.0 * d + 2.0)
 
 
 def derivative_majorants(t: np.ndarray, rho: ArrayLike, count: int) -> list:

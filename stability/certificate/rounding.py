@@ -26,7 +26,7 @@ from numpy.typing import ArrayLike
 from ..polynomials import polyval
 
 __all__ = ["EPS", "U", "SAFETY", "ROUND", "rounding_bound", "horner_majorant", "horner_bound",
-           "horner_rounding", "upper", "lower", "up_factor", "down_factor", "certainly_below",
+           "horner_rounding", "upper", "lower", "rounding_factor", "certainly_below",
            "RESOLVE", "MP_DPS",
            "TAYLOR_BOUND_MARGIN", "BOUND_GROWTH", "NORM_GROWTH", "EIG_GROWTH", "STEP_RTOL",
            "MP_MAXSTEPS", "KRAWCZYK_SHRINKS", "KRAWCZYK_GUARD",
@@ -207,34 +207,22 @@ def lower(x: ArrayLike, growth: ArrayLike = BOUND_GROWTH) -> np.ndarray:
     return _scaled(x, growth, -1.0)
 
 
-def up_factor(growth: float = BOUND_GROWTH) -> float:
-    """The scalar 1 + ROUND*growth: x*up_factor(g) is :func:`upper` (x, g) for x >= 0, in one product.
+def rounding_factor(growth: float = BOUND_GROWTH, sign: float = 1.0) -> float:
+    """The scalar 1 + sign*ROUND*growth: for x >= 0, x times it is :func:`upper` (sign +1) or
+    :func:`lower` (sign -1) of x, in one product (for arrays in hot loops).
 
     Parameters
     ----------
     growth : float
         Roundings [-].
+    sign : float
+        +1 to round up, -1 to round down.
 
     Returns
     -------
     float
     """
-    return 1.0 + ROUND * float(growth)
-
-
-def down_factor(growth: float = BOUND_GROWTH) -> float:
-    """The scalar 1 - ROUND*growth: x*down_factor(g) is :func:`lower` (x, g) for x >= 0.
-
-    Parameters
-    ----------
-    growth : float
-        Roundings [-].
-
-    Returns
-    -------
-    float
-    """
-    return 1.0 - ROUND * float(growth)
+    return 1.0 + sign * ROUND * float(growth)
 
 
 def certainly_below(lhs: ArrayLike, rhs: ArrayLike, growth_lhs: ArrayLike = BOUND_GROWTH,

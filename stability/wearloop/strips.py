@@ -10,7 +10,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..certificate.rational import small_disc_bound, zero_inclusions
-from ..certificate.rounding import certainly_below, down_factor, lower, rounding_bound, up_factor, upper
+from ..certificate.rounding import certainly_below, lower, rounding_bound, rounding_factor, upper
 from ..characteristic import TWO_PI
 from ..polynomials import polyval
 
@@ -134,8 +134,8 @@ def strip_counts(sysm: WearLoopBatch, mu_centre: np.ndarray, sigma_left: ArrayLi
     s_big = np.maximum(np.abs(sL), np.abs(sR)) + kmax + 1.0
     dist_tol = rounding_bound(np.abs(P) + s_big[..., None], 6) + prad
     n_pol, n_c = P.shape[-1], absA.shape[-1]
-    up_a, down_d = up_factor(3 * n_c + 4), down_factor(n_pol + 2)
-    up_pf, up_q = up_factor(n_pol + 4), up_factor(2)
+    up_a, down_d = rounding_factor(3 * n_c + 4), rounding_factor(n_pol + 2, -1.0)
+    up_pf, up_q = rounding_factor(n_pol + 4), rounding_factor(2)
     # partial fractions R/D = R_n/D_n + sum_i res_i/(s - p_i): |res_i| <= sup |R/D'| on pole i's
     # disc, tight next to a single pole where the coefficient majorant of R is not
     dDc = sysm.dD[:, None, :]
