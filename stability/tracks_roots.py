@@ -44,7 +44,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .certificate.rounding import (EIG_GROWTH, NORM_GROWTH, certainly_below, lower, rounding_bound,
-                                   upper)
+                                   rounding_factor, upper)
 from .errors import ParameterError
 from .models import KMH
 from .patch import patch_filter, patch_filter_bound
@@ -183,11 +183,28 @@ class TrackSystem:
         dx = np.maximum(0.0, np.maximum(lam_lo_re[..., None] - p.real, p.real - lam_hi_re[..., None]))
         dy = np.maximum(0.0, np.maximum(lam_lo_im[..., None] - p.imag, p.imag - lam_hi_im[..., None]))
         with np.errstate(invalid="ignore"):
-            big = np.maximum.reduce([np.abs(lam_lo_re), np.abs(lam_hi_re), np.abs(lam_lo_im),
-                                     np.abs(lam_hi_im)])
-            big = np.where(np.isfinite(big), big, 0.0)
-            err = rounding_bound(np.abs(p) + big[..., None], 4)
-            return np.maximum(lower(np.hypot(dx, dy), 2) - err, 0.0)
+            corners = [np.abs(x) for x in (lam_lo_re, lam_hi_re, lam_lo_im, lam_hi_im)]
+            big = max((float(np.max(c[np.isfinite(c)], initial=0.0)) for c in corners), default=0.0)
+            err = rounding_bound(np.abs(p) + big, 4)          # one allowance per pole, the largest corner
+            return np.maximum(np.hypot(dx, dy) * rounding_factor(2, -1.0) - err, 0.0)
+
+    def rounding_of(self, B0: ArrayLike) -> np.ndarray:
+        """The bound of :meth:`rounding` from a majorant B0 >= kappa*F^2*(||D|| + sum ||R_n||/|lambda - p_n|).
+
+        :meth:`bounds`' B0 over a rectangle holding the points is such a majorant (it bounds
+        the sum of the terms' moduli there), so a test that has it needs no second pass.
+
+        Parameters
+        ----------
+        B0 : array_like
+            The majorant [-].
+
+        Returns
+        -------
+        np.ndarray
+            The bound [-].
+        """
+        return rounding_bound(B0, self.poles.size + (12 if self.has_patch else 6))
 
     def rounding(self, Om: ArrayLike, s: ArrayLike) -> np.ndarray:
         """Bound of ||fl(N(s)) - N(s)|| of the evaluation :meth:`N` at points (the layer's model).
@@ -210,7 +227,7 @@ class TrackSystem:
         """
         s = np.asarray(s, complex)
         B0, _ = self.bounds(Om, s.real, s.real, s.imag, s.imag)
-        return rounding_bound(B0, self.poles.size + (12 if self.has_patch else 6))
+        return self.rounding_of(B0)
 
     def bounds(self, Om, re_lo, re_hi, im_lo, im_hi, exclude=None):
         """Bounds of ||N|| and ||dN/ds|| over rectangles of the s plane.
@@ -338,11 +355,17 @@ def _inv_norm(V, U):
     """An upper bound of ||V^-1|| (exact inverse) from an approximate inverse U of V.
 
     With E = I - U V (its rounding bounded), ||E|| < 1 gives ||V^-1|| <= ||U||/(1 - ||E||)
-    (Neumann series); inf otherwise.
+    (Neumann series); inf otherwise.  2 x 2: V^-1 = adj(V)/det V exactly, and adj V has V's
+    entries, so ||V^-1||_F = ||V||_F/|det V| (det rounded down).
     """
     m = V.shape[-1]
+    if m == 2:
+        p1, p2 = V[..., 0, 0] * V[..., 1, 1], V[..., 0, 1] * V[..., 1, 0]
+        det = np.abs(p1 - p2) - rounding_bound(np.abs(p1) + np.abs(p2), 4)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where(det > 0, upper(_norm2_bound(V) / np.where(det > 0, det, 1.0), 12), np.inf)
     aU, aV = _norm2_bound(U), _norm2_bound(V)
-    E = np.eye(m) - U @ V
+    E = np.eye(m) - _matmul(U, V)
     e = upper(_norm2_bound(E), m * m + NORM_GROWTH) + rounding_bound(aU * aV, m + 2)
     with np.errstate(divide="ignore", invalid="ignore"):
         return np.where(e < 1, upper(aU / lower(1.0 - e), 4), np.inf)
@@ -368,16 +391,32 @@ def _frozen_mismatch(N, w, V, U):
         The bound [units of N].
     """
     m = N.shape[-1]
-    R = N @ V - V * w[..., None, :]
+    if m == 2:                                         # the residual's columns N v_k - w_k v_k
+        r2 = 0.0
+        for k in (0, 1):
+            v = V[..., :, k]
+            res = N[..., :, 0] * v[..., 0:1] + N[..., :, 1] * v[..., 1:2] - w[..., k:k + 1] * v
+            r2 = r2 + np.sum(res.real ** 2 + res.imag ** 2, axis=-1)
+        rn = np.sqrt(r2)
+    else:
+        R = _matmul(N, V) - V * w[..., None, :]
+        rn = _norm2_bound(R)
     aV = _norm2_bound(V)
-    r = (upper(_norm2_bound(R), m * m + NORM_GROWTH)
+    r = (upper(rn, m * m + NORM_GROWTH)
          + rounding_bound((_norm2_bound(N) + np.max(np.abs(w), axis=-1)) * aV, m + 2))
     return upper(r * _inv_norm(V, U), 2)
 
 
 def _norm2_bound(X):
     """Upper bound of the 2-norm of a stack of matrices (the Frobenius norm)."""
-    return np.sqrt(np.sum(np.abs(X) ** 2, axis=(-2, -1)))
+    return np.sqrt(np.sum(X.real ** 2 + X.imag ** 2, axis=(-2, -1)))
+
+
+def _matmul(A, B):
+    """A @ B for stacks of matrices (2 x 2: elementwise, far faster than a stacked GEMM)."""
+    if A.shape[-1] != 2:
+        return A @ B
+    return A[..., :, 0:1] * B[..., 0:1, :] + A[..., :, 1:2] * B[..., 1:2, :]
 
 
 def branch_roots(sysm: TrackSystem, Omega: ArrayLike, k: ArrayLike, nu0: ArrayLike,
@@ -610,11 +649,11 @@ def certify_discs(sysm: TrackSystem, Omega, k, delta, radius, pre: tuple | None 
     zmax = upper(np.exp(TWO_PI * re_max))
     # N1 is N(s0) rounded, and the frozen g1 is built on the eigen-decomposition of N1: both
     # differences enter the perturbation (||N(s) - N~1|| <= B1*rad + mismatch)
-    mism = sysm.rounding(Omega, s0) + _frozen_mismatch(N1, w, V, U)
+    B0, B1 = sysm.bounds(Omega, s0.real - rad_b, s0.real + rad_b, s0.imag - rad_b, s0.imag + rad_b)
+    mism = sysm.rounding_of(B0) + _frozen_mismatch(N1, w, V, U)
     n1 = upper(_norm2_bound(N1), m * m + NORM_GROWTH) + mism
     Anorm = upper(np.expm1(TWO_PI * (np.abs(delta) + rad_b)) + zmax * n1)
     inv = _inv_bound(_cond(V, U), lb_prod, lb_min, Anorm, m)
-    _, B1 = sysm.bounds(Omega, s0.real - rad_b, s0.real + rad_b, s0.imag - rad_b, s0.imag + rad_b)
     q = zmax * (B1 * rad_b + mism) * inv
     ok = certainly_below(q, _rouche_threshold(m)) & np.all(r_circle > 0, axis=1)
     return np.where(ok, inside.sum(axis=1), -1)
@@ -819,6 +858,7 @@ def strip_counts(sysm: TrackSystem, Om: np.ndarray, k: np.ndarray, pre: tuple | 
     # -cap too (the poles lie left of it); a patch's cosh^2(phi*sigma) grows slower than
     # e^(2*pi*sigma) (phi < pi/4), so no root lies right of sigma_R = c*B/(2*pi) < cap either
     B0, _ = sysm.bounds(Om, -STRIP_SIGMA_CAP, STRIP_SIGMA_CAP, k - 0.5, k + 0.5)
+    e_N0 = sysm.rounding_of(B0)                   # the box holds j*k: B0 majorises N's terms there
     touch = sysm._dist(-STRIP_SIGMA_CAP * Om, np.full(k.shape, np.inf), Om * (k - 0.5), Om * (k + 0.5))
     B0 = np.where(np.all(touch > 0, axis=-1), B0, np.inf)      # a pole in the half strip: no bound
     if pre is None:
@@ -828,7 +868,7 @@ def strip_counts(sysm: TrackSystem, Om: np.ndarray, k: np.ndarray, pre: tuple | 
         N0, w, V, U = pre
     dj = np.log1p(-w) / TWO_PI
     # ||N(s) - N~0|| <= ||N(s)|| + ||N(j*k)|| + the rounding of N0 and the frozen mismatch
-    mism = sysm.rounding(Om, 1j * k) + _frozen_mismatch(N0, w, V, U)
+    mism = e_N0 + _frozen_mismatch(N0, w, V, U)
     n0 = upper(_norm2_bound(N0), m * m + NORM_GROWTH) + 2.0 * mism
     cond = _cond(V, U)
     edj = rounding_bound(np.abs(dj), 4)                         # rounding of the zeros of g0
@@ -848,18 +888,19 @@ def strip_counts(sysm: TrackSystem, Om: np.ndarray, k: np.ndarray, pre: tuple | 
     count = np.where(quick, inside.sum(axis=1), -1)
     rest = np.flatnonzero(~quick & np.isfinite(B0))
     if rest.size:
-        c2, l2, r2 = _strip_pieces(sysm, Om[rest], k[rest], B0[rest], N0[rest], w[rest], V[rest], U[rest])
+        c2, l2, r2 = _strip_pieces(sysm, Om[rest], k[rest], B0[rest], N0[rest], w[rest], V[rest], U[rest],
+                                   mism[rest])
         count[rest], sL[rest], sR[rest] = c2, l2, r2
     return count, sL, sR
 
 
-def _strip_pieces(sysm, Om, k, B0, N0, w, V, U):
-    """The strip test with the boundary cut into pieces (Lipschitz bounds per piece)."""
+def _strip_pieces(sysm, Om, k, B0, N0, w, V, U, mism):
+    """The strip test with the boundary cut into pieces (Lipschitz bounds per piece); ``mism``
+    bounds ||N(j*k) - V diag(w) V^-1|| (:func:`strip_counts`)."""
     m = sysm.m
     sR = STRIP_C * B0 / TWO_PI
     sL = -np.minimum(sR, STRIP_SIGMA_CAP)
     dj = np.log1p(-w) / TWO_PI
-    mism = sysm.rounding(Om, 1j * k) + _frozen_mismatch(N0, w, V, U)     # as in strip_counts
     n0 = upper(_norm2_bound(N0), m * m + NORM_GROWTH)
     edj = rounding_bound(np.abs(dj), 4)[:, None, :]
     okall = np.isfinite(sR) & (sR < STRIP_SIGMA_CAP)
@@ -1016,10 +1057,10 @@ def unit_segments(sysm: TrackSystem, a: np.ndarray, b: np.ndarray, P: np.ndarray
         iso = certainly_below(2.0 * np.sqrt(m - 1.0) * x, G) & (G > 0)
         r2 = upper(2.0 * (m - 1.0) * x * x / np.where(G > 0, G, 1.0))
         # a1 = (V^-1 N'(j*c) V)_jj from U (its error: ||V^-1 - U|| <= ||V^-1|| ||I - U V||)
-        X1 = U @ dN0 @ V
+        X1 = _matmul(_matmul(U, dN0), V)
         a1 = X1[rows, j, j]
         aU, aV = _norm2_bound(U), _norm2_bound(V)
-        e_uv = _norm2_bound(np.eye(m) - U @ V) + rounding_bound(aU * aV, m + 2)
+        e_uv = _norm2_bound(np.eye(m) - _matmul(U, V)) + rounding_bound(aU * aV, m + 2)
         e_dN = rounding_bound(n1, sysm.poles.size + 8)          # dN0's rounding (n1 bounds its terms)
         adN = _norm2_bound(dN0)
         e_a1 = upper(vinv * e_uv * adN * aV + kv * e_dN + rounding_bound(aU * adN * aV, 2 * m + 4))

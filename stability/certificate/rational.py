@@ -95,7 +95,8 @@ def disc_bounds(Q: ArrayLike, D: ArrayLike, s0: ArrayLike, rho: ArrayLike,
         return [_nan_inf(upper(b, BOUND_GROWTH)) for b in out]
 
 
-def small_disc_bound(Q: np.ndarray, D: np.ndarray, s0: ArrayLike, rho: ArrayLike) -> np.ndarray:
+def small_disc_bound(Q: np.ndarray, D: np.ndarray, s0: ArrayLike, rho: ArrayLike,
+                     extra: np.ndarray | None = None) -> np.ndarray:
     """Bound of |Q/D| on small discs |s - s0| <= rho by Horner's rule alone (no Taylor shift).
 
     |Q(s)| <= |Q(s0)| + e_Q + rho*sum_i i*|q_i|*(|s0| + rho)^(i - 1) and |D(s)| from below
@@ -110,6 +111,9 @@ def small_disc_bound(Q: np.ndarray, D: np.ndarray, s0: ArrayLike, rho: ArrayLike
         Disc centres [units of s].
     rho : array_like
         Radii [units of s].
+    extra : np.ndarray (..., d + 1), optional
+        Bounds of the moduli of further numerator coefficients (e.g. the rounding of Q's own):
+        the numerator is bounded by |Q| + sum_i extra_i |s|^i.
 
     Returns
     -------
@@ -120,8 +124,10 @@ def small_disc_bound(Q: np.ndarray, D: np.ndarray, s0: ArrayLike, rho: ArrayLike
     rho = np.asarray(rho, float)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         big = np.abs(s0) + rho
-        q = upper(np.abs(polyval(Q, s0)) + horner_rounding(horner_majorant(Q, s0), Q.shape[-1])
-                  + rho * polyval(np.abs(polyder(Q)), big), Q.shape[-1] + 2)
+        q = np.abs(polyval(Q, s0)) + horner_rounding(horner_majorant(Q, s0), Q.shape[-1])
+        if extra is not None:
+            q = q + polyval(np.abs(extra), big)
+        q = upper(q + rho * polyval(np.abs(polyder(Q)), big), Q.shape[-1] + 2)
         d = lower(np.abs(polyval(D, s0)) - horner_rounding(horner_majorant(D, s0), D.shape[-1])
                   - upper(rho * polyval(np.abs(polyder(D)), big), D.shape[-1] + 2))
         out = np.where(d > 0, upper(q / np.where(d > 0, d, 1.0), 2), np.inf)

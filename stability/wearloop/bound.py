@@ -70,10 +70,9 @@ def _sup_H(sysm):
     np.minimum.at(x_min, q_rows, sysm.Omega * UNDAMPED_SIGMA)
     line_ok = np.array([not a and np.isfinite(x) and zeros_left_of(d, x)
                         for a, d, x in zip(axis_ok, Dq, x_min)], bool)
-    w = _sup_grid(lam, np.where(line_ok, x_min, 0.0))
     sup = np.full(len(first), np.inf)
     if axis_ok.any():
-        sup[axis_ok] = _axis_sup(Qq[axis_ok], Dq[axis_ok], w[axis_ok])
+        sup[axis_ok] = _axis_sup(Qq[axis_ok], Dq[axis_ok], lam[axis_ok])
     sup_rows, on_line = flat(sup), flat(line_ok)
     bound = upper(np.log1p(sup_rows) / TWO_PI, 4)
     if sysm.has_patch:
@@ -81,6 +80,7 @@ def _sup_H(sysm):
     if on_line.any():
         idx = np.flatnonzero(on_line)
         q = q_rows[idx]
+        w = _sup_grid(lam, np.where(line_ok, x_min, 0.0))
         S = line_sup(Qq[q], Dq[q], sysm.Omega[idx] * UNDAMPED_SIGMA, w[q])[0]
         line = upper(np.log1p(S) / TWO_PI, 4)
         if sysm.has_patch:
@@ -93,7 +93,7 @@ _AXIS_SUP_CACHE: dict = {}     # (D, Q) of a parameter row -> its proven sup |Q/
 AXIS_SUP_CACHE_SIZE = 4096     # rows kept (a map calls find_roots once per chunk of speeds)
 
 
-def _axis_sup(Q, D, w):
+def _axis_sup(Q, D, lam):
     """:func:`~stability.certificate.rational.line_sup` on the imaginary axis, per row, cached.
 
     The axis' sup is speed-independent: a map's chunks of speeds, a sweep's repeated calls
@@ -102,7 +102,8 @@ def _axis_sup(Q, D, w):
     keys = [d.tobytes() + q.tobytes() for d, q in zip(D, Q)]
     todo = [i for i, key in enumerate(keys) if key not in _AXIS_SUP_CACHE]
     if todo:
-        vals = line_sup(Q[todo], D[todo], np.zeros(len(todo)), w[todo])[0]
+        w = _sup_grid(lam[todo], np.zeros(len(todo)))
+        vals = line_sup(Q[todo], D[todo], np.zeros(len(todo)), w)[0]
         if len(_AXIS_SUP_CACHE) + len(todo) > AXIS_SUP_CACHE_SIZE:
             _AXIS_SUP_CACHE.clear()
         _AXIS_SUP_CACHE.update({keys[i]: float(v) for i, v in zip(todo, vals)})

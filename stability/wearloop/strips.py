@@ -10,7 +10,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..certificate.rational import small_disc_bound, zero_inclusions
-from ..certificate.rounding import certainly_below, lower, rounding_bound, rounding_factor, upper
+from ..certificate.rounding import lower, rounding_bound, rounding_factor, upper
 from ..characteristic import TWO_PI
 from ..polynomials import polyval
 
@@ -122,7 +122,8 @@ def strip_counts(sysm: WearLoopBatch, mu_centre: np.ndarray, sigma_left: ArrayLi
         P0 = np.ones((B, kmax + 1))
     # |c - 1 - P0*q_inf| = |P0*R/D| at the strip's centre j*k (c = mu(j*k) as computed: g0 is
     # built on it), rounded up
-    H0 = upper(np.abs(c - 1.0 - P0 * q_inf)) + rounding_bound(np.abs(c) + 1.0 + np.abs(P0 * q_inf), 3)
+    H0 = (np.abs(c - 1.0 - P0 * q_inf) * rounding_factor()
+          + rounding_bound(np.abs(c) + 1.0 + np.abs(P0 * q_inf), 3))
     P = sysm.mechanical_poles()[:, None, :]
     lead = np.abs(sysm.D[:, -1])[:, None]
     absA = upper(np.abs(Rc) + dR, 2)
@@ -136,12 +137,12 @@ def strip_counts(sysm: WearLoopBatch, mu_centre: np.ndarray, sigma_left: ArrayLi
     n_pol, n_c = P.shape[-1], absA.shape[-1]
     up_a, down_d = rounding_factor(3 * n_c + 4), rounding_factor(n_pol + 2, -1.0)
     up_pf, up_q = rounding_factor(n_pol + 4), rounding_factor(2)
+    up_e, down_g = rounding_factor(16), rounding_factor(8, -1.0)
     # partial fractions R/D = R_n/D_n + sum_i res_i/(s - p_i): |res_i| <= sup |R/D'| on pole i's
     # disc, tight next to a single pole where the coefficient majorant of R is not
-    dDc = sysm.dD[:, None, :]
     with np.errstate(over="ignore", invalid="ignore"):
-        abs_res = (small_disc_bound(Rc[:, None, :], dDc, poles, prad[:, 0, :])
-                   + small_disc_bound(dR[:, None, :], dDc, poles, prad[:, 0, :]))
+        abs_res = small_disc_bound(Rc[:, None, :], sysm.dD[:, None, :], poles, prad[:, 0, :],
+                                   extra=dR[:, None, :])
     xL, xR = upper(np.exp(-TWO_PI * sL), 4), lower(np.exp(-TWO_PI * sR), 4)
     # |g0| from below on each edge
     ac = np.abs(c)
@@ -151,14 +152,13 @@ def strip_counts(sysm: WearLoopBatch, mu_centre: np.ndarray, sigma_left: ArrayLi
         inner = (xopt > xR) & (xopt < xL)
         xstar = np.clip(xopt, xR, xL)
         quad = 1.0 + 2.0 * re_c * xstar + ac ** 2 * xstar ** 2
-        quad = lower(quad - rounding_bound(1.0 + 2.0 * np.abs(re_c) * xstar + ac ** 2 * xstar ** 2, 6))
+        quad = quad - rounding_bound(1.0 + 2.0 * np.abs(re_c) * xstar + ac ** 2 * xstar ** 2, 8)
         # at the minimum inside: min |1 + c*x| = |Im c|/|c| exactly (no cancellation)
-        g_horiz = np.where(inner, lower(np.abs(c.imag) / ac, 4), lower(np.sqrt(np.maximum(quad, 0.0)), 2))
-    # the edges' x = e^(-2*pi*sigma): both ends of its rounding
-    g_left = np.maximum(np.minimum(np.abs(ac * xL - 1.0), np.abs(ac * np.exp(-TWO_PI * sL) - 1.0))
-                        - rounding_bound(ac * xL + 1.0, 8), 0.0)
-    g_right = np.maximum(np.minimum(np.abs(ac * xR - 1.0), np.abs(ac * np.exp(-TWO_PI * sR) - 1.0))
-                         - rounding_bound(ac * np.exp(-TWO_PI * sR) + 1.0, 8), 0.0)
+        g_horiz = (np.where(inner, np.abs(c.imag) / ac, np.sqrt(np.maximum(quad, 0.0)))
+                   * rounding_factor(4, -1.0))
+    # the edges' x = e^(-2*pi*sigma), within 4 roundings of x: |ac*x - 1| moves by ac*x*4*ROUND
+    g_left = np.maximum(np.abs(ac * xL - 1.0) - rounding_bound(ac * xL + 1.0, 12), 0.0)
+    g_right = np.maximum(np.abs(ac * xR - 1.0) - rounding_bound(ac * xR + 1.0, 12), 0.0)
     def rd_bound(x0, x1, ya, yb):
         """|R/D| on the segment [x0, x1] x [ya, yb] from above: the better of two bounds.
 
@@ -196,11 +196,12 @@ def strip_counts(sysm: WearLoopBatch, mu_centre: np.ndarray, sigma_left: ArrayLi
                 dist_c = upper(np.maximum.reduce([np.hypot(x0, ya - k), np.hypot(x0, yb - k),
                                                   np.hypot(x1, ya - k), np.hypot(x1, yb - k)]))
                 dP = np.minimum(cmax + np.abs(P0), 2 * phi * cmax * dist_c)
-                E = upper(upper(np.exp(-TWO_PI * smin), 4) * (np.abs(q_inf) * dP + cmax * Hb + H0))
+                E = np.exp(-TWO_PI * smin) * (np.abs(q_inf) * dP + cmax * Hb + H0)
             else:
-                E = upper(upper(np.exp(-TWO_PI * smin), 4) * (Hb + H0))
+                E = np.exp(-TWO_PI * smin) * (Hb + H0)
             ratio = np.where(E > 0, g0 / E, np.where(g0 > 0, np.inf, 0.0))
-            holds = certainly_below(E, g0) | ((E == 0) & (g0 > 0))
+            # E >= 0, g0 >= 0: certainly_below(E, g0) with the exponential's rounding, as factors
+            holds = E * up_e < g0 * down_g
         margin = np.minimum(margin, np.nan_to_num(ratio, nan=0.0))
         ok = holds if ok is None else ok & holds
     with np.errstate(divide="ignore"):
