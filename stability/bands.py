@@ -30,8 +30,7 @@ import numpy as np
 
 from .certificate.rational import disc_bounds
 from .certificate.realzeros import real_zeros
-from .certificate.rounding import (STEP_RTOL, horner_bound, horner_majorant, horner_rounding, rounding_bound,
-                                   upper)
+from .certificate.rounding import STEP_RTOL, horner_rounding, rounding_bound, upper
 from .characteristic import KMH, TWO_PI, WearLoopBatch, log1p_complex, log_abs_mu
 from .errors import ConvergenceError
 from .polynomials import polyder, polyval
@@ -275,14 +274,15 @@ def _unit_data(Qp, Dp, P):
     dQ, dD = polyder(Qp), polyder(Dp)
     deg = Dp.size - 1
 
+    aQp, aDp, adQ, adD = np.abs(Qp), np.abs(Dp), np.abs(dQ), np.abs(dD)
+
     def data(c, h, rows):
         lam = 1j * np.asarray(c, float)
-        q, qd, aq = horner_bound(np.broadcast_to(Qp, (lam.size, Qp.size)), lam)
-        d, dd, ad = horner_bound(np.broadcast_to(Dp, (lam.size, Dp.size)), lam)
+        x = np.abs(lam)
+        q, qd, d, dd = (polyval(p, lam) for p in (Qp, dQ, Dp, dD))
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            eq, ed = horner_rounding(aq, deg), horner_rounding(ad, deg)
-            eqd = horner_rounding(horner_majorant(dQ, lam), deg)
-            edd = horner_rounding(horner_majorant(dD, lam), deg)
+            eq, ed = horner_rounding(polyval(aQp, x), deg), horner_rounding(polyval(aDp, x), deg)
+            eqd, edd = horner_rounding(polyval(adQ, x), deg), horner_rounding(polyval(adD, x), deg)
             ad_ = np.abs(d)
             r = q / d
             w = P * r
