@@ -88,6 +88,8 @@ def rounding_bound(majorant: ArrayLike, growth: ArrayLike = 1.0) -> np.ndarray:
     np.ndarray
         Bound of |computed - exact| [units of the value].
     """
+    if isinstance(growth, (int, float)):                 # the common case: one product
+        return (ROUND * growth) * np.asarray(majorant, float)
     return ROUND * np.asarray(growth, float) * np.asarray(majorant, float)
 
 

@@ -135,8 +135,10 @@ def strip_counts(sysm: WearLoopBatch, mu_centre: np.ndarray, sigma_left: ArrayLi
     s_big = np.maximum(np.abs(sL), np.abs(sR)) + kmax + 1.0
     dist_tol = rounding_bound(np.abs(P) + s_big[..., None], 6) + prad
     n_pol, n_c = P.shape[-1], absA.shape[-1]
-    up_a, down_d = rounding_factor(3 * n_c + 4), rounding_factor(n_pol + 2, -1.0)
-    up_pf, up_q = rounding_factor(n_pol + 4), rounding_factor(2)
+    # every quantity of the edge tests is >= 0: the layer's rounding of each product, sum and
+    # quotient below as one scalar factor, folded into the small arrays it multiplies
+    absA_u = absA * (rounding_factor(3 * n_c + 4) * rounding_factor(2))    # R's majorant, and A/D
+    lead_d = lead * rounding_factor(n_pol + 2, -1.0)                        # prod of the distances
     up_e, down_g = rounding_factor(16), rounding_factor(8, -1.0)
     # partial fractions R/D = R_n/D_n + sum_i res_i/(s - p_i): |res_i| <= sup |R/D'| on pole i's
     # disc, tight next to a single pole where the coefficient majorant of R is not
@@ -159,6 +161,9 @@ def strip_counts(sysm: WearLoopBatch, mu_centre: np.ndarray, sigma_left: ArrayLi
     # the edges' x = e^(-2*pi*sigma), within 4 roundings of x: |ac*x - 1| moves by ac*x*4*ROUND
     g_left = np.maximum(np.abs(ac * xL - 1.0) - rounding_bound(ac * xL + 1.0, 12), 0.0)
     g_right = np.maximum(np.abs(ac * xR - 1.0) - rounding_bound(ac * xR + 1.0, 12), 0.0)
+    gd = {id(g): g * down_g for g in (g_horiz, g_left, g_right)}          # |g0| rounded down
+    up_pf = rounding_factor(n_pol + 4)
+    top_u, res_u = top * up_pf, abs_res * up_pf
     def rd_bound(x0, x1, ya, yb):
         """|R/D| on the segment [x0, x1] x [ya, yb] from above: the better of two bounds.
 
@@ -169,15 +174,14 @@ def strip_counts(sysm: WearLoopBatch, mu_centre: np.ndarray, sigma_left: ArrayLi
         ya, yb : np.ndarray
             Imaginary-part ends of the segment [1/rad].
         """
-        # (all quantities >= 0: the layer's rounding as one scalar factor each)
         R = np.maximum.reduce([np.hypot(x0, ya), np.hypot(x0, yb), np.hypot(x1, ya), np.hypot(x1, yb)])
-        Abound = polyval(absA[:, None, :], R) * up_a        # sum_i |c_i| R^i (R's rounding included)
+        Abound = polyval(absA_u[:, None, :], R)             # sum_i |c_i| R^i (R's rounding included)
         dist = _segment_distances(P, x0[..., None], x1[..., None], ya[..., None], yb[..., None])
         dist = np.maximum(dist - dist_tol, 0.0)
-        Dlow = lead * np.prod(dist, axis=-1) * down_d
+        Dlow = lead_d * np.prod(dist, axis=-1)
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            pf = (top[:, :, 0] + np.sum(abs_res[:, None, :] / dist, axis=-1)) * up_pf
-            return np.fmin(Abound / Dlow * up_q, pf)        # NaN (0/0) is no bound: fmin drops it
+            pf = top_u[:, :, 0] + np.sum(res_u[:, None, :] / dist, axis=-1)
+            return np.fmin(Abound / Dlow, pf)               # NaN (0/0) is no bound: fmin drops it
 
     # the horizontal lines Im s = l - 1/2, l = 0..kmax + 1, once each: strip k has line k
     # below and line k + 1 above (the edge between two strips is bounded once)
@@ -196,12 +200,11 @@ def strip_counts(sysm: WearLoopBatch, mu_centre: np.ndarray, sigma_left: ArrayLi
                 dist_c = upper(np.maximum.reduce([np.hypot(x0, ya - k), np.hypot(x0, yb - k),
                                                   np.hypot(x1, ya - k), np.hypot(x1, yb - k)]))
                 dP = np.minimum(cmax + np.abs(P0), 2 * phi * cmax * dist_c)
-                E = np.exp(-TWO_PI * smin) * (np.abs(q_inf) * dP + cmax * Hb + H0)
+                E = (np.exp(-TWO_PI * smin) * up_e) * (np.abs(q_inf) * dP + cmax * Hb + H0)
             else:
-                E = np.exp(-TWO_PI * smin) * (Hb + H0)
+                E = (np.exp(-TWO_PI * smin) * up_e) * (Hb + H0)
             ratio = np.where(E > 0, g0 / E, np.where(g0 > 0, np.inf, 0.0))
-            # E >= 0, g0 >= 0: certainly_below(E, g0) with the exponential's rounding, as factors
-            holds = E * up_e < g0 * down_g
+            holds = E < gd[id(g0)]          # certainly_below(E, g0): both sides rounded, as factors
         margin = np.minimum(margin, np.nan_to_num(ratio, nan=0.0))
         ok = holds if ok is None else ok & holds
     with np.errstate(divide="ignore"):
