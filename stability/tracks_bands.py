@@ -31,7 +31,6 @@ import numpy as np
 
 from .bands import (BRACKET_ITERATIONS, CROSSING_GRID, INV_PHI, LADDER_STEPS, PEAK_SAMPLES, PEAK_XTOL, Band,
                     _bracketed_roots, true_runs)
-from .errors import ConvergenceError
 from .models import KMH
 from .patch import patch_filter
 from .progress import Progress
@@ -227,11 +226,11 @@ def _proven_segments(sysm, W, P):
     holes : list of (a, b)
         The intervals left to the samples [rad/s].
 
-    Raises
-    ------
-    ConvergenceError
-        A segment still undecided after PROOF_LEVELS halvings, away from clusters and poles (a
-        crossing of multiplicity two: |lambda_j| = 1 tangentially).
+    Notes
+    -----
+    A segment still undecided after PROOF_LEVELS halvings (a crossing of multiplicity two,
+    |lambda_j| = 1 tangentially, or branches the eigenvalue test cannot part) becomes a hole:
+    its crossings come from the grid's samples, as around the poles.
     """
     if not sysm.modal_ok or not np.all(np.isfinite(sysm.rnorm)):
         return [], [(float(W[0]), float(W[-1]))]        # no partial fractions: no bound, all sampled
@@ -255,10 +254,9 @@ def _proven_segments(sysm, W, P):
         und &= ~small
         if not und.any():
             return found, _merged(holes)
-        if last:
-            raise ConvergenceError(f"the unit crossings |lambda_j(M(j*W))| = 1 between W = "
-                                   f"{a[und][0]:.9g} and {b[und][0]:.9g} rad/s could not be isolated "
-                                   "(a crossing of multiplicity two: |lambda_j| = 1 tangentially?)")
+        if last:        # still undecided (a tangential crossing, or branches the test cannot part):
+            holes += list(zip(a[und], b[und]))          # left to the grid's samples, and said so
+            return found, _merged(holes)
         mid = 0.5 * (a[und] + b[und])
         a, b = np.concatenate([a[und], mid]), np.concatenate([mid, b[und]])
     return found, holes
