@@ -29,7 +29,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .certificate.rounding import EPS
+from .certificate.rounding import EIG_GROWTH, NORM_GROWTH, rounding_bound, rounding_factor, upper
 from .errors import ParameterError
 from .patch import patch_angle, patch_filter, patch_filter_bound
 from .mechanics import STRUCTURAL_ZERO_RTOL  # noqa: F401 (re-exported)
@@ -654,10 +654,6 @@ class WearLoopBatch:
 
 
 # ----------------------------------------------------------------- public API
-#: Rounding allowance of K's modal residues: eps*cond(V)*this (several tracks).
-MODAL_SAFETY = 1e3
-
-
 class TrackSystem(WearLoopBatch):
     """The wear loop's batch of several tracks: the matrix structure (:theory:`tracks`).
 
@@ -716,14 +712,20 @@ class TrackSystem(WearLoopBatch):
         if modal is not None:
             p, CV, WB = modal
             self.poles = p
+            n = A.shape[0]
             cond = float(np.linalg.cond(np.linalg.eig(A)[1])) if A.size else 1.0
-            safety = 1.0 + MODAL_SAFETY * EPS * cond
-            self.rnorm = np.linalg.norm(CV, axis=0) * np.linalg.norm(WB, axis=1) * safety
+            # ||R_n|| = ||CV_n|| ||WB_n|| (rank one), rounded up, widened by the modal form's own
+            # error (the layer's model for an eigen-decomposition: cond(V) (n^2 + EIG_GROWTH)
+            # roundings), so the bounds hold for K of A, B, C, D as for its partial fractions
+            norms = upper(np.linalg.norm(CV, axis=0) * np.linalg.norm(WB, axis=1), 2 * self.m + NORM_GROWTH)
+            self.rnorm = norms * (1.0 + rounding_bound(cond, n * n + EIG_GROWTH))
         else:
             self.poles = model.poles()
             self.rnorm = np.full(self.poles.shape, np.inf)
-        self.dnorm = float(np.linalg.norm(D, 2)) * (1 + 1e-12)
+        self.dnorm = float(upper(np.linalg.norm(D, 2), self.m * self.m + NORM_GROWTH))
         self.kmax_abs = float(np.max(np.abs(self.kappa)))
+
+    # ------------------------------------------------------------ N(s), N'(s)
         self._set_speed(np.zeros(0) if speed is None else speed)
 
     def _set_speed(self, speed):
@@ -879,11 +881,60 @@ class TrackSystem(WearLoopBatch):
 
     # ------------------------------------------------------------ bounds
     def _dist(self, lam_lo_re, lam_hi_re, lam_lo_im, lam_hi_im):
-        """Distance of every pole to the rectangle(s) of the lambda plane, (..., npoles)."""
+        """Distance of every pole to the rectangle(s) of the lambda plane, (..., npoles), rounded down.
+
+        The corners lam = Omega*s and the differences are rounded: the distance is reduced by
+        the layer's rounding bound of |p| + |lam| (a few roundings), never below 0.
+        """
         p = self.poles
         dx = np.maximum(0.0, np.maximum(lam_lo_re[..., None] - p.real, p.real - lam_hi_re[..., None]))
         dy = np.maximum(0.0, np.maximum(lam_lo_im[..., None] - p.imag, p.imag - lam_hi_im[..., None]))
-        return np.hypot(dx, dy)
+        with np.errstate(invalid="ignore"):
+            corners = [np.abs(x) for x in (lam_lo_re, lam_hi_re, lam_lo_im, lam_hi_im)]
+            big = max((float(np.max(c[np.isfinite(c)], initial=0.0)) for c in corners), default=0.0)
+            err = rounding_bound(np.abs(p) + big, 4)          # one allowance per pole, the largest corner
+            return np.maximum(np.hypot(dx, dy) * rounding_factor(2, -1.0) - err, 0.0)
+
+    def rounding_of(self, B0: ArrayLike) -> np.ndarray:
+        """The bound of :meth:`rounding` from a majorant B0 >= kappa*F^2*(||D|| + sum ||R_n||/|lambda - p_n|).
+
+        :meth:`bounds`' B0 over a rectangle holding the points is such a majorant (it bounds
+        the sum of the terms' moduli there), so a test that has it needs no second pass.
+
+        Parameters
+        ----------
+        B0 : array_like
+            The majorant [-].
+
+        Returns
+        -------
+        np.ndarray
+            The bound [-].
+        """
+        return rounding_bound(B0, self.poles.size + (12 if self.has_patch else 6))
+
+    def rounding(self, Om: ArrayLike, s: ArrayLike) -> np.ndarray:
+        """Bound of ||fl(N(s)) - N(s)|| of the evaluation :meth:`N` at points (the layer's model).
+
+        N = diag(kappa) F K F with K = D + sum_n R_n/(lambda - p_n) summed term by term: the
+        rounding is that of a sum of npoles + 1 terms, products of a few factors each, relative
+        to the majorant kappa*F^2*(||D|| + sum_n ||R_n||/|lambda - p_n|) (:meth:`bounds` at the point).
+
+        Parameters
+        ----------
+        Om : array_like
+            Rotation speed [rad/s].
+        s : array_like complex
+            Points [1/rad], broadcast against ``Om``.
+
+        Returns
+        -------
+        np.ndarray
+            The bound [-] (inf without partial fractions).
+        """
+        s = np.asarray(s, complex)
+        B0, _ = self.bounds(Om, s.real, s.real, s.imag, s.imag)
+        return self.rounding_of(B0)
 
     def bounds(self, Om, re_lo, re_hi, im_lo, im_hi, exclude=None):
         """Bounds of ||N|| and ||dN/ds|| over rectangles of the s plane.
@@ -916,11 +967,12 @@ class TrackSystem(WearLoopBatch):
             F1 = np.max(patch_filter_bound(smax[..., None], self.phi, 1), axis=-1)
         else:
             F0, F1 = 1.0, 0.0
-        B0 = self.kmax_abs * F0 * F0 * k0
+        growth = self.poles.size + 8          # the sums over the poles and the products, rounded up
+        B0 = upper(self.kmax_abs * F0 * F0 * k0, growth)
         if self.has_patch:
-            B1 = self.kmax_abs * (F0 * F0 * Om * k1 + 2 * F0 * F1 * k0)
+            B1 = upper(self.kmax_abs * (F0 * F0 * Om * k1 + 2 * F0 * F1 * k0), growth)
         else:                     # F' = 0: no 0*inf where a pole touches the rectangle
-            B1 = self.kmax_abs * Om * k1
+            B1 = upper(self.kmax_abs * Om * k1, growth)
         return B0, B1
 
 

@@ -42,7 +42,8 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .certificate.rounding import EPS, SAFETY
+from .certificate.rounding import (NORM_GROWTH, certainly_below, lower, rounding_bound,
+                                   upper)
 from .characteristic import TrackSystem
 from .errors import ParameterError
 from .models import KMH
@@ -51,14 +52,13 @@ from .rootset import RootSet
 from .status import Failure, Reason
 from .wearloop.chain import PATCH_NOTCH
 
-__all__ = ["TrackSystem", "matrix_roots", "branch_roots",
-           "delay_problem", "pole_roots", "pole_groups", "pole_modes", "pole_mode"]
+__all__ = ["TrackSystem", "matrix_roots", "branch_roots", "delay_problem", "pole_roots", "pole_groups",
+           "pole_modes", "pole_mode", "unit_segments"]
 
 TWO_PI = 2.0 * math.pi
 NEWTON_STEPS = 40
 NEWTON_RTOL = 1e-14           # |step| below this times |delta| (+ 1e-300): converged
 DEGENERATE_RTOL = 1e-10       # 2 x 2: |nu_1 - nu_2| below this times |tr N|: a double eigenvalue
-ROUCHE_MARGIN = 0.9           # q must stay below this fraction of 2^(1/m) - 1
 STRIP_C = 4.0                 # sigma_R = STRIP_C*B/(2*pi): margin of the strip rectangle (pieces)
 STRIP_C_QUICK = 20.0          # ... of the quick test (whole edges at once)
 STRIP_SIGMA_CAP = 1e-3        # the strip rectangle's left edge is at most this far left
@@ -67,6 +67,15 @@ REAL_RTOL = 1e-10             # strip 0: |Im s| below this times |s| is rounding
 AXIS_RTOL = 1e-13             # disc radii below this times |delta| = |s - jk| are within delta's rounding
 PIECES_TB = 2                 # pieces of the top and bottom edges of a strip rectangle
 PIECE_RATIO = 8.0             # geometric ratio of the vertical edges' pieces away from Im s = k
+
+
+def _lb_abs_expm1(x, ex):
+    """Lower bound of |e^y - 1| for every y with |y - x| <= ex (x computed, ex its error bound).
+
+    |e^y - e^x| <= e^(Re x + ex) * ex; the computed |expm1(x)| is rounded down by the layer.
+    """
+    with np.errstate(over="ignore", invalid="ignore"):
+        return lower(np.abs(np.expm1(x))) - upper(np.exp(np.real(x) + ex) * ex)
 
 
 def _lb_expm1(r):
@@ -139,19 +148,90 @@ def _eig(N):
 
 
 def _cond(V, U):
-    """2-norm condition number of V (2 x 2: closed form), else the bound ||V||_F * ||V^-1||_F."""
-    f2 = np.sum(np.abs(V) ** 2, axis=(-2, -1))
+    """An upper bound of the 2-norm condition number of V (exact V, its exact inverse).
+
+    2 x 2: the closed form (||V||_F^2 + sqrt(||V||_F^4 - 4 |det V|^2))/(2 |det V|) with every
+    quantity rounded the safe way (the layer's model; the square root's argument rounded up
+    by the rounding of ||V||_F^4, so near cond = 1 the bound is 1 + O(sqrt(eps))); larger:
+    ||V||_F times the bound of ||V^-1|| of :func:`_inv_norm`.
+    """
+    f2 = upper(np.sum(np.abs(V) ** 2, axis=(-2, -1)), V.shape[-1] ** 2 + NORM_GROWTH)
     if V.shape[-1] == 2:
-        det = np.abs(V[..., 0, 0] * V[..., 1, 1] - V[..., 0, 1] * V[..., 1, 0])
+        p1, p2 = V[..., 0, 0] * V[..., 1, 1], V[..., 0, 1] * V[..., 1, 0]
+        det = lower(np.abs(p1 - p2) - rounding_bound(np.abs(p1) + np.abs(p2), 4))
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            arg = upper(np.maximum(f2 * f2 - 4 * det * det, 0.0)) + rounding_bound(f2 * f2, 4)
+            c = upper((f2 + upper(np.sqrt(arg), 2)) / (2 * det))
+        return np.where(det > 0, np.maximum(c, 1.0), np.inf)
+    return upper(np.sqrt(f2) * _inv_norm(V, U))
+
+
+def _inv_norm(V, U):
+    """An upper bound of ||V^-1|| (exact inverse) from an approximate inverse U of V.
+
+    With E = I - U V (its rounding bounded), ||E|| < 1 gives ||V^-1|| <= ||U||/(1 - ||E||)
+    (Neumann series); inf otherwise.  2 x 2: V^-1 = adj(V)/det V exactly, and adj V has V's
+    entries, so ||V^-1||_F = ||V||_F/|det V| (det rounded down).
+    """
+    m = V.shape[-1]
+    if m == 2:
+        p1, p2 = V[..., 0, 0] * V[..., 1, 1], V[..., 0, 1] * V[..., 1, 0]
+        det = np.abs(p1 - p2) - rounding_bound(np.abs(p1) + np.abs(p2), 4)
         with np.errstate(divide="ignore", invalid="ignore"):
-            c = (f2 + np.sqrt(np.maximum(f2 * f2 - 4 * det * det, 0.0))) / (2 * det)
-        return np.where(det > 0, np.maximum(c, 1.0), np.inf) * (1 + 1e-12)
-    return np.sqrt(f2) * np.sqrt(np.sum(np.abs(U) ** 2, axis=(-2, -1)))
+            return np.where(det > 0, upper(_norm2_bound(V) / np.where(det > 0, det, 1.0), 12), np.inf)
+    aU, aV = _norm2_bound(U), _norm2_bound(V)
+    E = np.eye(m) - _matmul(U, V)
+    e = upper(_norm2_bound(E), m * m + NORM_GROWTH) + rounding_bound(aU * aV, m + 2)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(e < 1, upper(aU / lower(1.0 - e), 4), np.inf)
+
+
+def _frozen_mismatch(N, w, V, U):
+    """Bound of ||N - V diag(w) V^-1||: N against the matrix whose eigen-decomposition is exact.
+
+    The frozen functions of the Rouche tests (g0, g1) are built on the computed eigenvalues w
+    and eigenvectors V: they are exactly those of N~ = V diag(w) V^-1, and N - N~ = R V^-1
+    with the residual R = N V - V diag(w) (computed, its rounding bounded).
+
+    Parameters
+    ----------
+    N : np.ndarray complex (..., m, m)
+    w : np.ndarray complex (..., m)
+    V, U : np.ndarray complex (..., m, m)
+        Eigenvectors (columns) and their approximate inverse.
+
+    Returns
+    -------
+    np.ndarray (...)
+        The bound [units of N].
+    """
+    m = N.shape[-1]
+    if m == 2:                                         # the residual's columns N v_k - w_k v_k
+        r2 = 0.0
+        for k in (0, 1):
+            v = V[..., :, k]
+            res = N[..., :, 0] * v[..., 0:1] + N[..., :, 1] * v[..., 1:2] - w[..., k:k + 1] * v
+            r2 = r2 + np.sum(res.real ** 2 + res.imag ** 2, axis=-1)
+        rn = np.sqrt(r2)
+    else:
+        R = _matmul(N, V) - V * w[..., None, :]
+        rn = _norm2_bound(R)
+    aV = _norm2_bound(V)
+    r = (upper(rn, m * m + NORM_GROWTH)
+         + rounding_bound((_norm2_bound(N) + np.max(np.abs(w), axis=-1)) * aV, m + 2))
+    return upper(r * _inv_norm(V, U), 2)
 
 
 def _norm2_bound(X):
     """Upper bound of the 2-norm of a stack of matrices (the Frobenius norm)."""
-    return np.sqrt(np.sum(np.abs(X) ** 2, axis=(-2, -1)))
+    return np.sqrt(np.sum(X.real ** 2 + X.imag ** 2, axis=(-2, -1)))
+
+
+def _matmul(A, B):
+    """A @ B for stacks of matrices (2 x 2: elementwise, far faster than a stacked GEMM)."""
+    if A.shape[-1] != 2:
+        return A @ B
+    return A[..., :, 0:1] * B[..., 0:1, :] + A[..., :, 1:2] * B[..., 1:2, :]
 
 
 def branch_roots(sysm: TrackSystem, Omega: ArrayLike, k: ArrayLike, nu0: ArrayLike,
@@ -268,12 +348,20 @@ def branch_roots(sysm: TrackSystem, Omega: ArrayLike, k: ArrayLike, nu0: ArrayLi
 
 # ---------------------------------------------------------------- certification
 def _inv_bound(cond, lb_prod, lb_min, Anorm, m):
-    """Bound of ||(I - z M)^-1|| from the eigenvectors and from the adjugate."""
-    cond = cond * (1 + 1e-10)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        eig_bound = np.where(lb_min > 0, cond / lb_min, np.inf)
-        adj_bound = np.where(lb_prod > 0, Anorm ** (m - 1) / lb_prod, np.inf)
+    """Bound of ||(I - z M)^-1|| from the eigenvectors and from the adjugate (rounded up).
+
+    ``cond`` bounds cond(V) (:func:`_cond`), ``lb_min`` and ``lb_prod`` bound the smallest and
+    the product of |1 - z lambda_j| from below, ``Anorm`` bounds ||I - z M||.
+    """
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        eig_bound = np.where(lb_min > 0, upper(cond / lb_min, 2), np.inf)
+        adj_bound = np.where(lb_prod > 0, upper(Anorm ** (m - 1) / lb_prod, m + 2), np.inf)
     return np.minimum(eig_bound, np.nan_to_num(adj_bound, nan=np.inf))
+
+
+def _rouche_threshold(m):
+    """2^(1/m) - 1: |det(I + X) - 1| <= (1 + ||X||)^m - 1 < 1 for ||X|| below it."""
+    return 2.0 ** (1.0 / m) - 1.0
 
 
 def certify_discs(sysm: TrackSystem, Omega, k, delta, radius, pre: tuple | None = None):
@@ -309,18 +397,24 @@ def certify_discs(sysm: TrackSystem, Omega, k, delta, radius, pre: tuple | None 
     dj = np.log1p(-w) / TWO_PI                                   # zeros of g1 (delta units)
     dist = np.abs(dj - delta[:, None])
     inside = dist < radius[:, None]
-    r_circle = TWO_PI * np.abs(dist - radius[:, None])           # |w| on the circle >= this
-    lb = _lb_expm1(r_circle)
-    lb_prod = np.prod(lb, axis=1)
+    edj = rounding_bound(np.abs(dj) + np.abs(delta)[:, None], 4)    # rounding of dj and of dist
+    r_circle = TWO_PI * lower(np.abs(dist - radius[:, None]) - edj)   # |w| on the circle >= this
+    lb = lower(_lb_expm1(r_circle))
+    lb_prod = lower(np.prod(lb, axis=1), m + 2)
     lb_min = np.min(lb, axis=1)
-    re_max = np.abs(delta.real) + radius
-    zmax = np.exp(TWO_PI * re_max)
-    n1 = _norm2_bound(N1)
-    Anorm = np.expm1(TWO_PI * (np.abs(delta) + radius)) + zmax * n1
+    # the disc about s0 as evaluated (j*k + delta rounded) holds the disc about j*k + delta
+    rad_b = upper(radius + rounding_bound(np.abs(s0), 1), 2)
+    re_max = np.abs(delta.real) + rad_b
+    zmax = upper(np.exp(TWO_PI * re_max))
+    # N1 is N(s0) rounded, and the frozen g1 is built on the eigen-decomposition of N1: both
+    # differences enter the perturbation (||N(s) - N~1|| <= B1*rad + mismatch)
+    B0, B1 = sysm.bounds(Omega, s0.real - rad_b, s0.real + rad_b, s0.imag - rad_b, s0.imag + rad_b)
+    mism = sysm.rounding_of(B0) + _frozen_mismatch(N1, w, V, U)
+    n1 = upper(_norm2_bound(N1), m * m + NORM_GROWTH) + mism
+    Anorm = upper(np.expm1(TWO_PI * (np.abs(delta) + rad_b)) + zmax * n1)
     inv = _inv_bound(_cond(V, U), lb_prod, lb_min, Anorm, m)
-    _, B1 = sysm.bounds(Omega, s0.real - radius, s0.real + radius, s0.imag - radius, s0.imag + radius)
-    q = zmax * B1 * radius * inv
-    ok = (q < ROUCHE_MARGIN * (2.0 ** (1.0 / m) - 1.0)) & np.all(r_circle > 0, axis=1)
+    q = zmax * (B1 * rad_b + mism) * inv
+    ok = certainly_below(q, _rouche_threshold(m)) & np.all(r_circle > 0, axis=1)
     return np.where(ok, inside.sum(axis=1), -1)
 
 
@@ -470,7 +564,7 @@ def _general_counts(sysm, V, Om, kk, nk, known, counts, sL, sR):
     sig = GENERAL_SIGMAS[None, :]
     B0, _ = sysm.bounds(Om[rows][:, None], sig, np.inf, lo[:, None], hi[:, None])
     with np.errstate(invalid="ignore"):
-        right_ok = TWO_PI * sig > np.log1p(B0) * (1 + 1e-9) + 1e-15
+        right_ok = certainly_below(np.log1p(B0), TWO_PI * sig, 4)
     kn = known[rows]
     in_strip = (kn.imag >= lo[:, None]) & (kn.imag <= hi[:, None])
     re_known = np.where(in_strip, kn.real, np.nan)
@@ -634,6 +728,7 @@ def strip_counts(sysm: TrackSystem, Om: np.ndarray, k: np.ndarray, pre: tuple | 
     # -cap too (the poles lie left of it); a patch's cosh^2(phi*sigma) grows slower than
     # e^(2*pi*sigma) (phi < pi/4), so no root lies right of sigma_R = c*B/(2*pi) < cap either
     B0, _ = sysm.bounds(Om, -STRIP_SIGMA_CAP, STRIP_SIGMA_CAP, k - 0.5, k + 0.5)
+    e_N0 = sysm.rounding_of(B0)                   # the box holds j*k: B0 majorises N's terms there
     touch = sysm._dist(-STRIP_SIGMA_CAP * Om, np.full(k.shape, np.inf), Om * (k - 0.5), Om * (k + 0.5))
     B0 = np.where(np.all(touch > 0, axis=-1), B0, np.inf)      # a pole in the half strip: no bound
     if pre is None:
@@ -642,35 +737,42 @@ def strip_counts(sysm: TrackSystem, Om: np.ndarray, k: np.ndarray, pre: tuple | 
     else:
         N0, w, V, U = pre
     dj = np.log1p(-w) / TWO_PI
-    n0 = _norm2_bound(N0)
-    cond = _cond(V, U) * (1 + 1e-10)
+    # ||N(s) - N~0|| <= ||N(s)|| + ||N(j*k)|| + the rounding of N0 and the frozen mismatch
+    mism = e_N0 + _frozen_mismatch(N0, w, V, U)
+    n0 = upper(_norm2_bound(N0), m * m + NORM_GROWTH) + 2.0 * mism
+    cond = _cond(V, U)
+    edj = rounding_bound(np.abs(dj), 4)                         # rounding of the zeros of g0
     # the quick test: each whole edge at once (a wide rectangle, sigma_R = STRIP_C_QUICK*B/(2*pi))
     sR = STRIP_C_QUICK * B0 / TWO_PI
     sL = -np.minimum(sR, STRIP_SIGMA_CAP)
     with np.errstate(over="ignore", invalid="ignore"):
-        aR = np.abs(np.expm1(-TWO_PI * (sR[:, None] - dj.real)))         # ||lambda_j| e^(-2 pi sR) - 1|
-        aL = np.abs(np.expm1(-TWO_PI * (sL[:, None] - dj.real)))
-        aTB = 1.0 + np.exp(TWO_PI * (dj.real - sR[:, None])) * np.cos(TWO_PI * dj.imag)
+        ex = TWO_PI * (edj + rounding_bound(np.abs(sR[:, None]) + np.abs(dj.real), 2))
+        aR = _lb_abs_expm1(-TWO_PI * (sR[:, None] - dj.real), ex)         # ||lambda_j| e^(-2 pi sR) - 1|
+        aL = _lb_abs_expm1(-TWO_PI * (sL[:, None] - dj.real), ex)
+        aTB = lower(1.0 + np.exp(TWO_PI * (dj.real - sR[:, None])) * np.cos(TWO_PI * dj.imag)) - upper(ex)
         q = np.zeros(k.shape)
         for a_, zm in ((aR, np.exp(-TWO_PI * sR)), (aL, np.exp(-TWO_PI * sL)), (aTB, np.exp(-TWO_PI * sL))):
             q = np.maximum(q, np.where(np.min(a_, 1) > 0, zm * (B0 + n0) * cond / np.min(a_, 1), np.inf))
     inside = (dj.real > sL[:, None]) & (dj.real < sR[:, None])
-    quick = np.isfinite(sR) & (sR < STRIP_SIGMA_CAP) & (q < ROUCHE_MARGIN * (2.0 ** (1.0 / m) - 1.0))
+    quick = np.isfinite(sR) & (sR < STRIP_SIGMA_CAP) & certainly_below(q, _rouche_threshold(m))
     count = np.where(quick, inside.sum(axis=1), -1)
     rest = np.flatnonzero(~quick & np.isfinite(B0))
     if rest.size:
-        c2, l2, r2 = _strip_pieces(sysm, Om[rest], k[rest], B0[rest], N0[rest], w[rest], V[rest], U[rest])
+        c2, l2, r2 = _strip_pieces(sysm, Om[rest], k[rest], B0[rest], N0[rest], w[rest], V[rest], U[rest],
+                                   mism[rest])
         count[rest], sL[rest], sR[rest] = c2, l2, r2
     return count, sL, sR
 
 
-def _strip_pieces(sysm, Om, k, B0, N0, w, V, U):
-    """The strip test with the boundary cut into pieces (Lipschitz bounds per piece)."""
+def _strip_pieces(sysm, Om, k, B0, N0, w, V, U, mism):
+    """The strip test with the boundary cut into pieces (Lipschitz bounds per piece); ``mism``
+    bounds ||N(j*k) - V diag(w) V^-1|| (:func:`strip_counts`)."""
     m = sysm.m
     sR = STRIP_C * B0 / TWO_PI
     sL = -np.minimum(sR, STRIP_SIGMA_CAP)
     dj = np.log1p(-w) / TWO_PI
-    n0 = _norm2_bound(N0)
+    n0 = upper(_norm2_bound(N0), m * m + NORM_GROWTH)
+    edj = rounding_bound(np.abs(dj), 4)[:, None, :]
     okall = np.isfinite(sR) & (sR < STRIP_SIGMA_CAP)
     # pieces of the vertical edges at sL and sR: t = Im s - k at tau*(0, 1, 2, 4, 8, 64, ...) up to 1/2
     tau = np.maximum(sR, 1e-15) / 4.0
@@ -697,20 +799,21 @@ def _strip_pieces(sysm, Om, k, B0, N0, w, V, U):
     dR, dI = dj.real[:, None, :], dj.imag[:, None, :]
     wre_lo = -TWO_PI * (re_hi[..., None] - dR)                    # Re w over the piece
     wre_hi = -TWO_PI * (re_lo[..., None] - dR)
+    # rounding of the arguments: of dj, and of the piece's corners and centre
+    ex = TWO_PI * (edj + rounding_bound(np.abs(c)[..., None] + h[..., None] + np.abs(dj)[:, None, :], 4))
     vert = (re_lo == re_hi)[..., None]
-    lb_mod = np.where(vert, np.abs(np.expm1(wre_lo)), 0.0)           # ||e^w| - 1| (vertical pieces)
+    lb_mod = np.where(vert, _lb_abs_expm1(wre_lo, ex), 0.0)       # ||e^w| - 1| (vertical pieces)
     ddx = np.maximum(0, np.maximum(re_lo[..., None] - dR, dR - re_hi[..., None]))
     ddy = np.maximum(0, np.maximum(im_lo[..., None] - dI, dI - im_hi[..., None]))
-    lb_near = _lb_expm1(TWO_PI * np.hypot(ddx, ddy))                 # |e^w - 1| >= 2|w| + 1 - e^|w|
-    lip = TWO_PI * np.exp(wre_hi) * h[..., None]
-    lb_lip = np.abs(np.expm1(-TWO_PI * (c[..., None] - dj[:, None, :]))) - lip
-    lb = np.maximum(np.maximum(lb_mod, lb_near), lb_lip) - 1e-15
-    lb = np.maximum(lb, 0.0)
-    lb_prod = np.prod(lb, axis=-1)
+    lb_near = lower(_lb_expm1(lower(TWO_PI * np.hypot(ddx, ddy)) - ex))   # |e^w - 1| >= 2|w| + 1 - e^|w|
+    lip = upper(TWO_PI * np.exp(wre_hi + ex) * h[..., None])
+    lb_lip = _lb_abs_expm1(-TWO_PI * (c[..., None] - dj[:, None, :]), ex) - lip
+    lb = np.maximum(np.maximum(np.maximum(lb_mod, lb_near), lb_lip), 0.0)
+    lb_prod = lower(np.prod(lb, axis=-1), m + 2)
     lb_min = np.min(lb, axis=-1)
-    zmax = np.exp(-TWO_PI * re_lo)
-    one_minus_z = np.abs(np.expm1(-TWO_PI * c)) + TWO_PI * zmax * h
-    Anorm = one_minus_z + zmax * n0[:, None]
+    zmax = upper(np.exp(-TWO_PI * re_lo))
+    one_minus_z = upper(np.abs(np.expm1(-TWO_PI * c)) + TWO_PI * zmax * h)
+    Anorm = upper(one_minus_z + zmax * (n0 + mism)[:, None])
     inv = _inv_bound(_cond(V, U)[:, None], lb_prod, lb_min, Anorm, m)
     # ||N(s) - N0||: min(sup||N|| + ||N0||, sup||N'|| * |s - jk|) on the piece
     Omb = np.broadcast_to(Om[:, None], re_lo.shape)
@@ -718,13 +821,138 @@ def _strip_pieces(sysm, Om, k, B0, N0, w, V, U):
     Bseg, _ = sysm.bounds(Omb, re_lo, re_hi, kk + im_lo, kk + im_hi)
     _, Lbox = sysm.bounds(Omb, np.minimum(re_lo, 0), np.maximum(re_hi, 0), kk + np.minimum(im_lo, 0),
                           kk + np.maximum(im_hi, 0))
-    far = np.hypot(np.maximum(np.abs(re_lo), np.abs(re_hi)), np.maximum(np.abs(im_lo), np.abs(im_hi)))
-    nb = np.minimum(Bseg + n0[:, None], Lbox * far)
+    far = upper(np.hypot(np.maximum(np.abs(re_lo), np.abs(re_hi)), np.maximum(np.abs(im_lo), np.abs(im_hi))))
+    nb = np.minimum(Bseg + (n0 + mism)[:, None], Lbox * far) + mism[:, None]
     q = zmax * nb * inv
-    ok = np.all(q < ROUCHE_MARGIN * (2.0 ** (1.0 / m) - 1.0), axis=1) & okall
+    ok = np.all(certainly_below(q, _rouche_threshold(m)), axis=1) & okall
     inside = (dj.real > sL[:, None]) & (dj.real < sR[:, None])
     count = np.where(ok, inside.sum(axis=1), -1)
     return count, sL, sR
+
+
+# ---------------------------------------------------------------- unit crossings of the branches
+def _phys_N(sysm, lam, P=None, derivative=False):
+    """N = diag(kappa) P K(lambda) P at physical lambda (P frozen, None: 1), and dN/dlambda."""
+    N = sysm.kappa[:, None] * sysm.model.K(lam)
+    dN = sysm.kappa[:, None] * sysm.model.dK(lam) if derivative else None
+    if P is not None:
+        N = P[:, None] * N * P[None, :]
+        dN = P[:, None] * dN * P[None, :] if derivative else None
+    return (N, dN) if derivative else N
+
+
+def _circle_gap(w):
+    """|1 - w| - 1 without cancellation: (|w|^2 - 2*Re w)/(|1 - w| + 1) (w ~ kappa*K is tiny)."""
+    return (np.abs(w) ** 2 - 2.0 * w.real) / (np.abs(1.0 - w) + 1.0)
+
+
+def _circle_distance(w):
+    """A lower bound of the distance of w to the circle |1 - nu| = 1 (the layer's rounding of
+    :func:`_circle_gap`: relative to |w|^2 + 2*|Re w|, not to 1)."""
+    return lower(np.abs(_circle_gap(w))) - rounding_bound((np.abs(w) ** 2 + 2.0 * np.abs(w.real))
+                                                          / (np.abs(1.0 - w) + 1.0), 6)
+
+
+def unit_segments(sysm: TrackSystem, a: np.ndarray, b: np.ndarray, P: np.ndarray | None = None) -> tuple:
+    """How often an eigenvalue of N(j*W) crosses |1 - nu| = 1 on each segment a <= W <= b, proven.
+
+    N(lambda) = diag(kappa) P K(lambda) P (P frozen: the patch filters at one spot number).
+    About the centre c, N~ = V diag(w) V^-1 is the computed eigen-decomposition of N(j*c)
+    made exact (:func:`_frozen_mismatch`); on the disc |lambda - j*c| <= R,
+    ||N(lambda) - N~|| <= eps(R) = sup||N'||*R + mismatch (K's partial fractions).
+
+    * **no crossing**: by Bauer-Fike every eigenvalue lies within rho = cond(V)*eps(h) of a w_j;
+      where no such disc meets the circle |1 - nu| = 1, no eigenvalue crosses on the segment;
+    * **one crossing**: where exactly one disc meets the circle, and w_j is isolated, a
+      diagonally scaled Gerschgorin argument on V^-1 N V gives nu_j(lambda) = w_j + a1*(lambda - j*c)
+      + r(lambda) with a1 = (V^-1 N'(j*c) V)_jj and |r| <= rho2(R) (second order in eps, plus
+      sup||N''||); Cauchy's estimate on the disc R = 2h bounds r' on the segment, so
+      d|1 - nu_j|^2/dW keeps the sign of -2*Re(conj(1 - w_j)*j*a1) where that dominates: at most
+      one crossing, exactly one where the proven signs of |1 - nu_j|^2 - 1 at the ends differ,
+      none where they agree;
+    * otherwise undecided (the caller halves the segment).
+
+    Every inequality is decided by :func:`stability.certificate.rounding.certainly_below`.
+
+    Parameters
+    ----------
+    sysm : TrackSystem
+    a, b : np.ndarray (S,)
+        Segment ends, physical frequency [rad/s].
+    P : np.ndarray (m,), optional
+        Frozen patch filters F_i(j*k) (None: point contact).
+
+    Returns
+    -------
+    count : np.ndarray int (S,)
+        0 or 1 crossings (proven), -1 undecided.
+    branch : np.ndarray int (S,)
+        Index j (into the centre's eigenvalues) of the crossing eigenvalue (-1: none).
+    nu_ref : np.ndarray complex (S,)
+        w_j, the crossing eigenvalue at the centre.
+    cluster : np.ndarray bool (S,)
+        Undecided because the eigenvalue whose disc meets the circle is not isolated from the
+        others (a cluster: two branches within the bound of each other, e.g. identical tracks).
+    """
+    m = sysm.m
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    c = 0.5 * (a + b)
+    h = upper(np.maximum(c - a, b - c), 2)
+    R = 2.0 * h
+    lam = 1j * c
+    N0, dN0 = _phys_N(sysm, lam, P, derivative=True)
+    w, V, U = _eig(N0)
+    pmax = 1.0 if P is None else float(np.max(np.abs(P))) ** 2
+    # sup ||N'||, ||N''|| over the square of half-side R about j*c (K's partial fractions)
+    d = sysm._dist(-R, R, c - R, c + R)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        n1 = upper(sysm.kmax_abs * pmax * np.sum(sysm.rnorm / d ** 2, axis=-1), sysm.poles.size + 8)
+        n2 = upper(sysm.kmax_abs * pmax * np.sum(2.0 * sysm.rnorm / d ** 3, axis=-1), sysm.poles.size + 8)
+        mism = (rounding_bound(sysm.kmax_abs * pmax * (sysm.dnorm + np.sum(sysm.rnorm / d, axis=-1)),
+                               sysm.poles.size + 8) + _frozen_mismatch(N0, w, V, U))
+        kv = _cond(V, U)
+        vinv = _inv_norm(V, U)
+        eps_h = upper(n1 * h + mism)
+        eps_R = upper(n1 * R + mism)
+        rho = upper(kv * eps_h)                                  # Bauer-Fike radius on the segment
+        dist_c = _circle_distance(w)
+        touch = ~certainly_below(rho[:, None], dist_c)           # disc j may meet the circle
+        n_touch = touch.sum(axis=1)
+        j = np.argmax(touch, axis=1)
+        rows = np.arange(c.size)
+        wj = w[rows, j]
+        gap = np.min(np.where(np.eye(m, dtype=bool)[j], np.inf, np.abs(w - wj[:, None])), axis=1)
+        x = upper(kv * eps_R)                                    # ||V^-1 (N - N~) V|| on the R-disc
+        G = lower(gap - m * x)
+        iso = certainly_below(2.0 * np.sqrt(m - 1.0) * x, G) & (G > 0)
+        r2 = upper(2.0 * (m - 1.0) * x * x / np.where(G > 0, G, 1.0))
+        # a1 = (V^-1 N'(j*c) V)_jj from U (its error: ||V^-1 - U|| <= ||V^-1|| ||I - U V||)
+        X1 = _matmul(_matmul(U, dN0), V)
+        a1 = X1[rows, j, j]
+        aU, aV = _norm2_bound(U), _norm2_bound(V)
+        e_uv = _norm2_bound(np.eye(m) - _matmul(U, V)) + rounding_bound(aU * aV, m + 2)
+        e_dN = rounding_bound(n1, sysm.poles.size + 8)          # dN0's rounding (n1 bounds its terms)
+        adN = _norm2_bound(dN0)
+        e_a1 = upper(vinv * e_uv * adN * aV + kv * e_dN + rounding_bound(aU * adN * aV, 2 * m + 4))
+        # |nu_j - w_j - a1*(lambda - j*c)| on the R-disc: Gerschgorin, the constant X_jj(j*c),
+        # the second-order Taylor term of N, a1's error
+        rho2 = upper(r2 + kv * mism + 0.5 * kv * n2 * R * R + e_a1 * R)
+        d1 = upper(rho2 / (R - h))                               # |nu_j' - j*a1| on the segment
+        om = 1.0 - wj
+        lead = -2.0 * np.real(np.conj(om) * 1j * a1)             # d|1 - nu_j|^2/dW at the centre
+        dev = upper(np.abs(a1) * h + rho2)                       # |nu_j - w_j| on the segment
+        err = upper(2.0 * (np.abs(om) * d1 + dev * (np.abs(a1) + d1)))
+        mono = certainly_below(err, np.abs(lead))
+        # |1 - nu_j|^2 - 1 at the ends from the linear model, its sign proven where it exceeds rho2
+        ends = []
+        for t in (-h, h):
+            q = wj + 1j * a1 * t                                 # the linear model's eigenvalue
+            ends.append(np.where(certainly_below(rho2, _circle_distance(q)), np.sign(_circle_gap(q)), 0.0))
+    single = (n_touch == 1) & iso & mono & (ends[0] != 0) & (ends[1] != 0)
+    count = np.where(n_touch == 0, 0, np.where(single, (ends[0] != ends[1]).astype(int), -1))
+    branch = np.where(count == 1, j, -1)
+    cluster = (count < 0) & ((n_touch > 1) | ~iso)
+    return count, branch, np.where(count == 1, wj, np.nan), cluster
 
 
 # ---------------------------------------------------------------- the roots near the poles of K
@@ -818,31 +1046,40 @@ def _pole_disc(sysm, Om, base, c, rad, idx, mask, pbar):
         mu0, V0 = np.linalg.eig(Psi0)
         U0 = np.linalg.inv(V0)
     zj = -mu0 / Om[:, None]                                 # zeros of the frozen function (c units)
-    rnd = SAFETY * EPS * (np.abs(base) + np.max(np.abs(zj), axis=1))
+    rnd = rounding_bound(np.abs(base) + np.max(np.abs(zj), axis=1), 2)   # of s0 and of the zeros
     re_max = s0.real + rad
-    z1 = np.abs(np.expm1(TWO_PI * s0)) - TWO_PI * np.exp(TWO_PI * re_max) * rad   # min |e^(2 pi s) - 1|
+    z1 = (_lb_abs_expm1(TWO_PI * s0, rounding_bound(TWO_PI * np.abs(s0), 2))
+          - upper(TWO_PI * np.exp(TWO_PI * re_max) * rad))                 # min |e^(2 pi s) - 1|
     Br0, Br1 = sysm.bounds(Om, s0.real - rad, s0.real + rad, s0.imag - rad, s0.imag + rad, exclude=mask)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        ginv = np.where(z1 - Br0 > 0, 1.0 / (z1 - Br0), np.inf)             # sup ||G^-1||
-    gder = TWO_PI * np.exp(TWO_PI * re_max) + Br1                           # sup ||G'||
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        ginv = np.where(lower(z1 - Br0) > 0, upper(1.0 / lower(z1 - Br0)), np.inf)   # sup ||G^-1||
+    gder = upper(TWO_PI * np.exp(TWO_PI * re_max) + Br1)                    # sup ||G'||
     if sysm.has_patch:
         smax = np.abs(s0.real) + rad
         F0 = np.max(patch_filter_bound(smax[:, None], sysm.phi, 0), axis=-1)
         F1 = np.max(patch_filter_bound(smax[:, None], sysm.phi, 1), axis=-1)
     else:
         F0, F1 = 1.0, 0.0
-    an = np.linalg.norm(sysm.kappa[:, None] * CV[:, idx]) * (1 + 1e-12)
-    bn = np.linalg.norm(WB[idx, :]) * (1 + 1e-12)
-    dpsi = an * bn * (F0 * F0 * ginv * ginv * gder + 2 * F0 * F1 * ginv)   # sup ||Psi'||
+    m = sysm.m
+    an = upper(np.linalg.norm(sysm.kappa[:, None] * CV[:, idx]), m * r + NORM_GROWTH)
+    bn = upper(np.linalg.norm(WB[idx, :]), m * r + NORM_GROWTH)
+    with np.errstate(invalid="ignore", over="ignore"):
+        dpsi = upper(an * bn * (F0 * F0 * ginv * ginv * gder + 2 * F0 * F1 * ginv))   # sup ||Psi'||
+        # Psi0 as computed against Psi(s0): G's entries and the solve's backward error (the
+        # layer's model), and the frozen matrix of the computed eigen-decomposition of Psi0
+        eG = rounding_bound(np.abs(np.expm1(TWO_PI * s0)) + Br0, sysm.poles.size + m * m + 8)
+        e_psi = (upper(an * bn * F0 * F0 * (ginv * ginv * eG + rounding_bound(ginv, m + 4)))
+                 + rounding_bound(np.max(np.abs(pbar - sysm.poles[idx])), 2)
+                 + (_frozen_mismatch(Psi0, mu0, V0, U0) if r > 1 else 0.0))
     # on the circle: ||(Omega*(s - pbar/Omega) I + Psi0)^-1|| <= cond/(Omega*min_i |dist_i - rad|)
     dist = np.abs(zj - c[:, None])
-    gap = np.min(np.abs(dist - rad[:, None]), axis=1) - rnd
-    cond = _cond(V0, U0) * (1 + 1e-10) if r > 1 else 1.0
-    with np.errstate(divide="ignore", invalid="ignore"):
-        q = np.where(gap > 0, cond / (Om * gap), np.inf) * dpsi * rad
+    gap = lower(np.min(np.abs(dist - rad[:, None]), axis=1) - rnd)
+    cond = _cond(V0, U0) if r > 1 else 1.0
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        q = np.where(gap > 0, upper(cond / (Om * gap)), np.inf) * (dpsi * rad + e_psi)
     inside = np.sum(dist < rad[:, None], axis=1)
-    good = (np.isfinite(q) & (q < ROUCHE_MARGIN * (2.0 ** (1.0 / r) - 1.0)) & (rad > 0)
-            & (np.abs(s0.real) > rad) & np.isfinite(s0) & finite)
+    good = (np.isfinite(q) & certainly_below(q, _rouche_threshold(r)) & (rad > 0)
+            & certainly_below(rad + rnd, np.abs(s0.real)) & np.isfinite(s0) & finite)
     return np.where(good, inside, -1)
 
 

@@ -181,7 +181,8 @@ def completeness_stage(sysm: WearLoopBatch, chain: ChainStage, mech_in: Mechanic
         ax = axis_setup(sub, cr_, proofs.chain_certified[contour_rows], mr_,
                         proofs.mechanical_certified[contour_rows], sigma_bound[contour_rows], dps)
         rhp = rhp_count(sub, ax, cr_, feats, sR_c, K)
-        rr = count_positive_real_roots(sub, np.maximum(ax.eps, ax.sigma_left), sR_c) + ax.near_real
+        rr = count_positive_real_roots(sub, np.maximum(ax.eps, ax.sigma_left), sR_c)
+        rr = np.where(rr >= 0, rr + ax.near_real, -1)
         for i, b in enumerate(contour_rows):
             method[b] = "contour"
             region[b] = reg.count[i]
@@ -198,7 +199,11 @@ def completeness_stage(sysm: WearLoopBatch, chain: ChainStage, mech_in: Mechanic
                 why.append(Failure(Reason.COUNT_UNPROVEN, "region contour: " + reg.message[i]))
             if not rhp.ok[i]:
                 why.append(Failure(Reason.COUNT_UNPROVEN, "right-half-plane contour: " + rhp.message[i]))
-            if (rhp_total[b] - rhp_real[b]) % 2:
+            if rr[i] < 0:
+                why.append(Failure(Reason.COUNT_UNPROVEN, "the real axis (0, sigma_right] could not be "
+                                   "covered by proven discs (a double real root, or one on the "
+                                   "interval's end)"))
+            elif (rhp_total[b] - rhp_real[b]) % 2:
                 why.append(Failure(Reason.COUNT_UNPROVEN, f"rhp_total {rhp_total[b]} and rhp_real "
                                    f"{rhp_real[b]} differ by an odd number"))
             if reg.ok[i] and region[b] != found[b]:
@@ -206,7 +211,7 @@ def completeness_stage(sysm: WearLoopBatch, chain: ChainStage, mech_in: Mechanic
                                    f"roots in the region, {found[b]} were found"))
             if why:
                 messages.setdefault(b, []).extend(why)
-    rhp_upper = np.where(rhp_total >= 0, (rhp_total - rhp_real) // 2, -1)
+    rhp_upper = np.where((rhp_total >= 0) & (rhp_real >= 0), (rhp_total - rhp_real) // 2, -1)
     return CompletenessStage(strip_count=strips, strip_found=strips_found, region_count=region,
                              roots_found=found, rhp_upper=rhp_upper,
                              rhp_real=rhp_real, rhp_total=rhp_total, contour_points=points,

@@ -29,10 +29,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..characteristic import KMH, TWO_PI, WearLoopBatch, log1p_complex, log_abs_mu
+from ..certificate.rational import disc_bounds
+from ..certificate.realzeros import real_zeros
+from ..certificate.rounding import STEP_RTOL, horner_rounding, rounding_bound, upper
+from ..characteristic import KMH, TWO_PI, TrackSystem, WearLoopBatch, log1p_complex, log_abs_mu
+from ..errors import ConvergenceError
 from ..patch import patch_filter
-from ..polynomials import polyval
-from ..tracks_roots import PATCH_NOTCH, TrackSystem, _eigvals, branch_roots
+from ..polynomials import polyder, polyval
+from ..tracks_roots import PATCH_NOTCH, _eigvals, branch_roots, unit_segments
 from .chain import chain_root
 
 __all__ = ["unit_crossings", "crossing_grid", "bracketed_roots", "branch_crossings", "branch_set",
@@ -41,6 +45,7 @@ __all__ = ["unit_crossings", "crossing_grid", "bracketed_roots", "branch_crossin
 CROSSING_GRID = 40000     # log-spaced samples of |mu(j*W)| between the lowest and highest frequency
 LADDER_STEPS = 10         # samples each side of a resonance, spacing x2 from |Re pole|/16
 BRACKET_ITERATIONS = 200  # regula-falsi/bisection steps: bisection alone halves 2^-200, far past rounding
+PROOF_STRIDE = 40         # every this many grid points start a segment of the crossings' proof
 UNDAMPED_RTOL = 1e-9      # |Re p| below this times |p|: an undamped mode (the grid steps around p)
 
 
@@ -90,12 +95,16 @@ def crossing_grid(sysm: WearLoopBatch, w_lo: float, w_hi: float) -> tuple[np.nda
 
 def unit_crossings(sysm: WearLoopBatch, w_lo: float, w_hi: float,
                    P: float = 1.0, grid=None) -> tuple[np.ndarray, np.ndarray]:
-    """All W in (w_lo, w_hi) [rad/s] with |mu(j*W)| = 1, and the local maxima of |mu(j*W)|.
+    """All W in (w_lo, w_hi) [rad/s] with |mu(j*W)| = 1, proven, and the local maxima of |mu(j*W)|.
 
-    The grid is log-spaced, refined around every resonance (the imaginary parts of
-    the mechanical poles, with spacing down to their damping |Re p|/16), so narrow
-    peaks of lightly damped modes are not stepped over; each sign change of
-    ln|mu(j*W)| is then solved by Brent's method to rounding.
+    The sign of ln|mu(j*W)| is that of phi(W) = |mu(j*W)|^2 - 1 = 2*Re w + |w|^2 (w = P*Q/D
+    the wear term), real analytic in W.  Every segment of the grid (log-spaced, refined
+    around every resonance, :func:`crossing_grid`) is covered by a disc on which
+    :func:`_unit_data` bounds phi, phi' and phi'' (Taylor majorants of Q and D, with the
+    layer's rounding), and :func:`stability.certificate.realzeros.real_zeros` proves each
+    segment free of crossings or holding exactly one, halving the others: no crossing is
+    missed between grid points, two close ones included.  Each isolated crossing is then
+    solved by regula falsi to rounding.
 
     Parameters
     ----------
@@ -113,20 +122,105 @@ def unit_crossings(sysm: WearLoopBatch, w_lo: float, w_hi: float,
     Returns
     -------
     crossings : ndarray
-        W with |mu(j*W)| = 1 [rad/s], sorted (:theory:`wear-loop`).
+        W with |mu(j*W)| = 1 [rad/s], sorted (:theory:`wear-loop, certification`).
     peaks : ndarray
         Grid local maxima of |mu(j*W)| [rad/s].
+
+    Raises
+    ------
+    ConvergenceError
+        Where a segment can be neither proven free nor isolated (a double crossing, |mu| = 1
+        tangentially, or one on a grid point): the crossings there are not known.
     """
     W, wt = crossing_grid(sysm, w_lo, w_hi) if grid is None else grid
     with np.errstate(divide="ignore", invalid="ignore"):
         f = log_abs_mu(P * wt)
     i = np.arange(1, W.size - 1)
     peaks = W[i[(f[i] >= f[i - 1]) & (f[i] >= f[i + 1]) & (f[i] > f[i - 1] + f[i + 1] - f[i])]]
-    sgn = np.sign(f)
-    cross = np.flatnonzero(sgn[1:] * sgn[:-1] < 0)
-    roots = bracketed_roots(lambda w: _log_mu_modulus(sysm, w, P), W[cross], W[cross + 1],
-                             f[cross], f[cross + 1])
-    return np.sort(np.concatenate([roots, W[sgn == 0]])), peaks
+    Qp, Dp = sysm.Qphys[0], sysm.Dphys[0]
+    ends = np.unique(np.concatenate([W[::PROOF_STRIDE], W[-1:]]))    # the proof's starting segments
+    iso = real_zeros(_unit_data(Qp, Dp, P), ends[:-1], ends[1:])
+    if np.any(iso.count < 0):
+        j = int(np.flatnonzero(iso.count < 0)[0])
+        raise ConvergenceError(f"the unit crossings |mu(j*W)| = 1 between W = {ends[j]:.9g} and "
+                               f"{ends[j + 1]:.9g} rad/s could not be isolated (a crossing of "
+                               f"multiplicity 2, |mu| = 1 tangentially?)")
+    g = lambda w: _log_mu_modulus(sysm, w, P)
+    a, b, fa, fb = _grid_brackets(W, f, iso.lo, iso.hi, g)
+    good = np.sign(fa) * np.sign(fb) < 0
+    roots = bracketed_roots(g, a[good], b[good], fa[good], fb[good])
+    # a proven crossing whose computed end values round to one sign: the segment's midpoint
+    # (the segment is within rounding of the crossing)
+    roots = np.concatenate([roots, 0.5 * (a[~good] + b[~good])])
+    return np.sort(roots), peaks
+
+
+def _grid_brackets(W, f, lo, hi, g):
+    """The grid cell of each isolating segment (lo, hi) where the sampled sign changes.
+
+    The segment holds exactly one crossing, so the sampled ln|mu| changes sign an odd number
+    of times along the grid points inside it; the first such cell is the bracket (the grid's
+    own cell: the crossing is then solved from the same bracket as a plain grid search).
+    """
+    a, b = lo.copy(), hi.copy()
+    fa, fb = g(lo), g(hi)
+    for i in range(lo.size):
+        j0, j1 = np.searchsorted(W, [lo[i], hi[i]], side="right")
+        x = np.concatenate([[lo[i]], W[j0:j1][W[j0:j1] < hi[i]], [hi[i]]])
+        y = np.concatenate([[fa[i]], f[j0:j0 + x.size - 2], [fb[i]]])
+        ch = np.flatnonzero(np.sign(y[1:]) * np.sign(y[:-1]) < 0)
+        if ch.size:
+            j = int(ch[0])
+            a[i], b[i], fa[i], fb[i] = x[j], x[j + 1], y[j], y[j + 1]
+    return a, b, fa, fb
+
+
+
+def _unit_data(Qp, Dp, P):
+    """``data(c, h, rows)`` of :func:`~stability.certificate.realzeros.real_zeros` for phi(W).
+
+    phi(z) = a(z) + b(z) + a(z)*b(z), a(z) = w(j*z), b(z) = w(-j*z), w = P*Q/D with real
+    coefficients: analytic, real for real z (b = conj a there), |mu(j*W)|^2 - 1 on the
+    real axis.  On the disc |z - c| <= h, |a^(i)|, |b^(i)| <= S_i = sup |w^(i)| on
+    |lambda - j*c| <= h (:func:`stability.certificate.rational.disc_bounds`; the disc about
+    -j*c is its mirror image), so |phi''| <= 2*S2*(1 + S0) + 2*S1^2.  phi(c), phi'(c) =
+    2*Re(j*w'*(1 + conj w)) come from Horner's rule, with the layer's rounding bounds.
+    """
+    absP = abs(float(P))
+    dQ, dD = polyder(Qp), polyder(Dp)
+    deg = Dp.size - 1
+
+    aQp, aDp, adQ, adD = np.abs(Qp), np.abs(Dp), np.abs(dQ), np.abs(dD)
+
+    def data(c, h, rows):
+        lam = 1j * np.asarray(c, float)
+        x = np.abs(lam)
+        q, qd, d, dd = (polyval(p, lam) for p in (Qp, dQ, Dp, dD))
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            eq, ed = horner_rounding(polyval(aQp, x), deg), horner_rounding(polyval(aDp, x), deg)
+            eqd, edd = horner_rounding(polyval(adQ, x), deg), horner_rounding(polyval(adD, x), deg)
+            ad_ = np.abs(d)
+            r = q / d
+            w = P * r
+            w1 = P * (qd - r * dd) / d
+            ar, aw, aw1 = np.abs(r), np.abs(w), np.abs(w1)
+            er = (eq + ar * ed) / ad_ + rounding_bound(ar, 2)
+            ew = absP * er + rounding_bound(aw, 2)
+            ew1 = (absP * (eqd + ar * edd + np.abs(dd) * er) / ad_ + aw1 * ed / ad_
+                   + rounding_bound(aw1, 6))
+            f0 = 2.0 * w.real + aw * aw
+            f1 = 2.0 * np.real(1j * w1 * (1.0 + np.conj(w)))
+            e0 = 2.0 * ew * (1.0 + aw) + ew * ew + rounding_bound(2.0 * np.abs(w.real) + aw * aw, 4)
+            e1 = 2.0 * (ew1 * (1.0 + aw + ew) + aw1 * ew) + rounding_bound(2.0 * aw1 * (1.0 + aw), 6)
+            S0, S1, S2 = disc_bounds(Qp, Dp, lam, h, 3)
+            S0, S1, S2 = absP * S0, absP * S1, absP * S2
+            M2 = upper(2.0 * S2 * (1.0 + S0) + 2.0 * S1 * S1)
+        bad = ~(np.isfinite(f0) & np.isfinite(f1) & np.isfinite(e0) & np.isfinite(e1))
+        return (np.where(bad, 0.0, f0), np.where(bad, 0.0, f1), np.where(bad, np.inf, e0),
+                np.where(bad, np.inf, e1), np.where(bad, np.inf, M2))
+
+    return data
+
 
 
 def bracketed_roots(f, a, b, fa, fb, iterations: int = BRACKET_ITERATIONS):
@@ -155,7 +249,7 @@ def bracketed_roots(f, a, b, fa, fb, iterations: int = BRACKET_ITERATIONS):
     side = np.zeros(a.size, int)
     for _ in range(iterations):
         width = b - a
-        active = width > 4 * np.finfo(float).eps * np.maximum(np.abs(a), np.abs(b))
+        active = width > STEP_RTOL * np.maximum(np.abs(a), np.abs(b))
         if not active.any():
             break
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -184,8 +278,6 @@ def bracketed_roots(f, a, b, fa, fb, iterations: int = BRACKET_ITERATIONS):
         a = np.where(zero, x, a)
         b = np.where(zero, x, b)
     return np.where(np.abs(fa) < np.abs(fb), a, b)
-
-
 
 
 def _scalar_patch_edges(sysm, r, kmax, vmin, vmax, w_lo, w_hi):
@@ -316,6 +408,12 @@ def _track_branches(nu: np.ndarray) -> np.ndarray:
 def branch_crossings(sysm: TrackSystem, w_lo: float, w_hi: float, P: np.ndarray | None = None):
     """Unit crossings |lambda_j(M(j*W))| = 1 of every branch, with the branch data.
 
+    Found on the grid (sign changes along the branches followed by continuity) and proven
+    between its points by :func:`_proven_segments`: a crossing the grid missed (two close
+    ones in a cell) is added, one the proof rules out is dropped.  Next to undamped and
+    lightly damped poles of K, in clusters of branches and for a K without partial
+    fractions the crossings are sampled only (:theory:`band-edges`).
+
     Parameters
     ----------
     sysm : TrackSystem
@@ -337,6 +435,7 @@ def branch_crossings(sysm: TrackSystem, w_lo: float, w_hi: float, P: np.ndarray 
     W = _frequency_grid(sysm, w_lo, w_hi)
     nu = _track_branches(_nu_phys(sysm, W, P))
     f = np.log1p(-nu).real
+    proven, holes = _proven_segments(sysm, W, P)
     out = []
     for j in range(sysm.m):
         sgn = np.sign(f[:, j])
@@ -364,7 +463,136 @@ def branch_crossings(sysm: TrackSystem, w_lo: float, w_hi: float, P: np.ndarray 
         w = _nu_phys(sysm, roots, P)
         pick = w[np.arange(w.shape[0]), np.argmin(np.abs(w - ref[:, None]), axis=1)]
         out += [(float(x), j, complex(p)) for x, p in zip(roots, pick)]
-    return W, nu, out
+    return W, nu, _reconcile(sysm, W, nu, out, proven, holes, P)
+
+
+PROOF_LEVELS = 60          # halvings of a segment at most
+PROOF_MAX_SEGMENTS = 100_000   # undecided segments at once at most
+HOLE_WIDTH = 1e-9          # an undecided segment narrower than this times W, either in a cluster ...
+HOLE_NEAR = 1e-2           # ... or within this times |p| of a pole p of K with |Re p| below this times |p|,
+                           # is left to the samples (a cluster, or K's partial fraction dominating)
+
+
+def _undamped_holes(sysm, W):
+    """Intervals [Im p -+ d] about the undamped poles p of K (d the grid's innermost step there)."""
+    p = sysm.poles
+    und = (p.imag > 0) & (np.abs(p.real) <= UNDAMPED_RTOL * np.abs(p))
+    d = UNDAMPED_RTOL * np.abs(p[und])
+    return [(float(x - e), float(x + e)) for x, e in zip(p[und].imag, d) if W[0] < x < W[-1]]
+
+
+
+def _proven_segments(sysm, W, P):
+    """Segments of the grid's range, each holding exactly one proven crossing, with its eigenvalue.
+
+    :func:`stability.tracks_roots.unit_segments` on segments of every PROOF_STRIDE-th grid
+    point, halving the undecided ones: the rest of the range is proven free of crossings,
+    except holes next to the undamped and lightly damped poles p of K: about an undamped
+    pole (|Re p| <= UNDAMPED_RTOL*|p|) K is unbounded, and within HOLE_NEAR*|p| of a pole
+    with |Re p| < HOLE_NEAR*|p| the pole's own partial fraction makes the Bauer-Fike bound of
+    the other branches too wide once segments are narrower than HOLE_WIDTH*W; and where two
+    branches stay within the bound of each other down to that width (a cluster: identical
+    tracks, or two branches meeting on the unit circle).  There the grid's samples, refined
+    around the poles (:func:`_frequency_grid`), decide alone.  A K without partial fractions
+    (a defective A, or its modes too ill-conditioned) has no bound: its whole range is sampled.
+
+    Returns
+    -------
+    proven : list of (a, b, nu)
+        Segment [a, b] [rad/s] with exactly one crossing, of the eigenvalue nearest nu there.
+    holes : list of (a, b)
+        The intervals left to the samples [rad/s].
+
+    Notes
+    -----
+    A segment still undecided after PROOF_LEVELS halvings (a crossing of multiplicity two,
+    |lambda_j| = 1 tangentially, or branches the eigenvalue test cannot part) becomes a hole:
+    its crossings come from the grid's samples, as around the poles.
+    """
+    if not sysm.modal_ok or not np.all(np.isfinite(sysm.rnorm)):
+        return [], [(float(W[0]), float(W[-1]))]        # no partial fractions: no bound, all sampled
+    holes = _undamped_holes(sysm, W)
+    ends = np.unique(np.concatenate([W[::PROOF_STRIDE], W[-1:], np.ravel(holes)]))
+    a, b = ends[:-1], ends[1:]
+    mid = 0.5 * (a + b)
+    keep = np.ones(a.size, bool)
+    for lo, hi in holes:
+        keep &= ~((mid > lo) & (mid < hi))
+    a, b = a[keep], b[keep]
+    found = []
+    for level in range(PROOF_LEVELS + 1):
+        cnt, _, ref, cluster = unit_segments(sysm, a, b, P)
+        one = cnt == 1
+        found += list(zip(a[one], b[one], ref[one]))
+        und = cnt < 0
+        last = level == PROOF_LEVELS or und.sum() > PROOF_MAX_SEGMENTS
+        small = und & (((b - a) < HOLE_WIDTH * b) | last) & (cluster | _near_light_pole(sysm, a, b))
+        holes += list(zip(a[small], b[small]))
+        und &= ~small
+        if not und.any():
+            return found, _merged(holes)
+        if last:        # still undecided (a tangential crossing, or branches the test cannot part):
+            holes += list(zip(a[und], b[und]))          # left to the grid's samples, and said so
+            return found, _merged(holes)
+        mid = 0.5 * (a[und] + b[und])
+        a, b = np.concatenate([a[und], mid]), np.concatenate([mid, b[und]])
+    return found, holes
+
+
+
+def _merged(intervals):
+    """Touching or overlapping intervals (a, b) merged, sorted."""
+    out = []
+    for a, b in sorted(intervals):
+        if out and a <= out[-1][1]:
+            out[-1] = (out[-1][0], max(out[-1][1], b))
+        else:
+            out.append((float(a), float(b)))
+    return out
+
+
+
+def _near_light_pole(sysm, a, b):
+    """Segments within HOLE_NEAR*|p| of a pole p of K with |Re p| < HOLE_NEAR*|p|."""
+    p = sysm.poles[(sysm.poles.imag > 0) & (np.abs(sysm.poles.real) < HOLE_NEAR * np.abs(sysm.poles))]
+    if p.size == 0:
+        return np.zeros(a.size, bool)
+    gap = np.maximum(0.0, np.maximum(a[:, None] - p.imag, p.imag - b[:, None]))
+    return np.any(gap < HOLE_NEAR * np.abs(p), axis=1)
+
+
+
+def _reconcile(sysm, W, nu, sampled, proven, holes, P):
+    """The crossings: the sampled ones the proof confirms (one per proven segment), and the missed.
+
+    A proven segment holding a sampled crossing keeps it (the numbers of the grid search); one
+    holding none (two close crossings between grid points) gets its crossing solved on the
+    segment itself, labelled with the branch whose grid eigenvalue is nearest.  A sampled
+    crossing in a hole about an undamped pole stays (sampled); one anywhere else outside the
+    proven segments would contradict the proof: it is dropped.
+    """
+    xs = np.array([x for x, _, _ in sampled])
+    out = [c for c in sampled if any(lo <= c[0] <= hi for lo, hi in holes)]
+    for a, b, ref in proven:
+        inside = [i for i in range(len(sampled)) if a <= xs[i] <= b]
+        if inside:
+            out.append(sampled[min(inside, key=lambda i: abs(sampled[i][2] - ref))])
+            continue
+        g = lambda x, ref=ref: _nearest_log(sysm, x, P, ref)
+        root = float(bracketed_roots(g, np.array([a]), np.array([b]), g(np.array([a])),
+                                      g(np.array([b])), BRACKET_ITERATIONS)[0])
+        i = int(np.clip(np.searchsorted(W, root), 0, W.size - 1))
+        w = _nu_phys(sysm, np.array([root]), P)[0]
+        out.append((root, int(np.argmin(np.abs(nu[i] - ref))), complex(w[np.argmin(np.abs(w - ref))])))
+    return sorted(out, key=lambda c: (c[1], c[0]))
+
+
+
+def _nearest_log(sysm, x, P, ref):
+    """ln|lambda| = Re log1p(-nu) of the eigenvalue of N(j*x) nearest ``ref``."""
+    w = _nu_phys(sysm, np.asarray(x, float), P)
+    pick = w[np.arange(w.shape[0]), np.argmin(np.abs(w - ref), axis=1)]
+    return np.log1p(-pick).real
 
 
 
