@@ -391,19 +391,23 @@ def track_chart_work(model, vmin: float, vmax: float, dv: float, kmax: int, slic
 
 
 # ------------------------------------------------------------------ loci
-def locus_work(omega_max: float) -> Work:
+def locus_work(omega_max: float, model=None) -> Work:
     """The work of one encirclement locus (:func:`~stability.locus.encirclement_locus`).
 
     Parameters
     ----------
     omega_max : float
         Half-height of the contour, Im s [1/rad].
+    model : model, optional
+        The model; several tracks (``m`` > 1) are priced by :func:`track_locus_work`.
 
     Returns
     -------
     Work
         The roots inside the contour and the contour points.
     """
+    if getattr(model, "m", 1) > 1:             # the det Z counter's cost per strip and track
+        return track_locus_work(model, omega_max)
     points = LOCUS_VIEW_POINTS + LOCUS_POINTS_PER_SPOT * omega_max
     return Work(seconds=((omega_max + 0.5) * COST_PER_SPEED_ROOT_S * LOCUS_ROOTS_PER_SPOT
                          + points * COST_PER_LOCUS_POINT_S),
@@ -411,7 +415,7 @@ def locus_work(omega_max: float) -> Work:
 
 
 def track_locus_work(model, omega_max: float) -> Work:
-    """The work of one several-track locus (:func:`~stability.tracks_locus.track_locus`).
+    """The work of one several-track locus (:func:`~stability.locus.encirclement_locus`).
 
     Parameters
     ----------

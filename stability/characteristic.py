@@ -426,6 +426,23 @@ class WearLoopBatch:
         """
         return np.ones(1, complex)
 
+    def winding(self, rs, omega_max: float):
+        """The winding count of det A on the right-half contour (:func:`stability.winding.scalar_winding`).
+
+        Parameters
+        ----------
+        rs : RootSet
+            The certified roots of this system at its one speed, k = 0..floor(omega_max).
+        omega_max : float
+            Half-height of the contour [1/rad], a half-integer.
+
+        Returns
+        -------
+        stability.winding.Winding
+        """
+        from .winding import scalar_winding
+        return scalar_winding(self, rs, omega_max)
+
     @property
     def param_shape(self) -> tuple:
         """Broadcast shape of the parameters (without the speeds)."""

@@ -16,7 +16,12 @@ view plots g on a logarithmic radius (distance from the origin in decades above
 the closest approach, phase kept), a map that preserves the winding about the
 origin and makes every pass visible.
 
-The frequency grid is adaptive (:mod:`stability.counting`): bisection until the
+Several wear tracks (:theory:`tracks`) count det A = det(diag(e^(2*pi*rho_i*s)) - M(s)) on
+the same contour, normalised the same way (g = det(I - E(s) M(s)), E = diag(e^(-2*pi*rho_i*s)));
+each structure follows the phase its own way (:mod:`stability.winding`), and the result, its
+plot and its JSON are one :class:`Locus` for every model.
+
+The frequency grid (one track) is adaptive (:mod:`stability.counting`): bisection until the
 phase step of g is below pi/4; ``min_distance_to_origin`` (of g along the
 contour) says how close the count came to being ambiguous.  The quarter car's
 structural root s = 0 is excluded by an indentation from j*eps to eps.
@@ -41,8 +46,6 @@ import warnings
 import numpy as np
 
 from .characteristic import WearLoopBatch
-from .polynomials import polyval
-from .counting import axis_setup, contour_features, count_positive_real_roots, rhp_count
 from .roots import KMAX_LIMIT, find_roots
 from .errors import ParameterError
 from .parameters import check_speed
@@ -51,34 +54,36 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-    from .models import QuarterCarModel, TyreModel
+__all__ = ["Locus", "encirclement_locus", "default_omega_max", "check_omega_max", "OMEGA_MAX_LIMIT",
+           "HALF_INTEGER_TOL"]
 
-THESIS_VIEW_POINTS = 8001    # uniform samples of the thesis view (about 400 per unit of omega)
-AXIS_TOL = 1e-300            # a contour point is on the left edge when its Re s equals sigma_left
 HALF_INTEGER_TOL = 1e-12     # omega_max must be a half-integer to this tolerance
 #: Largest contour half-height [1/rad]: the root finder's highest spot number + 0.5.
 OMEGA_MAX_LIMIT = KMAX_LIMIT + 0.5
-CONTOUR_DPS = 40             # mpmath digits for the contour set-up when the roots used float
 
 
 @dataclass
 class Locus:
-    """Result of :func:`encirclement_locus`.
+    """Result of :func:`encirclement_locus`, for any number of wear tracks.
 
     Attributes
     ----------
-    model : TyreModel or QuarterCarModel
-        The model.
+    model : model
+        The model (one track or several).
     speed : float
         Forward speed [km/h].
     omega_max : float
-        Half-height W of the contour [1/rad] (normalised; Im s = spots).
+        Half-height W of the contour [1/rad] (normalised; Im s = spots on track 1).
     contour : ndarray complex
         The closed contour in normalised s [1/rad], counter-clockwise, both halves.
     g : ndarray complex
-        Return difference 1 - e^(-2*pi*s)*mu(s) on the contour [-] (:theory:`wear-loop`).
+        The normalised characteristic function det(I - E(s) M(s)) on the contour [-]: for one
+        track the return difference 1 - e^(-2*pi*s)*mu(s) (:theory:`wear-loop`), for several
+        E = diag(e^(-2*pi*rho_i*s)) (:theory:`tracks`).  Same zeros and winding as det A.
     det_A : ndarray complex
-        det A on the contour [N/m for the tyre, (N/m)^3 for the quarter car].
+        det A on the contour: the thesis' determinant for one track [N/m tyre, (N/m)^3
+        quarter car, ``model.det_A_unit()``], det(diag(e^(2*pi*rho_i*s)) - M(s)) [-] for
+        several tracks.
     winding : int
         Counter-clockwise winding of det A about the origin = zeros inside.  (At a
         speed on a band edge a root may lie within 1e-11 of the axis; the contour then
@@ -113,6 +118,8 @@ class Locus:
         Per k = 1..floor(W): the k-spot root has Re s > 0.
     roots : RootSet
         The certified roots of the same system (strip-proven counts).
+    sigma_right : float
+        Right edge of the contour [1/rad], beyond every root.
     """
 
     model: object
@@ -137,6 +144,7 @@ class Locus:
     integer_det_A: np.ndarray    # det A at s = j*k
     unstable_k: np.ndarray       # bool per k = 1..floor(W): the k-spot root has Re s > 0
     roots: object = None         # the RootSet of the same system (strip-proven counts)
+    sigma_right: float = math.nan
 
     @cached_property
     def control_count(self) -> int | None:
@@ -156,15 +164,21 @@ class Locus:
                 f"converged={self.converged})")
 
     def to_json(self) -> dict:
-        """Counts and diagnostics as plain JSON data (speed in km/h)."""
-        return {"model": self.model.kind, "cwear": float(self.model.cwear), "kappa": float(self.model.kappa),
-                 "speed_kmh": float(self.speed),
+        """Counts and diagnostics as plain JSON data (speed in km/h), one format for any number of tracks.
+
+        Per-track quantities (``cwear``, ``kappa``, ``radii_m``) are lists, track 1 first.
+        """
+        per_track = lambda x: [float(v) for v in np.ravel(x)]
+        return {"model": self.model.kind, "tracks": int(self.model.m),
+                "radii_m": per_track(self.model.radii), "cwear": per_track(self.model.cwear),
+                "kappa": per_track(self.model.kappa), "speed_kmh": float(self.speed),
                 "omega_max": float(self.omega_max), "winding": int(self.winding),
                 "rhp_total": int(self.rhp_total), "rhp_upper": int(self.rhp_upper),
                 "rhp_real": int(self.rhp_real),
                 "min_distance_to_origin": (float(self.min_distance_to_origin)
                                            if math.isfinite(self.min_distance_to_origin) else None),
                 "points": int(self.points), "indented": bool(self.indented),
+                "sigma_right": float(self.sigma_right),
                 "winding_offset": (float(abs(self.winding_raw - round(self.winding_raw)))
                                    if math.isfinite(self.winding_raw) else None),
                 "control_count": None if self.control_count is None else int(self.control_count),
@@ -306,25 +320,31 @@ def check_omega_max(omega_max) -> float:
     return float(omega_max)
 
 
-def encirclement_locus(model: TyreModel | QuarterCarModel, speed: float,
-                       omega_max: float | None = None, cwear: float | None = None,
-                       force: bool = False) -> Locus:
-    """Winding count of det A on the closed right-half contour at one speed [km/h].
+def encirclement_locus(model, speed: float, omega_max: float | None = None,
+                       cwear: float | None = None, force: bool = False) -> Locus:
+    """Winding count of det A on the closed right-half contour at one speed [km/h], any model.
 
-    The argument principle on the contour of the module docstring (:theory:`wear-loop, outputs`): counted
-    counter-clockwise, the winding of det A is ``rhp_total``.
+    The argument principle on the contour of the module docstring (:theory:`wear-loop, outputs,
+    tracks`): counted counter-clockwise, the winding of det A is ``rhp_total``.  The model's
+    batch counts it (:mod:`stability.winding`): for one track the thesis' det A through the
+    return difference g (adaptive phase steps, the contour moved around roots within rounding
+    of the axis); for several tracks det(diag(e^(2*pi*rho_i*s)) - M(s)) with proven phase steps
+    (a Lipschitz bound from K's partial fractions).  Either count must agree with the
+    certified roots of :func:`stability.roots.find_roots`, an independent proof.
 
     Parameters
     ----------
-    model : TyreModel or QuarterCarModel
-        The model, scalar parameters.
+    model : model
+        Any model with scalar parameters (tyre, quarter car, vehicle, several tracks).
     speed : float
         Forward speed [km/h].
     omega_max : float, optional
         Half-height of the contour [1/rad], a half-integer 1.5 .. :data:`OMEGA_MAX_LIMIT`
-        (default 10.5 tyre, 15.5 quarter car).
+        (default: the model's ``thesis_range`` + 0.5: 10.5 tyre, 15.5 quarter car and
+        several tracks).  With unequal radii it is moved by up to 0.3 to where every track's
+        phase is far from 2*pi*Z (``Locus.omega_max`` says where).
     cwear : float, optional
-        Pin the wear coefficient [-].
+        Pin the wear coefficient [-] (one track; several tracks pin ``kappa`` on the model).
     force : bool
         Go on even when the work is estimated above the budget (:mod:`stability.budget`).
 
@@ -337,11 +357,14 @@ def encirclement_locus(model: TyreModel | QuarterCarModel, speed: float,
     ------
     ParameterError
         If ``omega_max`` is not a half-integer 1.5 .. 200.5 (``name`` ``"omega_max"``),
-        ``speed`` is outside the models' speed range (``"speed"``), or the model has
-        array-valued parameters.
+        ``speed`` is outside the models' speed range (``"speed"``), the model has
+        array-valued parameters, or (several tracks) a pole of K lies on the imaginary axis.
     WorkBudgetError
         The locus is estimated above the budget and not ``force``.
     """
+    if isinstance(model, str):
+        from .presets import load_preset
+        model = load_preset(model)
     if omega_max is None:
         omega_max = default_omega_max(model)
     check_omega_max(omega_max)
@@ -349,65 +372,35 @@ def encirclement_locus(model: TyreModel | QuarterCarModel, speed: float,
     if model.shape != ():
         raise ParameterError("encirclement_locus needs scalar parameters")
     from .budget import check_work, locus_work
-    check_work(locus_work(float(omega_max)), force)
+    check_work(locus_work(float(omega_max), model), force)
     kmax = int(omega_max - 0.5)
-    sysm = WearLoopBatch(model, float(speed), cwear)          # one system for roots and contour
-    rs = find_roots(sysm, float(speed), kmax=kmax)
-    sR = np.atleast_1d(rs.sigma_max).astype(float)
-    ax = axis_setup(sysm, np.atleast_2d(rs.chain), np.atleast_2d(rs.chain_certified),
-                    np.atleast_2d(rs.mechanical), np.atleast_2d(rs.mechanical_certified),
-                    np.atleast_1d(rs.sigma_bound), rs.dps if rs.method == "mpmath" else CONTOUR_DPS)
-    eps = ax.eps if (sysm.structural_zero and ax.eps[0] > 0) else None
-    res = rhp_count(sysm, ax, np.atleast_2d(rs.chain), contour_features(sysm, np.atleast_2d(rs.mechanical)),
-                    sR, omega_max, keep_points=True)
-    rr = int(count_positive_real_roots(sysm, max(float(ax.eps[0]), float(ax.sigma_left[0])), sR)[0]
-             + ax.near_real[0])
-    s_up, g_up = res.path[0]
-    # full contour, counter-clockwise: upper half then the mirrored lower half
-    contour = np.concatenate([s_up, np.conj(s_up[::-1])[1:]])
-    g = np.concatenate([g_up, np.conj(g_up[::-1])[1:]])
-    D = polyval(sysm.D[0], contour)
-    det = -D * g
-    on_axis = np.abs(s_up.real - ax.sigma_left[0]) < AXIS_TOL
-    w_up = s_up.imag[on_axis]
-    wa = np.concatenate([-w_up[::-1], w_up])
-    ga = np.concatenate([np.conj(g_up[on_axis][::-1]), g_up[on_axis]])
-    # the thesis view also gets a dense uniform grid (the adaptive one is sparse between passes)
-    wu = np.linspace(-omega_max, omega_max, THESIS_VIEW_POINTS)
-    gu = sysm.return_difference(1j * wu, np.zeros(wu.size, int))
-    wa = np.concatenate([wa, wu])
-    ga = np.concatenate([ga, gu])
-    order = np.argsort(wa)
-    wa = wa[order]
-    da = (-polyval(sysm.D[0], 1j * wa) * ga[order])
-    kk = np.arange(1, kmax + 1)
-    passes = sysm.return_difference(1j * kk.astype(float), np.zeros(kk.size, int))
-    det_int = -polyval(sysm.D[0], 1j * kk.astype(float)) * passes
-    # closest approach of g to the origin, the deliberate indentation around s = 0 aside
-    away = np.abs(s_up) > 2 * (eps[0] if eps is not None else 0.0)
-    min_dist = float(np.min(np.abs(g_up[away])))
-    winding = int(res.count[0])
-    rhp_total = winding + int(ax.near_total[0])
-    ok = bool(res.ok[0]) and not ax.unresolvable[0]
-    message = "; ".join(m for m in (res.message[0], ax.notes.get(0, "")) if m)
-    if rs.failed:
+    batch = WearLoopBatch(model, float(speed), cwear)          # one system for roots and contour
+    rs = find_roots(batch, float(speed), kmax=kmax)
+    w = batch.winding(rs, float(omega_max))
+    rhp_total, rr = w.rhp_total, w.rhp_real
+    ok, message = w.ok, w.message
+    if np.any(rs.failed):
         ok = False
-        message = "; ".join([message] * bool(message) + ["roots: " + "; ".join(rs.messages.get((), []))])
-    elif rhp_total != int(rs.rhp_total):       # two independent proofs must agree
+        why = "; ".join(m for v in rs.messages.values() for m in v)
+        message = "; ".join([message] * bool(message) + ["roots: " + why])
+    elif rhp_total != int(np.ravel(rs.rhp_total)[0]):       # two independent proofs must agree
         ok = False
         message = "; ".join([message] * bool(message) + [
-            f"the contour counts {rhp_total} unstable roots, the certified roots {int(rs.rhp_total)}"])
+            f"the contour counts {rhp_total} unstable roots, the certified roots "
+            f"{int(np.ravel(rs.rhp_total)[0])}"])
     if (rhp_total - rr) % 2:
         ok = False
         message = (message + "; " if message else "") + "rhp_total and rhp_real differ by an odd number"
-    return Locus(model=model, speed=float(speed), omega_max=float(omega_max), contour=contour,
-                 g=g, det_A=det, winding=winding, winding_raw=float(res.winding_raw[0]),
+    kw = int(np.floor(w.omega_max))
+    return Locus(model=model, speed=float(speed), omega_max=w.omega_max, contour=w.contour,
+                 g=w.g, det_A=w.det_A, winding=w.winding, winding_raw=w.winding_raw,
                  rhp_total=rhp_total, rhp_upper=(rhp_total - rr) // 2, rhp_real=rr,
-                 min_distance_to_origin=min_dist, points=int(res.points[0]),
-                 indented=eps is not None, converged=ok,
-                 message=message, axis_omega=wa, axis_det_A=da, integer_passes=passes,
-                 integer_det_A=det_int, unstable_k=np.atleast_2d(rs.unstable)[0, 1:kmax + 1],
-                 roots=rs)
+                 min_distance_to_origin=w.min_distance_to_origin, points=w.points,
+                 indented=w.indented, converged=ok, message=message, axis_omega=w.axis_omega,
+                 axis_det_A=w.axis_det_A, integer_passes=w.integer_passes,
+                 integer_det_A=w.integer_det_A,
+                 unstable_k=rs.branch_unstable.reshape((-1,) + rs.branch_unstable.shape[-2:])[0, 1:kw + 1].any(-1),
+                 roots=rs, sigma_right=w.sigma_right)
 
 
 def _control_count(g_up):

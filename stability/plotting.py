@@ -25,7 +25,7 @@ if TYPE_CHECKING:
     from .sweep import StabilityMap
 
 __all__ = ["plot_roots", "plot_map", "plot_locus", "plot_locus_thesis", "plot_locus_zoom",
-           "plot_locus_normalised", "plot_locus_phase", "plot_chart"]
+           "plot_locus_normalised", "plot_locus_phase", "plot_chart", "law_title", "LAW_WORDS"]
 
 
 
@@ -154,7 +154,7 @@ def plot_map(stab_map: StabilityMap, ax: Axes | None = None, show_stable: bool =
     ax.set_xlabel("speed V [km/h]")
     ax.set_ylabel("Im s = number of spots [-]")
     name = getattr(stab_map.model, "name", stab_map.model.kind)
-    ax.set_title(f"Stability map, {stab_map.model.kind} model ({name}), {_law(stab_map.model)}, "
+    ax.set_title(f"Stability map, {stab_map.model.kind} model ({name}), {law_title(stab_map.model)}, "
                  f"Cwear = {float(stab_map.model.cwear):.4g}")
     ax.grid(alpha=0.3)
     ax.legend(loc="upper right", fontsize=9, framealpha=0.9, markerscale=6)
@@ -190,20 +190,38 @@ def plot_locus(locus: Locus, fig: Figure | None = None, thesis_range: float | No
     plot_locus_zoom(locus, axs[0, 1], thesis_range)
     plot_locus_normalised(locus, axs[1, 0])
     plot_locus_phase(locus, axs[1, 1])
-    fig.suptitle(f"Encirclement locus, {locus.model.kind} model, {_law(locus.model)}, "
+    fig.suptitle(f"Encirclement locus, {locus.model.kind} model, {law_title(locus.model)}, "
                  f"{locus.speed:g} km/h, "
                  f"contour |Im s| < {locus.omega_max:g}, min |g| = {locus.min_distance_to_origin:.2e}"
                  + (", indented around s = 0" if locus.indented else ""))
     return fig
 
 
-def _law(model) -> str:
-    """"Veen's law" or "Sueoka's law": the wear law of a model, for titles."""
-    return "Sueoka's law" if getattr(model, "wear_law", "veen") == "sueoka" else "Veen's law"
+LAW_WORDS = {"veen": "Veen's law", "sueoka": "Sueoka's law", "combined": "combined laws"}
+
+
+def law_title(model) -> str:
+    """The wear law(s) of a model for titles: "Veen's law", "Sueoka's law", ... (one per
+    track, track 1 first, where the tracks' laws differ).
+
+    Parameters
+    ----------
+    model : model
+        Any model (its ``wear_laws``).
+
+    Returns
+    -------
+    str
+    """
+    laws = tuple(dict.fromkeys(model.wear_laws))
+    return " / ".join(LAW_WORDS.get(w, w) for w in laws)
+
+
+
 
 
 def _thesis_data(locus, thesis_range):
-    W = locus.model.thesis_range if thesis_range is None else thesis_range
+    W = min(locus.model.thesis_range, locus.omega_max) if thesis_range is None else thesis_range
     sel = np.abs(locus.axis_omega) <= W
     scale, unit = locus.model.det_A_unit()
     return W, locus.axis_det_A[sel] / scale, unit
@@ -285,8 +303,9 @@ def plot_locus_zoom(locus: Locus, ax: Axes, thesis_range: float | None = None) -
 def plot_locus_normalised(locus: Locus, ax: Axes) -> Axes:
     """g on a logarithmic radius: every pass near the origin visible, winding preserved.
 
-    g(s) = 1 - e^(-2*pi*s)*mu(s) [-] (:theory:`wear-loop`); radius log10(|g|/r0) in
-    decades with r0 = min|g|/3.
+    g(s) = det(I - E(s) M(s)) [-], E = diag(e^(-2*pi*rho_i*s)) (:theory:`tracks`; one track
+    the return difference 1 - e^(-2*pi*s)*mu(s), :theory:`wear-loop`); radius log10(|g|/r0)
+    in decades with r0 = min|g|/3.
 
     Parameters
     ----------
@@ -319,8 +338,8 @@ def plot_locus_normalised(locus: Locus, ax: Axes) -> Axes:
     t = np.linspace(0, 2 * np.pi, 200)
     ax.plot(c * np.cos(t), c * np.sin(t), ":", color="0.5", lw=0.8, label="|g| = 1")
     ax.set_aspect("equal")
-    ax.set_title(f"normalised view: g = 1 - e$^{{-2\\pi s}}\\mu(s)$, log radius; "
-                 f"winding {locus.winding}")
+    ax.set_title(f"normalised view: g = det(I - E(s)M(s)), log radius; winding {locus.winding}\n"
+                 "(E = diag(e$^{-2\\pi\\rho_i s}$); one track: g = 1 - e$^{-2\\pi s}\\mu(s)$)")
     ax.set_xlabel(r"$\log_{10}(|g|/r_0)\,\cos\arg g$ [decades], $r_0$ = min|g|/3")
     ax.set_ylabel(r"$\log_{10}(|g|/r_0)\,\sin\arg g$ [decades]")
     ax.legend(loc="upper right", fontsize=7)
@@ -397,7 +416,7 @@ def plot_chart(chart: StabilityChart, ax: Axes | None = None) -> Axes:
     ax.set_xlabel(f"{chart.parameter} [{unit}]")
     ax.set_ylabel("speed V [km/h]")
     ax.set_title(f"Unstable regions (shaded) and exact boundaries Re s_k = 0, {chart.model.kind} "
-                 f"model, {_law(chart.model)}")
+                 f"model, {law_title(chart.model)}")
     ax.grid(alpha=0.3)
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     return ax

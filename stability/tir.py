@@ -648,6 +648,10 @@ def load_tir(path: str | os.PathLike, base: TyreModel | QuarterCarModel | None =
     if base is None:
         from .presets import load_preset
         base = load_preset("thesis-tyre")
+    if base.kind not in MODEL_KEYS:        # a .tir file describes one tyre on one wear track
+        raise ParameterError(f"load_tir reads onto a one-track tyre set (tyre, quarter car); "
+                             f"'{getattr(base, 'name', base.kind)}' is a {base.kind} model (set its "
+                             "parameters with replace or --set)", name="tir")
     if any(np.ndim(getattr(base, k)) for k in MODEL_KEYS[base.kind]):
         raise ParameterError("load_tir needs a base set with scalar parameters")
     for name, v, rule in (("fn", fn, "> 0 [Hz]"), ("pressure", pressure, "> 0 [Pa]")):

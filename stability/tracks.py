@@ -339,6 +339,21 @@ class TracksModel:
                 f"({', '.join(f'{x:.4g}' for x in bad[:3])} rad/s); its wear loop has no stable "
                 "reference to grow from")
 
+    #: Half-width of the locus' det A view in omega = Im s [1/rad] (as the quarter car's).
+    thesis_range = 15.0
+
+    def det_A_unit(self) -> tuple[float, str]:
+        """The divisor and unit label of det A = det(diag(e^(2*pi*rho_i*s)) - M(s)) for plots.
+
+        Returns
+        -------
+        scale : float
+            1 (det A is dimensionless: M = I - diag(kappa) F K F).
+        unit : str
+            "-".
+        """
+        return 1.0, "-"
+
     # ------------------------------------------------------------ tracks
     @property
     def r(self) -> float:

@@ -202,6 +202,23 @@ class TrackSystem(WearLoopBatch):
         """
         return pole_mode(self, s, speed * KMH / self.r)
 
+    def winding(self, rs, omega_max: float):
+        """The winding count of det Z on the right-half contour (:func:`stability.winding.matrix_winding`).
+
+        Parameters
+        ----------
+        rs : RootSet
+            The certified roots of this system at its one speed.
+        omega_max : float
+            Half-height of the contour [1/rad], a half-integer.
+
+        Returns
+        -------
+        stability.winding.Winding
+        """
+        from .winding import matrix_winding
+        return matrix_winding(self, rs, omega_max)
+
     def physical_poles(self) -> np.ndarray:
         """Poles of K [rad/s] (speed-independent)."""
         return self.poles

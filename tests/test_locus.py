@@ -118,3 +118,19 @@ def test_cli_exit_3_when_a_near_axis_root_cannot_be_certified(tmp_path, capsys, 
     d = json.loads(js.read_text())                    # results written, saying what failed
     assert d["converged"] is False and "sign is not proven" in d["message"]
     assert out.stat().st_size > 0
+
+
+def test_locus_winding_counts_the_certified_roots_of_several_tracks(tmp_path):
+    # moved from test_tracks.py: one locus for every model, its count against the certified roots
+    from stability.tracks import railway_wheelset, two_rib_tyre
+    for model, V, W in ((two_rib_tyre(rib_split=0.3), 60.0, 15.5), (two_rib_tyre(), 100.0, 15.5),
+                        (railway_wheelset(dr=1e-3), 200.0, 12.5)):
+        loc = encirclement_locus(model, V, W)
+        r = find_roots(model, [V], int(loc.omega_max))
+        assert loc.winding == 2 * r.rhp_upper[0] + r.rhp_real[0] and loc.winding > 0
+        assert loc.converged and loc.control_count == loc.winding      # python-control agrees
+    out = tmp_path / "l.json"
+    assert main(["--preset", "two-rib-tyre", "--speed", "100", "--json", str(out), "--out",
+                 str(tmp_path / "l.png")]) == 0
+    d = json.loads(out.read_text())
+    assert d["winding"] == d["rhp_total"] == 2 and d["converged"] and d["tracks"] == 2

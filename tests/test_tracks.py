@@ -400,24 +400,6 @@ def test_patches_on_both_ribs_give_the_tyre_with_its_patch():
         assert a.max_growth_per_rev == pytest.approx(b.max_growth_per_rev, rel=1e-6)
 
 
-def test_locus_winding_counts_the_certified_roots(tmp_path):
-    import json
-    from stability.cli.locus import main
-    from stability.tracks_locus import track_locus
-    from stability.tracks_roots import track_roots
-    from stability.tracks_unequal import unequal_roots
-    for model, V, W in ((two_rib_tyre(rib_split=0.3), 60.0, 15.5), (two_rib_tyre(), 100.0, 15.5),
-                        (railway_wheelset(dr=1e-3), 200.0, 12.5)):
-        loc = track_locus(model, V, W)
-        r = (track_roots if model.equal_radii else unequal_roots)(model, [V], int(loc.omega_max))
-        assert loc.winding == 2 * r.rhp_upper[0] + r.rhp_real[0] and loc.winding > 0
-    out = tmp_path / "l.json"
-    assert main(["--preset", "two-rib-tyre", "--speed", "100", "--json", str(out), "--out",
-                 str(tmp_path / "l.png")]) == 0
-    d = json.loads(out.read_text())
-    assert d["winding"] == d["rhp_total_roots"] == 2
-
-
 def test_two_identical_uncoupled_tracks_are_clusters_never_one_root():
     from stability.roots import find_roots
     from stability.sweep import stability_map

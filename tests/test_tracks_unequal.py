@@ -232,11 +232,11 @@ def _wheelset_det_patch(s, V, r2, a, r1="0.46"):
 
 @pytest.mark.slow
 def test_patched_roots_solve_the_determinant_with_the_patch_filter_and_the_locus_counts_them():
-    from stability.tracks_locus import track_locus
+    from stability.locus import encirclement_locus
     from stability.tracks_unequal import loop_problem, unequal_roots
     w = railway_wheelset(dr=1e-3, patch_length=0.012)           # a = 6 mm on both wheels
     r = unequal_roots(w, [200.0], 8).check()
-    loc = track_locus(w, 200.0, 8.5)                            # its own proven phase steps on det Z
+    loc = encirclement_locus(w, 200.0, 8.5)                     # its own proven phase steps on det Z
     assert loc.omega_max < 8.5 + 0.5 and loc.winding == 2 * r.rhp_upper[0] + r.rhp_real[0] > 0
     point = unequal_roots(railway_wheelset(dr=1e-3), [200.0], 8)
     moved = np.abs(r.roots[0, 2:] - point.roots[0, 2:]) / np.abs(point.roots[0, 2:].real)

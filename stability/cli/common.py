@@ -267,9 +267,6 @@ def _base_model(args: argparse.Namespace):
         raise ParameterError(f"--model {args.model} disagrees with the parameter set "
                              f"'{model.name}', which is a {model.kind} set")
     tir = getattr(args, "tir", None)
-    if tir and hasattr(model, "radii"):
-        raise ParameterError(f"--tir applies to one-track tyre sets; '{model.name}' is a {model.kind} "
-                             "model (set its parameters with --set)")
     if tir:
         from ..tir import load_tir
         sources.tir = load_tir(tir, base=model, fn=args.tir_fn, speed=args.tir_speed)
@@ -292,27 +289,6 @@ def _warn_about(model, sources) -> None:
     warn_sanity(model, sources.set_names)
     for line in source_warnings(sources, model):
         warnings.warn(line, SanityWarning, stacklevel=2)
-
-
-def one_track_only(model, command: str) -> None:
-    """Refuse a several-track model (:theory:`tracks`) in a command that takes one track.
-
-    Parameters
-    ----------
-    model : object
-        The model of :func:`model_from_arguments`.
-    command : str
-        The command's name, for the message.
-
-    Raises
-    ------
-    ParameterError
-        For a several-track model (one line: which command takes it).
-    """
-    from ..errors import ParameterError
-    if hasattr(model, "radii"):
-        raise ParameterError(f"{command} takes one-track models; '{model.name}' is a {model.kind} model "
-                             f"with {model.m} wear tracks (stability-map takes it)")
 
 
 def add_progress_arguments(p: argparse.ArgumentParser) -> None:

@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import sys
 
+import numpy as np
+
 from .common import OneLineParser, add_model_arguments, model_from_arguments, run
 from .provenance import provenance_lines, text_wanted, with_provenance
 
@@ -24,7 +26,8 @@ def build_parser() -> OneLineParser:
     p.add_argument("--speed", type=float, required=True, help="speed [km/h]")
     add_model_arguments(p)
     p.add_argument("--omega-max", type=float, default=None,
-                   help="half-height of the contour, a half-integer (default 10.5 tyre, 15.5 quarter car)")
+                   help="half-height of the contour, a half-integer (default 10.5 tyre, 15.5 quarter car and "
+                        "several tracks)")
     p.add_argument("--out", default="stability-locus.png",
                    help="figure: .png, .svg or .pdf (default stability-locus.png)")
     p.add_argument("--json", metavar="FILE",
@@ -39,8 +42,6 @@ def _main(argv) -> int:
     from ..output import OutputSet, check_outputs
 
     model = model_from_arguments(args)
-    if hasattr(model, "radii"):                 # several wear tracks (docs/theory/tracks.rst)
-        return _tracks(args, model)
     check_outputs(args.out, args.json)
     # the library checks --speed and --omega-max and the work (--force: go on)
     loc = encirclement_locus(model, args.speed, omega_max=args.omega_max, force=args.force)
@@ -53,43 +54,14 @@ def _main(argv) -> int:
         print("\n".join(provenance_lines(args.sources)))
         print(f"{model.kind} model '{model.name}' at {args.speed:g} km/h, contour |Im s| < "
               f"{loc.omega_max:g}: winding {loc.winding} -> rhp_total {loc.rhp_total} "
-              f"(rhp_upper {loc.rhp_upper}, rhp_real {loc.rhp_real}); python-control counts "
+              f"(rhp_upper {loc.rhp_upper}, rhp_real {loc.rhp_real}); certified roots "
+              f"{int(np.ravel(loc.roots.rhp_total)[0])}; python-control counts "
               f"{loc.control_count}; closest approach of g to 0: {loc.min_distance_to_origin:.3g}; "
               f"{loc.points} points" + ("; indented around s = 0" if loc.indented else ""))
         print("written: " + ", ".join(f for f in (args.out, args.json) if f is not None))
     if not loc.converged:
         why = loc.message.splitlines()[0] if loc.message else "not converged"
         sys.stderr.write(f"{PROG}: warning: {why}\n")
-        return 3
-    return 0
-
-
-def _tracks(args, model) -> int:
-    """stability-locus of a several-track model: the winding of det Z against the certified roots."""
-    from ..output import OutputSet, check_outputs
-    from ..tracks_locus import track_locus
-    from ..tracks_roots import track_roots
-    from ..tracks_unequal import unequal_roots
-    check_outputs(args.out, args.json)
-    w = args.omega_max if args.omega_max is not None else 15.5
-    loc = track_locus(model, args.speed, omega_max=w, force=args.force)
-    roots = (track_roots if model.equal_radii else unequal_roots)(model, [args.speed], int(loc.omega_max))
-    total = int(2 * roots.rhp_upper[0] + roots.rhp_real[0])
-    data = loc.to_json()
-    data["rhp_total_roots"] = total
-    out = OutputSet()
-    out.plot(loc, args.out)
-    if args.json is not None:
-        out.json(data, args.json)
-    out.commit()
-    if args.json is None:
-        print(f"{model.kind} model '{model.name}' at {args.speed:g} km/h, contour |Im s| < "
-              f"{loc.omega_max:g}: winding {loc.winding}; certified roots with Re s > 0: {total}; "
-              f"{loc.s.size} points")
-        print(f"figure: {args.out}")
-    if loc.winding != total:
-        sys.stderr.write(f"{PROG}: warning: the winding {loc.winding} and the certified roots ({total}) "
-                         "disagree\n")
         return 3
     return 0
 
