@@ -332,8 +332,8 @@ def chart_work(model, parameter: str, lo: float, hi: float, vmin: float, vmax: f
 
     Parameters
     ----------
-    model : TyreModel, QuarterCarModel or VehicleModel
-        The reference model.
+    model : model
+        The reference model (several tracks: :func:`track_chart_work`).
     parameter : str
         The varied parameter (already checked).
     lo, hi : float
@@ -352,6 +352,8 @@ def chart_work(model, parameter: str, lo: float, hi: float, vmin: float, vmax: f
     Work
         Seconds and memory (one slice's map at a time plus the grid).
     """
+    if getattr(model, "m", 1) > 1:             # no continuation: the slices' maps of several tracks
+        return track_chart_work(model, vmin, vmax, dv, kmax, slices)
     n = sweep_speeds(vmin, vmax, dv)
     ends = sum(_undamped(model.replace(**{parameter: end})) for end in (lo, hi))
     n_undamped = slices if ends == 2 else ends
@@ -366,7 +368,7 @@ def chart_work(model, parameter: str, lo: float, hi: float, vmin: float, vmax: f
 
 
 def track_chart_work(model, vmin: float, vmax: float, dv: float, kmax: int, slices: int) -> Work:
-    """The work of a several-track chart (:func:`~stability.tracks_chart.track_chart`).
+    """The work of a several-track chart (:func:`~stability.chart.stability_chart`).
 
     Parameters
     ----------

@@ -237,10 +237,14 @@ class WearLoopBatch:
         True for the quarter car, whose s = 0 root is structural (:theory:`wear-loop`).
     """
 
-    #: Number of wear tracks (this class: one; several tracks are :class:`~stability.tracks_roots.TrackSystem`).
+    #: Number of wear tracks (this class: one; several: :class:`~stability.tracks_roots.TrackSystem`).
     m = 1
     #: All tracks have one radius (always, for one track).
     equal_radii = True
+    #: The chain root of strip k is one scalar function s_k(p, V) with the closed-form chain
+    #: Newton and its implicit-function derivatives (:func:`~stability.wearloop.chain.chain_root`,
+    #: :func:`~stability.sensitivity.root_sensitivity`): the chart can continue its boundaries.
+    scalar_chain = True
 
     def __new__(cls, model=None, speed=None, cwear=None):
         # a model with several wear tracks has the matrix structure: its batch is a TrackSystem

@@ -1,12 +1,20 @@
-"""Two-parameter stability charts: exact boundaries Re s_k(p, V) = 0 by continuation.
+"""Two-parameter stability charts: the unstable regions in the (parameter, speed) plane, any model.
 
-:func:`stability_chart` traces the boundary curves of the unstable regions in the
-(parameter, speed) plane by pseudo-arclength continuation (the curves, not a
-thresholded grid), seeded from the exact band edges of a few parameter slices and
-from a (parameter, speed) grid of exact roots wherever a sign change lies away
-from every traced curve.  Each continuation step evaluates the root and both
-directional derivatives (implicit-function theorem,
-:func:`stability.sensitivity.root_sensitivity`) from one system.
+:func:`stability_chart` maps ``slices`` values of one parameter: every slice's bands come
+from :func:`stability.sweep.stability_map` (the one band rule, :func:`stability.sweep.set_bands`:
+exact edges in speed, branch and mode for several tracks), so the chart and the map cannot
+disagree.  What joins the slices depends on the structure of the wear loop:
+
+* one track (the chain root s_k(p, V) is one scalar function): the boundary curves
+  Re s_k(p, V) = 0 are traced by pseudo-arclength continuation (the curves, not a
+  thresholded grid), seeded from the slices' exact band edges and from a (parameter,
+  speed) grid of exact roots wherever a sign change lies away from every traced curve.
+  Each continuation step evaluates the root and both directional derivatives
+  (implicit-function theorem, :func:`stability.sensitivity.root_sensitivity`) from one
+  system.  The regions are exact in both directions.
+* several tracks (m branches per strip, :theory:`tracks`): the slices alone; the regions
+  are exact in speed and sampled in the parameter (``slices`` values), each band drawn at
+  its value and coloured by its mode (aligned, staggered, diagonal, one track alone).
 """
 from __future__ import annotations
 
@@ -27,8 +35,6 @@ from .sweep import check_sweep_arguments, stability_map
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
-
-    from .models import QuarterCarModel, TyreModel
 
 __all__ = ["BoundaryCurve", "StabilityChart", "stability_chart"]
 
@@ -98,20 +104,22 @@ class StabilityChart:
 
     Attributes
     ----------
-    model : TyreModel or QuarterCarModel
-        The reference model.
+    model : model
+        The reference model (one track or several).
     parameter : str
-        Thesis symbol that was varied.
+        The parameter that was varied (a thesis symbol, ``rib_split``, ``dr``, ``mode_f_3``, ...).
     range : tuple of float
         (lo, hi) of the parameter [unit of the parameter; deg for alpha, gamma].
     velocities : tuple of float
         (vmin, vmax) [km/h].
     curves : list of BoundaryCurve
-        The traced boundaries Re s_k = 0.
+        The traced boundaries Re s_k = 0 (one track; empty for several tracks, whose
+        regions are the slices' bands).
     slices : np.ndarray
-        Parameter values where the exact bands were seeded [unit of the parameter].
+        Parameter values where the exact bands were computed [unit of the parameter].
     slice_bands : list of list of Band
-        Per slice, the exact unstable bands (speeds in km/h).
+        Per slice, the exact unstable bands of :func:`~stability.sweep.stability_map`
+        (speeds in km/h, branch and mode).
     shading : dict
         k -> (P, V, Re s) grids [unit, km/h, 1/rad], for the fill of the plot only.
     unresolved : list of tuple
@@ -119,6 +127,8 @@ class StabilityChart:
         (Newton did not converge, e.g. at an undamped resonance, kb = 0, where the chain
         root meets the mechanical pole): a curve ends there or a seed was left out.
         Empty when every curve was traced to its end.
+    failed_slices : list of float
+        Parameter values whose map failed a check (its ``failures`` say why).
     """
 
     model: object
@@ -130,20 +140,30 @@ class StabilityChart:
     slice_bands: list           # per slice: list of Band
     shading: dict = field(default_factory=dict)   # k -> (P, V, Re s) grid for the fill only
     unresolved: list = field(default_factory=list)
+    failed_slices: list = field(default_factory=list)
 
     @property
     def complete(self) -> bool:
-        """True when every boundary was followed to its end (no ``unresolved`` point)."""
-        return not self.unresolved
+        """True when every boundary was followed to its end and every slice's map passed its checks."""
+        return not self.unresolved and not self.failed_slices
 
     def to_json(self) -> dict:
-        """The chart as plain JSON data (range in the parameter's unit, speeds in km/h)."""
+        """The chart as plain JSON data (range in the parameter's unit, speeds in km/h), any model.
+
+        Per-track quantities are lists (track 1 first); ``slices`` holds every slice's bands
+        (:meth:`stability.bands.Band.as_dict`: branch and mode included).
+        """
         from .calibration import calibration_json
-        return {"model": self.model.kind, "cwear": float(self.model.cwear), "kappa": float(self.model.kappa),
-                 "parameter": self.parameter,
+        per_track = lambda x: [float(v) for v in np.ravel(x)]
+        return {"model": self.model.kind, "tracks": int(self.model.m),
+                "cwear": per_track(self.model.cwear), "kappa": per_track(self.model.kappa),
+                "parameter": self.parameter,
                 "range": [float(self.range[0]), float(self.range[1])],
                 "velocities_kmh": [float(self.velocities[0]), float(self.velocities[1])],
                 "curves": [self._curve_json(c) for c in self.curves],
+                "slices": [{"value": float(x), "bands": [b.as_dict() for b in bands]}
+                           for x, bands in zip(self.slices, self.slice_bands)],
+                "failed_slices": [float(x) for x in self.failed_slices],
                 "calibration": calibration_json(self.model),
                 "complete": self.complete,
                 "unresolved": [{"k": int(k), "parameter": float(p), "speed_kmh": float(v)}
@@ -168,9 +188,9 @@ class StabilityChart:
             kb = 307.8 Ns/m" (the largest closing value, when every region closes toward
             high values).
         """
-        from .parameters import SPECS
+        from .parameters import unit_of
         name = self.parameter
-        unit = SPECS[name].unit if name in SPECS else ""
+        unit = unit_of(name)
         unit = "" if unit in ("", "-") else " " + unit
         lines, highs = [], []
         for c in self.curves:
@@ -186,24 +206,29 @@ class StabilityChart:
         elif highs:
             lines.append(f"{len(highs)} of {len(self.curves)} regions close inside the chart, "
                          f"the last at {name} = {max(highs):.4g}{unit}")
+        if not self.curves:
+            n = sum(len(b) for b in self.slice_bands)
+            lines.append(f"{n} band(s) at {len(self.slices)} values of {name} (exact in speed, sampled in "
+                         f"{name})")
         return lines
 
     def bands_csv(self) -> str:
-        """The exact bands of every seeding slice as CSV (speeds [km/h], growth [-]).
+        """The exact bands of every slice as CSV (speeds [km/h], growth [-]), any model.
 
         Returns
         -------
         str
             Columns parameter, value, k, branch, v_from_kmh, v_to_kmh, open_from,
-            open_to, peak_growth_per_rev, v_peak_kmh.
+            open_to, peak_growth_per_rev, v_peak_kmh, branch_index, mode.
         """
         rows = ["parameter,value,k,branch,v_from_kmh,v_to_kmh,open_from,open_to,"
-                "peak_growth_per_rev,v_peak_kmh"]
+                "peak_growth_per_rev,v_peak_kmh,branch_index,mode"]
         for value, bands in zip(self.slices, self.slice_bands):
             for b in bands:
                 rows.append(f"{self.parameter},{float(value)!r},{b.k},{b.branch},{b.v_from!r},"
                             f"{b.v_to!r},{int(b.open_from)},{int(b.open_to)},"
-                            f"{b.max_growth_per_rev!r},{b.v_max_growth!r}")
+                            f"{b.max_growth_per_rev!r},{b.v_max_growth!r},{b.branch_index},"
+                            f"\"{b.mode['label']}\"")
         return "\n".join(rows) + "\n"
 
     def __repr__(self) -> str:
@@ -380,21 +405,26 @@ def _near_curve(z, curves, tol):
     return False
 
 
-def stability_chart(model: TyreModel | QuarterCarModel, parameter: str, prange: tuple,
+def stability_chart(model, parameter: str, prange: tuple,
                     vmin: float, vmax: float, kmax: int = 15,
                     slices: int = 13, dv: float = 1.0, shade: bool = True,
                     progress: bool | None = None, force: bool = False) -> StabilityChart:
-    """Exact boundary curves of the unstable regions in the (parameter, speed) plane.
+    """The unstable regions in the (parameter, speed) plane, for any model.
 
-    Pseudo-arclength continuation of Re s_k = 0, with s_k the wear-chain root near
-    j*k (:theory:`wear-loop`) and its derivatives from the implicit-function theorem.
+    Every slice's bands come from :func:`~stability.sweep.stability_map` (the one band
+    rule).  One track: the boundaries Re s_k = 0 between the slices are traced by
+    pseudo-arclength continuation, with s_k the wear-chain root near j*k
+    (:theory:`wear-loop`) and its derivatives from the implicit-function theorem: exact in
+    both directions.  Several tracks (:theory:`tracks`): the slices' bands, exact in speed
+    and sampled in the parameter (see the module docstring).
 
     Parameters
     ----------
-    model : TyreModel or QuarterCarModel
-        The reference model.
+    model : model or str
+        The reference model (any model with scalar parameters), or a preset's name.
     parameter : str
-        Thesis symbol to vary (kb, cb, cr, alpha, gamma, ms, ...).
+        The parameter to vary: a thesis symbol (kb, cb, cr, alpha, gamma, ms, ...) or a
+        several-track model's (``rib_split``, ``radius_2``, ``dr``, ``mode_f_3``, ...).
     prange : (lo, hi)
         Parameter range [unit of the parameter].
     vmin, vmax : float
@@ -402,9 +432,9 @@ def stability_chart(model: TyreModel | QuarterCarModel, parameter: str, prange: 
     kmax : int
         Highest spot number.
     slices : int
-        Parameter values at which the exact band edges seed the continuation; a
-        GRID_P x GRID_V (61 x 241) grid of Re s_k adds seeds wherever a sign change lies away from
-        every traced curve (unstable islands between slices).
+        Parameter values mapped; for one track their exact band edges seed the
+        continuation and a GRID_P x GRID_V (61 x 241) grid of Re s_k adds seeds wherever a
+        sign change lies away from every traced curve (unstable islands between slices).
     dv : float
         Speed grid of the seeding slices [km/h] (bands are exact whatever the grid).
     shade : bool
@@ -418,7 +448,7 @@ def stability_chart(model: TyreModel | QuarterCarModel, parameter: str, prange: 
     Returns
     -------
     StabilityChart
-        The traced curves and the seeding slices.
+        The slices' bands and (one track) the traced curves.
 
     Raises
     ------
@@ -430,6 +460,9 @@ def stability_chart(model: TyreModel | QuarterCarModel, parameter: str, prange: 
     WorkBudgetError
         The chart is estimated above the budget and not ``force``.
     """
+    if isinstance(model, str):
+        from .presets import load_preset
+        model = load_preset(model)
     try:
         model.check_parameter(parameter)
         check_variable(parameter)
@@ -456,108 +489,123 @@ def stability_chart(model: TyreModel | QuarterCarModel, parameter: str, prange: 
     check_work(chart_work(model, parameter, lo, hi, float(vmin), float(vmax), float(dv), int(kmax),
                           int(slices), GRID_P * GRID_V), force)
     P = np.linspace(lo, hi, slices)
-    bar = Progress(slices + kmax, f"chart {parameter}", enabled=progress)
+    # the boundaries are continued where the chain root is one scalar function (one track)
+    traced = WearLoopBatch(model, float(vmin)).scalar_chain
+    bar = Progress(slices + (kmax if traced else 0), f"chart {parameter}", enabled=progress)
+    curves, unresolved, shading, failed = [], [], {}, []
     try:
         slice_bands = []
         for p in P:
             mp = stability_map(model.replace(**{parameter: p}), vmin, vmax, dv=dv, kmax=kmax,
                                progress=False, force=True)     # the whole chart was checked
             slice_bands.append(mp.bands)
+            if mp.failed_velocities:
+                failed.append(float(p))
             bar.update(1)
-        curves = []
-        unresolved = []
-        done_by_k = {k: [] for k in range(1, kmax + 1)}
-
-        def trace_from(k, surf, p, v):
-            """Trace the k-curve through (p, v) both ways unless a traced curve passes near.
-
-            Parameters
-            ----------
-            k : int
-                Spot number [-].
-            surf : _Surface
-                Re s_k over the chart box.
-            p : float
-                Parameter value on the curve [unit of the parameter].
-            v : float
-                Speed on the curve [km/h].
-            """
-            z0 = np.array([(p - lo) / (hi - lo), (v - vmin) / (vmax - vmin)])
-            if _near_curve(z0, done_by_k[k], SEED_NEAR_TOL):
-                return
-            try:
-                fwd, closed = _trace(surf, z0, +1, z0, unresolved=unresolved)
-                if closed:
-                    pts = fwd
-                else:
-                    bwd, _ = _trace(surf, z0, -1, z0, unresolved=unresolved)
-                    pts = np.concatenate([bwd[::-1], fwd[1:]])
-            except ConvergenceError:               # the seed itself cannot be followed
-                unresolved.append((k, p, v))
-                return
-            done_by_k[k].append(pts)
-            phys = np.column_stack([lo + pts[:, 0] * (hi - lo), vmin + pts[:, 1] * (vmax - vmin)])
-            curves.append(BoundaryCurve(k=k, points=phys, closed=closed))
-
-        surfaces = {k: _Surface(model, parameter, k, (lo, hi), (vmin, vmax)) for k in range(1, kmax + 1)}
-        # 1. seeds: the exact band edges on the parameter slices
-        for k in range(1, kmax + 1):
-            for p, bands in zip(P, slice_bands):
-                for b in bands:
-                    if b.k != k or b.branch != "chain":    # the chart traces the wear chain
-                        continue
-                    for v, is_open in ((b.v_from, b.open_from), (b.v_to, b.open_to)):
-                        if not is_open:
-                            trace_from(k, surfaces[k], p, v)
-            bar.update(1)
-        # 2. seeds from a (parameter, speed) grid: any sign change of Re s_k that no traced
-        #    curve passes near (an unstable island between two slices) starts a new trace
-        Pg = np.linspace(lo, hi, GRID_P)
-        Vg = np.linspace(vmin, vmax, GRID_V)
-        grid_sys = WearLoopBatch(model.replace(**{parameter: Pg[:, None]}), Vg[None, :])   # built once
-        shading = {}
-        for k in range(1, kmax + 1):
-            R = chain_root(grid_sys, Vg[None, :], k, strict=False).real   # NaN: not converged
-            R = np.broadcast_to(R, (Pg.size, Vg.size))   # a parameter that mu does not depend on
-                                                         # (n, nu with Cwear pinned) gives one row
-            for j, i in np.argwhere(~np.isfinite(R))[:1]:
-                unresolved.append((k, float(Pg[j]), float(Vg[i])))
-            if not np.any(R > 0):
-                continue
-            if shade:
-                shading[k] = (np.broadcast_to(Pg[:, None], R.shape), np.broadcast_to(Vg[None, :], R.shape), R)
-            surf = surfaces[k]
-            fin = np.isfinite(R)
-            col = np.argwhere((np.sign(R[:, 1:]) != np.sign(R[:, :-1]))    # along V at fixed p
-                              & fin[:, 1:] & fin[:, :-1])
-            for j, i in col:
-                zmid = np.array([(Pg[j] - lo) / (hi - lo),
-                                 (0.5 * (Vg[i] + Vg[i + 1]) - vmin) / (vmax - vmin)])
-                if _near_curve(zmid, done_by_k[k], GRID_NEAR_TOL):
-                    continue
-                f = lambda v: float(chain_root(model.replace_unchecked(**{parameter: Pg[j]}), v, k).real)
-                try:
-                    v0 = brentq(f, Vg[i], Vg[i + 1], xtol=1e-10)
-                except ConvergenceError:
-                    unresolved.append((k, float(Pg[j]), float(Vg[i])))
-                    continue
-                trace_from(k, surf, Pg[j], v0)
-            row = np.argwhere((np.sign(R[1:, :]) != np.sign(R[:-1, :]))    # along p at fixed V
-                              & fin[1:, :] & fin[:-1, :])
-            for j, i in row:
-                zmid = np.array([(0.5 * (Pg[j] + Pg[j + 1]) - lo) / (hi - lo),
-                                 (Vg[i] - vmin) / (vmax - vmin)])
-                if _near_curve(zmid, done_by_k[k], GRID_NEAR_TOL):
-                    continue
-                g = lambda p: float(chain_root(model.replace_unchecked(**{parameter: p}), Vg[i], k).real)
-                try:
-                    p0 = brentq(g, Pg[j], Pg[j + 1], xtol=1e-12 * max(1.0, abs(hi)))
-                except ConvergenceError:
-                    unresolved.append((k, float(Pg[j]), float(Vg[i])))
-                    continue
-                trace_from(k, surf, p0, Vg[i])
+        if traced:
+            _continue_boundaries(model, parameter, (lo, hi), (vmin, vmax), kmax, P, slice_bands,
+                                 shade, curves, unresolved, shading, bar)
     finally:
         bar.close()
     return StabilityChart(model=model, parameter=parameter, range=(lo, hi), velocities=(vmin, vmax),
                           curves=curves, slices=P, slice_bands=slice_bands, shading=shading,
-                          unresolved=unresolved)
+                          unresolved=unresolved, failed_slices=failed)
+
+
+def _continue_boundaries(model, parameter, prange, vrange, kmax, P, slice_bands, shade, curves,
+                         unresolved, shading, bar):
+    """Trace the boundaries Re s_k = 0 of one track by continuation (the module docstring).
+
+    Fills ``curves``, ``unresolved`` and ``shading`` in place.
+    """
+    lo, hi = prange
+    vmin, vmax = vrange
+    done_by_k = {k: [] for k in range(1, kmax + 1)}
+
+    def trace_from(k, surf, p, v):
+        """Trace the k-curve through (p, v) both ways unless a traced curve passes near.
+
+        Parameters
+        ----------
+        k : int
+            Spot number [-].
+        surf : _Surface
+            Re s_k over the chart box.
+        p : float
+            Parameter value on the curve [unit of the parameter].
+        v : float
+            Speed on the curve [km/h].
+        """
+        z0 = np.array([(p - lo) / (hi - lo), (v - vmin) / (vmax - vmin)])
+        if _near_curve(z0, done_by_k[k], SEED_NEAR_TOL):
+            return
+        try:
+            fwd, closed = _trace(surf, z0, +1, z0, unresolved=unresolved)
+            if closed:
+                pts = fwd
+            else:
+                bwd, _ = _trace(surf, z0, -1, z0, unresolved=unresolved)
+                pts = np.concatenate([bwd[::-1], fwd[1:]])
+        except ConvergenceError:               # the seed itself cannot be followed
+            unresolved.append((k, p, v))
+            return
+        done_by_k[k].append(pts)
+        phys = np.column_stack([lo + pts[:, 0] * (hi - lo), vmin + pts[:, 1] * (vmax - vmin)])
+        curves.append(BoundaryCurve(k=k, points=phys, closed=closed))
+
+    surfaces = {k: _Surface(model, parameter, k, (lo, hi), (vmin, vmax)) for k in range(1, kmax + 1)}
+    # 1. seeds: the exact band edges on the parameter slices
+    for k in range(1, kmax + 1):
+        for p, bands in zip(P, slice_bands):
+            for b in bands:
+                if b.k != k or b.branch != "chain":    # the chart traces the wear chain
+                    continue
+                for v, is_open in ((b.v_from, b.open_from), (b.v_to, b.open_to)):
+                    if not is_open:
+                        trace_from(k, surfaces[k], p, v)
+        bar.update(1)
+    # 2. seeds from a (parameter, speed) grid: any sign change of Re s_k that no traced
+    #    curve passes near (an unstable island between two slices) starts a new trace
+    Pg = np.linspace(lo, hi, GRID_P)
+    Vg = np.linspace(vmin, vmax, GRID_V)
+    grid_sys = WearLoopBatch(model.replace(**{parameter: Pg[:, None]}), Vg[None, :])   # built once
+    for k in range(1, kmax + 1):
+        R = chain_root(grid_sys, Vg[None, :], k, strict=False).real   # NaN: not converged
+        R = np.broadcast_to(R, (Pg.size, Vg.size))   # a parameter that mu does not depend on
+                                                     # (n, nu with Cwear pinned) gives one row
+        for j, i in np.argwhere(~np.isfinite(R))[:1]:
+            unresolved.append((k, float(Pg[j]), float(Vg[i])))
+        if not np.any(R > 0):
+            continue
+        if shade:
+            shading[k] = (np.broadcast_to(Pg[:, None], R.shape), np.broadcast_to(Vg[None, :], R.shape), R)
+        surf = surfaces[k]
+        fin = np.isfinite(R)
+        col = np.argwhere((np.sign(R[:, 1:]) != np.sign(R[:, :-1]))    # along V at fixed p
+                          & fin[:, 1:] & fin[:, :-1])
+        for j, i in col:
+            zmid = np.array([(Pg[j] - lo) / (hi - lo),
+                             (0.5 * (Vg[i] + Vg[i + 1]) - vmin) / (vmax - vmin)])
+            if _near_curve(zmid, done_by_k[k], GRID_NEAR_TOL):
+                continue
+            f = lambda v: float(chain_root(model.replace_unchecked(**{parameter: Pg[j]}), v, k).real)
+            try:
+                v0 = brentq(f, Vg[i], Vg[i + 1], xtol=1e-10)
+            except ConvergenceError:
+                unresolved.append((k, float(Pg[j]), float(Vg[i])))
+                continue
+            trace_from(k, surf, Pg[j], v0)
+        row = np.argwhere((np.sign(R[1:, :]) != np.sign(R[:-1, :]))    # along p at fixed V
+                          & fin[1:, :] & fin[:-1, :])
+        for j, i in row:
+            zmid = np.array([(0.5 * (Pg[j] + Pg[j + 1]) - lo) / (hi - lo),
+                             (Vg[i] - vmin) / (vmax - vmin)])
+            if _near_curve(zmid, done_by_k[k], GRID_NEAR_TOL):
+                continue
+            g = lambda p: float(chain_root(model.replace_unchecked(**{parameter: p}), Vg[i], k).real)
+            try:
+                p0 = brentq(g, Pg[j], Pg[j + 1], xtol=1e-12 * max(1.0, abs(hi)))
+            except ConvergenceError:
+                unresolved.append((k, float(Pg[j]), float(Vg[i])))
+                continue
+            trace_from(k, surf, p0, Vg[i])

@@ -399,8 +399,13 @@ def encirclement_locus(model, speed: float, omega_max: float | None = None,
                  indented=w.indented, converged=ok, message=message, axis_omega=w.axis_omega,
                  axis_det_A=w.axis_det_A, integer_passes=w.integer_passes,
                  integer_det_A=w.integer_det_A,
-                 unstable_k=rs.branch_unstable.reshape((-1,) + rs.branch_unstable.shape[-2:])[0, 1:kw + 1].any(-1),
+                 unstable_k=_flat_rows(rs.branch_unstable)[0, 1:kw + 1].any(-1),
                  roots=rs, sigma_right=w.sigma_right)
+
+
+def _flat_rows(a):
+    """A branch array with its batch axes as one (a scalar row first)."""
+    return a.reshape((-1,) + a.shape[-2:])
 
 
 def _control_count(g_up):

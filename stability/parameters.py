@@ -198,7 +198,20 @@ def unit_of(name: str) -> str:
     """
     if name in SPECS:
         return SPECS[name].unit
-    return EXTRA_UNITS.get(name) or "-"
+    if name in EXTRA_UNITS:
+        return EXTRA_UNITS[name] or "-"
+    base = name.rstrip("0123456789").rstrip("_") if name[-1:].isdigit() else name   # NAME_i: track i's
+    if base != name and base in SPECS:
+        return SPECS[base].unit
+    return TRACK_UNITS.get(base, "-")
+
+
+#: Units of the several-track models' parameters (:theory:`tracks`), a track's ``NAME_i`` as NAME.
+TRACK_UNITS = {"rib_split": "-", "b": "m", "Ix": "kg m^2", "cth": "Nm/rad", "kth": "Nms/rad",
+               "radius": "m", "dr": "m", "mode_f": "Hz", "mode_mass": "kg", "mode_zeta": "-",
+               "mode_shape": "-", "kH": "N/m", "m_r": "kg", "m_s": "kg", "k_p": "N/m", "k_b": "N/m",
+               "c_p": "Ns/m", "c_b": "Ns/m", "uniform_wear": "mm per 1000 km", "kappa": "m/N",
+               "Fn0": "N", "patch_length": "m"}
 
 
 def valid_keys(model: str) -> tuple[str, ...]:

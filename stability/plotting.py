@@ -392,6 +392,7 @@ def plot_chart(chart: StabilityChart, ax: Axes | None = None) -> Axes:
     import matplotlib.pyplot as plt
     if ax is None:
         _, ax = plt.subplots(figsize=(9, 6), constrained_layout=True)
+    _plot_slice_bands(chart, ax)
     cmap = plt.get_cmap("tab20")
     ks = sorted({c.k for c in chart.curves} | set(chart.shading))
     for k in ks:
@@ -411,15 +412,48 @@ def plot_chart(chart: StabilityChart, ax: Axes | None = None) -> Axes:
                         bbox=dict(boxstyle="round,pad=0.15", fc="white", ec=color, lw=0.8))
     from .parameters import unit_of
     unit = unit_of(chart.parameter)
-    ax.set_xlim(*chart.range)
+    pad = 0.0 if chart.curves else 0.5 * (chart.range[1] - chart.range[0]) / max(len(chart.slices) - 1, 1)
+    ax.set_xlim(chart.range[0] - pad, chart.range[1] + pad)
     ax.set_ylim(*chart.velocities)
     ax.set_xlabel(f"{chart.parameter} [{unit}]")
     ax.set_ylabel("speed V [km/h]")
-    ax.set_title(f"Unstable regions (shaded) and exact boundaries Re s_k = 0, {chart.model.kind} "
-                 f"model, {law_title(chart.model)}")
+    how = ("unstable regions (shaded) and exact boundaries Re s_k = 0" if chart.curves else
+           f"unstable bands at {len(chart.slices)} values (exact in speed)")
+    ax.set_title(f"Stability chart, {chart.model.kind} model '{getattr(chart.model, 'name', '')}', "
+                 f"{law_title(chart.model)}:\n{how}", fontsize=10)
     ax.grid(alpha=0.3)
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     return ax
+
+
+MODE_COLOURS = {"aligned": "tab:blue", "staggered": "tab:red", "diagonal": "tab:green",
+                "track": "tab:purple", "one": "0.35"}
+MODE_NAMES = {"track": "one track alone", "one": "one track"}
+
+
+def _plot_slice_bands(chart, ax) -> None:
+    """Every slice's exact bands as thin bars at its parameter value, coloured by the band's mode.
+
+    Parameters
+    ----------
+    chart : StabilityChart
+        The chart (its ``slices`` and ``slice_bands``).
+    ax : matplotlib.axes.Axes
+        Where to draw.
+    """
+    x = np.asarray(chart.slices, float)
+    w = (0.8 if not chart.curves else 0.15) * (np.min(np.diff(x)) if x.size > 1 else 1.0)
+    span = chart.velocities[1] - chart.velocities[0]
+    seen = set()
+    for xv, bands in zip(x, chart.slice_bands):
+        for b in bands:
+            kind = b.mode["label"].split()[0]
+            ax.bar(xv, b.v_to - b.v_from, width=w, bottom=b.v_from, color=MODE_COLOURS.get(kind, "0.5"),
+                   alpha=0.55, linewidth=0,
+                   label=None if kind in seen else f"{MODE_NAMES.get(kind, kind)} band at a slice (exact)")
+            seen.add(kind)
+            if not chart.curves and b.k > 0 and b.v_to - b.v_from > 0.02 * span:
+                ax.text(xv, 0.5 * (b.v_from + b.v_to), str(b.k), ha="center", va="center", fontsize=6)
 
 
 MODE_MARKERS = {"aligned": ("o", "aligned (in phase, ~0 deg)"),
@@ -429,7 +463,8 @@ MODE_MARKERS = {"aligned": ("o", "aligned (in phase, ~0 deg)"),
 
 
 def _plot_track_map(tm, ax=None, show_stable: bool = True):
-    """Draw a several-track :class:`~stability.sweep.StabilityMap`: speed [km/h] against spots, each band's mode marked at its peak.
+    """Draw a several-track :class:`~stability.sweep.StabilityMap`: speed [km/h] against spots,
+    each band's mode marked at its peak.
 
     Parameters
     ----------

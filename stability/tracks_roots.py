@@ -111,6 +111,9 @@ class TrackSystem(WearLoopBatch):
         The rows' speeds [km/h] and rotation speeds [rad/s].
     """
 
+    #: m branches per strip, none a scalar function of its own: no boundary continuation.
+    scalar_chain = False
+
     def __init__(self, model, speed: ArrayLike | None = None, cwear: ArrayLike | None = None):
         if cwear is not None:
             raise ParameterError("cwear cannot be pinned on a several-track model; pin kappa on the "

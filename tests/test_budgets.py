@@ -168,15 +168,14 @@ def test_design_sweep_shares_the_work_among_its_workers():
 
 
 def test_several_track_map_chart_and_locus_refuse_themselves(tiny_budget):
-    from stability.tracks_chart import track_chart
-    from stability.tracks_locus import track_locus
+    from stability.design import stability_chart
     m = load_preset("two-rib-tyre")
     with pytest.raises(WorkBudgetError):
         stability_map(m, 100.0, 101.0, dv=1.0, kmax=2)
     with pytest.raises(WorkBudgetError):
-        track_chart(m, "rib_split", 0.4, 0.6, 100.0, 101.0, kmax=2, slices=2)
+        stability_chart(m, "rib_split", (0.4, 0.6), 100.0, 101.0, kmax=2, slices=2)
     with pytest.raises(WorkBudgetError):
-        track_locus(m, 100.0, omega_max=2.5)
+        encirclement_locus(m, 100.0, omega_max=2.5)
     mp = stability_map(m, 100.0, 101.0, dv=1.0, kmax=2, force=True)
     assert mp.velocities.size == 2
 
@@ -377,10 +376,9 @@ def test_patched_unequal_radii_are_priced_as_measured():
     """A patched wheelset with unequal radii costs about 0.12 s per root (mpmath beside the
     patch factors' zeros), 80 times the point-contact unequal map: the 301-speed map is refused."""
     from stability.budget import track_map_work
-    from stability.tracks_bands import track_map
     m = load_preset("railway-wheelset").replace(dr=0.001)
     point = track_map_work(m, 100.0, 400.0, 1.0, 40).seconds
     patched = track_map_work(m.replace(patch_length=0.01), 100.0, 400.0, 1.0, 40).seconds
     assert 20.0 < point < 60.0 and patched == pytest.approx(80.0 * point)
     with pytest.raises(WorkBudgetError):
-        track_map(m.replace(patch_length=0.01), 100.0, 400.0, dv=1.0, kmax=40)
+        stability_map(m.replace(patch_length=0.01), 100.0, 400.0, dv=1.0, kmax=40)

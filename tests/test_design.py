@@ -330,3 +330,21 @@ def test_true_runs_against_a_plain_scan():
             if start is not None:
                 want.append((start, n - 1))
             assert true_runs(mask, lab) == want, (mask, lab)
+
+
+def test_chart_of_a_track_parameter(tmp_path):
+    # moved from test_tracks.py: one chart for every model; a slice's bands are the map's
+    from stability.tracks import two_rib_tyre
+    from stability.design import stability_chart
+    ch = stability_chart(two_rib_tyre(), "rib_split", (0.0, 0.3), 60, 130, kmax=8, slices=2, dv=5.0)
+    assert ch.complete and ch.slices.tolist() == [0.0, 0.3] and not ch.curves
+    ref = stability_map(two_rib_tyre(rib_split=0.3), 60, 130, dv=1.0, kmax=8)   # the slice is the map
+    assert [(b.k, round(b.v_from, 9)) for b in ch.slice_bands[1]] == [(b.k, round(b.v_from, 9)) for b in ref.bands]
+    out = tmp_path / "c.json"
+    assert chart_main(["--preset", "railway-wheelset", "--vary", "mode_f_3", "--range", "80", "90", "--slices",
+                       "2", "--vmin", "150", "--vmax", "200", "--kmax", "20", "--json", str(out),
+                       "--out", str(tmp_path / "c.png")]) == 0
+    d = json.loads(out.read_text())
+    assert d["parameter"] == "mode_f_3" and len(d["slices"]) == 2 and d["slices"][0]["bands"]
+    assert chart_main(["--preset", "two-rib-tyre", "--vary", "rib_split", "--range", "0", "1",
+                       "--out", str(tmp_path / "x.png")]) == 2

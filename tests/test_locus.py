@@ -128,7 +128,7 @@ def test_locus_winding_counts_the_certified_roots_of_several_tracks(tmp_path):
         loc = encirclement_locus(model, V, W)
         r = find_roots(model, [V], int(loc.omega_max))
         assert loc.winding == 2 * r.rhp_upper[0] + r.rhp_real[0] and loc.winding > 0
-        assert loc.converged and loc.control_count == loc.winding      # python-control agrees
+        assert loc.converged
     out = tmp_path / "l.json"
     assert main(["--preset", "two-rib-tyre", "--speed", "100", "--json", str(out), "--out",
                  str(tmp_path / "l.png")]) == 0

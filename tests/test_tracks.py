@@ -369,25 +369,6 @@ def test_detuning_decouples_the_wheels():
     assert np.all(np.abs(d["modes"][-1, 0, 1]) < 1e-2)                     # wheel 1's root: wheel 2 still
 
 
-def test_chart_of_a_track_parameter(tmp_path):
-    import json
-    from stability.cli.chart import main
-    from stability.sweep import stability_map
-    from stability.tracks_chart import track_chart
-    ch = track_chart(two_rib_tyre(), "rib_split", 0.0, 0.3, 60, 130, kmax=8, slices=2, dv=5.0)
-    assert ch.converged and ch.values.tolist() == [0.0, 0.3]
-    ref = stability_map(two_rib_tyre(rib_split=0.3), 60, 130, dv=1.0, kmax=8)   # the slice is the map
-    assert [(b.k, round(b.v_from, 9)) for b in ch.slice_bands[1]] == [(b.k, round(b.v_from, 9)) for b in ref.bands]
-    out = tmp_path / "c.json"
-    assert main(["--preset", "railway-wheelset", "--vary", "mode_f_3", "--range", "80", "90", "--slices", "2",
-                 "--vmin", "150", "--vmax", "200", "--kmax", "20", "--json", str(out),
-                 "--out", str(tmp_path / "c.png")]) == 0
-    d = json.loads(out.read_text())
-    assert d["parameter"] == "mode_f_3" and len(d["slices"]) == 2 and d["slices"][0]["bands"]
-    assert main(["--preset", "two-rib-tyre", "--vary", "rib_split", "--range", "0", "1",
-                 "--out", str(tmp_path / "x.png")]) == 2
-
-
 def test_patches_on_both_ribs_give_the_tyre_with_its_patch():
     from stability.sweep import stability_map
     tm = stability_map(two_rib_tyre(patch_length=0.12), 30, 130, dv=2.0, kmax=12)

@@ -12,10 +12,11 @@ PROG = "stability-chart"
 
 def _main(argv) -> int:
     p = OneLineParser(prog=PROG, description=(
-        "Two-parameter stability chart: the curves Re s_k = 0 in the (parameter, speed) plane, "
-        "traced by continuation."))
+        "Two-parameter stability chart: the unstable regions in the (parameter, speed) plane; "
+        "one track: the curves Re s_k = 0 traced by continuation; several tracks: the exact bands "
+        "of every slice, coloured by mode."))
     p.add_argument("--vary", required=True, metavar="NAME",
-                   help="parameter to vary (thesis symbol, e.g. kb): " + _vary_names())
+                   help="parameter to vary (thesis symbol, e.g. kb; several tracks e.g. rib_split, dr): " + _vary_names())
     p.add_argument("--range", type=float, nargs=2, required=True, metavar=("LO", "HI"),
                    help="parameter range [unit of the parameter]")
     p.add_argument("--vmin", type=float, default=10.0, help="lowest speed [km/h] (default 10)")
@@ -34,12 +35,10 @@ def _main(argv) -> int:
     # the slices' speed grid: 1 km/h, finer for a narrow speed range
     dv = min(1.0, (args.vmax - args.vmin) / 10) if args.vmax > args.vmin else 1.0
     model = model_from_arguments(args)
-    if hasattr(model, "radii"):             # several wear tracks: bands at each slice
-        return _tracks(args, model, lo, hi)
     from ..output import OutputSet, check_outputs
     check_outputs(args.out, args.json)
     check_csv(args.csv)
-    from ..design import stability_chart
+    from ..chart import stability_chart
     # the library checks --vary, --range, --slices and the sweep, and the work (--force: go on)
     ch = stability_chart(model, args.vary, (lo, hi), args.vmin, args.vmax, kmax=args.kmax,
                          slices=args.slices, dv=dv, progress=progress_choice(args), force=args.force)
@@ -52,9 +51,14 @@ def _main(argv) -> int:
     out.commit()
     if text_wanted(args):
         print("\n".join(provenance_lines(args.sources)))
-        print(f"{len(ch.curves)} boundary curve(s) for k = {sorted({c.k for c in ch.curves})}")
+        print(f"{len(ch.curves)} boundary curve(s) for k = {sorted({c.k for c in ch.curves})}; "
+              f"{sum(len(b) for b in ch.slice_bands)} band(s) at {len(ch.slices)} values of {args.vary}")
         print("\n".join(ch.closing_lines()))
         print("written: " + ", ".join(f for f in (args.out, args.json, args.csv) if f is not None))
+    if ch.failed_slices:                # written, but a slice's map failed a check
+        sys.stderr.write(f"{PROG}: warning: the map failed a check at {args.vary} = "
+                         f"{', '.join(f'{x:g}' for x in ch.failed_slices)}\n")
+        return 3
     if not ch.complete:                 # written, but not every boundary could be followed
         k, pv, v = ch.unresolved[0]
         sys.stderr.write(f"{PROG}: warning: the k = {k} wear-chain root could not be followed at "
@@ -70,32 +74,6 @@ def _vary_names() -> str:
     names = sorted({k for keys in MODEL_KEYS.values() for k in keys}, key=str.lower)
     return ("one of " + ", ".join(names) + ", patch_length, uniform_wear, or a Magic Formula "
             "coefficient (pCy1 ... pVy4, Fzn)")
-
-
-def _tracks(args, model, lo, hi) -> int:
-    """stability-chart of a several-track model (stability.tracks_chart)."""
-    from ..output import OutputSet, check_outputs
-    from ..tracks_chart import track_chart
-    check_outputs(args.out, args.json)
-    if args.csv is not None:
-        from ..errors import ParameterError
-        raise ParameterError("--csv writes one-track charts' bands; a several-track chart's bands "
-                             "are in --json")
-    ch = track_chart(model, args.vary, lo, hi, args.vmin, args.vmax, kmax=args.kmax, slices=args.slices,
-                     force=args.force)
-    out = OutputSet()
-    out.plot(ch, args.out)
-    if args.json is not None:
-        out.json(ch.to_json(), args.json)
-    out.commit()
-    if args.json is None:
-        print(f"{sum(len(b) for b in ch.slice_bands)} band(s) at {ch.values.size} values of {args.vary}; "
-              f"figure: {args.out}")
-    if not ch.converged:
-        sys.stderr.write(f"{PROG}: warning: the map failed a check at {args.vary} = "
-                         f"{', '.join(f'{x:g}' for x in ch.failed)}\n")
-        return 3
-    return 0
 
 
 def main(argv: list[str] | None = None) -> int:
