@@ -1,18 +1,25 @@
 """The PDF stability report: which spot numbers grow at which speeds, how fast, how sure.
 
-Pages (A4 portrait, one topic each), for every model in the report:
+One report for every model (one track or several, :theory:`tracks`).  Pages (A4 portrait,
+one topic each), for every model in the report:
 
-1. title: model, parameter table with units and source, Cwear, natural frequencies,
-   package version, date;
-2. the stability chart (Sueoka's chart regenerated) and the table of unstable bands
-   (exact edges, peak growth per revolution and per 1000 km);
-3. for each requested speed: the roots in the s-plane, the encirclement locus
+1. title: model, its wear tracks (radius, kappa, Cwear, wear law per track), parameter table
+   with units and source, natural frequencies, package version, date;
+2. the stability map (Sueoka's chart regenerated) and the table of unstable bands
+   (exact edges, peak growth per revolution and per 1000 km; branch and mode for several
+   tracks);
+3. the mode shapes at the band peaks (phasors of every track against track 1, with the
+   words and the spots' offsets; only where a band has another track to compare with);
+4. for each requested speed: the roots in the s-plane, the encirclement locus
    (thesis view and normalised view) with its count, the simulated wear contour and
-   wear against time;
-4. the cross-check: for each speed, the unstable k from the roots, from the
+   wear against time (the model's own initiation: 1 cm x 1 mm for a tyre, micrometres
+   for a steel wheel);
+5. the cross-check: for each speed, the unstable k from the roots, from the
    encirclement count and from the simulated harmonic growth, side by side, with
-   a verdict;
-5. (``study=True``) the parameter study table in the form of thesis chapter 5.
+   a verdict, and per spot number and branch the simulated growth and phase between the
+   tracks against the certified roots;
+6. (``study=True``) the parameter study (thesis chapter 5 for one track; the map's
+   exact bands for several tracks).
 
 The file is written whole or not at all (temporary name, then rename).
 """
@@ -30,57 +37,126 @@ import numpy as np
 
 from simulate import Initiation, simulate
 from simulate.simulator import simulation_work
-from simulate.study import parameter_study
+from simulate.study import has_chapter5_study, parameter_study
 from stability import __version__
 from stability.budget import REPORT_PAGES_S, Work, check_work, locus_work, map_work, total
+from stability.magic_formula import MF_KEYS
+from stability.plotting import law_title
 from stability.errors import ParameterError
 from stability.locus import encirclement_locus
 from stability.output import atomic_path, check_output_path
-from stability.parameters import MODEL_KEYS, SPECS, check_speed
+from stability.parameters import SPECS, check_speed, unit_of
 from stability.progress import Progress
 from stability.sweep import check_sweep_arguments, stability_map
 
 if TYPE_CHECKING:
     from stability.locus import Locus
-    from stability.models import QuarterCarModel, TyreModel
 
 A4 = (8.27, 11.69)
 CROSS_CHECK_DURATION = 30.0      # s of exactly linear simulation per speed
+CROSS_SAMPLES = 4096             # samples per revolution of the cross-check's simulation
+CROSS_SEED = 1e-3                # seed amplitude: this fraction of the model's initiation height
+CROSS_GROWTH_REL = 1e-2          # simulated growth within this of the roots' is "close" (issue 21: 1 %)
+CROSS_PHASE_DEG = 1.0            # and the phase between the tracks within this [deg]
+DETAIL_DURATION = 100.0          # s of the detail page's simulation (the thesis' runs)
 STUDY_ANGLES = {"alpha": [0.0, -2.5], "gamma": [-1.0, -2.5]}
+STUDY_FACTORS = (0.8, 1.2)
+#: The band study's extra values of a several-track builder's own parameters.
+TRACK_STUDY_VALUES = {"two-rib-tyre": {"rib_split": [0.15, 0.3]}, "railway-wheelset": {"dr": []}}
+PHASORS_PER_PAGE = 20            # phasor diagrams per mode-shape page (5 rows of 4)
+MODE_WORDS = {"aligned": "aligned: one radial polygon across the tread / axle (phase ~0 deg)",
+              "staggered": "staggered: the tracks' spots shifted by half a wavelength (~180 deg)",
+              "diagonal": "diagonal: spots at an angle across the tread (phase between 0 and 180 deg)",
+              "track": "one track alone: the other tracks barely move (decoupled)"}
 
 
 @dataclass
 class CrossCheck:
-    """Unstable spot numbers at one speed by three independent methods (:theory:`wear-loop, outputs`).
+    """Unstable spot numbers, growth and phase at one speed by three independent methods.
+
+    The certified roots, the winding of the encirclement locus and the exactly linear
+    simulation (:theory:`wear-loop, outputs, tracks`), for any number m of tracks: per spot
+    number k the m branches, fastest first.
 
     Attributes
     ----------
     speed : float
         Forward speed [km/h].
-    from_roots : list of int
-        Spot numbers k [-] whose certified chain root has Re s_k > 0.
+    k : np.ndarray (kmax,)
+        Spot numbers 1..kmax.
+    growth_roots, growth_sim : np.ndarray (kmax, m)
+        Growth per revolution [-] of each branch, fastest first: e^(2*pi*Re s) - 1 of the
+        certified roots, and the simulated harmonics' fitted growth.
+    phase_roots, phase_sim : np.ndarray (kmax, m, m)
+        [k, branch, track]: phase of track i against track 1 [deg] of the mode
+        (M v = e^(2 pi s) v) and of the fitted harmonic mode (0 for one track).
+    ratio_roots, ratio_sim : np.ndarray (kmax, m, m)
+        The amplitude ratios |v_i| [-], likewise.
     winding : int
-        Winding number of det A(j*omega) around the origin [-] (= rhp_total).
+        Winding number of det A around the origin on the locus' contour [-] (= rhp_total).
     rhp_upper : int
         Roots with Re s > 0 and 0 < Im s < kmax + 0.5 from the locus [-].
-    from_simulation : list of int
-        Spot numbers whose simulated harmonic grows [-].
-    simulated_growth : dict of int to float
-        k -> fitted growth per revolution of harmonic k [-] (e^(2*pi*Re s_k) - 1 in theory).
+    rhp_total_roots : int
+        The certified roots' proven count of roots with Re s > 0 in the same region [-].
+    duration : float
+        Simulated time [s].
     """
 
     speed: float
-    from_roots: list
+    k: np.ndarray
+    growth_roots: np.ndarray
+    growth_sim: np.ndarray
+    phase_roots: np.ndarray
+    phase_sim: np.ndarray
+    ratio_roots: np.ndarray
+    ratio_sim: np.ndarray
     winding: int
     rhp_upper: int
-    from_simulation: list
-    simulated_growth: dict = field(default_factory=dict)   # k -> growth per revolution
+    rhp_total_roots: int
+    duration: float
+
+    @property
+    def from_roots(self) -> list:
+        """Spot numbers k [-] with a certified chain root Re s_k > 0 (some branch)."""
+        return [int(k) for k, g in zip(self.k, self.growth_roots) if np.any(g > 0)]
+
+    @property
+    def from_simulation(self) -> list:
+        """Spot numbers whose simulated harmonic grows (some branch) [-]."""
+        return [int(k) for k, g in zip(self.k, self.growth_sim) if np.any(g > 0)]
+
+    @property
+    def simulated_growth(self) -> dict:
+        """k -> fitted growth per revolution of the fastest branch of harmonic k [-]."""
+        return {int(k): float(g[0]) for k, g in zip(self.k, self.growth_sim)}
+
+    @property
+    def growth_error(self) -> np.ndarray:
+        """|simulated - roots| / |roots| per (k, branch) [-]."""
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.abs(self.growth_sim - self.growth_roots) / np.abs(self.growth_roots)
+
+    @property
+    def phase_error(self) -> np.ndarray:
+        """Largest |simulated - roots| phase of the tracks per (k, branch) [deg], wrapped."""
+        d = np.abs((self.phase_sim - self.phase_roots + 180.0) % 360.0 - 180.0)
+        return np.max(d, axis=-1)
+
+    @property
+    def signs_agree(self) -> bool:
+        """Every branch grows (or decays) in the simulation as its root says."""
+        return bool(np.all(np.sign(self.growth_sim) == np.sign(self.growth_roots)))
+
+    @property
+    def close(self) -> bool:
+        """Growth within CROSS_GROWTH_REL (1 %) and phases within CROSS_PHASE_DEG (1 deg) everywhere."""
+        return (bool(np.all(self.growth_error <= CROSS_GROWTH_REL))
+                and bool(np.all(self.phase_error <= CROSS_PHASE_DEG)))
 
     @property
     def agree(self) -> bool:
-        """True when roots, simulation and winding (= 2 x unstable roots) agree."""
-        return (self.from_roots == self.from_simulation
-                and self.winding == 2 * len(self.from_roots) and self.rhp_upper == len(self.from_roots))
+        """True when the simulation's signs are the roots' and the winding is the roots' count."""
+        return self.signs_agree and self.winding == self.rhp_total_roots
 
     @property
     def verdict(self) -> str:
@@ -88,11 +164,24 @@ class CrossCheck:
         if self.agree:
             return "agree"
         why = []
-        if self.winding != 2 * len(self.from_roots):
-            why.append(f"winding {self.winding} != 2 x {len(self.from_roots)} unstable roots")
-        if self.from_simulation != self.from_roots:
-            why.append(f"simulation {self.from_simulation} != roots {self.from_roots}")
+        if self.winding != self.rhp_total_roots:
+            why.append(f"winding {self.winding} != {self.rhp_total_roots} certified unstable roots")
+        if not self.signs_agree:
+            bad = sorted({int(self.k[i]) for i, _ in zip(*np.nonzero(np.sign(self.growth_sim)
+                                                                    != np.sign(self.growth_roots)))})
+            why.append(f"simulation {self.from_simulation} != roots {self.from_roots} (signs differ at "
+                       f"k = {bad})")
         return "DISAGREE: " + "; ".join(why)
+
+    def deviation(self) -> str:
+        """The largest growth and phase deviations of the simulation from the roots, in words."""
+        ge, pe = self.growth_error, self.phase_error
+        i, j = np.unravel_index(int(np.nanargmax(ge)), ge.shape)
+        text = (f"growth within {100 * ge[i, j]:.2g} % (worst k = {int(self.k[i])}, |growth| "
+                f"{abs(self.growth_roots[i, j]):.2g}/rev)")
+        if self.growth_roots.shape[1] > 1:
+            text += f", phases within {float(np.max(pe)):.2g} deg"
+        return text + (" (close)" if self.close else "")
 
 
 @dataclass
@@ -101,8 +190,8 @@ class ReportData:
 
     Attributes
     ----------
-    model : TyreModel or QuarterCarModel
-        The model.
+    model : model
+        The model (one track or several).
     map : StabilityMap
         The speed sweep with the unstable bands [km/h].
     speeds : list of float
@@ -112,11 +201,13 @@ class ReportData:
     loci : dict of float to Locus
         Speed [km/h] -> encirclement locus.
     sims : dict of float to SimulationResult
-        Speed [km/h] -> the 100 s simulation with the default initiation.
+        Speed [km/h] -> the 100 s simulation with the report's initiation (the model's
+        own scale unless given).
     cross : list of CrossCheck
         One per speed.
-    study : list of ParameterStudy or None
-        The chapter-5 study, if asked for.
+    study : list or None
+        The parameter study, if asked for: the chapter-5 ``ParameterStudy`` list (one
+        track) or the band-study rows (several tracks, :func:`band_study`).
     provenance : list of str
         Where each group of parameters came from (the title page's first lines).
     """
@@ -130,26 +221,24 @@ class ReportData:
     cross: list
     study: list | None
     provenance: list = field(default_factory=list)
+    initiation: object = None
 
 
-def _law(m) -> str:
-    """"Veen's law" or "Sueoka's law": the wear law, for titles."""
-    return "Sueoka's law" if getattr(m, "wear_law", "veen") == "sueoka" else "Veen's law"
+def cross_check(model, speed: float, kmax: int = 15, duration: float = CROSS_CHECK_DURATION,
+                locus: Locus | None = None, force: bool = False) -> CrossCheck:
+    """Roots, winding and simulated harmonic growth and phase at one speed, any model.
 
-
-def cross_check(model: TyreModel | QuarterCarModel, speed: float, kmax: int = 15,
-                duration: float = CROSS_CHECK_DURATION, locus: Locus | None = None,
-                force: bool = False) -> CrossCheck:
-    """Roots, winding and simulated harmonic growth at one speed (:theory:`wear-loop, outputs`).
-
-    The simulation is the exactly linear model (no clipping, no initiation) started
-    from a small seed (1 µm) in every harmonic 1..kmax; a harmonic is unstable where
-    its fitted growth per revolution is positive.
+    The simulation is the exactly linear model (no clipping, no initiation, the mechanics
+    settled on the seed) started from a small seed in every harmonic 1..kmax on every track
+    (each track its own phases, so every branch is excited; CROSS_SEED of the model's
+    initiation height: 1 um for a tyre); each harmonic's m branches are fitted by
+    :meth:`simulate.simulator.SimulationResult.harmonic_modes` and set beside the certified
+    roots of the locus, fastest first (:theory:`wear-loop, outputs, tracks`).
 
     Parameters
     ----------
-    model : TyreModel or QuarterCarModel
-        Scalar parameters.
+    model : model
+        Scalar parameters; several tracks need equal radii (the branches of a strip).
     speed : float
         Forward speed [km/h].
     kmax : int
@@ -169,26 +258,63 @@ def cross_check(model: TyreModel | QuarterCarModel, speed: float, kmax: int = 15
     Raises
     ------
     ParameterError
-        Invalid speed or model (from the locus or the simulation).
+        Invalid speed or model (from the locus or the simulation), or unequal radii.
     WorkBudgetError
         The locus or the simulation is estimated above the budget and not ``force``.
     ContactLossError
         The seeded simulation lost contact.
     """
+    check_detail_model(model, [speed])
     loc = locus if locus is not None else encirclement_locus(model, speed, omega_max=kmax + 0.5,
                                                              force=force)
     r = loc.roots
-    N = 4096
+    m = int(model.m)
+    N = CROSS_SAMPLES
     th = 2 * math.pi * np.arange(N) / N
-    seed = 1e-6 * sum(np.cos(k * th + 0.7 * k) for k in range(1, kmax + 1))
+    amp = CROSS_SEED * float(model.initiation_height)
+    seed = np.array([amp * sum(np.cos(k * th + (0.7 + 0.37 * i) * k + i) for k in range(1, kmax + 1))
+                     for i in range(m)])
     sim = simulate(model, speed, duration, clip=False, initiation=Initiation(height=0.0),
-                   seed_wear=seed, kmax=kmax, samples_per_rev=N, force=force)
-    g = sim.harmonic_growth()
-    roots_k = [int(k) for k in range(1, kmax + 1) if r.unstable[k]]
-    sim_k = [int(k) for k in range(1, kmax + 1) if g[k] > 0]
-    return CrossCheck(speed=float(speed), from_roots=roots_k, winding=loc.winding,
-                      rhp_upper=loc.rhp_upper, from_simulation=sim_k,
-                      simulated_growth={int(k): float(g[k]) for k in range(1, kmax + 1)})
+                   seed_wear=seed, kmax=kmax, samples_per_rev=N, settled=True, force=force)
+    K = np.arange(1, kmax + 1)
+    roots = r.branch_roots.reshape((-1,) + r.branch_roots.shape[-2:])[0]           # (kmax + 1, m)
+    modes = r.branch_modes.reshape((-1,) + r.branch_modes.shape[-3:])[0]           # (k, track, branch)
+    gr, gs = np.zeros((kmax, m)), np.zeros((kmax, m))
+    pr, ps, qr, qs = (np.zeros((kmax, m, m)) for _ in range(4))
+    for n, k in enumerate(K):
+        g, _, shapes = sim.harmonic_modes(int(k))
+        order = np.argsort(-roots[k].real)
+        gs[n], gr[n] = g, np.expm1(2 * math.pi * roots[k].real)[order]
+        ps[n], qs[n] = np.degrees(np.angle(shapes.T)), np.abs(shapes.T)
+        v = modes[k][:, order].T                                               # (branch, track)
+        pr[n], qr[n] = np.degrees(np.angle(v)), np.abs(v)
+    return CrossCheck(speed=float(speed), k=K, growth_roots=gr, growth_sim=gs, phase_roots=pr,
+                      phase_sim=ps, ratio_roots=qr, ratio_sim=qs, winding=int(loc.winding),
+                      rhp_upper=int(loc.rhp_upper), rhp_total_roots=int(np.ravel(r.rhp_total)[0]),
+                      duration=float(duration))
+
+
+def check_detail_model(model, speeds) -> None:
+    """Refuse detail and cross-check speeds for tracks of unequal radii (named).
+
+    The cross-check pairs each strip's m branches with the simulated harmonic's m modes;
+    with unequal radii the branches are the tracks' own chains, of different spot numbers.
+
+    Parameters
+    ----------
+    model : model
+    speeds : sequence of float
+        The detail speeds [km/h] (none: nothing to refuse).
+
+    Raises
+    ------
+    ParameterError
+        ``speeds`` given for a model whose tracks' radii differ (``name`` ``"speeds"``).
+    """
+    if len(speeds) and not model.equal_radii:
+        raise ParameterError("--speeds: the detail and cross-check pages take equal radii; "
+                             f"'{model.name}' has radii {', '.join(f'{x:g}' for x in model.radii)} m",
+                             name="speeds")
 
 
 def check_speeds(speeds) -> list:
@@ -202,22 +328,111 @@ def check_speeds(speeds) -> list:
     Returns
     -------
     list of float
-        The speeds [km/h].
+        The speeds [km/h] (none: a report of the map alone).
 
     Raises
     ------
     ParameterError
-        No speed, or a speed outside the models' range (``name`` ``"speeds"``).
+        A speed outside the models' range (``name`` ``"speeds"``).
     """
     try:
         speeds = [float(v) for v in speeds]
     except (TypeError, ValueError):
         raise ParameterError(f"speeds = {speeds!r} must be numbers [km/h]", name="speeds") from None
-    if not speeds:
-        raise ParameterError("speeds must name at least one speed [km/h]", name="speeds")
     for v in speeds:
         check_speed(v, "speeds")
     return speeds
+
+
+def check_study(model) -> None:
+    """Refuse the study of a model without named mechanical parameters (a user-given m x m K).
+
+    Parameters
+    ----------
+    model : model
+
+    Raises
+    ------
+    ParameterError
+        For a model without ``study_parameters``.
+    """
+    if not model.study_parameters:
+        raise ParameterError(f"--study: a {model.kind} model's K is user-given, with no named mechanical "
+                             "parameters to vary; study it with stability-chart or design_sweep",
+                             name="study")
+
+
+def study_maps(model) -> int:
+    """Number of maps the band study draws beside the reference (for the work estimate).
+
+    Parameters
+    ----------
+    model : model
+
+    Returns
+    -------
+    int
+    """
+    return (len(model.study_parameters) * len(STUDY_FACTORS)
+            + sum(len(v) for v in TRACK_STUDY_VALUES.get(model.kind, {}).values()))
+
+
+def band_study(model, vmin: float, vmax: float, dv: float, kmax: int, reference=None,
+               force: bool = False) -> list:
+    """The parameter study by the stability map: each parameter at 0.8x and 1.2x, and a
+    builder's own values (two-rib tyre: ``rib_split``) (:theory:`tracks`).
+
+    Where the chapter-5 study compares simulated wear, this one compares the map's exact
+    bands: for every set, the number of bands and the fastest one (k, branch, mode and its
+    peak growth per revolution at its speed).
+
+    Parameters
+    ----------
+    model : model
+        The reference model.
+    vmin, vmax, dv : float
+        The map's speed range and grid [km/h].
+    kmax : int
+        Highest spot number [-].
+    reference : StabilityMap, optional
+        The reference model's map (computed if not given).
+    force : bool
+        Go on even when a map is estimated above the budget (:mod:`stability.budget`).
+
+    Returns
+    -------
+    list of dict
+        One per set: ``name``, ``value``, ``factor`` (None for a value), ``bands``, ``k``,
+        ``branch``, ``mode``, ``peak_growth_per_rev`` [-], ``v_peak_kmh``, ``converged``;
+        the reference first (``name`` None).
+
+    Raises
+    ------
+    ParameterError
+        A model without named mechanical parameters (a user-given K).
+    """
+    check_study(model)
+
+    def row(name, value, factor, tm):
+        """One study row from a map."""
+        up = [b for b in tm.bands if b.k >= 1]
+        b = max(up, key=lambda x: x.max_growth_per_rev, default=None)
+        return {"name": name, "value": value, "factor": factor, "bands": len(up),
+                "k": None if b is None else b.k, "branch": None if b is None else b.branch_index,
+                "mode": None if b is None else b.mode["label"],
+                "peak_growth_per_rev": None if b is None else b.max_growth_per_rev,
+                "v_peak_kmh": None if b is None else b.v_max_growth, "converged": tm.converged}
+
+    one = lambda mi: stability_map(mi, vmin, vmax, dv=dv, kmax=kmax, progress=False, force=force)
+    rows = [row(None, None, None, reference if reference is not None else one(model))]
+    for name in model.study_parameters:
+        base = float(getattr(model, name))
+        for f in STUDY_FACTORS:
+            rows.append(row(name, base * f, f, one(model.replace(**{name: base * f}))))
+    for name, values in TRACK_STUDY_VALUES.get(model.kind, {}).items():
+        for val in values:
+            rows.append(row(name, float(val), None, one(model.replace(**{name: val}))))
+    return rows
 
 
 def report_work(models, vmin: float, vmax: float, dv: float, kmax: int, speeds: Sequence[float],
@@ -226,8 +441,8 @@ def report_work(models, vmin: float, vmax: float, dv: float, kmax: int, speeds: 
 
     Parameters
     ----------
-    models : list of TyreModel, QuarterCarModel or VehicleModel
-        The report's models.
+    models : list of models
+        The report's models (any number of tracks).
     vmin, vmax, dv : float
         Speed range and grid of the maps [km/h] (checked).
     kmax : int
@@ -235,9 +450,9 @@ def report_work(models, vmin: float, vmax: float, dv: float, kmax: int, speeds: 
     speeds : sequence of float
         Detail speeds [km/h] (checked).
     study : bool
-        With the chapter-5 study.
+        With the parameter study.
     study_duration : float
-        Simulated time per study run [s].
+        Simulated time per chapter-5 study run [s].
 
     Returns
     -------
@@ -246,50 +461,58 @@ def report_work(models, vmin: float, vmax: float, dv: float, kmax: int, speeds: 
     """
     parts = []
     for m in models:
-        parts.append(map_work(m, vmin, vmax, dv, kmax))
+        one = map_work(m, vmin, vmax, dv, kmax)
+        parts.append(one)
         parts.append(Work(seconds=REPORT_PAGES_S, what="pages"))
         for v in speeds:
-            parts.append(locus_work(kmax + 0.5))
-            parts.append(simulation_work(m, v, 100.0))
-            parts.append(simulation_work(m, v, CROSS_CHECK_DURATION, 4096, kmax))
-        if study:
+            parts.append(locus_work(kmax + 0.5, m))
+            parts.append(simulation_work(m, v, DETAIL_DURATION))
+            parts.append(simulation_work(m, v, CROSS_CHECK_DURATION, CROSS_SAMPLES, kmax))
+        if study and has_chapter5_study(m):
             runs = 2 * len(m.study_parameters) + sum(len(v) for v in STUDY_ANGLES.values())
             # one run per value; the reference run is shared with the 112 km/h page
             parts += [simulation_work(m, 112.0, study_duration)] * (runs + 1)
+        elif study:
+            parts += [one] * study_maps(m)
     return total(parts, f"the report of {len(models)} model(s) (dv = {dv:g} km/h, kmax = {kmax}, "
                         f"{len(speeds)} speeds" + (", study" if study else "") + ")",
                  ("dv", "kmax", "speeds"))
 
 
-def compute_report(model: TyreModel | QuarterCarModel, vmin: float, vmax: float,
-                   speeds: Sequence[float] = (112.0,),
+def compute_report(model, vmin: float, vmax: float, speeds: Sequence[float] = (112.0,),
                    study: bool = False, dv: float = 0.1, kmax: int = 15,
                    study_duration: float = 100.0, progress: bool | None = None,
-                   bar: Progress | None = None, force: bool = False) -> ReportData:
-    """All numbers of one model's report (compute first, draw second).
+                   bar: Progress | None = None, force: bool = False,
+                   initiation: Initiation | None = None) -> ReportData:
+    """All numbers of one model's report (compute first, draw second), any model.
 
     Parameters
     ----------
-    model : TyreModel or QuarterCarModel
-        Scalar parameters.
+    model : model
+        Scalar parameters (one track or several).
     vmin, vmax : float
         Speed range of the stability map [km/h].
     speeds : sequence of float
-        Detail speeds [km/h].
+        Detail speeds [km/h] (none: no detail and cross-check pages).
     study : bool
-        Run the chapter-5 parameter study (0.8x and 1.2x, toe and camber values).
+        Run the parameter study (:func:`chapter5_study`: thesis chapter 5, 0.8x and 1.2x,
+        toe and camber values; else :func:`band_study`).
     dv : float
         Grid step of the map [km/h].
     kmax : int
         Highest spot number [-].
     study_duration : float
-        Simulated time per study run [s].
+        Simulated time per chapter-5 study run [s].
     progress : bool, optional
         Progress bar on stderr (default: when stderr is a terminal); ignored with ``bar``.
     bar : Progress, optional
         A shared progress bar (a multi-model report); not closed here.
     force : bool
         Go on even when the report is estimated above the budget (:func:`report_work`).
+    initiation : Initiation, optional
+        The detail pages' (and chapter-5 study's) initiation; default the model's own
+        (:meth:`simulate.Initiation.for_model`: 1 cm x 1 mm for a tyre, micrometres for a
+        steel wheel).
 
     Returns
     -------
@@ -298,7 +521,8 @@ def compute_report(model: TyreModel | QuarterCarModel, vmin: float, vmax: float,
     Raises
     ------
     ParameterError
-        Invalid speeds, map arguments or model.
+        Invalid speeds, map arguments or model; detail speeds with unequal radii; a study
+        of a model without named parameters.
     WorkBudgetError
         The report is estimated above the budget and not ``force``.
     ContactLossError
@@ -306,6 +530,10 @@ def compute_report(model: TyreModel | QuarterCarModel, vmin: float, vmax: float,
     """
     speeds = check_speeds(speeds)
     check_sweep_arguments(vmin, vmax, dv, kmax)
+    check_detail_model(model, speeds)
+    if study:
+        check_study(model)
+    init = (Initiation() if initiation is None else initiation).for_model(model)
     check_work(report_work([model], vmin, vmax, dv, kmax, speeds, study, study_duration), force)
     own_bar = bar is None
     if own_bar:
@@ -317,31 +545,35 @@ def compute_report(model: TyreModel | QuarterCarModel, vmin: float, vmax: float,
     for v in speeds:
         loci[v] = encirclement_locus(model, v, omega_max=kmax + 0.5, force=True)   # roots, contour
         roots[v] = loci[v].roots
-        sims[v] = simulate(model, v, 100.0, force=True)
+        sims[v] = simulate(model, v, DETAIL_DURATION, initiation=init, force=True)
         cross.append(cross_check(model, v, kmax=kmax, locus=loci[v], force=True))
         bar.update(1)
     rows = None
-    if study:
+    if study and has_chapter5_study(model):
         rows = []
-        # every study's reference is the same run (112 km/h, the default initiation): once
-        ref = sims.get(112.0) if study_duration == 100.0 else None
-        ref = ref if ref is not None else simulate(model, 112.0, study_duration, force=True)
+        # every study's reference is the same run (112 km/h, the report's initiation): once
+        ref = sims.get(112.0) if study_duration == DETAIL_DURATION else None
+        ref = ref if ref is not None else simulate(model, 112.0, study_duration, initiation=init, force=True)
         for name in model.study_parameters:
             rows.append(parameter_study(model, name, factors=[0.8, 1.2], duration=study_duration,
-                                        reference_run=ref, force=True))
+                                        initiation=init, reference_run=ref, force=True))
             bar.update(1)
         for name, vals in STUDY_ANGLES.items():
             rows.append(parameter_study(model, name, values=vals, duration=study_duration,
-                                        reference_run=ref, force=True))
+                                        initiation=init, reference_run=ref, force=True))
             bar.update(1)
+    elif study:
+        rows = band_study(model, vmin, vmax, dv, kmax, reference=mp, force=True)
+        bar.update(1)
     if own_bar:
         bar.close()
     return ReportData(model=model, map=mp, speeds=list(speeds), roots=roots, loci=loci, sims=sims,
-                      cross=cross, study=rows)
+                      cross=cross, study=rows, initiation=init)
 
 
 def _steps(nmodels, speeds, study, model):
-    per = 1 + len(speeds) + (len(model.study_parameters) + len(STUDY_ANGLES) if study else 0)
+    per = 1 + len(speeds) + ((len(model.study_parameters) + len(STUDY_ANGLES) if has_chapter5_study(model)
+                              else 1) if study else 0)
     return nmodels * per
 
 
@@ -405,7 +637,8 @@ def _text_page(fig, lines, top=PAGE_TOP, size=9, family="monospace", repeat=(),
 
 
 def _loop_lines(m) -> list:
-    """The vehicle, the contact patch and the wear law of the loop (:theory:`general-loop, patch, wear-laws`).
+    """The vehicle, the contact patch and the wear law of the loop (:theory:`general-loop, patch,
+    wear-laws, tracks`), for any model.
 
     Parameters
     ----------
@@ -416,7 +649,7 @@ def _loop_lines(m) -> list:
     -------
     list of str
     """
-    if m.entered_as_K:
+    if getattr(m, "entered_as_K", False):
         num = ", ".join(f"{x:.6g}" for x in m.num)
         den = ", ".join(f"{x:.6g}" for x in m.den)
         vehicle = ["vehicle: K(lambda) [N/m], descending powers of lambda [rad/s]:",
@@ -426,36 +659,85 @@ def _loop_lines(m) -> list:
                        f"K(inf) = {m.K_inf:.6g} N/m; modes " + ", ".join(f"{p:.4g}" for p in m.poles())
                        + " rad/s", 88))]
     else:
-        vehicle = [f"vehicle: the thesis' {m.kind} model (K = cr*(1 - cr*adj11/det M), theory/general-loop)"]
-    if float(np.max(m.patch_length)) > 0:
-        patch = [f"contact patch: 2a = {float(m.patch_length):g} m, {m.patch_pressure} pressure "
+        p = np.asarray(m.poles())
+        up = p[p.imag >= 0]
+        up = up[np.argsort(np.abs(up))]
+        vehicle = [f"vehicle: the {m.kind} model's {m.m} x {m.m} contact stiffness K(lambda) "
+                   "(docs/theory/general-loop.rst, tracks.rst)"]
+        vehicle += ["  " + part for part in textwrap.wrap(
+            "modes of K: " + ", ".join(f"{abs(x) / (2 * math.pi):.4g} Hz "
+                                       f"(zeta {-x.real / max(abs(x), 1e-300):.3g})" for x in up), 88)]
+    lengths = np.ravel(m.patch_length).astype(float)
+    if float(np.max(lengths)) > 0:
+        patch = [f"contact patch: 2a = {', '.join(f'{x:g}' for x in lengths)} m, {m.patch_pressure} pressure "
                  "(docs/theory/patch.rst),",
                  "               the same symmetric window for the force and the wear"]
     else:
         patch = ["contact patch: none (point contact)"]
-    if m.wear_law == "sueoka":
-        how = (f"tread life {m.uniform_wear:g} mm/1000 km" if m.uniform_wear is not None
-               else f"a_s = {m.a_s}, a_c = {m.a_c} per rad")
-        law = [f"wear law: Sueoka's global law (App. C, docs/theory/wear-laws.rst), {how}"]
-    else:
-        law = ["wear law: Veen's local abrasive law (eq. 3.7, linearised eq. 3.21)"]
+    words = {"veen": "Veen's local abrasive law (eq. 3.7, linearised eq. 3.21)",
+             "sueoka": "Sueoka's global law (App. C, docs/theory/wear-laws.rst)",
+             "combined": "Veen's and Sueoka's laws combined (docs/theory/wear-laws.rst)"}
+    law = ["wear law: " + "; ".join(words.get(w, w) for w in dict.fromkeys(m.wear_laws))]
+    if getattr(m, "uniform_wear", None) is not None:
+        law[0] += f", tread life {float(np.max(m.uniform_wear)):g} mm/1000 km"
     return vehicle + patch + law
+
+
+def _tracks_lines(m) -> list:
+    """The wear tracks of a model: radius, kappa, Cwear and wear law per track (track 1 first)."""
+    lines = [f"{m.m} wear track{'s' if m.m > 1 else ''} (docs/theory/tracks.rst), track 1 first:", "",
+             f"  {'track':<6} {'radius [m]':>11} {'kappa [m/N]':>13} {'Cwear [-]':>11}  wear law"]
+    laws = m.wear_laws
+    radii, kappa, cwear = (np.ravel(x).astype(float) for x in (m.radii, m.kappa, m.cwear))
+    for i in range(m.m):
+        lines.append(f"  {i + 1:<6d} {radii[i]:>11.6g} {kappa[i]:>13.6g} {cwear[i]:>11.6g}  "
+                     f"{laws[i] if i < len(laws) else laws[0]}")
+    lines.append("  characteristic equation: " + (
+        "det(e^(2 pi s) I - M(s)) = 0, M = I - diag(kappa) F K(Omega s) F" if m.equal_radii else
+        "det(I - M(s) E(s)) = 0, E = diag(e^(-2 pi rho_i s)) (radii differ)"))
+    return lines
+
+
+def _per_track(x, fmt: str) -> str:
+    """A per-track quantity as one value (one track) or a comma-separated list, track 1 first."""
+    return ", ".join(format(float(v), fmt) for v in np.ravel(x))
+
+
+def _parameter_lines(m) -> list:
+    """The parameter table: every number the model was built from, with units and meaning."""
+    lines = [f"  {'symbol':<12} {'value':>14}  {'unit':<9} meaning"]
+    long_ = []
+    for k, v in m.parameters().items():
+        if k in MF_KEYS or k in ("name", "m", "radii", "kappa_tracks"):
+            continue
+        desc = SPECS[k].description if k in SPECS else ""
+        if isinstance(v, (int, float)) and not isinstance(v, bool):
+            lines.append(f"  {k:<12} {v:>14.6g}  {unit_of(k):<9} {desc}".rstrip())
+        else:
+            long_.append((k, str(v)))
+    for k, txt in long_:
+        for j, part in enumerate(textwrap.wrap(txt, 70)):
+            lines.append(f"  {k if j == 0 else '':<12} {part}")
+    if getattr(m, "entered_as_K", False):
+        lines.append(f"  {'K':<12} {'(above)':>14}  {'N/m':<9} dynamic contact stiffness")
+    return lines
 
 
 def _title_page(fig, data: ReportData):
     m = data.model
     fig.text(0.07, 0.95, "Polygonal tyre wear: stability report", size=18, weight="bold", va="top")
-    fig.text(0.07, 0.915, f"{m.kind} model, {_law(m)}, parameter set '{m.name}'", size=12,
+    fig.text(0.07, 0.915, f"{m.kind} model, {law_title(m)}, parameter set '{m.name}'", size=12,
              va="top")
     from stability.calibration import GROWTH_DEFINITION, wear_rate_text, wear_rate_warning
     lines = list(data.provenance) or [f"parameters: '{m.name}' (given as a model)"]
     lines += [f"package polywear {__version__}, {_dt.date.today().isoformat()}",
-             f"speed range {data.map.velocities[0]:g}..{data.map.velocities[-1]:g} km/h, "
-             f"spot numbers 1..{int(data.map.k[-1])}",
-             f"Cwear = {float(m.cwear):.6g} (eq. 3.22), kappa = {float(m.kappa):.6g} m/N, "
-             f"Fn0 = {float(m.Fn0):.1f} N",
-             (f"belt frequency fn = {float(m.fn):.3f} Hz (eq. 4.4)" if m.has_belt else
-              f"highest modal frequency |p|/(2 pi) = {float(m.fn):.3f} Hz")]
+              f"speed range {data.map.velocities[0]:g}..{data.map.velocities[-1]:g} km/h, "
+              f"spot numbers 1..{int(data.map.k[-1])}",
+              f"Cwear = {_per_track(m.cwear, '.6g')} (eq. 3.22), kappa = {_per_track(m.kappa, '.6g')} m/N, "
+              f"Fn0 = {_per_track(m.Fn0, '.1f')} N",
+              (f"belt frequency fn = {float(m.fn):.3f} Hz (eq. 4.4)" if getattr(m, "has_belt", False) else
+               f"highest modal frequency |p|/(2 pi) = {float(m.fn):.3f} Hz")]
+    lines += _tracks_lines(m) + [""]
     lines += _loop_lines(m)
     lines += textwrap.wrap(wear_rate_text(m), 92)
     warn = wear_rate_warning(m)
@@ -467,26 +749,25 @@ def _title_page(fig, data: ReportData):
         est = m.single_mass_estimates()
         lines.append("modal frequencies of the 3-mass system: " + ", ".join(f"{x:.3f}" for x in f) + " Hz")
         lines.append("single-mass estimates: " + ", ".join(f"{k} {float(v):.3f} Hz" for k, v in est.items()))
-    lines += ["", "parameters (shipped sets: Veen 2007, Tables 3.1/3.2, App. E; changes: first line):",
-              ""]
-    lines.append(f"  {'symbol':<8} {'value':>14}  {'unit':<6} meaning")
-    params = m.parameters()
-    for k in MODEL_KEYS[m.kind]:
-        sp = SPECS[k]
-        lines.append(f"  {k:<8} {params[k]:>14.6g}  {sp.unit:<6} {sp.description}")
-    if m.entered_as_K:
-        lines.append(f"  {'K':<8} {'(above)':>14}  {'N/m':<6} dynamic contact stiffness")
-    mf = ", ".join(f"{k} {v:g}" for k, v in m.mf.coefficients().items())
-    lines += ["", f"Magic Formula ({m.mf.variant} form):"]
-    if getattr(m.mf, "source", ""):
-        lines[-1] = (f"Magic Formula from the property file '{m.mf.source}', FITTYP {m.mf.fittyp} "
-                     f"({m.mf.variant} form), coefficients used:")
-    lines += ["  " + part for part in textwrap.wrap(mf, 92)]
-    lines += ["", "Reading: Im s of a root = number of spots; growth per revolution = e^(2 pi Re s) - 1.",
+    lines += ["", "parameters (shipped sets: Veen 2007, Tables 3.1/3.2, App. E, docs/theory/tracks.rst; "
+              "changes: first line):", ""]
+    lines += _parameter_lines(m)
+    mf = getattr(m, "mf", None)
+    if mf is not None:
+        coef = ", ".join(f"{k} {v:g}" for k, v in mf.coefficients().items())
+        lines += ["", f"Magic Formula ({mf.variant} form):"]
+        if getattr(mf, "source", ""):
+            lines[-1] = (f"Magic Formula from the property file '{mf.source}', FITTYP {mf.fittyp} "
+                         f"({mf.variant} form), coefficients used:")
+        lines += ["  " + part for part in textwrap.wrap(coef, 92)]
+    lines += ["", "Reading: Im s of a root = number of spots (on track 1); growth per revolution = "
+              "e^(2 pi Re s) - 1.",
               "Roots are certified (a disc of radius < |Re s| proven to hold exactly one root); the",
               "list is proven complete (Rouche's theorem on every unit strip); the encirclement count",
-              "comes from the argument principle on a closed contour, independently of the roots."]
-    return _text_page(fig, lines, top=0.88)
+              "comes from the argument principle on a closed contour, independently of the roots.",
+              "The mode of a band (its peak, several tracks) is v with M v = e^(2 pi s) v, v_1 = 1: |v_i| is",
+              "track i's amplitude against track 1, arg v_i its shift along the circumference."]
+    return _text_page(fig, lines, top=0.88, size=8)
 
 
 def _bands_lines(mp):
@@ -498,16 +779,107 @@ def _map_page(fig, data: ReportData):
     """The stability chart and the band table; returns the table's continuation pages."""
     ax = fig.add_axes([0.1, 0.55, 0.85, 0.4])
     data.map.plot(ax=ax)
-    ax.set_title(f"Stability map: {data.model.kind} model, {_law(data.model)}, "
-                 f"Cwear = {float(data.model.cwear):.4g}", size=10)
+    m = data.model
+    ax.set_title(f"Stability map: {m.kind} model, {law_title(m)}, Cwear = {_per_track(m.cwear, '.4g')}",
+                 size=10)
     bands = _bands_lines(data.map)
+    wide = max((len(x) for x in bands), default=0) > 110      # the mode columns of several tracks
     lines = ["Unstable bands (edges located to 1e-7 km/h; < or >: continues past the range)", ""]
     lines += bands
     fails = data.map.failed_velocities
     lines += ["", f"speeds failing the completeness check: {len(fails)}; uncertified roots: "
                   f"{data.map.uncertified}"]
-    return _text_page(fig, lines, top=0.47, size=8, repeat=bands[:2],
+    if fails:
+        lines += textwrap.wrap(f"first failed speed {fails[0]:g} km/h: "
+                               + "; ".join(str(f) for f in data.map.failures[fails[0]]), 120)
+    return _text_page(fig, lines, top=0.47, size=5.5 if wide else 8, repeat=bands[:2],
                       continued=f"Unstable bands ({data.model.kind} model, continued)")
+
+
+def mode_lines(model, mp) -> list:
+    """One line per band with other tracks to compare: k, branch, peak speed, ratio and phase per
+    track, the words, the spots' offset along the circumference.
+
+    Parameters
+    ----------
+    model : model
+        The model.
+    mp : StabilityMap
+        Its map.
+
+    Returns
+    -------
+    list of str
+        Phases in deg, spot offsets r*arg(v_i)/k along the circumference in mm (none for one
+        track: there is no other track to compare with).
+    """
+    out = []
+    radii = np.ravel(model.radii)
+    for b in mp.bands:
+        if b.k < 1 or len(b.mode["ratio"]) < 2:
+            continue
+        parts = []
+        for i in range(1, len(b.mode["ratio"])):
+            ph = b.mode["phase_deg"][i]
+            off = radii[i] * math.radians(ph) / b.k * 1e3
+            parts.append(f"track {i + 1}: {b.mode['ratio'][i]:.3g} at {ph:+.1f} deg ({off:+.1f} mm)")
+        out.append(f"k {b.k:2d} br {b.branch_index} at {b.v_max_growth:8.3f} km/h: {b.mode['label']:<9} "
+                   + "; ".join(parts))
+    return out
+
+
+def _phasor(ax, b):
+    """Track i's polygon against track 1's as a phasor |v_i| e^(j arg v_i)."""
+    from matplotlib.patches import Circle
+    colours = ["k", "tab:red", "tab:blue", "tab:green", "tab:orange"]
+    ax.add_patch(Circle((0, 0), 1.0, fill=False, lw=0.4, ls=":", color="0.5"))
+    rmax = max(1.0, max(b.mode["ratio"]))
+    for i, (q, ph) in enumerate(zip(b.mode["ratio"], b.mode["phase_deg"])):
+        ph = math.radians(ph)
+        # track 1 thick underneath, the others thinner on top: aligned arrows stay visible
+        ax.annotate("", xy=(q * math.cos(ph), q * math.sin(ph)), xytext=(0, 0),
+                    arrowprops=dict(arrowstyle="->", color=colours[i % len(colours)],
+                                    lw=2.4 if i == 0 else 1.0))
+        ax.text(1.12 * q * math.cos(ph), 1.12 * q * math.sin(ph) + 0.18 * rmax * i, str(i + 1), size=6,
+                color=colours[i % len(colours)], ha="center", va="center")
+    lim = 1.25 * rmax
+    ax.set_xlim(-lim, lim)
+    ax.set_ylim(-lim, lim)
+    ax.set_aspect("equal")
+    ax.axhline(0, lw=0.3, color="0.7")
+    ax.axvline(0, lw=0.3, color="0.7")
+    ax.set_xticks([])
+    ax.set_yticks([])
+    ax.set_title(f"k = {b.k}, br {b.branch_index}, {b.v_max_growth:.1f} km/h\n{b.mode['label']}, "
+                 f"track 2 at {b.mode['phase_deg'][1]:+.0f} deg", size=6)
+
+
+def _mode_pages(data: ReportData) -> list:
+    """The mode-shape pages: phasors of every band at its peak, then the words and the table.
+
+    Only bands with another track to compare with have a phasor (none for one track).
+    """
+    from matplotlib.figure import Figure
+    bands = [b for b in data.map.bands if b.k >= 1 and len(b.mode["ratio"]) > 1]
+    figs = []
+    for start in range(0, len(bands), PHASORS_PER_PAGE):
+        fig = Figure(figsize=A4)
+        fig.text(0.07, 0.97, "Mode shapes at the band peaks: track i's polygon against track 1's",
+                 size=11, weight="bold", va="top")
+        fig.text(0.07, 0.945, "arrow i: amplitude ratio |v_i| (dotted circle: 1) and phase arg v_i "
+                 "(anticlockwise, deg) of track i; track 1 = 1 at 0 deg", size=7, va="top")
+        for n, b in enumerate(bands[start:start + PHASORS_PER_PAGE]):
+            r_, c_ = divmod(n, 4)
+            _phasor(fig.add_axes([0.07 + c_ * 0.225, 0.74 - r_ * 0.17, 0.19, 0.14]), b)
+        figs.append(fig)
+    if bands:
+        fig = Figure(figsize=A4)
+        words = sorted({b.mode["label"].split()[0] for b in bands})
+        lines = ["What the modes mean:", ""] + ["  " + MODE_WORDS.get(w, w) for w in words]
+        lines += ["", "The spots on track i sit r*arg(v_i)/k further along the circumference than on "
+                  "track 1 (in mm below).", "", *mode_lines(data.model, data.map)]
+        figs += [fig, *_text_page(fig, lines, size=6.5)]
+    return figs
 
 
 def _speed_page(fig, data: ReportData, v):
@@ -528,6 +900,15 @@ def _speed_page(fig, data: ReportData, v):
     fig.suptitle(_speed_title(data, v), size=9)
 
 
+def _initiation_words(init) -> str:
+    """The initiation in words: "tyre initiation 1 cm x 1 mm", "... 1 cm x 3.75 um"."""
+    if init.profile is not None:
+        return f"{init.source} initiation (a measured profile)"
+    h = float(init.height)
+    hh = f"{h * 1e3:.3g} mm" if abs(h) >= 1e-4 else f"{h * 1e6:.3g} um"
+    return f"{init.source} initiation {float(init.length) * 100:.3g} cm x {hh}"
+
+
 def _speed_title(data: ReportData, v) -> str:
     """The speed page's title: what grows by the cross-check's linear run, beside the amplitude.
 
@@ -546,9 +927,9 @@ def _speed_title(data: ReportData, v) -> str:
     else:
         grows = f"no spot number grows (slowest decay: {spot_words(k)}, {g[k]:+.3g}/rev)"
     amp = (f"largest amplitude {spot_words(sim.spots)}" if sim.has_pattern else "no spot pattern")
-    return (f"{data.model.kind} model, {_law(data.model)}, at {v:g} km/h\nroots, encirclement "
-            f"(winding {loc.winding}); {grows}\nsimulated wear (linear, clipped, tyre initiation "
-            f"1 cm x 1 mm, 100 s): {amp}")
+    return (f"{data.model.kind} model, {law_title(data.model)}, at {v:g} km/h\nroots, encirclement "
+            f"(winding {loc.winding}); {grows}\nsimulated wear (linear, clipped, "
+            f"{_initiation_words(sim.initiation)}, {DETAIL_DURATION:g} s): {amp}")
 
 
 def _cross_lines(data: ReportData):
@@ -562,20 +943,31 @@ def _cross_lines(data: ReportData):
 
 def _cross_page(fig, data: ReportData):
     lines = ["Cross-check: unstable spot numbers by three independent methods", "",
-             "roots: certified characteristic roots with Re s > 0 (k = 1..kmax);",
+             "roots: certified characteristic roots with Re s > 0 (k = 1..kmax), fastest branch first;",
              "winding: counter-clockwise winding of det A on the closed right-half contour",
-             "         (= number of unstable roots, conjugates counted: 2 per unstable k);",
+             "         (= number of unstable roots, conjugates counted: 2 per unstable root);",
              f"simulation: exactly linear model (no clipping, no initiation), {CROSS_CHECK_DURATION:g} s, "
-             "seeded in every harmonic;",
-             "            harmonics whose fitted growth per revolution is positive.", ""]
+             "seeded in every harmonic",
+             "            on every track, mechanics settled; each harmonic's branches fitted from",
+             "            a(rev + 1) = M_k a(rev) (growth = |eigenvalue| - 1, mode = its eigenvector).",
+             "agree: every branch's sign as its root's, and the winding the roots' count.", ""]
     lines += _cross_lines(data)
-    lines += ["", "simulated growth per revolution of each harmonic [1e-6]:"]
+    lines += [""] + [f"{c.speed:g} km/h ({c.duration:g} s): {c.verdict}; {c.deviation()}" for c in data.cross]
+    lines += ["", "simulated growth per revolution of each harmonic (fastest branch) [1e-6]:"]
     for c in data.cross:
         g = ", ".join(f"{k}:{1e6 * v:+.2f}" for k, v in c.simulated_growth.items())
-        wrapped = textwrap.wrap(g, 90)
         lines.append(f"  {c.speed:g} km/h:")
-        lines += ["      " + w for w in wrapped]
-    return _text_page(fig, lines, top=PAGE_TOP, size=8,
+        lines += ["      " + w for w in textwrap.wrap(g, 90)]
+    for c in data.cross:
+        lines += ["", f"{c.speed:g} km/h:  k  br  growth/rev roots   simulated   rel. diff   "
+                  "phase of tracks 2.. roots / simulated [deg]"]
+        for n, k in enumerate(c.k):
+            for j in range(c.growth_roots.shape[1]):
+                ph = "; ".join(f"{a:+7.2f} / {b:+7.2f}" for a, b in zip(c.phase_roots[n, j, 1:],
+                                                                       c.phase_sim[n, j, 1:]))
+                lines.append(f"{'':>12}{int(k):3d} {j + 1:3d}  {c.growth_roots[n, j]:+12.4e} "
+                             f"{c.growth_sim[n, j]:+12.4e} {c.growth_error[n, j]:10.2e}   {ph}".rstrip())
+    return _text_page(fig, lines, top=PAGE_TOP, size=6.5,
                       continued=f"Cross-check ({data.model.kind} model, continued)")
 
 
@@ -583,7 +975,7 @@ def _study_lines(data: ReportData):
     out = [f"{'parameter':<10} {'value':>12} {'rel. mean wear':>15} {'spots eq.5.1':>13} "
            f"{'fastest-growing':>15} {'largest amp.':>12}"]
     for st in data.study:
-        unit = SPECS[st.parameter].unit
+        unit = unit_of(st.parameter)
         ref = st.reference
         out.append(f"{st.parameter:<10} {ref['value']:>12.5g} {1.0:>15.4f} "
                    f"{ref['spots_eq51']:>13.3f} {ref['fastest_growing_spots']:>15d} "
@@ -594,39 +986,67 @@ def _study_lines(data: ReportData):
     return out
 
 
+def _band_study_lines(data: ReportData):
+    out = [f"{'parameter':<10} {'value':>12} {'factor':>6}  {'bands':>5}  fastest band: {'k':>3} {'br':>3} "
+           f"{'peak growth/rev':>15} {'at km/h':>9}  mode"]
+    for r in data.study:
+        name = "reference" if r["name"] is None else r["name"]
+        val = "" if r["value"] is None else f"{r['value']:.5g}"
+        fac = "" if r["factor"] is None else f"{r['factor']:g}"
+        if r["k"] is None:
+            best = f"{'-':>17} {'-':>3} {'-':>15} {'-':>9}  -"
+        else:
+            best = (f"{r['k']:>17d} {r['branch']:>3d} {r['peak_growth_per_rev']:15.4e} "
+                    f"{r['v_peak_kmh']:9.3f}  {r['mode']}")
+        out.append(f"{name:<10} {val:>12} {fac:>6}  {r['bands']:>5}  {best}"
+                   + ("" if r["converged"] else "  (map not converged)"))
+    return out
+
+
 def _study_page(fig, data: ReportData):
-    lines = ["Parameter study (thesis chapter 5): 112 km/h, tyre initiation 1 cm x 1 mm,",
-             "each parameter at 0.8x and 1.2x its reference (toe 0 and -2.5 deg, camber -1 and -2.5 deg);",
-             "result: mean wear over the last revolution relative to the reference run;",
-             "fastest-growing: the spot number with the largest growth per revolution (certified",
-             "roots at 112 km/h, as on the cross-check page); largest amp.: the harmonic of the",
-             "largest simulated wear (after the bump mostly its forced response, not what grows).",
-             ""]
-    table = _study_lines(data)
+    if has_chapter5_study(data.model):
+        lines = [f"Parameter study (thesis chapter 5): 112 km/h, {_initiation_words(data.initiation)},",
+                 "each parameter at 0.8x and 1.2x its reference (toe 0 and -2.5 deg, camber -1 and "
+                 "-2.5 deg);",
+                 "result: mean wear over the last revolution relative to the reference run;",
+                 "fastest-growing: the spot number with the largest growth per revolution (certified",
+                 "roots at 112 km/h, as on the cross-check page); largest amp.: the harmonic of the",
+                 "largest simulated wear (after the bump mostly its forced response, not what grows).",
+                 ""]
+        table = _study_lines(data)
+    else:
+        v = data.map.velocities
+        lines = [f"Parameter study ({data.model.kind}): each parameter at "
+                 + " and ".join(f"{f:g}x" for f in STUDY_FACTORS) + " of its value, from the exact bands",
+                 f"of the stability map {v[0]:g}..{v[-1]:g} km/h (several tracks compare the certified "
+                 "bands, branch and mode;", "the chapter-5 study of one track compares simulated wear).", ""]
+        table = _band_study_lines(data)
     lines += table
-    return _text_page(fig, lines, top=PAGE_TOP, size=8, repeat=table[:1],
-                      continued=f"Parameter study ({data.model.kind} model, continued)")
+    return _text_page(fig, lines, top=PAGE_TOP, size=8 if has_chapter5_study(data.model) else 7,
+                      repeat=table[:1], continued=f"Parameter study ({data.model.kind} model, continued)")
 
 
 def build_report(models, path: str | os.PathLike, vmin: float = 10.0, vmax: float = 130.0,
                  speeds: Sequence[float] = (112.0,),
                  study: bool = False, dv: float = 0.1, kmax: int = 15, study_duration: float = 100.0,
                  progress: bool | None = None, provenance: Sequence = (),
-                 force: bool = False) -> list:
+                 force: bool = False, initiation: Initiation | None = None) -> list:
     """Write the PDF report for one model or a list of models; return the ReportData list.
 
     Parameters
     ----------
     models : model or list of models
-        TyreModel / QuarterCarModel objects with scalar parameters.
+        Any models with scalar parameters (one track or several).
     path : str or Path
         Output file (.pdf); its folder must exist.  Written whole or not at all.
     vmin, vmax, dv : float
         Speed range and grid of the stability map [km/h].
     speeds : sequence of float
-        Speeds [km/h] for the roots, loci, simulations and cross-check pages.
+        Speeds [km/h] for the roots, loci, simulations and cross-check pages (none: the
+        map alone; several tracks of unequal radii take none).
     study : bool
-        Add the parameter-study page.
+        Add the parameter-study page (thesis chapter 5 for one track, the map's bands for
+        several tracks).
     kmax : int
         Highest spot number [-].
     study_duration : float
@@ -638,11 +1058,13 @@ def build_report(models, path: str | os.PathLike, vmin: float = 10.0, vmax: floa
         first on the title page.
     force : bool
         Go on even when the report is estimated above the budget (:func:`report_work`).
+    initiation : Initiation, optional
+        The simulations' initiation; default each model's own (:meth:`simulate.Initiation.for_model`).
 
     Returns
     -------
     list of ReportData
-        One per model (a several-track model: its TrackMap, see :mod:`reports.tracks_pages`).
+        One per model.
 
     Raises
     ------
@@ -656,19 +1078,20 @@ def build_report(models, path: str | os.PathLike, vmin: float = 10.0, vmax: floa
     """
     if not isinstance(models, (list, tuple)):
         models = [models]
-    if len(models) == 1 and hasattr(models[0], "radii"):     # several tracks: reports.tracks_pages
-        from .tracks_pages import build_tracks_report
-        return [build_tracks_report(models[0], path, vmin, vmax, dv=dv, kmax=kmax, progress=progress,
-                                    force=force)]
     check_output_path(path, (".pdf",), "report")
     check_sweep_arguments(vmin, vmax, dv, kmax)
     speeds = check_speeds(speeds)
+    for m in models:
+        check_detail_model(m, speeds)
+        if study:
+            check_study(m)
     check_work(report_work(models, vmin, vmax, dv, kmax, speeds, study, study_duration), force)
     bar = Progress(sum(_steps(1, speeds, study, m) for m in models) + len(models),
                    "report", enabled=progress)
     try:
         data = [compute_report(m, vmin, vmax, speeds, study, dv, kmax, study_duration, bar=bar,
-                               force=True) for m in models]      # the whole report was checked
+                               force=True, initiation=initiation)
+                for m in models]                                   # the whole report was checked
         per_model = [list(p) for p in provenance] if provenance and not isinstance(
             provenance[0], str) else [list(provenance)] * len(data)
         for d, lines in zip(data, per_model):
@@ -686,10 +1109,14 @@ def build_report(models, path: str | os.PathLike, vmin: float = 10.0, vmax: floa
                 info["Author"] = f"polywear {__version__}"
                 info["CreationDate"] = _dt.datetime.now(_dt.timezone.utc)
                 for d in data:
-                    pages = [_title_page, _map_page]
+                    pages = [_title_page, _map_page, _mode_pages]
                     pages += [lambda f, d, v=v: _speed_page(f, d, v) for v in speeds]
-                    pages += [_cross_page] + ([_study_page] if study else [])
+                    pages += ([_cross_page] if speeds else []) + ([_study_page] if study else [])
                     for draw in pages:
+                        if draw is _mode_pages:          # whole pages of phasors (none for one track)
+                            for page in _mode_pages(d):
+                                pdf.savefig(page)
+                            continue
                         fig = Figure(figsize=A4)
                         more = draw(fig, d) or []       # continuation pages of long tables
                         for page in [fig, *more]:

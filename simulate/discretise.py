@@ -73,53 +73,6 @@ def state_space(model):
     return (*model.state_space(), model.output_names)
 
 
-def is_multitrack(model) -> bool:
-    """True for a several-track model (:theory:`tracks`: ``radii`` and ``state_space()``).
-
-    Parameters
-    ----------
-    model : object
-        Any model.
-
-    Returns
-    -------
-    bool
-    """
-    return hasattr(model, "radii") and callable(getattr(model, "state_space", None))
-
-
-def track_modes(model):
-    """Modal form of a several-track model's mechanics (:theory:`tracks`).
-
-    ``model.state_space()`` gives x' = A x + B w, f = C x + D w (w the m contact
-    heights [m], f the m contact-force variations [N]); with A = V diag(lambda) V^-1
-    each mode obeys xi' = lambda*xi + (V^-1 B) w and f = (C V) xi + D w.
-
-    Parameters
-    ----------
-    model : several-track model
-        Exposes ``state_space()`` -> (A, B, C, D).
-
-    Returns
-    -------
-    lam : ndarray complex (n,)
-        Eigenvalues of A [1/s].
-    b : ndarray complex (n, m)
-        Input weights of the modes [1/s per m].
-    c : ndarray complex (m, n)
-        Output weights [N per modal unit].
-    D : ndarray (m, m)
-        Feedthrough [N/m] (K at infinite frequency).
-
-    Raises
-    ------
-    ConvergenceError
-        If A is defective (its eigenvector matrix has condition above
-        ``MODES_CONDITION_MAX``: repeated modes without a diagonal form).
-    """
-    return modal_form(*model.state_space())
-
-
 def _phi(x):
     """phi1, phi2 of the first-order hold for x = lambda*h (complex array)."""
     small = np.abs(x) < 1e-2
@@ -164,11 +117,11 @@ class ModalFilter:
     def from_model(cls, model, h: float) -> "ModalFilter":
         """Discretise the model's mechanics for step ``h``.
 
-        One-track models by their own modal form (``model.modes()``): the shipped tyre
-        and quarter car from their state space (outputs dFn, then the displacements), a
-        vehicle by the partial fractions of its K (output dFn).  A several-track model (:theory:`tracks`)
-        by its MIMO state space ``model.state_space()`` (inputs the m contact heights,
-        outputs the m contact forces, feedthrough D), diagonalised (:func:`track_modes`).
+        Every model by its own modal form (``model.modes()``, the model protocol): the
+        shipped tyre and quarter car from their state space (output dFn, then the
+        displacements), a vehicle by the partial fractions of its K (output dFn), a
+        several-track model (:theory:`tracks`) from its MIMO state space (inputs the m
+        contact heights, outputs the m contact forces, feedthrough D).  One track is m = 1.
 
         Parameters
         ----------
@@ -181,10 +134,6 @@ class ModalFilter:
         -------
         ModalFilter
         """
-        if is_multitrack(model):
-            lam, b, c, D = track_modes(model)
-            m = D.shape[0]
-            return cls._build(lam, b, c, tuple(f"f{i + 1}" for i in range(m)), h, D=D)
         lam, b, c, D = model.modes()
         return cls._build(lam, b, c, model.output_names, h, D=D)
 

@@ -11,7 +11,7 @@ import textwrap
 import numpy as np
 
 __all__ = ["plot_simulation", "plot_wear", "plot_contour", "plot_history", "plot_force",
-           "plot_displacements", "plot_tread", "plot_tracks", "track_labels"]
+           "plot_displacements", "plot_tread", "track_labels"]
 
 
 def _law_and_model(result) -> str:
@@ -25,7 +25,8 @@ def _force_axis(ax) -> None:
 
 
 def plot_simulation(result, fig=None):
-    """Four panels: wear against angle, polar contour, wear against time, normal force.
+    """The tread unrolled over five panels: wear against angle, polar contour, wear against
+    time, normal force (or the masses' displacements), any number of tracks.
 
     Parameters
     ----------
@@ -40,17 +41,14 @@ def plot_simulation(result, fig=None):
     """
     import matplotlib.pyplot as plt
 
-    if result.m > 1:
-        return plot_tracks(result, fig)
     if fig is None:
-        fig = plt.figure(figsize=(12, 9), constrained_layout=True)
-    ax1 = fig.add_subplot(2, 2, 1)
-    plot_wear(result, ax1)
-    ax2 = fig.add_subplot(2, 2, 2, projection="polar")
-    plot_contour(result, ax2)
-    ax3 = fig.add_subplot(2, 2, 3)
-    plot_history(result, ax3)
-    ax4 = fig.add_subplot(2, 2, 4)
+        fig = plt.figure(figsize=(12, 11), constrained_layout=True)
+    gs = fig.add_gridspec(3, 2, height_ratios=[0.45 + 0.2 * result.m, 1.0, 1.0])
+    plot_tread(result, fig.add_subplot(gs[0, :]))
+    plot_wear(result, fig.add_subplot(gs[1, 0]))
+    plot_contour(result, fig.add_subplot(gs[1, 1], projection="polar"))
+    plot_history(result, fig.add_subplot(gs[2, 0]))
+    ax4 = fig.add_subplot(gs[2, 1])
     if len(result.displacements_m) > 1:           # several masses (quarter car): their motion
         plot_displacements(result, ax4)
     else:
@@ -58,14 +56,30 @@ def plot_simulation(result, fig=None):
     kind = "nonlinear" if result.nonlinear else "linear"
     law = ("Sueoka's law (material removed)" if result.sueoka else
            "combined law (Veen + Sueoka)" if result.combined else "Veen's law")
-    patch = float(getattr(result.model, "patch_length", 0.0))
-    contact = (f"{patch * 1e3:g} mm {result.model.patch_pressure} patch" if patch > 0
-               else "point contact")
+    lengths = np.ravel(getattr(result.model, "patch_length", 0.0)).astype(float)
+    contact = (f"{', '.join(f'{x * 1e3:g}' for x in lengths)} mm {result.model.patch_pressure} patch"
+               if np.max(lengths) > 0 else "point contact")
     run = (f"{result.speed_kmh:g} km/h, {result.duration_s:.1f} s ({result.revolutions} revolutions), "
            f"{result.initiation.source} initiation; {result.spots_text()}")
-    fig.suptitle(f"{kind} {result.model.kind} model, {law}, {contact}\n"
-                 + "\n".join(textwrap.wrap(run, 110)))
+    fig.suptitle(f"{kind} {result.model.kind} model ({result.m} track{'s' if result.m > 1 else ''}), "
+                 f"{law}, {contact}\n" + "\n".join(textwrap.wrap(run, 110)))
     return fig
+
+
+def _um(x) -> str:
+    """A length [m] per track in µm, comma-separated (one value for one track)."""
+    return ", ".join(f"{float(v) * 1e6:.3g}" for v in np.ravel(x))
+
+
+def _rows(a):
+    """A per-track array with the tracks first (one track: one row)."""
+    return np.atleast_2d(np.asarray(a))
+
+
+def _columns(a):
+    """A per-track history with the tracks last (one track: one column)."""
+    a = np.asarray(a)
+    return a[:, None] if a.ndim == 1 else a
 
 
 def _around(ax, ylabel, title):
@@ -100,12 +114,16 @@ def plot_wear(result, ax):
                 label="height the contact sees, u - (U - uniform)")
         ax.legend(fontsize=8)
         return _around(ax, "wear [µm]", f"both laws, last revolution (uniform "
-                            f"{result.uniform_wear_m * 1e6:.3g} µm removed, not shown)")
-    ax.plot(result.angle_deg, result.wear_m * 1e6)
+                            f"{_um(result.uniform_wear_m)} µm removed, not shown)")
+    labels = track_labels(result)
+    for i, u in enumerate(_rows(result.wear_m)):
+        ax.plot(result.angle_deg, u * 1e6, lw=1.0, label=labels[i])
+    if result.m > 1:
+        ax.legend(fontsize=8)
     if result.sueoka:
         return _around(ax, "material removed U - uniform wear [µm]",
                             f"material removed, last revolution (uniform "
-                            f"{result.uniform_wear_m * 1e6:.3g} µm not shown)")
+                            f"{_um(result.uniform_wear_m)} µm not shown)")
     return _around(ax, "wear u after the last revolution [µm]", "wear over the last revolution")
 
 
@@ -125,11 +143,16 @@ def plot_contour(result, ax):
     """
     R = 1.5 * max(np.max(np.abs(result.wear_m)), 1e-30)
     th = np.deg2rad(np.append(result.angle_deg, 360.0))
-    u = np.append(result.wear_m, result.wear_m[0])
-    ax.plot(th, (R - u) * 1e6, color="tab:red",
-            label="worn tread, R - (U - uniform)" if result.sueoka else "worn tread, R - u")
+    rows = _rows(result.wear_m)
+    labels = track_labels(result)
+    colours = ["tab:red", "tab:blue", "tab:green", "tab:orange"]
+    for i, w in enumerate(rows):
+        u = np.append(w, w[0])
+        what = "worn tread, R - (U - uniform)" if result.sueoka else "worn tread, R - u"
+        ax.plot(th, (R - u) * 1e6, color=colours[i % len(colours)], lw=1.0,
+                label=what + (f", {labels[i]}" if rows.shape[0] > 1 else ""))
     ax.plot(th, np.full(th.size, R * 1e6), ":", color="0.5", label="R = 1.5 max|u|")
-    ax.set_ylim(0, 1.05 * (R + np.max(np.abs(u))) * 1e6)
+    ax.set_ylim(0, 1.05 * (R + np.max(np.abs(rows))) * 1e6)
     from .simulator import spot_words
     ax.set_title(("material removed, contour (radius in µm)" if result.sueoka
                   else "wear contour (radius in µm)") + f", {_law_and_model(result)}\n"
@@ -158,14 +181,18 @@ def plot_history(result, ax):
     -------
     matplotlib Axes
     """
-    ax.plot(result.history_time_s, result.history_mean_wear_m * 1e6, label="mean")
-    ax.plot(result.history_time_s, result.history_max_wear_m * 1e6, label="maximum")
+    labels = track_labels(result)
+    mean, top = _columns(result.history_mean_wear_m), _columns(result.history_max_wear_m)
+    for i in range(mean.shape[1]):
+        on = f", {labels[i]}" if mean.shape[1] > 1 else ""
+        ax.plot(result.history_time_s, mean[:, i] * 1e6, label="mean" + on)
+        ax.plot(result.history_time_s, top[:, i] * 1e6, label="maximum" + on)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("material removed - uniform [µm]" if result.sueoka else "wear [µm]")
     ax.legend()
     ax.grid(alpha=0.3)
     ax.set_title(("material removed - uniform, against time" if result.sueoka
-                  else "wear against time") + f" ({_law_and_model(result)})")
+                  else "wear against time") + f"\n({_law_and_model(result)})")
     return ax
 
 
@@ -183,10 +210,15 @@ def plot_force(result, ax):
     -------
     matplotlib Axes
     """
-    ax.plot(result.angle_deg, result.force_N)
+    labels = track_labels(result)
+    rows = _rows(result.force_N)
+    for i, f in enumerate(rows):
+        ax.plot(result.angle_deg, f, lw=1.0, label=labels[i])
+    if rows.shape[0] > 1:
+        ax.legend(fontsize=8)
     _force_axis(ax)
     return _around(ax, "normal force Fn [N]",
-                   f"normal force over the last revolution ({_law_and_model(result)})")
+                   f"normal force over the last revolution\n({_law_and_model(result)})")
 
 
 def plot_displacements(result, ax):
@@ -224,7 +256,7 @@ def track_labels(result) -> list:
     Parameters
     ----------
     result : SimulationResult
-        The simulation (several tracks).
+        The simulation (any number of tracks).
 
     Returns
     -------
@@ -265,10 +297,11 @@ def plot_tread(result, ax):
     -------
     matplotlib Axes
     """
-    m, N = result.wear_m.shape
+    Z = _rows(result.wear_m)
+    m, N = Z.shape
     edges = np.append(result.angle_deg, 360.0) - 180.0 / N
-    f, unit = _unit(result.wear_m)
-    Z = result.wear_m * f
+    f, unit = _unit(Z)
+    Z = Z * f
     # the colour range of the bulk (99.5 % of the samples), so that a narrow imprint of
     # the initiation does not wash the spots out (it saturates the colour instead)
     lim = float(np.percentile(np.abs(Z), 99.5)) or float(np.max(np.abs(Z))) or 1.0
@@ -309,47 +342,3 @@ def plot_tread(result, ax):
     return ax
 
 
-def plot_tracks(result, fig=None):
-    """Several tracks: the tread unrolled, the wear per track, and wear against time.
-
-    Parameters
-    ----------
-    result : SimulationResult
-        The simulation (several tracks).
-    fig : matplotlib Figure, optional
-        Where to draw (a new figure if None).
-
-    Returns
-    -------
-    matplotlib Figure
-    """
-    import matplotlib.pyplot as plt
-
-    if fig is None:
-        fig = plt.figure(figsize=(12, 9), constrained_layout=True)
-    gs = fig.add_gridspec(2, 2, height_ratios=[1.1, 1.0])
-    plot_tread(result, fig.add_subplot(gs[0, :]))
-    ax = fig.add_subplot(gs[1, 0])
-    labels = track_labels(result)
-    f, unit = _unit(result.wear_m)
-    for i in range(result.m):
-        ax.plot(result.angle_deg, result.wear_m[i] * f, lw=1.0, label=labels[i])
-    ax.legend(fontsize=8)
-    _around(ax, f"material removed U - uniform [{unit}]" if result.sueoka else f"wear [{unit}]",
-            "wear per track, last revolution")
-    ax = fig.add_subplot(gs[1, 1])
-    f, unit = _unit(result.history_max_wear_m)
-    for i in range(result.m):
-        ax.plot(result.history_time_s, np.abs(result.history_max_wear_m[:, i]) * f, label=labels[i])
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel(f"largest wear on the track [{unit}]")
-    ax.set_yscale("log")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    ax.set_title("wear against time")
-    law = ("Sueoka's (Archard's) law, material removed" if result.sueoka else
-           "combined law" if result.combined else "Veen's law")
-    fig.suptitle(f"{getattr(result.model, 'name', 'several tracks')}: {result.m} tracks, linear, {law}\n"
-                 f"{result.speed_kmh:g} km/h, {result.duration_s:.1f} s ({result.revolutions} "
-                 f"revolutions), {result.initiation.source} initiation; {result.spots_text()}")
-    return fig

@@ -51,8 +51,9 @@ from stability.errors import ParameterError
 from stability.models import rotation_speed
 from stability.parameters import check_speed
 from stability.patch import patch_angle
-from stability.wear import SUEOKA_LAWS, law_kappas
-from .discretise import ModalFilter, is_multitrack
+from stability.wear import SUEOKA_LAWS
+
+from .discretise import ModalFilter
 
 #: Below this fraction of the largest |wear| the harmonics 1..kmax are rounding
 #: noise: the wear has no spot pattern (e.g. Cwear = 0, or a uniform wear only).
@@ -99,7 +100,7 @@ def revolutions_for(model, speed: float, duration: float) -> int:
     int
         ``max(1, floor(duration/T))`` with T = 2*pi/Omega [s].
     """
-    r = float(np.ravel(model.radii)[0]) if is_multitrack(model) else float(model.r)
+    r = float(np.ravel(model.radii)[0])                  # track 1's radius (the only one of one track)
     T = 2 * math.pi / float(rotation_speed(speed, r))
     return max(1, int(math.floor(duration / T + 1e-9)))
 
@@ -162,7 +163,7 @@ def simulation_work(model, speed: float, duration: float, samples_per_rev: int =
     """
     from stability.budget import simulation_work as work
     revs = revolutions_for(model, speed, duration)
-    m = int(np.size(model.radii)) if is_multitrack(model) else 1
+    m = int(model.m)
     return work(revs, int(samples_per_rev), min(int(kmax), int(samples_per_rev) // 2), m,
                 what=f"duration = {duration:g} s at speed = {speed:g} km/h with samples_per_rev = "
                      f"{samples_per_rev}: {revs:.3g} revolutions x {samples_per_rev} samples")
@@ -178,10 +179,13 @@ class Initiation:
     source : {"tyre", "road"}
         "tyre": the profile repeats every revolution at the same place;
         "road": it acts once, during the first revolution.
-    length : float
-        Length of the rectangular step along the circumference [m] (default 1 cm).
-    height : float
-        Height of the step [m] (default 1 mm).
+    length : float, optional
+        Length of the rectangular step along the circumference [m]; None (default): the
+        model's ``initiation_length`` (1 cm).
+    height : float, optional
+        Height of the step [m]; None (default): the model's ``initiation_height``, the
+        thesis' 1 mm for a tyre, micrometres for a steel wheel (scaled to the contacts'
+        static deflection, :attr:`stability.tracks.TracksModel.initiation_height`).
     profile : (angle_deg, height_m) arrays, optional
         A measured height profile (e.g. a tread scan line) instead of the step;
         linear between points, periodic over 360 deg.
@@ -192,10 +196,27 @@ class Initiation:
     """
 
     source: str = "tyre"
-    length: float = 0.01
-    height: float = 0.001
+    length: float | None = None
+    height: float | None = None
     profile: tuple | None = None
     track: int | None = None
+
+    def for_model(self, model) -> Initiation:
+        """This initiation with the model's default length and height where they are None.
+
+        Parameters
+        ----------
+        model : model
+            Any model (its ``initiation_length`` and ``initiation_height`` [m]).
+
+        Returns
+        -------
+        Initiation
+        """
+        if self.length is not None and self.height is not None:
+            return self
+        return dc_replace(self, length=model.initiation_length if self.length is None else self.length,
+                          height=model.initiation_height if self.height is None else self.height)
 
     def __post_init__(self):
         if self.source not in ("tyre", "road"):
@@ -207,10 +228,10 @@ class Initiation:
             raise ParameterError(f"init_track = {self.track!r} is outside the allowed range: "
                                  "an integer >= 1 (a track number)", name="init_track")
         if self.profile is None:
-            if not (math.isfinite(self.length) and self.length >= 0):
+            if self.length is not None and not (math.isfinite(self.length) and self.length >= 0):
                 raise ParameterError(f"init_length = {self.length} m is outside the allowed range >= 0",
                                      name="init_length")
-            if not math.isfinite(self.height):
+            if self.height is not None and not math.isfinite(self.height):
                 raise ParameterError(f"init_height = {self.height} m must be finite", name="init_height")
         else:
             object.__setattr__(self, "profile", check_profile(self.profile))
@@ -1039,50 +1060,50 @@ class Tracks:
     pressure: str
 
     @classmethod
-    def of(cls, model) -> "Tracks":
-        """The tracks of a model.
+    def of(cls, model, nonlinear: bool = False) -> "Tracks":
+        """The tracks of a model, through the model protocol (:theory:`tracks`).
 
         Parameters
         ----------
-        model : TyreModel, QuarterCarModel, VehicleModel or a several-track model
-            Scalar parameters.  A several-track model gives ``m``, ``radii``, ``Fn0``,
-            ``kappa``, ``wear_laws``, ``uniform_wear_per_rev``, ``patch_length`` and
-            ``patch_pressure`` (:theory:`tracks`); its Sueoka (Archard) terms are
-            linear, kappa_s = n*U0/Fn0 for a combined track (n = 1 where the model has
-            none: Archard's law).
+        model : model
+            Scalar parameters.  Every model gives ``m``, ``radii``, ``Fn0``, ``kappa``,
+            ``wear_laws``, ``uniform_wear_per_rev``, ``patch_length`` and ``patch_pressure``
+            (one track: each a single entry); kappa_s = n*U0/Fn0 for a combined track (n = 1
+            where the model has none: Archard's law), kappa_s = kappa on a Sueoka track.
+        nonlinear : bool
+            The nonlinear laws (eq. 3.7 or C.1) are asked for: they are written for one
+            track's Magic Formula and load (refused for several tracks).
 
         Returns
         -------
         Tracks
+
+        Raises
+        ------
+        ParameterError
+            ``nonlinear`` with several tracks, or a combined track without uniform wear.
         """
-        if is_multitrack(model):
-            m = int(model.m)
-            one = lambda a: np.broadcast_to(np.asarray(a, dtype=float), (m,)).copy()
-            Fn0, kappa, U0 = one(model.Fn0), one(model.kappa), one(model.uniform_wear_per_rev)
-            laws = tuple(model.wear_laws)
-            sue = np.array([law == "sueoka" for law in laws])
-            comb = np.array([law == "combined" for law in laws])
-            if np.any(comb & (U0 <= 0)):
-                i = int(np.argmax(comb & (U0 <= 0)))
-                raise ParameterError(
-                    f"wear_law of track {i + 1} = 'combined' but the model gives it no uniform wear "
-                    "(uniform_wear_per_rev = 0): the simulator cannot split kappa into Veen's and "
-                    "Sueoka's parts")
-            n = one(getattr(model, "n", 1.0))                     # kappa_s = n*U0/Fn0
-            ks = np.where(sue, kappa, np.where(comb, n * U0 / Fn0, 0.0))
-            kv = np.where(sue, 0.0, kappa - ks)
-            return cls(m=m, radii=one(model.radii), Fn0=Fn0, laws=laws, kappa_veen=kv,
-                       kappa_s=ks, U0=np.where(sue | comb, U0, 0.0), n=n,
-                       patch_length=one(model.patch_length), pressure=model.patch_pressure)
-        kv, ks = (float(x) for x in law_kappas(model))
-        n = float(model.n)
-        Fn0 = float(model.Fn0)
-        U0 = ks * Fn0 / n if model.wear_law in SUEOKA_LAWS else 0.0     # kappa_s = n*U0/Fn0
-        arr = lambda x: np.array([float(x)])
-        return cls(m=1, radii=arr(model.r), Fn0=arr(Fn0), laws=(model.wear_law,),
-                   kappa_veen=arr(kv), kappa_s=arr(ks), U0=arr(U0), n=arr(n),
-                   patch_length=arr(getattr(model, "patch_length", 0.0)),
-                   pressure=getattr(model, "patch_pressure", "uniform"))
+        m = int(model.m)
+        if nonlinear and m != 1:
+            raise ParameterError("nonlinear = True: the several-track simulator lays down the "
+                                 "linear wear laws only (docs/theory/tracks.rst); drop --nonlinear")
+        one = lambda a: np.broadcast_to(np.asarray(a, dtype=float), (m,)).copy()
+        Fn0, kappa, U0 = one(model.Fn0), one(model.kappa), one(model.uniform_wear_per_rev)
+        laws = tuple(model.wear_laws)
+        sue = np.array([law == "sueoka" for law in laws])
+        comb = np.array([law == "combined" for law in laws])
+        if np.any(comb & (U0 <= 0)):
+            i = int(np.argmax(comb & (U0 <= 0)))
+            raise ParameterError(
+                f"wear_law of track {i + 1} = 'combined' but the model gives it no uniform wear "
+                "(uniform_wear_per_rev = 0): the simulator cannot split kappa into Veen's and "
+                "Sueoka's parts")
+        n = one(getattr(model, "n", 1.0))                     # kappa_s = n*U0/Fn0
+        ks = np.where(sue, kappa, np.where(comb, n * U0 / Fn0, 0.0))
+        kv = np.where(sue, 0.0, kappa - ks)
+        return cls(m=m, radii=one(model.radii), Fn0=Fn0, laws=laws, kappa_veen=kv,
+                   kappa_s=ks, U0=np.where(sue | comb, U0, 0.0), n=n,
+                   patch_length=one(model.patch_length), pressure=model.patch_pressure)
 
     @property
     def sign(self) -> np.ndarray:
@@ -1157,7 +1178,9 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
     clip : bool
         One-sided wear (no negative increments of material), as the thesis' Simulink model.
     initiation : Initiation, optional
-        Default: the tyre initiation 1 cm long and 1 mm high (on every track).
+        Default: a tyre initiation of the model's scale (``initiation_length`` x
+        ``initiation_height``: 1 cm x 1 mm for a tyre, micrometres high for a steel wheel),
+        on every track; a length or height left None is the model's.
     samples_per_rev : int
         Samples per revolution N (the delay is exactly N samples).
     seed_wear : array (N,) or (m, N), optional
@@ -1194,8 +1217,7 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
     ConvergenceError
         A vehicle whose K has repeated poles, or a defective several-track state matrix.
     """
-    multi = is_multitrack(model)
-    if not multi and model.shape != ():
+    if model.shape != ():
         raise ParameterError("simulate needs scalar parameters")
     check_run(speed, duration, samples_per_rev)
     if isinstance(kmax, bool) or not isinstance(kmax, (int, np.integer)) or kmax < 1:
@@ -1203,16 +1225,12 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
                              "(harmonics recorded)", name="kmax")
     from stability.budget import check_work
     check_work(simulation_work(model, speed, duration, samples_per_rev, kmax), force)
-    tracks = Tracks.of(model)
+    tracks = Tracks.of(model, nonlinear)
     m = tracks.m
-    if multi:
-        if nonlinear:
-            raise ParameterError("nonlinear = True: the several-track simulator lays down the "
-                                 "linear wear laws only (docs/theory/tracks.rst); drop --nonlinear")
     N = int(samples_per_rev)
     # harmonics recorded: no more than a revolution of N samples holds (rfft: N//2 + 1)
     kmax = min(int(kmax), N // 2)
-    init = Initiation() if initiation is None else initiation
+    init = (Initiation() if initiation is None else initiation).for_model(model)
     if init.track is not None and init.track > m:
         raise ParameterError(f"init_track = {init.track} is outside the allowed range 1..{m} "
                              f"(the model has {m} track{'s' if m > 1 else ''})", name="init_track")

@@ -178,6 +178,21 @@ def _periods(model, speed):
     return out
 
 
+def has_chapter5_study(model) -> bool:
+    """Whether the thesis' chapter-5 study applies: the model gives one belt's eq. 5.1 spot
+    estimate (``spots_eq28``); several tracks are studied by their map's exact bands.
+
+    Parameters
+    ----------
+    model : model
+
+    Returns
+    -------
+    bool
+    """
+    return callable(getattr(model, "spots_eq28", None))
+
+
 def parameter_study(model: TyreModel | QuarterCarModel, vary: str, factors: Sequence[float] | None = None,
                     values: Sequence[float] | None = None, speed: float = 112.0,
                     duration: float = 100.0, initiation: Initiation | None = None,
@@ -231,11 +246,11 @@ def parameter_study(model: TyreModel | QuarterCarModel, vary: str, factors: Sequ
     ContactLossError
         A run loses contact (see :func:`simulate`).
     """
-    from .discretise import is_multitrack
-    if is_multitrack(model):
-        raise ParameterError(f"wear-study takes one-track models (tyre, quarter car, vehicle); "
-                             f"'{getattr(model, 'name', 'model')}' has {model.m} tracks: run "
-                             "wear-sim for each value")
+    if not has_chapter5_study(model):
+        raise ParameterError(f"wear-study takes one-track models (tyre, quarter car, vehicle): its "
+                             f"eq. 5.1 spot estimate is one belt's; '{getattr(model, 'name', 'model')}' "
+                             f"has {model.m} tracks: run wear-sim for each value, or stability-report "
+                             "--study (the exact bands)")
     if factors is not None and values is not None:
         raise ParameterError("give factors or values, not both", name="values")
     if not isinstance(vary, str):
@@ -246,7 +261,7 @@ def parameter_study(model: TyreModel | QuarterCarModel, vary: str, factors: Sequ
             check_variable(vary)
         except ParameterError as exc:
             raise ParameterError(f"vary = {vary!r}: {exc}", name="vary") from None
-    init = Initiation() if initiation is None else initiation
+    init = (Initiation() if initiation is None else initiation).for_model(model)
     base = {"speed": speed, "duration": duration, "init_length": init.length,
             "init_height": init.height}
     if vary in RUN_SETTINGS:

@@ -26,8 +26,8 @@ from .parameters import (MODEL_KEYS, OPTIONAL_FIELDS, ParameterError, check_key,
                          validate_value)
 from .patch import PATCH_PRESSURES, patch_angle
 from .polynomials import polyval
-from .wear import (check_cwear, check_wear_law, combined_kappa, sueoka_kappa, warn_cwear,
-                   wear_coefficient)
+from .wear import (SUEOKA_LAWS, check_cwear, check_wear_law, combined_kappa, law_kappas, sueoka_kappa,
+                   warn_cwear, wear_coefficient)
 
 KMH = 1.0 / 3.6          # (km/h) -> (m/s)
 PATCH_ANGLE_MAX = math.pi / 4   # phi = a/r: a patch beyond a quarter of the wheel is not a patch
@@ -316,6 +316,21 @@ class ModelBase:
     def wear_laws(self) -> tuple:
         """Each track's wear law (one track: its ``wear_law``)."""
         return (self.wear_law,)
+
+    @property
+    def uniform_wear_per_rev(self) -> np.ndarray:
+        """Sueoka's uniform material removed per revolution U0 = kappa_s*Fn0/n [m] per track
+        (:theory:`wear-laws`; 0 without Sueoka's term), shape ``shape + (1,)``."""
+        if self.wear_law not in SUEOKA_LAWS:
+            return np.zeros(np.shape(self.r) + (1,))
+        ks = np.asarray(law_kappas(self)[1], float)
+        return (ks * np.asarray(self.Fn0, float) / np.asarray(self.n, float))[..., None]
+
+    #: The default initiation of the simulator (:class:`simulate.Initiation`): the thesis'
+    #: tyre bump (section 5), a step 1 cm long [m] ...
+    initiation_length = 0.01
+    #: ... and 1 mm high [m] (several-track models scale it to their contacts' deflection).
+    initiation_height = 0.001
 
     # ---------------------------------------------------------------- the model as its K
     #: Half-width of the thesis' det A plots in omega = Im s [1/rad] (Figs 3.16, 3.22).

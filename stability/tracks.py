@@ -42,6 +42,7 @@ from numpy.typing import ArrayLike
 from .errors import ParameterError
 from .magic_formula import MF_CLASSES, MF_KEYS, MagicFormula
 from .mechanics import contact_state_space as _contact_state_space
+from .mechanics import modal_form
 from .models import TyreModel, rotation_speed
 from .parameters import validate_value
 from .patch import PATCH_PRESSURES, patch_angle
@@ -341,6 +342,47 @@ class TracksModel:
 
     #: Half-width of the locus' det A view in omega = Im s [1/rad] (as the quarter car's).
     thesis_range = 15.0
+    #: Length of the default initiation step along the circumference [m] (:class:`simulate.Initiation`).
+    initiation_length = 0.01
+    #: The default initiation's height against the contact's static deflection min_i Fn0_i/K_ii(inf):
+    #: the thesis' 1 mm bump on the thesis tyre's 13.4 mm (Fn0/cr) is 7.5 % of it.
+    INITIATION_DEFLECTION = 0.075
+
+    @property
+    def initiation_height(self) -> float:
+        """Height of the default initiation step [m], scaled to the contacts' static deflection.
+
+        ``INITIATION_DEFLECTION`` of min_i Fn0_i/K_ii(inf): a tyre rib's millimetre, a steel
+        wheel's micrometres (the railway wheelset: 3.75 um on its 50 um Hertz deflection).
+        """
+        deflection = np.asarray(self.Fn0, float) / np.abs(np.diag(self.K_inf))
+        return float(self.INITIATION_DEFLECTION * np.min(deflection))
+
+    def modes(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Modal form of :meth:`state_space`: xi' = lam*xi + b*w, f = c xi + D w (the simulator's).
+
+        Returns
+        -------
+        lam : np.ndarray complex (n,)
+            Poles [rad/s].
+        b : np.ndarray complex (n, m)
+            Input weights of the modes [per m of height of each track].
+        c : np.ndarray complex (m, n)
+            Output weights: the m contact forces [N per modal unit].
+        D : np.ndarray (m, m)
+            Feedthrough K(inf) [N/m].
+
+        Raises
+        ------
+        ConvergenceError
+            If the state matrix is defective (no diagonal, modal form).
+        """
+        return modal_form(*self.state_space())
+
+    @property
+    def output_names(self) -> tuple:
+        """Names of the outputs of :meth:`state_space`: the m contact forces ``f1 .. fm``."""
+        return tuple(f"f{i + 1}" for i in range(self.m))
 
     def det_A_unit(self) -> tuple[float, str]:
         """The divisor and unit label of det A = det(diag(e^(2*pi*rho_i*s)) - M(s)) for plots.
@@ -973,6 +1015,11 @@ class TwoRibTyreModel(TracksModel):
             return np.zeros(2)
         ks = float(law_kappas(self.tyre)[1])             # the tyre's Sueoka term, split as kappa is
         return 2.0 * ks * (1.0 + self.sigma * self.rib_split) * self.Fn0 / self.n
+
+    @property
+    def initiation_height(self) -> float:
+        """The thesis tyre's initiation height [m] (1 mm: its ribs are that tyre's)."""
+        return self.tyre.initiation_height
 
     @property
     def roll_frequency(self) -> float:
