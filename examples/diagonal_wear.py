@@ -10,7 +10,7 @@ anti phase (1, -1); the split mixes them, so their modes take other amplitude ra
 phases.
 
 The figure ``docs/example-diagonal.png`` shows, left, the bands of both branches
-(``stability.tracks_bands.track_map``: exact edges, the mode at each band's peak marked)
+(``stability.sweep.stability_map``: exact edges, the mode at each band's peak marked)
 and, right, the simulated tread unrolled at the peak of the fastest band of the
 roll-driven branch: the crests of rib 2 lie half a wavelength and a little more from rib
 1's, so the spots run at an angle across the tread, diagonal wear.  The simulation uses
@@ -50,7 +50,7 @@ from simulate import Initiation, simulate  # noqa: E402
 from simulate.plotting import plot_tread  # noqa: E402
 from stability.output import save_figure  # noqa: E402
 from stability.tracks import two_rib_tyre  # noqa: E402
-from stability.tracks_bands import track_map  # noqa: E402
+from stability.sweep import stability_map  # noqa: E402
 
 HERE = pathlib.Path(__file__).resolve().parent
 DOCS = HERE.parent / "docs"
@@ -62,7 +62,7 @@ ROLL_K = 4                  # the roll branch's band simulated (spots per revolu
 def bands(model=None):
     """The two-rib tyre's stability map, 10-130 km/h, k = 1..15 (exact bands, modes at the peaks)."""
     model = two_rib_tyre(rib_split=SPLIT) if model is None else model
-    return track_map(model, 10.0, 130.0, dv=0.5, kmax=15, progress=False)
+    return stability_map(model, 10.0, 130.0, dv=0.5, kmax=15, progress=False)
 
 
 def roll_band(tm, k=ROLL_K):

@@ -10,7 +10,7 @@ branch (staggered by half a wavelength, (1, -1)); the wheelset is symmetric, so 
 exact.
 
 The figure ``docs/example-wheelset.png`` shows, left, the polygon order k = 1..40 against
-speed 100-400 km/h from the certified roots (``stability.tracks_roots.track_roots``),
+speed 100-400 km/h from the certified roots (``stability.roots.find_roots``),
 coloured by the growth of the faster branch where it grows (red: in phase, blue: anti
 phase), the dominant order at each speed (black dots) and the lines of constant frequency
 f = k*v/(2*pi*r) of the driving resonances (dashed); right, the growth of both branches
@@ -57,7 +57,7 @@ from matplotlib.colors import LogNorm  # noqa: E402
 
 from stability.output import save_figure  # noqa: E402
 from stability.tracks import railway_wheelset  # noqa: E402
-from stability.tracks_roots import track_roots  # noqa: E402
+from stability.roots import find_roots  # noqa: E402
 
 HERE = pathlib.Path(__file__).resolve().parent
 DOCS = HERE.parent / "docs"
@@ -77,14 +77,14 @@ def wheelset_map(model=None):
         (nV, kmax, 2) [deg], ``model`` and the roots.
     """
     model = railway_wheelset() if model is None else model
-    roots = track_roots(model, SPEEDS, kmax=KMAX)
+    roots = find_roots(model, SPEEDS, kmax=KMAX)
     if roots.failed.any():
-        raise RuntimeError(f"roots failed at {sorted(roots.failures)} km/h")
+        raise RuntimeError(f"roots failed at {[float(SPEEDS[i]) for (i,) in sorted(roots.failures)]} km/h")
     r = float(model.radii[0])
     per_1000km = 1e6 / (2 * math.pi * r)                       # revolutions per 1000 km
-    s = roots.roots[:, 1:, :]                                  # (nV, kmax, 2): strips 1..kmax
+    s = roots.branch_roots[:, 1:, :]                           # (nV, kmax, 2): strips 1..kmax
     efold = 2 * math.pi * s.real * per_1000km                  # e-foldings per 1000 km
-    phase = np.degrees(np.angle(roots.modes[:, 1:, :, 1]))     # track 2 against track 1
+    phase = np.degrees(np.angle(roots.branch_modes[:, 1:, :, 1]))  # track 2 against track 1
     Om = SPEEDS / 3.6 / r
     freq = s.imag * Om[:, None, None] / (2 * math.pi)          # physical frequency [Hz]
     fast = np.argmax(efold, axis=2)

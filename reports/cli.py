@@ -4,7 +4,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from stability.cli.common import (OneLineParser, one_track_only, add_model_arguments, add_progress_arguments,
+from stability.cli.common import (OneLineParser, add_model_arguments, add_progress_arguments,
                                   model_from_arguments, progress_choice, run)
 from stability.cli.provenance import provenance_lines
 
@@ -18,9 +18,12 @@ def _main(argv) -> int:
     p.add_argument("--dv", type=float, default=0.1, help="map grid step [km/h] (default 0.1)")
     p.add_argument("--kmax", type=int, default=15, help="highest spot number (default 15)")
     p.add_argument("--speeds", type=float, nargs="+", default=None,
-                   help="speeds [km/h] for the detail and cross-check pages (default 112; several "
-                        "tracks with unequal radii: none)")
-    p.add_argument("--study", action="store_true", help="add the chapter-5 parameter study")
+                   help="speeds [km/h] for the detail and cross-check pages (default 112; tracks "
+                        "with unequal radii: none)")
+    p.add_argument("--study", action="store_true",
+                   help="add the parameter study (thesis chapter 5; several tracks: the map's bands)")
+    from simulate.cli import add_initiation_arguments
+    add_initiation_arguments(p)
     add_model_arguments(p)
     # 'both' is a report-only choice
     for a in p._actions:
@@ -45,21 +48,22 @@ def _main(argv) -> int:
             provenance.append(provenance_lines(ns.sources))
     else:
         models = [model_from_arguments(args)]
-        if hasattr(models[0], "radii"):          # several tracks: reports.tracks_pages
-            from .tracks_pages import tracks_report_main
-            return tracks_report_main(models[0], args)
-        one_track_only(models[0], "stability-report")
         provenance = [provenance_lines(args.sources)]
+        if not args.speeds_given and not models[0].equal_radii:
+            args.speeds = []           # unequal radii: no detail pages unless asked (then refused)
     check_output_path(args.out, (".pdf",), "--out")
     from stability.calibration import warn_wear_rate
     for m in models:                 # the band tables show growth per 1000 km
         warn_wear_rate(m)
+    from simulate.cli import initiation_from_arguments
     from simulate.simulator import ContactLossError
     from .pdf import build_report
+    init = initiation_from_arguments(args)
     try:
         build_report(models, args.out, args.vmin, args.vmax, speeds=args.speeds, study=args.study,
                      dv=args.dv, kmax=args.kmax, progress=progress_choice(args),
-                     provenance=provenance, force=args.force)     # the library checks the work
+                     provenance=provenance, force=args.force,
+                     initiation=init)                             # the library checks the work
     except ContactLossError as exc:
         sys.stderr.write(f"{PROG}: error: a simulation of the report lost contact: {exc}; "
                          "nothing written\n")

@@ -278,7 +278,7 @@ def cross_check(model, speed: float, kmax: int = 15, duration: float = CROSS_CHE
                    seed_wear=seed, kmax=kmax, samples_per_rev=N, settled=True, force=force)
     K = np.arange(1, kmax + 1)
     roots = r.branch_roots.reshape((-1,) + r.branch_roots.shape[-2:])[0]           # (kmax + 1, m)
-    modes = r.branch_modes.reshape((-1,) + r.branch_modes.shape[-3:])[0]           # (k, track, branch)
+    modes = r.branch_modes.reshape((-1,) + r.branch_modes.shape[-3:])[0]           # (k, branch, track)
     gr, gs = np.zeros((kmax, m)), np.zeros((kmax, m))
     pr, ps, qr, qs = (np.zeros((kmax, m, m)) for _ in range(4))
     for n, k in enumerate(K):
@@ -286,7 +286,7 @@ def cross_check(model, speed: float, kmax: int = 15, duration: float = CROSS_CHE
         order = np.argsort(-roots[k].real)
         gs[n], gr[n] = g, np.expm1(2 * math.pi * roots[k].real)[order]
         ps[n], qs[n] = np.degrees(np.angle(shapes.T)), np.abs(shapes.T)
-        v = modes[k][:, order].T                                               # (branch, track)
+        v = modes[k][order]                                                    # (branch, track)
         pr[n], qr[n] = np.degrees(np.angle(v)), np.abs(v)
     return CrossCheck(speed=float(speed), k=K, growth_roots=gr, growth_sim=gs, phase_roots=pr,
                       phase_sim=ps, ratio_roots=qr, ratio_sim=qs, winding=int(loc.winding),
@@ -659,7 +659,8 @@ def _loop_lines(m) -> list:
                        f"K(inf) = {m.K_inf:.6g} N/m; modes " + ", ".join(f"{p:.4g}" for p in m.poles())
                        + " rad/s", 88))]
     else:
-        p = np.asarray(m.poles())
+        from stability.characteristic import WearLoopBatch
+        p = np.ravel(WearLoopBatch(m, 100.0).physical_poles())      # speed-independent [rad/s]
         up = p[p.imag >= 0]
         up = up[np.argsort(np.abs(up))]
         vehicle = [f"vehicle: the {m.kind} model's {m.m} x {m.m} contact stiffness K(lambda) "
@@ -1016,7 +1017,8 @@ def _study_page(fig, data: ReportData):
         table = _study_lines(data)
     else:
         v = data.map.velocities
-        lines = [f"Parameter study ({data.model.kind}): each parameter at "
+        from stability.tracks import model_title
+        lines = [f"Parameter study ({model_title(data.model)}): each parameter at "
                  + " and ".join(f"{f:g}x" for f in STUDY_FACTORS) + " of its value, from the exact bands",
                  f"of the stability map {v[0]:g}..{v[-1]:g} km/h (several tracks compare the certified "
                  "bands, branch and mode;", "the chapter-5 study of one track compares simulated wear).", ""]

@@ -15,24 +15,53 @@ def _add_run_arguments(p):
                    "(wear_law=sueoka), not its linearisation")
     p.add_argument("--no-clip", action="store_true",
                    help="allow negative wear increments (the linear model becomes exactly linear)")
-    p.add_argument("--init-source", choices=["tyre", "road"], default="tyre",
-                   help="tyre: repeats every revolution; road: once (default tyre)")
-    p.add_argument("--init-length", type=float, default=0.01, help="step length [m] (default 0.01)")
-    p.add_argument("--init-height", type=float, default=0.001, help="step height [m] (default 0.001)")
-    p.add_argument("--init-profile", metavar="FILE.csv",
-                   help="height profile instead of the step: angle [deg], height [m] per row")
-    p.add_argument("--init-track", type=int, default=None, metavar="I",
-                   help="several tracks: put the initiation on track I only (default: on every track)")
+    add_initiation_arguments(p)
     p.add_argument("--samples-per-rev", type=int, default=4096,
                    help="samples per revolution, 16..1048576 (default 4096)")
     add_model_arguments(p)
 
 
-def _initiation(args):
+def add_initiation_arguments(p) -> None:
+    """Add the initiation flags (``wear-sim``, ``wear-study``, ``stability-report``).
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The command's parser.
+    """
+    p.add_argument("--init-source", choices=["tyre", "road"], default="tyre",
+                   help="tyre: repeats every revolution; road: once (default tyre)")
+    p.add_argument("--init-length", type=float, default=None,
+                   help="step length [m] (default the model's: 0.01)")
+    p.add_argument("--init-height", type=float, default=None,
+                   help="step height [m] (default the model's: 0.001 for a tyre, micrometres for a "
+                        "steel wheel, scaled to the contact's static deflection)")
+    p.add_argument("--init-profile", metavar="FILE.csv",
+                   help="height profile instead of the step: angle [deg], height [m] per row")
+    p.add_argument("--init-track", type=int, default=None, metavar="I",
+                   help="several tracks: put the initiation on track I only (default: on every track)")
+
+
+def initiation_from_arguments(args):
+    """The :class:`~simulate.simulator.Initiation` of the initiation flags (None: the model's own).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments of :func:`add_initiation_arguments`.
+
+    Returns
+    -------
+    Initiation
+        Length and height None where not given (the model's scale, :meth:`Initiation.for_model`).
+    """
     from .simulator import Initiation, read_profile_csv
     profile = read_profile_csv(args.init_profile) if args.init_profile else None
     return Initiation(source=args.init_source, length=args.init_length, height=args.init_height,
                       profile=profile, track=args.init_track)
+
+
+
 
 
 def _sim_main(argv) -> int:
@@ -48,7 +77,7 @@ def _sim_main(argv) -> int:
     from .simulator import ContactLossError, simulate
 
     model = model_from_arguments(args)
-    init = _initiation(args)
+    init = initiation_from_arguments(args)
     check_outputs(args.out, args.json)
     try:            # the library checks the run flags and the work (--force: go on)
         res = simulate(model, args.speed, args.duration, nonlinear=args.nonlinear,
@@ -95,7 +124,7 @@ def _study_main(argv) -> int:
     from .study import parameter_study
 
     model = model_from_arguments(args)
-    init = _initiation(args)
+    init = initiation_from_arguments(args)
     check_outputs(json_path=args.json)
     try:
         st = parameter_study(model, args.vary, factors=args.factors, values=args.values,

@@ -293,7 +293,7 @@ def map_work(model, vmin: float, vmax: float, dv: float, kmax: int) -> Work:
 
 
 def track_map_work(model, vmin: float, vmax: float, dv: float, kmax: int) -> Work:
-    """The work of one several-track map (:func:`~stability.tracks_bands.track_map`).
+    """The work of one several-track map (:func:`~stability.sweep.stability_map`).
 
     Parameters
     ----------

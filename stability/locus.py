@@ -376,6 +376,8 @@ def encirclement_locus(model, speed: float, omega_max: float | None = None,
     kmax = int(omega_max - 0.5)
     batch = WearLoopBatch(model, float(speed), cwear)          # one system for roots and contour
     rs = find_roots(batch, float(speed), kmax=kmax)
+    if rs.shape != ():                    # several tracks answer a scalar speed as one row
+        rs = rs.reshaped(())
     w = batch.winding(rs, float(omega_max))
     rhp_total, rr = w.rhp_total, w.rhp_real
     ok, message = w.ok, w.message

@@ -175,7 +175,7 @@ def _row(rs, i: int):
     from dataclasses import replace
     kw = {name: getattr(rs, name)[i] for name in rs.batch_fields()}
     pick = lambda d: {(key[1],): v for key, v in d.items() if key[0] == i}
-    return replace(rs, **kw, messages=pick(rs.messages), notes=pick(rs.notes))
+    return replace(rs, **kw, failures=pick(rs.failures), notes=pick(rs.notes))
 
 
 def _job(args):

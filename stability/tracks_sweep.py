@@ -1,7 +1,7 @@
 """Parameter populations of several-track models (:theory:`tracks`) for :func:`design_sweep`.
 
 :func:`stability.population.design_sweep` hands a chunk of parameter sets of a several-track
-model here: each set's bands come from :func:`stability.tracks_bands.track_map` itself (the
+model here: each set's bands come from :func:`stability.sweep.stability_map` itself (the
 same closed-form band edges per branch, peaks and completeness checks as ``stability-map``;
 unequal radii through :mod:`stability.tracks_unequal`), so the sweep and the map cannot
 disagree.  The rows (:func:`track_band_dtype`) are those of one track (``BAND_DTYPE``: k, edges,
@@ -88,7 +88,7 @@ def evaluate_track_chunk(model, names: tuple, values: np.ndarray, vmin: float, v
     dict
         ``max_re`` (n, kmax) [1/rad], ``bands`` (``BAND_DTYPE``), ``failed`` (n,) bool.
     """
-    from .tracks_bands import track_map
+    from .sweep import stability_map
     values = np.asarray(values, dtype=float)
     n = values.shape[0]
     max_re = np.full((n, int(kmax)), -np.inf)
@@ -96,8 +96,8 @@ def evaluate_track_chunk(model, names: tuple, values: np.ndarray, vmin: float, v
     rows = []
     for i in range(n):
         mi = model.replace(**{nm: float(values[i, j]) for j, nm in enumerate(names)})
-        tm = track_map(mi, vmin, vmax, dv=dv, kmax=kmax, progress=False)
-        re = np.asarray(tm.roots)[:, 1:int(kmax) + 1].real               # (nV, kmax, ...) every branch
+        tm = stability_map(mi, vmin, vmax, dv=dv, kmax=kmax, progress=False, force=True)
+        re = tm.rootset.branch_roots[:, 1:int(kmax) + 1].real              # (nV, kmax, m) every branch
         re = re.reshape(re.shape[0], re.shape[1], -1)
         max_re[i] = np.nanmax(re, axis=(0, 2))
         shares = tm.law_shares() or [None] * len(tm.bands)

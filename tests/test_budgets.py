@@ -106,13 +106,11 @@ def test_report_refuses_itself_before_writing(tmp_path, monkeypatch):
 
 
 def test_one_model_report_and_several_track_report_refuse_themselves(tmp_path, tiny_budget):
-    from reports.pdf import compute_report
-    from reports.tracks_pages import build_tracks_report
+    from reports.pdf import build_report, compute_report
     with pytest.raises(WorkBudgetError):
         compute_report(TYRE, 100.0, 101.0, speeds=[100.0], dv=1.0, kmax=1)
     with pytest.raises(WorkBudgetError):
-        build_tracks_report(load_preset("two-rib-tyre"), tmp_path / "t.pdf", 100.0, 101.0, dv=1.0,
-                            kmax=1)
+        build_report(load_preset("two-rib-tyre"), tmp_path / "t.pdf", 100.0, 101.0, dv=1.0, kmax=1)
     assert list(tmp_path.iterdir()) == []
 
 

@@ -12,6 +12,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
+import numpy as np
 import pypdf
 import pytest
 
@@ -27,8 +28,9 @@ QCAR = load_preset("thesis-quarter-car")
 
 NUM = r"[-+]?\d+(?:\.\d*)?(?:e[-+]?\d+)?"
 # a band row of the table: k, [<] from, [>] to, peak growth/rev, at, growth/1000 km
+# (then the root's kind: chain, off-chain or real)
 BAND_ROW = re.compile(r"^(\d+) (<)? ?(\d+\.\d{6}) (>)? ?(\d+\.\d{6}) (\d\.\d{4}e[-+]\d+) "
-                      rf"(\d+\.\d{{3}}) ({NUM})$")
+                      rf"(\d+\.\d{{3}}) ({NUM})(?: (?:chain|off-chain|real))?$")
 
 
 def _band_rows(lines):
@@ -248,3 +250,100 @@ def test_cli_bad_input(argv, tmp_path, capsys, monkeypatch):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "Traceback" not in err
     assert list(tmp_path.iterdir()) == []
+
+
+# ------------------------------------------------------------------ several tracks (moved from test_tracks*.py)
+@pytest.mark.slow
+def test_report_of_the_symmetric_two_rib_tyre(tmp_path):
+    """stability-report takes several tracks: tracks on the title page, modes from symmetry."""
+    import re
+    import pypdf
+    from independent import cwear
+    out = tmp_path / "ribs.pdf"
+    assert main(["--preset", "two-rib-tyre", "--vmin", "60", "--vmax", "130", "--dv", "2", "--kmax", "6",
+                 "--out", str(out)]) == 0
+    pages = pypdf.PdfReader(out).pages
+    title = pages[0].extract_text()
+    kap = 2 * float(cwear(load_preset("thesis-tyre"))) / 0.299e6       # each rib: 2*kappa
+    # (docs/theory/tracks.rst)
+    rows = re.findall(r"^\s*([12])\s+0\.3\s+([0-9.e+-]+)\s", title, re.M)
+    assert [r[0] for r in rows] == ["1", "2"]
+    for _, k in rows:
+        assert abs(float(k) / kap - 1) < 1e-5
+    text = "\n".join(p.extract_text() for p in pages)
+    modes = re.findall(r"k\s+(\d+) br (\d) at\s+([0-9.]+) km/h: (\w+)\s+track 2: ([0-9.]+) at ([+-][0-9.]+) deg "
+                       r"\(([+-][0-9.]+) mm\)", text)
+    assert len(modes) >= 6
+    for k, _, _, label, ratio, ph, off in modes:
+        # symmetric ribs: v = (1, 1) or (1, -1) exactly; the spots of the staggered mode sit
+        # half a wavelength, pi*r/k, further on
+        assert float(ratio) == 1.0
+        if label == "aligned":
+            assert abs(float(ph)) < 0.05 and abs(float(off)) < 0.05
+        else:
+            assert label == "staggered" and abs(abs(float(ph)) - 180) < 0.05
+            assert abs(abs(float(off)) - 300 * math.pi / int(k)) < 0.05
+    npha = sum("Mode shapes at the band peaks" in p.extract_text() for p in pages)
+    assert npha == math.ceil(len(modes) / 20)
+    # --study works for the builders (tests/test_tracks_gaps.py); a user-given K has nothing to vary
+    f = tmp_path / "two.toml"
+    f.write_text('model = "multi-track"\n[vehicle]\nA = [[-10.0, 0.0], [0.0, -20.0]]\n'
+                 'B = [[1.0, 0.0], [0.0, 1.0]]\nC = [[1e5, 1e4], [1e4, 1e5]]\nD = [[1e5, 0.0], [0.0, 1e5]]\n'
+                 '[tracks]\nradius = [0.46, 0.46]\nkappa = [4.1e-16, 4.1e-16]\n')
+    assert main(["--params", str(f), "--study", "--out", str(tmp_path / "x.pdf")]) == 2
+    assert not (tmp_path / "x.pdf").exists()
+
+
+@pytest.mark.slow
+def test_report_detail_and_cross_check_pages(tmp_path):
+    """--speeds: the roots page, the simulated tread and the cross-check (simulated growth and the
+    phase between the ribs against the certified roots: within 1 % and 1 deg)."""
+    import pypdf
+    from reports.pdf import cross_check
+    from stability.roots import find_roots
+    from stability.tracks import two_rib_tyre
+    model = two_rib_tyre(rib_split=0.3)
+    c = cross_check(model, 93.5, kmax=6)
+    assert c.agree and c.verdict == "agree" and c.close
+    r = find_roots(model, [93.5], 6)
+    for k in range(1, 7):       # the roots' side is the certified roots, fastest first
+        np.testing.assert_allclose(c.growth_roots[k - 1], np.sort(r.growth_per_rev[0, k])[::-1], rtol=1e-14)
+    assert np.max(c.growth_error) < 1e-2 and np.max(c.phase_error) < 1.0
+    assert np.all(np.abs(c.growth_roots) > 1e-6)            # what is compared is not rounding
+    out = tmp_path / "r.pdf"
+    assert main(["--preset", "two-rib-tyre", "--set", "rib_split=0.3", "--vmin", "90", "--vmax", "95",
+                 "--dv", "1", "--kmax", "6", "--speeds", "93.5", "--study", "--out", str(out), "--quiet"]) == 0
+    pages = [p.extract_text() for p in pypdf.PdfReader(str(out)).pages]
+    assert any("Parameter study (two-rib-tyre*)" in t and "rib_split" in t for t in pages)
+    assert any("roots at 93.5 km/h" in t for t in pages)                 # the speed page: roots,
+    assert any("simulated wear (linear, clipped" in t for t in pages)    # locus and simulation
+    cross = [t for t in pages if "Cross-check: unstable spot numbers by three independent methods" in t]
+    assert cross and "93.5 km/h (30 s): agree" in cross[0]
+    assert not any("two-rib-tyre 'two-rib-tyre" in t for t in pages)
+    # unequal radii: the detail pages are refused by name when asked for
+    bad = tmp_path / "u.pdf"
+    assert main(["--preset", "railway-wheelset", "--set", "dr=0.001", "--vmin", "100", "--vmax",
+                 "110", "--dv", "5", "--kmax", "3", "--speeds", "105", "--out", str(bad), "--quiet"]) == 2
+    assert not bad.exists()
+
+
+def test_report_study_of_the_two_rib_tyre(tmp_path):
+    """--study: every parameter at 0.8x and 1.2x by the exact bands; where the fastest band of a
+    set is in phase (aligned), it is the thesis tyre's with the same change (the one-track map)."""
+    from reports.pdf import band_study
+    from stability.sweep import stability_map
+    from stability.tracks import two_rib_tyre
+    model = two_rib_tyre()
+    rows = band_study(model, 60.0, 80.0, 2.0, 8)
+    assert rows[0]["name"] is None and len(rows) == 1 + 2 * 7 + 2
+    tyre = load_preset("thesis-tyre")
+    checked = 0
+    for r in rows[1:]:
+        assert r["converged"] and r["bands"] > 0
+        if r["name"] in ("mb", "cb", "kb") and r["mode"] == "aligned":
+            ref = stability_map(tyre.replace(**{r["name"]: r["value"]}), 60.0, 80.0, dv=2.0, kmax=8)
+            best = max(ref.bands, key=lambda b: b.max_growth_per_rev)
+            assert (best.k, best.v_max_growth) == (r["k"], pytest.approx(r["v_peak_kmh"], abs=1e-5))
+            assert best.max_growth_per_rev == pytest.approx(r["peak_growth_per_rev"], rel=1e-6)
+            checked += 1
+    assert checked >= 1

@@ -243,39 +243,6 @@ def test_combined_law_shares_of_the_two_rib_tyre_are_the_tyres():
     assert "Veen share" in tm.bands_table() and "law_share" in tm.to_json()["bands"][0]
 
 
-@pytest.mark.slow
-def test_report_detail_and_cross_check_pages(tmp_path):
-    """--speeds: the roots page, the simulated tread and the cross-check (simulated growth and the
-    phase between the ribs against the certified roots: within 1 % and 1 deg)."""
-    import pypdf
-    from reports.cli import main
-    from reports.tracks_pages import tracks_cross_check
-    from stability.tracks_roots import track_roots
-    model = two_rib_tyre(rib_split=0.3)
-    c = tracks_cross_check(model, 93.5, kmax=6)
-    assert c.agree and c.verdict == "agree"
-    r = track_roots(model, [93.5], 6)
-    for k in range(1, 7):       # the roots' side is the certified roots, fastest first
-        np.testing.assert_allclose(c.growth_roots[k - 1], np.sort(r.growth_per_rev[0, k])[::-1], rtol=1e-14)
-    assert np.max(c.growth_error) < 1e-2 and np.max(c.phase_error) < 1.0
-    assert np.all(np.abs(c.growth_roots) > 1e-6)            # what is compared is not rounding
-    out = tmp_path / "r.pdf"
-    assert main(["--preset", "two-rib-tyre", "--set", "rib_split=0.3", "--vmin", "90", "--vmax", "95",
-                 "--dv", "1", "--kmax", "6", "--speeds", "93.5", "--study", "--out", str(out), "--quiet"]) == 0
-    pages = [p.extract_text() for p in pypdf.PdfReader(str(out)).pages]
-    assert any("Parameter study (two-rib-tyre*)" in t and "rib_split" in t for t in pages)
-    assert any("Roots at 93.5 km/h" in t for t in pages)
-    assert any("tread unrolled" in t for t in pages)
-    cross = [t for t in pages if "Cross-check: the simulator against the certified roots" in t]
-    assert cross and "93.5 km/h (30 s): agree" in cross[0]
-    assert not any("two-rib-tyre 'two-rib-tyre" in t for t in pages)
-    # unequal radii: the detail pages are refused by name when asked for
-    bad = tmp_path / "u.pdf"
-    assert main(["--preset", "railway-wheelset", "--set", "dr=0.001", "--vmin", "100", "--vmax",
-                 "110", "--dv", "5", "--kmax", "3", "--speeds", "105", "--out", str(bad), "--quiet"]) == 2
-    assert not bad.exists()
-
-
 def test_off_chain_band_law_shares_are_the_roots_sensitivities():
     """One track, combined law, the k = 6 off-chain band of kb = 30 (issue 19's case): its law
     shares, d(Re s)/d(kappa_law)*kappa_law/Re s, against finite differences of the certified
@@ -303,28 +270,6 @@ def test_off_chain_band_law_shares_are_the_roots_sensitivities():
     fd_sueoka = (re_root(model.replace(uniform_wear=0.16 * (1 + eps))) - base) / (eps * base)
     assert sh["veen"] == pytest.approx(fd_veen, rel=1e-3)
     assert sh["sueoka"] == pytest.approx(fd_sueoka, rel=1e-2, abs=1e-8)
-
-
-def test_report_study_of_the_two_rib_tyre(tmp_path):
-    """--study: every parameter at 0.8x and 1.2x by the exact bands; where the fastest band of a
-    set is in phase (aligned), it is the thesis tyre's with the same change (the one-track map)."""
-    from reports.tracks_pages import tracks_study
-    from stability import load_preset
-    from stability.sweep import stability_map
-    model = two_rib_tyre()
-    rows = tracks_study(model, 60.0, 80.0, 2.0, 8)
-    assert rows[0]["name"] is None and len(rows) == 1 + 2 * 7 + 2
-    tyre = load_preset("thesis-tyre")
-    checked = 0
-    for r in rows[1:]:
-        assert r["converged"] and r["bands"] > 0
-        if r["name"] in ("mb", "cb", "kb") and r["mode"] == "aligned":
-            ref = stability_map(tyre.replace(**{r["name"]: r["value"]}), 60.0, 80.0, dv=2.0, kmax=8)
-            best = max(ref.bands, key=lambda b: b.max_growth_per_rev)
-            assert (best.k, best.v_max_growth) == (r["k"], pytest.approx(r["v_peak_kmh"], abs=1e-5))
-            assert best.max_growth_per_rev == pytest.approx(r["peak_growth_per_rev"], rel=1e-6)
-            checked += 1
-    assert checked >= 1
 
 
 def test_a_chain_root_at_resonance_with_an_undamped_mode_is_certified():

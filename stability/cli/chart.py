@@ -16,7 +16,8 @@ def _main(argv) -> int:
         "one track: the curves Re s_k = 0 traced by continuation; several tracks: the exact bands "
         "of every slice, coloured by mode."))
     p.add_argument("--vary", required=True, metavar="NAME",
-                   help="parameter to vary (thesis symbol, e.g. kb; several tracks e.g. rib_split, dr): " + _vary_names())
+                   help="parameter to vary (thesis symbol, e.g. kb; several tracks e.g. rib_split, dr): "
+                         + _vary_names())
     p.add_argument("--range", type=float, nargs=2, required=True, metavar=("LO", "HI"),
                    help="parameter range [unit of the parameter]")
     p.add_argument("--vmin", type=float, default=10.0, help="lowest speed [km/h] (default 10)")
