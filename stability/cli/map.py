@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import sys
 
+import numpy as np
+
 from .common import (OneLineParser, add_model_arguments, add_progress_arguments, model_from_arguments,
                      progress_choice, run)
 from .provenance import check_csv, provenance_lines, text_wanted, with_provenance
@@ -58,9 +60,9 @@ def _main(argv) -> int:
     out.commit()
     if text_wanted(args):
         print("\n".join(provenance_lines(args.sources)))
-        wear = (f"Cwear = {float(model.cwear):.6g}" if not hasattr(model, "radii") else
-                f"{model.m} tracks, r = {', '.join(f'{x:g}' for x in model.radii)} m, kappa = "
-                + ", ".join(f"{x:.4g}" for x in model.kappa) + " m/N")
+        each = lambda x, fmt: ", ".join(format(float(v), fmt) for v in np.ravel(x))   # track 1 first
+        wear = (f"{model.m} track(s), r = {each(model.radii, 'g')} m, Cwear = {each(model.cwear, '.6g')}, "
+                f"kappa = {each(model.kappa, '.4g')} m/N")
         print(f"{model.kind} model '{model.name}', {wear}, "
               f"{result.velocities.size} speeds {args.vmin:g}..{args.vmax:g} km/h, "
               f"k = 1..{args.kmax}")
