@@ -750,9 +750,6 @@ def _title_page(fig, data: ReportData):
         est = m.single_mass_estimates()
         lines.append("modal frequencies of the 3-mass system: " + ", ".join(f"{x:.3f}" for x in f) + " Hz")
         lines.append("single-mass estimates: " + ", ".join(f"{k} {float(v):.3f} Hz" for k, v in est.items()))
-    lines += ["", "parameters (shipped sets: Veen 2007, Tables 3.1/3.2, App. E, docs/theory/tracks.rst; "
-              "changes: first line):", ""]
-    lines += _parameter_lines(m)
     mf = getattr(m, "mf", None)
     if mf is not None:
         coef = ", ".join(f"{k} {v:g}" for k, v in mf.coefficients().items())
@@ -761,6 +758,9 @@ def _title_page(fig, data: ReportData):
             lines[-1] = (f"Magic Formula from the property file '{mf.source}', FITTYP {mf.fittyp} "
                          f"({mf.variant} form), coefficients used:")
         lines += ["  " + part for part in textwrap.wrap(coef, 92)]
+    lines += ["", "parameters (shipped sets: Veen 2007, Tables 3.1/3.2, App. E, docs/theory/tracks.rst; "
+              "changes: first line):", ""]
+    lines += _parameter_lines(m)
     lines += ["", "Reading: Im s of a root = number of spots (on track 1); growth per revolution = "
               "e^(2 pi Re s) - 1.",
               "Roots are certified (a disc of radius < |Re s| proven to hold exactly one root); the",

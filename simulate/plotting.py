@@ -44,11 +44,15 @@ def plot_simulation(result, fig=None):
     if fig is None:
         fig = plt.figure(figsize=(12, 11), constrained_layout=True)
     gs = fig.add_gridspec(3, 2, height_ratios=[0.45 + 0.2 * result.m, 1.0, 1.0])
-    plot_tread(result, fig.add_subplot(gs[0, :]))
-    plot_wear(result, fig.add_subplot(gs[1, 0]))
-    plot_contour(result, fig.add_subplot(gs[1, 1], projection="polar"))
-    plot_history(result, fig.add_subplot(gs[2, 0]))
+    # the panels in the order of the one-track figure (wear first), the tread unrolled on top
+    ax1 = fig.add_subplot(gs[1, 0])
+    ax2 = fig.add_subplot(gs[1, 1], projection="polar")
+    ax3 = fig.add_subplot(gs[2, 0])
     ax4 = fig.add_subplot(gs[2, 1])
+    plot_tread(result, fig.add_subplot(gs[0, :]))
+    plot_wear(result, ax1)
+    plot_contour(result, ax2)
+    plot_history(result, ax3)
     if len(result.displacements_m) > 1:           # several masses (quarter car): their motion
         plot_displacements(result, ax4)
     else:
@@ -116,9 +120,10 @@ def plot_wear(result, ax):
         return _around(ax, "wear [µm]", f"both laws, last revolution (uniform "
                             f"{_um(result.uniform_wear_m)} µm removed, not shown)")
     labels = track_labels(result)
-    for i, u in enumerate(_rows(result.wear_m)):
+    rows = _rows(result.wear_m)
+    for i, u in enumerate(rows):
         ax.plot(result.angle_deg, u * 1e6, lw=1.0, label=labels[i])
-    if result.m > 1:
+    if rows.shape[0] > 1:
         ax.legend(fontsize=8)
     if result.sueoka:
         return _around(ax, "material removed U - uniform wear [µm]",
@@ -310,7 +315,9 @@ def plot_tread(result, ax):
     cb = ax.figure.colorbar(mesh, ax=ax, pad=0.01, extend="both")
     cb.set_label(f"material removed - uniform [{unit}]" if result.sueoka else
                  f"height u - (U - uniform) [{unit}]" if result.combined else f"wear u [{unit}]")
+    cb.ax.set_xlabel(f"[{unit}]", fontsize=7)
     ax.set_yticks(range(m), track_labels(result))
+    ax.set_ylabel("track [-]")
     ax.set_ylim(m - 0.5, -0.5)
     ax.set_xlim(0, 360)
     ax.set_xlabel("position on the circumference [deg]")
@@ -334,7 +341,8 @@ def plot_tread(result, ax):
         offs = "; ".join(f"{label} {-s / k:+.1f} deg ({-s / k * np.pi / 180 * r * 1e3:+.0f} mm) from "
                          f"{first}, phase {s:+.1f} deg"
                          for label, s in zip(track_labels(result)[1:], shift[1:]))
-        title += f"\n{k}-spot crests (dots, joined across the tracks): {offs}"
+        title += (f"\n{k}-spot crests (dots, joined across the tracks): {offs}" if offs else
+                  f"\n{k}-spot crests (dots)")
     sec = ax.secondary_xaxis("top", functions=(lambda d: d * np.pi / 180 * float(result.tracks.radii[0]),
                                                lambda x: x * 180 / np.pi / float(result.tracks.radii[0])))
     sec.set_xlabel("along the circumference [m]")

@@ -1068,8 +1068,10 @@ class Tracks:
         model : model
             Scalar parameters.  Every model gives ``m``, ``radii``, ``Fn0``, ``kappa``,
             ``wear_laws``, ``uniform_wear_per_rev``, ``patch_length`` and ``patch_pressure``
-            (one track: each a single entry); kappa_s = n*U0/Fn0 for a combined track (n = 1
-            where the model has none: Archard's law), kappa_s = kappa on a Sueoka track.
+            (one track: each a single entry), and where it can, its own split of kappa into the
+            laws' parts ``kappa_split`` (the one-track models, :func:`stability.wear.law_kappas`);
+            otherwise kappa_s = n*U0/Fn0 for a combined track (n = 1 where the model has none:
+            Archard's law), kappa_s = kappa on a Sueoka track.
         nonlinear : bool
             The nonlinear laws (eq. 3.7 or C.1) are asked for: they are written for one
             track's Magic Formula and load (refused for several tracks).
@@ -1081,7 +1083,8 @@ class Tracks:
         Raises
         ------
         ParameterError
-            ``nonlinear`` with several tracks, or a combined track without uniform wear.
+            ``nonlinear`` with several tracks, or a combined track of a model without its own
+            ``kappa_split`` that gives no uniform wear.
         """
         m = int(model.m)
         if nonlinear and m != 1:
@@ -1092,15 +1095,19 @@ class Tracks:
         laws = tuple(model.wear_laws)
         sue = np.array([law == "sueoka" for law in laws])
         comb = np.array([law == "combined" for law in laws])
-        if np.any(comb & (U0 <= 0)):
-            i = int(np.argmax(comb & (U0 <= 0)))
-            raise ParameterError(
-                f"wear_law of track {i + 1} = 'combined' but the model gives it no uniform wear "
-                "(uniform_wear_per_rev = 0): the simulator cannot split kappa into Veen's and "
-                "Sueoka's parts")
-        n = one(getattr(model, "n", 1.0))                     # kappa_s = n*U0/Fn0
-        ks = np.where(sue, kappa, np.where(comb, n * U0 / Fn0, 0.0))
-        kv = np.where(sue, 0.0, kappa - ks)
+        n = one(getattr(model, "n", 1.0))
+        split = getattr(model, "kappa_split", None)        # the model's own (kappa_veen, kappa_s)
+        if split is not None:
+            kv, ks = (one(x) for x in split)
+        else:                                              # kappa_s = n*U0/Fn0 of a combined track
+            if np.any(comb & (U0 <= 0)):
+                i = int(np.argmax(comb & (U0 <= 0)))
+                raise ParameterError(
+                    f"wear_law of track {i + 1} = 'combined' but the model gives it no uniform wear "
+                    "(uniform_wear_per_rev = 0): the simulator cannot split kappa into Veen's and "
+                    "Sueoka's parts")
+            ks = np.where(sue, kappa, np.where(comb, n * U0 / Fn0, 0.0))
+            kv = np.where(sue, 0.0, kappa - ks)
         return cls(m=m, radii=one(model.radii), Fn0=Fn0, laws=laws, kappa_veen=kv,
                    kappa_s=ks, U0=np.where(sue | comb, U0, 0.0), n=n,
                    patch_length=one(model.patch_length), pressure=model.patch_pressure)
@@ -1397,21 +1404,24 @@ def simulate(model, speed: float, duration: float = 100.0, nonlinear: bool = Fal
     q = stored()
     y_all = filt.run(xi_start, w)[0] if len(filt.names) > m else y    # the last revolution again
     disp = {name: y_all[j] for j, name in enumerate(filt.names) if j >= m}    # beyond the forces
+    # the track axis squeezed for one track (python-control's SISO convention, as RootSet)
+    one = (lambda a, axis=0: np.take(a, 0, axis=axis)) if m == 1 else (lambda a, axis=0: a)
     parts = {}
     if "combined" in tracks.laws:
-        parts = {"veen_wear_m": hv if m > 1 else hv[0], "sueoka_wear_m": hs if m > 1 else hs[0]}
+        parts = {"veen_wear_m": one(hv), "sueoka_wear_m": one(hs)}
+    uniform = tracks.U0 * done
     return SimulationResult(
         model=model, nonlinear=nonlinear, clip=clip, speed_kmh=float(speed), samples_per_rev=N,
         revolutions=done, duration_s=done * T, angle_deg=360.0 * np.arange(N) / N,
-        wear_m=q[0] if m == 1 else q,
+        wear_m=one(q),
         history_time_s=T * np.arange(1, done + 1),
-        history_mean_wear_m=hist_mean[:done, 0] if m == 1 else hist_mean[:done],
-        history_max_wear_m=hist_max[:done, 0] if m == 1 else hist_max[:done],
-        harmonics=harm[:done, 0] if m == 1 else harm[:done],
-        force_N=Fn[0] if m == 1 else Fn,
+        history_mean_wear_m=one(hist_mean[:done], 1),
+        history_max_wear_m=one(hist_max[:done], 1),
+        harmonics=one(harm[:done], 1),
+        force_N=one(Fn),
         displacements_m=disp, initiation=init, contact_loss=contact,
         requested_duration_s=float(duration),
-        uniform_wear_m=float(tracks.U0[0]) * done if m == 1 else tracks.U0 * done,
+        uniform_wear_m=one(uniform),
         tracks=tracks, **parts)
 
 

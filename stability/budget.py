@@ -282,7 +282,7 @@ def map_work(model, vmin: float, vmax: float, dv: float, kmax: int) -> Work:
     Work
         Seconds, memory and the words naming ``dv`` and ``kmax``.
     """
-    if hasattr(model, "radii"):
+    if getattr(model, "m", 1) > 1:     # several tracks: priced per track root
         return track_map_work(model, vmin, vmax, dv, kmax)
     n = sweep_speeds(vmin, vmax, dv)
     undamped = _undamped(model)
@@ -584,7 +584,7 @@ def design_work(model, n_sets: int, vmin: float, vmax: float, dv: float, kmax: i
     """
     workers = max(int(workers), 1)
     n = sweep_speeds(vmin, vmax, dv)
-    if hasattr(model, "radii"):
+    if getattr(model, "m", 1) > 1:     # several tracks: priced per track root
         per_set = track_map_work(model, vmin, vmax, dv, kmax).seconds
     else:
         per_set = COST_PER_DESIGN_SET_S + n * (kmax + 1) * COST_PER_DESIGN_ROOT_S

@@ -326,6 +326,15 @@ class ModelBase:
         ks = np.asarray(law_kappas(self)[1], float)
         return (ks * np.asarray(self.Fn0, float) / np.asarray(self.n, float))[..., None]
 
+    @property
+    def kappa_split(self) -> tuple:
+        """Each track's (kappa_veen, kappa_s) [m/N], shapes ``shape + (1,)``.
+
+        (:func:`stability.wear.law_kappas`, one track.)
+        """
+        kv, ks = law_kappas(self)
+        return np.asarray(kv, float)[..., None], np.asarray(ks, float)[..., None]
+
     #: The default initiation of the simulator (:class:`simulate.Initiation`): the thesis'
     #: tyre bump (section 5), a step 1 cm long [m] ...
     initiation_length = 0.01

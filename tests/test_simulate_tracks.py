@@ -16,7 +16,7 @@ from simulate import Initiation, simulate
 from stability import load_preset
 from stability.errors import ParameterError
 from stability.tracks import railway_wheelset, two_rib_tyre
-from stability.tracks_roots import track_roots
+from stability.roots import find_roots
 
 TYRE = load_preset("thesis-tyre")
 N = 4096
@@ -27,7 +27,8 @@ class BeltPair:
     """Two tyre belts (mass mb_i on cb_i to the axle, kb_i damping, cr to the road at
     contact i) coupled by a spring cc between them: the test's own several-track model,
     with the names of docs/theory/tracks.rst's interface (m, radii, kappa, patch_length,
-    patch_pressure, wear_laws, uniform_wear_per_rev, Fn0, state_space(), K())."""
+    patch_pressure, wear_laws, uniform_wear_per_rev, Fn0, state_space(), K(); the simulator's
+    modes(), output_names, shape and the default initiation)."""
 
     m = 2
     name = "two coupled belts"
@@ -49,6 +50,19 @@ class BeltPair:
         Kk = np.array([[self.cb[0] + self.cr + self.cc, -self.cc],
                        [-self.cc, self.cb[1] + self.cr + self.cc]])
         return M, Kk, np.diag(self.kb)
+
+    # the rest of the model protocol the simulator reads (docs/theory/tracks.rst)
+    shape = ()
+    initiation_length = 0.01
+    initiation_height = 0.001
+
+    @property
+    def output_names(self):
+        return ("f1", "f2")
+
+    def modes(self):
+        from stability.mechanics import modal_form
+        return modal_form(*self.state_space())
 
     def state_space(self):
         """x = (z1, z2, z1', z2'); f_i = cr*(w_i - z_i)."""
@@ -243,14 +257,14 @@ def test_two_rib_tyre_branches_match_their_mpmath_roots():
     res = seeded(p, 105.0)
     # measured: growth within 4.7e-4 relative of mpmath, phases within 0.04 deg
     check_branches(res, p, 105.0, (5, 9), mp_K_two_rib)
-    # and the package's certified roots (stability.tracks_roots) say the same
-    roots = track_roots(p, [105.0], kmax=9)
+    # and the package's certified roots (stability.roots.find_roots) say the same
+    roots = find_roots(p, [105.0], kmax=9)
     for k in (5, 9):
         growth, _, shapes = res.harmonic_modes(k)
-        order = np.argsort(-roots.roots[0, k].real)
+        order = np.argsort(-roots.branch_roots[0, k].real)
         for j, i in enumerate(order):
             assert growth[j] == pytest.approx(float(roots.growth_per_rev[0, k, i]), rel=GROWTH_REL)
-            assert dphase(phase_deg(shapes[1, j]), phase_deg(roots.modes[0, k, i, 1])) < PHASE_DEG
+            assert dphase(phase_deg(shapes[1, j]), phase_deg(roots.branch_modes[0, k, i, 1])) < PHASE_DEG
     _, _, shapes = res.harmonic_modes(5)
     assert all(5 < dphase(phase_deg(shapes[1, j]), 0.0) < 175 for j in range(2))
 
@@ -276,7 +290,7 @@ def test_wheelset_branches_match_their_mpmath_roots():
     assert res.sueoka
     # measured: growth within 1.8e-3 relative of mpmath, phases within 0.09 deg
     check_branches(res, p, 350.0, (1, 5), mp_K_wheelset)
-    roots = track_roots(p, [350.0], kmax=5)              # and the package's certified roots
+    roots = find_roots(p, [350.0], kmax=5)               # and the package's certified roots
     for k in (1, 5):
         growth, _, _ = res.harmonic_modes(k)
         ref = np.sort(roots.growth_per_rev[0, k])[::-1]
@@ -306,7 +320,7 @@ def test_diagonal_spots_on_the_unrolled_tread(tmp_path):
     a = res.harmonics[-1][:, 4]
     assert abs(abs(a[1] / a[0]) - abs(v2)) < 0.02
     fig = res.plot()
-    tread = fig.axes[0]
+    tread = next(a for a in fig.axes if "tread unrolled" in a.get_title())   # one figure for any m
     assert "tread unrolled" in tread.get_title() and "phase -17" in tread.get_title()
     assert tread.get_xlabel() == "position on the circumference [deg]"
     assert [t.get_text() for t in tread.get_yticklabels()] == ["rib 1 (+b)", "rib 2 (-b)"]

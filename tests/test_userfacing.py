@@ -67,15 +67,17 @@ def test_map_defines_growth_and_states_the_wear_rate(tmp_path, capsys, monkeypat
     assert err.count("\n") == 1 and "128 mm of tread per 1000 km" in err
     data = json.loads((tmp_path / "m.json").read_text())
     assert data["calibration"]["growth_per_1000km_definition"] == GROWTH_DEFINITION
-    assert data["calibration"]["implied_uniform_wear_mm_per_1000km"] == pytest.approx(128.47, rel=1e-3)
+    assert data["calibration"]["implied_uniform_wear_mm_per_1000km"] == [pytest.approx(128.47, rel=1e-3)]
     # growth per 1000 km of the band: (1 + g)^(1e6/(2 pi r)) - 1, from the band's own g
     b = data["bands"][0]
     assert b["growth_per_1000km"] == pytest.approx(
         (1 + b["max_growth_per_rev"]) ** (1e6 / (2 * math.pi * 0.3)) - 1, rel=1e-9)
     rows = (tmp_path / "m.csv").read_text().splitlines()
-    assert rows[0].startswith("k,branch,v_from_kmh,v_to_kmh")
+    head = rows[0].split(",")                  # one CSV for any number of tracks (branch_index, mode)
+    assert head[:2] == ["k", "branch"] and head.index("v_to_kmh") == head.index("v_from_kmh") + 1
     assert len(rows) == 1 + len(data["bands"])
-    assert [float(x) for x in rows[1].split(",")[2:4]] == [b["v_from"], b["v_to"]]
+    i = head.index("v_from_kmh")
+    assert [float(x) for x in rows[1].split(",")[i:i + 2]] == [b["v_from"], b["v_to"]]
     # --json - and --quiet silence the table; calibrated, the warning goes
     code, out, err = _cli(map_main, FAST + ["--out", "m.png", "--json", "-", "--set",
                                             "wear_law=sueoka", "--set", "uniform_wear=0.16"], capsys)
