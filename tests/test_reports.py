@@ -347,3 +347,17 @@ def test_report_study_of_the_two_rib_tyre(tmp_path):
             assert best.max_growth_per_rev == pytest.approx(r["peak_growth_per_rev"], rel=1e-6)
             checked += 1
     assert checked >= 1
+
+
+def test_wheelset_report_starts_from_the_models_scale(tmp_path, capsys):
+    """Issue 27: the wheelset's report exited 3 (the tyre's 1 mm bump on a wheel loses contact);
+    its simulations now start from the wheel's 3.75 um (the initiation flags change it)."""
+    out = tmp_path / "w.pdf"
+    argv = ["--preset", "railway-wheelset", "--vmin", "100", "--vmax", "120", "--dv", "5", "--kmax", "4",
+            "--speeds", "110", "--quiet"]
+    assert main(argv + ["--out", str(out)]) == 0
+    text = "\n".join(p.extract_text() for p in pypdf.PdfReader(out).pages)
+    assert "tyre initiation 1 cm x 3.75 um" in text
+    bad = tmp_path / "b.pdf"
+    assert main(argv + ["--out", str(bad), "--init-height", "0.001"]) == 3
+    assert "lost contact" in capsys.readouterr().err and not bad.exists()

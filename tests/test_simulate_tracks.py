@@ -485,3 +485,25 @@ def test_unequal_radii_are_rounded_to_whole_samples_and_run_the_command(tmp_path
                      "--out", str(tmp_path / "w.png"), "--json", str(js)]) == 0
     d = json.loads(js.read_text())
     assert d["tracks"]["radii_m"][1] == pytest.approx(0.46 * n2 / 1024, rel=1e-15)
+
+
+def test_default_initiation_is_the_models_scale(tmp_path, capsys):
+    """The default bump is the model's: the thesis' 1 cm x 1 mm on a tyre (and on each rib of the
+    two-rib tyre), 7.5 % of the contact's static deflection Fn0/kH on a steel wheel (docs/theory/
+    tracks.rst's wheelset: 0.075*70 kN/1.4e9 N/m = 3.75 um).  With it the wheelset keeps contact;
+    the tyre's 1 mm on a wheel (kH*1 mm = 20 Fn0) loses it (issue 27: wear-sim exited 3)."""
+    from simulate.cli import sim_main
+    w = railway_wheelset()
+    assert Initiation().for_model(TYRE) == Initiation(length=0.01, height=0.001)
+    assert Initiation().for_model(two_rib_tyre()).height == 0.001
+    assert Initiation().for_model(w).height == pytest.approx(0.075 * 70e3 / 1.4e9, rel=1e-15)
+    assert Initiation(height=2e-6).for_model(w) == Initiation(length=0.01, height=2e-6)
+    res = simulate(w, 200.0, 0.3, samples_per_rev=1024)
+    assert res.initiation.height == pytest.approx(3.75e-6) and res.contact_loss is None
+    assert 0 < np.max(np.abs(res.force_N - 70e3)) < 70e3
+    argv = ["--preset", "railway-wheelset", "--speed", "200", "--duration", "0.3", "--samples-per-rev",
+            "1024", "--out", str(tmp_path / "w.png")]
+    assert sim_main(argv) == 0
+    capsys.readouterr()
+    assert sim_main(argv[:-1] + [str(tmp_path / "x.png"), "--init-height", "0.001"]) == 3
+    assert "contact lost" in capsys.readouterr().err and not (tmp_path / "x.png").exists()
