@@ -40,12 +40,13 @@ from simulate.simulator import simulation_work
 from simulate.study import has_chapter5_study, parameter_study
 from stability import __version__
 from stability.budget import REPORT_PAGES_S, Work, check_work, locus_work, map_work, total
-from stability.magic_formula import MF_KEYS
-from stability.plotting import law_title
+from stability.docpages import theory_page
 from stability.errors import ParameterError
 from stability.locus import encirclement_locus
+from stability.magic_formula import MF_KEYS
 from stability.output import atomic_path, check_output_path
-from stability.parameters import SPECS, check_speed, unit_of
+from stability.parameters import DETAIL_SPEED, SPECS, check_speed, unit_of
+from stability.plotting import law_title
 from stability.progress import Progress
 from stability.sweep import check_sweep_arguments, stability_map
 
@@ -479,7 +480,7 @@ def report_work(models, vmin: float, vmax: float, dv: float, kmax: int, speeds: 
                  ("dv", "kmax", "speeds"))
 
 
-def compute_report(model, vmin: float, vmax: float, speeds: Sequence[float] = (112.0,),
+def compute_report(model, vmin: float, vmax: float, speeds: Sequence[float] = (DETAIL_SPEED,),
                    study: bool = False, dv: float = 0.1, kmax: int = 15,
                    study_duration: float = 100.0, progress: bool | None = None,
                    bar: Progress | None = None, force: bool = False,
@@ -663,21 +664,21 @@ def _loop_lines(m) -> list:
         p = np.ravel(WearLoopBatch(m, 100.0).physical_poles())      # speed-independent [rad/s]
         up = p[p.imag >= 0]
         up = up[np.argsort(np.abs(up))]
-        vehicle = [f"vehicle: the {m.kind} model's {m.m} x {m.m} contact stiffness K(lambda) "
-                   "(docs/theory/general-loop.rst, tracks.rst)"]
+        vehicle = [f"vehicle: the {m.kind} model's {m.m} x {m.m} contact stiffness K(lambda)",
+                   f"         ({theory_page('general-loop')}, {theory_page('tracks')})"]
         vehicle += ["  " + part for part in textwrap.wrap(
             "modes of K: " + ", ".join(f"{abs(x) / (2 * math.pi):.4g} Hz "
                                        f"(zeta {-x.real / max(abs(x), 1e-300):.3g})" for x in up), 88)]
     lengths = np.ravel(m.patch_length).astype(float)
     if float(np.max(lengths)) > 0:
         patch = [f"contact patch: 2a = {', '.join(f'{x:g}' for x in lengths)} m, {m.patch_pressure} pressure "
-                 "(docs/theory/patch.rst),",
+                 f"({theory_page('patch')}),",
                  "               the same symmetric window for the force and the wear"]
     else:
         patch = ["contact patch: none (point contact)"]
     words = {"veen": "Veen's local abrasive law (eq. 3.7, linearised eq. 3.21)",
-             "sueoka": "Sueoka's global law (App. C, docs/theory/wear-laws.rst)",
-             "combined": "Veen's and Sueoka's laws combined (docs/theory/wear-laws.rst)"}
+             "sueoka": f"Sueoka's global law (App. C, {theory_page('wear-laws')})",
+             "combined": f"Veen's and Sueoka's laws combined ({theory_page('wear-laws')})"}
     law = ["wear law: " + "; ".join(words.get(w, w) for w in dict.fromkeys(m.wear_laws))]
     if getattr(m, "uniform_wear", None) is not None:
         law[0] += f", tread life {float(np.max(m.uniform_wear)):g} mm/1000 km"
@@ -686,7 +687,7 @@ def _loop_lines(m) -> list:
 
 def _tracks_lines(m) -> list:
     """The wear tracks of a model: radius, kappa, Cwear and wear law per track (track 1 first)."""
-    lines = [f"{m.m} wear track{'s' if m.m > 1 else ''} (docs/theory/tracks.rst), track 1 first:", "",
+    lines = [f"{m.m} wear track{'s' if m.m > 1 else ''} ({theory_page('tracks')}), track 1 first:", "",
              f"  {'track':<6} {'radius [m]':>11} {'kappa [m/N]':>13} {'Cwear [-]':>11}  wear law"]
     laws = m.wear_laws
     radii, kappa, cwear = (np.ravel(x).astype(float) for x in (m.radii, m.kappa, m.cwear))
@@ -758,8 +759,8 @@ def _title_page(fig, data: ReportData):
             lines[-1] = (f"Magic Formula from the property file '{mf.source}', FITTYP {mf.fittyp} "
                          f"({mf.variant} form), coefficients used:")
         lines += ["  " + part for part in textwrap.wrap(coef, 92)]
-    lines += ["", "parameters (shipped sets: Veen 2007, Tables 3.1/3.2, App. E, docs/theory/tracks.rst; "
-              "changes: first line):", ""]
+    lines += ["", "parameters (shipped sets: Veen 2007, Tables 3.1/3.2, App. E, and "
+              f"{theory_page('tracks')}; changes: first line):", ""]
     lines += _parameter_lines(m)
     lines += ["", "Reading: Im s of a root = number of spots (on track 1); growth per revolution = "
               "e^(2 pi Re s) - 1.",
@@ -1029,7 +1030,7 @@ def _study_page(fig, data: ReportData):
 
 
 def build_report(models, path: str | os.PathLike, vmin: float = 10.0, vmax: float = 130.0,
-                 speeds: Sequence[float] = (112.0,),
+                 speeds: Sequence[float] = (DETAIL_SPEED,),
                  study: bool = False, dv: float = 0.1, kmax: int = 15, study_duration: float = 100.0,
                  progress: bool | None = None, provenance: Sequence = (),
                  force: bool = False, initiation: Initiation | None = None) -> list:

@@ -32,6 +32,7 @@ from .progress import Progress
 from .roots import chain_root
 from .sensitivity import root_sensitivity
 from .sweep import check_sweep_arguments, stability_map
+from .results import ResultMixin
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -99,7 +100,7 @@ class BoundaryCurve:
 
 
 @dataclass
-class StabilityChart:
+class StabilityChart(ResultMixin):
     """Result of :func:`stability_chart`.
 
     Attributes
@@ -147,7 +148,7 @@ class StabilityChart:
         """True when every boundary was followed to its end and every slice's map passed its checks."""
         return not self.unresolved and not self.failed_slices
 
-    def to_json(self) -> dict:
+    def to_dict(self) -> dict:
         """The chart as plain JSON data (range in the parameter's unit, speeds in km/h), any model.
 
         Per-track quantities are lists (track 1 first); ``slices`` holds every slice's bands

@@ -49,6 +49,7 @@ from .characteristic import WearLoopBatch
 from .roots import KMAX_LIMIT, find_roots
 from .errors import ParameterError
 from .parameters import check_speed
+from .results import ResultMixin
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -63,7 +64,7 @@ OMEGA_MAX_LIMIT = KMAX_LIMIT + 0.5
 
 
 @dataclass
-class Locus:
+class Locus(ResultMixin):
     """Result of :func:`encirclement_locus`, for any number of wear tracks.
 
     Attributes
@@ -163,7 +164,7 @@ class Locus:
                 f"{self.min_distance_to_origin:.3g}, {self.points} points, "
                 f"converged={self.converged})")
 
-    def to_json(self) -> dict:
+    def to_dict(self) -> dict:
         """Counts and diagnostics as plain JSON data (speed in km/h), one format for any number of tracks.
 
         Per-track quantities (``cwear``, ``kappa``, ``radii_m``) are lists, track 1 first.

@@ -97,7 +97,7 @@ def evaluate_track_chunk(model, names: tuple, values: np.ndarray, vmin: float, v
     for i in range(n):
         mi = model.replace(**{nm: float(values[i, j]) for j, nm in enumerate(names)})
         tm = stability_map(mi, vmin, vmax, dv=dv, kmax=kmax, progress=False, force=True)
-        re = tm.rootset.branch_roots[:, 1:int(kmax) + 1].real              # (nV, kmax, m) every branch
+        re = np.asarray(tm.roots)[:, :int(kmax)].real                      # (nV, kmax, m) every branch
         re = re.reshape(re.shape[0], re.shape[1], -1)
         max_re[i] = np.nanmax(re, axis=(0, 2))
         shares = tm.law_shares() or [None] * len(tm.bands)

@@ -1,4 +1,5 @@
 """``stability-chart``: speed against one parameter, exact boundaries of the unstable regions."""
+# PYTHON_ARGCOMPLETE_OK
 from __future__ import annotations
 
 import sys
@@ -46,7 +47,7 @@ def _main(argv) -> int:
     out = OutputSet()
     out.plot(ch, args.out)
     if args.json is not None:
-        out.json(with_provenance(ch.to_json(), args), args.json)
+        out.json(with_provenance(ch.to_dict(), args), args.json)
     if args.csv is not None:
         out.text(ch.bands_csv(), args.csv)
     out.commit()
