@@ -151,11 +151,12 @@ class StabilityChart(ResultMixin):
     def to_dict(self) -> dict:
         """The chart as plain JSON data (range in the parameter's unit, speeds in km/h), any model.
 
-        Per-track quantities are lists (track 1 first); ``slices`` holds every slice's bands
+        Per-track quantities are lists (track 1 first; a number for one track,
+        :func:`stability.sweep.per_track`); ``slices`` holds every slice's bands
         (:meth:`stability.bands.Band.as_dict`: branch and mode included).
         """
         from .calibration import calibration_json
-        per_track = lambda x: [float(v) for v in np.ravel(x)]
+        from .sweep import per_track
         return {"model": self.model.kind, "tracks": int(self.model.m),
                 "cwear": per_track(self.model.cwear), "kappa": per_track(self.model.kappa),
                 "parameter": self.parameter,

@@ -167,9 +167,10 @@ class Locus(ResultMixin):
     def to_dict(self) -> dict:
         """Counts and diagnostics as plain JSON data (speed in km/h), one format for any number of tracks.
 
-        Per-track quantities (``cwear``, ``kappa``, ``radii_m``) are lists, track 1 first.
+        Per-track quantities (``cwear``, ``kappa``, ``radii_m``) are lists, track 1 first,
+        squeezed to a number for one track (:func:`stability.sweep.per_track`, as the map's).
         """
-        per_track = lambda x: [float(v) for v in np.ravel(x)]
+        from .sweep import per_track
         return {"model": self.model.kind, "tracks": int(self.model.m),
                 "radii_m": per_track(self.model.radii), "cwear": per_track(self.model.cwear),
                 "kappa": per_track(self.model.kappa), "speed_kmh": float(self.speed),

@@ -94,7 +94,7 @@ def _other_row(name: str, value, group: str) -> ParameterRow:
 
 def _row(name: str, value, group: str, model) -> ParameterRow:
     """The row of one key of ``model`` (a spec's range, or the words of ``_OTHER``)."""
-    if name in ("radius", "r") and hasattr(model, "radii"):
+    if name in ("radius", "r") and getattr(model, "m", 1) > 1:
         s = SPECS["r"]
         what = "radius of each track" if name == "radius" else "wheel radius (track 1)"
         return ParameterRow(name, value, s.unit, s.allowed, what, group)
@@ -177,7 +177,7 @@ def parameter_table(model) -> str:
         the headings of :func:`parameter_rows`' groups, and how to set them.
     """
     rows = parameter_rows(model)
-    tracks = f", {model.m} wear tracks" if hasattr(model, "radii") else ""
+    tracks = f", {model.m} wear tracks" if getattr(model, "m", 1) > 1 else ""
     lines = [f"parameters of the {model.kind} model '{getattr(model, 'name', '')}'{tracks} "
              "(set one with --set NAME=VALUE; SI units, angles in deg):"]
     w_name = max(len(r.name) for r in rows)
@@ -193,7 +193,7 @@ def parameter_table(model) -> str:
                       f"{'allowed':<{w_allowed}}  meaning"]
         lines.append(f"  {r.name:<{w_name}}  {_shown(r.value):<{w_value}}  {r.unit:<{w_unit}}  "
                      f"{r.allowed:<{w_allowed}}  {r.meaning}".rstrip())
-    if hasattr(model, "radii"):
+    if getattr(model, "m", 1) > 1:
         lines += ["", "a list is one value per track (or mode), or one value for all; NAME_i (1-based) "
                       "sets track or mode i alone: " + ", ".join(_indexed_examples(model))]
     if getattr(model, "kind", "") == "vehicle" or getattr(model, "kind", "") == "multi-track":

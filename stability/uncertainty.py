@@ -51,7 +51,7 @@ def _K(model, lam) -> np.ndarray:
 
 
 def _phi(model) -> np.ndarray:
-    if hasattr(model, "radii"):
+    if getattr(model, "m", 1) > 1:
         return np.atleast_1d(model.phi)
     return np.atleast_1d(patch_angle(getattr(model, "patch_length", 0.0), model.r))
 

@@ -113,7 +113,7 @@ def _result_classes():
 def test_to_json_is_written_once_and_every_result_has_to_dict():
     classes = _result_classes()
     names = {c.__name__ for c in classes}
-    assert {"StabilityMap", "TrackMap", "StabilityChart", "TrackChart", "Locus", "TrackLocus",
+    assert {"StabilityMap", "StabilityChart", "Locus",      # one result each for any number of tracks
             "SimulationResult", "ParameterStudy", "DelayRoots", "DelayProblem", "Spectrum"} <= names
     for c in classes:
         assert "to_dict" in c.__dict__, c

@@ -23,7 +23,6 @@ from stability.receptance import (ReceptanceModel, ReceptanceVehicle, check_freq
                                   modes_body, receptance_model)
 from stability.sweep import stability_map
 from stability.tracks import railway_wheelset
-from stability.tracks_bands import track_map
 from stability.uncertainty import band_error_fields
 
 HERE = os.path.dirname(__file__)
@@ -185,8 +184,8 @@ def test_fit_refuses_a_bad_tolerance():
 def test_wheelset_modes_and_sampled_lumped_rail_give_the_presets_bands():
     ws, model = wheelset_as_data()
     assert isinstance(model, ReceptanceModel) and model.m == 2
-    a = track_map(ws, 100, 400, 1.0, 40)
-    b = track_map(model, 100, 400, 1.0, 40)
+    a = stability_map(ws, 100, 400, 1.0, 40)
+    b = stability_map(model, 100, 400, 1.0, 40)
     assert len(a.bands) == len(b.bands) > 50
     for x, y in zip(a.bands, b.bands):
         assert (x.k, x.branch_index) == (y.k, y.branch_index)
@@ -199,8 +198,8 @@ def test_noisy_data_intervals_contain_the_noise_free_edges():
 
     (The map's table and JSON get these fields from the lead's wiring; this tests the function.)"""
     ws, model = wheelset_as_data(noise=0.01, seed=3, uncertainty=0.01)
-    exact = track_map(ws, 100, 400, 1.0, 30).bands
-    noisy = track_map(model, 100, 400, 1.0, 30).bands
+    exact = stability_map(ws, 100, 400, 1.0, 30).bands
+    noisy = stability_map(model, 100, 400, 1.0, 30).bands
     rows, statement = band_error_fields(model, noisy)
     assert "fit of rail" in statement
     widths, checked = [], 0
@@ -223,7 +222,7 @@ def test_noisy_data_intervals_contain_the_noise_free_edges():
 
 def test_exact_data_has_point_intervals():
     ws = railway_wheelset()
-    bands = track_map(ws, 100, 300, 2.0, 10).bands
+    bands = stability_map(ws, 100, 300, 2.0, 10).bands
     rows, statement = band_error_fields(ws, bands)
     assert statement == ""
     for b, r in zip(bands, rows):
@@ -238,7 +237,7 @@ def test_extrapolated_and_out_of_range_data():
     table = ModalTable(ws.mode_f, ws.mode_zeta, ws.mode_mass, np.array(ws.mode_shape))
     rail = frf_body("rail", FRFData(f, lumped_rail(f, ws)[:, None, None] * np.eye(2)))
     model = receptance_model([modes_body("wheelset", table), rail], ws.kH, ws.r, ws.Fn0, kappa=ws.kappa)
-    bands = track_map(model, 100, 400, 2.0, 20).bands
+    bands = stability_map(model, 100, 400, 2.0, 20).bands
     rows, _ = band_error_fields(model, bands)
     r = ws.r
     for b, row in zip(bands, rows):

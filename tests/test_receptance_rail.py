@@ -16,7 +16,7 @@ from scipy.optimize import brentq
 
 from stability.errors import ParameterError
 from stability.tracks import railway_wheelset
-from stability.tracks_bands import track_map
+from stability.sweep import stability_map
 from stability.uncertainty import band_error_fields
 
 
@@ -76,12 +76,12 @@ def exact_edge(ws, k, v_fit):
 
 
 def _check(ws, vmin, vmax, dv, kmax, n_min):
-    tm = track_map(ws, vmin, vmax, dv, kmax)
+    tm = stability_map(ws, vmin, vmax, dv, kmax)
     rows, statement = band_error_fields(ws, tm.bands)
     assert "fit of rail" in statement
     checked = 0
     for b, r in zip(tm.bands, rows):
-        if b.branch != f"branch {b.branch_index}":
+        if b.branch != "chain":                    # the chain bands (Band.branch_index: which branch)
             continue
         for side in ("from", "to"):
             if getattr(b, f"open_{side}"):

@@ -588,7 +588,7 @@ def test_cli_stability_map_with_tir_and_precedence(tmp_path, capsys):
     assert p["mf_variant"] == "mf52" and p["pDy1"] == -1.05              # --set over the .tir
     assert p["cb"] == pytest.approx(test_tyre.cb, rel=1e-10) and p["Fl0"] == test_tyre.Fl0
     expect = quiet_load(path, base=test_tyre, fn=71.0, speed=125.0).model.replace(pDy1=-1.05)
-    assert data["cwear"] == [pytest.approx(expect.cwear, rel=1e-12)]      # per track
+    assert data["cwear"] == pytest.approx(expect.cwear, rel=1e-12)
     # precedence: preset, then .tir, then --set
     args = build_parser().parse_args(["--preset", "test-tyre", "--tir", str(path), "--set", "mb=9.0"])
     with warnings.catch_warnings():

@@ -67,7 +67,7 @@ def test_map_defines_growth_and_states_the_wear_rate(tmp_path, capsys, monkeypat
     assert err.count("\n") == 1 and "128 mm of tread per 1000 km" in err
     data = json.loads((tmp_path / "m.json").read_text())
     assert data["calibration"]["growth_per_1000km_definition"] == GROWTH_DEFINITION
-    assert data["calibration"]["implied_uniform_wear_mm_per_1000km"] == [pytest.approx(128.47, rel=1e-3)]
+    assert data["calibration"]["implied_uniform_wear_mm_per_1000km"] == pytest.approx(128.47, rel=1e-3)
     # growth per 1000 km of the band: (1 + g)^(1e6/(2 pi r)) - 1, from the band's own g
     b = data["bands"][0]
     assert b["growth_per_1000km"] == pytest.approx(

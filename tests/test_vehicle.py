@@ -190,8 +190,8 @@ def test_vehicle_parameter_file_and_command(tmp_path):
                      "--json", str(out), "--out", str(tmp_path / "m.png"), "--quiet"]) == 0
     d = json.loads(out.read_text())
     assert d["model"] == "vehicle"
-    assert d["kappa"] == [pytest.approx(QCAR.cwear / QCAR.cr, rel=1e-12)]     # per track
-    assert d["cwear"] == [pytest.approx(QCAR.cwear, rel=1e-12)]
+    assert d["kappa"] == pytest.approx(QCAR.cwear / QCAR.cr, rel=1e-12)
+    assert d["cwear"] == pytest.approx(QCAR.cwear, rel=1e-12)
     ref = stability_map(QCAR, 100, 120, dv=1.0, kmax=6, progress=False)
     assert [(b["k"], round(b["v_from"], 6), round(b["v_to"], 6)) for b in d["bands"]] == \
         [(b.k, round(b.v_from, 6), round(b.v_to, 6)) for b in ref.bands]

@@ -70,8 +70,8 @@ def test_string_parameters_on_the_command_line(tmp_path, capsys):
     assert code == 0
     d = json.loads(out.read_text())
     assert d["parameters"]["wear_law"] == "sueoka" and d["parameters"]["uniform_wear"] == 0.16
-    assert d["kappa"] == [pytest.approx(0.16e-3 * 2 * math.pi * 0.3 / 1e6 / (3955 + 4.6 * 9.81), rel=1e-12)]
-    assert np.isclose(d["cwear"][0], d["kappa"][0] * 0.299e6, rtol=1e-14)     # per track
+    assert d["kappa"] == pytest.approx(0.16e-3 * 2 * math.pi * 0.3 / 1e6 / (3955 + 4.6 * 9.81), rel=1e-12)
+    assert np.isclose(d["cwear"], d["kappa"] * 0.299e6, rtol=1e-14)
     code = map_main(["--set", "wear_law=sueoka", "--quiet", "--out", str(tmp_path / "x.png")])
     err = capsys.readouterr().err
     assert code == 2 and err.count("\n") == 1 and "uniform_wear" in err
@@ -95,4 +95,4 @@ def test_kappa_pin_and_parameter_files(tmp_path):
     assert locus_main(["--speed", "100", "--set", "kappa=2e-11", "--json", str(out),
                        "--out", str(tmp_path / "l.png")]) == 0
     d = json.loads(out.read_text())
-    assert d["kappa"] == [2e-11] and d["cwear"] == [pytest.approx(2e-11 * 0.299e6, rel=1e-15)]
+    assert d["kappa"] == 2e-11 and d["cwear"] == pytest.approx(2e-11 * 0.299e6, rel=1e-15)
