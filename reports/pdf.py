@@ -665,7 +665,7 @@ def _loop_lines(m) -> list:
         up = p[p.imag >= 0]
         up = up[np.argsort(np.abs(up))]
         vehicle = [f"vehicle: the {m.kind} model's {m.m} x {m.m} contact stiffness K(lambda)",
-                   f"         ({theory_page('general-loop')}, {theory_page('tracks')})"]
+                   f"         ({theory_page('general-loop')},", f"         {theory_page('tracks')})"]
         vehicle += ["  " + part for part in textwrap.wrap(
             "modes of K: " + ", ".join(f"{abs(x) / (2 * math.pi):.4g} Hz "
                                        f"(zeta {-x.real / max(abs(x), 1e-300):.3g})" for x in up), 88)]
@@ -759,7 +759,7 @@ def _title_page(fig, data: ReportData):
             lines[-1] = (f"Magic Formula from the property file '{mf.source}', FITTYP {mf.fittyp} "
                          f"({mf.variant} form), coefficients used:")
         lines += ["  " + part for part in textwrap.wrap(coef, 92)]
-    lines += ["", "parameters (shipped sets: Veen 2007, Tables 3.1/3.2, App. E, and "
+    lines += ["", "parameters (shipped sets: Veen 2007, Tables 3.1/3.2, App. E, and",
               f"{theory_page('tracks')}; changes: first line):", ""]
     lines += _parameter_lines(m)
     lines += ["", "Reading: Im s of a root = number of spots (on track 1); growth per revolution = "
