@@ -2,12 +2,12 @@
 # PYTHON_ARGCOMPLETE_OK
 from __future__ import annotations
 
-import argparse
-import sys
-
+# the commands' signal rules first (stability.cli.common loads only the standard library)
 from stability.cli.common import (OneLineParser, add_model_arguments, add_progress_arguments,
                                   model_from_arguments, progress_choice, run)
 from stability.cli.provenance import provenance_lines
+import argparse
+import sys
 
 PROG = "stability-report"
 

@@ -103,6 +103,8 @@ MASS_RANGE = (1e-3, 1e5)            # kg: from a toy wheel to a mining truck's c
 STIFFNESS_MAX = 1e10                # N/m (0 < c: a vanishing cr is the analytic no-mechanics limit)
 DAMPING_MAX = 1e7                   # Ns/m
 RADIUS_RANGE = (0.01, 5.0)          # m
+#: Roll inertia of a two-rib tyre's belt ring [kg m^2]: a ring's mb*r^2/2 over the masses and radii.
+INERTIA_RANGE = (MASS_RANGE[0] * RADIUS_RANGE[0] ** 2 / 2, MASS_RANGE[1] * RADIUS_RANGE[1] ** 2 / 2)
 LOAD_MAX = 1e7                      # N
 G_RANGE = (0.01, 100.0)             # m/s^2: the Moon is 1.62, a centrifuge rig ~50
 MF_COEFFICIENT_MAX = 1e6            # |p..| of the Magic Formula (App. E values are O(1..10))
@@ -190,7 +192,8 @@ _SPECS = [
     _range("wheelbase", "m", "distance between neighbouring axles on one rail", 0.0, 100.0),
     _range("fit_fmin", "Hz", "lowest frequency of the continuous rail's fit", 0.0, 1e5),
     _range("fit_fmax", "Hz", "highest frequency of the continuous rail's fit", 0.0, 1e5),
-    _range("fit_tol", "-", "relative RMS tolerance of a rational fit (the theory page on receptances)", 0.0, 0.5),
+    _range("fit_tol", "-", "relative RMS tolerance of a rational fit (the theory page on receptances)",
+           0.0, 0.5),
 ] + [ParameterSpec(k, "-", f"Magic Formula coefficient {k} (App. B)",
                    "nonzero" if k in ("pCy1", "pKy2") else "finite", hi=MF_COEFFICIENT_MAX)
      for k in MF_KEYS if k != "Fzn"] + [_tir_spec(*s) for s in TIR_SPECS]
@@ -201,19 +204,20 @@ SPECS: dict[str, ParameterSpec] = {s.name: s for s in _SPECS}
 #: roll degree of freedom, the wheelset's contact, track and modes (per mode: ``NAME_i``).
 #: The tyre's, the wear laws' and each track's radius and load are in :data:`SPECS`.
 TRACK_SPECS: dict[str, ParameterSpec] = {s.name: s for s in [
-    _range("Ix", "kg m^2", "roll inertia of the belt ring (two-rib tyre)", 0.0, 1e4),
+    _range("Ix", "kg m^2", "roll inertia of the belt ring (two-rib tyre)", *INERTIA_RANGE,
+           closed=True),
     _range("b", "m", "lateral offset of each rib from the centre", 0.0, 2.0),
     _range("cth", "Nm/rad", "roll stiffness of the belt", 0.0, STIFFNESS_MAX),
     _range("kth", "Nms/rad", "roll damping of the belt", 0.0, DAMPING_MAX, closed=True),
     _range("kH", "N/m", "linearised Hertz contact stiffness (wheelset)", 0.0, 1e12),
-    _range("m_r", "kg", "rail mass per wheel", 0.0, MASS_RANGE[1]),
+    _range("m_r", "kg", "rail mass per wheel", *MASS_RANGE, closed=True),
     _range("k_p", "N/m", "rail pad stiffness", 0.0, 1e12),
     _range("c_p", "Ns/m", "rail pad damping", 0.0, 1e8, closed=True),
-    _range("m_s", "kg", "sleeper mass per wheel", 0.0, MASS_RANGE[1]),
+    _range("m_s", "kg", "sleeper mass per wheel", *MASS_RANGE, closed=True),
     _range("k_b", "N/m", "ballast stiffness", 0.0, 1e12),
     _range("c_b", "Ns/m", "ballast damping", 0.0, 1e8, closed=True),
     _range("uniform_wear", "mm per 1000 km", "tread wear rate h of the wheelset (Archard's law)", 0.0, 1e3),
-    _range("mode_mass", "kg", "modal mass of each wheelset mode", 0.0, 1e6),
+    _range("mode_mass", "kg", "modal mass of each wheelset mode", MASS_RANGE[0], 1e6, closed=True),
     _range("mode_f", "Hz", "undamped frequency of each wheelset mode", 0.0, 1e5),
     _range("mode_zeta", "-", "damping ratio of each wheelset mode", 0.0, 10.0, closed=True),
 ]}
@@ -387,6 +391,44 @@ def check_keywords(given, allowed, what: str, aliases: dict | None = None) -> No
         hint = f"; did you mean '{near}'?" if near else ""
         raise ParameterError(f"unknown parameter '{key}' for {what}{hint} (its parameters: "
                              f"{', '.join(allowed)})", name=key)
+
+
+def real_array(value, what: str) -> np.ndarray:
+    """Nested lists of real numbers (a matrix, a coefficient list) as a float array.
+
+    Stricter than ``np.asarray(value, dtype=float)``, which reads ``True`` as 1 and
+    ``"1e5"`` as 100000: booleans, strings and None are refused, and so are ragged lists
+    (rows of different lengths) and numbers beyond the double range.
+
+    Parameters
+    ----------
+    value : float or nested sequence of float
+        The numbers (any depth; a scalar gives a 0-d array).
+    what : str
+        What the value is, for the message (e.g. ``"K's matrix B"``).
+
+    Returns
+    -------
+    np.ndarray
+        Float array (it may hold inf or nan where the input did: check finiteness).
+        A boolean, a string or another non-number, or a ragged list.
+    """
+    def shape_of(v, where):
+        if isinstance(v, (list, tuple, np.ndarray)):
+            shapes = {shape_of(x, f"{where}[{i}]") for i, x in enumerate(v)}
+            if len(shapes) > 1:
+                raise ParameterError(f"{what} is ragged (lists of different lengths"
+                                     f"{' in ' + where if where else ''}); give a full table of numbers")
+            return (len(v),) + (shapes.pop() if shapes else ())
+        if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
+            raise ParameterError(f"{what}{where} = {v!r} is not a number; give real numbers only")
+        return ()
+
+    shape_of(value, "")
+    try:
+        return np.asarray(value, dtype=float)
+    except OverflowError:                  # an integer beyond the double range
+        raise ParameterError(f"{what} has a number outside the double range (|x| < 1.8e308)") from None
 
 
 def _describe(value) -> str:

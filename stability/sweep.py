@@ -22,13 +22,13 @@ import math
 
 import numpy as np
 
-from .bands import (Band, BandSearch, bisect_edges, chain_bands, peak_search, roots_beside_chain_bands,
-                    true_runs)
+from .bands import (XTOL, Band, BandSearch, bisect_edges, chain_bands, check_xtol, peak_search,
+                    roots_beside_chain_bands, true_runs)
 from .characteristic import TWO_PI, WearLoopBatch
 from .errors import ParameterError
-from .modes import mode_of
+from .modes import mode_of, mode_text
 from .progress import Progress
-from .roots import UNDAMPED_TOL, find_roots
+from .roots import DPS_DEFAULT, UNDAMPED_TOL, find_roots
 from .rootset import RootSet, concat_rootsets
 from .results import ResultMixin
 from .status import Failure, Reason
@@ -36,7 +36,6 @@ from .status import Failure, Reason
 __all__ = ["Band", "StabilityMap", "stability_map", "speed_grid", "check_sweep_arguments", "set_bands",
            "SetBands", "band_mismatches", "undamped_mechanics", "per_track"]
 
-EDGE_XTOL = 1e-7      # km/h: bisection tolerance of the off-chain band edges (as bands.EDGE_XTOL)
 
 
 def per_track(values):
@@ -56,6 +55,16 @@ def per_track(values):
     """
     v = [None if not math.isfinite(float(x)) else float(x) for x in np.ravel(values)]
     return v[0] if len(v) == 1 else v
+
+
+def _error_text(e: dict) -> str:
+    """One band's edge intervals, growth +- and flags in words (the table's last column)."""
+    rng = lambda r: "open" if r is None else f"[{r[0]:.3f}, {r[1]:.3f}]"
+    text = f"from {rng(e['v_from_range'])}, to {rng(e['v_to_range'])}"
+    if e.get("growth_pm") is not None:
+        text += f", +-{e['growth_pm']:.2e}"
+    flags = [f for f in ("undecided", "extrapolated") if e.get(f)]
+    return text + (" (" + ", ".join(flags) + ")" if flags else "")
 
 
 @dataclass
@@ -205,6 +214,9 @@ class StabilityMap(ResultMixin):
         shares = self.law_shares()
         if shares is not None:
             head += "  [Veen share, Sueoka share]"
+        errors = self.data_errors()
+        if errors is not None:
+            head += "  what the data's error allows: edges in [km/h], +- growth"
         lines = [head, "-" * len(head)]
         for n, b in enumerate(self.bands):
             lo = ("<" if b.open_from else " ") + f"{b.v_from:13.6f}"
@@ -215,15 +227,17 @@ class StabilityMap(ResultMixin):
             row += (f"{lo}  {hi}  {b.max_growth_per_rev:16.4e}  {b.v_max_growth:10.3f}  "
                     f"{b.growth_per_1000km(r):14.4g}  {b.branch:9s}")
             if m > 1:
-                md = ", ".join(f"{q:.3g} at {p:+.1f}"
-                               for q, p in zip(b.mode["ratio"][1:], b.mode["phase_deg"][1:]))
-                row += f"  {b.mode['label']}: {md}"
+                row += f"  {mode_text(b.mode)}"
             if shares is not None:
                 row += ("  [-]" if shares[n] is None else
                         f"  [{shares[n]['veen']:.4f}, {shares[n]['sueoka']:.4f}]")
+            if errors is not None:
+                row += "  " + _error_text(errors[0][n])
             lines.append(row.rstrip())
         if not self.bands:
             lines.append("no unstable band in this speed range")
+        if errors is not None and errors[1]:
+            lines.append("fit: " + errors[1])
         from .calibration import GROWTH_DEFINITION, wear_rate_text
         lines += [GROWTH_DEFINITION + (" (r = track 1's radius)" if m > 1 else ""),
                   wear_rate_text(self.model)]
@@ -299,6 +313,7 @@ class StabilityMap(ResultMixin):
             "notes": [{"speed_kmh": float(self.velocities[i[0]]), "notes": v}
                       for i, v in sorted(rs.notes.items())],
             "bands": self._band_dicts(),
+            "fit": [r.as_dict() for r in model.fit_reports],
             "calibration": calibration_json(model),
         }
 
@@ -319,14 +334,36 @@ class StabilityMap(ResultMixin):
         return law_shares_of_bands(self.model, self.bands)
 
     def _band_dicts(self) -> list:
-        """The bands for JSON; with the combined law each has ``law_share``."""
+        """The bands for JSON; with the combined law each has ``law_share``; a K from data adds
+        each band's edge intervals (``v_from_range``, ``v_to_range``), ``growth_pm``,
+        ``undecided`` and ``extrapolated`` (:func:`stability.uncertainty.band_error_fields`)."""
         r = float(self.model.r)
         out = [dict(b.as_dict(), growth_per_1000km=b.growth_per_1000km(r)) for b in self.bands]
         shares = self.law_shares()
         if shares is not None:
             for d, sh in zip(out, shares):
                 d["law_share"] = sh
+        errors = self.data_errors()
+        if errors is not None:
+            for d, e in zip(out, errors[0]):
+                d.update(e)
         return out
+
+    def data_errors(self) -> tuple | None:
+        """What the data's error does to each band (a K from data), else None.
+
+        Returns
+        -------
+        tuple of (list of dict, str) or None
+            Per band the fields of :func:`stability.uncertainty.band_error_fields`, and the
+            one-line statement of the fits; None for an exact (hand-built) K.
+        """
+        return self._data_errors
+
+    @cached_property
+    def _data_errors(self) -> tuple | None:
+        from .uncertainty import band_error_fields, has_data_error
+        return band_error_fields(self.model, self.bands) if has_data_error(self.model) else None
 
     # ------------------------------------------------------------------ chart
     def plot(self, ax=None, show_stable: bool = True, growth_max: float | None = None):
@@ -407,7 +444,8 @@ def check_sweep_arguments(vmin, vmax, dv, kmax) -> None:
 
 def stability_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 15,
                   sigma_min: float = -0.05, progress: bool | None = None,
-                  chunk: int = 200, force: bool = False) -> StabilityMap:
+                  chunk: int = 200, force: bool = False, xtol: float = XTOL,
+                  dps: int = DPS_DEFAULT) -> StabilityMap:
     """Sweep speeds, certify the roots and locate the unstable bands exactly, for any model.
 
     Parameters
@@ -430,6 +468,13 @@ def stability_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 
         Speeds per batch of the root finder [-] (memory against vectorisation).
     force : bool
         Go on even when the work is estimated above the budget (:mod:`stability.budget`).
+    xtol : float
+        Tolerance [km/h] of the band edges found by bisection on certified roots and of the
+        peak speeds (default :data:`stability.bands.XTOL`, 1e-7 km/h; the chain's edges from
+        the edge equations are exact to rounding whatever it is).
+    dps : int
+        Decimal digits of the mpmath work where double precision cannot decide a root's sign
+        (default :data:`stability.roots.DPS_DEFAULT`, 40; at least 30).
 
     Returns
     -------
@@ -448,10 +493,13 @@ def stability_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 
         from .presets import load_preset
         model = load_preset(model)
     check_sweep_arguments(vmin, vmax, dv, kmax)
+    xtol = check_xtol(xtol)
     if model.shape != ():
         raise ParameterError("stability_map needs scalar parameters; use the design-study sweep "
                              "(design_sweep) for parameter arrays")
     from .budget import check_work, map_work
+    from .receptance import check_frequency_range
+    check_frequency_range(model, float(vmin), float(vmax), int(kmax))   # data must meet the map
     check_work(map_work(model, float(vmin), float(vmax), float(dv), int(kmax)), force)
     kmax = int(kmax)
     V = speed_grid(float(vmin), float(vmax), float(dv))
@@ -460,11 +508,11 @@ def stability_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 
     parts = []
     try:
         for i in range(0, V.size, chunk):
-            parts.append(find_roots(batch, V[i:i + chunk], kmax=kmax, sigma_min=sigma_min))
+            parts.append(find_roots(batch, V[i:i + chunk], kmax=kmax, sigma_min=sigma_min, dps=dps))
             bar.update(min(chunk, V.size - i))
         rs = concat_rootsets(parts)
         failures = {float(V[i[0]]): list(f) for i, f in rs.failures.items() if rs.failed[i[0]]}
-        found = set_bands(batch, rs, V, kmax, sigma_min)
+        found = set_bands(batch, rs, V, kmax, sigma_min, xtol=xtol, dps=dps)
         for k, a, b in found.unresolved:      # never silent: the interval is a failure
             v = float(V[np.argmin(np.abs(V - 0.5 * (a + b)))])
             failures.setdefault(v, []).append(Failure(
@@ -529,7 +577,8 @@ def _covered(chain_bands, v: float) -> dict:
     return out
 
 
-def _off_chain_bands(batch, rs, V, kmax, sigma_min, with_chain=False, chain_bands=()):
+def _off_chain_bands(batch, rs, V, kmax, sigma_min, with_chain=False, chain_bands=(), xtol=XTOL,
+                     dps=DPS_DEFAULT):
     """Bands of the unstable roots the wear chain does not hold (off-chain and real).
 
     Every unstable root that the proven count sees becomes part of a band, so that at every
@@ -537,7 +586,7 @@ def _off_chain_bands(batch, rs, V, kmax, sigma_min, with_chain=False, chain_band
     an unstable root of the same label (k, branch); where two such roots share a label the
     second forms a second layer.  Each edge between a grid speed with and one without the
     root is refined by :func:`~stability.bands.bisect_edges` on certified roots
-    (:func:`find_roots` at the trial speeds) to ``EDGE_XTOL``; the peak by
+    (:func:`find_roots` at the trial speeds) to ``xtol``; the peak by
     :func:`~stability.bands.peak_search` around the largest sample (as for the chain bands,
     but without the first-order seeds the chain has: a peak narrower than the grid step can
     be missed there, never its band).
@@ -569,7 +618,7 @@ def _off_chain_bands(batch, rs, V, kmax, sigma_min, with_chain=False, chain_band
     def layer_roots(v):
         """Per trial speed v [km/h] (1-D): label -> its unstable roots, largest Re first; None
         where the trial speed's roots are not proven (failed)."""
-        trial = find_roots(batch, np.asarray(v, float), kmax=kmax, sigma_min=sigma_min)
+        trial = find_roots(batch, np.asarray(v, float), kmax=kmax, sigma_min=sigma_min, dps=dps)
         out = []
         for i in range(trial.speeds.size):
             if trial.failed[i]:
@@ -620,7 +669,7 @@ def _off_chain_bands(batch, rs, V, kmax, sigma_min, with_chain=False, chain_band
         return out
 
     met = {n: [] for n in range(len(runs))}
-    edge, unknown = bisect_edges(inside, v_out, v_in) if brk else (np.zeros(0), np.zeros(0, bool))
+    edge, unknown = bisect_edges(inside, v_out, v_in, xtol) if brk else (np.zeros(0), np.zeros(0, bool))
     ends = {key: float(e) for key, e in zip(brk, edge)}
     lost = [(runs[n][0][0], float(min(a, b)), float(max(a, b)))
             for (n, _), a, b, u in zip(brk, v_out, v_in, unknown) if u]
@@ -658,7 +707,7 @@ def _off_chain_bands(batch, rs, V, kmax, sigma_min, with_chain=False, chain_band
 
         a = np.array([x for x, _ in brackets], float)
         b = np.array([y for _, y in brackets], float)
-        xs, fs = peak_search(f, a, b, xtol=EDGE_XTOL)
+        xs, fs = peak_search(f, a, b, xtol=xtol)
         for n, x, fx in zip(refine, xs, fs):
             if fx > zpk[n].real:
                 label, layer = runs[n][:2]
@@ -708,7 +757,7 @@ class SetBands:
 
 
 def set_bands(batch: WearLoopBatch, rs, V: np.ndarray, kmax: int, sigma_min: float = -0.05,
-              **chain_options) -> SetBands:
+              xtol: float = XTOL, dps: int = DPS_DEFAULT, **chain_options) -> SetBands:
     """The one band rule: every band of one parameter set from its roots on a speed grid.
 
     Chain bands with exact edges (:func:`stability.bands.chain_bands`; with unequal radii by
@@ -730,6 +779,10 @@ def set_bands(batch: WearLoopBatch, rs, V: np.ndarray, kmax: int, sigma_min: flo
         Highest spot number [-].
     sigma_min : float
         Left edge of the root region [1/rad] (for the roots at trial speeds).
+    xtol : float
+        Tolerance of the bisected edges and the peak speeds [km/h].
+    dps : int
+        mpmath digits of the roots at trial speeds.
     **chain_options
         Passed to :func:`~stability.bands.chain_bands` (e.g. ``curve_points``).
 
@@ -739,14 +792,14 @@ def set_bands(batch: WearLoopBatch, rs, V: np.ndarray, kmax: int, sigma_min: flo
     """
     if not batch.equal_radii:
         from .tracks_unequal import column_bands
-        found = column_bands(batch, rs, V, kmax)
+        found = column_bands(batch, rs, V, kmax, xtol=xtol)
         return SetBands(bands=found.bands, curves=found.curves, off_chain_curves={},
                         unresolved=list(found.unresolved))
     undamped = batch.m == 1 and undamped_mechanics(batch)
-    found = (chain_bands(batch, float(V[0]), float(V[-1]), kmax, **chain_options)
+    found = (chain_bands(batch, float(V[0]), float(V[-1]), kmax, xtol=xtol, **chain_options)
              if not undamped else BandSearch(bands=[], curves={}, edges={}))
     more, more_curves, lost = _off_chain_bands(batch, rs, V, kmax, sigma_min, with_chain=undamped,
-                                               chain_bands=found.bands)
+                                               chain_bands=found.bands, xtol=xtol, dps=dps)
     curves = found.curves
     if undamped:                                # every band from the certified roots
         curves = {(k, 0): c for k, c in more_curves.get("chain", {}).items()}

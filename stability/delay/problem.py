@@ -30,10 +30,37 @@ from numpy.typing import ArrayLike
 from ..errors import ParameterError
 from ..results import ResultMixin
 
-__all__ = ["MAX_DIMENSION", "DelayProblem"]
+__all__ = ["MAX_DIMENSION", "DelayProblem", "json_object"]
 
 MAX_DIMENSION = 60      # n x n matrices beyond this are refused (the engine targets n <= ~20)
 MAX_DEGREE = 200        # polynomial degree of one entry
+
+
+def json_object(pairs) -> dict:
+    """A JSON object of a problem file, refusing a key given twice (``object_pairs_hook``).
+
+    JSON itself keeps the last of two equal keys silently (two ``delays``: one is ignored).
+
+    Parameters
+    ----------
+    pairs : list of (str, object)
+        The object's members in file order.
+
+    Returns
+    -------
+    dict
+
+    Raises
+    ------
+    ParameterError
+        A key given twice.
+    """
+    seen = {}
+    for key, value in pairs:
+        if key in seen:
+            raise ParameterError(f"the problem file gives the key '{key}' twice; give each key once")
+        seen[key] = value
+    return seen
 
 
 def _as_coefficient_array(matrices, name: str) -> np.ndarray:
@@ -277,7 +304,7 @@ class DelayProblem(ResultMixin):
         """
         import json
         try:
-            data = json.loads(text)
+            data = json.loads(text, object_pairs_hook=json_object)
         except (TypeError, json.JSONDecodeError) as exc:
             raise ParameterError(f"the problem is not valid JSON text ({exc})") from None
         return cls.from_dict(data)
