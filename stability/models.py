@@ -341,6 +341,19 @@ class ModelBase:
     #: ... and 1 mm high [m] (several-track models scale it to their contacts' deflection).
     initiation_height = 0.001
 
+    def combined_law_kappas(self) -> tuple | None:
+        """Each track's (kappa_veen, kappa_s) [m/N] under the combined law, or None.
+
+        Returns
+        -------
+        tuple of np.ndarray (m,) or None
+            None unless the combined law applies (:theory:`wear-laws`).
+        """
+        if self.wear_law != "combined":
+            return None
+        kv, ks = law_kappas(self)
+        return np.atleast_1d(np.asarray(kv, float)), np.atleast_1d(np.asarray(ks, float))
+
     # ---------------------------------------------------------------- the model as its K
     #: Half-width of the thesis' det A plots in omega = Im s [1/rad] (Figs 3.16, 3.22).
     thesis_range = 15.0

@@ -6,13 +6,13 @@ For every speed of the grid the roots come from :func:`stability.roots.find_root
 speed chunk: one track, several tracks with equal radii (the matrix structure) or with
 unequal radii (the general engine) alike.  The **unstable bands** come from
 :func:`set_bands`, the one band rule: the chain bands with exact edges from the
-speed-independent edge equations (:func:`stability.bands.chain_bands`, equal radii; by
+speed-independent edge equations (:func:`chain_bands`, equal radii; by
 bisection of certified roots with unequal radii), the roots off the chain (near the poles of
 K) and the real roots from the certified roots, each edge bisected on certified roots, each
 peak found by the one peak search.
 
-Growth per revolution is e^(2*pi*Re s) - 1; per 1000 km it is
-(1 + growth)^(1e6/(2*pi*r)) (r: track 1's radius).
+Growth per revolution is e^(2*pi*Re s) - 1; over distance it is the amplitude factor per
+1000 km and the doubling distance (:mod:`stability.calibration`; r: track 1's radius).
 """
 from __future__ import annotations
 
@@ -22,19 +22,21 @@ import math
 
 import numpy as np
 
-from .bands import (XTOL, Band, BandSearch, bisect_edges, chain_bands, check_xtol, peak_search,
+from .bands import (PEAK_SAMPLES, XTOL, Band, BandSearch, bisect_edges, check_xtol, peak_search,
                     roots_beside_chain_bands, true_runs)
-from .characteristic import TWO_PI, WearLoopBatch
+from .calibration import amplitude_text, growth_json
+from .characteristic import KMH, TWO_PI, WearLoopBatch, undamped_mechanics
 from .errors import ParameterError
 from .modes import mode_of, mode_text
+from .wearloop.edges import branch_set
 from .progress import Progress
-from .roots import DPS_DEFAULT, UNDAMPED_TOL, find_roots
+from .roots import DPS_DEFAULT, find_roots
 from .rootset import RootSet, concat_rootsets
 from .results import ResultMixin
 from .status import Failure, Reason
 
-__all__ = ["Band", "StabilityMap", "stability_map", "speed_grid", "check_sweep_arguments", "set_bands",
-           "SetBands", "band_mismatches", "undamped_mechanics", "per_track"]
+__all__ = ["StabilityMap", "stability_map", "speed_grid", "check_sweep_arguments", "set_bands",
+           "SetBands", "chain_bands", "band_mismatches", "per_track"]
 
 
 
@@ -55,6 +57,11 @@ def per_track(values):
     """
     v = [None if not math.isfinite(float(x)) else float(x) for x in np.ravel(values)]
     return v[0] if len(v) == 1 else v
+
+
+def _km(d: float) -> str:
+    """A distance [km] for a table (4 digits, "-" where there is none)."""
+    return f"{d:.4g} km" if math.isfinite(d) else "-"
 
 
 def _error_text(e: dict) -> str:
@@ -207,7 +214,7 @@ class StabilityMap(ResultMixin):
         m = self.tracks
         head = f"{'k':>3}  " + (f"{'br':>3}  " if m > 1 else "")
         head += (f"{'from [km/h]':>14}  {'to [km/h]':>14}  {'peak growth/rev':>16}  "
-                 f"{'at [km/h]':>10}  {'growth/1000 km':>14}  root")
+                 f"{'at [km/h]':>10}  {'x/1000 km':>10}  {'doubles in':>12}  root")
         if m > 1:
             head += "       mode (ratio, phase [deg] of " + (
                 "track 2)" if m == 2 else f"tracks 2..{m})")
@@ -225,7 +232,8 @@ class StabilityMap(ResultMixin):
             if m > 1:
                 row += f"{('off' if b.branch_index == 0 else str(b.branch_index)):>3}  "
             row += (f"{lo}  {hi}  {b.max_growth_per_rev:16.4e}  {b.v_max_growth:10.3f}  "
-                    f"{b.growth_per_1000km(r):14.4g}  {b.branch:9s}")
+                    f"{amplitude_text(b.max_growth_per_rev, r):>10}  {_km(b.doubling_km(r)):>12}  "
+                    f"{b.branch:9s}")
             if m > 1:
                 row += f"  {mode_text(b.mode)}"
             if shares is not None:
@@ -250,21 +258,22 @@ class StabilityMap(ResultMixin):
         -------
         str
             Columns k, branch ("chain", "off-chain" or "real"), branch_index, v_from_kmh,
-            v_to_kmh, open_from, open_to, peak_growth_per_rev, v_peak_kmh, growth_per_1000km
-            (definition: :data:`stability.calibration.GROWTH_DEFINITION`, track 1's radius),
-            mode, then ratio_i and phase_deg_i of every track (track 1 first).
+            v_to_kmh, open_from, open_to, peak_growth_per_rev, v_peak_kmh,
+            amplitude_per_1000km, doubling_km (definition:
+            :data:`stability.calibration.GROWTH_DEFINITION`, track 1's radius), mode, then
+            ratio_i and phase_deg_i of every track (track 1 first).
         """
         r = float(self.model.r)
         m = self.tracks
         head = ("k,branch,branch_index,v_from_kmh,v_to_kmh,open_from,open_to,peak_growth_per_rev,"
-                "v_peak_kmh,growth_per_1000km,mode," + ",".join(f"ratio_{i + 1},phase_deg_{i + 1}"
-                                                                for i in range(m)))
+                "v_peak_kmh,amplitude_per_1000km,doubling_km,mode,"
+                + ",".join(f"ratio_{i + 1},phase_deg_{i + 1}" for i in range(m)))
         rows = [head]
         for b in self.bands:
             md = ",".join(f"{q!r},{p!r}" for q, p in zip(b.mode["ratio"], b.mode["phase_deg"]))
             rows.append(f"{b.k},{b.branch},{b.branch_index},{b.v_from!r},{b.v_to!r},{int(b.open_from)},"
                         f"{int(b.open_to)},{b.max_growth_per_rev!r},{b.v_max_growth!r},"
-                        f"{b.growth_per_1000km(r)!r},\"{b.mode['label']}\",{md}")
+                        f"{b.amplitude_per_1000km(r)!r},{b.doubling_km(r)!r},\"{b.mode['label']}\",{md}")
         return "\n".join(rows) + "\n"
 
     def __repr__(self) -> str:
@@ -330,7 +339,7 @@ class StabilityMap(ResultMixin):
 
     @cached_property
     def _law_shares(self) -> list | None:
-        from .wear import law_shares_of_bands
+        from .lawshares import law_shares_of_bands
         return law_shares_of_bands(self.model, self.bands)
 
     def _band_dicts(self) -> list:
@@ -338,7 +347,7 @@ class StabilityMap(ResultMixin):
         each band's edge intervals (``v_from_range``, ``v_to_range``), ``growth_pm``,
         ``undecided`` and ``extrapolated`` (:func:`stability.uncertainty.band_error_fields`)."""
         r = float(self.model.r)
-        out = [dict(b.as_dict(), growth_per_1000km=b.growth_per_1000km(r)) for b in self.bands]
+        out = [dict(b.as_dict(), **growth_json(b.max_growth_per_rev, r)) for b in self.bands]
         shares = self.law_shares()
         if shares is not None:
             for d, sh in zip(out, shares):
@@ -530,6 +539,113 @@ def stability_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 
             Reason.BAND_MISMATCH, "the unstable bands and the proven root counts disagree at this speed"))
     result.failed_velocities = sorted(failures)
     return result
+
+
+def chain_bands(batch: WearLoopBatch, vmin: float, vmax: float, kmax: int, curve_points: int = 60,
+                grid: np.ndarray | None = None, re_grid: np.ndarray | None = None,
+                xtol: float = XTOL) -> BandSearch:
+    """Exact unstable bands of every chain root (k = 1..kmax, every branch) in (vmin, vmax) [km/h].
+
+    The edges of every (k, branch) come from the speed-independent edge equations
+    (:mod:`stability.wearloop.edges`: one track's |mu(j*W)| = 1, several tracks' eigenvalues
+    of M on the unit circle); between consecutive edges the branch's exact root at the
+    midpoint decides the sign; each run of unstable intervals is a band, its peak found by
+    :func:`peak_search` on the branch's root (:theory:`band-edges`).
+
+    Parameters
+    ----------
+    batch : WearLoopBatch
+        The model's system (one parameter set; equal radii; its speeds do not matter).
+    vmin, vmax : float
+        Speed range [km/h].
+    kmax : int
+        Highest spot number.
+    curve_points : int
+        Points per band of the growth curve drawn in the chart.
+    grid, re_grid : arrays, optional
+        Speeds [km/h] and Re s_k of one track's chain on them (nV, kmax) already computed:
+        a grid speed can confirm the peak (the exact peaks are found either way).
+    xtol : float
+        Tolerance of the peak speeds [km/h] (default :data:`XTOL`).
+
+    Returns
+    -------
+    BandSearch
+        Bands, their growth curves (keyed (k, branch)) and the exact edges.
+    """
+    r = float(np.ravel(batch.radius)[0])
+    if np.all(batch.wear_free):              # mu = 1: every root neutral, no band
+        return BandSearch(bands=[], curves={}, edges={(k, 0): np.array([]) for k in range(1, kmax + 1)})
+    w_lo = 0.5 * vmin * KMH / r
+    w_hi = (kmax + 0.5) * vmax * KMH / r
+    br = branch_set(batch, w_lo, w_hi)
+    edges, Wp = br.edges(vmin, vmax, kmax)
+    # intervals between consecutive edges; the branch's exact root at each midpoint decides its sign
+    ks, js, lo, hi = [], [], [], []
+    for (k, j), e in edges.items():
+        pts = np.concatenate([[vmin], e, [vmax]])
+        ks += [k] * (pts.size - 1)
+        js += [j] * (pts.size - 1)
+        lo += list(pts[:-1])
+        hi += list(pts[1:])
+    ks, js, lo, hi = np.array(ks, int), np.array(js, int), np.array(lo, float), np.array(hi, float)
+    mid = 0.5 * (lo + hi)
+    s_mid, _, conv = br.root(mid, ks, js)
+    unresolved = [(int(k), float(a), float(b)) for k, a, b, c in zip(ks, lo, hi, conv) if not c]
+    unstable = conv & (np.nan_to_num(s_mid.real, nan=-1.0) > 0) & ~br.neutral(mid, ks, js)
+    runs = []
+    for (k, j) in edges:
+        sel = np.flatnonzero((ks == k) & (js == j))
+        for j0, j1 in true_runs(unstable[sel]):
+            runs.append((k, j, lo[sel[j0]], hi[sel[j1]], j0 == 0, j1 == sel.size - 1))
+    if not runs:
+        return BandSearch(bands=[], curves={}, edges=edges, unresolved=unresolved)
+    bk = np.array([x[0] for x in runs])
+    bj = np.array([x[1] for x in runs])
+    ba = np.array([x[2] for x in runs], float)
+    bb = np.array([x[3] for x in runs], float)
+    # bracket the maxima: samples of each band plus the first-order peaks of |mu|
+    t = np.linspace(0.0, 1.0, PEAK_SAMPLES)
+    samp = ba[:, None] + (bb - ba)[:, None] * t[None, :]
+    if Wp.size:
+        fo = 3.6 * r * Wp[None, :] / bk[:, None]          # V = 3.6*r*W/k (km/h), Im s ~ k
+        fo = np.where((fo > ba[:, None]) & (fo < bb[:, None]), fo, np.nan)
+        samp = np.sort(np.concatenate([samp, fo], axis=1), axis=1)
+        samp = np.where(np.isnan(samp), bb[:, None], samp)
+    root_re = lambda V: np.nan_to_num(br.root(V, bk[:, None], bj[:, None])[0].real, nan=-np.inf)
+    Rs = root_re(samp)
+    i = np.argmax(Rs, axis=1)
+    rows = np.arange(len(runs))
+    il, ir = np.maximum(i - 1, 0), np.minimum(i + 1, samp.shape[1] - 1)
+    vpk, repk = peak_search(root_re, samp[rows, il], samp[rows, ir], xtol=xtol)
+    better = Rs[rows, i] > repk
+    vpk = np.where(better, samp[rows, i], vpk)
+    repk = np.where(better, Rs[rows, i], repk)
+    if grid is not None and re_grid is not None:     # a grid speed can only confirm the maximum
+        for n, (k, j, a, b, _, _) in enumerate(runs):
+            inside = (grid >= a) & (grid <= b)
+            if inside.any():
+                jj = np.argmax(np.where(inside, re_grid[:, k - 1], -np.inf))
+                if re_grid[jj, k - 1] > repk[n]:
+                    vpk[n], repk[n] = grid[jj], re_grid[jj, k - 1]
+    s_pk, v_pk, _ = br.root(vpk, bk, bj)
+    m = batch.m
+    bands = []
+    for n, (k, j, a, b, of, ot) in enumerate(runs):
+        rp = float(repk[n])
+        sp = complex(rp, float(s_pk[n].imag)) if np.isfinite(s_pk[n]) else complex(rp, float(k))
+        bands.append(Band(k=int(k), v_from=float(a), v_to=float(b), open_from=bool(of), open_to=bool(ot),
+                          max_growth_per_rev=float(np.expm1(TWO_PI * rp)), v_max_growth=float(vpk[n]),
+                          max_re=rp, branch_index=int(j) + 1, mode=mode_of(v_pk[n]), s_peak=sp,
+                          spots=tuple([float(sp.imag)] * m)))
+    tc = np.linspace(0.0, 1.0, curve_points)
+    Vc = ba[:, None] + (bb - ba)[:, None] * tc[None, :]
+    sc = br.root(Vc, bk[:, None], bj[:, None])[0]
+    curves: dict = {}
+    for n, b in enumerate(bands):
+        curves.setdefault((b.k, b.branch_index - 1), []).append(
+            (Vc[n], np.expm1(TWO_PI * np.maximum(np.nan_to_num(sc[n].real), 0.0)), sc[n].imag))
+    return BandSearch(bands=bands, curves=curves, edges=edges, unresolved=unresolved)
 
 
 def _unstable_off_chain(rs, i, unstable=None, with_chain=False, covered=None):
@@ -760,7 +876,7 @@ def set_bands(batch: WearLoopBatch, rs, V: np.ndarray, kmax: int, sigma_min: flo
               xtol: float = XTOL, dps: int = DPS_DEFAULT, **chain_options) -> SetBands:
     """The one band rule: every band of one parameter set from its roots on a speed grid.
 
-    Chain bands with exact edges (:func:`stability.bands.chain_bands`; with unequal radii by
+    Chain bands with exact edges (:func:`chain_bands`; with unequal radii by
     bisection of the certified roots, :func:`stability.tracks_unequal.column_bands`),
     off-chain and real bands from the certified roots, and, for undamped mechanics of one
     track (where the chain's closed-form edges do not apply), every band from the certified
@@ -784,7 +900,7 @@ def set_bands(batch: WearLoopBatch, rs, V: np.ndarray, kmax: int, sigma_min: flo
     dps : int
         mpmath digits of the roots at trial speeds.
     **chain_options
-        Passed to :func:`~stability.bands.chain_bands` (e.g. ``curve_points``).
+        Passed to :func:`chain_bands` (e.g. ``curve_points``).
 
     Returns
     -------
@@ -807,24 +923,6 @@ def set_bands(batch: WearLoopBatch, rs, V: np.ndarray, kmax: int, sigma_min: flo
     bands = sorted(found.bands + more, key=lambda b: (b.k, b.v_from, b.branch_index))
     return SetBands(bands=bands, curves=curves, off_chain_curves=more_curves,
                     unresolved=list(found.unresolved) + lost)
-
-
-def undamped_mechanics(model) -> bool:
-    """Whether a model (or a system) has a mechanical pole on the imaginary axis (an undamped mode).
-
-    Parameters
-    ----------
-    model : model or WearLoopBatch
-        Any model (scalar or array parameters) or its system.
-
-    Returns
-    -------
-    bool
-        True if some pole p has ``|Re p| <= UNDAMPED_TOL * |p|``.
-    """
-    batch = model if isinstance(model, WearLoopBatch) else WearLoopBatch(model, 100.0)
-    poles = np.ravel(batch.physical_poles())
-    return bool(np.any(np.abs(poles.real) <= UNDAMPED_TOL * np.abs(poles)))
 
 
 def band_mismatches(bands: list, V: np.ndarray, rs) -> list:

@@ -6,7 +6,7 @@ from -j*W to j*W, the edges Im s = +-W and a right edge beyond every root.  The 
 whose winding is counted and the way its phase is followed depend on the structure of the
 wear loop, so each batch class counts its own (:meth:`WearLoopBatch.winding
 <stability.characteristic.WearLoopBatch.winding>`, :meth:`TrackSystem.winding
-<stability.tracks_roots.TrackSystem.winding>`), and both return one :class:`Winding`:
+<stability.characteristic.TrackSystem.winding>`), and both return one :class:`Winding`:
 
 * one track (:func:`scalar_winding`): det A = -det M * g with the return difference
   g = 1 - e^(-2*pi*s)*mu(s) (:theory:`wear-loop`), followed by the certificate layer's
