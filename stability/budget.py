@@ -290,7 +290,7 @@ def map_work(model, vmin: float, vmax: float, dv: float, kmax: int) -> Work:
     Work
         Seconds, memory and the words naming ``dv`` and ``kmax``.
     """
-    if hasattr(model, "radii"):
+    if getattr(model, "m", 1) > 1:     # several tracks: priced per track root
         return track_map_work(model, vmin, vmax, dv, kmax)
     n = sweep_speeds(vmin, vmax, dv)
     undamped = _undamped(model)
@@ -301,7 +301,7 @@ def map_work(model, vmin: float, vmax: float, dv: float, kmax: int) -> Work:
 
 
 def track_map_work(model, vmin: float, vmax: float, dv: float, kmax: int) -> Work:
-    """The work of one several-track map (:func:`~stability.tracks_bands.track_map`).
+    """The work of one several-track map (:func:`~stability.sweep.stability_map`).
 
     Parameters
     ----------
@@ -359,8 +359,8 @@ def chart_work(model, parameter: str, lo: float, hi: float, vmin: float, vmax: f
 
     Parameters
     ----------
-    model : TyreModel, QuarterCarModel or VehicleModel
-        The reference model.
+    model : model
+        The reference model (several tracks: :func:`track_chart_work`).
     parameter : str
         The varied parameter (already checked).
     lo, hi : float
@@ -379,6 +379,8 @@ def chart_work(model, parameter: str, lo: float, hi: float, vmin: float, vmax: f
     Work
         Seconds and memory (one slice's map at a time plus the grid).
     """
+    if getattr(model, "m", 1) > 1:             # no continuation: the slices' maps of several tracks
+        return track_chart_work(model, vmin, vmax, dv, kmax, slices)
     n = sweep_speeds(vmin, vmax, dv)
     ends = sum(_undamped(model.replace(**{parameter: end})) for end in (lo, hi))
     n_undamped = slices if ends == 2 else ends
@@ -393,7 +395,7 @@ def chart_work(model, parameter: str, lo: float, hi: float, vmin: float, vmax: f
 
 
 def track_chart_work(model, vmin: float, vmax: float, dv: float, kmax: int, slices: int) -> Work:
-    """The work of a several-track chart (:func:`~stability.tracks_chart.track_chart`).
+    """The work of a several-track chart (:func:`~stability.chart.stability_chart`).
 
     Parameters
     ----------
@@ -418,19 +420,23 @@ def track_chart_work(model, vmin: float, vmax: float, dv: float, kmax: int, slic
 
 
 # ------------------------------------------------------------------ loci
-def locus_work(omega_max: float) -> Work:
+def locus_work(omega_max: float, model=None) -> Work:
     """The work of one encirclement locus (:func:`~stability.locus.encirclement_locus`).
 
     Parameters
     ----------
     omega_max : float
         Half-height of the contour, Im s [1/rad].
+    model : model, optional
+        The model; several tracks (``m`` > 1) are priced by :func:`track_locus_work`.
 
     Returns
     -------
     Work
         The roots inside the contour and the contour points.
     """
+    if getattr(model, "m", 1) > 1:             # the det Z counter's cost per strip and track
+        return track_locus_work(model, omega_max)
     points = LOCUS_VIEW_POINTS + LOCUS_POINTS_PER_SPOT * omega_max
     return Work(seconds=((omega_max + 0.5) * COST_PER_SPEED_ROOT_S * LOCUS_ROOTS_PER_SPOT
                          + points * COST_PER_LOCUS_POINT_S),
@@ -438,7 +444,7 @@ def locus_work(omega_max: float) -> Work:
 
 
 def track_locus_work(model, omega_max: float) -> Work:
-    """The work of one several-track locus (:func:`~stability.tracks_locus.track_locus`).
+    """The work of one several-track locus (:func:`~stability.locus.encirclement_locus`).
 
     Parameters
     ----------
@@ -614,7 +620,7 @@ def design_work(model, n_sets: int, vmin: float, vmax: float, dv: float, kmax: i
     """
     workers = max(int(workers), 1)
     n = sweep_speeds(vmin, vmax, dv)
-    if hasattr(model, "radii"):
+    if getattr(model, "m", 1) > 1:     # several tracks: priced per track root
         per_set = track_map_work(model, vmin, vmax, dv, kmax).seconds
     else:
         per_set = COST_PER_DESIGN_SET_S + n * (kmax + 1) * COST_PER_DESIGN_ROOT_S

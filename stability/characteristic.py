@@ -238,10 +238,14 @@ class WearLoopBatch:
         True for the quarter car, whose s = 0 root is structural (:theory:`wear-loop`).
     """
 
-    #: Number of wear tracks (this class: one; several tracks: :class:`~stability.tracks_roots.TrackSystem`).
+    #: Number of wear tracks (this class: one; several: :class:`~stability.tracks_roots.TrackSystem`).
     m = 1
     #: All tracks have one radius (always, for one track).
     equal_radii = True
+    #: The chain root of strip k is one scalar function s_k(p, V) with the closed-form chain
+    #: Newton and its implicit-function derivatives (:func:`~stability.wearloop.chain.chain_root`,
+    #: :func:`~stability.sensitivity.root_sensitivity`): the chart can continue its boundaries.
+    scalar_chain = True
 
     def __new__(cls, model=None, speed=None, cwear=None):
         # a model with several wear tracks has the matrix structure: its batch is a TrackSystem
@@ -447,6 +451,23 @@ class WearLoopBatch:
         np.ndarray complex (1,)
         """
         return np.ones(1, complex)
+
+    def winding(self, rs, omega_max: float):
+        """The winding count of det A on the right-half contour (:func:`stability.winding.scalar_winding`).
+
+        Parameters
+        ----------
+        rs : RootSet
+            The certified roots of this system at its one speed, k = 0..floor(omega_max).
+        omega_max : float
+            Half-height of the contour [1/rad], a half-integer.
+
+        Returns
+        -------
+        stability.winding.Winding
+        """
+        from .winding import scalar_winding
+        return scalar_winding(self, rs, omega_max)
 
     @property
     def param_shape(self) -> tuple:
@@ -688,6 +709,9 @@ class TrackSystem(WearLoopBatch):
         The rows' speeds [km/h] and rotation speeds [rad/s].
     """
 
+    #: m branches per strip, none a scalar function of its own: no boundary continuation.
+    scalar_chain = False
+
     def __init__(self, model, speed: ArrayLike | None = None, cwear: ArrayLike | None = None):
         if cwear is not None:
             raise ParameterError("cwear cannot be pinned on a several-track model; pin kappa on the "
@@ -836,6 +860,23 @@ class TrackSystem(WearLoopBatch):
         big = np.abs(first) > 0
         out[fin] = np.where(big, v / np.where(big, first, 1.0), v)
         return out
+
+    def winding(self, rs, omega_max: float):
+        """The winding count of det Z on the right-half contour (:func:`stability.winding.matrix_winding`).
+
+        Parameters
+        ----------
+        rs : RootSet
+            The certified roots of this system at its one speed.
+        omega_max : float
+            Half-height of the contour [1/rad], a half-integer.
+
+        Returns
+        -------
+        stability.winding.Winding
+        """
+        from .winding import matrix_winding
+        return matrix_winding(self, rs, omega_max)
 
     def physical_poles(self) -> np.ndarray:
         """Poles of K [rad/s] (speed-independent)."""

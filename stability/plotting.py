@@ -25,7 +25,7 @@ if TYPE_CHECKING:
     from .sweep import StabilityMap
 
 __all__ = ["plot_roots", "plot_map", "plot_locus", "plot_locus_thesis", "plot_locus_zoom",
-           "plot_locus_normalised", "plot_locus_phase", "plot_chart"]
+           "plot_locus_normalised", "plot_locus_phase", "plot_chart", "law_title", "LAW_WORDS"]
 
 
 
@@ -154,7 +154,7 @@ def plot_map(stab_map: StabilityMap, ax: Axes | None = None, show_stable: bool =
     ax.set_xlabel("speed V [km/h]")
     ax.set_ylabel("Im s = number of spots [-]")
     name = getattr(stab_map.model, "name", stab_map.model.kind)
-    ax.set_title(f"Stability map, {stab_map.model.kind} model ({name}), {_law(stab_map.model)}, "
+    ax.set_title(f"Stability map, {stab_map.model.kind} model ({name}), {law_title(stab_map.model)}, "
                  f"Cwear = {float(stab_map.model.cwear):.4g}")
     ax.grid(alpha=0.3)
     ax.legend(loc="upper right", fontsize=9, framealpha=0.9, markerscale=6)
@@ -190,20 +190,38 @@ def plot_locus(locus: Locus, fig: Figure | None = None, thesis_range: float | No
     plot_locus_zoom(locus, axs[0, 1], thesis_range)
     plot_locus_normalised(locus, axs[1, 0])
     plot_locus_phase(locus, axs[1, 1])
-    fig.suptitle(f"Encirclement locus, {locus.model.kind} model, {_law(locus.model)}, "
+    fig.suptitle(f"Encirclement locus, {locus.model.kind} model, {law_title(locus.model)}, "
                  f"{locus.speed:g} km/h, "
                  f"contour |Im s| < {locus.omega_max:g}, min |g| = {locus.min_distance_to_origin:.2e}"
                  + (", indented around s = 0" if locus.indented else ""))
     return fig
 
 
-def _law(model) -> str:
-    """"Veen's law" or "Sueoka's law": the wear law of a model, for titles."""
-    return "Sueoka's law" if getattr(model, "wear_law", "veen") == "sueoka" else "Veen's law"
+LAW_WORDS = {"veen": "Veen's law", "sueoka": "Sueoka's law", "combined": "combined laws"}
+
+
+def law_title(model) -> str:
+    """The wear law(s) of a model for titles: "Veen's law", "Sueoka's law", ... (one per
+    track, track 1 first, where the tracks' laws differ).
+
+    Parameters
+    ----------
+    model : model
+        Any model (its ``wear_laws``).
+
+    Returns
+    -------
+    str
+    """
+    laws = tuple(dict.fromkeys(model.wear_laws))
+    return " / ".join(LAW_WORDS.get(w, w) for w in laws)
+
+
+
 
 
 def _thesis_data(locus, thesis_range):
-    W = locus.model.thesis_range if thesis_range is None else thesis_range
+    W = min(locus.model.thesis_range, locus.omega_max) if thesis_range is None else thesis_range
     sel = np.abs(locus.axis_omega) <= W
     scale, unit = locus.model.det_A_unit()
     return W, locus.axis_det_A[sel] / scale, unit
@@ -285,8 +303,9 @@ def plot_locus_zoom(locus: Locus, ax: Axes, thesis_range: float | None = None) -
 def plot_locus_normalised(locus: Locus, ax: Axes) -> Axes:
     """g on a logarithmic radius: every pass near the origin visible, winding preserved.
 
-    g(s) = 1 - e^(-2*pi*s)*mu(s) [-] (:theory:`wear-loop`); radius log10(|g|/r0) in
-    decades with r0 = min|g|/3.
+    g(s) = det(I - E(s) M(s)) [-], E = diag(e^(-2*pi*rho_i*s)) (:theory:`tracks`; one track
+    the return difference 1 - e^(-2*pi*s)*mu(s), :theory:`wear-loop`); radius log10(|g|/r0)
+    in decades with r0 = min|g|/3.
 
     Parameters
     ----------
@@ -319,8 +338,8 @@ def plot_locus_normalised(locus: Locus, ax: Axes) -> Axes:
     t = np.linspace(0, 2 * np.pi, 200)
     ax.plot(c * np.cos(t), c * np.sin(t), ":", color="0.5", lw=0.8, label="|g| = 1")
     ax.set_aspect("equal")
-    ax.set_title(f"normalised view: g = 1 - e$^{{-2\\pi s}}\\mu(s)$, log radius; "
-                 f"winding {locus.winding}")
+    ax.set_title(f"normalised view: g = det(I - E(s)M(s)), log radius; winding {locus.winding}\n"
+                 "(E = diag(e$^{-2\\pi\\rho_i s}$); one track: g = 1 - e$^{-2\\pi s}\\mu(s)$)")
     ax.set_xlabel(r"$\log_{10}(|g|/r_0)\,\cos\arg g$ [decades], $r_0$ = min|g|/3")
     ax.set_ylabel(r"$\log_{10}(|g|/r_0)\,\sin\arg g$ [decades]")
     ax.legend(loc="upper right", fontsize=7)
@@ -373,6 +392,7 @@ def plot_chart(chart: StabilityChart, ax: Axes | None = None) -> Axes:
     import matplotlib.pyplot as plt
     if ax is None:
         _, ax = plt.subplots(figsize=(9, 6), constrained_layout=True)
+    _plot_slice_bands(chart, ax)
     cmap = plt.get_cmap("tab20")
     ks = sorted({c.k for c in chart.curves} | set(chart.shading))
     for k in ks:
@@ -392,15 +412,48 @@ def plot_chart(chart: StabilityChart, ax: Axes | None = None) -> Axes:
                         bbox=dict(boxstyle="round,pad=0.15", fc="white", ec=color, lw=0.8))
     from .parameters import unit_of
     unit = unit_of(chart.parameter)
-    ax.set_xlim(*chart.range)
+    pad = 0.0 if chart.curves else 0.5 * (chart.range[1] - chart.range[0]) / max(len(chart.slices) - 1, 1)
+    ax.set_xlim(chart.range[0] - pad, chart.range[1] + pad)
     ax.set_ylim(*chart.velocities)
     ax.set_xlabel(f"{chart.parameter} [{unit}]")
     ax.set_ylabel("speed V [km/h]")
-    ax.set_title(f"Unstable regions (shaded) and exact boundaries Re s_k = 0, {chart.model.kind} "
-                 f"model, {_law(chart.model)}")
+    how = ("unstable regions (shaded) and exact boundaries Re s_k = 0" if chart.curves else
+           f"unstable bands at {len(chart.slices)} values (exact in speed)")
+    ax.set_title(f"Stability chart, {chart.model.kind} model '{getattr(chart.model, 'name', '')}', "
+                 f"{law_title(chart.model)}:\n{how}", fontsize=10)
     ax.grid(alpha=0.3)
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     return ax
+
+
+MODE_COLOURS = {"aligned": "tab:blue", "staggered": "tab:red", "diagonal": "tab:green",
+                "track": "tab:purple", "one": "0.35"}
+MODE_NAMES = {"track": "one track alone", "one": "one track"}
+
+
+def _plot_slice_bands(chart, ax) -> None:
+    """Every slice's exact bands as thin bars at its parameter value, coloured by the band's mode.
+
+    Parameters
+    ----------
+    chart : StabilityChart
+        The chart (its ``slices`` and ``slice_bands``).
+    ax : matplotlib.axes.Axes
+        Where to draw.
+    """
+    x = np.asarray(chart.slices, float)
+    w = (0.8 if not chart.curves else 0.15) * (np.min(np.diff(x)) if x.size > 1 else 1.0)
+    span = chart.velocities[1] - chart.velocities[0]
+    seen = set()
+    for xv, bands in zip(x, chart.slice_bands):
+        for b in bands:
+            kind = b.mode["label"].split()[0]
+            ax.bar(xv, b.v_to - b.v_from, width=w, bottom=b.v_from, color=MODE_COLOURS.get(kind, "0.5"),
+                   alpha=0.55, linewidth=0,
+                   label=None if kind in seen else f"{MODE_NAMES.get(kind, kind)} band at a slice (exact)")
+            seen.add(kind)
+            if not chart.curves and b.k > 0 and b.v_to - b.v_from > 0.02 * span:
+                ax.text(xv, 0.5 * (b.v_from + b.v_to), str(b.k), ha="center", va="center", fontsize=6)
 
 
 MODE_MARKERS = {"aligned": ("o", "aligned (in phase, ~0 deg)"),

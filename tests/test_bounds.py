@@ -36,7 +36,7 @@ from stability.errors import ParameterError
 from stability.polynomials import polyroots_rows
 from stability.roots import find_roots
 from stability.tracks import MultiTrackModel
-from stability.tracks_bands import branch_crossings
+from stability.wearloop.edges import branch_crossings
 from stability.tracks_roots import TrackSystem
 from stability.vehicle import VehicleModel
 from stability.wearloop.bound import UNDAMPED_SIGMA, _sup_H

@@ -150,10 +150,10 @@ def test_a_static_several_track_k_answers_with_the_exact_roots(fixture):
     # issue 30: "cannot reshape array of size 0" (A, B, C empty; num entries as numbers; empty
     # numerators); a constant K: e^(2 pi s) = mu_i, the eigenvalues of M = I - diag(kappa) K
     import numpy as np
-    from stability.tracks_roots import track_roots
+    from stability.roots import find_roots
     model = _load(fixture).replace(kappa=[2e-6, 3e-6])
     mu = np.linalg.eigvals(np.eye(2) - np.diag([2e-6, 3e-6]) @ model.K_inf)
-    roots = track_roots(model, [100.0], kmax=3).roots[0]             # (k, track)
+    roots = find_roots(model, [100.0], kmax=3).branch_roots[0]       # (k, branch)
     want = np.sort(np.log(np.abs(mu)) / (2 * np.pi))
     for k in range(4):
         assert np.sort(roots[k].real) == pytest.approx(want, rel=1e-9)
@@ -189,8 +189,8 @@ def test_a_k_with_one_common_denominator_is_realised_minimally_and_every_speed_a
     # has rank one, so the McMillan degree is deg d = 2 (one belt mode moving both tracks)
     import tomllib
     import numpy as np
-    from stability.tracks_bands import track_map
-    from stability.tracks_roots import track_roots
+    from stability.roots import find_roots
+    from stability.sweep import stability_map
     doc = tomllib.loads((FIXTURES / "common-denominator.toml").read_text())
     num, den = doc["vehicle"]["num"], doc["vehicle"]["den"]
     kappa, r = doc["tracks"]["kappa"], doc["tracks"]["radius"][0]
@@ -201,10 +201,10 @@ def test_a_k_with_one_common_denominator_is_realised_minimally_and_every_speed_a
     want = np.array([[[np.polyval(num[i][j], z) / np.polyval(den[i][j], z) for j in range(2)]
                       for i in range(2)] for z in lam])
     assert model.K(lam) == pytest.approx(want, rel=1e-10)            # K before and after the reduction
-    res = track_map(model, 100, 110, dv=1, kmax=15)
+    res = stability_map(model, 100, 110, dv=1, kmax=15)
     assert res.converged and len(res.failed_velocities) == 0         # was 11 of 11 speeds failed
-    rt = track_roots(model, [105.0], kmax=15)
-    for s in rt.roots[0].ravel():                                    # each root zeros det, mpmath
+    rt = find_roots(model, [105.0], kmax=15)
+    for s in rt.branch_roots[0].ravel():                                    # each root zeros det, mpmath
         assert abs(_det_two_tracks(num, den, kappa, r, 105.0, s)) < 1e-9
 
 
@@ -404,13 +404,12 @@ def test_a_delay_region_from_re_minus_1e300_is_refused_before_it_allocates(tmp_p
                    "s = j*k) fails 'a root's sign could not be certified' at every speed of the "
                    "several-track root solver (stability/tracks_roots.py); one track with K = 0 answers")
 def test_a_several_track_k_of_zero_answers_as_one_track_does(tmp_path):
-    from stability.tracks_bands import track_map
     from stability.vehicle import VehicleModel
     from stability.sweep import stability_map
     one = stability_map(VehicleModel(num=(0.0,), den=(1.0,), Fn0=4000.0, kappa_pin=1e-10), 100, 102,
                         dv=1, kmax=3, progress=False)
     assert one.converged                              # the one-track answer
-    res = track_map(_load("zero-k.toml"), 100, 102, dv=1, kmax=3)
+    res = stability_map(_load("zero-k.toml"), 100, 102, dv=1, kmax=3)
     assert res.converged and len(res.failed_velocities) == 0
 
 

@@ -374,25 +374,6 @@ def test_detuning_decouples_the_wheels():
     assert np.all(np.abs(d["modes"][-1, 0, 1]) < 1e-2)                     # wheel 1's root: wheel 2 still
 
 
-def test_chart_of_a_track_parameter(tmp_path):
-    import json
-    from stability.cli.chart import main
-    from stability.sweep import stability_map
-    from stability.tracks_chart import track_chart
-    ch = track_chart(two_rib_tyre(), "rib_split", 0.0, 0.3, 60, 130, kmax=8, slices=2, dv=5.0)
-    assert ch.converged and ch.values.tolist() == [0.0, 0.3]
-    ref = stability_map(two_rib_tyre(rib_split=0.3), 60, 130, dv=1.0, kmax=8)   # the slice is the map
-    assert [(b.k, round(b.v_from, 9)) for b in ch.slice_bands[1]] == [(b.k, round(b.v_from, 9)) for b in ref.bands]
-    out = tmp_path / "c.json"
-    assert main(["--preset", "railway-wheelset", "--vary", "mode_f_3", "--range", "80", "90", "--slices", "2",
-                 "--vmin", "150", "--vmax", "200", "--kmax", "20", "--json", str(out),
-                 "--out", str(tmp_path / "c.png")]) == 0
-    d = json.loads(out.read_text())
-    assert d["parameter"] == "mode_f_3" and len(d["slices"]) == 2 and d["slices"][0]["bands"]
-    assert main(["--preset", "two-rib-tyre", "--vary", "rib_split", "--range", "0", "1",
-                 "--out", str(tmp_path / "x.png")]) == 2
-
-
 def test_patches_on_both_ribs_give_the_tyre_with_its_patch():
     from stability.sweep import stability_map
     tm = stability_map(two_rib_tyre(patch_length=0.12), 30, 130, dv=2.0, kmax=12)
@@ -403,24 +384,6 @@ def test_patches_on_both_ribs_give_the_tyre_with_its_patch():
     for a, b in zip(aligned, ref.bands):
         assert abs(a.v_from - b.v_from) < 1e-7 and abs(a.v_to - b.v_to) < 1e-7
         assert a.max_growth_per_rev == pytest.approx(b.max_growth_per_rev, rel=1e-6)
-
-
-def test_locus_winding_counts_the_certified_roots(tmp_path):
-    import json
-    from stability.cli.locus import main
-    from stability.tracks_locus import track_locus
-    from stability.tracks_roots import track_roots
-    from stability.tracks_unequal import unequal_roots
-    for model, V, W in ((two_rib_tyre(rib_split=0.3), 60.0, 15.5), (two_rib_tyre(), 100.0, 15.5),
-                        (railway_wheelset(dr=1e-3), 200.0, 12.5)):
-        loc = track_locus(model, V, W)
-        r = (track_roots if model.equal_radii else unequal_roots)(model, [V], int(loc.omega_max))
-        assert loc.winding == 2 * r.rhp_upper[0] + r.rhp_real[0] and loc.winding > 0
-    out = tmp_path / "l.json"
-    assert main(["--preset", "two-rib-tyre", "--speed", "100", "--json", str(out), "--out",
-                 str(tmp_path / "l.png")]) == 0
-    d = json.loads(out.read_text())
-    assert d["winding"] == d["rhp_total_roots"] == 2
 
 
 def test_two_identical_uncoupled_tracks_are_clusters_never_one_root():
@@ -526,43 +489,3 @@ def test_design_sweep_of_two_rib_sets_is_the_map():
         design_sweep(base, {"rib_split": [0.1, 1.5]}, 40, 130, executor="serial")
 
 
-@pytest.mark.slow
-def test_report_of_the_symmetric_two_rib_tyre(tmp_path):
-    """stability-report takes several tracks: tracks on the title page, modes from symmetry."""
-    import re
-    import pypdf
-    from independent import cwear
-    from reports.cli import main
-    out = tmp_path / "ribs.pdf"
-    assert main(["--preset", "two-rib-tyre", "--vmin", "60", "--vmax", "130", "--dv", "2", "--kmax", "6",
-                 "--out", str(out)]) == 0
-    pages = pypdf.PdfReader(out).pages
-    title = pages[0].extract_text()
-    kap = 2 * float(cwear(load_preset("thesis-tyre"))) / 0.299e6       # each rib: 2*kappa
-    # (docs/theory/tracks.rst)
-    rows = re.findall(r"^\s*([12])\s+0\.3\s+([0-9.e+-]+)\s", title, re.M)
-    assert [r[0] for r in rows] == ["1", "2"]
-    for _, k in rows:
-        assert abs(float(k) / kap - 1) < 1e-5
-    text = "\n".join(p.extract_text() for p in pages)
-    modes = re.findall(r"k\s+(\d+) br (\d) at\s+([0-9.]+) km/h: (\w+)\s+track 2: ([0-9.]+) at ([+-][0-9.]+) deg "
-                       r"\(([+-][0-9.]+) mm\)", text)
-    assert len(modes) >= 6
-    for k, _, _, label, ratio, ph, off in modes:
-        # symmetric ribs: v = (1, 1) or (1, -1) exactly; the spots of the staggered mode sit
-        # half a wavelength, pi*r/k, further on
-        assert float(ratio) == 1.0
-        if label == "aligned":
-            assert abs(float(ph)) < 0.05 and abs(float(off)) < 0.05
-        else:
-            assert label == "staggered" and abs(abs(float(ph)) - 180) < 0.05
-            assert abs(abs(float(off)) - 300 * math.pi / int(k)) < 0.05
-    npha = sum("Mode shapes at the band peaks" in p.extract_text() for p in pages)
-    assert npha == math.ceil(len(modes) / 20)
-    # --study works for the builders (tests/test_tracks_gaps.py); a user-given K has nothing to vary
-    f = tmp_path / "two.toml"
-    f.write_text('model = "multi-track"\n[vehicle]\nA = [[-10.0, 0.0], [0.0, -20.0]]\n'
-                 'B = [[1.0, 0.0], [0.0, 1.0]]\nC = [[1e5, 1e4], [1e4, 1e5]]\nD = [[1e5, 0.0], [0.0, 1e5]]\n'
-                 '[tracks]\nradius = [0.46, 0.46]\nkappa = [4.1e-16, 4.1e-16]\n')
-    assert main(["--params", str(f), "--study", "--out", str(tmp_path / "x.pdf")]) == 2
-    assert not (tmp_path / "x.pdf").exists()

@@ -15,7 +15,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from stability.presets import load_params
-from stability.tracks_bands import track_map
+from stability.sweep import stability_map
 from stability.uncertainty import band_error_fields
 
 # the example data beside the gallery (run from examples/gallery, the repository, or as a file)
@@ -35,14 +35,14 @@ fig = track.plot()
 # %%
 # The bands of polygon orders 1-30 between 100 and 400 km/h, with the speed interval of every
 # edge (the shaded ends) from the fit residual plus the data's 1 % uncertainty.
-tm = track_map(model, 100, 400, dv=2.0, kmax=30)
+tm = stability_map(model, 100, 400, dv=2.0, kmax=30)
 rows, statement = band_error_fields(model, tm.bands)
 print(statement)
 
 fig, ax = plt.subplots(figsize=(8, 6), constrained_layout=True)
 colours = {1: "C0", 2: "C3"}
 for b, r in zip(tm.bands, rows):
-    if b.branch != f"branch {b.branch_index}":
+    if b.branch != "chain":                   # the chain bands (branch_index: which branch)
         continue
     y = b.k + (0.15 if b.branch_index == 2 else -0.15)
     ax.plot([b.v_from, b.v_to], [y, y], color=colours.get(b.branch_index, "k"), lw=1.5)
