@@ -21,8 +21,9 @@ wear loop, so each batch class counts its own (:meth:`WearLoopBatch.winding
   rounding by :func:`stability.certificate.rounding.certainly_below`), L a bound of |f'| on it
   (Jacobi's formula, |f'| <= m*||Z||^(m-1)*||Z'||, with ||N||, ||N'|| from K's partial
   fractions), so f stays in the half plane of f(a) and the step's phase change is below pi/2;
-  failing segments are halved.  The right edge sigma_R = c*B/(2*pi) lies right of every root (B bounds ||N||), and W is moved (unequal radii) to where every
-  track's e^(2*pi*j*rho_i*W) is far from 1.
+  failing segments are halved.  The right edge sigma_R = c*B/(2*pi) lies right of every
+  root (B bounds ||N||), and W is moved (unequal radii) to where every track's
+  e^(2*pi*j*rho_i*W) is far from 1.
 
 Both normalise the same way for the plots: g(s) = det(I - E(s)*M(s)), E = diag(e^(-2*pi*rho_i*s))
 (for one track the return difference itself), which has the zeros of det A and the same
