@@ -54,9 +54,6 @@ def _main(argv) -> int:
         if not args.speeds_given and not models[0].equal_radii:
             args.speeds = []           # unequal radii: no detail pages unless asked (then refused)
     check_output_path(args.out, (".pdf",), "--out")
-    from stability.calibration import warn_wear_rate
-    for m in models:                 # the band tables show growth per 1000 km
-        warn_wear_rate(m)
     from simulate.cli import initiation_from_arguments
     from simulate.simulator import ContactLossError
     from .pdf import build_report

@@ -18,7 +18,7 @@ import warnings
 
 import numpy as np
 
-__all__ = ["SanityWarning", "sanity_warnings", "warn_sanity", "ignored_parameters"]
+__all__ = ["SanityWarning", "sanity_warnings", "warn_sanity", "warn_model", "ignored_parameters"]
 
 #: Frequencies [rad/s] at which a vehicle's Re K(j*W) is sampled for the phase check:
 #: 0.1 rad/s to 1e6 rad/s (far beyond any tyre or wheelset mode).
@@ -81,24 +81,42 @@ def sanity_warnings(model, user_set=()) -> list:
     """
     out = []
     user_set = list(user_set)
-    if getattr(model, "entered_as_K", False):       # a user's K: check its sign and phase
-        k0 = float(np.real(model.K(0.0)))
-        kinf = float(model.K_inf)
-        for what, value in (("K(0)", k0), ("K(inf)", kinf)):
-            if value < 0:
-                out.append(f"the contact stiffness has {what} = {value:.4g} N/m < 0: the contact "
+    if model.entered_as_K:                          # a user's K: check its sign and phase
+        m = model.m
+        diag = lambda K: np.real(np.diagonal(np.asarray(K, complex).reshape(-1, m, m), axis1=-2, axis2=-1))
+        for what, value in (("K(0)", diag(model.K(0.0))[0]), ("K(inf)", diag(model.K_inf)[0])):
+            for i in np.flatnonzero(value < 0):
+                which = what if m == 1 else f"{what}_{i + 1}{i + 1}"
+                out.append(f"the contact stiffness has {which} = {value[i]:.4g} N/m < 0: the contact "
                            "would pull on the road; K is the force per unit height (N/m, a spring "
                            "is positive) - check its sign")
-        re = np.real(model.K(1j * PHASE_GRID))
+        re = diag(model.K(1j * PHASE_GRID))
         if np.all(re < 0):
-            out.append("Re K(j*W) < 0 at every frequency 0.1..1e6 rad/s: every spot number is "
-                       "unstable at every speed; check the sign and phase of K")
+            out.append("Re K(j*W) < 0 at every frequency 0.1..1e6 rad/s"
+                       + (" on every track" if m > 1 else "")
+                       + ": every spot number is unstable at every speed; check the sign and phase of K")
     if "patch_pressure" in user_set and not float(np.max(getattr(model, "patch_length", 0.0))) > 0:
         out.append("patch_pressure has no effect without patch_length (a point contact); "
                    "set patch_length [m] too")
     for name, why in ignored_parameters(model, user_set):
         out.append(f"--set {name} is ignored: {why}")
     return out
+
+
+def warn_model(model) -> None:
+    """The library's own warnings about a model, issued once by every computation that shows
+    bands (map, chart, locus, report): a user's K of the wrong sign or phase
+    (:func:`sanity_warnings`) and a wear coefficient far from a real tread's
+    (:func:`stability.calibration.warn_wear_rate`).
+
+    Parameters
+    ----------
+    model : model
+        Any model with scalar parameters.
+    """
+    from .calibration import warn_wear_rate
+    warn_sanity(model)
+    warn_wear_rate(model)
 
 
 def warn_sanity(model, user_set=()) -> None:

@@ -508,7 +508,9 @@ def stability_map(model, vmin: float, vmax: float, dv: float = 0.1, kmax: int = 
                              "(design_sweep) for parameter arrays")
     from .budget import check_work, map_work
     from .receptance import check_frequency_range
+    from .sanity import warn_model
     check_frequency_range(model, float(vmin), float(vmax), int(kmax))   # data must meet the map
+    warn_model(model)                        # a wrong-sign K, a wear rate no tread has
     check_work(map_work(model, float(vmin), float(vmax), float(dv), int(kmax)), force)
     kmax = int(kmax)
     V = speed_grid(float(vmin), float(vmax), float(dv))

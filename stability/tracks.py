@@ -339,6 +339,8 @@ class TracksModel:
     fit_reports = ()
     #: Parameters are scalars: a design sweep solves one set at a time.
     batches = False
+    #: The model was entered as its K (a user's): its sign and phase are checked.
+    entered_as_K = False
 
     def combined_law_kappas(self) -> tuple | None:
         """Each track's (kappa_veen, kappa_s) [m/N] under the combined law, or None.
@@ -834,6 +836,7 @@ class MultiTrackModel(TracksModel):
     patch_pressure: str = "uniform"
     name: str = "multi-track"
     kind = "multi-track"
+    entered_as_K = True
     _TRACK_FIELDS = ("radius", "Fn0", "kappa_pin", "wear_law", "nu", "n", "alpha", "gamma",
                      "uniform_wear", "a_s", "a_c", "patch_length")
 

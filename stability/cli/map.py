@@ -47,8 +47,6 @@ def _main(argv) -> int:
     model = model_from_arguments(args)
     check_outputs(args.out, args.json)
     check_csv(args.csv)
-    from ..calibration import warn_wear_rate
-    warn_wear_rate(model)            # the table shows growth per 1000 km
     # the library checks the flags' values and refuses work above its budget (--force: go on)
     result = stability_map(model, args.vmin, args.vmax, dv=args.dv, kmax=args.kmax,
                            progress=progress_choice(args), force=args.force)
