@@ -913,18 +913,69 @@ def set_bands(batch: WearLoopBatch, rs, V: np.ndarray, kmax: int, sigma_min: flo
         found = column_bands(batch, rs, V, kmax, xtol=xtol)
         return SetBands(bands=found.bands, curves=found.curves, off_chain_curves={},
                         unresolved=list(found.unresolved))
-    undamped = batch.m == 1 and undamped_mechanics(batch)
-    found = (chain_bands(batch, float(V[0]), float(V[-1]), kmax, xtol=xtol, **chain_options)
-             if not undamped else BandSearch(bands=[], curves={}, edges={}))
-    more, more_curves, lost = _off_chain_bands(batch, rs, V, kmax, sigma_min, with_chain=undamped,
-                                               chain_bands=found.bands, xtol=xtol, dps=dps)
+    found = chain_bands(batch, float(V[0]), float(V[-1]), kmax, xtol=xtol, **chain_options)
+    # every root that crosses the imaginary axis does it at one of the edge equations' speeds
+    # (the chain's and a root's near a pole of K alike): a root found unstable between two
+    # consecutive edges is unstable between them, so one certified sample in every interval
+    # between edges leaves no band of a root off the chain to miss, however coarse the grid
+    Vx, rsx = _with_interval_samples(batch, rs, V, found.edges, kmax, sigma_min, dps)
+    more, more_curves, lost = _off_chain_bands(batch, rsx, Vx, kmax, sigma_min, chain_bands=found.bands,
+                                               xtol=xtol, dps=dps)
     curves = found.curves
-    if undamped:                                # every band from the certified roots
-        curves = {(k, 0): c for k, c in more_curves.get("chain", {}).items()}
-        more_curves = more_curves.get("off-chain", {})
     bands = sorted(found.bands + more, key=lambda b: (b.k, b.v_from, b.branch_index))
     return SetBands(bands=bands, curves=curves, off_chain_curves=more_curves,
                     unresolved=list(found.unresolved) + lost)
+
+
+def _with_interval_samples(batch, rs, V, edges: dict, kmax: int, sigma_min: float, dps: int):
+    """The grid with one more certified speed in every interval between consecutive edges that
+    holds no grid speed, and the roots there (the rows sorted by speed).
+
+    Parameters
+    ----------
+    batch : WearLoopBatch
+        The system (equal radii).
+    rs : RootSet
+        The roots at the grid speeds ``V``.
+    V : np.ndarray
+        The grid [km/h], ascending.
+    edges : dict
+        (k, branch) -> edge speeds [km/h] of the edge equations (:func:`chain_bands`).
+    kmax : int
+        Highest spot number.
+    sigma_min : float
+        Left edge of the root region [1/rad].
+    dps : int
+        mpmath digits.
+
+    Returns
+    -------
+    V : np.ndarray
+        The speeds [km/h], ascending.
+    rs : RootSet
+        Their roots.
+    """
+    e = np.unique(np.concatenate([np.asarray(x, float) for x in edges.values()] + [np.zeros(0)]))
+    e = e[(e > V[0]) & (e < V[-1])]
+    if e.size == 0:
+        return V, rs
+    pts = np.concatenate([[V[0]], e, [V[-1]]])
+    lo, hi = pts[:-1], pts[1:]
+    has = np.searchsorted(V, hi, side="left") > np.searchsorted(V, lo, side="right")
+    new = 0.5 * (lo + hi)[~has]
+    new = new[(hi - lo)[~has] > 0]
+    if new.size == 0:
+        return V, rs
+    extra = find_roots(batch, new, kmax=kmax, sigma_min=sigma_min, dps=dps)
+    allr = concat_rootsets([rs, extra])
+    order = np.argsort(np.concatenate([V, new]), kind="stable")
+    kw = {name: getattr(allr, name)[order] for name in allr.batch_fields()}
+    inv = np.empty(order.size, int)
+    inv[order] = np.arange(order.size)
+    remap = lambda d: {(int(inv[key[0]]),): v for key, v in d.items()}
+    from dataclasses import replace
+    merged = replace(allr, **kw, failures=remap(allr.failures), notes=remap(allr.notes))
+    return np.concatenate([V, new])[order], merged
 
 
 def band_mismatches(bands: list, V: np.ndarray, rs) -> list:

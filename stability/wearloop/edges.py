@@ -65,7 +65,8 @@ def crossing_grid(sysm: WearLoopBatch, w_lo: float, w_hi: float) -> tuple[np.nda
     """The frequency grid of :func:`unit_crossings` and the wear term Q/D(j*W) on it.
 
     Log-spaced, refined around every resonance (the imaginary parts of the mechanical
-    poles, with spacing down to their damping |Re p|/16).
+    poles, with spacing down to their damping |Re p|/16; about an undamped pole, where mu is
+    infinite, from UNDAMPED_RTOL*|p| on either side, the pole itself left out).
 
     Parameters
     ----------
@@ -84,6 +85,10 @@ def crossing_grid(sysm: WearLoopBatch, w_lo: float, w_hi: float) -> tuple[np.nda
     grid = [np.geomspace(w_lo, w_hi, CROSSING_GRID)]
     poles = np.ravel(sysm.physical_poles())
     for p in poles[poles.imag > 0]:
+        if abs(p.real) <= UNDAMPED_RTOL * abs(p):       # an undamped mode: mu is infinite at p
+            offs = UNDAMPED_RTOL * abs(p) * 4.0 ** np.arange(LADDER_STEPS)
+            grid.append(np.concatenate([p.imag - offs, p.imag + offs]))
+            continue
         offs = abs(p.real) / 16.0 * 2.0 ** np.arange(LADDER_STEPS)
         grid.append(np.concatenate([p.imag - offs, [p.imag], p.imag + offs]))
     W = np.unique(np.concatenate(grid))
@@ -130,7 +135,10 @@ def unit_crossings(sysm: WearLoopBatch, w_lo: float, w_hi: float,
     ------
     ConvergenceError
         Where a segment can be neither proven free nor isolated (a double crossing, |mu| = 1
-        tangentially, or one on a grid point): the crossings there are not known.
+        tangentially, or one on a grid point) away from the poles: the crossings there are not
+        known.  Next to an undamped pole (|mu| infinite at it) and a lightly damped one, such
+        segments are left to the grid's samples (refined about the poles) and said to be so
+        (:theory:`band-edges`).
     """
     W, wt = crossing_grid(sysm, w_lo, w_hi) if grid is None else grid
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -138,21 +146,58 @@ def unit_crossings(sysm: WearLoopBatch, w_lo: float, w_hi: float,
     i = np.arange(1, W.size - 1)
     peaks = W[i[(f[i] >= f[i - 1]) & (f[i] >= f[i + 1]) & (f[i] > f[i - 1] + f[i + 1] - f[i])]]
     Qp, Dp = sysm.Qphys[0], sysm.Dphys[0]
-    ends = np.unique(np.concatenate([W[::PROOF_STRIDE], W[-1:]]))    # the proof's starting segments
-    iso = real_zeros(_unit_data(Qp, Dp, P), ends[:-1], ends[1:])
-    if np.any(iso.count < 0):
-        j = int(np.flatnonzero(iso.count < 0)[0])
-        raise ConvergenceError(f"the unit crossings |mu(j*W)| = 1 between W = {ends[j]:.9g} and "
-                               f"{ends[j + 1]:.9g} rad/s could not be isolated (a crossing of "
+    poles = np.ravel(sysm.physical_poles())
+    holes = _scalar_holes(poles, W)                  # about the undamped poles: sampled
+    ends = np.unique(np.concatenate([W[::PROOF_STRIDE], W[-1:], np.ravel(holes)]))
+    a0, b0 = ends[:-1], ends[1:]
+    mid = 0.5 * (a0 + b0)
+    inside = np.zeros(a0.size, bool)
+    for lo, hi in holes:
+        inside |= (mid > lo) & (mid < hi)
+    a0, b0 = a0[~inside], b0[~inside]
+    iso = real_zeros(_unit_data(Qp, Dp, P), a0, b0)
+    bad = np.flatnonzero(np.asarray(iso.count) < 0)
+    near = _near_light_poles(poles, a0[bad], b0[bad])      # left to the samples next to a light pole
+    if not near.all():
+        j = int(bad[np.flatnonzero(~near)[0]])
+        raise ConvergenceError(f"the unit crossings |mu(j*W)| = 1 between W = {a0[j]:.9g} and "
+                               f"{b0[j]:.9g} rad/s could not be isolated (a crossing of "
                                f"multiplicity 2, |mu| = 1 tangentially?)")
+    holes = holes + [(float(a0[j]), float(b0[j])) for j in bad]
     g = lambda w: _log_mu_modulus(sysm, w, P)
     a, b, fa, fb = _grid_brackets(W, f, iso.lo, iso.hi, g)
     good = np.sign(fa) * np.sign(fb) < 0
     roots = bracketed_roots(g, a[good], b[good], fa[good], fb[good])
     # a proven crossing whose computed end values round to one sign: the segment's midpoint
     # (the segment is within rounding of the crossing)
-    roots = np.concatenate([roots, 0.5 * (a[~good] + b[~good])])
-    return np.sort(roots), peaks
+    roots = [roots, 0.5 * (a[~good] + b[~good])]
+    for lo, hi in holes:                             # the samples' sign changes in the holes
+        sel = np.flatnonzero((W >= lo) & (W <= hi))
+        if sel.size > 1:
+            ws, fs = W[sel], f[sel]
+            ch = np.flatnonzero(np.sign(fs[1:]) * np.sign(fs[:-1]) < 0)
+            if ch.size:
+                roots.append(bracketed_roots(g, ws[ch], ws[ch + 1], fs[ch], fs[ch + 1]))
+    return np.sort(np.concatenate(roots)), peaks
+
+
+HOLE_NEAR = 1e-2          # an undecided segment within this times |p| of a pole with damping below it
+
+
+def _scalar_holes(poles, W):
+    """Intervals Im p -+ UNDAMPED_RTOL*|p| about the undamped poles p inside the grid [rad/s]."""
+    und = poles[(poles.imag > 0) & (np.abs(poles.real) <= UNDAMPED_RTOL * np.abs(poles))]
+    d = UNDAMPED_RTOL * np.abs(und)
+    return [(float(x - e), float(x + e)) for x, e in zip(und.imag, d) if W[0] < x < W[-1]]
+
+
+def _near_light_poles(poles, a, b):
+    """Segments within HOLE_NEAR*|p| of a pole p with |Re p| < HOLE_NEAR*|p| (lightly damped)."""
+    p = poles[(poles.imag > 0) & (np.abs(poles.real) < HOLE_NEAR * np.abs(poles))]
+    if p.size == 0 or a.size == 0:
+        return np.zeros(a.size, bool)
+    gap = np.maximum(0.0, np.maximum(a[:, None] - p.imag, p.imag - b[:, None]))
+    return np.any(gap < HOLE_NEAR * np.abs(p), axis=1)
 
 
 def _grid_brackets(W, f, lo, hi, g):
