@@ -53,12 +53,13 @@ COST_PER_TRACED_K_S = 0.8
 #: One point of the chart's seeding grid of Re s_k, per spot number [s] (a tenth of a root).
 COST_PER_GRID_ROOT_S = COST_PER_SPEED_ROOT_S / 10
 #: One chain root of one track at one speed in a several-track map [s], bands included:
-#: measured 1e-4 (equal radii, the wheelset, 301 speeds x 41 x 2) and 1.5e-3 (unequal radii,
-#: every root and strip certified by the general engine, bisected edges: 37.7 s for that map
-#: at load 2.5) on the 2-core machine.
-#: With patches and unequal radii about 0.12 s (10 s per speed of 41 x 2 roots under load: two
-#: thirds of the disc points need mpmath beside the patch factors' zeros at s = 0).
-COST_PER_TRACK_ROOT_S = {"equal": 1e-4, "unequal": 1.5e-3, "unequal-patch": 0.12}
+#: measured 1e-4 (equal radii, the wheelset, 301 speeds x 41 x 2) on the 2-core machine.
+#: Unequal radii (every root and strip certified, bisected edges), counted on det Z directly
+#: (:mod:`stability.unequal_eval`): benchmarks/bench_unequal.py, the wheelset map with
+#: dr = 1 mm, 301 speeds x 41 x 2 roots, took 3.9 s point contact and 6.2 s with 12 mm patches
+#: (library, load 4.5 on 2 cores); about 1.3x that per root here.  (The loop form alone took
+#: 1.5e-3 and 0.12 s per root.)
+COST_PER_TRACK_ROOT_S = {"equal": 1e-4, "unequal": 2e-4, "unequal-patch": 3e-4}
 #: One sample of one revolution of the simulator [s]: measured 3e-8 (tyre) and 0.7e-7 to
 #: 0.9e-7 (quarter car); plus the per-revolution harmonics.
 COST_PER_SAMPLE_S = 1.5e-7

@@ -26,14 +26,20 @@ specific parts are here; every proof is the general engine's (:mod:`stability.de
   Where that form's a-priori rounding bound is too coarse for a small disc (the monomial
   basis loses digits between K's poles) the disc is counted on the state-space form
   :func:`stability.tracks_roots.delay_problem` instead (size npoles + m, same zeros).
+* **The direct form.**  First, every disc and strip is counted on det Z itself
+  (:class:`stability.unequal_eval.TrackDeterminant`: K by its partial fractions, F by the
+  patch filter, with their rounding bounds, on the certificate layer's evaluator protocol and
+  counter), which has the roots as zeros and K's poles p/Omega as its only poles, and no patch
+  factors: a disc is counted there when no pole lies in it, a strip always (sigma_L keeps the
+  poles out), and the counts it does not prove are counted on the forms above.
 * **Certificates.**  Each root's disc (radius below :data:`DISC_AXIS` of its distance to the
   axis and :data:`DISC_SEP` of its distance to the others) is counted by the argument principle
-  (:func:`stability.delay.count_discs`, all discs of a speed in one batch): one zero inside
-  proves the root and the sign of Re s.
+  (the layer's :func:`~stability.certificate.argument.count_contours`, all discs of a speed in
+  one batch): one zero inside proves the root and the sign of Re s.
 * **Counts.**  Per strip between cut lines y_n near n + 1/2 where every track's phase is far
-  from 2*pi*Z (:func:`_cuts`), the rectangle [sigma_L, sigma_R] x [y_(n-1), y_n] is counted by
-  :func:`stability.delay.count_rectangles` (all strips of a speed in one batch) and must hold
-  exactly the roots found.  sigma_R lies right of every zero (a zero has
+  from 2*pi*Z (:func:`_cuts`), the rectangle [sigma_L, sigma_R] x [y_(n-1), y_n] is counted
+  (all strips of a speed in one batch) and must hold exactly the roots found (and, with
+  patches, the loop form's zeros at s = 0 in strip 0).  sigma_R lies right of every zero (a zero has
   ||M E|| >= 1, so Re s <= log1p(B)/(2*pi*rho_min), B bounding ||N|| by K's partial
   fractions, :func:`no_roots_right_of`); sigma_L keeps K's poles in the strip outside (roots
   near a pole of K left of sigma_L are stable; a pole on the axis fails the strip).
@@ -57,7 +63,12 @@ from .models import KMH
 from .modes import mode_of
 from .rootset import RootSet
 from .status import Failure, Reason
+from .certificate.argument import count_contours, disc_params, rectangle_params
+from .certificate.determinant import DeterminantFunction
+from .certificate.evaluator import Resolver
+from .certificate.rounding import ROUND, U
 from .tracks_roots import DISC_MAX, TWO_PI, TrackSystem, _eig, delay_problem
+from .unequal_eval import TrackDeterminant
 
 __all__ = ["unequal_roots", "column_bands", "detuning_growth", "chain_starts", "loop_problem",
            "no_roots_right_of"]
@@ -66,6 +77,7 @@ NEWTON_STEPS = 40
 GROUP = 0.05            # zeros of g0 closer than this [1/rad] start as one group (coupled tracks)
 EDGE_XTOL = 1e-7        # km/h: bisection tolerance of the band edges
 LOOP_DPS = 40           # digits of the loop form's coefficients before their one rounding
+COEF_ULPS = 4           # units of U in each rounded coefficient of the loop form (its mpmath bound)
 DISC_SEP = 0.4          # disc radius at most this fraction of the distance to the nearest other root
 DISC_AXIS = 0.9         # ... and this fraction of |Re s| (the disc stays clear of the axis)
 NEIGHBOURS = 8          # roots compared for the disc radii, on either side in the order of Im
@@ -77,6 +89,9 @@ LOOP_RELERR = 1.5e-2    # discs where the loop form's rounding bound exceeds thi
 SIGMA_LEFT_MAX = 0.2    # strip rectangles reach at most this far left of the axis [1/rad] ...
 POLE_CLEAR = 0.5        # ... and this fraction of the way to the nearest pole of K in the strip
 SIGMA_RIGHT_MIN = 0.3   # and at least this far right [1/rad] (2x the bound on Re s where larger)
+BATCH_POINTS = 400_000  # expected evaluations per counter call on det Z (speeds batched as rows; the
+DISC_GROWTH = 2         # layer's MAX_POINTS is 4e6): the first samples times these (refinement)
+STRIP_GROWTH = 4
 
 
 def chain_starts(rho: np.ndarray, kmax: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -146,18 +161,28 @@ class _LoopForm:
     variable lambda/w0 (w0 the largest |p_n|) and rounded once to double.  At a speed the
     coefficient of s^k is scaled by (Omega/w0)^(k - npoles) in double: each coefficient then
     carries at most about two units of rounding, a perturbation far inside the engine's own
-    allowance (SAFETY * (number of terms) * eps per term), so its zero counts are those of
-    the exact coefficients.  ``coefs`` is None when K has no modal form (a defective A) or
+    allowance (SAFETY * (number of terms) * eps per term), so its zero counts in double
+    precision are those of the exact coefficients; the engine's mpmath values of this form keep
+    that perturbation in their bound (:class:`_RoundedCoefficients`: next to the patch factors'
+    zeros at s = 0 it is what decides).  ``coefs`` is None when K has no modal form (a defective A) or
     the scaled coefficients leave the double range: the state-space form is used then.
     """
 
     def __init__(self, model):
         self.model = model
-        self.coefs = None
         self.a = _windows(model)                                   # patch windows phi_i*rho_i [rad]
         self.patched = bool(np.any(self.a > 0))
         deg_p = 3 if model.patch_pressure == "parabolic" else 1
         self.origin = int(2 * deg_p * np.sum(self.a > 0))          # zeros of the row/column factors at 0
+        self._cache: dict = {}
+        self._made = False
+
+    def _make(self):
+        """The coefficients in mpmath, rounded once (on first use: the direct form
+        :class:`~stability.unequal_eval.TrackDeterminant` proves most counts without them)."""
+        self._made = True
+        self.coefs = None
+        model = self.model
         modal = model._modal
         if modal is None:
             return
@@ -195,11 +220,12 @@ class _LoopForm:
         if np.all(np.isfinite(coefs)):
             self.coefs = coefs
         self.delays = np.concatenate([[0.0], TWO_PI * model.rho])
-        self._cache: dict = {}
 
     def problem(self, speed: float):
         """The m x m loop form at one speed (see :func:`loop_problem`), None without one."""
         from .delay import DelayProblem
+        if not self._made:
+            self._make()
         if self.coefs is None:
             return None
         got = self._cache.get(float(speed))
@@ -270,6 +296,43 @@ class _LoopForm:
                 for (i, j), poly in terms[tau].items():
                     c[q, i, j, :len(poly)] = [conv(x) for x in poly]
         return c, np.array(taus)
+
+
+class _RoundedCoefficients(DeterminantFunction):
+    """The determinant of the loop or state-space form for the layer's resolver, its mpmath
+    bound kept above the perturbation of the form's rounded coefficients.
+
+    The coefficients are the equation's rounded to double (the loop form's once from
+    mpmath, the state-space form's products kappa_i*C and 1 - kappa_i*D_ij once: at most
+    :data:`COEF_ULPS` units of U each): a perturbation of f of at most COEF_ULPS*U/ROUND times
+    the double-precision bound (whose majorant holds every term), which that bound covers and
+    the mpmath bound (scaled by 10^-dps) would not.  Next to the patch factors' zero of order
+    2*deg(P)*m at s = 0 the perturbation moves zeros by about its (2*deg(P)*m)-th root: mpmath
+    must not count those.
+    """
+
+    def values_mp(self, s, rows, dps):
+        """mpmath values (:meth:`DeterminantFunction.values_mp`) with the raised bound.
+
+        Parameters
+        ----------
+        s : ndarray complex
+            Points [1/rad].
+        rows : ndarray int or None
+            Row of each point.
+        dps : int
+            Decimal digits [-].
+
+        Returns
+        -------
+        Values
+        """
+        v = super().values_mp(s, rows, dps)
+        vd = self.values(s, rows)
+        with np.errstate(over="ignore", invalid="ignore"):
+            floor = vd.relerr * np.exp(vd.logabs - v.logabs) * (COEF_ULPS * U / ROUND)
+        v.relerr = np.maximum(v.relerr, np.where(np.isfinite(floor), floor, np.inf))
+        return v
 
 
 def loop_problem(model, speed: float):
@@ -426,6 +489,78 @@ class _Engine:
         self.model, self.sysm = model, sysm
         self.form = _LoopForm(model)
         self.poles = model.poles()
+        self.direct = (TrackDeterminant(model, self.form.a, 0.0) if model._modal is not None
+                       else None)
+        self.fallbacks = {"discs": 0, "strips": 0}          # counts the direct form left to the loop form
+        self._discs_done: dict = {}                          # (speed, centre, radius) -> count (prepare)
+        self._strips_done: dict = {}                         # speed -> (lo, hi, sL, sR, count)
+
+    def _omega(self, speed):
+        return np.asarray(speed, float) * KMH / self.sysm.r
+
+    def _direct(self, speeds, rows, kind, params, samples):
+        """Counts of det Z (:class:`~stability.unequal_eval.TrackDeterminant`) on contours by the
+        layer's counter, contour i at speed ``speeds[rows[i]]`` (rows sorted), in batches of whole
+        speeds of about :data:`BATCH_POINTS` expected evaluations; -1 where not proven."""
+        res = Resolver(self.direct.at(self._omega(speeds)))
+        out = np.full(rows.size, -1)
+        if rows.size == 0:
+            return out
+        est = samples * np.where(kind == 0, 4 * STRIP_GROWTH, DISC_GROWTH)
+        first = np.flatnonzero(np.r_[True, rows[1:] != rows[:-1]])       # rows come sorted
+        per_speed = np.add.reduceat(est, first)
+        batch = (np.cumsum(per_speed) - per_speed) // BATCH_POINTS        # whole speeds per batch
+        ends = np.r_[first[1:], rows.size]
+        for b in np.unique(batch):
+            sel = np.flatnonzero(batch == b)
+            sl = slice(int(first[sel[0]]), int(ends[sel[-1]]))
+            c = count_contours(res, kind[sl], params[sl], samples[sl], rows=rows[sl])
+            out[sl] = np.where(c.ok, c.count, -1)
+        return out
+
+    def _clear_of_poles(self, speed, s, radius):
+        """True where the disc |z - s| <= radius holds no pole p/Omega of det Z."""
+        q = self.direct.poles / float(self._omega(speed))
+        return np.all(np.abs(s[:, None] - q[None, :]) > radius[:, None], axis=1)
+
+    def prepare(self, V, s=None, radius=None, lo=None, hi=None):
+        """Count on det Z the discs and strips of every speed at once (the layer's rows: a batch
+        of speeds per counter call instead of one); :meth:`discs` and :meth:`strips` at these
+        speeds then take these counts.
+
+        Parameters
+        ----------
+        V : np.ndarray
+            Speeds [km/h].
+        s, radius : np.ndarray (V.size, n), optional
+            Disc centres and radii [1/rad] per speed (NaN or radius <= 0: none).
+        lo, hi : np.ndarray, optional
+            Im range of each strip [1/rad] (the same at every speed).
+        """
+        if self.direct is None:
+            return
+        V = np.asarray(V, float)
+        if s is not None:
+            ok = np.isfinite(s) & (radius > 0)
+            for i in range(V.size):
+                sel = np.flatnonzero(ok[i])
+                ok[i, sel] = self._clear_of_poles(V[i], s[i, sel], radius[i, sel])
+            ii, jj = np.nonzero(ok)
+            if ii.size:
+                c = self._direct(V, ii, *disc_params(s[ii, jj], radius[ii, jj]),
+                                 np.full(ii.size, DISC_SAMPLES))
+                for a, b, n in zip(ii, jj, c):
+                    self._discs_done[(float(V[a]), complex(s[a, b]), float(radius[a, b]))] = int(n)
+        if lo is not None:
+            geo = [self._rectangles(v, lo, hi) for v in V]
+            rows = np.concatenate([np.full(int(g[2].sum()), i) for i, g in enumerate(geo)]).astype(int)
+            rects = np.concatenate([np.stack([g[0], g[1], lo, hi], axis=1)[g[2]] for g in geo])
+            c = (self._direct(V, rows, *rectangle_params(rects), np.full(rows.size, RECT_SAMPLES))
+                 if rows.size else np.zeros(0, int))
+            for i, (sL, sR, good) in enumerate(geo):
+                count = np.full(lo.size, -1)
+                count[good] = c[rows == i]
+                self._strips_done[float(V[i])] = (lo.copy(), hi.copy(), sL, sR, count)
 
     def problems(self, speed):
         """(loop form, state-space form) at one speed; the second made on demand.
@@ -452,8 +587,17 @@ class _Engine:
         p = self.form.problem(speed)
         return (p if p is not None else state_space()), state_space
 
+    @staticmethod
+    def _evaluator(problem):
+        """The layer's resolver of the loop or state-space form, its mpmath bound keeping the
+        rounding of the form's coefficients (:class:`_RoundedCoefficients`)."""
+        return Resolver(_RoundedCoefficients(problem))
+
     def discs(self, speed, s, radius):
         """Zeros in each disc |z - s| < radius at one speed, one batch per form.
+
+        First on det Z directly (every disc clear of K's poles p/Omega, whose poles det Z has);
+        the discs it cannot prove on the loop form (:meth:`_discs_loop`).
 
         Parameters
         ----------
@@ -469,10 +613,28 @@ class _Engine:
         np.ndarray int
             The engine's proven count per disc (-1: not proven).
         """
-        from .delay import Evaluator, count_discs, evaluate
         out = np.full(s.size, -1)
         if s.size == 0:
             return out
+        if self.direct is not None:
+            done = [self._discs_done.get((float(speed), complex(a), float(b))) for a, b in zip(s, radius)]
+            new = np.array([x is None for x in done])
+            out[~new] = [x for x in done if x is not None]
+            idx = np.flatnonzero(new)
+            idx = idx[self._clear_of_poles(speed, s[idx], radius[idx])]
+            if idx.size:
+                out[idx] = self._direct(np.array([speed]), np.zeros(idx.size, int),
+                                        *disc_params(s[idx], radius[idx]), np.full(idx.size, DISC_SAMPLES))
+        rest = np.flatnonzero(out < 0)
+        if rest.size:
+            self.fallbacks["discs"] += rest.size
+            out[rest] = self._discs_loop(speed, s[rest], radius[rest])
+        return out
+
+    def _discs_loop(self, speed, s, radius):
+        """The discs' counts on the loop form (the state-space form where its bound is finer)."""
+        from .delay import count_discs, evaluate
+        out = np.full(s.size, -1)
         prob, state_space = self.problems(speed)
         ring = s[:, None] + radius[:, None] * np.array([1, -1])[None, :]
         coarse = np.max(evaluate(prob, ring).relerr.reshape(ring.shape), axis=1) > LOOP_RELERR
@@ -487,7 +649,7 @@ class _Engine:
             if idx.size == 0:
                 continue
             p = p if p is not None else state_space()
-            c = count_discs(p, s[idx], radius[idx], evaluator=Evaluator(p),
+            c = count_discs(p, s[idx], radius[idx], evaluator=self._evaluator(p),
                             samples=np.full(idx.size, DISC_SAMPLES))
             out[idx] = np.where(c.ok, c.count, -1)
         return out
@@ -507,25 +669,57 @@ class _Engine:
         sL, sR : np.ndarray
             Real edges of each strip's rectangle [1/rad] (NaN: no rectangle, a pole on the axis).
         count : np.ndarray int
-            Zeros of the loop form in each rectangle (-1: not proven).
+            Zeros of the loop form in each rectangle (-1: not proven): the roots, and in the
+            rectangle around s = 0 the row and column factors' zeros there (``form.origin``).
+
+        Notes
+        -----
+        Each rectangle is counted on det Z first (K's poles lie left of sigma_L, so its
+        count is the number of roots; the factors' zeros at 0 are added, known exactly);
+        the rectangles it cannot prove are counted on the loop form itself.
         """
-        from .delay import Evaluator, count_rectangles
-        Om = float(speed * KMH / self.sysm.r)
+        from .delay import count_rectangles
+        done = self._strips_done.get(float(speed))
+        if done is not None and np.array_equal(done[0], lo) and np.array_equal(done[1], hi):
+            sL, sR, c = done[2], done[3], done[4]
+            good = (sL < 0) & np.isfinite(sR)
+            c = c[good]
+        else:
+            sL, sR, good = self._rectangles(speed, lo, hi)
+            c = None
+        count = np.full(lo.size, -1)
+        idx = np.flatnonzero(good)
+        if idx.size and self.direct is not None:
+            if c is None:
+                rects = np.stack([sL[idx], sR[idx], lo[idx], hi[idx]], axis=1)
+                c = self._direct(np.array([speed]), np.zeros(idx.size, int), *rectangle_params(rects),
+                                 np.full(idx.size, RECT_SAMPLES))
+            origin = np.where((lo[idx] < 0) & (hi[idx] > 0), self.form.origin, 0)
+            count[idx] = np.where(c >= 0, c + origin, -1)
+            idx = idx[c < 0]
+            self.fallbacks["strips"] += idx.size
+        if idx.size:
+            prob, _ = self.problems(speed)
+            rects = np.stack([sL[idx], sR[idx], lo[idx], hi[idx]], axis=1)
+            c = count_rectangles(prob, rects, evaluator=self._evaluator(prob),
+                                 samples=np.full(idx.size, RECT_SAMPLES))
+            count[idx] = np.where(c.ok, c.count, -1)
+        return np.where(sL < 0, sL, np.nan), sR, count
+
+    def _rectangles(self, speed, lo, hi):
+        """sigma_L, sigma_R of each strip's rectangle at one speed and where it has one.
+
+        sigma_L keeps K's poles p/Omega in the strip :data:`POLE_CLEAR` of the way out
+        (at most :data:`SIGMA_LEFT_MAX`; 0, no rectangle, for a pole on the axis), sigma_R
+        lies right of every zero (:meth:`_right_edges`; NaN where none is found).
+        """
+        Om = float(self._omega(speed))
         q = self.poles / Om
         inside = (q.imag[None, :] >= lo[:, None]) & (q.imag[None, :] <= hi[:, None])
         dist = np.min(np.where(inside, -q.real[None, :], np.inf), axis=1)
         sL = -np.minimum(SIGMA_LEFT_MAX, POLE_CLEAR * dist)
         sR = self._right_edges(Om, sL, lo, hi)
-        good = (sL < 0) & np.isfinite(sR)
-        count = np.full(lo.size, -1)
-        idx = np.flatnonzero(good)
-        if idx.size:
-            prob, _ = self.problems(speed)
-            rects = np.stack([sL[idx], sR[idx], lo[idx], hi[idx]], axis=1)
-            c = count_rectangles(prob, rects, evaluator=Evaluator(prob),
-                                 samples=np.full(idx.size, RECT_SAMPLES))
-            count[idx] = np.where(c.ok, c.count, -1)
-        return np.where(sL < 0, sL, np.nan), sR, count
+        return sL, sR, (sL < 0) & np.isfinite(sR)
 
     def _right_edges(self, Om, sL, lo, hi):
         """sigma_R of each strip: right of every zero of det(I - M E) (NaN where none is found)."""
@@ -647,6 +841,7 @@ def unequal_roots(model, speed: ArrayLike, kmax: int = 15, sysm: TrackSystem | N
     extra = np.where((lo < 0) & (hi > 0), eng.form.origin, 0)     # the patch factors' zeros at 0
     cert = np.zeros((V.size, nz), bool)
     radius = np.full((V.size, nz), np.nan)
+    eng.prepare(V, np.where(conv & ~dup[:, None], s, np.nan), rad, lo, hi)   # every speed at once
     counts = np.full((V.size, lo.size), -1)
     found = np.zeros((V.size, lo.size), int)
     sL = np.full((V.size, lo.size), np.nan)
@@ -759,6 +954,7 @@ def _roots_at(model, sysm, eng, V, cols, kmax):
     rows = np.arange(V.size)
     rad = _disc_radii(s, conv, eng.form.origin > 0)[rows, cols]
     cert = np.zeros(V.size, bool)
+    eng.prepare(V, np.where(conv[rows, cols], s[rows, cols], np.nan)[:, None], rad[:, None])
     for i, v in enumerate(V):
         if conv[i, cols[i]] and rad[i] > 0:
             cert[i] = eng.discs(float(v), s[i, cols[i]:cols[i] + 1], rad[i:i + 1])[0] == 1

@@ -373,14 +373,17 @@ def test_delay_roots_defect_writes_nothing(tmp_path, capsys, monkeypatch):
     assert [p.name for p in tmp_path.iterdir()] == ["p.json"]
 
 
-def test_patched_unequal_radii_are_priced_as_measured():
-    """A patched wheelset with unequal radii costs about 0.12 s per root (mpmath beside the
-    patch factors' zeros), 80 times the point-contact unequal map: the 301-speed map is refused."""
-    from stability.budget import track_map_work
-    from stability.tracks_bands import track_map
+def test_patched_unequal_radii_are_priced_as_measured(monkeypatch):
+    """Unequal radii are counted on det Z directly (issue 27): the realistic wheelset (1 mm apart,
+    12 mm patches) costs about 1.5 times its point-contact map (benchmarks/bench_unequal.py) and
+    its 301-speed map is within the budget (it runs without force); a tiny budget refuses it."""
+    from stability.budget import check_work, track_map_work
     m = load_preset("railway-wheelset").replace(dr=0.001)
-    point = track_map_work(m, 100.0, 400.0, 1.0, 40).seconds
-    patched = track_map_work(m.replace(patch_length=0.01), 100.0, 400.0, 1.0, 40).seconds
-    assert 20.0 < point < 60.0 and patched == pytest.approx(80.0 * point)
-    with pytest.raises(WorkBudgetError):
-        track_map(m.replace(patch_length=0.01), 100.0, 400.0, dv=1.0, kmax=40)
+    point = track_map_work(m, 100.0, 400.0, 1.0, 40)
+    patched = track_map_work(m.replace(patch_length=0.012), 100.0, 400.0, 1.0, 40)
+    plain = track_map_work(load_preset("railway-wheelset"), 100.0, 400.0, 1.0, 40)
+    assert point.seconds < patched.seconds < 2.0 * point.seconds and patched.seconds < 10.0 * plain.seconds
+    assert check_work(patched) is patched and patched.seconds < budget.WORK_BUDGET_S / 4
+    monkeypatch.setattr(budget, "WORK_BUDGET_S", patched.seconds / 2)
+    with pytest.raises(WorkBudgetError, match="kmax"):
+        check_work(patched)

@@ -234,13 +234,15 @@ def test_map_band_edges_change_the_sign_of_the_receptance_roots():
         assert b.k == round(b.s_peak.imag) and len(b.spots) == 2
 
 
-def _wheelset_det_patch(s, V, r2, a, r1="0.46"):
-    """As :func:`_wheelset_det` with each wheel's uniform patch filter F = sinh(z)/z, z = (a/r_1)*s."""
+def _wheelset_det_patch(s, V, r2, a, r1="0.46", pressure="uniform"):
+    """As :func:`_wheelset_det` with each wheel's patch filter, z = (a/r_1)*s: F = sinh(z)/z
+    (uniform pressure) or 3 (z cosh z - sinh z)/z^3 (parabolic; call at enough digits for z)."""
     r1, r2 = mp(r1), mp(r2)
     rho = [mp(1), r2 / r1]
     K = _wheelset_K(s * mp(V) / mp("3.6") / r1)
     z = mp(a) / r1 * s
-    F = mpmath.sinh(z) / z
+    F = (mpmath.sinh(z) / z if pressure == "uniform"
+         else 3 * (z * mpmath.cosh(z) - mpmath.sinh(z)) / z ** 3)
     kap = [_wheelset_kappa(r) for r in (r1, r2)]
     M = mpmath.eye(2) - mpmath.matrix([[kap[i] * F * K[i, j] * F for j in range(2)] for i in range(2)])
     E = mpmath.diag([mpmath.exp(-2 * mpmath.pi * x * s) for x in rho])
@@ -259,7 +261,7 @@ def test_patched_roots_solve_the_determinant_with_the_patch_filter_and_the_locus
     moved = np.abs(r.roots[0, 2:] - point.roots[0, 2:]) / np.abs(point.roots[0, 2:].real)
     assert np.all(moved > 1e-5)                                           # the patch moves every root
     # strip 0 holds the two real roots and the row/column factors' zero of order 4 at s = 0
-    assert r.counts[0, 0] == r.found[0, 0] == 6 and loop_problem(w, 200.0).n == 2
+    assert r.strip_counts[0, 0] == r.strip_found[0, 0] == 6 and loop_problem(w, 200.0).n == 2
     with mpmath.workdps(40):
         for c in (0, 1, 2, 3, 16, 17):
             s = r.roots[0, c]
@@ -282,3 +284,177 @@ def test_refusals_by_name():
             f()
     with pytest.raises(ParameterError, match="kmax"):
         unequal_roots(railway_wheelset(dr=1e-3), [200.0], 0)
+
+
+# ---------------------------------------------------------------- the direct form det Z (issue 27)
+A_PATCH = 0.5 * 0.012 / 0.46        # the window a/r_1 [rad] of a 12 mm patch on wheel 1's radius
+
+
+def _modal_det_Z(model, s, Om, a, pressure):
+    """det Z(s) in mpmath from the model's own partial fractions (its modal data taken exactly):
+    Z = diag(expm1(2 pi rho_i s)) + diag(kappa) F K(Om s) F, F the patch filter of window a."""
+    p, CV, WB = model._modal
+    D = model.state_space()[3]
+    m = D.shape[0]
+    lam = mp(float(Om)) * s
+    K = mpmath.matrix([[mpmath.mpf(float(D[i, j])) for j in range(m)] for i in range(m)])
+    for n in range(p.size):
+        g = 1 / (lam - mpmath.mpc(complex(p[n])))
+        for i in range(m):
+            for j in range(m):
+                K[i, j] += mpmath.mpc(complex(CV[i, n])) * mpmath.mpc(complex(WB[n, j])) * g
+    z = mp(a) * s
+    F = (mpmath.sinh(z) / z if pressure == "uniform"
+         else 3 * (z * mpmath.cosh(z) - mpmath.sinh(z)) / z ** 3)
+    rho = [mp(float(x)) for x in model.rho]
+    kap = [mp(float(x)) for x in model.kappa]
+    Z = mpmath.matrix([[kap[i] * F * K[i, j] * F for j in range(m)] for i in range(m)])
+    for i in range(m):
+        Z[i, i] += mpmath.expm1(2 * mpmath.pi * rho[i] * s)
+    return mpmath.det(Z)
+
+
+@pytest.mark.parametrize("pressure", ["uniform", "parabolic"])
+def test_direct_form_and_its_rounding_bound_against_mpmath_determinants(pressure):
+    """det Z in double precision is within its own rounding bound of an mpmath det Z of the same
+    partial fractions, decides on every disc circle without mpmath, and its mpmath values are
+    within theirs; it equals the receptance determinant times e^(2 pi (rho_1 + rho_2) s)."""
+    from stability.certificate.rounding import RESOLVE
+    from stability.tracks_unequal import unequal_roots
+    from stability.unequal_eval import TrackDeterminant
+    V = 260.0
+    w = railway_wheelset(dr=1e-3, patch_length=0.012, patch_pressure=pressure)
+    Om = float(w.Omega(V))
+    f = TrackDeterminant(w, [A_PATCH, A_PATCH], Om)
+    r = unequal_roots(w, [V], 40)
+    assert r.complete[0] and r.chain_certified.all()
+    k = [0, 1, 13, 27, 40]
+    s0 = r.branch_roots[0, k].ravel()
+    rad = r.branch_radius[0, k].ravel()
+    ring = (s0[:, None] + rad[:, None] * np.exp(0.5j * np.pi * np.arange(4))[None, :]).ravel()
+    near = s0 + 1e-3 * rad                             # far inside the disc: |f| small, the bound large
+    generic = np.array([0.1 + 3.3j, -0.15 + 20.5j, 0.3 + 40.2j, 2.5 + 7.0j])
+    pts = np.concatenate([ring, near, generic])
+    v = f.values(pts)
+    with mpmath.workdps(50):
+        ref = np.array([complex(_modal_det_Z(w, mpmath.mpc(x), Om, A_PATCH, pressure)) for x in pts])
+    got = np.exp(v.logabs + 1j * v.phase)
+    err = np.abs(got - ref) / np.abs(ref)
+    assert np.all(err <= v.relerr), np.max(err / v.relerr)
+    assert np.all(v.relerr[:ring.size] < RESOLVE)                    # double precision decides on the discs
+    assert np.all(v.relerr[ring.size:ring.size + near.size] > 10 * err[ring.size:ring.size + near.size])
+    # f'/f against the mpmath derivative of the same determinant
+    with mpmath.workdps(50):
+        for x, dl in zip(generic, v.dlog[-generic.size:]):
+            d = mpmath.diff(lambda t: _modal_det_Z(w, t, Om, A_PATCH, pressure), mpmath.mpc(x))
+            want = complex(d / _modal_det_Z(w, mpmath.mpc(x), Om, A_PATCH, pressure))
+            assert abs(dl - want) < 1e-10 * abs(want)
+    # mpmath values (the resolver's fallback) within their bound; a point double precision cannot decide
+    hard = np.concatenate([s0[-2:] + 1e-14, generic[:1]])               # next to the order-40 roots
+    vm = f.values_mp(hard, None, 30)
+    assert f.values(hard[:1]).relerr[0] > RESOLVE and np.all(vm.relerr < 1e-10)
+    with mpmath.workdps(50):
+        ref_h = np.array([complex(_modal_det_Z(w, mpmath.mpc(x), Om, A_PATCH, pressure)) for x in hard])
+    err_h = np.abs(np.exp(vm.logabs + 1j * vm.phase) - ref_h) / np.abs(ref_h)
+    assert np.all(err_h <= np.maximum(vm.relerr, 1e-15))
+    # the same function as the receptance determinant det(I - M E) (an independent K) times det E^-1
+    with mpmath.workdps(40):
+        for x, g in zip(generic, got[-generic.size:]):
+            z = mpmath.mpc(x)
+            want = _wheelset_det_patch(z, V, "0.461", "0.006", pressure=pressure) * mpmath.exp(
+                2 * mpmath.pi * (1 + mp("0.461") / mp("0.46")) * z)
+            assert abs(g - complex(want)) < 1e-10 * abs(complex(want))
+
+
+@pytest.mark.parametrize("pressure", ["uniform", "parabolic"])
+def test_patched_roots_at_high_orders_solve_the_receptance_determinant(pressure):
+    """The realistic wheelset (1 mm apart, 12 mm patches): every root certified and counted at two
+    speeds, orders up to 40, and its roots the zeros of the mpmath determinant of the test."""
+    from stability.tracks_unequal import unequal_roots
+    w = railway_wheelset(dr=1e-3, patch_length=0.012, patch_pressure=pressure)
+    V = [120.0, 330.0]
+    r = unequal_roots(w, V, 40).check()
+    assert r.complete.all() and r.chain_certified.all()
+    assert (r.strip_counts == r.strip_found).all() and (r.strip_counts[:, 0] == 2 + 4 * (3 if pressure ==
+                                                                                         "parabolic" else 1)).all()
+    for i, v in enumerate(V):
+        for k in (0, 1, 20, 39, 40):
+            for t in range(2):
+                s = r.branch_roots[i, k, t]
+                if not np.isfinite(s):
+                    continue
+                with mpmath.workdps(80 if k == 0 else 40):      # the closed forms cancel at z ~ 1e-12
+                    z = mpmath.findroot(lambda x: _wheelset_det_patch(x, v, "0.461", "0.006",
+                                                                      pressure=pressure),
+                                        mpmath.mpc(s.real, s.imag))
+                err = abs(complex(z) - s)
+                assert err < 1e-13 * (1 + abs(s)) and err < r.branch_radius[i, k, t], (v, k, t, s, err)
+                assert np.sign(float(z.real)) == np.sign(s.real)
+
+
+@pytest.mark.parametrize("kw, speeds, unproven", [({"patch_length": 0.012}, [120.0, 330.0], 2),
+                                                  ({"patch_length": 0.012, "patch_pressure": "parabolic"},
+                                                   [250.0], 20),
+                                                  ({}, [120.0, 330.0], 0)])
+def test_direct_form_counts_equal_the_loop_form_counts(kw, speeds, unproven):
+    """Wherever today's loop form (row and column factors; the state-space form for coarse discs)
+    proves a disc or strip count, det Z's count is the same; det Z proves every one, with no fallback.
+
+    The loop form's coefficients are rounded once, and next to its zero of order 4 (12 with
+    parabolic pressure) at s = 0 that rounding is not inside its mpmath bound: it leaves the discs
+    of the two real roots (|s| ~ 1e-10) unproven, and with parabolic pressure the low orders too
+    (at most ``unproven`` discs per speed)."""
+    import stability.tracks_unequal as tu
+    w = railway_wheelset(dr=1e-3, **kw)
+    kmax = 12
+    r = tu.unequal_roots(w, speeds, kmax)
+    sysm = tu._system(w)
+    new, old = tu._Engine(w, sysm), tu._Engine(w, sysm)
+    old.direct = None
+    cuts = tu._cuts(w.rho, kmax)
+    lo, hi = np.concatenate([[-cuts[0]], cuts[:-1]]), cuts
+    for i, v in enumerate(speeds):
+        s, rad = r.branch_roots[i].ravel(), r.branch_radius[i].ravel()
+        keep = np.isfinite(s) & (rad > 0)
+        a, b = new.discs(v, s[keep], rad[keep]), old.discs(v, s[keep], rad[keep])
+        proven = b >= 0
+        assert (a == 1).all() and (a[proven] == b[proven]).all() and (~proven).sum() <= unproven
+        sa, sb = new.strips(v, lo, hi), old.strips(v, lo, hi)
+        np.testing.assert_array_equal(sa[0], sb[0])
+        np.testing.assert_array_equal(sa[1], sb[1])
+        assert (sa[2] >= 0).all() and (sa[2] == sb[2]).all()
+        # a disc round a pole of K (a pole of det Z) is left to the loop form
+        q = complex(new.direct.poles[np.argmax(new.direct.poles.imag)] / (v * tu.KMH / sysm.r))
+        before = new.fallbacks["discs"]
+        c = new.discs(v, np.array([q]), np.array([1e-3]))
+        assert new.fallbacks["discs"] == before + 1 and c[0] == old.discs(v, np.array([q]), np.array([1e-3]))[0]
+    assert new.fallbacks["strips"] == 0 and new.fallbacks["discs"] == len(speeds)
+
+
+@pytest.mark.parametrize("patch", [0.0, 0.012])
+def test_map_on_the_direct_form_is_the_loop_form_map(monkeypatch, patch):
+    """The same bands (edges to 1e-7 km/h, growth to 1e-9), certificates and counts on a short range
+    whether the engine counts on det Z or as before it (the loop form alone, its mpmath values at
+    the rounded coefficients taken as exact: the old path's numbers)."""
+    import stability.tracks_unequal as tu
+    from stability.delay import Evaluator
+    from stability.sweep import stability_map
+    w = railway_wheelset(dr=1e-3, patch_length=patch)
+    new = stability_map(w, 170, 190, dv=10.0, kmax=6)
+    orig = tu._Engine.__init__
+
+    def loop_only(self, *a):
+        """The engine without the direct form."""
+        orig(self, *a)
+        self.direct = None
+    monkeypatch.setattr(tu._Engine, "__init__", loop_only)
+    monkeypatch.setattr(tu._Engine, "_evaluator", staticmethod(Evaluator))
+    old = stability_map(w, 170, 190, dv=10.0, kmax=6)
+    assert new.bands and len(new.bands) == len(old.bands) and not new.failed_velocities
+    assert new.failed_velocities == old.failed_velocities
+    for a, b in zip(new.bands, old.bands):
+        assert (a.k, a.branch_index) == (b.k, b.branch_index)
+        assert abs(a.v_from - b.v_from) <= 1e-7 and abs(a.v_to - b.v_to) <= 1e-7
+        assert a.max_growth_per_rev == pytest.approx(b.max_growth_per_rev, rel=1e-9)
+    for name in ("branch_certified", "strip_counts", "strip_found"):
+        np.testing.assert_array_equal(getattr(new.rootset, name), getattr(old.rootset, name))

@@ -8,6 +8,8 @@ Modules, one idea each:
   bounds, batched over rows; mpmath values) and the double/mpmath :class:`Resolver`;
 * :mod:`.determinant`: the protocol for det(sum_i A_i(s) e^(-tau_i s)) (scalar by
   Horner's rule, n x n by batched LU), with its mpmath function;
+* :mod:`.matrices`: det, f'/f and the rounding bound of matrices evaluated entry by entry
+  with their entries' bounds (for structured functions, e.g. :mod:`stability.unequal_eval`);
 * :mod:`.rouche`: Rouche's disc test with Taylor majorants;
 * :mod:`.mpproof`: mpmath Newton polish and the interval Krawczyk proof;
 * :mod:`.argument`: the argument-principle counter (a batch of contours, each on its

@@ -157,16 +157,11 @@ class _Geometry:
         t : ndarray float
             Curve parameter in [0, 1) [-].
         """
-        cid, t = [], []
-        for i in range(self.kind.size):
-            n = int(samples[i])
-            if self.kind[i] == 0:
-                tt = (np.arange(4 * n) / (4.0 * n))
-            else:
-                tt = np.arange(n) / float(n)
-            cid.append(np.full(tt.size, i))
-            t.append(tt)
-        return np.concatenate(cid), np.concatenate(t)
+        n = np.asarray(samples, int).ravel()
+        cnt = np.where(self.kind == 0, 4 * n, n)               # rectangles: n per edge
+        cid = np.repeat(np.arange(self.kind.size), cnt)
+        j = np.arange(cid.size) - (np.cumsum(cnt) - cnt)[cid]
+        return cid, j / cnt[cid].astype(float)
 
 
 def count_contours(resolve: Callable, kind: ArrayLike, params: ArrayLike, samples: ArrayLike,
