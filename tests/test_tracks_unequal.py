@@ -458,3 +458,39 @@ def test_map_on_the_direct_form_is_the_loop_form_map(monkeypatch, patch):
         assert a.max_growth_per_rev == pytest.approx(b.max_growth_per_rev, rel=1e-9)
     for name in ("branch_certified", "strip_counts", "strip_found"):
         np.testing.assert_array_equal(getattr(new.rootset, name), getattr(old.rootset, name))
+
+
+@pytest.mark.parametrize("n", [2, 3])
+def test_determinant_values_of_evaluated_matrices_against_mpmath(n):
+    """stability.certificate.matrices: log|det|, arg det and trace(Z^-1 Z') against mpmath; the
+    relative bound covers the determinant's own rounding (entries exact) and, where it is small
+    enough to decide (below RESOLVE: a first-order bound), any perturbation of the entries within
+    their bounds E; near a singular matrix it is far above RESOLVE (mpmath decides there)."""
+    from stability.certificate.rounding import RESOLVE
+    from stability.certificate.matrices import cofactor_bound, determinant_values
+    rng = np.random.default_rng(7)
+    N = 40
+    Z = rng.normal(size=(N, n, n)) + 1j * rng.normal(size=(N, n, n))
+    Z[:5, :, 0] = Z[:5, :, 1] * (1 + 1e-9)                    # five nearly singular matrices
+    dZ = rng.normal(size=(N, n, n)) + 1j * rng.normal(size=(N, n, n))
+    E = 1e-12 * np.abs(Z) * rng.uniform(0, 1, size=Z.shape)
+    v = determinant_values(Z, dZ, E)
+    v0 = determinant_values(Z, dZ, np.zeros(Z.shape))
+    delta = E * np.exp(2j * np.pi * rng.uniform(size=Z.shape)) * rng.uniform(0.5, 1, size=Z.shape)
+    with mpmath.workdps(40):
+        for i in range(N):
+            Zm = mpmath.matrix(Z[i].tolist())
+            f = mpmath.det(Zm)
+            fp = mpmath.det(mpmath.matrix((Z[i] + delta[i]).tolist()))
+            d = mpmath.diff(lambda t: mpmath.det(Zm + t * mpmath.matrix(dZ[i].tolist())), 0)
+            got = np.exp(v.logabs[i] + 1j * v.phase[i])
+            assert abs(got - complex(f)) <= v0.relerr[i] * abs(complex(f))          # its own rounding
+            if v.relerr[i] < RESOLVE:
+                assert abs(complex(fp - f)) <= v.relerr[i] * abs(complex(f))       # the entries' bounds
+                assert abs(v.dlog[i] - complex(d / f)) < 1e-6 * abs(complex(d / f))
+            if np.isfinite(v.relerr[i]):                          # the bound without the inverse
+                assert cofactor_bound(Z[i:i + 1], E[i:i + 1])[0] >= v.relerr[i] * abs(got) * (1 - 1e-12)
+    assert np.all(v.relerr[:5] > RESOLVE) and np.all(v.relerr[5:] < RESOLVE)
+    singular = Z[:1].copy()
+    singular[0, :, 0] = 0
+    assert determinant_values(singular, dZ[:1], E[:1]).relerr[0] == np.inf

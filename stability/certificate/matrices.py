@@ -11,7 +11,9 @@ each point, Z, Z' = dZ/ds and an a-priori bound E of the entries' absolute round
 * the relative rounding bound, to first order as in :mod:`.determinant`:
   |d det / det| = |trace(Z^-1 dZ)| <= sum_ij |Z^-1_ji| (E_ij + n*ROUND*|Z_ij|), the second
   term the determinant's own rounding (LU with partial pivoting; for n = 2 it covers the
-  two products and the difference of ad - bc).
+  two products and the difference of ad - bc).  Being first order (and formed with the
+  computed inverse) it is a bound where it is small; the layer trusts a value only below
+  RESOLVE and redoes the others in mpmath.
 
 :func:`cofactor_bound` gives the absolute bound of the same propagation without an inverse
 (Hadamard's inequality on the cofactors), for points where double precision finds det Z
