@@ -375,7 +375,7 @@ def test_delay_roots_defect_writes_nothing(tmp_path, capsys, monkeypatch):
 
 def test_patched_unequal_radii_are_priced_as_measured(monkeypatch):
     """Unequal radii are counted on det Z directly (issue 27): the realistic wheelset (1 mm apart,
-    12 mm patches) costs about 1.5 times its point-contact map (benchmarks/bench_unequal.py) and
+    12 mm patches) costs at most twice its point-contact map (benchmarks/bench_unequal.py) and
     its 301-speed map is within the budget (it runs without force); a tiny budget refuses it."""
     from stability.budget import check_work, track_map_work
     m = load_preset("railway-wheelset").replace(dr=0.001)
