@@ -56,9 +56,9 @@ COST_PER_GRID_ROOT_S = COST_PER_SPEED_ROOT_S / 10
 #: measured 1e-4 (equal radii, the wheelset, 301 speeds x 41 x 2) on the 2-core machine.
 #: Unequal radii (every root and strip certified, bisected edges), counted on det Z directly
 #: (:mod:`stability.unequal_eval`): benchmarks/bench_unequal.py, the wheelset map with
-#: dr = 1 mm, 301 speeds x 41 x 2 roots, took 1.45 s with point contacts and 1.82 s with
-#: 12 mm patches (library, best of 2, load 2.4 on the 2 cores: 5.9e-5 and 7.3e-5 s per root;
-#: 2.9 s and 3.6 s at load 3); priced here at about 1.7 times that, for a loaded machine.
+#: dr = 1 mm, 301 speeds x 41 x 2 roots, took 1.24 s with point contacts and 1.56 s with
+#: 12 mm patches (library, best of 3, load 2.0 on the 2 cores: 5.0e-5 and 6.3e-5 s per root;
+#: 2.9 s and 3.6 s at load 3); priced here at twice that, for a loaded machine.
 #: (The loop form alone took 1.5e-3 and 0.12 s per root.)
 COST_PER_TRACK_ROOT_S = {"equal": 1e-4, "unequal": 1e-4, "unequal-patch": 1.2e-4}
 #: One sample of one revolution of the simulator [s]: measured 3e-8 (tyre) and 0.7e-7 to
