@@ -53,12 +53,14 @@ COST_PER_TRACED_K_S = 0.8
 #: One point of the chart's seeding grid of Re s_k, per spot number [s] (a tenth of a root).
 COST_PER_GRID_ROOT_S = COST_PER_SPEED_ROOT_S / 10
 #: One chain root of one track at one speed in a several-track map [s], bands included:
-#: measured 1e-4 (equal radii, the wheelset, 301 speeds x 41 x 2) and 1.5e-3 (unequal radii,
-#: every root and strip certified by the general engine, bisected edges: 37.7 s for that map
-#: at load 2.5) on the 2-core machine.
-#: With patches and unequal radii about 0.12 s (10 s per speed of 41 x 2 roots under load: two
-#: thirds of the disc points need mpmath beside the patch factors' zeros at s = 0).
-COST_PER_TRACK_ROOT_S = {"equal": 1e-4, "unequal": 1.5e-3, "unequal-patch": 0.12}
+#: measured 1e-4 (equal radii, the wheelset, 301 speeds x 41 x 2) on the 2-core machine.
+#: Unequal radii (every root and strip certified, bisected edges), counted on det Z directly
+#: (:mod:`stability.unequal_eval`): benchmarks/bench_unequal.py, the wheelset map with
+#: dr = 1 mm, 301 speeds x 41 x 2 roots, took 1.24 s with point contacts and 1.56 s with
+#: 12 mm patches (library, best of 3, load 2.0 on the 2 cores: 5.0e-5 and 6.3e-5 s per root;
+#: 2.9 s and 3.6 s at load 3); priced here at twice that, for a loaded machine.
+#: (The loop form alone took 1.5e-3 and 0.12 s per root.)
+COST_PER_TRACK_ROOT_S = {"equal": 1e-4, "unequal": 1e-4, "unequal-patch": 1.2e-4}
 #: The cost of one track root grows with the number of tracks m as (m/2)**TRACK_COST_EXPONENT
 #: (the measured costs above are two tracks'): measured per root on equal radii, under load,
 #: a K with distinct poles 6.8e-4 s (m = 2), 1.9e-3 (4), 0.42 (8: the general engine's mpmath
