@@ -25,7 +25,7 @@ import numpy as np
 from .bands import (PEAK_SAMPLES, XTOL, Band, BandSearch, bisect_edges, check_xtol, peak_search,
                     roots_beside_chain_bands, true_runs)
 from .calibration import amplitude_text, growth_json
-from .characteristic import KMH, TWO_PI, WearLoopBatch, undamped_mechanics
+from .characteristic import KMH, TWO_PI, WearLoopBatch
 from .errors import ParameterError
 from .modes import mode_of, mode_text
 from .wearloop.edges import branch_set
