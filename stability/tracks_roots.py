@@ -53,7 +53,7 @@ from .status import Failure, Reason
 from .wearloop.chain import PATCH_NOTCH
 
 __all__ = ["TrackSystem", "matrix_roots", "branch_roots", "delay_problem", "pole_roots", "pole_groups",
-           "pole_modes", "pole_mode", "unit_segments"]
+           "pole_modes", "pole_mode", "unit_segments", "eig_stack", "eigvals_stack"]
 
 TWO_PI = 2.0 * math.pi
 NEWTON_STEPS = 40
@@ -102,7 +102,7 @@ def _eigvals2(N):
     return l1, l2, (a, b, c, d)
 
 
-def _eigvals(N):
+def eigvals_stack(N):
     """Eigenvalues of a stack of matrices (..., m) (2 x 2: closed form, :func:`_eigvals2`)."""
     if N.shape[-1] != 2:
         return np.linalg.eigvals(N)
@@ -112,7 +112,7 @@ def _eigvals(N):
     return w
 
 
-def _eig(N):
+def eig_stack(N):
     """Eigenvalues, right eigenvectors (columns) and their inverse of a stack of matrices.
 
     2 x 2 in closed form (:func:`_eigvals2`; each eigenvector from the better of its two
@@ -295,7 +295,7 @@ def branch_roots(sysm: TrackSystem, Omega: ArrayLike, k: ArrayLike, nu0: ArrayLi
                 dnu = (nj * dtr - ddet) / (2 * nj - tr)
             degen = np.abs(sq) <= DEGENERATE_RTOL * np.abs(tr)
         else:
-            w, V, U = _eig(N)
+            w, V, U = eig_stack(N)
             j = np.argmin(np.abs(w - nu[act, None]), axis=1)
             rows = np.arange(act.size)
             nj = w[rows, j]
@@ -335,7 +335,7 @@ def branch_roots(sysm: TrackSystem, Omega: ArrayLike, k: ArrayLike, nu0: ArrayLi
         c = np.flatnonzero(conv)
         sc = 1j * k[c] + delta[c]
         Nc = sysm.N(sc, Om[c])
-        w, V, U = _eig(Nc)
+        w, V, U = eig_stack(Nc)
         if cache is not None:
             cache.update(index=c, s=sc, N=Nc, w=w, V=V, U=U)
         j = np.argmin(np.abs(w - nu[c, None]), axis=1)
@@ -391,7 +391,7 @@ def certify_discs(sysm: TrackSystem, Omega, k, delta, radius, pre: tuple | None 
     s0 = 1j * k + delta
     if pre is None:
         N1 = sysm.N(s0, Omega)
-        w, V, U = _eig(N1)
+        w, V, U = eig_stack(N1)
     else:
         N1, w, V, U = pre
     dj = np.log1p(-w) / TWO_PI                                   # zeros of g1 (delta units)
@@ -733,7 +733,7 @@ def strip_counts(sysm: TrackSystem, Om: np.ndarray, k: np.ndarray, pre: tuple | 
     B0 = np.where(np.all(touch > 0, axis=-1), B0, np.inf)      # a pole in the half strip: no bound
     if pre is None:
         N0 = sysm.N(1j * k, Om)
-        w, V, U = _eig(N0)
+        w, V, U = eig_stack(N0)
     else:
         N0, w, V, U = pre
     dj = np.log1p(-w) / TWO_PI
@@ -901,7 +901,7 @@ def unit_segments(sysm: TrackSystem, a: np.ndarray, b: np.ndarray, P: np.ndarray
     R = 2.0 * h
     lam = 1j * c
     N0, dN0 = _phys_N(sysm, lam, P, derivative=True)
-    w, V, U = _eig(N0)
+    w, V, U = eig_stack(N0)
     pmax = 1.0 if P is None else float(np.max(np.abs(P))) ** 2
     # sup ||N'||, ||N''|| over the square of half-side R about j*c (K's partial fractions)
     d = sysm._dist(-R, R, c - R, c + R)
@@ -1041,7 +1041,7 @@ def _pole_disc(sysm, Om, base, c, rad, idx, mask, pbar):
     finite = np.isfinite(Psi0).all(axis=(1, 2))     # a singular G: this disc is not proven
     Psi0 = np.where(finite[:, None, None], Psi0, np.eye(r))
     if r == 2:
-        mu0, V0, U0 = _eig(Psi0)
+        mu0, V0, U0 = eig_stack(Psi0)
     else:
         mu0, V0 = np.linalg.eig(Psi0)
         U0 = np.linalg.inv(V0)
@@ -1307,7 +1307,7 @@ def first_order_nu(sysm: TrackSystem, Om: np.ndarray, k: np.ndarray) -> np.ndarr
     -------
     np.ndarray complex (P, m)
     """
-    return _eigvals(sysm.N(1j * k.astype(float), Om))
+    return eigvals_stack(sysm.N(1j * k.astype(float), Om))
 
 
 def matrix_roots(sysm: TrackSystem, speed: ArrayLike, kmax: int = 15, count: bool = True,
@@ -1344,7 +1344,7 @@ def matrix_roots(sysm: TrackSystem, speed: ArrayLike, kmax: int = 15, count: boo
     Om = np.repeat(V * KMH / sysm.r, nk)
     kk = np.tile(np.arange(nk, dtype=float), V.size)
     N0 = sysm.N(1j * kk, Om)                                          # (P, m, m), once
-    eig0 = _eig(N0)
+    eig0 = eig_stack(N0)
     nu0 = eig0[0]                                                     # first-order starts (P, m)
     cache: dict = {}
     delta, nu, vec, conv = branch_roots(sysm, Om[:, None], kk[:, None], nu0, cache=cache)

@@ -67,7 +67,7 @@ from .certificate.argument import count_contours, disc_params, rectangle_params
 from .certificate.determinant import DeterminantFunction
 from .certificate.evaluator import Resolver
 from .certificate.rounding import ROUND, U
-from .tracks_roots import DISC_MAX, TWO_PI, TrackSystem, _eig, delay_problem
+from .tracks_roots import DISC_MAX, TWO_PI, TrackSystem, eig_stack, delay_problem
 from .unequal_eval import TrackDeterminant
 
 __all__ = ["unequal_roots", "column_bands", "detuning_growth", "chain_starts", "loop_problem",
@@ -428,7 +428,7 @@ class _Groups:
         g = self.group[zi]
         c = self.centre[g]
         Z, lam = _Z(sysm, c, np.zeros(c.size, complex), Om, rho)
-        phi = _eig(-Z / lam[..., :, None])[0]
+        phi = eig_stack(-Z / lam[..., :, None])[0]
         sel = np.take_along_axis(phi, np.argsort(np.abs(phi), axis=1), axis=1)
         key = np.where(np.arange(phi.shape[1])[None, :] < self.size[g][:, None], sel.imag, np.inf)
         ranked = np.take_along_axis(sel, np.argsort(key, axis=1), axis=1)
@@ -446,7 +446,7 @@ def _newton(sysm, b, d, Om, rho):
         if act.size == 0:
             break
         Z, lam = _Z(sysm, b[act], d[act], Om[act], rho)
-        phi = _eig(-Z / lam[..., :, None])[0]
+        phi = eig_stack(-Z / lam[..., :, None])[0]
         step = phi[np.arange(act.size), np.argmin(np.abs(phi), axis=1)]
         d[act] += step
         small = np.abs(step) <= 1e-14 * np.abs(d[act]) + 1e-300
@@ -472,7 +472,7 @@ def _column_roots(model, sysm, V, cols, kmax):
 def _mode(sysm, b, d, Om, rho):
     """Null vector x of Z at the root, as wear amplitudes U = E^-1 x normalised U_1 = 1."""
     Z, _ = _Z(sysm, b, d, Om, rho)
-    w, V, _ = _eig(Z)
+    w, V, _ = eig_stack(Z)
     x = V[np.arange(d.size), :, np.argmin(np.abs(w), axis=1)]
     s = 1j * b + d
     U = x * np.exp(TWO_PI * rho * s[:, None])

@@ -36,7 +36,7 @@ from ..characteristic import KMH, TWO_PI, TrackSystem, WearLoopBatch, log1p_comp
 from ..errors import ConvergenceError
 from ..patch import patch_filter
 from ..polynomials import polyder, polyval
-from ..tracks_roots import PATCH_NOTCH, _eigvals, branch_roots, unit_segments
+from ..tracks_roots import PATCH_NOTCH, eigvals_stack, branch_roots, eig_stack, unit_segments
 from .chain import chain_root
 
 __all__ = ["unit_crossings", "crossing_grid", "bracketed_roots", "branch_crossings", "branch_set",
@@ -428,17 +428,45 @@ def _nu_phys(sysm: TrackSystem, W: np.ndarray, P: np.ndarray | None = None) -> n
     N = sysm.kappa[:, None] * sysm.model.K(1j * W)
     if P is not None:
         N = P[:, None] * N * P[None, :]
-    return _eigvals(N)
+    return eigvals_stack(N)
 
 
-def _track_branches(nu: np.ndarray) -> np.ndarray:
-    """Order the eigenvalues of consecutive grid points by continuity (nearest match)."""
+MODE_DECISIVE = 0.1        # two tracks: eigenvector overlaps this far apart decide a swap
+
+
+def _eig_phys(sysm: TrackSystem, W: np.ndarray, P: np.ndarray | None = None) -> tuple:
+    """Eigenvalues (nW, m) and, for two tracks, eigenvectors (nW, 2, 2) of N(j*W) (see _nu_phys)."""
+    if sysm.m != 2:
+        return _nu_phys(sysm, W, P), None
+    N = sysm.kappa[:, None] * sysm.model.K(1j * W)
+    if P is not None:
+        N = P[:, None] * N * P[None, :]
+    w, V, _ = eig_stack(N)
+    return w, V
+
+
+def _track_branches(nu: np.ndarray, vec: np.ndarray | None = None) -> np.ndarray:
+    """Order the eigenvalues of consecutive grid points by continuity.
+
+    Two tracks with their eigenvectors ``vec`` (nW, 2 tracks, 2 branches): a branch is its
+    mode, so a swap is where the crossed pairing of the normalised eigenvectors overlaps
+    better by more than MODE_DECISIVE (the in-phase and anti-phase branches of symmetric
+    tracks keep their numbers across every frequency); otherwise, and for more tracks, the
+    nearest eigenvalues pair up.
+    """
     out = nu.copy()
     m = nu.shape[1]
     if m == 2:                     # swap where the crossed pairing is nearer; parity accumulates
         keep = np.abs(nu[1:] - nu[:-1]).sum(axis=1)
         swap = np.abs(nu[1:] - nu[:-1, ::-1]).sum(axis=1)
-        parity = np.concatenate([[0], np.cumsum(swap < keep) % 2])
+        crossed = swap < keep
+        if vec is not None:
+            v = vec / np.maximum(np.linalg.norm(vec, axis=1, keepdims=True), 1e-300)
+            ov = np.abs(np.einsum("nik,nil->nkl", v[:-1].conj(), v[1:]))     # (nW - 1, 2, 2)
+            o_keep, o_swap = ov[:, 0, 0] + ov[:, 1, 1], ov[:, 0, 1] + ov[:, 1, 0]
+            decisive = np.abs(o_keep - o_swap) > MODE_DECISIVE
+            crossed = np.where(decisive, o_swap > o_keep, crossed)
+        parity = np.concatenate([[0], np.cumsum(crossed) % 2])
         out[parity == 1] = nu[parity == 1, ::-1]
         return out
     import itertools
@@ -478,7 +506,7 @@ def branch_crossings(sysm: TrackSystem, w_lo: float, w_hi: float, P: np.ndarray 
         Each crossing frequency [rad/s], its branch (0-based) and the eigenvalue there.
     """
     W = _frequency_grid(sysm, w_lo, w_hi)
-    nu = _track_branches(_nu_phys(sysm, W, P))
+    nu = _track_branches(*_eig_phys(sysm, W, P))
     f = np.log1p(-nu).real
     proven, holes = _proven_segments(sysm, W, P)
     out = []
@@ -675,7 +703,7 @@ class _Branches:
         if self.sysm.has_patch:           # the grid is the point contact's: scale it by F(j*k)^2
             F, _ = patch_filter(1j * k[..., None], self.sysm.phi, self.sysm.pressure)
             ref = ref * np.mean(F.real ** 2, axis=-1)
-            w = _eigvals(self.sysm.N(1j * k, Om))
+            w = eigvals_stack(self.sysm.N(1j * k, Om))
         else:
             w = _nu_phys(self.sysm, Wk.ravel()).reshape(Wk.shape + (self.sysm.m,))
         pick = np.take_along_axis(w, np.argmin(np.abs(w - ref[..., None]), axis=-1)[..., None], -1)[..., 0]
@@ -761,7 +789,7 @@ def _matrix_patch_edges(sysm, br, edges, w_lo, w_hi, vmin, vmax, kmax):
                 ref : complex
                     The branch's eigenvalue of N last seen.
                 """
-                w = _eigvals(sysm.N(np.array([1j * o]), np.array([v * KMH / r])))[0]
+                w = eigvals_stack(sysm.N(np.array([1j * o]), np.array([v * KMH / r])))[0]
                 nj = w[np.argmin(np.abs(w - ref))]
                 return np.log1p(-nj) - TWO_PI * 1j * (o - k), nj
 
@@ -797,7 +825,7 @@ def _notch_branch(sysm, br, V, k, j) -> np.ndarray:
     rows = np.flatnonzero(nn > 0)
     if rows.size:
         Om, nu0 = br.start(V[rows], k[rows], j[rows])
-        w = _eigvals(sysm.N(1j * np.asarray(k[rows], float), Om))
+        w = eigvals_stack(sysm.N(1j * np.asarray(k[rows], float), Om))
         below = np.sum(np.abs(w) < np.abs(nu0)[:, None], axis=1)
         out[rows] = below < nn[rows]
     return out
