@@ -11,14 +11,15 @@ import sys as _sys
 
 #: The console scripts (pyproject.toml [project.scripts]).  When this process is one of
 #: them, the commands' signal rules start here, the first of the package's code any of
-#: them runs (stability.cli.common loads only the standard library): a Ctrl-C while the
+#: them runs (:mod:`stability.signals`, only the standard library): a Ctrl-C while the
 #: command's modules load is then one line and exit 130, not a KeyboardInterrupt traceback.
 COMMANDS = ("stability-map", "stability-locus", "stability-chart", "stability-report", "wear-sim",
             "wear-study", "delay-roots")
 _command = (_sys.argv[0].replace("\\", "/").rsplit("/", 1)[-1] if _sys.argv and _sys.argv[0] else "")
 if _command in COMMANDS:
     try:
-        from .cli import common as _common   # noqa: F401  (installs the handlers as it loads)
+        from .signals import install_early_handlers as _install
+        _install()
     except KeyboardInterrupt:                # before its handlers were in place
         _sys.stderr.write(f"{_command}: interrupted; no file was changed\n")
         raise SystemExit(130) from None

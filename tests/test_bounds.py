@@ -26,7 +26,6 @@ import pytest
 
 import independent as ind
 from stability import load_preset
-from stability.bands import crossing_grid, unit_crossings
 from stability.certificate.hurwitz import zeros_left_of
 from stability.certificate.rational import SUP_RTOL, disc_bounds, line_sup, zero_inclusions
 from stability.certificate.realzeros import real_zeros
@@ -36,7 +35,7 @@ from stability.errors import ParameterError
 from stability.polynomials import polyroots_rows
 from stability.roots import find_roots
 from stability.tracks import MultiTrackModel
-from stability.wearloop.edges import branch_crossings
+from stability.wearloop.edges import branch_crossings, crossing_grid, unit_crossings
 from stability.tracks_roots import TrackSystem
 from stability.vehicle import VehicleModel
 from stability.wearloop.bound import UNDAMPED_SIGMA, _sup_H

@@ -212,20 +212,21 @@ def test_a_k_with_one_common_denominator_is_realised_minimally_and_every_speed_a
 _EARLY = """
 import os, signal, sys
 sys.argv[0] = {argv0!r}
-class Interrupt:                    # a Ctrl-C while stability.cli.common is being found
+class Interrupt:                    # a Ctrl-C while stability.signals is being found
     def find_spec(self, name, path=None, target=None):
-        if name == "stability.cli.common" and {interrupt}:
+        if name == "stability.signals" and {interrupt}:
             os.kill(os.getpid(), signal.SIGINT)
         return None
 sys.meta_path.insert(0, Interrupt())
 import stability
-print(signal.getsignal(signal.SIGTERM) is not signal.SIG_DFL, "stability.cli.common" in sys.modules)
+print(signal.getsignal(signal.SIGTERM) is not signal.SIG_DFL, "stability.signals" in sys.modules)
 """
 
 
 def test_a_console_script_has_its_signal_rules_from_the_packages_first_line():
     # issue 30: Ctrl-C in a command's first moments gave a KeyboardInterrupt traceback: the
-    # handlers came with stability.cli.common, loaded after the package and its imports
+    # handlers came with stability.cli.common, loaded after the package and its imports; now
+    # stability.signals (standard library only) installs them from the package's first lines
     import subprocess
     import sys
 

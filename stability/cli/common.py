@@ -29,101 +29,15 @@ import sys
 import threading
 
 
-def _early_signal(signum, frame):
-    """SIGTERM before :func:`run` starts (while the command's modules load): exit 143.
+from ..signals import install_early_handlers, interrupted_while_loading, process_is_command
 
-    Nothing has been written yet, so there is nothing to clean up; a second run()
-    replaces this handler by one that cleans up, and restores it afterwards.
-    """
-    import os
-    os._exit(128 + signum)
-
-
-def _interrupted_while_loading(prog: str | None = None) -> None:
-    """A Ctrl-C while the command's modules load: one line, exit 130, no traceback."""
-    import os
-    if not prog:
-        prog = os.path.basename(sys.argv[0]) if sys.argv and sys.argv[0] else "polywear"
-    sys.stderr.write(f"{prog}: interrupted; no file was changed\n")
-    raise SystemExit(130)
-
-
-#: The commands' own code (the entry points and run() before its handlers are in place).
-_COMMAND_FILES = ("stability/cli/", "stability/__main__.py", "simulate/cli.py", "reports/cli.py")
-
-
-def _early_interrupt(signum, frame):
-    """Ctrl-C outside :func:`run`'s handlers: in a command's own code (loading, main(), the
-    first moment of run()), or in anything it called (an import it started), one line and
-    exit 130; anywhere else KeyboardInterrupt, as usual.
-
-    Parameters
-    ----------
-    signum : int
-        The signal.
-    frame : frame
-        The interrupted frame.
-    """
-    f = frame                  # the command's code may be further out: inside an import it started
-    while f is not None:
-        name = f.f_code.co_filename.replace("\\", "/")
-        if any(part in name for part in _COMMAND_FILES):
-            _interrupted_while_loading(f.f_globals.get("PROG") or f.f_locals.get("prog"))
-        f = f.f_back
-    if _entry_line(frame):
-        _interrupted_while_loading()
-    raise KeyboardInterrupt
-
-
-_COMMAND_MODULES = ("stability.cli.", "simulate.cli", "reports.cli")
-
-
-def _entry_line(frame) -> bool:
-    """True when ``frame`` is the top-level line of a script that runs a command's main()
-    (a console script's ``sys.exit(main())``: the moment before main() starts or after it
-    returned).
-
-    Parameters
-    ----------
-    frame : frame or None
-        The interrupted frame.
-    """
-    if frame is None or frame.f_code.co_name != "<module>" or frame.f_globals.get("__name__") != "__main__":
-        return False
-    return _runs_a_command(frame.f_globals)
-
-
-def _runs_a_command(names: dict) -> bool:
-    """True when a module's globals ``names`` hold a command's entry point (``main``,
-    ``sim_main``, ...: a console script, or a ``python -c`` line that calls one)."""
-    return any(callable(v) and str(getattr(v, "__module__", "")).startswith(_COMMAND_MODULES)
-               and str(getattr(v, "__name__", "")).endswith("main") for v in list(names.values()))
-
-
-def _process_is_command() -> bool:
-    """True when this process is a command: its ``__main__`` runs a command's entry point.
-
-    Then :func:`run` ends the process itself, with its handlers still in place (the
-    interpreter's own exit would put the default actions back: a SIGTERM there killed
-    the process, exit -15 instead of 143).
-    """
-    main = sys.modules.get("__main__")
-    return main is not None and _runs_a_command(vars(main))
-
-
-# the commands' signal rules from the first moment: SIGTERM exits 143, Ctrl-C 130 (the
-# standard handlers only are replaced; a library user's own handler is left alone)
-if threading.current_thread() is threading.main_thread():
-    if signal.getsignal(signal.SIGTERM) == signal.SIG_DFL:
-        signal.signal(signal.SIGTERM, _early_signal)
-    if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
-        signal.signal(signal.SIGINT, _early_interrupt)
+install_early_handlers()
 try:
     import argparse
     import re
     from typing import Callable
 except KeyboardInterrupt:
-    _interrupted_while_loading()
+    interrupted_while_loading()
 
 #: Exit status of an internal error (a defect of the package, not the input).
 EXIT_INTERNAL = 4
@@ -815,7 +729,7 @@ def run(main_body: Callable[[list[str] | None], int], prog: str,
             sys.stderr.write(message + "\n")
         if shown is not None:
             shown.flush(status)
-    if main_thread and (received or _process_is_command()):
+    if main_thread and (received or process_is_command()):
         # the outputs are settled and the temporaries gone: leave now, with the recording
         # handlers in place.  After a real signal (possibly inside a C extension's set-up)
         # the interpreter's finalisation may crash on a half-built module (-6 instead of
