@@ -9,6 +9,8 @@ from stability.cli.provenance import provenance_lines
 import argparse
 import sys
 
+__all__ = ["PROG", "main"]
+
 PROG = "stability-report"
 
 

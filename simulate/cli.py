@@ -8,6 +8,8 @@ from stability.cli.common import (OneLineParser, add_model_arguments, add_speed_
                                   model_from_arguments, run)
 from stability.cli.provenance import check_csv, provenance_lines, text_wanted, with_provenance
 
+__all__ = ["add_initiation_arguments", "initiation_from_arguments", "sim_main", "study_main"]
+
 
 def _add_run_arguments(p):
     add_speed_argument(p)

@@ -45,6 +45,8 @@ import numpy as np
 from stability.mechanics import MODES_CONDITION_MAX, modal_form  # noqa: F401 (re-exported)
 from stability.vehicle import POLE_SEPARATION_RTOL  # noqa: F401 (re-exported)
 
+__all__ = ["state_space", "ModalFilter"]
+
 def state_space(model):
     """Continuous state space of a one-track model's mechanics; input the contact height w [m].
 

@@ -158,7 +158,7 @@ def plot_contour(result, ax):
                 label=what + (f", {labels[i]}" if rows.shape[0] > 1 else ""))
     ax.plot(th, np.full(th.size, R * 1e6), ":", color="0.5", label="R = 1.5 max|u|")
     ax.set_ylim(0, 1.05 * (R + np.max(np.abs(rows))) * 1e6)
-    from .simulator import spot_words
+    from stability.modes import spot_words
     ax.set_title(("material removed, contour (radius in µm)" if result.sueoka
                   else "wear contour (radius in µm)") + f", {_law_and_model(result)}\n"
                  + (f"largest amplitude {spot_words(result.spots)}" if result.has_pattern

@@ -51,12 +51,17 @@ import scipy.fft
 from stability.docpages import theory_page
 from stability.errors import ParameterError
 from stability.models import rotation_speed
+from stability.modes import spot_words
 from stability.parameters import check_speed
 from stability.patch import patch_angle
 from stability.results import ResultMixin
 from stability.wear import SUEOKA_LAWS
 
 from .discretise import ModalFilter
+
+__all__ = ["NO_PATTERN", "SAMPLES_RANGE", "PATCH_MIN_SAMPLES", "ContactLossError", "revolutions_for",
+           "DURATION_MAX", "check_run", "simulation_work", "Initiation", "check_profile",
+           "read_profile_csv", "SimulationResult", "patch_weights", "Tracks", "simulate"]
 
 #: Below this fraction of the largest |wear| the harmonics 1..kmax are rounding
 #: noise: the wear has no spot pattern (e.g. Cwear = 0, or a uniform wear only).
@@ -65,21 +70,6 @@ SAMPLES_RANGE = (16, 2 ** 20)
 #: A contact patch must span at least this many samples of the circumference: fewer
 #: and the sampled mean is a point contact in disguise (its F(j*k) is not resolved).
 PATCH_MIN_SAMPLES = 4
-
-
-def spot_words(k: int) -> str:
-    """"1 spot", "5 spots": a spot number in words.
-
-    Parameters
-    ----------
-    k : int
-        Spot number [-].
-
-    Returns
-    -------
-    str
-    """
-    return f"{k} spot" if k == 1 else f"{k} spots"
 
 
 class ContactLossError(RuntimeError):

@@ -25,6 +25,9 @@ from stability.results import ResultMixin
 if TYPE_CHECKING:
     from stability.models import QuarterCarModel, TyreModel
 
+__all__ = ["RUN_SETTINGS", "FASTEST_FROM", "StudyRow", "ParameterStudy", "has_chapter5_study",
+           "parameter_study"]
+
 RUN_SETTINGS = ("speed", "duration", "init_length", "init_height")
 #: Where a row's fastest-growing spot number comes from (SimulationResult.fastest).
 FASTEST_FROM = ("the harmonic with the largest growth per revolution e^(2 pi Re s) - 1: measured "

@@ -46,6 +46,9 @@ if TYPE_CHECKING:
 
     from .characteristic import WearLoopBatch
 
+__all__ = ["PATCH_GROWTH", "rouche_double", "rouche_data", "WearLoopMp", "polish_mp", "krawczyk_mp",
+           "ReturnDifference"]
+
 
 PATCH_GROWTH = 1.0          # roundings of F(s)^2 (closed forms, series) in the layer's model
 

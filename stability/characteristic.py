@@ -22,7 +22,6 @@ eq. 3.33 and "- Cwear*cr*e^(-2*pi*s)" in eq. 3.35; that form is available as
 """
 from __future__ import annotations
 
-import math
 
 from typing import TYPE_CHECKING
 
@@ -35,12 +34,16 @@ from .patch import patch_angle, patch_filter, patch_filter_bound
 from .mechanics import STRUCTURAL_ZERO_RTOL  # noqa: F401 (re-exported)
 from .polynomials import (compact_rows, pad, polyder, polymul, polyroots_rows, polyval,  # noqa: F401 (re-exported)
                           polyval_rows, scale_to_rotation)
+from .units import KMH, TWO_PI  # noqa: F401 (re-exported)
 
 if TYPE_CHECKING:
     from .models import QuarterCarModel, TyreModel
 
-TWO_PI = 2.0 * math.pi
-KMH = 1.0 / 3.6          # (km/h) -> (m/s)
+__all__ = ["LOG1P_SWITCH", "log1p_complex", "log_abs_mu", "expm1_complex", "mechanical_polynomials",
+           "wear_loop_polynomials", "WearLoopBatch", "TrackSystem", "det_A", "det_A_and_derivative",
+           "wear_multiplier", "belt_response", "characteristic_matrix", "UNDAMPED_TOL",
+           "undamped_mechanics"]
+
 
 
 # ----------------------------------------------------------------- the wear term's digits
@@ -452,23 +455,6 @@ class WearLoopBatch:
         """
         return np.ones(1, complex)
 
-    def winding(self, rs, omega_max: float):
-        """The winding count of det A on the right-half contour (:func:`stability.winding.scalar_winding`).
-
-        Parameters
-        ----------
-        rs : RootSet
-            The certified roots of this system at its one speed, k = 0..floor(omega_max).
-        omega_max : float
-            Half-height of the contour [1/rad], a half-integer.
-
-        Returns
-        -------
-        stability.winding.Winding
-        """
-        from .winding import scalar_winding
-        return scalar_winding(self, rs, omega_max)
-
     @property
     def param_shape(self) -> tuple:
         """Broadcast shape of the parameters (without the speeds)."""
@@ -860,23 +846,6 @@ class TrackSystem(WearLoopBatch):
         big = np.abs(first) > 0
         out[fin] = np.where(big, v / np.where(big, first, 1.0), v)
         return out
-
-    def winding(self, rs, omega_max: float):
-        """The winding count of det Z on the right-half contour (:func:`stability.winding.matrix_winding`).
-
-        Parameters
-        ----------
-        rs : RootSet
-            The certified roots of this system at its one speed.
-        omega_max : float
-            Half-height of the contour [1/rad], a half-integer.
-
-        Returns
-        -------
-        stability.winding.Winding
-        """
-        from .winding import matrix_winding
-        return matrix_winding(self, rs, omega_max)
 
     def physical_poles(self) -> np.ndarray:
         """Poles of K [rad/s] (speed-independent)."""

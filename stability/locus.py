@@ -50,6 +50,7 @@ from .roots import KMAX_LIMIT, find_roots
 from .errors import ParameterError
 from .parameters import check_speed
 from .results import ResultMixin
+from .winding import winding
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -380,7 +381,7 @@ def encirclement_locus(model, speed: float, omega_max: float | None = None,
     rs = find_roots(batch, float(speed), kmax=kmax)
     if rs.shape != ():                    # several tracks answer a scalar speed as one row
         rs = rs.reshaped(())
-    w = batch.winding(rs, float(omega_max))
+    w = winding(batch, rs, float(omega_max))
     rhp_total, rr = w.rhp_total, w.rhp_real
     ok, message = w.ok, w.message
     if np.any(rs.failed):

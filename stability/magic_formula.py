@@ -23,6 +23,9 @@ from numpy.typing import ArrayLike
 
 from .errors import ParameterError
 
+__all__ = ["Variant", "MF_KEYS", "MagicFormula", "TIR_SPECS", "TIR_KEYS", "MagicFormula52", "MagicFormula6",
+           "MF_CLASSES"]
+
 Variant = Literal["thesis", "pacejka2002"]
 
 #: Coefficient names of the pure lateral force, in the order of App. E.

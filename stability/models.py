@@ -28,8 +28,11 @@ from .patch import PATCH_PRESSURES, patch_angle
 from .polynomials import polyval
 from .wear import (SUEOKA_LAWS, check_cwear, check_pin_and_law, check_wear_law, combined_kappa, law_kappas,
                    sueoka_kappa, warn_cwear, wear_coefficient)
+from .units import KMH  # noqa: F401 (re-exported)
 
-KMH = 1.0 / 3.6          # (km/h) -> (m/s)
+__all__ = ["PATCH_ANGLE_MAX", "rotation_speed", "spots_eq28", "ModelBase", "PointContactModel", "TyreModel",
+           "QuarterCarModel", "MODELS"]
+
 PATCH_ANGLE_MAX = math.pi / 4   # phi = a/r: a patch beyond a quarter of the wheel is not a patch
 
 

@@ -11,7 +11,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-__all__ = ["mode_of", "mode_label", "mode_text", "MODE_ALIGNED_DEG", "MODE_ALONE", "PHASE_ROUND_DEG"]
+__all__ = ["mode_of", "mode_label", "mode_text", "spot_words", "MODE_ALIGNED_DEG", "MODE_ALONE",
+           "PHASE_ROUND_DEG"]
 
 
 def mode_of(v: ArrayLike) -> dict:
@@ -108,3 +109,18 @@ def mode_text(mode: dict) -> str:
 
     rest = ", ".join(f"{q:.3g} at {phase(p)}" for q, p in zip(mode["ratio"][1:], mode["phase_deg"][1:]))
     return f"{mode['label']}: {rest}" if rest else mode["label"]
+
+
+def spot_words(k: int) -> str:
+    """"1 spot", "5 spots": a spot number in words.
+
+    Parameters
+    ----------
+    k : int
+        Spot number [-].
+
+    Returns
+    -------
+    str
+    """
+    return f"{k} spot" if k == 1 else f"{k} spots"

@@ -17,6 +17,14 @@ from numpy.typing import ArrayLike
 from .errors import ParameterError
 from .magic_formula import MF_KEYS, TIR_SPECS
 
+__all__ = ["SPEED_MIN", "SPEED_MAX", "DETAIL_SPEED", "KMAX_LIMIT", "check_kmax", "check_speed",
+           "MASS_RANGE", "STIFFNESS_MAX", "DAMPING_MAX", "RADIUS_RANGE", "INERTIA_RANGE", "LOAD_MAX",
+           "G_RANGE", "MF_COEFFICIENT_MAX", "PATCH_LENGTH_MAX", "ANGLE_MAX_DEG", "EXPONENT_MAX",
+           "CONTACT_STIFFNESS_MAX", "ParameterSpec", "SPECS", "TRACK_SPECS", "MODEL_KEYS", "EXTRA_KEYS",
+           "OPTIONAL_FIELDS", "EXTRA_UNITS", "CHOICE_KEYS", "check_variable", "unit_of", "TRACK_UNITS",
+           "valid_keys", "check_key", "check_keywords", "real_array", "validate_value", "validate_cwear",
+           "stiffness_from_load_curve", "split_stiffness"]
+
 
 
 

@@ -31,7 +31,11 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike
 
-__all__ = ["PATCH_PRESSURES", "patch_angle", "patch_filter", "patch_filter_bound"]
+__all__ = ["PATCH_PRESSURES", "PATCH_NOTCH", "patch_angle", "patch_filter", "patch_filter_bound"]
+
+#: |F(j*k)| below this: phi*k = m*pi, a notch of the patch filter, and s = j*k is an exact
+#: neutral root of the wear loop at every speed (never a band).
+PATCH_NOTCH = 1e-8
 
 PATCH_PRESSURES = ("uniform", "parabolic")
 SERIES_RADIUS = {"uniform": 0.1, "parabolic": 2.0}   # |z| below which the series is used: the

@@ -17,6 +17,9 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
+__all__ = ["polyval", "polyder", "polymul", "pad", "compact_rows", "polyroots_rows", "scale_to_rotation",
+           "polyval_rows"]
+
 
 def polyval(c: np.ndarray, s: ArrayLike) -> np.ndarray:
     """Evaluate polynomials with ascending coefficients ``c[..., i]`` at ``s`` (Horner).

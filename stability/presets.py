@@ -26,6 +26,9 @@ from .magic_formula import MF_KEYS, MagicFormula
 from .models import MODELS
 from .parameters import MODEL_KEYS, OPTIONAL_FIELDS, ParameterError, check_key, stiffness_from_load_curve
 
+__all__ = ["DEFAULT_BASE", "TRACK_KINDS", "list_presets", "preset_kind", "model_is_receptance",
+           "model_from_values", "load_preset", "load_params"]
+
 _TOP_KEYS = {"name", "model", "source", "description", "base", "magic_formula", "parameters", "derive",
              "vehicle", "tracks", "body"}
 #: Keys of a [vehicle] table: K's coefficients (descending powers of lambda) or its matrices.

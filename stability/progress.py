@@ -4,6 +4,8 @@ from __future__ import annotations
 import sys
 import time
 
+__all__ = ["REDRAW_INTERVAL_S", "BAR_WIDTH", "Progress"]
+
 #: Least time between two redraws [s]: smooth to the eye, negligible cost.
 REDRAW_INTERVAL_S = 0.1
 #: Characters of the bar itself, so label, bar, times and the time left fit in 100 columns.

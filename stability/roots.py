@@ -54,13 +54,13 @@ from .characteristic import TWO_PI, WearLoopBatch
 from .errors import ParameterError
 from .parameters import KMAX_LIMIT, check_kmax  # noqa: F401 (KMAX_LIMIT re-exported)
 from .rootset import RootSet, concat_rootsets
-from .wearloop.bound import UNDAMPED_SIGMA, UNDAMPED_TOL, _sup_H  # noqa: F401 (re-exported)
+from .wearloop.bound import UNDAMPED_SIGMA, UNDAMPED_TOL, sup_H  # noqa: F401 (re-exported)
 from .wearloop.chain import ChainStage, chain_root, chain_stage  # noqa: F401 (re-exported)
-from .wearloop.completeness import CompletenessStage, _roots_found, completeness_stage
+from .wearloop.completeness import CompletenessStage, completeness_stage, count_roots_found
 from .status import Failure, Reason
 from .wearloop.fallback import fallback_applies, general_fallback
 from .wearloop.mechanical import (DUPLICATE_DISTANCE, MechanicalStage,  # noqa: F401 (re-exported)
-                                  _duplicate_mechanical, mechanical_stage)
+                                  duplicate_mechanical, mechanical_stage)
 from .wearloop.proofs import CertifyStage, certify_stage  # noqa: F401 (re-exported)
 
 if TYPE_CHECKING:
@@ -165,7 +165,7 @@ def find_roots(model: TyreModel | QuarterCarModel | WearLoopBatch, speed: ArrayL
         raise ParameterError(f"sigma_max = {sigma_max} must be a finite positive number")
     if whole.m > 1:                       # the matrix structure (several tracks)
         return _several_tracks(whole, speed_arr, kmax, method, check)
-    bound, unstable_mech = _sup_H(whole)
+    bound, unstable_mech = sup_H(whole)
     if np.any(unstable_mech):
         raise ParameterError(_unstable_message(whole, unstable_mech))
     if sigma_max is not None and np.any(sigma_max <= bound):
@@ -241,7 +241,7 @@ def _solve(sysm, kmax, sigma_min, sR, bound, method, dps, check, count) -> RootS
     # another mechanical start found, or a point inside a chain root's certified disc, which
     # holds exactly one zero) is dropped; the completeness proof then decides whether a
     # root is missing.  Two chain roots on one root leave a branch without its root: a failure.
-    dup_mech = _duplicate_mechanical(proofs.chain, np.where(fin, proofs.mechanical, np.nan),
+    dup_mech = duplicate_mechanical(proofs.chain, np.where(fin, proofs.mechanical, np.nan),
                                      np.where(proofs.chain_certified, proofs.chain_radius, 0.0))
     if dup_mech.any():
         proofs.mechanical[dup_mech] = np.nan
@@ -271,7 +271,7 @@ def _solve(sysm, kmax, sigma_min, sR, bound, method, dps, check, count) -> RootS
         m1 = np.full(B, -1)
         comp = CompletenessStage(strip_count=np.full((B, kmax + 1), -1),
                                  strip_found=np.full((B, kmax + 1), -1),
-                                 region_count=m1, roots_found=_roots_found(proofs, sigma_min, sR),
+                                 region_count=m1, roots_found=count_roots_found(proofs, sigma_min, sR),
                                  rhp_upper=m1.copy(),
                                  rhp_real=m1.copy(), rhp_total=m1.copy(), contour_points=np.zeros(B, int),
                                  row_method=np.full(B, "none", dtype=object), messages={}, notes={})

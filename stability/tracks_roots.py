@@ -47,15 +47,14 @@ from .certificate.rounding import (NORM_GROWTH, certainly_below, lower, rounding
 from .characteristic import TrackSystem
 from .errors import ParameterError
 from .models import KMH
-from .patch import patch_filter, patch_filter_bound
+from .patch import PATCH_NOTCH, patch_filter, patch_filter_bound
 from .rootset import RootSet
 from .status import Failure, Reason
-from .wearloop.chain import PATCH_NOTCH
+from .units import TWO_PI  # noqa: F401 (re-exported)
 
 __all__ = ["TrackSystem", "matrix_roots", "branch_roots", "delay_problem", "pole_roots", "pole_groups",
            "pole_modes", "pole_mode", "unit_segments", "eig_stack", "eigvals_stack"]
 
-TWO_PI = 2.0 * math.pi
 NEWTON_STEPS = 40
 NEWTON_RTOL = 1e-14           # |step| below this times |delta| (+ 1e-300): converged
 DEGENERATE_RTOL = 1e-10       # 2 x 2: |nu_1 - nu_2| below this times |tr N|: a double eigenvalue
@@ -1259,7 +1258,7 @@ def delay_problem(model, speed: float, rho: ArrayLike | None = None):
 
 
 def _notch_roots(sysm, kk, nu0, delta, nu, vec, conv) -> np.ndarray:
-    """The exact neutral roots s = j*k at a patch notch (as :data:`stability.wearloop.chain.PATCH_NOTCH`).
+    """The exact neutral roots s = j*k at a patch notch (as :data:`stability.patch.PATCH_NOTCH`).
 
     Where track i's patch filter vanishes at j*k (phi_i*k = n*pi, |F_i(j*k)| below
     PATCH_NOTCH), row and column i of N(j*k) vanish, so M(j*k) e_i = e_i and s = j*k is a root

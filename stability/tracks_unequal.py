@@ -37,7 +37,7 @@ specific parts are here; every proof is the general engine's (:mod:`stability.de
   (the layer's :func:`~stability.certificate.argument.count_contours`, all discs of a speed in
   one batch): one zero inside proves the root and the sign of Re s.
 * **Counts.**  Per strip between cut lines y_n near n + 1/2 where every track's phase is far
-  from 2*pi*Z (:func:`_cuts`), the rectangle [sigma_L, sigma_R] x [y_(n-1), y_n] is counted
+  from 2*pi*Z (:func:`cut_lines`), the rectangle [sigma_L, sigma_R] x [y_(n-1), y_n] is counted
   (all strips of a speed in one batch) and must hold exactly the roots found (and, with
   patches, the loop form's zeros at s = 0 in strip 0).  sigma_R lies right of every zero (a zero has
   ||M E|| >= 1, so Re s <= log1p(B)/(2*pi*rho_min), B bounding ||N|| by K's partial
@@ -71,7 +71,7 @@ from .tracks_roots import DISC_MAX, TWO_PI, TrackSystem, eig_stack, delay_proble
 from .unequal_eval import TrackDeterminant
 
 __all__ = ["unequal_roots", "column_bands", "detuning_growth", "chain_starts", "loop_problem",
-           "no_roots_right_of"]
+           "no_roots_right_of", "cut_lines", "patched_system"]
 
 NEWTON_STEPS = 40
 GROUP = 0.05            # zeros of g0 closer than this [1/rad] start as one group (coupled tracks)
@@ -124,8 +124,21 @@ def chain_starts(rho: np.ndarray, kmax: int) -> tuple[np.ndarray, np.ndarray, np
     return np.array(b)[o], np.array(t, int)[o], np.array(nn, int)[o]
 
 
-def _cuts(rho: np.ndarray, kmax: int) -> np.ndarray:
-    """Cut lines y_n near n + 1/2 where every track's phase 2*pi*rho_i*y is far from 2*pi*Z."""
+def cut_lines(rho: np.ndarray, kmax: int) -> np.ndarray:
+    """Cut lines y_n near n + 1/2 where every track's phase 2*pi*rho_i*y is far from 2*pi*Z.
+
+    Parameters
+    ----------
+    rho : np.ndarray (m,)
+        Radius ratios r_i/r_1 [-].
+    kmax : int
+        The last line is near kmax + 1/2.
+
+    Returns
+    -------
+    np.ndarray (kmax + 1,)
+        The lines' Im s [1/rad], each within 0.3 of n + 1/2.
+    """
     t = np.linspace(-0.3, 0.3, 61)
     ys = []
     for n in range(0, kmax + 1):
@@ -376,8 +389,18 @@ def _check_patches(model):
             "is defective here); the state-space form of the general engine takes point contacts only")
 
 
-def _system(model) -> TrackSystem:
-    """The model's TrackSystem with track i's patch window phi_i*rho_i (time of track 1's rotation)."""
+def patched_system(model) -> TrackSystem:
+    """The model's TrackSystem with track i's patch window phi_i*rho_i (time of track 1's rotation).
+
+    Parameters
+    ----------
+    model : MultiTrackModel
+        The several-track model (radii r_i [m], patch_length [m]).
+
+    Returns
+    -------
+    TrackSystem
+    """
     sysm = TrackSystem(model)
     sysm.phi = _windows(model)
     return sysm
@@ -816,7 +839,7 @@ def unequal_roots(model, speed: ArrayLike, kmax: int = 15, sysm: TrackSystem | N
     """
     _check_patches(model)
     check_kmax(kmax)
-    sysm = _system(model) if sysm is None else sysm
+    sysm = patched_system(model) if sysm is None else sysm
     rho = model.rho
     m = rho.size
     V = np.atleast_1d(np.asarray(speed, dtype=float))
@@ -834,7 +857,7 @@ def unequal_roots(model, speed: ArrayLike, kmax: int = 15, sysm: TrackSystem | N
     dup = np.any(np.abs(np.diff(srt, axis=1)) <= 1e-12 * (1 + np.abs(srt[:, 1:])), axis=1)
     eng = _Engine(model, sysm)
     rad = _disc_radii(s, conv & ~dup[:, None], eng.form.origin > 0)
-    cuts = _cuts(rho, int(kmax))
+    cuts = cut_lines(rho, int(kmax))
     lo = np.concatenate([[-cuts[0]], cuts[:-1]])
     hi = cuts
     extra = np.where((lo < 0) & (hi > 0), eng.form.origin, 0)     # the patch factors' zeros at 0
@@ -989,7 +1012,7 @@ def column_bands(batch: TrackSystem, rs: RootSet, V: np.ndarray, kmax: int, xtol
         whose chain the root continues; the mode holds the wear amplitudes per track.
     """
     model = batch.model
-    sysm = _system(model)
+    sysm = patched_system(model)
     eng = _Engine(model, sysm)
     b0, track, n_own = chain_starts(model.rho, int(kmax))
     roots = rs.branch_roots[:, n_own, track]                 # (nV, ncols), the columns

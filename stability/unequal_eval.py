@@ -45,10 +45,10 @@ from .certificate.evaluator import Values
 from .certificate.matrices import cofactor_bound, determinant_values
 from .certificate.rounding import ROUND, U
 from .patch import SERIES_RADIUS, SERIES_TERMS, patch_filter
+from .units import TWO_PI  # noqa: F401 (re-exported)
 
 __all__ = ["TrackDeterminant", "filter_rounding"]
 
-TWO_PI = 2.0 * math.pi
 # roundings per term of the evaluation (counted as in certificate.rounding)
 POLE_TERM = 8        # 1/(lambda - p_n) (subtraction, Smith's division), R_n = CV_n WB_n, their product
 EXPM1_TERMS = 4      # expm1(X)*cos - 2*sin^2 and e^X*sin: the library functions and products

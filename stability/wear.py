@@ -19,6 +19,10 @@ from numpy.typing import ArrayLike
 from .errors import ParameterError
 from .magic_formula import MagicFormula
 
+__all__ = ["CWEAR_LIMIT", "CwearWarning", "warn_cwear", "check_pin_and_law", "wear_coefficient",
+           "check_cwear", "WEAR_LAWS", "SUEOKA_LAWS", "UNIFORM_WEAR_MAX", "sueoka_kappa", "check_wear_law",
+           "law_kappas", "combined_kappa", "law_shares"]
+
 #: A computed Cwear must satisfy |Cwear| < 1 like a pinned one (the static wear
 #: feedback 1 - Cwear of mu = 1 - Cwear + Cwear*H stays in (0, 2)).
 CWEAR_LIMIT = 1.0

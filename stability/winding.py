@@ -4,9 +4,9 @@ The encirclement locus (:func:`stability.locus.encirclement_locus`) counts the r
 Re s > 0 and |Im s| < W by the argument principle on a closed contour: the imaginary axis
 from -j*W to j*W, the edges Im s = +-W and a right edge beyond every root.  The function
 whose winding is counted and the way its phase is followed depend on the structure of the
-wear loop, so each batch class counts its own (:meth:`WearLoopBatch.winding
-<stability.characteristic.WearLoopBatch.winding>`, :meth:`TrackSystem.winding
-<stability.characteristic.TrackSystem.winding>`), and both return one :class:`Winding`:
+wear loop: :func:`winding` counts with the one suited to the system (the fast scalar
+counter for m = 1, the matrix counter for several tracks), and both return one
+:class:`Winding`:
 
 * one track (:func:`scalar_winding`): det A = -det M * g with the return difference
   g = 1 - e^(-2*pi*s)*mu(s) (:theory:`wear-loop`), followed by the certificate layer's
@@ -35,21 +35,21 @@ imaginary axis to s = 0.
 from __future__ import annotations
 
 from dataclasses import dataclass
-import math
 
 import numpy as np
 
+from .characteristic import TrackSystem
 from .certificate.rounding import NORM_GROWTH, certainly_below, rounding_bound, upper
 from .errors import ConvergenceError, ParameterError
 from .models import KMH
 from .polynomials import polyval
 from .wearloop.axis import axis_setup
 from .wearloop.contour import contour_features, count_positive_real_roots, rhp_count
+from .units import TWO_PI  # noqa: F401 (re-exported)
 
-__all__ = ["Winding", "scalar_winding", "matrix_winding", "THESIS_VIEW_POINTS", "AXIS_TOL",
+__all__ = ["Winding", "winding", "scalar_winding", "matrix_winding", "THESIS_VIEW_POINTS", "AXIS_TOL",
            "CONTOUR_DPS", "MAX_POINTS", "START_POINTS", "C_RIGHT"]
 
-TWO_PI = 2.0 * math.pi
 THESIS_VIEW_POINTS = 8001    # uniform samples of the thesis view (about 400 per unit of omega)
 AXIS_TOL = 1e-300            # a contour point is on the left edge when its Re s equals sigma_left
 CONTOUR_DPS = 40             # mpmath digits for the contour set-up when the roots used float
@@ -130,6 +130,31 @@ def _closed(s_up, f_up):
 
 
 # ----------------------------------------------------------------- one track
+def winding(sysm, rs, omega_max: float) -> Winding:
+    """The winding of the wear loop's characteristic function on the right-half contour.
+
+    One track (a :class:`~stability.characteristic.WearLoopBatch`) is counted by
+    :func:`scalar_winding`, several tracks (a
+    :class:`~stability.characteristic.TrackSystem`) by :func:`matrix_winding`.
+
+    Parameters
+    ----------
+    sysm : WearLoopBatch
+        The system at one speed.
+    rs : RootSet
+        Its certified roots at that speed.
+    omega_max : float
+        Half-height of the contour [1/rad], a half-integer.
+
+    Returns
+    -------
+    Winding
+    """
+    if isinstance(sysm, TrackSystem):
+        return matrix_winding(sysm, rs, omega_max)
+    return scalar_winding(sysm, rs, omega_max)
+
+
 def scalar_winding(sysm, rs, omega_max: float) -> Winding:
     """The winding of g = 1 - e^(-2*pi*s)*mu(s) on the right-half contour (one track).
 
@@ -295,13 +320,13 @@ def matrix_winding(sysm, rs, omega_max: float) -> Winding:
         A pole of K on the imaginary axis in |Im s| < W, or patches that leave no bound on
         the roots' Re s.
     """
-    from .tracks_unequal import _cuts, _system, no_roots_right_of
+    from .tracks_unequal import cut_lines, no_roots_right_of, patched_system
     model = sysm.model
     speed = float(np.ravel(rs.speeds)[0])
-    win = _system(model)                     # patch windows phi_i*rho_i in track 1's time
+    win = patched_system(model)              # patch windows phi_i*rho_i in track 1's time
     rho = np.asarray(model.rho, float)
     Om = float(speed * KMH / win.r)
-    W = float(_cuts(rho, int(np.floor(omega_max)))[-1])
+    W = float(cut_lines(rho, int(np.floor(omega_max)))[-1])
     B0, _ = win.bounds(Om, 0.0, 1e-3, -W, W)
     if not np.isfinite(B0):
         raise ParameterError("the locus needs a K without poles on the imaginary axis in |Im s| < W")

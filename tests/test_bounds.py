@@ -5,7 +5,7 @@ Each bound against a reference computed here, independently of the code it check
 * sup |W| on a line (:func:`stability.certificate.rational.line_sup`) against closed-form
   H-infinity norms (a second-order resonance, 1/(2*zeta*sqrt(1 - zeta^2)); a sum of real
   poles; a W whose sup is its limit at infinity), the wear loop's bound on Re s
-  (``_sup_H``) against a dense mpmath evaluation of mu(j*omega) (tests/independent.py),
+  (``sup_H``) against a dense mpmath evaluation of mu(j*omega) (tests/independent.py),
   and the undamped tyre's line Re s = UNDAMPED_SIGMA likewise;
 * Routh's exact test and the pole inclusions against mpmath's roots;
 * the real-root count ``rhp_real`` on a vehicle built to have a pair of close positive
@@ -38,7 +38,7 @@ from stability.tracks import MultiTrackModel
 from stability.wearloop.edges import branch_crossings, crossing_grid, unit_crossings
 from stability.tracks_roots import TrackSystem
 from stability.vehicle import VehicleModel
-from stability.wearloop.bound import UNDAMPED_SIGMA, _sup_H
+from stability.wearloop.bound import UNDAMPED_SIGMA, sup_H
 from stability.wearloop.contour import count_positive_real_roots
 
 TWO_PI = 2 * math.pi
@@ -92,7 +92,7 @@ def test_sup_H_bounds_a_dense_mpmath_evaluation(preset):
     """Re s <= ln(1 + sup|mu - 1|)/(2 pi): the bound is not below mpmath's mu on a dense axis grid."""
     m = load_preset(preset)
     V = 80.0
-    bound, unstable = _sup_H(WearLoopBatch(m, np.array([V])))
+    bound, unstable = sup_H(WearLoopBatch(m, np.array([V])))
     assert not unstable[0]
     # dense in log frequency, and very dense around the resonances (the poles of K, normalised s)
     poles = WearLoopBatch(m, np.array([V])).mechanical_poles()[0]
@@ -114,7 +114,7 @@ def test_undamped_tyre_bound_on_its_line_is_proven():
     D = sysm.physical_coefficients()[0]
     x = float(sysm.Omega[0]) * UNDAMPED_SIGMA
     assert not zeros_left_of(D, 0.0) and zeros_left_of(D, x)
-    bound, unstable = _sup_H(sysm)
+    bound, unstable = sup_H(sysm)
     assert not unstable[0] and bound[0] >= UNDAMPED_SIGMA
     p = sysm.mechanical_poles()[0]
     w0 = float(np.max(p.imag))

@@ -408,10 +408,10 @@ def test_direct_form_counts_equal_the_loop_form_counts(kw, speeds, unproven):
     w = railway_wheelset(dr=1e-3, **kw)
     kmax = 12
     r = tu.unequal_roots(w, speeds, kmax)
-    sysm = tu._system(w)
+    sysm = tu.patched_system(w)
     new, old = tu._Engine(w, sysm), tu._Engine(w, sysm)
     old.direct = None
-    cuts = tu._cuts(w.rho, kmax)
+    cuts = tu.cut_lines(w.rho, kmax)
     lo, hi = np.concatenate([[-cuts[0]], cuts[:-1]]), cuts
     for i, v in enumerate(speeds):
         s, rad = r.branch_roots[i].ravel(), r.branch_radius[i].ravel()

@@ -413,7 +413,7 @@ def _where_msg(s):
 
 
 #: Samples per contour edge are capped here (a count, not a size any memory holds: the work
-#: budget, stability.budget.delay_work, refuses such a contour before it is sampled).
+#: budget, stability.delay.estimate_work, refuses such a contour before it is sampled).
 SAMPLES_MAX = 2 ** 50
 
 

@@ -43,7 +43,7 @@ if TYPE_CHECKING:
     from ..delay.problem import DelayProblem
 
 __all__ = ["DeterminantFunction", "Evaluator", "MpFunction", "Values", "evaluate", "evaluate_mp",
-           "residual", "rouche_data"]
+           "residual", "rouche_data", "matrix_values"]
 
 MATRIX_ELEMENTS = 2 ** 21   # matrix entries per block of points (block = this / n^2; 32 MB per array)
 
@@ -73,7 +73,7 @@ def _scalar(problem, s):
     return Values(logabs, np.angle(g), dlog, relerr)
 
 
-def _matrix_values(problem, s):
+def matrix_values(problem, s):
     """M(s) and M'(s) at the points ``s`` (N,), scaled by e^(-shift): one matrix product each.
 
     Returns ``M, dM`` (N, n, n), ``shift`` (N,), the scaled exponentials E (N, m) and the
@@ -138,7 +138,7 @@ def _matrix_block(problem, s):
     m, n, _, d1 = c.shape
     tau = problem.delays
     N = s.size
-    M, dM, shift, E, pw = _matrix_values(problem, s)
+    M, dM, shift, E, pw = matrix_values(problem, s)
     C = c.transpose(0, 3, 1, 2).reshape(m * d1, n * n)
     # entries' rounding: the m (d + 1)-term sum, the powers (k products), e^(-tau s) (tau |s|)
     a = np.abs(s)
@@ -374,7 +374,7 @@ class MpFunction:
         Ci = np.concatenate([C.imag, C.real], axis=1)
         with mpmath.workdps(self.dps):
             s = mpmath.mpc(s0)
-            M, dM = (a[0] for a in _matrix_values(p, np.array([complex(s0)]))[:2])
+            M, dM = (a[0] for a in matrix_values(p, np.array([complex(s0)]))[:2])
             try:
                 _, _, vh = np.linalg.svd(M)
             except np.linalg.LinAlgError:
@@ -387,8 +387,8 @@ class MpFunction:
             for it in range(steps):
                 sd = complex(s)
                 if it:
-                    M, dM = (a[0] for a in _matrix_values(p, np.array([sd]))[:2])
-                # the scale e^(-shift) of _matrix_values is common to M and M': ignore it in J
+                    M, dM = (a[0] for a in matrix_values(p, np.array([sd]))[:2])
+                # the scale e^(-shift) of matrix_values is common to M and M': ignore it in J
                 scale = mpmath.exp(max(-float(t) * sd.real for t in p.delays))
                 vv = np.concatenate([v.real, v.imag])
                 rh, rl = _dot2(Cr, vv)

@@ -8,6 +8,8 @@ from .common import (OneLineParser, add_model_arguments, add_progress_arguments,
                      progress_choice, run)
 from .provenance import check_csv, provenance_lines, text_wanted, with_provenance
 
+__all__ = ["PROG", "main"]
+
 PROG = "stability-chart"
 
 

@@ -31,6 +31,12 @@ import threading
 
 from ..signals import install_early_handlers, interrupted_while_loading, process_is_command
 
+__all__ = ["EXIT_INTERNAL", "EXIT_STATUS_HELP", "Terminated", "OneLineParser", "LIST_FLAG", "version_line",
+           "enable_completion", "add_version_argument", "usage_message", "list_parameters", "INPUT_FILES",
+           "OUTPUT_FILES", "check_outputs_not_inputs", "add_model_arguments", "add_speed_argument",
+           "model_from_arguments", "add_progress_arguments", "progress_choice", "FLAG_OF", "flag_of",
+           "user_message", "run"]
+
 install_early_handlers()
 try:
     import argparse

@@ -17,6 +17,8 @@ import sys
 
 from .common import OneLineParser, run
 
+__all__ = ["PROG", "MAX_INPUT_BYTES", "build_parser", "main"]
+
 PROG = "delay-roots"
 #: Largest problem file read [bytes] (a problem of the largest size and degree is ~10 MB).
 MAX_INPUT_BYTES = 64_000_000

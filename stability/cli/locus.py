@@ -9,6 +9,8 @@ import numpy as np
 from .common import OneLineParser, add_model_arguments, add_speed_argument, model_from_arguments, run
 from .provenance import provenance_lines, text_wanted, with_provenance
 
+__all__ = ["PROG", "build_parser", "main"]
+
 PROG = "stability-locus"
 
 

@@ -10,6 +10,8 @@ from .common import (OneLineParser, add_model_arguments, add_progress_arguments,
                      progress_choice, run)
 from .provenance import check_csv, provenance_lines, text_wanted, with_provenance
 
+__all__ = ["PROG", "build_parser", "main"]
+
 PROG = "stability-map"
 
 

@@ -6,9 +6,9 @@ the general solver's callers.
 """
 from __future__ import annotations
 
-from ..certificate.determinant import (Evaluator, MpFunction, Values, _matrix_values, evaluate,
+from ..certificate.determinant import (Evaluator, MpFunction, Values, matrix_values, evaluate,
                                        evaluate_mp, residual)
 from ..certificate.rounding import EPS, MP_DPS, RESOLVE, SAFETY
 
 __all__ = ["EPS", "Evaluator", "MP_DPS", "MpFunction", "RESOLVE", "SAFETY", "Values", "evaluate",
-           "evaluate_mp", "residual", "_matrix_values"]
+           "evaluate_mp", "residual", "matrix_values"]

@@ -53,7 +53,6 @@ from collections.abc import Sequence
 import mpmath
 import numpy as np
 
-from ..budget import check_delay_work, delay_work as estimate_work
 from ..errors import ParameterError
 from ..status import Status
 from .certify import MIN_FRACTION, count_discs, count_rectangles, rouche_scalar
@@ -62,6 +61,7 @@ from .evaluate import Evaluator, MpFunction, evaluate, residual
 from .problem import DelayProblem, check_region
 from .result import DelayRoots
 from .spectrum import analyse
+from .work import check_delay_work, estimate_work
 
 __all__ = ["delay_roots", "estimate_work", "stability_region"]
 
@@ -173,7 +173,7 @@ def delay_roots(problem: DelayProblem, region: Sequence[float], *,
     requested = region
     spec = analyse(problem)
     est = estimate_work(problem, region, spec)
-    check_delay_work(est, force, region)             # the one budget (stability.budget)
+    check_delay_work(est, force, region)             # the one budget (stability.budget, priced in .work)
     _check_not_identically_zero(problem, region)
     solver = _Solver(problem, region)
     solver.run()

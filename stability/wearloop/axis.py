@@ -12,6 +12,8 @@ import numpy as np
 if TYPE_CHECKING:
     from ..characteristic import WearLoopBatch
 
+__all__ = ["INDENT_FRACTION", "INDENT_MIN", "AXIS_CLEARANCE", "AXIS_OFFSETS", "AxisSetup", "axis_setup"]
+
 
 INDENT_FRACTION = 1e-3   # indentation radius around s = 0: this fraction of the root bound ...
 INDENT_MIN = 1e-12       # ... but at least this [1/rad]

@@ -19,6 +19,8 @@ from ..characteristic import TWO_PI, UNDAMPED_TOL
 if TYPE_CHECKING:
     pass
 
+__all__ = ["SUP_H_GRID", "SUP_H_TAIL", "SUP_H_LADDER", "UNDAMPED_SIGMA", "sup_H", "AXIS_SUP_CACHE_SIZE"]
+
 
 SUP_H_GRID = 64           # log-spaced w/|pole|min starting points in 1e-3..10^1.5 for sup|H(jw)|
 SUP_H_TAIL = 8            # further starting points above the largest pole, up to 10^1.5 times it
@@ -27,7 +29,7 @@ SUP_H_LADDER = 8          # starting points each side of a resonance, spacing x4
 UNDAMPED_SIGMA = 1e-3      # [1/rad] line Re s = sigma0 right of the axis used to bound |H| then
 
 
-def _sup_H(sysm):
+def sup_H(sysm):
     """A proven bound on Re s of every root, and whether the mechanics is unstable.
 
     |e^(2*pi*s)| = |mu(s)| = |1 + Q(s)/D(s)| and, with every pole (zero of D) left of a

@@ -15,9 +15,13 @@ from numpy.typing import ArrayLike
 
 from ..characteristic import TWO_PI, WearLoopBatch, log1p_complex
 from ..errors import ConvergenceError
+from ..patch import PATCH_NOTCH
 
 if TYPE_CHECKING:
     from ..models import QuarterCarModel, TyreModel
+
+__all__ = ["NEWTON_STEPS", "NEWTON_TOL", "DAMPED_STEPS", "DAMPED_HALVINGS", "DAMPED_TOL",
+           "ChainStage", "chain_stage", "chain_root"]
 
 
 NEWTON_STEPS = 24         # chain Newton from the first-order start: quadratic, 2-5 steps at small
@@ -26,7 +30,6 @@ NEWTON_TOL = 1e-10        # relative step |dt|/|t| after which a chain Newton ro
 #                          (quadratic convergence: the next error is ~1e-20 relative)
 
 # --------------------------------------------------------------------- stage 1: the chain
-PATCH_NOTCH = 1e-8           # |F(j*k)| below this: phi*k = m*pi, s = j*k is an exact root
 
 
 def _patch_notch(sysm, rows, kk):

@@ -23,6 +23,8 @@ from .strips import strip_counts
 if TYPE_CHECKING:
     pass
 
+__all__ = ["CompletenessStage", "count_roots_found", "completeness_stage"]
+
 
 # --------------------------------------------------------------------- stage 4: completeness
 @dataclass
@@ -65,7 +67,7 @@ class CompletenessStage:
 
 
 
-def _roots_found(proofs: CertifyStage, sigma_min: float, sR) -> np.ndarray:
+def count_roots_found(proofs: CertifyStage, sigma_min: float, sR) -> np.ndarray:
     """Listed roots in the region per row, conjugates included."""
     roots, mech = proofs.chain, proofs.mechanical
     in_chain = (roots.real >= sigma_min) & (roots.real <= sR[:, None])
@@ -125,7 +127,7 @@ def completeness_stage(sysm: WearLoopBatch, chain: ChainStage, mech_in: Mechanic
     roots, mech = proofs.chain, proofs.mechanical
     in_chain = (roots.real >= sigma_min) & (roots.real <= sR[:, None])
     fin = np.isfinite(mech)
-    found = _roots_found(proofs, sigma_min, sR)
+    found = count_roots_found(proofs, sigma_min, sR)
     messages: dict = {}
     notes: dict = {}
     region = np.full(B, -1)

@@ -47,6 +47,10 @@ if TYPE_CHECKING:
     from ..characteristic import WearLoopBatch
     from .axis import AxisSetup
 
+__all__ = ["RIGHT_DENSITY", "LEFT_DENSITY", "LEFT_DENSITY_AXIS", "LADDER", "ON_AXIS_TOL", "REAL_GRID_FLOOR",
+           "CountResult", "count_zeros", "count_positive_real_roots", "contour_features", "SEED_RANGE",
+           "rhp_count", "region_count"]
+
 
 RIGHT_DENSITY = 4        # samples per unit of Im s on the right edge (|e^(-2 pi s) mu| < 0.3 there)
 LEFT_DENSITY = 12        # on a left edge off the axis (|e^(-2 pi s) mu| ~ e^(-2 pi sigma_min))

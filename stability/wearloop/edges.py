@@ -34,9 +34,9 @@ from ..certificate.realzeros import real_zeros
 from ..certificate.rounding import STEP_RTOL, horner_rounding, rounding_bound, upper
 from ..characteristic import KMH, TWO_PI, TrackSystem, WearLoopBatch, log1p_complex, log_abs_mu
 from ..errors import ConvergenceError
-from ..patch import patch_filter
+from ..patch import PATCH_NOTCH, patch_filter
 from ..polynomials import polyder, polyval
-from ..tracks_roots import PATCH_NOTCH, eigvals_stack, branch_roots, eig_stack, unit_segments
+from ..tracks_roots import eigvals_stack, branch_roots, eig_stack, unit_segments
 from .chain import chain_root
 
 __all__ = ["unit_crossings", "crossing_grid", "bracketed_roots", "branch_crossings", "branch_set",

@@ -16,6 +16,9 @@ from ..polynomials import compact_rows
 if TYPE_CHECKING:
     pass
 
+__all__ = ["MECH_TOL", "MECH_STEPS", "DUPLICATE_DISTANCE", "REAL_LIKE_TOL", "START_MARGIN",
+           "MechanicalStage", "mechanical_stage", "duplicate_mechanical"]
+
 
 MECH_TOL = 4e-16          # relative step for the mechanical Newton (steeper function)
 MECH_STEPS = 24           # Newton steps of a mechanical root from its pole (and deflated)
@@ -147,7 +150,7 @@ def _deflate_duplicates(sysm, starts, s, conv, rows, chain):
     return s, conv
 
 
-def _duplicate_mechanical(chain: np.ndarray, mech: np.ndarray,
+def duplicate_mechanical(chain: np.ndarray, mech: np.ndarray,
                           chain_radius: np.ndarray | None = None) -> np.ndarray:
     """Mask (B, m) of mechanical roots equal (to DUPLICATE_DISTANCE) to a chain root or an
     earlier mechanical root of the same row, or inside a chain root's certified disc

@@ -16,10 +16,12 @@ from ..characteristic import WearLoopBatch
 from ..errors import ConvergenceError
 from ..status import Failure, Reason
 from .chain import ChainStage
-from .mechanical import DUPLICATE_DISTANCE, MechanicalStage, _duplicate_mechanical
+from .mechanical import DUPLICATE_DISTANCE, MechanicalStage, duplicate_mechanical
 
 if TYPE_CHECKING:
     pass
+
+__all__ = ["CERT_RADIUS_MAX", "CertifyStage", "certify_stage"]
 
 
 CERT_RADIUS_MAX = 1e-3    # Rouche discs: radius min(|Re s|/2, this)
@@ -136,7 +138,7 @@ def certify_stage(sysm: WearLoopBatch, chain: ChainStage, mech: MechanicalStage,
             messages.setdefault(b, []).append(msg)
     # a mechanical start on a chain root (e.g. the structural s = 0) is dropped as a
     # duplicate later: no certificate of its own is needed
-    dup = _duplicate_mechanical(roots, np.where(np.isfinite(mroots), mroots, np.nan))
+    dup = duplicate_mechanical(roots, np.where(np.isfinite(mroots), mroots, np.nan))
     for b, j in todo_mech:
         if dup[b, j]:
             continue

@@ -17,6 +17,8 @@ from ..polynomials import polyval
 if TYPE_CHECKING:
     from ..characteristic import WearLoopBatch
 
+__all__ = ["StripCount", "strip_counts"]
+
 
 # ------------------------------------------------------------------ strip-by-strip Rouche
 
