@@ -51,7 +51,7 @@ import scipy.fft
 from stability.docpages import theory_page
 from stability.errors import ParameterError
 from stability.models import rotation_speed
-from stability.modes import spot_words
+from stability.modes import mode_of, mode_text, spot_words
 from stability.parameters import check_speed
 from stability.patch import patch_angle
 from stability.results import ResultMixin
@@ -518,7 +518,7 @@ class SimulationResult(ResultMixin):
         if not self.has_pattern:
             return "no wear" if not np.any(self.wear_m) else "no spot pattern (uniform wear)"
         if self.m != 1:                # several tracks: the branches are harmonic_modes'
-            return f"dominant harmonic {spot_words(self.spots)}"
+            return f"dominant harmonic {spot_words(self.spots)}, {self.tracks_text()}"
         amp = f"largest amplitude {spot_words(self.spots)}"
         k, g, source = self.fastest()
         if k == 0:
@@ -526,6 +526,35 @@ class SimulationResult(ResultMixin):
         grow = (f"fastest-growing {spot_words(k)} ({g:+.3g}/rev, {source})" if g > 0 else
                 f"no spot number grows (slowest decay {spot_words(k)}, {g:+.3g}/rev, {source})")
         return grow if k == self.spots else f"{grow}; {amp}"
+
+    def tracks_text(self, k: int | None = None) -> str:
+        """Harmonic k's pattern across the tracks in words (several tracks).
+
+        The mode of the last revolution's k-th harmonic (:func:`stability.modes.mode_of`:
+        each track's amplitude and phase against track 1's, as the map's band modes) and
+        where track 2's crests lie against track 1's along the circumference.
+
+        Parameters
+        ----------
+        k : int, optional
+            Spot number [-] (default: the dominant harmonic, :attr:`spots`).
+
+        Returns
+        -------
+        str
+            e.g. "staggered: 0.58 at -173.7 deg; track 2's crests +43.4 deg (+227 mm) from
+            track 1's".
+        """
+        k, _, _ = self.crests(k)
+        a = np.atleast_2d(self.harmonics[-1])[:, k] * (1.0 if self.tracks is None else self.tracks.sign)
+        if not abs(a[0]) > 0:
+            return "track 1 does not wear this harmonic"
+        md = mode_of(a / a[0])
+        off = -md["phase_deg"][1] / k                 # deg of the circumference
+        r = float(np.ravel(self.tracks.radii)[0]) if self.tracks is not None else float("nan")
+        mm = round(math.radians(off) * r * 1e3) + 0       # + 0: no "-0 mm"
+        return (f"{mode_text(md)} deg; track 2's crests {round(off, 1) + 0:+.1f} deg ({mm:+d} mm) "
+                "from track 1's")
 
     def fastest(self) -> tuple[int, float, str]:
         """The fastest-growing harmonic k >= 1, its growth per revolution, and where it is from.

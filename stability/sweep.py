@@ -696,7 +696,7 @@ def _covered(chain_bands, v: float) -> dict:
 
 
 def _off_chain_bands(batch, rs, V, kmax, sigma_min, with_chain=False, chain_bands=(), xtol=XTOL,
-                     dps=DPS_DEFAULT):
+                     dps=DPS_DEFAULT, edges=None):
     """Bands of the unstable roots the wear chain does not hold (off-chain and real).
 
     Every unstable root that the proven count sees becomes part of a band, so that at every
@@ -712,6 +712,12 @@ def _off_chain_bands(batch, rs, V, kmax, sigma_min, with_chain=False, chain_band
     With ``with_chain`` (undamped mechanics of one track, where the chain's closed-form edges
     do not apply: a chain root at resonance leaves its branch) the chain roots' bands are
     built the same way, from the certified roots.
+
+    With ``edges`` (the edge equations' speeds of every strip, :func:`chain_bands`, and a
+    grid that holds a speed between any two consecutive ones, :func:`_with_interval_samples`)
+    a bracket holding exactly one edge of its strip has that edge: every root crosses the
+    imaginary axis at one of them, so no root needs to be solved there.  Other brackets are
+    bisected.
 
     Returns
     -------
@@ -787,7 +793,22 @@ def _off_chain_bands(batch, rs, V, kmax, sigma_min, with_chain=False, chain_band
         return out
 
     met = {n: [] for n in range(len(runs))}
-    edge, unknown = bisect_edges(inside, v_out, v_in, xtol) if brk else (np.zeros(0), np.zeros(0, bool))
+    edge = np.zeros(len(brk))
+    unknown = np.zeros(len(brk), bool)
+    todo = []
+    for i, (n, _) in enumerate(brk):
+        k = runs[n][0][0]
+        lo, hi = sorted((float(v_out[i]), float(v_in[i])))
+        cand = [] if edges is None else sorted({float(x) for (kk, _), xs in edges.items() if kk == k
+                                                for x in np.ravel(xs) if lo <= x <= hi})
+        if len(cand) == 1:
+            edge[i] = cand[0]
+        else:
+            todo.append(i)
+    if todo:
+        sub = np.array(todo)
+        edge[sub], unknown[sub] = bisect_edges(lambda v, idx: inside(v, sub[idx]), v_out[sub], v_in[sub],
+                                               xtol)
     ends = {key: float(e) for key, e in zip(brk, edge)}
     lost = [(runs[n][0][0], float(min(a, b)), float(max(a, b)))
             for (n, _), a, b, u in zip(brk, v_out, v_in, unknown) if u]
@@ -920,7 +941,7 @@ def set_bands(batch: WearLoopBatch, rs, V: np.ndarray, kmax: int, sigma_min: flo
     # between edges leaves no band of a root off the chain to miss, however coarse the grid
     Vx, rsx = _with_interval_samples(batch, rs, V, found.edges, kmax, sigma_min, dps)
     more, more_curves, lost = _off_chain_bands(batch, rsx, Vx, kmax, sigma_min, chain_bands=found.bands,
-                                               xtol=xtol, dps=dps)
+                                               xtol=xtol, dps=dps, edges=found.edges)
     curves = found.curves
     bands = sorted(found.bands + more, key=lambda b: (b.k, b.v_from, b.branch_index))
     return SetBands(bands=bands, curves=curves, off_chain_curves=more_curves,

@@ -44,7 +44,8 @@ def force_completeness_miscount(monkeypatch, extra: int = 2) -> None:
     """
     import dataclasses
 
-    from stability import counting, delay
+    from stability import delay
+    from stability.wearloop import contour, strips
 
     original_general = delay.delay_roots
 
@@ -54,7 +55,7 @@ def force_completeness_miscount(monkeypatch, extra: int = 2) -> None:
 
     replace_everywhere(monkeypatch, original_general, general_miscount)
 
-    original_contour = counting.count_zeros
+    original_contour = contour.count_zeros
 
     def contour_miscount(*args, **kw):
         res = original_contour(*args, **kw)
@@ -62,12 +63,12 @@ def force_completeness_miscount(monkeypatch, extra: int = 2) -> None:
         return res
 
     replace_everywhere(monkeypatch, original_contour, contour_miscount)
-    original_strips = getattr(counting, "strip_counts", None)
-    if original_strips is not None:
-        def strip_miscount(*args, **kw):
-            res = original_strips(*args, **kw)
-            res.count = res.count.copy()
-            res.count[:, 1] += 1
-            return res
+    original_strips = strips.strip_counts
 
-        replace_everywhere(monkeypatch, original_strips, strip_miscount)
+    def strip_miscount(*args, **kw):
+        res = original_strips(*args, **kw)
+        res.count = res.count.copy()
+        res.count[:, 1] += 1
+        return res
+
+    replace_everywhere(monkeypatch, original_strips, strip_miscount)

@@ -166,7 +166,7 @@ def test_design_sweep_shares_the_work_among_its_workers():
 
 
 def test_several_track_map_chart_and_locus_refuse_themselves(tiny_budget):
-    from stability.design import stability_chart
+    from stability.chart import stability_chart
     m = load_preset("two-rib-tyre")
     with pytest.raises(WorkBudgetError):
         stability_map(m, 100.0, 101.0, dv=1.0, kmax=2)

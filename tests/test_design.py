@@ -337,7 +337,7 @@ def test_true_runs_against_a_plain_scan():
 def test_chart_of_a_track_parameter(tmp_path):
     # moved from test_tracks.py: one chart for every model; a slice's bands are the map's
     from stability.tracks import two_rib_tyre
-    from stability.design import stability_chart
+    from stability.chart import stability_chart
     ch = stability_chart(two_rib_tyre(), "rib_split", (0.0, 0.3), 60, 130, kmax=8, slices=2, dv=5.0)
     assert ch.complete and ch.slices.tolist() == [0.0, 0.3] and not ch.curves
     ref = stability_map(two_rib_tyre(rib_split=0.3), 60, 130, dv=1.0, kmax=8)   # the slice is the map
