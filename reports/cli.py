@@ -22,8 +22,9 @@ def _main(argv) -> int:
     p.add_argument("--dv", type=float, default=0.1, help="map grid step [km/h] (default 0.1)")
     p.add_argument("--kmax", type=int, default=15, help="highest spot number (default 15)")
     p.add_argument("--speeds", type=float, nargs="+", default=None,
-                   help=f"speeds [km/h] for the detail and cross-check pages (default "
-                        f"{DETAIL_SPEED:g}; tracks with unequal radii: none)")
+                   help="speeds [km/h] for the detail and cross-check pages (default: where the "
+                        f"map's fastest band peaks, {DETAIL_SPEED:g} when none grows; tracks with "
+                        "unequal radii: none)")
     p.add_argument("--study", action="store_true",
                    help="add the parameter study (thesis chapter 5; several tracks: the map's bands)")
     from simulate.cli import add_initiation_arguments
@@ -36,9 +37,6 @@ def _main(argv) -> int:
     p.add_argument("--out", default="report.pdf", help="report file (.pdf) (default report.pdf)")
     add_progress_arguments(p)
     args = p.parse_args(argv)
-    args.speeds_given = args.speeds is not None
-    if args.speeds is None:
-        args.speeds = [DETAIL_SPEED]
     from stability.errors import ParameterError
     from stability.output import check_output_path
 
@@ -53,15 +51,14 @@ def _main(argv) -> int:
     else:
         models = [model_from_arguments(args)]
         provenance = [provenance_lines(args.sources)]
-        if not args.speeds_given and not models[0].equal_radii:
-            args.speeds = []           # unequal radii: no detail pages unless asked (then refused)
     check_output_path(args.out, (".pdf",), "--out")
     from simulate.cli import initiation_from_arguments
     from simulate.simulator import ContactLossError
-    from .pdf import build_report
+    from .pdf import PEAK, build_report
     init = initiation_from_arguments(args)
     try:
-        build_report(models, args.out, args.vmin, args.vmax, speeds=args.speeds, study=args.study,
+        build_report(models, args.out, args.vmin, args.vmax, study=args.study,
+                     speeds=PEAK if args.speeds is None else args.speeds,   # PEAK: each model's fastest band
                      dv=args.dv, kmax=args.kmax, progress=progress_choice(args),
                      provenance=provenance, force=args.force,
                      initiation=init)                             # the library checks the work

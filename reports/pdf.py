@@ -53,7 +53,7 @@ from stability.sweep import check_sweep_arguments, stability_map
 if TYPE_CHECKING:
     from stability.locus import Locus
 
-__all__ = ["A4", "CROSS_CHECK_DURATION", "CROSS_SAMPLES", "CROSS_SEED", "CROSS_GROWTH_REL",
+__all__ = ["A4", "PEAK", "peak_speed", "CROSS_CHECK_DURATION", "CROSS_SAMPLES", "CROSS_SEED", "CROSS_GROWTH_REL",
            "CROSS_PHASE_DEG", "DETAIL_DURATION", "STUDY_ANGLES", "STUDY_FACTORS", "TRACK_STUDY_VALUES",
            "PHASORS_PER_PAGE", "MODE_WORDS", "CrossCheck", "ReportData", "cross_check",
            "check_detail_model", "check_speeds", "check_study", "study_maps", "band_study", "report_work",
@@ -318,23 +318,60 @@ def check_detail_model(model, speeds) -> None:
     ParameterError
         ``speeds`` given for a model whose tracks' radii differ (``name`` ``"speeds"``).
     """
-    if len(speeds) and not model.equal_radii:
+    if not _is_peak(speeds) and len(speeds) and not model.equal_radii:
         raise ParameterError("--speeds: the detail and cross-check pages take equal radii; "
                              f"'{model.name}' has radii {', '.join(f'{x:g}' for x in model.radii)} m",
                              name="speeds")
 
 
-def check_speeds(speeds) -> list:
+#: The report's default detail speed: the peak of the map's fastest-growing band, where the
+#: phenomenon shows (:func:`peak_speed`).
+PEAK = "peak"
+
+
+def _is_peak(speeds) -> bool:
+    return isinstance(speeds, str) and speeds == PEAK
+
+
+def peak_speed(smap) -> float:
+    """The detail speed a report takes by default: where the map's fastest band peaks.
+
+    The peak speed of the band whose spots grow fastest in time, the largest growth per
+    revolution times the revolutions per second (proportional to the peak speed): the
+    detail pages simulate a fixed time, and per revolution the thesis tyre's bands all
+    peak alike (rounded to 1e-3 km/h where that stays inside the band);
+    :data:`stability.parameters.DETAIL_SPEED` (112 km/h, the thesis' detail speed) when no
+    spot number grows in the range.
+
+    Parameters
+    ----------
+    smap : StabilityMap
+        The report's map.
+
+    Returns
+    -------
+    float
+        Speed [km/h].
+    """
+    bands = [b for b in smap.bands if b.k >= 1 and b.max_growth_per_rev > 0]
+    if not bands:
+        return DETAIL_SPEED
+    b = max(bands, key=lambda b: b.max_growth_per_rev * b.v_max_growth)
+    v = round(float(b.v_max_growth), 3)
+    return v if b.v_from < v < b.v_to else float(b.v_max_growth)
+
+
+def check_speeds(speeds) -> list | str:
     """Check the report's detail speeds.
 
     Parameters
     ----------
-    speeds : sequence of float
-        Speeds [km/h].
+    speeds : sequence of float or "peak"
+        Speeds [km/h]; :data:`PEAK` for the peak of the map's fastest band (:func:`peak_speed`).
 
     Returns
     -------
-    list of float
+    list of float or "peak"
         The speeds [km/h] (none: a report of the map alone).
 
     Raises
@@ -342,6 +379,8 @@ def check_speeds(speeds) -> list:
     ParameterError
         A speed outside the models' range (``name`` ``"speeds"``).
     """
+    if _is_peak(speeds):
+        return PEAK
     try:
         speeds = [float(v) for v in speeds]
     except (TypeError, ValueError):
@@ -454,8 +493,9 @@ def report_work(models, vmin: float, vmax: float, dv: float, kmax: int, speeds: 
         Speed range and grid of the maps [km/h] (checked).
     kmax : int
         Highest spot number [-].
-    speeds : sequence of float
-        Detail speeds [km/h] (checked).
+    speeds : sequence of float or "peak"
+        Detail speeds [km/h] (checked); :data:`PEAK` counts as one speed per model of
+        equal radii.
     study : bool
         With the parameter study.
     study_duration : float
@@ -471,7 +511,7 @@ def report_work(models, vmin: float, vmax: float, dv: float, kmax: int, speeds: 
         one = map_work(m, vmin, vmax, dv, kmax)
         parts.append(one)
         parts.append(Work(seconds=REPORT_PAGES_S, what="pages"))
-        for v in speeds:
+        for v in _priced(speeds, m):
             parts.append(locus_work(kmax + 0.5, m))
             parts.append(simulation_work(m, v, DETAIL_DURATION))
             parts.append(simulation_work(m, v, CROSS_CHECK_DURATION, CROSS_SAMPLES, kmax))
@@ -482,11 +522,12 @@ def report_work(models, vmin: float, vmax: float, dv: float, kmax: int, speeds: 
         elif study:
             parts += [one] * study_maps(m)
     return total(parts, f"the report of {len(models)} model(s) (dv = {dv:g} km/h, kmax = {kmax}, "
-                        f"{len(speeds)} speeds" + (", study" if study else "") + ")",
+                        + ("the peak speed" if _is_peak(speeds) else f"{len(speeds)} speeds")
+                        + (", study" if study else "") + ")",
                  ("dv", "kmax", "speeds"))
 
 
-def compute_report(model, vmin: float, vmax: float, speeds: Sequence[float] = (DETAIL_SPEED,),
+def compute_report(model, vmin: float, vmax: float, speeds: Sequence[float] | str = PEAK,
                    study: bool = False, dv: float = 0.1, kmax: int = 15,
                    study_duration: float = 100.0, progress: bool | None = None,
                    bar: Progress | None = None, force: bool = False,
@@ -499,8 +540,10 @@ def compute_report(model, vmin: float, vmax: float, speeds: Sequence[float] = (D
         Scalar parameters (one track or several).
     vmin, vmax : float
         Speed range of the stability map [km/h].
-    speeds : sequence of float
-        Detail speeds [km/h] (none: no detail and cross-check pages).
+    speeds : sequence of float or "peak"
+        Detail speeds [km/h] (none: no detail and cross-check pages); by default
+        (:data:`PEAK`) the peak of the map's fastest band (:func:`peak_speed`), none for
+        tracks of unequal radii.
     study : bool
         Run the parameter study (:func:`chapter5_study`: thesis chapter 5, 0.8x and 1.2x,
         toe and camber values; else :func:`band_study`).
@@ -544,9 +587,11 @@ def compute_report(model, vmin: float, vmax: float, speeds: Sequence[float] = (D
     check_work(report_work([model], vmin, vmax, dv, kmax, speeds, study, study_duration), force)
     own_bar = bar is None
     if own_bar:
-        bar = Progress(_steps(1, speeds, study, model), "report", enabled=progress)
+        bar = Progress(_steps(1, _priced(speeds, model), study, model), "report", enabled=progress)
     # the whole report was checked above: each part goes on (force=True)
     mp = stability_map(model, vmin, vmax, dv=dv, kmax=kmax, progress=False, force=True)
+    if _is_peak(speeds):
+        speeds = [peak_speed(mp)] if model.equal_radii else []
     bar.update(1)
     roots, loci, sims, cross = {}, {}, {}, []
     for v in speeds:
@@ -576,6 +621,14 @@ def compute_report(model, vmin: float, vmax: float, speeds: Sequence[float] = (D
         bar.close()
     return ReportData(model=model, map=mp, speeds=list(speeds), roots=roots, loci=loci, sims=sims,
                       cross=cross, study=rows, initiation=init)
+
+
+def _priced(speeds, model) -> list:
+    """The detail speeds as the work estimate counts them (:data:`PEAK`: one speed, none for
+    unequal radii; its value is known only after the map)."""
+    if _is_peak(speeds):
+        return [DETAIL_SPEED] if model.equal_radii else []
+    return list(speeds)
 
 
 def _steps(nmodels, speeds, study, model):
@@ -1036,7 +1089,7 @@ def _study_page(fig, data: ReportData):
 
 
 def build_report(models, path: str | os.PathLike, vmin: float = 10.0, vmax: float = 130.0,
-                 speeds: Sequence[float] = (DETAIL_SPEED,),
+                 speeds: Sequence[float] | str = PEAK,
                  study: bool = False, dv: float = 0.1, kmax: int = 15, study_duration: float = 100.0,
                  progress: bool | None = None, provenance: Sequence = (),
                  force: bool = False, initiation: Initiation | None = None) -> list:
@@ -1050,9 +1103,10 @@ def build_report(models, path: str | os.PathLike, vmin: float = 10.0, vmax: floa
         Output file (.pdf); its folder must exist.  Written whole or not at all.
     vmin, vmax, dv : float
         Speed range and grid of the stability map [km/h].
-    speeds : sequence of float
+    speeds : sequence of float or "peak"
         Speeds [km/h] for the roots, loci, simulations and cross-check pages (none: the
-        map alone; several tracks of unequal radii take none).
+        map alone; several tracks of unequal radii take none); by default (:data:`PEAK`)
+        each model's fastest band's peak (:func:`peak_speed`), where the spots grow.
     study : bool
         Add the parameter-study page (thesis chapter 5 for one track, the map's bands for
         several tracks).
@@ -1095,7 +1149,7 @@ def build_report(models, path: str | os.PathLike, vmin: float = 10.0, vmax: floa
         if study:
             check_study(m)
     check_work(report_work(models, vmin, vmax, dv, kmax, speeds, study, study_duration), force)
-    bar = Progress(sum(_steps(1, speeds, study, m) for m in models) + len(models),
+    bar = Progress(sum(_steps(1, _priced(speeds, m), study, m) for m in models) + len(models),
                    "report", enabled=progress)
     try:
         data = [compute_report(m, vmin, vmax, speeds, study, dv, kmax, study_duration, bar=bar,
@@ -1114,13 +1168,14 @@ def build_report(models, path: str | os.PathLike, vmin: float = 10.0, vmax: floa
                 info = pdf.infodict()
                 info["Title"] = "Polygonal tyre wear: stability report"
                 info["Subject"] = ", ".join(f"{d.model.kind} model '{d.model.name}'" for d in data) + \
-                    f"; {vmin:g}-{vmax:g} km/h; speeds {', '.join(f'{v:g}' for v in speeds)} km/h"
+                    f"; {vmin:g}-{vmax:g} km/h; speeds " + "; ".join(
+                        ", ".join(f"{v:g}" for v in d.speeds) or "none" for d in data) + " km/h"
                 info["Author"] = f"polywear {__version__}"
                 info["CreationDate"] = _dt.datetime.now(_dt.timezone.utc)
                 for d in data:
                     pages = [_title_page, _map_page, _mode_pages]
-                    pages += [lambda f, d, v=v: _speed_page(f, d, v) for v in speeds]
-                    pages += ([_cross_page] if speeds else []) + ([_study_page] if study else [])
+                    pages += [lambda f, d, v=v: _speed_page(f, d, v) for v in d.speeds]
+                    pages += ([_cross_page] if d.speeds else []) + ([_study_page] if study else [])
                     for draw in pages:
                         if draw is _mode_pages:          # whole pages of phasors (none for one track)
                             for page in _mode_pages(d):

@@ -15,6 +15,7 @@ from stability import (band_sensitivities, design_sweep, root_sensitivity,
 from stability.sweep import stability_map
 
 import independent as ind
+from tables import assert_same_table
 
 TYRE = load_preset("thesis-tyre")
 
@@ -134,7 +135,7 @@ def test_sweep_matches_single_maps(serial):
 def test_process_pool_gives_identical_results(serial):
     pool = design_sweep(TYRE, SAMPLES, max_workers=2, **GRID)
     np.testing.assert_array_equal(pool.max_re, serial.max_re)
-    np.testing.assert_array_equal(pool.bands, serial.bands)
+    assert_same_table(pool.bands, serial.bands)
 
 
 @pytest.mark.slow                    # a dask cluster of two processes takes seconds to start
@@ -145,7 +146,7 @@ def test_dask_gives_identical_results(serial):
             distributed.Client(cluster) as client:
         dk = design_sweep(TYRE, SAMPLES, executor=client.get_executor(), **GRID)
     np.testing.assert_array_equal(dk.max_re, serial.max_re)
-    np.testing.assert_array_equal(dk.bands, serial.bands)
+    assert_same_table(dk.bands, serial.bands)
 
 
 def test_killed_sweep_resumes_without_recomputing(serial, tmp_path):
@@ -170,7 +171,7 @@ def test_killed_sweep_resumes_without_recomputing(serial, tmp_path):
     resumed = design_sweep(TYRE, SAMPLES, executor="serial", store=store, **GRID)
     assert resumed.loaded_chunks == 2 and resumed.computed_chunks == 2
     np.testing.assert_array_equal(resumed.max_re, serial.max_re)
-    np.testing.assert_array_equal(resumed.bands, serial.bands)
+    assert_same_table(resumed.bands, serial.bands)
     again = design_sweep(TYRE, SAMPLES, executor="serial", store=store, **GRID)
     assert again.computed_chunks == 0
     with pytest.raises(ValueError, match="different sweep"):

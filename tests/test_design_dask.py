@@ -33,6 +33,7 @@ import pytest
 
 from stability import load_preset
 from stability import design_sweep
+from tables import assert_same_table
 
 distributed = pytest.importorskip("distributed")
 
@@ -100,7 +101,7 @@ def client():
 
 def _same(a, b):
     for f in ("max_re", "peak_growth", "bands", "failed"):
-        np.testing.assert_array_equal(getattr(a, f), getattr(b, f))
+        assert_same_table(getattr(a, f), getattr(b, f))
 
 
 def test_budget_counts_the_clusters_threads(client):

@@ -360,3 +360,25 @@ def test_wheelset_report_starts_from_the_models_scale(tmp_path, capsys):
     bad = tmp_path / "b.pdf"
     assert main(argv + ["--out", str(bad), "--init-height", "0.001"]) == 3
     assert "lost contact" in capsys.readouterr().err and not bad.exists()
+
+
+def test_the_default_detail_speed_is_where_the_spots_grow_fastest():
+    """Issue 29 item 2: the default report showed 112 km/h, just outside the thesis tyre's
+    5-spot band ("no spot number grows"); it now takes the peak of the band growing fastest
+    in time (growth per revolution x revolutions per second)."""
+    import warnings
+    from reports.pdf import PEAK, peak_speed
+    from stability import load_preset, stability_map
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        mp = stability_map(load_preset("thesis-tyre"), 10, 130)
+    v = peak_speed(mp)
+    five = [b for b in mp.bands if b.k == 5][0]
+    assert v == round(five.v_max_growth, 3) and five.v_from < v < five.v_to
+    # per revolution every band k = 5..15 peaks alike; per second the fastest is the fastest one
+    per_s = {b.k: b.max_growth_per_rev * b.v_max_growth for b in mp.bands}
+    assert max(per_s, key=per_s.get) == 5
+    # no band: the thesis' detail speed
+    quiet = stability_map(load_preset("thesis-tyre"), 112.0, 118.0, kmax=5)
+    assert not [b for b in quiet.bands if b.max_growth_per_rev > 0] and peak_speed(quiet) == 112.0
+    assert PEAK == "peak"

@@ -137,8 +137,9 @@ def test_no_traceback_on_accepted_input(argv, tmp_path, capsys):
     _one_line_messages(err, "stability-map")
     assert (tmp_path / "m.png").exists()
     if "Cwear=0.2" in argv:
-        # growth over 1000 km overflows a float: the table says inf, it does not crash
-        assert code == 0 and " inf" in out
+        # the amplitude factor over 1000 km overflows a float: the table gives 10^x (the JSON
+        # log10_amplitude_per_1000km), it does not crash
+        assert code == 0 and " 10^" in out
 
 
 def test_computed_cwear_is_checked_like_a_pinned_one(capsys):

@@ -114,7 +114,9 @@ def general_fallback(sysm, redo, proofs, comp, chain, failed, messages, notes, s
                else "its roots do not contain the wear chain's"
                if not ((conv | ~inreg).all() and (is_chain.any(axis=0) | ~inreg).all()) else "")
         if why:                       # every converged chain root in the region is a solver root
-            messages[b].append(Failure(Reason.FALLBACK, "general solver fallback: " + why))
+            # its count and its roots disagree: incomplete, as the wear loop's own proofs say
+            reason = Reason.COUNT_MISMATCH if not res.complete and not res.failures else Reason.FALLBACK
+            messages[b].append(Failure(reason, "general solver fallback: " + why))
             continue
         j = is_chain.argmax(axis=1)
         for i in np.flatnonzero(is_chain.any(axis=1) & ~neutral):      # signs proven by the solver
