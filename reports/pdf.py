@@ -53,11 +53,12 @@ from stability.sweep import check_sweep_arguments, stability_map
 if TYPE_CHECKING:
     from stability.locus import Locus
 
-__all__ = ["A4", "PEAK", "peak_speed", "CROSS_CHECK_DURATION", "CROSS_SAMPLES", "CROSS_SEED", "CROSS_GROWTH_REL",
-           "CROSS_PHASE_DEG", "DETAIL_DURATION", "STUDY_ANGLES", "STUDY_FACTORS", "TRACK_STUDY_VALUES",
-           "PHASORS_PER_PAGE", "MODE_WORDS", "CrossCheck", "ReportData", "cross_check",
-           "check_detail_model", "check_speeds", "check_study", "study_maps", "band_study", "report_work",
-           "compute_report", "PAGE_TOP", "PAGE_BOTTOM", "LINE_PITCH", "mode_lines", "build_report"]
+__all__ = ["A4", "PEAK", "peak_speed", "CROSS_CHECK_DURATION", "CROSS_SAMPLES", "CROSS_SEED",
+           "CROSS_GROWTH_REL", "CROSS_PHASE_DEG", "DETAIL_DURATION", "STUDY_ANGLES", "STUDY_FACTORS",
+           "TRACK_STUDY_VALUES", "PHASORS_PER_PAGE", "MODE_WORDS", "CrossCheck", "ReportData",
+           "cross_check", "check_detail_model", "check_speeds", "check_study", "study_maps", "band_study",
+           "report_work", "compute_report", "PAGE_TOP", "PAGE_BOTTOM", "LINE_PITCH", "mode_lines",
+           "build_report"]
 
 A4 = (8.27, 11.69)
 CROSS_CHECK_DURATION = 30.0      # s of exactly linear simulation per speed
