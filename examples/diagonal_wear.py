@@ -102,7 +102,7 @@ def main():
     ax = fig.add_subplot(gs[0, 1])
     plot_tread(res, ax)
     ax.set_title(f"simulated at {band.v_max_growth:.1f} km/h ({res.revolutions} revolutions, "
-                 f"nu x {NU_SCALE:g}, road initiation on rib 1): " + ax.get_title(), fontsize=9)
+                 f"nu x {NU_SCALE:g}, road initiation on rib 1):\n" + ax.get_title(), fontsize=9)
     fig.suptitle(f"two-rib tyre, rib_split = {SPLIT}: bands of both branches and the diagonal "
                  "(staggered) spots of the roll branch")
     save_figure(fig, DOCS / "example-diagonal.png")

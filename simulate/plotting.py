@@ -307,15 +307,15 @@ def plot_tread(result, ax):
     edges = np.append(result.angle_deg, 360.0) - 180.0 / N
     f, unit = _unit(Z)
     Z = Z * f
-    # the colour range of the bulk (99.5 % of the samples), so that a narrow imprint of
-    # the initiation does not wash the spots out (it saturates the colour instead)
-    lim = float(np.percentile(np.abs(Z), 99.5)) or float(np.max(np.abs(Z))) or 1.0
+    # the colour range of the bulk (99.5 % of each track's samples, the largest track's), so
+    # that a narrow imprint of the initiation does not wash the spots out (it saturates the
+    # colour instead) and the track that wears most keeps its shades
+    lim = 1.1 * (max(float(np.percentile(np.abs(z), 99.5)) for z in Z) or float(np.max(np.abs(Z))) or 1.0)
     mesh = ax.pcolormesh(edges, np.arange(m + 1) - 0.5, Z, cmap="RdBu_r", vmin=-lim, vmax=lim,
                          shading="flat", rasterized=True)
     cb = ax.figure.colorbar(mesh, ax=ax, pad=0.01, extend="both")
     cb.set_label(f"material removed - uniform [{unit}]" if result.sueoka else
                  f"height u - (U - uniform) [{unit}]" if result.combined else f"wear u [{unit}]")
-    cb.ax.set_xlabel(f"[{unit}]", fontsize=7)
     ax.set_yticks(range(m), track_labels(result))
     ax.set_ylabel("track [-]")
     ax.set_ylim(m - 0.5, -0.5)
@@ -338,10 +338,12 @@ def plot_tread(result, ax):
                 ys.append(i)
             ax.plot(xs, ys, "k-", lw=1.0, alpha=0.7)
         first = track_labels(result)[0]
-        offs = "; ".join(f"{label} {-s / k:+.1f} deg ({-s / k * np.pi / 180 * r * 1e3:+.0f} mm) from "
-                         f"{first}, phase {s:+.1f} deg"
+        clean = lambda x, n: round(float(x), n) + 0.0          # no "-0.0", no "-0 mm"
+        mm = lambda s: clean(-s / k * np.pi / 180 * r * 1e3, 0)   # the crests' offset [mm]
+        offs = "\n".join(f"{label} {clean(-s / k, 1):+.1f} deg ({mm(s):+.0f} mm) from {first}, "
+                         f"phase {clean(s, 1):+.1f} deg"
                          for label, s in zip(track_labels(result)[1:], shift[1:]))
-        title += (f"\n{k}-spot crests (dots, joined across the tracks): {offs}" if offs else
+        title += (f"\n{k}-spot crests (dots, joined across the tracks):\n{offs}" if offs else
                   f"\n{k}-spot crests (dots)")
     sec = ax.secondary_xaxis("top", functions=(lambda d: d * np.pi / 180 * float(result.tracks.radii[0]),
                                                lambda x: x * 180 / np.pi / float(result.tracks.radii[0])))

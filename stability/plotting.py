@@ -462,6 +462,10 @@ MODE_MARKERS = {"aligned": ("o", "aligned (in phase, ~0 deg)"),
                 "track": ("D", "one track alone (decoupled)")}
 
 
+#: Fills of the peak markers of a band where one track moves alone (track 1, 2, ...).
+TRACK_FILLS = ("tab:green", "tab:orange", "tab:cyan", "tab:pink")
+
+
 def _plot_track_map(tm, ax=None, show_stable: bool = True):
     """Draw a several-track :class:`~stability.sweep.StabilityMap`: speed [km/h] against spots.
 
@@ -507,25 +511,30 @@ def _plot_track_map(tm, ax=None, show_stable: bool = True):
             lc = LineCollection(segs, cmap=cmap, norm=norm, linewidths=4 if j >= 0 else 2, capstyle="butt")
             lc.set_array(np.clip(0.5 * (gb[:-1] + gb[1:]), lo, hi))
             ax.add_collection(lc)
+    present = {}                  # legend entries of the markers drawn: key -> (marker, fill, label)
     for b in tm.bands:
         kind = b.mode["label"].split()[0]
-        mk = MODE_MARKERS.get(kind, MODE_MARKERS["diagonal"])[0]
+        mk, label = MODE_MARKERS.get(kind, MODE_MARKERS["diagonal"])
+        fill, key = "white", kind
+        if kind == "track":       # one track alone: the track by the marker's fill, no text
+            i = int(b.mode["label"].split()[1])
+            fill, key = TRACK_FILLS[(i - 1) % len(TRACK_FILLS)], (kind, i)
+            label = f"track {i} alone (decoupled)"
+        present[key] = (mk, fill, label)
         y = b.k + off(b.branch_index - 1)
-        ax.plot([b.v_max_growth], [y], mk, ms=7, mfc="white", mec="k", mew=1.0)
+        ax.plot([b.v_max_growth], [y], mk, ms=7, mfc=fill, mec="k", mew=1.0, clip_on=False, zorder=4)
         ph = b.mode["phase_deg"][1]
-        if kind == "track":
-            ax.annotate(b.mode["label"].split()[1], (b.v_max_growth, y), xytext=(4, 4),
-                        textcoords="offset points", fontsize=7)
-        elif min(abs(ph), abs(abs(ph) - 180.0)) > 1.0:      # the phase where it is not 0 or 180
+        if kind != "track" and min(abs(ph), abs(abs(ph) - 180.0)) > 1.0:   # a phase not 0 or 180
             ax.annotate(f"{ph:+.0f}°", (b.v_max_growth, y), xytext=(4, 4), textcoords="offset points",
                         fontsize=7)
         ends = [v for v, o in ((b.v_from, b.open_from), (b.v_to, b.open_to)) if not o]
-        ax.plot(ends, [y] * len(ends), "|", color="k", ms=8, mew=1.0)
+        ax.plot(ends, [y] * len(ends), "|", color="k", ms=8, mew=1.0, clip_on=False)
     sm = plt.cm.ScalarMappable(norm=norm, cmap=cmap)
     cb = ax.figure.colorbar(sm, ax=ax, pad=0.01)
     cb.set_label(r"growth per revolution $e^{2\pi\,\mathrm{Re}\,s}-1$ [-]")
-    for kind, (mk, label) in MODE_MARKERS.items():
-        ax.plot([], [], mk, ms=7, mfc="white", mec="k", ls="none", label=f"band peak: {label}")
+    for key in sorted(present, key=str):
+        mk, fill, label = present[key]
+        ax.plot([], [], mk, ms=7, mfc=fill, mec="k", ls="none", label=f"band peak: {label}")
     ax.plot([], [], color=cmap(0.6), lw=4, label="unstable band (branch offset in y; exact edges |)")
     if tm.off_chain_curves:
         ax.plot([], [], color=cmap(0.6), lw=2, label="off-chain band: a root near a pole of K (lowest)")
@@ -534,8 +543,10 @@ def _plot_track_map(tm, ax=None, show_stable: bool = True):
     ax.set_xlabel("speed V [km/h]")
     ax.set_ylabel("Im s = number of spots (polygon order) on track 1 [-]")
     from .tracks import model_title
+    radii = np.unique(np.asarray(tm.model.radii, float))
     ax.set_title(f"Stability map, {model_title(tm.model)}, {m} tracks, "
-                 f"r = {', '.join(f'{r:.4g}' for r in tm.model.radii)} m")
+                 f"r = {', '.join(f'{r:.4g}' for r in (radii if radii.size > 1 else radii[:1]))} m")
     ax.grid(alpha=0.3)
-    ax.legend(loc="lower left", fontsize=8, framealpha=0.9, markerscale=1.5)
+    # below the axes: over the data it hides the low orders
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.09), ncol=2, fontsize=8, framealpha=0.9)
     return ax
