@@ -820,9 +820,14 @@ def _off_chain_bands(batch, rs, V, kmax, sigma_min, with_chain=False, chain_band
                      key=lambda t: t[0])
         i = int(np.argmax([z.real for _, z in pts]))
         vpk[n], zpk[n] = pts[i]
-        if 0 < i < len(pts) - 1:
+        # the peak lies between the neighbours of the largest sample; at the run's first or
+        # last sample the neighbour is the band's edge (the root on the axis): a band holding
+        # one or two samples of a coarse grid is refined too, so its peak does not depend on it
+        lo = pts[i - 1][0] if i > 0 else ends.get((n, "from"), float(V[j0]))
+        hi = pts[i + 1][0] if i < len(pts) - 1 else ends.get((n, "to"), float(V[j1]))
+        if hi > lo and (lo < pts[i][0] or pts[i][0] < hi):
             refine.append(n)
-            brackets.append((pts[i - 1][0], pts[i + 1][0]))
+            brackets.append((lo, hi))
         met[n] = pts
     if refine:
         def f(v):
