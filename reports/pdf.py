@@ -624,6 +624,14 @@ def compute_report(model, vmin: float, vmax: float, speeds: Sequence[float] | st
                       cross=cross, study=rows, initiation=init)
 
 
+def _phase(p: float) -> float:
+    """A phase [deg] as a table shows it: to 0.01 deg in (-180, 180], no -0.00 (+180.00, never
+    -180.00, so a branch's phase does not flip sign from row to row on rounding)."""
+    q = round(float(p), 2)
+    q -= 360.0 * math.ceil((q - 180.0) / 360.0)
+    return q + 0.0
+
+
 def _priced(speeds, model) -> list:
     """The detail speeds as the work estimate counts them (:data:`PEAK`: one speed, none for
     unequal radii; its value is known only after the map)."""
@@ -1021,12 +1029,14 @@ def _cross_page(fig, data: ReportData):
         lines.append(f"  {c.speed:g} km/h:")
         lines += ["      " + w for w in textwrap.wrap(g, 90)]
     for c in data.cross:
+        m = c.phase_roots.shape[2]
+        which = "" if m == 1 else ("phase of track 2" if m == 2 else f"phases of tracks 2..{m}")
         lines += ["", f"{c.speed:g} km/h:  k  br  growth/rev roots   simulated   rel. diff   "
-                  "phase of tracks 2.. roots / simulated [deg]"]
+                  + (which + " roots / simulated [deg]" if which else "")]
         for n, k in enumerate(c.k):
             for j in range(c.growth_roots.shape[1]):
-                ph = "; ".join(f"{a:+7.2f} / {b:+7.2f}" for a, b in zip(c.phase_roots[n, j, 1:],
-                                                                       c.phase_sim[n, j, 1:]))
+                pairs = zip(c.phase_roots[n, j, 1:], c.phase_sim[n, j, 1:])
+                ph = "; ".join(f"{_phase(a):+7.2f} / {_phase(b):+7.2f}" for a, b in pairs)
                 lines.append(f"{'':>12}{int(k):3d} {j + 1:3d}  {c.growth_roots[n, j]:+12.4e} "
                              f"{c.growth_sim[n, j]:+12.4e} {c.growth_error[n, j]:10.2e}   {ph}".rstrip())
     return _text_page(fig, lines, top=PAGE_TOP, size=6.5,

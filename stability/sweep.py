@@ -695,6 +695,72 @@ def _covered(chain_bands, v: float) -> dict:
     return out
 
 
+#: Speed steps (at most TRACK_STEPS, each at most TRACK_DV [km/h]) from the nearest known
+#: root to a trial speed of a peak search: the root is followed, so it keeps its side of a
+#: pole of K it passes close to.
+TRACK_STEPS = 8
+TRACK_DV = 0.05
+#: Trial speeds per step of the peak search on followed roots (cheap: Newton, not proofs),
+#: so that a peak narrower than a fifteenth of a coarse grid's bracket is not missed.
+TRACK_PEAK_GRID = 64
+
+
+def track_root(batch: WearLoopBatch, z0: complex, speed: float, steps: int = 200) -> complex | None:
+    """The root near ``z0`` at ``speed``, by damped Newton on the characteristic function.
+
+    Not a certificate: the guide of a peak search, whose final root is certified by
+    :func:`find_roots`.  One track: det A(s) (:meth:`WearLoopBatch.det_A`); several tracks
+    of equal radii: det Z(s), Z = expm1(2*pi*s) I + N(s) (:theory:`tracks`), with
+    d log det Z/ds = tr(Z^-1 Z').
+
+    Parameters
+    ----------
+    batch : WearLoopBatch
+        The system (scalar parameters).
+    z0 : complex
+        The start [1/rad]: a root at a nearby speed.
+    speed : float
+        Forward speed [km/h].
+    steps : int
+        Newton steps at most.
+
+    Returns
+    -------
+    complex or None
+        The root [1/rad]; None where Newton did not converge or left the root's strip.
+    """
+    one = batch.at_speeds(np.array([float(speed)]))
+    m = getattr(one, "m", 1)
+    z = complex(z0)
+    Om = float(speed) * KMH / float(np.ravel(one.radius)[0])          # rad/s per 1/rad (track 1)
+    poles = np.ravel(one.physical_poles()) / Om           # K's poles in s [1/rad]
+    for _ in range(steps):
+        if m > 1:
+            N, dN = one.loop_matrix(z, float(speed))
+            e = np.exp(TWO_PI * z)
+            Z = np.expm1(TWO_PI * z) * np.eye(m) + N
+            try:
+                step = 1.0 / complex(np.trace(np.linalg.solve(Z, TWO_PI * e * np.eye(m) + dN)))
+            except (np.linalg.LinAlgError, ZeroDivisionError):
+                return None
+        else:
+            f, df = one.det_A(np.array([z]), np.array([0]))
+            if not df[0]:
+                return None
+            step = complex(f[0] / df[0])
+        if not np.isfinite(step):
+            return None
+        # damped: at most 0.05, and a third of the distance to K's nearest pole
+        lim = min(0.05, np.min(np.abs(poles - z), initial=np.inf) / 3.0)
+        step = step if abs(step) <= lim else lim * step / abs(step)
+        z -= step
+        if abs(z.imag - complex(z0).imag) > 0.5:
+            return None
+        if abs(step) <= 1e-13 * (1.0 + abs(z)):
+            return z
+    return None
+
+
 def _off_chain_bands(batch, rs, V, kmax, sigma_min, with_chain=False, chain_bands=(), xtol=XTOL,
                      dps=DPS_DEFAULT, edges=None):
     """Bands of the unstable roots the wear chain does not hold (off-chain and real).
@@ -838,25 +904,33 @@ def _off_chain_bands(batch, rs, V, kmax, sigma_min, with_chain=False, chain_band
             v : np.ndarray
                 Trial speeds [km/h], one row per refined band.
             """
-            found = layer_roots(v.ravel())
-            out = np.full(v.size, -np.inf)
-            for i in range(v.size):
-                label, layer = runs[refine[i // v.shape[1]]][:2]
-                if found[i] is None:    # not proven there: not a candidate of the peak
-                    continue
-                zs = found[i].get(label, ())
-                if len(zs) >= layer:
-                    out[i] = zs[layer - 1].real
-            return out.reshape(v.shape)
+            out = np.full(v.shape, -np.inf)
+            for r, n in enumerate(refine):
+                for c, vv in enumerate(v[r]):
+                    v0, z = min(met[n] + tracked[n], key=lambda t: abs(t[0] - vv))   # nearest known
+                    nstep = int(min(TRACK_STEPS, max(1, math.ceil(abs(vv - v0) / TRACK_DV))))
+                    for vs in np.linspace(v0, vv, nstep + 1)[1:]:           # continuation in speed
+                        z = track_root(batch, z, float(vs))
+                        if z is None:
+                            break
+                    if z is not None:
+                        out[r, c] = z.real
+                        tracked[n].append((float(vv), z))
+            return out
+
+        tracked = {n: [] for n in refine}       # the search's roots: the next trial's starts
 
         a = np.array([x for x, _ in brackets], float)
         b = np.array([y for _, y in brackets], float)
-        xs, fs = peak_search(f, a, b, xtol=xtol)
+        xs, fs = peak_search(f, a, b, n=TRACK_PEAK_GRID, xtol=xtol)
         for n, x, fx in zip(refine, xs, fs):
-            if fx > zpk[n].real:
+            if fx > zpk[n].real:        # the search's peak, its root certified there
                 label, layer = runs[n][:2]
-                zpk[n] = layer_roots([x])[0][label][layer - 1]
-                vpk[n] = float(x)
+                found = layer_roots([x])[0]
+                zs = [] if found is None else found.get(label, [])
+                if len(zs) >= layer and zs[layer - 1].real > zpk[n].real:
+                    zpk[n] = zs[layer - 1]
+                    vpk[n] = float(x)
     for n, (label, layer, j0, j1) in enumerate(runs):
         k, branch = label
         v_from = ends.get((n, "from"), float(V[j0]))
