@@ -316,6 +316,7 @@ def plot_tread(result, ax):
     cb = ax.figure.colorbar(mesh, ax=ax, pad=0.01, extend="both")
     cb.set_label(f"material removed - uniform [{unit}]" if result.sueoka else
                  f"height u - (U - uniform) [{unit}]" if result.combined else f"wear u [{unit}]")
+    cb.ax.set_xlabel(f"[{unit}]", fontsize=7, labelpad=10)       # below the extend arrow
     ax.set_yticks(range(m), track_labels(result))
     ax.set_ylabel("track [-]")
     ax.set_ylim(m - 0.5, -0.5)

@@ -527,6 +527,22 @@ class SimulationResult(ResultMixin):
                 f"no spot number grows (slowest decay {spot_words(k)}, {g:+.3g}/rev, {source})")
         return grow if k == self.spots else f"{grow}; {amp}"
 
+    def harmonic_amplitudes(self, k: int) -> np.ndarray:
+        """Each track's k-th harmonic of the last revolution's stored heights, with the
+        contact's sign (Sueoka's material removed counted negative).
+
+        Parameters
+        ----------
+        k : int
+            Spot number [-].
+
+        Returns
+        -------
+        np.ndarray complex (m,)
+            The amplitudes a_i [m].
+        """
+        return np.atleast_2d(self.harmonics[-1])[:, k] * (1.0 if self.tracks is None else self.tracks.sign)
+
     def tracks_text(self, k: int | None = None) -> str:
         """Harmonic k's pattern across the tracks in words (several tracks).
 
@@ -546,7 +562,7 @@ class SimulationResult(ResultMixin):
             track 1's".
         """
         k, _, _ = self.crests(k)
-        a = np.atleast_2d(self.harmonics[-1])[:, k] * (1.0 if self.tracks is None else self.tracks.sign)
+        a = self.harmonic_amplitudes(k)
         if not abs(a[0]) > 0:
             return "track 1 does not wear this harmonic"
         md = mode_of(a / a[0])
@@ -776,7 +792,7 @@ class SimulationResult(ResultMixin):
             Phase of each track's harmonic against track 1 [deg of the wave], in (-180, 180].
         """
         k = self.spots if k is None else int(k)
-        a = np.atleast_2d(self.harmonics[-1])[:, k] * (1.0 if self.tracks is None else self.tracks.sign)
+        a = self.harmonic_amplitudes(k)
         phase = np.angle(a)
         shift = np.degrees(np.angle(a / a[0])) if abs(a[0]) > 0 else np.zeros(a.size)
         crests = [np.sort(((2 * np.pi * np.arange(k) - ph) / k) % (2 * np.pi)) * 180 / np.pi
