@@ -88,9 +88,18 @@ def write_api_pages() -> None:
         lines = [title, "=" * len(title), "", f".. automodule:: {name}", "   :no-members:", "",
                  f".. currentmodule:: {name}", "", ".. autosummary::", "   :toctree: .", ""]
         names = sorted(getattr(module, "__all__", None) or API_NAMES[name])
+        # a name the top-level package documents already is referred to, not described twice
+        top = importlib.import_module("stability")
+        shared = [n for n in names if name != "stability" and n in getattr(top, "__all__", ())
+                  and getattr(top, n, None) is getattr(module, n)]
+        names = [n for n in names if n not in shared]
         data = [n for n in names
                 if not (callable(getattr(module, n)) or inspect.ismodule(getattr(module, n)))]
         lines += [f"   {public}" for public in names if public not in data]
+        if shared:
+            role = lambda n: "class" if inspect.isclass(getattr(module, n)) else "func"
+            lines += ["", "Also from this module (described with the package): "
+                      + ", ".join(f":{role(n)}:`stability.{n}`" for n in shared) + "."]
         if data:
             lines += ["", "Constants", "---------", ""]
             for public in data:

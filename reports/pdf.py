@@ -546,7 +546,7 @@ def compute_report(model, vmin: float, vmax: float, speeds: Sequence[float] | st
         (:data:`PEAK`) the peak of the map's fastest band (:func:`peak_speed`), none for
         tracks of unequal radii.
     study : bool
-        Run the parameter study (:func:`chapter5_study`: thesis chapter 5, 0.8x and 1.2x,
+        Run the parameter study (:func:`simulate.study.parameter_study`: thesis chapter 5, 0.8x and 1.2x,
         toe and camber values; else :func:`band_study`).
     dv : float
         Grid step of the map [km/h].

@@ -93,7 +93,7 @@ class BeamRail:
         return zp - zp ** 2 / Zs
 
     def wavenumber(self, lam: ArrayLike) -> np.ndarray:
-        """b(lambda) [1/m]: the principal fourth root of (m'*lambda^2 + k_f)/(4*EI), Re b > 0.
+        """b(lambda) [1/m]: the principal fourth root of ``(m' lambda^2 + k_f)/(4 EI)``, Re b > 0.
 
         Parameters
         ----------

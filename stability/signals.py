@@ -24,13 +24,26 @@ def early_signal(signum, frame):
 
     Nothing has been written yet, so there is nothing to clean up; a second :func:`~stability.cli.common.run`
     replaces this handler by one that cleans up, and restores it afterwards.
+
+    Parameters
+    ----------
+    signum : int
+        The signal.
+    frame : frame
+        The interrupted frame.
     """
     import os
     os._exit(128 + signum)
 
 
 def interrupted_while_loading(prog: str | None = None) -> None:
-    """A Ctrl-C while the command's modules load: one line, exit 130, no traceback."""
+    """A Ctrl-C while the command's modules load: one line, exit 130, no traceback.
+
+    Parameters
+    ----------
+    prog : str, optional
+        The command's name (default: from ``sys.argv[0]``).
+    """
     import os
     if not prog:
         prog = os.path.basename(sys.argv[0]) if sys.argv and sys.argv[0] else "polywear"
@@ -85,7 +98,13 @@ def entry_line(frame) -> bool:
 
 def runs_a_command(names: dict) -> bool:
     """True when a module's globals ``names`` hold a command's entry point (``main``,
-    ``sim_main``, ...: a console script, or a ``python -c`` line that calls one)."""
+    ``sim_main``, ...: a console script, or a ``python -c`` line that calls one).
+
+    Parameters
+    ----------
+    names : dict
+        A module's globals.
+    """
     return any(callable(v) and str(getattr(v, "__module__", "")).startswith(COMMAND_MODULES)
                and str(getattr(v, "__name__", "")).endswith("main") for v in list(names.values()))
 

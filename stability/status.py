@@ -34,7 +34,8 @@ __all__ = ["Status", "worst", "Reason", "Failure", "row_status"]
 
 
 class Status(enum.Enum):
-    """Outcome of a root computation, with its message and the error :meth:`raise_for` raises.
+    """Outcome of a root computation, with its message and the error
+    :meth:`~stability.status.Status.raise_for` raises.
 
     Attributes
     ----------
@@ -64,7 +65,7 @@ class Status(enum.Enum):
 
     @property
     def error(self) -> type | None:
-        """The exception class :meth:`raise_for` raises (None for OK)."""
+        """The exception class :meth:`~stability.status.Status.raise_for` raises (None for OK)."""
         return self._error
 
     def raise_for(self, detail: str = "") -> None:

@@ -102,7 +102,17 @@ def _eigvals2(N):
 
 
 def eigvals_stack(N):
-    """Eigenvalues of a stack of matrices (..., m) (2 x 2: closed form, :func:`_eigvals2`)."""
+    """Eigenvalues of a stack of matrices (..., m) (2 x 2: closed form, :func:`_eigvals2`).
+
+    Parameters
+    ----------
+    N : np.ndarray complex (..., m, m)
+        The matrices.
+
+    Returns
+    -------
+    np.ndarray complex (..., m)
+    """
     if N.shape[-1] != 2:
         return np.linalg.eigvals(N)
     l1, l2, _ = _eigvals2(N)
@@ -116,6 +126,18 @@ def eig_stack(N):
 
     2 x 2 in closed form (:func:`_eigvals2`; each eigenvector from the better of its two
     formulas, rows 1 and 2 of (N - lambda) v = 0); larger matrices by LAPACK.
+
+    Parameters
+    ----------
+    N : np.ndarray complex (..., m, m)
+        The matrices.
+
+    Returns
+    -------
+    w : np.ndarray complex (..., m)
+        Eigenvalues.
+    V, Vinv : np.ndarray complex (..., m, m)
+        Right eigenvectors (columns) and the inverse of V.
     """
     if N.shape[-1] != 2:
         w, V = np.linalg.eig(N)

@@ -123,7 +123,7 @@ def test_two_axles_on_one_rail():
     _check(ws, 150, 350, 5.0, 8, n_min=10)
 
 
-@pytest.mark.slow
+@pytest.mark.minutes   # the off-chain edges of this 4-track map are bisected on mpmath roots
 def test_two_axles_on_one_rail_full_range():
     _check(railway_wheelset(track="beam", axles=2), 100, 400, 5.0, 20, n_min=60)
 

@@ -62,7 +62,6 @@ def test_an_undamped_mode_driven_unstable_is_counted_and_proven():
     assert int(np.sum(eng.roots.real > 0)) == int(np.sum(mine.real > 0))
 
 
-@pytest.mark.slow      # about 140 s: the band's peak lies at the pole, where the roots are mpmath's
 def test_the_map_makes_a_band_of_an_unstable_pole_root():
     from stability.sweep import stability_map
     tm = stability_map(two_rib_tyre(kth=0.0), 120.0, 134.0, dv=1.0, kmax=4)

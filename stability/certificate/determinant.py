@@ -76,8 +76,18 @@ def _scalar(problem, s):
 def matrix_values(problem, s):
     """M(s) and M'(s) at the points ``s`` (N,), scaled by e^(-shift): one matrix product each.
 
-    Returns ``M, dM`` (N, n, n), ``shift`` (N,), the scaled exponentials E (N, m) and the
-    powers s^k (N, d + 1).
+    Parameters
+    ----------
+    problem : DelayProblem
+        The characteristic matrix sum_i A_i(s) e^(-tau_i s).
+    s : np.ndarray complex (N,)
+        The points [1/time unit of the delays].
+
+    Returns
+    -------
+    tuple
+        ``M, dM`` (N, n, n), ``shift`` (N,), the scaled exponentials E (N, m) and the powers
+        s^k (N, d + 1).
     """
     c = problem.coefs                                    # (m, n, n, d+1)
     m, n, _, d1 = c.shape

@@ -45,6 +45,11 @@ def sup_H(sysm):
     over the segments of a grid set by the poles, halved until each disc's bound is
     within 0.1 % of the largest value sampled, plus a bound of the tail beyond the grid).
 
+    Parameters
+    ----------
+    sysm : WearLoopBatch
+        The one-track system (its rows' parameters and speeds).
+
     Returns
     -------
     bound : np.ndarray (size,)

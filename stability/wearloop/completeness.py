@@ -68,7 +68,21 @@ class CompletenessStage:
 
 
 def count_roots_found(proofs: CertifyStage, sigma_min: float, sR) -> np.ndarray:
-    """Listed roots in the region per row, conjugates included."""
+    """Listed roots in the region per row, conjugates included.
+
+    Parameters
+    ----------
+    proofs : CertifyStage
+        The chain and mechanical roots of every row.
+    sigma_min : float
+        Left edge of the region [1/rad].
+    sR : np.ndarray (B,)
+        Right edge of each row's region [1/rad].
+
+    Returns
+    -------
+    np.ndarray of int (B,)
+    """
     roots, mech = proofs.chain, proofs.mechanical
     in_chain = (roots.real >= sigma_min) & (roots.real <= sR[:, None])
     found = 2 * in_chain[:, 1:].sum(1) + in_chain[:, 0]

@@ -154,7 +154,21 @@ def duplicate_mechanical(chain: np.ndarray, mech: np.ndarray,
                           chain_radius: np.ndarray | None = None) -> np.ndarray:
     """Mask (B, m) of mechanical roots equal (to DUPLICATE_DISTANCE) to a chain root or an
     earlier mechanical root of the same row, or inside a chain root's certified disc
-    (``chain_radius``, 0 where not certified: such a disc holds exactly one zero)."""
+    (``chain_radius``, 0 where not certified: such a disc holds exactly one zero).
+
+    Parameters
+    ----------
+    chain : np.ndarray complex (B, n)
+        The chain roots of each row [1/rad].
+    mech : np.ndarray complex (B, m)
+        The mechanical roots of each row [1/rad] (NaN: none).
+    chain_radius : np.ndarray (B, n), optional
+        The chain roots' certified disc radii [1/rad].
+
+    Returns
+    -------
+    np.ndarray bool (B, m)
+    """
     dup = np.zeros(mech.shape, bool)
     if mech.shape[1] == 0:
         return dup
