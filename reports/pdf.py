@@ -647,6 +647,8 @@ def _steps(nmodels, speeds, study, model):
 
 
 # ------------------------------------------------------------------ drawing
+#: Characters of a monospaced table line that fit the A4 page at the table's font size.
+TABLE_COLUMNS = 120
 PAGE_TOP = 0.93          # figure fraction of the first text line on a text page
 PAGE_BOTTOM = 0.04       # figure fraction: bottom margin, no text line reaches below it
 LINE_PITCH = 1.55        # line spacing in units of the font size
@@ -755,17 +757,19 @@ def _loop_lines(m) -> list:
 
 def _tracks_lines(m) -> list:
     """The wear tracks of a model: radius, kappa, Cwear and wear law per track (track 1 first)."""
-    lines = [f"{m.m} wear track{'s' if m.m > 1 else ''} ({theory_page('tracks')}), track 1 first:", "",
+    equation = "  characteristic equation: " + (
+        "det(e^(2 pi s) I - M(s)) = 0, M = I - diag(kappa) F K(Omega s) F" if m.equal_radii else
+        "det(I - M(s) E(s)) = 0, E = diag(e^(-2 pi rho_i s)) (radii differ)")
+    if m.m == 1:                 # its radius, kappa, Cwear and law are on the lines above
+        return [f"1 wear track ({theory_page('tracks')}):", equation]
+    lines = [f"{m.m} wear tracks ({theory_page('tracks')}), track 1 first:", "",
              f"  {'track':<6} {'radius [m]':>11} {'kappa [m/N]':>13} {'Cwear [-]':>11}  wear law"]
     laws = m.wear_laws
     radii, kappa, cwear = (np.ravel(x).astype(float) for x in (m.radii, m.kappa, m.cwear))
     for i in range(m.m):
         lines.append(f"  {i + 1:<6d} {radii[i]:>11.6g} {kappa[i]:>13.6g} {cwear[i]:>11.6g}  "
                      f"{laws[i] if i < len(laws) else laws[0]}")
-    lines.append("  characteristic equation: " + (
-        "det(e^(2 pi s) I - M(s)) = 0, M = I - diag(kappa) F K(Omega s) F" if m.equal_radii else
-        "det(I - M(s) E(s)) = 0, E = diag(e^(-2 pi rho_i s)) (radii differ)"))
-    return lines
+    return lines + [equation]
 
 
 def _per_track(x, fmt: str) -> str:
@@ -834,15 +838,21 @@ def _title_page(fig, data: ReportData):
               "e^(2 pi Re s) - 1.",
               "Roots are certified (a disc of radius < |Re s| proven to hold exactly one root); the",
               "list is proven complete (Rouche's theorem on every unit strip); the encirclement count",
-              "comes from the argument principle on a closed contour, independently of the roots.",
-              "The mode of a band (its peak, several tracks) is v with M v = e^(2 pi s) v, v_1 = 1: |v_i| is",
-              "track i's amplitude against track 1, arg v_i its shift along the circumference."]
+              "comes from the argument principle on a closed contour, independently of the roots."]
+    if m.m > 1:                  # one track: a band has no mode across tracks to read
+        lines += ["The mode of a band (its peak) is v with M v = e^(2 pi s) v, v_1 = 1: |v_i| is",
+                  "track i's amplitude against track 1, arg v_i its shift along the circumference."]
     return _text_page(fig, lines, top=0.88, size=8)
 
 
 def _bands_lines(mp):
-    """The band table of :meth:`StabilityMap.bands_table`, as lines."""
-    return mp.bands_table().splitlines()
+    """The band table of :meth:`StabilityMap.bands_table`, as lines; its notes below the rows
+    (the growth measures' definition, the wear rate) wrapped to the page's width."""
+    out = []
+    for line in mp.bands_table().splitlines():
+        out += textwrap.wrap(line, TABLE_COLUMNS) if len(line) > TABLE_COLUMNS and "  " not in line.strip() \
+            else [line]
+    return out
 
 
 def _map_page(fig, data: ReportData):

@@ -170,13 +170,13 @@ def _text_baselines(page):
 
 @pytest.mark.slow                    # a whole quarter-car report at kmax 30
 def test_long_band_table_continues_on_further_pages(tmp_path):
-    """The quarter car at kmax 30: 36 band rows do not fit under the chart; every row must
+    """The quarter car at kmax 40: 46 band rows do not fit under the chart; every row must
     be printed (on the map page or its continuation) and nothing drawn below the margin."""
     path = tmp_path / "q.pdf"
     # one speed page at 30 km/h: the simulations cover fewer revolutions than at 112 km/h
-    (data,) = build_report(QCAR, path, 10, 130, speeds=[30.0], dv=5.0, kmax=30, progress=False)
+    (data,) = build_report(QCAR, path, 10, 130, speeds=[30.0], dv=5.0, kmax=40, progress=False)
     bands = data.map.bands
-    assert len(bands) == 36
+    assert len(bands) == 46
     pages = pypdf.PdfReader(path).pages
     assert len(pages) == 1 + 2 + 1 + 1          # title, map + continuation, speed, cross-check
     first = _band_rows(_norm(pages[1].extract_text()))
