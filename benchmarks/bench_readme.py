@@ -57,7 +57,7 @@ stability_map(car, 10, 130).bands
 
 #: (name, command, the README's stated time [s])
 EXAMPLES = [
-    ("stability-map --vmin 10 --vmax 130", ["stability-map", "--vmin", "10", "--vmax", "130"], 5),
+    ("stability-map --vmin 10 --vmax 130", ["stability-map", "--vmin", "10", "--vmax", "130"], 1),
     ("library block (roots, map, locus, simulation, report)", [sys.executable, "-c", LIBRARY], 10),
     ("vectorised find_roots, 21 kb x 1200 speeds", [sys.executable, "-c", VECTOR], 5),
     ("design_sweep, 1000 tyres", [sys.executable, "-c", SWEEP], 60),
