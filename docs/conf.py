@@ -83,13 +83,13 @@ def write_api_pages() -> None:
     if out.exists():
         shutil.rmtree(out)           # stubs of names that left __all__ must not linger
     out.mkdir(parents=True)
+    top = importlib.import_module("stability")
     for name, title in API_MODULES.items():
         module = importlib.import_module(name)
         lines = [title, "=" * len(title), "", f".. automodule:: {name}", "   :no-members:", "",
                  f".. currentmodule:: {name}", "", ".. autosummary::", "   :toctree: .", ""]
         names = sorted(getattr(module, "__all__", None) or API_NAMES[name])
         # a name the top-level package documents already is referred to, not described twice
-        top = importlib.import_module("stability")
         shared = [n for n in names if name != "stability" and n in getattr(top, "__all__", ())
                   and getattr(top, n, None) is getattr(module, n)]
         names = [n for n in names if n not in shared]

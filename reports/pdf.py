@@ -44,6 +44,7 @@ from stability.docpages import theory_page
 from stability.errors import ParameterError
 from stability.locus import encirclement_locus
 from stability.magic_formula import MF_KEYS
+from stability.modes import round_phase, spot_words
 from stability.output import atomic_path, check_output_path
 from stability.parameters import DETAIL_SPEED, SPECS, check_speed, unit_of
 from stability.plotting import law_title
@@ -624,14 +625,6 @@ def compute_report(model, vmin: float, vmax: float, speeds: Sequence[float] | st
                       cross=cross, study=rows, initiation=init)
 
 
-def _phase(p: float) -> float:
-    """A phase [deg] as a table shows it: to 0.01 deg in (-180, 180], no -0.00 (+180.00, never
-    -180.00, so a branch's phase does not flip sign from row to row on rounding)."""
-    q = round(float(p), 2)
-    q -= 360.0 * math.ceil((q - 180.0) / 360.0)
-    return q + 0.0
-
-
 def _priced(speeds, model) -> list:
     """The detail speeds as the work estimate counts them (:data:`PEAK`: one speed, none for
     unequal radii; its value is known only after the map)."""
@@ -995,7 +988,6 @@ def _speed_title(data: ReportData, v) -> str:
     The fastest-growing spot number is the cross-check's (the exactly linear run, whose
     rates are the roots'), so this page and the cross-check page cannot disagree.
     """
-    from stability.modes import spot_words
     loc, sim = data.loci[v], data.sims[v]
     cross = next(c for c in data.cross if c.speed == float(v))
     g = cross.simulated_growth
@@ -1046,7 +1038,7 @@ def _cross_page(fig, data: ReportData):
         for n, k in enumerate(c.k):
             for j in range(c.growth_roots.shape[1]):
                 pairs = zip(c.phase_roots[n, j, 1:], c.phase_sim[n, j, 1:])
-                ph = "; ".join(f"{_phase(a):+7.2f} / {_phase(b):+7.2f}" for a, b in pairs)
+                ph = "; ".join(f"{round_phase(a, 2):+7.2f} / {round_phase(b, 2):+7.2f}" for a, b in pairs)
                 lines.append(f"{'':>12}{int(k):3d} {j + 1:3d}  {c.growth_roots[n, j]:+12.4e} "
                              f"{c.growth_sim[n, j]:+12.4e} {c.growth_error[n, j]:10.2e}   {ph}".rstrip())
     return _text_page(fig, lines, top=PAGE_TOP, size=6.5,

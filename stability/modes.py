@@ -8,11 +8,13 @@ other to compare with: its mode is "one track".
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import ArrayLike
 
-__all__ = ["mode_of", "mode_label", "mode_text", "spot_words", "MODE_ALIGNED_DEG", "MODE_ALONE",
-           "PHASE_ROUND_DEG"]
+__all__ = ["mode_of", "mode_label", "mode_text", "round_phase", "spot_words", "MODE_ALIGNED_DEG",
+           "MODE_ALONE", "PHASE_ROUND_DEG"]
 
 
 def mode_of(v: ArrayLike) -> dict:
@@ -102,13 +104,34 @@ def mode_text(mode: dict) -> str:
     str
     """
     def phase(p):
-        q = round(float(p), 1)
-        if q <= -180.0 or q == 0.0:
-            q = abs(q)
+        q = round_phase(p, 1)
         return f"{q:+.1f}" if q not in (0.0, 180.0) else f"{q:.1f}"
 
     rest = ", ".join(f"{q:.3g} at {phase(p)}" for q, p in zip(mode["ratio"][1:], mode["phase_deg"][1:]))
     return f"{mode['label']}: {rest}" if rest else mode["label"]
+
+
+def round_phase(p: float, ndigits: int) -> float:
+    """A phase [deg] rounded for a table: to ``ndigits`` decimals, in (-180, 180], no -0.0.
+
+    A phase that rounds to -180 is +180, so a branch's phase does not flip sign from row to
+    row on rounding.
+
+    Parameters
+    ----------
+    p : float
+        Phase [deg], any value.
+    ndigits : int
+        Decimals kept.
+
+    Returns
+    -------
+    float
+        The rounded phase [deg].
+    """
+    q = round(float(p), ndigits)
+    q -= 360.0 * math.ceil((q - 180.0) / 360.0)
+    return q + 0.0
 
 
 def spot_words(k: int) -> str:

@@ -862,12 +862,14 @@ def _off_chain_bands(batch, rs, V, kmax, sigma_min, with_chain=False, chain_band
     edge = np.zeros(len(brk))
     unknown = np.zeros(len(brk), bool)
     todo = []
+    per_k = {}                     # spot number -> its edge speeds, every branch, once
+    for (kk, _), xs in (edges or {}).items():
+        per_k[kk] = np.union1d(per_k.get(kk, np.zeros(0)), np.ravel(np.asarray(xs, float)))
     for i, (n, _) in enumerate(brk):
-        k = runs[n][0][0]
         lo, hi = sorted((float(v_out[i]), float(v_in[i])))
-        cand = [] if edges is None else sorted({float(x) for (kk, _), xs in edges.items() if kk == k
-                                                for x in np.ravel(xs) if lo <= x <= hi})
-        if len(cand) == 1:
+        e = per_k.get(runs[n][0][0], np.zeros(0))
+        cand = e[(e >= lo) & (e <= hi)]
+        if cand.size == 1:
             edge[i] = cand[0]
         else:
             todo.append(i)

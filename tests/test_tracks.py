@@ -489,3 +489,13 @@ def test_design_sweep_of_two_rib_sets_is_the_map():
         design_sweep(base, {"rib_split": [0.1, 1.5]}, 40, 130, executor="serial")
 
 
+
+
+def test_phases_round_into_one_half_open_interval():
+    # the tables' one rounding rule (stability.modes.round_phase): (-180, 180], no -0.0
+    from stability.modes import mode_text, round_phase
+    assert [round_phase(p, 2) for p in (-180.0, -179.999, 180.0, -0.001, 359.0, -540.0, 181.0)] == \
+        [180.0, 180.0, 180.0, 0.0, -1.0, 180.0, -179.0]
+    assert str(round_phase(-0.004, 2)) == "0.0"
+    assert mode_text({"ratio": [1.0, 0.5, 0.25], "phase_deg": [0.0, -179.96, -0.04], "label": "x"}) == \
+        "x: 0.5 at 180.0, 0.25 at 0.0"
