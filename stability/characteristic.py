@@ -40,7 +40,7 @@ if TYPE_CHECKING:
     from .models import QuarterCarModel, TyreModel
 
 __all__ = ["LOG1P_SWITCH", "log1p_complex", "log_abs_mu", "expm1_complex", "mechanical_polynomials",
-           "wear_loop_polynomials", "WearLoopBatch", "TrackSystem", "det_A", "det_A_and_derivative",
+           "wear_loop_polynomials", "WearLoopBatch", "TrackSystem", "idle_tracks", "det_A", "det_A_and_derivative",
            "wear_multiplier", "belt_response", "characteristic_matrix", "UNDAMPED_TOL",
            "undamped_mechanics"]
 
@@ -661,6 +661,32 @@ class WearLoopBatch:
 
 
 # ----------------------------------------------------------------- public API
+def idle_tracks(kappa: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray) -> np.ndarray:
+    """Per track: no wear feedback, exactly (kappa_i = 0, or row or column i of K identically 0).
+
+    Row i of N = diag(kappa) F K F vanishes when kappa_i = 0 or K's row i does (C's and D's
+    rows i exactly 0); column i when K's column i does (B's and D's columns).  Either way
+    det(I - M E) holds the factor 1 - e^(-2*pi*rho_i*s): track i's chain j*n/rho_i are exact
+    roots on the imaginary axis at every speed (neutral; :theory:`tracks`).  Exact zeros
+    only: a coefficient of 1e-300 is a (weak) feedback and is solved as one.
+
+    Parameters
+    ----------
+    kappa : np.ndarray (m,)
+        Wear coefficients [m/N].
+    B, C, D : np.ndarray
+        K's state-space matrices (n x m, m x n, m x m).
+
+    Returns
+    -------
+    np.ndarray bool (m,)
+    """
+    kappa = np.asarray(kappa, float)
+    row = ~np.any(D != 0, axis=1) & ~np.any(C != 0, axis=1)
+    col = ~np.any(D != 0, axis=0) & ~np.any(B != 0, axis=0)
+    return (kappa == 0) | row | col
+
+
 class TrackSystem(WearLoopBatch):
     """The wear loop's batch of several tracks: the matrix structure (:theory:`tracks`).
 
@@ -734,6 +760,7 @@ class TrackSystem(WearLoopBatch):
             self.rnorm = np.full(self.poles.shape, np.inf)
         self.dnorm = float(upper(np.linalg.norm(D, 2), self.m * self.m + NORM_GROWTH))
         self.kmax_abs = float(np.max(np.abs(self.kappa)))
+        self.idle = idle_tracks(self.kappa, B, C, D)
 
     # ------------------------------------------------------------ N(s), N'(s)
         self._set_speed(np.zeros(0) if speed is None else speed)
@@ -776,8 +803,8 @@ class TrackSystem(WearLoopBatch):
 
     @property
     def wear_free(self) -> np.ndarray:
-        """Per row: kappa = 0 on every track (M = I: every root neutral)."""
-        return np.full(self.size, bool(np.all(self.kappa == 0)))
+        """Per row: every track idle (:func:`idle_tracks`): every root exactly neutral, s = j*n/rho_i."""
+        return np.full(self.size, bool(np.all(self.idle)))
 
     def loop_matrix(self, s: complex, speed: float) -> tuple[np.ndarray, np.ndarray]:
         """N(s) = diag(kappa) F K(Omega*s) F and dN/ds at one speed.

@@ -147,8 +147,12 @@ def _per_track(name: str, value, m: int, check=None) -> np.ndarray:
 def _pinned_kappa(value, m: int) -> np.ndarray:
     """A pinned kappa per track [m/N]; kappa <= 0 warned as for one track (wear.warn_cwear)."""
     k = _per_track("kappa", value, m, lambda n, x: _number(n, x, -math.inf, unit="m/N"))
-    if np.any(k <= 0):
-        warn_cwear(pinned=True, zero=bool(np.all(k == 0)), name="kappa")
+    on = lambda mask: "" if mask.all() else f" on track{'s' if mask.sum() > 1 else ''} " + \
+        ", ".join(str(i + 1) for i in np.flatnonzero(mask))
+    if np.any(k < 0):
+        warn_cwear(pinned=True, name="kappa", where=on(k < 0))
+    if np.any(k == 0):
+        warn_cwear(zero=True, name="kappa", where=on(k == 0))
     return k
 
 

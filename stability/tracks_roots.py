@@ -1279,8 +1279,9 @@ def delay_problem(model, speed: float, rho: ArrayLike | None = None):
     return DelayProblem(coefs.astype(complex), np.array(delays))
 
 
-def _notch_roots(sysm, kk, nu0, delta, nu, vec, conv) -> np.ndarray:
-    """The exact neutral roots s = j*k at a patch notch (as :data:`stability.patch.PATCH_NOTCH`).
+def _notch_roots(sysm, kk, N0, nu0, delta, nu, vec, conv) -> np.ndarray:
+    """The exact neutral roots s = j*k at a patch notch (as :data:`stability.patch.PATCH_NOTCH`)
+    and on an idle track (:func:`stability.characteristic.idle_tracks`, at every k).
 
     Where track i's patch filter vanishes at j*k (phi_i*k = n*pi, |F_i(j*k)| below
     PATCH_NOTCH), row and column i of N(j*k) vanish, so M(j*k) e_i = e_i and s = j*k is a root
@@ -1295,10 +1296,11 @@ def _notch_roots(sysm, kk, nu0, delta, nu, vec, conv) -> np.ndarray:
     """
     P, m = delta.shape
     neutral = np.zeros((P, m), bool)
-    if not sysm.has_patch:
+    idle = np.broadcast_to(sysm.idle[None, :], (P, m))
+    if not sysm.has_patch and not idle.any():
         return neutral
     F, _ = patch_filter(1j * kk[:, None], sysm.phi[None, :], sysm.pressure)      # (P, m)
-    notch = (np.abs(F) < PATCH_NOTCH) & (kk[:, None] > 0)
+    notch = ((np.abs(F) < PATCH_NOTCH) & (kk[:, None] > 0)) | idle
     nn = notch.sum(axis=1)
     if not nn.any():
         return neutral
@@ -1309,7 +1311,10 @@ def _notch_roots(sysm, kk, nu0, delta, nu, vec, conv) -> np.ndarray:
     conv[neutral] = True
     for p in np.flatnonzero(nn):
         for j, i in zip(np.flatnonzero(neutral[p]), np.flatnonzero(notch[p])):
-            vec[p, j] = np.eye(m)[i]
+            # e_i is N's null vector where column i vanishes (a notch, K's column 0); else
+            # (kappa_i = 0: row i only) Newton's
+            if not idle[p, i] or not np.any(N0[p][:, i]) or not np.all(np.isfinite(vec[p, j])):
+                vec[p, j] = np.eye(m)[i]
     return neutral
 
 
@@ -1369,7 +1374,7 @@ def matrix_roots(sysm: TrackSystem, speed: ArrayLike, kmax: int = 15, count: boo
     nu0 = eig0[0]                                                     # first-order starts (P, m)
     cache: dict = {}
     delta, nu, vec, conv = branch_roots(sysm, Om[:, None], kk[:, None], nu0, cache=cache)
-    neutral = _notch_roots(sysm, kk, nu0, delta, nu, vec, conv)
+    neutral = _notch_roots(sysm, kk, N0, nu0, delta, nu, vec, conv)
     # strip 0 of a real system: a root whose imaginary part is rounding is real (N(sigma) real)
     z0 = (kk == 0)[:, None] & conv & (np.abs(delta.imag) <= REAL_RTOL * np.abs(delta))
     delta[z0] = delta[z0].real

@@ -74,6 +74,7 @@ __all__ = ["unequal_roots", "column_bands", "detuning_growth", "chain_starts", "
            "no_roots_right_of", "cut_lines", "patched_system"]
 
 NEWTON_STEPS = 40
+EIG_ULPS = 64         # units of U in the eigenvalues' absolute rounding (Newton's settling floor)
 GROUP = 0.05            # zeros of g0 closer than this [1/rad] start as one group (coupled tracks)
 LOOP_DPS = 40           # digits of the loop form's coefficients before their one rounding
 COEF_ULPS = 4           # units of U in each rounded coefficient of the loop form (its mpmath bound)
@@ -149,8 +150,12 @@ def cut_lines(rho: np.ndarray, kmax: int) -> np.ndarray:
     return np.array(ys)
 
 
-def _Z(sysm, b, d, Om, rho):
-    """Z(s) = diag(expm1(2*pi*rho_l*s)) + N(s) at s = j*b + d, phases reduced mod 1 (and Lambda)."""
+def _Z(sysm, b, d, Om, rho, keep=None):
+    """Z(s) = diag(expm1(2*pi*rho_l*s)) + N(s) at s = j*b + d, phases reduced mod 1 (and Lambda).
+
+    ``keep`` (m,) bool: only those tracks' rows and columns (the idle tracks left out: their
+    row or column of Z is expm1(...) e_i, a factor of det Z of its own).
+    """
     theta = rho * b[..., None]
     theta = theta - np.round(theta)
     e = np.expm1(TWO_PI * (rho * d[..., None] + 1j * theta))
@@ -160,6 +165,8 @@ def _Z(sysm, b, d, Om, rho):
     Z = N.copy()
     Z[..., np.arange(m), np.arange(m)] += e
     lam = TWO_PI * rho * (1.0 + e)
+    if keep is not None:
+        Z, lam = Z[..., keep, :][..., :, keep], lam[..., keep]
     return Z, lam
 
 
@@ -429,7 +436,7 @@ class _Groups:
         first = np.concatenate([[0], np.cumsum(self.size)[:-1]])
         self.rank = np.arange(nz) - first[g]                # place in its group, by Im
 
-    def starts(self, sysm, rho, Om, zi):
+    def starts(self, sysm, rho, Om, zi, keep=None):
         """delta0 of the roots from zeros zi: c + eig(-Lambda^-1 Z(c)), the group's nearest-0 ones by Im.
 
         Parameters
@@ -442,6 +449,8 @@ class _Groups:
             Rotation speeds [rad/s], one per root.
         zi : np.ndarray int
             The zero of g0 each root starts from.
+        keep : np.ndarray bool (m,), optional
+            The tracks solved for (see :func:`_Z`).
 
         Returns
         -------
@@ -450,7 +459,7 @@ class _Groups:
         """
         g = self.group[zi]
         c = self.centre[g]
-        Z, lam = _Z(sysm, c, np.zeros(c.size, complex), Om, rho)
+        Z, lam = _Z(sysm, c, np.zeros(c.size, complex), Om, rho, keep)
         phi = eig_stack(-Z / lam[..., :, None])[0]
         sel = np.take_along_axis(phi, np.argsort(np.abs(phi), axis=1), axis=1)
         key = np.where(np.arange(phi.shape[1])[None, :] < self.size[g][:, None], sel.imag, np.inf)
@@ -459,7 +468,7 @@ class _Groups:
         return pick + 1j * (c - self.b0[zi])
 
 
-def _newton(sysm, b, d, Om, rho):
+def _newton(sysm, b, d, Om, rho, keep=None):
     """s = j*b + d <- s + phi(s), phi the eigenvalue of -Lambda^-1 Z nearest 0 (vectorised)."""
     d = d.astype(complex).copy()
     conv = np.zeros(d.shape, bool)
@@ -468,11 +477,14 @@ def _newton(sysm, b, d, Om, rho):
     for _ in range(NEWTON_STEPS):
         if act.size == 0:
             break
-        Z, lam = _Z(sysm, b[act], d[act], Om[act], rho)
+        Z, lam = _Z(sysm, b[act], d[act], Om[act], rho, keep)
         phi = eig_stack(-Z / lam[..., :, None])[0]
         step = phi[np.arange(act.size), np.argmin(np.abs(phi), axis=1)]
         d[act] += step
-        small = np.abs(step) <= 1e-14 * np.abs(d[act]) + 1e-300
+        # settled: the step is below d's own digits or below the eigenvalues' rounding
+        # (LAPACK's backward error, about U*||Lambda^-1 Z|| absolute)
+        floor = EIG_ULPS * U * np.max(np.abs(phi), axis=1)
+        small = np.abs(step) <= 1e-14 * np.abs(d[act]) + floor + 1e-300
         settle[act] = np.where(small, settle[act] + 1, 0)
         bad = ~np.isfinite(d[act])
         done = (settle[act] >= 2) | bad
@@ -482,25 +494,60 @@ def _newton(sysm, b, d, Om, rho):
     return d, conv
 
 
+def _chain_roots(sysm, rho, kmax, Om, zi):
+    """Newton's chain roots from the zeros ``zi`` of g0 (one per entry, rotation speeds Om).
+
+    An idle track's zeros (:func:`stability.characteristic.idle_tracks`) are exact roots,
+    d = 0; the others are solved on Z without the idle tracks, so that Newton's nearest
+    eigen-branch is never an idle track's factor.
+
+    Returns
+    -------
+    d : np.ndarray complex
+        s - j*b0[zi] [1/rad] (NaN where Newton failed).
+    conv : np.ndarray bool
+    """
+    b0, track, _ = chain_starts(rho, int(kmax))
+    idle = sysm.idle[track]
+    d = np.zeros(zi.size, complex)
+    conv = np.ones(zi.size, bool)
+    act = np.flatnonzero(~idle[zi])
+    if act.size:
+        keep = ~sysm.idle if sysm.idle.any() else None
+        live = np.flatnonzero(~idle)                     # the active zeros, in b0's order
+        pos = np.cumsum(~idle) - 1                       # each zero's place among them
+        z = pos[zi[act]]
+        d0 = _Groups(b0[live]).starts(sysm, rho, Om[act], z, keep)
+        d[act], conv[act] = _newton(sysm, b0[live][z], d0, Om[act], rho, keep)
+    return d, conv
+
+
 def _column_roots(model, sysm, V, cols, kmax):
     """Newton's roots of chain columns ``cols`` only, at speeds V (one column each) [1/rad]."""
     rho = model.rho
     b0, _, _ = chain_starts(rho, int(kmax))
     Om = np.asarray(V, float) * KMH / sysm.r
-    d0 = _Groups(b0).starts(sysm, rho, Om, cols)
-    d, _ = _newton(sysm, b0[cols], d0, Om, rho)
+    d, _ = _chain_roots(sysm, rho, kmax, Om, np.asarray(cols))
     return 1j * b0[cols] + d
 
 
 def _mode(sysm, b, d, Om, rho):
-    """Null vector x of Z at the root, as wear amplitudes U = E^-1 x normalised U_1 = 1."""
-    Z, _ = _Z(sysm, b, d, Om, rho)
+    """Null vector x of Z at the root, as wear amplitudes U = E^-1 x normalised U_1 = 1.
+
+    Roots Newton lost (d NaN) get a NaN mode.
+    """
+    out = np.full((d.size, rho.size), np.nan + 0j)
+    ok = np.flatnonzero(np.isfinite(d))
+    if ok.size == 0:
+        return out
+    Z, _ = _Z(sysm, b[ok], d[ok], Om[ok], rho)
     w, V, _ = eig_stack(Z)
-    x = V[np.arange(d.size), :, np.argmin(np.abs(w), axis=1)]
-    s = 1j * b + d
+    x = V[np.arange(ok.size), :, np.argmin(np.abs(w), axis=1)]
+    s = 1j * b[ok] + d[ok]
     U = x * np.exp(TWO_PI * rho * s[:, None])
     with np.errstate(invalid="ignore", divide="ignore"):
-        return U / U[:, :1]
+        out[ok] = U / U[:, :1]
+    return out
 
 
 # ---------------------------------------------------------------- certificates (the engine's)
@@ -847,22 +894,20 @@ def unequal_roots(model, speed: ArrayLike, kmax: int = 15, sysm: TrackSystem | N
     b0, track, n_own = chain_starts(rho, int(kmax))
     nz = b0.size
     Om = np.repeat(Omv, nz)
-    d0 = _Groups(b0).starts(sysm, rho, Om, np.tile(np.arange(nz), V.size))
-    d, conv = _newton(sysm, np.tile(b0, V.size), d0, Om, rho)
+    d, conv = _chain_roots(sysm, rho, kmax, Om, np.tile(np.arange(nz), V.size))
     d = d.reshape(V.size, nz)
     conv = conv.reshape(V.size, nz)
+    neutral = np.broadcast_to(sysm.idle[track][None, :], d.shape)   # exact: s = j*n/rho_i
     s = 1j * b0[None, :] + d
-    # duplicates: two starts on one root
-    srt = np.sort_complex(np.where(conv, s, np.inf))
-    dup = np.any(np.abs(np.diff(srt, axis=1)) <= 1e-12 * (1 + np.abs(srt[:, 1:])), axis=1)
+    dup = _duplicates(s, d, conv & ~neutral)          # the idle tracks' exact roots may coincide
     eng = _Engine(model, sysm)
     rad = _disc_radii(s, conv & ~dup[:, None], eng.form.origin > 0)
     cuts = cut_lines(rho, int(kmax))
     lo = np.concatenate([[-cuts[0]], cuts[:-1]])
     hi = cuts
     extra = np.where((lo < 0) & (hi > 0), eng.form.origin, 0)     # the patch factors' zeros at 0
-    cert = np.zeros((V.size, nz), bool)
-    radius = np.full((V.size, nz), np.nan)
+    cert = neutral.copy()                # an idle track's roots: on the axis, sign 0 known
+    radius = np.where(neutral, 0.0, np.nan)
     eng.prepare(V, np.where(conv & ~dup[:, None], s, np.nan), rad, lo, hi)   # every speed at once
     counts = np.full((V.size, lo.size), -1)
     found = np.zeros((V.size, lo.size), int)
@@ -912,11 +957,29 @@ def unequal_roots(model, speed: ArrayLike, kmax: int = 15, sysm: TrackSystem | N
         if why:
             failures[(i,)] = why
     return _root_set(model, V, kmax, s, conv, cert, radius, modes, counts, found, sL, sR, failures,
-                     track, n_own)
+                     track, n_own, neutral)
+
+
+def _duplicates(s, d, conv):
+    """Per speed: did two starts converge to one root?
+
+    Two roots are one when they agree to Newton's accuracy: 1e-9 of their offsets d from
+    the chain zeros (the digits Newton settles) plus a few units of s's own rounding (two
+    starts from different chain zeros hold s in different splits j*b + d).  Distinct roots
+    closer than that fail the speed; a duplicate missed here is caught by the strip count.
+    """
+    dup = np.zeros(s.shape[0], bool)
+    z = np.where(conv, s, np.nan)
+    a = np.where(conv, np.abs(d), np.nan)
+    for off in range(1, min(s.shape[1], NEIGHBOURS + 1)):
+        tol = 1e-9 * np.fmax(a[:, off:], a[:, :-off]) + 8 * U * (1 + np.abs(z[:, off:]))
+        with np.errstate(invalid="ignore"):
+            dup |= np.any(np.abs(z[:, off:] - z[:, :-off]) <= tol, axis=1)
+    return dup
 
 
 def _root_set(model, V, kmax, s, conv, cert, radius, modes, counts, found, sL, sR, failures,
-              track, n_own) -> RootSet:
+              track, n_own, neutral) -> RootSet:
     """The unequal-radii roots as the one result type: cell (n, i) = track i's n-th chain root."""
     m = model.m
     nV = V.size
@@ -929,6 +992,8 @@ def _root_set(model, V, kmax, s, conv, cert, radius, modes, counts, found, sL, s
     rad[:, n_own, track] = np.where(cert, radius, 0.0)
     res[:, n_own, track] = np.where(conv, 0.0, np.nan)
     mod[:, n_own, track] = modes
+    neu = cell(False, bool)
+    neu[:, n_own, track] = neutral
     upper = conv & (s.real > 0) & (s.imag > 0)
     realpos = conv & (s.real > 0) & (n_own[None, :] == 0) & (np.abs(s.imag) < 1e-12)
     ok = np.all(counts >= 0, axis=1)
@@ -942,7 +1007,7 @@ def _root_set(model, V, kmax, s, conv, cert, radius, modes, counts, found, sL, s
     return RootSet(
         speeds=V, k=np.arange(nk), tracks=m, branch_roots=roots, branch_certified=cer,
         branch_radius=rad, branch_residual=res, branch_dps=np.full(roots.shape, 16, int),
-        branch_neutral=np.zeros(roots.shape, bool), branch_cluster=np.zeros(roots.shape, bool),
+        branch_neutral=neu, branch_cluster=np.zeros(roots.shape, bool),
         branch_modes=mod, mechanical=zero.astype(complex), mechanical_certified=zero.astype(bool),
         mechanical_radius=zero, mechanical_residual=zero, mechanical_modes=np.zeros((nV, 0, m), complex),
         structural_zero=False, rhp_upper=upper.sum(axis=1), rhp_real=realpos.sum(axis=1),
@@ -969,8 +1034,7 @@ def _roots_at(model, sysm, eng, V, cols, kmax):
     b0, _, _ = chain_starts(rho, int(kmax))
     nz = b0.size
     Om = np.repeat(np.asarray(V, float) * KMH / sysm.r, nz)
-    d0 = _Groups(b0).starts(sysm, rho, Om, np.tile(np.arange(nz), V.size))
-    d, conv = _newton(sysm, np.tile(b0, V.size), d0, Om, rho)
+    d, conv = _chain_roots(sysm, rho, kmax, Om, np.tile(np.arange(nz), V.size))
     d, conv = d.reshape(V.size, nz), conv.reshape(V.size, nz)
     s = 1j * b0[None, :] + d
     rows = np.arange(V.size)

@@ -32,7 +32,7 @@ class CwearWarning(UserWarning):
     """Cwear <= 0: capacity falls with load, so low force no longer causes wear."""
 
 
-def warn_cwear(pinned: bool = False, zero: bool = False, name: str = "Cwear") -> None:
+def warn_cwear(pinned: bool = False, zero: bool = False, name: str = "Cwear", where: str = "") -> None:
     """Issue the one-line :class:`CwearWarning` (the README's promise for Cwear <= 0).
 
     Parameters
@@ -43,17 +43,22 @@ def warn_cwear(pinned: bool = False, zero: bool = False, name: str = "Cwear") ->
         Cwear = 0 exactly: no wear feedback at all (every root neutral).
     name : str
         The pinned coefficient: ``"Cwear"`` or ``"kappa"`` (Cwear = kappa*K(inf)).
+    where : str
+        The tracks it holds on (several tracks), e.g. ``" on track 2"``; empty: everywhere.
 
     Warns
     -----
     CwearWarning
         Always.
     """
-    if zero:
+    if zero and where:
+        text = (f"{name} = 0{where}: no wear there; that track's harmonics are exactly neutral "
+                "(its roots sit on the imaginary axis at s = j*n*r_1/r_i)")
+    elif zero:
         text = (f"{name} = 0: there is no wear feedback; every harmonic is exactly neutral "
                 "(the roots sit on the imaginary axis at s = j*k)")
     elif pinned:
-        text = (f"{name} <= 0 (pinned): in the linear model low normal force no longer causes "
+        text = (f"{name} <= 0 (pinned){where}: in the linear model low normal force no longer causes "
                 "wear (the wear feedback has the opposite sign)")
     else:
         text = ("Cwear <= 0: the lateral force capacity falls with load at this operating point, "

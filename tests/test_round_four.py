@@ -9,6 +9,7 @@ import os
 import shutil
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from reports.cli import main as report_main
@@ -297,7 +298,7 @@ def test_a_negative_several_track_kappa_is_warned_as_for_one_track(tmp_path, cap
     status = map_main(["--params", str(FIXTURES / "negative-kappa.toml"), "--out", str(tmp_path / "m.png")]
                       + MAP_FAST)
     err = capsys.readouterr().err
-    assert status == 0 and "warning: kappa <= 0 (pinned): in the linear model" in err
+    assert status == 0 and "warning: kappa <= 0 (pinned) on track 1: in the linear model" in err
     assert map_main(["--set", "kappa=-1e-11", "--out", str(tmp_path / "m.png")] + MAP_FAST) == 0
     assert "warning: kappa <= 0 (pinned): in the linear model" in capsys.readouterr().err
 
@@ -401,17 +402,50 @@ def test_a_delay_region_from_re_minus_1e300_is_refused_before_it_allocates(tmp_p
         assert "more than this machine has" in _one_line(capsys)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 30: a track with no force (K = 0: every root exactly neutral, "
-                   "s = j*k) fails 'a root's sign could not be certified' at every speed of the "
-                   "several-track root solver (stability/tracks_roots.py); one track with K = 0 answers")
 def test_a_several_track_k_of_zero_answers_as_one_track_does(tmp_path):
     from stability.vehicle import VehicleModel
+    from stability.roots import find_roots
     from stability.sweep import stability_map
     one = stability_map(VehicleModel(num=(0.0,), den=(1.0,), Fn0=4000.0, kappa_pin=1e-10), 100, 102,
                         dv=1, kmax=3, progress=False)
     assert one.converged                              # the one-track answer
     res = stability_map(_load("zero-k.toml"), 100, 102, dv=1, kmax=3)
-    assert res.converged and len(res.failed_velocities) == 0
+    assert res.converged and len(res.failed_velocities) == 0 and res.bands == []
+    roots = find_roots(_load("zero-k.toml"), [101.0], kmax=3)
+    assert not roots.failed[0] and roots.branch_neutral[0].all()
+    assert np.array_equal(roots.branch_roots[0], 1j * np.repeat(np.arange(4.0), 2).reshape(4, 2))
+
+
+@pytest.mark.parametrize("radii", [[0.46, 0.46, 0.46], [0.46, 0.461, 0.462]])
+def test_a_track_without_wear_is_neutral_and_leaves_the_others_roots_alone(radii):
+    # kappa_2 = 0: row 2 of N vanishes, det(I - M E) = (1 - e^(-2 pi rho_2 s)) det(minor): track
+    # 2's chain j*n/rho_2 exactly (neutral), the others' roots those of the two-track model
+    # made of K's rows and columns 1 and 3 (a different model, solved on its own)
+    import tomllib
+    from stability.roots import find_roots
+    from stability.tracks import MultiTrackModel
+    spec = tomllib.loads((FIXTURES / "three-unequal-radii.toml").read_text())["vehicle"]
+    A, B, C, D = (np.array(spec[x], float) for x in "ABCD")
+    from stability.wear import CwearWarning
+    with pytest.warns(CwearWarning, match="kappa = 0 on track 2: no wear there") as seen:
+        full = _load("three-unequal-radii.toml").replace(radius=radii, kappa=[1e-8, 0.0, 1.5e-8])
+    assert not any("opposite sign" in str(w.message) for w in seen)
+    res = find_roots(full, [101.0], kmax=3)
+    assert not res.failed[0], res.failures
+    rho2 = radii[1] / radii[0]
+    idle = res.branch_neutral[0]
+    assert idle.sum() == 4                         # n = 0..3 of track 2
+    got = np.sort_complex(res.branch_roots[0][idle])
+    assert np.array_equal(got.real, np.zeros(4))
+    assert got.imag == pytest.approx(np.arange(4) / rho2, rel=1e-15, abs=0)
+    keep = [0, 2]
+    two = MultiTrackModel.from_state_space(A, B[:, keep], C[keep], D[np.ix_(keep, keep)],
+                                           radius=[radii[0], radii[2]], kappa=[1e-8, 1.5e-8])
+    ref = find_roots(two, [101.0], kmax=3)
+    assert not ref.failed[0]
+    want = np.sort_complex(ref.branch_roots[0][np.isfinite(ref.branch_roots[0])])
+    live = np.sort_complex(res.branch_roots[0][~idle & np.isfinite(res.branch_roots[0])])
+    assert live == pytest.approx(want, rel=1e-10, abs=1e-13)
 
 
 def test_tir_with_a_vehicle_parameter_file_is_refused_by_name(tmp_path, capsys):
@@ -424,10 +458,45 @@ def test_tir_with_a_vehicle_parameter_file_is_refused_by_name(tmp_path, capsys):
     assert status == 2 and "--tir sets a tyre's Magic Formula" in line and "is a vehicle model" in line, line
 
 
-@pytest.mark.xfail(strict=True, reason="issue 30: three tracks with unequal radii (0.46, 0.461, 0.462 m) "
-                   "give 'Array must not contain infs or NaNs' from the unequal-radii root solver "
-                   "(stability/tracks_unequal.py unequal_roots: a NaN start reaches tracks_roots._eig)")
-def test_three_tracks_with_unequal_radii_answer(tmp_path, capsys):
+def _det_tracks_unequal(A, B, C, D, kappa, radii, V, s):
+    """det(I - M E), M = I - diag(kappa) K(Omega s), E = diag(e^(-2 pi rho_i s)), Omega = V/r_1."""
+    import mpmath
+    A, B, C, D = (mpmath.matrix(X) for X in (A, B, C, D))
+    s = mpmath.mpc(s)
+    lam = s * (mpmath.mpf(V) / mpmath.mpf("3.6") / radii[0])
+    K = C * mpmath.inverse(lam * mpmath.eye(A.rows) - A) * B + D
+    m = len(radii)
+    E = [mpmath.exp(-2 * mpmath.pi * (mpmath.mpf(r) / radii[0]) * s) for r in radii]
+    T = mpmath.matrix(m, m)
+    for i in range(m):
+        for j in range(m):
+            Mij = (1 if i == j else 0) - kappa[i] * K[i, j]
+            T[i, j] = (1 if i == j else 0) - Mij * E[j]
+    return mpmath.det(T)
+
+
+def test_three_tracks_with_unequal_radii_answer_with_the_determinants_zeros(tmp_path, capsys):
+    # issue 30: "Array must not contain infs or NaNs" (Newton never settled below the
+    # eigenvalues' rounding, a NaN mode reached LAPACK) and then "two starts converged to one
+    # root" (the three real roots near 0 lie 3e-14 apart)
+    import mpmath
+    import numpy as np
+    import tomllib
+    from stability.roots import find_roots
     status = map_main(["--params", str(FIXTURES / "three-unequal-radii.toml"),
                        "--out", str(tmp_path / "m.png")] + MAP_FAST)
-    assert status in (0, 3), capsys.readouterr().err
+    assert status == 0, capsys.readouterr().err
+    spec = tomllib.loads((FIXTURES / "three-unequal-radii.toml").read_text())
+    veh, tr = spec["vehicle"], spec["tracks"]
+    kappa = [1e-8, 2e-8, 1.5e-8]                      # roots well off the axis
+    res = find_roots(_load("three-unequal-radii.toml").replace(kappa=kappa), [101.0], kmax=3)
+    assert not res.failed[0]
+    roots = res.branch_roots[0][np.isfinite(res.branch_roots[0])]
+    assert roots.size == 12                            # n = 0..3 of each of the three tracks
+    mpmath.mp.dps = 30
+    f = lambda z: _det_tracks_unequal(veh["A"], veh["B"], veh["C"], veh["D"], kappa,
+                                      tr["radius"], 101.0, z)
+    for z in roots:
+        exact = complex(mpmath.findroot(f, mpmath.mpc(z), tol=1e-40))
+        assert abs(exact - z) <= 1e-9 * abs(z.real) + 1e-13, (z, exact)
+    mpmath.mp.dps = 15
