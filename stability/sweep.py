@@ -36,7 +36,7 @@ from .results import ResultMixin
 from .status import Failure, Reason
 
 __all__ = ["StabilityMap", "stability_map", "speed_grid", "check_sweep_arguments", "set_bands",
-           "SetBands", "chain_bands", "band_mismatches", "per_track"]
+           "SetBands", "chain_bands", "band_mismatches", "per_track", "track_root", "follow_root"]
 
 
 
@@ -697,16 +697,26 @@ def _covered(chain_bands, v: float) -> dict:
 
 #: Speed steps (at most TRACK_STEPS, each at most TRACK_DV [km/h]) from the nearest known
 #: root to a trial speed of a peak search: the root is followed, so it keeps its side of a
-#: pole of K it passes close to.
+#: pole of K it passes close to.  A step is taken when the step back returns to its start
+#: (to FOLLOW_RTOL); else it is halved, at most FOLLOW_DEPTH times (where a root of a light
+#: mode passes a chain root it moves 5e-4 in 0.03 km/h, 1e-6 from the other chain root of
+#: its strip, to which one Newton solve jumps).
 TRACK_STEPS = 8
 TRACK_DV = 0.05
+FOLLOW_DEPTH = 10
+FOLLOW_RTOL = 1e-9
 #: Trial speeds per step of the peak search on followed roots (cheap: Newton, not proofs),
 #: so that a peak narrower than a fifteenth of a coarse grid's bracket is not missed.
 TRACK_PEAK_GRID = 64
 
 
-def track_root(batch: WearLoopBatch, z0: complex, speed: float, steps: int = 200) -> complex | None:
+def track_root(batch: WearLoopBatch, z0: complex, speed: float, steps: int = 200,
+               from_speed: float | None = None) -> complex | None:
     """The root near ``z0`` at ``speed``, by damped Newton on the characteristic function.
+
+    With ``from_speed`` (the speed of ``z0`` [km/h]) a root nearer a pole of K than to its
+    chain point j*round(Im s) is predicted to move with that pole, p/Omega (a root hugging
+    an undamped or light mode keeps its offset from it; a chain root stays put).
 
     Not a certificate: the guide of a peak search, whose final root is certified by
     :func:`find_roots`.  One track: det A(s) (:meth:`WearLoopBatch.det_A`); several tracks
@@ -723,6 +733,8 @@ def track_root(batch: WearLoopBatch, z0: complex, speed: float, steps: int = 200
         Forward speed [km/h].
     steps : int
         Newton steps at most.
+    from_speed : float, optional
+        The speed of ``z0`` [km/h] (the predictor above).
 
     Returns
     -------
@@ -732,8 +744,15 @@ def track_root(batch: WearLoopBatch, z0: complex, speed: float, steps: int = 200
     one = batch.at_speeds(np.array([float(speed)]))
     m = getattr(one, "m", 1)
     z = complex(z0)
-    Om = float(speed) * KMH / float(np.ravel(one.radius)[0])          # rad/s per 1/rad (track 1)
-    poles = np.ravel(one.physical_poles()) / Om           # K's poles in s [1/rad]
+    r = float(np.ravel(one.radius)[0])
+    Om = float(speed) * KMH / r                           # rad/s per 1/rad (track 1)
+    phys = np.ravel(one.physical_poles())
+    poles = phys / Om                                     # K's poles in s [1/rad]
+    if from_speed is not None and poles.size:
+        before = phys / (float(from_speed) * KMH / r)
+        i = int(np.argmin(np.abs(before - z)))
+        if abs(before[i] - z) < abs(z - 1j * round(z.imag)):
+            z += poles[i] - before[i]
     for _ in range(steps):
         if m > 1:
             N, dN = one.loop_matrix(z, float(speed))
@@ -759,6 +778,51 @@ def track_root(batch: WearLoopBatch, z0: complex, speed: float, steps: int = 200
         if abs(step) <= 1e-13 * (1.0 + abs(z)):
             return z
     return None
+
+
+def follow_root(batch: WearLoopBatch, z0: complex, v0: float, v1: float) -> complex | None:
+    """The root ``z0`` at speed ``v0`` followed to speed ``v1`` [km/h] by continuation.
+
+    At most :data:`TRACK_STEPS` steps of about :data:`TRACK_DV`, each by :func:`track_root`
+    and checked by the step back (halved where that does not return, down to
+    :data:`FOLLOW_DEPTH` halvings).  Not a certificate (a peak search's guide).
+
+    Parameters
+    ----------
+    batch : WearLoopBatch
+        The system (scalar parameters).
+    z0 : complex
+        The root at v0 [1/rad].
+    v0, v1 : float
+        Speeds [km/h].
+
+    Returns
+    -------
+    complex or None
+        The root at v1 [1/rad]; None where a step could not be checked.
+    """
+    nstep = int(min(TRACK_STEPS, max(1, math.ceil(abs(v1 - v0) / TRACK_DV))))
+    pts = np.linspace(v0, v1, nstep + 1)
+    z = complex(z0)
+    for a, b in zip(pts[:-1], pts[1:]):
+        z = _checked_step(batch, z, float(a), float(b), FOLLOW_DEPTH)
+        if z is None:
+            return None
+    return z
+
+
+def _checked_step(batch, z, a, b, depth):
+    """One continuation step a -> b [km/h] (:func:`track_root`), taken when the step back
+    returns to z (Newton did not go on to another root), else halved."""
+    whole = track_root(batch, z, b, from_speed=a)
+    back = None if whole is None else track_root(batch, whole, a, from_speed=b)
+    if back is not None and abs(back - z) <= FOLLOW_RTOL * (1.0 + abs(z)):
+        return whole
+    if depth == 0:
+        return None
+    mid = 0.5 * (a + b)
+    zm = _checked_step(batch, z, a, mid, depth - 1)
+    return None if zm is None else _checked_step(batch, zm, mid, b, depth - 1)
 
 
 def _off_chain_bands(batch, rs, V, kmax, sigma_min, with_chain=False, chain_bands=(), xtol=XTOL,
@@ -910,11 +974,7 @@ def _off_chain_bands(batch, rs, V, kmax, sigma_min, with_chain=False, chain_band
             for r, n in enumerate(refine):
                 for c, vv in enumerate(v[r]):
                     v0, z = min(met[n] + tracked[n], key=lambda t: abs(t[0] - vv))   # nearest known
-                    nstep = int(min(TRACK_STEPS, max(1, math.ceil(abs(vv - v0) / TRACK_DV))))
-                    for vs in np.linspace(v0, vv, nstep + 1)[1:]:           # continuation in speed
-                        z = track_root(batch, z, float(vs))
-                        if z is None:
-                            break
+                    z = follow_root(batch, z, v0, float(vv))
                     if z is not None:
                         out[r, c] = z.real
                         tracked[n].append((float(vv), z))

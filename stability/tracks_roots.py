@@ -1422,6 +1422,10 @@ def matrix_roots(sysm: TrackSystem, speed: ArrayLike, kmax: int = 15, count: boo
     if count:
         bad_row |= (counts < 0) | (counts != found)
     if poles:
+        # the region is |Im s| < kmax + 1/2: a root near a pole beyond it is not this map's
+        # (it helped place the discs above; it is neither listed nor needs a certificate)
+        outside = np.isfinite(prs) & (np.abs(prs.imag) >= nk - 0.5)
+        prs = np.where(outside, np.nan + 0j, prs)
         for i in np.flatnonzero(~(pcert | ~np.isfinite(prs)).all(axis=1)):
             n = np.flatnonzero(~pcert[i] & np.isfinite(prs[i]))
             failures.setdefault(int(i), []).append(Failure(

@@ -428,3 +428,35 @@ def rhp_counts(m, V, kmax, C=None, sigma_right=SIGMA_RIGHT):
     fast = det_A_function(m, V, C, ctx=mpmath.fp, with_scale=True)
     total, real, _ = count_zeros(f, kmax + 0.5, sigma_right, structural=m.kind != "tyre", fast=fast)
     return (total - real) // 2, real
+
+
+def two_rib_roll_det(s, V, cw):
+    """det(e^(2 pi s) I - M(s)) * Q(lambda) of the two-rib tyre with kth = 0 (roll undamped).
+
+    Written out from docs/theory/tracks.rst with the preset's numbers (mb, cb, cr, kb of the
+    thesis tyre; Ix = 0.21 kg m^2, b = 0.07 m, cth = 2.4e4 N m/rad, r = 0.3 m, each rib half
+    of cr, kappa = Cwear/cr per track); Q, the roll polynomial, clears the pole of K at the
+    roll frequency.
+
+    Parameters
+    ----------
+    s : complex
+        Normalised Laplace value [1/rad].
+    V : float
+        Speed [km/h].
+    cw : float
+        The thesis tyre's Cwear [-] (:func:`cwear`).
+    """
+    mp = mpmath.mpf
+    kap = mpmath.mpf(cw) / mp("0.299e6")
+    mb, cb, cr, kb = mp("4.6"), mp("0.941e6"), mp("0.299e6"), mp(147)
+    Ix, b, cth = mp("0.21"), mp("0.07"), mp("2.4e4")
+    lam = mpmath.mpc(s) * mp(V) / mp("3.6") / mp("0.3")
+    P = mb * lam ** 2 + kb * lam + cb + cr
+    Q = Ix * lam ** 2 + cth + cr * b ** 2
+    h = cr / 2
+    K11 = h - h * h * (1 / P + b * b / Q)
+    K12 = -h * h * (1 / P - b * b / Q)
+    e = mpmath.exp(2 * mpmath.pi * mpmath.mpc(s))
+    M = mpmath.matrix([[1 - 2 * kap * K11, -2 * kap * K12], [-2 * kap * K12, 1 - 2 * kap * K11]])
+    return mpmath.det(e * mpmath.eye(2) - M) * Q

@@ -10,25 +10,9 @@ from stability.tracks import railway_wheelset, two_rib_tyre
 
 
 def _undamped_roll_det_mp(s, V):
-    """det(e^(2 pi s) I - M(s)) * Q(lambda) of the two-rib tyre with kth = 0 (roll undamped),
-    written out in mpmath from docs/theory/tracks.rst; Q, the roll polynomial, clears the
-    pole of K at the roll frequency."""
-    import mpmath
-    from independent import cwear
+    from independent import cwear, two_rib_roll_det
     from stability import load_preset
-    mp = mpmath.mpf
-    kap = cwear(load_preset("thesis-tyre")) / mp("0.299e6")
-    mb, cb, cr, kb = mp("4.6"), mp("0.941e6"), mp("0.299e6"), mp(147)
-    Ix, b, cth = mp("0.21"), mp("0.07"), mp("2.4e4")
-    lam = s * mp(V) / mp("3.6") / mp("0.3")
-    P = mb * lam ** 2 + kb * lam + cb + cr
-    Q = Ix * lam ** 2 + cth + cr * b ** 2
-    h = cr / 2
-    K11 = h - h * h * (1 / P + b * b / Q)
-    K12 = -h * h * (1 / P - b * b / Q)
-    e = mpmath.exp(2 * mpmath.pi * s)
-    M = mpmath.matrix([[1 - 2 * kap * K11, -2 * kap * K12], [-2 * kap * K12, 1 - 2 * kap * K11]])
-    return mpmath.det(e * mpmath.eye(2) - M) * Q
+    return two_rib_roll_det(s, V, cwear(load_preset("thesis-tyre")))
 
 
 def test_an_undamped_mode_driven_unstable_is_counted_and_proven():
