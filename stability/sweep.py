@@ -697,13 +697,14 @@ def _covered(chain_bands, v: float) -> dict:
 
 #: Speed steps (at most TRACK_STEPS, each at most TRACK_DV [km/h]) from the nearest known
 #: root to a trial speed of a peak search: the root is followed, so it keeps its side of a
-#: pole of K it passes close to.  A step is taken when the step back returns to its start
-#: (to FOLLOW_RTOL); else it is halved, at most FOLLOW_DEPTH times (where a root of a light
-#: mode passes a chain root it moves 5e-4 in 0.03 km/h, 1e-6 from the other chain root of
-#: its strip, to which one Newton solve jumps).
+#: pole of K it passes close to.  A step is taken when it moves K's nearest pole by at most
+#: a third of the pole's gap to the root's chain point and the step back returns to its
+#: start (to FOLLOW_RTOL); else it is halved, at most FOLLOW_DEPTH times (where a root of a
+#: light mode passes a chain root it moves 5e-4 in 0.03 km/h, 1e-6 from the other chain
+#: root of its strip, to which one Newton solve jumps).
 TRACK_STEPS = 8
 TRACK_DV = 0.05
-FOLLOW_DEPTH = 10
+FOLLOW_DEPTH = 16
 FOLLOW_RTOL = 1e-9
 #: Trial speeds per step of the peak search on followed roots (cheap: Newton, not proofs),
 #: so that a peak narrower than a fifteenth of a coarse grid's bracket is not missed.
@@ -811,13 +812,35 @@ def follow_root(batch: WearLoopBatch, z0: complex, v0: float, v1: float) -> comp
     return z
 
 
+def _pole_shift(batch, z, a, b):
+    """How far K's pole nearest z moves from speed a to b, over its gap to z's chain point.
+
+    The gap is the larger of z's distances to that pole and to j*round(Im z): the distance
+    between the two things a root can hug.  Where a pole passes a chain point the root
+    turns from one to the other, and a step that moves the pole by more than a third of
+    the gap can land on the root across.
+    """
+    phys = np.ravel(batch.physical_poles())
+    if phys.size == 0:
+        return 0.0
+    r = float(np.ravel(batch.radius)[0])
+    pa, pb = phys / (a * KMH / r), phys / (b * KMH / r)
+    i = int(np.argmin(np.abs(pa - z)))
+    gap = max(abs(z - pa[i]), abs(z - 1j * round(z.imag)))
+    return abs(pb[i] - pa[i]) / max(gap, 1e-300)
+
+
 def _checked_step(batch, z, a, b, depth):
-    """One continuation step a -> b [km/h] (:func:`track_root`), taken when the step back
+    """One continuation step a -> b [km/h] (:func:`track_root`), taken when it moves K's
+    nearest pole by at most a third of its gap (:func:`_pole_shift`) and the step back
     returns to z (Newton did not go on to another root), else halved."""
-    whole = track_root(batch, z, b, from_speed=a)
-    back = None if whole is None else track_root(batch, whole, a, from_speed=b)
-    if back is not None and abs(back - z) <= FOLLOW_RTOL * (1.0 + abs(z)):
-        return whole
+    if depth > 0 and _pole_shift(batch, z, a, b) > 1.0 / 3.0:
+        whole = None
+    else:
+        whole = track_root(batch, z, b, from_speed=a)
+        back = None if whole is None else track_root(batch, whole, a, from_speed=b)
+        if back is not None and abs(back - z) <= FOLLOW_RTOL * (1.0 + abs(z)):
+            return whole
     if depth == 0:
         return None
     mid = 0.5 * (a + b)
