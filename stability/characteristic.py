@@ -40,9 +40,9 @@ if TYPE_CHECKING:
     from .models import QuarterCarModel, TyreModel
 
 __all__ = ["LOG1P_SWITCH", "log1p_complex", "log_abs_mu", "expm1_complex", "mechanical_polynomials",
-           "wear_loop_polynomials", "WearLoopBatch", "TrackSystem", "idle_tracks", "det_A", "det_A_and_derivative",
-           "wear_multiplier", "belt_response", "characteristic_matrix", "UNDAMPED_TOL",
-           "undamped_mechanics"]
+           "wear_loop_polynomials", "WearLoopBatch", "TrackSystem", "idle_tracks", "det_A",
+           "det_A_and_derivative", "wear_multiplier", "belt_response", "characteristic_matrix",
+           "UNDAMPED_TOL", "undamped_mechanics"]
 
 
 

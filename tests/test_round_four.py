@@ -500,3 +500,31 @@ def test_three_tracks_with_unequal_radii_answer_with_the_determinants_zeros(tmp_
         exact = complex(mpmath.findroot(f, mpmath.mpc(z), tol=1e-40))
         assert abs(exact - z) <= 1e-9 * abs(z.real) + 1e-13, (z, exact)
     mpmath.mp.dps = 15
+
+
+@pytest.mark.parametrize("fixture", ["undamped-ss.toml", "two-close-radii.toml"])
+def test_an_undamped_k_and_close_radii_answer_with_the_determinants_zeros(fixture, tmp_path, capsys):
+    # issue 30: an undamped multi-track K (poles +-2000j, +-3000j rad/s) failed every speed
+    # ("the root near the pole 0+2000j rad/s of K could not be certified"); radii 0.46 and
+    # 0.461 m failed every speed ("two starts converged to one root")
+    import mpmath
+    import tomllib
+    from stability.roots import find_roots
+    status = map_main(["--params", str(FIXTURES / fixture), "--out", str(tmp_path / "m.png")] + MAP_FAST)
+    assert status == 0, capsys.readouterr().err
+    spec = tomllib.loads((FIXTURES / fixture).read_text())
+    veh, tr = spec["vehicle"], spec["tracks"]
+    res = find_roots(_load(fixture), [101.0], kmax=3)
+    assert not res.failed[0], res.failures
+    roots = np.concatenate([res.branch_roots[0].ravel(), np.ravel(res.mechanical[0])])
+    roots = roots[np.isfinite(roots)]
+    assert roots.size >= 8                             # 2 tracks x strips 0..3 (+ the pole roots)
+    mpmath.mp.dps = 40
+    f = lambda z: _det_tracks_unequal(veh["A"], veh["B"], veh["C"], veh["D"], tr["kappa"],
+                                      tr["radius"], 101.0, z)
+    try:
+        for z in roots:
+            exact = complex(mpmath.findroot(f, mpmath.mpc(z)))
+            assert abs(exact - z) <= 1e-8 * max(abs(z.real), 1e-12), (z, exact)
+    finally:
+        mpmath.mp.dps = 15
