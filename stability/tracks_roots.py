@@ -44,7 +44,7 @@ from numpy.typing import ArrayLike
 
 from .certificate.rounding import (NORM_GROWTH, certainly_below, lower, rounding_bound,
                                    upper)
-from .characteristic import TrackSystem
+from .characteristic import TrackSystem, log1p_complex
 from .errors import ParameterError
 from .models import KMH
 from .patch import PATCH_NOTCH, patch_filter, patch_filter_bound
@@ -78,9 +78,14 @@ def _lb_abs_expm1(x, ex):
 
 
 def _lb_expm1(r):
-    """Lower bound of |e^w - 1| for |w| >= r (r < 1.25): 2r + 1 - e^r (0 beyond)."""
+    """Lower bound of |e^w - 1| for |w| >= r (r < 1.25): 2r + 1 - e^r = 2r - expm1(r) (0 beyond).
+
+    Written with expm1 and rounded down: 2r + 1 - e^r rounds to 0 for r below the unit
+    roundoff (roots 1e-22 from the chain point: a tiny wear feedback).
+    """
     r = np.asarray(r, dtype=float)
-    return np.where(r < 1.2, 2 * r + 1 - np.exp(np.minimum(r, 1.2)), 0.0)
+    rc = np.minimum(np.maximum(r, 0.0), 1.2)
+    return np.where(r < 1.2, lower(2 * rc - upper(np.expm1(rc), 2), 2), 0.0)
 
 
 # ---------------------------------------------------------------- Newton per branch
@@ -289,7 +294,7 @@ def branch_roots(sysm: TrackSystem, Omega: ArrayLike, k: ArrayLike, nu0: ArrayLi
         np.asarray(Omega, float), np.asarray(k, float), np.asarray(nu0, complex)))
     shape = Om.shape
     Om, k, nu = Om.ravel(), k.ravel(), nu.ravel().astype(complex)
-    delta = (np.log1p(-nu) / TWO_PI if delta0 is None
+    delta = (log1p_complex(-nu) / TWO_PI if delta0 is None
              else np.broadcast_to(np.asarray(delta0, complex), shape).ravel().copy())
     m = sysm.m
     conv = np.zeros(delta.size, bool)
@@ -321,7 +326,7 @@ def branch_roots(sysm: TrackSystem, Omega: ArrayLike, k: ArrayLike, nu0: ArrayLi
             rows = np.arange(act.size)
             nj = w[rows, j]
             dnu = np.einsum("pi,pij,pj->p", U[rows, j, :], dN, V[rows, :, j])
-        h = TWO_PI * delta[act] - np.log1p(-nj)
+        h = TWO_PI * delta[act] - log1p_complex(-nj)
         dh = TWO_PI + dnu / (1.0 - nj)
         with np.errstate(divide="ignore", invalid="ignore"):
             step = h / dh
@@ -415,7 +420,7 @@ def certify_discs(sysm: TrackSystem, Omega, k, delta, radius, pre: tuple | None 
         w, V, U = eig_stack(N1)
     else:
         N1, w, V, U = pre
-    dj = np.log1p(-w) / TWO_PI                                   # zeros of g1 (delta units)
+    dj = log1p_complex(-w) / TWO_PI                                   # zeros of g1 (delta units)
     dist = np.abs(dj - delta[:, None])
     inside = dist < radius[:, None]
     edj = rounding_bound(np.abs(dj) + np.abs(delta)[:, None], 4)    # rounding of dj and of dist
@@ -757,7 +762,7 @@ def strip_counts(sysm: TrackSystem, Om: np.ndarray, k: np.ndarray, pre: tuple | 
         w, V, U = eig_stack(N0)
     else:
         N0, w, V, U = pre
-    dj = np.log1p(-w) / TWO_PI
+    dj = log1p_complex(-w) / TWO_PI
     # ||N(s) - N~0|| <= ||N(s)|| + ||N(j*k)|| + the rounding of N0 and the frozen mismatch
     mism = e_N0 + _frozen_mismatch(N0, w, V, U)
     n0 = upper(_norm2_bound(N0), m * m + NORM_GROWTH) + 2.0 * mism
@@ -791,7 +796,7 @@ def _strip_pieces(sysm, Om, k, B0, N0, w, V, U, mism):
     m = sysm.m
     sR = STRIP_C * B0 / TWO_PI
     sL = -np.minimum(sR, STRIP_SIGMA_CAP)
-    dj = np.log1p(-w) / TWO_PI
+    dj = log1p_complex(-w) / TWO_PI
     n0 = upper(_norm2_bound(N0), m * m + NORM_GROWTH)
     edj = rounding_bound(np.abs(dj), 4)[:, None, :]
     okall = np.isfinite(sR) & (sR < STRIP_SIGMA_CAP)

@@ -528,3 +528,35 @@ def test_an_undamped_k_and_close_radii_answer_with_the_determinants_zeros(fixtur
             assert abs(exact - z) <= 1e-8 * max(abs(z.real), 1e-12), (z, exact)
     finally:
         mpmath.mp.dps = 15
+
+
+@pytest.mark.parametrize("setting", ["kH=1e-5", "uniform_wear=1e-6"])
+def test_a_wheelset_with_a_tiny_wear_feedback_answers(setting, tmp_path, capsys):
+    # issue 30: kH = 1e-300 failed 5 speeds, later ran past 150 s (kH = 1e-5 too); uniform_wear
+    # = 1e-6 failed a speed after 95 s.  Roots 1e-22 from the chain points: numpy's complex
+    # log1p dropped their real part and 2r + 1 - e^r rounded to 0, so no disc was provable and
+    # each speed went to the general engine in mpmath
+    status = map_main(["--preset", "railway-wheelset", "--set", setting, "--out", str(tmp_path / "m.png")]
+                      + MAP_FAST)
+    assert status == 0, capsys.readouterr().err
+
+
+def test_the_roots_of_a_tiny_wear_feedback_are_the_determinants_zeros():
+    import mpmath
+    from stability.roots import find_roots
+    from stability.tracks import railway_wheelset
+    model = railway_wheelset(kH=1e-5)
+    res = find_roots(model, [200.0], kmax=3)
+    assert not res.failed[0] and res.branch_certified[0].all()
+    A, B, C, D = (x.tolist() for x in model.state_space())
+    mpmath.mp.dps = 60
+    f = lambda z: _det_tracks_unequal(A, B, C, D, [float(x) for x in model.kappa], list(model.radii),
+                                      200.0, z)
+    try:
+        for z in res.branch_roots[0].ravel():
+            assert -1e-21 < z.real < -1e-22                     # decaying, 1e-22 from the axis
+            exact = complex(mpmath.findroot(f, mpmath.mpc(z)))
+            assert abs(exact - z) <= 1e-9 * abs(z.real), (z, exact)
+    finally:
+        mpmath.mp.dps = 15
+
