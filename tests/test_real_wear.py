@@ -165,3 +165,34 @@ def test_vehicle_edge_at_small_kappa_against_a_50_digit_solve():
             ref = mp_edge(m, kappa, 1, v)
             assert abs(v - ref) < 1e-7, (kappa, v, ref)
         assert abs(k1[0].v_to - 55.3237017) < 1e-6 and abs(k1[1].v_from - 59.6136107) < 1e-6
+
+
+def test_several_track_edges_at_a_real_wear_rate_hold_to_xtol():
+    # the several-track edge equations took ln|1 - nu| from numpy's complex log1p, whose real
+    # part keeps only eps/|nu| of its digits (|nu| ~ 1e-10 here): the wheelset's edges at
+    # uniform_wear = 1e-4 mm per 1000 km were off by up to 2.2e-5 km/h, 200 times xtol.
+    # Independently: the root of the written-out determinant (mpmath) changes sign across
+    # the listed edge, within xtol
+    from stability.bands import XTOL
+    from stability.tracks import railway_wheelset
+    model = railway_wheelset(uniform_wear=1e-4)
+    mp_ = stability_map(model, 100.0, 101.5, dv=0.5, kmax=16)
+    band = [b for b in mp_.bands if b.k == 16 and not b.open_from]     # the other branch: all along
+    assert len(band) == 1 and 100.7 < band[0].v_from < 100.8
+    A, B, C, D = (mpmath.matrix(x.tolist()) for x in model.state_space())
+    kap = [mpmath.mpf(float(x)) for x in model.kappa]
+    r = mpmath.mpf(float(model.radii[0]))
+
+    def det(s, V):
+        lam = s * mpmath.mpf(V) / mpmath.mpf("3.6") / r
+        K = C * (mpmath.inverse(lam * mpmath.eye(A.rows) - A) * B) + D
+        e = mpmath.exp(2 * mpmath.pi * s)
+        a = [[(e - 1 if i == j else 0) + kap[i] * K[i, j] for j in range(2)] for i in range(2)]
+        return a[0][0] * a[1][1] - a[0][1] * a[1][0]
+
+    with mpmath.workdps(40):
+        signs = []
+        for V in (band[0].v_from - 2 * XTOL, band[0].v_from + 2 * XTOL):
+            z0 = min(find_roots(model, [V], kmax=16).branch_roots[0][16], key=lambda z: abs(z.real))
+            signs.append(mpmath.sign(mpmath.findroot(lambda x: det(x, V), mpmath.mpc(z0)).real))
+    assert signs == [-1, 1]                 # stable below the edge, unstable above

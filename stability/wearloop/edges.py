@@ -507,7 +507,7 @@ def branch_crossings(sysm: TrackSystem, w_lo: float, w_hi: float, P: np.ndarray 
     """
     W = _frequency_grid(sysm, w_lo, w_hi)
     nu = _track_branches(*_eig_phys(sysm, W, P))
-    f = np.log1p(-nu).real
+    f = log_abs_mu(-nu)
     proven, holes = _proven_segments(sysm, W, P)
     out = []
     for j in range(sysm.m):
@@ -529,7 +529,7 @@ def branch_crossings(sysm: TrackSystem, w_lo: float, w_hi: float, P: np.ndarray 
             """
             w = _nu_phys(sysm, np.asarray(x, float), P)
             pick = w[np.arange(w.shape[0]), np.argmin(np.abs(w - ref[:, None]), axis=1)]
-            return np.log1p(-pick).real
+            return log_abs_mu(-pick)
 
         roots = bracketed_roots(g, W[cross], W[cross + 1], f[cross, j], f[cross + 1, j],
                                  BRACKET_ITERATIONS)
@@ -665,7 +665,7 @@ def _nearest_log(sysm, x, P, ref):
     """ln|lambda| = Re log1p(-nu) of the eigenvalue of N(j*x) nearest ``ref``."""
     w = _nu_phys(sysm, np.asarray(x, float), P)
     pick = w[np.arange(w.shape[0]), np.argmin(np.abs(w - ref), axis=1)]
-    return np.log1p(-pick).real
+    return log_abs_mu(-pick)
 
 
 
@@ -740,7 +740,7 @@ class _Branches:
             if not ok.all():                         # lost ones start afresh from first order
                 _, nf = self.start(V, k, j)
                 n0 = np.where(ok, n0, nf)
-                d0 = np.where(ok, d0, np.log1p(-nf) / TWO_PI)
+                d0 = np.where(ok, d0, log1p_complex(-nf) / TWO_PI)
             d, nu, v, conv = branch_roots(self.sysm, Om, k, n0, delta0=d0)
         else:
             Om, nu0 = self.start(V, k, j)
@@ -770,7 +770,7 @@ def _matrix_patch_edges(sysm, br, edges, w_lo, w_hi, vmin, vmax, kmax):
             continue
         _, _, cross = branch_crossings(sysm, w_lo, w_hi, P)
         for Wc, j, nuc in cross:
-            arg = np.log1p(-nuc).imag
+            arg = log1p_complex(-nuc).imag
             Om = TWO_PI * Wc / (TWO_PI * k + arg)
             V, om = Om * r / KMH, Wc / Om
             if not vmin * (1 - 1e-3) < V < vmax * (1 + 1e-3):
@@ -791,7 +791,7 @@ def _matrix_patch_edges(sysm, br, edges, w_lo, w_hi, vmin, vmax, kmax):
                 """
                 w = eigvals_stack(sysm.N(np.array([1j * o]), np.array([v * KMH / r])))[0]
                 nj = w[np.argmin(np.abs(w - ref))]
-                return np.log1p(-nj) - TWO_PI * 1j * (o - k), nj
+                return log1p_complex(-nj) - TWO_PI * 1j * (o - k), nj
 
             for _ in range(PATCH_NEWTON_STEPS):
                 r0, ref = resid(om, V)
@@ -952,7 +952,7 @@ class MatrixBranches(_Branches):
         if sysm.has_patch:
             _matrix_patch_edges(sysm, self, edges, self.w_lo, self.w_hi, vmin, vmax, kmax)
         for Wc, j, nuc in ([] if sysm.has_patch else self.cross):
-            arg = np.log1p(-nuc).imag
+            arg = log1p_complex(-nuc).imag
             for k in range(1, kmax + 1):
                 V = TWO_PI * Wc / (TWO_PI * k + arg) * self.r / KMH
                 if vmin < V < vmax:
