@@ -101,7 +101,9 @@ class Locus(ResultMixin):
     points : int
         Evaluations used.
     indented : bool
-        True where the contour was indented around s = 0 (quarter car).
+        True where the contour was indented: around s = 0 (quarter car) or, several tracks,
+        right of each pole of K on the imaginary axis (an undamped mode); see
+        :attr:`indentation`.
     control_count : int or None
         Encirclements counted by python-control on the same data.
     converged : bool
@@ -164,6 +166,13 @@ class Locus(ResultMixin):
                 f"(upper {self.rhp_upper}, real {self.rhp_real}), min|g| "
                 f"{self.min_distance_to_origin:.3g}, {self.points} points, "
                 f"converged={self.converged})")
+
+    @property
+    def indentation(self) -> str:
+        """Where the contour was indented, as words ("" if it was not)."""
+        if not self.indented:
+            return ""
+        return "around s = 0" if int(self.model.m) == 1 else "right of the poles of K on the axis"
 
     def to_dict(self) -> dict:
         """Counts and diagnostics as plain JSON data (speed in km/h), one format for any number of tracks.

@@ -191,9 +191,9 @@ def plot_locus(locus: Locus, fig: Figure | None = None, thesis_range: float | No
     plot_locus_normalised(locus, axs[1, 0])
     plot_locus_phase(locus, axs[1, 1])
     fig.suptitle(f"Encirclement locus, {locus.model.kind} model, {law_title(locus.model)}, "
-                 f"{locus.speed:g} km/h, "
+                 f"{locus.speed:g} km/h\n"
                  f"contour |Im s| < {locus.omega_max:g}, min |g| = {locus.min_distance_to_origin:.2e}"
-                 + (", indented around s = 0" if locus.indented else ""))
+                 + (f", indented {locus.indentation}" if locus.indented else ""))
     return fig
 
 

@@ -23,7 +23,8 @@ counter for m = 1, the matrix counter for several tracks), and both return one
   fractions), so f stays in the half plane of f(a) and the step's phase change is below pi/2;
   failing segments are halved.  The right edge sigma_R = c*B/(2*pi) lies right of every
   root (B bounds ||N||), and W is moved (unequal radii) to where every track's
-  e^(2*pi*j*rho_i*W) is far from 1.
+  e^(2*pi*j*rho_i*W) is far from 1.  A pole of K on the imaginary axis (an undamped mode)
+  is passed on a half circle right of it (:func:`_axis_bumps`) that leaves out no zero.
 
 Both normalise the same way for the plots: g(s) = det(I - E(s)*M(s)), E = diag(e^(-2*pi*rho_i*s))
 (for one track the return difference itself), which has the zeros of det A and the same
@@ -56,6 +57,8 @@ CONTOUR_DPS = 40             # mpmath digits for the contour set-up when the roo
 MAX_POINTS = 3_000_000       # matrix counter: refinement stops here (a root on the contour)
 START_POINTS = 64            # matrix counter: initial points per unit of contour length
 C_RIGHT = 8.0                # matrix counter: sigma_R = C_RIGHT*B/(2*pi)
+AXIS_POLE_RTOL = 1e-9        # matrix counter: a pole of K with |Re p| <= this * |p| is on the axis
+BUMP_CHORDS = 8              # matrix counter: chords of the half circle around such a pole
 
 
 @dataclass
@@ -296,6 +299,37 @@ def _follow(sysm, rho, Om, a, b, n):
     raise ConvergenceError("the determinant's phase could not be followed (refinement limit)")
 
 
+def _axis_bumps(sysm, rs, Om: float, W: float) -> list:
+    """(Im p/Omega, radius) of each pole of K on the imaginary axis with 0 < Im < W [1/rad].
+
+    A pole on the axis (an undamped mode; |Re p| below :data:`AXIS_POLE_RTOL` of |p|) is passed
+    on a half circle right of it, of a quarter of its distance to every listed root (the
+    certified, complete roots of the row), to the other poles and to the real axis and the
+    top edge: no zero lies in the half disc left out, so the count is the right half plane's.
+    """
+    p = np.asarray(sysm.physical_poles(), complex) / Om
+    on = (np.abs(p.real) <= AXIS_POLE_RTOL * np.abs(p)) & (p.imag > 0) & (p.imag < W)
+    if not on.any():
+        return []
+    roots = np.concatenate([np.ravel(rs.branch_roots), np.ravel(rs.mechanical)])
+    roots = roots[np.isfinite(roots)]
+    out = []
+    for y in np.sort(p[on].imag)[::-1]:                  # top down, the contour's direction
+        others = np.concatenate([roots, p[np.abs(p - 1j * y) > 0]])
+        gap = min(float(np.min(np.abs(others - 1j * y), initial=np.inf)), y, W - y)
+        out.append((float(y), 0.25 * gap))
+    return out
+
+
+def _indented_axis(W: float, bumps: list) -> list:
+    """The points of the axis from j*W down to 0, passing each pole on a half circle right of it."""
+    pts = [1j * W]
+    for y, r in bumps:
+        theta = np.linspace(0.5 * np.pi, -0.5 * np.pi, BUMP_CHORDS + 1)
+        pts += list(1j * y + r * np.exp(1j * theta))
+    return pts + [0j]
+
+
 def matrix_winding(sysm, rs, omega_max: float) -> Winding:
     """The winding of det Z on [0, sigma_R] x [-W, W] with proven phase steps (several tracks).
 
@@ -317,7 +351,7 @@ def matrix_winding(sysm, rs, omega_max: float) -> Winding:
     Raises
     ------
     ParameterError
-        A pole of K on the imaginary axis in |Im s| < W, or patches that leave no bound on
+        A pole of K right of Re s = 1e-3 (an unstable K), or patches that leave no bound on
         the roots' Re s.
     """
     from .tracks_unequal import cut_lines, no_roots_right_of, patched_system
@@ -327,15 +361,23 @@ def matrix_winding(sysm, rs, omega_max: float) -> Winding:
     rho = np.asarray(model.rho, float)
     Om = float(speed * KMH / win.r)
     W = float(cut_lines(rho, int(np.floor(omega_max)))[-1])
+    bumps = _axis_bumps(win, rs, Om, W)
     B0, _ = win.bounds(Om, 0.0, 1e-3, -W, W)
     if not np.isfinite(B0):
-        raise ParameterError("the locus needs a K without poles on the imaginary axis in |Im s| < W")
-    sR = float(C_RIGHT * B0 / TWO_PI)
+        # a pole of K on the axis: a zero right of sigma0 has e^(2*pi*rho_min*Re s) - 1 <=
+        # ||N(s)||, bounded on [sigma0, 10] x [-W, W], which no pole touches (K is stable)
+        sig0 = 1e-3
+        B0, _ = win.bounds(Om, sig0, 10.0, -W, W)
+        if not np.isfinite(B0):
+            raise ParameterError("the locus needs a K whose poles lie left of Re s = 1e-3 in "
+                                 "|Im s| < W")
+        B0 = max(float(B0), TWO_PI * sig0 / C_RIGHT)
+    sR = float(C_RIGHT * B0 / (TWO_PI * min(1.0, float(np.min(rho)))))
     while win.has_patch and not no_roots_right_of(model, win, Om, 0.0, sR, -W, W):
         sR *= 2.0                             # the patches' filters grow to the right
         if sR > 1.0:
             raise ParameterError("patch_length: the patches' filters leave no bound on the roots' Re s")
-    corners = [sR + 0j, sR + 1j * W, 1j * W, 0j]       # the upper half, counter-clockwise
+    corners = [sR + 0j, sR + 1j * W] + _indented_axis(W, bumps)   # the upper half, counter-clockwise
     pts, vals = [], []
     ok, message = True, ""
     for a, b in zip(corners[:-1], corners[1:]):
@@ -362,5 +404,5 @@ def matrix_winding(sysm, rs, omega_max: float) -> Winding:
     return Winding(omega_max=W, sigma_right=sR, contour=contour, g=g, det_A=det, winding=winding,
                    winding_raw=raw, rhp_total=winding, rhp_real=int(np.ravel(rs.rhp_real)[0]),
                    min_distance_to_origin=float(np.min(np.abs(g))), points=int(s_up.size),
-                   indented=False, ok=ok, message=message, axis_omega=wa, axis_det_A=da,
+                   indented=bool(bumps), ok=ok, message=message, axis_omega=wa, axis_det_A=da,
                    integer_passes=_normalised(rho, 1j * kk, det_int), integer_det_A=det_int)

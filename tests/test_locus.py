@@ -144,3 +144,19 @@ def test_one_json_format_for_any_number_of_tracks():
     assert set(one) == set(two)
     assert (one["tracks"], two["tracks"], len(two["cwear"])) == (1, 2, 2)    # a number for one track
     assert one["cwear"] == pytest.approx(float(ind.cwear(TYRE)), rel=1e-12)
+
+
+def test_the_several_track_locus_passes_an_undamped_mode_right_of_its_pole():
+    # issue 30: stability-locus --preset two-rib-tyre --set kth=0 refused "a K without poles on
+    # the imaginary axis" (the map answers).  The contour now passes each pole of K on the axis
+    # on a half circle right of it, inside every root's distance: at 125 km/h the roll mode's
+    # root (3.7e-7 right of the axis, beside the pole) and a chain root grow.  Independently:
+    # the argument principle in mpmath on the written-out determinant times the roll
+    # polynomial (analytic: the pole cleared)
+    from stability.tracks import two_rib_tyre
+    loc = encirclement_locus(two_rib_tyre(kth=0.0), 125.0, omega_max=15.5)
+    assert loc.converged and loc.indented
+    assert loc.indentation == "right of the poles of K on the axis"
+    cw = ind.cwear(load_preset("thesis-tyre"))
+    total, real, _ = ind.count_zeros(lambda s: ind.two_rib_roll_det(s, 125.0, cw), loc.omega_max)
+    assert loc.rhp_total == total == loc.control_count == 4 and loc.rhp_real == real == 0

@@ -60,7 +60,7 @@ def _main(argv) -> int:
               f"(rhp_upper {loc.rhp_upper}, rhp_real {loc.rhp_real}); certified roots "
               f"{int(np.ravel(loc.roots.rhp_total)[0])}; python-control counts "
               f"{loc.control_count}; closest approach of g to 0: {loc.min_distance_to_origin:.3g}; "
-              f"{loc.points} points" + ("; indented around s = 0" if loc.indented else ""))
+              f"{loc.points} points" + (f"; indented {loc.indentation}" if loc.indented else ""))
         print("written: " + ", ".join(f for f in (args.out, args.json) if f is not None))
     if not loc.converged:
         why = loc.message.splitlines()[0] if loc.message else "not converged"
