@@ -1103,7 +1103,7 @@ def set_bands(batch: WearLoopBatch, rs, V: np.ndarray, kmax: int, sigma_min: flo
     # (the chain's and a root's near a pole of K alike): a root found unstable between two
     # consecutive edges is unstable between them, so one certified sample in every interval
     # between edges leaves no band of a root off the chain to miss, however coarse the grid
-    Vx, rsx = _with_interval_samples(batch, rs, V, found.edges, kmax, sigma_min, dps)
+    Vx, rsx = _with_interval_samples(batch, rs, V, found.edges, kmax, sigma_min, dps, xtol)
     more, more_curves, lost = _off_chain_bands(batch, rsx, Vx, kmax, sigma_min, chain_bands=found.bands,
                                                xtol=xtol, dps=dps, edges=found.edges)
     curves = found.curves
@@ -1112,9 +1112,14 @@ def set_bands(batch: WearLoopBatch, rs, V: np.ndarray, kmax: int, sigma_min: flo
                     unresolved=list(found.unresolved) + lost)
 
 
-def _with_interval_samples(batch, rs, V, edges: dict, kmax: int, sigma_min: float, dps: int):
+def _with_interval_samples(batch, rs, V, edges: dict, kmax: int, sigma_min: float, dps: int,
+                           xtol: float = XTOL):
     """The grid with one more certified speed in every interval between consecutive edges that
     holds no grid speed, and the roots there (the rows sorted by speed).
+
+    Edges closer than ``xtol`` are one: the edges are known to xtol, and a speed between two
+    of them (two branches crossing the axis together, as the two axles' symmetric pair on
+    one rail does) has its roots on the axis within rounding, where no disc is provable.
 
     Parameters
     ----------
@@ -1132,6 +1137,8 @@ def _with_interval_samples(batch, rs, V, edges: dict, kmax: int, sigma_min: floa
         Left edge of the root region [1/rad].
     dps : int
         mpmath digits.
+    xtol : float
+        Tolerance of the edges [km/h].
 
     Returns
     -------
@@ -1144,6 +1151,7 @@ def _with_interval_samples(batch, rs, V, edges: dict, kmax: int, sigma_min: floa
     e = e[(e > V[0]) & (e < V[-1])]
     if e.size == 0:
         return V, rs
+    e = e[np.concatenate([[True], np.diff(e) > xtol])]
     pts = np.concatenate([[V[0]], e, [V[-1]]])
     lo, hi = pts[:-1], pts[1:]
     has = np.searchsorted(V, hi, side="left") > np.searchsorted(V, lo, side="right")
