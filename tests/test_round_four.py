@@ -560,3 +560,11 @@ def test_the_roots_of_a_tiny_wear_feedback_are_the_determinants_zeros():
     finally:
         mpmath.mp.dps = 15
 
+
+
+def test_a_two_rib_tyre_with_a_vanishing_sidewall_answers(tmp_path, capsys):
+    # issue 30: --set cb=1e-300 failed 7 speeds of the default map (the belt then hangs on the
+    # contact alone: its mode sits at s ~ 0)
+    status = map_main(["--preset", "two-rib-tyre", "--set", "cb=1e-300", "--out", str(tmp_path / "m.png")]
+                      + MAP_FAST)
+    assert status == 0, capsys.readouterr().err
