@@ -745,14 +745,11 @@ def track_root(batch: WearLoopBatch, z0: complex, speed: float, steps: int = 200
     one = batch.at_speeds(np.array([float(speed)]))
     m = getattr(one, "m", 1)
     z = complex(z0)
-    r = float(np.ravel(one.radius)[0])
-    Om = float(speed) * KMH / r                           # rad/s per 1/rad (track 1)
-    phys = np.ravel(one.physical_poles())
-    poles = phys / Om                                     # K's poles in s [1/rad]
+    poles = _poles_in_s(one, speed)                       # K's poles in s [1/rad]
     if from_speed is not None and poles.size:
-        before = phys / (float(from_speed) * KMH / r)
-        i = int(np.argmin(np.abs(before - z)))
-        if abs(before[i] - z) < abs(z - 1j * round(z.imag)):
+        before = _poles_in_s(one, from_speed)
+        i, to_pole, to_chain = _what_z_hugs(before, z)
+        if to_pole < to_chain:
             z += poles[i] - before[i]
     for _ in range(steps):
         if m > 1:
@@ -812,6 +809,17 @@ def follow_root(batch: WearLoopBatch, z0: complex, v0: float, v1: float) -> comp
     return z
 
 
+def _poles_in_s(batch, speed):
+    """K's poles p/Omega in the normalised s at ``speed`` [km/h] (Omega of track 1) [1/rad]."""
+    return np.ravel(batch.physical_poles()) / (float(speed) * KMH / float(np.ravel(batch.radius)[0]))
+
+
+def _what_z_hugs(poles, z):
+    """The pole nearest z (its index), z's distance to it and to its chain point j*round(Im z)."""
+    i = int(np.argmin(np.abs(poles - z)))
+    return i, abs(z - poles[i]), abs(z - 1j * round(z.imag))
+
+
 def _pole_shift(batch, z, a, b):
     """How far K's pole nearest z moves from speed a to b, over its gap to z's chain point.
 
@@ -820,14 +828,11 @@ def _pole_shift(batch, z, a, b):
     turns from one to the other, and a step that moves the pole by more than a third of
     the gap can land on the root across.
     """
-    phys = np.ravel(batch.physical_poles())
-    if phys.size == 0:
+    pa = _poles_in_s(batch, a)
+    if pa.size == 0:
         return 0.0
-    r = float(np.ravel(batch.radius)[0])
-    pa, pb = phys / (a * KMH / r), phys / (b * KMH / r)
-    i = int(np.argmin(np.abs(pa - z)))
-    gap = max(abs(z - pa[i]), abs(z - 1j * round(z.imag)))
-    return abs(pb[i] - pa[i]) / max(gap, 1e-300)
+    i, to_pole, to_chain = _what_z_hugs(pa, z)
+    return abs(_poles_in_s(batch, b)[i] - pa[i]) / max(to_pole, to_chain, 1e-300)
 
 
 def _checked_step(batch, z, a, b, depth):

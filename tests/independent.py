@@ -460,3 +460,34 @@ def two_rib_roll_det(s, V, cw):
     e = mpmath.exp(2 * mpmath.pi * mpmath.mpc(s))
     M = mpmath.matrix([[1 - 2 * kap * K11, -2 * kap * K12], [-2 * kap * K12, 1 - 2 * kap * K11]])
     return mpmath.det(e * mpmath.eye(2) - M) * Q
+
+
+def tracks_det(A, B, C, D, kappa, radii, V, s):
+    """det(I - M(s) E(s)) of several tracks from K's state space (docs/theory/tracks.rst).
+
+    K(lambda) = C (lambda I - A)^-1 B + D at lambda = Omega*s, Omega = V/r_1 (time by track
+    1's rotation), M = I - diag(kappa) K, E = diag(e^(-2 pi (r_i/r_1) s)).
+
+    Parameters
+    ----------
+    A, B, C, D : nested lists or arrays
+        K's matrices (n x n, n x m, m x n, m x m) [SI].
+    kappa : sequence
+        Wear coefficient per track [m/N].
+    radii : sequence
+        Track radii [m] (numbers, strings or mpf: mpf(x) of each).
+    V : float
+        Speed [km/h].
+    s : complex
+        Normalised Laplace value [1/rad].
+    """
+    A, B, C, D = (mpmath.matrix(X.tolist() if hasattr(X, "tolist") else X) for X in (A, B, C, D))
+    r = [mpmath.mpf(x) for x in radii]
+    s = mpmath.mpc(s)
+    lam = s * mpmath.mpf(V) / mpmath.mpf("3.6") / r[0]
+    K = C * (mpmath.inverse(lam * mpmath.eye(A.rows) - A) * B) + D
+    m = len(r)
+    kap = [mpmath.mpf(float(x)) for x in kappa]
+    M = mpmath.eye(m) - mpmath.matrix([[kap[i] * K[i, j] for j in range(m)] for i in range(m)])
+    E = mpmath.diag([mpmath.exp(-2 * mpmath.pi * (x / r[0]) * s) for x in r])
+    return mpmath.det(mpmath.eye(m) - M * E)

@@ -179,16 +179,7 @@ def test_several_track_edges_at_a_real_wear_rate_hold_to_xtol():
     mp_ = stability_map(model, 100.0, 101.5, dv=0.5, kmax=16)
     band = [b for b in mp_.bands if b.k == 16 and not b.open_from]     # the other branch: all along
     assert len(band) == 1 and 100.7 < band[0].v_from < 100.8
-    A, B, C, D = (mpmath.matrix(x.tolist()) for x in model.state_space())
-    kap = [mpmath.mpf(float(x)) for x in model.kappa]
-    r = mpmath.mpf(float(model.radii[0]))
-
-    def det(s, V):
-        lam = s * mpmath.mpf(V) / mpmath.mpf("3.6") / r
-        K = C * (mpmath.inverse(lam * mpmath.eye(A.rows) - A) * B) + D
-        e = mpmath.exp(2 * mpmath.pi * s)
-        a = [[(e - 1 if i == j else 0) + kap[i] * K[i, j] for j in range(2)] for i in range(2)]
-        return a[0][0] * a[1][1] - a[0][1] * a[1][0]
+    det = lambda s, V: ind.tracks_det(*model.state_space(), model.kappa, model.radii, V, s)
 
     with mpmath.workdps(40):
         signs = []

@@ -19,6 +19,8 @@ from stability.cli.delay import main as delay_main
 from stability.cli.locus import main as locus_main
 from stability.cli.map import main as map_main
 
+import independent as ind
+
 FIXTURES = Path(__file__).parent / "fixtures" / "issue30"
 PRESETS = Path(__file__).parent.parent / "stability" / "presets"
 
@@ -458,23 +460,6 @@ def test_tir_with_a_vehicle_parameter_file_is_refused_by_name(tmp_path, capsys):
     assert status == 2 and "--tir sets a tyre's Magic Formula" in line and "is a vehicle model" in line, line
 
 
-def _det_tracks_unequal(A, B, C, D, kappa, radii, V, s):
-    """det(I - M E), M = I - diag(kappa) K(Omega s), E = diag(e^(-2 pi rho_i s)), Omega = V/r_1."""
-    import mpmath
-    A, B, C, D = (mpmath.matrix(X) for X in (A, B, C, D))
-    s = mpmath.mpc(s)
-    lam = s * (mpmath.mpf(V) / mpmath.mpf("3.6") / radii[0])
-    K = C * mpmath.inverse(lam * mpmath.eye(A.rows) - A) * B + D
-    m = len(radii)
-    E = [mpmath.exp(-2 * mpmath.pi * (mpmath.mpf(r) / radii[0]) * s) for r in radii]
-    T = mpmath.matrix(m, m)
-    for i in range(m):
-        for j in range(m):
-            Mij = (1 if i == j else 0) - kappa[i] * K[i, j]
-            T[i, j] = (1 if i == j else 0) - Mij * E[j]
-    return mpmath.det(T)
-
-
 def test_three_tracks_with_unequal_radii_answer_with_the_determinants_zeros(tmp_path, capsys):
     # issue 30: "Array must not contain infs or NaNs" (Newton never settled below the
     # eigenvalues' rounding, a NaN mode reached LAPACK) and then "two starts converged to one
@@ -494,8 +479,7 @@ def test_three_tracks_with_unequal_radii_answer_with_the_determinants_zeros(tmp_
     roots = res.branch_roots[0][np.isfinite(res.branch_roots[0])]
     assert roots.size == 12                            # n = 0..3 of each of the three tracks
     mpmath.mp.dps = 30
-    f = lambda z: _det_tracks_unequal(veh["A"], veh["B"], veh["C"], veh["D"], kappa,
-                                      tr["radius"], 101.0, z)
+    f = lambda z: ind.tracks_det(veh["A"], veh["B"], veh["C"], veh["D"], kappa, tr["radius"], 101.0, z)
     for z in roots:
         exact = complex(mpmath.findroot(f, mpmath.mpc(z), tol=1e-40))
         assert abs(exact - z) <= 1e-9 * abs(z.real) + 1e-13, (z, exact)
@@ -520,8 +504,8 @@ def test_an_undamped_k_and_close_radii_answer_with_the_determinants_zeros(fixtur
     roots = roots[np.isfinite(roots)]
     assert roots.size >= 8                             # 2 tracks x strips 0..3 (+ the pole roots)
     mpmath.mp.dps = 40
-    f = lambda z: _det_tracks_unequal(veh["A"], veh["B"], veh["C"], veh["D"], tr["kappa"],
-                                      tr["radius"], 101.0, z)
+    f = lambda z: ind.tracks_det(veh["A"], veh["B"], veh["C"], veh["D"], tr["kappa"], tr["radius"],
+                                 101.0, z)
     try:
         for z in roots:
             exact = complex(mpmath.findroot(f, mpmath.mpc(z)))
@@ -548,10 +532,8 @@ def test_the_roots_of_a_tiny_wear_feedback_are_the_determinants_zeros():
     model = railway_wheelset(kH=1e-5)
     res = find_roots(model, [200.0], kmax=3)
     assert not res.failed[0] and res.branch_certified[0].all()
-    A, B, C, D = (x.tolist() for x in model.state_space())
     mpmath.mp.dps = 60
-    f = lambda z: _det_tracks_unequal(A, B, C, D, [float(x) for x in model.kappa], list(model.radii),
-                                      200.0, z)
+    f = lambda z: ind.tracks_det(*model.state_space(), model.kappa, model.radii, 200.0, z)
     try:
         for z in res.branch_roots[0].ravel():
             assert -1e-21 < z.real < -1e-22                     # decaying, 1e-22 from the axis

@@ -14,6 +14,8 @@ from stability.errors import CertificationError
 from stability.status import Status
 from stability.tracks import MultiTrackModel, railway_wheelset, two_rib_tyre
 
+import independent as ind
+
 mp = mpmath.mpf
 H = "0.01e-3"          # the wheelset's tread wear rate, m per 1000 km
 
@@ -49,15 +51,7 @@ def _wheelset_det(s, V, r2, r1="0.46"):
 
 def _ss_det(s, model, V, radii):
     """det(I - M(s) E(s)) with K = C (lambda I - A)^-1 B + D from A, B, C, D (mpmath)."""
-    A, B, C, D = (mpmath.matrix(x.tolist()) for x in model.state_space())
-    n, m = A.rows, D.rows
-    r = [mp(x) for x in radii]
-    lam = s * mp(V) / mp("3.6") / r[0]
-    K = C * (mpmath.inverse(lam * mpmath.eye(n) - A) * B) + D
-    kap = [mp(float(x)) for x in model.kappa]
-    M = mpmath.eye(m) - mpmath.matrix([[kap[i] * K[i, j] for j in range(m)] for i in range(m)])
-    E = mpmath.diag([mpmath.exp(-2 * mpmath.pi * (x / r[0]) * s) for x in r])
-    return mpmath.det(mpmath.eye(m) - M * E)
+    return ind.tracks_det(*model.state_space(), model.kappa, radii, V, s)
 
 
 def _ribs(radii):
