@@ -798,3 +798,31 @@ def test_chart_of_a_parameter_mu_does_not_depend_on(capsys):
     (c,) = [c for c in ch.curves if c.k == 5]
     assert np.ptp(c.points[:, 1]) < 1e-9 and np.ptp(c.points[:, 0]) == pytest.approx(1.5)
     assert _edge_agrees(m, 5, float(c.points[0, 1]), C=0.001)
+
+
+def test_a_signal_inside_a_garbage_collectors_callback_prints_no_traceback():
+    # issue 30's signal test failed once in 20 runs: a SIGTERM landing in matplotlib's weakref
+    # callback made the interpreter print "Exception ignored in ... Traceback" (the outcome,
+    # 143, was right: the signal is recorded).  Here the signal lands in such a callback on
+    # purpose.
+    import subprocess
+    import sys
+    import textwrap
+    code = textwrap.dedent("""
+        import os, signal, weakref
+        from stability.cli.common import run
+
+        class Thing:
+            pass
+
+        def body(argv):
+            t = Thing()
+            ref = weakref.ref(t, lambda r: os.kill(os.getpid(), signal.SIGTERM))
+            del t                      # the callback runs, the handler raises inside it
+            return 0
+
+        run(body, "demo", [])
+    """)
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 143, (done.returncode, done.stderr)
+    assert done.stderr == "demo: terminated; no file was changed\n", done.stderr

@@ -681,10 +681,27 @@ def run(main_body: Callable[[list[str] | None], int], prog: str,
         received.append(signum)
         raise KeyboardInterrupt() if signum == signal.SIGINT else Terminated()
 
+    old_hook = sys.unraisablehook
+
+    def quiet_signal(unraisable):
+        """A recorded signal raised where Python cannot propagate it (a garbage collector's
+        weakref callback): the interpreter would print "Exception ignored in ..." and a
+        traceback; the outcome is the recorded signal's all the same, so say nothing.
+
+        Parameters
+        ----------
+        unraisable : object
+            What :data:`sys.unraisablehook` receives.
+        """
+        if received and isinstance(unraisable.exc_value, (KeyboardInterrupt, Terminated)):
+            return
+        old_hook(unraisable)
+
     try:
         try:
             main_thread = threading.current_thread() is threading.main_thread()
             if main_thread:
+                sys.unraisablehook = quiet_signal
                 old_int = signal.signal(signal.SIGINT, on_signal)
                 old_term = signal.signal(signal.SIGTERM, on_signal)
             import warnings
@@ -747,6 +764,7 @@ def run(main_body: Callable[[list[str] | None], int], prog: str,
     if main_thread:
         signal.signal(signal.SIGINT, old_int if old_int is not None else signal.default_int_handler)
         signal.signal(signal.SIGTERM, old_term if old_term is not None else signal.SIG_DFL)
+        sys.unraisablehook = old_hook
     return status
 
 
